@@ -1,0 +1,98 @@
+//! `modelsight camera range|size`: the thesis's range and size formulas.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use modelsight::camera::{Camera, RowOrigin};
+use serde::Serialize;
+
+#[derive(Debug, clap::Subcommand)]
+pub enum CameraCommand {
+    /// Range along the floor to a floor point seen at image row R: r = h / tan(alpha + atan(rho / f)).
+    Range {
+        #[arg(long)]
+        camera: PathBuf,
+        /// Image row, pixels (sub-pixel allowed).
+        #[arg(long)]
+        row: f64,
+        /// Where rows are counted from: top (modelsight) or bottom (the thesis).
+        #[arg(long, value_enum, default_value_t = Origin::Top)]
+        origin: Origin,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Width and height of an object W x H pixels at a known range: size = px * range / f.
+    Size {
+        #[arg(long)]
+        camera: PathBuf,
+        /// Range to the object, metres.
+        #[arg(long)]
+        range_m: f64,
+        /// `W,H` in pixels.
+        #[arg(long)]
+        px: String,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Origin {
+    Top,
+    Bottom,
+}
+
+#[derive(Serialize)]
+struct RangeOut {
+    row_top: f64,
+    range_m: Option<f64>,
+    above_horizon: bool,
+}
+
+#[derive(Serialize)]
+struct SizeOut {
+    range_m: f64,
+    width_m: f64,
+    height_m: f64,
+}
+
+pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
+    match c {
+        CameraCommand::Range { camera, row, origin, json } => {
+            let (cam, _) = Camera::load(&camera)?;
+            if !row.is_finite() {
+                return Err(miette::miette!("--row {row} is not a finite number"));
+            }
+            let o = match origin {
+                Origin::Top => RowOrigin::Top,
+                Origin::Bottom => RowOrigin::Bottom,
+            };
+            let row_top = cam.row_from_top(row, o);
+            let range = cam.range_from_row(row_top);
+            if json {
+                let out = RangeOut { row_top, range_m: range, above_horizon: range.is_none() };
+                println!("{}", serde_json::to_string(&out).unwrap_or_default());
+            } else {
+                match range {
+                    Some(r) => println!("{r:.4} m"),
+                    None => println!("row {row} is at or above the horizon: no floor there"),
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        CameraCommand::Size { camera, range_m, px, json } => {
+            let (cam, _) = Camera::load(&camera)?;
+            let v = super::parse_numbers(&px, 2, "--px W,H").map_err(miette::Report::msg)?;
+            if !(range_m.is_finite() && range_m > 0.0) || v.iter().any(|p| *p < 0.0) {
+                return Err(miette::miette!("range must be positive and pixel sizes non-negative"));
+            }
+            let (w, h) = cam.size_at_range(range_m, v[0], v[1]);
+            if json {
+                println!("{}", serde_json::to_string(&SizeOut { range_m, width_m: w, height_m: h }).unwrap_or_default());
+            } else {
+                println!("{w:.4} m x {h:.4} m");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! `modelsight frames vision-to-robot|robot-to-vision|compose|inverse`
+//!
+//! Poses are `X,Y,THETA_DEG`. Without pose arguments, poses are read from
+//! standard input as CSV, one per line (`compose` takes six numbers a line);
+//! blank lines, `#` comments and a non-numeric header line are skipped.
+
+use std::io::BufRead;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use modelsight::frames::{Pose2, VisionPose};
+use modelsight::units::Units;
+use modelsight::world::World;
+use serde::Serialize;
+
+#[derive(Debug, clap::Subcommand)]
+pub enum FramesCommand {
+    /// Vision-frame pose (world units, degrees) to the robot's global frame (metres).
+    VisionToRobot {
+        #[command(flatten)]
+        common: WorldArgs,
+        /// Poses `X,Y,THETA_DEG` in the vision frame; none: read CSV from stdin.
+        #[arg(allow_hyphen_values = true)]
+        poses: Vec<String>,
+    },
+    /// Robot global pose (metres, or --units) to the world's vision frame.
+    RobotToVision {
+        #[command(flatten)]
+        common: WorldArgs,
+        /// Poses `X,Y,THETA_DEG` in the robot frame; none: read CSV from stdin.
+        #[arg(allow_hyphen_values = true)]
+        poses: Vec<String>,
+    },
+    /// The thesis's compose q0 o q1: q1 given in q0's local frame, into q0's parent frame.
+    Compose {
+        #[command(flatten)]
+        out: OutArgs,
+        /// `X0,Y0,T0` then `X1,Y1,T1`; none: read `x0,y0,t0,x1,y1,t1` lines from stdin.
+        #[arg(allow_hyphen_values = true, num_args = 0..=2)]
+        poses: Vec<String>,
+    },
+    /// The inverse configuration: q o inverse(q) is the identity.
+    Inverse {
+        #[command(flatten)]
+        out: OutArgs,
+        /// Poses `X,Y,THETA_DEG`; none: read CSV from stdin.
+        #[arg(allow_hyphen_values = true)]
+        poses: Vec<String>,
+    },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct WorldArgs {
+    /// The world whose vision frame is meant.
+    #[arg(long)]
+    world: PathBuf,
+    #[command(flatten)]
+    out: OutArgs,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct OutArgs {
+    /// Print one JSON object per pose: {"x","y","theta_deg","units"}.
+    #[arg(long)]
+    json: bool,
+    /// Unit of robot-frame values (read and printed): m or cm.
+    #[arg(long, default_value = "m")]
+    units: Units,
+}
+
+#[derive(Serialize)]
+struct PoseOut<'a> {
+    x: f64,
+    y: f64,
+    theta_deg: f64,
+    units: &'a str,
+}
+
+fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) {
+    let r = |v: f64| {
+        let v = (v * 1e9).round() / 1e9;
+        if v == 0.0 { 0.0 } else { v }
+    };
+    if out.json {
+        let p = PoseOut { x: r(x), y: r(y), theta_deg: r(theta_deg), units: units.name() };
+        println!("{}", serde_json::to_string(&p).unwrap_or_default());
+    } else {
+        println!("{:.6},{:.6},{:.6}", r(x), r(y), r(theta_deg));
+    }
+}
+
+/// Feed each pose line (from args or stdin) to `f`; report bad lines and keep going.
+fn each_line(args: &[String], n: usize, mut f: impl FnMut(&[f64])) -> ExitCode {
+    let mut bad = 0usize;
+    let mut handle = |label: String, s: &str, first: bool| -> usize {
+        match super::parse_numbers(s, n, "a pose") {
+            Ok(v) => {
+                f(&v);
+                0
+            }
+            // a header line such as `x,y,theta_deg` is skipped
+            Err(_) if first && s.chars().any(|c| c.is_ascii_alphabetic()) => 0,
+            Err(e) => {
+                eprintln!("error: {label}: {e}");
+                1
+            }
+        }
+    };
+    if args.is_empty() {
+        let stdin = std::io::stdin();
+        let mut first = true;
+        for (i, line) in stdin.lock().lines().enumerate() {
+            let Ok(line) = line else {
+                eprintln!("error: stdin line {}: not UTF-8 text", i + 1);
+                bad += 1;
+                continue;
+            };
+            let t = line.trim();
+            if t.is_empty() || t.starts_with('#') {
+                continue;
+            }
+            bad += handle(format!("stdin line {}", i + 1), t, first);
+            first = false;
+        }
+    } else if n == 6 {
+        bad += handle("arguments".into(), &args.join(","), false);
+    } else {
+        for (i, a) in args.iter().enumerate() {
+            bad += handle(format!("argument {}", i + 1), a, false);
+        }
+    }
+    if bad > 0 { ExitCode::from(super::EXIT_INVALID) } else { ExitCode::SUCCESS }
+}
+
+pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
+    Ok(match c {
+        FramesCommand::VisionToRobot { common, poses } => {
+            let (world, _) = World::load(&common.world)?;
+            let out = &common.out;
+            each_line(&poses, 3, |v| {
+                let r = world.frame.vision_to_robot(VisionPose { x: v[0], y: v[1], theta_deg: v[2] });
+                let s = Units::M.convert(1.0, out.units);
+                print(out, r.x * s, r.y * s, r.theta_deg(), out.units);
+            })
+        }
+        FramesCommand::RobotToVision { common, poses } => {
+            let (world, _) = World::load(&common.world)?;
+            let out = &common.out;
+            each_line(&poses, 3, |v| {
+                let s = out.units.metres();
+                let p = world.frame.robot_to_vision(Pose2::from_deg(v[0] * s, v[1] * s, v[2]));
+                print(out, p.x, p.y, p.theta_deg, world.units);
+            })
+        }
+        FramesCommand::Compose { out, poses } => {
+            if poses.len() == 1 {
+                return Err(miette::miette!("compose needs two poses, `X0,Y0,T0 X1,Y1,T1`"));
+            }
+            each_line(&poses, 6, |v| {
+                let q = Pose2::from_deg(v[0], v[1], v[2]).compose(&Pose2::from_deg(v[3], v[4], v[5]));
+                print(&out, q.x, q.y, q.theta_deg(), out.units);
+            })
+        }
+        FramesCommand::Inverse { out, poses } => each_line(&poses, 3, |v| {
+            let q = Pose2::from_deg(v[0], v[1], v[2]).inverse();
+            print(&out, q.x, q.y, q.theta_deg(), out.units);
+        }),
+    })
+}

@@ -1,0 +1,74 @@
+//! The `modelsight` command line: argument definitions and dispatch. Each
+//! subcommand lives in its own file and only calls the library.
+
+mod camera;
+mod frames;
+mod validate;
+mod world;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Model-based obstacle detection for a mobile robot's single camera.
+#[derive(Debug, Parser)]
+#[command(name = "modelsight", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check world, camera and thresholds files; report every problem with its place.
+    Validate(validate::Args),
+    /// Inspect, import and generate worlds.
+    #[command(subcommand)]
+    World(world::WorldCommand),
+    /// Convert poses between the vision model's frame and the robot's frame.
+    #[command(subcommand)]
+    Frames(frames::FramesCommand),
+    /// The camera's range and size formulas as a calculator.
+    #[command(subcommand)]
+    Camera(camera::CameraCommand),
+}
+
+/// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
+pub const EXIT_INVALID: u8 = 1;
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> ExitCode {
+    let result = match cli.command {
+        Command::Validate(a) => validate::run(a),
+        Command::World(c) => world::run(c),
+        Command::Frames(c) => frames::run(c),
+        Command::Camera(c) => camera::run(c),
+    };
+    match result {
+        Ok(code) => code,
+        Err(report) => {
+            eprint!("{}", modelsight::output::render(report.as_ref()));
+            ExitCode::from(EXIT_INVALID)
+        }
+    }
+}
+
+/// A path argument shown as given.
+pub(crate) fn shown(p: &std::path::Path) -> String {
+    p.display().to_string()
+}
+
+/// Parse `a,b,c` into numbers.
+pub(crate) fn parse_numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != n {
+        return Err(format!("expected {what} as {n} comma-separated numbers, got `{s}`"));
+    }
+    parts
+        .iter()
+        .map(|p| match p.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!("`{p}` in `{s}` is not a finite number")),
+        })
+        .collect()
+}

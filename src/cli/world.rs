@@ -1,0 +1,107 @@
+//! `modelsight world info|import-c`
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use miette::IntoDiagnostic;
+use modelsight::config::{Document, Severity};
+use modelsight::frames::{FrameTransform, HeadingZero};
+use modelsight::units::Units;
+use modelsight::world::World;
+use modelsight::world::legacy::{ImportOptions, import_c};
+
+#[derive(Debug, clap::Subcommand)]
+pub enum WorldCommand {
+    /// Counts, bounding box and classes of a world.
+    Info {
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Convert a legacy C construction file (add_world, add_ph, add_pg, ...) to a RON world.
+    #[command(name = "import-c")]
+    ImportC {
+        /// The legacy `.h` file.
+        file: PathBuf,
+        /// Where to write the RON world.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Units of the legacy file (default: its directive, else inch).
+        #[arg(long)]
+        units: Option<Units>,
+        /// Vision-to-robot transform `ROT_DEG,TX,TY,plus_x|plus_y` (default: the file's directive, else identity).
+        #[arg(long, allow_hyphen_values = true)]
+        vision_to_robot: Option<String>,
+    },
+}
+
+pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
+    match c {
+        WorldCommand::Info { file, json } => {
+            let (world, _warnings) = World::load(&file)?;
+            let info = world.info();
+            if json {
+                println!("{}", serde_json::to_string_pretty(&info).into_diagnostic()?);
+            } else {
+                let c = &info.counts;
+                println!("world    {} ({})", info.name, super::shown(&file));
+                println!("units    {}", info.units);
+                println!(
+                    "counts   {} polyhedra, {} polygons, {} vertices, {} vertical edges, {} ceiling links, {} instances",
+                    c.polyhedra, c.polygons, c.vertices, c.vertical_edges, c.ceilings, c.instances
+                );
+                if let Some(b) = &info.bbox {
+                    println!(
+                        "bbox     x {} .. {}, y {} .. {}, z {} .. {} ({})",
+                        b.min[0], b.max[0], b.min[1], b.max[1], b.min[2], b.max[2], info.units
+                    );
+                }
+                println!("classes");
+                for (k, n) in &info.classes {
+                    println!("  {k:<24} {n}");
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        WorldCommand::ImportC { file, output, units, vision_to_robot } => {
+            let vision_to_robot = vision_to_robot.map(|s| parse_transform(&s)).transpose().map_err(miette::Report::msg)?;
+            let doc = Document::read(&file)?;
+            let import = import_c(&doc.text, &ImportOptions { units, vision_to_robot });
+            let diags = doc.locate(import.issues);
+            for d in &diags {
+                eprint!("{}", modelsight::output::render(d));
+            }
+            let errors = diags.iter().filter(|d| d.severity == Severity::Error).count();
+            if errors > 0 {
+                eprintln!("{}: {errors} error(s); nothing written", super::shown(&file));
+                return Ok(ExitCode::from(super::EXIT_INVALID));
+            }
+            // Check the result as `validate` would, so a bad import is caught here.
+            let out_doc = Document::from_text(super::shown(&output), import.ron.clone());
+            if let Err(e) = World::from_document(&out_doc) {
+                eprint!("{}", modelsight::output::render(&e));
+                eprintln!("{}: the imported world does not validate; written anyway for inspection", super::shown(&output));
+                modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
+                return Ok(ExitCode::from(super::EXIT_INVALID));
+            }
+            modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
+            println!("wrote {}", super::shown(&output));
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn parse_transform(s: &str) -> Result<FrameTransform, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [r, tx, ty, h] = parts.as_slice() else {
+        return Err(format!("--vision-to-robot expects ROT_DEG,TX,TY,plus_x|plus_y, got `{s}`"));
+    };
+    let nums = super::parse_numbers(&format!("{r},{tx},{ty}"), 3, "--vision-to-robot")?;
+    let heading_zero = match *h {
+        "plus_x" => HeadingZero::PlusX,
+        "plus_y" => HeadingZero::PlusY,
+        o => return Err(format!("heading zero axis `{o}` must be plus_x or plus_y")),
+    };
+    Ok(FrameTransform { rotation_deg: nums[0], translation: (nums[1], nums[2]), heading_zero })
+}

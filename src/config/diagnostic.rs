@@ -1,0 +1,282 @@
+//! Diagnostics: what is wrong with a file, where, and how to fix it.
+//!
+//! Checks produce [`Issue`]s that name a place by its *path* in the document
+//! (`polyhedra[2].polygons[0].vertices`); [`locate`] turns them into
+//! [`Diagnostic`]s with byte spans, lines and columns, using the document's
+//! [`SpanIndex`]. A `Diagnostic` renders through miette (source line,
+//! underline, help) or as JSON.
+
+use std::fmt;
+use std::sync::Arc;
+
+use miette::{LabeledSpan, SourceCode};
+use serde::Serialize;
+
+use super::spans::{ByteSpan, SpanIndex};
+
+/// How bad a finding is. Errors make `validate` exit 1; warnings do not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+/// Where in a document a finding points.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Anchor {
+    /// A value, by its path (`instances[3].class`).
+    Path(String),
+    /// A struct field's name rather than its value.
+    Key(String),
+    /// A byte span, when the finder already knows it (e.g. ron's own errors).
+    Span(ByteSpan),
+}
+
+/// A finding not yet tied to source positions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Issue {
+    /// Stable machine-readable code, e.g. `world::too_few_vertices`.
+    pub code: &'static str,
+    pub severity: Severity,
+    pub message: String,
+    pub help: Option<String>,
+    /// Places to underline: the first is primary; each has a label.
+    pub places: Vec<(Anchor, String)>,
+}
+
+impl Issue {
+    pub fn error(code: &'static str, message: impl Into<String>) -> Issue {
+        Issue { code, severity: Severity::Error, message: message.into(), help: None, places: Vec::new() }
+    }
+
+    pub fn warning(code: &'static str, message: impl Into<String>) -> Issue {
+        Issue { code, severity: Severity::Warning, message: message.into(), help: None, places: Vec::new() }
+    }
+
+    /// Point at the value at `path`.
+    pub fn at(mut self, path: impl Into<String>, label: impl Into<String>) -> Issue {
+        self.places.push((Anchor::Path(path.into()), label.into()));
+        self
+    }
+
+    /// Point at the field name at `path`.
+    pub fn at_key(mut self, path: impl Into<String>, label: impl Into<String>) -> Issue {
+        self.places.push((Anchor::Key(path.into()), label.into()));
+        self
+    }
+
+    pub fn at_span(mut self, span: ByteSpan, label: impl Into<String>) -> Issue {
+        self.places.push((Anchor::Span(span), label.into()));
+        self
+    }
+
+    pub fn help(mut self, help: impl Into<String>) -> Issue {
+        self.help = Some(help.into());
+        self
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// A finding located in a named source file.
+#[derive(Debug, Clone)]
+pub struct Diagnostic {
+    pub code: &'static str,
+    pub severity: Severity,
+    pub message: String,
+    pub help: Option<String>,
+    /// File name as given by the user.
+    pub file: String,
+    /// 1-based line and column of the primary place (0 when the file has no position).
+    pub line: usize,
+    pub column: usize,
+    labels: Vec<(ByteSpan, String)>,
+    source: Arc<String>,
+}
+
+/// One diagnostic as `validate --format json` prints it.
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnosticJson<'a> {
+    pub file: &'a str,
+    pub line: usize,
+    pub column: usize,
+    pub severity: Severity,
+    pub code: &'a str,
+    pub message: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub help: Option<&'a str>,
+}
+
+impl Diagnostic {
+    pub fn to_json(&self) -> DiagnosticJson<'_> {
+        DiagnosticJson {
+            file: &self.file,
+            line: self.line,
+            column: self.column,
+            severity: self.severity,
+            code: self.code,
+            message: &self.message,
+            help: self.help.as_deref(),
+        }
+    }
+
+    /// A diagnostic about a file as a whole (cannot read it, unknown kind).
+    pub fn whole_file(file: &str, issue: Issue) -> Diagnostic {
+        Diagnostic {
+            code: issue.code,
+            severity: issue.severity,
+            message: issue.message,
+            help: issue.help,
+            file: file.to_string(),
+            line: 0,
+            column: 0,
+            labels: Vec::new(),
+            source: Arc::new(String::new()),
+        }
+    }
+
+    /// Labels as (line, column, label) — for tests and plain-text output.
+    pub fn places(&self) -> Vec<(usize, usize, &str)> {
+        self.labels
+            .iter()
+            .map(|(s, l)| {
+                let (line, col) = line_col(&self.source, s.0);
+                (line, col, l.as_str())
+            })
+            .collect()
+    }
+}
+
+/// Attach source positions to `issues` found in `source` (named `file`).
+pub fn locate(file: &str, source: Arc<String>, index: &SpanIndex, issues: Vec<Issue>) -> Vec<Diagnostic> {
+    issues
+        .into_iter()
+        .map(|issue| {
+            let labels: Vec<(ByteSpan, String)> = issue
+                .places
+                .iter()
+                .filter_map(|(a, label)| {
+                    let span = match a {
+                        Anchor::Path(p) => index.lookup(p),
+                        Anchor::Key(p) => index.key(p),
+                        Anchor::Span(s) => Some(*s),
+                    }?;
+                    Some((clamp(span, source.len()), label.clone()))
+                })
+                .collect();
+            let (line, column) = labels.first().map_or((1, 1), |(s, _)| line_col(&source, s.0));
+            Diagnostic {
+                code: issue.code,
+                severity: issue.severity,
+                message: issue.message,
+                help: issue.help,
+                file: file.to_string(),
+                line,
+                column,
+                labels,
+                source: source.clone(),
+            }
+        })
+        .collect()
+}
+
+fn clamp(s: ByteSpan, len: usize) -> ByteSpan {
+    let a = s.0.min(len);
+    (a, s.1.clamp(a, len))
+}
+
+/// 1-based line and column (in characters) of byte offset `at`.
+pub fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let before = &text[..floor_char_boundary(text, at)];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Byte offset of 1-based (line, column).
+pub fn offset_of(text: &str, line: usize, col: usize) -> usize {
+    let mut off = 0;
+    for (i, l) in text.split_inclusive('\n').enumerate() {
+        if i + 1 == line {
+            let c = l.char_indices().nth(col.saturating_sub(1)).map_or(l.len(), |(b, _)| b);
+            return off + c;
+        }
+        off += l.len();
+    }
+    text.len()
+}
+
+fn floor_char_boundary(s: &str, mut i: usize) -> usize {
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Diagnostic {}
+
+impl miette::Diagnostic for Diagnostic {
+    fn code<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
+        Some(Box::new(self.code))
+    }
+
+    fn severity(&self) -> Option<miette::Severity> {
+        Some(match self.severity {
+            Severity::Error => miette::Severity::Error,
+            Severity::Warning => miette::Severity::Warning,
+        })
+    }
+
+    fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
+        self.help.as_ref().map(|h| Box::new(h) as Box<dyn fmt::Display>)
+    }
+
+    fn source_code(&self) -> Option<&dyn SourceCode> {
+        if self.labels.is_empty() { None } else { Some(self as &dyn SourceCode) }
+    }
+
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
+        if self.labels.is_empty() {
+            return None;
+        }
+        Some(Box::new(self.labels.iter().enumerate().map(|(i, (s, l))| {
+            let label = if l.is_empty() { None } else { Some(l.clone()) };
+            if i == 0 {
+                LabeledSpan::new_primary_with_span(label, (s.0, s.1 - s.0))
+            } else {
+                LabeledSpan::new_with_span(label, (s.0, s.1 - s.0))
+            }
+        })))
+    }
+}
+
+impl SourceCode for Diagnostic {
+    fn read_span<'a>(
+        &'a self,
+        span: &miette::SourceSpan,
+        context_lines_before: usize,
+        context_lines_after: usize,
+    ) -> Result<Box<dyn miette::SpanContents<'a> + 'a>, miette::MietteError> {
+        // Read from the text, then name the contents after the file so the
+        // report header shows `file:line:col`.
+        let inner = self.source.as_str().read_span(span, context_lines_before, context_lines_after)?;
+        Ok(Box::new(miette::MietteSpanContents::new_named(
+            self.file.clone(),
+            inner.data(),
+            *inner.span(),
+            inner.line(),
+            inner.column(),
+            inner.line_count(),
+        )))
+    }
+}

@@ -1,0 +1,205 @@
+//! Loading RON data files: reading, telling their kind, deserializing with
+//! errors at their true position, and locating later semantic findings.
+//!
+//! Every data file starts with its kind as the top-level struct name:
+//! `World(...)`, `Camera(...)` or `Thresholds(...)`.
+
+pub mod diagnostic;
+pub mod spans;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use ron::extensions::Extensions;
+use serde::de::DeserializeOwned;
+
+pub use diagnostic::{Anchor, Diagnostic, Issue, Severity};
+pub use spans::SpanIndex;
+
+/// What a data file describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileKind {
+    World,
+    Camera,
+    Thresholds,
+}
+
+impl FileKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            FileKind::World => "world",
+            FileKind::Camera => "camera",
+            FileKind::Thresholds => "thresholds",
+        }
+    }
+}
+
+/// The text of one data file, with its span index.
+#[derive(Debug, Clone)]
+pub struct Document {
+    /// The file's name as the user gave it.
+    pub file: String,
+    pub text: Arc<String>,
+    pub index: SpanIndex,
+}
+
+/// Read failures that happen before there is any text to point into.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum LoadError {
+    #[error("cannot read {file}: {source}")]
+    #[diagnostic(code(io::read))]
+    Read {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file} is not UTF-8 text")]
+    #[diagnostic(code(io::not_utf8), help("RON files are UTF-8 text; is this a binary file?"))]
+    NotUtf8 { file: String },
+    #[error("{file}: {} error(s)", .diagnostics.iter().filter(|d| d.severity == Severity::Error).count())]
+    #[diagnostic(code(validate::invalid))]
+    Invalid {
+        file: String,
+        #[related]
+        diagnostics: Vec<Diagnostic>,
+    },
+}
+
+/// Largest data file we agree to read (a world of the Spanagel size is ~200 KiB).
+pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+
+impl Document {
+    /// Read `path` as UTF-8 text.
+    pub fn read(path: &Path) -> Result<Document, LoadError> {
+        let file = path.display().to_string();
+        let meta = std::fs::metadata(path).map_err(|source| LoadError::Read { file: file.clone(), source })?;
+        if meta.len() > MAX_FILE_BYTES {
+            return Err(LoadError::Read {
+                file,
+                source: std::io::Error::other(format!(
+                    "file is {} bytes, larger than the {} byte limit for data files",
+                    meta.len(),
+                    MAX_FILE_BYTES
+                )),
+            });
+        }
+        let bytes = std::fs::read(path).map_err(|source| LoadError::Read { file: file.clone(), source })?;
+        let text = String::from_utf8(bytes).map_err(|_| LoadError::NotUtf8 { file: file.clone() })?;
+        Ok(Document::from_text(file, text))
+    }
+
+    pub fn from_text(file: impl Into<String>, text: impl Into<String>) -> Document {
+        let text = text.into();
+        let index = SpanIndex::build(&text);
+        Document { file: file.into(), text: Arc::new(text), index }
+    }
+
+    /// The kind named by the top-level struct, if any.
+    pub fn kind(&self) -> Option<FileKind> {
+        match first_identifier(&self.text)? {
+            "World" => Some(FileKind::World),
+            "Camera" => Some(FileKind::Camera),
+            "Thresholds" => Some(FileKind::Thresholds),
+            _ => None,
+        }
+    }
+
+    /// Deserialize the whole document; a syntax or type error comes back
+    /// as an [`Issue`] at ron's position, with a "did you mean" hint for
+    /// misspelt field and variant names.
+    pub fn parse<T: DeserializeOwned>(&self) -> Result<T, Issue> {
+        ron_options().from_str::<T>(&self.text).map_err(|e| ron_issue(&self.text, e))
+    }
+
+    /// Locate findings in this document.
+    pub fn locate(&self, issues: Vec<Issue>) -> Vec<Diagnostic> {
+        diagnostic::locate(&self.file, self.text.clone(), &self.index, issues)
+    }
+}
+
+/// The RON dialect of modelsight files: `Some` may be left out, and an enum
+/// variant wrapping a struct is written `Prism(class: ..)` rather than `Prism((class: ..))`.
+pub fn ron_options() -> ron::Options {
+    ron::Options::default()
+        .with_default_extension(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES)
+}
+
+fn first_identifier(text: &str) -> Option<&str> {
+    let mut rest = text;
+    loop {
+        rest = rest.trim_start();
+        if let Some(r) = rest.strip_prefix("//") {
+            rest = r.split_once('\n').map_or("", |(_, r)| r);
+        } else if let Some(r) = rest.strip_prefix("/*") {
+            rest = r.split_once("*/").map_or("", |(_, r)| r);
+        } else if rest.starts_with("#!") {
+            // RON attribute such as #![enable(implicit_some)]
+            rest = rest.split_once(']').map_or("", |(_, r)| r);
+        } else {
+            break;
+        }
+    }
+    let end = rest.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(rest.len());
+    if end == 0 { None } else { Some(&rest[..end]) }
+}
+
+/// Turn ron's error into an issue at its span, with a helpful hint.
+fn ron_issue(text: &str, e: ron::error::SpannedError) -> Issue {
+    use ron::error::Error as E;
+    let start = diagnostic::offset_of(text, e.span.start.line, e.span.start.col);
+    let mut end = diagnostic::offset_of(text, e.span.end.line, e.span.end.col);
+    if end <= start {
+        end = next_token_end(text, start);
+    }
+    let (code, help): (&'static str, Option<String>) = match &e.code {
+        E::NoSuchStructField { expected, found, .. } => {
+            ("ron::unknown_field", Some(suggest(found, expected, "field")))
+        }
+        E::NoSuchEnumVariant { expected, found, .. } => {
+            ("ron::unknown_variant", Some(suggest(found, expected, "value")))
+        }
+        E::MissingStructField { field, .. } => {
+            ("ron::missing_field", Some(format!("add `{field}: ...` to this struct")))
+        }
+        E::DuplicateStructField { field, .. } => {
+            ("ron::duplicate_field", Some(format!("remove one of the `{field}` fields")))
+        }
+        E::ExpectedStructName(_) | E::InvalidValueForType { .. } | E::ExpectedDifferentLength { .. } => {
+            ("ron::type", None)
+        }
+        E::Message(_) => ("ron::type", None),
+        _ => ("ron::syntax", None),
+    };
+    let mut message = e.code.to_string();
+    if let E::NoSuchStructField { outer: Some(o), found, .. } = &e.code {
+        message = format!("unknown field `{found}` in `{o}`");
+    }
+    let mut issue = Issue::error(code, message).at_span((start, end), "here");
+    if let Some(h) = help {
+        issue = issue.help(h);
+    }
+    issue
+}
+
+/// A span covering at least one token after `start`, so the underline is visible.
+fn next_token_end(text: &str, start: usize) -> usize {
+    let rest = &text[start.min(text.len())..];
+    let n = rest
+        .char_indices()
+        .find(|(_, c)| c.is_whitespace() || matches!(c, ',' | ')' | ']' | '}' | ':'))
+        .map_or(rest.len(), |(i, _)| i);
+    start + n.max(rest.chars().next().map_or(0, char::len_utf8))
+}
+
+/// "did you mean `x`?" when a candidate is close, else the list of allowed names.
+pub fn suggest(found: &str, expected: &[&str], what: &str) -> String {
+    let best = expected
+        .iter()
+        .map(|c| (strsim::normalized_damerau_levenshtein(found, c), *c))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    match best {
+        Some((score, c)) if score >= 0.5 => format!("did you mean `{c}`?"),
+        _ if expected.is_empty() => format!("this struct takes no {what}s"),
+        _ => format!("expected one of: {}", expected.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")),
+    }
+}

@@ -1,0 +1,200 @@
+//! Planar frames: the vision model's frame, the robot's global frame (REP 103),
+//! and the thesis's configuration algebra (compose, inverse).
+//!
+//! A *configuration* (the thesis's and MML's word) is a planar pose
+//! `(x, y, theta)`. The world file declares how its vision frame sits in the
+//! robot's global frame ([`FrameTransform`]); [`VisionFrame`] combines that with
+//! the world's units and converts poses both ways. Robot-frame values are metres
+//! and radians, heading counter-clockwise from +x.
+
+use serde::{Deserialize, Serialize};
+
+use crate::units::Units;
+
+/// A planar configuration `(x, y, theta)`, theta in radians counter-clockwise.
+/// The length unit is whatever the context says (metres in the robot frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose2 {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+impl Pose2 {
+    pub const IDENTITY: Pose2 = Pose2 { x: 0.0, y: 0.0, theta: 0.0 };
+
+    pub fn new(x: f64, y: f64, theta: f64) -> Pose2 {
+        Pose2 { x, y, theta }
+    }
+
+    /// Build from a heading in degrees.
+    pub fn from_deg(x: f64, y: f64, theta_deg: f64) -> Pose2 {
+        Pose2 { x, y, theta: theta_deg.to_radians() }
+    }
+
+    pub fn theta_deg(&self) -> f64 {
+        self.theta.to_degrees()
+    }
+
+    /// The thesis's compose, `q = q0 o q1` (chapter IV.A.3): `q1` is given in the
+    /// local frame of `q0`; the result is `q1` in `q0`'s parent frame.
+    pub fn compose(&self, q1: &Pose2) -> Pose2 {
+        let (s, c) = self.theta.sin_cos();
+        Pose2 {
+            x: self.x + q1.x * c - q1.y * s,
+            y: self.y + q1.x * s + q1.y * c,
+            theta: normalize_angle(self.theta + q1.theta),
+        }
+    }
+
+    /// The inverse configuration: `q.compose(&q.inverse())` is the identity.
+    pub fn inverse(&self) -> Pose2 {
+        let (s, c) = self.theta.sin_cos();
+        Pose2 {
+            x: -self.x * c - self.y * s,
+            y: self.x * s - self.y * c,
+            theta: normalize_angle(-self.theta),
+        }
+    }
+
+    /// Every component finite?
+    pub fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
+    }
+}
+
+/// Wrap an angle to (-pi, pi].
+pub fn normalize_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut r = a.rem_euclid(two_pi);
+    if r > std::f64::consts::PI {
+        r -= two_pi;
+    }
+    r
+}
+
+/// The axis of the vision frame from which its headings are measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingZero {
+    /// Heading 0 points along +x (the REP 103 convention).
+    PlusX,
+    /// Heading 0 points along +y (the Spanagel vision model: 0 looks down the hall).
+    PlusY,
+}
+
+impl HeadingZero {
+    fn offset(self) -> f64 {
+        match self {
+            HeadingZero::PlusX => 0.0,
+            HeadingZero::PlusY => std::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
+/// How a world's vision frame maps into the robot's global frame, as declared
+/// in the world file:
+/// `robot_xy = rotate(vision_xy, rotation_deg) + translation` (in the world's
+/// units, then scaled to metres), and robot heading = vision heading measured
+/// from `heading_zero`, plus `rotation_deg`. All angles counter-clockwise.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameTransform {
+    /// Rotation of the vision axes into the robot axes, degrees, counter-clockwise.
+    pub rotation_deg: f64,
+    /// Where the vision origin lies in the robot frame, in the world's units.
+    pub translation: (f64, f64),
+    /// The vision-frame axis from which vision headings are measured.
+    pub heading_zero: HeadingZero,
+}
+
+impl FrameTransform {
+    pub const IDENTITY: FrameTransform =
+        FrameTransform { rotation_deg: 0.0, translation: (0.0, 0.0), heading_zero: HeadingZero::PlusX };
+}
+
+/// A pose in a world's vision frame: world units, heading in degrees measured
+/// counter-clockwise from the world's `heading_zero` axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VisionPose {
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+/// A world's vision frame: its declared transform and its units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VisionFrame {
+    pub transform: FrameTransform,
+    pub units: Units,
+}
+
+impl VisionFrame {
+    /// The vision frame's origin and axes as a configuration in the robot frame (metres).
+    fn origin_in_robot(&self) -> Pose2 {
+        let m = self.units.metres();
+        Pose2 {
+            x: self.transform.translation.0 * m,
+            y: self.transform.translation.1 * m,
+            theta: self.transform.rotation_deg.to_radians(),
+        }
+    }
+
+    /// Vision pose (world units, degrees) -> robot global pose (metres, radians).
+    pub fn vision_to_robot(&self, v: VisionPose) -> Pose2 {
+        let m = self.units.metres();
+        // The vision pose as a configuration of the vision frame's own (x-zero) axes.
+        let local = Pose2 {
+            x: v.x * m,
+            y: v.y * m,
+            theta: v.theta_deg.to_radians() + self.transform.heading_zero.offset(),
+        };
+        self.origin_in_robot().compose(&local)
+    }
+
+    /// Robot global pose (metres, radians) -> vision pose (world units, degrees).
+    pub fn robot_to_vision(&self, r: Pose2) -> VisionPose {
+        let m = self.units.metres();
+        let local = self.origin_in_robot().inverse().compose(&r);
+        VisionPose {
+            x: local.x / m,
+            y: local.y / m,
+            theta_deg: normalize_angle(local.theta - self.transform.heading_zero.offset()).to_degrees(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spanagel() -> VisionFrame {
+        VisionFrame {
+            transform: FrameTransform {
+                rotation_deg: -90.0,
+                translation: (0.0, 98.0),
+                heading_zero: HeadingZero::PlusY,
+            },
+            units: Units::Inch,
+        }
+    }
+
+    #[test]
+    fn spanagel_matches_thesis_formula() {
+        // Thesis IV.A.3: (x1, y1, theta1) -> (y1, w - x1, theta1), w = 98.0 in.
+        let f = spanagel();
+        let r = f.vision_to_robot(VisionPose { x: 49.0, y: 1000.0, theta_deg: 10.0 });
+        assert!((r.x - 1000.0 * 0.0254).abs() < 1e-12);
+        assert!((r.y - (98.0 - 49.0) * 0.0254).abs() < 1e-12);
+        assert!((r.theta_deg() - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn compose_example() {
+        let q0 = Pose2::from_deg(1.0, 2.0, 90.0);
+        let q1 = Pose2::from_deg(1.0, 0.0, 0.0);
+        let q = q0.compose(&q1);
+        assert!((q.x - 1.0).abs() < 1e-12 && (q.y - 3.0).abs() < 1e-12);
+        assert!((q.theta_deg() - 90.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,146 @@
+//! Every constant of the pipeline, named for what it means (`thresholds/*.ron`
+//! under `cameras/`, kind `Thresholds`). The Yamabico profile holds the
+//! thesis's values; where the thesis's code is lost (its edge-extraction
+//! source is missing from the appendix) the value is ours and says so.
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::Issue;
+
+/// A thresholds file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Thresholds", deny_unknown_fields)]
+pub struct Thresholds {
+    pub name: String,
+    pub edges: EdgeThresholds,
+    pub model_lines: ModelLineThresholds,
+    pub matching: MatchThresholds,
+    pub obstacles: ObstacleThresholds,
+    pub avoidance: AvoidanceThresholds,
+}
+
+/// Edge regions and line fitting (thesis IV.B, criteria C1-C5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeThresholds {
+    /// C1: minimum Sobel gradient magnitude of an edge pixel, in grey levels
+    /// (0..255 image, unnormalised 3x3 Sobel; a clean step of s levels gives 4 s).
+    pub gradient_magnitude_min: f64,
+    /// C2: largest gradient-direction difference between neighbouring pixels of one region, degrees.
+    pub direction_difference_max_deg: f64,
+    /// C3: largest thickness rho = minor / major axis of the region's equivalent ellipse.
+    pub thickness_max: f64,
+    /// C4: fewest pixels in a region that becomes a line.
+    pub pixels_min: u32,
+    /// C5: shortest line, pixels.
+    pub length_min_px: f64,
+}
+
+/// Post-processing of projected model lines (thesis V.A.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelLineThresholds {
+    /// Model lines shorter than this are dropped, pixels.
+    pub length_min_px: f64,
+    /// Horizontal segments whose rows differ by less than this merge, pixels.
+    pub merge_row_limit_px: f64,
+    /// ... when the next segment starts no more than this far past the end of the first
+    /// (the thesis's `xlimit`, negative: a gap of up to 2 px), pixels.
+    pub merge_gap_limit_px: f64,
+}
+
+/// Elimination of image lines the model explains (thesis V.A.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchThresholds {
+    /// pixdiff: largest distance between an image line and the model line it matches, pixels.
+    pub match_distance_px: f64,
+    /// An image line within this angle of vertical is vertical, degrees.
+    pub vertical_tolerance_deg: f64,
+    /// An image line within this angle of horizontal is horizontal, degrees.
+    pub horizontal_tolerance_deg: f64,
+    /// A diagonal image line matches a model diagonal within this angle, degrees.
+    pub diagonal_tolerance_deg: f64,
+    /// Image lines this close to the left or right image border are dropped, pixels.
+    pub side_margin_px: f64,
+    /// Image lines this close to the bottom border are dropped, pixels.
+    pub bottom_margin_px: f64,
+}
+
+/// Obstacle isolation and measurement (thesis V.A.3, V.B).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleThresholds {
+    /// The robot's height, metres: lines wholly above what this height can
+    /// reach in the image are kept but marked "not an obstacle". The thesis
+    /// used image row 250 (from the bottom), about where the camera's own
+    /// height (the top of the robot) projects.
+    pub robot_height_m: f64,
+    /// A bottom or top line must reach within this distance of both sides, pixels.
+    pub side_tolerance_px: f64,
+    /// The top line must lie at least this far above the bottom line, pixels.
+    pub top_gap_min_px: f64,
+    /// The right side must lie at least this far right of the left side, pixels.
+    pub side_separation_min_px: f64,
+    /// Obstacles farther than this are reported but flagged untrusted, metres.
+    pub max_trusted_range_m: f64,
+}
+
+/// Avoidance (thesis VI).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AvoidanceThresholds {
+    /// L: the least lateral clearance between the robot's path and an obstacle, metres.
+    pub clearance_m: f64,
+}
+
+impl Thresholds {
+    /// Check every value lies in its meaningful range.
+    pub fn validate(&self) -> Vec<Issue> {
+        let mut out = Vec::new();
+        let e = &self.edges;
+        // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
+        range(&mut out, "edges.gradient_magnitude_min", e.gradient_magnitude_min, 0.0, 1442.5, false, "grey levels (0..1442)");
+        range(&mut out, "edges.direction_difference_max_deg", e.direction_difference_max_deg, 0.0, 180.0, false, "degrees (0..180]");
+        range(&mut out, "edges.thickness_max", e.thickness_max, 0.0, 1.0, false, "a ratio (0..1]");
+        range(&mut out, "edges.pixels_min", e.pixels_min as f64, 2.0, 1.0e7, true, "pixels (at least 2)");
+        range(&mut out, "edges.length_min_px", e.length_min_px, 0.0, 1.0e5, false, "pixels (> 0)");
+        let m = &self.model_lines;
+        range(&mut out, "model_lines.length_min_px", m.length_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(&mut out, "model_lines.merge_row_limit_px", m.merge_row_limit_px, 0.0, 100.0, true, "pixels [0..100]");
+        range(&mut out, "model_lines.merge_gap_limit_px", m.merge_gap_limit_px, -100.0, 100.0, true, "pixels [-100..100]");
+        let t = &self.matching;
+        range(&mut out, "matching.match_distance_px", t.match_distance_px, 0.0, 1000.0, false, "pixels (> 0)");
+        for (p, v) in [
+            ("matching.vertical_tolerance_deg", t.vertical_tolerance_deg),
+            ("matching.horizontal_tolerance_deg", t.horizontal_tolerance_deg),
+            ("matching.diagonal_tolerance_deg", t.diagonal_tolerance_deg),
+        ] {
+            range(&mut out, p, v, 0.0, 45.0, false, "degrees (0..45)");
+        }
+        range(&mut out, "matching.side_margin_px", t.side_margin_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(&mut out, "matching.bottom_margin_px", t.bottom_margin_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        let o = &self.obstacles;
+        range(&mut out, "obstacles.robot_height_m", o.robot_height_m, 0.0, 100.0, false, "metres (0..100)");
+        range(&mut out, "obstacles.side_tolerance_px", o.side_tolerance_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(&mut out, "obstacles.top_gap_min_px", o.top_gap_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(&mut out, "obstacles.side_separation_min_px", o.side_separation_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(&mut out, "obstacles.max_trusted_range_m", o.max_trusted_range_m, 0.0, 1.0e4, false, "metres (> 0)");
+        range(&mut out, "avoidance.clearance_m", self.avoidance.clearance_m, 0.0, 100.0, true, "metres [0..100]");
+        out
+    }
+}
+
+/// Require `lo < v` (or `lo <= v` when `lo_inclusive`) and `v <= hi`.
+#[allow(clippy::too_many_arguments)]
+fn range(out: &mut Vec<Issue>, path: &str, v: f64, lo: f64, hi: f64, lo_inclusive: bool, what: &str) {
+    let lo_ok = if lo_inclusive { v >= lo } else { v > lo };
+    if !(v.is_finite() && lo_ok && v <= hi) {
+        let name = path.rsplit('.').next().unwrap_or(path);
+        out.push(
+            Issue::error("thresholds::out_of_range", format!("`{name}` = {v} is outside its meaningful range"))
+                .at(path, format!("expected {what}"))
+                .help(format!("`{name}` is in {what}")),
+        );
+    }
+}

@@ -1,0 +1,105 @@
+//! `modelsight validate`: tell each file's kind, check its syntax and meaning,
+//! and report every problem with its place.
+
+use std::path::Path;
+
+use crate::camera::{self, CameraFile};
+use crate::config::{Diagnostic, Document, FileKind, Issue, LoadError, Severity};
+use crate::thresholds::Thresholds;
+use crate::world::{self, World};
+
+/// The outcome for one file.
+#[derive(Debug, Clone)]
+pub struct FileReport {
+    pub file: String,
+    pub kind: Option<FileKind>,
+    /// Errors first, then warnings.
+    pub diagnostics: Vec<Diagnostic>,
+    /// One line describing a file that has no errors.
+    pub summary: Option<String>,
+}
+
+impl FileReport {
+    pub fn errors(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count()
+    }
+
+    pub fn warnings(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.severity == Severity::Warning).count()
+    }
+}
+
+/// Validate one file on disk.
+pub fn validate_path(path: &Path) -> FileReport {
+    let doc = match Document::read(path) {
+        Ok(d) => d,
+        Err(e) => {
+            let file = path.display().to_string();
+            let (code, help) = match &e {
+                LoadError::NotUtf8 { .. } => ("io::not_utf8", "RON files are UTF-8 text"),
+                _ => ("io::read", "check the path and permissions"),
+            };
+            let d = Diagnostic::whole_file(&file, Issue::error(code, e.to_string()).help(help));
+            return FileReport { file, kind: None, diagnostics: vec![d], summary: None };
+        }
+    };
+    validate_document(&doc, path.parent().unwrap_or(Path::new(".")))
+}
+
+/// Validate a document already read; `base` resolves relative paths inside it.
+pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
+    let kind = doc.kind();
+    let (issues, summary): (Vec<Issue>, Option<String>) = match kind {
+        None => (
+            vec![Issue::error("validate::unknown_kind", "cannot tell what kind of file this is")
+                .at_span((0, doc.text.len().min(1)), "expected `World(`, `Camera(` or `Thresholds(` here")
+                .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`")],
+            None,
+        ),
+        Some(FileKind::World) => match world::check_document(doc) {
+            Err(i) => (vec![i], None),
+            Ok((file, issues)) => {
+                let summary = if issues.iter().any(Issue::is_error) {
+                    None
+                } else {
+                    let info = World::build(&file).info();
+                    let c = &info.counts;
+                    Some(format!(
+                        "world `{}`: {} polyhedra, {} polygons, {} vertices, {} vertical edges, {} ceiling links, {} instances ({})",
+                        info.name, c.polyhedra, c.polygons, c.vertices, c.vertical_edges, c.ceilings, c.instances, info.units
+                    ))
+                };
+                (issues, summary)
+            }
+        },
+        Some(FileKind::Camera) => match doc.parse::<CameraFile>() {
+            Err(i) => (vec![i], None),
+            Ok(file) => {
+                let (cam, issues) = camera::build(&file, base);
+                let summary = cam.filter(|_| !issues.iter().any(Issue::is_error)).map(|c| {
+                    format!(
+                        "camera `{}`: {} x {} px, f = {:.1} px, {:.4} m high, tilted {:.2} deg down",
+                        c.name,
+                        c.width,
+                        c.height,
+                        c.fx,
+                        c.height_m,
+                        c.tilt_down.to_degrees()
+                    )
+                });
+                (issues, summary)
+            }
+        },
+        Some(FileKind::Thresholds) => match doc.parse::<Thresholds>() {
+            Err(i) => (vec![i], None),
+            Ok(t) => {
+                let issues = t.validate();
+                let summary = (!issues.iter().any(Issue::is_error)).then(|| format!("thresholds `{}`: every value in range", t.name));
+                (issues, summary)
+            }
+        },
+    };
+    let mut diagnostics = doc.locate(issues);
+    diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
+    FileReport { file: doc.file.clone(), kind, diagnostics, summary }
+}

@@ -1,0 +1,255 @@
+//! The world model ("2-D+", thesis chapter IV.A): polyhedra of horizontal
+//! polygons joined by vertical edges, placed by instances.
+//!
+//! [`schema`] is the file format; [`validate`] checks it; [`World`] is the
+//! expanded, checked model in SI units that the model view consumes;
+//! [`legacy`] imports the thesis's C construction files.
+
+pub mod geometry;
+pub mod legacy;
+pub mod schema;
+pub mod validate;
+
+use std::path::Path;
+
+use nalgebra::{Point3, Vector2};
+use serde::Serialize;
+
+use crate::config::{Diagnostic, Document, Issue, LoadError};
+use crate::frames::VisionFrame;
+use crate::units::Units;
+use schema::{PolyhedronSpec, Role, VertexRef, WorldFile};
+
+/// A checked world in metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    pub name: String,
+    /// The units the file was written in (for reporting back in them).
+    pub units: Units,
+    pub frame: VisionFrame,
+    pub polyhedra: Vec<PolyhedronModel>,
+    pub instances: Vec<InstanceModel>,
+}
+
+/// A polyhedron after prism shorthands are expanded; lengths in metres, local frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolyhedronModel {
+    pub class: String,
+    pub fixed: bool,
+    pub obstacle: bool,
+    pub polygons: Vec<PolygonModel>,
+    /// `(lower, upper)` as (polygon index, vertex index).
+    pub vertical_edges: Vec<((usize, usize), (usize, usize))>,
+    /// `(floor polygon index, ceiling polygon index)`.
+    pub ceilings: Vec<(usize, usize)>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolygonModel {
+    pub id: String,
+    pub z: f64,
+    pub role: Role,
+    pub convex: bool,
+    pub vertices: Vec<[f64; 2]>,
+}
+
+/// One placement: `world = position + R(rotation) (local - pivot)`, rotation counter-clockwise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InstanceModel {
+    pub name: String,
+    /// Index into [`World::polyhedra`].
+    pub class: usize,
+    pub position: [f64; 3],
+    pub pivot: [f64; 2],
+    pub rotation: f64,
+}
+
+impl InstanceModel {
+    /// A local point of the instanced polyhedron in the world's vision frame (metres).
+    pub fn place(&self, local: [f64; 2], z: f64) -> Point3<f64> {
+        let (s, c) = self.rotation.sin_cos();
+        let d = Vector2::new(local[0] - self.pivot[0], local[1] - self.pivot[1]);
+        Point3::new(
+            self.position[0] + c * d.x - s * d.y,
+            self.position[1] + s * d.x + c * d.y,
+            self.position[2] + z,
+        )
+    }
+}
+
+/// Counts of `world info`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Counts {
+    pub polyhedra: usize,
+    pub polygons: usize,
+    pub vertices: usize,
+    pub vertical_edges: usize,
+    pub ceilings: usize,
+    pub instances: usize,
+}
+
+/// Axis-aligned bounding box in the file's units.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct BBox {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// `world info` as JSON.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct WorldInfo {
+    pub name: String,
+    pub units: Units,
+    pub counts: Counts,
+    pub bbox: Option<BBox>,
+    pub classes: std::collections::BTreeMap<String, usize>,
+}
+
+impl World {
+    /// Parse, validate and build a world from `path`. Warnings do not fail the
+    /// load; they are returned alongside.
+    pub fn load(path: &Path) -> Result<(World, Vec<Diagnostic>), LoadError> {
+        World::from_document(&Document::read(path)?)
+    }
+
+    /// Parse, validate and build from a document already read.
+    pub fn from_document(doc: &Document) -> Result<(World, Vec<Diagnostic>), LoadError> {
+        let (file, issues) = match check_document(doc) {
+            Ok(v) => v,
+            Err(issue) => {
+                return Err(LoadError::Invalid { file: doc.file.clone(), diagnostics: doc.locate(vec![issue]) });
+            }
+        };
+        let mut diags = doc.locate(issues);
+        diags.sort_by_key(|d| d.severity);
+        if diags.iter().any(|d| d.severity == crate::config::Severity::Error) {
+            return Err(LoadError::Invalid { file: doc.file.clone(), diagnostics: diags });
+        }
+        Ok((World::build(&file), diags))
+    }
+
+    /// Expand a *valid* file into the model (call [`validate::validate`] first).
+    pub fn build(f: &WorldFile) -> World {
+        let m = f.units.metres();
+        let polyhedra: Vec<PolyhedronModel> = f.polyhedra.iter().map(|p| expand(p, m)).collect();
+        let instances = f
+            .instances
+            .iter()
+            .filter_map(|i| {
+                let class = polyhedra.iter().position(|p| p.class == i.class)?;
+                Some(InstanceModel {
+                    name: i.name.clone(),
+                    class,
+                    position: [i.position.0 * m, i.position.1 * m, i.position.2 * m],
+                    pivot: [i.pivot.0 * m, i.pivot.1 * m],
+                    rotation: i.rotation_deg.to_radians(),
+                })
+            })
+            .collect();
+        World {
+            name: f.name.clone(),
+            units: f.units,
+            frame: VisionFrame { transform: f.vision_to_robot, units: f.units },
+            polyhedra,
+            instances,
+        }
+    }
+
+    /// Counts, bounding box (of all instanced geometry, in file units) and classes.
+    pub fn info(&self) -> WorldInfo {
+        let counts = Counts {
+            polyhedra: self.polyhedra.len(),
+            polygons: self.polyhedra.iter().map(|p| p.polygons.len()).sum(),
+            vertices: self.polyhedra.iter().flat_map(|p| &p.polygons).map(|g| g.vertices.len()).sum(),
+            vertical_edges: self.polyhedra.iter().map(|p| p.vertical_edges.len()).sum(),
+            ceilings: self.polyhedra.iter().map(|p| p.ceilings.len()).sum(),
+            instances: self.instances.len(),
+        };
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for inst in &self.instances {
+            for g in &self.polyhedra[inst.class].polygons {
+                for v in &g.vertices {
+                    let p = inst.place(*v, g.z);
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(p[k]);
+                        hi[k] = hi[k].max(p[k]);
+                    }
+                }
+            }
+        }
+        let back = 1.0 / self.units.metres();
+        let bbox = lo[0].is_finite().then(|| BBox { min: lo.map(|v| round6(v * back)), max: hi.map(|v| round6(v * back)) });
+        let mut classes = std::collections::BTreeMap::new();
+        for p in &self.polyhedra {
+            classes.insert(p.class.clone(), 0);
+        }
+        for i in &self.instances {
+            *classes.entry(self.polyhedra[i.class].class.clone()).or_insert(0) += 1;
+        }
+        WorldInfo { name: self.name.clone(), units: self.units, counts, bbox, classes }
+    }
+}
+
+fn round6(v: f64) -> f64 {
+    let r = (v * 1e6).round() / 1e6;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+/// Parse and validate a world document: the file, and every finding; or the
+/// syntax/type error that stopped parsing.
+pub fn check_document(doc: &Document) -> Result<(WorldFile, Vec<Issue>), Issue> {
+    let file: WorldFile = doc.parse()?;
+    let issues = validate::validate(&file);
+    Ok((file, issues))
+}
+
+fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
+    match p {
+        PolyhedronSpec::Prism(pr) => {
+            let verts: Vec<[f64; 2]> = pr.outline.iter().map(|v| [v.x * m, v.y * m]).collect();
+            let convex = geometry::is_convex(&verts, 1e-12);
+            let n = verts.len();
+            PolyhedronModel {
+                class: pr.class.clone(),
+                fixed: pr.fixed,
+                obstacle: pr.obstacle,
+                polygons: vec![
+                    PolygonModel { id: "bottom".into(), z: pr.bottom * m, role: Role::Floor, convex, vertices: verts.clone() },
+                    PolygonModel { id: "top".into(), z: pr.top * m, role: Role::Ceiling, convex, vertices: verts },
+                ],
+                vertical_edges: (0..n).map(|i| ((0, i), (1, i))).collect(),
+                ceilings: vec![(0, 1)],
+            }
+        }
+        PolyhedronSpec::Polyhedron(ph) => {
+            let find = |r: &VertexRef| -> Option<(usize, usize)> {
+                match r {
+                    VertexRef::Name(n) => ph.polygons.iter().enumerate().find_map(|(gi, g)| {
+                        g.vertices.iter().position(|v| v.name.as_deref() == Some(n)).map(|vi| (gi, vi))
+                    }),
+                    VertexRef::Index(id, i) => ph.polygons.iter().position(|g| &g.id == id).map(|gi| (gi, *i)),
+                }
+            };
+            let idx = |id: &str| ph.polygons.iter().position(|g| g.id == id);
+            PolyhedronModel {
+                class: ph.class.clone(),
+                fixed: ph.fixed,
+                obstacle: ph.obstacle,
+                polygons: ph
+                    .polygons
+                    .iter()
+                    .map(|g| PolygonModel {
+                        id: g.id.clone(),
+                        z: g.z * m,
+                        role: g.role,
+                        convex: g.convex,
+                        vertices: g.vertices.iter().map(|v| [v.x * m, v.y * m]).collect(),
+                    })
+                    .collect(),
+                vertical_edges: ph.vertical_edges.iter().filter_map(|(a, b)| Some((find(a)?, find(b)?))).collect(),
+                ceilings: ph.ceilings.iter().filter_map(|(f, c)| Some((idx(f)?, idx(c)?))).collect(),
+            }
+        }
+    }
+}
