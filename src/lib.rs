@@ -13,3 +13,5 @@ pub mod units;
 pub mod validate;
 pub mod world;
 pub mod output;
+pub mod view;
+pub mod vision;

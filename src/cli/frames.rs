@@ -132,7 +132,26 @@ fn each_line(args: &[String], n: usize, mut f: impl FnMut(&[f64])) -> ExitCode {
     if bad > 0 { ExitCode::from(super::EXIT_INVALID) } else { ExitCode::SUCCESS }
 }
 
+/// Poses may start with `-` (negative x), so the pose list accepts hyphens and
+/// would swallow options written after it: refuse those with a clear message.
+fn options_first(poses: &[String]) -> miette::Result<()> {
+    match poses.iter().find(|p| p.starts_with("--")) {
+        Some(p) => Err(miette::miette!(
+            code = "usage::option_after_poses",
+            help = "write options before the poses, e.g. `modelsight frames vision-to-robot --world W --json 49,100,0`",
+            "`{p}` comes after the poses, where it is read as a pose"
+        )),
+        None => Ok(()),
+    }
+}
+
 pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
+    match &c {
+        FramesCommand::VisionToRobot { poses, .. }
+        | FramesCommand::RobotToVision { poses, .. }
+        | FramesCommand::Compose { poses, .. }
+        | FramesCommand::Inverse { poses, .. } => options_first(poses)?,
+    }
     Ok(match c {
         FramesCommand::VisionToRobot { common, poses } => {
             let (world, _) = World::load(&common.world)?;

@@ -35,6 +35,7 @@ pub enum Command {
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
 pub const EXIT_INVALID: u8 = 1;
+pub const EXIT_USAGE: u8 = 2;
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
@@ -48,7 +49,8 @@ pub fn run(cli: Cli) -> ExitCode {
         Ok(code) => code,
         Err(report) => {
             eprint!("{}", modelsight::output::render(report.as_ref()));
-            ExitCode::from(EXIT_INVALID)
+            let usage = report.code().is_some_and(|c| c.to_string().starts_with("usage::"));
+            ExitCode::from(if usage { EXIT_USAGE } else { EXIT_INVALID })
         }
     }
 }
