@@ -1,0 +1,30 @@
+//! Loading and validating the Spanagel world (issue 2 target: under 5 ms).
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use modelsight::config::Document;
+use modelsight::world::{World, check_document, schema::WorldFile};
+
+fn bench(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/spanagel-5th.ron");
+    let text = std::fs::read_to_string(&path).expect("worlds/spanagel-5th.ron");
+
+    c.bench_function("spanagel/read+parse+validate+build", |b| {
+        b.iter(|| World::load(black_box(&path)).map(|(w, _)| w.instances.len()))
+    });
+    c.bench_function("spanagel/parse only", |b| {
+        b.iter(|| modelsight::config::ron_options().from_str::<WorldFile>(black_box(&text)).map(|w| w.polyhedra.len()))
+    });
+    c.bench_function("spanagel/span index", |b| {
+        b.iter(|| Document::from_text("spanagel-5th.ron", black_box(text.clone())))
+    });
+    let doc = Document::from_text("spanagel-5th.ron", text.clone());
+    c.bench_function("spanagel/parse+validate (validate command)", |b| {
+        b.iter(|| check_document(black_box(&doc)).map(|(_, i)| i.len()))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
