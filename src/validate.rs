@@ -52,7 +52,7 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
     let (issues, summary): (Vec<Issue>, Option<String>) = match kind {
         None => (
             vec![Issue::error("validate::unknown_kind", "cannot tell what kind of file this is")
-                .at_span((0, doc.text.len().min(1)), "expected `World(`, `Camera(` or `Thresholds(` here")
+                .at_span(first_word(doc), "expected `World(`, `Camera(` or `Thresholds(` here")
                 .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`")],
             None,
         ),
@@ -102,4 +102,14 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
     let mut diagnostics = doc.locate(issues);
     diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
     FileReport { file: doc.file.clone(), kind, diagnostics, summary }
+}
+
+/// The span of the document's first word (after any leading comments), where
+/// its kind should be named; the first character when there is no word.
+fn first_word(doc: &Document) -> (usize, usize) {
+    let start = doc.index.lookup("").map_or(0, |s| s.0).min(doc.text.len());
+    let rest = doc.text.get(start..).unwrap_or_default();
+    let word = rest.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(rest.len());
+    let len = if word > 0 { word } else { rest.chars().next().map_or(0, char::len_utf8) };
+    (start, start + len)
 }

@@ -271,11 +271,13 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
                         .at(format!("{ep}[{k}]"), if k == 0 { "lower end" } else { "upper end" });
                     issue = match r {
                         VertexRef::Name(n) => {
-                            let cands: Vec<&str> = names.keys().copied().collect();
+                            let mut cands: Vec<&str> = names.keys().copied().collect();
+                            cands.sort_unstable(); // HashMap order varies between runs
                             issue.help(crate::config::suggest(n, &cands, "vertex name"))
                         }
                         VertexRef::Index(id, _) if !ids.contains_key(id.as_str()) => {
-                            let cands: Vec<&str> = ids.keys().copied().collect();
+                            let mut cands: Vec<&str> = ids.keys().copied().collect();
+                            cands.sort_unstable();
                             issue.help(crate::config::suggest(id, &cands, "polygon id"))
                         }
                         _ => issue.help("vertex indices count from 0"),
@@ -335,7 +337,8 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
         let find = |id: &str, k: usize, out: &mut Vec<Issue>| -> Option<usize> {
             let r = ids.get(id).copied();
             if r.is_none() {
-                let cands: Vec<&str> = ids.keys().copied().collect();
+                let mut cands: Vec<&str> = ids.keys().copied().collect();
+                cands.sort_unstable();
                 out.push(
                     Issue::error("world::ceiling_unknown_polygon", format!("ceiling association names polygon `{id}`, which does not exist"))
                         .at(format!("{cp}[{k}]"), "unknown polygon")
@@ -386,7 +389,8 @@ fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out
         match classes.get(inst.class.as_str()) {
             Some(&pi) => used[pi] = true,
             None => {
-                let cands: Vec<&str> = classes.keys().copied().collect();
+                let mut cands: Vec<&str> = classes.keys().copied().collect();
+                cands.sort_unstable();
                 out.push(
                     Issue::error("world::unknown_class", format!("instance `{}` is of class `{}`, which no polyhedron defines", inst.name, inst.class))
                         .at(format!("{ip}.class"), "unknown class")
