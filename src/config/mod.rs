@@ -146,7 +146,11 @@ fn first_identifier(text: &str) -> Option<&str> {
 /// Turn ron's error into an issue at its span, with a helpful hint.
 fn ron_issue(text: &str, e: ron::error::SpannedError) -> Issue {
     use ron::error::Error as E;
-    let start = diagnostic::offset_of(text, e.span.start.line, e.span.start.col);
+    let mut start = diagnostic::offset_of(text, e.span.start.line, e.span.start.col);
+    // ron places an out-of-range integer after its sign (`-15` at `15`): include the sign.
+    if matches!(e.code, E::IntegerOutOfBounds) && start > 0 && matches!(text.as_bytes().get(start - 1), Some(b'-' | b'+')) {
+        start -= 1;
+    }
     let mut end = diagnostic::offset_of(text, e.span.end.line, e.span.end.col);
     if end <= start {
         end = next_token_end(text, start);
