@@ -168,9 +168,23 @@ fn ron_issue(text: &str, e: ron::error::SpannedError) -> Issue {
         E::DuplicateStructField { field, .. } => {
             ("ron::duplicate_field", Some(format!("remove one of the `{field}` fields")))
         }
-        E::ExpectedStructName(_) | E::InvalidValueForType { .. } | E::ExpectedDifferentLength { .. } => {
-            ("ron::type", None)
-        }
+        // A value of the wrong kind where the format wants another: a type error.
+        E::ExpectedStructName(_)
+        | E::InvalidValueForType { .. }
+        | E::ExpectedDifferentLength { .. }
+        | E::ExpectedDifferentStructName { .. }
+        | E::ExpectedBoolean
+        | E::ExpectedFloat
+        | E::ExpectedInteger
+        | E::ExpectedString
+        | E::ExpectedChar
+        | E::ExpectedArray
+        | E::ExpectedMap
+        | E::ExpectedOption
+        | E::ExpectedUnit
+        | E::ExpectedStructLike
+        | E::ExpectedNamedStructLike(_)
+        | E::IntegerOutOfBounds => ("ron::type", None),
         E::Message(_) => ("ron::type", None),
         _ => ("ron::syntax", None),
     };
