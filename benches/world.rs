@@ -15,7 +15,11 @@ fn bench(c: &mut Criterion) {
         b.iter(|| World::load(black_box(&path)).map(|(w, _)| w.instances.len()))
     });
     c.bench_function("spanagel/parse only", |b| {
-        b.iter(|| modelsight::config::ron_options().from_str::<WorldFile>(black_box(&text)).map(|w| w.polyhedra.len()))
+        b.iter(|| {
+            modelsight::config::ron_options()
+                .from_str::<WorldFile>(black_box(&text))
+                .map(|w| w.polyhedra.len())
+        })
     });
     c.bench_function("spanagel/span index", |b| {
         b.iter(|| Document::from_text("spanagel-5th.ron", black_box(text.clone())))

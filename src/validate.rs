@@ -21,11 +21,17 @@ pub struct FileReport {
 
 impl FileReport {
     pub fn errors(&self) -> usize {
-        self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count()
+        self.diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count()
     }
 
     pub fn warnings(&self) -> usize {
-        self.diagnostics.iter().filter(|d| d.severity == Severity::Warning).count()
+        self.diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Warning)
+            .count()
     }
 }
 
@@ -40,7 +46,12 @@ pub fn validate_path(path: &Path) -> FileReport {
                 _ => ("io::read", "check the path and permissions"),
             };
             let d = Diagnostic::whole_file(&file, Issue::error(code, e.to_string()).help(help));
-            return FileReport { file, kind: None, diagnostics: vec![d], summary: None };
+            return FileReport {
+                file,
+                kind: None,
+                diagnostics: vec![d],
+                summary: None,
+            };
         }
     };
     validate_document(&doc, path.parent().unwrap_or(Path::new(".")))
@@ -101,7 +112,12 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
     };
     let mut diagnostics = doc.locate(issues);
     diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
-    FileReport { file: doc.file.clone(), kind, diagnostics, summary }
+    FileReport {
+        file: doc.file.clone(),
+        kind,
+        diagnostics,
+        summary,
+    }
 }
 
 /// The span of the document's first word (after any leading comments), where
@@ -109,7 +125,13 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
 fn first_word(doc: &Document) -> (usize, usize) {
     let start = doc.index.lookup("").map_or(0, |s| s.0).min(doc.text.len());
     let rest = doc.text.get(start..).unwrap_or_default();
-    let word = rest.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(rest.len());
-    let len = if word > 0 { word } else { rest.chars().next().map_or(0, char::len_utf8) };
+    let word = rest
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(rest.len());
+    let len = if word > 0 {
+        word
+    } else {
+        rest.chars().next().map_or(0, char::len_utf8)
+    };
     (start, start + len)
 }

@@ -6,14 +6,26 @@ use modelsight::validate::validate_document;
 
 #[test]
 fn readme_ron_examples_validate() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let blocks: Vec<&str> = readme.split("```ron\n").skip(1).filter_map(|b| b.split("```").next()).collect();
-    assert!(blocks.len() >= 3, "expected world, camera and thresholds examples");
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let blocks: Vec<&str> = readme
+        .split("```ron\n")
+        .skip(1)
+        .filter_map(|b| b.split("```").next())
+        .collect();
+    assert!(
+        blocks.len() >= 3,
+        "expected world, camera and thresholds examples"
+    );
     let mut kinds = Vec::new();
     for (i, b) in blocks.iter().enumerate() {
         let doc = Document::from_text(format!("README block {i}"), b.to_string());
         let r = validate_document(&doc, std::path::Path::new("."));
-        let msgs: Vec<_> = r.diagnostics.iter().map(|d| format!("{}:{} {} {}", d.line, d.column, d.code, d.message)).collect();
+        let msgs: Vec<_> = r
+            .diagnostics
+            .iter()
+            .map(|d| format!("{}:{} {} {}", d.line, d.column, d.code, d.message))
+            .collect();
         assert_eq!(r.errors(), 0, "README block {i} has errors: {msgs:#?}");
         kinds.push(r.kind.map(|k| k.name()));
     }
