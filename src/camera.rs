@@ -227,7 +227,24 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
     let m = f.units.metres();
     let mounting = match (&f.urdf, &f.mounting) {
         (Some(u), _) => match mounting_from_urdf(&base.join(&u.file), &u.link) {
-            Ok(mo) => Some(mo),
+            Ok(mo) => {
+                // The same limits as a written `mounting`, pointed at the link they came from.
+                if mo.tilt_down_deg.abs() > 45.0 {
+                    out.push(
+                        Issue::error("camera::tilt", format!("tilt {:.2} deg (from the URDF) is beyond +-45 deg", mo.tilt_down_deg))
+                            .at("urdf.link", "too steep")
+                            .help("the model view assumes a nearly level camera; check the joint pitches (positive looks down)"),
+                    );
+                }
+                if mo.height <= 0.0 {
+                    out.push(
+                        Issue::error("camera::height", format!("the URDF puts the camera {:.4} m high, not above the floor", mo.height))
+                            .at("urdf.link", "not above the floor")
+                            .help("range from the base row needs the camera above the floor; check the joint origins"),
+                    );
+                }
+                Some(mo)
+            }
             Err(e) => {
                 out.push(e);
                 None

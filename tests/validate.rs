@@ -280,6 +280,13 @@ fn camera_urdf_lacking_the_named_link() {
 }
 
 #[test]
+fn camera_tilt_from_a_urdf_beyond_45_degrees() {
+    // steep.urdf pitches 0.05 + 0.80 rad = 48.7 deg down.
+    let (d, _) = check("camera-urdf-tilt.ron", &[("camera::tilt", Error, "")]);
+    assert!(d[0].message.contains("48.70"), "{}", d[0].message);
+}
+
+#[test]
 fn camera_mounting_read_from_a_two_joint_urdf_chain() {
     // robot.urdf: base_link -(xyz 0.10 0 0.50, pitch 0.05)-> mast -(xyz 0.04 0.02 0.35, pitch 0.02)-> camera_link.
     // A pitch p about y maps (x, y, z) to (x cos p + z sin p, y, -x sin p + z cos p);
