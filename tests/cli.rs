@@ -32,7 +32,10 @@ fn marker(text: &str, tag: &str) -> (usize, usize) {
     let m = format!("/*@{tag}*/");
     let at = text.find(&m).unwrap() + m.len();
     let before = &text[..at];
-    (before.matches('\n').count() + 1, before.rsplit('\n').next().unwrap().chars().count() + 1)
+    (
+        before.matches('\n').count() + 1,
+        before.rsplit('\n').next().unwrap().chars().count() + 1,
+    )
 }
 
 fn read(rel: &str) -> String {
@@ -55,23 +58,39 @@ fn ron_files(dir: &str) -> Vec<String> {
 
 #[test]
 fn validate_exit_0_for_valid_files_and_files_with_only_warnings() {
-    for f in ["tests/data/valid/world.ron", "tests/data/broken/warn-unused-class.ron", "tests/data/broken/warn-stacked-instances.ron"] {
+    for f in [
+        "tests/data/valid/world.ron",
+        "tests/data/broken/warn-unused-class.ron",
+        "tests/data/broken/warn-stacked-instances.ron",
+    ] {
         let (code, stdout, _) = run(&["validate", f]);
         assert_eq!(code, 0, "{f}");
-        assert!(stdout.starts_with(&format!("ok   {f}: ")), "one summary line: {stdout}");
+        assert!(
+            stdout.starts_with(&format!("ok   {f}: ")),
+            "one summary line: {stdout}"
+        );
         assert_eq!(stdout.lines().count(), 1);
     }
 }
 
 #[test]
 fn validate_exit_1_for_any_error() {
-    for f in ["tests/data/broken/edge-downward.ron", "tests/data/broken/not-utf8.ron", "tests/data/broken/no-such-file.ron"] {
+    for f in [
+        "tests/data/broken/edge-downward.ron",
+        "tests/data/broken/not-utf8.ron",
+        "tests/data/broken/no-such-file.ron",
+    ] {
         let (code, stdout, _) = run(&["validate", f]);
         assert_eq!(code, 1, "{f}");
         assert!(stdout.starts_with(&format!("FAIL {f}: ")), "{stdout}");
     }
     // one bad file among good ones still fails, and every file is reported
-    let (code, stdout, _) = run(&["validate", "tests/data/valid/world.ron", "tests/data/broken/camera-tilt.ron", "cameras/yamabico-jvc.ron"]);
+    let (code, stdout, _) = run(&[
+        "validate",
+        "tests/data/valid/world.ron",
+        "tests/data/broken/camera-tilt.ron",
+        "cameras/yamabico-jvc.ron",
+    ]);
     assert_eq!(code, 1);
     assert_eq!(stdout.lines().count(), 3, "{stdout}");
 }
@@ -95,7 +114,10 @@ fn validate_exit_2_for_usage_errors() {
 
 #[test]
 fn validate_json_diagnostics() {
-    let files = ["tests/data/broken/several-problems.ron", "tests/data/broken/warn-reused-name.ron"];
+    let files = [
+        "tests/data/broken/several-problems.ron",
+        "tests/data/broken/warn-reused-name.ron",
+    ];
     let (code, stdout, _) = run(&["validate", "--format", "json", files[0], files[1]]);
     assert_eq!(code, 1);
     let v: Value = serde_json::from_str(&stdout).expect("stdout is JSON");
@@ -103,12 +125,32 @@ fn validate_json_diagnostics() {
     // several-problems.ron: 5 errors at markers @1..@5; warn-reused-name.ron: 1 warning at @.
     let text = read(files[0]);
     let expected: Vec<(&str, &str, (usize, usize), &str)> = vec![
-        (files[0], "world::too_few_vertices", marker(&text, "1"), "error"),
+        (
+            files[0],
+            "world::too_few_vertices",
+            marker(&text, "1"),
+            "error",
+        ),
         (files[0], "world::winding", marker(&text, "2"), "error"),
-        (files[0], "world::duplicate_edge", marker(&text, "3"), "error"),
-        (files[0], "world::unknown_class", marker(&text, "4"), "error"),
+        (
+            files[0],
+            "world::duplicate_edge",
+            marker(&text, "3"),
+            "error",
+        ),
+        (
+            files[0],
+            "world::unknown_class",
+            marker(&text, "4"),
+            "error",
+        ),
         (files[0], "world::non_finite", marker(&text, "5"), "error"),
-        (files[1], "world::instance_name_reused", marker(&read(files[1]), ""), "warning"),
+        (
+            files[1],
+            "world::instance_name_reused",
+            marker(&read(files[1]), ""),
+            "warning",
+        ),
     ];
     assert_eq!(all.len(), expected.len(), "{stdout}");
     for (file, code, (line, col), sev) in expected {
@@ -119,7 +161,10 @@ fn validate_json_diagnostics() {
         assert_eq!(d["line"].as_u64(), Some(line as u64), "{code}");
         assert_eq!(d["column"].as_u64(), Some(col as u64), "{code}");
         assert_eq!(d["severity"], sev, "{code}");
-        assert!(d["message"].as_str().is_some_and(|m| !m.is_empty()), "{code}");
+        assert!(
+            d["message"].as_str().is_some_and(|m| !m.is_empty()),
+            "{code}"
+        );
     }
 }
 
@@ -127,7 +172,10 @@ fn validate_json_diagnostics() {
 fn validate_json_for_a_valid_file_is_an_empty_array() {
     let (code, stdout, _) = run(&["validate", "--format", "json", "tests/data/valid/world.ron"]);
     assert_eq!(code, 0);
-    assert_eq!(serde_json::from_str::<Value>(&stdout).unwrap(), serde_json::json!([]));
+    assert_eq!(
+        serde_json::from_str::<Value>(&stdout).unwrap(),
+        serde_json::json!([])
+    );
 }
 
 #[test]
@@ -138,7 +186,10 @@ fn validate_human_output_shows_place_source_line_underline_and_help() {
     let (code, _, stderr) = run(&["validate", f]);
     assert_eq!(code, 1);
     assert!(stderr.contains("world::unknown_vertex"), "{stderr}");
-    assert!(stderr.contains(&format!("[{f}:{line}:{col}]")), "file:line:col header:\n{stderr}");
+    assert!(
+        stderr.contains(&format!("[{f}:{line}:{col}]")),
+        "file:line:col header:\n{stderr}"
+    );
     assert!(stderr.contains("help: did you mean `B4`?"), "{stderr}");
     // The source line is shown after its number and a gutter, and the next line
     // underlines it starting at the marked column.
@@ -151,8 +202,17 @@ fn validate_human_output_shows_place_source_line_underline_and_help() {
     let shown: Vec<char> = lines[k].chars().collect();
     let gutter = shown.len() - src.chars().count();
     let under: Vec<char> = lines[k + 1].chars().collect();
-    let first = under.iter().position(|c| matches!(c, '─' | '┬' | '^')).expect("an underline");
-    assert_eq!(first, gutter + col - 1, "underline starts at the column:\n{}\n{}", lines[k], lines[k + 1]);
+    let first = under
+        .iter()
+        .position(|c| matches!(c, '─' | '┬' | '^'))
+        .expect("an underline");
+    assert_eq!(
+        first,
+        gutter + col - 1,
+        "underline starts at the column:\n{}\n{}",
+        lines[k],
+        lines[k + 1]
+    );
 }
 
 #[test]
@@ -165,7 +225,12 @@ fn validate_passes_on_every_data_file_in_the_repo() {
     let (code, stdout, stderr) = run(&args);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     for f in &files {
-        assert!(stdout.lines().any(|l| l.starts_with(&format!("ok   {f}: "))), "{f}:\n{stdout}");
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with(&format!("ok   {f}: "))),
+            "{f}:\n{stdout}"
+        );
     }
 }
 
@@ -193,7 +258,8 @@ fn args_of<'a>(line: &'a str, f: &str) -> Vec<&'a str> {
 }
 
 fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("`{s}` is not a number"))
+    s.parse()
+        .unwrap_or_else(|_| panic!("`{s}` is not a number"))
 }
 
 #[test]
@@ -231,7 +297,11 @@ fn world_info_json_matches_the_legacy_source() {
             let r = rot.to_radians();
             for &(vx, vy, vz) in &verts[a[2]] {
                 let (lx, ly) = (vx - px, vy - py);
-                let p = [x + r.cos() * lx + r.sin() * ly, y + r.cos() * ly - r.sin() * lx, z + vz];
+                let p = [
+                    x + r.cos() * lx + r.sin() * ly,
+                    y + r.cos() * ly - r.sin() * lx,
+                    z + vz,
+                ];
                 for k in 0..3 {
                     lo[k] = lo[k].min(p[k]);
                     hi[k] = hi[k].max(p[k]);
@@ -254,16 +324,37 @@ fn world_info_json_matches_the_legacy_source() {
         ("ceilings", "add_ceiling"),
         ("instances", "add_instance"),
     ] {
-        assert_eq!(c[key].as_u64(), Some(count(f) as u64), "{key} vs {f}( in the legacy source");
+        assert_eq!(
+            c[key].as_u64(),
+            Some(count(f) as u64),
+            "{key} vs {f}( in the legacy source"
+        );
     }
     // The thesis's H1..H48.
     assert_eq!(c["polyhedra"], 48);
 
-    let bbox = |k: &str| -> Vec<f64> { v["bbox"][k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    let bbox = |k: &str| -> Vec<f64> {
+        v["bbox"][k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
     let (min, max) = (bbox("min"), bbox("max"));
     for k in 0..3 {
-        assert!((min[k] - lo[k]).abs() < 1e-6, "bbox min[{k}] {} vs {}", min[k], lo[k]);
-        assert!((max[k] - hi[k]).abs() < 1e-6, "bbox max[{k}] {} vs {}", max[k], hi[k]);
+        assert!(
+            (min[k] - lo[k]).abs() < 1e-6,
+            "bbox min[{k}] {} vs {}",
+            min[k],
+            lo[k]
+        );
+        assert!(
+            (max[k] - hi[k]).abs() < 1e-6,
+            "bbox max[{k}] {} vs {}",
+            max[k],
+            hi[k]
+        );
     }
     // What the thesis's hallway says: rooms reach x = -244.1 west and 449.9 east,
     // the hall starts at y = 0, and the room ceilings (144 in) are the highest,
@@ -271,13 +362,21 @@ fn world_info_json_matches_the_legacy_source() {
     assert_eq!((min[0], max[0]), (-244.1, 449.9));
     assert_eq!((min[1], min[2]), (0.0, 0.0));
     assert_eq!(max[2], 144.0);
-    let h1_heights: Vec<f64> = pg.values().filter(|(ph, _)| ph == "H1").map(|&(_, z)| z).collect();
+    let h1_heights: Vec<f64> = pg
+        .values()
+        .filter(|(ph, _)| ph == "H1")
+        .map(|&(_, z)| z)
+        .collect();
     for z in [102.0, 113.3, 144.0] {
         assert!(h1_heights.contains(&z), "H1 has a polygon at z = {z}");
     }
 
-    let got: BTreeMap<String, u64> =
-        v["classes"].as_object().unwrap().iter().map(|(k, n)| (k.clone(), n.as_u64().unwrap())).collect();
+    let got: BTreeMap<String, u64> = v["classes"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, n)| (k.clone(), n.as_u64().unwrap()))
+        .collect();
     assert_eq!(got, classes);
     assert_eq!(got["office_door"], 21);
     assert_eq!(got["light"], 8);
@@ -288,7 +387,12 @@ fn world_info_text_and_refusal_of_a_broken_world() {
     let (code, stdout, _) = run(&["world", "info", "tests/data/valid/world.ron"]);
     assert_eq!(code, 0);
     // 2 polyhedra; the prism expands to 2 polygons of 4 vertices; the block has 2 of 4.
-    assert!(stdout.contains("2 polyhedra, 4 polygons, 16 vertices, 8 vertical edges, 2 ceiling links, 2 instances"), "{stdout}");
+    assert!(
+        stdout.contains(
+            "2 polyhedra, 4 polygons, 16 vertices, 8 vertical edges, 2 ceiling links, 2 instances"
+        ),
+        "{stdout}"
+    );
     let (code, _, stderr) = run(&["world", "info", "tests/data/broken/edge-duplicate.ron"]);
     assert_eq!(code, 1);
     assert!(stderr.contains("world::duplicate_edge"), "{stderr}");
@@ -316,8 +420,15 @@ fn help_works_on_every_subcommand() {
         args.push("--help");
         let (code, stdout, stderr) = run(&args);
         assert_eq!(code, 0, "{args:?}: {stderr}");
-        let usage = ["modelsight"].into_iter().chain(path.iter().map(String::as_str)).collect::<Vec<_>>().join(" ");
-        assert!(stdout.contains(&format!("Usage: {usage}")), "{args:?}:\n{stdout}");
+        let usage = ["modelsight"]
+            .into_iter()
+            .chain(path.iter().map(String::as_str))
+            .collect::<Vec<_>>()
+            .join(" ");
+        assert!(
+            stdout.contains(&format!("Usage: {usage}")),
+            "{args:?}:\n{stdout}"
+        );
         for s in subcommands(&stdout) {
             let mut p = path.clone();
             p.push(s);
@@ -336,7 +447,9 @@ fn help_works_on_every_subcommand() {
         "camera range",
         "camera size",
     ] {
-        assert!(seen.iter().any(|s| s == want), "`{want} --help` was not reached; saw {seen:?}");
+        assert!(
+            seen.iter().any(|s| s == want),
+            "`{want} --help` was not reached; saw {seen:?}"
+        );
     }
 }
-

@@ -35,7 +35,9 @@ fn angle_diff_deg(a: f64, b: f64) -> f64 {
 }
 
 fn close_pose(a: Pose2, b: Pose2, tol: f64) -> bool {
-    (a.x - b.x).abs() <= tol && (a.y - b.y).abs() <= tol && angle_diff_deg(a.theta.to_degrees(), b.theta.to_degrees()).abs() <= 1e-9
+    (a.x - b.x).abs() <= tol
+        && (a.y - b.y).abs() <= tol
+        && angle_diff_deg(a.theta.to_degrees(), b.theta.to_degrees()).abs() <= 1e-9
 }
 
 /// The homogeneous matrix of a configuration: rotation by theta, then translation.
@@ -59,7 +61,8 @@ fn pose_of(m: [[f64; 3]; 3]) -> Pose2 {
 }
 
 fn pose() -> impl Strategy<Value = Pose2> {
-    (-1.0e4..1.0e4f64, -1.0e4..1.0e4f64, -720.0..720.0f64).prop_map(|(x, y, t)| Pose2::from_deg(x, y, t))
+    (-1.0e4..1.0e4f64, -1.0e4..1.0e4f64, -720.0..720.0f64)
+        .prop_map(|(x, y, t)| Pose2::from_deg(x, y, t))
 }
 
 fn units() -> impl Strategy<Value = Units> {
@@ -67,12 +70,25 @@ fn units() -> impl Strategy<Value = Units> {
 }
 
 fn transform() -> impl Strategy<Value = FrameTransform> {
-    (-360.0..360.0f64, -1.0e4..1.0e4f64, -1.0e4..1.0e4f64, prop_oneof![Just(HeadingZero::PlusX), Just(HeadingZero::PlusY)])
-        .prop_map(|(r, tx, ty, h)| FrameTransform { rotation_deg: r, translation: (tx, ty), heading_zero: h })
+    (
+        -360.0..360.0f64,
+        -1.0e4..1.0e4f64,
+        -1.0e4..1.0e4f64,
+        prop_oneof![Just(HeadingZero::PlusX), Just(HeadingZero::PlusY)],
+    )
+        .prop_map(|(r, tx, ty, h)| FrameTransform {
+            rotation_deg: r,
+            translation: (tx, ty),
+            heading_zero: h,
+        })
 }
 
 fn vision_pose() -> impl Strategy<Value = VisionPose> {
-    (-3.0e3..3.0e3f64, -3.0e3..3.0e3f64, -180.0..180.0f64).prop_map(|(x, y, t)| VisionPose { x, y, theta_deg: t })
+    (-3.0e3..3.0e3f64, -3.0e3..3.0e3f64, -180.0..180.0f64).prop_map(|(x, y, t)| VisionPose {
+        x,
+        y,
+        theta_deg: t,
+    })
 }
 
 #[test]
@@ -81,7 +97,10 @@ fn spanagel_world_declares_the_thesis_transform() {
     assert_eq!(f.units, Units::Inch);
     // (x1, y1, theta1) -> (y1, w - x1, theta1): a -90 deg turn, then (0, w).
     let t = f.transform;
-    assert_eq!((t.rotation_deg, t.translation, t.heading_zero), (-90.0, (0.0, W_IN), HeadingZero::PlusY));
+    assert_eq!(
+        (t.rotation_deg, t.translation, t.heading_zero),
+        (-90.0, (0.0, W_IN), HeadingZero::PlusY)
+    );
 }
 
 proptest! {
@@ -171,7 +190,11 @@ fn run(args: &[&str], stdin: Option<&str>) -> (i32, String, String) {
         c.write_stdin(s);
     }
     let o = c.output().unwrap();
-    (o.status.code().unwrap(), String::from_utf8(o.stdout).unwrap(), String::from_utf8(o.stderr).unwrap())
+    (
+        o.status.code().unwrap(),
+        String::from_utf8(o.stdout).unwrap(),
+        String::from_utf8(o.stderr).unwrap(),
+    )
 }
 
 fn json_pose(line: &str) -> (f64, f64, f64, String) {
@@ -180,12 +203,19 @@ fn json_pose(line: &str) -> (f64, f64, f64, String) {
     let mut keys: Vec<&String> = obj.keys().collect();
     keys.sort();
     assert_eq!(keys, ["theta_deg", "units", "x", "y"], "{line}");
-    (v["x"].as_f64().unwrap(), v["y"].as_f64().unwrap(), v["theta_deg"].as_f64().unwrap(), v["units"].as_str().unwrap().to_string())
+    (
+        v["x"].as_f64().unwrap(),
+        v["y"].as_f64().unwrap(),
+        v["theta_deg"].as_f64().unwrap(),
+        v["units"].as_str().unwrap().to_string(),
+    )
 }
 
 fn assert_near(got: (f64, f64, f64), want: (f64, f64, f64)) {
     assert!(
-        (got.0 - want.0).abs() < 1e-6 && (got.1 - want.1).abs() < 1e-6 && angle_diff_deg(got.2, want.2).abs() < 1e-6,
+        (got.0 - want.0).abs() < 1e-6
+            && (got.1 - want.1).abs() < 1e-6
+            && angle_diff_deg(got.2, want.2).abs() < 1e-6,
         "{got:?} vs {want:?}"
     );
 }
@@ -194,13 +224,35 @@ fn assert_near(got: (f64, f64, f64), want: (f64, f64, f64)) {
 fn cli_vision_to_robot_json_in_metres_and_cm() {
     // Hallway centre line x = 49 in, 1000 in down the hall, heading 10 deg.
     let want = (1000.0 * INCH, (W_IN - 49.0) * INCH, 10.0);
-    let (code, out, err) = run(&["frames", "vision-to-robot", "--world", SPANAGEL, "--json", "49,1000,10"], None);
+    let (code, out, err) = run(
+        &[
+            "frames",
+            "vision-to-robot",
+            "--world",
+            SPANAGEL,
+            "--json",
+            "49,1000,10",
+        ],
+        None,
+    );
     assert_eq!(code, 0, "{err}");
     let (x, y, t, u) = json_pose(out.trim());
     assert_near((x, y, t), want);
     assert_eq!(u, "m");
 
-    let (code, out, _) = run(&["frames", "vision-to-robot", "--world", SPANAGEL, "--json", "--units", "cm", "49,1000,10"], None);
+    let (code, out, _) = run(
+        &[
+            "frames",
+            "vision-to-robot",
+            "--world",
+            SPANAGEL,
+            "--json",
+            "--units",
+            "cm",
+            "49,1000,10",
+        ],
+        None,
+    );
     assert_eq!(code, 0);
     let (x, y, t, u) = json_pose(out.trim());
     assert_near((x, y, t), (want.0 * 100.0, want.1 * 100.0, want.2));
@@ -210,7 +262,19 @@ fn cli_vision_to_robot_json_in_metres_and_cm() {
 #[test]
 fn cli_robot_to_vision_inverts_the_thesis_formula() {
     // Robot (X, Y) = (y1, w - x1) in inches, so x1 = w - Y, y1 = X.
-    let (code, out, err) = run(&["frames", "robot-to-vision", "--world", SPANAGEL, "--json", "--units", "cm", "254,127,-30"], None);
+    let (code, out, err) = run(
+        &[
+            "frames",
+            "robot-to-vision",
+            "--world",
+            SPANAGEL,
+            "--json",
+            "--units",
+            "cm",
+            "254,127,-30",
+        ],
+        None,
+    );
     assert_eq!(code, 0, "{err}");
     let (x, y, t, u) = json_pose(out.trim());
     assert_near((x, y, t), (W_IN - 127.0 / 2.54, 254.0 / 2.54, -30.0));
@@ -240,10 +304,20 @@ fn cli_compose_and_inverse() {
 fn cli_stdin_csv_with_header_and_a_bad_line() {
     let input = "x,y,theta_deg\n49,1000,10\n1,2\n0,0,0\n";
     let bad_line = input.lines().position(|l| l == "1,2").unwrap() + 1;
-    let (code, out, err) = run(&["frames", "vision-to-robot", "--world", SPANAGEL, "--json"], Some(input));
+    let (code, out, err) = run(
+        &["frames", "vision-to-robot", "--world", SPANAGEL, "--json"],
+        Some(input),
+    );
     assert_eq!(code, 1, "a bad line makes the run fail");
-    assert!(err.contains(&format!("line {bad_line}")), "the bad line is named: {err}");
-    assert_eq!(err.lines().filter(|l| l.contains("error")).count(), 1, "{err}");
+    assert!(
+        err.contains(&format!("line {bad_line}")),
+        "the bad line is named: {err}"
+    );
+    assert_eq!(
+        err.lines().filter(|l| l.contains("error")).count(),
+        1,
+        "{err}"
+    );
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines.len(), 2, "the good lines are still printed: {out}");
     let (x, y, t, _) = json_pose(lines[0]);
@@ -254,9 +328,15 @@ fn cli_stdin_csv_with_header_and_a_bad_line() {
 
 #[test]
 fn cli_stdin_compose_takes_six_numbers_a_line() {
-    let (code, out, err) = run(&["frames", "compose"], Some("x0,y0,t0,x1,y1,t1\n1,2,90,1,0,0\n0,0,0,5,6,7\n"));
+    let (code, out, err) = run(
+        &["frames", "compose"],
+        Some("x0,y0,t0,x1,y1,t1\n1,2,90,1,0,0\n0,0,0,5,6,7\n"),
+    );
     assert_eq!(code, 0, "{err}");
-    let rows: Vec<Vec<f64>> = out.lines().map(|l| l.split(',').map(|s| s.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = out
+        .lines()
+        .map(|l| l.split(',').map(|s| s.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), 2);
     assert_near((rows[0][0], rows[0][1], rows[0][2]), (1.0, 3.0, 90.0));
     assert_near((rows[1][0], rows[1][1], rows[1][2]), (5.0, 6.0, 7.0));
@@ -267,7 +347,14 @@ fn cli_frames_usage_errors_exit_2() {
     for args in [
         &["frames", "vision-to-robot", "49,1000,10"][..], // no --world
         &["frames", "compose", "--units", "furlong", "1,2,3", "4,5,6"],
-        &["frames", "vision-to-robot", "--world", SPANAGEL, "49,1000,10", "--json"], // option after poses
+        &[
+            "frames",
+            "vision-to-robot",
+            "--world",
+            SPANAGEL,
+            "49,1000,10",
+            "--json",
+        ], // option after poses
     ] {
         let (code, _, err) = run(args, None);
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -22,11 +22,19 @@ const RON: &str = "worlds/spanagel-5th.ron";
 #[test]
 fn spanagel_import_reproduces_the_bundled_world_byte_for_byte() {
     let imp = import_c(&read(LEGACY), &ImportOptions::default());
-    let errors: Vec<_> = imp.issues.iter().filter(|i| i.severity == Severity::Error).collect();
+    let errors: Vec<_> = imp
+        .issues
+        .iter()
+        .filter(|i| i.severity == Severity::Error)
+        .collect();
     assert!(errors.is_empty(), "{errors:?}");
     let bundled = read(RON);
     if imp.ron != bundled {
-        let first = imp.ron.lines().zip(bundled.lines()).position(|(a, b)| a != b);
+        let first = imp
+            .ron
+            .lines()
+            .zip(bundled.lines())
+            .position(|(a, b)| a != b);
         panic!(
             "import differs from {RON} (first differing line {:?} of {} vs {})",
             first.map(|i| i + 1),
@@ -54,7 +62,10 @@ fn spanagel_import_validates_without_errors() {
 /// The numbers of the first legacy `add_instance("NAME", ...)` call.
 fn legacy_instance(src: &str, name: &str) -> (String, [f64; 6]) {
     let call = format!("add_instance(\"{name}\",");
-    let line = src.lines().find(|l| l.trim_start().starts_with(&call)).unwrap();
+    let line = src
+        .lines()
+        .find(|l| l.trim_start().starts_with(&call))
+        .unwrap();
     let inner = &line[line.find('(').unwrap() + 1..line.find(')').unwrap()];
     let a: Vec<&str> = inner.split(',').map(str::trim).collect();
     let n: Vec<f64> = a[3..9].iter().map(|s| s.parse().unwrap()).collect();
@@ -68,7 +79,10 @@ fn legacy_vertices(src: &str, pg: &str) -> Vec<(f64, f64)> {
         .filter(|l| l.contains(&call))
         .map(|l| {
             let inner = &l[l.find(&call).unwrap() + call.len()..l.find(')').unwrap()];
-            let v: Vec<f64> = inner.split(',').map(|s| s.trim().parse().unwrap()).collect();
+            let v: Vec<f64> = inner
+                .split(',')
+                .map(|s| s.trim().parse().unwrap())
+                .collect();
             (v[0], v[1])
         })
         .collect()
@@ -92,17 +106,33 @@ fn rotated_legacy_door_lands_where_the_legacy_formula_puts_it() {
     for (lx, ly) in floor {
         // Legacy: LOCAL = V - PIVOT; ROT_X = cos r LX + sin r LY; ROT_Y = cos r LY - sin r LX.
         let (dx, dy) = (lx - px, ly - py);
-        let want = (x + r.cos() * dx + r.sin() * dy, y + r.cos() * dy - r.sin() * dx);
+        let want = (
+            x + r.cos() * dx + r.sin() * dy,
+            y + r.cos() * dy - r.sin() * dx,
+        );
         let p = inst.place([lx * m, ly * m], 0.0);
-        assert!((p.x / m - want.0).abs() < 1e-9 && (p.y / m - want.1).abs() < 1e-9, "({lx}, {ly}) -> {p:?} vs {want:?}");
+        assert!(
+            (p.x / m - want.0).abs() < 1e-9 && (p.y / m - want.1).abs() < 1e-9,
+            "({lx}, {ly}) -> {p:?} vs {want:?}"
+        );
         assert!((p.z / m - z).abs() < 1e-9);
     }
     // By hand: the pivot corner (0, 35.5) stays at the position; the corner (0, 0),
     // 35.5 in behind it, turns clockwise onto -x: (293.8 - 35.5, 415.65).
     let p = inst.place([0.0, 0.0], 0.0);
-    assert!((p.x / m - 258.3).abs() < 1e-9 && (p.y / m - 415.65).abs() < 1e-9, "{p:?}");
+    assert!(
+        (p.x / m - 258.3).abs() < 1e-9 && (p.y / m - 415.65).abs() < 1e-9,
+        "{p:?}"
+    );
     // The RON states the rotation counter-clockwise: the legacy 90 deg (clockwise) is -90.
-    assert_eq!(file.instances.iter().find(|i| i.name == "door?").unwrap().rotation_deg, -90.0);
+    assert_eq!(
+        file.instances
+            .iter()
+            .find(|i| i.name == "door?")
+            .unwrap()
+            .rotation_deg,
+        -90.0
+    );
 }
 
 /// 1-based line of the first line containing `needle`.
@@ -133,7 +163,10 @@ fn unparseable_statements_are_reported_with_their_line() {
         ("import::missing_semicolon", "H1P1V3"),
     ] {
         let line = line_of(BAD, needle);
-        assert!(found.contains(&(code, line)), "{code} on line {line}: {found:?}");
+        assert!(
+            found.contains(&(code, line)),
+            "{code} on line {line}: {found:?}"
+        );
     }
     assert!(diags.iter().all(|d| d.severity == Severity::Error));
     assert_eq!(diags.len(), 4, "{found:?}");
@@ -149,11 +182,23 @@ fn modelsight() -> Command {
 fn import_c_cli_writes_the_world() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("spanagel.ron");
-    let o = modelsight().args(["world", "import-c", LEGACY, "-o"]).arg(&out).output().unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = modelsight()
+        .args(["world", "import-c", LEGACY, "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert_eq!(std::fs::read_to_string(&out).unwrap(), read(RON));
     // No temporary file left beside it.
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 1, "{names:?}");
 }
 
@@ -163,19 +208,31 @@ fn import_c_cli_refuses_a_file_with_errors() {
     let src = dir.path().join("bad.h");
     std::fs::write(&src, BAD).unwrap();
     let out = dir.path().join("bad.ron");
-    let o = modelsight().args(["world", "import-c"]).arg(&src).arg("-o").arg(&out).output().unwrap();
+    let o = modelsight()
+        .args(["world", "import-c"])
+        .arg(&src)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(!out.exists(), "nothing written");
     let stderr = String::from_utf8(o.stderr).unwrap();
     let shown = src.display().to_string();
     let line = line_of(BAD, "this is not C");
-    assert!(stderr.contains(&format!("{shown}:{line}:1")), "names the place:\n{stderr}");
+    assert!(
+        stderr.contains(&format!("{shown}:{line}:1")),
+        "names the place:\n{stderr}"
+    );
     assert!(stderr.contains("import::unparseable"), "{stderr}");
 }
 
 #[test]
 fn import_c_cli_usage_errors_exit_2() {
     // no -o
-    let o = modelsight().args(["world", "import-c", LEGACY]).output().unwrap();
+    let o = modelsight()
+        .args(["world", "import-c", LEGACY])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }

@@ -14,7 +14,9 @@ use modelsight::config::{Diagnostic, Severity};
 use modelsight::validate::{FileReport, validate_path};
 
 fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(rel)
 }
 
 fn broken(name: &str) -> PathBuf {
@@ -24,7 +26,10 @@ fn broken(name: &str) -> PathBuf {
 /// 1-based (line, column in characters) of the first character after marker `/*@tag*/`.
 fn marker(text: &str, tag: &str) -> (usize, usize) {
     let m = format!("/*@{tag}*/");
-    let at = text.find(&m).unwrap_or_else(|| panic!("no marker {m} in the test file")) + m.len();
+    let at = text
+        .find(&m)
+        .unwrap_or_else(|| panic!("no marker {m} in the test file"))
+        + m.len();
     assert!(text[at..].find(&m).is_none(), "marker {m} appears twice");
     let before = &text[..at];
     let line = before.matches('\n').count() + 1;
@@ -36,14 +41,23 @@ fn load(name: &str) -> (FileReport, String) {
     let path = broken(name);
     let text = std::fs::read_to_string(&path).unwrap();
     let report = validate_path(&path);
-    assert_eq!(report.file, path.display().to_string(), "diagnostics name the file as given");
+    assert_eq!(
+        report.file,
+        path.display().to_string(),
+        "diagnostics name the file as given"
+    );
     (report, text)
 }
 
 fn show(r: &FileReport) -> String {
     r.diagnostics
         .iter()
-        .map(|d| format!("  {}:{} {:?} {} {}", d.line, d.column, d.severity, d.code, d.message))
+        .map(|d| {
+            format!(
+                "  {}:{} {:?} {} {}",
+                d.line, d.column, d.severity, d.code, d.message
+            )
+        })
         .collect::<Vec<_>>()
         .join("\n")
 }
@@ -52,7 +66,12 @@ fn show(r: &FileReport) -> String {
 /// primary place) — in any order. Returns them in the order of `expected`.
 fn check(name: &str, expected: &[(&str, Severity, &str)]) -> (Vec<Diagnostic>, String) {
     let (r, text) = load(name);
-    assert_eq!(r.diagnostics.len(), expected.len(), "{name}: expected {expected:?}, got\n{}", show(&r));
+    assert_eq!(
+        r.diagnostics.len(),
+        expected.len(),
+        "{name}: expected {expected:?}, got\n{}",
+        show(&r)
+    );
     let mut out = Vec::new();
     for &(code, sev, tag) in expected {
         let (line, col) = marker(&text, tag);
@@ -60,9 +79,17 @@ fn check(name: &str, expected: &[(&str, Severity, &str)]) -> (Vec<Diagnostic>, S
             .diagnostics
             .iter()
             .find(|d| d.code == code && d.line == line && d.column == col)
-            .unwrap_or_else(|| panic!("{name}: no {code} at {line}:{col} (marker @{tag}); got\n{}", show(&r)));
+            .unwrap_or_else(|| {
+                panic!(
+                    "{name}: no {code} at {line}:{col} (marker @{tag}); got\n{}",
+                    show(&r)
+                )
+            });
         assert_eq!(d.severity, sev, "{name}: {code}");
-        assert!(d.help.as_deref().is_some_and(|h| !h.is_empty()) || code.starts_with("ron::"), "{name}: {code} has no help");
+        assert!(
+            d.help.as_deref().is_some_and(|h| !h.is_empty()) || code.starts_with("ron::"),
+            "{name}: {code} has no help"
+        );
         // The primary label sits where line/column say.
         if let Some(&(l, c, _)) = d.places().first() {
             assert_eq!((l, c), (line, col), "{name}: {code} primary label");
@@ -71,7 +98,11 @@ fn check(name: &str, expected: &[(&str, Severity, &str)]) -> (Vec<Diagnostic>, S
     }
     let errors = expected.iter().filter(|e| e.1 == Severity::Error).count();
     assert_eq!(r.errors(), errors, "{name}");
-    assert_eq!(r.summary.is_some(), errors == 0, "{name}: a summary line only for files without errors");
+    assert_eq!(
+        r.summary.is_some(),
+        errors == 0,
+        "{name}: a summary line only for files without errors"
+    );
     (out, text)
 }
 
@@ -109,7 +140,10 @@ fn ron_type_error_at_its_true_position() {
 
 #[test]
 fn unknown_field_has_a_did_you_mean_hint() {
-    let (d, _) = check("world-unknown-field.ron", &[("ron::unknown_field", Error, "")]);
+    let (d, _) = check(
+        "world-unknown-field.ron",
+        &[("ron::unknown_field", Error, "")],
+    );
     assert!(d[0].message.contains("polygns"), "{}", d[0].message);
     assert_eq!(help(&d[0]), "did you mean `polygons`?");
 }
@@ -118,13 +152,19 @@ fn unknown_field_has_a_did_you_mean_hint() {
 
 #[test]
 fn polygon_with_fewer_than_three_vertices() {
-    let (d, _) = check("polygon-too-few-vertices.ron", &[("world::too_few_vertices", Error, "")]);
+    let (d, _) = check(
+        "polygon-too-few-vertices.ron",
+        &[("world::too_few_vertices", Error, "")],
+    );
     assert!(d[0].message.contains("2 vertices"), "{}", d[0].message);
 }
 
 #[test]
 fn repeated_consecutive_vertices() {
-    let (d, text) = check("polygon-repeated-vertex.ron", &[("world::repeated_vertex", Error, "")]);
+    let (d, text) = check(
+        "polygon-repeated-vertex.ron",
+        &[("world::repeated_vertex", Error, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
@@ -135,40 +175,64 @@ fn zero_area_polygon() {
 
 #[test]
 fn self_intersecting_polygon() {
-    let (d, text) = check("polygon-self-intersection.ron", &[("world::self_intersection", Error, "")]);
+    let (d, text) = check(
+        "polygon-self-intersection.ron",
+        &[("world::self_intersection", Error, "")],
+    );
     has_place(&d[0], &text, "2");
-    assert!(d[0].message.contains("edge 0-1") && d[0].message.contains("edge 2-3"), "{}", d[0].message);
+    assert!(
+        d[0].message.contains("edge 0-1") && d[0].message.contains("edge 2-3"),
+        "{}",
+        d[0].message
+    );
 }
 
 #[test]
 fn enclosure_listed_counter_clockwise() {
     let (d, _) = check("winding-enclosure.ron", &[("world::winding", Error, "")]);
-    assert!(d[0].message.contains("counter-clockwise, but"), "{}", d[0].message);
+    assert!(
+        d[0].message.contains("counter-clockwise, but"),
+        "{}",
+        d[0].message
+    );
 }
 
 #[test]
 fn obstacle_listed_clockwise() {
     let (d, _) = check("winding-obstacle.ron", &[("world::winding", Error, "")]);
-    assert!(d[0].message.contains("is clockwise, but"), "{}", d[0].message);
+    assert!(
+        d[0].message.contains("is clockwise, but"),
+        "{}",
+        d[0].message
+    );
 }
 
 // --------------------------------------------------------- vertical edges ---
 
 #[test]
 fn vertical_edge_to_a_missing_polygon() {
-    let (d, _) = check("edge-missing-polygon.ron", &[("world::unknown_polygon", Error, "")]);
+    let (d, _) = check(
+        "edge-missing-polygon.ron",
+        &[("world::unknown_polygon", Error, "")],
+    );
     assert!(d[0].message.contains("P3"));
 }
 
 #[test]
 fn vertical_edge_to_a_missing_vertex_by_name() {
-    let (d, _) = check("edge-missing-vertex-name.ron", &[("world::unknown_vertex", Error, "")]);
+    let (d, _) = check(
+        "edge-missing-vertex-name.ron",
+        &[("world::unknown_vertex", Error, "")],
+    );
     assert_eq!(help(&d[0]), "did you mean `B4`?");
 }
 
 #[test]
 fn vertical_edge_to_a_missing_vertex_by_index() {
-    let (d, _) = check("edge-missing-vertex-index.ron", &[("world::unknown_vertex", Error, "")]);
+    let (d, _) = check(
+        "edge-missing-vertex-index.ron",
+        &[("world::unknown_vertex", Error, "")],
+    );
     assert!(d[0].message.contains("index 4"), "{}", d[0].message);
 }
 
@@ -182,12 +246,18 @@ fn slanted_vertical_edge() {
 
 #[test]
 fn downward_vertical_edge() {
-    check("edge-downward.ron", &[("world::edge_not_upward", Error, "")]);
+    check(
+        "edge-downward.ron",
+        &[("world::edge_not_upward", Error, "")],
+    );
 }
 
 #[test]
 fn second_vertical_edge_on_one_lower_vertex_reports_both() {
-    let (d, text) = check("edge-duplicate.ron", &[("world::duplicate_edge", Error, "")]);
+    let (d, text) = check(
+        "edge-duplicate.ron",
+        &[("world::duplicate_edge", Error, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
@@ -195,19 +265,28 @@ fn second_vertical_edge_on_one_lower_vertex_reports_both() {
 
 #[test]
 fn ceiling_association_to_a_missing_polygon() {
-    let (d, _) = check("ceiling-missing-polygon.ron", &[("world::ceiling_unknown_polygon", Error, "")]);
+    let (d, _) = check(
+        "ceiling-missing-polygon.ron",
+        &[("world::ceiling_unknown_polygon", Error, "")],
+    );
     assert!(help(&d[0]).starts_with("did you mean"), "{}", help(&d[0]));
 }
 
 #[test]
 fn ceiling_not_above_its_floor() {
-    let (d, text) = check("ceiling-not-above.ron", &[("world::ceiling_not_above", Error, "")]);
+    let (d, text) = check(
+        "ceiling-not-above.ron",
+        &[("world::ceiling_not_above", Error, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
 #[test]
 fn duplicate_ceiling_association() {
-    let (d, text) = check("ceiling-duplicate.ron", &[("world::duplicate_ceiling", Error, "")]);
+    let (d, text) = check(
+        "ceiling-duplicate.ron",
+        &[("world::duplicate_ceiling", Error, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
@@ -218,14 +297,20 @@ fn instance_of_an_unknown_class() {
     // The class it meant is then unused: a warning too.
     let (d, _) = check(
         "instance-unknown-class.ron",
-        &[("world::unknown_class", Error, ""), ("world::unused_class", Warning, "2")],
+        &[
+            ("world::unknown_class", Error, ""),
+            ("world::unused_class", Warning, "2"),
+        ],
     );
     assert_eq!(help(&d[0]), "did you mean `box`?");
 }
 
 #[test]
 fn duplicate_instance_name() {
-    let (d, text) = check("instance-duplicate-name.ron", &[("world::duplicate_instance", Error, "")]);
+    let (d, text) = check(
+        "instance-duplicate-name.ron",
+        &[("world::duplicate_instance", Error, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
@@ -233,26 +318,45 @@ fn duplicate_instance_name() {
 fn non_finite_numbers_anywhere() {
     check(
         "non-finite.ron",
-        &[("world::non_finite", Error, ""), ("world::non_finite", Error, "2"), ("world::non_finite", Error, "3")],
+        &[
+            ("world::non_finite", Error, ""),
+            ("world::non_finite", Error, "2"),
+            ("world::non_finite", Error, "3"),
+        ],
     );
-    check("camera-non-finite.ron", &[("camera::non_finite", Error, "")]);
+    check(
+        "camera-non-finite.ron",
+        &[("camera::non_finite", Error, "")],
+    );
 }
 
 // ----------------------------------------------------------------- camera ---
 
 #[test]
 fn camera_non_positive_focal_length() {
-    check("camera-focal-length.ron", &[("camera::focal_length", Error, ""), ("camera::focal_length", Error, "2")]);
+    check(
+        "camera-focal-length.ron",
+        &[
+            ("camera::focal_length", Error, ""),
+            ("camera::focal_length", Error, "2"),
+        ],
+    );
 }
 
 #[test]
 fn camera_zero_image_size() {
-    check("camera-image-size.ron", &[("camera::image_size", Error, "")]);
+    check(
+        "camera-image-size.ron",
+        &[("camera::image_size", Error, "")],
+    );
 }
 
 #[test]
 fn camera_principal_point_outside_the_image() {
-    check("camera-principal-point.ron", &[("camera::principal_point", Error, "")]);
+    check(
+        "camera-principal-point.ron",
+        &[("camera::principal_point", Error, "")],
+    );
 }
 
 #[test]
@@ -268,13 +372,23 @@ fn camera_near_clip_not_below_far_clip() {
 
 #[test]
 fn camera_urdf_that_does_not_parse() {
-    let (d, _) = check("camera-urdf-unparseable.ron", &[("camera::urdf", Error, "")]);
-    assert!(d[0].message.contains("not-urdf.urdf"), "names the URDF: {}", d[0].message);
+    let (d, _) = check(
+        "camera-urdf-unparseable.ron",
+        &[("camera::urdf", Error, "")],
+    );
+    assert!(
+        d[0].message.contains("not-urdf.urdf"),
+        "names the URDF: {}",
+        d[0].message
+    );
 }
 
 #[test]
 fn camera_urdf_lacking_the_named_link() {
-    let (d, _) = check("camera-urdf-missing-link.ron", &[("camera::urdf_link", Error, "")]);
+    let (d, _) = check(
+        "camera-urdf-missing-link.ron",
+        &[("camera::urdf_link", Error, "")],
+    );
     assert!(d[0].message.contains("camra_link"));
     assert_eq!(help(&d[0]), "did you mean `camera_link`?");
 }
@@ -297,10 +411,26 @@ fn camera_mounting_read_from_a_two_joint_urdf_chain() {
     let (x2, y2, z2) = (0.04, 0.02, 0.35);
     let forward = 0.10 + x2 * p1.cos() + z2 * p1.sin();
     let height = 0.50 - x2 * p1.sin() + z2 * p1.cos();
-    assert!((cam.height_m - height).abs() < 1e-12, "height {} vs {height}", cam.height_m);
-    assert!((cam.forward_m - forward).abs() < 1e-12, "forward {} vs {forward}", cam.forward_m);
-    assert!((cam.lateral_m - y2).abs() < 1e-12, "lateral {}", cam.lateral_m);
-    assert!((cam.tilt_down - 0.07).abs() < 1e-12, "tilt {} rad", cam.tilt_down);
+    assert!(
+        (cam.height_m - height).abs() < 1e-12,
+        "height {} vs {height}",
+        cam.height_m
+    );
+    assert!(
+        (cam.forward_m - forward).abs() < 1e-12,
+        "forward {} vs {forward}",
+        cam.forward_m
+    );
+    assert!(
+        (cam.lateral_m - y2).abs() < 1e-12,
+        "lateral {}",
+        cam.lateral_m
+    );
+    assert!(
+        (cam.tilt_down - 0.07).abs() < 1e-12,
+        "tilt {} rad",
+        cam.tilt_down
+    );
     // The URDF is in metres whatever the camera file's units; the clip is in the file's (m).
     assert_eq!((cam.near_m, cam.far_m), (0.03, 127.0));
 }
@@ -323,19 +453,28 @@ fn thresholds_out_of_range() {
 
 #[test]
 fn warning_unused_polyhedron_class() {
-    let (d, _) = check("warn-unused-class.ron", &[("world::unused_class", Warning, "")]);
+    let (d, _) = check(
+        "warn-unused-class.ron",
+        &[("world::unused_class", Warning, "")],
+    );
     assert!(d[0].message.contains("spare"));
 }
 
 #[test]
 fn warning_stacked_instances() {
-    let (d, text) = check("warn-stacked-instances.ron", &[("world::stacked_instances", Warning, "")]);
+    let (d, text) = check(
+        "warn-stacked-instances.ron",
+        &[("world::stacked_instances", Warning, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
 #[test]
 fn warning_reused_instance_name() {
-    let (d, text) = check("warn-reused-name.ron", &[("world::instance_name_reused", Warning, "")]);
+    let (d, text) = check(
+        "warn-reused-name.ron",
+        &[("world::instance_name_reused", Warning, "")],
+    );
     has_place(&d[0], &text, "2");
 }
 
@@ -358,7 +497,11 @@ fn several_problems_in_one_file_are_all_reported() {
 #[test]
 fn errors_come_before_warnings_in_file_order() {
     let (r, _) = load("instance-unknown-class.ron");
-    let keys: Vec<_> = r.diagnostics.iter().map(|d| (d.severity, d.line, d.column)).collect();
+    let keys: Vec<_> = r
+        .diagnostics
+        .iter()
+        .map(|d| (d.severity, d.line, d.column))
+        .collect();
     let mut sorted = keys.clone();
     sorted.sort();
     assert_eq!(keys, sorted);
@@ -379,7 +522,11 @@ fn non_utf8_file() {
     let d = &r.diagnostics[0];
     assert_eq!((d.code, d.severity), ("io::not_utf8", Error));
     assert!(d.message.contains("not-utf8.ron"), "{}", d.message);
-    assert_eq!((d.line, d.column), (0, 0), "no position in a file that has no text");
+    assert_eq!(
+        (d.line, d.column),
+        (0, 0),
+        "no position in a file that has no text"
+    );
 }
 
 #[test]
