@@ -22,7 +22,11 @@ fn bench(c: &mut Criterion) {
         })
     });
     c.bench_function("spanagel/span index", |b| {
-        b.iter(|| Document::from_text("spanagel-5th.ron", black_box(text.clone())))
+        b.iter(|| {
+            Document::from_text("spanagel-5th.ron", black_box(text.clone()))
+                .index()
+                .lookup("instances[84].rotation_deg")
+        })
     });
     let doc = Document::from_text("spanagel-5th.ron", text.clone());
     c.bench_function("spanagel/parse+validate (validate command)", |b| {

@@ -8,7 +8,7 @@ pub mod diagnostic;
 pub mod spans;
 
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use ron::extensions::Extensions;
 use serde::de::DeserializeOwned;
@@ -34,13 +34,14 @@ impl FileKind {
     }
 }
 
-/// The text of one data file, with its span index.
+/// The text of one data file. Its span index is built only when a finding
+/// needs locating, so loading a clean file costs no second scan.
 #[derive(Debug, Clone)]
 pub struct Document {
     /// The file's name as the user gave it.
     pub file: String,
     pub text: Arc<String>,
-    pub index: SpanIndex,
+    index: OnceLock<SpanIndex>,
 }
 
 /// Read failures that happen before there is any text to point into.
@@ -99,13 +100,17 @@ impl Document {
     }
 
     pub fn from_text(file: impl Into<String>, text: impl Into<String>) -> Document {
-        let text = text.into();
-        let index = SpanIndex::build(&text);
         Document {
             file: file.into(),
-            text: Arc::new(text),
-            index,
+            text: Arc::new(text.into()),
+            index: OnceLock::new(),
         }
+    }
+
+    /// The path -> span index of the text (built on first use).
+    pub fn index(&self) -> &SpanIndex {
+        self.index
+            .get_or_init(|| SpanIndex::build(self.text.clone()))
     }
 
     /// The kind named by the top-level struct, if any.
@@ -129,7 +134,10 @@ impl Document {
 
     /// Locate findings in this document.
     pub fn locate(&self, issues: Vec<Issue>) -> Vec<Diagnostic> {
-        diagnostic::locate(&self.file, self.text.clone(), &self.index, issues)
+        if issues.is_empty() {
+            return Vec::new();
+        }
+        diagnostic::locate(&self.file, self.text.clone(), self.index(), issues)
     }
 }
 

@@ -2,58 +2,192 @@
 //!
 //! serde and ron tell us *that* a world is wrong ("polygon 3 of polyhedron 7 has
 //! two vertices"), but ron keeps no positions once a value is deserialized. To
-//! point a diagnostic at the right line and column, we scan the same text once
-//! more with this small structural parser and record, for every value, its byte
-//! span under a path such as `polyhedra[3].polygons[1].vertices[2]`.
+//! point a diagnostic at the right line and column, we tokenize the same text
+//! once more and resolve a path such as `polyhedra[3].polygons[1].vertices[2]`
+//! to the byte span of that value, walking only the containers on the path
+//! (each bracket knows its partner, so siblings are skipped in one step).
 //!
-//! The scanner only needs to find value boundaries, so it is forgiving: it never
-//! fails, and on malformed input it simply records fewer paths (the syntax error
-//! itself is reported by ron, at ron's position).
+//! The walk is forgiving: it never fails, and when a path cannot be followed
+//! all the way (malformed input, or a value the file left to its default) it
+//! answers with the closest ancestor that exists.
 
-use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Byte range `[start, end)` in the source text.
 pub type ByteSpan = (usize, usize);
 
-/// Path -> span of every value in a RON document.
-#[derive(Debug, Default, Clone)]
+/// A tokenized RON document that resolves paths to spans.
+#[derive(Debug, Clone)]
 pub struct SpanIndex {
-    spans: HashMap<String, ByteSpan>,
-    /// Span of the key (field name) for struct fields, by the field's path.
-    keys: HashMap<String, ByteSpan>,
+    text: Arc<String>,
+    tokens: Vec<Token>,
+    /// For each opening bracket token, the index of its closing partner
+    /// (`tokens.len()` when unclosed); unused for other tokens.
+    partner: Vec<usize>,
+}
+
+/// One step of a path.
+#[derive(Debug, Clone, PartialEq)]
+enum Seg<'a> {
+    Field(&'a str),
+    Index(usize),
+}
+
+fn parse_path(path: &str) -> Vec<Seg<'_>> {
+    let mut segs = Vec::new();
+    let mut rest = path;
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix('.') {
+            rest = r;
+        } else if let Some(r) = rest.strip_prefix('[') {
+            let end = r.find(']').unwrap_or(r.len());
+            let inner = &r[..end];
+            segs.push(match inner.parse::<usize>() {
+                Ok(n) => Seg::Index(n),
+                Err(_) => Seg::Field(inner.trim_matches('"')),
+            });
+            rest = r.get(end + 1..).unwrap_or("");
+        } else {
+            let end = rest.find(['.', '[']).unwrap_or(rest.len());
+            segs.push(Seg::Field(&rest[..end]));
+            rest = &rest[end..];
+        }
+    }
+    segs
 }
 
 impl SpanIndex {
-    /// Scan `text` and index it. Never fails.
-    pub fn build(text: &str) -> SpanIndex {
-        let tokens = tokenize(text);
-        let mut p = Scanner {
-            text,
-            tokens: &tokens,
-            pos: 0,
-            index: SpanIndex::default(),
-        };
-        p.value(String::new());
-        p.index
-    }
-
-    /// The span of the value at `path`, or of its closest recorded ancestor.
-    pub fn lookup(&self, path: &str) -> Option<ByteSpan> {
-        let mut p = path;
-        loop {
-            if let Some(s) = self.spans.get(p) {
-                return Some(*s);
-            }
-            match p.rfind(['.', '[']) {
-                Some(i) => p = &p[..i],
-                None => return self.spans.get("").copied(),
+    /// Tokenize `text`. Never fails.
+    pub fn build(text: Arc<String>) -> SpanIndex {
+        let tokens = tokenize(&text);
+        let mut partner = vec![0; tokens.len()];
+        let mut stack: Vec<usize> = Vec::new();
+        for (i, t) in tokens.iter().enumerate() {
+            match t.kind {
+                Tok::Open(_) => stack.push(i),
+                Tok::Close(_) => {
+                    if let Some(o) = stack.pop() {
+                        partner[o] = i;
+                    }
+                }
+                _ => {}
             }
         }
+        for o in stack {
+            partner[o] = tokens.len();
+        }
+        SpanIndex {
+            text,
+            tokens,
+            partner,
+        }
+    }
+
+    /// The span of the value at `path`, or of its closest ancestor found.
+    pub fn lookup(&self, path: &str) -> Option<ByteSpan> {
+        self.resolve(path).map(|(v, _)| v)
     }
 
     /// The span of a struct field's name (falls back to the value's span).
     pub fn key(&self, path: &str) -> Option<ByteSpan> {
-        self.keys.get(path).copied().or_else(|| self.lookup(path))
+        self.resolve(path).map(|(v, k)| k.unwrap_or(v))
+    }
+
+    /// (value span, key span if the last step was a struct field) along `path`.
+    fn resolve(&self, path: &str) -> Option<(ByteSpan, Option<ByteSpan>)> {
+        let mut at = self.first_value()?;
+        let mut best = (self.value_span(at), None);
+        for seg in parse_path(path) {
+            let Some((child, key)) = self.container(at).and_then(|c| self.child(c, &seg)) else {
+                return Some((best.0, None));
+            };
+            at = child;
+            best = (self.value_span(at), key);
+        }
+        Some(best)
+    }
+
+    fn first_value(&self) -> Option<usize> {
+        (!self.tokens.is_empty()).then_some(0)
+    }
+
+    fn tok(&self, i: usize) -> Option<Token> {
+        self.tokens.get(i).copied()
+    }
+
+    fn text_of(&self, t: Token) -> &str {
+        self.text.get(t.start..t.end).unwrap_or_default()
+    }
+
+    /// The opening bracket of the value at `i`, if it is a container
+    /// (`(..)`, `[..]`, `{..}`, or `Name(..)`).
+    fn container(&self, i: usize) -> Option<usize> {
+        match self.tok(i)?.kind {
+            Tok::Open(_) => Some(i),
+            Tok::Ident if matches!(self.tok(i + 1)?.kind, Tok::Open('(')) => Some(i + 1),
+            _ => None,
+        }
+    }
+
+    /// Token index just past the value starting at `i`.
+    fn skip_value(&self, i: usize) -> usize {
+        match self.container(i) {
+            Some(o) => self.partner[o] + 1,
+            None => i + 1,
+        }
+    }
+
+    fn value_span(&self, i: usize) -> ByteSpan {
+        let Some(t) = self.tok(i) else {
+            return (self.text.len(), self.text.len());
+        };
+        let end = match self.container(i) {
+            Some(o) => self.tok(self.partner[o]).map_or(self.text.len(), |t| t.end),
+            None => t.end,
+        };
+        (t.start, end)
+    }
+
+    /// The child `seg` of the container opened at token `open`.
+    fn child(&self, open: usize, seg: &Seg<'_>) -> Option<(usize, Option<ByteSpan>)> {
+        let close = self.partner[open];
+        let is_map = matches!(self.tokens[open].kind, Tok::Open('{'));
+        let mut j = open + 1;
+        let mut n = 0usize;
+        let mut first_element: Option<usize> = None;
+        while j < close {
+            let t = self.tok(j)?;
+            if matches!(t.kind, Tok::Comma) {
+                j += 1;
+                continue;
+            }
+            let has_colon = matches!(self.tok(j + 1).map(|t| t.kind), Some(Tok::Colon));
+            if has_colon && (t.kind == Tok::Ident || is_map) {
+                // `name: value` (struct field) or `key: value` (map entry)
+                let value = j + 2;
+                if let Seg::Field(name) = seg
+                    && self.text_of(t).trim_matches('"') == *name
+                    && value < close
+                {
+                    return Some((value, Some((t.start, t.end))));
+                }
+                j = self.skip_value(value);
+                continue;
+            }
+            first_element.get_or_insert(j);
+            if *seg == Seg::Index(n) {
+                return Some((j, None));
+            }
+            n += 1;
+            j = self.skip_value(j);
+        }
+        // `Some(( .. ))` and newtype wrappers: look inside the single element.
+        match (seg, first_element) {
+            (Seg::Field(_), Some(e)) if n == 1 => {
+                self.container(e).and_then(|c| self.child(c, seg))
+            }
+            _ => None,
+        }
     }
 }
 
@@ -228,136 +362,4 @@ fn lex_word(b: &[u8], start: usize, out: &mut Vec<Token>) -> usize {
         end: i,
     });
     i
-}
-
-struct Scanner<'t> {
-    text: &'t str,
-    tokens: &'t [Token],
-    pos: usize,
-    index: SpanIndex,
-}
-
-impl Scanner<'_> {
-    fn peek(&self, k: usize) -> Option<Token> {
-        self.tokens.get(self.pos + k).copied()
-    }
-
-    /// Parse one value at the cursor, recording it under `path`; returns its span.
-    fn value(&mut self, path: String) -> Option<ByteSpan> {
-        let t = self.peek(0)?;
-        let span = match t.kind {
-            Tok::Scalar => {
-                self.pos += 1;
-                (t.start, t.end)
-            }
-            Tok::Ident => {
-                self.pos += 1;
-                match self.peek(0) {
-                    Some(Token {
-                        kind: Tok::Open('('),
-                        ..
-                    }) => {
-                        let end = self.group(&path, '(', ')');
-                        (t.start, end)
-                    }
-                    _ => (t.start, t.end),
-                }
-            }
-            Tok::Open(c @ ('(' | '[' | '{')) => {
-                let close = match c {
-                    '(' => ')',
-                    '[' => ']',
-                    _ => '}',
-                };
-                let end = self.group(&path, c, close);
-                (t.start, end)
-            }
-            _ => return None,
-        };
-        self.index.spans.insert(path, span);
-        Some(span)
-    }
-
-    /// Parse a bracketed group whose opening token is at the cursor. Returns end byte.
-    fn group(&mut self, path: &str, _open: char, close: char) -> usize {
-        self.pos += 1; // opening bracket
-        let mut n = 0usize;
-        loop {
-            let Some(t) = self.peek(0) else {
-                return self.tokens.last().map_or(0, |t| t.end);
-            };
-            match t.kind {
-                Tok::Close(c) => {
-                    self.pos += 1;
-                    if c == close {
-                        return t.end;
-                    }
-                    // mismatched bracket: stop here
-                    return t.end;
-                }
-                Tok::Comma => {
-                    self.pos += 1;
-                    continue;
-                }
-                _ => {}
-            }
-            // struct field `name: value` (in parentheses) or map entry `key: value`
-            let is_field = t.kind == Tok::Ident
-                && matches!(
-                    self.peek(1),
-                    Some(Token {
-                        kind: Tok::Colon,
-                        ..
-                    })
-                )
-                && close == ')';
-            if is_field {
-                let name = self.text_of(t);
-                let child = if path.is_empty() {
-                    name.clone()
-                } else {
-                    format!("{path}.{name}")
-                };
-                self.pos += 2;
-                self.index.keys.insert(child.clone(), (t.start, t.end));
-                if self.value(child).is_none() {
-                    self.pos += 1;
-                }
-            } else if close == '}' {
-                // map: key ':' value; path segment is the key's text
-                let key_start = self.pos;
-                let key_text = self.peek(0).map(|t| self.text_of(t)).unwrap_or_default();
-                let _ = self.value(format!("{path}{{key{n}}}"));
-                if matches!(
-                    self.peek(0),
-                    Some(Token {
-                        kind: Tok::Colon,
-                        ..
-                    })
-                ) {
-                    self.pos += 1;
-                    let child = format!("{path}[{}]", key_text.trim_matches('"'));
-                    if self.value(child).is_none() {
-                        self.pos += 1;
-                    }
-                } else if self.pos == key_start {
-                    self.pos += 1;
-                }
-                n += 1;
-            } else {
-                let child = format!("{path}[{n}]");
-                if self.value(child).is_none() {
-                    self.pos += 1;
-                }
-                n += 1;
-            }
-        }
-    }
-
-    fn text_of(&self, t: Token) -> String {
-        self.text
-            .get(t.start..t.end)
-            .unwrap_or_default()
-            .to_string()
-    }
 }

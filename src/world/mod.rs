@@ -263,14 +263,22 @@ fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
             }
         }
         PolyhedronSpec::Polyhedron(ph) => {
+            // Name lookups through a map: the Spanagel hall has ~600 named
+            // vertices and ~250 edges, too many for a linear search per end.
+            let names: std::collections::HashMap<&str, (usize, usize)> = ph
+                .polygons
+                .iter()
+                .enumerate()
+                .flat_map(|(gi, g)| {
+                    g.vertices
+                        .iter()
+                        .enumerate()
+                        .filter_map(move |(vi, v)| Some((v.name.as_deref()?, (gi, vi))))
+                })
+                .collect();
             let find = |r: &VertexRef| -> Option<(usize, usize)> {
                 match r {
-                    VertexRef::Name(n) => ph.polygons.iter().enumerate().find_map(|(gi, g)| {
-                        g.vertices
-                            .iter()
-                            .position(|v| v.name.as_deref() == Some(n))
-                            .map(|vi| (gi, vi))
-                    }),
+                    VertexRef::Name(n) => names.get(n.as_str()).copied(),
                     VertexRef::Index(id, i) => ph
                         .polygons
                         .iter()
