@@ -137,16 +137,26 @@ impl Diagnostic {
 
     /// A diagnostic about a file as a whole (cannot read it, unknown kind).
     pub fn whole_file(file: &str, issue: Issue) -> Diagnostic {
+        Diagnostic::new(issue, file, (0, 0), Vec::new(), Arc::new(String::new()))
+    }
+
+    fn new(
+        issue: Issue,
+        file: &str,
+        (line, column): (usize, usize),
+        labels: Vec<(ByteSpan, String)>,
+        source: Arc<String>,
+    ) -> Diagnostic {
         Diagnostic {
             code: issue.code,
             severity: issue.severity,
             message: issue.message,
             help: issue.help,
             file: file.to_string(),
-            line: 0,
-            column: 0,
-            labels: Vec::new(),
-            source: Arc::new(String::new()),
+            line,
+            column,
+            labels,
+            source,
         }
     }
 
@@ -184,20 +194,10 @@ pub fn locate(
                     Some((clamp(span, source.len()), label.clone()))
                 })
                 .collect();
-            let (line, column) = labels
+            let at = labels
                 .first()
                 .map_or((1, 1), |(s, _)| line_col(&source, s.0));
-            Diagnostic {
-                code: issue.code,
-                severity: issue.severity,
-                message: issue.message,
-                help: issue.help,
-                file: file.to_string(),
-                line,
-                column,
-                labels,
-                source: source.clone(),
-            }
+            Diagnostic::new(issue, file, at, labels, source.clone())
         })
         .collect()
 }

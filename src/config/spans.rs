@@ -272,30 +272,8 @@ fn tokenize(text: &str) -> Vec<Token> {
                 });
                 i += 1;
             }
-            b'"' => {
-                i += 1;
-                while i < b.len() && b[i] != b'"' {
-                    if b[i] == b'\\' {
-                        i += 1;
-                    }
-                    i += 1;
-                }
-                i = (i + 1).min(b.len());
-                out.push(Token {
-                    kind: Tok::Scalar,
-                    start,
-                    end: i,
-                });
-            }
-            b'\'' => {
-                i += 1;
-                while i < b.len() && b[i] != b'\'' {
-                    if b[i] == b'\\' {
-                        i += 1;
-                    }
-                    i += 1;
-                }
-                i = (i + 1).min(b.len());
+            b'"' | b'\'' => {
+                i = skip_quoted(b, i);
                 out.push(Token {
                     kind: Tok::Scalar,
                     start,
@@ -345,6 +323,19 @@ fn tokenize(text: &str) -> Vec<Token> {
         }
     }
     out
+}
+
+/// Skip a string or char literal starting at the quote `b[i]`; returns the index past it.
+fn skip_quoted(b: &[u8], mut i: usize) -> usize {
+    let quote = b[i];
+    i += 1;
+    while i < b.len() && b[i] != quote {
+        if b[i] == b'\\' {
+            i += 1;
+        }
+        i += 1;
+    }
+    (i + 1).min(b.len())
 }
 
 fn lex_word(b: &[u8], start: usize, out: &mut Vec<Token>) -> usize {
