@@ -123,7 +123,11 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
 /// The span of the document's first word (after any leading comments), where
 /// its kind should be named; the first character when there is no word.
 fn first_word(doc: &Document) -> (usize, usize) {
-    let start = doc.index().lookup("").map_or(0, |s| s.0).min(doc.text.len());
+    let start = doc
+        .index()
+        .lookup("")
+        .map_or(0, |s| s.0)
+        .min(doc.text.len());
     let rest = doc.text.get(start..).unwrap_or_default();
     let word = rest
         .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
