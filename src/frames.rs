@@ -152,6 +152,20 @@ impl VisionFrame {
         self.origin_in_robot().compose(&local)
     }
 
+    /// A vision pose as a configuration of the vision frame's own axes, in
+    /// metres and radians counter-clockwise from the vision frame's +x axis:
+    /// the coordinates the world geometry ([`crate::world::World`]) is built in.
+    pub fn vision_local(&self, v: VisionPose) -> Pose2 {
+        let m = self.units.metres();
+        Pose2 { x: v.x * m, y: v.y * m, theta: v.theta_deg.to_radians() + self.transform.heading_zero.offset() }
+    }
+
+    /// A robot global pose (metres, radians) in the vision frame's own axes
+    /// (metres, radians from the vision +x axis); see [`VisionFrame::vision_local`].
+    pub fn robot_to_vision_local(&self, r: Pose2) -> Pose2 {
+        self.origin_in_robot().inverse().compose(&r)
+    }
+
     /// Robot global pose (metres, radians) -> vision pose (world units, degrees).
     pub fn robot_to_vision(&self, r: Pose2) -> VisionPose {
         let m = self.units.metres();

@@ -47,6 +47,12 @@ pub struct ModelLineThresholds {
     /// ... when the next segment starts no more than this far past the end of the first
     /// (the thesis's `xlimit`, negative: a gap of up to 2 px), pixels.
     pub merge_gap_limit_px: f64,
+    /// The horizon search looks at model lines within this many pixels either
+    /// side of the principal point's column (the thesis: x in (200, 400)).
+    pub horizon_window_half_width_px: f64,
+    /// The horizon row when no model line crosses the centre window, pixels,
+    /// top origin (the thesis's `flooredge = 250.0`, counted from the bottom).
+    pub horizon_default_row_px: f64,
 }
 
 /// Elimination of image lines the model explains (thesis V.A.1).
@@ -109,6 +115,8 @@ impl Thresholds {
         range(&mut out, "model_lines.length_min_px", m.length_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
         range(&mut out, "model_lines.merge_row_limit_px", m.merge_row_limit_px, 0.0, 100.0, true, "pixels [0..100]");
         range(&mut out, "model_lines.merge_gap_limit_px", m.merge_gap_limit_px, -100.0, 100.0, true, "pixels [-100..100]");
+        range(&mut out, "model_lines.horizon_window_half_width_px", m.horizon_window_half_width_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(&mut out, "model_lines.horizon_default_row_px", m.horizon_default_row_px, -1.0e5, 1.0e5, true, "pixels");
         let t = &self.matching;
         range(&mut out, "matching.match_distance_px", t.match_distance_px, 0.0, 1000.0, false, "pixels (> 0)");
         for (p, v) in [

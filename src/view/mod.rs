@@ -1,8 +1,33 @@
 //! The model view (thesis IV.A.2, modelgraphics.h / modelvisibility.h): the
 //! world projected into the camera from a pose, with hidden lines removed.
+//!
+//! Pipeline, one pure function per step:
+//! [`scene::Scene::build`] (the world's surfaces and edges, once per world) ->
+//! [`project::CameraView::new`] (the camera at a pose) ->
+//! [`visibility`] (exact 3-D clipping to the view volume and exact
+//! object-space hidden-line removal) -> [`postprocess`] (the thesis's
+//! filtering, merging and horizon) -> [`ModelView`].
+//! [`render`] shades the same surfaces into a synthetic camera frame.
+//!
+//! Pixels: origin at the top-left corner of the image, x right, y down;
+//! pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`, so its centre is
+//! `(i + 0.5, j + 0.5)` and the image spans `[0, width] x [0, height]`.
 
-use nalgebra::Point3;
+pub mod postprocess;
+pub mod project;
+pub mod render;
+pub mod scene;
+pub mod visibility;
+
+use nalgebra::{Matrix3, Point3};
 use serde::Serialize;
+
+use crate::camera::Camera;
+use crate::frames::{Pose2, VisionPose};
+use crate::thresholds::ModelLineThresholds;
+use crate::world::World;
+use project::CameraView;
+use scene::Scene;
 
 /// A point in the image, pixels: origin top-left, x right, y down, sub-pixel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -35,7 +60,8 @@ pub enum EdgeKind {
     Vertical,
 }
 
-/// One visible (part of a) model edge in the image.
+/// One visible (part of a) model edge in the image. `p1` is the top end of a
+/// vertical line and the left end of any other.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelLine {
     pub p1: Pixel,
@@ -45,7 +71,142 @@ pub struct ModelLine {
     /// Image length, pixels.
     pub length_px: f64,
     pub source: LineSource,
-    /// The visible part's 3-D endpoints in the robot frame, metres.
+    /// The visible part's 3-D endpoints in the robot's body frame, metres
+    /// (x forward, y left, z up; origin on the floor below the robot's origin).
     pub p1_robot: Point3<f64>,
     pub p2_robot: Point3<f64>,
+}
+
+impl ModelLine {
+    /// Midpoint in the image.
+    pub fn midpoint(&self) -> Pixel {
+        Pixel { x: (self.p1.x + self.p2.x) / 2.0, y: (self.p1.y + self.p2.y) / 2.0 }
+    }
+}
+
+/// The frame a pose is given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PoseFrame {
+    /// The world's vision frame: x, y in the world's units, heading in degrees
+    /// from the world's `heading_zero` axis.
+    #[default]
+    Vision,
+    /// The robot's global frame: metres, heading degrees counter-clockwise from +x.
+    Robot,
+}
+
+/// A robot pose in either frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ViewPose {
+    pub frame: PoseFrame,
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+impl ViewPose {
+    pub fn vision(x: f64, y: f64, theta_deg: f64) -> ViewPose {
+        ViewPose { frame: PoseFrame::Vision, x, y, theta_deg }
+    }
+
+    pub fn robot(x: f64, y: f64, theta_deg: f64) -> ViewPose {
+        ViewPose { frame: PoseFrame::Robot, x, y, theta_deg }
+    }
+
+    /// The robot's pose in the vision frame's own axes (metres, radians from
+    /// vision +x), the frame the world geometry is built in.
+    pub fn body_in_world(&self, world: &World) -> Result<Pose2, ViewError> {
+        if !(self.x.is_finite() && self.y.is_finite() && self.theta_deg.is_finite()) {
+            return Err(ViewError::NonFinitePose { x: self.x, y: self.y, theta_deg: self.theta_deg });
+        }
+        Ok(match self.frame {
+            PoseFrame::Vision => world.frame.vision_local(VisionPose { x: self.x, y: self.y, theta_deg: self.theta_deg }),
+            PoseFrame::Robot => world.frame.robot_to_vision_local(Pose2::from_deg(self.x, self.y, self.theta_deg)),
+        })
+    }
+}
+
+/// Why a view could not be made.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum ViewError {
+    #[error("pose ({x}, {y}, {theta_deg} deg) is not finite")]
+    #[diagnostic(code(view::pose), help("give the pose as three finite numbers X,Y,THETA_DEG"))]
+    NonFinitePose { x: f64, y: f64, theta_deg: f64 },
+}
+
+/// The expected view from one pose: the thesis's vmodlist and hmodlist, and
+/// the floor-wall horizon row.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelView {
+    pub width: u32,
+    pub height: u32,
+    /// Lines of vertical model edges.
+    pub vertical: Vec<ModelLine>,
+    /// Every other line (the thesis's "horizontal" model lines, hmodlist).
+    pub horizontal: Vec<ModelLine>,
+    /// The floor-wall horizon row, pixels, top origin.
+    pub horizon_row: f64,
+    /// Whether a model line gave the horizon (else the thresholds' default row).
+    pub horizon_from_model: bool,
+}
+
+/// The model view of `world` from `pose`, post-processed with `thresholds`.
+pub fn model_view(world: &World, camera: &Camera, pose: ViewPose, thresholds: &ModelLineThresholds) -> Result<ModelView, ViewError> {
+    let scene = Scene::build(world);
+    view_scene(&scene, world, camera, pose, thresholds)
+}
+
+/// [`model_view`] over a scene built once (many poses of one world).
+pub fn view_scene(scene: &Scene, world: &World, camera: &Camera, pose: ViewPose, thresholds: &ModelLineThresholds) -> Result<ModelView, ViewError> {
+    let body = pose.body_in_world(world)?;
+    let raw = visible_lines(scene, camera, body);
+    Ok(finish(raw, camera, thresholds))
+}
+
+/// Post-process raw visible lines into a [`ModelView`].
+pub fn finish(raw: Vec<ModelLine>, camera: &Camera, thresholds: &ModelLineThresholds) -> ModelView {
+    let lines = postprocess::filter_lines(raw, camera.width as f64, camera.height as f64, thresholds);
+    let (vertical, horizontal): (Vec<ModelLine>, Vec<ModelLine>) = lines.into_iter().partition(|l| l.vertical);
+    let horizontal = postprocess::combine_horizontal(horizontal, thresholds);
+    let (horizon_row, horizon_from_model) = postprocess::horizon_row(&horizontal, camera.cx, thresholds);
+    ModelView { width: camera.width, height: camera.height, vertical, horizontal, horizon_row, horizon_from_model }
+}
+
+/// Every visible part of every model edge, before post-processing. `body` is
+/// the robot's pose in the vision frame's own axes (see [`ViewPose::body_in_world`]).
+pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLine> {
+    let view = CameraView::new(camera, body);
+    let faces = visibility::prepare_faces(scene, &view);
+    // Vision frame -> robot body frame (x forward, y left, z up, origin on the floor under the robot).
+    let (s, c) = body.theta.sin_cos();
+    let to_body = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
+    let origin = Point3::new(body.x, body.y, 0.0);
+    let mut out = Vec::new();
+    for e in &scene.edges {
+        let a = view.to_optical(&e.a);
+        let b = view.to_optical(&e.b);
+        for (t0, t1) in visibility::visible_ranges(&view, &faces, &a, &b) {
+            let pa = a + (b - a) * t0;
+            let pb = a + (b - a) * t1;
+            let (xa, ya) = view.project(&pa);
+            let (xb, yb) = view.project(&pb);
+            let wa = e.a + (e.b - e.a) * t0;
+            let wb = e.a + (e.b - e.a) * t1;
+            let ra = Point3::from(to_body * (wa - origin));
+            let rb = Point3::from(to_body * (wb - origin));
+            let (mut p1, mut p2) = ((Pixel { x: xa, y: ya }, ra), (Pixel { x: xb, y: yb }, rb));
+            // p1 is the top end of a vertical line and the left end of any other.
+            let swap = if e.vertical { p2.0.y < p1.0.y } else { p2.0.x < p1.0.x };
+            if swap {
+                std::mem::swap(&mut p1, &mut p2);
+            }
+            let length_px = (p2.0.x - p1.0.x).hypot(p2.0.y - p1.0.y);
+            if length_px <= 0.0 {
+                continue;
+            }
+            out.push(ModelLine { p1: p1.0, p2: p2.0, vertical: e.vertical, length_px, source: e.source.clone(), p1_robot: p1.1, p2_robot: p2.1 });
+        }
+    }
+    out
 }
