@@ -11,20 +11,31 @@ use modelsight::world::World;
 const IN: f64 = 0.0254;
 
 fn world() -> World {
-    World::load(Path::new("worlds/spanagel-5th.ron")).map(|w| w.0).unwrap_or_else(|e| panic!("{e:?}"))
+    World::load(Path::new("worlds/spanagel-5th.ron"))
+        .map(|w| w.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
 }
 
 fn camera() -> Camera {
-    Camera::load(Path::new("cameras/yamabico-jvc.ron")).map(|c| c.0).unwrap_or_else(|e| panic!("{e:?}"))
+    Camera::load(Path::new("cameras/yamabico-jvc.ron"))
+        .map(|c| c.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
 }
 
 fn thresholds() -> Thresholds {
-    let doc = modelsight::config::Document::read(Path::new("cameras/yamabico-thresholds.ron")).unwrap_or_else(|e| panic!("{e:?}"));
+    let doc = modelsight::config::Document::read(Path::new("cameras/yamabico-thresholds.ron"))
+        .unwrap_or_else(|e| panic!("{e:?}"));
     doc.parse().unwrap_or_else(|e| panic!("{e:?}"))
 }
 
 fn view(w: &World, x: f64, y: f64, th: f64) -> ModelView {
-    model_view(w, &camera(), ViewPose::vision(x, y, th), &thresholds().model_lines).unwrap_or_else(|e| panic!("{e}"))
+    model_view(
+        w,
+        &camera(),
+        ViewPose::vision(x, y, th),
+        &thresholds().model_lines,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn all(v: &ModelView) -> impl Iterator<Item = &ModelLine> {
@@ -50,18 +61,34 @@ fn corridor_edges_converge_on_the_vanishing_point() {
         let d = l.p2_robot - l.p1_robot;
         // parallel to the hall: only x (forward in the robot frame) changes
         if !l.vertical && d.y.abs() < 1e-9 && d.z.abs() < 1e-9 && d.x.abs() > 0.5 {
-            assert!(dist(l, vx, vy) < 1e-6, "{:?} misses the vanishing point by {}", l, dist(l, vx, vy));
+            assert!(
+                dist(l, vx, vy) < 1e-6,
+                "{:?} misses the vanishing point by {}",
+                l,
+                dist(l, vx, vy)
+            );
             n += 1;
         }
     }
     assert!(n >= 4, "only {n} lines along the hall");
     // The floor-wall edges of both walls are among them.
     let floor_wall = |x_robot_left: f64| {
-        all(&v).any(|l| !l.vertical && l.p1_robot.z.abs() < 1e-9 && (l.p1_robot.y - x_robot_left).abs() < 1e-6 && (l.p2_robot.x - l.p1_robot.x).abs() > 1.0)
+        all(&v).any(|l| {
+            !l.vertical
+                && l.p1_robot.z.abs() < 1e-9
+                && (l.p1_robot.y - x_robot_left).abs() < 1e-6
+                && (l.p2_robot.x - l.p1_robot.x).abs() > 1.0
+        })
     };
     // Wall x = 0 is 49 in to the left (the molding's foot is 0.2 in nearer), x = 98 is 49 in to the right.
-    assert!(floor_wall(48.8 * IN) || floor_wall(49.0 * IN), "no left floor-wall edge");
-    assert!(floor_wall(-48.8 * IN) || floor_wall(-49.0 * IN), "no right floor-wall edge");
+    assert!(
+        floor_wall(48.8 * IN) || floor_wall(49.0 * IN),
+        "no left floor-wall edge"
+    );
+    assert!(
+        floor_wall(-48.8 * IN) || floor_wall(-49.0 * IN),
+        "no right floor-wall edge"
+    );
 }
 
 #[test]
@@ -72,9 +99,23 @@ fn door_jamb_edge_lands_on_the_pinhole_column() {
     // From (49, 100) looking along +y: forward 649.4 in, left 49 in.
     let v = view(&w, 49.0, 100.0, 0.0);
     let (fwd, left) = (649.4 * IN, 49.0 * IN);
-    let col = c.cx - c.fx * left / fwd;
-    let hit = v.vertical.iter().find(|l| (l.p1.x - col).abs() < 1e-6 && (l.p2.x - col).abs() < 1e-6);
-    assert!(hit.is_some(), "no vertical line at column {col}: {:#?}", v.vertical.iter().map(|l| (l.p1.x, &l.source.polygon)).collect::<Vec<_>>());
+    // Its foot on the floor, h below the camera, in the tilted optical frame:
+    // x' = -left, y' = h cos(t) - fwd sin(t), z' = fwd cos(t) + h sin(t).
+    let (h, t) = (c.height_m, c.tilt_down);
+    let z = fwd * t.cos() + h * t.sin();
+    let col = c.cx - c.fx * left / z;
+    let row = c.cy + c.fy * (h * t.cos() - fwd * t.sin()) / z;
+    let hit = v
+        .vertical
+        .iter()
+        .find(|l| (l.p2.x - col).abs() < 1e-6 && (l.p2.y - row).abs() < 1e-6);
+    assert!(hit.is_some(), "no vertical line ends at ({col}, {row})");
+    // The image of a vertical edge leans toward the vertical vanishing point
+    // (cx, cy + f / tan(t)) below the image: its top end is farther from cx.
+    let l = hit.map(|l| (l.p1.x, l.p1.y)).unwrap_or_default();
+    let vv = (c.cx, c.cy + c.fy / t.tan());
+    let cross = (l.0 - col) * (vv.1 - row) - (l.1 - row) * (vv.0 - col);
+    assert!(cross.abs() / (vv.1 - row).hypot(vv.0 - col) < 1e-6 * (l.1 - row).abs().max(1.0));
 }
 
 #[test]
@@ -84,10 +125,9 @@ fn floor_point_at_known_range_projects_to_the_range_row() {
     // Looking along +y from (49, 2000): the far end wall at y = 2351.2 in, 351.2 in ahead.
     let v = view(&w, 49.0, 2000.0, 0.0);
     let row = c.row_from_range(351.2 * IN).unwrap_or(f64::NAN);
-    let far = v
-        .horizontal
-        .iter()
-        .find(|l| l.p1_robot.z.abs() < 1e-9 && (l.p1.y - row).abs() < 1e-6 && (l.p2.y - row).abs() < 1e-6);
+    let far = v.horizontal.iter().find(|l| {
+        l.p1_robot.z.abs() < 1e-9 && (l.p1.y - row).abs() < 1e-6 && (l.p2.y - row).abs() < 1e-6
+    });
     assert!(far.is_some(), "no floor line at row {row}");
 }
 
@@ -96,11 +136,21 @@ fn raw_lines_lie_inside_the_image() {
     let w = world();
     let c = camera();
     let scene = Scene::build(&w);
-    for (x, y, th) in [(49.0, 100.0, 0.0), (20.0, 900.0, 35.0), (80.0, 1500.0, -60.0), (49.0, 2300.0, 180.0)] {
-        let body = ViewPose::vision(x, y, th).body_in_world(&w).unwrap_or_else(|e| panic!("{e}"));
+    for (x, y, th) in [
+        (49.0, 100.0, 0.0),
+        (20.0, 900.0, 35.0),
+        (80.0, 1500.0, -60.0),
+        (49.0, 2300.0, 180.0),
+    ] {
+        let body = ViewPose::vision(x, y, th)
+            .body_in_world(&w)
+            .unwrap_or_else(|e| panic!("{e}"));
         for l in visible_lines(&scene, &c, body) {
             for p in [l.p1, l.p2] {
-                assert!(p.x >= -1e-6 && p.x <= 646.0 + 1e-6 && p.y >= -1e-6 && p.y <= 486.0 + 1e-6, "{p:?}");
+                assert!(
+                    p.x >= -1e-6 && p.x <= 646.0 + 1e-6 && p.y >= -1e-6 && p.y <= 486.0 + 1e-6,
+                    "{p:?}"
+                );
             }
         }
     }

@@ -4,6 +4,7 @@
 mod camera;
 mod frames;
 mod validate;
+mod view;
 mod world;
 
 use std::process::ExitCode;
@@ -31,6 +32,10 @@ pub enum Command {
     /// The camera's range and size formulas as a calculator.
     #[command(subcommand)]
     Camera(camera::CameraCommand),
+    /// The expected model view from a pose (the thesis's SHOWMODEL): lines as PNG and JSON.
+    View(view::ViewArgs),
+    /// Model lines drawn over a camera image (the thesis's CHANGEOVERLAY).
+    Overlay(view::OverlayArgs),
 }
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
@@ -44,12 +49,16 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::World(c) => world::run(c),
         Command::Frames(c) => frames::run(c),
         Command::Camera(c) => camera::run(c),
+        Command::View(a) => view::run_view(a),
+        Command::Overlay(a) => view::run_overlay(a),
     };
     match result {
         Ok(code) => code,
         Err(report) => {
             eprint!("{}", modelsight::output::render(report.as_ref()));
-            let usage = report.code().is_some_and(|c| c.to_string().starts_with("usage::"));
+            let usage = report
+                .code()
+                .is_some_and(|c| c.to_string().starts_with("usage::"));
             ExitCode::from(if usage { EXIT_USAGE } else { EXIT_INVALID })
         }
     }
@@ -64,7 +73,9 @@ pub(crate) fn shown(p: &std::path::Path) -> String {
 pub(crate) fn parse_numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != n {
-        return Err(format!("expected {what} as {n} comma-separated numbers, got `{s}`"));
+        return Err(format!(
+            "expected {what} as {n} comma-separated numbers, got `{s}`"
+        ));
     }
     parts
         .iter()

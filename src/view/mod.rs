@@ -13,6 +13,7 @@
 //! pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`, so its centre is
 //! `(i + 0.5, j + 0.5)` and the image spans `[0, width] x [0, height]`.
 
+pub mod draw;
 pub mod postprocess;
 pub mod project;
 pub mod render;
@@ -80,7 +81,10 @@ pub struct ModelLine {
 impl ModelLine {
     /// Midpoint in the image.
     pub fn midpoint(&self) -> Pixel {
-        Pixel { x: (self.p1.x + self.p2.x) / 2.0, y: (self.p1.y + self.p2.y) / 2.0 }
+        Pixel {
+            x: (self.p1.x + self.p2.x) / 2.0,
+            y: (self.p1.y + self.p2.y) / 2.0,
+        }
     }
 }
 
@@ -107,22 +111,44 @@ pub struct ViewPose {
 
 impl ViewPose {
     pub fn vision(x: f64, y: f64, theta_deg: f64) -> ViewPose {
-        ViewPose { frame: PoseFrame::Vision, x, y, theta_deg }
+        ViewPose {
+            frame: PoseFrame::Vision,
+            x,
+            y,
+            theta_deg,
+        }
     }
 
     pub fn robot(x: f64, y: f64, theta_deg: f64) -> ViewPose {
-        ViewPose { frame: PoseFrame::Robot, x, y, theta_deg }
+        ViewPose {
+            frame: PoseFrame::Robot,
+            x,
+            y,
+            theta_deg,
+        }
     }
 
     /// The robot's pose in the vision frame's own axes (metres, radians from
     /// vision +x), the frame the world geometry is built in.
     pub fn body_in_world(&self, world: &World) -> Result<Pose2, ViewError> {
         if !(self.x.is_finite() && self.y.is_finite() && self.theta_deg.is_finite()) {
-            return Err(ViewError::NonFinitePose { x: self.x, y: self.y, theta_deg: self.theta_deg });
+            return Err(ViewError::NonFinitePose {
+                x: self.x,
+                y: self.y,
+                theta_deg: self.theta_deg,
+            });
         }
         Ok(match self.frame {
-            PoseFrame::Vision => world.frame.vision_local(VisionPose { x: self.x, y: self.y, theta_deg: self.theta_deg }),
-            PoseFrame::Robot => world.frame.robot_to_vision_local(Pose2::from_deg(self.x, self.y, self.theta_deg)),
+            PoseFrame::Vision => world.frame.vision_local(VisionPose {
+                x: self.x,
+                y: self.y,
+                theta_deg: self.theta_deg,
+            }),
+            PoseFrame::Robot => {
+                world
+                    .frame
+                    .robot_to_vision_local(Pose2::from_deg(self.x, self.y, self.theta_deg))
+            }
         })
     }
 }
@@ -131,7 +157,10 @@ impl ViewPose {
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum ViewError {
     #[error("pose ({x}, {y}, {theta_deg} deg) is not finite")]
-    #[diagnostic(code(view::pose), help("give the pose as three finite numbers X,Y,THETA_DEG"))]
+    #[diagnostic(
+        code(view::pose),
+        help("give the pose as three finite numbers X,Y,THETA_DEG")
+    )]
     NonFinitePose { x: f64, y: f64, theta_deg: f64 },
 }
 
@@ -152,13 +181,24 @@ pub struct ModelView {
 }
 
 /// The model view of `world` from `pose`, post-processed with `thresholds`.
-pub fn model_view(world: &World, camera: &Camera, pose: ViewPose, thresholds: &ModelLineThresholds) -> Result<ModelView, ViewError> {
+pub fn model_view(
+    world: &World,
+    camera: &Camera,
+    pose: ViewPose,
+    thresholds: &ModelLineThresholds,
+) -> Result<ModelView, ViewError> {
     let scene = Scene::build(world);
     view_scene(&scene, world, camera, pose, thresholds)
 }
 
 /// [`model_view`] over a scene built once (many poses of one world).
-pub fn view_scene(scene: &Scene, world: &World, camera: &Camera, pose: ViewPose, thresholds: &ModelLineThresholds) -> Result<ModelView, ViewError> {
+pub fn view_scene(
+    scene: &Scene,
+    world: &World,
+    camera: &Camera,
+    pose: ViewPose,
+    thresholds: &ModelLineThresholds,
+) -> Result<ModelView, ViewError> {
     let body = pose.body_in_world(world)?;
     let raw = visible_lines(scene, camera, body);
     Ok(finish(raw, camera, thresholds))
@@ -166,11 +206,21 @@ pub fn view_scene(scene: &Scene, world: &World, camera: &Camera, pose: ViewPose,
 
 /// Post-process raw visible lines into a [`ModelView`].
 pub fn finish(raw: Vec<ModelLine>, camera: &Camera, thresholds: &ModelLineThresholds) -> ModelView {
-    let lines = postprocess::filter_lines(raw, camera.width as f64, camera.height as f64, thresholds);
-    let (vertical, horizontal): (Vec<ModelLine>, Vec<ModelLine>) = lines.into_iter().partition(|l| l.vertical);
+    let lines =
+        postprocess::filter_lines(raw, camera.width as f64, camera.height as f64, thresholds);
+    let (vertical, horizontal): (Vec<ModelLine>, Vec<ModelLine>) =
+        lines.into_iter().partition(|l| l.vertical);
     let horizontal = postprocess::combine_horizontal(horizontal, thresholds);
-    let (horizon_row, horizon_from_model) = postprocess::horizon_row(&horizontal, camera.cx, thresholds);
-    ModelView { width: camera.width, height: camera.height, vertical, horizontal, horizon_row, horizon_from_model }
+    let (horizon_row, horizon_from_model) =
+        postprocess::horizon_row(&horizontal, camera.cx, thresholds);
+    ModelView {
+        width: camera.width,
+        height: camera.height,
+        vertical,
+        horizontal,
+        horizon_row,
+        horizon_from_model,
+    }
 }
 
 /// Every visible part of every model edge, before post-processing. `body` is
@@ -197,7 +247,11 @@ pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLi
             let rb = Point3::from(to_body * (wb - origin));
             let (mut p1, mut p2) = ((Pixel { x: xa, y: ya }, ra), (Pixel { x: xb, y: yb }, rb));
             // p1 is the top end of a vertical line and the left end of any other.
-            let swap = if e.vertical { p2.0.y < p1.0.y } else { p2.0.x < p1.0.x };
+            let swap = if e.vertical {
+                p2.0.y < p1.0.y
+            } else {
+                p2.0.x < p1.0.x
+            };
             if swap {
                 std::mem::swap(&mut p1, &mut p2);
             }
@@ -205,7 +259,15 @@ pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLi
             if length_px <= 0.0 {
                 continue;
             }
-            out.push(ModelLine { p1: p1.0, p2: p2.0, vertical: e.vertical, length_px, source: e.source.clone(), p1_robot: p1.1, p2_robot: p2.1 });
+            out.push(ModelLine {
+                p1: p1.0,
+                p2: p2.0,
+                vertical: e.vertical,
+                length_px,
+                source: e.source.clone(),
+                p1_robot: p1.1,
+                p2_robot: p2.1,
+            });
         }
     }
     out

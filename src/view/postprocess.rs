@@ -9,7 +9,12 @@ use crate::thresholds::ModelLineThresholds;
 /// `width` x `height` image. The thesis's code tests only the x-extent of
 /// non-vertical lines and the y-extent of vertical ones; its prose says "length
 /// less than two pixels", which we follow.
-pub fn filter_lines(lines: Vec<ModelLine>, width: f64, height: f64, t: &ModelLineThresholds) -> Vec<ModelLine> {
+pub fn filter_lines(
+    lines: Vec<ModelLine>,
+    width: f64,
+    height: f64,
+    t: &ModelLineThresholds,
+) -> Vec<ModelLine> {
     lines
         .into_iter()
         .filter(|l| l.length_px >= t.length_min_px)
@@ -92,7 +97,12 @@ fn merge(a: &ModelLine, b: &ModelLine, row_limit: f64, max_gap: f64) -> Option<M
         return None;
     }
     // The two extreme endpoints, with their 3-D points.
-    let ends = [(a.p1, a.p1_robot), (a.p2, a.p2_robot), (b.p1, b.p1_robot), (b.p2, b.p2_robot)];
+    let ends = [
+        (a.p1, a.p1_robot),
+        (a.p2, a.p2_robot),
+        (b.p1, b.p1_robot),
+        (b.p2, b.p2_robot),
+    ];
     let lo = ends.iter().min_by(|x, y| s(x.0).total_cmp(&s(y.0)))?;
     let hi = ends.iter().max_by(|x, y| s(x.0).total_cmp(&s(y.0)))?;
     let mut m = base.clone();
@@ -119,16 +129,29 @@ fn merge(a: &ModelLine, b: &ModelLine, row_limit: f64, max_gap: f64) -> Option<M
 /// the window `cx +- horizon_window_half_width_px`; for a horizontal line both
 /// readings agree. Rows count from the top here, so "lowest" is the largest row.
 pub fn horizon_row(lines: &[ModelLine], cx: f64, t: &ModelLineThresholds) -> (f64, bool) {
-    let (w0, w1) = (cx - t.horizon_window_half_width_px, cx + t.horizon_window_half_width_px);
+    let (w0, w1) = (
+        cx - t.horizon_window_half_width_px,
+        cx + t.horizon_window_half_width_px,
+    );
     let mut row = t.horizon_default_row_px;
     let mut found = false;
     for l in lines.iter().filter(|l| !l.vertical) {
-        let (a, b) = if l.p1.x <= l.p2.x { (l.p1, l.p2) } else { (l.p2, l.p1) };
+        let (a, b) = if l.p1.x <= l.p2.x {
+            (l.p1, l.p2)
+        } else {
+            (l.p2, l.p1)
+        };
         let (x0, x1) = (a.x.max(w0), b.x.min(w1));
         if x0 > x1 {
             continue;
         }
-        let at = |x: f64| if b.x == a.x { a.y.max(b.y) } else { a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x) };
+        let at = |x: f64| {
+            if b.x == a.x {
+                a.y.max(b.y)
+            } else {
+                a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)
+            }
+        };
         let low = at(x0).max(at(x1));
         if low > row {
             row = low;
@@ -160,7 +183,13 @@ mod tests {
             p2: Pixel { x: x2, y: y2 },
             vertical,
             length_px: (x2 - x1).hypot(y2 - y1),
-            source: LineSource { instance: "i".into(), class: "c".into(), polygon: "p".into(), vertex: 0, kind: EdgeKind::Horizontal },
+            source: LineSource {
+                instance: "i".into(),
+                class: "c".into(),
+                polygon: "p".into(),
+                vertex: 0,
+                kind: EdgeKind::Horizontal,
+            },
             p1_robot: Point3::new(x1, 0.0, 0.0),
             p2_robot: Point3::new(x2, 0.0, 0.0),
         }
@@ -170,7 +199,12 @@ mod tests {
     fn short_and_outside_lines_are_dropped() {
         let t = thresholds();
         let kept = filter_lines(
-            vec![line(10.0, 10.0, 11.5, 10.0, false), line(10.0, 10.0, 30.0, 10.0, false), line(700.0, 10.0, 720.0, 10.0, false), line(5.0, 5.0, 5.0, 8.0, true)],
+            vec![
+                line(10.0, 10.0, 11.5, 10.0, false),
+                line(10.0, 10.0, 30.0, 10.0, false),
+                line(700.0, 10.0, 720.0, 10.0, false),
+                line(5.0, 5.0, 5.0, 8.0, true),
+            ],
             646.0,
             486.0,
             &t,
@@ -183,17 +217,57 @@ mod tests {
     fn adjacent_collinear_segments_merge_and_far_ones_do_not() {
         let t = thresholds();
         // gap 1.5 px, rows 0.5 px apart: merge into 10..61.5
-        let out = combine_horizontal(vec![line(10.0, 100.0, 40.0, 100.0, false), line(41.5, 100.5, 61.5, 100.5, false)], &t);
+        let out = combine_horizontal(
+            vec![
+                line(10.0, 100.0, 40.0, 100.0, false),
+                line(41.5, 100.5, 61.5, 100.5, false),
+            ],
+            &t,
+        );
         assert_eq!(out.len(), 1);
         assert!((out[0].p1.x - 10.0).abs() < 1e-12 && (out[0].p2.x - 61.5).abs() < 1e-12);
         assert_eq!(out[0].p2_robot.x, 61.5);
         // gap 3 px: stays apart; rows 1.5 px apart: stays apart; verticals never merge
-        assert_eq!(combine_horizontal(vec![line(10.0, 100.0, 40.0, 100.0, false), line(43.0, 100.0, 60.0, 100.0, false)], &t).len(), 2);
-        assert_eq!(combine_horizontal(vec![line(10.0, 100.0, 40.0, 100.0, false), line(20.0, 101.5, 60.0, 101.5, false)], &t).len(), 2);
-        assert_eq!(combine_horizontal(vec![line(10.0, 10.0, 10.0, 40.0, true), line(10.0, 41.0, 10.0, 60.0, true)], &t).len(), 2);
+        assert_eq!(
+            combine_horizontal(
+                vec![
+                    line(10.0, 100.0, 40.0, 100.0, false),
+                    line(43.0, 100.0, 60.0, 100.0, false)
+                ],
+                &t
+            )
+            .len(),
+            2
+        );
+        assert_eq!(
+            combine_horizontal(
+                vec![
+                    line(10.0, 100.0, 40.0, 100.0, false),
+                    line(20.0, 101.5, 60.0, 101.5, false)
+                ],
+                &t
+            )
+            .len(),
+            2
+        );
+        assert_eq!(
+            combine_horizontal(
+                vec![
+                    line(10.0, 10.0, 10.0, 40.0, true),
+                    line(10.0, 41.0, 10.0, 60.0, true)
+                ],
+                &t
+            )
+            .len(),
+            2
+        );
         // overlap merges; three in a row merge into one
         let out = combine_horizontal(
-            vec![line(50.0, 10.0, 70.0, 10.0, false), line(10.0, 10.0, 30.0, 10.0, false), line(29.0, 10.0, 51.0, 10.0, false)],
+            vec![
+                line(50.0, 10.0, 70.0, 10.0, false),
+                line(10.0, 10.0, 30.0, 10.0, false),
+                line(29.0, 10.0, 51.0, 10.0, false),
+            ],
             &t,
         );
         assert_eq!(out.len(), 1);

@@ -82,7 +82,10 @@ impl CameraView {
 
     /// The view volume's six half-spaces (optical frame).
     pub fn frustum(&self) -> [HalfSpace; 6] {
-        let h = |x: f64, y: f64, z: f64, d: f64| HalfSpace { n: Vector3::new(x, y, z), d };
+        let h = |x: f64, y: f64, z: f64, d: f64| HalfSpace {
+            n: Vector3::new(x, y, z),
+            d,
+        };
         [
             h(0.0, 0.0, 1.0, -self.near),
             h(0.0, 0.0, -1.0, self.far),
@@ -96,7 +99,13 @@ impl CameraView {
 
 /// Clip the segment `a + t (b - a)`, `t` in `[t0, t1]`, to the half-space:
 /// the narrowed range, or `None` if nothing is left.
-pub fn clip_range(h: &HalfSpace, a: &Vector3<f64>, b: &Vector3<f64>, t0: f64, t1: f64) -> Option<(f64, f64)> {
+pub fn clip_range(
+    h: &HalfSpace,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    t0: f64,
+    t1: f64,
+) -> Option<(f64, f64)> {
     let fa = h.eval(a);
     let fb = h.eval(b);
     // f(t) = fa + t (fb - fa), linear: keep where f >= 0.
@@ -115,7 +124,11 @@ pub fn clip_range(h: &HalfSpace, a: &Vector3<f64>, b: &Vector3<f64>, t0: f64, t1
 }
 
 /// Clip a segment to the whole view volume.
-pub fn clip_to_frustum(planes: &[HalfSpace], a: &Vector3<f64>, b: &Vector3<f64>) -> Option<(f64, f64)> {
+pub fn clip_to_frustum(
+    planes: &[HalfSpace],
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> Option<(f64, f64)> {
     let mut r = (0.0, 1.0);
     for h in planes {
         r = clip_range(h, a, b, r.0, r.1)?;
@@ -129,7 +142,10 @@ mod tests {
 
     #[test]
     fn segment_through_the_camera_plane_clips_at_near() {
-        let h = HalfSpace { n: Vector3::new(0.0, 0.0, 1.0), d: -0.5 };
+        let h = HalfSpace {
+            n: Vector3::new(0.0, 0.0, 1.0),
+            d: -0.5,
+        };
         let a = Vector3::new(0.0, 0.0, -2.0);
         let b = Vector3::new(0.0, 0.0, 2.0);
         let (t0, t1) = clip_range(&h, &a, &b, 0.0, 1.0).unwrap_or((9.0, 9.0));

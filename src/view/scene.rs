@@ -82,7 +82,9 @@ impl Scene {
     pub fn build(world: &World) -> Scene {
         let mut scene = Scene::default();
         for inst in &world.instances {
-            let Some(ph) = world.polyhedra.get(inst.class) else { continue };
+            let Some(ph) = world.polyhedra.get(inst.class) else {
+                continue;
+            };
             scene.add_instance(inst, ph);
         }
         scene
@@ -91,18 +93,33 @@ impl Scene {
     /// Add one placed polyhedron: its edges and its surfaces.
     pub fn add_instance(&mut self, inst: &InstanceModel, ph: &PolyhedronModel) {
         let idx = self.instances.len();
-        self.instances.push(SceneInstance { name: inst.name.clone(), class: ph.class.clone() });
+        self.instances.push(SceneInstance {
+            name: inst.name.clone(),
+            class: ph.class.clone(),
+        });
         // World-frame outlines of every polygon.
         let placed: Vec<Vec<[f64; 2]>> = ph
             .polygons
             .iter()
-            .map(|g| g.vertices.iter().map(|v| { let p = inst.place(*v, 0.0); [p.x, p.y] }).collect())
+            .map(|g| {
+                g.vertices
+                    .iter()
+                    .map(|v| {
+                        let p = inst.place(*v, 0.0);
+                        [p.x, p.y]
+                    })
+                    .collect()
+            })
             .collect();
         let z_of = |gi: usize| ph.polygons.get(gi).map_or(0.0, |g| inst.position[2] + g.z);
         let source = |gi: usize, vi: usize, kind: EdgeKind| LineSource {
             instance: inst.name.clone(),
             class: ph.class.clone(),
-            polygon: ph.polygons.get(gi).map(|g| g.id.clone()).unwrap_or_default(),
+            polygon: ph
+                .polygons
+                .get(gi)
+                .map(|g| g.id.clone())
+                .unwrap_or_default(),
             vertex: vi,
             kind,
         };
@@ -124,7 +141,10 @@ impl Scene {
             }
         }
         for &((lg, lv), (ug, uv)) in &ph.vertical_edges {
-            let (Some(lo), Some(up)) = (placed.get(lg).and_then(|p| p.get(lv)), placed.get(ug).and_then(|p| p.get(uv))) else {
+            let (Some(lo), Some(up)) = (
+                placed.get(lg).and_then(|p| p.get(lv)),
+                placed.get(ug).and_then(|p| p.get(uv)),
+            ) else {
                 continue;
             };
             let (za, zb) = (z_of(lg), z_of(ug));
@@ -148,7 +168,11 @@ impl Scene {
 
     fn push_polygon(&mut self, instance: usize, kind: SurfaceKind, outline: &[[f64; 2]], z: f64) {
         for piece in convex_pieces(outline) {
-            self.faces.push(Face { vertices: piece.iter().map(|p| Point3::new(p[0], p[1], z)).collect(), kind, instance });
+            self.faces.push(Face {
+                vertices: piece.iter().map(|p| Point3::new(p[0], p[1], z)).collect(),
+                kind,
+                instance,
+            });
         }
     }
 
@@ -170,10 +194,18 @@ impl Scene {
 
     /// Obstacle polyhedra: a solid prism per (floor, ceiling) association, the
     /// rest flat patches.
-    fn add_solid(&mut self, idx: usize, ph: &PolyhedronModel, placed: &[Vec<[f64; 2]>], z_of: &dyn Fn(usize) -> f64) {
+    fn add_solid(
+        &mut self,
+        idx: usize,
+        ph: &PolyhedronModel,
+        placed: &[Vec<[f64; 2]>],
+        z_of: &dyn Fn(usize) -> f64,
+    ) {
         let mut used = vec![false; ph.polygons.len()];
         for &(f, c) in &ph.ceilings {
-            let (Some(floor), Some(ceil)) = (placed.get(f), placed.get(c)) else { continue };
+            let (Some(floor), Some(ceil)) = (placed.get(f), placed.get(c)) else {
+                continue;
+            };
             if let Some(u) = used.get_mut(f) {
                 *u = true;
             }
@@ -197,20 +229,44 @@ impl Scene {
 
     /// Enclosures: floor, ceiling cells, walls on the floor outline up to the
     /// cell above, steps between cells.
-    fn add_enclosure(&mut self, idx: usize, ph: &PolyhedronModel, placed: &[Vec<[f64; 2]>], z_of: &dyn Fn(usize) -> f64) {
+    fn add_enclosure(
+        &mut self,
+        idx: usize,
+        ph: &PolyhedronModel,
+        placed: &[Vec<[f64; 2]>],
+        z_of: &dyn Fn(usize) -> f64,
+    ) {
         for (fi, g) in ph.polygons.iter().enumerate() {
             if g.role != Role::Floor {
                 continue;
             }
-            let Some(floor) = placed.get(fi) else { continue };
+            let Some(floor) = placed.get(fi) else {
+                continue;
+            };
             let z_floor = z_of(fi);
-            let mut cells: Vec<usize> = ph.ceilings.iter().filter(|(f, _)| *f == fi).map(|(_, c)| *c).collect();
+            let mut cells: Vec<usize> = ph
+                .ceilings
+                .iter()
+                .filter(|(f, _)| *f == fi)
+                .map(|(_, c)| *c)
+                .collect();
             if cells.is_empty() {
-                cells = ph.polygons.iter().enumerate().filter(|(_, g)| g.role == Role::Ceiling).map(|(i, _)| i).collect();
+                cells = ph
+                    .polygons
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, g)| g.role == Role::Ceiling)
+                    .map(|(i, _)| i)
+                    .collect();
             }
-            let cell_pts: Vec<(&[[f64; 2]], f64)> =
-                cells.iter().filter_map(|&c| placed.get(c).map(|p| (p.as_slice(), z_of(c)))).collect();
-            let highest = cell_pts.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
+            let cell_pts: Vec<(&[[f64; 2]], f64)> = cells
+                .iter()
+                .filter_map(|&c| placed.get(c).map(|p| (p.as_slice(), z_of(c))))
+                .collect();
+            let highest = cell_pts
+                .iter()
+                .map(|c| c.1)
+                .fold(f64::NEG_INFINITY, f64::max);
             self.push_polygon(idx, SurfaceKind::Floor, floor, z_floor);
             for (pts, z) in &cell_pts {
                 self.push_polygon(idx, SurfaceKind::Ceiling, pts, *z);
@@ -223,7 +279,8 @@ impl Scene {
                     .find(|(_, (pts, _))| contains(pts, p, 0.0))
                     .map(|(_, c)| c.1)
             };
-            let all_cell_vertices: Vec<[f64; 2]> = cell_pts.iter().flat_map(|c| c.0.iter().copied()).collect();
+            let all_cell_vertices: Vec<[f64; 2]> =
+                cell_pts.iter().flat_map(|c| c.0.iter().copied()).collect();
             // Walls on the floor outline, split wherever a cell boundary meets the edge.
             let n = floor.len();
             for i in 0..n {
@@ -233,7 +290,11 @@ impl Scene {
                     // The free-space side: the probe that falls inside the floor polygon.
                     let [l, r] = probes(a, b, mid);
                     let inside = if contains(floor, l, 0.0) { l } else { r };
-                    let top = cell_at(inside, None).unwrap_or(if highest.is_finite() { highest } else { z_floor });
+                    let top = cell_at(inside, None).unwrap_or(if highest.is_finite() {
+                        highest
+                    } else {
+                        z_floor
+                    });
                     self.push_wall(idx, a, b, z_floor, top);
                 }
             }
@@ -246,10 +307,10 @@ impl Scene {
                         let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
                         let [l, r] = probes(a, b, mid);
                         let outside = if contains(pts, l, 0.0) { r } else { l };
-                        if let Some(other) = cell_at(outside, Some(ci)) {
-                            if other > *z {
-                                self.push_wall(idx, a, b, *z, other);
-                            }
+                        if let Some(other) = cell_at(outside, Some(ci))
+                            && other > *z
+                        {
+                            self.push_wall(idx, a, b, *z, other);
                         }
                     }
                 }
@@ -286,7 +347,10 @@ fn split_at(p: [f64; 2], q: [f64; 2], cuts: &[[f64; 2]]) -> Vec<([f64; 2], [f64;
     ts.dedup_by(|a, b| (*a - *b) * len <= ON_EDGE_M);
     ts.windows(2)
         .filter_map(|w| match w {
-            [t0, t1] => Some(([p[0] + dx * t0, p[1] + dy * t0], [p[0] + dx * t1, p[1] + dy * t1])),
+            [t0, t1] => Some((
+                [p[0] + dx * t0, p[1] + dy * t0],
+                [p[0] + dx * t1, p[1] + dy * t1],
+            )),
             _ => None,
         })
         .collect()
@@ -310,7 +374,9 @@ fn ear_clip(outline: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
     if signed_area(&pts) < 0.0 {
         pts.reverse();
     }
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
     let mut idx: Vec<usize> = (0..pts.len()).collect();
     let mut out = Vec::new();
     let mut guard = 0usize;
@@ -336,7 +402,12 @@ fn ear_clip(outline: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
                     return false;
                 }
                 let p = pts[j];
-                cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 && cross(c, a, p) >= 0.0 && p != a && p != b && p != c
+                cross(a, b, p) >= 0.0
+                    && cross(b, c, p) >= 0.0
+                    && cross(c, a, p) >= 0.0
+                    && p != a
+                    && p != b
+                    && p != c
             });
             if !blocked {
                 out.push(vec![a, b, c]);
@@ -364,20 +435,42 @@ mod tests {
 
     #[test]
     fn ear_clip_covers_the_area() {
-        let l_shape = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]];
+        let l_shape = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
         let tris = convex_pieces(&l_shape);
         let total: f64 = tris.iter().map(|t| signed_area(t).abs()).sum();
         assert!((total - 3.0).abs() < 1e-12, "area {total}");
         // Clockwise input with a collinear vertex.
-        let mut cw = vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]];
+        let mut cw = vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
         cw.reverse();
-        let total: f64 = convex_pieces(&cw).iter().map(|t| signed_area(t).abs()).sum();
+        let total: f64 = convex_pieces(&cw)
+            .iter()
+            .map(|t| signed_area(t).abs())
+            .sum();
         assert!((total - 3.0).abs() < 1e-12, "area {total}");
     }
 
     #[test]
     fn split_finds_points_on_the_edge_only() {
-        let parts = split_at([0.0, 0.0], [10.0, 0.0], &[[3.0, 0.0], [5.0, 1.0], [0.0, 0.0], [7.0, 0.0]]);
+        let parts = split_at(
+            [0.0, 0.0],
+            [10.0, 0.0],
+            &[[3.0, 0.0], [5.0, 1.0], [0.0, 0.0], [7.0, 0.0]],
+        );
         assert_eq!(parts.len(), 3);
         assert_eq!(parts[1], ([3.0, 0.0], [7.0, 0.0]));
     }

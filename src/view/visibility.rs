@@ -57,7 +57,9 @@ pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
         if clipped.len() < 3 {
             continue;
         }
-        let Some(prepared) = prepare_one(clipped, view, fi) else { continue };
+        let Some(prepared) = prepare_one(clipped, view, fi) else {
+            continue;
+        };
         out.push(prepared);
     }
     out
@@ -70,7 +72,11 @@ fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<P
     let mut centroid = Vector3::zeros();
     for i in 0..n {
         let (p, q) = (v[i], v[(i + 1) % n]);
-        normal += Vector3::new((p.y - q.y) * (p.z + q.z), (p.z - q.z) * (p.x + q.x), (p.x - q.x) * (p.y + q.y));
+        normal += Vector3::new(
+            (p.y - q.y) * (p.z + q.z),
+            (p.z - q.z) * (p.x + q.x),
+            (p.x - q.x) * (p.y + q.y),
+        );
         centroid += p;
     }
     centroid /= n as f64;
@@ -84,7 +90,11 @@ fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<P
     if d.abs() <= EPS_M {
         return None;
     }
-    let plane = if d > 0.0 { HalfSpace { n: normal, d } } else { HalfSpace { n: -normal, d: -d } };
+    let plane = if d > 0.0 {
+        HalfSpace { n: normal, d }
+    } else {
+        HalfSpace { n: -normal, d: -d }
+    };
     let mut sides = Vec::with_capacity(n);
     for i in 0..n {
         let m = v[i].cross(&v[(i + 1) % n]);
@@ -93,15 +103,35 @@ fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<P
             continue; // a side pointing at the optical centre, or repeated vertex
         }
         let m = m / ml;
-        let h = if m.dot(&centroid) >= 0.0 { HalfSpace { n: m, d: 0.0 } } else { HalfSpace { n: -m, d: 0.0 } };
+        let h = if m.dot(&centroid) >= 0.0 {
+            HalfSpace { n: m, d: 0.0 }
+        } else {
+            HalfSpace { n: -m, d: 0.0 }
+        };
         sides.push(h);
     }
-    let mut bbox = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut bbox = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in &v {
         let (x, y) = view.project(p);
-        bbox = [bbox[0].min(x), bbox[1].min(y), bbox[2].max(x), bbox[3].max(y)];
+        bbox = [
+            bbox[0].min(x),
+            bbox[1].min(y),
+            bbox[2].max(x),
+            bbox[3].max(y),
+        ];
     }
-    Some(PreparedFace { plane, sides, bbox, vertices: v, face })
+    Some(PreparedFace {
+        plane,
+        sides,
+        bbox,
+        vertices: v,
+        face,
+    })
 }
 
 /// Sutherland-Hodgman: the part of a convex polygon in the half-space.
@@ -127,9 +157,16 @@ pub fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
 
 /// The visible parameter ranges of the segment `a`-`b` (optical frame):
 /// clipped to the view volume, minus everything the faces hide.
-pub fn visible_ranges(view: &CameraView, faces: &[PreparedFace], a: &Vector3<f64>, b: &Vector3<f64>) -> Vec<(f64, f64)> {
+pub fn visible_ranges(
+    view: &CameraView,
+    faces: &[PreparedFace],
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> Vec<(f64, f64)> {
     let frustum = view.frustum();
-    let Some((t0, t1)) = clip_to_frustum(&frustum, a, b) else { return Vec::new() };
+    let Some((t0, t1)) = clip_to_frustum(&frustum, a, b) else {
+        return Vec::new();
+    };
     let pa = a + (b - a) * t0;
     let pb = a + (b - a) * t1;
     let (xa, ya) = view.project(&pa);
@@ -137,7 +174,8 @@ pub fn visible_ranges(view: &CameraView, faces: &[PreparedFace], a: &Vector3<f64
     let ebox = [xa.min(xb), ya.min(yb), xa.max(xb), ya.max(yb)];
     let mut hidden: Vec<(f64, f64)> = Vec::new();
     for f in faces {
-        if f.bbox[0] > ebox[2] || f.bbox[2] < ebox[0] || f.bbox[1] > ebox[3] || f.bbox[3] < ebox[1] {
+        if f.bbox[0] > ebox[2] || f.bbox[2] < ebox[0] || f.bbox[1] > ebox[3] || f.bbox[3] < ebox[1]
+        {
             continue;
         }
         if let Some(r) = hidden_by(f, a, b, t0, t1) {
@@ -148,15 +186,27 @@ pub fn visible_ranges(view: &CameraView, faces: &[PreparedFace], a: &Vector3<f64
 }
 
 /// The interval of `t` in `[t0, t1]` hidden by one face.
-fn hidden_by(f: &PreparedFace, a: &Vector3<f64>, b: &Vector3<f64>, t0: f64, t1: f64) -> Option<(f64, f64)> {
+fn hidden_by(
+    f: &PreparedFace,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    t0: f64,
+    t1: f64,
+) -> Option<(f64, f64)> {
     // Behind the plane: plane(P) < -EPS, i.e. the half-space -plane - EPS >= 0.
-    let behind = HalfSpace { n: -f.plane.n, d: -f.plane.d - EPS_M };
+    let behind = HalfSpace {
+        n: -f.plane.n,
+        d: -f.plane.d - EPS_M,
+    };
     if behind.eval(a) < 0.0 && behind.eval(b) < 0.0 {
         return None;
     }
     let mut r = clip_range(&behind, a, b, t0, t1)?;
     for s in &f.sides {
-        let inside = HalfSpace { n: s.n, d: s.d - EPS_M };
+        let inside = HalfSpace {
+            n: s.n,
+            d: s.d - EPS_M,
+        };
         r = clip_range(&inside, a, b, r.0, r.1)?;
     }
     Some(r)
@@ -189,7 +239,11 @@ mod tests {
 
     #[test]
     fn subtract_unions_overlaps() {
-        let v = subtract(0.0, 1.0, vec![(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.9, 1.5)]);
+        let v = subtract(
+            0.0,
+            1.0,
+            vec![(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.9, 1.5)],
+        );
         assert_eq!(v, vec![(0.0, 0.1), (0.3, 0.5), (0.7, 0.9)]);
         assert!(subtract(0.0, 1.0, vec![(-1.0, 2.0)]).is_empty());
     }

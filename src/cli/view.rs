@@ -1,0 +1,202 @@
+//! `modelsight view` (the thesis's SHOWMODEL) and `modelsight overlay`
+//! (CHANGEOVERLAY): the expected model view from a pose, as an image, as JSON,
+//! or drawn over a camera frame.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use image::Rgb;
+use miette::{IntoDiagnostic, WrapErr};
+use modelsight::camera::Camera;
+use modelsight::config::{Document, LoadError};
+use modelsight::thresholds::Thresholds;
+use modelsight::view::{ModelView, PoseFrame, ViewPose, draw, model_view};
+use modelsight::world::World;
+
+use super::shown;
+
+/// The Yamabico thresholds shipped with modelsight, used when `--thresholds` is not given.
+const DEFAULT_THRESHOLDS: &str = include_str!("../../cameras/yamabico-thresholds.ron");
+
+/// The world, camera and pose of one view.
+#[derive(Debug, clap::Args)]
+pub struct SceneArgs {
+    /// World file (RON).
+    #[arg(long)]
+    pub world: PathBuf,
+    /// Camera file (RON).
+    #[arg(long)]
+    pub camera: PathBuf,
+    /// Robot pose `X,Y,THETA_DEG` (may start with `-`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pose: String,
+    /// Frame of the pose: `vision` (world units, heading from the world's
+    /// heading_zero) or `robot` (metres, heading from +x).
+    #[arg(long, value_enum, default_value_t = FrameArg::Vision)]
+    pub frame: FrameArg,
+    /// Thresholds file (RON); default: the thesis's Yamabico values.
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum FrameArg {
+    Vision,
+    Robot,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Write the view as black lines on white (PNG).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Write both line lists and the horizon as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct OverlayArgs {
+    /// Camera image (PNG or JPEG) of the camera's size.
+    pub image: PathBuf,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Everything a view needs, loaded.
+pub struct Loaded {
+    pub world: World,
+    pub camera: Camera,
+    pub thresholds: Thresholds,
+    pub pose: ViewPose,
+}
+
+pub fn load_thresholds(path: Option<&Path>) -> miette::Result<Thresholds> {
+    let doc = match path {
+        Some(p) => Document::read(p)?,
+        None => Document::from_text("<built-in yamabico thresholds>", DEFAULT_THRESHOLDS),
+    };
+    let t: Thresholds = doc.parse().map_err(|i| LoadError::Invalid {
+        file: doc.file.clone(),
+        diagnostics: doc.locate(vec![i]),
+    })?;
+    let issues = t.validate();
+    if issues.iter().any(|i| i.is_error()) {
+        return Err(LoadError::Invalid {
+            file: doc.file.clone(),
+            diagnostics: doc.locate(issues),
+        }
+        .into());
+    }
+    Ok(t)
+}
+
+pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
+    let (world, _) = World::load(&a.world)?;
+    let (camera, _) = Camera::load(&a.camera)?;
+    let thresholds = load_thresholds(a.thresholds.as_deref())?;
+    let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
+        .map_err(|e| miette::miette!(code = "usage::pose", "{e}"))?;
+    let frame = match a.frame {
+        FrameArg::Vision => PoseFrame::Vision,
+        FrameArg::Robot => PoseFrame::Robot,
+    };
+    let pose = ViewPose {
+        frame,
+        x: v[0],
+        y: v[1],
+        theta_deg: v[2],
+    };
+    Ok(Loaded {
+        world,
+        camera,
+        thresholds,
+        pose,
+    })
+}
+
+pub fn compute(l: &Loaded) -> miette::Result<ModelView> {
+    Ok(model_view(
+        &l.world,
+        &l.camera,
+        l.pose,
+        &l.thresholds.model_lines,
+    )?)
+}
+
+pub fn write_png(path: &Path, img: &image::RgbImage) -> miette::Result<()> {
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .into_diagnostic()?;
+    modelsight::output::write_atomic(path, &bytes)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", shown(path)))
+}
+
+pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
+    let l = load(&a.scene)?;
+    let v = compute(&l)?;
+    if let Some(p) = &a.output {
+        write_png(p, &draw::show_model(&v))?;
+    }
+    if let Some(p) = &a.json {
+        let text = serde_json::to_string_pretty(&v).into_diagnostic()?;
+        modelsight::output::write_atomic(p, format!("{text}\n").as_bytes())
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
+    }
+    if a.output.is_none() && a.json.is_none() {
+        println!(
+            "{} vertical and {} horizontal model lines; horizon row {:.2}{}",
+            v.vertical.len(),
+            v.horizontal.len(),
+            v.horizon_row,
+            if v.horizon_from_model {
+                ""
+            } else {
+                " (default)"
+            }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_overlay(a: OverlayArgs) -> miette::Result<ExitCode> {
+    let l = load(&a.scene)?;
+    let img = image::open(&a.image)
+        .map_err(|e| {
+            miette::miette!(
+                code = "io::image",
+                "cannot read image {}: {e}",
+                shown(&a.image)
+            )
+        })?
+        .to_rgb8();
+    if (img.width(), img.height()) != (l.camera.width, l.camera.height) {
+        return Err(miette::miette!(
+            code = "overlay::image_size",
+            help = "overlay the frame from the camera the camera file describes (or fix `image:` in the camera file)",
+            "{} is {} x {} px but camera `{}` is {} x {} px",
+            shown(&a.image),
+            img.width(),
+            img.height(),
+            l.camera.name,
+            l.camera.width,
+            l.camera.height
+        ));
+    }
+    let v = compute(&l)?;
+    let mut out = img;
+    // Magenta: rare in building interiors, visible on grey and colour frames.
+    draw::draw_view(&mut out, &v, Rgb([255, 0, 255]));
+    write_png(&a.output, &out)?;
+    Ok(ExitCode::SUCCESS)
+}
