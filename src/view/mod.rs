@@ -227,7 +227,7 @@ pub fn finish(raw: Vec<ModelLine>, camera: &Camera, thresholds: &ModelLineThresh
 /// the robot's pose in the vision frame's own axes (see [`ViewPose::body_in_world`]).
 pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLine> {
     let view = CameraView::new(camera, body);
-    let faces = visibility::prepare_faces(scene, &view);
+    let mut occluders = visibility::Occluders::new(scene, &view);
     // Vision frame -> robot body frame (x forward, y left, z up, origin on the floor under the robot).
     let (s, c) = body.theta.sin_cos();
     let to_body = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
@@ -236,7 +236,7 @@ pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLi
     for e in &scene.edges {
         let a = view.to_optical(&e.a);
         let b = view.to_optical(&e.b);
-        for (t0, t1) in visibility::visible_ranges(&view, &faces, &a, &b) {
+        for (t0, t1) in occluders.visible_ranges(&view, &a, &b) {
             let pa = a + (b - a) * t0;
             let pb = a + (b - a) * t1;
             let (xa, ya) = view.project(&pa);

@@ -78,6 +78,15 @@ fn merge(a: &ModelLine, b: &ModelLine, row_limit: f64, max_gap: f64) -> Option<M
     if a.vertical || b.vertical {
         return None;
     }
+    // Quick reject: bounding boxes farther apart than the gap and row limits allow.
+    let reach = max_gap.max(0.0) + row_limit;
+    let (ax0, ax1) = (a.p1.x.min(a.p2.x), a.p1.x.max(a.p2.x));
+    let (bx0, bx1) = (b.p1.x.min(b.p2.x), b.p1.x.max(b.p2.x));
+    let (ay0, ay1) = (a.p1.y.min(a.p2.y), a.p1.y.max(a.p2.y));
+    let (by0, by1) = (b.p1.y.min(b.p2.y), b.p1.y.max(b.p2.y));
+    if bx0 > ax1 + reach || ax0 > bx1 + reach || by0 > ay1 + reach || ay0 > by1 + reach {
+        return None;
+    }
     let close = |l: &ModelLine, p: Pixel| distance_to_line(l.p1, l.p2, p) < row_limit;
     if !(close(a, b.p1) && close(a, b.p2) && close(b, a.p1) && close(b, a.p2)) {
         return None;

@@ -18,7 +18,7 @@
 //! The model lines are the model's own edges: every polygon edge and every
 //! vertical edge of every instance, as the thesis draws them.
 
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 
 use super::{EdgeKind, LineSource};
 use crate::world::geometry::{contains, is_convex, signed_area};
@@ -45,6 +45,87 @@ pub struct Face {
     pub kind: SurfaceKind,
     /// Index into [`Scene::instances`].
     pub instance: usize,
+    /// Unit normal `n` and offset `c` of the face's plane, `n . p + c = 0`
+    /// (zero normal for a degenerate face).
+    pub normal: Vector3<f64>,
+    pub offset: f64,
+    /// The side the face is seen from, when it bounds a closed region.
+    pub front: Option<Front>,
+}
+
+/// Which side of a face is its front: the side where `sign * (n . p + c) > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Front {
+    pub sign: f64,
+    pub closed: Closed,
+}
+
+/// What region a one-sided face bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Closed {
+    /// The outside of a solid prism: its back faces never show.
+    Solid,
+    /// The free space of [`Scene::spaces`]`[i]`: its back faces do not show to a
+    /// camera standing inside it.
+    FreeSpace(usize),
+}
+
+/// The free space of one enclosure floor: above the floor polygon, below the
+/// ceiling cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeSpace {
+    pub floor: Vec<[f64; 2]>,
+    pub z: f64,
+    pub cells: Vec<(Vec<[f64; 2]>, f64)>,
+}
+
+impl Face {
+    pub fn new(vertices: Vec<Point3<f64>>, kind: SurfaceKind, instance: usize) -> Face {
+        // Newell's method: robust for any planar polygon.
+        let n = vertices.len();
+        let mut normal = Vector3::zeros();
+        let mut centroid = Vector3::zeros();
+        for i in 0..n {
+            let (p, q) = (vertices[i], vertices[(i + 1) % n]);
+            normal += Vector3::new(
+                (p.y - q.y) * (p.z + q.z),
+                (p.z - q.z) * (p.x + q.x),
+                (p.x - q.x) * (p.y + q.y),
+            );
+            centroid += p.coords;
+        }
+        let len = normal.norm();
+        let normal = if len > 0.0 && len.is_finite() {
+            normal / len
+        } else {
+            Vector3::zeros()
+        };
+        let offset = if n > 0 {
+            -normal.dot(&(centroid / n as f64))
+        } else {
+            0.0
+        };
+        Face {
+            vertices,
+            kind,
+            instance,
+            normal,
+            offset,
+            front: None,
+        }
+    }
+
+    /// Mark the face one-sided, seen from the side `dir` points to.
+    fn facing(mut self, dir: Vector3<f64>, closed: Closed) -> Face {
+        let d = self.normal.dot(&dir);
+        if d != 0.0 {
+            self.front = Some(Front {
+                sign: d.signum(),
+                closed,
+            });
+        }
+        self
+    }
 }
 
 /// One model edge, endpoints in the vision frame (metres).
@@ -69,6 +150,28 @@ pub struct Scene {
     pub instances: Vec<SceneInstance>,
     pub faces: Vec<Face>,
     pub edges: Vec<SceneEdge>,
+    pub spaces: Vec<FreeSpace>,
+}
+
+impl Scene {
+    /// The free space a point stands in, if any (strictly between floor and ceiling).
+    pub fn free_space_at(&self, p: &Point3<f64>) -> Option<usize> {
+        let xy = [p.x, p.y];
+        self.spaces.iter().position(|s| {
+            p.z > s.z
+                && contains(&s.floor, xy, 0.0)
+                && s.cells
+                    .iter()
+                    .any(|(c, z)| p.z < *z && contains(c, xy, 0.0))
+        })
+    }
+
+    /// Bounding box `(min, max)` of every edge endpoint, vision frame; `None` without edges.
+    pub fn edge_bounds(&self) -> Option<(Point3<f64>, Point3<f64>)> {
+        let mut it = self.edges.iter().flat_map(|e| [e.a, e.b]);
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), p| (lo.inf(&p), hi.sup(&p))))
+    }
 }
 
 /// Offset of the probe points used to tell which cell lies beside an edge, metres
@@ -166,29 +269,53 @@ impl Scene {
         }
     }
 
-    fn push_polygon(&mut self, instance: usize, kind: SurfaceKind, outline: &[[f64; 2]], z: f64) {
+    fn push_polygon(
+        &mut self,
+        instance: usize,
+        kind: SurfaceKind,
+        outline: &[[f64; 2]],
+        z: f64,
+        front: Option<(f64, Closed)>,
+    ) {
         for piece in convex_pieces(outline) {
-            self.faces.push(Face {
-                vertices: piece.iter().map(|p| Point3::new(p[0], p[1], z)).collect(),
+            let f = Face::new(
+                piece.iter().map(|p| Point3::new(p[0], p[1], z)).collect(),
                 kind,
                 instance,
+            );
+            self.faces.push(match front {
+                Some((up, closed)) => f.facing(Vector3::new(0.0, 0.0, up), closed),
+                None => f,
             });
         }
     }
 
-    fn push_wall(&mut self, instance: usize, p: [f64; 2], q: [f64; 2], z0: f64, z1: f64) {
+    /// A wall quad on `p`-`q` from `z0` to `z1`, seen from the side `front.0` points to.
+    fn push_wall(
+        &mut self,
+        instance: usize,
+        p: [f64; 2],
+        q: [f64; 2],
+        z0: f64,
+        z1: f64,
+        front: Option<([f64; 2], Closed)>,
+    ) {
         if z1 <= z0 || p == q {
             return;
         }
-        self.faces.push(Face {
-            vertices: vec![
+        let f = Face::new(
+            vec![
                 Point3::new(p[0], p[1], z0),
                 Point3::new(q[0], q[1], z0),
                 Point3::new(q[0], q[1], z1),
                 Point3::new(p[0], p[1], z1),
             ],
-            kind: SurfaceKind::Wall,
+            SurfaceKind::Wall,
             instance,
+        );
+        self.faces.push(match front {
+            Some((d, closed)) => f.facing(Vector3::new(d[0], d[1], 0.0), closed),
+            None => f,
         });
     }
 
@@ -213,16 +340,40 @@ impl Scene {
                 *u = true;
             }
             let (z0, z1) = (z_of(f), z_of(c));
-            self.push_polygon(idx, SurfaceKind::Floor, floor, z0);
-            self.push_polygon(idx, SurfaceKind::Ceiling, ceil, z1);
+            let up = if z1 >= z0 { 1.0 } else { -1.0 };
+            self.push_polygon(
+                idx,
+                SurfaceKind::Floor,
+                floor,
+                z0,
+                Some((-up, Closed::Solid)),
+            );
+            self.push_polygon(
+                idx,
+                SurfaceKind::Ceiling,
+                ceil,
+                z1,
+                Some((up, Closed::Solid)),
+            );
+            // Outward across a side: right of p -> q for a counter-clockwise outline.
+            let ccw = if signed_area(floor) >= 0.0 { 1.0 } else { -1.0 };
             let n = floor.len();
             for i in 0..n {
-                self.push_wall(idx, floor[i], floor[(i + 1) % n], z0.min(z1), z0.max(z1));
+                let (p, q) = (floor[i], floor[(i + 1) % n]);
+                let out = [ccw * (q[1] - p[1]), -ccw * (q[0] - p[0])];
+                self.push_wall(
+                    idx,
+                    p,
+                    q,
+                    z0.min(z1),
+                    z0.max(z1),
+                    Some((out, Closed::Solid)),
+                );
             }
         }
         for (gi, pts) in placed.iter().enumerate() {
             if !used.get(gi).copied().unwrap_or(true) {
-                self.push_polygon(idx, SurfaceKind::Patch, pts, z_of(gi));
+                self.push_polygon(idx, SurfaceKind::Patch, pts, z_of(gi), None);
             }
         }
     }
@@ -267,9 +418,15 @@ impl Scene {
                 .iter()
                 .map(|c| c.1)
                 .fold(f64::NEG_INFINITY, f64::max);
-            self.push_polygon(idx, SurfaceKind::Floor, floor, z_floor);
+            let space = Closed::FreeSpace(self.spaces.len());
+            self.spaces.push(FreeSpace {
+                floor: floor.clone(),
+                z: z_floor,
+                cells: cell_pts.iter().map(|(p, z)| (p.to_vec(), *z)).collect(),
+            });
+            self.push_polygon(idx, SurfaceKind::Floor, floor, z_floor, Some((1.0, space)));
             for (pts, z) in &cell_pts {
-                self.push_polygon(idx, SurfaceKind::Ceiling, pts, *z);
+                self.push_polygon(idx, SurfaceKind::Ceiling, pts, *z, Some((-1.0, space)));
             }
             let cell_at = |p: [f64; 2], skip: Option<usize>| -> Option<f64> {
                 cell_pts
@@ -295,7 +452,8 @@ impl Scene {
                     } else {
                         z_floor
                     });
-                    self.push_wall(idx, a, b, z_floor, top);
+                    let into = [inside[0] - mid[0], inside[1] - mid[1]];
+                    self.push_wall(idx, a, b, z_floor, top, Some((into, space)));
                 }
             }
             // Steps between cells, built from the lower side only.
@@ -310,7 +468,9 @@ impl Scene {
                         if let Some(other) = cell_at(outside, Some(ci))
                             && other > *z
                         {
-                            self.push_wall(idx, a, b, *z, other);
+                            // Free space lies under the higher ceiling.
+                            let into = [outside[0] - mid[0], outside[1] - mid[1]];
+                            self.push_wall(idx, a, b, *z, other, Some((into, space)));
                         }
                     }
                 }

@@ -19,8 +19,8 @@
 
 use nalgebra::Vector3;
 
-use super::project::{CameraView, HalfSpace, clip_range, clip_to_frustum};
-use super::scene::Scene;
+use super::project::{CameraView, HalfSpace, clip_to_frustum};
+use super::scene::{Closed, Scene};
 
 /// Tolerance of the plane tests, metres.
 pub const EPS_M: f64 = 1e-9;
@@ -36,6 +36,8 @@ pub struct PreparedFace {
     pub bbox: [f64; 4],
     /// Near-clipped vertices, optical frame.
     pub vertices: Vec<Vector3<f64>>,
+    /// Least depth (optical z) of the clipped face: it can hide nothing nearer.
+    pub zmin: f64,
     /// Index into [`Scene::faces`].
     pub face: usize,
 }
@@ -46,7 +48,39 @@ pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
     let near = frustum[0];
     let mut out = Vec::new();
     let mut poly: Vec<Vector3<f64>> = Vec::new();
+    let bounds = scene.edge_bounds();
+    let o = view.centre;
+    let free = scene.free_space_at(&o);
     for (fi, f) in scene.faces.iter().enumerate() {
+        // A face hides a point only if the point lies beyond its plane from the
+        // optical centre: cull faces with every edge of the scene on the near side
+        // (the floor, seen from above), and faces seen exactly edge-on.
+        let side = f.normal.dot(&o.coords) + f.offset;
+        if side.abs() <= EPS_M {
+            continue;
+        }
+        if let Some((lo, hi)) = bounds {
+            let sg = side.signum();
+            let mut least = sg * f.offset;
+            for k in 0..3 {
+                let w = sg * f.normal[k];
+                least += (w * lo[k]).min(w * hi[k]);
+            }
+            if least >= -EPS_M {
+                continue;
+            }
+        }
+        // Back faces of a closed solid hide nothing its front faces do not;
+        // nor do the back faces of the free space the camera stands in.
+        if let Some(front) = &f.front {
+            let culls = match front.closed {
+                Closed::Solid => true,
+                Closed::FreeSpace(space) => free == Some(space),
+            };
+            if culls && side * front.sign <= 0.0 {
+                continue;
+            }
+        }
         poly.clear();
         poly.extend(f.vertices.iter().map(|p| view.to_optical(p)));
         // Culled when wholly outside one plane of the view volume.
@@ -125,11 +159,13 @@ fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<P
             bbox[3].max(y),
         ];
     }
+    let zmin = v.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     Some(PreparedFace {
         plane,
         sides,
         bbox,
         vertices: v,
+        zmin,
         face,
     })
 }
@@ -155,34 +191,131 @@ pub fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
     out
 }
 
-/// The visible parameter ranges of the segment `a`-`b` (optical frame):
-/// clipped to the view volume, minus everything the faces hide.
-pub fn visible_ranges(
-    view: &CameraView,
-    faces: &[PreparedFace],
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-) -> Vec<(f64, f64)> {
-    let frustum = view.frustum();
-    let Some((t0, t1)) = clip_to_frustum(&frustum, a, b) else {
-        return Vec::new();
-    };
-    let pa = a + (b - a) * t0;
-    let pb = a + (b - a) * t1;
-    let (xa, ya) = view.project(&pa);
-    let (xb, yb) = view.project(&pb);
-    let ebox = [xa.min(xb), ya.min(yb), xa.max(xb), ya.max(yb)];
-    let mut hidden: Vec<(f64, f64)> = Vec::new();
-    for f in faces {
-        if f.bbox[0] > ebox[2] || f.bbox[2] < ebox[0] || f.bbox[1] > ebox[3] || f.bbox[3] < ebox[1]
-        {
-            continue;
+/// Side of the square image tiles that bin the faces, pixels.
+const TILE_PX: f64 = 32.0;
+
+/// The prepared faces of one view, binned by image tile so that an edge
+/// meets only the faces whose bounding boxes share a tile with it.
+#[derive(Debug, Clone)]
+pub struct Occluders {
+    pub faces: Vec<PreparedFace>,
+    /// Per face: image bounding box and least depth, packed for the inner loop.
+    boxes: Vec<[f64; 5]>,
+    cols: usize,
+    rows: usize,
+    bins: Vec<Vec<u32>>,
+    /// Per face, the last query that looked at it (dedupes faces met in several tiles).
+    stamp: Vec<u32>,
+    query: u32,
+}
+
+impl Occluders {
+    pub fn new(scene: &Scene, view: &CameraView) -> Occluders {
+        let faces = prepare_faces(scene, view);
+        let cols = ((view.width / TILE_PX).ceil() as usize).max(1);
+        let rows = ((view.height / TILE_PX).ceil() as usize).max(1);
+        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        for (k, f) in faces.iter().enumerate() {
+            let (c0, c1) = tile_span(f.bbox[0], f.bbox[2], cols);
+            let (r0, r1) = tile_span(f.bbox[1], f.bbox[3], rows);
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    if let Some(b) = bins.get_mut(r * cols + c) {
+                        b.push(k as u32);
+                    }
+                }
+            }
         }
-        if let Some(r) = hidden_by(f, a, b, t0, t1) {
-            hidden.push(r);
+        let n = faces.len();
+        let boxes = faces
+            .iter()
+            .map(|f| [f.bbox[0], f.bbox[1], f.bbox[2], f.bbox[3], f.zmin])
+            .collect();
+        Occluders {
+            faces,
+            boxes,
+            cols,
+            rows,
+            bins,
+            stamp: vec![0; n],
+            query: 0,
         }
     }
-    subtract(t0, t1, hidden)
+
+    /// The visible parameter ranges of the segment `a`-`b` (optical frame):
+    /// clipped to the view volume, minus everything the faces hide.
+    pub fn visible_ranges(
+        &mut self,
+        view: &CameraView,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+    ) -> Vec<(f64, f64)> {
+        let frustum = view.frustum();
+        let Some((t0, t1)) = clip_to_frustum(&frustum, a, b) else {
+            return Vec::new();
+        };
+        let pa = a + (b - a) * t0;
+        let pb = a + (b - a) * t1;
+        let zmax = pa.z.max(pb.z);
+        let (xa, ya) = view.project(&pa);
+        let (xb, yb) = view.project(&pb);
+        let ebox = [xa.min(xb), ya.min(yb), xa.max(xb), ya.max(yb)];
+        self.query = self.query.wrapping_add(1);
+        if self.query == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.query = 1;
+        }
+        let mut hidden: Vec<(f64, f64)> = Vec::new();
+        // Walk the tile rows the segment crosses, and in each the columns it spans there.
+        let (r0, r1) = tile_span(ebox[1], ebox[3], self.rows);
+        for r in r0..=r1 {
+            let (y0, y1) = (r as f64 * TILE_PX, (r + 1) as f64 * TILE_PX);
+            let (x0, x1) = if (yb - ya).abs() < 1e-12 {
+                (ebox[0], ebox[2])
+            } else {
+                let s0 = ((y0 - ya) / (yb - ya)).clamp(0.0, 1.0);
+                let s1 = ((y1 - ya) / (yb - ya)).clamp(0.0, 1.0);
+                let (u0, u1) = (xa + (xb - xa) * s0, xa + (xb - xa) * s1);
+                (u0.min(u1), u0.max(u1))
+            };
+            let (c0, c1) = tile_span(x0, x1, self.cols);
+            for c in c0..=c1 {
+                let Some(bin) = self.bins.get(r * self.cols + c) else {
+                    continue;
+                };
+                for &k in bin {
+                    let k = k as usize;
+                    let (Some(bx), Some(st)) = (self.boxes.get(k), self.stamp.get_mut(k)) else {
+                        continue;
+                    };
+                    if *st == self.query {
+                        continue;
+                    }
+                    *st = self.query;
+                    if bx[4] >= zmax
+                        || bx[0] > ebox[2]
+                        || bx[2] < ebox[0]
+                        || bx[1] > ebox[3]
+                        || bx[3] < ebox[1]
+                    {
+                        continue;
+                    }
+                    if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
+                        hidden.push(h);
+                    }
+                }
+            }
+        }
+        subtract(t0, t1, hidden)
+    }
+}
+
+/// The tiles `[first, last]` covering `[lo, hi]` pixels, clamped to `0..n`.
+fn tile_span(lo: f64, hi: f64, n: usize) -> (usize, usize) {
+    let max = (n - 1) as f64;
+    let a = (lo / TILE_PX).floor().clamp(0.0, max);
+    let b = (hi / TILE_PX).floor().clamp(0.0, max);
+    (a as usize, b.max(a) as usize)
 }
 
 /// The interval of `t` in `[t0, t1]` hidden by one face.
@@ -193,24 +326,39 @@ fn hidden_by(
     t0: f64,
     t1: f64,
 ) -> Option<(f64, f64)> {
-    // Behind the plane: plane(P) < -EPS, i.e. the half-space -plane - EPS >= 0.
-    let behind = HalfSpace {
-        n: -f.plane.n,
-        d: -f.plane.d - EPS_M,
-    };
-    if behind.eval(a) < 0.0 && behind.eval(b) < 0.0 {
-        return None;
-    }
-    let mut r = clip_range(&behind, a, b, t0, t1)?;
+    let mut r = (t0, t1);
+    // Beyond the plane: -(n . p + d) - EPS >= 0.
+    let fa = -(f.plane.n.dot(a) + f.plane.d) - EPS_M;
+    let fb = -(f.plane.n.dot(b) + f.plane.d) - EPS_M;
+    narrow(fa, fb, &mut r)?;
+    // Strictly inside every side plane of the pyramid.
     for s in &f.sides {
-        let inside = HalfSpace {
-            n: s.n,
-            d: s.d - EPS_M,
-        };
-        r = clip_range(&inside, a, b, r.0, r.1)?;
+        narrow(s.n.dot(a) + s.d - EPS_M, s.n.dot(b) + s.d - EPS_M, &mut r)?;
     }
     Some(r)
 }
+
+/// Narrow `r` to where the linear function with values `fa` at t = 0 and
+/// `fb` at t = 1 is non-negative; `None` when nothing is left.
+fn narrow(fa: f64, fb: f64, r: &mut (f64, f64)) -> Option<()> {
+    if fa >= 0.0 && fb >= 0.0 {
+        return Some(());
+    }
+    if fa < 0.0 && fb < 0.0 {
+        return None;
+    }
+    let root = fa / (fa - fb);
+    if fa < 0.0 {
+        r.0 = r.0.max(root);
+    } else {
+        r.1 = r.1.min(root);
+    }
+    (r.0 < r.1).then_some(())
+}
+
+/// Relative edge length below which a gap between hidden intervals is a seam
+/// (1e-7 of a 60 m edge is 6 micrometres).
+const SEAM_T: f64 = 1e-7;
 
 /// `[t0, t1]` minus the union of `hidden`.
 fn subtract(t0: f64, t1: f64, mut hidden: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
@@ -218,7 +366,9 @@ fn subtract(t0: f64, t1: f64, mut hidden: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut cur = t0;
     for (h0, h1) in hidden {
-        if h0 > cur {
+        // Gaps narrower than SEAM_T are seams between faces that share a side
+        // (the strict tests leave EPS_M slivers there), not openings.
+        if h0 > cur + SEAM_T {
             out.push((cur, h0.min(t1)));
         }
         cur = cur.max(h1);
