@@ -3,6 +3,7 @@
 
 mod camera;
 mod frames;
+mod render;
 mod validate;
 mod view;
 mod world;
@@ -36,6 +37,8 @@ pub enum Command {
     View(view::ViewArgs),
     /// Model lines drawn over a camera image (the thesis's CHANGEOVERLAY).
     Overlay(view::OverlayArgs),
+    /// A shaded synthetic camera frame of the model (z-buffer, palette, lamps, noise).
+    Render(render::RenderArgs),
 }
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
@@ -51,6 +54,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Camera(c) => camera::run(c),
         Command::View(a) => view::run_view(a),
         Command::Overlay(a) => view::run_overlay(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(code) => code,

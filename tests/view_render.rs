@@ -1,0 +1,256 @@
+//! The renderer's geometry against the pinhole formulas, and the CLI commands.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use modelsight::camera::Camera;
+use modelsight::units::Units;
+use modelsight::view::ViewPose;
+use modelsight::view::project::CameraView;
+use modelsight::view::render::{BoxObstacle, add_boxes, rasterize};
+use modelsight::view::scene::{Scene, SurfaceKind};
+use modelsight::world::World;
+
+const IN: f64 = 0.0254;
+
+fn world() -> World {
+    World::load(Path::new("worlds/spanagel-5th.ron"))
+        .map(|w| w.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+fn camera() -> Camera {
+    Camera::load(Path::new("cameras/yamabico-jvc.ron"))
+        .map(|c| c.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+/// Pixel of a point `fwd` ahead, `left` to the left and `up` above the camera
+/// (metres), for a camera tilted down by `t`: optical x' = -left,
+/// y' = -up cos t - fwd sin t, z' = fwd cos t - up sin t (written out here,
+/// independently of the library).
+fn pinhole(c: &Camera, fwd: f64, left: f64, up: f64) -> (f64, f64) {
+    let t = c.tilt_down;
+    let y = -up * t.cos() - fwd * t.sin();
+    let z = fwd * t.cos() - up * t.sin();
+    (c.cx - c.fx * left / z, c.cy + c.fy * y / z)
+}
+
+#[test]
+fn a_box_lands_on_the_pixels_the_pinhole_predicts() {
+    let w = world();
+    let c = camera();
+    // A 16 x 20 x 18 in box centred on the hall's centre line, 290 in ahead of the camera.
+    let mut scene = Scene::build(&w);
+    let b = BoxObstacle {
+        name: "crate".into(),
+        class: "box".into(),
+        centre: (49.0, 400.0),
+        size: (16.0, 20.0, 18.0),
+        yaw_deg: 0.0,
+    };
+    add_boxes(&mut scene, &[b], Units::Inch);
+    let body = ViewPose::vision(49.0, 100.0, 0.0)
+        .body_in_world(&w)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let buf = rasterize(&scene, &CameraView::new(&c, body));
+    let what = |i: usize, j: usize| -> (String, Option<SurfaceKind>) {
+        let id = buf.face.get(j * buf.width + i).copied().unwrap_or(u32::MAX);
+        match scene.faces.get(id as usize) {
+            Some(f) => (
+                scene
+                    .instances
+                    .get(f.instance)
+                    .map(|s| s.name.clone())
+                    .unwrap_or_default(),
+                Some(f.kind),
+            ),
+            None => (String::new(), None),
+        }
+    };
+    let h = c.height_m;
+    let (near, far, top) = (290.0 * IN, 310.0 * IN, 18.0 * IN - h);
+    // Column 323 (centre 323.5) crosses the box's front face.
+    let col = 323usize;
+    // Base edge: a pixel belongs to the front face when its centre is at or above the edge.
+    let (_, v_base) = pinhole(&c, near, 0.0, -h);
+    let j = (v_base - 0.5).floor() as usize;
+    assert_eq!(
+        what(col, j),
+        ("crate".to_string(), Some(SurfaceKind::Wall)),
+        "row {j} above the base edge {v_base}"
+    );
+    assert_eq!(
+        what(col, j + 1),
+        ("hallway".to_string(), Some(SurfaceKind::Floor)),
+        "row {} below the base edge {v_base}",
+        j + 1
+    );
+    // Front top edge: the top face above it, the front face below.
+    let (_, v_front_top) = pinhole(&c, near, 0.0, top);
+    let j = (v_front_top - 0.5).ceil() as usize;
+    assert_eq!(what(col, j), ("crate".to_string(), Some(SurfaceKind::Wall)));
+    assert_eq!(
+        what(col, j - 1),
+        ("crate".to_string(), Some(SurfaceKind::Ceiling))
+    );
+    // Back top edge: the box's silhouette seen from above.
+    let (_, v_back_top) = pinhole(&c, far, 0.0, top);
+    let j = (v_back_top - 0.5).ceil() as usize;
+    assert_eq!(
+        what(col, j),
+        ("crate".to_string(), Some(SurfaceKind::Ceiling))
+    );
+    assert_ne!(what(col, j - 1).0, "crate");
+    // Left side: the front-left vertical edge (x = 41 in, 8 in left of the camera).
+    let (u0, v0) = pinhole(&c, near, 8.0 * IN, -h);
+    let (u1, v1) = pinhole(&c, near, 8.0 * IN, top);
+    let row = ((v0 + v1) / 2.0).floor() as usize;
+    let yc = row as f64 + 0.5;
+    let u = u0 + (u1 - u0) * (yc - v0) / (v1 - v0);
+    let i = (u - 0.5).ceil() as usize;
+    assert_eq!(
+        what(i, row).0,
+        "crate",
+        "column {i} right of the left edge {u}"
+    );
+    assert_ne!(
+        what(i - 1, row).0,
+        "crate",
+        "column {} left of the left edge {u}",
+        i - 1
+    );
+    // Right side (x = 57 in): symmetric about the principal point's column.
+    let (u2, v2) = pinhole(&c, near, -8.0 * IN, -h);
+    let (u3, v3) = pinhole(&c, near, -8.0 * IN, top);
+    let u = u2 + (u3 - u2) * (yc - v2) / (v3 - v2);
+    let i = (u - 0.5).floor() as usize;
+    assert_eq!(
+        what(i, row).0,
+        "crate",
+        "column {i} left of the right edge {u}"
+    );
+    assert_ne!(
+        what(i + 1, row).0,
+        "crate",
+        "column {} right of the right edge {u}",
+        i + 1
+    );
+}
+
+fn bin() -> Command {
+    Command::cargo_bin("modelsight").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn view_writes_png_and_json_and_render_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let png = dir.path().join("view.png");
+    let json = dir.path().join("lines.json");
+    bin()
+        .args([
+            "view",
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "--pose",
+            "49,100,0",
+        ])
+        .arg("-o")
+        .arg(&png)
+        .arg("--json")
+        .arg(&json)
+        .assert()
+        .success();
+    let img = image::open(&png)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .to_rgb8();
+    assert_eq!((img.width(), img.height()), (646, 486));
+    let text = std::fs::read_to_string(&json).unwrap_or_else(|e| panic!("{e}"));
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert!(v["vertical"].as_array().is_some_and(|a| !a.is_empty()));
+    assert!(v["horizontal"].as_array().is_some_and(|a| !a.is_empty()));
+    assert!(v["horizon_row"].as_f64().is_some());
+    // Negative pose values, robot frame.
+    bin()
+        .args([
+            "view",
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "--frame",
+            "robot",
+            "--pose",
+            "-1,-2,-30",
+        ])
+        .assert()
+        .success();
+    let render = |name: &str| {
+        let out = dir.path().join(name);
+        bin()
+            .args([
+                "render",
+                "--world",
+                "worlds/spanagel-5th.ron",
+                "--camera",
+                "cameras/yamabico-jvc.ron",
+                "--pose",
+                "49,100,0",
+            ])
+            .args([
+                "--obstacles",
+                "tests/data/boxes.ron",
+                "--noise",
+                "4",
+                "--blur",
+                "0.8",
+                "--seed",
+                "9",
+                "-o",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        std::fs::read(&out).unwrap_or_else(|e| panic!("{e}"))
+    };
+    assert_eq!(render("a.png"), render("b.png"));
+    // Overlay of a rendered frame; a frame of the wrong size is refused.
+    let frame = dir.path().join("a.png");
+    bin()
+        .arg("overlay")
+        .arg(&frame)
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "--pose",
+            "49,100,0",
+            "-o",
+        ])
+        .arg(dir.path().join("over.png"))
+        .assert()
+        .success();
+    let small = dir.path().join("small.png");
+    image::RgbImage::new(10, 10)
+        .save(&small)
+        .unwrap_or_else(|e| panic!("{e}"));
+    bin()
+        .arg("overlay")
+        .arg(&small)
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "--pose",
+            "49,100,0",
+            "-o",
+        ])
+        .arg(dir.path().join("over2.png"))
+        .assert()
+        .failure()
+        .stderr(predicates::str::contains("10 x 10"));
+}
