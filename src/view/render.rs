@@ -403,15 +403,11 @@ pub fn shade(scene: &Scene, view: &CameraView, buf: &FaceBuffer, palette: &Palet
     let mut img =
         RgbImage::from_pixel(buf.width as u32, buf.height as u32, Rgb([bg.0, bg.1, bg.2]));
     let falloff2 = palette.lamp_falloff_m * palette.lamp_falloff_m;
-    for j in 0..buf.height {
-        for i in 0..buf.width {
-            let at = j * buf.width + i;
-            let (Some(&fi), Some(&z)) = (buf.face.get(at), buf.depth.get(at)) else {
-                continue;
-            };
-            let Some(f) = scene.faces.get(fi as usize) else {
-                continue;
-            };
+    // Per face, once: its colour, whether it glows, and its normal on the camera's side.
+    let looks: Vec<((u8, u8, u8), bool, Vector3<f64>)> = scene
+        .faces
+        .iter()
+        .map(|f| {
             let class = scene
                 .instances
                 .get(f.instance)
@@ -422,36 +418,45 @@ pub fn shade(scene: &Scene, view: &CameraView, buf: &FaceBuffer, palette: &Palet
                 SurfaceKind::Ceiling => mat.ceiling.unwrap_or(mat.color),
                 SurfaceKind::Wall | SurfaceKind::Patch => mat.color,
             };
-            let light = if mat.emissive {
+            let side = f.normal.dot(&view.centre.coords) + f.offset;
+            let n = if side >= 0.0 { f.normal } else { -f.normal };
+            (base, mat.emissive, n)
+        })
+        .collect();
+    for j in 0..buf.height {
+        let ry = (j as f64 + 0.5 - view.cy) / view.fy;
+        // Lighting is smooth within a face: it is computed at even columns and
+        // shared by the odd column after it when that sees the same face.
+        let mut last: (u32, f64) = (u32::MAX, 0.0);
+        for i in 0..buf.width {
+            let at = j * buf.width + i;
+            let (Some(&fi), Some(&z)) = (buf.face.get(at), buf.depth.get(at)) else {
+                continue;
+            };
+            let Some(&(base, emissive, n)) = looks.get(fi as usize) else {
+                continue;
+            };
+            let light = if emissive {
                 1.0
+            } else if i % 2 == 1 && last.0 == fi {
+                last.1
             } else {
-                let ray = Vector3::new(
-                    (i as f64 + 0.5 - view.cx) / view.fx,
-                    (j as f64 + 0.5 - view.cy) / view.fy,
-                    1.0,
-                );
+                let ray = Vector3::new((i as f64 + 0.5 - view.cx) / view.fx, ry, 1.0);
                 let p = view.centre + optical_to_world * (ray * z);
-                // The normal on the camera's side.
-                let n = if f.normal.dot(&(view.centre - p)) >= 0.0 {
-                    f.normal
-                } else {
-                    -f.normal
-                };
                 let mut sum = 0.0;
                 for l in &lamps {
                     let v = l - p;
                     let d2 = v.norm_squared();
-                    if d2 == 0.0 {
-                        continue;
-                    }
-                    let cos = n.dot(&v) / d2.sqrt();
-                    if cos > 0.0 {
-                        sum += cos / (1.0 + d2 / falloff2);
+                    let nv = n.dot(&v);
+                    if nv > 0.0 && d2 > 0.0 {
+                        sum += nv / (d2.sqrt() * (1.0 + d2 / falloff2));
                     }
                 }
-                (palette.ambient + palette.lamp_gain * sum).min(1.0)
+                let l = (palette.ambient + palette.lamp_gain * sum).min(1.0);
+                last = (fi, l);
+                l
             };
-            let c = |v: u8| (v as f64 * light).round().clamp(0.0, 255.0) as u8;
+            let c = |v: u8| to_u8(v as f64 * light);
             img.put_pixel(i as u32, j as u32, Rgb([c(base.0), c(base.1), c(base.2)]));
         }
     }
@@ -480,57 +485,75 @@ pub fn render(
 
 /// Separable Gaussian blur with clamped borders.
 pub fn gaussian_blur(img: &RgbImage, sigma: f64) -> RgbImage {
-    let r = (3.0 * sigma).ceil().clamp(1.0, 64.0) as i64;
-    let kernel: Vec<f64> = (-r..=r)
-        .map(|k| (-((k * k) as f64) / (2.0 * sigma * sigma)).exp())
+    let r = (3.0 * sigma).ceil().clamp(1.0, 64.0) as usize;
+    let kernel: Vec<f32> = (0..=2 * r)
+        .map(|k| {
+            let o = k as f64 - r as f64;
+            (-(o * o) / (2.0 * sigma * sigma)).exp() as f32
+        })
         .collect();
-    let total: f64 = kernel.iter().sum();
-    let kernel: Vec<f64> = kernel.iter().map(|k| k / total).collect();
-    let (w, h) = (img.width() as i64, img.height() as i64);
-    let src: Vec<[f64; 3]> = img
-        .pixels()
-        .map(|p| [p[0] as f64, p[1] as f64, p[2] as f64])
-        .collect();
-    let pass = |src: &[[f64; 3]], horizontal: bool| -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]; src.len()];
-        for y in 0..h {
-            for x in 0..w {
-                let mut acc = [0.0; 3];
-                for (k, wgt) in kernel.iter().enumerate() {
-                    let o = k as i64 - r;
-                    let (sx, sy) = if horizontal {
-                        ((x + o).clamp(0, w - 1), y)
-                    } else {
-                        (x, (y + o).clamp(0, h - 1))
-                    };
-                    if let Some(p) = src.get((sy * w + sx) as usize) {
-                        for c in 0..3 {
-                            acc[c] += wgt * p[c];
-                        }
-                    }
-                }
-                if let Some(o) = out.get_mut((y * w + x) as usize) {
-                    *o = acc;
-                }
+    let total: f32 = kernel.iter().sum();
+    let kernel: Vec<f32> = kernel.iter().map(|k| k / total).collect();
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    if w == 0 || h == 0 {
+        return img.clone();
+    }
+    let src: Vec<f32> = img.as_raw().iter().map(|&v| v as f32).collect();
+    let row = 3 * w;
+    // Horizontal: each tap adds a shifted copy of the border-padded row.
+    let mut tmp = vec![0f32; src.len()];
+    let mut padded = vec![0f32; 3 * (w + 2 * r)];
+    for (src_row, tmp_row) in src.chunks_exact(row).zip(tmp.chunks_exact_mut(row)) {
+        for (k, px) in padded.chunks_exact_mut(3).enumerate() {
+            let x = k.saturating_sub(r).min(w - 1);
+            px.copy_from_slice(&src_row[3 * x..3 * x + 3]);
+        }
+        for (k, kw) in kernel.iter().enumerate() {
+            for (o, p) in tmp_row.iter_mut().zip(&padded[3 * k..3 * k + row]) {
+                *o += kw * p;
             }
         }
-        out
-    };
-    let blurred = pass(&pass(&src, true), false);
-    let mut out = RgbImage::new(img.width(), img.height());
-    for (p, v) in out.pixels_mut().zip(blurred) {
-        *p = Rgb(v.map(|c| c.round().clamp(0.0, 255.0) as u8));
     }
-    out
+    // Vertical: each tap adds a whole (border-clamped) row.
+    let mut acc = vec![0f32; row];
+    let mut out = vec![0u8; src.len()];
+    for (y, out_row) in out.chunks_exact_mut(row).enumerate() {
+        acc.iter_mut().for_each(|a| *a = 0.0);
+        for (k, kw) in kernel.iter().enumerate() {
+            let yy = (y + k).saturating_sub(r).min(h - 1);
+            for (a, p) in acc.iter_mut().zip(&tmp[yy * row..yy * row + row]) {
+                *a += kw * p;
+            }
+        }
+        for (o, a) in out_row.iter_mut().zip(&acc) {
+            *o = to_u8(*a as f64);
+        }
+    }
+    RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_else(|| img.clone())
+}
+
+/// Round to the nearest grey level in 0..=255 (half up). A cast, not
+/// `f64::round`, which is a library call on baseline x86-64.
+fn to_u8(v: f64) -> u8 {
+    (v.clamp(0.0, 255.0) + 0.5) as u8
 }
 
 /// Add Gaussian noise (the same draw to R, G and B: a grey sensor's noise).
 pub fn add_noise(img: &mut RgbImage, sigma: f64, seed: u64) {
     let mut rng = SplitMix64(seed);
+    let mut spare: Option<f64> = None;
     for p in img.pixels_mut() {
-        let n = rng.gaussian() * sigma;
+        let g = match spare.take() {
+            Some(g) => g,
+            None => {
+                let (a, b) = rng.gaussian_pair();
+                spare = Some(b);
+                a
+            }
+        };
+        let n = g * sigma;
         for c in 0..3 {
-            p[c] = (p[c] as f64 + n).round().clamp(0.0, 255.0) as u8;
+            p[c] = to_u8(p[c] as f64 + n);
         }
     }
 }
@@ -547,15 +570,21 @@ impl SplitMix64 {
         z ^ (z >> 31)
     }
 
-    /// Uniform in (0, 1].
-    fn unit(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    /// Uniform in [-1, 1).
+    fn signed_unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 
-    /// Standard normal (Box-Muller).
-    fn gaussian(&mut self) -> f64 {
-        let (u, v) = (self.unit(), self.unit());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    /// Two independent standard normals (Marsaglia's polar method).
+    fn gaussian_pair(&mut self) -> (f64, f64) {
+        loop {
+            let (u, v) = (self.signed_unit(), self.signed_unit());
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let f = (-2.0 * s.ln() / s).sqrt();
+                return (u * f, v * f);
+            }
+        }
     }
 }
 
