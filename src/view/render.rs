@@ -375,6 +375,9 @@ pub fn rasterize(scene: &Scene, view: &CameraView) -> FaceBuffer {
     buf
 }
 
+/// A face's colour, whether it glows, and its normal on the camera's side.
+type Look = ((u8, u8, u8), bool, Vector3<f64>);
+
 /// Shade a face buffer into an image.
 pub fn shade(scene: &Scene, view: &CameraView, buf: &FaceBuffer, palette: &Palette) -> RgbImage {
     // Lamps: the centres of emissive patches, a little below.
@@ -404,7 +407,7 @@ pub fn shade(scene: &Scene, view: &CameraView, buf: &FaceBuffer, palette: &Palet
         RgbImage::from_pixel(buf.width as u32, buf.height as u32, Rgb([bg.0, bg.1, bg.2]));
     let falloff2 = palette.lamp_falloff_m * palette.lamp_falloff_m;
     // Per face, once: its colour, whether it glows, and its normal on the camera's side.
-    let looks: Vec<((u8, u8, u8), bool, Vector3<f64>)> = scene
+    let looks: Vec<Look> = scene
         .faces
         .iter()
         .map(|f| {
