@@ -47,6 +47,12 @@ pub struct ModelLineThresholds {
     /// ... when the next segment starts no more than this far past the end of the first
     /// (the thesis's `xlimit`, negative: a gap of up to 2 px), pixels.
     pub merge_gap_limit_px: f64,
+    /// The horizon search looks at model lines within this many pixels either
+    /// side of the principal point's column (the thesis: x in (200, 400)).
+    pub horizon_window_half_width_px: f64,
+    /// The horizon row when no model line crosses the centre window, pixels,
+    /// top origin (the thesis's `flooredge = 250.0`, counted from the bottom).
+    pub horizon_default_row_px: f64,
 }
 
 /// Elimination of image lines the model explains (thesis V.A.1).
@@ -131,7 +137,7 @@ impl Thresholds {
         );
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
-        let checks: [(&str, f64, Bound); 20] = [
+        let checks: [(&str, f64, Bound); 22] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -168,6 +174,16 @@ impl Thresholds {
                 "model_lines.merge_gap_limit_px",
                 m.merge_gap_limit_px,
                 from(-100.0, 100.0, "pixels [-100..100]"),
+            ),
+            (
+                "model_lines.horizon_window_half_width_px",
+                m.horizon_window_half_width_px,
+                PX,
+            ),
+            (
+                "model_lines.horizon_default_row_px",
+                m.horizon_default_row_px,
+                from(-1.0e5, 1.0e5, "pixels"),
             ),
             (
                 "matching.match_distance_px",

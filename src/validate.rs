@@ -6,6 +6,7 @@ use std::path::Path;
 use crate::camera::{self, CameraFile};
 use crate::config::{Diagnostic, Document, FileKind, Issue, LoadError, Severity};
 use crate::thresholds::Thresholds;
+use crate::view::render::{ObstaclesFile, Palette};
 use crate::world::{self, World};
 
 /// The outcome for one file.
@@ -63,7 +64,7 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
     let (issues, summary): (Vec<Issue>, Option<String>) = match kind {
         None => (
             vec![Issue::error("validate::unknown_kind", "cannot tell what kind of file this is")
-                .at_span(first_word(doc), "expected `World(`, `Camera(` or `Thresholds(` here")
+                .at_span(first_word(doc), "expected `World(`, `Camera(`, `Thresholds(`, `Palette(` or `Obstacles(` here")
                 .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`")],
             None,
         ),
@@ -101,6 +102,14 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
                 (issues, summary)
             }
         },
+        Some(FileKind::Palette) => {
+            let r = Palette::from_document(doc).map(|p| format!("palette `{}`: {} classes", p.name, p.classes.len()));
+            return preloaded(doc, kind, r);
+        }
+        Some(FileKind::Obstacles) => {
+            let r = ObstaclesFile::from_document(doc).map(|o| format!("obstacles: {} boxes ({})", o.boxes.len(), o.units));
+            return preloaded(doc, kind, r);
+        }
         Some(FileKind::Thresholds) => match doc.parse::<Thresholds>() {
             Err(i) => (vec![i], None),
             Ok(t) => {
@@ -122,6 +131,28 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
 
 /// The span of the document's first word (after any leading comments), where
 /// its kind should be named; the first character when there is no word.
+/// A report from a loader that locates its own findings.
+fn preloaded(doc: &Document, kind: Option<FileKind>, r: Result<String, LoadError>) -> FileReport {
+    let (summary, mut diagnostics) = match r {
+        Ok(s) => (Some(s), Vec::new()),
+        Err(LoadError::Invalid { diagnostics, .. }) => (None, diagnostics),
+        Err(e) => (
+            None,
+            vec![Diagnostic::whole_file(
+                &doc.file,
+                Issue::error("io::read", e.to_string()),
+            )],
+        ),
+    };
+    diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
+    FileReport {
+        file: doc.file.clone(),
+        kind,
+        diagnostics,
+        summary,
+    }
+}
+
 fn first_word(doc: &Document) -> (usize, usize) {
     let start = doc
         .index()

@@ -3,7 +3,9 @@
 
 mod camera;
 mod frames;
+mod render;
 mod validate;
+mod view;
 mod world;
 
 use std::process::ExitCode;
@@ -31,6 +33,12 @@ pub enum Command {
     /// The camera's range and size formulas as a calculator.
     #[command(subcommand)]
     Camera(camera::CameraCommand),
+    /// The expected model view from a pose (the thesis's SHOWMODEL): lines as PNG and JSON.
+    View(view::ViewArgs),
+    /// Model lines drawn over a camera image (the thesis's CHANGEOVERLAY).
+    Overlay(view::OverlayArgs),
+    /// A shaded synthetic camera frame of the model (z-buffer, palette, lamps, noise).
+    Render(render::RenderArgs),
 }
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
@@ -44,6 +52,9 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::World(c) => world::run(c),
         Command::Frames(c) => frames::run(c),
         Command::Camera(c) => camera::run(c),
+        Command::View(a) => view::run_view(a),
+        Command::Overlay(a) => view::run_overlay(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(code) => code,

@@ -22,6 +22,10 @@ pub enum FileKind {
     World,
     Camera,
     Thresholds,
+    /// Materials for `render` (`worlds/*-palette.ron`).
+    Palette,
+    /// Box obstacles for `render --obstacles`.
+    Obstacles,
 }
 
 impl FileKind {
@@ -30,6 +34,8 @@ impl FileKind {
             FileKind::World => "world",
             FileKind::Camera => "camera",
             FileKind::Thresholds => "thresholds",
+            FileKind::Palette => "palette",
+            FileKind::Obstacles => "obstacles",
         }
     }
 }
@@ -119,6 +125,8 @@ impl Document {
             "World" => Some(FileKind::World),
             "Camera" => Some(FileKind::Camera),
             "Thresholds" => Some(FileKind::Thresholds),
+            "Palette" => Some(FileKind::Palette),
+            "Obstacles" => Some(FileKind::Obstacles),
             _ => None,
         }
     }

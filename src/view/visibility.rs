@@ -1,0 +1,400 @@
+//! Exact hidden-line removal (object space, no sampling).
+//!
+//! A point `P` of an edge is hidden by a planar convex face `F` exactly when
+//! the ray from the optical centre `O` to `P` crosses `F` before reaching `P`:
+//! (1) `P` lies strictly on the far side of `F`'s plane from `O`, and (2) `P`
+//! lies strictly inside the pyramid with apex `O` over `F`, the intersection of
+//! the half-spaces bounded by the planes through `O` and each side of `F`.
+//! Along an edge `P(t) = A + t (B - A)` every one of these conditions is a
+//! linear inequality in `t`, so the hidden part of an edge behind one face is
+//! a single interval found without dividing by any depth. The visible parts
+//! are the edge's clipped range minus the union of those intervals over all
+//! faces. Faces are first clipped to the near plane (what lies nearer than the
+//! near clip is not seen and hides nothing, as in the renderer) and culled by
+//! the view volume and by image bounding boxes.
+//!
+//! Strict inequalities with a tolerance of [`EPS_M`] keep an edge on the
+//! boundary of a face (a wall's top edge, a jamb edge) visible against the
+//! faces it bounds. The result is exact to that tolerance, far below a pixel.
+
+use nalgebra::Vector3;
+
+use super::project::{CameraView, HalfSpace, clip_to_frustum};
+use super::scene::{Closed, Scene};
+
+/// Tolerance of the plane tests, metres.
+pub const EPS_M: f64 = 1e-9;
+
+/// A face made ready for one view.
+#[derive(Debug, Clone)]
+pub struct PreparedFace {
+    /// The face plane, oriented so that the optical centre is on its positive side.
+    pub plane: HalfSpace,
+    /// Planes through the optical centre and each side, positive inside.
+    pub sides: Vec<HalfSpace>,
+    /// Image bounding box of the near-clipped face: (x0, y0, x1, y1), pixels.
+    pub bbox: [f64; 4],
+    /// Near-clipped vertices, optical frame.
+    pub vertices: Vec<Vector3<f64>>,
+    /// Least depth (optical z) of the clipped face: it can hide nothing nearer.
+    pub zmin: f64,
+    /// Index into [`Scene::faces`].
+    pub face: usize,
+}
+
+/// Every face of `scene` that can hide something in this view.
+pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
+    let frustum = view.frustum();
+    let near = frustum[0];
+    let mut out = Vec::new();
+    let mut poly: Vec<Vector3<f64>> = Vec::new();
+    let bounds = scene.edge_bounds();
+    let o = view.centre;
+    let free = scene.free_space_at(&o);
+    for (fi, f) in scene.faces.iter().enumerate() {
+        // A face hides a point only if the point lies beyond its plane from the
+        // optical centre: cull faces with every edge of the scene on the near side
+        // (the floor, seen from above), and faces seen exactly edge-on.
+        let side = f.normal.dot(&o.coords) + f.offset;
+        if side.abs() <= EPS_M {
+            continue;
+        }
+        if let Some((lo, hi)) = bounds {
+            let sg = side.signum();
+            let mut least = sg * f.offset;
+            for k in 0..3 {
+                let w = sg * f.normal[k];
+                least += (w * lo[k]).min(w * hi[k]);
+            }
+            if least >= -EPS_M {
+                continue;
+            }
+        }
+        // Back faces of a closed solid hide nothing its front faces do not;
+        // nor do the back faces of the free space the camera stands in.
+        if let Some(front) = &f.front {
+            let culls = match front.closed {
+                Closed::Solid => true,
+                Closed::FreeSpace(space) => free == Some(space),
+            };
+            if culls && side * front.sign <= 0.0 {
+                continue;
+            }
+        }
+        poly.clear();
+        poly.extend(f.vertices.iter().map(|p| view.to_optical(p)));
+        // Culled when wholly outside one plane of the view volume.
+        if frustum.iter().any(|h| poly.iter().all(|p| h.eval(p) < 0.0)) {
+            continue;
+        }
+        let clipped = clip_polygon(&poly, &near);
+        if clipped.len() < 3 {
+            continue;
+        }
+        let Some(prepared) = prepare_one(clipped, view, fi) else {
+            continue;
+        };
+        out.push(prepared);
+    }
+    out
+}
+
+fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<PreparedFace> {
+    // Newell's normal: robust for any planar polygon.
+    let n = v.len();
+    let mut normal = Vector3::zeros();
+    let mut centroid = Vector3::zeros();
+    for i in 0..n {
+        let (p, q) = (v[i], v[(i + 1) % n]);
+        normal += Vector3::new(
+            (p.y - q.y) * (p.z + q.z),
+            (p.z - q.z) * (p.x + q.x),
+            (p.x - q.x) * (p.y + q.y),
+        );
+        centroid += p;
+    }
+    centroid /= n as f64;
+    let len = normal.norm();
+    if len == 0.0 || !len.is_finite() {
+        return None;
+    }
+    let normal = normal / len;
+    let d = -normal.dot(&centroid);
+    // Seen edge-on (the optical centre in the face's plane): it hides nothing.
+    if d.abs() <= EPS_M {
+        return None;
+    }
+    let plane = if d > 0.0 {
+        HalfSpace { n: normal, d }
+    } else {
+        HalfSpace { n: -normal, d: -d }
+    };
+    let mut sides = Vec::with_capacity(n);
+    for i in 0..n {
+        let m = v[i].cross(&v[(i + 1) % n]);
+        let ml = m.norm();
+        if ml == 0.0 {
+            continue; // a side pointing at the optical centre, or repeated vertex
+        }
+        let m = m / ml;
+        let h = if m.dot(&centroid) >= 0.0 {
+            HalfSpace { n: m, d: 0.0 }
+        } else {
+            HalfSpace { n: -m, d: 0.0 }
+        };
+        sides.push(h);
+    }
+    let mut bbox = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in &v {
+        let (x, y) = view.project(p);
+        bbox = [
+            bbox[0].min(x),
+            bbox[1].min(y),
+            bbox[2].max(x),
+            bbox[3].max(y),
+        ];
+    }
+    let zmin = v.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    Some(PreparedFace {
+        plane,
+        sides,
+        bbox,
+        vertices: v,
+        zmin,
+        face,
+    })
+}
+
+/// Sutherland-Hodgman: the part of a convex polygon in the half-space.
+pub fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
+    let n = poly.len();
+    if poly.iter().all(|p| h.eval(p) >= 0.0) {
+        return poly.to_vec();
+    }
+    let mut out = Vec::with_capacity(n + 2);
+    for i in 0..n {
+        let (p, q) = (poly[i], poly[(i + 1) % n]);
+        let (fp, fq) = (h.eval(&p), h.eval(&q));
+        if fp >= 0.0 {
+            out.push(p);
+        }
+        if (fp >= 0.0) != (fq >= 0.0) {
+            let t = fp / (fp - fq);
+            out.push(p + (q - p) * t);
+        }
+    }
+    out
+}
+
+/// Side of the square image tiles that bin the faces, pixels.
+const TILE_PX: f64 = 32.0;
+
+/// The prepared faces of one view, binned by image tile so that an edge
+/// meets only the faces whose bounding boxes share a tile with it.
+#[derive(Debug, Clone)]
+pub struct Occluders {
+    pub faces: Vec<PreparedFace>,
+    /// Per face: image bounding box and least depth, packed for the inner loop.
+    boxes: Vec<[f64; 5]>,
+    cols: usize,
+    rows: usize,
+    bins: Vec<Vec<u32>>,
+    /// Per face, the last query that looked at it (dedupes faces met in several tiles).
+    stamp: Vec<u32>,
+    query: u32,
+}
+
+impl Occluders {
+    pub fn new(scene: &Scene, view: &CameraView) -> Occluders {
+        let faces = prepare_faces(scene, view);
+        let cols = ((view.width / TILE_PX).ceil() as usize).max(1);
+        let rows = ((view.height / TILE_PX).ceil() as usize).max(1);
+        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        for (k, f) in faces.iter().enumerate() {
+            let (c0, c1) = tile_span(f.bbox[0], f.bbox[2], cols);
+            let (r0, r1) = tile_span(f.bbox[1], f.bbox[3], rows);
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    if let Some(b) = bins.get_mut(r * cols + c) {
+                        b.push(k as u32);
+                    }
+                }
+            }
+        }
+        let n = faces.len();
+        let boxes = faces
+            .iter()
+            .map(|f| [f.bbox[0], f.bbox[1], f.bbox[2], f.bbox[3], f.zmin])
+            .collect();
+        Occluders {
+            faces,
+            boxes,
+            cols,
+            rows,
+            bins,
+            stamp: vec![0; n],
+            query: 0,
+        }
+    }
+
+    /// The visible parameter ranges of the segment `a`-`b` (optical frame):
+    /// clipped to the view volume, minus everything the faces hide.
+    pub fn visible_ranges(
+        &mut self,
+        view: &CameraView,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+    ) -> Vec<(f64, f64)> {
+        let frustum = view.frustum();
+        let Some((t0, t1)) = clip_to_frustum(&frustum, a, b) else {
+            return Vec::new();
+        };
+        let pa = a + (b - a) * t0;
+        let pb = a + (b - a) * t1;
+        let zmax = pa.z.max(pb.z);
+        let (xa, ya) = view.project(&pa);
+        let (xb, yb) = view.project(&pb);
+        let ebox = [xa.min(xb), ya.min(yb), xa.max(xb), ya.max(yb)];
+        self.query = self.query.wrapping_add(1);
+        if self.query == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.query = 1;
+        }
+        let mut hidden: Vec<(f64, f64)> = Vec::new();
+        // Walk the tile rows the segment crosses, and in each the columns it spans there.
+        let (r0, r1) = tile_span(ebox[1], ebox[3], self.rows);
+        for r in r0..=r1 {
+            let (y0, y1) = (r as f64 * TILE_PX, (r + 1) as f64 * TILE_PX);
+            let (x0, x1) = if (yb - ya).abs() < 1e-12 {
+                (ebox[0], ebox[2])
+            } else {
+                let s0 = ((y0 - ya) / (yb - ya)).clamp(0.0, 1.0);
+                let s1 = ((y1 - ya) / (yb - ya)).clamp(0.0, 1.0);
+                let (u0, u1) = (xa + (xb - xa) * s0, xa + (xb - xa) * s1);
+                (u0.min(u1), u0.max(u1))
+            };
+            let (c0, c1) = tile_span(x0, x1, self.cols);
+            for c in c0..=c1 {
+                let Some(bin) = self.bins.get(r * self.cols + c) else {
+                    continue;
+                };
+                for &k in bin {
+                    let k = k as usize;
+                    let (Some(bx), Some(st)) = (self.boxes.get(k), self.stamp.get_mut(k)) else {
+                        continue;
+                    };
+                    if *st == self.query {
+                        continue;
+                    }
+                    *st = self.query;
+                    if bx[4] >= zmax
+                        || bx[0] > ebox[2]
+                        || bx[2] < ebox[0]
+                        || bx[1] > ebox[3]
+                        || bx[3] < ebox[1]
+                    {
+                        continue;
+                    }
+                    if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
+                        hidden.push(h);
+                    }
+                }
+            }
+        }
+        subtract(t0, t1, hidden)
+    }
+}
+
+/// The tiles `[first, last]` covering `[lo, hi]` pixels, clamped to `0..n`.
+fn tile_span(lo: f64, hi: f64, n: usize) -> (usize, usize) {
+    let max = (n - 1) as f64;
+    let a = (lo / TILE_PX).floor().clamp(0.0, max);
+    let b = (hi / TILE_PX).floor().clamp(0.0, max);
+    (a as usize, b.max(a) as usize)
+}
+
+/// The interval of `t` in `[t0, t1]` hidden by one face.
+fn hidden_by(
+    f: &PreparedFace,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    t0: f64,
+    t1: f64,
+) -> Option<(f64, f64)> {
+    let mut r = (t0, t1);
+    // Beyond the plane: -(n . p + d) - EPS >= 0.
+    let fa = -(f.plane.n.dot(a) + f.plane.d) - EPS_M;
+    let fb = -(f.plane.n.dot(b) + f.plane.d) - EPS_M;
+    narrow(fa, fb, &mut r)?;
+    // Strictly inside every side plane of the pyramid.
+    for s in &f.sides {
+        narrow(s.n.dot(a) + s.d - EPS_M, s.n.dot(b) + s.d - EPS_M, &mut r)?;
+    }
+    Some(r)
+}
+
+/// Narrow `r` to where the linear function with values `fa` at t = 0 and
+/// `fb` at t = 1 is non-negative; `None` when nothing is left.
+fn narrow(fa: f64, fb: f64, r: &mut (f64, f64)) -> Option<()> {
+    if fa >= 0.0 && fb >= 0.0 {
+        return Some(());
+    }
+    if fa < 0.0 && fb < 0.0 {
+        return None;
+    }
+    let root = fa / (fa - fb);
+    if fa < 0.0 {
+        r.0 = r.0.max(root);
+    } else {
+        r.1 = r.1.min(root);
+    }
+    (r.0 < r.1).then_some(())
+}
+
+/// Relative edge length below which a gap between hidden intervals is a seam
+/// (1e-7 of a 60 m edge is 6 micrometres).
+const SEAM_T: f64 = 1e-7;
+
+/// `[t0, t1]` minus the union of `hidden`.
+fn subtract(t0: f64, t1: f64, mut hidden: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    hidden.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    let mut cur = t0;
+    for (h0, h1) in hidden {
+        // Gaps narrower than SEAM_T are seams between faces that share a side
+        // (the strict tests leave EPS_M slivers there), not openings.
+        if h0 > cur + SEAM_T {
+            out.push((cur, h0.min(t1)));
+        }
+        cur = cur.max(h1);
+        if cur >= t1 {
+            break;
+        }
+    }
+    if cur < t1 {
+        out.push((cur, t1));
+    }
+    out.retain(|(s, e)| e > s);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subtract_unions_overlaps() {
+        let v = subtract(
+            0.0,
+            1.0,
+            vec![(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.9, 1.5)],
+        );
+        assert_eq!(v, vec![(0.0, 0.1), (0.3, 0.5), (0.7, 0.9)]);
+        assert!(subtract(0.0, 1.0, vec![(-1.0, 2.0)]).is_empty());
+    }
+}
