@@ -154,15 +154,19 @@ impl Camera {
     pub fn load(path: &Path) -> Result<(Camera, Vec<Diagnostic>), LoadError> {
         let doc = Document::read(path)?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let file: CameraFile = doc
-            .parse()
-            .map_err(|i| LoadError::Invalid { file: doc.file.clone(), diagnostics: doc.locate(vec![i]) })?;
+        let file: CameraFile = doc.parse().map_err(|i| LoadError::Invalid {
+            file: doc.file.clone(),
+            diagnostics: doc.locate(vec![i]),
+        })?;
         let (cam, issues) = build(&file, &base);
         let mut diags = doc.locate(issues);
         diags.sort_by_key(|d| d.severity);
         match cam {
             Some(c) if !diags.iter().any(|d| d.severity == Severity::Error) => Ok((c, diags)),
-            _ => Err(LoadError::Invalid { file: doc.file.clone(), diagnostics: diags }),
+            _ => Err(LoadError::Invalid {
+                file: doc.file.clone(),
+                diagnostics: diags,
+            }),
         }
     }
 
@@ -247,7 +251,9 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
     if out.iter().any(Issue::is_error) {
         return (None, out);
     }
-    let Some(mo) = mounting else { return (None, out) };
+    let Some(mo) = mounting else {
+        return (None, out);
+    };
     let cam = Camera {
         name: f.name.clone(),
         width: f.image.width,
@@ -277,21 +283,43 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
         if v.is_finite() {
             return true;
         }
-        out.push(Issue::error("camera::non_finite", format!("`{v}` is not a finite number")).at(path, "not finite").help("use a finite number"));
+        out.push(
+            Issue::error(
+                "camera::non_finite",
+                format!("`{v}` is not a finite number"),
+            )
+            .at(path, "not finite")
+            .help("use a finite number"),
+        );
         false
     };
-    for (p, v) in [("image.width", f.image.width), ("image.height", f.image.height)] {
+    for (p, v) in [
+        ("image.width", f.image.width),
+        ("image.height", f.image.height),
+    ] {
         if v == 0 || v > MAX_IMAGE_SIDE {
             out.push(
                 Issue::error("camera::image_size", format!("image {} is {v} px", &p[6..]))
                     .at(p, "bad size")
-                    .help(format!("image sides must be between 1 and {MAX_IMAGE_SIDE} px")),
+                    .help(format!(
+                        "image sides must be between 1 and {MAX_IMAGE_SIDE} px"
+                    )),
             );
         }
     }
-    for (p, v) in [("focal_length_px.fx", f.focal_length_px.fx), ("focal_length_px.fy", f.focal_length_px.fy)] {
+    for (p, v) in [
+        ("focal_length_px.fx", f.focal_length_px.fx),
+        ("focal_length_px.fy", f.focal_length_px.fy),
+    ] {
         if finite(p, v, &mut out) && v <= 0.0 {
-            out.push(Issue::error("camera::focal_length", format!("focal length {v} px is not positive")).at(p, "not positive").help("focal lengths are positive, in pixels"));
+            out.push(
+                Issue::error(
+                    "camera::focal_length",
+                    format!("focal length {v} px is not positive"),
+                )
+                .at(p, "not positive")
+                .help("focal lengths are positive, in pixels"),
+            );
         }
     }
     let (px, py) = (f.principal_point_px.x, f.principal_point_px.y);
@@ -306,7 +334,9 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
         );
     }
     if let Some(mo) = &f.mounting {
-        if finite("mounting.tilt_down_deg", mo.tilt_down_deg, &mut out) && mo.tilt_down_deg.abs() > 45.0 {
+        if finite("mounting.tilt_down_deg", mo.tilt_down_deg, &mut out)
+            && mo.tilt_down_deg.abs() > 45.0
+        {
             out.push(
                 Issue::error("camera::tilt", format!("tilt {} deg is beyond +-45 deg", mo.tilt_down_deg))
                     .at("mounting.tilt_down_deg", "too steep")
@@ -314,7 +344,14 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
         if finite("mounting.height", mo.height, &mut out) && mo.height <= 0.0 {
-            out.push(Issue::error("camera::height", format!("mounting height {} is not above the floor", mo.height)).at("mounting.height", "not positive").help("range from the base row needs the camera above the floor"));
+            out.push(
+                Issue::error(
+                    "camera::height",
+                    format!("mounting height {} is not above the floor", mo.height),
+                )
+                .at("mounting.height", "not positive")
+                .help("range from the base row needs the camera above the floor"),
+            );
         }
         finite("mounting.forward", mo.forward, &mut out);
         finite("mounting.lateral", mo.lateral, &mut out);
@@ -322,24 +359,37 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
     let (n, fa) = (f.clip.near, f.clip.far);
     if finite("clip.near", n, &mut out) && finite("clip.far", fa, &mut out) {
         if n <= 0.0 {
-            out.push(Issue::error("camera::clip", format!("near clip {n} is not positive")).at("clip.near", "not positive").help("the near clip distance must be greater than zero"));
+            out.push(
+                Issue::error("camera::clip", format!("near clip {n} is not positive"))
+                    .at("clip.near", "not positive")
+                    .help("the near clip distance must be greater than zero"),
+            );
         } else if n >= fa {
             out.push(
-                Issue::error("camera::clip", format!("near clip {n} is not less than far clip {fa}"))
-                    .at("clip.near", "near")
-                    .at("clip.far", "far")
-                    .help("near must be less than far"),
+                Issue::error(
+                    "camera::clip",
+                    format!("near clip {n} is not less than far clip {fa}"),
+                )
+                .at("clip.near", "near")
+                .at("clip.far", "far")
+                .help("near must be less than far"),
             );
         }
     }
     if let Some(o) = &f.optics {
         // f = (width / 2) / tan(view / 2) should agree with fx.
         let expect = f.image.width as f64 / 2.0 / (o.horizontal_view_deg.to_radians() / 2.0).tan();
-        if expect.is_finite() && f.focal_length_px.fx > 0.0 && ((expect - f.focal_length_px.fx) / expect).abs() > 0.02 {
+        if expect.is_finite()
+            && f.focal_length_px.fx > 0.0
+            && ((expect - f.focal_length_px.fx) / expect).abs() > 0.02
+        {
             out.push(
                 Issue::warning(
                     "camera::optics_mismatch",
-                    format!("a {} deg horizontal view over {} px means fx = {expect:.1} px, not {}", o.horizontal_view_deg, f.image.width, f.focal_length_px.fx),
+                    format!(
+                        "a {} deg horizontal view over {} px means fx = {expect:.1} px, not {}",
+                        o.horizontal_view_deg, f.image.width, f.focal_length_px.fx
+                    ),
                 )
                 .at("focal_length_px.fx", "disagrees with optics")
                 .help("fix one of them; the focal length in pixels is what the pipeline uses"),
@@ -359,18 +409,26 @@ fn mounting_from_urdf(path: &Path, link: &str) -> Result<Mounting, Issue> {
     })?;
     if !robot.links.iter().any(|l| l.name == link) {
         let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-        return Err(Issue::error("camera::urdf_link", format!("URDF {shown} has no link `{link}`"))
-            .at("urdf.link", "missing link")
-            .help(crate::config::suggest(link, &names, "link")));
+        return Err(Issue::error(
+            "camera::urdf_link",
+            format!("URDF {shown} has no link `{link}`"),
+        )
+        .at("urdf.link", "missing link")
+        .help(crate::config::suggest(link, &names, "link")));
     }
     let mut iso = nalgebra::Isometry3::identity();
     let mut cur = link.to_string();
     let mut guard = 0;
     while cur != "base_link" {
         let Some(j) = robot.joints.iter().find(|j| j.child.link == cur) else {
-            return Err(Issue::error("camera::urdf_chain", format!("URDF {shown}: no joint chain from `base_link` to `{link}` (stuck at `{cur}`)"))
-                .at("urdf.link", "not connected to base_link")
-                .help("the camera link must descend from `base_link`"));
+            return Err(Issue::error(
+                "camera::urdf_chain",
+                format!(
+                    "URDF {shown}: no joint chain from `base_link` to `{link}` (stuck at `{cur}`)"
+                ),
+            )
+            .at("urdf.link", "not connected to base_link")
+            .help("the camera link must descend from `base_link`"));
         };
         let [x, y, z] = *j.origin.xyz;
         let [r, p, yw] = *j.origin.rpy;
@@ -382,12 +440,21 @@ fn mounting_from_urdf(path: &Path, link: &str) -> Result<Mounting, Issue> {
         cur = j.parent.link.clone();
         guard += 1;
         if guard > robot.joints.len() {
-            return Err(Issue::error("camera::urdf_chain", format!("URDF {shown}: the joints form a loop")).at("urdf.link", ""));
+            return Err(Issue::error(
+                "camera::urdf_chain",
+                format!("URDF {shown}: the joints form a loop"),
+            )
+            .at("urdf.link", ""));
         }
     }
     let (_, pitch, _) = iso.rotation.euler_angles();
     let t = iso.translation.vector;
-    Ok(Mounting { height: t.z, tilt_down_deg: pitch.to_degrees(), forward: t.x, lateral: t.y })
+    Ok(Mounting {
+        height: t.z,
+        tilt_down_deg: pitch.to_degrees(),
+        forward: t.x,
+        lateral: t.y,
+    })
 }
 
 /// Path of a URDF relative to its camera file.
@@ -426,8 +493,13 @@ mod tests {
         // were boxes at 4.0, 4.5, 8.0, 8.5 m.
         let c = yamabico();
         for (row, metres) in [(28.2, 4.0), (57.0, 4.5), (156.7, 8.0), (164.5, 8.5)] {
-            let r = c.range_from_row(c.row_from_top(row, RowOrigin::Bottom)).unwrap();
-            assert!(((r - metres) / metres).abs() < 0.05, "row {row}: {r} m vs {metres} m");
+            let r = c
+                .range_from_row(c.row_from_top(row, RowOrigin::Bottom))
+                .unwrap();
+            assert!(
+                ((r - metres) / metres).abs() < 0.05,
+                "row {row}: {r} m vs {metres} m"
+            );
         }
     }
 

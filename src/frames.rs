@@ -21,7 +21,11 @@ pub struct Pose2 {
 }
 
 impl Pose2 {
-    pub const IDENTITY: Pose2 = Pose2 { x: 0.0, y: 0.0, theta: 0.0 };
+    pub const IDENTITY: Pose2 = Pose2 {
+        x: 0.0,
+        y: 0.0,
+        theta: 0.0,
+    };
 
     pub fn new(x: f64, y: f64, theta: f64) -> Pose2 {
         Pose2 { x, y, theta }
@@ -29,7 +33,11 @@ impl Pose2 {
 
     /// Build from a heading in degrees.
     pub fn from_deg(x: f64, y: f64, theta_deg: f64) -> Pose2 {
-        Pose2 { x, y, theta: theta_deg.to_radians() }
+        Pose2 {
+            x,
+            y,
+            theta: theta_deg.to_radians(),
+        }
     }
 
     pub fn theta_deg(&self) -> f64 {
@@ -109,8 +117,11 @@ pub struct FrameTransform {
 }
 
 impl FrameTransform {
-    pub const IDENTITY: FrameTransform =
-        FrameTransform { rotation_deg: 0.0, translation: (0.0, 0.0), heading_zero: HeadingZero::PlusX };
+    pub const IDENTITY: FrameTransform = FrameTransform {
+        rotation_deg: 0.0,
+        translation: (0.0, 0.0),
+        heading_zero: HeadingZero::PlusX,
+    };
 }
 
 /// A pose in a world's vision frame: world units, heading in degrees measured
@@ -159,7 +170,8 @@ impl VisionFrame {
         VisionPose {
             x: local.x / m,
             y: local.y / m,
-            theta_deg: normalize_angle(local.theta - self.transform.heading_zero.offset()).to_degrees(),
+            theta_deg: normalize_angle(local.theta - self.transform.heading_zero.offset())
+                .to_degrees(),
         }
     }
 }
@@ -183,7 +195,11 @@ mod tests {
     fn spanagel_matches_thesis_formula() {
         // Thesis IV.A.3: (x1, y1, theta1) -> (y1, w - x1, theta1), w = 98.0 in.
         let f = spanagel();
-        let r = f.vision_to_robot(VisionPose { x: 49.0, y: 1000.0, theta_deg: 10.0 });
+        let r = f.vision_to_robot(VisionPose {
+            x: 49.0,
+            y: 1000.0,
+            theta_deg: 10.0,
+        });
         assert!((r.x - 1000.0 * 0.0254).abs() < 1e-12);
         assert!((r.y - (98.0 - 49.0) * 0.0254).abs() < 1e-12);
         assert!((r.theta_deg() - 10.0).abs() < 1e-9);

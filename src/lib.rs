@@ -8,10 +8,10 @@
 pub mod camera;
 pub mod config;
 pub mod frames;
+pub mod output;
 pub mod thresholds;
 pub mod units;
 pub mod validate;
-pub mod world;
-pub mod output;
 pub mod view;
 pub mod vision;
+pub mod world;

@@ -100,47 +100,197 @@ impl Thresholds {
         let mut out = Vec::new();
         let e = &self.edges;
         // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
-        range(&mut out, "edges.gradient_magnitude_min", e.gradient_magnitude_min, 0.0, 1442.5, false, "grey levels (0..1442)");
-        range(&mut out, "edges.direction_difference_max_deg", e.direction_difference_max_deg, 0.0, 180.0, false, "degrees (0..180]");
-        range(&mut out, "edges.thickness_max", e.thickness_max, 0.0, 1.0, false, "a ratio (0..1]");
-        range(&mut out, "edges.pixels_min", e.pixels_min as f64, 2.0, 1.0e7, true, "pixels (at least 2)");
-        range(&mut out, "edges.length_min_px", e.length_min_px, 0.0, 1.0e5, false, "pixels (> 0)");
+        range(
+            &mut out,
+            "edges.gradient_magnitude_min",
+            e.gradient_magnitude_min,
+            0.0,
+            1442.5,
+            false,
+            "grey levels (0..1442)",
+        );
+        range(
+            &mut out,
+            "edges.direction_difference_max_deg",
+            e.direction_difference_max_deg,
+            0.0,
+            180.0,
+            false,
+            "degrees (0..180]",
+        );
+        range(
+            &mut out,
+            "edges.thickness_max",
+            e.thickness_max,
+            0.0,
+            1.0,
+            false,
+            "a ratio (0..1]",
+        );
+        range(
+            &mut out,
+            "edges.pixels_min",
+            e.pixels_min as f64,
+            2.0,
+            1.0e7,
+            true,
+            "pixels (at least 2)",
+        );
+        range(
+            &mut out,
+            "edges.length_min_px",
+            e.length_min_px,
+            0.0,
+            1.0e5,
+            false,
+            "pixels (> 0)",
+        );
         let m = &self.model_lines;
-        range(&mut out, "model_lines.length_min_px", m.length_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
-        range(&mut out, "model_lines.merge_row_limit_px", m.merge_row_limit_px, 0.0, 100.0, true, "pixels [0..100]");
-        range(&mut out, "model_lines.merge_gap_limit_px", m.merge_gap_limit_px, -100.0, 100.0, true, "pixels [-100..100]");
+        range(
+            &mut out,
+            "model_lines.length_min_px",
+            m.length_min_px,
+            0.0,
+            1.0e5,
+            true,
+            "pixels (>= 0)",
+        );
+        range(
+            &mut out,
+            "model_lines.merge_row_limit_px",
+            m.merge_row_limit_px,
+            0.0,
+            100.0,
+            true,
+            "pixels [0..100]",
+        );
+        range(
+            &mut out,
+            "model_lines.merge_gap_limit_px",
+            m.merge_gap_limit_px,
+            -100.0,
+            100.0,
+            true,
+            "pixels [-100..100]",
+        );
         let t = &self.matching;
-        range(&mut out, "matching.match_distance_px", t.match_distance_px, 0.0, 1000.0, false, "pixels (> 0)");
+        range(
+            &mut out,
+            "matching.match_distance_px",
+            t.match_distance_px,
+            0.0,
+            1000.0,
+            false,
+            "pixels (> 0)",
+        );
         for (p, v) in [
             ("matching.vertical_tolerance_deg", t.vertical_tolerance_deg),
-            ("matching.horizontal_tolerance_deg", t.horizontal_tolerance_deg),
+            (
+                "matching.horizontal_tolerance_deg",
+                t.horizontal_tolerance_deg,
+            ),
             ("matching.diagonal_tolerance_deg", t.diagonal_tolerance_deg),
         ] {
             range(&mut out, p, v, 0.0, 45.0, false, "degrees (0..45)");
         }
-        range(&mut out, "matching.side_margin_px", t.side_margin_px, 0.0, 1.0e5, true, "pixels (>= 0)");
-        range(&mut out, "matching.bottom_margin_px", t.bottom_margin_px, 0.0, 1.0e5, true, "pixels (>= 0)");
+        range(
+            &mut out,
+            "matching.side_margin_px",
+            t.side_margin_px,
+            0.0,
+            1.0e5,
+            true,
+            "pixels (>= 0)",
+        );
+        range(
+            &mut out,
+            "matching.bottom_margin_px",
+            t.bottom_margin_px,
+            0.0,
+            1.0e5,
+            true,
+            "pixels (>= 0)",
+        );
         let o = &self.obstacles;
-        range(&mut out, "obstacles.robot_height_m", o.robot_height_m, 0.0, 100.0, false, "metres (0..100)");
-        range(&mut out, "obstacles.side_tolerance_px", o.side_tolerance_px, 0.0, 1.0e5, true, "pixels (>= 0)");
-        range(&mut out, "obstacles.top_gap_min_px", o.top_gap_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
-        range(&mut out, "obstacles.side_separation_min_px", o.side_separation_min_px, 0.0, 1.0e5, true, "pixels (>= 0)");
-        range(&mut out, "obstacles.max_trusted_range_m", o.max_trusted_range_m, 0.0, 1.0e4, false, "metres (> 0)");
-        range(&mut out, "avoidance.clearance_m", self.avoidance.clearance_m, 0.0, 100.0, true, "metres [0..100]");
+        range(
+            &mut out,
+            "obstacles.robot_height_m",
+            o.robot_height_m,
+            0.0,
+            100.0,
+            false,
+            "metres (0..100)",
+        );
+        range(
+            &mut out,
+            "obstacles.side_tolerance_px",
+            o.side_tolerance_px,
+            0.0,
+            1.0e5,
+            true,
+            "pixels (>= 0)",
+        );
+        range(
+            &mut out,
+            "obstacles.top_gap_min_px",
+            o.top_gap_min_px,
+            0.0,
+            1.0e5,
+            true,
+            "pixels (>= 0)",
+        );
+        range(
+            &mut out,
+            "obstacles.side_separation_min_px",
+            o.side_separation_min_px,
+            0.0,
+            1.0e5,
+            true,
+            "pixels (>= 0)",
+        );
+        range(
+            &mut out,
+            "obstacles.max_trusted_range_m",
+            o.max_trusted_range_m,
+            0.0,
+            1.0e4,
+            false,
+            "metres (> 0)",
+        );
+        range(
+            &mut out,
+            "avoidance.clearance_m",
+            self.avoidance.clearance_m,
+            0.0,
+            100.0,
+            true,
+            "metres [0..100]",
+        );
         out
     }
 }
 
 /// Require `lo < v` (or `lo <= v` when `lo_inclusive`) and `v <= hi`.
 #[allow(clippy::too_many_arguments)]
-fn range(out: &mut Vec<Issue>, path: &str, v: f64, lo: f64, hi: f64, lo_inclusive: bool, what: &str) {
+fn range(
+    out: &mut Vec<Issue>,
+    path: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    lo_inclusive: bool,
+    what: &str,
+) {
     let lo_ok = if lo_inclusive { v >= lo } else { v > lo };
     if !(v.is_finite() && lo_ok && v <= hi) {
         let name = path.rsplit('.').next().unwrap_or(path);
         out.push(
-            Issue::error("thresholds::out_of_range", format!("`{name}` = {v} is outside its meaningful range"))
-                .at(path, format!("expected {what}"))
-                .help(format!("`{name}` is in {what}")),
+            Issue::error(
+                "thresholds::out_of_range",
+                format!("`{name}` = {v} is outside its meaningful range"),
+            )
+            .at(path, format!("expected {what}"))
+            .help(format!("`{name}` is in {what}")),
         );
     }
 }

@@ -21,11 +21,17 @@ pub struct FileReport {
 
 impl FileReport {
     pub fn errors(&self) -> usize {
-        self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count()
+        self.diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count()
     }
 
     pub fn warnings(&self) -> usize {
-        self.diagnostics.iter().filter(|d| d.severity == Severity::Warning).count()
+        self.diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Warning)
+            .count()
     }
 }
 
@@ -40,7 +46,12 @@ pub fn validate_path(path: &Path) -> FileReport {
                 _ => ("io::read", "check the path and permissions"),
             };
             let d = Diagnostic::whole_file(&file, Issue::error(code, e.to_string()).help(help));
-            return FileReport { file, kind: None, diagnostics: vec![d], summary: None };
+            return FileReport {
+                file,
+                kind: None,
+                diagnostics: vec![d],
+                summary: None,
+            };
         }
     };
     validate_document(&doc, path.parent().unwrap_or(Path::new(".")))
@@ -101,5 +112,10 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
     };
     let mut diagnostics = doc.locate(issues);
     diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
-    FileReport { file: doc.file.clone(), kind, diagnostics, summary }
+    FileReport {
+        file: doc.file.clone(),
+        kind,
+        diagnostics,
+        summary,
+    }
 }

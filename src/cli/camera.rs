@@ -58,7 +58,12 @@ struct SizeOut {
 
 pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
     match c {
-        CameraCommand::Range { camera, row, origin, json } => {
+        CameraCommand::Range {
+            camera,
+            row,
+            origin,
+            json,
+        } => {
             let (cam, _) = Camera::load(&camera)?;
             if !row.is_finite() {
                 return Err(miette::miette!("--row {row} is not a finite number"));
@@ -70,7 +75,11 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
             let row_top = cam.row_from_top(row, o);
             let range = cam.range_from_row(row_top);
             if json {
-                let out = RangeOut { row_top, range_m: range, above_horizon: range.is_none() };
+                let out = RangeOut {
+                    row_top,
+                    range_m: range,
+                    above_horizon: range.is_none(),
+                };
                 println!("{}", serde_json::to_string(&out).unwrap_or_default());
             } else {
                 match range {
@@ -80,15 +89,30 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        CameraCommand::Size { camera, range_m, px, json } => {
+        CameraCommand::Size {
+            camera,
+            range_m,
+            px,
+            json,
+        } => {
             let (cam, _) = Camera::load(&camera)?;
             let v = super::parse_numbers(&px, 2, "--px W,H").map_err(miette::Report::msg)?;
             if !(range_m.is_finite() && range_m > 0.0) || v.iter().any(|p| *p < 0.0) {
-                return Err(miette::miette!("range must be positive and pixel sizes non-negative"));
+                return Err(miette::miette!(
+                    "range must be positive and pixel sizes non-negative"
+                ));
             }
             let (w, h) = cam.size_at_range(range_m, v[0], v[1]);
             if json {
-                println!("{}", serde_json::to_string(&SizeOut { range_m, width_m: w, height_m: h }).unwrap_or_default());
+                println!(
+                    "{}",
+                    serde_json::to_string(&SizeOut {
+                        range_m,
+                        width_m: w,
+                        height_m: h
+                    })
+                    .unwrap_or_default()
+                );
             } else {
                 println!("{w:.4} m x {h:.4} m");
             }

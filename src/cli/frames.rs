@@ -82,7 +82,12 @@ fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) {
         if v == 0.0 { 0.0 } else { v }
     };
     if out.json {
-        let p = PoseOut { x: r(x), y: r(y), theta_deg: r(theta_deg), units: units.name() };
+        let p = PoseOut {
+            x: r(x),
+            y: r(y),
+            theta_deg: r(theta_deg),
+            units: units.name(),
+        };
         println!("{}", serde_json::to_string(&p).unwrap_or_default());
     } else {
         println!("{:.6},{:.6},{:.6}", r(x), r(y), r(theta_deg));
@@ -129,7 +134,11 @@ fn each_line(args: &[String], n: usize, mut f: impl FnMut(&[f64])) -> ExitCode {
             bad += handle(format!("argument {}", i + 1), a, false);
         }
     }
-    if bad > 0 { ExitCode::from(super::EXIT_INVALID) } else { ExitCode::SUCCESS }
+    if bad > 0 {
+        ExitCode::from(super::EXIT_INVALID)
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 /// Poses may start with `-` (negative x), so the pose list accepts hyphens and
@@ -157,7 +166,11 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             let (world, _) = World::load(&common.world)?;
             let out = &common.out;
             each_line(&poses, 3, |v| {
-                let r = world.frame.vision_to_robot(VisionPose { x: v[0], y: v[1], theta_deg: v[2] });
+                let r = world.frame.vision_to_robot(VisionPose {
+                    x: v[0],
+                    y: v[1],
+                    theta_deg: v[2],
+                });
                 let s = Units::M.convert(1.0, out.units);
                 print(out, r.x * s, r.y * s, r.theta_deg(), out.units);
             })
@@ -167,16 +180,21 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             let out = &common.out;
             each_line(&poses, 3, |v| {
                 let s = out.units.metres();
-                let p = world.frame.robot_to_vision(Pose2::from_deg(v[0] * s, v[1] * s, v[2]));
+                let p = world
+                    .frame
+                    .robot_to_vision(Pose2::from_deg(v[0] * s, v[1] * s, v[2]));
                 print(out, p.x, p.y, p.theta_deg, world.units);
             })
         }
         FramesCommand::Compose { out, poses } => {
             if poses.len() == 1 {
-                return Err(miette::miette!("compose needs two poses, `X0,Y0,T0 X1,Y1,T1`"));
+                return Err(miette::miette!(
+                    "compose needs two poses, `X0,Y0,T0 X1,Y1,T1`"
+                ));
             }
             each_line(&poses, 6, |v| {
-                let q = Pose2::from_deg(v[0], v[1], v[2]).compose(&Pose2::from_deg(v[3], v[4], v[5]));
+                let q =
+                    Pose2::from_deg(v[0], v[1], v[2]).compose(&Pose2::from_deg(v[3], v[4], v[5]));
                 print(&out, q.x, q.y, q.theta_deg(), out.units);
             })
         }

@@ -49,7 +49,9 @@ pub fn run(cli: Cli) -> ExitCode {
         Ok(code) => code,
         Err(report) => {
             eprint!("{}", modelsight::output::render(report.as_ref()));
-            let usage = report.code().is_some_and(|c| c.to_string().starts_with("usage::"));
+            let usage = report
+                .code()
+                .is_some_and(|c| c.to_string().starts_with("usage::"));
             ExitCode::from(if usage { EXIT_USAGE } else { EXIT_INVALID })
         }
     }
@@ -64,7 +66,9 @@ pub(crate) fn shown(p: &std::path::Path) -> String {
 pub(crate) fn parse_numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != n {
-        return Err(format!("expected {what} as {n} comma-separated numbers, got `{s}`"));
+        return Err(format!(
+            "expected {what} as {n} comma-separated numbers, got `{s}`"
+        ));
     }
     parts
         .iter()

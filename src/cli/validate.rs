@@ -29,8 +29,14 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     let errors: usize = reports.iter().map(FileReport::errors).sum();
     match a.format {
         Format::Json => {
-            let all: Vec<_> = reports.iter().flat_map(|r| r.diagnostics.iter().map(|d| d.to_json())).collect();
-            println!("{}", serde_json::to_string_pretty(&all).unwrap_or_else(|_| "[]".into()));
+            let all: Vec<_> = reports
+                .iter()
+                .flat_map(|r| r.diagnostics.iter().map(|d| d.to_json()))
+                .collect();
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&all).unwrap_or_else(|_| "[]".into())
+            );
         }
         Format::Human => {
             for r in &reports {
@@ -40,13 +46,26 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 match (&r.summary, r.errors()) {
                     (Some(s), 0) => {
                         let w = r.warnings();
-                        let warn = if w > 0 { format!(" [{w} warning{}]", if w == 1 { "" } else { "s" }) } else { String::new() };
+                        let warn = if w > 0 {
+                            format!(" [{w} warning{}]", if w == 1 { "" } else { "s" })
+                        } else {
+                            String::new()
+                        };
                         println!("ok   {}: {s}{warn}", r.file);
                     }
-                    _ => println!("FAIL {}: {} error(s), {} warning(s)", r.file, r.errors(), r.warnings()),
+                    _ => println!(
+                        "FAIL {}: {} error(s), {} warning(s)",
+                        r.file,
+                        r.errors(),
+                        r.warnings()
+                    ),
                 }
             }
         }
     }
-    Ok(ExitCode::from(if errors > 0 { super::EXIT_INVALID } else { 0 }))
+    Ok(ExitCode::from(if errors > 0 {
+        super::EXIT_INVALID
+    } else {
+        0
+    }))
 }

@@ -64,25 +64,49 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        WorldCommand::ImportC { file, output, units, vision_to_robot } => {
-            let vision_to_robot = vision_to_robot.map(|s| parse_transform(&s)).transpose().map_err(miette::Report::msg)?;
+        WorldCommand::ImportC {
+            file,
+            output,
+            units,
+            vision_to_robot,
+        } => {
+            let vision_to_robot = vision_to_robot
+                .map(|s| parse_transform(&s))
+                .transpose()
+                .map_err(miette::Report::msg)?;
             let doc = Document::read(&file)?;
-            let import = import_c(&doc.text, &ImportOptions { units, vision_to_robot });
+            let import = import_c(
+                &doc.text,
+                &ImportOptions {
+                    units,
+                    vision_to_robot,
+                },
+            );
             let diags = doc.locate(import.issues);
             for d in &diags {
                 eprint!("{}", modelsight::output::render(d));
             }
-            let errors = diags.iter().filter(|d| d.severity == Severity::Error).count();
+            let errors = diags
+                .iter()
+                .filter(|d| d.severity == Severity::Error)
+                .count();
             if errors > 0 {
-                eprintln!("{}: {errors} error(s); nothing written", super::shown(&file));
+                eprintln!(
+                    "{}: {errors} error(s); nothing written",
+                    super::shown(&file)
+                );
                 return Ok(ExitCode::from(super::EXIT_INVALID));
             }
             // Check the result as `validate` would, so a bad import is caught here.
             let out_doc = Document::from_text(super::shown(&output), import.ron.clone());
             if let Err(e) = World::from_document(&out_doc) {
                 eprint!("{}", modelsight::output::render(&e));
-                eprintln!("{}: the imported world does not validate; written anyway for inspection", super::shown(&output));
-                modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
+                eprintln!(
+                    "{}: the imported world does not validate; written anyway for inspection",
+                    super::shown(&output)
+                );
+                modelsight::output::write_atomic(&output, import.ron.as_bytes())
+                    .into_diagnostic()?;
                 return Ok(ExitCode::from(super::EXIT_INVALID));
             }
             modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
@@ -95,7 +119,9 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
 fn parse_transform(s: &str) -> Result<FrameTransform, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let [r, tx, ty, h] = parts.as_slice() else {
-        return Err(format!("--vision-to-robot expects ROT_DEG,TX,TY,plus_x|plus_y, got `{s}`"));
+        return Err(format!(
+            "--vision-to-robot expects ROT_DEG,TX,TY,plus_x|plus_y, got `{s}`"
+        ));
     };
     let nums = super::parse_numbers(&format!("{r},{tx},{ty}"), 3, "--vision-to-robot")?;
     let heading_zero = match *h {
@@ -103,5 +129,9 @@ fn parse_transform(s: &str) -> Result<FrameTransform, String> {
         "plus_y" => HeadingZero::PlusY,
         o => return Err(format!("heading zero axis `{o}` must be plus_x or plus_y")),
     };
-    Ok(FrameTransform { rotation_deg: nums[0], translation: (nums[1], nums[2]), heading_zero })
+    Ok(FrameTransform {
+        rotation_deg: nums[0],
+        translation: (nums[1], nums[2]),
+        heading_zero,
+    })
 }

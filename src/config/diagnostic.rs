@@ -47,11 +47,23 @@ pub struct Issue {
 
 impl Issue {
     pub fn error(code: &'static str, message: impl Into<String>) -> Issue {
-        Issue { code, severity: Severity::Error, message: message.into(), help: None, places: Vec::new() }
+        Issue {
+            code,
+            severity: Severity::Error,
+            message: message.into(),
+            help: None,
+            places: Vec::new(),
+        }
     }
 
     pub fn warning(code: &'static str, message: impl Into<String>) -> Issue {
-        Issue { code, severity: Severity::Warning, message: message.into(), help: None, places: Vec::new() }
+        Issue {
+            code,
+            severity: Severity::Warning,
+            message: message.into(),
+            help: None,
+            places: Vec::new(),
+        }
     }
 
     /// Point at the value at `path`.
@@ -151,7 +163,12 @@ impl Diagnostic {
 }
 
 /// Attach source positions to `issues` found in `source` (named `file`).
-pub fn locate(file: &str, source: Arc<String>, index: &SpanIndex, issues: Vec<Issue>) -> Vec<Diagnostic> {
+pub fn locate(
+    file: &str,
+    source: Arc<String>,
+    index: &SpanIndex,
+    issues: Vec<Issue>,
+) -> Vec<Diagnostic> {
     issues
         .into_iter()
         .map(|issue| {
@@ -167,7 +184,9 @@ pub fn locate(file: &str, source: Arc<String>, index: &SpanIndex, issues: Vec<Is
                     Some((clamp(span, source.len()), label.clone()))
                 })
                 .collect();
-            let (line, column) = labels.first().map_or((1, 1), |(s, _)| line_col(&source, s.0));
+            let (line, column) = labels
+                .first()
+                .map_or((1, 1), |(s, _)| line_col(&source, s.0));
             Diagnostic {
                 code: issue.code,
                 severity: issue.severity,
@@ -202,7 +221,10 @@ pub fn offset_of(text: &str, line: usize, col: usize) -> usize {
     let mut off = 0;
     for (i, l) in text.split_inclusive('\n').enumerate() {
         if i + 1 == line {
-            let c = l.char_indices().nth(col.saturating_sub(1)).map_or(l.len(), |(b, _)| b);
+            let c = l
+                .char_indices()
+                .nth(col.saturating_sub(1))
+                .map_or(l.len(), |(b, _)| b);
             return off + c;
         }
         off += l.len();
@@ -238,25 +260,33 @@ impl miette::Diagnostic for Diagnostic {
     }
 
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        self.help.as_ref().map(|h| Box::new(h) as Box<dyn fmt::Display>)
+        self.help
+            .as_ref()
+            .map(|h| Box::new(h) as Box<dyn fmt::Display>)
     }
 
     fn source_code(&self) -> Option<&dyn SourceCode> {
-        if self.labels.is_empty() { None } else { Some(self as &dyn SourceCode) }
+        if self.labels.is_empty() {
+            None
+        } else {
+            Some(self as &dyn SourceCode)
+        }
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
         if self.labels.is_empty() {
             return None;
         }
-        Some(Box::new(self.labels.iter().enumerate().map(|(i, (s, l))| {
-            let label = if l.is_empty() { None } else { Some(l.clone()) };
-            if i == 0 {
-                LabeledSpan::new_primary_with_span(label, (s.0, s.1 - s.0))
-            } else {
-                LabeledSpan::new_with_span(label, (s.0, s.1 - s.0))
-            }
-        })))
+        Some(Box::new(self.labels.iter().enumerate().map(
+            |(i, (s, l))| {
+                let label = if l.is_empty() { None } else { Some(l.clone()) };
+                if i == 0 {
+                    LabeledSpan::new_primary_with_span(label, (s.0, s.1 - s.0))
+                } else {
+                    LabeledSpan::new_with_span(label, (s.0, s.1 - s.0))
+                }
+            },
+        )))
     }
 }
 
@@ -269,7 +299,10 @@ impl SourceCode for Diagnostic {
     ) -> Result<Box<dyn miette::SpanContents<'a> + 'a>, miette::MietteError> {
         // Read from the text, then name the contents after the file so the
         // report header shows `file:line:col`.
-        let inner = self.source.as_str().read_span(span, context_lines_before, context_lines_after)?;
+        let inner =
+            self.source
+                .as_str()
+                .read_span(span, context_lines_before, context_lines_after)?;
         Ok(Box::new(miette::MietteSpanContents::new_named(
             self.file.clone(),
             inner.data(),

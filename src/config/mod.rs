@@ -54,7 +54,10 @@ pub enum LoadError {
         source: std::io::Error,
     },
     #[error("{file} is not UTF-8 text")]
-    #[diagnostic(code(io::not_utf8), help("RON files are UTF-8 text; is this a binary file?"))]
+    #[diagnostic(
+        code(io::not_utf8),
+        help("RON files are UTF-8 text; is this a binary file?")
+    )]
     NotUtf8 { file: String },
     #[error("{file}: {} error(s)", .diagnostics.iter().filter(|d| d.severity == Severity::Error).count())]
     #[diagnostic(code(validate::invalid))]
@@ -72,7 +75,10 @@ impl Document {
     /// Read `path` as UTF-8 text.
     pub fn read(path: &Path) -> Result<Document, LoadError> {
         let file = path.display().to_string();
-        let meta = std::fs::metadata(path).map_err(|source| LoadError::Read { file: file.clone(), source })?;
+        let meta = std::fs::metadata(path).map_err(|source| LoadError::Read {
+            file: file.clone(),
+            source,
+        })?;
         if meta.len() > MAX_FILE_BYTES {
             return Err(LoadError::Read {
                 file,
@@ -83,15 +89,23 @@ impl Document {
                 )),
             });
         }
-        let bytes = std::fs::read(path).map_err(|source| LoadError::Read { file: file.clone(), source })?;
-        let text = String::from_utf8(bytes).map_err(|_| LoadError::NotUtf8 { file: file.clone() })?;
+        let bytes = std::fs::read(path).map_err(|source| LoadError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        let text =
+            String::from_utf8(bytes).map_err(|_| LoadError::NotUtf8 { file: file.clone() })?;
         Ok(Document::from_text(file, text))
     }
 
     pub fn from_text(file: impl Into<String>, text: impl Into<String>) -> Document {
         let text = text.into();
         let index = SpanIndex::build(&text);
-        Document { file: file.into(), text: Arc::new(text), index }
+        Document {
+            file: file.into(),
+            text: Arc::new(text),
+            index,
+        }
     }
 
     /// The kind named by the top-level struct, if any.
@@ -108,7 +122,9 @@ impl Document {
     /// as an [`Issue`] at ron's position, with a "did you mean" hint for
     /// misspelt field and variant names.
     pub fn parse<T: DeserializeOwned>(&self) -> Result<T, Issue> {
-        ron_options().from_str::<T>(&self.text).map_err(|e| ron_issue(&self.text, e))
+        ron_options()
+            .from_str::<T>(&self.text)
+            .map_err(|e| ron_issue(&self.text, e))
     }
 
     /// Locate findings in this document.
@@ -139,7 +155,9 @@ fn first_identifier(text: &str) -> Option<&str> {
             break;
         }
     }
-    let end = rest.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(rest.len());
+    let end = rest
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(rest.len());
     if end == 0 { None } else { Some(&rest[..end]) }
 }
 
@@ -152,26 +170,39 @@ fn ron_issue(text: &str, e: ron::error::SpannedError) -> Issue {
         end = next_token_end(text, start);
     }
     let (code, help): (&'static str, Option<String>) = match &e.code {
-        E::NoSuchStructField { expected, found, .. } => {
-            ("ron::unknown_field", Some(suggest(found, expected, "field")))
-        }
-        E::NoSuchEnumVariant { expected, found, .. } => {
-            ("ron::unknown_variant", Some(suggest(found, expected, "value")))
-        }
-        E::MissingStructField { field, .. } => {
-            ("ron::missing_field", Some(format!("add `{field}: ...` to this struct")))
-        }
-        E::DuplicateStructField { field, .. } => {
-            ("ron::duplicate_field", Some(format!("remove one of the `{field}` fields")))
-        }
-        E::ExpectedStructName(_) | E::InvalidValueForType { .. } | E::ExpectedDifferentLength { .. } => {
-            ("ron::type", None)
-        }
+        E::NoSuchStructField {
+            expected, found, ..
+        } => (
+            "ron::unknown_field",
+            Some(suggest(found, expected, "field")),
+        ),
+        E::NoSuchEnumVariant {
+            expected, found, ..
+        } => (
+            "ron::unknown_variant",
+            Some(suggest(found, expected, "value")),
+        ),
+        E::MissingStructField { field, .. } => (
+            "ron::missing_field",
+            Some(format!("add `{field}: ...` to this struct")),
+        ),
+        E::DuplicateStructField { field, .. } => (
+            "ron::duplicate_field",
+            Some(format!("remove one of the `{field}` fields")),
+        ),
+        E::ExpectedStructName(_)
+        | E::InvalidValueForType { .. }
+        | E::ExpectedDifferentLength { .. } => ("ron::type", None),
         E::Message(_) => ("ron::type", None),
         _ => ("ron::syntax", None),
     };
     let mut message = e.code.to_string();
-    if let E::NoSuchStructField { outer: Some(o), found, .. } = &e.code {
+    if let E::NoSuchStructField {
+        outer: Some(o),
+        found,
+        ..
+    } = &e.code
+    {
         message = format!("unknown field `{found}` in `{o}`");
     }
     let mut issue = Issue::error(code, message).at_span((start, end), "here");
@@ -200,6 +231,13 @@ pub fn suggest(found: &str, expected: &[&str], what: &str) -> String {
     match best {
         Some((score, c)) if score >= 0.5 => format!("did you mean `{c}`?"),
         _ if expected.is_empty() => format!("this struct takes no {what}s"),
-        _ => format!("expected one of: {}", expected.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")),
+        _ => format!(
+            "expected one of: {}",
+            expected
+                .iter()
+                .map(|s| format!("`{s}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     }
 }

@@ -27,7 +27,12 @@ impl SpanIndex {
     /// Scan `text` and index it. Never fails.
     pub fn build(text: &str) -> SpanIndex {
         let tokens = tokenize(text);
-        let mut p = Scanner { text, tokens: &tokens, pos: 0, index: SpanIndex::default() };
+        let mut p = Scanner {
+            text,
+            tokens: &tokens,
+            pos: 0,
+            index: SpanIndex::default(),
+        };
         p.value(String::new());
         p.index
     }
@@ -102,19 +107,35 @@ fn tokenize(text: &str) -> Vec<Token> {
                 }
             }
             b'(' | b'[' | b'{' => {
-                out.push(Token { kind: Tok::Open(c as char), start, end: i + 1 });
+                out.push(Token {
+                    kind: Tok::Open(c as char),
+                    start,
+                    end: i + 1,
+                });
                 i += 1;
             }
             b')' | b']' | b'}' => {
-                out.push(Token { kind: Tok::Close(c as char), start, end: i + 1 });
+                out.push(Token {
+                    kind: Tok::Close(c as char),
+                    start,
+                    end: i + 1,
+                });
                 i += 1;
             }
             b',' => {
-                out.push(Token { kind: Tok::Comma, start, end: i + 1 });
+                out.push(Token {
+                    kind: Tok::Comma,
+                    start,
+                    end: i + 1,
+                });
                 i += 1;
             }
             b':' => {
-                out.push(Token { kind: Tok::Colon, start, end: i + 1 });
+                out.push(Token {
+                    kind: Tok::Colon,
+                    start,
+                    end: i + 1,
+                });
                 i += 1;
             }
             b'"' => {
@@ -126,7 +147,11 @@ fn tokenize(text: &str) -> Vec<Token> {
                     i += 1;
                 }
                 i = (i + 1).min(b.len());
-                out.push(Token { kind: Tok::Scalar, start, end: i });
+                out.push(Token {
+                    kind: Tok::Scalar,
+                    start,
+                    end: i,
+                });
             }
             b'\'' => {
                 i += 1;
@@ -137,7 +162,11 @@ fn tokenize(text: &str) -> Vec<Token> {
                     i += 1;
                 }
                 i = (i + 1).min(b.len());
-                out.push(Token { kind: Tok::Scalar, start, end: i });
+                out.push(Token {
+                    kind: Tok::Scalar,
+                    start,
+                    end: i,
+                });
             }
             b'r' if matches!(b.get(i + 1), Some(b'"') | Some(b'#')) => {
                 // raw string r#"..."#
@@ -162,7 +191,11 @@ fn tokenize(text: &str) -> Vec<Token> {
                         }
                         j += 1;
                     }
-                    out.push(Token { kind: Tok::Scalar, start, end: j.min(b.len()) });
+                    out.push(Token {
+                        kind: Tok::Scalar,
+                        start,
+                        end: j.min(b.len()),
+                    });
                     i = j;
                 } else {
                     i = lex_word(b, i, &mut out);
@@ -182,13 +215,18 @@ fn tokenize(text: &str) -> Vec<Token> {
 
 fn lex_word(b: &[u8], start: usize, out: &mut Vec<Token>) -> usize {
     let mut i = start;
-    while i < b.len() && (b[i].is_ascii_alphanumeric() || matches!(b[i], b'_' | b'-' | b'+' | b'.')) {
+    while i < b.len() && (b[i].is_ascii_alphanumeric() || matches!(b[i], b'_' | b'-' | b'+' | b'.'))
+    {
         i += 1;
     }
     let word = &b[start..i];
     let is_ident = (word[0].is_ascii_alphabetic() || word[0] == b'_')
         && !matches!(word, b"true" | b"false" | b"inf" | b"NaN");
-    out.push(Token { kind: if is_ident { Tok::Ident } else { Tok::Scalar }, start, end: i });
+    out.push(Token {
+        kind: if is_ident { Tok::Ident } else { Tok::Scalar },
+        start,
+        end: i,
+    });
     i
 }
 
@@ -215,7 +253,10 @@ impl Scanner<'_> {
             Tok::Ident => {
                 self.pos += 1;
                 match self.peek(0) {
-                    Some(Token { kind: Tok::Open('('), .. }) => {
+                    Some(Token {
+                        kind: Tok::Open('('),
+                        ..
+                    }) => {
                         let end = self.group(&path, '(', ')');
                         (t.start, end)
                     }
@@ -262,11 +303,21 @@ impl Scanner<'_> {
             }
             // struct field `name: value` (in parentheses) or map entry `key: value`
             let is_field = t.kind == Tok::Ident
-                && matches!(self.peek(1), Some(Token { kind: Tok::Colon, .. }))
+                && matches!(
+                    self.peek(1),
+                    Some(Token {
+                        kind: Tok::Colon,
+                        ..
+                    })
+                )
                 && close == ')';
             if is_field {
                 let name = self.text_of(t);
-                let child = if path.is_empty() { name.clone() } else { format!("{path}.{name}") };
+                let child = if path.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{path}.{name}")
+                };
                 self.pos += 2;
                 self.index.keys.insert(child.clone(), (t.start, t.end));
                 if self.value(child).is_none() {
@@ -277,7 +328,13 @@ impl Scanner<'_> {
                 let key_start = self.pos;
                 let key_text = self.peek(0).map(|t| self.text_of(t)).unwrap_or_default();
                 let _ = self.value(format!("{path}{{key{n}}}"));
-                if matches!(self.peek(0), Some(Token { kind: Tok::Colon, .. })) {
+                if matches!(
+                    self.peek(0),
+                    Some(Token {
+                        kind: Tok::Colon,
+                        ..
+                    })
+                ) {
                     self.pos += 1;
                     let child = format!("{path}[{}]", key_text.trim_matches('"'));
                     if self.value(child).is_none() {
@@ -298,6 +355,9 @@ impl Scanner<'_> {
     }
 
     fn text_of(&self, t: Token) -> String {
-        self.text.get(t.start..t.end).unwrap_or_default().to_string()
+        self.text
+            .get(t.start..t.end)
+            .unwrap_or_default()
+            .to_string()
     }
 }

@@ -1,8 +1,71 @@
 //! Image lines (thesis IV.B): grey, Sobel gradient, edge regions, moment line fit.
+//!
+//! The thesis's own code for this stage (`edgesupport.h`, `npsimagesupport.h`:
+//! `rgbalong_to_bwlong`, `pixel_membership`, `check_active_edges`, `line_test`)
+//! is missing from its appendix; only `process_all_image` (the Sobel loop and
+//! C1) survives. What follows is reconstructed from the prose (IV.B.1-3) and the
+//! moment method it cites (Kanayama, Noguchi and Hartman 1990). Choices:
+//!
+//! - **Pixel coordinates.** Top-left origin, x right, y down; pixel `(i, j)`
+//!   covers `[i, i+1) x [j, j+1)`, so its centre is `(i + 0.5, j + 0.5)` and a
+//!   step edge between columns `i - 1` and `i` lies at `x = i`. This makes the
+//!   principal point `(w / 2, h / 2)` the image centre, as in the thesis
+//!   (`middle = 646.0 / 2.0`).
+//! - **Grey** ([`grey`]): NTSC luma `Y = 0.299 R + 0.587 G + 0.114 B`, rounded
+//!   to 8 bits (fixed point, weights 19595, 38470, 7471 out of 65536, which sum
+//!   to exactly 1). The equation itself was lost in the OCR; the prose names the
+//!   NTSC weights.
+//! - **Sobel** ([`gradient`]): the thesis's un-normalised 3x3 kernel (a clean
+//!   step of `s` grey levels gives magnitude `4 s`); `dx` = right column minus
+//!   left column, `dy` = row above minus row below, so the direction
+//!   `atan2(dy, dx)` is the thesis's, counter-clockwise as seen on the screen.
+//!   The one-pixel border has no gradient (as in `process_all_image`).
+//! - **C1**: a pixel is an edge pixel when its magnitude is strictly above
+//!   `gradient_magnitude_min` (the code compares squared magnitudes; so do we,
+//!   in exact integers).
+//! - **C2, regions**: two 8-connected edge pixels belong to one region when the
+//!   angle between their gradient vectors is less than C2; a region is a
+//!   connected component of that relation (union-find in one raster pass).
+//!   The comparison is done on the vectors (`cos angle > cos C2`), so the wrap
+//!   at +-pi needs no special case. Direction is taken **modulo 2 pi** (edge
+//!   polarity counts): the two sides of a thin bright stripe have opposite
+//!   gradients and become two thin lines, instead of one region that C3 would
+//!   reject. Pairwise chaining lets direction drift slowly along a curve; such
+//!   regions are thick for their length and C3 rejects them.
+//! - **Moments**: m00, m10, m01, m11, m20, m02 over pixel centres, in exact
+//!   integers; central moments give the equivalent ellipse, whose axis ratio
+//!   `rho = sqrt(lambda_min / lambda_max)` is the thickness (C3: `rho <=
+//!   thickness_max`), C4: `m00 >= pixels_min`.
+//! - **Fit**: the principal (major) axis through the centroid is the
+//!   least-squares line (total least squares, as in Kanayama et al.); its
+//!   endpoints are the extreme projections of the region's pixel centres on that
+//!   axis, extended by half a pixel at each end so a line covers its pixels.
+//!   C5: `length >= length_min_px`.
+//! - **phi** is the normal's direction in the thesis's sense (counter-clockwise
+//!   on the screen, y up), wrapped to `(-pi/2, pi/2]`: 0 for a vertical line,
+//!   pi/2 for a horizontal one. Orientation: vertical when `|phi| <
+//!   vertical_tolerance`, horizontal when `pi/2 - |phi| < horizontal_tolerance`
+//!   (the thesis's tests at L5176, L5184), else diagonal.
+//! - **Order**: lines come out in the raster order of their regions' first
+//!   pixels, so the output is deterministic.
+//!
+//! Input: the pipeline takes [`image::RgbImage`] (8-bit RGB), the format the
+//! thesis's frame grabber produced. [`load_rgb`] and [`check_rgb`] are the API
+//! boundary: grey, 16-bit, float or alpha images are refused with a typed
+//! error (rather than silently converted: a grey or alpha frame usually means
+//! the wrong file or an unexpected camera pipeline), as is a frame of the wrong
+//! size when the camera's size is given.
+
+mod edges;
+
+use std::path::Path;
 
 use serde::Serialize;
 
+use crate::thresholds::Thresholds;
 use crate::view::Pixel;
+
+pub use edges::{Gradient, LineExtractor, edge_image, gradient, grey};
 
 /// How an image line lies (thesis: vertical within 4 deg, horizontal within 3.5 deg).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -28,3 +91,209 @@ pub struct ImageLine {
     pub pixels: u32,
     pub orientation: Orientation,
 }
+
+impl ImageLine {
+    /// Midpoint of the segment.
+    pub fn mid(&self) -> Pixel {
+        Pixel {
+            x: 0.5 * (self.p1.x + self.p2.x),
+            y: 0.5 * (self.p1.y + self.p2.y),
+        }
+    }
+
+    /// Largest row (lowest point in the image, top-left origin).
+    pub fn bottom_y(&self) -> f64 {
+        self.p1.y.max(self.p2.y)
+    }
+
+    /// Smallest row (highest point in the image).
+    pub fn top_y(&self) -> f64 {
+        self.p1.y.min(self.p2.y)
+    }
+}
+
+/// The line-extraction constants C1-C5 and the orientation tolerances, in the
+/// units the extractor uses (grey-level Sobel magnitude, radians, pixels).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineParams {
+    /// C1, grey-level Sobel magnitude.
+    pub gradient_magnitude_min: f64,
+    /// C2, radians.
+    pub direction_difference_max: f64,
+    /// C3.
+    pub thickness_max: f64,
+    /// C4.
+    pub pixels_min: u32,
+    /// C5, pixels.
+    pub length_min_px: f64,
+    /// Radians.
+    pub vertical_tolerance: f64,
+    /// Radians.
+    pub horizontal_tolerance: f64,
+}
+
+impl LineParams {
+    pub fn from_thresholds(t: &Thresholds) -> LineParams {
+        LineParams {
+            gradient_magnitude_min: t.edges.gradient_magnitude_min,
+            direction_difference_max: t.edges.direction_difference_max_deg.to_radians(),
+            thickness_max: t.edges.thickness_max,
+            pixels_min: t.edges.pixels_min,
+            length_min_px: t.edges.length_min_px,
+            vertical_tolerance: t.matching.vertical_tolerance_deg.to_radians(),
+            horizontal_tolerance: t.matching.horizontal_tolerance_deg.to_radians(),
+        }
+    }
+
+    /// Classify a normal direction `phi` (thesis sense, wrapped to (-pi/2, pi/2]).
+    pub fn orientation(&self, phi: f64) -> Orientation {
+        let a = phi.abs();
+        if a < self.vertical_tolerance {
+            Orientation::Vertical
+        } else if std::f64::consts::FRAC_PI_2 - a < self.horizontal_tolerance {
+            Orientation::Horizontal
+        } else {
+            Orientation::Diagonal
+        }
+    }
+}
+
+/// Image lines of an 8-bit RGB image (allocates fresh scratch buffers; use a
+/// [`LineExtractor`] to reuse them across frames).
+pub fn image_lines(image: &image::RgbImage, params: &LineParams) -> Vec<ImageLine> {
+    LineExtractor::new().lines(&grey(image), params)
+}
+
+/// Largest image side accepted from a file (matches the camera files' limit).
+pub const MAX_IMAGE_SIDE: u32 = 65_536;
+/// Largest decoded image accepted from a file, bytes.
+pub const MAX_IMAGE_BYTES: u64 = 1 << 30;
+
+/// Why an image cannot enter the pipeline.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum InputError {
+    #[error("cannot read image {file}: {source}")]
+    #[diagnostic(code(image::read))]
+    Read {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot decode image {file}: {source}")]
+    #[diagnostic(
+        code(image::decode),
+        help("is the file complete (not truncated) and a PNG or JPEG?")
+    )]
+    Decode {
+        file: String,
+        #[source]
+        source: image::ImageError,
+    },
+    #[error("image {file} is {found}, not 8-bit RGB")]
+    #[diagnostic(
+        code(image::format),
+        help(
+            "the pipeline takes 8-bit RGB frames (as the thesis's frame grabber gave); convert it, e.g. `convert in.png -alpha off -depth 8 -type TrueColor PNG24:out.png`"
+        )
+    )]
+    Format { file: String, found: String },
+    #[error(
+        "image {file} is {found_w} x {found_h} px, but the camera's frame is {want_w} x {want_h} px"
+    )]
+    #[diagnostic(
+        code(image::size),
+        help("use a frame from this camera, or a camera file whose `image` size matches")
+    )]
+    Size {
+        file: String,
+        found_w: u32,
+        found_h: u32,
+        want_w: u32,
+        want_h: u32,
+    },
+}
+
+impl InputError {
+    /// The file the error is about.
+    pub fn file(&self) -> &str {
+        match self {
+            InputError::Read { file, .. }
+            | InputError::Decode { file, .. }
+            | InputError::Format { file, .. }
+            | InputError::Size { file, .. } => file,
+        }
+    }
+}
+
+/// Accept `img` only if it is 8-bit RGB (and `expected` size, when given).
+/// `file` names the image in the error.
+pub fn check_rgb(
+    file: &str,
+    img: image::DynamicImage,
+    expected: Option<(u32, u32)>,
+) -> Result<image::RgbImage, InputError> {
+    use image::DynamicImage as D;
+    let rgb = match img {
+        D::ImageRgb8(i) => i,
+        other => {
+            let found = match other.color() {
+                image::ColorType::L8 => "8-bit grey".to_string(),
+                image::ColorType::La8 => "8-bit grey with alpha".to_string(),
+                image::ColorType::Rgba8 => "8-bit RGB with alpha".to_string(),
+                image::ColorType::L16 => "16-bit grey".to_string(),
+                image::ColorType::La16 => "16-bit grey with alpha".to_string(),
+                image::ColorType::Rgb16 => "16-bit RGB".to_string(),
+                image::ColorType::Rgba16 => "16-bit RGB with alpha".to_string(),
+                image::ColorType::Rgb32F => "32-bit float RGB".to_string(),
+                image::ColorType::Rgba32F => "32-bit float RGB with alpha".to_string(),
+                c => format!("{c:?}"),
+            };
+            return Err(InputError::Format {
+                file: file.to_string(),
+                found,
+            });
+        }
+    };
+    if let Some((w, h)) = expected
+        && (rgb.width(), rgb.height()) != (w, h)
+    {
+        return Err(InputError::Size {
+            file: file.to_string(),
+            found_w: rgb.width(),
+            found_h: rgb.height(),
+            want_w: w,
+            want_h: h,
+        });
+    }
+    Ok(rgb)
+}
+
+/// Read and decode an image file (PNG or JPEG, format guessed from the
+/// content), then [`check_rgb`] it. Decoding is limited to
+/// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`].
+pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbImage, InputError> {
+    let file = path.display().to_string();
+    let reader = image::ImageReader::open(path).map_err(|source| InputError::Read {
+        file: file.clone(),
+        source,
+    })?;
+    let mut reader = reader
+        .with_guessed_format()
+        .map_err(|source| InputError::Read {
+            file: file.clone(),
+            source,
+        })?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    limits.max_alloc = Some(MAX_IMAGE_BYTES);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|source| InputError::Decode {
+        file: file.clone(),
+        source,
+    })?;
+    check_rgb(&file, img, expected)
+}
+
+#[cfg(test)]
+mod tests;

@@ -29,12 +29,20 @@ fn on_segment(p: [f64; 2], q: [f64; 2], r: [f64; 2], eps: f64) -> bool {
 }
 
 /// Do closed segments `a0-a1` and `b0-b1` touch or cross?
-pub fn segments_intersect(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2], eps: f64) -> bool {
+pub fn segments_intersect(
+    a0: [f64; 2],
+    a1: [f64; 2],
+    b0: [f64; 2],
+    b1: [f64; 2],
+    eps: f64,
+) -> bool {
     let d1 = cross(b0, b1, a0);
     let d2 = cross(b0, b1, a1);
     let d3 = cross(a0, a1, b0);
     let d4 = cross(a0, a1, b1);
-    if ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps)) && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps)) {
+    if ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps))
+        && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps))
+    {
         return true;
     }
     (d1.abs() <= eps && on_segment(b0, b1, a0, eps))
@@ -132,7 +140,14 @@ mod tests {
     #[test]
     fn convexity_and_containment() {
         assert!(is_convex(&SQUARE_CCW, 1e-9));
-        let l_shape = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]];
+        let l_shape = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
         assert!(!is_convex(&l_shape, 1e-9));
         assert!(contains(&l_shape, [0.5, 1.5], 1e-9));
         assert!(!contains(&l_shape, [1.5, 1.5], 1e-9));

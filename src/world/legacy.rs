@@ -87,17 +87,29 @@ fn lex(src: &str) -> (Vec<Token>, Vec<Comment>, Vec<Issue>) {
                     i += 1;
                 }
                 if i >= b.len() {
-                    issues.push(Issue::error("import::unterminated_comment", "comment is never closed").at_span((start, (start + 2).min(b.len())), "opened here").help("close it with `*/`"));
+                    issues.push(
+                        Issue::error("import::unterminated_comment", "comment is never closed")
+                            .at_span((start, (start + 2).min(b.len())), "opened here")
+                            .help("close it with `*/`"),
+                    );
                 }
                 let body = &src[start + 2..i.min(b.len())];
                 i = (i + 2).min(b.len());
-                comments.push(Comment { text: body.to_string(), line: l0, end_line: line });
+                comments.push(Comment {
+                    text: body.to_string(),
+                    line: l0,
+                    end_line: line,
+                });
             }
             b'/' if b.get(i + 1) == Some(&b'/') => {
                 while i < b.len() && b[i] != b'\n' {
                     i += 1;
                 }
-                comments.push(Comment { text: src[start + 2..i].to_string(), line, end_line: line });
+                comments.push(Comment {
+                    text: src[start + 2..i].to_string(),
+                    line,
+                    end_line: line,
+                });
             }
             b'"' => {
                 i += 1;
@@ -105,31 +117,55 @@ fn lex(src: &str) -> (Vec<Token>, Vec<Comment>, Vec<Issue>) {
                     i += 1;
                 }
                 if i >= b.len() || b[i] != b'"' {
-                    issues.push(Issue::error("import::unterminated_string", "string is never closed").at_span((start, i), "opened here"));
+                    issues.push(
+                        Issue::error("import::unterminated_string", "string is never closed")
+                            .at_span((start, i), "opened here"),
+                    );
                     continue;
                 }
                 i += 1;
-                toks.push(Token { tk: Tk::Str(src[start + 1..i - 1].to_string()), span: (start, i), line });
+                toks.push(Token {
+                    tk: Tk::Str(src[start + 1..i - 1].to_string()),
+                    span: (start, i),
+                    line,
+                });
             }
             _ if c.is_ascii_alphabetic() || c == b'_' => {
                 while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
                     i += 1;
                 }
-                toks.push(Token { tk: Tk::Ident(src[start..i].to_string()), span: (start, i), line });
+                toks.push(Token {
+                    tk: Tk::Ident(src[start..i].to_string()),
+                    span: (start, i),
+                    line,
+                });
             }
-            _ if c.is_ascii_digit() || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) => {
+            _ if c.is_ascii_digit()
+                || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) =>
+            {
                 while i < b.len() && (b[i].is_ascii_digit() || matches!(b[i], b'.' | b'e' | b'E')) {
                     i += 1;
                 }
                 let t = &src[start..i];
                 match t.parse::<f64>() {
-                    Ok(v) => toks.push(Token { tk: Tk::Num(v, t.to_string()), span: (start, i), line }),
-                    Err(_) => issues.push(Issue::error("import::bad_number", format!("`{t}` is not a number")).at_span((start, i), "here")),
+                    Ok(v) => toks.push(Token {
+                        tk: Tk::Num(v, t.to_string()),
+                        span: (start, i),
+                        line,
+                    }),
+                    Err(_) => issues.push(
+                        Issue::error("import::bad_number", format!("`{t}` is not a number"))
+                            .at_span((start, i), "here"),
+                    ),
                 }
             }
             _ => {
                 let ch = src[i..].chars().next().unwrap_or(' ');
-                toks.push(Token { tk: Tk::Punct(ch), span: (start, start + ch.len_utf8()), line });
+                toks.push(Token {
+                    tk: Tk::Punct(ch),
+                    span: (start, start + ch.len_utf8()),
+                    line,
+                });
                 i += ch.len_utf8();
             }
         }
@@ -156,7 +192,18 @@ struct Call {
     end_line: usize,
 }
 
-const DECLARATION_WORDS: &[&str] = &["WORLD", "POLYHEDRON", "POLYGON", "VERTEX", "INSTANCE", "int", "float", "double", "return", "void"];
+const DECLARATION_WORDS: &[&str] = &[
+    "WORLD",
+    "POLYHEDRON",
+    "POLYGON",
+    "VERTEX",
+    "INSTANCE",
+    "int",
+    "float",
+    "double",
+    "return",
+    "void",
+];
 
 fn statements(toks: &[Token], issues: &mut Vec<Issue>) -> Vec<Call> {
     let mut out = Vec::new();
@@ -168,12 +215,17 @@ fn statements(toks: &[Token], issues: &mut Vec<Issue>) -> Vec<Call> {
             continue;
         }
         let mut j = i;
-        while j < toks.len() && !matches!(toks[j].tk, Tk::Punct(';') | Tk::Punct('{') | Tk::Punct('}')) {
+        while j < toks.len()
+            && !matches!(toks[j].tk, Tk::Punct(';') | Tk::Punct('{') | Tk::Punct('}'))
+        {
             j += 1;
         }
         let st = &toks[i..j];
         let ends_with_semicolon = j < toks.len() && toks[j].tk == Tk::Punct(';');
-        let span = (st.first().map_or(0, |t| t.span.0), st.last().map_or(0, |t| t.span.1));
+        let span = (
+            st.first().map_or(0, |t| t.span.0),
+            st.last().map_or(0, |t| t.span.1),
+        );
         i = j + 1;
         if st.is_empty() {
             continue;
@@ -206,10 +258,32 @@ fn statements(toks: &[Token], issues: &mut Vec<Issue>) -> Vec<Call> {
 
 fn parse_call(st: &[Token]) -> Option<Call> {
     let (target, rest) = match st {
-        [Token { tk: Tk::Ident(t), .. }, Token { tk: Tk::Punct('='), .. }, rest @ ..] => (Some(t.clone()), rest),
+        [
+            Token {
+                tk: Tk::Ident(t), ..
+            },
+            Token {
+                tk: Tk::Punct('='), ..
+            },
+            rest @ ..,
+        ] => (Some(t.clone()), rest),
         _ => (None, st),
     };
-    let [Token { tk: Tk::Ident(func), line, .. }, Token { tk: Tk::Punct('('), .. }, inner @ .., Token { tk: Tk::Punct(')'), .. }] = rest else {
+    let [
+        Token {
+            tk: Tk::Ident(func),
+            line,
+            ..
+        },
+        Token {
+            tk: Tk::Punct('('), ..
+        },
+        inner @ ..,
+        Token {
+            tk: Tk::Punct(')'), ..
+        },
+    ] = rest
+    else {
         return None;
     };
     let mut args = Vec::new();
@@ -228,11 +302,20 @@ fn parse_call(st: &[Token]) -> Option<Call> {
         k += if neg { 2 } else { 1 };
         match inner.get(k) {
             None => {}
-            Some(Token { tk: Tk::Punct(','), .. }) => k += 1,
+            Some(Token {
+                tk: Tk::Punct(','), ..
+            }) => k += 1,
             _ => return None,
         }
     }
-    Some(Call { target, func: func.clone(), args, span: (0, 0), line: *line, end_line: *line })
+    Some(Call {
+        target,
+        func: func.clone(),
+        args,
+        span: (0, 0),
+        line: *line,
+        end_line: *line,
+    })
 }
 
 // ------------------------------------------------------------ model build ---
@@ -315,15 +398,25 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
     let mut attached: Vec<Comments> = vec![Comments::default(); calls.len()];
     let mut header: Vec<String> = Vec::new();
     let mut footer: Vec<String> = Vec::new();
-    for c in comments.iter().filter(|c| !c.text.trim().starts_with("modelsight:")) {
+    for c in comments
+        .iter()
+        .filter(|c| !c.text.trim().starts_with("modelsight:"))
+    {
         let text = clean_comment(&c.text);
         if text.is_empty() {
             continue;
         }
-        if let Some(k) = calls.iter().position(|s| s.end_line == c.line || (s.line <= c.line && c.end_line <= s.end_line)) {
+        if let Some(k) = calls
+            .iter()
+            .position(|s| s.end_line == c.line || (s.line <= c.line && c.end_line <= s.end_line))
+        {
             attached[k].trailing.push(text);
         } else if let Some(k) = calls.iter().position(|s| s.line > c.end_line) {
-            if k == 0 { header.push(text) } else { attached[k].leading.push(text) }
+            if k == 0 {
+                header.push(text)
+            } else {
+                attached[k].leading.push(text)
+            }
         } else {
             footer.push(text);
         }
@@ -338,7 +431,11 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
     let mut world_var: Option<String> = None;
 
     for (call, com) in calls.iter().zip(attached) {
-        let bad = |msg: String, help: &str| Issue::error("import::bad_call", msg).at_span(call.span, "here").help(help.to_string());
+        let bad = |msg: String, help: &str| {
+            Issue::error("import::bad_call", msg)
+                .at_span(call.span, "here")
+                .help(help.to_string())
+        };
         let want = |n: usize| call.args.len() == n;
         let num = |k: usize| match call.args.get(k) {
             Some((Arg::Num(v), _)) => Some(*v),
@@ -354,17 +451,26 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
         };
         let unknown = |k: usize, what: &str| {
             let name = ident(k).unwrap_or_default();
-            Issue::error("import::unknown_name", format!("`{name}` is not a {what} defined earlier"))
-                .at_span(call.args.get(k).map_or(call.span, |a| a.1), "unknown")
-                .help("define it with an `add_...` call before using it")
+            Issue::error(
+                "import::unknown_name",
+                format!("`{name}` is not a {what} defined earlier"),
+            )
+            .at_span(call.args.get(k).map_or(call.span, |a| a.1), "unknown")
+            .help("define it with an `add_...` call before using it")
         };
         let check_len = |issues: &mut Vec<Issue>, name: &str, k: usize| {
             if let Some(n) = num(k) {
                 if n as usize != name.len() {
                     issues.push(
-                        Issue::warning("import::length_mismatch", format!("length argument {n} does not match `\"{name}\"` ({} characters)", name.len()))
-                            .at_span(call.args[k].1, "length")
-                            .help("the legacy code copied this many characters; the full name is kept"),
+                        Issue::warning(
+                            "import::length_mismatch",
+                            format!(
+                                "length argument {n} does not match `\"{name}\"` ({} characters)",
+                                name.len()
+                            ),
+                        )
+                        .at_span(call.args[k].1, "length")
+                        .help("the legacy code copied this many characters; the full name is kept"),
                     );
                 }
             }
@@ -459,7 +565,15 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
         }
     }
 
-    let ron = write_ron(&world_name, units, frame, &header, &phs, &instances, &footer);
+    let ron = write_ron(
+        &world_name,
+        units,
+        frame,
+        &header,
+        &phs,
+        &instances,
+        &footer,
+    );
     Import { ron, issues }
 }
 
@@ -471,13 +585,20 @@ fn parse_directive(d: &str) -> Result<(Option<Units>, Option<FrameTransform>), S
         match words.as_slice() {
             ["units", u] => units = Some(u.parse::<Units>()?),
             ["vision_to_robot", r, tx, ty, h] => {
-                let f = |s: &str| s.parse::<f64>().map_err(|_| format!("`{s}` is not a number"));
+                let f = |s: &str| {
+                    s.parse::<f64>()
+                        .map_err(|_| format!("`{s}` is not a number"))
+                };
                 let heading_zero = match *h {
                     "plus_x" => HeadingZero::PlusX,
                     "plus_y" => HeadingZero::PlusY,
                     o => return Err(format!("heading zero axis `{o}` is not plus_x or plus_y")),
                 };
-                frame = Some(FrameTransform { rotation_deg: f(r)?, translation: (f(tx)?, f(ty)?), heading_zero });
+                frame = Some(FrameTransform {
+                    rotation_deg: f(r)?,
+                    translation: (f(tx)?, f(ty)?),
+                    heading_zero,
+                });
             }
             _ => return Err(format!("cannot read directive `{part}`")),
         }
@@ -487,7 +608,11 @@ fn parse_directive(d: &str) -> Result<(Option<Units>, Option<FrameTransform>), S
 
 /// A C comment's text as one or more `//` lines' content.
 fn clean_comment(t: &str) -> String {
-    t.lines().map(|l| l.trim().trim_start_matches('*').trim()).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("\n")
+    t.lines()
+        .map(|l| l.trim().trim_start_matches('*').trim())
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 // ------------------------------------------------------------- RON writer ---
@@ -520,7 +645,12 @@ fn comment_lines(out: &mut String, indent: &str, lines: &[String]) {
 
 fn trailing(out: &mut String, c: &Comments) {
     if !c.trailing.is_empty() {
-        let t = c.trailing.iter().flat_map(|l| l.lines()).collect::<Vec<_>>().join(" / ");
+        let t = c
+            .trailing
+            .iter()
+            .flat_map(|l| l.lines())
+            .collect::<Vec<_>>()
+            .join(" / ");
         let _ = write!(out, " // {t}");
     }
 }
@@ -528,17 +658,28 @@ fn trailing(out: &mut String, c: &Comments) {
 /// Is this polyhedron exactly a prism: a floor and a ceiling with the same
 /// outline, an edge from each floor vertex to the one above, one ceiling link?
 fn as_prism(p: &LPolyhedron) -> Option<(&LPolygon, &LPolygon)> {
-    let [a, b] = p.polygons.as_slice() else { return None };
+    let [a, b] = p.polygons.as_slice() else {
+        return None;
+    };
     let (lo, hi) = if a.z <= b.z { (a, b) } else { (b, a) };
     let same = lo.vertices.len() == hi.vertices.len()
-        && lo.vertices.iter().zip(&hi.vertices).all(|(u, v)| u.x == v.x && u.y == v.y);
+        && lo
+            .vertices
+            .iter()
+            .zip(&hi.vertices)
+            .all(|(u, v)| u.x == v.x && u.y == v.y);
     let n = lo.vertices.len();
     let pts: Vec<[f64; 2]> = lo.vertices.iter().map(|v| [v.x, v.y]).collect();
     let convex_ok = lo.convex == super::geometry::is_convex(&pts, 1e-12) && hi.convex == lo.convex;
     let edges_ok = p.edges.len() == n
-        && (0..n).all(|i| p.edges.iter().any(|(l, u, _)| *l == lo.vertices[i].var && *u == hi.vertices[i].var));
+        && (0..n).all(|i| {
+            p.edges
+                .iter()
+                .any(|(l, u, _)| *l == lo.vertices[i].var && *u == hi.vertices[i].var)
+        });
     let ceil_ok = p.ceilings.len() == 1 && p.ceilings[0].0 == lo.var && p.ceilings[0].1 == hi.var;
-    (lo.floor && !hi.floor && hi.z > lo.z && same && convex_ok && edges_ok && ceil_ok && n >= 3).then_some((lo, hi))
+    (lo.floor && !hi.floor && hi.z > lo.z && same && convex_ok && edges_ok && ceil_ok && n >= 3)
+        .then_some((lo, hi))
 }
 
 fn write_ron(
@@ -552,8 +693,14 @@ fn write_ron(
 ) -> String {
     let mut o = String::new();
     comment_lines(&mut o, "", header);
-    let _ = writeln!(o, "// Imported from a legacy C construction file by `modelsight world import-c`.");
-    let _ = writeln!(o, "// Instance rotations are counter-clockwise (the legacy file's clockwise angles, negated).");
+    let _ = writeln!(
+        o,
+        "// Imported from a legacy C construction file by `modelsight world import-c`."
+    );
+    let _ = writeln!(
+        o,
+        "// Instance rotations are counter-clockwise (the legacy file's clockwise angles, negated)."
+    );
     let _ = writeln!(o, "World(");
     let _ = writeln!(o, "    name: {},", quote(name));
     let _ = writeln!(o, "    units: {},", units.name());
@@ -574,7 +721,15 @@ fn write_ron(
         if let Some((lo, hi)) = as_prism(p) {
             // Comments of folded statements move above the prism.
             let mut folded: Vec<String> = Vec::new();
-            for c in p.polygons.iter().flat_map(|g| std::iter::once(&g.comments).chain(g.vertices.iter().map(|v| &v.comments))).chain(p.edges.iter().map(|e| &e.2)).chain(p.ceilings.iter().map(|c| &c.2)) {
+            for c in p
+                .polygons
+                .iter()
+                .flat_map(|g| {
+                    std::iter::once(&g.comments).chain(g.vertices.iter().map(|v| &v.comments))
+                })
+                .chain(p.edges.iter().map(|e| &e.2))
+                .chain(p.ceilings.iter().map(|c| &c.2))
+            {
                 for l in c.all() {
                     if !folded.contains(l) {
                         folded.push(l.clone());
@@ -582,27 +737,56 @@ fn write_ron(
                 }
             }
             comment_lines(&mut o, "        ", &folded);
-            let _ = write!(o, "        Prism(class: {}, fixed: {}, obstacle: {},", quote(&p.class), p.fixed, p.obstacle);
+            let _ = write!(
+                o,
+                "        Prism(class: {}, fixed: {}, obstacle: {},",
+                quote(&p.class),
+                p.fixed,
+                p.obstacle
+            );
             trailing(&mut o, &p.comments);
             let _ = writeln!(o);
-            let outline = lo.vertices.iter().map(|v| format!("({}, {})", num(v.x), num(v.y))).collect::<Vec<_>>().join(", ");
+            let outline = lo
+                .vertices
+                .iter()
+                .map(|v| format!("({}, {})", num(v.x), num(v.y)))
+                .collect::<Vec<_>>()
+                .join(", ");
             let _ = writeln!(o, "            outline: [{outline}],");
             let _ = writeln!(o, "            bottom: {}, top: {}),", num(lo.z), num(hi.z));
             continue;
         }
-        let _ = write!(o, "        Polyhedron(class: {}, fixed: {}, obstacle: {},", quote(&p.class), p.fixed, p.obstacle);
+        let _ = write!(
+            o,
+            "        Polyhedron(class: {}, fixed: {}, obstacle: {},",
+            quote(&p.class),
+            p.fixed,
+            p.obstacle
+        );
         trailing(&mut o, &p.comments);
         let _ = writeln!(o);
         let _ = writeln!(o, "            polygons: [");
         for g in &p.polygons {
             comment_lines(&mut o, "                ", &g.comments.leading);
             let role = if g.floor { "floor" } else { "ceiling" };
-            let _ = write!(o, "                Polygon(id: {}, z: {}, role: {role}, convex: {}, vertices: [", quote(&g.var), num(g.z), g.convex);
+            let _ = write!(
+                o,
+                "                Polygon(id: {}, z: {}, role: {role}, convex: {}, vertices: [",
+                quote(&g.var),
+                num(g.z),
+                g.convex
+            );
             trailing(&mut o, &g.comments);
             let _ = writeln!(o);
             for v in &g.vertices {
                 comment_lines(&mut o, "                    ", &v.comments.leading);
-                let _ = write!(o, "                    ({}, {}, {}),", num(v.x), num(v.y), quote(&v.var));
+                let _ = write!(
+                    o,
+                    "                    ({}, {}, {}),",
+                    num(v.x),
+                    num(v.y),
+                    quote(&v.var)
+                );
                 trailing(&mut o, &v.comments);
                 let _ = writeln!(o);
             }
@@ -644,7 +828,12 @@ fn write_ron(
             num(i.pos[2])
         );
         if i.pivot != [0.0, 0.0] {
-            let _ = write!(fields, ", pivot: ({}, {})", num(i.pivot[0]), num(i.pivot[1]));
+            let _ = write!(
+                fields,
+                ", pivot: ({}, {})",
+                num(i.pivot[0]),
+                num(i.pivot[1])
+            );
         }
         if i.rot_cw_deg != 0.0 {
             let _ = write!(fields, ", rotation_deg: {}", num(-i.rot_cw_deg));
@@ -697,7 +886,9 @@ add_instance("door?", 5, H2, 293.8, 415.65, 0.2, 0.0, 35.5, 90.0);
         let w = parse(&imp.ron);
         assert_eq!(w.units, Units::Inch);
         assert_eq!(w.vision_to_robot.rotation_deg, -90.0);
-        let PolyhedronSpec::Prism(p) = &w.polyhedra[0] else { panic!("expected a prism:\n{}", imp.ron) };
+        let PolyhedronSpec::Prism(p) = &w.polyhedra[0] else {
+            panic!("expected a prism:\n{}", imp.ron)
+        };
         assert_eq!((p.bottom, p.top), (0.0, 83.5));
         assert_eq!(w.instances[0].rotation_deg, -90.0);
         assert_eq!(w.instances[0].pivot, (0.0, 35.5));
@@ -714,9 +905,15 @@ add_instance("door?", 5, H2, 293.8, 415.65, 0.2, 0.0, 35.5, 90.0);
         for (lx, ly) in [(0.0, 0.0), (1.75, 0.0), (1.75, 35.5), (0.0, 35.5)] {
             let r = 90.0f64.to_radians();
             let (dx, dy) = (lx - 0.0, ly - 35.5);
-            let legacy = (293.8 + r.cos() * dx + r.sin() * dy, 415.65 + r.cos() * dy - r.sin() * dx);
+            let legacy = (
+                293.8 + r.cos() * dx + r.sin() * dy,
+                415.65 + r.cos() * dy - r.sin() * dx,
+            );
             let p = inst.place([lx * m, ly * m], 0.0);
-            assert!((p.x / m - legacy.0).abs() < 1e-9 && (p.y / m - legacy.1).abs() < 1e-9, "{lx},{ly}");
+            assert!(
+                (p.x / m - legacy.0).abs() < 1e-9 && (p.y / m - legacy.1).abs() < 1e-9,
+                "{lx},{ly}"
+            );
         }
     }
 

@@ -117,13 +117,22 @@ impl World {
         let (file, issues) = match check_document(doc) {
             Ok(v) => v,
             Err(issue) => {
-                return Err(LoadError::Invalid { file: doc.file.clone(), diagnostics: doc.locate(vec![issue]) });
+                return Err(LoadError::Invalid {
+                    file: doc.file.clone(),
+                    diagnostics: doc.locate(vec![issue]),
+                });
             }
         };
         let mut diags = doc.locate(issues);
         diags.sort_by_key(|d| d.severity);
-        if diags.iter().any(|d| d.severity == crate::config::Severity::Error) {
-            return Err(LoadError::Invalid { file: doc.file.clone(), diagnostics: diags });
+        if diags
+            .iter()
+            .any(|d| d.severity == crate::config::Severity::Error)
+        {
+            return Err(LoadError::Invalid {
+                file: doc.file.clone(),
+                diagnostics: diags,
+            });
         }
         Ok((World::build(&file), diags))
     }
@@ -149,7 +158,10 @@ impl World {
         World {
             name: f.name.clone(),
             units: f.units,
-            frame: VisionFrame { transform: f.vision_to_robot, units: f.units },
+            frame: VisionFrame {
+                transform: f.vision_to_robot,
+                units: f.units,
+            },
             polyhedra,
             instances,
         }
@@ -160,7 +172,12 @@ impl World {
         let counts = Counts {
             polyhedra: self.polyhedra.len(),
             polygons: self.polyhedra.iter().map(|p| p.polygons.len()).sum(),
-            vertices: self.polyhedra.iter().flat_map(|p| &p.polygons).map(|g| g.vertices.len()).sum(),
+            vertices: self
+                .polyhedra
+                .iter()
+                .flat_map(|p| &p.polygons)
+                .map(|g| g.vertices.len())
+                .sum(),
             vertical_edges: self.polyhedra.iter().map(|p| p.vertical_edges.len()).sum(),
             ceilings: self.polyhedra.iter().map(|p| p.ceilings.len()).sum(),
             instances: self.instances.len(),
@@ -179,15 +196,26 @@ impl World {
             }
         }
         let back = 1.0 / self.units.metres();
-        let bbox = lo[0].is_finite().then(|| BBox { min: lo.map(|v| round6(v * back)), max: hi.map(|v| round6(v * back)) });
+        let bbox = lo[0].is_finite().then(|| BBox {
+            min: lo.map(|v| round6(v * back)),
+            max: hi.map(|v| round6(v * back)),
+        });
         let mut classes = std::collections::BTreeMap::new();
         for p in &self.polyhedra {
             classes.insert(p.class.clone(), 0);
         }
         for i in &self.instances {
-            *classes.entry(self.polyhedra[i.class].class.clone()).or_insert(0) += 1;
+            *classes
+                .entry(self.polyhedra[i.class].class.clone())
+                .or_insert(0) += 1;
         }
-        WorldInfo { name: self.name.clone(), units: self.units, counts, bbox, classes }
+        WorldInfo {
+            name: self.name.clone(),
+            units: self.units,
+            counts,
+            bbox,
+            classes,
+        }
     }
 }
 
@@ -215,8 +243,20 @@ fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
                 fixed: pr.fixed,
                 obstacle: pr.obstacle,
                 polygons: vec![
-                    PolygonModel { id: "bottom".into(), z: pr.bottom * m, role: Role::Floor, convex, vertices: verts.clone() },
-                    PolygonModel { id: "top".into(), z: pr.top * m, role: Role::Ceiling, convex, vertices: verts },
+                    PolygonModel {
+                        id: "bottom".into(),
+                        z: pr.bottom * m,
+                        role: Role::Floor,
+                        convex,
+                        vertices: verts.clone(),
+                    },
+                    PolygonModel {
+                        id: "top".into(),
+                        z: pr.top * m,
+                        role: Role::Ceiling,
+                        convex,
+                        vertices: verts,
+                    },
                 ],
                 vertical_edges: (0..n).map(|i| ((0, i), (1, i))).collect(),
                 ceilings: vec![(0, 1)],
@@ -226,9 +266,16 @@ fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
             let find = |r: &VertexRef| -> Option<(usize, usize)> {
                 match r {
                     VertexRef::Name(n) => ph.polygons.iter().enumerate().find_map(|(gi, g)| {
-                        g.vertices.iter().position(|v| v.name.as_deref() == Some(n)).map(|vi| (gi, vi))
+                        g.vertices
+                            .iter()
+                            .position(|v| v.name.as_deref() == Some(n))
+                            .map(|vi| (gi, vi))
                     }),
-                    VertexRef::Index(id, i) => ph.polygons.iter().position(|g| &g.id == id).map(|gi| (gi, *i)),
+                    VertexRef::Index(id, i) => ph
+                        .polygons
+                        .iter()
+                        .position(|g| &g.id == id)
+                        .map(|gi| (gi, *i)),
                 }
             };
             let idx = |id: &str| ph.polygons.iter().position(|g| g.id == id);
@@ -247,8 +294,16 @@ fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
                         vertices: g.vertices.iter().map(|v| [v.x * m, v.y * m]).collect(),
                     })
                     .collect(),
-                vertical_edges: ph.vertical_edges.iter().filter_map(|(a, b)| Some((find(a)?, find(b)?))).collect(),
-                ceilings: ph.ceilings.iter().filter_map(|(f, c)| Some((idx(f)?, idx(c)?))).collect(),
+                vertical_edges: ph
+                    .vertical_edges
+                    .iter()
+                    .filter_map(|(a, b)| Some((find(a)?, find(b)?)))
+                    .collect(),
+                ceilings: ph
+                    .ceilings
+                    .iter()
+                    .filter_map(|(f, c)| Some((idx(f)?, idx(c)?)))
+                    .collect(),
             }
         }
     }

@@ -195,8 +195,12 @@ impl<'de> Deserialize<'de> for Vertex {
                 f.write_str("a vertex `(x, y)` or `(x, y, \"name\")`")
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vertex, A::Error> {
-                let x: f64 = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(0, &self))?;
-                let y: f64 = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(1, &self))?;
+                let x: f64 = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(0, &self))?;
+                let y: f64 = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(1, &self))?;
                 let name: Option<String> = seq.next_element()?;
                 if seq.next_element::<de::IgnoredAny>()?.is_some() {
                     return Err(de::Error::invalid_length(4, &self));
@@ -232,8 +236,12 @@ impl<'de> Deserialize<'de> for VertexRef {
                 Ok(VertexRef::Name(v))
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<VertexRef, A::Error> {
-                let p: String = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(0, &self))?;
-                let i: usize = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(1, &self))?;
+                let p: String = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(0, &self))?;
+                let i: usize = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(1, &self))?;
                 if seq.next_element::<de::IgnoredAny>()?.is_some() {
                     return Err(de::Error::invalid_length(3, &self));
                 }

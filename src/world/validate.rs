@@ -29,10 +29,13 @@ pub fn validate(w: &WorldFile) -> Vec<Issue> {
         if let Some(first) = classes.insert(ph.class(), pi) {
             classes.insert(ph.class(), first);
             out.push(
-                Issue::error("world::duplicate_class", format!("class `{}` is defined twice", ph.class()))
-                    .at(format!("{path}.class"), "second definition")
-                    .at(format!("polyhedra[{first}].class"), "first definition")
-                    .help("class names must be unique: instances refer to a polyhedron by its class"),
+                Issue::error(
+                    "world::duplicate_class",
+                    format!("class `{}` is defined twice", ph.class()),
+                )
+                .at(format!("{path}.class"), "second definition")
+                .at(format!("polyhedra[{first}].class"), "first definition")
+                .help("class names must be unique: instances refer to a polyhedron by its class"),
             );
         }
         match ph {
@@ -40,12 +43,22 @@ pub fn validate(w: &WorldFile) -> Vec<Issue> {
                 check_polyhedron(&path, p, same, inch, &mut out);
             }
             PolyhedronSpec::Prism(p) => {
-                check_outline(&format!("{path}.outline"), &p.outline, p.obstacle, same, "outline", &mut out);
+                check_outline(
+                    &format!("{path}.outline"),
+                    &p.outline,
+                    p.obstacle,
+                    same,
+                    "outline",
+                    &mut out,
+                );
                 if p.top <= p.bottom {
                     out.push(
                         Issue::error(
                             "world::prism_height",
-                            format!("prism `{}` has top {} not above bottom {}", p.class, p.top, p.bottom),
+                            format!(
+                                "prism `{}` has top {} not above bottom {}",
+                                p.class, p.top, p.bottom
+                            ),
                         )
                         .at(format!("{path}.top"), "top")
                         .at(format!("{path}.bottom"), "bottom")
@@ -70,16 +83,30 @@ fn check_numbers(w: &WorldFile, absurd: f64, out: &mut Vec<Issue>) {
             );
         } else if v.abs() > absurd {
             out.push(
-                Issue::error("world::absurd_value", format!("`{v}` {} is larger than any building", w.units))
-                    .at(path, "absurd")
-                    .help(format!("values beyond {absurd:e} {} are rejected; check the units", w.units)),
+                Issue::error(
+                    "world::absurd_value",
+                    format!("`{v}` {} is larger than any building", w.units),
+                )
+                .at(path, "absurd")
+                .help(format!(
+                    "values beyond {absurd:e} {} are rejected; check the units",
+                    w.units
+                )),
             );
         }
     };
     let t = &w.vision_to_robot;
     bad("vision_to_robot.rotation_deg".into(), t.rotation_deg, out);
-    bad("vision_to_robot.translation[0]".into(), t.translation.0, out);
-    bad("vision_to_robot.translation[1]".into(), t.translation.1, out);
+    bad(
+        "vision_to_robot.translation[0]".into(),
+        t.translation.0,
+        out,
+    );
+    bad(
+        "vision_to_robot.translation[1]".into(),
+        t.translation.1,
+        out,
+    );
     for (pi, ph) in w.polyhedra.iter().enumerate() {
         match ph {
             PolyhedronSpec::Polyhedron(p) => {
@@ -123,16 +150,33 @@ fn finite(vs: &[Vertex]) -> bool {
 
 /// Shape checks shared by polygons and prism outlines. Returns false when the
 /// polygon is too broken for further (winding) checks.
-fn check_outline(path: &str, vs: &[Vertex], obstacle: bool, same: f64, what: &str, out: &mut Vec<Issue>) -> bool {
+fn check_outline(
+    path: &str,
+    vs: &[Vertex],
+    obstacle: bool,
+    same: f64,
+    what: &str,
+    out: &mut Vec<Issue>,
+) -> bool {
     if !finite(vs) {
         return false; // reported by check_numbers
     }
-    let vpath = if what == "outline" { path.to_string() } else { format!("{path}.vertices") };
+    let vpath = if what == "outline" {
+        path.to_string()
+    } else {
+        format!("{path}.vertices")
+    };
     if vs.len() < 3 {
         out.push(
-            Issue::error("world::too_few_vertices", format!("{what} has {} vertices; a polygon needs at least 3", vs.len()))
-                .at(vpath, format!("{} vertices", vs.len()))
-                .help("add the missing corners, in order around the polygon"),
+            Issue::error(
+                "world::too_few_vertices",
+                format!(
+                    "{what} has {} vertices; a polygon needs at least 3",
+                    vs.len()
+                ),
+            )
+            .at(vpath, format!("{} vertices", vs.len()))
+            .help("add the missing corners, in order around the polygon"),
         );
         return false;
     }
@@ -161,9 +205,12 @@ fn check_outline(path: &str, vs: &[Vertex], obstacle: bool, same: f64, what: &st
     let area = geometry::signed_area(&pts);
     if area.abs() <= same * same {
         out.push(
-            Issue::error("world::zero_area", format!("{what} has zero area: its vertices are collinear"))
-                .at(vpath, "collinear vertices")
-                .help("a polygon must enclose an area; check for a mistyped coordinate"),
+            Issue::error(
+                "world::zero_area",
+                format!("{what} has zero area: its vertices are collinear"),
+            )
+            .at(vpath, "collinear vertices")
+            .help("a polygon must enclose an area; check for a mistyped coordinate"),
         );
         return false;
     }
@@ -171,10 +218,20 @@ fn check_outline(path: &str, vs: &[Vertex], obstacle: bool, same: f64, what: &st
         out.push(
             Issue::error(
                 "world::self_intersection",
-                format!("{what} crosses itself: edge {i}-{} meets edge {j}-{}", (i + 1) % n, (j + 1) % n),
+                format!(
+                    "{what} crosses itself: edge {i}-{} meets edge {j}-{}",
+                    (i + 1) % n,
+                    (j + 1) % n
+                ),
             )
-            .at(format!("{vpath}[{i}]"), format!("edge {i}-{} ...", (i + 1) % n))
-            .at(format!("{vpath}[{j}]"), format!("... meets edge {j}-{}", (j + 1) % n))
+            .at(
+                format!("{vpath}[{i}]"),
+                format!("edge {i}-{} ...", (i + 1) % n),
+            )
+            .at(
+                format!("{vpath}[{j}]"),
+                format!("... meets edge {j}-{}", (j + 1) % n),
+            )
             .help("list the vertices in order around the boundary"),
         );
         return false;
@@ -199,7 +256,13 @@ fn check_outline(path: &str, vs: &[Vertex], obstacle: bool, same: f64, what: &st
     true
 }
 
-fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: f64, out: &mut Vec<Issue>) {
+fn check_polyhedron(
+    path: &str,
+    p: &super::schema::Polyhedron,
+    same: f64,
+    inch: f64,
+    out: &mut Vec<Issue>,
+) {
     // polygon ids and vertex names
     let mut ids: HashMap<&str, usize> = HashMap::new();
     let mut names: HashMap<&str, (usize, usize)> = HashMap::new();
@@ -207,10 +270,13 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
         let gp = format!("{path}.polygons[{gi}]");
         if let Some(&first) = ids.get(g.id.as_str()) {
             out.push(
-                Issue::error("world::duplicate_polygon_id", format!("polygon id `{}` is used twice", g.id))
-                    .at(format!("{gp}.id"), "second use")
-                    .at(format!("{path}.polygons[{first}].id"), "first use")
-                    .help("give each polygon of a polyhedron its own id"),
+                Issue::error(
+                    "world::duplicate_polygon_id",
+                    format!("polygon id `{}` is used twice", g.id),
+                )
+                .at(format!("{gp}.id"), "second use")
+                .at(format!("{path}.polygons[{first}].id"), "first use")
+                .help("give each polygon of a polyhedron its own id"),
             );
         } else {
             ids.insert(&g.id, gi);
@@ -219,36 +285,56 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
             if let Some(n) = &v.name {
                 if let Some(&(fg, fv)) = names.get(n.as_str()) {
                     out.push(
-                        Issue::error("world::duplicate_vertex_name", format!("vertex name `{n}` is used twice"))
-                            .at(format!("{gp}.vertices[{vi}]"), "second use")
-                            .at(format!("{path}.polygons[{fg}].vertices[{fv}]"), "first use")
-                            .help("vertex names must be unique within a polyhedron"),
+                        Issue::error(
+                            "world::duplicate_vertex_name",
+                            format!("vertex name `{n}` is used twice"),
+                        )
+                        .at(format!("{gp}.vertices[{vi}]"), "second use")
+                        .at(format!("{path}.polygons[{fg}].vertices[{fv}]"), "first use")
+                        .help("vertex names must be unique within a polyhedron"),
                     );
                 } else {
                     names.insert(n, (gi, vi));
                 }
             }
         }
-        let shape_ok = check_outline(&gp, &g.vertices, p.obstacle, same, &format!("polygon `{}`", g.id), out);
+        let shape_ok = check_outline(
+            &gp,
+            &g.vertices,
+            p.obstacle,
+            same,
+            &format!("polygon `{}`", g.id),
+            out,
+        );
         if shape_ok && g.convex && !geometry::is_convex(&points(&g.vertices), same) {
             out.push(
-                Issue::warning("world::convex_flag", format!("polygon `{}` is declared convex but is not", g.id))
-                    .at_key(format!("{gp}.convex"), "declared convex")
-                    .help("set `convex: false`"),
+                Issue::warning(
+                    "world::convex_flag",
+                    format!("polygon `{}` is declared convex but is not", g.id),
+                )
+                .at_key(format!("{gp}.convex"), "declared convex")
+                .help("set `convex: false`"),
             );
         }
     }
 
     let resolve = |r: &VertexRef| -> Result<(usize, usize), String> {
         match r {
-            VertexRef::Name(n) => names.get(n.as_str()).copied().ok_or_else(|| format!("no vertex is named `{n}`")),
+            VertexRef::Name(n) => names
+                .get(n.as_str())
+                .copied()
+                .ok_or_else(|| format!("no vertex is named `{n}`")),
             VertexRef::Index(id, i) => {
-                let gi = *ids.get(id.as_str()).ok_or_else(|| format!("no polygon has id `{id}`"))?;
+                let gi = *ids
+                    .get(id.as_str())
+                    .ok_or_else(|| format!("no polygon has id `{id}`"))?;
                 let len = p.polygons[gi].vertices.len();
                 if *i < len {
                     Ok((gi, *i))
                 } else {
-                    Err(format!("polygon `{id}` has {len} vertices; index {i} is out of range"))
+                    Err(format!(
+                        "polygon `{id}` has {len} vertices; index {i} is out of range"
+                    ))
                 }
             }
         }
@@ -264,11 +350,16 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
                 Ok(v) => ends[k] = Some(v),
                 Err(why) => {
                     let code = match r {
-                        VertexRef::Index(id, _) if !ids.contains_key(id.as_str()) => "world::unknown_polygon",
+                        VertexRef::Index(id, _) if !ids.contains_key(id.as_str()) => {
+                            "world::unknown_polygon"
+                        }
                         _ => "world::unknown_vertex",
                     };
-                    let mut issue = Issue::error(code, format!("vertical edge refers to {r}: {why}"))
-                        .at(format!("{ep}[{k}]"), if k == 0 { "lower end" } else { "upper end" });
+                    let mut issue =
+                        Issue::error(code, format!("vertical edge refers to {r}: {why}")).at(
+                            format!("{ep}[{k}]"),
+                            if k == 0 { "lower end" } else { "upper end" },
+                        );
                     issue = match r {
                         VertexRef::Name(n) => {
                             let cands: Vec<&str> = names.keys().copied().collect();
@@ -317,7 +408,9 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
             out.push(
                 Issue::error(
                     "world::duplicate_edge",
-                    format!("vertex {lo} already has a vertical edge; a vertex carries at most one"),
+                    format!(
+                        "vertex {lo} already has a vertical edge; a vertex carries at most one"
+                    ),
                 )
                 .at(ep.clone(), "second edge on this lower vertex")
                 .at(format!("{path}.vertical_edges[{first}]"), "first edge")
@@ -337,14 +430,19 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
             if r.is_none() {
                 let cands: Vec<&str> = ids.keys().copied().collect();
                 out.push(
-                    Issue::error("world::ceiling_unknown_polygon", format!("ceiling association names polygon `{id}`, which does not exist"))
-                        .at(format!("{cp}[{k}]"), "unknown polygon")
-                        .help(crate::config::suggest(id, &cands, "polygon id")),
+                    Issue::error(
+                        "world::ceiling_unknown_polygon",
+                        format!("ceiling association names polygon `{id}`, which does not exist"),
+                    )
+                    .at(format!("{cp}[{k}]"), "unknown polygon")
+                    .help(crate::config::suggest(id, &cands, "polygon id")),
                 );
             }
             r
         };
-        let (Some(fi), Some(ci2)) = (find(f, 0, out), find(c, 1, out)) else { continue };
+        let (Some(fi), Some(ci2)) = (find(f, 0, out), find(c, 1, out)) else {
+            continue;
+        };
         let (fg, cg): (&Polygon, &Polygon) = (&p.polygons[fi], &p.polygons[ci2]);
         if fg.role != Role::Floor || cg.role != Role::Ceiling {
             out.push(
@@ -358,18 +456,30 @@ fn check_polyhedron(path: &str, p: &super::schema::Polyhedron, same: f64, inch: 
         }
         if cg.z <= fg.z {
             out.push(
-                Issue::error("world::ceiling_not_above", format!("ceiling `{}` (z = {}) is not above its floor `{}` (z = {})", cg.id, cg.z, fg.id, fg.z))
-                    .at(cp.clone(), "ceiling below floor")
-                    .at(format!("{path}.polygons[{ci2}].z"), "ceiling height")
-                    .help("a ceiling must be higher than the floor it covers"),
+                Issue::error(
+                    "world::ceiling_not_above",
+                    format!(
+                        "ceiling `{}` (z = {}) is not above its floor `{}` (z = {})",
+                        cg.id, cg.z, fg.id, fg.z
+                    ),
+                )
+                .at(cp.clone(), "ceiling below floor")
+                .at(format!("{path}.polygons[{ci2}].z"), "ceiling height")
+                .help("a ceiling must be higher than the floor it covers"),
             );
         }
         if let Some(&first) = seen.get(&(fi, ci2)) {
             out.push(
-                Issue::error("world::duplicate_ceiling", format!("ceiling `{}` is associated with floor `{}` twice", cg.id, fg.id))
-                    .at(cp.clone(), "duplicate")
-                    .at(format!("{path}.ceilings[{first}]"), "first association")
-                    .help("remove the repeated association"),
+                Issue::error(
+                    "world::duplicate_ceiling",
+                    format!(
+                        "ceiling `{}` is associated with floor `{}` twice",
+                        cg.id, fg.id
+                    ),
+                )
+                .at(cp.clone(), "duplicate")
+                .at(format!("{path}.ceilings[{first}]"), "first association")
+                .help("remove the repeated association"),
             );
         } else {
             seen.insert((fi, ci2), ci);
@@ -388,18 +498,30 @@ fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out
             None => {
                 let cands: Vec<&str> = classes.keys().copied().collect();
                 out.push(
-                    Issue::error("world::unknown_class", format!("instance `{}` is of class `{}`, which no polyhedron defines", inst.name, inst.class))
-                        .at(format!("{ip}.class"), "unknown class")
-                        .help(crate::config::suggest(&inst.class, &cands, "class")),
+                    Issue::error(
+                        "world::unknown_class",
+                        format!(
+                            "instance `{}` is of class `{}`, which no polyhedron defines",
+                            inst.name, inst.class
+                        ),
+                    )
+                    .at(format!("{ip}.class"), "unknown class")
+                    .help(crate::config::suggest(&inst.class, &cands, "class")),
                 );
             }
         }
         if let Some(&first) = by_name.get(&(inst.class.as_str(), inst.name.as_str())) {
             out.push(
-                Issue::error("world::duplicate_instance", format!("class `{}` has two instances named `{}`", inst.class, inst.name))
-                    .at(format!("{ip}.name"), "second")
-                    .at(format!("instances[{first}].name"), "first")
-                    .help("give each instance its own name"),
+                Issue::error(
+                    "world::duplicate_instance",
+                    format!(
+                        "class `{}` has two instances named `{}`",
+                        inst.class, inst.name
+                    ),
+                )
+                .at(format!("{ip}.name"), "second")
+                .at(format!("instances[{first}].name"), "first")
+                .help("give each instance its own name"),
             );
         } else {
             by_name.insert((&inst.class, &inst.name), ii);
@@ -434,7 +556,10 @@ fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out
             out.push(
                 Issue::warning(
                     "world::stacked_instances",
-                    format!("instances `{}` and `{}` place class `{}` at the same place", w.instances[*first].name, inst.name, inst.class),
+                    format!(
+                        "instances `{}` and `{}` place class `{}` at the same place",
+                        w.instances[*first].name, inst.name, inst.class
+                    ),
                 )
                 .at(format!("instances[{ii}].position"), "same placement")
                 .at(format!("instances[{first}].position"), "as this one")
@@ -447,9 +572,15 @@ fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out
     for (pi, u) in used.iter().enumerate() {
         if !u {
             out.push(
-                Issue::warning("world::unused_class", format!("class `{}` has no instance, so it is not part of the world", w.polyhedra[pi].class()))
-                    .at(format!("polyhedra[{pi}].class"), "never instanced")
-                    .help("add an `Instance(...)` of it, or remove it"),
+                Issue::warning(
+                    "world::unused_class",
+                    format!(
+                        "class `{}` has no instance, so it is not part of the world",
+                        w.polyhedra[pi].class()
+                    ),
+                )
+                .at(format!("polyhedra[{pi}].class"), "never instanced")
+                .help("add an `Instance(...)` of it, or remove it"),
             );
         }
     }

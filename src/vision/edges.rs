@@ -1,0 +1,373 @@
+//! Grey, Sobel, edge regions and the moment line fit (see the module doc of
+//! `vision` for every choice made where the thesis's code is lost).
+
+use image::{GrayImage, RgbImage};
+
+use super::{ImageLine, LineParams, Orientation};
+use crate::view::Pixel;
+
+/// The Sobel gradient of a grey image, for display and inspection.
+/// Row-major, `width * height` values; the one-pixel border is zero.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gradient {
+    pub width: u32,
+    pub height: u32,
+    /// `sqrt(dx^2 + dy^2)`, grey levels (un-normalised kernel: a step of s gives 4 s).
+    pub magnitude: Vec<f32>,
+    /// `atan2(dy, dx)`, radians in (-pi, pi], counter-clockwise on the screen
+    /// (dy = row above minus row below, as in the thesis); 0 where the magnitude is 0.
+    pub direction: Vec<f32>,
+}
+
+/// Reusable scratch buffers for line extraction: keep one per thread and
+/// call [`LineExtractor::lines`] for each frame; nothing is allocated per
+/// pixel, and after the first frame of a size, almost nothing per frame.
+#[derive(Debug, Default, Clone)]
+pub struct LineExtractor {
+    gx: Vec<i16>,
+    gy: Vec<i16>,
+    prev: Vec<u32>,
+    cur: Vec<u32>,
+    parent: Vec<u32>,
+    /// Edge pixels in raster order: (pixel index, provisional label).
+    edge: Vec<(u32, u32)>,
+    /// Root label -> region index.
+    slot: Vec<u32>,
+    regions: Vec<Region>,
+}
+
+/// NTSC grey, `Y = 0.299 R + 0.587 G + 0.114 B`, rounded to 8 bits.
+pub fn grey(img: &RgbImage) -> GrayImage {
+    let (w, h) = img.dimensions();
+    // Fixed point weights out of 2^16: 19595 + 38470 + 7471 = 65536, so white stays 255.
+    let out: Vec<u8> = img
+        .as_raw()
+        .chunks_exact(3)
+        .map(|p| {
+            ((19595 * p[0] as u32 + 38470 * p[1] as u32 + 7471 * p[2] as u32 + 32768) >> 16) as u8
+        })
+        .collect();
+    GrayImage::from_raw(w, h, out).unwrap_or_else(|| GrayImage::new(w, h))
+}
+
+/// The Sobel gradient image (magnitude and direction) of `grey`.
+pub fn gradient(grey: &GrayImage) -> Gradient {
+    let (w, h) = (grey.width() as usize, grey.height() as usize);
+    let n = w * h;
+    let mut magnitude = vec![0f32; n];
+    let mut direction = vec![0f32; n];
+    if w >= 3 && h >= 3 {
+        let g = grey.as_raw();
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let (dx, dy) = sobel_at(g, w, y * w + x);
+                let i = y * w + x;
+                magnitude[i] = ((dx * dx + dy * dy) as f32).sqrt();
+                direction[i] = if dx == 0 && dy == 0 {
+                    0.0
+                } else {
+                    (dy as f32).atan2(dx as f32)
+                };
+            }
+        }
+    }
+    Gradient {
+        width: grey.width(),
+        height: grey.height(),
+        magnitude,
+        direction,
+    }
+}
+
+/// The thesis's "gradient image" (its figure 4.7): black where the magnitude
+/// is above C1, white elsewhere.
+pub fn edge_image(g: &Gradient, gradient_magnitude_min: f64) -> GrayImage {
+    let t = gradient_magnitude_min as f32;
+    let px: Vec<u8> = g
+        .magnitude
+        .iter()
+        .map(|&m| if m > t { 0 } else { 255 })
+        .collect();
+    GrayImage::from_raw(g.width, g.height, px).unwrap_or_else(|| GrayImage::new(g.width, g.height))
+}
+
+/// Sobel at interior pixel `i` of a `w`-wide grey buffer: (dx, dy) with dx =
+/// right minus left, dy = row above minus row below (the thesis's signs).
+#[inline]
+fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
+    let p = |k: usize| g[k] as i32;
+    let (tl, t, tr) = (p(i - w - 1), p(i - w), p(i - w + 1));
+    let (l, r) = (p(i - 1), p(i + 1));
+    let (bl, b, br) = (p(i + w - 1), p(i + w), p(i + w + 1));
+    let dx = (tr + 2 * r + br) - (tl + 2 * l + bl);
+    let dy = (tl + 2 * t + tr) - (bl + 2 * b + br);
+    (dx, dy)
+}
+
+const NONE: u32 = u32::MAX;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Region {
+    m00: u64,
+    m10: u64,
+    m01: u64,
+    m11: u64,
+    m20: u64,
+    m02: u64,
+    /// Set for regions that passed C3 and C4: centroid and major-axis direction.
+    fit: Option<Fit>,
+    tmin: f64,
+    tmax: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Fit {
+    cx: f64,
+    cy: f64,
+    ux: f64,
+    uy: f64,
+    rho: f64,
+}
+
+impl LineExtractor {
+    pub fn new() -> LineExtractor {
+        LineExtractor::default()
+    }
+
+    /// Image lines of a grey image. Images with fewer than 3 rows or columns
+    /// (no interior for the Sobel window), or more than 2^32 - 2 pixels, give none.
+    pub fn lines(&mut self, grey: &GrayImage, p: &LineParams) -> Vec<ImageLine> {
+        let (w, h) = (grey.width() as usize, grey.height() as usize);
+        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+            return Vec::new();
+        }
+        self.sobel(grey.as_raw(), w, h);
+        self.label(w, h, p);
+        self.fit(w, p)
+    }
+
+    /// Gradient components of every interior pixel.
+    fn sobel(&mut self, g: &[u8], w: usize, h: usize) {
+        self.gx.clear();
+        self.gx.resize(w * h, 0);
+        self.gy.clear();
+        self.gy.resize(w * h, 0);
+        for y in 1..h - 1 {
+            let up = &g[(y - 1) * w..y * w];
+            let mid = &g[y * w..(y + 1) * w];
+            let dn = &g[(y + 1) * w..(y + 2) * w];
+            let gx = &mut self.gx[y * w..(y + 1) * w];
+            let gy = &mut self.gy[y * w..(y + 1) * w];
+            for x in 1..w - 1 {
+                let (tl, t, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
+                let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
+                let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
+                // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
+                gx[x] = (tr + 2 * r + br) - (tl + 2 * l + bl);
+                gy[x] = (tl + 2 * t + tr) - (bl + 2 * b + br);
+            }
+        }
+    }
+
+    /// One raster pass: threshold by C1, union 8-neighbours whose gradients
+    /// differ by less than C2. Fills `edge` and `parent`.
+    fn label(&mut self, w: usize, h: usize, p: &LineParams) {
+        let c1 = p.gradient_magnitude_min.max(0.0);
+        // m2 > c1^2  <=>  m2 > floor(c1^2) for integer m2.
+        let t = (c1 * c1).floor().min(i64::MAX as f64) as i64;
+        let c = p.direction_difference_max.cos();
+        let c2 = c * c;
+        let similar = |ax: i64, ay: i64, bx: i64, by: i64| -> bool {
+            let dot = ax * bx + ay * by;
+            let d = dot as f64;
+            let rhs = c2 * ((ax * ax + ay * ay) as f64) * ((bx * bx + by * by) as f64);
+            if c >= 0.0 {
+                dot > 0 && d * d > rhs
+            } else {
+                dot >= 0 || d * d < rhs
+            }
+        };
+        self.parent.clear();
+        self.edge.clear();
+        self.prev.clear();
+        self.prev.resize(w, NONE);
+        self.cur.clear();
+        self.cur.resize(w, NONE);
+        let (gxs, gys) = (&self.gx, &self.gy);
+        for y in 1..h - 1 {
+            std::mem::swap(&mut self.prev, &mut self.cur);
+            self.cur.fill(NONE);
+            for x in 1..w - 1 {
+                let i = y * w + x;
+                let (ax, ay) = (gxs[i] as i64, gys[i] as i64);
+                if ax * ax + ay * ay <= t {
+                    continue;
+                }
+                let mut lab = NONE;
+                let neighbours = [
+                    (self.cur[x - 1], i - 1),
+                    (self.prev[x - 1], i - w - 1),
+                    (self.prev[x], i - w),
+                    (self.prev[x + 1], i - w + 1),
+                ];
+                for (nl, ni) in neighbours {
+                    if nl != NONE && similar(ax, ay, gxs[ni] as i64, gys[ni] as i64) {
+                        lab = if lab == NONE {
+                            find(&mut self.parent, nl)
+                        } else {
+                            union(&mut self.parent, lab, nl)
+                        };
+                    }
+                }
+                if lab == NONE {
+                    lab = self.parent.len() as u32;
+                    self.parent.push(lab);
+                }
+                self.cur[x] = lab;
+                self.edge.push((i as u32, lab));
+            }
+        }
+    }
+
+    /// Moments per region, C3/C4, principal-axis fit, extents, C5.
+    fn fit(&mut self, w: usize, p: &LineParams) -> Vec<ImageLine> {
+        self.slot.clear();
+        self.slot.resize(self.parent.len(), NONE);
+        self.regions.clear();
+        for k in 0..self.edge.len() {
+            let (i, lab) = self.edge[k];
+            let root = find(&mut self.parent, lab);
+            let s = match self.slot[root as usize] {
+                NONE => {
+                    let s = self.regions.len() as u32;
+                    self.slot[root as usize] = s;
+                    self.regions.push(Region::default());
+                    s
+                }
+                s => s,
+            };
+            // Store the region index in place of the label for the next pass.
+            self.edge[k].1 = s;
+            let (x, y) = ((i as usize % w) as u64, (i as usize / w) as u64);
+            let r = &mut self.regions[s as usize];
+            r.m00 += 1;
+            r.m10 += x;
+            r.m01 += y;
+            r.m11 += x * y;
+            r.m20 += x * x;
+            r.m02 += y * y;
+        }
+        for r in &mut self.regions {
+            r.fit = fit_region(r, p);
+            r.tmin = f64::INFINITY;
+            r.tmax = f64::NEG_INFINITY;
+        }
+        for &(i, s) in &self.edge {
+            let r = &mut self.regions[s as usize];
+            if let Some(f) = r.fit {
+                let (x, y) = ((i as usize % w) as f64 + 0.5, (i as usize / w) as f64 + 0.5);
+                let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
+                r.tmin = r.tmin.min(t);
+                r.tmax = r.tmax.max(t);
+            }
+        }
+        let mut out = Vec::new();
+        for r in &self.regions {
+            let Some(f) = r.fit else { continue };
+            // Half a pixel past the extreme pixel centres at each end.
+            let (t0, t1) = (r.tmin - 0.5, r.tmax + 0.5);
+            let length = t1 - t0;
+            if !(length >= p.length_min_px) {
+                continue;
+            }
+            let a = Pixel {
+                x: f.cx + t0 * f.ux,
+                y: f.cy + t0 * f.uy,
+            };
+            let b = Pixel {
+                x: f.cx + t1 * f.ux,
+                y: f.cy + t1 * f.uy,
+            };
+            // Line direction in the thesis's sense (y up) is (ux, -uy); its normal is +90 deg.
+            let phi = wrap_half_pi((-f.uy).atan2(f.ux) + std::f64::consts::FRAC_PI_2);
+            let orientation = p.orientation(phi);
+            let a_first = match orientation {
+                Orientation::Vertical => (a.y, a.x) <= (b.y, b.x),
+                _ => (a.x, a.y) <= (b.x, b.y),
+            };
+            let (p1, p2) = if a_first { (a, b) } else { (b, a) };
+            out.push(ImageLine {
+                p1,
+                p2,
+                phi,
+                rho: f.rho,
+                length_px: length,
+                pixels: r.m00.min(u32::MAX as u64) as u32,
+                orientation,
+            });
+        }
+        out
+    }
+}
+
+/// C4 and C3 on a region's moments; the centroid (pixel centres) and the
+/// major-axis direction (image axes, y down).
+fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
+    if r.m00 < p.pixels_min as u64 || r.m00 < 2 {
+        return None;
+    }
+    // Central moments from exact integers: n^2 mu_pq = n m_pq - m_p0 m_0q.
+    let n = r.m00 as i128;
+    let (m10, m01) = (r.m10 as i128, r.m01 as i128);
+    let n2 = (n * n) as f64;
+    let mu20 = (n * r.m20 as i128 - m10 * m10) as f64 / n2;
+    let mu02 = (n * r.m02 as i128 - m01 * m01) as f64 / n2;
+    let mu11 = (n * r.m11 as i128 - m10 * m01) as f64 / n2;
+    let half_tr = 0.5 * (mu20 + mu02);
+    let d = (0.25 * (mu20 - mu02).powi(2) + mu11 * mu11).sqrt();
+    let (l1, l2) = (half_tr + d, (half_tr - d).max(0.0));
+    if !(l1 > 0.0) {
+        return None;
+    }
+    // Equivalent ellipse semi-axes are 2 sqrt(lambda): their ratio is sqrt(l2 / l1).
+    let rho = (l2 / l1).sqrt();
+    if !(rho <= p.thickness_max) {
+        return None;
+    }
+    let theta = 0.5 * (2.0 * mu11).atan2(mu20 - mu02);
+    let nf = r.m00 as f64;
+    Some(Fit {
+        cx: r.m10 as f64 / nf + 0.5,
+        cy: r.m01 as f64 / nf + 0.5,
+        ux: theta.cos(),
+        uy: theta.sin(),
+        rho,
+    })
+}
+
+/// Wrap an angle to (-pi/2, pi/2].
+fn wrap_half_pi(a: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let mut r = a.rem_euclid(pi);
+    if r > std::f64::consts::FRAC_PI_2 {
+        r -= pi;
+    }
+    r
+}
+
+fn find(parent: &mut [u32], mut a: u32) -> u32 {
+    while parent[a as usize] != a {
+        let up = parent[parent[a as usize] as usize];
+        parent[a as usize] = up;
+        a = up;
+    }
+    a
+}
+
+/// Join the sets of `a` and `b`; the smaller root survives (so a region's root is its first label).
+fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+    parent[hi as usize] = lo;
+    lo
+}

@@ -1,0 +1,356 @@
+use super::*;
+use image::{GrayImage, Luma, Rgb, RgbImage};
+
+/// The Yamabico profile (cameras/yamabico-thresholds.ron), as shipped.
+pub(crate) fn thresholds() -> crate::thresholds::Thresholds {
+    crate::config::ron_options()
+        .from_str(include_str!("../../cameras/yamabico-thresholds.ron"))
+        .expect("the shipped thresholds parse")
+}
+
+fn params() -> LineParams {
+    LineParams::from_thresholds(&thresholds())
+}
+
+/// A tiny deterministic generator (xorshift) for test noise.
+struct Noise(u64);
+impl Noise {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn grey_image(w: u32, h: u32, mut f: impl FnMut(u32, u32) -> f64) -> GrayImage {
+    GrayImage::from_fn(w, h, |x, y| Luma([f(x, y).round().clamp(0.0, 255.0) as u8]))
+}
+
+#[test]
+fn grey_uses_ntsc_weights() {
+    let img = RgbImage::from_fn(4, 1, |x, _| match x {
+        0 => Rgb([255, 0, 0]),
+        1 => Rgb([0, 255, 0]),
+        2 => Rgb([0, 0, 255]),
+        _ => Rgb([255, 255, 255]),
+    });
+    let g = grey(&img);
+    // 0.299 * 255 = 76.2, 0.587 * 255 = 149.7, 0.114 * 255 = 29.1.
+    assert_eq!(g.as_raw(), &vec![76, 150, 29, 255]);
+}
+
+#[test]
+fn sobel_of_a_step_is_four_times_the_step() {
+    // Dark left half, bright right half: step of 10 between columns 4 and 5.
+    let g = grey_image(10, 5, |x, _| if x >= 5 { 60.0 } else { 50.0 });
+    let gr = gradient(&g);
+    let at = |x: usize, y: usize| (gr.magnitude[y * 10 + x], gr.direction[y * 10 + x]);
+    for x in [4, 5] {
+        let (m, d) = at(x, 2);
+        assert!((m - 40.0).abs() < 1e-4, "magnitude {m}");
+        // Intensity rises to the right: direction 0.
+        assert!(d.abs() < 1e-6);
+    }
+    assert_eq!(at(2, 2).0, 0.0);
+    // Brightness rising upward on the screen points the gradient at +pi/2 (thesis: dy = above - below).
+    let g = grey_image(5, 10, |_, y| if y < 5 { 60.0 } else { 50.0 });
+    let d = gradient(&g).direction[4 * 5 + 2];
+    assert!((d - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+    // The thesis's gradient image: black above C1.
+    let e = edge_image(&gradient(&g), 7.6);
+    assert_eq!(e.get_pixel(2, 4).0[0], 0);
+    assert_eq!(e.get_pixel(2, 1).0[0], 255);
+}
+
+/// A filled rectangle on a plain background: columns [x0, x1), rows [y0, y1).
+fn rectangle(x0: u32, x1: u32, y0: u32, y1: u32) -> GrayImage {
+    grey_image(646, 486, |x, y| {
+        if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
+            180.0
+        } else {
+            60.0
+        }
+    })
+}
+
+#[test]
+fn filled_rectangle_gives_its_four_edges() {
+    let (x0, x1, y0, y1) = (200u32, 331u32, 120u32, 277u32);
+    let lines = LineExtractor::new().lines(&rectangle(x0, x1, y0, y1), &params());
+    assert_eq!(lines.len(), 4, "{lines:#?}");
+    let (x0, x1, y0, y1) = (x0 as f64, x1 as f64, y0 as f64, y1 as f64);
+    let find = |o: Orientation, at: f64| {
+        lines
+            .iter()
+            .find(|l| {
+                l.orientation == o
+                    && match o {
+                        Orientation::Vertical => (l.mid().x - at).abs() < 3.0,
+                        _ => (l.mid().y - at).abs() < 3.0,
+                    }
+            })
+            .unwrap_or_else(|| panic!("no {o:?} line at {at}: {lines:#?}"))
+    };
+    // Edges lie on the pixel boundaries: x = x0 and x1, y = y0 and y1.
+    for at in [x0, x1] {
+        let l = find(Orientation::Vertical, at);
+        assert!(
+            (l.p1.x - at).abs() < 0.05 && (l.p2.x - at).abs() < 0.05,
+            "{l:?}"
+        );
+        assert!(l.phi.abs() < 1e-3, "{l:?}");
+        // p1 is the top end; the ends reach the corners within 1.5 px.
+        assert!(
+            (l.p1.y - y0).abs() < 1.5 && (l.p2.y - y1).abs() < 1.5,
+            "{l:?}"
+        );
+        assert!(l.rho < 0.05);
+    }
+    for at in [y0, y1] {
+        let l = find(Orientation::Horizontal, at);
+        assert!(
+            (l.p1.y - at).abs() < 0.05 && (l.p2.y - at).abs() < 0.05,
+            "{l:?}"
+        );
+        assert!(
+            (l.phi.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-3,
+            "{l:?}"
+        );
+        // p1 is the left end.
+        assert!(
+            (l.p1.x - x0).abs() < 1.5 && (l.p2.x - x1).abs() < 1.5,
+            "{l:?}"
+        );
+        assert!(((l.length_px) - (x1 - x0)).abs() < 3.0);
+    }
+}
+
+#[test]
+fn rgb_rectangle_through_the_public_entry_point() {
+    let img = RgbImage::from_fn(100, 80, |x, y| {
+        if (30..70).contains(&x) && (20..60).contains(&y) {
+            Rgb([200, 40, 40])
+        } else {
+            Rgb([20, 20, 90])
+        }
+    });
+    let lines = image_lines(&img, &params());
+    assert_eq!(lines.len(), 4);
+    assert_eq!(
+        lines
+            .iter()
+            .filter(|l| l.orientation == Orientation::Vertical)
+            .count(),
+        2
+    );
+}
+
+#[test]
+fn slanted_edge_has_the_right_normal() {
+    // Bright where the normal (cos 30, sin 30), y up, points: a straight edge at 30 deg
+    // normal, i.e. the line runs at 120 deg. Sampled at pixel centres, no antialiasing.
+    let (phi, cx, cy) = (30f64.to_radians(), 323.0, 243.0);
+    let g = grey_image(646, 486, |x, y| {
+        let (px, py) = (x as f64 + 0.5 - cx, -(y as f64 + 0.5 - cy));
+        let d = px * phi.cos() + py * phi.sin();
+        if d > 0.0 && px.abs() < 150.0 && py.abs() < 150.0 {
+            170.0
+        } else {
+            70.0
+        }
+    });
+    let lines = LineExtractor::new().lines(&g, &params());
+    let l = lines
+        .iter()
+        .max_by(|a, b| a.length_px.total_cmp(&b.length_px))
+        .expect("a line");
+    assert_eq!(l.orientation, Orientation::Diagonal);
+    assert!(
+        (l.phi - phi).abs() < 0.5f64.to_radians(),
+        "phi {} deg",
+        l.phi.to_degrees()
+    );
+    // The line passes through the centre (the edge's offset is zero), to within half a pixel.
+    let (nx, ny) = (phi.cos(), -phi.sin());
+    let off = (l.mid().x - cx) * nx + (l.mid().y - cy) * ny;
+    assert!(off.abs() < 0.5, "offset {off}");
+    // p1 is the left end.
+    assert!(l.p1.x < l.p2.x);
+}
+
+#[test]
+fn noisy_gradient_gives_no_lines() {
+    // A smooth ramp (0.25 grey level per pixel) under uniform noise of
+    // several amplitudes: many pixels pass C1, but their directions are
+    // random, so no region is long, thin and consistent.
+    for amp in [4.0, 8.0, 20.0, 40.0] {
+        let mut n = Noise(0x9e37_79b9_7f4a_7c15);
+        let g = grey_image(646, 486, |x, _| {
+            40.0 + 0.25 * x as f64 + amp * (n.next() - 0.5)
+        });
+        let lines = LineExtractor::new().lines(&g, &params());
+        assert!(
+            lines.is_empty(),
+            "noise +-{}: {} lines, e.g. {:?}",
+            amp / 2.0,
+            lines.len(),
+            lines.first()
+        );
+    }
+}
+
+#[test]
+fn thick_blob_is_rejected_by_c3() {
+    // A square patch of steady gradient (a ramp of 3 levels per pixel): every
+    // pixel is an edge pixel with the same direction, one square region.
+    let g = grey_image(200, 200, |x, y| {
+        if (50..110).contains(&x) && (50..110).contains(&y) {
+            20.0 + 3.0 * (x - 50) as f64
+        } else {
+            0.0
+        }
+    });
+    let mut p = params();
+    let thin = LineExtractor::new().lines(&g, &p);
+    assert!(thin.iter().all(|l| l.rho <= p.thickness_max));
+    assert!(
+        !thin.iter().any(|l| l.pixels > 2000),
+        "the blob passed C3: {thin:?}"
+    );
+    // With C3 relaxed to 1.0 ("permits a square blob") the blob becomes a line.
+    p.thickness_max = 1.0;
+    let all = LineExtractor::new().lines(&g, &p);
+    let blob = all
+        .iter()
+        .find(|l| l.pixels > 2000)
+        .expect("the blob with C3 = 1");
+    assert!(blob.rho > 0.8, "{blob:?}");
+}
+
+#[test]
+fn c4_and_c5_reject_short_edges() {
+    // A 6 x 6 square: each edge region is ~10 pixels and ~7 px long, and fairly
+    // thick for its length (rho ~ 0.25), so relax C3 to see C4 and C5 at work.
+    let mut p = LineParams {
+        thickness_max: 0.5,
+        pixels_min: 15,
+        length_min_px: 10.0,
+        ..params()
+    };
+    let g = grey_image(40, 40, |x, y| {
+        if (10..16).contains(&x) && (10..16).contains(&y) {
+            200.0
+        } else {
+            0.0
+        }
+    });
+    assert!(LineExtractor::new().lines(&g, &p).is_empty());
+    p.pixels_min = 2;
+    assert!(
+        LineExtractor::new().lines(&g, &p).is_empty(),
+        "C5 alone still rejects them"
+    );
+    p.length_min_px = 3.0;
+    assert!(!LineExtractor::new().lines(&g, &p).is_empty());
+}
+
+#[test]
+fn orientation_classes() {
+    let p = params();
+    assert_eq!(p.orientation(3.9f64.to_radians()), Orientation::Vertical);
+    assert_eq!(p.orientation(-3.9f64.to_radians()), Orientation::Vertical);
+    assert_eq!(p.orientation(4.1f64.to_radians()), Orientation::Diagonal);
+    assert_eq!(p.orientation(86.6f64.to_radians()), Orientation::Horizontal);
+    assert_eq!(
+        p.orientation(-86.6f64.to_radians()),
+        Orientation::Horizontal
+    );
+    assert_eq!(p.orientation(86.4f64.to_radians()), Orientation::Diagonal);
+}
+
+#[test]
+fn extractor_reuse_gives_identical_results() {
+    let mut ex = LineExtractor::new();
+    let a = ex.lines(&rectangle(100, 200, 100, 200), &params());
+    let _ = ex.lines(&rectangle(300, 310, 50, 400), &params());
+    let b = ex.lines(&rectangle(100, 200, 100, 200), &params());
+    assert_eq!(a, b);
+}
+
+#[test]
+fn degenerate_images_give_no_lines() {
+    for (w, h) in [(0, 0), (1, 1), (2, 50), (50, 2), (3, 3)] {
+        assert!(
+            LineExtractor::new()
+                .lines(&GrayImage::new(w, h), &params())
+                .is_empty()
+        );
+    }
+}
+
+#[test]
+fn non_rgb8_images_are_refused() {
+    use image::DynamicImage as D;
+    let cases = [
+        (D::ImageLuma8(GrayImage::new(4, 4)), "8-bit grey"),
+        (D::ImageRgba8(image::RgbaImage::new(4, 4)), "alpha"),
+        (D::ImageRgb16(image::ImageBuffer::new(4, 4)), "16-bit RGB"),
+        (D::ImageLuma16(image::ImageBuffer::new(4, 4)), "16-bit grey"),
+    ];
+    for (img, word) in cases {
+        let e = check_rgb("f.png", img, None).unwrap_err();
+        assert!(matches!(e, InputError::Format { .. }));
+        let msg = e.to_string();
+        assert!(msg.contains("f.png") && msg.contains(word), "{msg}");
+    }
+    let e = check_rgb(
+        "g.png",
+        D::ImageRgb8(RgbImage::new(640, 480)),
+        Some((646, 486)),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            InputError::Size {
+                found_w: 640,
+                want_w: 646,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        check_rgb(
+            "h.png",
+            D::ImageRgb8(RgbImage::new(646, 486)),
+            Some((646, 486))
+        )
+        .is_ok()
+    );
+}
+
+#[test]
+fn truncated_and_missing_files_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.png");
+    RgbImage::from_pixel(64, 48, Rgb([1, 2, 3]))
+        .save(&good)
+        .unwrap();
+    let bytes = std::fs::read(&good).unwrap();
+    let cut = dir.path().join("cut.png");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let e = load_rgb(&cut, None).unwrap_err();
+    assert!(matches!(e, InputError::Decode { .. }), "{e}");
+    assert!(e.to_string().contains("cut.png"));
+    let e = load_rgb(&dir.path().join("absent.png"), None).unwrap_err();
+    assert!(matches!(e, InputError::Read { .. }), "{e}");
+    let junk = dir.path().join("junk.png");
+    std::fs::write(&junk, b"not an image at all").unwrap();
+    assert!(load_rgb(&junk, None).is_err());
+    assert_eq!(
+        load_rgb(&good, Some((64, 48))).unwrap().dimensions(),
+        (64, 48)
+    );
+}
