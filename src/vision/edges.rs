@@ -24,30 +24,47 @@ pub struct Gradient {
 /// pixel, and after the first frame of a size, almost nothing per frame.
 #[derive(Debug, Default, Clone)]
 pub struct LineExtractor {
+    grey: Vec<u8>,
     gx: Vec<i16>,
     gy: Vec<i16>,
     prev: Vec<u32>,
     cur: Vec<u32>,
     parent: Vec<u32>,
+    /// C1 flags, one byte per pixel.
+    flag: Vec<u8>,
+    /// Columns of the edge pixels of this row and the row above.
+    xs: Vec<u32>,
+    xs_prev: Vec<u32>,
     /// Edge pixels in raster order: (pixel index, provisional label).
     edge: Vec<(u32, u32)>,
-    /// Root label -> region index.
+    /// Root label -> index in `fits`.
     slot: Vec<u32>,
+    /// Moments, indexed by root label.
     regions: Vec<Region>,
+    fits: Vec<Fit>,
 }
 
 /// NTSC grey, `Y = 0.299 R + 0.587 G + 0.114 B`, rounded to 8 bits.
 pub fn grey(img: &RgbImage) -> GrayImage {
     let (w, h) = img.dimensions();
-    // Fixed point weights out of 2^16: 19595 + 38470 + 7471 = 65536, so white stays 255.
-    let out: Vec<u8> = img
-        .as_raw()
-        .chunks_exact(3)
-        .map(|p| {
-            ((19595 * p[0] as u32 + 38470 * p[1] as u32 + 7471 * p[2] as u32 + 32768) >> 16) as u8
-        })
-        .collect();
+    let mut out = vec![0u8; img.as_raw().len() / 3];
+    grey_into(img.as_raw(), &mut out);
     GrayImage::from_raw(w, h, out).unwrap_or_else(|| GrayImage::new(w, h))
+}
+
+/// NTSC grey of packed RGB bytes into `out` (one byte per pixel).
+fn grey_into(rgb: &[u8], out: &mut [u8]) {
+    // Fixed point weights out of 2^16: 19595 + 38470 + 7471 = 65536, so white stays 255.
+    let n = out.len().min(rgb.len() / 3);
+    let (rgb, out) = (&rgb[..3 * n], &mut out[..n]);
+    for i in 0..n {
+        let (r, g, b) = (
+            rgb[3 * i] as u32,
+            rgb[3 * i + 1] as u32,
+            rgb[3 * i + 2] as u32,
+        );
+        out[i] = ((19595 * r + 38470 * g + 7471 * b + 32768) >> 16) as u8;
+    }
 }
 
 /// The Sobel gradient image (magnitude and direction) of `grey`.
@@ -114,10 +131,6 @@ struct Region {
     m11: u64,
     m20: u64,
     m02: u64,
-    /// Set for regions that passed C3 and C4: centroid and major-axis direction.
-    fit: Option<Fit>,
-    tmin: f64,
-    tmax: f64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -127,6 +140,10 @@ struct Fit {
     ux: f64,
     uy: f64,
     rho: f64,
+    pixels: u32,
+    /// Extreme projections of the pixel centres on the axis.
+    tmin: f64,
+    tmax: f64,
 }
 
 impl LineExtractor {
@@ -134,37 +151,69 @@ impl LineExtractor {
         LineExtractor::default()
     }
 
+    /// Image lines of an 8-bit RGB image (grey conversion into a reused buffer).
+    pub fn lines_rgb(&mut self, img: &RgbImage, p: &LineParams) -> Vec<ImageLine> {
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        let mut g = std::mem::take(&mut self.grey);
+        g.resize(w * h, 0);
+        grey_into(img.as_raw(), &mut g);
+        let out = self.lines_raw(&g, w, h, p);
+        self.grey = g;
+        out
+    }
+
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
     /// (no interior for the Sobel window), or more than 2^32 - 2 pixels, give none.
     pub fn lines(&mut self, grey: &GrayImage, p: &LineParams) -> Vec<ImageLine> {
-        let (w, h) = (grey.width() as usize, grey.height() as usize);
+        self.lines_raw(
+            grey.as_raw(),
+            grey.width() as usize,
+            grey.height() as usize,
+            p,
+        )
+    }
+
+    fn lines_raw(&mut self, grey: &[u8], w: usize, h: usize, p: &LineParams) -> Vec<ImageLine> {
         if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
             return Vec::new();
         }
-        self.sobel(grey.as_raw(), w, h);
+        self.sobel(grey, w, h, c1_squared_floor(p));
         self.label(w, h, p);
         self.fit(w, p)
     }
 
-    /// Gradient components of every interior pixel.
-    fn sobel(&mut self, g: &[u8], w: usize, h: usize) {
-        self.gx.clear();
-        self.gx.resize(w * h, 0);
-        self.gy.clear();
-        self.gy.resize(w * h, 0);
+    /// Gradient components of every interior pixel, and the C1 flag
+    /// (`dx^2 + dy^2 > t`) in one vectorisable pass.
+    fn sobel(&mut self, g: &[u8], w: usize, h: usize, thr: i32) {
+        // The one-pixel border is never written: zero from the allocation on.
+        // Other pixels are all overwritten, so a buffer of the right size is
+        // reused without clearing.
+        if self.gx.len() != w * h {
+            for buf in [&mut self.gx, &mut self.gy] {
+                buf.clear();
+                buf.resize(w * h, 0);
+            }
+            self.flag.clear();
+            self.flag.resize(w * h, 0);
+        }
         for y in 1..h - 1 {
             let up = &g[(y - 1) * w..y * w];
             let mid = &g[y * w..(y + 1) * w];
             let dn = &g[(y + 1) * w..(y + 2) * w];
             let gx = &mut self.gx[y * w..(y + 1) * w];
             let gy = &mut self.gy[y * w..(y + 1) * w];
+            let flag = &mut self.flag[y * w..(y + 1) * w];
+            let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
+            let (gx, gy, flag) = (&mut gx[..w], &mut gy[..w], &mut flag[..w]);
             for x in 1..w - 1 {
-                let (tl, t, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
+                let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
                 let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
                 let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
                 // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
                 gx[x] = (tr + 2 * r + br) - (tl + 2 * l + bl);
-                gy[x] = (tl + 2 * t + tr) - (bl + 2 * b + br);
+                gy[x] = (tl + 2 * tt + tr) - (bl + 2 * b + br);
+                let (dx, dy) = (gx[x] as i32, gy[x] as i32);
+                flag[x] = (dx * dx + dy * dy > thr) as u8;
             }
         }
     }
@@ -172,51 +221,83 @@ impl LineExtractor {
     /// One raster pass: threshold by C1, union 8-neighbours whose gradients
     /// differ by less than C2. Fills `edge` and `parent`.
     fn label(&mut self, w: usize, h: usize, p: &LineParams) {
-        let c1 = p.gradient_magnitude_min.max(0.0);
-        // m2 > c1^2  <=>  m2 > floor(c1^2) for integer m2.
-        let t = (c1 * c1).floor().min(i64::MAX as f64) as i64;
         let c = p.direction_difference_max.cos();
-        let c2 = c * c;
-        let similar = |ax: i64, ay: i64, bx: i64, by: i64| -> bool {
-            let dot = ax * bx + ay * by;
-            let d = dot as f64;
-            let rhs = c2 * ((ax * ax + ay * ay) as f64) * ((bx * bx + by * by) as f64);
-            if c >= 0.0 {
-                dot > 0 && d * d > rhs
-            } else {
-                dot >= 0 || d * d < rhs
-            }
-        };
+        let c2 = (c * c) as f32;
+        let c_pos = c >= 0.0;
         self.parent.clear();
         self.edge.clear();
         self.prev.clear();
         self.prev.resize(w, NONE);
         self.cur.clear();
         self.cur.resize(w, NONE);
+        self.xs.clear();
+        self.xs_prev.clear();
         let (gxs, gys) = (&self.gx, &self.gy);
         for y in 1..h - 1 {
+            // Rotate the row buffers: `cur` gets the labels of two rows up,
+            // which are cleared where that row had edge pixels.
             std::mem::swap(&mut self.prev, &mut self.cur);
-            self.cur.fill(NONE);
-            for x in 1..w - 1 {
+            for &x in &self.xs_prev {
+                self.cur[x as usize] = NONE;
+            }
+            std::mem::swap(&mut self.xs_prev, &mut self.xs);
+            // Edge pixels of this row, found eight flags at a time (most words are zero).
+            self.xs.clear();
+            let row = &self.flag[y * w..(y + 1) * w];
+            let mut chunks = row.chunks_exact(8);
+            for (ci, chunk) in chunks.by_ref().enumerate() {
+                let mut word = u64::from_le_bytes([
+                    chunk[0], chunk[1], chunk[2], chunk[3], chunk[4], chunk[5], chunk[6], chunk[7],
+                ]);
+                while word != 0 {
+                    self.xs
+                        .push((ci * 8 + word.trailing_zeros() as usize / 8) as u32);
+                    word &= !(0xffu64 << (word.trailing_zeros() / 8 * 8));
+                }
+            }
+            let tail = row.len() - chunks.remainder().len();
+            for (k, &f) in chunks.remainder().iter().enumerate() {
+                if f != 0 {
+                    self.xs.push((tail + k) as u32);
+                }
+            }
+            for &x in &self.xs {
+                let x = x as usize;
                 let i = y * w + x;
-                let (ax, ay) = (gxs[i] as i64, gys[i] as i64);
-                if ax * ax + ay * ay <= t {
-                    continue;
+                let (ax, ay) = (gxs[i] as i32, gys[i] as i32);
+                // |gx|, |gy| <= 1020, so squares and dot products fit i32.
+                let na = ax * ax + ay * ay;
+                let nal = [
+                    self.cur[x - 1],
+                    self.prev[x - 1],
+                    self.prev[x],
+                    self.prev[x + 1],
+                ];
+                let nai = [i - 1, i - w - 1, i - w, i - w + 1];
+                // Which neighbours are edge pixels with a gradient within C2:
+                // cos(angle) > cos C2, squared to avoid square roots, computed
+                // without branches (noise makes these branches unpredictable).
+                let naf = na as f32 * c2;
+                let mut mask = 0u32;
+                for k in 0..4 {
+                    let (bx, by) = (gxs[nai[k]] as i32, gys[nai[k]] as i32);
+                    let dot = ax * bx + ay * by;
+                    let dd = (dot as f32) * (dot as f32);
+                    let rhs = naf * (bx * bx + by * by) as f32;
+                    let ok =
+                        (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
+                    mask |= ((ok & (nal[k] != NONE)) as u32) << k;
                 }
                 let mut lab = NONE;
-                let neighbours = [
-                    (self.cur[x - 1], i - 1),
-                    (self.prev[x - 1], i - w - 1),
-                    (self.prev[x], i - w),
-                    (self.prev[x + 1], i - w + 1),
-                ];
-                for (nl, ni) in neighbours {
-                    if nl != NONE && similar(ax, ay, gxs[ni] as i64, gys[ni] as i64) {
-                        lab = if lab == NONE {
-                            find(&mut self.parent, nl)
-                        } else {
-                            union(&mut self.parent, lab, nl)
-                        };
+                if mask != 0 {
+                    lab = find(&mut self.parent, nal[mask.trailing_zeros() as usize]);
+                    let mut rest = mask & (mask - 1);
+                    while rest != 0 {
+                        let nl = nal[rest.trailing_zeros() as usize];
+                        if nl != lab {
+                            lab = union(&mut self.parent, lab, nl);
+                        }
+                        rest &= rest - 1;
                     }
                 }
                 if lab == NONE {
@@ -231,25 +312,17 @@ impl LineExtractor {
 
     /// Moments per region, C3/C4, principal-axis fit, extents, C5.
     fn fit(&mut self, w: usize, p: &LineParams) -> Vec<ImageLine> {
-        self.slot.clear();
-        self.slot.resize(self.parent.len(), NONE);
+        // Regions are indexed by their root label, which is the label of the
+        // region's first pixel in raster order (unions keep the smaller root).
         self.regions.clear();
+        self.regions.resize(self.parent.len(), Region::default());
         for k in 0..self.edge.len() {
             let (i, lab) = self.edge[k];
             let root = find(&mut self.parent, lab);
-            let s = match self.slot[root as usize] {
-                NONE => {
-                    let s = self.regions.len() as u32;
-                    self.slot[root as usize] = s;
-                    self.regions.push(Region::default());
-                    s
-                }
-                s => s,
-            };
-            // Store the region index in place of the label for the next pass.
-            self.edge[k].1 = s;
+            // Keep the root for the extent pass.
+            self.edge[k].1 = root;
             let (x, y) = ((i as usize % w) as u64, (i as usize / w) as u64);
-            let r = &mut self.regions[s as usize];
+            let r = &mut self.regions[root as usize];
             r.m00 += 1;
             r.m10 += x;
             r.m01 += y;
@@ -257,27 +330,36 @@ impl LineExtractor {
             r.m20 += x * x;
             r.m02 += y * y;
         }
-        for r in &mut self.regions {
-            r.fit = fit_region(r, p);
-            r.tmin = f64::INFINITY;
-            r.tmax = f64::NEG_INFINITY;
-        }
-        for &(i, s) in &self.edge {
-            let r = &mut self.regions[s as usize];
-            if let Some(f) = r.fit {
-                let (x, y) = ((i as usize % w) as f64 + 0.5, (i as usize / w) as f64 + 0.5);
-                let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
-                r.tmin = r.tmin.min(t);
-                r.tmax = r.tmax.max(t);
+        // Candidates: regions passing C4 and C3, in root (raster) order.
+        self.slot.clear();
+        self.slot.resize(self.parent.len(), NONE);
+        self.fits.clear();
+        for (root, r) in self.regions.iter().enumerate() {
+            if r.m00 == 0 {
+                continue;
+            }
+            if let Some(f) = fit_region(r, p) {
+                self.slot[root] = self.fits.len() as u32;
+                self.fits.push(f);
             }
         }
+        for &(i, root) in &self.edge {
+            let s = self.slot[root as usize];
+            if s == NONE {
+                continue;
+            }
+            let f = &mut self.fits[s as usize];
+            let (x, y) = ((i as usize % w) as f64 + 0.5, (i as usize / w) as f64 + 0.5);
+            let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
+            f.tmin = f.tmin.min(t);
+            f.tmax = f.tmax.max(t);
+        }
         let mut out = Vec::new();
-        for r in &self.regions {
-            let Some(f) = r.fit else { continue };
+        for f in &self.fits {
             // Half a pixel past the extreme pixel centres at each end.
-            let (t0, t1) = (r.tmin - 0.5, r.tmax + 0.5);
+            let (t0, t1) = (f.tmin - 0.5, f.tmax + 0.5);
             let length = t1 - t0;
-            if !(length >= p.length_min_px) {
+            if length.is_nan() || length < p.length_min_px {
                 continue;
             }
             let a = Pixel {
@@ -302,12 +384,18 @@ impl LineExtractor {
                 phi,
                 rho: f.rho,
                 length_px: length,
-                pixels: r.m00.min(u32::MAX as u64) as u32,
+                pixels: f.pixels,
                 orientation,
             });
         }
         out
     }
+}
+
+/// C1 on squared integer magnitudes: `m2 > c1^2  <=>  m2 > floor(c1^2)`.
+fn c1_squared_floor(p: &LineParams) -> i32 {
+    let c1 = p.gradient_magnitude_min.max(0.0);
+    (c1 * c1).floor().min(i32::MAX as f64) as i32
 }
 
 /// C4 and C3 on a region's moments; the centroid (pixel centres) and the
@@ -326,12 +414,12 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
     let half_tr = 0.5 * (mu20 + mu02);
     let d = (0.25 * (mu20 - mu02).powi(2) + mu11 * mu11).sqrt();
     let (l1, l2) = (half_tr + d, (half_tr - d).max(0.0));
-    if !(l1 > 0.0) {
+    if l1.is_nan() || l1 <= 0.0 {
         return None;
     }
     // Equivalent ellipse semi-axes are 2 sqrt(lambda): their ratio is sqrt(l2 / l1).
     let rho = (l2 / l1).sqrt();
-    if !(rho <= p.thickness_max) {
+    if rho.is_nan() || rho > p.thickness_max {
         return None;
     }
     let theta = 0.5 * (2.0 * mu11).atan2(mu20 - mu02);
@@ -342,6 +430,9 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
         ux: theta.cos(),
         uy: theta.sin(),
         rho,
+        pixels: r.m00.min(u32::MAX as u64) as u32,
+        tmin: f64::INFINITY,
+        tmax: f64::NEG_INFINITY,
     })
 }
 

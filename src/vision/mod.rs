@@ -161,7 +161,7 @@ impl LineParams {
 /// Image lines of an 8-bit RGB image (allocates fresh scratch buffers; use a
 /// [`LineExtractor`] to reuse them across frames).
 pub fn image_lines(image: &image::RgbImage, params: &LineParams) -> Vec<ImageLine> {
-    LineExtractor::new().lines(&grey(image), params)
+    LineExtractor::new().lines_rgb(image, params)
 }
 
 /// Largest image side accepted from a file (matches the camera files' limit).

@@ -230,10 +230,10 @@ fn statements(toks: &[Token], issues: &mut Vec<Issue>) -> Vec<Call> {
         if st.is_empty() {
             continue;
         }
-        if let Tk::Ident(w) = &st[0].tk {
-            if DECLARATION_WORDS.contains(&w.as_str()) {
-                continue;
-            }
+        if let Tk::Ident(w) = &st[0].tk
+            && DECLARATION_WORDS.contains(&w.as_str())
+        {
+            continue;
         }
         match parse_call(st) {
             Some(mut call) if ends_with_semicolon => {
@@ -459,20 +459,20 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
             .help("define it with an `add_...` call before using it")
         };
         let check_len = |issues: &mut Vec<Issue>, name: &str, k: usize| {
-            if let Some(n) = num(k) {
-                if n as usize != name.len() {
-                    issues.push(
-                        Issue::warning(
-                            "import::length_mismatch",
-                            format!(
-                                "length argument {n} does not match `\"{name}\"` ({} characters)",
-                                name.len()
-                            ),
-                        )
-                        .at_span(call.args[k].1, "length")
-                        .help("the legacy code copied this many characters; the full name is kept"),
-                    );
-                }
+            if let Some(n) = num(k)
+                && n as usize != name.len()
+            {
+                issues.push(
+                    Issue::warning(
+                        "import::length_mismatch",
+                        format!(
+                            "length argument {n} does not match `\"{name}\"` ({} characters)",
+                            name.len()
+                        ),
+                    )
+                    .at_span(call.args[k].1, "length")
+                    .help("the legacy code copied this many characters; the full name is kept"),
+                );
             }
         };
         match call.func.as_str() {

@@ -1,0 +1,83 @@
+//! Image lines on a 646 x 486 frame (goal: under 1 ms on one core).
+//!
+//! The frame is synthetic and deterministic: a hallway-like scene (floor,
+//! two walls, door frames, a box, a ceiling light) under uniform sensor noise
+//! of +-1 grey level (sigma 0.8) and +-4 (sigma 2.6). With the thesis's C1 of
+//! 7.6 grey levels, the noisier frame makes about 70% of pixels edge pixels.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use image::{Rgb, RgbImage};
+use modelsight::vision::{LineExtractor, LineParams, grey};
+
+fn frame(noise_half_range: u64) -> RgbImage {
+    let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut noise = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        ((s >> 40) % (2 * noise_half_range + 1)) as i32 - noise_half_range as i32
+    };
+    RgbImage::from_fn(646, 486, |x, y| {
+        let (xf, yf) = (x as f64, y as f64);
+        // Floor below the horizon row 260, walls converging to (323, 200).
+        let mut v: i32 = if yf > 260.0 { 90 } else { 150 };
+        let left_wall = xf < 323.0 - (yf - 200.0).abs() * 2.2;
+        let right_wall = xf > 323.0 + (yf - 200.0).abs() * 2.2;
+        if left_wall {
+            v = 120;
+        }
+        if right_wall {
+            v = 130;
+        }
+        // Door frames.
+        for dx in [120.0, 180.0, 470.0, 520.0] {
+            if (xf - dx).abs() < 4.0 && yf > 60.0 && yf < 330.0 {
+                v = 60;
+            }
+        }
+        // A box on the floor.
+        if (280.0..360.0).contains(&xf) && (300.0..360.0).contains(&yf) {
+            v = 200;
+        }
+        // A ceiling light.
+        if (290.0..356.0).contains(&xf) && (40.0..52.0).contains(&yf) {
+            v = 250;
+        }
+        let g = (v + noise()).clamp(0, 255) as u8;
+        Rgb([g, g.saturating_add(5), g.saturating_sub(5)])
+    })
+}
+
+fn thresholds() -> modelsight::thresholds::Thresholds {
+    let text = include_str!("../cameras/yamabico-thresholds.ron");
+    modelsight::config::ron_options()
+        .from_str(text)
+        .expect("shipped thresholds parse")
+}
+
+fn bench(c: &mut Criterion) {
+    let p = LineParams::from_thresholds(&thresholds());
+    let mut ex = LineExtractor::new();
+    for noise in [1, 4] {
+        let img = frame(noise);
+        let g = grey(&img);
+        eprintln!(
+            "synthetic frame, noise +-{noise}: {} lines",
+            ex.lines(&g, &p).len()
+        );
+        c.bench_function(
+            &format!("image_lines_646x486_noise{noise} (grey + sobel + regions + fit)"),
+            |b| b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p)),
+        );
+        c.bench_function(&format!("lines_from_grey_646x486_noise{noise}"), |b| {
+            b.iter(|| ex.lines(std::hint::black_box(&g), &p))
+        });
+    }
+    let img = frame(1);
+    c.bench_function("grey_646x486", |b| {
+        b.iter(|| grey(std::hint::black_box(&img)))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
