@@ -294,3 +294,61 @@ fn range(
         );
     }
 }
+
+impl Thresholds {
+    /// The shipped Yamabico profile (`cameras/yamabico-thresholds.ron`),
+    /// compiled in so commands work from any directory.
+    pub fn yamabico() -> Thresholds {
+        crate::config::ron_options()
+            .from_str(include_str!("../cameras/yamabico-thresholds.ron"))
+            .unwrap_or_else(|e| unreachable!("the shipped thresholds file parses (tested): {e}"))
+    }
+
+    /// Read and validate a thresholds file.
+    pub fn load(
+        path: &std::path::Path,
+    ) -> Result<(Thresholds, Vec<crate::config::Diagnostic>), crate::config::LoadError> {
+        use crate::config::{Document, LoadError, Severity};
+        let doc = Document::read(path)?;
+        let t: Thresholds = doc.parse().map_err(|i| LoadError::Invalid {
+            file: doc.file.clone(),
+            diagnostics: doc.locate(vec![i]),
+        })?;
+        let mut diags = doc.locate(t.validate());
+        diags.sort_by_key(|d| d.severity);
+        if diags.iter().any(|d| d.severity == Severity::Error) {
+            return Err(LoadError::Invalid {
+                file: doc.file.clone(),
+                diagnostics: diags,
+            });
+        }
+        Ok((t, diags))
+    }
+}
+
+#[cfg(test)]
+mod load_tests {
+    use super::*;
+
+    #[test]
+    fn shipped_profile_is_valid() {
+        let t = Thresholds::yamabico();
+        assert!(t.validate().is_empty(), "{:?}", t.validate());
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cameras/yamabico-thresholds.ron");
+        let (loaded, diags) = Thresholds::load(&path).unwrap();
+        assert_eq!(loaded, t);
+        assert!(diags.is_empty());
+    }
+
+    #[test]
+    fn out_of_range_value_is_an_error_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bad.ron");
+        let text = include_str!("../cameras/yamabico-thresholds.ron")
+            .replace("thickness_max: 0.2", "thickness_max: 3.0");
+        std::fs::write(&p, text).unwrap();
+        let e = Thresholds::load(&p).unwrap_err();
+        assert!(e.to_string().contains("bad.ron"), "{e}");
+    }
+}

@@ -3,6 +3,7 @@
 
 mod camera;
 mod frames;
+mod lines;
 mod validate;
 mod world;
 
@@ -31,6 +32,8 @@ pub enum Command {
     /// The camera's range and size formulas as a calculator.
     #[command(subcommand)]
     Camera(camera::CameraCommand),
+    /// Fit image lines (grey, Sobel, edge regions, moment fit) to 8-bit RGB images.
+    Lines(lines::Args),
 }
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
@@ -44,6 +47,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::World(c) => world::run(c),
         Command::Frames(c) => frames::run(c),
         Command::Camera(c) => camera::run(c),
+        Command::Lines(a) => lines::run(a),
     };
     match result {
         Ok(code) => code,

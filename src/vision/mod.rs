@@ -57,6 +57,7 @@
 //! size when the camera's size is given.
 
 mod edges;
+pub mod overlay;
 
 use std::path::Path;
 

@@ -1,0 +1,194 @@
+//! `modelsight lines IMAGE...`: image lines (stage 1) for any 8-bit RGB images.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use miette::Diagnostic as _;
+use modelsight::thresholds::Thresholds;
+use modelsight::vision::{ImageLine, LineExtractor, LineParams, Orientation, load_rgb, overlay};
+use serde::Serialize;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// PNG or JPEG images, 8-bit RGB, any size.
+    #[arg(required = true)]
+    pub images: Vec<PathBuf>,
+    /// Thresholds file (default: the shipped Yamabico profile).
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+    /// Write every image's lines as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write an overlay PNG (grey frame, lines coloured by orientation). With
+    /// several images, each gets `<stem>-<image stem>.png` beside this path.
+    #[arg(short = 'o', long = "overlay")]
+    pub overlay: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    thresholds: &'a str,
+    images: Vec<ImageReport>,
+}
+
+#[derive(Serialize)]
+struct ImageReport {
+    file: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    width: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    height: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    counts: Option<Counts>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lines: Option<Vec<ImageLine>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<ErrorReport>,
+}
+
+#[derive(Serialize, Default)]
+struct Counts {
+    vertical: usize,
+    horizontal: usize,
+    diagonal: usize,
+}
+
+#[derive(Serialize)]
+struct ErrorReport {
+    code: String,
+    message: String,
+}
+
+pub fn run(a: Args) -> miette::Result<ExitCode> {
+    let thresholds = match &a.thresholds {
+        Some(p) => {
+            let (t, warnings) = Thresholds::load(p)?;
+            for d in &warnings {
+                eprint!("{}", modelsight::output::render(d));
+            }
+            t
+        }
+        None => Thresholds::yamabico(),
+    };
+    let params = LineParams::from_thresholds(&thresholds);
+    let overlay_paths = a.overlay.as_ref().map(|o| overlay_paths(o, &a.images));
+    let mut ex = LineExtractor::new();
+    let mut reports = Vec::new();
+    let mut failed = 0usize;
+    for (k, path) in a.images.iter().enumerate() {
+        let file = super::shown(path);
+        match load_rgb(path, None) {
+            Err(e) => {
+                failed += 1;
+                eprint!("{}", modelsight::output::render(&e));
+                println!("FAIL {file}: {e}");
+                let code = e.code().map(|c| c.to_string()).unwrap_or_default();
+                reports.push(ImageReport {
+                    file,
+                    width: None,
+                    height: None,
+                    counts: None,
+                    lines: None,
+                    error: Some(ErrorReport {
+                        code,
+                        message: e.to_string(),
+                    }),
+                });
+            }
+            Ok(img) => {
+                let lines = ex.lines_rgb(&img, &params);
+                let mut counts = Counts::default();
+                for l in &lines {
+                    match l.orientation {
+                        Orientation::Vertical => counts.vertical += 1,
+                        Orientation::Horizontal => counts.horizontal += 1,
+                        Orientation::Diagonal => counts.diagonal += 1,
+                    }
+                }
+                println!(
+                    "ok   {file}: {} lines ({} vertical, {} horizontal, {} diagonal)",
+                    lines.len(),
+                    counts.vertical,
+                    counts.horizontal,
+                    counts.diagonal
+                );
+                if let Some(out) = overlay_paths.as_ref().and_then(|v| v.get(k)) {
+                    let png = encode_png(&overlay::lines_overlay(&img, &lines))?;
+                    write(out, &png)?;
+                }
+                reports.push(ImageReport {
+                    file,
+                    width: Some(img.width()),
+                    height: Some(img.height()),
+                    counts: Some(counts),
+                    lines: Some(lines),
+                    error: None,
+                });
+            }
+        }
+    }
+    if let Some(j) = &a.json {
+        let report = Report {
+            thresholds: &thresholds.name,
+            images: reports,
+        };
+        let mut text = serde_json::to_string_pretty(&report)
+            .map_err(|e| miette::miette!("cannot encode JSON: {e}"))?;
+        text.push('\n');
+        write(j, text.as_bytes())?;
+    }
+    Ok(ExitCode::from(if failed > 0 {
+        super::EXIT_INVALID
+    } else {
+        0
+    }))
+}
+
+/// One overlay path per image: the given path itself for a single image,
+/// else `<stem>-<image stem>.<ext>` (with `-<n>` added when stems repeat).
+fn overlay_paths(o: &Path, images: &[PathBuf]) -> Vec<PathBuf> {
+    if images.len() == 1 {
+        return vec![o.to_path_buf()];
+    }
+    let stem = o
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "overlay".into());
+    let ext = o
+        .extension()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "png".into());
+    let dir = o.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut seen = std::collections::BTreeSet::new();
+    images
+        .iter()
+        .enumerate()
+        .map(|(k, img)| {
+            let s = img
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| format!("{k}"));
+            let mut name = format!("{stem}-{s}.{ext}");
+            if !seen.insert(name.clone()) {
+                name = format!("{stem}-{s}-{k}.{ext}");
+                seen.insert(name.clone());
+            }
+            dir.join(name)
+        })
+        .collect()
+}
+
+fn encode_png(img: &image::RgbImage) -> miette::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| miette::miette!("cannot encode the overlay PNG: {e}"))?;
+    Ok(bytes)
+}
+
+fn write(path: &Path, bytes: &[u8]) -> miette::Result<()> {
+    modelsight::output::write_atomic(path, bytes)
+        .map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))
+}
