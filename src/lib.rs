@@ -7,6 +7,7 @@
 
 pub mod camera;
 pub mod config;
+pub mod detect;
 pub mod frames;
 pub mod output;
 pub mod thresholds;

@@ -1,0 +1,169 @@
+//! Range, size and lateral position of obstacle boxes (thesis V.B-C,
+//! `get_range` L5822, `get_dimensions` L5844).
+//!
+//! Range is the prose's `r = h / tan(alpha + atan(rho / f))` from the base
+//! row ([`Camera::range_from_row`]); the code linearised the arctangent
+//! (`alpha + pix * delta`), which we do not. Size is pixels times range over
+//! f ([`Camera::size_at_range`]), the code's `px * range / 1205`. The ten
+//! metre trust limit is the prose's (L387); the code applied none.
+
+use serde::Serialize;
+
+use super::isolate::PixelBox;
+use crate::camera::Camera;
+
+/// A ranged and sized obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Obstacle {
+    /// Along the floor from the camera to the obstacle's base, metres.
+    pub range_m: f64,
+    pub width_m: f64,
+    pub height_m: f64,
+    /// Lateral positions of the left and right edges in the robot frame
+    /// (REP 103: y left positive), metres.
+    pub lateral_left_m: f64,
+    pub lateral_right_m: f64,
+    /// Pixel box, top-left origin.
+    pub left: f64,
+    pub right: f64,
+    pub top: f64,
+    pub bottom: f64,
+    /// Farther than `max_trusted_range_m`: reported, but its numbers are rough.
+    pub beyond_trusted_range: bool,
+    /// The lines the box was built from.
+    #[serde(rename = "box")]
+    pub pixel_box: PixelBox,
+}
+
+/// Measure each box; boxes whose base is at or above the camera's horizon
+/// (no floor there) come back separately, unmeasured.
+pub fn measure(
+    boxes: &[PixelBox],
+    camera: &Camera,
+    max_trusted_range_m: f64,
+) -> (Vec<Obstacle>, Vec<PixelBox>) {
+    let mut obstacles = Vec::new();
+    let mut unranged = Vec::new();
+    for b in boxes {
+        match camera.range_from_row(b.bottom) {
+            Some(range) if range.is_finite() => {
+                let (width_m, height_m) =
+                    camera.size_at_range(range, b.right - b.left, b.bottom - b.top);
+                obstacles.push(Obstacle {
+                    range_m: range,
+                    width_m,
+                    height_m,
+                    lateral_left_m: camera.lateral_at_range(b.left, range),
+                    lateral_right_m: camera.lateral_at_range(b.right, range),
+                    left: b.left,
+                    right: b.right,
+                    top: b.top,
+                    bottom: b.bottom,
+                    beyond_trusted_range: range > max_trusted_range_m,
+                    pixel_box: b.clone(),
+                });
+            }
+            _ => unranged.push(b.clone()),
+        }
+    }
+    (obstacles, unranged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testutil::*;
+    use super::*;
+    use crate::camera::RowOrigin;
+
+    fn pbox(left: f64, right: f64, top: f64, bottom: f64) -> PixelBox {
+        PixelBox {
+            left,
+            right,
+            top,
+            bottom,
+            left_line: 0,
+            right_line: 1,
+            bottom_line: None,
+            top_line: None,
+        }
+    }
+
+    #[test]
+    fn thesis_base_rows_give_thesis_ranges() {
+        // Thesis V.B.2 (L368): bases at 28.2, 57.0, 156.7, 164.5 px from the
+        // bottom were boxes at 4.0, 4.5, 8.0, 8.5 m. Rows from the bottom
+        // become top-origin rows here.
+        let cam = yamabico();
+        for (row, metres) in [(28.2, 4.0), (57.0, 4.5), (156.7, 8.0), (164.5, 8.5)] {
+            let bottom = cam.row_from_top(row, RowOrigin::Bottom);
+            let (o, _) = measure(&[pbox(300.0, 340.0, bottom - 30.0, bottom)], &cam, 10.0);
+            let r = o[0].range_m;
+            assert!(
+                ((r - metres) / metres).abs() < 0.05,
+                "row {row}: {r:.3} m vs {metres} m"
+            );
+        }
+    }
+
+    #[test]
+    fn thesis_box_dimensions_at_507_cm() {
+        // Thesis V.C (L422): a box at 507 cm, 106 px high and 70 px wide,
+        // "estimated to be 44x29.5 cm" (true size 44 x 29 cm).
+        let cam = yamabico();
+        let (w, h) = cam.size_at_range(5.07, 70.0, 106.0);
+        // Width: 70 * 5.07 / 1205.4 = 29.44 cm, within 0.5 cm of the printed 29.5.
+        assert!((w * 100.0 - 29.5).abs() < 0.5, "width {:.2} cm", w * 100.0);
+        // Height: 106 * 5.07 / 1205.4 = 44.58 cm. The printed "44" is 0.58 cm
+        // away, outside 0.5 cm; the thesis's own get_dimensions (px * range /
+        // 1205) gives 44.59 cm, so "44" is not what its code printed (44.6 rounds
+        // to "44x29.5" only if truncated). We test against the thesis's formula.
+        let thesis_code_cm = 106.0 * 507.0 / 1205.0;
+        assert!(
+            (h * 100.0 - thesis_code_cm).abs() < 0.5,
+            "height {:.2} cm",
+            h * 100.0
+        );
+        assert!(
+            (h * 100.0 - 44.0).abs() < 0.6,
+            "within 0.6 cm of the printed 44"
+        );
+        // No single focal length in the prose gives 44 and 29.5 within 0.5 cm
+        // *and* equals the camera's f: 44.5 cm needs f >= 1207.6 px.
+        assert!(106.0 * 507.0 / 44.5 > cam.fy);
+    }
+
+    #[test]
+    fn lateral_edges_and_size() {
+        let cam = yamabico();
+        let range = 6.0;
+        let bottom = cam.row_from_range(range).unwrap();
+        // A box whose left edge is 0.2 m left of the axis and right edge 0.3 m right.
+        let (l, r) = (cam.cx - 0.2 * cam.fx / range, cam.cx + 0.3 * cam.fx / range);
+        let (o, un) = measure(&[pbox(l, r, bottom - 50.0, bottom)], &cam, 10.0);
+        assert!(un.is_empty());
+        let o = &o[0];
+        assert!((o.range_m - range).abs() < 1e-9);
+        assert!((o.lateral_left_m - 0.2).abs() < 1e-9 && (o.lateral_right_m + 0.3).abs() < 1e-9);
+        assert!((o.width_m - 0.5).abs() < 1e-9);
+        assert!((o.height_m - 50.0 * range / cam.fy).abs() < 1e-12);
+    }
+
+    #[test]
+    fn far_boxes_are_flagged_and_boxes_above_the_horizon_unranged() {
+        let cam = yamabico();
+        let b12 = cam.row_from_range(12.0).unwrap();
+        let b9 = cam.row_from_range(9.0).unwrap();
+        let (o, un) = measure(
+            &[
+                pbox(300.0, 330.0, b12 - 20.0, b12),
+                pbox(300.0, 330.0, b9 - 20.0, b9),
+                pbox(300.0, 330.0, 100.0, 150.0),
+            ],
+            &cam,
+            10.0,
+        );
+        assert_eq!(o.len(), 2);
+        assert!(o[0].beyond_trusted_range && !o[1].beyond_trusted_range);
+        assert_eq!(un.len(), 1);
+    }
+}

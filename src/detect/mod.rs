@@ -1,0 +1,249 @@
+//! Detection (thesis V and VI, `locateimagesupport.h` / `locateobjectsupport.h`):
+//! image lines the model does not explain become obstacle outlines, which are
+//! ranged, sized and avoided.
+//!
+//! Stages, each a pure function over owned data:
+//! 1. [`classify`]: drop image lines above the floor-wall horizon, in the
+//!    side or bottom margins, or explained by a model line; mark survivors
+//!    above the robot's height as "not an obstacle" (kept for reports).
+//! 2. [`isolate`]: pair vertical lines with horizontal ones into obstacle
+//!    boxes, by the thesis's single-object or multi-object method.
+//! 3. [`measure`]: range from the base row, width and height, lateral edges
+//!    in the robot frame, the trusted-range flag.
+//! 4. [`avoid`]: the chapter VI cases against the clearance L, one shift
+//!    clearing every obstacle (or none), the MML commands, the new path.
+//!
+//! [`detect`] runs them all. Pixels are top-left origin, y down, throughout;
+//! where the thesis counts rows from the bottom, the conversion is noted.
+
+pub mod avoid;
+pub mod classify;
+pub mod isolate;
+pub mod measure;
+
+use serde::Serialize;
+
+use crate::camera::Camera;
+use crate::frames::Pose2;
+use crate::thresholds::Thresholds;
+use crate::view::ModelLine;
+use crate::vision::ImageLine;
+
+pub use avoid::{Avoidance, AvoidanceCase, Decision, LateralLimits, ObstacleCase, avoid};
+pub use classify::{ClassifiedLine, Fate, classify, horizon_row, robot_height_row};
+pub use isolate::{IsolationMethod, PixelBox, isolate};
+pub use measure::{Obstacle, measure};
+
+/// What [`detect`] needs besides the lines.
+#[derive(Debug, Clone, Copy)]
+pub struct DetectParams<'a> {
+    pub camera: &'a Camera,
+    pub thresholds: &'a Thresholds,
+    /// The floor-wall horizon row (top origin), e.g. from [`horizon_row`].
+    pub horizon_row: f64,
+    pub method: IsolationMethod,
+    /// The robot's pose in its global frame (metres, radians), for the new path.
+    pub robot_pose: Option<Pose2>,
+    /// Walls to the robot's left and right, from the world, if known.
+    pub lateral_limits: Option<LateralLimits>,
+}
+
+/// Everything detection found in one frame (serialises with the field names
+/// of the `detect` command's JSON).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Detections {
+    pub horizon_row: f64,
+    pub robot_height_row: f64,
+    /// Every image line with what became of it.
+    pub image_lines: Vec<ClassifiedLine>,
+    pub obstacles: Vec<Obstacle>,
+    /// Boxes whose base lies at or above the camera's horizon: not on the floor, not ranged.
+    pub unranged: Vec<PixelBox>,
+    #[serde(flatten)]
+    pub avoidance: Avoidance,
+}
+
+/// All detection stages on one frame's image lines and model lines.
+pub fn detect(
+    image_lines: &[ImageLine],
+    model_lines: &[ModelLine],
+    p: &DetectParams,
+) -> Detections {
+    let t = p.thresholds;
+    let robot_row = robot_height_row(
+        p.camera,
+        t.obstacles.robot_height_m,
+        t.obstacles.max_trusted_range_m,
+    );
+    let classified = classify(
+        image_lines,
+        model_lines,
+        p.horizon_row,
+        robot_row,
+        p.camera,
+        t,
+    );
+    let boxes = isolate(&classified, p.method, &t.obstacles);
+    let (obstacles, unranged) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
+    let avoidance = avoid(
+        &obstacles,
+        t.avoidance.clearance_m,
+        p.lateral_limits,
+        p.robot_pose,
+    );
+    Detections {
+        horizon_row: p.horizon_row,
+        robot_height_row: robot_row,
+        image_lines: classified,
+        obstacles,
+        unranged,
+        avoidance,
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod testutil {
+    use crate::camera::Camera;
+    use crate::view::{EdgeKind, LineSource, ModelLine, Pixel};
+    use crate::vision::{ImageLine, Orientation};
+
+    /// The thesis's camera: 646 x 486, f = 323 / tan 15 deg, 34 in high, 1.83 deg down.
+    pub fn yamabico() -> Camera {
+        let f = 323.0 / 15f64.to_radians().tan();
+        Camera {
+            name: "yamabico".into(),
+            width: 646,
+            height: 486,
+            fx: f,
+            fy: f,
+            cx: 323.0,
+            cy: 243.0,
+            distortion: None,
+            height_m: 34.0 * 0.0254,
+            tilt_down: 1.83f64.to_radians(),
+            forward_m: 0.0,
+            lateral_m: 0.0,
+            near_m: 0.03,
+            far_m: 127.0,
+        }
+    }
+
+    /// An image line from (x1, y1) to (x2, y2), orientation from its angle.
+    pub fn line(x1: f64, y1: f64, x2: f64, y2: f64) -> ImageLine {
+        let (dx, dy) = (x2 - x1, y2 - y1);
+        // Normal in the thesis's sense (y up), wrapped to (-pi/2, pi/2].
+        let mut phi = (-dy).atan2(dx) + std::f64::consts::FRAC_PI_2;
+        while phi > std::f64::consts::FRAC_PI_2 {
+            phi -= std::f64::consts::PI;
+        }
+        while phi <= -std::f64::consts::FRAC_PI_2 {
+            phi += std::f64::consts::PI;
+        }
+        let orientation = if phi.abs() < 4f64.to_radians() {
+            Orientation::Vertical
+        } else if std::f64::consts::FRAC_PI_2 - phi.abs() < 3.5f64.to_radians() {
+            Orientation::Horizontal
+        } else {
+            Orientation::Diagonal
+        };
+        let len = (dx * dx + dy * dy).sqrt();
+        ImageLine {
+            p1: Pixel { x: x1, y: y1 },
+            p2: Pixel { x: x2, y: y2 },
+            phi,
+            rho: 0.02,
+            length_px: len,
+            pixels: (2.0 * len) as u32,
+            orientation,
+        }
+    }
+
+    pub fn model(x1: f64, y1: f64, x2: f64, y2: f64, vertical: bool) -> ModelLine {
+        let len = ((x2 - x1).powi(2) + (y2 - y1).powi(2)).sqrt();
+        ModelLine {
+            p1: Pixel { x: x1, y: y1 },
+            p2: Pixel { x: x2, y: y2 },
+            vertical,
+            length_px: len,
+            source: LineSource {
+                instance: "wall".into(),
+                class: "hall".into(),
+                polygon: "floor".into(),
+                vertex: 0,
+                kind: if vertical {
+                    EdgeKind::Vertical
+                } else {
+                    EdgeKind::Horizontal
+                },
+            },
+            p1_robot: nalgebra::Point3::origin(),
+            p2_robot: nalgebra::Point3::origin(),
+        }
+    }
+
+    /// The four edges of a box seen face-on: columns left..right, rows top..bottom.
+    pub fn box_lines(left: f64, right: f64, top: f64, bottom: f64) -> Vec<ImageLine> {
+        vec![
+            line(left, top, left, bottom),
+            line(right, top, right, bottom),
+            line(left, bottom, right, bottom),
+            line(left, top, right, top),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testutil::*;
+    use super::*;
+
+    #[test]
+    fn end_to_end_on_constructed_lines() {
+        // A 44 x 29 cm box at 5 m straight ahead, plus a door frame the model explains.
+        let cam = yamabico();
+        let t = crate::thresholds::Thresholds::yamabico();
+        let range = 5.0;
+        let bottom = cam.row_from_range(range).unwrap();
+        let (w_px, h_px) = (0.29 * cam.fx / range, 0.44 * cam.fy / range);
+        let (left, right) = (cam.cx - w_px / 2.0, cam.cx + w_px / 2.0);
+        let mut lines = box_lines(left, right, bottom - h_px, bottom);
+        lines.push(line(100.0, 120.0, 100.0, 300.0));
+        let models = vec![model(100.5, 110.0, 100.5, 310.0, true)];
+        let p = DetectParams {
+            camera: &cam,
+            thresholds: &t,
+            horizon_row: 210.0,
+            method: IsolationMethod::MultiObject,
+            robot_pose: Some(Pose2::new(2.0, 1.0, 0.0)),
+            lateral_limits: None,
+        };
+        let d = detect(&lines, &models, &p);
+        assert_eq!(d.obstacles.len(), 1);
+        let o = &d.obstacles[0];
+        assert!((o.range_m - range).abs() < 1e-6);
+        assert!((o.width_m - 0.29).abs() < 1e-6 && (o.height_m - 0.44).abs() < 1e-6);
+        assert!(!o.beyond_trusted_range);
+        // The door frame was matched to the model.
+        assert!(matches!(d.image_lines[4].fate, Fate::Matched { model: 0 }));
+        // Straight ahead: bisected; half width + L = 0.145 + 0.5 either way; ties go right.
+        assert_eq!(d.avoidance.decision, Decision::Shift);
+        let s = d.avoidance.shift_m.unwrap();
+        assert!((s - 0.645).abs() < 1e-6, "{s}");
+        let json = serde_json::to_value(&d).unwrap();
+        for k in [
+            "range_m",
+            "width_m",
+            "height_m",
+            "lateral_left_m",
+            "lateral_right_m",
+            "left",
+            "right",
+            "top",
+            "bottom",
+            "beyond_trusted_range",
+        ] {
+            assert!(json["obstacles"][0].get(k).is_some(), "missing {k}");
+        }
+        assert!(json.get("shift_m").is_some() && json.get("mml").is_some());
+    }
+}
