@@ -214,8 +214,11 @@ impl Camera {
     /// (x right, y down, z forward), including the tilt.
     pub fn robot_to_optical(&self) -> Matrix3<f64> {
         // optical z = forward, x = -left, y = -up, then tilt down about optical x.
+        // Looking down, the robot's level forward direction lies *above* the
+        // optical axis (optical y < 0): with `row_from_range` the horizon is at
+        // cy - fy tan(tilt). That is a rotation by +tilt about optical x.
         let base = Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0);
-        let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), -self.tilt_down);
+        let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), self.tilt_down);
         tilt.matrix() * base
     }
 }
@@ -519,9 +522,15 @@ mod tests {
     fn optical_axis_points_forward_and_down() {
         let c = yamabico();
         let fwd = c.robot_to_optical() * Vector3::new(1.0, 0.0, 0.0);
-        // forward maps to optical +z, pitched down: optical y (down) positive.
-        assert!(fwd.z > 0.99 && fwd.y > 0.0);
-        assert!((fwd.y.atan2(fwd.z) - c.tilt_down).abs() < 1e-12);
+        // forward maps to optical +z; the camera pitched down sees the level
+        // forward direction above its axis: optical y (down) negative.
+        assert!(fwd.z > 0.99 && fwd.y < 0.0);
+        assert!((fwd.y.atan2(fwd.z) + c.tilt_down).abs() < 1e-12);
+        // A floor point at range r projects to the row of the range formula.
+        let r = 3.0;
+        let p = c.robot_to_optical() * Vector3::new(r, 0.0, -c.height_m);
+        let row = c.cy + c.fy * p.y / p.z;
+        assert!((row - c.row_from_range(r).unwrap_or(f64::NAN)).abs() < 1e-9);
         let left = c.robot_to_optical() * Vector3::new(0.0, 1.0, 0.0);
         assert!((left.x + 1.0).abs() < 1e-12);
     }
