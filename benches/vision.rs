@@ -73,6 +73,19 @@ fn bench(c: &mut Criterion) {
             b.iter(|| ex.lines(std::hint::black_box(&g), &p))
         });
     }
+    // The thesis's comment's reading of C1 (5e6 packed, 76 grey levels), on the noisy frame.
+    let p76 = LineParams {
+        gradient_magnitude_min: 76.0,
+        ..p
+    };
+    let img = frame(4);
+    eprintln!(
+        "synthetic frame, noise +-4, C1 = 76: {} lines",
+        ex.lines_rgb(&img, &p76).len()
+    );
+    c.bench_function("image_lines_646x486_noise4_c1_76", |b| {
+        b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p76))
+    });
     let img = frame(1);
     c.bench_function("grey_646x486", |b| {
         b.iter(|| grey(std::hint::black_box(&img)))

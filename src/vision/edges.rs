@@ -55,15 +55,32 @@ pub fn grey(img: &RgbImage) -> GrayImage {
 /// NTSC grey of packed RGB bytes into `out` (one byte per pixel).
 fn grey_into(rgb: &[u8], out: &mut [u8]) {
     // Fixed point weights out of 2^16: 19595 + 38470 + 7471 = 65536, so white stays 255.
+    #[inline(always)]
+    fn y(r: u8, g: u8, b: u8) -> u8 {
+        ((19595 * r as u32 + 38470 * g as u32 + 7471 * b as u32 + 32768) >> 16) as u8
+    }
     let n = out.len().min(rgb.len() / 3);
     let (rgb, out) = (&rgb[..3 * n], &mut out[..n]);
-    for i in 0..n {
-        let (r, g, b) = (
-            rgb[3 * i] as u32,
-            rgb[3 * i + 1] as u32,
-            rgb[3 * i + 2] as u32,
-        );
-        out[i] = ((19595 * r + 38470 * g + 7471 * b + 32768) >> 16) as u8;
+    // Blocks of 16 pixels: de-interleave, then a loop the compiler vectorises.
+    let mut oc = out.chunks_exact_mut(16);
+    let mut ic = rgb.chunks_exact(48);
+    for (o, p) in oc.by_ref().zip(ic.by_ref()) {
+        let (mut r, mut g, mut b) = ([0u8; 16], [0u8; 16], [0u8; 16]);
+        for k in 0..16 {
+            r[k] = p[3 * k];
+            g[k] = p[3 * k + 1];
+            b[k] = p[3 * k + 2];
+        }
+        for k in 0..16 {
+            o[k] = y(r[k], g[k], b[k]);
+        }
+    }
+    for (o, p) in oc
+        .into_remainder()
+        .iter_mut()
+        .zip(ic.remainder().chunks_exact(3))
+    {
+        *o = y(p[0], p[1], p[2]);
     }
 }
 
@@ -312,17 +329,36 @@ impl LineExtractor {
 
     /// Moments per region, C3/C4, principal-axis fit, extents, C5.
     fn fit(&mut self, w: usize, p: &LineParams) -> Vec<ImageLine> {
-        // Regions are indexed by their root label, which is the label of the
-        // region's first pixel in raster order (unions keep the smaller root).
-        self.regions.clear();
-        self.regions.resize(self.parent.len(), Region::default());
+        // Label every edge pixel with its root, which is the label of the
+        // region's first pixel in raster order (unions keep the smaller root),
+        // and count the pixels of each region.
+        self.slot.clear();
+        self.slot.resize(self.parent.len(), 0);
         for k in 0..self.edge.len() {
-            let (i, lab) = self.edge[k];
-            let root = find(&mut self.parent, lab);
-            // Keep the root for the extent pass.
+            let root = find(&mut self.parent, self.edge[k].1);
             self.edge[k].1 = root;
+            self.slot[root as usize] += 1;
+        }
+        // Only regions with enough pixels (C4) get moments: noise makes many
+        // tiny regions, and they cost nothing more. `slot` becomes root ->
+        // index into `regions`, in root (raster) order.
+        let min_pixels = p.pixels_min.max(2);
+        self.regions.clear();
+        for c in self.slot.iter_mut() {
+            if *c >= min_pixels {
+                *c = self.regions.len() as u32;
+                self.regions.push(Region::default());
+            } else {
+                *c = NONE;
+            }
+        }
+        for &(i, root) in &self.edge {
+            let s = self.slot[root as usize];
+            if s == NONE {
+                continue;
+            }
             let (x, y) = ((i as usize % w) as u64, (i as usize / w) as u64);
-            let r = &mut self.regions[root as usize];
+            let r = &mut self.regions[s as usize];
             r.m00 += 1;
             r.m10 += x;
             r.m01 += y;
@@ -330,17 +366,18 @@ impl LineExtractor {
             r.m20 += x * x;
             r.m02 += y * y;
         }
-        // Candidates: regions passing C4 and C3, in root (raster) order.
-        self.slot.clear();
-        self.slot.resize(self.parent.len(), NONE);
+        // Candidates: regions passing C3; `slot` becomes root -> index into `fits`.
         self.fits.clear();
-        for (root, r) in self.regions.iter().enumerate() {
-            if r.m00 == 0 {
+        for s in self.slot.iter_mut() {
+            if *s == NONE {
                 continue;
             }
-            if let Some(f) = fit_region(r, p) {
-                self.slot[root] = self.fits.len() as u32;
-                self.fits.push(f);
+            match fit_region(&self.regions[*s as usize], p) {
+                Some(f) => {
+                    *s = self.fits.len() as u32;
+                    self.fits.push(f);
+                }
+                None => *s = NONE,
             }
         }
         for &(i, root) in &self.edge {
