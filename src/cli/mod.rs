@@ -3,6 +3,7 @@
 
 mod camera;
 mod frames;
+mod lines;
 mod render;
 mod validate;
 mod view;
@@ -39,6 +40,8 @@ pub enum Command {
     Overlay(view::OverlayArgs),
     /// A shaded synthetic camera frame of the model (z-buffer, palette, lamps, noise).
     Render(render::RenderArgs),
+    /// Fit image lines (grey, Sobel, edge regions, moment fit) to 8-bit RGB images.
+    Lines(lines::Args),
 }
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
@@ -55,6 +58,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::View(a) => view::run_view(a),
         Command::Overlay(a) => view::run_overlay(a),
         Command::Render(a) => render::run(a),
+        Command::Lines(a) => lines::run(a),
     };
     match result {
         Ok(code) => code,

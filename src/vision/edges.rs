@@ -1,0 +1,501 @@
+//! Grey, Sobel, edge regions and the moment line fit (see the module doc of
+//! `vision` for every choice made where the thesis's code is lost).
+
+use image::{GrayImage, RgbImage};
+
+use super::{ImageLine, LineParams, Orientation};
+use crate::view::Pixel;
+
+/// The Sobel gradient of a grey image, for display and inspection.
+/// Row-major, `width * height` values; the one-pixel border is zero.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gradient {
+    pub width: u32,
+    pub height: u32,
+    /// `sqrt(dx^2 + dy^2)`, grey levels (un-normalised kernel: a step of s gives 4 s).
+    pub magnitude: Vec<f32>,
+    /// `atan2(dy, dx)`, radians in (-pi, pi], counter-clockwise on the screen
+    /// (dy = row above minus row below, as in the thesis); 0 where the magnitude is 0.
+    pub direction: Vec<f32>,
+}
+
+/// Reusable scratch buffers for line extraction: keep one per thread and
+/// call [`LineExtractor::lines`] for each frame; nothing is allocated per
+/// pixel, and after the first frame of a size, almost nothing per frame.
+#[derive(Debug, Default, Clone)]
+pub struct LineExtractor {
+    grey: Vec<u8>,
+    gx: Vec<i16>,
+    gy: Vec<i16>,
+    prev: Vec<u32>,
+    cur: Vec<u32>,
+    parent: Vec<u32>,
+    /// C1 flags, one byte per pixel.
+    flag: Vec<u8>,
+    /// Columns of the edge pixels of this row and the row above.
+    xs: Vec<u32>,
+    xs_prev: Vec<u32>,
+    /// Edge pixels in raster order: (pixel index, provisional label).
+    edge: Vec<(u32, u32)>,
+    /// Root label -> index in `fits`.
+    slot: Vec<u32>,
+    /// Moments, indexed by root label.
+    regions: Vec<Region>,
+    fits: Vec<Fit>,
+}
+
+/// NTSC grey, `Y = 0.299 R + 0.587 G + 0.114 B`, rounded to 8 bits.
+pub fn grey(img: &RgbImage) -> GrayImage {
+    let (w, h) = img.dimensions();
+    let mut out = vec![0u8; img.as_raw().len() / 3];
+    grey_into(img.as_raw(), &mut out);
+    GrayImage::from_raw(w, h, out).unwrap_or_else(|| GrayImage::new(w, h))
+}
+
+/// NTSC grey of packed RGB bytes into `out` (one byte per pixel).
+fn grey_into(rgb: &[u8], out: &mut [u8]) {
+    // Fixed point weights out of 2^16: 19595 + 38470 + 7471 = 65536, so white stays 255.
+    #[inline(always)]
+    fn y(r: u8, g: u8, b: u8) -> u8 {
+        ((19595 * r as u32 + 38470 * g as u32 + 7471 * b as u32 + 32768) >> 16) as u8
+    }
+    let n = out.len().min(rgb.len() / 3);
+    let (rgb, out) = (&rgb[..3 * n], &mut out[..n]);
+    // Blocks of 16 pixels: de-interleave, then a loop the compiler vectorises.
+    let mut oc = out.chunks_exact_mut(16);
+    let mut ic = rgb.chunks_exact(48);
+    for (o, p) in oc.by_ref().zip(ic.by_ref()) {
+        let (mut r, mut g, mut b) = ([0u8; 16], [0u8; 16], [0u8; 16]);
+        for k in 0..16 {
+            r[k] = p[3 * k];
+            g[k] = p[3 * k + 1];
+            b[k] = p[3 * k + 2];
+        }
+        for k in 0..16 {
+            o[k] = y(r[k], g[k], b[k]);
+        }
+    }
+    for (o, p) in oc
+        .into_remainder()
+        .iter_mut()
+        .zip(ic.remainder().chunks_exact(3))
+    {
+        *o = y(p[0], p[1], p[2]);
+    }
+}
+
+/// The Sobel gradient image (magnitude and direction) of `grey`.
+pub fn gradient(grey: &GrayImage) -> Gradient {
+    let (w, h) = (grey.width() as usize, grey.height() as usize);
+    let n = w * h;
+    let mut magnitude = vec![0f32; n];
+    let mut direction = vec![0f32; n];
+    if w >= 3 && h >= 3 {
+        let g = grey.as_raw();
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let (dx, dy) = sobel_at(g, w, y * w + x);
+                let i = y * w + x;
+                magnitude[i] = ((dx * dx + dy * dy) as f32).sqrt();
+                direction[i] = if dx == 0 && dy == 0 {
+                    0.0
+                } else {
+                    (dy as f32).atan2(dx as f32)
+                };
+            }
+        }
+    }
+    Gradient {
+        width: grey.width(),
+        height: grey.height(),
+        magnitude,
+        direction,
+    }
+}
+
+/// The thesis's "gradient image" (its figure 4.7): black where the magnitude
+/// is above C1, white elsewhere.
+pub fn edge_image(g: &Gradient, gradient_magnitude_min: f64) -> GrayImage {
+    let t = gradient_magnitude_min as f32;
+    let px: Vec<u8> = g
+        .magnitude
+        .iter()
+        .map(|&m| if m > t { 0 } else { 255 })
+        .collect();
+    GrayImage::from_raw(g.width, g.height, px).unwrap_or_else(|| GrayImage::new(g.width, g.height))
+}
+
+/// Sobel at interior pixel `i` of a `w`-wide grey buffer: (dx, dy) with dx =
+/// right minus left, dy = row above minus row below (the thesis's signs).
+#[inline]
+fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
+    let p = |k: usize| g[k] as i32;
+    let (tl, t, tr) = (p(i - w - 1), p(i - w), p(i - w + 1));
+    let (l, r) = (p(i - 1), p(i + 1));
+    let (bl, b, br) = (p(i + w - 1), p(i + w), p(i + w + 1));
+    let dx = (tr + 2 * r + br) - (tl + 2 * l + bl);
+    let dy = (tl + 2 * t + tr) - (bl + 2 * b + br);
+    (dx, dy)
+}
+
+const NONE: u32 = u32::MAX;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Region {
+    m00: u64,
+    m10: u64,
+    m01: u64,
+    m11: u64,
+    m20: u64,
+    m02: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Fit {
+    cx: f64,
+    cy: f64,
+    ux: f64,
+    uy: f64,
+    rho: f64,
+    pixels: u32,
+    /// Extreme projections of the pixel centres on the axis.
+    tmin: f64,
+    tmax: f64,
+}
+
+impl LineExtractor {
+    pub fn new() -> LineExtractor {
+        LineExtractor::default()
+    }
+
+    /// Image lines of an 8-bit RGB image (grey conversion into a reused buffer).
+    pub fn lines_rgb(&mut self, img: &RgbImage, p: &LineParams) -> Vec<ImageLine> {
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        let mut g = std::mem::take(&mut self.grey);
+        g.resize(w * h, 0);
+        grey_into(img.as_raw(), &mut g);
+        let out = self.lines_raw(&g, w, h, p);
+        self.grey = g;
+        out
+    }
+
+    /// Image lines of a grey image. Images with fewer than 3 rows or columns
+    /// (no interior for the Sobel window), or more than 2^32 - 2 pixels, give none.
+    pub fn lines(&mut self, grey: &GrayImage, p: &LineParams) -> Vec<ImageLine> {
+        self.lines_raw(
+            grey.as_raw(),
+            grey.width() as usize,
+            grey.height() as usize,
+            p,
+        )
+    }
+
+    fn lines_raw(&mut self, grey: &[u8], w: usize, h: usize, p: &LineParams) -> Vec<ImageLine> {
+        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+            return Vec::new();
+        }
+        self.sobel(grey, w, h, c1_squared_floor(p));
+        self.label(w, h, p);
+        self.fit(w, p)
+    }
+
+    /// Gradient components of every interior pixel, and the C1 flag
+    /// (`dx^2 + dy^2 > t`) in one vectorisable pass.
+    fn sobel(&mut self, g: &[u8], w: usize, h: usize, thr: i32) {
+        // The one-pixel border is never written: zero from the allocation on.
+        // Other pixels are all overwritten, so a buffer of the right size is
+        // reused without clearing.
+        if self.gx.len() != w * h {
+            for buf in [&mut self.gx, &mut self.gy] {
+                buf.clear();
+                buf.resize(w * h, 0);
+            }
+            self.flag.clear();
+            self.flag.resize(w * h, 0);
+        }
+        for y in 1..h - 1 {
+            let up = &g[(y - 1) * w..y * w];
+            let mid = &g[y * w..(y + 1) * w];
+            let dn = &g[(y + 1) * w..(y + 2) * w];
+            let gx = &mut self.gx[y * w..(y + 1) * w];
+            let gy = &mut self.gy[y * w..(y + 1) * w];
+            let flag = &mut self.flag[y * w..(y + 1) * w];
+            let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
+            let (gx, gy, flag) = (&mut gx[..w], &mut gy[..w], &mut flag[..w]);
+            for x in 1..w - 1 {
+                let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
+                let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
+                let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
+                // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
+                gx[x] = (tr + 2 * r + br) - (tl + 2 * l + bl);
+                gy[x] = (tl + 2 * tt + tr) - (bl + 2 * b + br);
+                let (dx, dy) = (gx[x] as i32, gy[x] as i32);
+                flag[x] = (dx * dx + dy * dy > thr) as u8;
+            }
+        }
+    }
+
+    /// One raster pass: threshold by C1, union 8-neighbours whose gradients
+    /// differ by less than C2. Fills `edge` and `parent`.
+    fn label(&mut self, w: usize, h: usize, p: &LineParams) {
+        let c = p.direction_difference_max.cos();
+        let c2 = (c * c) as f32;
+        let c_pos = c >= 0.0;
+        self.parent.clear();
+        self.edge.clear();
+        self.prev.clear();
+        self.prev.resize(w, NONE);
+        self.cur.clear();
+        self.cur.resize(w, NONE);
+        self.xs.clear();
+        self.xs_prev.clear();
+        let (gxs, gys) = (&self.gx, &self.gy);
+        for y in 1..h - 1 {
+            // Rotate the row buffers: `cur` gets the labels of two rows up,
+            // which are cleared where that row had edge pixels.
+            std::mem::swap(&mut self.prev, &mut self.cur);
+            for &x in &self.xs_prev {
+                self.cur[x as usize] = NONE;
+            }
+            std::mem::swap(&mut self.xs_prev, &mut self.xs);
+            // Edge pixels of this row, found eight flags at a time (most words are zero).
+            self.xs.clear();
+            let row = &self.flag[y * w..(y + 1) * w];
+            let mut chunks = row.chunks_exact(8);
+            for (ci, chunk) in chunks.by_ref().enumerate() {
+                let mut word = u64::from_le_bytes([
+                    chunk[0], chunk[1], chunk[2], chunk[3], chunk[4], chunk[5], chunk[6], chunk[7],
+                ]);
+                while word != 0 {
+                    self.xs
+                        .push((ci * 8 + word.trailing_zeros() as usize / 8) as u32);
+                    word &= !(0xffu64 << (word.trailing_zeros() / 8 * 8));
+                }
+            }
+            let tail = row.len() - chunks.remainder().len();
+            for (k, &f) in chunks.remainder().iter().enumerate() {
+                if f != 0 {
+                    self.xs.push((tail + k) as u32);
+                }
+            }
+            for &x in &self.xs {
+                let x = x as usize;
+                let i = y * w + x;
+                let (ax, ay) = (gxs[i] as i32, gys[i] as i32);
+                // |gx|, |gy| <= 1020, so squares and dot products fit i32.
+                let na = ax * ax + ay * ay;
+                let nal = [
+                    self.cur[x - 1],
+                    self.prev[x - 1],
+                    self.prev[x],
+                    self.prev[x + 1],
+                ];
+                let nai = [i - 1, i - w - 1, i - w, i - w + 1];
+                // Which neighbours are edge pixels with a gradient within C2:
+                // cos(angle) > cos C2, squared to avoid square roots, computed
+                // without branches (noise makes these branches unpredictable).
+                let naf = na as f32 * c2;
+                let mut mask = 0u32;
+                for k in 0..4 {
+                    let (bx, by) = (gxs[nai[k]] as i32, gys[nai[k]] as i32);
+                    let dot = ax * bx + ay * by;
+                    let dd = (dot as f32) * (dot as f32);
+                    let rhs = naf * (bx * bx + by * by) as f32;
+                    let ok =
+                        (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
+                    mask |= ((ok & (nal[k] != NONE)) as u32) << k;
+                }
+                let mut lab = NONE;
+                if mask != 0 {
+                    lab = find(&mut self.parent, nal[mask.trailing_zeros() as usize]);
+                    let mut rest = mask & (mask - 1);
+                    while rest != 0 {
+                        let nl = nal[rest.trailing_zeros() as usize];
+                        if nl != lab {
+                            lab = union(&mut self.parent, lab, nl);
+                        }
+                        rest &= rest - 1;
+                    }
+                }
+                if lab == NONE {
+                    lab = self.parent.len() as u32;
+                    self.parent.push(lab);
+                }
+                self.cur[x] = lab;
+                self.edge.push((i as u32, lab));
+            }
+        }
+    }
+
+    /// Moments per region, C3/C4, principal-axis fit, extents, C5.
+    fn fit(&mut self, w: usize, p: &LineParams) -> Vec<ImageLine> {
+        // Label every edge pixel with its root, which is the label of the
+        // region's first pixel in raster order (unions keep the smaller root),
+        // and count the pixels of each region.
+        self.slot.clear();
+        self.slot.resize(self.parent.len(), 0);
+        for k in 0..self.edge.len() {
+            let root = find(&mut self.parent, self.edge[k].1);
+            self.edge[k].1 = root;
+            self.slot[root as usize] += 1;
+        }
+        // Only regions with enough pixels (C4) get moments: noise makes many
+        // tiny regions, and they cost nothing more. `slot` becomes root ->
+        // index into `regions`, in root (raster) order.
+        let min_pixels = p.pixels_min.max(2);
+        self.regions.clear();
+        for c in self.slot.iter_mut() {
+            if *c >= min_pixels {
+                *c = self.regions.len() as u32;
+                self.regions.push(Region::default());
+            } else {
+                *c = NONE;
+            }
+        }
+        for &(i, root) in &self.edge {
+            let s = self.slot[root as usize];
+            if s == NONE {
+                continue;
+            }
+            let (x, y) = ((i as usize % w) as u64, (i as usize / w) as u64);
+            let r = &mut self.regions[s as usize];
+            r.m00 += 1;
+            r.m10 += x;
+            r.m01 += y;
+            r.m11 += x * y;
+            r.m20 += x * x;
+            r.m02 += y * y;
+        }
+        // Candidates: regions passing C3; `slot` becomes root -> index into `fits`.
+        self.fits.clear();
+        for s in self.slot.iter_mut() {
+            if *s == NONE {
+                continue;
+            }
+            match fit_region(&self.regions[*s as usize], p) {
+                Some(f) => {
+                    *s = self.fits.len() as u32;
+                    self.fits.push(f);
+                }
+                None => *s = NONE,
+            }
+        }
+        for &(i, root) in &self.edge {
+            let s = self.slot[root as usize];
+            if s == NONE {
+                continue;
+            }
+            let f = &mut self.fits[s as usize];
+            let (x, y) = ((i as usize % w) as f64 + 0.5, (i as usize / w) as f64 + 0.5);
+            let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
+            f.tmin = f.tmin.min(t);
+            f.tmax = f.tmax.max(t);
+        }
+        let mut out = Vec::new();
+        for f in &self.fits {
+            // Half a pixel past the extreme pixel centres at each end.
+            let (t0, t1) = (f.tmin - 0.5, f.tmax + 0.5);
+            let length = t1 - t0;
+            if length.is_nan() || length < p.length_min_px {
+                continue;
+            }
+            let a = Pixel {
+                x: f.cx + t0 * f.ux,
+                y: f.cy + t0 * f.uy,
+            };
+            let b = Pixel {
+                x: f.cx + t1 * f.ux,
+                y: f.cy + t1 * f.uy,
+            };
+            // Line direction in the thesis's sense (y up) is (ux, -uy); its normal is +90 deg.
+            let phi = wrap_half_pi((-f.uy).atan2(f.ux) + std::f64::consts::FRAC_PI_2);
+            let orientation = p.orientation(phi);
+            let a_first = match orientation {
+                Orientation::Vertical => (a.y, a.x) <= (b.y, b.x),
+                _ => (a.x, a.y) <= (b.x, b.y),
+            };
+            let (p1, p2) = if a_first { (a, b) } else { (b, a) };
+            out.push(ImageLine {
+                p1,
+                p2,
+                phi,
+                rho: f.rho,
+                length_px: length,
+                pixels: f.pixels,
+                orientation,
+            });
+        }
+        out
+    }
+}
+
+/// C1 on squared integer magnitudes: `m2 > c1^2  <=>  m2 > floor(c1^2)`.
+fn c1_squared_floor(p: &LineParams) -> i32 {
+    let c1 = p.gradient_magnitude_min.max(0.0);
+    (c1 * c1).floor().min(i32::MAX as f64) as i32
+}
+
+/// C4 and C3 on a region's moments; the centroid (pixel centres) and the
+/// major-axis direction (image axes, y down).
+fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
+    if r.m00 < p.pixels_min as u64 || r.m00 < 2 {
+        return None;
+    }
+    // Central moments from exact integers: n^2 mu_pq = n m_pq - m_p0 m_0q.
+    let n = r.m00 as i128;
+    let (m10, m01) = (r.m10 as i128, r.m01 as i128);
+    let n2 = (n * n) as f64;
+    let mu20 = (n * r.m20 as i128 - m10 * m10) as f64 / n2;
+    let mu02 = (n * r.m02 as i128 - m01 * m01) as f64 / n2;
+    let mu11 = (n * r.m11 as i128 - m10 * m01) as f64 / n2;
+    let half_tr = 0.5 * (mu20 + mu02);
+    let d = (0.25 * (mu20 - mu02).powi(2) + mu11 * mu11).sqrt();
+    let (l1, l2) = (half_tr + d, (half_tr - d).max(0.0));
+    if l1.is_nan() || l1 <= 0.0 {
+        return None;
+    }
+    // Equivalent ellipse semi-axes are 2 sqrt(lambda): their ratio is sqrt(l2 / l1).
+    let rho = (l2 / l1).sqrt();
+    if rho.is_nan() || rho > p.thickness_max {
+        return None;
+    }
+    let theta = 0.5 * (2.0 * mu11).atan2(mu20 - mu02);
+    let nf = r.m00 as f64;
+    Some(Fit {
+        cx: r.m10 as f64 / nf + 0.5,
+        cy: r.m01 as f64 / nf + 0.5,
+        ux: theta.cos(),
+        uy: theta.sin(),
+        rho,
+        pixels: r.m00.min(u32::MAX as u64) as u32,
+        tmin: f64::INFINITY,
+        tmax: f64::NEG_INFINITY,
+    })
+}
+
+/// Wrap an angle to (-pi/2, pi/2].
+fn wrap_half_pi(a: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let mut r = a.rem_euclid(pi);
+    if r > std::f64::consts::FRAC_PI_2 {
+        r -= pi;
+    }
+    r
+}
+
+fn find(parent: &mut [u32], mut a: u32) -> u32 {
+    while parent[a as usize] != a {
+        let up = parent[parent[a as usize] as usize];
+        parent[a as usize] = up;
+        a = up;
+    }
+    a
+}
+
+/// Join the sets of `a` and `b`; the smaller root survives (so a region's root is its first label).
+fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+    parent[hi as usize] = lo;
+    lo
+}
