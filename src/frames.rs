@@ -181,6 +181,13 @@ impl VisionFrame {
         self.origin_in_robot().inverse().compose(&r)
     }
 
+    /// The inverse of [`VisionFrame::robot_to_vision_local`]: a pose in the
+    /// vision frame's own axes (metres, radians from vision +x) in the robot's
+    /// global frame.
+    pub fn vision_local_to_robot(&self, local: Pose2) -> Pose2 {
+        self.origin_in_robot().compose(&local)
+    }
+
     /// Robot global pose (metres, radians) -> vision pose (world units, degrees).
     pub fn robot_to_vision(&self, r: Pose2) -> VisionPose {
         let m = self.units.metres();

@@ -8,8 +8,11 @@
 pub mod camera;
 pub mod config;
 pub mod detect;
+pub mod draw;
 pub mod frames;
 pub mod output;
+pub mod pipeline;
+pub mod report;
 pub mod thresholds;
 pub mod units;
 pub mod validate;

@@ -2,6 +2,7 @@
 //! subcommand lives in its own file and only calls the library.
 
 mod camera;
+mod detect;
 mod frames;
 mod lines;
 mod render;
@@ -42,6 +43,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Fit image lines (grey, Sobel, edge regions, moment fit) to 8-bit RGB images.
     Lines(lines::Args),
+    /// All stages on one frame: model view, image lines, matching, obstacles, range, size, avoidance.
+    Detect(detect::Args),
 }
 
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
@@ -59,6 +62,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Overlay(a) => view::run_overlay(a),
         Command::Render(a) => render::run(a),
         Command::Lines(a) => lines::run(a),
+        Command::Detect(a) => detect::run(a),
     };
     match result {
         Ok(code) => code,

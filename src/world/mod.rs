@@ -219,6 +219,68 @@ impl World {
     }
 }
 
+impl World {
+    /// The nearest wall or solid (anything reaching below `height_m`)
+    /// straight to the left and to the right of `body`, a pose in the vision
+    /// frame's own axes (metres, radians from the vision +x axis). Returned as
+    /// robot-frame lateral positions: left positive, right negative; `None`
+    /// on a side where nothing is hit (outside the building).
+    pub fn lateral_walls(
+        &self,
+        body: crate::frames::Pose2,
+        height_m: f64,
+    ) -> (Option<f64>, Option<f64>) {
+        let origin = [body.x, body.y];
+        let left = [-body.theta.sin(), body.theta.cos()];
+        let (mut best_left, mut best_right): (Option<f64>, Option<f64>) = (None, None);
+        for inst in &self.instances {
+            let ph = &self.polyhedra[inst.class];
+            let zs = ph.polygons.iter().map(|g| inst.position[2] + g.z);
+            let (lo, hi) = zs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+                (a.min(z), b.max(z))
+            });
+            // An enclosure's walls stand on its floor polygons; a solid blocks
+            // only if it is a prism that reaches down to the robot's height.
+            let blocks = if ph.obstacle {
+                lo <= height_m && hi > lo
+            } else {
+                true
+            };
+            if !blocks {
+                continue;
+            }
+            for g in ph.polygons.iter().filter(|g| g.role == Role::Floor) {
+                let n = g.vertices.len();
+                for i in 0..n {
+                    let a = inst.place(g.vertices[i], g.z);
+                    let b = inst.place(g.vertices[(i + 1) % n], g.z);
+                    if let Some(t) = ray_hit(origin, left, [a.x, a.y], [b.x, b.y]) {
+                        if t > 0.0 {
+                            best_left = Some(best_left.map_or(t, |v| v.min(t)));
+                        } else if t < 0.0 {
+                            best_right = Some(best_right.map_or(t, |v| v.max(t)));
+                        }
+                    }
+                }
+            }
+        }
+        (best_left, best_right)
+    }
+}
+
+/// Signed distance along the line `o + t d` (|d| = 1) to segment `a-b`, if the line crosses it.
+fn ray_hit(o: [f64; 2], d: [f64; 2], a: [f64; 2], b: [f64; 2]) -> Option<f64> {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let den = d[0] * e[1] - d[1] * e[0];
+    if den.abs() < 1e-12 {
+        return None; // parallel
+    }
+    let w = [a[0] - o[0], a[1] - o[1]];
+    let t = (w[0] * e[1] - w[1] * e[0]) / den;
+    let u = (w[0] * d[1] - w[1] * d[0]) / den;
+    (0.0..=1.0).contains(&u).then_some(t)
+}
+
 fn round6(v: f64) -> f64 {
     let r = (v * 1e6).round() / 1e6;
     if r == 0.0 { 0.0 } else { r }
@@ -314,5 +376,43 @@ fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
                     .collect(),
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::VisionPose;
+
+    fn spanagel() -> World {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/spanagel-5th.ron");
+        World::load(&path).unwrap().0
+    }
+
+    #[test]
+    fn hallway_walls_beside_the_centre_line() {
+        // On the centre line x = 49 in at y = 1000 in, looking down the hall
+        // (heading 0 = +y in the Spanagel vision frame), the robot's left is
+        // -x: the x = 0 wall, faced there by molding5 (y 975.2..1047.7, 0.2 in
+        // thick). Its right is the x = 98 wall, faced by molding24 (y
+        // 877.1..1079.1, 0.2 in thick). Both are 49 - 0.2 = 48.8 in away.
+        let w = spanagel();
+        let m = 0.0254;
+        let body = w.frame.vision_local(VisionPose {
+            x: 49.0,
+            y: 1000.0,
+            theta_deg: 0.0,
+        });
+        let (l, r) = w.lateral_walls(body, 0.8636);
+        assert!((l.unwrap() - 48.8 * m).abs() < 1e-9, "{l:?}");
+        assert!((r.unwrap() + 48.8 * m).abs() < 1e-9, "{r:?}");
+        // Turned to face the x = 0 wall from 30 in away: the hall runs left-right.
+        let facing = w.frame.vision_local(VisionPose {
+            x: 30.0,
+            y: 1000.0,
+            theta_deg: 90.0,
+        });
+        let (l, r) = w.lateral_walls(facing, 0.8636);
+        assert!(l.unwrap() > 1.0 && r.unwrap() < -1.0, "{l:?} {r:?}");
     }
 }

@@ -1,0 +1,120 @@
+//! `modelsight detect IMAGE`: every stage on one camera frame: model view,
+//! image lines, matching, obstacle isolation, range and size, avoidance.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use miette::{IntoDiagnostic, WrapErr};
+use modelsight::detect::IsolationMethod;
+use modelsight::pipeline::{Setup, run_frame};
+use modelsight::report::detection_overlay;
+use modelsight::vision::load_rgb;
+
+use super::shown;
+use super::view::{SceneArgs, load, write_png};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Camera frame (PNG or JPEG, 8-bit RGB, the camera's size).
+    pub image: PathBuf,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Obstacle isolation: the thesis's multi-object method, or its single-object one.
+    #[arg(long, value_enum, default_value_t = Method::Multi)]
+    pub method: Method,
+    /// Write the report (JSON).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write the overlay: model lines, surviving image lines, obstacle boxes with range and size (PNG).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Write per-stage wall-clock timings (JSON), kept apart so reports stay byte-identical.
+    #[arg(long)]
+    pub timings: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Method {
+    Multi,
+    Single,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+pub fn run(a: Args) -> miette::Result<ExitCode> {
+    let t0 = Instant::now();
+    let l = load(&a.scene)?;
+    let frame = load_rgb(&a.image, Some((l.camera.width, l.camera.height)))
+        .map_err(miette::Report::new)
+        .wrap_err_with(|| format!("cannot use {} as a frame", shown(&a.image)))?;
+    let load_ms = ms(t0);
+
+    let setup = Setup {
+        world: &l.world,
+        camera: &l.camera,
+        thresholds: &l.thresholds,
+        method: match a.method {
+            Method::Multi => IsolationMethod::MultiObject,
+            Method::Single => IsolationMethod::SingleObject,
+        },
+    };
+    let (report, mut timings) = run_frame(&setup, l.pose, &frame, &shown(&a.image))?;
+    timings.load_ms = load_ms;
+    timings.total_ms += load_ms;
+    let detections = &report.detections;
+
+    let summary: Vec<String> = detections
+        .obstacles
+        .iter()
+        .map(|o| {
+            format!(
+                "obstacle at {:.2} m: {:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",
+                o.range_m,
+                o.width_m,
+                o.height_m,
+                o.lateral_right_m,
+                o.lateral_left_m,
+                if o.beyond_trusted_range {
+                    " (beyond trusted range)"
+                } else {
+                    ""
+                }
+            )
+        })
+        .collect();
+    if let Some(p) = &a.output {
+        write_png(
+            p,
+            &detection_overlay(&frame, &report.model_lines, detections),
+        )?;
+    }
+    let message = &detections.avoidance.message;
+    let mml = &detections.avoidance.mml;
+    if let Some(p) = &a.json {
+        let text = serde_json::to_string_pretty(&report).into_diagnostic()?;
+        modelsight::output::write_atomic(p, format!("{text}\n").as_bytes())
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
+    }
+    if let Some(p) = &a.timings {
+        let text = serde_json::to_string_pretty(&timings).into_diagnostic()?;
+        modelsight::output::write_atomic(p, format!("{text}\n").as_bytes())
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
+    }
+    println!(
+        "{}: {} obstacle(s); {message}",
+        shown(&a.image),
+        summary.len()
+    );
+    for s in &summary {
+        println!("  {s}");
+    }
+    for m in mml {
+        println!("  {m}");
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,113 @@
+//! Reports: what one run of the pipeline found, as JSON and as an overlay
+//! image. Reports hold no wall-clock times, so the same inputs always give
+//! byte-identical files; timings travel separately ([`StageTimings`]).
+
+use image::{Rgb, RgbImage};
+use serde::Serialize;
+
+use crate::detect::Detections;
+use crate::draw;
+use crate::frames::Pose2;
+use crate::view::{ModelView, Pixel, ViewPose};
+
+/// The `detect` command's report for one image.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DetectReport {
+    /// The image as named on the command line.
+    pub image: String,
+    /// The pose as given.
+    pub pose: ViewPose,
+    /// The same pose in the robot's global frame (metres, degrees).
+    pub robot_pose: PoseDeg,
+    /// The model view: vertical and other model lines, and the horizon.
+    pub model_lines: ModelView,
+    /// `image_lines`: every fitted line (before matching) with its `fate`;
+    /// those with fate `kept` are the lines left after matching. Then the
+    /// obstacles and the avoidance decision.
+    #[serde(flatten)]
+    pub detections: Detections,
+}
+
+/// A configuration with its heading in degrees, for reports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseDeg {
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+impl From<Pose2> for PoseDeg {
+    fn from(p: Pose2) -> PoseDeg {
+        PoseDeg {
+            x: p.x,
+            y: p.y,
+            theta_deg: p.theta_deg(),
+        }
+    }
+}
+
+/// Wall-clock time of each stage, milliseconds (kept out of [`DetectReport`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StageTimings {
+    pub load_ms: f64,
+    pub model_view_ms: f64,
+    pub image_lines_ms: f64,
+    pub detect_ms: f64,
+    pub total_ms: f64,
+}
+
+const MODEL: Rgb<u8> = Rgb([255, 200, 0]);
+const KEPT: Rgb<u8> = Rgb([255, 40, 200]);
+const OBSTACLE: Rgb<u8> = Rgb([255, 40, 40]);
+const LABEL: Rgb<u8> = Rgb([255, 255, 255]);
+const HORIZON: Rgb<u8> = Rgb([0, 200, 255]);
+
+/// The frame dimmed to grey, with the model lines (amber), the horizon row
+/// (cyan, dashed), the image lines that survived matching (magenta) and each
+/// obstacle's box (red) labelled with its range and size (`4.07m 0.44x0.30`).
+pub fn detection_overlay(frame: &RgbImage, view: &ModelView, d: &Detections) -> RgbImage {
+    let mut out = RgbImage::from_fn(frame.width(), frame.height(), |x, y| {
+        let p = frame.get_pixel(x, y).0;
+        let v = ((p[0] as u32 * 299 + p[1] as u32 * 587 + p[2] as u32 * 114) / 1000 * 3 / 4) as u8;
+        Rgb([v, v, v])
+    });
+    for l in view.vertical.iter().chain(&view.horizontal) {
+        draw::segment(&mut out, l.p1, l.p2, MODEL);
+    }
+    let w = frame.width() as f64;
+    let mut x = 0.0;
+    while x < w {
+        let y = d.horizon_row;
+        draw::segment(
+            &mut out,
+            Pixel { x, y },
+            Pixel {
+                x: (x + 6.0).min(w),
+                y,
+            },
+            HORIZON,
+        );
+        x += 12.0;
+    }
+    for c in d.image_lines.iter().filter(|c| c.kept()) {
+        draw::segment(&mut out, c.line.p1, c.line.p2, KEPT);
+    }
+    for o in &d.obstacles {
+        draw::rectangle(&mut out, o.left, o.top, o.right, o.bottom, 2, OBSTACLE);
+        let label = format!("{:.2}m {:.2}x{:.2}", o.range_m, o.width_m, o.height_m);
+        let y = if o.top > 16.0 {
+            o.top - 14.0
+        } else {
+            o.bottom + 6.0
+        };
+        draw::text(
+            &mut out,
+            o.left.round() as i64,
+            y.round() as i64,
+            &label,
+            2,
+            LABEL,
+        );
+    }
+    out
+}
