@@ -155,3 +155,31 @@ fn raw_lines_lie_inside_the_image() {
         }
     }
 }
+
+#[test]
+fn horizon_is_the_end_walls_floor_line() {
+    let w = world();
+    let c = camera();
+    // 351.2 in before the end wall on the centre line, its floor line crosses
+    // the centre of the image at the row of the range formula.
+    let v = view(&w, 49.0, 2000.0, 0.0);
+    let row = c.row_from_range(351.2 * IN).unwrap_or(f64::NAN);
+    assert!(v.horizon_from_model);
+    assert!(
+        (v.horizon_row - row).abs() < 1e-6,
+        "horizon {} vs {row}",
+        v.horizon_row
+    );
+    // Facing the bare left wall from the centre line (the picture spans
+    // y 1000 +- 13 in and z 24..44 in of it): no model line at all, so the
+    // thesis's default row stands.
+    let t = thresholds().model_lines;
+    let v = view(&w, 49.0, 1000.0, 90.0);
+    assert!(
+        v.horizontal.is_empty() && v.vertical.is_empty(),
+        "{} lines",
+        v.horizontal.len() + v.vertical.len()
+    );
+    assert!(!v.horizon_from_model);
+    assert_eq!(v.horizon_row, t.horizon_default_row_px);
+}

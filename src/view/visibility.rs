@@ -193,6 +193,8 @@ pub fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
 
 /// Side of the square image tiles that bin the faces, pixels.
 const TILE_PX: f64 = 32.0;
+/// Faces whose bounding box covers more tiles than this are not binned.
+const BIG_TILES: usize = 12;
 
 /// The prepared faces of one view, binned by image tile so that an edge
 /// meets only the faces whose bounding boxes share a tile with it.
@@ -204,6 +206,9 @@ pub struct Occluders {
     cols: usize,
     rows: usize,
     bins: Vec<Vec<u32>>,
+    /// Faces spanning more than [`BIG_TILES`] tiles, tested once per edge
+    /// rather than met again in every tile, nearest first.
+    big: Vec<u32>,
     /// Per face, the last query that looked at it (dedupes faces met in several tiles).
     stamp: Vec<u32>,
     query: u32,
@@ -215,9 +220,14 @@ impl Occluders {
         let cols = ((view.width / TILE_PX).ceil() as usize).max(1);
         let rows = ((view.height / TILE_PX).ceil() as usize).max(1);
         let mut bins: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        let mut big: Vec<u32> = Vec::new();
         for (k, f) in faces.iter().enumerate() {
             let (c0, c1) = tile_span(f.bbox[0], f.bbox[2], cols);
             let (r0, r1) = tile_span(f.bbox[1], f.bbox[3], rows);
+            if (c1 - c0 + 1) * (r1 - r0 + 1) > BIG_TILES {
+                big.push(k as u32);
+                continue;
+            }
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     if let Some(b) = bins.get_mut(r * cols + c) {
@@ -226,6 +236,12 @@ impl Occluders {
                 }
             }
         }
+        // Nearest first, so that a query stops at the first face beyond its edge.
+        big.sort_by(|a, b| {
+            let za = faces.get(*a as usize).map_or(f64::INFINITY, |f| f.zmin);
+            let zb = faces.get(*b as usize).map_or(f64::INFINITY, |f| f.zmin);
+            za.total_cmp(&zb)
+        });
         let n = faces.len();
         let boxes = faces
             .iter()
@@ -237,6 +253,7 @@ impl Occluders {
             cols,
             rows,
             bins,
+            big,
             stamp: vec![0; n],
             query: 0,
         }
@@ -266,6 +283,25 @@ impl Occluders {
             self.query = 1;
         }
         let mut hidden: Vec<(f64, f64)> = Vec::new();
+        for &k in &self.big {
+            let k = k as usize;
+            let Some(bx) = self.boxes.get(k) else {
+                continue;
+            };
+            if bx[4] >= zmax {
+                break;
+            }
+            if bx[0] > ebox[2] || bx[2] < ebox[0] || bx[1] > ebox[3] || bx[3] < ebox[1] {
+                continue;
+            }
+            if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
+                // Wholly hidden by one face (a room's lines behind its wall): done.
+                if h.0 <= t0 && h.1 >= t1 {
+                    return Vec::new();
+                }
+                hidden.push(h);
+            }
+        }
         // Walk the tile rows the segment crosses, and in each the columns it spans there.
         let (r0, r1) = tile_span(ebox[1], ebox[3], self.rows);
         for r in r0..=r1 {
@@ -301,6 +337,9 @@ impl Occluders {
                         continue;
                     }
                     if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
+                        if h.0 <= t0 && h.1 >= t1 {
+                            return Vec::new();
+                        }
                         hidden.push(h);
                     }
                 }
