@@ -7,6 +7,7 @@ use modelsight::thresholds::Thresholds;
 use modelsight::view::scene::Scene;
 use modelsight::view::{ModelLine, ModelView, ViewPose, model_view, visible_lines};
 use modelsight::world::World;
+use modelsight::world::geometry::contains;
 
 const IN: f64 = 0.0254;
 
@@ -182,4 +183,29 @@ fn horizon_is_the_end_walls_floor_line() {
     );
     assert!(!v.horizon_from_model);
     assert_eq!(v.horizon_row, t.horizon_default_row_px);
+}
+
+#[test]
+fn spanagel_ceiling_cells_cover_its_floor() {
+    // The back-face culling of the hall's surfaces relies on it (see view::visibility).
+    let scene = Scene::build(&world());
+    assert_eq!(scene.spaces.len(), 1);
+    assert_eq!(scene.closed_spaces(), 1);
+    // Every point of the floor (sampled every 2 in, off the grid of the
+    // model's coordinates) lies under some ceiling cell.
+    let s = &scene.spaces[0];
+    let mut holes = Vec::new();
+    for yi in (-10..2360).step_by(2) {
+        for xi in (-250..460).step_by(2) {
+            let p = [(xi as f64 + 0.37) * IN, (yi as f64 + 0.41) * IN];
+            if contains(&s.floor, p, 0.0) && !s.cells.iter().any(|(c, _)| contains(c, p, 0.0)) {
+                holes.push((xi, yi));
+            }
+        }
+    }
+    assert!(
+        holes.is_empty(),
+        "no ceiling over {:?}",
+        &holes[..holes.len().min(10)]
+    );
 }

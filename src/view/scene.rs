@@ -154,6 +154,21 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Whether an enclosure's free space is closed (its cells tile its floor).
+    pub fn closed_spaces(&self) -> usize {
+        self.faces
+            .iter()
+            .filter_map(|f| match f.front {
+                Some(Front {
+                    closed: Closed::FreeSpace(i),
+                    ..
+                }) => Some(i),
+                _ => None,
+            })
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+    }
+
     /// The free space a point stands in, if any (strictly between floor and ceiling).
     pub fn free_space_at(&self, p: &Point3<f64>) -> Option<usize> {
         let xy = [p.x, p.y];
@@ -418,15 +433,30 @@ impl Scene {
                 .iter()
                 .map(|c| c.1)
                 .fold(f64::NEG_INFINITY, f64::max);
-            let space = Closed::FreeSpace(self.spaces.len());
+            // The free space is closed when the cells cover the floor polygon;
+            // only then may its back faces be culled. Cells lie inside the
+            // floor, so a total cell area short of the floor's means a hole.
+            // (Overlapping cells could mask a hole; the Spanagel cells overlap
+            // by about 70 in^2 at the elevator jambs and leave none, which
+            // tests/view_geometry.rs checks by sampling.)
+            let cell_area: f64 = cell_pts.iter().map(|(p, _)| signed_area(p).abs()).sum();
+            let floor_area = signed_area(floor).abs();
+            let closed = cell_area >= floor_area * (1.0 - 1e-9);
+            let space = closed.then_some(Closed::FreeSpace(self.spaces.len()));
             self.spaces.push(FreeSpace {
                 floor: floor.clone(),
                 z: z_floor,
                 cells: cell_pts.iter().map(|(p, z)| (p.to_vec(), *z)).collect(),
             });
-            self.push_polygon(idx, SurfaceKind::Floor, floor, z_floor, Some((1.0, space)));
+            self.push_polygon(
+                idx,
+                SurfaceKind::Floor,
+                floor,
+                z_floor,
+                space.map(|s| (1.0, s)),
+            );
             for (pts, z) in &cell_pts {
-                self.push_polygon(idx, SurfaceKind::Ceiling, pts, *z, Some((-1.0, space)));
+                self.push_polygon(idx, SurfaceKind::Ceiling, pts, *z, space.map(|s| (-1.0, s)));
             }
             let cell_at = |p: [f64; 2], skip: Option<usize>| -> Option<f64> {
                 cell_pts
@@ -453,7 +483,7 @@ impl Scene {
                         z_floor
                     });
                     let into = [inside[0] - mid[0], inside[1] - mid[1]];
-                    self.push_wall(idx, a, b, z_floor, top, Some((into, space)));
+                    self.push_wall(idx, a, b, z_floor, top, space.map(|s| (into, s)));
                 }
             }
             // Steps between cells, built from the lower side only.
@@ -470,7 +500,7 @@ impl Scene {
                         {
                             // Free space lies under the higher ceiling.
                             let into = [outside[0] - mid[0], outside[1] - mid[1]];
-                            self.push_wall(idx, a, b, *z, other, Some((into, space)));
+                            self.push_wall(idx, a, b, *z, other, space.map(|s| (into, s)));
                         }
                     }
                 }

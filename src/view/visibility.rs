@@ -10,12 +10,27 @@
 //! a single interval found without dividing by any depth. The visible parts
 //! are the edge's clipped range minus the union of those intervals over all
 //! faces. Faces are first clipped to the near plane (what lies nearer than the
-//! near clip is not seen and hides nothing, as in the renderer) and culled by
-//! the view volume and by image bounding boxes.
+//! near clip is not seen and hides nothing, as in the renderer).
 //!
 //! Strict inequalities with a tolerance of [`EPS_M`] keep an edge on the
 //! boundary of a face (a wall's top edge, a jamb edge) visible against the
-//! faces it bounds. The result is exact to that tolerance, far below a pixel.
+//! faces it bounds; gaps narrower than `SEAM_T` between hidden intervals (the
+//! seams between faces sharing a side) are closed. The result is exact to
+//! micrometres, far below a pixel.
+//!
+//! Culling, none of which changes the result:
+//! - faces wholly outside the view volume, seen edge-on, or with every edge
+//!   of the scene on the optical centre's side of their plane (the floor);
+//! - back faces of solid prisms (a ray reaching behind one has already
+//!   entered the solid through a front face), and, when the camera stands in
+//!   an enclosure's free space, that enclosure's back faces (a ray leaving
+//!   the free space does so through a front face). This assumes the ceiling
+//!   cells cover the floor polygon, as in the thesis's models; a floor area
+//!   with no cell has walls but no ceiling over it;
+//! - per edge, faces whose image bounding box misses the edge's, or whose
+//!   nearest point is farther than the edge's farthest (small faces are found
+//!   through image tiles, big ones nearest first); and the search stops at
+//!   the first face that hides the whole edge.
 
 use nalgebra::Vector3;
 
