@@ -209,3 +209,49 @@ fn spanagel_ceiling_cells_cover_its_floor() {
         &holes[..holes.len().min(10)]
     );
 }
+
+#[test]
+fn culling_does_not_change_what_is_visible() {
+    use modelsight::view::project::CameraView;
+    use modelsight::view::visibility::{Culling, Occluders};
+    let w = world();
+    let c = camera();
+    let scene = Scene::build(&w);
+    let poses = [
+        (49.0, 100.0, 0.0),
+        (80.0, 600.0, 33.0),
+        (10.0, 1500.0, 75.0),
+        (90.0, 300.0, -80.0), // towards the elevator lobby
+        (49.0, 2200.0, 170.0),
+        (-100.0, 730.0, -90.0),  // inside room 510, towards its door
+        (-500.0, 1000.0, -90.0), // outside the building
+    ];
+    for (x, y, th) in poses {
+        let body = ViewPose::vision(x, y, th)
+            .body_in_world(&w)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let view = CameraView::new(&c, body);
+        let mut fast = Occluders::new(&scene, &view);
+        let mut full = Occluders::with_culling(
+            &scene,
+            &view,
+            Culling {
+                by_bounds: false,
+                back_faces: false,
+            },
+        );
+        for e in &scene.edges {
+            let (a, b) = (view.to_optical(&e.a), view.to_optical(&e.b));
+            let len = (b - a).norm();
+            let r1 = fast.visible_ranges(&view, &a, &b);
+            let r2 = full.visible_ranges(&view, &a, &b);
+            let total = |r: &[(f64, f64)]| r.iter().map(|(s, t)| t - s).sum::<f64>() * len;
+            // Equal to a micrometre of edge.
+            assert!(
+                (total(&r1) - total(&r2)).abs() < 1e-6,
+                "pose {x},{y},{th}: {:?} {r1:?} vs {r2:?}",
+                e.source
+            );
+        }
+    }
+}

@@ -57,8 +57,32 @@ pub struct PreparedFace {
     pub face: usize,
 }
 
+/// Which of the culls that do not change the result to apply (all, normally;
+/// tests switch them off to check that claim).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Culling {
+    /// Faces with every edge of the scene on the camera's side of their plane.
+    pub by_bounds: bool,
+    /// Back faces of solids and of the camera's closed free space.
+    pub back_faces: bool,
+}
+
+impl Default for Culling {
+    fn default() -> Culling {
+        Culling {
+            by_bounds: true,
+            back_faces: true,
+        }
+    }
+}
+
 /// Every face of `scene` that can hide something in this view.
 pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
+    prepare_faces_with(scene, view, Culling::default())
+}
+
+/// [`prepare_faces`] with a choice of culls.
+pub fn prepare_faces_with(scene: &Scene, view: &CameraView, culling: Culling) -> Vec<PreparedFace> {
     let frustum = view.frustum();
     let near = frustum[0];
     let mut out = Vec::new();
@@ -74,7 +98,7 @@ pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
         if side.abs() <= EPS_M {
             continue;
         }
-        if let Some((lo, hi)) = bounds {
+        if let Some((lo, hi)) = bounds.filter(|_| culling.by_bounds) {
             let sg = side.signum();
             let mut least = sg * f.offset;
             for k in 0..3 {
@@ -87,7 +111,7 @@ pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
         }
         // Back faces of a closed solid hide nothing its front faces do not;
         // nor do the back faces of the free space the camera stands in.
-        if let Some(front) = &f.front {
+        if let Some(front) = f.front.as_ref().filter(|_| culling.back_faces) {
             let culls = match front.closed {
                 Closed::Solid => true,
                 Closed::FreeSpace(space) => free == Some(space),
@@ -231,7 +255,11 @@ pub struct Occluders {
 
 impl Occluders {
     pub fn new(scene: &Scene, view: &CameraView) -> Occluders {
-        let faces = prepare_faces(scene, view);
+        Occluders::with_culling(scene, view, Culling::default())
+    }
+
+    pub fn with_culling(scene: &Scene, view: &CameraView, culling: Culling) -> Occluders {
+        let faces = prepare_faces_with(scene, view, culling);
         let cols = ((view.width / TILE_PX).ceil() as usize).max(1);
         let rows = ((view.height / TILE_PX).ceil() as usize).max(1);
         let mut bins: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
