@@ -254,3 +254,38 @@ fn view_writes_png_and_json_and_render_is_reproducible() {
         .failure()
         .stderr(predicates::str::contains("10 x 10"));
 }
+
+/// Golden image, looked at by a person: the hall from (49, 100) looking down
+/// it (door jambs, headers, lights, the elevator lobby and its bulletin board
+/// on the right, the end wall in the distance).
+#[test]
+fn view_matches_the_golden_image() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let png = dir.path().join("view.png");
+    bin()
+        .args([
+            "view",
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "--pose",
+            "49,100,0",
+        ])
+        .arg("-o")
+        .arg(&png)
+        .assert()
+        .success();
+    let got = image::open(&png)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .to_rgb8();
+    let want = image::open("tests/data/golden/view-49-100-0.png")
+        .unwrap_or_else(|e| panic!("{e}"))
+        .to_rgb8();
+    let differ = got
+        .pixels()
+        .zip(want.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differ, 0, "{differ} pixels differ from the golden view");
+}
