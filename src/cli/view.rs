@@ -99,6 +99,12 @@ pub fn load_thresholds(path: Option<&Path>) -> miette::Result<Thresholds> {
 pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
     let (world, _) = World::load(&a.world)?;
     let (camera, _) = Camera::load(&a.camera)?;
+    if camera.distortion.is_some() {
+        eprintln!(
+            "warning: {}: the model view and renderer are pinhole-only; the lens distortion is ignored",
+            shown(&a.camera)
+        );
+    }
     let thresholds = load_thresholds(a.thresholds.as_deref())?;
     let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
         .map_err(|e| miette::miette!(code = "usage::pose", "{e}"))?;

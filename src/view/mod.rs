@@ -9,6 +9,8 @@
 //! filtering, merging and horizon) -> [`ModelView`].
 //! [`render`] shades the same surfaces into a synthetic camera frame.
 //!
+//! The camera is a pinhole: a camera file's lens distortion is not applied.
+//!
 //! Pixels: origin at the top-left corner of the image, x right, y down;
 //! pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`, so its centre is
 //! `(i + 0.5, j + 0.5)` and the image spans `[0, width] x [0, height]`.
