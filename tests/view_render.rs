@@ -289,3 +289,122 @@ fn view_matches_the_golden_image() {
         .count();
     assert_eq!(differ, 0, "{differ} pixels differ from the golden view");
 }
+
+/// Two independent hidden-surface methods agree: every visible model line
+/// (exact object-space removal) lies on surfaces the z-buffer sees, i.e. near
+/// each of its points the renderer finds nothing much nearer than the line.
+/// (`SHOW_BAD=1` prints the points that fail.)
+#[test]
+fn visible_lines_agree_with_the_z_buffer() {
+    use modelsight::view::visible_lines;
+    use nalgebra::Vector3;
+    let w = world();
+    let c = camera();
+    let scene = Scene::build(&w);
+    let r = c.robot_to_optical();
+    let cam = Vector3::new(c.forward_m, c.lateral_m, c.height_m);
+    for (x, y, th) in [
+        (49.0, 100.0, 0.0),
+        (80.0, 600.0, 33.0),
+        (20.0, 1400.0, -40.0),
+        (90.0, 300.0, -80.0),
+    ] {
+        let body = ViewPose::vision(x, y, th)
+            .body_in_world(&w)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let view = CameraView::new(&c, body);
+        let buf = rasterize(&scene, &view);
+        let (mut checked, mut bad) = (0usize, 0usize);
+        for l in visible_lines(&scene, &c, body)
+            .iter()
+            .filter(|l| l.length_px > 6.0)
+        {
+            let n = (l.length_px / 2.0) as usize;
+            for k in 1..n {
+                let s = k as f64 / n as f64;
+                let p = r * (l.p1_robot.coords + (l.p2_robot.coords - l.p1_robot.coords) * s - cam);
+                let (u, v) = (c.cx + c.fx * p.x / p.z, c.cy + c.fy * p.y / p.z);
+                // Skip points within 2 px of the line's ends (where an occluder begins).
+                let d1 = (u - l.p1.x).hypot(v - l.p1.y);
+                let d2 = (u - l.p2.x).hypot(v - l.p2.y);
+                if d1 < 2.0 || d2 < 2.0 || u < 2.0 || v < 2.0 || u > 644.0 || v > 484.0 {
+                    continue;
+                }
+                let (i, j) = (u as usize, v as usize);
+                let pw = view.centre + view.world_to_optical.transpose() * p;
+                // A neighbour sees something no nearer than the line, or a
+                // face whose plane holds the line's point (at a concave corner
+                // the adjoining wall, seen at a grazing angle, is nearer).
+                let mut ok = false;
+                for jj in j - 1..=j + 1 {
+                    for ii in i - 1..=i + 1 {
+                        let at = jj * buf.width + ii;
+                        let depth = buf.depth.get(at).copied().unwrap_or(f64::INFINITY);
+                        let on_plane = buf
+                            .face
+                            .get(at)
+                            .and_then(|&f| scene.faces.get(f as usize))
+                            .is_some_and(|f| (f.normal.dot(&pw.coords) + f.offset).abs() < 1e-3);
+                        ok |= depth >= p.z * (1.0 - 1e-3) || on_plane;
+                    }
+                }
+                checked += 1;
+                if !ok {
+                    bad += 1;
+                    if std::env::var_os("SHOW_BAD").is_some() {
+                        eprintln!(
+                            "bad {:?} {}/{} at ({u:.1},{v:.1}) z {:.4}",
+                            l.source.instance, l.source.polygon, l.source.vertex, p.z
+                        );
+                    }
+                }
+            }
+        }
+        assert!(checked > 500, "pose {x},{y},{th}: only {checked} samples");
+        assert!(
+            bad * 100 <= checked,
+            "pose {x},{y},{th}: {bad} of {checked} line points are behind a rendered surface"
+        );
+    }
+}
+
+#[test]
+fn render_survives_odd_poses() {
+    use modelsight::view::render::{Palette, Sensor, render};
+    let w = world();
+    // A small camera keeps the debug build quick: same optics scaled by 1/8.
+    let mut c = camera();
+    c.width = 81;
+    c.height = 61;
+    c.fx /= 8.0;
+    c.fy /= 8.0;
+    c.cx /= 8.0;
+    c.cy /= 8.0;
+    let palette =
+        Palette::load(Path::new("worlds/spanagel-palette.ron")).unwrap_or_else(|e| panic!("{e:?}"));
+    let scene = Scene::build(&w);
+    let cm = 1.0 / 2.54;
+    for (x, y, th) in [
+        (-500.0, 100.0, -90.0),
+        (98.0 - cm, 1000.0, -90.0),
+        (0.0, 1000.0, 0.0),
+        (49.0, 2351.2 - cm, 0.0),
+        (-3.55, 731.0, 90.0),
+    ] {
+        let body = ViewPose::vision(x, y, th)
+            .body_in_world(&w)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let img = render(
+            &scene,
+            &c,
+            body,
+            &palette,
+            &Sensor {
+                noise_sigma: 2.0,
+                blur_sigma_px: 1.0,
+                seed: 3,
+            },
+        );
+        assert_eq!((img.width(), img.height()), (81, 61));
+    }
+}
