@@ -238,3 +238,27 @@ fn robot_and_vision_frames_give_the_same_view() {
         assert!((a.p1.x - b.p1.x).abs() < 1e-6 && (a.p2.y - b.p2.y).abs() < 1e-6);
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+    /// Any pose, in the building or not: lines inside the image, at least the
+    /// minimum length, ends ordered as documented.
+    #[test]
+    fn any_pose_gives_well_formed_lines(x in -600.0f64..800.0, y in -500.0f64..2900.0, th in -360.0f64..360.0) {
+        let w = world();
+        let t = thresholds().model_lines;
+        let v = model_view(&w, &camera(), pose(x, y, th), &t).unwrap_or_else(|e| panic!("{e}"));
+        for l in lines(&v) {
+            for p in [l.p1, l.p2] {
+                proptest::prop_assert!(p.x >= -1e-6 && p.x <= 646.0 + 1e-6 && p.y >= -1e-6 && p.y <= 486.0 + 1e-6);
+            }
+            proptest::prop_assert!(l.length_px >= t.length_min_px);
+            if l.vertical {
+                proptest::prop_assert!(l.p1.y <= l.p2.y);
+            } else {
+                proptest::prop_assert!(l.p1.x <= l.p2.x);
+            }
+        }
+        proptest::prop_assert!(v.horizon_row >= t.horizon_default_row_px);
+    }
+}
