@@ -7,6 +7,7 @@ use modelsight::thresholds::Thresholds;
 use modelsight::view::scene::Scene;
 use modelsight::view::{ModelLine, ModelView, ViewPose, model_view, visible_lines};
 use modelsight::world::World;
+use modelsight::world::geometry::contains;
 
 const IN: f64 = 0.0254;
 
@@ -152,6 +153,105 @@ fn raw_lines_lie_inside_the_image() {
                     "{p:?}"
                 );
             }
+        }
+    }
+}
+
+#[test]
+fn horizon_is_the_end_walls_floor_line() {
+    let w = world();
+    let c = camera();
+    // 351.2 in before the end wall on the centre line, its floor line crosses
+    // the centre of the image at the row of the range formula.
+    let v = view(&w, 49.0, 2000.0, 0.0);
+    let row = c.row_from_range(351.2 * IN).unwrap_or(f64::NAN);
+    assert!(v.horizon_from_model);
+    assert!(
+        (v.horizon_row - row).abs() < 1e-6,
+        "horizon {} vs {row}",
+        v.horizon_row
+    );
+    // Facing the bare left wall from the centre line (the picture spans
+    // y 1000 +- 13 in and z 24..44 in of it): no model line at all, so the
+    // thesis's default row stands.
+    let t = thresholds().model_lines;
+    let v = view(&w, 49.0, 1000.0, 90.0);
+    assert!(
+        v.horizontal.is_empty() && v.vertical.is_empty(),
+        "{} lines",
+        v.horizontal.len() + v.vertical.len()
+    );
+    assert!(!v.horizon_from_model);
+    assert_eq!(v.horizon_row, t.horizon_default_row_px);
+}
+
+#[test]
+fn spanagel_ceiling_cells_cover_its_floor() {
+    // The back-face culling of the hall's surfaces relies on it (see view::visibility).
+    let scene = Scene::build(&world());
+    assert_eq!(scene.spaces.len(), 1);
+    assert_eq!(scene.closed_spaces(), 1);
+    // Every point of the floor (sampled every 2 in, off the grid of the
+    // model's coordinates) lies under some ceiling cell.
+    let s = &scene.spaces[0];
+    let mut holes = Vec::new();
+    for yi in (-10..2360).step_by(2) {
+        for xi in (-250..460).step_by(2) {
+            let p = [(xi as f64 + 0.37) * IN, (yi as f64 + 0.41) * IN];
+            if contains(&s.floor, p, 0.0) && !s.cells.iter().any(|(c, _)| contains(c, p, 0.0)) {
+                holes.push((xi, yi));
+            }
+        }
+    }
+    assert!(
+        holes.is_empty(),
+        "no ceiling over {:?}",
+        &holes[..holes.len().min(10)]
+    );
+}
+
+#[test]
+fn culling_does_not_change_what_is_visible() {
+    use modelsight::view::project::CameraView;
+    use modelsight::view::visibility::{Culling, Occluders};
+    let w = world();
+    let c = camera();
+    let scene = Scene::build(&w);
+    let poses = [
+        (49.0, 100.0, 0.0),
+        (80.0, 600.0, 33.0),
+        (10.0, 1500.0, 75.0),
+        (90.0, 300.0, -80.0), // towards the elevator lobby
+        (49.0, 2200.0, 170.0),
+        (-100.0, 730.0, -90.0),  // inside room 510, towards its door
+        (-500.0, 1000.0, -90.0), // outside the building
+    ];
+    for (x, y, th) in poses {
+        let body = ViewPose::vision(x, y, th)
+            .body_in_world(&w)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let view = CameraView::new(&c, body);
+        let mut fast = Occluders::new(&scene, &view);
+        let mut full = Occluders::with_culling(
+            &scene,
+            &view,
+            Culling {
+                by_bounds: false,
+                back_faces: false,
+            },
+        );
+        for e in &scene.edges {
+            let (a, b) = (view.to_optical(&e.a), view.to_optical(&e.b));
+            let len = (b - a).norm();
+            let r1 = fast.visible_ranges(&view, &a, &b);
+            let r2 = full.visible_ranges(&view, &a, &b);
+            let total = |r: &[(f64, f64)]| r.iter().map(|(s, t)| t - s).sum::<f64>() * len;
+            // Equal to a micrometre of edge.
+            assert!(
+                (total(&r1) - total(&r2)).abs() < 1e-6,
+                "pose {x},{y},{th}: {:?} {r1:?} vs {r2:?}",
+                e.source
+            );
         }
     }
 }

@@ -10,12 +10,27 @@
 //! a single interval found without dividing by any depth. The visible parts
 //! are the edge's clipped range minus the union of those intervals over all
 //! faces. Faces are first clipped to the near plane (what lies nearer than the
-//! near clip is not seen and hides nothing, as in the renderer) and culled by
-//! the view volume and by image bounding boxes.
+//! near clip is not seen and hides nothing, as in the renderer).
 //!
 //! Strict inequalities with a tolerance of [`EPS_M`] keep an edge on the
 //! boundary of a face (a wall's top edge, a jamb edge) visible against the
-//! faces it bounds. The result is exact to that tolerance, far below a pixel.
+//! faces it bounds; gaps narrower than `SEAM_T` between hidden intervals (the
+//! seams between faces sharing a side) are closed. The result is exact to
+//! micrometres, far below a pixel.
+//!
+//! Culling, none of which changes the result:
+//! - faces wholly outside the view volume, seen edge-on, or with every edge
+//!   of the scene on the optical centre's side of their plane (the floor);
+//! - back faces of solid prisms (a ray reaching behind one has already
+//!   entered the solid through a front face), and, when the camera stands in
+//!   an enclosure's free space, that enclosure's back faces (a ray leaving
+//!   the free space does so through a front face). This assumes the ceiling
+//!   cells cover the floor polygon, as in the thesis's models; a floor area
+//!   with no cell has walls but no ceiling over it;
+//! - per edge, faces whose image bounding box misses the edge's, or whose
+//!   nearest point is farther than the edge's farthest (small faces are found
+//!   through image tiles, big ones nearest first); and the search stops at
+//!   the first face that hides the whole edge.
 
 use nalgebra::Vector3;
 
@@ -42,8 +57,32 @@ pub struct PreparedFace {
     pub face: usize,
 }
 
+/// Which of the culls that do not change the result to apply (all, normally;
+/// tests switch them off to check that claim).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Culling {
+    /// Faces with every edge of the scene on the camera's side of their plane.
+    pub by_bounds: bool,
+    /// Back faces of solids and of the camera's closed free space.
+    pub back_faces: bool,
+}
+
+impl Default for Culling {
+    fn default() -> Culling {
+        Culling {
+            by_bounds: true,
+            back_faces: true,
+        }
+    }
+}
+
 /// Every face of `scene` that can hide something in this view.
 pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
+    prepare_faces_with(scene, view, Culling::default())
+}
+
+/// [`prepare_faces`] with a choice of culls.
+pub fn prepare_faces_with(scene: &Scene, view: &CameraView, culling: Culling) -> Vec<PreparedFace> {
     let frustum = view.frustum();
     let near = frustum[0];
     let mut out = Vec::new();
@@ -59,7 +98,7 @@ pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
         if side.abs() <= EPS_M {
             continue;
         }
-        if let Some((lo, hi)) = bounds {
+        if let Some((lo, hi)) = bounds.filter(|_| culling.by_bounds) {
             let sg = side.signum();
             let mut least = sg * f.offset;
             for k in 0..3 {
@@ -72,7 +111,7 @@ pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
         }
         // Back faces of a closed solid hide nothing its front faces do not;
         // nor do the back faces of the free space the camera stands in.
-        if let Some(front) = &f.front {
+        if let Some(front) = f.front.as_ref().filter(|_| culling.back_faces) {
             let culls = match front.closed {
                 Closed::Solid => true,
                 Closed::FreeSpace(space) => free == Some(space),
@@ -193,6 +232,8 @@ pub fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
 
 /// Side of the square image tiles that bin the faces, pixels.
 const TILE_PX: f64 = 32.0;
+/// Faces whose bounding box covers more tiles than this are not binned.
+const BIG_TILES: usize = 12;
 
 /// The prepared faces of one view, binned by image tile so that an edge
 /// meets only the faces whose bounding boxes share a tile with it.
@@ -204,6 +245,9 @@ pub struct Occluders {
     cols: usize,
     rows: usize,
     bins: Vec<Vec<u32>>,
+    /// Faces spanning more than [`BIG_TILES`] tiles, tested once per edge
+    /// rather than met again in every tile, nearest first.
+    big: Vec<u32>,
     /// Per face, the last query that looked at it (dedupes faces met in several tiles).
     stamp: Vec<u32>,
     query: u32,
@@ -211,13 +255,22 @@ pub struct Occluders {
 
 impl Occluders {
     pub fn new(scene: &Scene, view: &CameraView) -> Occluders {
-        let faces = prepare_faces(scene, view);
+        Occluders::with_culling(scene, view, Culling::default())
+    }
+
+    pub fn with_culling(scene: &Scene, view: &CameraView, culling: Culling) -> Occluders {
+        let faces = prepare_faces_with(scene, view, culling);
         let cols = ((view.width / TILE_PX).ceil() as usize).max(1);
         let rows = ((view.height / TILE_PX).ceil() as usize).max(1);
         let mut bins: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        let mut big: Vec<u32> = Vec::new();
         for (k, f) in faces.iter().enumerate() {
             let (c0, c1) = tile_span(f.bbox[0], f.bbox[2], cols);
             let (r0, r1) = tile_span(f.bbox[1], f.bbox[3], rows);
+            if (c1 - c0 + 1) * (r1 - r0 + 1) > BIG_TILES {
+                big.push(k as u32);
+                continue;
+            }
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     if let Some(b) = bins.get_mut(r * cols + c) {
@@ -226,6 +279,12 @@ impl Occluders {
                 }
             }
         }
+        // Nearest first, so that a query stops at the first face beyond its edge.
+        big.sort_by(|a, b| {
+            let za = faces.get(*a as usize).map_or(f64::INFINITY, |f| f.zmin);
+            let zb = faces.get(*b as usize).map_or(f64::INFINITY, |f| f.zmin);
+            za.total_cmp(&zb)
+        });
         let n = faces.len();
         let boxes = faces
             .iter()
@@ -237,6 +296,7 @@ impl Occluders {
             cols,
             rows,
             bins,
+            big,
             stamp: vec![0; n],
             query: 0,
         }
@@ -266,6 +326,25 @@ impl Occluders {
             self.query = 1;
         }
         let mut hidden: Vec<(f64, f64)> = Vec::new();
+        for &k in &self.big {
+            let k = k as usize;
+            let Some(bx) = self.boxes.get(k) else {
+                continue;
+            };
+            if bx[4] >= zmax {
+                break;
+            }
+            if bx[0] > ebox[2] || bx[2] < ebox[0] || bx[1] > ebox[3] || bx[3] < ebox[1] {
+                continue;
+            }
+            if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
+                // Wholly hidden by one face (a room's lines behind its wall): done.
+                if h.0 <= t0 && h.1 >= t1 {
+                    return Vec::new();
+                }
+                hidden.push(h);
+            }
+        }
         // Walk the tile rows the segment crosses, and in each the columns it spans there.
         let (r0, r1) = tile_span(ebox[1], ebox[3], self.rows);
         for r in r0..=r1 {
@@ -301,6 +380,9 @@ impl Occluders {
                         continue;
                     }
                     if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
+                        if h.0 <= t0 && h.1 >= t1 {
+                            return Vec::new();
+                        }
                         hidden.push(h);
                     }
                 }
