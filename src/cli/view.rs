@@ -8,15 +8,11 @@ use std::process::ExitCode;
 use image::Rgb;
 use miette::{IntoDiagnostic, WrapErr};
 use modelsight::camera::Camera;
-use modelsight::config::{Document, LoadError};
 use modelsight::thresholds::Thresholds;
 use modelsight::view::{ModelView, PoseFrame, ViewPose, draw, model_view};
 use modelsight::world::World;
 
 use super::shown;
-
-/// The Yamabico thresholds shipped with modelsight, used when `--thresholds` is not given.
-const DEFAULT_THRESHOLDS: &str = include_str!("../../cameras/yamabico-thresholds.ron");
 
 /// The world, camera and pose of one view.
 #[derive(Debug, clap::Args)]
@@ -76,24 +72,12 @@ pub struct Loaded {
     pub pose: ViewPose,
 }
 
+/// The thresholds file given, or the shipped Yamabico profile.
 pub fn load_thresholds(path: Option<&Path>) -> miette::Result<Thresholds> {
-    let doc = match path {
-        Some(p) => Document::read(p)?,
-        None => Document::from_text("<built-in yamabico thresholds>", DEFAULT_THRESHOLDS),
-    };
-    let t: Thresholds = doc.parse().map_err(|i| LoadError::Invalid {
-        file: doc.file.clone(),
-        diagnostics: doc.locate(vec![i]),
-    })?;
-    let issues = t.validate();
-    if issues.iter().any(|i| i.is_error()) {
-        return Err(LoadError::Invalid {
-            file: doc.file.clone(),
-            diagnostics: doc.locate(issues),
-        }
-        .into());
-    }
-    Ok(t)
+    Ok(match path {
+        Some(p) => Thresholds::load(p)?.0,
+        None => Thresholds::yamabico(),
+    })
 }
 
 pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
