@@ -48,6 +48,30 @@ fn frame(noise_half_range: u64) -> RgbImage {
     })
 }
 
+/// This process's user + system CPU time, seconds (Linux `/proc/self/stat`,
+/// clock ticks of 10 ms); `None` elsewhere. On a shared, loaded machine,
+/// wall time includes time spent descheduled; CPU time does not.
+fn cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = s.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let (u, k): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+    Some((u + k) / 100.0)
+}
+
+/// CPU time per call of `f`, over enough calls for 3 s of CPU.
+fn cpu_per_call(mut f: impl FnMut()) -> Option<f64> {
+    let start = cpu_seconds()?;
+    let mut n = 0u64;
+    while cpu_seconds()? - start < 3.0 {
+        for _ in 0..50 {
+            f();
+        }
+        n += 50;
+    }
+    Some((cpu_seconds()? - start) / n as f64)
+}
+
 fn thresholds() -> modelsight::thresholds::Thresholds {
     let text = include_str!("../cameras/yamabico-thresholds.ron");
     modelsight::config::ron_options()
@@ -58,8 +82,16 @@ fn thresholds() -> modelsight::thresholds::Thresholds {
 fn bench(c: &mut Criterion) {
     let p = LineParams::from_thresholds(&thresholds());
     let mut ex = LineExtractor::new();
+    // `MODELSIGHT_BENCH_FRAMES=dir` writes the frames as PNG, for
+    // `benches/lsd_compare.py` (OpenCV's LSD on the same frames).
+    let dump = std::env::var_os("MODELSIGHT_BENCH_FRAMES").map(std::path::PathBuf::from);
     for noise in [1, 4] {
         let img = frame(noise);
+        if let Some(d) = &dump {
+            let _ = std::fs::create_dir_all(d);
+            img.save(d.join(format!("noise{noise}.png")))
+                .expect("write a bench frame");
+        }
         let g = grey(&img);
         eprintln!(
             "synthetic frame, noise +-{noise}: {} lines",
@@ -69,6 +101,14 @@ fn bench(c: &mut Criterion) {
             &format!("image_lines_646x486_noise{noise} (grey + sobel + regions + fit)"),
             |b| b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p)),
         );
+        if let Some(t) = cpu_per_call(|| {
+            std::hint::black_box(ex.lines_rgb(std::hint::black_box(&img), &p));
+        }) {
+            eprintln!(
+                "cpu time per frame, image_lines noise +-{noise}: {:.3} ms",
+                t * 1e3
+            );
+        }
         c.bench_function(&format!("lines_from_grey_646x486_noise{noise}"), |b| {
             b.iter(|| ex.lines(std::hint::black_box(&g), &p))
         });
