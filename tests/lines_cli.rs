@@ -88,6 +88,45 @@ fn batch_reports_bad_images_and_continues() {
 }
 
 #[test]
+fn grey_gradient_and_edge_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let img = dir.path().join("f.png");
+    rectangle(100, 80).save(&img).unwrap();
+    let (g, gr, e) = (
+        dir.path().join("g.png"),
+        dir.path().join("gr.png"),
+        dir.path().join("e.png"),
+    );
+    Command::cargo_bin("modelsight")
+        .unwrap()
+        .arg("lines")
+        .arg(&img)
+        .arg("--grey")
+        .arg(&g)
+        .arg("--gradient")
+        .arg(&gr)
+        .arg("--edges")
+        .arg(&e)
+        .assert()
+        .success();
+    let g = image::open(&g).unwrap();
+    assert!(matches!(g, image::DynamicImage::ImageLuma8(_)));
+    // NTSC grey of (40, 50, 60): 0.299 * 40 + 0.587 * 50 + 0.114 * 60 = 48.2.
+    assert_eq!(g.to_luma8().get_pixel(2, 2).0[0], 48);
+    let gr = image::open(&gr).unwrap().into_luma16();
+    // The rectangle's left edge (x = 25) at mid height: a step of ~154 grey levels gives 4 x 154, x 16.
+    let step = (0.299 * 210.0 + 0.587 * 200.0 + 0.114 * 190.0 - 48.2f64).round();
+    assert!(
+        (gr.get_pixel(25, 40).0[0] as f64 - 16.0 * 4.0 * step).abs() <= 16.0 * 4.0,
+        "{}",
+        gr.get_pixel(25, 40).0[0]
+    );
+    let e = image::open(&e).unwrap().into_luma8();
+    assert_eq!(e.get_pixel(25, 40).0[0], 0);
+    assert_eq!(e.get_pixel(50, 40).0[0], 255);
+}
+
+#[test]
 fn identical_inputs_give_byte_identical_json() {
     let dir = tempfile::tempdir().unwrap();
     let img = dir.path().join("f.png");

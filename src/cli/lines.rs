@@ -5,7 +5,10 @@ use std::process::ExitCode;
 
 use miette::Diagnostic as _;
 use modelsight::thresholds::Thresholds;
-use modelsight::vision::{ImageLine, LineExtractor, LineParams, Orientation, load_rgb, overlay};
+use modelsight::vision::{
+    ImageLine, LineExtractor, LineParams, Orientation, edge_image, gradient, grey, load_rgb,
+    overlay,
+};
 use serde::Serialize;
 
 #[derive(Debug, clap::Args)]
@@ -23,6 +26,17 @@ pub struct Args {
     /// several images, each gets `<stem>-<image stem>.png` beside this path.
     #[arg(short = 'o', long = "overlay")]
     pub overlay: Option<PathBuf>,
+    /// Write the NTSC grey image (PNG), named like the overlay.
+    #[arg(long)]
+    pub grey: Option<PathBuf>,
+    /// Write the Sobel gradient magnitude (PNG, 16-bit grey, magnitude x 16,
+    /// saturating), named like the overlay.
+    #[arg(long)]
+    pub gradient: Option<PathBuf>,
+    /// Write the thesis's "gradient image" (PNG: black above C1, white
+    /// elsewhere), named like the overlay.
+    #[arg(long)]
+    pub edges: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -71,7 +85,10 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         None => Thresholds::yamabico(),
     };
     let params = LineParams::from_thresholds(&thresholds);
-    let overlay_paths = a.overlay.as_ref().map(|o| overlay_paths(o, &a.images));
+    let overlay_paths = a.overlay.as_ref().map(|o| output_paths(o, &a.images));
+    let grey_paths = a.grey.as_ref().map(|o| output_paths(o, &a.images));
+    let gradient_paths = a.gradient.as_ref().map(|o| output_paths(o, &a.images));
+    let edge_paths = a.edges.as_ref().map(|o| output_paths(o, &a.images));
     let mut ex = LineExtractor::new();
     let mut reports = Vec::new();
     let mut failed = 0usize;
@@ -113,8 +130,35 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                     counts.diagonal
                 );
                 if let Some(out) = overlay_paths.as_ref().and_then(|v| v.get(k)) {
-                    let png = encode_png(&overlay::lines_overlay(&img, &lines))?;
-                    write(out, &png)?;
+                    write(
+                        out,
+                        &encode_png(&overlay::lines_overlay(&img, &lines).into())?,
+                    )?;
+                }
+                let g = grey(&img);
+                if let Some(out) = grey_paths.as_ref().and_then(|v| v.get(k)) {
+                    write(out, &encode_png(&g.clone().into())?)?;
+                }
+                if gradient_paths.is_some() || edge_paths.is_some() {
+                    let gr = gradient(&g);
+                    if let Some(out) = gradient_paths.as_ref().and_then(|v| v.get(k)) {
+                        let px: Vec<u16> = gr
+                            .magnitude
+                            .iter()
+                            .map(|m| (m * 16.0).round().min(u16::MAX as f32) as u16)
+                            .collect();
+                        let img16 = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(
+                            gr.width, gr.height, px,
+                        )
+                        .ok_or_else(|| miette::miette!("internal: gradient image size"))?;
+                        write(out, &encode_png(&img16.into())?)?;
+                    }
+                    if let Some(out) = edge_paths.as_ref().and_then(|v| v.get(k)) {
+                        write(
+                            out,
+                            &encode_png(&edge_image(&gr, params.gradient_magnitude_min).into())?,
+                        )?;
+                    }
                 }
                 reports.push(ImageReport {
                     file,
@@ -146,7 +190,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
 
 /// One overlay path per image: the given path itself for a single image,
 /// else `<stem>-<image stem>.<ext>` (with `-<n>` added when stems repeat).
-fn overlay_paths(o: &Path, images: &[PathBuf]) -> Vec<PathBuf> {
+fn output_paths(o: &Path, images: &[PathBuf]) -> Vec<PathBuf> {
     if images.len() == 1 {
         return vec![o.to_path_buf()];
     }
@@ -178,7 +222,7 @@ fn overlay_paths(o: &Path, images: &[PathBuf]) -> Vec<PathBuf> {
         .collect()
 }
 
-fn encode_png(img: &image::RgbImage) -> miette::Result<Vec<u8>> {
+fn encode_png(img: &image::DynamicImage) -> miette::Result<Vec<u8>> {
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),
