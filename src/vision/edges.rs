@@ -37,6 +37,8 @@ pub struct LineExtractor {
     xs_prev: Vec<u32>,
     /// Edge pixels in raster order: (pixel index, provisional label).
     edge: Vec<(u32, u32)>,
+    /// Sum of the unit gradient directions of each label's pixels (meaningful at roots).
+    sums: Vec<Dir>,
     /// Root label -> index in `fits`.
     slot: Vec<u32>,
     /// Moments, indexed by root label.
@@ -238,9 +240,14 @@ impl LineExtractor {
     /// One raster pass: threshold by C1, union 8-neighbours whose gradients
     /// differ by less than C2. Fills `edge` and `parent`.
     fn label(&mut self, w: usize, h: usize, p: &LineParams) {
+        // Pairwise: cos of C2, squared tests as below. Region mean: within 2 C2.
         let c = p.direction_difference_max.cos();
-        let c2 = (c * c) as f32;
+        let cc = (c * c) as f32;
         let c_pos = c >= 0.0;
+        let c_mean = (2.0 * p.direction_difference_max)
+            .min(std::f64::consts::PI)
+            .cos() as f32;
+        self.sums.clear();
         self.parent.clear();
         self.edge.clear();
         self.prev.clear();
@@ -294,7 +301,7 @@ impl LineExtractor {
                 // Which neighbours are edge pixels with a gradient within C2:
                 // cos(angle) > cos C2, squared to avoid square roots, computed
                 // without branches (noise makes these branches unpredictable).
-                let naf = na as f32 * c2;
+                let naf = na as f32 * cc;
                 let mut mask = 0u32;
                 for k in 0..4 {
                     let (bx, by) = (gxs[nai[k]] as i32, gys[nai[k]] as i32);
@@ -305,21 +312,43 @@ impl LineExtractor {
                         (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
                     mask |= ((ok & (nal[k] != NONE)) as u32) << k;
                 }
+                // The pixel's unit gradient direction.
+                let norm = (na as f32).sqrt();
+                let u = Dir {
+                    x: ax as f32 / norm,
+                    y: ay as f32 / norm,
+                };
+                // Join the first similar neighbour's region if the region's mean
+                // direction is within 2 C2 of this pixel's; then merge the other
+                // similar neighbours' regions whose means are within 2 C2 of it.
                 let mut lab = NONE;
-                if mask != 0 {
-                    lab = find(&mut self.parent, nal[mask.trailing_zeros() as usize]);
-                    let mut rest = mask & (mask - 1);
-                    while rest != 0 {
-                        let nl = nal[rest.trailing_zeros() as usize];
-                        if nl != lab {
-                            lab = union(&mut self.parent, lab, nl);
+                while mask != 0 {
+                    let nl = nal[mask.trailing_zeros() as usize];
+                    mask &= mask - 1;
+                    let r = find(&mut self.parent, nl);
+                    if r == lab {
+                        continue;
+                    }
+                    let sr = self.sums[r as usize];
+                    if lab == NONE {
+                        if u.within(sr, c_mean) {
+                            self.sums[r as usize] = sr.add(u);
+                            lab = r;
                         }
-                        rest &= rest - 1;
+                    } else {
+                        let sl = self.sums[lab as usize];
+                        if sl.within(sr, c_mean) {
+                            let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
+                            self.parent[hi as usize] = lo;
+                            self.sums[lo as usize] = sl.add(sr);
+                            lab = lo;
+                        }
                     }
                 }
                 if lab == NONE {
                     lab = self.parent.len() as u32;
                     self.parent.push(lab);
+                    self.sums.push(u);
                 }
                 self.cur[x] = lab;
                 self.edge.push((i as u32, lab));
@@ -492,10 +521,28 @@ fn find(parent: &mut [u32], mut a: u32) -> u32 {
     a
 }
 
-/// Join the sets of `a` and `b`; the smaller root survives (so a region's root is its first label).
-fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-    parent[hi as usize] = lo;
-    lo
+/// A sum of unit gradient directions (a region's mean direction, unnormalised).
+#[derive(Debug, Clone, Copy)]
+struct Dir {
+    x: f32,
+    y: f32,
+}
+
+impl Dir {
+    #[inline]
+    fn add(self, o: Dir) -> Dir {
+        Dir {
+            x: self.x + o.x,
+            y: self.y + o.y,
+        }
+    }
+
+    /// Is the angle between the two directions less than the one whose cosine is `cos_max`?
+    /// (False when either is the zero vector: no direction.)
+    #[inline]
+    fn within(self, o: Dir, cos_max: f32) -> bool {
+        let dot = self.x * o.x + self.y * o.y;
+        let n = ((self.x * self.x + self.y * self.y) * (o.x * o.x + o.y * o.y)).sqrt();
+        n > 0.0 && dot > cos_max * n
+    }
 }

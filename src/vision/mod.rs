@@ -23,15 +23,21 @@
 //! - **C1**: a pixel is an edge pixel when its magnitude is strictly above
 //!   `gradient_magnitude_min` (the code compares squared magnitudes; so do we,
 //!   in exact integers).
-//! - **C2, regions**: two 8-connected edge pixels belong to one region when the
-//!   angle between their gradient vectors is less than C2; a region is a
-//!   connected component of that relation (union-find in one raster pass).
-//!   The comparison is done on the vectors (`cos angle > cos C2`), so the wrap
-//!   at +-pi needs no special case. Direction is taken **modulo 2 pi** (edge
-//!   polarity counts): the two sides of a thin bright stripe have opposite
-//!   gradients and become two thin lines, instead of one region that C3 would
-//!   reject. Pairwise chaining lets direction drift slowly along a curve; such
-//!   regions are thick for their length and C3 rejects them.
+//! - **C2, regions**: an edge pixel joins an 8-connected edge neighbour's
+//!   region when the angle between their gradient vectors is less than C2
+//!   (tested on the vectors, `cos angle > cos C2`, so the wrap at +-pi needs
+//!   no special case) *and* the region's mean direction (the sum of its
+//!   pixels' unit gradients, the thesis's `avg_phi` / `sum_phi` "dynamic
+//!   averaging phi") is within 2 C2 of the pixel's; two regions a pixel
+//!   touches merge when their means are within 2 C2. One raster pass,
+//!   union-find. Why both: the pairwise test alone lets direction drift, so
+//!   at an antialiased or blurred corner the side and top edges of a box chain
+//!   into one L-shaped region that C3 rejects; the mean test alone (within C2)
+//!   breaks staircase (aliased) slanted edges, whose Sobel direction wobbles
+//!   by more than C2 from step to step. The factor 2 is ours. Direction is
+//!   taken **modulo 2 pi** (edge polarity counts): the two sides of a thin
+//!   bright stripe have opposite gradients and become two thin lines, instead
+//!   of one region that C3 would reject.
 //! - **Moments**: m00, m10, m01, m11, m20, m02 over pixel centres, in exact
 //!   integers; central moments give the equivalent ellipse, whose axis ratio
 //!   `rho = sqrt(lambda_min / lambda_max)` is the thickness (C3: `rho <=

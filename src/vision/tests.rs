@@ -354,3 +354,113 @@ fn truncated_and_missing_files_are_clear_errors() {
         (64, 48)
     );
 }
+
+#[test]
+fn antialiased_edge_is_within_half_a_pixel() {
+    // Left edge at x = 100.3: pixel 100 is 70% covered. (The antialiased
+    // corners also turn the gradient smoothly from the side to the top edge:
+    // chaining neighbours pairwise alone let the three edges merge into one
+    // region that C3 rejected; the bound on the region's mean direction
+    // keeps them apart.) The region's moments
+    // count pixels (m00 is the number of pixels, as in the thesis), not
+    // gradient weight, so a partial pixel moves the line by whole-pixel steps
+    // of the region's shape: accuracy is half a pixel, not better.
+    for edge in [100.0, 100.3, 100.5, 100.8] {
+        let g = grey_image(646, 486, |x, y| {
+            let cover = (x as f64 + 1.0 - edge).clamp(0.0, 1.0);
+            if (100..300).contains(&y) && (x as f64) < 400.0 {
+                60.0 + 120.0 * cover
+            } else {
+                60.0
+            }
+        });
+        let lines = LineExtractor::new().lines(&g, &params());
+        let l = lines
+            .iter()
+            .find(|l| l.orientation == Orientation::Vertical && l.mid().x < 200.0)
+            .unwrap_or_else(|| panic!("edge {edge}: no left edge in {lines:#?}"));
+        assert!(
+            (l.mid().x - edge).abs() <= 0.5,
+            "edge {edge}: line at {}",
+            l.mid().x
+        );
+    }
+}
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+        /// Any rectangle of fair size and contrast gives exactly its four edges,
+        /// on the pixel boundaries.
+        #[test]
+        fn rectangles_give_their_edges(x0 in 25u32..300, y0 in 25u32..200, w in 25u32..300, h in 25u32..250, fg in 0u8..=255, bg in 0u8..=255) {
+            prop_assume!((fg as i32 - bg as i32).abs() >= 10);
+            let (x1, y1) = ((x0 + w).min(620), (y0 + h).min(460));
+            prop_assume!(x1 - x0 >= 25 && y1 - y0 >= 25);
+            let g = grey_image(646, 486, |x, y| if (x0..x1).contains(&x) && (y0..y1).contains(&y) { fg as f64 } else { bg as f64 });
+            let lines = LineExtractor::new().lines(&g, &params());
+            prop_assert_eq!(lines.len(), 4, "{:?}", lines);
+            for l in &lines {
+                match l.orientation {
+                    Orientation::Vertical => prop_assert!([x0, x1].iter().any(|&x| (l.mid().x - x as f64).abs() < 0.1), "{:?}", l),
+                    Orientation::Horizontal => prop_assert!([y0, y1].iter().any(|&y| (l.mid().y - y as f64).abs() < 0.1), "{:?}", l),
+                    Orientation::Diagonal => prop_assert!(false, "diagonal {:?}", l),
+                }
+            }
+        }
+
+        /// Arbitrary small images and parameters never panic, and every line
+        /// obeys C3-C5.
+        #[test]
+        fn arbitrary_images_never_panic(w in 0u32..40, h in 0u32..40, seed in any::<u64>(), c1 in 0.0f64..200.0, c2 in 1.0f64..180.0, c3 in 0.01f64..1.0, c4 in 2u32..50, c5 in 0.5f64..30.0) {
+            let mut n = Noise(seed | 1);
+            let g = grey_image(w, h, |_, _| 255.0 * n.next());
+            let p = LineParams { gradient_magnitude_min: c1, direction_difference_max: c2.to_radians(), thickness_max: c3, pixels_min: c4, length_min_px: c5, ..params() };
+            for l in LineExtractor::new().lines(&g, &p) {
+                prop_assert!(l.rho <= c3 && l.pixels >= c4 && l.length_px >= c5);
+                prop_assert!(l.p1.x.is_finite() && l.p2.y.is_finite());
+            }
+        }
+    }
+}
+#[test]
+fn aliased_slanted_edges_stay_whole() {
+    // Staircase (unantialiased) edges at several normal directions: the Sobel
+    // direction wobbles along the steps, yet each edge is one line with its phi.
+    for deg in [10.0f64, 30.0, 45.0, 60.0] {
+        let (phi, cx, cy) = (deg.to_radians(), 323.0, 243.0);
+        let g = grey_image(646, 486, |x, y| {
+            let (px, py) = (x as f64 + 0.5 - cx, -(y as f64 + 0.5 - cy));
+            let d = px * phi.cos() + py * phi.sin();
+            if d > 0.0 && px.abs() < 150.0 && py.abs() < 150.0 {
+                170.0
+            } else {
+                70.0
+            }
+        });
+        let lines = LineExtractor::new().lines(&g, &params());
+        let diag: Vec<&ImageLine> = lines
+            .iter()
+            .filter(|l| l.orientation == Orientation::Diagonal)
+            .collect();
+        assert_eq!(diag.len(), 1, "{deg} deg: {diag:?}");
+        // Its length within the 300 px square: 300 / cos(deg) up to the diagonal 424.
+        let expect = (300.0 / phi.cos())
+            .min(300.0 / phi.sin())
+            .min(300.0 * 2f64.sqrt());
+        assert!(
+            (diag[0].length_px - expect).abs() < 4.0,
+            "{deg} deg: length {} vs {expect}",
+            diag[0].length_px
+        );
+        assert!(
+            (diag[0].phi - phi).abs() < 0.3f64.to_radians(),
+            "{deg} deg: phi {}",
+            diag[0].phi.to_degrees()
+        );
+    }
+}
