@@ -63,19 +63,18 @@ fn grey_into(rgb: &[u8], out: &mut [u8]) {
     }
     let n = out.len().min(rgb.len() / 3);
     let (rgb, out) = (&rgb[..3 * n], &mut out[..n]);
-    // Blocks of 16 pixels: de-interleave, then a loop the compiler vectorises.
-    let mut oc = out.chunks_exact_mut(16);
-    let mut ic = rgb.chunks_exact(48);
+    // Two pixels per 64-bit multiply: each channel pair sits in two 32-bit
+    // lanes (the weighted sum stays below 2^24, so lanes never carry).
+    let mut oc = out.chunks_exact_mut(2);
+    let mut ic = rgb.chunks_exact(6);
     for (o, p) in oc.by_ref().zip(ic.by_ref()) {
-        let (mut r, mut g, mut b) = ([0u8; 16], [0u8; 16], [0u8; 16]);
-        for k in 0..16 {
-            r[k] = p[3 * k];
-            g[k] = p[3 * k + 1];
-            b[k] = p[3 * k + 2];
-        }
-        for k in 0..16 {
-            o[k] = y(r[k], g[k], b[k]);
-        }
+        let lane = |a: u8, b: u8| a as u64 | ((b as u64) << 32);
+        let v = lane(p[0], p[3]) * 19595
+            + lane(p[1], p[4]) * 38470
+            + lane(p[2], p[5]) * 7471
+            + (32768 | (32768 << 32));
+        o[0] = (v >> 16) as u8;
+        o[1] = (v >> 48) as u8;
     }
     for (o, p) in oc
         .into_remainder()

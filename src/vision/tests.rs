@@ -41,6 +41,30 @@ fn grey_uses_ntsc_weights() {
 }
 
 #[test]
+fn grey_matches_the_ntsc_formula_everywhere() {
+    // Odd width (a pixel left over after the two-pixel blocks), noisy colours.
+    let mut n = Noise(7);
+    let img = RgbImage::from_fn(37, 5, |_, _| {
+        Rgb([
+            (255.0 * n.next()) as u8,
+            (255.0 * n.next()) as u8,
+            (255.0 * n.next()) as u8,
+        ])
+    });
+    let g = grey(&img);
+    for (x, y, p) in img.enumerate_pixels() {
+        let [r, gr, b] = p.0.map(|c| c as f64);
+        let want = 0.299 * r + 0.587 * gr + 0.114 * b;
+        let got = g.get_pixel(x, y).0[0] as f64;
+        // Rounded to the nearest level (fixed-point weights are within 1e-5 of NTSC's).
+        assert!(
+            (got - want).abs() <= 0.5 + 0.01,
+            "({x}, {y}): {got} vs {want}"
+        );
+    }
+}
+
+#[test]
 fn sobel_of_a_step_is_four_times_the_step() {
     // Dark left half, bright right half: step of 10 between columns 4 and 5.
     let g = grey_image(10, 5, |x, _| if x >= 5 { 60.0 } else { 50.0 });
