@@ -37,7 +37,7 @@ pub struct LineExtractor {
     xs_prev: Vec<u32>,
     /// Edge pixels in raster order: (pixel index, provisional label).
     edge: Vec<(u32, u32)>,
-    /// Sum of the unit gradient directions of each label's pixels (meaningful at roots).
+    /// Sum of the gradient vectors of each label's pixels (meaningful at roots).
     sums: Vec<Dir>,
     /// Root label -> index in `fits`.
     slot: Vec<u32>,
@@ -245,7 +245,7 @@ impl LineExtractor {
         let c_pos = c >= 0.0;
         let c_mean = (2.0 * p.direction_difference_max)
             .min(std::f64::consts::PI)
-            .cos() as f32;
+            .cos();
         self.sums.clear();
         self.parent.clear();
         self.edge.clear();
@@ -311,11 +311,9 @@ impl LineExtractor {
                         (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
                     mask |= ((ok & (nal[k] != NONE)) as u32) << k;
                 }
-                // The pixel's unit gradient direction.
-                let norm = (na as f32).sqrt();
                 let u = Dir {
-                    x: ax as f32 / norm,
-                    y: ay as f32 / norm,
+                    x: ax as f64,
+                    y: ay as f64,
                 };
                 // Join the first similar neighbour's region if the region's mean
                 // direction is within 2 C2 of this pixel's; then merge the other
@@ -520,11 +518,12 @@ fn find(parent: &mut [u32], mut a: u32) -> u32 {
     a
 }
 
-/// A sum of unit gradient directions (a region's mean direction, unnormalised).
+/// A sum of gradient vectors: a region's mean direction, weighted by
+/// gradient magnitude (strong pixels count more than faint ones).
 #[derive(Debug, Clone, Copy)]
 struct Dir {
-    x: f32,
-    y: f32,
+    x: f64,
+    y: f64,
 }
 
 impl Dir {
@@ -536,12 +535,18 @@ impl Dir {
         }
     }
 
-    /// Is the angle between the two directions less than the one whose cosine is `cos_max`?
-    /// (False when either is the zero vector: no direction.)
+    /// Is the angle between the two directions less than the one whose cosine
+    /// is `c`? Squared to avoid a square root; false when either is zero.
     #[inline]
-    fn within(self, o: Dir, cos_max: f32) -> bool {
+    fn within(self, o: Dir, c: f64) -> bool {
         let dot = self.x * o.x + self.y * o.y;
-        let n = ((self.x * self.x + self.y * self.y) * (o.x * o.x + o.y * o.y)).sqrt();
-        n > 0.0 && dot > cos_max * n
+        let nn = (self.x * self.x + self.y * self.y) * (o.x * o.x + o.y * o.y);
+        let rhs = c * c * nn;
+        nn > 0.0
+            && if c >= 0.0 {
+                dot > 0.0 && dot * dot > rhs
+            } else {
+                dot >= 0.0 || dot * dot < rhs
+            }
     }
 }

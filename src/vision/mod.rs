@@ -26,9 +26,10 @@
 //! - **C2, regions**: an edge pixel joins an 8-connected edge neighbour's
 //!   region when the angle between their gradient vectors is less than C2
 //!   (tested on the vectors, `cos angle > cos C2`, so the wrap at +-pi needs
-//!   no special case) *and* the region's mean direction (the sum of its
-//!   pixels' unit gradients, the thesis's `avg_phi` / `sum_phi` "dynamic
-//!   averaging phi") is within 2 C2 of the pixel's; two regions a pixel
+//!   no special case) *and* the region's mean direction (the direction of
+//!   the sum of its pixels' gradient vectors, so weighted by magnitude; after
+//!   the thesis's `avg_phi` / `sum_phi` "dynamic averaging phi") is within
+//!   2 C2 of the pixel's; two regions a pixel
 //!   touches merge when their means are within 2 C2. One raster pass,
 //!   union-find. Why both: the pairwise test alone lets direction drift, so
 //!   at an antialiased or blurred corner the side and top edges of a box chain
