@@ -6,12 +6,17 @@ use std::time::Instant;
 
 use image::RgbImage;
 
+use serde::Serialize;
+
 use crate::camera::Camera;
+use crate::detect::refine::agreement;
 use crate::detect::{DetectParams, IsolationMethod, LateralLimits, detect};
-use crate::report::{DetectReport, StageTimings};
+use crate::frames::Pose2;
+use crate::report::{DetectReport, PoseDeg, StageTimings};
 use crate::thresholds::Thresholds;
-use crate::view::{ModelLine, ViewError, ViewPose, model_view};
-use crate::vision::{LineParams, image_lines};
+use crate::view::scene::Scene;
+use crate::view::{ModelLine, ModelView, PoseFrame, ViewError, ViewPose, view_scene};
+use crate::vision::{ImageLine, LineParams, image_lines};
 use crate::world::World;
 
 /// What stays fixed across frames of one run.
@@ -21,10 +26,128 @@ pub struct Setup<'a> {
     pub camera: &'a Camera,
     pub thresholds: &'a Thresholds,
     pub method: IsolationMethod,
+    /// Refine the given pose against the model lines before matching.
+    pub refine: bool,
+}
+
+/// What pose refinement found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Refinement {
+    /// The refined pose, in the frame the pose was given in.
+    pub pose: ViewPose,
+    /// The refined pose in the robot's global frame.
+    pub robot_pose: PoseDeg,
+    /// The correction in the robot's own frame: forward, left (metres), heading (degrees).
+    pub forward_m: f64,
+    pub lateral_m: f64,
+    pub theta_deg: f64,
+    /// Agreement (soft count of image lines on model lines) at the given pose and after.
+    pub agreement_given: f64,
+    pub agreement_refined: f64,
+}
+
+/// Search steps: heading (degrees), then position (metres), then a finer heading.
+const THETA_STEPS_DEG: [f64; 11] = [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
+const LATERAL_STEPS_M: [f64; 7] = [-0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03];
+const FORWARD_STEPS_M: [f64; 3] = [-0.02, 0.0, 0.02];
+const FINE_THETA_STEPS_DEG: [f64; 5] = [-0.04, -0.02, 0.0, 0.02, 0.04];
+/// Width of the agreement kernel, pixels.
+const AGREEMENT_SIGMA_PX: f64 = 1.5;
+
+/// Search poses near `given` (within 3 cm and 0.5 deg, the odometry error
+/// the thesis worries about) for the one whose model lines best explain
+/// `lines`: heading and lateral offset together, then forward offset, then
+/// a finer heading. A candidate must beat the incumbent strictly, so with no evidence
+/// the given pose stands. Deterministic: a fixed grid, fixed order.
+pub fn refine_pose(
+    s: &Setup<'_>,
+    scene: &Scene,
+    given: ViewPose,
+    lines: &[ImageLine],
+) -> Result<(ViewPose, ModelView, Refinement), ViewError> {
+    let body0 = given.body_in_world(s.world)?;
+    let score = |off: Pose2| -> Result<(f64, ModelView), ViewError> {
+        let pose = pose_in_frame(s.world, body0.compose(&off), given.frame);
+        let view = view_scene(scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
+        let model: Vec<ModelLine> = view
+            .vertical
+            .iter()
+            .chain(&view.horizontal)
+            .cloned()
+            .collect();
+        Ok((agreement(lines, &model, AGREEMENT_SIGMA_PX), view))
+    };
+    let (given_score, given_view) = score(Pose2::IDENTITY)?;
+    let mut best = (Pose2::IDENTITY, given_score, given_view);
+    let consider = |off: Pose2, best: &mut (Pose2, f64, ModelView)| -> Result<(), ViewError> {
+        if off == best.0 {
+            return Ok(());
+        }
+        let (sc, view) = score(off)?;
+        if sc > best.1 + 1e-9 {
+            *best = (off, sc, view);
+        }
+        Ok(())
+    };
+    // Lateral offset and heading both slide far lines sideways, so they are
+    // searched together; forward error shows only in horizontal lines.
+    for t in THETA_STEPS_DEG {
+        for l in LATERAL_STEPS_M {
+            consider(
+                Pose2 {
+                    x: 0.0,
+                    y: l,
+                    theta: t.to_radians(),
+                },
+                &mut best,
+            )?;
+        }
+    }
+    let (y, theta) = (best.0.y, best.0.theta);
+    for f in FORWARD_STEPS_M {
+        consider(Pose2 { x: f, y, theta }, &mut best)?;
+    }
+    let (x, y, theta) = (best.0.x, best.0.y, best.0.theta);
+    for t in FINE_THETA_STEPS_DEG {
+        consider(
+            Pose2 {
+                x,
+                y,
+                theta: theta + t.to_radians(),
+            },
+            &mut best,
+        )?;
+    }
+    let (off, refined_score, view) = best;
+    let body = body0.compose(&off);
+    let pose = pose_in_frame(s.world, body, given.frame);
+    let refinement = Refinement {
+        pose,
+        robot_pose: s.world.frame.vision_local_to_robot(body).into(),
+        forward_m: off.x,
+        lateral_m: off.y,
+        theta_deg: off.theta.to_degrees(),
+        agreement_given: given_score,
+        agreement_refined: refined_score,
+    };
+    Ok((pose, view, refinement))
+}
+
+/// A body pose (vision frame's own axes, metres) as a pose in `frame`.
+fn pose_in_frame(world: &World, body: Pose2, frame: PoseFrame) -> ViewPose {
+    let robot = world.frame.vision_local_to_robot(body);
+    match frame {
+        PoseFrame::Robot => ViewPose::robot(robot.x, robot.y, robot.theta_deg()),
+        PoseFrame::Vision => {
+            let v = world.frame.robot_to_vision(robot);
+            ViewPose::vision(v.x, v.y, v.theta_deg)
+        }
+    }
 }
 
 /// Run every stage on `frame` (already checked to be the camera's size)
-/// seen from `pose`. `image` names the frame in the report.
+/// seen from `pose` (refined first when `s.refine`). `image` names the frame
+/// in the report.
 pub fn run_frame(
     s: &Setup<'_>,
     pose: ViewPose,
@@ -32,12 +155,22 @@ pub fn run_frame(
     image: &str,
 ) -> Result<(DetectReport, StageTimings), ViewError> {
     let t0 = Instant::now();
-    let view = model_view(s.world, s.camera, pose, &s.thresholds.model_lines)?;
-    let model_view_ms = ms(t0);
+    let lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
+    let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();
-    let lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
-    let image_lines_ms = ms(t1);
+    let scene = Scene::build(s.world);
+    let (pose, view, refinement) = if s.refine {
+        let (p, v, r) = refine_pose(s, &scene, pose, &lines)?;
+        (p, v, Some(r))
+    } else {
+        (
+            pose,
+            view_scene(&scene, s.world, s.camera, pose, &s.thresholds.model_lines)?,
+            None,
+        )
+    };
+    let model_view_ms = ms(t1);
 
     let t2 = Instant::now();
     let body = pose.body_in_world(s.world)?;
@@ -73,6 +206,7 @@ pub fn run_frame(
         image: image.to_string(),
         pose,
         robot_pose: robot_pose.into(),
+        pose_refinement: refinement,
         model_lines: view,
         detections,
     };

@@ -102,6 +102,7 @@ fn run(f: &Fixture, scenario: &str, noise: f64) -> Outcome {
         camera: &f.camera,
         thresholds: &f.thresholds,
         method: IsolationMethod::MultiObject,
+        refine: true,
     };
     let (report, _) = run_frame(&setup, pose, &frame, scenario).unwrap();
     Outcome {
@@ -345,6 +346,7 @@ fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64
         camera: &f.camera,
         thresholds: &f.thresholds,
         method: IsolationMethod::MultiObject,
+        refine: true,
     };
     let given = ViewPose::vision(ROBOT.0 + err.0, ROBOT.1 + err.1, err.2);
     let (report, _) = run_frame(&setup, given, &frame, scenario).unwrap();
@@ -376,6 +378,18 @@ fn odometry_off_by_2_cm_and_0_3_deg_is_tolerated() {
         for scenario in ["centre-5m.ron", "empty.ron"] {
             let o = run_degraded(&f, scenario, None, err);
             check_found(&o, &format!("{scenario} with pose error {err:?}"));
+            // Refinement brings the pose back to the one the frame was rendered from.
+            let r = o.report.pose_refinement.as_ref().expect("refinement ran");
+            assert!(r.agreement_refined > r.agreement_given, "{r:?}");
+            let (dx, dy) = ((r.pose.x - ROBOT.0) * INCH, (r.pose.y - ROBOT.1) * INCH);
+            assert!(
+                dx.abs() < 0.01 && dy.abs() < 0.01,
+                "{scenario} {err:?}: refined {r:?}"
+            );
+            assert!(
+                r.pose.theta_deg.abs() < 0.1,
+                "{scenario} {err:?}: refined {r:?}"
+            );
         }
     }
 }

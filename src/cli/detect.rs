@@ -23,6 +23,9 @@ pub struct Args {
     /// Obstacle isolation: the thesis's multi-object method, or its single-object one.
     #[arg(long, value_enum, default_value_t = Method::Multi)]
     pub method: Method,
+    /// Use the pose as given, without refining it against the model lines first.
+    #[arg(long)]
+    pub no_refine: bool,
     /// Write the report (JSON).
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -60,6 +63,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             Method::Multi => IsolationMethod::MultiObject,
             Method::Single => IsolationMethod::SingleObject,
         },
+        refine: !a.no_refine,
     };
     let (report, mut timings) = run_frame(&setup, l.pose, &frame, &shown(&a.image))?;
     timings.load_ms = load_ms;

@@ -20,6 +20,7 @@ pub mod avoid;
 pub mod classify;
 pub mod isolate;
 pub mod measure;
+pub mod refine;
 
 use serde::Serialize;
 

@@ -15,10 +15,13 @@ use crate::view::{ModelView, Pixel, ViewPose};
 pub struct DetectReport {
     /// The image as named on the command line.
     pub image: String,
-    /// The pose as given.
+    /// The pose the model view was made from (the refined pose when
+    /// refinement ran; the given one is in `pose_refinement`).
     pub pose: ViewPose,
     /// The same pose in the robot's global frame (metres, degrees).
     pub robot_pose: PoseDeg,
+    /// What refining the given pose against the model lines found.
+    pub pose_refinement: Option<crate::pipeline::Refinement>,
     /// The model view: vertical and other model lines, and the horizon.
     pub model_lines: ModelView,
     /// `image_lines`: every fitted line (before matching) with its `fate`;

@@ -1,0 +1,62 @@
+//! The whole `detect` pipeline on one rendered 646 x 486 frame (issue 4
+//! goal: under 2 ms on one core without refinement).
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use modelsight::camera::Camera;
+use modelsight::detect::IsolationMethod;
+use modelsight::pipeline::{Setup, run_frame};
+use modelsight::thresholds::Thresholds;
+use modelsight::view::ViewPose;
+use modelsight::view::render::{ObstaclesFile, Palette, Sensor, render, scene_with_boxes};
+use modelsight::world::World;
+
+fn bench(c: &mut Criterion) {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let world = World::load(&repo.join("worlds/spanagel-5th.ron"))
+        .expect("world")
+        .0;
+    let camera = Camera::load(&repo.join("cameras/yamabico-jvc.ron"))
+        .expect("camera")
+        .0;
+    let thresholds = Thresholds::yamabico();
+    let palette = Palette::load(&repo.join("worlds/spanagel-palette.ron")).expect("palette");
+    let boxes =
+        ObstaclesFile::load(&repo.join("tests/data/scenarios/two-boxes.ron")).expect("boxes");
+    let pose = ViewPose::vision(49.0, 100.0, 0.0);
+    let body = pose.body_in_world(&world).expect("pose");
+    let frame = render(
+        &scene_with_boxes(&world, Some(&boxes)),
+        &camera,
+        body,
+        &palette,
+        &Sensor {
+            noise_sigma: 2.0,
+            blur_sigma_px: 0.0,
+            seed: 7,
+        },
+    );
+    for (name, refine) in [
+        ("detect/run_frame (no refinement)", false),
+        ("detect/run_frame (pose refinement)", true),
+    ] {
+        let setup = Setup {
+            world: &world,
+            camera: &camera,
+            thresholds: &thresholds,
+            method: IsolationMethod::MultiObject,
+            refine,
+        };
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                run_frame(&setup, black_box(pose), black_box(&frame), "frame")
+                    .map(|(r, _)| r.detections.obstacles.len())
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
