@@ -19,6 +19,27 @@ use crate::view::{ModelLine, ModelView, PoseFrame, ViewError, ViewPose, view_sce
 use crate::vision::{ImageLine, LineParams, image_lines};
 use crate::world::World;
 
+/// Why a frame could not go through the pipeline.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum PipelineError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    View(#[from] ViewError),
+    #[error("the pose ({x:.3}, {y:.3}) {units} is not on the floor of world `{world}`")]
+    #[diagnostic(
+        code(detect::pose_off_floor),
+        help(
+            "give the robot's pose in the world's vision frame (or use --frame robot for metres in the robot frame); `modelsight world info` shows the world's extent"
+        )
+    )]
+    OffTheFloor {
+        x: f64,
+        y: f64,
+        units: String,
+        world: String,
+    },
+}
+
 /// What stays fixed across frames of one run.
 #[derive(Debug, Clone, Copy)]
 pub struct Setup<'a> {
@@ -153,7 +174,25 @@ pub fn run_frame(
     pose: ViewPose,
     frame: &RgbImage,
     image: &str,
-) -> Result<(DetectReport, StageTimings), ViewError> {
+) -> Result<(DetectReport, StageTimings), PipelineError> {
+    let given = pose.body_in_world(s.world)?;
+    if !s.world.on_floor(given.x, given.y) {
+        let m = s.world.units.metres();
+        let (x, y) = match pose.frame {
+            PoseFrame::Vision => (given.x / m, given.y / m),
+            PoseFrame::Robot => (pose.x, pose.y),
+        };
+        let units = match pose.frame {
+            PoseFrame::Vision => s.world.units.name().to_string(),
+            PoseFrame::Robot => "m".to_string(),
+        };
+        return Err(PipelineError::OffTheFloor {
+            x,
+            y,
+            units,
+            world: s.world.name.clone(),
+        });
+    }
     let t0 = Instant::now();
     let lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
     let image_lines_ms = ms(t0);

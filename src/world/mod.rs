@@ -268,6 +268,32 @@ impl World {
     }
 }
 
+impl World {
+    /// Does the point `(x, y)` (vision frame's own axes, metres) stand on the
+    /// floor of some enclosure (a floor polygon of a non-obstacle polyhedron)?
+    pub fn on_floor(&self, x: f64, y: f64) -> bool {
+        self.instances.iter().any(|inst| {
+            let ph = &self.polyhedra[inst.class];
+            !ph.obstacle
+                && ph
+                    .polygons
+                    .iter()
+                    .filter(|g| g.role == Role::Floor)
+                    .any(|g| {
+                        let pts: Vec<[f64; 2]> = g
+                            .vertices
+                            .iter()
+                            .map(|v| {
+                                let p = inst.place(*v, g.z);
+                                [p.x, p.y]
+                            })
+                            .collect();
+                        geometry::contains(&pts, [x, y], 1e-9)
+                    })
+        })
+    }
+}
+
 /// Signed distance along the line `o + t d` (|d| = 1) to segment `a-b`, if the line crosses it.
 fn ray_hit(o: [f64; 2], d: [f64; 2], a: [f64; 2], b: [f64; 2]) -> Option<f64> {
     let e = [b[0] - a[0], b[1] - a[1]];
