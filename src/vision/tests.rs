@@ -236,6 +236,9 @@ fn thick_blob_is_rejected_by_c3() {
         }
     });
     let mut p = params();
+    // The ramp's gradient is 4 x 3 = 12 grey levels: below the shipped C1;
+    // this test is about C3, so let every ramp pixel be an edge pixel.
+    p.gradient_magnitude_min = 7.6;
     let thin = LineExtractor::new().lines(&g, &p);
     assert!(thin.iter().all(|l| l.rho <= p.thickness_max));
     assert!(
@@ -422,7 +425,9 @@ mod props {
         /// on the pixel boundaries.
         #[test]
         fn rectangles_give_their_edges(x0 in 25u32..300, y0 in 25u32..200, w in 25u32..300, h in 25u32..250, fg in 0u8..=255, bg in 0u8..=255) {
-            prop_assume!((fg as i32 - bg as i32).abs() >= 10);
+            // "Fair contrast": a step of s grey levels has Sobel magnitude 4 s,
+            // which must clear the shipped C1 (76) with room: s >= 25.
+            prop_assume!((fg as i32 - bg as i32).abs() >= 25);
             let (x1, y1) = ((x0 + w).min(620), (y0 + h).min(460));
             prop_assume!(x1 - x0 >= 25 && y1 - y0 >= 25);
             let g = grey_image(646, 486, |x, y| if (x0..x1).contains(&x) && (y0..y1).contains(&y) { fg as f64 } else { bg as f64 });
