@@ -483,7 +483,7 @@ pub fn urdf_path(camera_file: &Path, u: &UrdfMounting) -> PathBuf {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The thesis's camera: 646 x 486, f from a 30 deg horizontal view, 34 in high, 1.83 deg down.

@@ -129,8 +129,6 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
     }
 }
 
-/// The span of the document's first word (after any leading comments), where
-/// its kind should be named; the first character when there is no word.
 /// A report from a loader that locates its own findings.
 fn preloaded(doc: &Document, kind: Option<FileKind>, r: Result<String, LoadError>) -> FileReport {
     let (summary, mut diagnostics) = match r {
@@ -153,6 +151,8 @@ fn preloaded(doc: &Document, kind: Option<FileKind>, r: Result<String, LoadError
     }
 }
 
+/// The span of the document's first word (after any leading comments), where
+/// its kind should be named; the first character when there is no word.
 fn first_word(doc: &Document) -> (usize, usize) {
     let start = doc
         .index()

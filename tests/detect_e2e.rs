@@ -5,7 +5,8 @@
 //! = the box's size, lateral edges from its x extent, the avoidance shift
 //! from the thesis's chapter VI rules worked out here by hand.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::repo;
 
 use modelsight::camera::Camera;
 use modelsight::detect::{AvoidanceCase, Decision, IsolationMethod};
@@ -19,10 +20,6 @@ const INCH: f64 = 0.0254;
 /// The robot stands on the hall's centre line, looking down the hall (+y).
 const ROBOT: (f64, f64) = (49.0, 100.0);
 
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
 struct Fixture {
     world: World,
     camera: Camera,
@@ -32,12 +29,10 @@ struct Fixture {
 
 fn fixture() -> Fixture {
     Fixture {
-        world: World::load(&repo("worlds/spanagel-5th.ron")).unwrap().0,
-        camera: Camera::load(&repo("cameras/yamabico-jvc.ron")).unwrap().0,
-        thresholds: Thresholds::load(&repo("cameras/yamabico-thresholds.ron"))
-            .unwrap()
-            .0,
-        palette: Palette::load(&repo("worlds/spanagel-palette.ron")).unwrap(),
+        world: common::world(),
+        camera: common::camera(),
+        thresholds: common::thresholds(),
+        palette: common::palette(),
     }
 }
 

@@ -6,9 +6,7 @@ use std::path::Path;
 
 use image::{Rgb, RgbImage};
 use modelsight::camera::Camera;
-use modelsight::detect::{
-    Decision, DetectParams, IsolationMethod, detect, horizon_row, robot_height_row,
-};
+use modelsight::detect::{Decision, DetectParams, IsolationMethod, detect, robot_height_row};
 use modelsight::frames::Pose2;
 use modelsight::thresholds::Thresholds;
 use modelsight::vision::{LineParams, image_lines};
@@ -68,7 +66,8 @@ fn run(
         t.obstacles.robot_height_m,
         t.obstacles.max_trusted_range_m,
     );
-    let horizon = horizon_row(&[], (200.0, 400.0), rh);
+    // No model lines: the horizon defaults to the robot-height row.
+    let horizon = rh;
     let p = DetectParams {
         camera: c,
         thresholds: &t,

@@ -1,33 +1,14 @@
 //! Hidden-line behaviours around doors, and poses that must not break the view.
 
-use std::path::Path;
+mod common;
+use common::{camera, thresholds, world};
 
-use modelsight::camera::Camera;
-use modelsight::thresholds::Thresholds;
 use modelsight::view::scene::Scene;
 use modelsight::view::{ModelLine, ModelView, ViewPose, model_view, visible_lines};
 use modelsight::world::World;
 use nalgebra::Point3;
 
 const IN: f64 = 0.0254;
-
-fn world() -> World {
-    World::load(Path::new("worlds/spanagel-5th.ron"))
-        .map(|w| w.0)
-        .unwrap_or_else(|e| panic!("{e:?}"))
-}
-
-fn camera() -> Camera {
-    Camera::load(Path::new("cameras/yamabico-jvc.ron"))
-        .map(|c| c.0)
-        .unwrap_or_else(|e| panic!("{e:?}"))
-}
-
-fn thresholds() -> Thresholds {
-    let doc = modelsight::config::Document::read(Path::new("cameras/yamabico-thresholds.ron"))
-        .unwrap_or_else(|e| panic!("{e:?}"));
-    doc.parse().unwrap_or_else(|e| panic!("{e:?}"))
-}
 
 /// Spanagel vision pose in inches / degrees from +y.
 fn pose(x: f64, y: f64, th: f64) -> ViewPose {

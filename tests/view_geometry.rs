@@ -1,33 +1,14 @@
 //! Analytic checks of the model view against the pinhole formulas.
 
-use std::path::Path;
+mod common;
+use common::{camera, thresholds, world};
 
-use modelsight::camera::Camera;
-use modelsight::thresholds::Thresholds;
 use modelsight::view::scene::Scene;
 use modelsight::view::{ModelLine, ModelView, ViewPose, model_view, visible_lines};
 use modelsight::world::World;
 use modelsight::world::geometry::contains;
 
 const IN: f64 = 0.0254;
-
-fn world() -> World {
-    World::load(Path::new("worlds/spanagel-5th.ron"))
-        .map(|w| w.0)
-        .unwrap_or_else(|e| panic!("{e:?}"))
-}
-
-fn camera() -> Camera {
-    Camera::load(Path::new("cameras/yamabico-jvc.ron"))
-        .map(|c| c.0)
-        .unwrap_or_else(|e| panic!("{e:?}"))
-}
-
-fn thresholds() -> Thresholds {
-    let doc = modelsight::config::Document::read(Path::new("cameras/yamabico-thresholds.ron"))
-        .unwrap_or_else(|e| panic!("{e:?}"));
-    doc.parse().unwrap_or_else(|e| panic!("{e:?}"))
-}
 
 fn view(w: &World, x: f64, y: f64, th: f64) -> ModelView {
     model_view(

@@ -1,5 +1,7 @@
 //! The renderer's geometry against the pinhole formulas, and the CLI commands.
 
+mod common;
+use common::{camera, world};
 use std::path::Path;
 
 use assert_cmd::Command;
@@ -9,21 +11,8 @@ use modelsight::view::ViewPose;
 use modelsight::view::project::CameraView;
 use modelsight::view::render::{BoxObstacle, add_boxes, rasterize};
 use modelsight::view::scene::{Scene, SurfaceKind};
-use modelsight::world::World;
 
 const IN: f64 = 0.0254;
-
-fn world() -> World {
-    World::load(Path::new("worlds/spanagel-5th.ron"))
-        .map(|w| w.0)
-        .unwrap_or_else(|e| panic!("{e:?}"))
-}
-
-fn camera() -> Camera {
-    Camera::load(Path::new("cameras/yamabico-jvc.ron"))
-        .map(|c| c.0)
-        .unwrap_or_else(|e| panic!("{e:?}"))
-}
 
 /// Pixel of a point `fwd` ahead, `left` to the left and `up` above the camera
 /// (metres), for a camera tilted down by `t`: optical x' = -left,

@@ -59,20 +59,6 @@ impl ClassifiedLine {
     }
 }
 
-/// The floor-wall horizon row (top origin) from the model lines, as the
-/// thesis's `filter_model_lines` found it: the lowest (largest row) mean row
-/// of a non-vertical model line that overlaps the columns `band`, but never
-/// above `fallback_row`. The thesis used columns (200, 400) of 646 and row
-/// 250 from the bottom (236 from the top).
-pub fn horizon_row(model_lines: &[ModelLine], band: (f64, f64), fallback_row: f64) -> f64 {
-    model_lines
-        .iter()
-        .filter(|m| !m.vertical && m.p1.x.max(m.p2.x) > band.0 && m.p1.x.min(m.p2.x) < band.1)
-        .map(|m| 0.5 * (m.p1.y + m.p2.y))
-        .filter(|y| y.is_finite())
-        .fold(fallback_row, f64::max)
-}
-
 /// The image row (top origin) above which nothing can touch the robot: where
 /// a point at the robot's height appears at the farthest trusted range.
 /// Above that row, a point on any object closer than `max_range_m` is higher
@@ -287,26 +273,5 @@ mod tests {
         assert_eq!(c[0].fate, Fate::Kept);
         assert!(!c[0].obstacle);
         assert!(c[1].obstacle);
-    }
-
-    #[test]
-    fn horizon_is_the_lowest_central_model_line() {
-        let models = [
-            model(0.0, 260.0, 646.0, 262.0, false), // crosses the band: mean 261
-            model(250.0, 280.0, 350.0, 280.0, false), // crosses, lower: 280
-            model(10.0, 400.0, 150.0, 420.0, false), // outside the band
-            model(300.0, 100.0, 300.0, 450.0, true), // vertical: ignored
-        ];
-        assert_eq!(horizon_row(&models, (200.0, 400.0), 236.0), 280.0);
-        assert_eq!(horizon_row(&[], (200.0, 400.0), 236.0), 236.0);
-        // Never above the fallback row.
-        assert_eq!(
-            horizon_row(
-                &[model(0.0, 100.0, 646.0, 100.0, false)],
-                (200.0, 400.0),
-                236.0
-            ),
-            236.0
-        );
     }
 }

@@ -31,7 +31,7 @@ use crate::view::ModelLine;
 use crate::vision::ImageLine;
 
 pub use avoid::{Avoidance, AvoidanceCase, Decision, LateralLimits, ObstacleCase, avoid};
-pub use classify::{ClassifiedLine, Fate, classify, horizon_row, robot_height_row};
+pub use classify::{ClassifiedLine, Fate, classify, robot_height_row};
 pub use isolate::{IsolationMethod, PixelBox, isolate};
 pub use measure::{Obstacle, measure};
 
@@ -40,7 +40,8 @@ pub use measure::{Obstacle, measure};
 pub struct DetectParams<'a> {
     pub camera: &'a Camera,
     pub thresholds: &'a Thresholds,
-    /// The floor-wall horizon row (top origin), e.g. from [`horizon_row`].
+    /// The floor-wall horizon row (top origin), from the model view
+    /// ([`crate::view::ModelView::horizon_row`]).
     pub horizon_row: f64,
     pub method: IsolationMethod,
     /// The robot's pose in its global frame (metres, radians), for the new path.
@@ -104,30 +105,10 @@ pub fn detect(
 
 #[cfg(test)]
 pub(crate) mod testutil {
-    use crate::camera::Camera;
     use crate::view::{EdgeKind, LineSource, ModelLine, Pixel};
     use crate::vision::{ImageLine, Orientation};
 
-    /// The thesis's camera: 646 x 486, f = 323 / tan 15 deg, 34 in high, 1.83 deg down.
-    pub fn yamabico() -> Camera {
-        let f = 323.0 / 15f64.to_radians().tan();
-        Camera {
-            name: "yamabico".into(),
-            width: 646,
-            height: 486,
-            fx: f,
-            fy: f,
-            cx: 323.0,
-            cy: 243.0,
-            distortion: None,
-            height_m: 34.0 * 0.0254,
-            tilt_down: 1.83f64.to_radians(),
-            forward_m: 0.0,
-            lateral_m: 0.0,
-            near_m: 0.03,
-            far_m: 127.0,
-        }
-    }
+    pub use crate::camera::tests::yamabico;
 
     /// An image line from (x1, y1) to (x2, y2), orientation from its angle.
     pub fn line(x1: f64, y1: f64, x2: f64, y2: f64) -> ImageLine {

@@ -1,0 +1,40 @@
+//! The bundled data files, loaded for integration tests.
+#![allow(dead_code)] // each test crate uses its own subset
+
+use std::path::{Path, PathBuf};
+
+use modelsight::camera::Camera;
+use modelsight::thresholds::Thresholds;
+use modelsight::view::render::Palette;
+use modelsight::world::World;
+
+/// A path inside the repository.
+pub fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// `worlds/spanagel-5th.ron`.
+pub fn world() -> World {
+    World::load(&repo("worlds/spanagel-5th.ron"))
+        .map(|w| w.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+/// `cameras/yamabico-jvc.ron`.
+pub fn camera() -> Camera {
+    Camera::load(&repo("cameras/yamabico-jvc.ron"))
+        .map(|c| c.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+/// `cameras/yamabico-thresholds.ron`.
+pub fn thresholds() -> Thresholds {
+    Thresholds::load(&repo("cameras/yamabico-thresholds.ron"))
+        .map(|t| t.0)
+        .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+/// `worlds/spanagel-palette.ron`.
+pub fn palette() -> Palette {
+    Palette::load(&repo("worlds/spanagel-palette.ron")).unwrap_or_else(|e| panic!("{e:?}"))
+}
