@@ -11,6 +11,7 @@ use modelsight::pipeline::{Setup, run_frame};
 use modelsight::thresholds::Thresholds;
 use modelsight::view::ViewPose;
 use modelsight::view::render::{ObstaclesFile, Palette, Sensor, render, scene_with_boxes};
+use modelsight::view::scene::Scene;
 use modelsight::world::World;
 
 fn bench(c: &mut Criterion) {
@@ -38,12 +39,14 @@ fn bench(c: &mut Criterion) {
             seed: 7,
         },
     );
+    let scene = Scene::build(&world);
     for (name, refine) in [
         ("detect/run_frame (no refinement)", false),
         ("detect/run_frame (pose refinement)", true),
     ] {
         let setup = Setup {
             world: &world,
+            scene: &scene,
             camera: &camera,
             thresholds: &thresholds,
             method: IsolationMethod::MultiObject,

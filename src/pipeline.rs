@@ -44,6 +44,8 @@ pub enum PipelineError {
 #[derive(Debug, Clone, Copy)]
 pub struct Setup<'a> {
     pub world: &'a World,
+    /// The world's surfaces, built once per run (`Scene::build(world)`).
+    pub scene: &'a Scene,
     pub camera: &'a Camera,
     pub thresholds: &'a Thresholds,
     pub method: IsolationMethod,
@@ -82,14 +84,13 @@ const AGREEMENT_SIGMA_PX: f64 = 1.5;
 /// the given pose stands. Deterministic: a fixed grid, fixed order.
 pub fn refine_pose(
     s: &Setup<'_>,
-    scene: &Scene,
     given: ViewPose,
     lines: &[ImageLine],
 ) -> Result<(ViewPose, ModelView, Refinement), ViewError> {
     let body0 = given.body_in_world(s.world)?;
     let score = |off: Pose2| -> Result<(f64, ModelView), ViewError> {
         let pose = pose_in_frame(s.world, body0.compose(&off), given.frame);
-        let view = view_scene(scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
+        let view = view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
         let model: Vec<ModelLine> = view
             .vertical
             .iter()
@@ -198,14 +199,13 @@ pub fn run_frame(
     let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();
-    let scene = Scene::build(s.world);
     let (pose, view, refinement) = if s.refine {
-        let (p, v, r) = refine_pose(s, &scene, pose, &lines)?;
+        let (p, v, r) = refine_pose(s, pose, &lines)?;
         (p, v, Some(r))
     } else {
         (
             pose,
-            view_scene(&scene, s.world, s.camera, pose, &s.thresholds.model_lines)?,
+            view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?,
             None,
         )
     };

@@ -14,6 +14,7 @@ use modelsight::pipeline::{Setup, run_frame};
 use modelsight::thresholds::Thresholds;
 use modelsight::view::ViewPose;
 use modelsight::view::render::{ObstaclesFile, Palette, Sensor, render, scene_with_boxes};
+use modelsight::view::scene::Scene;
 use modelsight::world::World;
 
 const INCH: f64 = 0.0254;
@@ -22,14 +23,18 @@ const ROBOT: (f64, f64) = (49.0, 100.0);
 
 struct Fixture {
     world: World,
+    /// The model's own surfaces (no boxes): what the pipeline expects to see.
+    scene: Scene,
     camera: Camera,
     thresholds: Thresholds,
     palette: Palette,
 }
 
 fn fixture() -> Fixture {
+    let world = common::world();
     Fixture {
-        world: common::world(),
+        scene: Scene::build(&world),
+        world,
         camera: common::camera(),
         thresholds: common::thresholds(),
         palette: common::palette(),
@@ -78,11 +83,11 @@ struct Outcome {
 fn run(f: &Fixture, scenario: &str, noise: f64) -> Outcome {
     let obstacles =
         ObstaclesFile::load(&repo(&format!("tests/data/scenarios/{scenario}"))).unwrap();
-    let scene = scene_with_boxes(&f.world, Some(&obstacles));
+    let rendered = scene_with_boxes(&f.world, Some(&obstacles));
     let pose = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0);
     let body = pose.body_in_world(&f.world).unwrap();
     let frame = render(
-        &scene,
+        &rendered,
         &f.camera,
         body,
         &f.palette,
@@ -94,6 +99,7 @@ fn run(f: &Fixture, scenario: &str, noise: f64) -> Outcome {
     );
     let setup = Setup {
         world: &f.world,
+        scene: &f.scene,
         camera: &f.camera,
         thresholds: &f.thresholds,
         method: IsolationMethod::MultiObject,
@@ -315,11 +321,11 @@ fn the_same_frame_gives_a_byte_identical_report() {
 fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64, f64)) -> Outcome {
     let obstacles =
         ObstaclesFile::load(&repo(&format!("tests/data/scenarios/{scenario}"))).unwrap();
-    let scene = scene_with_boxes(&f.world, Some(&obstacles));
+    let rendered = scene_with_boxes(&f.world, Some(&obstacles));
     let truth_pose = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0);
     let body = truth_pose.body_in_world(&f.world).unwrap();
     let mut frame = render(
-        &scene,
+        &rendered,
         &f.camera,
         body,
         &f.palette,
@@ -338,6 +344,7 @@ fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64
     }
     let setup = Setup {
         world: &f.world,
+        scene: &f.scene,
         camera: &f.camera,
         thresholds: &f.thresholds,
         method: IsolationMethod::MultiObject,

@@ -9,6 +9,7 @@ use miette::{IntoDiagnostic, WrapErr};
 use modelsight::detect::IsolationMethod;
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::report::detection_overlay;
+use modelsight::view::scene::Scene;
 use modelsight::vision::load_rgb;
 
 use super::shown;
@@ -55,8 +56,10 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         .wrap_err_with(|| format!("cannot use {} as a frame", shown(&a.image)))?;
     let load_ms = ms(t0);
 
+    let scene = Scene::build(&l.world);
     let setup = Setup {
         world: &l.world,
+        scene: &scene,
         camera: &l.camera,
         thresholds: &l.thresholds,
         method: match a.method {
