@@ -362,9 +362,13 @@ fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64
 fn jpeg_quality_85_frames_still_give_every_box() {
     let f = fixture();
     for scenario in [
+        "empty.ron",
         "centre-5m.ron",
         "extends-left-7m.ron",
+        "extends-right-6m.ron",
+        "clear-left-4m.ron",
         "clear-right-9m.ron",
+        "two-boxes.ron",
         "three-boxes.ron",
     ] {
         let o = run_degraded(&f, scenario, Some(85), (0.0, 0.0, 0.0));
@@ -377,7 +381,7 @@ fn odometry_off_by_2_cm_and_0_3_deg_is_tolerated() {
     let f = fixture();
     let cm2 = 2.0 / 2.54; // inches
     for err in [(cm2, 0.0, 0.3), (-cm2, cm2, -0.3), (0.0, -cm2, 0.3)] {
-        for scenario in ["centre-5m.ron", "empty.ron"] {
+        for scenario in ["centre-5m.ron", "two-boxes.ron", "empty.ron"] {
             let o = run_degraded(&f, scenario, None, err);
             check_found(&o, &format!("{scenario} with pose error {err:?}"));
             // Refinement brings the pose back to the one the frame was rendered from.
