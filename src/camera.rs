@@ -293,8 +293,11 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
     (Some(cam), out)
 }
 
-/// Largest image side we accept (a 64k x 64k frame is already absurd for this work).
-const MAX_IMAGE_SIDE: u32 = 65_536;
+/// Largest image side we accept.
+const MAX_IMAGE_SIDE: u32 = 16_384;
+/// Largest frame we accept, pixels: the view and the renderer hold a few
+/// buffers of this size (64 Mpx, 100 times a Yamabico frame).
+const MAX_IMAGE_PIXELS: u64 = 64 << 20;
 
 /// Check a camera file's values.
 pub fn validate(f: &CameraFile) -> Vec<Issue> {
@@ -326,6 +329,23 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
                     )),
             );
         }
+    }
+    let pixels = f.image.width as u64 * f.image.height as u64;
+    if pixels > MAX_IMAGE_PIXELS
+        && f.image.width <= MAX_IMAGE_SIDE
+        && f.image.height <= MAX_IMAGE_SIDE
+    {
+        out.push(
+            Issue::error(
+                "camera::image_size",
+                format!(
+                    "a {} x {} image is {pixels} pixels",
+                    f.image.width, f.image.height
+                ),
+            )
+            .at("image", "too large")
+            .help(format!("frames are limited to {MAX_IMAGE_PIXELS} pixels")),
+        );
     }
     for (p, v) in [
         ("focal_length_px.fx", f.focal_length_px.fx),

@@ -56,3 +56,37 @@ proptest! {
         let _ = import_c(&damage(LEGACY, at, del, &ins), &ImportOptions::default());
     }
 }
+
+/// Absurd sizes get a clear error, not minutes of work or an allocation failure.
+#[test]
+fn absurd_sizes_are_refused() {
+    let n = 25_000;
+    let outline: Vec<String> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            format!("({:.6}, {:.6})", 100.0 * a.cos(), 100.0 * a.sin())
+        })
+        .collect();
+    let world = format!(
+        "World(name: \"big\", units: inch, vision_to_robot: (rotation_deg: 0.0, translation: (0.0, 0.0), heading_zero: plus_x),
+         polyhedra: [Prism(class: \"disc\", fixed: true, obstacle: true, outline: [{}], bottom: 0.0, top: 1.0)],
+         instances: [Instance(name: \"d\", class: \"disc\", position: (0.0, 0.0, 0.0))])",
+        outline.join(", ")
+    );
+    let r = validate_document(&Document::from_text("big.ron", world), Path::new("."));
+    assert_eq!(
+        r.diagnostics.iter().map(|d| d.code).collect::<Vec<_>>(),
+        ["world::too_many_vertices"]
+    );
+
+    let camera = CAMERA.replace(
+        "image: (width: 646, height: 486)",
+        "image: (width: 16000, height: 16000)",
+    );
+    assert_ne!(camera, CAMERA);
+    let r = validate_document(&Document::from_text("huge.ron", camera), Path::new("."));
+    assert_eq!(
+        r.diagnostics.iter().map(|d| d.code).collect::<Vec<_>>(),
+        ["camera::image_size"]
+    );
+}

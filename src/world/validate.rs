@@ -11,6 +11,9 @@ use crate::config::Issue;
 const SAME_POINT_INCH: f64 = 1e-6;
 /// A vertical edge whose ends differ by more than this in (x, y) is slanted.
 const VERTICAL_TOLERANCE_INCH: f64 = 0.01;
+/// Most vertices one polygon may have: the self-intersection check is
+/// quadratic, and no hand-edited floor plan comes near this.
+const MAX_POLYGON_VERTICES: usize = 20_000;
 /// Any coordinate larger than this many metres is surely a typo.
 const ABSURD_METRES: f64 = 1.0e6;
 
@@ -177,6 +180,17 @@ fn check_outline(
             )
             .at(vpath, format!("{} vertices", vs.len()))
             .help("add the missing corners, in order around the polygon"),
+        );
+        return false;
+    }
+    if vs.len() > MAX_POLYGON_VERTICES {
+        out.push(
+            Issue::error(
+                "world::too_many_vertices",
+                format!("{what} has {} vertices, more than the {MAX_POLYGON_VERTICES} a polygon may have", vs.len()),
+            )
+            .at(vpath, "absurdly many vertices")
+            .help("split it into several polygons; the Spanagel hall floor, the largest known, has 254"),
         );
         return false;
     }
