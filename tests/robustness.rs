@@ -85,8 +85,12 @@ fn absurd_sizes_are_refused() {
     );
     assert_ne!(camera, CAMERA);
     let r = validate_document(&Document::from_text("huge.ron", camera), Path::new("."));
-    assert_eq!(
-        r.diagnostics.iter().map(|d| d.code).collect::<Vec<_>>(),
-        ["camera::image_size"]
-    );
+    // (the optics block no longer matches the focal length at this width: a warning)
+    let errors: Vec<_> = r
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == modelsight::config::Severity::Error)
+        .map(|d| d.code)
+        .collect();
+    assert_eq!(errors, ["camera::image_size"]);
 }
