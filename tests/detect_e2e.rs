@@ -277,6 +277,20 @@ fn boxes_clear_of_the_path_need_no_change() {
 }
 
 #[test]
+fn boxes_at_the_ends_of_the_range_are_measured() {
+    let f = fixture();
+    let o = run(&f, "near-and-far.ron", 2.0);
+    check_found(&o, "near-and-far.ron");
+    // Both ranges lie within the 4 to 10 m the issue asks for.
+    let mut r: Vec<f64> = o.truths.iter().map(|t| t.range_m).collect();
+    r.sort_by(f64::total_cmp);
+    assert!(
+        (r[0] - 4.0).abs() < 1e-3 && (r[1] - 9.8).abs() < 1e-3,
+        "{r:?}"
+    );
+}
+
+#[test]
 fn two_boxes_one_shift_clears_both() {
     let f = fixture();
     let o = run(&f, "two-boxes.ron", 2.0);
@@ -370,6 +384,7 @@ fn jpeg_quality_85_frames_still_give_every_box() {
         "clear-right-9m.ron",
         "two-boxes.ron",
         "three-boxes.ron",
+        "near-and-far.ron",
     ] {
         let o = run_degraded(&f, scenario, Some(85), (0.0, 0.0, 0.0));
         check_found(&o, scenario);
