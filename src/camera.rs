@@ -183,10 +183,13 @@ impl Camera {
     /// (top origin): `r = h / tan(alpha + atan(rho / f))`, where `rho` is the
     /// row's distance below the principal point and `alpha` the tilt.
     /// `None` when the row is at or above the horizon (no floor there).
+    /// `None` also when the ray points at or past straight down (the formula
+    /// would turn negative there) or the row is non-finite.
     pub fn range_from_row(&self, row_top: f64) -> Option<f64> {
         let rho = row_top - self.cy;
         let beta = self.tilt_down + (rho / self.fy).atan();
-        (beta > 0.0 && beta.is_finite()).then(|| self.height_m / beta.tan())
+        let r = self.height_m / beta.tan();
+        (beta > 0.0 && beta < std::f64::consts::FRAC_PI_2 && r.is_finite() && r > 0.0).then_some(r)
     }
 
     /// The image row (top origin) at which the floor at `range_m` appears.
@@ -293,6 +296,9 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
     (Some(cam), out)
 }
 
+/// Widest field of view we accept across either image axis, degrees: a
+/// pinhole camera wider than this is a typo in the focal length.
+const MAX_FIELD_OF_VIEW_DEG: f64 = 170.0;
 /// Largest image side we accept.
 const MAX_IMAGE_SIDE: u32 = 16_384;
 /// Largest frame we accept, pixels: the view and the renderer hold a few
@@ -359,6 +365,19 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
                 )
                 .at(p, "not positive")
                 .help("focal lengths are positive, in pixels"),
+            );
+        }
+    }
+    for (p, fl, side) in [
+        ("focal_length_px.fx", f.focal_length_px.fx, f.image.width),
+        ("focal_length_px.fy", f.focal_length_px.fy, f.image.height),
+    ] {
+        let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
+        if fl > 0.0 && fl.is_finite() && side > 0 && fov > MAX_FIELD_OF_VIEW_DEG {
+            out.push(
+                Issue::error("camera::focal_length", format!("focal length {fl} px over {side} px is a {fov:.1} deg field of view"))
+                    .at(p, "far too short")
+                    .help(format!("a pinhole view wider than {MAX_FIELD_OF_VIEW_DEG} deg is surely a typo; the focal length is in pixels")),
             );
         }
     }
@@ -541,6 +560,34 @@ pub(crate) mod tests {
                 "row {row}: {r} m vs {metres} m"
             );
         }
+    }
+
+    #[test]
+    fn rays_at_or_past_straight_down_have_no_range() {
+        // A steep, wide camera: tilt 45 deg and fy = 100 px, so rows far below
+        // the centre look past the vertical, where tan turns negative.
+        let c = Camera {
+            tilt_down: 45f64.to_radians(),
+            fy: 100.0,
+            ..yamabico()
+        };
+        let straight_down = c.cy + c.fy * (45f64.to_radians()).tan();
+        assert!(c.range_from_row(straight_down - 1.0).unwrap() > 0.0);
+        assert!(c.range_from_row(straight_down + 1.0).is_none());
+        assert!(c.range_from_row(1e9).is_none() && c.range_from_row(f64::NAN).is_none());
+    }
+
+    #[test]
+    fn a_focal_length_wider_than_any_lens_is_an_error() {
+        let text = include_str!("../cameras/yamabico-jvc.ron")
+            .replace("fx: 1205.4, fy: 1205.4", "fx: 1e-9, fy: 1205.4");
+        let f: CameraFile = crate::config::ron_options().from_str(&text).unwrap();
+        let codes: Vec<_> = validate(&f)
+            .iter()
+            .filter(|i| i.is_error())
+            .map(|i| i.code)
+            .collect();
+        assert_eq!(codes, ["camera::focal_length"]);
     }
 
     #[test]

@@ -67,7 +67,31 @@ pub struct Refinement {
     /// Agreement (soft count of image lines on model lines) at the given pose and after.
     pub agreement_given: f64,
     pub agreement_refined: f64,
+    /// The vertical and horizontal image lines agreement can count.
+    pub lines_scored: usize,
 }
+
+impl Refinement {
+    /// Share of the scored image lines the model explains at the refined pose.
+    pub fn explained(&self) -> f64 {
+        if self.lines_scored == 0 {
+            1.0
+        } else {
+            self.agreement_refined / self.lines_scored as f64
+        }
+    }
+
+    /// Too few image lines lie on model lines for the pose to be believed:
+    /// the robot is probably not where it says (or the model is wrong).
+    pub fn pose_doubtful(&self) -> bool {
+        self.lines_scored >= DOUBT_MIN_LINES && self.explained() < DOUBT_EXPLAINED
+    }
+}
+
+/// [`Refinement::pose_doubtful`]: with at least this many scored lines ...
+const DOUBT_MIN_LINES: usize = 10;
+/// ... of which the model explains less than this share.
+const DOUBT_EXPLAINED: f64 = 0.25;
 
 /// Search steps: heading (degrees), then position (metres), then a finer heading.
 const THETA_STEPS_DEG: [f64; 11] = [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
@@ -151,6 +175,10 @@ pub fn refine_pose(
         theta_deg: off.theta.to_degrees(),
         agreement_given: given_score,
         agreement_refined: refined_score,
+        lines_scored: lines
+            .iter()
+            .filter(|l| l.orientation != crate::vision::Orientation::Diagonal)
+            .count(),
     };
     Ok((pose, view, refinement))
 }

@@ -78,3 +78,16 @@ fn a_pose_off_the_floor_is_refused() {
     detect(&frame, "NaN,100,0").code(2);
     detect(&frame, "49,100").code(2);
 }
+
+#[test]
+fn a_pose_the_frame_contradicts_gets_a_warning() {
+    let frame =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("runs/synthetic/hall-two-boxes.png");
+    // Turned 80 deg from where the frame was taken: the model explains almost nothing.
+    detect(&frame, "49,100,280")
+        .code(0)
+        .stderr(predicate::str::contains("warning: the model explains only"));
+    detect(&frame, "49,100,0")
+        .code(0)
+        .stderr(predicate::str::contains("warning").not());
+}

@@ -360,3 +360,16 @@ fn cli_frames_usage_errors_exit_2() {
         assert_eq!(code, 2, "{args:?}: {err}");
     }
 }
+
+#[test]
+fn results_that_overflow_are_errors_not_inf() {
+    assert_cmd::Command::cargo_bin("modelsight")
+        .unwrap()
+        .args(["frames", "compose", "1e308,1e308,0", "1e308,0,0"])
+        .assert()
+        .code(1)
+        .stdout(predicates::prelude::PredicateBooleanExt::not(
+            predicates::str::contains("inf"),
+        ))
+        .stderr(predicates::str::contains("not finite"));
+}

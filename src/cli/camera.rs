@@ -103,6 +103,11 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
                 ));
             }
             let (w, h) = cam.size_at_range(range_m, v[0], v[1]);
+            if !(w.is_finite() && h.is_finite()) {
+                return Err(miette::miette!(
+                    "the size ({w} x {h} m) is not finite: the input is too large"
+                ));
+            }
             if json {
                 println!(
                     "{}",

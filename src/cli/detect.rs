@@ -72,6 +72,17 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     timings.load_ms = load_ms;
     timings.total_ms += load_ms;
     let detections = &report.detections;
+    if let Some(r) = report
+        .pose_refinement
+        .as_ref()
+        .filter(|r| r.pose_doubtful())
+    {
+        eprintln!(
+            "warning: the model explains only {:.0}% of the {} image lines at the refined pose: is the pose right (and in the `--frame` given)?",
+            100.0 * r.explained(),
+            r.lines_scored
+        );
+    }
 
     let summary: Vec<String> = detections
         .obstacles

@@ -76,7 +76,13 @@ struct PoseOut<'a> {
     units: &'a str,
 }
 
-fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) {
+/// Print one pose; a result that overflowed to infinity is an error, not output.
+fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) -> Result<(), String> {
+    if !(x.is_finite() && y.is_finite() && theta_deg.is_finite()) {
+        return Err(format!(
+            "the result ({x}, {y}, {theta_deg}) is not finite: the input is too large"
+        ));
+    }
     let r = |v: f64| {
         let v = (v * 1e9).round() / 1e9;
         if v == 0.0 { 0.0 } else { v }
@@ -92,17 +98,25 @@ fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) {
     } else {
         println!("{:.6},{:.6},{:.6}", r(x), r(y), r(theta_deg));
     }
+    Ok(())
 }
 
 /// Feed each pose line (from args or stdin) to `f`; report bad lines and keep going.
-fn each_line(args: &[String], n: usize, mut f: impl FnMut(&[f64])) -> ExitCode {
+fn each_line(
+    args: &[String],
+    n: usize,
+    mut f: impl FnMut(&[f64]) -> Result<(), String>,
+) -> ExitCode {
     let mut bad = 0usize;
     let mut handle = |label: String, s: &str, first: bool| -> usize {
         match super::parse_numbers(s, n, "a pose") {
-            Ok(v) => {
-                f(&v);
-                0
-            }
+            Ok(v) => match f(&v) {
+                Ok(()) => 0,
+                Err(e) => {
+                    eprintln!("error: {label}: {e}");
+                    1
+                }
+            },
             // a header line such as `x,y,theta_deg` is skipped
             Err(_) if first && s.chars().any(|c| c.is_ascii_alphabetic()) => 0,
             Err(e) => {
@@ -172,7 +186,7 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
                     theta_deg: v[2],
                 });
                 let s = Units::M.convert(1.0, out.units);
-                print(out, r.x * s, r.y * s, r.theta_deg(), out.units);
+                print(out, r.x * s, r.y * s, r.theta_deg(), out.units)
             })
         }
         FramesCommand::RobotToVision { common, poses } => {
@@ -183,7 +197,7 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
                 let p = world
                     .frame
                     .robot_to_vision(Pose2::from_deg(v[0] * s, v[1] * s, v[2]));
-                print(out, p.x, p.y, p.theta_deg, world.units);
+                print(out, p.x, p.y, p.theta_deg, world.units)
             })
         }
         FramesCommand::Compose { out, poses } => {
@@ -195,12 +209,12 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             each_line(&poses, 6, |v| {
                 let q =
                     Pose2::from_deg(v[0], v[1], v[2]).compose(&Pose2::from_deg(v[3], v[4], v[5]));
-                print(&out, q.x, q.y, q.theta_deg(), out.units);
+                print(&out, q.x, q.y, q.theta_deg(), out.units)
             })
         }
         FramesCommand::Inverse { out, poses } => each_line(&poses, 3, |v| {
             let q = Pose2::from_deg(v[0], v[1], v[2]).inverse();
-            print(&out, q.x, q.y, q.theta_deg(), out.units);
+            print(&out, q.x, q.y, q.theta_deg(), out.units)
         }),
     })
 }

@@ -150,6 +150,9 @@ pub fn avoid(
         .filter(|&y| y.is_finite() && allowed(y))
         .min_by(|&a, &b| a.abs().total_cmp(&b.abs()).then(a.total_cmp(&b)));
     let (decision, shift_m) = match best {
+        // "If no object is detected, continue on the current path" (VI.B),
+        // even where the path runs closer than L to a wall.
+        _ if obstacles.is_empty() => (Decision::NoChange, Some(0.0)),
         None => (Decision::NoShiftExists, None),
         Some(y) => {
             if y == 0.0 {
@@ -346,5 +349,14 @@ mod tests {
         let a = avoid(&[], L, None, None);
         assert_eq!(a.decision, Decision::NoChange);
         assert!(a.cases.is_empty());
+        // Even running closer than L to a wall: with nothing detected the
+        // thesis continues on the current path (VI.B), and issues no MML.
+        let near_wall = LateralLimits {
+            left_m: 0.3,
+            right_m: -2.0,
+        };
+        let a = avoid(&[], L, Some(near_wall), None);
+        assert_eq!((a.decision, a.shift_m), (Decision::NoChange, Some(0.0)));
+        assert!(a.mml.is_empty());
     }
 }

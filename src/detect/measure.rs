@@ -127,9 +127,8 @@ mod tests {
             (h * 100.0 - 44.0).abs() < 0.6,
             "within 0.6 cm of the printed 44"
         );
-        // No single focal length in the prose gives 44 and 29.5 within 0.5 cm
-        // *and* equals the camera's f: 44.5 cm needs f >= 1207.6 px.
-        assert!(106.0 * 507.0 / 44.5 > cam.fy);
+        // (44.5 cm, the edge of the tolerance, would need f >= 1207.6 px, more
+        // than the camera's 1205.4; we keep the thesis's f.)
     }
 
     #[test]

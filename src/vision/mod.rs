@@ -172,10 +172,11 @@ pub fn image_lines(image: &image::RgbImage, params: &LineParams) -> Vec<ImageLin
     LineExtractor::new().lines_rgb(image, params)
 }
 
-/// Largest image side accepted from a file (matches the camera files' limit).
-pub const MAX_IMAGE_SIDE: u32 = 65_536;
-/// Largest decoded image accepted from a file, bytes.
-pub const MAX_IMAGE_BYTES: u64 = 1 << 30;
+/// Largest image side accepted from a file (the camera files' limit).
+pub const MAX_IMAGE_SIDE: u32 = 16_384;
+/// Largest decoded image accepted from a file, bytes: 64 Mpx of RGB, the
+/// camera files' pixel limit (the line finder holds a few buffers this size).
+pub const MAX_IMAGE_BYTES: u64 = 3 * (64 << 20);
 
 /// Why an image cannot enter the pipeline.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
