@@ -119,7 +119,16 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
             }
         },
     };
-    let mut diagnostics = doc.locate(issues);
+    report(doc, kind, doc.locate(issues), summary)
+}
+
+/// The report for `doc`, its diagnostics ordered errors first, then by place.
+fn report(
+    doc: &Document,
+    kind: Option<FileKind>,
+    mut diagnostics: Vec<Diagnostic>,
+    summary: Option<String>,
+) -> FileReport {
     diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
     FileReport {
         file: doc.file.clone(),
@@ -131,7 +140,7 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
 
 /// A report from a loader that locates its own findings.
 fn preloaded(doc: &Document, kind: Option<FileKind>, r: Result<String, LoadError>) -> FileReport {
-    let (summary, mut diagnostics) = match r {
+    let (summary, diagnostics) = match r {
         Ok(s) => (Some(s), Vec::new()),
         Err(LoadError::Invalid { diagnostics, .. }) => (None, diagnostics),
         Err(e) => (
@@ -142,13 +151,7 @@ fn preloaded(doc: &Document, kind: Option<FileKind>, r: Result<String, LoadError
             )],
         ),
     };
-    diagnostics.sort_by_key(|d| (d.severity, d.line, d.column));
-    FileReport {
-        file: doc.file.clone(),
-        kind,
-        diagnostics,
-        summary,
-    }
+    report(doc, kind, diagnostics, summary)
 }
 
 /// The span of the document's first word (after any leading comments), where

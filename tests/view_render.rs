@@ -131,21 +131,27 @@ fn bin() -> Command {
     Command::cargo_bin("modelsight").unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// `modelsight view` of the Spanagel hall from its centre line, 100 in in, looking down it.
+fn view_down_the_hall() -> Command {
+    let mut c = bin();
+    c.args([
+        "view",
+        "--world",
+        "worlds/spanagel-5th.ron",
+        "--camera",
+        "cameras/yamabico-jvc.ron",
+        "--pose",
+        "49,100,0",
+    ]);
+    c
+}
+
 #[test]
 fn view_writes_png_and_json_and_render_is_reproducible() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let png = dir.path().join("view.png");
     let json = dir.path().join("lines.json");
-    bin()
-        .args([
-            "view",
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "--pose",
-            "49,100,0",
-        ])
+    view_down_the_hall()
         .arg("-o")
         .arg(&png)
         .arg("--json")
@@ -251,20 +257,7 @@ fn view_writes_png_and_json_and_render_is_reproducible() {
 fn view_matches_the_golden_image() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let png = dir.path().join("view.png");
-    bin()
-        .args([
-            "view",
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "--pose",
-            "49,100,0",
-        ])
-        .arg("-o")
-        .arg(&png)
-        .assert()
-        .success();
+    view_down_the_hall().arg("-o").arg(&png).assert().success();
     let got = image::open(&png)
         .unwrap_or_else(|e| panic!("{e}"))
         .to_rgb8();
