@@ -192,6 +192,12 @@ impl Camera {
         (beta > 0.0 && beta < std::f64::consts::FRAC_PI_2 && r.is_finite() && r > 0.0).then_some(r)
     }
 
+    /// The camera's horizon row (top origin): where a level ray through the
+    /// optical centre appears, the limit of the floor at infinite range.
+    pub fn horizon_row(&self) -> f64 {
+        self.cy - self.fy * self.tilt_down.tan()
+    }
+
     /// The image row (top origin) at which the floor at `range_m` appears.
     pub fn row_from_range(&self, range_m: f64) -> Option<f64> {
         if !(range_m > 0.0 && range_m.is_finite()) {

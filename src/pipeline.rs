@@ -14,6 +14,7 @@ use crate::detect::{DetectParams, IsolationMethod, LateralLimits, detect};
 use crate::frames::Pose2;
 use crate::report::{DetectReport, PoseDeg, StageTimings};
 use crate::thresholds::Thresholds;
+use crate::view::floor::FloorRegion;
 use crate::view::scene::Scene;
 use crate::view::{ModelLine, ModelView, PoseFrame, ViewError, ViewPose, view_scene};
 use crate::vision::{ImageLine, LineParams, image_lines};
@@ -256,6 +257,7 @@ pub fn run_frame(
         .chain(&view.horizontal)
         .cloned()
         .collect();
+    let floor = floor_region(s, &view, body);
     let detections = detect(
         &lines,
         &model_lines,
@@ -263,6 +265,8 @@ pub fn run_frame(
             camera: s.camera,
             thresholds: s.thresholds,
             horizon_row: view.horizon_row,
+            floor: Some(&floor),
+            frame: Some(frame),
             method: s.method,
             robot_pose: Some(robot_pose),
             lateral_limits,
@@ -285,6 +289,26 @@ pub fn run_frame(
         total_ms: ms(t0),
     };
     Ok((report, timings))
+}
+
+/// The visible floor region of `view`, seen from `body` (the robot's pose in
+/// the vision frame's own axes, metres).
+pub fn floor_region(s: &Setup<'_>, view: &ModelView, body: Pose2) -> FloorRegion {
+    let cam = s.camera;
+    let bottom = cam.height as f64 - 0.5;
+    FloorRegion::from_view(view, cam.horizon_row(), |col| {
+        // Where no floor edge crosses a column, look at the floor point seen
+        // at its bottom pixel: on the world's floor, or behind a wall.
+        let Some(range) = cam.range_from_row(bottom) else {
+            return false;
+        };
+        let p = body.compose(&Pose2::new(
+            cam.forward_m + range,
+            cam.lateral_at_range(col, range),
+            0.0,
+        ));
+        s.world.on_floor(p.x, p.y)
+    })
 }
 
 fn ms(t: Instant) -> f64 {

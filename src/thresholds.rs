@@ -26,6 +26,11 @@ pub struct EdgeThresholds {
     /// C1: minimum Sobel gradient magnitude of an edge pixel, in grey levels
     /// (0..255 image, unnormalised 3x3 Sobel; a clean step of s levels gives 4 s).
     pub gradient_magnitude_min: f64,
+    /// Hysteresis (as in Canny): edge pixels above this weaker magnitude join
+    /// a region when it also holds a pixel above C1, so a soft edge (a box's
+    /// base on a glossy floor) stays whole where it dips under C1. At or above
+    /// C1: no hysteresis.
+    pub gradient_magnitude_low: f64,
     /// C2: largest gradient-direction difference between neighbouring pixels of one region, degrees.
     pub direction_difference_max_deg: f64,
     /// C3: largest thickness rho = minor / major axis of the region's equivalent ellipse.
@@ -90,6 +95,26 @@ pub struct ObstacleThresholds {
     pub side_separation_min_px: f64,
     /// Obstacles farther than this are reported but flagged untrusted, metres.
     pub max_trusted_range_m: f64,
+    /// Collinear vertical pieces join into one side when their columns differ
+    /// by at most this, pixels ...
+    pub side_join_column_px: f64,
+    /// ... and the gap between them is at most this share of the joined length.
+    pub side_join_gap_max: f64,
+    /// Two sides pair only if they share at least this share of the shorter one's rows.
+    pub side_overlap_min: f64,
+    /// Each side must come down to within this share of the box's height of its base.
+    pub side_reach: f64,
+    /// The colour profile between two sides leaves out this many columns next to each, pixels.
+    pub profile_inset_px: f64,
+    /// Rows averaged on each side of a candidate step in the profile.
+    pub profile_window_px: f64,
+    /// The weakest colour step (RGB distance of the row means) taken as a base or top, grey levels.
+    pub base_step_min: f64,
+    /// A base must lie at least this far below the model's visible floor
+    /// boundary (and a side reach at least this close to it), pixels.
+    pub floor_margin_px: f64,
+    /// Boxes sharing a side whose bases there differ by at most this are one object's faces, pixels.
+    pub face_merge_px: f64,
 }
 
 /// Avoidance (thesis VI).
@@ -137,11 +162,17 @@ impl Thresholds {
         );
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
-        let checks: [(&str, f64, Bound); 22] = [
+        const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
+        let checks: [(&str, f64, Bound); 32] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
                 e.gradient_magnitude_min,
+                above(0.0, 1442.5, "grey levels (0..1442]"),
+            ),
+            (
+                "edges.gradient_magnitude_low",
+                e.gradient_magnitude_low,
                 above(0.0, 1442.5, "grey levels (0..1442]"),
             ),
             (
@@ -224,6 +255,23 @@ impl Thresholds {
                 o.max_trusted_range_m,
                 above(0.0, 1.0e4, "metres (> 0)"),
             ),
+            ("obstacles.side_join_column_px", o.side_join_column_px, PX),
+            ("obstacles.side_join_gap_max", o.side_join_gap_max, SHARE),
+            ("obstacles.side_overlap_min", o.side_overlap_min, SHARE),
+            ("obstacles.side_reach", o.side_reach, SHARE),
+            ("obstacles.profile_inset_px", o.profile_inset_px, PX),
+            (
+                "obstacles.profile_window_px",
+                o.profile_window_px,
+                from(1.0, 100.0, "rows [1..100]"),
+            ),
+            (
+                "obstacles.base_step_min",
+                o.base_step_min,
+                above(0.0, 442.0, "grey levels (0..442]"),
+            ),
+            ("obstacles.floor_margin_px", o.floor_margin_px, PX),
+            ("obstacles.face_merge_px", o.face_merge_px, PX),
             (
                 "avoidance.clearance_m",
                 self.avoidance.clearance_m,

@@ -87,6 +87,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     let summary: Vec<String> = detections
         .obstacles
         .iter()
+        .chain(&detections.distant)
         .map(|o| {
             format!(
                 "obstacle at {:.2} m: {:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",
@@ -96,7 +97,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 o.lateral_right_m,
                 o.lateral_left_m,
                 if o.beyond_trusted_range {
-                    " (beyond trusted range)"
+                    " (beyond the trusted range: not avoided)"
                 } else {
                     ""
                 }
@@ -124,9 +125,13 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
     }
     println!(
-        "{}: {} obstacle(s); {message}",
+        "{}: {} obstacle(s){}; {message}",
         shown(&a.image),
-        summary.len()
+        detections.obstacles.len(),
+        match detections.distant.len() {
+            0 => String::new(),
+            n => format!(" and {n} beyond the trusted range"),
+        }
     );
     for s in &summary {
         println!("  {s}");

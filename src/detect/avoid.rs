@@ -227,6 +227,7 @@ mod tests {
                 left_line: 0,
                 right_line: 1,
                 bottom_line: None,
+                base: crate::detect::isolate::BaseEvidence::SpanningLine,
                 top_line: None,
             },
         }

@@ -22,6 +22,7 @@ use serde::Serialize;
 
 use crate::camera::Camera;
 use crate::thresholds::Thresholds;
+use crate::view::floor::FloorRegion;
 use crate::view::{ModelLine, Pixel};
 use crate::vision::{ImageLine, Orientation};
 
@@ -31,8 +32,9 @@ use crate::vision::{ImageLine, Orientation};
 pub enum Fate {
     /// Survived: a candidate part of an obstacle's outline.
     Kept,
-    /// Wholly above the floor-wall horizon: an obstacle on the floor reaches below it.
-    AboveHorizon,
+    /// Wholly above the visible floor (the model's floor region, or without
+    /// one the floor-wall horizon row): an obstacle on the floor reaches down to it.
+    AboveFloor,
     /// Within the left or right margin.
     SideMargin,
     /// Within the bottom margin.
@@ -71,22 +73,53 @@ pub fn robot_height_row(camera: &Camera, robot_height_m: f64, max_range_m: f64) 
     camera.cy + camera.fy * (below - camera.tilt_down).tan()
 }
 
+/// Where the floor is, for [`classify`].
+#[derive(Debug, Clone, Copy)]
+pub enum FloorLimit<'a> {
+    /// The model's visible floor region, per column.
+    Region(&'a FloorRegion),
+    /// One floor-wall horizon row for the whole image (the thesis's way).
+    Row(f64),
+}
+
+impl FloorLimit<'_> {
+    /// Is `l` wholly above the floor? A vertical line may be the upper piece
+    /// of a side broken at a baseboard, so it counts as reaching the floor
+    /// when it would with a gap below it of up to `gap` times its length.
+    fn above(&self, l: &ImageLine, gap: f64, margin: f64) -> bool {
+        match self {
+            FloorLimit::Row(row) => l.p1.y < *row && l.p2.y < *row,
+            FloorLimit::Region(f) => {
+                if l.orientation == Orientation::Vertical {
+                    let b = if l.p1.y >= l.p2.y { l.p1 } else { l.p2 };
+                    b.y + gap * l.length_px < f.top_at(b.x) - margin
+                } else {
+                    [l.p1, l.mid(), l.p2]
+                        .iter()
+                        .all(|p| p.y < f.top_at(p.x) - margin)
+                }
+            }
+        }
+    }
+}
+
 /// Filter, match and mark every image line.
 pub fn classify(
     image_lines: &[ImageLine],
     model_lines: &[ModelLine],
-    horizon_row: f64,
+    floor: FloorLimit<'_>,
     robot_height_row: f64,
     camera: &Camera,
     t: &Thresholds,
 ) -> Vec<ClassifiedLine> {
     let m = &t.matching;
     let (w, h) = (camera.width as f64, camera.height as f64);
+    let (gap, margin) = (t.obstacles.side_join_gap_max, t.obstacles.floor_margin_px);
     image_lines
         .iter()
         .map(|l| {
-            let fate = if l.p1.y < horizon_row && l.p2.y < horizon_row {
-                Fate::AboveHorizon
+            let fate = if floor.above(l, gap, margin) {
+                Fate::AboveFloor
             } else if (l.p1.x < m.side_margin_px && l.p2.x < m.side_margin_px)
                 || (l.p1.x > w - m.side_margin_px && l.p2.x > w - m.side_margin_px)
             {
@@ -167,7 +200,7 @@ mod tests {
         classify(
             lines,
             models,
-            210.0,
+            FloorLimit::Row(210.0),
             robot_height_row(
                 &cam,
                 t.obstacles.robot_height_m,
@@ -204,7 +237,7 @@ mod tests {
         assert_eq!(
             fates,
             vec![
-                Fate::AboveHorizon,
+                Fate::AboveFloor,
                 Fate::Kept,
                 Fate::SideMargin,
                 Fate::SideMargin,
@@ -269,7 +302,7 @@ mod tests {
             line(300.0, 120.0, 300.0, 190.0),
             line(300.0, 150.0, 300.0, 260.0),
         ];
-        let c = classify(&lines, &[], 100.0, rh, &cam, &t);
+        let c = classify(&lines, &[], FloorLimit::Row(100.0), rh, &cam, &t);
         assert_eq!(c[0].fate, Fate::Kept);
         assert!(!c[0].obstacle);
         assert!(c[1].obstacle);

@@ -1,42 +1,49 @@
 //! Obstacle isolation (thesis V.A.2-3; `isolate_object` L5667-5816,
 //! `iso_object` L5538-5602, `horz_check` L5604-5665).
 //!
-//! Both methods work on the kept lines. A vertical line's column is the mean
-//! of its ends' columns. A horizontal line *spans* a pair of sides when its
-//! left end is within `side_tolerance_px` of the left side and its right end
-//! within it of the right side (the code's `horz_check`). Rows are top-origin:
-//! the thesis's "lowest" line has the largest row here.
+//! Both methods work on the kept vertical lines that reach the visible floor
+//! (an obstacle standing on the floor has sides that come down to it), after
+//! joining collinear fragments: a box's side breaks where it crosses a dark
+//! baseboard behind it (the gradient flips sign there), and the pieces are
+//! one side. A side's column is the mean of its ends' columns. Rows are
+//! top-origin: the thesis's "lowest" line has the largest row here.
 //!
-//! - [`IsolationMethod::SingleObject`] (prose V.A.2): the left-most vertical
-//!   obstacle line is the left side; the closest vertical obstacle line to its
-//!   right, more than `side_separation_min_px` away, is the right side. The
-//!   bottom is the lowest spanning horizontal line, the top the lowest spanning
-//!   one at least `top_gap_min_px` above the bottom. Differences from the code:
-//!   with no right side the code kept a sentinel at column 626, we report no
-//!   object; with no top line the code used row 250 from the bottom, we use
-//!   the sides' highest end (and their lowest end for a missing bottom, as the
-//!   code did).
-//! - [`IsolationMethod::MultiObject`] (prose V.A.3): verticals sorted left to
-//!   right and horizontals bottom to top, once. From each vertical, look at the
-//!   next ones until one has a spanning horizontal (obstacle) line between
-//!   them; that pair is an object, and the search continues after its right
-//!   side. If none pairs, move to the next vertical. The code's loop body is
-//!   lost from the OCR and the surviving part stopped at the first object
-//!   (`i = vcnt + 1`); the prose continues, and so do we. The prose asks only
-//!   for a horizontal line between the two; the top is the lowest spanning
-//!   line at least `top_gap_min_px` above the bottom, else the sides' highest end.
+//! - [`IsolationMethod::SingleObject`] (prose V.A.2): the left-most side and
+//!   the closest side to its right, more than `side_separation_min_px` away.
+//! - [`IsolationMethod::MultiObject`] (prose V.A.3): sides sorted left to
+//!   right; from each, look at the next ones until one completes a
+//!   consistent box with it; that pair is an object and the search continues
+//!   after its right side. The code's loop body is lost from the OCR and the
+//!   surviving part stopped at the first object (`i = vcnt + 1`); the prose
+//!   continues, and so do we. Two boxes that share a side and meet the floor
+//!   at the same row are two faces of one object (a turned box): they merge.
+//!
+//! Completing a box from two sides ([`complete`]): the thesis took the lowest
+//! horizontal image line reaching both sides as the base. On a glossy floor
+//! the base is often too faint for the line finder, and another line (the
+//! box's top, a tile seam, the far floor edge) became the base, with a range
+//! metres off. Here the base is searched in the frame itself, between the
+//! sides (see [`super::profile`]), with the thesis's spanning lines as the
+//! fallback when no frame is given. Then the box must be consistent: a base
+//! on visible floor (below the model's floor region boundary), a top above
+//! it, both sides sharing rows and reaching down to the base. A pair that
+//! gives a box failing these becomes an [`Unranged`] box with its reason,
+//! never an obstacle.
 
+use image::RgbImage;
 use serde::Serialize;
 
 use super::classify::ClassifiedLine;
+use super::profile::{row_means, strongest_step};
 use crate::thresholds::ObstacleThresholds;
+use crate::view::floor::FloorRegion;
 use crate::vision::{ImageLine, Orientation};
 
 /// Which thesis method pairs the lines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum IsolationMethod {
-    /// At most one object: the left-most vertical and its nearest right neighbour.
+    /// At most one object: the left-most side and its nearest right neighbour.
     SingleObject,
     /// Any number of objects, from sorted lines.
     #[default]
@@ -51,22 +58,190 @@ pub struct PixelBox {
     pub right: f64,
     pub top: f64,
     pub bottom: f64,
+    /// The (first) line of each side.
     pub left_line: usize,
     pub right_line: usize,
+    /// The spanning horizontal line taken as the base or top, if one was.
     pub bottom_line: Option<usize>,
     pub top_line: Option<usize>,
+    /// How the base was found.
+    pub base: BaseEvidence,
 }
 
-/// Obstacle boxes from the classified lines.
+/// Where a box's base row came from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "from")]
+pub enum BaseEvidence {
+    /// A colour step in the frame between the sides, of this strength (grey levels).
+    ColourStep { strength: f64 },
+    /// A horizontal image line reaching both sides (the thesis's bottom line).
+    SpanningLine,
+}
+
+/// A box that two sides outline but that cannot be an obstacle on the floor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Unranged {
+    #[serde(flatten)]
+    pub pixel_box: PixelBox,
+    pub reason: UnrangedReason,
+}
+
+/// Why a box was not ranged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnrangedReason {
+    /// Its base lies above the visible floor (on a wall, or the floor's far edge).
+    BaseOffFloor,
+    /// Its base is at or above the camera's horizon: no floor can be there.
+    BaseAboveHorizon,
+    /// A side stops well above the base (the two lines are not one object's sides).
+    SideShort,
+    /// Its top is not above its base.
+    NoHeight,
+}
+
+/// A box's side: one or more collinear kept vertical lines.
+#[derive(Debug, Clone, PartialEq)]
+struct Side {
+    /// Column, pixels (length-weighted mean of its lines' columns).
+    x: f64,
+    top: f64,
+    bottom: f64,
+    /// Line indices, top to bottom.
+    lines: Vec<usize>,
+}
+
+/// What isolation can look at besides the lines.
+#[derive(Debug, Clone, Copy)]
+pub struct Evidence<'a> {
+    /// The frame, for the base search; `None`: lines only (the thesis's way).
+    pub frame: Option<&'a RgbImage>,
+    /// Where the floor is visible; `None`: no floor test.
+    pub floor: Option<&'a FloorRegion>,
+    /// The camera's horizon row: no floor at or above it.
+    pub horizon_row: f64,
+}
+
+/// Obstacle boxes from the classified lines, and the outlined boxes that are
+/// not consistent obstacles.
 pub fn isolate(
     lines: &[ClassifiedLine],
     method: IsolationMethod,
     t: &ObstacleThresholds,
-) -> Vec<PixelBox> {
-    match method {
-        IsolationMethod::SingleObject => single(lines, t).into_iter().collect(),
-        IsolationMethod::MultiObject => multi(lines, t),
+    ev: &Evidence<'_>,
+) -> (Vec<PixelBox>, Vec<Unranged>) {
+    let sides = sides(lines, t, ev);
+    let dbg = std::env::var_os("MS_DEBUG").is_some();
+    if dbg {
+        for s in &sides {
+            eprintln!("side x={:.1} rows {:.0}-{:.0} lines {:?}", s.x, s.top, s.bottom, s.lines);
+        }
     }
+    let h = sorted_horizontals(lines);
+    let mut boxes = Vec::new();
+    let mut rejected: Vec<Unranged> = Vec::new();
+    match method {
+        IsolationMethod::SingleObject => {
+            if let Some(l) = sides.first()
+                && let Some(r) = sides
+                    .iter()
+                    .find(|r| r.x > l.x + t.side_separation_min_px)
+            {
+                match complete(lines, l, r, &h, t, ev) {
+                    Ok(b) => boxes.push(b),
+                    Err(u) => rejected.extend(u),
+                }
+            }
+        }
+        IsolationMethod::MultiObject => {
+            let mut i = 0;
+            while i < sides.len() {
+                let mut first_reject = None;
+                let mut found = None;
+                for j in i + 1..sides.len() {
+                    if sides[j].x <= sides[i].x + t.side_separation_min_px {
+                        continue;
+                    }
+                    // A side standing between the two across their shared rows
+                    // is an edge inside the box: the pair is not one face.
+                    // (A turned box's corner, or tape on its face, splits it
+                    // into faces that share sides; `merge_faces` joins them.)
+                    if (i + 1..j).any(|k| blocks(&sides[k], &sides[i], &sides[j], t)) {
+                        break;
+                    }
+                    let res = complete(lines, &sides[i], &sides[j], &h, t, ev);
+                    if dbg {
+                        eprintln!("pair {:.0}-{:.0}: {:?}", sides[i].x, sides[j].x, res.as_ref().map(|b| (b.top, b.bottom)).map_err(|u| u.as_ref().map(|u| (u.reason, u.pixel_box.bottom))));
+                    }
+                    match res {
+                        Ok(b) => {
+                            found = Some((j, b));
+                            break;
+                        }
+                        Err(u) => {
+                            if first_reject.is_none() {
+                                first_reject = u;
+                            }
+                        }
+                    }
+                }
+                // Every side gets its nearest partner: a pair found does not
+                // hide the sides between them, which may belong to a nearer or
+                // farther object at other rows (a box before a far door).
+                match found {
+                    Some((_, b)) => boxes.push(b),
+                    None => rejected.extend(first_reject),
+                }
+                i += 1;
+            }
+        }
+    }
+    let boxes = merge_faces(boxes, t);
+    // A rejected outline that a found box covers is that box seen wrongly.
+    rejected.retain(|u| {
+        !boxes
+            .iter()
+            .any(|b| u.pixel_box.left < b.right && u.pixel_box.right > b.left)
+    });
+    (boxes, rejected)
+}
+
+/// Does side `k` stand across the rows that sides `l` and `r` share?
+fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
+    if k.x <= l.x + t.side_separation_min_px || k.x >= r.x - t.side_separation_min_px {
+        return false;
+    }
+    let (top, bottom) = (l.top.max(r.top), l.bottom.min(r.bottom));
+    let shared = bottom - top;
+    shared > 0.0 && k.bottom.min(bottom) - k.top.max(top) >= t.side_overlap_min * shared
+}
+
+/// Two boxes that share a side and meet the floor within `face_merge_px`
+/// rows of each other there are two faces of one object.
+fn merge_faces(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
+    let mut out: Vec<PixelBox> = Vec::new();
+    for b in boxes {
+        if let Some(last) = out.last_mut()
+            && last.right_line == b.left_line
+            && (last.bottom - b.bottom).abs() <= t.face_merge_px
+        {
+            // The object's nearest point is its lowest base.
+            if b.bottom > last.bottom {
+                last.bottom_line = b.bottom_line;
+                last.base = b.base;
+                last.bottom = b.bottom;
+            }
+            if b.top < last.top {
+                last.top = b.top;
+                last.top_line = b.top_line;
+            }
+            last.right = b.right;
+            last.right_line = b.right_line;
+            continue;
+        }
+        out.push(b);
+    }
+    out
 }
 
 fn column(l: &ImageLine) -> f64 {
@@ -77,15 +252,91 @@ fn row(l: &ImageLine) -> f64 {
     0.5 * (l.p1.y + l.p2.y)
 }
 
-/// Indices of kept lines of one orientation; `obstacle_only` drops lines above the robot.
-fn kept(lines: &[ClassifiedLine], o: Orientation, obstacle_only: bool) -> Vec<usize> {
-    (0..lines.len())
+/// The sides: kept vertical obstacle lines, collinear fragments joined,
+/// sorted left to right; only those reaching the visible floor.
+fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) -> Vec<Side> {
+    let mut v: Vec<usize> = (0..lines.len())
+        .filter(|&i| {
+            lines[i].kept() && lines[i].line.orientation == Orientation::Vertical && lines[i].obstacle
+        })
+        .collect();
+    v.sort_by(|&a, &b| {
+        lines[a]
+            .line
+            .top_y()
+            .total_cmp(&lines[b].line.top_y())
+            .then(a.cmp(&b))
+    });
+    let mut sides: Vec<Side> = Vec::new();
+    for i in v {
+        let l = &lines[i].line;
+        let (x, top, bottom) = (column(l), l.top_y(), l.bottom_y());
+        // Join the side above this piece when it is in line and the gap is
+        // small next to the side's length.
+        let join = sides.iter().position(|s| {
+            let gap = top - s.bottom;
+            (s.x - x).abs() <= t.side_join_column_px
+                && gap >= -t.side_join_column_px
+                && gap <= t.side_join_gap_max * (bottom - s.top)
+        });
+        match join {
+            Some(k) => {
+                let s = &mut sides[k];
+                let (la, lb) = (s.bottom - s.top, bottom - top);
+                s.x = (s.x * la + x * lb) / (la + lb).max(1e-9);
+                s.bottom = s.bottom.max(bottom);
+                s.top = s.top.min(top);
+                s.lines.push(i);
+            }
+            None => sides.push(Side {
+                x,
+                top,
+                bottom,
+                lines: vec![i],
+            }),
+        }
+    }
+    if let Some(f) = ev.floor {
+        sides.retain(|s| f.contains(s.x, s.bottom, t.floor_margin_px));
+    }
+    sides.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.lines[0].cmp(&b.lines[0])));
+    sides
+}
+
+/// Kept horizontal obstacle lines sorted bottom to top; ties by column, then index.
+fn sorted_horizontals(lines: &[ClassifiedLine]) -> Vec<usize> {
+    let mut h: Vec<usize> = (0..lines.len())
         .filter(|&i| {
             lines[i].kept()
-                && lines[i].line.orientation == o
-                && (!obstacle_only || lines[i].obstacle)
+                && lines[i].line.orientation == Orientation::Horizontal
+                && lines[i].obstacle
         })
-        .collect()
+        .collect();
+    h.sort_by(|&a, &b| {
+        row(&lines[b].line)
+            .total_cmp(&row(&lines[a].line))
+            .then(column(&lines[a].line).total_cmp(&column(&lines[b].line)))
+            .then(a.cmp(&b))
+    });
+    h
+}
+
+/// The strongest colour step between the sides within `side_tolerance_px`
+/// rows of `upper`, if it is a real step.
+fn top_step(frame: &RgbImage, left: f64, right: f64, upper: f64, t: &ObstacleThresholds) -> Option<f64> {
+    let inset = t.profile_inset_px;
+    let (x0, x1) = ((left + inset).ceil(), (right - inset).floor());
+    let w = t.profile_window_px.max(1.0) as usize;
+    let lo = (upper - t.side_tolerance_px).floor().max(0.0) as usize;
+    let hi = (upper + t.side_tolerance_px).ceil().max(0.0) as usize;
+    if x1 - x0 < 1.0 {
+        return None;
+    }
+    let y0 = lo.saturating_sub(w);
+    let prof = row_means(frame, x0 as usize, x1 as usize, y0, hi + w);
+    strongest_step(&prof, w, lo - y0, hi - y0)
+        .filter(|s| s.strength >= t.base_step_min)
+        .map(|s| y0 as f64 + s.at)
 }
 
 fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
@@ -97,100 +348,125 @@ fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
     (a - left).abs() <= tol && (right - b).abs() <= tol
 }
 
-/// Complete a box from its two sides and the horizontals (sorted bottom to
-/// top) that may bound it; `need_bottom` makes a missing bottom line fatal.
-fn make_box(
+/// Complete a box from two sides: base, top, and the consistency tests.
+/// `Err(None)`: no base at all (the sides are not a box); `Err(Some(u))`:
+/// an outline that is not a consistent obstacle.
+fn complete(
     lines: &[ClassifiedLine],
-    li: usize,
-    ri: usize,
+    l: &Side,
+    r: &Side,
     horizontals: &[usize],
     t: &ObstacleThresholds,
-    need_bottom: bool,
-) -> Option<PixelBox> {
-    let (l, r) = (&lines[li].line, &lines[ri].line);
-    let (left, right) = (column(l), column(r));
+    ev: &Evidence<'_>,
+) -> Result<PixelBox, Option<Unranged>> {
+    let (left, right) = (l.x, r.x);
+    // The sides must share rows: two verticals at different heights are not one object.
+    let shared = l.bottom.min(r.bottom) - l.top.max(r.top);
+    let shorter = (l.bottom - l.top).min(r.bottom - r.top);
+    if shared < t.side_overlap_min * shorter {
+        return Err(None);
+    }
     let spanning: Vec<usize> = horizontals
         .iter()
         .copied()
         .filter(|&h| spans(&lines[h].line, left, right, t.side_tolerance_px))
         .collect();
-    let bottom_line = spanning.first().copied();
-    if need_bottom && bottom_line.is_none() {
-        return None;
-    }
-    let bottom = bottom_line.map_or(l.bottom_y().max(r.bottom_y()), |b| row(&lines[b].line));
+    let upper = l.top.min(r.top);
+    // The base: between the lower of the sides' tops (plus the least height)
+    // and a little below the lower of their bottoms (sides may run on into
+    // the floor's reflection of the box, so the base may lie above both).
+    let lo = l.top.max(r.top) + t.top_gap_min_px;
+    let hi = l.bottom.max(r.bottom) + t.side_tolerance_px;
+    let (bottom, bottom_line, base) = match ev.frame {
+        Some(frame) => {
+            let inset = t.profile_inset_px;
+            let (x0, x1) = ((left + inset).ceil(), (right - inset).floor());
+            if x1 - x0 < 1.0 || hi <= lo {
+                return Err(None);
+            }
+            let w = t.profile_window_px.max(1.0) as usize;
+            let y0 = (lo.floor() as isize - w as isize).max(0) as usize;
+            let y1 = hi.ceil().max(0.0) as usize + w;
+            let prof = row_means(frame, x0 as usize, x1 as usize, y0, y1);
+            let step = strongest_step(
+                &prof,
+                w,
+                (lo.floor() as usize).saturating_sub(y0),
+                (hi.ceil() as usize).saturating_sub(y0),
+            );
+            match step {
+                Some(s) if s.strength >= t.base_step_min => {
+                    let at = y0 as f64 + s.at;
+                    // A spanning line at the step is the same edge, measured by a line fit.
+                    let line = spanning
+                        .iter()
+                        .copied()
+                        .find(|&h| (row(&lines[h].line) - at).abs() <= 1.5);
+                    (
+                        line.map_or(at, |h| row(&lines[h].line)),
+                        line,
+                        BaseEvidence::ColourStep {
+                            strength: s.strength,
+                        },
+                    )
+                }
+                _ => return Err(None),
+            }
+        }
+        None => match spanning.first() {
+            Some(&b) => (row(&lines[b].line), Some(b), BaseEvidence::SpanningLine),
+            None => return Err(None),
+        },
+    };
+    // The top: the sides' highest end, measured more finely by a colour step
+    // in the frame or a spanning line near it.
+    let near_top = |y: f64| (y - upper).abs() <= t.side_tolerance_px;
     let top_line = spanning
         .iter()
         .copied()
-        .find(|&h| bottom - row(&lines[h].line) >= t.top_gap_min_px);
-    let top = top_line.map_or(l.top_y().min(r.top_y()), |h| row(&lines[h].line));
-    Some(PixelBox {
+        .filter(|&h| near_top(row(&lines[h].line)) && bottom - row(&lines[h].line) >= t.top_gap_min_px)
+        .min_by(|&a, &b| {
+            (row(&lines[a].line) - upper)
+                .abs()
+                .total_cmp(&(row(&lines[b].line) - upper).abs())
+        });
+    let top = match (top_line, ev.frame) {
+        (Some(h), _) => row(&lines[h].line),
+        (None, Some(frame)) => top_step(frame, left, right, upper, t).unwrap_or(upper),
+        (None, None) => upper,
+    };
+    let pixel_box = PixelBox {
         left,
         right,
         top,
         bottom,
-        left_line: li,
-        right_line: ri,
+        left_line: l.lines[0],
+        right_line: r.lines[0],
         bottom_line,
         top_line,
-    })
-}
-
-/// Horizontals sorted bottom to top (largest row first); ties by column, then index.
-fn sorted_horizontals(lines: &[ClassifiedLine], obstacle_only: bool) -> Vec<usize> {
-    let mut h = kept(lines, Orientation::Horizontal, obstacle_only);
-    h.sort_by(|&a, &b| {
-        row(&lines[b].line)
-            .total_cmp(&row(&lines[a].line))
-            .then(column(&lines[a].line).total_cmp(&column(&lines[b].line)))
-            .then(a.cmp(&b))
-    });
-    h
-}
-
-fn single(lines: &[ClassifiedLine], t: &ObstacleThresholds) -> Option<PixelBox> {
-    let v = kept(lines, Orientation::Vertical, true);
-    let li = v
-        .iter()
-        .copied()
-        .min_by(|&a, &b| column(&lines[a].line).total_cmp(&column(&lines[b].line)))?;
-    let left = column(&lines[li].line);
-    let ri = v
-        .iter()
-        .copied()
-        .filter(|&i| column(&lines[i].line) > left + t.side_separation_min_px)
-        .min_by(|&a, &b| column(&lines[a].line).total_cmp(&column(&lines[b].line)))?;
-    // The code did not require the horizontals to be obstacle lines here.
-    make_box(lines, li, ri, &sorted_horizontals(lines, false), t, false)
-}
-
-fn multi(lines: &[ClassifiedLine], t: &ObstacleThresholds) -> Vec<PixelBox> {
-    let mut v = kept(lines, Orientation::Vertical, true);
-    v.sort_by(|&a, &b| {
-        column(&lines[a].line)
-            .total_cmp(&column(&lines[b].line))
-            .then(a.cmp(&b))
-    });
-    let h = sorted_horizontals(lines, true);
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < v.len() {
-        let left = column(&lines[v[i]].line);
-        let found = (i + 1..v.len()).find_map(|j| {
-            if column(&lines[v[j]].line) <= left + t.side_separation_min_px {
-                return None;
-            }
-            make_box(lines, v[i], v[j], &h, t, true).map(|b| (j, b))
-        });
-        match found {
-            Some((j, b)) => {
-                out.push(b);
-                i = j + 1;
-            }
-            None => i += 1,
+        base,
+    };
+    let reject = |reason| Err(Some(Unranged {
+        pixel_box: pixel_box.clone(),
+        reason,
+    }));
+    if bottom <= ev.horizon_row {
+        return reject(UnrangedReason::BaseAboveHorizon);
+    }
+    if let Some(f) = ev.floor {
+        let mid = 0.5 * (left + right);
+        if bottom < f.top_at(mid) + t.floor_margin_px {
+            return reject(UnrangedReason::BaseOffFloor);
         }
     }
-    out
+    if bottom - top < t.top_gap_min_px {
+        return reject(UnrangedReason::NoHeight);
+    }
+    let reach = t.side_reach * (bottom - top);
+    if l.bottom < bottom - reach || r.bottom < bottom - reach {
+        return reject(UnrangedReason::SideShort);
+    }
+    Ok(pixel_box)
 }
 
 #[cfg(test)]

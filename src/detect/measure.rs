@@ -9,7 +9,7 @@
 
 use serde::Serialize;
 
-use super::isolate::PixelBox;
+use super::isolate::{PixelBox, Unranged, UnrangedReason};
 use crate::camera::Camera;
 
 /// A ranged and sized obstacle.
@@ -41,7 +41,7 @@ pub fn measure(
     boxes: &[PixelBox],
     camera: &Camera,
     max_trusted_range_m: f64,
-) -> (Vec<Obstacle>, Vec<PixelBox>) {
+) -> (Vec<Obstacle>, Vec<Unranged>) {
     let mut obstacles = Vec::new();
     let mut unranged = Vec::new();
     for b in boxes {
@@ -63,7 +63,10 @@ pub fn measure(
                     pixel_box: b.clone(),
                 });
             }
-            _ => unranged.push(b.clone()),
+            _ => unranged.push(Unranged {
+                pixel_box: b.clone(),
+                reason: UnrangedReason::BaseAboveHorizon,
+            }),
         }
     }
     (obstacles, unranged)
@@ -85,6 +88,7 @@ mod tests {
             right_line: 1,
             bottom_line: None,
             top_line: None,
+            base: crate::detect::isolate::BaseEvidence::SpanningLine,
         }
     }
 

@@ -20,19 +20,25 @@ pub mod avoid;
 pub mod classify;
 pub mod isolate;
 pub mod measure;
+pub mod profile;
 pub mod refine;
 
 use serde::Serialize;
+
+use image::RgbImage;
 
 use crate::camera::Camera;
 use crate::frames::Pose2;
 use crate::thresholds::Thresholds;
 use crate::view::ModelLine;
+use crate::view::floor::FloorRegion;
 use crate::vision::ImageLine;
 
 pub use avoid::{Avoidance, AvoidanceCase, Decision, LateralLimits, ObstacleCase, avoid};
-pub use classify::{ClassifiedLine, Fate, classify, robot_height_row};
-pub use isolate::{IsolationMethod, PixelBox, isolate};
+pub use classify::{ClassifiedLine, Fate, FloorLimit, classify, robot_height_row};
+pub use isolate::{
+    BaseEvidence, Evidence, IsolationMethod, PixelBox, Unranged, UnrangedReason, isolate,
+};
 pub use measure::{Obstacle, measure};
 
 /// What [`detect`] needs besides the lines.
@@ -41,8 +47,13 @@ pub struct DetectParams<'a> {
     pub camera: &'a Camera,
     pub thresholds: &'a Thresholds,
     /// The floor-wall horizon row (top origin), from the model view
-    /// ([`crate::view::ModelView::horizon_row`]).
+    /// ([`crate::view::ModelView::horizon_row`]): the thesis's filter, used
+    /// only when no floor region is given; reported for reference.
     pub horizon_row: f64,
+    /// The model's visible floor region (replaces the horizon row as the filter).
+    pub floor: Option<&'a FloorRegion>,
+    /// The frame, for the model-guided base search; `None`: lines only.
+    pub frame: Option<&'a RgbImage>,
     pub method: IsolationMethod,
     /// The robot's pose in its global frame (metres, radians), for the new path.
     pub robot_pose: Option<Pose2>,
@@ -59,8 +70,11 @@ pub struct Detections {
     /// Every image line with what became of it.
     pub image_lines: Vec<ClassifiedLine>,
     pub obstacles: Vec<Obstacle>,
-    /// Boxes whose base lies at or above the camera's horizon: not on the floor, not ranged.
-    pub unranged: Vec<PixelBox>,
+    /// Obstacles farther than `max_trusted_range_m`: measured, but (thesis
+    /// V.B.2, L387) not accurate enough to navigate by, so not avoided.
+    pub distant: Vec<Obstacle>,
+    /// Outlined boxes that are not consistent obstacles on the floor, with the reason.
+    pub unranged: Vec<Unranged>,
     #[serde(flatten)]
     pub avoidance: Avoidance,
 }
@@ -77,16 +91,21 @@ pub fn detect(
         t.obstacles.robot_height_m,
         t.obstacles.max_trusted_range_m,
     );
-    let classified = classify(
-        image_lines,
-        model_lines,
-        p.horizon_row,
-        robot_row,
-        p.camera,
-        t,
-    );
-    let boxes = isolate(&classified, p.method, &t.obstacles);
-    let (obstacles, unranged) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
+    let floor = match p.floor {
+        Some(f) => FloorLimit::Region(f),
+        None => FloorLimit::Row(p.horizon_row),
+    };
+    let classified = classify(image_lines, model_lines, floor, robot_row, p.camera, t);
+    let evidence = Evidence {
+        frame: p.frame,
+        floor: p.floor,
+        horizon_row: p.camera.horizon_row(),
+    };
+    let (boxes, mut unranged) = isolate(&classified, p.method, &t.obstacles, &evidence);
+    let (measured, above) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
+    unranged.extend(above);
+    let (distant, obstacles): (Vec<Obstacle>, Vec<Obstacle>) =
+        measured.into_iter().partition(|o| o.beyond_trusted_range);
     let avoidance = avoid(
         &obstacles,
         t.avoidance.clearance_m,
@@ -98,6 +117,7 @@ pub fn detect(
         robot_height_row: robot_row,
         image_lines: classified,
         obstacles,
+        distant,
         unranged,
         avoidance,
     }
@@ -195,6 +215,8 @@ mod tests {
             camera: &cam,
             thresholds: &t,
             horizon_row: 210.0,
+            floor: None,
+            frame: None,
             method: IsolationMethod::MultiObject,
             robot_pose: Some(Pose2::new(2.0, 1.0, 0.0)),
             lateral_limits: None,

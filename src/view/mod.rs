@@ -16,6 +16,7 @@
 //! `(i + 0.5, j + 0.5)` and the image spans `[0, width] x [0, height]`.
 
 pub mod draw;
+pub mod floor;
 pub mod postprocess;
 pub mod project;
 pub mod render;

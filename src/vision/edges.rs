@@ -24,7 +24,8 @@ pub struct Gradient {
 /// pixel, and after the first frame of a size, almost nothing per frame.
 #[derive(Debug, Default, Clone)]
 pub struct LineExtractor {
-    grey: Vec<u8>,
+    /// R, G and B planes of the frame.
+    planes: [Vec<u8>; 3],
     gx: Vec<i16>,
     gy: Vec<i16>,
     prev: Vec<u32>,
@@ -41,6 +42,8 @@ pub struct LineExtractor {
     sums: Vec<Dir>,
     /// Root label -> index in `fits`.
     slot: Vec<u32>,
+    /// Root label -> the region holds a pixel above C1.
+    strong: Vec<bool>,
     /// Moments, indexed by root label.
     regions: Vec<Region>,
     fits: Vec<Fit>,
@@ -169,15 +172,32 @@ impl LineExtractor {
         LineExtractor::default()
     }
 
-    /// Image lines of an 8-bit RGB image (grey conversion into a reused buffer).
+    /// Image lines of an 8-bit RGB image. The gradient of each pixel is that
+    /// of its R, G or B channel, whichever is strongest (colour-aware: a brown
+    /// box on a grey floor differs far more in blue than in grey; see the
+    /// module doc of `vision`).
     pub fn lines_rgb(&mut self, img: &RgbImage, p: &LineParams) -> Vec<ImageLine> {
         let (w, h) = (img.width() as usize, img.height() as usize);
-        let mut g = std::mem::take(&mut self.grey);
-        g.resize(w * h, 0);
-        grey_into(img.as_raw(), &mut g);
-        let out = self.lines_raw(&g, w, h, p);
-        self.grey = g;
-        out
+        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+            return Vec::new();
+        }
+        let mut planes = std::mem::take(&mut self.planes);
+        for plane in planes.iter_mut() {
+            plane.resize(w * h, 0);
+        }
+        {
+            let [r, g, b] = &mut planes;
+            for (k, px) in img.as_raw().chunks_exact(3).enumerate() {
+                r[k] = px[0];
+                g[k] = px[1];
+                b[k] = px[2];
+            }
+        }
+        let [r, g, b] = &planes;
+        self.sobel(&[r.as_slice(), g.as_slice(), b.as_slice()], w, h, thresholds_squared(p));
+        self.planes = planes;
+        self.label(w, h, p);
+        self.fit(w, p)
     }
 
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
@@ -195,14 +215,16 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
             return Vec::new();
         }
-        self.sobel(grey, w, h, c1_squared_floor(p));
+        self.sobel(&[grey], w, h, thresholds_squared(p));
         self.label(w, h, p);
         self.fit(w, p)
     }
 
-    /// Gradient components of every interior pixel, and the C1 flag
-    /// (`dx^2 + dy^2 > t`) in one vectorisable pass.
-    fn sobel(&mut self, g: &[u8], w: usize, h: usize, thr: i32) {
+    /// Gradient components of every interior pixel (of the strongest of the
+    /// `channels`), and the edge flag: 0 below the hysteresis floor, 1 a weak
+    /// edge pixel (above `gradient_magnitude_low`), 2 a strong one (above C1),
+    /// in one vectorisable pass per row.
+    fn sobel(&mut self, channels: &[&[u8]], w: usize, h: usize, (low, high): (i32, i32)) {
         // The one-pixel border is never written: zero from the allocation on.
         // Other pixels are all overwritten, so a buffer of the right size is
         // reused without clearing.
@@ -215,23 +237,38 @@ impl LineExtractor {
             self.flag.resize(w * h, 0);
         }
         for y in 1..h - 1 {
-            let up = &g[(y - 1) * w..y * w];
-            let mid = &g[y * w..(y + 1) * w];
-            let dn = &g[(y + 1) * w..(y + 2) * w];
             let gx = &mut self.gx[y * w..(y + 1) * w];
             let gy = &mut self.gy[y * w..(y + 1) * w];
             let flag = &mut self.flag[y * w..(y + 1) * w];
-            let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
             let (gx, gy, flag) = (&mut gx[..w], &mut gy[..w], &mut flag[..w]);
+            for (c, g) in channels.iter().enumerate() {
+                let up = &g[(y - 1) * w..y * w];
+                let mid = &g[y * w..(y + 1) * w];
+                let dn = &g[(y + 1) * w..(y + 2) * w];
+                let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
+                for x in 1..w - 1 {
+                    let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
+                    let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
+                    let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
+                    // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
+                    let dx = (tr + 2 * r + br) - (tl + 2 * l + bl);
+                    let dy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
+                    let m2 = dx as i32 * dx as i32 + dy as i32 * dy as i32;
+                    // The first channel always writes (the buffers hold the last frame's values).
+                    let prev = if c == 0 {
+                        -1
+                    } else {
+                        gx[x] as i32 * gx[x] as i32 + gy[x] as i32 * gy[x] as i32
+                    };
+                    if m2 > prev {
+                        gx[x] = dx;
+                        gy[x] = dy;
+                    }
+                }
+            }
             for x in 1..w - 1 {
-                let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
-                let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
-                let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
-                // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
-                gx[x] = (tr + 2 * r + br) - (tl + 2 * l + bl);
-                gy[x] = (tl + 2 * tt + tr) - (bl + 2 * b + br);
-                let (dx, dy) = (gx[x] as i32, gy[x] as i32);
-                flag[x] = (dx * dx + dy * dy > thr) as u8;
+                let m2 = gx[x] as i32 * gx[x] as i32 + gy[x] as i32 * gy[x] as i32;
+                flag[x] = (m2 > low) as u8 + (m2 > high) as u8;
             }
         }
     }
@@ -360,18 +397,23 @@ impl LineExtractor {
         // and count the pixels of each region.
         self.slot.clear();
         self.slot.resize(self.parent.len(), 0);
+        self.strong.clear();
+        self.strong.resize(self.parent.len(), false);
         for k in 0..self.edge.len() {
             let root = find(&mut self.parent, self.edge[k].1);
             self.edge[k].1 = root;
             self.slot[root as usize] += 1;
+            self.strong[root as usize] |= self.flag[self.edge[k].0 as usize] == 2;
         }
         // Only regions with enough pixels (C4) get moments: noise makes many
         // tiny regions, and they cost nothing more. `slot` becomes root ->
         // index into `regions`, in root (raster) order.
         let min_pixels = p.pixels_min.max(2);
         self.regions.clear();
-        for c in self.slot.iter_mut() {
-            if *c >= min_pixels {
+        // Hysteresis (as in Canny): a region of weak pixels counts only if it
+        // holds at least one pixel above C1.
+        for (c, &strong) in self.slot.iter_mut().zip(&self.strong) {
+            if *c >= min_pixels && strong {
                 *c = self.regions.len() as u32;
                 self.regions.push(Region::default());
             } else {
@@ -455,10 +497,12 @@ impl LineExtractor {
     }
 }
 
-/// C1 on squared integer magnitudes: `m2 > c1^2  <=>  m2 > floor(c1^2)`.
-fn c1_squared_floor(p: &LineParams) -> i32 {
-    let c1 = p.gradient_magnitude_min.max(0.0);
-    (c1 * c1).floor().min(i32::MAX as f64) as i32
+/// The hysteresis floor and C1 on squared integer magnitudes: `m2 > c^2 <=>
+/// m2 > floor(c^2)`. A floor at or above C1 means no hysteresis.
+fn thresholds_squared(p: &LineParams) -> (i32, i32) {
+    let sq = |c: f64| (c.max(0.0) * c.max(0.0)).floor().min(i32::MAX as f64) as i32;
+    let high = sq(p.gradient_magnitude_min);
+    (sq(p.gradient_magnitude_low).min(high), high)
 }
 
 /// C4 and C3 on a region's moments; the centroid (pixel centres) and the

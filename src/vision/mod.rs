@@ -126,6 +126,9 @@ impl ImageLine {
 pub struct LineParams {
     /// C1, grey-level Sobel magnitude.
     pub gradient_magnitude_min: f64,
+    /// Hysteresis floor: weaker edge pixels that join a region holding a
+    /// pixel above C1 (the same units; at or above C1, no hysteresis).
+    pub gradient_magnitude_low: f64,
     /// C2, radians.
     pub direction_difference_max: f64,
     /// C3.
@@ -144,6 +147,7 @@ impl LineParams {
     pub fn from_thresholds(t: &Thresholds) -> LineParams {
         LineParams {
             gradient_magnitude_min: t.edges.gradient_magnitude_min,
+            gradient_magnitude_low: t.edges.gradient_magnitude_low,
             direction_difference_max: t.edges.direction_difference_max_deg.to_radians(),
             thickness_max: t.edges.thickness_max,
             pixels_min: t.edges.pixels_min,

@@ -1,0 +1,203 @@
+//! Colour profiles of a frame across a candidate obstacle: the model-guided
+//! search for edges the line finder missed.
+//!
+//! The thesis (V.A) says to focus the search for an obstacle where the model
+//! predicts it cannot be explained. Between two found sides of a box, the
+//! box's base is a horizontal colour step, however faint: on a glossy floor
+//! the floor mirrors the box, so the grey level barely changes (8-15 levels
+//! spread over a few rows) while the colour does (brown cardboard against its
+//! paler, bluer reflection). Averaging each row over the columns between the
+//! sides takes the sensor noise down by the square root of the width (a
+//! 40 px wide box: from sigma 2 to 0.3 grey levels), so such a step stands
+//! clear of noise even where no single pixel's gradient does.
+//!
+//! Rows are top-origin; a step "at row k" lies between rows k - 1 and k, at
+//! the continuous coordinate y = k (as edges do in [`crate::vision`]).
+
+use image::RgbImage;
+
+/// Mean colour of each row `y0 .. y1` over columns `x0 .. x1` (clamped to
+/// the frame), as `[r, g, b]` in grey levels. Empty when the span is empty.
+pub fn row_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -> Vec<[f64; 3]> {
+    let (w, h) = (frame.width() as usize, frame.height() as usize);
+    let (x1, y1) = (x1.min(w), y1.min(h));
+    if x0 >= x1 || y0 >= y1 {
+        return Vec::new();
+    }
+    let raw = frame.as_raw();
+    let n = (x1 - x0) as f64;
+    (y0..y1)
+        .map(|y| {
+            let row = &raw[3 * (y * w + x0)..3 * (y * w + x1)];
+            let mut s = [0u32; 3];
+            for px in row.chunks_exact(3) {
+                s[0] += px[0] as u32;
+                s[1] += px[1] as u32;
+                s[2] += px[2] as u32;
+            }
+            [s[0] as f64 / n, s[1] as f64 / n, s[2] as f64 / n]
+        })
+        .collect()
+}
+
+/// Mean colour of each column `x0 .. x1` over rows `y0 .. y1` (clamped).
+pub fn column_means(
+    frame: &RgbImage,
+    x0: usize,
+    x1: usize,
+    y0: usize,
+    y1: usize,
+) -> Vec<[f64; 3]> {
+    let (w, h) = (frame.width() as usize, frame.height() as usize);
+    let (x1, y1) = (x1.min(w), y1.min(h));
+    if x0 >= x1 || y0 >= y1 {
+        return Vec::new();
+    }
+    let raw = frame.as_raw();
+    let mut s = vec![[0u32; 3]; x1 - x0];
+    for y in y0..y1 {
+        let row = &raw[3 * (y * w + x0)..3 * (y * w + x1)];
+        for (acc, px) in s.iter_mut().zip(row.chunks_exact(3)) {
+            acc[0] += px[0] as u32;
+            acc[1] += px[1] as u32;
+            acc[2] += px[2] as u32;
+        }
+    }
+    let n = (y1 - y0) as f64;
+    s.iter()
+        .map(|a| [a[0] as f64 / n, a[1] as f64 / n, a[2] as f64 / n])
+        .collect()
+}
+
+/// A colour step in a profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Where it lies, in profile coordinates (between samples `k - 1` and
+    /// `k` is `k`), refined to a fraction of a sample.
+    pub at: f64,
+    /// Euclidean RGB distance between the means of the `window` samples
+    /// before and after it, grey levels.
+    pub strength: f64,
+}
+
+/// Strength of the step at every boundary `k` in `window ..= len - window`
+/// (index `k - window` of the result): the RGB distance between the mean of
+/// samples `k - window .. k` and of `k .. k + window`. A window of a few
+/// samples measures a blurred step at full height, and a one-sample line (a
+/// tile seam) at a fraction of its contrast.
+pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
+    let window = window.max(1);
+    if profile.len() < 2 * window {
+        return Vec::new();
+    }
+    let mut cum = vec![[0.0f64; 3]; profile.len() + 1];
+    for (i, p) in profile.iter().enumerate() {
+        for c in 0..3 {
+            cum[i + 1][c] = cum[i][c] + p[c];
+        }
+    }
+    let wf = window as f64;
+    (window..=profile.len() - window)
+        .map(|k| {
+            let mut d2 = 0.0;
+            for c in 0..3 {
+                let before = (cum[k][c] - cum[k - window][c]) / wf;
+                let after = (cum[k + window][c] - cum[k][c]) / wf;
+                d2 += (after - before).powi(2);
+            }
+            d2.sqrt()
+        })
+        .collect()
+}
+
+/// The strongest step at a boundary in `lo ..= hi` (profile coordinates),
+/// if any boundary there can be measured. The position is refined by a
+/// parabola through the peak and its neighbours.
+pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize) -> Option<Step> {
+    let s = step_strengths(profile, window);
+    let window = window.max(1);
+    let first = lo.max(window);
+    let last = hi.min(profile.len().saturating_sub(window));
+    if s.is_empty() || first > last {
+        return None;
+    }
+    let idx = |k: usize| k - window;
+    let mut best = first;
+    for k in first..=last {
+        if s[idx(k)] > s[idx(best)] {
+            best = k;
+        }
+    }
+    let v = s[idx(best)];
+    let mut at = best as f64;
+    if best > window && best < profile.len() - window {
+        let (a, c) = (s[idx(best - 1)], s[idx(best + 1)]);
+        let denom = a - 2.0 * v + c;
+        if denom < 0.0 {
+            at += (0.5 * (a - c) / denom).clamp(-0.5, 0.5);
+        }
+    }
+    Some(Step { at, strength: v })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_between_two_colours_is_found_where_it_is() {
+        // Rows 0..20 brown, 20..40 a paler, bluer reflection: a grey step of
+        // only 8 levels, a colour step of 20.
+        let mut p = vec![[105.0, 81.0, 56.0]; 20];
+        p.extend(vec![[105.0, 90.0, 74.0]; 20]);
+        let s = strongest_step(&p, 3, 0, 40).unwrap();
+        assert_eq!(s.at, 20.0);
+        assert!((s.strength - (81.0f64 + 324.0).sqrt()).abs() < 1e-9);
+        // Outside the searched span it is not found.
+        let s = strongest_step(&p, 3, 25, 40).unwrap();
+        assert!(s.strength < 1e-9);
+    }
+
+    #[test]
+    fn a_thin_line_is_weaker_than_a_step_of_the_same_contrast() {
+        let mut p = vec![[150.0, 150.0, 150.0]; 40];
+        p[10] = [120.0, 120.0, 120.0]; // a tile seam: one dark row
+        for q in p.iter_mut().skip(30) {
+            *q = [120.0, 120.0, 120.0]; // a real step, same contrast
+        }
+        let s = strongest_step(&p, 3, 0, 40).unwrap();
+        assert_eq!(s.at, 30.0);
+        let seam = step_strengths(&p, 3)[10 - 3];
+        assert!(seam < s.strength / 2.0, "{seam} vs {}", s.strength);
+    }
+
+    #[test]
+    fn sub_pixel_position_of_a_blurred_step() {
+        // A linear ramp from row 18 to 23 centred on 20.5.
+        let p: Vec<[f64; 3]> = (0..40)
+            .map(|i| {
+                let t = ((i as f64 + 0.5 - 20.5) / 5.0 + 0.5).clamp(0.0, 1.0);
+                let v = 100.0 + 60.0 * t;
+                [v, v, v]
+            })
+            .collect();
+        let s = strongest_step(&p, 3, 0, 40).unwrap();
+        assert!((s.at - 20.5).abs() < 0.3, "{}", s.at);
+    }
+
+    #[test]
+    fn means_over_a_frame_region() {
+        let mut f = RgbImage::new(10, 6);
+        for y in 0..6 {
+            for x in 0..10 {
+                f.put_pixel(x, y, image::Rgb([(10 * x) as u8, (10 * y) as u8, 7]));
+            }
+        }
+        let r = row_means(&f, 2, 6, 1, 3);
+        assert_eq!(r, vec![[35.0, 10.0, 7.0], [35.0, 20.0, 7.0]]);
+        let c = column_means(&f, 8, 20, 0, 6);
+        assert_eq!(c, vec![[80.0, 25.0, 7.0], [90.0, 25.0, 7.0]]);
+        assert!(row_means(&f, 5, 5, 0, 6).is_empty());
+        assert!(strongest_step(&r, 3, 0, 2).is_none());
+    }
+}

@@ -1,0 +1,211 @@
+//! The visible floor region: for each image column, the rows where the
+//! camera's ray meets the world's floor before anything else.
+//!
+//! The thesis filtered image lines by one "horizon" row, the lowest model
+//! line crossing the centre of the image. That row is wrong as soon as the
+//! robot is off the centre line or turned (the side walls' baseboards cross
+//! the centre window), and wrong for every column but the centre anyway.
+//! The model knows better: an obstacle resting on the floor has its base on
+//! *visible* floor, and the visible floor's upper boundary in each column is
+//! the nearest model edge lying on the floor (the foot of a wall, a door, a
+//! fixed object) that crosses that column. Nearest is lowest in the image:
+//! hidden-line removal has already dropped floor edges behind walls, so edges
+//! still higher up in the same column are floor seen farther away (through a
+//! doorway), not a nearer boundary.
+
+use serde::Serialize;
+
+use super::{ModelLine, ModelView};
+
+/// A model edge lies on the floor when both its ends are this close to it, metres.
+const ON_FLOOR_M: f64 = 1e-3;
+
+/// Per column, the first row (top origin) of visible floor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FloorRegion {
+    pub width: u32,
+    pub height: u32,
+    /// `top[c]`: visible floor spans rows `top[c] .. height` in column `c`
+    /// (pixel centres at `c + 0.5`); `height` where no floor is visible.
+    pub top: Vec<f64>,
+}
+
+impl FloorRegion {
+    /// The floor region of a model view. `floor_below(col)` says whether the
+    /// floor is visible at the bottom of column `col` when no floor edge
+    /// crosses it (the foot of a wall has left the image: either the column
+    /// sees floor up to the camera's horizon row `horizon_row`, or none).
+    pub fn from_view(
+        view: &ModelView,
+        horizon_row: f64,
+        mut floor_below: impl FnMut(f64) -> bool,
+    ) -> FloorRegion {
+        let (w, h) = (view.width as usize, view.height as f64);
+        let mut top = vec![f64::NAN; w];
+        for l in view.horizontal.iter().chain(&view.vertical) {
+            if !on_floor(l) {
+                continue;
+            }
+            cover(&mut top, l);
+        }
+        for (c, t) in top.iter_mut().enumerate() {
+            if t.is_nan() {
+                *t = if floor_below(c as f64 + 0.5) {
+                    horizon_row.clamp(0.0, h)
+                } else {
+                    h
+                };
+            }
+            *t = t.clamp(0.0, h);
+        }
+        FloorRegion {
+            width: view.width,
+            height: view.height,
+            top,
+        }
+    }
+
+    /// The first floor row of the column holding `x` (clamped to the image).
+    pub fn top_at(&self, x: f64) -> f64 {
+        if self.top.is_empty() {
+            return self.height as f64;
+        }
+        let c = if x.is_nan() {
+            0
+        } else {
+            (x.floor().max(0.0) as usize).min(self.top.len() - 1)
+        };
+        self.top[c]
+    }
+
+    /// Is `(x, y)` on visible floor, with `tol` pixels of slack upward?
+    pub fn contains(&self, x: f64, y: f64, tol: f64) -> bool {
+        y >= self.top_at(x) - tol
+    }
+
+    /// The highest floor row over columns `x0 .. x1` (the floor's boundary
+    /// nearest the horizon within that span).
+    pub fn min_top(&self, x0: f64, x1: f64) -> f64 {
+        let (a, b) = (x0.min(x1), x0.max(x1));
+        let c0 = (a.floor().max(0.0) as usize).min(self.top.len().saturating_sub(1));
+        let c1 = (b.ceil().max(0.0) as usize).min(self.top.len());
+        self.top[c0..c1.max(c0 + 1).min(self.top.len())]
+            .iter()
+            .copied()
+            .fold(self.height as f64, f64::min)
+    }
+
+    /// Share of the image's pixels that are visible floor.
+    pub fn area_fraction(&self) -> f64 {
+        let h = self.height as f64;
+        if self.top.is_empty() || h <= 0.0 {
+            return 0.0;
+        }
+        self.top.iter().map(|t| h - t).sum::<f64>() / (h * self.top.len() as f64)
+    }
+}
+
+fn on_floor(l: &ModelLine) -> bool {
+    l.p1_robot.z.abs() < ON_FLOOR_M && l.p2_robot.z.abs() < ON_FLOOR_M
+}
+
+/// Lower `top` to the line's row in every column whose centre it spans.
+fn cover(top: &mut [f64], l: &ModelLine) {
+    let (a, b) = if l.p1.x <= l.p2.x {
+        (l.p1, l.p2)
+    } else {
+        (l.p2, l.p1)
+    };
+    let dx = b.x - a.x;
+    if !(dx.is_finite() && a.y.is_finite() && b.y.is_finite()) || dx <= 1e-9 {
+        return;
+    }
+    // Columns whose centre c + 0.5 lies in [a.x, b.x].
+    let c0 = (a.x - 0.5).ceil().max(0.0) as usize;
+    let c1 = ((b.x - 0.5).floor().min(top.len() as f64 - 1.0)).max(-1.0);
+    if c1 < 0.0 {
+        return;
+    }
+    for (c, t) in top.iter_mut().enumerate().take(c1 as usize + 1).skip(c0) {
+        let x = c as f64 + 0.5;
+        let y = a.y + (b.y - a.y) * (x - a.x) / dx;
+        // The nearest floor edge is the lowest in the image.
+        if t.is_nan() || y > *t {
+            *t = y;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::view::{EdgeKind, LineSource, Pixel};
+    use nalgebra::Point3;
+
+    fn floor_line(x1: f64, y1: f64, x2: f64, y2: f64, z: f64) -> ModelLine {
+        ModelLine {
+            p1: Pixel { x: x1, y: y1 },
+            p2: Pixel { x: x2, y: y2 },
+            vertical: false,
+            length_px: (x2 - x1).hypot(y2 - y1),
+            source: LineSource {
+                instance: "hall".into(),
+                class: "hall".into(),
+                polygon: "floor".into(),
+                vertex: 0,
+                kind: EdgeKind::Horizontal,
+            },
+            p1_robot: Point3::new(5.0, 1.0, z),
+            p2_robot: Point3::new(5.0, -1.0, z),
+        }
+    }
+
+    fn view(lines: Vec<ModelLine>) -> ModelView {
+        ModelView {
+            width: 100,
+            height: 80,
+            vertical: vec![],
+            horizontal: lines,
+            horizon_row: 30.0,
+            horizon_from_model: true,
+        }
+    }
+
+    #[test]
+    fn nearest_floor_edge_bounds_each_column() {
+        // The end wall's foot at row 30 across the image; a nearer wall's foot
+        // descending from (0, 70) to (40, 30) on the left; a ceiling edge (z = 2.4)
+        // at row 10 that must not count; a farther floor edge through a doorway at row 20.
+        let v = view(vec![
+            floor_line(0.0, 30.0, 100.0, 30.0, 0.0),
+            floor_line(0.0, 70.0, 40.0, 30.0, 0.0),
+            floor_line(0.0, 10.0, 100.0, 10.0, 2.4),
+            floor_line(60.0, 20.0, 80.0, 20.0, 0.0),
+        ]);
+        let f = FloorRegion::from_view(&v, 25.0, |_| true);
+        // Column 10 (centre 10.5): the near wall's foot at 70 - 10.5 = 59.5.
+        assert!((f.top_at(10.2) - 59.5).abs() < 1e-9, "{}", f.top_at(10.2));
+        assert!((f.top_at(50.0) - 30.0).abs() < 1e-9);
+        // The doorway edge is farther (higher): the end wall's foot still bounds.
+        assert!((f.top_at(70.0) - 30.0).abs() < 1e-9);
+        assert!(f.contains(10.0, 60.0, 0.0) && !f.contains(10.0, 50.0, 0.0));
+        assert!((f.min_top(0.0, 100.0) - 30.0).abs() < 1e-9);
+        assert!(f.area_fraction() > 0.5 && f.area_fraction() < 0.7);
+    }
+
+    #[test]
+    fn columns_no_floor_edge_crosses() {
+        let v = view(vec![floor_line(0.0, 79.0, 50.0, 40.0, 0.0)]);
+        // Right of the wall's foot: the floor is seen (to the horizon) or not at all.
+        let seen = FloorRegion::from_view(&v, 25.0, |_| true);
+        assert_eq!(seen.top_at(75.0), 25.0);
+        let wall = FloorRegion::from_view(&v, 25.0, |_| false);
+        assert_eq!(wall.top_at(75.0), 80.0);
+        assert!(!wall.contains(75.0, 79.0, 0.0));
+        // Out-of-image and NaN queries are clamped, not panics.
+        assert_eq!(wall.top_at(-5.0), seen.top_at(-5.0));
+        let _ = wall.top_at(f64::NAN);
+        let _ = wall.top_at(1e300);
+        let _ = wall.min_top(-1e300, 1e300);
+    }
+}
