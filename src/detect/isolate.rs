@@ -34,7 +34,7 @@ use image::RgbImage;
 use serde::Serialize;
 
 use super::classify::ClassifiedLine;
-use super::profile::{row_means, strongest_step};
+use super::profile::{row_means, step_strengths, strongest_step};
 use crate::thresholds::ObstacleThresholds;
 use crate::view::floor::FloorRegion;
 use crate::vision::{ImageLine, Orientation};
@@ -109,6 +109,9 @@ struct Side {
     bottom: f64,
     /// Line indices, top to bottom.
     lines: Vec<usize>,
+    /// The top row of each piece (a joined side may start at any of them:
+    /// a piece above may be a collinear line of something behind the box).
+    piece_tops: Vec<f64>,
 }
 
 /// What isolation can look at besides the lines.
@@ -216,30 +219,42 @@ fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
     shared > 0.0 && k.bottom.min(bottom) - k.top.max(top) >= t.side_overlap_min * shared
 }
 
-/// Two boxes that share a side and meet the floor within `face_merge_px`
-/// rows of each other there are two faces of one object.
-fn merge_faces(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
+/// Boxes that overlap or touch in columns and meet the floor within
+/// `face_merge_px` rows of each other are one object: two faces of a turned
+/// box (sharing its corner), a face split by tape, or one face found from two
+/// pairs of sides. Merged, they span both; the base is the lower (the
+/// object's nearest point).
+fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
+    boxes.sort_by(|a, b| a.left.total_cmp(&b.left).then(a.right.total_cmp(&b.right)));
     let mut out: Vec<PixelBox> = Vec::new();
     for b in boxes {
-        if let Some(last) = out.last_mut()
-            && last.right_line == b.left_line
-            && (last.bottom - b.bottom).abs() <= t.face_merge_px
-        {
-            // The object's nearest point is its lowest base.
-            if b.bottom > last.bottom {
-                last.bottom_line = b.bottom_line;
-                last.base = b.base;
-                last.bottom = b.bottom;
-            }
-            if b.top < last.top {
-                last.top = b.top;
-                last.top_line = b.top_line;
-            }
-            last.right = b.right;
-            last.right_line = b.right_line;
+        let same = out.iter().position(|o| {
+            b.left <= o.right + t.side_join_column_px
+                && o.left <= b.right + t.side_join_column_px
+                && (o.bottom - b.bottom).abs() <= t.face_merge_px
+        });
+        let Some(k) = same else {
+            out.push(b);
             continue;
+        };
+        let o = &mut out[k];
+        if b.bottom > o.bottom {
+            o.bottom_line = b.bottom_line;
+            o.base = b.base;
+            o.bottom = b.bottom;
         }
-        out.push(b);
+        if b.top < o.top {
+            o.top = b.top;
+            o.top_line = b.top_line;
+        }
+        if b.left < o.left {
+            o.left = b.left;
+            o.left_line = b.left_line;
+        }
+        if b.right > o.right {
+            o.right = b.right;
+            o.right_line = b.right_line;
+        }
     }
     out
 }
@@ -287,12 +302,14 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
                 s.bottom = s.bottom.max(bottom);
                 s.top = s.top.min(top);
                 s.lines.push(i);
+                s.piece_tops.push(top);
             }
             None => sides.push(Side {
                 x,
                 top,
                 bottom,
                 lines: vec![i],
+                piece_tops: vec![top],
             }),
         }
     }
@@ -321,22 +338,50 @@ fn sorted_horizontals(lines: &[ClassifiedLine]) -> Vec<usize> {
     h
 }
 
-/// The strongest colour step between the sides within `side_tolerance_px`
-/// rows of `upper`, if it is a real step.
-fn top_step(frame: &RgbImage, left: f64, right: f64, upper: f64, t: &ObstacleThresholds) -> Option<f64> {
-    let inset = t.profile_inset_px;
-    let (x0, x1) = ((left + inset).ceil(), (right - inset).floor());
-    let w = t.profile_window_px.max(1.0) as usize;
-    let lo = (upper - t.side_tolerance_px).floor().max(0.0) as usize;
-    let hi = (upper + t.side_tolerance_px).ceil().max(0.0) as usize;
-    if x1 - x0 < 1.0 {
-        return None;
+/// The mean colour of each row between two sides (inset), rows `y0 .. y1`.
+struct Rows {
+    y0: usize,
+    means: Vec<[f64; 3]>,
+    window: usize,
+}
+
+impl Rows {
+    fn new(frame: &RgbImage, left: f64, right: f64, y0: f64, y1: f64, t: &ObstacleThresholds) -> Option<Rows> {
+        let (x0, x1) = ((left + t.profile_inset_px).ceil(), (right - t.profile_inset_px).floor());
+        if !(x1 - x0 >= 1.0 && y1 > y0) {
+            return None;
+        }
+        let window = t.profile_window_px.max(1.0) as usize;
+        let y0 = (y0.floor() as isize - window as isize).max(0) as usize;
+        let y1 = y1.ceil().max(0.0) as usize + window;
+        let means = row_means(frame, x0 as usize, x1 as usize, y0, y1);
+        Some(Rows { y0, means, window })
     }
-    let y0 = lo.saturating_sub(w);
-    let prof = row_means(frame, x0 as usize, x1 as usize, y0, hi + w);
-    strongest_step(&prof, w, lo - y0, hi - y0)
-        .filter(|s| s.strength >= t.base_step_min)
-        .map(|s| y0 as f64 + s.at)
+
+    /// The first step at rows `lo ..= hi` (image rows) at least `min` strong,
+    /// taken at its peak (the strongest within the profile window after the
+    /// first row that reaches `min`: a blurred step rises over a few rows).
+    fn first(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
+        let s = step_strengths(&self.means, self.window);
+        let w = self.window;
+        let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
+        let first = rel(lo.ceil()).max(w);
+        let last = rel(hi.floor()).min(self.means.len().saturating_sub(w));
+        let k0 = (first..=last).find(|&k| s[k - w] >= min)?;
+        self.strongest(
+            (self.y0 + k0) as f64,
+            (self.y0 + (k0 + 2 * w).min(last)) as f64,
+            min,
+        )
+    }
+
+    /// The strongest step at rows `lo ..= hi` (image rows), if at least `min` strong.
+    fn strongest(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
+        let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
+        strongest_step(&self.means, self.window, rel(lo.floor()), rel(hi.ceil()))
+            .filter(|s| s.strength >= min)
+            .map(|s| (self.y0 as f64 + s.at, s.strength))
+    }
 }
 
 fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
@@ -377,63 +422,70 @@ fn complete(
     // the floor's reflection of the box, so the base may lie above both).
     let lo = l.top.max(r.top) + t.top_gap_min_px;
     let hi = l.bottom.max(r.bottom) + t.side_tolerance_px;
-    let (bottom, bottom_line, base) = match ev.frame {
-        Some(frame) => {
-            let inset = t.profile_inset_px;
-            let (x0, x1) = ((left + inset).ceil(), (right - inset).floor());
-            if x1 - x0 < 1.0 || hi <= lo {
-                return Err(None);
-            }
-            let w = t.profile_window_px.max(1.0) as usize;
-            let y0 = (lo.floor() as isize - w as isize).max(0) as usize;
-            let y1 = hi.ceil().max(0.0) as usize + w;
-            let prof = row_means(frame, x0 as usize, x1 as usize, y0, y1);
-            let step = strongest_step(
-                &prof,
-                w,
-                (lo.floor() as usize).saturating_sub(y0),
-                (hi.ceil() as usize).saturating_sub(y0),
-            );
-            match step {
-                Some(s) if s.strength >= t.base_step_min => {
-                    let at = y0 as f64 + s.at;
-                    // A spanning line at the step is the same edge, measured by a line fit.
-                    let line = spanning
-                        .iter()
-                        .copied()
-                        .find(|&h| (row(&lines[h].line) - at).abs() <= 1.5);
-                    (
-                        line.map_or(at, |h| row(&lines[h].line)),
-                        line,
-                        BaseEvidence::ColourStep {
-                            strength: s.strength,
-                        },
-                    )
-                }
-                _ => return Err(None),
-            }
-        }
-        None => match spanning.first() {
-            Some(&b) => (row(&lines[b].line), Some(b), BaseEvidence::SpanningLine),
-            None => return Err(None),
-        },
+    if hi <= lo {
+        return Err(None);
+    }
+    let line_near = |y: f64| {
+        spanning
+            .iter()
+            .copied()
+            .filter(|&h| (row(&lines[h].line) - y).abs() <= 1.5)
+            .min_by(|&a, &b| (row(&lines[a].line) - y).abs().total_cmp(&(row(&lines[b].line) - y).abs()))
     };
-    // The top: the sides' highest end, measured more finely by a colour step
-    // in the frame or a spanning line near it.
-    let near_top = |y: f64| (y - upper).abs() <= t.side_tolerance_px;
-    let top_line = spanning
-        .iter()
-        .copied()
-        .filter(|&h| near_top(row(&lines[h].line)) && bottom - row(&lines[h].line) >= t.top_gap_min_px)
-        .min_by(|&a, &b| {
-            (row(&lines[a].line) - upper)
-                .abs()
-                .total_cmp(&(row(&lines[b].line) - upper).abs())
-        });
-    let top = match (top_line, ev.frame) {
-        (Some(h), _) => row(&lines[h].line),
-        (None, Some(frame)) => top_step(frame, left, right, upper, t).unwrap_or(upper),
-        (None, None) => upper,
+    let (bottom, top, bottom_line, top_line, base) = match ev.frame {
+        Some(frame) => {
+            let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t) else {
+                return Err(None);
+            };
+            // The top first: the lowest top of a piece of either side that
+            // has a colour step between the sides (a piece above it is a
+            // collinear line of something behind the box; a piece starting
+            // where a baseboard behind the box broke the side has the uniform
+            // face, no step, between the sides), else the sides' highest end.
+            let top = l
+                .piece_tops
+                .iter()
+                .chain(&r.piece_tops)
+                .filter(|&&y| y + t.top_gap_min_px < hi)
+                .filter_map(|&y| {
+                    rows.strongest(y - t.side_tolerance_px, y + t.side_tolerance_px, t.base_step_min)
+                })
+                .map(|s| s.0)
+                .max_by(f64::total_cmp)
+                .unwrap_or(upper);
+            // The base: the first colour step below the top. Not the
+            // strongest: on a glossy floor the floor mirrors the box, and the
+            // reflection (brightening down the floor, ending where the
+            // mirrored top meets the pale floor) holds steps far stronger
+            // than the contact line, which can be a faint dark seam.
+            let lo = lo.max(top + t.top_gap_min_px);
+            let Some((bottom, strength)) = rows.first(lo, hi, t.base_step_min) else {
+                return Err(None);
+            };
+            // A line fit along the same edge is more precise than the profile.
+            let bl = line_near(bottom);
+            let tl = line_near(top);
+            (
+                bl.map_or(bottom, |h| row(&lines[h].line)),
+                tl.map_or(top, |h| row(&lines[h].line)),
+                bl,
+                tl,
+                BaseEvidence::ColourStep { strength },
+            )
+        }
+        None => {
+            let Some(&b) = spanning.first() else {
+                return Err(None);
+            };
+            let bottom = row(&lines[b].line);
+            // The lowest spanning line high enough above the base is the top.
+            let tl = spanning
+                .iter()
+                .copied()
+                .find(|&h| bottom - row(&lines[h].line) >= t.top_gap_min_px);
+            let top = tl.map_or(upper, |h| row(&lines[h].line));
+            (bottom, top, Some(b), tl, BaseEvidence::SpanningLine)
+        }
     };
     let pixel_box = PixelBox {
         left,
