@@ -170,7 +170,7 @@ pub fn isolate(
                     // (A turned box's corner, or tape on its face, splits it
                     // into faces that share sides; `merge_faces` joins them.)
                     if (i + 1..j).any(|k| blocks(&sides[k], &sides[i], &sides[j], t)) {
-                        break;
+                        continue;
                     }
                     let res = complete(lines, &sides[i], &sides[j], &h, t, ev);
                     if dbg {
@@ -451,8 +451,12 @@ fn complete(
                     rows.strongest(y - t.side_tolerance_px, y + t.side_tolerance_px, t.base_step_min)
                 })
                 .map(|s| s.0)
-                .max_by(f64::total_cmp)
-                .unwrap_or(upper);
+                .max_by(f64::total_cmp);
+            // No colour step where a side begins: the two lines bound no face
+            // (the gap between two boxes, a box's side and a door edge behind it).
+            let Some(top) = top else {
+                return Err(None);
+            };
             // The base: the first colour step below the top. Not the
             // strongest: on a glossy floor the floor mirrors the box, and the
             // reflection (brightening down the floor, ending where the
