@@ -290,8 +290,9 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
         // small next to the side's length.
         let join = sides.iter().position(|s| {
             let gap = top - s.bottom;
+            // Overlapping pieces (one side found twice) join too.
             (s.x - x).abs() <= t.side_join_column_px
-                && gap >= -t.side_join_column_px
+                && gap >= -(bottom - top).min(s.bottom - s.top)
                 && gap <= t.side_join_gap_max * (bottom - s.top)
         });
         match join {
