@@ -6,6 +6,31 @@
 //! coordinates have their origin at the top-left, x right, y down; the thesis
 //! measures rows from the bottom of the image, and [`RowOrigin`] converts at
 //! the boundary.
+//!
+//! **Mounting orientation.** The camera's body (x forward, y left, z up, a
+//! URDF link rather than an optical frame) is rotated from the robot's axes
+//! by roll, pitch and yaw as URDF and REP 103 define them: fixed axes, roll
+//! about x, then pitch about y, then yaw about z, so
+//! `R = Rz(yaw) Ry(pitch) Rx(roll)`. Pitch is the thesis's downward tilt
+//! (positive looks down). [`Camera::robot_to_optical`] uses all three;
+//! [`Camera::ray`] and [`Camera::floor_point`] are the exact ray geometry, and
+//! [`Camera::range_from_row`] / [`Camera::lateral_at_range`] agree with them
+//! (see each for the one approximation the thesis made and we keep).
+//!
+//! **Lens distortion: undistort the image lines, not distort the model.**
+//! [`Camera::distort`] maps an ideal pinhole pixel to the observed one
+//! (Brown-Conrady, as OpenCV defines it); [`Camera::undistort`] inverts it
+//! iteratively. The pipeline moves the two endpoints of every image line into
+//! the ideal image ([`crate::vision::undistort_lines`]) right after line
+//! extraction, and everything downstream (model view, matching, range and
+//! size) works in the ideal pinhole image. That costs two points per line,
+//! where distorting the model view would bend its straight edges into curves
+//! that hidden-line removal, clipping and line matching cannot represent.
+//! The price: a long line fitted to a curved (distorted) edge is a chord, so
+//! its undistorted endpoints are the ideal line's only to the curvature's
+//! sagitta (well under a pixel for mild distortion). The renderer goes the
+//! other way (it distorts whole frames, [`crate::view::render`]) so tests can
+//! make frames with lens distortion. The thesis's camera had none.
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +39,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Diagnostic, Document, Issue, LoadError, Severity};
 use crate::units::Units;
+use crate::view::Pixel;
 
 /// A camera file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -91,6 +117,14 @@ pub struct Mounting {
     /// Offset to the left of the robot origin.
     #[serde(default)]
     pub lateral: f64,
+    /// Roll about the forward axis, degrees (REP 103: positive lifts the
+    /// camera's left side). Optional, 0 by default.
+    #[serde(default)]
+    pub roll_deg: f64,
+    /// Yaw about the vertical, degrees (REP 103: positive turns the camera
+    /// to the left). Optional, 0 by default.
+    #[serde(default)]
+    pub yaw_deg: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -130,8 +164,14 @@ pub struct Camera {
     pub distortion: Option<Distortion>,
     /// Optical centre height above the floor, metres.
     pub height_m: f64,
-    /// Downward tilt, radians (positive looks down).
+    /// Downward tilt, radians (positive looks down): the mounting's pitch.
     pub tilt_down: f64,
+    /// Roll about the camera's forward axis, radians (REP 103: positive
+    /// lifts the camera's left side, so level lines rise to the right in
+    /// the image).
+    pub roll: f64,
+    /// Yaw about the robot's vertical, radians (REP 103: positive looks left).
+    pub yaw: f64,
     pub forward_m: f64,
     pub lateral_m: f64,
     pub near_m: f64,
@@ -185,17 +225,42 @@ impl Camera {
     /// `None` when the row is at or above the horizon (no floor there).
     /// `None` also when the ray points at or past straight down (the formula
     /// would turn negative there) or the row is non-finite.
+    ///
+    /// The range is measured along the robot's forward axis from the optical
+    /// centre, in the ideal (undistorted) image. For a rolled or yawed camera
+    /// a row alone does not fix it: this is the range at the principal
+    /// point's column, `floor_point(cx, row_top)` less the forward offset
+    /// (for zero roll and yaw that *is* the thesis's formula, which is kept
+    /// verbatim so its numbers do not move by a rounding).
     pub fn range_from_row(&self, row_top: f64) -> Option<f64> {
+        if self.has_roll_or_yaw() {
+            let (forward, _) = self.floor_point(self.cx, row_top)?;
+            let r = forward - self.forward_m;
+            return (r.is_finite() && r > 0.0).then_some(r);
+        }
         let rho = row_top - self.cy;
         let beta = self.tilt_down + (rho / self.fy).atan();
         let r = self.height_m / beta.tan();
         (beta > 0.0 && beta < std::f64::consts::FRAC_PI_2 && r.is_finite() && r > 0.0).then_some(r)
     }
 
-    /// The image row (top origin) at which the floor at `range_m` appears.
+    /// The image row (top origin) at which the floor at `range_m` appears
+    /// (at the principal point's column; the inverse of [`Camera::range_from_row`]).
     pub fn row_from_range(&self, range_m: f64) -> Option<f64> {
         if !(range_m > 0.0 && range_m.is_finite()) {
             return None;
+        }
+        if self.has_roll_or_yaw() {
+            // The ray through (cx, cy + fy v) is a + v b in robot axes; it meets
+            // the floor at forward distance h (a.x + v b.x) / -(a.z + v b.z).
+            let to_robot = self.robot_to_optical().transpose();
+            let a = to_robot * Vector3::z();
+            let b = to_robot * Vector3::y();
+            let h = self.height_m;
+            let v = -(range_m * a.z + h * a.x) / (h * b.x + range_m * b.z);
+            let row = self.cy + self.fy * v;
+            // Only a row whose ray really goes down to that floor point counts.
+            return (row.is_finite() && (a.z + v * b.z) < 0.0).then_some(row);
         }
         let beta = (self.height_m / range_m).atan();
         Some(self.cy + self.fy * (beta - self.tilt_down).tan())
@@ -207,14 +272,59 @@ impl Camera {
         (width_px * range_m / self.fx, height_px * range_m / self.fy)
     }
 
-    /// Lateral offset (left positive, metres) of image column `col` at `range_m`.
+    /// Lateral offset (left positive, metres, robot frame) of image column
+    /// `col` on the floor at `range_m` (as [`Camera::range_from_row`] gives it).
+    ///
+    /// For zero roll and yaw this is the thesis's similar triangles,
+    /// `lateral - (col - cx) range / fx`, as [`Camera::size_at_range`] is, so
+    /// an obstacle's two edges stay exactly its width apart. That ignores
+    /// the tilt: the exact floor point ([`Camera::floor_point`]) is farther
+    /// out by the factor `cos(tilt) + (h / range) sin(tilt)` (0.6% at 4 m for
+    /// Yamabico). A rolled or yawed camera adds the exact change that roll and
+    /// yaw make to the floor geometry, so the answer moves continuously away
+    /// from the thesis's as roll and yaw grow and keeps only that same tilt
+    /// approximation.
     pub fn lateral_at_range(&self, col: f64, range_m: f64) -> f64 {
         // Columns right of the principal point are to the robot's right (negative y).
-        self.lateral_m - (col - self.cx) * range_m / self.fx
+        let thesis = self.lateral_m - (col - self.cx) * range_m / self.fx;
+        if !self.has_roll_or_yaw() {
+            return thesis;
+        }
+        let level = Camera {
+            roll: 0.0,
+            yaw: 0.0,
+            ..self.clone()
+        };
+        thesis + self.exact_lateral(col, range_m) - level.exact_lateral(col, range_m)
+    }
+
+    /// The floor point at forward distance `range_m` from the optical centre
+    /// whose image column is `col`: its lateral offset, metres (robot frame).
+    fn exact_lateral(&self, col: f64, range_m: f64) -> f64 {
+        // Floor points (range, y', -h) from the optical centre are a + y' b in
+        // optical axes; solve cx + fx (a.x + y' b.x) / (a.z + y' b.z) = col.
+        let m = self.robot_to_optical();
+        let a = m * Vector3::new(range_m, 0.0, -self.height_m);
+        let b = m * Vector3::y();
+        let q = (col - self.cx) / self.fx;
+        self.lateral_m + (a.x - q * a.z) / (q * b.z - b.x)
+    }
+
+    /// Whether the mounting has any roll or yaw (else the thesis's closed forms hold).
+    fn has_roll_or_yaw(&self) -> bool {
+        self.roll != 0.0 || self.yaw != 0.0
     }
 
     /// Rotation from robot axes (x fwd, y left, z up) to camera optical axes
-    /// (x right, y down, z forward), including the tilt.
+    /// (x right, y down, z forward), including tilt, roll and yaw.
+    ///
+    /// With the body rotation `R = Rz(yaw) Ry(tilt) Rx(roll)` (URDF rpy) this
+    /// is `base R^T`, `base` taking body axes to optical ones. Moved to the
+    /// optical side, each body rotation becomes one about an optical axis:
+    /// body x is optical z, body y is optical -x, body z is optical -y, so
+    /// `base R^T = Rz_opt(-roll) Rx_opt(tilt) Ry_opt(yaw) base`. That form
+    /// keeps today's tilt-only matrix bit for bit when roll and yaw are zero
+    /// (a zero-angle rotation is an exact identity).
     pub fn robot_to_optical(&self) -> Matrix3<f64> {
         // optical z = forward, x = -left, y = -up, then tilt down about optical x.
         // Looking down, the robot's level forward direction lies *above* the
@@ -222,8 +332,121 @@ impl Camera {
         // cy - fy tan(tilt). That is a rotation by +tilt about optical x.
         let base = Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0);
         let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), self.tilt_down);
-        tilt.matrix() * base
+        let m = tilt.matrix() * base;
+        if !self.has_roll_or_yaw() {
+            return m;
+        }
+        let roll = Rotation3::from_axis_angle(&Vector3::z_axis(), -self.roll);
+        let yaw = Rotation3::from_axis_angle(&Vector3::y_axis(), self.yaw);
+        roll.matrix() * tilt.matrix() * yaw.matrix() * base
     }
+
+    /// Robot-frame unit direction of the ray through the ideal (undistorted)
+    /// pixel `p`.
+    pub fn ray(&self, p: Pixel) -> Vector3<f64> {
+        let optical = Vector3::new((p.x - self.cx) / self.fx, (p.y - self.cy) / self.fy, 1.0);
+        (self.robot_to_optical().transpose() * optical).normalize()
+    }
+
+    /// Where the ray through the ideal pixel `(x_px, y_px)` meets the floor:
+    /// `(forward_m, left_m)` in the robot frame, the camera's mounting offsets
+    /// included. `None` for a ray that does not go down (at or above the
+    /// horizon) or a non-finite pixel.
+    pub fn floor_point(&self, x_px: f64, y_px: f64) -> Option<(f64, f64)> {
+        let d = self.ray(Pixel { x: x_px, y: y_px });
+        if !(d.z < 0.0) {
+            return None;
+        }
+        let t = self.height_m / -d.z;
+        let (forward, left) = (self.forward_m + t * d.x, self.lateral_m + t * d.y);
+        (forward.is_finite() && left.is_finite()).then_some((forward, left))
+    }
+
+    /// The observed pixel of the ideal pinhole pixel `(x, y)`: Brown-Conrady
+    /// distortion as OpenCV defines it, on normalised coordinates
+    /// `x' = (x - cx) / fx`, `y' = (y - cy) / fy`, `r^2 = x'^2 + y'^2`:
+    /// `x'' = x' (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x' y' + p2 (r^2 + 2 x'^2)`,
+    /// `y'' = y' (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y'^2) + 2 p2 x' y'`,
+    /// then back to pixels. The identity when the camera has no distortion.
+    pub fn distort(&self, x: f64, y: f64) -> (f64, f64) {
+        let Some(d) = &self.distortion else {
+            return (x, y);
+        };
+        let (xn, yn) = ((x - self.cx) / self.fx, (y - self.cy) / self.fy);
+        let (xd, yd) = distort_normalised(d, xn, yn);
+        (self.cx + self.fx * xd, self.cy + self.fy * yd)
+    }
+
+    /// The ideal pinhole pixel that [`Camera::distort`] takes to the observed
+    /// pixel `(x, y)`. Newton's method on the 2 x 2 Jacobian from the
+    /// observed point, at most [`UNDISTORT_ITERATIONS`] steps; in the image of
+    /// a sane lens it converges to far below 1e-6 px in a handful. Where it
+    /// cannot (non-finite input, a point far outside the lens's valid field,
+    /// a singular Jacobian) it returns the best estimate found, measured by the
+    /// residual, and never panics. The identity when there is no distortion.
+    pub fn undistort(&self, x: f64, y: f64) -> (f64, f64) {
+        let Some(d) = &self.distortion else {
+            return (x, y);
+        };
+        if !(x.is_finite() && y.is_finite()) {
+            return (x, y);
+        }
+        let (tx, ty) = ((x - self.cx) / self.fx, (y - self.cy) / self.fy);
+        let (mut ux, mut uy) = (tx, ty);
+        let mut best = (f64::INFINITY, ux, uy);
+        for _ in 0..UNDISTORT_ITERATIONS {
+            let (dx, dy) = distort_normalised(d, ux, uy);
+            let (ex, ey) = (dx - tx, dy - ty);
+            // Residual in pixels, so the tolerance means the same for any f.
+            let err = (ex * self.fx).hypot(ey * self.fy);
+            if !err.is_finite() {
+                break;
+            }
+            if err < best.0 {
+                best = (err, ux, uy);
+            }
+            if err < UNDISTORT_TOLERANCE_PX {
+                break;
+            }
+            let [[a, b], [c, e]] = distort_jacobian(d, ux, uy);
+            let det = a * e - b * c;
+            if !(det.is_finite() && det.abs() > 1e-12) {
+                break;
+            }
+            ux -= (e * ex - b * ey) / det;
+            uy -= (a * ey - c * ex) / det;
+        }
+        let (_, bx, by) = best;
+        (self.cx + self.fx * bx, self.cy + self.fy * by)
+    }
+}
+
+/// Most Newton steps [`Camera::undistort`] takes.
+pub const UNDISTORT_ITERATIONS: usize = 20;
+/// [`Camera::undistort`] stops once the point distorts to within this of the target.
+const UNDISTORT_TOLERANCE_PX: f64 = 1e-9;
+
+/// OpenCV's distortion on normalised image coordinates.
+fn distort_normalised(d: &Distortion, x: f64, y: f64) -> (f64, f64) {
+    let r2 = x * x + y * y;
+    let radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
+    (
+        x * radial + 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x),
+        y * radial + d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y,
+    )
+}
+
+/// Jacobian of [`distort_normalised`]: `[[dxd/dx, dxd/dy], [dyd/dx, dyd/dy]]`.
+fn distort_jacobian(d: &Distortion, x: f64, y: f64) -> [[f64; 2]; 2] {
+    let r2 = x * x + y * y;
+    let radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
+    // d(radial)/d(r^2).
+    let dr = d.k1 + r2 * (2.0 * d.k2 + 3.0 * d.k3 * r2);
+    let cross = 2.0 * x * y * dr + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
+    [
+        [radial + 2.0 * x * x * dr + 2.0 * d.p1 * y + 6.0 * d.p2 * x, cross],
+        [cross, radial + 2.0 * y * y * dr + 6.0 * d.p1 * y + 2.0 * d.p2 * x],
+    ]
 }
 
 /// Build a camera from its file, with every finding. `base` is the camera
@@ -235,19 +458,26 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
         (Some(u), _) => match mounting_from_urdf(&base.join(&u.file), &u.link) {
             Ok(mo) => {
                 // The same limits as a written `mounting`, pointed at the link they came from.
-                if mo.tilt_down_deg.abs() > 45.0 {
+                if mo.tilt_down_deg.abs() > MAX_TILT_DEG {
                     out.push(
                         Issue::error("camera::tilt", format!("tilt {:.2} deg (from the URDF) is beyond +-45 deg", mo.tilt_down_deg))
                             .at("urdf.link", "too steep")
                             .help("the model view assumes a nearly level camera; check the joint pitches (positive looks down)"),
                     );
                 }
-                if mo.height <= 0.0 {
-                    out.push(
-                        Issue::error("camera::height", format!("the URDF puts the camera {:.4} m high, not above the floor", mo.height))
-                            .at("urdf.link", "not above the floor")
-                            .help("range from the base row needs the camera above the floor; check the joint origins"),
-                    );
+                for (code, what, v, limit) in [
+                    ("camera::roll", "roll", mo.roll_deg, MAX_ROLL_DEG),
+                    ("camera::yaw", "yaw", mo.yaw_deg, MAX_YAW_DEG),
+                ] {
+                    if v.abs() > limit {
+                        out.push(
+                            Issue::error(code, format!("{what} {v:.2} deg (from the URDF) is beyond +-{limit} deg"))
+                                .at("urdf.link", format!("{what} too large"))
+                                .help(format!("the model view and the range along the robot's forward axis assume a camera looking roughly forward and upright; check the joint {what}s")),
+                        );
+                    } else if what == "roll" && v.abs() > ROLL_WARN_DEG {
+                        out.push(roll_warning(v, "urdf.link"));
+                    }
                 }
                 Some(mo)
             }
@@ -261,6 +491,8 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
             tilt_down_deg: mo.tilt_down_deg,
             forward: mo.forward * m,
             lateral: mo.lateral * m,
+            roll_deg: mo.roll_deg,
+            yaw_deg: mo.yaw_deg,
         }),
         (None, None) => {
             out.push(
@@ -288,12 +520,33 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
         distortion: f.distortion,
         height_m: mo.height,
         tilt_down: mo.tilt_down_deg.to_radians(),
+        roll: mo.roll_deg.to_radians(),
+        yaw: mo.yaw_deg.to_radians(),
         forward_m: mo.forward,
         lateral_m: mo.lateral,
         near_m: f.clip.near * m,
         far_m: f.clip.far * m,
     };
     (Some(cam), out)
+}
+
+/// Steepest tilt (pitch) we accept either way, degrees: the model view
+/// assumes a nearly level camera.
+const MAX_TILT_DEG: f64 = 45.0;
+/// Largest roll we accept either way, degrees.
+const MAX_ROLL_DEG: f64 = 45.0;
+/// Largest yaw we accept either way, degrees: range is measured along the
+/// robot's forward axis, so the camera must look roughly forward.
+const MAX_YAW_DEG: f64 = 45.0;
+/// Roll beyond which we warn, degrees: image lines are called vertical or
+/// horizontal by their image angle (the thesis's tolerances are 4 and 3.5
+/// deg), and a rolled camera turns world verticals by its roll.
+const ROLL_WARN_DEG: f64 = 3.5;
+
+fn roll_warning(v: f64, path: &str) -> Issue {
+    Issue::warning("camera::roll", format!("roll {v:.2} deg tilts vertical edges in the image by as much"))
+        .at(path, "rolled")
+        .help("image lines are vertical or horizontal within the thresholds' tolerances (4 and 3.5 deg for Yamabico); a larger roll leaves them diagonal, so widen the tolerances or level the camera")
 }
 
 /// Widest field of view we accept across either image axis, degrees: a
@@ -392,14 +645,43 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
                 .help("pixel coordinates start at the top-left corner; the centre of the image is (width / 2, height / 2)"),
         );
     }
+    if let Some(d) = &f.distortion {
+        for (p, v) in [
+            ("distortion.k1", d.k1),
+            ("distortion.k2", d.k2),
+            ("distortion.p1", d.p1),
+            ("distortion.p2", d.p2),
+            ("distortion.k3", d.k3),
+        ] {
+            finite(p, v, &mut out);
+        }
+    }
     if let Some(mo) = &f.mounting {
         if finite("mounting.tilt_down_deg", mo.tilt_down_deg, &mut out)
-            && mo.tilt_down_deg.abs() > 45.0
+            && mo.tilt_down_deg.abs() > MAX_TILT_DEG
         {
             out.push(
                 Issue::error("camera::tilt", format!("tilt {} deg is beyond +-45 deg", mo.tilt_down_deg))
                     .at("mounting.tilt_down_deg", "too steep")
                     .help("the model view assumes a nearly level camera (the thesis used 1.83 deg down); tilt is in degrees, positive down"),
+            );
+        }
+        if finite("mounting.roll_deg", mo.roll_deg, &mut out) {
+            if mo.roll_deg.abs() > MAX_ROLL_DEG {
+                out.push(
+                    Issue::error("camera::roll", format!("roll {} deg is beyond +-{MAX_ROLL_DEG} deg", mo.roll_deg))
+                        .at("mounting.roll_deg", "too large")
+                        .help("the model view assumes a nearly upright camera; roll is in degrees about the forward axis, positive lifts the left side (REP 103)"),
+                );
+            } else if mo.roll_deg.abs() > ROLL_WARN_DEG {
+                out.push(roll_warning(mo.roll_deg, "mounting.roll_deg"));
+            }
+        }
+        if finite("mounting.yaw_deg", mo.yaw_deg, &mut out) && mo.yaw_deg.abs() > MAX_YAW_DEG {
+            out.push(
+                Issue::error("camera::yaw", format!("yaw {} deg is beyond +-{MAX_YAW_DEG} deg", mo.yaw_deg))
+                    .at("mounting.yaw_deg", "too large")
+                    .help("range is measured along the robot's forward axis, so the camera must look roughly forward; yaw is in degrees, positive looks left (REP 103)"),
             );
         }
         if finite("mounting.height", mo.height, &mut out) && mo.height <= 0.0 {
@@ -506,13 +788,16 @@ fn mounting_from_urdf(path: &Path, link: &str) -> Result<Mounting, Issue> {
             .at("urdf.link", ""));
         }
     }
-    let (_, pitch, _) = iso.rotation.euler_angles();
+    // nalgebra's Euler angles are URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+    let (roll, pitch, yaw) = iso.rotation.euler_angles();
     let t = iso.translation.vector;
     Ok(Mounting {
         height: t.z,
         tilt_down_deg: pitch.to_degrees(),
         forward: t.x,
         lateral: t.y,
+        roll_deg: roll.to_degrees(),
+        yaw_deg: yaw.to_degrees(),
     })
 }
 
@@ -539,6 +824,8 @@ pub(crate) mod tests {
             distortion: None,
             height_m: 34.0 * 0.0254,
             tilt_down: 1.83f64.to_radians(),
+            roll: 0.0,
+            yaw: 0.0,
             forward_m: 0.0,
             lateral_m: 0.0,
             near_m: 0.03,

@@ -16,7 +16,7 @@ use crate::report::{DetectReport, PoseDeg, StageTimings};
 use crate::thresholds::Thresholds;
 use crate::view::scene::Scene;
 use crate::view::{ModelLine, ModelView, PoseFrame, ViewError, ViewPose, view_scene};
-use crate::vision::{ImageLine, LineParams, image_lines};
+use crate::vision::{ImageLine, LineParams, image_lines, undistort_lines};
 use crate::world::World;
 
 /// Why a frame could not go through the pipeline.
@@ -223,7 +223,8 @@ pub fn run_frame(
         });
     }
     let t0 = Instant::now();
-    let lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
+    let mut lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
+    undistort_lines(&mut lines, s.camera, &LineParams::from_thresholds(s.thresholds));
     let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();

@@ -83,12 +83,6 @@ pub fn load_thresholds(path: Option<&Path>) -> miette::Result<Thresholds> {
 pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
     let (world, _) = World::load(&a.world)?;
     let (camera, _) = Camera::load(&a.camera)?;
-    if camera.distortion.is_some() {
-        eprintln!(
-            "warning: {}: the model view and renderer are pinhole-only; the lens distortion is ignored",
-            shown(&a.camera)
-        );
-    }
     let thresholds = load_thresholds(a.thresholds.as_deref())?;
     let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
         .map_err(|e| miette::miette!(code = "usage::pose", "{e}"))?;
@@ -131,8 +125,21 @@ pub fn write_png(path: &Path, img: &image::RgbImage) -> miette::Result<()> {
         .wrap_err_with(|| format!("cannot write {}", shown(path)))
 }
 
+/// The model view is drawn in the ideal pinhole image, whatever the lens:
+/// `detect` undistorts image lines to match it, but a picture of it (or an
+/// overlay on a raw frame) does not line up with a distorted frame.
+fn warn_ideal_view(l: &Loaded, a: &SceneArgs) {
+    if l.camera.distortion.is_some() {
+        eprintln!(
+            "warning: {}: the model view is drawn in the ideal (undistorted) pinhole image; the lens distortion is not applied to it",
+            shown(&a.camera)
+        );
+    }
+}
+
 pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
     let l = load(&a.scene)?;
+    warn_ideal_view(&l, &a.scene);
     let v = compute(&l)?;
     if let Some(p) = &a.output {
         write_png(p, &draw::show_model(&v))?;
@@ -161,6 +168,7 @@ pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
 
 pub fn run_overlay(a: OverlayArgs) -> miette::Result<ExitCode> {
     let l = load(&a.scene)?;
+    warn_ideal_view(&l, &a.scene);
     let img = image::open(&a.image)
         .map_err(|e| {
             miette::miette!(

@@ -9,7 +9,11 @@
 //! filtering, merging and horizon) -> [`ModelView`].
 //! [`render`] shades the same surfaces into a synthetic camera frame.
 //!
-//! The camera is a pinhole: a camera file's lens distortion is not applied.
+//! The model view is the ideal pinhole image: a camera file's lens
+//! distortion is not applied here. The pipeline undistorts the image lines
+//! instead (two endpoints each, [`crate::vision::undistort_lines`]; why, in
+//! [`crate::camera`]), and [`render`] distorts whole synthetic frames. The
+//! mounting's roll and yaw do enter, through [`Camera::robot_to_optical`].
 //!
 //! Pixels: origin at the top-left corner of the image, x right, y down;
 //! pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`, so its centre is

@@ -15,6 +15,10 @@
 //! with Lambert's cosine and a `1 / (1 + (d / falloff)^2)` fall-off, no
 //! shadows. Then an optional Gaussian blur and Gaussian sensor noise from a
 //! seeded generator, so the same inputs always give the same bytes.
+//!
+//! A camera with lens distortion gets a distorted frame: the ideal pinhole
+//! image is rendered first, then every observed pixel samples it through
+//! [`Camera::undistort`] (bilinear). Without distortion nothing changes.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -477,9 +481,13 @@ pub fn render(
     palette: &Palette,
     sensor: &Sensor,
 ) -> RgbImage {
-    let view = CameraView::new(camera, body);
-    let buf = rasterize(scene, &view);
-    let mut img = shade(scene, &view, &buf, palette);
+    let mut img = if camera.distortion.is_some() {
+        render_distorted(scene, camera, body, palette)
+    } else {
+        let view = CameraView::new(camera, body);
+        let buf = rasterize(scene, &view);
+        shade(scene, &view, &buf, palette)
+    };
     if sensor.blur_sigma_px > 0.0 {
         img = gaussian_blur(&img, sensor.blur_sigma_px);
     }
@@ -487,6 +495,66 @@ pub fn render(
         add_noise(&mut img, sensor.noise_sigma, sensor.seed);
     }
     img
+}
+
+/// Widest margin the ideal image may get around the frame, as a share of
+/// the frame's side: a lens that needs more is no lens this renderer serves.
+const MAX_DISTORTION_MARGIN: f64 = 0.5;
+
+/// A frame through a lens with distortion: the ideal pinhole image is
+/// rendered (with a margin wide enough to hold every pixel the lens brings
+/// into the frame), and each observed pixel samples it, bilinearly, at its
+/// centre's undistorted position ([`Camera::undistort`]). Blur and noise come
+/// after, as sensor effects on the observed frame.
+fn render_distorted(scene: &Scene, camera: &Camera, body: Pose2, palette: &Palette) -> RgbImage {
+    let (w, h) = (camera.width as f64, camera.height as f64);
+    // The frame's border, undistorted, bounds the ideal field it sees (barrel
+    // distortion pushes it outward, pincushion pulls it in).
+    let steps = 64;
+    let (mut x0, mut y0, mut x1, mut y1) = (0.0f64, 0.0f64, w, h);
+    for k in 0..=steps {
+        let t = k as f64 / steps as f64;
+        for (x, y) in [(t * w, 0.0), (t * w, h), (0.0, t * h), (w, t * h)] {
+            let (ux, uy) = camera.undistort(x, y);
+            if ux.is_finite() && uy.is_finite() {
+                (x0, x1, y0, y1) = (x0.min(ux), x1.max(ux), y0.min(uy), y1.max(uy));
+            }
+        }
+    }
+    let clamp = |m: f64, side: f64| m.clamp(0.0, MAX_DISTORTION_MARGIN * side).ceil() + 2.0;
+    let (left, right) = (clamp(-x0, w), clamp(x1 - w, w));
+    let (top, bottom) = (clamp(-y0, h), clamp(y1 - h, h));
+    let mut view = CameraView::new(camera, body);
+    view.cx += left;
+    view.cy += top;
+    view.width = w + left + right;
+    view.height = h + top + bottom;
+    let buf = rasterize(scene, &view);
+    let ideal = shade(scene, &view, &buf, palette);
+    let (iw, ih) = (ideal.width() as f64, ideal.height() as f64);
+    let raw = ideal.as_raw();
+    let stride = ideal.width() as usize * 3;
+    RgbImage::from_fn(camera.width, camera.height, |i, j| {
+        let (ux, uy) = camera.undistort(i as f64 + 0.5, j as f64 + 0.5);
+        // Pixel (m, n) of the ideal image has its centre at (m + 0.5, n + 0.5).
+        let (sx, sy) = (
+            (ux + left - 0.5).clamp(0.0, iw - 1.0),
+            (uy + top - 0.5).clamp(0.0, ih - 1.0),
+        );
+        let (mx, my) = (sx.floor(), sy.floor());
+        let (fx, fy) = (sx - mx, sy - my);
+        let (m0, n0) = (mx as usize, my as usize);
+        let m1 = (m0 + 1).min(ideal.width() as usize - 1);
+        let n1 = (n0 + 1).min(ideal.height() as usize - 1);
+        let at = |m: usize, n: usize, c: usize| raw[n * stride + 3 * m + c] as f64;
+        let mut out = [0u8; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let top_row = at(m0, n0, c) * (1.0 - fx) + at(m1, n0, c) * fx;
+            let bottom_row = at(m0, n1, c) * (1.0 - fx) + at(m1, n1, c) * fx;
+            *o = to_u8(top_row * (1.0 - fy) + bottom_row * fy);
+        }
+        Rgb(out)
+    })
 }
 
 /// Separable Gaussian blur with clamped borders.

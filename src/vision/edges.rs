@@ -500,7 +500,7 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
 }
 
 /// Wrap an angle to (-pi/2, pi/2].
-fn wrap_half_pi(a: f64) -> f64 {
+pub(super) fn wrap_half_pi(a: f64) -> f64 {
     let pi = std::f64::consts::PI;
     let mut r = a.rem_euclid(pi);
     if r > std::f64::consts::FRAC_PI_2 {

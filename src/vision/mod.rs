@@ -70,6 +70,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use crate::camera::Camera;
 use crate::thresholds::Thresholds;
 use crate::view::Pixel;
 
@@ -163,6 +164,42 @@ impl LineParams {
         } else {
             Orientation::Diagonal
         }
+    }
+}
+
+/// Move every line into the ideal (undistorted) pinhole image of `camera`:
+/// both endpoints through [`Camera::undistort`], then phi, length,
+/// orientation (with `params`' tolerances) and the endpoint order recomputed
+/// from them as the line fit defines them. Thickness and pixel count describe
+/// the observed region and stay. Two points per line is all the lens costs;
+/// everything downstream then works in the pinhole image the model view is
+/// drawn in (see [`crate::camera`]). Leaves the lines untouched, bit for bit,
+/// when the camera has no distortion.
+pub fn undistort_lines(lines: &mut [ImageLine], camera: &Camera, params: &LineParams) {
+    if camera.distortion.is_none() {
+        return;
+    }
+    for l in lines.iter_mut() {
+        let u = |p: Pixel| {
+            let (x, y) = camera.undistort(p.x, p.y);
+            Pixel { x, y }
+        };
+        let (a, b) = (u(l.p1), u(l.p2));
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        // As in the fit: the direction in the thesis's sense (y up) is
+        // (dx, -dy), and phi is its normal, +90 deg, wrapped.
+        let phi = edges::wrap_half_pi((-dy).atan2(dx) + std::f64::consts::FRAC_PI_2);
+        let orientation = params.orientation(phi);
+        let a_first = match orientation {
+            Orientation::Vertical => (a.y, a.x) <= (b.y, b.x),
+            _ => (a.x, a.y) <= (b.x, b.y),
+        };
+        let (p1, p2) = if a_first { (a, b) } else { (b, a) };
+        l.p1 = p1;
+        l.p2 = p2;
+        l.phi = phi;
+        l.length_px = dx.hypot(dy);
+        l.orientation = orientation;
     }
 }
 
