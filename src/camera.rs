@@ -905,4 +905,231 @@ pub(crate) mod tests {
         let left = c.robot_to_optical() * Vector3::new(0.0, 1.0, 0.0);
         assert!((left.x + 1.0).abs() < 1e-12);
     }
+
+    /// A lens with every coefficient in play, for the OpenCV check.
+    fn lens() -> Camera {
+        Camera {
+            fx: 800.0,
+            fy: 780.0,
+            cx: 320.0,
+            cy: 240.0,
+            width: 640,
+            height: 480,
+            distortion: Some(Distortion {
+                k1: -0.28,
+                k2: 0.07,
+                p1: 0.0012,
+                p2: -0.0008,
+                k3: 0.01,
+            }),
+            ..yamabico()
+        }
+    }
+
+    #[test]
+    fn distortion_follows_the_opencv_convention() {
+        // Computed independently with numpy from OpenCV's documented model
+        // (calib3d, "Detailed Description"): p1 goes with 2 x y in x and with
+        // r^2 + 2 y^2 in y.
+        //   x = (u - cx) / fx; y = (v - cy) / fy; r2 = x*x + y*y
+        //   rad = 1 + k1*r2 + k2*r2**2 + k3*r2**3
+        //   xd = x*rad + 2*p1*x*y + p2*(r2 + 2*x*x)
+        //   yd = y*rad + p1*(r2 + 2*y*y) + 2*p2*x*y
+        //   print(fx*xd + cx, fy*yd + cy)
+        let c = lens();
+        for ((u, v), (ud, vd)) in [
+            ((600.0, 50.0), (585.972088175176, 59.6101698672299)),
+            ((100.0, 400.0), (106.75310418952637, 395.1440359127872)),
+            ((320.0, 240.0), (320.0, 240.0)),
+            ((20.0, 20.0), (37.32704254451744, 33.015921244239394)),
+        ] {
+            let (x, y) = c.distort(u, v);
+            assert!((x - ud).abs() < 1e-9 && (y - vd).abs() < 1e-9, "({u}, {v}) -> ({x}, {y}), want ({ud}, {vd})");
+            let (bx, by) = c.undistort(ud, vd);
+            assert!((bx - u).abs() < 1e-6 && (by - v).abs() < 1e-6, "({ud}, {vd}) back to ({bx}, {by})");
+        }
+    }
+
+    #[test]
+    fn no_distortion_is_the_identity() {
+        let c = yamabico();
+        for (x, y) in [(0.0, 0.0), (12.34, 456.7), (f64::NAN, 1.0), (1e300, -1e300)] {
+            let (a, b) = c.distort(x, y);
+            let (d, e) = c.undistort(x, y);
+            assert!(a.to_bits() == x.to_bits() && b.to_bits() == y.to_bits());
+            assert!(d.to_bits() == x.to_bits() && e.to_bits() == y.to_bits());
+        }
+    }
+
+    #[test]
+    fn undistort_survives_nan_and_huge_input() {
+        let c = lens();
+        for (x, y) in [
+            (f64::NAN, 100.0),
+            (100.0, f64::INFINITY),
+            (1e300, 1e300),
+            (-1e12, 3e11),
+            (1e5, -1e5),
+        ] {
+            // Any answer, no panic; a finite input gets a finite answer.
+            let (u, v) = c.undistort(x, y);
+            if x.is_finite() && y.is_finite() {
+                assert!(u.is_finite() && v.is_finite(), "({x}, {y}) -> ({u}, {v})");
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn distort_and_undistort_round_trip_over_the_image(
+            u in -20.0f64..660.0,
+            v in -20.0f64..500.0,
+        ) {
+            // The e2e lens on the Yamabico camera, and the lens with every coefficient.
+            let yam = Camera {
+                distortion: Some(Distortion { k1: -0.25, k2: 0.08, p1: 0.0, p2: 0.0, k3: 0.0 }),
+                ..yamabico()
+            };
+            for c in [yam, lens()] {
+                let (x, y) = c.distort(u, v);
+                let (bu, bv) = c.undistort(x, y);
+                proptest::prop_assert!((bu - u).hypot(bv - v) < 1e-6, "ideal ({u}, {v}) -> ({x}, {y}) -> ({bu}, {bv})");
+                // And the other way: an observed pixel, undistorted, distorts back.
+                let (iu, iv) = c.undistort(u, v);
+                let (ou, ov) = c.distort(iu, iv);
+                proptest::prop_assert!((ou - u).hypot(ov - v) < 1e-6, "observed ({u}, {v}) -> ({iu}, {iv}) -> ({ou}, {ov})");
+            }
+        }
+    }
+
+    /// Rz(yaw) Ry(pitch) Rx(roll), written out: the URDF body rotation.
+    fn urdf_rotation(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
+        let (sr, cr) = roll.sin_cos();
+        let (sp, cp) = pitch.sin_cos();
+        let (sy, cy) = yaw.sin_cos();
+        let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, -sr, 0.0, sr, cr);
+        let ry = Matrix3::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp);
+        let rz = Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0);
+        rz * ry * rx
+    }
+
+    fn oriented(roll_deg: f64, tilt_deg: f64, yaw_deg: f64) -> Camera {
+        Camera {
+            roll: roll_deg.to_radians(),
+            tilt_down: tilt_deg.to_radians(),
+            yaw: yaw_deg.to_radians(),
+            forward_m: 0.12,
+            lateral_m: -0.05,
+            ..yamabico()
+        }
+    }
+
+    #[test]
+    fn robot_to_optical_is_the_urdf_rotation_seen_from_the_optical_frame() {
+        // Body (x fwd, y left, z up) to optical (x right, y down, z fwd).
+        let base = Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0);
+        for (r, p, y) in [(2.0, 1.83, 0.0), (0.0, 1.83, 3.0), (-4.0, 10.0, 7.5), (30.0, -20.0, -40.0)] {
+            let c = oriented(r, p, y);
+            let want = base * urdf_rotation(c.roll, c.tilt_down, c.yaw).transpose();
+            let got = c.robot_to_optical();
+            assert!((got - want).abs().max() < 1e-12, "rpy ({r}, {p}, {y}): {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn zero_roll_and_yaw_keep_the_tilt_only_rotation_bit_for_bit() {
+        let c = yamabico();
+        let base = Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0);
+        let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), c.tilt_down);
+        assert_eq!(c.robot_to_optical(), tilt.matrix() * base);
+    }
+
+    #[test]
+    fn floor_point_agrees_with_the_range_formula_for_a_level_mounting() {
+        let c = Camera {
+            forward_m: 0.12,
+            lateral_m: -0.05,
+            ..yamabico()
+        };
+        for row in [260.0, 300.0, 400.0, 480.0] {
+            let r = c.range_from_row(row).unwrap();
+            let (f, l) = c.floor_point(c.cx, row).unwrap();
+            assert!((f - c.forward_m - r).abs() < 1e-9 * r, "row {row}: {f} vs {r}");
+            assert!((l - c.lateral_m).abs() < 1e-12);
+            // Off-centre columns: the same forward distance (rows are level),
+            // and the exact lateral is the thesis's times cos(tilt) + (h / r) sin(tilt).
+            for col in [0.0, 100.0, 600.0] {
+                let (f2, l2) = c.floor_point(col, row).unwrap();
+                assert!((f2 - f).abs() < 1e-9 * r);
+                let k = c.tilt_down.cos() + c.height_m / r * c.tilt_down.sin();
+                let thesis = c.lateral_at_range(col, r) - c.lateral_m;
+                assert!((l2 - c.lateral_m - thesis * k).abs() < 1e-9, "col {col} row {row}");
+            }
+        }
+        // Above the horizon the ray never meets the floor.
+        assert!(c.floor_point(c.cx, 100.0).is_none());
+        assert!(c.floor_point(f64::NAN, 300.0).is_none());
+    }
+
+    #[test]
+    fn rolled_and_yawed_ranges_agree_with_floor_point_and_approach_the_thesis() {
+        for (r, y) in [(2.0, 0.0), (0.0, 3.0), (-1.5, -2.0)] {
+            let c = oriented(r, 1.83, y);
+            for row in [300.0, 380.0, 470.0] {
+                let range = c.range_from_row(row).unwrap();
+                let (f, _) = c.floor_point(c.cx, row).unwrap();
+                assert!((f - c.forward_m - range).abs() < 1e-9, "rpy ({r}, {y}) row {row}");
+                let back = c.row_from_range(range).unwrap();
+                assert!((back - row).abs() < 1e-6, "row {row} -> {range} m -> row {back}");
+                // lateral_at_range differs from the exact floor point only by
+                // the thesis's tilt factor, as for a level camera.
+                for col in [40.0, 323.0, 610.0] {
+                    let (fc, lc) = c.floor_point(col, row).unwrap();
+                    let at = fc - c.forward_m;
+                    let lat = c.lateral_at_range(col, at);
+                    let level = Camera { roll: 0.0, yaw: 0.0, ..c.clone() };
+                    let tilt_error = level.exact_lateral(col, at) - (c.lateral_m - (col - c.cx) * at / c.fx);
+                    assert!((lat + tilt_error - lc).abs() < 1e-9, "rpy ({r}, {y}) col {col} row {row}: {lat} vs {lc}");
+                }
+            }
+        }
+        // A vanishing roll and yaw give the thesis's numbers back.
+        let c = oriented(1e-12, 1.83, 1e-12);
+        let level = oriented(0.0, 1.83, 0.0);
+        for row in [260.0, 300.0, 470.0] {
+            let (a, b) = (c.range_from_row(row).unwrap(), level.range_from_row(row).unwrap());
+            assert!((a - b).abs() < 1e-9 * b);
+            assert!((c.lateral_at_range(100.0, a) - level.lateral_at_range(100.0, b)).abs() < 1e-9);
+            assert!((c.row_from_range(b).unwrap() - row).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn a_ray_through_the_principal_point_is_the_optical_axis() {
+        let c = oriented(5.0, 10.0, 20.0);
+        let d = c.ray(Pixel { x: c.cx, y: c.cy });
+        let axis = urdf_rotation(c.roll, c.tilt_down, c.yaw) * Vector3::x();
+        assert!((d - axis).norm() < 1e-12, "{d} vs {axis}");
+    }
+
+    #[test]
+    fn roll_and_yaw_are_checked_where_they_are_written() {
+        let text = include_str!("../cameras/yamabico-jvc.ron")
+            .replace("lateral: 0.0,", "lateral: 0.0, roll_deg: 2.0, yaw_deg: -3.0,");
+        let f: CameraFile = crate::config::ron_options().from_str(&text).unwrap();
+        let (cam, issues) = build(&f, Path::new("."));
+        assert!(issues.iter().all(|i| !i.is_error()), "{issues:?}");
+        let cam = cam.unwrap();
+        assert!((cam.roll - 2f64.to_radians()).abs() < 1e-15 && (cam.yaw + 3f64.to_radians()).abs() < 1e-15);
+        let codes = |text: &str| -> Vec<(&'static str, bool)> {
+            let f: CameraFile = crate::config::ron_options().from_str(text).unwrap();
+            validate(&f).iter().map(|i| (i.code, i.is_error())).collect()
+        };
+        let base = include_str!("../cameras/yamabico-jvc.ron");
+        let with = |r: &str, y: &str| base.replace("lateral: 0.0,", &format!("lateral: 0.0, roll_deg: {r}, yaw_deg: {y},"));
+        assert_eq!(codes(&with("46.0", "0.0")), [("camera::roll", true)]);
+        assert_eq!(codes(&with("5.0", "0.0")), [("camera::roll", false)]);
+        assert_eq!(codes(&with("0.0", "-50.0")), [("camera::yaw", true)]);
+        assert_eq!(codes(&with("0.0", "inf")), [("camera::non_finite", true)]);
+    }
 }
