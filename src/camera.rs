@@ -444,8 +444,14 @@ fn distort_jacobian(d: &Distortion, x: f64, y: f64) -> [[f64; 2]; 2] {
     let dr = d.k1 + r2 * (2.0 * d.k2 + 3.0 * d.k3 * r2);
     let cross = 2.0 * x * y * dr + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
     [
-        [radial + 2.0 * x * x * dr + 2.0 * d.p1 * y + 6.0 * d.p2 * x, cross],
-        [cross, radial + 2.0 * y * y * dr + 6.0 * d.p1 * y + 2.0 * d.p2 * x],
+        [
+            radial + 2.0 * x * x * dr + 2.0 * d.p1 * y + 6.0 * d.p2 * x,
+            cross,
+        ],
+        [
+            cross,
+            radial + 2.0 * y * y * dr + 6.0 * d.p1 * y + 2.0 * d.p2 * x,
+        ],
     ]
 }
 
@@ -944,9 +950,15 @@ pub(crate) mod tests {
             ((20.0, 20.0), (37.32704254451744, 33.015921244239394)),
         ] {
             let (x, y) = c.distort(u, v);
-            assert!((x - ud).abs() < 1e-9 && (y - vd).abs() < 1e-9, "({u}, {v}) -> ({x}, {y}), want ({ud}, {vd})");
+            assert!(
+                (x - ud).abs() < 1e-9 && (y - vd).abs() < 1e-9,
+                "({u}, {v}) -> ({x}, {y}), want ({ud}, {vd})"
+            );
             let (bx, by) = c.undistort(ud, vd);
-            assert!((bx - u).abs() < 1e-6 && (by - v).abs() < 1e-6, "({ud}, {vd}) back to ({bx}, {by})");
+            assert!(
+                (bx - u).abs() < 1e-6 && (by - v).abs() < 1e-6,
+                "({ud}, {vd}) back to ({bx}, {by})"
+            );
         }
     }
 
@@ -1028,11 +1040,19 @@ pub(crate) mod tests {
     fn robot_to_optical_is_the_urdf_rotation_seen_from_the_optical_frame() {
         // Body (x fwd, y left, z up) to optical (x right, y down, z fwd).
         let base = Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0);
-        for (r, p, y) in [(2.0, 1.83, 0.0), (0.0, 1.83, 3.0), (-4.0, 10.0, 7.5), (30.0, -20.0, -40.0)] {
+        for (r, p, y) in [
+            (2.0, 1.83, 0.0),
+            (0.0, 1.83, 3.0),
+            (-4.0, 10.0, 7.5),
+            (30.0, -20.0, -40.0),
+        ] {
             let c = oriented(r, p, y);
             let want = base * urdf_rotation(c.roll, c.tilt_down, c.yaw).transpose();
             let got = c.robot_to_optical();
-            assert!((got - want).abs().max() < 1e-12, "rpy ({r}, {p}, {y}): {got} vs {want}");
+            assert!(
+                (got - want).abs().max() < 1e-12,
+                "rpy ({r}, {p}, {y}): {got} vs {want}"
+            );
         }
     }
 
@@ -1054,7 +1074,10 @@ pub(crate) mod tests {
         for row in [260.0, 300.0, 400.0, 480.0] {
             let r = c.range_from_row(row).unwrap();
             let (f, l) = c.floor_point(c.cx, row).unwrap();
-            assert!((f - c.forward_m - r).abs() < 1e-9 * r, "row {row}: {f} vs {r}");
+            assert!(
+                (f - c.forward_m - r).abs() < 1e-9 * r,
+                "row {row}: {f} vs {r}"
+            );
             assert!((l - c.lateral_m).abs() < 1e-12);
             // Off-centre columns: the same forward distance (rows are level),
             // and the exact lateral is the thesis's times cos(tilt) + (h / r) sin(tilt).
@@ -1063,7 +1086,10 @@ pub(crate) mod tests {
                 assert!((f2 - f).abs() < 1e-9 * r);
                 let k = c.tilt_down.cos() + c.height_m / r * c.tilt_down.sin();
                 let thesis = c.lateral_at_range(col, r) - c.lateral_m;
-                assert!((l2 - c.lateral_m - thesis * k).abs() < 1e-9, "col {col} row {row}");
+                assert!(
+                    (l2 - c.lateral_m - thesis * k).abs() < 1e-9,
+                    "col {col} row {row}"
+                );
             }
         }
         // Above the horizon the ray never meets the floor.
@@ -1078,18 +1104,32 @@ pub(crate) mod tests {
             for row in [300.0, 380.0, 470.0] {
                 let range = c.range_from_row(row).unwrap();
                 let (f, _) = c.floor_point(c.cx, row).unwrap();
-                assert!((f - c.forward_m - range).abs() < 1e-9, "rpy ({r}, {y}) row {row}");
+                assert!(
+                    (f - c.forward_m - range).abs() < 1e-9,
+                    "rpy ({r}, {y}) row {row}"
+                );
                 let back = c.row_from_range(range).unwrap();
-                assert!((back - row).abs() < 1e-6, "row {row} -> {range} m -> row {back}");
+                assert!(
+                    (back - row).abs() < 1e-6,
+                    "row {row} -> {range} m -> row {back}"
+                );
                 // lateral_at_range differs from the exact floor point only by
                 // the thesis's tilt factor, as for a level camera.
                 for col in [40.0, 323.0, 610.0] {
                     let (fc, lc) = c.floor_point(col, row).unwrap();
                     let at = fc - c.forward_m;
                     let lat = c.lateral_at_range(col, at);
-                    let level = Camera { roll: 0.0, yaw: 0.0, ..c.clone() };
-                    let tilt_error = level.exact_lateral(col, at) - (c.lateral_m - (col - c.cx) * at / c.fx);
-                    assert!((lat + tilt_error - lc).abs() < 1e-9, "rpy ({r}, {y}) col {col} row {row}: {lat} vs {lc}");
+                    let level = Camera {
+                        roll: 0.0,
+                        yaw: 0.0,
+                        ..c.clone()
+                    };
+                    let tilt_error =
+                        level.exact_lateral(col, at) - (c.lateral_m - (col - c.cx) * at / c.fx);
+                    assert!(
+                        (lat + tilt_error - lc).abs() < 1e-9,
+                        "rpy ({r}, {y}) col {col} row {row}: {lat} vs {lc}"
+                    );
                 }
             }
         }
@@ -1097,7 +1137,10 @@ pub(crate) mod tests {
         let c = oriented(1e-12, 1.83, 1e-12);
         let level = oriented(0.0, 1.83, 0.0);
         for row in [260.0, 300.0, 470.0] {
-            let (a, b) = (c.range_from_row(row).unwrap(), level.range_from_row(row).unwrap());
+            let (a, b) = (
+                c.range_from_row(row).unwrap(),
+                level.range_from_row(row).unwrap(),
+            );
             assert!((a - b).abs() < 1e-9 * b);
             assert!((c.lateral_at_range(100.0, a) - level.lateral_at_range(100.0, b)).abs() < 1e-9);
             assert!((c.row_from_range(b).unwrap() - row).abs() < 1e-6);
@@ -1114,19 +1157,32 @@ pub(crate) mod tests {
 
     #[test]
     fn roll_and_yaw_are_checked_where_they_are_written() {
-        let text = include_str!("../cameras/yamabico-jvc.ron")
-            .replace("lateral: 0.0,", "lateral: 0.0, roll_deg: 2.0, yaw_deg: -3.0,");
+        let text = include_str!("../cameras/yamabico-jvc.ron").replace(
+            "lateral: 0.0,",
+            "lateral: 0.0, roll_deg: 2.0, yaw_deg: -3.0,",
+        );
         let f: CameraFile = crate::config::ron_options().from_str(&text).unwrap();
         let (cam, issues) = build(&f, Path::new("."));
         assert!(issues.iter().all(|i| !i.is_error()), "{issues:?}");
         let cam = cam.unwrap();
-        assert!((cam.roll - 2f64.to_radians()).abs() < 1e-15 && (cam.yaw + 3f64.to_radians()).abs() < 1e-15);
+        assert!(
+            (cam.roll - 2f64.to_radians()).abs() < 1e-15
+                && (cam.yaw + 3f64.to_radians()).abs() < 1e-15
+        );
         let codes = |text: &str| -> Vec<(&'static str, bool)> {
             let f: CameraFile = crate::config::ron_options().from_str(text).unwrap();
-            validate(&f).iter().map(|i| (i.code, i.is_error())).collect()
+            validate(&f)
+                .iter()
+                .map(|i| (i.code, i.is_error()))
+                .collect()
         };
         let base = include_str!("../cameras/yamabico-jvc.ron");
-        let with = |r: &str, y: &str| base.replace("lateral: 0.0,", &format!("lateral: 0.0, roll_deg: {r}, yaw_deg: {y},"));
+        let with = |r: &str, y: &str| {
+            base.replace(
+                "lateral: 0.0,",
+                &format!("lateral: 0.0, roll_deg: {r}, yaw_deg: {y},"),
+            )
+        };
         assert_eq!(codes(&with("46.0", "0.0")), [("camera::roll", true)]);
         assert_eq!(codes(&with("5.0", "0.0")), [("camera::roll", false)]);
         assert_eq!(codes(&with("0.0", "-50.0")), [("camera::yaw", true)]);

@@ -224,7 +224,11 @@ pub fn run_frame(
     }
     let t0 = Instant::now();
     let mut lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
-    undistort_lines(&mut lines, s.camera, &LineParams::from_thresholds(s.thresholds));
+    undistort_lines(
+        &mut lines,
+        s.camera,
+        &LineParams::from_thresholds(s.thresholds),
+    );
     let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();
