@@ -435,6 +435,74 @@ fn camera_mounting_read_from_a_two_joint_urdf_chain() {
     assert_eq!((cam.near_m, cam.far_m), (0.03, 127.0));
 }
 
+#[test]
+fn camera_roll_and_yaw_beyond_45_degrees() {
+    check(
+        "camera-roll-yaw.ron",
+        &[("camera::roll", Error, ""), ("camera::yaw", Error, "2")],
+    );
+}
+
+#[test]
+fn camera_roll_past_the_vertical_tolerance_warns() {
+    check("warn-camera-roll.ron", &[("camera::roll", Warning, "")]);
+}
+
+#[test]
+fn camera_roll_and_yaw_written_in_the_mounting() {
+    let (cam, diags) = Camera::load(&data("valid/camera-rolled.ron")).unwrap();
+    assert!(diags.is_empty(), "{diags:?}");
+    assert!((cam.roll - 2f64.to_radians()).abs() < 1e-15);
+    assert!((cam.yaw + 3f64.to_radians()).abs() < 1e-15);
+    assert!((cam.tilt_down - 1.83f64.to_radians()).abs() < 1e-15);
+    let d = cam.distortion.unwrap();
+    assert_eq!((d.k1, d.k2, d.p1, d.p2, d.k3), (-0.25, 0.08, 0.0, 0.0, 0.0));
+}
+
+/// Rz(yaw) Ry(pitch) Rx(roll), written out: a URDF joint's rotation.
+fn rpy(r: f64, p: f64, y: f64) -> nalgebra::Matrix3<f64> {
+    let (sr, cr) = r.sin_cos();
+    let (sp, cp) = p.sin_cos();
+    let (sy, cy) = y.sin_cos();
+    nalgebra::Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0)
+        * nalgebra::Matrix3::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp)
+        * nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, -sr, 0.0, sr, cr)
+}
+
+#[test]
+fn camera_roll_pitch_and_yaw_read_from_a_urdf() {
+    // robot-rpy.urdf: camera_link at rpy (0.02, 0.05, -0.04) from base_link.
+    let (cam, diags) = Camera::load(&data("valid/camera-urdf-rpy.ron")).unwrap();
+    assert!(diags.is_empty(), "{diags:?}");
+    for (got, want, what) in [
+        (cam.roll, 0.02, "roll"),
+        (cam.tilt_down, 0.05, "tilt"),
+        (cam.yaw, -0.04, "yaw"),
+    ] {
+        assert!((got - want).abs() < 1e-12, "{what} {got} vs {want}");
+    }
+    // mast_camera: two joints, yaw 0.10 then roll 0.03 and pitch 0.04. The
+    // composed rotation, seen from the optical frame (x right, y down, z
+    // forward), is what robot_to_optical must give.
+    let text = std::fs::read_to_string(data("valid/camera-urdf-rpy.ron"))
+        .unwrap()
+        .replace("\"camera_link\"", "\"mast_camera\"");
+    let file: modelsight::camera::CameraFile =
+        modelsight::config::ron_options().from_str(&text).unwrap();
+    let (cam, issues) = modelsight::camera::build(&file, &data("valid"));
+    assert!(issues.is_empty(), "{issues:?}");
+    let cam = cam.unwrap();
+    let body = rpy(0.0, 0.0, 0.10) * rpy(0.03, 0.04, 0.0);
+    let base = nalgebra::Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0);
+    let want = base * body.transpose();
+    let got = cam.robot_to_optical();
+    assert!((got - want).abs().max() < 1e-12, "{got} vs {want}");
+    // The mast's yaw turns the second joint's offset: (0.05 cos 0.1, 0.05 sin 0.1).
+    assert!((cam.forward_m - 0.05 * 0.1f64.cos()).abs() < 1e-12);
+    assert!((cam.lateral_m - 0.05 * 0.1f64.sin()).abs() < 1e-12);
+    assert!((cam.height_m - 0.80).abs() < 1e-12);
+}
+
 // ------------------------------------------------------------- thresholds ---
 
 #[test]
@@ -543,7 +611,12 @@ fn missing_file() {
 
 #[test]
 fn valid_fixtures_have_no_diagnostics() {
-    for f in ["valid/world.ron", "valid/camera-urdf.ron"] {
+    for f in [
+        "valid/world.ron",
+        "valid/camera-urdf.ron",
+        "valid/camera-urdf-rpy.ron",
+        "valid/camera-rolled.ron",
+    ] {
         let r = validate_path(&data(f));
         assert!(r.diagnostics.is_empty(), "{f}:\n{}", show(&r));
         assert!(r.summary.is_some(), "{f}");

@@ -236,3 +236,90 @@ fn culling_does_not_change_what_is_visible() {
         }
     }
 }
+
+/// The model view from the hall's centre line with a camera mounted with
+/// `roll_deg` and `yaw_deg` (tilt as the thesis's, `tilt_deg`).
+fn oriented_view(
+    roll_deg: f64,
+    tilt_deg: f64,
+    yaw_deg: f64,
+) -> (modelsight::camera::Camera, ModelView) {
+    let c = modelsight::camera::Camera {
+        roll: roll_deg.to_radians(),
+        tilt_down: tilt_deg.to_radians(),
+        yaw: yaw_deg.to_radians(),
+        ..camera()
+    };
+    let v = model_view(
+        &world(),
+        &c,
+        ViewPose::vision(49.0, 100.0, 0.0),
+        &thresholds().model_lines,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    (c, v)
+}
+
+#[test]
+fn a_rolled_camera_sees_level_cross_hall_lines_tilted_by_its_roll() {
+    // Roll turns the image about the principal point (fx = fy). A level line
+    // across the view (constant robot x and z) is a horizontal image line
+    // for an unrolled camera, whatever the tilt; rolled by +2 deg (left side
+    // up, REP 103) the image turns clockwise on the screen, so the line rises
+    // to the right by 2 deg: dy / dx = -tan(2 deg) (y down).
+    for tilt in [1.83, 0.0] {
+        let (_, level) = oriented_view(0.0, tilt, 0.0);
+        let (_, rolled) = oriented_view(2.0, tilt, 0.0);
+        let across = |v: &ModelView| -> Vec<f64> {
+            all(v)
+                .filter(|l| {
+                    let d = l.p2_robot - l.p1_robot;
+                    !l.vertical && d.x.abs() < 1e-9 && d.z.abs() < 1e-9 && l.length_px > 20.0
+                })
+                .map(|l| (l.p2.y - l.p1.y).atan2(l.p2.x - l.p1.x))
+                .collect()
+        };
+        let (a, b) = (across(&level), across(&rolled));
+        assert!(b.len() >= 4, "only {} level lines across the hall", b.len());
+        for s in a {
+            assert!(s.abs() < 1e-9, "unrolled: {} deg", s.to_degrees());
+        }
+        for s in b {
+            assert!(
+                (s + 2f64.to_radians()).abs() < 1e-9,
+                "rolled 2 deg (tilt {tilt}): the line slopes {} deg",
+                s.to_degrees()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_yawed_camera_shifts_the_vanishing_point_by_fx_tan_yaw() {
+    // Yaw turns the camera about the robot's vertical before it pitches (URDF
+    // rpy), so the hall's direction lands at x = cx + fx tan(yaw) / cos(tilt)
+    // (to the right when looking left), y unchanged at cy - fy tan(tilt). For a
+    // level camera that is exactly fx tan(yaw).
+    for (yaw, tilt) in [(3.0f64, 0.0f64), (3.0, 1.83), (-5.0, 1.83)] {
+        let (c, v) = oriented_view(0.0, tilt, yaw);
+        let (y, t) = (yaw.to_radians(), tilt.to_radians());
+        let shift = c.fx * y.tan() / t.cos();
+        if tilt == 0.0 {
+            assert!((shift - c.fx * y.tan()).abs() < 1e-12);
+        }
+        let (vx, vy) = (c.cx + shift, c.cy - c.fy * t.tan());
+        let mut n = 0;
+        for l in all(&v) {
+            let d = l.p2_robot - l.p1_robot;
+            if !l.vertical && d.y.abs() < 1e-9 && d.z.abs() < 1e-9 && d.x.abs() > 0.5 {
+                assert!(
+                    dist(l, vx, vy) < 1e-6,
+                    "yaw {yaw} tilt {tilt}: {l:?} misses ({vx}, {vy}) by {}",
+                    dist(l, vx, vy)
+                );
+                n += 1;
+            }
+        }
+        assert!(n >= 4, "yaw {yaw}: only {n} lines along the hall");
+    }
+}
