@@ -354,7 +354,8 @@ impl Camera {
     /// horizon) or a non-finite pixel.
     pub fn floor_point(&self, x_px: f64, y_px: f64) -> Option<(f64, f64)> {
         let d = self.ray(Pixel { x: x_px, y: y_px });
-        if !(d.z < 0.0) {
+        // Also false for a NaN ray.
+        if d.z.is_nan() || d.z >= 0.0 {
             return None;
         }
         let t = self.height_m / -d.z;

@@ -97,7 +97,11 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
                         c.fx,
                         c.height_m,
                         c.tilt_down.to_degrees()
-                    )
+                    ) + &if c.roll != 0.0 || c.yaw != 0.0 {
+                        format!(", rolled {:.2} deg, yawed {:.2} deg", c.roll.to_degrees(), c.yaw.to_degrees())
+                    } else {
+                        String::new()
+                    } + if c.distortion.is_some() { ", with lens distortion" } else { "" }
                 });
                 (issues, summary)
             }
