@@ -81,13 +81,19 @@ pub struct Step {
 }
 
 /// Strength of the step at every boundary `k` in `window ..= len - window`
-/// (index `k - window` of the result): the RGB distance between the mean of
-/// samples `k - window .. k` and of `k .. k + window`. A window of a few
-/// samples measures a blurred step at full height, and a one-sample line (a
-/// tile seam) at a fraction of its contrast.
+/// (index `k - window` of the result). The raw step `D(k)` is the RGB
+/// difference between the mean of samples `k .. k + window` and of `k -
+/// window .. k`: a window of a few samples measures a blurred step at full
+/// height, and a one-sample line (a tile seam) at a fraction of its contrast.
+/// But a smooth shading ramp (light pooling on a glossy floor) also gives a
+/// raw step, of `window` times its slope. So the strength is the raw step
+/// less the mean of the raw steps one window before and after, `|D(k)| -
+/// (|D(k - window)| + |D(k + window)|) / 2`: a ramp scores zero, a sharp step
+/// its full contrast (where a neighbouring window falls off the profile, its
+/// term is zero).
 pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
-    let window = window.max(1);
-    if profile.len() < 2 * window {
+    let w = window.max(1);
+    if profile.len() < 2 * w {
         return Vec::new();
     }
     let mut cum = vec![[0.0f64; 3]; profile.len() + 1];
@@ -96,16 +102,22 @@ pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
             cum[i + 1][c] = cum[i][c] + p[c];
         }
     }
-    let wf = window as f64;
-    (window..=profile.len() - window)
+    let wf = w as f64;
+    let raw = |k: usize| -> f64 {
+        let mut d2 = 0.0;
+        for c in 0..3 {
+            let before = (cum[k][c] - cum[k - w][c]) / wf;
+            let after = (cum[k + w][c] - cum[k][c]) / wf;
+            d2 += (after - before).powi(2);
+        }
+        d2.sqrt()
+    };
+    let last = profile.len() - w;
+    (w..=last)
         .map(|k| {
-            let mut d2 = 0.0;
-            for c in 0..3 {
-                let before = (cum[k][c] - cum[k - window][c]) / wf;
-                let after = (cum[k + window][c] - cum[k][c]) / wf;
-                d2 += (after - before).powi(2);
-            }
-            d2.sqrt()
+            let before = if k >= 2 * w { raw(k - w) } else { 0.0 };
+            let after = if k + w <= last { raw(k + w) } else { 0.0 };
+            raw(k) - 0.5 * (before + after)
         })
         .collect()
 }
@@ -152,6 +164,7 @@ mod tests {
         p.extend(vec![[105.0, 90.0, 74.0]; 20]);
         let s = strongest_step(&p, 3, 0, 40).unwrap();
         assert_eq!(s.at, 20.0);
+        // The windows beside a clean step see no change: full contrast.
         assert!((s.strength - (81.0f64 + 324.0).sqrt()).abs() < 1e-9);
         // Outside the searched span it is not found.
         let s = strongest_step(&p, 3, 25, 40).unwrap();
@@ -169,6 +182,24 @@ mod tests {
         assert_eq!(s.at, 30.0);
         let seam = step_strengths(&p, 3)[10 - 3];
         assert!(seam < s.strength / 2.0, "{seam} vs {}", s.strength);
+    }
+
+    #[test]
+    fn a_smooth_ramp_is_no_step() {
+        // Floor brightening by 2 levels a row (light pooling on a glossy floor):
+        // a raw 3-row step of 6 levels per channel, but no edge anywhere.
+        let p: Vec<[f64; 3]> = (0..40).map(|i| [100.0 + 2.0 * i as f64; 3]).collect();
+        let s = step_strengths(&p, 3);
+        assert!(s[3..s.len() - 3].iter().all(|v| v.abs() < 1e-9), "{s:?}");
+        // A step of 10 on top of the ramp still stands out at its full height.
+        let q: Vec<[f64; 3]> = p
+            .iter()
+            .enumerate()
+            .map(|(i, v)| if i >= 20 { [v[0] + 10.0; 3] } else { *v })
+            .collect();
+        let st = strongest_step(&q, 3, 0, 40).unwrap();
+        assert_eq!(st.at, 20.0);
+        assert!(st.strength > 10.0 * 3f64.sqrt() - 1e-6, "{}", st.strength);
     }
 
     #[test]
