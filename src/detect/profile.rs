@@ -87,10 +87,12 @@ pub struct Step {
 /// height, and a one-sample line (a tile seam) at a fraction of its contrast.
 /// But a smooth shading ramp (light pooling on a glossy floor) also gives a
 /// raw step, of `window` times its slope. So the strength is the raw step
-/// less the mean of the raw steps one window before and after, `|D(k)| -
-/// (|D(k - window)| + |D(k + window)|) / 2`: a ramp scores zero, a sharp step
-/// its full contrast (where a neighbouring window falls off the profile, its
-/// term is zero).
+/// less the smaller of the raw steps one window before and after, `|D(k)| -
+/// min(|D(k - window)|, |D(k + window)|)`: a ramp scores zero, and a sharp
+/// step its full contrast as long as one side of it is flat: an obstacle's
+/// edge bounds its uniform face, even where the other side is a shading ramp
+/// (the floor's reflection of the box, brightening away from its base).
+/// Where a neighbouring window falls off the profile, its term is zero.
 pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
     let w = window.max(1);
     if profile.len() < 2 * w {
@@ -117,7 +119,7 @@ pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
         .map(|k| {
             let before = if k >= 2 * w { raw(k - w) } else { 0.0 };
             let after = if k + w <= last { raw(k + w) } else { 0.0 };
-            raw(k) - 0.5 * (before + after)
+            raw(k) - before.min(after)
         })
         .collect()
 }
