@@ -34,7 +34,7 @@ use image::RgbImage;
 use serde::Serialize;
 
 use super::classify::ClassifiedLine;
-use super::profile::{row_means, step_strengths, strongest_step};
+use super::profile::{column_means, row_means, step_strengths, strongest_step};
 use crate::thresholds::ObstacleThresholds;
 use crate::view::floor::FloorRegion;
 use crate::vision::{ImageLine, Orientation};
@@ -58,9 +58,13 @@ pub struct PixelBox {
     pub right: f64,
     pub top: f64,
     pub bottom: f64,
-    /// The (first) line of each side.
-    pub left_line: usize,
-    pub right_line: usize,
+    /// The (first) line of each side; `None` for a side found in the frame's
+    /// colour profile (or the image border) rather than as an image line.
+    pub left_line: Option<usize>,
+    pub right_line: Option<usize>,
+    /// One side is the image border: the box runs on out of view, and only
+    /// its visible extent is measured.
+    pub partial: bool,
     /// The spanning horizontal line taken as the base or top, if one was.
     pub bottom_line: Option<usize>,
     pub top_line: Option<usize>,
@@ -112,6 +116,8 @@ struct Side {
     /// The top row of each piece (a joined side may start at any of them:
     /// a piece above may be a collinear line of something behind the box).
     piece_tops: Vec<f64>,
+    /// Not a line: the image border.
+    border: bool,
 }
 
 /// What isolation can look at besides the lines.
@@ -157,6 +163,7 @@ pub fn isolate(
             }
         }
         IsolationMethod::MultiObject => {
+            let mut paired = vec![false; sides.len()];
             let mut i = 0;
             while i < sides.len() {
                 let mut first_reject = None;
@@ -192,10 +199,39 @@ pub fn isolate(
                 // hide the sides between them, which may belong to a nearer or
                 // farther object at other rows (a box before a far door).
                 match found {
-                    Some((_, b)) => boxes.push(b),
+                    Some((j, b)) => {
+                        paired[i] = true;
+                        paired[j] = true;
+                        boxes.push(b);
+                    }
                     None => rejected.extend(first_reject),
                 }
                 i += 1;
+            }
+        }
+    }
+    // A side left without a partner: the other side may be too faint for the
+    // line finder (a box against a background of its own brightness), or out
+    // of view. Look for it in the frame, next to the side on either hand.
+    if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
+        let covered = |x: f64, boxes: &[PixelBox]| {
+            boxes
+                .iter()
+                .any(|b| x >= b.left - t.side_join_column_px && x <= b.right + t.side_join_column_px)
+        };
+        for side in &sides {
+            if covered(side.x, &boxes) {
+                continue;
+            }
+            for hand in [1.0, -1.0] {
+                let Some(other) = other_side(frame, side, hand, t) else {
+                    continue;
+                };
+                let (l, r) = if hand > 0.0 { (side, &other) } else { (&other, side) };
+                if let Ok(b) = complete(lines, l, r, &h, t, ev) {
+                    boxes.push(b);
+                    break;
+                }
             }
         }
     }
@@ -255,6 +291,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             o.right = b.right;
             o.right_line = b.right_line;
         }
+        o.partial |= b.partial;
     }
     out
 }
@@ -311,6 +348,7 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
                 bottom,
                 lines: vec![i],
                 piece_tops: vec![top],
+                border: false,
             }),
         }
     }
@@ -337,6 +375,83 @@ fn sorted_horizontals(lines: &[ClassifiedLine]) -> Vec<usize> {
             .then(a.cmp(&b))
     });
     h
+}
+
+/// The other side of a box one of whose sides is `side`, searched in the
+/// frame on its right (`hand` > 0) or left: the box's top and base from a
+/// narrow strip just inside it, then the first sharp colour step across the
+/// rows of the face. The image border when the face runs out of view.
+fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) -> Option<Side> {
+    let width = frame.width() as f64;
+    let strip = t.side_separation_min_px.max(2.0 * t.profile_window_px);
+    let inner = side.x + hand * (t.profile_inset_px + strip);
+    let (a, b) = if hand > 0.0 { (side.x, inner) } else { (inner, side.x) };
+    if a < 0.0 || b > width {
+        return None;
+    }
+    let rows = Rows::new(frame, a, b, side.top - t.side_tolerance_px, side.bottom + t.side_tolerance_px, t)?;
+    let top = side
+        .piece_tops
+        .iter()
+        .filter_map(|&y| rows.strongest(y - t.side_tolerance_px, y + t.side_tolerance_px, t.base_step_min))
+        .map(|s| s.0)
+        .max_by(f64::total_cmp)?;
+    let (base, _) = rows.first(top + t.top_gap_min_px, side.bottom + t.side_tolerance_px, t.base_step_min)?;
+    // The face's rows, clear of the top's and the base's blur.
+    let margin = (0.15 * (base - top)).max(t.profile_window_px);
+    let (y0, y1) = ((top + margin).ceil(), (base - margin).floor());
+    if y1 - y0 < 2.0 {
+        return None;
+    }
+    let w = t.profile_window_px.max(1.0) as usize;
+    let start = side.x + hand * (t.profile_inset_px + t.side_separation_min_px);
+    let (x0, x1) = if hand > 0.0 { (start, width) } else { (0.0, start) };
+    if x1 - x0 < (2 * w) as f64 {
+        return None;
+    }
+    let cols = column_means(frame, x0 as usize, x1.ceil() as usize, y0 as usize, y1 as usize);
+    let strengths = step_strengths(&cols, w);
+    // Walk away from the side: the first sharp step is the face's other edge.
+    let ks: Vec<usize> = (w..=cols.len() - w).collect();
+    let order: Box<dyn Iterator<Item = &usize>> = if hand > 0.0 {
+        Box::new(ks.iter())
+    } else {
+        Box::new(ks.iter().rev())
+    };
+    let hit = order.copied().find(|&k| strengths[k - w] >= t.base_step_min);
+    let x = match hit {
+        Some(k) => {
+            // Peak within a window of the first crossing.
+            let span: Vec<usize> = if hand > 0.0 {
+                (k..=(k + 2 * w).min(cols.len() - w)).collect()
+            } else {
+                (k.saturating_sub(2 * w).max(w)..=k).collect()
+            };
+            let best = span
+                .into_iter()
+                .max_by(|&p, &q| strengths[p - w].total_cmp(&strengths[q - w]))?;
+            x0.floor() + best as f64
+        }
+        // No edge before the border: the box runs out of view.
+        None => {
+            return Some(Side {
+                x: if hand > 0.0 { width } else { 0.0 },
+                top,
+                bottom: base + t.side_tolerance_px,
+                lines: vec![],
+                piece_tops: vec![top],
+                border: true,
+            });
+        }
+    };
+    Some(Side {
+        x,
+        top,
+        bottom: base,
+        lines: vec![],
+        piece_tops: vec![top],
+        border: false,
+    })
 }
 
 /// The mean colour of each row between two sides (inset), rows `y0 .. y1`.
@@ -497,8 +612,9 @@ fn complete(
         right,
         top,
         bottom,
-        left_line: l.lines[0],
-        right_line: r.lines[0],
+        left_line: l.lines.first().copied(),
+        right_line: r.lines.first().copied(),
+        partial: l.border || r.border,
         bottom_line,
         top_line,
         base,
@@ -510,9 +626,14 @@ fn complete(
     if bottom <= ev.horizon_row {
         return reject(UnrangedReason::BaseAboveHorizon);
     }
+    // The whole base lies on visible floor: in every column it spans, an
+    // obstacle standing on the floor is nearer (lower in the image) than the
+    // floor's far boundary behind it (a door edge and a wall's foot are not).
     if let Some(f) = ev.floor {
-        let mid = 0.5 * (left + right);
-        if bottom < f.top_at(mid) + t.floor_margin_px {
+        let lowest_boundary = (left.ceil() as i64..right.floor() as i64)
+            .map(|c| f.top_at(c as f64 + 0.5))
+            .fold(f64::NEG_INFINITY, f64::max);
+        if bottom < lowest_boundary + t.floor_margin_px {
             return reject(UnrangedReason::BaseOffFloor);
         }
     }
