@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use miette::{IntoDiagnostic, WrapErr};
-use modelsight::detect::IsolationMethod;
+use modelsight::detect::{IsolationMethod, NotAvoidedReason};
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::report::detection_overlay;
 use modelsight::view::scene::Scene;
@@ -87,8 +87,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     let summary: Vec<String> = detections
         .obstacles
         .iter()
-        .chain(&detections.distant)
-        .map(|o| {
+        .map(|o| (o, None))
+        .chain(detections.not_avoided.iter().map(|n| (&n.obstacle, Some(n.reason))))
+        .map(|(o, why)| {
             format!(
                 "obstacle at {:.2} m: {:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",
                 o.range_m,
@@ -96,10 +97,12 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 o.height_m,
                 o.lateral_right_m,
                 o.lateral_left_m,
-                if o.beyond_trusted_range {
-                    " (beyond the trusted range: not avoided)"
-                } else {
-                    ""
+                match why {
+                    None => "",
+                    Some(NotAvoidedReason::BeyondTrustedRange) => {
+                        " (beyond the trusted range: not avoided)"
+                    }
+                    Some(NotAvoidedReason::BeyondWall) => " (beyond a wall: not avoided)",
                 }
             )
         })
@@ -128,9 +131,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         "{}: {} obstacle(s){}; {message}",
         shown(&a.image),
         detections.obstacles.len(),
-        match detections.distant.len() {
+        match detections.not_avoided.len() {
             0 => String::new(),
-            n => format!(" and {n} beyond the trusted range"),
+            n => format!(" and {n} not avoided"),
         }
     );
     for s in &summary {

@@ -102,6 +102,9 @@ pub enum UnrangedReason {
     SideShort,
     /// Its top is not above its base.
     NoHeight,
+    /// Image lines the model explains lie inside it: the model is seen
+    /// through it, so nothing stands in front of the model there.
+    ModelSeenThrough,
 }
 
 /// A box's side: one or more collinear kept vertical lines.
@@ -142,6 +145,10 @@ pub fn isolate(
     let sides = sides(lines, t, ev);
     let dbg = std::env::var_os("MS_DEBUG").is_some();
     if dbg {
+        if let Some(f) = ev.floor {
+            let tops: Vec<String> = (0..f.top.len()).step_by(10).map(|c| format!("{c}:{:.0}", f.top[c])).collect();
+            eprintln!("floor {}", tops.join(" "));
+        }
         for s in &sides {
             eprintln!("side x={:.1} rows {:.0}-{:.0} lines {:?}", s.x, s.top, s.bottom, s.lines);
         }
@@ -639,6 +646,21 @@ fn complete(
     }
     if bottom - top < t.top_gap_min_px {
         return reject(UnrangedReason::NoHeight);
+    }
+    // An obstacle hides what the model has behind it: an image line that a
+    // model line explains, lying inside the box, says nothing stands there.
+    let m = t.floor_margin_px.max(t.profile_inset_px);
+    let inside = |p: crate::view::Pixel| {
+        p.x > left + m && p.x < right - m && p.y > top + m && p.y < bottom - m
+    };
+    let seen_through = lines.iter().any(|c| {
+        matches!(c.fate, super::classify::Fate::Matched { .. })
+            && inside(c.line.p1)
+            && inside(c.line.p2)
+            && c.line.length_px >= t.side_reach * (bottom - top).min(right - left)
+    });
+    if seen_through {
+        return reject(UnrangedReason::ModelSeenThrough);
     }
     let reach = t.side_reach * (bottom - top);
     if l.bottom < bottom - reach || r.bottom < bottom - reach {

@@ -70,13 +70,32 @@ pub struct Detections {
     /// Every image line with what became of it.
     pub image_lines: Vec<ClassifiedLine>,
     pub obstacles: Vec<Obstacle>,
-    /// Obstacles farther than `max_trusted_range_m`: measured, but (thesis
-    /// V.B.2, L387) not accurate enough to navigate by, so not avoided.
-    pub distant: Vec<Obstacle>,
+    /// Obstacles measured but not avoided, with the reason.
+    pub not_avoided: Vec<NotAvoided>,
     /// Outlined boxes that are not consistent obstacles on the floor, with the reason.
     pub unranged: Vec<Unranged>,
     #[serde(flatten)]
     pub avoidance: Avoidance,
+}
+
+/// An obstacle that was measured but is left out of avoidance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotAvoided {
+    #[serde(flatten)]
+    pub obstacle: Obstacle,
+    pub reason: NotAvoidedReason,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NotAvoidedReason {
+    /// Farther than `max_trusted_range_m`: (thesis V.B.2, L387) not accurate
+    /// enough to navigate by; it is avoided when the robot comes nearer.
+    BeyondTrustedRange,
+    /// Its middle lies beyond a wall beside the robot (in a doorway's recess,
+    /// or a door the model has open but the world has closed): not in the
+    /// robot's way.
+    BeyondWall,
 }
 
 /// All detection stages on one frame's image lines and model lines.
@@ -104,8 +123,28 @@ pub fn detect(
     let (boxes, mut unranged) = isolate(&classified, p.method, &t.obstacles, &evidence);
     let (measured, above) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
     unranged.extend(above);
-    let (distant, obstacles): (Vec<Obstacle>, Vec<Obstacle>) =
-        measured.into_iter().partition(|o| o.beyond_trusted_range);
+    let mut obstacles = Vec::new();
+    let mut not_avoided = Vec::new();
+    for o in measured {
+        let centre = 0.5 * (o.lateral_left_m + o.lateral_right_m);
+        let reason = if o.beyond_trusted_range {
+            Some(NotAvoidedReason::BeyondTrustedRange)
+        } else if p
+            .lateral_limits
+            .is_some_and(|w| centre > w.left_m || centre < w.right_m)
+        {
+            Some(NotAvoidedReason::BeyondWall)
+        } else {
+            None
+        };
+        match reason {
+            Some(reason) => not_avoided.push(NotAvoided {
+                obstacle: o,
+                reason,
+            }),
+            None => obstacles.push(o),
+        }
+    }
     let avoidance = avoid(
         &obstacles,
         t.avoidance.clearance_m,
@@ -117,7 +156,7 @@ pub fn detect(
         robot_height_row: robot_row,
         image_lines: classified,
         obstacles,
-        distant,
+        not_avoided,
         unranged,
         avoidance,
     }

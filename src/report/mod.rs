@@ -95,7 +95,11 @@ pub fn detection_overlay(frame: &RgbImage, view: &ModelView, d: &Detections) -> 
     for c in d.image_lines.iter().filter(|c| c.kept()) {
         draw::segment(&mut out, c.line.p1, c.line.p2, KEPT);
     }
-    for o in d.obstacles.iter().chain(&d.distant) {
+    for o in d
+        .obstacles
+        .iter()
+        .chain(d.not_avoided.iter().map(|n| &n.obstacle))
+    {
         draw::rectangle(&mut out, o.left, o.top, o.right, o.bottom, 2, OBSTACLE);
         let label = format!("{:.2}m {:.2}x{:.2}", o.range_m, o.width_m, o.height_m);
         let y = if o.top > 16.0 {

@@ -33,8 +33,9 @@ pub struct FloorRegion {
 impl FloorRegion {
     /// The floor region of a model view. `floor_below(col)` says whether the
     /// floor is visible at the bottom of column `col` when no floor edge
-    /// crosses it (the foot of a wall has left the image: either the column
-    /// sees floor up to the camera's horizon row `horizon_row`, or none).
+    /// crosses it or any column beyond it on one side (the foot of a wall has
+    /// left the image: either the column sees floor up to the camera's
+    /// horizon row `horizon_row`, or none).
     pub fn from_view(
         view: &ModelView,
         horizon_row: f64,
@@ -48,14 +49,29 @@ impl FloorRegion {
             }
             cover(&mut top, l);
         }
-        for (c, t) in top.iter_mut().enumerate() {
-            if t.is_nan() {
-                *t = if floor_below(c as f64 + 0.5) {
-                    horizon_row.clamp(0.0, h)
-                } else {
-                    h
-                };
+        // Columns no floor edge crosses. Between columns that have one (a
+        // doorway: the model's floor runs on into the room, with no edge at
+        // the threshold), the wall's foot is carried across the gap: what
+        // stands in a doorway (a door the model has open) is not on the
+        // hall's floor. At the image's sides (the foot of a wall has left the
+        // image), the floor is seen to the horizon or not at all.
+        let known: Vec<usize> = (0..w).filter(|&c| !top[c].is_nan()).collect();
+        for c in 0..w {
+            if !top[c].is_nan() {
+                continue;
             }
+            let before = known.iter().rev().find(|&&k| k < c).copied();
+            let after = known.iter().find(|&&k| k > c).copied();
+            top[c] = match (before, after) {
+                (Some(a), Some(b)) => {
+                    let f = (c - a) as f64 / (b - a) as f64;
+                    top[a] + (top[b] - top[a]) * f
+                }
+                _ if floor_below(c as f64 + 0.5) => horizon_row.clamp(0.0, h),
+                _ => h,
+            };
+        }
+        for t in top.iter_mut() {
             *t = t.clamp(0.0, h);
         }
         FloorRegion {
@@ -191,6 +207,21 @@ mod tests {
         assert!(f.contains(10.0, 60.0, 0.0) && !f.contains(10.0, 50.0, 0.0));
         assert!((f.min_top(0.0, 100.0) - 30.0).abs() < 1e-9);
         assert!(f.area_fraction() > 0.5 && f.area_fraction() < 0.7);
+    }
+
+    #[test]
+    fn a_doorway_gap_carries_the_wall_foot_across() {
+        // The right wall's foot from (50, 40) to (60, 45), a doorway (no floor
+        // edge) from 60 to 80, the foot again from (80, 55) to (100, 65).
+        let v = view(vec![
+            floor_line(50.0, 40.0, 60.0, 45.0, 0.0),
+            floor_line(80.0, 55.0, 100.0, 65.0, 0.0),
+        ]);
+        let f = FloorRegion::from_view(&v, 25.0, |_| true);
+        // Column 70 lies midway between columns 59 and 80 (the last and first covered).
+        let (a, b) = (f.top_at(59.0), f.top_at(80.0));
+        let mid = a + (b - a) * (70.0 - 59.0) / (80.0 - 59.0);
+        assert!((f.top_at(70.0) - mid).abs() < 1e-9, "{} vs {mid}", f.top_at(70.0));
     }
 
     #[test]
