@@ -691,11 +691,21 @@ mod tests {
         Thresholds::yamabico().obstacles
     }
 
+    /// Lines only (the thesis's way): no frame, no floor region.
+    fn iso(c: &[ClassifiedLine], m: IsolationMethod) -> Vec<PixelBox> {
+        let ev = Evidence {
+            frame: None,
+            floor: None,
+            horizon_row: 0.0,
+        };
+        isolate(c, m, &t(), &ev).0
+    }
+
     #[test]
     fn one_box_by_both_methods() {
         let c = classified(box_lines(206.0, 276.0, 332.0, 438.0));
         for m in [IsolationMethod::SingleObject, IsolationMethod::MultiObject] {
-            let b = isolate(&c, m, &t());
+            let b = iso(&c, m);
             assert_eq!(b.len(), 1, "{m:?}");
             let b = &b[0];
             assert_eq!(
@@ -705,7 +715,7 @@ mod tests {
             );
             assert_eq!(
                 (b.left_line, b.right_line, b.bottom_line, b.top_line),
-                (0, 1, Some(2), Some(3))
+                (Some(0), Some(1), Some(2), Some(3))
             );
         }
     }
@@ -716,31 +726,28 @@ mod tests {
         lines.extend(box_lines(400.0, 470.0, 280.0, 330.0));
         lines.extend(box_lines(250.0, 300.0, 320.0, 400.0));
         let c = classified(lines);
-        let b = isolate(&c, IsolationMethod::MultiObject, &t());
+        let b = iso(&c, IsolationMethod::MultiObject);
         let got: Vec<(f64, f64)> = b.iter().map(|b| (b.left, b.right)).collect();
         assert_eq!(got, vec![(100.0, 160.0), (250.0, 300.0), (400.0, 470.0)]);
         assert_eq!(b[1].bottom, 400.0);
-        let s = isolate(&c, IsolationMethod::SingleObject, &t());
+        let s = iso(&c, IsolationMethod::SingleObject);
         assert_eq!(s.len(), 1);
         assert_eq!((s[0].left, s[0].right), (100.0, 160.0));
     }
 
     #[test]
     fn nothing_left_means_no_obstacle() {
-        assert!(isolate(&[], IsolationMethod::MultiObject, &t()).is_empty());
-        assert!(isolate(&[], IsolationMethod::SingleObject, &t()).is_empty());
+        assert!(iso(&[], IsolationMethod::MultiObject).is_empty());
+        assert!(iso(&[], IsolationMethod::SingleObject).is_empty());
         // Two verticals with no horizontal between them: no object for the multi method.
         let c = classified(vec![
             line(100.0, 300.0, 100.0, 400.0),
             line(200.0, 300.0, 200.0, 400.0),
         ]);
-        assert!(isolate(&c, IsolationMethod::MultiObject, &t()).is_empty());
-        // The single method needs no horizontal; its bottom and top come from the sides.
-        let s = isolate(&c, IsolationMethod::SingleObject, &t());
-        assert_eq!(
-            (s[0].top, s[0].bottom, s[0].bottom_line),
-            (300.0, 400.0, None)
-        );
+        assert!(iso(&c, IsolationMethod::MultiObject).is_empty());
+        // Nor for the single method: without a base there is no range, and no
+        // obstacle (the thesis's code took the sides' lowest end as the base).
+        assert!(iso(&c, IsolationMethod::SingleObject).is_empty());
     }
 
     #[test]
@@ -751,7 +758,7 @@ mod tests {
             line(200.0, 300.0, 200.0, 400.0),
             line(100.0, 400.0, 188.0, 400.0),
         ]);
-        assert!(isolate(&c, IsolationMethod::MultiObject, &t()).is_empty());
+        assert!(iso(&c, IsolationMethod::MultiObject).is_empty());
         // A second spanning line only 6 px above the bottom is not the top.
         let c = classified(vec![
             line(100.0, 300.0, 100.0, 400.0),
@@ -759,7 +766,7 @@ mod tests {
             line(95.0, 400.0, 205.0, 400.0),
             line(100.0, 394.0, 200.0, 394.0),
         ]);
-        let b = isolate(&c, IsolationMethod::MultiObject, &t());
+        let b = iso(&c, IsolationMethod::MultiObject);
         assert_eq!(b[0].top_line, None);
         assert_eq!(b[0].top, 300.0);
     }
@@ -768,10 +775,10 @@ mod tests {
     fn lines_above_the_robot_or_not_kept_are_ignored() {
         let mut c = classified(box_lines(100.0, 160.0, 300.0, 360.0));
         c[0].obstacle = false;
-        assert!(isolate(&c, IsolationMethod::MultiObject, &t()).is_empty());
+        assert!(iso(&c, IsolationMethod::MultiObject).is_empty());
         let mut c = classified(box_lines(100.0, 160.0, 300.0, 360.0));
         c[1].fate = Fate::Matched { model: 3 };
-        assert!(isolate(&c, IsolationMethod::MultiObject, &t()).is_empty());
+        assert!(iso(&c, IsolationMethod::MultiObject).is_empty());
     }
 
     #[test]
@@ -783,7 +790,7 @@ mod tests {
             line(180.0, 300.0, 180.0, 400.0),
             line(100.0, 400.0, 180.0, 400.0),
         ]);
-        let s = isolate(&c, IsolationMethod::SingleObject, &t());
+        let s = iso(&c, IsolationMethod::SingleObject);
         assert_eq!((s[0].left, s[0].right), (100.0, 180.0));
     }
 }

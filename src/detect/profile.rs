@@ -95,6 +95,22 @@ pub struct Step {
 /// Where a neighbouring window falls off the profile, its term is zero.
 pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
     let w = window.max(1);
+    let raw = raw_steps(profile, w);
+    if raw.is_empty() {
+        return raw;
+    }
+    let last = raw.len() - 1;
+    (0..=last)
+        .map(|i| {
+            let before = if i >= w { raw[i - w] } else { 0.0 };
+            let after = if i + w <= last { raw[i + w] } else { 0.0 };
+            raw[i] - before.min(after)
+        })
+        .collect()
+}
+
+/// `|D(k)|` for every boundary `k` in `window ..= len - window` (index `k - window`).
+fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
     if profile.len() < 2 * w {
         return Vec::new();
     }
@@ -105,21 +121,15 @@ pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
         }
     }
     let wf = w as f64;
-    let raw = |k: usize| -> f64 {
-        let mut d2 = 0.0;
-        for c in 0..3 {
-            let before = (cum[k][c] - cum[k - w][c]) / wf;
-            let after = (cum[k + w][c] - cum[k][c]) / wf;
-            d2 += (after - before).powi(2);
-        }
-        d2.sqrt()
-    };
-    let last = profile.len() - w;
-    (w..=last)
+    (w..=profile.len() - w)
         .map(|k| {
-            let before = if k >= 2 * w { raw(k - w) } else { 0.0 };
-            let after = if k + w <= last { raw(k + w) } else { 0.0 };
-            raw(k) - before.min(after)
+            let mut d2 = 0.0;
+            for c in 0..3 {
+                let before = (cum[k][c] - cum[k - w][c]) / wf;
+                let after = (cum[k + w][c] - cum[k][c]) / wf;
+                d2 += (after - before).powi(2);
+            }
+            d2.sqrt()
         })
         .collect()
 }
@@ -143,10 +153,21 @@ pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize)
         }
     }
     let v = s[idx(best)];
-    let mut at = best as f64;
-    if best > window && best < profile.len() - window {
-        let (a, c) = (s[idx(best - 1)], s[idx(best + 1)]);
-        let denom = a - 2.0 * v + c;
+    // The position from the raw steps (the correction is not symmetric about
+    // a blurred step): their peak within a window of the corrected one, then
+    // a parabola through it and its neighbours.
+    let raw = raw_steps(profile, window);
+    let (a0, b0) = (best.saturating_sub(window - 1).max(window), (best + window - 1).min(profile.len() - window));
+    let mut peak = best;
+    for k in a0..=b0 {
+        if raw[idx(k)] > raw[idx(peak)] {
+            peak = k;
+        }
+    }
+    let mut at = peak as f64;
+    if peak > window && peak < profile.len() - window {
+        let (a, c, m) = (raw[idx(peak - 1)], raw[idx(peak + 1)], raw[idx(peak)]);
+        let denom = a - 2.0 * m + c;
         if denom < 0.0 {
             at += (0.5 * (a - c) / denom).clamp(-0.5, 0.5);
         }
