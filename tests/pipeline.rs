@@ -72,6 +72,8 @@ fn run(
         camera: c,
         thresholds: &t,
         horizon_row: horizon,
+        floor: None,
+        frame: Some(img),
         method: IsolationMethod::MultiObject,
         robot_pose: Some(Pose2::IDENTITY),
         lateral_limits: walls,

@@ -589,6 +589,20 @@ fn complete(
             let Some((bottom, strength)) = rows.first(lo, hi, t.base_step_min) else {
                 return Err(None);
             };
+            // Seen from above its top, a box shows its top face as a band
+            // between the back and the front top edges; the height is the
+            // front face's, so the top is the band's lower edge: the lowest
+            // step within a quarter of the box's height below the top found.
+            let band = (0.25 * (bottom - top)).max(t.profile_window_px);
+            let mut front = top;
+            let mut y = top + 1.5;
+            while let Some((f, _)) = rows.first(y, (top + band).min(bottom - t.top_gap_min_px), t.base_step_min) {
+                front = f;
+                // Always forward: a step's refined position may lie a little
+                // before where the search started.
+                y = f.max(y) + 1.5;
+            }
+            let top = front;
             // A line fit along the same edge is more precise than the profile.
             let bl = line_near(bottom);
             let tl = line_near(top);
