@@ -9,7 +9,7 @@ use image::RgbImage;
 use serde::Serialize;
 
 use crate::camera::Camera;
-use crate::detect::refine::agreement;
+use crate::detect::refine::{agreement, solve};
 use crate::detect::{DetectParams, IsolationMethod, LateralLimits, detect};
 use crate::frames::Pose2;
 use crate::report::{DetectReport, PoseDeg, StageTimings};
@@ -69,6 +69,16 @@ pub struct Refinement {
     pub agreement_refined: f64,
     /// The vertical and horizontal image lines agreement can count.
     pub lines_scored: usize,
+    /// Gauss-Newton iterations run.
+    pub iterations: u32,
+    /// Image lines associated with a model line at the last iteration.
+    pub lines_matched: usize,
+    /// Pose components held at the given value because the lines did not
+    /// constrain them (`forward`, `lateral`, `heading`).
+    pub held: Vec<String>,
+    /// Whether the correction was kept (a non-zero correction that explains
+    /// the image lines no worse than the given pose).
+    pub accepted: bool,
 }
 
 impl Refinement {
@@ -93,80 +103,38 @@ const DOUBT_MIN_LINES: usize = 10;
 /// ... of which the model explains less than this share.
 const DOUBT_EXPLAINED: f64 = 0.25;
 
-/// Search steps: heading (degrees), then position (metres), then a finer heading.
-const THETA_STEPS_DEG: [f64; 11] = [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
-const LATERAL_STEPS_M: [f64; 7] = [-0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03];
-const FORWARD_STEPS_M: [f64; 3] = [-0.02, 0.0, 0.02];
-const FINE_THETA_STEPS_DEG: [f64; 5] = [-0.04, -0.02, 0.0, 0.02, 0.04];
-/// Width of the agreement kernel, pixels.
-const AGREEMENT_SIGMA_PX: f64 = 1.5;
-
-/// Search poses near `given` (within 3 cm and 0.5 deg, the odometry error
-/// the thesis worries about) for the one whose model lines best explain
-/// `lines`: heading and lateral offset together, then forward offset, then
-/// a finer heading. A candidate must beat the incumbent strictly, so with no evidence
-/// the given pose stands. Deterministic: a fixed grid, fixed order.
+/// Correct `given` so the model lines explain `lines` best
+/// ([`crate::detect::refine::solve`]: one model view, its 3-D line ends
+/// re-projected analytically, Gauss-Newton with re-association), then make
+/// the model view at the corrected pose. The correction is kept only if its
+/// agreement with the image lines is no worse than the given pose's;
+/// otherwise (and with too few lines to go on) `given` is returned as it
+/// was, with its view. Costs two model views at most. Deterministic.
 pub fn refine_pose(
     s: &Setup<'_>,
     given: ViewPose,
     lines: &[ImageLine],
 ) -> Result<(ViewPose, ModelView, Refinement), ViewError> {
+    let t = &s.thresholds.refinement;
     let body0 = given.body_in_world(s.world)?;
-    let score = |off: Pose2| -> Result<(f64, ModelView), ViewError> {
+    let given_view = view_scene(s.scene, s.world, s.camera, given, &s.thresholds.model_lines)?;
+    let given_model = scored_model_lines(&given_view);
+    let given_score = agreement(lines, &given_model, t.agreement_sigma_px);
+    let sol = solve(lines, &given_model, s.camera, t);
+    let mut off = sol.offset;
+    let mut refined = (given, given_view, given_score);
+    if off != Pose2::IDENTITY {
         let pose = pose_in_frame(s.world, body0.compose(&off), given.frame);
         let view = view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
-        let model: Vec<ModelLine> = view
-            .vertical
-            .iter()
-            .chain(&view.horizontal)
-            .cloned()
-            .collect();
-        Ok((agreement(lines, &model, AGREEMENT_SIGMA_PX), view))
-    };
-    let (given_score, given_view) = score(Pose2::IDENTITY)?;
-    let mut best = (Pose2::IDENTITY, given_score, given_view);
-    let consider = |off: Pose2, best: &mut (Pose2, f64, ModelView)| -> Result<(), ViewError> {
-        if off == best.0 {
-            return Ok(());
-        }
-        let (sc, view) = score(off)?;
-        if sc > best.1 + 1e-9 {
-            *best = (off, sc, view);
-        }
-        Ok(())
-    };
-    // Lateral offset and heading both slide far lines sideways, so they are
-    // searched together; forward error shows only in horizontal lines.
-    for t in THETA_STEPS_DEG {
-        for l in LATERAL_STEPS_M {
-            consider(
-                Pose2 {
-                    x: 0.0,
-                    y: l,
-                    theta: t.to_radians(),
-                },
-                &mut best,
-            )?;
+        let score = agreement(lines, &scored_model_lines(&view), t.agreement_sigma_px);
+        if score >= refined.2 {
+            refined = (pose, view, score);
+        } else {
+            off = Pose2::IDENTITY;
         }
     }
-    let (y, theta) = (best.0.y, best.0.theta);
-    for f in FORWARD_STEPS_M {
-        consider(Pose2 { x: f, y, theta }, &mut best)?;
-    }
-    let (x, y, theta) = (best.0.x, best.0.y, best.0.theta);
-    for t in FINE_THETA_STEPS_DEG {
-        consider(
-            Pose2 {
-                x,
-                y,
-                theta: theta + t.to_radians(),
-            },
-            &mut best,
-        )?;
-    }
-    let (off, refined_score, view) = best;
+    let (pose, view, refined_score) = refined;
     let body = body0.compose(&off);
-    let pose = pose_in_frame(s.world, body, given.frame);
     let refinement = Refinement {
         pose,
         robot_pose: s.world.frame.vision_local_to_robot(body).into(),
@@ -179,8 +147,26 @@ pub fn refine_pose(
             .iter()
             .filter(|l| l.orientation != crate::vision::Orientation::Diagonal)
             .count(),
+        iterations: sol.iterations,
+        lines_matched: sol.lines_matched,
+        held: ["forward", "lateral", "heading"]
+            .iter()
+            .zip(sol.held)
+            .filter(|(_, h)| *h)
+            .map(|(n, _)| n.to_string())
+            .collect(),
+        accepted: off != Pose2::IDENTITY,
     };
     Ok((pose, view, refinement))
+}
+
+/// The model lines agreement and refinement look at: all of them, vertical first.
+fn scored_model_lines(view: &ModelView) -> Vec<ModelLine> {
+    view.vertical
+        .iter()
+        .chain(&view.horizontal)
+        .cloned()
+        .collect()
 }
 
 /// A body pose (vision frame's own axes, metres) as a pose in `frame`.
@@ -250,12 +236,7 @@ pub fn run_frame(
         (Some(left_m), Some(right_m)) => Some(LateralLimits { left_m, right_m }),
         _ => None,
     };
-    let model_lines: Vec<ModelLine> = view
-        .vertical
-        .iter()
-        .chain(&view.horizontal)
-        .cloned()
-        .collect();
+    let model_lines = scored_model_lines(&view);
     let detections = detect(
         &lines,
         &model_lines,

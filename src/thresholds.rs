@@ -17,6 +17,7 @@ pub struct Thresholds {
     pub matching: MatchThresholds,
     pub obstacles: ObstacleThresholds,
     pub avoidance: AvoidanceThresholds,
+    pub refinement: RefinementThresholds,
 }
 
 /// Edge regions and line fitting (thesis IV.B, criteria C1-C5).
@@ -100,6 +101,47 @@ pub struct AvoidanceThresholds {
     pub clearance_m: f64,
 }
 
+/// Pose refinement against the model lines (ours; the thesis took the
+/// odometry pose as given). See [`crate::detect::refine`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementThresholds {
+    /// Most Gauss-Newton iterations; each re-associates image lines with
+    /// model lines first. Each costs microseconds, not a model view.
+    pub iterations: u32,
+    /// Association gate at the first iteration: an image line pairs with a
+    /// model line only if both its endpoints lie this close to the model
+    /// line's (re-projected, infinite) line, pixels.
+    pub gate_start_px: f64,
+    /// The gate at the last iteration, pixels; it shrinks linearly in
+    /// between, so early iterations can reach a far-off pose and late ones
+    /// listen only to lines that really fit.
+    pub gate_end_px: f64,
+    /// Huber kernel scale, pixels: endpoint residuals up to this count in
+    /// full, larger ones with weight `scale / |r|`. Also the pixel noise
+    /// assumed when judging which pose components the lines constrain.
+    pub huber_scale_px: f64,
+    /// Largest forward or lateral correction, metres.
+    pub max_position_m: f64,
+    /// Largest heading correction, degrees.
+    pub max_heading_deg: f64,
+    /// A forward or lateral component whose standard deviation (with
+    /// `huber_scale_px` noise per endpoint) exceeds this is held at the
+    /// given value: the lines do not constrain it, metres.
+    pub sigma_max_position_m: f64,
+    /// The same for the heading, degrees.
+    pub sigma_max_heading_deg: f64,
+    /// Fewest associated image lines to correct the pose at all.
+    pub lines_min: u32,
+    /// Stop when a step moves the pose less than this, metres ...
+    pub converged_position_m: f64,
+    /// ... and less than this in heading, degrees.
+    pub converged_heading_deg: f64,
+    /// Width of the agreement kernel that decides whether the refined pose is
+    /// kept (it must explain the image lines no worse than the given one), pixels.
+    pub agreement_sigma_px: f64,
+}
+
 /// A value's meaningful range: `lo < v <= hi` (or `lo <= v` when `lo_inclusive`).
 struct Bound {
     lo: f64,
@@ -137,7 +179,8 @@ impl Thresholds {
         );
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
-        let checks: [(&str, f64, Bound); 22] = [
+        let r = &self.refinement;
+        let checks: [(&str, f64, Bound); 34] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -228,6 +271,66 @@ impl Thresholds {
                 "avoidance.clearance_m",
                 self.avoidance.clearance_m,
                 from(0.0, 100.0, "metres [0..100]"),
+            ),
+            (
+                "refinement.iterations",
+                r.iterations as f64,
+                from(0.0, 100.0, "iterations [0..100]"),
+            ),
+            (
+                "refinement.gate_start_px",
+                r.gate_start_px,
+                above(0.0, 1000.0, "pixels (0..1000]"),
+            ),
+            (
+                "refinement.gate_end_px",
+                r.gate_end_px,
+                above(0.0, r.gate_start_px.max(0.0), "pixels (0..gate_start_px]"),
+            ),
+            (
+                "refinement.huber_scale_px",
+                r.huber_scale_px,
+                above(0.0, 100.0, "pixels (0..100]"),
+            ),
+            (
+                "refinement.max_position_m",
+                r.max_position_m,
+                from(0.0, 10.0, "metres [0..10]"),
+            ),
+            (
+                "refinement.max_heading_deg",
+                r.max_heading_deg,
+                from(0.0, 45.0, "degrees [0..45]"),
+            ),
+            (
+                "refinement.sigma_max_position_m",
+                r.sigma_max_position_m,
+                above(0.0, 10.0, "metres (0..10]"),
+            ),
+            (
+                "refinement.sigma_max_heading_deg",
+                r.sigma_max_heading_deg,
+                above(0.0, 45.0, "degrees (0..45]"),
+            ),
+            (
+                "refinement.lines_min",
+                r.lines_min as f64,
+                from(3.0, 1.0e6, "lines (at least 3, one per pose component)"),
+            ),
+            (
+                "refinement.converged_position_m",
+                r.converged_position_m,
+                from(0.0, 1.0, "metres [0..1]"),
+            ),
+            (
+                "refinement.converged_heading_deg",
+                r.converged_heading_deg,
+                from(0.0, 10.0, "degrees [0..10]"),
+            ),
+            (
+                "refinement.agreement_sigma_px",
+                r.agreement_sigma_px,
+                above(0.0, 100.0, "pixels (0..100]"),
             ),
         ];
         checks

@@ -2,13 +2,23 @@
 //!
 //! The thesis names odometry error as its main concern: a pose off by 2 cm
 //! and 0.3 deg moves far model lines by several pixels, and unexplained
-//! model-world mismatch turns into phantom obstacles. [`agreement`] scores
-//! how well a set of model lines explains the image lines (a soft count of
-//! image lines lying on a model line of the same orientation); the pipeline
-//! searches poses near the given one for the best score
-//! ([`crate::pipeline::refine_pose`]).
+//! model-world mismatch turns into phantom obstacles. [`solve`] corrects the
+//! pose by iterative least squares: the model view is made once, its lines'
+//! 3-D endpoints are re-projected for a pose offset ([`Reprojector`], holding
+//! visibility fixed), vertical and horizontal image lines are associated with
+//! the nearest compatible model line, and the robustly weighted sum of
+//! squared distances from image-line endpoints to the model lines is
+//! minimised over (forward, left, heading) by Gauss-Newton, re-associating
+//! each iteration (ICP style). [`agreement`] scores how well a set of model
+//! lines explains the image lines; the pipeline keeps the refined pose only
+//! if it scores no worse ([`crate::pipeline::refine_pose`]).
 
-use crate::view::ModelLine;
+use nalgebra::{Matrix3, Point3, Vector3};
+
+use crate::camera::Camera;
+use crate::frames::Pose2;
+use crate::thresholds::RefinementThresholds;
+use crate::view::{ModelLine, Pixel};
 use crate::vision::{ImageLine, Orientation};
 
 /// Soft count of image lines explained by model lines: each vertical or
@@ -64,6 +74,319 @@ fn offset_at_col(ml: &ModelLine, col: f64) -> Option<f64> {
 fn is_flat(ml: &ModelLine) -> bool {
     let (dx, dy) = (ml.p2.x - ml.p1.x, ml.p2.y - ml.p1.y);
     dy.abs() <= dx.abs() * 10f64.to_radians().tan()
+}
+
+/// Projects points given in the robot frame at one pose (a model view's
+/// `p1_robot`, `p2_robot`) into the camera at that pose moved by an offset,
+/// the same chain as [`crate::view::visible_lines`]: robot body -> camera
+/// mounting (forward, lateral, height) -> optical axes (with tilt) -> pinhole.
+#[derive(Debug, Clone)]
+pub struct Reprojector {
+    robot_to_optical: Matrix3<f64>,
+    /// The optical centre in the robot frame, metres.
+    centre: Vector3<f64>,
+    fx: f64,
+    fy: f64,
+    cx: f64,
+    cy: f64,
+    near: f64,
+}
+
+impl Reprojector {
+    pub fn new(camera: &Camera) -> Reprojector {
+        Reprojector {
+            robot_to_optical: camera.robot_to_optical(),
+            centre: Vector3::new(camera.forward_m, camera.lateral_m, camera.height_m),
+            fx: camera.fx,
+            fy: camera.fy,
+            cx: camera.cx,
+            cy: camera.cy,
+            near: camera.near_m,
+        }
+    }
+
+    /// Pixel of `p` (robot frame at the view's pose) seen from that pose
+    /// composed with `off` (forward, left in metres and heading in radians,
+    /// in the view pose's own frame, as [`Pose2::compose`] takes it). `None`
+    /// when the point falls nearer than the near clip plane.
+    pub fn pixel(&self, p: &Point3<f64>, off: Pose2) -> Option<Pixel> {
+        // A fixed point in the moved robot's frame: R(-theta) (p - t).
+        let (s, c) = off.theta.sin_cos();
+        let (x, y) = (p.x - off.x, p.y - off.y);
+        let q = Vector3::new(c * x + s * y, -s * x + c * y, p.z);
+        let o = self.robot_to_optical * (q - self.centre);
+        (o.z >= self.near).then(|| Pixel {
+            x: self.cx + self.fx * o.x / o.z,
+            y: self.cy + self.fy * o.y / o.z,
+        })
+    }
+
+    /// Both ends of a model line from the offset pose.
+    pub fn line(&self, l: &ModelLine, off: Pose2) -> Option<(Pixel, Pixel)> {
+        Some((self.pixel(&l.p1_robot, off)?, self.pixel(&l.p2_robot, off)?))
+    }
+}
+
+/// What [`solve`] found: the correction and how it got there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// The correction in the view pose's own frame (forward, left, heading).
+    pub offset: Pose2,
+    /// Gauss-Newton iterations run.
+    pub iterations: u32,
+    /// Image lines associated with a model line at the last iteration.
+    pub lines_matched: usize,
+    /// Components (forward, lateral, heading) held at the given value
+    /// because the associated lines did not constrain them.
+    pub held: [bool; 3],
+}
+
+/// One image line paired with one model line.
+struct Pair {
+    ends: [Pixel; 2],
+    model: usize,
+}
+
+/// Unit direction and length of the line from `a` to `b` (`None` if it has none).
+fn line_frame(a: Pixel, b: Pixel) -> Option<(f64, f64, f64)> {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len = dx.hypot(dy);
+    (len > 1e-9).then_some((dx / len, dy / len, len))
+}
+
+/// Correct the pose of the view whose lines are `model` so that they explain
+/// the vertical and horizontal `image` lines best (see the module comment).
+/// Deterministic: fixed order, first of equals, no randomness.
+pub fn solve(
+    image: &[ImageLine],
+    model: &[ModelLine],
+    camera: &Camera,
+    t: &RefinementThresholds,
+) -> Solution {
+    let rp = Reprojector::new(camera);
+    let bounds = [
+        t.max_position_m,
+        t.max_position_m,
+        t.max_heading_deg.to_radians(),
+    ];
+    let sigma_max = [
+        t.sigma_max_position_m,
+        t.sigma_max_position_m,
+        t.sigma_max_heading_deg.to_radians(),
+    ];
+    let as_pose = |x: &[f64; 3]| Pose2 {
+        x: x[0],
+        y: x[1],
+        theta: x[2],
+    };
+    let scored: Vec<&ImageLine> = image
+        .iter()
+        .filter(|l| l.orientation != Orientation::Diagonal)
+        .collect();
+    let mut x = [0.0; 3];
+    let mut out = Solution {
+        offset: Pose2::IDENTITY,
+        iterations: 0,
+        lines_matched: 0,
+        held: [false; 3],
+    };
+    let n = t.iterations;
+    // Once a step is small at a wide gate, the next iteration goes straight
+    // to the narrowest gate, where wrong pairs no longer pull.
+    let mut narrow = false;
+    for k in 0..n {
+        let gate = if narrow || n <= 1 {
+            t.gate_end_px
+        } else {
+            t.gate_start_px + (t.gate_end_px - t.gate_start_px) * k as f64 / (n - 1) as f64
+        };
+        let projected: Vec<Option<(Pixel, Pixel)>> =
+            model.iter().map(|l| rp.line(l, as_pose(&x))).collect();
+        let pairs = associate(&scored, model, &projected, gate);
+        out.lines_matched = pairs.len();
+        if pairs.len() < t.lines_min as usize {
+            break;
+        }
+        out.iterations = k + 1;
+        // Residuals: signed distances of both image endpoints from the model
+        // line through its re-projected ends; Jacobian by central differences.
+        let residuals = |x: &[f64; 3], r: &mut Vec<f64>| {
+            r.clear();
+            for p in &pairs {
+                let ends = rp.line(&model[p.model], as_pose(x));
+                let frame = ends.and_then(|(a, b)| line_frame(a, b).map(|f| (a, f)));
+                for e in p.ends {
+                    // A line pushed behind the near plane by a trial step adds nothing.
+                    r.push(frame.map_or(0.0, |(a, (ux, uy, _))| {
+                        (e.x - a.x) * uy - (e.y - a.y) * ux
+                    }));
+                }
+            }
+        };
+        let mut r0 = Vec::new();
+        residuals(&x, &mut r0);
+        let steps = [1e-5, 1e-5, 1e-6];
+        let mut jac: [Vec<f64>; 3] = Default::default();
+        let (mut rp_, mut rm_) = (Vec::new(), Vec::new());
+        for (c, h) in steps.iter().enumerate() {
+            let (mut xp, mut xm) = (x, x);
+            xp[c] += h;
+            xm[c] -= h;
+            residuals(&xp, &mut rp_);
+            residuals(&xm, &mut rm_);
+            jac[c] = rp_
+                .iter()
+                .zip(&rm_)
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
+        }
+        // Huber-weighted normal equations (IRLS).
+        let mut hm = Matrix3::zeros();
+        let mut g = Vector3::zeros();
+        for (i, r) in r0.iter().enumerate() {
+            let w = if r.abs() <= t.huber_scale_px {
+                1.0
+            } else {
+                t.huber_scale_px / r.abs()
+            };
+            let j = Vector3::new(jac[0][i], jac[1][i], jac[2][i]);
+            hm += w * j * j.transpose();
+            g += w * r * j;
+        }
+        let active = constrained(&hm, t.huber_scale_px, &sigma_max);
+        // Held components go back to the given value (their step undoes
+        // what earlier, wider-gated iterations gave them) rather than take a
+        // value the lines cannot vouch for; the others are solved given that.
+        let mut delta = [0.0; 3];
+        for c in 0..3 {
+            if !active[c] {
+                delta[c] = -x[c];
+            }
+        }
+        let idx: Vec<usize> = (0..3).filter(|&c| active[c]).collect();
+        if !idx.is_empty() {
+            let m = idx.len();
+            let mut ha = nalgebra::DMatrix::<f64>::zeros(m, m);
+            let mut ga = nalgebra::DVector::<f64>::zeros(m);
+            for (a, &ca) in idx.iter().enumerate() {
+                ga[a] = g[ca] + (0..3).map(|c| hm[(ca, c)] * delta[c]).sum::<f64>();
+                for (b, &cb) in idx.iter().enumerate() {
+                    ha[(a, b)] = hm[(ca, cb)];
+                }
+            }
+            if let Some(step) = ha.cholesky().map(|ch| ch.solve(&(-ga))) {
+                for (a, &ca) in idx.iter().enumerate() {
+                    delta[ca] = step[a];
+                }
+            }
+        }
+        for c in 0..3 {
+            x[c] = (x[c] + delta[c]).clamp(-bounds[c], bounds[c]);
+        }
+        out.held = [!active[0], !active[1], !active[2]];
+        let small = delta[0].hypot(delta[1]) < t.converged_position_m
+            && delta[2].abs() < t.converged_heading_deg.to_radians();
+        if small {
+            if gate <= t.gate_end_px {
+                break;
+            }
+            narrow = true;
+        }
+    }
+    out.offset = as_pose(&x);
+    out
+}
+
+/// For each scored image line, the nearest compatible model line (vertical
+/// with vertical; horizontal with a model line within 10 deg of horizontal
+/// as re-projected) with both image endpoints within `gate` pixels of its
+/// infinite line, and overlapping it along its length. Nearest by the
+/// farther of the two endpoints; the first of equals.
+fn associate(
+    image: &[&ImageLine],
+    model: &[ModelLine],
+    projected: &[Option<(Pixel, Pixel)>],
+    gate: f64,
+) -> Vec<Pair> {
+    let flat_tan = 10f64.to_radians().tan();
+    let mut pairs = Vec::new();
+    for l in image {
+        let vertical = l.orientation == Orientation::Vertical;
+        let mut best: Option<(f64, usize)> = None;
+        for (j, (ml, pr)) in model.iter().zip(projected).enumerate() {
+            let Some((a, b)) = *pr else { continue };
+            let compatible = if vertical {
+                ml.vertical
+            } else {
+                !ml.vertical && (b.y - a.y).abs() <= (b.x - a.x).abs() * flat_tan
+            };
+            if !compatible {
+                continue;
+            }
+            let Some((ux, uy, len)) = line_frame(a, b) else {
+                continue;
+            };
+            let perp = |e: Pixel| ((e.x - a.x) * uy - (e.y - a.y) * ux).abs();
+            let along = |e: Pixel| (e.x - a.x) * ux + (e.y - a.y) * uy;
+            let d = perp(l.p1).max(perp(l.p2));
+            let (s1, s2) = (along(l.p1), along(l.p2));
+            if d > gate || s1.max(s2) < 0.0 || s1.min(s2) > len {
+                continue;
+            }
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, j));
+            }
+        }
+        if let Some((_, j)) = best {
+            pairs.push(Pair {
+                ends: [l.p1, l.p2],
+                model: j,
+            });
+        }
+    }
+    pairs
+}
+
+/// Which components the normal matrix `h` (with `noise_px` per residual)
+/// pins down to within `sigma_max` each: drop the worst-determined
+/// component until the rest are all determined (or none is left).
+fn constrained(h: &Matrix3<f64>, noise_px: f64, sigma_max: &[f64; 3]) -> [bool; 3] {
+    let mut active = [true; 3];
+    loop {
+        let idx: Vec<usize> = (0..3).filter(|&c| active[c]).collect();
+        if idx.is_empty() {
+            return active;
+        }
+        let m = idx.len();
+        let sub = nalgebra::DMatrix::from_fn(m, m, |a, b| h[(idx[a], idx[b])]);
+        // Each active component's standard deviation over its limit.
+        let Some(inv) = sub.clone().try_inverse() else {
+            // Singular: the least informed component goes first.
+            let least = (0..m).min_by(|&a, &b| {
+                (sub[(a, a)] * sigma_max[idx[a]].powi(2))
+                    .total_cmp(&(sub[(b, b)] * sigma_max[idx[b]].powi(2)))
+            });
+            if let Some(a) = least {
+                active[idx[a]] = false;
+            }
+            continue;
+        };
+        let ratio: Vec<f64> = (0..m)
+            .map(|a| {
+                let v = inv[(a, a)];
+                if v.is_finite() && v > 0.0 {
+                    noise_px * v.sqrt() / sigma_max[idx[a]]
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        let worst = (0..m).max_by(|&a, &b| ratio[a].total_cmp(&ratio[b]));
+        match worst {
+            Some(a) if ratio[a] > 1.0 => active[idx[a]] = false,
+            _ => return active,
+        }
+    }
 }
 
 #[cfg(test)]
