@@ -131,6 +131,14 @@ pub struct RefinementThresholds {
     pub sigma_max_position_m: f64,
     /// The same for the heading, degrees.
     pub sigma_max_heading_deg: f64,
+    /// The coarse start: vertical lines vote for (heading, lateral) in cells
+    /// this many degrees wide ...
+    pub vote_heading_step_deg: f64,
+    /// ... and this many metres, over the bounds.
+    pub vote_lateral_step_m: f64,
+    /// Gauss-Newton runs from this many of the highest vote peaks; the result
+    /// that explains the image lines best (agreement) wins.
+    pub starts: u32,
     /// Fewest associated image lines to correct the pose at all.
     pub lines_min: u32,
     /// Stop when a step moves the pose less than this, metres ...
@@ -180,7 +188,7 @@ impl Thresholds {
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 34] = [
+        let checks: [(&str, f64, Bound); 37] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -311,6 +319,30 @@ impl Thresholds {
                 "refinement.sigma_max_heading_deg",
                 r.sigma_max_heading_deg,
                 above(0.0, 45.0, "degrees (0..45]"),
+            ),
+            // At least 1/100 of the bound, so the vote grid stays small.
+            (
+                "refinement.vote_heading_step_deg",
+                r.vote_heading_step_deg,
+                from(
+                    r.max_heading_deg / 100.0,
+                    45.0,
+                    "degrees [max_heading_deg / 100..45]",
+                ),
+            ),
+            (
+                "refinement.vote_lateral_step_m",
+                r.vote_lateral_step_m,
+                from(
+                    r.max_position_m / 100.0,
+                    10.0,
+                    "metres [max_position_m / 100..10]",
+                ),
+            ),
+            (
+                "refinement.starts",
+                r.starts as f64,
+                from(1.0, 100.0, "starts [1..100]"),
             ),
             (
                 "refinement.lines_min",

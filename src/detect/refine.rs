@@ -27,6 +27,26 @@ use crate::vision::{ImageLine, Orientation};
 /// offset in pixels at the image line's middle. Diagonals are left out: they
 /// are few, and their offsets mix position with angle.
 pub fn agreement(image: &[ImageLine], model: &[ModelLine], sigma_px: f64) -> f64 {
+    let segs: Vec<Segment> = model
+        .iter()
+        .map(|m| Segment {
+            a: m.p1,
+            b: m.p2,
+            vertical: m.vertical,
+        })
+        .collect();
+    agreement_of(image, &segs, sigma_px)
+}
+
+/// A model line's image segment: all agreement needs.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    a: Pixel,
+    b: Pixel,
+    vertical: bool,
+}
+
+fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64) -> f64 {
     let s2 = sigma_px * sigma_px;
     image
         .iter()
@@ -51,8 +71,8 @@ pub fn agreement(image: &[ImageLine], model: &[ModelLine], sigma_px: f64) -> f64
 }
 
 /// A model line's column at `row`, if it spans that row.
-fn offset_at_row(ml: &ModelLine, row: f64) -> Option<f64> {
-    let (a, b) = (ml.p1, ml.p2);
+fn offset_at_row(ml: &Segment, row: f64) -> Option<f64> {
+    let (a, b) = (ml.a, ml.b);
     let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
     if row < lo - 1.0 || row > hi + 1.0 || (b.y - a.y).abs() < 1e-9 {
         return None;
@@ -61,8 +81,8 @@ fn offset_at_row(ml: &ModelLine, row: f64) -> Option<f64> {
 }
 
 /// A model line's row at `col`, if it spans that column.
-fn offset_at_col(ml: &ModelLine, col: f64) -> Option<f64> {
-    let (a, b) = (ml.p1, ml.p2);
+fn offset_at_col(ml: &Segment, col: f64) -> Option<f64> {
+    let (a, b) = (ml.a, ml.b);
     let (lo, hi) = (a.x.min(b.x), a.x.max(b.x));
     if col < lo - 1.0 || col > hi + 1.0 || (b.x - a.x).abs() < 1e-9 {
         return None;
@@ -71,15 +91,11 @@ fn offset_at_col(ml: &ModelLine, col: f64) -> Option<f64> {
 }
 
 /// Within 10 deg of horizontal in the image.
-fn is_flat(ml: &ModelLine) -> bool {
-    let (dx, dy) = (ml.p2.x - ml.p1.x, ml.p2.y - ml.p1.y);
+fn is_flat(ml: &Segment) -> bool {
+    let (dx, dy) = (ml.b.x - ml.a.x, ml.b.y - ml.a.y);
     dy.abs() <= dx.abs() * 10f64.to_radians().tan()
 }
 
-/// Projects points given in the robot frame at one pose (a model view's
-/// `p1_robot`, `p2_robot`) into the camera at that pose moved by an offset,
-/// the same chain as [`crate::view::visible_lines`]: robot body -> camera
-/// mounting (forward, lateral, height) -> optical axes (with tilt) -> pinhole.
 #[derive(Debug, Clone)]
 pub struct Reprojector {
     robot_to_optical: Matrix3<f64>,
@@ -147,6 +163,14 @@ struct Pair {
     model: usize,
 }
 
+fn as_pose(x: &[f64; 3]) -> Pose2 {
+    Pose2 {
+        x: x[0],
+        y: x[1],
+        theta: x[2],
+    }
+}
+
 /// Unit direction and length of the line from `a` to `b` (`None` if it has none).
 fn line_frame(a: Pixel, b: Pixel) -> Option<(f64, f64, f64)> {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
@@ -164,6 +188,55 @@ pub fn solve(
     t: &RefinementThresholds,
 ) -> Solution {
     let rp = Reprojector::new(camera);
+    let scored: Vec<&ImageLine> = image
+        .iter()
+        .filter(|l| l.orientation != Orientation::Diagonal)
+        .collect();
+    // Nearest-line association only works once the model lies within about
+    // half a line spacing of the image, which 1 deg (21 px) is not: start
+    // from where the vertical lines vote the pose to be. Lateral offset and
+    // heading trade against each other for all but the nearest lines, and
+    // close parallel edges (door frames) make nearest-line local minima
+    // along that valley, so the best few vote peaks are each refined and
+    // the one that explains the image lines best wins (the first of equals).
+    let mut best: Option<(f64, Solution)> = None;
+    for start in vote(&scored, model, &rp, t) {
+        let sol = gauss_newton(&scored, model, &rp, t, start);
+        let segs: Vec<Segment> = model
+            .iter()
+            .filter_map(|l| {
+                let (a, b) = rp.line(l, sol.offset)?;
+                Some(Segment {
+                    a,
+                    b,
+                    vertical: l.vertical,
+                })
+            })
+            .collect();
+        let score = agreement_of(image, &segs, t.agreement_sigma_px);
+        if best.as_ref().is_none_or(|(b, _)| score > *b) {
+            best = Some((score, sol));
+        }
+    }
+    best.map_or(
+        Solution {
+            offset: Pose2::IDENTITY,
+            iterations: 0,
+            lines_matched: 0,
+            held: [false; 3],
+        },
+        |b| b.1,
+    )
+}
+
+/// Gauss-Newton with re-association from `start` (forward, left, heading).
+fn gauss_newton(
+    scored: &[&ImageLine],
+    model: &[ModelLine],
+    rp: &Reprojector,
+    t: &RefinementThresholds,
+    start: [f64; 3],
+) -> Solution {
     let bounds = [
         t.max_position_m,
         t.max_position_m,
@@ -174,16 +247,7 @@ pub fn solve(
         t.sigma_max_position_m,
         t.sigma_max_heading_deg.to_radians(),
     ];
-    let as_pose = |x: &[f64; 3]| Pose2 {
-        x: x[0],
-        y: x[1],
-        theta: x[2],
-    };
-    let scored: Vec<&ImageLine> = image
-        .iter()
-        .filter(|l| l.orientation != Orientation::Diagonal)
-        .collect();
-    let mut x = [0.0; 3];
+    let mut x = start;
     let mut out = Solution {
         offset: Pose2::IDENTITY,
         iterations: 0,
@@ -202,7 +266,7 @@ pub fn solve(
         };
         let projected: Vec<Option<(Pixel, Pixel)>> =
             model.iter().map(|l| rp.line(l, as_pose(&x))).collect();
-        let pairs = associate(&scored, model, &projected, gate);
+        let pairs = associate(scored, model, &projected, gate);
         out.lines_matched = pairs.len();
         if pairs.len() < t.lines_min as usize {
             break;
@@ -217,9 +281,9 @@ pub fn solve(
                 let frame = ends.and_then(|(a, b)| line_frame(a, b).map(|f| (a, f)));
                 for e in p.ends {
                     // A line pushed behind the near plane by a trial step adds nothing.
-                    r.push(frame.map_or(0.0, |(a, (ux, uy, _))| {
-                        (e.x - a.x) * uy - (e.y - a.y) * ux
-                    }));
+                    r.push(
+                        frame.map_or(0.0, |(a, (ux, uy, _))| (e.x - a.x) * uy - (e.y - a.y) * ux),
+                    );
                 }
             }
         };
@@ -244,11 +308,7 @@ pub fn solve(
         let mut hm = Matrix3::zeros();
         let mut g = Vector3::zeros();
         for (i, r) in r0.iter().enumerate() {
-            let w = if r.abs() <= t.huber_scale_px {
-                1.0
-            } else {
-                t.huber_scale_px / r.abs()
-            };
+            let w = 1.0 / (1.0 + (r / t.huber_scale_px).powi(2));
             let j = Vector3::new(jac[0][i], jac[1][i], jac[2][i]);
             hm += w * j * j.transpose();
             g += w * r * j;
@@ -295,6 +355,145 @@ pub fn solve(
     }
     out.offset = as_pose(&x);
     out
+}
+
+/// A coarse (lateral, heading) from the vertical lines: each image vertical
+/// and each model vertical spanning its rows agree on the poses that put one
+/// on the other, a line in (heading, lateral) to first order; every pair
+/// votes along its line in a grid of `vote_heading_step_deg` x
+/// `vote_lateral_step_m` cells over the bounds, each image line at most once
+/// per cell (by its best pair, weighted by how close they are at the cell's
+/// centre). The `starts` highest peaks are returned, best first. Forward
+/// starts at the given value: it moves vertical lines least.
+fn vote(
+    image: &[&ImageLine],
+    model: &[ModelLine],
+    rp: &Reprojector,
+    t: &RefinementThresholds,
+) -> Vec<[f64; 3]> {
+    let (th_max, y_max) = (t.max_heading_deg.to_radians(), t.max_position_m);
+    let (th_step, y_step) = (t.vote_heading_step_deg.to_radians(), t.vote_lateral_step_m);
+    let n_th = (th_max / th_step).floor() as usize;
+    let n_y = (y_max / y_step).floor() as usize;
+    let (cols, rows) = (2 * n_th + 1, 2 * n_y + 1);
+    // Cell (k, m) is heading (k - n_th) th_step, lateral (m - n_y) y_step.
+    let mut votes = vec![0.0f64; cols * rows];
+    // The image line that last voted in a cell, and its vote there: a line
+    // counts once per cell, by its best model line.
+    let mut last = vec![usize::MAX; cols * rows];
+    let mut cast = vec![0.0f64; cols * rows];
+    let h = 1e-4;
+    let at = |dy: f64, dth: f64| Pose2 {
+        x: 0.0,
+        y: dy,
+        theta: dth,
+    };
+    // Each model vertical at the given pose and nudged in heading and lateral.
+    let lines: Vec<[(Pixel, (f64, f64, f64)); 3]> = model
+        .iter()
+        .filter(|l| l.vertical)
+        .filter_map(|l| {
+            let mut out = [(Pixel { x: 0.0, y: 0.0 }, (0.0, 0.0, 0.0)); 3];
+            for (o, off) in out.iter_mut().zip([at(0.0, 0.0), at(0.0, h), at(h, 0.0)]) {
+                let (a, b) = rp.line(l, off)?;
+                *o = (a, line_frame(a, b)?);
+            }
+            Some(out)
+        })
+        .collect();
+    let signed =
+        |(a, (ux, uy, _)): (Pixel, (f64, f64, f64)), e: Pixel| (e.x - a.x) * uy - (e.y - a.y) * ux;
+    // A vote of 1 for a pair exactly on each other at the cell's centre,
+    // falling to 0 at `reach` pixels apart (Epanechnikov: cheap, smooth).
+    let reach = 2.0 * t.huber_scale_px;
+    for (i, l) in image.iter().enumerate() {
+        if l.orientation != Orientation::Vertical {
+            continue;
+        }
+        let mid = l.mid();
+        let (top, bottom) = (l.p1.y.min(l.p2.y), l.p1.y.max(l.p2.y));
+        for ml in &lines {
+            let (a, (_, uy, len)) = ml[0];
+            let (y0, y1) = (a.y.min(a.y + uy * len), a.y.max(a.y + uy * len));
+            if bottom < y0 || top > y1 {
+                continue;
+            }
+            // r0 + a_th dth + a_y dy = 0 puts the image line on the model line.
+            let r0 = signed(ml[0], mid);
+            let a_th = (signed(ml[1], mid) - r0) / h;
+            let a_y = (signed(ml[2], mid) - r0) / h;
+            if r0.abs() > a_th.abs() * th_max + a_y.abs() * y_max + reach {
+                continue;
+            }
+            for k in 0..cols {
+                let c0 = r0 + a_th * (k as f64 - n_th as f64) * th_step;
+                // Lateral cells within reach of the pair's line at this heading.
+                let (m0, m1) = if a_y.abs() * y_step < 1e-6 {
+                    if c0.abs() >= reach {
+                        continue;
+                    }
+                    (0, rows - 1)
+                } else {
+                    let (lo, hi) = ((-reach - c0) / a_y, (reach - c0) / a_y);
+                    let m = |y: f64| (y / y_step + n_y as f64).clamp(-1.0, rows as f64);
+                    let (lo, hi) = (m(lo.min(hi)).ceil(), m(lo.max(hi)).floor());
+                    if lo > hi || hi < 0.0 || lo > (rows - 1) as f64 {
+                        continue;
+                    }
+                    (lo.max(0.0) as usize, hi.min((rows - 1) as f64) as usize)
+                };
+                for m in m0..=m1 {
+                    let d = (c0 + a_y * (m as f64 - n_y as f64) * y_step) / reach;
+                    let w = 1.0 - d * d;
+                    if w <= 0.0 {
+                        continue;
+                    }
+                    let c = k * rows + m;
+                    if last[c] != i {
+                        last[c] = i;
+                        cast[c] = 0.0;
+                    }
+                    if w > cast[c] {
+                        votes[c] += w - cast[c];
+                        cast[c] = w;
+                    }
+                }
+            }
+        }
+    }
+    // Peaks: cells no lower than any neighbour (and with some vote), most
+    // votes first, then in cell order; with no vote at all, the given pose.
+    let mut peaks: Vec<usize> = (0..votes.len())
+        .filter(|&c| {
+            let (k, m) = ((c / rows) as isize, (c % rows) as isize);
+            votes[c] > 0.0
+                && (-1..=1).all(|dk| {
+                    (-1..=1).all(|dm| {
+                        let (kk, mm) = (k + dk, m + dm);
+                        kk < 0
+                            || mm < 0
+                            || kk >= cols as isize
+                            || mm >= rows as isize
+                            || votes[kk as usize * rows + mm as usize] <= votes[c]
+                    })
+                })
+        })
+        .collect();
+    peaks.sort_by(|&a, &b| votes[b].total_cmp(&votes[a]).then(a.cmp(&b)));
+    peaks.truncate(t.starts as usize);
+    if peaks.is_empty() {
+        peaks.push(n_th * rows + n_y);
+    }
+    peaks
+        .into_iter()
+        .map(|c| {
+            [
+                0.0,
+                ((c % rows) as f64 - n_y as f64) * y_step,
+                ((c / rows) as f64 - n_th as f64) * th_step,
+            ]
+        })
+        .collect()
 }
 
 /// For each scored image line, the nearest compatible model line (vertical
