@@ -117,25 +117,34 @@ pub struct RefinementThresholds {
     /// between, so early iterations can reach a far-off pose and late ones
     /// listen only to lines that really fit.
     pub gate_end_px: f64,
-    /// Huber kernel scale, pixels: endpoint residuals up to this count in
-    /// full, larger ones with weight `scale / |r|`. Also the pixel noise
-    /// assumed when judging which pose components the lines constrain.
-    pub huber_scale_px: f64,
+    /// Cauchy kernel scale, pixels: an endpoint residual `r` counts with
+    /// weight `1 / (1 + (r / scale)^2)`, so a line this far off counts half.
+    /// Also the pixel noise assumed when judging which pose components the
+    /// lines constrain.
+    pub robust_scale_px: f64,
     /// Largest forward or lateral correction, metres.
     pub max_position_m: f64,
     /// Largest heading correction, degrees.
     pub max_heading_deg: f64,
     /// A forward or lateral component whose standard deviation (with
-    /// `huber_scale_px` noise per endpoint) exceeds this is held at the
+    /// `robust_scale_px` noise per endpoint) exceeds this is held at the
     /// given value: the lines do not constrain it, metres.
     pub sigma_max_position_m: f64,
     /// The same for the heading, degrees.
     pub sigma_max_heading_deg: f64,
-    /// The coarse start: vertical lines vote for (heading, lateral) in cells
-    /// this many degrees wide ...
+    /// The coarse start: vertical lines vote for (heading, lateral) within
+    /// this many degrees of the given heading ...
+    pub vote_heading_range_deg: f64,
+    /// ... and this many metres of the given position (both no further
+    /// than the bounds; Gauss-Newton may go on to the bounds) ...
+    pub vote_lateral_range_m: f64,
+    /// ... in cells this many degrees wide ...
     pub vote_heading_step_deg: f64,
-    /// ... and this many metres, over the bounds.
+    /// ... and this many metres.
     pub vote_lateral_step_m: f64,
+    /// A pair's vote in a cell falls from 1 (lines coincide at the cell's
+    /// pose) to 0 at this distance apart, pixels.
+    pub vote_reach_px: f64,
     /// Gauss-Newton runs from this many of the highest vote peaks; the result
     /// that explains the image lines best (agreement) wins.
     pub starts: u32,
@@ -188,7 +197,7 @@ impl Thresholds {
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 37] = [
+        let checks: [(&str, f64, Bound); 40] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -296,8 +305,8 @@ impl Thresholds {
                 above(0.0, r.gate_start_px.max(0.0), "pixels (0..gate_start_px]"),
             ),
             (
-                "refinement.huber_scale_px",
-                r.huber_scale_px,
+                "refinement.robust_scale_px",
+                r.robust_scale_px,
                 above(0.0, 100.0, "pixels (0..100]"),
             ),
             (
@@ -320,24 +329,39 @@ impl Thresholds {
                 r.sigma_max_heading_deg,
                 above(0.0, 45.0, "degrees (0..45]"),
             ),
-            // At least 1/100 of the bound, so the vote grid stays small.
+            (
+                "refinement.vote_heading_range_deg",
+                r.vote_heading_range_deg,
+                from(0.0, 45.0, "degrees [0..45]"),
+            ),
+            (
+                "refinement.vote_lateral_range_m",
+                r.vote_lateral_range_m,
+                from(0.0, 10.0, "metres [0..10]"),
+            ),
+            // Above 1/100 of the range, so the vote grid stays small.
             (
                 "refinement.vote_heading_step_deg",
                 r.vote_heading_step_deg,
-                from(
-                    r.max_heading_deg / 100.0,
+                above(
+                    r.vote_heading_range_deg / 100.0,
                     45.0,
-                    "degrees [max_heading_deg / 100..45]",
+                    "degrees (vote_heading_range_deg / 100..45]",
                 ),
             ),
             (
                 "refinement.vote_lateral_step_m",
                 r.vote_lateral_step_m,
-                from(
-                    r.max_position_m / 100.0,
+                above(
+                    r.vote_lateral_range_m / 100.0,
                     10.0,
-                    "metres [max_position_m / 100..10]",
+                    "metres (vote_lateral_range_m / 100..10]",
                 ),
+            ),
+            (
+                "refinement.vote_reach_px",
+                r.vote_reach_px,
+                above(0.0, 100.0, "pixels (0..100]"),
             ),
             (
                 "refinement.starts",

@@ -174,7 +174,8 @@ fn as_pose(x: &[f64; 3]) -> Pose2 {
 /// Unit direction and length of the line from `a` to `b` (`None` if it has none).
 fn line_frame(a: Pixel, b: Pixel) -> Option<(f64, f64, f64)> {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let len = dx.hypot(dy);
+    // Not `hypot`: this is hot, and pixel magnitudes cannot overflow.
+    let len = (dx * dx + dy * dy).sqrt();
     (len > 1e-9).then_some((dx / len, dy / len, len))
 }
 
@@ -264,9 +265,11 @@ fn gauss_newton(
         } else {
             t.gate_start_px + (t.gate_end_px - t.gate_start_px) * k as f64 / (n - 1) as f64
         };
-        let projected: Vec<Option<(Pixel, Pixel)>> =
-            model.iter().map(|l| rp.line(l, as_pose(&x))).collect();
-        let pairs = associate(scored, model, &projected, gate);
+        let frames: Vec<Option<LineFrame>> = model
+            .iter()
+            .map(|l| LineFrame::new(l, rp, as_pose(&x)))
+            .collect();
+        let pairs = associate(scored, &frames, gate);
         out.lines_matched = pairs.len();
         if pairs.len() < t.lines_min as usize {
             break;
@@ -289,6 +292,8 @@ fn gauss_newton(
         };
         let mut r0 = Vec::new();
         residuals(&x, &mut r0);
+        // Central differences: steps far below any pose change that matters
+        // (0.01 mm, 0.00006 deg) yet far above rounding at these magnitudes.
         let steps = [1e-5, 1e-5, 1e-6];
         let mut jac: [Vec<f64>; 3] = Default::default();
         let (mut rp_, mut rm_) = (Vec::new(), Vec::new());
@@ -304,16 +309,16 @@ fn gauss_newton(
                 .map(|(a, b)| (a - b) / (2.0 * h))
                 .collect();
         }
-        // Huber-weighted normal equations (IRLS).
+        // Cauchy-weighted normal equations (IRLS): w = 1 / (1 + (r / c)^2).
         let mut hm = Matrix3::zeros();
         let mut g = Vector3::zeros();
         for (i, r) in r0.iter().enumerate() {
-            let w = 1.0 / (1.0 + (r / t.huber_scale_px).powi(2));
+            let w = 1.0 / (1.0 + (r / t.robust_scale_px).powi(2));
             let j = Vector3::new(jac[0][i], jac[1][i], jac[2][i]);
             hm += w * j * j.transpose();
             g += w * r * j;
         }
-        let active = constrained(&hm, t.huber_scale_px, &sigma_max);
+        let active = constrained(&hm, t.robust_scale_px, &sigma_max);
         // Held components go back to the given value (their step undoes
         // what earlier, wider-gated iterations gave them) rather than take a
         // value the lines cannot vouch for; the others are solved given that.
@@ -361,7 +366,8 @@ fn gauss_newton(
 /// and each model vertical spanning its rows agree on the poses that put one
 /// on the other, a line in (heading, lateral) to first order; every pair
 /// votes along its line in a grid of `vote_heading_step_deg` x
-/// `vote_lateral_step_m` cells over the bounds, each image line at most once
+/// `vote_lateral_step_m` cells within `vote_heading_range_deg` and
+/// `vote_lateral_range_m` of the given pose, each image line at most once
 /// per cell (by its best pair, weighted by how close they are at the cell's
 /// centre). The `starts` highest peaks are returned, best first. Forward
 /// starts at the given value: it moves vertical lines least.
@@ -371,7 +377,10 @@ fn vote(
     rp: &Reprojector,
     t: &RefinementThresholds,
 ) -> Vec<[f64; 3]> {
-    let (th_max, y_max) = (t.max_heading_deg.to_radians(), t.max_position_m);
+    let (th_max, y_max) = (
+        t.vote_heading_range_deg.min(t.max_heading_deg).to_radians(),
+        t.vote_lateral_range_m.min(t.max_position_m),
+    );
     let (th_step, y_step) = (t.vote_heading_step_deg.to_radians(), t.vote_lateral_step_m);
     let n_th = (th_max / th_step).floor() as usize;
     let n_y = (y_max / y_step).floor() as usize;
@@ -382,6 +391,8 @@ fn vote(
     // counts once per cell, by its best model line.
     let mut last = vec![usize::MAX; cols * rows];
     let mut cast = vec![0.0f64; cols * rows];
+    // The pairs' first-order coefficients, by forward differences of 0.1 mm
+    // and 0.1 mrad (the relation is linear to well under a pixel over the bounds).
     let h = 1e-4;
     let at = |dy: f64, dth: f64| Pose2 {
         x: 0.0,
@@ -404,8 +415,8 @@ fn vote(
     let signed =
         |(a, (ux, uy, _)): (Pixel, (f64, f64, f64)), e: Pixel| (e.x - a.x) * uy - (e.y - a.y) * ux;
     // A vote of 1 for a pair exactly on each other at the cell's centre,
-    // falling to 0 at `reach` pixels apart (Epanechnikov: cheap, smooth).
-    let reach = 2.0 * t.huber_scale_px;
+    // falling to 0 at `vote_reach_px` apart (Epanechnikov: cheap, smooth).
+    let reach = t.vote_reach_px;
     for (i, l) in image.iter().enumerate() {
         if l.orientation != Orientation::Vertical {
             continue;
@@ -425,7 +436,21 @@ fn vote(
             if r0.abs() > a_th.abs() * th_max + a_y.abs() * y_max + reach {
                 continue;
             }
-            for k in 0..cols {
+            // Heading cells where some lateral cell can be within reach:
+            // |r0 + a_th th| <= reach + |a_y| y_max.
+            let (k0, k1) = if a_th.abs() * th_step < 1e-9 {
+                (0, cols - 1)
+            } else {
+                let w = reach + a_y.abs() * y_max;
+                let (lo, hi) = ((-w - r0) / a_th, (w - r0) / a_th);
+                let k = |th: f64| (th / th_step + n_th as f64).clamp(-1.0, cols as f64);
+                let (lo, hi) = (k(lo.min(hi)).ceil(), k(lo.max(hi)).floor());
+                if lo > hi || hi < 0.0 || lo > (cols - 1) as f64 {
+                    continue;
+                }
+                (lo.max(0.0) as usize, hi.min((cols - 1) as f64) as usize)
+            };
+            for k in k0..=k1 {
                 let c0 = r0 + a_th * (k as f64 - n_th as f64) * th_step;
                 // Lateral cells within reach of the pair's line at this heading.
                 let (m0, m1) = if a_y.abs() * y_step < 1e-6 {
@@ -501,35 +526,24 @@ fn vote(
 /// as re-projected) with both image endpoints within `gate` pixels of its
 /// infinite line, and overlapping it along its length. Nearest by the
 /// farther of the two endpoints; the first of equals.
-fn associate(
-    image: &[&ImageLine],
-    model: &[ModelLine],
-    projected: &[Option<(Pixel, Pixel)>],
-    gate: f64,
-) -> Vec<Pair> {
-    let flat_tan = 10f64.to_radians().tan();
+fn associate(image: &[&ImageLine], frames: &[Option<LineFrame>], gate: f64) -> Vec<Pair> {
     let mut pairs = Vec::new();
     for l in image {
         let vertical = l.orientation == Orientation::Vertical;
         let mut best: Option<(f64, usize)> = None;
-        for (j, (ml, pr)) in model.iter().zip(projected).enumerate() {
-            let Some((a, b)) = *pr else { continue };
-            let compatible = if vertical {
-                ml.vertical
-            } else {
-                !ml.vertical && (b.y - a.y).abs() <= (b.x - a.x).abs() * flat_tan
-            };
-            if !compatible {
+        for (j, f) in frames.iter().enumerate() {
+            let Some(f) = f else { continue };
+            if !(if vertical { f.vertical } else { f.flat }) {
                 continue;
             }
-            let Some((ux, uy, len)) = line_frame(a, b) else {
-                continue;
-            };
-            let perp = |e: Pixel| ((e.x - a.x) * uy - (e.y - a.y) * ux).abs();
-            let along = |e: Pixel| (e.x - a.x) * ux + (e.y - a.y) * uy;
+            let perp = |e: Pixel| ((e.x - f.a.x) * f.uy - (e.y - f.a.y) * f.ux).abs();
             let d = perp(l.p1).max(perp(l.p2));
+            if d > gate {
+                continue;
+            }
+            let along = |e: Pixel| (e.x - f.a.x) * f.ux + (e.y - f.a.y) * f.uy;
             let (s1, s2) = (along(l.p1), along(l.p2));
-            if d > gate || s1.max(s2) < 0.0 || s1.min(s2) > len {
+            if s1.max(s2) < 0.0 || s1.min(s2) > f.len {
                 continue;
             }
             if best.is_none_or(|(bd, _)| d < bd) {
@@ -544,6 +558,38 @@ fn associate(
         }
     }
     pairs
+}
+
+/// A re-projected model line as association needs it: its first end, unit
+/// direction and length, and which image lines may pair with it.
+struct LineFrame {
+    a: Pixel,
+    ux: f64,
+    uy: f64,
+    len: f64,
+    vertical: bool,
+    /// Non-vertical and within 10 deg of horizontal, as horizontal image lines are.
+    flat: bool,
+}
+
+impl LineFrame {
+    fn new(l: &ModelLine, rp: &Reprojector, off: Pose2) -> Option<LineFrame> {
+        let (a, b) = rp.line(l, off)?;
+        let (ux, uy, len) = line_frame(a, b)?;
+        Some(LineFrame {
+            a,
+            ux,
+            uy,
+            len,
+            vertical: l.vertical,
+            flat: !l.vertical
+                && is_flat(&Segment {
+                    a,
+                    b,
+                    vertical: false,
+                }),
+        })
+    }
 }
 
 /// Which components the normal matrix `h` (with `noise_px` per residual)
