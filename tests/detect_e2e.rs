@@ -221,9 +221,14 @@ fn box_the_path_bisects_is_passed_by_the_smaller_shift() {
     );
     let p = a.new_path.expect("a new path");
     // The new path runs parallel to the old one, |s| to the side (robot frame
-    // = metres; the Spanagel robot frame's heading 0 looks down the hall, +x).
-    assert!((p.theta - 0.0).abs() < 1e-9 && (p.x - o.report.robot_pose.x).abs() < 1e-9);
-    assert!(((p.y - o.report.robot_pose.y) + s).abs() < 1e-9);
+    // = metres; the Spanagel robot frame's heading 0 looks down the hall, +x):
+    // the report's robot pose (refined from the true one, so within a small
+    // fraction of a degree of heading 0) composed with (0, -s, 0).
+    let r = &o.report.robot_pose;
+    assert!(r.theta_deg.abs() < 0.1, "{r:?}");
+    let (sn, cs) = r.theta_deg.to_radians().sin_cos();
+    assert!((p.theta - r.theta_deg.to_radians()).abs() < 1e-9);
+    assert!((p.x - (r.x + s * sn)).abs() < 1e-9 && (p.y - (r.y - s * cs)).abs() < 1e-9);
 }
 
 #[test]
@@ -399,14 +404,25 @@ fn odometry_off_by_2_cm_and_0_3_deg_is_tolerated() {
         for scenario in ["centre-5m.ron", "two-boxes.ron", "empty.ron"] {
             let o = run_degraded(&f, scenario, None, err);
             check_found(&o, &format!("{scenario} with pose error {err:?}"));
-            // Refinement brings the pose back to the one the frame was rendered from.
+            // Refinement brings the pose back to the one the frame was rendered
+            // from: laterally (vision x; the robot faces +y) and in heading.
+            // Forward (vision y) is corrected only when the lines constrain it;
+            // down this hall they seldom do (a standard deviation of about
+            // 3.5 cm), and then it is held at the given value (in the given
+            // pose's frame, turned from the true one by the heading error:
+            // hence a millimetre's slack).
             let r = o.report.pose_refinement.as_ref().expect("refinement ran");
             assert!(r.agreement_refined > r.agreement_given, "{r:?}");
             let (dx, dy) = ((r.pose.x - ROBOT.0) * INCH, (r.pose.y - ROBOT.1) * INCH);
-            assert!(
-                dx.abs() < 0.01 && dy.abs() < 0.01,
-                "{scenario} {err:?}: refined {r:?}"
-            );
+            assert!(dx.abs() < 0.01, "{scenario} {err:?}: refined {r:?}");
+            if r.held.iter().any(|h| h == "forward") {
+                assert!(
+                    r.forward_m == 0.0 && (dy - err.1 * INCH).abs() < 1e-3,
+                    "{scenario} {err:?}: refined {r:?}"
+                );
+            } else {
+                assert!(dy.abs() < 0.01, "{scenario} {err:?}: refined {r:?}");
+            }
             assert!(
                 r.pose.theta_deg.abs() < 0.1,
                 "{scenario} {err:?}: refined {r:?}"
