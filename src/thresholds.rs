@@ -468,4 +468,16 @@ mod load_tests {
         let e = Thresholds::load(&p).unwrap_err();
         assert!(e.to_string().contains("bad.ron"), "{e}");
     }
+
+    #[test]
+    fn refinement_gates_must_narrow() {
+        let mut t = Thresholds::yamabico();
+        t.refinement.gate_end_px = t.refinement.gate_start_px + 1.0;
+        let issues = t.validate();
+        assert_eq!(issues.len(), 1, "{issues:?}");
+        assert!(format!("{issues:?}").contains("gate_end_px"), "{issues:?}");
+        t.refinement.gate_end_px = 4.0;
+        t.refinement.vote_heading_step_deg = 0.0;
+        assert_eq!(t.validate().len(), 1);
+    }
 }

@@ -157,6 +157,16 @@ pub struct Solution {
     pub held: [bool; 3],
 }
 
+impl Solution {
+    /// No correction: the given pose stands.
+    const NONE: Solution = Solution {
+        offset: Pose2::IDENTITY,
+        iterations: 0,
+        lines_matched: 0,
+        held: [false; 3],
+    };
+}
+
 /// One image line paired with one model line.
 struct Pair {
     ends: [Pixel; 2],
@@ -201,6 +211,9 @@ pub fn solve(
     // along that valley, so the best few vote peaks are each refined and
     // the one that explains the image lines best wins (the first of equals).
     let mut best: Option<(f64, Solution)> = None;
+    if scored.len() < t.lines_min as usize {
+        return Solution::NONE;
+    }
     for start in vote(&scored, model, &rp, t) {
         let sol = gauss_newton(&scored, model, &rp, t, start);
         let segs: Vec<Segment> = model
@@ -219,15 +232,7 @@ pub fn solve(
             best = Some((score, sol));
         }
     }
-    best.map_or(
-        Solution {
-            offset: Pose2::IDENTITY,
-            iterations: 0,
-            lines_matched: 0,
-            held: [false; 3],
-        },
-        |b| b.1,
-    )
+    best.map_or(Solution::NONE, |b| b.1)
 }
 
 /// Gauss-Newton with re-association from `start` (forward, left, heading).
@@ -249,12 +254,7 @@ fn gauss_newton(
         t.sigma_max_heading_deg.to_radians(),
     ];
     let mut x = start;
-    let mut out = Solution {
-        offset: Pose2::IDENTITY,
-        iterations: 0,
-        lines_matched: 0,
-        held: [false; 3],
-    };
+    let mut out = Solution::NONE;
     let n = t.iterations;
     // Once a step is small at a wide gate, the next iteration goes straight
     // to the narrowest gate, where wrong pairs no longer pull.
@@ -272,6 +272,11 @@ fn gauss_newton(
         let pairs = associate(scored, &frames, gate);
         out.lines_matched = pairs.len();
         if pairs.len() < t.lines_min as usize {
+            if k == 0 {
+                // Too little to go on even from the start: the start itself
+                // is unverified, so the given pose stands.
+                x = [0.0; 3];
+            }
             break;
         }
         out.iterations = k + 1;
@@ -400,20 +405,18 @@ fn vote(
         theta: dth,
     };
     // Each model vertical at the given pose and nudged in heading and lateral.
-    let lines: Vec<[(Pixel, (f64, f64, f64)); 3]> = model
+    let lines: Vec<[LineFrame; 3]> = model
         .iter()
         .filter(|l| l.vertical)
         .filter_map(|l| {
-            let mut out = [(Pixel { x: 0.0, y: 0.0 }, (0.0, 0.0, 0.0)); 3];
-            for (o, off) in out.iter_mut().zip([at(0.0, 0.0), at(0.0, h), at(h, 0.0)]) {
-                let (a, b) = rp.line(l, off)?;
-                *o = (a, line_frame(a, b)?);
-            }
-            Some(out)
+            Some([
+                LineFrame::new(l, rp, at(0.0, 0.0))?,
+                LineFrame::new(l, rp, at(0.0, h))?,
+                LineFrame::new(l, rp, at(h, 0.0))?,
+            ])
         })
         .collect();
-    let signed =
-        |(a, (ux, uy, _)): (Pixel, (f64, f64, f64)), e: Pixel| (e.x - a.x) * uy - (e.y - a.y) * ux;
+    let signed = |f: &LineFrame, e: Pixel| (e.x - f.a.x) * f.uy - (e.y - f.a.y) * f.ux;
     // A vote of 1 for a pair exactly on each other at the cell's centre,
     // falling to 0 at `vote_reach_px` apart (Epanechnikov: cheap, smooth).
     let reach = t.vote_reach_px;
@@ -424,15 +427,16 @@ fn vote(
         let mid = l.mid();
         let (top, bottom) = (l.p1.y.min(l.p2.y), l.p1.y.max(l.p2.y));
         for ml in &lines {
-            let (a, (_, uy, len)) = ml[0];
-            let (y0, y1) = (a.y.min(a.y + uy * len), a.y.max(a.y + uy * len));
+            let f = &ml[0];
+            let y_end = f.a.y + f.uy * f.len;
+            let (y0, y1) = (f.a.y.min(y_end), f.a.y.max(y_end));
             if bottom < y0 || top > y1 {
                 continue;
             }
             // r0 + a_th dth + a_y dy = 0 puts the image line on the model line.
-            let r0 = signed(ml[0], mid);
-            let a_th = (signed(ml[1], mid) - r0) / h;
-            let a_y = (signed(ml[2], mid) - r0) / h;
+            let r0 = signed(f, mid);
+            let a_th = (signed(&ml[1], mid) - r0) / h;
+            let a_y = (signed(&ml[2], mid) - r0) / h;
             if r0.abs() > a_th.abs() * th_max + a_y.abs() * y_max + reach {
                 continue;
             }
@@ -681,5 +685,98 @@ mod tests {
         };
         assert!((at(0.0) - 2.0).abs() < 1e-9);
         assert!(at(1.0) < at(0.0) && at(3.0) < at(1.0) && at(10.0) < 1e-9);
+    }
+
+    fn camera() -> Camera {
+        Camera {
+            name: "test".into(),
+            width: 646,
+            height: 486,
+            fx: 1205.0,
+            fy: 1205.0,
+            cx: 323.0,
+            cy: 243.0,
+            distortion: None,
+            height_m: 0.86,
+            tilt_down: 0.05,
+            forward_m: 0.1,
+            lateral_m: 0.02,
+            near_m: 0.03,
+            far_m: 100.0,
+        }
+    }
+
+    fn thresholds() -> RefinementThresholds {
+        crate::thresholds::Thresholds::yamabico().refinement
+    }
+
+    /// A hall's edges in the robot frame: door-frame verticals on both walls
+    /// and edges across it on the floor and at the top of the walls.
+    fn hall(rp: &Reprojector) -> Vec<ModelLine> {
+        let mut out = Vec::new();
+        let mut add = |a: Point3<f64>, b: Point3<f64>, vertical: bool| {
+            let (pa, pb) = (
+                rp.pixel(&a, Pose2::IDENTITY).unwrap(),
+                rp.pixel(&b, Pose2::IDENTITY).unwrap(),
+            );
+            let mut l = model(pa.x, pa.y, pb.x, pb.y, vertical);
+            l.p1_robot = a;
+            l.p2_robot = b;
+            out.push(l);
+        };
+        for x in [3.0, 3.9, 5.5, 7.0, 9.5, 13.0] {
+            for y in [-1.2, 1.25] {
+                add(Point3::new(x, y, 2.0), Point3::new(x, y, 0.0), true);
+            }
+        }
+        for (x, z) in [(2.6, 0.0), (4.5, 0.0), (8.0, 0.0), (4.0, 2.1), (12.0, 2.1)] {
+            add(Point3::new(x, 1.2, z), Point3::new(x, -1.2, z), false);
+        }
+        out
+    }
+
+    #[test]
+    fn solve_recovers_an_offset_from_exact_lines() {
+        let (cam, t) = (camera(), thresholds());
+        let rp = Reprojector::new(&cam);
+        let model = hall(&rp);
+        for truth in [
+            Pose2::from_deg(0.02, -0.04, 0.8),
+            Pose2::from_deg(-0.03, 0.05, -1.0),
+            Pose2::from_deg(0.0, 0.037, -0.63),
+        ] {
+            // The image the robot sees if it really stands at `truth` from the view's pose.
+            let image: Vec<ImageLine> = model
+                .iter()
+                .filter_map(|l| rp.line(l, truth))
+                .map(|(a, b)| line(a.x, a.y, b.x, b.y))
+                .collect();
+            let sol = solve(&image, &model, &cam, &t);
+            let o = sol.offset;
+            assert!(
+                (o.x - truth.x).abs() < 1e-3
+                    && (o.y - truth.y).abs() < 1e-3
+                    && (o.theta - truth.theta).abs().to_degrees() < 0.01,
+                "{truth:?}: {sol:?}"
+            );
+            assert_eq!(sol.held, [false; 3], "{sol:?}");
+        }
+    }
+
+    #[test]
+    fn too_few_lines_leave_the_pose_alone() {
+        let (cam, t) = (camera(), thresholds());
+        let rp = Reprojector::new(&cam);
+        let model = hall(&rp);
+        let sol = solve(&[], &model, &cam, &t);
+        assert_eq!(sol.offset, Pose2::IDENTITY);
+        assert_eq!(sol.iterations, 0);
+        // Two lines are not enough either (lines_min is 6).
+        let image: Vec<ImageLine> = model[..2]
+            .iter()
+            .filter_map(|l| rp.line(l, Pose2::from_deg(0.0, 0.01, 0.2)))
+            .map(|(a, b)| line(a.x, a.y, b.x, b.y))
+            .collect();
+        assert_eq!(solve(&image, &model, &cam, &t).offset, Pose2::IDENTITY);
     }
 }
