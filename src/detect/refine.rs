@@ -265,11 +265,17 @@ fn gauss_newton(
         } else {
             t.gate_start_px + (t.gate_end_px - t.gate_start_px) * k as f64 / (n - 1) as f64
         };
-        let frames: Vec<Option<LineFrame>> = model
-            .iter()
-            .map(|l| LineFrame::new(l, rp, as_pose(&x)))
-            .collect();
-        let pairs = associate(scored, &frames, gate);
+        // Re-projected model lines by the kind of image line they can pair with.
+        let (mut vertical, mut flat) = (Vec::new(), Vec::new());
+        for (j, l) in model.iter().enumerate() {
+            match LineFrame::new(l, rp, as_pose(&x)) {
+                Some(f) if f.vertical => vertical.push((j, f)),
+                Some(f) if f.flat => flat.push((j, f)),
+                _ => {}
+            }
+        }
+        let (vertical, flat) = (Lanes::new(vertical, true), Lanes::new(flat, false));
+        let pairs = associate(scored, &vertical, &flat, gate);
         out.lines_matched = pairs.len();
         if pairs.len() < t.lines_min as usize {
             if k == 0 {
@@ -394,8 +400,7 @@ fn vote(
     let mut votes = vec![0.0f64; cols * rows];
     // The image line that last voted in a cell, and its vote there: a line
     // counts once per cell, by its best model line.
-    let mut last = vec![usize::MAX; cols * rows];
-    let mut cast = vec![0.0f64; cols * rows];
+    let mut cast = vec![(usize::MAX, 0.0f64); cols * rows];
     // The pairs' first-order coefficients, by forward differences of 0.1 mm
     // and 0.1 mrad (the relation is linear to well under a pixel over the bounds).
     let h = 1e-4;
@@ -478,13 +483,13 @@ fn vote(
                         continue;
                     }
                     let c = k * rows + m;
-                    if last[c] != i {
-                        last[c] = i;
-                        cast[c] = 0.0;
+                    let (by, was) = &mut cast[c];
+                    if *by != i {
+                        (*by, *was) = (i, 0.0);
                     }
-                    if w > cast[c] {
-                        votes[c] += w - cast[c];
-                        cast[c] = w;
+                    if w > *was {
+                        votes[c] += w - *was;
+                        *was = w;
                     }
                 }
             }
@@ -530,16 +535,16 @@ fn vote(
 /// as re-projected) with both image endpoints within `gate` pixels of its
 /// infinite line, and overlapping it along its length. Nearest by the
 /// farther of the two endpoints; the first of equals.
-fn associate(image: &[&ImageLine], frames: &[Option<LineFrame>], gate: f64) -> Vec<Pair> {
+fn associate(image: &[&ImageLine], vertical: &Lanes, flat: &Lanes, gate: f64) -> Vec<Pair> {
     let mut pairs = Vec::new();
     for l in image {
-        let vertical = l.orientation == Orientation::Vertical;
+        let lanes = if l.orientation == Orientation::Vertical {
+            vertical
+        } else {
+            flat
+        };
         let mut best: Option<(f64, usize)> = None;
-        for (j, f) in frames.iter().enumerate() {
-            let Some(f) = f else { continue };
-            if !(if vertical { f.vertical } else { f.flat }) {
-                continue;
-            }
+        for &(j, ref f) in lanes.near(l, gate) {
             let perp = |e: Pixel| ((e.x - f.a.x) * f.uy - (e.y - f.a.y) * f.ux).abs();
             let d = perp(l.p1).max(perp(l.p2));
             if d > gate {
@@ -550,7 +555,8 @@ fn associate(image: &[&ImageLine], frames: &[Option<LineFrame>], gate: f64) -> V
             if s1.max(s2) < 0.0 || s1.min(s2) > f.len {
                 continue;
             }
-            if best.is_none_or(|(bd, _)| d < bd) {
+            // Nearest, then lowest model index: the same pair whatever the lanes' order.
+            if best.is_none_or(|(bd, bj)| d < bd || (d == bd && j < bj)) {
                 best = Some((d, j));
             }
         }
@@ -562,6 +568,64 @@ fn associate(image: &[&ImageLine], frames: &[Option<LineFrame>], gate: f64) -> V
         }
     }
     pairs
+}
+
+/// Re-projected model lines of one kind sorted by where they start across
+/// the image (columns for vertical lines, rows for flat ones), so an image
+/// line is compared only with those that can lie within the gate. A line
+/// within `gate` of both image endpoints, nearly parallel to it, lies within
+/// about `gate` of them in that coordinate too: the window is widened by
+/// half again for the slant allowed (4 deg image lines, 10 deg flat lines).
+struct Lanes {
+    /// (model index, frame), by the low end in the sort coordinate.
+    lines: Vec<(usize, LineFrame)>,
+    lo: Vec<f64>,
+    /// Each line's low end in the sort coordinate, and the widest extent.
+    widest: f64,
+    across_x: bool,
+}
+
+impl Lanes {
+    fn new(mut lines: Vec<(usize, LineFrame)>, across_x: bool) -> Lanes {
+        let span = |f: &LineFrame| {
+            let (a, d) = if across_x {
+                (f.a.x, f.ux * f.len)
+            } else {
+                (f.a.y, f.uy * f.len)
+            };
+            (a.min(a + d), a.max(a + d))
+        };
+        // Model indices are distinct, so the order is total and the same every run.
+        lines.sort_unstable_by(|p, q| span(&p.1).0.total_cmp(&span(&q.1).0).then(p.0.cmp(&q.0)));
+        let lo = lines.iter().map(|(_, f)| span(f).0).collect();
+        let widest = lines
+            .iter()
+            .map(|(_, f)| {
+                let (a, b) = span(f);
+                b - a
+            })
+            .fold(0.0, f64::max);
+        Lanes {
+            lines,
+            lo,
+            widest,
+            across_x,
+        }
+    }
+
+    fn near(&self, l: &ImageLine, gate: f64) -> &[(usize, LineFrame)] {
+        let (a, b) = if self.across_x {
+            (l.p1.x, l.p2.x)
+        } else {
+            (l.p1.y, l.p2.y)
+        };
+        let reach = 1.5 * gate;
+        let from = self
+            .lo
+            .partition_point(|&v| v < a.min(b) - reach - self.widest);
+        let to = self.lo.partition_point(|&v| v <= a.max(b) + reach);
+        &self.lines[from..to.max(from)]
+    }
 }
 
 /// A re-projected model line as association needs it: its first end, unit
