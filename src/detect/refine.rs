@@ -393,8 +393,10 @@ fn vote(
         t.vote_lateral_range_m.min(t.max_position_m),
     );
     let (th_step, y_step) = (t.vote_heading_step_deg.to_radians(), t.vote_lateral_step_m);
-    let n_th = (th_max / th_step).floor() as usize;
-    let n_y = (y_max / y_step).floor() as usize;
+    // Cells each side of the given pose; the 1e-9 keeps a range that is a
+    // whole number of steps (1.5 / 0.1) from losing a cell to rounding.
+    let n_th = (th_max / th_step + 1e-9).floor() as usize;
+    let n_y = (y_max / y_step + 1e-9).floor() as usize;
     let (cols, rows) = (2 * n_th + 1, 2 * n_y + 1);
     // Cell (k, m) is heading (k - n_th) th_step, lateral (m - n_y) y_step.
     let mut votes = vec![0.0f64; cols * rows];
