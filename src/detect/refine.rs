@@ -3,15 +3,20 @@
 //! The thesis names odometry error as its main concern: a pose off by 2 cm
 //! and 0.3 deg moves far model lines by several pixels, and unexplained
 //! model-world mismatch turns into phantom obstacles. [`solve`] corrects the
-//! pose by iterative least squares: the model view is made once, its lines'
-//! 3-D endpoints are re-projected for a pose offset ([`Reprojector`], holding
-//! visibility fixed), vertical and horizontal image lines are associated with
-//! the nearest compatible model line, and the robustly weighted sum of
-//! squared distances from image-line endpoints to the model lines is
-//! minimised over (forward, left, heading) by Gauss-Newton, re-associating
-//! each iteration (ICP style). [`agreement`] scores how well a set of model
-//! lines explains the image lines; the pipeline keeps the refined pose only
-//! if it scores no worse ([`crate::pipeline::refine_pose`]).
+//! pose by iterative least squares, with no further model views: the model
+//! view is made once, its lines' 3-D endpoints are re-projected for a pose
+//! offset ([`Reprojector`], holding visibility fixed). Vertical image lines
+//! first vote for (heading, lateral) offsets on a grid, since nearest-line
+//! association cannot bridge errors of many line spacings; from the best
+//! few peaks, vertical and horizontal image lines are associated with the
+//! nearest compatible model line and the Cauchy-weighted sum of squared
+//! distances from image-line endpoints to the model lines is minimised over
+//! (forward, left, heading) by Gauss-Newton, re-associating each iteration
+//! (ICP style) with a shrinking gate. A component the lines do not
+//! constrain (forward, down a hall) is held at the given value. The run
+//! whose result explains the image lines best ([`agreement`]) wins, and the
+//! pipeline keeps it only if it scores no worse than the given pose
+//! ([`crate::pipeline::refine_pose`]).
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
