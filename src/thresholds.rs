@@ -17,6 +17,7 @@ pub struct Thresholds {
     pub matching: MatchThresholds,
     pub obstacles: ObstacleThresholds,
     pub avoidance: AvoidanceThresholds,
+    pub refinement: RefinementThresholds,
 }
 
 /// Edge regions and line fitting (thesis IV.B, criteria C1-C5).
@@ -125,6 +126,64 @@ pub struct AvoidanceThresholds {
     pub clearance_m: f64,
 }
 
+/// Pose refinement against the model lines (ours; the thesis took the
+/// odometry pose as given). See [`crate::detect::refine`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementThresholds {
+    /// Most Gauss-Newton iterations; each re-associates image lines with
+    /// model lines first. Each costs microseconds, not a model view.
+    pub iterations: u32,
+    /// Association gate at the first iteration: an image line pairs with a
+    /// model line only if both its endpoints lie this close to the model
+    /// line's (re-projected, infinite) line, pixels.
+    pub gate_start_px: f64,
+    /// The gate at the last iteration, pixels; it shrinks linearly in
+    /// between, so early iterations can reach a far-off pose and late ones
+    /// listen only to lines that really fit.
+    pub gate_end_px: f64,
+    /// Cauchy kernel scale, pixels: an endpoint residual `r` counts with
+    /// weight `1 / (1 + (r / scale)^2)`, so a line this far off counts half.
+    /// Also the pixel noise assumed when judging which pose components the
+    /// lines constrain.
+    pub robust_scale_px: f64,
+    /// Largest forward or lateral correction, metres.
+    pub max_position_m: f64,
+    /// Largest heading correction, degrees.
+    pub max_heading_deg: f64,
+    /// A forward or lateral component whose standard deviation (with
+    /// `robust_scale_px` noise per endpoint) exceeds this is held at the
+    /// given value: the lines do not constrain it, metres.
+    pub sigma_max_position_m: f64,
+    /// The same for the heading, degrees.
+    pub sigma_max_heading_deg: f64,
+    /// The coarse start: vertical lines vote for (heading, lateral) within
+    /// this many degrees of the given heading ...
+    pub vote_heading_range_deg: f64,
+    /// ... and this many metres of the given position (both no further
+    /// than the bounds; Gauss-Newton may go on to the bounds) ...
+    pub vote_lateral_range_m: f64,
+    /// ... in cells this many degrees wide ...
+    pub vote_heading_step_deg: f64,
+    /// ... and this many metres.
+    pub vote_lateral_step_m: f64,
+    /// A pair's vote in a cell falls from 1 (lines coincide at the cell's
+    /// pose) to 0 at this distance apart, pixels.
+    pub vote_reach_px: f64,
+    /// Gauss-Newton runs from this many of the highest vote peaks; the result
+    /// that explains the image lines best (agreement) wins.
+    pub starts: u32,
+    /// Fewest associated image lines to correct the pose at all.
+    pub lines_min: u32,
+    /// Stop when a step moves the pose less than this, metres ...
+    pub converged_position_m: f64,
+    /// ... and less than this in heading, degrees.
+    pub converged_heading_deg: f64,
+    /// Width of the agreement kernel that decides whether the refined pose is
+    /// kept (it must explain the image lines no worse than the given one), pixels.
+    pub agreement_sigma_px: f64,
+}
+
 /// A value's meaningful range: `lo < v <= hi` (or `lo <= v` when `lo_inclusive`).
 struct Bound {
     lo: f64,
@@ -163,7 +222,8 @@ impl Thresholds {
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
-        let checks: [(&str, f64, Bound); 32] = [
+        let r = &self.refinement;
+        let checks: [(&str, f64, Bound); 50] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -277,6 +337,105 @@ impl Thresholds {
                 self.avoidance.clearance_m,
                 from(0.0, 100.0, "metres [0..100]"),
             ),
+            (
+                "refinement.iterations",
+                r.iterations as f64,
+                from(0.0, 100.0, "iterations [0..100]"),
+            ),
+            (
+                "refinement.gate_start_px",
+                r.gate_start_px,
+                above(0.0, 1000.0, "pixels (0..1000]"),
+            ),
+            (
+                "refinement.gate_end_px",
+                r.gate_end_px,
+                above(0.0, r.gate_start_px.max(0.0), "pixels (0..gate_start_px]"),
+            ),
+            (
+                "refinement.robust_scale_px",
+                r.robust_scale_px,
+                above(0.0, 100.0, "pixels (0..100]"),
+            ),
+            (
+                "refinement.max_position_m",
+                r.max_position_m,
+                from(0.0, 10.0, "metres [0..10]"),
+            ),
+            (
+                "refinement.max_heading_deg",
+                r.max_heading_deg,
+                from(0.0, 45.0, "degrees [0..45]"),
+            ),
+            (
+                "refinement.sigma_max_position_m",
+                r.sigma_max_position_m,
+                above(0.0, 10.0, "metres (0..10]"),
+            ),
+            (
+                "refinement.sigma_max_heading_deg",
+                r.sigma_max_heading_deg,
+                above(0.0, 45.0, "degrees (0..45]"),
+            ),
+            (
+                "refinement.vote_heading_range_deg",
+                r.vote_heading_range_deg,
+                from(0.0, 45.0, "degrees [0..45]"),
+            ),
+            (
+                "refinement.vote_lateral_range_m",
+                r.vote_lateral_range_m,
+                from(0.0, 10.0, "metres [0..10]"),
+            ),
+            // Above 1/100 of the range, so the vote grid stays small.
+            (
+                "refinement.vote_heading_step_deg",
+                r.vote_heading_step_deg,
+                above(
+                    r.vote_heading_range_deg / 100.0,
+                    45.0,
+                    "degrees (vote_heading_range_deg / 100..45]",
+                ),
+            ),
+            (
+                "refinement.vote_lateral_step_m",
+                r.vote_lateral_step_m,
+                above(
+                    r.vote_lateral_range_m / 100.0,
+                    10.0,
+                    "metres (vote_lateral_range_m / 100..10]",
+                ),
+            ),
+            (
+                "refinement.vote_reach_px",
+                r.vote_reach_px,
+                above(0.0, 100.0, "pixels (0..100]"),
+            ),
+            (
+                "refinement.starts",
+                r.starts as f64,
+                from(1.0, 100.0, "starts [1..100]"),
+            ),
+            (
+                "refinement.lines_min",
+                r.lines_min as f64,
+                from(3.0, 1.0e6, "lines (at least 3, one per pose component)"),
+            ),
+            (
+                "refinement.converged_position_m",
+                r.converged_position_m,
+                from(0.0, 1.0, "metres [0..1]"),
+            ),
+            (
+                "refinement.converged_heading_deg",
+                r.converged_heading_deg,
+                from(0.0, 10.0, "degrees [0..10]"),
+            ),
+            (
+                "refinement.agreement_sigma_px",
+                r.agreement_sigma_px,
+                above(0.0, 100.0, "pixels (0..100]"),
+            ),
         ];
         checks
             .iter()
@@ -356,5 +515,17 @@ mod load_tests {
         std::fs::write(&p, text).unwrap();
         let e = Thresholds::load(&p).unwrap_err();
         assert!(e.to_string().contains("bad.ron"), "{e}");
+    }
+
+    #[test]
+    fn refinement_gates_must_narrow() {
+        let mut t = Thresholds::yamabico();
+        t.refinement.gate_end_px = t.refinement.gate_start_px + 1.0;
+        let issues = t.validate();
+        assert_eq!(issues.len(), 1, "{issues:?}");
+        assert!(format!("{issues:?}").contains("gate_end_px"), "{issues:?}");
+        t.refinement.gate_end_px = 4.0;
+        t.refinement.vote_heading_step_deg = 0.0;
+        assert_eq!(t.validate().len(), 1);
     }
 }
