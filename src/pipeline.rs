@@ -244,7 +244,7 @@ pub fn run_frame(
     };
     let model_lines = scored_model_lines(&view);
     let floor = floor_region(s, &view, body);
-    let detections = detect(
+    let mut detections = detect(
         &lines,
         &model_lines,
         &DetectParams {
@@ -258,6 +258,11 @@ pub fn run_frame(
             lateral_limits,
         },
     );
+    let trust = FrameTrust::assess(&lines, &model_lines, s.thresholds);
+    if let Some(why) = trust.unknown {
+        detections.avoidance =
+            crate::detect::Avoidance::unknown(s.thresholds.avoidance.clearance_m, why.describe());
+    }
     let detect_ms = ms(t2);
     let report = DetectReport {
         image: image.to_string(),
@@ -265,6 +270,8 @@ pub fn run_frame(
         robot_pose: robot_pose.into(),
         pose_refinement: refinement,
         model_lines: view,
+        floor_region: floor,
+        trust,
         detections,
     };
     let timings = StageTimings {
@@ -275,6 +282,72 @@ pub fn run_frame(
         total_ms: ms(t0),
     };
     Ok((report, timings))
+}
+
+/// Whether a frame can be trusted to decide anything, "clear" included.
+/// Detection finds what the model does not explain; when the model explains
+/// almost nothing (a wrong pose, a wrong world, a frame from elsewhere), or
+/// there is almost nothing to explain (a black, white, blurred or noise-drowned
+/// frame, on which a person may still see boxes the line finder cannot), an
+/// empty obstacle list means nothing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameTrust {
+    /// Vertical and horizontal image lines (those the model can explain).
+    pub lines_scored: usize,
+    /// Their share on model lines (soft count, kernel width `agreement_sigma_px`).
+    pub explained: f64,
+    /// Why nothing is decided; `None` when the frame is trusted.
+    pub unknown: Option<UnknownReason>,
+}
+
+/// Why a frame's decision is `unknown`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnknownReason {
+    /// Fewer image lines than `trust.lines_min`.
+    TooLittleStructure,
+    /// The model explains less than `trust.explained_min` of the image lines.
+    ModelExplainsTooLittle,
+}
+
+impl UnknownReason {
+    pub fn describe(self) -> &'static str {
+        match self {
+            UnknownReason::TooLittleStructure => {
+                "the frame has too little structure (black, white, blurred or noisy)"
+            }
+            UnknownReason::ModelExplainsTooLittle => {
+                "the model explains too little of the frame (is the pose, the world or the camera right?)"
+            }
+        }
+    }
+}
+
+impl FrameTrust {
+    /// Judge a frame by its image lines against the model lines of the pose used.
+    pub fn assess(lines: &[ImageLine], model: &[ModelLine], t: &Thresholds) -> FrameTrust {
+        let lines_scored = lines
+            .iter()
+            .filter(|l| l.orientation != crate::vision::Orientation::Diagonal)
+            .count();
+        let explained = if lines_scored == 0 {
+            0.0
+        } else {
+            agreement(lines, model, t.refinement.agreement_sigma_px) / lines_scored as f64
+        };
+        let unknown = if (lines_scored as u64) < t.trust.lines_min as u64 {
+            Some(UnknownReason::TooLittleStructure)
+        } else if explained < t.trust.explained_min {
+            Some(UnknownReason::ModelExplainsTooLittle)
+        } else {
+            None
+        };
+        FrameTrust {
+            lines_scored,
+            explained,
+            unknown,
+        }
+    }
 }
 
 /// The visible floor region of `view`, seen from `body` (the robot's pose in

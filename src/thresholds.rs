@@ -18,6 +18,19 @@ pub struct Thresholds {
     pub obstacles: ObstacleThresholds,
     pub avoidance: AvoidanceThresholds,
     pub refinement: RefinementThresholds,
+    pub trust: TrustThresholds,
+}
+
+/// When a frame cannot be trusted to say "clear" (or anything else).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrustThresholds {
+    /// Fewer vertical and horizontal image lines than this: the image has
+    /// too little structure (black, white, blurred or drowned in noise).
+    pub lines_min: u32,
+    /// A smaller share of them explained by the model at the (refined) pose:
+    /// the pose or the world is wrong, or the frame is not this camera's view.
+    pub explained_min: f64,
 }
 
 /// Edge regions and line fitting (thesis IV.B, criteria C1-C5).
@@ -223,7 +236,7 @@ impl Thresholds {
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 50] = [
+        let checks: [(&str, f64, Bound); 52] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -332,6 +345,12 @@ impl Thresholds {
             ),
             ("obstacles.floor_margin_px", o.floor_margin_px, PX),
             ("obstacles.face_merge_px", o.face_merge_px, PX),
+            (
+                "trust.lines_min",
+                self.trust.lines_min as f64,
+                from(0.0, 1.0e6, "lines (>= 0)"),
+            ),
+            ("trust.explained_min", self.trust.explained_min, SHARE),
             (
                 "avoidance.clearance_m",
                 self.avoidance.clearance_m,

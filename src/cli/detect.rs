@@ -142,5 +142,14 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     for m in mml {
         println!("  {m}");
     }
+    if let Some(why) = report.trust.unknown {
+        eprintln!(
+            "warning: decision unknown: {} ({} image lines, {:.0}% explained by the model)",
+            why.describe(),
+            report.trust.lines_scored,
+            100.0 * report.trust.explained
+        );
+        return Ok(ExitCode::from(super::EXIT_UNKNOWN));
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -50,6 +50,9 @@ pub enum Command {
 /// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
 pub const EXIT_INVALID: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
+/// `detect`: the frame was processed, but cannot be trusted to decide
+/// anything (decision `unknown`; the report says why).
+pub const EXIT_UNKNOWN: u8 = 3;
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {

@@ -65,6 +65,24 @@ pub enum Decision {
     Shift,
     /// No lateral shift clears every obstacle (and the walls).
     NoShiftExists,
+    /// The frame cannot be trusted (see [`crate::pipeline::FrameTrust`]):
+    /// nothing is decided, not even "clear".
+    Unknown,
+}
+
+impl Avoidance {
+    /// No decision: the frame cannot be trusted, for `why`.
+    pub fn unknown(clearance_m: f64, why: &str) -> Avoidance {
+        Avoidance {
+            clearance_m,
+            cases: Vec::new(),
+            decision: Decision::Unknown,
+            shift_m: None,
+            message: format!("Unknown: {why}; do not act on this frame"),
+            mml: Vec::new(),
+            new_path: None,
+        }
+    }
 }
 
 /// The avoidance outcome for one frame.

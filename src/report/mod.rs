@@ -24,6 +24,10 @@ pub struct DetectReport {
     pub pose_refinement: Option<crate::pipeline::Refinement>,
     /// The model view: vertical and other model lines, and the horizon.
     pub model_lines: ModelView,
+    /// Where the model sees floor, per column (what image lines are filtered by).
+    pub floor_region: crate::view::floor::FloorRegion,
+    /// Whether the frame can be trusted to decide anything.
+    pub trust: crate::pipeline::FrameTrust,
     /// `image_lines`: every fitted line (before matching) with its `fate`;
     /// those with fate `kept` are the lines left after matching. Then the
     /// obstacles and the avoidance decision.
