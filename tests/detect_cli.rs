@@ -59,10 +59,16 @@ fn bad_frames_are_refused_with_the_reason() {
             .code(1)
             .stderr(predicate::str::contains(says).and(predicate::str::contains("panicked").not()));
     }
-    // A uniform frame of the right size has no lines and no obstacles.
+    // A uniform frame of the right size has no lines and no obstacles, and
+    // cannot say "clear": the decision is unknown (exit 3), with the reason.
     detect(&p("full.png"), "49,100,0")
-        .code(0)
-        .stdout(predicate::str::contains("0 obstacle(s)"));
+        .code(3)
+        .stdout(
+            predicate::str::contains("0 obstacle(s)")
+                .and(predicate::str::contains("Unknown: the frame has too little structure"))
+                .and(predicate::str::contains("No path alteration").not()),
+        )
+        .stderr(predicate::str::contains("decision unknown"));
 }
 
 #[test]
@@ -83,10 +89,14 @@ fn a_pose_off_the_floor_is_refused() {
 fn a_pose_the_frame_contradicts_gets_a_warning() {
     let frame =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("runs/synthetic/hall-two-boxes.png");
-    // Turned 80 deg from where the frame was taken: the model explains almost nothing.
+    // Turned 80 deg from where the frame was taken: the model explains almost
+    // nothing, so the pose is doubted and nothing is decided.
     detect(&frame, "49,100,280")
-        .code(0)
-        .stderr(predicate::str::contains("warning: the model explains only"));
+        .code(3)
+        .stderr(
+            predicate::str::contains("warning: the model explains only")
+                .and(predicate::str::contains("the model explains too little")),
+        );
     detect(&frame, "49,100,0")
         .code(0)
         .stderr(predicate::str::contains("warning").not());

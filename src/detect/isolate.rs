@@ -262,43 +262,53 @@ fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
     shared > 0.0 && k.bottom.min(bottom) - k.top.max(top) >= t.side_overlap_min * shared
 }
 
-/// Boxes that overlap or touch in columns and meet the floor within
-/// `face_merge_px` rows of each other are one object: two faces of a turned
-/// box (sharing its corner), a face split by tape, or one face found from two
-/// pairs of sides. Merged, they span both; the base is the lower (the
-/// object's nearest point).
+/// Boxes of one object merge: two that overlap or touch in columns and meet
+/// the floor within `face_merge_px` rows of each other (one face found from
+/// two pairs of sides, or split by tape), and two that share a side line
+/// (a turned box's front and side faces, whose corner it is; the side face's
+/// base slants away, so its bases may differ by up to a quarter of the
+/// object's height). The merged box spans the wider face's columns (the
+/// front face, which the width is measured across) and reaches down to the
+/// lower base (the object's nearest point).
 fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
     boxes.sort_by(|a, b| a.left.total_cmp(&b.left).then(a.right.total_cmp(&b.right)));
     let mut out: Vec<PixelBox> = Vec::new();
     for b in boxes {
         let same = out.iter().position(|o| {
-            b.left <= o.right + t.side_join_column_px
-                && o.left <= b.right + t.side_join_column_px
-                && (o.bottom - b.bottom).abs() <= t.face_merge_px
+            let touching = b.left <= o.right + t.side_join_column_px
+                && o.left <= b.right + t.side_join_column_px;
+            let shared_side = (o.right_line.is_some() && o.right_line == b.left_line)
+                || (o.left_line.is_some() && o.left_line == b.right_line);
+            let height = (o.bottom - o.top).max(b.bottom - b.top);
+            touching
+                && ((o.bottom - b.bottom).abs() <= t.face_merge_px
+                    || (shared_side && (o.bottom - b.bottom).abs() <= 0.25 * height))
         });
         let Some(k) = same else {
             out.push(b);
             continue;
         };
         let o = &mut out[k];
-        if b.bottom > o.bottom {
-            o.bottom_line = b.bottom_line;
-            o.base = b.base;
-            o.bottom = b.bottom;
-        }
-        if b.top < o.top {
-            o.top = b.top;
-            o.top_line = b.top_line;
-        }
-        if b.left < o.left {
-            o.left = b.left;
-            o.left_line = b.left_line;
-        }
-        if b.right > o.right {
-            o.right = b.right;
-            o.right_line = b.right_line;
-        }
-        o.partial |= b.partial;
+        let (lower, wider) = {
+            let lower = if b.bottom > o.bottom { b.clone() } else { o.clone() };
+            let wider = if b.right - b.left > o.right - o.left { b.clone() } else { o.clone() };
+            (lower, wider)
+        };
+        let top = o.top.min(b.top);
+        let top_line = if b.top < o.top { b.top_line } else { o.top_line };
+        let partial = o.partial || b.partial;
+        *o = PixelBox {
+            left: wider.left,
+            right: wider.right,
+            left_line: wider.left_line,
+            right_line: wider.right_line,
+            top,
+            top_line,
+            bottom: lower.bottom,
+            bottom_line: lower.bottom_line,
+            base: lower.base,
+            partial,
+        };
     }
     out
 }
@@ -382,6 +392,49 @@ fn sorted_horizontals(lines: &[ClassifiedLine]) -> Vec<usize> {
             .then(a.cmp(&b))
     });
     h
+}
+
+/// The column of a box's left (`hand` < 0) or right edge: the first sharp
+/// colour step across the face's rows, walking out from the face's inside
+/// over `side_tolerance_px` either side of the line found there.
+fn face_edge(
+    frame: &RgbImage,
+    left: f64,
+    right: f64,
+    top: f64,
+    bottom: f64,
+    hand: f64,
+    t: &ObstacleThresholds,
+) -> Option<f64> {
+    let x = if hand < 0.0 { left } else { right };
+    let margin = (0.15 * (bottom - top)).max(t.profile_window_px);
+    let (y0, y1) = ((top + margin).ceil(), (bottom - margin).floor());
+    let half = 0.5 * (right - left);
+    let reach = t.side_tolerance_px.min(half);
+    let (x0, x1) = ((x - reach).floor().max(0.0), (x + reach).ceil().min(frame.width() as f64));
+    let w = t.profile_window_px.max(1.0) as usize;
+    if y1 - y0 < 2.0 || x1 - x0 < (2 * w + 1) as f64 {
+        return None;
+    }
+    let cols = column_means(frame, x0 as usize, x1 as usize, y0 as usize, y1 as usize);
+    let strengths = step_strengths(&cols, w);
+    if strengths.is_empty() {
+        return None;
+    }
+    let n = cols.len();
+    // Boundaries from the face's inside outward.
+    let ks: Vec<usize> = if hand < 0.0 {
+        (w..=n - w).rev().collect()
+    } else {
+        (w..=n - w).collect()
+    };
+    let first = ks.iter().position(|&k| strengths[k - w] >= t.base_step_min)?;
+    // The peak within a window after the first crossing, outward.
+    let best = ks[first..ks.len().min(first + 2 * w + 1)]
+        .iter()
+        .copied()
+        .max_by(|&a, &b| strengths[a - w].total_cmp(&strengths[b - w]))?;
+    Some(x0 + best as f64)
 }
 
 /// The other side of a box one of whose sides is `side`, searched in the
@@ -627,6 +680,18 @@ fn complete(
             let top = tl.map_or(upper, |h| row(&lines[h].line));
             (bottom, top, Some(b), tl, BaseEvidence::SpanningLine)
         }
+    };
+    // Each side's column, measured in the frame across the face's rows: the
+    // first sharp step walking out from the face (a box turned or off to one
+    // side shows a side face beyond its front face's edge, and the line
+    // finder may have fitted one line over both edges; the width is the
+    // front face's).
+    let (left, right) = match ev.frame {
+        Some(frame) if !l.border && !r.border => (
+            face_edge(frame, left, right, top, bottom, -1.0, t).unwrap_or(left),
+            face_edge(frame, left, right, top, bottom, 1.0, t).unwrap_or(right),
+        ),
+        _ => (left, right),
     };
     let pixel_box = PixelBox {
         left,

@@ -770,6 +770,8 @@ mod tests {
             distortion: None,
             height_m: 0.86,
             tilt_down: 0.05,
+            roll: 0.0,
+            yaw: 0.0,
             forward_m: 0.1,
             lateral_m: 0.02,
             near_m: 0.03,
