@@ -284,6 +284,31 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
                 && ((o.bottom - b.bottom).abs() <= t.face_merge_px
                     || (shared_side && (o.bottom - b.bottom).abs() <= 0.25 * height))
         });
+        // One standing on the other (its base on the other's top) is one
+        // object too: a stack, or a box's own top face seen from above
+        // (bounded by the back and front top edges, a thin box on the box).
+        let stacked = out.iter().position(|o| {
+            let overlap = b.right.min(o.right) - b.left.max(o.left);
+            let narrower = (b.right - b.left).min(o.right - o.left);
+            let (upper, lower) = if b.bottom < o.bottom { (&b, o) } else { (o, &b) };
+            overlap >= 0.5 * narrower
+                && (upper.bottom - lower.top).abs() <= t.face_merge_px.max(t.profile_window_px)
+        });
+        if same.is_none()
+            && let Some(k) = stacked
+        {
+            let o = &mut out[k];
+            let (upper, lower) = if b.bottom < o.bottom { (b, o.clone()) } else { (o.clone(), b) };
+            let mut merged = lower;
+            // A top face band adds nothing; a box stacked on top adds its height.
+            if upper.bottom - upper.top >= 2.0 * t.top_gap_min_px {
+                merged.top = upper.top;
+                merged.top_line = upper.top_line;
+            }
+            merged.partial |= upper.partial;
+            *o = merged;
+            continue;
+        }
         let Some(k) = same else {
             out.push(b);
             continue;
