@@ -65,7 +65,9 @@ fn bad_frames_are_refused_with_the_reason() {
         .code(3)
         .stdout(
             predicate::str::contains("0 obstacle(s)")
-                .and(predicate::str::contains("Unknown: the frame has too little structure"))
+                .and(predicate::str::contains(
+                    "Unknown: the frame has too little structure",
+                ))
                 .and(predicate::str::contains("No path alteration").not()),
         )
         .stderr(predicate::str::contains("decision unknown"));
@@ -91,12 +93,10 @@ fn a_pose_the_frame_contradicts_gets_a_warning() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("runs/synthetic/hall-two-boxes.png");
     // Turned 80 deg from where the frame was taken: the model explains almost
     // nothing, so the pose is doubted and nothing is decided.
-    detect(&frame, "49,100,280")
-        .code(3)
-        .stderr(
-            predicate::str::contains("warning: the model explains only")
-                .and(predicate::str::contains("the model explains too little")),
-        );
+    detect(&frame, "49,100,280").code(3).stderr(
+        predicate::str::contains("warning: the model explains only")
+            .and(predicate::str::contains("the model explains too little")),
+    );
     detect(&frame, "49,100,0")
         .code(0)
         .stderr(predicate::str::contains("warning").not());

@@ -88,7 +88,12 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         .obstacles
         .iter()
         .map(|o| (o, None))
-        .chain(detections.not_avoided.iter().map(|n| (&n.obstacle, Some(n.reason))))
+        .chain(
+            detections
+                .not_avoided
+                .iter()
+                .map(|n| (&n.obstacle, Some(n.reason))),
+        )
         .map(|(o, why)| {
             format!(
                 "obstacle at {:.2} m: {:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",

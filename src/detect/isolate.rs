@@ -143,25 +143,13 @@ pub fn isolate(
     ev: &Evidence<'_>,
 ) -> (Vec<PixelBox>, Vec<Unranged>) {
     let sides = sides(lines, t, ev);
-    let dbg = std::env::var_os("MS_DEBUG").is_some();
-    if dbg {
-        if let Some(f) = ev.floor {
-            let tops: Vec<String> = (0..f.top.len()).step_by(10).map(|c| format!("{c}:{:.0}", f.top[c])).collect();
-            eprintln!("floor {}", tops.join(" "));
-        }
-        for s in &sides {
-            eprintln!("side x={:.1} rows {:.0}-{:.0} lines {:?}", s.x, s.top, s.bottom, s.lines);
-        }
-    }
     let h = sorted_horizontals(lines);
     let mut boxes = Vec::new();
     let mut rejected: Vec<Unranged> = Vec::new();
     match method {
         IsolationMethod::SingleObject => {
             if let Some(l) = sides.first()
-                && let Some(r) = sides
-                    .iter()
-                    .find(|r| r.x > l.x + t.side_separation_min_px)
+                && let Some(r) = sides.iter().find(|r| r.x > l.x + t.side_separation_min_px)
             {
                 match complete(lines, l, r, &h, t, ev) {
                     Ok(b) => boxes.push(b),
@@ -187,9 +175,6 @@ pub fn isolate(
                         continue;
                     }
                     let res = complete(lines, &sides[i], &sides[j], &h, t, ev);
-                    if dbg {
-                        eprintln!("pair {:.0}-{:.0}: {:?}", sides[i].x, sides[j].x, res.as_ref().map(|b| (b.top, b.bottom)).map_err(|u| u.as_ref().map(|u| (u.reason, u.pixel_box.bottom))));
-                    }
                     match res {
                         Ok(b) => {
                             found = Some((j, b));
@@ -222,9 +207,9 @@ pub fn isolate(
     // of view. Look for it in the frame, next to the side on either hand.
     if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
         let covered = |x: f64, boxes: &[PixelBox]| {
-            boxes
-                .iter()
-                .any(|b| x >= b.left - t.side_join_column_px && x <= b.right + t.side_join_column_px)
+            boxes.iter().any(|b| {
+                x >= b.left - t.side_join_column_px && x <= b.right + t.side_join_column_px
+            })
         };
         for side in &sides {
             if covered(side.x, &boxes) {
@@ -234,7 +219,11 @@ pub fn isolate(
                 let Some(other) = other_side(frame, side, hand, t) else {
                     continue;
                 };
-                let (l, r) = if hand > 0.0 { (side, &other) } else { (&other, side) };
+                let (l, r) = if hand > 0.0 {
+                    (side, &other)
+                } else {
+                    (&other, side)
+                };
                 if let Ok(b) = complete(lines, l, r, &h, t, ev) {
                     boxes.push(b);
                     break;
@@ -290,7 +279,11 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
         let stacked = out.iter().position(|o| {
             let overlap = b.right.min(o.right) - b.left.max(o.left);
             let narrower = (b.right - b.left).min(o.right - o.left);
-            let (upper, lower) = if b.bottom < o.bottom { (&b, o) } else { (o, &b) };
+            let (upper, lower) = if b.bottom < o.bottom {
+                (&b, o)
+            } else {
+                (o, &b)
+            };
             overlap >= 0.5 * narrower
                 && (upper.bottom - lower.top).abs() <= t.face_merge_px.max(t.profile_window_px)
         });
@@ -298,7 +291,11 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             && let Some(k) = stacked
         {
             let o = &mut out[k];
-            let (upper, lower) = if b.bottom < o.bottom { (b, o.clone()) } else { (o.clone(), b) };
+            let (upper, lower) = if b.bottom < o.bottom {
+                (b, o.clone())
+            } else {
+                (o.clone(), b)
+            };
             let mut merged = lower;
             // A top face band adds nothing; a box stacked on top adds its height.
             if upper.bottom - upper.top >= 2.0 * t.top_gap_min_px {
@@ -315,12 +312,24 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
         };
         let o = &mut out[k];
         let (lower, wider) = {
-            let lower = if b.bottom > o.bottom { b.clone() } else { o.clone() };
-            let wider = if b.right - b.left > o.right - o.left { b.clone() } else { o.clone() };
+            let lower = if b.bottom > o.bottom {
+                b.clone()
+            } else {
+                o.clone()
+            };
+            let wider = if b.right - b.left > o.right - o.left {
+                b.clone()
+            } else {
+                o.clone()
+            };
             (lower, wider)
         };
         let top = o.top.min(b.top);
-        let top_line = if b.top < o.top { b.top_line } else { o.top_line };
+        let top_line = if b.top < o.top {
+            b.top_line
+        } else {
+            o.top_line
+        };
         let partial = o.partial || b.partial;
         *o = PixelBox {
             left: wider.left,
@@ -351,7 +360,9 @@ fn row(l: &ImageLine) -> f64 {
 fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) -> Vec<Side> {
     let mut v: Vec<usize> = (0..lines.len())
         .filter(|&i| {
-            lines[i].kept() && lines[i].line.orientation == Orientation::Vertical && lines[i].obstacle
+            lines[i].kept()
+                && lines[i].line.orientation == Orientation::Vertical
+                && lines[i].obstacle
         })
         .collect();
     v.sort_by(|&a, &b| {
@@ -436,7 +447,10 @@ fn face_edge(
     let (y0, y1) = ((top + margin).ceil(), (bottom - margin).floor());
     let half = 0.5 * (right - left);
     let reach = t.side_tolerance_px.min(half);
-    let (x0, x1) = ((x - reach).floor().max(0.0), (x + reach).ceil().min(frame.width() as f64));
+    let (x0, x1) = (
+        (x - reach).floor().max(0.0),
+        (x + reach).ceil().min(frame.width() as f64),
+    );
     let w = t.profile_window_px.max(1.0) as usize;
     if y1 - y0 < 2.0 || x1 - x0 < (2 * w + 1) as f64 {
         return None;
@@ -453,7 +467,9 @@ fn face_edge(
     } else {
         (w..=n - w).collect()
     };
-    let first = ks.iter().position(|&k| strengths[k - w] >= t.base_step_min)?;
+    let first = ks
+        .iter()
+        .position(|&k| strengths[k - w] >= t.base_step_min)?;
     // The peak within a window after the first crossing, outward.
     let best = ks[first..ks.len().min(first + 2 * w + 1)]
         .iter()
@@ -470,18 +486,39 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
     let width = frame.width() as f64;
     let strip = t.side_separation_min_px.max(2.0 * t.profile_window_px);
     let inner = side.x + hand * (t.profile_inset_px + strip);
-    let (a, b) = if hand > 0.0 { (side.x, inner) } else { (inner, side.x) };
+    let (a, b) = if hand > 0.0 {
+        (side.x, inner)
+    } else {
+        (inner, side.x)
+    };
     if a < 0.0 || b > width {
         return None;
     }
-    let rows = Rows::new(frame, a, b, side.top - t.side_tolerance_px, side.bottom + t.side_tolerance_px, t)?;
+    let rows = Rows::new(
+        frame,
+        a,
+        b,
+        side.top - t.side_tolerance_px,
+        side.bottom + t.side_tolerance_px,
+        t,
+    )?;
     let top = side
         .piece_tops
         .iter()
-        .filter_map(|&y| rows.strongest(y - t.side_tolerance_px, y + t.side_tolerance_px, t.base_step_min))
+        .filter_map(|&y| {
+            rows.strongest(
+                y - t.side_tolerance_px,
+                y + t.side_tolerance_px,
+                t.base_step_min,
+            )
+        })
         .map(|s| s.0)
         .max_by(f64::total_cmp)?;
-    let (base, _) = rows.first(top + t.top_gap_min_px, side.bottom + t.side_tolerance_px, t.base_step_min)?;
+    let (base, _) = rows.first(
+        top + t.top_gap_min_px,
+        side.bottom + t.side_tolerance_px,
+        t.base_step_min,
+    )?;
     // The face's rows, clear of the top's and the base's blur.
     let margin = (0.15 * (base - top)).max(t.profile_window_px);
     let (y0, y1) = ((top + margin).ceil(), (base - margin).floor());
@@ -490,11 +527,21 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
     }
     let w = t.profile_window_px.max(1.0) as usize;
     let start = side.x + hand * (t.profile_inset_px + t.side_separation_min_px);
-    let (x0, x1) = if hand > 0.0 { (start, width) } else { (0.0, start) };
+    let (x0, x1) = if hand > 0.0 {
+        (start, width)
+    } else {
+        (0.0, start)
+    };
     if x1 - x0 < (2 * w) as f64 {
         return None;
     }
-    let cols = column_means(frame, x0 as usize, x1.ceil() as usize, y0 as usize, y1 as usize);
+    let cols = column_means(
+        frame,
+        x0 as usize,
+        x1.ceil() as usize,
+        y0 as usize,
+        y1 as usize,
+    );
     let strengths = step_strengths(&cols, w);
     // Walk away from the side: the first sharp step is the face's other edge.
     let ks: Vec<usize> = (w..=cols.len() - w).collect();
@@ -503,7 +550,9 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
     } else {
         Box::new(ks.iter().rev())
     };
-    let hit = order.copied().find(|&k| strengths[k - w] >= t.base_step_min);
+    let hit = order
+        .copied()
+        .find(|&k| strengths[k - w] >= t.base_step_min);
     let x = match hit {
         Some(k) => {
             // Peak within a window of the first crossing.
@@ -547,8 +596,18 @@ struct Rows {
 }
 
 impl Rows {
-    fn new(frame: &RgbImage, left: f64, right: f64, y0: f64, y1: f64, t: &ObstacleThresholds) -> Option<Rows> {
-        let (x0, x1) = ((left + t.profile_inset_px).ceil(), (right - t.profile_inset_px).floor());
+    fn new(
+        frame: &RgbImage,
+        left: f64,
+        right: f64,
+        y0: f64,
+        y1: f64,
+        t: &ObstacleThresholds,
+    ) -> Option<Rows> {
+        let (x0, x1) = (
+            (left + t.profile_inset_px).ceil(),
+            (right - t.profile_inset_px).floor(),
+        );
         if !(x1 - x0 >= 1.0 && y1 > y0) {
             return None;
         }
@@ -631,11 +690,16 @@ fn complete(
             .iter()
             .copied()
             .filter(|&h| (row(&lines[h].line) - y).abs() <= 1.5)
-            .min_by(|&a, &b| (row(&lines[a].line) - y).abs().total_cmp(&(row(&lines[b].line) - y).abs()))
+            .min_by(|&a, &b| {
+                (row(&lines[a].line) - y)
+                    .abs()
+                    .total_cmp(&(row(&lines[b].line) - y).abs())
+            })
     };
     let (bottom, top, bottom_line, top_line, base) = match ev.frame {
         Some(frame) => {
-            let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t) else {
+            let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t)
+            else {
                 return Err(None);
             };
             // The top first: the lowest top of a piece of either side that
@@ -649,7 +713,11 @@ fn complete(
                 .chain(&r.piece_tops)
                 .filter(|&&y| y + t.top_gap_min_px < hi)
                 .filter_map(|&y| {
-                    rows.strongest(y - t.side_tolerance_px, y + t.side_tolerance_px, t.base_step_min)
+                    rows.strongest(
+                        y - t.side_tolerance_px,
+                        y + t.side_tolerance_px,
+                        t.base_step_min,
+                    )
                 })
                 .map(|s| s.0)
                 .max_by(f64::total_cmp);
@@ -674,7 +742,11 @@ fn complete(
             let band = (0.25 * (bottom - top)).max(t.profile_window_px);
             let mut front = top;
             let mut y = top + 1.5;
-            while let Some((f, _)) = rows.first(y, (top + band).min(bottom - t.top_gap_min_px), t.base_step_min) {
+            while let Some((f, _)) = rows.first(
+                y,
+                (top + band).min(bottom - t.top_gap_min_px),
+                t.base_step_min,
+            ) {
                 front = f;
                 // Always forward: a step's refined position may lie a little
                 // before where the search started.
@@ -730,10 +802,12 @@ fn complete(
         top_line,
         base,
     };
-    let reject = |reason| Err(Some(Unranged {
-        pixel_box: pixel_box.clone(),
-        reason,
-    }));
+    let reject = |reason| {
+        Err(Some(Unranged {
+            pixel_box: pixel_box.clone(),
+            reason,
+        }))
+    };
     if bottom <= ev.horizon_row {
         return reject(UnrangedReason::BaseAboveHorizon);
     }

@@ -41,13 +41,7 @@ pub fn row_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -
 }
 
 /// Mean colour of each column `x0 .. x1` over rows `y0 .. y1` (clamped).
-pub fn column_means(
-    frame: &RgbImage,
-    x0: usize,
-    x1: usize,
-    y0: usize,
-    y1: usize,
-) -> Vec<[f64; 3]> {
+pub fn column_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -> Vec<[f64; 3]> {
     let (w, h) = (frame.width() as usize, frame.height() as usize);
     let (x1, y1) = (x1.min(w), y1.min(h));
     if x0 >= x1 || y0 >= y1 {
@@ -157,7 +151,10 @@ pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize)
     // a blurred step): their peak within a window of the corrected one, then
     // a parabola through it and its neighbours.
     let raw = raw_steps(profile, window);
-    let (a0, b0) = (best.saturating_sub(window - 1).max(window), (best + window - 1).min(profile.len() - window));
+    let (a0, b0) = (
+        best.saturating_sub(window - 1).max(window),
+        (best + window - 1).min(profile.len() - window),
+    );
     let mut peak = best;
     for k in a0..=b0 {
         if raw[idx(k)] > raw[idx(peak)] {

@@ -221,7 +221,11 @@ mod tests {
         // Column 70 lies midway between columns 59 and 80 (the last and first covered).
         let (a, b) = (f.top_at(59.0), f.top_at(80.0));
         let mid = a + (b - a) * (70.0 - 59.0) / (80.0 - 59.0);
-        assert!((f.top_at(70.0) - mid).abs() < 1e-9, "{} vs {mid}", f.top_at(70.0));
+        assert!(
+            (f.top_at(70.0) - mid).abs() < 1e-9,
+            "{} vs {mid}",
+            f.top_at(70.0)
+        );
     }
 
     #[test]

@@ -194,7 +194,12 @@ impl LineExtractor {
             }
         }
         let [r, g, b] = &planes;
-        self.sobel(&[r.as_slice(), g.as_slice(), b.as_slice()], w, h, thresholds_squared(p));
+        self.sobel(
+            &[r.as_slice(), g.as_slice(), b.as_slice()],
+            w,
+            h,
+            thresholds_squared(p),
+        );
         self.planes = planes;
         self.label(w, h, p);
         self.fit(w, p)
