@@ -17,7 +17,7 @@ use crate::thresholds::Thresholds;
 use crate::view::floor::FloorRegion;
 use crate::view::scene::Scene;
 use crate::view::{ModelLine, ModelView, PoseFrame, ViewError, ViewPose, view_scene};
-use crate::vision::{ImageLine, LineParams, image_lines, undistort_lines};
+use crate::vision::{ImageLine, LineParams, image_lines, undistort_image, undistort_lines};
 use crate::world::World;
 
 /// Why a frame could not go through the pipeline.
@@ -244,6 +244,8 @@ pub fn run_frame(
     };
     let model_lines = scored_model_lines(&view);
     let floor = floor_region(s, &view, body);
+    // Colour profiles are measured where the image lines are: in the ideal image.
+    let ideal = undistort_image(frame, s.camera);
     let mut detections = detect(
         &lines,
         &model_lines,
@@ -252,7 +254,7 @@ pub fn run_frame(
             thresholds: s.thresholds,
             horizon_row: view.horizon_row,
             floor: Some(&floor),
-            frame: Some(frame),
+            frame: Some(ideal.as_ref().unwrap_or(frame)),
             method: s.method,
             robot_pose: Some(robot_pose),
             lateral_limits,

@@ -347,3 +347,50 @@ pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbI
 
 #[cfg(test)]
 mod tests;
+
+/// The frame as an ideal pinhole camera would have seen it: each pixel
+/// samples the observed frame (bilinearly) where the lens put its centre
+/// ([`Camera::distort`]). `None` for a camera without distortion (the frame
+/// is already ideal). Detection measures colour profiles on this image, in
+/// the same ideal coordinates as the undistorted image lines.
+pub fn undistort_image(
+    frame: &image::RgbImage,
+    camera: &crate::camera::Camera,
+) -> Option<image::RgbImage> {
+    camera.distortion.as_ref()?;
+    let (w, h) = (frame.width() as usize, frame.height() as usize);
+    if w == 0 || h == 0 {
+        return None;
+    }
+    let raw = frame.as_raw();
+    let stride = w * 3;
+    Some(image::RgbImage::from_fn(
+        frame.width(),
+        frame.height(),
+        |i, j| {
+            let (dx, dy) = camera.distort(i as f64 + 0.5, j as f64 + 0.5);
+            // Pixel (m, n) has its centre at (m + 0.5, n + 0.5); outside the frame, clamp.
+            let sx = if dx.is_finite() {
+                (dx - 0.5).clamp(0.0, (w - 1) as f64)
+            } else {
+                0.0
+            };
+            let sy = if dy.is_finite() {
+                (dy - 0.5).clamp(0.0, (h - 1) as f64)
+            } else {
+                0.0
+            };
+            let (m0, n0) = (sx.floor() as usize, sy.floor() as usize);
+            let (fx, fy) = (sx - m0 as f64, sy - n0 as f64);
+            let (m1, n1) = ((m0 + 1).min(w - 1), (n0 + 1).min(h - 1));
+            let at = |m: usize, n: usize, c: usize| raw[n * stride + 3 * m + c] as f64;
+            let mut out = [0u8; 3];
+            for (c, o) in out.iter_mut().enumerate() {
+                let top = at(m0, n0, c) * (1.0 - fx) + at(m1, n0, c) * fx;
+                let bottom = at(m0, n1, c) * (1.0 - fx) + at(m1, n1, c) * fx;
+                *o = (top * (1.0 - fy) + bottom * fy).round().clamp(0.0, 255.0) as u8;
+            }
+            image::Rgb(out)
+        },
+    ))
+}
