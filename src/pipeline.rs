@@ -243,7 +243,7 @@ pub fn run_frame(
         _ => None,
     };
     let model_lines = scored_model_lines(&view);
-    let floor = floor_region(s, &view, body);
+    let floor = FloorRegion::of_view(&view, s.world, s.camera, body);
     // Colour profiles are measured where the image lines are: in the ideal image.
     let ideal = undistort_image(frame, s.camera);
     let mut detections = detect(
@@ -350,26 +350,6 @@ impl FrameTrust {
             unknown,
         }
     }
-}
-
-/// The visible floor region of `view`, seen from `body` (the robot's pose in
-/// the vision frame's own axes, metres).
-pub fn floor_region(s: &Setup<'_>, view: &ModelView, body: Pose2) -> FloorRegion {
-    let cam = s.camera;
-    let bottom = cam.height as f64 - 0.5;
-    FloorRegion::from_view(view, cam.horizon_row(), |col| {
-        // Where no floor edge crosses a column, look at the floor point seen
-        // at its bottom pixel: on the world's floor, or behind a wall.
-        let Some(range) = cam.range_from_row(bottom) else {
-            return false;
-        };
-        let p = body.compose(&Pose2::new(
-            cam.forward_m + range,
-            cam.lateral_at_range(col, range),
-            0.0,
-        ));
-        s.world.on_floor(p.x, p.y)
-    })
 }
 
 fn ms(t: Instant) -> f64 {

@@ -48,6 +48,10 @@ pub struct ViewArgs {
     /// Write the view as black lines on white (PNG).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Shade the visible floor region in the PNG: where an obstacle on the
+    /// floor can have its base (what detection filters image lines by).
+    #[arg(long)]
+    pub floor_mask: bool,
     /// Write both line lists and the horizon as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -142,7 +146,13 @@ pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
     warn_ideal_view(&l, &a.scene);
     let v = compute(&l)?;
     if let Some(p) = &a.output {
-        write_png(p, &draw::show_model(&v))?;
+        let mut img = draw::show_model(&v);
+        if a.floor_mask {
+            let body = l.pose.body_in_world(&l.world).into_diagnostic()?;
+            modelsight::view::floor::FloorRegion::of_view(&v, &l.world, &l.camera, body)
+                .shade(&mut img);
+        }
+        write_png(p, &img)?;
     }
     if let Some(p) = &a.json {
         let text = serde_json::to_string_pretty(&v).into_diagnostic()?;

@@ -16,6 +16,9 @@
 use serde::Serialize;
 
 use super::{ModelLine, ModelView};
+use crate::camera::Camera;
+use crate::frames::Pose2;
+use crate::world::World;
 
 /// A model edge lies on the floor when both its ends are this close to it, metres.
 const ON_FLOOR_M: f64 = 1e-3;
@@ -67,6 +70,11 @@ impl FloorRegion {
                     let f = (c - a) as f64 / (b - a) as f64;
                     top[a] + (top[b] - top[a]) * f
                 }
+                // Beyond where the foot of a wall leaves the image through its
+                // bottom edge lies that wall: no floor (the floor point seen
+                // there may be in a room behind it, on the world's floor but
+                // hidden).
+                (Some(k), None) | (None, Some(k)) if top[k] >= h - 1.0 => h,
                 _ if floor_below(c as f64 + 0.5) => horizon_row.clamp(0.0, h),
                 _ => h,
             };
@@ -78,6 +86,37 @@ impl FloorRegion {
             width: view.width,
             height: view.height,
             top,
+        }
+    }
+
+    /// The floor region of the model view `view` of `world` seen by `camera`
+    /// from `body` (the robot's pose in the vision frame's own axes, metres).
+    pub fn of_view(view: &ModelView, world: &World, camera: &Camera, body: Pose2) -> FloorRegion {
+        let bottom = camera.height as f64 - 0.5;
+        FloorRegion::from_view(view, camera.horizon_row(), |col| {
+            // Where no floor edge bounds a column, look at the floor point seen
+            // at its bottom pixel: on the world's floor, or behind a wall.
+            let Some((forward, left)) = camera.floor_point(col, bottom) else {
+                return false;
+            };
+            let p = body.compose(&Pose2::new(forward, left, 0.0));
+            world.on_floor(p.x, p.y)
+        })
+    }
+
+    /// Shade the visible floor (light blue) under what `img` already shows.
+    pub fn shade(&self, img: &mut image::RgbImage) {
+        let (w, h) = (img.width().min(self.width), img.height().min(self.height));
+        for x in 0..w {
+            let top = self.top[x as usize];
+            for y in 0..h {
+                if (y as f64 + 0.5) >= top {
+                    let p = img.get_pixel_mut(x, y);
+                    for (c, tint) in p.0.iter_mut().zip([150u16, 200, 255]) {
+                        *c = ((*c as u16 * 3 + tint) / 4) as u8;
+                    }
+                }
+            }
         }
     }
 
