@@ -461,21 +461,23 @@ fn face_edge(
         return None;
     }
     let n = cols.len();
-    // Boundaries from the face's inside outward.
+    // Boundaries from the face's inside outward; the first sharp one, at its
+    // peak within a window outward (a blurred edge rises over a few columns),
+    // located on the raw steps as the base and top are.
     let ks: Vec<usize> = if hand < 0.0 {
         (w..=n - w).rev().collect()
     } else {
         (w..=n - w).collect()
     };
-    let first = ks
-        .iter()
-        .position(|&k| strengths[k - w] >= t.base_step_min)?;
-    // The peak within a window after the first crossing, outward.
-    let best = ks[first..ks.len().min(first + 2 * w + 1)]
-        .iter()
-        .copied()
-        .max_by(|&a, &b| strengths[a - w].total_cmp(&strengths[b - w]))?;
-    Some(x0 + best as f64)
+    let k = ks
+        .into_iter()
+        .find(|&k| strengths[k - w] >= t.base_step_min)?;
+    let (lo, hi) = if hand < 0.0 {
+        (k.saturating_sub(2 * w), k)
+    } else {
+        (k, k + 2 * w)
+    };
+    strongest_step(&cols, w, lo, hi).map(|s| x0 + s.at)
 }
 
 /// The other side of a box one of whose sides is `side`, searched in the

@@ -1,0 +1,514 @@
+//! Detection outside the comfort zone of frames modelsight renders square
+//! to the hall: the effects that broke it on photoreal frames, each built
+//! into an image on purpose (a soft base over a floor reflection, a side
+//! crossing a dark baseboard, a shading ramp between two boxes, a missing
+//! base, degenerate pairings), and rendered frames from off-centre and
+//! turned robots, of turned boxes, and blurred. Expectations come from the
+//! geometry (the camera's range formula, the boxes' corners), never from the
+//! pipeline's own output.
+
+mod common;
+use common::repo;
+
+use image::{Rgb, RgbImage};
+use modelsight::camera::Camera;
+use modelsight::detect::{Decision, DetectParams, IsolationMethod, detect, robot_height_row};
+use modelsight::frames::Pose2;
+use modelsight::pipeline::{Setup, UnknownReason, run_frame};
+use modelsight::thresholds::Thresholds;
+use modelsight::view::ViewPose;
+use modelsight::view::render::{ObstaclesFile, Sensor, render, scene_with_boxes};
+use modelsight::view::scene::Scene;
+use modelsight::vision::{LineParams, image_lines};
+
+const INCH: f64 = 0.0254;
+
+// ---------------------------------------------------------------------------
+// Constructed frames: a pale floor, a dark wall band, boxes painted on.
+
+/// A box face in the image: columns, the base row for `range_m`, the top row
+/// for `height_m` (pinhole, the thesis camera), and its colour.
+struct Face {
+    left: f64,
+    right: f64,
+    top: f64,
+    bottom: f64,
+    colour: [f64; 3],
+}
+
+fn face(c: &Camera, range_m: f64, centre_m: f64, width_m: f64, height_m: f64) -> Face {
+    let bottom = c.row_from_range(range_m).unwrap();
+    let top = bottom - height_m * c.fy / range_m;
+    let half = 0.5 * width_m * c.fx / range_m;
+    let x = c.cx - centre_m * c.fx / range_m;
+    Face {
+        left: x - half,
+        right: x + half,
+        top,
+        bottom,
+        colour: [105.0, 81.0, 56.0],
+    }
+}
+
+/// Paint a frame: floor below row `wall_foot` (pale grey, brightening down
+/// the image like light pooling on a glossy floor), wall above it (with a
+/// dark baseboard band just above the foot), then each face with, below its
+/// base, the floor's mirror image of it: the box's colour mixed with the
+/// floor's, fading out over the box's own height. `blur` smooths the result
+/// with a box filter of that radius (0: none).
+fn paint(c: &Camera, faces: &[Face], wall_foot: f64, blur: usize) -> RgbImage {
+    let mut img = RgbImage::from_fn(c.width, c.height, |x, y| {
+        let (_px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+        if py < wall_foot - 12.0 {
+            Rgb([150, 148, 140])
+        } else if py < wall_foot {
+            Rgb([45, 42, 40]) // baseboard
+        } else {
+            let v = (150.0 + 0.15 * (py - wall_foot)).min(255.0) as u8;
+            Rgb([v, v.saturating_sub(4), v.saturating_sub(12)])
+        }
+    });
+    for f in faces {
+        let h = f.bottom - f.top;
+        for y in 0..c.height {
+            for x in 0..c.width {
+                let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                if px < f.left || px >= f.right {
+                    continue;
+                }
+                let p = img.get_pixel_mut(x, y);
+                if py >= f.top && py < f.bottom {
+                    *p = Rgb(f.colour.map(|v| v as u8));
+                } else if py >= f.bottom && py < f.bottom + h {
+                    // The reflection: half box, half floor at the base, fading.
+                    let k = 0.55 * (1.0 - (py - f.bottom) / h);
+                    for ch in 0..3 {
+                        let floor = p.0[ch] as f64;
+                        p.0[ch] = (k * f.colour[ch] + (1.0 - k) * floor).round() as u8;
+                    }
+                }
+            }
+        }
+    }
+    if blur > 0 {
+        img = box_blur(&img, blur);
+    }
+    img
+}
+
+fn box_blur(img: &RgbImage, r: usize) -> RgbImage {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let r = r as i64;
+    RgbImage::from_fn(img.width(), img.height(), |x, y| {
+        let mut s = [0u32; 3];
+        let mut n = 0;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (xx, yy) = (
+                    (x as i64 + dx).clamp(0, w - 1),
+                    (y as i64 + dy).clamp(0, h - 1),
+                );
+                let p = img.get_pixel(xx as u32, yy as u32);
+                for c in 0..3 {
+                    s[c] += p.0[c] as u32;
+                }
+                n += 1;
+            }
+        }
+        Rgb(s.map(|v| ((v + n / 2) / n) as u8))
+    })
+}
+
+fn run_lines(c: &Camera, img: &RgbImage) -> modelsight::detect::Detections {
+    let t = Thresholds::yamabico();
+    let lines = image_lines(img, &LineParams::from_thresholds(&t));
+    let horizon = robot_height_row(
+        c,
+        t.obstacles.robot_height_m,
+        t.obstacles.max_trusted_range_m,
+    );
+    detect(
+        &lines,
+        &[],
+        &DetectParams {
+            camera: c,
+            thresholds: &t,
+            horizon_row: horizon,
+            floor: None,
+            frame: Some(img),
+            method: IsolationMethod::MultiObject,
+            robot_pose: Some(Pose2::IDENTITY),
+            lateral_limits: None,
+        },
+    )
+}
+
+fn assert_box(d: &modelsight::detect::Detections, range_m: f64, width_m: f64, height_m: f64) {
+    let o = d
+        .obstacles
+        .iter()
+        .find(|o| ((o.range_m - range_m) / range_m).abs() < 0.1)
+        .unwrap_or_else(|| panic!("no obstacle near {range_m} m: {:?}", summary(d)));
+    assert!(
+        ((o.range_m - range_m) / range_m).abs() < 0.02,
+        "range {:.3} vs {range_m}: {:?}",
+        o.range_m,
+        summary(d)
+    );
+    assert!(
+        (o.width_m - width_m).abs() < 0.015,
+        "width {:.3} vs {width_m}",
+        o.width_m
+    );
+    assert!(
+        (o.height_m - height_m).abs() < 0.015,
+        "height {:.3} vs {height_m}",
+        o.height_m
+    );
+}
+
+fn summary(d: &modelsight::detect::Detections) -> Vec<String> {
+    d.obstacles
+        .iter()
+        .map(|o| format!("{:.3} m {:.3} x {:.3}", o.range_m, o.width_m, o.height_m))
+        .collect()
+}
+
+#[test]
+fn a_soft_base_over_a_floor_reflection_is_ranged_from_the_contact_line() {
+    // The base is a step of only 6 grey levels (brown face against its own
+    // paler reflection), blurred over three rows; the reflection below is
+    // long and holds stronger steps than the base. The thesis's lowest
+    // spanning line, or the strongest step, would range the box metres off.
+    let c = common::camera();
+    let f = face(&c, 5.0, 0.05, 0.29, 0.44);
+    let img = paint(&c, &[f], 240.0, 1);
+    let d = run_lines(&c, &img);
+    assert_eq!(d.obstacles.len(), 1, "{:?}", summary(&d));
+    assert_box(&d, 5.0, 0.29, 0.44);
+}
+
+#[test]
+fn a_side_broken_by_a_dark_baseboard_is_one_side() {
+    // A far, tall box whose sides cross the wall's dark baseboard: there the
+    // side's gradient flips sign and the line finder breaks it in two.
+    let c = common::camera();
+    let mut f = face(&c, 8.5, -0.2, 0.35, 0.6);
+    f.colour = [150.0, 120.0, 80.0];
+    let foot = f.top + 0.5 * (f.bottom - f.top);
+    let img = paint(&c, &[f], foot, 0);
+    let d = run_lines(&c, &img);
+    assert_eq!(d.obstacles.len(), 1, "{:?}", summary(&d));
+    assert_box(&d, 8.5, 0.35, 0.6);
+}
+
+#[test]
+fn the_floor_between_two_boxes_is_no_box() {
+    // Two boxes at different ranges side by side; between them, the pale
+    // floor brightens smoothly down the image. That ramp is no base, and the
+    // gap is no obstacle.
+    let c = common::camera();
+    let near = face(&c, 5.0, 0.3, 0.3, 0.4);
+    let far = face(&c, 7.0, -0.15, 0.35, 0.45);
+    let img = paint(&c, &[near, far], 240.0, 1);
+    let d = run_lines(&c, &img);
+    assert_eq!(d.obstacles.len(), 2, "{:?}", summary(&d));
+    assert_box(&d, 5.0, 0.3, 0.4);
+    assert_box(&d, 7.0, 0.35, 0.45);
+}
+
+#[test]
+fn a_box_without_a_base_in_view_gets_no_range() {
+    // A face that runs off the bottom of the image (no base, no reflection):
+    // no obstacle, rather than a range from some other line.
+    let c = common::camera();
+    let mut f = face(&c, 5.0, 0.0, 0.3, 0.4);
+    f.bottom = c.height as f64 + 10.0;
+    let img = paint(&c, &[f], 240.0, 0);
+    let d = run_lines(&c, &img);
+    assert!(d.obstacles.is_empty(), "{:?}", summary(&d));
+}
+
+#[test]
+fn degenerate_pairings_make_no_obstacle() {
+    // Two vertical strokes that share no rows (rows 100-150 and 380-450),
+    // and two verticals under a horizontal stroke above them: no box has
+    // those as its sides, and none may come out with a negative height.
+    let c = common::camera();
+    let mut img = paint(&c, &[], 240.0, 0);
+    let dark = Rgb([40, 30, 20]);
+    for y in 100..150 {
+        for x in 200..203 {
+            img.put_pixel(x, y, dark);
+        }
+    }
+    for y in 380..450 {
+        for x in 300..303 {
+            img.put_pixel(x, y, dark);
+        }
+    }
+    for x in 400..520 {
+        for y in 300..303 {
+            img.put_pixel(x, y, dark);
+        }
+    }
+    for y in 320..420 {
+        for x in [410u32, 411, 412, 505, 506, 507] {
+            img.put_pixel(x, y, dark);
+        }
+    }
+    let d = run_lines(&c, &img);
+    assert!(d.obstacles.is_empty(), "{:?}", summary(&d));
+    assert!(d.obstacles.iter().all(|o| o.height_m > 0.0));
+}
+
+// ---------------------------------------------------------------------------
+// Rendered frames: the Spanagel model with boxes, from poses off the centre
+// line and turned, boxes turned, frames blurred.
+
+/// What a box is, seen from a pose: the face nearest the robot, its nearest
+/// point's forward distance, its width, and its corners' lateral positions.
+struct Truth {
+    range_m: f64,
+    width_m: f64,
+    height_m: f64,
+}
+
+fn truth(b: &modelsight::view::render::BoxObstacle, pose: (f64, f64, f64)) -> Truth {
+    let (xr, yr, th) = (pose.0, pose.1, pose.2.to_radians());
+    // Heading counter-clockwise from vision +y: forward (-sin, cos).
+    let fwd = (-th.sin(), th.cos());
+    let yaw = b.yaw_deg.to_radians();
+    let (u, v) = ((yaw.cos(), yaw.sin()), (-yaw.sin(), yaw.cos()));
+    let (hl, hw) = (b.size.0 / 2.0, b.size.1 / 2.0);
+    let corner = |a: f64, c: f64| {
+        (
+            b.centre.0 + a * u.0 + c * v.0,
+            b.centre.1 + a * u.1 + c * v.1,
+        )
+    };
+    let forward = |p: (f64, f64)| ((p.0 - xr) * fwd.0 + (p.1 - yr) * fwd.1) * INCH;
+    // The two faces across the length axis (at c = -hw and +hw): the nearer one is in front.
+    let faces = [
+        (corner(-hl, -hw), corner(hl, -hw)),
+        (corner(-hl, hw), corner(hl, hw)),
+    ];
+    let (p, q) = faces
+        .iter()
+        .copied()
+        .min_by(|a, b| (forward(a.0) + forward(a.1)).total_cmp(&(forward(b.0) + forward(b.1))))
+        .unwrap();
+    Truth {
+        range_m: forward(p).min(forward(q)),
+        width_m: b.size.0 * INCH,
+        height_m: b.size.2 * INCH,
+    }
+}
+
+fn scenario(text: &str) -> ObstaclesFile {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("boxes.ron");
+    std::fs::write(&p, text).unwrap();
+    ObstaclesFile::load(&p).unwrap()
+}
+
+/// Render `boxes` from `pose` (vision frame, inches and degrees), detect
+/// with the pose as given, and check every box: range within 2%, width
+/// within `width_tol` m, height within 1.5 cm, and no other obstacle.
+fn check_rendered(boxes: &str, pose: (f64, f64, f64), blur: f64, width_tol: f64) {
+    let world = common::world();
+    let scene = Scene::build(&world);
+    let camera = common::camera();
+    let thresholds = common::thresholds();
+    let obstacles = scenario(boxes);
+    let view_pose = ViewPose::vision(pose.0, pose.1, pose.2);
+    let body = view_pose.body_in_world(&world).unwrap();
+    let frame = render(
+        &scene_with_boxes(&world, Some(&obstacles)),
+        &camera,
+        body,
+        &common::palette(),
+        &Sensor {
+            noise_sigma: 2.0,
+            blur_sigma_px: blur,
+            seed: 11,
+        },
+    );
+    let setup = Setup {
+        world: &world,
+        scene: &scene,
+        camera: &camera,
+        thresholds: &thresholds,
+        method: IsolationMethod::MultiObject,
+        refine: true,
+    };
+    let (report, _) = run_frame(&setup, view_pose, &frame, "rendered").unwrap();
+    let d = &report.detections;
+    assert!(report.trust.unknown.is_none(), "{:?}", report.trust);
+    let found = summary(d);
+    assert_eq!(
+        d.obstacles.len(),
+        obstacles.boxes.len(),
+        "{pose:?}: {found:?}"
+    );
+    for b in &obstacles.boxes {
+        let t = truth(b, pose);
+        let o = d
+            .obstacles
+            .iter()
+            .min_by(|a, c| {
+                (a.range_m - t.range_m)
+                    .abs()
+                    .total_cmp(&(c.range_m - t.range_m).abs())
+            })
+            .unwrap();
+        let what = format!("{} from {pose:?}: found {found:?}", b.name);
+        assert!(
+            ((o.range_m - t.range_m) / t.range_m).abs() < 0.02,
+            "range {:.3} vs {:.3}: {what}",
+            o.range_m,
+            t.range_m
+        );
+        assert!(
+            (o.width_m - t.width_m).abs() < width_tol,
+            "width {:.3} vs {:.3}: {what}",
+            o.width_m,
+            t.width_m
+        );
+        assert!(
+            (o.height_m - t.height_m).abs() < 0.015,
+            "height {:.3} vs {:.3}: {what}",
+            o.height_m,
+            t.height_m
+        );
+    }
+}
+
+const TWO_BOXES: &str = r#"Obstacles(units: inch, boxes: [
+    Box(name: "a", centre: (22.0, 300.0), size: (16.0, 12.0, 14.0)),
+    Box(name: "b", centre: (50.0, 380.0), size: (14.0, 12.0, 18.0)),
+])"#;
+
+#[test]
+fn robots_off_the_centre_line_and_turned_find_every_box() {
+    // 0.86 m left of the centre line (0.38 m from the wall), 0.28 m right,
+    // and turned 5 deg either way.
+    for pose in [
+        (15.0, 100.0, 0.0),
+        (60.0, 110.0, 0.0),
+        (49.0, 100.0, 5.0),
+        (40.0, 100.0, -5.0),
+    ] {
+        check_rendered(TWO_BOXES, pose, 0.0, 0.015);
+    }
+}
+
+#[test]
+fn turned_boxes_are_ranged_to_the_nearest_point_of_their_front_face() {
+    check_rendered(
+        r#"Obstacles(units: inch, boxes: [
+            Box(name: "t10", centre: (49.0, 300.0), size: (16.0, 12.0, 14.0), yaw_deg: 10.0),
+        ])"#,
+        (49.0, 100.0, 0.0),
+        0.0,
+        0.015,
+    );
+    // At 20 deg the width is measured as the face's extent across the view,
+    // about cos(20 deg) of its true width (3 cm short here): the face's own
+    // turn is not yet taken out (see the issue notes).
+    check_rendered(
+        r#"Obstacles(units: inch, boxes: [
+            Box(name: "t20", centre: (40.0, 320.0), size: (16.0, 12.0, 14.0), yaw_deg: -20.0),
+        ])"#,
+        (49.0, 100.0, 0.0),
+        0.0,
+        0.04,
+    );
+}
+
+#[test]
+fn blurred_frames_still_give_every_box() {
+    check_rendered(TWO_BOXES, (49.0, 100.0, 0.0), 1.5, 0.015);
+    check_rendered(
+        &std::fs::read_to_string(repo("tests/data/scenarios/two-boxes.ron")).unwrap(),
+        (49.0, 100.0, 0.0),
+        1.5,
+        0.015,
+    );
+}
+
+// ---------------------------------------------------------------------------
+// Frames that cannot be trusted.
+
+#[test]
+fn a_frame_that_cannot_be_trusted_never_says_clear() {
+    let world = common::world();
+    let scene = Scene::build(&world);
+    let camera = common::camera();
+    let thresholds = common::thresholds();
+    let setup = Setup {
+        world: &world,
+        scene: &scene,
+        camera: &camera,
+        thresholds: &thresholds,
+        method: IsolationMethod::MultiObject,
+        refine: true,
+    };
+    let pose = ViewPose::vision(49.0, 100.0, 0.0);
+    let (w, h) = (camera.width, camera.height);
+    let black = RgbImage::new(w, h);
+    let white = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    // Seeded uniform noise.
+    let mut s = 12345u64;
+    let noise = RgbImage::from_fn(w, h, |_, _| {
+        let mut px = [0u8; 3];
+        for p in px.iter_mut() {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            *p = (s >> 56) as u8;
+        }
+        Rgb(px)
+    });
+    for (name, frame) in [("black", &black), ("white", &white), ("noise", &noise)] {
+        let (r, _) = run_frame(&setup, pose, frame, name).unwrap();
+        assert_eq!(
+            r.detections.avoidance.decision,
+            Decision::Unknown,
+            "{name}: {}",
+            r.detections.avoidance.message
+        );
+        assert!(r.trust.unknown.is_some(), "{name}");
+        assert!(r.detections.avoidance.shift_m.is_none());
+    }
+    // The empty hall is clear, and trusted.
+    let empty = render(
+        &scene,
+        &camera,
+        pose.body_in_world(&world).unwrap(),
+        &common::palette(),
+        &Sensor {
+            noise_sigma: 2.0,
+            blur_sigma_px: 0.0,
+            seed: 5,
+        },
+    );
+    let (r, _) = run_frame(&setup, pose, &empty, "empty").unwrap();
+    assert!(r.trust.unknown.is_none(), "{:?}", r.trust);
+    assert_eq!(r.detections.avoidance.decision, Decision::NoChange);
+    assert!(r.detections.obstacles.is_empty());
+    // Seen from a pose turned 80 deg away, the same frame is not this view.
+    let (r, _) = run_frame(
+        &setup,
+        ViewPose::vision(49.0, 100.0, 80.0),
+        &empty,
+        "turned",
+    )
+    .unwrap();
+    assert_eq!(
+        r.trust.unknown,
+        Some(UnknownReason::ModelExplainsTooLittle),
+        "{:?}",
+        r.trust
+    );
+}
