@@ -59,6 +59,32 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // A photoreal frame of the dev set (beside the project as ../shared), when there.
+    let dev = repo.join("../shared/dev-set/frames/006.png");
+    if let Ok(img) = image::open(&dev) {
+        let frame = img.to_rgb8();
+        // Frame 006's reported pose (truth.json), vision frame.
+        let pose = ViewPose::vision(45.9245, 1202.3964, -1.4699);
+        for (name, refine) in [
+            ("detect/run_frame dev 006 (no refinement)", false),
+            ("detect/run_frame dev 006 (pose refinement)", true),
+        ] {
+            let setup = Setup {
+                world: &world,
+                scene: &scene,
+                camera: &camera,
+                thresholds: &thresholds,
+                method: IsolationMethod::MultiObject,
+                refine,
+            };
+            c.bench_function(name, |b| {
+                b.iter(|| {
+                    run_frame(&setup, black_box(pose), black_box(&frame), "frame")
+                        .map(|(r, _)| r.detections.obstacles.len())
+                })
+            });
+        }
+    }
 }
 
 criterion_group!(benches, bench);

@@ -126,6 +126,24 @@ fn bench(c: &mut Criterion) {
     c.bench_function("image_lines_646x486_noise4_c1_76", |b| {
         b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p76))
     });
+    // Photoreal frames of the dev set (beside the project as ../shared), when there.
+    for n in ["006", "029"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../shared/dev-set/frames/{n}.png"));
+        if let Ok(img) = image::open(&path) {
+            let img = img.to_rgb8();
+            eprintln!("dev frame {n}: {} lines", ex.lines_rgb(&img, &p).len());
+            c.bench_function(
+                &format!("image_lines dev {n} (photoreal, colour + hysteresis)"),
+                |b| b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p)),
+            );
+            if let Some(t) = cpu_per_call(|| {
+                std::hint::black_box(ex.lines_rgb(std::hint::black_box(&img), &p));
+            }) {
+                eprintln!("cpu time per frame, image_lines dev {n}: {:.3} ms", t * 1e3);
+            }
+        }
+    }
     let img = frame(1);
     c.bench_function("grey_646x486", |b| {
         b.iter(|| grey(std::hint::black_box(&img)))

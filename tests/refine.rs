@@ -98,9 +98,18 @@ fn check(f: &Fixture, truth: ViewPose, err: (f64, f64, f64), seed: u64) {
     let (fwd, lat, th) = f.error(truth, pose);
     let what = format!("truth {truth:?}, error {err:?}: left ({fwd:.4}, {lat:.4}, {th:.4}), {r:?}");
     assert!(r.accepted, "{what}");
-    assert!(lat.abs() < 0.01, "lateral: {what}");
+    // A forward error that refinement holds (the lines do not pin it down)
+    // is absorbed partly by the lateral offset: far vertical lines shift
+    // with both. Then lateral is within 1 cm plus half the held forward error.
+    let held_forward = r.held.iter().any(|h| h == "forward");
+    let lat_tol = if held_forward {
+        0.01 + 0.5 * fwd.abs()
+    } else {
+        0.01
+    };
+    assert!(lat.abs() < lat_tol, "lateral: {what}");
     assert!(th.abs() < 0.1, "heading: {what}");
-    if r.held.iter().any(|h| h == "forward") {
+    if held_forward {
         assert!(r.forward_m == 0.0, "forward held yet moved: {what}");
     } else {
         assert!(fwd.abs() < 0.01, "forward: {what}");
