@@ -42,7 +42,8 @@ fn frame() -> RgbImage {
 fn bench(c: &mut Criterion) {
     let cam = camera();
     let t = Thresholds::yamabico();
-    let lines = image_lines(&frame(), &LineParams::from_thresholds(&t));
+    let img = frame();
+    let lines = image_lines(&img, &LineParams::from_thresholds(&t));
     let rh = robot_height_row(
         &cam,
         t.obstacles.robot_height_m,
@@ -53,6 +54,8 @@ fn bench(c: &mut Criterion) {
             camera: &cam,
             thresholds: &t,
             horizon_row: rh,
+            floor: None,
+            frame: Some(&img),
             method,
             robot_pose: Some(Pose2::IDENTITY),
             lateral_limits: None,

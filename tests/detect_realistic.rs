@@ -109,8 +109,8 @@ fn box_blur(img: &RgbImage, r: usize) -> RgbImage {
                     (y as i64 + dy).clamp(0, h - 1),
                 );
                 let p = img.get_pixel(xx as u32, yy as u32);
-                for c in 0..3 {
-                    s[c] += p.0[c] as u32;
+                for (acc, v) in s.iter_mut().zip(p.0) {
+                    *acc += v as u32;
                 }
                 n += 1;
             }

@@ -153,7 +153,7 @@ pub fn isolate(
             {
                 match complete(lines, l, r, &h, t, ev) {
                     Ok(b) => boxes.push(b),
-                    Err(u) => rejected.extend(u),
+                    Err(u) => rejected.extend(u.map(|u| *u)),
                 }
             }
         }
@@ -196,7 +196,7 @@ pub fn isolate(
                         paired[j] = true;
                         boxes.push(b);
                     }
-                    None => rejected.extend(first_reject),
+                    None => rejected.extend(first_reject.map(|u: Box<Unranged>| *u)),
                 }
                 i += 1;
             }
@@ -665,7 +665,7 @@ fn complete(
     horizontals: &[usize],
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
-) -> Result<PixelBox, Option<Unranged>> {
+) -> Result<PixelBox, Option<Box<Unranged>>> {
     let (left, right) = (l.x, r.x);
     // The sides must share rows: two verticals at different heights are not one object.
     let shared = l.bottom.min(r.bottom) - l.top.max(r.top);
@@ -805,10 +805,10 @@ fn complete(
         base,
     };
     let reject = |reason| {
-        Err(Some(Unranged {
+        Err(Some(Box::new(Unranged {
             pixel_box: pixel_box.clone(),
             reason,
-        }))
+        })))
     };
     if bottom <= ev.horizon_row {
         return reject(UnrangedReason::BaseAboveHorizon);

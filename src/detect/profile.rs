@@ -117,12 +117,10 @@ fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
     let wf = w as f64;
     (w..=profile.len() - w)
         .map(|k| {
-            let mut d2 = 0.0;
-            for c in 0..3 {
-                let before = (cum[k][c] - cum[k - w][c]) / wf;
-                let after = (cum[k + w][c] - cum[k][c]) / wf;
-                d2 += (after - before).powi(2);
-            }
+            let (a, m, b) = (cum[k - w], cum[k], cum[k + w]);
+            let d2: f64 = (0..3)
+                .map(|c| ((b[c] - m[c]) / wf - (m[c] - a[c]) / wf).powi(2))
+                .sum();
             d2.sqrt()
         })
         .collect()
