@@ -40,50 +40,35 @@ fn bench(c: &mut Criterion) {
         },
     );
     let scene = Scene::build(&world);
-    for (name, refine) in [
-        ("detect/run_frame (no refinement)", false),
-        ("detect/run_frame (pose refinement)", true),
-    ] {
-        let setup = Setup {
-            world: &world,
-            scene: &scene,
-            camera: &camera,
-            thresholds: &thresholds,
-            method: IsolationMethod::MultiObject,
-            refine,
-        };
-        c.bench_function(name, |b| {
-            b.iter(|| {
-                run_frame(&setup, black_box(pose), black_box(&frame), "frame")
-                    .map(|(r, _)| r.detections.obstacles.len())
-            })
-        });
-    }
-    // A photoreal frame of the dev set (beside the project as ../shared), when there.
-    let dev = repo.join("../shared/dev-set/frames/006.png");
-    if let Ok(img) = image::open(&dev) {
-        let frame = img.to_rgb8();
-        // Frame 006's reported pose (truth.json), vision frame.
-        let pose = ViewPose::vision(45.9245, 1202.3964, -1.4699);
-        for (name, refine) in [
-            ("detect/run_frame dev 006 (no refinement)", false),
-            ("detect/run_frame dev 006 (pose refinement)", true),
-        ] {
+    let scene = &scene;
+    let run = |c: &mut Criterion, label: &str, pose: ViewPose, frame: &image::RgbImage| {
+        for (what, refine) in [("no refinement", false), ("pose refinement", true)] {
             let setup = Setup {
                 world: &world,
-                scene: &scene,
+                scene,
                 camera: &camera,
                 thresholds: &thresholds,
                 method: IsolationMethod::MultiObject,
                 refine,
             };
-            c.bench_function(name, |b| {
+            c.bench_function(&format!("detect/run_frame{label} ({what})"), |b| {
                 b.iter(|| {
-                    run_frame(&setup, black_box(pose), black_box(&frame), "frame")
+                    run_frame(&setup, black_box(pose), black_box(frame), "frame")
                         .map(|(r, _)| r.detections.obstacles.len())
                 })
             });
         }
+    };
+    run(c, "", pose, &frame);
+    // A photoreal frame of the dev set (beside the project as ../shared), when
+    // there, at frame 006's reported pose (truth.json, vision frame).
+    if let Ok(img) = image::open(repo.join("../shared/dev-set/frames/006.png")) {
+        run(
+            c,
+            " dev 006",
+            ViewPose::vision(45.9245, 1202.3964, -1.4699),
+            &img.to_rgb8(),
+        );
     }
 }
 

@@ -355,16 +355,17 @@ fn row(l: &ImageLine) -> f64 {
     0.5 * (l.p1.y + l.p2.y)
 }
 
+/// Indices of the kept obstacle lines of one orientation.
+fn kept_obstacle_lines(lines: &[ClassifiedLine], o: Orientation) -> Vec<usize> {
+    (0..lines.len())
+        .filter(|&i| lines[i].kept() && lines[i].line.orientation == o && lines[i].obstacle)
+        .collect()
+}
+
 /// The sides: kept vertical obstacle lines, collinear fragments joined,
 /// sorted left to right; only those reaching the visible floor.
 fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) -> Vec<Side> {
-    let mut v: Vec<usize> = (0..lines.len())
-        .filter(|&i| {
-            lines[i].kept()
-                && lines[i].line.orientation == Orientation::Vertical
-                && lines[i].obstacle
-        })
-        .collect();
+    let mut v = kept_obstacle_lines(lines, Orientation::Vertical);
     v.sort_by(|&a, &b| {
         lines[a]
             .line
@@ -414,13 +415,7 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
 
 /// Kept horizontal obstacle lines sorted bottom to top; ties by column, then index.
 fn sorted_horizontals(lines: &[ClassifiedLine]) -> Vec<usize> {
-    let mut h: Vec<usize> = (0..lines.len())
-        .filter(|&i| {
-            lines[i].kept()
-                && lines[i].line.orientation == Orientation::Horizontal
-                && lines[i].obstacle
-        })
-        .collect();
+    let mut h = kept_obstacle_lines(lines, Orientation::Horizontal);
     h.sort_by(|&a, &b| {
         row(&lines[b].line)
             .total_cmp(&row(&lines[a].line))
