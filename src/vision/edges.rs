@@ -26,6 +26,12 @@ pub struct Gradient {
 pub struct LineExtractor {
     /// R, G and B planes of the frame.
     planes: [Vec<u8>; 3],
+    /// The strongest squared gradient magnitude so far, one row.
+    best: Vec<i32>,
+    /// One channel's Sobel of one row.
+    row_dx: Vec<i16>,
+    row_dy: Vec<i16>,
+    row_m2: Vec<i32>,
     gx: Vec<i16>,
     gy: Vec<i16>,
     prev: Vec<u32>,
@@ -142,6 +148,26 @@ fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
     (dx, dy)
 }
 
+/// Sobel of the interior of one row (`rows`: the row above, the row, the
+/// row below, all `dx.len()` wide): components and squared magnitude.
+#[inline]
+fn sobel_row((up, mid, dn): (&[u8], &[u8], &[u8]), dx: &mut [i16], dy: &mut [i16], m2: &mut [i32]) {
+    let w = dx.len();
+    let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
+    let (dy, m2) = (&mut dy[..w], &mut m2[..w]);
+    for x in 1..w - 1 {
+        let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
+        let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
+        let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
+        // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
+        let gx = (tr + 2 * r + br) - (tl + 2 * l + bl);
+        let gy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
+        dx[x] = gx;
+        dy[x] = gy;
+        m2[x] = gx as i32 * gx as i32 + gy as i32 * gy as i32;
+    }
+}
+
 const NONE: u32 = u32::MAX;
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -246,33 +272,39 @@ impl LineExtractor {
             let gy = &mut self.gy[y * w..(y + 1) * w];
             let flag = &mut self.flag[y * w..(y + 1) * w];
             let (gx, gy, flag) = (&mut gx[..w], &mut gy[..w], &mut flag[..w]);
+            self.best.resize(w, 0);
+            self.row_dx.resize(w, 0);
+            self.row_dy.resize(w, 0);
+            self.row_m2.resize(w, 0);
+            let best = &mut self.best[..w];
             for (c, g) in channels.iter().enumerate() {
-                let up = &g[(y - 1) * w..y * w];
-                let mid = &g[y * w..(y + 1) * w];
-                let dn = &g[(y + 1) * w..(y + 2) * w];
-                let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
-                for x in 1..w - 1 {
-                    let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
-                    let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
-                    let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
-                    // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
-                    let dx = (tr + 2 * r + br) - (tl + 2 * l + bl);
-                    let dy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
-                    let m2 = dx as i32 * dx as i32 + dy as i32 * dy as i32;
-                    // The first channel always writes (the buffers hold the last frame's values).
-                    let prev = if c == 0 {
-                        -1
-                    } else {
-                        gx[x] as i32 * gx[x] as i32 + gy[x] as i32 * gy[x] as i32
-                    };
-                    if m2 > prev {
-                        gx[x] = dx;
-                        gy[x] = dy;
+                let rows = (
+                    &g[(y - 1) * w..y * w],
+                    &g[y * w..(y + 1) * w],
+                    &g[(y + 1) * w..(y + 2) * w],
+                );
+                if c == 0 {
+                    // The first channel writes (the buffers hold the last frame's values).
+                    sobel_row(rows, gx, gy, best);
+                } else {
+                    // The others where stronger: a plain row pass, then selects
+                    // (both vectorise; a branch per pixel would not).
+                    let (dx, dy, m2) = (
+                        &mut self.row_dx[..w],
+                        &mut self.row_dy[..w],
+                        &mut self.row_m2[..w],
+                    );
+                    sobel_row(rows, dx, dy, m2);
+                    for x in 1..w - 1 {
+                        let better = m2[x] > best[x];
+                        best[x] = if better { m2[x] } else { best[x] };
+                        gx[x] = if better { dx[x] } else { gx[x] };
+                        gy[x] = if better { dy[x] } else { gy[x] };
                     }
                 }
             }
             for x in 1..w - 1 {
-                let m2 = gx[x] as i32 * gx[x] as i32 + gy[x] as i32 * gy[x] as i32;
+                let m2 = best[x];
                 flag[x] = (m2 > low) as u8 + (m2 > high) as u8;
             }
         }
