@@ -295,11 +295,14 @@ impl LineExtractor {
                         &mut self.row_m2[..w],
                     );
                     sobel_row(rows, dx, dy, m2);
+                    // Masks rather than `if`: SSE2 has no 32-bit max or
+                    // blend, but compares, ands and ors vectorise.
                     for x in 1..w - 1 {
-                        let better = m2[x] > best[x];
-                        best[x] = if better { m2[x] } else { best[x] };
-                        gx[x] = if better { dx[x] } else { gx[x] };
-                        gy[x] = if better { dy[x] } else { gy[x] };
+                        let m = -((m2[x] > best[x]) as i32);
+                        let m16 = m as i16;
+                        best[x] = (m2[x] & m) | (best[x] & !m);
+                        gx[x] = (dx[x] & m16) | (gx[x] & !m16);
+                        gy[x] = (dy[x] & m16) | (gy[x] & !m16);
                     }
                 }
             }
