@@ -296,7 +296,7 @@ pub fn run_frame(
 pub struct FrameTrust {
     /// Vertical and horizontal image lines (those the model can explain).
     pub lines_scored: usize,
-    /// Their share on model lines (soft count, kernel width `agreement_sigma_px`).
+    /// Their share on model lines (soft count, kernel width `match_distance_px`).
     pub explained: f64,
     /// Why nothing is decided; `None` when the frame is trusted.
     pub unknown: Option<UnknownReason>,
@@ -335,7 +335,10 @@ impl FrameTrust {
         let explained = if lines_scored == 0 {
             0.0
         } else {
-            agreement(lines, model, t.refinement.agreement_sigma_px) / lines_scored as f64
+            // A kernel as wide as matching's tolerance: trust asks whether
+            // the model explains the lines at all, not how finely (a pose a
+            // few centimetres off still explains them).
+            agreement(lines, model, t.matching.match_distance_px) / lines_scored as f64
         };
         let unknown = if (lines_scored as u64) < t.trust.lines_min as u64 {
             Some(UnknownReason::TooLittleStructure)
