@@ -115,7 +115,12 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     if let Some(p) = &a.output {
         write_png(
             p,
-            &detection_overlay(&frame, &report.model_lines, detections),
+            &detection_overlay(
+                &frame,
+                &report.model_lines,
+                Some(&report.floor_region),
+                detections,
+            ),
         )?;
     }
     let message = &detections.avoidance.message;

@@ -69,10 +69,17 @@ const OBSTACLE: Rgb<u8> = Rgb([255, 40, 40]);
 const LABEL: Rgb<u8> = Rgb([255, 255, 255]);
 const HORIZON: Rgb<u8> = Rgb([0, 200, 255]);
 
-/// The frame dimmed to grey, with the model lines (amber), the horizon row
-/// (cyan, dashed), the image lines that survived matching (magenta) and each
-/// obstacle's box (red) labelled with its range and size (`4.07m 0.44x0.30`).
-pub fn detection_overlay(frame: &RgbImage, view: &ModelView, d: &Detections) -> RgbImage {
+/// The frame dimmed to grey, with the model lines (amber), the boundary of
+/// the visible floor region that image lines are filtered by (cyan, dotted;
+/// without a floor region, the thesis's horizon row, dashed), the image
+/// lines that survived matching (magenta) and each obstacle's box (red)
+/// labelled with its range and size (`4.07m 0.44x0.30`).
+pub fn detection_overlay(
+    frame: &RgbImage,
+    view: &ModelView,
+    floor: Option<&crate::view::floor::FloorRegion>,
+    d: &Detections,
+) -> RgbImage {
     let mut out = RgbImage::from_fn(frame.width(), frame.height(), |x, y| {
         let p = frame.get_pixel(x, y).0;
         let v = ((p[0] as u32 * 299 + p[1] as u32 * 587 + p[2] as u32 * 114) / 1000 * 3 / 4) as u8;
@@ -82,19 +89,34 @@ pub fn detection_overlay(frame: &RgbImage, view: &ModelView, d: &Detections) -> 
         draw::segment(&mut out, l.p1, l.p2, MODEL);
     }
     let w = frame.width() as f64;
-    let mut x = 0.0;
-    while x < w {
-        let y = d.horizon_row;
-        draw::segment(
-            &mut out,
-            Pixel { x, y },
-            Pixel {
-                x: (x + 6.0).min(w),
-                y,
-            },
-            HORIZON,
-        );
-        x += 12.0;
+    match floor {
+        Some(f) => {
+            for (c, &top) in f.top.iter().enumerate().step_by(3) {
+                let (x, y) = (c as i64, top.floor() as i64);
+                if x >= 0 && (x as u32) < out.width() && y >= 0 && (y as u32) < out.height() {
+                    out.put_pixel(x as u32, y as u32, HORIZON);
+                    if (x as u32) + 1 < out.width() {
+                        out.put_pixel(x as u32 + 1, y as u32, HORIZON);
+                    }
+                }
+            }
+        }
+        None => {
+            let mut x = 0.0;
+            while x < w {
+                let y = d.horizon_row;
+                draw::segment(
+                    &mut out,
+                    Pixel { x, y },
+                    Pixel {
+                        x: (x + 6.0).min(w),
+                        y,
+                    },
+                    HORIZON,
+                );
+                x += 12.0;
+            }
+        }
     }
     for c in d.image_lines.iter().filter(|c| c.kept()) {
         draw::segment(&mut out, c.line.p1, c.line.p2, KEPT);
