@@ -512,3 +512,63 @@ fn a_frame_that_cannot_be_trusted_never_says_clear() {
         r.trust
     );
 }
+
+#[test]
+fn a_box_cut_by_the_image_border_is_partial_with_its_visible_extent() {
+    // A box 0.74 to 1.14 m left of the path at 3.9 m: the view's edge
+    // (15 deg either side) cuts it at 3.91 tan(15 deg) = 1.05 m.
+    let world = common::world();
+    let scene = Scene::build(&world);
+    let camera = common::camera();
+    let thresholds = common::thresholds();
+    let obstacles = scenario(
+        r#"Obstacles(units: inch, boxes: [
+            Box(name: "cut", centre: (12.0, 260.0), size: (16.0, 12.0, 14.0)),
+        ])"#,
+    );
+    let pose = ViewPose::vision(49.0, 100.0, 0.0);
+    let frame = render(
+        &scene_with_boxes(&world, Some(&obstacles)),
+        &camera,
+        pose.body_in_world(&world).unwrap(),
+        &common::palette(),
+        &Sensor {
+            noise_sigma: 2.0,
+            blur_sigma_px: 0.0,
+            seed: 3,
+        },
+    );
+    let setup = Setup {
+        world: &world,
+        scene: &scene,
+        camera: &camera,
+        thresholds: &thresholds,
+        method: IsolationMethod::MultiObject,
+        refine: true,
+    };
+    let (r, _) = run_frame(&setup, pose, &frame, "cut").unwrap();
+    let d = &r.detections;
+    assert_eq!(d.obstacles.len(), 1, "{:?}", summary(d));
+    let o = &d.obstacles[0];
+    let t = truth(&obstacles.boxes[0], (49.0, 100.0, 0.0));
+    assert!(
+        ((o.range_m - t.range_m) / t.range_m).abs() < 0.02,
+        "{:.3} vs {:.3}",
+        o.range_m,
+        t.range_m
+    );
+    assert!(o.pixel_box.partial, "the box runs out of view");
+    // Its inner edge where the box is; its outer edge at the view's edge.
+    let edge = t.range_m * (camera.cx / camera.fx);
+    assert!(
+        (o.lateral_right_m - (49.0 - 20.0) * INCH).abs() < 0.015,
+        "{}",
+        o.lateral_right_m
+    );
+    assert!(
+        (o.lateral_left_m - edge).abs() < 0.02,
+        "{} vs {edge}",
+        o.lateral_left_m
+    );
+    assert!((o.height_m - t.height_m).abs() < 0.015, "{}", o.height_m);
+}

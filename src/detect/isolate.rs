@@ -146,6 +146,8 @@ pub fn isolate(
     let h = sorted_horizontals(lines);
     let mut boxes = Vec::new();
     let mut rejected: Vec<Unranged> = Vec::new();
+    // Which sides bound a box on their right (as its left side), or left.
+    let (mut as_left, mut as_right) = (Vec::new(), Vec::new());
     match method {
         IsolationMethod::SingleObject => {
             if let Some(l) = sides.first()
@@ -158,7 +160,8 @@ pub fn isolate(
             }
         }
         IsolationMethod::MultiObject => {
-            let mut paired = vec![false; sides.len()];
+            as_left = vec![false; sides.len()];
+            as_right = vec![false; sides.len()];
             let mut i = 0;
             while i < sides.len() {
                 let mut first_reject = None;
@@ -192,8 +195,8 @@ pub fn isolate(
                 // farther object at other rows (a box before a far door).
                 match found {
                     Some((j, b)) => {
-                        paired[i] = true;
-                        paired[j] = true;
+                        as_left[i] = true;
+                        as_right[j] = true;
                         boxes.push(b);
                     }
                     None => rejected.extend(first_reject.map(|u: Box<Unranged>| *u)),
@@ -204,21 +207,34 @@ pub fn isolate(
     }
     // A side left without a partner: the other side may be too faint for the
     // line finder (a box against a background of its own brightness), or out
-    // of view. Look for it in the frame, next to the side on either hand.
+    // of view. Look for it in the frame, next to the side on either hand. A
+    // side that bounds a box on one hand only (a turned box's corner, whose
+    // side face was paired) may still have a face running out of view on
+    // the other: there only the image border is taken (a partial box).
     if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
         let covered = |x: f64, boxes: &[PixelBox]| {
             boxes.iter().any(|b| {
                 x >= b.left - t.side_join_column_px && x <= b.right + t.side_join_column_px
             })
         };
-        for side in &sides {
-            if covered(side.x, &boxes) {
+        for (k, side) in sides.iter().enumerate() {
+            let used = |v: &Vec<bool>| v.get(k).copied().unwrap_or(false);
+            let border_only = covered(side.x, &boxes);
+            if border_only && used(&as_left) == used(&as_right) {
                 continue;
             }
+            // After a box on one hand, the other hand may still run out of view.
+            let mut found_one = false;
             for hand in [1.0, -1.0] {
+                if border_only && used(if hand > 0.0 { &as_left } else { &as_right }) {
+                    continue;
+                }
                 let Some(other) = other_side(frame, side, hand, t) else {
                     continue;
                 };
+                if (border_only || found_one) && !other.border {
+                    continue;
+                }
                 let (l, r) = if hand > 0.0 {
                     (side, &other)
                 } else {
@@ -226,7 +242,7 @@ pub fn isolate(
                 };
                 if let Ok(b) = complete(lines, l, r, &h, t, ev) {
                     boxes.push(b);
-                    break;
+                    found_one = true;
                 }
             }
         }
@@ -511,8 +527,10 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
         })
         .map(|s| s.0)
         .max_by(f64::total_cmp)?;
+    // Past the top face's band (a quarter of the side's height, as in
+    // `complete`): its front edge is no base.
     let (base, _) = rows.first(
-        top + t.top_gap_min_px,
+        top + t.top_gap_min_px.max(0.25 * (side.bottom - top)),
         side.bottom + t.side_tolerance_px,
         t.base_step_min,
     )?;
