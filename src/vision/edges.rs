@@ -24,8 +24,6 @@ pub struct Gradient {
 /// pixel, and after the first frame of a size, almost nothing per frame.
 #[derive(Debug, Default, Clone)]
 pub struct LineExtractor {
-    /// R, G and B planes of the frame.
-    planes: [Vec<u8>; 3],
     /// The strongest squared gradient magnitude so far, one row.
     best: Vec<i32>,
     /// One channel's Sobel of one row.
@@ -207,26 +205,7 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
             return Vec::new();
         }
-        let mut planes = std::mem::take(&mut self.planes);
-        for plane in planes.iter_mut() {
-            plane.resize(w * h, 0);
-        }
-        {
-            let [r, g, b] = &mut planes;
-            for (k, px) in img.as_raw().chunks_exact(3).enumerate() {
-                r[k] = px[0];
-                g[k] = px[1];
-                b[k] = px[2];
-            }
-        }
-        let [r, g, b] = &planes;
-        self.sobel(
-            &[r.as_slice(), g.as_slice(), b.as_slice()],
-            w,
-            h,
-            thresholds_squared(p),
-        );
-        self.planes = planes;
+        self.sobel_rgb(img.as_raw(), w, h, thresholds_squared(p));
         self.label(w, h, p);
         self.fit(w, p)
     }
@@ -249,6 +228,63 @@ impl LineExtractor {
         self.sobel(&[grey], w, h, thresholds_squared(p));
         self.label(w, h, p);
         self.fit(w, p)
+    }
+
+    /// [`LineExtractor::sobel`] of the three channels of packed RGB at once:
+    /// one pass over each row's `3 w` bytes (a channel's neighbours are 3
+    /// bytes apart), then the strongest channel of each pixel.
+    fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, (low, high): (i32, i32)) {
+        if self.gx.len() != w * h {
+            for buf in [&mut self.gx, &mut self.gy] {
+                buf.clear();
+                buf.resize(w * h, 0);
+            }
+            self.flag.clear();
+            self.flag.resize(w * h, 0);
+        }
+        let n = 3 * w;
+        self.row_dx.resize(n, 0);
+        self.row_dy.resize(n, 0);
+        self.row_m2.resize(n, 0);
+        for y in 1..h - 1 {
+            let up = &rgb[(y - 1) * n..y * n];
+            let mid = &rgb[y * n..(y + 1) * n];
+            let dn = &rgb[(y + 1) * n..(y + 2) * n];
+            let (dx, dy, m2) = (
+                &mut self.row_dx[..n],
+                &mut self.row_dy[..n],
+                &mut self.row_m2[..n],
+            );
+            for i in 3..n - 3 {
+                let (tl, tt, tr) = (up[i - 3] as i16, up[i] as i16, up[i + 3] as i16);
+                let (l, r) = (mid[i - 3] as i16, mid[i + 3] as i16);
+                let (bl, b, br) = (dn[i - 3] as i16, dn[i] as i16, dn[i + 3] as i16);
+                // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
+                let gx = (tr + 2 * r + br) - (tl + 2 * l + bl);
+                let gy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
+                dx[i] = gx;
+                dy[i] = gy;
+                m2[i] = gx as i32 * gx as i32 + gy as i32 * gy as i32;
+            }
+            let gxr = &mut self.gx[y * w..(y + 1) * w];
+            let gyr = &mut self.gy[y * w..(y + 1) * w];
+            let flag = &mut self.flag[y * w..(y + 1) * w];
+            for x in 1..w - 1 {
+                let k = 3 * x;
+                // The strongest channel; ties go to the first (R, then G).
+                let mut best = k;
+                if m2[k + 1] > m2[best] {
+                    best = k + 1;
+                }
+                if m2[k + 2] > m2[best] {
+                    best = k + 2;
+                }
+                gxr[x] = dx[best];
+                gyr[x] = dy[best];
+                let m = m2[best];
+                flag[x] = (m > low) as u8 + (m > high) as u8;
+            }
+        }
     }
 
     /// Gradient components of every interior pixel (of the strongest of the
