@@ -20,6 +20,18 @@
 //!   left column, `dy` = row above minus row below, so the direction
 //!   `atan2(dy, dx)` is the thesis's, counter-clockwise as seen on the screen.
 //!   The one-pixel border has no gradient (as in `process_all_image`).
+//! - **Colour** ([`image_lines`], [`LineExtractor::lines_rgb`]): on an RGB
+//!   frame the gradient of each pixel is that of whichever of R, G, B has
+//!   the strongest Sobel magnitude (its sign kept, so polarity still counts).
+//!   Grey loses exactly the edges that matter on real floors: a brown box
+//!   against its own reflection on a pale glossy floor differs by 8-15 grey
+//!   levels but 15-25 in blue (the dev set: LSD on grey finds 25 of 40 box
+//!   bases, on blue 38). A neutral edge gives the same magnitude in every
+//!   channel, so C1 keeps its meaning there. The grey path ([`grey`],
+//!   [`LineExtractor::lines`]) stays for grey inputs and the `--grey` views.
+//! - **Hysteresis**: pixels above `gradient_magnitude_low` are edge pixels
+//!   too, but a region counts only if it holds a pixel above C1 (Canny's
+//!   rule), so a soft edge stays whole where it dips under C1.
 //! - **C1**: a pixel is an edge pixel when its magnitude is strictly above
 //!   `gradient_magnitude_min` (the code compares squared magnitudes; so do we,
 //!   in exact integers).
