@@ -24,6 +24,8 @@ pub struct Gradient {
 /// pixel, and after the first frame of a size, almost nothing per frame.
 #[derive(Debug, Default, Clone)]
 pub struct LineExtractor {
+    /// The (width, height) the buffers were laid out for.
+    shape: (usize, usize),
     /// The strongest squared gradient magnitude so far, one row.
     best: Vec<i32>,
     /// One channel's Sobel of one row.
@@ -234,7 +236,10 @@ impl LineExtractor {
     /// one pass over each row's `3 w` bytes (a channel's neighbours are 3
     /// bytes apart), then the strongest channel of each pixel.
     fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, (low, high): (i32, i32)) {
-        if self.gx.len() != w * h {
+        // Reset when the frame's shape changes, not only its pixel count:
+        // the border cells of one shape are interior cells of another.
+        if self.shape != (w, h) {
+            self.shape = (w, h);
             for buf in [&mut self.gx, &mut self.gy] {
                 buf.clear();
                 buf.resize(w * h, 0);
@@ -295,7 +300,10 @@ impl LineExtractor {
         // The one-pixel border is never written: zero from the allocation on.
         // Other pixels are all overwritten, so a buffer of the right size is
         // reused without clearing.
-        if self.gx.len() != w * h {
+        // Reset when the frame's shape changes, not only its pixel count:
+        // the border cells of one shape are interior cells of another.
+        if self.shape != (w, h) {
+            self.shape = (w, h);
             for buf in [&mut self.gx, &mut self.gy] {
                 buf.clear();
                 buf.resize(w * h, 0);

@@ -219,10 +219,20 @@ pub fn undistort_lines(lines: &mut [ImageLine], camera: &Camera, params: &LinePa
     }
 }
 
-/// Image lines of an 8-bit RGB image (allocates fresh scratch buffers; use a
-/// [`LineExtractor`] to reuse them across frames).
+/// Image lines of an 8-bit RGB image. The scratch buffers (a few per pixel)
+/// are kept per thread and reused from frame to frame: allocating and
+/// first touching them cost about as much as the Sobel pass. Calls from
+/// several threads at once each use their own.
 pub fn image_lines(image: &image::RgbImage, params: &LineParams) -> Vec<ImageLine> {
-    LineExtractor::new().lines_rgb(image, params)
+    thread_local! {
+        static EXTRACTOR: std::cell::RefCell<LineExtractor> =
+            std::cell::RefCell::new(LineExtractor::new());
+    }
+    EXTRACTOR.with(|e| match e.try_borrow_mut() {
+        Ok(mut ex) => ex.lines_rgb(image, params),
+        // Re-entered on this thread (never in this crate): fresh buffers.
+        Err(_) => LineExtractor::new().lines_rgb(image, params),
+    })
 }
 
 /// Largest image side accepted from a file (the camera files' limit).

@@ -306,6 +306,32 @@ fn extractor_reuse_gives_identical_results() {
 }
 
 #[test]
+fn extractor_reuse_across_shapes_of_one_pixel_count() {
+    // 60 x 40 then 40 x 60: the same number of pixels, other borders. A
+    // stale border cell would be an edge pixel on the next frame's border
+    // (and its neighbour look-up would leave the image).
+    let frame = |w: u32, h: u32| {
+        image::RgbImage::from_fn(w, h, |x, y| {
+            if (x + y) % 7 < 3 {
+                image::Rgb([250, 20, 20])
+            } else {
+                image::Rgb([5, 200, 240])
+            }
+        })
+    };
+    let mut ex = LineExtractor::new();
+    let p = params();
+    let wide = frame(60, 40);
+    let tall = frame(40, 60);
+    let fresh = LineExtractor::new().lines_rgb(&tall, &p);
+    let _ = ex.lines_rgb(&wide, &p);
+    assert_eq!(ex.lines_rgb(&tall, &p), fresh);
+    // The per-thread extractor behind `image_lines` gives the same as a fresh one.
+    let _ = image_lines(&wide, &p);
+    assert_eq!(image_lines(&tall, &p), fresh);
+}
+
+#[test]
 fn degenerate_images_give_no_lines() {
     for (w, h) in [(0, 0), (1, 1), (2, 50), (50, 2), (3, 3)] {
         assert!(
