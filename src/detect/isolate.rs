@@ -11,12 +11,18 @@
 //! - [`IsolationMethod::SingleObject`] (prose V.A.2): the left-most side and
 //!   the closest side to its right, more than `side_separation_min_px` away.
 //! - [`IsolationMethod::MultiObject`] (prose V.A.3): sides sorted left to
-//!   right; from each, look at the next ones until one completes a
-//!   consistent box with it; that pair is an object and the search continues
-//!   after its right side. The code's loop body is lost from the OCR and the
-//!   surviving part stopped at the first object (`i = vcnt + 1`); the prose
-//!   continues, and so do we. Two boxes that share a side and meet the floor
-//!   at the same row are two faces of one object (a turned box): they merge.
+//!   right; each looks at the sides to its right until one completes a
+//!   consistent box with it. The code's loop body is lost from the OCR and
+//!   the surviving part stopped at the first object (`i = vcnt + 1`); the
+//!   prose continues, and so do we, but unlike the prose a box found does not
+//!   hide the sides between its two: they may belong to a nearer or farther
+//!   object at other rows (a box before a far door). A side that stands
+//!   across the rows two sides share *blocks* that pair (it is an edge inside
+//!   the box). A side left without a partner gets one searched in the frame
+//!   (a side too faint for the line finder), or the image border (a box
+//!   running out of view: `partial`). Boxes of one object then merge (a
+//!   turned box's two faces at its corner, a face found twice, a box with its
+//!   own top face above it).
 //!
 //! Completing a box from two sides ([`complete`]): the thesis took the lowest
 //! horizontal image line reaching both sides as the base. On a glossy floor
