@@ -148,23 +148,31 @@ fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
     (dx, dy)
 }
 
-/// Sobel of the interior of one row (`rows`: the row above, the row, the
-/// row below, all `dx.len()` wide): components and squared magnitude.
+/// Sobel of the interior of one row of samples `S` bytes apart (`S = 1`:
+/// grey; `S = 3`: each channel of packed RGB, whose neighbours are 3 bytes
+/// apart). `rows` are the row above, the row and the row below, all
+/// `dx.len()` bytes; writes the components and squared magnitude of samples
+/// `S .. len - S`. One plain pass: it vectorises.
 #[inline]
-fn sobel_row((up, mid, dn): (&[u8], &[u8], &[u8]), dx: &mut [i16], dy: &mut [i16], m2: &mut [i32]) {
-    let w = dx.len();
-    let (up, mid, dn) = (&up[..w], &mid[..w], &dn[..w]);
-    let (dy, m2) = (&mut dy[..w], &mut m2[..w]);
-    for x in 1..w - 1 {
-        let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
-        let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
-        let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
+fn sobel_row<const S: usize>(
+    (up, mid, dn): (&[u8], &[u8], &[u8]),
+    dx: &mut [i16],
+    dy: &mut [i16],
+    m2: &mut [i32],
+) {
+    let n = dx.len();
+    let (up, mid, dn) = (&up[..n], &mid[..n], &dn[..n]);
+    let (dy, m2) = (&mut dy[..n], &mut m2[..n]);
+    for i in S..n - S {
+        let (tl, tt, tr) = (up[i - S] as i16, up[i] as i16, up[i + S] as i16);
+        let (l, r) = (mid[i - S] as i16, mid[i + S] as i16);
+        let (bl, b, br) = (dn[i - S] as i16, dn[i] as i16, dn[i + S] as i16);
         // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
         let gx = (tr + 2 * r + br) - (tl + 2 * l + bl);
         let gy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
-        dx[x] = gx;
-        dy[x] = gy;
-        m2[x] = gx as i32 * gx as i32 + gy as i32 * gy as i32;
+        dx[i] = gx;
+        dy[i] = gy;
+        m2[i] = gx as i32 * gx as i32 + gy as i32 * gy as i32;
     }
 }
 
@@ -227,7 +235,7 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
             return Vec::new();
         }
-        self.sobel(&[grey], w, h, thresholds_squared(p));
+        self.sobel(grey, w, h, thresholds_squared(p));
         self.label(w, h, p);
         self.fit(w, p)
     }
@@ -236,17 +244,7 @@ impl LineExtractor {
     /// one pass over each row's `3 w` bytes (a channel's neighbours are 3
     /// bytes apart), then the strongest channel of each pixel.
     fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, (low, high): (i32, i32)) {
-        // Reset when the frame's shape changes, not only its pixel count:
-        // the border cells of one shape are interior cells of another.
-        if self.shape != (w, h) {
-            self.shape = (w, h);
-            for buf in [&mut self.gx, &mut self.gy] {
-                buf.clear();
-                buf.resize(w * h, 0);
-            }
-            self.flag.clear();
-            self.flag.resize(w * h, 0);
-        }
+        self.reset_for(w, h);
         let n = 3 * w;
         self.row_dx.resize(n, 0);
         self.row_dy.resize(n, 0);
@@ -260,17 +258,7 @@ impl LineExtractor {
                 &mut self.row_dy[..n],
                 &mut self.row_m2[..n],
             );
-            for i in 3..n - 3 {
-                let (tl, tt, tr) = (up[i - 3] as i16, up[i] as i16, up[i + 3] as i16);
-                let (l, r) = (mid[i - 3] as i16, mid[i + 3] as i16);
-                let (bl, b, br) = (dn[i - 3] as i16, dn[i] as i16, dn[i + 3] as i16);
-                // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
-                let gx = (tr + 2 * r + br) - (tl + 2 * l + bl);
-                let gy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
-                dx[i] = gx;
-                dy[i] = gy;
-                m2[i] = gx as i32 * gx as i32 + gy as i32 * gy as i32;
-            }
+            sobel_row::<3>((up, mid, dn), dx, dy, m2);
             let gxr = &mut self.gx[y * w..(y + 1) * w];
             let gyr = &mut self.gy[y * w..(y + 1) * w];
             let flag = &mut self.flag[y * w..(y + 1) * w];
@@ -292,16 +280,38 @@ impl LineExtractor {
         }
     }
 
-    /// Gradient components of every interior pixel (of the strongest of the
-    /// `channels`), and the edge flag: 0 below the hysteresis floor, 1 a weak
-    /// edge pixel (above `gradient_magnitude_low`), 2 a strong one (above C1),
-    /// in one vectorisable pass per row.
-    fn sobel(&mut self, channels: &[&[u8]], w: usize, h: usize, (low, high): (i32, i32)) {
-        // The one-pixel border is never written: zero from the allocation on.
-        // Other pixels are all overwritten, so a buffer of the right size is
-        // reused without clearing.
-        // Reset when the frame's shape changes, not only its pixel count:
-        // the border cells of one shape are interior cells of another.
+    /// Gradient components of every interior pixel of a grey image and the
+    /// edge flag: 0 below the hysteresis floor, 1 a weak edge pixel (above
+    /// `gradient_magnitude_low`), 2 a strong one (above C1).
+    fn sobel(&mut self, g: &[u8], w: usize, h: usize, (low, high): (i32, i32)) {
+        self.reset_for(w, h);
+        self.best.resize(w, 0);
+        for y in 1..h - 1 {
+            let rows = (
+                &g[(y - 1) * w..y * w],
+                &g[y * w..(y + 1) * w],
+                &g[(y + 1) * w..(y + 2) * w],
+            );
+            let best = &mut self.best[..w];
+            sobel_row::<1>(
+                rows,
+                &mut self.gx[y * w..(y + 1) * w],
+                &mut self.gy[y * w..(y + 1) * w],
+                best,
+            );
+            let flag = &mut self.flag[y * w..(y + 1) * w];
+            for x in 1..w - 1 {
+                flag[x] = (best[x] > low) as u8 + (best[x] > high) as u8;
+            }
+        }
+    }
+
+    /// Lay the buffers out for a `w` x `h` frame. The one-pixel border is
+    /// never written (zero from here on), every other cell is overwritten
+    /// each frame, so the buffers are reused without clearing. They are reset
+    /// when the frame's shape changes, not only its pixel count: the border
+    /// cells of one shape are interior cells of another.
+    fn reset_for(&mut self, w: usize, h: usize) {
         if self.shape != (w, h) {
             self.shape = (w, h);
             for buf in [&mut self.gx, &mut self.gy] {
@@ -310,50 +320,6 @@ impl LineExtractor {
             }
             self.flag.clear();
             self.flag.resize(w * h, 0);
-        }
-        for y in 1..h - 1 {
-            let gx = &mut self.gx[y * w..(y + 1) * w];
-            let gy = &mut self.gy[y * w..(y + 1) * w];
-            let flag = &mut self.flag[y * w..(y + 1) * w];
-            let (gx, gy, flag) = (&mut gx[..w], &mut gy[..w], &mut flag[..w]);
-            self.best.resize(w, 0);
-            self.row_dx.resize(w, 0);
-            self.row_dy.resize(w, 0);
-            self.row_m2.resize(w, 0);
-            let best = &mut self.best[..w];
-            for (c, g) in channels.iter().enumerate() {
-                let rows = (
-                    &g[(y - 1) * w..y * w],
-                    &g[y * w..(y + 1) * w],
-                    &g[(y + 1) * w..(y + 2) * w],
-                );
-                if c == 0 {
-                    // The first channel writes (the buffers hold the last frame's values).
-                    sobel_row(rows, gx, gy, best);
-                } else {
-                    // The others where stronger: a plain row pass, then selects
-                    // (both vectorise; a branch per pixel would not).
-                    let (dx, dy, m2) = (
-                        &mut self.row_dx[..w],
-                        &mut self.row_dy[..w],
-                        &mut self.row_m2[..w],
-                    );
-                    sobel_row(rows, dx, dy, m2);
-                    // Masks rather than `if`: SSE2 has no 32-bit max or
-                    // blend, but compares, ands and ors vectorise.
-                    for x in 1..w - 1 {
-                        let m = -((m2[x] > best[x]) as i32);
-                        let m16 = m as i16;
-                        best[x] = (m2[x] & m) | (best[x] & !m);
-                        gx[x] = (dx[x] & m16) | (gx[x] & !m16);
-                        gy[x] = (dy[x] & m16) | (gy[x] & !m16);
-                    }
-                }
-            }
-            for x in 1..w - 1 {
-                let m2 = best[x];
-                flag[x] = (m2 > low) as u8 + (m2 > high) as u8;
-            }
         }
     }
 
