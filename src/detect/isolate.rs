@@ -521,18 +521,7 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
         side.bottom + t.side_tolerance_px,
         t,
     )?;
-    let top = side
-        .piece_tops
-        .iter()
-        .filter_map(|&y| {
-            rows.strongest(
-                y - t.side_tolerance_px,
-                y + t.side_tolerance_px,
-                t.base_step_min,
-            )
-        })
-        .map(|s| s.0)
-        .max_by(f64::total_cmp)?;
+    let top = rows.top_at(side.piece_tops.iter().copied(), f64::INFINITY, t)?;
     // Past the top face's band (a quarter of the side's height, as in
     // `complete`): its front edge is no base.
     let (base, _) = rows.first(
@@ -656,6 +645,29 @@ impl Rows {
         )
     }
 
+    /// A box's top: the lowest of the side pieces' tops (those at least
+    /// `top_gap_min_px` above `below`) that has a colour step within
+    /// `side_tolerance_px`. A piece above it is a collinear line of something
+    /// behind the box; a piece starting where a baseboard behind the box
+    /// broke the side has the uniform face, no step, between the sides.
+    fn top_at(
+        &self,
+        tops: impl Iterator<Item = f64>,
+        below: f64,
+        t: &ObstacleThresholds,
+    ) -> Option<f64> {
+        tops.filter(|&y| y + t.top_gap_min_px < below)
+            .filter_map(|y| {
+                self.strongest(
+                    y - t.side_tolerance_px,
+                    y + t.side_tolerance_px,
+                    t.base_step_min,
+                )
+            })
+            .map(|s| s.0)
+            .max_by(f64::total_cmp)
+    }
+
     /// The strongest step at rows `lo ..= hi` (image rows), if at least `min` strong.
     fn strongest(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
         let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
@@ -723,25 +735,8 @@ fn complete(
             else {
                 return Err(None);
             };
-            // The top first: the lowest top of a piece of either side that
-            // has a colour step between the sides (a piece above it is a
-            // collinear line of something behind the box; a piece starting
-            // where a baseboard behind the box broke the side has the uniform
-            // face, no step, between the sides), else the sides' highest end.
-            let top = l
-                .piece_tops
-                .iter()
-                .chain(&r.piece_tops)
-                .filter(|&&y| y + t.top_gap_min_px < hi)
-                .filter_map(|&y| {
-                    rows.strongest(
-                        y - t.side_tolerance_px,
-                        y + t.side_tolerance_px,
-                        t.base_step_min,
-                    )
-                })
-                .map(|s| s.0)
-                .max_by(f64::total_cmp);
+            // The top first (see `Rows::top_at`).
+            let top = rows.top_at(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
             // No colour step where a side begins: the two lines bound no face
             // (the gap between two boxes, a box's side and a door edge behind it).
             let Some(top) = top else {
