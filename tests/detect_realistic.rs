@@ -266,6 +266,60 @@ fn degenerate_pairings_make_no_obstacle() {
 // Rendered frames: the Spanagel model with boxes, from poses off the centre
 // line and turned, boxes turned, frames blurred.
 
+/// The Spanagel hall, its camera and thresholds: frames rendered from a pose
+/// and run through the whole pipeline at that pose (refined).
+struct Hall {
+    world: modelsight::world::World,
+    scene: Scene,
+    camera: Camera,
+    thresholds: Thresholds,
+}
+
+impl Hall {
+    fn new() -> Hall {
+        let world = common::world();
+        Hall {
+            scene: Scene::build(&world),
+            world,
+            camera: common::camera(),
+            thresholds: common::thresholds(),
+        }
+    }
+
+    /// A frame with `boxes` (or the empty hall), noise sigma 2, from `pose`.
+    fn render(
+        &self,
+        boxes: Option<&ObstaclesFile>,
+        pose: ViewPose,
+        blur: f64,
+        seed: u64,
+    ) -> RgbImage {
+        render(
+            &scene_with_boxes(&self.world, boxes),
+            &self.camera,
+            pose.body_in_world(&self.world).unwrap(),
+            &common::palette(),
+            &Sensor {
+                noise_sigma: 2.0,
+                blur_sigma_px: blur,
+                seed,
+            },
+        )
+    }
+
+    fn detect(&self, pose: ViewPose, frame: &RgbImage) -> modelsight::report::DetectReport {
+        let setup = Setup {
+            world: &self.world,
+            scene: &self.scene,
+            camera: &self.camera,
+            thresholds: &self.thresholds,
+            method: IsolationMethod::MultiObject,
+            refine: true,
+        };
+        run_frame(&setup, pose, frame, "rendered").unwrap().0
+    }
+}
+
 /// What a box is, seen from a pose: the face nearest the robot, its nearest
 /// point's forward distance, its width, and its corners' lateral positions.
 struct Truth {
@@ -316,33 +370,11 @@ fn scenario(text: &str) -> ObstaclesFile {
 /// with the pose as given, and check every box: range within 2%, width
 /// within `width_tol` m, height within 1.5 cm, and no other obstacle.
 fn check_rendered(boxes: &str, pose: (f64, f64, f64), blur: f64, width_tol: f64) {
-    let world = common::world();
-    let scene = Scene::build(&world);
-    let camera = common::camera();
-    let thresholds = common::thresholds();
+    let hall = Hall::new();
     let obstacles = scenario(boxes);
     let view_pose = ViewPose::vision(pose.0, pose.1, pose.2);
-    let body = view_pose.body_in_world(&world).unwrap();
-    let frame = render(
-        &scene_with_boxes(&world, Some(&obstacles)),
-        &camera,
-        body,
-        &common::palette(),
-        &Sensor {
-            noise_sigma: 2.0,
-            blur_sigma_px: blur,
-            seed: 11,
-        },
-    );
-    let setup = Setup {
-        world: &world,
-        scene: &scene,
-        camera: &camera,
-        thresholds: &thresholds,
-        method: IsolationMethod::MultiObject,
-        refine: true,
-    };
-    let (report, _) = run_frame(&setup, view_pose, &frame, "rendered").unwrap();
+    let frame = hall.render(Some(&obstacles), view_pose, blur, 11);
+    let report = hall.detect(view_pose, &frame);
     let d = &report.detections;
     assert!(report.trust.unknown.is_none(), "{:?}", report.trust);
     let found = summary(d);
@@ -442,20 +474,9 @@ fn blurred_frames_still_give_every_box() {
 
 #[test]
 fn a_frame_that_cannot_be_trusted_never_says_clear() {
-    let world = common::world();
-    let scene = Scene::build(&world);
-    let camera = common::camera();
-    let thresholds = common::thresholds();
-    let setup = Setup {
-        world: &world,
-        scene: &scene,
-        camera: &camera,
-        thresholds: &thresholds,
-        method: IsolationMethod::MultiObject,
-        refine: true,
-    };
+    let hall = Hall::new();
     let pose = ViewPose::vision(49.0, 100.0, 0.0);
-    let (w, h) = (camera.width, camera.height);
+    let (w, h) = (hall.camera.width, hall.camera.height);
     let black = RgbImage::new(w, h);
     let white = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
     // Seeded uniform noise.
@@ -471,7 +492,7 @@ fn a_frame_that_cannot_be_trusted_never_says_clear() {
         Rgb(px)
     });
     for (name, frame) in [("black", &black), ("white", &white), ("noise", &noise)] {
-        let (r, _) = run_frame(&setup, pose, frame, name).unwrap();
+        let r = hall.detect(pose, frame);
         assert_eq!(
             r.detections.avoidance.decision,
             Decision::Unknown,
@@ -482,29 +503,13 @@ fn a_frame_that_cannot_be_trusted_never_says_clear() {
         assert!(r.detections.avoidance.shift_m.is_none());
     }
     // The empty hall is clear, and trusted.
-    let empty = render(
-        &scene,
-        &camera,
-        pose.body_in_world(&world).unwrap(),
-        &common::palette(),
-        &Sensor {
-            noise_sigma: 2.0,
-            blur_sigma_px: 0.0,
-            seed: 5,
-        },
-    );
-    let (r, _) = run_frame(&setup, pose, &empty, "empty").unwrap();
+    let empty = hall.render(None, pose, 0.0, 5);
+    let r = hall.detect(pose, &empty);
     assert!(r.trust.unknown.is_none(), "{:?}", r.trust);
     assert_eq!(r.detections.avoidance.decision, Decision::NoChange);
     assert!(r.detections.obstacles.is_empty());
     // Seen from a pose turned 80 deg away, the same frame is not this view.
-    let (r, _) = run_frame(
-        &setup,
-        ViewPose::vision(49.0, 100.0, 80.0),
-        &empty,
-        "turned",
-    )
-    .unwrap();
+    let r = hall.detect(ViewPose::vision(49.0, 100.0, 80.0), &empty);
     assert_eq!(
         r.trust.unknown,
         Some(UnknownReason::ModelExplainsTooLittle),
@@ -517,36 +522,15 @@ fn a_frame_that_cannot_be_trusted_never_says_clear() {
 fn a_box_cut_by_the_image_border_is_partial_with_its_visible_extent() {
     // A box 0.74 to 1.14 m left of the path at 3.9 m: the view's edge
     // (15 deg either side) cuts it at 3.91 tan(15 deg) = 1.05 m.
-    let world = common::world();
-    let scene = Scene::build(&world);
-    let camera = common::camera();
-    let thresholds = common::thresholds();
+    let hall = Hall::new();
     let obstacles = scenario(
         r#"Obstacles(units: inch, boxes: [
             Box(name: "cut", centre: (12.0, 260.0), size: (16.0, 12.0, 14.0)),
         ])"#,
     );
     let pose = ViewPose::vision(49.0, 100.0, 0.0);
-    let frame = render(
-        &scene_with_boxes(&world, Some(&obstacles)),
-        &camera,
-        pose.body_in_world(&world).unwrap(),
-        &common::palette(),
-        &Sensor {
-            noise_sigma: 2.0,
-            blur_sigma_px: 0.0,
-            seed: 3,
-        },
-    );
-    let setup = Setup {
-        world: &world,
-        scene: &scene,
-        camera: &camera,
-        thresholds: &thresholds,
-        method: IsolationMethod::MultiObject,
-        refine: true,
-    };
-    let (r, _) = run_frame(&setup, pose, &frame, "cut").unwrap();
+    let frame = hall.render(Some(&obstacles), pose, 0.0, 3);
+    let r = hall.detect(pose, &frame);
     let d = &r.detections;
     assert_eq!(d.obstacles.len(), 1, "{:?}", summary(d));
     let o = &d.obstacles[0];
@@ -559,7 +543,7 @@ fn a_box_cut_by_the_image_border_is_partial_with_its_visible_extent() {
     );
     assert!(o.pixel_box.partial, "the box runs out of view");
     // Its inner edge where the box is; its outer edge at the view's edge.
-    let edge = t.range_m * (camera.cx / camera.fx);
+    let edge = t.range_m * (hall.camera.cx / hall.camera.fx);
     assert!(
         (o.lateral_right_m - (49.0 - 20.0) * INCH).abs() < 0.015,
         "{}",
