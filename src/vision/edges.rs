@@ -3,7 +3,7 @@
 
 use image::{GrayImage, RgbImage};
 
-use super::{ImageLine, LineParams, Orientation};
+use super::{ImageLine, LineParams, Orientation, sobel};
 use crate::view::Pixel;
 
 /// The Sobel gradient of a grey image, for display and inspection.
@@ -26,12 +26,10 @@ pub struct Gradient {
 pub struct LineExtractor {
     /// The (width, height) the buffers were laid out for.
     shape: (usize, usize),
-    /// The strongest squared gradient magnitude so far, one row.
-    best: Vec<i32>,
-    /// One channel's Sobel of one row.
-    row_dx: Vec<i16>,
-    row_dy: Vec<i16>,
+    /// Sobel scratch: squared magnitudes of one grey row.
     row_m2: Vec<i32>,
+    /// Sobel scratch: three rows of R, G and B planes.
+    ring: Vec<u8>,
     gx: Vec<i16>,
     gy: Vec<i16>,
     prev: Vec<u32>,
@@ -43,7 +41,7 @@ pub struct LineExtractor {
     xs: Vec<u32>,
     xs_prev: Vec<u32>,
     /// Edge pixels in raster order: (pixel index, provisional label).
-    edge: Vec<(u32, u32)>,
+    edge: Vec<EdgePixel>,
     /// Sum of the gradient vectors of each label's pixels (meaningful at roots).
     sums: Vec<Dir>,
     /// Root label -> index in `fits`.
@@ -148,35 +146,18 @@ fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
     (dx, dy)
 }
 
-/// Sobel of the interior of one row of samples `S` bytes apart (`S = 1`:
-/// grey; `S = 3`: each channel of packed RGB, whose neighbours are 3 bytes
-/// apart). `rows` are the row above, the row and the row below, all
-/// `dx.len()` bytes; writes the components and squared magnitude of samples
-/// `S .. len - S`. One plain pass: it vectorises.
-#[inline]
-fn sobel_row<const S: usize>(
-    (up, mid, dn): (&[u8], &[u8], &[u8]),
-    dx: &mut [i16],
-    dy: &mut [i16],
-    m2: &mut [i32],
-) {
-    let n = dx.len();
-    let (up, mid, dn) = (&up[..n], &mid[..n], &dn[..n]);
-    let (dy, m2) = (&mut dy[..n], &mut m2[..n]);
-    for i in S..n - S {
-        let (tl, tt, tr) = (up[i - S] as i16, up[i] as i16, up[i + S] as i16);
-        let (l, r) = (mid[i - S] as i16, mid[i + S] as i16);
-        let (bl, b, br) = (dn[i - S] as i16, dn[i] as i16, dn[i + S] as i16);
-        // |dx|, |dy| <= 4 * 255 = 1020: fits i16.
-        let gx = (tr + 2 * r + br) - (tl + 2 * l + bl);
-        let gy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
-        dx[i] = gx;
-        dy[i] = gy;
-        m2[i] = gx as i32 * gx as i32 + gy as i32 * gy as i32;
-    }
-}
-
 const NONE: u32 = u32::MAX;
+
+/// An edge pixel found by the labelling pass, in raster order.
+#[derive(Debug, Clone, Copy)]
+struct EdgePixel {
+    x: u32,
+    y: u32,
+    /// Provisional label; the region's root after the first pass of `fit`.
+    label: u32,
+    /// Above C1 (a hysteresis seed).
+    strong: bool,
+}
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Region {
@@ -217,7 +198,7 @@ impl LineExtractor {
         }
         self.sobel_rgb(img.as_raw(), w, h, thresholds_squared(p));
         self.label(w, h, p);
-        self.fit(w, p)
+        self.fit(p)
     }
 
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
@@ -237,73 +218,29 @@ impl LineExtractor {
         }
         self.sobel(grey, w, h, thresholds_squared(p));
         self.label(w, h, p);
-        self.fit(w, p)
+        self.fit(p)
     }
 
-    /// [`LineExtractor::sobel`] of the three channels of packed RGB at once:
-    /// one pass over each row's `3 w` bytes (a channel's neighbours are 3
-    /// bytes apart), then the strongest channel of each pixel.
-    fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, (low, high): (i32, i32)) {
+    /// The Sobel pass over packed RGB (see [`sobel`]).
+    fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, thresholds: (i32, i32)) {
         self.reset_for(w, h);
-        let n = 3 * w;
-        self.row_dx.resize(n, 0);
-        self.row_dy.resize(n, 0);
-        self.row_m2.resize(n, 0);
-        for y in 1..h - 1 {
-            let up = &rgb[(y - 1) * n..y * n];
-            let mid = &rgb[y * n..(y + 1) * n];
-            let dn = &rgb[(y + 1) * n..(y + 2) * n];
-            let (dx, dy, m2) = (
-                &mut self.row_dx[..n],
-                &mut self.row_dy[..n],
-                &mut self.row_m2[..n],
-            );
-            sobel_row::<3>((up, mid, dn), dx, dy, m2);
-            let gxr = &mut self.gx[y * w..(y + 1) * w];
-            let gyr = &mut self.gy[y * w..(y + 1) * w];
-            let flag = &mut self.flag[y * w..(y + 1) * w];
-            for x in 1..w - 1 {
-                let k = 3 * x;
-                // The strongest channel; ties go to the first (R, then G).
-                let mut best = k;
-                if m2[k + 1] > m2[best] {
-                    best = k + 1;
-                }
-                if m2[k + 2] > m2[best] {
-                    best = k + 2;
-                }
-                gxr[x] = dx[best];
-                gyr[x] = dy[best];
-                let m = m2[best];
-                flag[x] = (m > low) as u8 + (m > high) as u8;
-            }
-        }
+        let out = sobel::SobelOut {
+            gx: &mut self.gx,
+            gy: &mut self.gy,
+            flag: &mut self.flag,
+        };
+        sobel::rgb(rgb, &mut self.ring, (w, h), out, thresholds);
     }
 
-    /// Gradient components of every interior pixel of a grey image and the
-    /// edge flag: 0 below the hysteresis floor, 1 a weak edge pixel (above
-    /// `gradient_magnitude_low`), 2 a strong one (above C1).
-    fn sobel(&mut self, g: &[u8], w: usize, h: usize, (low, high): (i32, i32)) {
+    /// The Sobel pass over a grey image (see [`sobel`]).
+    fn sobel(&mut self, g: &[u8], w: usize, h: usize, thresholds: (i32, i32)) {
         self.reset_for(w, h);
-        self.best.resize(w, 0);
-        for y in 1..h - 1 {
-            let rows = (
-                &g[(y - 1) * w..y * w],
-                &g[y * w..(y + 1) * w],
-                &g[(y + 1) * w..(y + 2) * w],
-            );
-            let best = &mut self.best[..w];
-            sobel_row::<1>(
-                rows,
-                &mut self.gx[y * w..(y + 1) * w],
-                &mut self.gy[y * w..(y + 1) * w],
-                best,
-            );
-            let flag = &mut self.flag[y * w..(y + 1) * w];
-            for x in 1..w - 1 {
-                flag[x] = (best[x] > low) as u8 + (best[x] > high) as u8;
-            }
-        }
+        let out = sobel::SobelOut {
+            gx: &mut self.gx,
+            gy: &mut self.gy,
+            flag: &mut self.flag,
+        };
+        sobel::grey(g, &mut self.row_m2, (w, h), out, thresholds);
     }
 
     /// Lay the buffers out for a `w` x `h` frame. The one-pixel border is
@@ -406,9 +343,15 @@ impl LineExtractor {
                 // direction is within 2 C2 of this pixel's; then merge the other
                 // similar neighbours' regions whose means are within 2 C2 of it.
                 let mut lab = NONE;
+                let mut last = NONE;
                 while mask != 0 {
                     let nl = nal[mask.trailing_zeros() as usize];
                     mask &= mask - 1;
+                    // Neighbours in a row usually carry one label: look it up once.
+                    if nl == last {
+                        continue;
+                    }
+                    last = nl;
                     let r = find(&mut self.parent, nl);
                     if r == lab {
                         continue;
@@ -435,13 +378,18 @@ impl LineExtractor {
                     self.sums.push(u);
                 }
                 self.cur[x] = lab;
-                self.edge.push((i as u32, lab));
+                self.edge.push(EdgePixel {
+                    x: x as u32,
+                    y: y as u32,
+                    label: lab,
+                    strong: row[x] == 2,
+                });
             }
         }
     }
 
     /// Moments per region, C3/C4, principal-axis fit, extents, C5.
-    fn fit(&mut self, w: usize, p: &LineParams) -> Vec<ImageLine> {
+    fn fit(&mut self, p: &LineParams) -> Vec<ImageLine> {
         // Label every edge pixel with its root, which is the label of the
         // region's first pixel in raster order (unions keep the smaller root),
         // and count the pixels of each region.
@@ -449,11 +397,11 @@ impl LineExtractor {
         self.slot.resize(self.parent.len(), 0);
         self.strong.clear();
         self.strong.resize(self.parent.len(), false);
-        for k in 0..self.edge.len() {
-            let root = find(&mut self.parent, self.edge[k].1);
-            self.edge[k].1 = root;
+        for e in self.edge.iter_mut() {
+            let root = find(&mut self.parent, e.label);
+            e.label = root;
             self.slot[root as usize] += 1;
-            self.strong[root as usize] |= self.flag[self.edge[k].0 as usize] == 2;
+            self.strong[root as usize] |= e.strong;
         }
         // Only regions with enough pixels (C4) get moments: noise makes many
         // tiny regions, and they cost nothing more. `slot` becomes root ->
@@ -470,12 +418,12 @@ impl LineExtractor {
                 *c = NONE;
             }
         }
-        for &(i, root) in &self.edge {
-            let s = self.slot[root as usize];
+        for e in &self.edge {
+            let s = self.slot[e.label as usize];
             if s == NONE {
                 continue;
             }
-            let (x, y) = ((i as usize % w) as u64, (i as usize / w) as u64);
+            let (x, y) = (e.x as u64, e.y as u64);
             let r = &mut self.regions[s as usize];
             r.m00 += 1;
             r.m10 += x;
@@ -498,13 +446,13 @@ impl LineExtractor {
                 None => *s = NONE,
             }
         }
-        for &(i, root) in &self.edge {
-            let s = self.slot[root as usize];
+        for e in &self.edge {
+            let s = self.slot[e.label as usize];
             if s == NONE {
                 continue;
             }
             let f = &mut self.fits[s as usize];
-            let (x, y) = ((i as usize % w) as f64 + 0.5, (i as usize / w) as f64 + 0.5);
+            let (x, y) = (e.x as f64 + 0.5, e.y as f64 + 0.5);
             let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
             f.tmin = f.tmin.min(t);
             f.tmax = f.tmax.max(t);

@@ -77,6 +77,7 @@
 
 mod edges;
 pub mod overlay;
+mod sobel;
 
 use std::path::Path;
 

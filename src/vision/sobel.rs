@@ -1,0 +1,387 @@
+//! The Sobel pass of line extraction: for every interior pixel, the
+//! gradient components and the hysteresis flag (0 below the floor, 1 a weak
+//! edge pixel, 2 a strong one above C1). Colour frames take the gradient of
+//! whichever of R, G and B is strongest at the pixel (see the module doc of
+//! `vision`).
+//!
+//! This is the hottest loop of the tool (every pixel of every frame, three
+//! channels each), so it is written for the compiler's vectoriser: packed
+//! RGB rows are split into planes first (a channel's neighbours 3 bytes
+//! apart do not vectorise), and the channel choice is a value select, not a
+//! branch (noise makes the winner unpredictable). On x86-64 CPUs with AVX2
+//! an explicit kernel does 16 pixels at a time (chosen at run time); every
+//! other CPU runs the portable kernel, and a test holds the two equal.
+
+/// Where the pass writes: one frame's gradient components and flags,
+/// row-major, `w h` cells each. Border cells are never written.
+pub(super) struct SobelOut<'a> {
+    pub gx: &'a mut [i16],
+    pub gy: &'a mut [i16],
+    pub flag: &'a mut [u8],
+}
+
+/// Squared-magnitude thresholds: (hysteresis floor, C1).
+pub(super) type Thresholds2 = (i32, i32);
+
+/// The strongest-channel Sobel of packed RGB (`3 w h` bytes). `ring` is
+/// scratch (three rows of three planes).
+pub(super) fn rgb(
+    rgb: &[u8],
+    ring: &mut Vec<u8>,
+    (w, h): (usize, usize),
+    out: SobelOut,
+    thresholds: Thresholds2,
+) {
+    ring.resize(9 * w, 0);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        unsafe { rgb_frame_avx2(rgb, ring, (w, h), out, thresholds) };
+        return;
+    }
+    rgb_frame(rgb, ring, (w, h), out, thresholds, rgb_row);
+}
+
+/// The Sobel of a grey image (`w h` bytes). `m2` is scratch (one row).
+pub(super) fn grey(
+    g: &[u8],
+    m2: &mut Vec<i32>,
+    (w, h): (usize, usize),
+    out: SobelOut,
+    (low, high): Thresholds2,
+) {
+    m2.resize(w, 0);
+    let m2 = &mut m2[..w];
+    for y in 1..h - 1 {
+        let rows = (
+            &g[(y - 1) * w..y * w],
+            &g[y * w..(y + 1) * w],
+            &g[(y + 1) * w..(y + 2) * w],
+        );
+        let row = y * w..(y + 1) * w;
+        let (gx, gy, flag) = (
+            &mut out.gx[row.clone()],
+            &mut out.gy[row.clone()],
+            &mut out.flag[row],
+        );
+        for x in 1..w - 1 {
+            let (dx, dy, m) = sobel3(rows, x);
+            (gx[x], gy[x], m2[x]) = (dx, dy, m);
+        }
+        for x in 1..w - 1 {
+            flag[x] = (m2[x] > low) as u8 + (m2[x] > high) as u8;
+        }
+    }
+}
+
+/// The rows of one channel plane: above, at and below the pixel's row.
+type Rows<'a> = (&'a [u8], &'a [u8], &'a [u8]);
+
+/// A row kernel: the three channels' rows, and the output row's gx, gy, flag.
+type RowKernel = fn([Rows; 3], (&mut [i16], &mut [i16], &mut [u8]), Thresholds2);
+
+/// [`rgb_frame`] with the AVX2 row kernel, compiled for AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rgb_frame_avx2(
+    rgb: &[u8],
+    ring: &mut [u8],
+    shape: (usize, usize),
+    out: SobelOut,
+    thresholds: Thresholds2,
+) {
+    rgb_frame(rgb, ring, shape, out, thresholds, |rows, out, t| {
+        // SAFETY: this closure runs only inside `rgb_frame_avx2`, which
+        // requires AVX2.
+        unsafe { avx2::rgb_row(rows, out, t) }
+    });
+}
+
+/// Each interior row of the frame: rows of packed RGB are split into
+/// planes in a ring of three rows (each row split once, the ring stays in
+/// L1 cache), then `kernel` takes the Sobel of the middle row.
+#[inline(always)]
+fn rgb_frame(
+    rgb: &[u8],
+    ring: &mut [u8],
+    (w, h): (usize, usize),
+    out: SobelOut,
+    thresholds: Thresholds2,
+    kernel: RowKernel,
+) {
+    // Ring slot `s`, channel `c`: bytes `(3 s + c) w ..`.
+    let split = |ring: &mut [u8], y: usize| {
+        let (r, rest) = ring[3 * (y % 3) * w..][..3 * w].split_at_mut(w);
+        let (g, b) = rest.split_at_mut(w);
+        for (((p, r), g), b) in rgb[3 * y * w..3 * (y + 1) * w]
+            .chunks_exact(3)
+            .zip(r.iter_mut())
+            .zip(g.iter_mut())
+            .zip(b.iter_mut())
+        {
+            (*r, *g, *b) = (p[0], p[1], p[2]);
+        }
+    };
+    split(ring, 0);
+    split(ring, 1);
+    for y in 1..h - 1 {
+        split(ring, y + 1);
+        let plane = |s: usize, c: usize| &ring[(3 * (s % 3) + c) * w..][..w];
+        let rows = |c: usize| (plane(y - 1, c), plane(y, c), plane(y + 1, c));
+        let row = y * w..(y + 1) * w;
+        kernel(
+            [rows(0), rows(1), rows(2)],
+            (
+                &mut out.gx[row.clone()],
+                &mut out.gy[row.clone()],
+                &mut out.flag[row],
+            ),
+            thresholds,
+        );
+    }
+}
+
+/// The Sobel components and squared magnitude at column `x` of three rows
+/// (above, at, below). |dx|, |dy| <= 4 * 255 = 1020: fits i16, and the
+/// squared magnitude fits i32.
+#[inline(always)]
+fn sobel3((up, mid, dn): Rows, x: usize) -> (i16, i16, i32) {
+    let (tl, tt, tr) = (up[x - 1] as i16, up[x] as i16, up[x + 1] as i16);
+    let (l, r) = (mid[x - 1] as i16, mid[x + 1] as i16);
+    let (bl, b, br) = (dn[x - 1] as i16, dn[x] as i16, dn[x + 1] as i16);
+    let dx = (tr + 2 * r + br) - (tl + 2 * l + bl);
+    let dy = (tl + 2 * tt + tr) - (bl + 2 * b + br);
+    (dx, dy, dx as i32 * dx as i32 + dy as i32 * dy as i32)
+}
+
+/// The portable row kernel: pixels `from .. w - 1` of one row, each the
+/// strongest channel's Sobel (ties go to the first: R, then G).
+#[inline(always)]
+fn rgb_pixels(
+    rows: [Rows; 3],
+    (gx, gy, flag): (&mut [i16], &mut [i16], &mut [u8]),
+    (low, high): Thresholds2,
+    from: usize,
+) {
+    let w = gx.len();
+    let (gy, flag) = (&mut gy[..w], &mut flag[..w]);
+    let rows = rows.map(|(u, m, d)| (&u[..w], &m[..w], &d[..w]));
+    for x in from..w - 1 {
+        let (mut bx, mut by, mut m) = sobel3(rows[0], x);
+        for &ch in &rows[1..] {
+            let (cx, cy, cm) = sobel3(ch, x);
+            let stronger = cm > m;
+            m = if stronger { cm } else { m };
+            bx = if stronger { cx } else { bx };
+            by = if stronger { cy } else { by };
+        }
+        gx[x] = bx;
+        gy[x] = by;
+        flag[x] = (m > low) as u8 + (m > high) as u8;
+    }
+}
+
+fn rgb_row(rows: [Rows; 3], out: (&mut [i16], &mut [i16], &mut [u8]), t: Thresholds2) {
+    rgb_pixels(rows, out, t, 1);
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Rows, Thresholds2, rgb_pixels};
+    use std::arch::x86_64::*;
+
+    /// Sixteen bytes at `p[at..]`, widened to i16.
+    ///
+    /// # Safety
+    /// AVX2, and `at + 16 <= p.len()`.
+    #[inline(always)]
+    unsafe fn load16(p: &[u8], at: usize) -> __m256i {
+        debug_assert!(at + 16 <= p.len());
+        // SAFETY: in bounds by the caller's contract; unaligned load.
+        unsafe { _mm256_cvtepu8_epi16(_mm_loadu_si128(p.as_ptr().add(at) as *const __m128i)) }
+    }
+
+    /// One channel's Sobel of pixels `x .. x + 16`: (gx, gy) as i16 and
+    /// the squared magnitudes as two i32 vectors in `unpacklo`/`unpackhi`
+    /// order (pixels 0-3 and 8-11, then 4-7 and 12-15), which `packs`
+    /// turns back into pixel order.
+    ///
+    /// # Safety
+    /// AVX2, `x >= 1` and `x + 17 <= len` of every row.
+    #[inline(always)]
+    unsafe fn channel((up, mid, dn): Rows, x: usize) -> (__m256i, __m256i, __m256i, __m256i) {
+        // SAFETY: x - 1 .. x + 17 lies inside every row (the contract).
+        unsafe {
+            let (ul, uc, ur) = (load16(up, x - 1), load16(up, x), load16(up, x + 1));
+            let (ml, mr) = (load16(mid, x - 1), load16(mid, x + 1));
+            let (dl, dc, dr) = (load16(dn, x - 1), load16(dn, x), load16(dn, x + 1));
+            let right = _mm256_add_epi16(_mm256_add_epi16(ur, dr), _mm256_slli_epi16(mr, 1));
+            let left = _mm256_add_epi16(_mm256_add_epi16(ul, dl), _mm256_slli_epi16(ml, 1));
+            let top = _mm256_add_epi16(_mm256_add_epi16(ul, ur), _mm256_slli_epi16(uc, 1));
+            let bottom = _mm256_add_epi16(_mm256_add_epi16(dl, dr), _mm256_slli_epi16(dc, 1));
+            let gx = _mm256_sub_epi16(right, left);
+            let gy = _mm256_sub_epi16(top, bottom);
+            // gx^2 + gy^2 of each pixel: multiply-add of interleaved pairs.
+            let lo = _mm256_unpacklo_epi16(gx, gy);
+            let hi = _mm256_unpackhi_epi16(gx, gy);
+            (gx, gy, _mm256_madd_epi16(lo, lo), _mm256_madd_epi16(hi, hi))
+        }
+    }
+
+    /// The AVX2 row kernel: sixteen pixels at a time, the rest of the row
+    /// by the portable kernel. Same results as the portable kernel, bit for
+    /// bit (ties go to the first channel: the comparisons are strict).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn rgb_row(
+        rows: [Rows; 3],
+        (gx, gy, flag): (&mut [i16], &mut [i16], &mut [u8]),
+        (low, high): Thresholds2,
+    ) {
+        let w = gx.len();
+        assert!(gy.len() == w && flag.len() == w);
+        assert!(
+            rows.iter()
+                .all(|r| r.0.len() >= w && r.1.len() >= w && r.2.len() >= w)
+        );
+        let (vlow, vhigh) = (_mm256_set1_epi32(low), _mm256_set1_epi32(high));
+        let mut x = 1;
+        while x + 17 <= w {
+            // SAFETY: AVX2 (this function's contract); 1 <= x and x + 17 <= w
+            // bound every load, and x + 16 <= w every store.
+            unsafe {
+                let (mut bx, mut by, mut blo, mut bhi) = channel(rows[0], x);
+                for &ch in &rows[1..] {
+                    let (cx, cy, clo, chi) = channel(ch, x);
+                    let stronger = _mm256_packs_epi32(
+                        _mm256_cmpgt_epi32(clo, blo),
+                        _mm256_cmpgt_epi32(chi, bhi),
+                    );
+                    bx = _mm256_blendv_epi8(bx, cx, stronger);
+                    by = _mm256_blendv_epi8(by, cy, stronger);
+                    blo = _mm256_max_epi32(blo, clo);
+                    bhi = _mm256_max_epi32(bhi, chi);
+                }
+                _mm256_storeu_si256(gx.as_mut_ptr().add(x) as *mut __m256i, bx);
+                _mm256_storeu_si256(gy.as_mut_ptr().add(x) as *mut __m256i, by);
+                // Flags 0, 1, 2: minus the sum of the two all-ones masks.
+                let above = |t: __m256i| {
+                    _mm256_packs_epi32(_mm256_cmpgt_epi32(blo, t), _mm256_cmpgt_epi32(bhi, t))
+                };
+                let f16 = _mm256_sub_epi16(
+                    _mm256_setzero_si256(),
+                    _mm256_add_epi16(above(vlow), above(vhigh)),
+                );
+                // packus works within 128-bit lanes: bytes 0-7 of each lane
+                // hold pixels 0-7 and 8-15; gather those two quadwords.
+                let bytes = _mm256_permute4x64_epi64(_mm256_packus_epi16(f16, f16), 0b1000);
+                _mm_storeu_si128(
+                    flag.as_mut_ptr().add(x) as *mut __m128i,
+                    _mm256_castsi256_si128(bytes),
+                );
+            }
+            x += 16;
+        }
+        rgb_pixels(rows, (gx, gy, flag), (low, high), x);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn noise(n: usize, mut s: u64) -> Vec<u8> {
+        (0..n)
+            .map(|_| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 32) as u8
+            })
+            .collect()
+    }
+
+    fn run(
+        rgb_bytes: &[u8],
+        (w, h): (usize, usize),
+        kernel: RowKernel,
+    ) -> (Vec<i16>, Vec<i16>, Vec<u8>) {
+        let (mut gx, mut gy, mut flag) = (vec![0; w * h], vec![0; w * h], vec![0; w * h]);
+        let mut ring = vec![0; 9 * w];
+        let out = SobelOut {
+            gx: &mut gx,
+            gy: &mut gy,
+            flag: &mut flag,
+        };
+        rgb_frame(rgb_bytes, &mut ring, (w, h), out, (1600, 5776), kernel);
+        (gx, gy, flag)
+    }
+
+    /// The dispatched pass (AVX2 where the CPU has it) equals the portable
+    /// kernel bit for bit, on noise (every channel wins somewhere, ties
+    /// included: saturated and flat patches) and widths around the
+    /// 16-pixel blocks.
+    #[test]
+    fn dispatched_kernel_equals_portable_kernel() {
+        for (w, h) in [(3, 3), (17, 4), (18, 5), (33, 7), (646, 12), (100, 3)] {
+            let mut bytes = noise(3 * w * h, 0x9e37_79b9_7f4a_7c15 ^ (w * h) as u64);
+            // A flat block and a saturated block: ties between channels.
+            for b in bytes.iter_mut().take(3 * w) {
+                *b = 200;
+            }
+            for b in bytes.iter_mut().skip(3 * w).take(3 * w / 2) {
+                *b = 255;
+            }
+            let want = run(&bytes, (w, h), rgb_row);
+            let (mut gx, mut gy, mut flag) = (vec![0; w * h], vec![0; w * h], vec![0; w * h]);
+            let mut ring = Vec::new();
+            rgb(
+                &bytes,
+                &mut ring,
+                (w, h),
+                SobelOut {
+                    gx: &mut gx,
+                    gy: &mut gy,
+                    flag: &mut flag,
+                },
+                (1600, 5776),
+            );
+            assert_eq!((gx, gy, flag), want, "{w} x {h}");
+        }
+    }
+
+    /// A vertical step of 100 in blue only: gx = 4 * 100 on the two columns
+    /// beside it, from the blue channel (R and G are flat), strong (above
+    /// C1 = 76, squared 5776).
+    #[test]
+    fn strongest_channel_carries_the_gradient() {
+        let (w, h) = (40, 5);
+        let mut bytes = vec![50u8; 3 * w * h];
+        for y in 0..h {
+            for x in 20..w {
+                bytes[3 * (y * w + x) + 2] = 150;
+            }
+        }
+        let (mut gx, mut gy, mut flag) = (vec![0; w * h], vec![0; w * h], vec![0; w * h]);
+        let mut ring = Vec::new();
+        let out = SobelOut {
+            gx: &mut gx,
+            gy: &mut gy,
+            flag: &mut flag,
+        };
+        rgb(&bytes, &mut ring, (w, h), out, (1600, 5776));
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let i = y * w + x;
+                let want = if x == 19 || x == 20 { 400 } else { 0 };
+                assert_eq!((gx[i], gy[i]), (want, 0), "({x}, {y})");
+                assert_eq!(flag[i], if want > 0 { 2 } else { 0 }, "({x}, {y})");
+            }
+        }
+    }
+}
