@@ -497,6 +497,84 @@ fn face_edge(
     strongest_step(&cols, w, lo, hi).map(|s| x0 + s.at)
 }
 
+/// The first sharp colour step across rows `y0 .. y1`, walking from column
+/// `start` toward the image border on `hand`'s side (> 0: right): the
+/// first boundary whose strength reaches `base_step_min`, at the strongest
+/// step within a window beyond it. `None` when there is none before the
+/// border.
+///
+/// The answer is the one a profile from `start` to the border gives, but
+/// the profile is taken over a span that doubles until the answer no longer
+/// depends on where the span ends (a boundary's strength depends on the
+/// samples two windows either side of it), so the cost follows the distance
+/// to the edge rather than to the border (most of `isolate`'s time on
+/// photoreal frames went to profiles across the whole frame).
+fn first_edge_outward(
+    frame: &RgbImage,
+    start: f64,
+    hand: f64,
+    (y0, y1): (usize, usize),
+    w: usize,
+    t: &ObstacleThresholds,
+) -> Option<f64> {
+    let width = frame.width() as usize;
+    let sharp = |s: &[f64], k: usize| s[k - w] >= t.base_step_min;
+    // The last of the strongest in `span` (as `max_by` picks).
+    let peak = |s: &[f64], span: std::ops::RangeInclusive<usize>| {
+        span.max_by(|&p, &q| s[p - w].total_cmp(&s[q - w]))
+    };
+    // Columns `[a, b)` of the profile to the border: `[start, width)` on
+    // the right, `[0, ceil(start))` on the left.
+    let (a, b) = if hand > 0.0 {
+        (start as usize, width)
+    } else {
+        (0, (start.ceil() as usize).min(width))
+    };
+    let total = b.saturating_sub(a);
+    let mut span = (16 * w).max(64);
+    loop {
+        let len = span.min(total);
+        if len < 2 * w {
+            return None;
+        }
+        let whole = len == total;
+        if hand > 0.0 {
+            let cols = column_means(frame, a, a + len, y0, y1);
+            let s = step_strengths(&cols, w);
+            // Boundaries whose strength a longer profile would not change.
+            let exact = if whole {
+                len - w
+            } else {
+                len.saturating_sub(2 * w)
+            };
+            if let Some(k) = (w..=exact).find(|&k| sharp(&s, k)) {
+                let hi = (k + 2 * w).min(total - w);
+                if hi <= exact {
+                    return peak(&s, k..=hi).map(|k| start.floor() + k as f64);
+                }
+            } else if whole {
+                return None;
+            }
+        } else {
+            // Profile columns `[o, b)`; index `k` here is `o + k` in the
+            // profile from column 0.
+            let o = b - len;
+            let cols = column_means(frame, o, b, y0, y1);
+            let s = step_strengths(&cols, w);
+            let exact = if o == 0 { w } else { 2 * w };
+            if let Some(k) = (exact..=len - w).rev().find(|&k| sharp(&s, k)) {
+                let lo = (o + k).saturating_sub(2 * w).max(w);
+                if lo >= o + exact {
+                    return peak(&s, lo - o..=k).map(|k| (o + k) as f64);
+                }
+            } else if whole {
+                return None;
+            }
+        }
+        span *= 2;
+    }
+}
+
 /// The other side of a box one of whose sides is `side`, searched in the
 /// frame on its right (`hand` > 0) or left: the box's top and base from a
 /// narrow strip just inside it, then the first sharp colour step across the
@@ -542,40 +620,11 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
     } else {
         (0.0, start)
     };
-    if x1 - x0 < (2 * w) as f64 {
+    if x0 < 0.0 || x1 - x0 < (2 * w) as f64 {
         return None;
     }
-    let cols = column_means(
-        frame,
-        x0 as usize,
-        x1.ceil() as usize,
-        y0 as usize,
-        y1 as usize,
-    );
-    let strengths = step_strengths(&cols, w);
-    // Walk away from the side: the first sharp step is the face's other edge.
-    let ks: Vec<usize> = (w..=cols.len() - w).collect();
-    let order: Box<dyn Iterator<Item = &usize>> = if hand > 0.0 {
-        Box::new(ks.iter())
-    } else {
-        Box::new(ks.iter().rev())
-    };
-    let hit = order
-        .copied()
-        .find(|&k| strengths[k - w] >= t.base_step_min);
-    let x = match hit {
-        Some(k) => {
-            // Peak within a window of the first crossing.
-            let span: Vec<usize> = if hand > 0.0 {
-                (k..=(k + 2 * w).min(cols.len() - w)).collect()
-            } else {
-                (k.saturating_sub(2 * w).max(w)..=k).collect()
-            };
-            let best = span
-                .into_iter()
-                .max_by(|&p, &q| strengths[p - w].total_cmp(&strengths[q - w]))?;
-            x0.floor() + best as f64
-        }
+    let x = match first_edge_outward(frame, start, hand, (y0 as usize, y1 as usize), w, t) {
+        Some(x) => x,
         // No edge before the border: the box runs out of view.
         None => {
             return Some(Side {
