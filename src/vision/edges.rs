@@ -270,56 +270,66 @@ impl LineExtractor {
         let c_mean = (2.0 * p.direction_difference_max)
             .min(std::f64::consts::PI)
             .cos();
-        self.sums.clear();
-        self.parent.clear();
-        self.edge.clear();
-        self.prev.clear();
-        self.prev.resize(w, NONE);
-        self.cur.clear();
-        self.cur.resize(w, NONE);
-        self.xs.clear();
-        self.xs_prev.clear();
-        let (gxs, gys) = (&self.gx, &self.gy);
+        // Plain local borrows: the hot loop then keeps the buffers' pointers
+        // in registers instead of reloading them through `self`.
+        let LineExtractor {
+            gx: gxs,
+            gy: gys,
+            flag,
+            prev,
+            cur,
+            parent,
+            xs,
+            xs_prev,
+            edge,
+            sums,
+            ..
+        } = self;
+        sums.clear();
+        parent.clear();
+        edge.clear();
+        parent.clear();
+        edge.clear();
+        prev.clear();
+        prev.resize(w, NONE);
+        cur.clear();
+        cur.resize(w, NONE);
+        xs.clear();
+        xs_prev.clear();
         for y in 1..h - 1 {
             // Rotate the row buffers: `cur` gets the labels of two rows up,
             // which are cleared where that row had edge pixels.
-            std::mem::swap(&mut self.prev, &mut self.cur);
-            for &x in &self.xs_prev {
-                self.cur[x as usize] = NONE;
+            std::mem::swap(prev, cur);
+            for &x in xs_prev.iter() {
+                cur[x as usize] = NONE;
             }
-            std::mem::swap(&mut self.xs_prev, &mut self.xs);
+            std::mem::swap(xs_prev, xs);
             // Edge pixels of this row, found eight flags at a time (most words are zero).
-            self.xs.clear();
-            let row = &self.flag[y * w..(y + 1) * w];
+            xs.clear();
+            let row = &flag[y * w..(y + 1) * w];
             let mut chunks = row.chunks_exact(8);
             for (ci, chunk) in chunks.by_ref().enumerate() {
                 let mut word = u64::from_le_bytes([
                     chunk[0], chunk[1], chunk[2], chunk[3], chunk[4], chunk[5], chunk[6], chunk[7],
                 ]);
                 while word != 0 {
-                    self.xs
-                        .push((ci * 8 + word.trailing_zeros() as usize / 8) as u32);
+                    xs.push((ci * 8 + word.trailing_zeros() as usize / 8) as u32);
                     word &= !(0xffu64 << (word.trailing_zeros() / 8 * 8));
                 }
             }
             let tail = row.len() - chunks.remainder().len();
             for (k, &f) in chunks.remainder().iter().enumerate() {
                 if f != 0 {
-                    self.xs.push((tail + k) as u32);
+                    xs.push((tail + k) as u32);
                 }
             }
-            for &x in &self.xs {
+            for &x in xs.iter() {
                 let x = x as usize;
                 let i = y * w + x;
                 let (ax, ay) = (gxs[i] as i32, gys[i] as i32);
                 // |gx|, |gy| <= 1020, so squares and dot products fit i32.
                 let na = ax * ax + ay * ay;
-                let nal = [
-                    self.cur[x - 1],
-                    self.prev[x - 1],
-                    self.prev[x],
-                    self.prev[x + 1],
-                ];
+                let nal = [cur[x - 1], prev[x - 1], prev[x], prev[x + 1]];
                 let nai = [i - 1, i - w - 1, i - w, i - w + 1];
                 // Which neighbours are edge pixels with a gradient within C2:
                 // cos(angle) > cos C2, squared to avoid square roots, computed
@@ -352,33 +362,33 @@ impl LineExtractor {
                         continue;
                     }
                     last = nl;
-                    let r = find(&mut self.parent, nl);
+                    let r = find(parent, nl);
                     if r == lab {
                         continue;
                     }
-                    let sr = self.sums[r as usize];
+                    let sr = sums[r as usize];
                     if lab == NONE {
                         if u.within(sr, c_mean) {
-                            self.sums[r as usize] = sr.add(u);
+                            sums[r as usize] = sr.add(u);
                             lab = r;
                         }
                     } else {
-                        let sl = self.sums[lab as usize];
+                        let sl = sums[lab as usize];
                         if sl.within(sr, c_mean) {
                             let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
-                            self.parent[hi as usize] = lo;
-                            self.sums[lo as usize] = sl.add(sr);
+                            parent[hi as usize] = lo;
+                            sums[lo as usize] = sl.add(sr);
                             lab = lo;
                         }
                     }
                 }
                 if lab == NONE {
-                    lab = self.parent.len() as u32;
-                    self.parent.push(lab);
-                    self.sums.push(u);
+                    lab = parent.len() as u32;
+                    parent.push(lab);
+                    sums.push(u);
                 }
-                self.cur[x] = lab;
-                self.edge.push(EdgePixel {
+                cur[x] = lab;
+                edge.push(EdgePixel {
                     x: x as u32,
                     y: y as u32,
                     label: lab,
