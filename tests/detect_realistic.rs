@@ -445,16 +445,24 @@ fn turned_boxes_are_ranged_to_the_nearest_point_of_their_front_face() {
         0.0,
         0.015,
     );
-    // At 20 deg the width is measured as the face's extent across the view,
-    // about cos(20 deg) of its true width (3 cm short here): the face's own
-    // turn is not yet taken out (see the issue notes).
+    // At 20 deg the face's extent across the view is cos(20 deg) of its
+    // width (2.4 cm short for this 40.6 cm face); the width is the distance
+    // between the feet of its sides, each at its own range.
     check_rendered(
         r#"Obstacles(units: inch, boxes: [
             Box(name: "t20", centre: (40.0, 320.0), size: (16.0, 12.0, 14.0), yaw_deg: -20.0),
         ])"#,
         (49.0, 100.0, 0.0),
         0.0,
-        0.04,
+        0.015,
+    );
+    check_rendered(
+        r#"Obstacles(units: inch, boxes: [
+            Box(name: "t20", centre: (56.0, 300.0), size: (18.0, 12.0, 14.0), yaw_deg: 20.0),
+        ])"#,
+        (49.0, 100.0, 0.0),
+        0.0,
+        0.015,
     );
 }
 

@@ -247,6 +247,7 @@ mod tests {
                 partial: false,
                 bottom_line: None,
                 base: crate::detect::isolate::BaseEvidence::SpanningLine,
+                base_at_sides: None,
                 top_line: None,
             },
         }

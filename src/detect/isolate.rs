@@ -76,6 +76,12 @@ pub struct PixelBox {
     pub top_line: Option<usize>,
     /// How the base was found.
     pub base: BaseEvidence,
+    /// The base's row under the left and the right side, where the frame
+    /// shows it: a face turned against the view has a slanted base, its
+    /// nearer end lower in the image. Measured as the first colour step near
+    /// `bottom` under each end third of the face, extrapolated to the sides.
+    /// `None` for a partial box, a face too narrow to split, or no step.
+    pub base_at_sides: Option<[f64; 2]>,
 }
 
 /// Where a box's base row came from.
@@ -363,6 +369,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             bottom: lower.bottom,
             bottom_line: lower.bottom_line,
             base: lower.base,
+            base_at_sides: wider.base_at_sides,
             partial,
         };
     }
@@ -726,6 +733,32 @@ impl Rows {
     }
 }
 
+/// [`PixelBox::base_at_sides`]: the first colour step within
+/// `side_tolerance_px` of `bottom` under the left and the right third of
+/// the face (the base was found the same way across the whole face: the
+/// first step, not the strongest, because of the floor's reflection), and
+/// the line through the two extrapolated to the sides.
+fn base_at_sides(
+    frame: &RgbImage,
+    left: f64,
+    right: f64,
+    top: f64,
+    bottom: f64,
+    t: &ObstacleThresholds,
+) -> Option<[f64; 2]> {
+    let third = (right - left) / 3.0;
+    let band = t.side_tolerance_px.min(0.5 * (bottom - top));
+    let at = |a: f64, b: f64| {
+        Rows::new(frame, a, b, bottom - band, bottom + band, t)?
+            .first(bottom - band, bottom + band, t.base_step_min)
+            .map(|(y, _)| y)
+    };
+    let (yl, yr) = (at(left, left + third)?, at(right - third, right)?);
+    // The thirds' centres are two thirds of the width apart.
+    let slope = (yr - yl) / (2.0 * third);
+    Some([yl - slope * 0.5 * third, yr + slope * 0.5 * third])
+}
+
 fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
     let (a, b) = if h.p1.x <= h.p2.x {
         (h.p1.x, h.p2.x)
@@ -855,6 +888,11 @@ fn complete(
         ),
         _ => (left, right),
     };
+    let partial = l.border || r.border;
+    let base_at_sides = match ev.frame {
+        Some(frame) if !partial => base_at_sides(frame, left, right, top, bottom, t),
+        _ => None,
+    };
     let pixel_box = PixelBox {
         left,
         right,
@@ -862,10 +900,11 @@ fn complete(
         bottom,
         left_line: l.lines.first().copied(),
         right_line: r.lines.first().copied(),
-        partial: l.border || r.border,
+        partial,
         bottom_line,
         top_line,
         base,
+        base_at_sides,
     };
     let reject = |reason| {
         Err(Some(Box::new(Unranged {

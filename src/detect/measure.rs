@@ -47,14 +47,14 @@ pub fn measure(
     for b in boxes {
         match camera.range_from_row(b.bottom) {
             Some(range) if range.is_finite() => {
-                let (width_m, height_m) =
-                    camera.size_at_range(range, b.right - b.left, b.bottom - b.top);
+                let (_, height_m) = camera.size_at_range(range, b.right - b.left, b.bottom - b.top);
+                let face = Face::of(b, camera, range);
                 obstacles.push(Obstacle {
                     range_m: range,
-                    width_m,
+                    width_m: face.width_m,
                     height_m,
-                    lateral_left_m: camera.lateral_at_range(b.left, range),
-                    lateral_right_m: camera.lateral_at_range(b.right, range),
+                    lateral_left_m: face.lateral_left_m,
+                    lateral_right_m: face.lateral_right_m,
                     left: b.left,
                     right: b.right,
                     top: b.top,
@@ -70,6 +70,52 @@ pub fn measure(
         }
     }
     (obstacles, unranged)
+}
+
+/// A box's front face on the floor: its width and the lateral positions of
+/// its sides.
+struct Face {
+    width_m: f64,
+    lateral_left_m: f64,
+    lateral_right_m: f64,
+}
+
+impl Face {
+    /// Where the base's row under each side is known, each side's foot is
+    /// placed on the floor at its own range, and the width is the distance
+    /// between the two feet: a face turned against the view has one end
+    /// nearer than the other, and its width at one range (the thesis's
+    /// `px * range / f`) is only its extent across the view, `cos(turn)` of
+    /// its width (6% short at 20 deg). A turn past 45 deg (the feet farther
+    /// apart in range than across) is not what a face seen from the front
+    /// can show, so such rows are not trusted and the width is taken at the
+    /// base's range, as the thesis does.
+    fn of(b: &PixelBox, camera: &Camera, range: f64) -> Face {
+        let level = Face {
+            width_m: camera.size_at_range(range, b.right - b.left, 0.0).0,
+            lateral_left_m: camera.lateral_at_range(b.left, range),
+            lateral_right_m: camera.lateral_at_range(b.right, range),
+        };
+        let Some([yl, yr]) = b.base_at_sides else {
+            return level;
+        };
+        let (Some(rl), Some(rr)) = (camera.range_from_row(yl), camera.range_from_row(yr)) else {
+            return level;
+        };
+        let (ll, lr) = (
+            camera.lateral_at_range(b.left, rl),
+            camera.lateral_at_range(b.right, rr),
+        );
+        let (along, across) = ((rl - rr).abs(), (ll - lr).abs());
+        if along.is_nan() || across.is_nan() || along > across {
+            return level;
+        }
+        Face {
+            width_m: (ll - lr).hypot(rl - rr),
+            lateral_left_m: ll,
+            lateral_right_m: lr,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -90,6 +136,7 @@ mod tests {
             bottom_line: None,
             top_line: None,
             base: crate::detect::isolate::BaseEvidence::SpanningLine,
+            base_at_sides: None,
         }
     }
 
@@ -150,6 +197,37 @@ mod tests {
         assert!((o.lateral_left_m - 0.2).abs() < 1e-9 && (o.lateral_right_m + 0.3).abs() < 1e-9);
         assert!((o.width_m - 0.5).abs() < 1e-9);
         assert!((o.height_m - 50.0 * range / cam.fy).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_turned_face_is_as_wide_as_its_feet_are_apart() {
+        // A 0.5 m face turned 20 deg: its left foot 5.0 m ahead and 0.2 m
+        // left, its right foot 0.5 sin 20 nearer, 0.5 cos 20 to the right.
+        let cam = yamabico();
+        let turn = 20f64.to_radians();
+        let (rl, ll) = (5.0, 0.2);
+        let (rr, lr) = (rl - 0.5 * turn.sin(), ll - 0.5 * turn.cos());
+        let col = |lat: f64, r: f64| cam.cx - lat * cam.fx / r;
+        let (yl, yr) = (
+            cam.row_from_range(rl).unwrap(),
+            cam.row_from_range(rr).unwrap(),
+        );
+        let mut b = pbox(col(ll, rl), col(lr, rr), yr - 60.0, yr);
+        b.base_at_sides = Some([yl, yr]);
+        let (o, _) = measure(&[b.clone()], &cam, 10.0);
+        assert!((o[0].width_m - 0.5).abs() < 1e-9, "{}", o[0].width_m);
+        assert!((o[0].lateral_left_m - ll).abs() < 1e-9);
+        assert!((o[0].lateral_right_m - lr).abs() < 1e-9);
+        // Without the rows under the sides: the extent across the view at
+        // the nearer foot's range, short of the width.
+        b.base_at_sides = None;
+        let (o, _) = measure(&[b.clone()], &cam, 10.0);
+        assert!(o[0].width_m < 0.5 * turn.cos() + 0.01, "{}", o[0].width_m);
+        // Rows that would put the feet farther apart in range than across
+        // (a turn past 45 deg) are not trusted.
+        b.base_at_sides = Some([cam.row_from_range(8.0).unwrap(), yr]);
+        let (o2, _) = measure(&[b], &cam, 10.0);
+        assert_eq!(o2[0].width_m, o[0].width_m);
     }
 
     #[test]
