@@ -754,14 +754,65 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
     out
 }
 
+/// Deepest element nesting accepted in a URDF file.
+pub const MAX_URDF_DEPTH: usize = 64;
+
+/// The line where XML elements first nest deeper than `max`, if they do.
+/// A tag scan, not a parser: comments, processing instructions,
+/// declarations and CDATA are skipped, `</x>` closes, `<x/>` opens nothing.
+fn xml_too_deep(text: &str, max: usize) -> Option<usize> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0usize, 0usize);
+    let line = |at: usize| text[..at].matches('\n').count() + 1;
+    while let Some(k) = b[i..].iter().position(|&c| c == b'<') {
+        let at = i + k;
+        let rest = &text[at..];
+        let skip_to = |end: &str| rest.find(end).map_or(b.len(), |e| at + e + end.len());
+        i = if rest.starts_with("<!--") {
+            skip_to("-->")
+        } else if rest.starts_with("<![CDATA[") {
+            skip_to("]]>")
+        } else if rest.starts_with("<?") || rest.starts_with("<!") {
+            skip_to(">")
+        } else {
+            let end = skip_to(">");
+            let tag = &text[at..end];
+            if tag.starts_with("</") {
+                depth = depth.saturating_sub(1);
+            } else if !tag.ends_with("/>") {
+                depth += 1;
+                if depth > max {
+                    return Some(line(at));
+                }
+            }
+            end
+        };
+        if i >= b.len() {
+            break;
+        }
+    }
+    None
+}
+
 /// The camera link's pose in `base_link`, composed along the joint chain.
 fn mounting_from_urdf(path: &Path, link: &str) -> Result<Mounting, Issue> {
     let shown = path.display().to_string();
-    let robot = urdf_rs::read_file(path).map_err(|e| {
+    let unreadable = |e: String| {
         Issue::error("camera::urdf", format!("cannot read URDF {shown}: {e}"))
             .at("urdf.file", "this file")
             .help("check that the file exists and is valid URDF XML")
-    })?;
+    };
+    let bytes = crate::input::read_limited(path, crate::config::MAX_FILE_BYTES)
+        .map_err(|e| unreadable(e.to_string()))?;
+    let text = String::from_utf8(bytes).map_err(|_| unreadable("not UTF-8 text".into()))?;
+    // The XML parser recurses per element: bound the nesting first (a URDF
+    // is a flat list of links and joints, a few levels deep).
+    if let Some(line) = xml_too_deep(&text, MAX_URDF_DEPTH) {
+        return Err(unreadable(format!(
+            "elements nest more than {MAX_URDF_DEPTH} deep (line {line})"
+        )));
+    }
+    let robot = urdf_rs::read_from_string(&text).map_err(|e| unreadable(e.to_string()))?;
     if !robot.links.iter().any(|l| l.name == link) {
         let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         return Err(Issue::error(

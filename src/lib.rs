@@ -10,6 +10,7 @@ pub mod config;
 pub mod detect;
 pub mod draw;
 pub mod frames;
+pub mod input;
 pub mod output;
 pub mod pipeline;
 pub mod report;

@@ -80,11 +80,11 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
                     range_m: range,
                     above_horizon: range.is_none(),
                 };
-                println!("{}", serde_json::to_string(&out).unwrap_or_default());
+                outln!("{}", serde_json::to_string(&out).unwrap_or_default());
             } else {
                 match range {
-                    Some(r) => println!("{r:.4} m"),
-                    None => println!("row {row} is at or above the horizon: no floor there"),
+                    Some(r) => outln!("{r:.4} m"),
+                    None => outln!("row {row} is at or above the horizon: no floor there"),
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -109,7 +109,7 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
                 ));
             }
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::to_string(&SizeOut {
                         range_m,
@@ -119,7 +119,7 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
                     .unwrap_or_default()
                 );
             } else {
-                println!("{w:.4} m x {h:.4} m");
+                outln!("{w:.4} m x {h:.4} m");
             }
             Ok(ExitCode::SUCCESS)
         }

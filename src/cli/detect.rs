@@ -77,7 +77,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         .as_ref()
         .filter(|r| r.pose_doubtful())
     {
-        eprintln!(
+        errln!(
             "warning: the model explains only {:.0}% of the {} image lines at the refined pose: is the pose right (and in the `--frame` given)?",
             100.0 * r.explained(),
             r.lines_scored
@@ -137,7 +137,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
     }
-    println!(
+    outln!(
         "{}: {} obstacle(s){}; {message}",
         shown(&a.image),
         detections.obstacles.len(),
@@ -147,13 +147,13 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         }
     );
     for s in &summary {
-        println!("  {s}");
+        outln!("  {s}");
     }
     for m in mml {
-        println!("  {m}");
+        outln!("  {m}");
     }
     if let Some(why) = report.trust.unknown {
-        eprintln!(
+        errln!(
             "warning: decision unknown: {} ({} image lines, {:.0}% explained by the model)",
             why.describe(),
             report.trust.lines_scored,

@@ -2,7 +2,7 @@
 //!
 //! Poses are `X,Y,THETA_DEG`. Without pose arguments, poses are read from
 //! standard input as CSV, one per line (`compose` takes six numbers a line);
-//! blank lines, `#` comments and a non-numeric header line are skipped.
+//! blank lines, `#` comments and a header line of column names are skipped.
 
 use std::io::BufRead;
 use std::path::PathBuf;
@@ -76,15 +76,32 @@ struct PoseOut<'a> {
     units: &'a str,
 }
 
-/// Print one pose; a result that overflowed to infinity is an error, not output.
-fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) -> Result<(), String> {
-    if !(x.is_finite() && y.is_finite() && theta_deg.is_finite()) {
-        return Err(format!(
-            "the result ({x}, {y}, {theta_deg}) is not finite: the input is too large"
-        ));
+/// Why a pose line gave no output.
+enum Fail {
+    /// This line is bad (reported, and the next line is read).
+    Input(String),
+    /// Standard output cannot be written: nothing more can be.
+    Output(miette::Report),
+}
+
+impl From<miette::Report> for Fail {
+    fn from(r: miette::Report) -> Fail {
+        Fail::Output(r)
     }
+}
+
+/// Print one pose; a result that overflowed to infinity is an error, not output.
+fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) -> Result<(), Fail> {
+    if !(x.is_finite() && y.is_finite() && theta_deg.is_finite()) {
+        return Err(Fail::Input(format!(
+            "the result ({x}, {y}, {theta_deg}) is not finite: the input is too large"
+        )));
+    }
+    // Rounded to 1e-9 (no `-0.000000`, no float noise in the last digits);
+    // a value too large to scale is left as it is.
     let r = |v: f64| {
-        let v = (v * 1e9).round() / 1e9;
+        let scaled = (v * 1e9).round() / 1e9;
+        let v = if scaled.is_finite() { scaled } else { v };
         if v == 0.0 { 0.0 } else { v }
     };
     if out.json {
@@ -94,65 +111,105 @@ fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) -> Result<
             theta_deg: r(theta_deg),
             units: units.name(),
         };
-        println!("{}", serde_json::to_string(&p).unwrap_or_default());
+        outln!("{}", serde_json::to_string(&p).unwrap_or_default());
     } else {
-        println!("{:.6},{:.6},{:.6}", r(x), r(y), r(theta_deg));
+        outln!("{:.6},{:.6},{:.6}", r(x), r(y), r(theta_deg));
     }
     Ok(())
 }
 
-/// Feed each pose line (from args or stdin) to `f`; report bad lines and keep going.
+/// Longest line read from standard input, bytes: a stream with no newline
+/// (`< /dev/zero`) is an error, not an unbounded allocation.
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
+
+/// A CSV header: exactly `n` column names (identifiers such as `x` or
+/// `theta_deg`). A line of numbers with a typo (`49,1000,1O`) is an error,
+/// not a header.
+fn is_header(line: &str, n: usize) -> bool {
+    let names: Vec<&str> = line.split(',').map(str::trim).collect();
+    names.len() == n
+        && names.iter().all(|f| {
+            f.chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+                && f.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        })
+}
+
+/// Feed each pose line (from args or stdin) to `f`; report bad lines and
+/// keep going. Standard input is read in lines of at most
+/// [`MAX_LINE_BYTES`]; a UTF-8 byte-order mark before the first line is
+/// skipped, and a first line of column names is a header.
 fn each_line(
     args: &[String],
     n: usize,
-    mut f: impl FnMut(&[f64]) -> Result<(), String>,
-) -> ExitCode {
+    mut f: impl FnMut(&[f64]) -> Result<(), Fail>,
+) -> miette::Result<ExitCode> {
     let mut bad = 0usize;
-    let mut handle = |label: String, s: &str, first: bool| -> usize {
-        match super::parse_numbers(s, n, "a pose") {
+    let mut handle = |label: String, s: &str| -> miette::Result<usize> {
+        let fail = match super::parse_numbers(s, n, "a pose") {
             Ok(v) => match f(&v) {
-                Ok(()) => 0,
-                Err(e) => {
-                    eprintln!("error: {label}: {e}");
-                    1
-                }
+                Ok(()) => return Ok(0),
+                Err(Fail::Output(r)) => return Err(r),
+                Err(Fail::Input(e)) => e,
             },
-            // a header line such as `x,y,theta_deg` is skipped
-            Err(_) if first && s.chars().any(|c| c.is_ascii_alphabetic()) => 0,
-            Err(e) => {
-                eprintln!("error: {label}: {e}");
-                1
-            }
-        }
+            Err(e) => e,
+        };
+        errln!("error: {label}: {fail}");
+        Ok(1)
     };
     if args.is_empty() {
-        let stdin = std::io::stdin();
+        let mut stdin = std::io::stdin().lock();
         let mut first = true;
-        for (i, line) in stdin.lock().lines().enumerate() {
-            let Ok(line) = line else {
-                eprintln!("error: stdin line {}: not UTF-8 text", i + 1);
+        let mut buf = Vec::new();
+        for i in 1.. {
+            buf.clear();
+            let read = std::io::Read::take(&mut stdin, MAX_LINE_BYTES as u64 + 1)
+                .read_until(b'\n', &mut buf)
+                .map_err(|e| {
+                    miette::miette!(code = "io::stdin", "cannot read standard input: {e}")
+                })?;
+            if read == 0 {
+                break;
+            }
+            if buf.len() > MAX_LINE_BYTES && buf.last() != Some(&b'\n') {
+                errln!(
+                    "error: stdin line {i}: longer than {MAX_LINE_BYTES} bytes; stopped reading"
+                );
+                bad += 1;
+                break;
+            }
+            let Ok(line) = std::str::from_utf8(&buf) else {
+                errln!("error: stdin line {i}: not UTF-8 text");
                 bad += 1;
                 continue;
+            };
+            let line = if i == 1 {
+                line.strip_prefix('\u{feff}').unwrap_or(line)
+            } else {
+                line
             };
             let t = line.trim();
             if t.is_empty() || t.starts_with('#') {
                 continue;
             }
-            bad += handle(format!("stdin line {}", i + 1), t, first);
-            first = false;
+            if std::mem::take(&mut first) && is_header(t, n) {
+                continue;
+            }
+            bad += handle(format!("stdin line {i}"), t)?;
         }
     } else if n == 6 {
-        bad += handle("arguments".into(), &args.join(","), false);
+        bad += handle("arguments".into(), &args.join(","))?;
     } else {
         for (i, a) in args.iter().enumerate() {
-            bad += handle(format!("argument {}", i + 1), a, false);
+            bad += handle(format!("argument {}", i + 1), a)?;
         }
     }
-    if bad > 0 {
+    Ok(if bad > 0 {
         ExitCode::from(super::EXIT_INVALID)
     } else {
         ExitCode::SUCCESS
-    }
+    })
 }
 
 /// Poses may start with `-` (negative x), so the pose list accepts hyphens and
@@ -175,7 +232,7 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
         | FramesCommand::Compose { poses, .. }
         | FramesCommand::Inverse { poses, .. } => options_first(poses)?,
     }
-    Ok(match c {
+    match c {
         FramesCommand::VisionToRobot { common, poses } => {
             let (world, _) = World::load(&common.world)?;
             let out = &common.out;
@@ -216,5 +273,5 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             let q = Pose2::from_deg(v[0], v[1], v[2]).inverse();
             print(&out, q.x, q.y, q.theta_deg(), out.units)
         }),
-    })
+    }
 }

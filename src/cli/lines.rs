@@ -78,7 +78,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         Some(p) => {
             let (t, warnings) = Thresholds::load(p)?;
             for d in &warnings {
-                eprint!("{}", modelsight::output::render(d));
+                errout!("{}", modelsight::output::render(d));
             }
             t
         }
@@ -97,8 +97,8 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         match load_rgb(path, None) {
             Err(e) => {
                 failed += 1;
-                eprint!("{}", modelsight::output::render(&e));
-                println!("FAIL {file}: {e}");
+                errout!("{}", modelsight::output::render(&e));
+                outln!("FAIL {file}: {e}");
                 let code = e.code().map(|c| c.to_string()).unwrap_or_default();
                 reports.push(ImageReport {
                     file,
@@ -122,7 +122,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                         Orientation::Diagonal => counts.diagonal += 1,
                     }
                 }
-                println!(
+                outln!(
                     "ok   {file}: {} lines ({} vertical, {} horizontal, {} diagonal)",
                     lines.len(),
                     counts.vertical,

@@ -1,6 +1,30 @@
 //! The `modelsight` command line: argument definitions and dispatch. Each
 //! subcommand lives in its own file and only calls the library.
 
+/// `println!` to standard output that returns a failed write (a full
+/// disk; a closed pipe where SIGPIPE is ignored) as an error, exit 1, where
+/// `println!` would panic.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+/// `eprintln!` that never panics: when standard error itself cannot be
+/// written there is nowhere left to say so, and the exit code still tells.
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stderr(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `eprint!` that never panics (see `errln!`).
+macro_rules! errout {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stderr(format_args!($($arg)*))
+    };
+}
+
 mod camera;
 mod detect;
 mod frames;
@@ -70,13 +94,28 @@ pub fn run(cli: Cli) -> ExitCode {
     match result {
         Ok(code) => code,
         Err(report) => {
-            eprint!("{}", modelsight::output::render(report.as_ref()));
+            errout!("{}", modelsight::output::render(report.as_ref()));
             let usage = report
                 .code()
                 .is_some_and(|c| c.to_string().starts_with("usage::"));
             ExitCode::from(if usage { EXIT_USAGE } else { EXIT_INVALID })
         }
     }
+}
+
+/// Write to standard output (see `outln!`).
+pub(crate) fn write_stdout(args: std::fmt::Arguments) -> miette::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| out.flush())
+        .map_err(|e| miette::miette!(code = "io::stdout", "cannot write to standard output: {e}"))
+}
+
+/// Write to standard error, ignoring failure (see `errln!`).
+pub(crate) fn write_stderr(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let _ = std::io::stderr().lock().write_fmt(args);
 }
 
 /// A path argument shown as given.

@@ -33,7 +33,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 .iter()
                 .flat_map(|r| r.diagnostics.iter().map(|d| d.to_json()))
                 .collect();
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&all).unwrap_or_else(|_| "[]".into())
             );
@@ -41,7 +41,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         Format::Human => {
             for r in &reports {
                 for d in &r.diagnostics {
-                    eprint!("{}", modelsight::output::render(d));
+                    errout!("{}", modelsight::output::render(d));
                 }
                 match (&r.summary, r.errors()) {
                     (Some(s), 0) => {
@@ -51,9 +51,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                         } else {
                             String::new()
                         };
-                        println!("ok   {}: {s}{warn}", r.file);
+                        outln!("ok   {}: {s}{warn}", r.file);
                     }
-                    _ => println!(
+                    _ => outln!(
                         "FAIL {}: {} error(s), {} warning(s)",
                         r.file,
                         r.errors(),

@@ -134,7 +134,7 @@ pub fn write_png(path: &Path, img: &image::RgbImage) -> miette::Result<()> {
 /// overlay on a raw frame) does not line up with a distorted frame.
 fn warn_ideal_view(l: &Loaded, a: &SceneArgs) {
     if l.camera.distortion.is_some() {
-        eprintln!(
+        errln!(
             "warning: {}: the model view is drawn in the ideal (undistorted) pinhole image; the lens distortion is not applied to it",
             shown(&a.camera)
         );
@@ -161,7 +161,7 @@ pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
             .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
     }
     if a.output.is_none() && a.json.is_none() {
-        println!(
+        outln!(
             "{} vertical and {} horizontal model lines; horizon row {:.2}{}",
             v.vertical.len(),
             v.horizontal.len(),
@@ -179,28 +179,9 @@ pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
 pub fn run_overlay(a: OverlayArgs) -> miette::Result<ExitCode> {
     let l = load(&a.scene)?;
     warn_ideal_view(&l, &a.scene);
-    let img = image::open(&a.image)
-        .map_err(|e| {
-            miette::miette!(
-                code = "io::image",
-                "cannot read image {}: {e}",
-                shown(&a.image)
-            )
-        })?
-        .to_rgb8();
-    if (img.width(), img.height()) != (l.camera.width, l.camera.height) {
-        return Err(miette::miette!(
-            code = "overlay::image_size",
-            help = "overlay the frame from the camera the camera file describes (or fix `image:` in the camera file)",
-            "{} is {} x {} px but camera `{}` is {} x {} px",
-            shown(&a.image),
-            img.width(),
-            img.height(),
-            l.camera.name,
-            l.camera.width,
-            l.camera.height
-        ));
-    }
+    // The same checked decoder as `lines` and `detect` (size and memory
+    // limits, 8-bit RGB, the camera's frame size).
+    let img = modelsight::vision::load_rgb(&a.image, Some((l.camera.width, l.camera.height)))?;
     let v = compute(&l)?;
     let mut out = img;
     // Magenta: rare in building interiors, visible on grey and colour frames.

@@ -42,24 +42,35 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
             let (world, _warnings) = World::load(&file)?;
             let info = world.info();
             if json {
-                println!("{}", serde_json::to_string_pretty(&info).into_diagnostic()?);
+                outln!("{}", serde_json::to_string_pretty(&info).into_diagnostic()?);
             } else {
                 let c = &info.counts;
-                println!("world    {} ({})", info.name, super::shown(&file));
-                println!("units    {}", info.units);
-                println!(
+                outln!("world    {} ({})", info.name, super::shown(&file));
+                outln!("units    {}", info.units);
+                outln!(
                     "counts   {} polyhedra, {} polygons, {} vertices, {} vertical edges, {} ceiling links, {} instances",
-                    c.polyhedra, c.polygons, c.vertices, c.vertical_edges, c.ceilings, c.instances
+                    c.polyhedra,
+                    c.polygons,
+                    c.vertices,
+                    c.vertical_edges,
+                    c.ceilings,
+                    c.instances
                 );
                 if let Some(b) = &info.bbox {
-                    println!(
+                    outln!(
                         "bbox     x {} .. {}, y {} .. {}, z {} .. {} ({})",
-                        b.min[0], b.max[0], b.min[1], b.max[1], b.min[2], b.max[2], info.units
+                        b.min[0],
+                        b.max[0],
+                        b.min[1],
+                        b.max[1],
+                        b.min[2],
+                        b.max[2],
+                        info.units
                     );
                 }
-                println!("classes");
+                outln!("classes");
                 for (k, n) in &info.classes {
-                    println!("  {k:<24} {n}");
+                    outln!("  {k:<24} {n}");
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -84,14 +95,14 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
             );
             let diags = doc.locate(import.issues);
             for d in &diags {
-                eprint!("{}", modelsight::output::render(d));
+                errout!("{}", modelsight::output::render(d));
             }
             let errors = diags
                 .iter()
                 .filter(|d| d.severity == Severity::Error)
                 .count();
             if errors > 0 {
-                eprintln!(
+                errln!(
                     "{}: {errors} error(s); nothing written",
                     super::shown(&file)
                 );
@@ -100,8 +111,8 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
             // Check the result as `validate` would, so a bad import is caught here.
             let out_doc = Document::from_text(super::shown(&output), import.ron.clone());
             if let Err(e) = World::from_document(&out_doc) {
-                eprint!("{}", modelsight::output::render(&e));
-                eprintln!(
+                errout!("{}", modelsight::output::render(&e));
+                errln!(
                     "{}: the imported world does not validate; written anyway for inspection",
                     super::shown(&output)
                 );
@@ -110,7 +121,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                 return Ok(ExitCode::from(super::EXIT_INVALID));
             }
             modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
-            println!("wrote {}", super::shown(&output));
+            outln!("wrote {}", super::shown(&output));
             Ok(ExitCode::SUCCESS)
         }
     }

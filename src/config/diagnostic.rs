@@ -239,9 +239,39 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
     i
 }
 
+/// Longest source line a diagnostic shows as a snippet, in bytes. Longer
+/// lines (minified or generated files) are named by line and column only:
+/// an underline drawn 65,536 columns in is no help to a reader, and the
+/// renderer cannot pad that far (it panics).
+pub const MAX_SHOWN_LINE_BYTES: usize = 1000;
+
+impl Diagnostic {
+    /// Some labelled line is too long to show (see [`MAX_SHOWN_LINE_BYTES`]).
+    fn too_long_to_show(&self) -> bool {
+        self.labels.iter().any(|(span, _)| {
+            let text = self.source.as_str();
+            let (a, b) = (
+                floor_char_boundary(text, span.0.min(text.len())),
+                floor_char_boundary(text, span.1.min(text.len())),
+            );
+            let start = text[..a].rfind('\n').map_or(0, |i| i + 1);
+            let end = text[b..].find('\n').map_or(text.len(), |i| b + i);
+            end - start > MAX_SHOWN_LINE_BYTES
+        })
+    }
+}
+
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
+        f.write_str(&self.message)?;
+        if self.too_long_to_show() {
+            write!(
+                f,
+                " (at {}:{}:{}; the line is too long to show)",
+                self.file, self.line, self.column
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -266,7 +296,7 @@ impl miette::Diagnostic for Diagnostic {
     }
 
     fn source_code(&self) -> Option<&dyn SourceCode> {
-        if self.labels.is_empty() {
+        if self.labels.is_empty() || self.too_long_to_show() {
             None
         } else {
             Some(self as &dyn SourceCode)
@@ -274,7 +304,7 @@ impl miette::Diagnostic for Diagnostic {
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
-        if self.labels.is_empty() {
+        if self.labels.is_empty() || self.too_long_to_show() {
             return None;
         }
         Some(Box::new(self.labels.iter().enumerate().map(

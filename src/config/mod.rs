@@ -82,24 +82,11 @@ impl Document {
     /// Read `path` as UTF-8 text.
     pub fn read(path: &Path) -> Result<Document, LoadError> {
         let file = path.display().to_string();
-        let meta = std::fs::metadata(path).map_err(|source| LoadError::Read {
-            file: file.clone(),
-            source,
-        })?;
-        if meta.len() > MAX_FILE_BYTES {
-            return Err(LoadError::Read {
-                file,
-                source: std::io::Error::other(format!(
-                    "file is {} bytes, larger than the {} byte limit for data files",
-                    meta.len(),
-                    MAX_FILE_BYTES
-                )),
-            });
-        }
-        let bytes = std::fs::read(path).map_err(|source| LoadError::Read {
-            file: file.clone(),
-            source,
-        })?;
+        let bytes =
+            crate::input::read_limited(path, MAX_FILE_BYTES).map_err(|source| LoadError::Read {
+                file: file.clone(),
+                source,
+            })?;
         let text =
             String::from_utf8(bytes).map_err(|_| LoadError::NotUtf8 { file: file.clone() })?;
         Ok(Document::from_text(file, text))
@@ -145,7 +132,21 @@ impl Document {
         if issues.is_empty() {
             return Vec::new();
         }
-        diagnostic::locate(&self.file, self.text.clone(), self.index(), issues)
+        // Findings at a byte position (syntax errors) need no span index;
+        // building one for a file that did not even parse (a 60 MB run of
+        // `[`) would cost gigabytes.
+        let by_path = issues
+            .iter()
+            .flat_map(|i| &i.places)
+            .any(|(a, _)| !matches!(a, Anchor::Span(_)));
+        let empty;
+        let index = if by_path {
+            self.index()
+        } else {
+            empty = SpanIndex::build(Arc::new(String::new()));
+            &empty
+        };
+        diagnostic::locate(&self.file, self.text.clone(), index, issues)
     }
 }
 

@@ -346,11 +346,12 @@ pub fn check_rgb(
 /// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`].
 pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbImage, InputError> {
     let file = path.display().to_string();
-    let reader = image::ImageReader::open(path).map_err(|source| InputError::Read {
-        file: file.clone(),
-        source,
-    })?;
-    let mut reader = reader
+    let bytes =
+        crate::input::read_limited(path, MAX_IMAGE_BYTES).map_err(|source| InputError::Read {
+            file: file.clone(),
+            source,
+        })?;
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|source| InputError::Read {
             file: file.clone(),
