@@ -472,6 +472,14 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
         (Some(u), _) => match mounting_from_urdf(&base.join(&u.file), &u.link) {
             Ok(mo) => {
                 // The same limits as a written `mounting`, pointed at the link they came from.
+                // URDF lengths are metres, whatever the camera file's units.
+                if !(mo.height > 0.0 && mo.height <= MAX_HEIGHT_M) {
+                    out.push(
+                        Issue::error("camera::height", format!("the URDF puts the camera {:.3} m above base_link", mo.height))
+                            .at("urdf.link", "implausible height")
+                            .help(format!("expected a height above the floor up to {MAX_HEIGHT_M} m; check the joint origins (metres in URDF)")),
+                    );
+                }
                 if mo.tilt_down_deg.abs() > MAX_TILT_DEG {
                     out.push(
                         Issue::error("camera::tilt", format!("tilt {:.2} deg (from the URDF) is beyond +-45 deg", mo.tilt_down_deg))
@@ -566,6 +574,20 @@ fn roll_warning(v: f64, path: &str) -> Issue {
 /// Widest field of view we accept across either image axis, degrees: a
 /// pinhole camera wider than this is a typo in the focal length.
 const MAX_FIELD_OF_VIEW_DEG: f64 = 170.0;
+/// Narrowest field of view accepted: a focal length giving less than half a
+/// degree across the image (74,000 px over 646 px) is a typo, not a lens a
+/// robot navigates by; an absurd one (1e308) would make every obstacle 0 m.
+const MIN_FIELD_OF_VIEW_DEG: f64 = 0.5;
+/// Pixel aspect ratio `fx / fy` accepted (error outside), and the range
+/// beyond which it is worth a warning: real sensors are square to a few
+/// per cent (old frame grabbers up to 10%); `fy` = 100 with `fx` = 1205
+/// would make a 0.5 m box 5.5 m tall.
+const ASPECT_LIMITS: (f64, f64) = (0.5, 2.0);
+const ASPECT_WARN: (f64, f64) = (0.9, 1.0 / 0.9);
+/// Highest camera mounting accepted, metres: a mobile robot's camera, not
+/// a crane's (the thesis's is 0.86 m). A height of 1e300 would put every
+/// base row at the horizon and "see" a clear floor.
+const MAX_HEIGHT_M: f64 = 10.0;
 /// Largest image side we accept.
 const MAX_IMAGE_SIDE: u32 = 16_384;
 /// Largest frame we accept, pixels: the view and the renderer hold a few
@@ -648,6 +670,38 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
+    for (p, fl, side) in [
+        ("focal_length_px.fx", f.focal_length_px.fx, f.image.width),
+        ("focal_length_px.fy", f.focal_length_px.fy, f.image.height),
+    ] {
+        let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
+        if fl > 0.0 && fl.is_finite() && side > 0 && fov < MIN_FIELD_OF_VIEW_DEG {
+            out.push(
+                Issue::error("camera::focal_length", format!("focal length {fl} px over {side} px is a {fov:.3} deg field of view"))
+                    .at(p, "far too long")
+                    .help(format!("expected a field of view between {MIN_FIELD_OF_VIEW_DEG} and {MAX_FIELD_OF_VIEW_DEG} deg; the focal length is in pixels (Yamabico's: 1205.4 px over 646 px, 30 deg)")),
+            );
+        }
+    }
+    let (fx, fy) = (f.focal_length_px.fx, f.focal_length_px.fy);
+    if fx > 0.0 && fy > 0.0 && fx.is_finite() && fy.is_finite() {
+        let aspect = fx / fy;
+        let (lo, hi) = ASPECT_LIMITS;
+        let (wlo, whi) = ASPECT_WARN;
+        if !(lo..=hi).contains(&aspect) {
+            out.push(
+                Issue::error("camera::aspect", format!("fx / fy = {aspect:.3}: pixels {aspect:.2} times as wide as tall"))
+                    .at("focal_length_px", "fx and fy disagree")
+                    .help(format!("expected fx / fy between {lo} and {hi} (square pixels give 1); heights are measured with fy, widths with fx")),
+            );
+        } else if !(wlo..=whi).contains(&aspect) {
+            out.push(
+                Issue::warning("camera::aspect", format!("fx / fy = {aspect:.3}: pixels far from square"))
+                    .at("focal_length_px", "check fx and fy")
+                    .help(format!("real sensors give fx / fy within {wlo:.2} to {whi:.2}; a calibration typo makes heights or widths wrong by this factor")),
+            );
+        }
+    }
     let (px, py) = (f.principal_point_px.x, f.principal_point_px.y);
     if finite("principal_point_px.x", px, &mut out)
         && finite("principal_point_px.y", py, &mut out)
@@ -696,6 +750,17 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
                 Issue::error("camera::yaw", format!("yaw {} deg is beyond +-{MAX_YAW_DEG} deg", mo.yaw_deg))
                     .at("mounting.yaw_deg", "too large")
                     .help("range is measured along the robot's forward axis, so the camera must look roughly forward; yaw is in degrees, positive looks left (REP 103)"),
+            );
+        }
+        let height_m = mo.height * f.units.metres();
+        if mo.height.is_finite() && height_m > MAX_HEIGHT_M {
+            out.push(
+                Issue::error(
+                    "camera::height",
+                    format!("mounting height {} {} is {height_m:.3e} m", mo.height, f.units.name()),
+                )
+                .at("mounting.height", "too high")
+                .help(format!("expected a height above the floor up to {MAX_HEIGHT_M} m (the thesis's camera: 34 in); is the unit right?")),
             );
         }
         if finite("mounting.height", mo.height, &mut out) && mo.height <= 0.0 {

@@ -3,10 +3,87 @@
 use std::io::{IsTerminal, Write};
 use std::path::Path;
 
+/// An output path that would destroy something: an input of the same
+/// command, or another of its outputs.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum OutputClash {
+    #[error("{output} is also an input of this command: writing it would destroy the input")]
+    #[diagnostic(code(usage::output_is_input), help("write the output to another path"))]
+    IsInput { output: String },
+    #[error("{output} is given for two outputs of this command: one would overwrite the other")]
+    #[diagnostic(code(usage::output_twice), help("give each output its own path"))]
+    Twice { output: String },
+}
+
+/// Refuse outputs that are inputs, or that name one file twice. Paths are
+/// compared as files (the same inode through another name, a link or a
+/// relative path is the same file), or, for outputs that do not exist
+/// yet, by their absolute location.
+pub fn check_outputs(inputs: &[&Path], outputs: &[&Path]) -> Result<(), OutputClash> {
+    let shown = |p: &Path| p.display().to_string();
+    for (k, o) in outputs.iter().enumerate() {
+        if inputs.iter().any(|i| same_file(i, o)) {
+            return Err(OutputClash::IsInput { output: shown(o) });
+        }
+        if outputs[..k].iter().any(|p| same_file(p, o)) {
+            return Err(OutputClash::Twice { output: shown(o) });
+        }
+    }
+    Ok(())
+}
+
+/// Do `a` and `b` name the same file?
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return (x.dev(), x.ino()) == (y.dev(), y.ino());
+        }
+    }
+    match (absolute(a), absolute(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// The absolute location of `p`, whose file may not exist yet: its
+/// directory resolved (links and `..`), then its name.
+fn absolute(p: &Path) -> Option<std::path::PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return Some(c);
+    }
+    let name = p.file_name()?;
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    Some(std::fs::canonicalize(dir).ok()?.join(name))
+}
+
 /// Write `bytes` to `path` atomically: into a temporary file beside it, then
 /// renamed over it, so a reader never sees half a file and a failure leaves
 /// any old file untouched.
+///
+/// Refused: a path that is a device, FIFO, socket or directory (renaming
+/// over `/dev/null` as root would replace the device node with a file), and
+/// a read-only file (a rename would replace it even so, where the directory
+/// is writable: the file's mode says it is not to be changed).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() {
+            return Err(std::io::Error::other(format!(
+                "{} exists and is not a regular file (a device, FIFO, socket or directory): refusing to replace it",
+                path.display()
+            )));
+        }
+        if meta.permissions().readonly() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::PermissionDenied,
+                format!("{} is read-only: refusing to replace it", path.display()),
+            ));
+        }
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -180,8 +180,8 @@ fn empty_hall_has_no_phantom_obstacles() {
 /// The thesis's walls-and-clearance rule worked out from the truth: the
 /// allowed lateral path positions y keep L from every box and from the hall's
 /// walls (its moldings stand 48.8 in either side of the centre line); the
-/// answer is the allowed y nearest the current path, as a shift (right
-/// positive, so shift = -y).
+/// answer is the allowed y nearest the current path, as a shift (left
+/// positive, REP 103's y: the shift is that y).
 fn expected_shift(truths: &[Truth]) -> Option<f64> {
     let wall = 48.8 * INCH;
     let allowed = |y: f64| {
@@ -200,7 +200,6 @@ fn expected_shift(truths: &[Truth]) -> Option<f64> {
         .into_iter()
         .filter(|&y| allowed(y))
         .min_by(|a, b| a.abs().total_cmp(&b.abs()))
-        .map(|y| -y)
 }
 
 #[test]
@@ -217,18 +216,18 @@ fn box_the_path_bisects_is_passed_by_the_smaller_shift() {
     assert!((s.abs() - (L + t.width_m / 2.0)).abs() < 0.02, "shift {s}");
     assert_eq!(
         a.mml[0],
-        format!("def_configuration(0, {:.1}, 0, 0, &local)", -s * 100.0)
+        format!("def_configuration(0, {:.1}, 0, 0, &local)", s * 100.0)
     );
     let p = a.new_path.expect("a new path");
     // The new path runs parallel to the old one, |s| to the side (robot frame
     // = metres; the Spanagel robot frame's heading 0 looks down the hall, +x):
     // the report's robot pose (refined from the true one, so within a small
-    // fraction of a degree of heading 0) composed with (0, -s, 0).
+    // fraction of a degree of heading 0) composed with (0, s, 0).
     let r = &o.report.robot_pose;
     assert!(r.theta_deg.abs() < 0.1, "{r:?}");
     let (sn, cs) = r.theta_deg.to_radians().sin_cos();
     assert!((p.theta - r.theta_deg.to_radians()).abs() < 1e-9);
-    assert!((p.x - (r.x + s * sn)).abs() < 1e-9 && (p.y - (r.y - s * cs)).abs() < 1e-9);
+    assert!((p.x - (r.x - s * sn)).abs() < 1e-9 && (p.y - (r.y + s * cs)).abs() < 1e-9);
 }
 
 #[test]
@@ -240,11 +239,11 @@ fn box_extending_left_shifts_right_and_extending_right_shifts_left() {
     assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsLeft);
     let expect = expected_shift(&o.truths).unwrap();
     assert!(
-        (expect - (L - o.truths[0].lateral_right_m)).abs() < 1e-9,
+        (expect + (L - o.truths[0].lateral_right_m)).abs() < 1e-9,
         "the smaller move is to the right"
     );
     assert!(
-        a.shift_m.unwrap() > 0.0 && (a.shift_m.unwrap() - expect).abs() < 0.02,
+        a.shift_m.unwrap() < 0.0 && (a.shift_m.unwrap() - expect).abs() < 0.02,
         "{:?} vs {expect}",
         a.shift_m
     );
@@ -255,11 +254,11 @@ fn box_extending_left_shifts_right_and_extending_right_shifts_left() {
     assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsRight);
     let expect = expected_shift(&o.truths).unwrap();
     assert!(
-        (expect + (o.truths[0].lateral_left_m + L)).abs() < 1e-9,
+        (expect - (o.truths[0].lateral_left_m + L)).abs() < 1e-9,
         "the smaller move is to the left"
     );
     assert!(
-        a.shift_m.unwrap() < 0.0 && (a.shift_m.unwrap() - expect).abs() < 0.02,
+        a.shift_m.unwrap() > 0.0 && (a.shift_m.unwrap() - expect).abs() < 0.02,
         "{:?} vs {expect}",
         a.shift_m
     );
@@ -302,7 +301,7 @@ fn two_boxes_one_shift_clears_both() {
     check_found(&o, "two-boxes.ron");
     let a = &o.report.detections.avoidance;
     let expect = expected_shift(&o.truths).expect("the scenario leaves a lane");
-    assert!(expect > 0.0, "the lane is on the right");
+    assert!(expect < 0.0, "the lane is on the right");
     assert_eq!(a.decision, Decision::Shift);
     assert!(
         (a.shift_m.unwrap() - expect).abs() < 0.02,

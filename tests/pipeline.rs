@@ -106,10 +106,11 @@ fn one_box_ahead_is_found_ranged_sized_and_avoided() {
             (o.lateral_left_m - 0.445).abs() < 0.015 && (o.lateral_right_m - 0.155).abs() < 0.015,
             "{o:?}"
         );
-        // Wholly left of the path but closer than L = 0.5: shift right by L - 0.155.
+        // Wholly left of the path but closer than L = 0.5: shift right
+        // (negative, REP 103) by L - 0.155.
         assert_eq!(d.avoidance.decision, Decision::Shift);
         assert!(
-            (d.avoidance.shift_m.unwrap() - (0.5 - 0.155)).abs() < 0.015,
+            (d.avoidance.shift_m.unwrap() + (0.5 - 0.155)).abs() < 0.015,
             "{:?}",
             d.avoidance
         );
@@ -151,9 +152,9 @@ fn three_boxes_give_three_obstacles_and_one_shift() {
     }
     // With L = 0.5 the boxes forbid path positions y in (0.2, 1.6), (-0.65,
     // 0.65) and (-1.75, -0.25): together (-1.75, 1.6). The nearest clear
-    // position is y = 1.6, a shift of 1.6 m to the left (negative).
+    // position is y = 1.6, a shift of 1.6 m to the left (positive, REP 103).
     let s = d.avoidance.shift_m.unwrap();
-    assert!((s + 1.6).abs() < 0.03, "{:?}", d.avoidance);
+    assert!((s - 1.6).abs() < 0.03, "{:?}", d.avoidance);
     assert_eq!(
         d.avoidance.cases[1].case,
         modelsight::detect::AvoidanceCase::Bisects

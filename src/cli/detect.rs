@@ -44,11 +44,25 @@ pub enum Method {
     Single,
 }
 
+/// Pretty JSON with a final newline, written whole or not at all.
+fn write_json(p: &std::path::Path, value: &impl serde::Serialize) -> miette::Result<()> {
+    let text = serde_json::to_string_pretty(value).into_diagnostic()?;
+    modelsight::output::write_atomic(p, format!("{text}\n").as_bytes())
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", shown(p)))
+}
+
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
+    let mut inputs = a.scene.inputs();
+    inputs.push(&a.image);
+    super::check_outputs(
+        &inputs,
+        &[a.json.as_deref(), a.output.as_deref(), a.timings.as_deref()],
+    )?;
     let t0 = Instant::now();
     let l = load(&a.scene)?;
     let frame = load_rgb(&a.image, Some((l.camera.width, l.camera.height)))
@@ -112,8 +126,18 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             )
         })
         .collect();
+    // Each output is written on its own: one that fails (a full disk, a
+    // read-only file) is reported, the others are still written, and the
+    // exit code says something failed.
+    let mut failed = 0usize;
+    let mut report_failure = |r: miette::Result<()>| {
+        if let Err(e) = r {
+            errout!("{}", modelsight::output::render(e.as_ref()));
+            failed += 1;
+        }
+    };
     if let Some(p) = &a.output {
-        write_png(
+        report_failure(write_png(
             p,
             &detection_overlay(
                 &frame,
@@ -121,21 +145,15 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 Some(&report.floor_region),
                 detections,
             ),
-        )?;
+        ));
     }
     let message = &detections.avoidance.message;
     let mml = &detections.avoidance.mml;
     if let Some(p) = &a.json {
-        let text = serde_json::to_string_pretty(&report).into_diagnostic()?;
-        modelsight::output::write_atomic(p, format!("{text}\n").as_bytes())
-            .into_diagnostic()
-            .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
+        report_failure(write_json(p, &report));
     }
     if let Some(p) = &a.timings {
-        let text = serde_json::to_string_pretty(&timings).into_diagnostic()?;
-        modelsight::output::write_atomic(p, format!("{text}\n").as_bytes())
-            .into_diagnostic()
-            .wrap_err_with(|| format!("cannot write {}", shown(p)))?;
+        report_failure(write_json(p, &timings));
     }
     outln!(
         "{}: {} obstacle(s){}; {message}",
@@ -159,7 +177,13 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             report.trust.lines_scored,
             100.0 * report.trust.explained
         );
-        return Ok(ExitCode::from(super::EXIT_UNKNOWN));
     }
-    Ok(ExitCode::SUCCESS)
+    // A failed output outranks an untrusted frame: something asked for was not written.
+    Ok(if failed > 0 {
+        ExitCode::from(super::EXIT_INVALID)
+    } else if report.trust.unknown.is_some() {
+        ExitCode::from(super::EXIT_UNKNOWN)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

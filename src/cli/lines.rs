@@ -89,6 +89,16 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     let grey_paths = a.grey.as_ref().map(|o| output_paths(o, &a.images));
     let gradient_paths = a.gradient.as_ref().map(|o| output_paths(o, &a.images));
     let edge_paths = a.edges.as_ref().map(|o| output_paths(o, &a.images));
+    let mut inputs: Vec<&Path> = a.images.iter().map(PathBuf::as_path).collect();
+    inputs.extend(a.thresholds.as_deref());
+    let mut outputs: Vec<Option<&Path>> = vec![a.json.as_deref()];
+    for paths in [&overlay_paths, &grey_paths, &gradient_paths, &edge_paths]
+        .into_iter()
+        .flatten()
+    {
+        outputs.extend(paths.iter().map(|p| Some(p.as_path())));
+    }
+    super::check_outputs(&inputs, &outputs)?;
     let mut ex = LineExtractor::new();
     let mut reports = Vec::new();
     let mut failed = 0usize;
@@ -129,15 +139,22 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                     counts.horizontal,
                     counts.diagonal
                 );
+                // A failed write is reported and counted; the batch goes on.
+                let mut put = |out: &Path, bytes: miette::Result<Vec<u8>>| {
+                    if let Err(e) = bytes.and_then(|b| write(out, &b)) {
+                        errout!("{}", modelsight::output::render(e.as_ref()));
+                        failed += 1;
+                    }
+                };
                 if let Some(out) = overlay_paths.as_ref().and_then(|v| v.get(k)) {
-                    write(
+                    put(
                         out,
-                        &encode_png(&overlay::lines_overlay(&img, &lines).into())?,
-                    )?;
+                        encode_png(&overlay::lines_overlay(&img, &lines).into()),
+                    );
                 }
                 let g = grey(&img);
                 if let Some(out) = grey_paths.as_ref().and_then(|v| v.get(k)) {
-                    write(out, &encode_png(&g.clone().into())?)?;
+                    put(out, encode_png(&g.clone().into()));
                 }
                 if gradient_paths.is_some() || edge_paths.is_some() {
                     let gr = gradient(&g);
@@ -151,13 +168,13 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                             gr.width, gr.height, px,
                         )
                         .ok_or_else(|| miette::miette!("internal: gradient image size"))?;
-                        write(out, &encode_png(&img16.into())?)?;
+                        put(out, encode_png(&img16.into()));
                     }
                     if let Some(out) = edge_paths.as_ref().and_then(|v| v.get(k)) {
-                        write(
+                        put(
                             out,
-                            &encode_png(&edge_image(&gr, params.gradient_magnitude_min).into())?,
-                        )?;
+                            encode_png(&edge_image(&gr, params.gradient_magnitude_min).into()),
+                        );
                     }
                 }
                 reports.push(ImageReport {

@@ -118,6 +118,17 @@ pub(crate) fn write_stderr(args: std::fmt::Arguments) {
     let _ = std::io::stderr().lock().write_fmt(args);
 }
 
+/// Refuse (usage error) outputs that are inputs or repeat each other; see
+/// [`modelsight::output::check_outputs`].
+pub(crate) fn check_outputs(
+    inputs: &[&std::path::Path],
+    outputs: &[Option<&std::path::Path>],
+) -> miette::Result<()> {
+    let outputs: Vec<&std::path::Path> = outputs.iter().flatten().copied().collect();
+    modelsight::output::check_outputs(inputs, &outputs)?;
+    Ok(())
+}
+
 /// A path argument shown as given.
 pub(crate) fn shown(p: &std::path::Path) -> String {
     p.display().to_string()

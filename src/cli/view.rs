@@ -35,6 +35,15 @@ pub struct SceneArgs {
     pub thresholds: Option<PathBuf>,
 }
 
+impl SceneArgs {
+    /// The files this scene reads (for [`super::check_outputs`]).
+    pub fn inputs(&self) -> Vec<&Path> {
+        let mut v = vec![self.world.as_path(), self.camera.as_path()];
+        v.extend(self.thresholds.as_deref());
+        v
+    }
+}
+
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum FrameArg {
     Vision,
@@ -142,6 +151,8 @@ fn warn_ideal_view(l: &Loaded, a: &SceneArgs) {
 }
 
 pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
+    let inputs = a.scene.inputs();
+    super::check_outputs(&inputs, &[a.output.as_deref(), a.json.as_deref()])?;
     let l = load(&a.scene)?;
     warn_ideal_view(&l, &a.scene);
     let v = compute(&l)?;
@@ -177,6 +188,9 @@ pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
 }
 
 pub fn run_overlay(a: OverlayArgs) -> miette::Result<ExitCode> {
+    let mut inputs = a.scene.inputs();
+    inputs.push(&a.image);
+    super::check_outputs(&inputs, &[Some(&a.output)])?;
     let l = load(&a.scene)?;
     warn_ideal_view(&l, &a.scene);
     // The same checked decoder as `lines` and `detect` (size and memory

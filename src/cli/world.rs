@@ -85,6 +85,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                 .map(|s| parse_transform(&s))
                 .transpose()
                 .map_err(miette::Report::msg)?;
+            super::check_outputs(&[&file], &[Some(&output)])?;
             let doc = Document::read(&file)?;
             let import = import_c(
                 &doc.text,

@@ -91,7 +91,12 @@ pub struct Avoidance {
     pub clearance_m: f64,
     pub cases: Vec<ObstacleCase>,
     pub decision: Decision,
-    /// Right positive, metres; `Some(0.0)` for no change, `None` when no shift exists.
+    /// The lateral shift of the path, metres, **left positive** (REP 103's
+    /// y, like `lateral_*_m`): a controller adds it to its lateral offset
+    /// as it is. `Some(0.0)` for no change, `None` when no shift exists.
+    /// (The thesis printed right-positive shifts, "shift 70.1 cm to right";
+    /// only `message` speaks that way, in words. Before issue 12 this field
+    /// was right positive.)
     pub shift_m: Option<f64>,
     /// What the thesis's code printed, in words.
     pub message: String,
@@ -176,14 +181,14 @@ pub fn avoid(
             if y == 0.0 {
                 (Decision::NoChange, Some(0.0))
             } else {
-                (Decision::Shift, Some(-y))
+                (Decision::Shift, Some(y))
             }
         }
     };
     let message = match (decision, shift_m) {
         (Decision::NoChange, _) => "No path alteration necessary".to_string(),
-        (Decision::Shift, Some(s)) if s > 0.0 => format!("shift {:.1} cm to right", s * 100.0),
-        (Decision::Shift, Some(s)) => format!("shift {:.1} cm to left", -s * 100.0),
+        (Decision::Shift, Some(s)) if s < 0.0 => format!("shift {:.1} cm to right", -s * 100.0),
+        (Decision::Shift, Some(s)) => format!("shift {:.1} cm to left", s * 100.0),
         _ => "No lateral shift clears every obstacle; stop or replan".to_string(),
     };
     let (mml, new_path) = match (decision, shift_m) {
@@ -201,10 +206,12 @@ pub fn avoid(
     }
 }
 
-/// The thesis's three MML calls for a shift `s` metres to the right (VI.B):
-/// the local configuration is `(0, -s)`, in cm as MML takes it.
+/// The thesis's three MML calls for a shift of `shift_m` metres (left
+/// positive) (VI.B): the local configuration is `(0, shift)`, in cm as MML
+/// takes it (MML's y is left positive too: the thesis's shift of 70.1 cm to
+/// the right is `def_configuration(0, -70.1, 0, 0, &local)`).
 pub fn mml_commands(shift_m: f64) -> Vec<String> {
-    let y_cm = -shift_m * 100.0;
+    let y_cm = shift_m * 100.0;
     // Avoid printing "-0.0".
     let y_cm = if y_cm == 0.0 { 0.0 } else { y_cm };
     vec![
@@ -214,9 +221,10 @@ pub fn mml_commands(shift_m: f64) -> Vec<String> {
     ]
 }
 
-/// The new path's configuration: `config o local` with `local = (0, -s, 0)`.
+/// The new path's configuration: `config o local` with `local = (0,
+/// shift, 0)` (left positive).
 pub fn new_path(robot: Pose2, shift_m: f64) -> Pose2 {
-    robot.compose(&Pose2::new(0.0, -shift_m, 0.0))
+    robot.compose(&Pose2::new(0.0, shift_m, 0.0))
 }
 
 #[cfg(test)]
@@ -283,14 +291,15 @@ mod tests {
         let a = avoid(std::slice::from_ref(&o), L, None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::Bisects);
         assert!(close(a.cases[0].shift_right_m, 0.75) && close(a.cases[0].shift_left_m, -0.85));
-        assert!(close(a.shift_m.unwrap(), 0.75));
+        // REP 103: a shift to the right is negative.
+        assert!(close(a.shift_m.unwrap(), -0.75));
         // A wall 1.0 m to the right leaves only 0.25 m for the path past L: go left.
         let walls = LateralLimits {
             left_m: 2.0,
             right_m: -1.0,
         };
         let a = avoid(std::slice::from_ref(&o), L, Some(walls), None);
-        assert!(close(a.shift_m.unwrap(), -0.85), "{a:?}");
+        assert!(close(a.shift_m.unwrap(), 0.85), "{a:?}");
         assert!(a.message.contains("to left"));
         // Walls close on both sides: no shift exists.
         let a = avoid(
@@ -311,11 +320,11 @@ mod tests {
         // From 0.1 m right of the path to 0.9 m left of it: right by L + 0.1.
         let a = avoid(&[ob(0.9, -0.1)], L, None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsLeft);
-        assert!(close(a.shift_m.unwrap(), 0.6));
+        assert!(close(a.shift_m.unwrap(), -0.6));
         // Wholly left but within L (D = 0.3 < L): shift right by L - D.
         let a = avoid(&[ob(1.0, 0.3)], L, None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsLeft);
-        assert!(close(a.shift_m.unwrap(), 0.2));
+        assert!(close(a.shift_m.unwrap(), -0.2));
         assert_eq!(a.message, "shift 20.0 cm to right");
     }
 
@@ -323,7 +332,7 @@ mod tests {
     fn case_5_extends_more_to_the_right_shifts_left() {
         let a = avoid(&[ob(0.2, -0.7)], L, None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsRight);
-        assert!(close(a.shift_m.unwrap(), -0.7));
+        assert!(close(a.shift_m.unwrap(), 0.7));
         assert_eq!(a.mml[0], "def_configuration(0, 70.0, 0, 0, &local)");
     }
 
@@ -336,10 +345,10 @@ mod tests {
         let a = avoid(&obs, L, None, None);
         assert_eq!(a.decision, Decision::Shift);
         // Right of the first: y = -0.6, inside the second's (-1.9, -0.5): not allowed.
-        // Left: y = 1.4 (shift -1.4) vs right past the second: y = -1.9 (shift 1.9).
-        assert!(close(a.shift_m.unwrap(), -1.4), "{a:?}");
+        // Left: y = 1.4 vs right past the second: y = -1.9; the shift is the new y.
+        assert!(close(a.shift_m.unwrap(), 1.4), "{a:?}");
         for o in &obs {
-            let y = -a.shift_m.unwrap();
+            let y = a.shift_m.unwrap();
             assert!(y >= o.lateral_left_m + L - 1e-12 || y <= o.lateral_right_m - L + 1e-12);
         }
     }

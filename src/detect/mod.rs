@@ -268,10 +268,11 @@ mod tests {
         assert!(!o.beyond_trusted_range);
         // The door frame was matched to the model.
         assert!(matches!(d.image_lines[4].fate, Fate::Matched { model: 0 }));
-        // Straight ahead: bisected; half width + L = 0.145 + 0.5 either way; ties go right.
+        // Straight ahead: bisected; half width + L = 0.145 + 0.5 either way;
+        // ties go right (negative: REP 103's y is left positive).
         assert_eq!(d.avoidance.decision, Decision::Shift);
         let s = d.avoidance.shift_m.unwrap();
-        assert!((s - 0.645).abs() < 1e-6, "{s}");
+        assert!((s + 0.645).abs() < 1e-6, "{s}");
         let json = serde_json::to_value(&d).unwrap();
         for k in [
             "range_m",
