@@ -684,7 +684,13 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
         }
     }
     let (fx, fy) = (f.focal_length_px.fx, f.focal_length_px.fy);
-    if fx > 0.0 && fy > 0.0 && fx.is_finite() && fy.is_finite() {
+    // The ratio only once each focal length is plausible on its own (a typo
+    // in one is one error, not two).
+    let fov_ok = |fl: f64, side: u32| {
+        let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
+        fl > 0.0 && fl.is_finite() && (MIN_FIELD_OF_VIEW_DEG..=MAX_FIELD_OF_VIEW_DEG).contains(&fov)
+    };
+    if fov_ok(fx, f.image.width) && fov_ok(fy, f.image.height) {
         let aspect = fx / fy;
         let (lo, hi) = ASPECT_LIMITS;
         let (wlo, whi) = ASPECT_WARN;

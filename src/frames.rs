@@ -20,6 +20,31 @@ pub struct Pose2 {
     pub theta: f64,
 }
 
+/// A configuration with its heading in degrees: how poses appear in
+/// reports and on the command line (radians stay inside).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseDeg {
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+impl From<Pose2> for PoseDeg {
+    fn from(p: Pose2) -> PoseDeg {
+        PoseDeg {
+            x: p.x,
+            y: p.y,
+            theta_deg: p.theta_deg(),
+        }
+    }
+}
+
+/// Serialize an optional [`Pose2`] as a [`PoseDeg`] (`x`, `y`,
+/// `theta_deg`), for report fields (`#[serde(serialize_with)]`).
+pub fn serialize_opt_deg<S: serde::Serializer>(p: &Option<Pose2>, s: S) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&p.map(PoseDeg::from), s)
+}
+
 impl Pose2 {
     pub const IDENTITY: Pose2 = Pose2 {
         x: 0.0,

@@ -74,7 +74,7 @@ fn batch_reports_bad_images_and_continues() {
         (left["p1"]["x"].as_f64().unwrap() - 161.0).abs() < 0.1,
         "{left}"
     );
-    for k in ["phi", "rho", "length_px", "pixels"] {
+    for k in ["phi", "thickness", "length_px", "pixels"] {
         assert!(left.get(k).is_some(), "missing {k}");
     }
     // Overlays for the good images only.

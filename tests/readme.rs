@@ -32,4 +32,16 @@ fn readme_ron_examples_validate() {
     for k in ["world", "camera", "thresholds"] {
         assert!(kinds.contains(&Some(k)), "README shows no {k} example");
     }
+    // The thresholds example is the shipped profile, value for value.
+    let shipped = modelsight::thresholds::Thresholds::yamabico();
+    let shown: Vec<modelsight::thresholds::Thresholds> = blocks
+        .iter()
+        .filter(|b| b.trim_start().starts_with("Thresholds("))
+        .map(|b| modelsight::config::ron_options().from_str(b).unwrap())
+        .collect();
+    assert_eq!(shown.len(), 1);
+    assert_eq!(
+        shown[0], shipped,
+        "README's thresholds differ from the shipped profile"
+    );
 }

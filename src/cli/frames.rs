@@ -63,7 +63,7 @@ pub struct OutArgs {
     /// Print one JSON object per pose: {"x","y","theta_deg","units"}.
     #[arg(long)]
     json: bool,
-    /// Unit of robot-frame values (read and printed): m or cm.
+    /// Unit of robot-frame values (read and printed): m, cm or inch (in).
     #[arg(long, default_value = "m")]
     units: Units,
 }

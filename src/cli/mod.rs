@@ -50,7 +50,7 @@ pub struct Cli {
 pub enum Command {
     /// Check world, camera and thresholds files; report every problem with its place.
     Validate(validate::Args),
-    /// Inspect, import and generate worlds.
+    /// Inspect worlds and import legacy C ones.
     #[command(subcommand)]
     World(world::WorldCommand),
     /// Convert poses between the vision model's frame and the robot's frame.

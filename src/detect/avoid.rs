@@ -102,8 +102,10 @@ pub struct Avoidance {
     pub message: String,
     /// The MML commands (lengths in cm, MML's unit); empty unless shifting.
     pub mml: Vec<String>,
-    /// The new path's configuration in the robot's global frame (metres,
-    /// radians), when the robot's pose was given and a shift is made.
+    /// The new path's configuration in the robot's global frame, when the
+    /// robot's pose was given and a shift is made. Metres and radians here;
+    /// in JSON `x`, `y` (metres) and `theta_deg`, like `robot_pose`.
+    #[serde(serialize_with = "crate::frames::serialize_opt_deg")]
     pub new_path: Option<Pose2>,
 }
 

@@ -192,7 +192,7 @@ pub(crate) mod testutil {
             p1: Pixel { x: x1, y: y1 },
             p2: Pixel { x: x2, y: y2 },
             phi,
-            rho: 0.02,
+            thickness: 0.02,
             length_px: len,
             pixels: (2.0 * len) as u32,
             orientation,

@@ -7,7 +7,6 @@ use serde::Serialize;
 
 use crate::detect::Detections;
 use crate::draw;
-use crate::frames::Pose2;
 use crate::view::{ModelView, Pixel, ViewPose};
 
 /// The `detect` command's report for one image.
@@ -35,23 +34,7 @@ pub struct DetectReport {
     pub detections: Detections,
 }
 
-/// A configuration with its heading in degrees, for reports.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PoseDeg {
-    pub x: f64,
-    pub y: f64,
-    pub theta_deg: f64,
-}
-
-impl From<Pose2> for PoseDeg {
-    fn from(p: Pose2) -> PoseDeg {
-        PoseDeg {
-            x: p.x,
-            y: p.y,
-            theta_deg: p.theta_deg(),
-        }
-    }
-}
+pub use crate::frames::PoseDeg;
 
 /// Wall-clock time of each stage, milliseconds (kept out of [`DetectReport`]).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]

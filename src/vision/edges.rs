@@ -175,7 +175,7 @@ struct Fit {
     cy: f64,
     ux: f64,
     uy: f64,
-    rho: f64,
+    thickness: f64,
     pixels: u32,
     /// Extreme projections of the pixel centres on the axis.
     tmin: f64,
@@ -495,7 +495,7 @@ impl LineExtractor {
                 p1,
                 p2,
                 phi,
-                rho: f.rho,
+                thickness: f.thickness,
                 length_px: length,
                 pixels: f.pixels,
                 orientation,
@@ -533,8 +533,8 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
         return None;
     }
     // Equivalent ellipse semi-axes are 2 sqrt(lambda): their ratio is sqrt(l2 / l1).
-    let rho = (l2 / l1).sqrt();
-    if rho.is_nan() || rho > p.thickness_max {
+    let thickness = (l2 / l1).sqrt();
+    if thickness.is_nan() || thickness > p.thickness_max {
         return None;
     }
     let theta = 0.5 * (2.0 * mu11).atan2(mu20 - mu02);
@@ -544,7 +544,7 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
         cy: r.m01 as f64 / nf + 0.5,
         ux: theta.cos(),
         uy: theta.sin(),
-        rho,
+        thickness,
         pixels: r.m00.min(u32::MAX as u64) as u32,
         tmin: f64::INFINITY,
         tmax: f64::NEG_INFINITY,

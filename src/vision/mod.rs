@@ -106,8 +106,10 @@ pub struct ImageLine {
     pub p2: Pixel,
     /// Direction of the line's normal from +x, radians (the thesis's phi: 0 for a vertical line).
     pub phi: f64,
-    /// Thickness: minor / major axis of the region's equivalent ellipse.
-    pub rho: f64,
+    /// Thickness: minor / major axis of the region's equivalent ellipse
+    /// (the thesis's C3 test; its code called it rho, which is not Hough's
+    /// rho, hence the name here).
+    pub thickness: f64,
     pub length_px: f64,
     /// Pixels in the region.
     pub pixels: u32,

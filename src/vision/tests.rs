@@ -129,7 +129,7 @@ fn filled_rectangle_gives_its_four_edges() {
             (l.p1.y - y0).abs() < 1.5 && (l.p2.y - y1).abs() < 1.5,
             "{l:?}"
         );
-        assert!(l.rho < 0.05);
+        assert!(l.thickness < 0.05);
     }
     for at in [y0, y1] {
         let l = find(Orientation::Horizontal, at);
@@ -240,7 +240,7 @@ fn thick_blob_is_rejected_by_c3() {
     // this test is about C3, so let every ramp pixel be an edge pixel.
     p.gradient_magnitude_min = 7.6;
     let thin = LineExtractor::new().lines(&g, &p);
-    assert!(thin.iter().all(|l| l.rho <= p.thickness_max));
+    assert!(thin.iter().all(|l| l.thickness <= p.thickness_max));
     assert!(
         !thin.iter().any(|l| l.pixels > 2000),
         "the blob passed C3: {thin:?}"
@@ -252,7 +252,7 @@ fn thick_blob_is_rejected_by_c3() {
         .iter()
         .find(|l| l.pixels > 2000)
         .expect("the blob with C3 = 1");
-    assert!(blob.rho > 0.8, "{blob:?}");
+    assert!(blob.thickness > 0.8, "{blob:?}");
 }
 
 #[test]
@@ -476,7 +476,7 @@ mod props {
             let g = grey_image(w, h, |_, _| 255.0 * n.next());
             let p = LineParams { gradient_magnitude_min: c1, direction_difference_max: c2.to_radians(), thickness_max: c3, pixels_min: c4, length_min_px: c5, ..params() };
             for l in LineExtractor::new().lines(&g, &p) {
-                prop_assert!(l.rho <= c3 && l.pixels >= c4 && l.length_px >= c5);
+                prop_assert!(l.thickness <= c3 && l.pixels >= c4 && l.length_px >= c5);
                 prop_assert!(l.p1.x.is_finite() && l.p2.y.is_finite());
             }
         }
