@@ -324,6 +324,18 @@ fn implausible_cameras_are_located_errors() {
 }
 
 #[test]
+fn a_ron_file_with_a_byte_order_mark_reads_as_without() {
+    let s = Scratch::new();
+    let text = std::fs::read_to_string(repo("cameras/yamabico-jvc.ron")).unwrap();
+    std::fs::write(s.root.join("bom.ron"), format!("\u{feff}{text}")).unwrap();
+    let out = bin()
+        .args(["validate", &s.path("bom.ron")])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+}
+
+#[test]
 fn csv_headers_are_column_names_and_a_bom_is_skipped() {
     let mut c = bin();
     c.args(["frames", "inverse"])

@@ -87,8 +87,14 @@ impl Document {
                 file: file.clone(),
                 source,
             })?;
-        let text =
+        let mut text =
             String::from_utf8(bytes).map_err(|_| LoadError::NotUtf8 { file: file.clone() })?;
+        // Editors on Windows may start UTF-8 files with a byte-order mark;
+        // it is not RON. (Positions in diagnostics count from after it, as
+        // editors show them.)
+        if text.starts_with('\u{feff}') {
+            text.drain(..'\u{feff}'.len_utf8());
+        }
         Ok(Document::from_text(file, text))
     }
 
