@@ -324,6 +324,37 @@ fn implausible_cameras_are_located_errors() {
 }
 
 #[test]
+fn a_malformed_number_argument_is_a_usage_error_in_every_command() {
+    let cam = "cameras/yamabico-jvc.ron";
+    for args in [
+        vec!["camera", "range", "--camera", cam, "--row", "nan"],
+        vec![
+            "camera",
+            "size",
+            "--camera",
+            cam,
+            "--range-m",
+            "5",
+            "--px",
+            "1,nan",
+        ],
+        vec![
+            "view",
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            cam,
+            "--pose",
+            "nan,100,0",
+        ],
+    ] {
+        let mut c = bin();
+        c.args(&args);
+        check(&args.join(" "), c, fails(2, "not a finite number"));
+    }
+}
+
+#[test]
 fn a_ron_file_with_a_byte_order_mark_reads_as_without() {
     let s = Scratch::new();
     let text = std::fs::read_to_string(repo("cameras/yamabico-jvc.ron")).unwrap();

@@ -66,7 +66,11 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
         } => {
             let (cam, _) = Camera::load(&camera)?;
             if !row.is_finite() {
-                return Err(miette::miette!("--row {row} is not a finite number"));
+                // A malformed argument is a usage error (exit 2), as `--pose nan` is.
+                return Err(miette::miette!(
+                    code = "usage::row",
+                    "--row {row} is not a finite number"
+                ));
             }
             let o = match origin {
                 Origin::Top => RowOrigin::Top,
@@ -96,9 +100,11 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
             json,
         } => {
             let (cam, _) = Camera::load(&camera)?;
-            let v = super::parse_numbers(&px, 2, "--px W,H").map_err(miette::Report::msg)?;
+            let v = super::parse_numbers(&px, 2, "--px W,H")
+                .map_err(|e| miette::miette!(code = "usage::px", "{e}"))?;
             if !(range_m.is_finite() && range_m > 0.0) || v.iter().any(|p| *p < 0.0) {
                 return Err(miette::miette!(
+                    code = "usage::size",
                     "range must be positive and pixel sizes non-negative"
                 ));
             }
