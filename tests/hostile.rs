@@ -352,6 +352,11 @@ fn a_malformed_number_argument_is_a_usage_error_in_every_command() {
         c.args(&args);
         check(&args.join(" "), c, fails(2, "not a finite number"));
     }
+    let mut c = bin();
+    let mut args = detect_args("runs/synthetic/hall-two-boxes.png");
+    args[7] = "49,100,1e300".into();
+    c.args(&args);
+    check("absurd heading", c, fails(2, "outside +-1000000 deg"));
 }
 
 #[test]

@@ -1,16 +1,23 @@
 //! Bad input never panics: arbitrary text, and the real world file with random
-//! damage, always give diagnostics (or a clean pass), never a crash.
+//! damage, always give diagnostics (or a clean pass), never a crash. These
+//! are the stable-toolchain side of fuzzing (they run in `cargo test`); the
+//! coverage-guided targets are in `fuzz/` (see FUZZING.md).
 
 use std::path::Path;
 
 use modelsight::config::Document;
+use modelsight::frames::csv::PoseCsv;
 use modelsight::validate::validate_document;
+use modelsight::vision::decode_rgb;
 use modelsight::world::legacy::{ImportOptions, import_c};
 use proptest::prelude::*;
 
 const SPANAGEL: &str = include_str!("../worlds/spanagel-5th.ron");
 const LEGACY: &str = include_str!("../worlds/legacy/spanagel-5th.h");
 const CAMERA: &str = include_str!("../cameras/yamabico-jvc.ron");
+/// 32 x 24 RGB images written by Pillow (the fuzz targets' seeds).
+const TINY_PNG: &[u8] = include_bytes!("../fuzz/seeds/image_decode/a.png");
+const TINY_JPEG: &[u8] = include_bytes!("../fuzz/seeds/image_decode/b.jpg");
 
 /// Cut `text` at `at` (by chars), delete `del` chars and insert `ins` there.
 fn damage(text: &str, at: usize, del: usize, ins: &str) -> String {
@@ -49,6 +56,36 @@ proptest! {
     fn damaged_camera_never_panics(at in 0usize..2_000, del in 0usize..20, ins in "[()\\[\\],:a-z0-9. -]{0,6}") {
         let doc = Document::from_text("damaged.ron", damage(CAMERA, at, del, &ins));
         let _ = validate_document(&doc, Path::new("."));
+    }
+
+    #[test]
+    fn pose_csv_never_panics_and_yields_only_finite_poses(bytes in proptest::collection::vec(any::<u8>(), 0..400), six in any::<bool>()) {
+        let n = if six { 6 } else { 3 };
+        for item in PoseCsv::new(&bytes[..], n) {
+            if let Ok((line, v)) = item {
+                prop_assert!(line >= 1 && v.len() == n && v.iter().all(|x| x.is_finite()));
+            }
+        }
+    }
+
+    #[test]
+    fn pose_csv_of_numbers_reads_them_back(poses in proptest::collection::vec((-1e6f64..1e6, -1e6f64..1e6, -360f64..360.0), 0..20)) {
+        let text: String = poses.iter().map(|(x, y, t)| format!("{x},{y},{t}\n")).collect();
+        let read: Vec<Vec<f64>> = PoseCsv::new(text.as_bytes(), 3).map(|r| r.unwrap().1).collect();
+        let want: Vec<Vec<f64>> = poses.iter().map(|&(x, y, t)| vec![x, y, t]).collect();
+        prop_assert_eq!(read, want);
+    }
+
+    #[test]
+    fn damaged_images_are_errors_or_images(at in 0usize..2_000, del in 0usize..8, ins in proptest::collection::vec(any::<u8>(), 0..8), jpeg in any::<bool>()) {
+        let seed = if jpeg { &TINY_JPEG[..] } else { &TINY_PNG[..] };
+        let mut bytes = seed.to_vec();
+        let at = at % bytes.len();
+        let end = (at + del).min(bytes.len());
+        bytes.splice(at..end, ins);
+        if let Ok(img) = decode_rgb(bytes, "damaged", None) {
+            prop_assert!(img.width() > 0 && img.height() > 0);
+        }
     }
 
     #[test]

@@ -93,7 +93,8 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     {
         errln!(
             "warning: the model explains only {:.0}% of the {} image lines at the refined pose: is the pose right (and in the `--frame` given)?",
-            100.0 * r.explained(),
+            // (+ 0.0: never print "-0%")
+            100.0 * r.explained() + 0.0,
             r.lines_scored
         );
     }
@@ -175,7 +176,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             "warning: decision unknown: {} ({} image lines, {:.0}% explained by the model)",
             why.describe(),
             report.trust.lines_scored,
-            100.0 * report.trust.explained
+            100.0 * report.trust.explained + 0.0
         );
     }
     // A failed output outranks an untrusted frame: something asked for was not written.

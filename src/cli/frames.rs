@@ -4,10 +4,10 @@
 //! standard input as CSV, one per line (`compose` takes six numbers a line);
 //! blank lines, `#` comments and a header line of column names are skipped.
 
-use std::io::BufRead;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use modelsight::frames::csv::PoseCsv;
 use modelsight::frames::{Pose2, VisionPose};
 use modelsight::units::Units;
 use modelsight::world::World;
@@ -118,91 +118,49 @@ fn print(out: &OutArgs, x: f64, y: f64, theta_deg: f64, units: Units) -> Result<
     Ok(())
 }
 
-/// Longest line read from standard input, bytes: a stream with no newline
-/// (`< /dev/zero`) is an error, not an unbounded allocation.
-pub const MAX_LINE_BYTES: usize = 64 * 1024;
-
-/// A CSV header: exactly `n` column names (identifiers such as `x` or
-/// `theta_deg`). A line of numbers with a typo (`49,1000,1O`) is an error,
-/// not a header.
-fn is_header(line: &str, n: usize) -> bool {
-    let names: Vec<&str> = line.split(',').map(str::trim).collect();
-    names.len() == n
-        && names.iter().all(|f| {
-            f.chars()
-                .next()
-                .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-                && f.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-        })
-}
-
-/// Feed each pose line (from args or stdin) to `f`; report bad lines and
-/// keep going. Standard input is read in lines of at most
-/// [`MAX_LINE_BYTES`]; a UTF-8 byte-order mark before the first line is
-/// skipped, and a first line of column names is a header.
+/// Feed each pose line (from args or stdin, see [`PoseCsv`]) to `f`;
+/// report bad lines and keep going.
 fn each_line(
     args: &[String],
     n: usize,
     mut f: impl FnMut(&[f64]) -> Result<(), Fail>,
 ) -> miette::Result<ExitCode> {
     let mut bad = 0usize;
-    let mut handle = |label: String, s: &str| -> miette::Result<usize> {
-        let fail = match super::parse_numbers(s, n, "a pose") {
-            Ok(v) => match f(&v) {
-                Ok(()) => return Ok(0),
-                Err(Fail::Output(r)) => return Err(r),
-                Err(Fail::Input(e)) => e,
-            },
-            Err(e) => e,
+    let mut handle = |label: String, v: &[f64]| -> miette::Result<usize> {
+        let fail = match f(v) {
+            Ok(()) => return Ok(0),
+            Err(Fail::Output(r)) => return Err(r),
+            Err(Fail::Input(e)) => e,
         };
         errln!("error: {label}: {fail}");
         Ok(1)
     };
     if args.is_empty() {
-        let mut stdin = std::io::stdin().lock();
-        let mut first = true;
-        let mut buf = Vec::new();
-        for i in 1.. {
-            buf.clear();
-            let read = std::io::Read::take(&mut stdin, MAX_LINE_BYTES as u64 + 1)
-                .read_until(b'\n', &mut buf)
-                .map_err(|e| {
-                    miette::miette!(code = "io::stdin", "cannot read standard input: {e}")
-                })?;
-            if read == 0 {
-                break;
+        for item in PoseCsv::new(std::io::stdin().lock(), n) {
+            match item {
+                Ok((line, v)) => bad += handle(format!("stdin line {line}"), &v)?,
+                Err(e) => {
+                    errln!("error: stdin line {}: {}", e.line, e.message);
+                    bad += 1;
+                }
             }
-            if buf.len() > MAX_LINE_BYTES && buf.last() != Some(&b'\n') {
-                errln!(
-                    "error: stdin line {i}: longer than {MAX_LINE_BYTES} bytes; stopped reading"
-                );
-                bad += 1;
-                break;
-            }
-            let Ok(line) = std::str::from_utf8(&buf) else {
-                errln!("error: stdin line {i}: not UTF-8 text");
-                bad += 1;
-                continue;
-            };
-            let line = if i == 1 {
-                line.strip_prefix('\u{feff}').unwrap_or(line)
-            } else {
-                line
-            };
-            let t = line.trim();
-            if t.is_empty() || t.starts_with('#') {
-                continue;
-            }
-            if std::mem::take(&mut first) && is_header(t, n) {
-                continue;
-            }
-            bad += handle(format!("stdin line {i}"), t)?;
         }
-    } else if n == 6 {
-        bad += handle("arguments".into(), &args.join(","))?;
     } else {
-        for (i, a) in args.iter().enumerate() {
-            bad += handle(format!("argument {}", i + 1), a)?;
+        let joined = [args.join(",")];
+        let lines: &[String] = if n == 6 { &joined } else { args };
+        for (i, a) in lines.iter().enumerate() {
+            let label = if n == 6 {
+                "arguments".to_string()
+            } else {
+                format!("argument {}", i + 1)
+            };
+            match super::parse_numbers(a, n, "a pose") {
+                Ok(v) => bad += handle(label, &v)?,
+                Err(e) => {
+                    errln!("error: {label}: {e}");
+                    bad += 1;
+                }
+            }
         }
     }
     Ok(if bad > 0 {

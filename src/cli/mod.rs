@@ -134,19 +134,5 @@ pub(crate) fn shown(p: &std::path::Path) -> String {
     p.display().to_string()
 }
 
-/// Parse `a,b,c` into numbers.
-pub(crate) fn parse_numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != n {
-        return Err(format!(
-            "expected {what} as {n} comma-separated numbers, got `{s}`"
-        ));
-    }
-    parts
-        .iter()
-        .map(|p| match p.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(format!("`{p}` in `{s}` is not a finite number")),
-        })
-        .collect()
-}
+/// Parse `a,b,c` into numbers (see [`modelsight::frames::csv::parse_numbers`]).
+pub(crate) use modelsight::frames::csv::parse_numbers;

@@ -93,12 +93,26 @@ pub fn load_thresholds(path: Option<&Path>) -> miette::Result<Thresholds> {
     })
 }
 
+/// Largest heading accepted in `--pose`, degrees (a thousand turns and
+/// more: accumulated odometry headings fit; absurd values do not).
+const MAX_HEADING_DEG: f64 = 1e6;
+
 pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
     let (world, _) = World::load(&a.world)?;
     let (camera, _) = Camera::load(&a.camera)?;
     let thresholds = load_thresholds(a.thresholds.as_deref())?;
     let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
         .map_err(|e| miette::miette!(code = "usage::pose", "{e}"))?;
+    // A heading is any angle, but one of 1e300 deg has no digits left for
+    // where it points: a typo or a unit mistake, not a heading.
+    if v[2].abs() > MAX_HEADING_DEG {
+        return Err(miette::miette!(
+            code = "usage::pose",
+            help = "give the heading in degrees, e.g. `--pose 49,100,0`",
+            "heading {} deg in --pose is outside +-{MAX_HEADING_DEG} deg",
+            v[2]
+        ));
+    }
     let frame = match a.frame {
         FrameArg::Vision => PoseFrame::Vision,
         FrameArg::Robot => PoseFrame::Robot,

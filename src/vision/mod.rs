@@ -344,8 +344,8 @@ pub fn check_rgb(
 }
 
 /// Read and decode an image file (PNG or JPEG, format guessed from the
-/// content), then [`check_rgb`] it. Decoding is limited to
-/// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`].
+/// content), then [`check_rgb`] it. The read is bounded
+/// ([`crate::input::read_limited`]); decoding as [`decode_rgb`].
 pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbImage, InputError> {
     let file = path.display().to_string();
     let bytes =
@@ -353,6 +353,18 @@ pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbI
             file: file.clone(),
             source,
         })?;
+    decode_rgb(bytes, &file, expected)
+}
+
+/// Decode an encoded image (PNG or JPEG, format guessed from the content),
+/// then [`check_rgb`] it; `file` names it in errors. Decoding is limited to
+/// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`] of memory.
+pub fn decode_rgb(
+    bytes: Vec<u8>,
+    file: &str,
+    expected: Option<(u32, u32)>,
+) -> Result<image::RgbImage, InputError> {
+    let file = file.to_string();
     let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|source| InputError::Read {

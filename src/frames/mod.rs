@@ -7,6 +7,8 @@
 //! the world's units and converts poses both ways. Robot-frame values are metres
 //! and radians, heading counter-clockwise from +x.
 
+pub mod csv;
+
 use serde::{Deserialize, Serialize};
 
 use crate::units::Units;
