@@ -61,10 +61,8 @@ proptest! {
     #[test]
     fn pose_csv_never_panics_and_yields_only_finite_poses(bytes in proptest::collection::vec(any::<u8>(), 0..400), six in any::<bool>()) {
         let n = if six { 6 } else { 3 };
-        for item in PoseCsv::new(&bytes[..], n) {
-            if let Ok((line, v)) = item {
-                prop_assert!(line >= 1 && v.len() == n && v.iter().all(|x| x.is_finite()));
-            }
+        for (line, v) in PoseCsv::new(&bytes[..], n).flatten() {
+            prop_assert!(line >= 1 && v.len() == n && v.iter().all(|x| x.is_finite()));
         }
     }
 
@@ -78,7 +76,7 @@ proptest! {
 
     #[test]
     fn damaged_images_are_errors_or_images(at in 0usize..2_000, del in 0usize..8, ins in proptest::collection::vec(any::<u8>(), 0..8), jpeg in any::<bool>()) {
-        let seed = if jpeg { &TINY_JPEG[..] } else { &TINY_PNG[..] };
+        let seed = if jpeg { TINY_JPEG } else { TINY_PNG };
         let mut bytes = seed.to_vec();
         let at = at % bytes.len();
         let end = (at + del).min(bytes.len());
