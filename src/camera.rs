@@ -590,9 +590,10 @@ const ASPECT_WARN: (f64, f64) = (0.9, 1.0 / 0.9);
 const MAX_HEIGHT_M: f64 = 10.0;
 /// Largest image side we accept.
 const MAX_IMAGE_SIDE: u32 = 16_384;
-/// Largest frame we accept, pixels: the view and the renderer hold a few
-/// buffers of this size (64 Mpx, 100 times a Yamabico frame).
-const MAX_IMAGE_PIXELS: u64 = 64 << 20;
+/// Largest frame we accept, pixels: the line finder, the view and the
+/// renderer hold a few buffers of this size (16 Mpx, 53 times a Yamabico
+/// frame; see `vision::MAX_IMAGE_BYTES` for what it bounds).
+const MAX_IMAGE_PIXELS: u64 = 16 << 20;
 
 /// Check a camera file's values.
 pub fn validate(f: &CameraFile) -> Vec<Issue> {

@@ -266,6 +266,27 @@ fn outputs_never_replace_inputs_or_each_other() {
         c.args(&args);
         check(what, c, e);
     }
+    // The URDF a camera file names is an input too.
+    std::fs::copy(
+        repo("tests/data/valid/robot.urdf"),
+        s.root.join("robot.urdf"),
+    )
+    .unwrap();
+    std::fs::copy(
+        repo("tests/data/valid/camera-urdf.ron"),
+        s.root.join("camera-urdf.ron"),
+    )
+    .unwrap();
+    let mut args = detect_args(&frame);
+    args[5] = s.path("camera-urdf.ron");
+    args.extend(["--json".into(), s.path("robot.urdf")]);
+    let mut c = bin();
+    c.args(&args);
+    check(
+        "detect --json <the camera's URDF>",
+        c,
+        fails(2, "also an input"),
+    );
     assert_eq!(std::fs::read(&frame).unwrap(), before, "the frame changed");
     assert!(s.root.join("world.h").metadata().unwrap().len() > 0);
 }
@@ -357,6 +378,20 @@ fn a_malformed_number_argument_is_a_usage_error_in_every_command() {
     args[7] = "49,100,1e300".into();
     c.args(&args);
     check("absurd heading", c, fails(2, "outside +-1000000 deg"));
+}
+
+#[test]
+fn images_past_the_size_limit_are_refused_before_decoding() {
+    let s = Scratch::new();
+    let wide = s.root.join("wide.png");
+    image::RgbImage::new(16_385, 1).save(&wide).unwrap();
+    let mut c = bin();
+    c.args(["lines", wide.to_str().unwrap()]);
+    check(
+        "16385 px wide",
+        c,
+        fails(1, "larger than the limit of 16 Mpx"),
+    );
 }
 
 #[test]

@@ -120,13 +120,30 @@ pub(crate) fn write_stderr(args: std::fmt::Arguments) {
 
 /// Refuse (usage error) outputs that are inputs or repeat each other; see
 /// [`modelsight::output::check_outputs`].
+/// A camera file's URDF is an input too.
 pub(crate) fn check_outputs(
     inputs: &[&std::path::Path],
     outputs: &[Option<&std::path::Path>],
 ) -> miette::Result<()> {
+    let urdfs: Vec<std::path::PathBuf> = inputs.iter().filter_map(|p| camera_urdf(p)).collect();
+    let mut all: Vec<&std::path::Path> = inputs.to_vec();
+    all.extend(urdfs.iter().map(|p| p.as_path()));
     let outputs: Vec<&std::path::Path> = outputs.iter().flatten().copied().collect();
-    modelsight::output::check_outputs(inputs, &outputs)?;
+    modelsight::output::check_outputs(&all, &outputs)?;
     Ok(())
+}
+
+/// The URDF a camera file (`.ron`) names, if it is one and names one.
+fn camera_urdf(p: &std::path::Path) -> Option<std::path::PathBuf> {
+    if p.extension()? != "ron" {
+        return None;
+    }
+    let doc = modelsight::config::Document::read(p).ok()?;
+    if doc.kind()? != modelsight::config::FileKind::Camera {
+        return None;
+    }
+    let file: modelsight::camera::CameraFile = doc.parse().ok()?;
+    Some(modelsight::camera::urdf_path(p, file.urdf.as_ref()?))
 }
 
 /// A path argument shown as given.

@@ -240,9 +240,15 @@ pub fn image_lines(image: &image::RgbImage, params: &LineParams) -> Vec<ImageLin
 
 /// Largest image side accepted from a file (the camera files' limit).
 pub const MAX_IMAGE_SIDE: u32 = 16_384;
-/// Largest decoded image accepted from a file, bytes: 64 Mpx of RGB, the
-/// camera files' pixel limit (the line finder holds a few buffers this size).
-pub const MAX_IMAGE_BYTES: u64 = 3 * (64 << 20);
+/// Largest decoded image accepted from a file, bytes: 16 Mpx of RGB, the
+/// camera files' pixel limit. The line finder needs up to about 40 bytes a
+/// pixel on a frame of pure noise (nearly every pixel an edge pixel; 620 MB
+/// measured at 16 Mpx, see BENCHMARKS.md), so the limit is what bounds its
+/// memory; 16 Mpx is above any robot camera's 4K (8 Mpx) frames.
+pub const MAX_IMAGE_BYTES: u64 = 3 * (16 << 20);
+/// Largest image file read, bytes: a PNG of the largest image, incompressible
+/// (noise), is a little larger than the image itself.
+pub const MAX_IMAGE_FILE_BYTES: u64 = MAX_IMAGE_BYTES + MAX_IMAGE_BYTES / 2;
 
 /// Why an image cannot enter the pipeline.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -260,6 +266,16 @@ pub enum InputError {
         help("is the file complete (not truncated) and a PNG or JPEG?")
     )]
     Decode {
+        file: String,
+        #[source]
+        source: image::ImageError,
+    },
+    #[error("image {file} is larger than the limit of {} Mpx of 8-bit RGB", MAX_IMAGE_BYTES / 3 >> 20)]
+    #[diagnostic(
+        code(image::too_large),
+        help("frames are limited to 16 Mpx (and 16384 pixels a side); scale the image down")
+    )]
+    TooLarge {
         file: String,
         #[source]
         source: image::ImageError,
@@ -294,6 +310,7 @@ impl InputError {
         match self {
             InputError::Read { file, .. }
             | InputError::Decode { file, .. }
+            | InputError::TooLarge { file, .. }
             | InputError::Format { file, .. }
             | InputError::Size { file, .. } => file,
         }
@@ -348,11 +365,12 @@ pub fn check_rgb(
 /// ([`crate::input::read_limited`]); decoding as [`decode_rgb`].
 pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbImage, InputError> {
     let file = path.display().to_string();
-    let bytes =
-        crate::input::read_limited(path, MAX_IMAGE_BYTES).map_err(|source| InputError::Read {
+    let bytes = crate::input::read_limited(path, MAX_IMAGE_FILE_BYTES).map_err(|source| {
+        InputError::Read {
             file: file.clone(),
             source,
-        })?;
+        }
+    })?;
     decode_rgb(bytes, &file, expected)
 }
 
@@ -376,9 +394,15 @@ pub fn decode_rgb(
     limits.max_image_height = Some(MAX_IMAGE_SIDE);
     limits.max_alloc = Some(MAX_IMAGE_BYTES);
     reader.limits(limits);
-    let img = reader.decode().map_err(|source| InputError::Decode {
-        file: file.clone(),
-        source,
+    let img = reader.decode().map_err(|source| match source {
+        image::ImageError::Limits(_) => InputError::TooLarge {
+            file: file.clone(),
+            source,
+        },
+        source => InputError::Decode {
+            file: file.clone(),
+            source,
+        },
     })?;
     check_rgb(&file, img, expected)
 }
