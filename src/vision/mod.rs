@@ -270,7 +270,7 @@ pub enum InputError {
         #[source]
         source: image::ImageError,
     },
-    #[error("image {file} is larger than the limit of {} Mpx of 8-bit RGB", MAX_IMAGE_BYTES / 3 >> 20)]
+    #[error("image {file} is larger than the limit of {} Mpx of 8-bit RGB", (MAX_IMAGE_BYTES / 3) >> 20)]
     #[diagnostic(
         code(image::too_large),
         help("frames are limited to 16 Mpx (and 16384 pixels a side); scale the image down")
