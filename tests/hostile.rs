@@ -374,6 +374,28 @@ fn a_malformed_number_argument_is_a_usage_error_in_every_command() {
         check(&args.join(" "), c, fails(2, "not a finite number"));
     }
     let mut c = bin();
+    c.args([
+        "world",
+        "import-c",
+        "worlds/legacy/spanagel-5th.h",
+        "-o",
+        "/nonexistent/x.ron",
+        "--vision-to-robot",
+        "90,nan,0,plus_x",
+    ]);
+    check(
+        "import-c --vision-to-robot nan",
+        c,
+        fails(2, "not a finite number"),
+    );
+    let mut c = bin();
+    c.args(["frames", "compose", "1,2,3"]);
+    check(
+        "compose with one pose",
+        c,
+        fails(2, "compose needs two poses"),
+    );
+    let mut c = bin();
     let mut args = detect_args("runs/synthetic/hall-two-boxes.png");
     args[7] = "49,100,1e300".into();
     c.args(&args);

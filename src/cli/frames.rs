@@ -218,6 +218,7 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
         FramesCommand::Compose { out, poses } => {
             if poses.len() == 1 {
                 return Err(miette::miette!(
+                    code = "usage::compose",
                     "compose needs two poses, `X0,Y0,T0 X1,Y1,T1`"
                 ));
             }

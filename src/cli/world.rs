@@ -84,7 +84,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
             let vision_to_robot = vision_to_robot
                 .map(|s| parse_transform(&s))
                 .transpose()
-                .map_err(miette::Report::msg)?;
+                .map_err(|e| miette::miette!(code = "usage::vision_to_robot", "{e}"))?;
             super::check_outputs(&[&file], &[Some(&output)])?;
             let doc = Document::read(&file)?;
             let import = import_c(
