@@ -30,8 +30,8 @@ pub struct LineExtractor {
     row_m2: Vec<i32>,
     /// Sobel scratch: three rows of R, G and B planes.
     ring: Vec<u8>,
-    gx: Vec<i16>,
-    gy: Vec<i16>,
+    /// Each pixel's gradient, packed (`sobel::pack`).
+    g: Vec<u32>,
     prev: Vec<u32>,
     cur: Vec<u32>,
     parent: Vec<u32>,
@@ -148,6 +148,85 @@ fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
 
 const NONE: u32 = u32::MAX;
 
+/// Bit `k` set where neighbour `k` of pixel `i` (left, up-left, up,
+/// up-right) has a gradient within C2 of the pixel's own: cos(angle) >
+/// cos C2, squared to avoid square roots (`naf` is the pixel's squared
+/// magnitude times cos^2 C2; `c_pos`: cos C2 >= 0). Branch-free: noise makes
+/// such branches unpredictable. On x86-64 the four neighbours are tested at
+/// once with SSE2 (every x86-64 CPU has it), with the same single-precision
+/// operations in the same order, so both versions agree bit for bit (tested).
+#[inline(always)]
+fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE2 is part of x86-64. `i` is an interior pixel (row >= 1,
+        // 1 <= column <= w - 2), so `i - w - 1 .. i - w + 3` (four words) and
+        // `i - 1` lie inside `g`, which holds the whole frame.
+        assert!(i >= w + 1 && i - w + 3 <= g.len());
+        unsafe { similar_neighbours_sse2(g, i, w, naf, c_pos) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    similar_neighbours_scalar(g, i, w, naf, c_pos)
+}
+
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+#[inline(always)]
+fn similar_neighbours_scalar(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+    let (ax, ay) = sobel::unpack(g[i]);
+    let (ax, ay) = (ax as i32, ay as i32);
+    let mut mask = 0u32;
+    for (k, n) in [i - 1, i - w - 1, i - w, i - w + 1].into_iter().enumerate() {
+        let (bx, by) = sobel::unpack(g[n]);
+        let (bx, by) = (bx as i32, by as i32);
+        let dot = ax * bx + ay * by;
+        let dd = (dot as f32) * (dot as f32);
+        let rhs = naf * (bx * bx + by * by) as f32;
+        let ok = (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
+        mask |= (ok as u32) << k;
+    }
+    mask
+}
+
+/// [`similar_neighbours`] with SSE2.
+///
+/// # Safety
+/// `i - w - 1 .. i - w + 3` and `i - 1` must lie inside `g`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+    use std::arch::x86_64::*;
+    // SAFETY: the bounds are the caller's contract; SSE2 is baseline x86-64.
+    unsafe {
+        let p = g.as_ptr();
+        // [up-left, up, up-right, (next)] shifted up one lane, the left
+        // neighbour in lane 0: [left, up-left, up, up-right].
+        let above = _mm_loadu_si128(p.add(i - w - 1) as *const __m128i);
+        let nb = _mm_or_si128(
+            _mm_slli_si128(above, 4),
+            _mm_cvtsi32_si128(*p.add(i - 1) as i32),
+        );
+        let a = _mm_set1_epi32(*p.add(i) as i32);
+        // i16 pairs multiplied and summed: gx gx' + gy gy', and gx'^2 + gy'^2.
+        let dot = _mm_madd_epi16(nb, a);
+        let nb2 = _mm_madd_epi16(nb, nb);
+        let dotf = _mm_cvtepi32_ps(dot);
+        let dd = _mm_mul_ps(dotf, dotf);
+        let rhs = _mm_mul_ps(_mm_set1_ps(naf), _mm_cvtepi32_ps(nb2));
+        let zero = _mm_setzero_si128();
+        let ok = if c_pos {
+            _mm_and_ps(
+                _mm_castsi128_ps(_mm_cmpgt_epi32(dot, zero)),
+                _mm_cmpgt_ps(dd, rhs),
+            )
+        } else {
+            // dot >= 0 is not (0 > dot).
+            let nonneg = _mm_xor_si128(_mm_cmpgt_epi32(zero, dot), _mm_set1_epi32(-1));
+            _mm_or_ps(_mm_castsi128_ps(nonneg), _mm_cmplt_ps(dd, rhs))
+        };
+        _mm_movemask_ps(ok) as u32
+    }
+}
+
 /// An edge pixel found by the labelling pass, in raster order.
 #[derive(Debug, Clone, Copy)]
 struct EdgePixel {
@@ -225,8 +304,7 @@ impl LineExtractor {
     fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, thresholds: (i32, i32)) {
         self.reset_for(w, h);
         let out = sobel::SobelOut {
-            gx: &mut self.gx,
-            gy: &mut self.gy,
+            g: &mut self.g,
             flag: &mut self.flag,
         };
         sobel::rgb(rgb, &mut self.ring, (w, h), out, thresholds);
@@ -236,8 +314,7 @@ impl LineExtractor {
     fn sobel(&mut self, g: &[u8], w: usize, h: usize, thresholds: (i32, i32)) {
         self.reset_for(w, h);
         let out = sobel::SobelOut {
-            gx: &mut self.gx,
-            gy: &mut self.gy,
+            g: &mut self.g,
             flag: &mut self.flag,
         };
         sobel::grey(g, &mut self.row_m2, (w, h), out, thresholds);
@@ -251,10 +328,8 @@ impl LineExtractor {
     fn reset_for(&mut self, w: usize, h: usize) {
         if self.shape != (w, h) {
             self.shape = (w, h);
-            for buf in [&mut self.gx, &mut self.gy] {
-                buf.clear();
-                buf.resize(w * h, 0);
-            }
+            self.g.clear();
+            self.g.resize(w * h, 0);
             self.flag.clear();
             self.flag.resize(w * h, 0);
         }
@@ -273,8 +348,7 @@ impl LineExtractor {
         // Plain local borrows: the hot loop then keeps the buffers' pointers
         // in registers instead of reloading them through `self`.
         let LineExtractor {
-            gx: gxs,
-            gy: gys,
+            g: grads,
             flag,
             prev,
             cur,
@@ -286,8 +360,6 @@ impl LineExtractor {
             ..
         } = self;
         sums.clear();
-        parent.clear();
-        edge.clear();
         parent.clear();
         edge.clear();
         prev.clear();
@@ -326,25 +398,19 @@ impl LineExtractor {
             for &x in xs.iter() {
                 let x = x as usize;
                 let i = y * w + x;
-                let (ax, ay) = (gxs[i] as i32, gys[i] as i32);
+                let (ax, ay) = sobel::unpack(grads[i]);
+                let (ax, ay) = (ax as i32, ay as i32);
                 // |gx|, |gy| <= 1020, so squares and dot products fit i32.
                 let na = ax * ax + ay * ay;
                 let nal = [cur[x - 1], prev[x - 1], prev[x], prev[x + 1]];
-                let nai = [i - 1, i - w - 1, i - w, i - w + 1];
-                // Which neighbours are edge pixels with a gradient within C2:
-                // cos(angle) > cos C2, squared to avoid square roots, computed
-                // without branches (noise makes these branches unpredictable).
+                // Which neighbours are edge pixels with a gradient within C2.
                 let naf = na as f32 * cc;
+                let similar = similar_neighbours(grads, i, w, naf, c_pos);
                 let mut mask = 0u32;
-                for k in 0..4 {
-                    let (bx, by) = (gxs[nai[k]] as i32, gys[nai[k]] as i32);
-                    let dot = ax * bx + ay * by;
-                    let dd = (dot as f32) * (dot as f32);
-                    let rhs = naf * (bx * bx + by * by) as f32;
-                    let ok =
-                        (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
-                    mask |= ((ok & (nal[k] != NONE)) as u32) << k;
+                for (k, &l) in nal.iter().enumerate() {
+                    mask |= ((l != NONE) as u32) << k;
                 }
+                mask &= similar;
                 let u = Dir {
                     x: ax as f64,
                     y: ay as f64,
@@ -600,5 +666,57 @@ impl Dir {
             } else {
                 dot >= 0.0 || dot * dot < rhs
             }
+    }
+}
+
+#[cfg(test)]
+mod neighbour_tests {
+    use super::*;
+
+    /// The SSE2 neighbour test and the portable one agree bit for bit on
+    /// every kind of gradient pair (random, opposite, zero, the extremes
+    /// +-1020), for cos C2 of either sign.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sse2_neighbour_test_equals_the_portable_one() {
+        let w = 7;
+        let mut s: u64 = 0x853c_49e6_748f_ea9b;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let component = |r: u64| -> i16 {
+            match r % 8 {
+                0 => 0,
+                1 => 1020,
+                2 => -1020,
+                _ => ((r >> 8) % 2041) as i16 - 1020,
+            }
+        };
+        for round in 0..20_000 {
+            let g: Vec<u32> = (0..3 * w)
+                .map(|_| {
+                    let r = next();
+                    sobel::pack(component(r), component(r >> 20))
+                })
+                .collect();
+            let i = w + 1 + (round % (w - 2));
+            let (ax, ay) = sobel::unpack(g[i]);
+            let na = ax as i32 * ax as i32 + ay as i32 * ay as i32;
+            for c2_deg in [22.5f64, 5.0, 89.0, 100.0, 170.0] {
+                let c = c2_deg.to_radians().cos();
+                let naf = na as f32 * (c * c) as f32;
+                let c_pos = c >= 0.0;
+                // SAFETY: i is interior in a 3-row frame of width w.
+                let fast = unsafe { similar_neighbours_sse2(&g, i, w, naf, c_pos) };
+                assert_eq!(
+                    fast,
+                    similar_neighbours_scalar(&g, i, w, naf, c_pos),
+                    "round {round}, C2 {c2_deg}"
+                );
+            }
+        }
     }
 }

@@ -12,12 +12,26 @@
 //! an explicit kernel does 16 pixels at a time (chosen at run time); every
 //! other CPU runs the portable kernel, and a test holds the two equal.
 
-/// Where the pass writes: one frame's gradient components and flags,
-/// row-major, `w h` cells each. Border cells are never written.
+/// Where the pass writes: one frame's gradients and flags, row-major, `w h`
+/// cells each. Border cells are never written.
 pub(super) struct SobelOut<'a> {
-    pub gx: &'a mut [i16],
-    pub gy: &'a mut [i16],
+    /// Each pixel's gradient packed as [`pack`] does: the labelling pass
+    /// loads a neighbour's two components at once.
+    pub g: &'a mut [u32],
     pub flag: &'a mut [u8],
+}
+
+/// A gradient `(gx, gy)` in one word: gx in the low 16 bits, gy in the
+/// high, each as i16 (little-endian i16 pairs, what SSE2's `pmaddwd` takes).
+#[inline(always)]
+pub(super) fn pack(gx: i16, gy: i16) -> u32 {
+    gx as u16 as u32 | (gy as u16 as u32) << 16
+}
+
+/// The components of a [`pack`]ed gradient.
+#[inline(always)]
+pub(super) fn unpack(g: u32) -> (i16, i16) {
+    (g as u16 as i16, (g >> 16) as u16 as i16)
 }
 
 /// Squared-magnitude thresholds: (hysteresis floor, C1).
@@ -59,14 +73,10 @@ pub(super) fn grey(
             &g[(y + 1) * w..(y + 2) * w],
         );
         let row = y * w..(y + 1) * w;
-        let (gx, gy, flag) = (
-            &mut out.gx[row.clone()],
-            &mut out.gy[row.clone()],
-            &mut out.flag[row],
-        );
+        let (gp, flag) = (&mut out.g[row.clone()], &mut out.flag[row]);
         for x in 1..w - 1 {
             let (dx, dy, m) = sobel3(rows, x);
-            (gx[x], gy[x], m2[x]) = (dx, dy, m);
+            (gp[x], m2[x]) = (pack(dx, dy), m);
         }
         for x in 1..w - 1 {
             flag[x] = (m2[x] > low) as u8 + (m2[x] > high) as u8;
@@ -77,8 +87,8 @@ pub(super) fn grey(
 /// The rows of one channel plane: above, at and below the pixel's row.
 type Rows<'a> = (&'a [u8], &'a [u8], &'a [u8]);
 
-/// A row kernel: the three channels' rows, and the output row's gx, gy, flag.
-type RowKernel = fn([Rows; 3], (&mut [i16], &mut [i16], &mut [u8]), Thresholds2);
+/// A row kernel: the three channels' rows, and the output row's gradients and flags.
+type RowKernel = fn([Rows; 3], (&mut [u32], &mut [u8]), Thresholds2);
 
 /// [`rgb_frame`] with the AVX2 row kernel, compiled for AVX2.
 ///
@@ -134,11 +144,7 @@ fn rgb_frame(
         let row = y * w..(y + 1) * w;
         kernel(
             [rows(0), rows(1), rows(2)],
-            (
-                &mut out.gx[row.clone()],
-                &mut out.gy[row.clone()],
-                &mut out.flag[row],
-            ),
+            (&mut out.g[row.clone()], &mut out.flag[row]),
             thresholds,
         );
     }
@@ -162,12 +168,12 @@ fn sobel3((up, mid, dn): Rows, x: usize) -> (i16, i16, i32) {
 #[inline(always)]
 fn rgb_pixels(
     rows: [Rows; 3],
-    (gx, gy, flag): (&mut [i16], &mut [i16], &mut [u8]),
+    (g, flag): (&mut [u32], &mut [u8]),
     (low, high): Thresholds2,
     from: usize,
 ) {
-    let w = gx.len();
-    let (gy, flag) = (&mut gy[..w], &mut flag[..w]);
+    let w = g.len();
+    let flag = &mut flag[..w];
     let rows = rows.map(|(u, m, d)| (&u[..w], &m[..w], &d[..w]));
     for x in from..w - 1 {
         let (mut bx, mut by, mut m) = sobel3(rows[0], x);
@@ -178,13 +184,12 @@ fn rgb_pixels(
             bx = if stronger { cx } else { bx };
             by = if stronger { cy } else { by };
         }
-        gx[x] = bx;
-        gy[x] = by;
+        g[x] = pack(bx, by);
         flag[x] = (m > low) as u8 + (m > high) as u8;
     }
 }
 
-fn rgb_row(rows: [Rows; 3], out: (&mut [i16], &mut [i16], &mut [u8]), t: Thresholds2) {
+fn rgb_row(rows: [Rows; 3], out: (&mut [u32], &mut [u8]), t: Thresholds2) {
     rgb_pixels(rows, out, t, 1);
 }
 
@@ -240,11 +245,11 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn rgb_row(
         rows: [Rows; 3],
-        (gx, gy, flag): (&mut [i16], &mut [i16], &mut [u8]),
+        (g, flag): (&mut [u32], &mut [u8]),
         (low, high): Thresholds2,
     ) {
-        let w = gx.len();
-        assert!(gy.len() == w && flag.len() == w);
+        let w = g.len();
+        assert!(flag.len() == w);
         assert!(
             rows.iter()
                 .all(|r| r.0.len() >= w && r.1.len() >= w && r.2.len() >= w)
@@ -267,8 +272,12 @@ mod avx2 {
                     blo = _mm256_max_epi32(blo, clo);
                     bhi = _mm256_max_epi32(bhi, chi);
                 }
-                _mm256_storeu_si256(gx.as_mut_ptr().add(x) as *mut __m256i, bx);
-                _mm256_storeu_si256(gy.as_mut_ptr().add(x) as *mut __m256i, by);
+                // (gx, gy) pairs in pixel order: unpack works within
+                // 128-bit lanes (pixels 0-3 and 8-11, then 4-7 and 12-15).
+                let (lo, hi) = (_mm256_unpacklo_epi16(bx, by), _mm256_unpackhi_epi16(bx, by));
+                let gp = g.as_mut_ptr().add(x) as *mut __m256i;
+                _mm256_storeu_si256(gp, _mm256_permute2x128_si256(lo, hi, 0x20));
+                _mm256_storeu_si256(gp.add(1), _mm256_permute2x128_si256(lo, hi, 0x31));
                 // Flags 0, 1, 2: minus the sum of the two all-ones masks.
                 let above = |t: __m256i| {
                     _mm256_packs_epi32(_mm256_cmpgt_epi32(blo, t), _mm256_cmpgt_epi32(bhi, t))
@@ -287,7 +296,7 @@ mod avx2 {
             }
             x += 16;
         }
-        rgb_pixels(rows, (gx, gy, flag), (low, high), x);
+        rgb_pixels(rows, (g, flag), (low, high), x);
     }
 }
 
@@ -306,20 +315,15 @@ mod tests {
             .collect()
     }
 
-    fn run(
-        rgb_bytes: &[u8],
-        (w, h): (usize, usize),
-        kernel: RowKernel,
-    ) -> (Vec<i16>, Vec<i16>, Vec<u8>) {
-        let (mut gx, mut gy, mut flag) = (vec![0; w * h], vec![0; w * h], vec![0; w * h]);
+    fn run(rgb_bytes: &[u8], (w, h): (usize, usize), kernel: RowKernel) -> (Vec<u32>, Vec<u8>) {
+        let (mut g, mut flag) = (vec![0; w * h], vec![0; w * h]);
         let mut ring = vec![0; 9 * w];
         let out = SobelOut {
-            gx: &mut gx,
-            gy: &mut gy,
+            g: &mut g,
             flag: &mut flag,
         };
         rgb_frame(rgb_bytes, &mut ring, (w, h), out, (1600, 5776), kernel);
-        (gx, gy, flag)
+        (g, flag)
     }
 
     /// The dispatched pass (AVX2 where the CPU has it) equals the portable
@@ -338,20 +342,19 @@ mod tests {
                 *b = 255;
             }
             let want = run(&bytes, (w, h), rgb_row);
-            let (mut gx, mut gy, mut flag) = (vec![0; w * h], vec![0; w * h], vec![0; w * h]);
+            let (mut g, mut flag) = (vec![0; w * h], vec![0; w * h]);
             let mut ring = Vec::new();
             rgb(
                 &bytes,
                 &mut ring,
                 (w, h),
                 SobelOut {
-                    gx: &mut gx,
-                    gy: &mut gy,
+                    g: &mut g,
                     flag: &mut flag,
                 },
                 (1600, 5776),
             );
-            assert_eq!((gx, gy, flag), want, "{w} x {h}");
+            assert_eq!((g, flag), want, "{w} x {h}");
         }
     }
 
@@ -367,11 +370,10 @@ mod tests {
                 bytes[3 * (y * w + x) + 2] = 150;
             }
         }
-        let (mut gx, mut gy, mut flag) = (vec![0; w * h], vec![0; w * h], vec![0; w * h]);
+        let (mut g, mut flag) = (vec![0; w * h], vec![0; w * h]);
         let mut ring = Vec::new();
         let out = SobelOut {
-            gx: &mut gx,
-            gy: &mut gy,
+            g: &mut g,
             flag: &mut flag,
         };
         rgb(&bytes, &mut ring, (w, h), out, (1600, 5776));
@@ -379,7 +381,7 @@ mod tests {
             for x in 1..w - 1 {
                 let i = y * w + x;
                 let want = if x == 19 || x == 20 { 400 } else { 0 };
-                assert_eq!((gx[i], gy[i]), (want, 0), "({x}, {y})");
+                assert_eq!(unpack(g[i]), (want, 0), "({x}, {y})");
                 assert_eq!(flag[i], if want > 0 { 2 } else { 0 }, "({x}, {y})");
             }
         }
