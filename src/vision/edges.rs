@@ -162,7 +162,7 @@ fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u
         // SAFETY: SSE2 is part of x86-64. `i` is an interior pixel (row >= 1,
         // 1 <= column <= w - 2), so `i - w - 1 .. i - w + 3` (four words) and
         // `i - 1` lie inside `g`, which holds the whole frame.
-        assert!(i >= w + 1 && i - w + 3 <= g.len());
+        assert!(i > w && i - w + 3 <= g.len());
         unsafe { similar_neighbours_sse2(g, i, w, naf, c_pos) }
     }
     #[cfg(not(target_arch = "x86_64"))]
