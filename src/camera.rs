@@ -658,25 +658,26 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
+    // The field of view across each axis: wider than any lens or narrower
+    // than any robot would navigate by is a typo in the focal length.
+    let mut fov_ok = true;
     for (p, fl, side) in [
         ("focal_length_px.fx", f.focal_length_px.fx, f.image.width),
         ("focal_length_px.fy", f.focal_length_px.fy, f.image.height),
     ] {
         let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
-        if fl > 0.0 && fl.is_finite() && side > 0 && fov > MAX_FIELD_OF_VIEW_DEG {
+        let plausible = fl > 0.0 && fl.is_finite();
+        fov_ok &= plausible && (MIN_FIELD_OF_VIEW_DEG..=MAX_FIELD_OF_VIEW_DEG).contains(&fov);
+        if !(plausible && side > 0) {
+            continue;
+        }
+        if fov > MAX_FIELD_OF_VIEW_DEG {
             out.push(
                 Issue::error("camera::focal_length", format!("focal length {fl} px over {side} px is a {fov:.1} deg field of view"))
                     .at(p, "far too short")
                     .help(format!("a pinhole view wider than {MAX_FIELD_OF_VIEW_DEG} deg is surely a typo; the focal length is in pixels")),
             );
-        }
-    }
-    for (p, fl, side) in [
-        ("focal_length_px.fx", f.focal_length_px.fx, f.image.width),
-        ("focal_length_px.fy", f.focal_length_px.fy, f.image.height),
-    ] {
-        let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
-        if fl > 0.0 && fl.is_finite() && side > 0 && fov < MIN_FIELD_OF_VIEW_DEG {
+        } else if fov < MIN_FIELD_OF_VIEW_DEG {
             out.push(
                 Issue::error("camera::focal_length", format!("focal length {fl} px over {side} px is a {fov:.3} deg field of view"))
                     .at(p, "far too long")
@@ -687,11 +688,7 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
     let (fx, fy) = (f.focal_length_px.fx, f.focal_length_px.fy);
     // The ratio only once each focal length is plausible on its own (a typo
     // in one is one error, not two).
-    let fov_ok = |fl: f64, side: u32| {
-        let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
-        fl > 0.0 && fl.is_finite() && (MIN_FIELD_OF_VIEW_DEG..=MAX_FIELD_OF_VIEW_DEG).contains(&fov)
-    };
-    if fov_ok(fx, f.image.width) && fov_ok(fy, f.image.height) {
+    if fov_ok {
         let aspect = fx / fy;
         let (lo, hi) = ASPECT_LIMITS;
         let (wlo, whi) = ASPECT_WARN;
