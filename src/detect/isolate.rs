@@ -40,7 +40,7 @@ use image::RgbImage;
 use serde::Serialize;
 
 use super::classify::ClassifiedLine;
-use super::profile::{column_means, row_means, step_strengths, strongest_step};
+use super::profile::{Steps, column_means, row_means};
 use crate::thresholds::ObstacleThresholds;
 use crate::view::floor::FloorRegion;
 use crate::vision::{ImageLine, Orientation};
@@ -480,7 +480,8 @@ fn face_edge(
         return None;
     }
     let cols = column_means(frame, x0 as usize, x1 as usize, y0 as usize, y1 as usize);
-    let strengths = step_strengths(&cols, w);
+    let steps = Steps::new(&cols, w);
+    let strengths = steps.strengths();
     if strengths.is_empty() {
         return None;
     }
@@ -501,7 +502,7 @@ fn face_edge(
     } else {
         (k, k + 2 * w)
     };
-    strongest_step(&cols, w, lo, hi).map(|s| x0 + s.at)
+    steps.strongest(lo, hi).map(|s| x0 + s.at)
 }
 
 /// The first sharp colour step across rows `y0 .. y1`, walking from column
@@ -547,7 +548,8 @@ fn first_edge_outward(
         let whole = len == total;
         if hand > 0.0 {
             let cols = column_means(frame, a, a + len, y0, y1);
-            let s = step_strengths(&cols, w);
+            let steps = Steps::new(&cols, w);
+            let s = steps.strengths();
             // Boundaries whose strength a longer profile would not change.
             let exact = if whole {
                 len - w
@@ -567,7 +569,8 @@ fn first_edge_outward(
             // profile from column 0.
             let o = b - len;
             let cols = column_means(frame, o, b, y0, y1);
-            let s = step_strengths(&cols, w);
+            let steps = Steps::new(&cols, w);
+            let s = steps.strengths();
             let exact = if o == 0 { w } else { 2 * w };
             if let Some(k) = (exact..=len - w).rev().find(|&k| sharp(&s, k)) {
                 let lo = (o + k).saturating_sub(2 * w).max(w);
@@ -657,7 +660,9 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
 /// The mean colour of each row between two sides (inset), rows `y0 .. y1`.
 struct Rows {
     y0: usize,
-    means: Vec<[f64; 3]>,
+    /// Rows in the profile.
+    len: usize,
+    steps: Steps,
     window: usize,
 }
 
@@ -681,18 +686,23 @@ impl Rows {
         let y0 = (y0.floor() as isize - window as isize).max(0) as usize;
         let y1 = y1.ceil().max(0.0) as usize + window;
         let means = row_means(frame, x0 as usize, x1 as usize, y0, y1);
-        Some(Rows { y0, means, window })
+        Some(Rows {
+            y0,
+            len: means.len(),
+            steps: Steps::new(&means, window),
+            window,
+        })
     }
 
     /// The first step at rows `lo ..= hi` (image rows) at least `min` strong,
     /// taken at its peak (the strongest within the profile window after the
     /// first row that reaches `min`: a blurred step rises over a few rows).
     fn first(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
-        let s = step_strengths(&self.means, self.window);
+        let s = self.steps.strengths();
         let w = self.window;
         let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
         let first = rel(lo.ceil()).max(w);
-        let last = rel(hi.floor()).min(self.means.len().saturating_sub(w));
+        let last = rel(hi.floor()).min(self.len.saturating_sub(w));
         let k0 = (first..=last).find(|&k| s[k - w] >= min)?;
         self.strongest(
             (self.y0 + k0) as f64,
@@ -727,7 +737,8 @@ impl Rows {
     /// The strongest step at rows `lo ..= hi` (image rows), if at least `min` strong.
     fn strongest(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
         let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
-        strongest_step(&self.means, self.window, rel(lo.floor()), rel(hi.ceil()))
+        self.steps
+            .strongest(rel(lo.floor()), rel(hi.ceil()))
             .filter(|s| s.strength >= min)
             .map(|s| (self.y0 as f64 + s.at, s.strength))
     }

@@ -88,19 +88,99 @@ pub struct Step {
 /// (the floor's reflection of the box, brightening away from its base).
 /// Where a neighbouring window falls off the profile, its term is zero.
 pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
-    let w = window.max(1);
-    let raw = raw_steps(profile, w);
-    if raw.is_empty() {
-        return raw;
+    Steps::new(profile, window).strength
+}
+
+/// The strongest step at a boundary in `lo ..= hi` (profile coordinates),
+/// if any boundary there can be measured ([`Steps::strongest`]).
+pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize) -> Option<Step> {
+    Steps::new(profile, window).strongest(lo, hi)
+}
+
+/// A profile's raw steps and step strengths ([`step_strengths`]), computed
+/// once for the several searches a box makes over the same profile.
+#[derive(Debug, Clone)]
+pub struct Steps {
+    window: usize,
+    /// Samples in the profile.
+    len: usize,
+    /// `|D(k)|` at index `k - window`.
+    raw: Vec<f64>,
+    /// The strength at index `k - window`.
+    strength: Vec<f64>,
+}
+
+impl Steps {
+    pub fn new(profile: &[[f64; 3]], window: usize) -> Steps {
+        let w = window.max(1);
+        let raw = raw_steps(profile, w);
+        let last = raw.len().saturating_sub(1);
+        let strength = (0..raw.len())
+            .map(|i| {
+                let before = if i >= w { raw[i - w] } else { 0.0 };
+                let after = if i + w <= last { raw[i + w] } else { 0.0 };
+                raw[i] - before.min(after)
+            })
+            .collect();
+        Steps {
+            window: w,
+            len: profile.len(),
+            raw,
+            strength,
+        }
     }
-    let last = raw.len() - 1;
-    (0..=last)
-        .map(|i| {
-            let before = if i >= w { raw[i - w] } else { 0.0 };
-            let after = if i + w <= last { raw[i + w] } else { 0.0 };
-            raw[i] - before.min(after)
-        })
-        .collect()
+
+    /// The window (at least 1).
+    pub fn window(&self) -> usize {
+        self.window
+    }
+
+    /// The strength of every measurable boundary, boundary `k` at index `k - window`.
+    pub fn strengths(&self) -> &[f64] {
+        &self.strength
+    }
+
+    /// The strongest step at a boundary in `lo ..= hi` (profile
+    /// coordinates), if any boundary there can be measured. The position is
+    /// refined by a parabola through the peak and its neighbours.
+    pub fn strongest(&self, lo: usize, hi: usize) -> Option<Step> {
+        let (s, raw, window, len) = (&self.strength, &self.raw, self.window, self.len);
+        let first = lo.max(window);
+        let last = hi.min(len.saturating_sub(window));
+        if s.is_empty() || first > last {
+            return None;
+        }
+        let idx = |k: usize| k - window;
+        let mut best = first;
+        for k in first..=last {
+            if s[idx(k)] > s[idx(best)] {
+                best = k;
+            }
+        }
+        let v = s[idx(best)];
+        // The position from the raw steps (the correction is not symmetric
+        // about a blurred step): their peak within a window of the corrected
+        // one, then a parabola through it and its neighbours.
+        let (a0, b0) = (
+            best.saturating_sub(window - 1).max(window),
+            (best + window - 1).min(len - window),
+        );
+        let mut peak = best;
+        for k in a0..=b0 {
+            if raw[idx(k)] > raw[idx(peak)] {
+                peak = k;
+            }
+        }
+        let mut at = peak as f64;
+        if peak > window && peak < len - window {
+            let (a, c, m) = (raw[idx(peak - 1)], raw[idx(peak + 1)], raw[idx(peak)]);
+            let denom = a - 2.0 * m + c;
+            if denom < 0.0 {
+                at += (0.5 * (a - c) / denom).clamp(-0.5, 0.5);
+            }
+        }
+        Some(Step { at, strength: v })
+    }
 }
 
 /// `|D(k)|` for every boundary `k` in `window ..= len - window` (index `k - window`).
@@ -124,50 +204,6 @@ fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
             d2.sqrt()
         })
         .collect()
-}
-
-/// The strongest step at a boundary in `lo ..= hi` (profile coordinates),
-/// if any boundary there can be measured. The position is refined by a
-/// parabola through the peak and its neighbours.
-pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize) -> Option<Step> {
-    let s = step_strengths(profile, window);
-    let window = window.max(1);
-    let first = lo.max(window);
-    let last = hi.min(profile.len().saturating_sub(window));
-    if s.is_empty() || first > last {
-        return None;
-    }
-    let idx = |k: usize| k - window;
-    let mut best = first;
-    for k in first..=last {
-        if s[idx(k)] > s[idx(best)] {
-            best = k;
-        }
-    }
-    let v = s[idx(best)];
-    // The position from the raw steps (the correction is not symmetric about
-    // a blurred step): their peak within a window of the corrected one, then
-    // a parabola through it and its neighbours.
-    let raw = raw_steps(profile, window);
-    let (a0, b0) = (
-        best.saturating_sub(window - 1).max(window),
-        (best + window - 1).min(profile.len() - window),
-    );
-    let mut peak = best;
-    for k in a0..=b0 {
-        if raw[idx(k)] > raw[idx(peak)] {
-            peak = k;
-        }
-    }
-    let mut at = peak as f64;
-    if peak > window && peak < profile.len() - window {
-        let (a, c, m) = (raw[idx(peak - 1)], raw[idx(peak + 1)], raw[idx(peak)]);
-        let denom = a - 2.0 * m + c;
-        if denom < 0.0 {
-            at += (0.5 * (a - c) / denom).clamp(-0.5, 0.5);
-        }
-    }
-    Some(Step { at, strength: v })
 }
 
 #[cfg(test)]
