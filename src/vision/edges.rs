@@ -42,14 +42,10 @@ pub struct LineExtractor {
     xs_prev: Vec<u32>,
     /// Edge pixels in raster order: (pixel index, provisional label).
     edge: Vec<EdgePixel>,
-    /// Sum of the gradient vectors of each label's pixels (meaningful at roots).
-    sums: Vec<Dir>,
+    /// What each label's pixels add up to (meaningful at roots).
+    regions: Vec<Region>,
     /// Root label -> index in `fits`.
     slot: Vec<u32>,
-    /// Root label -> the region holds a pixel above C1.
-    strong: Vec<bool>,
-    /// Moments, indexed by root label.
-    regions: Vec<Region>,
     fits: Vec<Fit>,
 }
 
@@ -232,20 +228,54 @@ unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos
 struct EdgePixel {
     x: u32,
     y: u32,
-    /// Provisional label; the region's root after the first pass of `fit`.
+    /// Provisional label.
     label: u32,
-    /// Above C1 (a hysteresis seed).
-    strong: bool,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+/// A region's sums, kept up to date at its root label as pixels join and
+/// regions merge (integers and sums of integers: exact in any order), so
+/// that fitting needs one pass over the pixels, for the extents, not three.
+#[derive(Debug, Clone, Copy)]
 struct Region {
+    /// Sum of the pixels' gradient vectors: the mean direction.
+    dir: Dir,
+    /// Moments of the pixel positions.
     m00: u64,
     m10: u64,
     m01: u64,
     m11: u64,
     m20: u64,
     m02: u64,
+    /// It holds a pixel above C1 (a hysteresis seed).
+    strong: bool,
+}
+
+impl Region {
+    #[inline]
+    fn of_pixel(x: u64, y: u64, dir: Dir, strong: bool) -> Region {
+        Region {
+            dir,
+            m00: 1,
+            m10: x,
+            m01: y,
+            m11: x * y,
+            m20: x * x,
+            m02: y * y,
+            strong,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, o: &Region) {
+        self.dir = self.dir.add(o.dir);
+        self.m00 += o.m00;
+        self.m10 += o.m10;
+        self.m01 += o.m01;
+        self.m11 += o.m11;
+        self.m20 += o.m20;
+        self.m02 += o.m02;
+        self.strong |= o.strong;
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -356,10 +386,10 @@ impl LineExtractor {
             xs,
             xs_prev,
             edge,
-            sums,
+            regions,
             ..
         } = self;
-        sums.clear();
+        regions.clear();
         parent.clear();
         edge.clear();
         prev.clear();
@@ -415,6 +445,7 @@ impl LineExtractor {
                     x: ax as f64,
                     y: ay as f64,
                 };
+                let pixel = Region::of_pixel(x as u64, y as u64, u, row[x] == 2);
                 // Join the first similar neighbour's region if the region's mean
                 // direction is within 2 C2 of this pixel's; then merge the other
                 // similar neighbours' regions whose means are within 2 C2 of it.
@@ -432,18 +463,19 @@ impl LineExtractor {
                     if r == lab {
                         continue;
                     }
-                    let sr = sums[r as usize];
+                    let sr = regions[r as usize].dir;
                     if lab == NONE {
                         if u.within(sr, c_mean) {
-                            sums[r as usize] = sr.add(u);
+                            regions[r as usize].add(&pixel);
                             lab = r;
                         }
                     } else {
-                        let sl = sums[lab as usize];
+                        let sl = regions[lab as usize].dir;
                         if sl.within(sr, c_mean) {
                             let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
                             parent[hi as usize] = lo;
-                            sums[lo as usize] = sl.add(sr);
+                            let merged = regions[hi as usize];
+                            regions[lo as usize].add(&merged);
                             lab = lo;
                         }
                     }
@@ -451,79 +483,41 @@ impl LineExtractor {
                 if lab == NONE {
                     lab = parent.len() as u32;
                     parent.push(lab);
-                    sums.push(u);
+                    regions.push(pixel);
                 }
                 cur[x] = lab;
                 edge.push(EdgePixel {
                     x: x as u32,
                     y: y as u32,
                     label: lab,
-                    strong: row[x] == 2,
                 });
             }
         }
     }
 
-    /// Moments per region, C3/C4, principal-axis fit, extents, C5.
+    /// C3/C4 and the principal-axis fit of each region, extents, C5.
     fn fit(&mut self, p: &LineParams) -> Vec<ImageLine> {
-        // Label every edge pixel with its root, which is the label of the
-        // region's first pixel in raster order (unions keep the smaller root),
-        // and count the pixels of each region.
+        // Candidates: roots (a region's root is the label of its first pixel
+        // in raster order: unions keep the smaller), in root order, with
+        // enough pixels (C4) and, as hysteresis in Canny, at least one above
+        // C1, passing C3. `slot` maps a root to its index in `fits`.
+        let min_pixels = p.pixels_min.max(2) as u64;
         self.slot.clear();
-        self.slot.resize(self.parent.len(), 0);
-        self.strong.clear();
-        self.strong.resize(self.parent.len(), false);
-        for e in self.edge.iter_mut() {
-            let root = find(&mut self.parent, e.label);
-            e.label = root;
-            self.slot[root as usize] += 1;
-            self.strong[root as usize] |= e.strong;
-        }
-        // Only regions with enough pixels (C4) get moments: noise makes many
-        // tiny regions, and they cost nothing more. `slot` becomes root ->
-        // index into `regions`, in root (raster) order.
-        let min_pixels = p.pixels_min.max(2);
-        self.regions.clear();
-        // Hysteresis (as in Canny): a region of weak pixels counts only if it
-        // holds at least one pixel above C1.
-        for (c, &strong) in self.slot.iter_mut().zip(&self.strong) {
-            if *c >= min_pixels && strong {
-                *c = self.regions.len() as u32;
-                self.regions.push(Region::default());
-            } else {
-                *c = NONE;
-            }
-        }
-        for e in &self.edge {
-            let s = self.slot[e.label as usize];
-            if s == NONE {
-                continue;
-            }
-            let (x, y) = (e.x as u64, e.y as u64);
-            let r = &mut self.regions[s as usize];
-            r.m00 += 1;
-            r.m10 += x;
-            r.m01 += y;
-            r.m11 += x * y;
-            r.m20 += x * x;
-            r.m02 += y * y;
-        }
-        // Candidates: regions passing C3; `slot` becomes root -> index into `fits`.
         self.fits.clear();
-        for s in self.slot.iter_mut() {
-            if *s == NONE {
-                continue;
-            }
-            match fit_region(&self.regions[*s as usize], p) {
+        for (l, r) in self.regions.iter().enumerate() {
+            let candidate = self.parent[l] == l as u32 && r.m00 >= min_pixels && r.strong;
+            let fit = if candidate { fit_region(r, p) } else { None };
+            self.slot.push(match fit {
                 Some(f) => {
-                    *s = self.fits.len() as u32;
                     self.fits.push(f);
+                    (self.fits.len() - 1) as u32
                 }
-                None => *s = NONE,
-            }
+                None => NONE,
+            });
         }
         for e in &self.edge {
-            let s = self.slot[e.label as usize];
+            let root = find(&mut self.parent, e.label);
+            let s = self.slot[root as usize];
             if s == NONE {
                 continue;
             }
