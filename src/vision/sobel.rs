@@ -88,6 +88,7 @@ pub(super) fn grey(
 type Rows<'a> = (&'a [u8], &'a [u8], &'a [u8]);
 
 /// A row kernel: the three channels' rows, and the output row's gradients and flags.
+#[cfg(test)]
 type RowKernel = fn([Rows; 3], (&mut [u32], &mut [u8]), Thresholds2);
 
 /// [`rgb_frame`] with the AVX2 row kernel, compiled for AVX2.
@@ -103,10 +104,12 @@ unsafe fn rgb_frame_avx2(
     out: SobelOut,
     thresholds: Thresholds2,
 ) {
+    // The kernel's scratch: two rows (vertical sums and differences) per channel.
+    let mut sd = vec![0i16; 6 * shape.0];
     rgb_frame(rgb, ring, shape, out, thresholds, |rows, out, t| {
         // SAFETY: this closure runs only inside `rgb_frame_avx2`, which
         // requires AVX2.
-        unsafe { avx2::rgb_row(rows, out, t) }
+        unsafe { avx2::rgb_row(rows, out, t, &mut sd) }
     });
 }
 
@@ -120,7 +123,7 @@ fn rgb_frame(
     (w, h): (usize, usize),
     out: SobelOut,
     thresholds: Thresholds2,
-    kernel: RowKernel,
+    mut kernel: impl FnMut([Rows; 3], (&mut [u32], &mut [u8]), Thresholds2),
 ) {
     // Ring slot `s`, channel `c`: bytes `(3 s + c) w ..`.
     let split = |ring: &mut [u8], y: usize| {
@@ -209,26 +212,61 @@ mod avx2 {
         unsafe { _mm256_cvtepu8_epi16(_mm_loadu_si128(p.as_ptr().add(at) as *const __m128i)) }
     }
 
-    /// One channel's Sobel of pixels `x .. x + 16`: (gx, gy) as i16 and
-    /// the squared magnitudes as two i32 vectors in `unpacklo`/`unpackhi`
-    /// order (pixels 0-3 and 8-11, then 4-7 and 12-15), which `packs`
-    /// turns back into pixel order.
+    /// `a + b` and `a - b` of sixteen i16 lanes: the kernel's adds.
+    #[inline(always)]
+    unsafe fn add(a: __m256i, b: __m256i) -> __m256i {
+        // SAFETY: AVX2 (every caller is compiled with it).
+        unsafe { _mm256_add_epi16(a, b) }
+    }
+
+    /// One channel's vertical Sobel terms of every column of a row: the
+    /// smoothing `S = up + 2 mid + down` and the difference `D = up -
+    /// down`. The kernel is separable: then `gx(x) = S(x + 1) - S(x - 1)`
+    /// and `gy(x) = D(x - 1) + 2 D(x) + D(x + 1)`, the 3 x 3 Sobel exactly
+    /// (integers), from five loads per channel instead of eight.
     ///
     /// # Safety
-    /// AVX2, `x >= 1` and `x + 17 <= len` of every row.
+    /// AVX2; `s` and `d` as long as the rows.
     #[inline(always)]
-    unsafe fn channel((up, mid, dn): Rows, x: usize) -> (__m256i, __m256i, __m256i, __m256i) {
-        // SAFETY: x - 1 .. x + 17 lies inside every row (the contract).
+    unsafe fn vertical((up, mid, dn): Rows, s: &mut [i16], d: &mut [i16]) {
+        let w = s.len();
+        assert!(d.len() == w && up.len() >= w && mid.len() >= w && dn.len() >= w);
+        let mut x = 0;
+        while x + 16 <= w {
+            // SAFETY: x + 16 <= w bounds every load and store.
+            unsafe {
+                let (u, m, b) = (load16(up, x), load16(mid, x), load16(dn, x));
+                let sum = add(add(u, b), _mm256_slli_epi16(m, 1));
+                _mm256_storeu_si256(s.as_mut_ptr().add(x) as *mut __m256i, sum);
+                let diff = _mm256_sub_epi16(u, b);
+                _mm256_storeu_si256(d.as_mut_ptr().add(x) as *mut __m256i, diff);
+            }
+            x += 16;
+        }
+        for x in x..w {
+            let (u, m, b) = (up[x] as i16, mid[x] as i16, dn[x] as i16);
+            (s[x], d[x]) = (u + 2 * m + b, u - b);
+        }
+    }
+
+    /// One channel's Sobel of pixels `x .. x + 16` from its vertical terms:
+    /// (gx, gy) as i16 and the squared magnitudes as two i32 vectors in
+    /// `unpacklo`/`unpackhi` order (pixels 0-3 and 8-11, then 4-7 and
+    /// 12-15), which `packs` turns back into pixel order.
+    ///
+    /// # Safety
+    /// AVX2, `x >= 1` and `x + 17 <= len` of `s` and `d`.
+    #[inline(always)]
+    unsafe fn channel(s: &[i16], d: &[i16], x: usize) -> (__m256i, __m256i, __m256i, __m256i) {
+        debug_assert!(x >= 1 && x + 17 <= s.len() && x + 17 <= d.len());
+        // SAFETY: x - 1 .. x + 17 lies inside both rows (the contract).
         unsafe {
-            let (ul, uc, ur) = (load16(up, x - 1), load16(up, x), load16(up, x + 1));
-            let (ml, mr) = (load16(mid, x - 1), load16(mid, x + 1));
-            let (dl, dc, dr) = (load16(dn, x - 1), load16(dn, x), load16(dn, x + 1));
-            let right = _mm256_add_epi16(_mm256_add_epi16(ur, dr), _mm256_slli_epi16(mr, 1));
-            let left = _mm256_add_epi16(_mm256_add_epi16(ul, dl), _mm256_slli_epi16(ml, 1));
-            let top = _mm256_add_epi16(_mm256_add_epi16(ul, ur), _mm256_slli_epi16(uc, 1));
-            let bottom = _mm256_add_epi16(_mm256_add_epi16(dl, dr), _mm256_slli_epi16(dc, 1));
-            let gx = _mm256_sub_epi16(right, left);
-            let gy = _mm256_sub_epi16(top, bottom);
+            let at = |r: &[i16], k: usize| _mm256_loadu_si256(r.as_ptr().add(k) as *const __m256i);
+            let gx = _mm256_sub_epi16(at(s, x + 1), at(s, x - 1));
+            let gy = add(
+                add(at(d, x - 1), at(d, x + 1)),
+                _mm256_slli_epi16(at(d, x), 1),
+            );
             // gx^2 + gy^2 of each pixel: multiply-add of interleaved pairs.
             let lo = _mm256_unpacklo_epi16(gx, gy);
             let hi = _mm256_unpackhi_epi16(gx, gy);
@@ -247,22 +285,32 @@ mod avx2 {
         rows: [Rows; 3],
         (g, flag): (&mut [u32], &mut [u8]),
         (low, high): Thresholds2,
+        sd: &mut [i16],
     ) {
         let w = g.len();
-        assert!(flag.len() == w);
+        assert!(flag.len() == w && sd.len() >= 6 * w);
         assert!(
             rows.iter()
                 .all(|r| r.0.len() >= w && r.1.len() >= w && r.2.len() >= w)
         );
+        // Per channel c: S at `sd[2 c w ..]`, D at `sd[(2 c + 1) w ..]`.
+        for (c, chunk) in sd.chunks_exact_mut(2 * w).take(3).enumerate() {
+            let (s, d) = chunk.split_at_mut(w);
+            // SAFETY: AVX2 (this function's contract); lengths asserted above.
+            unsafe { vertical(rows[c], s, d) };
+        }
+        let sd: &[i16] = sd;
+        let plane = |k: usize| &sd[k * w..(k + 1) * w];
+        let (s, d) = ([plane(0), plane(2), plane(4)], [plane(1), plane(3), plane(5)]);
         let (vlow, vhigh) = (_mm256_set1_epi32(low), _mm256_set1_epi32(high));
         let mut x = 1;
         while x + 17 <= w {
             // SAFETY: AVX2 (this function's contract); 1 <= x and x + 17 <= w
             // bound every load, and x + 16 <= w every store.
             unsafe {
-                let (mut bx, mut by, mut blo, mut bhi) = channel(rows[0], x);
-                for &ch in &rows[1..] {
-                    let (cx, cy, clo, chi) = channel(ch, x);
+                let (mut bx, mut by, mut blo, mut bhi) = channel(s[0], d[0], x);
+                for c in 1..3 {
+                    let (cx, cy, clo, chi) = channel(s[c], d[c], x);
                     let stronger = _mm256_packs_epi32(
                         _mm256_cmpgt_epi32(clo, blo),
                         _mm256_cmpgt_epi32(chi, bhi),
