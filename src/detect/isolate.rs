@@ -556,10 +556,10 @@ fn first_edge_outward(
             } else {
                 len.saturating_sub(2 * w)
             };
-            if let Some(k) = (w..=exact).find(|&k| sharp(&s, k)) {
+            if let Some(k) = (w..=exact).find(|&k| sharp(s, k)) {
                 let hi = (k + 2 * w).min(total - w);
                 if hi <= exact {
-                    return peak(&s, k..=hi).map(|k| start.floor() + k as f64);
+                    return peak(s, k..=hi).map(|k| start.floor() + k as f64);
                 }
             } else if whole {
                 return None;
@@ -572,10 +572,10 @@ fn first_edge_outward(
             let steps = Steps::new(&cols, w);
             let s = steps.strengths();
             let exact = if o == 0 { w } else { 2 * w };
-            if let Some(k) = (exact..=len - w).rev().find(|&k| sharp(&s, k)) {
+            if let Some(k) = (exact..=len - w).rev().find(|&k| sharp(s, k)) {
                 let lo = (o + k).saturating_sub(2 * w).max(w);
                 if lo >= o + exact {
-                    return peak(&s, lo - o..=k).map(|k| (o + k) as f64);
+                    return peak(s, lo - o..=k).map(|k| (o + k) as f64);
                 }
             } else if whole {
                 return None;
