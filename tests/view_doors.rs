@@ -111,7 +111,7 @@ fn opening_a_door_reveals_the_room_and_changes_nothing_else() {
     // Lines on the hall side of the wall (x >= 0) and of other instances are untouched.
     let keep = |l: &&ModelLine| {
         let [a, b] = world_pts(l, p);
-        l.source.instance != "door510" && a.x >= -1e-6 && b.x >= -1e-6
+        &*l.source.instance != "door510" && a.x >= -1e-6 && b.x >= -1e-6
     };
     let key = |l: &ModelLine| {
         format!(
@@ -128,7 +128,7 @@ fn opening_a_door_reveals_the_room_and_changes_nothing_else() {
     let door = |v: &[ModelLine]| {
         let mut d: Vec<String> = v
             .iter()
-            .filter(|l| l.source.instance == "door510")
+            .filter(|l| &*l.source.instance == "door510")
             .map(key)
             .collect();
         d.sort();

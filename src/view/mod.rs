@@ -27,6 +27,8 @@ pub mod render;
 pub mod scene;
 pub mod visibility;
 
+use std::sync::Arc;
+
 use nalgebra::{Matrix3, Point3};
 use serde::Serialize;
 
@@ -47,13 +49,14 @@ pub struct Pixel {
 /// Where a model line came from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LineSource {
-    /// Instance name.
-    pub instance: String,
+    /// Instance name. The names are shared (`Arc`), not copied: a model
+    /// view makes hundreds of lines per frame, each copied into reports.
+    pub instance: Arc<str>,
     /// Polyhedron class.
-    pub class: String,
+    pub class: Arc<str>,
     /// Polygon id and vertex index of the edge's first end (for a polygon edge
     /// from vertex i to i + 1, or the lower end of a vertical edge).
-    pub polygon: String,
+    pub polygon: Arc<str>,
     pub vertex: usize,
     /// A wall edge between floor and ceiling cells, rather than a polygon edge.
     pub kind: EdgeKind,
@@ -240,10 +243,12 @@ pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLi
     let to_body = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
     let origin = Point3::new(body.x, body.y, 0.0);
     let mut out = Vec::new();
+    let mut ranges = Vec::new();
     for e in &scene.edges {
         let a = view.to_optical(&e.a);
         let b = view.to_optical(&e.b);
-        for (t0, t1) in occluders.visible_ranges(&view, &a, &b) {
+        occluders.visible_ranges_into(&view, &a, &b, &mut ranges);
+        for &(t0, t1) in &ranges {
             let pa = a + (b - a) * t0;
             let pb = a + (b - a) * t1;
             let (xa, ya) = view.project(&pa);

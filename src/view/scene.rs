@@ -18,6 +18,8 @@
 //! The model lines are the model's own edges: every polygon edge and every
 //! vertical edge of every instance, as the thesis draws them.
 
+use std::sync::Arc;
+
 use nalgebra::{Point3, Vector3};
 
 use super::{EdgeKind, LineSource};
@@ -230,14 +232,13 @@ impl Scene {
             })
             .collect();
         let z_of = |gi: usize| ph.polygons.get(gi).map_or(0.0, |g| inst.position[2] + g.z);
+        let (instance, class): (Arc<str>, Arc<str>) =
+            (inst.name.as_str().into(), ph.class.as_str().into());
+        let polygons: Vec<Arc<str>> = ph.polygons.iter().map(|g| g.id.as_str().into()).collect();
         let source = |gi: usize, vi: usize, kind: EdgeKind| LineSource {
-            instance: inst.name.clone(),
-            class: ph.class.clone(),
-            polygon: ph
-                .polygons
-                .get(gi)
-                .map(|g| g.id.clone())
-                .unwrap_or_default(),
+            instance: instance.clone(),
+            class: class.clone(),
+            polygon: polygons.get(gi).cloned().unwrap_or_else(|| "".into()),
             vertex: vi,
             kind,
         };

@@ -251,6 +251,8 @@ pub struct Occluders {
     /// Per face, the last query that looked at it (dedupes faces met in several tiles).
     stamp: Vec<u32>,
     query: u32,
+    /// Scratch: the hidden intervals of the edge being queried.
+    hidden: Vec<(f64, f64)>,
 }
 
 impl Occluders {
@@ -299,6 +301,7 @@ impl Occluders {
             big,
             stamp: vec![0; n],
             query: 0,
+            hidden: Vec::new(),
         }
     }
 
@@ -310,9 +313,24 @@ impl Occluders {
         a: &Vector3<f64>,
         b: &Vector3<f64>,
     ) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        self.visible_ranges_into(view, a, b, &mut out);
+        out
+    }
+
+    /// [`Occluders::visible_ranges`] into `out` (cleared first): no
+    /// allocation per edge once the buffers have grown.
+    pub fn visible_ranges_into(
+        &mut self,
+        view: &CameraView,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        out: &mut Vec<(f64, f64)>,
+    ) {
+        out.clear();
         let frustum = view.frustum();
         let Some((t0, t1)) = clip_to_frustum(&frustum, a, b) else {
-            return Vec::new();
+            return;
         };
         let pa = a + (b - a) * t0;
         let pb = a + (b - a) * t1;
@@ -325,7 +343,8 @@ impl Occluders {
             self.stamp.iter_mut().for_each(|s| *s = 0);
             self.query = 1;
         }
-        let mut hidden: Vec<(f64, f64)> = Vec::new();
+        let hidden = &mut self.hidden;
+        hidden.clear();
         for &k in &self.big {
             let k = k as usize;
             let Some(bx) = self.boxes.get(k) else {
@@ -340,7 +359,7 @@ impl Occluders {
             if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
                 // Wholly hidden by one face (a room's lines behind its wall): done.
                 if h.0 <= t0 && h.1 >= t1 {
-                    return Vec::new();
+                    return;
                 }
                 hidden.push(h);
             }
@@ -381,14 +400,14 @@ impl Occluders {
                     }
                     if let Some(h) = self.faces.get(k).and_then(|f| hidden_by(f, a, b, t0, t1)) {
                         if h.0 <= t0 && h.1 >= t1 {
-                            return Vec::new();
+                            return;
                         }
                         hidden.push(h);
                     }
                 }
             }
         }
-        subtract(t0, t1, hidden)
+        subtract(t0, t1, hidden, out);
     }
 }
 
@@ -442,12 +461,12 @@ fn narrow(fa: f64, fb: f64, r: &mut (f64, f64)) -> Option<()> {
 /// (1e-7 of a 60 m edge is 6 micrometres).
 const SEAM_T: f64 = 1e-7;
 
-/// `[t0, t1]` minus the union of `hidden`.
-fn subtract(t0: f64, t1: f64, mut hidden: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+/// `[t0, t1]` minus the union of `hidden` (sorted here), into `out` (cleared first).
+fn subtract(t0: f64, t1: f64, hidden: &mut [(f64, f64)], out: &mut Vec<(f64, f64)>) {
+    out.clear();
     hidden.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let mut out = Vec::new();
     let mut cur = t0;
-    for (h0, h1) in hidden {
+    for &(h0, h1) in hidden.iter() {
         // Gaps narrower than SEAM_T are seams between faces that share a side
         // (the strict tests leave EPS_M slivers there), not openings.
         if h0 > cur + SEAM_T {
@@ -462,7 +481,6 @@ fn subtract(t0: f64, t1: f64, mut hidden: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
         out.push((cur, t1));
     }
     out.retain(|(s, e)| e > s);
-    out
 }
 
 #[cfg(test)]
@@ -471,12 +489,11 @@ mod tests {
 
     #[test]
     fn subtract_unions_overlaps() {
-        let v = subtract(
-            0.0,
-            1.0,
-            vec![(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.9, 1.5)],
-        );
+        let mut v = Vec::new();
+        let mut hidden = [(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.9, 1.5)];
+        subtract(0.0, 1.0, &mut hidden, &mut v);
         assert_eq!(v, vec![(0.0, 0.1), (0.3, 0.5), (0.7, 0.9)]);
-        assert!(subtract(0.0, 1.0, vec![(-1.0, 2.0)]).is_empty());
+        subtract(0.0, 1.0, &mut [(-1.0, 2.0)], &mut v);
+        assert!(v.is_empty());
     }
 }

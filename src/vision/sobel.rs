@@ -301,7 +301,10 @@ mod avx2 {
         }
         let sd: &[i16] = sd;
         let plane = |k: usize| &sd[k * w..(k + 1) * w];
-        let (s, d) = ([plane(0), plane(2), plane(4)], [plane(1), plane(3), plane(5)]);
+        let (s, d) = (
+            [plane(0), plane(2), plane(4)],
+            [plane(1), plane(3), plane(5)],
+        );
         let (vlow, vhigh) = (_mm256_set1_epi32(low), _mm256_set1_epi32(high));
         let mut x = 1;
         while x + 17 <= w {
