@@ -48,17 +48,16 @@ pub fn column_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize
         return Vec::new();
     }
     let raw = frame.as_raw();
-    let mut s = vec![[0u32; 3]; x1 - x0];
+    // One accumulator per byte of the span (a flat loop vectorises).
+    let mut s = vec![0u32; 3 * (x1 - x0)];
     for y in y0..y1 {
         let row = &raw[3 * (y * w + x0)..3 * (y * w + x1)];
-        for (acc, px) in s.iter_mut().zip(row.chunks_exact(3)) {
-            acc[0] += px[0] as u32;
-            acc[1] += px[1] as u32;
-            acc[2] += px[2] as u32;
+        for (acc, &b) in s.iter_mut().zip(row) {
+            *acc += b as u32;
         }
     }
     let n = (y1 - y0) as f64;
-    s.iter()
+    s.chunks_exact(3)
         .map(|a| [a[0] as f64 / n, a[1] as f64 / n, a[2] as f64 / n])
         .collect()
 }
