@@ -28,17 +28,81 @@ pub fn row_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -
     let n = (x1 - x0) as f64;
     (y0..y1)
         .map(|y| {
-            let row = &raw[3 * (y * w + x0)..3 * (y * w + x1)];
-            let mut s = [0u32; 3];
-            for px in row.chunks_exact(3) {
-                s[0] += px[0] as u32;
-                s[1] += px[1] as u32;
-                s[2] += px[2] as u32;
-            }
+            let s = channel_sums(&raw[3 * (y * w + x0)..3 * (y * w + x1)]);
             [s[0] as f64 / n, s[1] as f64 / n, s[2] as f64 / n]
         })
         .collect()
 }
+
+/// The R, G and B sums of a run of packed RGB pixels (exact integers).
+/// On x86-64, sixteen pixels (48 bytes, three 16-byte blocks) at a time
+/// with SSE2 (baseline there): each block masked to one channel's bytes
+/// (byte `j` of block `v` is channel `(16 v + j) % 3`) and summed by
+/// `psadbw`; the rest pixel by pixel. Most runs are a box's width, a few
+/// dozen to a few hundred pixels, where a plain loop costs a cycle a byte.
+fn channel_sums(px: &[u8]) -> [u64; 3] {
+    if px.len() < 48 {
+        return channel_sums_plain(px, [0; 3]);
+    }
+    let mut s = [0u64; 3];
+    #[cfg(target_arch = "x86_64")]
+    let px = {
+        use std::arch::x86_64::*;
+        let mut blocks = px.chunks_exact(48);
+        // SAFETY: SSE2 is part of x86-64; every load reads 16 bytes of a
+        // 48-byte chunk (unaligned), the masks are 16-byte arrays.
+        unsafe {
+            let masks: [[__m128i; 3]; 3] = std::array::from_fn(|c| {
+                std::array::from_fn(|v| {
+                    _mm_loadu_si128(CHANNEL_MASKS[c][v].as_ptr() as *const __m128i)
+                })
+            });
+            let zero = _mm_setzero_si128();
+            let mut acc = [zero; 3];
+            for b in blocks.by_ref() {
+                let v: [__m128i; 3] = std::array::from_fn(|k| {
+                    _mm_loadu_si128(b.as_ptr().add(16 * k) as *const __m128i)
+                });
+                for c in 0..3 {
+                    for k in 0..3 {
+                        let sad = _mm_sad_epu8(_mm_and_si128(v[k], masks[c][k]), zero);
+                        acc[c] = _mm_add_epi64(acc[c], sad);
+                    }
+                }
+            }
+            for c in 0..3 {
+                let mut lanes = [0u64; 2];
+                _mm_storeu_si128(lanes.as_mut_ptr() as *mut __m128i, acc[c]);
+                s[c] = lanes[0] + lanes[1];
+            }
+        }
+        blocks.remainder()
+    };
+    channel_sums_plain(px, s)
+}
+
+/// [`channel_sums`] pixel by pixel, added to `s`.
+fn channel_sums_plain(px: &[u8], mut s: [u64; 3]) -> [u64; 3] {
+    for p in px.chunks_exact(3) {
+        s[0] += p[0] as u64;
+        s[1] += p[1] as u64;
+        s[2] += p[2] as u64;
+    }
+    s
+}
+
+/// `CHANNEL_MASKS[c][v]`: 0xff at the bytes of 16-byte block `v` of a
+/// 48-byte run of packed RGB that belong to channel `c`.
+#[cfg(target_arch = "x86_64")]
+const CHANNEL_MASKS: [[[u8; 16]; 3]; 3] = {
+    let mut m = [[[0u8; 16]; 3]; 3];
+    let mut i = 0;
+    while i < 48 {
+        m[i % 3][i / 16][i % 16] = 0xff;
+        i += 1;
+    }
+    m
+};
 
 /// Mean colour of each column `x0 .. x1` over rows `y0 .. y1` (clamped).
 pub fn column_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -> Vec<[f64; 3]> {
@@ -267,6 +331,26 @@ mod tests {
             .collect();
         let s = strongest_step(&p, 3, 0, 40).unwrap();
         assert!((s.at - 20.5).abs() < 0.3, "{}", s.at);
+    }
+
+    /// The blocked sums equal pixel-by-pixel sums for every run length
+    /// around the 16-pixel blocks, every phase, saturated bytes included.
+    #[test]
+    fn channel_sums_equal_plain_sums() {
+        let mut bytes: Vec<u8> = (0..3 * 100u32).map(|i| (i * 37 % 251) as u8).collect();
+        bytes[40..90].iter_mut().for_each(|b| *b = 255);
+        for start in 0..3 {
+            for n in 0..90 {
+                let px = &bytes[3 * start..3 * (start + n)];
+                let mut want = [0u64; 3];
+                for p in px.chunks_exact(3) {
+                    for c in 0..3 {
+                        want[c] += p[c] as u64;
+                    }
+                }
+                assert_eq!(channel_sums(px), want, "start {start}, {n} pixels");
+            }
+        }
     }
 
     #[test]
