@@ -7,9 +7,9 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use modelsight::camera::Camera;
 use modelsight::detect::IsolationMethod;
+use modelsight::frames::FramedPose;
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::thresholds::Thresholds;
-use modelsight::view::ViewPose;
 use modelsight::view::render::{ObstaclesFile, Palette, Sensor, render, scene_with_boxes};
 use modelsight::view::scene::Scene;
 use modelsight::world::World;
@@ -26,7 +26,7 @@ fn bench(c: &mut Criterion) {
     let palette = Palette::load(&repo.join("worlds/spanagel-palette.ron")).expect("palette");
     let boxes =
         ObstaclesFile::load(&repo.join("tests/data/scenarios/two-boxes.ron")).expect("boxes");
-    let pose = ViewPose::vision(49.0, 100.0, 0.0);
+    let pose = FramedPose::vision(49.0, 100.0, 0.0);
     let body = pose.body_in_world(&world).expect("pose");
     let frame = render(
         &scene_with_boxes(&world, Some(&boxes)),
@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     );
     let scene = Scene::build(&world);
     let scene = &scene;
-    let run = |c: &mut Criterion, label: &str, pose: ViewPose, frame: &image::RgbImage| {
+    let run = |c: &mut Criterion, label: &str, pose: FramedPose, frame: &image::RgbImage| {
         for (what, refine) in [("no refinement", false), ("pose refinement", true)] {
             let setup = Setup {
                 world: &world,
@@ -66,7 +66,7 @@ fn bench(c: &mut Criterion) {
         run(
             c,
             " dev 006",
-            ViewPose::vision(45.9245, 1202.3964, -1.4699),
+            FramedPose::vision(45.9245, 1202.3964, -1.4699),
             &img.to_rgb8(),
         );
     }

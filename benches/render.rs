@@ -5,7 +5,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use modelsight::camera::Camera;
-use modelsight::view::ViewPose;
+use modelsight::frames::FramedPose;
 use modelsight::view::project::CameraView;
 use modelsight::view::render::{
     ObstaclesFile, Palette, Sensor, rasterize, render, scene_with_boxes,
@@ -18,7 +18,7 @@ fn bench(c: &mut Criterion) {
     let palette = Palette::load(Path::new("worlds/spanagel-palette.ron")).expect("palette");
     let boxes = ObstaclesFile::load(Path::new("tests/data/boxes.ron")).expect("boxes");
     let scene = scene_with_boxes(&world, Some(&boxes));
-    let body = ViewPose::vision(49.0, 100.0, 0.0)
+    let body = FramedPose::vision(49.0, 100.0, 0.0)
         .body_in_world(&world)
         .expect("pose");
     c.bench_function("rasterize_down_hall", |b| {

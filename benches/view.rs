@@ -6,9 +6,10 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use modelsight::camera::Camera;
 use modelsight::config::Document;
+use modelsight::frames::FramedPose;
 use modelsight::thresholds::Thresholds;
 use modelsight::view::scene::Scene;
-use modelsight::view::{ViewPose, view_scene};
+use modelsight::view::view_scene;
 use modelsight::world::World;
 
 fn bench(c: &mut Criterion) {
@@ -24,8 +25,8 @@ fn bench(c: &mut Criterion) {
     });
     // Down the hall from the start (the longest view), and across at a door.
     for (name, pose) in [
-        ("view_down_hall", ViewPose::vision(49.0, 100.0, 0.0)),
-        ("view_at_door", ViewPose::vision(80.0, 600.0, 33.0)),
+        ("view_down_hall", FramedPose::vision(49.0, 100.0, 0.0)),
+        ("view_at_door", FramedPose::vision(80.0, 600.0, 33.0)),
     ] {
         c.bench_function(name, |b| {
             b.iter(|| {

@@ -38,8 +38,8 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Diagnostic, Document, Issue, LoadError, Severity};
+use crate::pixel::Pixel;
 use crate::units::Units;
-use crate::view::Pixel;
 
 /// A camera file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

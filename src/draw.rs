@@ -5,7 +5,7 @@
 
 use image::{Rgb, RgbImage};
 
-use crate::view::Pixel;
+use crate::pixel::Pixel;
 
 /// Set every pixel a segment passes through, clipped to the image. Sampled
 /// four times per pixel of length, so no slope leaves gaps; points on the

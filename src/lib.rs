@@ -13,6 +13,7 @@ pub mod frames;
 pub mod input;
 pub mod output;
 pub mod pipeline;
+pub mod pixel;
 pub mod report;
 pub mod thresholds;
 pub mod units;

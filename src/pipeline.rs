@@ -10,14 +10,12 @@ use serde::Serialize;
 
 use crate::camera::Camera;
 use crate::detect::refine::{agreement, solve};
-use crate::detect::{DetectParams, IsolationMethod, LateralLimits, detect};
-use crate::frames::Pose2;
-use crate::frames::PoseDeg;
-use crate::report::{DetectReport, StageTimings};
+use crate::detect::{DetectParams, Detections, IsolationMethod, LateralLimits, detect};
+use crate::frames::{FramedPose, Pose2, PoseDeg, PoseError, PoseFrame};
 use crate::thresholds::Thresholds;
 use crate::view::floor::FloorRegion;
 use crate::view::scene::Scene;
-use crate::view::{ModelLine, ModelView, PoseFrame, ViewError, ViewPose, view_scene};
+use crate::view::{ModelLine, ModelView, ViewError, view_scene};
 use crate::vision::{ImageLine, LineParams, image_lines, undistort_image, undistort_lines};
 use crate::world::World;
 
@@ -27,6 +25,9 @@ pub enum PipelineError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     View(#[from] ViewError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Pose(#[from] PoseError),
     #[error("the pose ({x:.3}, {y:.3}) {units} is not on the floor of world `{world}`")]
     #[diagnostic(
         code(detect::pose_off_floor),
@@ -40,6 +41,41 @@ pub enum PipelineError {
         units: String,
         world: String,
     },
+}
+
+/// The `detect` command's report for one image.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DetectReport {
+    /// The image as named on the command line.
+    pub image: String,
+    /// The pose the model view was made from (the refined pose when
+    /// refinement ran; the given one is in `pose_refinement`).
+    pub pose: FramedPose,
+    /// The same pose in the robot's global frame (metres, degrees).
+    pub robot_pose: PoseDeg,
+    /// What refining the given pose against the model lines found.
+    pub pose_refinement: Option<Refinement>,
+    /// The model view: vertical and other model lines, and the horizon.
+    pub model_lines: ModelView,
+    /// Where the model sees floor, per column (what image lines are filtered by).
+    pub floor_region: FloorRegion,
+    /// Whether the frame can be trusted to decide anything.
+    pub trust: FrameTrust,
+    /// `image_lines`: every fitted line (before matching) with its `fate`;
+    /// those with fate `kept` are the lines left after matching. Then the
+    /// obstacles and the avoidance decision.
+    #[serde(flatten)]
+    pub detections: Detections,
+}
+
+/// Wall-clock time of each stage, milliseconds (kept out of [`DetectReport`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StageTimings {
+    pub load_ms: f64,
+    pub model_view_ms: f64,
+    pub image_lines_ms: f64,
+    pub detect_ms: f64,
+    pub total_ms: f64,
 }
 
 /// What stays fixed across frames of one run.
@@ -59,7 +95,7 @@ pub struct Setup<'a> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Refinement {
     /// The refined pose, in the frame the pose was given in.
-    pub pose: ViewPose,
+    pub pose: FramedPose,
     /// The refined pose in the robot's global frame.
     pub robot_pose: PoseDeg,
     /// The correction in the robot's own frame: forward, left (metres), heading (degrees).
@@ -114,9 +150,9 @@ const DOUBT_EXPLAINED: f64 = 0.25;
 /// was, with its view. Costs two model views at most. Deterministic.
 pub fn refine_pose(
     s: &Setup<'_>,
-    given: ViewPose,
+    given: FramedPose,
     lines: &[ImageLine],
-) -> Result<(ViewPose, ModelView, Refinement), ViewError> {
+) -> Result<(FramedPose, ModelView, Refinement), ViewError> {
     let t = &s.thresholds.refinement;
     let body0 = given.body_in_world(s.world)?;
     let given_view = view_scene(s.scene, s.world, s.camera, given, &s.thresholds.model_lines)?;
@@ -126,7 +162,7 @@ pub fn refine_pose(
     let mut off = sol.offset;
     let mut refined = (given, given_view, given_score);
     if off != Pose2::IDENTITY {
-        let pose = pose_in_frame(s.world, body0.compose(&off), given.frame);
+        let pose = FramedPose::from_body(&s.world.frame, body0.compose(&off), given.frame);
         let view = view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
         let score = agreement(lines, &scored_model_lines(&view), t.agreement_sigma_px);
         if score >= refined.2 {
@@ -171,24 +207,12 @@ fn scored_model_lines(view: &ModelView) -> Vec<ModelLine> {
         .collect()
 }
 
-/// A body pose (vision frame's own axes, metres) as a pose in `frame`.
-fn pose_in_frame(world: &World, body: Pose2, frame: PoseFrame) -> ViewPose {
-    let robot = world.frame.vision_local_to_robot(body);
-    match frame {
-        PoseFrame::Robot => ViewPose::robot(robot.x, robot.y, robot.theta_deg()),
-        PoseFrame::Vision => {
-            let v = world.frame.robot_to_vision(robot);
-            ViewPose::vision(v.x, v.y, v.theta_deg)
-        }
-    }
-}
-
 /// Run every stage on `frame` (already checked to be the camera's size)
 /// seen from `pose` (refined first when `s.refine`). `image` names the frame
 /// in the report.
 pub fn run_frame(
     s: &Setup<'_>,
-    pose: ViewPose,
+    pose: FramedPose,
     frame: &RgbImage,
     image: &str,
 ) -> Result<(DetectReport, StageTimings), PipelineError> {

@@ -10,9 +10,9 @@ use common::repo;
 
 use modelsight::camera::Camera;
 use modelsight::detect::{AvoidanceCase, Decision, IsolationMethod};
+use modelsight::frames::FramedPose;
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::thresholds::Thresholds;
-use modelsight::view::ViewPose;
 use modelsight::view::render::{ObstaclesFile, Palette, Sensor, render, scene_with_boxes};
 use modelsight::view::scene::Scene;
 use modelsight::world::World;
@@ -84,7 +84,7 @@ fn run(f: &Fixture, scenario: &str, noise: f64) -> Outcome {
     let obstacles =
         ObstaclesFile::load(&repo(&format!("tests/data/scenarios/{scenario}"))).unwrap();
     let rendered = scene_with_boxes(&f.world, Some(&obstacles));
-    let pose = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0);
+    let pose = FramedPose::vision(ROBOT.0, ROBOT.1, 0.0);
     let body = pose.body_in_world(&f.world).unwrap();
     let frame = render(
         &rendered,
@@ -340,7 +340,7 @@ fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64
     let obstacles =
         ObstaclesFile::load(&repo(&format!("tests/data/scenarios/{scenario}"))).unwrap();
     let rendered = scene_with_boxes(&f.world, Some(&obstacles));
-    let truth_pose = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0);
+    let truth_pose = FramedPose::vision(ROBOT.0, ROBOT.1, 0.0);
     let body = truth_pose.body_in_world(&f.world).unwrap();
     let mut frame = render(
         &rendered,
@@ -368,7 +368,7 @@ fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64
         method: IsolationMethod::MultiObject,
         refine: true,
     };
-    let given = ViewPose::vision(ROBOT.0 + err.0, ROBOT.1 + err.1, err.2);
+    let given = FramedPose::vision(ROBOT.0 + err.0, ROBOT.1 + err.1, err.2);
     let (report, _) = run_frame(&setup, given, &frame, scenario).unwrap();
     Outcome {
         truths: truths(&obstacles),

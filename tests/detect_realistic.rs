@@ -13,10 +13,10 @@ use common::repo;
 use image::{Rgb, RgbImage};
 use modelsight::camera::Camera;
 use modelsight::detect::{Decision, DetectParams, IsolationMethod, detect, robot_height_row};
+use modelsight::frames::FramedPose;
 use modelsight::frames::Pose2;
 use modelsight::pipeline::{Setup, UnknownReason, run_frame};
 use modelsight::thresholds::Thresholds;
-use modelsight::view::ViewPose;
 use modelsight::view::render::{ObstaclesFile, Sensor, render, scene_with_boxes};
 use modelsight::view::scene::Scene;
 use modelsight::vision::{LineParams, image_lines};
@@ -290,7 +290,7 @@ impl Hall {
     fn render(
         &self,
         boxes: Option<&ObstaclesFile>,
-        pose: ViewPose,
+        pose: FramedPose,
         blur: f64,
         seed: u64,
     ) -> RgbImage {
@@ -307,7 +307,7 @@ impl Hall {
         )
     }
 
-    fn detect(&self, pose: ViewPose, frame: &RgbImage) -> modelsight::report::DetectReport {
+    fn detect(&self, pose: FramedPose, frame: &RgbImage) -> modelsight::report::DetectReport {
         let setup = Setup {
             world: &self.world,
             scene: &self.scene,
@@ -372,7 +372,7 @@ fn scenario(text: &str) -> ObstaclesFile {
 fn check_rendered(boxes: &str, pose: (f64, f64, f64), blur: f64, width_tol: f64) {
     let hall = Hall::new();
     let obstacles = scenario(boxes);
-    let view_pose = ViewPose::vision(pose.0, pose.1, pose.2);
+    let view_pose = FramedPose::vision(pose.0, pose.1, pose.2);
     let frame = hall.render(Some(&obstacles), view_pose, blur, 11);
     let report = hall.detect(view_pose, &frame);
     let d = &report.detections;
@@ -483,7 +483,7 @@ fn blurred_frames_still_give_every_box() {
 #[test]
 fn a_frame_that_cannot_be_trusted_never_says_clear() {
     let hall = Hall::new();
-    let pose = ViewPose::vision(49.0, 100.0, 0.0);
+    let pose = FramedPose::vision(49.0, 100.0, 0.0);
     let (w, h) = (hall.camera.width, hall.camera.height);
     let black = RgbImage::new(w, h);
     let white = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
@@ -517,7 +517,7 @@ fn a_frame_that_cannot_be_trusted_never_says_clear() {
     assert_eq!(r.detections.avoidance.decision, Decision::NoChange);
     assert!(r.detections.obstacles.is_empty());
     // Seen from a pose turned 80 deg away, the same frame is not this view.
-    let r = hall.detect(ViewPose::vision(49.0, 100.0, 80.0), &empty);
+    let r = hall.detect(FramedPose::vision(49.0, 100.0, 80.0), &empty);
     assert_eq!(
         r.trust.unknown,
         Some(UnknownReason::ModelExplainsTooLittle),
@@ -536,7 +536,7 @@ fn a_box_cut_by_the_image_border_is_partial_with_its_visible_extent() {
             Box(name: "cut", centre: (12.0, 260.0), size: (16.0, 12.0, 14.0)),
         ])"#,
     );
-    let pose = ViewPose::vision(49.0, 100.0, 0.0);
+    let pose = FramedPose::vision(49.0, 100.0, 0.0);
     let frame = hall.render(Some(&obstacles), pose, 0.0, 3);
     let r = hall.detect(pose, &frame);
     let d = &r.detections;

@@ -10,9 +10,9 @@ use common::repo;
 
 use modelsight::camera::{Camera, Distortion};
 use modelsight::detect::IsolationMethod;
+use modelsight::frames::FramedPose;
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::report::DetectReport;
-use modelsight::view::ViewPose;
 use modelsight::view::render::{ObstaclesFile, Sensor, render, scene_with_boxes};
 use modelsight::view::scene::Scene;
 use modelsight::vision::{ImageLine, LineParams, image_lines, undistort_lines};
@@ -60,7 +60,7 @@ fn detect(
     let scene = Scene::build(&world);
     let obstacles =
         ObstaclesFile::load(&repo(&format!("tests/data/scenarios/{scenario}"))).unwrap();
-    let pose = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0);
+    let pose = FramedPose::vision(ROBOT.0, ROBOT.1, 0.0);
     let body = pose.body_in_world(&world).unwrap();
     let frame = render(
         &scene_with_boxes(&world, Some(&obstacles)),
@@ -178,7 +178,7 @@ fn rendered_lens_frames_undistort_onto_the_pinhole_frame() {
     // lines, undistorted, lie on the pinhole frame's; left distorted they do not.
     let world = common::world();
     let scene = Scene::build(&world);
-    let body = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0)
+    let body = FramedPose::vision(ROBOT.0, ROBOT.1, 0.0)
         .body_in_world(&world)
         .unwrap();
     let (lens, pinhole) = (lens_camera(), common::camera());
@@ -264,7 +264,7 @@ fn end_distance(a: &ImageLine, b: &ImageLine) -> f64 {
 fn undistorting_lines_without_a_lens_changes_nothing() {
     let world = common::world();
     let scene = Scene::build(&world);
-    let body = ViewPose::vision(ROBOT.0, ROBOT.1, 0.0)
+    let body = FramedPose::vision(ROBOT.0, ROBOT.1, 0.0)
         .body_in_world(&world)
         .unwrap();
     let cam = common::camera();

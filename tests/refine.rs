@@ -8,12 +8,13 @@ mod common;
 
 use modelsight::detect::IsolationMethod;
 use modelsight::detect::refine::Reprojector;
+use modelsight::frames::FramedPose;
 use modelsight::frames::Pose2;
 use modelsight::pipeline::{Setup, refine_pose};
 use modelsight::thresholds::Thresholds;
 use modelsight::view::render::{Palette, Sensor, render, scene_with_boxes};
 use modelsight::view::scene::Scene;
-use modelsight::view::{ModelLine, ModelView, Pixel, ViewPose, view_scene};
+use modelsight::view::{ModelLine, ModelView, Pixel, view_scene};
 use modelsight::vision::{ImageLine, LineParams, image_lines};
 use modelsight::world::World;
 
@@ -54,7 +55,7 @@ impl Fixture {
     }
 
     /// Image lines of the model rendered from `truth` (sensor noise sigma 2).
-    fn lines(&self, truth: ViewPose, seed: u64) -> Vec<ImageLine> {
+    fn lines(&self, truth: FramedPose, seed: u64) -> Vec<ImageLine> {
         let body = truth.body_in_world(&self.world).unwrap();
         let frame = render(
             &scene_with_boxes(&self.world, None),
@@ -72,15 +73,15 @@ impl Fixture {
 
     /// `truth` moved by `err` in its own frame (forward, left in metres,
     /// heading in degrees), as a pose in the robot frame.
-    fn offset(&self, truth: ViewPose, err: (f64, f64, f64)) -> ViewPose {
+    fn offset(&self, truth: FramedPose, err: (f64, f64, f64)) -> FramedPose {
         let body = truth.body_in_world(&self.world).unwrap();
         let moved = body.compose(&Pose2::from_deg(err.0, err.1, err.2));
         let r = self.world.frame.vision_local_to_robot(moved);
-        ViewPose::robot(r.x, r.y, r.theta_deg())
+        FramedPose::robot(r.x, r.y, r.theta_deg())
     }
 
     /// `pose` relative to `truth` in the truth's frame: forward, left (m), heading (deg).
-    fn error(&self, truth: ViewPose, pose: ViewPose) -> (f64, f64, f64) {
+    fn error(&self, truth: FramedPose, pose: FramedPose) -> (f64, f64, f64) {
         let t = truth.body_in_world(&self.world).unwrap();
         let p = pose.body_in_world(&self.world).unwrap();
         let e = t.inverse().compose(&p);
@@ -91,7 +92,7 @@ impl Fixture {
 /// Refine from `truth` moved by `err` and check the result: within 1 cm
 /// laterally and 0.1 deg, and forward within 1 cm unless refinement held
 /// forward at the given value (then it must be exactly the given value).
-fn check(f: &Fixture, truth: ViewPose, err: (f64, f64, f64), seed: u64) {
+fn check(f: &Fixture, truth: FramedPose, err: (f64, f64, f64), seed: u64) {
     let lines = f.lines(truth, seed);
     let given = f.offset(truth, err);
     let (pose, view, r) = refine_pose(&f.setup(), given, &lines).unwrap();
@@ -131,7 +132,7 @@ fn check(f: &Fixture, truth: ViewPose, err: (f64, f64, f64), seed: u64) {
 #[test]
 fn errors_between_and_beyond_the_old_grid_are_corrected() {
     let f = fixture();
-    let truth = ViewPose::vision(CENTRE_X, ALONG_Y, 0.0);
+    let truth = FramedPose::vision(CENTRE_X, ALONG_Y, 0.0);
     for err in [
         (0.0, 0.037, -0.63),
         (0.025, -0.045, 0.9),
@@ -158,7 +159,7 @@ fn off_centre_and_turned_robots_are_refined_too() {
     .into_iter()
     .enumerate()
     {
-        let truth = ViewPose::vision(CENTRE_X + dx_m * m, dy_in, heading);
+        let truth = FramedPose::vision(CENTRE_X + dx_m * m, dy_in, heading);
         for err in [(0.0, 0.037, -0.63), (0.02, -0.04, 0.8)] {
             check(&f, truth, err, 20 + k as u64);
         }
@@ -168,7 +169,7 @@ fn off_centre_and_turned_robots_are_refined_too() {
 #[test]
 fn with_no_lines_the_given_pose_stands() {
     let f = fixture();
-    let given = ViewPose::vision(CENTRE_X + 1.3, ALONG_Y - 0.7, 0.37);
+    let given = FramedPose::vision(CENTRE_X + 1.3, ALONG_Y - 0.7, 0.37);
     let (pose, view, r) = refine_pose(&f.setup(), given, &[]).unwrap();
     assert_eq!(pose, given);
     assert!(!r.accepted && r.iterations == 0, "{r:?}");
@@ -187,7 +188,7 @@ fn with_no_lines_the_given_pose_stands() {
 #[test]
 fn refinement_is_deterministic() {
     let f = fixture();
-    let truth = ViewPose::vision(CENTRE_X, ALONG_Y, 0.0);
+    let truth = FramedPose::vision(CENTRE_X, ALONG_Y, 0.0);
     let lines = f.lines(truth, 5);
     let given = f.offset(truth, (0.01, -0.03, 0.7));
     let a = refine_pose(&f.setup(), given, &lines).unwrap();
@@ -211,11 +212,11 @@ fn reprojection_matches_fresh_model_views() {
     let rp = Reprojector::new(&f.camera);
     for (pose, off) in [
         (
-            ViewPose::vision(CENTRE_X, ALONG_Y, 0.0),
+            FramedPose::vision(CENTRE_X, ALONG_Y, 0.0),
             Pose2::from_deg(0.02, -0.03, 0.5),
         ),
         (
-            ViewPose::vision(CENTRE_X - 20.0, 120.0, 4.0),
+            FramedPose::vision(CENTRE_X - 20.0, 120.0, 4.0),
             Pose2::from_deg(-0.03, 0.04, -0.8),
         ),
     ] {
@@ -241,7 +242,7 @@ fn reprojection_matches_fresh_model_views() {
         // match end for end.
         let body = pose.body_in_world(&f.world).unwrap().compose(&off);
         let r = f.world.frame.vision_local_to_robot(body);
-        let moved = ViewPose::robot(r.x, r.y, r.theta_deg());
+        let moved = FramedPose::robot(r.x, r.y, r.theta_deg());
         let fresh = view_scene(
             &f.scene,
             &f.world,

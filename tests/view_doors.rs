@@ -3,20 +3,21 @@
 mod common;
 use common::{camera, thresholds, world};
 
+use modelsight::frames::FramedPose;
 use modelsight::view::scene::Scene;
-use modelsight::view::{ModelLine, ModelView, ViewPose, model_view, visible_lines};
+use modelsight::view::{ModelLine, ModelView, model_view, visible_lines};
 use modelsight::world::World;
 use nalgebra::Point3;
 
 const IN: f64 = 0.0254;
 
 /// Spanagel vision pose in inches / degrees from +y.
-fn pose(x: f64, y: f64, th: f64) -> ViewPose {
-    ViewPose::vision(x, y, th)
+fn pose(x: f64, y: f64, th: f64) -> FramedPose {
+    FramedPose::vision(x, y, th)
 }
 
 /// A line's endpoints back in the vision frame, inches (the pose is a Spanagel vision pose).
-fn world_pts(l: &ModelLine, p: ViewPose) -> [Point3<f64>; 2] {
+fn world_pts(l: &ModelLine, p: FramedPose) -> [Point3<f64>; 2] {
     let h = (p.theta_deg + 90.0).to_radians();
     let (s, c) = h.sin_cos();
     let f = |q: &Point3<f64>| {
@@ -180,14 +181,14 @@ fn odd_poses_do_not_break_the_view() {
     let t = thresholds().model_lines;
     let cm = 1.0 / 2.54;
     let poses = [
-        pose(-500.0, 100.0, -90.0),     // outside the building, looking at it
-        pose(5000.0, -3000.0, 10.0),    // far outside, looking away
-        pose(98.0 - cm, 1000.0, -90.0), // 1 cm from the right wall, facing it
-        pose(cm, 1000.0, 90.0),         // 1 cm from the left wall, facing it
-        pose(0.0, 1000.0, 0.0),         // camera in the wall plane
-        pose(49.0, 2351.2 - cm, 0.0),   // 1 cm from the end wall
-        pose(-3.55, 731.0, 90.0),       // inside a door slab's plane
-        ViewPose::robot(0.0, 0.0, 0.0), // robot frame origin
+        pose(-500.0, 100.0, -90.0),       // outside the building, looking at it
+        pose(5000.0, -3000.0, 10.0),      // far outside, looking away
+        pose(98.0 - cm, 1000.0, -90.0),   // 1 cm from the right wall, facing it
+        pose(cm, 1000.0, 90.0),           // 1 cm from the left wall, facing it
+        pose(0.0, 1000.0, 0.0),           // camera in the wall plane
+        pose(49.0, 2351.2 - cm, 0.0),     // 1 cm from the end wall
+        pose(-3.55, 731.0, 90.0),         // inside a door slab's plane
+        FramedPose::robot(0.0, 0.0, 0.0), // robot frame origin
     ];
     for p in poses {
         let v = model_view(&w, &c, p, &t).unwrap_or_else(|e| panic!("{p:?}: {e}"));
@@ -211,7 +212,7 @@ fn robot_and_vision_frames_give_the_same_view() {
     let t = thresholds().model_lines;
     // Thesis IV.A.3: vision (x, y, theta) is robot (y, 98 - x, theta) in inches.
     let v1 = model_view(&w, &c, pose(30.0, 400.0, 12.0), &t).unwrap_or_else(|e| panic!("{e}"));
-    let v2 = model_view(&w, &c, ViewPose::robot(400.0 * IN, 68.0 * IN, 12.0), &t)
+    let v2 = model_view(&w, &c, FramedPose::robot(400.0 * IN, 68.0 * IN, 12.0), &t)
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(v1.horizontal.len(), v2.horizontal.len());
     assert_eq!(v1.vertical.len(), v2.vertical.len());

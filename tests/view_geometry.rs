@@ -3,8 +3,9 @@
 mod common;
 use common::{camera, thresholds, world};
 
+use modelsight::frames::FramedPose;
 use modelsight::view::scene::Scene;
-use modelsight::view::{ModelLine, ModelView, ViewPose, model_view, visible_lines};
+use modelsight::view::{ModelLine, ModelView, model_view, visible_lines};
 use modelsight::world::World;
 use modelsight::world::geometry::contains;
 
@@ -14,7 +15,7 @@ fn view(w: &World, x: f64, y: f64, th: f64) -> ModelView {
     model_view(
         w,
         &camera(),
-        ViewPose::vision(x, y, th),
+        FramedPose::vision(x, y, th),
         &thresholds().model_lines,
     )
     .unwrap_or_else(|e| panic!("{e}"))
@@ -124,7 +125,7 @@ fn raw_lines_lie_inside_the_image() {
         (80.0, 1500.0, -60.0),
         (49.0, 2300.0, 180.0),
     ] {
-        let body = ViewPose::vision(x, y, th)
+        let body = FramedPose::vision(x, y, th)
             .body_in_world(&w)
             .unwrap_or_else(|e| panic!("{e}"));
         for l in visible_lines(&scene, &c, body) {
@@ -208,7 +209,7 @@ fn culling_does_not_change_what_is_visible() {
         (-500.0, 1000.0, -90.0), // outside the building
     ];
     for (x, y, th) in poses {
-        let body = ViewPose::vision(x, y, th)
+        let body = FramedPose::vision(x, y, th)
             .body_in_world(&w)
             .unwrap_or_else(|e| panic!("{e}"));
         let view = CameraView::new(&c, body);
@@ -253,7 +254,7 @@ fn oriented_view(
     let v = model_view(
         &world(),
         &c,
-        ViewPose::vision(49.0, 100.0, 0.0),
+        FramedPose::vision(49.0, 100.0, 0.0),
         &thresholds().model_lines,
     )
     .unwrap_or_else(|e| panic!("{e}"));

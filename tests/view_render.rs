@@ -6,8 +6,8 @@ use std::path::Path;
 
 use assert_cmd::Command;
 use modelsight::camera::Camera;
+use modelsight::frames::FramedPose;
 use modelsight::units::Units;
-use modelsight::view::ViewPose;
 use modelsight::view::project::CameraView;
 use modelsight::view::render::{BoxObstacle, add_boxes, rasterize};
 use modelsight::view::scene::{Scene, SurfaceKind};
@@ -39,7 +39,7 @@ fn a_box_lands_on_the_pixels_the_pinhole_predicts() {
         yaw_deg: 0.0,
     };
     add_boxes(&mut scene, &[b], Units::Inch);
-    let body = ViewPose::vision(49.0, 100.0, 0.0)
+    let body = FramedPose::vision(49.0, 100.0, 0.0)
         .body_in_world(&w)
         .unwrap_or_else(|e| panic!("{e}"));
     let buf = rasterize(&scene, &CameraView::new(&c, body));
@@ -291,7 +291,7 @@ fn visible_lines_agree_with_the_z_buffer() {
         (20.0, 1400.0, -40.0),
         (90.0, 300.0, -80.0),
     ] {
-        let body = ViewPose::vision(x, y, th)
+        let body = FramedPose::vision(x, y, th)
             .body_in_world(&w)
             .unwrap_or_else(|e| panic!("{e}"));
         let view = CameraView::new(&c, body);
@@ -373,7 +373,7 @@ fn render_survives_odd_poses() {
         (49.0, 2351.2 - cm, 0.0),
         (-3.55, 731.0, 90.0),
     ] {
-        let body = ViewPose::vision(x, y, th)
+        let body = FramedPose::vision(x, y, th)
             .body_in_world(&w)
             .unwrap_or_else(|e| panic!("{e}"));
         let img = render(

@@ -8,8 +8,9 @@ use std::process::ExitCode;
 use image::Rgb;
 use miette::{IntoDiagnostic, WrapErr};
 use modelsight::camera::Camera;
+use modelsight::frames::{FramedPose, PoseFrame};
 use modelsight::thresholds::Thresholds;
-use modelsight::view::{ModelView, PoseFrame, ViewPose, draw, model_view};
+use modelsight::view::{ModelView, draw, model_view};
 use modelsight::world::World;
 
 use super::shown;
@@ -82,7 +83,7 @@ pub struct Loaded {
     pub world: World,
     pub camera: Camera,
     pub thresholds: Thresholds,
-    pub pose: ViewPose,
+    pub pose: FramedPose,
 }
 
 /// The thresholds file given, or the shipped Yamabico profile.
@@ -117,7 +118,7 @@ pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
         FrameArg::Vision => PoseFrame::Vision,
         FrameArg::Robot => PoseFrame::Robot,
     };
-    let pose = ViewPose {
+    let pose = FramedPose {
         frame,
         x: v[0],
         y: v[1],

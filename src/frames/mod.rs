@@ -1,11 +1,25 @@
 //! Planar frames: the vision model's frame, the robot's global frame (REP 103),
-//! and the thesis's configuration algebra (compose, inverse).
+//! and the thesis's configuration algebra (compose, inverse). Every pose type
+//! of the crate lives here.
 //!
 //! A *configuration* (the thesis's and MML's word) is a planar pose
 //! `(x, y, theta)`. The world file declares how its vision frame sits in the
 //! robot's global frame ([`FrameTransform`]); [`VisionFrame`] combines that with
 //! the world's units and converts poses both ways. Robot-frame values are metres
 //! and radians, heading counter-clockwise from +x.
+//!
+//! Which pose type to use:
+//!
+//! | type | frame and units | where |
+//! |---|---|---|
+//! | [`Pose2`] | any frame (the context says), radians | all computation |
+//! | [`FramedPose`] | vision (world units) or robot (metres), as [`PoseFrame`] says; degrees | a pose as a person gives it: CLI, reports |
+//! | [`VisionPose`] | vision frame, world units, degrees | world files and the `frames` command |
+//! | [`PoseDeg`] | robot frame, metres, degrees | reports (`robot_pose`, `new_path`) |
+//!
+//! Degrees appear only at those edges; [`FramedPose::body_in`] turns a given
+//! pose into the [`Pose2`] the model is built in (the vision frame's own
+//! axes, metres and radians), and [`FramedPose::from_body`] goes back.
 
 pub mod csv;
 
@@ -224,6 +238,98 @@ impl VisionFrame {
             y: local.y / m,
             theta_deg: normalize_angle(local.theta - self.transform.heading_zero.offset())
                 .to_degrees(),
+        }
+    }
+}
+
+/// The frame a pose is given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PoseFrame {
+    /// The world's vision frame: x, y in the world's units, heading in degrees
+    /// from the world's `heading_zero` axis.
+    #[default]
+    Vision,
+    /// The robot's global frame: metres, heading degrees counter-clockwise from +x.
+    Robot,
+}
+
+/// A robot pose as a person gives it: in either frame, heading in degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FramedPose {
+    pub frame: PoseFrame,
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+/// Why a pose cannot be used.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum PoseError {
+    #[error("pose ({x}, {y}, {theta_deg} deg) is not finite")]
+    #[diagnostic(
+        code(view::pose),
+        help("give the pose as three finite numbers X,Y,THETA_DEG")
+    )]
+    NonFinite { x: f64, y: f64, theta_deg: f64 },
+}
+
+impl FramedPose {
+    pub fn vision(x: f64, y: f64, theta_deg: f64) -> FramedPose {
+        FramedPose {
+            frame: PoseFrame::Vision,
+            x,
+            y,
+            theta_deg,
+        }
+    }
+
+    pub fn robot(x: f64, y: f64, theta_deg: f64) -> FramedPose {
+        FramedPose {
+            frame: PoseFrame::Robot,
+            x,
+            y,
+            theta_deg,
+        }
+    }
+
+    /// The robot's pose in the vision frame's own axes (metres, radians from
+    /// vision +x), the frame the world geometry is built in.
+    pub fn body_in(&self, vision: &VisionFrame) -> Result<Pose2, PoseError> {
+        if !(self.x.is_finite() && self.y.is_finite() && self.theta_deg.is_finite()) {
+            return Err(PoseError::NonFinite {
+                x: self.x,
+                y: self.y,
+                theta_deg: self.theta_deg,
+            });
+        }
+        Ok(match self.frame {
+            PoseFrame::Vision => vision.vision_local(VisionPose {
+                x: self.x,
+                y: self.y,
+                theta_deg: self.theta_deg,
+            }),
+            PoseFrame::Robot => {
+                vision.robot_to_vision_local(Pose2::from_deg(self.x, self.y, self.theta_deg))
+            }
+        })
+    }
+
+    /// [`FramedPose::body_in`] of a world (anything that has a vision frame).
+    pub fn body_in_world(&self, world: &impl AsRef<VisionFrame>) -> Result<Pose2, PoseError> {
+        self.body_in(world.as_ref())
+    }
+
+    /// A body pose (the vision frame's own axes, metres, radians) as a pose
+    /// in `frame`: the inverse of [`FramedPose::body_in`].
+    pub fn from_body(vision: &VisionFrame, body: Pose2, frame: PoseFrame) -> FramedPose {
+        let robot = vision.vision_local_to_robot(body);
+        match frame {
+            PoseFrame::Robot => FramedPose::robot(robot.x, robot.y, robot.theta_deg()),
+            PoseFrame::Vision => {
+                let v = vision.robot_to_vision(robot);
+                FramedPose::vision(v.x, v.y, v.theta_deg)
+            }
         }
     }
 }

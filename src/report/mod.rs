@@ -3,48 +3,13 @@
 //! byte-identical files; timings travel separately ([`StageTimings`]).
 
 use image::{Rgb, RgbImage};
-use serde::Serialize;
 
 use crate::detect::Detections;
 use crate::draw;
-use crate::view::{ModelView, Pixel, ViewPose};
-
-/// The `detect` command's report for one image.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DetectReport {
-    /// The image as named on the command line.
-    pub image: String,
-    /// The pose the model view was made from (the refined pose when
-    /// refinement ran; the given one is in `pose_refinement`).
-    pub pose: ViewPose,
-    /// The same pose in the robot's global frame (metres, degrees).
-    pub robot_pose: PoseDeg,
-    /// What refining the given pose against the model lines found.
-    pub pose_refinement: Option<crate::pipeline::Refinement>,
-    /// The model view: vertical and other model lines, and the horizon.
-    pub model_lines: ModelView,
-    /// Where the model sees floor, per column (what image lines are filtered by).
-    pub floor_region: crate::view::floor::FloorRegion,
-    /// Whether the frame can be trusted to decide anything.
-    pub trust: crate::pipeline::FrameTrust,
-    /// `image_lines`: every fitted line (before matching) with its `fate`;
-    /// those with fate `kept` are the lines left after matching. Then the
-    /// obstacles and the avoidance decision.
-    #[serde(flatten)]
-    pub detections: Detections,
-}
+use crate::view::{ModelView, Pixel};
 
 pub use crate::frames::PoseDeg;
-
-/// Wall-clock time of each stage, milliseconds (kept out of [`DetectReport`]).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct StageTimings {
-    pub load_ms: f64,
-    pub model_view_ms: f64,
-    pub image_lines_ms: f64,
-    pub detect_ms: f64,
-    pub total_ms: f64,
-}
+pub use crate::pipeline::{DetectReport, StageTimings};
 
 const MODEL: Rgb<u8> = Rgb([255, 200, 0]);
 const KEPT: Rgb<u8> = Rgb([255, 40, 200]);

@@ -33,18 +33,12 @@ use nalgebra::{Matrix3, Point3};
 use serde::Serialize;
 
 use crate::camera::Camera;
-use crate::frames::{Pose2, VisionPose};
+use crate::frames::{FramedPose, Pose2, PoseError};
+pub use crate::pixel::Pixel;
 use crate::thresholds::ModelLineThresholds;
 use crate::world::World;
 use project::CameraView;
 use scene::Scene;
-
-/// A point in the image, pixels: origin top-left, x right, y down, sub-pixel.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Pixel {
-    pub x: f64,
-    pub y: f64,
-}
 
 /// Where a model line came from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -98,80 +92,12 @@ impl ModelLine {
     }
 }
 
-/// The frame a pose is given in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum PoseFrame {
-    /// The world's vision frame: x, y in the world's units, heading in degrees
-    /// from the world's `heading_zero` axis.
-    #[default]
-    Vision,
-    /// The robot's global frame: metres, heading degrees counter-clockwise from +x.
-    Robot,
-}
-
-/// A robot pose in either frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ViewPose {
-    pub frame: PoseFrame,
-    pub x: f64,
-    pub y: f64,
-    pub theta_deg: f64,
-}
-
-impl ViewPose {
-    pub fn vision(x: f64, y: f64, theta_deg: f64) -> ViewPose {
-        ViewPose {
-            frame: PoseFrame::Vision,
-            x,
-            y,
-            theta_deg,
-        }
-    }
-
-    pub fn robot(x: f64, y: f64, theta_deg: f64) -> ViewPose {
-        ViewPose {
-            frame: PoseFrame::Robot,
-            x,
-            y,
-            theta_deg,
-        }
-    }
-
-    /// The robot's pose in the vision frame's own axes (metres, radians from
-    /// vision +x), the frame the world geometry is built in.
-    pub fn body_in_world(&self, world: &World) -> Result<Pose2, ViewError> {
-        if !(self.x.is_finite() && self.y.is_finite() && self.theta_deg.is_finite()) {
-            return Err(ViewError::NonFinitePose {
-                x: self.x,
-                y: self.y,
-                theta_deg: self.theta_deg,
-            });
-        }
-        Ok(match self.frame {
-            PoseFrame::Vision => world.frame.vision_local(VisionPose {
-                x: self.x,
-                y: self.y,
-                theta_deg: self.theta_deg,
-            }),
-            PoseFrame::Robot => {
-                world
-                    .frame
-                    .robot_to_vision_local(Pose2::from_deg(self.x, self.y, self.theta_deg))
-            }
-        })
-    }
-}
-
 /// Why a view could not be made.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum ViewError {
-    #[error("pose ({x}, {y}, {theta_deg} deg) is not finite")]
-    #[diagnostic(
-        code(view::pose),
-        help("give the pose as three finite numbers X,Y,THETA_DEG")
-    )]
-    NonFinitePose { x: f64, y: f64, theta_deg: f64 },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Pose(#[from] PoseError),
 }
 
 /// The expected view from one pose: the thesis's vmodlist and hmodlist, and
@@ -194,7 +120,7 @@ pub struct ModelView {
 pub fn model_view(
     world: &World,
     camera: &Camera,
-    pose: ViewPose,
+    pose: FramedPose,
     thresholds: &ModelLineThresholds,
 ) -> Result<ModelView, ViewError> {
     let scene = Scene::build(world);
@@ -206,10 +132,10 @@ pub fn view_scene(
     scene: &Scene,
     world: &World,
     camera: &Camera,
-    pose: ViewPose,
+    pose: FramedPose,
     thresholds: &ModelLineThresholds,
 ) -> Result<ModelView, ViewError> {
-    let body = pose.body_in_world(world)?;
+    let body = pose.body_in(&world.frame)?;
     let raw = visible_lines(scene, camera, body);
     Ok(finish(raw, camera, thresholds))
 }
@@ -234,7 +160,7 @@ pub fn finish(raw: Vec<ModelLine>, camera: &Camera, thresholds: &ModelLineThresh
 }
 
 /// Every visible part of every model edge, before post-processing. `body` is
-/// the robot's pose in the vision frame's own axes (see [`ViewPose::body_in_world`]).
+/// the robot's pose in the vision frame's own axes (see [`FramedPose::body_in_world`]).
 pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLine> {
     let view = CameraView::new(camera, body);
     let mut occluders = visibility::Occluders::new(scene, &view);

@@ -105,6 +105,12 @@ pub struct WorldInfo {
     pub classes: std::collections::BTreeMap<String, usize>,
 }
 
+impl AsRef<VisionFrame> for World {
+    fn as_ref(&self) -> &VisionFrame {
+        &self.frame
+    }
+}
+
 impl World {
     /// Parse, validate and build a world from `path`. Warnings do not fail the
     /// load; they are returned alongside.
