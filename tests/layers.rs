@@ -112,13 +112,24 @@ fn modules_only_use_lower_layers() {
             }
         }
     }
-    assert!(unknown.is_empty(), "add these to LAYERS:\n{}", unknown.join("\n"));
-    assert!(wrong.is_empty(), "layers that point up or sideways:\n{}", wrong.join("\n"));
+    assert!(
+        unknown.is_empty(),
+        "add these to LAYERS:\n{}",
+        unknown.join("\n")
+    );
+    assert!(
+        wrong.is_empty(),
+        "layers that point up or sideways:\n{}",
+        wrong.join("\n")
+    );
 }
 
 #[test]
 fn the_scanner_sees_paths_and_skips_comments() {
     let text = "use crate::view::Pixel;\n// crate::report in a comment\nlet x = crate::detect::a(); // crate::cli\n/// [`crate::pipeline`]\n";
     let found: Vec<(usize, String)> = crate_paths(text);
-    assert_eq!(found, vec![(1, "view".to_string()), (3, "detect".to_string())]);
+    assert_eq!(
+        found,
+        vec![(1, "view".to_string()), (3, "detect".to_string())]
+    );
 }

@@ -64,12 +64,13 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
             origin,
             json,
         } => {
-            let (cam, _) = Camera::load(&camera)?;
+            let (cam, warnings) = Camera::load(&camera)?;
+            super::note_warnings(&warnings);
             if !row.is_finite() {
                 // A malformed argument is a usage error (exit 2), as `--pose nan` is.
-                return Err(miette::miette!(
-                    code = "usage::row",
-                    "--row {row} is not a finite number"
+                return Err(super::usage(
+                    "usage::row",
+                    format!("--row {row} is not a finite number"),
                 ));
             }
             let o = match origin {
@@ -99,13 +100,14 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
             px,
             json,
         } => {
-            let (cam, _) = Camera::load(&camera)?;
+            let (cam, warnings) = Camera::load(&camera)?;
+            super::note_warnings(&warnings);
             let v = super::parse_numbers(&px, 2, "--px W,H")
-                .map_err(|e| miette::miette!(code = "usage::px", "{e}"))?;
+                .map_err(|e| super::usage("usage::px", e.to_string()))?;
             if !(range_m.is_finite() && range_m > 0.0) || v.iter().any(|p| *p < 0.0) {
-                return Err(miette::miette!(
-                    code = "usage::size",
-                    "range must be positive and pixel sizes non-negative"
+                return Err(super::usage(
+                    "usage::size",
+                    "range must be positive and pixel sizes non-negative",
                 ));
             }
             let (w, h) = cam.size_at_range(range_m, v[0], v[1]);

@@ -181,9 +181,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     }
     // A failed output outranks an untrusted frame: something asked for was not written.
     Ok(if failed > 0 {
-        ExitCode::from(super::EXIT_INVALID)
+        ExitCode::from(super::Exit::Invalid)
     } else if report.trust.unknown.is_some() {
-        ExitCode::from(super::EXIT_UNKNOWN)
+        ExitCode::from(super::Exit::Unknown)
     } else {
         ExitCode::SUCCESS
     })

@@ -164,7 +164,7 @@ fn each_line(
         }
     }
     Ok(if bad > 0 {
-        ExitCode::from(super::EXIT_INVALID)
+        ExitCode::from(super::Exit::Invalid)
     } else {
         ExitCode::SUCCESS
     })
@@ -174,10 +174,10 @@ fn each_line(
 /// would swallow options written after it: refuse those with a clear message.
 fn options_first(poses: &[String]) -> miette::Result<()> {
     match poses.iter().find(|p| p.starts_with("--")) {
-        Some(p) => Err(miette::miette!(
-            code = "usage::option_after_poses",
-            help = "write options before the poses, e.g. `modelsight frames vision-to-robot --world W --json 49,100,0`",
-            "`{p}` comes after the poses, where it is read as a pose"
+        Some(p) => Err(super::usage_with_help(
+            "usage::option_after_poses",
+            "write options before the poses, e.g. `modelsight frames vision-to-robot --world W --json 49,100,0`",
+            format!("`{p}` comes after the poses, where it is read as a pose"),
         )),
         None => Ok(()),
     }
@@ -192,7 +192,8 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
     }
     match c {
         FramesCommand::VisionToRobot { common, poses } => {
-            let (world, _) = World::load(&common.world)?;
+            let (world, warnings) = World::load(&common.world)?;
+            super::note_warnings(&warnings);
             let out = &common.out;
             each_line(&poses, 3, |v| {
                 let r = world.frame.vision_to_robot(VisionPose {
@@ -205,7 +206,8 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             })
         }
         FramesCommand::RobotToVision { common, poses } => {
-            let (world, _) = World::load(&common.world)?;
+            let (world, warnings) = World::load(&common.world)?;
+            super::note_warnings(&warnings);
             let out = &common.out;
             each_line(&poses, 3, |v| {
                 let s = out.units.metres();
@@ -217,9 +219,9 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
         }
         FramesCommand::Compose { out, poses } => {
             if poses.len() == 1 {
-                return Err(miette::miette!(
-                    code = "usage::compose",
-                    "compose needs two poses, `X0,Y0,T0 X1,Y1,T1`"
+                return Err(super::usage(
+                    "usage::compose",
+                    "compose needs two poses, `X0,Y0,T0 X1,Y1,T1`",
                 ));
             }
             each_line(&poses, 6, |v| {

@@ -77,9 +77,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     let thresholds = match &a.thresholds {
         Some(p) => {
             let (t, warnings) = Thresholds::load(p)?;
-            for d in &warnings {
-                errout!("{}", modelsight::output::render(d));
-            }
+            super::note_warnings(&warnings);
             t
         }
         None => Thresholds::yamabico(),
@@ -199,9 +197,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         write(j, text.as_bytes())?;
     }
     Ok(ExitCode::from(if failed > 0 {
-        super::EXIT_INVALID
+        super::Exit::Invalid
     } else {
-        0
+        super::Exit::Ok
     }))
 }
 

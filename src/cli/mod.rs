@@ -27,6 +27,7 @@ macro_rules! errout {
 
 mod camera;
 mod detect;
+mod error;
 mod frames;
 mod lines;
 mod render;
@@ -71,12 +72,7 @@ pub enum Command {
     Detect(detect::Args),
 }
 
-/// Exit codes: 0 success, 1 invalid input, 2 usage error (clap's own).
-pub const EXIT_INVALID: u8 = 1;
-pub const EXIT_USAGE: u8 = 2;
-/// `detect`: the frame was processed, but cannot be trusted to decide
-/// anything (decision `unknown`; the report says why).
-pub const EXIT_UNKNOWN: u8 = 3;
+pub(crate) use error::{Exit, usage, usage_with_help};
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
@@ -95,10 +91,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Ok(code) => code,
         Err(report) => {
             errout!("{}", modelsight::output::render(report.as_ref()));
-            let usage = report
-                .code()
-                .is_some_and(|c| c.to_string().starts_with("usage::"));
-            ExitCode::from(if usage { EXIT_USAGE } else { EXIT_INVALID })
+            error::exit_of(&report).into()
         }
     }
 }
@@ -144,6 +137,22 @@ fn camera_urdf(p: &std::path::Path) -> Option<std::path::PathBuf> {
     }
     let file: modelsight::camera::CameraFile = doc.parse().ok()?;
     Some(modelsight::camera::urdf_path(p, file.urdf.as_ref()?))
+}
+
+/// Show load warnings as one note each (file:line:col, message, code):
+/// every command but `validate` does so, which shows them in full.
+pub(crate) fn note_warnings(warnings: &[modelsight::config::Diagnostic]) {
+    for d in warnings {
+        errln!(
+            "note: {}:{}:{}: {} [{}] (`modelsight validate {}` shows more)",
+            d.file,
+            d.line,
+            d.column,
+            d.message,
+            d.code,
+            d.file
+        );
+    }
 }
 
 /// A path argument shown as given.

@@ -3,13 +3,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use modelsight::config::Document;
-use modelsight::view::render::{ObstaclesFile, Palette, Sensor, render, scene_with_boxes};
+use modelsight::view::render::{Sensor, render, scene_with_boxes};
 
-use super::view::{SceneArgs, load, write_png};
-
-/// The Spanagel palette shipped with modelsight, used when `--palette` is not given.
-const DEFAULT_PALETTE: &str = include_str!("../../worlds/spanagel-palette.ron");
+use super::view::{SceneArgs, load_with, write_png};
 
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
@@ -41,40 +37,26 @@ pub fn run(a: RenderArgs) -> miette::Result<ExitCode> {
     inputs.extend(a.palette.as_deref());
     super::check_outputs(&inputs, &[Some(&a.output)])?;
     if !(a.noise.is_finite() && (0.0..=255.0).contains(&a.noise)) {
-        return Err(miette::miette!(
-            code = "usage::noise",
-            "--noise {} must be between 0 and 255 grey levels",
-            a.noise
+        return Err(super::usage(
+            "usage::noise",
+            format!("--noise {} must be between 0 and 255 grey levels", a.noise),
         ));
     }
     if !(a.blur.is_finite() && (0.0..=20.0).contains(&a.blur)) {
-        return Err(miette::miette!(
-            code = "usage::blur",
-            "--blur {} must be between 0 and 20 px",
-            a.blur
+        return Err(super::usage(
+            "usage::blur",
+            format!("--blur {} must be between 0 and 20 px", a.blur),
         ));
     }
-    let l = load(&a.scene)?;
-    let palette = match &a.palette {
-        Some(p) => Palette::load(p)?,
-        None => Palette::from_document(&Document::from_text(
-            "<built-in spanagel palette>",
-            DEFAULT_PALETTE,
-        ))?,
-    };
-    let obstacles = a
-        .obstacles
-        .as_deref()
-        .map(ObstaclesFile::load)
-        .transpose()?;
-    let scene = scene_with_boxes(&l.world, obstacles.as_ref());
+    let l = load_with(&a.scene, a.palette.as_deref(), a.obstacles.as_deref())?;
+    let scene = scene_with_boxes(&l.world, l.obstacles.as_ref());
     let body = l.pose.body_in_world(&l.world)?;
     let sensor = Sensor {
         noise_sigma: a.noise,
         blur_sigma_px: a.blur,
         seed: a.seed,
     };
-    let img = render(&scene, &l.camera, body, &palette, &sensor);
+    let img = render(&scene, &l.camera, body, &l.palette, &sensor);
     write_png(&a.output, &img)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -64,8 +64,8 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         }
     }
     Ok(ExitCode::from(if errors > 0 {
-        super::EXIT_INVALID
+        super::Exit::Invalid
     } else {
-        0
+        super::Exit::Ok
     }))
 }

@@ -9,7 +9,9 @@ use image::Rgb;
 use miette::{IntoDiagnostic, WrapErr};
 use modelsight::camera::Camera;
 use modelsight::frames::{FramedPose, PoseFrame};
+use modelsight::pipeline::{LoadedScene, SceneFiles};
 use modelsight::thresholds::Thresholds;
+use modelsight::view::render::{ObstaclesFile, Palette};
 use modelsight::view::{ModelView, draw, model_view};
 use modelsight::world::World;
 
@@ -83,35 +85,56 @@ pub struct Loaded {
     pub world: World,
     pub camera: Camera,
     pub thresholds: Thresholds,
+    pub palette: Palette,
+    pub obstacles: Option<ObstaclesFile>,
     pub pose: FramedPose,
-}
-
-/// The thresholds file given, or the shipped Yamabico profile.
-pub fn load_thresholds(path: Option<&Path>) -> miette::Result<Thresholds> {
-    Ok(match path {
-        Some(p) => Thresholds::load(p)?.0,
-        None => Thresholds::yamabico(),
-    })
 }
 
 /// Largest heading accepted in `--pose`, degrees (a thousand turns and
 /// more: accumulated odometry headings fit; absurd values do not).
 const MAX_HEADING_DEG: f64 = 1e6;
 
+/// Load a scene through the library's loader ([`SceneFiles`]), showing
+/// its warnings as notes, and parse the pose.
 pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
-    let (world, _) = World::load(&a.world)?;
-    let (camera, _) = Camera::load(&a.camera)?;
-    let thresholds = load_thresholds(a.thresholds.as_deref())?;
+    load_with(a, None, None)
+}
+
+/// [`load`] with a palette and box obstacles (`render`).
+pub fn load_with(
+    a: &SceneArgs,
+    palette: Option<&Path>,
+    obstacles: Option<&Path>,
+) -> miette::Result<Loaded> {
+    let files = SceneFiles {
+        world: &a.world,
+        camera: &a.camera,
+        thresholds: a.thresholds.as_deref(),
+        palette,
+        obstacles,
+    };
+    let scene = files.load()?;
+    super::note_warnings(&scene.warnings);
+    let LoadedScene {
+        world,
+        camera,
+        thresholds,
+        palette,
+        obstacles,
+        ..
+    } = scene;
     let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
-        .map_err(|e| miette::miette!(code = "usage::pose", "{e}"))?;
+        .map_err(|e| super::usage("usage::pose", e.to_string()))?;
     // A heading is any angle, but one of 1e300 deg has no digits left for
     // where it points: a typo or a unit mistake, not a heading.
     if v[2].abs() > MAX_HEADING_DEG {
-        return Err(miette::miette!(
-            code = "usage::pose",
-            help = "give the heading in degrees, e.g. `--pose 49,100,0`",
-            "heading {} deg in --pose is outside +-{MAX_HEADING_DEG} deg",
-            v[2]
+        return Err(super::usage_with_help(
+            "usage::pose",
+            "give the heading in degrees, e.g. `--pose 49,100,0`",
+            format!(
+                "heading {} deg in --pose is outside +-{MAX_HEADING_DEG} deg",
+                v[2]
+            ),
         ));
     }
     let frame = match a.frame {
@@ -128,6 +151,8 @@ pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
         world,
         camera,
         thresholds,
+        palette,
+        obstacles,
         pose,
     })
 }

@@ -39,7 +39,8 @@ pub enum WorldCommand {
 pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
     match c {
         WorldCommand::Info { file, json } => {
-            let (world, _warnings) = World::load(&file)?;
+            let (world, warnings) = World::load(&file)?;
+            super::note_warnings(&warnings);
             let info = world.info();
             if json {
                 outln!("{}", serde_json::to_string_pretty(&info).into_diagnostic()?);
@@ -84,7 +85,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
             let vision_to_robot = vision_to_robot
                 .map(|s| parse_transform(&s))
                 .transpose()
-                .map_err(|e| miette::miette!(code = "usage::vision_to_robot", "{e}"))?;
+                .map_err(|e| super::usage("usage::vision_to_robot", e.to_string()))?;
             super::check_outputs(&[&file], &[Some(&output)])?;
             let doc = Document::read(&file)?;
             let import = import_c(
@@ -107,7 +108,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                     "{}: {errors} error(s); nothing written",
                     super::shown(&file)
                 );
-                return Ok(ExitCode::from(super::EXIT_INVALID));
+                return Ok(ExitCode::from(super::Exit::Invalid));
             }
             // Check the result as `validate` would, so a bad import is caught here.
             let out_doc = Document::from_text(super::shown(&output), import.ron.clone());
@@ -119,7 +120,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                 );
                 modelsight::output::write_atomic(&output, import.ron.as_bytes())
                     .into_diagnostic()?;
-                return Ok(ExitCode::from(super::EXIT_INVALID));
+                return Ok(ExitCode::from(super::Exit::Invalid));
             }
             modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
             outln!("wrote {}", super::shown(&output));

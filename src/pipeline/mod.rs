@@ -2,6 +2,8 @@
 //! frame's image lines, matching, isolation, range and size, avoidance. The
 //! `detect` command and recorded runs call this; so do the end-to-end tests.
 
+pub mod load;
+
 use std::time::Instant;
 
 use image::RgbImage;
@@ -18,6 +20,8 @@ use crate::view::scene::Scene;
 use crate::view::{ModelLine, ModelView, ViewError, view_scene};
 use crate::vision::{ImageLine, LineParams, image_lines, undistort_image, undistort_lines};
 use crate::world::World;
+
+pub use load::{LoadedScene, SceneFiles};
 
 /// Why a frame could not go through the pipeline.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
