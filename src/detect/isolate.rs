@@ -24,7 +24,7 @@
 //!   turned box's two faces at its corner, a face found twice, a box with its
 //!   own top face above it).
 //!
-//! Completing a box from two sides ([`complete`]): the thesis took the lowest
+//! Completing a box from two sides (`complete`): the thesis took the lowest
 //! horizontal image line reaching both sides as the base. On a glossy floor
 //! the base is often too faint for the line finder, and another line (the
 //! box's top, a tile seam, the far floor edge) became the base, with a range
