@@ -33,7 +33,7 @@ pub fn check_outputs(inputs: &[&Path], outputs: &[&Path]) -> Result<(), OutputCl
 }
 
 /// Do `a` and `b` name the same file?
-pub fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt;

@@ -11,7 +11,7 @@ use std::io::BufRead;
 
 /// Longest line read, bytes: a stream with no newline (`< /dev/zero`) is
 /// an error, not an unbounded allocation.
-pub const MAX_LINE_BYTES: usize = 64 * 1024;
+pub(crate) const MAX_LINE_BYTES: usize = 64 * 1024;
 
 /// A line that gave no pose.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,7 +42,7 @@ pub fn parse_numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, String> 
 
 /// A CSV header: exactly `n` column names (identifiers such as `x` or
 /// `theta_deg`).
-pub fn is_header(line: &str, n: usize) -> bool {
+pub(crate) fn is_header(line: &str, n: usize) -> bool {
     let names: Vec<&str> = line.split(',').map(str::trim).collect();
     names.len() == n
         && names.iter().all(|f| {

@@ -5,7 +5,7 @@ use image::{Rgb, RgbImage};
 use super::{ModelLine, ModelView};
 
 /// Set every pixel the model line passes through.
-pub fn draw_line(img: &mut RgbImage, l: &ModelLine, color: Rgb<u8>) {
+pub(crate) fn draw_line(img: &mut RgbImage, l: &ModelLine, color: Rgb<u8>) {
     crate::draw::segment(img, l.p1, l.p2, color);
 }
 

@@ -141,7 +141,11 @@ pub fn view_scene(
 }
 
 /// Post-process raw visible lines into a [`ModelView`].
-pub fn finish(raw: Vec<ModelLine>, camera: &Camera, thresholds: &ModelLineThresholds) -> ModelView {
+pub(crate) fn finish(
+    raw: Vec<ModelLine>,
+    camera: &Camera,
+    thresholds: &ModelLineThresholds,
+) -> ModelView {
     let lines =
         postprocess::filter_lines(raw, camera.width as f64, camera.height as f64, thresholds);
     let (vertical, horizontal): (Vec<ModelLine>, Vec<ModelLine>) =

@@ -99,7 +99,7 @@ impl CameraView {
 
 /// Clip the segment `a + t (b - a)`, `t` in `[t0, t1]`, to the half-space:
 /// the narrowed range, or `None` if nothing is left.
-pub fn clip_range(
+pub(crate) fn clip_range(
     h: &HalfSpace,
     a: &Vector3<f64>,
     b: &Vector3<f64>,
@@ -124,7 +124,7 @@ pub fn clip_range(
 }
 
 /// Clip a segment to the whole view volume.
-pub fn clip_to_frustum(
+pub(crate) fn clip_to_frustum(
     planes: &[HalfSpace],
     a: &Vector3<f64>,
     b: &Vector3<f64>,

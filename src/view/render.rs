@@ -558,7 +558,7 @@ fn render_distorted(scene: &Scene, camera: &Camera, body: Pose2, palette: &Palet
 }
 
 /// Separable Gaussian blur with clamped borders.
-pub fn gaussian_blur(img: &RgbImage, sigma: f64) -> RgbImage {
+pub(crate) fn gaussian_blur(img: &RgbImage, sigma: f64) -> RgbImage {
     let r = (3.0 * sigma).ceil().clamp(1.0, 64.0) as usize;
     let kernel: Vec<f32> = (0..=2 * r)
         .map(|k| {
@@ -613,7 +613,7 @@ fn to_u8(v: f64) -> u8 {
 }
 
 /// Add Gaussian noise (the same draw to R, G and B: a grey sensor's noise).
-pub fn add_noise(img: &mut RgbImage, sigma: f64, seed: u64) {
+pub(crate) fn add_noise(img: &mut RgbImage, sigma: f64, seed: u64) {
     let mut rng = SplitMix64(seed);
     let mut spare: Option<f64> = None;
     for p in img.pixels_mut() {

@@ -172,7 +172,7 @@ impl Scene {
     }
 
     /// The free space a point stands in, if any (strictly between floor and ceiling).
-    pub fn free_space_at(&self, p: &Point3<f64>) -> Option<usize> {
+    pub(crate) fn free_space_at(&self, p: &Point3<f64>) -> Option<usize> {
         let xy = [p.x, p.y];
         self.spaces.iter().position(|s| {
             p.z > s.z
@@ -184,7 +184,7 @@ impl Scene {
     }
 
     /// Bounding box `(min, max)` of every edge endpoint, vision frame; `None` without edges.
-    pub fn edge_bounds(&self) -> Option<(Point3<f64>, Point3<f64>)> {
+    pub(crate) fn edge_bounds(&self) -> Option<(Point3<f64>, Point3<f64>)> {
         let mut it = self.edges.iter().flat_map(|e| [e.a, e.b]);
         let first = it.next()?;
         Some(it.fold((first, first), |(lo, hi), p| (lo.inf(&p), hi.sup(&p))))
@@ -548,7 +548,7 @@ fn split_at(p: [f64; 2], q: [f64; 2], cuts: &[[f64; 2]]) -> Vec<([f64; 2], [f64;
 }
 
 /// A simple polygon as convex pieces: itself when convex, else ear-clipped triangles.
-pub fn convex_pieces(outline: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
+pub(crate) fn convex_pieces(outline: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
     if outline.len() < 3 {
         return Vec::new();
     }

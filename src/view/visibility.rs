@@ -12,7 +12,7 @@
 //! faces. Faces are first clipped to the near plane (what lies nearer than the
 //! near clip is not seen and hides nothing, as in the renderer).
 //!
-//! Strict inequalities with a tolerance of [`EPS_M`] keep an edge on the
+//! Strict inequalities with a tolerance of `EPS_M` (1e-9 m) keep an edge on the
 //! boundary of a face (a wall's top edge, a jamb edge) visible against the
 //! faces it bounds; gaps narrower than `SEAM_T` between hidden intervals (the
 //! seams between faces sharing a side) are closed. The result is exact to
@@ -38,7 +38,7 @@ use super::project::{CameraView, HalfSpace, clip_to_frustum};
 use super::scene::{Closed, Scene};
 
 /// Tolerance of the plane tests, metres.
-pub const EPS_M: f64 = 1e-9;
+pub(crate) const EPS_M: f64 = 1e-9;
 
 /// A face made ready for one view.
 #[derive(Debug, Clone)]
@@ -76,13 +76,13 @@ impl Default for Culling {
     }
 }
 
-/// Every face of `scene` that can hide something in this view.
-pub fn prepare_faces(scene: &Scene, view: &CameraView) -> Vec<PreparedFace> {
-    prepare_faces_with(scene, view, Culling::default())
-}
-
-/// [`prepare_faces`] with a choice of culls.
-pub fn prepare_faces_with(scene: &Scene, view: &CameraView, culling: Culling) -> Vec<PreparedFace> {
+/// Every face of `scene` that can hide something in this view, with a
+/// choice of culls.
+pub(crate) fn prepare_faces_with(
+    scene: &Scene,
+    view: &CameraView,
+    culling: Culling,
+) -> Vec<PreparedFace> {
     let frustum = view.frustum();
     let near = frustum[0];
     let mut out = Vec::new();
@@ -210,7 +210,7 @@ fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<P
 }
 
 /// Sutherland-Hodgman: the part of a convex polygon in the half-space.
-pub fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
+pub(crate) fn clip_polygon(poly: &[Vector3<f64>], h: &HalfSpace) -> Vec<Vector3<f64>> {
     let n = poly.len();
     if poly.iter().all(|p| h.eval(p) >= 0.0) {
         return poly.to_vec();
