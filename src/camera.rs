@@ -37,7 +37,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Diagnostic, Document, Issue, LoadError, Severity};
+use crate::config::{Diagnostic, FileKind, Issue, LoadError, RonFile};
 use crate::units::Units;
 use crate::view::Pixel;
 
@@ -192,22 +192,7 @@ pub enum RowOrigin {
 impl Camera {
     /// Read, validate and build a camera from `path`.
     pub fn load(path: &Path) -> Result<(Camera, Vec<Diagnostic>), LoadError> {
-        let doc = Document::read(path)?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let file: CameraFile = doc.parse().map_err(|i| LoadError::Invalid {
-            file: doc.file.clone(),
-            diagnostics: doc.locate(vec![i]),
-        })?;
-        let (cam, issues) = build(&file, &base);
-        let mut diags = doc.locate(issues);
-        diags.sort_by_key(|d| d.severity);
-        match cam {
-            Some(c) if !diags.iter().any(|d| d.severity == Severity::Error) => Ok((c, diags)),
-            _ => Err(LoadError::Invalid {
-                file: doc.file.clone(),
-                diagnostics: diags,
-            }),
-        }
+        crate::config::load(path)
     }
 
     /// Convert a row between the thesis's bottom origin and the top origin.
@@ -461,6 +446,15 @@ fn distort_jacobian(d: &Distortion, x: f64, y: f64) -> [[f64; 2]; 2] {
             radial + 2.0 * y * y * dr + 6.0 * d.p1 * y + 2.0 * d.p2 * x,
         ],
     ]
+}
+
+impl RonFile for Camera {
+    const KIND: FileKind = FileKind::Camera;
+    type Raw = CameraFile;
+
+    fn check(raw: CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
+        build(&raw, base)
+    }
 }
 
 /// Build a camera from its file, with every finding. `base` is the camera

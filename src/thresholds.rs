@@ -492,21 +492,17 @@ impl Thresholds {
     pub fn load(
         path: &std::path::Path,
     ) -> Result<(Thresholds, Vec<crate::config::Diagnostic>), crate::config::LoadError> {
-        use crate::config::{Document, LoadError, Severity};
-        let doc = Document::read(path)?;
-        let t: Thresholds = doc.parse().map_err(|i| LoadError::Invalid {
-            file: doc.file.clone(),
-            diagnostics: doc.locate(vec![i]),
-        })?;
-        let mut diags = doc.locate(t.validate());
-        diags.sort_by_key(|d| d.severity);
-        if diags.iter().any(|d| d.severity == Severity::Error) {
-            return Err(LoadError::Invalid {
-                file: doc.file.clone(),
-                diagnostics: diags,
-            });
-        }
-        Ok((t, diags))
+        crate::config::load(path)
+    }
+}
+
+impl crate::config::RonFile for Thresholds {
+    const KIND: crate::config::FileKind = crate::config::FileKind::Thresholds;
+    type Raw = Thresholds;
+
+    fn check(raw: Thresholds, _base: &std::path::Path) -> (Option<Thresholds>, Vec<Issue>) {
+        let issues = raw.validate();
+        (Some(raw), issues)
     }
 }
 

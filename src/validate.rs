@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use crate::camera::{self, CameraFile};
-use crate::config::{Diagnostic, Document, FileKind, Issue, LoadError, Severity};
+use crate::camera::Camera;
+use crate::config::{self, Diagnostic, Document, FileKind, Issue, LoadError, RonFile, Severity};
 use crate::thresholds::Thresholds;
 use crate::view::render::{ObstaclesFile, Palette};
-use crate::world::{self, World};
+use crate::world::World;
 
 /// The outcome for one file.
 #[derive(Debug, Clone)]
@@ -60,70 +60,88 @@ pub fn validate_path(path: &Path) -> FileReport {
 
 /// Validate a document already read; `base` resolves relative paths inside it.
 pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
-    let kind = doc.kind();
-    let (issues, summary): (Vec<Issue>, Option<String>) = match kind {
-        None => (
-            vec![Issue::error("validate::unknown_kind", "cannot tell what kind of file this is")
-                .at_span(first_word(doc), "expected `World(`, `Camera(`, `Thresholds(`, `Palette(` or `Obstacles(` here")
-                .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`")],
+    match doc.kind() {
+        None => {
+            let issue = Issue::error(
+                "validate::unknown_kind",
+                "cannot tell what kind of file this is",
+            )
+            .at_span(
+                first_word(doc),
+                "expected `World(`, `Camera(`, `Thresholds(`, `Palette(` or `Obstacles(` here",
+            )
+            .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`");
+            report(doc, None, doc.locate(vec![issue]), None)
+        }
+        Some(FileKind::World) => checked(doc, base, |w: &World| {
+            let info = w.info();
+            let c = &info.counts;
+            format!(
+                "world `{}`: {} polyhedra, {} polygons, {} vertices, {} vertical edges, {} ceiling links, {} instances ({})",
+                info.name,
+                c.polyhedra,
+                c.polygons,
+                c.vertices,
+                c.vertical_edges,
+                c.ceilings,
+                c.instances,
+                info.units
+            )
+        }),
+        Some(FileKind::Camera) => checked(doc, base, |c: &Camera| {
+            format!(
+                "camera `{}`: {} x {} px, f = {:.1} px, {:.4} m high, tilted {:.2} deg down",
+                c.name,
+                c.width,
+                c.height,
+                c.fx,
+                c.height_m,
+                c.tilt_down.to_degrees()
+            ) + &if c.roll != 0.0 || c.yaw != 0.0 {
+                format!(
+                    ", rolled {:.2} deg, yawed {:.2} deg",
+                    c.roll.to_degrees(),
+                    c.yaw.to_degrees()
+                )
+            } else {
+                String::new()
+            } + if c.distortion.is_some() {
+                ", with lens distortion"
+            } else {
+                ""
+            }
+        }),
+        Some(FileKind::Palette) => checked(doc, base, |p: &Palette| {
+            format!("palette `{}`: {} classes", p.name, p.classes.len())
+        }),
+        Some(FileKind::Obstacles) => checked(doc, base, |o: &ObstaclesFile| {
+            format!("obstacles: {} boxes ({})", o.boxes.len(), o.units)
+        }),
+        Some(FileKind::Thresholds) => checked(doc, base, |t: &Thresholds| {
+            format!("thresholds `{}`: every value in range", t.name)
+        }),
+    }
+}
+
+/// The report of loading `doc` as a `K`: every finding, and `summary` of
+/// the value when it loads.
+fn checked<K: RonFile>(
+    doc: &Document,
+    base: &Path,
+    summary: impl FnOnce(&K) -> String,
+) -> FileReport {
+    let (summary, diagnostics) = match config::load_document::<K>(doc, base) {
+        Ok((value, warnings)) => (Some(summary(&value)), warnings),
+        Err(LoadError::Invalid { diagnostics, .. }) => (None, diagnostics),
+        Err(e) => (
             None,
+            vec![Diagnostic::whole_file(
+                &doc.file,
+                Issue::error("io::read", e.to_string()),
+            )],
         ),
-        Some(FileKind::World) => match world::check_document(doc) {
-            Err(i) => (vec![i], None),
-            Ok((file, issues)) => {
-                let summary = if issues.iter().any(Issue::is_error) {
-                    None
-                } else {
-                    let info = World::build(&file).info();
-                    let c = &info.counts;
-                    Some(format!(
-                        "world `{}`: {} polyhedra, {} polygons, {} vertices, {} vertical edges, {} ceiling links, {} instances ({})",
-                        info.name, c.polyhedra, c.polygons, c.vertices, c.vertical_edges, c.ceilings, c.instances, info.units
-                    ))
-                };
-                (issues, summary)
-            }
-        },
-        Some(FileKind::Camera) => match doc.parse::<CameraFile>() {
-            Err(i) => (vec![i], None),
-            Ok(file) => {
-                let (cam, issues) = camera::build(&file, base);
-                let summary = cam.filter(|_| !issues.iter().any(Issue::is_error)).map(|c| {
-                    format!(
-                        "camera `{}`: {} x {} px, f = {:.1} px, {:.4} m high, tilted {:.2} deg down",
-                        c.name,
-                        c.width,
-                        c.height,
-                        c.fx,
-                        c.height_m,
-                        c.tilt_down.to_degrees()
-                    ) + &if c.roll != 0.0 || c.yaw != 0.0 {
-                        format!(", rolled {:.2} deg, yawed {:.2} deg", c.roll.to_degrees(), c.yaw.to_degrees())
-                    } else {
-                        String::new()
-                    } + if c.distortion.is_some() { ", with lens distortion" } else { "" }
-                });
-                (issues, summary)
-            }
-        },
-        Some(FileKind::Palette) => {
-            let r = Palette::from_document(doc).map(|p| format!("palette `{}`: {} classes", p.name, p.classes.len()));
-            return preloaded(doc, kind, r);
-        }
-        Some(FileKind::Obstacles) => {
-            let r = ObstaclesFile::from_document(doc).map(|o| format!("obstacles: {} boxes ({})", o.boxes.len(), o.units));
-            return preloaded(doc, kind, r);
-        }
-        Some(FileKind::Thresholds) => match doc.parse::<Thresholds>() {
-            Err(i) => (vec![i], None),
-            Ok(t) => {
-                let issues = t.validate();
-                let summary = (!issues.iter().any(Issue::is_error)).then(|| format!("thresholds `{}`: every value in range", t.name));
-                (issues, summary)
-            }
-        },
     };
-    report(doc, kind, doc.locate(issues), summary)
+    report(doc, Some(K::KIND), diagnostics, summary)
 }
 
 /// The report for `doc`, its diagnostics ordered errors first, then by place.
@@ -140,22 +158,6 @@ fn report(
         diagnostics,
         summary,
     }
-}
-
-/// A report from a loader that locates its own findings.
-fn preloaded(doc: &Document, kind: Option<FileKind>, r: Result<String, LoadError>) -> FileReport {
-    let (summary, diagnostics) = match r {
-        Ok(s) => (Some(s), Vec::new()),
-        Err(LoadError::Invalid { diagnostics, .. }) => (None, diagnostics),
-        Err(e) => (
-            None,
-            vec![Diagnostic::whole_file(
-                &doc.file,
-                Issue::error("io::read", e.to_string()),
-            )],
-        ),
-    };
-    report(doc, kind, diagnostics, summary)
 }
 
 /// The span of the document's first word (after any leading comments), where

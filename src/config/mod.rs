@@ -5,6 +5,7 @@
 //! `World(...)`, `Camera(...)` or `Thresholds(...)`.
 
 pub mod diagnostic;
+pub mod ron_file;
 pub mod spans;
 
 use std::path::Path;
@@ -14,6 +15,7 @@ use ron::extensions::Extensions;
 use serde::de::DeserializeOwned;
 
 pub use diagnostic::{Anchor, Diagnostic, Issue, Severity};
+pub use ron_file::{RonFile, load, load_document};
 pub use spans::SpanIndex;
 
 /// What a data file describes.

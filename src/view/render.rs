@@ -31,7 +31,7 @@ use super::project::CameraView;
 use super::scene::{Scene, SurfaceKind};
 use super::visibility::clip_polygon;
 use crate::camera::Camera;
-use crate::config::{Document, Issue, LoadError};
+use crate::config::{Document, FileKind, Issue, LoadError, RonFile};
 use crate::frames::Pose2;
 use crate::units::Units;
 use crate::world::schema::Role;
@@ -137,10 +137,31 @@ impl Palette {
     }
 
     pub fn from_document(doc: &Document) -> Result<Palette, LoadError> {
-        let p: Palette = doc.parse().map_err(|i| LoadError::Invalid {
-            file: doc.file.clone(),
-            diagnostics: doc.locate(vec![i]),
-        })?;
+        // A palette's findings are all errors: a loaded one has no warnings.
+        crate::config::load_document(doc, Path::new("")).map(|(p, _)| p)
+    }
+
+    fn material(&self, class: &str) -> &Material {
+        self.classes.get(class).unwrap_or(&self.default)
+    }
+}
+
+impl ObstaclesFile {
+    pub fn load(path: &Path) -> Result<ObstaclesFile, LoadError> {
+        ObstaclesFile::from_document(&Document::read(path)?)
+    }
+
+    pub fn from_document(doc: &Document) -> Result<ObstaclesFile, LoadError> {
+        // Every finding about boxes is an error: a loaded file has no warnings.
+        crate::config::load_document(doc, Path::new("")).map(|(f, _)| f)
+    }
+}
+
+impl RonFile for Palette {
+    const KIND: FileKind = FileKind::Palette;
+    type Raw = Palette;
+
+    fn check(p: Palette, _base: &Path) -> (Option<Palette>, Vec<Issue>) {
         let mut issues = Vec::new();
         for (path, v, lo, hi) in [
             ("ambient", p.ambient, 0.0, 1.0),
@@ -159,31 +180,15 @@ impl Palette {
                 );
             }
         }
-        if issues.is_empty() {
-            Ok(p)
-        } else {
-            Err(LoadError::Invalid {
-                file: doc.file.clone(),
-                diagnostics: doc.locate(issues),
-            })
-        }
-    }
-
-    fn material(&self, class: &str) -> &Material {
-        self.classes.get(class).unwrap_or(&self.default)
+        (Some(p), issues)
     }
 }
 
-impl ObstaclesFile {
-    pub fn load(path: &Path) -> Result<ObstaclesFile, LoadError> {
-        ObstaclesFile::from_document(&Document::read(path)?)
-    }
+impl RonFile for ObstaclesFile {
+    const KIND: FileKind = FileKind::Obstacles;
+    type Raw = ObstaclesFile;
 
-    pub fn from_document(doc: &Document) -> Result<ObstaclesFile, LoadError> {
-        let f: ObstaclesFile = doc.parse().map_err(|i| LoadError::Invalid {
-            file: doc.file.clone(),
-            diagnostics: doc.locate(vec![i]),
-        })?;
+    fn check(f: ObstaclesFile, _base: &Path) -> (Option<ObstaclesFile>, Vec<Issue>) {
         let m = f.units.metres();
         let mut issues = Vec::new();
         for (k, b) in f.boxes.iter().enumerate() {
@@ -206,14 +211,7 @@ impl ObstaclesFile {
                 );
             }
         }
-        if issues.is_empty() {
-            Ok(f)
-        } else {
-            Err(LoadError::Invalid {
-                file: doc.file.clone(),
-                diagnostics: doc.locate(issues),
-            })
-        }
+        (Some(f), issues)
     }
 }
 

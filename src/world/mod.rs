@@ -15,7 +15,7 @@ use std::path::Path;
 use nalgebra::{Point3, Vector2};
 use serde::Serialize;
 
-use crate::config::{Diagnostic, Document, Issue, LoadError};
+use crate::config::{Diagnostic, Document, FileKind, Issue, LoadError, RonFile};
 use crate::frames::VisionFrame;
 use crate::units::Units;
 use schema::{PolyhedronSpec, Role, VertexRef, WorldFile};
@@ -109,32 +109,12 @@ impl World {
     /// Parse, validate and build a world from `path`. Warnings do not fail the
     /// load; they are returned alongside.
     pub fn load(path: &Path) -> Result<(World, Vec<Diagnostic>), LoadError> {
-        World::from_document(&Document::read(path)?)
+        crate::config::load(path)
     }
 
     /// Parse, validate and build from a document already read.
     pub fn from_document(doc: &Document) -> Result<(World, Vec<Diagnostic>), LoadError> {
-        let (file, issues) = match check_document(doc) {
-            Ok(v) => v,
-            Err(issue) => {
-                return Err(LoadError::Invalid {
-                    file: doc.file.clone(),
-                    diagnostics: doc.locate(vec![issue]),
-                });
-            }
-        };
-        let mut diags = doc.locate(issues);
-        diags.sort_by_key(|d| d.severity);
-        if diags
-            .iter()
-            .any(|d| d.severity == crate::config::Severity::Error)
-        {
-            return Err(LoadError::Invalid {
-                file: doc.file.clone(),
-                diagnostics: diags,
-            });
-        }
-        Ok((World::build(&file), diags))
+        crate::config::load_document(doc, Path::new(""))
     }
 
     /// Expand a *valid* file into the model (call [`validate::validate`] first).
@@ -310,6 +290,18 @@ fn ray_hit(o: [f64; 2], d: [f64; 2], a: [f64; 2], b: [f64; 2]) -> Option<f64> {
 fn round6(v: f64) -> f64 {
     let r = (v * 1e6).round() / 1e6;
     if r == 0.0 { 0.0 } else { r }
+}
+
+impl RonFile for World {
+    const KIND: FileKind = FileKind::World;
+    type Raw = WorldFile;
+
+    /// The world is built only from a file without errors.
+    fn check(raw: WorldFile, _base: &Path) -> (Option<World>, Vec<Issue>) {
+        let issues = validate::validate(&raw);
+        let world = (!issues.iter().any(Issue::is_error)).then(|| World::build(&raw));
+        (world, issues)
+    }
 }
 
 /// Parse and validate a world document: the file, and every finding; or the
