@@ -465,36 +465,10 @@ pub fn build(f: &CameraFile, base: &Path) -> (Option<Camera>, Vec<Issue>) {
     let mounting = match (&f.urdf, &f.mounting) {
         (Some(u), _) => match mounting_from_urdf(&base.join(&u.file), &u.link) {
             Ok(mo) => {
-                // The same limits as a written `mounting`, pointed at the link they came from.
-                // URDF lengths are metres, whatever the camera file's units.
-                if !(mo.height > 0.0 && mo.height <= MAX_HEIGHT_M) {
-                    out.push(
-                        Issue::error("camera::height", format!("the URDF puts the camera {:.3} m above base_link", mo.height))
-                            .at("urdf.link", "implausible height")
-                            .help(format!("expected a height above the floor up to {MAX_HEIGHT_M} m; check the joint origins (metres in URDF)")),
-                    );
-                }
-                if mo.tilt_down_deg.abs() > MAX_TILT_DEG {
-                    out.push(
-                        Issue::error("camera::tilt", format!("tilt {:.2} deg (from the URDF) is beyond +-45 deg", mo.tilt_down_deg))
-                            .at("urdf.link", "too steep")
-                            .help("the model view assumes a nearly level camera; check the joint pitches (positive looks down)"),
-                    );
-                }
-                for (code, what, v, limit) in [
-                    ("camera::roll", "roll", mo.roll_deg, MAX_ROLL_DEG),
-                    ("camera::yaw", "yaw", mo.yaw_deg, MAX_YAW_DEG),
-                ] {
-                    if v.abs() > limit {
-                        out.push(
-                            Issue::error(code, format!("{what} {v:.2} deg (from the URDF) is beyond +-{limit} deg"))
-                                .at("urdf.link", format!("{what} too large"))
-                                .help(format!("the model view and the range along the robot's forward axis assume a camera looking roughly forward and upright; check the joint {what}s")),
-                        );
-                    } else if what == "roll" && v.abs() > ROLL_WARN_DEG {
-                        out.push(roll_warning(v, "urdf.link"));
-                    }
-                }
+                // The same rules as a written `mounting`, pointed at the link
+                // they came from. URDF lengths are metres, whatever the
+                // camera file's units.
+                check_mounting(&mo, MountingSource::Urdf, &mut out);
                 Some(mo)
             }
             Err(e) => {
@@ -559,12 +533,6 @@ const MAX_YAW_DEG: f64 = 45.0;
 /// deg), and a rolled camera turns world verticals by its roll.
 const ROLL_WARN_DEG: f64 = 3.5;
 
-fn roll_warning(v: f64, path: &str) -> Issue {
-    Issue::warning("camera::roll", format!("roll {v:.2} deg tilts vertical edges in the image by as much"))
-        .at(path, "rolled")
-        .help("image lines are vertical or horizontal within the thresholds' tolerances (4 and 3.5 deg for Yamabico); a larger roll leaves them diagonal, so widen the tolerances or level the camera")
-}
-
 /// Widest field of view we accept across either image axis, degrees: a
 /// pinhole camera wider than this is a typo in the focal length.
 const MAX_FIELD_OF_VIEW_DEG: f64 = 170.0;
@@ -589,23 +557,50 @@ const MAX_IMAGE_SIDE: u32 = 16_384;
 /// frame; see `vision::MAX_IMAGE_BYTES` for what it bounds).
 const MAX_IMAGE_PIXELS: u64 = 16 << 20;
 
-/// Check a camera file's values.
+/// Check a camera file's values: every rule of [`RULES`], in order.
 pub fn validate(f: &CameraFile) -> Vec<Issue> {
     let mut out = Vec::new();
-    let finite = |path: &str, v: f64, out: &mut Vec<Issue>| -> bool {
-        if v.is_finite() {
-            return true;
-        }
-        out.push(
-            Issue::error(
-                "camera::non_finite",
-                format!("`{v}` is not a finite number"),
-            )
-            .at(path, "not finite")
-            .help("use a finite number"),
-        );
-        false
-    };
+    for rule in RULES {
+        rule(f, &mut out);
+    }
+    out
+}
+
+/// One check of a camera file; it adds its findings (code, message, place
+/// and help) to the list.
+type Rule = fn(&CameraFile, &mut Vec<Issue>);
+
+/// Every check of a camera file, in the order its findings are reported.
+const RULES: [Rule; 10] = [
+    image_sides,
+    image_pixels,
+    focal_lengths,
+    fields_of_view,
+    pixel_aspect,
+    principal_point,
+    distortion,
+    written_mounting,
+    clip,
+    optics,
+];
+
+/// `camera::non_finite` when `v` is not a finite number; true when it is.
+fn finite(path: &str, v: f64, out: &mut Vec<Issue>) -> bool {
+    if v.is_finite() {
+        return true;
+    }
+    out.push(
+        Issue::error(
+            "camera::non_finite",
+            format!("`{v}` is not a finite number"),
+        )
+        .at(path, "not finite")
+        .help("use a finite number"),
+    );
+    false
+}
+
+fn image_sides(f: &CameraFile, out: &mut Vec<Issue>) {
     for (p, v) in [
         ("image.width", f.image.width),
         ("image.height", f.image.height),
@@ -620,6 +615,9 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
+}
+
+fn image_pixels(f: &CameraFile, out: &mut Vec<Issue>) {
     let pixels = f.image.width as u64 * f.image.height as u64;
     if pixels > MAX_IMAGE_PIXELS
         && f.image.width <= MAX_IMAGE_SIDE
@@ -637,11 +635,19 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             .help(format!("frames are limited to {MAX_IMAGE_PIXELS} pixels")),
         );
     }
-    for (p, v) in [
-        ("focal_length_px.fx", f.focal_length_px.fx),
-        ("focal_length_px.fy", f.focal_length_px.fy),
-    ] {
-        if finite(p, v, &mut out) && v <= 0.0 {
+}
+
+/// Each focal length with its path and the image side it spans.
+fn focal_axes(f: &CameraFile) -> [(&'static str, f64, u32); 2] {
+    [
+        ("focal_length_px.fx", f.focal_length_px.fx, f.image.width),
+        ("focal_length_px.fy", f.focal_length_px.fy, f.image.height),
+    ]
+}
+
+fn focal_lengths(f: &CameraFile, out: &mut Vec<Issue>) {
+    for (p, v, _) in focal_axes(f) {
+        if finite(p, v, out) && v <= 0.0 {
             out.push(
                 Issue::error(
                     "camera::focal_length",
@@ -652,19 +658,28 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
-    // The field of view across each axis: wider than any lens or narrower
-    // than any robot would navigate by is a typo in the focal length.
-    let mut fov_ok = true;
-    for (p, fl, side) in [
-        ("focal_length_px.fx", f.focal_length_px.fx, f.image.width),
-        ("focal_length_px.fy", f.focal_length_px.fy, f.image.height),
-    ] {
-        let fov = 2.0 * (side as f64 / 2.0 / fl).atan().to_degrees();
-        let plausible = fl > 0.0 && fl.is_finite();
-        fov_ok &= plausible && (MIN_FIELD_OF_VIEW_DEG..=MAX_FIELD_OF_VIEW_DEG).contains(&fov);
-        if !(plausible && side > 0) {
+}
+
+/// The field of view, degrees, of focal length `fl` over `side` pixels.
+fn field_of_view_deg(fl: f64, side: u32) -> f64 {
+    2.0 * (side as f64 / 2.0 / fl).atan().to_degrees()
+}
+
+/// The focal length is positive, finite, and gives a field of view in the accepted range.
+fn plausible_focal_length(fl: f64, side: u32) -> bool {
+    fl > 0.0
+        && fl.is_finite()
+        && (MIN_FIELD_OF_VIEW_DEG..=MAX_FIELD_OF_VIEW_DEG).contains(&field_of_view_deg(fl, side))
+}
+
+/// The field of view across each axis: wider than any lens or narrower
+/// than any robot would navigate by is a typo in the focal length.
+fn fields_of_view(f: &CameraFile, out: &mut Vec<Issue>) {
+    for (p, fl, side) in focal_axes(f) {
+        if !(fl > 0.0 && fl.is_finite() && side > 0) {
             continue;
         }
+        let fov = field_of_view_deg(fl, side);
         if fov > MAX_FIELD_OF_VIEW_DEG {
             out.push(
                 Issue::error("camera::focal_length", format!("focal length {fl} px over {side} px is a {fov:.1} deg field of view"))
@@ -679,30 +694,39 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
-    let (fx, fy) = (f.focal_length_px.fx, f.focal_length_px.fy);
-    // The ratio only once each focal length is plausible on its own (a typo
-    // in one is one error, not two).
-    if fov_ok {
-        let aspect = fx / fy;
-        let (lo, hi) = ASPECT_LIMITS;
-        let (wlo, whi) = ASPECT_WARN;
-        if !(lo..=hi).contains(&aspect) {
-            out.push(
-                Issue::error("camera::aspect", format!("fx / fy = {aspect:.3}: pixels {aspect:.2} times as wide as tall"))
-                    .at("focal_length_px", "fx and fy disagree")
-                    .help(format!("expected fx / fy between {lo} and {hi} (square pixels give 1); heights are measured with fy, widths with fx")),
-            );
-        } else if !(wlo..=whi).contains(&aspect) {
-            out.push(
-                Issue::warning("camera::aspect", format!("fx / fy = {aspect:.3}: pixels far from square"))
-                    .at("focal_length_px", "check fx and fy")
-                    .help(format!("real sensors give fx / fy within {wlo:.2} to {whi:.2}; a calibration typo makes heights or widths wrong by this factor")),
-            );
-        }
+}
+
+/// The ratio `fx / fy`, only once each focal length is plausible on its
+/// own (a typo in one is one error, not two).
+fn pixel_aspect(f: &CameraFile, out: &mut Vec<Issue>) {
+    if !focal_axes(f)
+        .iter()
+        .all(|&(_, fl, side)| plausible_focal_length(fl, side))
+    {
+        return;
     }
+    let aspect = f.focal_length_px.fx / f.focal_length_px.fy;
+    let (lo, hi) = ASPECT_LIMITS;
+    let (wlo, whi) = ASPECT_WARN;
+    if !(lo..=hi).contains(&aspect) {
+        out.push(
+            Issue::error("camera::aspect", format!("fx / fy = {aspect:.3}: pixels {aspect:.2} times as wide as tall"))
+                .at("focal_length_px", "fx and fy disagree")
+                .help(format!("expected fx / fy between {lo} and {hi} (square pixels give 1); heights are measured with fy, widths with fx")),
+        );
+    } else if !(wlo..=whi).contains(&aspect) {
+        out.push(
+            Issue::warning("camera::aspect", format!("fx / fy = {aspect:.3}: pixels far from square"))
+                .at("focal_length_px", "check fx and fy")
+                .help(format!("real sensors give fx / fy within {wlo:.2} to {whi:.2}; a calibration typo makes heights or widths wrong by this factor")),
+        );
+    }
+}
+
+fn principal_point(f: &CameraFile, out: &mut Vec<Issue>) {
     let (px, py) = (f.principal_point_px.x, f.principal_point_px.y);
-    if finite("principal_point_px.x", px, &mut out)
-        && finite("principal_point_px.y", py, &mut out)
+    if finite("principal_point_px.x", px, out)
+        && finite("principal_point_px.y", py, out)
         && (px < 0.0 || py < 0.0 || px > f.image.width as f64 || py > f.image.height as f64)
     {
         out.push(
@@ -711,6 +735,9 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
                 .help("pixel coordinates start at the top-left corner; the centre of the image is (width / 2, height / 2)"),
         );
     }
+}
+
+fn distortion(f: &CameraFile, out: &mut Vec<Issue>) {
     if let Some(d) = &f.distortion {
         for (p, v) in [
             ("distortion.k1", d.k1),
@@ -719,63 +746,21 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             ("distortion.p2", d.p2),
             ("distortion.k3", d.k3),
         ] {
-            finite(p, v, &mut out);
+            finite(p, v, out);
         }
     }
+}
+
+/// The `mounting` written in the file (checked even when a `urdf` overrides it).
+fn written_mounting(f: &CameraFile, out: &mut Vec<Issue>) {
     if let Some(mo) = &f.mounting {
-        if finite("mounting.tilt_down_deg", mo.tilt_down_deg, &mut out)
-            && mo.tilt_down_deg.abs() > MAX_TILT_DEG
-        {
-            out.push(
-                Issue::error("camera::tilt", format!("tilt {} deg is beyond +-45 deg", mo.tilt_down_deg))
-                    .at("mounting.tilt_down_deg", "too steep")
-                    .help("the model view assumes a nearly level camera (the thesis used 1.83 deg down); tilt is in degrees, positive down"),
-            );
-        }
-        if finite("mounting.roll_deg", mo.roll_deg, &mut out) {
-            if mo.roll_deg.abs() > MAX_ROLL_DEG {
-                out.push(
-                    Issue::error("camera::roll", format!("roll {} deg is beyond +-{MAX_ROLL_DEG} deg", mo.roll_deg))
-                        .at("mounting.roll_deg", "too large")
-                        .help("the model view assumes a nearly upright camera; roll is in degrees about the forward axis, positive lifts the left side (REP 103)"),
-                );
-            } else if mo.roll_deg.abs() > ROLL_WARN_DEG {
-                out.push(roll_warning(mo.roll_deg, "mounting.roll_deg"));
-            }
-        }
-        if finite("mounting.yaw_deg", mo.yaw_deg, &mut out) && mo.yaw_deg.abs() > MAX_YAW_DEG {
-            out.push(
-                Issue::error("camera::yaw", format!("yaw {} deg is beyond +-{MAX_YAW_DEG} deg", mo.yaw_deg))
-                    .at("mounting.yaw_deg", "too large")
-                    .help("range is measured along the robot's forward axis, so the camera must look roughly forward; yaw is in degrees, positive looks left (REP 103)"),
-            );
-        }
-        let height_m = mo.height * f.units.metres();
-        if mo.height.is_finite() && height_m > MAX_HEIGHT_M {
-            out.push(
-                Issue::error(
-                    "camera::height",
-                    format!("mounting height {} {} is {height_m:.3e} m", mo.height, f.units.name()),
-                )
-                .at("mounting.height", "too high")
-                .help(format!("expected a height above the floor up to {MAX_HEIGHT_M} m (the thesis's camera: 34 in); is the unit right?")),
-            );
-        }
-        if finite("mounting.height", mo.height, &mut out) && mo.height <= 0.0 {
-            out.push(
-                Issue::error(
-                    "camera::height",
-                    format!("mounting height {} is not above the floor", mo.height),
-                )
-                .at("mounting.height", "not positive")
-                .help("range from the base row needs the camera above the floor"),
-            );
-        }
-        finite("mounting.forward", mo.forward, &mut out);
-        finite("mounting.lateral", mo.lateral, &mut out);
+        check_mounting(mo, MountingSource::File(f.units), out);
     }
+}
+
+fn clip(f: &CameraFile, out: &mut Vec<Issue>) {
     let (n, fa) = (f.clip.near, f.clip.far);
-    if finite("clip.near", n, &mut out) && finite("clip.far", fa, &mut out) {
+    if finite("clip.near", n, out) && finite("clip.far", fa, out) {
         if n <= 0.0 {
             out.push(
                 Issue::error("camera::clip", format!("near clip {n} is not positive"))
@@ -794,6 +779,9 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
+}
+
+fn optics(f: &CameraFile, out: &mut Vec<Issue>) {
     if let Some(o) = &f.optics {
         // f = (width / 2) / tan(view / 2) should agree with fx.
         let expect = f.image.width as f64 / 2.0 / (o.horizontal_view_deg.to_radians() / 2.0).tan();
@@ -814,7 +802,183 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
             );
         }
     }
-    out
+}
+
+/// Where a mounting's values come from: written in the camera file (in its
+/// units), or composed from a URDF's joints (metres). The mounting rules
+/// and their limits are the same for both; a finding points at, and speaks
+/// of, its source.
+#[derive(Debug, Clone, Copy)]
+enum MountingSource {
+    File(Units),
+    Urdf,
+}
+
+impl MountingSource {
+    /// Where a finding about the mounting's `field` points.
+    fn path(self, field: &str) -> String {
+        match self {
+            MountingSource::File(_) => format!("mounting.{field}"),
+            MountingSource::Urdf => "urdf.link".to_string(),
+        }
+    }
+
+    /// Metres per unit of the mounting's lengths.
+    fn metres(self) -> f64 {
+        match self {
+            MountingSource::File(units) => units.metres(),
+            MountingSource::Urdf => 1.0,
+        }
+    }
+
+    /// A written value must be finite (`camera::non_finite` otherwise); a
+    /// value composed from URDF joints is not checked for it here.
+    fn finite(self, field: &str, v: f64, out: &mut Vec<Issue>) -> bool {
+        match self {
+            MountingSource::File(_) => finite(&self.path(field), v, out),
+            MountingSource::Urdf => true,
+        }
+    }
+}
+
+/// One check of a mounting, shared by written and URDF mountings.
+type MountingRule = fn(&Mounting, MountingSource, &mut Vec<Issue>);
+
+/// Check a mounting from `source`.
+fn check_mounting(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
+    // The order findings are reported in: a URDF's height comes first.
+    let rules: &[MountingRule] = match source {
+        MountingSource::File(_) => &[
+            mounting_tilt,
+            mounting_roll,
+            mounting_yaw,
+            mounting_height,
+            mounting_offsets,
+        ],
+        MountingSource::Urdf => &[mounting_height, mounting_tilt, mounting_roll, mounting_yaw],
+    };
+    for rule in rules {
+        rule(mo, source, out);
+    }
+}
+
+fn mounting_height(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
+    let h = mo.height;
+    if !source.finite("height", h, out) {
+        return;
+    }
+    let height_m = h * source.metres();
+    if h > 0.0 && height_m <= MAX_HEIGHT_M {
+        return;
+    }
+    let (message, label, help) = match source {
+        MountingSource::File(units) if h > 0.0 => (
+            format!("mounting height {h} {} is {height_m:.3e} m", units.name()),
+            "too high",
+            format!(
+                "expected a height above the floor up to {MAX_HEIGHT_M} m (the thesis's camera: 34 in); is the unit right?"
+            ),
+        ),
+        MountingSource::File(_) => (
+            format!("mounting height {h} is not above the floor"),
+            "not positive",
+            "range from the base row needs the camera above the floor".to_string(),
+        ),
+        MountingSource::Urdf => (
+            format!("the URDF puts the camera {h:.3} m above base_link"),
+            "implausible height",
+            format!(
+                "expected a height above the floor up to {MAX_HEIGHT_M} m; check the joint origins (metres in URDF)"
+            ),
+        ),
+    };
+    out.push(
+        Issue::error("camera::height", message)
+            .at(source.path("height"), label)
+            .help(help),
+    );
+}
+
+fn mounting_tilt(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
+    let v = mo.tilt_down_deg;
+    if source.finite("tilt_down_deg", v, out) && v.abs() > MAX_TILT_DEG {
+        let (message, help) = match source {
+            MountingSource::File(_) => (
+                format!("tilt {v} deg is beyond +-45 deg"),
+                "the model view assumes a nearly level camera (the thesis used 1.83 deg down); tilt is in degrees, positive down",
+            ),
+            MountingSource::Urdf => (
+                format!("tilt {v:.2} deg (from the URDF) is beyond +-45 deg"),
+                "the model view assumes a nearly level camera; check the joint pitches (positive looks down)",
+            ),
+        };
+        out.push(
+            Issue::error("camera::tilt", message)
+                .at(source.path("tilt_down_deg"), "too steep")
+                .help(help),
+        );
+    }
+}
+
+fn mounting_roll(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
+    let v = mo.roll_deg;
+    if !source.finite("roll_deg", v, out) {
+        return;
+    }
+    if v.abs() > MAX_ROLL_DEG {
+        let (message, label, help) = match source {
+            MountingSource::File(_) => (
+                format!("roll {v} deg is beyond +-{MAX_ROLL_DEG} deg"),
+                "too large",
+                "the model view assumes a nearly upright camera; roll is in degrees about the forward axis, positive lifts the left side (REP 103)",
+            ),
+            MountingSource::Urdf => (
+                format!("roll {v:.2} deg (from the URDF) is beyond +-{MAX_ROLL_DEG} deg"),
+                "roll too large",
+                "the model view and the range along the robot's forward axis assume a camera looking roughly forward and upright; check the joint rolls",
+            ),
+        };
+        out.push(
+            Issue::error("camera::roll", message)
+                .at(source.path("roll_deg"), label)
+                .help(help),
+        );
+    } else if v.abs() > ROLL_WARN_DEG {
+        out.push(
+            Issue::warning("camera::roll", format!("roll {v:.2} deg tilts vertical edges in the image by as much"))
+                .at(source.path("roll_deg"), "rolled")
+                .help("image lines are vertical or horizontal within the thresholds' tolerances (4 and 3.5 deg for Yamabico); a larger roll leaves them diagonal, so widen the tolerances or level the camera"),
+        );
+    }
+}
+
+fn mounting_yaw(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
+    let v = mo.yaw_deg;
+    if source.finite("yaw_deg", v, out) && v.abs() > MAX_YAW_DEG {
+        let (message, label, help) = match source {
+            MountingSource::File(_) => (
+                format!("yaw {v} deg is beyond +-{MAX_YAW_DEG} deg"),
+                "too large",
+                "range is measured along the robot's forward axis, so the camera must look roughly forward; yaw is in degrees, positive looks left (REP 103)",
+            ),
+            MountingSource::Urdf => (
+                format!("yaw {v:.2} deg (from the URDF) is beyond +-{MAX_YAW_DEG} deg"),
+                "yaw too large",
+                "the model view and the range along the robot's forward axis assume a camera looking roughly forward and upright; check the joint yaws",
+            ),
+        };
+        out.push(
+            Issue::error("camera::yaw", message)
+                .at(source.path("yaw_deg"), label)
+                .help(help),
+        );
+    }
+}
+
+/// The offsets must be finite (only a written mounting is checked).
+fn mounting_offsets(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
+    source.finite("forward", mo.forward, out);
+    source.finite("lateral", mo.lateral, out);
 }
 
 /// Deepest element nesting accepted in a URDF file.
