@@ -4,7 +4,9 @@
 use std::collections::HashMap;
 
 use super::geometry;
-use super::schema::{Instance, Polygon, PolyhedronSpec, Role, Vertex, VertexRef, WorldFile};
+use super::schema::{
+    Instance, Polygon, Polyhedron, PolyhedronSpec, Role, Vertex, VertexRef, WorldFile,
+};
 use crate::config::Issue;
 
 /// Two vertices closer than this (in the file's units, scaled to inches) are the same point.
@@ -151,8 +153,35 @@ fn finite(vs: &[Vertex]) -> bool {
     vs.iter().all(|v| v.x.is_finite() && v.y.is_finite())
 }
 
+/// A polygon or prism outline being checked.
+struct Outline<'a> {
+    /// Path of the vertex list.
+    vpath: String,
+    vs: &'a [Vertex],
+    pts: Vec<[f64; 2]>,
+    obstacle: bool,
+    same: f64,
+    /// How findings name it: "outline" or "polygon `P1`".
+    what: &'a str,
+}
+
+/// One shape check of an outline; `false` when the shape is too broken for
+/// the checks after it.
+type OutlineRule = fn(&Outline, &mut Vec<Issue>) -> bool;
+
+/// The shape checks, in order; the first to fail stops the rest.
+const OUTLINE_RULES: [OutlineRule; 7] = [
+    finite_vertices,
+    enough_vertices,
+    not_too_many_vertices,
+    no_repeated_vertex,
+    nonzero_area,
+    no_self_intersection,
+    winding,
+];
+
 /// Shape checks shared by polygons and prism outlines. Returns false when the
-/// polygon is too broken for further (winding) checks.
+/// polygon is too broken for further checks (of its `convex` flag).
 fn check_outline(
     path: &str,
     vs: &[Vertex],
@@ -161,50 +190,75 @@ fn check_outline(
     what: &str,
     out: &mut Vec<Issue>,
 ) -> bool {
-    if !finite(vs) {
-        return false; // reported by check_numbers
-    }
     let vpath = if what == "outline" {
         path.to_string()
     } else {
         format!("{path}.vertices")
     };
-    if vs.len() < 3 {
-        out.push(
-            Issue::error(
-                "world::too_few_vertices",
-                format!(
-                    "{what} has {} vertices; a polygon needs at least 3",
-                    vs.len()
-                ),
-            )
-            .at(vpath, format!("{} vertices", vs.len()))
-            .help("add the missing corners, in order around the polygon"),
-        );
-        return false;
+    let o = Outline {
+        vpath,
+        vs,
+        pts: points(vs),
+        obstacle,
+        same,
+        what,
+    };
+    OUTLINE_RULES.iter().all(|rule| rule(&o, out))
+}
+
+fn finite_vertices(o: &Outline, _: &mut Vec<Issue>) -> bool {
+    finite(o.vs) // reported by check_numbers
+}
+
+fn enough_vertices(o: &Outline, out: &mut Vec<Issue>) -> bool {
+    let n = o.vs.len();
+    if n >= 3 {
+        return true;
     }
-    if vs.len() > MAX_POLYGON_VERTICES {
-        out.push(
-            Issue::error(
-                "world::too_many_vertices",
-                format!("{what} has {} vertices, more than the {MAX_POLYGON_VERTICES} a polygon may have", vs.len()),
-            )
-            .at(vpath, "absurdly many vertices")
-            .help("split it into several polygons; the Spanagel hall floor, the largest known, has 254"),
-        );
-        return false;
+    out.push(
+        Issue::error(
+            "world::too_few_vertices",
+            format!("{} has {n} vertices; a polygon needs at least 3", o.what),
+        )
+        .at(o.vpath.clone(), format!("{n} vertices"))
+        .help("add the missing corners, in order around the polygon"),
+    );
+    false
+}
+
+fn not_too_many_vertices(o: &Outline, out: &mut Vec<Issue>) -> bool {
+    if o.vs.len() <= MAX_POLYGON_VERTICES {
+        return true;
     }
-    let n = vs.len();
+    out.push(
+        Issue::error(
+            "world::too_many_vertices",
+            format!(
+                "{} has {} vertices, more than the {MAX_POLYGON_VERTICES} a polygon may have",
+                o.what,
+                o.vs.len()
+            ),
+        )
+        .at(o.vpath.clone(), "absurdly many vertices")
+        .help(
+            "split it into several polygons; the Spanagel hall floor, the largest known, has 254",
+        ),
+    );
+    false
+}
+
+fn no_repeated_vertex(o: &Outline, out: &mut Vec<Issue>) -> bool {
+    let (vs, n, vpath) = (o.vs, o.vs.len(), &o.vpath);
     let mut ok = true;
     for i in 0..n {
         let a = &vs[i];
         let b = &vs[(i + 1) % n];
-        if (a.x - b.x).abs() <= same && (a.y - b.y).abs() <= same {
+        if (a.x - b.x).abs() <= o.same && (a.y - b.y).abs() <= o.same {
             ok = false;
             out.push(
                 Issue::error(
                     "world::repeated_vertex",
-                    format!("{what} repeats the point ({}, {}) in consecutive vertices {i} and {}", a.x, a.y, (i + 1) % n),
+                    format!("{} repeats the point ({}, {}) in consecutive vertices {i} and {}", o.what, a.x, a.y, (i + 1) % n),
                 )
                 .at(format!("{vpath}[{}]", (i + 1) % n), "same as the vertex before")
                 .at(format!("{vpath}[{i}]"), "")
@@ -212,45 +266,58 @@ fn check_outline(
             );
         }
     }
-    if !ok {
-        return false;
-    }
-    let pts = points(vs);
-    let area = geometry::signed_area(&pts);
-    if area.abs() <= same * same {
+    ok
+}
+
+fn nonzero_area(o: &Outline, out: &mut Vec<Issue>) -> bool {
+    // An area that overflows to NaN is not zero: the later checks judge it.
+    let zero = geometry::signed_area(&o.pts).abs() <= o.same * o.same;
+    if zero {
         out.push(
             Issue::error(
                 "world::zero_area",
-                format!("{what} has zero area: its vertices are collinear"),
+                format!("{} has zero area: its vertices are collinear", o.what),
             )
-            .at(vpath, "collinear vertices")
+            .at(o.vpath.clone(), "collinear vertices")
             .help("a polygon must enclose an area; check for a mistyped coordinate"),
         );
-        return false;
     }
-    if let Some((i, j)) = geometry::self_intersection(&pts, same) {
-        out.push(
-            Issue::error(
-                "world::self_intersection",
-                format!(
-                    "{what} crosses itself: edge {i}-{} meets edge {j}-{}",
-                    (i + 1) % n,
-                    (j + 1) % n
-                ),
-            )
-            .at(
-                format!("{vpath}[{i}]"),
-                format!("edge {i}-{} ...", (i + 1) % n),
-            )
-            .at(
-                format!("{vpath}[{j}]"),
-                format!("... meets edge {j}-{}", (j + 1) % n),
-            )
-            .help("list the vertices in order around the boundary"),
-        );
-        return false;
-    }
-    let ccw = area > 0.0;
+    !zero
+}
+
+fn no_self_intersection(o: &Outline, out: &mut Vec<Issue>) -> bool {
+    let Some((i, j)) = geometry::self_intersection(&o.pts, o.same) else {
+        return true;
+    };
+    let (n, vpath) = (o.vs.len(), &o.vpath);
+    out.push(
+        Issue::error(
+            "world::self_intersection",
+            format!(
+                "{} crosses itself: edge {i}-{} meets edge {j}-{}",
+                o.what,
+                (i + 1) % n,
+                (j + 1) % n
+            ),
+        )
+        .at(
+            format!("{vpath}[{i}]"),
+            format!("edge {i}-{} ...", (i + 1) % n),
+        )
+        .at(
+            format!("{vpath}[{j}]"),
+            format!("... meets edge {j}-{}", (j + 1) % n),
+        )
+        .help("list the vertices in order around the boundary"),
+    );
+    false
+}
+
+/// Obstacles wind counter-clockwise, enclosures clockwise. A wrong winding
+/// leaves the shape sound for later checks.
+fn winding(o: &Outline, out: &mut Vec<Issue>) -> bool {
+    let (obstacle, what) = (o.obstacle, o.what);
+    let ccw = geometry::signed_area(&o.pts) > 0.0;
     if ccw != obstacle {
         let (is, want, role) = if obstacle {
             ("clockwise", "counter-clockwise", "an obstacle")
@@ -259,7 +326,7 @@ fn check_outline(
         };
         out.push(
             Issue::error("world::winding", format!("{what} is {is}, but polygons of {role} must be {want}"))
-                .at(vpath, is)
+                .at(o.vpath.clone(), is)
                 .help(format!(
                     "reverse the vertex order (seen from above, x right, y up), or set `obstacle: {}` if this is {}",
                     !obstacle,
@@ -270,79 +337,59 @@ fn check_outline(
     true
 }
 
-fn check_polyhedron(
-    path: &str,
-    p: &super::schema::Polyhedron,
+/// A polyhedron being checked: where it is, and the first use of each
+/// polygon id and vertex name in it.
+struct PolyhedronCheck<'a> {
+    path: &'a str,
+    p: &'a Polyhedron,
     same: f64,
     inch: f64,
-    out: &mut Vec<Issue>,
-) {
-    // polygon ids and vertex names
-    let mut ids: HashMap<&str, usize> = HashMap::new();
-    let mut names: HashMap<&str, (usize, usize)> = HashMap::new();
-    for (gi, g) in p.polygons.iter().enumerate() {
-        let gp = format!("{path}.polygons[{gi}]");
-        if let Some(&first) = ids.get(g.id.as_str()) {
-            out.push(
-                Issue::error(
-                    "world::duplicate_polygon_id",
-                    format!("polygon id `{}` is used twice", g.id),
-                )
-                .at(format!("{gp}.id"), "second use")
-                .at(format!("{path}.polygons[{first}].id"), "first use")
-                .help("give each polygon of a polyhedron its own id"),
-            );
-        } else {
-            ids.insert(&g.id, gi);
-        }
-        for (vi, v) in g.vertices.iter().enumerate() {
-            if let Some(n) = &v.name {
-                if let Some(&(fg, fv)) = names.get(n.as_str()) {
-                    out.push(
-                        Issue::error(
-                            "world::duplicate_vertex_name",
-                            format!("vertex name `{n}` is used twice"),
-                        )
-                        .at(format!("{gp}.vertices[{vi}]"), "second use")
-                        .at(format!("{path}.polygons[{fg}].vertices[{fv}]"), "first use")
-                        .help("vertex names must be unique within a polyhedron"),
-                    );
-                } else {
-                    names.insert(n, (gi, vi));
+    /// Polygon id -> index of the first polygon with it.
+    ids: HashMap<&'a str, usize>,
+    /// Vertex name -> (polygon, vertex) of its first use.
+    names: HashMap<&'a str, (usize, usize)>,
+}
+
+impl<'a> PolyhedronCheck<'a> {
+    fn new(path: &'a str, p: &'a Polyhedron, same: f64, inch: f64) -> PolyhedronCheck<'a> {
+        let mut ids = HashMap::new();
+        let mut names = HashMap::new();
+        for (gi, g) in p.polygons.iter().enumerate() {
+            ids.entry(g.id.as_str()).or_insert(gi);
+            for (vi, v) in g.vertices.iter().enumerate() {
+                if let Some(n) = &v.name {
+                    names.entry(n.as_str()).or_insert((gi, vi));
                 }
             }
         }
-        let shape_ok = check_outline(
-            &gp,
-            &g.vertices,
-            p.obstacle,
+        PolyhedronCheck {
+            path,
+            p,
             same,
-            &format!("polygon `{}`", g.id),
-            out,
-        );
-        if shape_ok && g.convex && !geometry::is_convex(&points(&g.vertices), same) {
-            out.push(
-                Issue::warning(
-                    "world::convex_flag",
-                    format!("polygon `{}` is declared convex but is not", g.id),
-                )
-                .at_key(format!("{gp}.convex"), "declared convex")
-                .help("set `convex: false`"),
-            );
+            inch,
+            ids,
+            names,
         }
     }
 
-    let resolve = |r: &VertexRef| -> Result<(usize, usize), String> {
+    fn polygon_path(&self, gi: usize) -> String {
+        format!("{}.polygons[{gi}]", self.path)
+    }
+
+    /// The (polygon, vertex) a reference names, or why it names none.
+    fn resolve(&self, r: &VertexRef) -> Result<(usize, usize), String> {
         match r {
-            VertexRef::Name(n) => names
+            VertexRef::Name(n) => self
+                .names
                 .get(n.as_str())
                 .copied()
                 .ok_or_else(|| format!("no vertex is named `{n}`")),
             VertexRef::Index(id, i) => {
-                let gi = *ids
+                let gi = *self
+                    .ids
                     .get(id.as_str())
                     .ok_or_else(|| format!("no polygon has id `{id}`"))?;
-                let len = p.polygons[gi].vertices.len();
+                let len = self.p.polygons[gi].vertices.len();
                 if *i < len {
                     Ok((gi, *i))
                 } else {
@@ -352,156 +399,314 @@ fn check_polyhedron(
                 }
             }
         }
-    };
-
-    // vertical edges
-    let mut lower_used: HashMap<(usize, usize), usize> = HashMap::new();
-    for (ei, (lo, up)) in p.vertical_edges.iter().enumerate() {
-        let ep = format!("{path}.vertical_edges[{ei}]");
-        let mut ends = [None, None];
-        for (k, r) in [lo, up].into_iter().enumerate() {
-            match resolve(r) {
-                Ok(v) => ends[k] = Some(v),
-                Err(why) => {
-                    let code = match r {
-                        VertexRef::Index(id, _) if !ids.contains_key(id.as_str()) => {
-                            "world::unknown_polygon"
-                        }
-                        _ => "world::unknown_vertex",
-                    };
-                    let mut issue =
-                        Issue::error(code, format!("vertical edge refers to {r}: {why}")).at(
-                            format!("{ep}[{k}]"),
-                            if k == 0 { "lower end" } else { "upper end" },
-                        );
-                    issue = match r {
-                        VertexRef::Name(n) => {
-                            let mut cands: Vec<&str> = names.keys().copied().collect();
-                            cands.sort_unstable(); // HashMap order varies between runs
-                            issue.help(crate::config::suggest(n, &cands, "vertex name"))
-                        }
-                        VertexRef::Index(id, _) if !ids.contains_key(id.as_str()) => {
-                            let mut cands: Vec<&str> = ids.keys().copied().collect();
-                            cands.sort_unstable();
-                            issue.help(crate::config::suggest(id, &cands, "polygon id"))
-                        }
-                        _ => issue.help("vertex indices count from 0"),
-                    };
-                    out.push(issue);
-                }
-            }
-        }
-        let [Some(l), Some(u)] = ends else { continue };
-        let (gl, gu) = (&p.polygons[l.0], &p.polygons[u.0]);
-        let (vl, vu) = (&gl.vertices[l.1], &gu.vertices[u.1]);
-        let d = ((vl.x - vu.x).powi(2) + (vl.y - vu.y).powi(2)).sqrt();
-        if d > VERTICAL_TOLERANCE_INCH * inch {
-            out.push(
-                Issue::error(
-                    "world::slanted_edge",
-                    format!(
-                        "vertical edge joins ({}, {}) to ({}, {}): its ends differ by {d:.3} in (x, y)",
-                        vl.x, vl.y, vu.x, vu.y
-                    ),
-                )
-                .at(ep.clone(), "not vertical")
-                .at(format!("{path}.polygons[{}].vertices[{}]", l.0, l.1), "lower vertex")
-                .at(format!("{path}.polygons[{}].vertices[{}]", u.0, u.1), "upper vertex")
-                .help("a vertical edge must join a vertex to the one directly above it; fix the coordinate or the reference"),
-            );
-        }
-        if gu.z <= gl.z {
-            out.push(
-                Issue::error(
-                    "world::edge_not_upward",
-                    format!("vertical edge goes from z = {} down to z = {}", gl.z, gu.z),
-                )
-                .at(ep.clone(), "goes downwards")
-                .help("write the lower vertex first: (lower, upper)"),
-            );
-        }
-        if let Some(&first) = lower_used.get(&l) {
-            out.push(
-                Issue::error(
-                    "world::duplicate_edge",
-                    format!(
-                        "vertex {lo} already has a vertical edge; a vertex carries at most one"
-                    ),
-                )
-                .at(ep.clone(), "second edge on this lower vertex")
-                .at(format!("{path}.vertical_edges[{first}]"), "first edge")
-                .help("the legacy code silently ignored the second edge; remove one of them"),
-            );
-        } else {
-            lower_used.insert(l, ei);
-        }
     }
 
-    // ceiling associations
-    let mut seen: HashMap<(usize, usize), usize> = HashMap::new();
-    for (ci, (f, c)) in p.ceilings.iter().enumerate() {
-        let cp = format!("{path}.ceilings[{ci}]");
-        let find = |id: &str, k: usize, out: &mut Vec<Issue>| -> Option<usize> {
-            let r = ids.get(id).copied();
-            if r.is_none() {
-                let mut cands: Vec<&str> = ids.keys().copied().collect();
-                cands.sort_unstable();
+    /// "did you mean" among the polygon ids.
+    fn suggest_id(&self, id: &str) -> String {
+        let mut cands: Vec<&str> = self.ids.keys().copied().collect();
+        cands.sort_unstable(); // HashMap order varies between runs
+        crate::config::suggest(id, &cands, "polygon id")
+    }
+}
+
+fn check_polyhedron(path: &str, p: &Polyhedron, same: f64, inch: f64, out: &mut Vec<Issue>) {
+    let cx = PolyhedronCheck::new(path, p, same, inch);
+    for (gi, g) in p.polygons.iter().enumerate() {
+        for rule in POLYGON_RULES {
+            rule(&cx, gi, g, out);
+        }
+    }
+    check_vertical_edges(&cx, out);
+    check_ceilings(&cx, out);
+}
+
+/// One check of the polygon at an index of a polyhedron.
+type PolygonRule = fn(&PolyhedronCheck, usize, &Polygon, &mut Vec<Issue>);
+
+/// The checks of each polygon, in order.
+const POLYGON_RULES: [PolygonRule; 3] =
+    [duplicate_polygon_id, duplicate_vertex_names, polygon_shape];
+
+fn duplicate_polygon_id(cx: &PolyhedronCheck, gi: usize, g: &Polygon, out: &mut Vec<Issue>) {
+    let first = cx.ids[g.id.as_str()];
+    if first != gi {
+        out.push(
+            Issue::error(
+                "world::duplicate_polygon_id",
+                format!("polygon id `{}` is used twice", g.id),
+            )
+            .at(format!("{}.id", cx.polygon_path(gi)), "second use")
+            .at(format!("{}.id", cx.polygon_path(first)), "first use")
+            .help("give each polygon of a polyhedron its own id"),
+        );
+    }
+}
+
+fn duplicate_vertex_names(cx: &PolyhedronCheck, gi: usize, g: &Polygon, out: &mut Vec<Issue>) {
+    for (vi, v) in g.vertices.iter().enumerate() {
+        let Some(n) = &v.name else { continue };
+        let (fg, fv) = cx.names[n.as_str()];
+        if (fg, fv) != (gi, vi) {
+            out.push(
+                Issue::error(
+                    "world::duplicate_vertex_name",
+                    format!("vertex name `{n}` is used twice"),
+                )
+                .at(
+                    format!("{}.vertices[{vi}]", cx.polygon_path(gi)),
+                    "second use",
+                )
+                .at(
+                    format!("{}.vertices[{fv}]", cx.polygon_path(fg)),
+                    "first use",
+                )
+                .help("vertex names must be unique within a polyhedron"),
+            );
+        }
+    }
+}
+
+/// The outline checks, then, for a sound shape, its `convex` flag.
+fn polygon_shape(cx: &PolyhedronCheck, gi: usize, g: &Polygon, out: &mut Vec<Issue>) {
+    let gp = cx.polygon_path(gi);
+    let what = format!("polygon `{}`", g.id);
+    let shape_ok = check_outline(&gp, &g.vertices, cx.p.obstacle, cx.same, &what, out);
+    if shape_ok && g.convex && !geometry::is_convex(&points(&g.vertices), cx.same) {
+        out.push(
+            Issue::warning(
+                "world::convex_flag",
+                format!("polygon `{}` is declared convex but is not", g.id),
+            )
+            .at_key(format!("{gp}.convex"), "declared convex")
+            .help("set `convex: false`"),
+        );
+    }
+}
+
+/// A vertical edge whose two ends name vertices.
+struct Edge<'a> {
+    path: String,
+    /// The lower end as written.
+    lower_ref: &'a VertexRef,
+    /// (polygon, vertex) of each end.
+    lower: (usize, usize),
+    upper: (usize, usize),
+    index: usize,
+    /// The first edge on the same lower vertex (`index` if this is it).
+    first_on_lower: usize,
+}
+
+/// One check of a vertical edge whose ends resolve.
+type EdgeRule = fn(&PolyhedronCheck, &Edge) -> Option<Issue>;
+
+/// The checks of each vertical edge, in order.
+const EDGE_RULES: [EdgeRule; 3] = [slanted_edge, edge_upward, duplicate_edge];
+
+fn check_vertical_edges(cx: &PolyhedronCheck, out: &mut Vec<Issue>) {
+    let ends: Vec<[Result<(usize, usize), String>; 2]> =
+        cx.p.vertical_edges
+            .iter()
+            .map(|(lo, up)| [cx.resolve(lo), cx.resolve(up)])
+            .collect();
+    let mut first_on: HashMap<(usize, usize), usize> = HashMap::new();
+    for (ei, e) in ends.iter().enumerate() {
+        if let [Ok(l), Ok(_)] = e {
+            first_on.entry(*l).or_insert(ei);
+        }
+    }
+    for (ei, ((lo, up), e)) in cx.p.vertical_edges.iter().zip(&ends).enumerate() {
+        let ep = format!("{}.vertical_edges[{ei}]", cx.path);
+        for (k, (r, end)) in [(lo, &e[0]), (up, &e[1])].into_iter().enumerate() {
+            if let Err(why) = end {
+                out.push(unknown_end(cx, &ep, k, r, why));
+            }
+        }
+        let [Ok(l), Ok(u)] = e else { continue };
+        let edge = Edge {
+            path: ep,
+            lower_ref: lo,
+            lower: *l,
+            upper: *u,
+            index: ei,
+            first_on_lower: first_on[l],
+        };
+        out.extend(EDGE_RULES.iter().filter_map(|rule| rule(cx, &edge)));
+    }
+}
+
+/// End `k` (0 lower, 1 upper) of the edge at `ep` names no vertex.
+fn unknown_end(cx: &PolyhedronCheck, ep: &str, k: usize, r: &VertexRef, why: &str) -> Issue {
+    let unknown_polygon = matches!(r, VertexRef::Index(id, _) if !cx.ids.contains_key(id.as_str()));
+    let code = if unknown_polygon {
+        "world::unknown_polygon"
+    } else {
+        "world::unknown_vertex"
+    };
+    let issue = Issue::error(code, format!("vertical edge refers to {r}: {why}")).at(
+        format!("{ep}[{k}]"),
+        if k == 0 { "lower end" } else { "upper end" },
+    );
+    match r {
+        VertexRef::Name(n) => {
+            let mut cands: Vec<&str> = cx.names.keys().copied().collect();
+            cands.sort_unstable(); // HashMap order varies between runs
+            issue.help(crate::config::suggest(n, &cands, "vertex name"))
+        }
+        VertexRef::Index(id, _) if unknown_polygon => issue.help(cx.suggest_id(id)),
+        _ => issue.help("vertex indices count from 0"),
+    }
+}
+
+fn slanted_edge(cx: &PolyhedronCheck, e: &Edge) -> Option<Issue> {
+    let (l, u) = (e.lower, e.upper);
+    let vl = &cx.p.polygons[l.0].vertices[l.1];
+    let vu = &cx.p.polygons[u.0].vertices[u.1];
+    let d = ((vl.x - vu.x).powi(2) + (vl.y - vu.y).powi(2)).sqrt();
+    (d > VERTICAL_TOLERANCE_INCH * cx.inch).then(|| {
+        Issue::error(
+            "world::slanted_edge",
+            format!(
+                "vertical edge joins ({}, {}) to ({}, {}): its ends differ by {d:.3} in (x, y)",
+                vl.x, vl.y, vu.x, vu.y
+            ),
+        )
+        .at(e.path.clone(), "not vertical")
+        .at(format!("{}.vertices[{}]", cx.polygon_path(l.0), l.1), "lower vertex")
+        .at(format!("{}.vertices[{}]", cx.polygon_path(u.0), u.1), "upper vertex")
+        .help("a vertical edge must join a vertex to the one directly above it; fix the coordinate or the reference")
+    })
+}
+
+fn edge_upward(cx: &PolyhedronCheck, e: &Edge) -> Option<Issue> {
+    let (zl, zu) = (cx.p.polygons[e.lower.0].z, cx.p.polygons[e.upper.0].z);
+    (zu <= zl).then(|| {
+        Issue::error(
+            "world::edge_not_upward",
+            format!("vertical edge goes from z = {zl} down to z = {zu}"),
+        )
+        .at(e.path.clone(), "goes downwards")
+        .help("write the lower vertex first: (lower, upper)")
+    })
+}
+
+fn duplicate_edge(cx: &PolyhedronCheck, e: &Edge) -> Option<Issue> {
+    (e.first_on_lower != e.index).then(|| {
+        Issue::error(
+            "world::duplicate_edge",
+            format!(
+                "vertex {} already has a vertical edge; a vertex carries at most one",
+                e.lower_ref
+            ),
+        )
+        .at(e.path.clone(), "second edge on this lower vertex")
+        .at(
+            format!("{}.vertical_edges[{}]", cx.path, e.first_on_lower),
+            "first edge",
+        )
+        .help("the legacy code silently ignored the second edge; remove one of them")
+    })
+}
+
+/// A ceiling association whose two polygon ids exist.
+struct CeilingLink {
+    path: String,
+    floor: usize,
+    ceiling: usize,
+    index: usize,
+    /// The first association of the same pair (`index` if this is it).
+    first: usize,
+}
+
+/// One check of a ceiling association whose polygons exist.
+type CeilingRule = fn(&PolyhedronCheck, &CeilingLink) -> Option<Issue>;
+
+/// The checks of each ceiling association, in order.
+const CEILING_RULES: [CeilingRule; 3] = [ceiling_role, ceiling_above, duplicate_ceiling];
+
+fn check_ceilings(cx: &PolyhedronCheck, out: &mut Vec<Issue>) {
+    let pair = |f: &str, c: &str| Some((*cx.ids.get(f)?, *cx.ids.get(c)?));
+    let mut first: HashMap<(usize, usize), usize> = HashMap::new();
+    for (ci, (f, c)) in cx.p.ceilings.iter().enumerate() {
+        if let Some(fc) = pair(f, c) {
+            first.entry(fc).or_insert(ci);
+        }
+    }
+    for (ci, (f, c)) in cx.p.ceilings.iter().enumerate() {
+        let cp = format!("{}.ceilings[{ci}]", cx.path);
+        for (k, id) in [f, c].into_iter().enumerate() {
+            if !cx.ids.contains_key(id.as_str()) {
                 out.push(
                     Issue::error(
                         "world::ceiling_unknown_polygon",
                         format!("ceiling association names polygon `{id}`, which does not exist"),
                     )
                     .at(format!("{cp}[{k}]"), "unknown polygon")
-                    .help(crate::config::suggest(id, &cands, "polygon id")),
+                    .help(cx.suggest_id(id)),
                 );
             }
-            r
-        };
-        let (Some(fi), Some(ci2)) = (find(f, 0, out), find(c, 1, out)) else {
+        }
+        let Some((floor, ceiling)) = pair(f, c) else {
             continue;
         };
-        let (fg, cg): (&Polygon, &Polygon) = (&p.polygons[fi], &p.polygons[ci2]);
-        if fg.role != Role::Floor || cg.role != Role::Ceiling {
-            out.push(
-                Issue::error(
-                    "world::ceiling_role",
-                    format!("ceiling association must link a floor to a ceiling, but `{}` is a {:?} and `{}` is a {:?}", fg.id, fg.role, cg.id, cg.role),
-                )
-                .at(cp.clone(), "")
-                .help("write (floor id, ceiling id)"),
-            );
-        }
-        if cg.z <= fg.z {
-            out.push(
-                Issue::error(
-                    "world::ceiling_not_above",
-                    format!(
-                        "ceiling `{}` (z = {}) is not above its floor `{}` (z = {})",
-                        cg.id, cg.z, fg.id, fg.z
-                    ),
-                )
-                .at(cp.clone(), "ceiling below floor")
-                .at(format!("{path}.polygons[{ci2}].z"), "ceiling height")
-                .help("a ceiling must be higher than the floor it covers"),
-            );
-        }
-        if let Some(&first) = seen.get(&(fi, ci2)) {
-            out.push(
-                Issue::error(
-                    "world::duplicate_ceiling",
-                    format!(
-                        "ceiling `{}` is associated with floor `{}` twice",
-                        cg.id, fg.id
-                    ),
-                )
-                .at(cp.clone(), "duplicate")
-                .at(format!("{path}.ceilings[{first}]"), "first association")
-                .help("remove the repeated association"),
-            );
-        } else {
-            seen.insert((fi, ci2), ci);
-        }
+        let link = CeilingLink {
+            path: cp,
+            floor,
+            ceiling,
+            index: ci,
+            first: first[&(floor, ceiling)],
+        };
+        out.extend(CEILING_RULES.iter().filter_map(|rule| rule(cx, &link)));
     }
+}
+
+fn ceiling_role(cx: &PolyhedronCheck, c: &CeilingLink) -> Option<Issue> {
+    let (fg, cg) = (&cx.p.polygons[c.floor], &cx.p.polygons[c.ceiling]);
+    (fg.role != Role::Floor || cg.role != Role::Ceiling).then(|| {
+        Issue::error(
+            "world::ceiling_role",
+            format!("ceiling association must link a floor to a ceiling, but `{}` is a {:?} and `{}` is a {:?}", fg.id, fg.role, cg.id, cg.role),
+        )
+        .at(c.path.clone(), "")
+        .help("write (floor id, ceiling id)")
+    })
+}
+
+fn ceiling_above(cx: &PolyhedronCheck, c: &CeilingLink) -> Option<Issue> {
+    let (fg, cg) = (&cx.p.polygons[c.floor], &cx.p.polygons[c.ceiling]);
+    (cg.z <= fg.z).then(|| {
+        Issue::error(
+            "world::ceiling_not_above",
+            format!(
+                "ceiling `{}` (z = {}) is not above its floor `{}` (z = {})",
+                cg.id, cg.z, fg.id, fg.z
+            ),
+        )
+        .at(c.path.clone(), "ceiling below floor")
+        .at(
+            format!("{}.z", cx.polygon_path(c.ceiling)),
+            "ceiling height",
+        )
+        .help("a ceiling must be higher than the floor it covers")
+    })
+}
+
+fn duplicate_ceiling(cx: &PolyhedronCheck, c: &CeilingLink) -> Option<Issue> {
+    let (fg, cg) = (&cx.p.polygons[c.floor], &cx.p.polygons[c.ceiling]);
+    (c.first != c.index).then(|| {
+        Issue::error(
+            "world::duplicate_ceiling",
+            format!(
+                "ceiling `{}` is associated with floor `{}` twice",
+                cg.id, fg.id
+            ),
+        )
+        .at(c.path.clone(), "duplicate")
+        .at(
+            format!("{}.ceilings[{}]", cx.path, c.first),
+            "first association",
+        )
+        .help("remove the repeated association")
+    })
 }
 
 fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out: &mut Vec<Issue>) {
