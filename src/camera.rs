@@ -831,13 +831,11 @@ impl MountingSource {
         }
     }
 
-    /// A written value must be finite (`camera::non_finite` otherwise); a
-    /// value composed from URDF joints is not checked for it here.
+    /// The value must be finite (`camera::non_finite` otherwise), written
+    /// or composed from URDF joints (a URDF may say `rpy="nan 0 0"`: it
+    /// parses as a number).
     fn finite(self, field: &str, v: f64, out: &mut Vec<Issue>) -> bool {
-        match self {
-            MountingSource::File(_) => finite(&self.path(field), v, out),
-            MountingSource::Urdf => true,
-        }
+        finite(&self.path(field), v, out)
     }
 }
 
@@ -1065,6 +1063,18 @@ fn mounting_from_urdf(path: &Path, link: &str) -> Result<Mounting, Issue> {
         };
         let [x, y, z] = *j.origin.xyz;
         let [r, p, yw] = *j.origin.rpy;
+        // `nan` and `inf` parse as numbers; a joint made of them is no mounting.
+        if ![x, y, z, r, p, yw].iter().all(|v| v.is_finite()) {
+            return Err(Issue::error(
+                "camera::non_finite",
+                format!(
+                    "URDF {shown}: joint `{}` has a non-finite origin (xyz {x} {y} {z}, rpy {r} {p} {yw})",
+                    j.name
+                ),
+            )
+            .at("urdf.link", "not finite")
+            .help("give the joint's origin as finite numbers (metres and radians)"));
+        }
         let joint = nalgebra::Isometry3::from_parts(
             nalgebra::Translation3::new(x, y, z),
             nalgebra::UnitQuaternion::from_euler_angles(r, p, yw),

@@ -401,6 +401,17 @@ fn camera_tilt_from_a_urdf_beyond_45_degrees() {
 }
 
 #[test]
+fn camera_urdf_joint_with_a_nan_origin() {
+    // nan-roll.urdf: rpy="nan 0.03 0" parses as numbers, and is refused.
+    let (d, _) = check("camera-urdf-nan.ron", &[("camera::non_finite", Error, "")]);
+    assert!(
+        d[0].message.contains("joint `camera_joint`"),
+        "{}",
+        d[0].message
+    );
+}
+
+#[test]
 fn camera_mounting_read_from_a_two_joint_urdf_chain() {
     // robot.urdf: base_link -(xyz 0.10 0 0.50, pitch 0.05)-> mast -(xyz 0.04 0.02 0.35, pitch 0.02)-> camera_link.
     // A pitch p about y maps (x, y, z) to (x cos p + z sin p, y, -x sin p + z cos p);
