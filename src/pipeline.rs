@@ -81,6 +81,11 @@ pub struct Refinement {
     /// Whether the correction was kept (a non-zero correction that explains
     /// the image lines no worse than the given pose).
     pub accepted: bool,
+    /// The thresholds' `refinement.doubt_lines_min` and
+    /// `refinement.doubt_explained_min`, for [`Refinement::pose_doubtful`]
+    /// (not part of the report).
+    #[serde(skip)]
+    doubt: (u32, f64),
 }
 
 impl Refinement {
@@ -96,14 +101,10 @@ impl Refinement {
     /// Too few image lines lie on model lines for the pose to be believed:
     /// the robot is probably not where it says (or the model is wrong).
     pub fn pose_doubtful(&self) -> bool {
-        self.lines_scored >= DOUBT_MIN_LINES && self.explained() < DOUBT_EXPLAINED
+        let (lines_min, explained_min) = self.doubt;
+        self.lines_scored >= lines_min as usize && self.explained() < explained_min
     }
 }
-
-/// [`Refinement::pose_doubtful`]: with at least this many scored lines ...
-const DOUBT_MIN_LINES: usize = 10;
-/// ... of which the model explains less than this share.
-const DOUBT_EXPLAINED: f64 = 0.25;
 
 /// Correct `given` so the model lines explain `lines` best
 /// ([`crate::detect::refine::solve`]: one model view, its 3-D line ends
@@ -158,6 +159,7 @@ pub fn refine_pose(
             .map(|(n, _)| n.to_string())
             .collect(),
         accepted: off != Pose2::IDENTITY,
+        doubt: (t.doubt_lines_min, t.doubt_explained_min),
     };
     Ok((pose, view, refinement))
 }

@@ -53,6 +53,15 @@ pub struct EdgeThresholds {
     pub pixels_min: u32,
     /// C5: shortest line, pixels.
     pub length_min_px: f64,
+    /// C2 for regions (ours): a pixel joins a region, and two regions the
+    /// pixel touches merge, only while the region's mean gradient direction
+    /// lies within this many times C2 of the pixel's (of the other region's
+    /// mean). The pairwise C2 test alone lets direction drift, so a box's side
+    /// and top chain into one L-shaped region round a blurred corner; a mean
+    /// test at 1 x C2 breaks aliased slanted edges, whose direction wobbles by
+    /// more than C2 (see `src/vision/mod.rs`).
+    #[serde(default = "defaults::region_direction_factor")]
+    pub region_direction_factor: f64,
 }
 
 /// Post-processing of projected model lines (thesis V.A.1).
@@ -129,6 +138,48 @@ pub struct ObstacleThresholds {
     pub floor_margin_px: f64,
     /// Boxes sharing a side whose bases there differ by at most this are one object's faces, pixels.
     pub face_merge_px: f64,
+    /// Two boxes built on the same side line (a turned box's front and side
+    /// faces, whose corner it is) are one object when their bases differ by
+    /// at most this share of the taller one's height: the side face's base
+    /// slants away, so `face_merge_px` is too tight for it.
+    #[serde(default = "defaults::corner_base_share")]
+    pub corner_base_share: f64,
+    /// A box standing on another (its base within `face_merge_px`, or the
+    /// profile window, of the other's top) is one object with it when they
+    /// share at least this share of the narrower one's columns.
+    #[serde(default = "defaults::stack_overlap_min")]
+    pub stack_overlap_min: f64,
+    /// ... and the upper one adds its height only when it is at least this
+    /// many times `top_gap_min_px` tall; a thinner one is the lower box's own
+    /// top face seen from above (the band between its back and front top edges).
+    #[serde(default = "defaults::stacked_height_min_gaps")]
+    pub stacked_height_min_gaps: f64,
+    /// Seen from above, a box shows its top face as a band under its top
+    /// edge: the front top edge (the top of the front face, whose height is
+    /// measured) is looked for within this share of the box's height below the
+    /// top found, and a base is looked for only below that band.
+    #[serde(default = "defaults::top_face_band")]
+    pub top_face_band: f64,
+    /// The rows of a face used to find a side's column in the frame leave out
+    /// this share of the face's height at its top and at its base (clear of
+    /// their blur; at least `profile_window_px`).
+    #[serde(default = "defaults::face_rows_margin")]
+    pub face_rows_margin: f64,
+    /// A base's slant (a face turned against the view) is measured under the
+    /// two end parts of the face, split across into this many equal parts.
+    #[serde(default = "defaults::base_slant_parts")]
+    pub base_slant_parts: u32,
+    /// A side without a partner line has its partner searched in the frame:
+    /// first the box's top and base, in a strip just inside the side (past
+    /// `profile_inset_px`) this many times `profile_window_px` wide, at least
+    /// `side_separation_min_px`.
+    #[serde(default = "defaults::side_strip_windows")]
+    pub side_strip_windows: f64,
+    /// A spanning horizontal image line within this many rows of a base or
+    /// top found in the colour profile gives its row instead (a line fitted
+    /// along the edge is more precise than the profile), pixels.
+    #[serde(default = "defaults::line_snap_px")]
+    pub line_snap_px: f64,
 }
 
 /// Avoidance (thesis VI).
@@ -137,6 +188,12 @@ pub struct ObstacleThresholds {
 pub struct AvoidanceThresholds {
     /// L: the least lateral clearance between the robot's path and an obstacle, metres.
     pub clearance_m: f64,
+    /// Case 3 ("the path bisects the obstacle"): the obstacle's centre lies
+    /// within this share of its width of the path (the thesis gives no
+    /// number). Only the case reported depends on it: every case gets the
+    /// smallest shift that clears everything.
+    #[serde(default = "defaults::bisect_share")]
+    pub bisect_share: f64,
 }
 
 /// Pose refinement against the model lines (ours; the thesis took the
@@ -195,6 +252,56 @@ pub struct RefinementThresholds {
     /// Width of the agreement kernel that decides whether the refined pose is
     /// kept (it must explain the image lines no worse than the given one), pixels.
     pub agreement_sigma_px: f64,
+    /// The refined pose is doubted (`detect` warns "is the pose right?") when
+    /// there are at least this many vertical and horizontal image lines ...
+    #[serde(default = "defaults::doubt_lines_min")]
+    pub doubt_lines_min: u32,
+    /// ... and the model explains a smaller share of them than this at the
+    /// refined pose (its agreement over their number).
+    #[serde(default = "defaults::doubt_explained_min")]
+    pub doubt_explained_min: f64,
+}
+
+/// The shipped value of each field added after thresholds files were first
+/// written, so that files written before still load with the behaviour they
+/// had (tested equal to `cameras/yamabico-thresholds.ron`).
+mod defaults {
+    pub fn region_direction_factor() -> f64 {
+        2.0
+    }
+    pub fn corner_base_share() -> f64 {
+        0.25
+    }
+    pub fn stack_overlap_min() -> f64 {
+        0.5
+    }
+    pub fn stacked_height_min_gaps() -> f64 {
+        2.0
+    }
+    pub fn top_face_band() -> f64 {
+        0.25
+    }
+    pub fn face_rows_margin() -> f64 {
+        0.15
+    }
+    pub fn base_slant_parts() -> u32 {
+        3
+    }
+    pub fn side_strip_windows() -> f64 {
+        2.0
+    }
+    pub fn line_snap_px() -> f64 {
+        1.5
+    }
+    pub fn bisect_share() -> f64 {
+        0.25
+    }
+    pub fn doubt_lines_min() -> u32 {
+        10
+    }
+    pub fn doubt_explained_min() -> f64 {
+        0.25
+    }
 }
 
 /// A value's meaningful range: `lo < v <= hi` (or `lo <= v` when `lo_inclusive`).
@@ -236,7 +343,7 @@ impl Thresholds {
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 52] = [
+        let checks: [(&str, f64, Bound); 64] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -267,6 +374,12 @@ impl Thresholds {
                 "edges.length_min_px",
                 e.length_min_px,
                 above(0.0, 1.0e5, "pixels (> 0)"),
+            ),
+            // Past 180 deg / C2 the mean test never rejects: the same as no test.
+            (
+                "edges.region_direction_factor",
+                e.region_direction_factor,
+                above(0.0, 10.0, "a multiple of C2 (0..10]"),
             ),
             ("model_lines.length_min_px", m.length_min_px, PX),
             (
@@ -345,6 +458,31 @@ impl Thresholds {
             ),
             ("obstacles.floor_margin_px", o.floor_margin_px, PX),
             ("obstacles.face_merge_px", o.face_merge_px, PX),
+            ("obstacles.corner_base_share", o.corner_base_share, SHARE),
+            ("obstacles.stack_overlap_min", o.stack_overlap_min, SHARE),
+            (
+                "obstacles.stacked_height_min_gaps",
+                o.stacked_height_min_gaps,
+                from(0.0, 100.0, "multiples of top_gap_min_px [0..100]"),
+            ),
+            ("obstacles.top_face_band", o.top_face_band, SHARE),
+            // Half the height from each end leaves no rows.
+            (
+                "obstacles.face_rows_margin",
+                o.face_rows_margin,
+                from(0.0, 0.5, "a share [0..0.5]"),
+            ),
+            (
+                "obstacles.base_slant_parts",
+                o.base_slant_parts as f64,
+                from(2.0, 100.0, "parts [2..100]"),
+            ),
+            (
+                "obstacles.side_strip_windows",
+                o.side_strip_windows,
+                from(0.0, 100.0, "multiples of profile_window_px [0..100]"),
+            ),
+            ("obstacles.line_snap_px", o.line_snap_px, PX),
             (
                 "trust.lines_min",
                 self.trust.lines_min as f64,
@@ -355,6 +493,12 @@ impl Thresholds {
                 "avoidance.clearance_m",
                 self.avoidance.clearance_m,
                 from(0.0, 100.0, "metres [0..100]"),
+            ),
+            // At half the width every obstacle the path runs through is bisected.
+            (
+                "avoidance.bisect_share",
+                self.avoidance.bisect_share,
+                from(0.0, 0.5, "a share [0..0.5]"),
             ),
             (
                 "refinement.iterations",
@@ -455,6 +599,16 @@ impl Thresholds {
                 r.agreement_sigma_px,
                 above(0.0, 100.0, "pixels (0..100]"),
             ),
+            (
+                "refinement.doubt_lines_min",
+                r.doubt_lines_min as f64,
+                from(0.0, 1.0e6, "lines (>= 0)"),
+            ),
+            (
+                "refinement.doubt_explained_min",
+                r.doubt_explained_min,
+                SHARE,
+            ),
         ];
         checks
             .iter()
@@ -523,6 +677,35 @@ mod load_tests {
         let (loaded, diags) = Thresholds::load(&path).unwrap();
         assert_eq!(loaded, t);
         assert!(diags.is_empty());
+    }
+
+    #[test]
+    fn files_without_the_later_fields_load_as_shipped() {
+        // The fields given `#[serde(default)]` (see `defaults`), left out as
+        // in a file written before them: the shipped values fill them in.
+        let later = [
+            "region_direction_factor:",
+            "corner_base_share:",
+            "stack_overlap_min:",
+            "stacked_height_min_gaps:",
+            "top_face_band:",
+            "face_rows_margin:",
+            "base_slant_parts:",
+            "side_strip_windows:",
+            "line_snap_px:",
+            "bisect_share:",
+            "doubt_lines_min:",
+            "doubt_explained_min:",
+        ];
+        let shipped = include_str!("../cameras/yamabico-thresholds.ron");
+        let old: String = shipped
+            .lines()
+            .filter(|l| !later.iter().any(|f| l.trim_start().starts_with(f)))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(shipped.lines().count() - old.lines().count(), later.len());
+        let t: Thresholds = crate::config::ron_options().from_str(&old).unwrap();
+        assert_eq!(t, Thresholds::yamabico());
     }
 
     #[test]

@@ -8,8 +8,9 @@
 //! The five cases of chapter VI, per obstacle with edges `y_r < y_l`:
 //! 1. [`AvoidanceCase::ClearLeft`]: wholly left by more than L (`y_r >= L`): no change.
 //! 2. [`AvoidanceCase::ClearRight`]: wholly right by more than L (`y_l <= -L`): no change.
-//! 3. [`AvoidanceCase::Bisects`]: the path runs through its middle half
-//!    (`|centre| <= width / 4`; the thesis gives no number, this is ours).
+//! 3. [`AvoidanceCase::Bisects`]: the path runs through its middle
+//!    (`|centre| <= bisect_share * width`; the thesis gives no number, ours
+//!    is a quarter: its middle half).
 //!    The smaller shift wins unless walls or other obstacles leave less than
 //!    L on that side; then the other side.
 //! 4. [`AvoidanceCase::ExtendsLeft`]: it blocks the path but lies more to the
@@ -26,6 +27,7 @@ use serde::Serialize;
 
 use super::measure::Obstacle;
 use crate::frames::Pose2;
+use crate::thresholds::AvoidanceThresholds;
 
 /// Walls (or other hard limits) beside the path, robot-frame lateral positions, metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -109,8 +111,14 @@ pub struct Avoidance {
     pub new_path: Option<Pose2>,
 }
 
-/// Classify one obstacle (lateral edges, left positive) against clearance `l`.
-pub fn case_of(lateral_left_m: f64, lateral_right_m: f64, l: f64) -> ObstacleCase {
+/// Classify one obstacle (lateral edges, left positive) against clearance
+/// `l`; `bisect_share` is [`AvoidanceThresholds::bisect_share`].
+pub fn case_of(
+    lateral_left_m: f64,
+    lateral_right_m: f64,
+    l: f64,
+    bisect_share: f64,
+) -> ObstacleCase {
     let (yl, yr) = (
         lateral_left_m.max(lateral_right_m),
         lateral_left_m.min(lateral_right_m),
@@ -122,7 +130,7 @@ pub fn case_of(lateral_left_m: f64, lateral_right_m: f64, l: f64) -> ObstacleCas
         AvoidanceCase::ClearLeft
     } else if yl <= -l {
         AvoidanceCase::ClearRight
-    } else if yr < 0.0 && yl > 0.0 && centre.abs() <= 0.25 * (yl - yr) {
+    } else if yr < 0.0 && yl > 0.0 && centre.abs() <= bisect_share * (yl - yr) {
         AvoidanceCase::Bisects
     } else if centre > 0.0 {
         AvoidanceCase::ExtendsLeft
@@ -136,17 +144,17 @@ pub fn case_of(lateral_left_m: f64, lateral_right_m: f64, l: f64) -> ObstacleCas
     }
 }
 
-/// One shift that clears every obstacle by `clearance_m`, within the walls.
+/// One shift that clears every obstacle by `t.clearance_m`, within the walls.
 pub fn avoid(
     obstacles: &[Obstacle],
-    clearance_m: f64,
+    t: &AvoidanceThresholds,
     walls: Option<LateralLimits>,
     robot_pose: Option<Pose2>,
 ) -> Avoidance {
-    let l = clearance_m;
+    let l = t.clearance_m;
     let cases: Vec<ObstacleCase> = obstacles
         .iter()
-        .map(|o| case_of(o.lateral_left_m, o.lateral_right_m, l))
+        .map(|o| case_of(o.lateral_left_m, o.lateral_right_m, l, t.bisect_share))
         .collect();
     let forbidden: Vec<(f64, f64)> = obstacles
         .iter()
@@ -189,6 +197,7 @@ pub fn avoid(
     };
     let message = match (decision, shift_m) {
         (Decision::NoChange, _) => "No path alteration necessary".to_string(),
+        // 100: centimetres, as the thesis printed.
         (Decision::Shift, Some(s)) if s < 0.0 => format!("shift {:.1} cm to right", -s * 100.0),
         (Decision::Shift, Some(s)) => format!("shift {:.1} cm to left", s * 100.0),
         _ => "No lateral shift clears every obstacle; stop or replan".to_string(),
@@ -265,13 +274,21 @@ mod tests {
 
     const L: f64 = 0.5;
 
+    /// The shipped avoidance thresholds, with clearance `L`.
+    fn at_l() -> AvoidanceThresholds {
+        AvoidanceThresholds {
+            clearance_m: L,
+            ..crate::thresholds::Thresholds::yamabico().avoidance
+        }
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
     }
 
     #[test]
     fn case_1_wholly_left_by_more_than_l() {
-        let a = avoid(&[ob(1.2, 0.6)], L, None, None);
+        let a = avoid(&[ob(1.2, 0.6)], &at_l(), None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ClearLeft);
         assert_eq!((a.decision, a.shift_m), (Decision::NoChange, Some(0.0)));
         assert!(a.mml.is_empty());
@@ -280,7 +297,7 @@ mod tests {
 
     #[test]
     fn case_2_wholly_right_by_more_than_l() {
-        let a = avoid(&[ob(-0.5, -1.0)], L, None, None);
+        let a = avoid(&[ob(-0.5, -1.0)], &at_l(), None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ClearRight);
         assert_eq!(a.decision, Decision::NoChange);
     }
@@ -290,7 +307,7 @@ mod tests {
         // Centre 0.05 m left of the path, 0.6 m wide: right needs 0.5 + 0.25 = 0.75,
         // left needs 0.35 + 0.5 = 0.85.
         let o = ob(0.35, -0.25);
-        let a = avoid(std::slice::from_ref(&o), L, None, None);
+        let a = avoid(std::slice::from_ref(&o), &at_l(), None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::Bisects);
         assert!(close(a.cases[0].shift_right_m, 0.75) && close(a.cases[0].shift_left_m, -0.85));
         // REP 103: a shift to the right is negative.
@@ -300,13 +317,13 @@ mod tests {
             left_m: 2.0,
             right_m: -1.0,
         };
-        let a = avoid(std::slice::from_ref(&o), L, Some(walls), None);
+        let a = avoid(std::slice::from_ref(&o), &at_l(), Some(walls), None);
         assert!(close(a.shift_m.unwrap(), 0.85), "{a:?}");
         assert!(a.message.contains("to left"));
         // Walls close on both sides: no shift exists.
         let a = avoid(
             &[o],
-            L,
+            &at_l(),
             Some(LateralLimits {
                 left_m: 1.0,
                 right_m: -1.0,
@@ -320,11 +337,11 @@ mod tests {
     #[test]
     fn case_4_extends_more_to_the_left_shifts_right() {
         // From 0.1 m right of the path to 0.9 m left of it: right by L + 0.1.
-        let a = avoid(&[ob(0.9, -0.1)], L, None, None);
+        let a = avoid(&[ob(0.9, -0.1)], &at_l(), None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsLeft);
         assert!(close(a.shift_m.unwrap(), -0.6));
         // Wholly left but within L (D = 0.3 < L): shift right by L - D.
-        let a = avoid(&[ob(1.0, 0.3)], L, None, None);
+        let a = avoid(&[ob(1.0, 0.3)], &at_l(), None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsLeft);
         assert!(close(a.shift_m.unwrap(), -0.2));
         assert_eq!(a.message, "shift 20.0 cm to right");
@@ -332,7 +349,7 @@ mod tests {
 
     #[test]
     fn case_5_extends_more_to_the_right_shifts_left() {
-        let a = avoid(&[ob(0.2, -0.7)], L, None, None);
+        let a = avoid(&[ob(0.2, -0.7)], &at_l(), None, None);
         assert_eq!(a.cases[0].case, AvoidanceCase::ExtendsRight);
         assert!(close(a.shift_m.unwrap(), 0.7));
         assert_eq!(a.mml[0], "def_configuration(0, 70.0, 0, 0, &local)");
@@ -344,7 +361,7 @@ mod tests {
         // second sits 1.0-1.4 m to the right: right is closed up to 1.9 m, so
         // the nearest clear position is left, past the first one's left edge.
         let obs = [ob(0.9, -0.1), ob(-1.0, -1.4)];
-        let a = avoid(&obs, L, None, None);
+        let a = avoid(&obs, &at_l(), None, None);
         assert_eq!(a.decision, Decision::Shift);
         // Right of the first: y = -0.6, inside the second's (-1.9, -0.5): not allowed.
         // Left: y = 1.4 vs right past the second: y = -1.9; the shift is the new y.
@@ -358,7 +375,7 @@ mod tests {
     #[test]
     fn mml_and_new_path_follow_the_thesis() {
         let pose = Pose2::new(10.0, 2.0, std::f64::consts::FRAC_PI_2);
-        let a = avoid(&[ob(0.9, -0.1)], L, None, Some(pose));
+        let a = avoid(&[ob(0.9, -0.1)], &at_l(), None, Some(pose));
         // A 0.6 m shift right: local (0, -0.6) in cm.
         assert_eq!(
             a.mml,
@@ -378,7 +395,7 @@ mod tests {
 
     #[test]
     fn no_obstacles_no_change() {
-        let a = avoid(&[], L, None, None);
+        let a = avoid(&[], &at_l(), None, None);
         assert_eq!(a.decision, Decision::NoChange);
         assert!(a.cases.is_empty());
         // Even running closer than L to a wall: with nothing detected the
@@ -387,7 +404,7 @@ mod tests {
             left_m: 0.3,
             right_m: -2.0,
         };
-        let a = avoid(&[], L, Some(near_wall), None);
+        let a = avoid(&[], &at_l(), Some(near_wall), None);
         assert_eq!((a.decision, a.shift_m), (Decision::NoChange, Some(0.0)));
         assert!(a.mml.is_empty());
     }

@@ -283,8 +283,8 @@ fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
 /// the floor within `face_merge_px` rows of each other (one face found from
 /// two pairs of sides, or split by tape), and two that share a side line
 /// (a turned box's front and side faces, whose corner it is; the side face's
-/// base slants away, so its bases may differ by up to a quarter of the
-/// object's height). The merged box spans the wider face's columns (the
+/// base slants away, so its bases may differ by up to `corner_base_share` of
+/// the object's height). The merged box spans the wider face's columns (the
 /// front face, which the width is measured across) and reaches down to the
 /// lower base (the object's nearest point).
 fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
@@ -299,7 +299,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             let height = (o.bottom - o.top).max(b.bottom - b.top);
             touching
                 && ((o.bottom - b.bottom).abs() <= t.face_merge_px
-                    || (shared_side && (o.bottom - b.bottom).abs() <= 0.25 * height))
+                    || (shared_side && (o.bottom - b.bottom).abs() <= t.corner_base_share * height))
         });
         // One standing on the other (its base on the other's top) is one
         // object too: a stack, or a box's own top face seen from above
@@ -312,7 +312,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             } else {
                 (o, &b)
             };
-            overlap >= 0.5 * narrower
+            overlap >= t.stack_overlap_min * narrower
                 && (upper.bottom - lower.top).abs() <= t.face_merge_px.max(t.profile_window_px)
         });
         if same.is_none()
@@ -326,7 +326,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             };
             let mut merged = lower;
             // A top face band adds nothing; a box stacked on top adds its height.
-            if upper.bottom - upper.top >= 2.0 * t.top_gap_min_px {
+            if upper.bottom - upper.top >= t.stacked_height_min_gaps * t.top_gap_min_px {
                 merged.top = upper.top;
                 merged.top_line = upper.top_line;
             }
@@ -467,7 +467,7 @@ fn face_edge(
     t: &ObstacleThresholds,
 ) -> Option<f64> {
     let x = if hand < 0.0 { left } else { right };
-    let margin = (0.15 * (bottom - top)).max(t.profile_window_px);
+    let margin = (t.face_rows_margin * (bottom - top)).max(t.profile_window_px);
     let (y0, y1) = ((top + margin).ceil(), (bottom - margin).floor());
     let half = 0.5 * (right - left);
     let reach = t.side_tolerance_px.min(half);
@@ -476,6 +476,7 @@ fn face_edge(
         (x + reach).ceil().min(frame.width() as f64),
     );
     let w = t.profile_window_px.max(1.0) as usize;
+    // Sanity: two rows at least, and room for a step's window either side.
     if y1 - y0 < 2.0 || x1 - x0 < (2 * w + 1) as f64 {
         return None;
     }
@@ -539,6 +540,7 @@ fn first_edge_outward(
         (0, (start.ceil() as usize).min(width))
     };
     let total = b.saturating_sub(a);
+    // The first span only sets the cost, never the answer (see above).
     let mut span = (16 * w).max(64);
     loop {
         let len = span.min(total);
@@ -591,7 +593,9 @@ fn first_edge_outward(
 /// rows of the face. The image border when the face runs out of view.
 fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) -> Option<Side> {
     let width = frame.width() as f64;
-    let strip = t.side_separation_min_px.max(2.0 * t.profile_window_px);
+    let strip = t
+        .side_separation_min_px
+        .max(t.side_strip_windows * t.profile_window_px);
     let inner = side.x + hand * (t.profile_inset_px + strip);
     let (a, b) = if hand > 0.0 {
         (side.x, inner)
@@ -610,16 +614,17 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
         t,
     )?;
     let top = rows.top_at(side.piece_tops.iter().copied(), f64::INFINITY, t)?;
-    // Past the top face's band (a quarter of the side's height, as in
+    // Past the top face's band (`top_face_band` of the side's height, as in
     // `complete`): its front edge is no base.
     let (base, _) = rows.first(
-        top + t.top_gap_min_px.max(0.25 * (side.bottom - top)),
+        top + t.top_gap_min_px.max(t.top_face_band * (side.bottom - top)),
         side.bottom + t.side_tolerance_px,
         t.base_step_min,
     )?;
     // The face's rows, clear of the top's and the base's blur.
-    let margin = (0.15 * (base - top)).max(t.profile_window_px);
+    let margin = (t.face_rows_margin * (base - top)).max(t.profile_window_px);
     let (y0, y1) = ((top + margin).ceil(), (base - margin).floor());
+    // Sanity, as in `face_edge`.
     if y1 - y0 < 2.0 {
         return None;
     }
@@ -745,10 +750,11 @@ impl Rows {
 }
 
 /// [`PixelBox::base_at_sides`]: the first colour step within
-/// `side_tolerance_px` of `bottom` under the left and the right third of
-/// the face (the base was found the same way across the whole face: the
-/// first step, not the strongest, because of the floor's reflection), and
-/// the line through the two extrapolated to the sides.
+/// `side_tolerance_px` of `bottom` under the left and the right end part of
+/// the face split into `base_slant_parts` (thirds as shipped; the base was
+/// found the same way across the whole face: the first step, not the
+/// strongest, because of the floor's reflection), and the line through the
+/// two extrapolated to the sides.
 fn base_at_sides(
     frame: &RgbImage,
     left: f64,
@@ -757,18 +763,28 @@ fn base_at_sides(
     bottom: f64,
     t: &ObstacleThresholds,
 ) -> Option<[f64; 2]> {
-    let third = (right - left) / 3.0;
+    // At least two parts (validated; guarded as the windows are).
+    let parts = t.base_slant_parts.max(2) as f64;
+    let part = (right - left) / parts;
+    // Sanity: never above the middle of the box.
     let band = t.side_tolerance_px.min(0.5 * (bottom - top));
     let at = |a: f64, b: f64| {
         Rows::new(frame, a, b, bottom - band, bottom + band, t)?
             .first(bottom - band, bottom + band, t.base_step_min)
             .map(|(y, _)| y)
     };
-    let (yl, yr) = (at(left, left + third)?, at(right - third, right)?);
-    // The thirds' centres are two thirds of the width apart.
-    let slope = (yr - yl) / (2.0 * third);
-    Some([yl - slope * 0.5 * third, yr + slope * 0.5 * third])
+    let (yl, yr) = (at(left, left + part)?, at(right - part, right)?);
+    // The end parts' centres are `parts - 1` parts apart, half a part in from the sides.
+    let slope = (yr - yl) / ((parts - 1.0) * part);
+    Some([yl - slope * 0.5 * part, yr + slope * 0.5 * part])
 }
+
+/// How far past a step found in a row profile the next search starts, rows:
+/// one row past the step's peak boundary, plus the half row by which its
+/// refined position may lie before that peak ([`super::profile::Steps::strongest`]
+/// moves it by at most 0.5). Derived from the profile, not a detection
+/// threshold: the same step is never found twice.
+const PAST_STEP_ROWS: f64 = 1.5;
 
 fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
     let (a, b) = if h.p1.x <= h.p2.x {
@@ -815,7 +831,7 @@ fn complete(
         spanning
             .iter()
             .copied()
-            .filter(|&h| (row(&lines[h].line) - y).abs() <= 1.5)
+            .filter(|&h| (row(&lines[h].line) - y).abs() <= t.line_snap_px)
             .min_by(|&a, &b| {
                 (row(&lines[a].line) - y)
                     .abs()
@@ -847,10 +863,10 @@ fn complete(
             // Seen from above its top, a box shows its top face as a band
             // between the back and the front top edges; the height is the
             // front face's, so the top is the band's lower edge: the lowest
-            // step within a quarter of the box's height below the top found.
-            let band = (0.25 * (bottom - top)).max(t.profile_window_px);
+            // step within `top_face_band` of the box's height below the top found.
+            let band = (t.top_face_band * (bottom - top)).max(t.profile_window_px);
             let mut front = top;
-            let mut y = top + 1.5;
+            let mut y = top + PAST_STEP_ROWS;
             while let Some((f, _)) = rows.first(
                 y,
                 (top + band).min(bottom - t.top_gap_min_px),
@@ -859,7 +875,7 @@ fn complete(
                 front = f;
                 // Always forward: a step's refined position may lie a little
                 // before where the search started.
-                y = f.max(y) + 1.5;
+                y = f.max(y) + PAST_STEP_ROWS;
             }
             let top = front;
             // A line fit along the same edge is more precise than the profile.

@@ -145,12 +145,7 @@ pub fn detect(
             None => obstacles.push(o),
         }
     }
-    let avoidance = avoid(
-        &obstacles,
-        t.avoidance.clearance_m,
-        p.lateral_limits,
-        p.robot_pose,
-    );
+    let avoidance = avoid(&obstacles, &t.avoidance, p.lateral_limits, p.robot_pose);
     Detections {
         horizon_row: p.horizon_row,
         robot_height_row: robot_row,

@@ -368,11 +368,12 @@ impl LineExtractor {
     /// One raster pass: threshold by C1, union 8-neighbours whose gradients
     /// differ by less than C2. Fills `edge` and `parent`.
     fn label(&mut self, w: usize, h: usize, p: &LineParams) {
-        // Pairwise: cos of C2, squared tests as below. Region mean: within 2 C2.
+        // Pairwise: cos of C2, squared tests as below. Region mean: within
+        // `region_direction_factor` x C2 (no angle exceeds pi).
         let c = p.direction_difference_max.cos();
         let cc = (c * c) as f32;
         let c_pos = c >= 0.0;
-        let c_mean = (2.0 * p.direction_difference_max)
+        let c_mean = (p.region_direction_factor * p.direction_difference_max)
             .min(std::f64::consts::PI)
             .cos();
         // Plain local borrows: the hot loop then keeps the buffers' pointers
@@ -447,8 +448,9 @@ impl LineExtractor {
                 };
                 let pixel = Region::of_pixel(x as u64, y as u64, u, row[x] == 2);
                 // Join the first similar neighbour's region if the region's mean
-                // direction is within 2 C2 of this pixel's; then merge the other
-                // similar neighbours' regions whose means are within 2 C2 of it.
+                // direction is within (the factor times) C2 of this pixel's; then
+                // merge the other similar neighbours' regions whose means are
+                // within that of it.
                 let mut lab = NONE;
                 let mut last = NONE;
                 while mask != 0 {
@@ -501,6 +503,7 @@ impl LineExtractor {
         // in raster order: unions keep the smaller), in root order, with
         // enough pixels (C4) and, as hysteresis in Canny, at least one above
         // C1, passing C3. `slot` maps a root to its index in `fits`.
+        // Sanity: fewer than two pixels have no principal axis.
         let min_pixels = p.pixels_min.max(2) as u64;
         self.slot.clear();
         self.fits.clear();

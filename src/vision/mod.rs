@@ -42,7 +42,8 @@
 //!   the sum of its pixels' gradient vectors, so weighted by magnitude; after
 //!   the thesis's `avg_phi` / `sum_phi` "dynamic averaging phi") is within
 //!   2 C2 of the pixel's; two regions a pixel
-//!   touches merge when their means are within 2 C2. One raster pass,
+//!   touches merge when their means are within 2 C2 (the factor is
+//!   `edges.region_direction_factor`). One raster pass,
 //!   union-find. Why both: the pairwise test alone lets direction drift, so
 //!   at an antialiased or blurred corner the side and top edges of a box chain
 //!   into one L-shaped region that C3 rejects; the mean test alone (within C2)
@@ -147,6 +148,9 @@ pub struct LineParams {
     pub gradient_magnitude_low: f64,
     /// C2, radians.
     pub direction_difference_max: f64,
+    /// A region's mean direction stays within this many times C2 of each
+    /// pixel joining it (`edges.region_direction_factor`).
+    pub region_direction_factor: f64,
     /// C3.
     pub thickness_max: f64,
     /// C4.
@@ -165,6 +169,7 @@ impl LineParams {
             gradient_magnitude_min: t.edges.gradient_magnitude_min,
             gradient_magnitude_low: t.edges.gradient_magnitude_low,
             direction_difference_max: t.edges.direction_difference_max_deg.to_radians(),
+            region_direction_factor: t.edges.region_direction_factor,
             thickness_max: t.edges.thickness_max,
             pixels_min: t.edges.pixels_min,
             length_min_px: t.edges.length_min_px,
