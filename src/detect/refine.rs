@@ -75,11 +75,17 @@ fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64) -> f64 {
         .sum()
 }
 
+/// How far past its ends a model line still counts as spanning a row or
+/// column, pixels: a tolerance for where line ends fall (a fitted line ends
+/// half a pixel past its extreme pixels, a model line's end is cut by
+/// clipping), not a detection threshold.
+const SPAN_SLACK_PX: f64 = 1.0;
+
 /// A model line's column at `row`, if it spans that row.
 fn offset_at_row(ml: &Segment, row: f64) -> Option<f64> {
     let (a, b) = (ml.a, ml.b);
     let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
-    if row < lo - 1.0 || row > hi + 1.0 || (b.y - a.y).abs() < 1e-9 {
+    if row < lo - SPAN_SLACK_PX || row > hi + SPAN_SLACK_PX || (b.y - a.y).abs() < 1e-9 {
         return None;
     }
     Some(a.x + (row - a.y) * (b.x - a.x) / (b.y - a.y))
@@ -89,16 +95,23 @@ fn offset_at_row(ml: &Segment, row: f64) -> Option<f64> {
 fn offset_at_col(ml: &Segment, col: f64) -> Option<f64> {
     let (a, b) = (ml.a, ml.b);
     let (lo, hi) = (a.x.min(b.x), a.x.max(b.x));
-    if col < lo - 1.0 || col > hi + 1.0 || (b.x - a.x).abs() < 1e-9 {
+    if col < lo - SPAN_SLACK_PX || col > hi + SPAN_SLACK_PX || (b.x - a.x).abs() < 1e-9 {
         return None;
     }
     Some(a.y + (col - a.x) * (b.y - a.y) / (b.x - a.x))
 }
 
-/// Within 10 deg of horizontal in the image.
+/// A non-vertical model line this close to horizontal in the image (degrees)
+/// is one a horizontal image line may lie on, in [`agreement`] and in the
+/// refinement's association alike. A tuning choice (ours) that belongs in the
+/// thresholds' `refinement` section; it is still here because
+/// [`agreement`]'s callers in `pipeline.rs` pass it only a kernel width.
+const FLAT_MAX_DEG: f64 = 10.0;
+
+/// Within [`FLAT_MAX_DEG`] of horizontal in the image.
 fn is_flat(ml: &Segment) -> bool {
     let (dx, dy) = (ml.b.x - ml.a.x, ml.b.y - ml.a.y);
-    dy.abs() <= dx.abs() * 10f64.to_radians().tan()
+    dy.abs() <= dx.abs() * FLAT_MAX_DEG.to_radians().tan()
 }
 
 #[derive(Debug, Clone)]
@@ -453,7 +466,9 @@ fn vote(
                 continue;
             }
             // Heading cells where some lateral cell can be within reach:
-            // |r0 + a_th th| <= reach + |a_y| y_max.
+            // |r0 + a_th th| <= reach + |a_y| y_max. (Tolerances, here and
+            // for lateral below: a pair that moves less than this, pixels
+            // per cell, is taken not to depend on that coordinate.)
             let (k0, k1) = if a_th.abs() * th_step < 1e-9 {
                 (0, cols - 1)
             } else {
@@ -538,8 +553,8 @@ fn vote(
 }
 
 /// For each scored image line, the nearest compatible model line (vertical
-/// with vertical; horizontal with a model line within 10 deg of horizontal
-/// as re-projected) with both image endpoints within `gate` pixels of its
+/// with vertical; horizontal with a model line within [`FLAT_MAX_DEG`] of
+/// horizontal as re-projected) with both image endpoints within `gate` pixels of its
 /// infinite line, and overlapping it along its length. Nearest by the
 /// farther of the two endpoints; the first of equals.
 fn associate(image: &[&ImageLine], vertical: &Lanes, flat: &Lanes, gate: f64) -> Vec<Pair> {
@@ -583,6 +598,9 @@ fn associate(image: &[&ImageLine], vertical: &Lanes, flat: &Lanes, gate: f64) ->
 /// within `gate` of both image endpoints, nearly parallel to it, lies within
 /// about `gate` of them in that coordinate too: the window is widened by
 /// half again for the slant allowed (4 deg image lines, 10 deg flat lines).
+/// The 1.5 sets the cost only, not which lines pair (a margin, not a
+/// threshold): a line within the gate lies within `gate / cos(slant)`, under
+/// 1.5 `gate` for any slant below 48 deg.
 struct Lanes {
     /// (model index, frame), by the low end in the sort coordinate.
     lines: Vec<(usize, LineFrame)>,
@@ -643,7 +661,7 @@ struct LineFrame {
     uy: f64,
     len: f64,
     vertical: bool,
-    /// Non-vertical and within 10 deg of horizontal, as horizontal image lines are.
+    /// Non-vertical and within [`FLAT_MAX_DEG`] of horizontal, as horizontal image lines are.
     flat: bool,
 }
 

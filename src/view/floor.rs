@@ -20,7 +20,9 @@ use crate::camera::Camera;
 use crate::frames::Pose2;
 use crate::world::World;
 
-/// A model edge lies on the floor when both its ends are this close to it, metres.
+/// A model edge lies on the floor when both its ends are this close to it,
+/// metres: a tolerance for rounding (world files put floor edges at exactly
+/// zero height), not a detection threshold.
 const ON_FLOOR_M: f64 = 1e-3;
 
 /// Per column, the first row (top origin) of visible floor.
@@ -73,7 +75,7 @@ impl FloorRegion {
                 // Beyond where the foot of a wall leaves the image through its
                 // bottom edge lies that wall: no floor (the floor point seen
                 // there may be in a room behind it, on the world's floor but
-                // hidden).
+                // hidden). (Within a row of the bottom: pixel rounding.)
                 (Some(k), None) | (None, Some(k)) if top[k] >= h - 1.0 => h,
                 _ if floor_below(c as f64 + 0.5) => horizon_row.clamp(0.0, h),
                 _ => h,
@@ -112,6 +114,7 @@ impl FloorRegion {
             for y in 0..h {
                 if (y as f64 + 0.5) >= top {
                     let p = img.get_pixel_mut(x, y);
+                    // Display only: a quarter of light blue over the frame.
                     for (c, tint) in p.0.iter_mut().zip([150u16, 200, 255]) {
                         *c = ((*c as u16 * 3 + tint) / 4) as u8;
                     }
