@@ -260,6 +260,12 @@ pub struct RefinementThresholds {
     /// refined pose (its agreement over their number).
     #[serde(default = "defaults::doubt_explained_min")]
     pub doubt_explained_min: f64,
+    /// A horizontal image line may lie only on a model line within this
+    /// angle of horizontal in the image, degrees (agreement and the
+    /// refinement's association; lines seen at a steeper slant are
+    /// perspective views of edges that run away from the camera).
+    #[serde(default = "defaults::flat_max_deg")]
+    pub flat_max_deg: f64,
 }
 
 /// The shipped value of each field added after thresholds files were first
@@ -302,6 +308,9 @@ mod defaults {
     pub fn doubt_explained_min() -> f64 {
         0.25
     }
+    pub fn flat_max_deg() -> f64 {
+        10.0
+    }
 }
 
 /// A value's meaningful range: `lo < v <= hi` (or `lo <= v` when `lo_inclusive`).
@@ -343,7 +352,7 @@ impl Thresholds {
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 64] = [
+        let checks: [(&str, f64, Bound); 65] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -609,6 +618,11 @@ impl Thresholds {
                 r.doubt_explained_min,
                 SHARE,
             ),
+            (
+                "refinement.flat_max_deg",
+                r.flat_max_deg,
+                above(0.0, 45.0, "degrees (0..45]"),
+            ),
         ];
         checks
             .iter()
@@ -692,6 +706,7 @@ mod load_tests {
             "bisect_share:",
             "doubt_lines_min:",
             "doubt_explained_min:",
+            "flat_max_deg:",
         ];
         let shipped = include_str!("../cameras/yamabico-thresholds.ron");
         let old: String = shipped

@@ -31,7 +31,14 @@ use crate::vision::{ImageLine, Orientation};
 /// line of the same kind that overlaps it, `d` being the perpendicular
 /// offset in pixels at the image line's middle. Diagonals are left out: they
 /// are few, and their offsets mix position with angle.
-pub fn agreement(image: &[ImageLine], model: &[ModelLine], sigma_px: f64) -> f64 {
+/// Horizontal image lines pair only with model lines within `flat_max_deg`
+/// of horizontal in the image (`refinement.flat_max_deg`).
+pub fn agreement(
+    image: &[ImageLine],
+    model: &[ModelLine],
+    sigma_px: f64,
+    flat_max_deg: f64,
+) -> f64 {
     let segs: Vec<Segment> = model
         .iter()
         .map(|m| Segment {
@@ -40,7 +47,7 @@ pub fn agreement(image: &[ImageLine], model: &[ModelLine], sigma_px: f64) -> f64
             vertical: m.vertical,
         })
         .collect();
-    agreement_of(image, &segs, sigma_px)
+    agreement_of(image, &segs, sigma_px, flat_max_deg)
 }
 
 /// A model line's image segment: all agreement needs.
@@ -51,7 +58,7 @@ struct Segment {
     vertical: bool,
 }
 
-fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64) -> f64 {
+fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64, flat_max_deg: f64) -> f64 {
     let s2 = sigma_px * sigma_px;
     image
         .iter()
@@ -65,7 +72,7 @@ fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64) -> f64 {
                     .min_by(f64::total_cmp),
                 Orientation::Horizontal => model
                     .iter()
-                    .filter(|ml| !ml.vertical && is_flat(ml))
+                    .filter(|ml| !ml.vertical && is_flat(ml, flat_max_deg))
                     .filter_map(|ml| offset_at_col(ml, m.x).map(|y| (y - m.y).abs()))
                     .min_by(f64::total_cmp),
                 Orientation::Diagonal => None,
@@ -101,17 +108,12 @@ fn offset_at_col(ml: &Segment, col: f64) -> Option<f64> {
     Some(a.y + (col - a.x) * (b.y - a.y) / (b.x - a.x))
 }
 
-/// A non-vertical model line this close to horizontal in the image (degrees)
-/// is one a horizontal image line may lie on, in [`agreement`] and in the
-/// refinement's association alike. A tuning choice (ours) that belongs in the
-/// thresholds' `refinement` section; it is still here because
-/// [`agreement`]'s callers in `pipeline.rs` pass it only a kernel width.
-const FLAT_MAX_DEG: f64 = 10.0;
-
-/// Within [`FLAT_MAX_DEG`] of horizontal in the image.
-fn is_flat(ml: &Segment) -> bool {
+/// Within `flat_max_deg` of horizontal in the image: a non-vertical model
+/// line a horizontal image line may lie on, in [`agreement`] and in the
+/// refinement's association alike (`refinement.flat_max_deg`).
+fn is_flat(ml: &Segment, flat_max_deg: f64) -> bool {
     let (dx, dy) = (ml.b.x - ml.a.x, ml.b.y - ml.a.y);
-    dy.abs() <= dx.abs() * FLAT_MAX_DEG.to_radians().tan()
+    dy.abs() <= dx.abs() * flat_max_deg.to_radians().tan()
 }
 
 #[derive(Debug, Clone)]
@@ -245,7 +247,7 @@ pub fn solve(
                 })
             })
             .collect();
-        let score = agreement_of(image, &segs, t.agreement_sigma_px);
+        let score = agreement_of(image, &segs, t.agreement_sigma_px, t.flat_max_deg);
         if best.as_ref().is_none_or(|(b, _)| score > *b) {
             best = Some((score, sol));
         }
@@ -286,7 +288,7 @@ fn gauss_newton(
         // Re-projected model lines by the kind of image line they can pair with.
         let (mut vertical, mut flat) = (Vec::new(), Vec::new());
         for (j, l) in model.iter().enumerate() {
-            match LineFrame::new(l, rp, as_pose(&x)) {
+            match LineFrame::new(l, rp, as_pose(&x), t.flat_max_deg) {
                 Some(f) if f.vertical => vertical.push((j, f)),
                 Some(f) if f.flat => flat.push((j, f)),
                 _ => {}
@@ -435,9 +437,9 @@ fn vote(
         .filter(|l| l.vertical)
         .filter_map(|l| {
             Some([
-                LineFrame::new(l, rp, at(0.0, 0.0))?,
-                LineFrame::new(l, rp, at(0.0, h))?,
-                LineFrame::new(l, rp, at(h, 0.0))?,
+                LineFrame::new(l, rp, at(0.0, 0.0), t.flat_max_deg)?,
+                LineFrame::new(l, rp, at(0.0, h), t.flat_max_deg)?,
+                LineFrame::new(l, rp, at(h, 0.0), t.flat_max_deg)?,
             ])
         })
         .collect();
@@ -553,7 +555,7 @@ fn vote(
 }
 
 /// For each scored image line, the nearest compatible model line (vertical
-/// with vertical; horizontal with a model line within [`FLAT_MAX_DEG`] of
+/// with vertical; horizontal with a model line within `flat_max_deg` of
 /// horizontal as re-projected) with both image endpoints within `gate` pixels of its
 /// infinite line, and overlapping it along its length. Nearest by the
 /// farther of the two endpoints; the first of equals.
@@ -661,12 +663,12 @@ struct LineFrame {
     uy: f64,
     len: f64,
     vertical: bool,
-    /// Non-vertical and within [`FLAT_MAX_DEG`] of horizontal, as horizontal image lines are.
+    /// Non-vertical and within `flat_max_deg` of horizontal, as horizontal image lines are.
     flat: bool,
 }
 
 impl LineFrame {
-    fn new(l: &ModelLine, rp: &Reprojector, off: Pose2) -> Option<LineFrame> {
+    fn new(l: &ModelLine, rp: &Reprojector, off: Pose2, flat_max_deg: f64) -> Option<LineFrame> {
         let (a, b) = rp.line(l, off)?;
         let (ux, uy, len) = line_frame(a, b)?;
         Some(LineFrame {
@@ -676,11 +678,14 @@ impl LineFrame {
             len,
             vertical: l.vertical,
             flat: !l.vertical
-                && is_flat(&Segment {
-                    a,
-                    b,
-                    vertical: false,
-                }),
+                && is_flat(
+                    &Segment {
+                        a,
+                        b,
+                        vertical: false,
+                    },
+                    flat_max_deg,
+                ),
         })
     }
 }
@@ -770,6 +775,7 @@ mod tests {
                     model(190.0, 300.0 + dx, 310.0, 300.0 + dx, false),
                 ],
                 2.0,
+                10.0,
             )
         };
         assert!((at(0.0) - 2.0).abs() < 1e-9);

@@ -162,14 +162,19 @@ pub fn refine_pose(
     let body0 = given.body_in_world(s.world)?;
     let given_view = view_scene(s.scene, s.world, s.camera, given, &s.thresholds.model_lines)?;
     let given_model = scored_model_lines(&given_view);
-    let given_score = agreement(lines, &given_model, t.agreement_sigma_px);
+    let given_score = agreement(lines, &given_model, t.agreement_sigma_px, t.flat_max_deg);
     let sol = solve(lines, &given_model, s.camera, t);
     let mut off = sol.offset;
     let mut refined = (given, given_view, given_score);
     if off != Pose2::IDENTITY {
         let pose = FramedPose::from_body(&s.world.frame, body0.compose(&off), given.frame);
         let view = view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
-        let score = agreement(lines, &scored_model_lines(&view), t.agreement_sigma_px);
+        let score = agreement(
+            lines,
+            &scored_model_lines(&view),
+            t.agreement_sigma_px,
+            t.flat_max_deg,
+        );
         if score >= refined.2 {
             refined = (pose, view, score);
         } else {
@@ -369,7 +374,12 @@ impl FrameTrust {
             // A kernel as wide as matching's tolerance: trust asks whether
             // the model explains the lines at all, not how finely (a pose a
             // few centimetres off still explains them).
-            agreement(lines, model, t.matching.match_distance_px) / lines_scored as f64
+            agreement(
+                lines,
+                model,
+                t.matching.match_distance_px,
+                t.refinement.flat_max_deg,
+            ) / lines_scored as f64
         };
         let unknown = if (lines_scored as u64) < t.trust.lines_min as u64 {
             Some(UnknownReason::TooLittleStructure)
