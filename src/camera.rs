@@ -557,7 +557,7 @@ const MAX_IMAGE_SIDE: u32 = 16_384;
 /// frame; see `vision::MAX_IMAGE_BYTES` for what it bounds).
 const MAX_IMAGE_PIXELS: u64 = 16 << 20;
 
-/// Check a camera file's values: every rule of [`RULES`], in order.
+/// Check a camera file's values: every rule of `RULES`, in order.
 pub fn validate(f: &CameraFile) -> Vec<Issue> {
     let mut out = Vec::new();
     for rule in RULES {

@@ -4,9 +4,9 @@
 //! Every data file starts with its kind as the top-level struct name:
 //! `World(...)`, `Camera(...)` or `Thresholds(...)`.
 
-pub mod diagnostic;
-pub mod ron_file;
-pub mod spans;
+pub(crate) mod diagnostic;
+pub(crate) mod ron_file;
+pub(crate) mod spans;
 
 use std::path::Path;
 use std::sync::{Arc, OnceLock};

@@ -3,24 +3,24 @@
 //! ranged, sized and avoided.
 //!
 //! Stages, each a pure function over owned data:
-//! 1. [`classify`](mod@classify): drop image lines above the floor-wall horizon, in the
+//! 1. [`classify`](fn@classify): drop image lines above the floor-wall horizon, in the
 //!    side or bottom margins, or explained by a model line; mark survivors
 //!    above the robot's height as "not an obstacle" (kept for reports).
-//! 2. [`isolate`](mod@isolate): pair vertical lines with horizontal ones into obstacle
+//! 2. [`isolate`](fn@isolate): pair vertical lines with horizontal ones into obstacle
 //!    boxes, by the thesis's single-object or multi-object method.
-//! 3. [`measure`](mod@measure): range from the base row, width and height, lateral edges
+//! 3. [`measure`](fn@measure): range from the base row, width and height, lateral edges
 //!    in the robot frame, the trusted-range flag.
-//! 4. [`avoid`](mod@avoid): the chapter VI cases against the clearance L, one shift
+//! 4. [`avoid`](fn@avoid): the chapter VI cases against the clearance L, one shift
 //!    clearing every obstacle (or none), the MML commands, the new path.
 //!
 //! [`detect`] runs them all. Pixels are top-left origin, y down, throughout;
 //! where the thesis counts rows from the bottom, the conversion is noted.
 
-pub mod avoid;
-pub mod classify;
-pub mod isolate;
-pub mod measure;
-pub mod profile;
+pub(crate) mod avoid;
+pub(crate) mod classify;
+pub(crate) mod isolate;
+pub(crate) mod measure;
+pub(crate) mod profile;
 pub mod refine;
 
 use serde::Serialize;

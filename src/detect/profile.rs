@@ -150,12 +150,14 @@ pub struct Step {
 /// edge bounds its uniform face, even where the other side is a shading ramp
 /// (the floor's reflection of the box, brightening away from its base).
 /// Where a neighbouring window falls off the profile, its term is zero.
+#[cfg(test)]
 pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
     Steps::new(profile, window).strength
 }
 
 /// The strongest step at a boundary in `lo ..= hi` (profile coordinates),
 /// if any boundary there can be measured ([`Steps::strongest`]).
+#[cfg(test)]
 pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize) -> Option<Step> {
     Steps::new(profile, window).strongest(lo, hi)
 }
@@ -191,11 +193,6 @@ impl Steps {
             raw,
             strength,
         }
-    }
-
-    /// The window (at least 1).
-    pub fn window(&self) -> usize {
-        self.window
     }
 
     /// The strength of every measurable boundary, boundary `k` at index `k - window`.

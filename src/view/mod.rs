@@ -5,7 +5,7 @@
 //! [`scene::Scene::build`] (the world's surfaces and edges, once per world) ->
 //! [`project::CameraView::new`] (the camera at a pose) ->
 //! [`visibility`] (exact 3-D clipping to the view volume and exact
-//! object-space hidden-line removal) -> [`postprocess`] (the thesis's
+//! object-space hidden-line removal) -> `postprocess` (the thesis's
 //! filtering, merging and horizon) -> [`ModelView`].
 //! [`render`] shades the same surfaces into a synthetic camera frame.
 //!
@@ -21,7 +21,7 @@
 
 pub mod draw;
 pub mod floor;
-pub mod postprocess;
+pub(crate) mod postprocess;
 pub mod project;
 pub mod render;
 pub mod scene;
