@@ -709,32 +709,54 @@ fn duplicate_ceiling(cx: &PolyhedronCheck, c: &CeilingLink) -> Option<Issue> {
     })
 }
 
+/// The instance rules, in the order their findings are reported: per
+/// instance its class and its name, then placements, then unused classes.
 fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out: &mut Vec<Issue>) {
-    let mut by_name: HashMap<(&str, &str), usize> = HashMap::new();
-    let mut name_any: HashMap<&str, usize> = HashMap::new();
+    let mut names = InstanceNames::default();
     let mut used = vec![false; w.polyhedra.len()];
     for (ii, inst) in w.instances.iter().enumerate() {
-        let ip = format!("instances[{ii}]");
         match classes.get(inst.class.as_str()) {
             Some(&pi) => used[pi] = true,
-            None => {
-                let mut cands: Vec<&str> = classes.keys().copied().collect();
-                cands.sort_unstable();
-                out.push(
-                    Issue::error(
-                        "world::unknown_class",
-                        format!(
-                            "instance `{}` is of class `{}`, which no polyhedron defines",
-                            inst.name, inst.class
-                        ),
-                    )
-                    .at(format!("{ip}.class"), "unknown class")
-                    .help(crate::config::suggest(&inst.class, &cands, "class")),
-                );
-            }
+            None => out.push(unknown_class(ii, inst, classes)),
         }
-        if let Some(&first) = by_name.get(&(inst.class.as_str(), inst.name.as_str())) {
-            out.push(
+        out.extend(names.check(w, ii, inst));
+    }
+    stacked_instances(w, same, out);
+    unused_classes(w, &used, out);
+}
+
+/// `world::unknown_class`: an instance of a class no polyhedron defines.
+fn unknown_class(ii: usize, inst: &Instance, classes: &HashMap<&str, usize>) -> Issue {
+    let mut cands: Vec<&str> = classes.keys().copied().collect();
+    cands.sort_unstable();
+    Issue::error(
+        "world::unknown_class",
+        format!(
+            "instance `{}` is of class `{}`, which no polyhedron defines",
+            inst.name, inst.class
+        ),
+    )
+    .at(format!("instances[{ii}].class"), "unknown class")
+    .help(crate::config::suggest(&inst.class, &cands, "class"))
+}
+
+/// The names seen so far: `world::duplicate_instance` (two instances of one
+/// class with one name, an error) and `world::instance_name_reused` (one
+/// name in two classes, legal: a warning).
+#[derive(Default)]
+struct InstanceNames<'w> {
+    by_class: HashMap<(&'w str, &'w str), usize>,
+    any_class: HashMap<&'w str, usize>,
+}
+
+impl<'w> InstanceNames<'w> {
+    fn check(&mut self, w: &'w WorldFile, ii: usize, inst: &'w Instance) -> Option<Issue> {
+        let ip = format!("instances[{ii}]");
+        if let Some(&first) = self
+            .by_class
+            .get(&(inst.class.as_str(), inst.name.as_str()))
+        {
+            return Some(
                 Issue::error(
                     "world::duplicate_instance",
                     format!(
@@ -746,25 +768,31 @@ fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out
                 .at(format!("instances[{first}].name"), "first")
                 .help("give each instance its own name"),
             );
-        } else {
-            by_name.insert((&inst.class, &inst.name), ii);
-            if let Some(&first) = name_any.get(inst.name.as_str()) {
-                let other: &Instance = &w.instances[first];
-                out.push(
-                    Issue::warning(
-                        "world::instance_name_reused",
-                        format!("instance name `{}` is used by classes `{}` and `{}`", inst.name, other.class, inst.class),
-                    )
-                    .at(format!("{ip}.name"), "second use")
-                    .at(format!("instances[{first}].name"), "first use")
-                    .help("names are scoped by class, so this is legal, but reports are easier to read with unique names"),
-                );
-            } else {
-                name_any.insert(&inst.name, ii);
-            }
         }
+        self.by_class.insert((&inst.class, &inst.name), ii);
+        let Some(&first) = self.any_class.get(inst.name.as_str()) else {
+            self.any_class.insert(&inst.name, ii);
+            return None;
+        };
+        let other: &Instance = &w.instances[first];
+        Some(
+            Issue::warning(
+                "world::instance_name_reused",
+                format!(
+                    "instance name `{}` is used by classes `{}` and `{}`",
+                    inst.name, other.class, inst.class
+                ),
+            )
+            .at(format!("{ip}.name"), "second use")
+            .at(format!("instances[{first}].name"), "first use")
+            .help("names are scoped by class, so this is legal, but reports are easier to read with unique names"),
+        )
     }
-    // stacked: same class placed identically twice
+}
+
+/// `world::stacked_instances`: one class placed identically twice (within
+/// `same` world units).
+fn stacked_instances(w: &WorldFile, same: f64, out: &mut Vec<Issue>) {
     let mut placed: Vec<(usize, &Instance)> = Vec::new();
     for (ii, inst) in w.instances.iter().enumerate() {
         if let Some((first, _)) = placed.iter().find(|(_, o)| {
@@ -792,6 +820,10 @@ fn check_instances(w: &WorldFile, classes: &HashMap<&str, usize>, same: f64, out
             placed.push((ii, inst));
         }
     }
+}
+
+/// `world::unused_class`: a class with no instance is not part of the world.
+fn unused_classes(w: &WorldFile, used: &[bool], out: &mut Vec<Issue>) {
     for (pi, u) in used.iter().enumerate() {
         if !u {
             out.push(
