@@ -223,6 +223,41 @@ unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos
     }
 }
 
+/// Append the indices of the non-zero bytes of `row` to `xs`, in order:
+/// sixteen flags at a time with SSE2 (baseline x86-64: compare with zero,
+/// one bit per byte, then the set bits), eight at a time elsewhere.
+#[inline(always)]
+fn flagged_columns(row: &[u8], xs: &mut Vec<u32>) {
+    let mut chunks = row.chunks_exact(16);
+    for (ci, chunk) in chunks.by_ref().enumerate() {
+        #[cfg(target_arch = "x86_64")]
+        let mut bits = {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of x86-64; the chunk holds 16 bytes
+            // (unaligned load).
+            unsafe {
+                let v = _mm_loadu_si128(chunk.as_ptr() as *const __m128i);
+                !(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_setzero_si128())) as u32) & 0xffff
+            }
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let mut bits = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |m, (k, &f)| m | ((f != 0) as u32) << k);
+        while bits != 0 {
+            xs.push((ci * 16 + bits.trailing_zeros() as usize) as u32);
+            bits &= bits - 1;
+        }
+    }
+    let tail = row.len() - chunks.remainder().len();
+    for (k, &f) in chunks.remainder().iter().enumerate() {
+        if f != 0 {
+            xs.push((tail + k) as u32);
+        }
+    }
+}
+
 /// An edge pixel found by the labelling pass, in raster order.
 #[derive(Debug, Clone, Copy)]
 struct EdgePixel {
@@ -407,25 +442,10 @@ impl LineExtractor {
                 cur[x as usize] = NONE;
             }
             std::mem::swap(xs_prev, xs);
-            // Edge pixels of this row, found eight flags at a time (most words are zero).
+            // Edge pixels of this row (most flags are zero).
             xs.clear();
             let row = &flag[y * w..(y + 1) * w];
-            let mut chunks = row.chunks_exact(8);
-            for (ci, chunk) in chunks.by_ref().enumerate() {
-                let mut word = u64::from_le_bytes([
-                    chunk[0], chunk[1], chunk[2], chunk[3], chunk[4], chunk[5], chunk[6], chunk[7],
-                ]);
-                while word != 0 {
-                    xs.push((ci * 8 + word.trailing_zeros() as usize / 8) as u32);
-                    word &= !(0xffu64 << (word.trailing_zeros() / 8 * 8));
-                }
-            }
-            let tail = row.len() - chunks.remainder().len();
-            for (k, &f) in chunks.remainder().iter().enumerate() {
-                if f != 0 {
-                    xs.push((tail + k) as u32);
-                }
-            }
+            flagged_columns(row, xs);
             for &x in xs.iter() {
                 let x = x as usize;
                 let i = y * w + x;
@@ -669,6 +689,22 @@ impl Dir {
 #[cfg(test)]
 mod neighbour_tests {
     use super::*;
+
+    /// Flagged columns come out in order, for every row length and pattern
+    /// around the 16-byte blocks.
+    #[test]
+    fn flagged_columns_are_the_non_zero_bytes() {
+        for n in [0usize, 1, 15, 16, 17, 31, 33, 646] {
+            let row: Vec<u8> = (0..n)
+                .map(|i| [0u8, 1, 0, 2, 0, 0, 0][(i * i + 3 * i) % 7])
+                .collect();
+            let want: Vec<u32> = (0..n as u32).filter(|&i| row[i as usize] != 0).collect();
+            let mut xs = vec![99];
+            flagged_columns(&row, &mut xs);
+            assert_eq!(xs[0], 99);
+            assert_eq!(&xs[1..], &want[..], "{n}");
+        }
+    }
 
     /// The SSE2 neighbour test and the portable one agree bit for bit on
     /// every kind of gradient pair (random, opposite, zero, the extremes
