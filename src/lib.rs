@@ -56,6 +56,7 @@ pub mod input;
 pub mod output;
 pub mod pipeline;
 pub mod pixel;
+pub mod record;
 pub mod report;
 pub mod thresholds;
 pub mod units;

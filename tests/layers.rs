@@ -19,6 +19,8 @@ const LAYERS: &[&[&str]] = &[
     &["view"],
     // Image lines.
     &["vision"],
+    // Recorded runs read back (frames and poses from logs).
+    &["record"],
     // Matching, isolation, range and size, avoidance, pose refinement.
     &["detect"],
     // One frame through every stage; loading a scene.

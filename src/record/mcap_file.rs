@@ -1,0 +1,132 @@
+//! Streaming an MCAP file's messages in file order (the `mcap` crate's
+//! blocking reader over a buffered file): memory follows the largest record
+//! or chunk, bounded by [`MAX_RECORD_BYTES`], whatever the file's length.
+
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::{Path, PathBuf};
+
+use mcap::sans_io::LinearReaderOptions;
+
+/// The largest record (a chunk, usually) read: a record that says it is
+/// longer is an error, not an allocation. Sixteen raw full-HD frames fit.
+pub const MAX_RECORD_BYTES: usize = 256 << 20;
+
+/// Why a recorded file, or a message in it, cannot be used.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum RecordError {
+    #[error("cannot open {file}: {source}")]
+    #[diagnostic(code(record::open))]
+    Open {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{file}: not a readable MCAP file after {messages} message(s): {reason}")]
+    #[diagnostic(
+        code(record::mcap),
+        help("the messages before this point were read; a truncated or damaged log ends here")
+    )]
+    Mcap {
+        file: String,
+        messages: u64,
+        reason: String,
+    },
+    #[error("{file}: message on `{topic}` at {log_time} ns: {reason}")]
+    #[diagnostic(code(record::message))]
+    Message {
+        file: String,
+        topic: String,
+        log_time: u64,
+        reason: String,
+    },
+}
+
+/// One message as logged, before decoding.
+#[derive(Debug, Clone)]
+pub struct RawMessage {
+    pub topic: String,
+    /// The schema's name (`sensor_msgs/msg/Image`) and encoding (`ros2msg`).
+    pub schema_name: String,
+    pub schema_encoding: String,
+    /// The message encoding (`cdr`, `protobuf`, `json`).
+    pub message_encoding: String,
+    /// Log time, nanoseconds.
+    pub log_time: u64,
+    pub data: Vec<u8>,
+}
+
+/// The messages of one MCAP file, in file order (which need not be
+/// log-time order). After the first error
+/// (truncation, a bad CRC, a record longer than [`MAX_RECORD_BYTES`]) it
+/// yields that error and ends: what came before it stands.
+pub struct McapMessages<R = BufReader<File>> {
+    file: PathBuf,
+    reader: mcap::io::MessageReader<R>,
+    read: u64,
+    done: bool,
+}
+
+impl McapMessages {
+    pub fn open(path: &Path) -> Result<McapMessages, RecordError> {
+        let file = File::open(path).map_err(|source| RecordError::Open {
+            file: path.display().to_string(),
+            source,
+        })?;
+        Ok(McapMessages::from_reader(path, BufReader::new(file)))
+    }
+}
+
+impl<R: Read> McapMessages<R> {
+    /// The messages of an MCAP stream from any reader; `file` names it in errors.
+    pub fn from_reader(file: &Path, reader: R) -> McapMessages<R> {
+        let options = LinearReaderOptions::default().with_record_length_limit(MAX_RECORD_BYTES);
+        McapMessages {
+            file: file.to_path_buf(),
+            reader: mcap::io::MessageReader::new_with_options(reader, options),
+            read: 0,
+            done: false,
+        }
+    }
+
+    /// The file, as given.
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+}
+
+impl<R: Read> Iterator for McapMessages<R> {
+    type Item = Result<RawMessage, RecordError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        match self.reader.next()? {
+            Ok(m) => {
+                self.read += 1;
+                let (schema_name, schema_encoding) = m
+                    .channel
+                    .schema
+                    .as_ref()
+                    .map(|s| (s.name.clone(), s.encoding.clone()))
+                    .unwrap_or_default();
+                Some(Ok(RawMessage {
+                    topic: m.channel.topic.clone(),
+                    schema_name,
+                    schema_encoding,
+                    message_encoding: m.channel.message_encoding.clone(),
+                    log_time: m.log_time,
+                    data: m.data.into_owned(),
+                }))
+            }
+            Err(e) => {
+                self.done = true;
+                Some(Err(RecordError::Mcap {
+                    file: self.file.display().to_string(),
+                    messages: self.read,
+                    reason: e.to_string(),
+                }))
+            }
+        }
+    }
+}
