@@ -25,14 +25,8 @@ from mcap_ros2.writer import Writer
 HERE = Path(__file__).parent
 W, H = 8, 6
 
-IMAGE = """std_msgs/Header header
-uint32 height
-uint32 width
-string encoding
-uint8 is_bigendian
-uint32 step
-uint8[] data
-================================================================================
+# The std_msgs/Header definitions every message below ends with.
+HEADER_DEFS = """================================================================================
 MSG: std_msgs/Header
 builtin_interfaces/Time stamp
 string frame_id
@@ -42,18 +36,19 @@ int32 sec
 uint32 nanosec
 """
 
+IMAGE = """std_msgs/Header header
+uint32 height
+uint32 width
+string encoding
+uint8 is_bigendian
+uint32 step
+uint8[] data
+""" + HEADER_DEFS
+
 COMPRESSED = """std_msgs/Header header
 string format
 uint8[] data
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-"""
+""" + HEADER_DEFS
 
 POSE_TAIL = """================================================================================
 MSG: geometry_msgs/Pose
@@ -70,15 +65,7 @@ float64 x 0
 float64 y 0
 float64 z 0
 float64 w 1
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-"""
+""" + HEADER_DEFS
 
 POSE_STAMPED = "std_msgs/Header header\nPose pose\n" + POSE_TAIL
 POSE_COV = (
