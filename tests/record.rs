@@ -3,21 +3,33 @@
 //! 0.6.0), and hostile files and payloads.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use modelsight::record::ros2::{self, Decoded};
 use modelsight::record::{McapMessages, RawMessage};
 
-/// The largest single allocation made (to show that a hostile length is
-/// refused before anything is allocated from it).
+/// The largest single allocation made by each thread (to show that a
+/// hostile length is refused before anything is allocated from it; per
+/// thread, so that tests running beside it do not count).
 struct Largest;
 
-static LARGEST: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static LARGEST: Cell<usize> = const { Cell::new(0) };
+}
+
+/// The largest allocation `f` makes on this thread.
+fn largest_allocation<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    LARGEST.with(|l| l.set(0));
+    let out = f();
+    (out, LARGEST.with(Cell::get))
+}
 
 unsafe impl GlobalAlloc for Largest {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LARGEST.fetch_max(layout.size(), Ordering::Relaxed);
+        // A const-initialised thread local holds no destructor and
+        // allocates nothing, so reading it here cannot recurse.
+        let _ = LARGEST.try_with(|l| l.set(l.get().max(layout.size())));
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -49,7 +61,7 @@ fn pattern(x: u32, y: u32) -> [u8; 3] {
 const T0: u64 = 1_700_000_000_000_000_000;
 
 #[test]
-fn messages_of_a_python_written_file_come_in_log_order_with_their_schemas() {
+fn messages_of_a_python_written_file_come_in_file_order_with_their_schemas() {
     let m = all(&fixture());
     assert_eq!(m.len(), 3 + 1 + 3 * 4);
     let topics = |t: &str| m.iter().filter(|x| x.topic == t).count();
@@ -112,6 +124,7 @@ fn poses_of_all_three_types_give_position_and_yaw() {
         let poses: Vec<_> = m
             .iter()
             .filter(|x| x.topic == topic)
+            .inspect(|x| assert!(ros2::is_pose(&x.schema_name) && !ros2::is_image(&x.schema_name)))
             .map(
                 |x| match ros2::decode(&x.schema_name, &x.data, None).unwrap() {
                     Decoded::Pose(p) => (x.log_time, p),
@@ -245,14 +258,18 @@ fn hand_made_cdr_images_decode_and_their_mistakes_are_errors() {
 fn a_hostile_length_is_refused_without_allocating_it() {
     // The data sequence claims 4 GiB - 16 bytes; twelve follow.
     let hostile = image_cdr(4, 2, "rgb8", 12, u32::MAX - 15, &[0; 12]);
-    let before = LARGEST.load(Ordering::Relaxed);
-    let e = ros2::decode(ros2::IMAGE, &hostile, None).unwrap_err();
+    let (e, largest) =
+        largest_allocation(|| ros2::decode(ros2::IMAGE, &hostile, None).unwrap_err());
     assert!(e.contains("CDR"), "{e}");
-    let largest = LARGEST.load(Ordering::Relaxed);
     assert!(
-        largest < (64 << 20).max(before),
+        largest < 1 << 20,
         "an allocation of {largest} bytes was made for a 60-byte message"
     );
+    // The tracker sees allocations: a sequence that is really there is allocated.
+    let data = vec![7u8; 4 << 20];
+    let real = image_cdr(1024, 1024, "mono8", 1024, data.len() as u32, &data);
+    let (_, largest) = largest_allocation(|| ros2::decode(ros2::IMAGE, &real, None).unwrap());
+    assert!(largest >= 1 << 20, "{largest}");
 }
 
 /// A Header record of 53 bytes whose profile string claims 2.85 GB (found
@@ -267,12 +284,7 @@ fn a_hostile_length_is_refused_without_allocating_it() {
 fn an_inner_length_beyond_its_record_is_refused_without_allocating_it() {
     let p =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mcap/hostile-string-length.mcap");
-    let before = LARGEST.load(Ordering::Relaxed);
-    let out: Vec<_> = McapMessages::open(&p).unwrap().collect();
+    let (out, largest) = largest_allocation(|| McapMessages::open(&p).unwrap().collect::<Vec<_>>());
     assert!(out.iter().any(|m| m.is_err()));
-    let largest = LARGEST.load(Ordering::Relaxed);
-    assert!(
-        largest < (64 << 20).max(before),
-        "an allocation of {largest} bytes"
-    );
+    assert!(largest < 64 << 20, "an allocation of {largest} bytes");
 }

@@ -221,10 +221,13 @@ fn raw_frame(m: Image, expected: Option<(u32, u32)>) -> Result<RgbImage, String>
             "an image of {w} x {h} pixels is empty or too large"
         ));
     }
-    let channels: usize = match m.encoding.as_str() {
-        "rgb8" | "bgr8" => 3,
-        "rgba8" | "bgra8" => 4,
-        "mono8" => 1,
+    // Bytes per pixel, and where R, G and B are among them.
+    let (channels, [ri, gi, bi]): (usize, [usize; 3]) = match m.encoding.as_str() {
+        "rgb8" => (3, [0, 1, 2]),
+        "bgr8" => (3, [2, 1, 0]),
+        "rgba8" => (4, [0, 1, 2]),
+        "bgra8" => (4, [2, 1, 0]),
+        "mono8" => (1, [0, 0, 0]),
         other => {
             return Err(format!(
                 "image encoding `{other}` is not one modelsight reads (rgb8, bgr8, rgba8, bgra8, mono8)"
@@ -248,12 +251,7 @@ fn raw_frame(m: Image, expected: Option<(u32, u32)>) -> Result<RgbImage, String>
     let mut out = Vec::with_capacity(w as usize * h as usize * 3);
     for r in m.data.chunks_exact(step).take(h as usize) {
         for px in r[..row].chunks_exact(channels) {
-            let rgb = match m.encoding.as_str() {
-                "rgb8" | "rgba8" => [px[0], px[1], px[2]],
-                "bgr8" | "bgra8" => [px[2], px[1], px[0]],
-                _ => [px[0], px[0], px[0]],
-            };
-            out.extend_from_slice(&rgb);
+            out.extend_from_slice(&[px[ri], px[gi], px[bi]]);
         }
     }
     RgbImage::from_raw(w, h, out).ok_or_else(|| "image buffer size mismatch".to_string())
