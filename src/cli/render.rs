@@ -32,9 +32,10 @@ pub struct RenderArgs {
 }
 
 pub fn run(a: RenderArgs) -> miette::Result<ExitCode> {
-    let mut inputs = a.scene.inputs();
-    inputs.extend(a.obstacles.as_deref());
-    inputs.extend(a.palette.as_deref());
+    let inputs = a
+        .scene
+        .files(a.palette.as_deref(), a.obstacles.as_deref())
+        .paths();
     super::check_outputs(&inputs, &[Some(&a.output)])?;
     if !(a.noise.is_finite() && (0.0..=255.0).contains(&a.noise)) {
         return Err(super::usage(

@@ -39,11 +39,24 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
+    /// The scene's files, with a palette and box obstacles if given.
+    pub fn files<'a>(
+        &'a self,
+        palette: Option<&'a Path>,
+        obstacles: Option<&'a Path>,
+    ) -> SceneFiles<'a> {
+        SceneFiles {
+            world: &self.world,
+            camera: &self.camera,
+            thresholds: self.thresholds.as_deref(),
+            palette,
+            obstacles,
+        }
+    }
+
     /// The files this scene reads (for [`super::check_outputs`]).
     pub fn inputs(&self) -> Vec<&Path> {
-        let mut v = vec![self.world.as_path(), self.camera.as_path()];
-        v.extend(self.thresholds.as_deref());
-        v
+        self.files(None, None).paths()
     }
 }
 
@@ -106,14 +119,7 @@ pub fn load_with(
     palette: Option<&Path>,
     obstacles: Option<&Path>,
 ) -> miette::Result<Loaded> {
-    let files = SceneFiles {
-        world: &a.world,
-        camera: &a.camera,
-        thresholds: a.thresholds.as_deref(),
-        palette,
-        obstacles,
-    };
-    let scene = files.load()?;
+    let scene = a.files(palette, obstacles).load()?;
     super::note_warnings(&scene.warnings);
     let LoadedScene {
         world,
