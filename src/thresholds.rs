@@ -268,48 +268,59 @@ pub struct RefinementThresholds {
     pub flat_max_deg: f64,
 }
 
-/// The shipped value of each field added after thresholds files were first
-/// written, so that files written before still load with the behaviour they
-/// had (tested equal to `cameras/yamabico-thresholds.ron`).
+/// The default of each field added after thresholds files were first
+/// written: its value in the shipped profile, so that files written before
+/// still load with the behaviour they had.
 mod defaults {
+    use std::sync::OnceLock;
+
+    use super::Thresholds;
+
+    /// The shipped profile, parsed once. It spells out every field (tested),
+    /// so parsing it never falls back on these defaults.
+    fn shipped() -> &'static Thresholds {
+        static SHIPPED: OnceLock<Thresholds> = OnceLock::new();
+        SHIPPED.get_or_init(Thresholds::yamabico)
+    }
+
     pub fn region_direction_factor() -> f64 {
-        2.0
+        shipped().edges.region_direction_factor
     }
     pub fn corner_base_share() -> f64 {
-        0.25
+        shipped().obstacles.corner_base_share
     }
     pub fn stack_overlap_min() -> f64 {
-        0.5
+        shipped().obstacles.stack_overlap_min
     }
     pub fn stacked_height_min_gaps() -> f64 {
-        2.0
+        shipped().obstacles.stacked_height_min_gaps
     }
     pub fn top_face_band() -> f64 {
-        0.25
+        shipped().obstacles.top_face_band
     }
     pub fn face_rows_margin() -> f64 {
-        0.15
+        shipped().obstacles.face_rows_margin
     }
     pub fn base_slant_parts() -> u32 {
-        3
+        shipped().obstacles.base_slant_parts
     }
     pub fn side_strip_windows() -> f64 {
-        2.0
+        shipped().obstacles.side_strip_windows
     }
     pub fn line_snap_px() -> f64 {
-        1.5
+        shipped().obstacles.line_snap_px
     }
     pub fn bisect_share() -> f64 {
-        0.25
+        shipped().avoidance.bisect_share
     }
     pub fn doubt_lines_min() -> u32 {
-        10
+        shipped().refinement.doubt_lines_min
     }
     pub fn doubt_explained_min() -> f64 {
-        0.25
+        shipped().refinement.doubt_explained_min
     }
     pub fn flat_max_deg() -> f64 {
-        10.0
+        shipped().refinement.flat_max_deg
     }
 }
 
@@ -714,6 +725,7 @@ mod load_tests {
             .filter(|l| !later.iter().any(|f| l.trim_start().starts_with(f)))
             .map(|l| format!("{l}\n"))
             .collect();
+        // Each is in the shipped file, once: `defaults` reads them from it.
         assert_eq!(shipped.lines().count() - old.lines().count(), later.len());
         let t: Thresholds = crate::config::ron_options().from_str(&old).unwrap();
         assert_eq!(t, Thresholds::yamabico());
