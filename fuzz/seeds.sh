@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# usage: fuzz/seeds.sh TARGET DIR
+# Write the seeds of a fuzz target that come from the repository's own files
+# into DIR (made if missing), so that no copy of them is committed:
+#   ron_files  every shipped and test RON file behind kind byte 5 (no
+#              opening added: the file starts with its own kind)
+#   legacy_c   the shipped legacy C world
+#   mcap_read  the ROS 2 MCAP fixture of tests/record.rs
+# Other targets have no derived seeds; their committed ones are in seeds/TARGET.
+set -euo pipefail
+target=$1
+out=$2
+repo="$(cd "$(dirname "$0")/.." && pwd)"
+mkdir -p "$out"
+case "$target" in
+    ron_files)
+        for f in "$repo"/worlds/*.ron "$repo"/cameras/*.ron "$repo"/tests/data/valid/*.ron \
+            "$repo"/tests/data/boxes.ron "$repo"/tests/data/scenarios/*.ron; do
+            { printf '\005'; cat "$f"; } > "$out/$(basename "$(dirname "$f")")-$(basename "$f")"
+        done
+        ;;
+    legacy_c) cp "$repo"/worlds/legacy/*.h "$out"/ ;;
+    mcap_read) cp "$repo"/tests/data/mcap/ros2_small.mcap "$out"/ ;;
+esac
