@@ -13,8 +13,10 @@
 //! This is the reading half of recorded runs (issue 8); pairing frames with
 //! poses, manifests, the `run` command and its reports come next.
 
+pub mod ground_truth;
 pub mod mcap_file;
 pub mod ros2;
 
+pub use ground_truth::{GroundTruth, TruthBox};
 pub use mcap_file::{McapMessages, RawMessage, RecordError};
 pub use ros2::{Decoded, StampedPose, decode};
