@@ -5,6 +5,7 @@ use std::path::Path;
 
 use crate::camera::Camera;
 use crate::config::{self, Diagnostic, Document, FileKind, Issue, LoadError, RonFile, Severity};
+use crate::run::RunManifest;
 use crate::thresholds::Thresholds;
 use crate::view::render::{ObstaclesFile, Palette};
 use crate::world::World;
@@ -68,7 +69,7 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
             )
             .at_span(
                 first_word(doc),
-                "expected `World(`, `Camera(`, `Thresholds(`, `Palette(` or `Obstacles(` here",
+                "expected `World(`, `Camera(`, `Thresholds(`, `Palette(`, `Obstacles(` or `Run(` here",
             )
             .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`");
             report(doc, None, doc.locate(vec![issue]), None)
@@ -120,6 +121,30 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
         Some(FileKind::Thresholds) => checked(doc, base, |t: &Thresholds| {
             format!("thresholds `{}`: every value in range", t.name)
         }),
+        Some(FileKind::Run) => {
+            let mut r = checked(doc, base, |m: &RunManifest| {
+                format!(
+                    "run manifest: {} MCAP file(s), world {}, camera {}",
+                    m.mcap.len(),
+                    m.world.display(),
+                    m.camera.display()
+                )
+            });
+            // The topics are checked against the files once the manifest
+            // itself is sound (it takes reading the files).
+            if r.errors() == 0
+                && let Ok((m, _)) = config::load_document::<RunManifest>(doc, base)
+            {
+                let found = doc.locate(m.check_topics());
+                if found.iter().any(|d| d.severity == Severity::Error) {
+                    r.summary = None;
+                }
+                r.diagnostics.extend(found);
+                r.diagnostics
+                    .sort_by_key(|d| (d.severity, d.line, d.column));
+            }
+            r
+        }
     }
 }
 

@@ -27,6 +27,8 @@ const LAYERS: &[&[&str]] = &[
     &["pipeline"],
     // What runs write.
     &["report"],
+    // Recorded runs: the pipeline over MCAP logs, their reports.
+    &["run"],
     // Checking files as the `validate` command does.
     &["validate"],
 ];

@@ -87,10 +87,15 @@ pub fn usage_with_help(
 /// would overwrite inputs) are [`Exit::Usage`], everything else
 /// [`Exit::Invalid`].
 pub fn exit_of(report: &miette::Report) -> Exit {
+    use modelsight::run::RunError;
     if report.downcast_ref::<UsageError>().is_some()
         || report
             .downcast_ref::<modelsight::output::OutputClash>()
             .is_some()
+        || matches!(
+            report.downcast_ref::<RunError>(),
+            Some(RunError::Topic { .. } | RunError::Settings(_))
+        )
     {
         Exit::Usage
     } else {

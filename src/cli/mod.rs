@@ -31,6 +31,7 @@ mod error;
 mod frames;
 mod lines;
 mod render;
+mod run;
 mod validate;
 mod view;
 mod world;
@@ -70,6 +71,11 @@ pub enum Command {
     Lines(lines::Args),
     /// All stages on one frame: model view, image lines, matching, obstacles, range, size, avoidance.
     Detect(detect::Args),
+    /// The pipeline over recorded MCAP runs (manifests or files): report.json, timings.json.
+    Run(run::Args),
+    /// Work with run reports: merge the partial reports of a sharded run.
+    #[command(subcommand)]
+    Report(run::ReportCommand),
 }
 
 pub(crate) use error::{Exit, usage, usage_with_help};
@@ -86,6 +92,8 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Render(a) => render::run(a),
         Command::Lines(a) => lines::run(a),
         Command::Detect(a) => detect::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Report(c) => run::run_report(c),
     };
     match result {
         Ok(code) => code,
@@ -127,7 +135,7 @@ pub(crate) fn check_outputs(
 }
 
 /// The URDF a camera file (`.ron`) names, if it is one and names one.
-fn camera_urdf(p: &std::path::Path) -> Option<std::path::PathBuf> {
+pub(crate) fn camera_urdf(p: &std::path::Path) -> Option<std::path::PathBuf> {
     if p.extension()? != "ron" {
         return None;
     }

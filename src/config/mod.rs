@@ -28,6 +28,8 @@ pub enum FileKind {
     Palette,
     /// Box obstacles for `render --obstacles`.
     Obstacles,
+    /// A recorded run's manifest (`runs/*.ron`).
+    Run,
 }
 
 impl FileKind {
@@ -38,6 +40,7 @@ impl FileKind {
             FileKind::Thresholds => "thresholds",
             FileKind::Palette => "palette",
             FileKind::Obstacles => "obstacles",
+            FileKind::Run => "run manifest",
         }
     }
 }
@@ -122,6 +125,7 @@ impl Document {
             "Thresholds" => Some(FileKind::Thresholds),
             "Palette" => Some(FileKind::Palette),
             "Obstacles" => Some(FileKind::Obstacles),
+            "Run" => Some(FileKind::Run),
             _ => None,
         }
     }

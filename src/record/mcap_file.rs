@@ -92,6 +92,16 @@ impl<R: Read> McapMessages<R> {
     pub fn file(&self) -> &Path {
         &self.file
     }
+
+    /// Messages read so far.
+    pub fn messages_read(&self) -> u64 {
+        self.read
+    }
+
+    /// The reader, positioned wherever reading stopped.
+    pub fn into_inner(self) -> R {
+        self.reader.into_inner()
+    }
 }
 
 impl<R: Read> Iterator for McapMessages<R> {

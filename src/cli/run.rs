@@ -1,0 +1,391 @@
+//! `modelsight run`: the pipeline over recorded MCAP runs, into
+//! `DIR/report.json` and `DIR/timings.json`; `modelsight report merge`
+//! joins the partial reports of a sharded run.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use miette::WrapErr;
+use modelsight::config;
+use modelsight::detect::IsolationMethod;
+use modelsight::frames::PoseFrame;
+use modelsight::pipeline::SceneFiles;
+use modelsight::run::{Progress, RunManifest, RunSpec, RunSummary, Shard, execute};
+
+use super::detect::Method;
+use super::view::FrameArg;
+use super::{Exit, shown, usage, usage_with_help};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Run manifests (`runs/*.ron`), or MCAP files (with --world and --camera).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Output directory: report.json and timings.json (one subdirectory per
+    /// manifest when several are given).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// World file (RON), for MCAP inputs.
+    #[arg(long)]
+    pub world: Option<PathBuf>,
+    /// Camera file (RON), for MCAP inputs.
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
+    /// Thresholds file (RON); default: the thesis's Yamabico values.
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+    /// The image topic; found when the files have exactly one.
+    #[arg(long)]
+    pub image_topic: Option<String>,
+    /// The pose topic; found when the files have exactly one.
+    #[arg(long)]
+    pub pose_topic: Option<String>,
+    /// The frame the logged poses are in.
+    #[arg(long, value_enum, default_value_t = FrameArg::Robot)]
+    pub frame: FrameArg,
+    /// Largest gap between a frame and its nearest pose, milliseconds.
+    #[arg(long, default_value_t = 100.0)]
+    pub max_pose_gap_ms: f64,
+    /// Every N-th frame.
+    #[arg(long, default_value_t = 1)]
+    pub stride: u32,
+    /// Obstacle isolation method.
+    #[arg(long, value_enum, default_value_t = Method::Multi)]
+    pub method: Method,
+    /// Use the logged poses as they are, without refining them.
+    #[arg(long)]
+    pub no_refine: bool,
+    /// Process shard I of N (0-based): frames whose index modulo N is I.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum ReportCommand {
+    /// Join the partial reports of `run --shard I/N` into the whole run's report.
+    Merge {
+        /// Shard output directories (or their report.json files).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output directory for the merged report.json.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+}
+
+/// Set by Ctrl-C: the run stops after its current batch and reports what is done.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn parse_shard(s: &str) -> miette::Result<Shard> {
+    let bad = || {
+        usage_with_help(
+            "usage::shard",
+            format!("--shard `{s}` is not I/N"),
+            "give the shard as I/N with 0 <= I < N, e.g. --shard 0/4 (Slurm: $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)",
+        )
+    };
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (index, count): (u32, u32) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if count == 0 || index >= count {
+        return Err(bad());
+    }
+    Ok(Shard { index, count })
+}
+
+/// A progress bar on a terminal; nothing otherwise.
+struct Bar(indicatif::ProgressBar);
+
+impl Progress for Bar {
+    fn begin(&self, frames: u64) {
+        self.0.set_length(frames);
+        self.0.reset_eta();
+    }
+    fn advance(&self, frames: u64) {
+        self.0.inc(frames);
+    }
+    fn end(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+fn bar() -> Bar {
+    use std::io::IsTerminal;
+    let b = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(0)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, ETA {eta}")
+    {
+        b.set_style(style);
+    }
+    Bar(b)
+}
+
+/// One run to make: its spec, its scene files and where it goes.
+struct Planned {
+    spec: RunSpec,
+    world: PathBuf,
+    camera: PathBuf,
+    thresholds: Option<PathBuf>,
+    dir: PathBuf,
+}
+
+pub fn run(a: Args) -> miette::Result<ExitCode> {
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    if a.jobs == Some(0) {
+        return Err(usage(
+            "usage::jobs",
+            "--jobs 0: give at least one worker thread",
+        ));
+    }
+    let manifests = a
+        .inputs
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .count();
+    let plans = if manifests == a.inputs.len() {
+        plan_manifests(&a)?
+    } else if manifests == 0 {
+        vec![plan_mcaps(&a)?]
+    } else {
+        return Err(usage_with_help(
+            "usage::run_inputs",
+            "give either run manifests (.ron) or MCAP files, not both",
+            "a manifest names its own MCAP files",
+        ));
+    };
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            // A second Ctrl-C: stop now.
+            std::process::exit(130);
+        }
+        super::write_stderr(format_args!(
+            "\ninterrupted: finishing the frames in progress and writing the report (Ctrl-C again to quit now)\n"
+        ));
+    });
+    let mut exit = Exit::Ok;
+    for mut p in plans {
+        p.spec.shard = shard;
+        p.spec.jobs = a.jobs;
+        let summary = run_one(&p)?;
+        print_summary(&summary)?;
+        if !summary.complete {
+            return Ok(ExitCode::from(130));
+        }
+        if !summary.clean() {
+            exit = Exit::Invalid;
+        }
+    }
+    Ok(exit.into())
+}
+
+fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
+    let (Some(world), Some(camera)) = (&a.world, &a.camera) else {
+        return Err(usage_with_help(
+            "usage::run_scene",
+            "running MCAP files needs --world and --camera",
+            "or give a run manifest (runs/*.ron) that names them",
+        ));
+    };
+    if !(a.max_pose_gap_ms.is_finite() && (0.0..=60_000.0).contains(&a.max_pose_gap_ms)) {
+        return Err(usage(
+            "usage::max_pose_gap",
+            format!(
+                "--max-pose-gap-ms {} must be between 0 and 60000",
+                a.max_pose_gap_ms
+            ),
+        ));
+    }
+    if a.stride == 0 {
+        return Err(usage(
+            "usage::stride",
+            "--stride 0: give every N-th frame with N >= 1",
+        ));
+    }
+    let mut spec = RunSpec::new(a.inputs.clone());
+    spec.image_topic = a.image_topic.clone();
+    spec.pose_topic = a.pose_topic.clone();
+    spec.pose_frame = match a.frame {
+        FrameArg::Robot => PoseFrame::Robot,
+        FrameArg::Vision => PoseFrame::Vision,
+    };
+    spec.max_pose_gap_ns = (a.max_pose_gap_ms * 1e6).round() as u64;
+    spec.stride = a.stride;
+    spec.refine = !a.no_refine;
+    spec.method = method(a.method);
+    Ok(Planned {
+        spec,
+        world: world.clone(),
+        camera: camera.clone(),
+        thresholds: a.thresholds.clone(),
+        dir: a.output.clone(),
+    })
+}
+
+fn method(m: Method) -> IsolationMethod {
+    match m {
+        Method::Multi => IsolationMethod::MultiObject,
+        Method::Single => IsolationMethod::SingleObject,
+    }
+}
+
+fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
+    if a.world.is_some()
+        || a.camera.is_some()
+        || a.thresholds.is_some()
+        || a.image_topic.is_some()
+        || a.pose_topic.is_some()
+    {
+        return Err(usage_with_help(
+            "usage::run_manifest_flags",
+            "--world, --camera, --thresholds and the topics come from the manifest",
+            "edit the manifest, or run the MCAP files directly with these flags",
+        ));
+    }
+    let several = a.inputs.len() > 1;
+    let mut plans = Vec::new();
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    for m in &a.inputs {
+        let (manifest, warnings) = config::load::<RunManifest>(m)?;
+        super::note_warnings(&warnings);
+        let dir = if several {
+            let stem = m.file_stem().map(PathBuf::from).unwrap_or_default();
+            a.output.join(stem)
+        } else {
+            a.output.clone()
+        };
+        if dirs.contains(&dir) {
+            return Err(usage(
+                "usage::run_manifest_names",
+                format!(
+                    "two manifests would both write {}: give them different file names",
+                    shown(&dir)
+                ),
+            ));
+        }
+        dirs.push(dir.clone());
+        let mut spec = manifest.spec();
+        spec.method = method(a.method);
+        if a.no_refine {
+            spec.refine = false;
+        }
+        spec.inputs.push(("manifest".into(), m.clone()));
+        plans.push(Planned {
+            spec,
+            world: manifest.world,
+            camera: manifest.camera,
+            thresholds: manifest.thresholds,
+            dir,
+        });
+    }
+    Ok(plans)
+}
+
+fn run_one(p: &Planned) -> miette::Result<RunSummary> {
+    let files = SceneFiles {
+        thresholds: p.thresholds.as_deref(),
+        ..SceneFiles::new(&p.world, &p.camera)
+    };
+    let mut inputs: Vec<&Path> = files.paths();
+    inputs.extend(p.spec.mcaps.iter().map(PathBuf::as_path));
+    inputs.extend(p.spec.inputs.iter().map(|(_, f)| f.as_path()));
+    let report = p.dir.join("report.json");
+    let timings = p.dir.join("timings.json");
+    super::check_outputs(&inputs, &[Some(&report), Some(&timings)])?;
+    let scene = files.load()?;
+    super::note_warnings(&scene.warnings);
+    let mut spec = p.spec.clone();
+    spec.inputs.push(("world".into(), p.world.clone()));
+    spec.inputs.push(("camera".into(), p.camera.clone()));
+    if let Some(u) = super::camera_urdf(&p.camera) {
+        spec.inputs.push(("camera_urdf".into(), u));
+    }
+    if let Some(t) = &p.thresholds {
+        spec.inputs.push(("thresholds".into(), t.clone()));
+    }
+    let bar = bar();
+    let summary = execute(&spec, &scene, &p.dir, &bar, &STOP)
+        .map_err(miette::Report::new)
+        .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
+    Ok(summary)
+}
+
+fn print_summary(s: &RunSummary) -> miette::Result<()> {
+    let t = &s.totals;
+    outln!(
+        "{}: {} frame(s), {} processed, {} skipped, {} obstacle(s){}",
+        shown(&s.report),
+        t.frames,
+        t.processed,
+        t.skipped,
+        t.obstacles,
+        if s.complete {
+            ""
+        } else {
+            " (interrupted: the report is incomplete)"
+        }
+    );
+    for (code, n) in &t.skipped_by_code {
+        outln!("  skipped {n}: {code}");
+    }
+    if s.problems > 0 {
+        outln!(
+            "  {} problem(s) with the inputs: see `problems` in the report",
+            s.problems
+        );
+    }
+    if let Some(sc) = &s.score {
+        let pct = |x: f64| 100.0 * x;
+        let (rm, rp) = sc
+            .range_error
+            .map_or((f64::NAN, f64::NAN), |r| (pct(r.median), pct(r.p95)));
+        outln!(
+            "  ground truth: recall {:.1}% ({}/{}), precision {:.1}% ({}/{}), range error median {:.2}% p95 {:.2}%, size error median {:.1} cm",
+            pct(sc.recall),
+            sc.matched,
+            sc.truth_boxes,
+            pct(sc.precision),
+            sc.matched,
+            sc.detections,
+            rm,
+            rp,
+            sc.size_error_m.map_or(f64::NAN, |s| 100.0 * s.median)
+        );
+    }
+    Ok(())
+}
+
+pub fn run_report(c: ReportCommand) -> miette::Result<ExitCode> {
+    match c {
+        ReportCommand::Merge { parts, output } => {
+            let inputs: Vec<PathBuf> = parts
+                .iter()
+                .map(|p| {
+                    if p.is_dir() {
+                        p.join("report.json")
+                    } else {
+                        p.clone()
+                    }
+                })
+                .collect();
+            let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+            super::check_outputs(&refs, &[Some(&output.join("report.json"))])?;
+            let n = modelsight::run::merge::merge(&parts, &output)?;
+            outln!(
+                "{}: {n} frame(s) from {} shard(s)",
+                shown(&output.join("report.json")),
+                parts.len()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,316 @@
+//! Run manifests (`runs/*.ron`): what a recorded run reads and how, so that
+//! a run is one file anyone can re-run. Paths are relative to the manifest.
+//!
+//! ```ron
+//! Run(
+//!     mcap: ["hallway-demo.mcap"],
+//!     world: "../worlds/spanagel-5th.ron",
+//!     camera: "../cameras/yamabico-jvc.ron",
+//!     // Optional from here on.
+//!     thresholds: "../cameras/yamabico-thresholds.ron",
+//!     image_topic: "/camera/image_raw/compressed",
+//!     pose_topic: "/robot/pose",
+//!     pose_frame: robot,
+//!     max_pose_gap_ms: 100.0,
+//!     window: (from_s: 0.0, to_s: 30.0),
+//!     stride: 1,
+//!     clearance_m: 0.5,
+//!     refine: true,
+//! )
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::config::{FileKind, Issue, RonFile};
+use crate::frames::PoseFrame;
+
+/// A manifest as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, rename = "Run")]
+pub struct RunFile {
+    /// The MCAP file(s), processed in this order.
+    pub mcap: Vec<String>,
+    pub world: String,
+    pub camera: String,
+    #[serde(default)]
+    pub thresholds: Option<String>,
+    /// Found when the files have exactly one image (pose) topic.
+    #[serde(default)]
+    pub image_topic: Option<String>,
+    #[serde(default)]
+    pub pose_topic: Option<String>,
+    /// The frame the logged poses are in: `robot` (metres, REP 103; the
+    /// default) or `vision` (the world's frame and units).
+    #[serde(default = "robot")]
+    pub pose_frame: PoseFrame,
+    #[serde(default = "default_gap_ms")]
+    pub max_pose_gap_ms: f64,
+    #[serde(default)]
+    pub window: Option<Window>,
+    #[serde(default = "one")]
+    pub stride: u32,
+    /// Overrides the thresholds' `avoidance.clearance_m`.
+    #[serde(default)]
+    pub clearance_m: Option<f64>,
+    #[serde(default = "yes")]
+    pub refine: bool,
+}
+
+/// A time window, seconds from each file's first image; either end open.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Window {
+    #[serde(default)]
+    pub from_s: Option<f64>,
+    #[serde(default)]
+    pub to_s: Option<f64>,
+}
+
+fn robot() -> PoseFrame {
+    PoseFrame::Robot
+}
+fn default_gap_ms() -> f64 {
+    super::DEFAULT_MAX_POSE_GAP_NS as f64 / 1e6
+}
+fn one() -> u32 {
+    1
+}
+fn yes() -> bool {
+    true
+}
+
+/// A manifest with its paths resolved from its directory and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunManifest {
+    pub mcap: Vec<PathBuf>,
+    pub world: PathBuf,
+    pub camera: PathBuf,
+    pub thresholds: Option<PathBuf>,
+    pub image_topic: Option<String>,
+    pub pose_topic: Option<String>,
+    pub pose_frame: PoseFrame,
+    pub max_pose_gap_ns: u64,
+    pub window: Option<Window>,
+    pub stride: u32,
+    pub clearance_m: Option<f64>,
+    pub refine: bool,
+}
+
+/// The largest pose gap a manifest may allow: a minute.
+const MAX_GAP_MS: f64 = 60_000.0;
+
+impl RonFile for RunManifest {
+    const KIND: FileKind = FileKind::Run;
+    type Raw = RunFile;
+
+    fn check(raw: RunFile, base: &Path) -> (Option<RunManifest>, Vec<Issue>) {
+        let mut issues = Vec::new();
+        let mut resolve = |field: String, rel: &str, what: &str| -> PathBuf {
+            let p = base.join(rel);
+            if !p.is_file() {
+                issues.push(
+                    Issue::error(
+                        "run::missing_file",
+                        format!("{what} `{rel}` does not exist"),
+                    )
+                    .at(field, "not found")
+                    .help(format!(
+                        "paths in a manifest are relative to its directory ({})",
+                        if base.as_os_str().is_empty() {
+                            Path::new(".")
+                        } else {
+                            base
+                        }
+                        .display()
+                    )),
+                );
+            }
+            p
+        };
+        let mcap: Vec<PathBuf> = raw
+            .mcap
+            .iter()
+            .enumerate()
+            .map(|(k, f)| resolve(format!("mcap[{k}]"), f, "the MCAP file"))
+            .collect();
+        let world = resolve("world".into(), &raw.world, "the world");
+        let camera = resolve("camera".into(), &raw.camera, "the camera");
+        let thresholds = raw
+            .thresholds
+            .as_deref()
+            .map(|t| resolve("thresholds".into(), t, "the thresholds file"));
+        if raw.mcap.is_empty() {
+            issues.push(
+                Issue::error("run::no_mcap", "the manifest names no MCAP file")
+                    .at("mcap", "empty")
+                    .help("list the recorded files: `mcap: [\"run.mcap\"]`"),
+            );
+        }
+        let gap = raw.max_pose_gap_ms;
+        if !(gap.is_finite() && gap >= 0.0 && gap <= MAX_GAP_MS) {
+            issues.push(
+                Issue::error(
+                    "run::out_of_range",
+                    format!("`max_pose_gap_ms` = {gap} is outside 0..{MAX_GAP_MS}"),
+                )
+                .at("max_pose_gap_ms", "out of range"),
+            );
+        }
+        if raw.stride == 0 {
+            issues.push(
+                Issue::error(
+                    "run::out_of_range",
+                    "`stride` = 0: every k-th frame needs k >= 1",
+                )
+                .at("stride", "zero"),
+            );
+        }
+        if let Some(c) = raw.clearance_m
+            && !(c.is_finite() && (0.0..=10.0).contains(&c))
+        {
+            issues.push(
+                Issue::error(
+                    "run::out_of_range",
+                    format!("`clearance_m` = {c} is outside 0..10 m"),
+                )
+                .at("clearance_m", "out of range"),
+            );
+        }
+        if let Some(w) = raw.window {
+            for (name, v) in [("from_s", w.from_s), ("to_s", w.to_s)] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v >= 0.0)
+                {
+                    issues.push(
+                        Issue::error(
+                            "run::out_of_range",
+                            format!("`window.{name}` = {v} is not a time from the first frame"),
+                        )
+                        .at(format!("window.{name}"), "not a time >= 0"),
+                    );
+                }
+            }
+            if let (Some(a), Some(b)) = (w.from_s, w.to_s)
+                && a > b
+            {
+                issues.push(
+                    Issue::error(
+                        "run::empty_window",
+                        format!("the window ends ({b} s) before it starts ({a} s)"),
+                    )
+                    .at("window", "empty"),
+                );
+            }
+        }
+        for (field, t) in [
+            ("image_topic", &raw.image_topic),
+            ("pose_topic", &raw.pose_topic),
+        ] {
+            if t.as_deref().is_some_and(str::is_empty) {
+                issues.push(
+                    Issue::error("run::topic", format!("`{field}` is empty"))
+                        .at(field, "empty")
+                        .help("leave it out to find the topic, or name it: \"/camera/image_raw\""),
+                );
+            }
+        }
+        let m = RunManifest {
+            mcap,
+            world,
+            camera,
+            thresholds,
+            image_topic: raw.image_topic,
+            pose_topic: raw.pose_topic,
+            pose_frame: raw.pose_frame,
+            max_pose_gap_ns: (gap.clamp(0.0, MAX_GAP_MS) * 1e6).round() as u64,
+            window: raw.window,
+            stride: raw.stride,
+            clearance_m: raw.clearance_m,
+            refine: raw.refine,
+        };
+        (Some(m), issues)
+    }
+}
+
+impl RunManifest {
+    /// The run this manifest describes (the world, camera and thresholds
+    /// are loaded by the caller).
+    pub fn spec(&self) -> super::RunSpec {
+        let mut s = super::RunSpec::new(self.mcap.clone());
+        s.image_topic = self.image_topic.clone();
+        s.pose_topic = self.pose_topic.clone();
+        s.pose_frame = self.pose_frame;
+        s.max_pose_gap_ns = self.max_pose_gap_ns;
+        s.window_from_s = self.window.and_then(|w| w.from_s);
+        s.window_to_s = self.window.and_then(|w| w.to_s);
+        s.stride = self.stride;
+        s.clearance_m = self.clearance_m;
+        s.refine = self.refine;
+        s
+    }
+
+    /// Problems with the topics the manifest names, found by reading its
+    /// MCAP files (as the run's first pass does): each named topic must
+    /// exist in a file and have a schema modelsight reads, and a topic left
+    /// out must be unambiguous. Files that cannot be read are findings too.
+    pub fn check_topics(&self) -> Vec<Issue> {
+        let mut issues = Vec::new();
+        let mut scans = Vec::new();
+        for (k, f) in self.mcap.iter().enumerate() {
+            if !f.is_file() {
+                continue;
+            }
+            match super::scan::scan(f, crate::record::ground_truth::TOPIC) {
+                Ok(s) => {
+                    if !s.complete
+                        && let Some(p) = s.problems.iter().find(|p| p.topic.is_none())
+                    {
+                        issues.push(
+                            Issue::warning("run::damaged_mcap", p.reason.clone())
+                                .at(format!("mcap[{k}]"), "damaged"),
+                        );
+                    }
+                    scans.push(s);
+                }
+                Err(e) => issues.push(
+                    Issue::error(
+                        "run::unreadable_mcap",
+                        format!("cannot read {}: {e}", f.display()),
+                    )
+                    .at(format!("mcap[{k}]"), "unreadable"),
+                ),
+            }
+        }
+        if scans.is_empty() {
+            return issues;
+        }
+        let read: Vec<&super::FileScan> = scans.iter().collect();
+        for (kind, named, field) in [
+            (
+                crate::record::MessageKind::Image,
+                &self.image_topic,
+                "image_topic",
+            ),
+            (
+                crate::record::MessageKind::Pose,
+                &self.pose_topic,
+                "pose_topic",
+            ),
+        ] {
+            if let Err(e) = super::choose_topic(&read, kind, named.as_deref()) {
+                let super::RunError::Topic { message, help } = e else {
+                    continue;
+                };
+                let issue = Issue::error("run::topic", message).help(help);
+                issues.push(if named.is_some() {
+                    issue.at(field, "this topic")
+                } else {
+                    issue.at("mcap", "in these files")
+                });
+            }
+        }
+        issues
+    }
+}

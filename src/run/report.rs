@@ -1,0 +1,299 @@
+//! `report.json`: a run's inputs, settings, one record per frame in log
+//! order, the problems met, totals and (with ground truth) the score.
+//!
+//! Frames are written one JSON object per line as they are processed, so a
+//! long run never holds its report in memory, and `report merge` can copy a
+//! shard's frames as they are: the merged report is byte for byte the one an
+//! unsharded run writes. The file appears whole when the run ends (a
+//! temporary file renamed), or not at all.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+
+use serde::{Deserialize, Serialize};
+
+use crate::detect::{Avoidance, NotAvoided, Obstacle, Unranged};
+use crate::frames::{FramedPose, PoseDeg};
+use crate::pipeline::{FrameTrust, Refinement};
+
+use super::score::{FrameScore, RunScore, ScoreSum};
+use super::{Problem, Shard};
+
+/// Everything a report says before its frames. Two partial reports of one
+/// run have equal headers but for `shard`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReportHeader {
+    /// `modelsight` and its version.
+    pub tool: String,
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub shard: Option<Shard>,
+    pub inputs: Vec<InputFile>,
+    pub settings: Settings,
+}
+
+/// An input file and its sha256.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputFile {
+    /// `world`, `camera`, `camera_urdf`, `thresholds`, `manifest` or `mcap`.
+    pub role: String,
+    /// As given (manifest paths joined to the manifest's directory).
+    pub file: String,
+    pub sha256: String,
+    pub bytes: u64,
+}
+
+/// How the run was made, as far as it changes the result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub image_topic: String,
+    pub pose_topic: String,
+    /// `robot` or `vision`: the frame the logged poses are in.
+    pub pose_frame: String,
+    pub max_pose_gap_ms: f64,
+    /// Seconds from each file's first image; `None` for no bound.
+    pub window_from_s: Option<f64>,
+    pub window_to_s: Option<f64>,
+    /// Every `stride`-th frame (after the window) is processed.
+    pub stride: u32,
+    pub clearance_m: f64,
+    pub refine: bool,
+    /// `multi_object` or `single_object`.
+    pub method: String,
+    /// The ground-truth topic looked for.
+    pub truth_topic: String,
+}
+
+/// One frame's record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameRecord {
+    /// Position among the run's frames (after window and stride): what
+    /// shards split by and merging orders by.
+    pub index: u64,
+    pub file: String,
+    pub topic: String,
+    /// The image's log time, nanoseconds.
+    pub stamp_ns: u64,
+    #[serde(flatten)]
+    pub outcome: FrameOutcome,
+    /// The frame against its ground truth, when the log has it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub truth: Option<FrameScore>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum FrameOutcome {
+    Processed(Box<ProcessedFrame>),
+    Skipped { skipped: Skip },
+}
+
+/// Why a frame was not processed.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Skip {
+    /// `no_pose`, `pose_gap`, `image`, `off_floor` or `pipeline`.
+    pub code: String,
+    pub reason: String,
+}
+
+/// What the pipeline made of a frame: the same objects and field names as
+/// `detect --json` (`obstacles`, `unranged`, `shift_m`, `decision`, `mml`, ...).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProcessedFrame {
+    /// The pose the log gives at the frame's time (interpolated), in the
+    /// vision frame (world units, degrees) and the robot frame (metres).
+    pub pose: FramedPose,
+    pub robot_pose: PoseDeg,
+    pub pose_refinement: Option<Refinement>,
+    pub trust: FrameTrust,
+    pub obstacles: Vec<Obstacle>,
+    pub not_avoided: Vec<NotAvoided>,
+    pub unranged: Vec<Unranged>,
+    #[serde(flatten)]
+    pub avoidance: Avoidance,
+}
+
+/// The few fields of a frame record that totals are made of, read back
+/// from a partial report (everything else is copied as written).
+#[derive(Debug, Clone, Default, Deserialize)]
+pub struct FrameTally {
+    pub index: u64,
+    #[serde(default)]
+    pub skipped: Option<Skip>,
+    #[serde(default)]
+    pub obstacles: Vec<serde::de::IgnoredAny>,
+    #[serde(default)]
+    pub not_avoided: Vec<serde::de::IgnoredAny>,
+    #[serde(default)]
+    pub unranged: Vec<serde::de::IgnoredAny>,
+    #[serde(default)]
+    pub decision: Option<String>,
+    #[serde(default)]
+    pub truth: Option<FrameScore>,
+}
+
+impl FrameRecord {
+    /// What totals need of this record (as [`FrameTally`] reads it back).
+    pub fn tally(&self) -> FrameTally {
+        let mut t = FrameTally {
+            index: self.index,
+            truth: self.truth.clone(),
+            ..FrameTally::default()
+        };
+        match &self.outcome {
+            FrameOutcome::Skipped { skipped } => t.skipped = Some(skipped.clone()),
+            FrameOutcome::Processed(p) => {
+                let n = |k: usize| vec![serde::de::IgnoredAny; k];
+                t.obstacles = n(p.obstacles.len());
+                t.not_avoided = n(p.not_avoided.len());
+                t.unranged = n(p.unranged.len());
+                t.decision = serde_json::to_value(p.avoidance.decision)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string));
+            }
+        }
+        t
+    }
+}
+
+/// A run's totals.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Totals {
+    /// Frames in the report (image messages inside the window, at the stride).
+    pub frames: u64,
+    pub processed: u64,
+    pub skipped: u64,
+    /// Skipped frames by reason code.
+    pub skipped_by_code: BTreeMap<String, u64>,
+    pub obstacles: u64,
+    pub not_avoided: u64,
+    pub unranged: u64,
+    /// Processed frames by decision (`no_change`, `shift`, ...).
+    pub decisions: BTreeMap<String, u64>,
+}
+
+/// Adds frame tallies up.
+#[derive(Debug, Clone, Default)]
+pub struct TotalsSum {
+    totals: Totals,
+    score: ScoreSum,
+}
+
+impl TotalsSum {
+    pub fn add(&mut self, f: &FrameTally) {
+        let t = &mut self.totals;
+        t.frames += 1;
+        match &f.skipped {
+            Some(s) => {
+                t.skipped += 1;
+                *t.skipped_by_code.entry(s.code.clone()).or_default() += 1;
+            }
+            None => {
+                t.processed += 1;
+                t.obstacles += f.obstacles.len() as u64;
+                t.not_avoided += f.not_avoided.len() as u64;
+                t.unranged += f.unranged.len() as u64;
+                if let Some(d) = &f.decision {
+                    *t.decisions.entry(d.clone()).or_default() += 1;
+                }
+            }
+        }
+        if let Some(s) = &f.truth {
+            self.score.add(s, f.obstacles.len());
+        }
+    }
+
+    pub fn finish(self) -> (Totals, Option<RunScore>) {
+        (self.totals, self.score.finish())
+    }
+}
+
+/// Writes a report piece by piece: the header, frames as they come, then
+/// the end. Every report, sharded, merged or whole, goes through this, so
+/// equal contents are equal bytes.
+pub struct ReportWriter<W: Write> {
+    out: W,
+    frames: u64,
+    sum: TotalsSum,
+}
+
+impl<W: Write> ReportWriter<W> {
+    pub fn start(mut out: W, header: &ReportHeader) -> std::io::Result<ReportWriter<W>> {
+        let h = serde_json::to_string_pretty(header).map_err(std::io::Error::other)?;
+        // The header object without its closing brace, then the frames.
+        let open = h.strip_suffix("\n}").unwrap_or(&h);
+        write!(out, "{open},\n  \"frames\": [")?;
+        Ok(ReportWriter {
+            out,
+            frames: 0,
+            sum: TotalsSum::default(),
+        })
+    }
+
+    /// A frame as processed.
+    pub fn frame(&mut self, f: &FrameRecord) -> std::io::Result<()> {
+        let line = serde_json::to_string(f).map_err(std::io::Error::other)?;
+        self.raw_frame(&line, &f.tally())
+    }
+
+    /// A frame as another report wrote it (`line` is its JSON text).
+    pub fn raw_frame(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
+        let sep = if self.frames == 0 { "" } else { "," };
+        write!(self.out, "{sep}\n    {line}")?;
+        self.frames += 1;
+        self.sum.add(tally);
+        Ok(())
+    }
+
+    /// The problems, totals, score and completeness; gives the writer back.
+    pub fn finish(
+        mut self,
+        problems: &[Problem],
+        complete: bool,
+    ) -> std::io::Result<(W, Totals, Option<RunScore>)> {
+        let (totals, score) = std::mem::take(&mut self.sum).finish();
+        #[derive(Serialize)]
+        struct End<'a> {
+            problems: &'a [Problem],
+            totals: &'a Totals,
+            score: Option<RunScore>,
+            complete: bool,
+        }
+        let end = serde_json::to_string_pretty(&End {
+            problems,
+            totals: &totals,
+            score: score.clone(),
+            complete,
+        })
+        .map_err(std::io::Error::other)?;
+        let close = if self.frames == 0 { "]" } else { "\n  ]" };
+        let body = end.strip_prefix("{").unwrap_or(&end);
+        write!(self.out, "{close},{body}\n")?;
+        Ok((self.out, totals, score))
+    }
+}
+
+/// A report read back, its frames as written (totals and score are made
+/// again from the frames).
+#[derive(Debug, Deserialize)]
+pub struct ReadReport<'a> {
+    pub tool: String,
+    #[serde(default)]
+    pub shard: Option<Shard>,
+    pub inputs: Vec<InputFile>,
+    pub settings: Settings,
+    #[serde(borrow)]
+    pub frames: Vec<&'a serde_json::value::RawValue>,
+    pub problems: Vec<Problem>,
+    pub complete: bool,
+}
+
+impl ReadReport<'_> {
+    pub fn header(&self) -> ReportHeader {
+        ReportHeader {
+            tool: self.tool.clone(),
+            shard: self.shard,
+            inputs: self.inputs.clone(),
+            settings: self.settings.clone(),
+        }
+    }
+}

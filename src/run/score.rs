@@ -1,0 +1,290 @@
+//! Scoring detections against ground truth, the rule the dev set's
+//! `score.py` uses: a detection matches a truth box when its range is within
+//! 15% of the box's and its lateral centre within 0.25 m; each box takes the
+//! unused detection nearest it in range, boxes in the order the truth lists
+//! them, and each detection matches at most one box.
+
+use serde::{Deserialize, Serialize};
+
+use crate::detect::Obstacle;
+use crate::record::TruthBox;
+
+/// An obstacle's measures, in the truth's terms.
+pub fn measures(o: &Obstacle) -> TruthBox {
+    TruthBox {
+        range_m: o.range_m,
+        lateral_left_m: o.lateral_left_m,
+        lateral_right_m: o.lateral_right_m,
+        width_m: o.width_m,
+        height_m: o.height_m,
+    }
+}
+
+/// The matching rule, as the report states it.
+pub const RULE: &str = "a detection matches a truth box when its range is within 15% of the box's and its lateral centre within 0.25 m; each box takes the unused detection nearest in range (boxes in truth order), each detection matches at most one box; a skipped frame's boxes are missed";
+
+/// Largest relative range difference of a match.
+pub const RANGE_TOLERANCE: f64 = 0.15;
+/// Largest lateral-centre difference of a match, metres.
+pub const LATERAL_TOLERANCE_M: f64 = 0.25;
+
+/// One frame against its truth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameScore {
+    pub boxes: Vec<TruthBox>,
+    pub matches: Vec<Match>,
+    /// Truth boxes no detection matched (indices into `boxes`).
+    pub missed: Vec<usize>,
+    /// Obstacles that match no box (indices into the frame's `obstacles`).
+    pub false_obstacles: Vec<usize>,
+}
+
+/// A truth box and the obstacle that matched it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Match {
+    /// Index into the truth's boxes.
+    pub truth: usize,
+    /// Index into the frame's obstacles.
+    pub obstacle: usize,
+    /// |range - true range| / true range.
+    pub range_error: f64,
+    /// |width - true width|, |height - true height|, metres.
+    pub width_error_m: f64,
+    pub height_error_m: f64,
+}
+
+impl FrameScore {
+    /// Match the measured `obstacles` ([`measures`]) to `boxes` by [`RULE`].
+    pub fn of(boxes: &[TruthBox], obstacles: &[TruthBox]) -> FrameScore {
+        let mut used = vec![false; obstacles.len()];
+        let mut matches = Vec::new();
+        let mut missed = Vec::new();
+        for (t, b) in boxes.iter().enumerate() {
+            let centre = 0.5 * (b.lateral_left_m + b.lateral_right_m);
+            let best = obstacles
+                .iter()
+                .enumerate()
+                .filter(|(k, o)| {
+                    let lat = 0.5 * (o.lateral_left_m + o.lateral_right_m);
+                    !used[*k]
+                        && (o.range_m - b.range_m).abs() / b.range_m <= RANGE_TOLERANCE
+                        && (lat - centre).abs() <= LATERAL_TOLERANCE_M
+                })
+                // The first of equally near ones, as score.py's strict `<`.
+                .min_by(|(_, x), (_, y)| {
+                    (x.range_m - b.range_m)
+                        .abs()
+                        .total_cmp(&(y.range_m - b.range_m).abs())
+                });
+            match best {
+                Some((k, o)) => {
+                    used[k] = true;
+                    matches.push(Match {
+                        truth: t,
+                        obstacle: k,
+                        range_error: (o.range_m - b.range_m).abs() / b.range_m,
+                        width_error_m: (o.width_m - b.width_m).abs(),
+                        height_error_m: (o.height_m - b.height_m).abs(),
+                    });
+                }
+                None => missed.push(t),
+            }
+        }
+        FrameScore {
+            boxes: boxes.to_vec(),
+            matches,
+            missed,
+            false_obstacles: (0..obstacles.len()).filter(|k| !used[*k]).collect(),
+        }
+    }
+
+    /// A frame that was not processed: every box missed.
+    pub fn skipped(boxes: &[TruthBox]) -> FrameScore {
+        FrameScore {
+            boxes: boxes.to_vec(),
+            matches: Vec::new(),
+            missed: (0..boxes.len()).collect(),
+            false_obstacles: Vec::new(),
+        }
+    }
+}
+
+/// A run's score over its frames with truth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunScore {
+    pub rule: &'static str,
+    pub frames_with_truth: u64,
+    pub truth_boxes: u64,
+    /// Obstacles reported in frames with truth.
+    pub detections: u64,
+    pub matched: u64,
+    /// matched / truth_boxes (1 when there are no boxes).
+    pub recall: f64,
+    /// matched / detections (1 when there are no detections).
+    pub precision: f64,
+    /// Relative range error of the matches: median, 95th percentile (the
+    /// value at rank floor(0.95 (n - 1)) of the sorted errors, as score.py),
+    /// largest. `None` without matches.
+    pub range_error: Option<Spread>,
+    /// Absolute width and height errors of the matches together, metres.
+    pub size_error_m: Option<Spread>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spread {
+    pub median: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    /// `None` for no values. The median of an even count is the mean of the two middle values.
+    pub fn of(mut v: Vec<f64>) -> Option<Spread> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Some(Spread {
+            median,
+            p95: v[(0.95 * (n - 1) as f64) as usize],
+            max: v[n - 1],
+        })
+    }
+}
+
+/// Adds frames up into a [`RunScore`].
+#[derive(Debug, Clone, Default)]
+pub struct ScoreSum {
+    frames: u64,
+    boxes: u64,
+    detections: u64,
+    range: Vec<f64>,
+    size: Vec<f64>,
+}
+
+impl ScoreSum {
+    /// One frame's score; `detections` is the frame's obstacle count.
+    pub fn add(&mut self, s: &FrameScore, detections: usize) {
+        self.frames += 1;
+        self.boxes += s.boxes.len() as u64;
+        self.detections += detections as u64;
+        for m in &s.matches {
+            self.range.push(m.range_error);
+            self.size.extend([m.width_error_m, m.height_error_m]);
+        }
+    }
+
+    /// `None` when no frame had truth.
+    pub fn finish(self) -> Option<RunScore> {
+        if self.frames == 0 {
+            return None;
+        }
+        let matched = self.range.len() as u64;
+        let ratio = |a: u64, b: u64| if b == 0 { 1.0 } else { a as f64 / b as f64 };
+        Some(RunScore {
+            rule: RULE,
+            frames_with_truth: self.frames,
+            truth_boxes: self.boxes,
+            detections: self.detections,
+            matched,
+            recall: ratio(matched, self.boxes),
+            precision: ratio(matched, self.detections),
+            range_error: Spread::of(self.range),
+            size_error_m: Spread::of(self.size),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn truth(range_m: f64, centre: f64) -> TruthBox {
+        TruthBox {
+            range_m,
+            lateral_left_m: centre + 0.2,
+            lateral_right_m: centre - 0.2,
+            width_m: 0.4,
+            height_m: 0.3,
+        }
+    }
+
+    fn obstacle(range_m: f64, centre: f64, width_m: f64) -> TruthBox {
+        TruthBox {
+            range_m,
+            lateral_left_m: centre + width_m / 2.0,
+            lateral_right_m: centre - width_m / 2.0,
+            width_m,
+            height_m: 0.3,
+        }
+    }
+
+    #[test]
+    fn a_box_takes_the_nearest_unused_detection_within_the_tolerances() {
+        let boxes = [truth(4.0, 0.0), truth(4.1, 0.1)];
+        // 4.5 m is 12.5% off (within 15%); 4.05 m is nearer for the first box.
+        let obs = [
+            obstacle(4.5, 0.0, 0.4),
+            obstacle(4.05, 0.05, 0.5),
+            obstacle(9.0, 0.0, 0.4),
+        ];
+        let s = FrameScore::of(&boxes, &obs);
+        assert_eq!(s.matches.len(), 2);
+        assert_eq!((s.matches[0].truth, s.matches[0].obstacle), (0, 1));
+        assert_eq!((s.matches[1].truth, s.matches[1].obstacle), (1, 0));
+        assert!((s.matches[0].range_error - 0.0125).abs() < 1e-12);
+        assert!((s.matches[0].width_error_m - 0.1).abs() < 1e-12);
+        assert_eq!(s.false_obstacles, [2]);
+        assert!(s.missed.is_empty());
+    }
+
+    #[test]
+    fn range_and_lateral_tolerances_are_inclusive_and_exclusive_beyond() {
+        let boxes = [truth(4.0, 0.0)];
+        assert_eq!(
+            FrameScore::of(&boxes, &[obstacle(4.6, 0.0, 0.4)])
+                .matches
+                .len(),
+            1
+        );
+        assert_eq!(
+            FrameScore::of(&boxes, &[obstacle(4.61, 0.0, 0.4)]).missed,
+            [0]
+        );
+        assert_eq!(
+            FrameScore::of(&boxes, &[obstacle(4.0, 0.26, 0.4)]).missed,
+            [0]
+        );
+        assert_eq!(
+            FrameScore::of(&boxes, &[obstacle(4.0, -0.24, 0.4)])
+                .matches
+                .len(),
+            1
+        );
+    }
+
+    #[test]
+    fn the_run_score_follows_score_py() {
+        let mut sum = ScoreSum::default();
+        let boxes = [truth(4.0, 0.0)];
+        for r in [4.0, 4.04, 4.08, 4.2] {
+            sum.add(&FrameScore::of(&boxes, &[obstacle(r, 0.0, 0.4)]), 1);
+        }
+        sum.add(&FrameScore::skipped(&boxes), 0);
+        sum.add(&FrameScore::of(&[], &[obstacle(5.0, 0.0, 0.4)]), 1);
+        let s = sum.finish().unwrap();
+        assert_eq!((s.truth_boxes, s.matched, s.detections), (5, 4, 5));
+        assert!((s.recall - 0.8).abs() < 1e-12 && (s.precision - 0.8).abs() < 1e-12);
+        let r = s.range_error.unwrap();
+        // Errors 0, 1%, 2%, 5%: median 1.5%, p95 at rank floor(0.95 * 3) = 2.
+        assert!((r.median - 0.015).abs() < 1e-12, "{r:?}");
+        assert!((r.p95 - 0.02).abs() < 1e-12 && (r.max - 0.05).abs() < 1e-12);
+        assert!(ScoreSum::default().finish().is_none());
+    }
+}
