@@ -136,6 +136,12 @@ pub enum RunError {
     #[error("{0}")]
     #[diagnostic(code(run::settings))]
     Settings(String),
+    #[error("no message could be read from the files: {files}")]
+    #[diagnostic(
+        code(run::unreadable),
+        help("are these MCAP files? a damaged file's messages before the damage are still used")
+    )]
+    Unreadable { files: String },
 }
 
 /// Told how a run advances (a progress bar, or nothing).
@@ -226,6 +232,16 @@ pub fn execute(
         }
     }
     let read: Vec<&FileScan> = scans.iter().flatten().collect();
+    if read.iter().all(|s| s.channels.is_empty()) {
+        // Nothing to choose topics from: say why, file by file.
+        return Err(RunError::Unreadable {
+            files: problems
+                .iter()
+                .map(|p| format!("{}: {}", p.file, p.reason))
+                .collect::<Vec<_>>()
+                .join("; "),
+        });
+    }
     let image_topic = choose_topic(&read, MessageKind::Image, spec.image_topic.as_deref())?;
     let pose_topic = choose_topic(&read, MessageKind::Pose, spec.pose_topic.as_deref())?;
     for s in &read {
@@ -414,7 +430,7 @@ pub fn execute(
                                     file: path.display().to_string(),
                                     topic: None,
                                     log_time: None,
-                                    reason: e.to_string(),
+                                    reason: scan::reason_of(&e),
                                 });
                             }
                             break;

@@ -71,6 +71,17 @@ impl<R: Read> Read for Hashing<R> {
     }
 }
 
+/// A reading error in words, without the file's name (a [`Problem`] has it).
+pub(crate) fn reason_of(e: &record::RecordError) -> String {
+    match e {
+        record::RecordError::Mcap {
+            messages, reason, ..
+        } => format!("not a readable MCAP file after {messages} message(s): {reason}"),
+        record::RecordError::Open { source, .. } => format!("cannot open the file: {source}"),
+        record::RecordError::Message { reason, .. } => reason.clone(),
+    }
+}
+
 /// Hex digits of a digest.
 pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
@@ -133,7 +144,7 @@ pub fn scan(path: &Path, truth_topic: &str) -> Result<FileScan, std::io::Error> 
                     file: shown.clone(),
                     topic: None,
                     log_time: None,
-                    reason: e.to_string(),
+                    reason: reason_of(&e),
                 });
                 break;
             }

@@ -1,0 +1,551 @@
+//! `modelsight run` and `report merge` on MCAP files written by the official
+//! Python libraries (tests/data/mcap/make_run_fixtures.py): pose sync,
+//! ground-truth scoring, reproducible reports, shards, manifests, bad input.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use serde_json::Value;
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn modelsight() -> Command {
+    let mut c = Command::cargo_bin("modelsight").unwrap();
+    c.current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1");
+    c
+}
+
+/// `run FILE --world --camera -o DIR` plus `extra`.
+fn run(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
+    modelsight()
+        .arg("run")
+        .arg(mcap)
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "-o",
+        ])
+        .arg(dir)
+        .args(extra)
+        .assert()
+}
+
+fn report(dir: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap()
+}
+
+fn dev8() -> PathBuf {
+    repo("tests/data/mcap/run_dev8.mcap")
+}
+
+#[test]
+fn each_frame_gets_the_pose_interpolated_at_its_log_time() {
+    let dir = tempfile::tempdir().unwrap();
+    run(&dev8(), dir.path(), &["--no-refine"]).success();
+    let r = report(dir.path());
+    let frames = r["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 8);
+    // The dev set's reported pose of frame 1 (truth.json), which the two
+    // poses logged 20 ms before and 30 ms after it interpolate to.
+    let f = &frames[1];
+    assert_eq!(f["stamp_ns"], 1_765_000_000_500_000_000u64);
+    assert_eq!(f["topic"], "/camera/image_raw/compressed");
+    let p = &f["robot_pose"];
+    assert!((p["x"].as_f64().unwrap() - 31.18993).abs() < 1e-6, "{p}");
+    assert!((p["y"].as_f64().unwrap() - 1.343406).abs() < 1e-6, "{p}");
+    assert!(
+        (p["theta_deg"].as_f64().unwrap() - -1.047).abs() < 1e-3,
+        "{p}"
+    );
+    // The same pose in the vision frame: inches (truth.json's reported_pose_vision).
+    let v = &f["pose"];
+    assert_eq!(v["frame"], "vision");
+    assert!((v["x"].as_f64().unwrap() - 45.11).abs() < 1e-3, "{v}");
+    assert!((v["y"].as_f64().unwrap() - 1227.95).abs() < 1e-3, "{v}");
+    assert!(f["pose_refinement"].is_null());
+}
+
+#[test]
+fn ground_truth_is_matched_by_the_stated_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    run(&dev8(), dir.path(), &[])
+        .success()
+        .stdout(predicate::str::contains("ground truth: recall"));
+    let r = report(dir.path());
+    // The truth the Python writer logged for frame 1 (from the dev set).
+    let b = &r["frames"][1]["truth"]["boxes"][0];
+    assert_eq!(b["range_m"], 8.24031);
+    assert_eq!(b["width_m"], 0.2);
+    // Score the report's obstacles again here, by the rule score.py states.
+    let (mut boxes, mut found, mut dets, mut errors) = (0, 0, 0, Vec::new());
+    for f in r["frames"].as_array().unwrap() {
+        let obs = f["obstacles"].as_array().unwrap();
+        dets += obs.len();
+        let mut used = vec![false; obs.len()];
+        for b in f["truth"]["boxes"].as_array().unwrap() {
+            boxes += 1;
+            let tr = b["range_m"].as_f64().unwrap();
+            let tl = (b["lateral_left_m"].as_f64().unwrap()
+                + b["lateral_right_m"].as_f64().unwrap())
+                / 2.0;
+            let mut best: Option<usize> = None;
+            for (k, o) in obs.iter().enumerate() {
+                let r_ = o["range_m"].as_f64().unwrap();
+                let lat = (o["lateral_left_m"].as_f64().unwrap()
+                    + o["lateral_right_m"].as_f64().unwrap())
+                    / 2.0;
+                if !used[k] && (r_ - tr).abs() / tr <= 0.15 && (lat - tl).abs() <= 0.25 {
+                    let d = |k: usize| (obs[k]["range_m"].as_f64().unwrap() - tr).abs();
+                    if best.is_none_or(|b| d(k) < d(b)) {
+                        best = Some(k);
+                    }
+                }
+            }
+            if let Some(k) = best {
+                used[k] = true;
+                found += 1;
+                errors.push((obs[k]["range_m"].as_f64().unwrap() - tr).abs() / tr);
+            }
+        }
+    }
+    let s = &r["score"];
+    assert_eq!(s["truth_boxes"], boxes);
+    assert_eq!(s["matched"], found);
+    assert_eq!(s["detections"], dets);
+    assert!(
+        found >= 8,
+        "the dev frames' boxes are found: {found}/{boxes}"
+    );
+    errors.sort_by(f64::total_cmp);
+    assert_eq!(
+        s["range_error"]["max"].as_f64().unwrap(),
+        *errors.last().unwrap()
+    );
+    assert_eq!(
+        s["range_error"]["p95"].as_f64().unwrap(),
+        errors[(0.95 * (errors.len() - 1) as f64) as usize]
+    );
+    assert!(s["rule"].as_str().unwrap().contains("15%"));
+    assert_eq!(r["totals"]["frames"], 8);
+    assert_eq!(r["complete"], true);
+    // Hashes of every input.
+    let roles: Vec<&str> = r["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["role"].as_str().unwrap())
+        .collect();
+    assert_eq!(roles, ["world", "camera", "mcap"]);
+    let sha = r["inputs"][2]["sha256"].as_str().unwrap();
+    assert_eq!(sha.len(), 64);
+    assert!(dir.path().join("timings.json").is_file());
+}
+
+#[test]
+fn reports_are_byte_identical_whatever_the_threads_and_across_repeats() {
+    let dir = tempfile::tempdir().unwrap();
+    let read = |d: &str| std::fs::read(dir.path().join(d).join("report.json")).unwrap();
+    run(&dev8(), &dir.path().join("a"), &["--jobs", "1"]).success();
+    run(&dev8(), &dir.path().join("b"), &["--jobs", "2"]).success();
+    run(&dev8(), &dir.path().join("c"), &["--jobs", "2"]).success();
+    assert_eq!(read("a"), read("b"));
+    assert_eq!(read("b"), read("c"));
+    // Timings are kept apart.
+    assert!(
+        !String::from_utf8(read("a"))
+            .unwrap()
+            .contains("\"detect_ms\"")
+    );
+    let t: Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("a/timings.json")).unwrap()).unwrap();
+    assert_eq!(t["threads"], 1);
+}
+
+#[test]
+fn three_shards_merge_into_the_unsharded_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| dir.path().join(n);
+    run(&dev8(), &d("whole"), &["--jobs", "1"]).success();
+    for i in 0..3 {
+        run(
+            &dev8(),
+            &d(&format!("s{i}")),
+            &["--shard", &format!("{i}/3")],
+        )
+        .success();
+        let r = report(&d(&format!("s{i}")));
+        assert_eq!(r["shard"]["index"], i);
+        let idx: Vec<u64> = r["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["index"].as_u64().unwrap())
+            .collect();
+        assert!(idx.iter().all(|k| k % 3 == i), "{idx:?}");
+    }
+    // In any order.
+    modelsight()
+        .args(["report", "merge"])
+        .args([d("s2"), d("s0"), d("s1")])
+        .arg("-o")
+        .arg(d("merged"))
+        .assert()
+        .success();
+    assert_eq!(
+        std::fs::read(d("whole/report.json")).unwrap(),
+        std::fs::read(d("merged/report.json")).unwrap()
+    );
+
+    // A shard missing, a shard twice, a whole report: refused, nothing written.
+    let merge = |parts: &[PathBuf], out: &str| {
+        modelsight()
+            .args(["report", "merge"])
+            .args(parts)
+            .arg("-o")
+            .arg(d(out))
+            .assert()
+    };
+    merge(&[d("s0"), d("s1")], "m1")
+        .failure()
+        .stderr(predicate::str::contains("2/3 missing"));
+    merge(&[d("s0"), d("s1"), d("s1")], "m2")
+        .failure()
+        .stderr(predicate::str::contains("are both shard 1/3"));
+    merge(&[d("whole")], "m3")
+        .failure()
+        .stderr(predicate::str::contains("whole run"));
+    // A shard of another run (other settings).
+    run(&dev8(), &d("other"), &["--shard", "2/3", "--stride", "2"]).success();
+    merge(&[d("s0"), d("s1"), d("other")], "m4")
+        .failure()
+        .stderr(predicate::str::contains("settings differ"));
+    for m in ["m1", "m2", "m3", "m4"] {
+        assert!(!d(m).join("report.json").exists());
+    }
+    // A bad shard spec is a usage error.
+    run(&dev8(), &d("x"), &["--shard", "3/3"]).code(2);
+}
+
+#[test]
+fn bad_frames_and_poses_are_reported_and_the_rest_is_processed() {
+    let dir = tempfile::tempdir().unwrap();
+    let broken = repo("tests/data/mcap/run_broken.mcap");
+    // Two pose topics: the run asks which, listing both with their schemas.
+    run(&broken, dir.path(), &[])
+        .code(2)
+        .stderr(predicate::str::contains("2 pose topics"))
+        .stderr(predicate::str::contains(
+            "`/bad_pose` (geometry_msgs/msg/PoseStamped",
+        ))
+        .stderr(predicate::str::contains("`/robot/pose`"));
+    run(&broken, dir.path(), &["--pose-topic", "/robot/pose"])
+        .code(1)
+        .stdout(predicate::str::contains(
+            "3 frame(s), 1 processed, 2 skipped",
+        ));
+    let r = report(dir.path());
+    let frames = r["frames"].as_array().unwrap();
+    assert!(frames[0]["obstacles"].is_array());
+    assert_eq!(frames[1]["skipped"]["code"], "image");
+    assert!(
+        frames[1]["skipped"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("320 x 240")
+    );
+    assert_eq!(frames[2]["skipped"]["code"], "pose_gap");
+    let problems: Vec<&str> = r["problems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["reason"].as_str().unwrap())
+        .collect();
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.contains("1 pose(s) logged out of time order")),
+        "{problems:?}"
+    );
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.contains("1 pose(s) at a log time another pose has")),
+        "{problems:?}"
+    );
+    assert_eq!(r["totals"]["skipped_by_code"]["image"], 1);
+
+    // A pose topic with no usable pose: every frame skipped, each bad pose listed.
+    run(
+        &broken,
+        &dir.path().join("nan"),
+        &["--pose-topic", "/bad_pose"],
+    )
+    .code(1);
+    let r = report(&dir.path().join("nan"));
+    assert!(
+        r["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| f["skipped"]["code"] == "no_pose")
+    );
+    assert!(r["problems"][0]["reason"].as_str().unwrap().contains("NaN"));
+    assert_eq!(r["problems"][0]["topic"], "/bad_pose");
+
+    // A foreign encoding and an unknown schema are named as such.
+    run(
+        &broken,
+        dir.path(),
+        &[
+            "--pose-topic",
+            "/robot/pose",
+            "--image-topic",
+            "/ros1_image",
+        ],
+    )
+    .code(2)
+    .stderr(predicate::str::contains("(ros2msg / ros1)"));
+    run(
+        &broken,
+        dir.path(),
+        &["--pose-topic", "/robot/pose", "--image-topic", "/thing"],
+    )
+    .code(2)
+    .stderr(predicate::str::contains("my_msgs/msg/Thing"));
+    run(&broken, dir.path(), &["--pose-topic", "/nowhere"])
+        .code(2)
+        .stderr(predicate::str::contains(
+            "no file has the pose topic `/nowhere`",
+        ));
+}
+
+#[test]
+fn two_image_topics_must_be_chosen_between() {
+    let dir = tempfile::tempdir().unwrap();
+    run(
+        &repo("tests/data/mcap/run_two_cameras.mcap"),
+        dir.path(),
+        &[],
+    )
+    .code(2)
+    .stderr(predicate::str::contains(
+        "2 image topics; choose one with --image-topic",
+    ))
+    .stderr(predicate::str::contains("/left/image_raw/compressed"))
+    .stderr(predicate::str::contains("/right/image_raw/compressed"));
+    // Chosen: its frame is the wrong size, a per-frame problem.
+    run(
+        &repo("tests/data/mcap/run_two_cameras.mcap"),
+        dir.path(),
+        &["--image-topic", "/left/image_raw/compressed"],
+    )
+    .code(1);
+    assert_eq!(report(dir.path())["frames"][0]["skipped"]["code"], "image");
+}
+
+#[test]
+fn a_truncated_log_gives_the_frames_before_the_cut_and_says_where_it_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = std::fs::read(dev8()).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    run(&cut, &dir.path().join("out"), &[]).code(1);
+    let r = report(&dir.path().join("out"));
+    let n = r["frames"].as_array().unwrap().len();
+    assert!(n > 0 && n < 8, "{n} frames");
+    let why = r["problems"][0]["reason"].as_str().unwrap();
+    assert!(why.contains("not a readable MCAP file after"), "{why}");
+    assert!(
+        r["problems"][0]["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("cut.mcap")
+    );
+
+    // Not an MCAP at all: an error naming the file and the reason.
+    let junk = dir.path().join("junk.mcap");
+    std::fs::write(&junk, [b"garbage!".as_slice(), &bytes].concat()).unwrap();
+    run(&junk, &dir.path().join("junk"), &[])
+        .code(1)
+        .stderr(predicate::str::contains("junk.mcap"))
+        .stderr(predicate::str::contains("magic"));
+    // A good file beside a bad one still runs; the bad one is a problem.
+    modelsight()
+        .arg("run")
+        .arg(&junk)
+        .arg(dev8())
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "-o",
+        ])
+        .arg(dir.path().join("both"))
+        .assert()
+        .code(1);
+    let r = report(&dir.path().join("both"));
+    assert_eq!(r["frames"].as_array().unwrap().len(), 8);
+    assert!(
+        r["problems"][0]["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("junk.mcap")
+    );
+}
+
+fn write_manifest(dir: &Path, body: &str) -> PathBuf {
+    let m = dir.join("run.ron");
+    std::fs::write(&m, body).unwrap();
+    m
+}
+
+#[test]
+fn a_manifest_names_everything_relative_to_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(dev8(), dir.path().join("log.mcap")).unwrap();
+    let root = repo("");
+    let m = write_manifest(
+        dir.path(),
+        &format!(
+            "Run(\n    mcap: [\"log.mcap\"],\n    world: \"{w}\",\n    camera: \"{c}\",\n    stride: 2,\n    clearance_m: 0.4,\n    window: (from_s: 0.5),\n)\n",
+            w = root.join("worlds/spanagel-5th.ron").display(),
+            c = root.join("cameras/yamabico-jvc.ron").display()
+        ),
+    );
+    modelsight()
+        .arg("validate")
+        .arg(&m)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("run manifest"));
+    modelsight()
+        .arg("run")
+        .arg(&m)
+        .arg("-o")
+        .arg(dir.path().join("out"))
+        .assert()
+        .success();
+    let r = report(&dir.path().join("out"));
+    // Frames 1..7 are in the window (0.5 s on); every second one: 1, 3, 5, 7.
+    let stamps: Vec<u64> = r["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["stamp_ns"].as_u64().unwrap())
+        .collect();
+    let t0 = 1_765_000_000_000_000_000u64;
+    assert_eq!(stamps, [1, 3, 5, 7].map(|k| t0 + k * 500_000_000));
+    assert_eq!(r["settings"]["clearance_m"], 0.4);
+    assert_eq!(r["frames"][0]["clearance_m"], 0.4);
+    assert_eq!(r["inputs"][0]["role"], "manifest");
+    // The topics come from the manifest, not the command line.
+    modelsight()
+        .arg("run")
+        .arg(&m)
+        .args(["--image-topic", "/x", "-o"])
+        .arg(dir.path().join("o2"))
+        .assert()
+        .code(2);
+}
+
+#[test]
+fn validate_locates_a_manifests_missing_files_and_topics() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(dev8(), dir.path().join("log.mcap")).unwrap();
+    let root = repo("");
+    let w = root.join("worlds/spanagel-5th.ron");
+    let c = root.join("cameras/yamabico-jvc.ron");
+    let m = write_manifest(
+        dir.path(),
+        &format!(
+            "Run(\n    mcap: [\"log.mcap\", \"gone.mcap\"],\n    world: \"{}\",\n    camera: \"{}\",\n)\n",
+            w.display(),
+            c.display()
+        ),
+    );
+    modelsight()
+        .arg("validate")
+        .arg(&m)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("run::missing_file"))
+        .stderr(predicate::str::contains("`gone.mcap` does not exist"))
+        .stderr(predicate::str::contains("run.ron:2:"));
+    let m = write_manifest(
+        dir.path(),
+        &format!(
+            "Run(\n    mcap: [\"log.mcap\"],\n    world: \"{}\",\n    camera: \"{}\",\n    pose_topic: \"/amcl_pose\",\n    stride: 0,\n)\n",
+            w.display(),
+            c.display()
+        ),
+    );
+    modelsight()
+        .arg("validate")
+        .arg(&m)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("`stride` = 0"))
+        .stderr(predicate::str::contains("run.ron:6:"));
+    let m = write_manifest(
+        dir.path(),
+        &format!(
+            "Run(\n    mcap: [\"log.mcap\"],\n    world: \"{}\",\n    camera: \"{}\",\n    pose_topic: \"/amcl_pose\",\n)\n",
+            w.display(),
+            c.display()
+        ),
+    );
+    modelsight()
+        .arg("validate")
+        .arg(&m)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains(
+            "no file has the pose topic `/amcl_pose`",
+        ))
+        .stderr(predicate::str::contains("run.ron:5:"))
+        .stderr(predicate::str::contains("/robot/pose"));
+}
+
+#[test]
+fn an_interrupted_run_writes_what_is_done_marked_incomplete() {
+    use modelsight::run::{Progress, RunSpec, execute};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    struct StopAfterFirstBatch<'a>(&'a AtomicBool);
+    impl Progress for StopAfterFirstBatch<'_> {
+        fn advance(&self, _frames: u64) {
+            self.0.store(true, Ordering::SeqCst);
+        }
+    }
+    let scene = modelsight::SceneFiles::new(
+        &repo("worlds/spanagel-5th.ron"),
+        &repo("cameras/yamabico-jvc.ron"),
+    )
+    .load()
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = RunSpec::new(vec![dev8()]);
+    spec.jobs = Some(1);
+    let stop = AtomicBool::new(false);
+    let s = execute(
+        &spec,
+        &scene,
+        dir.path(),
+        &StopAfterFirstBatch(&stop),
+        &stop,
+    )
+    .unwrap();
+    assert!(!s.complete);
+    let r = report(dir.path());
+    assert_eq!(r["complete"], false);
+    // One batch (8 frames a thread) is all there is here: the frames done are all in.
+    let n = r["frames"].as_array().unwrap().len() as u64;
+    assert_eq!(n, s.totals.frames);
+    assert!(n >= 1);
+}
