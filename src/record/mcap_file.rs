@@ -58,7 +58,8 @@ pub struct RawMessage {
 /// The messages of one MCAP file, in file order (which need not be
 /// log-time order). After the first error
 /// (truncation, a bad CRC, a record longer than [`MAX_RECORD_BYTES`]) it
-/// yields that error and ends: what came before it stands.
+/// yields that error and ends: what came before it stands. A chunk whose
+/// CRC is wrong yields none of its messages.
 pub struct McapMessages<R = BufReader<File>> {
     file: PathBuf,
     reader: mcap::io::MessageReader<R>,
@@ -79,7 +80,16 @@ impl McapMessages {
 impl<R: Read> McapMessages<R> {
     /// The messages of an MCAP stream from any reader; `file` names it in errors.
     pub fn from_reader(file: &Path, reader: R) -> McapMessages<R> {
-        let options = LinearReaderOptions::default().with_record_length_limit(MAX_RECORD_BYTES);
+        // CRCs are checked wherever the writer stored one (a CRC of 0 means
+        // none, as rosbags writes). A chunk is checked before any of its
+        // messages is yielded, so a damaged chunk yields nothing; that
+        // buffers the decompressed chunk, which the record length limit
+        // also bounds.
+        let options = LinearReaderOptions::default()
+            .with_record_length_limit(MAX_RECORD_BYTES)
+            .with_prevalidate_chunk_crcs(true)
+            .with_validate_data_section_crc(true)
+            .with_validate_summary_section_crc(true);
         McapMessages {
             file: file.to_path_buf(),
             reader: mcap::io::MessageReader::new_with_options(reader, options),

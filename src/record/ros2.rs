@@ -10,27 +10,11 @@
 //! bytes left instead of allocating it.
 
 use byteorder::{BigEndian, LittleEndian};
-use image::RgbImage;
 use serde::Deserialize;
 
-use crate::frames::Pose2;
-
-/// What a message carries, once decoded.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Decoded {
-    /// A camera frame, 8-bit RGB.
-    Frame(RgbImage),
-    /// The robot's pose in its global frame (metres, radians; REP 103).
-    Pose(StampedPose),
-}
-
-/// A pose with the time its header gives.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StampedPose {
-    /// The header's stamp, nanoseconds.
-    pub stamp_ns: i64,
-    pub pose: Pose2,
-}
+use super::message::planar_pose;
+pub use super::message::{Decoded, StampedPose};
+use super::pixels::{RawRows, rgb_from_rows};
 
 /// The schemas decoded here.
 pub const IMAGE: &str = "sensor_msgs/msg/Image";
@@ -142,15 +126,22 @@ struct Odometry {
     pose: PoseWithCovariance,
 }
 
-/// Largest image decoded, pixels (the limit image files have).
-const MAX_PIXELS: u64 = crate::vision::MAX_IMAGE_BYTES / 3;
-
 /// Decode one CDR message of `schema`; `expected` is the camera's frame
 /// size, which an image must have. `Err` says why (in words; the caller
 /// adds the file, topic and time).
 pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result<Decoded, String> {
     match schema {
-        IMAGE => raw_frame(cdr(data)?, expected).map(Decoded::Frame),
+        IMAGE => {
+            let m: Image = cdr(data)?;
+            let rows = RawRows {
+                width: m.width,
+                height: m.height,
+                encoding: &m.encoding,
+                step: m.step,
+                data: &m.data,
+            };
+            rgb_from_rows(&rows, expected).map(Decoded::Frame)
+        }
         COMPRESSED_IMAGE => {
             let m: CompressedImage = cdr(data)?;
             crate::vision::decode_rgb(m.data, "compressed image", expected)
@@ -190,69 +181,7 @@ fn cdr<T: for<'de> Deserialize<'de>>(data: &[u8]) -> Result<T, String> {
 
 fn stamped(h: &Header, p: &Pose) -> Result<Decoded, String> {
     let q = &p.orientation;
-    // Yaw (about z, counter-clockwise) of the quaternion, REP 103.
-    let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-    let pose = Pose2::new(p.position.x, p.position.y, yaw);
-    if !pose.is_finite() {
-        return Err(format!(
-            "the pose ({}, {}) with quaternion ({}, {}, {}, {}) is not finite",
-            p.position.x, p.position.y, q.x, q.y, q.z, q.w
-        ));
-    }
-    Ok(Decoded::Pose(StampedPose {
-        stamp_ns: h.stamp.sec as i64 * 1_000_000_000 + h.stamp.nanosec as i64,
-        pose,
-    }))
-}
-
-/// A raw image as 8-bit RGB. Its size must be the camera's, its step at
-/// least a row's bytes and its data at least `height * step` bytes.
-fn raw_frame(m: Image, expected: Option<(u32, u32)>) -> Result<RgbImage, String> {
-    let (w, h) = (m.width, m.height);
-    if let Some((ew, eh)) = expected
-        && (w, h) != (ew, eh)
-    {
-        return Err(format!(
-            "the image is {w} x {h}, the camera's frames are {ew} x {eh}"
-        ));
-    }
-    if w == 0 || h == 0 || w as u64 * h as u64 > MAX_PIXELS {
-        return Err(format!(
-            "an image of {w} x {h} pixels is empty or too large"
-        ));
-    }
-    // Bytes per pixel, and where R, G and B are among them.
-    let (channels, [ri, gi, bi]): (usize, [usize; 3]) = match m.encoding.as_str() {
-        "rgb8" => (3, [0, 1, 2]),
-        "bgr8" => (3, [2, 1, 0]),
-        "rgba8" => (4, [0, 1, 2]),
-        "bgra8" => (4, [2, 1, 0]),
-        "mono8" => (1, [0, 0, 0]),
-        other => {
-            return Err(format!(
-                "image encoding `{other}` is not one modelsight reads (rgb8, bgr8, rgba8, bgra8, mono8)"
-            ));
-        }
-    };
-    let row = w as usize * channels;
-    let step = m.step as usize;
-    if step < row {
-        return Err(format!(
-            "the step {step} is less than a row of {w} {} pixels ({row} bytes)",
-            m.encoding
-        ));
-    }
-    if (m.data.len() as u64) < h as u64 * step as u64 {
-        return Err(format!(
-            "{} bytes of data are too few for {h} rows of step {step}",
-            m.data.len()
-        ));
-    }
-    let mut out = Vec::with_capacity(w as usize * h as usize * 3);
-    for r in m.data.chunks_exact(step).take(h as usize) {
-        for px in r[..row].chunks_exact(channels) {
-            out.extend_from_slice(&[px[ri], px[gi], px[bi]]);
-        }
-    }
-    RgbImage::from_raw(w, h, out).ok_or_else(|| "image buffer size mismatch".to_string())
+    // sec is an i32, so the product cannot overflow an i64.
+    let stamp_ns = h.stamp.sec as i64 * 1_000_000_000 + h.stamp.nanosec as i64;
+    planar_pose(stamp_ns, p.position.x, p.position.y, [q.x, q.y, q.z, q.w]).map(Decoded::Pose)
 }
