@@ -1,13 +1,17 @@
-//! Reading recorded runs: MCAP files written by the official Python writers
-//! (`tests/data/mcap/make_fixtures.py`, mcap 1.6.0 and mcap-ros2-support
-//! 0.6.0), and hostile files and payloads.
+//! Reading recorded runs: MCAP files written by independent peers (the
+//! official Python writers in `tests/data/mcap/make_fixtures.py`, mcap 1.6.0
+//! and mcap-ros2-support 0.6.0; Foxglove protobuf messages from
+//! mcap-protobuf-support and ROS 2 messages from rosbags in
+//! `make_peer_fixtures.py`), files broken on purpose, and hostile payloads.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
 use modelsight::record::ros2::{self, Decoded};
-use modelsight::record::{McapMessages, RawMessage};
+use modelsight::record::{
+    McapMessages, MessageKind, RawMessage, RecordError, classify, decode_message, foxglove,
+};
 
 /// The largest single allocation made by each thread (to show that a
 /// hostile length is refused before anything is allocated from it; per
@@ -287,4 +291,666 @@ fn an_inner_length_beyond_its_record_is_refused_without_allocating_it() {
     let (out, largest) = largest_allocation(|| McapMessages::open(&p).unwrap().collect::<Vec<_>>());
     assert!(out.iter().any(|m| m.is_err()));
     assert!(largest < 64 << 20, "an allocation of {largest} bytes");
+}
+
+// ---------------------------------------------------------------------------
+// Fixtures of make_peer_fixtures.py: Foxglove protobuf and rosbags CDR.
+
+fn data_file(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/mcap")
+        .join(name)
+}
+
+const MS: u64 = 1_000_000;
+/// The fixtures' header stamps lag their log times by 20 ms.
+const STAMP_LAG: u64 = 20 * MS;
+
+/// Decode every message through the one dispatch, checking that `classify`
+/// agrees with what came out.
+fn decode_all(messages: &[RawMessage]) -> Vec<Decoded> {
+    messages
+        .iter()
+        .map(|m| {
+            let d = decode_message(m, Some((8, 6)))
+                .unwrap_or_else(|e| panic!("{} at {}: {e}", m.topic, m.log_time));
+            let kind = classify(&m.schema_name, &m.schema_encoding, &m.message_encoding);
+            let want = match d {
+                Decoded::Frame(_) => MessageKind::Image,
+                Decoded::Pose(_) => MessageKind::Pose,
+            };
+            assert_eq!(kind, Some(want), "{}", m.schema_name);
+            d
+        })
+        .collect()
+}
+
+fn frame(d: &Decoded) -> &image::RgbImage {
+    match d {
+        Decoded::Frame(f) => f,
+        other => panic!("not a frame: {other:?}"),
+    }
+}
+
+fn assert_pattern(f: &image::RgbImage, mono: bool, what: &str) {
+    assert_eq!(f.dimensions(), (8, 6), "{what}");
+    for y in 0..6 {
+        for x in 0..8 {
+            let p = pattern(x, y);
+            let want = if mono { [p[0]; 3] } else { p };
+            assert_eq!(f.get_pixel(x, y).0, want, "{what} ({x}, {y})");
+        }
+    }
+}
+
+/// Angles equal up to a turn.
+fn same_angle(a: f64, b: f64) -> bool {
+    let d = (a - b).rem_euclid(std::f64::consts::TAU);
+    d.min(std::f64::consts::TAU - d) < 1e-12
+}
+
+/// Check a decoded pose against (log time, x, y, yaw in degrees).
+fn assert_pose(d: &Decoded, log_time: u64, want: (u64, f64, f64, f64), what: &str) {
+    let Decoded::Pose(p) = d else {
+        panic!("{what}: not a pose: {d:?}")
+    };
+    let (t, x, y, yaw_deg) = want;
+    assert_eq!(log_time, t, "{what}: log time");
+    assert_eq!(p.stamp_ns, (t - STAMP_LAG) as i64, "{what}: stamp");
+    assert!((p.pose.x - x).abs() < 1e-12, "{what}: x {}", p.pose.x);
+    assert!((p.pose.y - y).abs() < 1e-12, "{what}: y {}", p.pose.y);
+    assert!(
+        same_angle(p.pose.theta, yaw_deg.to_radians()),
+        "{what}: yaw {} for {yaw_deg} degrees",
+        p.pose.theta
+    );
+}
+
+#[test]
+fn every_foxglove_protobuf_message_decodes_to_what_the_script_wrote() {
+    let m = all(&data_file("foxglove_small.mcap"));
+    let topics: Vec<&str> = m.iter().map(|x| x.topic.as_str()).collect();
+    let mut want_topics = vec!["/camera/raw"; 5];
+    want_topics.extend(["/camera/png", "/camera/jpeg"]);
+    want_topics.extend(["/pose"; 4]);
+    assert_eq!(topics, want_topics, "file order");
+    for x in &m {
+        assert_eq!(
+            (x.schema_encoding.as_str(), x.message_encoding.as_str()),
+            ("protobuf", "protobuf")
+        );
+    }
+    assert_eq!(m[0].schema_name, foxglove::RAW_IMAGE);
+    assert_eq!(m[5].schema_name, foxglove::COMPRESSED_IMAGE);
+    assert_eq!(m[7].schema_name, foxglove::POSE_IN_FRAME);
+    let d = decode_all(&m);
+    // RawImage: rgb8, bgr8, rgba8, bgra8 (padded step 36), mono8.
+    for (k, what) in ["rgb8", "bgr8", "rgba8", "bgra8", "mono8"]
+        .into_iter()
+        .enumerate()
+    {
+        assert_eq!(m[k].log_time, T0 + k as u64 * 100 * MS, "{what}");
+        assert_pattern(frame(&d[k]), what == "mono8", what);
+    }
+    assert_eq!(m[5].log_time, T0 + 500 * MS);
+    assert_pattern(frame(&d[5]), false, "png");
+    // The JPEG of a uniform (200, 100, 50): lossy, so within a few levels.
+    assert_eq!(m[6].log_time, T0 + 600 * MS);
+    let jpeg = frame(&d[6]);
+    assert_eq!(jpeg.dimensions(), (8, 6));
+    for p in jpeg.pixels() {
+        for (got, want) in p.0.iter().zip([200u8, 100, 50]) {
+            assert!(got.abs_diff(want) <= 3, "jpeg pixel {:?}", p.0);
+        }
+    }
+    for (k, yaw) in [-30.0, 15.0, 100.0, 170.0].into_iter().enumerate() {
+        let t = T0 + k as u64 * 100 * MS + 50 * MS;
+        let (x, y) = (2.0 + 0.25 * k as f64, -1.0 + 0.5 * k as f64);
+        assert_pose(&d[7 + k], m[7 + k].log_time, (t, x, y, yaw), "pose");
+    }
+}
+
+#[test]
+fn every_rosbags_cdr_message_decodes_to_what_the_script_wrote() {
+    let m = all(&data_file("rosbags_small.mcap"));
+    let topics: Vec<&str> = m.iter().map(|x| x.topic.as_str()).collect();
+    let mut want_topics = vec!["/camera/image_raw"; 3];
+    want_topics.push("/camera/image_raw/compressed");
+    for _ in 0..3 {
+        want_topics.extend(["/amcl_pose", "/pose", "/odom"]);
+    }
+    assert_eq!(topics, want_topics, "file order");
+    for x in &m {
+        assert_eq!(
+            (x.schema_encoding.as_str(), x.message_encoding.as_str()),
+            ("ros2msg", "cdr")
+        );
+    }
+    // The script wrote the bgra8 image and the AMCL poses big-endian.
+    let big_endian = |x: &RawMessage| x.data[1] == 0;
+    assert!(big_endian(&m[1]) && !big_endian(&m[0]) && !big_endian(&m[2]));
+    let d = decode_all(&m);
+    for (k, what) in ["rgb8", "bgra8 big-endian", "mono8"]
+        .into_iter()
+        .enumerate()
+    {
+        assert_eq!(m[k].log_time, T0 + k as u64 * 100 * MS, "{what}");
+        assert_pattern(frame(&d[k]), what == "mono8", what);
+    }
+    assert_eq!(m[3].log_time, T0 + 300 * MS);
+    assert_pattern(frame(&d[3]), false, "png");
+    for (k, yaw) in [45.0, -120.0, 180.0].into_iter().enumerate() {
+        let t = T0 + k as u64 * 100 * MS + 50 * MS;
+        let want = (t, -3.0 + k as f64, 4.0 - 0.5 * k as f64, yaw);
+        for (j, schema) in [
+            ros2::POSE_WITH_COVARIANCE_STAMPED,
+            ros2::POSE_STAMPED,
+            ros2::ODOMETRY,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let i = 4 + 3 * k + j;
+            assert_eq!(m[i].schema_name, schema);
+            assert_eq!(big_endian(&m[i]), j == 0, "{schema}");
+            assert_pose(&d[i], m[i].log_time, want, schema);
+        }
+    }
+}
+
+// A few protobuf encoders, so payloads are written out field by field.
+
+fn varint(mut v: u64) -> Vec<u8> {
+    let mut out = Vec::new();
+    loop {
+        let byte = (v & 0x7f) as u8;
+        v >>= 7;
+        if v == 0 {
+            out.push(byte);
+            return out;
+        }
+        out.push(byte | 0x80);
+    }
+}
+
+fn pb_fixed32(tag: u8, v: u32) -> Vec<u8> {
+    let mut out = vec![tag << 3 | 5];
+    out.extend(v.to_le_bytes());
+    out
+}
+
+fn pb_double(tag: u8, v: f64) -> Vec<u8> {
+    let mut out = vec![tag << 3 | 1];
+    out.extend(v.to_le_bytes());
+    out
+}
+
+fn pb_varint(tag: u8, v: u64) -> Vec<u8> {
+    let mut out = vec![tag << 3];
+    out.extend(varint(v));
+    out
+}
+
+fn pb_bytes(tag: u8, b: &[u8]) -> Vec<u8> {
+    let mut out = vec![tag << 3 | 2];
+    out.extend(varint(b.len() as u64));
+    out.extend_from_slice(b);
+    out
+}
+
+/// A `foxglove.RawImage` (timestamp 7 s 9 ns, frame_id "camera").
+fn raw_image_pb(w: u32, h: u32, encoding: &str, step: u32, data: &[u8]) -> Vec<u8> {
+    let stamp = [pb_varint(1, 7), pb_varint(2, 9)].concat();
+    [
+        pb_bytes(1, &stamp),
+        pb_bytes(7, b"camera"),
+        pb_fixed32(2, w),
+        pb_fixed32(3, h),
+        pb_bytes(4, encoding.as_bytes()),
+        pb_fixed32(5, step),
+        pb_bytes(6, data),
+    ]
+    .concat()
+}
+
+fn pb_message(schema: &str, data: Vec<u8>) -> RawMessage {
+    RawMessage {
+        topic: "/test".into(),
+        schema_name: schema.into(),
+        schema_encoding: "protobuf".into(),
+        message_encoding: "protobuf".into(),
+        log_time: 0,
+        data,
+    }
+}
+
+#[test]
+fn hand_made_protobuf_messages_decode_and_their_mistakes_are_errors() {
+    let data: Vec<u8> = (0..4 * 3 * 2).map(|i| i as u8).collect();
+    let image = |payload: Vec<u8>, expected| {
+        decode_message(&pb_message(foxglove::RAW_IMAGE, payload), expected)
+    };
+    match image(raw_image_pb(4, 2, "rgb8", 12, &data), Some((4, 2))).unwrap() {
+        Decoded::Frame(f) => assert_eq!(f.get_pixel(1, 1).0, [15, 16, 17]),
+        other => panic!("{other:?}"),
+    }
+    let err = |payload: Vec<u8>, expected| image(payload, expected).unwrap_err();
+    // The same checks, in the same words, as a ROS 2 image.
+    let e = err(raw_image_pb(4, 2, "rgb8", 12, &data), Some((646, 486)));
+    assert!(e.contains("646 x 486"), "{e}");
+    let e = err(raw_image_pb(4, 2, "rgb8", 11, &data), None);
+    assert!(e.contains("step 11"), "{e}");
+    let e = err(raw_image_pb(4, 2, "yuyv", 8, &data), None);
+    assert!(e.contains("`yuyv`"), "{e}");
+    let e = err(raw_image_pb(4, 2, "rgb8", 12, &data[..10]), None);
+    assert!(e.contains("too few"), "{e}");
+    let e = err(raw_image_pb(70_000, 70_000, "mono8", 70_000, &[]), None);
+    assert!(e.contains("too large"), "{e}");
+    // An empty payload is a message of defaults: a 0 x 0 image.
+    let e = err(Vec::new(), None);
+    assert!(e.contains("0 x 0"), "{e}");
+    // Width as a varint where the schema says fixed32.
+    let e = err([pb_varint(2, 4), pb_fixed32(3, 2)].concat(), None);
+    assert!(e.contains("foxglove.RawImage"), "{e}");
+
+    let compressed = |format: &str| {
+        let payload = [pb_bytes(2, b"not an image"), pb_bytes(3, format.as_bytes())].concat();
+        decode_message(&pb_message(foxglove::COMPRESSED_IMAGE, payload), None)
+    };
+    let e = compressed("webp").unwrap_err();
+    assert!(e.contains("`webp`") && e.contains("jpeg, png"), "{e}");
+    // Bytes that are no image under a format that is.
+    assert!(compressed("png").is_err());
+
+    let pose =
+        |payload: Vec<u8>| decode_message(&pb_message(foxglove::POSE_IN_FRAME, payload), None);
+    let position = [pb_double(1, 1.5), pb_double(2, -2.0)].concat();
+    // A yaw of 60 degrees.
+    let half = 30f64.to_radians();
+    let orientation = [pb_double(3, half.sin()), pb_double(4, half.cos())].concat();
+    let pose_pb = [pb_bytes(1, &position), pb_bytes(2, &orientation)].concat();
+    let stamp = [pb_varint(1, 3), pb_varint(2, 250)].concat();
+    match pose([pb_bytes(1, &stamp), pb_bytes(3, &pose_pb)].concat()).unwrap() {
+        Decoded::Pose(p) => {
+            assert_eq!(p.stamp_ns, 3_000_000_250);
+            assert_eq!((p.pose.x, p.pose.y), (1.5, -2.0));
+            assert!(
+                same_angle(p.pose.theta, 60f64.to_radians()),
+                "{}",
+                p.pose.theta
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let e = pose(pb_bytes(1, &stamp)).unwrap_err();
+    assert!(e.contains("no pose"), "{e}");
+    let bad_nanos = [pb_varint(1, 3), pb_varint(2, 2_000_000_000)].concat();
+    let e = pose([pb_bytes(1, &bad_nanos), pb_bytes(3, &pose_pb)].concat()).unwrap_err();
+    assert!(e.contains("nanoseconds"), "{e}");
+    let far = [pb_varint(1, i64::MAX as u64)].concat();
+    let e = pose([pb_bytes(1, &far), pb_bytes(3, &pose_pb)].concat()).unwrap_err();
+    assert!(e.contains("timestamp"), "{e}");
+    let nan = [pb_bytes(1, &pb_double(1, f64::NAN))].concat();
+    let e = pose([pb_bytes(1, &stamp), pb_bytes(3, &nan)].concat()).unwrap_err();
+    assert!(e.contains("not finite"), "{e}");
+}
+
+#[test]
+fn a_hostile_protobuf_length_is_refused_without_allocating_it() {
+    // Each payload is about 20 bytes, one of its lengths says 3 GiB.
+    let huge = varint(3 << 30);
+    let field = |tag: u8| [vec![tag << 3 | 2], huge.clone(), vec![0; 9]].concat();
+    let cases = [
+        // RawImage.data, after a width.
+        (foxglove::RAW_IMAGE, [pb_fixed32(2, 8), field(6)].concat()),
+        // RawImage.timestamp, a nested message.
+        (foxglove::RAW_IMAGE, field(1)),
+        (
+            foxglove::COMPRESSED_IMAGE,
+            [pb_bytes(3, b"png"), field(2)].concat(),
+        ),
+        // PoseInFrame.pose, and inside it Pose.position.
+        (foxglove::POSE_IN_FRAME, field(3)),
+        (
+            foxglove::POSE_IN_FRAME,
+            [vec![3 << 3 | 2, 15], field(1)].concat(),
+        ),
+    ];
+    for (schema, payload) in cases {
+        assert!(payload.len() <= 24, "{}", payload.len());
+        let m = pb_message(schema, payload);
+        let (e, largest) = largest_allocation(|| decode_message(&m, None).unwrap_err());
+        assert!(e.contains("protobuf"), "{schema}: {e}");
+        assert!(
+            largest < 1 << 20,
+            "{schema}: an allocation of {largest} bytes for a 20-byte message"
+        );
+    }
+    // The tracker sees allocations: a field that is really there is allocated.
+    let data = vec![7u8; 4 << 20];
+    let m = pb_message(
+        foxglove::RAW_IMAGE,
+        raw_image_pb(1024, 1024, "mono8", 1024, &data),
+    );
+    let (_, largest) = largest_allocation(|| decode_message(&m, None).unwrap());
+    assert!(largest >= 1 << 20, "{largest}");
+}
+
+#[test]
+fn foreign_encodings_and_schemas_are_errors_naming_them_and_classify_says_none() {
+    let mut m = pb_message(foxglove::RAW_IMAGE, raw_image_pb(1, 1, "mono8", 1, &[9]));
+    assert!(decode_message(&m, None).is_ok());
+    m.message_encoding = "json".into();
+    let e = decode_message(&m, None).unwrap_err();
+    assert_eq!(
+        e,
+        "message encoding `json` is not one modelsight reads (cdr, protobuf)"
+    );
+    assert_eq!(
+        classify(&m.schema_name, &m.schema_encoding, &m.message_encoding),
+        None
+    );
+    m.message_encoding = "cdr".into();
+    let e = decode_message(&m, None).unwrap_err();
+    assert!(e.contains("schema encoding `protobuf`"), "{e}");
+    m.message_encoding = "protobuf".into();
+    m.schema_encoding = "jsonschema".into();
+    let e = decode_message(&m, None).unwrap_err();
+    assert!(e.contains("schema encoding `jsonschema`"), "{e}");
+    m.schema_encoding = "protobuf".into();
+    m.schema_name = "foxglove.LaserScan".into();
+    let e = decode_message(&m, None).unwrap_err();
+    assert!(e.contains("`foxglove.LaserScan`"), "{e}");
+
+    let kinds = [
+        (
+            "foxglove.RawImage",
+            "protobuf",
+            "protobuf",
+            Some(MessageKind::Image),
+        ),
+        (
+            "foxglove.CompressedImage",
+            "protobuf",
+            "protobuf",
+            Some(MessageKind::Image),
+        ),
+        (
+            "foxglove.PoseInFrame",
+            "protobuf",
+            "protobuf",
+            Some(MessageKind::Pose),
+        ),
+        ("foxglove.LaserScan", "protobuf", "protobuf", None),
+        // A Foxglove schema in another encoding is not decoded.
+        ("foxglove.RawImage", "jsonschema", "json", None),
+        ("foxglove.RawImage", "ros2msg", "cdr", None),
+        (
+            "sensor_msgs/msg/Image",
+            "ros2msg",
+            "cdr",
+            Some(MessageKind::Image),
+        ),
+        (
+            "sensor_msgs/msg/CompressedImage",
+            "ros2idl",
+            "cdr",
+            Some(MessageKind::Image),
+        ),
+        (
+            "nav_msgs/msg/Odometry",
+            "ros2msg",
+            "cdr",
+            Some(MessageKind::Pose),
+        ),
+        ("sensor_msgs/msg/Image", "protobuf", "protobuf", None),
+        ("sensor_msgs/msg/Image", "ros1msg", "ros1", None),
+        ("std_msgs/msg/String", "ros2msg", "cdr", None),
+        // Ground truth is read by its own parser, not decode_message.
+        ("modelsight.GroundTruth", "jsonschema", "json", None),
+        ("", "", "cdr", None),
+    ];
+    for (schema, schema_encoding, message_encoding, want) in kinds {
+        assert_eq!(
+            classify(schema, schema_encoding, message_encoding),
+            want,
+            "{schema} {schema_encoding} {message_encoding}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Broken files, derived from the good fixtures here.
+
+/// The records of an MCAP file's bytes: (offset, opcode, body length), from
+/// after the magic to the footer.
+fn records(bytes: &[u8]) -> Vec<(usize, u8, usize)> {
+    let mut out = Vec::new();
+    let mut at = 8;
+    while at + 9 <= bytes.len() - 8 {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        out.push((at, bytes[at], len));
+        at += 9 + len;
+    }
+    out
+}
+
+/// Write `bytes` and read every message: the good ones, then the error.
+fn read_bytes(bytes: &[u8]) -> (Vec<RawMessage>, Vec<RecordError>) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("broken.mcap");
+    std::fs::write(&p, bytes).unwrap();
+    let (mut ok, mut errors) = (Vec::new(), Vec::new());
+    for m in McapMessages::open(&p).unwrap() {
+        match m {
+            Ok(m) => {
+                assert!(errors.is_empty(), "a message after an error");
+                ok.push(m);
+            }
+            Err(e) => errors.push(e),
+        }
+    }
+    (ok, errors)
+}
+
+/// The one error of a broken file, which must be the reader's.
+fn mcap_error(errors: &[RecordError]) -> String {
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        matches!(errors[0], RecordError::Mcap { .. }),
+        "{:?}",
+        errors[0]
+    );
+    errors[0].to_string()
+}
+
+fn same_messages(a: &[RawMessage], b: &[RawMessage]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| (&x.topic, x.log_time, &x.data) == (&y.topic, y.log_time, &y.data))
+}
+
+#[test]
+fn a_truncated_foxglove_file_yields_the_chunks_before_the_cut_then_one_error() {
+    // Five chunks of at most 1 KiB: a cut after a chunk keeps it.
+    let bytes = std::fs::read(data_file("foxglove_small.mcap")).unwrap();
+    let whole = all(&data_file("foxglove_small.mcap"));
+    let chunk_ends: Vec<usize> = records(&bytes)
+        .into_iter()
+        .filter(|r| r.1 == 6)
+        .map(|(at, _, len)| at + 9 + len)
+        .collect();
+    assert_eq!(chunk_ends.len(), 5);
+    let mut last = 0;
+    for cut in (0..bytes.len()).step_by(61).chain(chunk_ends.clone()) {
+        let (ok, errors) = read_bytes(&bytes[..cut]);
+        let e = mcap_error(&errors);
+        assert!(e.contains("broken.mcap"), "{e}");
+        assert!(
+            same_messages(&ok, &whole[..ok.len()]),
+            "cut at {cut}: not a prefix"
+        );
+        if chunk_ends.contains(&cut) {
+            assert!(
+                ok.len() > last,
+                "cut after a chunk at {cut}: {} messages",
+                ok.len()
+            );
+            last = ok.len();
+        }
+    }
+    // Cut after the last chunk: every message, then the error.
+    let (ok, errors) = read_bytes(&bytes[..*chunk_ends.last().unwrap()]);
+    assert_eq!(ok.len(), whole.len());
+    mcap_error(&errors);
+    let (ok, errors) = read_bytes(&bytes[..bytes.len() - 1]);
+    assert_eq!(ok.len(), whole.len());
+    mcap_error(&errors);
+}
+
+#[test]
+fn a_wrong_magic_is_one_error_and_no_message() {
+    let mut bytes = std::fs::read(data_file("foxglove_small.mcap")).unwrap();
+    bytes[1] = b'X';
+    let (ok, errors) = read_bytes(&bytes);
+    assert!(ok.is_empty());
+    let e = mcap_error(&errors);
+    assert!(e.contains("0 message") && e.contains("magic"), "{e}");
+}
+
+#[test]
+fn a_chunk_with_a_wrong_crc_yields_none_of_its_messages() {
+    let good = std::fs::read(data_file("foxglove_small.mcap")).unwrap();
+    let whole = all(&data_file("foxglove_small.mcap"));
+    let chunks: Vec<(usize, usize)> = records(&good)
+        .into_iter()
+        .filter(|r| r.1 == 6)
+        .map(|(at, _, len)| (at, len))
+        .collect();
+    let (second, len) = chunks[1];
+    // The chunk's body: start and end times and the uncompressed size, then
+    // the CRC of its records (the writer stored one), later the records.
+    let crc_at = second + 9 + 24;
+    assert_ne!(good[crc_at..crc_at + 4], [0; 4]);
+    let mut wrong_crc = good.clone();
+    wrong_crc[crc_at] ^= 0x01;
+    // A pixel byte near the chunk's end (the chunks are stored uncompressed).
+    let mut wrong_byte = good.clone();
+    wrong_byte[second + 9 + len - 20] ^= 0x40;
+    for (what, bytes) in [("stored CRC", wrong_crc), ("record byte", wrong_byte)] {
+        let (ok, errors) = read_bytes(&bytes);
+        let e = mcap_error(&errors);
+        assert!(e.contains("Chunk CRC"), "{what}: {e}");
+        // The first chunk holds the first two frames.
+        assert_eq!(ok.len(), 2, "{what}");
+        assert!(same_messages(&ok, &whole[..2]), "{what}");
+    }
+    // A byte of the summary (its statistics): every message, then the error.
+    let stats = records(&good).into_iter().find(|r| r.1 == 0x0b).unwrap();
+    let mut wrong_summary = good.clone();
+    wrong_summary[stats.0 + 9] ^= 0x01;
+    let (ok, errors) = read_bytes(&wrong_summary);
+    assert_eq!(ok.len(), whole.len());
+    let e = mcap_error(&errors);
+    assert!(e.contains("Summary section CRC"), "{e}");
+}
+
+/// Replace every occurrence of `from` in `bytes` by `to`, of equal length.
+fn replace_all(bytes: &mut [u8], from: &[u8], to: &[u8]) -> usize {
+    assert_eq!(from.len(), to.len());
+    let mut n = 0;
+    let mut at = 0;
+    while let Some(k) = bytes[at..].windows(from.len()).position(|w| w == from) {
+        bytes[at + k..at + k + to.len()].copy_from_slice(to);
+        at += k + to.len();
+        n += 1;
+    }
+    n
+}
+
+#[test]
+fn an_unknown_schema_a_foreign_encoding_and_a_bad_step_are_errors_of_their_message() {
+    // rosbags stores no CRCs, so the file stays readable when its records are edited.
+    let good = std::fs::read(data_file("rosbags_small.mcap")).unwrap();
+    let whole = all(&data_file("rosbags_small.mcap"));
+
+    // The compressed-image schema renamed, in the chunk and the summary.
+    let mut renamed = good.clone();
+    let n = replace_all(
+        &mut renamed,
+        b"sensor_msgs/msg/CompressedImage",
+        b"sensor_msgs/msg/CompressedVideo",
+    );
+    assert!(n >= 2, "{n}");
+    let (ok, errors) = read_bytes(&renamed);
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(ok.len(), whole.len());
+    let video = ok
+        .iter()
+        .find(|m| m.topic == "/camera/image_raw/compressed")
+        .unwrap();
+    assert_eq!(
+        classify(
+            &video.schema_name,
+            &video.schema_encoding,
+            &video.message_encoding
+        ),
+        None
+    );
+    let e = decode_message(video, None).unwrap_err();
+    assert!(e.contains("`sensor_msgs/msg/CompressedVideo`"), "{e}");
+    for m in ok.iter().filter(|m| m.topic != video.topic) {
+        decode_message(m, Some((8, 6))).unwrap();
+    }
+
+    // Every channel's message encoding `cdr` made `xyz`.
+    let mut foreign = good.clone();
+    assert!(replace_all(&mut foreign, b"\x03\0\0\0cdr", b"\x03\0\0\0xyz") >= 5);
+    let (ok, errors) = read_bytes(&foreign);
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(ok.len(), whole.len());
+    for m in &ok {
+        assert_eq!(
+            classify(&m.schema_name, &m.schema_encoding, &m.message_encoding),
+            None
+        );
+        assert_eq!(
+            decode_message(m, None).unwrap_err(),
+            "message encoding `xyz` is not one modelsight reads (cdr, protobuf)"
+        );
+    }
+
+    // The first image's width made 9 (its step stays 24 bytes, 8 rgb8 pixels):
+    // in CDR, after the stamp (8 bytes) and frame_id "camera" (4 + 7, padded
+    // to 12), height then width.
+    let first = &whole[0];
+    let at = good
+        .windows(first.data.len())
+        .position(|w| w == first.data.as_slice())
+        .unwrap();
+    let width_at = at + 4 + 24;
+    assert_eq!(good[width_at..width_at + 4], 8u32.to_le_bytes());
+    let mut wide = good.clone();
+    wide[width_at] = 9;
+    let (ok, errors) = read_bytes(&wide);
+    assert!(errors.is_empty(), "{errors:?}");
+    let e = decode_message(&ok[0], None).unwrap_err();
+    assert!(
+        e.contains("step 24 is less than a row of 9 rgb8 pixels"),
+        "{e}"
+    );
+    let e = decode_message(&ok[0], Some((8, 6))).unwrap_err();
+    assert!(e.contains("9 x 6"), "{e}");
+
+    // The same in a Foxglove RawImage: width (field 2, fixed32) 8 made 9.
+    let fox = all(&data_file("foxglove_small.mcap"));
+    let mut raw = fox[0].clone();
+    let n = replace_all(&mut raw.data, &pb_fixed32(2, 8), &pb_fixed32(2, 9));
+    assert_eq!(n, 1);
+    let e = decode_message(&raw, None).unwrap_err();
+    assert!(
+        e.contains("step 24 is less than a row of 9 rgb8 pixels"),
+        "{e}"
+    );
 }
