@@ -5,7 +5,8 @@
 #   ron_files  every shipped and test RON file behind kind byte 5 (no
 #              opening added: the file starts with its own kind)
 #   legacy_c   the shipped legacy C world
-#   mcap_read  the ROS 2 MCAP fixture of tests/record.rs
+#   mcap_read  the MCAP fixtures of tests/record.rs (ROS 2 from two writers,
+#              Foxglove protobuf)
 # Other targets have no derived seeds; their committed ones are in seeds/TARGET.
 set -euo pipefail
 target=$1
@@ -20,5 +21,5 @@ case "$target" in
         done
         ;;
     legacy_c) cp "$repo"/worlds/legacy/*.h "$out"/ ;;
-    mcap_read) cp "$repo"/tests/data/mcap/ros2_small.mcap "$out"/ ;;
+    mcap_read) cp "$repo"/tests/data/mcap/{ros2,rosbags,foxglove}_small.mcap "$out"/ ;;
 esac

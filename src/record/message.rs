@@ -1,7 +1,7 @@
 //! One entry for every logged message: [`decode_message`] picks the decoder
 //! from the channel's message encoding and schema encoding (`cdr` with
-//! ROS 2 schemas → [`ros2`](super::ros2), `protobuf` with protobuf schemas →
-//! [`foxglove`](super::foxglove)), and [`classify`] tells topic discovery
+//! ROS 2 schemas → [`ros2`], `protobuf` with protobuf schemas →
+//! [`foxglove`]), and [`classify`] tells topic discovery
 //! which channels carry images or poses it can decode.
 
 use image::RgbImage;
