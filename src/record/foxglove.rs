@@ -42,11 +42,10 @@ struct Timestamp {
     nanos: i32,
 }
 
-/// `foxglove.RawImage` (frame_id, tag 7, is not read).
+/// `foxglove.RawImage` (timestamp, tag 1, and frame_id, tag 7, are not
+/// read: a frame's time is its log time, as for ROS 2 images).
 #[derive(Clone, PartialEq, Message)]
 struct RawImage {
-    #[prost(message, optional, tag = "1")]
-    timestamp: Option<Timestamp>,
     #[prost(fixed32, tag = "2")]
     width: u32,
     #[prost(fixed32, tag = "3")]
@@ -59,11 +58,10 @@ struct RawImage {
     data: Vec<u8>,
 }
 
-/// `foxglove.CompressedImage` (frame_id, tag 4, is not read).
+/// `foxglove.CompressedImage` (timestamp, tag 1, and frame_id, tag 4, are
+/// not read).
 #[derive(Clone, PartialEq, Message)]
 struct CompressedImage {
-    #[prost(message, optional, tag = "1")]
-    timestamp: Option<Timestamp>,
     #[prost(bytes = "vec", tag = "2")]
     data: Vec<u8>,
     #[prost(string, tag = "3")]
@@ -149,8 +147,8 @@ pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result
             let pose = m
                 .pose
                 .ok_or_else(|| "the foxglove.PoseInFrame has no pose".to_string())?;
-            // Absent submessages are their defaults (protobuf 3): the origin,
-            // and an all-zero quaternion, whose yaw is 0.
+            // Absent submessages are their defaults (protobuf 3): time 0, the
+            // origin, and an all-zero quaternion, whose yaw is 0.
             let p = pose.position.unwrap_or_default();
             let q = pose.orientation.unwrap_or_default();
             let stamp_ns = stamp_ns(m.timestamp.unwrap_or_default())?;
