@@ -81,7 +81,7 @@ proptest! {
         let at = at % bytes.len();
         let end = (at + del).min(bytes.len());
         bytes.splice(at..end, ins);
-        if let Ok(img) = decode_rgb(bytes, "damaged", None) {
+        if let Ok(img) = decode_rgb(&bytes, "damaged", None) {
             prop_assert!(img.width() > 0 && img.height() > 0);
         }
     }

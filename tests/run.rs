@@ -326,6 +326,29 @@ fn bad_frames_and_poses_are_reported_and_the_rest_is_processed() {
 }
 
 #[test]
+fn a_log_written_topic_by_topic_still_gives_every_frame_its_pose() {
+    // All 300 frames come before any pose: more than a run holds while it
+    // waits, so it reads the file a second time for them. Had a frame gone
+    // out before its pose was read it would be skipped for `no_pose`; every
+    // one gets its pose and is then refused for its size (16 x 12).
+    let dir = tempfile::tempdir().unwrap();
+    run(&repo("tests/data/mcap/run_grouped.mcap"), dir.path(), &[]).code(1);
+    let r = report(dir.path());
+    let frames = r["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 300);
+    assert!(
+        frames.iter().all(|f| f["skipped"]["code"] == "image"),
+        "{}",
+        frames[0]
+    );
+    let idx: Vec<u64> = frames
+        .iter()
+        .map(|f| f["index"].as_u64().unwrap())
+        .collect();
+    assert_eq!(idx, (0..300).collect::<Vec<u64>>());
+}
+
+#[test]
 fn two_image_topics_must_be_chosen_between() {
     let dir = tempfile::tempdir().unwrap();
     run(

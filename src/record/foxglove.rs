@@ -138,7 +138,7 @@ pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result
                     ));
                 }
             }
-            crate::vision::decode_rgb(m.data, "compressed image", expected)
+            crate::vision::decode_rgb(&m.data, "in the message", expected)
                 .map(Decoded::Frame)
                 .map_err(|e| e.to_string())
         }

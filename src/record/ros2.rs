@@ -49,8 +49,10 @@ struct Header {
     frame_id: String,
 }
 
+/// Pixel data are borrowed from the message (a raw frame is copied once,
+/// into the RGB image, not first into a vector byte by byte).
 #[derive(Debug, Deserialize)]
-struct Image {
+struct Image<'a> {
     #[allow(dead_code)]
     header: Header,
     height: u32,
@@ -59,16 +61,16 @@ struct Image {
     #[allow(dead_code)]
     is_bigendian: u8,
     step: u32,
-    data: Vec<u8>,
+    data: &'a [u8],
 }
 
 #[derive(Debug, Deserialize)]
-struct CompressedImage {
+struct CompressedImage<'a> {
     #[allow(dead_code)]
     header: Header,
     #[allow(dead_code)]
     format: String,
-    data: Vec<u8>,
+    data: &'a [u8],
 }
 
 #[derive(Debug, Deserialize)]
@@ -138,13 +140,13 @@ pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result
                 height: m.height,
                 encoding: &m.encoding,
                 step: m.step,
-                data: &m.data,
+                data: m.data,
             };
             rgb_from_rows(&rows, expected).map(Decoded::Frame)
         }
         COMPRESSED_IMAGE => {
             let m: CompressedImage = cdr(data)?;
-            crate::vision::decode_rgb(m.data, "compressed image", expected)
+            crate::vision::decode_rgb(m.data, "in the message", expected)
                 .map(Decoded::Frame)
                 .map_err(|e| e.to_string())
         }
@@ -165,7 +167,7 @@ pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result
 }
 
 /// Strip the encapsulation header and decode in its byte order.
-fn cdr<T: for<'de> Deserialize<'de>>(data: &[u8]) -> Result<T, String> {
+fn cdr<'de, T: Deserialize<'de>>(data: &'de [u8]) -> Result<T, String> {
     let (head, body) = data
         .split_at_checked(4)
         .ok_or_else(|| format!("{} bytes are too short for a CDR message", data.len()))?;

@@ -257,22 +257,20 @@ impl RunManifest {
     /// out must be unambiguous. Files that cannot be read are findings too.
     pub fn check_topics(&self) -> Vec<Issue> {
         let mut issues = Vec::new();
-        let mut scans = Vec::new();
+        let mut listed = Vec::new();
         for (k, f) in self.mcap.iter().enumerate() {
             if !f.is_file() {
                 continue;
             }
-            match super::scan::scan(f, crate::record::ground_truth::TOPIC) {
-                Ok(s) => {
-                    if !s.complete
-                        && let Some(p) = s.problems.iter().find(|p| p.topic.is_none())
-                    {
+            match super::scan::channels(f) {
+                Ok(c) => {
+                    if let Some(why) = &c.damaged {
                         issues.push(
-                            Issue::warning("run::damaged_mcap", p.reason.clone())
+                            Issue::warning("run::damaged_mcap", why.clone())
                                 .at(format!("mcap[{k}]"), "damaged"),
                         );
                     }
-                    scans.push(s);
+                    listed.push(c.topics);
                 }
                 Err(e) => issues.push(
                     Issue::error(
@@ -283,10 +281,11 @@ impl RunManifest {
                 ),
             }
         }
-        if scans.is_empty() {
+        if listed.is_empty() {
             return issues;
         }
-        let read: Vec<&super::FileScan> = scans.iter().collect();
+        let read: Vec<&std::collections::BTreeMap<String, super::scan::ChannelInfo>> =
+            listed.iter().collect();
         for (kind, named, field) in [
             (
                 crate::record::MessageKind::Image,

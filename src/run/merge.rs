@@ -220,12 +220,13 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
         file: out.display().to_string(),
         source,
     };
-    let mut w =
-        ReportWriter::start(AtomicFile::create(&out).map_err(werr)?, &header).map_err(werr)?;
+    let mut w = ReportWriter::new(Vec::new());
     for (tally, raw) in &frames {
         w.raw_frame(raw, tally).map_err(werr)?;
     }
-    let (file, _, _) = w.finish(&problems, true).map_err(werr)?;
+    let mut file = AtomicFile::create(&out).map_err(werr)?;
+    w.finish(&header, &problems, true, &mut file)
+        .map_err(werr)?;
     file.commit().map_err(werr)?;
     Ok(frames.len() as u64)
 }

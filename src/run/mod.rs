@@ -18,6 +18,7 @@ pub mod merge;
 pub mod report;
 pub mod scan;
 pub mod score;
+mod stream;
 pub mod sync;
 
 use std::collections::BTreeMap;
@@ -29,14 +30,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::detect::IsolationMethod;
-use crate::frames::{FramedPose, Pose2, PoseFrame};
+use crate::frames::{FramedPose, PoseFrame};
 use crate::output::AtomicFile;
 use crate::pipeline::{LoadedScene, PipelineError, StageTimings, run_frame};
-use crate::record::{self, Decoded, GroundTruth, McapMessages, MessageKind, RawMessage};
+use crate::record::{self, Decoded, MessageKind};
 
 pub use manifest::RunManifest;
 pub use report::{FrameRecord, ReportHeader, Totals};
-pub use scan::FileScan;
 pub use score::RunScore;
 pub use sync::PoseTrack;
 
@@ -177,16 +177,9 @@ impl RunSummary {
 /// Frames read ahead of the workers, per worker thread.
 const BATCH_PER_THREAD: usize = 8;
 
-/// One frame, read and waiting for a worker.
-struct Job {
-    index: u64,
-    file: usize,
-    message: RawMessage,
-}
-
 /// Run `spec` over `scene`, writing `dir/report.json` and `dir/timings.json`.
-/// `stop` is checked between batches: once set, the frames done are
-/// reported and the report says `complete: false`.
+/// `stop` is checked between frames read and between batches: once set,
+/// the frames done are reported and the report says `complete: false`.
 pub fn execute(
     spec: &RunSpec,
     scene: &LoadedScene,
@@ -211,128 +204,184 @@ pub fn execute(
         .build()
         .map_err(|e| RunError::Settings(format!("cannot start worker threads: {e}")))?;
 
-    // Pass 1.
-    let mut problems = Vec::new();
-    let mut scans: Vec<Option<FileScan>> = Vec::new();
+    // The topics, from each file's summary (or a read through one without).
+    let mut unreadable = Vec::new();
+    let mut found: Vec<scan::Channels> = Vec::new();
     for f in &spec.mcaps {
-        match scan::scan(f, record::ground_truth::TOPIC) {
-            Ok(s) => {
-                problems.extend(s.problems.iter().cloned());
-                scans.push(Some(s));
+        match scan::channels(f) {
+            Ok(c) => {
+                if c.topics.is_empty()
+                    && let Some(why) = &c.damaged
+                {
+                    unreadable.push(format!("{}: {why}", f.display()));
+                }
+                found.push(c);
             }
-            Err(e) => {
-                problems.push(Problem {
-                    file: f.display().to_string(),
-                    topic: None,
-                    log_time: None,
-                    reason: format!("cannot read the file: {e}"),
-                });
-                scans.push(None);
-            }
+            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
         }
     }
-    let read: Vec<&FileScan> = scans.iter().flatten().collect();
-    if read.iter().all(|s| s.channels.is_empty()) {
-        // Nothing to choose topics from: say why, file by file.
+    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
+        found.iter().map(|c| &c.topics).collect();
+    if listed.iter().all(|t| t.is_empty()) {
         return Err(RunError::Unreadable {
-            files: problems
-                .iter()
-                .map(|p| format!("{}: {}", p.file, p.reason))
-                .collect::<Vec<_>>()
-                .join("; "),
+            files: if unreadable.is_empty() {
+                "the files hold no messages".into()
+            } else {
+                unreadable.join("; ")
+            },
         });
     }
-    let image_topic = choose_topic(&read, MessageKind::Image, spec.image_topic.as_deref())?;
-    let pose_topic = choose_topic(&read, MessageKind::Pose, spec.pose_topic.as_deref())?;
-    for s in &read {
-        for (topic, what) in [(&image_topic, "image"), (&pose_topic, "pose")] {
-            if !s.channels.contains_key(topic) {
-                problems.push(Problem {
-                    file: s.file.display().to_string(),
-                    topic: Some(topic.clone()),
-                    log_time: None,
-                    reason: format!("the file has no {what} topic `{topic}`"),
-                });
+    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
+    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
+    let logged_frames: u64 = listed
+        .iter()
+        .filter_map(|t| t.get(&image_topic))
+        .map(|c| c.messages)
+        .sum();
+    let expected = logged_frames.div_ceil(spec.stride as u64)
+        / spec.shard.map_or(1, |s| s.count as u64).max(1);
+
+    let mut thresholds = scene.thresholds.clone();
+    if let Some(c) = spec.clearance_m {
+        thresholds.avoidance.clearance_m = c;
+    }
+    std::fs::create_dir_all(dir).map_err(|source| RunError::Output {
+        file: dir.display().to_string(),
+        source,
+    })?;
+    let report_path = dir.join("report.json");
+    let out_err = |source| RunError::Output {
+        file: report_path.display().to_string(),
+        source,
+    };
+    let mut writer = report::ReportWriter::new(report::FileSpool::create(dir).map_err(out_err)?);
+
+    let built = scene.scene();
+    let setup = crate::pipeline::Setup {
+        world: &scene.world,
+        scene: &built,
+        camera: &scene.camera,
+        thresholds: &thresholds,
+        method: spec.method,
+        refine: spec.refine,
+    };
+    let ctx = FrameContext {
+        setup: &setup,
+        spec,
+        image_topic: &image_topic,
+    };
+    progress.begin(expected);
+    let threads = pool.current_num_threads();
+    let batch = threads * BATCH_PER_THREAD;
+    let mut timings = TimingSum::default();
+    let mut write_error = None;
+    let read = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<stream::Job>(batch);
+        let reader = scope
+            .spawn(|| stream::Reader::new(spec, &image_topic, &pose_topic, stop, tx).read_all());
+        let mut pending: Vec<stream::Job> = Vec::with_capacity(batch);
+        let mut flush =
+            |pending: &mut Vec<stream::Job>, timings: &mut TimingSum| -> std::io::Result<()> {
+                let done: Vec<(FrameRecord, Option<FrameTimings>)> =
+                    pool.install(|| pending.par_drain(..).map(|j| ctx.process(j)).collect());
+                for (r, t) in &done {
+                    writer.frame(r)?;
+                    if let Some(t) = t {
+                        timings.add(t);
+                    }
+                }
+                progress.advance(done.len() as u64);
+                Ok(())
+            };
+        for job in rx.iter() {
+            pending.push(job);
+            if pending.len() == batch {
+                if let Err(e) = flush(&mut pending, &mut timings) {
+                    write_error = Some(e);
+                    break;
+                }
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
             }
         }
-    }
-    // Problems with other topics' messages are not this run's.
-    problems.retain(|p| {
-        p.topic.as_ref().is_none_or(|t| {
-            *t == image_topic || *t == pose_topic || t == record::ground_truth::TOPIC
-        })
+        if write_error.is_none()
+            && !stop.load(Ordering::Relaxed)
+            && let Err(e) = flush(&mut pending, &mut timings)
+        {
+            write_error = Some(e);
+        }
+        // Unblock the reader if it is waiting to send.
+        drop(rx);
+        reader.join()
     });
-    let logged: Vec<(u64, Pose2)> = read
-        .iter()
-        .filter_map(|s| s.poses.get(&pose_topic))
-        .flatten()
-        .copied()
-        .collect();
-    let (track, notes) = PoseTrack::from_logged(logged);
+    progress.end();
+    if let Some(e) = write_error {
+        return Err(out_err(e));
+    }
+    let Ok(read) = read else {
+        return Err(RunError::Settings("the reading thread failed".into()));
+    };
+    let complete = !stop.load(Ordering::Relaxed);
+    let mut problems = read.problems;
+    let file_list = || {
+        spec.mcaps
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     for (n, what) in [
         (
-            notes.out_of_order,
+            read.notes.out_of_order,
             "pose(s) logged out of time order (sorted by log time)",
         ),
         (
-            notes.duplicates,
+            read.notes.duplicates,
             "pose(s) at a log time another pose has (the first logged is kept)",
         ),
     ] {
         if n > 0 {
             problems.push(Problem {
-                file: spec
-                    .mcaps
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                file: file_list(),
                 topic: Some(pose_topic.clone()),
                 log_time: None,
                 reason: format!("{n} {what}"),
             });
         }
     }
-    let truth: BTreeMap<u64, GroundTruth> = read
-        .iter()
-        .flat_map(|s| s.truth.iter().map(|(k, v)| (*k, v.clone())))
-        .collect();
-    let selected = select_frames(&scans, &image_topic, spec);
-    let mine = |index: u64| spec.shard.is_none_or(|s| s.takes(index));
-    let todo = selected
-        .iter()
-        .flatten()
-        .flat_map(|m| m.values())
-        .filter(|i| mine(**i))
-        .count() as u64;
 
-    // The header.
+    // The header: every input with its hash (a file the run stopped in is hashed now).
     let mut inputs = Vec::new();
+    let mut hash =
+        |role: &str, path: &Path, known: Option<&stream::FileHash>| -> Result<(), RunError> {
+            let (sha256, bytes) = match known {
+                Some(h) => (h.sha256.clone(), h.bytes),
+                None => match scan::sha256_file(path) {
+                    Ok(h) => h,
+                    // An MCAP that cannot be read is among the problems already.
+                    Err(_) if role == "mcap" => return Ok(()),
+                    Err(source) => {
+                        return Err(RunError::Input {
+                            file: path.display().to_string(),
+                            source,
+                        });
+                    }
+                },
+            };
+            inputs.push(report::InputFile {
+                role: role.into(),
+                file: path.display().to_string(),
+                sha256,
+                bytes,
+            });
+            Ok(())
+        };
     for (role, path) in &spec.inputs {
-        let shown = path.display().to_string();
-        let sha = scan::sha256_file(path).map_err(|source| RunError::Input {
-            file: shown.clone(),
-            source,
-        })?;
-        let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
-        inputs.push(report::InputFile {
-            role: role.clone(),
-            file: shown,
-            sha256: sha,
-            bytes,
-        });
+        hash(role, path, None)?;
     }
-    for s in &read {
-        inputs.push(report::InputFile {
-            role: "mcap".into(),
-            file: s.file.display().to_string(),
-            sha256: s.sha256.clone(),
-            bytes: s.bytes,
-        });
-    }
-    let mut thresholds = scene.thresholds.clone();
-    if let Some(c) = spec.clearance_m {
-        thresholds.avoidance.clearance_m = c;
+    for (k, path) in spec.mcaps.iter().enumerate() {
+        hash("mcap", path, read.hashes.get(k).and_then(Option::as_ref))?;
     }
     let header = ReportHeader {
         tool: format!("modelsight {}", env!("CARGO_PKG_VERSION")),
@@ -360,147 +409,12 @@ pub fn execute(
             truth_topic: record::ground_truth::TOPIC.into(),
         },
     };
-
-    std::fs::create_dir_all(dir).map_err(|source| RunError::Output {
-        file: dir.display().to_string(),
-        source,
-    })?;
-    let report_path = dir.join("report.json");
-    let out_err = |source| RunError::Output {
-        file: report_path.display().to_string(),
-        source,
-    };
-    let file = AtomicFile::create(&report_path).map_err(out_err)?;
-    let mut writer = report::ReportWriter::start(file, &header).map_err(out_err)?;
-
-    // Pass 2.
-    let built = scene.scene();
-    let setup = crate::pipeline::Setup {
-        world: &scene.world,
-        scene: &built,
-        camera: &scene.camera,
-        thresholds: &thresholds,
-        method: spec.method,
-        refine: spec.refine,
-    };
-    let ctx = FrameContext {
-        setup: &setup,
-        track: &track,
-        truth: &truth,
-        spec,
-        image_topic: &image_topic,
-    };
-    progress.begin(todo);
-    let threads = pool.current_num_threads();
-    let batch = threads * BATCH_PER_THREAD;
-    let mut timings = TimingSum::default();
-    let mut late_problems = Vec::new();
-    let mut write_error = None;
-    std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Job>(batch);
-        let reader = scope.spawn(|| {
-            let mut problems = Vec::new();
-            'files: for (k, path) in spec.mcaps.iter().enumerate() {
-                let (Some(scan), Some(chosen)) = (&scans[k], &selected[k]) else {
-                    continue;
-                };
-                if chosen.is_empty() {
-                    continue;
-                }
-                let Ok(messages) = McapMessages::open(path) else {
-                    problems.push(Problem {
-                        file: path.display().to_string(),
-                        topic: None,
-                        log_time: None,
-                        reason: "the file could not be opened a second time".into(),
-                    });
-                    continue;
-                };
-                let mut ordinal = 0u64;
-                for m in messages {
-                    if stop.load(Ordering::Relaxed) {
-                        break 'files;
-                    }
-                    let m = match m {
-                        Ok(m) => m,
-                        Err(e) => {
-                            // Reported already when the first pass stopped here too.
-                            if scan.complete {
-                                problems.push(Problem {
-                                    file: path.display().to_string(),
-                                    topic: None,
-                                    log_time: None,
-                                    reason: scan::reason_of(&e),
-                                });
-                            }
-                            break;
-                        }
-                    };
-                    if m.topic != image_topic {
-                        continue;
-                    }
-                    let this = ordinal;
-                    ordinal += 1;
-                    if let Some(&index) = chosen.get(&this)
-                        && mine(index)
-                        && tx
-                            .send(Job {
-                                index,
-                                file: k,
-                                message: m,
-                            })
-                            .is_err()
-                    {
-                        break 'files;
-                    }
-                }
-            }
-            drop(tx);
-            problems
-        });
-        let mut pending: Vec<Job> = Vec::with_capacity(batch);
-        let mut flush = |pending: &mut Vec<Job>, timings: &mut TimingSum| -> std::io::Result<()> {
-            let done: Vec<(FrameRecord, Option<FrameTimings>)> =
-                pool.install(|| pending.par_drain(..).map(|j| ctx.process(j)).collect());
-            for (r, t) in &done {
-                writer.frame(r)?;
-                if let Some(t) = t {
-                    timings.add(t);
-                }
-            }
-            progress.advance(done.len() as u64);
-            Ok(())
-        };
-        for job in rx.iter() {
-            pending.push(job);
-            if pending.len() == batch {
-                if let Err(e) = flush(&mut pending, &mut timings) {
-                    write_error = Some(e);
-                    break;
-                }
-                if stop.load(Ordering::Relaxed) {
-                    break;
-                }
-            }
-        }
-        if write_error.is_none()
-            && !stop.load(Ordering::Relaxed)
-            && let Err(e) = flush(&mut pending, &mut timings)
-        {
-            write_error = Some(e);
-        }
-        // Unblock the reader if it is waiting to send.
-        drop(rx);
-        late_problems = reader.join().unwrap_or_default();
-    });
-    progress.end();
-    if let Some(e) = write_error {
-        return Err(out_err(e));
-    }
-    problems.extend(late_problems);
-    let complete = !stop.load(Ordering::Relaxed);
-    let (file, totals, score) = writer.finish(&problems, complete).map_err(out_err)?;
+    let mut file = AtomicFile::create(&report_path).map_err(out_err)?;
+    let (totals, score) = writer
+        .finish(&header, &problems, complete, &mut file)
+        .map_err(out_err)?;
     file.commit().map_err(out_err)?;
+
     let wall_s = started.elapsed().as_secs_f64();
     let timings_path = dir.join("timings.json");
     let t = timings.finish(threads, wall_s);
@@ -523,44 +437,10 @@ pub fn execute(
     })
 }
 
-/// For each file, the frames to process: image ordinal on the topic (in
-/// file order) to run-wide frame index. `None` for a file not read.
-fn select_frames(
-    scans: &[Option<FileScan>],
-    topic: &str,
-    spec: &RunSpec,
-) -> Vec<Option<BTreeMap<u64, u64>>> {
-    let mut next = 0u64;
-    scans
-        .iter()
-        .map(|s| {
-            let s = s.as_ref()?;
-            let times = s.image_times.get(topic).map(Vec::as_slice).unwrap_or(&[]);
-            let t0 = times.iter().copied().min().unwrap_or(0);
-            let from = spec.window_from_s.map(|x| t0 as f64 + x * 1e9);
-            let to = spec.window_to_s.map(|x| t0 as f64 + x * 1e9);
-            let mut chosen = BTreeMap::new();
-            let mut in_window = 0u64;
-            for (ordinal, &t) in times.iter().enumerate() {
-                let t = t as f64;
-                if from.is_some_and(|f| t < f) || to.is_some_and(|e| t > e) {
-                    continue;
-                }
-                if in_window % spec.stride as u64 == 0 {
-                    chosen.insert(ordinal as u64, next);
-                    next += 1;
-                }
-                in_window += 1;
-            }
-            Some(chosen)
-        })
-        .collect()
-}
-
 /// The topic of `kind` to use: the one named (which must exist and be
 /// decodable), or the only one there is.
 pub(crate) fn choose_topic(
-    scans: &[&FileScan],
+    files: &[&BTreeMap<String, scan::ChannelInfo>],
     kind: MessageKind,
     named: Option<&str>,
 ) -> Result<String, RunError> {
@@ -571,8 +451,8 @@ pub(crate) fn choose_topic(
     let flag = format!("--{what}-topic");
     // Every topic of every file, with its schema (the first file's, where files differ).
     let mut all: BTreeMap<&str, &scan::ChannelInfo> = BTreeMap::new();
-    for s in scans {
-        for (t, c) in &s.channels {
+    for topics in files {
+        for (t, c) in topics.iter() {
             all.entry(t.as_str()).or_insert(c);
         }
     }
@@ -640,8 +520,6 @@ pub(crate) fn choose_topic(
 /// What every frame of a run shares.
 struct FrameContext<'a> {
     setup: &'a crate::pipeline::Setup<'a>,
-    track: &'a PoseTrack,
-    truth: &'a BTreeMap<u64, GroundTruth>,
     spec: &'a RunSpec,
     image_topic: &'a str,
 }
@@ -653,10 +531,10 @@ struct FrameTimings {
 }
 
 impl FrameContext<'_> {
-    fn process(&self, job: Job) -> (FrameRecord, Option<FrameTimings>) {
+    fn process(&self, job: stream::Job) -> (FrameRecord, Option<FrameTimings>) {
         let file = self.spec.mcaps[job.file].display().to_string();
         let stamp = job.message.log_time;
-        let truth = self.truth.get(&stamp);
+        let truth = job.truth.as_ref();
         let skipped = |code: &str, reason: String| {
             (
                 FrameRecord {
@@ -676,7 +554,7 @@ impl FrameContext<'_> {
             )
         };
         let gap = self.spec.max_pose_gap_ns;
-        let logged = match self.track.at(stamp, gap) {
+        let logged = match job.pose {
             Ok(p) => p,
             Err(e @ sync::NoPose::Empty) => return skipped("no_pose", e.describe(gap)),
             Err(e) => return skipped("pose_gap", e.describe(gap)),

@@ -207,26 +207,89 @@ impl TotalsSum {
     }
 }
 
-/// Writes a report piece by piece: the header, frames as they come, then
-/// the end. Every report, sharded, merged or whole, goes through this, so
-/// equal contents are equal bytes.
-pub struct ReportWriter<W: Write> {
-    out: W,
+/// Where frame records wait until the report is written whole: the header
+/// (which names the hashes of files still being read) comes first in the
+/// report, so frames are spooled and copied in behind it at the end.
+pub trait Spool: Write {
+    /// Copy what was written into `out`, from the start.
+    fn copy_to(self, out: &mut dyn Write) -> std::io::Result<()>;
+}
+
+impl Spool for Vec<u8> {
+    fn copy_to(self, out: &mut dyn Write) -> std::io::Result<()> {
+        out.write_all(&self)
+    }
+}
+
+/// A spool in a hidden temporary file (removed when dropped), so frames of a
+/// long run never stay in memory.
+pub struct FileSpool {
+    path: std::path::PathBuf,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl FileSpool {
+    /// A spool in `dir`, beside the report.
+    pub fn create(dir: &std::path::Path) -> std::io::Result<FileSpool> {
+        let path = dir.join(format!(".report.frames.tmp{}", std::process::id()));
+        let file = std::fs::File::options()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&path)?;
+        Ok(FileSpool {
+            path,
+            file: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
+        })
+    }
+}
+
+impl Write for FileSpool {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("open until copied").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("open until copied").flush()
+    }
+}
+
+impl Spool for FileSpool {
+    fn copy_to(mut self, out: &mut dyn Write) -> std::io::Result<()> {
+        use std::io::{Seek, SeekFrom};
+        let w = self.file.take().expect("copied once");
+        let mut f = w.into_inner().map_err(|e| e.into_error())?;
+        f.seek(SeekFrom::Start(0))?;
+        std::io::copy(&mut std::io::BufReader::new(f), out)?;
+        let _ = std::fs::remove_file(&self.path);
+        Ok(())
+    }
+}
+
+impl Drop for FileSpool {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// Writes a report: frames as they come (into a [`Spool`]), then the whole
+/// file: header, frames, problems, totals, score. Every report, sharded,
+/// merged or whole, goes through this, so equal contents are equal bytes.
+pub struct ReportWriter<S: Spool> {
+    spool: S,
     frames: u64,
     sum: TotalsSum,
 }
 
-impl<W: Write> ReportWriter<W> {
-    pub fn start(mut out: W, header: &ReportHeader) -> std::io::Result<ReportWriter<W>> {
-        let h = serde_json::to_string_pretty(header).map_err(std::io::Error::other)?;
-        // The header object without its closing brace, then the frames.
-        let open = h.strip_suffix("\n}").unwrap_or(&h);
-        write!(out, "{open},\n  \"frames\": [")?;
-        Ok(ReportWriter {
-            out,
+impl<S: Spool> ReportWriter<S> {
+    pub fn new(spool: S) -> ReportWriter<S> {
+        ReportWriter {
+            spool,
             frames: 0,
             sum: TotalsSum::default(),
-        })
+        }
     }
 
     /// A frame as processed.
@@ -238,19 +301,27 @@ impl<W: Write> ReportWriter<W> {
     /// A frame as another report wrote it (`line` is its JSON text).
     pub fn raw_frame(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
         let sep = if self.frames == 0 { "" } else { "," };
-        write!(self.out, "{sep}\n    {line}")?;
+        write!(self.spool, "{sep}\n    {line}")?;
         self.frames += 1;
         self.sum.add(tally);
         Ok(())
     }
 
-    /// The problems, totals, score and completeness; gives the writer back.
+    /// Write the report into `out`: `header`, the frames, `problems`, the
+    /// totals and score made of the frames, and whether the run is `complete`.
     pub fn finish(
-        mut self,
+        self,
+        header: &ReportHeader,
         problems: &[Problem],
         complete: bool,
-    ) -> std::io::Result<(W, Totals, Option<RunScore>)> {
-        let (totals, score) = std::mem::take(&mut self.sum).finish();
+        out: &mut dyn Write,
+    ) -> std::io::Result<(Totals, Option<RunScore>)> {
+        let (totals, score) = self.sum.finish();
+        let h = serde_json::to_string_pretty(header).map_err(std::io::Error::other)?;
+        // The header object without its closing brace, then the frames.
+        let open = h.strip_suffix("\n}").unwrap_or(&h);
+        write!(out, "{open},\n  \"frames\": [")?;
+        self.spool.copy_to(out)?;
         #[derive(Serialize)]
         struct End<'a> {
             problems: &'a [Problem],
@@ -267,8 +338,8 @@ impl<W: Write> ReportWriter<W> {
         .map_err(std::io::Error::other)?;
         let close = if self.frames == 0 { "]" } else { "\n  ]" };
         let body = end.strip_prefix("{").unwrap_or(&end);
-        write!(self.out, "{close},{body}\n")?;
-        Ok((self.out, totals, score))
+        writeln!(out, "{close},{body}")?;
+        Ok((totals, score))
     }
 }
 

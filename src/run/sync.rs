@@ -48,18 +48,33 @@ impl NoPose {
 }
 
 impl PoseTrack {
-    /// A track from poses in file order. Sorting is stable, so of two poses
-    /// at one time the first logged is kept.
-    pub fn from_logged(mut poses: Vec<(u64, Pose2)>) -> (PoseTrack, TrackNotes) {
-        let out_of_order = poses.windows(2).filter(|w| w[1].0 < w[0].0).count() as u64;
-        poses.sort_by_key(|p| p.0);
-        let before = poses.len();
-        poses.dedup_by_key(|p| p.0);
-        let notes = TrackNotes {
-            out_of_order,
-            duplicates: (before - poses.len()) as u64,
-        };
-        (PoseTrack { poses }, notes)
+    /// A track from poses in file order (as [`PoseTrack::push`] makes it).
+    pub fn from_logged(poses: Vec<(u64, Pose2)>) -> (PoseTrack, TrackNotes) {
+        let mut track = PoseTrack::default();
+        let mut notes = TrackNotes::default();
+        for (t, p) in poses {
+            track.push(t, p, &mut notes);
+        }
+        (track, notes)
+    }
+
+    /// Add a pose as logged (in file order): at the end when it is the
+    /// latest, otherwise in its place, counted in `notes`; a pose at a time
+    /// already held is dropped and counted.
+    pub fn push(&mut self, t: u64, pose: Pose2, notes: &mut TrackNotes) {
+        match self.poses.last() {
+            Some(&(last, _)) if t < last => {
+                notes.out_of_order += 1;
+                let at = self.poses.partition_point(|p| p.0 < t);
+                if self.poses[at].0 == t {
+                    notes.duplicates += 1;
+                } else {
+                    self.poses.insert(at, (t, pose));
+                }
+            }
+            Some(&(last, _)) if t == last => notes.duplicates += 1,
+            _ => self.poses.push((t, pose)),
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -173,6 +188,31 @@ mod tests {
             t.at(500 * MS, 100 * MS),
             Err(NoPose::TooFar { gap_ns: 500 * MS })
         );
+    }
+
+    #[test]
+    fn poses_pushed_in_file_order_make_the_same_track() {
+        let logged = [(20, 2.0), (10, 1.0), (20, 9.0), (30, 3.0), (10, 7.0)];
+        let mut t = PoseTrack::default();
+        let mut notes = TrackNotes::default();
+        for (time, x) in logged {
+            t.push(time, Pose2::new(x, 0.0, 0.0), &mut notes);
+        }
+        let (sorted, n) = PoseTrack::from_logged(
+            logged
+                .iter()
+                .map(|&(time, x)| (time, Pose2::new(x, 0.0, 0.0)))
+                .collect(),
+        );
+        assert_eq!(t, sorted);
+        assert_eq!(
+            notes,
+            TrackNotes {
+                out_of_order: 2,
+                duplicates: 2
+            }
+        );
+        assert_eq!(n.duplicates, 2);
     }
 
     #[test]

@@ -376,14 +376,14 @@ pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbI
             source,
         }
     })?;
-    decode_rgb(bytes, &file, expected)
+    decode_rgb(&bytes, &file, expected)
 }
 
 /// Decode an encoded image (PNG or JPEG, format guessed from the content),
 /// then [`check_rgb`] it; `file` names it in errors. Decoding is limited to
 /// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`] of memory.
 pub fn decode_rgb(
-    bytes: Vec<u8>,
+    bytes: &[u8],
     file: &str,
     expected: Option<(u32, u32)>,
 ) -> Result<image::RgbImage, InputError> {

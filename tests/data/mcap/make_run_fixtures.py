@@ -7,7 +7,7 @@ ground truth are taken from the dev set's photoreal JPEG log.
     pip install mcap==1.6.0 mcap-ros2-support==0.6.0 pillow
     python3 tests/data/mcap/make_run_fixtures.py [PATH/TO/dev_jpeg.mcap]
 
-run_dev8.mcap (lz4 chunks): the dev set's frames 0-7 (646 x 486 JPEG,
+run_dev8.mcap (lz4 chunks of 64 KiB, two or three frames each): the dev set's frames 0-7 (646 x 486 JPEG,
 sensor_msgs/msg/CompressedImage on /camera/image_raw/compressed), their
 ground truth on /ground_truth, and on /robot/pose (PoseStamped, frame map)
 two poses per frame, 20 ms before and 30 ms after it, moving at 0.3 m/s
@@ -20,6 +20,11 @@ size); frame C (frame 2) 5 s after any pose; poses written out of time order
 and one pose time written twice; /bad_pose whose poses all have a NaN
 quaternion; /thing of schema my_msgs/msg/Thing (unknown); /ros1_image, a
 sensor_msgs/Image in message encoding ros1 (foreign).
+
+run_grouped.mcap: written topic by topic, not in log-time order: 300
+frames (16 x 12 JPEG, 10 Hz) on /camera/image_raw/compressed first, then a
+pose at each frame's time on /robot/pose. More frames than a run holds
+while waiting for their poses.
 
 run_two_cameras.mcap: two image topics (/left/image_raw/compressed and
 /right/image_raw/compressed, one frame each) and one pose topic.
@@ -119,7 +124,7 @@ def main():
 
     out = HERE / "run_dev8.mcap"
     with open(out, "wb") as f:
-        log = Log(f, compression=CompressionType.LZ4)
+        log = Log(f, compression=CompressionType.LZ4, chunk_size=64 << 10)
         log.ros2(img, "sensor_msgs/msg/CompressedImage", COMPRESSED)
         log.ros2(pos, "geometry_msgs/msg/PoseStamped", POSE_STAMPED)
         log.json("/ground_truth", "modelsight.GroundTruth", GT_SCHEMA)
@@ -153,6 +158,22 @@ def main():
         log.write(img, tc, {"header": header(tc), "format": "jpeg", "data": frames[times[2]]})
         log.write("/thing", tc, {"value": 7})
         log.write("/ros1_image", tc, {"header": header(tc), "height": 1, "width": 1, "encoding": "rgb8", "is_bigendian": 0, "step": 3, "data": b"\x01\x02\x03"})
+        log.finish()
+    print(f"wrote {out} ({out.stat().st_size} bytes)")
+
+    out = HERE / "run_grouped.mcap"
+    with open(out, "wb") as f:
+        log = Log(f, compression=CompressionType.ZSTD)
+        log.ros2(img, "sensor_msgs/msg/CompressedImage", COMPRESSED)
+        log.ros2(pos, "geometry_msgs/msg/PoseStamped", POSE_STAMPED)
+        small = jpeg_of_size(16, 12)
+        t0 = times[0]
+        for k in range(300):
+            t = t0 + k * 100_000_000
+            log.write(img, t, {"header": header(t), "format": "jpeg", "data": small})
+        for k in range(300):
+            t = t0 + k * 100_000_000
+            log.write(pos, t, {"header": header(t, "map"), "pose": pose(*poses[times[1]])})
         log.finish()
     print(f"wrote {out} ({out.stat().st_size} bytes)")
 

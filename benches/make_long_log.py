@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""Write a long recorded run for the throughput and memory benchmark of
+`modelsight run` (BENCHMARKS.md): the dev set's 40 photoreal frames over and
+over, N frames at 10 Hz, each with its reported pose logged 20 ms before and
+30 ms after it (tests/data/mcap/make_run_fixtures.py's scheme) and its
+ground truth. Written by the official Python mcap writer (zstd chunks).
+
+    pip install mcap==1.6.0 mcap-ros2-support==0.6.0 pillow numpy
+    python3 benches/make_long_log.py N OUT.mcap (--jpeg | --raw) [dev_jpeg.mcap]
+
+--jpeg: sensor_msgs/msg/CompressedImage as the dev log has them (quality 85).
+--raw:  sensor_msgs/msg/Image rgb8, the JPEG decoded (646 x 486 x 3 bytes a frame).
+"""
+import io
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests/data/mcap"))
+from make_fixtures import COMPRESSED, IMAGE, POSE_STAMPED, header, pose  # noqa: E402
+from make_run_fixtures import GT_SCHEMA, Log, dev_messages, poses_around  # noqa: E402
+from mcap.writer import CompressionType  # noqa: E402
+
+
+def main():
+    n, out, mode = int(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+    dev = Path(sys.argv[4]) if len(sys.argv) > 4 else Path(__file__).resolve().parents[2] / "shared/dev-set/dev_jpeg.mcap"
+    frames, poses, truth = dev_messages(dev)
+    times = sorted(frames)
+    raw = {}
+    if mode == "--raw":
+        from PIL import Image
+        for t in times:
+            raw[t] = Image.open(io.BytesIO(frames[t])).convert("RGB").tobytes()
+    img = "/camera/image_raw" if mode == "--raw" else "/camera/image_raw/compressed"
+    with open(out, "wb") as f:
+        log = Log(f, compression=CompressionType.ZSTD, chunk_size=4 << 20)
+        if mode == "--raw":
+            log.ros2(img, "sensor_msgs/msg/Image", IMAGE)
+        else:
+            log.ros2(img, "sensor_msgs/msg/CompressedImage", COMPRESSED)
+        log.ros2("/robot/pose", "geometry_msgs/msg/PoseStamped", POSE_STAMPED)
+        log.json("/ground_truth", "modelsight.GroundTruth", GT_SCHEMA)
+        t0 = times[0]
+        for k in range(n):
+            src = times[k % len(times)]
+            t = t0 + k * 100_000_000
+            (ta, pa), (tb, pb) = poses_around(t, poses[src])
+            log.write("/robot/pose", ta, {"header": header(ta, "map"), "pose": pose(*pa)})
+            if mode == "--raw":
+                msg = {"header": header(t), "height": 486, "width": 646, "encoding": "rgb8", "is_bigendian": 0,
+                       "step": 646 * 3, "data": raw[src]}
+            else:
+                msg = {"header": header(t), "format": "jpeg", "data": frames[src]}
+            log.write(img, t, msg)
+            g = truth[src].replace(str(src).encode(), str(t).encode())
+            log.write("/ground_truth", t, g)
+            log.write("/robot/pose", tb, {"header": header(tb, "map"), "pose": pose(*pb)})
+        log.finish()
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,376 @@
+//! The reading side of a run: one streaming pass over each file that hashes
+//! it, follows the pose topic and the ground truth, and hands each frame of
+//! the image topic to the workers, with its pose, once the log has moved on
+//! past it by `max_pose_gap` (so the poses around it, and its truth, have
+//! been read: recorders write in log-time order). Frames wait in a short
+//! queue meanwhile.
+//!
+//! A file not written in log-time order (all images, then all poses) would
+//! make that queue grow with the log. When it passes [`PENDING_MAX`] frames
+//! or [`PENDING_MAX_BYTES`], the file's remaining frames are only noted, and
+//! read again in a second pass once every pose is known: memory stays
+//! bounded, and the result is what the poses say.
+
+use std::collections::{BTreeMap, VecDeque};
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::SyncSender;
+
+use crate::frames::Pose2;
+use crate::record::{self, Decoded, GroundTruth, McapMessages, MessageKind, RawMessage};
+
+use super::scan::{Hashing, reason_of};
+use super::sync::{NoPose, PoseTrack, TrackNotes};
+use super::{Problem, RunSpec};
+
+/// Frames held while waiting for the log to move past them.
+pub const PENDING_MAX: usize = 256;
+/// Bytes of frames held so.
+pub const PENDING_MAX_BYTES: usize = 512 << 20;
+/// Messages of one kind of problem listed one by one per topic; more are counted.
+const LISTED_PER_TOPIC: usize = 20;
+
+/// One frame, read, with what it needs, waiting for a worker.
+pub(crate) struct Job {
+    pub index: u64,
+    pub file: usize,
+    pub message: RawMessage,
+    pub pose: Result<Pose2, NoPose>,
+    pub truth: Option<GroundTruth>,
+}
+
+/// The workers went away (the run stops).
+pub(crate) struct Disconnected;
+
+/// A file's hash, once read whole.
+#[derive(Debug, Clone)]
+pub(crate) struct FileHash {
+    pub sha256: String,
+    pub bytes: u64,
+}
+
+pub(crate) struct Reader<'a> {
+    pub spec: &'a RunSpec,
+    pub image_topic: &'a str,
+    pub pose_topic: &'a str,
+    pub stop: &'a AtomicBool,
+    pub tx: SyncSender<Job>,
+    track: PoseTrack,
+    notes: TrackNotes,
+    truth: BTreeMap<u64, GroundTruth>,
+    next_index: u64,
+    problems: Vec<Problem>,
+    hashes: Vec<Option<FileHash>>,
+    listed: BTreeMap<(usize, String), (usize, u64)>,
+}
+
+/// What reading found besides the frames.
+pub(crate) struct ReadOutcome {
+    pub problems: Vec<Problem>,
+    pub notes: TrackNotes,
+    /// Per file, `None` when it could not be read whole.
+    pub hashes: Vec<Option<FileHash>>,
+}
+
+/// A frame waiting in the queue.
+struct Pending {
+    index: u64,
+    /// Among the file's messages on the image topic.
+    ordinal: u64,
+    message: RawMessage,
+}
+
+impl<'a> Reader<'a> {
+    pub fn new(
+        spec: &'a RunSpec,
+        image_topic: &'a str,
+        pose_topic: &'a str,
+        stop: &'a AtomicBool,
+        tx: SyncSender<Job>,
+    ) -> Reader<'a> {
+        Reader {
+            spec,
+            image_topic,
+            pose_topic,
+            stop,
+            tx,
+            track: PoseTrack::default(),
+            notes: TrackNotes::default(),
+            truth: BTreeMap::new(),
+            next_index: 0,
+            problems: Vec::new(),
+            hashes: Vec::new(),
+            listed: BTreeMap::new(),
+        }
+    }
+
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    /// Every file in turn; ends early when the run is stopped. Consumes the
+    /// reader, so the workers' channel closes when it returns.
+    pub fn read_all(mut self) -> ReadOutcome {
+        for (k, path) in self.spec.mcaps.iter().enumerate() {
+            if self.stopped() {
+                self.hashes.push(None);
+                continue;
+            }
+            let hash = match self.read_file(k, path) {
+                Ok(h) => h,
+                Err(Disconnected) => None,
+            };
+            self.hashes.push(hash);
+        }
+        ReadOutcome {
+            problems: self.problems,
+            notes: self.notes,
+            hashes: self.hashes,
+        }
+    }
+
+    fn problem(&mut self, file: usize, topic: Option<&str>, log_time: Option<u64>, reason: String) {
+        if let Some(t) = topic {
+            let e = self.listed.entry((file, t.to_string())).or_default();
+            if e.0 >= LISTED_PER_TOPIC {
+                e.1 += 1;
+                return;
+            }
+            e.0 += 1;
+        }
+        self.problems.push(Problem {
+            file: self.spec.mcaps[file].display().to_string(),
+            topic: topic.map(str::to_string),
+            log_time,
+            reason,
+        });
+    }
+
+    /// Hand the frame to a worker with its pose and truth.
+    fn send(&mut self, file: usize, p: Pending) -> Result<(), Disconnected> {
+        let t = p.message.log_time;
+        let job = Job {
+            index: p.index,
+            file,
+            pose: self.track.at(t, self.spec.max_pose_gap_ns),
+            truth: self.truth.remove(&t),
+            message: p.message,
+        };
+        self.tx.send(job).map_err(|_| Disconnected)
+    }
+
+    /// Read file `k`, sending its frames. `Ok(None)`: it cannot be read.
+    fn read_file(&mut self, k: usize, path: &Path) -> Result<Option<FileHash>, Disconnected> {
+        let file = match File::open(path) {
+            Ok(f) => f,
+            Err(e) => {
+                self.problem(k, None, None, format!("cannot open the file: {e}"));
+                return Ok(None);
+            }
+        };
+        let gap = self.spec.max_pose_gap_ns;
+        let shard = self.spec.shard;
+        let mut messages =
+            McapMessages::from_reader(path, Hashing::new(BufReader::with_capacity(1 << 20, file)));
+        let mut pending: VecDeque<Pending> = VecDeque::new();
+        let mut pending_bytes = 0usize;
+        // Frames left for the second pass: (image ordinal, frame index).
+        let mut deferred: Vec<(u64, u64)> = Vec::new();
+        let mut deferring = false;
+        let mut newest = 0u64;
+        let mut ordinal = 0u64;
+        let mut first_image: Option<u64> = None;
+        let mut in_window = 0u64;
+        let (mut image_ok, mut pose_ok) = (None::<bool>, None::<bool>);
+        for m in messages.by_ref() {
+            if self.stopped() {
+                break;
+            }
+            let m = match m {
+                Ok(m) => m,
+                Err(e) => {
+                    self.problem(k, None, None, reason_of(&e));
+                    break;
+                }
+            };
+            newest = newest.max(m.log_time);
+            if m.topic == self.image_topic {
+                let ok = *image_ok.get_or_insert_with(|| kind_of(&m) == Some(MessageKind::Image));
+                if !ok {
+                    continue;
+                }
+                let this = ordinal;
+                ordinal += 1;
+                let t0 = *first_image.get_or_insert(m.log_time);
+                let since = m.log_time.saturating_sub(t0) as f64 / 1e9;
+                if self.spec.window_from_s.is_some_and(|f| since < f)
+                    || self.spec.window_to_s.is_some_and(|e| since > e)
+                {
+                    continue;
+                }
+                let chosen = in_window % self.spec.stride as u64 == 0;
+                in_window += 1;
+                if !chosen {
+                    continue;
+                }
+                let index = self.next_index;
+                self.next_index += 1;
+                if shard.is_some_and(|s| !s.takes(index)) {
+                    continue;
+                }
+                if deferring {
+                    deferred.push((this, index));
+                    continue;
+                }
+                pending_bytes += m.data.len();
+                pending.push_back(Pending {
+                    index,
+                    ordinal: this,
+                    message: m,
+                });
+                if pending.len() > PENDING_MAX || pending_bytes > PENDING_MAX_BYTES {
+                    // Not in log-time order: note the frames, read them again later.
+                    deferring = true;
+                    deferred.extend(pending.drain(..).map(|p| (p.ordinal, p.index)));
+                    pending_bytes = 0;
+                }
+                continue;
+            }
+            if m.topic == self.pose_topic {
+                let ok = *pose_ok.get_or_insert_with(|| kind_of(&m) == Some(MessageKind::Pose));
+                if ok {
+                    match record::decode_message(&m, None) {
+                        Ok(Decoded::Pose(p)) => {
+                            self.track.push(m.log_time, p.pose, &mut self.notes)
+                        }
+                        Ok(Decoded::Frame(_)) => {}
+                        Err(reason) => self.problem(
+                            k,
+                            Some(&m.topic),
+                            Some(m.log_time),
+                            format!("pose not used: {reason}"),
+                        ),
+                    }
+                }
+            } else if m.topic == record::ground_truth::TOPIC {
+                if m.message_encoding != "json" {
+                    let why = format!(
+                        "ground truth in message encoding `{}`, not json",
+                        m.message_encoding
+                    );
+                    self.problem(k, Some(&m.topic), Some(m.log_time), why);
+                } else {
+                    match GroundTruth::from_json(&m.data) {
+                        Ok(g) => {
+                            self.truth.insert(g.stamp_ns, g);
+                        }
+                        Err(reason) => self.problem(
+                            k,
+                            Some(&m.topic),
+                            Some(m.log_time),
+                            format!("ground truth not used: {reason}"),
+                        ),
+                    }
+                }
+            }
+            while let Some(p) = pending.front()
+                && p.message.log_time.saturating_add(gap) < newest
+            {
+                let p = pending.pop_front().expect("a front");
+                pending_bytes -= p.message.data.len();
+                self.send(k, p)?;
+            }
+        }
+        if self.stopped() {
+            return Ok(None);
+        }
+        for p in pending.drain(..) {
+            self.send(k, p)?;
+        }
+        let hash = messages
+            .into_inner()
+            .finish()
+            .map(|(sha256, bytes)| FileHash { sha256, bytes });
+        for (what, seen, topic) in [
+            ("image", image_ok, self.image_topic),
+            ("pose", pose_ok, self.pose_topic),
+        ] {
+            match seen {
+                None => self.problem(k, None, None, format!("the file has no {what} topic `{topic}`")),
+                Some(false) => self.problem(
+                    k,
+                    None,
+                    None,
+                    format!("the file's topic `{topic}` has a schema modelsight does not read as {what}s"),
+                ),
+                Some(true) => {}
+            }
+        }
+        if !deferred.is_empty() {
+            self.second_pass(k, path, &deferred)?;
+        }
+        match hash {
+            Ok(h) => Ok(Some(h)),
+            Err(e) => {
+                self.problem(
+                    k,
+                    None,
+                    None,
+                    format!("cannot read the file to its end: {e}"),
+                );
+                Ok(None)
+            }
+        }
+    }
+
+    /// Read file `k` again for the frames `deferred` (ordinal, index), in order.
+    fn second_pass(
+        &mut self,
+        k: usize,
+        path: &Path,
+        deferred: &[(u64, u64)],
+    ) -> Result<(), Disconnected> {
+        let Ok(messages) = McapMessages::open(path) else {
+            self.problem(
+                k,
+                None,
+                None,
+                "the file could not be opened a second time".into(),
+            );
+            return Ok(());
+        };
+        let mut next = deferred.iter().peekable();
+        let mut ordinal = 0u64;
+        for m in messages {
+            if self.stopped() || next.peek().is_none() {
+                break;
+            }
+            let Ok(m) = m else { break };
+            if m.topic != self.image_topic {
+                continue;
+            }
+            let this = ordinal;
+            ordinal += 1;
+            if let Some(&&(o, index)) = next.peek()
+                && o == this
+            {
+                next.next();
+                self.send(
+                    k,
+                    Pending {
+                        index,
+                        ordinal: this,
+                        message: m,
+                    },
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn kind_of(m: &RawMessage) -> Option<MessageKind> {
+    record::classify(&m.schema_name, &m.schema_encoding, &m.message_encoding)
+}
