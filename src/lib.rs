@@ -42,8 +42,8 @@
 //! Modules, bottom layer first (each uses only the ones before it; a test,
 //! `tests/layers.rs`, holds that): [`input`], [`units`], [`pixel`];
 //! [`output`], [`draw`], [`config`]; [`frames`]; [`world`], [`camera`],
-//! [`thresholds`]; [`view`]; [`vision`]; [`detect`](mod@detect); [`pipeline`];
-//! [`report`]; [`validate`]. The renderer ([`view::render`]) stays in the
+//! [`thresholds`]; [`view`]; [`vision`]; [`record`]; [`detect`](mod@detect);
+//! [`pipeline`]; [`synth`]; [`report`]; [`validate`]. The renderer ([`view::render`]) stays in the
 //! library rather than behind a feature: it costs no dependency, and the
 //! tests, the `render` command and synthetic runs all need it.
 
@@ -58,6 +58,7 @@ pub mod pipeline;
 pub mod pixel;
 pub mod record;
 pub mod report;
+pub mod synth;
 pub mod thresholds;
 pub mod units;
 pub mod validate;

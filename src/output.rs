@@ -70,18 +70,32 @@ fn absolute(p: &Path) -> Option<std::path::PathBuf> {
 /// a read-only file (a rename would replace it even so, where the directory
 /// is writable: the file's mode says it is not to be changed).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// [`write_atomic`] for output made as it is written (a recorded run too
+/// large to hold in memory): `write` fills the temporary file through a
+/// buffer, and only when it succeeds is the file synced and renamed over
+/// `path`. On any error the temporary file is removed and `path` is
+/// untouched. Errors of `write` come back as they are.
+pub fn write_atomic_with<T, E: From<std::io::Error>>(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<T, E>,
+) -> Result<T, E> {
     if let Ok(meta) = std::fs::metadata(path) {
         if !meta.is_file() {
             return Err(std::io::Error::other(format!(
                 "{} exists and is not a regular file (a device, FIFO, socket or directory): refusing to replace it",
                 path.display()
-            )));
+            ))
+            .into());
         }
         if meta.permissions().readonly() {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::PermissionDenied,
                 format!("{} is read-only: refusing to replace it", path.display()),
-            ));
+            )
+            .into());
         }
     }
     let dir = match path.parent() {
@@ -93,11 +107,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+    let result: Result<T, E> = (|| {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        let value = write(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        Ok(value)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use crate::camera::Camera;
 use crate::config::{self, Diagnostic, Document, FileKind, Issue, LoadError, RonFile, Severity};
+use crate::synth::{ImageFormat, Scenario};
 use crate::thresholds::Thresholds;
 use crate::view::render::{ObstaclesFile, Palette};
 use crate::world::World;
@@ -68,7 +69,7 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
             )
             .at_span(
                 first_word(doc),
-                "expected `World(`, `Camera(`, `Thresholds(`, `Palette(` or `Obstacles(` here",
+                "expected `World(`, `Camera(`, `Thresholds(`, `Palette(`, `Obstacles(` or `Scenario(` here",
             )
             .help("start the file with its kind: `World(...)`, `Camera(...)` or `Thresholds(...)`");
             report(doc, None, doc.locate(vec![issue]), None)
@@ -116,6 +117,22 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
         }),
         Some(FileKind::Obstacles) => checked(doc, base, |o: &ObstaclesFile| {
             format!("obstacles: {} boxes ({})", o.boxes.len(), o.units)
+        }),
+        Some(FileKind::Scenario) => checked(doc, base, |s: &Scenario| {
+            let last = s.frames.last().map_or(0, |f| f.log_time_ns);
+            let first = s.frames.first().map_or(0, |f| f.log_time_ns);
+            format!(
+                "scenario: {} frames over {:.2} s in world `{}`, {} boxes, {} on `{}`",
+                s.frames.len(),
+                (last - first) as f64 * 1e-9,
+                s.world.name,
+                s.obstacles.as_ref().map_or(0, |o| o.boxes.len()),
+                match s.image {
+                    ImageFormat::Raw => "raw rgb8".to_string(),
+                    ImageFormat::Jpeg(q) => format!("JPEG q{q}"),
+                },
+                s.image_topic
+            )
         }),
         Some(FileKind::Thresholds) => checked(doc, base, |t: &Thresholds| {
             format!("thresholds `{}`: every value in range", t.name)

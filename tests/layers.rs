@@ -25,6 +25,8 @@ const LAYERS: &[&[&str]] = &[
     &["detect"],
     // One frame through every stage; loading a scene.
     &["pipeline"],
+    // Synthetic recorded runs: scenarios rendered and written as MCAP.
+    &["synth"],
     // What runs write.
     &["report"],
     // Checking files as the `validate` command does.

@@ -31,6 +31,7 @@ mod error;
 mod frames;
 mod lines;
 mod render;
+mod synth;
 mod validate;
 mod view;
 mod world;
@@ -49,7 +50,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Check world, camera and thresholds files; report every problem with its place.
+    /// Check world, camera, thresholds, palette, obstacles and scenario files; report every problem with its place.
     Validate(validate::Args),
     /// Inspect worlds and import legacy C ones.
     #[command(subcommand)]
@@ -70,6 +71,8 @@ pub enum Command {
     Lines(lines::Args),
     /// All stages on one frame: model view, image lines, matching, obstacles, range, size, avoidance.
     Detect(detect::Args),
+    /// A synthetic recorded run: a scenario's path rendered frame by frame, written as ROS 2 MCAP with ground truth.
+    Synth(synth::Args),
 }
 
 pub(crate) use error::{Exit, usage, usage_with_help};
@@ -86,6 +89,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Render(a) => render::run(a),
         Command::Lines(a) => lines::run(a),
         Command::Detect(a) => detect::run(a),
+        Command::Synth(a) => synth::run(a),
     };
     match result {
         Ok(code) => code,

@@ -2,7 +2,8 @@
 //! errors at their true position, and locating later semantic findings.
 //!
 //! Every data file starts with its kind as the top-level struct name:
-//! `World(...)`, `Camera(...)` or `Thresholds(...)`.
+//! `World(...)`, `Camera(...)`, `Thresholds(...)`, `Palette(...)`,
+//! `Obstacles(...)` or `Scenario(...)`.
 
 pub(crate) mod diagnostic;
 pub(crate) mod ron_file;
@@ -28,6 +29,8 @@ pub enum FileKind {
     Palette,
     /// Box obstacles for `render --obstacles`.
     Obstacles,
+    /// A synthetic run for `synth`.
+    Scenario,
 }
 
 impl FileKind {
@@ -38,6 +41,7 @@ impl FileKind {
             FileKind::Thresholds => "thresholds",
             FileKind::Palette => "palette",
             FileKind::Obstacles => "obstacles",
+            FileKind::Scenario => "scenario",
         }
     }
 }
@@ -122,6 +126,7 @@ impl Document {
             "Thresholds" => Some(FileKind::Thresholds),
             "Palette" => Some(FileKind::Palette),
             "Obstacles" => Some(FileKind::Obstacles),
+            "Scenario" => Some(FileKind::Scenario),
             _ => None,
         }
     }

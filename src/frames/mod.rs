@@ -243,7 +243,7 @@ impl VisionFrame {
 }
 
 /// The frame a pose is given in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum PoseFrame {
     /// The world's vision frame: x, y in the world's units, heading in degrees

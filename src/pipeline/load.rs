@@ -19,6 +19,15 @@ use crate::detect::IsolationMethod;
 /// The Spanagel palette shipped with modelsight: the default for rendering.
 const SHIPPED_PALETTE: &str = include_str!("../../worlds/spanagel-palette.ron");
 
+/// The Spanagel palette modelsight ships (`worlds/spanagel-palette.ron`),
+/// the palette of every render that names none.
+pub fn shipped_palette() -> Result<Palette, LoadError> {
+    Palette::from_document(&Document::from_text(
+        "<built-in spanagel palette>",
+        SHIPPED_PALETTE,
+    ))
+}
+
 /// The files of one scene. Optional files fall back to what modelsight
 /// ships: the Yamabico thresholds profile and the Spanagel palette; without
 /// an obstacles file there are no boxes.
@@ -84,10 +93,7 @@ impl<'a> SceneFiles<'a> {
         };
         let palette = match self.palette {
             Some(p) => Palette::load(p)?,
-            None => Palette::from_document(&Document::from_text(
-                "<built-in spanagel palette>",
-                SHIPPED_PALETTE,
-            ))?,
+            None => shipped_palette()?,
         };
         let obstacles = self.obstacles.map(ObstaclesFile::load).transpose()?;
         Ok(LoadedScene {

@@ -21,7 +21,7 @@ use crate::view::{ModelLine, ModelView, ViewError, view_scene};
 use crate::vision::{ImageLine, LineParams, image_lines, undistort_image, undistort_lines};
 use crate::world::World;
 
-pub use load::{LoadedScene, SceneFiles};
+pub use load::{LoadedScene, SceneFiles, shipped_palette};
 
 /// Why a frame could not go through the pipeline.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]

@@ -630,11 +630,12 @@ pub(crate) fn add_noise(img: &mut RgbImage, sigma: f64, seed: u64) {
     }
 }
 
-/// SplitMix64: tiny, fast and fully determined by its seed.
-struct SplitMix64(u64);
+/// SplitMix64: tiny, fast and fully determined by its seed (also the
+/// generator of synthetic runs' pose noise).
+pub(crate) struct SplitMix64(pub(crate) u64);
 
 impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -648,7 +649,7 @@ impl SplitMix64 {
     }
 
     /// Two independent standard normals (Marsaglia's polar method).
-    fn gaussian_pair(&mut self) -> (f64, f64) {
+    pub(crate) fn gaussian_pair(&mut self) -> (f64, f64) {
         loop {
             let (u, v) = (self.signed_unit(), self.signed_unit());
             let s = u * u + v * v;

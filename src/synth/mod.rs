@@ -1,0 +1,205 @@
+//! Synthetic recorded runs (issue 8): a path of poses through a world,
+//! boxes on the floor, each frame rendered by [`crate::view::render`], all
+//! written as the MCAP file a ROS 2 robot could have recorded.
+//!
+//! A scenario file ([`Scenario`], `Scenario(...)` RON) says what to show;
+//! [`synthesize`] writes, for every planned frame at its log time `t`:
+//!
+//! - the image, on the image topic: `sensor_msgs/msg/Image` (`rgb8`) or
+//!   `sensor_msgs/msg/CompressedImage` (JPEG), as the scenario's `image` says;
+//! - the *reported* pose, on the pose topic: `geometry_msgs/msg/PoseStamped`
+//!   in frame `map` (the robot's global frame, metres, REP 103), the true pose
+//!   plus the scenario's seeded Gaussian pose noise;
+//! - the ground truth on [`ground_truth::TOPIC`] (JSON): the boxes visible
+//!   from the *true* pose ([`truth`]).
+//!
+//! Messages are CDR (`ros2msg` schemas with the full definitions, see
+//! [`ros2`]); header stamps equal log and publish times. The file is zstd
+//! chunked and fully determined by the scenario: the writer's library field
+//! is `modelsight` without a version, compression runs on one thread (zstd's
+//! multi-threaded output differs from its single-threaded one, and the
+//! default thread count is the machine's), and every random draw comes from
+//! the scenario's seed.
+
+pub mod ros2;
+pub mod scenario;
+pub mod truth;
+
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+
+use crate::frames::Pose2;
+use crate::record::ground_truth::{self, GroundTruth};
+use crate::record::ros2::{COMPRESSED_IMAGE, IMAGE, POSE_STAMPED};
+use crate::view::render::{Sensor, SplitMix64, add_boxes, render};
+use crate::view::scene::Scene;
+
+pub use ros2::EncodeError;
+pub use scenario::{ImageFormat, PlannedFrame, Scenario, ScenarioFile};
+
+/// The frame id of the images' headers (the camera's optical frame).
+pub const CAMERA_FRAME_ID: &str = "camera";
+/// The frame id of the poses' headers: the robot's global frame.
+pub const MAP_FRAME_ID: &str = "map";
+
+/// Why a run could not be written.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum SynthError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Encode(#[from] EncodeError),
+    #[error("cannot write the MCAP file: {reason}")]
+    #[diagnostic(code(synth::mcap))]
+    Mcap { reason: String },
+    #[error("cannot encode frame {frame} as JPEG: {reason}")]
+    #[diagnostic(code(synth::jpeg))]
+    Jpeg { frame: usize, reason: String },
+    #[error("cannot write the run: {0}")]
+    #[diagnostic(code(io::write))]
+    Io(#[from] std::io::Error),
+}
+
+impl From<mcap::McapError> for SynthError {
+    fn from(e: mcap::McapError) -> SynthError {
+        SynthError::Mcap {
+            reason: e.to_string(),
+        }
+    }
+}
+
+/// What a run holds, once written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SynthSummary {
+    pub frames: usize,
+    /// Truth boxes over all frames (a box seen in ten frames counts ten).
+    pub boxes_seen: usize,
+    /// Log times of the first and last frame, nanoseconds.
+    pub first_ns: u64,
+    pub last_ns: u64,
+}
+
+/// A 64-bit mix of the seed and a stream number: the seed of one stream
+/// of draws (frame `k`'s sensor noise), independent of the others.
+fn stream_seed(seed: u64, stream: u64) -> u64 {
+    SplitMix64(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03)).next_u64()
+}
+
+/// The pose the robot reports for the true pose `body`: in its global
+/// frame (metres, radians), plus the scenario's noise drawn from `rng`.
+fn reported_pose(s: &Scenario, body: Pose2, rng: &mut SplitMix64) -> Pose2 {
+    let truth = s.world.frame.vision_local_to_robot(body);
+    let n = s.pose_noise;
+    if n.sigma_m == 0.0 && n.sigma_deg == 0.0 {
+        return truth;
+    }
+    let (dx, dy) = rng.gaussian_pair();
+    let (dth, _) = rng.gaussian_pair();
+    Pose2::new(
+        truth.x + n.sigma_m * dx,
+        truth.y + n.sigma_m * dy,
+        crate::frames::normalize_angle(truth.theta + n.sigma_deg.to_radians() * dth),
+    )
+}
+
+/// Render every frame of `s` and write the run to `out` as MCAP.
+pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary, SynthError> {
+    let mut scene = Scene::build(&s.world);
+    let first_box_instance = scene.instances.len();
+    if let Some(o) = &s.obstacles {
+        add_boxes(&mut scene, &o.boxes, o.units);
+    }
+    let options = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .profile("ros2")
+        .library("modelsight")
+        .compression_threads(0);
+    let mut w = options.create(out)?;
+    let image_schema = match s.image {
+        ImageFormat::Raw => IMAGE,
+        ImageFormat::Jpeg(_) => COMPRESSED_IMAGE,
+    };
+    let schema_text = |name: &str| ros2::schema(name).unwrap_or_default();
+    let no_metadata = BTreeMap::new();
+    let image_schema_id = w.add_schema(
+        image_schema,
+        "ros2msg",
+        schema_text(image_schema).as_bytes(),
+    )?;
+    let pose_schema_id = w.add_schema(
+        POSE_STAMPED,
+        "ros2msg",
+        schema_text(POSE_STAMPED).as_bytes(),
+    )?;
+    let truth_schema_id = w.add_schema(
+        ground_truth::SCHEMA_NAME,
+        "jsonschema",
+        ground_truth::JSON_SCHEMA.as_bytes(),
+    )?;
+    let image_channel = w.add_channel(image_schema_id, &s.image_topic, "cdr", &no_metadata)?;
+    let pose_channel = w.add_channel(pose_schema_id, &s.pose_topic, "cdr", &no_metadata)?;
+    let truth_channel =
+        w.add_channel(truth_schema_id, ground_truth::TOPIC, "json", &no_metadata)?;
+
+    let mut pose_rng = SplitMix64(stream_seed(s.seed, u64::MAX));
+    let mut boxes_seen = 0;
+    let mut jpeg = Vec::new();
+    for (k, f) in s.frames.iter().enumerate() {
+        let t = f.log_time_ns;
+        let sensor = Sensor {
+            noise_sigma: s.sensor.noise,
+            blur_sigma_px: s.sensor.blur_px,
+            seed: stream_seed(s.seed, k as u64),
+        };
+        let img = render(&scene, &s.camera, f.body, &s.palette, &sensor);
+        let image_msg = match s.image {
+            ImageFormat::Raw => {
+                ros2::image_rgb8(t, CAMERA_FRAME_ID, img.width(), img.height(), img.as_raw())?
+            }
+            ImageFormat::Jpeg(q) => {
+                jpeg.clear();
+                image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, q)
+                    .encode_image(&img)
+                    .map_err(|e| SynthError::Jpeg {
+                        frame: k,
+                        reason: e.to_string(),
+                    })?;
+                ros2::compressed_image(t, CAMERA_FRAME_ID, "jpeg", &jpeg)?
+            }
+        };
+        let reported = reported_pose(s, f.body, &mut pose_rng);
+        let pose_msg = ros2::pose_stamped(t, MAP_FRAME_ID, reported)?;
+        let boxes = match &s.obstacles {
+            Some(o) => truth::visible_boxes(&scene, first_box_instance, o, &s.camera, f.body),
+            None => Vec::new(),
+        };
+        boxes_seen += boxes.len();
+        let truth_msg = serde_json::to_vec(&GroundTruth { stamp_ns: t, boxes }).map_err(|e| {
+            SynthError::Mcap {
+                reason: format!("ground truth of frame {k}: {e}"),
+            }
+        })?;
+        let sequence = u32::try_from(k).unwrap_or(u32::MAX);
+        for (channel_id, data) in [
+            (image_channel, &image_msg),
+            (pose_channel, &pose_msg),
+            (truth_channel, &truth_msg),
+        ] {
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id,
+                    sequence,
+                    log_time: t,
+                    publish_time: t,
+                },
+                data,
+            )?;
+        }
+    }
+    w.finish()?;
+    Ok(SynthSummary {
+        frames: s.frames.len(),
+        boxes_seen,
+        first_ns: s.frames.first().map_or(0, |f| f.log_time_ns),
+        last_ns: s.frames.last().map_or(0, |f| f.log_time_ns),
+    })
+}

@@ -1,0 +1,729 @@
+//! The scenario file (`Scenario(...)`): what a synthetic run shows and how
+//! it is logged. Loading one reads the world, camera, palette and obstacle
+//! files it names (relative to the scenario file), checks every number, and
+//! plans the frames: each one's log time and true pose.
+//!
+//! ```ron
+//! Scenario(
+//!     world: "../worlds/spanagel-5th.ron",
+//!     camera: "../cameras/yamabico-jvc.ron",
+//!     // palette: "my-palette.ron",          // default: the shipped Spanagel palette
+//!     obstacles: Inline(units: inch, boxes: [
+//!         Box(name: "crate", centre: (49.0, 300.0), size: (12.0, 18.0, 14.0), yaw_deg: 3.0),
+//!     ]),                                      // or File("boxes.ron"), or left out: no boxes
+//!     units: inch,                             // of the path's x and y
+//!     frame: vision,                           // the path's axes: vision or robot
+//!     path: Waypoints(
+//!         poses: [(49.0, 100.0, 0.0), (50.0, 400.0, 1.0)],   // (x, y, heading deg)
+//!         speed_m_s: 0.4,
+//!         rate_hz: 5.0,
+//!     ),
+//!     // or: path: Timed(poses: [(t_s: 0.0, x: 49.0, y: 100.0, theta_deg: 0.0), ..]),
+//!     pose_noise: (sigma_m: 0.01, sigma_deg: 0.2),   // the reported pose's error
+//!     seed: 7,
+//!     sensor: (noise: 2.0, blur_px: 0.45),
+//!     image: Jpeg(85),                         // or Raw
+//!     start_ns: 1700000000000000000,
+//!     topics: (pose: "/robot/pose"),           // image: default by format
+//! )
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::camera::Camera;
+use crate::config::{Diagnostic, FileKind, Issue, LoadError, RonFile};
+use crate::frames::{FramedPose, Pose2, PoseFrame, normalize_angle};
+use crate::pipeline::shipped_palette;
+use crate::record::ground_truth;
+use crate::units::Units;
+use crate::view::render::{BoxObstacle, ObstaclesFile, Palette};
+use crate::world::World;
+
+use super::ros2::MAX_STAMP_NS;
+
+/// The most frames one scenario may plan: a run of an hour at 25 Hz fits,
+/// a typo in a rate does not.
+pub const MAX_FRAMES: u64 = 100_000;
+
+/// The default image topic of raw frames.
+pub const RAW_IMAGE_TOPIC: &str = "/camera/image_raw";
+/// The default image topic of JPEG frames (image_transport's name).
+pub const COMPRESSED_IMAGE_TOPIC: &str = "/camera/image_raw/compressed";
+/// The default pose topic.
+pub const POSE_TOPIC: &str = "/robot/pose";
+
+/// A scenario file as written.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename = "Scenario", deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// The world file (RON), relative to the scenario file.
+    pub world: String,
+    /// The camera file (RON), relative to the scenario file.
+    pub camera: String,
+    /// A palette file; default: the Spanagel palette modelsight ships.
+    #[serde(default)]
+    pub palette: Option<String>,
+    /// The boxes on the floor; default: none.
+    #[serde(default)]
+    pub obstacles: Option<ObstaclesSource>,
+    /// The unit of the path's x and y (whatever its frame).
+    pub units: Units,
+    /// The axes of the path: `vision` (the world's vision frame, headings
+    /// from its `heading_zero` axis) or `robot` (the robot's global frame,
+    /// headings from +x); default `vision`.
+    #[serde(default)]
+    pub frame: PoseFrame,
+    /// Where the robot is when each frame is taken.
+    pub path: PathSpec,
+    /// How far the *reported* pose is from the true one; default: exact.
+    #[serde(default)]
+    pub pose_noise: Option<PoseNoise>,
+    /// Seed of the pose noise and the sensor noise (the same seed gives the
+    /// same file, byte for byte).
+    #[serde(default)]
+    pub seed: u64,
+    /// Sensor effects, as `render --noise --blur` applies them; default none.
+    #[serde(default)]
+    pub sensor: SensorSpec,
+    /// How frames are logged; default `Raw`.
+    #[serde(default)]
+    pub image: ImageFormat,
+    /// Log time of the first frame, nanoseconds (default 0).
+    #[serde(default)]
+    pub start_ns: u64,
+    /// Topic names.
+    #[serde(default)]
+    pub topics: Topics,
+}
+
+/// Boxes inline, or an obstacles file (`Obstacles(...)`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub enum ObstaclesSource {
+    /// An obstacles file, relative to the scenario file.
+    File(String),
+    /// Boxes written in the scenario, as in an obstacles file.
+    Inline {
+        /// Unit of every length of the boxes.
+        units: Units,
+        boxes: Vec<BoxObstacle>,
+    },
+}
+
+/// The robot's path.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub enum PathSpec {
+    /// Poses `(x, y, heading_deg)` driven through in order at a constant
+    /// speed, a frame every `1 / rate_hz` seconds from the first pose until
+    /// the last is reached. Along each leg the position moves in a straight
+    /// line and the heading turns evenly (the shorter way) from one
+    /// waypoint's heading to the next: a robot can drive turned a little
+    /// against its track.
+    Waypoints {
+        poses: Vec<(f64, f64, f64)>,
+        /// Speed along the track, m/s.
+        speed_m_s: f64,
+        /// Frame rate, Hz.
+        rate_hz: f64,
+    },
+    /// One frame per pose, at its time.
+    Timed { poses: Vec<TimedPose> },
+}
+
+/// A pose with the time of its frame.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimedPose {
+    /// Seconds after `start_ns`; strictly increasing along the list.
+    pub t_s: f64,
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+/// Gaussian error of the reported pose, drawn anew for every frame: x and
+/// y (robot frame) each with `sigma_m`, the heading with `sigma_deg`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseNoise {
+    pub sigma_m: f64,
+    pub sigma_deg: f64,
+}
+
+/// Sensor effects of the renderer.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Gaussian noise, standard deviation in grey levels (0..255).
+    #[serde(default)]
+    pub noise: f64,
+    /// Gaussian blur, standard deviation in pixels (0..20).
+    #[serde(default)]
+    pub blur_px: f64,
+}
+
+/// How frames are logged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+pub enum ImageFormat {
+    /// `sensor_msgs/msg/Image`, `rgb8`.
+    #[default]
+    Raw,
+    /// `sensor_msgs/msg/CompressedImage`, JPEG of this quality (1..100).
+    Jpeg(u8),
+}
+
+/// Topic names; each left out takes its default.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Topics {
+    /// Default `/camera/image_raw` (raw) or `/camera/image_raw/compressed` (JPEG).
+    #[serde(default)]
+    pub image: Option<String>,
+    /// Default `/robot/pose`.
+    #[serde(default)]
+    pub pose: Option<String>,
+}
+
+/// One planned frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannedFrame {
+    /// Log time, nanoseconds.
+    pub log_time_ns: u64,
+    /// The true pose, in the vision frame's own axes (metres, radians from
+    /// vision +x): the frame the world geometry is built in.
+    pub body: Pose2,
+}
+
+/// A scenario, loaded: its files read and its frames planned.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub world: World,
+    pub camera: Camera,
+    pub palette: Palette,
+    pub obstacles: Option<ObstaclesFile>,
+    pub frames: Vec<PlannedFrame>,
+    pub pose_noise: PoseNoise,
+    pub seed: u64,
+    pub sensor: SensorSpec,
+    pub image: ImageFormat,
+    pub image_topic: String,
+    pub pose_topic: String,
+    /// Every file the scenario read (world, camera, and palette and
+    /// obstacles files when named), resolved against the scenario's directory.
+    pub inputs: Vec<PathBuf>,
+    /// Warnings of the files the scenario names, located in those files.
+    pub file_warnings: Vec<Diagnostic>,
+}
+
+impl Scenario {
+    /// Read, check and plan a scenario file.
+    pub fn load(path: &Path) -> Result<(Scenario, Vec<Diagnostic>), LoadError> {
+        crate::config::load(path)
+    }
+}
+
+/// Largest pose-noise sigmas accepted: beyond them a "reported pose" has
+/// nothing to do with the true one.
+const MAX_SIGMA_M: f64 = 10.0;
+const MAX_SIGMA_DEG: f64 = 180.0;
+
+/// Largest coordinate of a path, metres (a sanity bound: a world is a building).
+const MAX_COORD_M: f64 = 1e6;
+
+/// Findings gathered while checking, and the helpers that add them.
+struct Checker {
+    issues: Vec<Issue>,
+}
+
+impl Checker {
+    fn error(&mut self, code: &'static str, path: &str, label: &str, message: String, help: &str) {
+        self.issues.push(
+            Issue::error(code, message)
+                .at(path.to_string(), label.to_string())
+                .help(help.to_string()),
+        );
+    }
+
+    /// `value` is finite and within `lo..=hi`.
+    fn range(&mut self, path: &str, value: f64, lo: f64, hi: f64, unit: &str) -> bool {
+        let ok = value.is_finite() && (lo..=hi).contains(&value);
+        if !ok {
+            self.error(
+                "scenario::out_of_range",
+                path,
+                "out of range",
+                format!("`{path}` = {value} is not a number in {lo}..={hi} {unit}"),
+                &format!("give `{path}` as a finite number from {lo} to {hi} {unit}"),
+            );
+        }
+        ok
+    }
+
+    /// Load a file the scenario names, or say at `field` why it does not load.
+    fn file<T>(
+        &mut self,
+        field: &str,
+        kind: &str,
+        path: &Path,
+        load: impl FnOnce(&Path) -> Result<T, LoadError>,
+    ) -> Option<T> {
+        match load(path) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                let why = match &e {
+                    LoadError::Invalid { diagnostics, .. } => diagnostics.first().map_or_else(
+                        || e.to_string(),
+                        |d| format!("{} ({}:{}:{})", d.message, d.file, d.line, d.column),
+                    ),
+                    _ => e.to_string(),
+                };
+                self.error(
+                    "scenario::file",
+                    field,
+                    &format!("this {kind} file"),
+                    format!("the {kind} file {} does not load: {why}", path.display()),
+                    &format!(
+                        "`modelsight validate {}` shows every problem; paths are relative to the scenario file",
+                        path.display()
+                    ),
+                );
+                None
+            }
+        }
+    }
+}
+
+impl RonFile for Scenario {
+    const KIND: FileKind = FileKind::Scenario;
+    type Raw = ScenarioFile;
+
+    fn check(raw: ScenarioFile, base: &Path) -> (Option<Scenario>, Vec<Issue>) {
+        let mut c = Checker { issues: Vec::new() };
+        let mut inputs = Vec::new();
+        let mut file_warnings = Vec::new();
+
+        let world_path = base.join(&raw.world);
+        let world = c.file("world", "world", &world_path, World::load);
+        inputs.push(world_path);
+        let camera_path = base.join(&raw.camera);
+        let camera = c.file("camera", "camera", &camera_path, Camera::load);
+        inputs.push(camera_path);
+        let palette = match &raw.palette {
+            Some(p) => {
+                let path = base.join(p);
+                let palette = c.file("palette", "palette", &path, Palette::load);
+                inputs.push(path);
+                palette
+            }
+            None => c.file(
+                "palette",
+                "built-in palette",
+                Path::new("<built-in>"),
+                |_| shipped_palette(),
+            ),
+        };
+        let obstacles = match &raw.obstacles {
+            None => Some(None),
+            Some(ObstaclesSource::File(p)) => {
+                let path = base.join(p);
+                let o = c.file("obstacles", "obstacles", &path, ObstaclesFile::load);
+                inputs.push(path);
+                o.map(Some)
+            }
+            Some(ObstaclesSource::Inline { units, boxes }) => {
+                let file = ObstaclesFile {
+                    units: *units,
+                    boxes: boxes.clone(),
+                };
+                // The obstacles file's own checks, placed inside `obstacles`.
+                let (checked, issues) = <ObstaclesFile as RonFile>::check(file, base);
+                let bad = issues.iter().any(Issue::is_error);
+                c.issues.extend(issues.into_iter().map(|mut i| {
+                    for (a, _) in &mut i.places {
+                        if let crate::config::Anchor::Path(p) = a {
+                            *p = format!("obstacles.{p}");
+                        }
+                    }
+                    i
+                }));
+                if bad { None } else { checked.map(Some) }
+            }
+        };
+        let (world, world_warnings) = world.unzip();
+        let (camera, camera_warnings) = camera.unzip();
+        file_warnings.extend(world_warnings.into_iter().flatten());
+        file_warnings.extend(camera_warnings.into_iter().flatten());
+
+        let sensor_ok = c.range("sensor.noise", raw.sensor.noise, 0.0, 255.0, "grey levels")
+            & c.range("sensor.blur_px", raw.sensor.blur_px, 0.0, 20.0, "px");
+        let noise = raw.pose_noise.unwrap_or_default();
+        let noise_ok = c.range("pose_noise.sigma_m", noise.sigma_m, 0.0, MAX_SIGMA_M, "m")
+            & c.range(
+                "pose_noise.sigma_deg",
+                noise.sigma_deg,
+                0.0,
+                MAX_SIGMA_DEG,
+                "deg",
+            );
+        if let ImageFormat::Jpeg(q) = raw.image
+            && !(1..=100).contains(&q)
+        {
+            c.error(
+                "scenario::jpeg_quality",
+                "image",
+                "quality",
+                format!("JPEG quality {q} is outside 1..=100"),
+                "write e.g. `image: Jpeg(85)`",
+            );
+        }
+        let image_topic = raw.topics.image.clone().unwrap_or_else(|| {
+            match raw.image {
+                ImageFormat::Raw => RAW_IMAGE_TOPIC,
+                ImageFormat::Jpeg(_) => COMPRESSED_IMAGE_TOPIC,
+            }
+            .to_string()
+        });
+        let pose_topic = raw
+            .topics
+            .pose
+            .clone()
+            .unwrap_or_else(|| POSE_TOPIC.to_string());
+        let topics_ok = check_topics(&mut c, &image_topic, &pose_topic);
+
+        // The path needs the world (its frame, its floor) to be planned.
+        let frames = match (&world, &obstacles) {
+            (Some(w), Some(o)) => plan(&mut c, &raw, w, o.as_ref()),
+            _ => None,
+        };
+
+        let value = match (world, camera, palette, obstacles, frames) {
+            (Some(world), Some(camera), Some(palette), Some(obstacles), Some(frames))
+                if sensor_ok && noise_ok && topics_ok =>
+            {
+                Some(Scenario {
+                    world,
+                    camera,
+                    palette,
+                    obstacles,
+                    frames,
+                    pose_noise: noise,
+                    seed: raw.seed,
+                    sensor: raw.sensor,
+                    image: raw.image,
+                    image_topic,
+                    pose_topic,
+                    inputs,
+                    file_warnings,
+                })
+            }
+            _ => None,
+        };
+        (value, c.issues)
+    }
+}
+
+/// Topics are ROS names (a `/`, then no blanks) and distinct.
+fn check_topics(c: &mut Checker, image: &str, pose: &str) -> bool {
+    let mut ok = true;
+    for (field, t) in [("topics.image", image), ("topics.pose", pose)] {
+        if !t.starts_with('/') || t.len() < 2 || t.chars().any(char::is_whitespace) {
+            c.error(
+                "scenario::topic",
+                field,
+                "not a topic name",
+                format!("`{t}` is not an absolute ROS topic name"),
+                "a topic starts with `/` and has no blanks, e.g. `/robot/pose`",
+            );
+            ok = false;
+        }
+    }
+    if image == pose || image == ground_truth::TOPIC || pose == ground_truth::TOPIC {
+        c.error(
+            "scenario::topic",
+            "topics",
+            "topics clash",
+            format!(
+                "the image topic `{image}`, the pose topic `{pose}` and `{}` must all differ",
+                ground_truth::TOPIC
+            ),
+            "give each stream its own topic",
+        );
+        ok = false;
+    }
+    ok
+}
+
+/// The body pose of a path pose given in the scenario's units and frame.
+fn body_of(raw: &ScenarioFile, world: &World, x: f64, y: f64, theta_deg: f64) -> Option<Pose2> {
+    let m = raw.units.metres();
+    let pose = match raw.frame {
+        // A vision pose is in the world's units.
+        PoseFrame::Vision => {
+            let k = m / world.units.metres();
+            FramedPose::vision(x * k, y * k, theta_deg)
+        }
+        PoseFrame::Robot => FramedPose::robot(x * m, y * m, theta_deg),
+    };
+    pose.body_in_world(world).ok().filter(Pose2::is_finite)
+}
+
+/// Every number of a path pose finite and of a sane size?
+fn pose_numbers_ok(c: &mut Checker, path: &str, m: f64, x: f64, y: f64, theta_deg: f64) -> bool {
+    let ok = [x * m, y * m]
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= MAX_COORD_M)
+        && theta_deg.is_finite()
+        && theta_deg.abs() <= 1e6;
+    if !ok {
+        c.error(
+            "scenario::pose",
+            path,
+            "this pose",
+            format!("the pose ({x}, {y}, {theta_deg} deg) is not finite or not of a sane size"),
+            "x and y are finite and within 1000 km, the heading finite degrees",
+        );
+    }
+    ok
+}
+
+/// The box a body position stands inside, if any.
+fn inside_box<'b>(o: Option<&'b ObstaclesFile>, p: Pose2) -> Option<&'b BoxObstacle> {
+    let o = o?;
+    let m = o.units.metres();
+    o.boxes.iter().find(|b| {
+        let (s, cs) = b.yaw_deg.to_radians().sin_cos();
+        let (dx, dy) = (p.x - b.centre.0 * m, p.y - b.centre.1 * m);
+        let (u, v) = (cs * dx + s * dy, -s * dx + cs * dy);
+        u.abs() <= b.size.0 * m / 2.0 && v.abs() <= b.size.1 * m / 2.0
+    })
+}
+
+/// A frame pose stands on the floor and in no box; else an error at `at`.
+fn check_standing(
+    c: &mut Checker,
+    world: &World,
+    obstacles: Option<&ObstaclesFile>,
+    at: &str,
+    what: &str,
+    body: Pose2,
+) -> bool {
+    if !world.on_floor(body.x, body.y) {
+        c.error(
+            "scenario::off_floor",
+            at,
+            "off the floor",
+            format!("{what} is not on the floor of world `{}`", world.name),
+            "every pose of the path stands on a floor polygon of the world (check the units and the frame)",
+        );
+        return false;
+    }
+    if let Some(b) = inside_box(obstacles, body) {
+        c.error(
+            "scenario::in_box",
+            at,
+            "inside a box",
+            format!("{what} is inside the box `{}`", b.name),
+            "move the path or the box: the robot cannot stand inside an obstacle",
+        );
+        return false;
+    }
+    true
+}
+
+/// Plan every frame: its log time and true pose. `None` after an error.
+fn plan(
+    c: &mut Checker,
+    raw: &ScenarioFile,
+    world: &World,
+    obstacles: Option<&ObstaclesFile>,
+) -> Option<Vec<PlannedFrame>> {
+    let m = raw.units.metres();
+    let before = c.issues.len();
+    let times_and_poses: Vec<(f64, Pose2)> = match &raw.path {
+        PathSpec::Waypoints {
+            poses,
+            speed_m_s,
+            rate_hz,
+        } => {
+            let speed_ok = c.range("path.speed_m_s", *speed_m_s, 1e-6, 1e3, "m/s");
+            let rate_ok = c.range("path.rate_hz", *rate_hz, 1e-6, 1e6, "Hz");
+            if poses.is_empty() {
+                c.error(
+                    "scenario::empty_path",
+                    "path.poses",
+                    "no poses",
+                    "the path has no pose".into(),
+                    "give at least one waypoint `(x, y, heading_deg)`",
+                );
+                return None;
+            }
+            let mut bodies = Vec::with_capacity(poses.len());
+            for (k, &(x, y, th)) in poses.iter().enumerate() {
+                let at = format!("path.poses[{k}]");
+                if !pose_numbers_ok(c, &at, m, x, y, th) {
+                    continue;
+                }
+                let Some(b) = body_of(raw, world, x, y, th) else {
+                    continue;
+                };
+                check_standing(c, world, obstacles, &at, &format!("waypoint {k}"), b);
+                bodies.push(b);
+            }
+            if c.issues.len() > before || !(speed_ok && rate_ok) {
+                return None;
+            }
+            let planned = waypoint_frames(c, &bodies, *speed_m_s, *rate_hz)?;
+            // A leg between two good waypoints may still cross a wall or a box.
+            let mut reported_leg = None;
+            for &(t, body, leg) in &planned {
+                if reported_leg != Some(leg) {
+                    let at = format!("path.poses[{}]", (leg + 1).min(poses.len() - 1));
+                    let what = format!("the frame at {t:.3} s on the leg to waypoint {}", leg + 1);
+                    if !check_standing(c, world, obstacles, &at, &what, body) {
+                        reported_leg = Some(leg);
+                    }
+                }
+            }
+            planned.into_iter().map(|(t, b, _)| (t, b)).collect()
+        }
+        PathSpec::Timed { poses } => {
+            if poses.is_empty() {
+                c.error(
+                    "scenario::empty_path",
+                    "path.poses",
+                    "no poses",
+                    "the path has no pose".into(),
+                    "give at least one `(t_s: .., x: .., y: .., theta_deg: ..)`",
+                );
+                return None;
+            }
+            if poses.len() as u64 > MAX_FRAMES {
+                c.error(
+                    "scenario::too_many_frames",
+                    "path.poses",
+                    "too many",
+                    format!("{} poses are more than {MAX_FRAMES} frames", poses.len()),
+                    "split the run into several scenarios",
+                );
+                return None;
+            }
+            let mut out = Vec::with_capacity(poses.len());
+            let mut last_t = f64::NEG_INFINITY;
+            for (k, p) in poses.iter().enumerate() {
+                let at = format!("path.poses[{k}]");
+                if !(p.t_s.is_finite() && p.t_s >= 0.0 && p.t_s > last_t) {
+                    c.error(
+                        "scenario::time",
+                        &format!("{at}.t_s"),
+                        "this time",
+                        format!(
+                            "time {} s is not finite, not >= 0, or not after the pose before",
+                            p.t_s
+                        ),
+                        "times are finite seconds after `start_ns`, strictly increasing",
+                    );
+                    continue;
+                }
+                last_t = p.t_s;
+                if !pose_numbers_ok(c, &at, m, p.x, p.y, p.theta_deg) {
+                    continue;
+                }
+                let Some(b) = body_of(raw, world, p.x, p.y, p.theta_deg) else {
+                    continue;
+                };
+                if check_standing(c, world, obstacles, &at, &format!("pose {k}"), b) {
+                    out.push((p.t_s, b));
+                }
+            }
+            out
+        }
+    };
+    if c.issues.len() > before {
+        return None;
+    }
+    let mut frames = Vec::with_capacity(times_and_poses.len());
+    for (t, body) in times_and_poses {
+        let offset = (t * 1e9).round();
+        let log = raw.start_ns as f64 + offset;
+        if !(log <= MAX_STAMP_NS as f64) {
+            c.error(
+                "scenario::time",
+                "start_ns",
+                "too late",
+                format!(
+                    "the run ends at {log:.0} ns, past what a ROS 2 stamp holds ({MAX_STAMP_NS} ns)"
+                ),
+                "start earlier or make the run shorter",
+            );
+            return None;
+        }
+        frames.push(PlannedFrame {
+            log_time_ns: raw.start_ns + offset as u64,
+            body,
+        });
+    }
+    Some(frames)
+}
+
+/// Frames along waypoints (body poses) at `speed` m/s, `rate` Hz, each as
+/// (time s, pose, index of its leg); the frame count is checked before any
+/// is made.
+fn waypoint_frames(
+    c: &mut Checker,
+    bodies: &[Pose2],
+    speed: f64,
+    rate: f64,
+) -> Option<Vec<(f64, Pose2, usize)>> {
+    let lengths: Vec<f64> = bodies
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .collect();
+    let total: f64 = lengths.iter().sum();
+    let duration = total / speed;
+    // The last frame is the one at or just before the end (a hair of
+    // rounding allowed, so a run of exactly 10 s at 5 Hz has 51 frames).
+    let count = (duration * rate + 1e-9).floor() + 1.0;
+    if !(count.is_finite() && count <= MAX_FRAMES as f64) {
+        c.error(
+            "scenario::too_many_frames",
+            "path",
+            "this path",
+            format!(
+                "the path is {total:.1} m long: {duration:.1} s at {speed} m/s, {count:.0} frames at {rate} Hz, more than {MAX_FRAMES}"
+            ),
+            "shorten the path, or raise the speed or lower the rate",
+        );
+        return None;
+    }
+    let mut out = Vec::with_capacity(count as usize);
+    let mut leg = 0usize;
+    let mut leg_start = 0.0;
+    for k in 0..count as u64 {
+        let t = k as f64 / rate;
+        let s = (speed * t).min(total);
+        // Walk to the leg holding distance s (frames only move forward).
+        while leg < lengths.len() && leg_start + lengths[leg] < s {
+            leg_start += lengths[leg];
+            leg += 1;
+        }
+        let pose = match (bodies.get(leg), bodies.get(leg + 1), lengths.get(leg)) {
+            (Some(a), Some(b), Some(&len)) => {
+                let u = if len > 0.0 {
+                    ((s - leg_start) / len).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                let turn = normalize_angle(b.theta - a.theta);
+                Pose2::new(
+                    a.x + u * (b.x - a.x),
+                    a.y + u * (b.y - a.y),
+                    normalize_angle(a.theta + u * turn),
+                )
+            }
+            _ => *bodies.last()?,
+        };
+        out.push((t, pose, leg));
+    }
+    Some(out)
+}
