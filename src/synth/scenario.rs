@@ -9,7 +9,7 @@
 //!     camera: "../cameras/yamabico-jvc.ron",
 //!     // palette: "my-palette.ron",          // default: the shipped Spanagel palette
 //!     obstacles: Inline(units: inch, boxes: [
-//!         Box(name: "crate", centre: (49.0, 300.0), size: (12.0, 18.0, 14.0), yaw_deg: 3.0),
+//!         Box(name: "crate", centre: (30.0, 300.0), size: (12.0, 18.0, 14.0), yaw_deg: 3.0),
 //!     ]),                                      // or File("boxes.ron"), or left out: no boxes
 //!     units: inch,                             // of the path's x and y
 //!     frame: vision,                           // the path's axes: vision or robot
@@ -488,7 +488,7 @@ fn pose_numbers_ok(c: &mut Checker, path: &str, m: f64, x: f64, y: f64, theta_de
 }
 
 /// The box a body position stands inside, if any.
-fn inside_box<'b>(o: Option<&'b ObstaclesFile>, p: Pose2) -> Option<&'b BoxObstacle> {
+fn inside_box(o: Option<&ObstaclesFile>, p: Pose2) -> Option<&BoxObstacle> {
     let o = o?;
     let m = o.units.metres();
     o.boxes.iter().find(|b| {
@@ -646,7 +646,8 @@ fn plan(
     for (t, body) in times_and_poses {
         let offset = (t * 1e9).round();
         let log = raw.start_ns as f64 + offset;
-        if !(log <= MAX_STAMP_NS as f64) {
+        // `log` is never NaN: times are finite (an overflow is infinite, and too late).
+        if log > MAX_STAMP_NS as f64 {
             c.error(
                 "scenario::time",
                 "start_ns",

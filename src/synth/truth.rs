@@ -155,7 +155,7 @@ fn wholly_in_view(view: &CameraView, camera: &Camera, p: &Placed) -> bool {
     p.corners().iter().all(|&[x, y]| {
         [0.0, p.height].iter().all(|&z| {
             let o = view.to_optical(&Point3::new(x, y, z));
-            if !(o.z > view.near) {
+            if o.z.is_nan() || o.z <= view.near {
                 return false;
             }
             let (u, v) = view.project(&o);
@@ -188,7 +188,7 @@ fn visible_share(
                 w * height,
             );
             let o = view.to_optical(&p);
-            if !(o.z > 0.0) {
+            if o.z.is_nan() || o.z <= 0.0 {
                 continue;
             }
             let (x, y) = view.project(&o);
