@@ -8,12 +8,13 @@ use libfuzzer_sys::fuzz_target;
 use modelsight::config::Document;
 use modelsight::validate::validate_document;
 
-const OPENINGS: [&str; 6] = [
+const OPENINGS: [&str; 7] = [
     "World(",
     "Camera(",
     "Thresholds(",
     "Palette(",
     "Obstacles(",
+    "Scenario(",
     "",
 ];
 
