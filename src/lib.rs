@@ -43,7 +43,7 @@
 //! `tests/layers.rs`, holds that): [`input`], [`units`], [`pixel`];
 //! [`output`], [`draw`], [`config`]; [`frames`]; [`world`], [`camera`],
 //! [`thresholds`]; [`view`]; [`vision`]; [`record`]; [`detect`](mod@detect);
-//! [`pipeline`]; [`report`]; [`run`]; [`validate`]. The renderer ([`view::render`]) stays in the
+//! [`pipeline`]; [`synth`]; [`report`]; [`run`]; [`validate`]. The renderer ([`view::render`]) stays in the
 //! library rather than behind a feature: it costs no dependency, and the
 //! tests, the `render` command and synthetic runs all need it.
 
@@ -59,6 +59,7 @@ pub mod pixel;
 pub mod record;
 pub mod report;
 pub mod run;
+pub mod synth;
 pub mod thresholds;
 pub mod units;
 pub mod validate;

@@ -138,7 +138,8 @@ fn refuse_special(path: &Path) -> std::io::Result<()> {
             return Err(std::io::Error::other(format!(
                 "{} exists and is not a regular file (a device, FIFO, socket or directory): refusing to replace it",
                 path.display()
-            )));
+            ))
+            .into());
         }
         if meta.permissions().readonly() {
             return Err(std::io::Error::new(
@@ -161,6 +162,31 @@ fn temporary_beside(path: &Path) -> std::path::PathBuf {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     dir.join(format!(".{name}.tmp{}", std::process::id()))
+}
+
+/// [`write_atomic`] for output a writer makes that must seek (an MCAP
+/// writer goes back to fix its summary offsets): `write` fills a buffered
+/// temporary file, and only when it succeeds is the file synced and renamed
+/// over `path`. On any error the temporary file is removed and `path` is
+/// untouched. Errors of `write` come back as they are.
+pub fn write_atomic_with<T, E: From<std::io::Error>>(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<T, E>,
+) -> Result<T, E> {
+    refuse_special(path)?;
+    let tmp = temporary_beside(path);
+    let result: Result<T, E> = (|| {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        let value = write(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        Ok(value)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// Render a diagnostic the way miette shows it: source line, underline, help.

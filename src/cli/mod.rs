@@ -32,6 +32,7 @@ mod frames;
 mod lines;
 mod render;
 mod run;
+mod synth;
 mod validate;
 mod view;
 mod world;
@@ -50,7 +51,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Check world, camera and thresholds files; report every problem with its place.
+    /// Check world, camera, thresholds, palette, obstacles and scenario files; report every problem with its place.
     Validate(validate::Args),
     /// Inspect worlds and import legacy C ones.
     #[command(subcommand)]
@@ -76,6 +77,8 @@ pub enum Command {
     /// Work with run reports: merge the partial reports of a sharded run.
     #[command(subcommand)]
     Report(run::ReportCommand),
+    /// A synthetic recorded run: a scenario's path rendered frame by frame, written as ROS 2 MCAP with ground truth.
+    Synth(synth::Args),
 }
 
 pub(crate) use error::{Exit, usage, usage_with_help};
@@ -94,6 +97,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Detect(a) => detect::run(a),
         Command::Run(a) => run::run(a),
         Command::Report(c) => run::run_report(c),
+        Command::Synth(a) => synth::run(a),
     };
     match result {
         Ok(code) => code,

@@ -2,7 +2,8 @@
 //! errors at their true position, and locating later semantic findings.
 //!
 //! Every data file starts with its kind as the top-level struct name:
-//! `World(...)`, `Camera(...)` or `Thresholds(...)`.
+//! `World(...)`, `Camera(...)`, `Thresholds(...)`, `Palette(...)`,
+//! `Obstacles(...)` or `Scenario(...)`.
 
 pub(crate) mod diagnostic;
 pub(crate) mod ron_file;
@@ -30,6 +31,8 @@ pub enum FileKind {
     Obstacles,
     /// A recorded run's manifest (`runs/*.ron`).
     Run,
+    /// A synthetic run for `synth`.
+    Scenario,
 }
 
 impl FileKind {
@@ -41,6 +44,7 @@ impl FileKind {
             FileKind::Palette => "palette",
             FileKind::Obstacles => "obstacles",
             FileKind::Run => "run manifest",
+            FileKind::Scenario => "scenario",
         }
     }
 }
@@ -126,6 +130,7 @@ impl Document {
             "Palette" => Some(FileKind::Palette),
             "Obstacles" => Some(FileKind::Obstacles),
             "Run" => Some(FileKind::Run),
+            "Scenario" => Some(FileKind::Scenario),
             _ => None,
         }
     }
