@@ -3,7 +3,7 @@
 //!
 //! Every data file starts with its kind as the top-level struct name:
 //! `World(...)`, `Camera(...)`, `Thresholds(...)`, `Palette(...)`,
-//! `Obstacles(...)` or `Scenario(...)`.
+//! `Obstacles(...)`, `Scenario(...)` or `Run(...)`.
 
 pub(crate) mod diagnostic;
 pub(crate) mod ron_file;

@@ -68,6 +68,31 @@ pub struct Window {
     pub to_s: Option<f64>,
 }
 
+/// `a/b/../c` as `a/c`, without touching the file system (a `..` after a
+/// link would be wrong, so only a plain name before it is removed), so that
+/// reports name `worlds/x.ron` rather than `runs/../worlds/x.ron`.
+fn tidy(p: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir
+                if matches!(out.last(), Some(Component::Normal(_)))
+                    && !out.iter().collect::<PathBuf>().is_symlink() =>
+            {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    if out.is_empty() {
+        PathBuf::from(".")
+    } else {
+        out.iter().collect()
+    }
+}
+
 fn robot() -> PoseFrame {
     PoseFrame::Robot
 }
@@ -108,7 +133,7 @@ impl RonFile for RunManifest {
     fn check(raw: RunFile, base: &Path) -> (Option<RunManifest>, Vec<Issue>) {
         let mut issues = Vec::new();
         let mut resolve = |field: String, rel: &str, what: &str| -> PathBuf {
-            let p = base.join(rel);
+            let p = tidy(&base.join(rel));
             if !p.is_file() {
                 issues.push(
                     Issue::error(
