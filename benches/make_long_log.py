@@ -6,10 +6,12 @@ over, N frames at 10 Hz, each with its reported pose logged 20 ms before and
 ground truth. Written by the official Python mcap writer (zstd chunks).
 
     pip install mcap==1.6.0 mcap-ros2-support==0.6.0 pillow numpy
-    python3 benches/make_long_log.py N OUT.mcap (--jpeg | --raw) [dev_jpeg.mcap]
+    python3 benches/make_long_log.py N OUT.mcap (--jpeg | --raw | --raw-zstd) [dev_jpeg.mcap]
 
---jpeg: sensor_msgs/msg/CompressedImage as the dev log has them (quality 85).
---raw:  sensor_msgs/msg/Image rgb8, the JPEG decoded (646 x 486 x 3 bytes a frame).
+--jpeg:     sensor_msgs/msg/CompressedImage as the dev log has them (quality 85), zstd chunks.
+--raw:      sensor_msgs/msg/Image rgb8, the JPEG decoded (646 x 486 x 3 bytes a frame),
+            in uncompressed chunks (what rosbag2's MCAP storage writes by default).
+--raw-zstd: the same in zstd chunks.
 """
 import io
 import sys
@@ -27,14 +29,16 @@ def main():
     frames, poses, truth = dev_messages(dev)
     times = sorted(frames)
     raw = {}
-    if mode == "--raw":
+    is_raw = mode in ("--raw", "--raw-zstd")
+    if is_raw:
         from PIL import Image
         for t in times:
             raw[t] = Image.open(io.BytesIO(frames[t])).convert("RGB").tobytes()
-    img = "/camera/image_raw" if mode == "--raw" else "/camera/image_raw/compressed"
+    img = "/camera/image_raw" if is_raw else "/camera/image_raw/compressed"
+    compression = CompressionType.NONE if mode == "--raw" else CompressionType.ZSTD
     with open(out, "wb") as f:
-        log = Log(f, compression=CompressionType.ZSTD, chunk_size=4 << 20)
-        if mode == "--raw":
+        log = Log(f, compression=compression, chunk_size=4 << 20)
+        if is_raw:
             log.ros2(img, "sensor_msgs/msg/Image", IMAGE)
         else:
             log.ros2(img, "sensor_msgs/msg/CompressedImage", COMPRESSED)
@@ -46,7 +50,7 @@ def main():
             t = t0 + k * 100_000_000
             (ta, pa), (tb, pb) = poses_around(t, poses[src])
             log.write("/robot/pose", ta, {"header": header(ta, "map"), "pose": pose(*pa)})
-            if mode == "--raw":
+            if is_raw:
                 msg = {"header": header(t), "height": 486, "width": 646, "encoding": "rgb8", "is_bigendian": 0,
                        "step": 646 * 3, "data": raw[src]}
             else:

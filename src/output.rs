@@ -138,8 +138,7 @@ fn refuse_special(path: &Path) -> std::io::Result<()> {
             return Err(std::io::Error::other(format!(
                 "{} exists and is not a regular file (a device, FIFO, socket or directory): refusing to replace it",
                 path.display()
-            ))
-            .into());
+            )));
         }
         if meta.permissions().readonly() {
             return Err(std::io::Error::new(

@@ -572,3 +572,57 @@ fn an_interrupted_run_writes_what_is_done_marked_incomplete() {
     assert_eq!(n, s.totals.frames);
     assert!(n >= 1);
 }
+
+/// `run` on the dev set's JPEG log prints what `score.py --jpeg` prints for
+/// the same frames. The dev set lives beside the repository, not in it:
+/// run with `cargo test --release --test run -- --ignored` where
+/// `../shared/dev-set` exists (CI has no copy).
+#[test]
+#[ignore = "needs ../shared/dev-set and a release build"]
+fn the_dev_set_log_scores_as_score_py_does() {
+    let dev = repo("../shared/dev-set");
+    assert!(
+        dev.join("dev_jpeg.mcap").is_file(),
+        "no dev set at {}",
+        dev.display()
+    );
+    let bin = repo("target/release/modelsight");
+    assert!(bin.is_file(), "build it first: cargo build --release");
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(&bin)
+        .current_dir(repo(""))
+        .arg("run")
+        .arg(dev.join("dev_jpeg.mcap"))
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "-o",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let ours = String::from_utf8(out.stdout).unwrap();
+    let score = std::process::Command::new("python3")
+        .current_dir(repo(""))
+        .arg(dev.join("score.py"))
+        .args(["--jpeg", "--bin"])
+        .arg(&bin)
+        .output()
+        .unwrap();
+    let theirs = String::from_utf8(score.stdout).unwrap();
+    // score.py: "jpeg q85: recall 95.0% (38/40), precision ..., size error median 0.5 cm, 0 frames failed"
+    let core = |s: &str| {
+        let from = s
+            .find("recall")
+            .unwrap_or_else(|| panic!("no score in {s:?}"));
+        let to = s[from..].find(" cm").map(|k| from + k).unwrap();
+        s[from..to].to_string()
+    };
+    assert_eq!(
+        core(&ours),
+        core(&theirs),
+        "ours: {ours}\nscore.py: {theirs}"
+    );
+}

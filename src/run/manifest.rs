@@ -174,7 +174,7 @@ impl RonFile for RunManifest {
             );
         }
         let gap = raw.max_pose_gap_ms;
-        if !(gap.is_finite() && gap >= 0.0 && gap <= MAX_GAP_MS) {
+        if !(gap.is_finite() && (0.0..=MAX_GAP_MS).contains(&gap)) {
             issues.push(
                 Issue::error(
                     "run::out_of_range",

@@ -26,7 +26,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::detect::IsolationMethod;
@@ -174,8 +173,9 @@ impl RunSummary {
     }
 }
 
-/// Frames read ahead of the workers, per worker thread.
-const BATCH_PER_THREAD: usize = 8;
+/// Frames decoded or being processed at once, per worker thread (a
+/// bound on memory; enough to keep every worker busy).
+const IN_FLIGHT_PER_THREAD: usize = 4;
 
 /// Run `spec` over `scene`, writing `dir/report.json` and `dir/timings.json`.
 /// `stop` is checked between frames read and between batches: once set,
@@ -255,6 +255,7 @@ pub fn execute(
         source,
     };
     let mut writer = report::ReportWriter::new(report::FileSpool::create(dir).map_err(out_err)?);
+    let stop_writing = AtomicBool::new(false);
 
     let built = scene.scene();
     let setup = crate::pipeline::Setup {
@@ -272,50 +273,71 @@ pub fn execute(
     };
     progress.begin(expected);
     let threads = pool.current_num_threads();
-    let batch = threads * BATCH_PER_THREAD;
-    let mut timings = TimingSum::default();
-    let mut write_error = None;
-    let read = std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<stream::Job>(batch);
-        let reader = scope
-            .spawn(|| stream::Reader::new(spec, &image_topic, &pose_topic, stop, tx).read_all());
-        let mut pending: Vec<stream::Job> = Vec::with_capacity(batch);
-        let mut flush =
-            |pending: &mut Vec<stream::Job>, timings: &mut TimingSum| -> std::io::Result<()> {
-                let done: Vec<(FrameRecord, Option<FrameTimings>)> =
-                    pool.install(|| pending.par_drain(..).map(|j| ctx.process(j)).collect());
-                for (r, t) in &done {
-                    writer.frame(r)?;
-                    if let Some(t) = t {
-                        timings.add(t);
+    let in_flight_max = threads * IN_FLIGHT_PER_THREAD;
+    // Three roles: the reader thread streams the files into `jobs`; this
+    // thread hands each job to a worker of the pool as a permit allows (at
+    // most `in_flight_max` frames decoded or being processed at once); the
+    // writer thread puts results back in log order and writes them. No
+    // batch barrier: a worker takes the next frame as soon as it is free.
+    let (read, written) = std::thread::scope(|scope| {
+        let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<stream::Job>(in_flight_max);
+        let (done_tx, done) =
+            std::sync::mpsc::channel::<(u64, FrameRecord, Option<FrameTimings>)>();
+        let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
+        let reader = scope.spawn(|| {
+            stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx).read_all()
+        });
+        let stop_writing = &stop_writing;
+        let writer_thread = scope.spawn(move || {
+            let mut timings = TimingSum::default();
+            let mut error = None;
+            let mut next = 0u64;
+            let mut waiting: BTreeMap<u64, (FrameRecord, Option<FrameTimings>)> = BTreeMap::new();
+            for (seq, record, t) in done.iter() {
+                waiting.insert(seq, (record, t));
+                while let Some((record, t)) = waiting.remove(&next) {
+                    next += 1;
+                    if error.is_none()
+                        && let Err(e) = writer.frame(&record)
+                    {
+                        error = Some(e);
+                        // Stop reading: nothing more can be written.
+                        stop_writing.store(true, Ordering::Relaxed);
                     }
-                }
-                progress.advance(done.len() as u64);
-                Ok(())
-            };
-        for job in rx.iter() {
-            pending.push(job);
-            if pending.len() == batch {
-                if let Err(e) = flush(&mut pending, &mut timings) {
-                    write_error = Some(e);
-                    break;
-                }
-                if stop.load(Ordering::Relaxed) {
-                    break;
+                    if let Some(t) = t {
+                        timings.add(&t);
+                    }
+                    progress.advance(1);
+                    let _ = permits.recv();
                 }
             }
-        }
-        if write_error.is_none()
-            && !stop.load(Ordering::Relaxed)
-            && let Err(e) = flush(&mut pending, &mut timings)
-        {
-            write_error = Some(e);
-        }
-        // Unblock the reader if it is waiting to send.
-        drop(rx);
-        reader.join()
+            (writer, timings, error)
+        });
+        pool.in_place_scope(|s| {
+            for (this, job) in jobs.iter().enumerate() {
+                if stop.load(Ordering::Relaxed) || stop_writing.load(Ordering::Relaxed) {
+                    break;
+                }
+                if permit.send(()).is_err() {
+                    break;
+                }
+                let done_tx = done_tx.clone();
+                let ctx = &ctx;
+                s.spawn(move |_| {
+                    let (record, t) = ctx.process(job);
+                    let _ = done_tx.send((this as u64, record, t));
+                });
+            }
+            // Unblock the reader if it is waiting to send.
+            drop(jobs);
+        });
+        drop(done_tx);
+        (reader.join(), writer_thread.join())
     });
     progress.end();
+    let Ok((writer, timings, write_error)) = written else {
+        return Err(RunError::Settings("the writing thread failed".into()));
+    };
     if let Some(e) = write_error {
         return Err(out_err(e));
     }

@@ -118,10 +118,8 @@ impl<'a> Reader<'a> {
                 self.hashes.push(None);
                 continue;
             }
-            let hash = match self.read_file(k, path) {
-                Ok(h) => h,
-                Err(Disconnected) => None,
-            };
+            // Disconnected: the run stopped; the file is hashed afterwards.
+            let hash = self.read_file(k, path).unwrap_or_default();
             self.hashes.push(hash);
         }
         ReadOutcome {
@@ -210,7 +208,7 @@ impl<'a> Reader<'a> {
                 {
                     continue;
                 }
-                let chosen = in_window % self.spec.stride as u64 == 0;
+                let chosen = in_window.is_multiple_of(self.spec.stride as u64);
                 in_window += 1;
                 if !chosen {
                     continue;

@@ -168,13 +168,8 @@ mod tests {
             t.at(301 * MS, 100 * MS),
             Err(NoPose::TooFar { gap_ns: 101 * MS })
         );
-        assert_eq!(
-            t.at(0, 100 * MS),
-            Err(NoPose::TooFar {
-                gap_ns: 100 * MS + 0
-            })
-            .or(t.at(0, 100 * MS))
-        );
+        // Exactly max_pose_gap away is near enough.
+        assert_eq!(t.at(0, 100 * MS).unwrap().x, 1.0);
         assert_eq!(PoseTrack::default().at(5, 100 * MS), Err(NoPose::Empty));
     }
 
