@@ -626,3 +626,74 @@ fn the_dev_set_log_scores_as_score_py_does() {
         "ours: {ours}\nscore.py: {theirs}"
     );
 }
+
+#[test]
+fn frame_sinks_see_every_frame_in_log_order_with_what_it_showed() {
+    use modelsight::run::{FrameDetail, FrameRecord, FrameSink, RunSpec, Silent, execute_with};
+    use std::sync::{Arc, Mutex};
+    #[derive(Default)]
+    struct Seen {
+        frames: Vec<(u64, bool, bool, usize)>,
+        finished: Option<PathBuf>,
+    }
+    struct Sink(Arc<Mutex<Seen>>);
+    impl FrameSink for Sink {
+        fn frame(&mut self, r: &FrameRecord, d: &FrameDetail) -> std::io::Result<()> {
+            let lines = d.detections.as_ref().map_or(0, |x| x.image_lines.len());
+            self.0.lock().unwrap().frames.push((
+                r.index,
+                d.message.is_some(),
+                d.frame.is_some(),
+                lines,
+            ));
+            Ok(())
+        }
+        fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()> {
+            assert!(
+                report.is_file(),
+                "the report is written before the sinks finish"
+            );
+            self.0.lock().unwrap().finished = Some(report.to_path_buf());
+            Ok(())
+        }
+    }
+    let scene = modelsight::SceneFiles::new(
+        &repo("worlds/spanagel-5th.ron"),
+        &repo("cameras/yamabico-jvc.ron"),
+    )
+    .load()
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let seen = Arc::new(Mutex::new(Seen::default()));
+    let mut spec = RunSpec::new(vec![repo("tests/data/mcap/run_broken.mcap")]);
+    spec.pose_topic = Some("/robot/pose".into());
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    execute_with(
+        &spec,
+        &scene,
+        dir.path(),
+        &Silent,
+        &stop,
+        vec![Box::new(Sink(seen.clone()))],
+    )
+    .unwrap();
+    let seen = seen.lock().unwrap();
+    // Frame 0 processed (decoded, with its lines); 1 refused for its size
+    // (its message kept, no frame); 2 without a pose near it (the same).
+    assert_eq!(seen.frames.len(), 3);
+    assert_eq!(
+        seen.frames.iter().map(|f| f.0).collect::<Vec<_>>(),
+        [0, 1, 2]
+    );
+    assert!(
+        seen.frames[0].1 && seen.frames[0].2 && seen.frames[0].3 > 10,
+        "{:?}",
+        seen.frames[0]
+    );
+    assert_eq!(seen.frames[1], (1, true, false, 0));
+    assert_eq!(seen.frames[2], (2, true, false, 0));
+    assert_eq!(
+        seen.finished.as_deref(),
+        Some(dir.path().join("report.json").as_path())
+    );
+}

@@ -187,6 +187,19 @@ pub fn execute(
     progress: &dyn Progress,
     stop: &AtomicBool,
 ) -> Result<RunSummary, RunError> {
+    execute_with(spec, scene, dir, progress, stop, Vec::new())
+}
+
+/// [`execute`], also giving every frame with its [`FrameDetail`] to each of
+/// `sinks` (in log order), and finishing them once the report is written.
+pub fn execute_with(
+    spec: &RunSpec,
+    scene: &LoadedScene,
+    dir: &Path,
+    progress: &dyn Progress,
+    stop: &AtomicBool,
+    mut sinks: Vec<Box<dyn FrameSink>>,
+) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     if spec.stride == 0 {
         return Err(RunError::Settings("the stride must be at least 1".into()));
@@ -270,6 +283,7 @@ pub fn execute(
         setup: &setup,
         spec,
         image_topic: &image_topic,
+        detail: !sinks.is_empty(),
     };
     progress.begin(expected);
     let threads = pool.current_num_threads();
@@ -281,8 +295,7 @@ pub fn execute(
     // batch barrier: a worker takes the next frame as soon as it is free.
     let (read, written) = std::thread::scope(|scope| {
         let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<stream::Job>(in_flight_max);
-        let (done_tx, done) =
-            std::sync::mpsc::channel::<(u64, FrameRecord, Option<FrameTimings>)>();
+        let (done_tx, done) = std::sync::mpsc::channel::<(u64, Processed)>();
         let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
         let reader = scope.spawn(|| {
             stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx).read_all()
@@ -292,26 +305,35 @@ pub fn execute(
             let mut timings = TimingSum::default();
             let mut error = None;
             let mut next = 0u64;
-            let mut waiting: BTreeMap<u64, (FrameRecord, Option<FrameTimings>)> = BTreeMap::new();
-            for (seq, record, t) in done.iter() {
-                waiting.insert(seq, (record, t));
-                while let Some((record, t)) = waiting.remove(&next) {
+            let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
+            for (seq, p) in done.iter() {
+                waiting.insert(seq, p);
+                while let Some(p) = waiting.remove(&next) {
                     next += 1;
+                    let mut written = || -> std::io::Result<()> {
+                        writer.frame(&p.record)?;
+                        if let Some(d) = &p.detail {
+                            for s in sinks.iter_mut() {
+                                s.frame(&p.record, d)?;
+                            }
+                        }
+                        Ok(())
+                    };
                     if error.is_none()
-                        && let Err(e) = writer.frame(&record)
+                        && let Err(e) = written()
                     {
                         error = Some(e);
                         // Stop reading: nothing more can be written.
                         stop_writing.store(true, Ordering::Relaxed);
                     }
-                    if let Some(t) = t {
-                        timings.add(&t);
+                    if let Some(t) = &p.timings {
+                        timings.add(t);
                     }
                     progress.advance(1);
                     let _ = permits.recv();
                 }
             }
-            (writer, timings, error)
+            (writer, sinks, timings, error)
         });
         pool.in_place_scope(|s| {
             for (this, job) in jobs.iter().enumerate() {
@@ -324,8 +346,7 @@ pub fn execute(
                 let done_tx = done_tx.clone();
                 let ctx = &ctx;
                 s.spawn(move |_| {
-                    let (record, t) = ctx.process(job);
-                    let _ = done_tx.send((this as u64, record, t));
+                    let _ = done_tx.send((this as u64, ctx.process(job)));
                 });
             }
             // Unblock the reader if it is waiting to send.
@@ -335,7 +356,7 @@ pub fn execute(
         (reader.join(), writer_thread.join())
     });
     progress.end();
-    let Ok((writer, timings, write_error)) = written else {
+    let Ok((writer, sinks, timings, write_error)) = written else {
         return Err(RunError::Settings("the writing thread failed".into()));
     };
     if let Some(e) = write_error {
@@ -436,6 +457,9 @@ pub fn execute(
         .finish(&header, &problems, complete, &mut file)
         .map_err(out_err)?;
     file.commit().map_err(out_err)?;
+    for s in sinks {
+        s.finish(&report_path).map_err(out_err)?;
+    }
 
     let wall_s = started.elapsed().as_secs_f64();
     let timings_path = dir.join("timings.json");
@@ -544,6 +568,8 @@ struct FrameContext<'a> {
     setup: &'a crate::pipeline::Setup<'a>,
     spec: &'a RunSpec,
     image_topic: &'a str,
+    /// Keep each frame's [`FrameDetail`] (some sink wants it).
+    detail: bool,
 }
 
 /// One frame's wall-clock times, milliseconds.
@@ -553,33 +579,48 @@ struct FrameTimings {
 }
 
 impl FrameContext<'_> {
-    fn process(&self, job: stream::Job) -> (FrameRecord, Option<FrameTimings>) {
+    fn process(&self, job: stream::Job) -> Processed {
         let file = self.spec.mcaps[job.file].display().to_string();
         let stamp = job.message.log_time;
         let truth = job.truth.as_ref();
-        let skipped = |code: &str, reason: String| {
-            (
-                FrameRecord {
-                    index: job.index,
-                    file: file.clone(),
-                    topic: self.image_topic.to_string(),
-                    stamp_ns: stamp,
-                    outcome: report::FrameOutcome::Skipped {
-                        skipped: report::Skip {
-                            code: code.into(),
-                            reason,
-                        },
+        let want = self.detail;
+        let mut detail = FrameDetail {
+            message: None,
+            frame: None,
+            model_lines: None,
+            floor_region: None,
+            detections: None,
+        };
+        let skipped = |code: &str, reason: String, detail: FrameDetail| Processed {
+            record: FrameRecord {
+                index: job.index,
+                file: file.clone(),
+                topic: self.image_topic.to_string(),
+                stamp_ns: stamp,
+                outcome: report::FrameOutcome::Skipped {
+                    skipped: report::Skip {
+                        code: code.into(),
+                        reason,
                     },
-                    truth: truth.map(|g| score::FrameScore::skipped(&g.boxes)),
                 },
-                None,
-            )
+                truth: truth.map(|g| score::FrameScore::skipped(&g.boxes)),
+            },
+            timings: None,
+            detail: want.then_some(detail),
         };
         let gap = self.spec.max_pose_gap_ns;
         let logged = match job.pose {
             Ok(p) => p,
-            Err(e @ sync::NoPose::Empty) => return skipped("no_pose", e.describe(gap)),
-            Err(e) => return skipped("pose_gap", e.describe(gap)),
+            Err(e) => {
+                if want {
+                    detail.message = Some(job.message);
+                }
+                let code = match e {
+                    sync::NoPose::Empty => "no_pose",
+                    sync::NoPose::TooFar { .. } => "pose_gap",
+                };
+                return skipped(code, e.describe(gap), detail);
+            }
         };
         let pose = match self.spec.pose_frame {
             PoseFrame::Robot => FramedPose::robot(logged.x, logged.y, logged.theta_deg()),
@@ -587,22 +628,31 @@ impl FrameContext<'_> {
         };
         let cam = self.setup.camera;
         let t0 = Instant::now();
-        let frame = match record::decode_message(&job.message, Some((cam.width, cam.height))) {
+        let decoded = record::decode_message(&job.message, Some((cam.width, cam.height)));
+        if want {
+            detail.message = Some(job.message);
+        } else {
+            drop(job.message);
+        }
+        let frame = match decoded {
             Ok(Decoded::Frame(f)) => f,
             Ok(Decoded::Pose(_)) => {
-                return skipped("image", "the message is a pose, not an image".into());
+                return skipped(
+                    "image",
+                    "the message is a pose, not an image".into(),
+                    detail,
+                );
             }
-            Err(reason) => return skipped("image", reason),
+            Err(reason) => return skipped("image", reason, detail),
         };
         let decode_ms = t0.elapsed().as_secs_f64() * 1e3;
-        drop(job.message);
         let name = format!("{file}@{stamp}");
         let (r, stages) = match run_frame(self.setup, pose, &frame, &name) {
             Ok(x) => x,
             Err(e @ PipelineError::OffTheFloor { .. }) => {
-                return skipped("off_floor", e.to_string());
+                return skipped("off_floor", e.to_string(), detail);
             }
-            Err(e) => return skipped("pipeline", e.to_string()),
+            Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
         let world = self.setup.world;
         let (vision, robot_pose) = match pose.body_in_world(world) {
@@ -610,15 +660,21 @@ impl FrameContext<'_> {
                 FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
                 world.frame.vision_local_to_robot(body).into(),
             ),
-            Err(e) => return skipped("pipeline", e.to_string()),
+            Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
+        if want {
+            detail.detections = Some(r.detections.clone());
+            detail.model_lines = Some(r.model_lines);
+            detail.floor_region = Some(r.floor_region);
+            detail.frame = Some(frame);
+        }
         let d = r.detections;
         let score = truth.map(|g| {
             let found: Vec<_> = d.obstacles.iter().map(score::measures).collect();
             score::FrameScore::of(&g.boxes, &found)
         });
-        (
-            FrameRecord {
+        Processed {
+            record: FrameRecord {
                 index: job.index,
                 file,
                 topic: self.image_topic.to_string(),
@@ -635,9 +691,43 @@ impl FrameContext<'_> {
                 })),
                 truth: score,
             },
-            Some(FrameTimings { decode_ms, stages }),
-        )
+            timings: Some(FrameTimings { decode_ms, stages }),
+            detail: want.then_some(detail),
+        }
     }
+}
+
+/// A frame done by a worker.
+struct Processed {
+    record: FrameRecord,
+    timings: Option<FrameTimings>,
+    detail: Option<FrameDetail>,
+}
+
+/// What a frame showed, beside its record, for outputs that draw it (the
+/// HTML report's thumbnails, the annotated MCAP). Given to each
+/// [`FrameSink`] in log order; a field is `None` where the frame did not
+/// get that far (a frame skipped for its pose has only its message).
+#[derive(Debug, Clone)]
+pub struct FrameDetail {
+    /// The image message as it was logged (raw or compressed).
+    pub message: Option<record::RawMessage>,
+    /// The frame, decoded.
+    pub frame: Option<image::RgbImage>,
+    /// The model view at the pose used (the refined one when refinement ran).
+    pub model_lines: Option<crate::view::ModelView>,
+    pub floor_region: Option<crate::view::floor::FloorRegion>,
+    /// Every image line with its fate, the obstacles and the avoidance.
+    pub detections: Option<crate::detect::Detections>,
+}
+
+/// An output made frame by frame beside `report.json`.
+pub trait FrameSink: Send {
+    /// One frame, in log order.
+    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()>;
+    /// The run is over and `report` (report.json) is written: write the
+    /// output, whole or not at all.
+    fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()>;
 }
 
 /// Sums of frame timings, for `timings.json`.
