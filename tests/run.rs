@@ -40,6 +40,16 @@ fn report(dir: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap()
 }
 
+/// The Spanagel world with the thesis's camera, loaded for the library's `execute`.
+fn spanagel() -> modelsight::LoadedScene {
+    modelsight::SceneFiles::new(
+        &repo("worlds/spanagel-5th.ron"),
+        &repo("cameras/yamabico-jvc.ron"),
+    )
+    .load()
+    .unwrap()
+}
+
 fn dev8() -> PathBuf {
     repo("tests/data/mcap/run_dev8.mcap")
 }
@@ -483,57 +493,38 @@ fn validate_locates_a_manifests_missing_files_and_topics() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::copy(dev8(), dir.path().join("log.mcap")).unwrap();
     let root = repo("");
-    let w = root.join("worlds/spanagel-5th.ron");
-    let c = root.join("cameras/yamabico-jvc.ron");
-    let m = write_manifest(
-        dir.path(),
-        &format!(
-            "Run(\n    mcap: [\"log.mcap\", \"gone.mcap\"],\n    world: \"{}\",\n    camera: \"{}\",\n)\n",
-            w.display(),
-            c.display()
-        ),
-    );
-    modelsight()
-        .arg("validate")
-        .arg(&m)
-        .assert()
+    // `modelsight validate` on a manifest of `mcap` files with `extra` fields.
+    let validate = |mcap: &str, extra: &str| {
+        let m = write_manifest(
+            dir.path(),
+            &format!(
+                "Run(\n    mcap: [{mcap}],\n    world: \"{}\",\n    camera: \"{}\",\n{extra})\n",
+                root.join("worlds/spanagel-5th.ron").display(),
+                root.join("cameras/yamabico-jvc.ron").display()
+            ),
+        );
+        modelsight().arg("validate").arg(&m).assert()
+    };
+    validate("\"log.mcap\", \"gone.mcap\"", "")
         .code(1)
         .stderr(predicate::str::contains("run::missing_file"))
         .stderr(predicate::str::contains("`gone.mcap` does not exist"))
         .stderr(predicate::str::contains("run.ron:2:"));
-    let m = write_manifest(
-        dir.path(),
-        &format!(
-            "Run(\n    mcap: [\"log.mcap\"],\n    world: \"{}\",\n    camera: \"{}\",\n    pose_topic: \"/amcl_pose\",\n    stride: 0,\n)\n",
-            w.display(),
-            c.display()
-        ),
-    );
-    modelsight()
-        .arg("validate")
-        .arg(&m)
-        .assert()
-        .code(1)
-        .stderr(predicate::str::contains("`stride` = 0"))
-        .stderr(predicate::str::contains("run.ron:6:"));
-    let m = write_manifest(
-        dir.path(),
-        &format!(
-            "Run(\n    mcap: [\"log.mcap\"],\n    world: \"{}\",\n    camera: \"{}\",\n    pose_topic: \"/amcl_pose\",\n)\n",
-            w.display(),
-            c.display()
-        ),
-    );
-    modelsight()
-        .arg("validate")
-        .arg(&m)
-        .assert()
+    validate(
+        "\"log.mcap\"",
+        "    pose_topic: \"/amcl_pose\",\n    stride: 0,\n",
+    )
+    .code(1)
+    .stderr(predicate::str::contains("`stride` = 0"))
+    .stderr(predicate::str::contains("run.ron:6:"));
+    validate("\"log.mcap\"", "    pose_topic: \"/amcl_pose\",\n")
         .code(1)
         .stderr(predicate::str::contains(
             "no file has the pose topic `/amcl_pose`",
         ))
         .stderr(predicate::str::contains("run.ron:5:"))
         .stderr(predicate::str::contains("/robot/pose"));
+    validate("\"log.mcap\"", "").success();
 }
 
 #[test]
@@ -546,12 +537,7 @@ fn an_interrupted_run_writes_what_is_done_marked_incomplete() {
             self.0.store(true, Ordering::SeqCst);
         }
     }
-    let scene = modelsight::SceneFiles::new(
-        &repo("worlds/spanagel-5th.ron"),
-        &repo("cameras/yamabico-jvc.ron"),
-    )
-    .load()
-    .unwrap();
+    let scene = spanagel();
     let dir = tempfile::tempdir().unwrap();
     let mut spec = RunSpec::new(vec![dev8()]);
     spec.jobs = Some(1);
@@ -657,12 +643,7 @@ fn frame_sinks_see_every_frame_in_log_order_with_what_it_showed() {
             Ok(())
         }
     }
-    let scene = modelsight::SceneFiles::new(
-        &repo("worlds/spanagel-5th.ron"),
-        &repo("cameras/yamabico-jvc.ron"),
-    )
-    .load()
-    .unwrap();
+    let scene = spanagel();
     let dir = tempfile::tempdir().unwrap();
     let seen = Arc::new(Mutex::new(Seen::default()));
     let mut spec = RunSpec::new(vec![repo("tests/data/mcap/run_broken.mcap")]);
