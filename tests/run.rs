@@ -359,6 +359,47 @@ fn a_log_written_topic_by_topic_still_gives_every_frame_its_pose() {
 }
 
 #[test]
+fn a_foxglove_log_gives_what_the_ros_2_log_of_the_same_frames_gives() {
+    // The same dev-set frames and poses, as foxglove.CompressedImage and
+    // foxglove.PoseInFrame (protobuf, written by mcap-protobuf-support).
+    let dir = tempfile::tempdir().unwrap();
+    run(
+        &repo("tests/data/mcap/run_foxglove.mcap"),
+        &dir.path().join("fox"),
+        &[],
+    )
+    .success();
+    run(&dev8(), &dir.path().join("ros"), &[]).success();
+    let (fox, ros) = (
+        report(&dir.path().join("fox")),
+        report(&dir.path().join("ros")),
+    );
+    assert_eq!(fox["settings"]["image_topic"], "/camera/compressed");
+    let fox = fox["frames"].as_array().unwrap();
+    assert_eq!(fox.len(), 4);
+    for (f, r) in fox.iter().zip(ros["frames"].as_array().unwrap()) {
+        assert_eq!(f["stamp_ns"], r["stamp_ns"]);
+        let (fo, ro) = (
+            f["obstacles"].as_array().unwrap(),
+            r["obstacles"].as_array().unwrap(),
+        );
+        assert_eq!(fo.len(), ro.len(), "frame {}", f["index"]);
+        for (a, b) in fo.iter().zip(ro) {
+            let (a, b) = (
+                a["range_m"].as_f64().unwrap(),
+                b["range_m"].as_f64().unwrap(),
+            );
+            // The ROS 2 log's poses are interpolated (to 1e-9): the same box.
+            assert!((a - b).abs() < 1e-3 * b, "{a} vs {b}");
+        }
+        assert_eq!(
+            f["truth"]["matches"].as_array().unwrap().len(),
+            r["truth"]["matches"].as_array().unwrap().len()
+        );
+    }
+}
+
+#[test]
 fn two_image_topics_must_be_chosen_between() {
     let dir = tempfile::tempdir().unwrap();
     run(

@@ -4,7 +4,8 @@ pure-Python MCAP writer and the ROS 2 CDR serializer of mcap-ros2-support,
 an independent peer of modelsight's reader. Frames, reported poses and
 ground truth are taken from the dev set's photoreal JPEG log.
 
-    pip install mcap==1.6.0 mcap-ros2-support==0.6.0 pillow
+    pip install mcap==1.6.0 mcap-ros2-support==0.6.0 pillow \
+        mcap-protobuf-support==0.6.0 foxglove-schemas-protobuf==0.4.0
     python3 tests/data/mcap/make_run_fixtures.py [PATH/TO/dev_jpeg.mcap]
 
 run_dev8.mcap (lz4 chunks of 64 KiB, two or three frames each): the dev set's frames 0-7 (646 x 486 JPEG,
@@ -25,6 +26,11 @@ run_grouped.mcap: written topic by topic, not in log-time order: 300
 frames (16 x 12 JPEG, 10 Hz) on /camera/image_raw/compressed first, then a
 pose at each frame's time on /robot/pose. More frames than a run holds
 while waiting for their poses.
+
+run_foxglove.mcap (mcap-protobuf-support): the dev set's frames 0-3 as
+foxglove.CompressedImage on /camera/compressed, their reported poses as
+foxglove.PoseInFrame on /robot/pose at the frames' log times (frame map),
+and their ground truth on /ground_truth (json).
 
 run_two_cameras.mcap: two image topics (/left/image_raw/compressed and
 /right/image_raw/compressed, one frame each) and one pose topic.
@@ -175,6 +181,33 @@ def main():
             t = t0 + k * 100_000_000
             log.write(pos, t, {"header": header(t, "map"), "pose": pose(*poses[times[1]])})
         log.finish()
+    print(f"wrote {out} ({out.stat().st_size} bytes)")
+
+    out = HERE / "run_foxglove.mcap"
+    from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
+    from foxglove_schemas_protobuf.Pose_pb2 import Pose
+    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+    from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
+    from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+    from google.protobuf.timestamp_pb2 import Timestamp
+    from mcap_protobuf.writer import Writer as ProtobufWriter
+
+    def stamp(t):
+        return Timestamp(seconds=t // 1_000_000_000, nanos=t % 1_000_000_000)
+
+    with open(out, "wb") as f:
+        w = ProtobufWriter(f, compression=CompressionType.ZSTD)
+        gt_schema = w._writer.register_schema(name="modelsight.GroundTruth", encoding="jsonschema", data=GT_SCHEMA.encode())
+        gt = w._writer.register_channel(topic="/ground_truth", message_encoding="json", schema_id=gt_schema)
+        for t in times[:4]:
+            x, y, yaw = poses[t]
+            q = Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+            w.write_message("/robot/pose", PoseInFrame(timestamp=stamp(t), frame_id="map",
+                            pose=Pose(position=Vector3(x=x, y=y, z=0.0), orientation=q)), log_time=t, publish_time=t)
+            w.write_message("/camera/compressed", CompressedImage(timestamp=stamp(t), frame_id="camera",
+                            data=frames[t], format="jpeg"), log_time=t, publish_time=t)
+            w._writer.add_message(channel_id=gt, log_time=t, publish_time=t, data=truth[t])
+        w.finish()
     print(f"wrote {out} ({out.stat().st_size} bytes)")
 
     out = HERE / "run_two_cameras.mcap"
