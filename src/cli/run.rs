@@ -1,5 +1,5 @@
 //! `modelsight run`: the pipeline over recorded MCAP runs, into
-//! `DIR/report.json` and `DIR/timings.json`; `modelsight report merge`
+//! `DIR/report.json`, `DIR/timings.json` and `DIR/index.html`; `modelsight report merge`
 //! joins the partial reports of a sharded run.
 
 use std::path::{Path, PathBuf};
@@ -11,7 +11,10 @@ use modelsight::config;
 use modelsight::detect::IsolationMethod;
 use modelsight::frames::PoseFrame;
 use modelsight::pipeline::SceneFiles;
-use modelsight::run::{Progress, RunManifest, RunSpec, RunSummary, Shard, execute};
+use modelsight::run::html::HtmlOptions;
+use modelsight::run::{
+    FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with,
+};
 
 use super::detect::Method;
 use super::view::FrameArg;
@@ -62,6 +65,13 @@ pub struct Args {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Do not write DIR/index.html (nor its thumbnails and overlays).
+    #[arg(long)]
+    pub no_html: bool,
+    /// Write every frame's full-size overlay to DIR/frames/ (by default only
+    /// the frames index.html shows).
+    #[arg(long, conflicts_with = "no_html")]
+    pub overlays: bool,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -176,7 +186,11 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     for mut p in plans {
         p.spec.shard = shard;
         p.spec.jobs = a.jobs;
-        let summary = run_one(&p)?;
+        let html = (!a.no_html).then(|| HtmlOptions {
+            all_overlays: a.overlays,
+            ..HtmlOptions::default()
+        });
+        let summary = run_one(&p, html)?;
         print_summary(&summary)?;
         if !summary.complete {
             return Ok(ExitCode::from(130));
@@ -290,7 +304,7 @@ fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
     Ok(plans)
 }
 
-fn run_one(p: &Planned) -> miette::Result<RunSummary> {
+fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary> {
     let files = SceneFiles {
         thresholds: p.thresholds.as_deref(),
         ..SceneFiles::new(&p.world, &p.camera)
@@ -313,7 +327,12 @@ fn run_one(p: &Planned) -> miette::Result<RunSummary> {
         spec.inputs.push(("thresholds".into(), t.clone()));
     }
     let bar = bar();
-    let summary = execute(&spec, &scene, &p.dir, &bar, &STOP)
+    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    if let Some(o) = html {
+        super::check_outputs(&inputs, &[Some(&p.dir.join("index.html"))])?;
+        sinks.push(modelsight::run::html::sink(&p.dir, o));
+    }
+    let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)
         .map_err(miette::Report::new)
         .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
     Ok(summary)

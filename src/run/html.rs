@@ -1,0 +1,1199 @@
+//! `DIR/index.html`: the run report people look at, beside `report.json`.
+//!
+//! The page is one file that opens from disk with nothing else fetched:
+//! inputs, settings, totals and score from `report.json`, plots as inline
+//! SVG (drawn with `plotters`' SVG backend, which writes its text as SVG
+//! `<text>`, so no font library is needed), and a table of frames, the
+//! worst first, each with a thumbnail of its overlay (`DIR/thumbs/`) linked
+//! to the overlay at full size (`DIR/frames/`), both PNG files beside the
+//! page with relative paths.
+//!
+//! Thumbnails are made during the run, as each frame comes, for the frames
+//! that matter (misses, false obstacles, skipped frames, frames with
+//! obstacles) and a sample of the rest, each kind up to a cap: a run of any
+//! length gives a page that opens quickly. A kind over its cap keeps every
+//! second frame it kept (and deletes the others' images), so what is kept
+//! is spread over the whole run and depends only on the frames, never on
+//! timing: the same inputs give the same bytes.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use image::RgbImage;
+use serde::Deserialize;
+
+use super::report::{FrameOutcome, FrameRecord, InputFile, Settings, Skip};
+use super::score::FrameScore;
+use super::{FrameDetail, FrameSink, Problem, Shard};
+
+/// What the page shows, and which overlays are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HtmlOptions {
+    /// Write every frame's full-size overlay to `DIR/frames/`, not only the
+    /// frames the page shows.
+    pub all_overlays: bool,
+    /// At most this many frames with misses, false obstacles or skips get a thumbnail.
+    pub problem_frames: usize,
+    /// At most this many other frames with obstacles.
+    pub obstacle_frames: usize,
+    /// At most this many of the remaining frames (a sample).
+    pub other_frames: usize,
+}
+
+impl Default for HtmlOptions {
+    fn default() -> HtmlOptions {
+        HtmlOptions {
+            all_overlays: false,
+            problem_frames: 300,
+            obstacle_frames: 200,
+            other_frames: 100,
+        }
+    }
+}
+
+/// Why the page could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum HtmlError {
+    #[error("cannot read {file}: {source}")]
+    Read {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{file} is not a report modelsight can read: {source}")]
+    Report {
+        file: String,
+        source: serde_json::Error,
+    },
+    #[error("cannot encode the PNG {file}: {source}")]
+    Png {
+        file: String,
+        source: image::ImageError,
+    },
+    #[error("cannot draw the plot `{plot}`: {reason}")]
+    Plot { plot: String, reason: String },
+}
+
+impl From<HtmlError> for std::io::Error {
+    fn from(e: HtmlError) -> std::io::Error {
+        match e {
+            HtmlError::Read { source, .. } => source,
+            e => std::io::Error::other(e),
+        }
+    }
+}
+
+/// The sink that writes `dir/index.html` (and its thumbnails and overlays).
+pub fn sink(dir: &Path, options: HtmlOptions) -> Box<dyn FrameSink> {
+    Box::new(HtmlSink {
+        dir: dir.to_path_buf(),
+        options,
+        kinds: [
+            Sampler::new(options.problem_frames),
+            Sampler::new(options.obstacle_frames),
+            Sampler::new(options.other_frames),
+        ],
+        thumbs: BTreeSet::new(),
+        overlays: BTreeSet::new(),
+        frames: 0,
+    })
+}
+
+/// Width of a thumbnail, pixels (a 640-pixel frame at about a third).
+const THUMB_WIDTH: u32 = 240;
+
+/// Where a frame's images go, relative to the page.
+fn thumb_name(index: u64) -> String {
+    format!("thumbs/{index:06}.png")
+}
+fn overlay_name(index: u64) -> String {
+    format!("frames/{index:06}.png")
+}
+
+/// The frames of one kind that keep a thumbnail: the `n`-th frame of the
+/// kind is kept when `n` is a multiple of `stride`; over `cap`, the stride doubles.
+struct Sampler {
+    cap: usize,
+    stride: u64,
+    seen: u64,
+    /// (position among the kind's frames, frame index).
+    kept: Vec<(u64, u64)>,
+}
+
+impl Sampler {
+    fn new(cap: usize) -> Sampler {
+        Sampler {
+            cap,
+            stride: 1,
+            seen: 0,
+            kept: Vec::new(),
+        }
+    }
+
+    /// Offer a frame: whether it is kept, and the frames no longer kept.
+    fn offer(&mut self, index: u64) -> (bool, Vec<u64>) {
+        let n = self.seen;
+        self.seen += 1;
+        if self.cap == 0 || n % self.stride != 0 {
+            return (false, Vec::new());
+        }
+        self.kept.push((n, index));
+        let mut dropped = Vec::new();
+        while self.kept.len() > self.cap {
+            self.stride *= 2;
+            let stride = self.stride;
+            self.kept.retain(|&(n, i)| {
+                let keep = n % stride == 0;
+                if !keep {
+                    dropped.push(i);
+                }
+                keep
+            });
+        }
+        let kept = self.kept.last().is_some_and(|&(_, i)| i == index);
+        (kept, dropped)
+    }
+}
+
+/// 0: misses, false obstacles or skipped; 1: obstacles; 2: the rest.
+fn kind_of(record: &FrameRecord) -> usize {
+    let bad_truth = record
+        .truth
+        .as_ref()
+        .is_some_and(|t| !t.missed.is_empty() || !t.false_obstacles.is_empty());
+    match &record.outcome {
+        FrameOutcome::Skipped { .. } => 0,
+        _ if bad_truth => 0,
+        FrameOutcome::Processed(p) if !p.obstacles.is_empty() || !p.not_avoided.is_empty() => 1,
+        FrameOutcome::Processed(_) => 2,
+    }
+}
+
+struct HtmlSink {
+    dir: PathBuf,
+    options: HtmlOptions,
+    kinds: [Sampler; 3],
+    /// Frames with a thumbnail, and frames with a full-size overlay written.
+    thumbs: BTreeSet<u64>,
+    overlays: BTreeSet<u64>,
+    frames: u64,
+}
+
+/// The frame's overlay, or the frame as logged where it did not get as far
+/// as detection; `None` when the image cannot be decoded.
+fn picture(detail: &FrameDetail) -> Option<RgbImage> {
+    if let (Some(frame), Some(view), Some(d)) =
+        (&detail.frame, &detail.model_lines, &detail.detections)
+    {
+        return Some(crate::report::detection_overlay(
+            frame,
+            view,
+            detail.floor_region.as_ref(),
+            d,
+        ));
+    }
+    if let Some(f) = &detail.frame {
+        return Some(f.clone());
+    }
+    match crate::record::decode_message(detail.message.as_ref()?, None) {
+        Ok(crate::record::Decoded::Frame(f)) => Some(f),
+        _ => None,
+    }
+}
+
+fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|source| HtmlError::Png {
+            file: path.display().to_string(),
+            source,
+        })?;
+    if let Some(d) = path.parent() {
+        std::fs::create_dir_all(d)?;
+    }
+    // Plain writes, not atomic ones: an image is one of thousands and only
+    // the page, written last and atomically, says which are complete.
+    std::fs::write(path, bytes)
+}
+
+impl FrameSink for HtmlSink {
+    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
+        self.frames += 1;
+        let (keep, dropped) = self.kinds[kind_of(record)].offer(record.index);
+        for i in dropped {
+            self.thumbs.remove(&i);
+            let _ = std::fs::remove_file(self.dir.join(thumb_name(i)));
+            if !self.options.all_overlays && self.overlays.remove(&i) {
+                let _ = std::fs::remove_file(self.dir.join(overlay_name(i)));
+            }
+        }
+        if !(keep || self.options.all_overlays) {
+            return Ok(());
+        }
+        let Some(full) = picture(detail) else {
+            return Ok(());
+        };
+        png(&full, &self.dir.join(overlay_name(record.index)))?;
+        self.overlays.insert(record.index);
+        if keep {
+            let w = THUMB_WIDTH.min(full.width()).max(1);
+            let h = ((full.height() as u64 * w as u64) / full.width().max(1) as u64).max(1) as u32;
+            let small =
+                image::imageops::resize(&full, w, h, image::imageops::FilterType::Triangle);
+            png(&small, &self.dir.join(thumb_name(record.index)))?;
+            self.thumbs.insert(record.index);
+        }
+        Ok(())
+    }
+
+    fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()> {
+        let file = report.display().to_string();
+        let text = std::fs::read(report).map_err(|source| HtmlError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        let r: ReportView =
+            serde_json::from_slice(&text).map_err(|source| HtmlError::Report { file, source })?;
+        let shown = Shown {
+            thumbs: &self.thumbs,
+            overlays: &self.overlays,
+            kept: self
+                .kinds
+                .iter()
+                .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
+                .collect(),
+        };
+        let page = page(&r, &shown)?;
+        crate::output::write_atomic(&self.dir.join("index.html"), page.as_bytes())
+    }
+}
+
+/// Which frames the page lists and which images exist.
+struct Shown<'a> {
+    thumbs: &'a BTreeSet<u64>,
+    overlays: &'a BTreeSet<u64>,
+    kept: BTreeSet<u64>,
+}
+
+// The parts of report.json the page uses (serde ignores the rest).
+
+#[derive(Deserialize)]
+struct ReportView {
+    tool: String,
+    #[serde(default)]
+    shard: Option<Shard>,
+    inputs: Vec<InputFile>,
+    settings: Settings,
+    frames: Vec<FrameView>,
+    problems: Vec<Problem>,
+    totals: TotalsView,
+    #[serde(default)]
+    score: Option<ScoreView>,
+    complete: bool,
+}
+
+#[derive(Deserialize)]
+struct FrameView {
+    index: u64,
+    file: String,
+    stamp_ns: u64,
+    #[serde(default)]
+    skipped: Option<Skip>,
+    #[serde(default)]
+    obstacles: Vec<ObstacleView>,
+    #[serde(default)]
+    not_avoided: Vec<serde::de::IgnoredAny>,
+    #[serde(default)]
+    decision: Option<String>,
+    #[serde(default)]
+    shift_m: Option<f64>,
+    #[serde(default)]
+    pose_refinement: Option<RefinementView>,
+    #[serde(default)]
+    truth: Option<FrameScore>,
+}
+
+#[derive(Deserialize)]
+struct ObstacleView {
+    range_m: f64,
+    width_m: f64,
+    height_m: f64,
+}
+
+#[derive(Deserialize)]
+struct RefinementView {
+    forward_m: f64,
+    lateral_m: f64,
+    theta_deg: f64,
+}
+
+#[derive(Deserialize)]
+struct TotalsView {
+    frames: u64,
+    processed: u64,
+    skipped: u64,
+    skipped_by_code: BTreeMap<String, u64>,
+    obstacles: u64,
+    not_avoided: u64,
+    unranged: u64,
+    decisions: BTreeMap<String, u64>,
+}
+
+#[derive(Deserialize)]
+struct ScoreView {
+    rule: String,
+    frames_with_truth: u64,
+    truth_boxes: u64,
+    detections: u64,
+    matched: u64,
+    recall: f64,
+    precision: f64,
+    range_error: Option<SpreadView>,
+    size_error_m: Option<SpreadView>,
+}
+
+#[derive(Deserialize)]
+struct SpreadView {
+    median: f64,
+    p95: f64,
+    max: f64,
+}
+
+/// Text made safe for HTML, in elements and in quoted attributes.
+pub fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:1.5em;color:#222;max-width:1240px}\
+h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}\
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\
+th{background:#f0f0f0}td.n{text-align:right;font-variant-numeric:tabular-nums}\
+code{font-size:.85em;word-break:break-all}.plots{display:flex;flex-wrap:wrap;gap:12px}\
+figure{margin:0}.bad{background:#fde2e2}.skip{background:#fff2cc}.warn{color:#a00;font-weight:bold}\
+img{display:block}small{color:#666}";
+
+/// Range bands of the score by range, metres: `[from, to)`.
+const BANDS: [(f64, f64); 5] = [
+    (0.0, 4.0),
+    (4.0, 6.0),
+    (6.0, 8.0),
+    (8.0, 10.0),
+    (10.0, f64::INFINITY),
+];
+
+fn band_name(b: (f64, f64)) -> String {
+    if b.1.is_finite() {
+        format!("{}-{} m", b.0, b.1)
+    } else {
+        format!(">{} m", b.0)
+    }
+}
+
+fn band_of(range_m: f64) -> Option<usize> {
+    BANDS
+        .iter()
+        .position(|&(a, b)| range_m >= a && range_m < b)
+}
+
+/// The page.
+fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
+    let mut h = String::new();
+    let t = &r.totals;
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+<title>modelsight run: {title}</title><style>{STYLE}</style></head>\n<body>\n<h1>modelsight run: {title}</h1>\n",
+        title = escape(
+            &r.inputs
+                .iter()
+                .find(|i| i.role == "manifest")
+                .or_else(|| r.inputs.iter().find(|i| i.role == "mcap"))
+                .map_or("run".to_string(), |i| i.file.clone())
+        )
+    );
+    if !r.complete {
+        h.push_str("<p class=\"warn\" id=\"incomplete\">The run was interrupted: this report covers only the frames done.</p>\n");
+    }
+    if let Some(s) = r.shard {
+        let _ = writeln!(
+            h,
+            "<p class=\"warn\">Shard {} of {} (frames whose index modulo {} is {}).</p>",
+            s.index, s.count, s.count, s.index
+        );
+    }
+
+    // Inputs and settings.
+    h.push_str("<h2>Inputs</h2>\n<table id=\"inputs\"><tr><th>role</th><th>file</th><th>sha256</th><th>bytes</th></tr>\n");
+    for i in &r.inputs {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td><code>{}</code></td><td class=\"n\">{}</td></tr>",
+            escape(&i.role),
+            escape(&i.file),
+            escape(&i.sha256),
+            i.bytes
+        );
+    }
+    let s = &r.settings;
+    let opt_s = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v} s"));
+    let _ = writeln!(
+        h,
+        "</table>\n<table id=\"settings\"><tr><th>tool</th><td>{}</td></tr>\
+<tr><th>image topic</th><td>{}</td></tr><tr><th>pose topic</th><td>{} ({} frame)</td></tr>\
+<tr><th>max pose gap</th><td>{} ms</td></tr><tr><th>window</th><td>{} to {}</td></tr>\
+<tr><th>stride</th><td>{}</td></tr><tr><th>clearance</th><td>{} m</td></tr>\
+<tr><th>pose refinement</th><td>{}</td></tr><tr><th>isolation</th><td>{}</td></tr>\
+<tr><th>ground truth topic</th><td>{}</td></tr></table>",
+        escape(&r.tool),
+        escape(&s.image_topic),
+        escape(&s.pose_topic),
+        escape(&s.pose_frame),
+        s.max_pose_gap_ms,
+        opt_s(s.window_from_s),
+        opt_s(s.window_to_s),
+        s.stride,
+        s.clearance_m,
+        if s.refine { "on" } else { "off" },
+        escape(&s.method),
+        escape(&s.truth_topic),
+    );
+
+    // Summary.
+    h.push_str("<h2>Summary</h2>\n<table id=\"summary\">\n");
+    let mut row = |label: &str, key: &str, value: String| {
+        let _ = writeln!(
+            h,
+            "<tr><th>{}</th><td class=\"n\" id=\"{}\" data-value=\"{}\">{}</td></tr>",
+            escape(label),
+            escape(key),
+            escape(&value),
+            escape(&value)
+        );
+    };
+    row("frames read", "total-frames", t.frames.to_string());
+    row("processed", "total-processed", t.processed.to_string());
+    row("skipped", "total-skipped", t.skipped.to_string());
+    for (code, n) in &t.skipped_by_code {
+        row(
+            &format!("skipped: {code}"),
+            &format!("skipped-{code}"),
+            n.to_string(),
+        );
+    }
+    row("obstacles", "total-obstacles", t.obstacles.to_string());
+    row(
+        "obstacles not avoided",
+        "total-not_avoided",
+        t.not_avoided.to_string(),
+    );
+    row("unranged boxes", "total-unranged", t.unranged.to_string());
+    for (d, n) in &t.decisions {
+        row(
+            &format!("decision: {d}"),
+            &format!("decision-{d}"),
+            n.to_string(),
+        );
+    }
+    row("problems", "total-problems", r.problems.len().to_string());
+    if let Some(sc) = &r.score {
+        row(
+            "frames with ground truth",
+            "score-frames_with_truth",
+            sc.frames_with_truth.to_string(),
+        );
+        row("truth boxes", "score-truth_boxes", sc.truth_boxes.to_string());
+        row("detections", "score-detections", sc.detections.to_string());
+        row("matched", "score-matched", sc.matched.to_string());
+        row("recall", "score-recall", format!("{:.4}", sc.recall));
+        row("precision", "score-precision", format!("{:.4}", sc.precision));
+        if let Some(e) = &sc.range_error {
+            row(
+                "range error (median / p95 / max)",
+                "score-range_error",
+                format!(
+                    "{:.2}% / {:.2}% / {:.2}%",
+                    100.0 * e.median,
+                    100.0 * e.p95,
+                    100.0 * e.max
+                ),
+            );
+        }
+        if let Some(e) = &sc.size_error_m {
+            row(
+                "size error (median / p95 / max)",
+                "score-size_error",
+                format!(
+                    "{:.1} / {:.1} / {:.1} cm",
+                    100.0 * e.median,
+                    100.0 * e.p95,
+                    100.0 * e.max
+                ),
+            );
+        }
+    }
+    h.push_str("</table>\n");
+    if let Some(sc) = &r.score {
+        let _ = writeln!(h, "<p><small>Matching rule: {}.</small></p>", escape(&sc.rule));
+    }
+    // Why frames were skipped: the first reason given for each code.
+    let mut reasons: BTreeMap<&str, (&str, u64)> = BTreeMap::new();
+    for f in &r.frames {
+        if let Some(s) = &f.skipped {
+            reasons
+                .entry(&s.code)
+                .or_insert((&s.reason, f.index));
+        }
+    }
+    if !reasons.is_empty() {
+        h.push_str("<table id=\"skip-reasons\"><tr><th>skip code</th><th>first frame</th><th>reason</th></tr>\n");
+        for (code, (reason, index)) in &reasons {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td class=\"n\">{index}</td><td>{}</td></tr>",
+                escape(code),
+                escape(reason)
+            );
+        }
+        h.push_str("</table>\n");
+    }
+    if !r.problems.is_empty() {
+        h.push_str("<h2>Problems with the inputs</h2>\n<table id=\"problems\"><tr><th>file</th><th>topic</th><th>log time (ns)</th><th>reason</th></tr>\n");
+        for p in &r.problems {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td class=\"n\">{}</td><td>{}</td></tr>",
+                escape(&p.file),
+                escape(p.topic.as_deref().unwrap_or("-")),
+                p.log_time.map_or("-".into(), |t| t.to_string()),
+                escape(&p.reason)
+            );
+        }
+        h.push_str("</table>\n");
+    }
+
+    h.push_str("<h2>Over the run</h2>\n<div class=\"plots\">\n");
+    for (id, svg) in plots(r)? {
+        let _ = writeln!(h, "<figure class=\"plot\" id=\"plot-{id}\">{svg}</figure>");
+    }
+    h.push_str("</div>\n");
+    if r.score.is_some() {
+        h.push_str(&band_table(r));
+    }
+    frame_table(&mut h, r, shown);
+    // Optional: the page works without it. It tells a test (and a reader of
+    // the DOM) whether every thumbnail loaded.
+    h.push_str("<script>window.addEventListener('load',function(){var im=document.images,ok=0;for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}document.body.setAttribute('data-images',im.length);document.body.setAttribute('data-images-loaded',ok);});</script>\n");
+    h.push_str("</body></html>\n");
+    Ok(h)
+}
+
+/// Seconds since the first frame.
+fn seconds(r: &ReportView) -> impl Fn(&FrameView) -> f64 {
+    let t0 = r.frames.iter().map(|f| f.stamp_ns).min().unwrap_or(0);
+    move |f: &FrameView| (f.stamp_ns.saturating_sub(t0)) as f64 / 1e9
+}
+
+/// Recall and precision by range band: truth boxes by their true range,
+/// detections by their measured range.
+struct Band {
+    boxes: u64,
+    found: u64,
+    detections: u64,
+    right: u64,
+}
+
+fn bands(r: &ReportView) -> Vec<Band> {
+    let mut b: Vec<Band> = BANDS
+        .iter()
+        .map(|_| Band {
+            boxes: 0,
+            found: 0,
+            detections: 0,
+            right: 0,
+        })
+        .collect();
+    for f in &r.frames {
+        let Some(t) = &f.truth else { continue };
+        for (k, tb) in t.boxes.iter().enumerate() {
+            if let Some(i) = band_of(tb.range_m) {
+                b[i].boxes += 1;
+                if t.matches.iter().any(|m| m.truth == k) {
+                    b[i].found += 1;
+                }
+            }
+        }
+        for (k, o) in f.obstacles.iter().enumerate() {
+            if let Some(i) = band_of(o.range_m) {
+                b[i].detections += 1;
+                if t.matches.iter().any(|m| m.obstacle == k) {
+                    b[i].right += 1;
+                }
+            }
+        }
+    }
+    b
+}
+
+fn ratio(a: u64, b: u64) -> Option<f64> {
+    (b > 0).then(|| a as f64 / b as f64)
+}
+
+fn band_table(r: &ReportView) -> String {
+    let mut h = String::from(
+        "<table id=\"bands\"><tr><th>range</th><th>truth boxes</th><th>recall</th><th>detections</th><th>precision</th></tr>\n",
+    );
+    let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.1}%", 100.0 * x));
+    for (b, range) in bands(r).iter().zip(BANDS) {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{} ({}/{})</td><td class=\"n\">{}</td><td class=\"n\">{} ({}/{})</td></tr>",
+            band_name(range),
+            b.boxes,
+            pct(ratio(b.found, b.boxes)),
+            b.found,
+            b.boxes,
+            b.detections,
+            pct(ratio(b.right, b.detections)),
+            b.right,
+            b.detections
+        );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
+/// How bad a frame is, for the frame table's order: misses, false
+/// obstacles, skipped, then the rest.
+fn severity(f: &FrameView) -> u8 {
+    let t = f.truth.as_ref();
+    if t.is_some_and(|t| !t.missed.is_empty()) {
+        0
+    } else if t.is_some_and(|t| !t.false_obstacles.is_empty()) {
+        1
+    } else if f.skipped.is_some() {
+        2
+    } else {
+        3
+    }
+}
+
+fn frame_table(h: &mut String, r: &ReportView, shown: &Shown) {
+    let secs = seconds(r);
+    let mut listed: Vec<&FrameView> = r
+        .frames
+        .iter()
+        .filter(|f| shown.kept.contains(&f.index))
+        .collect();
+    listed.sort_by_key(|f| (severity(f), f.index));
+    let _ = writeln!(
+        h,
+        "<h2>Frames</h2>\n<p id=\"frames-shown\" data-shown=\"{}\" data-total=\"{}\">Showing {} of {} frames: those with misses, false obstacles or skips and those with obstacles (each up to a cap), and a sample of the rest; the worst first. Each thumbnail links to its full-size overlay (model lines amber, kept image lines magenta, obstacles red with range and size).</p>",
+        listed.len(),
+        r.frames.len(),
+        listed.len(),
+        r.frames.len()
+    );
+    h.push_str("<table id=\"frames\"><tr><th>overlay</th><th>frame</th><th>time</th><th>file</th><th>outcome</th><th>truth</th></tr>\n");
+    for f in listed {
+        let class = match severity(f) {
+            0 | 1 => " class=\"bad\"",
+            2 => " class=\"skip\"",
+            _ => "",
+        };
+        let picture = if shown.thumbs.contains(&f.index) {
+            let thumb = format!(
+                "<img src=\"{}\" alt=\"frame {}\" width=\"{THUMB_WIDTH}\">",
+                thumb_name(f.index),
+                f.index
+            );
+            if shown.overlays.contains(&f.index) {
+                format!("<a href=\"{}\">{thumb}</a>", overlay_name(f.index))
+            } else {
+                thumb
+            }
+        } else {
+            "<small>no image</small>".into()
+        };
+        let outcome = match &f.skipped {
+            Some(s) => format!(
+                "skipped (<b>{}</b>): {}",
+                escape(&s.code),
+                escape(&s.reason)
+            ),
+            None => {
+                let mut o = if f.obstacles.is_empty() {
+                    "no obstacle".to_string()
+                } else {
+                    f.obstacles
+                        .iter()
+                        .map(|o| {
+                            format!(
+                                "{:.2} m, {:.2}&times;{:.2} m",
+                                o.range_m, o.width_m, o.height_m
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                        .join("<br>")
+                };
+                if !f.not_avoided.is_empty() {
+                    let _ = write!(o, "<br>{} not avoided", f.not_avoided.len());
+                }
+                if let Some(d) = &f.decision {
+                    let _ = write!(o, "<br>decision: {}", escape(d));
+                }
+                if let Some(s) = f.shift_m.filter(|s| *s != 0.0) {
+                    let _ = write!(o, ", shift {:+.2} m (left +)", s);
+                }
+                o
+            }
+        };
+        let truth = match &f.truth {
+            None => "-".to_string(),
+            Some(t) => format!(
+                "{} box(es), {} matched, {} missed, {} false",
+                t.boxes.len(),
+                t.matches.len(),
+                t.missed.len(),
+                t.false_obstacles.len()
+            ),
+        };
+        let _ = writeln!(
+            h,
+            "<tr{class} id=\"frame-{}\"><td>{picture}</td><td class=\"n\">{}</td><td class=\"n\">{:.2} s</td><td>{}</td><td>{outcome}</td><td>{truth}</td></tr>",
+            f.index,
+            f.index,
+            secs(f),
+            escape(&f.file)
+        );
+    }
+    h.push_str("</table>\n");
+}
+
+// Plots.
+
+/// Most points drawn of one series: more are thinned evenly (a page of
+/// 10,000 frames stays light; a plot cannot show more anyway).
+const MOST_POINTS: usize = 2500;
+
+fn thin(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    if points.len() <= MOST_POINTS {
+        return points;
+    }
+    let step = points.len().div_ceil(MOST_POINTS);
+    points.into_iter().step_by(step).collect()
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Mark {
+    Line,
+    Dots,
+}
+
+struct Series {
+    name: &'static str,
+    colour: plotters::style::RGBColor,
+    mark: Mark,
+    points: Vec<(f64, f64)>,
+}
+
+const PLOT_BLUE: plotters::style::RGBColor = plotters::style::RGBColor(31, 119, 180);
+const PLOT_ORANGE: plotters::style::RGBColor = plotters::style::RGBColor(255, 127, 14);
+const PLOT_GREEN: plotters::style::RGBColor = plotters::style::RGBColor(44, 160, 44);
+const PLOT_RED: plotters::style::RGBColor = plotters::style::RGBColor(214, 39, 40);
+
+/// Each plot's id and SVG.
+fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
+    let secs = seconds(r);
+    let processed = || r.frames.iter().filter(|f| f.skipped.is_none());
+    let mut out = Vec::new();
+    let ranges: Vec<(f64, f64)> = processed()
+        .flat_map(|f| {
+            let t = secs(f);
+            f.obstacles.iter().map(move |o| (t, o.range_m))
+        })
+        .collect();
+    out.push((
+        "range",
+        chart(
+            "Obstacle range over time",
+            "time (s)",
+            "range (m)",
+            vec![Series {
+                name: "obstacle",
+                colour: PLOT_RED,
+                mark: Mark::Dots,
+                points: ranges,
+            }],
+        )?,
+    ));
+    let shifts: Vec<(f64, f64)> = processed()
+        .filter_map(|f| f.shift_m.map(|s| (secs(f), s)))
+        .collect();
+    out.push((
+        "shift",
+        chart(
+            "Lateral shift of the path over time",
+            "time (s)",
+            "shift (m, left +)",
+            vec![Series {
+                name: "shift",
+                colour: PLOT_BLUE,
+                mark: Mark::Line,
+                points: shifts,
+            }],
+        )?,
+    ));
+    let counts: Vec<(f64, f64)> = processed()
+        .map(|f| (f.index as f64, f.obstacles.len() as f64))
+        .collect();
+    out.push((
+        "obstacles",
+        chart(
+            "Obstacles per frame",
+            "frame",
+            "obstacles",
+            vec![Series {
+                name: "obstacles",
+                colour: PLOT_RED,
+                mark: Mark::Line,
+                points: counts,
+            }],
+        )?,
+    ));
+    let refined = || {
+        processed().filter_map(|f| f.pose_refinement.as_ref().map(|p| (f.index as f64, p)))
+    };
+    out.push((
+        "refinement",
+        chart(
+            "Pose refinement per frame",
+            "frame",
+            "correction (cm, deg)",
+            vec![
+                Series {
+                    name: "forward (cm)",
+                    colour: PLOT_BLUE,
+                    mark: Mark::Line,
+                    points: refined().map(|(i, p)| (i, 100.0 * p.forward_m)).collect(),
+                },
+                Series {
+                    name: "lateral (cm)",
+                    colour: PLOT_ORANGE,
+                    mark: Mark::Line,
+                    points: refined().map(|(i, p)| (i, 100.0 * p.lateral_m)).collect(),
+                },
+                Series {
+                    name: "heading (deg)",
+                    colour: PLOT_GREEN,
+                    mark: Mark::Line,
+                    points: refined().map(|(i, p)| (i, p.theta_deg)).collect(),
+                },
+            ],
+        )?,
+    ));
+    if r.score.is_some() {
+        out.push(("bands", band_chart(&bands(r))?));
+        // Signed errors of the matches, against the true range.
+        let mut range_err = Vec::new();
+        let (mut width_err, mut height_err) = (Vec::new(), Vec::new());
+        for f in &r.frames {
+            let Some(t) = &f.truth else { continue };
+            for m in &t.matches {
+                let (Some(b), Some(o)) = (t.boxes.get(m.truth), f.obstacles.get(m.obstacle))
+                else {
+                    continue;
+                };
+                range_err.push((b.range_m, 100.0 * (o.range_m - b.range_m) / b.range_m));
+                width_err.push((b.range_m, 100.0 * (o.width_m - b.width_m)));
+                height_err.push((b.range_m, 100.0 * (o.height_m - b.height_m)));
+            }
+        }
+        out.push((
+            "range-error",
+            chart(
+                "Range error against true range",
+                "true range (m)",
+                "range error (%)",
+                vec![Series {
+                    name: "match",
+                    colour: PLOT_BLUE,
+                    mark: Mark::Dots,
+                    points: range_err,
+                }],
+            )?,
+        ));
+        out.push((
+            "size-error",
+            chart(
+                "Size error against true range",
+                "true range (m)",
+                "size error (cm)",
+                vec![
+                    Series {
+                        name: "width",
+                        colour: PLOT_ORANGE,
+                        mark: Mark::Dots,
+                        points: width_err,
+                    },
+                    Series {
+                        name: "height",
+                        colour: PLOT_GREEN,
+                        mark: Mark::Dots,
+                        points: height_err,
+                    },
+                ],
+            )?,
+        ));
+    }
+    Ok(out)
+}
+
+const PLOT_SIZE: (u32, u32) = (600, 300);
+
+/// The range of `values` with a margin, never empty.
+fn span(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return 0.0..1.0;
+    }
+    if hi - lo < 1e-9 {
+        return (lo - 1.0)..(hi + 1.0);
+    }
+    let m = 0.05 * (hi - lo);
+    (lo - m)..(hi + m)
+}
+
+fn plot_error(plot: &str) -> impl Fn(String) -> HtmlError + '_ {
+    move |reason| HtmlError::Plot {
+        plot: plot.into(),
+        reason,
+    }
+}
+
+fn chart(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: Vec<Series>,
+) -> Result<String, HtmlError> {
+    use plotters::prelude::*;
+    let series: Vec<Series> = series
+        .into_iter()
+        .map(|s| Series {
+            points: thin(s.points),
+            ..s
+        })
+        .collect();
+    let all = || series.iter().flat_map(|s| s.points.iter());
+    let xs = span(all().map(|p| p.0));
+    let ys = span(all().map(|p| p.1));
+    let empty = all().next().is_none();
+    let mut svg = String::new();
+    let drawn = (|| -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+        let root = SVGBackend::with_string(&mut svg, PLOT_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        let mut c = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(xs, ys)
+            .map_err(e)?;
+        c.configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .max_light_lines(1)
+            .light_line_style(RGBColor(242, 242, 242))
+            .draw()
+            .map_err(e)?;
+        if empty {
+            root.draw(&Text::new(
+                    "nothing to plot",
+                    (PLOT_SIZE.0 as i32 / 2 - 50, PLOT_SIZE.1 as i32 / 2),
+                    ("sans-serif", 14).into_font().color(&RGBColor(120, 120, 120)),
+                ))
+                .map_err(e)?;
+        }
+        for s in &series {
+            let colour = s.colour;
+            let drawn = match s.mark {
+                Mark::Line => c
+                    .draw_series(LineSeries::new(s.points.iter().copied(), colour.stroke_width(2)))
+                    .map_err(e)?,
+                Mark::Dots => c
+                    .draw_series(
+                        s.points
+                            .iter()
+                            .map(|&p| Circle::new(p, 3, colour.mix(0.7).filled())),
+                    )
+                    .map_err(e)?,
+            };
+            let mark = s.mark;
+            drawn.label(s.name).legend(move |(x, y)| {
+                if mark == Mark::Line {
+                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+                        .into_dyn()
+                } else {
+                    Circle::new((x + 8, y), 3, colour.filled()).into_dyn()
+                }
+            });
+        }
+        if series.len() > 1 {
+            c.configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(180, 180, 180))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(e)?;
+        }
+        root.present().map_err(e)?;
+        Ok(())
+    })();
+    drawn.map_err(plot_error(title))?;
+    Ok(svg)
+}
+
+/// Recall and precision by range band, as bars.
+fn band_chart(bands: &[Band]) -> Result<String, HtmlError> {
+    use plotters::prelude::*;
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let title = "Recall and precision by range band";
+    let n = bands.len() as f64;
+    let mut svg = String::new();
+    let drawn = (|| -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+        let root = SVGBackend::with_string(&mut svg, PLOT_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        let mut c = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(10)
+            .y_label_area_size(56)
+            // Below zero: room for the band names inside the plot.
+            .build_cartesian_2d(0.0..n, -0.12..1.12)
+            .map_err(e)?;
+        c.configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc("fraction")
+            .y_label_formatter(&|y| {
+                if *y < 0.0 {
+                    String::new()
+                } else {
+                    format!("{:.0}%", 100.0 * y)
+                }
+            })
+            .max_light_lines(1)
+            .light_line_style(RGBColor(242, 242, 242))
+            .draw()
+            .map_err(e)?;
+        let centred = |size: u32| {
+            TextStyle::from(("sans-serif", size).into_font())
+                .pos(Pos::new(HPos::Center, VPos::Center))
+        };
+        for (k, (b, range)) in bands.iter().zip(BANDS).enumerate() {
+            let x = k as f64;
+            for (value, colour, from, to) in [
+                (ratio(b.found, b.boxes), PLOT_BLUE, 0.12, 0.48),
+                (ratio(b.right, b.detections), PLOT_ORANGE, 0.52, 0.88),
+            ] {
+                match value {
+                    Some(v) => {
+                        c.draw_series(std::iter::once(Rectangle::new(
+                            [(x + from, 0.0), (x + to, v)],
+                            colour.filled(),
+                        )))
+                        .map_err(e)?;
+                        c.plotting_area()
+                            .draw(&Text::new(
+                                format!("{:.0}%", 100.0 * v),
+                                (x + 0.5 * (from + to), v + 0.05),
+                                centred(11),
+                            ))
+                            .map_err(e)?;
+                    }
+                    None => {
+                        c.plotting_area()
+                            .draw(&Text::new(
+                                "-",
+                                (x + 0.5 * (from + to), 0.05),
+                                centred(11),
+                            ))
+                            .map_err(e)?;
+                    }
+                }
+            }
+            c.plotting_area()
+                .draw(&Text::new(band_name(range), (x + 0.5, -0.06), centred(12)))
+                .map_err(e)?;
+        }
+        for (name, colour) in [("recall", PLOT_BLUE), ("precision", PLOT_ORANGE)] {
+            c.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(e)?
+                .label(name)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled())
+                });
+        }
+        c.configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })();
+    drawn.map_err(plot_error(title))?;
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escape_covers_markup_and_quotes() {
+        assert_eq!(
+            escape("a<script>&\"'</script>"),
+            "a&lt;script&gt;&amp;&quot;&#39;&lt;/script&gt;"
+        );
+    }
+
+    #[test]
+    fn a_sampler_keeps_at_most_its_cap_spread_over_the_frames() {
+        let mut s = Sampler::new(10);
+        let mut kept = BTreeSet::new();
+        for i in 0..1000u64 {
+            let (k, dropped) = s.offer(i);
+            if k {
+                kept.insert(i);
+            }
+            for d in dropped {
+                assert!(kept.remove(&d));
+            }
+        }
+        assert!(kept.len() <= 10 && kept.len() >= 5, "{kept:?}");
+        assert_eq!(kept.first(), Some(&0));
+        assert!(*kept.last().unwrap() >= 500, "{kept:?}");
+        let again: BTreeSet<u64> = s.kept.iter().map(|&(_, i)| i).collect();
+        assert_eq!(kept, again);
+    }
+}
