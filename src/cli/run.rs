@@ -12,9 +12,7 @@ use modelsight::detect::IsolationMethod;
 use modelsight::frames::PoseFrame;
 use modelsight::pipeline::SceneFiles;
 use modelsight::run::html::HtmlOptions;
-use modelsight::run::{
-    FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with,
-};
+use modelsight::run::{FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with};
 
 use super::detect::Method;
 use super::view::FrameArg;

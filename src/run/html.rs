@@ -204,7 +204,10 @@ fn picture(detail: &FrameDetail) -> Option<RgbImage> {
 fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
     let mut bytes = Vec::new();
     image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
         .map_err(|source| HtmlError::Png {
             file: path.display().to_string(),
             source,
@@ -239,8 +242,7 @@ impl FrameSink for HtmlSink {
         if keep {
             let w = THUMB_WIDTH.min(full.width()).max(1);
             let h = ((full.height() as u64 * w as u64) / full.width().max(1) as u64).max(1) as u32;
-            let small =
-                image::imageops::resize(&full, w, h, image::imageops::FilterType::Triangle);
+            let small = image::imageops::resize(&full, w, h, image::imageops::FilterType::Triangle);
             png(&small, &self.dir.join(thumb_name(record.index)))?;
             self.thumbs.insert(record.index);
         }
@@ -402,9 +404,7 @@ fn band_name(b: (f64, f64)) -> String {
 }
 
 fn band_of(range_m: f64) -> Option<usize> {
-    BANDS
-        .iter()
-        .position(|&(a, b)| range_m >= a && range_m < b)
+    BANDS.iter().position(|&(a, b)| range_m >= a && range_m < b)
 }
 
 /// The page.
@@ -513,11 +513,19 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
             "score-frames_with_truth",
             sc.frames_with_truth.to_string(),
         );
-        row("truth boxes", "score-truth_boxes", sc.truth_boxes.to_string());
+        row(
+            "truth boxes",
+            "score-truth_boxes",
+            sc.truth_boxes.to_string(),
+        );
         row("detections", "score-detections", sc.detections.to_string());
         row("matched", "score-matched", sc.matched.to_string());
         row("recall", "score-recall", format!("{:.4}", sc.recall));
-        row("precision", "score-precision", format!("{:.4}", sc.precision));
+        row(
+            "precision",
+            "score-precision",
+            format!("{:.4}", sc.precision),
+        );
         if let Some(e) = &sc.range_error {
             row(
                 "range error (median / p95 / max)",
@@ -545,15 +553,17 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
     }
     h.push_str("</table>\n");
     if let Some(sc) = &r.score {
-        let _ = writeln!(h, "<p><small>Matching rule: {}.</small></p>", escape(&sc.rule));
+        let _ = writeln!(
+            h,
+            "<p><small>Matching rule: {}.</small></p>",
+            escape(&sc.rule)
+        );
     }
     // Why frames were skipped: the first reason given for each code.
     let mut reasons: BTreeMap<&str, (&str, u64)> = BTreeMap::new();
     for f in &r.frames {
         if let Some(s) = &f.skipped {
-            reasons
-                .entry(&s.code)
-                .or_insert((&s.reason, f.index));
+            reasons.entry(&s.code).or_insert((&s.reason, f.index));
         }
     }
     if !reasons.is_empty() {
@@ -872,9 +882,8 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
             }],
         )?,
     ));
-    let refined = || {
-        processed().filter_map(|f| f.pose_refinement.as_ref().map(|p| (f.index as f64, p)))
-    };
+    let refined =
+        || processed().filter_map(|f| f.pose_refinement.as_ref().map(|p| (f.index as f64, p)));
     out.push((
         "refinement",
         chart(
@@ -911,8 +920,7 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
         for f in &r.frames {
             let Some(t) = &f.truth else { continue };
             for m in &t.matches {
-                let (Some(b), Some(o)) = (t.boxes.get(m.truth), f.obstacles.get(m.obstacle))
-                else {
+                let (Some(b), Some(o)) = (t.boxes.get(m.truth), f.obstacles.get(m.obstacle)) else {
                     continue;
                 };
                 range_err.push((b.range_m, 100.0 * (o.range_m - b.range_m) / b.range_m));
@@ -1025,17 +1033,22 @@ fn chart(
             .map_err(e)?;
         if empty {
             root.draw(&Text::new(
-                    "nothing to plot",
-                    (PLOT_SIZE.0 as i32 / 2 - 50, PLOT_SIZE.1 as i32 / 2),
-                    ("sans-serif", 14).into_font().color(&RGBColor(120, 120, 120)),
-                ))
-                .map_err(e)?;
+                "nothing to plot",
+                (PLOT_SIZE.0 as i32 / 2 - 50, PLOT_SIZE.1 as i32 / 2),
+                ("sans-serif", 14)
+                    .into_font()
+                    .color(&RGBColor(120, 120, 120)),
+            ))
+            .map_err(e)?;
         }
         for s in &series {
             let colour = s.colour;
             let drawn = match s.mark {
                 Mark::Line => c
-                    .draw_series(LineSeries::new(s.points.iter().copied(), colour.stroke_width(2)))
+                    .draw_series(LineSeries::new(
+                        s.points.iter().copied(),
+                        colour.stroke_width(2),
+                    ))
                     .map_err(e)?,
                 Mark::Dots => c
                     .draw_series(
@@ -1048,8 +1061,7 @@ fn chart(
             let mark = s.mark;
             drawn.label(s.name).legend(move |(x, y)| {
                 if mark == Mark::Line {
-                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                        .into_dyn()
+                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2)).into_dyn()
                 } else {
                     Circle::new((x + 8, y), 3, colour.filled()).into_dyn()
                 }
@@ -1087,14 +1099,15 @@ fn band_chart(bands: &[Band]) -> Result<String, HtmlError> {
             .x_label_area_size(10)
             .y_label_area_size(56)
             // Below zero: room for the band names inside the plot.
-            .build_cartesian_2d(0.0..n, -0.12..1.12)
+            .build_cartesian_2d(0.0..n, -0.12..1.3)
             .map_err(e)?;
         c.configure_mesh()
             .disable_x_mesh()
             .x_labels(0)
             .y_desc("fraction")
             .y_label_formatter(&|y| {
-                if *y < 0.0 {
+                // The margins below 0 and above 100% are room for text, not values.
+                if *y < -1e-9 || *y > 1.0 + 1e-9 {
                     String::new()
                 } else {
                     format!("{:.0}%", 100.0 * y)
@@ -1131,11 +1144,7 @@ fn band_chart(bands: &[Band]) -> Result<String, HtmlError> {
                     }
                     None => {
                         c.plotting_area()
-                            .draw(&Text::new(
-                                "-",
-                                (x + 0.5 * (from + to), 0.05),
-                                centred(11),
-                            ))
+                            .draw(&Text::new("-", (x + 0.5 * (from + to), 0.05), centred(11)))
                             .map_err(e)?;
                     }
                 }
@@ -1155,7 +1164,7 @@ fn band_chart(bands: &[Band]) -> Result<String, HtmlError> {
         c.configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
-            .position(SeriesLabelPosition::LowerRight)
+            .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(e)?;
         root.present().map_err(e)?;
