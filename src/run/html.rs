@@ -134,7 +134,7 @@ impl Sampler {
     fn offer(&mut self, index: u64) -> (bool, Vec<u64>) {
         let n = self.seen;
         self.seen += 1;
-        if self.cap == 0 || n % self.stride != 0 {
+        if self.cap == 0 || !n.is_multiple_of(self.stride) {
             return (false, Vec::new());
         }
         self.kept.push((n, index));
@@ -143,7 +143,7 @@ impl Sampler {
             self.stride *= 2;
             let stride = self.stride;
             self.kept.retain(|&(n, i)| {
-                let keep = n % stride == 0;
+                let keep = n.is_multiple_of(stride);
                 if !keep {
                     dropped.push(i);
                 }
@@ -1204,5 +1204,82 @@ mod tests {
         assert!(*kept.last().unwrap() >= 500, "{kept:?}");
         let again: BTreeSet<u64> = s.kept.iter().map(|&(_, i)| i).collect();
         assert_eq!(kept, again);
+    }
+
+    /// A report of `n` frames as report.json has it, each with an obstacle
+    /// matched to its truth box and every tenth with a miss.
+    fn long_report(n: u64) -> ReportView {
+        let frames: Vec<serde_json::Value> = (0..n)
+            .map(|i| {
+                let r = 4.0 + (i % 50) as f64 / 10.0;
+                let b = serde_json::json!({"range_m": r, "lateral_left_m": 0.2,
+                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3});
+                serde_json::json!({
+                    "index": i, "file": "long.mcap", "stamp_ns": 1_000_000_000 + i * 100_000_000,
+                    "obstacles": [{"range_m": r * 1.01, "width_m": 0.41, "height_m": 0.3}],
+                    "decision": "shift", "shift_m": 0.1,
+                    "pose_refinement": {"forward_m": 0.01, "lateral_m": -0.01, "theta_deg": 0.1},
+                    "truth": {"boxes": if i % 10 == 0 { vec![b.clone(), b] } else { vec![b] },
+                        "matches": [{"truth": 0, "obstacle": 0, "range_error": 0.01,
+                            "width_error_m": 0.01, "height_error_m": 0.0}],
+                        "missed": if i % 10 == 0 { vec![1] } else { vec![] },
+                        "false_obstacles": []}
+                })
+            })
+            .collect();
+        let report = serde_json::json!({
+            "tool": "modelsight test", "inputs": [],
+            "settings": {"image_topic": "/i", "pose_topic": "/p", "pose_frame": "robot",
+                "max_pose_gap_ms": 100.0, "window_from_s": null, "window_to_s": null,
+                "stride": 1, "clearance_m": 0.5, "refine": true, "method": "multi_object",
+                "truth_topic": "/ground_truth"},
+            "frames": frames, "problems": [],
+            "totals": {"frames": n, "processed": n, "skipped": 0, "skipped_by_code": {},
+                "obstacles": n, "not_avoided": 0, "unranged": 0, "decisions": {"shift": n}},
+            "score": {"rule": "r", "frames_with_truth": n, "truth_boxes": n + n / 10,
+                "detections": n, "matched": n, "recall": 0.9, "precision": 1.0,
+                "range_error": {"median": 0.01, "p95": 0.01, "max": 0.01},
+                "size_error_m": {"median": 0.01, "p95": 0.01, "max": 0.01}},
+            "complete": true
+        });
+        serde_json::from_value(report).unwrap()
+    }
+
+    #[test]
+    fn a_page_of_ten_thousand_frames_stays_small() {
+        let r = long_report(10_000);
+        let options = HtmlOptions::default();
+        let mut kinds = [
+            Sampler::new(options.problem_frames),
+            Sampler::new(options.obstacle_frames),
+            Sampler::new(options.other_frames),
+        ];
+        for f in &r.frames {
+            let kind = if f.truth.as_ref().is_some_and(|t| !t.missed.is_empty()) {
+                0
+            } else {
+                1
+            };
+            kinds[kind].offer(f.index);
+        }
+        let kept: BTreeSet<u64> = kinds
+            .iter()
+            .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
+            .collect();
+        assert!(kept.len() <= 600 && kept.len() > 200, "{}", kept.len());
+        let page = page(
+            &r,
+            &Shown {
+                thumbs: &kept,
+                overlays: &kept,
+                kept: kept.clone(),
+            },
+        )
+        .unwrap();
+        assert!(page.len() < 2_000_000, "{} bytes", page.len());
+        assert!(page.contains(&format!("Showing {} of 10000 frames", kept.len())));
+        // The worst first: a frame with a miss heads the table.
+        let first = page.find("id=\"frame-").unwrap();
+        assert!(page[first..].starts_with("id=\"frame-0\""));
     }
 }
