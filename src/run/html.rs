@@ -381,7 +381,7 @@ pub fn escape(s: &str) -> String {
 const STYLE: &str = "body{font-family:sans-serif;margin:1.5em;color:#222;max-width:1240px}\
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}\
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\
-th{background:#f0f0f0}td.n{text-align:right;font-variant-numeric:tabular-nums}\
+th{background:#f0f0f0}td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\
 code{font-size:.85em;word-break:break-all}.plots{display:flex;flex-wrap:wrap;gap:12px}\
 figure{margin:0}.bad{background:#fde2e2}.skip{background:#fff2cc}.warn{color:#a00;font-weight:bold}\
 img{display:block}small{color:#666}";
@@ -1044,12 +1044,18 @@ fn chart(
         for s in &series {
             let colour = s.colour;
             let drawn = match s.mark {
-                Mark::Line => c
-                    .draw_series(LineSeries::new(
+                Mark::Line => {
+                    // Few points: each marked, so that a single one shows.
+                    if s.points.len() < 100 {
+                        c.draw_series(s.points.iter().map(|&p| Circle::new(p, 2, colour.filled())))
+                            .map_err(e)?;
+                    }
+                    c.draw_series(LineSeries::new(
                         s.points.iter().copied(),
                         colour.stroke_width(2),
                     ))
-                    .map_err(e)?,
+                    .map_err(e)?
+                }
                 Mark::Dots => c
                     .draw_series(
                         s.points
