@@ -82,6 +82,56 @@ fn each_frame_gets_the_pose_interpolated_at_its_log_time() {
 }
 
 #[test]
+fn a_log_split_in_two_files_pairs_the_frame_before_the_cut_with_the_pose_after_it() {
+    // File a ends with frame 1; the pose 30 ms after it opens file b.
+    let dir = tempfile::tempdir().unwrap();
+    modelsight()
+        .arg("run")
+        .arg(repo("tests/data/mcap/run_split_a.mcap"))
+        .arg(repo("tests/data/mcap/run_split_b.mcap"))
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "--no-refine",
+            "--no-html",
+            "-o",
+        ])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let r = report(dir.path());
+    let frames = r["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 4);
+    assert!(
+        frames[1]["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("run_split_a.mcap")
+    );
+    assert!(
+        frames[2]["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("run_split_b.mcap")
+    );
+    // Frame 1's pose is the interpolation of both (truth.json's reported pose).
+    let p = &frames[1]["robot_pose"];
+    assert!((p["x"].as_f64().unwrap() - 31.18993).abs() < 1e-6, "{p}");
+    assert!((p["y"].as_f64().unwrap() - 1.343406).abs() < 1e-6, "{p}");
+    assert_eq!(
+        r["inputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|i| i["role"] == "mcap")
+            .count(),
+        2
+    );
+}
+
+#[test]
 fn ground_truth_is_matched_by_the_stated_rule() {
     let dir = tempfile::tempdir().unwrap();
     run(&dev8(), dir.path(), &[])

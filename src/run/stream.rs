@@ -64,6 +64,13 @@ pub(crate) struct Reader<'a> {
     problems: Vec<Problem>,
     hashes: Vec<Option<FileHash>>,
     listed: BTreeMap<(usize, String), (usize, u64)>,
+    /// Frames waiting for the log to move past them. They wait across the
+    /// end of a file: a log split into several files (as rosbag2 splits
+    /// one) has the poses after a file's last frames in the next file.
+    pending: VecDeque<Pending>,
+    pending_bytes: usize,
+    /// The latest log time read, of any file so far.
+    newest: u64,
 }
 
 /// What reading found besides the frames.
@@ -76,6 +83,8 @@ pub(crate) struct ReadOutcome {
 
 /// A frame waiting in the queue.
 struct Pending {
+    /// The file it is in.
+    file: usize,
     index: u64,
     /// Among the file's messages on the image topic.
     ordinal: u64,
@@ -103,6 +112,9 @@ impl<'a> Reader<'a> {
             problems: Vec::new(),
             hashes: Vec::new(),
             listed: BTreeMap::new(),
+            pending: VecDeque::new(),
+            pending_bytes: 0,
+            newest: 0,
         }
     }
 
@@ -121,6 +133,10 @@ impl<'a> Reader<'a> {
             // Disconnected: the run stopped; the file is hashed afterwards.
             let hash = self.read_file(k, path).unwrap_or_default();
             self.hashes.push(hash);
+        }
+        if !self.stopped() {
+            // The rest waited for poses that never came: what is known decides.
+            let _ = self.flush_pending(|_| true);
         }
         ReadOutcome {
             problems: self.problems,
@@ -146,12 +162,24 @@ impl<'a> Reader<'a> {
         });
     }
 
+    /// Hand the waiting frames to the workers, oldest first, while `ready` says so.
+    fn flush_pending(&mut self, ready: impl Fn(&Pending) -> bool) -> Result<(), Disconnected> {
+        while let Some(p) = self.pending.front()
+            && ready(p)
+        {
+            let p = self.pending.pop_front().expect("a front");
+            self.pending_bytes -= p.message.data.len();
+            self.send(p)?;
+        }
+        Ok(())
+    }
+
     /// Hand the frame to a worker with its pose and truth.
-    fn send(&mut self, file: usize, p: Pending) -> Result<(), Disconnected> {
+    fn send(&mut self, p: Pending) -> Result<(), Disconnected> {
         let t = p.message.log_time;
         let job = Job {
             index: p.index,
-            file,
+            file: p.file,
             pose: self.track.at(t, self.spec.max_pose_gap_ns),
             truth: self.truth.remove(&t),
             message: p.message,
@@ -172,12 +200,9 @@ impl<'a> Reader<'a> {
         let shard = self.spec.shard;
         let mut messages =
             McapMessages::from_reader(path, Hashing::new(BufReader::with_capacity(1 << 20, file)));
-        let mut pending: VecDeque<Pending> = VecDeque::new();
-        let mut pending_bytes = 0usize;
         // Frames left for the second pass: (image ordinal, frame index).
         let mut deferred: Vec<(u64, u64)> = Vec::new();
         let mut deferring = false;
-        let mut newest = 0u64;
         let mut ordinal = 0u64;
         let mut first_image: Option<u64> = None;
         let mut in_window = 0u64;
@@ -193,7 +218,7 @@ impl<'a> Reader<'a> {
                     break;
                 }
             };
-            newest = newest.max(m.log_time);
+            self.newest = self.newest.max(m.log_time);
             if m.topic == self.image_topic {
                 let ok = *image_ok.get_or_insert_with(|| kind_of(&m) == Some(MessageKind::Image));
                 if !ok {
@@ -222,17 +247,20 @@ impl<'a> Reader<'a> {
                     deferred.push((this, index));
                     continue;
                 }
-                pending_bytes += m.data.len();
-                pending.push_back(Pending {
+                self.pending_bytes += m.data.len();
+                self.pending.push_back(Pending {
+                    file: k,
                     index,
                     ordinal: this,
                     message: m,
                 });
-                if pending.len() > PENDING_MAX || pending_bytes > PENDING_MAX_BYTES {
-                    // Not in log-time order: note the frames, read them again later.
+                if self.pending.len() > PENDING_MAX || self.pending_bytes > PENDING_MAX_BYTES {
+                    // Not in log-time order: earlier files' frames go as
+                    // they are; this file's are noted and read again later.
+                    self.flush_pending(|p| p.file != k)?;
                     deferring = true;
-                    deferred.extend(pending.drain(..).map(|p| (p.ordinal, p.index)));
-                    pending_bytes = 0;
+                    deferred.extend(self.pending.drain(..).map(|p| (p.ordinal, p.index)));
+                    self.pending_bytes = 0;
                 }
                 continue;
             }
@@ -273,19 +301,11 @@ impl<'a> Reader<'a> {
                     }
                 }
             }
-            while let Some(p) = pending.front()
-                && p.message.log_time.saturating_add(gap) < newest
-            {
-                let p = pending.pop_front().expect("a front");
-                pending_bytes -= p.message.data.len();
-                self.send(k, p)?;
-            }
+            let newest = self.newest;
+            self.flush_pending(|p| p.message.log_time.saturating_add(gap) < newest)?;
         }
         if self.stopped() {
             return Ok(None);
-        }
-        for p in pending.drain(..) {
-            self.send(k, p)?;
         }
         let hash = messages
             .into_inner()
@@ -355,14 +375,12 @@ impl<'a> Reader<'a> {
                 && o == this
             {
                 next.next();
-                self.send(
-                    k,
-                    Pending {
-                        index,
-                        ordinal: this,
-                        message: m,
-                    },
-                )?;
+                self.send(Pending {
+                    file: k,
+                    index,
+                    ordinal: this,
+                    message: m,
+                })?;
             }
         }
         Ok(())

@@ -32,6 +32,10 @@ foxglove.CompressedImage on /camera/compressed, their reported poses as
 foxglove.PoseInFrame on /robot/pose at the frames' log times (frame map),
 and their ground truth on /ground_truth (json).
 
+run_split_a.mcap, run_split_b.mcap: run_dev8.mcap's frames 0-3 split in
+two files as a recorder splits a log: file a ends with frame 1's image, so
+the pose 30 ms after it is the first message of file b.
+
 run_two_cameras.mcap: two image topics (/left/image_raw/compressed and
 /right/image_raw/compressed, one frame each) and one pose topic.
 """
@@ -142,6 +146,26 @@ def main():
             log.write(pos, tb, {"header": header(tb, "map"), "pose": pose(*pb)})
         log.finish()
     print(f"wrote {out} ({out.stat().st_size} bytes)")
+
+    for name, part in (("run_split_a.mcap", 0), ("run_split_b.mcap", 1)):
+        out = HERE / name
+        with open(out, "wb") as f:
+            log = Log(f, compression=CompressionType.LZ4)
+            log.ros2(img, "sensor_msgs/msg/CompressedImage", COMPRESSED)
+            log.ros2(pos, "geometry_msgs/msg/PoseStamped", POSE_STAMPED)
+            log.json("/ground_truth", "modelsight.GroundTruth", GT_SCHEMA)
+            messages = []
+            for t in times[:4]:
+                (ta, pa), (tb, pb) = poses_around(t, poses[t])
+                messages += [(pos, ta, {"header": header(ta, "map"), "pose": pose(*pa)}),
+                             (img, t, {"header": header(t), "format": "jpeg", "data": frames[t]}),
+                             ("/ground_truth", t, truth[t]),
+                             (pos, tb, {"header": header(tb, "map"), "pose": pose(*pb)})]
+            # Cut after frame 1's truth (messages 0-6 in file a).
+            for topic, t, msg in (messages[:7] if part == 0 else messages[7:]):
+                log.write(topic, t, msg)
+            log.finish()
+        print(f"wrote {out} ({out.stat().st_size} bytes)")
 
     out = HERE / "run_broken.mcap"
     with open(out, "wb") as f:
