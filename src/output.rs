@@ -123,6 +123,15 @@ impl Write for AtomicFile {
     }
 }
 
+/// Seeking flushes the buffer first (as `BufWriter` does), so a writer that
+/// goes back to patch what it wrote (an MCAP writer's summary offsets) can
+/// write through an `AtomicFile` too.
+impl std::io::Seek for AtomicFile {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file.as_mut().expect("not committed").seek(pos)
+    }
+}
+
 impl Drop for AtomicFile {
     fn drop(&mut self) {
         if self.file.take().is_some() {

@@ -518,6 +518,7 @@ fn pb_message(schema: &str, data: Vec<u8>) -> RawMessage {
         topic: "/test".into(),
         schema_name: schema.into(),
         schema_encoding: "protobuf".into(),
+        schema_data: std::sync::Arc::from(&[][..]),
         message_encoding: "protobuf".into(),
         log_time: 0,
         data,

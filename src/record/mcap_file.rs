@@ -48,6 +48,10 @@ pub struct RawMessage {
     /// The schema's name (`sensor_msgs/msg/Image`) and encoding (`ros2msg`).
     pub schema_name: String,
     pub schema_encoding: String,
+    /// The schema's definition as logged (a ROS 2 message text, a
+    /// protobuf `FileDescriptorSet`); empty without a schema. Shared by
+    /// every message of its channel, so it is not copied per message.
+    pub schema_data: std::sync::Arc<[u8]>,
     /// The message encoding (`cdr`, `protobuf`, `json`).
     pub message_encoding: String,
     /// Log time, nanoseconds.
@@ -65,6 +69,8 @@ pub struct McapMessages<R = BufReader<File>> {
     reader: mcap::io::MessageReader<R>,
     read: u64,
     done: bool,
+    /// Each schema's data, by schema id, shared by the messages that use it.
+    schemas: std::collections::HashMap<u16, std::sync::Arc<[u8]>>,
 }
 
 impl McapMessages {
@@ -95,6 +101,7 @@ impl<R: Read> McapMessages<R> {
             reader: mcap::io::MessageReader::new_with_options(reader, options),
             read: 0,
             done: false,
+            schemas: std::collections::HashMap::new(),
         }
     }
 
@@ -124,16 +131,22 @@ impl<R: Read> Iterator for McapMessages<R> {
         match self.reader.next()? {
             Ok(m) => {
                 self.read += 1;
-                let (schema_name, schema_encoding) = m
-                    .channel
-                    .schema
-                    .as_ref()
-                    .map(|s| (s.name.clone(), s.encoding.clone()))
-                    .unwrap_or_default();
+                let (schema_name, schema_encoding, schema_data) = match m.channel.schema.as_ref() {
+                    Some(s) => (
+                        s.name.clone(),
+                        s.encoding.clone(),
+                        self.schemas
+                            .entry(s.id)
+                            .or_insert_with(|| std::sync::Arc::from(&s.data[..]))
+                            .clone(),
+                    ),
+                    None => (String::new(), String::new(), std::sync::Arc::from(&[][..])),
+                };
                 Some(Ok(RawMessage {
                     topic: m.channel.topic.clone(),
                     schema_name,
                     schema_encoding,
+                    schema_data,
                     message_encoding: m.channel.message_encoding.clone(),
                     log_time: m.log_time,
                     data: m.data.into_owned(),

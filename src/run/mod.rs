@@ -13,6 +13,7 @@
 //! threads, and a run split into shards ([`Shard`]) merges ([`merge`]) into
 //! the report of the whole.
 
+pub mod annotated;
 pub mod manifest;
 pub mod merge;
 pub mod report;

@@ -1,0 +1,625 @@
+//! `DIR/annotated.mcap`: a run as Foxglove opens it, with no layout work
+//! beyond choosing panels (issue 9).
+//!
+//! For every frame the run gave the sinks, at the image's log time:
+//!
+//! - the image message exactly as logged (same topic, schema, encodings and
+//!   bytes), so the Image panel shows what the robot saw;
+//! - [`ANNOTATIONS_TOPIC`], `foxglove.ImageAnnotations` in the image's
+//!   pixels: the model lines, the image lines kept as obstacle outline
+//!   candidates, each obstacle's box with its range and size, obstacles left
+//!   out of avoidance and unranged boxes; a skipped frame gets its reason;
+//! - [`SCENE_TOPIC`], `foxglove.SceneUpdate`: each obstacle as a cube in
+//!   [`BASE_FRAME`], and the shifted path when the decision is to shift
+//!   (every update first deletes the previous frame's entities);
+//! - [`POSE_TOPIC`], `foxglove.PoseInFrame`: the pose the frame was
+//!   processed at (the refined one when refinement was accepted, else the
+//!   logged one) in [`MAP_FRAME`], the robot's global frame;
+//! - [`TRANSFORMS_TOPIC`], `foxglove.FrameTransform`: `map -> base_link`
+//!   from that pose and `base_link -> camera` from the camera's mounting,
+//!   repeated every frame so that seeking anywhere finds both.
+//!
+//! The file is written to a temporary file beside it and renamed when the
+//! run finishes: it appears whole or not at all. The same inputs give the
+//! same bytes: the writer's library field has no version, zstd runs on one
+//! thread, channels are added in a fixed order (the images' as they first
+//! appear, which is log order), and every timestamp is a log time.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::Encode;
+use foxglove::messages as fg;
+use nalgebra::{Rotation3, UnitQuaternion};
+
+use super::report::{FrameOutcome, FrameRecord, ProcessedFrame};
+use super::{FrameDetail, FrameSink};
+use crate::camera::Camera;
+use crate::detect::{Decision, Detections, Obstacle, PixelBox};
+use crate::output::AtomicFile;
+use crate::record::RawMessage;
+
+/// The file's name in the run's directory.
+pub const FILE_NAME: &str = "annotated.mcap";
+/// `foxglove.ImageAnnotations`, in the image's pixels.
+pub const ANNOTATIONS_TOPIC: &str = "/modelsight/annotations";
+/// `foxglove.SceneUpdate`: obstacles and the shifted path, in [`BASE_FRAME`].
+pub const SCENE_TOPIC: &str = "/modelsight/scene";
+/// `foxglove.PoseInFrame`: the pose used, in [`MAP_FRAME`].
+pub const POSE_TOPIC: &str = "/modelsight/pose";
+/// `foxglove.FrameTransform`: `map -> base_link`, `base_link -> camera`.
+pub const TRANSFORMS_TOPIC: &str = "/modelsight/transforms";
+/// The robot's global frame (metres, REP 103), the poses' frame.
+pub const MAP_FRAME: &str = "map";
+/// The robot's body frame: x forward, y left, z up, origin on the floor.
+pub const BASE_FRAME: &str = "base_link";
+/// The camera's optical frame (z forward, x right, y down), what
+/// `modelsight synth` names its images' `frame_id`.
+pub const CAMERA_FRAME: &str = "camera";
+
+/// Obstacles are measured on their front face only; the cube drawn for one
+/// is this deep behind that face (a slab marking the face, not a guess at
+/// the box's depth).
+pub const OBSTACLE_DEPTH_M: f64 = 0.05;
+/// How far ahead of the farthest obstacle the shifted path is drawn, metres.
+const PATH_BEYOND_M: f64 = 1.0;
+
+/// Why the annotated file cannot be started.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum AnnotatedError {
+    #[error("cannot write {file}: {source}")]
+    #[diagnostic(code(run::annotated))]
+    Create {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("cannot write {file}: {reason}")]
+    #[diagnostic(code(run::annotated))]
+    Mcap { file: String, reason: String },
+}
+
+/// The annotated MCAP's sink for [`super::execute_with`]: it writes
+/// `dir/`[`FILE_NAME`] for `camera` (whose mounting places the camera on
+/// the robot).
+pub fn sink(dir: &Path, camera: &Camera) -> Result<Box<dyn FrameSink>, AnnotatedError> {
+    Ok(Box::new(AnnotatedSink::create(&dir.join(FILE_NAME), camera)?))
+}
+
+/// The channel ids of the annotation topics.
+struct Channels {
+    annotations: u16,
+    scene: u16,
+    pose: u16,
+    transforms: u16,
+}
+
+/// The logged identity of an image channel: topic, schema name, schema
+/// encoding, schema data, message encoding.
+type ImageChannelKey = (String, String, String, Arc<[u8]>, String);
+
+/// Writes `annotated.mcap` frame by frame.
+pub struct AnnotatedSink {
+    path: PathBuf,
+    writer: mcap::Writer<AtomicFile>,
+    channels: Channels,
+    /// Image channels as they first appear (few: linear search is enough).
+    images: Vec<(ImageChannelKey, u16)>,
+    /// The next sequence number of each channel.
+    sequence: HashMap<u16, u32>,
+    /// `base_link -> camera`, from the mounting.
+    camera_mount: (fg::Vector3, fg::Quaternion),
+    /// The camera's forward offset, for the cubes (ranges are from the optical centre).
+    camera_forward_m: f64,
+}
+
+fn other(e: impl std::fmt::Display) -> std::io::Error {
+    std::io::Error::other(e.to_string())
+}
+
+impl AnnotatedSink {
+    /// Start writing `path` (into a temporary file beside it).
+    pub fn create(path: &Path, camera: &Camera) -> Result<AnnotatedSink, AnnotatedError> {
+        let file = path.display().to_string();
+        let out = AtomicFile::create(path).map_err(|source| AnnotatedError::Create {
+            file: file.clone(),
+            source,
+        })?;
+        let mcap_err = |e: mcap::McapError| AnnotatedError::Mcap {
+            file: file.clone(),
+            reason: e.to_string(),
+        };
+        let mut writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .library("modelsight")
+            .compression_threads(0)
+            .create(out)
+            .map_err(mcap_err)?;
+        let no_metadata = std::collections::BTreeMap::new();
+        let mut channel = |topic: &str, schema: Option<foxglove::Schema>| {
+            let (name, encoding, data) = schema
+                .map(|s| (s.name, s.encoding, s.data))
+                .unwrap_or_default();
+            let schema_id = writer.add_schema(&name, &encoding, &data)?;
+            writer.add_channel(schema_id, topic, "protobuf", &no_metadata)
+        };
+        let channels = Channels {
+            annotations: channel(ANNOTATIONS_TOPIC, fg::ImageAnnotations::get_schema())
+                .map_err(mcap_err)?,
+            scene: channel(SCENE_TOPIC, fg::SceneUpdate::get_schema()).map_err(mcap_err)?,
+            pose: channel(POSE_TOPIC, fg::PoseInFrame::get_schema()).map_err(mcap_err)?,
+            transforms: channel(TRANSFORMS_TOPIC, fg::FrameTransform::get_schema())
+                .map_err(mcap_err)?,
+        };
+        // The transform's rotation is the camera's orientation in base_link:
+        // the inverse (transpose) of the robot-to-optical rotation.
+        let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(
+            &camera.robot_to_optical().transpose(),
+        ));
+        let camera_mount = (
+            fg::Vector3 {
+                x: camera.forward_m,
+                y: camera.lateral_m,
+                z: camera.height_m,
+            },
+            fg::Quaternion {
+                x: r.i,
+                y: r.j,
+                z: r.k,
+                w: r.w,
+            },
+        );
+        Ok(AnnotatedSink {
+            path: path.to_path_buf(),
+            writer,
+            channels,
+            images: Vec::new(),
+            sequence: HashMap::new(),
+            camera_mount,
+            camera_forward_m: camera.forward_m,
+        })
+    }
+
+    fn write(&mut self, channel_id: u16, log_time: u64, data: &[u8]) -> std::io::Result<()> {
+        let seq = self.sequence.entry(channel_id).or_insert(0);
+        let sequence = *seq;
+        *seq = seq.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id,
+                    sequence,
+                    log_time,
+                    publish_time: log_time,
+                },
+                data,
+            )
+            .map_err(other)
+    }
+
+    fn write_message<M: Encode>(
+        &mut self,
+        channel_id: u16,
+        log_time: u64,
+        m: &M,
+    ) -> std::io::Result<()> {
+        let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
+        m.encode(&mut buf).map_err(other)?;
+        self.write(channel_id, log_time, &buf)
+    }
+
+    /// The image as logged, on a channel like its own.
+    fn copy_image(&mut self, m: &RawMessage) -> std::io::Result<()> {
+        let key: ImageChannelKey = (
+            m.topic.clone(),
+            m.schema_name.clone(),
+            m.schema_encoding.clone(),
+            m.schema_data.clone(),
+            m.message_encoding.clone(),
+        );
+        let id = match self.images.iter().find(|(k, _)| *k == key) {
+            Some((_, id)) => *id,
+            None => {
+                let schema_id = if m.schema_name.is_empty() {
+                    // Schema id 0: a channel without a schema, as it was logged.
+                    0
+                } else {
+                    self.writer
+                        .add_schema(&m.schema_name, &m.schema_encoding, &m.schema_data)
+                        .map_err(other)?
+                };
+                let id = self
+                    .writer
+                    .add_channel(
+                        schema_id,
+                        &m.topic,
+                        &m.message_encoding,
+                        &std::collections::BTreeMap::new(),
+                    )
+                    .map_err(other)?;
+                self.images.push((key, id));
+                id
+            }
+        };
+        self.write(id, m.log_time, &m.data)
+    }
+}
+
+/// A Foxglove timestamp of a log time; `Err` past the year 2106, which
+/// Foxglove's unsigned 32-bit seconds cannot hold.
+fn timestamp(ns: u64) -> std::io::Result<fg::Timestamp> {
+    u32::try_from(ns / 1_000_000_000)
+        .ok()
+        .and_then(|s| fg::Timestamp::new_checked(s, (ns % 1_000_000_000) as u32))
+        .ok_or_else(|| {
+            other(format!(
+                "log time {ns} ns is past what a Foxglove timestamp holds (2106)"
+            ))
+        })
+}
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> fg::Color {
+    fg::Color { r, g, b, a }
+}
+
+const MODEL_LINE: (f64, f64, f64, f64) = (0.25, 0.55, 1.0, 1.0);
+const KEPT_LINE: (f64, f64, f64, f64) = (0.2, 0.9, 0.3, 1.0);
+const OBSTACLE: (f64, f64, f64, f64) = (1.0, 0.2, 0.15, 1.0);
+const NOT_AVOIDED: (f64, f64, f64, f64) = (1.0, 0.65, 0.0, 1.0);
+const UNRANGED: (f64, f64, f64, f64) = (0.7, 0.7, 0.7, 1.0);
+const TEXT_BACKGROUND: (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.6);
+const PATH: (f64, f64, f64, f64) = (0.1, 0.8, 1.0, 1.0);
+
+fn rgba(c: (f64, f64, f64, f64)) -> Option<fg::Color> {
+    Some(color(c.0, c.1, c.2, c.3))
+}
+
+// Pixel coordinates go over as they are: modelsight's pixels (crate::pixel)
+// and Foxglove's ImageAnnotations share one convention, the origin at the
+// top-left *corner* of the top-left pixel, so pixel (i, j)'s centre is at
+// (i + 0.5, j + 0.5) in both, and no half-pixel shift is needed.
+fn point(x: f64, y: f64) -> fg::Point2 {
+    fg::Point2 { x, y }
+}
+
+fn points_annotation(
+    ts: fg::Timestamp,
+    kind: fg::points_annotation::Type,
+    points: Vec<fg::Point2>,
+    c: (f64, f64, f64, f64),
+    thickness: f64,
+) -> fg::PointsAnnotation {
+    fg::PointsAnnotation {
+        timestamp: Some(ts),
+        r#type: kind as i32,
+        points,
+        outline_color: rgba(c),
+        thickness,
+        ..Default::default()
+    }
+}
+
+/// A box as a closed polyline: top-left, top-right, bottom-right, bottom-left.
+fn box_loop(ts: fg::Timestamp, b: &PixelBox, c: (f64, f64, f64, f64)) -> fg::PointsAnnotation {
+    points_annotation(
+        ts,
+        fg::points_annotation::Type::LineLoop,
+        vec![
+            point(b.left, b.top),
+            point(b.right, b.top),
+            point(b.right, b.bottom),
+            point(b.left, b.bottom),
+        ],
+        c,
+        2.0,
+    )
+}
+
+fn text(ts: fg::Timestamp, x: f64, y: f64, s: String, c: (f64, f64, f64, f64)) -> fg::TextAnnotation {
+    fg::TextAnnotation {
+        timestamp: Some(ts),
+        position: Some(point(x, y)),
+        text: s,
+        font_size: 14.0,
+        text_color: rgba(c),
+        background_color: rgba(TEXT_BACKGROUND),
+        ..Default::default()
+    }
+}
+
+/// An obstacle's label: range, then width x height.
+fn obstacle_label(o: &Obstacle) -> String {
+    format!(
+        "{:.2} m, {:.2} x {:.2} m{}",
+        o.range_m,
+        o.width_m,
+        o.height_m,
+        if o.beyond_trusted_range { " (rough)" } else { "" }
+    )
+}
+
+/// What the image panel draws over a processed frame.
+fn annotations(
+    ts: fg::Timestamp,
+    detail: &FrameDetail,
+    d: &Detections,
+) -> fg::ImageAnnotations {
+    use fg::points_annotation::Type;
+    let mut points = Vec::new();
+    let mut texts = Vec::new();
+    if let Some(view) = &detail.model_lines {
+        let segments: Vec<fg::Point2> = view
+            .vertical
+            .iter()
+            .chain(&view.horizontal)
+            .flat_map(|l| [point(l.p1.x, l.p1.y), point(l.p2.x, l.p2.y)])
+            .collect();
+        if !segments.is_empty() {
+            points.push(points_annotation(ts, Type::LineList, segments, MODEL_LINE, 1.0));
+        }
+    }
+    let kept: Vec<fg::Point2> = d
+        .image_lines
+        .iter()
+        .filter(|l| l.kept())
+        .flat_map(|l| [point(l.line.p1.x, l.line.p1.y), point(l.line.p2.x, l.line.p2.y)])
+        .collect();
+    if !kept.is_empty() {
+        points.push(points_annotation(ts, Type::LineList, kept, KEPT_LINE, 2.0));
+    }
+    let mut boxed = |o: &Obstacle, c, suffix: &str| {
+        let b = PixelBox {
+            left: o.left,
+            right: o.right,
+            top: o.top,
+            bottom: o.bottom,
+            ..o.pixel_box.clone()
+        };
+        points.push(box_loop(ts, &b, c));
+        texts.push(text(
+            ts,
+            o.left,
+            (o.top - 18.0).max(0.0),
+            format!("{}{suffix}", obstacle_label(o)),
+            c,
+        ));
+    };
+    for o in &d.obstacles {
+        boxed(o, OBSTACLE, "");
+    }
+    for n in &d.not_avoided {
+        let why = serde_json::to_value(n.reason)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        boxed(&n.obstacle, NOT_AVOIDED, &format!(" (not avoided: {why})"));
+    }
+    for u in &d.unranged {
+        points.push(box_loop(ts, &u.pixel_box, UNRANGED));
+    }
+    texts.push(text(ts, 4.0, 4.0, d.avoidance.message.clone(), (1.0, 1.0, 1.0, 1.0)));
+    fg::ImageAnnotations {
+        timestamp: Some(ts),
+        points,
+        texts,
+        ..Default::default()
+    }
+}
+
+fn yaw_quaternion(theta_rad: f64) -> fg::Quaternion {
+    let (s, c) = (theta_rad / 2.0).sin_cos();
+    fg::Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: s,
+        w: c,
+    }
+}
+
+fn identity_pose(x: f64, y: f64, z: f64) -> fg::Pose {
+    fg::Pose {
+        position: Some(fg::Vector3 { x, y, z }),
+        orientation: Some(yaw_quaternion(0.0)),
+    }
+}
+
+/// The robot-frame box of an obstacle: centre and size (x forward, y left, z up).
+pub fn obstacle_cube(o: &Obstacle, camera_forward_m: f64) -> ([f64; 3], [f64; 3]) {
+    let front = camera_forward_m + o.range_m;
+    (
+        [
+            front + OBSTACLE_DEPTH_M / 2.0,
+            (o.lateral_left_m + o.lateral_right_m) / 2.0,
+            o.height_m / 2.0,
+        ],
+        [
+            OBSTACLE_DEPTH_M,
+            (o.lateral_left_m - o.lateral_right_m).abs(),
+            o.height_m,
+        ],
+    )
+}
+
+impl AnnotatedSink {
+    /// The 3-D scene of a processed frame (after deleting the last one's).
+    fn scene(&self, ts: fg::Timestamp, p: &ProcessedFrame) -> fg::SceneUpdate {
+        let deletions = vec![fg::SceneEntityDeletion {
+            timestamp: Some(ts),
+            r#type: fg::scene_entity_deletion::Type::All as i32,
+            id: String::new(),
+        }];
+        let mut entities = Vec::new();
+        let all = p
+            .obstacles
+            .iter()
+            .map(|o| (o, OBSTACLE))
+            .chain(p.not_avoided.iter().map(|n| (&n.obstacle, NOT_AVOIDED)));
+        let mut farthest: f64 = 0.0;
+        for (k, (o, c)) in all.enumerate() {
+            let (centre, size) = obstacle_cube(o, self.camera_forward_m);
+            farthest = farthest.max(centre[0] + size[0] / 2.0);
+            entities.push(fg::SceneEntity {
+                timestamp: Some(ts),
+                frame_id: BASE_FRAME.into(),
+                id: format!("obstacle/{k}"),
+                cubes: vec![fg::CubePrimitive {
+                    pose: Some(identity_pose(centre[0], centre[1], centre[2])),
+                    size: Some(fg::Vector3 {
+                        x: size[0],
+                        y: size[1],
+                        z: size[2],
+                    }),
+                    color: Some(color(c.0, c.1, c.2, 0.7)),
+                }],
+                texts: vec![fg::TextPrimitive {
+                    pose: Some(identity_pose(centre[0], centre[1], o.height_m + 0.15)),
+                    billboard: true,
+                    font_size: 14.0,
+                    scale_invariant: true,
+                    color: rgba((1.0, 1.0, 1.0, 1.0)),
+                    text: obstacle_label(o),
+                }],
+                ..Default::default()
+            });
+        }
+        if p.avoidance.decision == Decision::Shift
+            && let Some(shift) = p.avoidance.shift_m
+        {
+            // The shifted path: parallel to the current one, `shift` to the
+            // left (REP 103), from the robot to past the farthest obstacle.
+            let z = 0.01;
+            entities.push(fg::SceneEntity {
+                timestamp: Some(ts),
+                frame_id: BASE_FRAME.into(),
+                id: "path".into(),
+                lines: vec![fg::LinePrimitive {
+                    r#type: fg::line_primitive::Type::LineStrip as i32,
+                    pose: Some(identity_pose(0.0, 0.0, 0.0)),
+                    thickness: 0.04,
+                    scale_invariant: false,
+                    points: vec![
+                        fg::Point3 {
+                            x: 0.0,
+                            y: shift,
+                            z,
+                        },
+                        fg::Point3 {
+                            x: farthest + PATH_BEYOND_M,
+                            y: shift,
+                            z,
+                        },
+                    ],
+                    color: rgba(PATH),
+                    ..Default::default()
+                }],
+                ..Default::default()
+            });
+        }
+        fg::SceneUpdate {
+            deletions,
+            entities,
+        }
+    }
+}
+
+impl FrameSink for AnnotatedSink {
+    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
+        let Some(message) = &detail.message else {
+            return Ok(());
+        };
+        self.copy_image(message)?;
+        let t = message.log_time;
+        let ts = timestamp(t)?;
+        let channels = (
+            self.channels.annotations,
+            self.channels.scene,
+            self.channels.pose,
+            self.channels.transforms,
+        );
+        let p = match &record.outcome {
+            FrameOutcome::Processed(p) => p,
+            FrameOutcome::Skipped { skipped } => {
+                let a = fg::ImageAnnotations {
+                    timestamp: Some(ts),
+                    texts: vec![text(
+                        ts,
+                        4.0,
+                        4.0,
+                        format!("skipped ({}): {}", skipped.code, skipped.reason),
+                        (1.0, 1.0, 1.0, 1.0),
+                    )],
+                    ..Default::default()
+                };
+                self.write_message(channels.0, t, &a)?;
+                // Clear the last frame's obstacles: nothing is known now.
+                let clear = fg::SceneUpdate {
+                    deletions: vec![fg::SceneEntityDeletion {
+                        timestamp: Some(ts),
+                        r#type: fg::scene_entity_deletion::Type::All as i32,
+                        id: String::new(),
+                    }],
+                    entities: Vec::new(),
+                };
+                return self.write_message(channels.1, t, &clear);
+            }
+        };
+        if let Some(d) = &detail.detections {
+            let a = annotations(ts, detail, d);
+            self.write_message(channels.0, t, &a)?;
+        }
+        let scene = self.scene(ts, p);
+        self.write_message(channels.1, t, &scene)?;
+
+        // The pose the frame was processed at.
+        let used = match &p.pose_refinement {
+            Some(r) if r.accepted => r.robot_pose,
+            _ => p.robot_pose,
+        };
+        let theta = used.theta_deg.to_radians();
+        let pose = fg::Pose {
+            position: Some(fg::Vector3 {
+                x: used.x,
+                y: used.y,
+                z: 0.0,
+            }),
+            orientation: Some(yaw_quaternion(theta)),
+        };
+        self.write_message(
+            channels.2,
+            t,
+            &fg::PoseInFrame {
+                timestamp: Some(ts),
+                frame_id: MAP_FRAME.into(),
+                pose: Some(pose.clone()),
+            },
+        )?;
+        let robot = fg::FrameTransform {
+            timestamp: Some(ts),
+            parent_frame_id: MAP_FRAME.into(),
+            child_frame_id: BASE_FRAME.into(),
+            translation: pose.position,
+            rotation: pose.orientation,
+        };
+        let mount = fg::FrameTransform {
+            timestamp: Some(ts),
+            parent_frame_id: BASE_FRAME.into(),
+            child_frame_id: CAMERA_FRAME.into(),
+            translation: Some(self.camera_mount.0.clone()),
+            rotation: Some(self.camera_mount.1.clone()),
+        };
+        self.write_message(channels.3, t, &robot)?;
+        self.write_message(channels.3, t, &mount)
+    }
+
+    fn finish(self: Box<Self>, _report: &Path) -> std::io::Result<()> {
+        let AnnotatedSink {
+            path, mut writer, ..
+        } = *self;
+        let what = |e: mcap::McapError| other(format!("{}: {e}", path.display()));
+        writer.finish().map_err(what)?;
+        let mut file = writer.into_inner();
+        file.flush()?;
+        file.commit()
+    }
+}
