@@ -11,7 +11,9 @@ use modelsight::config;
 use modelsight::detect::IsolationMethod;
 use modelsight::frames::PoseFrame;
 use modelsight::pipeline::SceneFiles;
-use modelsight::run::{Progress, RunManifest, RunSpec, RunSummary, Shard, execute};
+use modelsight::run::{
+    FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with,
+};
 
 use super::detect::Method;
 use super::view::FrameArg;
@@ -62,6 +64,9 @@ pub struct Args {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Do not write DIR/annotated.mcap (the run with its annotations, for Foxglove).
+    #[arg(long)]
+    pub no_annotated: bool,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -137,6 +142,8 @@ struct Planned {
     camera: PathBuf,
     thresholds: Option<PathBuf>,
     dir: PathBuf,
+    /// Write `dir/annotated.mcap`.
+    annotated: bool,
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
@@ -176,6 +183,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     for mut p in plans {
         p.spec.shard = shard;
         p.spec.jobs = a.jobs;
+        p.annotated = !a.no_annotated;
         let summary = run_one(&p)?;
         print_summary(&summary)?;
         if !summary.complete {
@@ -228,6 +236,7 @@ fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
         camera: camera.clone(),
         thresholds: a.thresholds.clone(),
         dir: a.output.clone(),
+        annotated: true,
     })
 }
 
@@ -285,6 +294,7 @@ fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
             camera: manifest.camera,
             thresholds: manifest.thresholds,
             dir,
+            annotated: true,
         });
     }
     Ok(plans)
@@ -300,7 +310,11 @@ fn run_one(p: &Planned) -> miette::Result<RunSummary> {
     inputs.extend(p.spec.inputs.iter().map(|(_, f)| f.as_path()));
     let report = p.dir.join("report.json");
     let timings = p.dir.join("timings.json");
-    super::check_outputs(&inputs, &[Some(&report), Some(&timings)])?;
+    let annotated = p.dir.join(modelsight::run::annotated::FILE_NAME);
+    super::check_outputs(
+        &inputs,
+        &[Some(&report), Some(&timings), p.annotated.then_some(annotated.as_path())],
+    )?;
     let scene = files.load()?;
     super::note_warnings(&scene.warnings);
     let mut spec = p.spec.clone();
@@ -313,9 +327,19 @@ fn run_one(p: &Planned) -> miette::Result<RunSummary> {
         spec.inputs.push(("thresholds".into(), t.clone()));
     }
     let bar = bar();
-    let summary = execute(&spec, &scene, &p.dir, &bar, &STOP)
+    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    if p.annotated {
+        std::fs::create_dir_all(&p.dir)
+            .map_err(|e| miette::miette!("cannot create {}: {e}", shown(&p.dir)))?;
+        sinks.push(modelsight::run::annotated::sink(&p.dir, &scene.camera)?);
+    }
+    let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)
         .map_err(miette::Report::new)
         .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
+    if p.annotated {
+        let bytes = std::fs::metadata(&annotated).map_or(0, |m| m.len());
+        outln!("{}: {bytes} bytes", shown(&annotated));
+    }
     Ok(summary)
 }
 
