@@ -11,9 +11,7 @@ use modelsight::config;
 use modelsight::detect::IsolationMethod;
 use modelsight::frames::PoseFrame;
 use modelsight::pipeline::SceneFiles;
-use modelsight::run::{
-    FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with,
-};
+use modelsight::run::{FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with};
 
 use super::detect::Method;
 use super::view::FrameArg;
@@ -313,7 +311,11 @@ fn run_one(p: &Planned) -> miette::Result<RunSummary> {
     let annotated = p.dir.join(modelsight::run::annotated::FILE_NAME);
     super::check_outputs(
         &inputs,
-        &[Some(&report), Some(&timings), p.annotated.then_some(annotated.as_path())],
+        &[
+            Some(&report),
+            Some(&timings),
+            p.annotated.then_some(annotated.as_path()),
+        ],
     )?;
     let scene = files.load()?;
     super::note_warnings(&scene.warnings);

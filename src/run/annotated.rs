@@ -84,7 +84,10 @@ pub enum AnnotatedError {
 /// `dir/`[`FILE_NAME`] for `camera` (whose mounting places the camera on
 /// the robot).
 pub fn sink(dir: &Path, camera: &Camera) -> Result<Box<dyn FrameSink>, AnnotatedError> {
-    Ok(Box::new(AnnotatedSink::create(&dir.join(FILE_NAME), camera)?))
+    Ok(Box::new(AnnotatedSink::create(
+        &dir.join(FILE_NAME),
+        camera,
+    )?))
 }
 
 /// The channel ids of the annotation topics.
@@ -316,7 +319,13 @@ fn box_loop(ts: fg::Timestamp, b: &PixelBox, c: (f64, f64, f64, f64)) -> fg::Poi
     )
 }
 
-fn text(ts: fg::Timestamp, x: f64, y: f64, s: String, c: (f64, f64, f64, f64)) -> fg::TextAnnotation {
+fn text(
+    ts: fg::Timestamp,
+    x: f64,
+    y: f64,
+    s: String,
+    c: (f64, f64, f64, f64),
+) -> fg::TextAnnotation {
     fg::TextAnnotation {
         timestamp: Some(ts),
         position: Some(point(x, y)),
@@ -335,16 +344,16 @@ fn obstacle_label(o: &Obstacle) -> String {
         o.range_m,
         o.width_m,
         o.height_m,
-        if o.beyond_trusted_range { " (rough)" } else { "" }
+        if o.beyond_trusted_range {
+            " (rough)"
+        } else {
+            ""
+        }
     )
 }
 
 /// What the image panel draws over a processed frame.
-fn annotations(
-    ts: fg::Timestamp,
-    detail: &FrameDetail,
-    d: &Detections,
-) -> fg::ImageAnnotations {
+fn annotations(ts: fg::Timestamp, detail: &FrameDetail, d: &Detections) -> fg::ImageAnnotations {
     use fg::points_annotation::Type;
     let mut points = Vec::new();
     let mut texts = Vec::new();
@@ -356,14 +365,25 @@ fn annotations(
             .flat_map(|l| [point(l.p1.x, l.p1.y), point(l.p2.x, l.p2.y)])
             .collect();
         if !segments.is_empty() {
-            points.push(points_annotation(ts, Type::LineList, segments, MODEL_LINE, 1.0));
+            points.push(points_annotation(
+                ts,
+                Type::LineList,
+                segments,
+                MODEL_LINE,
+                1.0,
+            ));
         }
     }
     let kept: Vec<fg::Point2> = d
         .image_lines
         .iter()
         .filter(|l| l.kept())
-        .flat_map(|l| [point(l.line.p1.x, l.line.p1.y), point(l.line.p2.x, l.line.p2.y)])
+        .flat_map(|l| {
+            [
+                point(l.line.p1.x, l.line.p1.y),
+                point(l.line.p2.x, l.line.p2.y),
+            ]
+        })
         .collect();
     if !kept.is_empty() {
         points.push(points_annotation(ts, Type::LineList, kept, KEPT_LINE, 2.0));
@@ -398,7 +418,13 @@ fn annotations(
     for u in &d.unranged {
         points.push(box_loop(ts, &u.pixel_box, UNRANGED));
     }
-    texts.push(text(ts, 4.0, 4.0, d.avoidance.message.clone(), (1.0, 1.0, 1.0, 1.0)));
+    texts.push(text(
+        ts,
+        4.0,
+        4.0,
+        d.avoidance.message.clone(),
+        (1.0, 1.0, 1.0, 1.0),
+    ));
     fg::ImageAnnotations {
         timestamp: Some(ts),
         points,
@@ -591,7 +617,7 @@ impl FrameSink for AnnotatedSink {
             &fg::PoseInFrame {
                 timestamp: Some(ts),
                 frame_id: MAP_FRAME.into(),
-                pose: Some(pose.clone()),
+                pose: Some(pose),
             },
         )?;
         let robot = fg::FrameTransform {
@@ -605,8 +631,8 @@ impl FrameSink for AnnotatedSink {
             timestamp: Some(ts),
             parent_frame_id: BASE_FRAME.into(),
             child_frame_id: CAMERA_FRAME.into(),
-            translation: Some(self.camera_mount.0.clone()),
-            rotation: Some(self.camera_mount.1.clone()),
+            translation: Some(self.camera_mount.0),
+            rotation: Some(self.camera_mount.1),
         };
         self.write_message(channels.3, t, &robot)?;
         self.write_message(channels.3, t, &mount)
