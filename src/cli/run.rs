@@ -181,7 +181,6 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     for mut p in plans {
         p.spec.shard = shard;
         p.spec.jobs = a.jobs;
-        p.annotated = !a.no_annotated;
         let summary = run_one(&p)?;
         print_summary(&summary)?;
         if !summary.complete {
@@ -234,7 +233,7 @@ fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
         camera: camera.clone(),
         thresholds: a.thresholds.clone(),
         dir: a.output.clone(),
-        annotated: true,
+        annotated: !a.no_annotated,
     })
 }
 
@@ -292,7 +291,7 @@ fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
             camera: manifest.camera,
             thresholds: manifest.thresholds,
             dir,
-            annotated: true,
+            annotated: !a.no_annotated,
         });
     }
     Ok(plans)
@@ -331,8 +330,6 @@ fn run_one(p: &Planned) -> miette::Result<RunSummary> {
     let bar = bar();
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
     if p.annotated {
-        std::fs::create_dir_all(&p.dir)
-            .map_err(|e| miette::miette!("cannot create {}: {e}", shown(&p.dir)))?;
         sinks.push(modelsight::run::annotated::sink(&p.dir, &scene.camera)?);
     }
     let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)

@@ -37,7 +37,7 @@ use nalgebra::{Rotation3, UnitQuaternion};
 use super::report::{FrameOutcome, FrameRecord, ProcessedFrame};
 use super::{FrameDetail, FrameSink};
 use crate::camera::Camera;
-use crate::detect::{Decision, Detections, Obstacle, PixelBox};
+use crate::detect::{Decision, Detections, Obstacle};
 use crate::output::AtomicFile;
 use crate::record::RawMessage;
 
@@ -84,6 +84,10 @@ pub enum AnnotatedError {
 /// `dir/`[`FILE_NAME`] for `camera` (whose mounting places the camera on
 /// the robot).
 pub fn sink(dir: &Path, camera: &Camera) -> Result<Box<dyn FrameSink>, AnnotatedError> {
+    std::fs::create_dir_all(dir).map_err(|source| AnnotatedError::Create {
+        file: dir.display().to_string(),
+        source,
+    })?;
     Ok(Box::new(AnnotatedSink::create(
         &dir.join(FILE_NAME),
         camera,
@@ -249,17 +253,13 @@ impl AnnotatedSink {
     }
 }
 
-/// A Foxglove timestamp of a log time; `Err` past the year 2106, which
-/// Foxglove's unsigned 32-bit seconds cannot hold.
-fn timestamp(ns: u64) -> std::io::Result<fg::Timestamp> {
-    u32::try_from(ns / 1_000_000_000)
-        .ok()
-        .and_then(|s| fg::Timestamp::new_checked(s, (ns % 1_000_000_000) as u32))
-        .ok_or_else(|| {
-            other(format!(
-                "log time {ns} ns is past what a Foxglove timestamp holds (2106)"
-            ))
-        })
+/// The Foxglove timestamp of a log time; `None` past the year 2106, which
+/// Foxglove's unsigned 32-bit seconds cannot hold. The messages then go
+/// without one: their MCAP log time (64-bit) still places them, and a
+/// strange clock in the input does not stop the run.
+fn timestamp(ns: u64) -> Option<fg::Timestamp> {
+    let seconds = u32::try_from(ns / 1_000_000_000).ok()?;
+    fg::Timestamp::new_checked(seconds, (ns % 1_000_000_000) as u32)
 }
 
 fn color(r: f64, g: f64, b: f64, a: f64) -> fg::Color {
@@ -287,14 +287,14 @@ fn point(x: f64, y: f64) -> fg::Point2 {
 }
 
 fn points_annotation(
-    ts: fg::Timestamp,
+    ts: Option<fg::Timestamp>,
     kind: fg::points_annotation::Type,
     points: Vec<fg::Point2>,
     c: (f64, f64, f64, f64),
     thickness: f64,
 ) -> fg::PointsAnnotation {
     fg::PointsAnnotation {
-        timestamp: Some(ts),
+        timestamp: ts,
         r#type: kind as i32,
         points,
         outline_color: rgba(c),
@@ -303,16 +303,21 @@ fn points_annotation(
     }
 }
 
-/// A box as a closed polyline: top-left, top-right, bottom-right, bottom-left.
-fn box_loop(ts: fg::Timestamp, b: &PixelBox, c: (f64, f64, f64, f64)) -> fg::PointsAnnotation {
+/// A box (`[left, top, right, bottom]`) as a closed polyline: top-left,
+/// top-right, bottom-right, bottom-left.
+fn box_loop(
+    ts: Option<fg::Timestamp>,
+    [left, top, right, bottom]: [f64; 4],
+    c: (f64, f64, f64, f64),
+) -> fg::PointsAnnotation {
     points_annotation(
         ts,
         fg::points_annotation::Type::LineLoop,
         vec![
-            point(b.left, b.top),
-            point(b.right, b.top),
-            point(b.right, b.bottom),
-            point(b.left, b.bottom),
+            point(left, top),
+            point(right, top),
+            point(right, bottom),
+            point(left, bottom),
         ],
         c,
         2.0,
@@ -320,14 +325,14 @@ fn box_loop(ts: fg::Timestamp, b: &PixelBox, c: (f64, f64, f64, f64)) -> fg::Poi
 }
 
 fn text(
-    ts: fg::Timestamp,
+    ts: Option<fg::Timestamp>,
     x: f64,
     y: f64,
     s: String,
     c: (f64, f64, f64, f64),
 ) -> fg::TextAnnotation {
     fg::TextAnnotation {
-        timestamp: Some(ts),
+        timestamp: ts,
         position: Some(point(x, y)),
         text: s,
         font_size: 14.0,
@@ -353,7 +358,11 @@ fn obstacle_label(o: &Obstacle) -> String {
 }
 
 /// What the image panel draws over a processed frame.
-fn annotations(ts: fg::Timestamp, detail: &FrameDetail, d: &Detections) -> fg::ImageAnnotations {
+fn annotations(
+    ts: Option<fg::Timestamp>,
+    detail: &FrameDetail,
+    d: &Detections,
+) -> fg::ImageAnnotations {
     use fg::points_annotation::Type;
     let mut points = Vec::new();
     let mut texts = Vec::new();
@@ -389,14 +398,7 @@ fn annotations(ts: fg::Timestamp, detail: &FrameDetail, d: &Detections) -> fg::I
         points.push(points_annotation(ts, Type::LineList, kept, KEPT_LINE, 2.0));
     }
     let mut boxed = |o: &Obstacle, c, suffix: &str| {
-        let b = PixelBox {
-            left: o.left,
-            right: o.right,
-            top: o.top,
-            bottom: o.bottom,
-            ..o.pixel_box.clone()
-        };
-        points.push(box_loop(ts, &b, c));
+        points.push(box_loop(ts, [o.left, o.top, o.right, o.bottom], c));
         texts.push(text(
             ts,
             o.left,
@@ -416,7 +418,8 @@ fn annotations(ts: fg::Timestamp, detail: &FrameDetail, d: &Detections) -> fg::I
         boxed(&n.obstacle, NOT_AVOIDED, &format!(" (not avoided: {why})"));
     }
     for u in &d.unranged {
-        points.push(box_loop(ts, &u.pixel_box, UNRANGED));
+        let b = &u.pixel_box;
+        points.push(box_loop(ts, [b.left, b.top, b.right, b.bottom], UNRANGED));
     }
     texts.push(text(
         ts,
@@ -426,7 +429,7 @@ fn annotations(ts: fg::Timestamp, detail: &FrameDetail, d: &Detections) -> fg::I
         (1.0, 1.0, 1.0, 1.0),
     ));
     fg::ImageAnnotations {
-        timestamp: Some(ts),
+        timestamp: ts,
         points,
         texts,
         ..Default::default()
@@ -469,9 +472,9 @@ pub fn obstacle_cube(o: &Obstacle, camera_forward_m: f64) -> ([f64; 3], [f64; 3]
 
 impl AnnotatedSink {
     /// The 3-D scene of a processed frame (after deleting the last one's).
-    fn scene(&self, ts: fg::Timestamp, p: &ProcessedFrame) -> fg::SceneUpdate {
+    fn scene(&self, ts: Option<fg::Timestamp>, p: &ProcessedFrame) -> fg::SceneUpdate {
         let deletions = vec![fg::SceneEntityDeletion {
-            timestamp: Some(ts),
+            timestamp: ts,
             r#type: fg::scene_entity_deletion::Type::All as i32,
             id: String::new(),
         }];
@@ -486,7 +489,7 @@ impl AnnotatedSink {
             let (centre, size) = obstacle_cube(o, self.camera_forward_m);
             farthest = farthest.max(centre[0] + size[0] / 2.0);
             entities.push(fg::SceneEntity {
-                timestamp: Some(ts),
+                timestamp: ts,
                 frame_id: BASE_FRAME.into(),
                 id: format!("obstacle/{k}"),
                 cubes: vec![fg::CubePrimitive {
@@ -516,7 +519,7 @@ impl AnnotatedSink {
             // left (REP 103), from the robot to past the farthest obstacle.
             let z = 0.01;
             entities.push(fg::SceneEntity {
-                timestamp: Some(ts),
+                timestamp: ts,
                 frame_id: BASE_FRAME.into(),
                 id: "path".into(),
                 lines: vec![fg::LinePrimitive {
@@ -556,7 +559,7 @@ impl FrameSink for AnnotatedSink {
         };
         self.copy_image(message)?;
         let t = message.log_time;
-        let ts = timestamp(t)?;
+        let ts = timestamp(t);
         let channels = (
             self.channels.annotations,
             self.channels.scene,
@@ -567,7 +570,7 @@ impl FrameSink for AnnotatedSink {
             FrameOutcome::Processed(p) => p,
             FrameOutcome::Skipped { skipped } => {
                 let a = fg::ImageAnnotations {
-                    timestamp: Some(ts),
+                    timestamp: ts,
                     texts: vec![text(
                         ts,
                         4.0,
@@ -581,7 +584,7 @@ impl FrameSink for AnnotatedSink {
                 // Clear the last frame's obstacles: nothing is known now.
                 let clear = fg::SceneUpdate {
                     deletions: vec![fg::SceneEntityDeletion {
-                        timestamp: Some(ts),
+                        timestamp: ts,
                         r#type: fg::scene_entity_deletion::Type::All as i32,
                         id: String::new(),
                     }],
@@ -615,20 +618,20 @@ impl FrameSink for AnnotatedSink {
             channels.2,
             t,
             &fg::PoseInFrame {
-                timestamp: Some(ts),
+                timestamp: ts,
                 frame_id: MAP_FRAME.into(),
                 pose: Some(pose),
             },
         )?;
         let robot = fg::FrameTransform {
-            timestamp: Some(ts),
+            timestamp: ts,
             parent_frame_id: MAP_FRAME.into(),
             child_frame_id: BASE_FRAME.into(),
             translation: pose.position,
             rotation: pose.orientation,
         };
         let mount = fg::FrameTransform {
-            timestamp: Some(ts),
+            timestamp: ts,
             parent_frame_id: BASE_FRAME.into(),
             child_frame_id: CAMERA_FRAME.into(),
             translation: Some(self.camera_mount.0),
@@ -647,5 +650,52 @@ impl FrameSink for AnnotatedSink {
         let mut file = writer.into_inner();
         file.flush()?;
         file.commit()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::detect::PixelBox;
+
+    #[test]
+    fn timestamps_split_log_times_and_refuse_what_foxglove_cannot_hold() {
+        let t = timestamp(1_765_000_000_123_456_789).unwrap();
+        assert_eq!((t.sec(), t.nsec()), (1_765_000_000, 123_456_789));
+        assert!(timestamp(u64::MAX).is_none());
+    }
+
+    #[test]
+    fn a_cube_stands_behind_the_front_face_between_the_lateral_edges() {
+        let b = PixelBox {
+            left: 100.0,
+            right: 200.0,
+            top: 50.0,
+            bottom: 300.0,
+            left_line: None,
+            right_line: None,
+            partial: false,
+            bottom_line: None,
+            top_line: None,
+            base: crate::detect::BaseEvidence::SpanningLine,
+            base_at_sides: None,
+        };
+        let o = Obstacle {
+            range_m: 4.0,
+            width_m: 0.5,
+            height_m: 0.4,
+            lateral_left_m: 0.3,
+            lateral_right_m: -0.2,
+            left: b.left,
+            right: b.right,
+            top: b.top,
+            bottom: b.bottom,
+            beyond_trusted_range: false,
+            pixel_box: b,
+        };
+        let (centre, size) = obstacle_cube(&o, 0.1);
+        assert_eq!(centre, [4.1 + OBSTACLE_DEPTH_M / 2.0, 0.05, 0.2]);
+        assert_eq!(size, [OBSTACLE_DEPTH_M, 0.5, 0.4]);
+        assert_eq!(obstacle_label(&o), "4.00 m, 0.50 x 0.40 m");
     }
 }
