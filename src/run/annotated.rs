@@ -202,7 +202,7 @@ impl AnnotatedSink {
                 },
                 data,
             )
-            .map_err(other)
+            .map_err(|e| other(format!("{}: {e}", self.path.display())))
     }
 
     fn write_message<M: Encode>(
@@ -694,8 +694,13 @@ mod tests {
             pixel_box: b,
         };
         let (centre, size) = obstacle_cube(&o, 0.1);
-        assert_eq!(centre, [4.1 + OBSTACLE_DEPTH_M / 2.0, 0.05, 0.2]);
-        assert_eq!(size, [OBSTACLE_DEPTH_M, 0.5, 0.4]);
+        let near = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        // The front face at the camera's offset plus the range.
+        assert!(
+            near(centre, [4.1 + OBSTACLE_DEPTH_M / 2.0, 0.05, 0.2]),
+            "{centre:?}"
+        );
+        assert!(near(size, [OBSTACLE_DEPTH_M, 0.5, 0.4]), "{size:?}");
         assert_eq!(obstacle_label(&o), "4.00 m, 0.50 x 0.40 m");
     }
 }
