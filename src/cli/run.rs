@@ -1,5 +1,5 @@
 //! `modelsight run`: the pipeline over recorded MCAP runs, into
-//! `DIR/report.json`, `DIR/timings.json` and `DIR/index.html`; `modelsight report merge`
+//! `DIR/report.json`, `DIR/timings.json`, `DIR/index.html` and `DIR/annotated.mcap`; `modelsight report merge`
 //! joins the partial reports of a sharded run.
 
 use std::path::{Path, PathBuf};
@@ -70,6 +70,9 @@ pub struct Args {
     /// the frames index.html shows).
     #[arg(long, conflicts_with = "no_html")]
     pub overlays: bool,
+    /// Do not write DIR/annotated.mcap (the run with its annotations, for Foxglove).
+    #[arg(long)]
+    pub no_annotated: bool,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -145,6 +148,8 @@ struct Planned {
     camera: PathBuf,
     thresholds: Option<PathBuf>,
     dir: PathBuf,
+    /// Write `dir/annotated.mcap`.
+    annotated: bool,
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
@@ -240,6 +245,7 @@ fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
         camera: camera.clone(),
         thresholds: a.thresholds.clone(),
         dir: a.output.clone(),
+        annotated: !a.no_annotated,
     })
 }
 
@@ -297,6 +303,7 @@ fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
             camera: manifest.camera,
             thresholds: manifest.thresholds,
             dir,
+            annotated: !a.no_annotated,
         });
     }
     Ok(plans)
@@ -312,7 +319,17 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
     inputs.extend(p.spec.inputs.iter().map(|(_, f)| f.as_path()));
     let report = p.dir.join("report.json");
     let timings = p.dir.join("timings.json");
-    super::check_outputs(&inputs, &[Some(&report), Some(&timings)])?;
+    let annotated = p.dir.join(modelsight::run::annotated::FILE_NAME);
+    let page = p.dir.join("index.html");
+    super::check_outputs(
+        &inputs,
+        &[
+            Some(&report),
+            Some(&timings),
+            p.annotated.then_some(annotated.as_path()),
+            html.is_some().then_some(page.as_path()),
+        ],
+    )?;
     let scene = files.load()?;
     super::note_warnings(&scene.warnings);
     let mut spec = p.spec.clone();
@@ -327,12 +344,18 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
     let bar = bar();
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
     if let Some(o) = html {
-        super::check_outputs(&inputs, &[Some(&p.dir.join("index.html"))])?;
         sinks.push(modelsight::run::html::sink(&p.dir, o));
+    }
+    if p.annotated {
+        sinks.push(modelsight::run::annotated::sink(&p.dir, &scene.camera)?);
     }
     let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)
         .map_err(miette::Report::new)
         .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
+    if p.annotated {
+        let bytes = std::fs::metadata(&annotated).map_or(0, |m| m.len());
+        outln!("{}: {bytes} bytes", shown(&annotated));
+    }
     Ok(summary)
 }
 
