@@ -769,3 +769,25 @@ fn frame_sinks_see_every_frame_in_log_order_with_what_it_showed() {
         Some(dir.path().join("report.json").as_path())
     );
 }
+
+#[test]
+fn a_second_run_into_the_same_directory_replaces_the_pages_images_as_a_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let count = |sub: &str| std::fs::read_dir(dir.path().join(sub)).map_or(0, |d| d.count());
+    run(&dev8(), dir.path(), &["--no-annotated"]).success();
+    assert_eq!(count("thumbs"), 8);
+    // Every fourth frame: two frames, so two thumbnails, none left of the first run.
+    run(&dev8(), dir.path(), &["--no-annotated", "--stride", "4"]).success();
+    assert_eq!(count("thumbs"), 2);
+    assert_eq!(count("frames"), 2);
+    let hidden: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "left behind: {hidden:?}");
+    // A run that fails (its output clashes with an input) leaves them as they were.
+    let m = dir.path().join("report.json");
+    run(&m, dir.path(), &["--no-annotated"]).failure();
+    assert_eq!(count("thumbs"), 2);
+}

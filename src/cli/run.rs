@@ -42,15 +42,15 @@ pub struct Args {
     /// The pose topic; found when the files have exactly one.
     #[arg(long)]
     pub pose_topic: Option<String>,
-    /// The frame the logged poses are in.
-    #[arg(long, value_enum, default_value_t = FrameArg::Robot)]
-    pub frame: FrameArg,
-    /// Largest gap between a frame and its nearest pose, milliseconds.
-    #[arg(long, default_value_t = 100.0)]
-    pub max_pose_gap_ms: f64,
-    /// Every N-th frame.
-    #[arg(long, default_value_t = 1)]
-    pub stride: u32,
+    /// The frame the logged poses are in [default: robot].
+    #[arg(long, value_enum)]
+    pub frame: Option<FrameArg>,
+    /// Largest gap between a frame and its nearest pose, milliseconds [default: 100].
+    #[arg(long)]
+    pub max_pose_gap_ms: Option<f64>,
+    /// Every N-th frame [default: 1].
+    #[arg(long)]
+    pub stride: Option<u32>,
     /// Obstacle isolation method.
     #[arg(long, value_enum, default_value_t = Method::Multi)]
     pub method: Method,
@@ -213,16 +213,15 @@ fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
             "or give a run manifest (runs/*.ron) that names them",
         ));
     };
-    if !(a.max_pose_gap_ms.is_finite() && (0.0..=60_000.0).contains(&a.max_pose_gap_ms)) {
+    let gap_ms = a.max_pose_gap_ms.unwrap_or(100.0);
+    let stride = a.stride.unwrap_or(1);
+    if !(gap_ms.is_finite() && (0.0..=60_000.0).contains(&gap_ms)) {
         return Err(usage(
             "usage::max_pose_gap",
-            format!(
-                "--max-pose-gap-ms {} must be between 0 and 60000",
-                a.max_pose_gap_ms
-            ),
+            format!("--max-pose-gap-ms {gap_ms} must be between 0 and 60000"),
         ));
     }
-    if a.stride == 0 {
+    if stride == 0 {
         return Err(usage(
             "usage::stride",
             "--stride 0: give every N-th frame with N >= 1",
@@ -231,12 +230,12 @@ fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
     let mut spec = RunSpec::new(a.inputs.clone());
     spec.image_topic = a.image_topic.clone();
     spec.pose_topic = a.pose_topic.clone();
-    spec.pose_frame = match a.frame {
+    spec.pose_frame = match a.frame.unwrap_or(FrameArg::Robot) {
         FrameArg::Robot => PoseFrame::Robot,
         FrameArg::Vision => PoseFrame::Vision,
     };
-    spec.max_pose_gap_ns = (a.max_pose_gap_ms * 1e6).round() as u64;
-    spec.stride = a.stride;
+    spec.max_pose_gap_ns = (gap_ms * 1e6).round() as u64;
+    spec.stride = stride;
     spec.refine = !a.no_refine;
     spec.method = method(a.method);
     Ok(Planned {
@@ -262,10 +261,13 @@ fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
         || a.thresholds.is_some()
         || a.image_topic.is_some()
         || a.pose_topic.is_some()
+        || a.frame.is_some()
+        || a.max_pose_gap_ms.is_some()
+        || a.stride.is_some()
     {
         return Err(usage_with_help(
             "usage::run_manifest_flags",
-            "--world, --camera, --thresholds and the topics come from the manifest",
+            "--world, --camera, --thresholds, the topics, --frame, --max-pose-gap-ms and --stride come from the manifest",
             "edit the manifest, or run the MCAP files directly with these flags",
         ));
     }

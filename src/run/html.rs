@@ -96,6 +96,8 @@ pub fn sink(dir: &Path, options: HtmlOptions) -> Box<dyn FrameSink> {
         thumbs: BTreeSet::new(),
         overlays: BTreeSet::new(),
         frames: 0,
+        staging: dir.join(format!(".index-images.tmp{}", std::process::id())),
+        finished: false,
     })
 }
 
@@ -177,6 +179,38 @@ struct HtmlSink {
     thumbs: BTreeSet<u64>,
     overlays: BTreeSet<u64>,
     frames: u64,
+    /// Where the images go during the run (`thumbs/`, `frames/` inside):
+    /// they replace the previous run's as a whole when the page is written,
+    /// and a run that fails halfway leaves the previous page and its images
+    /// as they were.
+    staging: PathBuf,
+    finished: bool,
+}
+
+impl Drop for HtmlSink {
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// Put the staged image folders in place of the previous run's, each
+/// swapped by renames; the previous ones are removed afterwards.
+fn swap_in(dir: &Path, staging: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut old = Vec::new();
+    for sub in ["thumbs", "frames"] {
+        let (live, new) = (dir.join(sub), staging.join(sub));
+        if live.is_dir() {
+            let aside = dir.join(format!(".{sub}.old{}", std::process::id()));
+            std::fs::rename(&live, &aside)?;
+            old.push(aside);
+        }
+        if new.is_dir() {
+            std::fs::rename(&new, &live)?;
+        }
+    }
+    Ok(old)
 }
 
 /// The frame's overlay, or the frame as logged where it did not get as far
@@ -215,8 +249,8 @@ fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
     if let Some(d) = path.parent() {
         std::fs::create_dir_all(d)?;
     }
-    // Plain writes, not atomic ones: an image is one of thousands and only
-    // the page, written last and atomically, says which are complete.
+    // Plain writes into the staging folder, not atomic ones: an image is
+    // one of thousands, and the folders are swapped in whole at the end.
     std::fs::write(path, bytes)
 }
 
@@ -226,9 +260,9 @@ impl FrameSink for HtmlSink {
         let (keep, dropped) = self.kinds[kind_of(record)].offer(record.index);
         for i in dropped {
             self.thumbs.remove(&i);
-            let _ = std::fs::remove_file(self.dir.join(thumb_name(i)));
+            let _ = std::fs::remove_file(self.staging.join(thumb_name(i)));
             if !self.options.all_overlays && self.overlays.remove(&i) {
-                let _ = std::fs::remove_file(self.dir.join(overlay_name(i)));
+                let _ = std::fs::remove_file(self.staging.join(overlay_name(i)));
             }
         }
         if !(keep || self.options.all_overlays) {
@@ -237,19 +271,19 @@ impl FrameSink for HtmlSink {
         let Some(full) = picture(detail) else {
             return Ok(());
         };
-        png(&full, &self.dir.join(overlay_name(record.index)))?;
+        png(&full, &self.staging.join(overlay_name(record.index)))?;
         self.overlays.insert(record.index);
         if keep {
             let w = THUMB_WIDTH.min(full.width()).max(1);
             let h = ((full.height() as u64 * w as u64) / full.width().max(1) as u64).max(1) as u32;
             let small = image::imageops::resize(&full, w, h, image::imageops::FilterType::Triangle);
-            png(&small, &self.dir.join(thumb_name(record.index)))?;
+            png(&small, &self.staging.join(thumb_name(record.index)))?;
             self.thumbs.insert(record.index);
         }
         Ok(())
     }
 
-    fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()> {
+    fn finish(mut self: Box<Self>, report: &Path) -> std::io::Result<()> {
         let file = report.display().to_string();
         let text = std::fs::read(report).map_err(|source| HtmlError::Read {
             file: file.clone(),
@@ -267,7 +301,13 @@ impl FrameSink for HtmlSink {
                 .collect(),
         };
         let page = page(&r, &shown)?;
-        crate::output::write_atomic(&self.dir.join("index.html"), page.as_bytes())
+        let old = swap_in(&self.dir, &self.staging)?;
+        crate::output::write_atomic(&self.dir.join("index.html"), page.as_bytes())?;
+        self.finished = true;
+        for d in old.iter().chain([&self.staging]) {
+            let _ = std::fs::remove_dir_all(d);
+        }
+        Ok(())
     }
 }
 
