@@ -791,3 +791,21 @@ fn a_second_run_into_the_same_directory_replaces_the_pages_images_as_a_whole() {
     run(&m, dir.path(), &["--no-annotated"]).failure();
     assert_eq!(count("thumbs"), 2);
 }
+
+#[test]
+fn the_page_states_the_annotated_logs_size_only_when_this_run_wrote_it() {
+    let dir = tempfile::tempdir().unwrap();
+    run(&dev8(), dir.path(), &[]).success();
+    let bytes = std::fs::metadata(dir.path().join("annotated.mcap"))
+        .unwrap()
+        .len();
+    let page = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(
+        page.contains(&format!("id=\"annotated-bytes\">{bytes}<")),
+        "size {bytes} not on the page"
+    );
+    // Without it, a file left by the earlier run is not claimed.
+    run(&dev8(), dir.path(), &["--no-annotated"]).success();
+    let page = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(!page.contains("annotated-bytes"));
+}

@@ -344,12 +344,19 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
         spec.inputs.push(("thresholds".into(), t.clone()));
     }
     let bar = bar();
+    // The annotated MCAP first: sinks finish in order, and the page states its size.
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
-    if let Some(o) = html {
-        sinks.push(modelsight::run::html::sink(&p.dir, o));
-    }
     if p.annotated {
         sinks.push(modelsight::run::annotated::sink(&p.dir, &scene.camera)?);
+    }
+    if let Some(o) = html {
+        sinks.push(modelsight::run::html::sink(
+            &p.dir,
+            HtmlOptions {
+                annotated: p.annotated,
+                ..o
+            },
+        ));
     }
     let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)
         .map_err(miette::Report::new)

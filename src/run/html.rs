@@ -39,6 +39,9 @@ pub struct HtmlOptions {
     pub obstacle_frames: usize,
     /// At most this many of the remaining frames (a sample).
     pub other_frames: usize,
+    /// `DIR/annotated.mcap` is written in this run (its sink finishes
+    /// before this one): the page states its size.
+    pub annotated: bool,
 }
 
 impl Default for HtmlOptions {
@@ -48,6 +51,7 @@ impl Default for HtmlOptions {
             problem_frames: 300,
             obstacle_frames: 200,
             other_frames: 100,
+            annotated: false,
         }
     }
 }
@@ -299,6 +303,12 @@ impl FrameSink for HtmlSink {
                 .iter()
                 .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
                 .collect(),
+            annotated_bytes: self
+                .options
+                .annotated
+                .then(|| std::fs::metadata(self.dir.join(super::annotated::FILE_NAME)).ok())
+                .flatten()
+                .map(|m| m.len()),
         };
         let page = page(&r, &shown)?;
         let old = swap_in(&self.dir, &self.staging)?;
@@ -316,6 +326,8 @@ struct Shown<'a> {
     thumbs: &'a BTreeSet<u64>,
     overlays: &'a BTreeSet<u64>,
     kept: BTreeSet<u64>,
+    /// The size of `annotated.mcap` when this run wrote one.
+    annotated_bytes: Option<u64>,
 }
 
 // The parts of report.json the page uses (serde ignores the rest).
@@ -484,6 +496,13 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
             escape(&i.file),
             escape(&i.sha256),
             i.bytes
+        );
+    }
+    if let Some(n) = shown.annotated_bytes {
+        let _ = writeln!(
+            h,
+            "<tr><td>output</td><td><a href=\"{f}\">{f}</a> (for Foxglove)</td><td></td><td class=\"n\" id=\"annotated-bytes\">{n}</td></tr>",
+            f = super::annotated::FILE_NAME
         );
     }
     let s = &r.settings;
@@ -1319,6 +1338,7 @@ mod tests {
                 thumbs: &kept,
                 overlays: &kept,
                 kept: kept.clone(),
+                annotated_bytes: None,
             },
         )
         .unwrap();
