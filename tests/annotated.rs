@@ -7,37 +7,15 @@
 //! output, `--no-annotated` writes none, and for raw images the file is
 //! about the input's size.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use assert_cmd::Command;
+mod common;
+use common::{modelsight, repo, run_command};
 use predicates::prelude::PredicateBooleanExt;
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-fn modelsight() -> Command {
-    let mut c = Command::cargo_bin("modelsight").unwrap();
-    c.current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1");
-    c
-}
 
 /// `run FILE --world --camera -o DIR` plus `extra`.
 fn run(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
-    modelsight()
-        .arg("run")
-        .arg(mcap)
-        .args([
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "-o",
-        ])
-        .arg(dir)
-        .args(extra)
-        .assert()
+    run_command(mcap, dir, extra).assert()
 }
 
 const PIP: &str = "pip install mcap mcap-protobuf-support foxglove-schemas-protobuf";

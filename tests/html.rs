@@ -3,35 +3,16 @@
 //! says what report.json says; input text is escaped; the page is the same
 //! bytes for the same inputs.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command as Process;
 
-use assert_cmd::Command;
+mod common;
+use common::{repo, run_command};
 use serde_json::Value;
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
 
 /// `run MCAP --world --camera -o DIR` plus `extra`; any exit code but 2.
 fn run(mcap: &Path, dir: &Path, extra: &[&str]) {
-    let out = Command::cargo_bin("modelsight")
-        .unwrap()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .arg("run")
-        .arg(mcap)
-        .args([
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "-o",
-        ])
-        .arg(dir)
-        .args(extra)
-        .output()
-        .unwrap();
+    let out = run_command(mcap, dir, extra).output().unwrap();
     assert!(
         matches!(out.status.code(), Some(0 | 1)),
         "run failed: {}",

@@ -4,36 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+mod common;
+use common::{modelsight, repo, run_command};
 use predicates::prelude::*;
 use serde_json::Value;
 
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-fn modelsight() -> Command {
-    let mut c = Command::cargo_bin("modelsight").unwrap();
-    c.current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1");
-    c
-}
-
 /// `run FILE --world --camera -o DIR` plus `extra`.
 fn run(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
-    modelsight()
-        .arg("run")
-        .arg(mcap)
-        .args([
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "-o",
-        ])
-        .arg(dir)
-        .args(extra)
-        .assert()
+    run_command(mcap, dir, extra).assert()
 }
 
 fn report(dir: &Path) -> Value {

@@ -38,3 +38,28 @@ pub fn thresholds() -> Thresholds {
 pub fn palette() -> Palette {
     Palette::load(&repo("worlds/spanagel-palette.ron")).unwrap_or_else(|e| panic!("{e:?}"))
 }
+
+/// The `modelsight` binary, run from the repository's root, without colour.
+pub fn modelsight() -> assert_cmd::Command {
+    let mut c = assert_cmd::Command::cargo_bin("modelsight").unwrap();
+    c.current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1");
+    c
+}
+
+/// `modelsight run MCAP --world (Spanagel) --camera (the thesis's) -o DIR` plus `extra`.
+pub fn run_command(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::Command {
+    let mut c = modelsight();
+    c.arg("run")
+        .arg(mcap)
+        .args([
+            "--world",
+            "worlds/spanagel-5th.ron",
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "-o",
+        ])
+        .arg(dir)
+        .args(extra);
+    c
+}
