@@ -63,22 +63,13 @@ fn each_frame_gets_the_pose_interpolated_at_its_log_time() {
 fn a_log_split_in_two_files_pairs_the_frame_before_the_cut_with_the_pose_after_it() {
     // File a ends with frame 1; the pose 30 ms after it opens file b.
     let dir = tempfile::tempdir().unwrap();
-    modelsight()
-        .arg("run")
-        .arg(repo("tests/data/mcap/run_split_a.mcap"))
-        .arg(repo("tests/data/mcap/run_split_b.mcap"))
-        .args([
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "--no-refine",
-            "--no-html",
-            "-o",
-        ])
-        .arg(dir.path())
-        .assert()
-        .success();
+    let b = repo("tests/data/mcap/run_split_b.mcap");
+    run(
+        &repo("tests/data/mcap/run_split_a.mcap"),
+        dir.path(),
+        &[b.to_str().unwrap(), "--no-refine", "--no-html"],
+    )
+    .success();
     let r = report(dir.path());
     let frames = r["frames"].as_array().unwrap();
     assert_eq!(frames.len(), 4);
@@ -478,20 +469,9 @@ fn a_truncated_log_gives_the_frames_before_the_cut_and_says_where_it_ends() {
         .stderr(predicate::str::contains("junk.mcap"))
         .stderr(predicate::str::contains("magic"));
     // A good file beside a bad one still runs; the bad one is a problem.
-    modelsight()
-        .arg("run")
-        .arg(&junk)
-        .arg(dev8())
-        .args([
-            "--world",
-            "worlds/spanagel-5th.ron",
-            "--camera",
-            "cameras/yamabico-jvc.ron",
-            "-o",
-        ])
-        .arg(dir.path().join("both"))
-        .assert()
-        .code(1);
+    // (The second file comes after the options: a positional argument anywhere.)
+    let good = dev8();
+    run(&junk, &dir.path().join("both"), &[good.to_str().unwrap()]).code(1);
     let r = report(&dir.path().join("both"));
     assert_eq!(r["frames"].as_array().unwrap().len(), 8);
     assert!(
