@@ -98,9 +98,19 @@ impl AtomicFile {
         })
     }
 
+    /// The file being written (an error once committed: the type allows no
+    /// write after `commit`, which takes it, so this is never reached).
+    fn open(&mut self) -> std::io::Result<&mut std::io::BufWriter<std::fs::File>> {
+        self.file
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("the file is already committed"))
+    }
+
     /// Flush, sync and rename the file into place.
     pub fn commit(mut self) -> std::io::Result<()> {
-        let file = self.file.take().expect("an AtomicFile commits once");
+        let Some(file) = self.file.take() else {
+            return Err(std::io::Error::other("the file is already committed"));
+        };
         let result = (|| {
             let f = file.into_inner().map_err(|e| e.into_error())?;
             f.sync_all()?;
@@ -115,11 +125,11 @@ impl AtomicFile {
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("not committed").write(buf)
+        self.open()?.write(buf)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("not committed").flush()
+        self.open()?.flush()
     }
 }
 
@@ -128,7 +138,7 @@ impl Write for AtomicFile {
 /// write through an `AtomicFile` too.
 impl std::io::Seek for AtomicFile {
     fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
-        self.file.as_mut().expect("not committed").seek(pos)
+        self.open()?.seek(pos)
     }
 }
 

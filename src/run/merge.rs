@@ -162,7 +162,9 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
     // Every frame with its tally, by index.
     let mut frames = Vec::new();
     for (k, r) in reports.iter().enumerate() {
-        let s = r.shard.expect("checked above");
+        let Some(s) = r.shard else {
+            continue; // every report was checked to be a shard above
+        };
         for raw in &r.frames {
             let tally: FrameTally =
                 serde_json::from_str(raw.get()).map_err(|e| MergeError::NotPartial {

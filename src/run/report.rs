@@ -245,19 +245,29 @@ impl FileSpool {
     }
 }
 
+impl FileSpool {
+    fn open(&mut self) -> std::io::Result<&mut std::io::BufWriter<std::fs::File>> {
+        self.file
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("the spool is already copied"))
+    }
+}
+
 impl Write for FileSpool {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("open until copied").write(buf)
+        self.open()?.write(buf)
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("open until copied").flush()
+        self.open()?.flush()
     }
 }
 
 impl Spool for FileSpool {
     fn copy_to(mut self, out: &mut dyn Write) -> std::io::Result<()> {
         use std::io::{Seek, SeekFrom};
-        let w = self.file.take().expect("copied once");
+        let Some(w) = self.file.take() else {
+            return Err(std::io::Error::other("the spool is already copied"));
+        };
         let mut f = w.into_inner().map_err(|e| e.into_error())?;
         f.seek(SeekFrom::Start(0))?;
         std::io::copy(&mut std::io::BufReader::new(f), out)?;

@@ -164,10 +164,7 @@ impl<'a> Reader<'a> {
 
     /// Hand the waiting frames to the workers, oldest first, while `ready` says so.
     fn flush_pending(&mut self, ready: impl Fn(&Pending) -> bool) -> Result<(), Disconnected> {
-        while let Some(p) = self.pending.front()
-            && ready(p)
-        {
-            let p = self.pending.pop_front().expect("a front");
+        while let Some(p) = self.pending.pop_front_if(|p| ready(p)) {
             self.pending_bytes -= p.message.data.len();
             self.send(p)?;
         }

@@ -94,9 +94,8 @@ impl PoseTrack {
         let before = after.checked_sub(1).map(|k| self.poses[k]);
         let next = self.poses.get(after).copied();
         let gap = |p: Option<(u64, Pose2)>| p.map(|(pt, _)| pt.abs_diff(t));
-        let nearest = match (gap(before), gap(next)) {
-            (None, None) => return Err(NoPose::Empty),
-            (a, b) => a.into_iter().chain(b).min().unwrap_or(u64::MAX),
+        let Some(nearest) = gap(before).into_iter().chain(gap(next)).min() else {
+            return Err(NoPose::Empty);
         };
         if nearest > max_gap_ns {
             return Err(NoPose::TooFar { gap_ns: nearest });
@@ -112,7 +111,7 @@ impl PoseTrack {
                 )
             }
             (_, Some((_, p))) | (Some((_, p)), None) => p,
-            (None, None) => unreachable!("an empty track returned above"),
+            (None, None) => return Err(NoPose::Empty),
         })
     }
 }
