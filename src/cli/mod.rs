@@ -32,6 +32,7 @@ mod frames;
 mod lines;
 mod render;
 mod run;
+mod sonar;
 mod synth;
 mod validate;
 mod view;

@@ -34,10 +34,14 @@ pub enum WorldCommand {
         #[arg(long, allow_hyphen_values = true)]
         vision_to_robot: Option<String>,
     },
+    /// A world from sonar-mapped wall segments (thesis VII.B.2): merged, joined into one enclosure, extruded.
+    #[command(name = "from-sonar")]
+    FromSonar(super::sonar::FromSonarArgs),
 }
 
 pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
     match c {
+        WorldCommand::FromSonar(a) => super::sonar::run(a),
         WorldCommand::Info { file, json } => {
             let (world, warnings) = World::load(&file)?;
             super::note_warnings(&warnings);

@@ -8,6 +8,7 @@
 pub mod geometry;
 pub mod legacy;
 pub mod schema;
+pub mod sonar;
 pub mod validate;
 
 use std::path::Path;

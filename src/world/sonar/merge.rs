@@ -1,0 +1,478 @@
+//! From noisy sonar segments to walls: group the segments that lie on one
+//! line, fit each line by weighted moments (the robot's own line fitting:
+//! every segment a uniform rod whose mass is its length times its weight),
+//! optionally snap the lines to one orthogonal grid, and split each line
+//! into runs along it, bridging small holes and marking doorways.
+
+use super::SonarOptions;
+use super::input::{SegmentId, SonarSegment};
+
+/// A fitted wall line: points `p` with `normal . p = offset`, running along `dir`.
+#[derive(Debug, Clone)]
+pub struct Line {
+    pub dir: [f64; 2],
+    pub normal: [f64; 2],
+    pub offset: f64,
+    /// Indices of the segments on it.
+    pub segments: Vec<usize>,
+    /// How far the snap turned the moment fit, degrees (orthogonal mode).
+    pub snapped_deg: Option<f64>,
+}
+
+impl Line {
+    pub fn at(&self, t: f64) -> [f64; 2] {
+        [
+            self.normal[0] * self.offset + self.dir[0] * t,
+            self.normal[1] * self.offset + self.dir[1] * t,
+        ]
+    }
+
+    pub fn along(&self, p: [f64; 2]) -> f64 {
+        dot(self.dir, p)
+    }
+
+    pub fn distance(&self, p: [f64; 2]) -> f64 {
+        dot(self.normal, p) - self.offset
+    }
+}
+
+/// A hole between two covered stretches of a line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gap {
+    pub t0: f64,
+    pub t1: f64,
+    /// The segments ending before and starting after it.
+    pub before: SegmentId,
+    pub after: SegmentId,
+}
+
+impl Gap {
+    pub fn width(&self) -> f64 {
+        self.t1 - self.t0
+    }
+}
+
+/// A continuous stretch of wall on one line: covered by segments but for
+/// bridged holes and doorways.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub line: usize,
+    pub t0: f64,
+    pub t1: f64,
+    /// Indices of its segments, in order along the line.
+    pub segments: Vec<usize>,
+    pub doorways: Vec<Gap>,
+    /// Holes narrower than a door, filled in as wall.
+    pub bridged: Vec<Gap>,
+    /// The segments that reach its two ends.
+    pub first: SegmentId,
+    pub last: SegmentId,
+}
+
+impl Run {
+    pub fn length(&self) -> f64 {
+        self.t1 - self.t0
+    }
+}
+
+/// The walls found, and how the grid was chosen.
+#[derive(Debug, Clone)]
+pub struct Walls {
+    pub lines: Vec<Line>,
+    pub runs: Vec<Run>,
+    /// The dominant wall direction, radians in (-pi/4, pi/4] (orthogonal
+    /// mode) or the heaviest line's direction in [0, pi).
+    pub grid: f64,
+    /// Segments kept off the grid in orthogonal mode (too far from both axes).
+    pub off_grid: Vec<usize>,
+}
+
+pub(super) fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+fn unit(theta: f64) -> [f64; 2] {
+    [theta.cos(), theta.sin()]
+}
+
+/// Mass and moments of a set of segments (uniform rods).
+#[derive(Debug, Clone, Copy, Default)]
+struct Moments {
+    m: f64,
+    sx: f64,
+    sy: f64,
+    sxx: f64,
+    syy: f64,
+    sxy: f64,
+}
+
+impl Moments {
+    fn add(&mut self, s: &SonarSegment) {
+        let len = s.length();
+        let m = len * s.weight;
+        let (cx, cy) = ((s.a[0] + s.b[0]) / 2.0, (s.a[1] + s.b[1]) / 2.0);
+        let (dx, dy) = ((s.b[0] - s.a[0]) / len, (s.b[1] - s.a[1]) / len);
+        let k = len * len / 12.0;
+        self.m += m;
+        self.sx += m * cx;
+        self.sy += m * cy;
+        self.sxx += m * (cx * cx + k * dx * dx);
+        self.syy += m * (cy * cy + k * dy * dy);
+        self.sxy += m * (cx * cy + k * dx * dy);
+    }
+
+    fn merge(&mut self, o: &Moments) {
+        self.m += o.m;
+        self.sx += o.sx;
+        self.sy += o.sy;
+        self.sxx += o.sxx;
+        self.syy += o.syy;
+        self.sxy += o.sxy;
+    }
+
+    fn centroid(&self) -> [f64; 2] {
+        [self.sx / self.m, self.sy / self.m]
+    }
+
+    /// Direction of the principal axis, radians in [0, pi).
+    fn direction(&self) -> f64 {
+        let [cx, cy] = self.centroid();
+        let a = self.sxx / self.m - cx * cx;
+        let b = self.syy / self.m - cy * cy;
+        let c = self.sxy / self.m - cx * cy;
+        let t = 0.5 * (2.0 * c).atan2(a - b);
+        t.rem_euclid(std::f64::consts::PI)
+    }
+
+    /// Spread along the principal axis (the second moment's larger root), metres^2.
+    fn major_variance(&self) -> f64 {
+        let [cx, cy] = self.centroid();
+        let a = self.sxx / self.m - cx * cx;
+        let b = self.syy / self.m - cy * cy;
+        let c = self.sxy / self.m - cx * cy;
+        0.5 * (a + b) + (0.25 * (a - b) * (a - b) + c * c).sqrt()
+    }
+}
+
+fn seg_angle(s: &SonarSegment) -> f64 {
+    (s.b[1] - s.a[1])
+        .atan2(s.b[0] - s.a[0])
+        .rem_euclid(std::f64::consts::PI)
+}
+
+fn mid(s: &SonarSegment) -> [f64; 2] {
+    [(s.a[0] + s.b[0]) / 2.0, (s.a[1] + s.b[1]) / 2.0]
+}
+
+/// Signed difference of two line directions, wrapped to (-pi/2, pi/2].
+fn dir_diff(a: f64, b: f64) -> f64 {
+    use std::f64::consts::PI;
+    let mut d = (a - b).rem_euclid(PI);
+    if d > PI / 2.0 {
+        d -= PI;
+    }
+    d
+}
+
+/// How far a segment's direction may stray from a line's: the angle
+/// tolerance, or more for a short segment whose ends are within the distance
+/// tolerance of a line in any case.
+fn angle_tol(s: &SonarSegment, o: &SonarOptions) -> f64 {
+    o.angle_tol_deg
+        .to_radians()
+        .max((2.0 * o.snap_tol / s.length()).atan())
+}
+
+/// Group, fit, snap and split. `segs` are in metres.
+pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    // The dominant direction: the mass-weighted circular mean of 4 x angle
+    // (walls at right angles vote together).
+    let (mut s4, mut c4) = (0.0, 0.0);
+    for s in segs {
+        let m = s.length() * s.weight;
+        let a = 4.0 * seg_angle(s);
+        s4 += m * a.sin();
+        c4 += m * a.cos();
+    }
+    let mut grid = s4.atan2(c4) / 4.0;
+
+    // Direction classes: 0 and 1 are the grid's two axes (orthogonal mode);
+    // the others collect segments by direction.
+    let mut class_of = vec![usize::MAX; segs.len()];
+    let mut class_dir: Vec<f64> = Vec::new();
+    let mut off_grid = Vec::new();
+    if o.orthogonal {
+        class_dir = vec![grid.rem_euclid(PI), (grid + FRAC_PI_2).rem_euclid(PI)];
+        for (i, s) in segs.iter().enumerate() {
+            let a = seg_angle(s);
+            let tol = angle_tol(s, o);
+            if let Some(k) = (0..2).find(|&k| dir_diff(a, class_dir[k]).abs() <= tol) {
+                class_of[i] = k;
+            } else {
+                off_grid.push(i);
+            }
+        }
+    }
+    // The rest: heaviest first, each into the first class near enough.
+    let mut free: Vec<usize> = (0..segs.len())
+        .filter(|&i| class_of[i] == usize::MAX)
+        .collect();
+    free.sort_by(|&a, &b| {
+        let (ma, mb) = (
+            segs[a].length() * segs[a].weight,
+            segs[b].length() * segs[b].weight,
+        );
+        mb.total_cmp(&ma).then(a.cmp(&b))
+    });
+    let first_free = class_dir.len();
+    let mut sums: Vec<(f64, f64)> = Vec::new();
+    for &i in &free {
+        let a = seg_angle(&segs[i]);
+        let tol = angle_tol(&segs[i], o);
+        let m = segs[i].length() * segs[i].weight;
+        let k = (first_free..class_dir.len()).find(|&k| dir_diff(a, class_dir[k]).abs() <= tol);
+        let k = k.unwrap_or_else(|| {
+            class_dir.push(a);
+            sums.push((0.0, 0.0));
+            class_dir.len() - 1
+        });
+        class_of[i] = k;
+        let (ss, cc) = &mut sums[k - first_free];
+        *ss += m * (2.0 * a).sin();
+        *cc += m * (2.0 * a).cos();
+        class_dir[k] = (ss.atan2(*cc) / 2.0).rem_euclid(PI);
+    }
+
+    // Lines within each class, grown in order along the class direction.
+    let mut lines = Vec::new();
+    for (k, &theta) in class_dir.iter().enumerate() {
+        let mut members: Vec<usize> = (0..segs.len()).filter(|&i| class_of[i] == k).collect();
+        if members.is_empty() {
+            continue;
+        }
+        let d = unit(theta);
+        members.sort_by(|&a, &b| {
+            dot(d, mid(&segs[a]))
+                .total_cmp(&dot(d, mid(&segs[b])))
+                .then(a.cmp(&b))
+        });
+        let mut groups: Vec<(Moments, Vec<usize>)> = Vec::new();
+        for &i in &members {
+            let s = &segs[i];
+            let best = groups
+                .iter()
+                .enumerate()
+                .filter_map(|(g, (mo, _))| {
+                    // The segment's middle: its ends stray further with
+                    // its misalignment, which the class already bounds.
+                    let e = provisional_line(mo, theta).distance(mid(s)).abs();
+                    (e <= o.snap_tol).then_some((e, g))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            match best {
+                Some((_, g)) => {
+                    groups[g].0.add(s);
+                    groups[g].1.push(i);
+                }
+                None => {
+                    let mut mo = Moments::default();
+                    mo.add(s);
+                    groups.push((mo, vec![i]));
+                }
+            }
+        }
+        // Groups that ended up on one line (a noisy first piece can start a
+        // second group beside the first).
+        while let Some((g, h)) = coinciding_pair(&groups, theta, segs, o.snap_tol) {
+            let (_, idx) = groups.swap_remove(h);
+            for &i in &idx {
+                groups[g].0.add(&segs[i]);
+            }
+            groups[g].1.extend(idx);
+        }
+        for (mo, mut idx) in groups {
+            idx.sort_unstable();
+            let dir = mo.direction();
+            let l = line_through(&mo, dir);
+            lines.push((k, l, idx, dir));
+        }
+    }
+
+    // Orthogonal mode: re-estimate the grid from the long lines themselves
+    // (their positions fix their direction far better than the pieces'
+    // own angles), then snap every grid line to it.
+    if o.orthogonal {
+        let (mut s4, mut c4) = (0.0, 0.0);
+        for (k, _, idx, dir) in &lines {
+            if *k > 1 {
+                continue;
+            }
+            let mut mo = Moments::default();
+            idx.iter().for_each(|&i| mo.add(&segs[i]));
+            // Weight by mass x length^2: the direction's precision grows with both.
+            let w = mo.m * mo.major_variance();
+            s4 += w * (4.0 * dir).sin();
+            c4 += w * (4.0 * dir).cos();
+        }
+        if s4 != 0.0 || c4 != 0.0 {
+            grid = s4.atan2(c4) / 4.0;
+        }
+    } else if let Some((_, _, _, dir)) = lines.iter().max_by(|a, b| {
+        let m = |idx: &Vec<usize>| idx.iter().map(|&i| segs[i].length()).sum::<f64>();
+        m(&a.2).total_cmp(&m(&b.2))
+    }) {
+        grid = *dir;
+    }
+    let lines: Vec<Line> = lines
+        .into_iter()
+        .map(|(k, l, idx, dir)| {
+            if o.orthogonal && k <= 1 {
+                let snapped = (grid + k as f64 * FRAC_PI_2).rem_euclid(PI);
+                let mut mo = Moments::default();
+                idx.iter().for_each(|&i| mo.add(&segs[i]));
+                let mut l = line_through(&mo, snapped);
+                l.segments = idx;
+                l.snapped_deg = Some(dir_diff(dir, snapped).to_degrees());
+                l
+            } else {
+                Line {
+                    segments: idx,
+                    ..l
+                }
+            }
+        })
+        .collect();
+    let runs = split_runs(&lines, segs, o);
+    Walls {
+        lines,
+        runs,
+        grid,
+        off_grid,
+    }
+}
+
+/// The line a group has so far: its moment fit once it is long enough for
+/// its direction to mean something, else the class direction.
+fn provisional_line(mo: &Moments, class_dir: f64) -> Line {
+    let long = mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
+    line_through(mo, if long { mo.direction() } else { class_dir })
+}
+
+/// The line along `theta` through the group's centroid (the best offset for
+/// a fixed direction in the moment sense).
+fn line_through(mo: &Moments, theta: f64) -> Line {
+    let dir = unit(theta);
+    let normal = [-dir[1], dir[0]];
+    Line {
+        dir,
+        normal,
+        offset: dot(normal, mo.centroid()),
+        segments: Vec::new(),
+        snapped_deg: None,
+    }
+}
+
+/// The first two groups that lie on one line, if any: the line fitted to
+/// both passes within `tol` of the middle of every segment of each.
+fn coinciding_pair(
+    groups: &[(Moments, Vec<usize>)],
+    theta: f64,
+    segs: &[SonarSegment],
+    tol: f64,
+) -> Option<(usize, usize)> {
+    for g in 0..groups.len() {
+        let lg = provisional_line(&groups[g].0, theta);
+        for h in g + 1..groups.len() {
+            // Cheap test first: the other group's centroid near this line
+            // (loosely: this line's direction may be poorly known).
+            let c = groups[h].0.centroid();
+            let far = dot(lg.dir, c) - dot(lg.dir, groups[g].0.centroid());
+            if lg.distance(c).abs() > tol + far.abs() * 0.05 {
+                continue;
+            }
+            let mut both = groups[g].0;
+            both.merge(&groups[h].0);
+            let l = provisional_line(&both, theta);
+            let near = |idx: &[usize]| idx.iter().all(|&i| l.distance(mid(&segs[i])).abs() <= tol);
+            if near(&groups[g].1) && near(&groups[h].1) {
+                return Some((g, h));
+            }
+        }
+    }
+    None
+}
+
+/// Cut each line into runs at holes wider than a door; bridge small holes;
+/// mark door-wide holes as doorways.
+fn split_runs(lines: &[Line], segs: &[SonarSegment], o: &SonarOptions) -> Vec<Run> {
+    let mut runs = Vec::new();
+    for (li, l) in lines.iter().enumerate() {
+        let mut spans: Vec<(f64, f64, usize)> = l
+            .segments
+            .iter()
+            .map(|&i| {
+                let (ta, tb) = (l.along(segs[i].a), l.along(segs[i].b));
+                (ta.min(tb), ta.max(tb), i)
+            })
+            .collect();
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+        let mut cur: Option<Run> = None;
+        let mut reach = f64::NEG_INFINITY;
+        let mut last_id = SegmentId { line: 0, column: 0 };
+        for (t0, t1, i) in spans {
+            let id = segs[i].id;
+            match cur.as_mut() {
+                Some(r) if t0 - reach <= o.door_max => {
+                    let gap = t0 - reach;
+                    if gap > 0.0 {
+                        let g = Gap {
+                            t0: reach,
+                            t1: t0,
+                            before: last_id,
+                            after: id,
+                        };
+                        if gap >= o.door_min {
+                            r.doorways.push(g);
+                        } else {
+                            r.bridged.push(g);
+                        }
+                    }
+                    r.segments.push(i);
+                }
+                _ => {
+                    if let Some(r) = cur.take() {
+                        runs.push(Run {
+                            t1: reach,
+                            last: last_id,
+                            ..r
+                        });
+                    }
+                    cur = Some(Run {
+                        line: li,
+                        t0,
+                        t1,
+                        segments: vec![i],
+                        doorways: Vec::new(),
+                        bridged: Vec::new(),
+                        first: id,
+                        last: id,
+                    });
+                    reach = f64::NEG_INFINITY;
+                }
+            }
+            if t1 > reach {
+                reach = t1;
+                last_id = id;
+            }
+        }
+        if let Some(r) = cur.take() {
+            runs.push(Run {
+                t1: reach,
+                last: last_id,
+                ..r
+            });
+        }
+    }
+    runs
+}

@@ -1,0 +1,747 @@
+//! The ring extruded into a world file, with comments that say where each
+//! wall came from and what was inferred, and the report of `--report`.
+
+use std::fmt::Write as _;
+
+use super::enclose::{EdgeSource, Joint, Ring};
+use super::input::{SegmentId, SonarSegment};
+use super::merge::Walls;
+use super::{SonarError, SonarOptions, id_list};
+use crate::frames::{FrameTransform, HeadingZero};
+use crate::units::Units;
+use crate::world::geometry::{is_convex, signed_area};
+
+/// A world made from segments.
+#[derive(Debug, Clone)]
+pub struct GeneratedWorld {
+    /// The world file's text (RON, with comments).
+    pub text: String,
+    /// Its declared vision-to-robot transform.
+    pub transform: FrameTransform,
+    /// The floor polygon (with the jamb notches), robot frame, metres, clockwise.
+    pub floor: Vec<[f64; 2]>,
+    /// The boundary without the notches (the main ceiling's outline).
+    pub boundary: Vec<[f64; 2]>,
+    /// Each doorway's two ends on its wall's line, robot frame, metres.
+    pub doorways: Vec<[[f64; 2]; 2]>,
+    pub report: SonarReport,
+}
+
+/// What `--report` prints: merges, snaps, joins, doorways, the worst residual.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarReport {
+    pub units: Units,
+    pub segments: usize,
+    pub items: Vec<ReportItem>,
+    /// The largest distance of a segment end from its wall's fitted line, metres.
+    pub worst_residual: Option<(f64, SegmentId)>,
+}
+
+/// One finding of the report (lengths in metres).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ReportItem {
+    Wall {
+        name: String,
+        segments: Vec<SegmentId>,
+        length: f64,
+        residual: f64,
+        snapped_deg: Option<f64>,
+    },
+    Bridged {
+        wall: String,
+        width: f64,
+        before: SegmentId,
+        after: SegmentId,
+    },
+    Doorway {
+        name: String,
+        wall: String,
+        width: f64,
+        before: SegmentId,
+        after: SegmentId,
+    },
+    Corner {
+        vertex: String,
+        walls: (String, String),
+        extend: (f64, f64),
+    },
+    Jog {
+        walls: (String, String),
+        length: f64,
+    },
+    Closure {
+        walls: (String, String),
+        length: f64,
+    },
+    Dropped {
+        segments: Vec<SegmentId>,
+        length: f64,
+    },
+    OffGrid {
+        segment: SegmentId,
+    },
+}
+
+impl SonarReport {
+    fn len(&self, m: f64) -> String {
+        format!("{} {}", fmt_num(m / self.units.metres(), 4), self.units)
+    }
+}
+
+impl std::fmt::Display for SonarReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{} segments", self.segments)?;
+        for it in &self.items {
+            match it {
+                ReportItem::Wall {
+                    name,
+                    segments,
+                    length,
+                    residual,
+                    snapped_deg,
+                } => {
+                    write!(
+                        f,
+                        "merge    {name}: {} segment(s), {} long, residual max {}",
+                        segments.len(),
+                        self.len(*length),
+                        self.len(*residual)
+                    )?;
+                    if let Some(s) = snapped_deg {
+                        write!(f, ", snapped by {} deg", fmt_num(*s, 3))?;
+                    }
+                    writeln!(f, " ({})", id_list(segments))?;
+                }
+                ReportItem::Bridged {
+                    wall,
+                    width,
+                    before,
+                    after,
+                } => writeln!(
+                    f,
+                    "bridge   {wall}: hole of {} between {before} and {after} filled in",
+                    self.len(*width)
+                )?,
+                ReportItem::Doorway {
+                    name,
+                    wall,
+                    width,
+                    before,
+                    after,
+                } => writeln!(
+                    f,
+                    "doorway  {name} in {wall}: {} wide, between {before} and {after}",
+                    self.len(*width)
+                )?,
+                ReportItem::Corner {
+                    vertex,
+                    walls,
+                    extend,
+                } => writeln!(
+                    f,
+                    "corner   {vertex}: {} and {} meet ({} {}, {} {})",
+                    walls.0,
+                    walls.1,
+                    walls.0,
+                    extension(self, extend.0),
+                    walls.1,
+                    extension(self, extend.1)
+                )?,
+                ReportItem::Jog { walls, length } => writeln!(
+                    f,
+                    "jog      {} to {}: a {} wall inferred at right angles",
+                    walls.0,
+                    walls.1,
+                    self.len(*length)
+                )?,
+                ReportItem::Closure { walls, length } => writeln!(
+                    f,
+                    "close    {} to {}: open side of {} closed by an inferred wall",
+                    walls.0,
+                    walls.1,
+                    self.len(*length)
+                )?,
+                ReportItem::Dropped { segments, length } => writeln!(
+                    f,
+                    "drop     a stray {} piece joined to nothing ({})",
+                    self.len(*length),
+                    id_list(segments)
+                )?,
+                ReportItem::OffGrid { segment } => writeln!(
+                    f,
+                    "offgrid  segment at {segment} is too far from both grid axes to snap; kept as measured"
+                )?,
+            }
+        }
+        match self.worst_residual {
+            Some((r, id)) => writeln!(f, "worst residual {} (segment at {id})", self.len(r)),
+            None => Ok(()),
+        }
+    }
+}
+
+fn extension(r: &SonarReport, x: f64) -> String {
+    if x >= 0.0 {
+        format!("extended {}", r.len(x))
+    } else {
+        format!("trimmed {}", r.len(-x))
+    }
+}
+
+/// A number rounded to `places` decimals, without `-0` and with at least
+/// one decimal (RON reads `2` as an integer).
+pub(crate) fn fmt_num(v: f64, places: usize) -> String {
+    let p = 10f64.powi(places as i32);
+    let mut r = (v * p).round() / p;
+    if r == 0.0 {
+        r = 0.0;
+    }
+    let mut s = format!("{r:.places$}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.push('0');
+        }
+    }
+    s
+}
+
+/// Decimal places of coordinates in the world file: 0.1 mm in any unit.
+fn places(units: Units) -> usize {
+    match units {
+        Units::M => 4,
+        Units::Cm | Units::Inch => 2,
+    }
+}
+
+/// The vision frame of the thesis's kind: +y along the hall's main axis
+/// (the grid direction with the most wall), headings from +y, origin at the
+/// boundary's lower-left corner, so every coordinate is non-negative.
+fn vision_frame(walls: &Walls, ring: &Ring, units: Units) -> FrameTransform {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    // Wall length along the grid and across it.
+    let (mut along, mut across) = (0.0, 0.0);
+    for r in &walls.runs {
+        let d = walls.lines[r.line].dir;
+        let a = d[1].atan2(d[0]);
+        let off = (a - walls.grid).rem_euclid(PI);
+        if (off - FRAC_PI_2).abs() < PI / 4.0 {
+            across += r.length();
+        } else {
+            along += r.length();
+        }
+    }
+    let mut hall = if along >= across {
+        walls.grid
+    } else {
+        walls.grid + FRAC_PI_2
+    };
+    // The hall's axis either way: choose it within (-90, 90] degrees.
+    hall = (hall + FRAC_PI_2).rem_euclid(PI) - FRAC_PI_2;
+    let rotation_deg = (hall.to_degrees() - 90.0 + 180.0).rem_euclid(360.0) - 180.0;
+    let rotation_deg = (rotation_deg * 1e4).round() / 1e4;
+    let r = rotation_deg.to_radians();
+    let (s, c) = r.sin_cos();
+    // Vision coordinates with a zero translation: R^T p.
+    let (mut mx, mut my) = (f64::INFINITY, f64::INFINITY);
+    for p in &ring.points {
+        mx = mx.min(c * p[0] + s * p[1]);
+        my = my.min(-s * p[0] + c * p[1]);
+    }
+    // t = R m, in the file's units, rounded as the file writes it.
+    let k = units.metres();
+    let round = |v: f64| {
+        let p = 10f64.powi(places(units) as i32);
+        (v / k * p).round() / p
+    };
+    FrameTransform {
+        rotation_deg,
+        translation: (round(c * mx - s * my), round(s * mx + c * my)),
+        heading_zero: HeadingZero::PlusY,
+    }
+}
+
+/// Robot frame (metres) to the vision frame, in file units.
+fn to_vision(t: &FrameTransform, units: Units, p: [f64; 2]) -> [f64; 2] {
+    let k = units.metres();
+    let r = t.rotation_deg.to_radians();
+    let (s, c) = r.sin_cos();
+    let (dx, dy) = (p[0] - t.translation.0 * k, p[1] - t.translation.1 * k);
+    [(c * dx + s * dy) / k, (-s * dx + c * dy) / k]
+}
+
+/// One vertex of the floor, with what the file says about it.
+struct FloorVertex {
+    p: [f64; 2],
+    name: String,
+    /// The ceiling vertex above it: in the main ceiling (`None`) or in a doorway cell.
+    door: Option<usize>,
+    comment: String,
+    leading: Vec<String>,
+}
+
+pub(super) fn world(
+    segs: &[SonarSegment],
+    walls: &Walls,
+    ring: Ring,
+    o: &SonarOptions,
+    units: Units,
+    source: &str,
+) -> Result<super::GeneratedWorld, SonarError> {
+    let n = ring.points.len();
+    // Names in ring order: walls W1.., inferred walls J1.. (jogs), X1.. (closures).
+    let mut edge_names = Vec::with_capacity(n);
+    let (mut nw, mut nj, mut nx) = (0, 0, 0);
+    let mut wall_name = std::collections::HashMap::new();
+    for e in &ring.edges {
+        edge_names.push(match e.source {
+            EdgeSource::Wall(r) => {
+                nw += 1;
+                wall_name.insert(r, format!("W{nw}"));
+                format!("W{nw}")
+            }
+            EdgeSource::Jog => {
+                nj += 1;
+                format!("J{nj}")
+            }
+            EdgeSource::Closure => {
+                nx += 1;
+                format!("X{nx}")
+            }
+        });
+    }
+    let mut items = Vec::new();
+    let mut worst: Option<(f64, SegmentId)> = None;
+    let mut wall_lines: Vec<String> = vec![String::new(); n];
+    for (i, e) in ring.edges.iter().enumerate() {
+        let EdgeSource::Wall(r) = e.source else {
+            let len = dist(ring.points[i], ring.points[(i + 1) % n]);
+            let (prev, next) = (
+                edge_names[(i + n - 1) % n].clone(),
+                edge_names[(i + 1) % n].clone(),
+            );
+            wall_lines[i] = format!(
+                "{}: {} inferred between {prev} and {next}, {} long (not mapped)",
+                edge_names[i],
+                if matches!(e.source, EdgeSource::Jog) {
+                    "a jog at right angles"
+                } else {
+                    "an open side closed (--close-max)"
+                },
+                len_text(len, units)
+            );
+            items.push(if matches!(e.source, EdgeSource::Jog) {
+                ReportItem::Jog {
+                    walls: (prev, next),
+                    length: len,
+                }
+            } else {
+                ReportItem::Closure {
+                    walls: (prev, next),
+                    length: len,
+                }
+            });
+            continue;
+        };
+        let run = &walls.runs[r];
+        let line = &walls.lines[run.line];
+        let ids: Vec<SegmentId> = run.segments.iter().map(|&k| segs[k].id).collect();
+        let mut residual: f64 = 0.0;
+        for &k in &run.segments {
+            for p in [segs[k].a, segs[k].b] {
+                let d = line.distance(p).abs();
+                residual = residual.max(d);
+                if worst.is_none_or(|(w, _)| d > w) {
+                    worst = Some((d, segs[k].id));
+                }
+            }
+        }
+        let name = &edge_names[i];
+        let mut text = format!(
+            "{name}: {} segment(s) ({}), residual max {}",
+            ids.len(),
+            id_list(&ids),
+            len_text(residual, units)
+        );
+        if let Some(s) = line.snapped_deg {
+            let _ = write!(text, ", snapped by {} deg", fmt_num(s, 3));
+        }
+        if !run.bridged.is_empty() {
+            let widths: Vec<String> = run
+                .bridged
+                .iter()
+                .map(|g| len_text(g.width(), units))
+                .collect();
+            let _ = write!(text, "; holes filled in: {}", widths.join(", "));
+        }
+        wall_lines[i] = text;
+        items.push(ReportItem::Wall {
+            name: name.clone(),
+            segments: ids,
+            length: dist(ring.points[i], ring.points[(i + 1) % n]),
+            residual,
+            snapped_deg: line.snapped_deg,
+        });
+        for g in &run.bridged {
+            items.push(ReportItem::Bridged {
+                wall: name.clone(),
+                width: g.width(),
+                before: g.before,
+                after: g.after,
+            });
+        }
+    }
+    for &k in &walls.off_grid {
+        items.push(ReportItem::OffGrid {
+            segment: segs[k].id,
+        });
+    }
+    for &r in &ring.dropped {
+        items.push(ReportItem::Dropped {
+            segments: walls.runs[r].segments.iter().map(|&k| segs[k].id).collect(),
+            length: walls.runs[r].length(),
+        });
+    }
+
+    // The floor ring with its jamb notches; outward is left of the
+    // clockwise travel.
+    let mut floor: Vec<FloorVertex> = Vec::new();
+    let mut doors: Vec<[[f64; 2]; 4]> = Vec::new();
+    let mut door_lines: Vec<String> = Vec::new();
+    for i in 0..n {
+        let (a, b) = (ring.points[i], ring.points[(i + 1) % n]);
+        let j = ring.corners[i].joint;
+        let prev_edge = (i + n - 1) % n;
+        let comment = match ring.joints[j].0 {
+            Joint::Meet {
+                extend_a, extend_b, ..
+            } => {
+                let (wa, wb) = (edge_names[prev_edge].clone(), edge_names[i].clone());
+                items.push(ReportItem::Corner {
+                    vertex: format!("F{}", i + 1),
+                    walls: (wa.clone(), wb.clone()),
+                    extend: (extend_a, extend_b),
+                });
+                format!(
+                    "corner of {wa} and {wb} ({wa} {}, {wb} {})",
+                    ext_text(extend_a, units),
+                    ext_text(extend_b, units)
+                )
+            }
+            Joint::Jog { .. } => "end of a jog (inferred)".into(),
+            Joint::Closure { .. } => "end of the closed open side (inferred)".into(),
+        };
+        floor.push(FloorVertex {
+            p: a,
+            name: format!("F{}", i + 1),
+            door: None,
+            comment,
+            leading: vec![wall_lines[i].clone()],
+        });
+        let len = dist(a, b);
+        let d = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        let out = [-d[1], d[0]];
+        for dw in &ring.edges[i].doorways {
+            let k = doors.len();
+            let name = format!("D{}", k + 1);
+            let at = |s: f64, depth: f64| {
+                [
+                    a[0] + d[0] * s + out[0] * depth,
+                    a[1] + d[1] * s + out[1] * depth,
+                ]
+            };
+            let q = [
+                at(dw.s0, 0.0),
+                at(dw.s0, o.jamb_depth),
+                at(dw.s1, o.jamb_depth),
+                at(dw.s1, 0.0),
+            ];
+            let width = dw.s1 - dw.s0;
+            items.push(ReportItem::Doorway {
+                name: name.clone(),
+                wall: edge_names[i].clone(),
+                width,
+                before: dw.gap.before,
+                after: dw.gap.after,
+            });
+            door_lines.push(format!(
+                "{name}: the jamb of a {} doorway in {} (a hole between the segments at {} and {}), {} deep, closed at its back",
+                len_text(width, units),
+                edge_names[i],
+                dw.gap.before,
+                dw.gap.after,
+                len_text(o.jamb_depth, units)
+            ));
+            for (m, p) in q.iter().enumerate() {
+                floor.push(FloorVertex {
+                    p: *p,
+                    name: format!("{name}{}", ['a', 'b', 'c', 'd'][m]),
+                    door: Some(k),
+                    comment: if m == 0 {
+                        format!("doorway {name}, {} wide", len_text(width, units))
+                    } else {
+                        String::new()
+                    },
+                    leading: Vec::new(),
+                });
+            }
+            doors.push(q);
+        }
+    }
+
+    let transform = vision_frame(walls, &ring, units);
+    let pl = places(units);
+    let v = |p: [f64; 2]| {
+        let q = to_vision(&transform, units, p);
+        [round_to(q[0], pl), round_to(q[1], pl)]
+    };
+    let floor_v: Vec<[f64; 2]> = floor.iter().map(|f| v(f.p)).collect();
+    let ceiling_v: Vec<[f64; 2]> = ring.points.iter().map(|&p| v(p)).collect();
+    let k = units.metres();
+
+    // The text.
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "// Made by `modelsight world from-sonar` from {}: {} segments became {} walls{}{}.",
+        one_line(source),
+        segs.len(),
+        nw,
+        if doors.is_empty() {
+            String::new()
+        } else {
+            format!(", {} doorway(s)", doors.len())
+        },
+        if nj + nx > 0 {
+            format!(", {} inferred walls", nj + nx)
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(
+        t,
+        "// Options: --height {} --units {units}{} --snap-tol {} --angle-tol {} --gap-max {} --door-min {} --door-max {} --door-height {} --jamb-depth {} --close-max {}",
+        fmt_num(o.height / k, pl),
+        if o.orthogonal { " --orthogonal" } else { "" },
+        fmt_num(o.snap_tol / k, pl),
+        fmt_num(o.angle_tol_deg, 3),
+        fmt_num(o.gap_max / k, pl),
+        fmt_num(o.door_min / k, pl),
+        fmt_num(o.door_max / k, pl),
+        fmt_num(o.door_height / k, pl),
+        fmt_num(o.jamb_depth / k, pl),
+        fmt_num(o.close_max / k, pl),
+    );
+    let _ = writeln!(
+        t,
+        "// The vision frame, as the thesis's: +y along the hall's main axis, headings from +y, origin at the"
+    );
+    let _ = writeln!(
+        t,
+        "// boundary's lower-left corner. Poses recorded on the robot map onto this world through vision_to_robot."
+    );
+    if let Some((r, id)) = worst {
+        let _ = writeln!(
+            t,
+            "// Worst residual: {} (a segment end at {id} from its wall's fitted line).",
+            len_text(r, units)
+        );
+    }
+    let _ = writeln!(t, "World(");
+    let _ = writeln!(t, "    name: {},", quote(&o.name));
+    let _ = writeln!(t, "    units: {units},");
+    let _ = writeln!(
+        t,
+        "    vision_to_robot: (rotation_deg: {}, translation: ({}, {}), heading_zero: plus_y),",
+        fmt_num(transform.rotation_deg, 4),
+        fmt_num(transform.translation.0, pl),
+        fmt_num(transform.translation.1, pl)
+    );
+    let _ = writeln!(t, "    polyhedra: [");
+    let _ = writeln!(
+        t,
+        "        Polyhedron(class: {}, fixed: true, obstacle: false,",
+        quote(&o.name)
+    );
+    let _ = writeln!(t, "            polygons: [");
+    let _ = writeln!(
+        t,
+        "                // The floor: the mapped boundary, clockwise, with a jamb notch at every doorway."
+    );
+    let _ = writeln!(
+        t,
+        "                Polygon(id: \"floor\", z: 0.0, role: floor, convex: {}, vertices: [",
+        is_convex(&floor_v, 1e-9)
+    );
+    for (f, p) in floor.iter().zip(&floor_v) {
+        for l in &f.leading {
+            let _ = writeln!(t, "                    // {}", one_line(l));
+        }
+        let _ = write!(
+            t,
+            "                    ({}, {}, {}),",
+            fmt_num(p[0], pl),
+            fmt_num(p[1], pl),
+            quote(&f.name)
+        );
+        if !f.comment.is_empty() {
+            let _ = write!(t, " // {}", one_line(&f.comment));
+        }
+        t.push('\n');
+    }
+    let _ = writeln!(t, "                ]),");
+    let _ = writeln!(
+        t,
+        "                // The ceiling over the hall, at --height (the boundary without the jamb notches)."
+    );
+    let _ = writeln!(
+        t,
+        "                Polygon(id: \"ceiling\", z: {}, role: ceiling, convex: {}, vertices: [",
+        fmt_num(o.height / k, pl),
+        is_convex(&ceiling_v, 1e-9)
+    );
+    for (i, p) in ceiling_v.iter().enumerate() {
+        let _ = writeln!(
+            t,
+            "                    ({}, {}, \"C{}\"),",
+            fmt_num(p[0], pl),
+            fmt_num(p[1], pl),
+            i + 1
+        );
+    }
+    let _ = writeln!(t, "                ]),");
+    for (kd, q) in doors.iter().enumerate() {
+        let name = format!("D{}", kd + 1);
+        let mut qv: Vec<([f64; 2], char)> =
+            q.iter().zip(['a', 'b', 'c', 'd']).map(|(p, c)| (v(*p), c)).collect();
+        // Ceiling polygons of an enclosure are clockwise, like its floor.
+        let ring_v: Vec<[f64; 2]> = qv.iter().map(|x| x.0).collect();
+        if signed_area(&ring_v) > 0.0 {
+            qv.reverse();
+        }
+        let _ = writeln!(t, "                // {}", one_line(&door_lines[kd]));
+        let _ = writeln!(
+            t,
+            "                Polygon(id: {}, z: {}, role: ceiling, convex: true, vertices: [",
+            quote(&name),
+            fmt_num(o.door_height / k, pl)
+        );
+        for (p, c) in &qv {
+            let _ = writeln!(
+                t,
+                "                    ({}, {}, \"{name}{c}_top\"),",
+                fmt_num(p[0], pl),
+                fmt_num(p[1], pl)
+            );
+        }
+        let _ = writeln!(t, "                ]),");
+    }
+    let _ = writeln!(t, "            ],");
+    let _ = writeln!(t, "            vertical_edges: [");
+    let mut corner = 0;
+    for f in &floor {
+        match f.door {
+            None => {
+                corner += 1;
+                let _ = writeln!(t, "                ({}, \"C{corner}\"),", quote(&f.name));
+            }
+            Some(_) => {
+                let _ = writeln!(
+                    t,
+                    "                ({}, {}),",
+                    quote(&f.name),
+                    quote(&format!("{}_top", f.name))
+                );
+            }
+        }
+    }
+    let _ = writeln!(t, "            ],");
+    let _ = writeln!(t, "            ceilings: [");
+    let _ = writeln!(t, "                (\"floor\", \"ceiling\"),");
+    for kd in 0..doors.len() {
+        let _ = writeln!(t, "                (\"floor\", \"D{}\"),", kd + 1);
+    }
+    let _ = writeln!(t, "            ],");
+    let _ = writeln!(t, "        ),");
+    let _ = writeln!(t, "    ],");
+    let _ = writeln!(t, "    instances: [");
+    let _ = writeln!(
+        t,
+        "        Instance(name: {}, class: {}, position: (0.0, 0.0, 0.0)),",
+        quote(&o.name),
+        quote(&o.name)
+    );
+    let _ = writeln!(t, "    ],");
+    let _ = writeln!(t, ")");
+
+    // What `validate` would say: a generated world that does not load is a bug
+    // or an input that slipped past the checks above; never write it silently.
+    let doc = crate::config::Document::from_text("<generated world>", t.clone());
+    if let Err(e) = crate::world::World::from_document(&doc) {
+        let detail = match &e {
+            crate::config::LoadError::Invalid { diagnostics, .. } => diagnostics
+                .iter()
+                .map(|d| format!("{}:{}: {}", d.line, d.column, d.message))
+                .collect::<Vec<_>>()
+                .join("; "),
+            other => other.to_string(),
+        };
+        return Err(SonarError::Invalid { detail, text: t });
+    }
+    Ok(super::GeneratedWorld {
+        text: t,
+        transform,
+        floor: floor.iter().map(|f| f.p).collect(),
+        boundary: ring.points.clone(),
+        doorways: doors.iter().map(|q| [q[0], q[3]]).collect(),
+        report: SonarReport {
+            units,
+            segments: segs.len(),
+            items,
+            worst_residual: worst,
+        },
+    })
+}
+
+fn round_to(v: f64, places: usize) -> f64 {
+    let p = 10f64.powi(places as i32);
+    let r = (v * p).round() / p;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+fn len_text(m: f64, units: Units) -> String {
+    format!("{} {units}", fmt_num(m / units.metres(), places(units)))
+}
+
+fn ext_text(x: f64, units: Units) -> String {
+    if x >= 0.0 {
+        format!("extended {}", len_text(x, units))
+    } else {
+        format!("trimmed {}", len_text(-x, units))
+    }
+}
+
+/// Text safe inside a `//` comment: one line.
+fn one_line(s: &str) -> String {
+    s.replace(['\n', '\r'], " ")
+}
+
+/// A RON string literal.
+pub(crate) fn quote(s: &str) -> String {
+    let mut o = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}
