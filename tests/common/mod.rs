@@ -1,6 +1,8 @@
 //! The bundled data files, loaded for integration tests.
 #![allow(dead_code)] // each test crate uses its own subset
 
+pub mod sonar;
+
 use std::path::{Path, PathBuf};
 
 use modelsight::camera::Camera;

@@ -122,6 +122,9 @@ pub enum SonarError {
     #[error("{flag} {reason}")]
     #[diagnostic(code(sonar::option))]
     Option { flag: &'static str, reason: String },
+    #[error("segment at {id} is not usable: {why}")]
+    #[diagnostic(code(sonar::segment))]
+    Segment { id: SegmentId, why: String },
     #[error("no wall is left after merging the segments")]
     #[diagnostic(
         code(sonar::nothing_left),
@@ -239,6 +242,36 @@ pub fn from_sonar(
 ) -> Result<GeneratedWorld, SonarError> {
     if let Some((flag, reason)) = options.problems().into_iter().next() {
         return Err(SonarError::Option { flag, reason });
+    }
+    // A library caller may pass segments that never went through
+    // `parse_segments`: the same checks here.
+    for s in segments {
+        let bad = if ![s.a[0], s.a[1], s.b[0], s.b[1], s.weight]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            Some("a coordinate or the weight is not finite".to_string())
+        } else if [s.a[0], s.a[1], s.b[0], s.b[1]]
+            .iter()
+            .any(|v| v.abs() > input::MAX_COORD_M)
+        {
+            Some(format!("a coordinate is beyond {} km", input::MAX_COORD_M / 1000.0))
+        } else if s.length() < input::MIN_LENGTH_M {
+            Some("it has zero length".into())
+        } else if s.weight <= 0.0 || s.weight > 1.0e6 {
+            Some(format!("its weight {} is not a positive confidence", s.weight))
+        } else {
+            None
+        };
+        if let Some(why) = bad {
+            return Err(SonarError::Segment { id: s.id, why });
+        }
+    }
+    if segments.len() > input::MAX_SEGMENTS {
+        return Err(SonarError::Segment {
+            id: segments[input::MAX_SEGMENTS].id,
+            why: format!("more than {} segments", input::MAX_SEGMENTS),
+        });
     }
     let walls = merge::walls(segments, options);
     let ring = enclose::enclose(&walls, options)?;
