@@ -41,7 +41,10 @@ fn rect(w: &WorldFile, id: &str) -> ([f64; 2], [f64; 2]) {
                     let xs = g.vertices.iter().map(|v| v.x);
                     let ys = g.vertices.iter().map(|v| v.y);
                     return (
-                        [xs.clone().fold(f64::MAX, f64::min), ys.clone().fold(f64::MAX, f64::min)],
+                        [
+                            xs.clone().fold(f64::MAX, f64::min),
+                            ys.clone().fold(f64::MAX, f64::min),
+                        ],
                         [xs.fold(f64::MIN, f64::max), ys.fold(f64::MIN, f64::max)],
                     );
                 }
@@ -68,7 +71,12 @@ pub fn hallway(with_lobby: bool) -> Hallway {
             [c1[0], c0[1]],
         ]
     } else {
-        vec![[c0[0], c0[1]], [c0[0], c1[1]], [c1[0], c1[1]], [c1[0], c0[1]]]
+        vec![
+            [c0[0], c0[1]],
+            [c0[0], c1[1]],
+            [c1[0], c1[1]],
+            [c1[0], c0[1]],
+        ]
     };
     // The floor polygon's edges that lie on each boundary edge are wall;
     // the rest of the boundary edge is an opening.
@@ -117,7 +125,12 @@ pub fn hallway(with_lobby: bool) -> Hallway {
             holes.push((t, len));
         }
         // Openings are door-wide; wider holes are the lobby's mouth (wall here).
-        openings_in.push(holes.into_iter().filter(|h| h.1 - h.0 <= 2.0 / IN).collect());
+        openings_in.push(
+            holes
+                .into_iter()
+                .filter(|h| h.1 - h.0 <= 2.0 / IN)
+                .collect(),
+        );
     }
     Hallway {
         ring_in,
@@ -186,7 +199,10 @@ fn check(h: &Hallway, world: &GeneratedWorld, ring: &[[f64; 2]], tol: f64, what:
             .iter()
             .map(|&p| dist(p, *c))
             .fold(f64::MAX, f64::min);
-        assert!(best < tol, "{what}: corner {c:?} is {best} m from the nearest generated one");
+        assert!(
+            best < tol,
+            "{what}: corner {c:?} is {best} m from the nearest generated one"
+        );
     }
     let openings: Vec<([f64; 2], [f64; 2])> = h
         .openings_in
@@ -197,23 +213,40 @@ fn check(h: &Hallway, world: &GeneratedWorld, ring: &[[f64; 2]], tol: f64, what:
             let len = (b[0] - a[0]).hypot(b[1] - a[1]);
             o.iter()
                 .map(move |&(t0, t1)| {
-                    let at = |t: f64| [a[0] + (b[0] - a[0]) * t / len, a[1] + (b[1] - a[1]) * t / len];
+                    let at = |t: f64| {
+                        [
+                            a[0] + (b[0] - a[0]) * t / len,
+                            a[1] + (b[1] - a[1]) * t / len,
+                        ]
+                    };
                     (to_robot(at(t0)), to_robot(at(t1)))
                 })
                 .collect::<Vec<_>>()
         })
         .collect();
-    assert!(openings.len() >= 20, "{what}: the model has {} openings", openings.len());
+    assert!(
+        openings.len() >= 20,
+        "{what}: the model has {} openings",
+        openings.len()
+    );
     assert_eq!(world.doorways.len(), openings.len(), "{what}: doorways");
     for (p, q) in &openings {
         let found = world.doorways.iter().any(|d| {
-            (dist(d[0], *p) < 0.03 && dist(d[1], *q) < 0.03) || (dist(d[0], *q) < 0.03 && dist(d[1], *p) < 0.03)
+            (dist(d[0], *p) < 0.03 && dist(d[1], *q) < 0.03)
+                || (dist(d[0], *q) < 0.03 && dist(d[1], *p) < 0.03)
         });
-        assert!(found, "{what}: no doorway at {p:?}..{q:?}: {:?}", world.doorways);
+        assert!(
+            found,
+            "{what}: no doorway at {p:?}..{q:?}: {:?}",
+            world.doorways
+        );
     }
     // The floor: the boundary plus a 5.3 in jamb behind every opening.
     let truth = signed_area(ring).abs()
-        + openings.iter().map(|(p, q)| dist(*p, *q) * 5.3 * IN).sum::<f64>();
+        + openings
+            .iter()
+            .map(|(p, q)| dist(*p, *q) * 5.3 * IN)
+            .sum::<f64>();
     let area = signed_area(&world.floor).abs();
     assert!(
         (area - truth).abs() / truth < 0.01,
@@ -231,7 +264,13 @@ fn both_modes(with_lobby: bool) {
     let what = if with_lobby { "lobby" } else { "corridor" };
     for seed in 1..=4 {
         let (world, ring) = generate(&h, seed, true);
-        check(&h, &world, &ring, 0.03, &format!("{what} seed {seed} orthogonal"));
+        check(
+            &h,
+            &world,
+            &ring,
+            0.03,
+            &format!("{what} seed {seed} orthogonal"),
+        );
         let (world, ring) = generate(&h, seed, false);
         check(&h, &world, &ring, 0.06, &format!("{what} seed {seed} free"));
     }
@@ -366,7 +405,9 @@ fn a_box_in_the_generated_world_is_detected_as_in_the_hand_made_one() {
     let mut results = Vec::new();
     for world in [&hw, &gw] {
         let units = world.units;
-        let v = world.frame.robot_to_vision(modelsight::Pose2::new(bx, by, 0.0));
+        let v = world
+            .frame
+            .robot_to_vision(modelsight::Pose2::new(bx, by, 0.0));
         let k = units.metres();
         // Square to the corridor (robot x): its across-hall side along robot -y.
         let yaw_deg = -90.0 - world.frame.transform.rotation_deg;
@@ -398,12 +439,19 @@ fn a_box_in_the_generated_world_is_detected_as_in_the_hand_made_one() {
         assert_eq!(found.len(), 1, "{}: {found:?}", world.name);
         let o = &found[0];
         let range = bx - d / 2.0 - robot.0;
-        assert!(((o.range_m - range) / range).abs() < 0.02, "{}: {o:?}", world.name);
+        assert!(
+            ((o.range_m - range) / range).abs() < 0.02,
+            "{}: {o:?}",
+            world.name
+        );
         assert!((o.width_m - w).abs() < 0.015, "{}: {o:?}", world.name);
         assert!((o.height_m - h).abs() < 0.015, "{}: {o:?}", world.name);
         results.push((o.range_m, o.width_m, o.height_m));
     }
     let (a, b) = (results[0], results[1]);
     assert!((a.0 - b.0).abs() < 0.02 * a.0, "ranges {a:?} vs {b:?}");
-    assert!((a.1 - b.1).abs() < 0.01 && (a.2 - b.2).abs() < 0.01, "sizes {a:?} vs {b:?}");
+    assert!(
+        (a.1 - b.1).abs() < 0.01 && (a.2 - b.2).abs() < 0.01,
+        "sizes {a:?} vs {b:?}"
+    );
 }

@@ -89,28 +89,46 @@ fn the_bundled_sonar_map_becomes_a_valid_world_the_same_every_time() {
         .arg(&inp)
         .arg("-o")
         .arg(&c)
-        .args(["--height", "102", "--units", "in", "--orthogonal", "--jamb-depth", "5.3"])
+        .args([
+            "--height",
+            "102",
+            "--units",
+            "in",
+            "--orthogonal",
+            "--jamb-depth",
+            "5.3",
+        ])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let w = std::fs::read_to_string(&c).unwrap();
     assert!(w.contains("units: inch"), "{w}");
     assert!(w.contains("z: 102.0, role: ceiling"), "{w}");
-    assert!(w.contains("z: 84.0, role: ceiling"), "door jambs at 84 in: {w}");
+    assert!(
+        w.contains("z: 84.0, role: ceiling"),
+        "door jambs at 84 in: {w}"
+    );
 }
 
 #[test]
 fn bad_segments_are_located_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let inp = dir.path().join("bad.csv");
-    std::fs::write(&inp, "x1,y1,x2,y2\n0,0,4,0\n4,0,4,nan\n4,3,4,3\n0,3,zero,0\n").unwrap();
+    std::fs::write(
+        &inp,
+        "x1,y1,x2,y2\n0,0,4,0\n4,0,4,nan\n4,3,4,3\n0,3,zero,0\n",
+    )
+    .unwrap();
     let out = dir.path().join("w.ron");
     let o = from_sonar(&inp, &out, &[]);
     assert_eq!(o.status.code(), Some(1));
     let err = text(&o.stderr);
     let shown = inp.display().to_string();
     for (line, what) in [(3, "non-finite y2"), (4, "zero length"), (5, "`zero`")] {
-        assert!(err.contains(&format!("{shown}:{line}:")), "line {line}:\n{err}");
+        assert!(
+            err.contains(&format!("{shown}:{line}:")),
+            "line {line}:\n{err}"
+        );
         assert!(err.contains(what), "{what}:\n{err}");
     }
     assert!(!out.exists());
@@ -131,10 +149,20 @@ fn an_open_boundary_names_its_loose_ends_and_can_be_closed() {
     assert_eq!(o.status.code(), Some(1));
     let err = text(&o.stderr);
     assert!(err.contains("the walls do not close"), "{err}");
-    assert!(err.contains("line 2") && err.contains("line 4"), "names the segments at the loose ends:\n{err}");
-    assert!(err.contains("--close-max 3.1"), "says how to close it:\n{err}");
+    assert!(
+        err.contains("line 2") && err.contains("line 4"),
+        "names the segments at the loose ends:\n{err}"
+    );
+    assert!(
+        err.contains("--close-max 3.1"),
+        "says how to close it:\n{err}"
+    );
     assert!(!out.exists());
-    let o = from_sonar(&inp, &out, &["--orthogonal", "--close-max", "3.2", "--report"]);
+    let o = from_sonar(
+        &inp,
+        &out,
+        &["--orthogonal", "--close-max", "3.2", "--report"],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(text(&o.stdout).contains("close    "), "{}", text(&o.stdout));
     let w = std::fs::read_to_string(&out).unwrap();
@@ -154,7 +182,11 @@ fn usage_mistakes_exit_2() {
     // Options that cannot work together.
     let o = from_sonar(Path::new(MAP), &out, &["--door-min", "2.5"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    assert!(text(&o.stderr).contains("--door-min"), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("--door-min"),
+        "{}",
+        text(&o.stderr)
+    );
     let o = from_sonar(Path::new(MAP), &out, &["--door-height", "3"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(!out.exists());

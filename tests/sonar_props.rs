@@ -28,22 +28,22 @@ fn skyline(widths: &[f64], depths: &[f64], origin: [f64; 2]) -> Vec<[f64; 2]> {
     let total: f64 = cols.iter().map(|c| c.0).sum();
     let mut ccw = vec![[0.0, 0.0], [total, 0.0]];
     let mut x = total;
-    for (k, &(w, d)) in cols.iter().enumerate().rev() {
+    for &(w, d) in cols.iter().rev() {
         ccw.push([x, d]);
         x -= w;
         ccw.push([x, d]);
-        let _ = k;
     }
-    // Drop the repeated corner at x = 0 (the last push) if it repeats the start's column top.
+    // No repeated points (there are none, but be safe).
     let mut pts: Vec<[f64; 2]> = Vec::new();
     for p in ccw {
         if pts.last() != Some(&p) {
             pts.push(p);
         }
     }
-    // Remove collinear vertices (none should be left, but be safe).
     pts.reverse(); // clockwise
-    pts.iter().map(|p| [p[0] + origin[0], p[1] + origin[1]]).collect()
+    pts.iter()
+        .map(|p| [p[0] + origin[0], p[1] + origin[1]])
+        .collect()
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -78,11 +78,11 @@ proptest! {
             .unwrap();
         let blen = dist(ring[bottom], ring[(bottom + 1) % n]);
         let mut openings = vec![Vec::new(); n];
-        if let Some((w, at)) = door {
-            if blen > w + 1.5 {
-                let s0 = 0.7 + at * (blen - w - 1.4);
-                openings[bottom].push((s0, s0 + w));
-            }
+        if let Some((w, at)) = door
+            && blen > w + 1.5
+        {
+            let s0 = 0.7 + at * (blen - w - 1.4);
+            openings[bottom].push((s0, s0 + w));
         }
         let doors = openings[bottom].len();
         let mut rng = Rng::new(seed);

@@ -87,7 +87,10 @@ pub fn run(a: FromSonarArgs) -> miette::Result<ExitCode> {
     set(a.close_max, &mut o.close_max);
     o.name = a.name;
     if let Some((flag, reason)) = o.problems().into_iter().next() {
-        return Err(super::usage("usage::sonar_option", format!("{flag} {reason}")));
+        return Err(super::usage(
+            "usage::sonar_option",
+            format!("{flag} {reason}"),
+        ));
     }
     let doc = Document::read(&a.segments)?;
     let segments = parse_segments(&doc, format, a.units)?;

@@ -90,7 +90,11 @@ pub fn sample_boundary(
             let mut keep = vec![true; pieces.len()];
             for j in 0..pieces.len() {
                 let at_door = (j == 0 && door_before) || (j + 1 == pieces.len() && door_after);
-                if at_door || j == 0 || j + 1 == pieces.len() || rng.uniform(0.0, 1.0) >= s.drop_prob {
+                if at_door
+                    || j == 0
+                    || j + 1 == pieces.len()
+                    || rng.uniform(0.0, 1.0) >= s.drop_prob
+                {
                     continue;
                 }
                 // Hole if dropped: from the previous kept piece's end to the next piece's start.
@@ -104,12 +108,16 @@ pub fn sample_boundary(
                 if !keep[j] || q - p < 0.02 {
                     continue;
                 }
-                let off = (s.offset_sigma * rng.gauss()).clamp(-2.0 * s.offset_sigma, 2.0 * s.offset_sigma);
+                let off = (s.offset_sigma * rng.gauss())
+                    .clamp(-2.0 * s.offset_sigma, 2.0 * s.offset_sigma);
                 let ang = rng.uniform(-s.misalign_deg, s.misalign_deg).to_radians();
                 let m = (p + q) / 2.0;
                 let (sn, cs) = ang.sin_cos();
                 let dir = [d[0] * cs - nrm[0] * sn, d[1] * cs - nrm[1] * sn];
-                let c = [a[0] + d[0] * m + nrm[0] * off, a[1] + d[1] * m + nrm[1] * off];
+                let c = [
+                    a[0] + d[0] * m + nrm[0] * off,
+                    a[1] + d[1] * m + nrm[1] * off,
+                ];
                 let h = (q - p) / 2.0;
                 out.push((
                     [c[0] - dir[0] * h, c[1] - dir[1] * h],
@@ -126,7 +134,11 @@ pub fn sample_boundary(
     out.into_iter()
         .enumerate()
         .map(|(k, (a, b))| {
-            let (a, b) = if rng.next_u64() % 2 == 0 { (a, b) } else { (b, a) };
+            let (a, b) = if rng.next_u64().is_multiple_of(2) {
+                (a, b)
+            } else {
+                (b, a)
+            };
             SonarSegment {
                 a,
                 b,
@@ -139,4 +151,3 @@ pub fn sample_boundary(
         })
         .collect()
 }
-

@@ -84,18 +84,18 @@ pub struct Ring {
 /// The end `side` (0: start, 1: finish) of run `r` is end `2 r + side`.
 fn end_point(w: &Walls, e: usize) -> [f64; 2] {
     let r = &w.runs[e / 2];
-    w.lines[r.line].at(if e % 2 == 0 { r.t0 } else { r.t1 })
+    w.lines[r.line].at(if e & 1 == 0 { r.t0 } else { r.t1 })
 }
 
 /// The direction the wall leaves through end `e`.
 fn end_out(w: &Walls, e: usize) -> [f64; 2] {
     let d = w.lines[w.runs[e / 2].line].dir;
-    if e % 2 == 0 { [-d[0], -d[1]] } else { d }
+    if e & 1 == 0 { [-d[0], -d[1]] } else { d }
 }
 
 fn end_id(w: &Walls, e: usize) -> SegmentId {
     let r = &w.runs[e / 2];
-    if e % 2 == 0 { r.first } else { r.last }
+    if e & 1 == 0 { r.first } else { r.last }
 }
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -115,7 +115,14 @@ const MIN_CORNER_SIN: f64 = 0.5;
 
 /// How ends `e` and `f` may be joined within `reach`, and what it costs
 /// (the length of wall made up).
-fn joint(w: &Walls, e: usize, f: usize, reach: f64, closing: bool, o: &SonarOptions) -> Option<(f64, Joint)> {
+fn joint(
+    w: &Walls,
+    e: usize,
+    f: usize,
+    reach: f64,
+    closing: bool,
+    o: &SonarOptions,
+) -> Option<(f64, Joint)> {
     let (re, rf) = (&w.runs[e / 2], &w.runs[f / 2]);
     let (le, lf) = (&w.lines[re.line], &w.lines[rf.line]);
     let (pe, pf) = (end_point(w, e), end_point(w, f));
@@ -252,7 +259,9 @@ pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
     // Stray echoes: runs shorter than a door joined to nothing.
     let dropped: Vec<usize> = (0..n)
         .filter(|&r| {
-            partner[2 * r].is_none() && partner[2 * r + 1].is_none() && w.runs[r].length() < o.door_min
+            partner[2 * r].is_none()
+                && partner[2 * r + 1].is_none()
+                && w.runs[r].length() < o.door_min
         })
         .collect();
     let live = |r: usize| !dropped.contains(&r);
@@ -290,7 +299,7 @@ pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
                 break true; // cannot happen with a matching; stop safely
             }
             seen[r] = true;
-            let reversed = f % 2 == 1;
+            let reversed = f & 1 == 1;
             seq.push((r, reversed));
             exit = if reversed { 2 * r } else { 2 * r + 1 };
         };
@@ -310,7 +319,7 @@ pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
                 break;
             }
             seen[r] = true;
-            back = if f % 2 == 0 { 2 * r + 1 } else { 2 * r };
+            back = if f & 1 == 0 { 2 * r + 1 } else { 2 * r };
         }
     }
     if !open_ends.is_empty() {

@@ -134,9 +134,7 @@ pub fn parse_segments(
                 "sonar::not_finite",
                 format!(
                     "segment at {} has a non-finite {} ({})",
-                    r.id,
-                    FIELD_NAMES[k],
-                    v[k]
+                    r.id, FIELD_NAMES[k], v[k]
                 ),
             )));
             continue;
@@ -251,7 +249,12 @@ fn parse_csv(text: &str) -> (Vec<RawSegment>, Vec<Issue>) {
             issues.push(
                 Issue::error(
                     "sonar::not_a_number",
-                    format!("{} on line {} is `{}`, not a number", FIELD_NAMES[k], i + 1, f),
+                    format!(
+                        "{} on line {} is `{}`, not a number",
+                        FIELD_NAMES[k],
+                        i + 1,
+                        f
+                    ),
                 )
                 .at_span((start + col, start + col + f.len().max(1)), "here"),
             );
@@ -372,7 +375,13 @@ fn parse_structured(
                 let (line, column) = crate::config::diagnostic::line_col(&doc.text, at);
                 (SegmentId { line, column }, (at, end))
             }
-            None => (SegmentId { line: 0, column: k + 1 }, (0, 0)),
+            None => (
+                SegmentId {
+                    line: 0,
+                    column: k + 1,
+                },
+                (0, 0),
+            ),
         };
         out.push(RawSegment {
             values: s.values(),
@@ -490,7 +499,8 @@ mod tests {
 
     #[test]
     fn csv_with_header_comments_and_weights() {
-        let s = csv("# sonar map\nx1,y1,x2,y2,weight\n0,0,1,0\n\n1,0,1,2,0.5 # east wall\n").unwrap();
+        let s =
+            csv("# sonar map\nx1,y1,x2,y2,weight\n0,0,1,0\n\n1,0,1,2,0.5 # east wall\n").unwrap();
         assert_eq!(s.len(), 2);
         assert_eq!(s[0].id.line, 3);
         assert_eq!(s[1].id.line, 5);
@@ -501,10 +511,15 @@ mod tests {
 
     #[test]
     fn csv_findings_are_located() {
-        let e = messages(csv("0,0,1,0\n0,0,0,0\n1,nan,2,2\n3,x,4,4\n1,2,3\n9e9,0,1,0\n").unwrap_err());
+        let e =
+            messages(csv("0,0,1,0\n0,0,0,0\n1,nan,2,2\n3,x,4,4\n1,2,3\n9e9,0,1,0\n").unwrap_err());
         let lines: Vec<usize> = e.iter().map(|m| m.0).collect();
         assert_eq!(lines, vec![4, 5, 2, 3, 6], "{e:?}");
-        assert!(e.iter().any(|m| m.0 == 4 && m.1 == 3 && m.2.contains("`x`")), "{e:?}");
+        assert!(
+            e.iter()
+                .any(|m| m.0 == 4 && m.1 == 3 && m.2.contains("`x`")),
+            "{e:?}"
+        );
         assert!(e.iter().any(|m| m.2.contains("zero length")));
         assert!(e.iter().any(|m| m.2.contains("non-finite y1")));
         assert!(e.iter().any(|m| m.2.contains("beyond")));
@@ -524,17 +539,29 @@ mod tests {
     #[test]
     fn ron_and_json_give_line_ids() {
         let ron = "// map\nSegments(segments: [\n    (0.0, 0.0, 1.0, 0.0),\n    (1.0, 0.0, 1.0, 2.0, 0.5),\n])\n";
-        let s = parse_segments(&Document::from_text("w.ron", ron), SegmentFormat::Ron, Units::M)
-            .unwrap();
+        let s = parse_segments(
+            &Document::from_text("w.ron", ron),
+            SegmentFormat::Ron,
+            Units::M,
+        )
+        .unwrap();
         assert_eq!(s.len(), 2);
         assert_eq!((s[0].id.line, s[1].id.line), (3, 4));
         let bare = "[(0.0, 0.0, 1.0, 0.0), (x1: 1.0, y1: 0.0, x2: 1.0, y2: 2.0)]";
-        let s = parse_segments(&Document::from_text("w.ron", bare), SegmentFormat::Ron, Units::M)
-            .unwrap();
+        let s = parse_segments(
+            &Document::from_text("w.ron", bare),
+            SegmentFormat::Ron,
+            Units::M,
+        )
+        .unwrap();
         assert_eq!(s[1].id.column, 24);
         let json = "{\"segments\": [\n [0, 0, 1, 0],\n {\"x1\": 1, \"y1\": 0, \"x2\": 1, \"y2\": 2, \"weight\": 2}\n]}";
-        let s = parse_segments(&Document::from_text("w.json", json), SegmentFormat::Json, Units::M)
-            .unwrap();
+        let s = parse_segments(
+            &Document::from_text("w.json", json),
+            SegmentFormat::Json,
+            Units::M,
+        )
+        .unwrap();
         assert_eq!((s[0].id.line, s[1].id.line), (2, 3));
         assert_eq!(s[1].weight, 2.0);
     }
@@ -543,8 +570,12 @@ mod tests {
     fn ron_nan_and_json_syntax_are_located() {
         let ron = "Segments(segments: [\n    (0.0, 0.0, 1.0, 0.0),\n    (NaN, 0.0, 1.0, 2.0),\n])";
         let e = messages(
-            parse_segments(&Document::from_text("w.ron", ron), SegmentFormat::Ron, Units::M)
-                .unwrap_err(),
+            parse_segments(
+                &Document::from_text("w.ron", ron),
+                SegmentFormat::Ron,
+                Units::M,
+            )
+            .unwrap_err(),
         );
         assert_eq!((e[0].0, e[0].1), (3, 5), "{e:?}");
         let e = messages(
@@ -557,8 +588,12 @@ mod tests {
         );
         assert_eq!(e[0].0, 2, "{e:?}");
         let e = messages(
-            parse_segments(&Document::from_text("w.csv", "# nothing\n"), SegmentFormat::Csv, Units::M)
-                .unwrap_err(),
+            parse_segments(
+                &Document::from_text("w.csv", "# nothing\n"),
+                SegmentFormat::Csv,
+                Units::M,
+            )
+            .unwrap_err(),
         );
         assert!(e[0].2.contains("no segments"));
     }

@@ -336,10 +336,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
                 l.snapped_deg = Some(dir_diff(dir, snapped).to_degrees());
                 l
             } else {
-                Line {
-                    segments: idx,
-                    ..l
-                }
+                Line { segments: idx, ..l }
             }
         })
         .collect();

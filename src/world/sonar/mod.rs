@@ -86,7 +86,17 @@ impl SonarOptions {
         let mut p = Vec::new();
         let mut positive = |flag: &'static str, v: f64, may_be_zero: bool| {
             if !v.is_finite() || v < 0.0 || (!may_be_zero && v == 0.0) || v > 1.0e4 {
-                p.push((flag, format!("must be a {} length, got {v}", if may_be_zero { "non-negative" } else { "positive" })));
+                p.push((
+                    flag,
+                    format!(
+                        "must be a {} length, got {v}",
+                        if may_be_zero {
+                            "non-negative"
+                        } else {
+                            "positive"
+                        }
+                    ),
+                ));
             }
         };
         positive("--height", self.height, false);
@@ -98,19 +108,40 @@ impl SonarOptions {
         positive("--jamb-depth", self.jamb_depth, false);
         positive("--close-max", self.close_max, true);
         if !(self.angle_tol_deg > 0.0 && self.angle_tol_deg < 45.0) {
-            p.push(("--angle-tol", format!("must be between 0 and 45 degrees, got {}", self.angle_tol_deg)));
+            p.push((
+                "--angle-tol",
+                format!(
+                    "must be between 0 and 45 degrees, got {}",
+                    self.angle_tol_deg
+                ),
+            ));
         }
         if self.door_min > self.door_max {
-            p.push(("--door-min", format!("{} is wider than --door-max {}", self.door_min, self.door_max)));
+            p.push((
+                "--door-min",
+                format!(
+                    "{} is wider than --door-max {}",
+                    self.door_min, self.door_max
+                ),
+            ));
         }
         if self.gap_max >= self.door_min {
             p.push(("--gap-max", format!("{} must be narrower than --door-min {} (a hole is either filled in or a doorway)", self.gap_max, self.door_min)));
         }
         if self.door_height >= self.height {
-            p.push(("--door-height", format!("{} must be below the ceiling (--height {})", self.door_height, self.height)));
+            p.push((
+                "--door-height",
+                format!(
+                    "{} must be below the ceiling (--height {})",
+                    self.door_height, self.height
+                ),
+            ));
         }
         if self.name.is_empty() || self.name.chars().any(|c| c.is_control()) {
-            p.push(("--name", "must be a non-empty name without control characters".into()));
+            p.push((
+                "--name",
+                "must be a non-empty name without control characters".into(),
+            ));
         }
         p
     }
@@ -145,7 +176,10 @@ pub enum SonarError {
         code(sonar::several_loops),
         help("a world from sonar is one enclosure: map or remove the other boundaries separately")
     )]
-    SeveralLoops { loops: usize, segments: Vec<SegmentId> },
+    SeveralLoops {
+        loops: usize,
+        segments: Vec<SegmentId>,
+    },
     #[error("the boundary crosses itself near ({:.3}, {:.3}) and ({:.3}, {:.3}) m: walls of {}", .a[0], .a[1], .b[0], .b[1], id_list(.segments))]
     #[diagnostic(
         code(sonar::self_crossing),
@@ -159,7 +193,9 @@ pub enum SonarError {
     #[error("the generated world does not validate: {detail}")]
     #[diagnostic(
         code(sonar::invalid_world),
-        help("this is a bug in from-sonar or an input it did not foresee; the world is written for inspection")
+        help(
+            "this is a bug in from-sonar or an input it did not foresee; the world is written for inspection"
+        )
     )]
     Invalid {
         detail: String,
@@ -172,7 +208,12 @@ fn open_ends(ends: &[(SegmentId, [f64; 2])]) -> String {
     let list: Vec<String> = ends
         .iter()
         .take(8)
-        .map(|(id, p)| format!("a wall ends at ({:.3}, {:.3}) m (segment at {id})", p[0], p[1]))
+        .map(|(id, p)| {
+            format!(
+                "a wall ends at ({:.3}, {:.3}) m (segment at {id})",
+                p[0], p[1]
+            )
+        })
         .collect();
     let more = ends.len().saturating_sub(8);
     if more > 0 {
@@ -255,11 +296,17 @@ pub fn from_sonar(
             .iter()
             .any(|v| v.abs() > input::MAX_COORD_M)
         {
-            Some(format!("a coordinate is beyond {} km", input::MAX_COORD_M / 1000.0))
+            Some(format!(
+                "a coordinate is beyond {} km",
+                input::MAX_COORD_M / 1000.0
+            ))
         } else if s.length() < input::MIN_LENGTH_M {
             Some("it has zero length".into())
         } else if s.weight <= 0.0 || s.weight > 1.0e6 {
-            Some(format!("its weight {} is not a positive confidence", s.weight))
+            Some(format!(
+                "its weight {} is not a positive confidence",
+                s.weight
+            ))
         } else {
             None
         };

@@ -614,8 +614,11 @@ pub(super) fn world(
     let _ = writeln!(t, "                ]),");
     for (kd, q) in doors.iter().enumerate() {
         let name = format!("D{}", kd + 1);
-        let mut qv: Vec<([f64; 2], char)> =
-            q.iter().zip(['a', 'b', 'c', 'd']).map(|(p, c)| (v(*p), c)).collect();
+        let mut qv: Vec<([f64; 2], char)> = q
+            .iter()
+            .zip(['a', 'b', 'c', 'd'])
+            .map(|(p, c)| (v(*p), c))
+            .collect();
         // Ceiling polygons of an enclosure are clockwise, like its floor.
         let ring_v: Vec<[f64; 2]> = qv.iter().map(|x| x.0).collect();
         if signed_area(&ring_v) > 0.0 {
