@@ -14,11 +14,15 @@ use proptest::prelude::*;
 
 /// A "skyline" room: columns side by side on the x axis, each with its own
 /// depth; neighbouring depths differ by at least 1 m (or the columns merge),
-/// so every wall is long enough for sonar to see. Clockwise seen from
+/// so every wall is long enough for sonar to see. Depths are on a 0.25 m
+/// grid: two walls of one orientation are collinear or clearly apart (two
+/// walls offset by about the distance tolerance are one wall or two at the
+/// noise's whim, for any method). Clockwise seen from
 /// above, robot frame, metres, shifted by `origin`.
 fn skyline(widths: &[f64], depths: &[f64], origin: [f64; 2]) -> Vec<[f64; 2]> {
     let mut cols: Vec<(f64, f64)> = Vec::new();
     for (&w, &d) in widths.iter().zip(depths) {
+        let d = (d * 4.0).round() / 4.0;
         match cols.last_mut() {
             Some(last) if (last.1 - d).abs() < 1.0 => last.0 += w,
             _ => cols.push((w, d)),
@@ -59,7 +63,10 @@ const GENTLE: Sampling = Sampling {
 };
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(96),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn a_rectilinear_room_comes_back(
@@ -70,6 +77,7 @@ proptest! {
         seed in 0u64..1_000_000,
     ) {
         let ring = skyline(&widths, &depths[..widths.len()], [origin.0, origin.1]);
+        let origin = (origin.0, origin.1);
         prop_assume!(ring.len() >= 4);
         // A door in the bottom wall (the longest straight one), away from its corners.
         let n = ring.len();
@@ -93,9 +101,12 @@ proptest! {
             let g = from_sonar(&segs, &o, Units::M, "room.csv")
                 .map_err(|e| TestCaseError::fail(format!("orthogonal {orthogonal}: {e}")))?;
             prop_assert_eq!(g.boundary.len(), ring.len(), "corners {:?} vs {:?}", g.boundary, ring);
-            // 1 cm of offset noise: 3 cm snapped; unsnapped, a short wall's
-            // own pieces fix its direction (see tests/sonar.rs), 6 cm.
-            let tol = if orthogonal { 0.03 } else { 0.06 };
+            // Within the noise: every piece lies within 2 cm of its wall
+            // (1 cm sigma, clipped at 2 sigma) and turned up to 0.5 deg,
+            // so a short wall fitted to one or two pieces can sit 2.9 cm
+            // off, and a corner of two such walls 4 cm. Unsnapped, a short
+            // wall's own pieces also fix its direction (see tests/sonar.rs).
+            let tol = if orthogonal { 0.04 } else { 0.07 };
             for c in &ring {
                 let best = g.boundary.iter().map(|&p| dist(p, *c)).fold(f64::MAX, f64::min);
                 prop_assert!(best < tol, "orthogonal {}: corner {:?} off by {}", orthogonal, c, best);

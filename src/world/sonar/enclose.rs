@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use super::input::SegmentId;
+use super::input::{SegmentId, SonarSegment};
 use super::merge::{Gap, Walls, dot};
 use super::{SonarError, SonarOptions};
 use crate::world::geometry::{self_intersection, signed_area};
@@ -244,6 +244,77 @@ fn oriented(e: usize, f: usize, j: Joint) -> Joint {
         Joint::Jog { a, b } => Joint::Jog { a: b, b: a },
         Joint::Closure { a, b } => Joint::Closure { a: b, b: a },
     }
+}
+
+/// A door-wide hole between two collinear walls is a doorway, unless the
+/// walls of a side space start at both its edges (a bay or a side corridor
+/// opening off the hall, which sonar mapped): then the hole is that space's
+/// mouth, and its run is cut there so the side walls can meet it.
+pub fn open_side_spaces(mut w: Walls, segs: &[SonarSegment], o: &SonarOptions) -> Walls {
+    let reach = o.gap_max + 2.0 * o.snap_tol;
+    let cell = reach.max(1e-3);
+    let key = |p: [f64; 2]| ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
+    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for e in 0..2 * w.runs.len() {
+        grid.entry(key(end_point(&w, e))).or_default().push(e);
+    }
+    // Is there an end of a wall across `line` (not parallel to it) near `p`?
+    let side_wall_at = |w: &Walls, r: usize, p: [f64; 2]| {
+        let dir = w.lines[w.runs[r].line].dir;
+        let (kx, ky) = key(p);
+        (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                grid.get(&(kx + dx, ky + dy)).is_some_and(|list| {
+                    list.iter().any(|&e| {
+                        e / 2 != r
+                            && cross(w.lines[w.runs[e / 2].line].dir, dir).abs() >= MIN_CORNER_SIN
+                            && dist(end_point(w, e), p) <= reach
+                    })
+                })
+            })
+        })
+    };
+    let mut out = Vec::with_capacity(w.runs.len());
+    for r in 0..w.runs.len() {
+        let run = &w.runs[r];
+        let line = &w.lines[run.line];
+        let cuts: Vec<Gap> = run
+            .doorways
+            .iter()
+            .filter(|g| side_wall_at(&w, r, line.at(g.t0)) && side_wall_at(&w, r, line.at(g.t1)))
+            .copied()
+            .collect();
+        if cuts.is_empty() {
+            out.push(run.clone());
+            continue;
+        }
+        let mut piece = run.clone();
+        for g in cuts {
+            let mut rest = piece.clone();
+            piece.t1 = g.t0;
+            piece.last = g.before;
+            piece.doorways.retain(|d| d.t1 <= g.t0);
+            piece.bridged.retain(|d| d.t1 <= g.t0);
+            rest.t0 = g.t1;
+            rest.first = g.after;
+            rest.doorways.retain(|d| d.t0 >= g.t1);
+            rest.bridged.retain(|d| d.t0 >= g.t1);
+            out.push(piece);
+            piece = rest;
+        }
+        out.push(piece);
+    }
+    // Each piece keeps the segments that reach into it.
+    for run in &mut out {
+        let line = &w.lines[run.line];
+        let (t0, t1) = (run.t0, run.t1);
+        run.segments.retain(|&i| {
+            let (a, b) = (line.along(segs[i].a), line.along(segs[i].b));
+            a.max(b) > t0 && a.min(b) < t1
+        });
+    }
+    w.runs = out;
+    w
 }
 
 /// Join the walls into one clockwise ring.

@@ -514,7 +514,7 @@ mod tests {
         let e =
             messages(csv("0,0,1,0\n0,0,0,0\n1,nan,2,2\n3,x,4,4\n1,2,3\n9e9,0,1,0\n").unwrap_err());
         let lines: Vec<usize> = e.iter().map(|m| m.0).collect();
-        assert_eq!(lines, vec![4, 5, 2, 3, 6], "{e:?}");
+        assert_eq!(lines, vec![2, 3, 4, 5, 6], "in file order: {e:?}");
         assert!(
             e.iter()
                 .any(|m| m.0 == 4 && m.1 == 3 && m.2.contains("`x`")),

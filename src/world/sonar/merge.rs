@@ -252,6 +252,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
             continue;
         }
         let d = unit(theta);
+        let snapped = o.orthogonal && k <= 1;
         members.sort_by(|&a, &b| {
             dot(d, mid(&segs[a]))
                 .total_cmp(&dot(d, mid(&segs[b])))
@@ -266,7 +267,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
                 .filter_map(|(g, (mo, _))| {
                     // The segment's middle: its ends stray further with
                     // its misalignment, which the class already bounds.
-                    let e = provisional_line(mo, theta).distance(mid(s)).abs();
+                    let e = provisional_line(mo, theta, snapped).distance(mid(s)).abs();
                     (e <= o.snap_tol).then_some((e, g))
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
@@ -284,7 +285,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         }
         // Groups that ended up on one line (a noisy first piece can start a
         // second group beside the first).
-        while let Some((g, h)) = coinciding_pair(&groups, theta, segs, o.snap_tol) {
+        while let Some((g, h)) = coinciding_pair(&groups, theta, snapped, segs, o.snap_tol) {
             let (_, idx) = groups.swap_remove(h);
             for &i in &idx {
                 groups[g].0.add(&segs[i]);
@@ -349,10 +350,12 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     }
 }
 
-/// The line a group has so far: its moment fit once it is long enough for
-/// its direction to mean something, else the class direction.
-fn provisional_line(mo: &Moments, class_dir: f64) -> Line {
-    let long = mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
+/// The line a group has so far: on a grid axis (orthogonal mode), the
+/// axis's direction; else its moment fit once it is long enough for its
+/// direction to mean something, and the class direction before.
+fn provisional_line(mo: &Moments, class_dir: f64, snapped: bool) -> Line {
+    // A grid axis is the direction the line will be snapped to anyway.
+    let long = !snapped && mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
     line_through(mo, if long { mo.direction() } else { class_dir })
 }
 
@@ -375,11 +378,12 @@ fn line_through(mo: &Moments, theta: f64) -> Line {
 fn coinciding_pair(
     groups: &[(Moments, Vec<usize>)],
     theta: f64,
+    snapped: bool,
     segs: &[SonarSegment],
     tol: f64,
 ) -> Option<(usize, usize)> {
     for g in 0..groups.len() {
-        let lg = provisional_line(&groups[g].0, theta);
+        let lg = provisional_line(&groups[g].0, theta, snapped);
         for h in g + 1..groups.len() {
             // Cheap test first: the other group's centroid near this line
             // (loosely: this line's direction may be poorly known).
@@ -388,9 +392,18 @@ fn coinciding_pair(
             if lg.distance(c).abs() > tol + far.abs() * 0.05 {
                 continue;
             }
+            // At the class's direction the two lines must be one: two
+            // parallel walls a little offset differ here, however far apart.
+            let (ag, ah) = (
+                line_through(&groups[g].0, theta),
+                line_through(&groups[h].0, theta),
+            );
+            if (ag.offset - ah.offset).abs() > tol {
+                continue;
+            }
             let mut both = groups[g].0;
             both.merge(&groups[h].0);
-            let l = provisional_line(&both, theta);
+            let l = provisional_line(&both, theta, snapped);
             let near = |idx: &[usize]| idx.iter().all(|&i| l.distance(mid(&segs[i])).abs() <= tol);
             if near(&groups[g].1) && near(&groups[h].1) {
                 return Some((g, h));

@@ -321,6 +321,7 @@ pub fn from_sonar(
         });
     }
     let walls = merge::walls(segments, options);
+    let walls = enclose::open_side_spaces(walls, segments, options);
     let ring = enclose::enclose(&walls, options)?;
     write::world(segments, &walls, ring, options, units, source)
 }
