@@ -42,7 +42,7 @@
 //! Modules, bottom layer first (each uses only the ones before it; a test,
 //! `tests/layers.rs`, holds that): [`input`], [`units`], [`pixel`];
 //! [`output`], [`draw`], [`config`]; [`frames`]; [`world`], [`camera`],
-//! [`thresholds`]; [`view`]; [`vision`]; [`record`]; [`detect`](mod@detect);
+//! [`thresholds`]; [`view`]; [`export`]; [`vision`]; [`record`]; [`detect`](mod@detect);
 //! [`pipeline`]; [`synth`]; [`report`]; [`run`]; [`validate`]. The renderer ([`view::render`]) stays in the
 //! library rather than behind a feature: it costs no dependency, and the
 //! tests, the `render` command and synthetic runs all need it.
@@ -51,6 +51,7 @@ pub mod camera;
 pub mod config;
 pub mod detect;
 pub mod draw;
+pub mod export;
 pub mod frames;
 pub mod input;
 pub mod output;

@@ -17,6 +17,8 @@ const LAYERS: &[&[&str]] = &[
     &["world", "camera", "thresholds"],
     // The model view (and the renderer, its test and demo tool).
     &["view"],
+    // The world's surfaces as SDF and glTF (from the scene).
+    &["export"],
     // Image lines.
     &["vision"],
     // Recorded runs read back (frames and poses from logs).

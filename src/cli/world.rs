@@ -1,10 +1,11 @@
-//! `modelsight world info|import-c`
+//! `modelsight world info|import-c|export`
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use miette::IntoDiagnostic;
 use modelsight::config::{Document, Severity};
+use modelsight::export::{Format, export};
 use modelsight::frames::{FrameTransform, HeadingZero};
 use modelsight::units::Units;
 use modelsight::world::World;
@@ -34,6 +35,25 @@ pub enum WorldCommand {
         #[arg(long, allow_hyphen_values = true)]
         vision_to_robot: Option<String>,
     },
+    /// The world's surfaces (walls, doors, floor, ceilings) as an SDF world for Gazebo or binary glTF 2.0, robot frame, metres.
+    Export {
+        /// The RON world.
+        file: PathBuf,
+        /// `sdf`: SDF 1.9, one static model per instance; `gltf`: binary glTF 2.0 (`.glb`).
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// Where to write the file (written whole or not at all).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// SDF 1.9 (XML) for Gazebo.
+    Sdf,
+    /// Binary glTF 2.0 (`.glb`).
+    Gltf,
 }
 
 pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
@@ -123,6 +143,23 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                 return Ok(ExitCode::from(super::Exit::Invalid));
             }
             modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
+            outln!("wrote {}", super::shown(&output));
+            Ok(ExitCode::SUCCESS)
+        }
+        WorldCommand::Export {
+            file,
+            format,
+            output,
+        } => {
+            super::check_outputs(&[&file], &[Some(&output)])?;
+            let (world, warnings) = World::load(&file)?;
+            super::note_warnings(&warnings);
+            let format = match format {
+                ExportFormat::Sdf => Format::Sdf,
+                ExportFormat::Gltf => Format::Glb,
+            };
+            let bytes = export(&world, format)?;
+            modelsight::output::write_atomic(&output, &bytes).into_diagnostic()?;
             outln!("wrote {}", super::shown(&output));
             Ok(ExitCode::SUCCESS)
         }

@@ -229,6 +229,30 @@ impl VisionFrame {
         self.origin_in_robot().compose(&local)
     }
 
+    /// A point of the world geometry (the vision frame's own axes, metres;
+    /// z up from the floor) in the robot's global frame (REP 103: x forward,
+    /// y left, z up; metres): the planar transform applied to `(x, y)`, `z`
+    /// unchanged. Rotations by a whole multiple of 90 degrees are exact (no
+    /// `6e-17` where a sine should be zero), so exported coordinates of axis-aligned
+    /// worlds stay round.
+    pub fn vision_local_point_to_robot(&self, p: [f64; 3]) -> [f64; 3] {
+        let m = self.units.metres();
+        let (s, c) = sin_cos_deg(self.transform.rotation_deg);
+        [
+            c * p[0] - s * p[1] + self.transform.translation.0 * m,
+            s * p[0] + c * p[1] + self.transform.translation.1 * m,
+            p[2],
+        ]
+    }
+
+    /// A direction (a normal, an axis) of the vision frame's own axes in the
+    /// robot's global frame: [`VisionFrame::vision_local_point_to_robot`] without the
+    /// translation.
+    pub fn vision_local_vector_to_robot(&self, v: [f64; 3]) -> [f64; 3] {
+        let (s, c) = sin_cos_deg(self.transform.rotation_deg);
+        [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
+    }
+
     /// Robot global pose (metres, radians) -> vision pose (world units, degrees).
     pub fn robot_to_vision(&self, r: Pose2) -> VisionPose {
         let m = self.units.metres();
@@ -239,6 +263,21 @@ impl VisionFrame {
             theta_deg: normalize_angle(local.theta - self.transform.heading_zero.offset())
                 .to_degrees(),
         }
+    }
+}
+
+/// `(sin, cos)` of an angle in degrees, exact at whole multiples of 90.
+fn sin_cos_deg(deg: f64) -> (f64, f64) {
+    let quarter = deg / 90.0;
+    if quarter == quarter.round() && quarter.abs() < 1e15 {
+        match (quarter as i64).rem_euclid(4) {
+            0 => (0.0, 1.0),
+            1 => (1.0, 0.0),
+            2 => (0.0, -1.0),
+            _ => (-1.0, 0.0),
+        }
+    } else {
+        deg.to_radians().sin_cos()
     }
 }
 
@@ -361,6 +400,49 @@ mod tests {
         assert!((r.x - 1000.0 * 0.0254).abs() < 1e-12);
         assert!((r.y - (98.0 - 49.0) * 0.0254).abs() < 1e-12);
         assert!((r.theta_deg() - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn spanagel_points_go_to_the_robot_frame() {
+        // Robot (X, Y, Z) = (y1, 98 in - x1, z1), all in metres.
+        let f = spanagel();
+        let m = 0.0254;
+        let r = f.vision_local_point_to_robot([0.0, 0.0, 0.0]);
+        assert_eq!(r, [0.0, 98.0 * m, 0.0]);
+        let r = f.vision_local_point_to_robot([98.0 * m, 2351.2 * m, 102.0 * m]);
+        assert!((r[0] - 59.72048).abs() < 1e-12, "{r:?}");
+        assert!(r[1].abs() < 1e-12, "{r:?}");
+        assert!((r[2] - 2.5908).abs() < 1e-12, "{r:?}");
+        // The point transform agrees with the pose transform.
+        let p = f.vision_to_robot(VisionPose {
+            x: 30.0,
+            y: 700.0,
+            theta_deg: 0.0,
+        });
+        let q = f.vision_local_point_to_robot([30.0 * m, 700.0 * m, 1.0]);
+        assert!((p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12);
+        assert_eq!(q[2], 1.0);
+        // Vision +x (across the hall) is robot -y; vision +y (down the hall) robot +x.
+        assert_eq!(f.vision_local_vector_to_robot([1.0, 0.0, 0.0]), [0.0, -1.0, 0.0]);
+        assert_eq!(f.vision_local_vector_to_robot([0.0, 1.0, 0.0]), [1.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn point_transform_at_any_angle_matches_the_pose_transform() {
+        let f = VisionFrame {
+            transform: FrameTransform {
+                rotation_deg: 33.0,
+                translation: (2.0, -1.0),
+                heading_zero: HeadingZero::PlusX,
+            },
+            units: Units::M,
+        };
+        let p = f.vision_local_to_robot(Pose2::new(1.5, -0.25, 0.0));
+        let q = f.vision_local_point_to_robot([1.5, -0.25, 0.7]);
+        assert!((p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12);
+        assert_eq!(sin_cos_deg(-90.0), (-1.0, 0.0));
+        assert_eq!(sin_cos_deg(180.0), (0.0, -1.0));
+        assert_eq!(sin_cos_deg(450.0), (1.0, 0.0));
     }
 
     #[test]
