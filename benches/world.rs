@@ -1,10 +1,12 @@
-//! Loading and validating the Spanagel world (issue 2 target: under 5 ms).
+//! Loading and validating the Spanagel world (issue 2 target: under 5 ms),
+//! and exporting it (`world export`).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use modelsight::config::Document;
+use modelsight::export::{Format, export};
 use modelsight::world::{World, check_document, schema::WorldFile};
 
 fn bench(c: &mut Criterion) {
@@ -31,6 +33,13 @@ fn bench(c: &mut Criterion) {
     let doc = Document::from_text("spanagel-5th.ron", text.clone());
     c.bench_function("spanagel/parse+validate (validate command)", |b| {
         b.iter(|| check_document(black_box(&doc)).map(|(_, i)| i.len()))
+    });
+    let world = World::load(&path).expect("worlds/spanagel-5th.ron").0;
+    c.bench_function("spanagel/export sdf", |b| {
+        b.iter(|| export(black_box(&world), Format::Sdf).map(|v| v.len()))
+    });
+    c.bench_function("spanagel/export glb", |b| {
+        b.iter(|| export(black_box(&world), Format::Glb).map(|v| v.len()))
     });
 }
 

@@ -298,8 +298,15 @@ fn the_sdf_checker_rejects_a_broken_file() {
     std::fs::write(&good, export::export(&spanagel(), Format::Sdf).unwrap()).unwrap();
     let text = std::fs::read_to_string(&good).unwrap();
     for (what, broken) in [
-        ("misspelt element", text.replacen("<size>", "<sise>", 1).replacen("</size>", "</sise>", 1)),
-        ("two models of one name", text.replacen("name=\"door510\"", "name=\"door506\"", 1)),
+        (
+            "misspelt element",
+            text.replacen("<size>", "<sise>", 1)
+                .replacen("</size>", "</sise>", 1),
+        ),
+        (
+            "two models of one name",
+            text.replacen("name=\"door510\"", "name=\"door506\"", 1),
+        ),
         ("unclosed element", text.replacen("</sdf>", "", 1)),
     ] {
         let bad = dir.path().join("bad.sdf");
@@ -357,7 +364,12 @@ fn glb_reads_back_with_every_surface_in_place() {
     let mut total_faces = 0;
     for ((node, inst), f) in nodes.iter().zip(&surfaces.instances).zip(&faces) {
         assert_eq!(node.name(), Some(inst.name.as_str()));
-        let identity = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+        let identity = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
         assert_eq!(node.transform().matrix(), identity);
         let mesh = node.mesh().unwrap();
         let mut by_kind: HashMap<String, (Vec<[f64; 3]>, usize)> = HashMap::new();
@@ -369,9 +381,38 @@ fn glb_reads_back_with_every_surface_in_place() {
                 .unwrap()
                 .map(robot_from_gltf)
                 .collect();
-            let normals = reader.read_normals().unwrap().count();
-            assert_eq!(normals, pos.len());
-            let tris = reader.read_indices().unwrap().into_u32().count() / 3;
+            let normals: Vec<[f32; 3]> = reader.read_normals().unwrap().collect();
+            assert_eq!(normals.len(), pos.len());
+            let idx: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
+            let tris = idx.len() / 3;
+            // Every triangle is wound counter-clockwise around its normal.
+            for t in idx.chunks(3) {
+                let [a, b, c] = [0, 1, 2].map(|k| pos[t[k] as usize]);
+                let n = robot_from_gltf(normals[t[0] as usize]);
+                let (e1, e2) = (
+                    [0, 1, 2].map(|k| b[k] - a[k]),
+                    [0, 1, 2].map(|k| c[k] - a[k]),
+                );
+                let x = [
+                    e1[1] * e2[2] - e1[2] * e2[1],
+                    e1[2] * e2[0] - e1[0] * e2[2],
+                    e1[0] * e2[1] - e1[1] * e2[0],
+                ];
+                assert!(
+                    x[0] * n[0] + x[1] * n[1] + x[2] * n[2] > 0.0,
+                    "{}: {t:?}",
+                    inst.name
+                );
+            }
+            // The hall's floor faces up into the hall, its ceiling down.
+            let want = match (inst.name.as_str(), prim.material().name()) {
+                ("hallway", Some("floor")) => Some([0.0, 0.0, 1.0]),
+                ("hallway", Some("ceiling")) => Some([0.0, 0.0, -1.0]),
+                _ => None,
+            };
+            if let Some(w) = want {
+                assert!(normals.iter().all(|n| close(robot_from_gltf(*n), w, 1e-6)));
+            }
             by_kind.insert(prim.material().name().unwrap().into(), (pos, tris));
         }
         // Every face: its vertices, in order, among its kind's positions (a
@@ -391,7 +432,11 @@ fn glb_reads_back_with_every_surface_in_place() {
             let mut rev = verts.clone();
             rev.reverse();
             let back = mine.iter().zip(&rev).all(|(a, b)| close(*a, *b, 2e-5));
-            assert!(fwd || back, "{}: {name} face {verts:?} vs {mine:?}", inst.name);
+            assert!(
+                fwd || back,
+                "{}: {name} face {verts:?} vs {mine:?}",
+                inst.name
+            );
             e.0 += verts.len();
             e.1 += verts.len() - 2;
         }
@@ -571,7 +616,11 @@ fn cli_world_without_surfaces_is_an_error() {
     let end = text[start..].find("    ],").unwrap() + start + "    ],".len();
     let empty = format!("{}    instances: [],{}", &text[..start], &text[end..]);
     std::fs::write(&input, empty).unwrap();
-    modelsight().args(["validate"]).arg(&input).assert().success();
+    modelsight()
+        .args(["validate"])
+        .arg(&input)
+        .assert()
+        .success();
     for format in ["sdf", "gltf"] {
         let out = dir.path().join(format!("out.{format}"));
         modelsight()

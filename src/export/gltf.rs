@@ -99,9 +99,7 @@ pub fn write(s: &Surfaces) -> Result<Vec<u8>, ExportError> {
                 continue;
             }
             let (positions, normals, indices) = triangles(&faces);
-            let material = materials
-                .get(kind_name(kind))
-                .map(|&m| json::Index::new(m));
+            let material = materials.get(kind_name(kind)).map(|&m| json::Index::new(m));
             let pos = push_vec3(&mut root, &mut bin, buffer, &positions, true);
             let nor = push_vec3(&mut root, &mut bin, buffer, &normals, false);
             let idx = push_indices(&mut root, &mut bin, buffer, &indices);
@@ -232,7 +230,10 @@ fn push_vec3(
                 hi[k] = hi[k].max(v[k]);
             }
         }
-        (Some(json::Value::from(lo.to_vec())), Some(json::Value::from(hi.to_vec())))
+        (
+            Some(json::Value::from(lo.to_vec())),
+            Some(json::Value::from(hi.to_vec())),
+        )
     } else {
         (None, None)
     };

@@ -217,10 +217,7 @@ pub fn solid_of(f: &ExportFace, t: f64) -> Solid {
     let lo = if f.front_known { -t } else { -t / 2.0 };
     if let Some((e1, e2)) = rectangle(&f.vertices) {
         let v0 = f.vertices[0];
-        let centre = add(
-            add(v0, scale(add(e1, e2), 0.5)),
-            scale(n, lo + t / 2.0),
-        );
+        let centre = add(add(v0, scale(add(e1, e2), 0.5)), scale(n, lo + t / 2.0));
         let (l1, l2) = (norm(e1), norm(e2));
         let (u1, u2) = (scale(e1, 1.0 / l1), scale(e2, 1.0 / l2));
         // The box's z axis: whichever of (edge 1, edge 2, normal) is most vertical.
@@ -404,7 +401,10 @@ mod tests {
             }
         }
         for v in &f.vertices {
-            assert!(corners.iter().any(|c| close(*c, *v)), "{v:?} not in {corners:?}");
+            assert!(
+                corners.iter().any(|c| close(*c, *v)),
+                "{v:?} not in {corners:?}"
+            );
         }
         let mut s = size;
         s.sort_by(f64::total_cmp);
@@ -427,7 +427,10 @@ mod tests {
         else {
             panic!("not a polyline");
         };
-        assert!(close(pose.xyz, [0.0, 0.0, 0.49]) && pose.rpy == [0.0; 3], "{pose:?}");
+        assert!(
+            close(pose.xyz, [0.0, 0.0, 0.49]) && pose.rpy == [0.0; 3],
+            "{pose:?}"
+        );
         assert_eq!(points, [[0.0, 0.0], [2.0, 0.0], [1.0, 1.0]]);
         assert_eq!(height, 0.01);
         // A ceiling (front below): the slab above.

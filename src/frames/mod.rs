@@ -423,8 +423,14 @@ mod tests {
         assert!((p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12);
         assert_eq!(q[2], 1.0);
         // Vision +x (across the hall) is robot -y; vision +y (down the hall) robot +x.
-        assert_eq!(f.vision_local_vector_to_robot([1.0, 0.0, 0.0]), [0.0, -1.0, 0.0]);
-        assert_eq!(f.vision_local_vector_to_robot([0.0, 1.0, 0.0]), [1.0, 0.0, 0.0]);
+        assert_eq!(
+            f.vision_local_vector_to_robot([1.0, 0.0, 0.0]),
+            [0.0, -1.0, 0.0]
+        );
+        assert_eq!(
+            f.vision_local_vector_to_robot([0.0, 1.0, 0.0]),
+            [1.0, 0.0, 0.0]
+        );
     }
 
     #[test]
