@@ -194,7 +194,7 @@ fn push_view(
     let offset = bin.len();
     bin.extend_from_slice(bytes);
     // Every piece is a whole number of 4-byte values; pad anyway, should that change.
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     root.push(json::buffer::View {
