@@ -91,7 +91,7 @@ pub struct ExportFace {
 impl Surfaces {
     /// Every face of `world` (see the module docs). Faces without area
     /// (fewer than three vertices, or no normal) are left out; a valid world
-    /// has none.
+    /// has none. A world without any face is [`ExportError::Empty`].
     pub fn of(world: &World) -> Result<Surfaces, ExportError> {
         let scene = Scene::build(world);
         if scene.faces.is_empty() {
@@ -143,10 +143,17 @@ impl Surfaces {
                 front_known,
             });
         }
-        Ok(Surfaces {
+        let surfaces = Surfaces {
             name: sanitize(&world.name),
             instances,
-        })
+        };
+        // Only degenerate faces is no surface either (and a glTF buffer may not be empty).
+        if surfaces.face_count() == 0 {
+            return Err(ExportError::Empty {
+                world: world.name.clone(),
+            });
+        }
+        Ok(surfaces)
     }
 
     /// Number of faces, all instances.
