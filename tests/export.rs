@@ -635,3 +635,43 @@ fn cli_world_without_surfaces_is_an_error() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_world_made_by_from_sonar_exports_too() {
+    use modelsight::config::Document;
+    use modelsight::units::Units;
+    use modelsight::world::sonar::{SegmentFormat, SonarOptions, from_sonar, parse_segments};
+    let doc = Document::read(&repo("worlds/sonar/spanagel-hall.csv")).unwrap();
+    let segs = parse_segments(&doc, SegmentFormat::Csv, Units::M).unwrap();
+    let mut o = SonarOptions::new(2.5908);
+    o.orthogonal = true;
+    let g = from_sonar(&segs, &o, Units::M, "spanagel-hall.csv").unwrap();
+    let world = World::from_document(&Document::from_text("hall.ron", g.text.clone()))
+        .unwrap()
+        .0;
+    let faces: usize = scene_faces(&world).iter().map(Vec::len).sum();
+    let dir = tempfile::tempdir().unwrap();
+    let sdf = dir.path().join("hall.sdf");
+    std::fs::write(&sdf, export::export(&world, Format::Sdf).unwrap()).unwrap();
+    let view = check_sdf(&sdf);
+    assert_eq!(view.models.len(), 1);
+    assert_eq!(view.visuals.len(), faces);
+    assert_eq!(view.collisions.len(), faces);
+    // Every corner of the generated boundary, in the robot frame, is a
+    // corner of some surface at the floor and at the ceiling.
+    for p in &g.boundary {
+        for z in [0.0, 2.5908] {
+            let q = [p[0], p[1], z];
+            assert!(
+                view.visuals
+                    .iter()
+                    .any(|v| v.corners.iter().any(|c| close(*c, q, 1e-4))),
+                "corner {q:?} is not in the SDF"
+            );
+        }
+    }
+    let glb = dir.path().join("hall.glb");
+    std::fs::write(&glb, export::export(&world, Format::Glb).unwrap()).unwrap();
+    let report = validate_glb(&glb);
+    assert!(report.starts_with("errors 0 warnings 0 "), "{report}");
+}
