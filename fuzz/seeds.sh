@@ -7,6 +7,8 @@
 #   legacy_c   the shipped legacy C world
 #   mcap_read  the MCAP fixtures of tests/record.rs (ROS 2 from two writers,
 #              Foxglove protobuf)
+#   sonar_segments  the first 4000 bytes of the bundled sonar map, as CSV
+#              (byte 0) and orthogonal CSV (byte 4)
 # Other targets have no derived seeds; their committed ones are in seeds/TARGET.
 set -euo pipefail
 target=$1
@@ -21,5 +23,9 @@ case "$target" in
         done
         ;;
     legacy_c) cp "$repo"/worlds/legacy/*.h "$out"/ ;;
+    sonar_segments)
+        { printf '\000'; head -c 4000 "$repo"/worlds/sonar/spanagel-hall.csv; } > "$out/hall.csv"
+        { printf '\004'; head -c 4000 "$repo"/worlds/sonar/spanagel-hall.csv; } > "$out/hall-orthogonal.csv"
+        ;;
     mcap_read) cp "$repo"/tests/data/mcap/{ros2,rosbags,foxglove}_small.mcap "$out"/ ;;
 esac

@@ -191,3 +191,25 @@ fn usage_mistakes_exit_2() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(!out.exists());
 }
+
+#[test]
+fn a_boundary_that_crosses_itself_names_the_walls() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = dir.path().join("x.csv");
+    // (0,0) (4,0) (4,4) (2,4) (2,-2) (0,-2): the wall x = 2 cuts the wall y = 0.
+    std::fs::write(
+        &inp,
+        "# walls\n0,0,4,0\n4,0,4,4\n4,4,2,4\n2,4,2,-2\n2,-2,0,-2\n0,-2,0,0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("w.ron");
+    let o = from_sonar(&inp, &out, &[]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = text(&o.stderr);
+    assert!(err.contains("crosses itself"), "{err}");
+    assert!(
+        err.contains("line 2") && err.contains("line 5"),
+        "names both walls' segments:\n{err}"
+    );
+    assert!(!out.exists());
+}

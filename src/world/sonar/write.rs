@@ -52,6 +52,8 @@ pub enum ReportItem {
         width: f64,
         before: SegmentId,
         after: SegmentId,
+        /// Wider than `--gap-max`: more than sonar is expected to miss.
+        wide: bool,
     },
     Doorway {
         name: String,
@@ -117,10 +119,16 @@ impl std::fmt::Display for SonarReport {
                     width,
                     before,
                     after,
+                    wide,
                 } => writeln!(
                     f,
-                    "bridge   {wall}: hole of {} between {before} and {after} filled in",
-                    self.len(*width)
+                    "bridge   {wall}: hole of {} between {before} and {after} filled in{}",
+                    self.len(*width),
+                    if *wide {
+                        " (wider than --gap-max, narrower than --door-min: check it)"
+                    } else {
+                        ""
+                    }
                 )?,
                 ReportItem::Doorway {
                     name,
@@ -390,6 +398,7 @@ pub(super) fn world(
                 width: g.width(),
                 before: g.before,
                 after: g.after,
+                wide: g.width() > o.gap_max,
             });
         }
     }
