@@ -184,8 +184,8 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// Every corner within `tol` (3 cm asked), the floor's area within 1%, a
-/// doorway at every opening.
+/// Every corner and doorway end within `tol` (3 cm asked), the floor's
+/// area within 1%, a doorway at every opening.
 fn check(h: &Hallway, world: &GeneratedWorld, ring: &[[f64; 2]], tol: f64, what: &str) {
     assert_eq!(
         world.boundary.len(),
@@ -232,8 +232,8 @@ fn check(h: &Hallway, world: &GeneratedWorld, ring: &[[f64; 2]], tol: f64, what:
     assert_eq!(world.doorways.len(), openings.len(), "{what}: doorways");
     for (p, q) in &openings {
         let found = world.doorways.iter().any(|d| {
-            (dist(d[0], *p) < 0.03 && dist(d[1], *q) < 0.03)
-                || (dist(d[0], *q) < 0.03 && dist(d[1], *p) < 0.03)
+            (dist(d[0], *p) < tol && dist(d[1], *q) < tol)
+                || (dist(d[0], *q) < tol && dist(d[1], *p) < tol)
         });
         assert!(
             found,
@@ -262,7 +262,7 @@ fn check(h: &Hallway, world: &GeneratedWorld, ring: &[[f64; 2]], tol: f64, what:
 fn both_modes(with_lobby: bool) {
     let h = hallway(with_lobby);
     let what = if with_lobby { "lobby" } else { "corridor" };
-    for seed in 1..=4 {
+    for seed in 1..=6 {
         let (world, ring) = generate(&h, seed, true);
         check(
             &h,

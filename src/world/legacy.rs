@@ -12,6 +12,7 @@
 //! `/* modelsight: units inch; vision_to_robot -90 0.0 98.0 plus_y */`
 //! (rotation in degrees, translation x y in the file's units, heading zero axis).
 
+use super::schema::ron_string as quote;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
@@ -620,19 +621,6 @@ fn clean_comment(t: &str) -> String {
 fn num(v: f64) -> String {
     let v = if v == 0.0 { 0.0 } else { v }; // no "-0.0"
     format!("{v:?}")
-}
-
-fn quote(s: &str) -> String {
-    let mut o = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => o.push_str("\\\""),
-            '\\' => o.push_str("\\\\"),
-            c => o.push(c),
-        }
-    }
-    o.push('"');
-    o
 }
 
 fn comment_lines(out: &mut String, indent: &str, lines: &[String]) {

@@ -251,3 +251,18 @@ impl<'de> Deserialize<'de> for VertexRef {
         d.deserialize_any(V)
     }
 }
+
+/// A RON string literal of `s` (quotes and backslashes escaped), for the
+/// writers of world files (`world import-c`, `world from-sonar`).
+pub(crate) fn ron_string(s: &str) -> String {
+    let mut o = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}

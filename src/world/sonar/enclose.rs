@@ -423,7 +423,7 @@ pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
     let Some(seq) = cycles.pop() else {
         return Err(SonarError::NothingLeft);
     };
-    let mut ring = ring_of(w, &seq, &partner);
+    let mut ring = without_repeats(ring_of(w, &seq, &partner));
     ring.dropped = dropped;
     if ring.points.len() < 3 || signed_area(&ring.points).abs() < 1e-6 {
         return Err(SonarError::NothingLeft);
@@ -514,6 +514,28 @@ fn ring_of(w: &Walls, seq: &[(usize, bool)], partner: &[Option<(usize, Joint)>])
         edges,
         joints,
         dropped: Vec::new(),
+    }
+}
+
+/// The ring without a point that repeats the one before it (a jog of no
+/// length, a corner where a wall's run vanished): the zero-length edge
+/// between them goes, the next edge stays.
+fn without_repeats(ring: Ring) -> Ring {
+    let n = ring.points.len();
+    let keep: Vec<usize> = (0..n)
+        .filter(|&i| dist(ring.points[i], ring.points[(i + 1) % n]) > 1e-9)
+        .collect();
+    if keep.len() == n {
+        return ring;
+    }
+    // Point i is dropped when edge i (from it to the next) has no length:
+    // the next point stands in the same place and keeps its own edge.
+    Ring {
+        points: keep.iter().map(|&i| ring.points[i]).collect(),
+        corners: keep.iter().map(|&i| ring.corners[i]).collect(),
+        edges: keep.iter().map(|&i| ring.edges[i].clone()).collect(),
+        joints: ring.joints,
+        dropped: ring.dropped,
     }
 }
 

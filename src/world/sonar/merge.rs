@@ -350,12 +350,14 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     }
 }
 
-/// The line a group has so far: on a grid axis (orthogonal mode), the
-/// axis's direction; else its moment fit once it is long enough for its
-/// direction to mean something, and the class direction before.
+/// The line a group has so far: its moment fit once it is long enough for
+/// its direction to mean something, else the class direction.
 fn provisional_line(mo: &Moments, class_dir: f64, snapped: bool) -> Line {
-    // A grid axis is the direction the line will be snapped to anyway.
-    let long = !snapped && mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
+    // Even on a grid axis: the axis is known to a few hundredths of a
+    // degree before the long walls refine it, which over a 60 m wall is
+    // centimetres; a long group's own fit is better.
+    let _ = snapped;
+    let long = mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
     line_through(mo, if long { mo.direction() } else { class_dir })
 }
 
@@ -392,13 +394,15 @@ fn coinciding_pair(
             if lg.distance(c).abs() > tol + far.abs() * 0.05 {
                 continue;
             }
-            // At the class's direction the two lines must be one: two
-            // parallel walls a little offset differ here, however far apart.
+            // At the class's direction the two lines must nearly be one:
+            // two parallel walls offset by more than twice the tolerance
+            // differ here, however far apart (one piece alone may sit a
+            // tolerance off its wall, so two single pieces up to twice).
             let (ag, ah) = (
                 line_through(&groups[g].0, theta),
                 line_through(&groups[h].0, theta),
             );
-            if (ag.offset - ah.offset).abs() > tol {
+            if (ag.offset - ah.offset).abs() > 2.0 * tol {
                 continue;
             }
             let mut both = groups[g].0;

@@ -10,7 +10,7 @@
 //!    runs, bridging small holes and marking door-wide ones as doorways.
 //! 3. [`enclose`]: join the runs' ends into corners, jogs and (if allowed)
 //!    one closed open side, and walk them into one clockwise ring.
-//! 4. [`write`]: extrude the ring into a world: the floor polygon with a
+//! 4. [`write`](mod@write): extrude the ring into a world: the floor polygon with a
 //!    jamb notch at every doorway, the ceiling at `--height`, a lower
 //!    ceiling cell over every jamb (as the Spanagel model's 84 in door
 //!    jambs), a vertical edge at every corner, and comments that say which

@@ -10,6 +10,7 @@ use super::{SonarError, SonarOptions, id_list};
 use crate::frames::{FrameTransform, HeadingZero};
 use crate::units::Units;
 use crate::world::geometry::{is_convex, signed_area};
+use crate::world::schema::ron_string as quote;
 
 /// A world made from segments.
 #[derive(Debug, Clone)]
@@ -742,18 +743,4 @@ fn ext_text(x: f64, units: Units) -> String {
 /// Text safe inside a `//` comment: one line.
 fn one_line(s: &str) -> String {
     s.replace(['\n', '\r'], " ")
-}
-
-/// A RON string literal.
-pub(crate) fn quote(s: &str) -> String {
-    let mut o = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => o.push_str("\\\""),
-            '\\' => o.push_str("\\\\"),
-            c => o.push(c),
-        }
-    }
-    o.push('"');
-    o
 }
