@@ -28,10 +28,46 @@ pub fn row_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -
     let n = (x1 - x0) as f64;
     (y0..y1)
         .map(|y| {
+            if y + PREFETCH_ROWS < y1 {
+                let ahead = y + PREFETCH_ROWS;
+                prefetch(raw, 3 * (ahead * w + x0), 3 * (ahead * w + x1));
+            }
             let s = channel_sums(&raw[3 * (y * w + x0)..3 * (y * w + x1)]);
             [s[0] as f64 / n, s[1] as f64 / n, s[2] as f64 / n]
         })
         .collect()
+}
+
+/// How many rows ahead the profiles ask for the frame's bytes. A profile
+/// reads a short run of each of a few hundred rows, one frame row (about
+/// 2 kB) apart: too far apart for the hardware to see a stream, so each
+/// row's first load waited for memory (the frame left the caches during
+/// labelling). Asking a few rows ahead overlaps those waits.
+const PREFETCH_ROWS: usize = 8;
+
+/// Ask for the cache lines holding bytes `start .. end` of `bytes` (a hint:
+/// it changes no result). On x86-64 with SSE's `prefetcht0` (baseline
+/// there); nothing elsewhere.
+#[inline(always)]
+fn prefetch(bytes: &[u8], start: usize, end: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let end = end.min(bytes.len());
+        let mut i = start & !63;
+        while i < end {
+            let at = bytes[i.max(start)..].as_ptr();
+            // SAFETY: SSE is part of x86-64; `at` points into `bytes`, and a
+            // prefetch neither faults nor changes memory.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                    at as *const i8,
+                )
+            };
+            i += 64;
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (bytes, start, end);
 }
 
 /// The R, G and B sums of a run of packed RGB pixels (exact integers).
@@ -115,6 +151,10 @@ pub fn column_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize
     // One accumulator per byte of the span (a flat loop vectorises).
     let mut s = vec![0u32; 3 * (x1 - x0)];
     for y in y0..y1 {
+        if y + PREFETCH_ROWS < y1 {
+            let ahead = y + PREFETCH_ROWS;
+            prefetch(raw, 3 * (ahead * w + x0), 3 * (ahead * w + x1));
+        }
         let row = &raw[3 * (y * w + x0)..3 * (y * w + x1)];
         for (acc, &b) in s.iter_mut().zip(row) {
             *acc += b as u32;
@@ -248,19 +288,26 @@ fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
     if profile.len() < 2 * w {
         return Vec::new();
     }
-    let mut cum = vec![[0.0f64; 3]; profile.len() + 1];
+    // Running sums, flat: channel `c` of the sum of samples `0 .. i` at `3 i + c`.
+    let mut cum = vec![0.0f64; 3 * (profile.len() + 1)];
     for (i, p) in profile.iter().enumerate() {
         for c in 0..3 {
-            cum[i + 1][c] = cum[i][c] + p[c];
+            cum[3 * (i + 1) + c] = cum[3 * i + c] + p[c];
         }
     }
+    // The mean of the window of samples `j .. j + w`, channel `c`, at `3 j + c`:
+    // each window is the one after one boundary and before another, so each
+    // mean is divided out once (a flat loop, which vectorises), not twice.
     let wf = w as f64;
+    let means: Vec<f64> = cum[3 * w..]
+        .iter()
+        .zip(&cum)
+        .map(|(b, a)| (b - a) / wf)
+        .collect();
     (w..=profile.len() - w)
         .map(|k| {
-            let (a, m, b) = (cum[k - w], cum[k], cum[k + w]);
-            let d2: f64 = (0..3)
-                .map(|c| ((b[c] - m[c]) / wf - (m[c] - a[c]) / wf).powi(2))
-                .sum();
+            let (before, after) = (&means[3 * (k - w)..3 * (k - w) + 3], &means[3 * k..3 * k + 3]);
+            let d2: f64 = (0..3).map(|c| (after[c] - before[c]).powi(2)).sum();
             d2.sqrt()
         })
         .collect()

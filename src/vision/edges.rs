@@ -538,9 +538,18 @@ impl LineExtractor {
                 None => NONE,
             });
         }
+        // Every label's slot, through its root: a label's parent is a
+        // smaller label (unions keep the smaller, path halving moves up), so
+        // one pass in label order resolves each from its parent's, and the
+        // pass over the pixels makes one lookup each instead of a root search.
+        for l in 0..self.slot.len() {
+            let up = self.parent[l] as usize;
+            if up != l {
+                self.slot[l] = self.slot[up];
+            }
+        }
         for e in &self.edge {
-            let root = find(&mut self.parent, e.label);
-            let s = self.slot[root as usize];
+            let s = self.slot[e.label as usize];
             if s == NONE {
                 continue;
             }
