@@ -306,7 +306,10 @@ fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
         .collect();
     (w..=profile.len() - w)
         .map(|k| {
-            let (before, after) = (&means[3 * (k - w)..3 * (k - w) + 3], &means[3 * k..3 * k + 3]);
+            let (before, after) = (
+                &means[3 * (k - w)..3 * (k - w) + 3],
+                &means[3 * k..3 * k + 3],
+            );
             let d2: f64 = (0..3).map(|c| (after[c] - before[c]).powi(2)).sum();
             d2.sqrt()
         })

@@ -223,6 +223,61 @@ unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos
     }
 }
 
+/// The labels of the left, up-left, up and up-right neighbours of column
+/// `x` (`cur`: this row's labels so far, `prev`: the row above's), and bit
+/// `k` set where neighbour `k` has one (is an edge pixel). On x86-64 the
+/// four are gathered and tested at once with SSE2 (baseline there), in the
+/// layout of [`similar_neighbours`]; tested equal to the portable version.
+#[inline(always)]
+fn neighbour_labels(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE2 is part of x86-64. `x >= 1` and `x + 3 <= prev.len()`
+        // (the row buffers hold a spare label past the last column), so the
+        // four words at `x - 1` and `cur[x - 1]` lie inside the buffers.
+        assert!(x >= 1 && x + 3 <= prev.len() && x <= cur.len());
+        unsafe { neighbour_labels_sse2(cur, prev, x) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    neighbour_labels_scalar(cur, prev, x)
+}
+
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+#[inline(always)]
+fn neighbour_labels_scalar(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
+    let nal = [cur[x - 1], prev[x - 1], prev[x], prev[x + 1]];
+    let mut mask = 0u32;
+    for (k, &l) in nal.iter().enumerate() {
+        mask |= ((l != NONE) as u32) << k;
+    }
+    (nal, mask)
+}
+
+/// [`neighbour_labels`] with SSE2.
+///
+/// # Safety
+/// `x >= 1`, `x + 3 <= prev.len()` and `x <= cur.len()`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn neighbour_labels_sse2(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
+    use std::arch::x86_64::*;
+    // SAFETY: the bounds are the caller's contract; SSE2 is baseline x86-64.
+    unsafe {
+        // [up-left, up, up-right, (next)] shifted up one lane, the left
+        // neighbour in lane 0.
+        let above = _mm_loadu_si128(prev.as_ptr().add(x - 1) as *const __m128i);
+        let nb = _mm_or_si128(
+            _mm_slli_si128(above, 4),
+            _mm_cvtsi32_si128(*cur.as_ptr().add(x - 1) as i32),
+        );
+        let none = _mm_cmpeq_epi32(nb, _mm_set1_epi32(NONE as i32));
+        let mask = !(_mm_movemask_ps(_mm_castsi128_ps(none)) as u32) & 0xf;
+        let mut nal = [0u32; 4];
+        _mm_storeu_si128(nal.as_mut_ptr() as *mut __m128i, nb);
+        (nal, mask)
+    }
+}
+
 /// Append the indices of the non-zero bytes of `row` to `xs`, in order:
 /// sixteen flags at a time with SSE2 (baseline x86-64: compare with zero,
 /// one bit per byte, then the set bits), eight at a time elsewhere.
@@ -428,10 +483,12 @@ impl LineExtractor {
         regions.clear();
         parent.clear();
         edge.clear();
+        // One spare label past the last column: `neighbour_labels` loads
+        // four at a time.
         prev.clear();
-        prev.resize(w, NONE);
+        prev.resize(w + 1, NONE);
         cur.clear();
-        cur.resize(w, NONE);
+        cur.resize(w + 1, NONE);
         xs.clear();
         xs_prev.clear();
         for y in 1..h - 1 {
@@ -453,15 +510,11 @@ impl LineExtractor {
                 let (ax, ay) = (ax as i32, ay as i32);
                 // |gx|, |gy| <= 1020, so squares and dot products fit i32.
                 let na = ax * ax + ay * ay;
-                let nal = [cur[x - 1], prev[x - 1], prev[x], prev[x + 1]];
                 // Which neighbours are edge pixels with a gradient within C2.
                 let naf = na as f32 * cc;
                 let similar = similar_neighbours(grads, i, w, naf, c_pos);
-                let mut mask = 0u32;
-                for (k, &l) in nal.iter().enumerate() {
-                    mask |= ((l != NONE) as u32) << k;
-                }
-                mask &= similar;
+                let (nal, labelled) = neighbour_labels(cur, prev, x);
+                let mut mask = labelled & similar;
                 let u = Dir {
                     x: ax as f64,
                     y: ay as f64,
@@ -712,6 +765,34 @@ mod neighbour_tests {
             flagged_columns(&row, &mut xs);
             assert_eq!(xs[0], 99);
             assert_eq!(&xs[1..], &want[..], "{n}");
+        }
+    }
+
+    /// The SSE2 gathering of the neighbours' labels equals the portable
+    /// one, for every pattern of labelled and unlabelled neighbours.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sse2_neighbour_labels_equal_the_portable_ones() {
+        let w = 9;
+        for pattern in 0..(1u32 << (w + 1)) {
+            let label = |k: usize, row: u32| {
+                if pattern >> k & 1 == 1 {
+                    NONE
+                } else {
+                    row * 100 + k as u32
+                }
+            };
+            let prev: Vec<u32> = (0..w + 1).map(|k| label(k, 1)).collect();
+            let cur: Vec<u32> = (0..w + 1).map(|k| label((k + 3) % (w + 1), 2)).collect();
+            for x in 1..w - 1 {
+                // SAFETY: 1 <= x and x + 3 <= w + 1.
+                let fast = unsafe { neighbour_labels_sse2(&cur, &prev, x) };
+                assert_eq!(
+                    fast,
+                    neighbour_labels_scalar(&cur, &prev, x),
+                    "{pattern} {x}"
+                );
+            }
         }
     }
 
