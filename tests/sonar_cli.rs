@@ -55,6 +55,21 @@ fn the_bundled_sonar_map_becomes_a_valid_world_the_same_every_time() {
     assert!(world.contains("heading_zero: plus_y"));
     assert!(world.contains("// W1: "), "which segments made each wall");
     assert!(world.contains("doorway D1, "));
+    // A palette to render it with: it loads as `render` loads it.
+    let pal = dir.path().join("pal.ron");
+    let o = from_sonar(
+        Path::new(MAP),
+        &dir.path().join("p.ron"),
+        &["--orthogonal", "--palette", pal.to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v = modelsight().arg("validate").arg(&pal).output().unwrap();
+    assert_eq!(v.status.code(), Some(0), "{}", text(&v.stdout));
+    assert!(
+        std::fs::read_to_string(&pal)
+            .unwrap()
+            .contains("\"sonar_map\": Material(")
+    );
     // Byte-identical for the same input.
     from_sonar(
         Path::new(MAP),

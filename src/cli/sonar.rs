@@ -55,10 +55,14 @@ pub struct FromSonarArgs {
     /// Print the merges, snaps, joins, doorways and the worst residual.
     #[arg(long)]
     pub report: bool,
+    /// Also write a palette for `render --palette`: the shipped Spanagel one
+    /// with the hall's colours under this world's class.
+    #[arg(long)]
+    pub palette: Option<PathBuf>,
 }
 
 pub fn run(a: FromSonarArgs) -> miette::Result<ExitCode> {
-    super::check_outputs(&[&a.segments], &[Some(&a.output)])?;
+    super::check_outputs(&[&a.segments], &[Some(&a.output), a.palette.as_deref()])?;
     let Some(format) = SegmentFormat::from_path(&a.segments) else {
         return Err(super::usage_with_help(
             "usage::segments_format",
@@ -110,7 +114,51 @@ pub fn run(a: FromSonarArgs) -> miette::Result<ExitCode> {
     if a.report {
         outln!("{}", world.report.to_string().trim_end());
     }
+    let palette = a
+        .palette
+        .as_ref()
+        .map(|p| palette_for(&o.name).map(|t| (p, t)))
+        .transpose()?;
     modelsight::output::write_atomic(&a.output, world.text.as_bytes()).into_diagnostic()?;
     outln!("wrote {}", super::shown(&a.output));
+    if let Some((path, text)) = palette {
+        modelsight::output::write_atomic(path, text.as_bytes()).into_diagnostic()?;
+        outln!("wrote {}", super::shown(path));
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The shipped palette's lighting, default and `box` material, with its hall
+/// (`front_hall`) colours under `class`: what `render` needs to shade a
+/// generated world as it shades the Spanagel hall.
+fn palette_for(class: &str) -> miette::Result<String> {
+    use modelsight::view::render::Palette;
+    let shipped = modelsight::pipeline::load::shipped_palette()?;
+    let mut classes = std::collections::BTreeMap::new();
+    for (from, to) in [("front_hall", class), ("box", "box")] {
+        if let Some(m) = shipped.classes.get(from) {
+            classes.insert(to.to_string(), m.clone());
+        }
+    }
+    let palette = Palette {
+        name: format!("{class} (from the {} palette)", shipped.name),
+        classes,
+        ..shipped
+    };
+    let body = ron::ser::to_string_pretty(
+        &palette,
+        ron::ser::PrettyConfig::default()
+            .struct_names(true)
+            .extensions(
+                ron::extensions::Extensions::IMPLICIT_SOME
+                    | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+            ),
+    )
+    .into_diagnostic()?;
+    let text = format!(
+        "// Written by `modelsight world from-sonar --palette`: the shipped Spanagel palette's\n// lighting and colours, the hall's under the generated world's class `{class}`.\n{body}\n"
+    );
+    // It must load as `render` will load it.
+    Palette::from_document(&Document::from_text("<palette>", text.clone()))?;
+    Ok(text)
 }
