@@ -5,7 +5,7 @@
 //! same boundary with a doorway at every door.
 
 mod common;
-use common::sonar::{Rng, SONAR_LIKE, sample_boundary};
+use common::sonar::{Hallway, IN, Rng, SONAR_LIKE, hallway, sample_boundary, spanagel};
 
 use modelsight::config::Document;
 use modelsight::frames::VisionPose;
@@ -13,130 +13,6 @@ use modelsight::units::Units;
 use modelsight::world::geometry::signed_area;
 use modelsight::world::schema::{PolyhedronSpec, WorldFile};
 use modelsight::world::sonar::{GeneratedWorld, SonarOptions, from_sonar};
-
-const IN: f64 = 0.0254;
-
-/// The Spanagel hallway, from the model file: the main corridor (the main
-/// ceiling's rectangle), optionally with the elevator lobby (the elevator
-/// ceiling's rectangle off the corridor's side), in the vision frame
-/// (inches), clockwise, and its openings: the stretches of that boundary
-/// where the floor polygon leaves it for a room, alcove or stairwell, at
-/// most 2 m wide. Wider stretches (the lobby's mouth, when the lobby is not
-/// part of the boundary) are sampled as wall.
-pub struct Hallway {
-    pub ring_in: Vec<[f64; 2]>,
-    pub openings_in: Vec<Vec<(f64, f64)>>,
-}
-
-fn spanagel() -> WorldFile {
-    let doc = Document::read(std::path::Path::new("worlds/spanagel-5th.ron")).unwrap();
-    doc.parse().unwrap()
-}
-
-fn rect(w: &WorldFile, id: &str) -> ([f64; 2], [f64; 2]) {
-    for p in &w.polyhedra {
-        if let PolyhedronSpec::Polyhedron(p) = p {
-            for g in &p.polygons {
-                if g.id == id {
-                    let xs = g.vertices.iter().map(|v| v.x);
-                    let ys = g.vertices.iter().map(|v| v.y);
-                    return (
-                        [
-                            xs.clone().fold(f64::MAX, f64::min),
-                            ys.clone().fold(f64::MAX, f64::min),
-                        ],
-                        [xs.fold(f64::MIN, f64::max), ys.fold(f64::MIN, f64::max)],
-                    );
-                }
-            }
-        }
-    }
-    panic!("no polygon {id}");
-}
-
-pub fn hallway(with_lobby: bool) -> Hallway {
-    let w = spanagel();
-    let (c0, c1) = rect(&w, "H1P2"); // main ceiling: the corridor
-    let (l0, l1) = rect(&w, "H1P3"); // elevator ceiling: the lobby
-    let ring_in = if with_lobby {
-        assert_eq!(l0[0], c1[0], "the lobby opens off the corridor's side");
-        vec![
-            [c0[0], c0[1]],
-            [c0[0], c1[1]],
-            [c1[0], c1[1]],
-            [c1[0], l1[1]],
-            [l1[0], l1[1]],
-            [l1[0], l0[1]],
-            [c1[0], l0[1]],
-            [c1[0], c0[1]],
-        ]
-    } else {
-        vec![
-            [c0[0], c0[1]],
-            [c0[0], c1[1]],
-            [c1[0], c1[1]],
-            [c1[0], c0[1]],
-        ]
-    };
-    // The floor polygon's edges that lie on each boundary edge are wall;
-    // the rest of the boundary edge is an opening.
-    let floor: Vec<[f64; 2]> = w
-        .polyhedra
-        .iter()
-        .find_map(|p| match p {
-            PolyhedronSpec::Polyhedron(p) if p.class == "front_hall" => Some(p),
-            _ => None,
-        })
-        .unwrap()
-        .polygons[0]
-        .vertices
-        .iter()
-        .map(|v| [v.x, v.y])
-        .collect();
-    let n = ring_in.len();
-    let mut openings_in = Vec::new();
-    for i in 0..n {
-        let (a, b) = (ring_in[i], ring_in[(i + 1) % n]);
-        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-        let d = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
-        let mut covered: Vec<(f64, f64)> = Vec::new();
-        for k in 0..floor.len() {
-            let (p, q) = (floor[k], floor[(k + 1) % floor.len()]);
-            let off = |x: [f64; 2]| ((x[0] - a[0]) * d[1] - (x[1] - a[1]) * d[0]).abs();
-            if off(p) < 0.01 && off(q) < 0.01 {
-                let tp = (p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1];
-                let tq = (q[0] - a[0]) * d[0] + (q[1] - a[1]) * d[1];
-                let (t0, t1) = (tp.min(tq).max(0.0), tp.max(tq).min(len));
-                if t1 > t0 {
-                    covered.push((t0, t1));
-                }
-            }
-        }
-        covered.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let mut holes = Vec::new();
-        let mut t = 0.0;
-        for (c0, c1) in covered {
-            if c0 > t + 0.01 {
-                holes.push((t, c0));
-            }
-            t = f64::max(t, c1);
-        }
-        if len > t + 0.01 {
-            holes.push((t, len));
-        }
-        // Openings are door-wide; wider holes are the lobby's mouth (wall here).
-        openings_in.push(
-            holes
-                .into_iter()
-                .filter(|h| h.1 - h.0 <= 2.0 / IN)
-                .collect(),
-        );
-    }
-    Hallway {
-        ring_in,
-        openings_in,
-    }
-}
 
 /// Spanagel's vision frame (inches) to the robot frame (metres), through the
 /// world file's own declared transform.
@@ -296,12 +172,15 @@ use modelsight::view::scene::Scene;
 use modelsight::view::{ModelLine, model_view};
 use modelsight::world::World;
 
-fn generated_world() -> World {
+/// The generated corridor as the pipeline's model and as written (the file
+/// keeps the vertex names the model drops).
+fn generated_world() -> (World, WorldFile) {
     let (g, _) = generate(&hallway(false), 1, true);
     let doc = Document::from_text("generated.ron", g.text);
-    World::from_document(&doc)
+    let world = World::from_document(&doc)
         .unwrap_or_else(|e| panic!("{e:?}"))
-        .0
+        .0;
+    (world, doc.parse().unwrap())
 }
 
 /// Distance from `p` to the segment `a`-`b`, pixels.
@@ -327,22 +206,20 @@ fn on_floor(l: &ModelLine) -> bool {
 /// only a hole (the generated world closes the jamb at its back).
 #[test]
 fn the_generated_worlds_floor_edges_match_the_hand_made_ones() {
-    let gw = generated_world();
+    let (gw, file) = generated_world();
     let hw = common::world();
     let camera = common::camera();
     let t = common::thresholds();
-    let floor_names: Vec<String> = {
-        let g = &gw.polyhedra[0].polygons[0];
-        assert_eq!(g.id, "floor");
-        // Vertex names are not kept in the model; the file's order is.
-        let (g2, _) = generate(&hallway(false), 1, true);
-        g2.text
-            .lines()
-            .skip_while(|l| !l.contains("id: \"floor\""))
-            .skip(1)
-            .take_while(|l| !l.trim_start().starts_with("]),"))
-            .filter_map(|l| l.split('"').nth(1).map(str::to_string))
-            .collect()
+    let floor_names: Vec<String> = match &file.polyhedra[0] {
+        PolyhedronSpec::Polyhedron(p) => {
+            assert_eq!(p.polygons[0].id, "floor");
+            p.polygons[0]
+                .vertices
+                .iter()
+                .map(|v| v.name.clone().unwrap_or_default())
+                .collect()
+        }
+        PolyhedronSpec::Prism(_) => panic!("the hall is a polyhedron"),
     };
     let mut compared = 0;
     for &(x, y, th) in &[
@@ -390,7 +267,7 @@ fn the_generated_worlds_floor_edges_match_the_hand_made_ones() {
 /// tolerances of the end-to-end tests (2% range, 1.5 cm size).
 #[test]
 fn a_box_in_the_generated_world_is_detected_as_in_the_hand_made_one() {
-    let gw = generated_world();
+    let (gw, _) = generated_world();
     let hw = common::world();
     let camera = common::camera();
     let t = common::thresholds();

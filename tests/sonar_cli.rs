@@ -39,7 +39,14 @@ fn the_bundled_sonar_map_becomes_a_valid_world_the_same_every_time() {
     // The report: walls with their segments, corners, doorways, the worst residual.
     assert!(out.contains("merge    W1:"), "{out}");
     assert!(out.contains("corner   F1:"), "{out}");
-    assert_eq!(out.matches("\ndoorway  ").count(), 35, "{out}");
+    // One doorway per opening of the hand-made model's corridor and lobby
+    // (counted from the model file, as the sampler that wrote the map saw them).
+    let openings: usize = common::sonar::hallway(true)
+        .openings_in
+        .iter()
+        .map(Vec::len)
+        .sum();
+    assert_eq!(out.matches("\ndoorway  ").count(), openings, "{out}");
     assert!(out.contains("worst residual 0.0"), "{out}");
     let v = modelsight().arg("validate").arg(&a).output().unwrap();
     assert_eq!(v.status.code(), Some(0), "{}", text(&v.stdout));

@@ -1,6 +1,10 @@
 //! Sonar-like segments of a known boundary, for the from-sonar tests.
 
+use modelsight::config::Document;
+use modelsight::world::schema::{PolyhedronSpec, WorldFile};
 use modelsight::world::sonar::{SegmentId, SonarSegment};
+
+pub const IN: f64 = 0.0254;
 
 /// SplitMix64: a small seeded generator, so the tests need no extra crate.
 pub struct Rng(u64);
@@ -150,4 +154,126 @@ pub fn sample_boundary(
             }
         })
         .collect()
+}
+
+/// The Spanagel hallway, from the model file: the main corridor (the main
+/// ceiling's rectangle), optionally with the elevator lobby (the elevator
+/// ceiling's rectangle off the corridor's side), in the vision frame
+/// (inches), clockwise, and its openings: the stretches of that boundary
+/// where the floor polygon leaves it for a room, alcove or stairwell, at
+/// most 2 m wide. Wider stretches (the lobby's mouth, when the lobby is not
+/// part of the boundary) are sampled as wall.
+pub struct Hallway {
+    pub ring_in: Vec<[f64; 2]>,
+    pub openings_in: Vec<Vec<(f64, f64)>>,
+}
+
+pub fn spanagel() -> WorldFile {
+    let doc = Document::read(&super::repo("worlds/spanagel-5th.ron")).unwrap();
+    doc.parse().unwrap()
+}
+
+fn rect(w: &WorldFile, id: &str) -> ([f64; 2], [f64; 2]) {
+    for p in &w.polyhedra {
+        if let PolyhedronSpec::Polyhedron(p) = p {
+            for g in &p.polygons {
+                if g.id == id {
+                    let xs = g.vertices.iter().map(|v| v.x);
+                    let ys = g.vertices.iter().map(|v| v.y);
+                    return (
+                        [
+                            xs.clone().fold(f64::MAX, f64::min),
+                            ys.clone().fold(f64::MAX, f64::min),
+                        ],
+                        [xs.fold(f64::MIN, f64::max), ys.fold(f64::MIN, f64::max)],
+                    );
+                }
+            }
+        }
+    }
+    panic!("no polygon {id}");
+}
+
+pub fn hallway(with_lobby: bool) -> Hallway {
+    let w = spanagel();
+    let (c0, c1) = rect(&w, "H1P2"); // main ceiling: the corridor
+    let (l0, l1) = rect(&w, "H1P3"); // elevator ceiling: the lobby
+    let ring_in = if with_lobby {
+        assert_eq!(l0[0], c1[0], "the lobby opens off the corridor's side");
+        vec![
+            [c0[0], c0[1]],
+            [c0[0], c1[1]],
+            [c1[0], c1[1]],
+            [c1[0], l1[1]],
+            [l1[0], l1[1]],
+            [l1[0], l0[1]],
+            [c1[0], l0[1]],
+            [c1[0], c0[1]],
+        ]
+    } else {
+        vec![
+            [c0[0], c0[1]],
+            [c0[0], c1[1]],
+            [c1[0], c1[1]],
+            [c1[0], c0[1]],
+        ]
+    };
+    // The floor polygon's edges that lie on each boundary edge are wall;
+    // the rest of the boundary edge is an opening.
+    let floor: Vec<[f64; 2]> = w
+        .polyhedra
+        .iter()
+        .find_map(|p| match p {
+            PolyhedronSpec::Polyhedron(p) if p.class == "front_hall" => Some(p),
+            _ => None,
+        })
+        .unwrap()
+        .polygons[0]
+        .vertices
+        .iter()
+        .map(|v| [v.x, v.y])
+        .collect();
+    let n = ring_in.len();
+    let mut openings_in = Vec::new();
+    for i in 0..n {
+        let (a, b) = (ring_in[i], ring_in[(i + 1) % n]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let d = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        let mut covered: Vec<(f64, f64)> = Vec::new();
+        for k in 0..floor.len() {
+            let (p, q) = (floor[k], floor[(k + 1) % floor.len()]);
+            let off = |x: [f64; 2]| ((x[0] - a[0]) * d[1] - (x[1] - a[1]) * d[0]).abs();
+            if off(p) < 0.01 && off(q) < 0.01 {
+                let tp = (p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1];
+                let tq = (q[0] - a[0]) * d[0] + (q[1] - a[1]) * d[1];
+                let (t0, t1) = (tp.min(tq).max(0.0), tp.max(tq).min(len));
+                if t1 > t0 {
+                    covered.push((t0, t1));
+                }
+            }
+        }
+        covered.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut holes = Vec::new();
+        let mut t = 0.0;
+        for (c0, c1) in covered {
+            if c0 > t + 0.01 {
+                holes.push((t, c0));
+            }
+            t = f64::max(t, c1);
+        }
+        if len > t + 0.01 {
+            holes.push((t, len));
+        }
+        // Openings are door-wide; wider holes are the lobby's mouth (wall here).
+        openings_in.push(
+            holes
+                .into_iter()
+                .filter(|h| h.1 - h.0 <= 2.0 / IN)
+                .collect(),
+        );
+    }
+    Hallway {
+        ring_in,
+        openings_in,
+    }
 }

@@ -70,15 +70,25 @@ def main():
         A = to_robot(a)
         B = to_robot(b)
         for s0, s1 in walls:
-            p = s0
+            pieces, p = [], s0
             while p < s1 - 1e-6:
                 q = min(p + rng.uniform(0.2, 1.5), s1)
-                inner = p > s0 and q < s1
-                if not (inner and rng.random() < 0.1):
-                    out.append(piece(A, B, length * IN, p, q, rng))
+                pieces.append((p, q))
                 if q >= s1:
                     break
                 p = max(q - rng.uniform(0.0, 0.3), p + 0.05)
+            # Drop some inner pieces, but never leave a hole wider than
+            # 0.3 m: a wider one is a doorway by definition, which no
+            # method could tell from a real one.
+            kept = []
+            for k, (p, q) in enumerate(pieces):
+                inner = 0 < k < len(pieces) - 1
+                reach = kept[-1][1] if kept else s0
+                if inner and rng.random() < 0.1 and pieces[k + 1][0] - reach <= 0.3:
+                    continue
+                kept.append((p, q))
+            for p, q in kept:
+                out.append(piece(A, B, length * IN, p, q, rng))
     rng.shuffle(out)
     lines = ["# Sonar-like wall segments of the Spanagel 5th-floor hall (corridor and elevator lobby),",
              "# robot frame (REP 103), metres; written by make_spanagel_sonar.py from worlds/spanagel-5th.ron.",

@@ -75,8 +75,8 @@ pub struct Ring {
     pub points: Vec<[f64; 2]>,
     pub corners: Vec<RingCorner>,
     pub edges: Vec<RingEdge>,
-    /// Every joint, with the two runs it joins (end of the first, start of the second, in ring order).
-    pub joints: Vec<(Joint, usize, usize)>,
+    /// Every joint, in ring order.
+    pub joints: Vec<Joint>,
     /// Runs left out: too short and joined to nothing (stray echoes).
     pub dropped: Vec<usize>,
 }
@@ -463,7 +463,7 @@ fn ring_of(w: &Walls, seq: &[(usize, bool)], partner: &[Option<(usize, Joint)>])
         };
         let j = oriented(exit, f, j);
         let ji = joints.len();
-        joints.push((j, r, seq[(i + 1) % k].0));
+        joints.push(j);
         let pts = j.points();
         for (m, p) in pts.iter().enumerate() {
             points.push(*p);

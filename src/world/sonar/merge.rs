@@ -252,7 +252,6 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
             continue;
         }
         let d = unit(theta);
-        let snapped = o.orthogonal && k <= 1;
         members.sort_by(|&a, &b| {
             dot(d, mid(&segs[a]))
                 .total_cmp(&dot(d, mid(&segs[b])))
@@ -267,7 +266,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
                 .filter_map(|(g, (mo, _))| {
                     // The segment's middle: its ends stray further with
                     // its misalignment, which the class already bounds.
-                    let e = provisional_line(mo, theta, snapped).distance(mid(s)).abs();
+                    let e = provisional_line(mo, theta).distance(mid(s)).abs();
                     (e <= o.snap_tol).then_some((e, g))
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
@@ -285,7 +284,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         }
         // Groups that ended up on one line (a noisy first piece can start a
         // second group beside the first).
-        while let Some((g, h)) = coinciding_pair(&groups, theta, snapped, segs, o.snap_tol) {
+        while let Some((g, h)) = coinciding_pair(&groups, theta, segs, o.snap_tol) {
             let (_, idx) = groups.swap_remove(h);
             for &i in &idx {
                 groups[g].0.add(&segs[i]);
@@ -352,11 +351,10 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
 
 /// The line a group has so far: its moment fit once it is long enough for
 /// its direction to mean something, else the class direction.
-fn provisional_line(mo: &Moments, class_dir: f64, snapped: bool) -> Line {
+fn provisional_line(mo: &Moments, class_dir: f64) -> Line {
     // Even on a grid axis: the axis is known to a few hundredths of a
     // degree before the long walls refine it, which over a 60 m wall is
     // centimetres; a long group's own fit is better.
-    let _ = snapped;
     let long = mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
     line_through(mo, if long { mo.direction() } else { class_dir })
 }
@@ -380,12 +378,11 @@ fn line_through(mo: &Moments, theta: f64) -> Line {
 fn coinciding_pair(
     groups: &[(Moments, Vec<usize>)],
     theta: f64,
-    snapped: bool,
     segs: &[SonarSegment],
     tol: f64,
 ) -> Option<(usize, usize)> {
     for g in 0..groups.len() {
-        let lg = provisional_line(&groups[g].0, theta, snapped);
+        let lg = provisional_line(&groups[g].0, theta);
         for h in g + 1..groups.len() {
             // Cheap test first: the other group's centroid near this line
             // (loosely: this line's direction may be poorly known).
@@ -407,7 +404,7 @@ fn coinciding_pair(
             }
             let mut both = groups[g].0;
             both.merge(&groups[h].0);
-            let l = provisional_line(&both, theta, snapped);
+            let l = provisional_line(&both, theta);
             let near = |idx: &[usize]| idx.iter().all(|&i| l.distance(mid(&segs[i])).abs() <= tol);
             if near(&groups[g].1) && near(&groups[h].1) {
                 return Some((g, h));

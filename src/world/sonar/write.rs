@@ -87,7 +87,7 @@ pub enum ReportItem {
 
 impl SonarReport {
     fn len(&self, m: f64) -> String {
-        format!("{} {}", fmt_num(m / self.units.metres(), 4), self.units)
+        len_text(m, self.units)
     }
 }
 
@@ -152,9 +152,9 @@ impl std::fmt::Display for SonarReport {
                     walls.0,
                     walls.1,
                     walls.0,
-                    extension(self, extend.0),
+                    ext_text(extend.0, self.units),
                     walls.1,
-                    extension(self, extend.1)
+                    ext_text(extend.1, self.units)
                 )?,
                 ReportItem::Jog { walls, length } => writeln!(
                     f,
@@ -186,14 +186,6 @@ impl std::fmt::Display for SonarReport {
             Some((r, id)) => writeln!(f, "worst residual {} (segment at {id})", self.len(r)),
             None => Ok(()),
         }
-    }
-}
-
-fn extension(r: &SonarReport, x: f64) -> String {
-    if x >= 0.0 {
-        format!("extended {}", r.len(x))
-    } else {
-        format!("trimmed {}", r.len(-x))
     }
 }
 
@@ -424,7 +416,7 @@ pub(super) fn world(
         let (a, b) = (ring.points[i], ring.points[(i + 1) % n]);
         let j = ring.corners[i].joint;
         let prev_edge = (i + n - 1) % n;
-        let comment = match ring.joints[j].0 {
+        let comment = match ring.joints[j] {
             Joint::Meet {
                 extend_a, extend_b, ..
             } => {
