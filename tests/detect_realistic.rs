@@ -564,3 +564,96 @@ fn a_box_cut_by_the_image_border_is_partial_with_its_visible_extent() {
     );
     assert!((o.height_m - t.height_m).abs() < 0.015, "{}", o.height_m);
 }
+
+// ---------------------------------------------------------------------------
+// A box whose foot a nearer box hides (the demo run's `by_the_wall`, frames
+// 31-37): a small box turned 6 deg against a side wall at 6.6-7.1 m, its
+// lower part behind the top of a taller box 3 m ahead. The row where the
+// near box's top cuts the far box's face is no foot: the far box is ranged
+// from its foot where that shows beside the near box, or not ranged at all.
+
+/// The far box against the left wall (`mirror`: the right wall, the scene
+/// mirrored across the hall), turned `yaw_deg`, seen from `y` inches down
+/// the hall; the near box hides its foot. With `found`, the far box must be
+/// ranged within 2% and sized within 1.5 cm; in any case no obstacle may be
+/// reported with a range off the far box's by 2% or more, and any
+/// obstacle is the far box (the near box's base is below the view).
+fn check_hidden_foot(mirror: bool, yaw_deg: f64, y: f64, found: bool) {
+    let m = |x: f64| if mirror { 98.0 - x } else { x };
+    let s = if mirror { -1.0 } else { 1.0 };
+    let boxes = format!(
+        r#"Obstacles(units: inch, boxes: [
+            Box(name: "near", centre: ({}, 440.0), size: (12.0, 10.0, 20.0)),
+            Box(name: "far", centre: ({}, 600.0), size: (10.0, 12.0, 12.0), yaw_deg: {}),
+        ])"#,
+        m(30.0),
+        m(14.0),
+        s * yaw_deg
+    );
+    let pose = (m(51.4), y, s * 0.9);
+    let hall = Hall::new();
+    let obstacles = scenario(&boxes);
+    let view_pose = FramedPose::vision(pose.0, pose.1, pose.2);
+    let frame = hall.render(Some(&obstacles), view_pose, 0.0, 11);
+    let report = hall.detect(view_pose, &frame);
+    let d = &report.detections;
+    let t = truth(&obstacles.boxes[1], pose);
+    let what = format!(
+        "mirror {mirror}, yaw {yaw_deg}, y {y}: truth {:.3} m, found {:?}, unranged {:?}",
+        t.range_m,
+        summary(d),
+        d.unranged.iter().map(|u| u.reason).collect::<Vec<_>>()
+    );
+    for o in d
+        .obstacles
+        .iter()
+        .chain(d.not_avoided.iter().map(|n| &n.obstacle))
+    {
+        assert!(
+            ((o.range_m - t.range_m) / t.range_m).abs() < 0.02,
+            "range {:.3}: {what}",
+            o.range_m
+        );
+    }
+    if found {
+        assert_eq!(d.obstacles.len(), 1, "{what}");
+        let o = &d.obstacles[0];
+        assert!(
+            (o.width_m - t.width_m).abs() < 0.015,
+            "width {:.3}: {what}",
+            o.width_m
+        );
+        assert!(
+            (o.height_m - t.height_m).abs() < 0.015,
+            "height {:.3}: {what}",
+            o.height_m
+        );
+    } else {
+        // Not ranged: then it is told apart, with its reason.
+        assert!(
+            !d.obstacles.is_empty()
+                || d.unranged
+                    .iter()
+                    .any(|u| u.reason == modelsight::detect::UnrangedReason::BaseHidden),
+            "{what}"
+        );
+    }
+}
+
+#[test]
+fn a_box_whose_foot_a_nearer_box_hides_is_ranged_from_the_foot_in_view_or_not_at_all() {
+    for mirror in [false, true] {
+        // Turned 6 deg, its nearer end hidden: 7.1 m (the foot hidden but
+        // for a sliver too narrow to profile), 6.9, 6.8 and 6.6 m (the
+        // farther end's foot in view beside the near box).
+        check_hidden_foot(mirror, 6.0, 314.0, false);
+        for y in [320.7, 326.9, 333.1] {
+            check_hidden_foot(mirror, 6.0, y, true);
+        }
+        // Turned the other way: at 7.3 m its foot is hidden from side to
+        // side (its sides end at the near box's top edge, a line running
+        // on past its side); at 6.6 m it shows.
+        check_hidden_foot(mirror, -6.0, 307.2, false);
+        check_hidden_foot(mirror, -6.0, 333.1, true);
+    }
+}

@@ -32,7 +32,13 @@
 //! sides (see [`super::profile`]), with the thesis's spanning lines as the
 //! fallback when no frame is given. Then the box must be consistent: a base
 //! on visible floor (below the model's floor region boundary), a top above
-//! it, both sides sharing rows and reaching down to the base. A pair that
+//! it, both sides sharing rows and reaching down to the base, and not both
+//! running on below it farther than the box is tall (longer than its
+//! reflection). A nearer object whose sides stand inside the box's columns
+//! from its base down, while a side of the box runs on below that row (or a
+//! horizontal line at that row crosses the whole face and runs on past a
+//! side), has its top there and hides the foot: the foot is then taken
+//! where it shows beside the near object, or the box is not ranged. A pair that
 //! gives a box failing these becomes an [`Unranged`] box with its reason,
 //! never an obstacle.
 
@@ -117,6 +123,16 @@ pub enum UnrangedReason {
     /// Image lines the model explains lie inside it: the model is seen
     /// through it, so nothing stands in front of the model there.
     ModelSeenThrough,
+    /// A nearer object stands in front of its foot (its sides stand inside
+    /// the box's columns, beginning at the base found and running on below
+    /// it): the row found is that object's top, and the foot is not in view
+    /// beside it either.
+    BaseHidden,
+    /// Both sides run on below the base farther than the box is tall: longer
+    /// than its reflection in the floor can be (a mirror image is as tall as
+    /// the box), so the row found is no foot (an edge across another
+    /// object's face, or shading on it).
+    SidesPastBase,
 }
 
 /// A box's side: one or more collinear kept vertical lines.
@@ -252,9 +268,24 @@ pub fn isolate(
                 } else {
                     (&other, side)
                 };
-                if let Ok(b) = complete(lines, l, r, &h, t, ev) {
-                    boxes.push(b);
-                    found_one = true;
+                match complete(lines, l, r, &h, t, ev) {
+                    Ok(b) => {
+                        boxes.push(b);
+                        found_one = true;
+                    }
+                    // An outline whose foot a nearer object hides, or whose
+                    // sides run on past its base, is reported with its reason.
+                    Err(Some(u))
+                        if matches!(
+                            u.reason,
+                            UnrangedReason::BaseHidden | UnrangedReason::SidesPastBase
+                        ) =>
+                    {
+                        if !rejected.iter().any(|v| v.pixel_box == u.pixel_box) {
+                            rejected.push(*u)
+                        }
+                    }
+                    Err(_) => {}
                 }
             }
         }
@@ -915,9 +946,45 @@ fn complete(
         ),
         _ => (left, right),
     };
+    // A nearer object in front of the foot, and a side of the box's own
+    // running on below the row found (its end more than `face_merge_px`
+    // lower: another foot row): that row is the near object's top, which
+    // cuts the face (sides that both end at the row end at the floor, the
+    // near object's top being just below). The foot may still show beside
+    // the near object, under a side that runs on; if not, the box is not
+    // ranged.
+    let front = in_front(lines, l, r, (left, right), (top, bottom), t);
+    let reach = [l, r].map(|s| reach_down(lines, s, bottom, t));
+    let runs_on = |k: usize| reach[k] > bottom + t.face_merge_px;
+    // Or the row is a horizontal image line across the whole face that runs
+    // on past a side: the near object's top edge (a foot ends at the sides).
+    let tol = t.side_tolerance_px;
+    let cut_across = horizontals.iter().any(|&h| {
+        let v = &lines[h].line;
+        let (a, b) = (v.p1.x.min(v.p2.x), v.p1.x.max(v.p2.x));
+        (row(v) - bottom).abs() <= tol
+            && a <= left + tol
+            && b >= right - tol
+            && (a < left - tol || b > right + tol)
+    });
+    let hidden_row =
+        (!front.is_empty() && (runs_on(0) || runs_on(1) || cut_across)).then_some(bottom);
+    let (bottom, bottom_line, base, hidden) = match (hidden_row, ev.frame) {
+        (None, _) => (bottom, bottom_line, base, false),
+        (Some(_), Some(frame)) => {
+            match visible_foot(frame, reach, (left, right), bottom, &front, t) {
+                Some((y, strength)) => (y, None, BaseEvidence::ColourStep { strength }, false),
+                None => (bottom, bottom_line, base, true),
+            }
+        }
+        (Some(_), None) => (bottom, bottom_line, base, true),
+    };
     let partial = l.border || r.border;
+    // The slant is measured across the whole face, which is hidden in part.
     let base_at_sides = match ev.frame {
-        Some(frame) if !partial => base_at_sides(frame, left, right, top, bottom, t),
+        Some(frame) if !partial && hidden_row.is_none() => {
+            base_at_sides(frame, left, right, top, bottom, t)
+        }
         _ => None,
     };
     let pixel_box = PixelBox {
@@ -939,6 +1006,9 @@ fn complete(
             reason,
         })))
     };
+    if hidden {
+        return reject(UnrangedReason::BaseHidden);
+    }
     if bottom <= ev.horizon_row {
         return reject(UnrangedReason::BaseAboveHorizon);
     }
@@ -972,10 +1042,112 @@ fn complete(
         return reject(UnrangedReason::ModelSeenThrough);
     }
     let reach = t.side_reach * (bottom - top);
-    if l.bottom < bottom - reach || r.bottom < bottom - reach {
+    // A side that ends where a nearer object's top hides it is not short.
+    let short = |s: &Side| {
+        s.bottom < bottom - reach
+            && !hidden_row.is_some_and(|h| (s.bottom - h).abs() <= t.side_tolerance_px)
+    };
+    if short(l) || short(r) {
         return reject(UnrangedReason::SideShort);
     }
+    // Only image lines run on: a side found in the frame (or the border)
+    // ends where its own search put the base.
+    let run_on = bottom + (bottom - top) + t.side_tolerance_px;
+    let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
+    if lines_both && l.bottom.min(r.bottom) > run_on {
+        return reject(UnrangedReason::SidesPastBase);
+    }
     Ok(pixel_box)
+}
+
+/// The columns, left to right, of obstacle sides standing in front of a
+/// box's foot: kept vertical lines, not the box's own, inside its columns
+/// (not in line with its sides: farther than `side_join_column_px` from
+/// them), that begin at its base (from `side_tolerance_px` above it to the
+/// box's own height below it) and run on below it farther than the box is
+/// tall, longer than its reflection in the floor can be. They are the sides
+/// of a nearer object, whose top may hide the box's foot.
+fn in_front(
+    lines: &[ClassifiedLine],
+    l: &Side,
+    r: &Side,
+    (left, right): (f64, f64),
+    (top, bottom): (f64, f64),
+    t: &ObstacleThresholds,
+) -> Vec<f64> {
+    let height = bottom - top;
+    let mut cols: Vec<f64> = kept_obstacle_lines(lines, Orientation::Vertical)
+        .into_iter()
+        .filter(|k| !l.lines.contains(k) && !r.lines.contains(k))
+        .map(|k| &lines[k].line)
+        .filter(|v| {
+            let x = column(v);
+            x > left + t.side_join_column_px
+                && x < right - t.side_join_column_px
+                && v.top_y() >= bottom - t.side_tolerance_px
+                && v.top_y() <= bottom + height
+                && v.bottom_y() >= bottom + height
+        })
+        .map(column)
+        .collect();
+    cols.sort_by(f64::total_cmp);
+    cols
+}
+
+/// How far down a side reaches, for a box whose base was found at row
+/// `base`: a side of image lines, to its lowest end; a side found in the
+/// frame (which ends where its own search put the base), to the lowest end
+/// of a kept vertical obstacle line in line with it (within
+/// `side_join_column_px`) that stands across that row: the edge the frame
+/// showed is that line's. The image border reaches nowhere below its own row.
+fn reach_down(lines: &[ClassifiedLine], s: &Side, base: f64, t: &ObstacleThresholds) -> f64 {
+    if s.border || !s.lines.is_empty() {
+        return s.bottom;
+    }
+    kept_obstacle_lines(lines, Orientation::Vertical)
+        .into_iter()
+        .map(|k| &lines[k].line)
+        .filter(|v| (column(v) - s.x).abs() <= t.side_join_column_px)
+        .filter(|v| v.top_y() <= base && v.bottom_y() >= base)
+        .map(|v| v.bottom_y())
+        .fold(s.bottom, f64::max)
+}
+
+/// The foot of a box whose base row `hidden` is a nearer object's top
+/// (`front`: that object's sides, [`in_front`]), where it is in view: beside
+/// the outermost of those sides, under a side of the box's own that reaches
+/// (`reach`, [`reach_down`], left and right) more than `face_merge_px` below
+/// the hidden row (the foot shows there), the first colour step within
+/// `side_tolerance_px` of where that side ends. Of the two hands, the lower
+/// foot (the face's nearer end), with its strength; `None` when neither
+/// shows the foot (no side runs on, or the strip beside the near object is
+/// too narrow to profile).
+fn visible_foot(
+    frame: &RgbImage,
+    reach: [f64; 2],
+    (left, right): (f64, f64),
+    hidden: f64,
+    front: &[f64],
+    t: &ObstacleThresholds,
+) -> Option<(f64, f64)> {
+    let (&first, &last) = (front.first()?, front.last()?);
+    let mut best: Option<(f64, f64)> = None;
+    for (end, a, b) in [(reach[0], left, first), (reach[1], last, right)] {
+        if end <= hidden + t.face_merge_px {
+            continue;
+        }
+        let lo = (hidden + PAST_STEP_ROWS).max(end - t.side_tolerance_px);
+        let hi = end + t.side_tolerance_px;
+        let Some(rows) = Rows::new(frame, a, b, lo, hi, t) else {
+            continue;
+        };
+        if let Some((y, s)) = rows.first(lo, hi, t.base_step_min)
+            && best.is_none_or(|(by, _)| y > by)
+        {
+            best = Some((y, s));
+        }
+    }
+    best
 }
 
 #[cfg(test)]
@@ -1088,6 +1260,40 @@ mod tests {
         let mut c = classified(box_lines(100.0, 160.0, 300.0, 360.0));
         c[1].fate = Fate::Matched { model: 3 };
         assert!(iso(&c, IsolationMethod::MultiObject).is_empty());
+    }
+
+    #[test]
+    fn sides_running_on_past_the_base_farther_than_the_box_is_tall_bound_no_box() {
+        // Two edges running from row 200 to 400 with lines across them at
+        // rows 200 and 250: the "box" between is 50 px tall, but both sides
+        // run on 150 px below its base, farther than any reflection of it
+        // (as tall as the box): the row is no foot (an edge across a
+        // nearer object's face).
+        let c = classified(vec![
+            line(100.0, 200.0, 100.0, 400.0),
+            line(160.0, 200.0, 160.0, 400.0),
+            line(100.0, 250.0, 160.0, 250.0),
+            line(100.0, 200.0, 160.0, 200.0),
+        ]);
+        let ev = Evidence {
+            frame: None,
+            floor: None,
+            horizon_row: 0.0,
+        };
+        let (boxes, rejected) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
+        assert!(boxes.is_empty(), "{boxes:?}");
+        assert_eq!(rejected.len(), 1);
+        assert_eq!(rejected[0].reason, UnrangedReason::SidesPastBase);
+        // Running on by less than the box's height (a reflection): a box.
+        let c = classified(vec![
+            line(100.0, 200.0, 100.0, 290.0),
+            line(160.0, 200.0, 160.0, 290.0),
+            line(100.0, 250.0, 160.0, 250.0),
+            line(100.0, 200.0, 160.0, 200.0),
+        ]);
+        let (boxes, _) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
+        assert_eq!(boxes.len(), 1);
+        assert_eq!((boxes[0].top, boxes[0].bottom), (200.0, 250.0));
     }
 
     #[test]
