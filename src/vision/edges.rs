@@ -40,10 +40,13 @@ pub struct LineExtractor {
     /// Columns of the edge pixels of this row and the row above.
     xs: Vec<u32>,
     xs_prev: Vec<u32>,
-    /// Edge pixels in raster order: (pixel index, provisional label).
-    edge: Vec<EdgePixel>,
-    /// What each label's pixels add up to (meaningful at roots).
-    regions: Vec<Region>,
+    /// Edge pixels in raster order, as runs of one row and one provisional label.
+    runs: Vec<EdgeRun>,
+    /// Each label's sum of gradient vectors (meaningful at roots).
+    dirs: Vec<Dir>,
+    /// Each label's root, then each root's moments (`fit`).
+    root: Vec<u32>,
+    moments: Vec<Region>,
     /// Root label -> index in `fits`.
     slot: Vec<u32>,
     fits: Vec<Fit>,
@@ -151,14 +154,18 @@ const NONE: u32 = u32::MAX;
 /// such branches unpredictable. On x86-64 the four neighbours are tested at
 /// once with SSE2 (every x86-64 CPU has it), with the same single-precision
 /// operations in the same order, so both versions agree bit for bit (tested).
+///
+/// # Safety
+/// `i - w - 1 .. i - w + 3` and `i - 1` must lie inside `g`: true for an
+/// interior pixel (row >= 1, 1 <= column <= w - 2) of a whole frame. The
+/// caller checks that once a row, not here once a pixel (the check cost
+/// more than the test itself).
 #[inline(always)]
-fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+unsafe fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: SSE2 is part of x86-64. `i` is an interior pixel (row >= 1,
-        // 1 <= column <= w - 2), so `i - w - 1 .. i - w + 3` (four words) and
-        // `i - 1` lie inside `g`, which holds the whole frame.
-        assert!(i > w && i - w + 3 <= g.len());
+        debug_assert!(i > w && i - w + 3 <= g.len());
+        // SAFETY: SSE2 is part of x86-64; the bounds are the caller's contract.
         unsafe { similar_neighbours_sse2(g, i, w, naf, c_pos) }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -228,14 +235,17 @@ unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos
 /// `k` set where neighbour `k` has one (is an edge pixel). On x86-64 the
 /// four are gathered and tested at once with SSE2 (baseline there), in the
 /// layout of [`similar_neighbours`]; tested equal to the portable version.
+///
+/// # Safety
+/// `x >= 1`, `x + 3 <= prev.len()` and `x <= cur.len()` (the row buffers
+/// hold a spare label past the last column, so any interior column will
+/// do); checked by the caller once a row.
 #[inline(always)]
-fn neighbour_labels(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
+unsafe fn neighbour_labels(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: SSE2 is part of x86-64. `x >= 1` and `x + 3 <= prev.len()`
-        // (the row buffers hold a spare label past the last column), so the
-        // four words at `x - 1` and `cur[x - 1]` lie inside the buffers.
-        assert!(x >= 1 && x + 3 <= prev.len() && x <= cur.len());
+        debug_assert!(x >= 1 && x + 3 <= prev.len() && x <= cur.len());
+        // SAFETY: SSE2 is part of x86-64; the bounds are the caller's contract.
         unsafe { neighbour_labels_sse2(cur, prev, x) }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -280,13 +290,30 @@ unsafe fn neighbour_labels_sse2(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4
 
 /// Append the indices of the non-zero bytes of `row` to `xs`, in order:
 /// sixteen flags at a time with SSE2 (baseline x86-64: compare with zero,
-/// one bit per byte, then the set bits), eight at a time elsewhere.
+/// one bit per byte), eight at a time elsewhere. Branch-free: each group of
+/// eight flags writes all eight of its table's columns and keeps as many as
+/// it has set bits (a loop over the set bits mispredicted its exit about
+/// once a group, as costly as all the rest).
 #[inline(always)]
 fn flagged_columns(row: &[u8], xs: &mut Vec<u32>) {
+    // Slack of a group: the last group writes up to 8 columns past its last kept one.
+    xs.reserve(row.len() + 8);
+    let start = xs.len();
+    let spare = xs.spare_capacity_mut();
+    let mut n = 0usize;
+    let mut group = |bits: u32, base: usize, n: &mut usize| {
+        let offsets = &SET_BITS[bits as usize];
+        // n <= base (at most one column kept per flag so far), and base + 8 <=
+        // row.len(), so the window lies within the reserved slack.
+        for (slot, &k) in spare[*n..*n + 8].iter_mut().zip(offsets) {
+            slot.write((base + k as usize) as u32);
+        }
+        *n += bits.count_ones() as usize;
+    };
     let mut chunks = row.chunks_exact(16);
     for (ci, chunk) in chunks.by_ref().enumerate() {
         #[cfg(target_arch = "x86_64")]
-        let mut bits = {
+        let bits = {
             use std::arch::x86_64::*;
             // SAFETY: SSE2 is part of x86-64; the chunk holds 16 bytes
             // (unaligned load).
@@ -296,39 +323,65 @@ fn flagged_columns(row: &[u8], xs: &mut Vec<u32>) {
             }
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let mut bits = chunk
+        let bits = chunk
             .iter()
             .enumerate()
             .fold(0u32, |m, (k, &f)| m | ((f != 0) as u32) << k);
-        while bits != 0 {
-            xs.push((ci * 16 + bits.trailing_zeros() as usize) as u32);
-            bits &= bits - 1;
-        }
+        group(bits & 0xff, ci * 16, &mut n);
+        group(bits >> 8, ci * 16 + 8, &mut n);
     }
     let tail = row.len() - chunks.remainder().len();
     for (k, &f) in chunks.remainder().iter().enumerate() {
         if f != 0 {
-            xs.push((tail + k) as u32);
+            spare[n].write((tail + k) as u32);
+            n += 1;
         }
     }
+    // SAFETY: the first n spare slots were written (group g wrote slots
+    // n_g .. n_g + 8, and n_(g+1) <= n_g + 8), and n <= row.len() <= the
+    // reserved capacity.
+    unsafe { xs.set_len(start + n) };
 }
 
-/// An edge pixel found by the labelling pass, in raster order.
+/// For each byte value, the positions of its set bits, lowest first,
+/// padded with zeros: the columns a group of eight flags keeps.
+static SET_BITS: [[u8; 8]; 256] = {
+    let mut t = [[0u8; 8]; 256];
+    let mut v = 0;
+    while v < 256 {
+        let (mut k, mut n) = (0, 0);
+        while k < 8 {
+            if v >> k & 1 == 1 {
+                t[v][n] = k as u8;
+                n += 1;
+            }
+            k += 1;
+        }
+        v += 1;
+    }
+    t
+};
+
+/// Edge pixels found by the labelling pass: columns `x0..=x1` of row `y`,
+/// consecutive, with one provisional label (runs come in raster order).
+/// Runs, not pixels: a horizontal edge's pixels come in runs of dozens, and
+/// a run's moments and extents have closed forms (see `fit`).
 #[derive(Debug, Clone, Copy)]
-struct EdgePixel {
-    x: u32,
+struct EdgeRun {
     y: u32,
+    x0: u32,
+    x1: u32,
     /// Provisional label.
     label: u32,
+    /// It holds a pixel above C1.
+    strong: bool,
 }
 
-/// A region's sums, kept up to date at its root label as pixels join and
-/// regions merge (integers and sums of integers: exact in any order), so
-/// that fitting needs one pass over the pixels, for the extents, not three.
-#[derive(Debug, Clone, Copy)]
+/// A region's sums: its pixels' moments, summed over its runs in `fit`
+/// (integers: exact in any order). The labelling itself needs only each
+/// region's gradient sum (`dirs`), so it keeps nothing else per pixel.
+#[derive(Debug, Clone, Copy, Default)]
 struct Region {
-    /// Sum of the pixels' gradient vectors: the mean direction.
-    dir: Dir,
     /// Moments of the pixel positions.
     m00: u64,
     m10: u64,
@@ -341,30 +394,22 @@ struct Region {
 }
 
 impl Region {
+    /// Add the pixels of a run: the sums over `x0..=x1` in closed form
+    /// (`sum x^2 over 0..=k` is `k (k + 1) (2 k + 1) / 6`).
     #[inline]
-    fn of_pixel(x: u64, y: u64, dir: Dir, strong: bool) -> Region {
-        Region {
-            dir,
-            m00: 1,
-            m10: x,
-            m01: y,
-            m11: x * y,
-            m20: x * x,
-            m02: y * y,
-            strong,
-        }
-    }
-
-    #[inline]
-    fn add(&mut self, o: &Region) {
-        self.dir = self.dir.add(o.dir);
-        self.m00 += o.m00;
-        self.m10 += o.m10;
-        self.m01 += o.m01;
-        self.m11 += o.m11;
-        self.m20 += o.m20;
-        self.m02 += o.m02;
-        self.strong |= o.strong;
+    fn add_run(&mut self, r: &EdgeRun) {
+        let (a, b, y) = (r.x0 as u64, r.x1 as u64, r.y as u64);
+        let n = b - a + 1;
+        let sx = (a + b) * n / 2;
+        let sq = |k: u64| k * (k + 1) * (2 * k + 1) / 6;
+        let sxx = sq(b) - if a == 0 { 0 } else { sq(a - 1) };
+        self.m00 += n;
+        self.m10 += sx;
+        self.m01 += y * n;
+        self.m11 += y * sx;
+        self.m20 += sxx;
+        self.m02 += y * y * n;
+        self.strong |= r.strong;
     }
 }
 
@@ -456,7 +501,7 @@ impl LineExtractor {
     }
 
     /// One raster pass: threshold by C1, union 8-neighbours whose gradients
-    /// differ by less than C2. Fills `edge` and `parent`.
+    /// differ by less than C2. Fills `runs`, `parent` and `dirs`.
     fn label(&mut self, w: usize, h: usize, p: &LineParams) {
         // Pairwise: cos of C2, squared tests as below. Region mean: within
         // `region_direction_factor` x C2 (no angle exceeds pi).
@@ -476,13 +521,13 @@ impl LineExtractor {
             parent,
             xs,
             xs_prev,
-            edge,
-            regions,
+            runs,
+            dirs,
             ..
         } = self;
-        regions.clear();
+        dirs.clear();
         parent.clear();
-        edge.clear();
+        runs.clear();
         // One spare label past the last column: `neighbour_labels` loads
         // four at a time.
         prev.clear();
@@ -491,6 +536,8 @@ impl LineExtractor {
         cur.resize(w + 1, NONE);
         xs.clear();
         xs_prev.clear();
+        // The neighbour tests' unchecked loads rely on these shapes.
+        assert!(grads.len() == w * h && flag.len() == w * h && w >= 3);
         for y in 1..h - 1 {
             // Rotate the row buffers: `cur` gets the labels of two rows up,
             // which are cleared where that row had edge pixels.
@@ -503,6 +550,29 @@ impl LineExtractor {
             xs.clear();
             let row = &flag[y * w..(y + 1) * w];
             flagged_columns(row, xs);
+            // The neighbour loads below read columns x - 1 ..= x + 2 of this
+            // row and the one above, and `grads` up to i - w + 3. The Sobel
+            // pass never flags the one-pixel border, so every flagged column
+            // is interior; checked here once a row (columns come in order),
+            // not per pixel.
+            let (Some(&first), Some(&last)) = (xs.first(), xs.last()) else {
+                continue;
+            };
+            assert!(first >= 1 && (last as usize) + 2 <= w);
+            // This row's runs are written in place, the open one rewritten
+            // at each pixel (branch-free: whether a pixel extends the run
+            // is data, and as a branch it mispredicted often).
+            runs.reserve(xs.len());
+            let base = runs.len();
+            let spare = runs.spare_capacity_mut();
+            let mut n = 0usize;
+            let mut open = EdgeRun {
+                y: y as u32,
+                x0: 0,
+                x1: 0,
+                label: NONE,
+                strong: false,
+            };
             for &x in xs.iter() {
                 let x = x as usize;
                 let i = y * w + x;
@@ -512,24 +582,46 @@ impl LineExtractor {
                 let na = ax * ax + ay * ay;
                 // Which neighbours are edge pixels with a gradient within C2.
                 let naf = na as f32 * cc;
-                let similar = similar_neighbours(grads, i, w, naf, c_pos);
-                let (nal, labelled) = neighbour_labels(cur, prev, x);
+                // SAFETY: 1 <= x <= w - 2 and 1 <= y <= h - 2 (checked above
+                // for this row), so the words read lie inside `grads`, `cur`
+                // and `prev` (see the two functions' contracts).
+                let similar = unsafe { similar_neighbours(grads, i, w, naf, c_pos) };
+                let (nal, labelled) = unsafe { neighbour_labels(cur, prev, x) };
                 let mut mask = labelled & similar;
                 let u = Dir {
                     x: ax as f64,
                     y: ay as f64,
                 };
-                let pixel = Region::of_pixel(x as u64, y as u64, u, row[x] == 2);
                 // Join the first similar neighbour's region if the region's mean
                 // direction is within (the factor times) C2 of this pixel's; then
                 // merge the other similar neighbours' regions whose means are
                 // within that of it.
                 let mut lab = NONE;
+                if mask != 0 {
+                    // Most often the similar neighbours all carry one label:
+                    // then that is all the loop below would do (its repeats are
+                    // skipped), without its varying trip count, whose exit
+                    // mispredicted about once a pixel.
+                    let first = nal[mask.trailing_zeros() as usize];
+                    let same = (nal[0] == first) as u32
+                        | ((nal[1] == first) as u32) << 1
+                        | ((nal[2] == first) as u32) << 2
+                        | ((nal[3] == first) as u32) << 3;
+                    if mask & !same == 0 {
+                        let r = find(parent, first);
+                        let sr = dirs[r as usize];
+                        if u.within(sr, c_mean) {
+                            dirs[r as usize] = sr.add(u);
+                            lab = r;
+                        }
+                        mask = 0;
+                    }
+                }
                 let mut last = NONE;
                 while mask != 0 {
                     let nl = nal[mask.trailing_zeros() as usize];
                     mask &= mask - 1;
-                    // Neighbours in a row usually carry one label: look it up once.
+                    // Neighbours in a row often carry one label: look it up once.
                     if nl == last {
                         continue;
                     }
@@ -538,19 +630,19 @@ impl LineExtractor {
                     if r == lab {
                         continue;
                     }
-                    let sr = regions[r as usize].dir;
+                    let sr = dirs[r as usize];
                     if lab == NONE {
                         if u.within(sr, c_mean) {
-                            regions[r as usize].add(&pixel);
+                            dirs[r as usize] = sr.add(u);
                             lab = r;
                         }
                     } else {
-                        let sl = regions[lab as usize].dir;
+                        let sl = dirs[lab as usize];
                         if sl.within(sr, c_mean) {
                             let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
                             parent[hi as usize] = lo;
-                            let merged = regions[hi as usize];
-                            regions[lo as usize].add(&merged);
+                            let merged = dirs[hi as usize];
+                            dirs[lo as usize] = dirs[lo as usize].add(merged);
                             lab = lo;
                         }
                     }
@@ -558,30 +650,57 @@ impl LineExtractor {
                 if lab == NONE {
                     lab = parent.len() as u32;
                     parent.push(lab);
-                    regions.push(pixel);
+                    dirs.push(u);
                 }
                 cur[x] = lab;
-                edge.push(EdgePixel {
-                    x: x as u32,
+                let strong = row[x] == 2;
+                let x = x as u32;
+                // `lab` is never NONE here, so the row's first pixel opens a run.
+                let extend = (open.label == lab) & (open.x1 + 1 == x);
+                n += !extend as usize;
+                open = EdgeRun {
                     y: y as u32,
+                    x0: if extend { open.x0 } else { x },
+                    x1: x,
                     label: lab,
-                });
+                    strong: strong | (extend & open.strong),
+                };
+                spare[n - 1].write(open);
             }
+            // SAFETY: slots 0 .. n of the spare capacity were written (each
+            // run's slot at its every pixel), and n <= xs.len(), reserved.
+            unsafe { runs.set_len(base + n) };
         }
     }
 
     /// C3/C4 and the principal-axis fit of each region, extents, C5.
     fn fit(&mut self, p: &LineParams) -> Vec<ImageLine> {
+        // Every label's root: a label's parent is a smaller label (unions
+        // keep the smaller, path halving moves up), so one pass in label
+        // order resolves each from its parent's.
+        let n = self.parent.len();
+        self.root.clear();
+        self.root.resize(n, NONE);
+        for l in 0..n {
+            let up = self.parent[l] as usize;
+            self.root[l] = if up == l { l as u32 } else { self.root[up] };
+        }
+        // Each root's moments, summed over its runs.
+        self.moments.clear();
+        self.moments.resize(n, Region::default());
+        for r in &self.runs {
+            self.moments[self.root[r.label as usize] as usize].add_run(r);
+        }
         // Candidates: roots (a region's root is the label of its first pixel
         // in raster order: unions keep the smaller), in root order, with
         // enough pixels (C4) and, as hysteresis in Canny, at least one above
-        // C1, passing C3. `slot` maps a root to its index in `fits`.
+        // C1, passing C3. `slot` maps a label to its root's index in `fits`.
         // Sanity: fewer than two pixels have no principal axis.
         let min_pixels = p.pixels_min.max(2) as u64;
         self.slot.clear();
         self.fits.clear();
-        for (l, r) in self.regions.iter().enumerate() {
-            let candidate = self.parent[l] == l as u32 && r.m00 >= min_pixels && r.strong;
+        for (l, r) in self.moments.iter().enumerate() {
+            let candidate = self.root[l] == l as u32 && r.m00 >= min_pixels && r.strong;
             let fit = if candidate { fit_region(r, p) } else { None };
             self.slot.push(match fit {
                 Some(f) => {
@@ -591,26 +710,28 @@ impl LineExtractor {
                 None => NONE,
             });
         }
-        // Every label's slot, through its root: a label's parent is a
-        // smaller label (unions keep the smaller, path halving moves up), so
-        // one pass in label order resolves each from its parent's, and the
-        // pass over the pixels makes one lookup each instead of a root search.
-        for l in 0..self.slot.len() {
-            let up = self.parent[l] as usize;
-            if up != l {
-                self.slot[l] = self.slot[up];
+        for l in 0..n {
+            let r = self.root[l] as usize;
+            if r != l {
+                self.slot[l] = self.slot[r];
             }
         }
-        for e in &self.edge {
+        // Extents: a pixel's projection on the axis is monotonic along a
+        // run (a row, so only x varies; each rounding step is monotonic),
+        // so its extremes are at the run's two ends, bit for bit the same
+        // as over every pixel.
+        for e in &self.runs {
             let s = self.slot[e.label as usize];
             if s == NONE {
                 continue;
             }
             let f = &mut self.fits[s as usize];
-            let (x, y) = (e.x as f64 + 0.5, e.y as f64 + 0.5);
-            let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
-            f.tmin = f.tmin.min(t);
-            f.tmax = f.tmax.max(t);
+            let y = e.y as f64 + 0.5;
+            for x in [e.x0, e.x1] {
+                let t = (x as f64 + 0.5 - f.cx) * f.ux + (y - f.cy) * f.uy;
+                f.tmin = f.tmin.min(t);
+                f.tmax = f.tmax.max(t);
+            }
         }
         let mut out = Vec::new();
         for f in &self.fits {
