@@ -874,18 +874,82 @@ mod neighbour_tests {
     use super::*;
 
     /// Flagged columns come out in order, for every row length and pattern
-    /// around the 16-byte blocks.
+    /// around the 16-byte blocks and the 8-flag groups: sparse, every flag
+    /// set, none, and every one of the 256 patterns of a group.
     #[test]
     fn flagged_columns_are_the_non_zero_bytes() {
-        for n in [0usize, 1, 15, 16, 17, 31, 33, 646] {
-            let row: Vec<u8> = (0..n)
-                .map(|i| [0u8, 1, 0, 2, 0, 0, 0][(i * i + 3 * i) % 7])
-                .collect();
-            let want: Vec<u32> = (0..n as u32).filter(|&i| row[i as usize] != 0).collect();
-            let mut xs = vec![99];
-            flagged_columns(&row, &mut xs);
-            assert_eq!(xs[0], 99);
-            assert_eq!(&xs[1..], &want[..], "{n}");
+        let patterns: [fn(usize) -> u8; 4] = [
+            |i| [0u8, 1, 0, 2, 0, 0, 0][(i * i + 3 * i) % 7],
+            |_| 2,
+            |_| 0,
+            |i| ((i / 8) >> (i % 8) & 1) as u8,
+        ];
+        for n in [0usize, 1, 7, 8, 9, 15, 16, 17, 31, 33, 646, 2048] {
+            for pattern in patterns {
+                let row: Vec<u8> = (0..n).map(pattern).collect();
+                let want: Vec<u32> = (0..n as u32).filter(|&i| row[i as usize] != 0).collect();
+                let mut xs = vec![99];
+                flagged_columns(&row, &mut xs);
+                assert_eq!(xs[0], 99);
+                assert_eq!(&xs[1..], &want[..], "{n}");
+            }
+        }
+    }
+
+    /// A run's moments in closed form equal its pixels' sums, at the left
+    /// border, in the middle and at the largest image side.
+    #[test]
+    fn run_moments_equal_pixel_sums() {
+        for (x0, x1, y) in [(0, 0, 0), (0, 9, 3), (1, 1, 1), (5, 644, 485), (16_000, 16_383, 16_383)] {
+            let mut run = Region::default();
+            run.add_run(&EdgeRun {
+                y,
+                x0,
+                x1,
+                label: 0,
+                strong: true,
+            });
+            let mut px = Region::default();
+            for x in x0 as u64..=x1 as u64 {
+                let y = y as u64;
+                px.m00 += 1;
+                px.m10 += x;
+                px.m01 += y;
+                px.m11 += x * y;
+                px.m20 += x * x;
+                px.m02 += y * y;
+            }
+            let m = |r: &Region| [r.m00, r.m10, r.m01, r.m11, r.m20, r.m02];
+            assert_eq!(m(&run), m(&px), "{x0}..={x1} at {y}");
+            assert!(run.strong);
+        }
+    }
+
+    /// The extents taken at a run's two ends equal those over every pixel
+    /// (the projection, rounded, is monotonic along a row), bit for bit.
+    #[test]
+    fn run_extents_are_at_its_ends() {
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let theta = std::f64::consts::TAU * next();
+            let (ux, uy) = (theta.cos(), theta.sin());
+            let (cx, cy) = (700.0 * next(), 500.0 * next());
+            let x0 = (650.0 * next()) as u32;
+            let x1 = x0 + (40.0 * next()) as u32;
+            let y = (480.0 * next()) as f64 + 0.5;
+            let t = |x: u32| (x as f64 + 0.5 - cx) * ux + (y - cy) * uy;
+            let all = (x0..=x1).map(t);
+            let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            assert_eq!(lo.to_bits(), t(x0).min(t(x1)).to_bits());
+            assert_eq!(hi.to_bits(), t(x0).max(t(x1)).to_bits());
         }
     }
 
