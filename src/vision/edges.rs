@@ -40,15 +40,18 @@ pub struct LineExtractor {
     /// Columns of the edge pixels of this row and the row above.
     xs: Vec<u32>,
     xs_prev: Vec<u32>,
-    /// Edge pixels in raster order, as runs of one row and one provisional label.
+    /// Edge pixels in raster order, as runs of one row and one provisional
+    /// label, and where each row's runs begin.
     runs: Vec<EdgeRun>,
+    row_runs: Vec<RowRuns>,
     /// Each label's sum of gradient vectors (meaningful at roots).
     dirs: Vec<Dir>,
-    /// Each label's root, then each root's moments (`fit`).
-    root: Vec<u32>,
-    moments: Vec<Region>,
-    /// Root label -> index in `fits`.
+    /// Each label's region (numbered in root order), then its index in
+    /// `fits` (`fit`).
     slot: Vec<u32>,
+    /// Each region's moments, and its index in `fits`.
+    moments: Vec<Region>,
+    fit_of: Vec<u32>,
     fits: Vec<Fit>,
 }
 
@@ -146,6 +149,10 @@ fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
 }
 
 const NONE: u32 = u32::MAX;
+
+/// Frames this large or larger give no lines: labels, one at most per
+/// pixel, must stay below [`STRONG`]. (Images from files stop at 16 Mpx.)
+const MAX_PIXELS: u64 = STRONG as u64;
 
 /// Bit `k` set where neighbour `k` of pixel `i` (left, up-left, up,
 /// up-right) has a gradient within C2 of the pixel's own: cos(angle) >
@@ -362,20 +369,39 @@ static SET_BITS: [[u8; 8]; 256] = {
     t
 };
 
-/// Edge pixels found by the labelling pass: columns `x0..=x1` of row `y`,
-/// consecutive, with one provisional label (runs come in raster order).
-/// Runs, not pixels: a horizontal edge's pixels come in runs of dozens, and
-/// a run's moments and extents have closed forms (see `fit`).
+/// Edge pixels found by the labelling pass: columns `x0..=x1` of one row
+/// (see `RowRuns`), consecutive, with one provisional label (runs come in
+/// raster order). Runs, not pixels: a horizontal edge's pixels come in runs
+/// of dozens, and a run's moments and extents have closed forms (see
+/// `fit`). Twelve bytes, so that a frame of noise (runs of a pixel or two)
+/// takes no more memory than a table of pixels would.
 #[derive(Debug, Clone, Copy)]
 struct EdgeRun {
-    y: u32,
     x0: u32,
     x1: u32,
-    /// Provisional label.
-    label: u32,
-    /// It holds a pixel above C1.
-    strong: bool,
+    /// The provisional label, and [`STRONG`] set if the run holds a pixel
+    /// above C1 (labels stay below 2^31: a frame has fewer pixels).
+    tag: u32,
 }
+
+/// The bit of [`EdgeRun::tag`] marking a strong run.
+const STRONG: u32 = 1 << 31;
+
+impl EdgeRun {
+    #[inline(always)]
+    fn label(&self) -> u32 {
+        self.tag & !STRONG
+    }
+
+    #[inline(always)]
+    fn strong(&self) -> bool {
+        self.tag & STRONG != 0
+    }
+}
+
+/// Where a row's runs begin in the run table: `(row, first run)`, for the
+/// rows that have any, in order.
+type RowRuns = (u32, u32);
 
 /// A region's sums: its pixels' moments, summed over its runs in `fit`
 /// (integers: exact in any order). The labelling itself needs only each
@@ -397,8 +423,8 @@ impl Region {
     /// Add the pixels of a run: the sums over `x0..=x1` in closed form
     /// (`sum x^2 over 0..=k` is `k (k + 1) (2 k + 1) / 6`).
     #[inline]
-    fn add_run(&mut self, r: &EdgeRun) {
-        let (a, b, y) = (r.x0 as u64, r.x1 as u64, r.y as u64);
+    fn add_run(&mut self, r: &EdgeRun, y: u32) {
+        let (a, b, y) = (r.x0 as u64, r.x1 as u64, y as u64);
         let n = b - a + 1;
         let sx = (a + b) * n / 2;
         let sq = |k: u64| k * (k + 1) * (2 * k + 1) / 6;
@@ -409,7 +435,7 @@ impl Region {
         self.m11 += y * sx;
         self.m20 += sxx;
         self.m02 += y * y * n;
-        self.strong |= r.strong;
+        self.strong |= r.strong();
     }
 }
 
@@ -437,7 +463,7 @@ impl LineExtractor {
     /// module doc of `vision`).
     pub fn lines_rgb(&mut self, img: &RgbImage, p: &LineParams) -> Vec<ImageLine> {
         let (w, h) = (img.width() as usize, img.height() as usize);
-        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+        if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
         self.sobel_rgb(img.as_raw(), w, h, thresholds_squared(p));
@@ -446,7 +472,7 @@ impl LineExtractor {
     }
 
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
-    /// (no interior for the Sobel window), or more than 2^32 - 2 pixels, give none.
+    /// (no interior for the Sobel window), or 2^31 pixels or more, give none.
     pub fn lines(&mut self, grey: &GrayImage, p: &LineParams) -> Vec<ImageLine> {
         self.lines_raw(
             grey.as_raw(),
@@ -457,7 +483,7 @@ impl LineExtractor {
     }
 
     fn lines_raw(&mut self, grey: &[u8], w: usize, h: usize, p: &LineParams) -> Vec<ImageLine> {
-        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+        if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
         self.sobel(grey, w, h, thresholds_squared(p));
@@ -522,12 +548,14 @@ impl LineExtractor {
             xs,
             xs_prev,
             runs,
+            row_runs,
             dirs,
             ..
         } = self;
         dirs.clear();
         parent.clear();
         runs.clear();
+        row_runs.clear();
         // One spare label past the last column: `neighbour_labels` loads
         // four at a time.
         prev.clear();
@@ -566,12 +594,11 @@ impl LineExtractor {
             let base = runs.len();
             let spare = runs.spare_capacity_mut();
             let mut n = 0usize;
+            row_runs.push((y as u32, base as u32));
             let mut open = EdgeRun {
-                y: y as u32,
                 x0: 0,
                 x1: 0,
-                label: NONE,
-                strong: false,
+                tag: NONE,
             };
             for &x in xs.iter() {
                 let x = x as usize;
@@ -656,14 +683,13 @@ impl LineExtractor {
                 let strong = row[x] == 2;
                 let x = x as u32;
                 // `lab` is never NONE here, so the row's first pixel opens a run.
-                let extend = (open.label == lab) & (open.x1 + 1 == x);
+                let extend = (open.label() == lab) & (open.x1 + 1 == x);
                 n += !extend as usize;
+                let strong = strong | (extend & open.strong());
                 open = EdgeRun {
-                    y: y as u32,
                     x0: if extend { open.x0 } else { x },
                     x1: x,
-                    label: lab,
-                    strong: strong | (extend & open.strong),
+                    tag: lab | if strong { STRONG } else { 0 },
                 };
                 spare[n - 1].write(open);
             }
@@ -675,34 +701,44 @@ impl LineExtractor {
 
     /// C3/C4 and the principal-axis fit of each region, extents, C5.
     fn fit(&mut self, p: &LineParams) -> Vec<ImageLine> {
-        // Every label's root: a label's parent is a smaller label (unions
-        // keep the smaller, path halving moves up), so one pass in label
-        // order resolves each from its parent's.
+        // Every label's region, numbered in root order (a region's root is
+        // the label of its first pixel in raster order: unions keep the
+        // smaller). A label's parent is a smaller label (unions keep the
+        // smaller, path halving moves up), so one pass in label order
+        // resolves each from its parent's. Moments are kept per region, not
+        // per label: on noise most labels are merged away.
         let n = self.parent.len();
-        self.root.clear();
-        self.root.resize(n, NONE);
+        self.slot.clear();
+        self.slot.resize(n, NONE);
+        let mut regions = 0u32;
         for l in 0..n {
             let up = self.parent[l] as usize;
-            self.root[l] = if up == l { l as u32 } else { self.root[up] };
+            self.slot[l] = if up == l {
+                regions += 1;
+                regions - 1
+            } else {
+                self.slot[up]
+            };
         }
-        // Each root's moments, summed over its runs.
+        // Each region's moments, summed over its runs.
         self.moments.clear();
-        self.moments.resize(n, Region::default());
-        for r in &self.runs {
-            self.moments[self.root[r.label as usize] as usize].add_run(r);
+        self.moments.resize(regions as usize, Region::default());
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            for r in runs {
+                self.moments[self.slot[r.label() as usize] as usize].add_run(r, y);
+            }
         }
-        // Candidates: roots (a region's root is the label of its first pixel
-        // in raster order: unions keep the smaller), in root order, with
-        // enough pixels (C4) and, as hysteresis in Canny, at least one above
-        // C1, passing C3. `slot` maps a label to its root's index in `fits`.
-        // Sanity: fewer than two pixels have no principal axis.
+        // Candidates, in region order: enough pixels (C4) and, as hysteresis
+        // in Canny, at least one above C1, passing C3. Sanity: fewer than two
+        // pixels have no principal axis. `fit_of` maps a region to its index
+        // in `fits`, and then `slot` a label to it.
         let min_pixels = p.pixels_min.max(2) as u64;
-        self.slot.clear();
         self.fits.clear();
-        for (l, r) in self.moments.iter().enumerate() {
-            let candidate = self.root[l] == l as u32 && r.m00 >= min_pixels && r.strong;
+        self.fit_of.clear();
+        for r in &self.moments {
+            let candidate = r.m00 >= min_pixels && r.strong;
             let fit = if candidate { fit_region(r, p) } else { None };
-            self.slot.push(match fit {
+            self.fit_of.push(match fit {
                 Some(f) => {
                     self.fits.push(f);
                     (self.fits.len() - 1) as u32
@@ -710,27 +746,26 @@ impl LineExtractor {
                 None => NONE,
             });
         }
-        for l in 0..n {
-            let r = self.root[l] as usize;
-            if r != l {
-                self.slot[l] = self.slot[r];
-            }
+        for s in self.slot.iter_mut() {
+            *s = self.fit_of[*s as usize];
         }
         // Extents: a pixel's projection on the axis is monotonic along a
         // run (a row, so only x varies; each rounding step is monotonic),
         // so its extremes are at the run's two ends, bit for bit the same
         // as over every pixel.
-        for e in &self.runs {
-            let s = self.slot[e.label as usize];
-            if s == NONE {
-                continue;
-            }
-            let f = &mut self.fits[s as usize];
-            let y = e.y as f64 + 0.5;
-            for x in [e.x0, e.x1] {
-                let t = (x as f64 + 0.5 - f.cx) * f.ux + (y - f.cy) * f.uy;
-                f.tmin = f.tmin.min(t);
-                f.tmax = f.tmax.max(t);
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            let y = y as f64 + 0.5;
+            for e in runs {
+                let s = self.slot[e.label() as usize];
+                if s == NONE {
+                    continue;
+                }
+                let f = &mut self.fits[s as usize];
+                for x in [e.x0, e.x1] {
+                    let t = (x as f64 + 0.5 - f.cx) * f.ux + (y - f.cy) * f.uy;
+                    f.tmin = f.tmin.min(t);
+                    f.tmax = f.tmax.max(t);
+                }
             }
         }
         let mut out = Vec::new();
@@ -814,6 +849,17 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
         pixels: r.m00.min(u32::MAX as u64) as u32,
         tmin: f64::INFINITY,
         tmax: f64::NEG_INFINITY,
+    })
+}
+
+/// Each row that has runs, with its runs.
+fn rows_of_runs<'a>(
+    rows: &'a [RowRuns],
+    runs: &'a [EdgeRun],
+) -> impl Iterator<Item = (u32, &'a [EdgeRun])> + 'a {
+    rows.iter().enumerate().map(move |(k, &(y, start))| {
+        let end = rows.get(k + 1).map_or(runs.len(), |r| r.1 as usize);
+        (y, runs.get(start as usize..end).unwrap_or_default())
     })
 }
 
@@ -902,13 +948,14 @@ mod neighbour_tests {
     fn run_moments_equal_pixel_sums() {
         for (x0, x1, y) in [(0, 0, 0), (0, 9, 3), (1, 1, 1), (5, 644, 485), (16_000, 16_383, 16_383)] {
             let mut run = Region::default();
-            run.add_run(&EdgeRun {
+            run.add_run(
+                &EdgeRun {
+                    x0,
+                    x1,
+                    tag: 7 | STRONG,
+                },
                 y,
-                x0,
-                x1,
-                label: 0,
-                strong: true,
-            });
+            );
             let mut px = Region::default();
             for x in x0 as u64..=x1 as u64 {
                 let y = y as u64;
