@@ -312,7 +312,25 @@ fn flagged_columns(row: &[u8], xs: &mut Vec<u32>) {
         let offsets = &SET_BITS[bits as usize];
         // n <= base (at most one column kept per flag so far), and base + 8 <=
         // row.len(), so the window lies within the reserved slack.
-        for (slot, &k) in spare[*n..*n + 8].iter_mut().zip(offsets) {
+        let window = &mut spare[*n..*n + 8];
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of x86-64; the 8-byte load reads `offsets`
+            // and the two 16-byte stores write the 8 words of `window`.
+            unsafe {
+                let k8 = _mm_loadl_epi64(offsets.as_ptr() as *const __m128i);
+                let k16 = _mm_unpacklo_epi8(k8, _mm_setzero_si128());
+                let b = _mm_set1_epi32(base as i32);
+                let lo = _mm_add_epi32(_mm_unpacklo_epi16(k16, _mm_setzero_si128()), b);
+                let hi = _mm_add_epi32(_mm_unpackhi_epi16(k16, _mm_setzero_si128()), b);
+                let out = window.as_mut_ptr() as *mut __m128i;
+                _mm_storeu_si128(out, lo);
+                _mm_storeu_si128(out.add(1), hi);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        for (slot, &k) in window.iter_mut().zip(offsets) {
             slot.write((base + k as usize) as u32);
         }
         *n += bits.count_ones() as usize;
