@@ -49,9 +49,11 @@ pub struct LineExtractor {
     /// Each label's region (numbered in root order), then its index in
     /// `fits` (`fit`).
     slot: Vec<u32>,
-    /// Each region's moments, and its index in `fits`.
+    /// Each region's pixel count, then its index among the candidates,
+    /// then in `fits` (`fit`).
+    region: Vec<u32>,
+    /// Each candidate region's moments.
     moments: Vec<Region>,
-    fit_of: Vec<u32>,
     fits: Vec<Fit>,
 }
 
@@ -433,8 +435,6 @@ struct Region {
     m11: u64,
     m20: u64,
     m02: u64,
-    /// It holds a pixel above C1 (a hysteresis seed).
-    strong: bool,
 }
 
 impl Region {
@@ -453,7 +453,6 @@ impl Region {
         self.m11 += y * sx;
         self.m20 += sxx;
         self.m02 += y * y * n;
-        self.strong |= r.strong();
     }
 }
 
@@ -723,8 +722,7 @@ impl LineExtractor {
         // the label of its first pixel in raster order: unions keep the
         // smaller). A label's parent is a smaller label (unions keep the
         // smaller, path halving moves up), so one pass in label order
-        // resolves each from its parent's. Moments are kept per region, not
-        // per label: on noise most labels are merged away.
+        // resolves each from its parent's.
         let n = self.parent.len();
         self.slot.clear();
         self.slot.resize(n, NONE);
@@ -738,34 +736,56 @@ impl LineExtractor {
                 self.slot[up]
             };
         }
-        // Each region's moments, summed over its runs.
-        self.moments.clear();
-        self.moments.resize(regions as usize, Region::default());
-        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
-            for r in runs {
-                self.moments[self.slot[r.label() as usize] as usize].add_run(r, y);
-            }
+        // Each region's pixel count, and [`STRONG`] if it holds a pixel
+        // above C1 (counts stay below 2^31: a frame has fewer pixels).
+        self.region.clear();
+        self.region.resize(regions as usize, 0);
+        for r in &self.runs {
+            let c = &mut self.region[self.slot[r.label() as usize] as usize];
+            *c = (*c + (r.x1 - r.x0 + 1)) | (r.tag & STRONG);
         }
         // Candidates, in region order: enough pixels (C4) and, as hysteresis
-        // in Canny, at least one above C1, passing C3. Sanity: fewer than two
-        // pixels have no principal axis. `fit_of` maps a region to its index
-        // in `fits`, and then `slot` a label to it.
+        // in Canny, at least one above C1; `region` becomes each region's
+        // index among them. Sanity: fewer than two pixels have no principal
+        // axis. Moments are summed for candidates only (on noise nearly every
+        // region is a pixel or two).
         let min_pixels = p.pixels_min.max(2) as u64;
-        self.fits.clear();
-        self.fit_of.clear();
-        for r in &self.moments {
-            let candidate = r.m00 >= min_pixels && r.strong;
-            let fit = if candidate { fit_region(r, p) } else { None };
-            self.fit_of.push(match fit {
-                Some(f) => {
-                    self.fits.push(f);
-                    (self.fits.len() - 1) as u32
+        let mut candidates = 0u32;
+        for c in self.region.iter_mut() {
+            *c = if *c & STRONG != 0 && (*c & !STRONG) as u64 >= min_pixels {
+                candidates += 1;
+                candidates - 1
+            } else {
+                NONE
+            };
+        }
+        self.moments.clear();
+        self.moments.resize(candidates as usize, Region::default());
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            for r in runs {
+                let c = self.region[self.slot[r.label() as usize] as usize];
+                if let Some(m) = self.moments.get_mut(c as usize) {
+                    m.add_run(r, y);
                 }
-                None => NONE,
-            });
+            }
+        }
+        // C3 and the fit of each candidate, in order; `region` becomes each
+        // region's index in `fits`, and then `slot` each label's.
+        self.fits.clear();
+        let mut fit_of = self.moments.iter().map(|m| match fit_region(m, p) {
+            Some(f) => {
+                self.fits.push(f);
+                (self.fits.len() - 1) as u32
+            }
+            None => NONE,
+        });
+        for c in self.region.iter_mut() {
+            if *c != NONE {
+                *c = fit_of.next().unwrap_or(NONE);
+            }
         }
         for s in self.slot.iter_mut() {
-            *s = self.fit_of[*s as usize];
+            *s = self.region[*s as usize];
         }
         // Extents: a pixel's projection on the axis is monotonic along a
         // run (a row, so only x varies; each rounding step is monotonic),
@@ -986,7 +1006,6 @@ mod neighbour_tests {
             }
             let m = |r: &Region| [r.m00, r.m10, r.m01, r.m11, r.m20, r.m02];
             assert_eq!(m(&run), m(&px), "{x0}..={x1} at {y}");
-            assert!(run.strong);
         }
     }
 
