@@ -40,12 +40,20 @@ pub struct LineExtractor {
     /// Columns of the edge pixels of this row and the row above.
     xs: Vec<u32>,
     xs_prev: Vec<u32>,
-    /// Edge pixels in raster order: (pixel index, provisional label).
-    edge: Vec<EdgePixel>,
-    /// What each label's pixels add up to (meaningful at roots).
-    regions: Vec<Region>,
-    /// Root label -> index in `fits`.
+    /// Edge pixels in raster order, as runs of one row and one provisional
+    /// label, and where each row's runs begin.
+    runs: Vec<EdgeRun>,
+    row_runs: Vec<RowRuns>,
+    /// Each label's sum of gradient vectors (meaningful at roots).
+    dirs: Vec<Dir>,
+    /// Each label's region (numbered in root order), then its index in
+    /// `fits` (`fit`).
     slot: Vec<u32>,
+    /// Each region's pixel count, then its index among the candidates,
+    /// then in `fits` (`fit`).
+    region: Vec<u32>,
+    /// Each candidate region's moments.
+    moments: Vec<Region>,
     fits: Vec<Fit>,
 }
 
@@ -144,6 +152,10 @@ fn sobel_at(g: &[u8], w: usize, i: usize) -> (i32, i32) {
 
 const NONE: u32 = u32::MAX;
 
+/// Frames this large or larger give no lines: labels, one at most per
+/// pixel, must stay below [`STRONG`]. (Images from files stop at 16 Mpx.)
+const MAX_PIXELS: u64 = STRONG as u64;
+
 /// Bit `k` set where neighbour `k` of pixel `i` (left, up-left, up,
 /// up-right) has a gradient within C2 of the pixel's own: cos(angle) >
 /// cos C2, squared to avoid square roots (`naf` is the pixel's squared
@@ -151,14 +163,18 @@ const NONE: u32 = u32::MAX;
 /// such branches unpredictable. On x86-64 the four neighbours are tested at
 /// once with SSE2 (every x86-64 CPU has it), with the same single-precision
 /// operations in the same order, so both versions agree bit for bit (tested).
+///
+/// # Safety
+/// `i - w - 1 .. i - w + 3` and `i - 1` must lie inside `g`: true for an
+/// interior pixel (row >= 1, 1 <= column <= w - 2) of a whole frame. The
+/// caller checks that once a row, not here once a pixel (the check cost
+/// more than the test itself).
 #[inline(always)]
-fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+unsafe fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: SSE2 is part of x86-64. `i` is an interior pixel (row >= 1,
-        // 1 <= column <= w - 2), so `i - w - 1 .. i - w + 3` (four words) and
-        // `i - 1` lie inside `g`, which holds the whole frame.
-        assert!(i > w && i - w + 3 <= g.len());
+        debug_assert!(i > w && i - w + 3 <= g.len());
+        // SAFETY: SSE2 is part of x86-64; the bounds are the caller's contract.
         unsafe { similar_neighbours_sse2(g, i, w, naf, c_pos) }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -228,14 +244,17 @@ unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos
 /// `k` set where neighbour `k` has one (is an edge pixel). On x86-64 the
 /// four are gathered and tested at once with SSE2 (baseline there), in the
 /// layout of [`similar_neighbours`]; tested equal to the portable version.
+///
+/// # Safety
+/// `x >= 1`, `x + 3 <= prev.len()` and `x <= cur.len()` (the row buffers
+/// hold a spare label past the last column, so any interior column will
+/// do); checked by the caller once a row.
 #[inline(always)]
-fn neighbour_labels(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
+unsafe fn neighbour_labels(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4], u32) {
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: SSE2 is part of x86-64. `x >= 1` and `x + 3 <= prev.len()`
-        // (the row buffers hold a spare label past the last column), so the
-        // four words at `x - 1` and `cur[x - 1]` lie inside the buffers.
-        assert!(x >= 1 && x + 3 <= prev.len() && x <= cur.len());
+        debug_assert!(x >= 1 && x + 3 <= prev.len() && x <= cur.len());
+        // SAFETY: SSE2 is part of x86-64; the bounds are the caller's contract.
         unsafe { neighbour_labels_sse2(cur, prev, x) }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -280,13 +299,48 @@ unsafe fn neighbour_labels_sse2(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4
 
 /// Append the indices of the non-zero bytes of `row` to `xs`, in order:
 /// sixteen flags at a time with SSE2 (baseline x86-64: compare with zero,
-/// one bit per byte, then the set bits), eight at a time elsewhere.
+/// one bit per byte), eight at a time elsewhere. Branch-free: each group of
+/// eight flags writes all eight of its table's columns and keeps as many as
+/// it has set bits (a loop over the set bits mispredicted its exit about
+/// once a group, as costly as all the rest).
 #[inline(always)]
 fn flagged_columns(row: &[u8], xs: &mut Vec<u32>) {
+    // Slack of a group: the last group writes up to 8 columns past its last kept one.
+    xs.reserve(row.len() + 8);
+    let start = xs.len();
+    let spare = xs.spare_capacity_mut();
+    let mut n = 0usize;
+    let mut group = |bits: u32, base: usize, n: &mut usize| {
+        let offsets = &SET_BITS[bits as usize];
+        // n <= base (at most one column kept per flag so far), and base + 8 <=
+        // row.len(), so the window lies within the reserved slack.
+        let window = &mut spare[*n..*n + 8];
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of x86-64; the 8-byte load reads `offsets`
+            // and the two 16-byte stores write the 8 words of `window`.
+            unsafe {
+                let k8 = _mm_loadl_epi64(offsets.as_ptr() as *const __m128i);
+                let k16 = _mm_unpacklo_epi8(k8, _mm_setzero_si128());
+                let b = _mm_set1_epi32(base as i32);
+                let lo = _mm_add_epi32(_mm_unpacklo_epi16(k16, _mm_setzero_si128()), b);
+                let hi = _mm_add_epi32(_mm_unpackhi_epi16(k16, _mm_setzero_si128()), b);
+                let out = window.as_mut_ptr() as *mut __m128i;
+                _mm_storeu_si128(out, lo);
+                _mm_storeu_si128(out.add(1), hi);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        for (slot, &k) in window.iter_mut().zip(offsets) {
+            slot.write((base + k as usize) as u32);
+        }
+        *n += bits.count_ones() as usize;
+    };
     let mut chunks = row.chunks_exact(16);
     for (ci, chunk) in chunks.by_ref().enumerate() {
         #[cfg(target_arch = "x86_64")]
-        let mut bits = {
+        let bits = {
             use std::arch::x86_64::*;
             // SAFETY: SSE2 is part of x86-64; the chunk holds 16 bytes
             // (unaligned load).
@@ -296,39 +350,84 @@ fn flagged_columns(row: &[u8], xs: &mut Vec<u32>) {
             }
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let mut bits = chunk
+        let bits = chunk
             .iter()
             .enumerate()
             .fold(0u32, |m, (k, &f)| m | ((f != 0) as u32) << k);
-        while bits != 0 {
-            xs.push((ci * 16 + bits.trailing_zeros() as usize) as u32);
-            bits &= bits - 1;
-        }
+        group(bits & 0xff, ci * 16, &mut n);
+        group(bits >> 8, ci * 16 + 8, &mut n);
     }
     let tail = row.len() - chunks.remainder().len();
     for (k, &f) in chunks.remainder().iter().enumerate() {
         if f != 0 {
-            xs.push((tail + k) as u32);
+            spare[n].write((tail + k) as u32);
+            n += 1;
         }
+    }
+    // SAFETY: the first n spare slots were written (group g wrote slots
+    // n_g .. n_g + 8, and n_(g+1) <= n_g + 8), and n <= row.len() <= the
+    // reserved capacity.
+    unsafe { xs.set_len(start + n) };
+}
+
+/// For each byte value, the positions of its set bits, lowest first,
+/// padded with zeros: the columns a group of eight flags keeps.
+static SET_BITS: [[u8; 8]; 256] = {
+    let mut t = [[0u8; 8]; 256];
+    let mut v = 0;
+    while v < 256 {
+        let (mut k, mut n) = (0, 0);
+        while k < 8 {
+            if v >> k & 1 == 1 {
+                t[v][n] = k as u8;
+                n += 1;
+            }
+            k += 1;
+        }
+        v += 1;
+    }
+    t
+};
+
+/// Edge pixels found by the labelling pass: columns `x0..=x1` of one row
+/// (see `RowRuns`), consecutive, with one provisional label (runs come in
+/// raster order). Runs, not pixels: a horizontal edge's pixels come in runs
+/// of dozens, and a run's moments and extents have closed forms (see
+/// `fit`). Twelve bytes, so that a frame of noise (runs of a pixel or two)
+/// takes no more memory than a table of pixels would.
+#[derive(Debug, Clone, Copy)]
+struct EdgeRun {
+    x0: u32,
+    x1: u32,
+    /// The provisional label, and [`STRONG`] set if the run holds a pixel
+    /// above C1 (labels stay below 2^31: a frame has fewer pixels).
+    tag: u32,
+}
+
+/// The bit of [`EdgeRun::tag`] marking a strong run.
+const STRONG: u32 = 1 << 31;
+
+impl EdgeRun {
+    #[inline(always)]
+    fn label(&self) -> u32 {
+        self.tag & !STRONG
+    }
+
+    #[inline(always)]
+    fn strong(&self) -> bool {
+        self.tag & STRONG != 0
     }
 }
 
-/// An edge pixel found by the labelling pass, in raster order.
-#[derive(Debug, Clone, Copy)]
-struct EdgePixel {
-    x: u32,
-    y: u32,
-    /// Provisional label.
-    label: u32,
-}
+/// Where a row's runs begin in the run table: `(row, first run)`, for the
+/// rows that have any, in order.
+type RowRuns = (u32, u32);
 
-/// A region's sums, kept up to date at its root label as pixels join and
-/// regions merge (integers and sums of integers: exact in any order), so
-/// that fitting needs one pass over the pixels, for the extents, not three.
-#[derive(Debug, Clone, Copy)]
+/// A region's sums: its pixels' moments, summed over its runs in `fit`
+/// (integers: exact in any order). The labelling itself needs only each
+/// region's gradient sum (`dirs`), so it keeps nothing else per pixel.
+#[derive(Debug, Clone, Copy, Default)]
 struct Region {
-    /// Sum of the pixels' gradient vectors: the mean direction.
-    dir: Dir,
     /// Moments of the pixel positions.
     m00: u64,
     m10: u64,
@@ -336,35 +435,24 @@ struct Region {
     m11: u64,
     m20: u64,
     m02: u64,
-    /// It holds a pixel above C1 (a hysteresis seed).
-    strong: bool,
 }
 
 impl Region {
+    /// Add the pixels of a run: the sums over `x0..=x1` in closed form
+    /// (`sum x^2 over 0..=k` is `k (k + 1) (2 k + 1) / 6`).
     #[inline]
-    fn of_pixel(x: u64, y: u64, dir: Dir, strong: bool) -> Region {
-        Region {
-            dir,
-            m00: 1,
-            m10: x,
-            m01: y,
-            m11: x * y,
-            m20: x * x,
-            m02: y * y,
-            strong,
-        }
-    }
-
-    #[inline]
-    fn add(&mut self, o: &Region) {
-        self.dir = self.dir.add(o.dir);
-        self.m00 += o.m00;
-        self.m10 += o.m10;
-        self.m01 += o.m01;
-        self.m11 += o.m11;
-        self.m20 += o.m20;
-        self.m02 += o.m02;
-        self.strong |= o.strong;
+    fn add_run(&mut self, r: &EdgeRun, y: u32) {
+        let (a, b, y) = (r.x0 as u64, r.x1 as u64, y as u64);
+        let n = b - a + 1;
+        let sx = (a + b) * n / 2;
+        let sq = |k: u64| k * (k + 1) * (2 * k + 1) / 6;
+        let sxx = sq(b) - if a == 0 { 0 } else { sq(a - 1) };
+        self.m00 += n;
+        self.m10 += sx;
+        self.m01 += y * n;
+        self.m11 += y * sx;
+        self.m20 += sxx;
+        self.m02 += y * y * n;
     }
 }
 
@@ -392,7 +480,7 @@ impl LineExtractor {
     /// module doc of `vision`).
     pub fn lines_rgb(&mut self, img: &RgbImage, p: &LineParams) -> Vec<ImageLine> {
         let (w, h) = (img.width() as usize, img.height() as usize);
-        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+        if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
         self.sobel_rgb(img.as_raw(), w, h, thresholds_squared(p));
@@ -401,7 +489,7 @@ impl LineExtractor {
     }
 
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
-    /// (no interior for the Sobel window), or more than 2^32 - 2 pixels, give none.
+    /// (no interior for the Sobel window), or 2^31 pixels or more, give none.
     pub fn lines(&mut self, grey: &GrayImage, p: &LineParams) -> Vec<ImageLine> {
         self.lines_raw(
             grey.as_raw(),
@@ -412,7 +500,7 @@ impl LineExtractor {
     }
 
     fn lines_raw(&mut self, grey: &[u8], w: usize, h: usize, p: &LineParams) -> Vec<ImageLine> {
-        if w < 3 || h < 3 || (w * h) as u64 >= NONE as u64 {
+        if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
         self.sobel(grey, w, h, thresholds_squared(p));
@@ -456,7 +544,7 @@ impl LineExtractor {
     }
 
     /// One raster pass: threshold by C1, union 8-neighbours whose gradients
-    /// differ by less than C2. Fills `edge` and `parent`.
+    /// differ by less than C2. Fills `runs`, `parent` and `dirs`.
     fn label(&mut self, w: usize, h: usize, p: &LineParams) {
         // Pairwise: cos of C2, squared tests as below. Region mean: within
         // `region_direction_factor` x C2 (no angle exceeds pi).
@@ -476,13 +564,15 @@ impl LineExtractor {
             parent,
             xs,
             xs_prev,
-            edge,
-            regions,
+            runs,
+            row_runs,
+            dirs,
             ..
         } = self;
-        regions.clear();
+        dirs.clear();
         parent.clear();
-        edge.clear();
+        runs.clear();
+        row_runs.clear();
         // One spare label past the last column: `neighbour_labels` loads
         // four at a time.
         prev.clear();
@@ -491,6 +581,8 @@ impl LineExtractor {
         cur.resize(w + 1, NONE);
         xs.clear();
         xs_prev.clear();
+        // The neighbour tests' unchecked loads rely on these shapes.
+        assert!(grads.len() == w * h && flag.len() == w * h && w >= 3);
         for y in 1..h - 1 {
             // Rotate the row buffers: `cur` gets the labels of two rows up,
             // which are cleared where that row had edge pixels.
@@ -503,6 +595,28 @@ impl LineExtractor {
             xs.clear();
             let row = &flag[y * w..(y + 1) * w];
             flagged_columns(row, xs);
+            // The neighbour loads below read columns x - 1 ..= x + 2 of this
+            // row and the one above, and `grads` up to i - w + 3. The Sobel
+            // pass never flags the one-pixel border, so every flagged column
+            // is interior; checked here once a row (columns come in order),
+            // not per pixel.
+            let (Some(&first), Some(&last)) = (xs.first(), xs.last()) else {
+                continue;
+            };
+            assert!(first >= 1 && (last as usize) + 2 <= w);
+            // This row's runs are written in place, the open one rewritten
+            // at each pixel (branch-free: whether a pixel extends the run
+            // is data, and as a branch it mispredicted often).
+            runs.reserve(xs.len());
+            let base = runs.len();
+            let spare = runs.spare_capacity_mut();
+            let mut n = 0usize;
+            row_runs.push((y as u32, base as u32));
+            let mut open = EdgeRun {
+                x0: 0,
+                x1: 0,
+                tag: NONE,
+            };
             for &x in xs.iter() {
                 let x = x as usize;
                 let i = y * w + x;
@@ -512,24 +626,46 @@ impl LineExtractor {
                 let na = ax * ax + ay * ay;
                 // Which neighbours are edge pixels with a gradient within C2.
                 let naf = na as f32 * cc;
-                let similar = similar_neighbours(grads, i, w, naf, c_pos);
-                let (nal, labelled) = neighbour_labels(cur, prev, x);
+                // SAFETY: 1 <= x <= w - 2 and 1 <= y <= h - 2 (checked above
+                // for this row), so the words read lie inside `grads`, `cur`
+                // and `prev` (see the two functions' contracts).
+                let similar = unsafe { similar_neighbours(grads, i, w, naf, c_pos) };
+                let (nal, labelled) = unsafe { neighbour_labels(cur, prev, x) };
                 let mut mask = labelled & similar;
                 let u = Dir {
                     x: ax as f64,
                     y: ay as f64,
                 };
-                let pixel = Region::of_pixel(x as u64, y as u64, u, row[x] == 2);
                 // Join the first similar neighbour's region if the region's mean
                 // direction is within (the factor times) C2 of this pixel's; then
                 // merge the other similar neighbours' regions whose means are
                 // within that of it.
                 let mut lab = NONE;
+                if mask != 0 {
+                    // Most often the similar neighbours all carry one label:
+                    // then that is all the loop below would do (its repeats are
+                    // skipped), without its varying trip count, whose exit
+                    // mispredicted about once a pixel.
+                    let first = nal[mask.trailing_zeros() as usize];
+                    let same = (nal[0] == first) as u32
+                        | ((nal[1] == first) as u32) << 1
+                        | ((nal[2] == first) as u32) << 2
+                        | ((nal[3] == first) as u32) << 3;
+                    if mask & !same == 0 {
+                        let r = find(parent, first);
+                        let sr = dirs[r as usize];
+                        if u.within(sr, c_mean) {
+                            dirs[r as usize] = sr.add(u);
+                            lab = r;
+                        }
+                        mask = 0;
+                    }
+                }
                 let mut last = NONE;
                 while mask != 0 {
                     let nl = nal[mask.trailing_zeros() as usize];
                     mask &= mask - 1;
-                    // Neighbours in a row usually carry one label: look it up once.
+                    // Neighbours in a row often carry one label: look it up once.
                     if nl == last {
                         continue;
                     }
@@ -538,19 +674,19 @@ impl LineExtractor {
                     if r == lab {
                         continue;
                     }
-                    let sr = regions[r as usize].dir;
+                    let sr = dirs[r as usize];
                     if lab == NONE {
                         if u.within(sr, c_mean) {
-                            regions[r as usize].add(&pixel);
+                            dirs[r as usize] = sr.add(u);
                             lab = r;
                         }
                     } else {
-                        let sl = regions[lab as usize].dir;
+                        let sl = dirs[lab as usize];
                         if sl.within(sr, c_mean) {
                             let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
                             parent[hi as usize] = lo;
-                            let merged = regions[hi as usize];
-                            regions[lo as usize].add(&merged);
+                            let merged = dirs[hi as usize];
+                            dirs[lo as usize] = dirs[lo as usize].add(merged);
                             lab = lo;
                         }
                     }
@@ -558,59 +694,117 @@ impl LineExtractor {
                 if lab == NONE {
                     lab = parent.len() as u32;
                     parent.push(lab);
-                    regions.push(pixel);
+                    dirs.push(u);
                 }
                 cur[x] = lab;
-                edge.push(EdgePixel {
-                    x: x as u32,
-                    y: y as u32,
-                    label: lab,
-                });
+                let strong = row[x] == 2;
+                let x = x as u32;
+                // `lab` is never NONE here, so the row's first pixel opens a run.
+                let extend = (open.label() == lab) & (open.x1 + 1 == x);
+                n += !extend as usize;
+                let strong = strong | (extend & open.strong());
+                open = EdgeRun {
+                    x0: if extend { open.x0 } else { x },
+                    x1: x,
+                    tag: lab | if strong { STRONG } else { 0 },
+                };
+                spare[n - 1].write(open);
             }
+            // SAFETY: slots 0 .. n of the spare capacity were written (each
+            // run's slot at its every pixel), and n <= xs.len(), reserved.
+            unsafe { runs.set_len(base + n) };
         }
     }
 
     /// C3/C4 and the principal-axis fit of each region, extents, C5.
     fn fit(&mut self, p: &LineParams) -> Vec<ImageLine> {
-        // Candidates: roots (a region's root is the label of its first pixel
-        // in raster order: unions keep the smaller), in root order, with
-        // enough pixels (C4) and, as hysteresis in Canny, at least one above
-        // C1, passing C3. `slot` maps a root to its index in `fits`.
-        // Sanity: fewer than two pixels have no principal axis.
-        let min_pixels = p.pixels_min.max(2) as u64;
+        // Every label's region, numbered in root order (a region's root is
+        // the label of its first pixel in raster order: unions keep the
+        // smaller). A label's parent is a smaller label (unions keep the
+        // smaller, path halving moves up), so one pass in label order
+        // resolves each from its parent's.
+        let n = self.parent.len();
         self.slot.clear();
-        self.fits.clear();
-        for (l, r) in self.regions.iter().enumerate() {
-            let candidate = self.parent[l] == l as u32 && r.m00 >= min_pixels && r.strong;
-            let fit = if candidate { fit_region(r, p) } else { None };
-            self.slot.push(match fit {
-                Some(f) => {
-                    self.fits.push(f);
-                    (self.fits.len() - 1) as u32
-                }
-                None => NONE,
-            });
-        }
-        // Every label's slot, through its root: a label's parent is a
-        // smaller label (unions keep the smaller, path halving moves up), so
-        // one pass in label order resolves each from its parent's, and the
-        // pass over the pixels makes one lookup each instead of a root search.
-        for l in 0..self.slot.len() {
+        self.slot.resize(n, NONE);
+        let mut regions = 0u32;
+        for l in 0..n {
             let up = self.parent[l] as usize;
-            if up != l {
-                self.slot[l] = self.slot[up];
+            self.slot[l] = if up == l {
+                regions += 1;
+                regions - 1
+            } else {
+                self.slot[up]
+            };
+        }
+        // Each region's pixel count, and [`STRONG`] if it holds a pixel
+        // above C1 (counts stay below 2^31: a frame has fewer pixels).
+        self.region.clear();
+        self.region.resize(regions as usize, 0);
+        for r in &self.runs {
+            let c = &mut self.region[self.slot[r.label() as usize] as usize];
+            *c = (*c + (r.x1 - r.x0 + 1)) | (r.tag & STRONG);
+        }
+        // Candidates, in region order: enough pixels (C4) and, as hysteresis
+        // in Canny, at least one above C1; `region` becomes each region's
+        // index among them. Sanity: fewer than two pixels have no principal
+        // axis. Moments are summed for candidates only (on noise nearly every
+        // region is a pixel or two).
+        let min_pixels = p.pixels_min.max(2) as u64;
+        let mut candidates = 0u32;
+        for c in self.region.iter_mut() {
+            *c = if *c & STRONG != 0 && (*c & !STRONG) as u64 >= min_pixels {
+                candidates += 1;
+                candidates - 1
+            } else {
+                NONE
+            };
+        }
+        self.moments.clear();
+        self.moments.resize(candidates as usize, Region::default());
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            for r in runs {
+                let c = self.region[self.slot[r.label() as usize] as usize];
+                if let Some(m) = self.moments.get_mut(c as usize) {
+                    m.add_run(r, y);
+                }
             }
         }
-        for e in &self.edge {
-            let s = self.slot[e.label as usize];
-            if s == NONE {
-                continue;
+        // C3 and the fit of each candidate, in order; `region` becomes each
+        // region's index in `fits`, and then `slot` each label's.
+        self.fits.clear();
+        let mut fit_of = self.moments.iter().map(|m| match fit_region(m, p) {
+            Some(f) => {
+                self.fits.push(f);
+                (self.fits.len() - 1) as u32
             }
-            let f = &mut self.fits[s as usize];
-            let (x, y) = (e.x as f64 + 0.5, e.y as f64 + 0.5);
-            let t = (x - f.cx) * f.ux + (y - f.cy) * f.uy;
-            f.tmin = f.tmin.min(t);
-            f.tmax = f.tmax.max(t);
+            None => NONE,
+        });
+        for c in self.region.iter_mut() {
+            if *c != NONE {
+                *c = fit_of.next().unwrap_or(NONE);
+            }
+        }
+        for s in self.slot.iter_mut() {
+            *s = self.region[*s as usize];
+        }
+        // Extents: a pixel's projection on the axis is monotonic along a
+        // run (a row, so only x varies; each rounding step is monotonic),
+        // so its extremes are at the run's two ends, bit for bit the same
+        // as over every pixel.
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            let y = y as f64 + 0.5;
+            for e in runs {
+                let s = self.slot[e.label() as usize];
+                if s == NONE {
+                    continue;
+                }
+                let f = &mut self.fits[s as usize];
+                for x in [e.x0, e.x1] {
+                    let t = (x as f64 + 0.5 - f.cx) * f.ux + (y - f.cy) * f.uy;
+                    f.tmin = f.tmin.min(t);
+                    f.tmax = f.tmax.max(t);
+                }
+            }
         }
         let mut out = Vec::new();
         for f in &self.fits {
@@ -696,6 +890,17 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
     })
 }
 
+/// Each row that has runs, with its runs.
+fn rows_of_runs<'a>(
+    rows: &'a [RowRuns],
+    runs: &'a [EdgeRun],
+) -> impl Iterator<Item = (u32, &'a [EdgeRun])> + 'a {
+    rows.iter().enumerate().map(move |(k, &(y, start))| {
+        let end = rows.get(k + 1).map_or(runs.len(), |r| r.1 as usize);
+        (y, runs.get(start as usize..end).unwrap_or_default())
+    })
+}
+
 /// Wrap an angle to (-pi/2, pi/2].
 pub(super) fn wrap_half_pi(a: f64) -> f64 {
     let pi = std::f64::consts::PI;
@@ -753,18 +958,82 @@ mod neighbour_tests {
     use super::*;
 
     /// Flagged columns come out in order, for every row length and pattern
-    /// around the 16-byte blocks.
+    /// around the 16-byte blocks and the 8-flag groups: sparse, every flag
+    /// set, none, and every one of the 256 patterns of a group.
     #[test]
     fn flagged_columns_are_the_non_zero_bytes() {
-        for n in [0usize, 1, 15, 16, 17, 31, 33, 646] {
-            let row: Vec<u8> = (0..n)
-                .map(|i| [0u8, 1, 0, 2, 0, 0, 0][(i * i + 3 * i) % 7])
-                .collect();
-            let want: Vec<u32> = (0..n as u32).filter(|&i| row[i as usize] != 0).collect();
-            let mut xs = vec![99];
-            flagged_columns(&row, &mut xs);
-            assert_eq!(xs[0], 99);
-            assert_eq!(&xs[1..], &want[..], "{n}");
+        let patterns: [fn(usize) -> u8; 4] = [
+            |i| [0u8, 1, 0, 2, 0, 0, 0][(i * i + 3 * i) % 7],
+            |_| 2,
+            |_| 0,
+            |i| ((i / 8) >> (i % 8) & 1) as u8,
+        ];
+        for n in [0usize, 1, 7, 8, 9, 15, 16, 17, 31, 33, 646, 2048] {
+            for pattern in patterns {
+                let row: Vec<u8> = (0..n).map(pattern).collect();
+                let want: Vec<u32> = (0..n as u32).filter(|&i| row[i as usize] != 0).collect();
+                let mut xs = vec![99];
+                flagged_columns(&row, &mut xs);
+                assert_eq!(xs[0], 99);
+                assert_eq!(&xs[1..], &want[..], "{n}");
+            }
+        }
+    }
+
+    /// A run's moments in closed form equal its pixels' sums, at the left
+    /// border, in the middle and at the largest image side.
+    #[test]
+    fn run_moments_equal_pixel_sums() {
+        for (x0, x1, y) in [(0, 0, 0), (0, 9, 3), (1, 1, 1), (5, 644, 485), (16_000, 16_383, 16_383)] {
+            let mut run = Region::default();
+            run.add_run(
+                &EdgeRun {
+                    x0,
+                    x1,
+                    tag: 7 | STRONG,
+                },
+                y,
+            );
+            let mut px = Region::default();
+            for x in x0 as u64..=x1 as u64 {
+                let y = y as u64;
+                px.m00 += 1;
+                px.m10 += x;
+                px.m01 += y;
+                px.m11 += x * y;
+                px.m20 += x * x;
+                px.m02 += y * y;
+            }
+            let m = |r: &Region| [r.m00, r.m10, r.m01, r.m11, r.m20, r.m02];
+            assert_eq!(m(&run), m(&px), "{x0}..={x1} at {y}");
+        }
+    }
+
+    /// The extents taken at a run's two ends equal those over every pixel
+    /// (the projection, rounded, is monotonic along a row), bit for bit.
+    #[test]
+    fn run_extents_are_at_its_ends() {
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let theta = std::f64::consts::TAU * next();
+            let (ux, uy) = (theta.cos(), theta.sin());
+            let (cx, cy) = (700.0 * next(), 500.0 * next());
+            let x0 = (650.0 * next()) as u32;
+            let x1 = x0 + (40.0 * next()) as u32;
+            let y = (480.0 * next()) as f64 + 0.5;
+            let t = |x: u32| (x as f64 + 0.5 - cx) * ux + (y - cy) * uy;
+            let all = (x0..=x1).map(t);
+            let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            assert_eq!(lo.to_bits(), t(x0).min(t(x1)).to_bits());
+            assert_eq!(hi.to_bits(), t(x0).max(t(x1)).to_bits());
         }
     }
 
