@@ -984,7 +984,13 @@ mod neighbour_tests {
     /// border, in the middle and at the largest image side.
     #[test]
     fn run_moments_equal_pixel_sums() {
-        for (x0, x1, y) in [(0, 0, 0), (0, 9, 3), (1, 1, 1), (5, 644, 485), (16_000, 16_383, 16_383)] {
+        for (x0, x1, y) in [
+            (0, 0, 0),
+            (0, 9, 3),
+            (1, 1, 1),
+            (5, 644, 485),
+            (16_000, 16_383, 16_383),
+        ] {
             let mut run = Region::default();
             run.add_run(
                 &EdgeRun {
@@ -1026,7 +1032,7 @@ mod neighbour_tests {
             let (cx, cy) = (700.0 * next(), 500.0 * next());
             let x0 = (650.0 * next()) as u32;
             let x1 = x0 + (40.0 * next()) as u32;
-            let y = (480.0 * next()) as f64 + 0.5;
+            let y = (480.0 * next()).floor() + 0.5;
             let t = |x: u32| (x as f64 + 0.5 - cx) * ux + (y - cy) * uy;
             let all = (x0..=x1).map(t);
             let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
