@@ -246,8 +246,8 @@ pub fn image_lines(image: &image::RgbImage, params: &LineParams) -> Vec<ImageLin
 /// Largest image side accepted from a file (the camera files' limit).
 pub const MAX_IMAGE_SIDE: u32 = 16_384;
 /// Largest decoded image accepted from a file, bytes: 16 Mpx of RGB, the
-/// camera files' pixel limit. The line finder needs up to about 40 bytes a
-/// pixel on a frame of pure noise (nearly every pixel an edge pixel; 620 MB
+/// camera files' pixel limit. The line finder needs up to about 32 bytes a
+/// pixel on a frame of pure noise (nearly every pixel an edge pixel; 544 MB
 /// measured at 16 Mpx, see BENCHMARKS.md), so the limit is what bounds its
 /// memory; 16 Mpx is above any robot camera's 4K (8 Mpx) frames.
 pub const MAX_IMAGE_BYTES: u64 = 3 * (16 << 20);
