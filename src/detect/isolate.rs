@@ -172,6 +172,8 @@ pub fn isolate(
 ) -> (Vec<PixelBox>, Vec<Unranged>) {
     let sides = sides(lines, t, ev);
     let h = sorted_horizontals(lines);
+    // Every kept vertical line, for the tests of a nearer object in front.
+    let v = kept_obstacle_lines(lines, Orientation::Vertical);
     let mut boxes = Vec::new();
     let mut rejected: Vec<Unranged> = Vec::new();
     // Which sides bound a box on their right (as its left side), or left.
@@ -181,7 +183,7 @@ pub fn isolate(
             if let Some(l) = sides.first()
                 && let Some(r) = sides.iter().find(|r| r.x > l.x + t.side_separation_min_px)
             {
-                match complete(lines, l, r, &h, t, ev) {
+                match complete(lines, l, r, (&h, &v), t, ev) {
                     Ok(b) => boxes.push(b),
                     Err(u) => rejected.extend(u.map(|u| *u)),
                 }
@@ -205,7 +207,7 @@ pub fn isolate(
                     if (i + 1..j).any(|k| blocks(&sides[k], &sides[i], &sides[j], t)) {
                         continue;
                     }
-                    let res = complete(lines, &sides[i], &sides[j], &h, t, ev);
+                    let res = complete(lines, &sides[i], &sides[j], (&h, &v), t, ev);
                     match res {
                         Ok(b) => {
                             found = Some((j, b));
@@ -268,7 +270,7 @@ pub fn isolate(
                 } else {
                     (&other, side)
                 };
-                match complete(lines, l, r, &h, t, ev) {
+                match complete(lines, l, r, (&h, &v), t, ev) {
                     Ok(b) => {
                         boxes.push(b);
                         found_one = true;
@@ -833,7 +835,7 @@ fn complete(
     lines: &[ClassifiedLine],
     l: &Side,
     r: &Side,
-    horizontals: &[usize],
+    (horizontals, verticals): (&[usize], &[usize]),
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
 ) -> Result<PixelBox, Option<Box<Unranged>>> {
@@ -953,8 +955,8 @@ fn complete(
     // near object's top being just below). The foot may still show beside
     // the near object, under a side that runs on; if not, the box is not
     // ranged.
-    let front = in_front(lines, l, r, (left, right), (top, bottom), t);
-    let reach = [l, r].map(|s| reach_down(lines, s, bottom, t));
+    let front = in_front(lines, verticals, (l, r), (left, right), (top, bottom), t);
+    let reach = [l, r].map(|s| reach_down(lines, verticals, s, bottom, t));
     let runs_on = |k: usize| reach[k] > bottom + t.face_merge_px;
     // Or the row is a horizontal image line across the whole face that runs
     // on past a side: the near object's top edge (a foot ends at the sides).
@@ -1069,17 +1071,17 @@ fn complete(
 /// of a nearer object, whose top may hide the box's foot.
 fn in_front(
     lines: &[ClassifiedLine],
-    l: &Side,
-    r: &Side,
+    verticals: &[usize],
+    (l, r): (&Side, &Side),
     (left, right): (f64, f64),
     (top, bottom): (f64, f64),
     t: &ObstacleThresholds,
 ) -> Vec<f64> {
     let height = bottom - top;
-    let mut cols: Vec<f64> = kept_obstacle_lines(lines, Orientation::Vertical)
-        .into_iter()
+    let mut cols: Vec<f64> = verticals
+        .iter()
         .filter(|k| !l.lines.contains(k) && !r.lines.contains(k))
-        .map(|k| &lines[k].line)
+        .map(|&k| &lines[k].line)
         .filter(|v| {
             let x = column(v);
             x > left + t.side_join_column_px
@@ -1100,13 +1102,19 @@ fn in_front(
 /// of a kept vertical obstacle line in line with it (within
 /// `side_join_column_px`) that stands across that row: the edge the frame
 /// showed is that line's. The image border reaches nowhere below its own row.
-fn reach_down(lines: &[ClassifiedLine], s: &Side, base: f64, t: &ObstacleThresholds) -> f64 {
+fn reach_down(
+    lines: &[ClassifiedLine],
+    verticals: &[usize],
+    s: &Side,
+    base: f64,
+    t: &ObstacleThresholds,
+) -> f64 {
     if s.border || !s.lines.is_empty() {
         return s.bottom;
     }
-    kept_obstacle_lines(lines, Orientation::Vertical)
-        .into_iter()
-        .map(|k| &lines[k].line)
+    verticals
+        .iter()
+        .map(|&k| &lines[k].line)
         .filter(|v| (column(v) - s.x).abs() <= t.side_join_column_px)
         .filter(|v| v.top_y() <= base && v.bottom_y() >= base)
         .map(|v| v.bottom_y())
