@@ -321,9 +321,20 @@ fn the_sdf_checker_rejects_a_broken_file() {
 /// The Khronos validator's summary line and messages; panics on any error.
 fn validate_glb(path: &Path) -> String {
     let dir = repo("tests/data/export/node");
+    // A fresh clone has no node_modules: install the pinned validator once
+    // (package-lock.json, as .ci/run does), so `cargo test` works there.
+    static INSTALL: std::sync::OnceLock<()> = std::sync::OnceLock::new();
+    INSTALL.get_or_init(|| {
+        if !dir.join("node_modules/gltf-validator").is_dir() {
+            let _ = Command::new("npm")
+                .args(["ci", "--no-audit", "--no-fund", "--loglevel=error"])
+                .current_dir(&dir)
+                .status();
+        }
+    });
     assert!(
         dir.join("node_modules/gltf-validator").is_dir(),
-        "the glTF validator is not installed: run `npm ci` in tests/data/export/node (needs node and npm)"
+        "the glTF validator is not installed and `npm ci` in tests/data/export/node could not install it (needs node and npm)"
     );
     let out = run(
         Command::new("node").arg(dir.join("validate.js")).arg(path),
