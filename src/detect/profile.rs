@@ -148,23 +148,39 @@ pub fn column_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize
         return Vec::new();
     }
     let raw = frame.as_raw();
-    // One accumulator per byte of the span (a flat loop vectorises).
-    let mut s = vec![0u32; 3 * (x1 - x0)];
-    for y in y0..y1 {
-        if y + PREFETCH_ROWS < y1 {
-            let ahead = y + PREFETCH_ROWS;
-            prefetch(raw, 3 * (ahead * w + x0), 3 * (ahead * w + x1));
+    // One accumulator per byte of the span (a flat loop vectorises), in
+    // 16-bit lanes, twice as many to a vector as 32-bit ones: up to
+    // `U16_ROWS` rows of bytes fit, then they are added into 32-bit sums.
+    let span = 3 * (x1 - x0);
+    let mut s = vec![0u32; span];
+    let mut part = vec![0u16; span];
+    let mut y = y0;
+    while y < y1 {
+        let end = (y + U16_ROWS).min(y1);
+        for r in y..end {
+            if r + PREFETCH_ROWS < y1 {
+                let ahead = r + PREFETCH_ROWS;
+                prefetch(raw, 3 * (ahead * w + x0), 3 * (ahead * w + x1));
+            }
+            let row = &raw[3 * (r * w + x0)..3 * (r * w + x1)];
+            for (acc, &b) in part.iter_mut().zip(row) {
+                *acc += b as u16;
+            }
         }
-        let row = &raw[3 * (y * w + x0)..3 * (y * w + x1)];
-        for (acc, &b) in s.iter_mut().zip(row) {
-            *acc += b as u32;
+        for (acc, p) in s.iter_mut().zip(part.iter_mut()) {
+            *acc += *p as u32;
+            *p = 0;
         }
+        y = end;
     }
     let n = (y1 - y0) as f64;
     s.chunks_exact(3)
         .map(|a| [a[0] as f64 / n, a[1] as f64 / n, a[2] as f64 / n])
         .collect()
 }
+
+/// Rows of bytes whose sum fits a 16-bit lane: 257 x 255 = 65535.
+const U16_ROWS: usize = (u16::MAX / u8::MAX as u16) as usize + 1;
 
 /// A colour step in a profile.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -219,14 +235,16 @@ impl Steps {
     pub fn new(profile: &[[f64; 3]], window: usize) -> Steps {
         let w = window.max(1);
         let raw = raw_steps(profile, w);
-        let last = raw.len().saturating_sub(1);
-        let strength = (0..raw.len())
-            .map(|i| {
-                let before = if i >= w { raw[i - w] } else { 0.0 };
-                let after = if i + w <= last { raw[i + w] } else { 0.0 };
-                raw[i] - before.min(after)
-            })
-            .collect();
+        let n = raw.len();
+        // Raw steps are never negative, so where a neighbouring window falls
+        // off the profile the smaller term is that zero.
+        let mut strength = raw.clone();
+        if n > 2 * w {
+            let inner = strength[w..n - w].iter_mut().zip(&raw).zip(&raw[2 * w..]);
+            for ((s, &before), &after) in inner {
+                *s -= before.min(after);
+            }
+        }
         Steps {
             window: w,
             len: profile.len(),
@@ -288,30 +306,34 @@ fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
     if profile.len() < 2 * w {
         return Vec::new();
     }
-    // Running sums, flat: channel `c` of the sum of samples `0 .. i` at `3 i + c`.
-    let mut cum = vec![0.0f64; 3 * (profile.len() + 1)];
-    for (i, p) in profile.iter().enumerate() {
-        for c in 0..3 {
-            cum[3 * (i + 1) + c] = cum[3 * i + c] + p[c];
-        }
+    // Running sums: the sum of samples `0 .. i` at `i`.
+    let mut cum = Vec::with_capacity(profile.len() + 1);
+    let mut acc = [0.0f64; 3];
+    cum.push(acc);
+    for p in profile {
+        acc = [acc[0] + p[0], acc[1] + p[1], acc[2] + p[2]];
+        cum.push(acc);
     }
-    // The mean of the window of samples `j .. j + w`, channel `c`, at `3 j + c`:
-    // each window is the one after one boundary and before another, so each
-    // mean is divided out once (a flat loop, which vectorises), not twice.
+    // The mean of the window of samples `j .. j + w` at `j`: each window is
+    // the one after one boundary and before another, so each mean is
+    // divided out once, not twice.
     let wf = w as f64;
-    let means: Vec<f64> = cum[3 * w..]
+    let means: Vec<[f64; 3]> = cum[w..]
         .iter()
         .zip(&cum)
-        .map(|(b, a)| (b - a) / wf)
+        .map(|(b, a)| [(b[0] - a[0]) / wf, (b[1] - a[1]) / wf, (b[2] - a[2]) / wf])
         .collect();
-    (w..=profile.len() - w)
-        .map(|k| {
-            let (before, after) = (
-                &means[3 * (k - w)..3 * (k - w) + 3],
-                &means[3 * k..3 * k + 3],
-            );
-            let d2: f64 = (0..3).map(|c| (after[c] - before[c]).powi(2)).sum();
-            d2.sqrt()
+    // Boundary `k` has the window `k - w` before it and `k` after it.
+    means
+        .iter()
+        .zip(&means[w..])
+        .map(|(before, after)| {
+            let d = [
+                after[0] - before[0],
+                after[1] - before[1],
+                after[2] - before[2],
+            ];
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         })
         .collect()
 }
