@@ -262,6 +262,83 @@ fn degenerate_pairings_make_no_obstacle() {
     assert!(d.obstacles.iter().all(|o| o.height_m > 0.0));
 }
 
+/// A box whose left side the line finder sees only in part, under a far
+/// object (farther down the hall, higher in the image) spanning the column of
+/// its right side. Left of the box, from 40% of its height down to its base,
+/// the floor is 9 grey levels paler than the box in every channel: a step
+/// below the hysteresis floor (40, a 10-level step), so no edge pixels, but
+/// above the colour profiles' 8 levels. The left side line is only the upper
+/// part, the pair of sides has a short side, and the box's left edge is
+/// found only in the frame, searched from its right side. No reflection is
+/// painted under the box (it would carry the left side on below the base).
+/// With `shadow`, a strip 9 levels darker than the floor lies right of the
+/// box, ending 12 rows above its base: an outline the frame search completes
+/// on that hand too, and that the line finder does not see either.
+fn box_under_a_far_object(shadow: bool) -> (Camera, RgbImage, Face) {
+    let c = common::camera();
+    let near = face(&c, 6.0, 0.3, 0.5, 0.35);
+    // 16 m away, 0.6 m wide, straight ahead: its columns cover the near
+    // box's right side, its rows (and its reflection) lie above the box.
+    let mut far = face(&c, 16.0, 0.0, 0.6, 0.3);
+    far.colour = [70.0, 60.0, 50.0];
+    assert!(far.left < near.right && far.right > near.right);
+    assert!(far.bottom + (far.bottom - far.top) < near.top - 5.0);
+    let mut img = paint(&c, &[far], 240.0, 0);
+    let (left, right) = (near.left.round() as u32, near.right.round() as u32);
+    let (top, bottom) = (near.top.round() as u32, near.bottom.round() as u32);
+    let paler = Rgb(near.colour.map(|v| v as u8 + 9));
+    for y in (near.top + 0.4 * (near.bottom - near.top)) as u32..bottom {
+        for x in 0..left {
+            img.put_pixel(x, y, paler);
+        }
+    }
+    if shadow {
+        for y in top..bottom - 12 {
+            for x in right..right + 12 {
+                let p = img.get_pixel_mut(x, y);
+                p.0 = p.0.map(|v| v - 9);
+            }
+        }
+    }
+    for y in top..bottom {
+        for x in left..right {
+            img.put_pixel(x, y, Rgb(near.colour.map(|v| v as u8)));
+        }
+    }
+    let near = Face {
+        left: left as f64,
+        right: right as f64,
+        top: top as f64,
+        bottom: bottom as f64,
+        ..near
+    };
+    (c, img, near)
+}
+
+/// The box of [`box_under_a_far_object`] is found, ranged and measured.
+fn assert_box_under_a_far_object(shadow: bool) {
+    let (c, img, near) = box_under_a_far_object(shadow);
+    let d = run_lines(&c, &img);
+    let range = c.range_from_row(near.bottom).unwrap();
+    let width = (near.right - near.left) * range / c.fx;
+    let height = (near.bottom - near.top) * range / c.fy;
+    assert_box(&d, range, width, height);
+}
+
+#[test]
+fn a_far_object_above_a_box_does_not_hide_its_side_from_the_frame_search() {
+    // Before: any box found in a side's columns counted as its box, whatever
+    // its rows, so the right side's partner was never searched for.
+    assert_box_under_a_far_object(false);
+}
+
+#[test]
+fn a_step_beside_a_side_on_the_wrong_hand_does_not_hide_the_box() {
+    // Before: the first hand that completed an outline (the shadow's, right
+    // of the side) ended the search, and the box on the other hand was lost.
+    assert_box_under_a_far_object(true);
+}
+
 // ---------------------------------------------------------------------------
 // Rendered frames: the Spanagel model with boxes, from poses off the centre
 // line and turned, boxes turned, frames blurred.

@@ -242,19 +242,29 @@ pub fn isolate(
     // side face was paired) may still have a face running out of view on
     // the other: there only the image border is taken (a partial box).
     if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
-        let covered = |x: f64, boxes: &[PixelBox]| {
+        // A box explains a side that stands in its columns and shares most of
+        // its rows (as two sides of one object do): a box found higher up,
+        // at the end of the hall, says nothing of a side below it.
+        let covered = |s: &Side, boxes: &[PixelBox]| {
             boxes.iter().any(|b| {
-                x >= b.left - t.side_join_column_px && x <= b.right + t.side_join_column_px
+                let shared = s.bottom.min(b.bottom) - s.top.max(b.top);
+                let shorter = (s.bottom - s.top).min(b.bottom - b.top);
+                s.x >= b.left - t.side_join_column_px
+                    && s.x <= b.right + t.side_join_column_px
+                    && shared >= t.side_overlap_min * shorter
             })
         };
         for (k, side) in sides.iter().enumerate() {
             let used = |v: &Vec<bool>| v.get(k).copied().unwrap_or(false);
-            let border_only = covered(side.x, &boxes);
+            let border_only = covered(side, &boxes);
             if border_only && used(&as_left) == used(&as_right) {
                 continue;
             }
-            // After a box on one hand, the other hand may still run out of view.
-            let mut found_one = false;
+            // Both hands are searched: a step beside the side on the wrong
+            // hand (a shadow, the floor's reflection of a wall) can complete a
+            // narrow outline too. The true face then shares the side line and
+            // meets the floor near it, so `merge_faces` joins the two as one
+            // object spanning the wider face, as it joins a turned box's faces.
             for hand in [1.0, -1.0] {
                 if border_only && used(if hand > 0.0 { &as_left } else { &as_right }) {
                     continue;
@@ -262,7 +272,7 @@ pub fn isolate(
                 let Some(other) = other_side(frame, side, hand, t) else {
                     continue;
                 };
-                if (border_only || found_one) && !other.border {
+                if border_only && !other.border {
                     continue;
                 }
                 let (l, r) = if hand > 0.0 {
@@ -271,10 +281,7 @@ pub fn isolate(
                     (&other, side)
                 };
                 match complete(lines, l, r, (&h, &v), t, ev) {
-                    Ok(b) => {
-                        boxes.push(b);
-                        found_one = true;
-                    }
+                    Ok(b) => boxes.push(b),
                     // An outline whose foot a nearer object hides, or whose
                     // sides run on past its base, is reported with its reason.
                     Err(Some(u))
