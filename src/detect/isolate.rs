@@ -247,11 +247,9 @@ pub fn isolate(
         // at the end of the hall, says nothing of a side below it.
         let covered = |s: &Side, boxes: &[PixelBox]| {
             boxes.iter().any(|b| {
-                let shared = s.bottom.min(b.bottom) - s.top.max(b.top);
-                let shorter = (s.bottom - s.top).min(b.bottom - b.top);
                 s.x >= b.left - t.side_join_column_px
                     && s.x <= b.right + t.side_join_column_px
-                    && shared >= t.side_overlap_min * shorter
+                    && share_rows((s.top, s.bottom), (b.top, b.bottom), t)
             })
         };
         for (k, side) in sides.iter().enumerate() {
@@ -262,9 +260,9 @@ pub fn isolate(
             }
             // Both hands are searched: a step beside the side on the wrong
             // hand (a shadow, the floor's reflection of a wall) can complete a
-            // narrow outline too. The true face then shares the side line and
-            // meets the floor near it, so `merge_faces` joins the two as one
-            // object spanning the wider face, as it joins a turned box's faces.
+            // narrow outline too. The side bounds one face, so of two
+            // outlines the wider (the face the side's line was found on) is kept.
+            let mut found: Option<PixelBox> = None;
             for hand in [1.0, -1.0] {
                 if border_only && used(if hand > 0.0 { &as_left } else { &as_right }) {
                     continue;
@@ -281,7 +279,14 @@ pub fn isolate(
                     (&other, side)
                 };
                 match complete(lines, l, r, (&h, &v), t, ev) {
-                    Ok(b) => boxes.push(b),
+                    Ok(b) => {
+                        if found
+                            .as_ref()
+                            .is_none_or(|f| b.right - b.left > f.right - f.left)
+                        {
+                            found = Some(b);
+                        }
+                    }
                     // An outline whose foot a nearer object hides, or whose
                     // sides run on past its base, is reported with its reason.
                     Err(Some(u))
@@ -297,6 +302,7 @@ pub fn isolate(
                     Err(_) => {}
                 }
             }
+            boxes.extend(found);
         }
     }
     let boxes = merge_faces(boxes, t);
@@ -307,6 +313,14 @@ pub fn isolate(
             .any(|b| u.pixel_box.left < b.right && u.pixel_box.right > b.left)
     });
     (boxes, rejected)
+}
+
+/// Do the row spans `a` and `b` (top, bottom) share at least
+/// `side_overlap_min` of the shorter one's rows, as two sides of one object do?
+fn share_rows(a: (f64, f64), b: (f64, f64), t: &ObstacleThresholds) -> bool {
+    let shared = a.1.min(b.1) - a.0.max(b.0);
+    let shorter = (a.1 - a.0).min(b.1 - b.0);
+    shared >= t.side_overlap_min * shorter
 }
 
 /// Does side `k` stand across the rows that sides `l` and `r` share?
@@ -848,9 +862,7 @@ fn complete(
 ) -> Result<PixelBox, Option<Box<Unranged>>> {
     let (left, right) = (l.x, r.x);
     // The sides must share rows: two verticals at different heights are not one object.
-    let shared = l.bottom.min(r.bottom) - l.top.max(r.top);
-    let shorter = (l.bottom - l.top).min(r.bottom - r.top);
-    if shared < t.side_overlap_min * shorter {
+    if !share_rows((l.top, l.bottom), (r.top, r.bottom), t) {
         return Err(None);
     }
     let spanning: Vec<usize> = horizontals
