@@ -24,19 +24,13 @@ pub struct Gradient {
 /// pixel, and after the first frame of a size, almost nothing per frame.
 #[derive(Debug, Default, Clone)]
 pub struct LineExtractor {
-    /// The (width, height) the buffers were laid out for.
-    shape: (usize, usize),
-    /// Sobel scratch: squared magnitudes of one grey row.
-    row_m2: Vec<i32>,
-    /// Sobel scratch: three rows of R, G and B planes.
-    ring: Vec<u8>,
-    /// Each pixel's gradient, packed (`sobel::pack`).
-    g: Vec<u32>,
+    /// The Sobel pass's rows (it hands each to the labelling as it makes
+    /// it: no frame-sized buffer of gradients or flags).
+    sobel: sobel::Scratch,
+    /// The labels of the row above and of this row.
     prev: Vec<u32>,
     cur: Vec<u32>,
     parent: Vec<u32>,
-    /// C1 flags, one byte per pixel.
-    flag: Vec<u8>,
     /// Columns of the edge pixels of this row and the row above.
     xs: Vec<u32>,
     xs_prev: Vec<u32>,
@@ -156,8 +150,9 @@ const NONE: u32 = u32::MAX;
 /// pixel, must stay below [`STRONG`]. (Images from files stop at 16 Mpx.)
 const MAX_PIXELS: u64 = STRONG as u64;
 
-/// Bit `k` set where neighbour `k` of pixel `i` (left, up-left, up,
-/// up-right) has a gradient within C2 of the pixel's own: cos(angle) >
+/// Bit `k` set where neighbour `k` of column `x` (left, up-left, up,
+/// up-right; `here` is the pixel's row of packed gradients, `above` the
+/// row above) has a gradient within C2 of the pixel's own: cos(angle) >
 /// cos C2, squared to avoid square roots (`naf` is the pixel's squared
 /// magnitude times cos^2 C2; `c_pos`: cos C2 >= 0). Branch-free: noise makes
 /// such branches unpredictable. On x86-64 the four neighbours are tested at
@@ -165,30 +160,31 @@ const MAX_PIXELS: u64 = STRONG as u64;
 /// operations in the same order, so both versions agree bit for bit (tested).
 ///
 /// # Safety
-/// `i - w - 1 .. i - w + 3` and `i - 1` must lie inside `g`: true for an
-/// interior pixel (row >= 1, 1 <= column <= w - 2) of a whole frame. The
-/// caller checks that once a row, not here once a pixel (the check cost
-/// more than the test itself).
+/// `x >= 1`, `x + 3 <= above.len()` and `x < here.len()`: true for an
+/// interior column of a [`sobel::SobelRow`] (its rows carry a spare word).
+/// The caller checks that once a row, not here once a pixel (the check
+/// cost more than the test itself).
 #[inline(always)]
-unsafe fn similar_neighbours(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+unsafe fn similar_neighbours(above: &[u32], here: &[u32], x: usize, naf: f32, c_pos: bool) -> u32 {
     #[cfg(target_arch = "x86_64")]
     {
-        debug_assert!(i > w && i - w + 3 <= g.len());
+        debug_assert!(x >= 1 && x + 3 <= above.len() && x < here.len());
         // SAFETY: SSE2 is part of x86-64; the bounds are the caller's contract.
-        unsafe { similar_neighbours_sse2(g, i, w, naf, c_pos) }
+        unsafe { similar_neighbours_sse2(above, here, x, naf, c_pos) }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    similar_neighbours_scalar(g, i, w, naf, c_pos)
+    similar_neighbours_scalar(above, here, x, naf, c_pos)
 }
 
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline(always)]
-fn similar_neighbours_scalar(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
-    let (ax, ay) = sobel::unpack(g[i]);
+fn similar_neighbours_scalar(above: &[u32], here: &[u32], x: usize, naf: f32, c_pos: bool) -> u32 {
+    let (ax, ay) = sobel::unpack(here[x]);
     let (ax, ay) = (ax as i32, ay as i32);
     let mut mask = 0u32;
-    for (k, n) in [i - 1, i - w - 1, i - w, i - w + 1].into_iter().enumerate() {
-        let (bx, by) = sobel::unpack(g[n]);
+    let neighbours = [here[x - 1], above[x - 1], above[x], above[x + 1]];
+    for (k, n) in neighbours.into_iter().enumerate() {
+        let (bx, by) = sobel::unpack(n);
         let (bx, by) = (bx as i32, by as i32);
         let dot = ax * bx + ay * by;
         let dd = (dot as f32) * (dot as f32);
@@ -202,22 +198,28 @@ fn similar_neighbours_scalar(g: &[u32], i: usize, w: usize, naf: f32, c_pos: boo
 /// [`similar_neighbours`] with SSE2.
 ///
 /// # Safety
-/// `i - w - 1 .. i - w + 3` and `i - 1` must lie inside `g`.
+/// `x >= 1`, `x + 3 <= above.len()` and `x < here.len()`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn similar_neighbours_sse2(g: &[u32], i: usize, w: usize, naf: f32, c_pos: bool) -> u32 {
+unsafe fn similar_neighbours_sse2(
+    above: &[u32],
+    here: &[u32],
+    x: usize,
+    naf: f32,
+    c_pos: bool,
+) -> u32 {
     use std::arch::x86_64::*;
     // SAFETY: the bounds are the caller's contract; SSE2 is baseline x86-64.
     unsafe {
-        let p = g.as_ptr();
+        let p = here.as_ptr();
         // [up-left, up, up-right, (next)] shifted up one lane, the left
         // neighbour in lane 0: [left, up-left, up, up-right].
-        let above = _mm_loadu_si128(p.add(i - w - 1) as *const __m128i);
+        let up = _mm_loadu_si128(above.as_ptr().add(x - 1) as *const __m128i);
         let nb = _mm_or_si128(
-            _mm_slli_si128(above, 4),
-            _mm_cvtsi32_si128(*p.add(i - 1) as i32),
+            _mm_slli_si128(up, 4),
+            _mm_cvtsi32_si128(*p.add(x - 1) as i32),
         );
-        let a = _mm_set1_epi32(*p.add(i) as i32);
+        let a = _mm_set1_epi32(*p.add(x) as i32);
         // i16 pairs multiplied and summed: gx gx' + gy gy', and gx'^2 + gy'^2.
         let dot = _mm_madd_epi16(nb, a);
         let nb2 = _mm_madd_epi16(nb, nb);
@@ -483,8 +485,11 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
-        self.sobel_rgb(img.as_raw(), w, h, thresholds_squared(p));
-        self.label(w, h, p);
+        let (scratch, mut labels) = self.labeller(w, p);
+        let rgb = img.as_raw();
+        sobel::rgb(rgb, scratch, (w, h), thresholds_squared(p), &mut |r| {
+            labels.row(r)
+        });
         self.fit(p)
     }
 
@@ -503,62 +508,24 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
-        self.sobel(grey, w, h, thresholds_squared(p));
-        self.label(w, h, p);
+        let (scratch, mut labels) = self.labeller(w, p);
+        sobel::grey(grey, scratch, (w, h), thresholds_squared(p), &mut |r| {
+            labels.row(r)
+        });
         self.fit(p)
     }
 
-    /// The Sobel pass over packed RGB (see [`sobel`]).
-    fn sobel_rgb(&mut self, rgb: &[u8], w: usize, h: usize, thresholds: (i32, i32)) {
-        self.reset_for(w, h);
-        let out = sobel::SobelOut {
-            g: &mut self.g,
-            flag: &mut self.flag,
-        };
-        sobel::rgb(rgb, &mut self.ring, (w, h), out, thresholds);
-    }
-
-    /// The Sobel pass over a grey image (see [`sobel`]).
-    fn sobel(&mut self, g: &[u8], w: usize, h: usize, thresholds: (i32, i32)) {
-        self.reset_for(w, h);
-        let out = sobel::SobelOut {
-            g: &mut self.g,
-            flag: &mut self.flag,
-        };
-        sobel::grey(g, &mut self.row_m2, (w, h), out, thresholds);
-    }
-
-    /// Lay the buffers out for a `w` x `h` frame. The one-pixel border is
-    /// never written (zero from here on), every other cell is overwritten
-    /// each frame, so the buffers are reused without clearing. They are reset
-    /// when the frame's shape changes, not only its pixel count: the border
-    /// cells of one shape are interior cells of another.
-    fn reset_for(&mut self, w: usize, h: usize) {
-        if self.shape != (w, h) {
-            self.shape = (w, h);
-            self.g.clear();
-            self.g.resize(w * h, 0);
-            self.flag.clear();
-            self.flag.resize(w * h, 0);
-        }
-    }
-
-    /// One raster pass: threshold by C1, union 8-neighbours whose gradients
-    /// differ by less than C2. Fills `runs`, `parent` and `dirs`.
-    fn label(&mut self, w: usize, h: usize, p: &LineParams) {
+    /// The Sobel pass's scratch, and the labelling of a `w`-wide frame
+    /// (cleared), borrowing the rest: the pass feeds it row by row.
+    fn labeller(&mut self, w: usize, p: &LineParams) -> (&mut sobel::Scratch, RowLabeller<'_>) {
         // Pairwise: cos of C2, squared tests as below. Region mean: within
         // `region_direction_factor` x C2 (no angle exceeds pi).
         let c = p.direction_difference_max.cos();
-        let cc = (c * c) as f32;
-        let c_pos = c >= 0.0;
         let c_mean = (p.region_direction_factor * p.direction_difference_max)
             .min(std::f64::consts::PI)
             .cos();
-        // Plain local borrows: the hot loop then keeps the buffers' pointers
-        // in registers instead of reloading them through `self`.
         let LineExtractor {
-            g: grads,
-            flag,
+            sobel,
             prev,
             cur,
             parent,
@@ -581,139 +548,21 @@ impl LineExtractor {
         cur.resize(w + 1, NONE);
         xs.clear();
         xs_prev.clear();
-        // The neighbour tests' unchecked loads rely on these shapes.
-        assert!(grads.len() == w * h && flag.len() == w * h && w >= 3);
-        for y in 1..h - 1 {
-            // Rotate the row buffers: `cur` gets the labels of two rows up,
-            // which are cleared where that row had edge pixels.
-            std::mem::swap(prev, cur);
-            for &x in xs_prev.iter() {
-                cur[x as usize] = NONE;
-            }
-            std::mem::swap(xs_prev, xs);
-            // Edge pixels of this row (most flags are zero).
-            xs.clear();
-            let row = &flag[y * w..(y + 1) * w];
-            flagged_columns(row, xs);
-            // The neighbour loads below read columns x - 1 ..= x + 2 of this
-            // row and the one above, and `grads` up to i - w + 3. The Sobel
-            // pass never flags the one-pixel border, so every flagged column
-            // is interior; checked here once a row (columns come in order),
-            // not per pixel.
-            let (Some(&first), Some(&last)) = (xs.first(), xs.last()) else {
-                continue;
-            };
-            assert!(first >= 1 && (last as usize) + 2 <= w);
-            // This row's runs are written in place, the open one rewritten
-            // at each pixel (branch-free: whether a pixel extends the run
-            // is data, and as a branch it mispredicted often).
-            runs.reserve(xs.len());
-            let base = runs.len();
-            let spare = runs.spare_capacity_mut();
-            let mut n = 0usize;
-            row_runs.push((y as u32, base as u32));
-            let mut open = EdgeRun {
-                x0: 0,
-                x1: 0,
-                tag: NONE,
-            };
-            for &x in xs.iter() {
-                let x = x as usize;
-                let i = y * w + x;
-                let (ax, ay) = sobel::unpack(grads[i]);
-                let (ax, ay) = (ax as i32, ay as i32);
-                // |gx|, |gy| <= 1020, so squares and dot products fit i32.
-                let na = ax * ax + ay * ay;
-                // Which neighbours are edge pixels with a gradient within C2.
-                let naf = na as f32 * cc;
-                // SAFETY: 1 <= x <= w - 2 and 1 <= y <= h - 2 (checked above
-                // for this row), so the words read lie inside `grads`, `cur`
-                // and `prev` (see the two functions' contracts).
-                let similar = unsafe { similar_neighbours(grads, i, w, naf, c_pos) };
-                let (nal, labelled) = unsafe { neighbour_labels(cur, prev, x) };
-                let mut mask = labelled & similar;
-                let u = Dir {
-                    x: ax as f64,
-                    y: ay as f64,
-                };
-                // Join the first similar neighbour's region if the region's mean
-                // direction is within (the factor times) C2 of this pixel's; then
-                // merge the other similar neighbours' regions whose means are
-                // within that of it.
-                let mut lab = NONE;
-                if mask != 0 {
-                    // Most often the similar neighbours all carry one label:
-                    // then that is all the loop below would do (its repeats are
-                    // skipped), without its varying trip count, whose exit
-                    // mispredicted about once a pixel.
-                    let first = nal[mask.trailing_zeros() as usize];
-                    let same = (nal[0] == first) as u32
-                        | ((nal[1] == first) as u32) << 1
-                        | ((nal[2] == first) as u32) << 2
-                        | ((nal[3] == first) as u32) << 3;
-                    if mask & !same == 0 {
-                        let r = find(parent, first);
-                        let sr = dirs[r as usize];
-                        if u.within(sr, c_mean) {
-                            dirs[r as usize] = sr.add(u);
-                            lab = r;
-                        }
-                        mask = 0;
-                    }
-                }
-                let mut last = NONE;
-                while mask != 0 {
-                    let nl = nal[mask.trailing_zeros() as usize];
-                    mask &= mask - 1;
-                    // Neighbours in a row often carry one label: look it up once.
-                    if nl == last {
-                        continue;
-                    }
-                    last = nl;
-                    let r = find(parent, nl);
-                    if r == lab {
-                        continue;
-                    }
-                    let sr = dirs[r as usize];
-                    if lab == NONE {
-                        if u.within(sr, c_mean) {
-                            dirs[r as usize] = sr.add(u);
-                            lab = r;
-                        }
-                    } else {
-                        let sl = dirs[lab as usize];
-                        if sl.within(sr, c_mean) {
-                            let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
-                            parent[hi as usize] = lo;
-                            let merged = dirs[hi as usize];
-                            dirs[lo as usize] = dirs[lo as usize].add(merged);
-                            lab = lo;
-                        }
-                    }
-                }
-                if lab == NONE {
-                    lab = parent.len() as u32;
-                    parent.push(lab);
-                    dirs.push(u);
-                }
-                cur[x] = lab;
-                let strong = row[x] == 2;
-                let x = x as u32;
-                // `lab` is never NONE here, so the row's first pixel opens a run.
-                let extend = (open.label() == lab) & (open.x1 + 1 == x);
-                n += !extend as usize;
-                let strong = strong | (extend & open.strong());
-                open = EdgeRun {
-                    x0: if extend { open.x0 } else { x },
-                    x1: x,
-                    tag: lab | if strong { STRONG } else { 0 },
-                };
-                spare[n - 1].write(open);
-            }
-            // SAFETY: slots 0 .. n of the spare capacity were written (each
-            // run's slot at its every pixel), and n <= xs.len(), reserved.
-            unsafe { runs.set_len(base + n) };
-        }
+        let labels = RowLabeller {
+            w,
+            cc: (c * c) as f32,
+            c_pos: c >= 0.0,
+            c_mean,
+            prev,
+            cur,
+            parent,
+            xs,
+            xs_prev,
+            runs,
+            row_runs,
+            dirs,
+        };
+        (sobel, labels)
     }
 
     /// C3/C4 and the principal-axis fit of each region, extents, C5.
@@ -841,6 +690,185 @@ impl LineExtractor {
             });
         }
         out
+    }
+}
+
+/// The labelling pass, fed one row of the Sobel pass at a time (raster
+/// order): threshold by C1, union 8-neighbours whose gradients differ by
+/// less than C2. Fills `runs`, `parent` and `dirs` of its
+/// [`LineExtractor`].
+struct RowLabeller<'a> {
+    w: usize,
+    /// cos^2 C2, and whether cos C2 >= 0 (the pairwise test).
+    cc: f32,
+    c_pos: bool,
+    /// The cosine of the region-mean tolerance.
+    c_mean: f64,
+    prev: &'a mut Vec<u32>,
+    cur: &'a mut Vec<u32>,
+    parent: &'a mut Vec<u32>,
+    xs: &'a mut Vec<u32>,
+    xs_prev: &'a mut Vec<u32>,
+    runs: &'a mut Vec<EdgeRun>,
+    row_runs: &'a mut Vec<RowRuns>,
+    dirs: &'a mut Vec<Dir>,
+}
+
+impl RowLabeller<'_> {
+    fn row(&mut self, r: sobel::SobelRow) {
+        let sobel::SobelRow {
+            y,
+            above,
+            here,
+            flag,
+        } = r;
+        // Plain local borrows: the hot loop then keeps the buffers' pointers
+        // in registers instead of reloading them through `self`.
+        let RowLabeller {
+            w,
+            cc,
+            c_pos,
+            c_mean,
+            ref mut prev,
+            ref mut cur,
+            ref mut parent,
+            ref mut xs,
+            ref mut xs_prev,
+            ref mut runs,
+            ref mut row_runs,
+            ref mut dirs,
+        } = *self;
+        // The neighbour tests' unchecked loads rely on these shapes.
+        assert!(flag.len() == w && above.len() == w + 1 && here.len() == w + 1 && w >= 3);
+        assert!(prev.len() == w + 1 && cur.len() == w + 1);
+        // Rotate the row buffers: `cur` gets the labels of two rows up,
+        // which are cleared where that row had edge pixels.
+        std::mem::swap(*prev, *cur);
+        for &x in xs_prev.iter() {
+            cur[x as usize] = NONE;
+        }
+        std::mem::swap(*xs_prev, *xs);
+        // Edge pixels of this row (most flags are zero).
+        xs.clear();
+        flagged_columns(flag, xs);
+        // The neighbour loads below read columns x - 1 ..= x + 2 of this
+        // row and the one above (of gradients and labels). The Sobel
+        // pass never flags the one-pixel border, so every flagged column
+        // is interior; checked here once a row (columns come in order),
+        // not per pixel.
+        let (Some(&first), Some(&last)) = (xs.first(), xs.last()) else {
+            return;
+        };
+        assert!(first >= 1 && (last as usize) + 2 <= w);
+        // This row's runs are written in place, the open one rewritten
+        // at each pixel (branch-free: whether a pixel extends the run
+        // is data, and as a branch it mispredicted often).
+        runs.reserve(xs.len());
+        let base = runs.len();
+        let spare = runs.spare_capacity_mut();
+        let mut n = 0usize;
+        row_runs.push((y as u32, base as u32));
+        let mut open = EdgeRun {
+            x0: 0,
+            x1: 0,
+            tag: NONE,
+        };
+        for &x in xs.iter() {
+            let x = x as usize;
+            let (ax, ay) = sobel::unpack(here[x]);
+            let (ax, ay) = (ax as i32, ay as i32);
+            // |gx|, |gy| <= 1020, so squares and dot products fit i32.
+            let na = ax * ax + ay * ay;
+            // Which neighbours are edge pixels with a gradient within C2.
+            let naf = na as f32 * cc;
+            // SAFETY: 1 <= x <= w - 2 (checked above for this row), and
+            // `above`, `here`, `cur` and `prev` hold w + 1 words (asserted),
+            // so the words read lie inside them (see the two functions'
+            // contracts).
+            let similar = unsafe { similar_neighbours(above, here, x, naf, c_pos) };
+            let (nal, labelled) = unsafe { neighbour_labels(cur, prev, x) };
+            let mut mask = labelled & similar;
+            let u = Dir {
+                x: ax as f64,
+                y: ay as f64,
+            };
+            // Join the first similar neighbour's region if the region's mean
+            // direction is within (the factor times) C2 of this pixel's; then
+            // merge the other similar neighbours' regions whose means are
+            // within that of it.
+            let mut lab = NONE;
+            if mask != 0 {
+                // Most often the similar neighbours all carry one label:
+                // then that is all the loop below would do (its repeats are
+                // skipped), without its varying trip count, whose exit
+                // mispredicted about once a pixel.
+                let first = nal[mask.trailing_zeros() as usize];
+                let same = (nal[0] == first) as u32
+                    | ((nal[1] == first) as u32) << 1
+                    | ((nal[2] == first) as u32) << 2
+                    | ((nal[3] == first) as u32) << 3;
+                if mask & !same == 0 {
+                    let r = find(parent, first);
+                    let sr = dirs[r as usize];
+                    if u.within(sr, c_mean) {
+                        dirs[r as usize] = sr.add(u);
+                        lab = r;
+                    }
+                    mask = 0;
+                }
+            }
+            let mut last = NONE;
+            while mask != 0 {
+                let nl = nal[mask.trailing_zeros() as usize];
+                mask &= mask - 1;
+                // Neighbours in a row often carry one label: look it up once.
+                if nl == last {
+                    continue;
+                }
+                last = nl;
+                let r = find(parent, nl);
+                if r == lab {
+                    continue;
+                }
+                let sr = dirs[r as usize];
+                if lab == NONE {
+                    if u.within(sr, c_mean) {
+                        dirs[r as usize] = sr.add(u);
+                        lab = r;
+                    }
+                } else {
+                    let sl = dirs[lab as usize];
+                    if sl.within(sr, c_mean) {
+                        let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
+                        parent[hi as usize] = lo;
+                        let merged = dirs[hi as usize];
+                        dirs[lo as usize] = dirs[lo as usize].add(merged);
+                        lab = lo;
+                    }
+                }
+            }
+            if lab == NONE {
+                lab = parent.len() as u32;
+                parent.push(lab);
+                dirs.push(u);
+            }
+            cur[x] = lab;
+            let strong = flag[x] == 2;
+            let x = x as u32;
+            // `lab` is never NONE here, so the row's first pixel opens a run.
+            let extend = (open.label() == lab) & (open.x1 + 1 == x);
+            n += !extend as usize;
+            let strong = strong | (extend & open.strong());
+            open = EdgeRun {
+                x0: if extend { open.x0 } else { x },
+                x1: x,
+                tag: lab | if strong { STRONG } else { 0 },
+            };
+            spare[n - 1].write(open);
+        }
+        // SAFETY: slots 0 .. n of the spare capacity were written (each
+        // run's slot at its every pixel), and n <= xs.len(), reserved.
+        unsafe { runs.set_len(base + n) };
     }
 }
 
@@ -1094,24 +1122,28 @@ mod neighbour_tests {
             }
         };
         for round in 0..20_000 {
-            let g: Vec<u32> = (0..3 * w)
-                .map(|_| {
-                    let r = next();
-                    sobel::pack(component(r), component(r >> 20))
-                })
-                .collect();
-            let i = w + 1 + (round % (w - 2));
-            let (ax, ay) = sobel::unpack(g[i]);
+            // Two rows of w words plus the spare one a `SobelRow` carries.
+            let mut row = || -> Vec<u32> {
+                (0..w + 1)
+                    .map(|_| {
+                        let r = next();
+                        sobel::pack(component(r), component(r >> 20))
+                    })
+                    .collect()
+            };
+            let (above, here) = (row(), row());
+            let x = 1 + (round % (w - 2));
+            let (ax, ay) = sobel::unpack(here[x]);
             let na = ax as i32 * ax as i32 + ay as i32 * ay as i32;
             for c2_deg in [22.5f64, 5.0, 89.0, 100.0, 170.0] {
                 let c = c2_deg.to_radians().cos();
                 let naf = na as f32 * (c * c) as f32;
                 let c_pos = c >= 0.0;
-                // SAFETY: i is interior in a 3-row frame of width w.
-                let fast = unsafe { similar_neighbours_sse2(&g, i, w, naf, c_pos) };
+                // SAFETY: 1 <= x <= w - 2 and both rows hold w + 1 words.
+                let fast = unsafe { similar_neighbours_sse2(&above, &here, x, naf, c_pos) };
                 assert_eq!(
                     fast,
-                    similar_neighbours_scalar(&g, i, w, naf, c_pos),
+                    similar_neighbours_scalar(&above, &here, x, naf, c_pos),
                     "round {round}, C2 {c2_deg}"
                 );
             }

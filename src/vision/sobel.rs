@@ -12,14 +12,79 @@
 //! an explicit kernel does 16 pixels at a time (chosen at run time); every
 //! other CPU runs the portable kernel, and a test holds the two equal.
 
-/// Where the pass writes: one frame's gradients and flags, row-major, `w h`
-/// cells each. Border cells are never written.
-pub(super) struct SobelOut<'a> {
-    /// Each pixel's gradient packed as [`pack`] does: the labelling pass
-    /// loads a neighbour's two components at once.
-    pub g: &'a mut [u32],
-    pub flag: &'a mut [u8],
+/// One row of the pass's output, handed on as soon as it is made, so that
+/// the labelling reads it from L1 cache and no frame-sized gradient or
+/// flag buffer is ever written (on a host whose L2 holds less than the
+/// frame's RGB, gradients and flags together, those round trips through
+/// L3 cost more than the arithmetic).
+pub(super) struct SobelRow<'a> {
+    /// The row (1 ..= h - 2; the border rows have no Sobel).
+    pub y: usize,
+    /// The gradients of the row above and of this row, packed as [`pack`]
+    /// does, `w + 1` words each: the last is a spare zero, so that four
+    /// words may be loaded at any interior column. Border columns (and the
+    /// whole row above row 1) are zero.
+    pub above: &'a [u32],
+    pub here: &'a [u32],
+    /// This row's flags, `w` bytes; the border columns are zero.
+    pub flag: &'a [u8],
 }
+
+/// The pass's scratch, reused across frames: three rows of R, G and B
+/// planes, a grey row's squared magnitudes, the AVX2 kernel's vertical
+/// terms, and the two rows of output a [`SobelRow`] shows.
+#[derive(Debug, Default, Clone)]
+pub(super) struct Scratch {
+    ring: Vec<u8>,
+    m2: Vec<i32>,
+    sd: Vec<i16>,
+    out: RowPair,
+}
+
+/// Two rows of gradients (row `y` in slot `y % 2`) and one of flags.
+#[derive(Debug, Default, Clone)]
+struct RowPair {
+    g: Vec<u32>,
+    flag: Vec<u8>,
+    w: usize,
+}
+
+impl RowPair {
+    /// Zero both rows for a `w`-wide frame: border cells are never written,
+    /// and the slot above row 1 stands for row 0.
+    fn begin(&mut self, w: usize) {
+        self.w = w;
+        self.g.clear();
+        self.g.resize(2 * (w + 1), 0);
+        self.flag.clear();
+        self.flag.resize(w, 0);
+    }
+
+    /// The row above `y` (shared), row `y`'s gradients (`w` words, to be
+    /// written) and its flags.
+    fn slots(&mut self, y: usize) -> (&[u32], &mut [u32], &mut [u8]) {
+        let w = self.w;
+        let (a, b) = self.g.split_at_mut(w + 1);
+        let (above, here) = if y.is_multiple_of(2) { (&*b, a) } else { (&*a, b) };
+        (above, &mut here[..w], &mut self.flag[..])
+    }
+
+    /// Row `y` as written, with the row above.
+    fn row(&self, y: usize) -> SobelRow<'_> {
+        let w = self.w;
+        let (a, b) = self.g.split_at(w + 1);
+        let (above, here) = if y.is_multiple_of(2) { (b, a) } else { (a, b) };
+        SobelRow {
+            y,
+            above,
+            here,
+            flag: &self.flag,
+        }
+    }
+}
+
+/// Where the pass hands each row.
+pub(super) type Sink<'s> = dyn FnMut(SobelRow) + 's;
 
 /// A gradient `(gx, gy)` in one word: gx in the low 16 bits, gy in the
 /// high, each as i16 (little-endian i16 pairs, what SSE2's `pmaddwd` takes).
@@ -37,34 +102,39 @@ pub(super) fn unpack(g: u32) -> (i16, i16) {
 /// Squared-magnitude thresholds: (hysteresis floor, C1).
 pub(super) type Thresholds2 = (i32, i32);
 
-/// The strongest-channel Sobel of packed RGB (`3 w h` bytes). `ring` is
-/// scratch (three rows of three planes).
+/// The strongest-channel Sobel of packed RGB (`3 w h` bytes, `w, h >= 3`),
+/// each interior row handed to `sink` in order.
 pub(super) fn rgb(
     rgb: &[u8],
-    ring: &mut Vec<u8>,
+    scratch: &mut Scratch,
     (w, h): (usize, usize),
-    out: SobelOut,
     thresholds: Thresholds2,
+    sink: &mut Sink,
 ) {
-    ring.resize(9 * w, 0);
+    scratch.ring.resize(9 * w, 0);
+    scratch.out.begin(w);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2 (checked just above).
-        unsafe { rgb_frame_avx2(rgb, ring, (w, h), out, thresholds) };
+        unsafe { rgb_frame_avx2(rgb, scratch, (w, h), thresholds, sink) };
         return;
     }
-    rgb_frame(rgb, ring, (w, h), out, thresholds, rgb_row);
+    let Scratch { ring, out, .. } = scratch;
+    rgb_frame(rgb, ring, out, (w, h), thresholds, sink, rgb_row);
 }
 
-/// The Sobel of a grey image (`w h` bytes). `m2` is scratch (one row).
+/// The Sobel of a grey image (`w h` bytes, `w, h >= 3`), each interior row
+/// handed to `sink` in order.
 pub(super) fn grey(
     g: &[u8],
-    m2: &mut Vec<i32>,
+    scratch: &mut Scratch,
     (w, h): (usize, usize),
-    out: SobelOut,
     (low, high): Thresholds2,
+    sink: &mut Sink,
 ) {
-    m2.resize(w, 0);
+    scratch.out.begin(w);
+    scratch.m2.resize(w, 0);
+    let Scratch { m2, out, .. } = scratch;
     let m2 = &mut m2[..w];
     for y in 1..h - 1 {
         let rows = (
@@ -72,8 +142,7 @@ pub(super) fn grey(
             &g[y * w..(y + 1) * w],
             &g[(y + 1) * w..(y + 2) * w],
         );
-        let row = y * w..(y + 1) * w;
-        let (gp, flag) = (&mut out.g[row.clone()], &mut out.flag[row]);
+        let (_, gp, flag) = out.slots(y);
         for x in 1..w - 1 {
             let (dx, dy, m) = sobel3(rows, x);
             (gp[x], m2[x]) = (pack(dx, dy), m);
@@ -81,6 +150,7 @@ pub(super) fn grey(
         for x in 1..w - 1 {
             flag[x] = (m2[x] > low) as u8 + (m2[x] > high) as u8;
         }
+        sink(out.row(y));
     }
 }
 
@@ -99,30 +169,33 @@ type RowKernel = fn([Rows; 3], (&mut [u32], &mut [u8]), Thresholds2);
 #[target_feature(enable = "avx2")]
 unsafe fn rgb_frame_avx2(
     rgb: &[u8],
-    ring: &mut [u8],
+    scratch: &mut Scratch,
     shape: (usize, usize),
-    out: SobelOut,
     thresholds: Thresholds2,
+    sink: &mut Sink,
 ) {
     // The kernel's scratch: two rows (vertical sums and differences) per channel.
-    let mut sd = vec![0i16; 6 * shape.0];
-    rgb_frame(rgb, ring, shape, out, thresholds, |rows, out, t| {
+    let Scratch { ring, sd, out, .. } = scratch;
+    sd.resize(6 * shape.0, 0);
+    rgb_frame(rgb, ring, out, shape, thresholds, sink, |rows, out, t| {
         // SAFETY: this closure runs only inside `rgb_frame_avx2`, which
         // requires AVX2.
-        unsafe { avx2::rgb_row(rows, out, t, &mut sd) }
+        unsafe { avx2::rgb_row(rows, out, t, sd) }
     });
 }
 
 /// Each interior row of the frame: rows of packed RGB are split into
 /// planes in a ring of three rows (each row split once, the ring stays in
-/// L1 cache), then `kernel` takes the Sobel of the middle row.
+/// L1 cache), then `kernel` takes the Sobel of the middle row, and `sink`
+/// gets it.
 #[inline(always)]
 fn rgb_frame(
     rgb: &[u8],
     ring: &mut [u8],
+    out: &mut RowPair,
     (w, h): (usize, usize),
-    out: SobelOut,
     thresholds: Thresholds2,
+    sink: &mut Sink,
     mut kernel: impl FnMut([Rows; 3], (&mut [u32], &mut [u8]), Thresholds2),
 ) {
     // Ring slot `s`, channel `c`: bytes `(3 s + c) w ..`.
@@ -144,12 +217,9 @@ fn rgb_frame(
         split(ring, y + 1);
         let plane = |s: usize, c: usize| &ring[(3 * (s % 3) + c) * w..][..w];
         let rows = |c: usize| (plane(y - 1, c), plane(y, c), plane(y + 1, c));
-        let row = y * w..(y + 1) * w;
-        kernel(
-            [rows(0), rows(1), rows(2)],
-            (&mut out.g[row.clone()], &mut out.flag[row]),
-            thresholds,
-        );
+        let (_, g, flag) = out.slots(y);
+        kernel([rows(0), rows(1), rows(2)], (g, flag), thresholds);
+        sink(out.row(y));
     }
 }
 
@@ -366,15 +436,41 @@ mod tests {
             .collect()
     }
 
-    fn run(rgb_bytes: &[u8], (w, h): (usize, usize), kernel: RowKernel) -> (Vec<u32>, Vec<u8>) {
+    /// The rows a pass hands on, gathered into whole frames (gradients,
+    /// flags), checking on the way that each row's `above` is the row
+    /// before (zero above row 1).
+    fn collect((w, h): (usize, usize), pass: impl FnOnce(&mut Sink)) -> (Vec<u32>, Vec<u8>) {
         let (mut g, mut flag) = (vec![0; w * h], vec![0; w * h]);
-        let mut ring = vec![0; 9 * w];
-        let out = SobelOut {
-            g: &mut g,
-            flag: &mut flag,
-        };
-        rgb_frame(rgb_bytes, &mut ring, (w, h), out, (1600, 5776), kernel);
+        let mut next = 1;
+        pass(&mut |r: SobelRow| {
+            assert_eq!(r.y, next, "rows in order");
+            next += 1;
+            assert!(r.above.len() == w + 1 && r.here.len() == w + 1 && r.flag.len() == w);
+            assert_eq!((r.above[w], r.here[w]), (0, 0), "spare words stay zero");
+            let above = &g[(r.y - 1) * w..r.y * w];
+            assert_eq!(&r.above[..w], above, "row {} above", r.y);
+            g[r.y * w..(r.y + 1) * w].copy_from_slice(&r.here[..w]);
+            flag[r.y * w..(r.y + 1) * w].copy_from_slice(r.flag);
+        });
+        assert_eq!(next, h - 1, "every interior row");
         (g, flag)
+    }
+
+    fn run(rgb_bytes: &[u8], (w, h): (usize, usize), kernel: RowKernel) -> (Vec<u32>, Vec<u8>) {
+        let mut ring = vec![0; 9 * w];
+        let mut out = RowPair::default();
+        out.begin(w);
+        collect((w, h), |sink| {
+            rgb_frame(
+                rgb_bytes,
+                &mut ring,
+                &mut out,
+                (w, h),
+                (1600, 5776),
+                sink,
+                kernel,
+            )
+        })
     }
 
     /// The dispatched pass (AVX2 where the CPU has it) equals the portable
@@ -383,6 +479,7 @@ mod tests {
     /// 16-pixel blocks.
     #[test]
     fn dispatched_kernel_equals_portable_kernel() {
+        let mut scratch = Scratch::default();
         for (w, h) in [(3, 3), (17, 4), (18, 5), (33, 7), (646, 12), (100, 3)] {
             let mut bytes = noise(3 * w * h, 0x9e37_79b9_7f4a_7c15 ^ (w * h) as u64);
             // A flat block and a saturated block: ties between channels.
@@ -393,19 +490,11 @@ mod tests {
                 *b = 255;
             }
             let want = run(&bytes, (w, h), rgb_row);
-            let (mut g, mut flag) = (vec![0; w * h], vec![0; w * h]);
-            let mut ring = Vec::new();
-            rgb(
-                &bytes,
-                &mut ring,
-                (w, h),
-                SobelOut {
-                    g: &mut g,
-                    flag: &mut flag,
-                },
-                (1600, 5776),
-            );
-            assert_eq!((g, flag), want, "{w} x {h}");
+            // One scratch for every shape, as a `LineExtractor` keeps it.
+            let got = collect((w, h), |sink| {
+                rgb(&bytes, &mut scratch, (w, h), (1600, 5776), sink)
+            });
+            assert_eq!(got, want, "{w} x {h}");
         }
     }
 
@@ -421,13 +510,9 @@ mod tests {
                 bytes[3 * (y * w + x) + 2] = 150;
             }
         }
-        let (mut g, mut flag) = (vec![0; w * h], vec![0; w * h]);
-        let mut ring = Vec::new();
-        let out = SobelOut {
-            g: &mut g,
-            flag: &mut flag,
-        };
-        rgb(&bytes, &mut ring, (w, h), out, (1600, 5776));
+        let (g, flag) = collect((w, h), |sink| {
+            rgb(&bytes, &mut Scratch::default(), (w, h), (1600, 5776), sink)
+        });
         for y in 1..h - 1 {
             for x in 1..w - 1 {
                 let i = y * w + x;
