@@ -810,10 +810,11 @@ impl RowLabeller<'_> {
                 if mask & !same == 0 {
                     let r = find(parent, first);
                     let sr = dirs[r as usize];
-                    if u.within(sr, c_mean) {
-                        dirs[r as usize] = sr.add(u);
-                        lab = r;
-                    }
+                    // Selects, not a branch: whether a noisy pixel's
+                    // direction fits its region's is data.
+                    let joins = u.within(sr, c_mean);
+                    dirs[r as usize] = if joins { sr.add(u) } else { sr };
+                    lab = if joins { r } else { NONE };
                     mask = 0;
                 }
             }
@@ -972,11 +973,13 @@ impl Dir {
         let dot = self.x * o.x + self.y * o.y;
         let nn = (self.x * self.x + self.y * self.y) * (o.x * o.x + o.y * o.y);
         let rhs = c * c * nn;
-        nn > 0.0
-            && if c >= 0.0 {
-                dot > 0.0 && dot * dot > rhs
+        // Non-short-circuit operators: every term is cheap, and on noise
+        // each comparison's outcome is unpredictable (`c` is one per frame).
+        (nn > 0.0)
+            & if c >= 0.0 {
+                (dot > 0.0) & (dot * dot > rhs)
             } else {
-                dot >= 0.0 || dot * dot < rhs
+                (dot >= 0.0) | (dot * dot < rhs)
             }
     }
 }

@@ -65,7 +65,11 @@ impl RowPair {
     fn slots(&mut self, y: usize) -> (&[u32], &mut [u32], &mut [u8]) {
         let w = self.w;
         let (a, b) = self.g.split_at_mut(w + 1);
-        let (above, here) = if y.is_multiple_of(2) { (&*b, a) } else { (&*a, b) };
+        let (above, here) = if y.is_multiple_of(2) {
+            (&*b, a)
+        } else {
+            (&*a, b)
+        };
         (above, &mut here[..w], &mut self.flag[..])
     }
 
