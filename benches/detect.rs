@@ -59,6 +59,7 @@ fn bench(c: &mut Criterion) {
             method,
             robot_pose: Some(Pose2::IDENTITY),
             lateral_limits: None,
+            explain: false,
         };
         eprintln!(
             "{method:?}: {} lines -> {} obstacles",

@@ -50,6 +50,7 @@ fn bench(c: &mut Criterion) {
                 thresholds: &thresholds,
                 method: IsolationMethod::MultiObject,
                 refine,
+                explain: false,
             };
             c.bench_function(&format!("detect/run_frame{label} ({what})"), |b| {
                 b.iter(|| {

@@ -101,3 +101,73 @@ fn a_pose_the_frame_contradicts_gets_a_warning() {
         .code(0)
         .stderr(predicate::str::contains("warning").not());
 }
+
+#[test]
+fn explain_lists_the_pairings_tried_and_changes_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, explained) = (
+        dir.path().join("plain.json"),
+        dir.path().join("explained.json"),
+    );
+    let frame = std::path::Path::new("runs/synthetic/hall-two-boxes.png");
+    let out = |json: &std::path::Path, explain: bool| {
+        let mut c = Command::cargo_bin("modelsight").unwrap();
+        c.current_dir(env!("CARGO_MANIFEST_DIR"))
+            .arg("detect")
+            .arg(frame)
+            .args(["--world", "worlds/spanagel-5th.ron"])
+            .args(["--camera", "cameras/yamabico-jvc.ron"])
+            .args(["--pose", "49,100,0", "--json"])
+            .arg(json);
+        if explain {
+            c.arg("--explain");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let said = out(&plain, false);
+    assert!(!said.contains("pair(s) of sides tried"), "{said}");
+    let said = out(&explained, true);
+    assert!(said.contains("pair(s) of sides tried, in order:"), "{said}");
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (a, mut b) = (read(&plain), read(&explained));
+    assert!(a.get("pair_trials").is_none(), "no key unless asked for");
+    let trials = b
+        .as_object_mut()
+        .unwrap()
+        .remove("pair_trials")
+        .expect("pair_trials with --explain");
+    // Apart from the list, the report is the same.
+    assert_eq!(a, b);
+    // Every obstacle's outline is among the pairs tried (faces of one object
+    // may merge after, so: an outline within each obstacle's columns), and
+    // the terminal lists each trial on its own line.
+    let trials = trials.as_array().unwrap();
+    let outlines: Vec<_> = trials
+        .iter()
+        .filter(|t| t["outcome"] == "outline")
+        .map(|t| &t["outline"])
+        .collect();
+    let obstacles = a["obstacles"].as_array().unwrap();
+    assert!(!obstacles.is_empty());
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    for o in obstacles {
+        assert!(
+            outlines.iter().any(|t| f(t, "left") >= f(o, "left") - 1.0
+                && f(t, "right") <= f(o, "right") + 1.0
+                && (f(t, "bottom") - f(o, "bottom")).abs() < 1.0),
+            "no outline of {o} among {outlines:?}"
+        );
+    }
+    let listed = said.lines().filter(|l| l.starts_with("    ")).count();
+    assert_eq!(listed, trials.len(), "{said}");
+    for t in trials {
+        assert!(
+            ["outline", "unranged", "rejected"].contains(&t["outcome"].as_str().unwrap()),
+            "{t}"
+        );
+    }
+}

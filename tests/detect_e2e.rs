@@ -104,6 +104,7 @@ fn run(f: &Fixture, scenario: &str, noise: f64) -> Outcome {
         thresholds: &f.thresholds,
         method: IsolationMethod::MultiObject,
         refine: true,
+        explain: false,
     };
     let (report, _) = run_frame(&setup, pose, &frame, scenario).unwrap();
     Outcome {
@@ -367,6 +368,7 @@ fn run_degraded(f: &Fixture, scenario: &str, quality: Option<u8>, err: (f64, f64
         thresholds: &f.thresholds,
         method: IsolationMethod::MultiObject,
         refine: true,
+        explain: false,
     };
     let given = FramedPose::vision(ROBOT.0 + err.0, ROBOT.1 + err.1, err.2);
     let (report, _) = run_frame(&setup, given, &frame, scenario).unwrap();

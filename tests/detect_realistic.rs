@@ -12,7 +12,10 @@ use common::repo;
 
 use image::{Rgb, RgbImage};
 use modelsight::camera::Camera;
-use modelsight::detect::{Decision, DetectParams, IsolationMethod, detect, robot_height_row};
+use modelsight::detect::{
+    Decision, DetectParams, IsolationMethod, PairOutcome, PairRejection, PairSearch, SideSpan,
+    detect, robot_height_row,
+};
 use modelsight::frames::FramedPose;
 use modelsight::frames::Pose2;
 use modelsight::pipeline::{Setup, UnknownReason, run_frame};
@@ -120,6 +123,15 @@ fn box_blur(img: &RgbImage, r: usize) -> RgbImage {
 }
 
 fn run_lines(c: &Camera, img: &RgbImage) -> modelsight::detect::Detections {
+    let d = run_lines_with(c, img, false);
+    assert!(
+        d.pair_trials.is_empty(),
+        "pairs are listed only when asked for"
+    );
+    d
+}
+
+fn run_lines_with(c: &Camera, img: &RgbImage, explain: bool) -> modelsight::detect::Detections {
     let t = Thresholds::yamabico();
     let lines = image_lines(img, &LineParams::from_thresholds(&t));
     let horizon = robot_height_row(
@@ -139,6 +151,7 @@ fn run_lines(c: &Camera, img: &RgbImage) -> modelsight::detect::Detections {
             method: IsolationMethod::MultiObject,
             robot_pose: Some(Pose2::IDENTITY),
             lateral_limits: None,
+            explain,
         },
     )
 }
@@ -260,6 +273,65 @@ fn degenerate_pairings_make_no_obstacle() {
     let d = run_lines(&c, &img);
     assert!(d.obstacles.is_empty(), "{:?}", summary(&d));
     assert!(d.obstacles.iter().all(|o| o.height_m > 0.0));
+    // Asked for, the pairings tried say why: the inner edges of the two
+    // verticals under the stroke (columns 413 and 505) bound no face, as
+    // no colour step runs across where they begin.
+    let explained = run_lines_with(&c, &img, true);
+    assert_eq!(
+        explained.obstacles, d.obstacles,
+        "explaining changes nothing"
+    );
+    assert_eq!(explained.unranged, d.unranged);
+    let pair = explained
+        .pair_trials
+        .iter()
+        .find(|p| {
+            let x = |s: &Option<SideSpan>| s.map(|s| s.x);
+            p.search == PairSearch::Lines
+                && x(&p.left).is_some_and(|x| (x - 413.0).abs() < 1.5)
+                && x(&p.right).is_some_and(|x| (x - 505.0).abs() < 1.5)
+        })
+        .unwrap_or_else(|| panic!("no trial of the two verticals: {:?}", explained.pair_trials));
+    assert_eq!(
+        pair.outcome,
+        PairOutcome::Rejected {
+            why: PairRejection::NoTopStep
+        }
+    );
+}
+
+#[test]
+fn sides_that_share_no_rows_are_listed_as_such_when_asked() {
+    // Two dark strokes on the floor, at rows 300-340 and 400-460: both reach
+    // the floor, but no object has them as its sides. `--explain` says so.
+    let c = common::camera();
+    let mut img = paint(&c, &[], 240.0, 0);
+    let dark = Rgb([40, 30, 20]);
+    for (x0, rows) in [(200u32, 300..340), (320, 400..460)] {
+        for y in rows {
+            for x in x0..x0 + 3 {
+                img.put_pixel(x, y, dark);
+            }
+        }
+    }
+    let d = run_lines_with(&c, &img, true);
+    assert!(d.obstacles.is_empty(), "{:?}", summary(&d));
+    let x = |s: &Option<SideSpan>| s.map_or(f64::NAN, |s| s.x);
+    let across: Vec<_> = d
+        .pair_trials
+        .iter()
+        .filter(|p| p.search == PairSearch::Lines && x(&p.left) < 260.0 && x(&p.right) > 260.0)
+        .collect();
+    assert!(!across.is_empty(), "{:?}", d.pair_trials);
+    for p in across {
+        assert_eq!(
+            p.outcome,
+            PairOutcome::Rejected {
+                why: PairRejection::NoSharedRows
+            },
+            "{p:?}"
+        );
+    }
 }
 
 /// A box whose left side the line finder sees only in part, under a far
@@ -319,6 +391,26 @@ fn box_under_a_far_object(shadow: bool) -> (Camera, RgbImage, Face) {
 fn assert_box_under_a_far_object(shadow: bool) {
     let (c, img, near) = box_under_a_far_object(shadow);
     let d = run_lines(&c, &img);
+    // Asked for, the pairings tried show the box's outline, completed from
+    // a partner found in the frame (its left edge makes no line).
+    let explained = run_lines_with(&c, &img, true);
+    assert_eq!(
+        explained.obstacles, d.obstacles,
+        "explaining changes nothing"
+    );
+    let outline = explained.pair_trials.iter().find(|p| match p.outcome {
+        PairOutcome::Outline { outline: o } => {
+            p.search != PairSearch::Lines
+                && (o.left - near.left).abs() < 3.0
+                && (o.right - near.right).abs() < 3.0
+        }
+        _ => false,
+    });
+    assert!(
+        outline.is_some(),
+        "no frame-search outline of the box: {:?}",
+        explained.pair_trials
+    );
     let range = c.range_from_row(near.bottom).unwrap();
     let width = (near.right - near.left) * range / c.fx;
     let height = (near.bottom - near.top) * range / c.fy;
@@ -392,6 +484,7 @@ impl Hall {
             thresholds: &self.thresholds,
             method: IsolationMethod::MultiObject,
             refine: true,
+            explain: false,
         };
         run_frame(&setup, pose, frame, "rendered").unwrap().0
     }

@@ -84,6 +84,7 @@ fn detect(
                 thresholds: &thresholds,
                 method: IsolationMethod::MultiObject,
                 refine: true,
+                explain: false,
             };
             run_frame(&setup, pose, &frame, scenario).unwrap().0
         })

@@ -77,6 +77,7 @@ fn run(
         method: IsolationMethod::MultiObject,
         robot_pose: Some(Pose2::IDENTITY),
         lateral_limits: walls,
+        explain: false,
     };
     detect(&lines, &[], &p)
 }

@@ -51,6 +51,7 @@ impl Fixture {
             thresholds: &self.thresholds,
             method: IsolationMethod::MultiObject,
             refine: true,
+            explain: false,
         }
     }
 

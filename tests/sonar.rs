@@ -310,6 +310,7 @@ fn a_box_in_the_generated_world_is_detected_as_in_the_hand_made_one() {
             thresholds: &t,
             method: IsolationMethod::MultiObject,
             refine: true,
+            explain: false,
         };
         let (report, _) = run_frame(&setup, pose, &frame, "box").unwrap();
         let found = &report.detections.obstacles;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use miette::{IntoDiagnostic, WrapErr};
-use modelsight::detect::{IsolationMethod, NotAvoidedReason};
+use modelsight::detect::{IsolationMethod, NotAvoidedReason, PairOutcome, PairTrial, SideSpan};
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::report::detection_overlay;
 use modelsight::view::scene::Scene;
@@ -36,6 +36,43 @@ pub struct Args {
     /// Write per-stage wall-clock timings (JSON), kept apart so reports stay byte-identical.
     #[arg(long)]
     pub timings: Option<PathBuf>,
+    /// List every pair of sides obstacle isolation tried and what came of
+    /// it (an outline, an unranged outline and its reason, or why no
+    /// outline), in the order tried; the JSON report gets them as
+    /// `pair_trials`. For reading why a box was missed.
+    #[arg(long)]
+    pub explain: bool,
+}
+
+/// One line of `--explain`: how the pair was found, its two sides, and the outcome.
+fn describe_trial(t: &PairTrial) -> String {
+    let side = |s: &Option<SideSpan>| match s {
+        None => "(none found)".to_string(),
+        Some(s) if s.border => format!("border x {:.1}", s.x),
+        Some(s) => format!("x {:.1} rows {:.0}-{:.0}", s.x, s.top, s.bottom),
+    };
+    let outcome = match &t.outcome {
+        PairOutcome::Outline { outline: o } => format!(
+            "outline x {:.1}..{:.1}, rows {:.1}..{:.1}",
+            o.left, o.right, o.top, o.bottom
+        ),
+        PairOutcome::Unranged { reason } => format!("unranged ({})", name(reason)),
+        PairOutcome::Rejected { why } => format!("no outline ({})", name(why)),
+    };
+    format!(
+        "{:<12} {} | {}: {outcome}",
+        name(&t.search),
+        side(&t.left),
+        side(&t.right)
+    )
+}
+
+/// The snake_case name a unit enum variant has in the JSON report.
+fn name(v: &impl serde::Serialize) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        _ => "?".to_string(),
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -81,6 +118,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             Method::Single => IsolationMethod::SingleObject,
         },
         refine: !a.no_refine,
+        explain: a.explain,
     };
     let (report, mut timings) = run_frame(&setup, l.pose, &frame, &shown(&a.image))?;
     timings.load_ms = load_ms;
@@ -170,6 +208,15 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     }
     for m in mml {
         outln!("  {m}");
+    }
+    if a.explain {
+        outln!(
+            "  {} pair(s) of sides tried, in order:",
+            detections.pair_trials.len()
+        );
+        for trial in &detections.pair_trials {
+            outln!("    {}", describe_trial(trial));
+        }
     }
     if let Some(why) = report.trust.unknown {
         errln!(

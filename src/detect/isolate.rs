@@ -162,6 +162,155 @@ pub struct Evidence<'a> {
     pub horizon_row: f64,
 }
 
+/// One pairing of two sides that isolation tried, and what came of it
+/// (`detect --explain`): most pairs end in no box and leave no other trace
+/// in a report, which makes a missed box hard to read without this.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairTrial {
+    pub search: PairSearch,
+    /// The sides as paired (`None`: the partner searched for was not found).
+    pub left: Option<SideSpan>,
+    pub right: Option<SideSpan>,
+    #[serde(flatten)]
+    pub outcome: PairOutcome,
+}
+
+/// How a pair's sides were found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairSearch {
+    /// Two sides from image lines.
+    Lines,
+    /// A side's partner searched in the frame on its right, or on its left
+    /// (the side had none among the lines, or one on one hand only).
+    FrameRight,
+    FrameLeft,
+}
+
+/// A side's column and rows, pixels (top-left origin).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SideSpan {
+    pub x: f64,
+    pub top: f64,
+    pub bottom: f64,
+    /// The image border, standing for a side out of view.
+    pub border: bool,
+}
+
+impl SideSpan {
+    fn of(s: &Side) -> SideSpan {
+        SideSpan {
+            x: s.x,
+            top: s.top,
+            bottom: s.bottom,
+            border: s.border,
+        }
+    }
+}
+
+/// What a pair gave.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "outcome")]
+pub enum PairOutcome {
+    /// An outline (before the faces of one object merge, and before it is
+    /// measured, which may still put it beyond the trusted range).
+    Outline { outline: PixelRect },
+    /// An outline that is no consistent obstacle (listed in `unranged`
+    /// unless a box found covers it).
+    Unranged { reason: UnrangedReason },
+    /// No outline.
+    Rejected { why: PairRejection },
+}
+
+/// An image rectangle, pixels (top-left origin).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PixelRect {
+    pub left: f64,
+    pub right: f64,
+    pub top: f64,
+    pub bottom: f64,
+}
+
+/// Why two sides outline no box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairRejection {
+    /// They share fewer than `side_overlap_min` of the shorter side's rows.
+    NoSharedRows,
+    /// The lower side's top leaves no room for a base above the sides' ends.
+    NoRoomForBase,
+    /// The face between them is too narrow for a colour profile.
+    FaceTooNarrow,
+    /// No colour step where a side begins: the two bound no face (the gap
+    /// between two boxes, a side and a door edge behind it).
+    NoTopStep,
+    /// No colour step of `base_step_min` below the top, down to the sides' ends.
+    NoBaseStep,
+    /// Lines only (no frame): no horizontal line spans the two.
+    NoSpanningLine,
+    /// A side stands between the two across their shared rows: an edge
+    /// inside a box, so the pair is not one face.
+    SideBetween,
+    /// The frame shows no partner beside the side (no top and base in the
+    /// strip next to it, or no sharp colour step across the face's rows).
+    NoPartnerInFrame,
+    /// The side bounds a box on the other hand already: on this one only
+    /// the image border (a face running out of view) is taken.
+    OnlyBorderTaken,
+}
+
+/// Why `complete` gave no box.
+enum Fail {
+    Rejected(PairRejection),
+    Unranged(Box<Unranged>),
+}
+
+impl Fail {
+    fn unranged(self) -> Option<Box<Unranged>> {
+        match self {
+            Fail::Rejected(_) => None,
+            Fail::Unranged(u) => Some(u),
+        }
+    }
+}
+
+/// The trials, when asked for (built only then).
+struct Trials(Option<Vec<PairTrial>>);
+
+impl Trials {
+    fn note(
+        &mut self,
+        search: PairSearch,
+        sides: [Option<&Side>; 2],
+        outcome: impl FnOnce() -> PairOutcome,
+    ) {
+        if let Some(v) = &mut self.0 {
+            v.push(PairTrial {
+                search,
+                left: sides[0].map(SideSpan::of),
+                right: sides[1].map(SideSpan::of),
+                outcome: outcome(),
+            });
+        }
+    }
+
+    /// [`Trials::note`] of what `complete` gave for `l` and `r`.
+    fn completed(&mut self, search: PairSearch, l: &Side, r: &Side, res: &Result<PixelBox, Fail>) {
+        self.note(search, [Some(l), Some(r)], || match res {
+            Ok(b) => PairOutcome::Outline {
+                outline: PixelRect {
+                    left: b.left,
+                    right: b.right,
+                    top: b.top,
+                    bottom: b.bottom,
+                },
+            },
+            Err(Fail::Rejected(why)) => PairOutcome::Rejected { why: *why },
+            Err(Fail::Unranged(u)) => PairOutcome::Unranged { reason: u.reason },
+        });
+    }
+}
+
 /// Obstacle boxes from the classified lines, and the outlined boxes that are
 /// not consistent obstacles.
 pub fn isolate(
@@ -170,6 +319,28 @@ pub fn isolate(
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
 ) -> (Vec<PixelBox>, Vec<Unranged>) {
+    let (boxes, unranged, _) = isolate_with(lines, method, t, ev, Trials(None));
+    (boxes, unranged)
+}
+
+/// [`isolate`], and every pair it tried with what came of it, in the order tried.
+pub fn isolate_explained(
+    lines: &[ClassifiedLine],
+    method: IsolationMethod,
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+) -> (Vec<PixelBox>, Vec<Unranged>, Vec<PairTrial>) {
+    let (boxes, unranged, trials) = isolate_with(lines, method, t, ev, Trials(Some(Vec::new())));
+    (boxes, unranged, trials.0.unwrap_or_default())
+}
+
+fn isolate_with(
+    lines: &[ClassifiedLine],
+    method: IsolationMethod,
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+    mut trials: Trials,
+) -> (Vec<PixelBox>, Vec<Unranged>, Trials) {
     let sides = sides(lines, t, ev);
     let h = sorted_horizontals(lines);
     // Every kept vertical line, for the tests of a nearer object in front.
@@ -183,9 +354,11 @@ pub fn isolate(
             if let Some(l) = sides.first()
                 && let Some(r) = sides.iter().find(|r| r.x > l.x + t.side_separation_min_px)
             {
-                match complete(lines, l, r, (&h, &v), t, ev) {
+                let res = complete(lines, l, r, (&h, &v), t, ev);
+                trials.completed(PairSearch::Lines, l, r, &res);
+                match res {
                     Ok(b) => boxes.push(b),
-                    Err(u) => rejected.extend(u.map(|u| *u)),
+                    Err(f) => rejected.extend(f.unranged().map(|u| *u)),
                 }
             }
         }
@@ -204,18 +377,23 @@ pub fn isolate(
                     // is an edge inside the box: the pair is not one face.
                     // (A turned box's corner, or tape on its face, splits it
                     // into faces that share sides; `merge_faces` joins them.)
+                    let pair = [Some(&sides[i]), Some(&sides[j])];
                     if (i + 1..j).any(|k| blocks(&sides[k], &sides[i], &sides[j], t)) {
+                        trials.note(PairSearch::Lines, pair, || PairOutcome::Rejected {
+                            why: PairRejection::SideBetween,
+                        });
                         continue;
                     }
                     let res = complete(lines, &sides[i], &sides[j], (&h, &v), t, ev);
+                    trials.completed(PairSearch::Lines, &sides[i], &sides[j], &res);
                     match res {
                         Ok(b) => {
                             found = Some((j, b));
                             break;
                         }
-                        Err(u) => {
+                        Err(f) => {
                             if first_reject.is_none() {
-                                first_reject = u;
+                                first_reject = f.unranged();
                             }
                         }
                     }
@@ -267,18 +445,36 @@ pub fn isolate(
                 if border_only && used(if hand > 0.0 { &as_left } else { &as_right }) {
                     continue;
                 }
+                let search = if hand > 0.0 {
+                    PairSearch::FrameRight
+                } else {
+                    PairSearch::FrameLeft
+                };
                 let Some(other) = other_side(frame, side, hand, t) else {
+                    let alone = if hand > 0.0 {
+                        [Some(side), None]
+                    } else {
+                        [None, Some(side)]
+                    };
+                    trials.note(search, alone, || PairOutcome::Rejected {
+                        why: PairRejection::NoPartnerInFrame,
+                    });
                     continue;
                 };
-                if border_only && !other.border {
-                    continue;
-                }
                 let (l, r) = if hand > 0.0 {
                     (side, &other)
                 } else {
                     (&other, side)
                 };
-                match complete(lines, l, r, (&h, &v), t, ev) {
+                if border_only && !other.border {
+                    trials.note(search, [Some(l), Some(r)], || PairOutcome::Rejected {
+                        why: PairRejection::OnlyBorderTaken,
+                    });
+                    continue;
+                }
+                let res = complete(lines, l, r, (&h, &v), t, ev);
+                trials.completed(search, l, r, &res);
+                match res {
                     Ok(b) => {
                         if found
                             .as_ref()
@@ -289,7 +485,7 @@ pub fn isolate(
                     }
                     // An outline whose foot a nearer object hides, or whose
                     // sides run on past its base, is reported with its reason.
-                    Err(Some(u))
+                    Err(Fail::Unranged(u))
                         if matches!(
                             u.reason,
                             UnrangedReason::BaseHidden | UnrangedReason::SidesPastBase
@@ -312,7 +508,7 @@ pub fn isolate(
             .iter()
             .any(|b| u.pixel_box.left < b.right && u.pixel_box.right > b.left)
     });
-    (boxes, rejected)
+    (boxes, rejected, trials)
 }
 
 /// Do the row spans `a` and `b` (top, bottom) share at least
@@ -850,8 +1046,8 @@ fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
 }
 
 /// Complete a box from two sides: base, top, and the consistency tests.
-/// `Err(None)`: no base at all (the sides are not a box); `Err(Some(u))`:
-/// an outline that is not a consistent obstacle.
+/// `Err(Fail::Rejected)`: no outline at all (the sides are not a box);
+/// `Err(Fail::Unranged)`: an outline that is not a consistent obstacle.
 fn complete(
     lines: &[ClassifiedLine],
     l: &Side,
@@ -859,11 +1055,12 @@ fn complete(
     (horizontals, verticals): (&[usize], &[usize]),
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
-) -> Result<PixelBox, Option<Box<Unranged>>> {
+) -> Result<PixelBox, Fail> {
     let (left, right) = (l.x, r.x);
+    let no = |why| Err(Fail::Rejected(why));
     // The sides must share rows: two verticals at different heights are not one object.
     if !share_rows((l.top, l.bottom), (r.top, r.bottom), t) {
-        return Err(None);
+        return no(PairRejection::NoSharedRows);
     }
     let spanning: Vec<usize> = horizontals
         .iter()
@@ -877,7 +1074,7 @@ fn complete(
     let lo = l.top.max(r.top) + t.top_gap_min_px;
     let hi = l.bottom.max(r.bottom) + t.side_tolerance_px;
     if hi <= lo {
-        return Err(None);
+        return no(PairRejection::NoRoomForBase);
     }
     let line_near = |y: f64| {
         spanning
@@ -894,14 +1091,14 @@ fn complete(
         Some(frame) => {
             let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t)
             else {
-                return Err(None);
+                return no(PairRejection::FaceTooNarrow);
             };
             // The top first (see `Rows::top_at`).
             let top = rows.top_at(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
             // No colour step where a side begins: the two lines bound no face
             // (the gap between two boxes, a box's side and a door edge behind it).
             let Some(top) = top else {
-                return Err(None);
+                return no(PairRejection::NoTopStep);
             };
             // The base: the first colour step below the top. Not the
             // strongest: on a glossy floor the floor mirrors the box, and the
@@ -910,7 +1107,7 @@ fn complete(
             // than the contact line, which can be a faint dark seam.
             let lo = lo.max(top + t.top_gap_min_px);
             let Some((bottom, strength)) = rows.first(lo, hi, t.base_step_min) else {
-                return Err(None);
+                return no(PairRejection::NoBaseStep);
             };
             // Seen from above its top, a box shows its top face as a band
             // between the back and the front top edges; the height is the
@@ -943,7 +1140,7 @@ fn complete(
         }
         None => {
             let Some(&b) = spanning.first() else {
-                return Err(None);
+                return no(PairRejection::NoSpanningLine);
             };
             let bottom = row(&lines[b].line);
             // The lowest spanning line high enough above the base is the top.
@@ -1022,7 +1219,7 @@ fn complete(
         base_at_sides,
     };
     let reject = |reason| {
-        Err(Some(Box::new(Unranged {
+        Err(Fail::Unranged(Box::new(Unranged {
             pixel_box: pixel_box.clone(),
             reason,
         })))

@@ -37,7 +37,8 @@ use crate::vision::ImageLine;
 pub use avoid::{Avoidance, AvoidanceCase, Decision, LateralLimits, ObstacleCase, avoid};
 pub use classify::{ClassifiedLine, Fate, FloorLimit, classify, robot_height_row};
 pub use isolate::{
-    BaseEvidence, Evidence, IsolationMethod, PixelBox, Unranged, UnrangedReason, isolate,
+    BaseEvidence, Evidence, IsolationMethod, PairOutcome, PairRejection, PairSearch, PairTrial,
+    PixelBox, PixelRect, SideSpan, Unranged, UnrangedReason, isolate, isolate_explained,
 };
 pub use measure::{Obstacle, measure};
 
@@ -59,6 +60,8 @@ pub struct DetectParams<'a> {
     pub robot_pose: Option<Pose2>,
     /// Walls to the robot's left and right, from the world, if known.
     pub lateral_limits: Option<LateralLimits>,
+    /// List every pair of sides isolation tried ([`Detections::pair_trials`]).
+    pub explain: bool,
 }
 
 /// Everything detection found in one frame (serialises with the field names
@@ -76,6 +79,11 @@ pub struct Detections {
     pub unranged: Vec<Unranged>,
     #[serde(flatten)]
     pub avoidance: Avoidance,
+    /// With [`DetectParams::explain`]: every pair of sides isolation tried,
+    /// in order, and what came of it. Absent from the JSON otherwise, so
+    /// that reports stay as they were.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pair_trials: Vec<PairTrial>,
 }
 
 /// An obstacle that was measured but is left out of avoidance.
@@ -120,7 +128,12 @@ pub fn detect(
         floor: p.floor,
         horizon_row: p.camera.horizon_row(),
     };
-    let (boxes, mut unranged) = isolate(&classified, p.method, &t.obstacles, &evidence);
+    let (boxes, mut unranged, pair_trials) = if p.explain {
+        isolate_explained(&classified, p.method, &t.obstacles, &evidence)
+    } else {
+        let (b, u) = isolate(&classified, p.method, &t.obstacles, &evidence);
+        (b, u, Vec::new())
+    };
     let (measured, above) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
     unranged.extend(above);
     let mut obstacles = Vec::new();
@@ -154,6 +167,7 @@ pub fn detect(
         not_avoided,
         unranged,
         avoidance,
+        pair_trials,
     }
 }
 
@@ -254,6 +268,7 @@ mod tests {
             method: IsolationMethod::MultiObject,
             robot_pose: Some(Pose2::new(2.0, 1.0, 0.0)),
             lateral_limits: None,
+            explain: false,
         };
         let d = detect(&lines, &models, &p);
         assert_eq!(d.obstacles.len(), 1);

@@ -127,6 +127,7 @@ impl LoadedScene {
             thresholds: &self.thresholds,
             method,
             refine,
+            explain: false,
         }
     }
 }

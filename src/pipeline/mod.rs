@@ -93,6 +93,8 @@ pub struct Setup<'a> {
     pub method: IsolationMethod,
     /// Refine the given pose against the model lines before matching.
     pub refine: bool,
+    /// List every pair of sides isolation tried (`detect --explain`).
+    pub explain: bool,
 }
 
 /// What pose refinement found.
@@ -294,6 +296,7 @@ pub fn run_frame(
             method: s.method,
             robot_pose: Some(robot_pose),
             lateral_limits,
+            explain: s.explain,
         },
     );
     let trust = FrameTrust::assess(&lines, &model_lines, s.thresholds);

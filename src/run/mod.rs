@@ -280,6 +280,9 @@ pub fn execute_with(
         thresholds: &thresholds,
         method: spec.method,
         refine: spec.refine,
+        // Batch reports keep to what one frame decided; `detect --explain`
+        // lists a frame's pairings.
+        explain: false,
     };
     let ctx = FrameContext {
         setup: &setup,
