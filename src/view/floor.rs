@@ -61,12 +61,18 @@ impl FloorRegion {
         // hall's floor. At the image's sides (the foot of a wall has left the
         // image), the floor is seen to the horizon or not at all.
         let known: Vec<usize> = (0..w).filter(|&c| !top[c].is_nan()).collect();
+        // `known[next]`: the first column with an edge beyond `c` (one sweep,
+        // not a search per column).
+        let mut next = 0;
         for c in 0..w {
+            while known.get(next).is_some_and(|&k| k <= c) {
+                next += 1;
+            }
             if !top[c].is_nan() {
                 continue;
             }
-            let before = known.iter().rev().find(|&&k| k < c).copied();
-            let after = known.iter().find(|&&k| k > c).copied();
+            let before = next.checked_sub(1).map(|i| known[i]);
+            let after = known.get(next).copied();
             top[c] = match (before, after) {
                 (Some(a), Some(b)) => {
                     let f = (c - a) as f64 / (b - a) as f64;

@@ -36,32 +36,67 @@ pub fn filter_lines(
 /// (`mdh2->X2 < mdh1->X2` with `xlimit = -2.0`) would only ever shrink a line
 /// and set no maximum gap, which looks like a sign slip; we implement what
 /// its prose says, "adjacent model lines are combined", with a 2 px gap.
-pub fn combine_horizontal(mut lines: Vec<ModelLine>, t: &ModelLineThresholds) -> Vec<ModelLine> {
+pub fn combine_horizontal(lines: Vec<ModelLine>, t: &ModelLineThresholds) -> Vec<ModelLine> {
+    // The thesis's order, exactly (the result depends on it): each line in
+    // turn takes every later line that merges with it, and passes repeat
+    // until one merges nothing. A few hundred raw lines make that tens of
+    // thousands of pairs a pass, so each pair is first tested on a packed
+    // copy of the bounding boxes (the quick reject `merge` starts with, the
+    // same comparisons on the same numbers), and a merged-away line is
+    // marked dead rather than removed.
     let max_gap = -t.merge_gap_limit_px;
+    let reach = max_gap.max(0.0) + t.merge_row_limit_px;
+    let mut lines: Vec<Option<ModelLine>> = lines.into_iter().map(Some).collect();
+    let mut boxes: Vec<[f64; 4]> = lines.iter().flatten().map(bounds).collect();
     loop {
         let mut merged_any = false;
-        let mut i = 0;
-        while i < lines.len() {
-            let mut j = i + 1;
-            while j < lines.len() {
-                let merged = match (lines.get(i), lines.get(j)) {
-                    (Some(a), Some(b)) => merge(a, b, t.merge_row_limit_px, max_gap),
-                    _ => None,
+        for i in 0..lines.len() {
+            let Some(mut a) = lines[i].take() else {
+                continue;
+            };
+            for j in i + 1..lines.len() {
+                if !near(&boxes[i], &boxes[j], reach) {
+                    continue;
+                }
+                let Some(b) = &lines[j] else {
+                    continue;
                 };
-                if let Some(m) = merged {
-                    lines[i] = m;
-                    lines.remove(j);
+                if let Some(m) = merge(&a, b, t.merge_row_limit_px, max_gap) {
+                    boxes[i] = bounds(&m);
+                    a = m;
+                    lines[j] = None;
                     merged_any = true;
-                } else {
-                    j += 1;
                 }
             }
-            i += 1;
+            lines[i] = Some(a);
         }
         if !merged_any {
-            return lines;
+            return lines.into_iter().flatten().collect();
         }
+        // Drop the dead before the next pass.
+        let (kept, kept_boxes) = lines
+            .into_iter()
+            .zip(boxes)
+            .filter(|(l, _)| l.is_some())
+            .unzip();
+        (lines, boxes) = (kept, kept_boxes);
     }
+}
+
+/// A line's bounding box (x0, x1, y0, y1), as `merge` computes it.
+fn bounds(l: &ModelLine) -> [f64; 4] {
+    [
+        l.p1.x.min(l.p2.x),
+        l.p1.x.max(l.p2.x),
+        l.p1.y.min(l.p2.y),
+        l.p1.y.max(l.p2.y),
+    ]
+}
+
+/// Whether boxes `a` and `b` (see [`bounds`]) pass `merge`'s quick reject.
+#[inline]
+fn near(a: &[f64; 4], b: &[f64; 4], reach: f64) -> bool {
+    !(b[0] > a[1] + reach || a[0] > b[1] + reach || b[2] > a[3] + reach || a[2] > b[3] + reach)
 }
 
 /// Perpendicular distance of `p` from the line through `a`, `b`.
@@ -80,11 +115,7 @@ fn merge(a: &ModelLine, b: &ModelLine, row_limit: f64, max_gap: f64) -> Option<M
     }
     // Quick reject: bounding boxes farther apart than the gap and row limits allow.
     let reach = max_gap.max(0.0) + row_limit;
-    let (ax0, ax1) = (a.p1.x.min(a.p2.x), a.p1.x.max(a.p2.x));
-    let (bx0, bx1) = (b.p1.x.min(b.p2.x), b.p1.x.max(b.p2.x));
-    let (ay0, ay1) = (a.p1.y.min(a.p2.y), a.p1.y.max(a.p2.y));
-    let (by0, by1) = (b.p1.y.min(b.p2.y), b.p1.y.max(b.p2.y));
-    if bx0 > ax1 + reach || ax0 > bx1 + reach || by0 > ay1 + reach || ay0 > by1 + reach {
+    if !near(&bounds(a), &bounds(b), reach) {
         return None;
     }
     let close = |l: &ModelLine, p: Pixel| distance_to_line(l.p1, l.p2, p) < row_limit;
@@ -281,6 +312,69 @@ mod tests {
         );
         assert_eq!(out.len(), 1);
         assert_eq!((out[0].p1.x, out[0].p2.x), (10.0, 70.0));
+    }
+
+    /// The thesis's loop as written (remove each merged line, rescan): the
+    /// packed-box version must give the same lines in the same order.
+    fn combine_reference(mut lines: Vec<ModelLine>, t: &ModelLineThresholds) -> Vec<ModelLine> {
+        let max_gap = -t.merge_gap_limit_px;
+        loop {
+            let mut merged_any = false;
+            let mut i = 0;
+            while i < lines.len() {
+                let mut j = i + 1;
+                while j < lines.len() {
+                    if let Some(m) = merge(&lines[i], &lines[j], t.merge_row_limit_px, max_gap) {
+                        lines[i] = m;
+                        lines.remove(j);
+                        merged_any = true;
+                    } else {
+                        j += 1;
+                    }
+                }
+                i += 1;
+            }
+            if !merged_any {
+                return lines;
+            }
+        }
+    }
+
+    #[test]
+    fn combining_gives_the_reference_loops_lines_in_its_order() {
+        let t = thresholds();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |n: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * n
+        };
+        let mut merges = 0;
+        for case in 0..300 {
+            // Short segments on a few rows, slightly slanted, some
+            // vertical, so that chains of merges (and merges of merged
+            // lines in later passes) happen.
+            let n = 1 + case % 60;
+            let lines: Vec<ModelLine> = (0..n)
+                .map(|_| {
+                    let y = (next(6.0).floor()) * 3.0 + next(0.8);
+                    let x = next(200.0);
+                    let len = 1.0 + next(25.0);
+                    let slope = next(0.02) - 0.01;
+                    let (x2, y2) = if next(1.0) < 0.5 {
+                        (x + len, y + slope * len)
+                    } else {
+                        (x - len, y - slope * len)
+                    };
+                    line(x, y, x2, y2, next(1.0) < 0.1)
+                })
+                .collect();
+            let want = combine_reference(lines.clone(), &t);
+            merges += n - want.len();
+            assert_eq!(combine_horizontal(lines, &t), want, "case {case}");
+        }
+        assert!(merges > 1000, "only {merges} merges: the test exercises little");
     }
 
     #[test]
