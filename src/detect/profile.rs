@@ -52,18 +52,22 @@ const PREFETCH_ROWS: usize = 8;
 fn prefetch(bytes: &[u8], start: usize, end: usize) {
     #[cfg(target_arch = "x86_64")]
     {
+        // The line holding `start`, then each later line that begins before
+        // `end`. Offsets, not slices: this runs for every row of every
+        // profile (about 10,000 a frame), and the slicing's bounds checks
+        // were most of its instructions.
         let end = end.min(bytes.len());
-        let mut i = start & !63;
+        let mut i = start;
         while i < end {
-            let at = bytes[i.max(start)..].as_ptr();
-            // SAFETY: SSE is part of x86-64; `at` points into `bytes`, and a
-            // prefetch neither faults nor changes memory.
+            // SAFETY: SSE is part of x86-64; `i < end <= bytes.len()`, so the
+            // pointer is inside `bytes`, and a prefetch neither faults nor
+            // changes memory.
             unsafe {
                 std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-                    at as *const i8,
+                    bytes.as_ptr().add(i) as *const i8,
                 )
             };
-            i += 64;
+            i = (i & !63) + 64;
         }
     }
     #[cfg(not(target_arch = "x86_64"))]

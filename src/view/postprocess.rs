@@ -374,7 +374,10 @@ mod tests {
             merges += n - want.len();
             assert_eq!(combine_horizontal(lines, &t), want, "case {case}");
         }
-        assert!(merges > 1000, "only {merges} merges: the test exercises little");
+        assert!(
+            merges > 1000,
+            "only {merges} merges: the test exercises little"
+        );
     }
 
     #[test]
