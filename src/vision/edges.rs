@@ -744,6 +744,10 @@ impl RowLabeller<'_> {
         // Rotate the row buffers: `cur` gets the labels of two rows up,
         // which are cleared where that row had edge pixels.
         std::mem::swap(*prev, *cur);
+        // Slices, not the vectors: their pointers then stay in registers
+        // across the pushes below (through `&mut Vec` they were reloaded at
+        // every pixel).
+        let (cur, prev) = (cur.as_mut_slice(), prev.as_slice());
         for &x in xs_prev.iter() {
             cur[x as usize] = NONE;
         }
