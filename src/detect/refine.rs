@@ -60,6 +60,8 @@ struct Segment {
 
 fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64, flat_max_deg: f64) -> f64 {
     let s2 = sigma_px * sigma_px;
+    // Once, not for every pair of lines (a libm call each).
+    let flat_tan = flat_tangent(flat_max_deg);
     image
         .iter()
         .filter_map(|l| {
@@ -72,7 +74,7 @@ fn agreement_of(image: &[ImageLine], model: &[Segment], sigma_px: f64, flat_max_
                     .min_by(f64::total_cmp),
                 Orientation::Horizontal => model
                     .iter()
-                    .filter(|ml| !ml.vertical && is_flat(ml, flat_max_deg))
+                    .filter(|ml| !ml.vertical && is_flat(ml, flat_tan))
                     .filter_map(|ml| offset_at_col(ml, m.x).map(|y| (y - m.y).abs()))
                     .min_by(f64::total_cmp),
                 Orientation::Diagonal => None,
@@ -108,12 +110,18 @@ fn offset_at_col(ml: &Segment, col: f64) -> Option<f64> {
     Some(a.y + (col - a.x) * (b.y - a.y) / (b.x - a.x))
 }
 
-/// Within `flat_max_deg` of horizontal in the image: a non-vertical model
-/// line a horizontal image line may lie on, in [`agreement`] and in the
-/// refinement's association alike (`refinement.flat_max_deg`).
-fn is_flat(ml: &Segment, flat_max_deg: f64) -> bool {
+/// Within `flat_max_deg` of horizontal in the image (`flat_tan` is its
+/// tangent, [`flat_tangent`]): a non-vertical model line a horizontal image
+/// line may lie on, in [`agreement`] and in the refinement's association
+/// alike (`refinement.flat_max_deg`).
+fn is_flat(ml: &Segment, flat_tan: f64) -> bool {
     let (dx, dy) = (ml.b.x - ml.a.x, ml.b.y - ml.a.y);
-    dy.abs() <= dx.abs() * flat_max_deg.to_radians().tan()
+    dy.abs() <= dx.abs() * flat_tan
+}
+
+/// The tangent [`is_flat`] compares slopes with.
+fn flat_tangent(flat_max_deg: f64) -> f64 {
+    flat_max_deg.to_radians().tan()
 }
 
 #[derive(Debug, Clone)]
@@ -684,7 +692,7 @@ impl LineFrame {
                         b,
                         vertical: false,
                     },
-                    flat_max_deg,
+                    flat_tangent(flat_max_deg),
                 ),
         })
     }

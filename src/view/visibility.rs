@@ -414,9 +414,12 @@ impl Occluders {
 /// The tiles `[first, last]` covering `[lo, hi]` pixels, clamped to `0..n`.
 fn tile_span(lo: f64, hi: f64, n: usize) -> (usize, usize) {
     let max = (n - 1) as f64;
-    let a = (lo / TILE_PX).floor().clamp(0.0, max);
-    let b = (hi / TILE_PX).floor().clamp(0.0, max);
-    (a as usize, b.max(a) as usize)
+    // Clamped first, truncation is the floor (and a NaN goes to tile 0, as
+    // `floor` then `clamp` sent it); `floor` is a libm call on baseline
+    // x86-64, and this runs for every edge and face of every view.
+    let a = (lo / TILE_PX).clamp(0.0, max) as usize;
+    let b = (hi / TILE_PX).clamp(0.0, max) as usize;
+    (a, b.max(a))
 }
 
 /// The interval of `t` in `[t0, t1]` hidden by one face.
@@ -486,6 +489,45 @@ fn subtract(t0: f64, t1: f64, hidden: &mut [(f64, f64)], out: &mut Vec<(f64, f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tile_spans_are_the_floors_of_the_clamped_ends() {
+        let floor_span = |lo: f64, hi: f64, n: usize| {
+            let max = (n - 1) as f64;
+            let a = (lo / TILE_PX).floor().clamp(0.0, max);
+            let b = (hi / TILE_PX).floor().clamp(0.0, max);
+            (a as usize, b.max(a) as usize)
+        };
+        let v = [
+            f64::NEG_INFINITY,
+            -1e300,
+            -33.0,
+            -32.0,
+            -0.5,
+            -0.0,
+            0.0,
+            0.5,
+            31.999,
+            32.0,
+            63.9,
+            64.0,
+            500.0,
+            645.9,
+            646.0,
+            700.0,
+            1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for &lo in &v {
+            for &hi in &v {
+                for n in [1, 2, 21] {
+                    assert_eq!(tile_span(lo, hi, n), floor_span(lo, hi, n), "{lo} {hi} {n}");
+                }
+            }
+        }
+        assert_eq!(tile_span(40.0, 100.0, 21), (1, 3));
+    }
 
     #[test]
     fn subtract_unions_overlaps() {
