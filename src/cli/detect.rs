@@ -8,7 +8,7 @@ use std::time::Instant;
 use miette::{IntoDiagnostic, WrapErr};
 use modelsight::detect::{IsolationMethod, NotAvoidedReason, PairOutcome, PairTrial, SideSpan};
 use modelsight::pipeline::{Setup, run_frame};
-use modelsight::report::detection_overlay;
+use modelsight::report::{detection_overlay, json_name};
 use modelsight::view::scene::Scene;
 use modelsight::vision::load_rgb;
 
@@ -49,7 +49,14 @@ fn describe_trial(t: &PairTrial) -> String {
     let side = |s: &Option<SideSpan>| match s {
         None => "(none found)".to_string(),
         Some(s) if s.border => format!("border x {:.1}", s.x),
-        Some(s) => format!("x {:.1} rows {:.0}-{:.0}", s.x, s.top, s.bottom),
+        // Rounded first, and + 0.0 turns a -0 (a top fitted half a pixel
+        // above the frame) into 0.
+        Some(s) => format!(
+            "x {:.1} rows {}-{}",
+            s.x,
+            s.top.round() + 0.0,
+            s.bottom.round() + 0.0
+        ),
     };
     let outcome = match &t.outcome {
         PairOutcome::Outline { outline: o } => format!(
@@ -67,12 +74,9 @@ fn describe_trial(t: &PairTrial) -> String {
     )
 }
 
-/// The snake_case name a unit enum variant has in the JSON report.
+/// The name a variant has in the JSON report.
 fn name(v: &impl serde::Serialize) -> String {
-    match serde_json::to_value(v) {
-        Ok(serde_json::Value::String(s)) => s,
-        _ => "?".to_string(),
-    }
+    json_name(v).unwrap_or_else(|| "?".to_string())
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]

@@ -323,14 +323,17 @@ pub fn isolate(
     (boxes, unranged)
 }
 
-/// [`isolate`], and every pair it tried with what came of it, in the order tried.
+/// [`isolate`], and with `explain` every pair it tried with what came of
+/// it, in the order tried (none without: the list is not built).
 pub fn isolate_explained(
     lines: &[ClassifiedLine],
     method: IsolationMethod,
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
+    explain: bool,
 ) -> (Vec<PixelBox>, Vec<Unranged>, Vec<PairTrial>) {
-    let (boxes, unranged, trials) = isolate_with(lines, method, t, ev, Trials(Some(Vec::new())));
+    let trials = Trials(explain.then(Vec::new));
+    let (boxes, unranged, trials) = isolate_with(lines, method, t, ev, trials);
     (boxes, unranged, trials.0.unwrap_or_default())
 }
 

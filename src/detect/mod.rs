@@ -128,12 +128,8 @@ pub fn detect(
         floor: p.floor,
         horizon_row: p.camera.horizon_row(),
     };
-    let (boxes, mut unranged, pair_trials) = if p.explain {
-        isolate_explained(&classified, p.method, &t.obstacles, &evidence)
-    } else {
-        let (b, u) = isolate(&classified, p.method, &t.obstacles, &evidence);
-        (b, u, Vec::new())
-    };
+    let (boxes, mut unranged, pair_trials) =
+        isolate_explained(&classified, p.method, &t.obstacles, &evidence, p.explain);
     let (measured, above) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
     unranged.extend(above);
     let mut obstacles = Vec::new();

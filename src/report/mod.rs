@@ -11,6 +11,16 @@ use crate::view::{ModelView, Pixel};
 pub use crate::frames::PoseDeg;
 pub use crate::pipeline::{DetectReport, StageTimings};
 
+/// The name a unit enum variant has in the JSON reports (`base_off_floor`,
+/// `beyond_wall`, ...), for text that quotes it; `None` for anything that
+/// does not serialise to a plain string.
+pub fn json_name(v: &impl serde::Serialize) -> Option<String> {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => Some(s),
+        _ => None,
+    }
+}
+
 const MODEL: Rgb<u8> = Rgb([255, 200, 0]);
 const KEPT: Rgb<u8> = Rgb([255, 40, 200]);
 const OBSTACLE: Rgb<u8> = Rgb([255, 40, 40]);

@@ -411,10 +411,7 @@ fn annotations(
         boxed(o, OBSTACLE, "");
     }
     for n in &d.not_avoided {
-        let why = serde_json::to_value(n.reason)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap_or_default();
+        let why = crate::report::json_name(&n.reason).unwrap_or_default();
         boxed(&n.obstacle, NOT_AVOIDED, &format!(" (not avoided: {why})"));
     }
     for u in &d.unranged {

@@ -146,9 +146,7 @@ impl FrameRecord {
                 t.obstacles = n(p.obstacles.len());
                 t.not_avoided = n(p.not_avoided.len());
                 t.unranged = n(p.unranged.len());
-                t.decision = serde_json::to_value(p.avoidance.decision)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_string));
+                t.decision = crate::report::json_name(&p.avoidance.decision);
             }
         }
         t
