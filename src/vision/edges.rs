@@ -299,6 +299,28 @@ unsafe fn neighbour_labels_sse2(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4
     }
 }
 
+/// Bit `k` set where `nal[k] == v`: with SSE2 on x86-64 (one compare of
+/// the four), else one by one.
+#[inline(always)]
+fn lanes_equal(nal: &[u32; 4], v: u32) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64; the load reads the array's 16 bytes.
+        unsafe {
+            let l = _mm_loadu_si128(nal.as_ptr() as *const __m128i);
+            let eq = _mm_cmpeq_epi32(l, _mm_set1_epi32(v as i32));
+            _mm_movemask_ps(_mm_castsi128_ps(eq)) as u32
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        nal.iter()
+            .enumerate()
+            .fold(0, |m, (k, &l)| m | ((l == v) as u32) << k)
+    }
+}
+
 /// Append the indices of the non-zero bytes of `row` to `xs`, in order:
 /// sixteen flags at a time with SSE2 (baseline x86-64: compare with zero,
 /// one bit per byte), eight at a time elsewhere. Branch-free: each group of
@@ -796,6 +818,8 @@ impl RowLabeller<'_> {
                 x: ax as f64,
                 y: ay as f64,
             };
+            // |u|^2 exactly (an integer below 2^21), as `within` would sum it.
+            let nu = na as f64;
             // Join the first similar neighbour's region if the region's mean
             // direction is within (the factor times) C2 of this pixel's; then
             // merge the other similar neighbours' regions whose means are
@@ -807,16 +831,12 @@ impl RowLabeller<'_> {
                 // skipped), without its varying trip count, whose exit
                 // mispredicted about once a pixel.
                 let first = nal[mask.trailing_zeros() as usize];
-                let same = (nal[0] == first) as u32
-                    | ((nal[1] == first) as u32) << 1
-                    | ((nal[2] == first) as u32) << 2
-                    | ((nal[3] == first) as u32) << 3;
-                if mask & !same == 0 {
+                if mask & !lanes_equal(&nal, first) == 0 {
                     let r = find(parent, first);
                     let sr = dirs[r as usize];
                     // Selects, not a branch: whether a noisy pixel's
                     // direction fits its region's is data.
-                    let joins = u.within(sr, c_mean);
+                    let joins = u.within_with(nu, sr, c_mean);
                     dirs[r as usize] = if joins { sr.add(u) } else { sr };
                     lab = if joins { r } else { NONE };
                     mask = 0;
@@ -837,7 +857,7 @@ impl RowLabeller<'_> {
                 }
                 let sr = dirs[r as usize];
                 if lab == NONE {
-                    if u.within(sr, c_mean) {
+                    if u.within_with(nu, sr, c_mean) {
                         dirs[r as usize] = sr.add(u);
                         lab = r;
                     }
@@ -974,8 +994,15 @@ impl Dir {
     /// is `c`? Squared to avoid a square root; false when either is zero.
     #[inline]
     fn within(self, o: Dir, c: f64) -> bool {
+        self.within_with(self.x * self.x + self.y * self.y, o, c)
+    }
+
+    /// [`Dir::within`] given `self`'s squared length `n2` (a pixel's, known
+    /// exactly as an integer).
+    #[inline]
+    fn within_with(self, n2: f64, o: Dir, c: f64) -> bool {
         let dot = self.x * o.x + self.y * o.y;
-        let nn = (self.x * self.x + self.y * self.y) * (o.x * o.x + o.y * o.y);
+        let nn = n2 * (o.x * o.x + o.y * o.y);
         let rhs = c * c * nn;
         // Non-short-circuit operators: every term is cheap, and on noise
         // each comparison's outcome is unpredictable (`c` is one per frame).
@@ -1102,6 +1129,19 @@ mod neighbour_tests {
                     neighbour_labels_scalar(&cur, &prev, x),
                     "{pattern} {x}"
                 );
+            }
+        }
+    }
+
+    /// `lanes_equal` marks exactly the lanes holding the value, for every
+    /// pattern of equal and unequal lanes (and NONE, the top bit set).
+    #[test]
+    fn lanes_equal_marks_the_equal_lanes() {
+        for v in [0, 7, NONE, STRONG] {
+            for pattern in 0..16u32 {
+                let nal: [u32; 4] =
+                    std::array::from_fn(|k| if pattern >> k & 1 == 1 { v } else { v ^ (1 << k) });
+                assert_eq!(lanes_equal(&nal, v), pattern, "{v} {pattern}");
             }
         }
     }

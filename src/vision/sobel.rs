@@ -306,7 +306,16 @@ mod avx2 {
         let w = s.len();
         assert!(d.len() == w && up.len() >= w && mid.len() >= w && dn.len() >= w);
         let mut x = 0;
-        while x + 16 <= w {
+        while x < w {
+            // The last sixteen columns end at the row's end, overlapping the
+            // vector before (they are rewritten with the same values): no
+            // scalar tail. Rows narrower than sixteen go column by column.
+            if x + 16 > w {
+                if w < 16 {
+                    break;
+                }
+                x = w - 16;
+            }
             // SAFETY: x + 16 <= w bounds every load and store.
             unsafe {
                 let (u, m, b) = (load16(up, x), load16(mid, x), load16(dn, x));
@@ -381,7 +390,17 @@ mod avx2 {
         );
         let (vlow, vhigh) = (_mm256_set1_epi32(low), _mm256_set1_epi32(high));
         let mut x = 1;
-        while x + 17 <= w {
+        while x + 1 < w {
+            // The last sixteen pixels end at the last interior column,
+            // overlapping the vector before (rewritten with the same
+            // values): no scalar tail. Rows of fewer than 18 columns go to
+            // the portable kernel.
+            if x + 17 > w {
+                if w < 18 {
+                    break;
+                }
+                x = w - 17;
+            }
             // SAFETY: AVX2 (this function's contract); 1 <= x and x + 17 <= w
             // bound every load, and x + 16 <= w every store.
             unsafe {
@@ -484,7 +503,7 @@ mod tests {
     #[test]
     fn dispatched_kernel_equals_portable_kernel() {
         let mut scratch = Scratch::default();
-        for (w, h) in [(3, 3), (17, 4), (18, 5), (33, 7), (646, 12), (100, 3)] {
+        for (w, h) in [(3, 3), (15, 4), (16, 4), (17, 4), (18, 5), (19, 4), (33, 7), (34, 4), (646, 12), (100, 3)] {
             let mut bytes = noise(3 * w * h, 0x9e37_79b9_7f4a_7c15 ^ (w * h) as u64);
             // A flat block and a saturated block: ties between channels.
             for b in bytes.iter_mut().take(3 * w) {
