@@ -801,7 +801,9 @@ impl RowLabeller<'_> {
         };
         for &x in xs.iter() {
             let x = x as usize;
-            let (ax, ay) = sobel::unpack(here[x]);
+            // SAFETY: x <= last < w (columns come in order, asserted above),
+            // and `here` holds w + 1 words.
+            let (ax, ay) = sobel::unpack(unsafe { *here.get_unchecked(x) });
             let (ax, ay) = (ax as i32, ay as i32);
             // |gx|, |gy| <= 1020, so squares and dot products fit i32.
             let na = ax * ax + ay * ay;
@@ -832,12 +834,17 @@ impl RowLabeller<'_> {
                 // mispredicted about once a pixel.
                 let first = nal[mask.trailing_zeros() as usize];
                 if mask & !lanes_equal(&nal, first) == 0 {
-                    let r = find(parent, first);
-                    let sr = dirs[r as usize];
+                    // SAFETY: `first` is a neighbour's label, an index
+                    // pushed to `parent` (and `dirs`, kept as long) this
+                    // frame; its root is a smaller one.
+                    let r = unsafe { find(parent, first) };
+                    debug_assert!(dirs.len() == parent.len());
+                    let slot = unsafe { dirs.get_unchecked_mut(r as usize) };
+                    let sr = *slot;
                     // Selects, not a branch: whether a noisy pixel's
                     // direction fits its region's is data.
                     let joins = u.within_with(nu, sr, c_mean);
-                    dirs[r as usize] = if joins { sr.add(u) } else { sr };
+                    *slot = if joins { sr.add(u) } else { sr };
                     lab = if joins { r } else { NONE };
                     mask = 0;
                 }
@@ -851,7 +858,8 @@ impl RowLabeller<'_> {
                     continue;
                 }
                 last = nl;
-                let r = find(parent, nl);
+                // SAFETY: as above, `nl` is a label of this frame.
+                let r = unsafe { find(parent, nl) };
                 if r == lab {
                     continue;
                 }
@@ -877,8 +885,10 @@ impl RowLabeller<'_> {
                 parent.push(lab);
                 dirs.push(u);
             }
-            cur[x] = lab;
-            let strong = flag[x] == 2;
+            // SAFETY: x < w, and `cur` holds w + 1 labels and `flag` w bytes
+            // (asserted above): no bounds checks at every pixel.
+            unsafe { *cur.get_unchecked_mut(x) = lab };
+            let strong = unsafe { *flag.get_unchecked(x) } == 2;
             let x = x as u32;
             // `lab` is never NONE here, so the row's first pixel opens a run.
             let extend = (open.label() == lab) & (open.x1 + 1 == x);
@@ -889,7 +899,9 @@ impl RowLabeller<'_> {
                 x1: x,
                 tag: lab | if strong { STRONG } else { 0 },
             };
-            spare[n - 1].write(open);
+            // SAFETY: 1 <= n <= the pixels so far <= xs.len(), the spare
+            // capacity reserved above.
+            unsafe { spare.get_unchecked_mut(n - 1).write(open) };
         }
         // SAFETY: slots 0 .. n of the spare capacity were written (each
         // run's slot at its every pixel), and n <= xs.len(), reserved.
@@ -964,13 +976,29 @@ pub(super) fn wrap_half_pi(a: f64) -> f64 {
     r
 }
 
-fn find(parent: &mut [u32], mut a: u32) -> u32 {
-    while parent[a as usize] != a {
-        let up = parent[parent[a as usize] as usize];
-        parent[a as usize] = up;
-        a = up;
+/// The root of label `a`'s region, halving the path on the way.
+///
+/// # Safety
+/// `a` and every label in `parent` are less than `parent.len()`: true of
+/// the labelling's table, whose labels are indices it pushed, each parent
+/// a smaller label (checked in debug builds). Unchecked because it runs at
+/// nearly every edge pixel.
+#[inline(always)]
+unsafe fn find(parent: &mut [u32], mut a: u32) -> u32 {
+    debug_assert!((a as usize) < parent.len());
+    // SAFETY: every index is a label, below parent.len() (the contract).
+    unsafe {
+        loop {
+            let up = *parent.get_unchecked(a as usize);
+            if up == a {
+                return a;
+            }
+            debug_assert!(up < a);
+            let grand = *parent.get_unchecked(up as usize);
+            *parent.get_unchecked_mut(a as usize) = grand;
+            a = grand;
+        }
     }
-    a
 }
 
 /// A sum of gradient vectors: a region's mean direction, weighted by
