@@ -153,8 +153,8 @@ const MAX_PIXELS: u64 = STRONG as u64;
 /// Bit `k` set where neighbour `k` of column `x` (left, up-left, up,
 /// up-right; `here` is the pixel's row of packed gradients, `above` the
 /// row above) has a gradient within C2 of the pixel's own: cos(angle) >
-/// cos C2, squared to avoid square roots (`naf` is the pixel's squared
-/// magnitude times cos^2 C2; `c_pos`: cos C2 >= 0). Branch-free: noise makes
+/// cos C2, squared to avoid square roots (`cc` is cos^2 C2, `c_pos`: cos
+/// C2 >= 0); and the pixel's squared magnitude. Branch-free: noise makes
 /// such branches unpredictable. On x86-64 the four neighbours are tested at
 /// once with SSE2 (every x86-64 CPU has it), with the same single-precision
 /// operations in the same order, so both versions agree bit for bit (tested).
@@ -165,22 +165,37 @@ const MAX_PIXELS: u64 = STRONG as u64;
 /// The caller checks that once a row, not here once a pixel (the check
 /// cost more than the test itself).
 #[inline(always)]
-unsafe fn similar_neighbours(above: &[u32], here: &[u32], x: usize, naf: f32, c_pos: bool) -> u32 {
+unsafe fn similar_neighbours(
+    above: &[u32],
+    here: &[u32],
+    x: usize,
+    cc: f32,
+    c_pos: bool,
+) -> (u32, i32) {
     #[cfg(target_arch = "x86_64")]
     {
         debug_assert!(x >= 1 && x + 3 <= above.len() && x < here.len());
         // SAFETY: SSE2 is part of x86-64; the bounds are the caller's contract.
-        unsafe { similar_neighbours_sse2(above, here, x, naf, c_pos) }
+        unsafe { similar_neighbours_sse2(above, here, x, cc, c_pos) }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    similar_neighbours_scalar(above, here, x, naf, c_pos)
+    similar_neighbours_scalar(above, here, x, cc, c_pos)
 }
 
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline(always)]
-fn similar_neighbours_scalar(above: &[u32], here: &[u32], x: usize, naf: f32, c_pos: bool) -> u32 {
+fn similar_neighbours_scalar(
+    above: &[u32],
+    here: &[u32],
+    x: usize,
+    cc: f32,
+    c_pos: bool,
+) -> (u32, i32) {
     let (ax, ay) = sobel::unpack(here[x]);
     let (ax, ay) = (ax as i32, ay as i32);
+    // |gx|, |gy| <= 1020, so squares and dot products fit i32.
+    let na = ax * ax + ay * ay;
+    let naf = na as f32 * cc;
     let mut mask = 0u32;
     let neighbours = [here[x - 1], above[x - 1], above[x], above[x + 1]];
     for (k, n) in neighbours.into_iter().enumerate() {
@@ -192,7 +207,7 @@ fn similar_neighbours_scalar(above: &[u32], here: &[u32], x: usize, naf: f32, c_
         let ok = (c_pos & (dot > 0) & (dd > rhs)) | (!c_pos & ((dot >= 0) | (dd < rhs)));
         mask |= (ok as u32) << k;
     }
-    mask
+    (mask, na)
 }
 
 /// [`similar_neighbours`] with SSE2.
@@ -205,9 +220,9 @@ unsafe fn similar_neighbours_sse2(
     above: &[u32],
     here: &[u32],
     x: usize,
-    naf: f32,
+    cc: f32,
     c_pos: bool,
-) -> u32 {
+) -> (u32, i32) {
     use std::arch::x86_64::*;
     // SAFETY: the bounds are the caller's contract; SSE2 is baseline x86-64.
     unsafe {
@@ -220,12 +235,15 @@ unsafe fn similar_neighbours_sse2(
             _mm_cvtsi32_si128(*p.add(x - 1) as i32),
         );
         let a = _mm_set1_epi32(*p.add(x) as i32);
-        // i16 pairs multiplied and summed: gx gx' + gy gy', and gx'^2 + gy'^2.
+        // i16 pairs multiplied and summed: gx gx' + gy gy', gx'^2 + gy'^2,
+        // and the pixel's own gx^2 + gy^2 in every lane.
         let dot = _mm_madd_epi16(nb, a);
         let nb2 = _mm_madd_epi16(nb, nb);
+        let na = _mm_madd_epi16(a, a);
         let dotf = _mm_cvtepi32_ps(dot);
         let dd = _mm_mul_ps(dotf, dotf);
-        let rhs = _mm_mul_ps(_mm_set1_ps(naf), _mm_cvtepi32_ps(nb2));
+        let naf = _mm_mul_ps(_mm_cvtepi32_ps(na), _mm_set1_ps(cc));
+        let rhs = _mm_mul_ps(naf, _mm_cvtepi32_ps(nb2));
         let zero = _mm_setzero_si128();
         let ok = if c_pos {
             _mm_and_ps(
@@ -237,7 +255,7 @@ unsafe fn similar_neighbours_sse2(
             let nonneg = _mm_xor_si128(_mm_cmpgt_epi32(zero, dot), _mm_set1_epi32(-1));
             _mm_or_ps(_mm_castsi128_ps(nonneg), _mm_cmplt_ps(dd, rhs))
         };
-        _mm_movemask_ps(ok) as u32
+        (_mm_movemask_ps(ok) as u32, _mm_cvtsi128_si32(na))
     }
 }
 
@@ -737,7 +755,21 @@ struct RowLabeller<'a> {
 }
 
 impl RowLabeller<'_> {
+    /// Label one row: the loop compiled for the signs of the two cosines
+    /// (one choice per frame, not a test per pixel).
     fn row(&mut self, r: sobel::SobelRow) {
+        match (self.c_pos, self.c_mean >= 0.0) {
+            (true, true) => self.row_with::<true, true>(r),
+            (true, false) => self.row_with::<true, false>(r),
+            (false, true) => self.row_with::<false, true>(r),
+            (false, false) => self.row_with::<false, false>(r),
+        }
+    }
+
+    /// [`RowLabeller::row`] for `C_POS`: cos C2 >= 0, and `MEAN_POS`: the
+    /// region-mean cosine >= 0.
+    #[inline(always)]
+    fn row_with<const C_POS: bool, const MEAN_POS: bool>(&mut self, r: sobel::SobelRow) {
         let sobel::SobelRow {
             y,
             above,
@@ -749,7 +781,7 @@ impl RowLabeller<'_> {
         let RowLabeller {
             w,
             cc,
-            c_pos,
+            c_pos: _,
             c_mean,
             ref mut prev,
             ref mut cur,
@@ -804,16 +836,13 @@ impl RowLabeller<'_> {
             // SAFETY: x <= last < w (columns come in order, asserted above),
             // and `here` holds w + 1 words.
             let (ax, ay) = sobel::unpack(unsafe { *here.get_unchecked(x) });
-            let (ax, ay) = (ax as i32, ay as i32);
-            // |gx|, |gy| <= 1020, so squares and dot products fit i32.
-            let na = ax * ax + ay * ay;
-            // Which neighbours are edge pixels with a gradient within C2.
-            let naf = na as f32 * cc;
+            // Which neighbours are edge pixels with a gradient within C2,
+            // and the pixel's squared magnitude.
             // SAFETY: 1 <= x <= w - 2 (checked above for this row), and
             // `above`, `here`, `cur` and `prev` hold w + 1 words (asserted),
             // so the words read lie inside them (see the two functions'
             // contracts).
-            let similar = unsafe { similar_neighbours(above, here, x, naf, c_pos) };
+            let (similar, na) = unsafe { similar_neighbours(above, here, x, cc, C_POS) };
             let (nal, labelled) = unsafe { neighbour_labels(cur, prev, x) };
             let mut mask = labelled & similar;
             let u = Dir {
@@ -843,7 +872,7 @@ impl RowLabeller<'_> {
                     let sr = *slot;
                     // Selects, not a branch: whether a noisy pixel's
                     // direction fits its region's is data.
-                    let joins = u.within_with(nu, sr, c_mean);
+                    let joins = u.within::<MEAN_POS>(nu, sr, c_mean);
                     *slot = if joins { sr.add(u) } else { sr };
                     lab = if joins { r } else { NONE };
                     mask = 0;
@@ -865,13 +894,13 @@ impl RowLabeller<'_> {
                 }
                 let sr = dirs[r as usize];
                 if lab == NONE {
-                    if u.within_with(nu, sr, c_mean) {
+                    if u.within::<MEAN_POS>(nu, sr, c_mean) {
                         dirs[r as usize] = sr.add(u);
                         lab = r;
                     }
                 } else {
                     let sl = dirs[lab as usize];
-                    if sl.within(sr, c_mean) {
+                    if sl.within::<MEAN_POS>(sl.norm2(), sr, c_mean) {
                         let (lo, hi) = if lab < r { (lab, r) } else { (r, lab) };
                         parent[hi as usize] = lo;
                         let merged = dirs[hi as usize];
@@ -890,8 +919,13 @@ impl RowLabeller<'_> {
             unsafe { *cur.get_unchecked_mut(x) = lab };
             let strong = unsafe { *flag.get_unchecked(x) } == 2;
             let x = x as u32;
-            // `lab` is never NONE here, so the row's first pixel opens a run.
-            let extend = (open.label() == lab) & (open.x1 + 1 == x);
+            // The pixel extends the open run when its left neighbour carries
+            // the same label: that neighbour is then the run's last pixel
+            // (`nal[0]` is this row's label at x - 1, NONE unless it is an
+            // edge pixel, and the label it was given then, which is the
+            // run's). `lab` is never NONE here, so the row's first pixel
+            // opens a run.
+            let extend = nal[0] == lab;
             n += !extend as usize;
             let strong = strong | (extend & open.strong());
             open = EdgeRun {
@@ -1018,24 +1052,28 @@ impl Dir {
         }
     }
 
-    /// Is the angle between the two directions less than the one whose cosine
-    /// is `c`? Squared to avoid a square root; false when either is zero.
+    /// Its squared length.
     #[inline]
-    fn within(self, o: Dir, c: f64) -> bool {
-        self.within_with(self.x * self.x + self.y * self.y, o, c)
+    fn norm2(self) -> f64 {
+        self.x * self.x + self.y * self.y
     }
 
-    /// [`Dir::within`] given `self`'s squared length `n2` (a pixel's, known
-    /// exactly as an integer).
-    #[inline]
-    fn within_with(self, n2: f64, o: Dir, c: f64) -> bool {
+    /// Is the angle between the two directions less than the one whose
+    /// cosine is `c`? Squared to avoid a square root; false when either is
+    /// zero. `n2` is `self`'s squared length (a pixel's is known exactly, as
+    /// an integer), and `C_POS` says whether `c >= 0` (one per frame, so the
+    /// labelling is compiled once for each sign rather than testing it at
+    /// every pixel).
+    #[inline(always)]
+    fn within<const C_POS: bool>(self, n2: f64, o: Dir, c: f64) -> bool {
+        debug_assert!(C_POS == (c >= 0.0));
         let dot = self.x * o.x + self.y * o.y;
-        let nn = n2 * (o.x * o.x + o.y * o.y);
+        let nn = n2 * o.norm2();
         let rhs = c * c * nn;
         // Non-short-circuit operators: every term is cheap, and on noise
-        // each comparison's outcome is unpredictable (`c` is one per frame).
+        // each comparison's outcome is unpredictable.
         (nn > 0.0)
-            & if c >= 0.0 {
+            & if C_POS {
                 (dot > 0.0) & (dot * dot > rhs)
             } else {
                 (dot >= 0.0) | (dot * dot < rhs)
@@ -1212,15 +1250,16 @@ mod neighbour_tests {
             let na = ax as i32 * ax as i32 + ay as i32 * ay as i32;
             for c2_deg in [22.5f64, 5.0, 89.0, 100.0, 170.0] {
                 let c = c2_deg.to_radians().cos();
-                let naf = na as f32 * (c * c) as f32;
+                let cc = (c * c) as f32;
                 let c_pos = c >= 0.0;
                 // SAFETY: 1 <= x <= w - 2 and both rows hold w + 1 words.
-                let fast = unsafe { similar_neighbours_sse2(&above, &here, x, naf, c_pos) };
+                let fast = unsafe { similar_neighbours_sse2(&above, &here, x, cc, c_pos) };
                 assert_eq!(
                     fast,
-                    similar_neighbours_scalar(&above, &here, x, naf, c_pos),
+                    similar_neighbours_scalar(&above, &here, x, cc, c_pos),
                     "round {round}, C2 {c2_deg}"
                 );
+                assert_eq!(fast.1, na, "round {round}");
             }
         }
     }
