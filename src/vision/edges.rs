@@ -870,11 +870,16 @@ impl RowLabeller<'_> {
                     debug_assert!(dirs.len() == parent.len());
                     let slot = unsafe { dirs.get_unchecked_mut(r as usize) };
                     let sr = *slot;
-                    // Selects, not a branch: whether a noisy pixel's
-                    // direction fits its region's is data.
+                    // A branch, not selects: along an edge nearly every
+                    // pixel joins, and a predicted join adds to the region's
+                    // sum without waiting for the test on the sum the
+                    // previous pixel left (with selects each pixel's test
+                    // waited for the one before; measured, BENCHMARKS.md).
                     let joins = u.within::<MEAN_POS>(nu, sr, c_mean);
-                    *slot = if joins { sr.add(u) } else { sr };
-                    lab = if joins { r } else { NONE };
+                    if joins {
+                        *slot = sr.add(u);
+                        lab = r;
+                    }
                     mask = 0;
                 }
             }
