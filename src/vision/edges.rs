@@ -803,7 +803,11 @@ impl RowLabeller<'_> {
         // every pixel).
         let (cur, prev) = (cur.as_mut_slice(), prev.as_slice());
         for &x in xs_prev.iter() {
-            cur[x as usize] = NONE;
+            debug_assert!((x as usize) < w);
+            // SAFETY: `xs_prev` holds columns of a row of this frame, each
+            // below w (`flagged_columns` of a w-byte row), and `cur` holds
+            // w + 1 labels (asserted above).
+            unsafe { *cur.get_unchecked_mut(x as usize) = NONE };
         }
         std::mem::swap(*xs_prev, *xs);
         // Edge pixels of this row (most flags are zero).
@@ -861,7 +865,8 @@ impl RowLabeller<'_> {
                 // then that is all the loop below would do (its repeats are
                 // skipped), without its varying trip count, whose exit
                 // mispredicted about once a pixel.
-                let first = nal[mask.trailing_zeros() as usize];
+                // `& 3`: a non-zero 4-bit mask's lowest bit is below 4 (no bounds check).
+                let first = nal[mask.trailing_zeros() as usize & 3];
                 if mask & !lanes_equal(&nal, first) == 0 {
                     // SAFETY: `first` is a neighbour's label, an index
                     // pushed to `parent` (and `dirs`, kept as long) this
@@ -885,7 +890,7 @@ impl RowLabeller<'_> {
             }
             let mut last = NONE;
             while mask != 0 {
-                let nl = nal[mask.trailing_zeros() as usize];
+                let nl = nal[mask.trailing_zeros() as usize & 3];
                 mask &= mask - 1;
                 // Neighbours in a row often carry one label: look it up once.
                 if nl == last {
