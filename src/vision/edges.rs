@@ -49,6 +49,10 @@ pub struct LineExtractor {
     /// Each candidate region's moments.
     moments: Vec<Region>,
     fits: Vec<Fit>,
+    /// Tests only: label with the baseline x86-64 build of the loop even on
+    /// a CPU that runs [`RowLabeller::row_v3`], to hold the two equal.
+    #[cfg(test)]
+    portable_only: bool,
 }
 
 /// NTSC grey, `Y = 0.299 R + 0.587 G + 0.114 B`, rounded to 8 bits.
@@ -317,6 +321,17 @@ unsafe fn neighbour_labels_sse2(cur: &[u32], prev: &[u32], x: usize) -> ([u32; 4
     }
 }
 
+/// Whether this CPU runs [`RowLabeller::row_v3`] (the features are
+/// detected once by `std` and cached).
+#[cfg(target_arch = "x86_64")]
+fn runs_x86_v3() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+        && std::arch::is_x86_feature_detected!("bmi1")
+        && std::arch::is_x86_feature_detected!("bmi2")
+        && std::arch::is_x86_feature_detected!("lzcnt")
+        && std::arch::is_x86_feature_detected!("popcnt")
+}
+
 /// Bit `k` set where `nal[k] == v`: with SSE2 on x86-64 (one compare of
 /// the four), else one by one.
 #[inline(always)]
@@ -574,6 +589,8 @@ impl LineExtractor {
             runs,
             row_runs,
             dirs,
+            #[cfg(test)]
+            portable_only,
             ..
         } = self;
         dirs.clear();
@@ -588,11 +605,19 @@ impl LineExtractor {
         cur.resize(w + 1, NONE);
         xs.clear();
         xs_prev.clear();
+        #[cfg(test)]
+        let portable = *portable_only;
+        #[cfg(not(test))]
+        let portable = false;
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = portable;
         let labels = RowLabeller {
             w,
             cc: (c * c) as f32,
             c_pos: c >= 0.0,
             c_mean,
+            #[cfg(target_arch = "x86_64")]
+            x86_v3: !portable && runs_x86_v3(),
             prev,
             cur,
             parent,
@@ -744,6 +769,9 @@ struct RowLabeller<'a> {
     c_pos: bool,
     /// The cosine of the region-mean tolerance.
     c_mean: f64,
+    /// Whether the CPU runs [`RowLabeller::row_v3`].
+    #[cfg(target_arch = "x86_64")]
+    x86_v3: bool,
     prev: &'a mut Vec<u32>,
     cur: &'a mut Vec<u32>,
     parent: &'a mut Vec<u32>,
@@ -758,6 +786,33 @@ impl RowLabeller<'_> {
     /// Label one row: the loop compiled for the signs of the two cosines
     /// (one choice per frame, not a test per pixel).
     fn row(&mut self, r: sobel::SobelRow) {
+        #[cfg(target_arch = "x86_64")]
+        if self.x86_v3 {
+            // SAFETY: the CPU has the features `row_v3` is compiled for
+            // (detected in `labeller`).
+            unsafe { self.row_v3(r) };
+            return;
+        }
+        self.row_signs(r);
+    }
+
+    /// [`RowLabeller::row`] compiled for x86-64 CPUs with AVX2, BMI and
+    /// POPCNT (those of the last decade): the same operations, with
+    /// three-operand vector instructions and single-instruction bit counts,
+    /// so the same labels bit for bit (no FMA: no contraction of the
+    /// floating-point tests).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2, BMI1, BMI2, LZCNT and POPCNT.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn row_v3(&mut self, r: sobel::SobelRow) {
+        self.row_signs(r);
+    }
+
+    /// The loop for this frame's signs of the cosines.
+    #[inline(always)]
+    fn row_signs(&mut self, r: sobel::SobelRow) {
         match (self.c_pos, self.c_mean >= 0.0) {
             (true, true) => self.row_with::<true, true>(r),
             (true, false) => self.row_with::<true, false>(r),
@@ -791,6 +846,7 @@ impl RowLabeller<'_> {
             ref mut runs,
             ref mut row_runs,
             ref mut dirs,
+            ..
         } = *self;
         // The neighbour tests' unchecked loads rely on these shapes.
         assert!(flag.len() == w && above.len() == w + 1 && here.len() == w + 1 && w >= 3);
@@ -1209,14 +1265,80 @@ mod neighbour_tests {
         }
     }
 
+    /// The labelling compiled for AVX2/BMI/POPCNT CPUs gives the same lines
+    /// as the baseline x86-64 build, on a photoreal dev frame (when the
+    /// dev set is beside the project) and on colour noise with edges.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_x86_v3_labelling_equals_the_baseline_one() {
+        if !runs_x86_v3() {
+            return;
+        }
+        let p = crate::vision::LineParams::from_thresholds(&crate::vision::tests::thresholds());
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        // Blocks of colour (edges of every direction) under noise.
+        let blocks: Vec<(u32, u32, u32, [u8; 3])> = (0..40)
+            .map(|_| {
+                let r = next();
+                let c = next().to_le_bytes();
+                (
+                    (r % 180) as u32,
+                    (r >> 8) as u32 % 120,
+                    8 + (r >> 16) as u32 % 40,
+                    [c[0], c[1], c[2]],
+                )
+            })
+            .collect();
+        let noisy = image::RgbImage::from_fn(211, 147, |x, y| {
+            let base = blocks
+                .iter()
+                .rev()
+                .find(|&&(bx, by, sz, _)| x >= bx && x < bx + sz && y >= by && y < by + sz)
+                .map_or([128, 128, 128], |b| b.3);
+            let n = next();
+            image::Rgb(std::array::from_fn(|k| {
+                base[k]
+                    .saturating_add((n >> (8 * k)) as u8 % 24)
+                    .saturating_sub(12)
+            }))
+        });
+        let mut frames = vec![noisy];
+        let dev = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/dev-set/frames/006.png");
+        if let Ok(img) = image::open(dev) {
+            frames.push(img.to_rgb8());
+        }
+        for img in &frames {
+            let mut fast = LineExtractor::new();
+            let mut base = LineExtractor {
+                portable_only: true,
+                ..LineExtractor::new()
+            };
+            let want = base.lines_rgb(img, &p);
+            assert!(want.len() > 10, "{} lines", want.len());
+            assert_eq!(fast.lines_rgb(img, &p), want);
+        }
+    }
+
     /// `lanes_equal` marks exactly the lanes holding the value, for every
     /// pattern of equal and unequal lanes (and NONE, the top bit set).
     #[test]
     fn lanes_equal_marks_the_equal_lanes() {
         for v in [0, 7, NONE, STRONG] {
             for pattern in 0..16u32 {
-                let nal: [u32; 4] =
-                    std::array::from_fn(|k| if pattern >> k & 1 == 1 { v } else { v ^ (1 << k) });
+                let nal: [u32; 4] = std::array::from_fn(|k| {
+                    if pattern >> k & 1 == 1 {
+                        v
+                    } else {
+                        v ^ (1 << k)
+                    }
+                });
                 assert_eq!(lanes_equal(&nal, v), pattern, "{v} {pattern}");
             }
         }

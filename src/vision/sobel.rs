@@ -503,7 +503,18 @@ mod tests {
     #[test]
     fn dispatched_kernel_equals_portable_kernel() {
         let mut scratch = Scratch::default();
-        for (w, h) in [(3, 3), (15, 4), (16, 4), (17, 4), (18, 5), (19, 4), (33, 7), (34, 4), (646, 12), (100, 3)] {
+        for (w, h) in [
+            (3, 3),
+            (15, 4),
+            (16, 4),
+            (17, 4),
+            (18, 5),
+            (19, 4),
+            (33, 7),
+            (34, 4),
+            (646, 12),
+            (100, 3),
+        ] {
             let mut bytes = noise(3 * w * h, 0x9e37_79b9_7f4a_7c15 ^ (w * h) as u64);
             // A flat block and a saturated block: ties between channels.
             for b in bytes.iter_mut().take(3 * w) {
