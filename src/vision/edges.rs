@@ -579,6 +579,12 @@ impl LineExtractor {
         let c_mean = (p.region_direction_factor * p.direction_difference_max)
             .min(std::f64::consts::PI)
             .cos();
+        // The second build of the loop where the CPU runs it (tests can ask
+        // for the baseline one).
+        #[cfg(all(target_arch = "x86_64", test))]
+        let x86_v3 = !self.portable_only && runs_x86_v3();
+        #[cfg(all(target_arch = "x86_64", not(test)))]
+        let x86_v3 = runs_x86_v3();
         let LineExtractor {
             sobel,
             prev,
@@ -589,8 +595,6 @@ impl LineExtractor {
             runs,
             row_runs,
             dirs,
-            #[cfg(test)]
-            portable_only,
             ..
         } = self;
         dirs.clear();
@@ -605,19 +609,13 @@ impl LineExtractor {
         cur.resize(w + 1, NONE);
         xs.clear();
         xs_prev.clear();
-        #[cfg(test)]
-        let portable = *portable_only;
-        #[cfg(not(test))]
-        let portable = false;
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = portable;
         let labels = RowLabeller {
             w,
             cc: (c * c) as f32,
             c_pos: c >= 0.0,
             c_mean,
             #[cfg(target_arch = "x86_64")]
-            x86_v3: !portable && runs_x86_v3(),
+            x86_v3,
             prev,
             cur,
             parent,
@@ -836,7 +834,6 @@ impl RowLabeller<'_> {
         let RowLabeller {
             w,
             cc,
-            c_pos: _,
             c_mean,
             ref mut prev,
             ref mut cur,
@@ -1275,23 +1272,16 @@ mod neighbour_tests {
             return;
         }
         let p = crate::vision::LineParams::from_thresholds(&crate::vision::tests::thresholds());
-        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            s
-        };
+        let mut n = crate::vision::tests::Noise(0x2545_f491_4f6c_dd1d);
         // Blocks of colour (edges of every direction) under noise.
         let blocks: Vec<(u32, u32, u32, [u8; 3])> = (0..40)
             .map(|_| {
-                let r = next();
-                let c = next().to_le_bytes();
+                let mut k = |m: f64| (n.next() * m) as u32;
                 (
-                    (r % 180) as u32,
-                    (r >> 8) as u32 % 120,
-                    8 + (r >> 16) as u32 % 40,
-                    [c[0], c[1], c[2]],
+                    k(180.0),
+                    k(120.0),
+                    8 + k(40.0),
+                    [k(256.0), k(256.0), k(256.0)].map(|c| c as u8),
                 )
             })
             .collect();
@@ -1301,12 +1291,7 @@ mod neighbour_tests {
                 .rev()
                 .find(|&&(bx, by, sz, _)| x >= bx && x < bx + sz && y >= by && y < by + sz)
                 .map_or([128, 128, 128], |b| b.3);
-            let n = next();
-            image::Rgb(std::array::from_fn(|k| {
-                base[k]
-                    .saturating_add((n >> (8 * k)) as u8 % 24)
-                    .saturating_sub(12)
-            }))
+            image::Rgb(base.map(|c| c.saturating_add((n.next() * 24.0) as u8).saturating_sub(12)))
         });
         let mut frames = vec![noisy];
         let dev = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -13,9 +13,9 @@ fn params() -> LineParams {
 }
 
 /// A tiny deterministic generator (xorshift) for test noise.
-struct Noise(u64);
+pub(crate) struct Noise(pub(crate) u64);
 impl Noise {
-    fn next(&mut self) -> f64 {
+    pub(crate) fn next(&mut self) -> f64 {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
