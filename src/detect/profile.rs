@@ -311,13 +311,16 @@ fn raw_steps(profile: &[[f64; 3]], w: usize) -> Vec<f64> {
         return Vec::new();
     }
     // Running sums: the sum of samples `0 .. i` at `i`.
-    let mut cum = Vec::with_capacity(profile.len() + 1);
+    // Collected, not pushed: with a push per sample (which may reallocate)
+    // the running sum lived on the stack, and each addition waited on the
+    // store of the one before (the hottest spot of `Steps::new` in perf).
     let mut acc = [0.0f64; 3];
-    cum.push(acc);
-    for p in profile {
-        acc = [acc[0] + p[0], acc[1] + p[1], acc[2] + p[2]];
-        cum.push(acc);
-    }
+    let cum: Vec<[f64; 3]> = std::iter::once(acc)
+        .chain(profile.iter().map(|p| {
+            acc = [acc[0] + p[0], acc[1] + p[1], acc[2] + p[2]];
+            acc
+        }))
+        .collect();
     // The mean of the window of samples `j .. j + w` at `j`: each window is
     // the one after one boundary and before another, so each mean is
     // divided out once, not twice.
