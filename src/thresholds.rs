@@ -31,6 +31,10 @@ pub struct TrustThresholds {
     /// A smaller share of them explained by the model at the (refined) pose:
     /// the pose or the world is wrong, or the frame is not this camera's view.
     pub explained_min: f64,
+    /// A frame whose measured noise ([`crate::vision::noise_sigma`]) is
+    /// above this, grey levels, is not trusted: its edges are the noise's.
+    #[serde(default = "defaults::noise_sigma_max")]
+    pub noise_sigma_max: f64,
 }
 
 /// Edge regions and line fitting (thesis IV.B, criteria C1-C5).
@@ -62,6 +66,14 @@ pub struct EdgeThresholds {
     /// more than C2 (see `src/vision/mod.rs`).
     #[serde(default = "defaults::region_direction_factor")]
     pub region_direction_factor: f64,
+    /// Edge thresholds follow the frame's measured noise
+    /// ([`crate::vision::noise_sigma`]): C1 is at least this many standard
+    /// deviations of one Sobel component of that noise (`sqrt(12) sigma`) ...
+    #[serde(default = "defaults::noise_multiple_min")]
+    pub noise_multiple_min: f64,
+    /// ... and the hysteresis floor at least this many.
+    #[serde(default = "defaults::noise_multiple_low")]
+    pub noise_multiple_low: f64,
 }
 
 /// Post-processing of projected model lines (thesis V.A.1).
@@ -180,6 +192,50 @@ pub struct ObstacleThresholds {
     /// along the edge is more precise than the profile), pixels.
     #[serde(default = "defaults::line_snap_px")]
     pub line_snap_px: f64,
+    /// Base hypotheses (`src/detect/base.rs`): a side is an edge along the
+    /// face when its sharpest gradient there (the median over the face's
+    /// rows of the largest central difference within 2 px of its column) is
+    /// at least this, grey levels.
+    #[serde(default = "defaults::side_edge_min")]
+    pub side_edge_min: f64,
+    /// ... and at least this many standard deviations of the frame's
+    /// measured noise.
+    #[serde(default = "defaults::side_edge_noise_multiple")]
+    pub side_edge_noise_multiple: f64,
+    /// ... and a row is a foot only if, just below it, that gradient under at
+    /// least one such side falls to at most `(1 + R) / 2` of its level along
+    /// the face, `R` the floor's Fresnel reflectance at the angle the camera
+    /// sees that floor point (the sides end at the foot; below it lie only
+    /// their mirror image, at most `R` as strong, and the contact shadow's
+    /// soft edge), and never more than this share.
+    #[serde(default = "defaults::side_end_max")]
+    pub side_end_max: f64,
+    /// A candidate foot within this of the model's floor boundary (or above
+    /// it) under the face is the wall's foot, pixels.
+    #[serde(default = "defaults::wall_foot_band_px")]
+    pub wall_foot_band_px: f64,
+    /// The floor's refractive index, for `R` (1.5: glazed tile, polished stone, vinyl).
+    #[serde(default = "defaults::floor_refractive_index")]
+    pub floor_refractive_index: f64,
+    /// The rows "just below": this share of the height above the row, at
+    /// least `profile_window_px` and at most `side_end_rows_max_px`.
+    #[serde(default = "defaults::side_end_rows_share")]
+    pub side_end_rows_share: f64,
+    #[serde(default = "defaults::side_end_rows_max_px")]
+    pub side_end_rows_max_px: f64,
+    /// A foot runs from side to side: its step shows in the strips just inside
+    /// each side, this share of the face's width (at least
+    /// `profile_window_px`) ...
+    #[serde(default = "defaults::edge_strip_share")]
+    pub edge_strip_share: f64,
+    /// ... each at least this share of the step's strength across the face.
+    #[serde(default = "defaults::edge_strip_step_share")]
+    pub edge_strip_step_share: f64,
+    /// A foot ends at the sides: a step that shows beyond both of them (in
+    /// strips as wide, just outside) at least this share as strong is the
+    /// edge of something wider, a nearer object's top or a line on the floor.
+    #[serde(default = "defaults::outside_step_share")]
+    pub outside_step_share: f64,
 }
 
 /// Avoidance (thesis VI).
@@ -310,6 +366,45 @@ mod defaults {
     pub fn line_snap_px() -> f64 {
         shipped().obstacles.line_snap_px
     }
+    pub fn noise_multiple_min() -> f64 {
+        shipped().edges.noise_multiple_min
+    }
+    pub fn noise_multiple_low() -> f64 {
+        shipped().edges.noise_multiple_low
+    }
+    pub fn side_edge_noise_multiple() -> f64 {
+        shipped().obstacles.side_edge_noise_multiple
+    }
+    pub fn noise_sigma_max() -> f64 {
+        shipped().trust.noise_sigma_max
+    }
+    pub fn side_edge_min() -> f64 {
+        shipped().obstacles.side_edge_min
+    }
+    pub fn wall_foot_band_px() -> f64 {
+        shipped().obstacles.wall_foot_band_px
+    }
+    pub fn floor_refractive_index() -> f64 {
+        shipped().obstacles.floor_refractive_index
+    }
+    pub fn side_end_max() -> f64 {
+        shipped().obstacles.side_end_max
+    }
+    pub fn side_end_rows_share() -> f64 {
+        shipped().obstacles.side_end_rows_share
+    }
+    pub fn side_end_rows_max_px() -> f64 {
+        shipped().obstacles.side_end_rows_max_px
+    }
+    pub fn edge_strip_share() -> f64 {
+        shipped().obstacles.edge_strip_share
+    }
+    pub fn outside_step_share() -> f64 {
+        shipped().obstacles.outside_step_share
+    }
+    pub fn edge_strip_step_share() -> f64 {
+        shipped().obstacles.edge_strip_step_share
+    }
     pub fn bisect_share() -> f64 {
         shipped().avoidance.bisect_share
     }
@@ -363,7 +458,7 @@ impl Thresholds {
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 65] = [
+        let checks: [(&str, f64, Bound); 78] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -503,6 +598,56 @@ impl Thresholds {
                 from(0.0, 100.0, "multiples of profile_window_px [0..100]"),
             ),
             ("obstacles.line_snap_px", o.line_snap_px, PX),
+            (
+                "obstacles.side_edge_min",
+                o.side_edge_min,
+                from(0.0, 255.0, "grey levels [0..255]"),
+            ),
+            ("obstacles.side_end_max", o.side_end_max, SHARE),
+            ("obstacles.wall_foot_band_px", o.wall_foot_band_px, PX),
+            (
+                "obstacles.floor_refractive_index",
+                o.floor_refractive_index,
+                from(1.0, 4.0, "a refractive index [1..4]"),
+            ),
+            (
+                "obstacles.side_edge_noise_multiple",
+                o.side_edge_noise_multiple,
+                from(0.0, 100.0, "standard deviations [0..100]"),
+            ),
+            (
+                "edges.noise_multiple_min",
+                e.noise_multiple_min,
+                from(0.0, 100.0, "standard deviations [0..100]"),
+            ),
+            (
+                "edges.noise_multiple_low",
+                e.noise_multiple_low,
+                from(0.0, 100.0, "standard deviations [0..100]"),
+            ),
+            (
+                "trust.noise_sigma_max",
+                self.trust.noise_sigma_max,
+                above(0.0, 255.0, "grey levels (0..255]"),
+            ),
+            (
+                "obstacles.side_end_rows_share",
+                o.side_end_rows_share,
+                SHARE,
+            ),
+            ("obstacles.side_end_rows_max_px", o.side_end_rows_max_px, PX),
+            // Two strips of half the face are the whole face.
+            (
+                "obstacles.edge_strip_share",
+                o.edge_strip_share,
+                from(0.0, 0.5, "a share [0..0.5]"),
+            ),
+            ("obstacles.outside_step_share", o.outside_step_share, SHARE),
+            (
+                "obstacles.edge_strip_step_share",
+                o.edge_strip_step_share,
+                SHARE,
+            ),
             (
                 "trust.lines_min",
                 self.trust.lines_min as f64,
@@ -659,6 +804,28 @@ fn out_of_range(path: &str, v: f64, b: &Bound) -> Option<Issue> {
 }
 
 impl Thresholds {
+    /// These thresholds for a frame whose measured noise is `sigma` grey
+    /// levels: the edge and side thresholds raised to the multiples of the
+    /// noise the file asks for (never lowered below the file's values, which
+    /// are for the quietest sensor it serves).
+    pub fn for_noise(&self, sigma: f64) -> Thresholds {
+        let mut t = self.clone();
+        if !sigma.is_finite() || sigma <= 0.0 {
+            return t;
+        }
+        // One Sobel component of white noise: the kernel's squared weights sum to 12.
+        let sobel = 12f64.sqrt() * sigma;
+        let e = &mut t.edges;
+        e.gradient_magnitude_min = e.gradient_magnitude_min.max(e.noise_multiple_min * sobel);
+        e.gradient_magnitude_low = e
+            .gradient_magnitude_low
+            .max(e.noise_multiple_low * sobel)
+            .min(e.gradient_magnitude_min);
+        let o = &mut t.obstacles;
+        o.side_edge_min = o.side_edge_min.max(o.side_edge_noise_multiple * sigma);
+        t
+    }
+
     /// The shipped Yamabico profile (`cameras/yamabico-thresholds.ron`),
     /// compiled in so commands work from any directory.
     pub fn yamabico() -> Thresholds {
@@ -714,6 +881,19 @@ mod load_tests {
             "base_slant_parts:",
             "side_strip_windows:",
             "line_snap_px:",
+            "side_edge_min:",
+            "side_edge_noise_multiple:",
+            "noise_multiple_min:",
+            "noise_multiple_low:",
+            "noise_sigma_max:",
+            "side_end_max:",
+            "floor_refractive_index:",
+            "wall_foot_band_px:",
+            "side_end_rows_share:",
+            "side_end_rows_max_px:",
+            "edge_strip_share:",
+            "edge_strip_step_share:",
+            "outside_step_share:",
             "bisect_share:",
             "doubt_lines_min:",
             "doubt_explained_min:",
@@ -740,6 +920,24 @@ mod load_tests {
         std::fs::write(&p, text).unwrap();
         let e = Thresholds::load(&p).unwrap_err();
         assert!(e.to_string().contains("bad.ron"), "{e}");
+    }
+
+    #[test]
+    fn thresholds_follow_the_frames_noise() {
+        let t = Thresholds::yamabico();
+        // The shipped values hold up to noise of sigma 76 / (11 sqrt(12)) = 1.99.
+        for sigma in [0.0, 1.0, 1.99, f64::NAN] {
+            let a = t.for_noise(sigma);
+            assert_eq!(a.edges, t.edges, "{sigma}");
+            assert_eq!(a.obstacles, t.obstacles, "{sigma}");
+        }
+        // Sigma 5: one Sobel component's noise is sqrt(12) x 5 = 17.3.
+        let a = t.for_noise(5.0);
+        let sobel = 12f64.sqrt() * 5.0;
+        assert!((a.edges.gradient_magnitude_min - 11.0 * sobel).abs() < 1e-9);
+        assert!((a.edges.gradient_magnitude_low - 5.8 * sobel).abs() < 1e-9);
+        assert!((a.obstacles.side_edge_min - 7.5 * 5.0).abs() < 1e-9);
+        assert!(a.edges.gradient_magnitude_low <= a.edges.gradient_magnitude_min);
     }
 
     #[test]

@@ -162,8 +162,27 @@ fn explain_lists_the_pairings_tried_and_changes_nothing_else() {
             "no outline of {o} among {outlines:?}"
         );
     }
-    let listed = said.lines().filter(|l| l.starts_with("    ")).count();
-    assert_eq!(listed, trials.len(), "{said}");
+    let indented = |n: usize| {
+        let pad = " ".repeat(n);
+        said.lines()
+            .filter(|l| l.starts_with(&pad) && !l[n..].starts_with(' '))
+            .count()
+    };
+    assert_eq!(indented(4), trials.len(), "{said}");
+    // Under each pair, one line per candidate foot tested, one of them taken
+    // in each pair that gave an outline.
+    let bases: usize = trials
+        .iter()
+        .map(|t| t.get("bases").map_or(0, |b| b.as_array().unwrap().len()))
+        .sum();
+    assert!(bases > 0, "{said}");
+    assert_eq!(indented(6), bases, "{said}");
+    for t in trials.iter().filter(|t| t["outcome"] == "outline") {
+        let chosen = t["bases"]
+            .as_array()
+            .map_or(0, |b| b.iter().filter(|b| b["chosen"] == true).count());
+        assert_eq!(chosen, 1, "{t}");
+    }
     for t in trials {
         assert!(
             ["outline", "unranged", "rejected"].contains(&t["outcome"].as_str().unwrap()),

@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use miette::{IntoDiagnostic, WrapErr};
-use modelsight::detect::{IsolationMethod, NotAvoidedReason, PairOutcome, PairTrial, SideSpan};
+use modelsight::detect::{
+    BaseHypothesis, IsolationMethod, NotAvoidedReason, PairOutcome, PairTrial, SideSpan,
+};
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::report::{detection_overlay, json_name};
 use modelsight::view::scene::Scene;
@@ -66,11 +68,47 @@ fn describe_trial(t: &PairTrial) -> String {
         PairOutcome::Unranged { reason } => format!("unranged ({})", name(reason)),
         PairOutcome::Rejected { why } => format!("no outline ({})", name(why)),
     };
-    format!(
+    let mut text = format!(
         "{:<12} {} | {}: {outcome}",
         name(&t.search),
         side(&t.left),
         side(&t.right)
+    );
+    for b in &t.bases {
+        text.push_str(&format!("\n      {}", describe_base(b)));
+    }
+    text
+}
+
+/// One candidate foot of `--explain`: its row, step, the sides' end against
+/// what a foot may leave, the tests it failed, and whether it was taken.
+fn describe_base(b: &BaseHypothesis) -> String {
+    let end = b.side_end.map_or("no side edge".to_string(), |r| {
+        format!("sides end {r:.2} (max {:.2})", b.side_end_max)
+    });
+    let mut failed = Vec::new();
+    if !b.spans {
+        failed.push("not across the face");
+    }
+    if b.extends_past {
+        failed.push("runs on past both sides");
+    }
+    if b.wall_foot {
+        failed.push("at the wall's foot");
+    }
+    if b.nearer_top {
+        failed.push("a nearer object's top");
+    }
+    if b.runs_on {
+        failed.push("sides run on below");
+    }
+    format!(
+        "{} foot at row {:.1}: step {:.1}, {end}{}{}",
+        if b.chosen { "*" } else { "-" },
+        b.y,
+        b.strength,
+        if failed.is_empty() { "" } else { "; " },
+        failed.join(", ")
     )
 }
 

@@ -45,6 +45,8 @@
 use image::RgbImage;
 use serde::Serialize;
 
+pub use super::base::BaseHypothesis;
+use super::base::{self, SideEdges};
 use super::classify::ClassifiedLine;
 use super::profile::{Steps, column_means, row_means};
 use crate::thresholds::ObstacleThresholds;
@@ -160,6 +162,9 @@ pub struct Evidence<'a> {
     pub floor: Option<&'a FloorRegion>,
     /// The camera's horizon row: no floor at or above it.
     pub horizon_row: f64,
+    /// The camera, for the range of a row (the base hypotheses' viewing
+    /// angle); `None`: no camera-dependent tests.
+    pub camera: Option<&'a crate::camera::Camera>,
 }
 
 /// One pairing of two sides that isolation tried, and what came of it
@@ -173,6 +178,10 @@ pub struct PairTrial {
     pub right: Option<SideSpan>,
     #[serde(flatten)]
     pub outcome: PairOutcome,
+    /// Every candidate foot tested between the two sides, top to bottom
+    /// (see `src/detect/base.rs`); empty when none was.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bases: Vec<BaseHypothesis>,
 }
 
 /// How a pair's sides were found.
@@ -290,12 +299,20 @@ impl Trials {
                 left: sides[0].map(SideSpan::of),
                 right: sides[1].map(SideSpan::of),
                 outcome: outcome(),
+                bases: Vec::new(),
             });
         }
     }
 
     /// [`Trials::note`] of what `complete` gave for `l` and `r`.
-    fn completed(&mut self, search: PairSearch, l: &Side, r: &Side, res: &Result<PixelBox, Fail>) {
+    fn completed(
+        &mut self,
+        search: PairSearch,
+        l: &Side,
+        r: &Side,
+        res: &Result<PixelBox, Fail>,
+        bases: Vec<BaseHypothesis>,
+    ) {
         self.note(search, [Some(l), Some(r)], || match res {
             Ok(b) => PairOutcome::Outline {
                 outline: PixelRect {
@@ -308,6 +325,9 @@ impl Trials {
             Err(Fail::Rejected(why)) => PairOutcome::Rejected { why: *why },
             Err(Fail::Unranged(u)) => PairOutcome::Unranged { reason: u.reason },
         });
+        if let Some(last) = self.0.as_mut().and_then(|v| v.last_mut()) {
+            last.bases = bases;
+        }
     }
 }
 
@@ -357,8 +377,8 @@ fn isolate_with(
             if let Some(l) = sides.first()
                 && let Some(r) = sides.iter().find(|r| r.x > l.x + t.side_separation_min_px)
             {
-                let res = complete(lines, l, r, (&h, &v), t, ev);
-                trials.completed(PairSearch::Lines, l, r, &res);
+                let (res, bases) = complete(lines, l, r, (&h, &v), t, ev);
+                trials.completed(PairSearch::Lines, l, r, &res, bases);
                 match res {
                     Ok(b) => boxes.push(b),
                     Err(f) => rejected.extend(f.unranged().map(|u| *u)),
@@ -387,8 +407,8 @@ fn isolate_with(
                         });
                         continue;
                     }
-                    let res = complete(lines, &sides[i], &sides[j], (&h, &v), t, ev);
-                    trials.completed(PairSearch::Lines, &sides[i], &sides[j], &res);
+                    let (res, bases) = complete(lines, &sides[i], &sides[j], (&h, &v), t, ev);
+                    trials.completed(PairSearch::Lines, &sides[i], &sides[j], &res, bases);
                     match res {
                         Ok(b) => {
                             found = Some((j, b));
@@ -475,8 +495,8 @@ fn isolate_with(
                     });
                     continue;
                 }
-                let res = complete(lines, l, r, (&h, &v), t, ev);
-                trials.completed(search, l, r, &res);
+                let (res, bases) = complete(lines, l, r, (&h, &v), t, ev);
+                trials.completed(search, l, r, &res, bases);
                 match res {
                     Ok(b) => {
                         if found
@@ -916,7 +936,7 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
 }
 
 /// The mean colour of each row between two sides (inset), rows `y0 .. y1`.
-struct Rows {
+pub(crate) struct Rows {
     y0: usize,
     /// Rows in the profile.
     len: usize,
@@ -925,7 +945,7 @@ struct Rows {
 }
 
 impl Rows {
-    fn new(
+    pub(crate) fn new(
         frame: &RgbImage,
         left: f64,
         right: f64,
@@ -992,8 +1012,21 @@ impl Rows {
             .max_by(f64::total_cmp)
     }
 
+    /// Every step at rows `lo ..= hi` at least `min` strong, top to bottom,
+    /// each at its peak ([`Rows::first`] again past each).
+    pub(crate) fn steps(&self, lo: f64, hi: f64, min: f64) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        let mut y = lo;
+        while let Some((f, s)) = self.first(y, hi, min) {
+            out.push((f, s));
+            // Always forward (see the top face band's search in `complete`).
+            y = f.max(y) + PAST_STEP_ROWS;
+        }
+        out
+    }
+
     /// The strongest step at rows `lo ..= hi` (image rows), if at least `min` strong.
-    fn strongest(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
+    pub(crate) fn strongest(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
         let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
         self.steps
             .strongest(rel(lo.floor()), rel(hi.ceil()))
@@ -1058,6 +1091,21 @@ fn complete(
     (horizontals, verticals): (&[usize], &[usize]),
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
+) -> (Result<PixelBox, Fail>, Vec<BaseHypothesis>) {
+    let mut bases = Vec::new();
+    let res = complete_with(lines, l, r, (horizontals, verticals), t, ev, &mut bases);
+    (res, bases)
+}
+
+/// [`complete`], leaving the base hypotheses tested in `bases`.
+fn complete_with(
+    lines: &[ClassifiedLine],
+    l: &Side,
+    r: &Side,
+    (horizontals, verticals): (&[usize], &[usize]),
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+    bases: &mut Vec<BaseHypothesis>,
 ) -> Result<PixelBox, Fail> {
     let (left, right) = (l.x, r.x);
     let no = |why| Err(Fail::Rejected(why));
@@ -1109,7 +1157,37 @@ fn complete(
             // mirrored top meets the pale floor) holds steps far stronger
             // than the contact line, which can be a faint dark seam.
             let lo = lo.max(top + t.top_gap_min_px);
-            let Some((bottom, strength)) = rows.first(lo, hi, t.base_step_min) else {
+            // Every step below the top is a hypothesis for the foot (see
+            // `super::base`): a face's own edges (a label, tape, a crate's
+            // ribs) come first.
+            let steps = rows.steps(lo, hi, t.base_step_min);
+            let Some(last) = steps.last() else {
+                return no(PairRejection::NoBaseStep);
+            };
+            let edges = SideEdges::measure(
+                frame,
+                (!l.border).then_some(l.x),
+                (!r.border).then_some(r.x),
+                top,
+                last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
+            );
+            let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
+            let face = base::Face {
+                frame,
+                left,
+                floor: ev.floor,
+                right,
+                top,
+                line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
+                edges: &edges,
+                camera: ev.camera,
+                nearer_top: &|y| {
+                    !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty()
+                },
+            };
+            let (chosen, hyps) = base::choose(&steps, &face, t);
+            *bases = hyps;
+            let Some((bottom, strength)) = chosen else {
                 return no(PairRejection::NoBaseStep);
             };
             // Seen from above its top, a box shows its top face as a band
@@ -1248,16 +1326,19 @@ fn complete(
         return reject(UnrangedReason::NoHeight);
     }
     // An obstacle hides what the model has behind it: an image line that a
-    // model line explains, lying inside the box, says nothing stands there.
+    // model line explains, running across the box's inside, says nothing
+    // stands there. What counts is the length inside (a model edge crossing
+    // the box, a molding behind a gap between two boxes, may end outside it).
     let m = t.floor_margin_px.max(t.profile_inset_px);
-    let inside = |p: crate::view::Pixel| {
-        p.x > left + m && p.x < right - m && p.y > top + m && p.y < bottom - m
+    let interior = PixelRect {
+        left: left + m,
+        right: right - m,
+        top: top + m,
+        bottom: bottom - m,
     };
     let seen_through = lines.iter().any(|c| {
         matches!(c.fate, super::classify::Fate::Matched { .. })
-            && inside(c.line.p1)
-            && inside(c.line.p2)
-            && c.line.length_px >= t.side_reach * (bottom - top).min(right - left)
+            && length_inside(&c.line, &interior) >= t.side_reach * (bottom - top).min(right - left)
     });
     if seen_through {
         return reject(UnrangedReason::ModelSeenThrough);
@@ -1279,6 +1360,34 @@ fn complete(
         return reject(UnrangedReason::SidesPastBase);
     }
     Ok(pixel_box)
+}
+
+/// The length of line `l` inside rectangle `r` (Liang-Barsky clipping), pixels.
+fn length_inside(l: &ImageLine, r: &PixelRect) -> f64 {
+    let (x0, y0) = (l.p1.x, l.p1.y);
+    let (dx, dy) = (l.p2.x - x0, l.p2.y - y0);
+    let (mut a, mut b) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, x0 - r.left),
+        (dx, r.right - x0),
+        (-dy, y0 - r.top),
+        (dy, r.bottom - y0),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return 0.0;
+            }
+        } else if p < 0.0 {
+            a = a.max(q / p);
+        } else {
+            b = b.min(q / p);
+        }
+    }
+    // A NaN end (a degenerate line) gives nothing inside, as does an empty span.
+    if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) {
+        return 0.0;
+    }
+    (b - a) * dx.hypot(dy)
 }
 
 /// The columns, left to right, of obstacle sides standing in front of a
@@ -1405,6 +1514,7 @@ mod tests {
             frame: None,
             floor: None,
             horizon_row: 0.0,
+            camera: None,
         };
         isolate(c, m, &t(), &ev).0
     }
@@ -1506,6 +1616,7 @@ mod tests {
             frame: None,
             floor: None,
             horizon_row: 0.0,
+            camera: None,
         };
         let (boxes, rejected) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
         assert!(boxes.is_empty(), "{boxes:?}");
@@ -1521,6 +1632,23 @@ mod tests {
         let (boxes, _) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
         assert_eq!(boxes.len(), 1);
         assert_eq!((boxes[0].top, boxes[0].bottom), (200.0, 250.0));
+    }
+
+    #[test]
+    fn length_inside_a_rectangle() {
+        let r = PixelRect {
+            left: 10.0,
+            right: 20.0,
+            top: 0.0,
+            bottom: 10.0,
+        };
+        // Crossing the whole width, half inside, wholly outside, on a border.
+        assert!((length_inside(&line(0.0, 5.0, 30.0, 5.0), &r) - 10.0).abs() < 1e-9);
+        let diag = length_inside(&line(15.0, 5.0, 25.0, 15.0), &r);
+        assert!((diag - 5.0 * 2f64.sqrt()).abs() < 1e-9, "{diag}");
+        assert_eq!(length_inside(&line(0.0, 20.0, 30.0, 20.0), &r), 0.0);
+        assert_eq!(length_inside(&line(30.0, 5.0, 40.0, 5.0), &r), 0.0);
+        assert!((length_inside(&line(12.0, 2.0, 18.0, 8.0), &r) - 6.0 * 2f64.sqrt()).abs() < 1e-9);
     }
 
     #[test]

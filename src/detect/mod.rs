@@ -17,6 +17,7 @@
 //! where the thesis counts rows from the bottom, the conversion is noted.
 
 pub(crate) mod avoid;
+pub(crate) mod base;
 pub(crate) mod classify;
 pub(crate) mod isolate;
 pub(crate) mod measure;
@@ -37,8 +38,9 @@ use crate::vision::ImageLine;
 pub use avoid::{Avoidance, AvoidanceCase, Decision, LateralLimits, ObstacleCase, avoid};
 pub use classify::{ClassifiedLine, Fate, FloorLimit, classify, robot_height_row};
 pub use isolate::{
-    BaseEvidence, Evidence, IsolationMethod, PairOutcome, PairRejection, PairSearch, PairTrial,
-    PixelBox, PixelRect, SideSpan, Unranged, UnrangedReason, isolate, isolate_explained,
+    BaseEvidence, BaseHypothesis, Evidence, IsolationMethod, PairOutcome, PairRejection,
+    PairSearch, PairTrial, PixelBox, PixelRect, SideSpan, Unranged, UnrangedReason, isolate,
+    isolate_explained,
 };
 pub use measure::{Obstacle, measure};
 
@@ -127,6 +129,7 @@ pub fn detect(
         frame: p.frame,
         floor: p.floor,
         horizon_row: p.camera.horizon_row(),
+        camera: Some(p.camera),
     };
     let (boxes, mut unranged, pair_trials) =
         isolate_explained(&classified, p.method, &t.obstacles, &evidence, p.explain);

@@ -18,7 +18,9 @@ use crate::thresholds::Thresholds;
 use crate::view::floor::FloorRegion;
 use crate::view::scene::Scene;
 use crate::view::{ModelLine, ModelView, ViewError, view_scene};
-use crate::vision::{ImageLine, LineParams, image_lines, undistort_image, undistort_lines};
+use crate::vision::{
+    ImageLine, LineParams, image_lines, noise_sigma, undistort_image, undistort_lines,
+};
 use crate::world::World;
 
 pub use load::{LoadedScene, SceneFiles, shipped_palette};
@@ -248,12 +250,16 @@ pub fn run_frame(
         });
     }
     let t0 = Instant::now();
-    let mut lines = image_lines(frame, &LineParams::from_thresholds(s.thresholds));
-    undistort_lines(
-        &mut lines,
-        s.camera,
-        &LineParams::from_thresholds(s.thresholds),
-    );
+    // The thresholds follow the frame's own noise (never below the file's).
+    let noise_sigma = noise_sigma(frame);
+    let adapted = s.thresholds.for_noise(noise_sigma);
+    let s = &Setup {
+        thresholds: &adapted,
+        ..*s
+    };
+    let params = LineParams::from_thresholds(s.thresholds);
+    let mut lines = image_lines(frame, &params);
+    undistort_lines(&mut lines, s.camera, &params);
     let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();
@@ -299,7 +305,7 @@ pub fn run_frame(
             explain: s.explain,
         },
     );
-    let trust = FrameTrust::assess(&lines, &model_lines, s.thresholds);
+    let trust = FrameTrust::assess(&lines, &model_lines, noise_sigma, s.thresholds);
     if let Some(why) = trust.unknown {
         detections.avoidance =
             crate::detect::Avoidance::unknown(s.thresholds.avoidance.clearance_m, why.describe());
@@ -337,6 +343,8 @@ pub struct FrameTrust {
     pub lines_scored: usize,
     /// Their share on model lines (soft count, kernel width `match_distance_px`).
     pub explained: f64,
+    /// The frame's measured noise, grey levels ([`crate::vision::noise_sigma`]).
+    pub noise_sigma: f64,
     /// Why nothing is decided; `None` when the frame is trusted.
     pub unknown: Option<UnknownReason>,
 }
@@ -349,6 +357,8 @@ pub enum UnknownReason {
     TooLittleStructure,
     /// The model explains less than `trust.explained_min` of the image lines.
     ModelExplainsTooLittle,
+    /// The frame's noise is above `trust.noise_sigma_max`.
+    TooNoisy,
 }
 
 impl UnknownReason {
@@ -360,13 +370,21 @@ impl UnknownReason {
             UnknownReason::ModelExplainsTooLittle => {
                 "the model explains too little of the frame (is the pose, the world or the camera right?)"
             }
+            UnknownReason::TooNoisy => {
+                "the frame is too noisy for its edges to be trusted (sensor noise above trust.noise_sigma_max)"
+            }
         }
     }
 }
 
 impl FrameTrust {
     /// Judge a frame by its image lines against the model lines of the pose used.
-    pub fn assess(lines: &[ImageLine], model: &[ModelLine], t: &Thresholds) -> FrameTrust {
+    pub fn assess(
+        lines: &[ImageLine],
+        model: &[ModelLine],
+        noise_sigma: f64,
+        t: &Thresholds,
+    ) -> FrameTrust {
         let lines_scored = lines
             .iter()
             .filter(|l| l.orientation != crate::vision::Orientation::Diagonal)
@@ -384,7 +402,9 @@ impl FrameTrust {
                 t.refinement.flat_max_deg,
             ) / lines_scored as f64
         };
-        let unknown = if (lines_scored as u64) < t.trust.lines_min as u64 {
+        let unknown = if noise_sigma > t.trust.noise_sigma_max {
+            Some(UnknownReason::TooNoisy)
+        } else if (lines_scored as u64) < t.trust.lines_min as u64 {
             Some(UnknownReason::TooLittleStructure)
         } else if explained < t.trust.explained_min {
             Some(UnknownReason::ModelExplainsTooLittle)
@@ -394,6 +414,7 @@ impl FrameTrust {
         FrameTrust {
             lines_scored,
             explained,
+            noise_sigma,
             unknown,
         }
     }

@@ -77,6 +77,7 @@
 //! size when the camera's size is given.
 
 mod edges;
+mod noise;
 pub mod overlay;
 mod sobel;
 
@@ -89,6 +90,7 @@ use crate::thresholds::Thresholds;
 use crate::view::Pixel;
 
 pub use edges::{Gradient, LineExtractor, edge_image, gradient, grey};
+pub use noise::noise_sigma;
 
 /// How an image line lies (thesis: vertical within 4 deg, horizontal within 3.5 deg).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -1,0 +1,515 @@
+//! Which horizontal step between two sides is the obstacle's foot.
+//!
+//! Between a box's sides the row profile of the frame holds a step at every
+//! horizontal edge: the base, but also every edge of the face itself (a
+//! printed label, stripes, a tape band, the ribs of a crate) and of its
+//! reflection in a glossy floor. The first step below the top is the base only
+//! on a plain face. Here every step is a hypothesis, tested against what a
+//! foot on the floor must look like:
+//!
+//! - **The sides end there.** A face's side edges are the sharp boundary
+//!   between the face and what is behind it; at the foot they stop. Below it
+//!   the floor holds at most the edges' reflection (fainter, and blurred by
+//!   the floor's roughness) and the soft edge of the contact shadow, so the
+//!   sharpest gradient across each side column drops. An edge inside the
+//!   face leaves the sides as sharp below it as above. [`SideEdges`]
+//!   measures, per row, the strongest horizontal gradient within two pixels
+//!   of each side's column; a hypothesis passes when, under a side that
+//!   is an edge at all (stronger than `side_edge_min`; at its own foot
+//!   within a profile window of the row, as a turned face's base slants), the gradient
+//!   just below the row falls below its level along the face by at least
+//!   half of what a mirror image loses: the floor reflects the face with at
+//!   most its Fresnel reflectance `R` at the angle the camera sees that
+//!   floor point (a glazed tile of refractive index
+//!   `floor_refractive_index`: `R` = 0.35 at 4.4 m, 0.57 at 8.7 m from a
+//!   camera 86 cm high, as the ray grazes the floor more), so a foot leaves
+//!   at most `R` of the edge below it and an edge inside the face all of it;
+//!   the share allowed is the midpoint `(1 + R) / 2`, and never more than
+//!   `side_end_max`.
+//! - **The step spans the face.** A foot runs from side to side; a label or
+//!   a logo is printed inside a margin of bare face. The step must show in
+//!   the strips just inside each side (`edge_strip_share` of the face's
+//!   width), at least `edge_strip_step_share` of the strongest of them.
+//! - **It ends at the sides.** A step that runs on beyond both sides, in
+//!   strips as wide just outside them, at least `outside_step_share` as
+//!   strong, is the edge of something wider: the top of a nearer object
+//!   that hides the foot, a tile seam or tape across the floor.
+//! - **It is not the wall's foot.** A step within `wall_foot_band_px` of
+//!   the model's floor boundary (or above it) anywhere under the face is
+//!   where the model's wall meets the floor, predicted to within matching's
+//!   tolerance: the outline of two lines beside a box, a door edge and the
+//!   molding, bounds wall, not a face.
+//! - **Its reflection is no taller than the object.** Sides that are image
+//!   lines may run on below the foot into the floor's mirror image of the
+//!   face, which is as tall as the face at most: a row that both sides pass
+//!   by more than the height above it is an edge across the face.
+//!
+//! The first hypothesis from the top that passes them all is the base,
+//! unless a nearer object's top comes first: below it the face is out of
+//! view, and `isolate` looks for the foot beside the nearer object. When
+//! none does (a face as dark as its shadow, a side against a background of
+//! its own colour), the one whose sides drop the most among those passing the
+//! other two is taken when they drop at all; failing that, the first step, as
+//! before, and the consistency tests of `isolate` judge the box.
+
+use image::RgbImage;
+use serde::Serialize;
+
+use super::isolate::Rows;
+use crate::camera::Camera;
+use crate::thresholds::ObstacleThresholds;
+use crate::view::floor::FloorRegion;
+
+/// The strongest horizontal gradient near a side's column, per row.
+#[derive(Debug, Clone)]
+pub(crate) struct SideEdges {
+    /// First row measured (image row).
+    y0: usize,
+    /// Per row: the gradient under the left and the right side, grey levels
+    /// (the largest central difference of any channel, `|I(x+1) - I(x-1)|`,
+    /// over the columns within `REACH_PX` of the side); `None` for a side
+    /// that is no edge in the image (the border).
+    left: Option<Vec<f64>>,
+    right: Option<Vec<f64>>,
+}
+
+/// Columns either side of a side's column where its edge may lie: the side's
+/// column is a line fit or a profile step, within a pixel or two of the edge.
+const REACH_PX: isize = 2;
+
+impl SideEdges {
+    /// Rows `y0 .. y1` under columns `xl` and `xr` (`None`: not an edge).
+    pub(crate) fn measure(
+        frame: &RgbImage,
+        xl: Option<f64>,
+        xr: Option<f64>,
+        y0: f64,
+        y1: f64,
+    ) -> SideEdges {
+        let h = frame.height() as usize;
+        let y0 = y0.floor().max(0.0) as usize;
+        let y1 = (y1.ceil().max(0.0) as usize).min(h);
+        let column = |x: Option<f64>| x.map(|x| side_gradient(frame, x, y0, y1));
+        SideEdges {
+            y0,
+            left: column(xl),
+            right: column(xr),
+        }
+    }
+
+    /// How far the sides run on below a row: the smallest share, over the
+    /// sides that are edges along the face (median gradient over rows `face`
+    /// at least `min`), of the gradient in rows `below` to that median, each
+    /// side taking its own foot within `slack` rows of the row (a turned
+    /// face's base slants). The smallest: one side may run on below a foot
+    /// past its reflection, along the edge of a shadow or of what stands
+    /// behind; an edge inside the face leaves both unchanged. `None` when
+    /// neither side is an edge there.
+    fn end_ratio(&self, face: (f64, f64), below: (f64, f64), slack: f64, min: f64) -> Option<f64> {
+        let offsets = (-slack.floor() as i64)..=(slack.floor() as i64);
+        [&self.left, &self.right]
+            .into_iter()
+            .flatten()
+            .filter_map(|g| {
+                let level = median(self.rows(g, face))?;
+                if level < min {
+                    return None;
+                }
+                offsets
+                    .clone()
+                    .filter_map(|dy| {
+                        let dy = dy as f64;
+                        mean(self.rows(g, (below.0 + dy, below.1 + dy)))
+                    })
+                    .min_by(f64::total_cmp)
+                    .map(|after| after / level)
+            })
+            .min_by(f64::total_cmp)
+    }
+
+    /// The values of `g` at image rows `lo .. hi` (clamped).
+    fn rows<'a>(&self, g: &'a [f64], (lo, hi): (f64, f64)) -> &'a [f64] {
+        let rel = |y: f64| ((y.max(0.0) as usize).saturating_sub(self.y0)).min(g.len());
+        let (a, b) = (rel(lo.ceil()), rel(hi.floor()));
+        if a < b { &g[a..b] } else { &[] }
+    }
+}
+
+/// `max over x in [c - REACH, c + REACH], channels of |I(x+1, y) - I(x-1, y)|`
+/// for each row `y0 .. y1`, `c` the pixel holding column `x`.
+fn side_gradient(frame: &RgbImage, x: f64, y0: usize, y1: usize) -> Vec<f64> {
+    let w = frame.width() as isize;
+    let c = x.floor() as isize;
+    let (a, b) = ((c - REACH_PX).max(1), (c + REACH_PX).min(w - 2));
+    let raw = frame.as_raw();
+    (y0..y1)
+        .map(|y| {
+            let row = y * w as usize;
+            let mut best = 0u8;
+            for x in a..=b {
+                let (p, q) = (3 * (row + x as usize - 1), 3 * (row + x as usize + 1));
+                for ch in 0..3 {
+                    best = best.max(raw[q + ch].abs_diff(raw[p + ch]));
+                }
+            }
+            best as f64
+        })
+        .collect()
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    Some(s[s.len() / 2])
+}
+
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// One candidate foot and what the tests made of it (`detect --explain`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BaseHypothesis {
+    /// The step's row (top origin) and strength (grey levels).
+    pub y: f64,
+    pub strength: f64,
+    /// How much of the sides' sharpest gradient remains just below the row
+    /// (`None`: no side is an edge).
+    pub side_end: Option<f64>,
+    /// The largest `side_end` a foot there may leave (from the floor's
+    /// reflectance at that range).
+    pub side_end_max: f64,
+    /// Taken as the base.
+    pub chosen: bool,
+    /// The step shows in the strips along both sides.
+    pub spans: bool,
+    /// The step runs on beyond both sides, as strong: the edge of something
+    /// wider (a nearer object's top, a floor line), not this face's foot.
+    pub extends_past: bool,
+    /// At or above the model's wall foot under the face.
+    pub wall_foot: bool,
+    /// A nearer object's top: its sides stand inside the face from this row.
+    pub nearer_top: bool,
+    /// Both sides (image lines) run on below the row farther than the
+    /// height above it.
+    pub runs_on: bool,
+}
+
+impl BaseHypothesis {
+    /// Passes every test but the sides' end.
+    fn plausible(&self) -> bool {
+        self.spans && !self.extends_past && !self.wall_foot && !self.runs_on
+    }
+
+    /// Passes every test.
+    fn consistent(&self) -> bool {
+        self.plausible() && self.side_end.is_none_or(|r| r <= self.side_end_max)
+    }
+}
+
+/// The unpolarised Fresnel reflectance of a dielectric of refractive index
+/// `n` (from air) at incidence `theta` from the normal, radians.
+pub(crate) fn fresnel_reflectance(theta: f64, n: f64) -> f64 {
+    let (ci, si) = (theta.cos(), theta.sin());
+    let st = si / n;
+    if st >= 1.0 {
+        return 1.0;
+    }
+    let ct = (1.0 - st * st).sqrt();
+    let rs = ((ci - n * ct) / (ci + n * ct)).powi(2);
+    let rp = ((ct - n * ci) / (ct + n * ci)).powi(2);
+    (0.5 * (rs + rp)).clamp(0.0, 1.0)
+}
+
+/// The largest share of a side's gradient that may remain below a foot
+/// at image row `y` (see the module's notes).
+fn side_end_max(y: f64, camera: Option<&Camera>, t: &ObstacleThresholds) -> f64 {
+    let reflected = camera.and_then(|c| {
+        let range = c.range_from_row(y)?;
+        // The floor's normal is vertical: incidence is the ray's angle from it.
+        Some(fresnel_reflectance(
+            (range / c.height_m).atan(),
+            t.floor_refractive_index,
+        ))
+    });
+    reflected.map_or(t.side_end_max, |r| (0.5 * (1.0 + r)).min(t.side_end_max))
+}
+
+/// What [`choose`] needs to test the hypotheses of one pair of sides.
+pub(crate) struct Face<'a> {
+    pub frame: &'a RgbImage,
+    /// The face's columns (the sides').
+    pub left: f64,
+    /// The model's visible floor, for the wall's foot.
+    pub floor: Option<&'a FloorRegion>,
+    pub right: f64,
+    /// The top row found.
+    pub top: f64,
+    /// The sides' lowest ends, when both are image lines (which may run on
+    /// into the reflection); `None` otherwise.
+    pub line_ends: Option<f64>,
+    pub edges: &'a SideEdges,
+    /// For the range, hence the viewing angle, of a foot's row.
+    pub camera: Option<&'a Camera>,
+    /// Do the sides of a nearer object stand inside the face's columns from
+    /// this row down (see `isolate::in_front`)? Its top is then the lowest
+    /// row of the face in view, and `isolate` looks for the foot beside it.
+    pub nearer_top: &'a dyn Fn(f64) -> bool,
+}
+
+/// The base among `steps` (rows and strengths, top to bottom, all within
+/// the profile `rows`), and every hypothesis as tested.
+pub(crate) fn choose(
+    steps: &[(f64, f64)],
+    f: &Face<'_>,
+    t: &ObstacleThresholds,
+) -> (Option<(f64, f64)>, Vec<BaseHypothesis>) {
+    let strips = EdgeStrips::new(f, steps, t);
+    // The floor boundary's lowest row under the face: the wall's foot.
+    let wall_foot = f.floor.map(|fl| {
+        (f.left.ceil() as i64..f.right.floor() as i64)
+            .map(|c| fl.top_at(c as f64 + 0.5))
+            .fold(f64::NEG_INFINITY, f64::max)
+    });
+    let mut hyps: Vec<BaseHypothesis> = steps
+        .iter()
+        // The search may land on one peak twice (see `Rows::steps`).
+        .enumerate()
+        .filter(|&(k, s)| k == 0 || steps[k - 1].0 != s.0)
+        .map(|(_, &(y, strength))| {
+            let height = y - f.top;
+            // Clear of the step's own blur (the profile window) on each side;
+            // along the face from below the top's blur.
+            let gap = t.profile_window_px;
+            let face = (f.top + (t.face_rows_margin * height).max(gap), y - gap);
+            let reach = (t.side_end_rows_share * height).clamp(gap, t.side_end_rows_max_px);
+            let below = (y + gap, y + gap + reach);
+            BaseHypothesis {
+                y,
+                strength,
+                side_end: f.edges.end_ratio(face, below, gap, t.side_edge_min),
+                side_end_max: side_end_max(y, f.camera, t),
+                chosen: false,
+                spans: strips.spans(y, strength, t),
+                extends_past: strips.extends_past(y, strength, t),
+                wall_foot: wall_foot.is_some_and(|w| y < w + t.wall_foot_band_px),
+                nearer_top: (f.nearer_top)(y),
+                runs_on: f
+                    .line_ends
+                    .is_some_and(|e| e > y + height + t.side_tolerance_px),
+            }
+        })
+        .collect();
+    // The first consistent one; or, before it, a nearer object's top, below
+    // which the face is out of view (`isolate` finds the foot beside it).
+    let consistent = hyps.iter().position(|h| h.consistent() || h.nearer_top);
+    // Failing that, the plausible one whose sides drop the most, if they drop.
+    let dropping = || {
+        (0..hyps.len())
+            .filter(|&k| hyps[k].plausible())
+            .filter_map(|k| hyps[k].side_end.filter(|&r| r < 1.0).map(|r| (k, r)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k)
+    };
+    // Failing that, the first step: `isolate`'s consistency tests judge it.
+    let chosen = consistent
+        .or_else(dropping)
+        .or((!hyps.is_empty()).then_some(0));
+    if let Some(k) = chosen {
+        hyps[k].chosen = true;
+    }
+    (chosen.map(|k| (hyps[k].y, hyps[k].strength)), hyps)
+}
+
+/// Row profiles of the strips just inside each side, and just outside.
+struct EdgeStrips {
+    inside: Option<[Rows; 2]>,
+    outside: [Option<Rows>; 2],
+}
+
+impl EdgeStrips {
+    fn new(f: &Face<'_>, steps: &[(f64, f64)], t: &ObstacleThresholds) -> EdgeStrips {
+        let (Some(first), Some(last)) = (steps.first(), steps.last()) else {
+            return EdgeStrips {
+                inside: None,
+                outside: [None, None],
+            };
+        };
+        let inset = t.profile_inset_px;
+        let inner = (f.right - f.left) - 2.0 * inset;
+        let width = (t.edge_strip_share * inner).max(t.profile_window_px);
+        let (lo, hi) = (first.0 - t.side_tolerance_px, last.0 + t.side_tolerance_px);
+        // `Rows` insets a strip by `inset` at each end: a strip of `width`
+        // starting `inset` from a side spans `width + 2 inset`.
+        let strip = |a: f64, b: f64| Rows::new(f.frame, a, b, lo, hi, t);
+        let span = width + 2.0 * inset;
+        // Too narrow a face to split: the whole face is the strip.
+        let inside = (2.0 * width < inner)
+            .then(|| strip(f.left, f.left + span).zip(strip(f.right - span, f.right)))
+            .flatten()
+            .map(|(a, b)| [a, b]);
+        let frame_w = f.frame.width() as f64;
+        let outside = [
+            (f.left - span >= 0.0)
+                .then(|| strip(f.left - span, f.left))
+                .flatten(),
+            (f.right + span <= frame_w)
+                .then(|| strip(f.right, f.right + span))
+                .flatten(),
+        ];
+        EdgeStrips { inside, outside }
+    }
+
+    /// The strongest step within a profile window of row `y` in `r`.
+    fn step_at(r: &Rows, y: f64, t: &ObstacleThresholds) -> f64 {
+        let w = t.profile_window_px;
+        r.strongest(y - w, y + w, 0.0).map_or(0.0, |s| s.1)
+    }
+
+    /// Does a step at row `y` (of `strength` across the whole face) show in
+    /// both inside strips, each at least `edge_strip_step_share` of that strength?
+    fn spans(&self, y: f64, strength: f64, t: &ObstacleThresholds) -> bool {
+        let Some(strips) = &self.inside else {
+            return true;
+        };
+        strips
+            .iter()
+            .all(|r| Self::step_at(r, y, t) >= t.edge_strip_step_share * strength)
+    }
+
+    /// Does it run on beyond both sides at least `outside_step_share` as
+    /// strong? (Unknown beyond the image's border: no.)
+    fn extends_past(&self, y: f64, strength: f64, t: &ObstacleThresholds) -> bool {
+        self.outside.iter().all(|r| {
+            r.as_ref()
+                .is_some_and(|r| Self::step_at(r, y, t) >= t.outside_step_share * strength)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::thresholds::Thresholds;
+
+    fn t() -> ObstacleThresholds {
+        Thresholds::yamabico().obstacles
+    }
+
+    #[test]
+    fn fresnel_reflectance_of_glass_like_floors() {
+        // Normal incidence: ((n - 1) / (n + 1))^2 = 0.04 for n = 1.5.
+        assert!((fresnel_reflectance(0.0, 1.5) - 0.04).abs() < 1e-12);
+        // Brewster's angle: p vanishes, s is 0.148 (Hecht), so R = 0.074.
+        let b = 1.5f64.atan();
+        assert!((fresnel_reflectance(b, 1.5) - 0.0739).abs() < 5e-4);
+        // Grazing: everything is reflected; the angles of the module's notes.
+        assert!(fresnel_reflectance(std::f64::consts::FRAC_PI_2 - 1e-9, 1.5) > 0.999);
+        let at = |range: f64| fresnel_reflectance((range / 0.8636f64).atan(), 1.5);
+        assert!((at(4.4) - 0.35).abs() < 0.01, "{}", at(4.4));
+        assert!((at(8.7) - 0.57).abs() < 0.01, "{}", at(8.7));
+    }
+
+    /// A 200 x 160 frame: floor grey, a face of `face` colour over columns
+    /// 60..140 and rows 40..100 standing on it, with a band of `band` colour
+    /// over `band_cols` and rows 60..70, and the face's mirror image below
+    /// the foot at `reflect` of its contrast with the floor.
+    fn frame(face: [u8; 3], band: [u8; 3], band_cols: (u32, u32), reflect: f64) -> RgbImage {
+        let floor = [170.0, 165.0, 150.0];
+        RgbImage::from_fn(200, 160, |x, y| {
+            let inside = (60..140).contains(&x);
+            let c = if inside && (40..100).contains(&y) {
+                if (60..70).contains(&y) && (band_cols.0..band_cols.1).contains(&x) {
+                    band
+                } else {
+                    face
+                }
+            } else if inside && (100..160).contains(&y) {
+                // The mirror image of row 199 - y, fading with depth.
+                let m = 199 - y;
+                let src = if (60..70).contains(&m) && (band_cols.0..band_cols.1).contains(&x) {
+                    band
+                } else {
+                    face
+                };
+                let k = reflect * (1.0 - (y - 100) as f64 / 60.0);
+                let mix = |i: usize| (k * src[i] as f64 + (1.0 - k) * floor[i]).round() as u8;
+                [mix(0), mix(1), mix(2)]
+            } else {
+                floor.map(|v| v as u8)
+            };
+            image::Rgb(c)
+        })
+    }
+
+    fn choose_in(img: &RgbImage) -> (Option<(f64, f64)>, Vec<BaseHypothesis>) {
+        let t = t();
+        let rows = Rows::new(img, 60.0, 140.0, 37.0, 160.0, &t).unwrap();
+        let steps = rows.steps(50.0, 150.0, t.base_step_min);
+        let edges = SideEdges::measure(img, Some(60.0), Some(140.0), 40.0, 160.0);
+        let face = Face {
+            frame: img,
+            left: 60.0,
+            floor: None,
+            right: 140.0,
+            top: 40.0,
+            line_ends: None,
+            edges: &edges,
+            camera: None,
+            nearer_top: &|_| false,
+        };
+        choose(&steps, &face, &t)
+    }
+
+    #[test]
+    fn a_band_across_the_face_is_not_its_foot() {
+        // Tape across the whole face, and a strong reflection (0.6).
+        let img = frame([120, 80, 45], [150, 110, 60], (60, 140), 0.6);
+        let (chosen, hyps) = choose_in(&img);
+        assert!(hyps.len() >= 3, "{hyps:?}");
+        let (y, _) = chosen.unwrap();
+        assert!((y - 100.0).abs() <= 1.0, "{y}: {hyps:?}");
+        // The band's edges were candidates, the sides running on past them
+        // (at the band's own contrast with the floor: 90 / 105 levels).
+        let band = hyps.iter().find(|h| (h.y - 60.0).abs() <= 1.0).unwrap();
+        assert!(band.side_end.unwrap() > band.side_end_max, "{band:?}");
+        assert!(!band.consistent() && !band.chosen);
+    }
+
+    #[test]
+    fn a_label_inside_a_margin_is_not_its_foot() {
+        // A dark label inset 20 px from each side: it does not span the face.
+        let img = frame([120, 80, 45], [30, 30, 30], (80, 120), 0.3);
+        let (chosen, hyps) = choose_in(&img);
+        let label = hyps.iter().find(|h| (h.y - 60.0).abs() <= 1.0).unwrap();
+        assert!(!label.spans, "{label:?}");
+        assert!((chosen.unwrap().0 - 100.0).abs() <= 1.0, "{hyps:?}");
+    }
+
+    #[test]
+    fn a_plain_face_is_unchanged() {
+        let img = frame([120, 80, 45], [120, 80, 45], (60, 140), 0.4);
+        let (chosen, hyps) = choose_in(&img);
+        assert_eq!(hyps.iter().filter(|h| h.chosen).count(), 1);
+        assert!((chosen.unwrap().0 - 100.0).abs() <= 1.0, "{hyps:?}");
+    }
+
+    #[test]
+    fn a_step_running_on_past_both_sides_is_not_a_foot() {
+        // A nearer object's top at row 70, wider than the face: the step
+        // shows beyond both sides.
+        let mut img = frame([120, 80, 45], [120, 80, 45], (60, 140), 0.3);
+        for y in 70..160 {
+            for x in 20..180 {
+                img.put_pixel(x, y, image::Rgb([40, 40, 90]));
+            }
+        }
+        let (_, hyps) = choose_in(&img);
+        let cut = hyps.iter().find(|h| (h.y - 70.0).abs() <= 1.0).unwrap();
+        assert!(cut.extends_past, "{cut:?}");
+        assert!(!cut.plausible());
+    }
+}
