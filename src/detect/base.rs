@@ -200,7 +200,7 @@ pub struct BaseHypothesis {
 
 impl BaseHypothesis {
     /// Passes every test but the sides' end.
-    fn plausible(&self) -> bool {
+    pub(crate) fn plausible(&self) -> bool {
         self.spans && !self.extends_past && !self.wall_foot && !self.runs_on
     }
 
@@ -260,13 +260,19 @@ pub(crate) struct Face<'a> {
     pub nearer_top: &'a dyn Fn(f64) -> bool,
 }
 
+/// What [`choose`] made of a pair's steps.
+pub(crate) struct BaseChoice {
+    /// The foot's row and step strength.
+    pub pick: Option<(f64, f64)>,
+    /// The pick passed every test (or is a nearer object's top); otherwise
+    /// it is the fallback, for `isolate`'s consistency tests to judge.
+    pub consistent: bool,
+    pub hypotheses: Vec<BaseHypothesis>,
+}
+
 /// The base among `steps` (rows and strengths, top to bottom, all within
 /// the profile `rows`), and every hypothesis as tested.
-pub(crate) fn choose(
-    steps: &[(f64, f64)],
-    f: &Face<'_>,
-    t: &ObstacleThresholds,
-) -> (Option<(f64, f64)>, Vec<BaseHypothesis>) {
+pub(crate) fn choose(steps: &[(f64, f64)], f: &Face<'_>, t: &ObstacleThresholds) -> BaseChoice {
     let strips = EdgeStrips::new(f, steps, t);
     // The floor boundary's lowest row under the face: the wall's foot.
     let wall_foot = f.floor.map(|fl| {
@@ -303,9 +309,12 @@ pub(crate) fn choose(
             }
         })
         .collect();
-    // The first consistent one; or, before it, a nearer object's top, below
-    // which the face is out of view (`isolate` finds the foot beside it).
-    let consistent = hyps.iter().position(|h| h.consistent() || h.nearer_top);
+    // The first consistent one; or, before it, a nearer object's top on the
+    // floor, below which the face is out of view (`isolate` finds the foot
+    // beside it).
+    let consistent = hyps
+        .iter()
+        .position(|h| h.consistent() || (h.nearer_top && !h.wall_foot));
     // Failing that, the plausible one whose sides drop the most, if they drop.
     let dropping = || {
         (0..hyps.len())
@@ -321,7 +330,11 @@ pub(crate) fn choose(
     if let Some(k) = chosen {
         hyps[k].chosen = true;
     }
-    (chosen.map(|k| (hyps[k].y, hyps[k].strength)), hyps)
+    BaseChoice {
+        pick: chosen.map(|k| (hyps[k].y, hyps[k].strength)),
+        consistent: consistent.is_some(),
+        hypotheses: hyps,
+    }
 }
 
 /// Row profiles of the strips just inside each side, and just outside.
@@ -461,7 +474,8 @@ mod tests {
             camera: None,
             nearer_top: &|_| false,
         };
-        choose(&steps, &face, &t)
+        let c = choose(&steps, &face, &t);
+        (c.pick, c.hypotheses)
     }
 
     #[test]

@@ -1000,7 +1000,18 @@ impl Rows {
         below: f64,
         t: &ObstacleThresholds,
     ) -> Option<f64> {
-        tops.filter(|&y| y + t.top_gap_min_px < below)
+        self.tops(tops, below, t).first().copied()
+    }
+
+    /// Every candidate top of [`Rows::top_at`], lowest first, once each.
+    fn tops(
+        &self,
+        tops: impl Iterator<Item = f64>,
+        below: f64,
+        t: &ObstacleThresholds,
+    ) -> Vec<f64> {
+        let mut v: Vec<f64> = tops
+            .filter(|&y| y + t.top_gap_min_px < below)
             .filter_map(|y| {
                 self.strongest(
                     y - t.side_tolerance_px,
@@ -1009,7 +1020,10 @@ impl Rows {
                 )
             })
             .map(|s| s.0)
-            .max_by(f64::total_cmp)
+            .collect();
+        v.sort_by(|a, b| b.total_cmp(a));
+        v.dedup();
+        v
     }
 
     /// Every step at rows `lo ..= hi` at least `min` strong, top to bottom,
@@ -1081,6 +1095,88 @@ fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
     (a - left).abs() <= tol && (right - b).abs() <= tol
 }
 
+/// The top and the foot of the face between sides `l` and `r` in the
+/// frame's row profile `rows` (`lo .. hi`: where a foot may lie), and its
+/// step's strength, leaving the candidate feet tested in `bases`.
+///
+/// Tops are the sides' piece tops that have a colour step (a piece above
+/// the box's own top is a collinear line of something behind it). Each is
+/// tried from the lowest up, with the candidate feet below it
+/// ([`base::choose`]): the lowest top under which some foot is plausible
+/// wins. A piece may begin below the face's own top (the edge of its
+/// reflection at the foot): then no foot under it is plausible, and a higher
+/// top is tried. Failing every top, the lowest, with its fallback foot, for
+/// the consistency tests of [`complete`] to judge.
+#[allow(clippy::too_many_arguments)]
+fn face_rows(
+    frame: &RgbImage,
+    rows: &Rows,
+    lines: &[ClassifiedLine],
+    verticals: &[usize],
+    (l, r): (&Side, &Side),
+    (lo, hi): (f64, f64),
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+    bases: &mut Vec<BaseHypothesis>,
+) -> Result<(f64, f64, f64), Fail> {
+    let (left, right) = (l.x, r.x);
+    let tops = rows.tops(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
+    // No colour step where a side begins: the two lines bound no face
+    // (the gap between two boxes, a box's side and a door edge behind it).
+    if tops.is_empty() {
+        return Err(Fail::Rejected(PairRejection::NoTopStep));
+    }
+    let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
+    let mut fallback: Option<(f64, base::BaseChoice)> = None;
+    for top in tops {
+        // Every step below the top is a hypothesis for the foot (see
+        // `super::base`): a face's own edges (a label, tape, a crate's
+        // ribs) come first, and on a glossy floor the reflection below
+        // holds steps stronger than the contact line.
+        let steps = rows.steps(lo.max(top + t.top_gap_min_px), hi, t.base_step_min);
+        let Some(last) = steps.last() else {
+            continue;
+        };
+        let edges = SideEdges::measure(
+            frame,
+            (!l.border).then_some(l.x),
+            (!r.border).then_some(r.x),
+            top,
+            last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
+        );
+        let nearer_top =
+            |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
+        let face = base::Face {
+            frame,
+            left,
+            floor: ev.floor,
+            right,
+            top,
+            line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
+            edges: &edges,
+            camera: ev.camera,
+            nearer_top: &nearer_top,
+        };
+        let choice = base::choose(&steps, &face, t);
+        // A higher top only when no foot under this one is plausible at all.
+        let done = choice.consistent || choice.hypotheses.iter().any(|h| h.plausible());
+        if fallback.is_none() || choice.consistent {
+            fallback = Some((top, choice));
+        }
+        if done {
+            break;
+        }
+    }
+    let Some((top, choice)) = fallback else {
+        return Err(Fail::Rejected(PairRejection::NoBaseStep));
+    };
+    *bases = choice.hypotheses;
+    match choice.pick {
+        Some((bottom, strength)) => Ok((top, bottom, strength)),
+        None => Err(Fail::Rejected(PairRejection::NoBaseStep)),
+    }
+}
+
 /// Complete a box from two sides: base, top, and the consistency tests.
 /// `Err(Fail::Rejected)`: no outline at all (the sides are not a box);
 /// `Err(Fail::Unranged)`: an outline that is not a consistent obstacle.
@@ -1144,52 +1240,17 @@ fn complete_with(
             else {
                 return no(PairRejection::FaceTooNarrow);
             };
-            // The top first (see `Rows::top_at`).
-            let top = rows.top_at(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
-            // No colour step where a side begins: the two lines bound no face
-            // (the gap between two boxes, a box's side and a door edge behind it).
-            let Some(top) = top else {
-                return no(PairRejection::NoTopStep);
-            };
-            // The base: the first colour step below the top. Not the
-            // strongest: on a glossy floor the floor mirrors the box, and the
-            // reflection (brightening down the floor, ending where the
-            // mirrored top meets the pale floor) holds steps far stronger
-            // than the contact line, which can be a faint dark seam.
-            let lo = lo.max(top + t.top_gap_min_px);
-            // Every step below the top is a hypothesis for the foot (see
-            // `super::base`): a face's own edges (a label, tape, a crate's
-            // ribs) come first.
-            let steps = rows.steps(lo, hi, t.base_step_min);
-            let Some(last) = steps.last() else {
-                return no(PairRejection::NoBaseStep);
-            };
-            let edges = SideEdges::measure(
+            let (top, bottom, strength) = face_rows(
                 frame,
-                (!l.border).then_some(l.x),
-                (!r.border).then_some(r.x),
-                top,
-                last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
-            );
-            let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
-            let face = base::Face {
-                frame,
-                left,
-                floor: ev.floor,
-                right,
-                top,
-                line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
-                edges: &edges,
-                camera: ev.camera,
-                nearer_top: &|y| {
-                    !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty()
-                },
-            };
-            let (chosen, hyps) = base::choose(&steps, &face, t);
-            *bases = hyps;
-            let Some((bottom, strength)) = chosen else {
-                return no(PairRejection::NoBaseStep);
-            };
+                &rows,
+                lines,
+                verticals,
+                (l, r),
+                (lo, hi),
+                t,
+                ev,
+                bases,
+            )?;
             // Seen from above its top, a box shows its top face as a band
             // between the back and the front top edges; the height is the
             // front face's, so the top is the band's lower edge: the lowest
