@@ -231,6 +231,26 @@ pub struct ObstacleThresholds {
     /// ... each at least this share of the step's strength across the face.
     #[serde(default = "defaults::edge_strip_step_share")]
     pub edge_strip_step_share: f64,
+    /// A near obstacle's side may be a line this close to vertical that
+    /// reaches the image's bottom border, degrees (the line finder fits one
+    /// line over a top face's receding edge and the vertical edge below it).
+    #[serde(default = "defaults::near_side_max_deg")]
+    pub near_side_max_deg: f64,
+    /// An obstacle whose foot is out of view lies between this range (the
+    /// nearest anything can be ahead of the camera: the robot's front) and
+    /// the bottom row's: its lateral extent is what its columns span over
+    /// those ranges, metres.
+    #[serde(default = "defaults::near_range_min_m")]
+    pub near_range_min_m: f64,
+    /// ... and both its sides are sharp edges: the median of their sharpest
+    /// gradient over their contrast (a step blurred by a Gaussian of `s` px
+    /// gives `erf(1 / (s sqrt 2))`) at least this share of the frame's own
+    /// physical edges' (the vertical lines the model explains) ...
+    #[serde(default = "defaults::near_side_sharpness_share")]
+    pub near_side_sharpness_share: f64,
+    /// ... and at least this.
+    #[serde(default = "defaults::near_side_sharpness_min")]
+    pub near_side_sharpness_min: f64,
     /// A foot ends at the sides: a step that shows beyond both of them (in
     /// strips as wide, just outside) at least this share as strong is the
     /// edge of something wider, a nearer object's top or a line on the floor.
@@ -399,6 +419,18 @@ mod defaults {
     pub fn edge_strip_share() -> f64 {
         shipped().obstacles.edge_strip_share
     }
+    pub fn near_side_max_deg() -> f64 {
+        shipped().obstacles.near_side_max_deg
+    }
+    pub fn near_side_sharpness_share() -> f64 {
+        shipped().obstacles.near_side_sharpness_share
+    }
+    pub fn near_side_sharpness_min() -> f64 {
+        shipped().obstacles.near_side_sharpness_min
+    }
+    pub fn near_range_min_m() -> f64 {
+        shipped().obstacles.near_range_min_m
+    }
     pub fn outside_step_share() -> f64 {
         shipped().obstacles.outside_step_share
     }
@@ -458,7 +490,7 @@ impl Thresholds {
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 78] = [
+        let checks: [(&str, f64, Bound); 82] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -643,6 +675,26 @@ impl Thresholds {
                 from(0.0, 0.5, "a share [0..0.5]"),
             ),
             ("obstacles.outside_step_share", o.outside_step_share, SHARE),
+            (
+                "obstacles.near_side_max_deg",
+                o.near_side_max_deg,
+                from(0.0, 45.0, "degrees [0..45]"),
+            ),
+            (
+                "obstacles.near_side_sharpness_min",
+                o.near_side_sharpness_min,
+                SHARE,
+            ),
+            (
+                "obstacles.near_side_sharpness_share",
+                o.near_side_sharpness_share,
+                SHARE,
+            ),
+            (
+                "obstacles.near_range_min_m",
+                o.near_range_min_m,
+                from(0.0, 100.0, "metres [0..100]"),
+            ),
             (
                 "obstacles.edge_strip_step_share",
                 o.edge_strip_step_share,
@@ -894,6 +946,10 @@ mod load_tests {
             "edge_strip_share:",
             "edge_strip_step_share:",
             "outside_step_share:",
+            "near_side_max_deg:",
+            "near_range_min_m:",
+            "near_side_sharpness_min:",
+            "near_side_sharpness_share:",
             "bisect_share:",
             "doubt_lines_min:",
             "doubt_explained_min:",

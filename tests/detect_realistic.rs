@@ -231,15 +231,26 @@ fn the_floor_between_two_boxes_is_no_box() {
 }
 
 #[test]
-fn a_box_without_a_base_in_view_gets_no_range() {
+fn a_box_without_a_base_in_view_is_near_not_ranged_from_another_line() {
     // A face that runs off the bottom of the image (no base, no reflection):
-    // no obstacle, rather than a range from some other line.
+    // no range from some other line; a `near` obstacle, nearer than the
+    // floor at the bottom row (3.67 m), whose lateral extent covers its
+    // columns at every range out to that.
     let c = common::camera();
     let mut f = face(&c, 5.0, 0.0, 0.3, 0.4);
     f.bottom = c.height as f64 + 10.0;
     let img = paint(&c, &[f], 240.0, 0);
     let d = run_lines(&c, &img);
-    assert!(d.obstacles.is_empty(), "{:?}", summary(&d));
+    assert_eq!(d.obstacles.len(), 1, "{:?}", summary(&d));
+    let o = &d.obstacles[0];
+    let bottom = c.range_from_row(c.height as f64).unwrap();
+    assert!(
+        o.near && (o.range_m - bottom).abs() < 1e-9,
+        "{:?}",
+        summary(&d)
+    );
+    // Drawn centred on the path: its extent straddles it.
+    assert!(o.lateral_left_m > 0.0 && o.lateral_right_m < 0.0);
 }
 
 #[test]
@@ -746,8 +757,8 @@ fn a_box_cut_by_the_image_border_is_partial_with_its_visible_extent() {
 /// mirrored across the hall), turned `yaw_deg`, seen from `y` inches down
 /// the hall; the near box hides its foot. With `found`, the far box must be
 /// ranged within 2% and sized within 1.5 cm; in any case no obstacle may be
-/// reported with a range off the far box's by 2% or more, and any
-/// obstacle is the far box (the near box's base is below the view).
+/// reported with a range off the far box's by 2% or more, and any obstacle
+/// is the far box or the near box as `near` (its base is below the view).
 fn check_hidden_foot(mirror: bool, yaw_deg: f64, y: f64, found: bool) {
     let m = |x: f64| if mirror { 98.0 - x } else { x };
     let s = if mirror { -1.0 } else { 1.0 };
@@ -774,11 +785,34 @@ fn check_hidden_foot(mirror: bool, yaw_deg: f64, y: f64, found: bool) {
         summary(d),
         d.unranged.iter().map(|u| u.reason).collect::<Vec<_>>()
     );
-    for o in d
+    // The near box, 2.8 m ahead, has its foot below the view: if reported,
+    // it is `near`, nearer than the bottom row's floor, and its lateral
+    // extent holds the near box's (at any range).
+    let near_truth = truth(&obstacles.boxes[0], pose);
+    let bottom = hall
+        .camera
+        .range_from_row(hall.camera.height as f64)
+        .unwrap();
+    assert!(near_truth.range_m < bottom);
+    let (nl, nr) = (
+        (pose.0 - (m(30.0) - 6.0)) * INCH,
+        (pose.0 - (m(30.0) + 6.0)) * INCH,
+    );
+    for o in d.obstacles.iter().filter(|o| o.near) {
+        assert!(
+            o.lateral_left_m >= nl.max(nr) - 0.05 && o.lateral_right_m <= nl.min(nr) + 0.05,
+            "near {:+.2} .. {:+.2}: {what}",
+            o.lateral_right_m,
+            o.lateral_left_m
+        );
+    }
+    let far: Vec<_> = d
         .obstacles
         .iter()
         .chain(d.not_avoided.iter().map(|n| &n.obstacle))
-    {
+        .filter(|o| !o.near)
+        .collect();
+    for o in &far {
         assert!(
             ((o.range_m - t.range_m) / t.range_m).abs() < 0.02,
             "range {:.3}: {what}",
@@ -786,8 +820,8 @@ fn check_hidden_foot(mirror: bool, yaw_deg: f64, y: f64, found: bool) {
         );
     }
     if found {
-        assert_eq!(d.obstacles.len(), 1, "{what}");
-        let o = &d.obstacles[0];
+        assert_eq!(far.len(), 1, "{what}");
+        let o = far[0];
         assert!(
             (o.width_m - t.width_m).abs() < 0.015,
             "width {:.3}: {what}",
@@ -801,7 +835,7 @@ fn check_hidden_foot(mirror: bool, yaw_deg: f64, y: f64, found: bool) {
     } else {
         // Not ranged: then it is told apart, with its reason.
         assert!(
-            !d.obstacles.is_empty()
+            !far.is_empty()
                 || d.unranged
                     .iter()
                     .any(|u| u.reason == modelsight::detect::UnrangedReason::BaseHidden),
@@ -825,5 +859,60 @@ fn a_box_whose_foot_a_nearer_box_hides_is_ranged_from_the_foot_in_view_or_not_at
         // on past its side); at 6.6 m it shows.
         check_hidden_foot(mirror, -6.0, 307.2, false);
         check_hidden_foot(mirror, -6.0, 333.1, true);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Near obstacles: the thesis camera sees the floor from 3.67 m out (its
+// bottom row, r = h / tan(1.83 deg + atan(243 / 1205))); a box nearer than
+// that has its foot out of view. It must be reported as `near`, with that
+// range as an upper bound and a lateral extent that holds at any range from
+// the robot's front out to it, and never give "no path alteration" when it
+// stands in the path.
+
+#[test]
+fn a_box_whose_foot_is_below_the_image_is_near_and_blocks_the_path() {
+    let hall = Hall::new();
+    let bottom = hall
+        .camera
+        .range_from_row(hall.camera.height as f64)
+        .unwrap();
+    assert!((bottom - 3.674).abs() < 0.01, "{bottom}");
+    // 18 x 14 in, 24 in tall, its front face 2.9-3.4 m ahead (behind the
+    // 3.67 m line all of it is out of view below); centred on the path and
+    // 8 in to the right.
+    for (x, y) in [(49.0, 228.0), (41.0, 222.0), (49.0, 243.0)] {
+        let obstacles = scenario(&format!(
+            r#"Obstacles(units: inch, boxes: [
+                Box(name: "near", centre: ({x}, {y}), size: (18.0, 14.0, 24.0)),
+            ])"#
+        ));
+        let pose = FramedPose::vision(49.0, 100.0, 0.0);
+        let frame = hall.render(Some(&obstacles), pose, 0.0, 5);
+        let r = hall.detect(pose, &frame);
+        let d = &r.detections;
+        let t = truth(&obstacles.boxes[0], (49.0, 100.0, 0.0));
+        assert!(t.range_m < bottom);
+        let what = format!(
+            "box at ({x}, {y}): truth {:.2} m, found {:?}",
+            t.range_m,
+            summary(d)
+        );
+        let near: Vec<_> = d.obstacles.iter().filter(|o| o.near).collect();
+        assert_eq!(near.len(), 1, "{what}");
+        let o = near[0];
+        assert!((o.range_m - bottom).abs() < 1e-6, "{what}");
+        assert!(o.width_m >= t.width_m - 0.01, "an upper bound: {what}");
+        // The true edges, robot frame (left positive), lie inside the extent.
+        let (left, right) = ((49.0 - (x - 9.0)) * INCH, (49.0 - (x + 9.0)) * INCH);
+        assert!(
+            o.lateral_left_m >= left - 0.01 && o.lateral_right_m <= right + 0.01,
+            "{what}"
+        );
+        assert_ne!(
+            d.avoidance.decision,
+            modelsight::detect::Decision::NoChange,
+            "{what}"
+        );
     }
 }

@@ -190,8 +190,14 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 .map(|n| (&n.obstacle, Some(n.reason))),
         )
         .map(|(o, why)| {
+            // A near obstacle's numbers are bounds: its foot is out of view.
+            let (at, most) = if o.near {
+                ("nearer than", "at most ")
+            } else {
+                ("at", "")
+            };
             format!(
-                "obstacle at {:.2} m: {:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",
+                "obstacle {at} {:.2} m: {most}{:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",
                 o.range_m,
                 o.width_m,
                 o.height_m,

@@ -256,6 +256,7 @@ mod tests {
             top: 0.0,
             bottom: 0.0,
             beyond_trusted_range: false,
+            near: false,
             pixel_box: PixelBox {
                 left: 0.0,
                 right: 0.0,
@@ -264,6 +265,8 @@ mod tests {
                 left_line: Some(0),
                 right_line: Some(1),
                 partial: false,
+                near: false,
+                behind: false,
                 bottom_line: None,
                 base: crate::detect::isolate::BaseEvidence::SpanningLine,
                 base_at_sides: None,

@@ -135,6 +135,70 @@ impl SideEdges {
     }
 }
 
+/// How sharp the vertical edge near column `x` is over rows `y0 .. y1`.
+/// The edge is taken at the column within `reach` px of `x` whose sharpest
+/// gradient ([`side_gradient`], median over the rows) is largest; its
+/// sharpness is that gradient over its contrast there (the median over the
+/// rows of the largest channel difference between the means of the columns
+/// 3 to 6 px either side, clear of the edge's blur). A step blurred by a
+/// Gaussian of `s` px gives `erf(1 / (s sqrt 2))`: 0.95 at 0.5 px (the
+/// optics), 0.5 at 1.5 px, 0.3 at 3 px (a reflection of a light, the edge of
+/// a shadow); a thin line (a tile seam) has little contrast across it.
+/// `None` when the contrast is under `min`.
+pub(crate) fn edge_sharpness(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+    min: f64,
+) -> Option<f64> {
+    let h = frame.height() as usize;
+    let (a, b) = (y0.max(0.0) as usize, (y1.ceil().max(0.0) as usize).min(h));
+    let reach = reach.max(0.0).floor() as i64;
+    let (gradient, col) = (-reach..=reach)
+        .filter_map(|dx| {
+            let col = x + dx as f64;
+            Some((median(&side_gradient(frame, col, a, b))?, col))
+        })
+        // The first of equals: the one nearest the left end, deterministically.
+        .fold(None, |best: Option<(f64, f64)>, c| match best {
+            Some(b) if b.0 >= c.0 => Some(b),
+            _ => Some(c),
+        })?;
+    let level = edge_contrast(frame, col, y0, y1)?;
+    (level >= min).then(|| gradient / level)
+}
+
+/// The median over rows `y0 .. y1` of the contrast across column `x` (see
+/// [`edge_sharpness`]); `None` off the frame or over no rows.
+fn edge_contrast(frame: &RgbImage, x: f64, y0: f64, y1: f64) -> Option<f64> {
+    let (w, h) = (frame.width() as isize, frame.height() as usize);
+    let c = x.round() as isize;
+    if c - 6 < 0 || c + 6 > w {
+        return None;
+    }
+    let (y0, y1) = (y0.max(0.0) as usize, (y1.ceil().max(0.0) as usize).min(h));
+    if y1 <= y0 {
+        return None;
+    }
+    let raw = frame.as_raw();
+    let contrast: Vec<f64> = (y0..y1)
+        .map(|y| {
+            let row = y * w as usize;
+            let mean = |a: isize, b: isize, ch: usize| {
+                (a..b)
+                    .map(|x| raw[3 * (row + x as usize) + ch] as f64)
+                    .sum::<f64>()
+                    / (b - a) as f64
+            };
+            (0..3)
+                .map(|ch| (mean(c + 3, c + 6, ch) - mean(c - 6, c - 3, ch)).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    median(&contrast)
+}
+
 /// `max over x in [c - REACH, c + REACH], channels of |I(x+1, y) - I(x-1, y)|`
 /// for each row `y0 .. y1`, `c` the pixel holding column `x`.
 fn side_gradient(frame: &RgbImage, x: f64, y0: usize, y1: usize) -> Vec<f64> {

@@ -79,6 +79,16 @@ pub struct PixelBox {
     /// One side is the image border: the box runs on out of view, and only
     /// its visible extent is measured.
     pub partial: bool,
+    /// Its foot is below the image ([`BaseEvidence::OutOfView`]): the
+    /// bottom is the image's bottom row, and the obstacle is nearer than
+    /// the floor seen there.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub near: bool,
+    /// The row first found as its foot was a nearer object's top (the sides
+    /// of that object stand inside its columns): it stands behind that
+    /// object, not on it, so the two are never one stack.
+    #[serde(skip)]
+    pub behind: bool,
     /// The spanning horizontal line taken as the base or top, if one was.
     pub bottom_line: Option<usize>,
     pub top_line: Option<usize>,
@@ -100,6 +110,10 @@ pub enum BaseEvidence {
     ColourStep { strength: f64 },
     /// A horizontal image line reaching both sides (the thesis's bottom line).
     SpanningLine,
+    /// Below the image: both sides run down out of view, and no foot in
+    /// view is consistent. The box's bottom is the image's bottom row, and
+    /// the obstacle is `near`: nearer than the floor seen there.
+    OutOfView,
 }
 
 /// A box that two sides outline but that cannot be an obstacle on the floor.
@@ -151,6 +165,12 @@ struct Side {
     piece_tops: Vec<f64>,
     /// Not a line: the image border.
     border: bool,
+    /// It runs down to the image's bottom border: the object's foot may be
+    /// out of view (a near obstacle).
+    to_bottom: bool,
+    /// A slanted line taken as a near obstacle's side: it pairs only with
+    /// another side running down out of view, and blocks no pair.
+    slanted: bool,
 }
 
 /// What isolation can look at besides the lines.
@@ -165,6 +185,12 @@ pub struct Evidence<'a> {
     /// The camera, for the range of a row (the base hypotheses' viewing
     /// angle); `None`: no camera-dependent tests.
     pub camera: Option<&'a crate::camera::Camera>,
+    /// How sharp this frame's physical edges are: the median sharpness
+    /// ([`super::base::edge_sharpness`]) of the vertical image lines the model
+    /// explains (door frames, wall corners: real edges, blurred only by the
+    /// optics and the frame's own blur). `None`: measured by [`isolate`]
+    /// from the lines when a frame is given.
+    pub edge_sharpness: Option<f64>,
 }
 
 /// One pairing of two sides that isolation tried, and what came of it
@@ -364,6 +390,17 @@ fn isolate_with(
     ev: &Evidence<'_>,
     mut trials: Trials,
 ) -> (Vec<PixelBox>, Vec<Unranged>, Trials) {
+    let measured;
+    let ev = match (ev.edge_sharpness, ev.frame) {
+        (None, Some(frame)) => {
+            measured = Evidence {
+                edge_sharpness: frame_edge_sharpness(frame, lines, t),
+                ..*ev
+            };
+            &measured
+        }
+        _ => ev,
+    };
     let sides = sides(lines, t, ev);
     let h = sorted_horizontals(lines);
     // Every kept vertical line, for the tests of a nearer object in front.
@@ -394,6 +431,12 @@ fn isolate_with(
                 let mut found = None;
                 for j in i + 1..sides.len() {
                     if sides[j].x <= sides[i].x + t.side_separation_min_px {
+                        continue;
+                    }
+                    // A slanted side is a near obstacle's, or nothing.
+                    if (sides[i].slanted || sides[j].slanted)
+                        && !(sides[i].to_bottom && sides[j].to_bottom)
+                    {
                         continue;
                     }
                     // A side standing between the two across their shared rows
@@ -454,6 +497,10 @@ fn isolate_with(
             })
         };
         for (k, side) in sides.iter().enumerate() {
+            // A slanted side pairs only with another side out of view.
+            if side.slanted {
+                continue;
+            }
             let used = |v: &Vec<bool>| v.get(k).copied().unwrap_or(false);
             let border_only = covered(side, &boxes);
             if border_only && used(&as_left) == used(&as_right) {
@@ -534,6 +581,38 @@ fn isolate_with(
     (boxes, rejected, trials)
 }
 
+/// [`Evidence::edge_sharpness`]: the median sharpness of the vertical image
+/// lines the model explains, each over its rows; `None` with none.
+fn frame_edge_sharpness(
+    frame: &RgbImage,
+    lines: &[ClassifiedLine],
+    t: &ObstacleThresholds,
+) -> Option<f64> {
+    let mut v: Vec<f64> = lines
+        .iter()
+        .filter(|c| {
+            matches!(c.fate, super::classify::Fate::Matched { .. })
+                && c.line.orientation == Orientation::Vertical
+        })
+        .filter_map(|c| {
+            let l = &c.line;
+            let rows = (l.top_y(), l.bottom_y());
+            base::edge_sharpness(
+                frame,
+                column(l),
+                t.side_join_column_px,
+                rows,
+                t.side_edge_min,
+            )
+        })
+        .collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
 /// Do the row spans `a` and `b` (top, bottom) share at least
 /// `side_overlap_min` of the shorter one's rows, as two sides of one object do?
 fn share_rows(a: (f64, f64), b: (f64, f64), t: &ObstacleThresholds) -> bool {
@@ -544,7 +623,7 @@ fn share_rows(a: (f64, f64), b: (f64, f64), t: &ObstacleThresholds) -> bool {
 
 /// Does side `k` stand across the rows that sides `l` and `r` share?
 fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
-    if k.x <= l.x + t.side_separation_min_px || k.x >= r.x - t.side_separation_min_px {
+    if k.slanted || k.x <= l.x + t.side_separation_min_px || k.x >= r.x - t.side_separation_min_px {
         return false;
     }
     let (top, bottom) = (l.top.max(r.top), l.bottom.min(r.bottom));
@@ -586,6 +665,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
                 (o, &b)
             };
             overlap >= t.stack_overlap_min * narrower
+                && !upper.behind
                 && (upper.bottom - lower.top).abs() <= t.face_merge_px.max(t.profile_window_px)
         });
         if same.is_none()
@@ -604,6 +684,7 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
                 merged.top_line = upper.top_line;
             }
             merged.partial |= upper.partial;
+            merged.near |= upper.near;
             *o = merged;
             continue;
         }
@@ -644,6 +725,8 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             base: lower.base,
             base_at_sides: wider.base_at_sides,
             partial,
+            near: lower.near,
+            behind: lower.behind,
         };
     }
     out
@@ -705,7 +788,52 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
                 lines: vec![i],
                 piece_tops: vec![top],
                 border: false,
+                to_bottom: false,
+                slanted: false,
             }),
+        }
+    }
+    // A near obstacle's sides run down out of view. Its vertical edges are
+    // short in view below its top face, and the line finder may fit one line
+    // over a side edge of the top face (receding, slanted) and the vertical
+    // edge below it: a line within `near_side_max_deg` of vertical that
+    // reaches the bottom border is a side too, at its lower end's column.
+    if let Some(h) = ev.frame.map(|f| f.height() as f64) {
+        let reaches = |y: f64| y >= h - t.side_tolerance_px;
+        for s in &mut sides {
+            s.to_bottom = reaches(s.bottom);
+        }
+        let slant_max = t.near_side_max_deg.to_radians().tan();
+        for (i, c) in lines.iter().enumerate() {
+            let l = &c.line;
+            if !(c.kept() && c.obstacle && l.orientation == Orientation::Diagonal) {
+                continue;
+            }
+            let (lower, upper) = if l.p1.y >= l.p2.y {
+                (l.p1, l.p2)
+            } else {
+                (l.p2, l.p1)
+            };
+            let dy = lower.y - upper.y;
+            if !reaches(lower.y) || dy <= 0.0 || (lower.x - upper.x).abs() > slant_max * dy {
+                continue;
+            }
+            if sides
+                .iter()
+                .any(|s| s.to_bottom && (s.x - lower.x).abs() <= t.side_join_column_px)
+            {
+                continue;
+            }
+            sides.push(Side {
+                x: lower.x,
+                top: upper.y,
+                bottom: lower.y,
+                lines: vec![i],
+                piece_tops: vec![upper.y],
+                border: false,
+                to_bottom: true,
+                slanted: true,
+            });
         }
     }
     if let Some(f) = ev.floor {
@@ -922,6 +1050,8 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
                 lines: vec![],
                 piece_tops: vec![top],
                 border: true,
+                to_bottom: false,
+                slanted: false,
             });
         }
     };
@@ -932,6 +1062,8 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
         lines: vec![],
         piece_tops: vec![top],
         border: false,
+        to_bottom: false,
+        slanted: false,
     })
 }
 
@@ -1118,7 +1250,7 @@ fn face_rows(
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
     bases: &mut Vec<BaseHypothesis>,
-) -> Result<(f64, f64, f64), Fail> {
+) -> Result<FaceRows, Fail> {
     let (left, right) = (l.x, r.x);
     let tops = rows.tops(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
     // No colour step where a side begins: the two lines bound no face
@@ -1128,7 +1260,7 @@ fn face_rows(
     }
     let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
     let mut fallback: Option<(f64, base::BaseChoice)> = None;
-    for top in tops {
+    for &top in &tops {
         // Every step below the top is a hypothesis for the foot (see
         // `super::base`): a face's own edges (a label, tape, a crate's
         // ribs) come first, and on a glossy floor the reflection below
@@ -1167,14 +1299,59 @@ fn face_rows(
             break;
         }
     }
+    // Both sides run down out of view and no foot in view is consistent:
+    // the foot is below the image, nearer than its bottom row's floor.
+    // An object's sides are edges as sharp as the optics; the edges of a
+    // light's reflection or a shadow running down the floor are blurred
+    // by the floor's roughness or the penumbra.
+    // The side's column is a line's (a slanted one's lower end): the edge
+    // lies within `side_tolerance_px` of it. Measured over the side's lower
+    // half, the vertical edge below a top face.
+    // As sharp as the frame's own physical edges, or nearly.
+    // (An ideal step has sharpness 1; a thin dark trim along an edge, as a
+    // door frame has, reads above it.)
+    let sharp_min = ev.edge_sharpness.map_or(t.near_side_sharpness_min, |r| {
+        (t.near_side_sharpness_share * r.min(1.0)).max(t.near_side_sharpness_min)
+    });
+    let sharp = |s: &Side| {
+        let rows = (0.5 * (s.top.max(tops[0]) + s.bottom), s.bottom);
+        base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+            .is_some_and(|v| v >= sharp_min)
+    };
+    let near = l.to_bottom
+        && r.to_bottom
+        && fallback.as_ref().is_none_or(|f| !f.1.consistent)
+        && sharp(l)
+        && sharp(r);
+    if near {
+        if let Some((_, choice)) = fallback {
+            *bases = choice.hypotheses;
+        }
+        return Ok(FaceRows {
+            top: tops[0],
+            bottom: frame.height() as f64,
+            base: BaseEvidence::OutOfView,
+        });
+    }
     let Some((top, choice)) = fallback else {
         return Err(Fail::Rejected(PairRejection::NoBaseStep));
     };
     *bases = choice.hypotheses;
     match choice.pick {
-        Some((bottom, strength)) => Ok((top, bottom, strength)),
+        Some((bottom, strength)) => Ok(FaceRows {
+            top,
+            bottom,
+            base: BaseEvidence::ColourStep { strength },
+        }),
         None => Err(Fail::Rejected(PairRejection::NoBaseStep)),
     }
+}
+
+/// A face's top and foot rows, and how the foot was found.
+struct FaceRows {
+    top: f64,
+    bottom: f64,
+    base: BaseEvidence,
 }
 
 /// Complete a box from two sides: base, top, and the consistency tests.
@@ -1240,7 +1417,7 @@ fn complete_with(
             else {
                 return no(PairRejection::FaceTooNarrow);
             };
-            let (top, bottom, strength) = face_rows(
+            let FaceRows { top, bottom, base } = face_rows(
                 frame,
                 &rows,
                 lines,
@@ -1277,7 +1454,7 @@ fn complete_with(
                 tl.map_or(top, |h| row(&lines[h].line)),
                 bl,
                 tl,
-                BaseEvidence::ColourStep { strength },
+                base,
             )
         }
         None => {
@@ -1341,8 +1518,9 @@ fn complete_with(
     };
     let partial = l.border || r.border;
     // The slant is measured across the whole face, which is hidden in part.
+    let near = matches!(base, BaseEvidence::OutOfView);
     let base_at_sides = match ev.frame {
-        Some(frame) if !partial && hidden_row.is_none() => {
+        Some(frame) if !partial && !near && hidden_row.is_none() => {
             base_at_sides(frame, left, right, top, bottom, t)
         }
         _ => None,
@@ -1355,6 +1533,8 @@ fn complete_with(
         left_line: l.lines.first().copied(),
         right_line: r.lines.first().copied(),
         partial,
+        near,
+        behind: hidden_row.is_some(),
         bottom_line,
         top_line,
         base,
@@ -1576,6 +1756,7 @@ mod tests {
             floor: None,
             horizon_row: 0.0,
             camera: None,
+            edge_sharpness: None,
         };
         isolate(c, m, &t(), &ev).0
     }
@@ -1678,6 +1859,7 @@ mod tests {
             floor: None,
             horizon_row: 0.0,
             camera: None,
+            edge_sharpness: None,
         };
         let (boxes, rejected) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
         assert!(boxes.is_empty(), "{boxes:?}");

@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use super::isolate::{PixelBox, Unranged, UnrangedReason};
 use crate::camera::Camera;
+use crate::thresholds::ObstacleThresholds;
 
 /// A ranged and sized obstacle.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -30,6 +31,11 @@ pub struct Obstacle {
     pub bottom: f64,
     /// Farther than `max_trusted_range_m`: reported, but its numbers are rough.
     pub beyond_trusted_range: bool,
+    /// Its foot is out of view below the image: `range_m`, `width_m` and
+    /// `height_m` are upper bounds, and the lateral edges span every range
+    /// from the robot's front out to `range_m` (see [`measure`]).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub near: bool,
     /// The lines the box was built from.
     #[serde(rename = "box")]
     pub pixel_box: PixelBox,
@@ -37,10 +43,19 @@ pub struct Obstacle {
 
 /// Measure each box; boxes whose base is at or above the camera's horizon
 /// (no floor there) come back separately, unmeasured.
+///
+/// A `near` box (its foot below the image) is nearer than the floor at the
+/// image's bottom row: its `range_m` is that row's range, an upper bound, as
+/// are its width and height at it; and since it may stand anywhere along
+/// the rays of its columns from `near_range_min_m` out, its lateral edges
+/// are the outermost and innermost positions those rays take over that span
+/// (a column left of centre is farther left the farther out, so the inner
+/// edge is taken at the nearest range and the outer at the farthest): the
+/// extent avoidance must clear whatever its true range.
 pub fn measure(
     boxes: &[PixelBox],
     camera: &Camera,
-    max_trusted_range_m: f64,
+    t: &ObstacleThresholds,
 ) -> (Vec<Obstacle>, Vec<Unranged>) {
     let mut obstacles = Vec::new();
     let mut unranged = Vec::new();
@@ -48,7 +63,20 @@ pub fn measure(
         match camera.range_from_row(b.bottom) {
             Some(range) if range.is_finite() => {
                 let (_, height_m) = camera.size_at_range(range, b.right - b.left, b.bottom - b.top);
-                let face = Face::of(b, camera, range);
+                let mut face = Face::of(b, camera, range);
+                if b.near {
+                    let near = t.near_range_min_m.min(range);
+                    let at = |col: f64| {
+                        let (a, z) = (
+                            camera.lateral_at_range(col, near),
+                            camera.lateral_at_range(col, range),
+                        );
+                        (a.min(z), a.max(z))
+                    };
+                    let (l, r) = (at(b.left), at(b.right));
+                    face.lateral_left_m = l.1.max(r.1);
+                    face.lateral_right_m = l.0.min(r.0);
+                }
                 obstacles.push(Obstacle {
                     range_m: range,
                     width_m: face.width_m,
@@ -59,7 +87,8 @@ pub fn measure(
                     right: b.right,
                     top: b.top,
                     bottom: b.bottom,
-                    beyond_trusted_range: range > max_trusted_range_m,
+                    beyond_trusted_range: range > t.max_trusted_range_m,
+                    near: b.near,
                     pixel_box: b.clone(),
                 });
             }
@@ -133,6 +162,8 @@ mod tests {
             left_line: Some(0),
             right_line: Some(1),
             partial: false,
+            near: false,
+            behind: false,
             bottom_line: None,
             top_line: None,
             base: crate::detect::isolate::BaseEvidence::SpanningLine,
@@ -148,7 +179,11 @@ mod tests {
         let cam = yamabico();
         for (row, metres) in [(28.2, 4.0), (57.0, 4.5), (156.7, 8.0), (164.5, 8.5)] {
             let bottom = cam.row_from_top(row, RowOrigin::Bottom);
-            let (o, _) = measure(&[pbox(300.0, 340.0, bottom - 30.0, bottom)], &cam, 10.0);
+            let (o, _) = measure(
+                &[pbox(300.0, 340.0, bottom - 30.0, bottom)],
+                &cam,
+                &crate::thresholds::Thresholds::yamabico().obstacles,
+            );
             let r = o[0].range_m;
             assert!(
                 ((r - metres) / metres).abs() < 0.05,
@@ -190,7 +225,11 @@ mod tests {
         let bottom = cam.row_from_range(range).unwrap();
         // A box whose left edge is 0.2 m left of the axis and right edge 0.3 m right.
         let (l, r) = (cam.cx - 0.2 * cam.fx / range, cam.cx + 0.3 * cam.fx / range);
-        let (o, un) = measure(&[pbox(l, r, bottom - 50.0, bottom)], &cam, 10.0);
+        let (o, un) = measure(
+            &[pbox(l, r, bottom - 50.0, bottom)],
+            &cam,
+            &crate::thresholds::Thresholds::yamabico().obstacles,
+        );
         assert!(un.is_empty());
         let o = &o[0];
         assert!((o.range_m - range).abs() < 1e-9);
@@ -214,19 +253,31 @@ mod tests {
         );
         let mut b = pbox(col(ll, rl), col(lr, rr), yr - 60.0, yr);
         b.base_at_sides = Some([yl, yr]);
-        let (o, _) = measure(&[b.clone()], &cam, 10.0);
+        let (o, _) = measure(
+            &[b.clone()],
+            &cam,
+            &crate::thresholds::Thresholds::yamabico().obstacles,
+        );
         assert!((o[0].width_m - 0.5).abs() < 1e-9, "{}", o[0].width_m);
         assert!((o[0].lateral_left_m - ll).abs() < 1e-9);
         assert!((o[0].lateral_right_m - lr).abs() < 1e-9);
         // Without the rows under the sides: the extent across the view at
         // the nearer foot's range, short of the width.
         b.base_at_sides = None;
-        let (o, _) = measure(&[b.clone()], &cam, 10.0);
+        let (o, _) = measure(
+            &[b.clone()],
+            &cam,
+            &crate::thresholds::Thresholds::yamabico().obstacles,
+        );
         assert!(o[0].width_m < 0.5 * turn.cos() + 0.01, "{}", o[0].width_m);
         // Rows that would put the feet farther apart in range than across
         // (a turn past 45 deg) are not trusted.
         b.base_at_sides = Some([cam.row_from_range(8.0).unwrap(), yr]);
-        let (o2, _) = measure(&[b], &cam, 10.0);
+        let (o2, _) = measure(
+            &[b],
+            &cam,
+            &crate::thresholds::Thresholds::yamabico().obstacles,
+        );
         assert_eq!(o2[0].width_m, o[0].width_m);
     }
 
@@ -242,7 +293,7 @@ mod tests {
                 pbox(300.0, 330.0, 100.0, 150.0),
             ],
             &cam,
-            10.0,
+            &crate::thresholds::Thresholds::yamabico().obstacles,
         );
         assert_eq!(o.len(), 2);
         assert!(o[0].beyond_trusted_range && !o[1].beyond_trusted_range);

@@ -130,10 +130,11 @@ pub fn detect(
         floor: p.floor,
         horizon_row: p.camera.horizon_row(),
         camera: Some(p.camera),
+        edge_sharpness: None,
     };
     let (boxes, mut unranged, pair_trials) =
         isolate_explained(&classified, p.method, &t.obstacles, &evidence, p.explain);
-    let (measured, above) = measure(&boxes, p.camera, t.obstacles.max_trusted_range_m);
+    let (measured, above) = measure(&boxes, p.camera, &t.obstacles);
     unranged.extend(above);
     let mut obstacles = Vec::new();
     let mut not_avoided = Vec::new();

@@ -672,6 +672,8 @@ mod tests {
             left_line: None,
             right_line: None,
             partial: false,
+            near: false,
+            behind: false,
             bottom_line: None,
             top_line: None,
             base: crate::detect::BaseEvidence::SpanningLine,
@@ -688,6 +690,7 @@ mod tests {
             top: b.top,
             bottom: b.bottom,
             beyond_trusted_range: false,
+            near: false,
             pixel_box: b,
         };
         let (centre, size) = obstacle_cube(&o, 0.1);
