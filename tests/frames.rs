@@ -2,6 +2,8 @@
 //! homogeneous matrices, the Spanagel transform against the thesis's formula,
 //! and the `frames` CLI.
 
+mod common;
+
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -104,6 +106,8 @@ fn spanagel_world_declares_the_thesis_transform() {
 }
 
 proptest! {
+    // Microseconds a case.
+    #![proptest_config(common::proptest_config(1024))]
     #[test]
     fn spanagel_vision_to_robot_is_the_thesis_formula(v in vision_pose()) {
         // Thesis IV.A.3: (x1, y1, theta1) -> (y1, w - x1, theta1), w = 98 in, then metres.

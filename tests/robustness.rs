@@ -3,6 +3,8 @@
 //! are the stable-toolchain side of fuzzing (they run in `cargo test`); the
 //! coverage-guided targets are in `fuzz/` (see FUZZING.md).
 
+mod common;
+
 use std::path::Path;
 
 use modelsight::config::Document;
@@ -32,24 +34,14 @@ fn damage(text: &str, at: usize, del: usize, ins: &str) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    // Small inputs, a millisecond or less a case in the debug build.
+    #![proptest_config(common::proptest_config(1024))]
 
     #[test]
     fn arbitrary_text_never_panics(text in "\\PC{0,400}") {
         let doc = Document::from_text("random.ron", text.clone());
         let _ = validate_document(&doc, Path::new("."));
         let _ = import_c(&text, &ImportOptions::default());
-    }
-
-    #[test]
-    fn damaged_world_never_panics(at in 0usize..200_000, del in 0usize..40, ins in "[()\\[\\],:\"a-z0-9. -]{0,6}") {
-        let text = damage(SPANAGEL, at, del, &ins);
-        let doc = Document::from_text("damaged.ron", text);
-        let r = validate_document(&doc, Path::new("."));
-        // Every diagnostic points inside the file.
-        for d in &r.diagnostics {
-            prop_assert!(d.line >= 1 && d.column >= 1);
-        }
     }
 
     #[test]
@@ -83,6 +75,23 @@ proptest! {
         bytes.splice(at..end, ins);
         if let Ok(img) = decode_rgb(&bytes, "damaged", None) {
             prop_assert!(img.width() > 0 && img.height() > 0);
+        }
+    }
+}
+
+proptest! {
+    // The whole Spanagel world or its legacy source, damaged: about 15 ms a
+    // case in the debug build.
+    #![proptest_config(common::proptest_config(256))]
+
+    #[test]
+    fn damaged_world_never_panics(at in 0usize..200_000, del in 0usize..40, ins in "[()\\[\\],:\"a-z0-9. -]{0,6}") {
+        let text = damage(SPANAGEL, at, del, &ins);
+        let doc = Document::from_text("damaged.ron", text);
+        let r = validate_document(&doc, Path::new("."));
+        // Every diagnostic points inside the file.
+        for d in &r.diagnostics {
+            prop_assert!(d.line >= 1 && d.column >= 1);
         }
     }
 

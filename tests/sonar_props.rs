@@ -62,11 +62,76 @@ const GENTLE: Sampling = Sampling {
     corner_blind: 0.15,
 };
 
+/// The room of `widths` and `depths` (see [`skyline`]) at `origin`, with a
+/// door `(width, where)` in its bottom wall, sampled from `seed`, comes back
+/// in both modes: as many corners, each within the noise, and its doorway.
+fn room_comes_back(
+    widths: &[f64],
+    depths: &[f64],
+    origin: (f64, f64),
+    door: Option<(f64, f64)>,
+    seed: u64,
+) -> Result<(), TestCaseError> {
+    let ring = skyline(widths, &depths[..widths.len()], [origin.0, origin.1]);
+    prop_assume!(ring.len() >= 4);
+    // A door in the bottom wall (the longest straight one), away from its corners.
+    let n = ring.len();
+    let bottom = (0..n)
+        .find(|&i| {
+            (ring[i][1] - origin.1).abs() < 1e-9 && (ring[(i + 1) % n][1] - origin.1).abs() < 1e-9
+        })
+        .unwrap();
+    let blen = dist(ring[bottom], ring[(bottom + 1) % n]);
+    let mut openings = vec![Vec::new(); n];
+    if let Some((w, at)) = door
+        && blen > w + 1.5
+    {
+        let s0 = 0.7 + at * (blen - w - 1.4);
+        openings[bottom].push((s0, s0 + w));
+    }
+    let doors = openings[bottom].len();
+    let mut rng = Rng::new(seed);
+    let segs = sample_boundary(&ring, &openings, &GENTLE, &mut rng);
+    for orthogonal in [true, false] {
+        let mut o = SonarOptions::new(2.6);
+        o.orthogonal = orthogonal;
+        let g = from_sonar(&segs, &o, Units::M, "room.csv")
+            .map_err(|e| TestCaseError::fail(format!("orthogonal {orthogonal}: {e}")))?;
+        prop_assert_eq!(
+            g.boundary.len(),
+            ring.len(),
+            "corners {:?} vs {:?}",
+            g.boundary,
+            ring
+        );
+        // Within the noise: every piece lies within 2 cm of its wall
+        // (1 cm sigma, clipped at 2 sigma) and turned up to 0.5 deg,
+        // so a short wall fitted to one or two pieces can sit 2.9 cm
+        // off, and a corner of two such walls 4 cm. Unsnapped, a short
+        // wall's own pieces also fix its direction (see tests/sonar.rs).
+        let tol = if orthogonal { 0.04 } else { 0.07 };
+        for c in &ring {
+            let best = g
+                .boundary
+                .iter()
+                .map(|&p| dist(p, *c))
+                .fold(f64::MAX, f64::min);
+            prop_assert!(
+                best < tol,
+                "orthogonal {}: corner {:?} off by {}",
+                orthogonal,
+                c,
+                best
+            );
+        }
+        prop_assert_eq!(g.doorways.len(), doors);
+    }
+    Ok(())
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(96),
-        ..ProptestConfig::default()
-    })]
+    // 2048 cases: about 4 s of the debug build.
+    #![proptest_config(common::proptest_config(2048))]
 
     #[test]
     fn a_rectilinear_room_comes_back(
@@ -76,44 +141,12 @@ proptest! {
         door in prop::option::of((0.7f64..1.2, 0.0f64..1.0)),
         seed in 0u64..1_000_000,
     ) {
-        let ring = skyline(&widths, &depths[..widths.len()], [origin.0, origin.1]);
-        let origin = (origin.0, origin.1);
-        prop_assume!(ring.len() >= 4);
-        // A door in the bottom wall (the longest straight one), away from its corners.
-        let n = ring.len();
-        let bottom = (0..n)
-            .find(|&i| (ring[i][1] - origin.1).abs() < 1e-9 && (ring[(i + 1) % n][1] - origin.1).abs() < 1e-9)
-            .unwrap();
-        let blen = dist(ring[bottom], ring[(bottom + 1) % n]);
-        let mut openings = vec![Vec::new(); n];
-        if let Some((w, at)) = door
-            && blen > w + 1.5
-        {
-            let s0 = 0.7 + at * (blen - w - 1.4);
-            openings[bottom].push((s0, s0 + w));
-        }
-        let doors = openings[bottom].len();
-        let mut rng = Rng::new(seed);
-        let segs = sample_boundary(&ring, &openings, &GENTLE, &mut rng);
-        for orthogonal in [true, false] {
-            let mut o = SonarOptions::new(2.6);
-            o.orthogonal = orthogonal;
-            let g = from_sonar(&segs, &o, Units::M, "room.csv")
-                .map_err(|e| TestCaseError::fail(format!("orthogonal {orthogonal}: {e}")))?;
-            prop_assert_eq!(g.boundary.len(), ring.len(), "corners {:?} vs {:?}", g.boundary, ring);
-            // Within the noise: every piece lies within 2 cm of its wall
-            // (1 cm sigma, clipped at 2 sigma) and turned up to 0.5 deg,
-            // so a short wall fitted to one or two pieces can sit 2.9 cm
-            // off, and a corner of two such walls 4 cm. Unsnapped, a short
-            // wall's own pieces also fix its direction (see tests/sonar.rs).
-            let tol = if orthogonal { 0.04 } else { 0.07 };
-            for c in &ring {
-                let best = g.boundary.iter().map(|&p| dist(p, *c)).fold(f64::MAX, f64::min);
-                prop_assert!(best < tol, "orthogonal {}: corner {:?} off by {}", orthogonal, c, best);
-            }
-            prop_assert_eq!(g.doorways.len(), doors);
-        }
+        room_comes_back(&widths, &depths, origin, door, seed)?;
     }
+}
+
+proptest! {
+    #![proptest_config(common::proptest_config(1024))]
 
     #[test]
     fn any_segments_never_panic(
@@ -153,4 +186,66 @@ proptest! {
         let doc = Document::from_text("any", text);
         let _ = parse_segments(&doc, format, Units::Inch);
     }
+}
+
+/// Issue 32 (proptest's shrunk case, `cc 7ed29840` in
+/// `sonar_props.proptest-regressions`): a 1.5 m wall at y = 4.75 m and a
+/// 2.9 m one at y = 5 m, 5 m apart along x. The short wall's three pieces,
+/// 2 cm off their wall either way, tilted its own fit by 2.4 deg; carried
+/// 6 m along that tilt, its line passed 1.6 cm from a piece of the y = 5 m
+/// wall (2.7 cm from that wall's own group), which joined it: the two walls
+/// became one line at y = 4.87 m, and the world a step at x = 6.47 m that
+/// is not in the room.
+#[test]
+fn a_short_wall_does_not_capture_a_parallel_wall_far_along_it() {
+    room_comes_back(
+        &[1.5, 1.5, 1.5, 2.9119595487890835],
+        &[
+            4.701182492155622,
+            3.638461563332779,
+            2.0,
+            5.11936968901362,
+            2.0,
+        ],
+        (0.0, 0.0),
+        None,
+        328362,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// Issue 32's second case, found by a 20,000-case sweep once the first was
+/// fixed (`cc 546eb8b3`): the sampler skips a final piece shorter than 2 cm,
+/// and had dropped the piece before it as an inner one, so the bottom wall
+/// stopped 0.38 m short of the corner (0, 0), where 0.15 m is promised;
+/// unsnapped, the corner was then 0.403 m from the wall's end, beyond
+/// `--gap-max` 0.4, and the walls did not close. The sampler was wrong, not
+/// from-sonar: now the last piece written always stays.
+#[test]
+fn the_sampler_keeps_the_last_piece_of_a_wall_before_a_sliver() {
+    let (widths, depths) = (
+        [2.2647526876159474, 4.286016459992671],
+        [5.266693329062683, 4.35286966149649, 2.0, 2.0, 2.0],
+    );
+    let (w, at) = (0.9476288291081434, 0.07474885898690588);
+    room_comes_back(&widths, &depths, (0.0, 0.0), Some((w, at)), 638172)
+        .unwrap_or_else(|e| panic!("{e}"));
+    // The bottom wall's pieces reach within the promised blind spot (and
+    // the 2 cm of a skipped sliver) of the corner.
+    let ring = skyline(&widths, &depths[..2], [0.0, 0.0]);
+    let total = ring.iter().map(|p| p[0]).fold(0.0, f64::max);
+    let s0 = 0.7 + at * (total - w - 1.4);
+    let mut openings = vec![Vec::new(); ring.len()];
+    let bottom = ring.iter().position(|p| *p == [total, 0.0]).unwrap();
+    openings[bottom].push((s0, s0 + w));
+    let segs = sample_boundary(&ring, &openings, &GENTLE, &mut Rng::new(638172));
+    let nearest = segs
+        .iter()
+        .filter(|s| s.a[1].abs() < 0.05 && s.b[1].abs() < 0.05)
+        .map(|s| s.a[0].min(s.b[0]))
+        .fold(f64::MAX, f64::min);
+    assert!(
+        nearest < GENTLE.corner_blind + 0.02 + 1e-3,
+        "the bottom wall starts at x = {nearest}"
+    );
 }

@@ -222,7 +222,7 @@ fn robot_and_vision_frames_give_the_same_view() {
 }
 
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+    #![proptest_config(common::proptest_config(64))]
     /// Any pose, in the building or not: lines inside the image, at least the
     /// minimum length, ends ordered as documented.
     #[test]

@@ -9,6 +9,35 @@ use modelsight::camera::Camera;
 use modelsight::thresholds::Thresholds;
 use modelsight::view::render::Palette;
 use modelsight::world::World;
+use proptest::test_runner::{Config as ProptestConfig, RngSeed};
+
+/// The seed the property tests draw from when the environment names none:
+/// the one `.cargo/config.toml` sets for every `cargo` command, kept here
+/// for a test binary run on its own.
+pub const PROPTEST_SEED: u64 = 1993;
+
+/// A property test's settings: `cases` cases from a fixed seed, so that
+/// `cargo test` tries the same cases on every run and machine and a
+/// property cannot fail CI at random (issue 32). `PROPTEST_CASES` and
+/// `PROPTEST_RNG_SEED` choose others for a sweep (FUZZING.md); a failure
+/// found then is kept in the test's `.proptest-regressions` file, which
+/// runs first on every run.
+pub fn proptest_config(cases: u32) -> ProptestConfig {
+    // The default reads every PROPTEST_* variable of the environment.
+    let env = ProptestConfig::default();
+    ProptestConfig {
+        cases: if std::env::var_os("PROPTEST_CASES").is_some() {
+            env.cases
+        } else {
+            cases
+        },
+        rng_seed: match env.rng_seed {
+            RngSeed::Random => RngSeed::Fixed(PROPTEST_SEED),
+            named => named,
+        },
+        ..env
+    }
+}
 
 /// A path inside the repository.
 pub fn repo(rel: &str) -> PathBuf {

@@ -50,6 +50,9 @@ pub const SONAR_LIKE: Sampling = Sampling {
     corner_blind: 0.15,
 };
 
+/// Pieces shorter than this are not written (sonar sees no such segment).
+const SLIVER: f64 = 0.02;
+
 /// Sonar-like segments of a closed boundary (robot frame, metres):
 /// `openings[i]` are the intervals (metres from vertex i) of edge i that
 /// have no wall (doorways), sampled as holes.
@@ -91,13 +94,27 @@ pub fn sample_boundary(
                 }
                 p = (q - rng.uniform(0.0, 0.3)).max(p + 0.05);
             }
+            // The last piece that is written: the final one can be a
+            // sliver, which is not (below), and then the one before it
+            // ends the stretch and must stay, or the stretch's end (a
+            // corner or a door's edge) would lose up to a hole's width more
+            // than the sampling promises (issue 32's second case: 0.38 m
+            // of a corner unseen).
+            let last = match pieces.last() {
+                Some(&(p, q)) if q - p < SLIVER => pieces.len().saturating_sub(2),
+                _ => pieces.len().saturating_sub(1),
+            };
             let mut keep = vec![true; pieces.len()];
             for j in 0..pieces.len() {
                 let at_door = (j == 0 && door_before) || (j + 1 == pieces.len() && door_after);
+                // `j >= last` is tested after the draw, so that every
+                // stretch without a sliver draws the same numbers as before
+                // (the committed regression seeds keep their cases).
                 if at_door
                     || j == 0
                     || j + 1 == pieces.len()
                     || rng.uniform(0.0, 1.0) >= s.drop_prob
+                    || j >= last
                 {
                     continue;
                 }
@@ -109,7 +126,7 @@ pub fn sample_boundary(
                 }
             }
             for (j, &(p, q)) in pieces.iter().enumerate() {
-                if !keep[j] || q - p < 0.02 {
+                if !keep[j] || q - p < SLIVER {
                     continue;
                 }
                 let off = (s.offset_sigma * rng.gauss())

@@ -244,9 +244,12 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         class_dir[k] = (ss.atan2(*cc) / 2.0).rem_euclid(PI);
     }
 
+    let classes = class_spreads(segs, &class_of, &class_dir, o.orthogonal);
+
     // Lines within each class, grown in order along the class direction.
     let mut lines = Vec::new();
-    for (k, &theta) in class_dir.iter().enumerate() {
+    for (k, class) in classes.iter().enumerate() {
+        let theta = class.dir;
         let mut members: Vec<usize> = (0..segs.len()).filter(|&i| class_of[i] == k).collect();
         if members.is_empty() {
             continue;
@@ -263,10 +266,12 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
             let best = groups
                 .iter()
                 .enumerate()
-                .filter_map(|(g, (mo, _))| {
+                .filter_map(|(g, (mo, idx))| {
                     // The segment's middle: its ends stray further with
                     // its misalignment, which the class already bounds.
-                    let e = provisional_line(mo, theta).distance(mid(s)).abs();
+                    let e = provisional_line(mo, idx.len(), class, o.snap_tol)
+                        .distance(mid(s))
+                        .abs();
                     (e <= o.snap_tol).then_some((e, g))
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
@@ -284,7 +289,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         }
         // Groups that ended up on one line (a noisy first piece can start a
         // second group beside the first).
-        while let Some((g, h)) = coinciding_pair(&groups, theta, segs, o.snap_tol) {
+        while let Some((g, h)) = coinciding_pair(&groups, class, segs, o.snap_tol) {
             let (_, idx) = groups.swap_remove(h);
             for &i in &idx {
                 groups[g].0.add(&segs[i]);
@@ -349,14 +354,110 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     }
 }
 
-/// The line a group has so far: its moment fit once it is long enough for
-/// its direction to mean something, else the class direction.
-fn provisional_line(mo: &Moments, class_dir: f64) -> Line {
-    // Even on a grid axis: the axis is known to a few hundredths of a
-    // degree before the long walls refine it, which over a 60 m wall is
-    // centimetres; a long group's own fit is better.
-    let long = mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
-    line_through(mo, if long { mo.direction() } else { class_dir })
+/// A direction class as grouping sees it: its direction, and how far the
+/// direction of one of its walls may stray from it (a variance, rad^2).
+#[derive(Debug, Clone, Copy)]
+struct Class {
+    dir: f64,
+    spread: f64,
+}
+
+/// Mass-weighted deviations of segment directions from a class's direction.
+#[derive(Debug, Clone, Copy, Default)]
+struct Deviations {
+    m: f64,
+    m2: f64,
+    md2: f64,
+}
+
+impl Deviations {
+    fn add(&mut self, m: f64, d: f64) {
+        self.m += m;
+        self.m2 += m * m;
+        self.md2 += m * d * d;
+    }
+
+    fn merge(&mut self, o: &Deviations) {
+        self.m += o.m;
+        self.m2 += o.m2;
+        self.md2 += o.md2;
+    }
+
+    /// Their variance, rad^2.
+    fn variance(&self) -> f64 {
+        if self.m > 0.0 { self.md2 / self.m } else { 0.0 }
+    }
+
+    /// The variance of their weighted mean: the variance over the
+    /// effective number of segments, (sum m)^2 / sum m^2.
+    fn variance_of_mean(&self) -> f64 {
+        if self.m > 0.0 {
+            self.variance() * self.m2 / (self.m * self.m)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Each class's direction and spread, from the directions of its segments.
+/// A grid axis (orthogonal mode) is the mean of the pieces of both axes,
+/// and every wall on it will be snapped to it: its spread is that mean's
+/// variance. A free class holds walls that need not be parallel: its spread
+/// is the pieces' variance itself (as if all of it were the walls').
+fn class_spreads(
+    segs: &[SonarSegment],
+    class_of: &[usize],
+    class_dir: &[f64],
+    orthogonal: bool,
+) -> Vec<Class> {
+    let mut dev = vec![Deviations::default(); class_dir.len()];
+    for (i, s) in segs.iter().enumerate() {
+        let k = class_of[i];
+        dev[k].add(s.length() * s.weight, dir_diff(seg_angle(s), class_dir[k]));
+    }
+    let mut axes = Deviations::default();
+    if orthogonal {
+        axes.merge(&dev[0]);
+        axes.merge(&dev[1]);
+    }
+    class_dir
+        .iter()
+        .enumerate()
+        .map(|(k, &dir)| Class {
+            dir,
+            spread: if orthogonal && k <= 1 {
+                axes.variance_of_mean()
+            } else {
+                dev[k].variance()
+            },
+        })
+        .collect()
+}
+
+/// The line a group of `n` segments has so far: through its centroid, along
+/// its own moment fit and its class's direction, each weighted by how well
+/// it is known (inverse variance). The line is carried far beyond the group
+/// (the next piece of its wall may lie across a doorway or a side
+/// corridor), so its direction matters. A short group's own fit is poor:
+/// in issue 32 three pieces of a 1.5 m wall, 2 cm off it either way, fitted
+/// 2.4 deg off; carried 6 m on, that line passed 25 cm away, through a
+/// parallel wall, whose piece joined it (nearer to it than to its own
+/// wall's tilted group): the two walls became one line and the world got a
+/// step. The class's direction, the mean of many pieces, is better until a
+/// wall is tens of metres long, where its own fit takes over (the first
+/// grid estimate is centimetres off over the Spanagel hall's 60 m).
+fn provisional_line(mo: &Moments, n: usize, class: &Class, snap_tol: f64) -> Line {
+    // The fit's direction variance: offset noise (a piece lies within the
+    // tolerance of its wall: half of it as one sigma) over the group's
+    // spread along the line (a regression slope's variance).
+    let noise = snap_tol / 2.0;
+    let own = noise * noise / (n as f64 * mo.major_variance());
+    let w = if class.spread + own > 0.0 {
+        class.spread / (class.spread + own)
+    } else {
+        0.0
+    };
+    line_through(mo, class.dir + w * dir_diff(mo.direction(), class.dir))
 }
 
 /// The line along `theta` through the group's centroid (the best offset for
@@ -377,12 +478,13 @@ fn line_through(mo: &Moments, theta: f64) -> Line {
 /// both passes within `tol` of the middle of every segment of each.
 fn coinciding_pair(
     groups: &[(Moments, Vec<usize>)],
-    theta: f64,
+    class: &Class,
     segs: &[SonarSegment],
     tol: f64,
 ) -> Option<(usize, usize)> {
+    let theta = class.dir;
     for g in 0..groups.len() {
-        let lg = provisional_line(&groups[g].0, theta);
+        let lg = provisional_line(&groups[g].0, groups[g].1.len(), class, tol);
         for h in g + 1..groups.len() {
             // Cheap test first: the other group's centroid near this line
             // (loosely: this line's direction may be poorly known).
@@ -404,7 +506,7 @@ fn coinciding_pair(
             }
             let mut both = groups[g].0;
             both.merge(&groups[h].0);
-            let l = provisional_line(&both, theta);
+            let l = provisional_line(&both, groups[g].1.len() + groups[h].1.len(), class, tol);
             let near = |idx: &[usize]| idx.iter().all(|&i| l.distance(mid(&segs[i])).abs() <= tol);
             if near(&groups[g].1) && near(&groups[h].1) {
                 return Some((g, h));
