@@ -260,43 +260,36 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
                 .total_cmp(&dot(d, mid(&segs[b])))
                 .then(a.cmp(&b))
         });
-        let mut groups: Vec<(Moments, Vec<usize>)> = Vec::new();
+        let mut groups: Vec<Group> = Vec::new();
         for &i in &members {
             let s = &segs[i];
             let best = groups
                 .iter()
                 .enumerate()
-                .filter_map(|(g, (mo, idx))| {
+                .filter_map(|(g, group)| {
                     // The segment's middle: its ends stray further with
                     // its misalignment, which the class already bounds.
-                    let e = provisional_line(mo, idx.len(), class, o.snap_tol)
-                        .distance(mid(s))
-                        .abs();
+                    let e = group.line.distance(mid(s)).abs();
                     (e <= o.snap_tol).then_some((e, g))
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             match best {
-                Some((_, g)) => {
-                    groups[g].0.add(s);
-                    groups[g].1.push(i);
-                }
-                None => {
-                    let mut mo = Moments::default();
-                    mo.add(s);
-                    groups.push((mo, vec![i]));
-                }
+                Some((_, g)) => groups[g].add(segs, &[i], class, o.snap_tol),
+                None => groups.push(Group::new(segs, i, class, o.snap_tol)),
             }
         }
         // Groups that ended up on one line (a noisy first piece can start a
         // second group beside the first).
         while let Some((g, h)) = coinciding_pair(&groups, class, segs, o.snap_tol) {
-            let (_, idx) = groups.swap_remove(h);
-            for &i in &idx {
-                groups[g].0.add(&segs[i]);
-            }
-            groups[g].1.extend(idx);
+            let other = groups.swap_remove(h);
+            groups[g].add(segs, &other.segments, class, o.snap_tol);
         }
-        for (mo, mut idx) in groups {
+        for Group {
+            mo,
+            segments: mut idx,
+            ..
+        } in groups
+        {
             idx.sort_unstable();
             let dir = mo.direction();
             let l = line_through(&mo, dir);
@@ -460,6 +453,35 @@ fn provisional_line(mo: &Moments, n: usize, class: &Class, snap_tol: f64) -> Lin
     line_through(mo, class.dir + w * dir_diff(mo.direction(), class.dir))
 }
 
+/// Segments on one line so far, while grouping: their moments, and the
+/// line they give (kept, as every segment of the class is tested against
+/// every group's line).
+struct Group {
+    mo: Moments,
+    segments: Vec<usize>,
+    line: Line,
+}
+
+impl Group {
+    fn new(segs: &[SonarSegment], i: usize, class: &Class, snap_tol: f64) -> Group {
+        let mut mo = Moments::default();
+        mo.add(&segs[i]);
+        Group {
+            line: provisional_line(&mo, 1, class, snap_tol),
+            mo,
+            segments: vec![i],
+        }
+    }
+
+    fn add(&mut self, segs: &[SonarSegment], idx: &[usize], class: &Class, snap_tol: f64) {
+        for &i in idx {
+            self.mo.add(&segs[i]);
+        }
+        self.segments.extend_from_slice(idx);
+        self.line = provisional_line(&self.mo, self.segments.len(), class, snap_tol);
+    }
+}
+
 /// The line along `theta` through the group's centroid (the best offset for
 /// a fixed direction in the moment sense).
 fn line_through(mo: &Moments, theta: f64) -> Line {
@@ -477,19 +499,19 @@ fn line_through(mo: &Moments, theta: f64) -> Line {
 /// The first two groups that lie on one line, if any: the line fitted to
 /// both passes within `tol` of the middle of every segment of each.
 fn coinciding_pair(
-    groups: &[(Moments, Vec<usize>)],
+    groups: &[Group],
     class: &Class,
     segs: &[SonarSegment],
     tol: f64,
 ) -> Option<(usize, usize)> {
     let theta = class.dir;
     for g in 0..groups.len() {
-        let lg = provisional_line(&groups[g].0, groups[g].1.len(), class, tol);
+        let lg = &groups[g].line;
         for h in g + 1..groups.len() {
             // Cheap test first: the other group's centroid near this line
             // (loosely: this line's direction may be poorly known).
-            let c = groups[h].0.centroid();
-            let far = dot(lg.dir, c) - dot(lg.dir, groups[g].0.centroid());
+            let c = groups[h].mo.centroid();
+            let far = dot(lg.dir, c) - dot(lg.dir, groups[g].mo.centroid());
             if lg.distance(c).abs() > tol + far.abs() * 0.05 {
                 continue;
             }
@@ -498,17 +520,18 @@ fn coinciding_pair(
             // differ here, however far apart (one piece alone may sit a
             // tolerance off its wall, so two single pieces up to twice).
             let (ag, ah) = (
-                line_through(&groups[g].0, theta),
-                line_through(&groups[h].0, theta),
+                line_through(&groups[g].mo, theta),
+                line_through(&groups[h].mo, theta),
             );
             if (ag.offset - ah.offset).abs() > 2.0 * tol {
                 continue;
             }
-            let mut both = groups[g].0;
-            both.merge(&groups[h].0);
-            let l = provisional_line(&both, groups[g].1.len() + groups[h].1.len(), class, tol);
+            let mut both = groups[g].mo;
+            both.merge(&groups[h].mo);
+            let n = groups[g].segments.len() + groups[h].segments.len();
+            let l = provisional_line(&both, n, class, tol);
             let near = |idx: &[usize]| idx.iter().all(|&i| l.distance(mid(&segs[i])).abs() <= tol);
-            if near(&groups[g].1) && near(&groups[h].1) {
+            if near(&groups[g].segments) && near(&groups[h].segments) {
                 return Some((g, h));
             }
         }
