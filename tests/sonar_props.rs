@@ -214,6 +214,33 @@ fn a_short_wall_does_not_capture_a_parallel_wall_far_along_it() {
     .unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// The same failure unsnapped (`cc dd3eb2df`, saved by a CI run of the
+/// main branch while issue 32 was open): the three pieces of the 1.7 m wall
+/// at y = 5 m fitted 1.5 deg off, and a piece of the wall at y = 5.25 m,
+/// 8 m along, joined them.
+#[test]
+fn a_short_wall_does_not_capture_a_parallel_wall_8_m_along_it() {
+    room_comes_back(
+        &[
+            3.6965413182649325,
+            1.7055950270720992,
+            3.7924963356909434,
+            4.680929327187971,
+        ],
+        &[
+            5.90693393271533,
+            4.967547334583159,
+            3.4167531015645602,
+            5.335390996606173,
+            2.0,
+        ],
+        (0.0, 0.0),
+        None,
+        628800,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
 /// Issue 32's second case, found by a 20,000-case sweep once the first was
 /// fixed (`cc 546eb8b3`): the sampler skips a final piece shorter than 2 cm,
 /// and had dropped the piece before it as an inner one, so the bottom wall
