@@ -433,10 +433,10 @@ fn class_spreads(
 /// (the next piece of its wall may lie across a doorway or a side
 /// corridor), so its direction matters. A short group's own fit is poor:
 /// in issue 32 three pieces of a 1.5 m wall, 2 cm off it either way, fitted
-/// 2.4 deg off; carried 6 m on, that line passed 25 cm away, through a
-/// parallel wall, whose piece joined it (nearer to it than to its own
-/// wall's tilted group): the two walls became one line and the world got a
-/// step. The class's direction, the mean of many pieces, is better until a
+/// 2.4 deg off; carried 6 m on, that line had risen 25 cm, onto the
+/// parallel wall at y = 5 m, one of whose pieces joined it (nearer to it
+/// than to its own wall's group): the two walls became one line and the
+/// world got a step. The class's direction, the mean of many pieces, is better until a
 /// wall is tens of metres long, where its own fit takes over (the first
 /// grid estimate is centimetres off over the Spanagel hall's 60 m).
 fn provisional_line(mo: &Moments, n: usize, class: &Class, snap_tol: f64) -> Line {
