@@ -244,9 +244,12 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         class_dir[k] = (ss.atan2(*cc) / 2.0).rem_euclid(PI);
     }
 
+    let classes = class_spreads(segs, &class_of, &class_dir, o.orthogonal);
+
     // Lines within each class, grown in order along the class direction.
     let mut lines = Vec::new();
-    for (k, &theta) in class_dir.iter().enumerate() {
+    for (k, class) in classes.iter().enumerate() {
+        let theta = class.dir;
         let mut members: Vec<usize> = (0..segs.len()).filter(|&i| class_of[i] == k).collect();
         if members.is_empty() {
             continue;
@@ -257,41 +260,36 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
                 .total_cmp(&dot(d, mid(&segs[b])))
                 .then(a.cmp(&b))
         });
-        let mut groups: Vec<(Moments, Vec<usize>)> = Vec::new();
+        let mut groups: Vec<Group> = Vec::new();
         for &i in &members {
             let s = &segs[i];
             let best = groups
                 .iter()
                 .enumerate()
-                .filter_map(|(g, (mo, _))| {
+                .filter_map(|(g, group)| {
                     // The segment's middle: its ends stray further with
                     // its misalignment, which the class already bounds.
-                    let e = provisional_line(mo, theta).distance(mid(s)).abs();
+                    let e = group.line.distance(mid(s)).abs();
                     (e <= o.snap_tol).then_some((e, g))
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             match best {
-                Some((_, g)) => {
-                    groups[g].0.add(s);
-                    groups[g].1.push(i);
-                }
-                None => {
-                    let mut mo = Moments::default();
-                    mo.add(s);
-                    groups.push((mo, vec![i]));
-                }
+                Some((_, g)) => groups[g].add(segs, &[i], class, o.snap_tol),
+                None => groups.push(Group::new(segs, i, class, o.snap_tol)),
             }
         }
         // Groups that ended up on one line (a noisy first piece can start a
         // second group beside the first).
-        while let Some((g, h)) = coinciding_pair(&groups, theta, segs, o.snap_tol) {
-            let (_, idx) = groups.swap_remove(h);
-            for &i in &idx {
-                groups[g].0.add(&segs[i]);
-            }
-            groups[g].1.extend(idx);
+        while let Some((g, h)) = coinciding_pair(&groups, class, segs, o.snap_tol) {
+            let other = groups.swap_remove(h);
+            groups[g].add(segs, &other.segments, class, o.snap_tol);
         }
-        for (mo, mut idx) in groups {
+        for Group {
+            mo,
+            segments: mut idx,
+            ..
+        } in groups
+        {
             idx.sort_unstable();
             let dir = mo.direction();
             let l = line_through(&mo, dir);
@@ -349,14 +347,139 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     }
 }
 
-/// The line a group has so far: its moment fit once it is long enough for
-/// its direction to mean something, else the class direction.
-fn provisional_line(mo: &Moments, class_dir: f64) -> Line {
-    // Even on a grid axis: the axis is known to a few hundredths of a
-    // degree before the long walls refine it, which over a 60 m wall is
-    // centimetres; a long group's own fit is better.
-    let long = mo.major_variance() > 1.0 / 12.0; // about 1 m of extent
-    line_through(mo, if long { mo.direction() } else { class_dir })
+/// A direction class as grouping sees it: its direction, and how far the
+/// direction of one of its walls may stray from it (a variance, rad^2).
+#[derive(Debug, Clone, Copy)]
+struct Class {
+    dir: f64,
+    spread: f64,
+}
+
+/// Mass-weighted deviations of segment directions from a class's direction.
+#[derive(Debug, Clone, Copy, Default)]
+struct Deviations {
+    m: f64,
+    m2: f64,
+    md2: f64,
+}
+
+impl Deviations {
+    fn add(&mut self, m: f64, d: f64) {
+        self.m += m;
+        self.m2 += m * m;
+        self.md2 += m * d * d;
+    }
+
+    fn merge(&mut self, o: &Deviations) {
+        self.m += o.m;
+        self.m2 += o.m2;
+        self.md2 += o.md2;
+    }
+
+    /// Their variance, rad^2.
+    fn variance(&self) -> f64 {
+        if self.m > 0.0 { self.md2 / self.m } else { 0.0 }
+    }
+
+    /// The variance of their weighted mean: the variance over the
+    /// effective number of segments, (sum m)^2 / sum m^2.
+    fn variance_of_mean(&self) -> f64 {
+        if self.m > 0.0 {
+            self.variance() * self.m2 / (self.m * self.m)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Each class's direction and spread, from the directions of its segments.
+/// A grid axis (orthogonal mode) is the mean of the pieces of both axes,
+/// and every wall on it will be snapped to it: its spread is that mean's
+/// variance. A free class holds walls that need not be parallel: its spread
+/// is the pieces' variance itself (as if all of it were the walls').
+fn class_spreads(
+    segs: &[SonarSegment],
+    class_of: &[usize],
+    class_dir: &[f64],
+    orthogonal: bool,
+) -> Vec<Class> {
+    let mut dev = vec![Deviations::default(); class_dir.len()];
+    for (i, s) in segs.iter().enumerate() {
+        let k = class_of[i];
+        dev[k].add(s.length() * s.weight, dir_diff(seg_angle(s), class_dir[k]));
+    }
+    let mut axes = Deviations::default();
+    if orthogonal {
+        axes.merge(&dev[0]);
+        axes.merge(&dev[1]);
+    }
+    class_dir
+        .iter()
+        .enumerate()
+        .map(|(k, &dir)| Class {
+            dir,
+            spread: if orthogonal && k <= 1 {
+                axes.variance_of_mean()
+            } else {
+                dev[k].variance()
+            },
+        })
+        .collect()
+}
+
+/// The line a group of `n` segments has so far: through its centroid, along
+/// its own moment fit and its class's direction, each weighted by how well
+/// it is known (inverse variance). The line is carried far beyond the group
+/// (the next piece of its wall may lie across a doorway or a side
+/// corridor), so its direction matters. A short group's own fit is poor:
+/// in issue 32 three pieces of a 1.5 m wall, 2 cm off it either way, fitted
+/// 2.4 deg off; carried 6 m on, that line had risen 25 cm, onto the
+/// parallel wall at y = 5 m, one of whose pieces joined it (nearer to it
+/// than to its own wall's group): the two walls became one line and the
+/// world got a step. The class's direction, the mean of many pieces, is better until a
+/// wall is tens of metres long, where its own fit takes over (the first
+/// grid estimate is centimetres off over the Spanagel hall's 60 m).
+fn provisional_line(mo: &Moments, n: usize, class: &Class, snap_tol: f64) -> Line {
+    // The fit's direction variance: offset noise (a piece lies within the
+    // tolerance of its wall: half of it as one sigma) over the group's
+    // spread along the line (a regression slope's variance).
+    let noise = snap_tol / 2.0;
+    let own = noise * noise / (n as f64 * mo.major_variance());
+    let w = if class.spread + own > 0.0 {
+        class.spread / (class.spread + own)
+    } else {
+        0.0
+    };
+    line_through(mo, class.dir + w * dir_diff(mo.direction(), class.dir))
+}
+
+/// Segments on one line so far, while grouping: their moments, and the
+/// line they give (kept, as every segment of the class is tested against
+/// every group's line).
+struct Group {
+    mo: Moments,
+    segments: Vec<usize>,
+    line: Line,
+}
+
+impl Group {
+    fn new(segs: &[SonarSegment], i: usize, class: &Class, snap_tol: f64) -> Group {
+        let mut mo = Moments::default();
+        mo.add(&segs[i]);
+        Group {
+            line: provisional_line(&mo, 1, class, snap_tol),
+            mo,
+            segments: vec![i],
+        }
+    }
+
+    fn add(&mut self, segs: &[SonarSegment], idx: &[usize], class: &Class, snap_tol: f64) {
+        for &i in idx {
+            self.mo.add(&segs[i]);
+        }
+        self.segments.extend_from_slice(idx);
+        self.line = provisional_line(&self.mo, self.segments.len(), class, snap_tol);
+    }
 }
 
 /// The line along `theta` through the group's centroid (the best offset for
@@ -376,18 +499,19 @@ fn line_through(mo: &Moments, theta: f64) -> Line {
 /// The first two groups that lie on one line, if any: the line fitted to
 /// both passes within `tol` of the middle of every segment of each.
 fn coinciding_pair(
-    groups: &[(Moments, Vec<usize>)],
-    theta: f64,
+    groups: &[Group],
+    class: &Class,
     segs: &[SonarSegment],
     tol: f64,
 ) -> Option<(usize, usize)> {
+    let theta = class.dir;
     for g in 0..groups.len() {
-        let lg = provisional_line(&groups[g].0, theta);
+        let lg = &groups[g].line;
         for h in g + 1..groups.len() {
             // Cheap test first: the other group's centroid near this line
             // (loosely: this line's direction may be poorly known).
-            let c = groups[h].0.centroid();
-            let far = dot(lg.dir, c) - dot(lg.dir, groups[g].0.centroid());
+            let c = groups[h].mo.centroid();
+            let far = dot(lg.dir, c) - dot(lg.dir, groups[g].mo.centroid());
             if lg.distance(c).abs() > tol + far.abs() * 0.05 {
                 continue;
             }
@@ -396,17 +520,18 @@ fn coinciding_pair(
             // differ here, however far apart (one piece alone may sit a
             // tolerance off its wall, so two single pieces up to twice).
             let (ag, ah) = (
-                line_through(&groups[g].0, theta),
-                line_through(&groups[h].0, theta),
+                line_through(&groups[g].mo, theta),
+                line_through(&groups[h].mo, theta),
             );
             if (ag.offset - ah.offset).abs() > 2.0 * tol {
                 continue;
             }
-            let mut both = groups[g].0;
-            both.merge(&groups[h].0);
-            let l = provisional_line(&both, theta);
+            let mut both = groups[g].mo;
+            both.merge(&groups[h].mo);
+            let n = groups[g].segments.len() + groups[h].segments.len();
+            let l = provisional_line(&both, n, class, tol);
             let near = |idx: &[usize]| idx.iter().all(|&i| l.distance(mid(&segs[i])).abs() <= tol);
-            if near(&groups[g].1) && near(&groups[h].1) {
+            if near(&groups[g].segments) && near(&groups[h].segments) {
                 return Some((g, h));
             }
         }
