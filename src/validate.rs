@@ -221,3 +221,74 @@ fn first_word(doc: &Document) -> (usize, usize) {
     };
     (start, start + len)
 }
+
+/// Does `after` mean what `before` means? Both texts are parsed as the kind
+/// `before` names (world, camera, ..., or sonar `Segments`) and the values
+/// compared; a text that does not parse as its kind (a type error) is
+/// compared as plain RON values instead. `Err` says what differs.
+/// `world fmt` checks every file it rewrites with this.
+pub fn same_meaning(before: &str, after: &str) -> Result<(), String> {
+    use crate::camera::CameraFile;
+    use crate::run::manifest::RunFile;
+    use crate::synth::scenario::ScenarioFile;
+    use crate::world::schema::WorldFile;
+
+    fn typed<T: serde::de::DeserializeOwned + PartialEq>(
+        a: &str,
+        b: &str,
+    ) -> Option<Result<(), String>> {
+        let opts = config::ron_options();
+        let x: T = opts.from_str(a).ok()?;
+        Some(match opts.from_str::<T>(b) {
+            Ok(y) if x == y => Ok(()),
+            Ok(_) => Err("the parsed values differ".into()),
+            Err(e) => Err(format!("the new text does not parse: {e}")),
+        })
+    }
+    let doc = Document::from_text("", before);
+    let checked = match doc.kind() {
+        Some(FileKind::World) => typed::<WorldFile>(before, after),
+        Some(FileKind::Camera) => typed::<CameraFile>(before, after),
+        Some(FileKind::Thresholds) => typed::<Thresholds>(before, after),
+        Some(FileKind::Palette) => typed::<Palette>(before, after),
+        Some(FileKind::Obstacles) => typed::<ObstaclesFile>(before, after),
+        Some(FileKind::Run) => typed::<RunFile>(before, after),
+        Some(FileKind::Scenario) => typed::<ScenarioFile>(before, after),
+        None => segments(before, after),
+    };
+    if let Some(r) = checked {
+        return r;
+    }
+    let opts = config::ron_options();
+    match (
+        opts.from_str::<ron::Value>(before),
+        opts.from_str::<ron::Value>(after),
+    ) {
+        (Ok(x), Ok(y)) if x == y => Ok(()),
+        (Ok(_), Ok(_)) => Err("the parsed values differ".into()),
+        (Ok(_), Err(e)) => Err(format!("the new text does not parse: {e}")),
+        // Neither parses: the formatter's own token check is all there is.
+        (Err(_), _) => Ok(()),
+    }
+}
+
+/// Sonar segment files: the same segments (coordinates and weights; their
+/// ids are positions in the text, which a new layout moves).
+fn segments(before: &str, after: &str) -> Option<Result<(), String>> {
+    use crate::units::Units;
+    use crate::world::sonar::{SegmentFormat, parse_segments};
+    let parse = |t: &str| parse_segments(&Document::from_text("", t), SegmentFormat::Ron, Units::M);
+    let a = parse(before).ok()?;
+    Some(match parse(after) {
+        Ok(b)
+            if a.len() == b.len()
+                && a.iter()
+                    .zip(&b)
+                    .all(|(p, q)| p.a == q.a && p.b == q.b && p.weight == q.weight) =>
+        {
+            Ok(())
+        }
+        Ok(_) => Err("the segments differ".into()),
+        Err(e) => Err(format!("the new text does not parse: {e}")),
+    })
+}

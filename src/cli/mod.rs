@@ -28,6 +28,7 @@ macro_rules! errout {
 mod camera;
 mod detect;
 mod error;
+mod fmt;
 mod frames;
 mod lines;
 mod render;

@@ -1,4 +1,4 @@
-//! `modelsight world info|import-c|export`
+//! `modelsight world info|import-c|export` (and the dispatch of `from-sonar`, `fmt`, `plan`, `diff`)
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -38,6 +38,8 @@ pub enum WorldCommand {
     /// A world from sonar-mapped wall segments (thesis VII.B.2): merged, joined into one enclosure, extruded.
     #[command(name = "from-sonar")]
     FromSonar(super::sonar::FromSonarArgs),
+    /// The canonical layout of RON files, comments kept; `--check` names the files that would change (exit 1).
+    Fmt(super::fmt::FmtArgs),
     /// The world's surfaces (walls, doors, floor, ceilings) as an SDF world for Gazebo or binary glTF 2.0, robot frame, metres.
     Export {
         /// The RON world.
@@ -62,6 +64,7 @@ pub enum ExportFormat {
 pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
     match c {
         WorldCommand::FromSonar(a) => super::sonar::run(a),
+        WorldCommand::Fmt(a) => super::fmt::run(a),
         WorldCommand::Info { file, json } => {
             let (world, warnings) = World::load(&file)?;
             super::note_warnings(&warnings);

@@ -27,7 +27,7 @@ use crate::config::{FileKind, Issue, RonFile};
 use crate::frames::PoseFrame;
 
 /// A manifest as written.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, rename = "Run")]
 pub struct RunFile {
     /// The MCAP file(s), processed in this order.

@@ -5,6 +5,7 @@
 //! expanded, checked model in SI units that the model view consumes;
 //! [`legacy`] imports the thesis's C construction files.
 
+pub mod fmt;
 pub mod geometry;
 pub mod legacy;
 pub mod schema;
