@@ -31,12 +31,14 @@ mod error;
 mod fmt;
 mod frames;
 mod lines;
+mod plan;
 mod render;
 mod run;
 mod sonar;
 mod synth;
 mod validate;
 mod view;
+mod watch;
 mod world;
 
 use std::process::ExitCode;

@@ -38,6 +38,8 @@ pub enum WorldCommand {
     /// A world from sonar-mapped wall segments (thesis VII.B.2): merged, joined into one enclosure, extruded.
     #[command(name = "from-sonar")]
     FromSonar(super::sonar::FromSonarArgs),
+    /// The world from above as SVG (and PNG), to scale: floors, walls, doors, ceilings by height, obstacles, poses.
+    Plan(super::plan::PlanArgs),
     /// The canonical layout of RON files, comments kept; `--check` names the files that would change (exit 1).
     Fmt(super::fmt::FmtArgs),
     /// The world's surfaces (walls, doors, floor, ceilings) as an SDF world for Gazebo or binary glTF 2.0, robot frame, metres.
@@ -65,6 +67,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
     match c {
         WorldCommand::FromSonar(a) => super::sonar::run(a),
         WorldCommand::Fmt(a) => super::fmt::run(a),
+        WorldCommand::Plan(a) => super::plan::run(a),
         WorldCommand::Info { file, json } => {
             let (world, warnings) = World::load(&file)?;
             super::note_warnings(&warnings);

@@ -6,8 +6,10 @@
 //! [`legacy`] imports the thesis's C construction files.
 
 pub mod fmt;
+pub mod footprint;
 pub mod geometry;
 pub mod legacy;
+pub mod plan;
 pub mod schema;
 pub mod sonar;
 pub mod validate;
