@@ -27,6 +27,7 @@ macro_rules! errout {
 
 mod camera;
 mod detect;
+mod diff;
 mod error;
 mod fmt;
 mod frames;

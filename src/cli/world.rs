@@ -40,6 +40,8 @@ pub enum WorldCommand {
     FromSonar(super::sonar::FromSonarArgs),
     /// The world from above as SVG (and PNG), to scale: floors, walls, doors, ceilings by height, obstacles, poses.
     Plan(super::plan::PlanArgs),
+    /// What changed in meaning between two worlds: instances, classes, walls, ceilings, doors; exit 1 when they differ.
+    Diff(super::diff::DiffArgs),
     /// The canonical layout of RON files, comments kept; `--check` names the files that would change (exit 1).
     Fmt(super::fmt::FmtArgs),
     /// The world's surfaces (walls, doors, floor, ceilings) as an SDF world for Gazebo or binary glTF 2.0, robot frame, metres.
@@ -68,6 +70,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
         WorldCommand::FromSonar(a) => super::sonar::run(a),
         WorldCommand::Fmt(a) => super::fmt::run(a),
         WorldCommand::Plan(a) => super::plan::run(a),
+        WorldCommand::Diff(a) => super::diff::run(a),
         WorldCommand::Info { file, json } => {
             let (world, warnings) = World::load(&file)?;
             super::note_warnings(&warnings);

@@ -5,6 +5,7 @@
 //! expanded, checked model in SI units that the model view consumes;
 //! [`legacy`] imports the thesis's C construction files.
 
+pub mod diff;
 pub mod fmt;
 pub mod footprint;
 pub mod geometry;
