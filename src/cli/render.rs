@@ -29,6 +29,9 @@ pub struct RenderArgs {
     /// Output PNG.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Render again on every save of a file read (world, camera and its URDF, palette, obstacles, thresholds).
+    #[arg(long)]
+    pub watch: bool,
 }
 
 pub fn run(a: RenderArgs) -> miette::Result<ExitCode> {
@@ -49,6 +52,18 @@ pub fn run(a: RenderArgs) -> miette::Result<ExitCode> {
             format!("--blur {} must be between 0 and 20 px", a.blur),
         ));
     }
+    if a.watch {
+        let inputs = || {
+            a.scene
+                .watched(a.palette.as_deref(), a.obstacles.as_deref())
+        };
+        return super::watch::watch(inputs, || once(&a));
+    }
+    once(&a)
+}
+
+/// Render once.
+fn once(a: &RenderArgs) -> miette::Result<ExitCode> {
     let l = load_with(&a.scene, a.palette.as_deref(), a.obstacles.as_deref())?;
     let scene = scene_with_boxes(&l.world, l.obstacles.as_ref());
     let body = l.pose.body_in_world(&l.world)?;

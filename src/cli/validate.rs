@@ -14,6 +14,9 @@ pub struct Args {
     /// How to print the diagnostics.
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
+    /// Check again on every save of a file (or a URDF a camera names).
+    #[arg(long)]
+    pub watch: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -25,6 +28,19 @@ pub enum Format {
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
+    if a.watch {
+        let inputs = || {
+            let mut v = a.files.clone();
+            v.extend(a.files.iter().filter_map(|f| super::camera_urdf(f)));
+            v
+        };
+        return super::watch::watch(inputs, || once(&a));
+    }
+    once(&a)
+}
+
+/// Validate every file once.
+fn once(a: &Args) -> miette::Result<ExitCode> {
     let reports: Vec<FileReport> = a.files.iter().map(|f| validate_path(f)).collect();
     let errors: usize = reports.iter().map(FileReport::errors).sum();
     match a.format {

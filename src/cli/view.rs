@@ -58,6 +58,18 @@ impl SceneArgs {
     pub fn inputs(&self) -> Vec<&Path> {
         self.files(None, None).paths()
     }
+
+    /// Every file a run reads, the camera's URDF too (what `--watch` watches).
+    pub fn watched(&self, palette: Option<&Path>, obstacles: Option<&Path>) -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = self
+            .files(palette, obstacles)
+            .paths()
+            .iter()
+            .map(|p| p.to_path_buf())
+            .collect();
+        v.extend(super::camera_urdf(&self.camera));
+        v
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -80,6 +92,9 @@ pub struct ViewArgs {
     /// Write both line lists and the horizon as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Draw again on every save of a file read (world, camera and its URDF, thresholds).
+    #[arg(long)]
+    pub watch: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -199,6 +214,14 @@ fn warn_ideal_view(l: &Loaded, a: &SceneArgs) {
 pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
     let inputs = a.scene.inputs();
     super::check_outputs(&inputs, &[a.output.as_deref(), a.json.as_deref()])?;
+    if a.watch {
+        return super::watch::watch(|| a.scene.watched(None, None), || view_once(&a));
+    }
+    view_once(&a)
+}
+
+/// The view once.
+fn view_once(a: &ViewArgs) -> miette::Result<ExitCode> {
     let l = load(&a.scene)?;
     warn_ideal_view(&l, &a.scene);
     let v = compute(&l)?;

@@ -51,9 +51,24 @@ pub fn watch(
     let mut debouncer = new_debouncer_opt::<_, notify::RecommendedWatcher>(config, tx)
         .map_err(|e| miette::miette!(code = "watch::start", "cannot watch files: {e}"))?;
     let mut watched: BTreeSet<PathBuf> = BTreeSet::new();
+    // Watch before each run: a save during the run is then queued, not lost.
+    let mut watch_dirs = |files: &BTreeSet<PathBuf>| {
+        for f in files {
+            let dir = f
+                .parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+            if watched.insert(dir.clone())
+                && let Err(e) = debouncer.watcher().watch(&dir, RecursiveMode::NonRecursive)
+            {
+                errln!("[watch] cannot watch {}: {e}", dir.display());
+            }
+        }
+    };
+    let mut files: BTreeSet<PathBuf> = inputs().iter().map(|p| key(p)).collect();
     let mut run = 0usize;
     let mut changed: Vec<PathBuf> = Vec::new();
     loop {
+        watch_dirs(&files);
         run += 1;
         let why = if changed.is_empty() {
             String::new()
@@ -76,17 +91,9 @@ pub fn watch(
                 errln!("[watch] run {run} failed; watching");
             }
         }
-        let files: BTreeSet<PathBuf> = inputs().iter().map(|p| key(p)).collect();
-        for f in &files {
-            let dir = f
-                .parent()
-                .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-            if watched.insert(dir.clone())
-                && let Err(e) = debouncer.watcher().watch(&dir, RecursiveMode::NonRecursive)
-            {
-                errln!("[watch] cannot watch {}: {e}", dir.display());
-            }
-        }
+        // The files read may have changed (a camera naming another URDF).
+        files = inputs().iter().map(|p| key(p)).collect();
+        watch_dirs(&files);
         changed = wait(&rx, &files)?;
     }
 }
