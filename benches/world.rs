@@ -1,5 +1,6 @@
 //! Loading and validating the Spanagel world (issue 2 target: under 5 ms),
-//! and exporting it (`world export`).
+//! exporting it (`world export`), and editing it as text (issue 31:
+//! `world fmt`, `world plan`, `world diff`).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -40,6 +41,46 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("spanagel/export glb", |b| {
         b.iter(|| export(black_box(&world), Format::Glb).map(|v| v.len()))
+    });
+    c.bench_function("spanagel/fmt", |b| {
+        b.iter(|| modelsight::world::fmt::format_text(black_box(&text)).map(|t| t.len()))
+    });
+    c.bench_function("spanagel/plan svg", |b| {
+        b.iter(|| {
+            modelsight::world::plan::Plan::new(black_box(&world), Default::default())
+                .to_svg()
+                .len()
+        })
+    });
+    let file: WorldFile = doc.parse().expect("the Spanagel world parses");
+    let mut copy = file.clone();
+    copy.instances[3].rotation_deg = 90.0;
+    c.bench_function("spanagel/diff against an edited copy", |b| {
+        b.iter(|| {
+            modelsight::world::diff::diff(black_box(&file), &copy, 0.001)
+                .changes
+                .len()
+        })
+    });
+    // The world from-sonar makes of the bundled sonar map (as the CLI does).
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/sonar/spanagel-hall.csv");
+    let csv_doc = Document::read(&csv).expect("worlds/sonar/spanagel-hall.csv");
+    use modelsight::world::sonar::{SegmentFormat, SonarOptions, from_sonar, parse_segments};
+    let segs = parse_segments(&csv_doc, SegmentFormat::Csv, modelsight::units::Units::M)
+        .expect("the sonar map parses");
+    let mut o = SonarOptions::new(2.59);
+    o.orthogonal = true;
+    let sonar = from_sonar(&segs, &o, modelsight::units::Units::M, "spanagel-hall.csv")
+        .expect("the sonar map makes a world");
+    let sonar: WorldFile = Document::from_text("hall.ron", sonar.text)
+        .parse()
+        .expect("the sonar world parses");
+    c.bench_function("spanagel/diff against the sonar world", |b| {
+        b.iter(|| {
+            modelsight::world::diff::diff(black_box(&file), &sonar, 0.03)
+                .changes
+                .len()
+        })
     });
 }
 

@@ -11,6 +11,20 @@
 //! world file. Its `width` and `height` are in millimetres at a standard
 //! scale (1:N), given with a scale bar. Text is text; numbers are rounded to
 //! 4 decimals; the same world and overlays give the same bytes.
+//!
+//! ```
+//! use modelsight::world::World;
+//! use modelsight::world::plan::{Frame, Plan, PlanOptions, Style};
+//!
+//! let (world, _) = World::load(std::path::Path::new("worlds/spanagel-5th.ron"))?;
+//! let mut plan = Plan::new(&world, PlanOptions::default());
+//! // A box found 5 m ahead of a robot at (4, 1.35) m, in the robot frame.
+//! plan.rect(Frame::Robot, [9.2, 1.2], [0.44, 0.30], 0.0, Style::line("#d62728", 0.3), Some("box"))
+//!     .path(Frame::Robot, &[[4.0, 1.35], [9.0, 1.35]], Style::line("#1f5fbf", 0.4).dashed(), None);
+//! let svg = plan.to_svg();
+//! assert!(svg.contains(">box</text>"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::fmt::Write as _;
 
