@@ -4,6 +4,7 @@
 # into DIR (made if missing), so that no copy of them is committed:
 #   ron_files  every shipped and test RON file behind kind byte 5 (no
 #              opening added: the file starts with its own kind)
+#   ron_fmt    every shipped and test RON file, as it is
 #   legacy_c   the shipped legacy C world
 #   mcap_read  the MCAP fixtures of tests/record.rs (ROS 2 from two writers,
 #              Foxglove protobuf)
@@ -20,6 +21,12 @@ case "$target" in
         for f in "$repo"/worlds/*.ron "$repo"/cameras/*.ron "$repo"/tests/data/valid/*.ron \
             "$repo"/tests/data/boxes.ron "$repo"/tests/data/scenarios/*.ron; do
             { printf '\005'; cat "$f"; } > "$out/$(basename "$(dirname "$f")")-$(basename "$f")"
+        done
+        ;;
+    ron_fmt)
+        for f in "$repo"/worlds/*.ron "$repo"/cameras/*.ron "$repo"/runs/*.ron "$repo"/tests/data/valid/*.ron \
+            "$repo"/tests/data/boxes.ron "$repo"/tests/data/scenarios/*.ron; do
+            cp "$f" "$out/$(basename "$(dirname "$f")")-$(basename "$f")"
         done
         ;;
     legacy_c) cp "$repo"/worlds/legacy/*.h "$out"/ ;;

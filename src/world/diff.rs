@@ -1001,7 +1001,7 @@ fn compare_walls(pa: &Placed, i: usize, pb: &Placed, j: usize, tol: f64) -> Wall
 /// the cells (pairs of cells) whose heights differ beyond the tolerance.
 fn compare_ceilings(pa: &Placed, pb: &Placed, j: usize, tol: f64) -> Vec<CeilingChange> {
     let mut out: BTreeMap<(String, String), CeilingChange> = BTreeMap::new();
-    for (k, (inst, id, zb, cell)) in pb.ceilings.iter().enumerate() {
+    for (inst, id, zb, cell) in &pb.ceilings {
         if *inst != j {
             continue;
         }
@@ -1012,13 +1012,15 @@ fn compare_ceilings(pa: &Placed, pb: &Placed, j: usize, tol: f64) -> Vec<Ceiling
                 hi[c] = hi[c].max(p[c]);
             }
         }
-        const N: usize = 60;
-        let cell_area = (hi[0] - lo[0]) * (hi[1] - lo[1]) / (N * N) as f64;
-        for u in 0..N {
-            for v in 0..N {
+        // A sample every 5 cm or so, 4 to 60 a side.
+        let side = |k: usize| (((hi[k] - lo[k]) / 0.05).ceil() as usize).clamp(4, 60);
+        let (nu, nv) = (side(0), side(1));
+        let cell_area = (hi[0] - lo[0]) * (hi[1] - lo[1]) / (nu * nv) as f64;
+        for u in 0..nu {
+            for v in 0..nv {
                 let p = [
-                    lo[0] + (hi[0] - lo[0]) * (u as f64 + 0.5) / N as f64,
-                    lo[1] + (hi[1] - lo[1]) * (v as f64 + 0.5) / N as f64,
+                    lo[0] + (hi[0] - lo[0]) * (u as f64 + 0.5) / nu as f64,
+                    lo[1] + (hi[1] - lo[1]) * (v as f64 + 0.5) / nv as f64,
                 ];
                 // Only where this cell is B's ceiling and A has a floor.
                 if !contains(cell, p, 0.0)
@@ -1046,7 +1048,6 @@ fn compare_ceilings(pa: &Placed, pb: &Placed, j: usize, tol: f64) -> Vec<Ceiling
                 e.area_m2 += cell_area;
             }
         }
-        let _ = k;
     }
     // Cells of less than a tenth of a square metre are sampling slivers at
     // an edge the two worlds draw a little apart.

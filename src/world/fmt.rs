@@ -111,6 +111,7 @@ pub fn format_with(text: &str, style: Style) -> Result<String, FmtError> {
         text,
         toks: &toks,
         at: 0,
+        depth: 0,
     }
     .document()?;
     let mut out = String::new();
@@ -436,7 +437,13 @@ struct Parser<'a> {
     text: &'a str,
     toks: &'a [Tok],
     at: usize,
+    /// Containers open around the current token.
+    depth: usize,
 }
+
+/// Deepest nesting formatted (ron's own parser stops at 128 too): deeper
+/// input is refused rather than risking the stack.
+const MAX_DEPTH: usize = 128;
 
 impl Parser<'_> {
     fn peek(&self) -> Option<Tok> {
@@ -569,6 +576,16 @@ impl Parser<'_> {
             b'[' => b']',
             _ => b'}',
         };
+        if self.depth >= MAX_DEPTH {
+            return Err(self.error(&format!("nested deeper than {MAX_DEPTH} brackets")));
+        }
+        self.depth += 1;
+        let g = self.group_items(open, o, close);
+        self.depth -= 1;
+        g
+    }
+
+    fn group_items(&mut self, open: Tok, o: u8, close: u8) -> Result<Group, FmtError> {
         self.at += 1;
         let after_open = self.same_line_comments(open.line);
         let mut g = Group {
@@ -1105,6 +1122,15 @@ World(
             out.contains("(1e3,)") && out.contains("0x1F") && out.contains("-.5"),
             "{out}"
         );
+    }
+
+    #[test]
+    fn deep_nesting_is_refused_not_a_stack_overflow() {
+        let deep = format!("World(a: {}{})", "[".repeat(100_000), "]".repeat(100_000));
+        let e = format_text(&deep).unwrap_err();
+        assert!(e.message.contains("nested deeper"), "{e:?}");
+        let ok = format!("World(a: {}{})", "[".repeat(100), "]".repeat(100));
+        assert!(format_text(&ok).is_ok());
     }
 
     #[test]

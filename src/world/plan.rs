@@ -585,7 +585,7 @@ impl<'p, 'w> Svg<'p, 'w> {
         let _ = writeln!(self.out, "</g>");
         let heights = self.ceiling_heights();
         let _ = writeln!(self.out, "<g id=\"ceilings\">");
-        for (i, inst) in w.instances.iter().enumerate() {
+        for inst in &w.instances {
             let ph = &w.polyhedra[inst.class];
             if ph.obstacle {
                 continue;
@@ -610,7 +610,6 @@ impl<'p, 'w> Svg<'p, 'w> {
                     self.ceiling_colour(&heights, z)
                 );
             }
-            let _ = i;
         }
         let _ = writeln!(self.out, "</g>");
         // Walls: the floor polygons' outlines.
