@@ -6,7 +6,6 @@ use std::process::ExitCode;
 
 use miette::{IntoDiagnostic, WrapErr};
 use modelsight::camera::Camera;
-use modelsight::frames::{FramedPose, PoseFrame};
 use modelsight::view::render::Palette;
 use modelsight::world::World;
 use modelsight::world::plan::{FieldOfView, Frame, Plan, PlanOptions, rasterize};
@@ -142,18 +141,7 @@ pub fn once(a: &PlanArgs) -> miette::Result<ExitCode> {
         errln!("note: no --camera: the poses are drawn without a field of view");
     }
     for (k, p) in a.pose.iter().enumerate() {
-        let v = super::parse_numbers(p, 3, "--pose X,Y,THETA_DEG")
-            .map_err(|e| super::usage("usage::pose", e.to_string()))?;
-        let frame = match a.frame {
-            FrameArg::Vision => PoseFrame::Vision,
-            FrameArg::Robot => PoseFrame::Robot,
-        };
-        let pose = FramedPose {
-            frame,
-            x: v[0],
-            y: v[1],
-            theta_deg: v[2],
-        };
+        let pose = super::view::parse_pose(p, a.frame)?;
         let body = pose.body_in_world(&world).into_diagnostic()?;
         let label = format!("pose {} ({p})", k + 1);
         plan.robot(Frame::Vision, body, fov, Some(&label));

@@ -144,7 +144,20 @@ pub fn load_with(
         obstacles,
         ..
     } = scene;
-    let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
+    let pose = parse_pose(&a.pose, a.frame)?;
+    Ok(Loaded {
+        world,
+        camera,
+        thresholds,
+        palette,
+        obstacles,
+        pose,
+    })
+}
+
+/// A `--pose X,Y,THETA_DEG` in `frame` (usage errors for what is not one).
+pub fn parse_pose(text: &str, frame: FrameArg) -> miette::Result<FramedPose> {
+    let v = super::parse_numbers(text, 3, "--pose X,Y,THETA_DEG")
         .map_err(|e| super::usage("usage::pose", e.to_string()))?;
     // A heading is any angle, but one of 1e300 deg has no digits left for
     // where it points: a typo or a unit mistake, not a heading.
@@ -158,23 +171,15 @@ pub fn load_with(
             ),
         ));
     }
-    let frame = match a.frame {
+    let frame = match frame {
         FrameArg::Vision => PoseFrame::Vision,
         FrameArg::Robot => PoseFrame::Robot,
     };
-    let pose = FramedPose {
+    Ok(FramedPose {
         frame,
         x: v[0],
         y: v[1],
         theta_deg: v[2],
-    };
-    Ok(Loaded {
-        world,
-        camera,
-        thresholds,
-        palette,
-        obstacles,
-        pose,
     })
 }
 

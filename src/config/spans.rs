@@ -222,24 +222,7 @@ fn tokenize(text: &str) -> Vec<Token> {
                     i += 1;
                 }
             }
-            b'/' if b.get(i + 1) == Some(&b'*') => {
-                // RON block comments nest.
-                let mut depth = 0usize;
-                while i < b.len() {
-                    if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
-                        depth += 1;
-                        i += 2;
-                    } else if b[i] == b'*' && b.get(i + 1) == Some(&b'/') {
-                        depth -= 1;
-                        i += 2;
-                        if depth == 0 {
-                            break;
-                        }
-                    } else {
-                        i += 1;
-                    }
-                }
-            }
+            b'/' if b.get(i + 1) == Some(&b'*') => i = skip_block_comment(b, i).0,
             b'(' | b'[' | b'{' => {
                 out.push(Token {
                     kind: Tok::Open(c as char),
@@ -273,7 +256,7 @@ fn tokenize(text: &str) -> Vec<Token> {
                 i += 1;
             }
             b'"' | b'\'' => {
-                i = skip_quoted(b, i);
+                i = skip_quoted(b, i).0;
                 out.push(Token {
                     kind: Tok::Scalar,
                     start,
@@ -325,8 +308,31 @@ fn tokenize(text: &str) -> Vec<Token> {
     out
 }
 
-/// Skip a string or char literal starting at the quote `b[i]`; returns the index past it.
-fn skip_quoted(b: &[u8], mut i: usize) -> usize {
+/// Skip a block comment starting at the `/*` at `b[i]` (RON's nest): the
+/// index past it, and whether it was closed before the end of the text.
+pub(crate) fn skip_block_comment(b: &[u8], mut i: usize) -> (usize, bool) {
+    let mut depth = 0usize;
+    while i < b.len() {
+        if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
+            depth += 1;
+            i += 2;
+        } else if b[i] == b'*' && b.get(i + 1) == Some(&b'/') {
+            depth -= 1;
+            i += 2;
+            if depth == 0 {
+                return (i, true);
+            }
+        } else {
+            i += 1;
+        }
+    }
+    (i, false)
+}
+
+/// Skip a string or char literal starting at the quote `b[i]`: the index
+/// past it (the end of the text when it is never closed), and whether it was
+/// closed.
+pub(crate) fn skip_quoted(b: &[u8], mut i: usize) -> (usize, bool) {
     let quote = b[i];
     i += 1;
     while i < b.len() && b[i] != quote {
@@ -335,7 +341,7 @@ fn skip_quoted(b: &[u8], mut i: usize) -> usize {
         }
         i += 1;
     }
-    (i + 1).min(b.len())
+    ((i + 1).min(b.len()), i < b.len())
 }
 
 fn lex_word(b: &[u8], start: usize, out: &mut Vec<Token>) -> usize {

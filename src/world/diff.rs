@@ -269,13 +269,10 @@ impl<'w> Placed<'w> {
                 continue;
             }
             for g in ph.polygons.iter().filter(|g| g.role == Role::Ceiling) {
-                let pts = g
-                    .vertices
-                    .iter()
-                    .map(|v| {
-                        let p = inst.place(*v, g.z);
-                        robot(world, [p.x, p.y])
-                    })
+                let pts = inst
+                    .place_outline(g)
+                    .into_iter()
+                    .map(|p| robot(world, p))
                     .collect();
                 ceilings.push((i, g.id.clone(), inst.position[2] + g.z, pts));
             }
@@ -334,14 +331,7 @@ impl<'w> Placed<'w> {
         self.walls
             .iter()
             .map(|&(_, a, b)| {
-                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-                let l2 = dx * dx + dy * dy;
-                let t = if l2 > 0.0 {
-                    (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let q = [a[0] + t * dx, a[1] + t * dy];
+                let q = footprint::closest_point(p, a, b);
                 (q, dist(p, q))
             })
             .min_by(|x, y| x.1.total_cmp(&y.1))

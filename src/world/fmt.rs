@@ -26,6 +26,7 @@
 //!   after what precedes them; one blank line between items is kept.
 
 use crate::config::FileKind;
+use crate::config::spans::{skip_block_comment, skip_quoted};
 
 /// Where the layout breaks for one file kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -229,27 +230,12 @@ fn lex(text: &str) -> Result<Vec<Tok>, FmtError> {
                 K::Comment
             }
             b'/' if b.get(i + 1) == Some(&b'*') => {
-                let mut depth = 0usize;
-                loop {
-                    if i >= b.len() {
-                        return Err(err(start, "unterminated block comment"));
-                    }
-                    if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
-                        depth += 1;
-                        i += 2;
-                    } else if b[i] == b'*' && b.get(i + 1) == Some(&b'/') {
-                        depth -= 1;
-                        i += 2;
-                        if depth == 0 {
-                            break;
-                        }
-                    } else {
-                        if b[i] == b'\n' {
-                            line += 1;
-                        }
-                        i += 1;
-                    }
+                let (end, closed) = skip_block_comment(b, i);
+                if !closed {
+                    return Err(err(start, "unterminated block comment"));
                 }
+                line += text[i..end].matches('\n').count();
+                i = end;
                 K::Comment
             }
             b'#' if b.get(i + 1) == Some(&b'!') => {
@@ -281,12 +267,14 @@ fn lex(text: &str) -> Result<Vec<Tok>, FmtError> {
                 i += 1;
                 K::Colon
             }
-            b'"' | b'\'' => {
-                i = quoted(b, i, &mut line).ok_or_else(|| err(start, "unterminated string"))?;
-                K::Str
-            }
-            b'b' if matches!(b.get(i + 1), Some(b'"' | b'\'')) => {
-                i = quoted(b, i + 1, &mut line).ok_or_else(|| err(start, "unterminated string"))?;
+            b'"' | b'\'' | b'b' if c != b'b' || matches!(b.get(i + 1), Some(b'"' | b'\'')) => {
+                let q = if c == b'b' { i + 1 } else { i };
+                let (end, closed) = skip_quoted(b, q);
+                if !closed {
+                    return Err(err(start, "unterminated string"));
+                }
+                line += text[i..end].matches('\n').count();
+                i = end;
                 K::Str
             }
             b'r' | b'b' if raw_string_start(b, i).is_some() => {
@@ -369,22 +357,6 @@ fn raw_string_start(b: &[u8], i: usize) -> Option<(usize, usize)> {
         j += 1;
     }
     (b.get(j) == Some(&b'"')).then_some((hashes, j))
-}
-
-/// Past the string or char literal whose quote is at `b[i]`.
-fn quoted(b: &[u8], mut i: usize, line: &mut usize) -> Option<usize> {
-    let q = b[i];
-    i += 1;
-    while i < b.len() && b[i] != q {
-        if b[i] == b'\\' {
-            i += 1;
-        }
-        if b.get(i) == Some(&b'\n') {
-            *line += 1;
-        }
-        i += 1;
-    }
-    (i < b.len()).then_some(i + 1)
 }
 
 // ----------------------------------------------------------------- parser ---

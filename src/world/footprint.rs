@@ -77,15 +77,7 @@ pub fn footprints(world: &World) -> Vec<Footprint> {
             floors
         };
         for k in chosen {
-            let g = &ph.polygons[k];
-            let points = g
-                .vertices
-                .iter()
-                .map(|v| {
-                    let p = inst.place(*v, g.z);
-                    [p.x, p.y]
-                })
-                .collect();
+            let points = inst.place_outline(&ph.polygons[k]);
             out.push(Footprint {
                 instance: i,
                 polygon: k,
@@ -121,8 +113,8 @@ pub fn walls(world: &World) -> Vec<Wall> {
     out
 }
 
-/// Distance from `p` to the segment `a`-`b`.
-pub fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+/// The point of the segment `a`-`b` nearest to `p`.
+pub fn closest_point(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 {
@@ -130,7 +122,13 @@ pub fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     } else {
         0.0
     };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    [a[0] + t * dx, a[1] + t * dy]
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+pub fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let q = closest_point(p, a, b);
+    (p[0] - q[0]).hypot(p[1] - q[1])
 }
 
 /// Distance from `p` to the nearest wall (infinite when there is none).

@@ -82,6 +82,20 @@ impl InstanceModel {
     }
 }
 
+impl InstanceModel {
+    /// A polygon of the instanced polyhedron seen from above: its vertices
+    /// placed, `(x, y)` in the world's vision frame (metres).
+    pub fn place_outline(&self, g: &PolygonModel) -> Vec<[f64; 2]> {
+        g.vertices
+            .iter()
+            .map(|v| {
+                let p = self.place(*v, g.z);
+                [p.x, p.y]
+            })
+            .collect()
+    }
+}
+
 /// Counts of `world info`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Counts {
@@ -270,17 +284,7 @@ impl World {
                     .polygons
                     .iter()
                     .filter(|g| g.role == Role::Floor)
-                    .any(|g| {
-                        let pts: Vec<[f64; 2]> = g
-                            .vertices
-                            .iter()
-                            .map(|v| {
-                                let p = inst.place(*v, g.z);
-                                [p.x, p.y]
-                            })
-                            .collect();
-                        geometry::contains(&pts, [x, y], 1e-9)
-                    })
+                    .any(|g| geometry::contains(&inst.place_outline(g), [x, y], 1e-9))
         })
     }
 }

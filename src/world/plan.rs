@@ -592,14 +592,7 @@ impl<'p, 'w> Svg<'p, 'w> {
             }
             for g in ph.polygons.iter().filter(|g| g.role == Role::Ceiling) {
                 let z = inst.position[2] + g.z;
-                let pts: Vec<[f64; 2]> = g
-                    .vertices
-                    .iter()
-                    .map(|v| {
-                        let p = inst.place(*v, g.z);
-                        [p.x, p.y]
-                    })
-                    .collect();
+                let pts = inst.place_outline(g);
                 let _ = writeln!(
                     self.out,
                     "<path class=\"ceiling\" data-instance=\"{}\" data-polygon=\"{}\" data-height=\"{}\" d=\"{}\" fill=\"{}\" fill-opacity=\"0.3\" stroke=\"none\"/>",
