@@ -27,15 +27,19 @@ macro_rules! errout {
 
 mod camera;
 mod detect;
+mod diff;
 mod error;
+mod fmt;
 mod frames;
 mod lines;
+mod plan;
 mod render;
 mod run;
 mod sonar;
 mod synth;
 mod validate;
 mod view;
+mod watch;
 mod world;
 
 use std::process::ExitCode;

@@ -58,6 +58,18 @@ impl SceneArgs {
     pub fn inputs(&self) -> Vec<&Path> {
         self.files(None, None).paths()
     }
+
+    /// Every file a run reads, the camera's URDF too (what `--watch` watches).
+    pub fn watched(&self, palette: Option<&Path>, obstacles: Option<&Path>) -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = self
+            .files(palette, obstacles)
+            .paths()
+            .iter()
+            .map(|p| p.to_path_buf())
+            .collect();
+        v.extend(super::camera_urdf(&self.camera));
+        v
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -80,6 +92,9 @@ pub struct ViewArgs {
     /// Write both line lists and the horizon as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Draw again on every save of a file read (world, camera and its URDF, thresholds).
+    #[arg(long)]
+    pub watch: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -129,7 +144,20 @@ pub fn load_with(
         obstacles,
         ..
     } = scene;
-    let v = super::parse_numbers(&a.pose, 3, "--pose X,Y,THETA_DEG")
+    let pose = parse_pose(&a.pose, a.frame)?;
+    Ok(Loaded {
+        world,
+        camera,
+        thresholds,
+        palette,
+        obstacles,
+        pose,
+    })
+}
+
+/// A `--pose X,Y,THETA_DEG` in `frame` (usage errors for what is not one).
+pub fn parse_pose(text: &str, frame: FrameArg) -> miette::Result<FramedPose> {
+    let v = super::parse_numbers(text, 3, "--pose X,Y,THETA_DEG")
         .map_err(|e| super::usage("usage::pose", e.to_string()))?;
     // A heading is any angle, but one of 1e300 deg has no digits left for
     // where it points: a typo or a unit mistake, not a heading.
@@ -143,23 +171,15 @@ pub fn load_with(
             ),
         ));
     }
-    let frame = match a.frame {
+    let frame = match frame {
         FrameArg::Vision => PoseFrame::Vision,
         FrameArg::Robot => PoseFrame::Robot,
     };
-    let pose = FramedPose {
+    Ok(FramedPose {
         frame,
         x: v[0],
         y: v[1],
         theta_deg: v[2],
-    };
-    Ok(Loaded {
-        world,
-        camera,
-        thresholds,
-        palette,
-        obstacles,
-        pose,
     })
 }
 
@@ -199,6 +219,14 @@ fn warn_ideal_view(l: &Loaded, a: &SceneArgs) {
 pub fn run_view(a: ViewArgs) -> miette::Result<ExitCode> {
     let inputs = a.scene.inputs();
     super::check_outputs(&inputs, &[a.output.as_deref(), a.json.as_deref()])?;
+    if a.watch {
+        return super::watch::watch(|| a.scene.watched(None, None), || view_once(&a));
+    }
+    view_once(&a)
+}
+
+/// The view once.
+fn view_once(a: &ViewArgs) -> miette::Result<ExitCode> {
     let l = load(&a.scene)?;
     warn_ideal_view(&l, &a.scene);
     let v = compute(&l)?;

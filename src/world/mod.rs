@@ -5,8 +5,12 @@
 //! expanded, checked model in SI units that the model view consumes;
 //! [`legacy`] imports the thesis's C construction files.
 
+pub mod diff;
+pub mod fmt;
+pub mod footprint;
 pub mod geometry;
 pub mod legacy;
+pub mod plan;
 pub mod schema;
 pub mod sonar;
 pub mod validate;
@@ -75,6 +79,20 @@ impl InstanceModel {
             self.position[1] + s * d.x + c * d.y,
             self.position[2] + z,
         )
+    }
+}
+
+impl InstanceModel {
+    /// A polygon of the instanced polyhedron seen from above: its vertices
+    /// placed, `(x, y)` in the world's vision frame (metres).
+    pub fn place_outline(&self, g: &PolygonModel) -> Vec<[f64; 2]> {
+        g.vertices
+            .iter()
+            .map(|v| {
+                let p = self.place(*v, g.z);
+                [p.x, p.y]
+            })
+            .collect()
     }
 }
 
@@ -266,17 +284,7 @@ impl World {
                     .polygons
                     .iter()
                     .filter(|g| g.role == Role::Floor)
-                    .any(|g| {
-                        let pts: Vec<[f64; 2]> = g
-                            .vertices
-                            .iter()
-                            .map(|v| {
-                                let p = inst.place(*v, g.z);
-                                [p.x, p.y]
-                            })
-                            .collect();
-                        geometry::contains(&pts, [x, y], 1e-9)
-                    })
+                    .any(|g| geometry::contains(&inst.place_outline(g), [x, y], 1e-9))
         })
     }
 }
