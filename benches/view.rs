@@ -17,8 +17,9 @@ fn bench(c: &mut Criterion) {
     let (camera, _) = Camera::load(Path::new("cameras/yamabico-jvc.ron")).expect("camera");
     let t: Thresholds = Document::read(Path::new("cameras/yamabico-thresholds.ron"))
         .expect("thresholds")
-        .parse()
-        .expect("thresholds");
+        .parse::<Thresholds>()
+        .expect("thresholds")
+        .for_camera(&camera);
     let scene = Scene::build(&world);
     c.bench_function("scene_build_spanagel", |b| {
         b.iter(|| Scene::build(black_box(&world)))

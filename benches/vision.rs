@@ -73,10 +73,8 @@ fn cpu_per_call(mut f: impl FnMut()) -> Option<f64> {
 }
 
 fn thresholds() -> modelsight::thresholds::Thresholds {
-    let text = include_str!("../cameras/yamabico-thresholds.ron");
-    modelsight::config::ron_options()
-        .from_str(text)
-        .expect("shipped thresholds parse")
+    // In the thesis camera's pixels.
+    modelsight::thresholds::Thresholds::yamabico()
 }
 
 fn bench(c: &mut Criterion) {

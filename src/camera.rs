@@ -14,8 +14,9 @@
 //! `R = Rz(yaw) Ry(pitch) Rx(roll)`. Pitch is the thesis's downward tilt
 //! (positive looks down). [`Camera::robot_to_optical`] uses all three;
 //! [`Camera::ray`] and [`Camera::floor_point`] are the exact ray geometry, and
-//! [`Camera::range_from_row`] / [`Camera::lateral_at_range`] agree with them
-//! (see each for the one approximation the thesis made and we keep).
+//! [`Camera::range_from_row`], [`Camera::lateral_at_range`] and
+//! [`Camera::height_at_range`] agree with them (the thesis's similar
+//! triangles ignored the tilt; see each).
 //!
 //! **Lens distortion: undistort the image lines, not distort the model.**
 //! [`Camera::distort`] maps an ideal pinhole pixel to the observed one
@@ -264,30 +265,45 @@ impl Camera {
         (width_px * range_m / self.fx, height_px * range_m / self.fy)
     }
 
-    /// Lateral offset (left positive, metres, robot frame) of image column
-    /// `col` on the floor at `range_m` (as [`Camera::range_from_row`] gives it).
+    /// Height above the floor of the point at forward distance `range_m`
+    /// from the optical centre that is seen at image row `row_top`:
+    /// `h - range tan(alpha + atan(rho / f))`, the range formula solved for
+    /// the height, so a box's top is measured where its top edge is, however
+    /// far below or above the principal point that is.
     ///
-    /// For zero roll and yaw this is the thesis's similar triangles,
-    /// `lateral - (col - cx) range / fx`, as [`Camera::size_at_range`] is, so
-    /// an obstacle's two edges stay exactly its width apart. That ignores
-    /// the tilt: the exact floor point ([`Camera::floor_point`]) is farther
-    /// out by the factor `cos(tilt) + (h / range) sin(tilt)` (0.6% at 4 m for
-    /// Yamabico). A rolled or yawed camera adds the exact change that roll and
-    /// yaw make to the floor geometry, so the answer moves continuously away
-    /// from the thesis's as roll and yaw grow and keeps only that same tilt
-    /// approximation.
-    pub fn lateral_at_range(&self, col: f64, range_m: f64) -> f64 {
-        // Columns right of the principal point are to the robot's right (negative y).
-        let thesis = self.lateral_m - (col - self.cx) * range_m / self.fx;
-        if !self.has_roll_or_yaw() {
-            return thesis;
+    /// The thesis measured heights by similar triangles, `pixels * range /
+    /// f` ([`Camera::size_at_range`]), which treats every row as if it lay
+    /// on the optical axis. That is within 1% for its camera (1.83 deg
+    /// tilt, boxes near the image centre: the 507 cm box measures 44.9 cm
+    /// here against its 44.6), but a box low in the frame of a camera tilted
+    /// 8 deg down is 9% short. We follow the physics. Exact for a mount
+    /// without roll or yaw; with them, at the principal point's column.
+    pub fn height_at_range(&self, row_top: f64, range_m: f64) -> f64 {
+        if self.has_roll_or_yaw() {
+            // The ray through (cx, row) in robot axes, scaled to the range.
+            let d = self.ray(Pixel {
+                x: self.cx,
+                y: row_top,
+            });
+            return self.height_m + range_m * d.z / d.x;
         }
-        let level = Camera {
-            roll: 0.0,
-            yaw: 0.0,
-            ..self.clone()
-        };
-        thesis + self.exact_lateral(col, range_m) - level.exact_lateral(col, range_m)
+        let beta = self.tilt_down + ((row_top - self.cy) / self.fy).atan();
+        self.height_m - range_m * beta.tan()
+    }
+
+    /// Lateral offset (left positive, metres, robot frame) of the point at
+    /// forward distance `range_m` from the optical centre seen in image
+    /// column `col` on the floor (as [`Camera::range_from_row`] gives it):
+    /// the exact floor point of the column and range.
+    ///
+    /// The thesis's similar triangles, `lateral - (col - cx) range / fx`,
+    /// ignore the tilt: a ray that looks down meets the floor farther out
+    /// by the factor `cos(tilt) + (h / range) sin(tilt)`. That is 0.6% at
+    /// 4 m for Yamabico, but 6% at 2.5 m for a camera 1.22 m high tilted
+    /// 8 deg down, where a box's width came out 2 cm short. We follow the
+    /// physics; roll and yaw enter the same way.
+    pub fn lateral_at_range(&self, col: f64, range_m: f64) -> f64 {
+        self.exact_lateral(col, range_m)
     }
 
     /// The floor point at forward distance `range_m` from the optical centre
@@ -412,7 +428,80 @@ impl Camera {
         let (_, bx, by) = best;
         (self.cx + self.fx * bx, self.cy + self.fy * by)
     }
+
+    /// Where the straight ideal-pinhole segment `a`-`b` lies in the observed
+    /// image: a polyline of distorted points, dense enough that its chords
+    /// stay within a fraction of a pixel of the curve a real lens makes of
+    /// the line (one chord per [`LENS_POLYLINE_STEP_PX`] of ideal length).
+    /// Without distortion, the two ends. This is how overlays draw the
+    /// model and the detections onto the frame as it was taken.
+    pub fn observed_polyline(&self, a: Pixel, b: Pixel) -> Vec<Pixel> {
+        let at = |t: f64| {
+            let (x, y) = self.distort(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+            Pixel { x, y }
+        };
+        if self.distortion.is_none() {
+            return vec![at(0.0), at(1.0)];
+        }
+        let len = (b.x - a.x).hypot(b.y - a.y);
+        let n = if len.is_finite() {
+            (len / LENS_POLYLINE_STEP_PX).ceil().clamp(1.0, 512.0) as usize
+        } else {
+            1
+        };
+        (0..=n).map(|k| at(k as f64 / n as f64)).collect()
+    }
+
+    /// Whether the ideal pinhole pixel `(x, y)` is seen by the sensor: its
+    /// distorted position lies on the image (within `margin` pixels
+    /// outside it). With a barrel lens the sensor sees past the ideal
+    /// image's corners; with a pincushion lens, less than it.
+    pub fn sees_ideal(&self, x: f64, y: f64, margin: f64) -> bool {
+        let (u, v) = self.distort(x, y);
+        let (w, h) = (self.width as f64, self.height as f64);
+        u >= -margin && u <= w + margin && v >= -margin && v <= h + margin
+    }
+
+    /// The ideal-pinhole rectangle that holds everything the sensor sees:
+    /// the bounds of the image border pushed back through the lens
+    /// (`[left, top, right, bottom]`; the image itself without distortion).
+    /// The model view is clipped to it, then to the exact footprint
+    /// ([`Camera::sees_ideal`]).
+    pub fn ideal_bounds(&self) -> [f64; 4] {
+        let (w, h) = (self.width as f64, self.height as f64);
+        if self.distortion.is_none() {
+            return [0.0, 0.0, w, h];
+        }
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        const STEPS: usize = 64;
+        for k in 0..=STEPS {
+            let t = k as f64 / STEPS as f64;
+            for (x, y) in [(t * w, 0.0), (t * w, h), (0.0, t * h), (w, t * h)] {
+                let (ux, uy) = self.undistort(x, y);
+                if ux.is_finite() && uy.is_finite() {
+                    b = [b[0].min(ux), b[1].min(uy), b[2].max(ux), b[3].max(uy)];
+                }
+            }
+        }
+        // A lens so strong that the border does not map back (never for a
+        // validated camera): the ideal image.
+        if b.iter().all(|v| v.is_finite()) {
+            [b[0].min(0.0), b[1].min(0.0), b[2].max(w), b[3].max(h)]
+        } else {
+            [0.0, 0.0, w, h]
+        }
+    }
 }
+
+/// Ideal-image length of one chord of [`Camera::observed_polyline`]: with
+/// the test lenses (up to 40 px of distortion at the corners) a chord this
+/// long departs from the curve by well under 0.1 px.
+pub const LENS_POLYLINE_STEP_PX: f64 = 8.0;
 
 /// Most Newton steps [`Camera::undistort`] takes.
 pub const UNDISTORT_ITERATIONS: usize = 20;
@@ -446,6 +535,19 @@ fn distort_jacobian(d: &Distortion, x: f64, y: f64) -> [[f64; 2]; 2] {
             radial + 2.0 * y * y * dr + 6.0 * d.p1 * y + 2.0 * d.p2 * x,
         ],
     ]
+}
+
+impl Camera {
+    /// The thesis's camera, `cameras/yamabico-jvc.ron` as shipped (compiled
+    /// in, so that commands given no camera file work from any directory).
+    pub fn thesis() -> Camera {
+        let raw: CameraFile = crate::config::ron_options()
+            .from_str(include_str!("../cameras/yamabico-jvc.ron"))
+            .unwrap_or_else(|e| unreachable!("the shipped camera file parses (tested): {e}"));
+        build(&raw, Path::new("."))
+            .0
+            .unwrap_or_else(|| unreachable!("the shipped camera file is valid (tested)"))
+    }
 }
 
 impl RonFile for Camera {
@@ -1376,16 +1478,18 @@ pub(crate) mod tests {
             );
             assert!((l - c.lateral_m).abs() < 1e-12);
             // Off-centre columns: the same forward distance (rows are level),
-            // and the exact lateral is the thesis's times cos(tilt) + (h / r) sin(tilt).
+            // and the exact lateral is the thesis's similar triangles times
+            // cos(tilt) + (h / r) sin(tilt), the factor they leave out.
             for col in [0.0, 100.0, 600.0] {
                 let (f2, l2) = c.floor_point(col, row).unwrap();
                 assert!((f2 - f).abs() < 1e-9 * r);
                 let k = c.tilt_down.cos() + c.height_m / r * c.tilt_down.sin();
-                let thesis = c.lateral_at_range(col, r) - c.lateral_m;
+                let thesis = -(col - c.cx) * r / c.fx;
                 assert!(
                     (l2 - c.lateral_m - thesis * k).abs() < 1e-9,
                     "col {col} row {row}"
                 );
+                assert!((c.lateral_at_range(col, r) - l2).abs() < 1e-9);
             }
         }
         // Above the horizon the ray never meets the floor.
@@ -1409,21 +1513,13 @@ pub(crate) mod tests {
                     (back - row).abs() < 1e-6,
                     "row {row} -> {range} m -> row {back}"
                 );
-                // lateral_at_range differs from the exact floor point only by
-                // the thesis's tilt factor, as for a level camera.
+                // lateral_at_range is the exact floor point's.
                 for col in [40.0, 323.0, 610.0] {
                     let (fc, lc) = c.floor_point(col, row).unwrap();
                     let at = fc - c.forward_m;
                     let lat = c.lateral_at_range(col, at);
-                    let level = Camera {
-                        roll: 0.0,
-                        yaw: 0.0,
-                        ..c.clone()
-                    };
-                    let tilt_error =
-                        level.exact_lateral(col, at) - (c.lateral_m - (col - c.cx) * at / c.fx);
                     assert!(
-                        (lat + tilt_error - lc).abs() < 1e-9,
+                        (lat - lc).abs() < 1e-9,
                         "rpy ({r}, {y}) col {col} row {row}: {lat} vs {lc}"
                     );
                 }
@@ -1441,6 +1537,33 @@ pub(crate) mod tests {
             assert!((c.lateral_at_range(100.0, a) - level.lateral_at_range(100.0, b)).abs() < 1e-9);
             assert!((c.row_from_range(b).unwrap() - row).abs() < 1e-6);
         }
+    }
+
+    /// A point of known height at a known range, projected by the ray
+    /// geometry, measures back to its height: exactly, for the thesis's
+    /// tilt and a steep one, wherever in the frame it is; and the thesis's
+    /// 507 cm box (106 px high) is 44.9 cm tall where its similar triangles
+    /// give 44.6 (the thesis printed 44).
+    #[test]
+    fn heights_come_from_the_rows_through_the_tilt() {
+        for tilt in [1.83, 8.0, -3.0] {
+            let c = oriented(0.0, tilt, 0.0);
+            for (range, height) in [(2.5, 0.356), (5.07, 0.295), (9.0, 0.6)] {
+                // The row where the point (range, 0, height) appears.
+                let o = c.robot_to_optical() * Vector3::new(range, 0.0, height - c.height_m);
+                let row = c.cy + c.fy * o.y / o.z;
+                let h = c.height_at_range(row, range);
+                assert!((h - height).abs() < 1e-9, "tilt {tilt}: {h} vs {height}");
+                // The rolled camera's formula at its principal column agrees.
+                let rolled = oriented(1e-9, tilt, 0.0);
+                assert!((rolled.height_at_range(row, range) - height).abs() < 1e-6);
+            }
+        }
+        let c = yamabico();
+        let base = c.row_from_range(5.07).unwrap();
+        let h = c.height_at_range(base - 106.0, 5.07) - c.height_at_range(base, 5.07);
+        assert!((h - 0.449).abs() < 0.001, "{h}");
+        assert!((c.size_at_range(5.07, 70.0, 106.0).1 - 0.4458).abs() < 0.001);
     }
 
     #[test]

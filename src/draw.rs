@@ -27,24 +27,11 @@ pub fn segment(img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>) {
     }
 }
 
-/// The outline of the box `[left, right] x [top, bottom]`, `thickness` pixels wide (inwards).
-pub fn rectangle(
-    img: &mut RgbImage,
-    left: f64,
-    top: f64,
-    right: f64,
-    bottom: f64,
-    thickness: u32,
-    c: Rgb<u8>,
-) {
-    for k in 0..thickness.max(1) {
-        let d = k as f64;
-        let (l, t, r, b) = (left + d, top + d, right - d, bottom - d);
-        let p = |x, y| Pixel { x, y };
-        segment(img, p(l, t), p(r, t), c);
-        segment(img, p(r, t), p(r, b), c);
-        segment(img, p(r, b), p(l, b), c);
-        segment(img, p(l, b), p(l, t), c);
+/// Consecutive points joined by [`segment`]s (a curve drawn as chords,
+/// e.g. a straight model line as a lens bends it).
+pub fn polyline(img: &mut RgbImage, points: &[Pixel], c: Rgb<u8>) {
+    for w in points.windows(2) {
+        segment(img, w[0], w[1], c);
     }
 }
 
@@ -145,7 +132,15 @@ mod tests {
             Pixel { x: 1.0, y: 1.0 },
             Rgb([1, 2, 3]),
         );
-        rectangle(&mut img, -5.0, -5.0, 50.0, 50.0, 2, Rgb([9, 9, 9]));
+        polyline(
+            &mut img,
+            &[
+                Pixel { x: -5.0, y: -5.0 },
+                Pixel { x: 50.0, y: -5.0 },
+                Pixel { x: 50.0, y: 50.0 },
+            ],
+            Rgb([9, 9, 9]),
+        );
         text(&mut img, -3, 2, "4.07 m", 2, Rgb([255, 255, 255]));
     }
 

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::camera::Camera;
 use crate::config::Issue;
 
 /// A thresholds file.
@@ -53,9 +54,16 @@ pub struct EdgeThresholds {
     pub direction_difference_max_deg: f64,
     /// C3: largest thickness rho = minor / major axis of the region's equivalent ellipse.
     pub thickness_max: f64,
-    /// C4: fewest pixels in a region that becomes a line.
+    /// C4: fewest pixels in a region that becomes a line, per pixel of C5's
+    /// length (a Sobel edge is about two pixels thick).
+    pub pixels_per_length_min: f64,
+    /// C5: shortest line, degrees of view (see [`Thresholds::for_camera`]).
+    pub length_min_deg: f64,
+    /// C4 for this camera: `pixels_per_length_min` x `length_min_px`, rounded.
+    #[serde(skip)]
     pub pixels_min: u32,
-    /// C5: shortest line, pixels.
+    /// C5 for this camera, pixels.
+    #[serde(skip)]
     pub length_min_px: f64,
     /// C2 for regions (ours): a pixel joins a region, and two regions the
     /// pixel touches merge, only while the region's mean gradient direction
@@ -87,11 +95,20 @@ pub struct ModelLineThresholds {
     /// ... when the next segment starts no more than this far past the end of the first
     /// (the thesis's `xlimit`, negative: a gap of up to 2 px), pixels.
     pub merge_gap_limit_px: f64,
-    /// The horizon search looks at model lines within this many pixels either
-    /// side of the principal point's column (the thesis: x in (200, 400)).
+    /// The horizon search looks at model lines within this angle either
+    /// side of the principal point's column, degrees of view (the thesis:
+    /// x in (200, 400), 100 px of 1205).
+    pub horizon_window_half_width_deg: f64,
+    /// The horizon when no model line crosses the centre window: the row of
+    /// the floor at this range, metres (the thesis's `flooredge = 250.0`,
+    /// counted from the bottom: 33 m from its camera).
+    pub horizon_default_range_m: f64,
+    /// `horizon_window_half_width_deg` for this camera, pixels.
+    #[serde(skip)]
     pub horizon_window_half_width_px: f64,
-    /// The horizon row when no model line crosses the centre window, pixels,
-    /// top origin (the thesis's `flooredge = 250.0`, counted from the bottom).
+    /// `horizon_default_range_m`'s row for this camera (top origin; the
+    /// camera's horizon when it sees no floor that far).
+    #[serde(skip)]
     pub horizon_default_row_px: f64,
 }
 
@@ -99,7 +116,11 @@ pub struct ModelLineThresholds {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MatchThresholds {
-    /// pixdiff: largest distance between an image line and the model line it matches, pixels.
+    /// pixdiff: largest distance between an image line and the model line it
+    /// matches, degrees of view.
+    pub match_distance_deg: f64,
+    /// `match_distance_deg` for this camera, pixels.
+    #[serde(skip)]
     pub match_distance_px: f64,
     /// An image line within this angle of vertical is vertical, degrees.
     pub vertical_tolerance_deg: f64,
@@ -107,7 +128,11 @@ pub struct MatchThresholds {
     pub horizontal_tolerance_deg: f64,
     /// A diagonal image line matches a model diagonal within this angle, degrees.
     pub diagonal_tolerance_deg: f64,
-    /// Image lines this close to the left or right image border are dropped, pixels.
+    /// Image lines this close to the left or right image border are
+    /// dropped, degrees of view.
+    pub side_margin_deg: f64,
+    /// `side_margin_deg` for this camera, pixels.
+    #[serde(skip)]
     pub side_margin_px: f64,
     /// Image lines this close to the bottom border are dropped, pixels.
     pub bottom_margin_px: f64,
@@ -122,11 +147,20 @@ pub struct ObstacleThresholds {
     /// used image row 250 (from the bottom), about where the camera's own
     /// height (the top of the robot) projects.
     pub robot_height_m: f64,
-    /// A bottom or top line must reach within this distance of both sides, pixels.
+    /// A bottom or top line must reach within this angle of both sides, degrees of view.
+    pub side_tolerance_deg: f64,
+    /// The top line must lie at least this far above the bottom line, degrees of view.
+    pub top_gap_min_deg: f64,
+    /// The right side must lie at least this far right of the left side, degrees of view.
+    pub side_separation_min_deg: f64,
+    /// `side_tolerance_deg` for this camera, pixels.
+    #[serde(skip)]
     pub side_tolerance_px: f64,
-    /// The top line must lie at least this far above the bottom line, pixels.
+    /// `top_gap_min_deg` for this camera, pixels.
+    #[serde(skip)]
     pub top_gap_min_px: f64,
-    /// The right side must lie at least this far right of the left side, pixels.
+    /// `side_separation_min_deg` for this camera, pixels.
+    #[serde(skip)]
     pub side_separation_min_px: f64,
     /// Obstacles farther than this are reported but flagged untrusted, metres.
     pub max_trusted_range_m: f64,
@@ -168,9 +202,18 @@ pub struct ObstacleThresholds {
     pub stacked_height_min_gaps: f64,
     /// Seen from above, a box shows its top face as a band under its top
     /// edge: the front top edge (the top of the front face, whose height is
-    /// measured) is looked for within this share of the box's height below the
-    /// top found, and a base is looked for only below that band.
-    #[serde(default = "defaults::top_face_band")]
+    /// measured) is looked for within a share of the box's height below the
+    /// top found (`top_face_band`), and a base only below that band. The share
+    /// is the top face's for the flattest box looked for, this many times as
+    /// deep as it is tall ...
+    #[serde(default = "defaults::top_face_depth_ratio_max")]
+    pub top_face_depth_ratio_max: f64,
+    /// ... and as low as the smallest obstacle, metres, at the nearest floor
+    /// the camera sees (its bottom row): from this camera's height and tilt.
+    #[serde(default = "defaults::smallest_obstacle_height_m")]
+    pub smallest_obstacle_height_m: f64,
+    /// The top face band's share for this camera (see above).
+    #[serde(skip)]
     pub top_face_band: f64,
     /// The rows of a face used to find a side's column in the frame leave out
     /// this share of the face's height at its top and at its base (clear of
@@ -211,8 +254,11 @@ pub struct ObstacleThresholds {
     #[serde(default = "defaults::side_end_max")]
     pub side_end_max: f64,
     /// A candidate foot within this of the model's floor boundary (or above
-    /// it) under the face is the wall's foot, pixels.
-    #[serde(default = "defaults::wall_foot_band_px")]
+    /// it) under the face is the wall's foot, degrees of view.
+    #[serde(default = "defaults::wall_foot_band_deg")]
+    pub wall_foot_band_deg: f64,
+    /// `wall_foot_band_deg` for this camera, pixels.
+    #[serde(skip)]
     pub wall_foot_band_px: f64,
     /// The floor's refractive index, for `R` (1.5: glazed tile, polished stone, vinyl).
     #[serde(default = "defaults::floor_refractive_index")]
@@ -282,11 +328,18 @@ pub struct RefinementThresholds {
     pub iterations: u32,
     /// Association gate at the first iteration: an image line pairs with a
     /// model line only if both its endpoints lie this close to the model
-    /// line's (re-projected, infinite) line, pixels.
-    pub gate_start_px: f64,
-    /// The gate at the last iteration, pixels; it shrinks linearly in
-    /// between, so early iterations can reach a far-off pose and late ones
+    /// line's (re-projected, infinite) line, degrees of view (a pose error
+    /// moves the model in the view by an angle).
+    pub gate_start_deg: f64,
+    /// The gate at the last iteration, degrees of view; it shrinks linearly
+    /// in between, so early iterations can reach a far-off pose and late ones
     /// listen only to lines that really fit.
+    pub gate_end_deg: f64,
+    /// `gate_start_deg` for this camera, pixels.
+    #[serde(skip)]
+    pub gate_start_px: f64,
+    /// `gate_end_deg` for this camera, pixels.
+    #[serde(skip)]
     pub gate_end_px: f64,
     /// Cauchy kernel scale, pixels: an endpoint residual `r` counts with
     /// weight `1 / (1 + (r / scale)^2)`, so a line this far off counts half.
@@ -356,7 +409,7 @@ mod defaults {
     /// so parsing it never falls back on these defaults.
     fn shipped() -> &'static Thresholds {
         static SHIPPED: OnceLock<Thresholds> = OnceLock::new();
-        SHIPPED.get_or_init(Thresholds::yamabico)
+        SHIPPED.get_or_init(Thresholds::shipped_file)
     }
 
     pub fn region_direction_factor() -> f64 {
@@ -370,9 +423,6 @@ mod defaults {
     }
     pub fn stacked_height_min_gaps() -> f64 {
         shipped().obstacles.stacked_height_min_gaps
-    }
-    pub fn top_face_band() -> f64 {
-        shipped().obstacles.top_face_band
     }
     pub fn face_rows_margin() -> f64 {
         shipped().obstacles.face_rows_margin
@@ -401,14 +451,20 @@ mod defaults {
     pub fn side_edge_min() -> f64 {
         shipped().obstacles.side_edge_min
     }
-    pub fn wall_foot_band_px() -> f64 {
-        shipped().obstacles.wall_foot_band_px
-    }
     pub fn floor_refractive_index() -> f64 {
         shipped().obstacles.floor_refractive_index
     }
     pub fn side_end_max() -> f64 {
         shipped().obstacles.side_end_max
+    }
+    pub fn wall_foot_band_deg() -> f64 {
+        shipped().obstacles.wall_foot_band_deg
+    }
+    pub fn top_face_depth_ratio_max() -> f64 {
+        shipped().obstacles.top_face_depth_ratio_max
+    }
+    pub fn smallest_obstacle_height_m() -> f64 {
+        shipped().obstacles.smallest_obstacle_height_m
     }
     pub fn side_end_rows_share() -> f64 {
         shipped().obstacles.side_end_rows_share
@@ -451,6 +507,172 @@ mod defaults {
     }
 }
 
+/// What a camera's geometry lets a thresholds file serve
+/// ([`Thresholds::camera_fit`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraFit {
+    /// The focal length the angles of view are turned into pixels with.
+    pub focal_px: f64,
+    /// The nearest floor in view (the bottom row's range), metres; `None`
+    /// when the camera sees no floor.
+    pub floor_from_m: Option<f64>,
+    /// The farthest floor in view (the top row's range), metres; `None`
+    /// when the floor runs on to the horizon in view.
+    pub floor_to_m: Option<f64>,
+    /// The farthest range at which the smallest obstacle
+    /// (`smallest_obstacle_height_m`) is still as tall in the image as the
+    /// shortest line (C5), metres.
+    pub smallest_seen_to_m: f64,
+    /// Where the trusted range falls outside what the camera and the
+    /// thresholds can serve: warnings on the thresholds file.
+    pub issues: Vec<Issue>,
+}
+
+impl CameraFit {
+    /// The camera sees no floor nearer than the trusted range: no frame
+    /// can say anything of the path (every decision is `unknown`).
+    pub fn serves_nothing(&self, t: &Thresholds) -> bool {
+        self.floor_from_m
+            .is_none_or(|r| r > t.obstacles.max_trusted_range_m)
+    }
+}
+
+impl Thresholds {
+    /// What `camera` lets these thresholds serve, and warnings where its
+    /// geometry puts the trusted range (`obstacles.max_trusted_range_m`)
+    /// outside it: the floor seen only beyond it (every frame `unknown`), or
+    /// only up to a range short of it, or the smallest obstacle shorter
+    /// there than the shortest line the line finder keeps.
+    pub fn camera_fit(&self, camera: &Camera) -> CameraFit {
+        let t = self.for_camera(camera);
+        let o = &t.obstacles;
+        let trusted = o.max_trusted_range_m;
+        let floor_from_m = camera.range_from_row(camera.height as f64);
+        let floor_to_m = camera.range_from_row(0.0);
+        let f = 0.5 * (camera.fx + camera.fy);
+        let smallest_seen_to_m = f * o.smallest_obstacle_height_m / t.edges.length_min_px.max(1e-9);
+        let mut issues = Vec::new();
+        let at = "obstacles.max_trusted_range_m";
+        match floor_from_m {
+            None => issues.push(
+                Issue::warning("thresholds::camera_sees_no_floor", format!(
+                    "camera `{}` sees no floor (tilted {:.1} deg down from {:.2} m): every frame is `unknown`",
+                    camera.name, camera.tilt_down.to_degrees(), camera.height_m
+                ))
+                .at(at, "no floor in view")
+                .help("check the camera's mounting (tilt_down_deg, height)"),
+            ),
+            Some(r) if r > trusted => issues.push(
+                Issue::warning("thresholds::floor_beyond_trusted_range", format!(
+                    "camera `{}` sees the floor only from {r:.2} m, beyond the trusted range of {trusted} m: \
+                     every frame is `unknown`", camera.name
+                ))
+                .at(at, "nearer than any floor in view")
+                .help("raise max_trusted_range_m, or tilt the camera further down"),
+            ),
+            _ => {}
+        }
+        if let Some(far) = floor_to_m.filter(|&far| far < trusted) {
+            issues.push(
+                Issue::warning("thresholds::floor_ends_before_trusted_range", format!(
+                    "camera `{}` sees the floor only up to {far:.2} m (its top row), short of the trusted \
+                     range of {trusted} m: obstacles beyond {far:.2} m are never seen", camera.name
+                ))
+                .at(at, "farther than the floor in view")
+                .help(format!("set max_trusted_range_m to {:.1} or less for this camera", far)),
+            );
+        }
+        if smallest_seen_to_m < trusted {
+            issues.push(
+                Issue::warning("thresholds::smallest_obstacle_unseen", format!(
+                    "the smallest obstacle ({} m tall) is shorter in camera `{}`'s image than the shortest \
+                     line kept ({:.1} px) beyond {smallest_seen_to_m:.2} m, inside the trusted range of {trusted} m",
+                    o.smallest_obstacle_height_m, camera.name, t.edges.length_min_px
+                ))
+                .at(at, "beyond what the line finder sees")
+                .help("lower edges.length_min_deg, or max_trusted_range_m"),
+            );
+        }
+        CameraFit {
+            focal_px: f,
+            floor_from_m,
+            floor_to_m,
+            smallest_seen_to_m,
+            issues,
+        }
+    }
+
+    /// The values a camera turned from angles of view (and its geometry)
+    /// into pixels, as `(field, value, unit)`, for `validate --camera`.
+    /// `self` is resolved ([`Thresholds::for_camera`]).
+    pub fn camera_values(&self) -> Vec<(&'static str, f64, &'static str)> {
+        let (e, m, mt, o, r) = (
+            &self.edges,
+            &self.model_lines,
+            &self.matching,
+            &self.obstacles,
+            &self.refinement,
+        );
+        vec![
+            ("edges.length_min", e.length_min_px, "px"),
+            ("edges.pixels_min", e.pixels_min as f64, "pixels"),
+            (
+                "model_lines.horizon_window_half_width",
+                m.horizon_window_half_width_px,
+                "px",
+            ),
+            (
+                "model_lines.horizon_default_row",
+                m.horizon_default_row_px,
+                "row",
+            ),
+            ("matching.match_distance", mt.match_distance_px, "px"),
+            ("matching.side_margin", mt.side_margin_px, "px"),
+            ("obstacles.side_tolerance", o.side_tolerance_px, "px"),
+            ("obstacles.top_gap_min", o.top_gap_min_px, "px"),
+            (
+                "obstacles.side_separation_min",
+                o.side_separation_min_px,
+                "px",
+            ),
+            ("obstacles.wall_foot_band", o.wall_foot_band_px, "px"),
+            ("obstacles.top_face_band", o.top_face_band, "of the height"),
+            ("refinement.gate_start", r.gate_start_px, "px"),
+            ("refinement.gate_end", r.gate_end_px, "px"),
+        ]
+    }
+}
+
+/// The share of a box's image height its top face takes, seen by `camera`:
+/// a box `height_m` tall and `depth_ratio` times as deep, its front face at
+/// the nearest floor the camera sees (its bottom row, where the share is
+/// largest), the top face from the front top edge back. 0 for a box as tall
+/// as the camera or taller (no top face in view), or a camera that sees no
+/// floor. Exact through the camera's projection of points on its forward
+/// axis (`row = cy + fy tan(atan((h - z) / r) - tilt)` without roll).
+pub fn top_face_share(camera: &Camera, height_m: f64, depth_ratio: f64) -> f64 {
+    let Some(r) = camera.range_from_row(camera.height as f64) else {
+        return 0.0;
+    };
+    let h = camera.height_m;
+    if !(height_m > 0.0 && height_m < h) {
+        return 0.0;
+    }
+    let row = |range: f64, z: f64| {
+        camera.cy + camera.fy * (((h - z) / range).atan() - camera.tilt_down).tan()
+    };
+    let (base, front, back) = (
+        row(r, 0.0),
+        row(r, height_m),
+        row(r + depth_ratio * height_m, height_m),
+    );
+    let face = base - front;
+    if face.is_nan() || face <= 0.0 {
+        return 0.0;
+    }
+    ((front - back) / face).clamp(0.0, 1.0)
+}
+
 /// A value's meaningful range: `lo < v <= hi` (or `lo <= v` when `lo_inclusive`).
 struct Bound {
     lo: f64,
@@ -489,8 +711,12 @@ impl Thresholds {
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
         const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
+        // Angles in the view, turned into this camera's pixels: under a
+        // right angle either side of the principal point.
+        const VIEW: Bound = above(0.0, 89.0, "degrees of view (0..89]");
+        const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 82] = [
+        let checks: [(&str, f64, Bound); 83] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -513,15 +739,11 @@ impl Thresholds {
                 above(0.0, 1.0, "a ratio (0..1]"),
             ),
             (
-                "edges.pixels_min",
-                e.pixels_min as f64,
-                from(2.0, 1.0e7, "pixels (at least 2)"),
+                "edges.pixels_per_length_min",
+                e.pixels_per_length_min,
+                from(0.0, 100.0, "pixels per pixel of length [0..100]"),
             ),
-            (
-                "edges.length_min_px",
-                e.length_min_px,
-                above(0.0, 1.0e5, "pixels (> 0)"),
-            ),
+            ("edges.length_min_deg", e.length_min_deg, VIEW),
             // Past 180 deg / C2 the mean test never rejects: the same as no test.
             (
                 "edges.region_direction_factor",
@@ -540,20 +762,16 @@ impl Thresholds {
                 from(-100.0, 100.0, "pixels [-100..100]"),
             ),
             (
-                "model_lines.horizon_window_half_width_px",
-                m.horizon_window_half_width_px,
-                PX,
+                "model_lines.horizon_window_half_width_deg",
+                m.horizon_window_half_width_deg,
+                VIEW,
             ),
             (
-                "model_lines.horizon_default_row_px",
-                m.horizon_default_row_px,
-                from(-1.0e5, 1.0e5, "pixels"),
+                "model_lines.horizon_default_range_m",
+                m.horizon_default_range_m,
+                above(0.0, 1.0e4, "metres (> 0)"),
             ),
-            (
-                "matching.match_distance_px",
-                t.match_distance_px,
-                above(0.0, 1000.0, "pixels (0..1000]"),
-            ),
+            ("matching.match_distance_deg", t.match_distance_deg, VIEW),
             (
                 "matching.vertical_tolerance_deg",
                 t.vertical_tolerance_deg,
@@ -569,19 +787,19 @@ impl Thresholds {
                 t.diagonal_tolerance_deg,
                 DEG,
             ),
-            ("matching.side_margin_px", t.side_margin_px, PX),
+            ("matching.side_margin_deg", t.side_margin_deg, VIEW0),
             ("matching.bottom_margin_px", t.bottom_margin_px, PX),
             (
                 "obstacles.robot_height_m",
                 o.robot_height_m,
                 above(0.0, 100.0, "metres (0..100]"),
             ),
-            ("obstacles.side_tolerance_px", o.side_tolerance_px, PX),
-            ("obstacles.top_gap_min_px", o.top_gap_min_px, PX),
+            ("obstacles.side_tolerance_deg", o.side_tolerance_deg, VIEW0),
+            ("obstacles.top_gap_min_deg", o.top_gap_min_deg, VIEW0),
             (
-                "obstacles.side_separation_min_px",
-                o.side_separation_min_px,
-                PX,
+                "obstacles.side_separation_min_deg",
+                o.side_separation_min_deg,
+                VIEW0,
             ),
             (
                 "obstacles.max_trusted_range_m",
@@ -612,7 +830,16 @@ impl Thresholds {
                 o.stacked_height_min_gaps,
                 from(0.0, 100.0, "multiples of top_gap_min_px [0..100]"),
             ),
-            ("obstacles.top_face_band", o.top_face_band, SHARE),
+            (
+                "obstacles.top_face_depth_ratio_max",
+                o.top_face_depth_ratio_max,
+                from(0.0, 100.0, "a ratio [0..100]"),
+            ),
+            (
+                "obstacles.smallest_obstacle_height_m",
+                o.smallest_obstacle_height_m,
+                above(0.0, 100.0, "metres (0..100]"),
+            ),
             // Half the height from each end leaves no rows.
             (
                 "obstacles.face_rows_margin",
@@ -636,7 +863,7 @@ impl Thresholds {
                 from(0.0, 255.0, "grey levels [0..255]"),
             ),
             ("obstacles.side_end_max", o.side_end_max, SHARE),
-            ("obstacles.wall_foot_band_px", o.wall_foot_band_px, PX),
+            ("obstacles.wall_foot_band_deg", o.wall_foot_band_deg, VIEW0),
             (
                 "obstacles.floor_refractive_index",
                 o.floor_refractive_index,
@@ -722,15 +949,15 @@ impl Thresholds {
                 r.iterations as f64,
                 from(0.0, 100.0, "iterations [0..100]"),
             ),
+            ("refinement.gate_start_deg", r.gate_start_deg, VIEW),
             (
-                "refinement.gate_start_px",
-                r.gate_start_px,
-                above(0.0, 1000.0, "pixels (0..1000]"),
-            ),
-            (
-                "refinement.gate_end_px",
-                r.gate_end_px,
-                above(0.0, r.gate_start_px.max(0.0), "pixels (0..gate_start_px]"),
+                "refinement.gate_end_deg",
+                r.gate_end_deg,
+                above(
+                    0.0,
+                    r.gate_start_deg.max(0.0),
+                    "degrees of view (0..gate_start_deg]",
+                ),
             ),
             (
                 "refinement.robust_scale_px",
@@ -856,6 +1083,47 @@ fn out_of_range(path: &str, v: f64, b: &Bound) -> Option<Issue> {
 }
 
 impl Thresholds {
+    /// These thresholds for `camera`: every value in degrees of view in
+    /// the camera's pixels (`px = f tan(deg)`, `f` the mean of the two focal
+    /// lengths: the width in the image of a ray that far off the principal
+    /// axis), the default horizon at `horizon_default_range_m`'s row, and the
+    /// top face band from the camera's height and tilt. Values in pixels
+    /// stay as written: they are the sensor's own scale (the blur of an
+    /// edge, a line fit's precision), not a size in the view. Resolving again
+    /// (for another camera) starts from the same file values.
+    pub fn for_camera(&self, camera: &Camera) -> Thresholds {
+        let mut t = self.clone();
+        let f = 0.5 * (camera.fx + camera.fy);
+        let px = |deg: f64| f * deg.to_radians().tan();
+        let e = &mut t.edges;
+        e.length_min_px = px(e.length_min_deg);
+        e.pixels_min = (e.pixels_per_length_min * e.length_min_px)
+            .round()
+            .clamp(2.0, 1.0e7) as u32;
+        let m = &mut t.model_lines;
+        m.horizon_window_half_width_px = px(m.horizon_window_half_width_deg);
+        m.horizon_default_row_px = camera
+            .row_from_range(m.horizon_default_range_m)
+            .unwrap_or_else(|| camera.horizon_row());
+        let mt = &mut t.matching;
+        mt.match_distance_px = px(mt.match_distance_deg);
+        mt.side_margin_px = px(mt.side_margin_deg);
+        let o = &mut t.obstacles;
+        o.side_tolerance_px = px(o.side_tolerance_deg);
+        o.top_gap_min_px = px(o.top_gap_min_deg);
+        o.side_separation_min_px = px(o.side_separation_min_deg);
+        o.wall_foot_band_px = px(o.wall_foot_band_deg);
+        o.top_face_band = top_face_share(
+            camera,
+            o.smallest_obstacle_height_m,
+            o.top_face_depth_ratio_max,
+        );
+        let r = &mut t.refinement;
+        r.gate_start_px = px(r.gate_start_deg);
+        r.gate_end_px = px(r.gate_end_deg);
+        t
+    }
+
     /// These thresholds for a frame whose measured noise is `sigma` grey
     /// levels: the edge and side thresholds raised to the multiples of the
     /// noise the file asks for (never lowered below the file's values, which
@@ -880,7 +1148,16 @@ impl Thresholds {
 
     /// The shipped Yamabico profile (`cameras/yamabico-thresholds.ron`),
     /// compiled in so commands work from any directory.
+    /// Resolved for the thesis's camera ([`Camera::thesis`]), as every
+    /// command takes it when no camera file says otherwise; the file's own
+    /// values are [`Thresholds::shipped_file`].
     pub fn yamabico() -> Thresholds {
+        Thresholds::shipped_file().for_camera(&Camera::thesis())
+    }
+
+    /// The shipped profile as written (degrees of view not yet in pixels:
+    /// see [`Thresholds::for_camera`]).
+    pub fn shipped_file() -> Thresholds {
         crate::config::ron_options()
             .from_str(include_str!("../cameras/yamabico-thresholds.ron"))
             .unwrap_or_else(|e| unreachable!("the shipped thresholds file parses (tested): {e}"))
@@ -910,13 +1187,71 @@ mod load_tests {
 
     #[test]
     fn shipped_profile_is_valid() {
-        let t = Thresholds::yamabico();
+        let t = Thresholds::shipped_file();
         assert!(t.validate().is_empty(), "{:?}", t.validate());
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("cameras/yamabico-thresholds.ron");
         let (loaded, diags) = Thresholds::load(&path).unwrap();
         assert_eq!(loaded, t);
         assert!(diags.is_empty());
+    }
+
+    #[test]
+    fn angles_of_view_become_each_cameras_pixels() {
+        // The thesis's camera (f = 1205.4 px): the thesis's pixel values.
+        let t = Thresholds::yamabico();
+        let close = |a: f64, b: f64| (a - b).abs() < 0.01;
+        assert!(close(t.obstacles.side_tolerance_px, 10.0));
+        assert!(close(t.obstacles.top_gap_min_px, 10.0));
+        assert!(close(t.obstacles.side_separation_min_px, 5.0));
+        assert!(close(t.matching.match_distance_px, 6.0));
+        assert!(close(t.matching.side_margin_px, 20.0));
+        assert!(close(t.edges.length_min_px, 20.0));
+        assert_eq!(t.edges.pixels_min, 30);
+        assert!(close(t.model_lines.horizon_window_half_width_px, 100.0));
+        // flooredge: row 250 from the bottom of 486.
+        assert!(close(t.model_lines.horizon_default_row_px, 236.0));
+        assert!(close(t.refinement.gate_start_px, 10.0) && close(t.refinement.gate_end_px, 4.0));
+        // Sensor-scale values are as written.
+        assert_eq!(t.obstacles.profile_window_px, 3.0);
+        // A 1280 x 720 lens of 80 deg across (f = 640 / tan 40 deg = 762.7 px):
+        // the same angles are 763 / 1205.4 of the pixels.
+        let mut c = Camera::thesis();
+        let f = 640.0 / 40f64.to_radians().tan();
+        (c.fx, c.fy, c.cx, c.cy, c.width, c.height) = (f, f, 640.0, 360.0, 1280, 720);
+        let w = Thresholds::shipped_file().for_camera(&c);
+        let k = f / Camera::thesis().fx;
+        assert!((w.obstacles.side_tolerance_px - 10.0 * k).abs() < 0.01);
+        assert!((w.model_lines.horizon_window_half_width_px - 100.0 * k).abs() < 0.01);
+        assert_eq!(
+            w.edges.pixels_min,
+            (1.5 * w.edges.length_min_px).round() as u32
+        );
+        // Resolving twice is resolving once: the file's angles stay.
+        assert_eq!(w.for_camera(&Camera::thesis()), t);
+    }
+
+    #[test]
+    fn the_top_face_band_follows_the_cameras_height_and_tilt() {
+        // The thesis's camera sees the floor from 3.67 m; a 25 cm box 40 cm
+        // deep there shows its top face as 0.24 of its front face's height
+        // (by hand: rows 486 (foot), 405.1 (front top), 385.5 (back top)).
+        let c = Camera::thesis();
+        let s = top_face_share(&c, 0.25, 1.6);
+        assert!((s - 0.2416).abs() < 0.001, "{s}");
+        assert!((Thresholds::yamabico().obstacles.top_face_band - s).abs() < 1e-12);
+        // 48 in high and 8 deg down, 1280 x 720 at 763 px: the floor from
+        // 1.86 m, where the box's rows are 720.1 (foot), 630.8 (front top),
+        // 567.7 (back top): a top face 0.71 of the front face.
+        let mut tall = c.clone();
+        let f = 640.0 / 40f64.to_radians().tan();
+        (tall.fx, tall.fy, tall.cx, tall.cy, tall.width, tall.height) =
+            (f, f, 640.0, 360.0, 1280, 720);
+        (tall.height_m, tall.tilt_down) = (48.0 * 0.0254, 8f64.to_radians());
+        let s = top_face_share(&tall, 0.25, 1.6);
+        assert!((s - 0.707).abs() < 0.005, "{s}");
+        // Taller than the camera: no top face in view.
+        assert_eq!(top_face_share(&c, 1.0, 1.6), 0.0);
     }
 
     #[test]
@@ -928,7 +1263,6 @@ mod load_tests {
             "corner_base_share:",
             "stack_overlap_min:",
             "stacked_height_min_gaps:",
-            "top_face_band:",
             "face_rows_margin:",
             "base_slant_parts:",
             "side_strip_windows:",
@@ -939,8 +1273,10 @@ mod load_tests {
             "noise_multiple_low:",
             "noise_sigma_max:",
             "side_end_max:",
+            "wall_foot_band_deg:",
+            "top_face_depth_ratio_max:",
+            "smallest_obstacle_height_m:",
             "floor_refractive_index:",
-            "wall_foot_band_px:",
             "side_end_rows_share:",
             "side_end_rows_max_px:",
             "edge_strip_share:",
@@ -964,7 +1300,7 @@ mod load_tests {
         // Each is in the shipped file, once: `defaults` reads them from it.
         assert_eq!(shipped.lines().count() - old.lines().count(), later.len());
         let t: Thresholds = crate::config::ron_options().from_str(&old).unwrap();
-        assert_eq!(t, Thresholds::yamabico());
+        assert_eq!(t, Thresholds::shipped_file());
     }
 
     #[test]
@@ -998,12 +1334,12 @@ mod load_tests {
 
     #[test]
     fn refinement_gates_must_narrow() {
-        let mut t = Thresholds::yamabico();
-        t.refinement.gate_end_px = t.refinement.gate_start_px + 1.0;
+        let mut t = Thresholds::shipped_file();
+        t.refinement.gate_end_deg = t.refinement.gate_start_deg + 0.1;
         let issues = t.validate();
         assert_eq!(issues.len(), 1, "{issues:?}");
-        assert!(format!("{issues:?}").contains("gate_end_px"), "{issues:?}");
-        t.refinement.gate_end_px = 4.0;
+        assert!(format!("{issues:?}").contains("gate_end_deg"), "{issues:?}");
+        t.refinement.gate_end_deg = 0.19;
         t.refinement.vote_heading_step_deg = 0.0;
         assert_eq!(t.validate().len(), 1);
     }

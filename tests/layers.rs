@@ -14,7 +14,9 @@ const LAYERS: &[&[&str]] = &[
     // Poses and frames.
     &["frames"],
     // What the files describe.
-    &["world", "camera", "thresholds"],
+    &["world", "camera"],
+    // The thresholds, in angles and metres, sized in pixels for a camera.
+    &["thresholds"],
     // The model view (and the renderer, its test and demo tool).
     &["view"],
     // The world's surfaces as SDF and glTF (from the scene).

@@ -32,8 +32,9 @@ fn readme_ron_examples_validate() {
     for k in ["world", "camera", "thresholds"] {
         assert!(kinds.contains(&Some(k)), "README shows no {k} example");
     }
-    // The thresholds example is the shipped profile, value for value.
-    let shipped = modelsight::thresholds::Thresholds::yamabico();
+    // The thresholds example is the shipped profile, value for value (as
+    // written: angles and metres, before any camera sizes them in pixels).
+    let shipped = modelsight::thresholds::Thresholds::shipped_file();
     let shown: Vec<modelsight::thresholds::Thresholds> = blocks
         .iter()
         .filter(|b| b.trim_start().starts_with("Thresholds("))

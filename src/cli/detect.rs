@@ -228,6 +228,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             p,
             &detection_overlay(
                 &frame,
+                &l.camera,
                 &report.model_lines,
                 Some(&report.floor_region),
                 detections,

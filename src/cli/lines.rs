@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use miette::Diagnostic as _;
+use modelsight::camera::Camera;
 use modelsight::thresholds::Thresholds;
+use modelsight::vision::noise_sigma;
 use modelsight::vision::{
     ImageLine, LineExtractor, LineParams, Orientation, edge_image, gradient, grey, load_rgb,
     overlay,
@@ -19,6 +21,10 @@ pub struct Args {
     /// Thresholds file (default: the shipped Yamabico profile).
     #[arg(long)]
     pub thresholds: Option<PathBuf>,
+    /// Camera file whose focal length turns the thresholds' angles of view
+    /// into pixels (default: the thesis's camera, f = 1205.4 px).
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
     /// Write every image's lines as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -74,21 +80,30 @@ struct ErrorReport {
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
+    let camera = match &a.camera {
+        Some(p) => {
+            let (c, warnings) = Camera::load(p)?;
+            super::note_warnings(&warnings);
+            c
+        }
+        None => Camera::thesis(),
+    };
     let thresholds = match &a.thresholds {
         Some(p) => {
             let (t, warnings) = Thresholds::load(p)?;
             super::note_warnings(&warnings);
             t
         }
-        None => Thresholds::yamabico(),
-    };
-    let params = LineParams::from_thresholds(&thresholds);
+        None => Thresholds::shipped_file(),
+    }
+    .for_camera(&camera);
     let overlay_paths = a.overlay.as_ref().map(|o| output_paths(o, &a.images));
     let grey_paths = a.grey.as_ref().map(|o| output_paths(o, &a.images));
     let gradient_paths = a.gradient.as_ref().map(|o| output_paths(o, &a.images));
     let edge_paths = a.edges.as_ref().map(|o| output_paths(o, &a.images));
     let mut inputs: Vec<&Path> = a.images.iter().map(PathBuf::as_path).collect();
     inputs.extend(a.thresholds.as_deref());
+    inputs.extend(a.camera.as_deref());
     let mut outputs: Vec<Option<&Path>> = vec![a.json.as_deref()];
     for paths in [&overlay_paths, &grey_paths, &gradient_paths, &edge_paths]
         .into_iter()
@@ -121,7 +136,10 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                 });
             }
             Ok(img) => {
-                let lines = ex.lines_rgb(&img, &params);
+                // As the pipeline does: the edge thresholds follow the
+                // image's own noise.
+                let adapted = thresholds.for_noise(noise_sigma(&img));
+                let lines = ex.lines_rgb(&img, &LineParams::from_thresholds(&adapted));
                 let mut counts = Counts::default();
                 for l in &lines {
                     match l.orientation {
@@ -171,7 +189,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                     if let Some(out) = edge_paths.as_ref().and_then(|v| v.get(k)) {
                         put(
                             out,
-                            encode_png(&edge_image(&gr, params.gradient_magnitude_min).into()),
+                            encode_png(
+                                &edge_image(&gr, adapted.edges.gradient_magnitude_min).into(),
+                            ),
                         );
                     }
                 }

@@ -356,6 +356,7 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
                 annotated: p.annotated,
                 ..o
             },
+            &scene.camera,
         ));
     }
     let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)

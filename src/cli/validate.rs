@@ -4,6 +4,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
+use modelsight::camera::Camera;
+use modelsight::config::{Document, FileKind};
+use modelsight::thresholds::{CameraFit, Thresholds};
 use modelsight::validate::{FileReport, validate_path};
 
 #[derive(Debug, clap::Args)]
@@ -17,6 +20,11 @@ pub struct Args {
     /// Check again on every save of a file (or a URDF a camera names).
     #[arg(long)]
     pub watch: bool,
+    /// With a thresholds file: the pixels this camera turns its angles of
+    /// view into, the floor it sees, and warnings where its geometry puts
+    /// the trusted range outside what the thresholds serve.
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -25,6 +33,26 @@ pub enum Format {
     Human,
     /// A JSON array of diagnostics: file, line, column, severity, code, message, help.
     Json,
+}
+
+/// The pixels a camera gives a thresholds file, and the floor it sees.
+fn describe_fit(t: &Thresholds, fit: &CameraFit, c: &Camera) -> String {
+    let range = |r: Option<f64>, none: &str| r.map_or(none.to_string(), |r| format!("{r:.2} m"));
+    let mut s = format!(
+        "  camera `{}`: f = {:.1} px; floor seen from {} to {}; the smallest obstacle ({} m tall) as tall as the shortest line out to {:.1} m; trusted range {} m\n",
+        c.name,
+        fit.focal_px,
+        range(fit.floor_from_m, "nowhere"),
+        range(fit.floor_to_m, "the horizon"),
+        t.obstacles.smallest_obstacle_height_m,
+        fit.smallest_seen_to_m,
+        t.obstacles.max_trusted_range_m,
+    );
+    for (name, v, unit) in t.camera_values() {
+        s.push_str(&format!("  {name:<40} {v:>9.2} {unit}\n"));
+    }
+    s.pop();
+    s
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
@@ -41,7 +69,31 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
 
 /// Validate every file once.
 fn once(a: &Args) -> miette::Result<ExitCode> {
-    let reports: Vec<FileReport> = a.files.iter().map(|f| validate_path(f)).collect();
+    let camera = match &a.camera {
+        Some(p) => {
+            let (c, w) = Camera::load(p)?;
+            super::note_warnings(&w);
+            Some(c)
+        }
+        None => None,
+    };
+    let mut reports: Vec<FileReport> = a.files.iter().map(|f| validate_path(f)).collect();
+    // What the camera makes of each thresholds file that is valid.
+    let mut fits = Vec::new();
+    if let Some(c) = &camera {
+        for (f, r) in a.files.iter().zip(reports.iter_mut()) {
+            if r.kind != Some(FileKind::Thresholds) || r.errors() > 0 {
+                continue;
+            }
+            let (Ok((t, _)), Ok(doc)) = (Thresholds::load(f), Document::read(f)) else {
+                continue;
+            };
+            let fit = t.camera_fit(c);
+            let table = describe_fit(&t.for_camera(c), &fit, c);
+            r.diagnostics.extend(doc.locate(fit.issues));
+            fits.push((r.file.clone(), table));
+        }
+    }
     let errors: usize = reports.iter().map(FileReport::errors).sum();
     match a.format {
         Format::Json => {
@@ -77,6 +129,11 @@ fn once(a: &Args) -> miette::Result<ExitCode> {
                     ),
                 }
             }
+        }
+    }
+    if a.format == Format::Human {
+        for (file, table) in &fits {
+            outln!("{file}, for this camera:\n{table}");
         }
     }
     Ok(ExitCode::from(if errors > 0 {

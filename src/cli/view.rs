@@ -204,13 +204,14 @@ pub fn write_png(path: &Path, img: &image::RgbImage) -> miette::Result<()> {
         .wrap_err_with(|| format!("cannot write {}", shown(path)))
 }
 
-/// The model view is drawn in the ideal pinhole image, whatever the lens:
-/// `detect` undistorts image lines to match it, but a picture of it (or an
-/// overlay on a raw frame) does not line up with a distorted frame.
+/// `view`'s picture and JSON are the ideal pinhole image, whatever the
+/// lens (`detect` undistorts image lines to match it); `overlay` draws
+/// through the lens instead. Said once, so nobody lays the picture over a
+/// distorted frame by hand.
 fn warn_ideal_view(l: &Loaded, a: &SceneArgs) {
     if l.camera.distortion.is_some() {
         errln!(
-            "warning: {}: the model view is drawn in the ideal (undistorted) pinhole image; the lens distortion is not applied to it",
+            "note: {}: the view is the ideal (undistorted) pinhole image; `modelsight overlay` draws it through the lens onto a frame",
             shown(&a.camera)
         );
     }
@@ -266,14 +267,14 @@ pub fn run_overlay(a: OverlayArgs) -> miette::Result<ExitCode> {
     inputs.push(&a.image);
     super::check_outputs(&inputs, &[Some(&a.output)])?;
     let l = load(&a.scene)?;
-    warn_ideal_view(&l, &a.scene);
     // The same checked decoder as `lines` and `detect` (size and memory
     // limits, 8-bit RGB, the camera's frame size).
     let img = modelsight::vision::load_rgb(&a.image, Some((l.camera.width, l.camera.height)))?;
     let v = compute(&l)?;
     let mut out = img;
     // Magenta: rare in building interiors, visible on grey and colour frames.
-    draw::draw_view(&mut out, &v, Rgb([255, 0, 255]));
+    // Through the lens: the lines land on the frame as it was taken.
+    draw::draw_view(&mut out, &v, Some(&l.camera), Rgb([255, 0, 255]));
     write_png(&a.output, &out)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -278,7 +278,19 @@ fn next_token_end(text: &str, start: usize) -> usize {
 }
 
 /// "did you mean `x`?" when a candidate is close, else the list of allowed names.
+/// A pixel field that is now an angle of view (`x_px` where `x_deg` is
+/// expected: thresholds files before issue 33) says how to convert it.
 pub fn suggest(found: &str, expected: &[&str], what: &str) -> String {
+    if let Some(stem) = found.strip_suffix("_px") {
+        let deg = format!("{stem}_deg");
+        if expected.contains(&deg.as_str()) {
+            return format!(
+                "`{found}` is now `{deg}`, an angle of view that each camera turns into its own \
+                 pixels (px = f tan(deg)): for the thesis's camera, f = 1205.4 px, \
+                 deg = atan(px / 1205.4), so 10 px is 0.4753 deg"
+            );
+        }
+    }
     let best = expected
         .iter()
         .map(|c| (strsim::normalized_damerau_levenshtein(found, c), *c))

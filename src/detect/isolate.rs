@@ -186,7 +186,7 @@ pub struct Evidence<'a> {
     /// angle); `None`: no camera-dependent tests.
     pub camera: Option<&'a crate::camera::Camera>,
     /// How sharp this frame's physical edges are: the median sharpness
-    /// ([`super::base::edge_sharpness`]) of the vertical image lines the model
+    /// (`base::edge_sharpness`) of the vertical image lines the model
     /// explains (door frames, wall corners: real edges, blurred only by the
     /// optics and the frame's own blur). `None`: measured by [`isolate`]
     /// from the lines when a frame is given.
@@ -571,7 +571,7 @@ fn isolate_with(
             boxes.extend(found);
         }
     }
-    let boxes = merge_faces(boxes, t);
+    let boxes = merge_faces(boxes, t, ev.camera);
     // A rejected outline that a found box covers is that box seen wrongly.
     rejected.retain(|u| {
         !boxes
@@ -631,6 +631,33 @@ fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
     shared > 0.0 && k.bottom.min(bottom) - k.top.max(top) >= t.side_overlap_min * shared
 }
 
+/// Whether `upper`, standing on `lower`'s top, lies within the top face
+/// `lower` shows `camera`: a box whose top is below the camera shows its
+/// top face from its front top edge up to its back top edge, whose row
+/// follows from the box's range and height (from its rows) and a depth of
+/// at most `top_face_depth_ratio_max` times its height, the flattest box
+/// looked for. From a tall mount tilted down that band is a fifth of a near
+/// box's image height or more, far more than a fixed pixel count.
+fn within_top_face(
+    camera: &crate::camera::Camera,
+    upper: &PixelBox,
+    lower: &PixelBox,
+    t: &ObstacleThresholds,
+) -> bool {
+    let Some(range) = camera.range_from_row(lower.bottom) else {
+        return false;
+    };
+    let height = camera.height_at_range(lower.top, range);
+    let h = camera.height_m;
+    if !(height > 0.0 && height < h) {
+        return false;
+    }
+    let depth = t.top_face_depth_ratio_max * height;
+    let back =
+        camera.cy + camera.fy * (((h - height) / (range + depth)).atan() - camera.tilt_down).tan();
+    upper.top >= back - t.side_tolerance_px
+}
+
 /// Boxes of one object merge: two that overlap or touch in columns and meet
 /// the floor within `face_merge_px` rows of each other (one face found from
 /// two pairs of sides, or split by tape), and two that share a side line
@@ -639,7 +666,11 @@ fn blocks(k: &Side, l: &Side, r: &Side, t: &ObstacleThresholds) -> bool {
 /// the object's height). The merged box spans the wider face's columns (the
 /// front face, which the width is measured across) and reaches down to the
 /// lower base (the object's nearest point).
-fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
+fn merge_faces(
+    mut boxes: Vec<PixelBox>,
+    t: &ObstacleThresholds,
+    camera: Option<&crate::camera::Camera>,
+) -> Vec<PixelBox> {
     boxes.sort_by(|a, b| a.left.total_cmp(&b.left).then(a.right.total_cmp(&b.right)));
     let mut out: Vec<PixelBox> = Vec::new();
     for b in boxes {
@@ -677,9 +708,11 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             } else {
                 (o.clone(), b)
             };
-            let mut merged = lower;
             // A top face band adds nothing; a box stacked on top adds its height.
-            if upper.bottom - upper.top >= t.stacked_height_min_gaps * t.top_gap_min_px {
+            let band = upper.bottom - upper.top < t.stacked_height_min_gaps * t.top_gap_min_px
+                || camera.is_some_and(|c| within_top_face(c, &upper, &lower, t));
+            let mut merged = lower;
+            if !band {
                 merged.top = upper.top;
                 merged.top_line = upper.top_line;
             }
@@ -706,11 +739,18 @@ fn merge_faces(mut boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox
             };
             (lower, wider)
         };
-        let top = o.top.min(b.top);
-        let top_line = if b.top < o.top {
-            b.top_line
+        // Two faces meeting at a corner (a turned box's front and side): the
+        // height is the wider face's, whose top edge is level across it; a
+        // side face's top edge recedes, so its far end stands higher in the
+        // image. Two parts of one face: the higher top.
+        let corner = (o.right_line.is_some() && o.right_line == b.left_line)
+            || (o.left_line.is_some() && o.left_line == b.right_line);
+        let (top, top_line) = if corner {
+            (wider.top, wider.top_line)
+        } else if b.top < o.top {
+            (b.top, b.top_line)
         } else {
-            o.top_line
+            (o.top, o.top_line)
         };
         let partial = o.partial || b.partial;
         *o = PixelBox {
@@ -1444,6 +1484,20 @@ fn complete_with(
                 // Always forward: a step's refined position may lie a little
                 // before where the search started.
                 y = f.max(y) + PAST_STEP_ROWS;
+            }
+            // A line fit across the whole face lower in the band is the
+            // front top edge too, where the two faces' shades differ too
+            // little for the profile's step (one box's faces under one
+            // light): from a tall mount the top face is a fifth of the
+            // box's image height at 3.5 m.
+            let band_end = (top + band).min(bottom - t.top_gap_min_px);
+            if let Some(y) = spanning
+                .iter()
+                .map(|&h| row(&lines[h].line))
+                .filter(|&y| y > front + PAST_STEP_ROWS && y < band_end)
+                .max_by(f64::total_cmp)
+            {
+                front = y;
             }
             let top = front;
             // A line fit along the same edge is more precise than the profile.

@@ -3,9 +3,13 @@
 //!
 //! Range is the prose's `r = h / tan(alpha + atan(rho / f))` from the base
 //! row ([`Camera::range_from_row`]); the code linearised the arctangent
-//! (`alpha + pix * delta`), which we do not. Size is pixels times range over
-//! f ([`Camera::size_at_range`]), the code's `px * range / 1205`. The ten
-//! metre trust limit is the prose's (L387); the code applied none.
+//! (`alpha + pix * delta`), which we do not. The code's size is pixels times
+//! range over f (`px * range / 1205`, [`Camera::size_at_range`]), which
+//! ignores the tilt; we take the height from the top's row through the tilt
+//! ([`Camera::height_at_range`]) and the width between the sides' exact
+//! floor points ([`Camera::lateral_at_range`]): the same within 1% for the
+//! thesis's camera, and right for a steep one. The ten metre trust limit is
+//! the prose's (L387); the code applied none.
 
 use serde::Serialize;
 
@@ -62,7 +66,11 @@ pub fn measure(
     for b in boxes {
         match camera.range_from_row(b.bottom) {
             Some(range) if range.is_finite() => {
-                let (_, height_m) = camera.size_at_range(range, b.right - b.left, b.bottom - b.top);
+                // From the top's row through the tilt (the thesis's
+                // similar triangles treat it as on the optical axis; see
+                // Camera::height_at_range).
+                let height_m =
+                    camera.height_at_range(b.top, range) - camera.height_at_range(b.bottom, range);
                 let mut face = Face::of(b, camera, range);
                 if b.near {
                     let near = t.near_range_min_m.min(range);
@@ -120,10 +128,14 @@ impl Face {
     /// can show, so such rows are not trusted and the width is taken at the
     /// base's range, as the thesis does.
     fn of(b: &PixelBox, camera: &Camera, range: f64) -> Face {
+        let (left, right) = (
+            camera.lateral_at_range(b.left, range),
+            camera.lateral_at_range(b.right, range),
+        );
         let level = Face {
-            width_m: camera.size_at_range(range, b.right - b.left, 0.0).0,
-            lateral_left_m: camera.lateral_at_range(b.left, range),
-            lateral_right_m: camera.lateral_at_range(b.right, range),
+            width_m: (left - right).abs(),
+            lateral_left_m: left,
+            lateral_right_m: right,
         };
         let Some([yl, yr]) = b.base_at_sides else {
             return level;
@@ -153,23 +165,7 @@ mod tests {
     use super::*;
     use crate::camera::RowOrigin;
 
-    fn pbox(left: f64, right: f64, top: f64, bottom: f64) -> PixelBox {
-        PixelBox {
-            left,
-            right,
-            top,
-            bottom,
-            left_line: Some(0),
-            right_line: Some(1),
-            partial: false,
-            near: false,
-            behind: false,
-            bottom_line: None,
-            top_line: None,
-            base: crate::detect::isolate::BaseEvidence::SpanningLine,
-            base_at_sides: None,
-        }
-    }
+    use crate::detect::testutil::{column, pixel_box as pbox, row_of};
 
     #[test]
     fn thesis_base_rows_give_thesis_ranges() {
@@ -223,10 +219,11 @@ mod tests {
         let cam = yamabico();
         let range = 6.0;
         let bottom = cam.row_from_range(range).unwrap();
-        // A box whose left edge is 0.2 m left of the axis and right edge 0.3 m right.
-        let (l, r) = (cam.cx - 0.2 * cam.fx / range, cam.cx + 0.3 * cam.fx / range);
+        // A box 0.4 m tall whose left edge is 0.2 m left of the axis and
+        // right edge 0.3 m right.
+        let (l, r) = (column(&cam, 0.2, range), column(&cam, -0.3, range));
         let (o, un) = measure(
-            &[pbox(l, r, bottom - 50.0, bottom)],
+            &[pbox(l, r, row_of(&cam, range, 0.4), bottom)],
             &cam,
             &crate::thresholds::Thresholds::yamabico().obstacles,
         );
@@ -235,7 +232,7 @@ mod tests {
         assert!((o.range_m - range).abs() < 1e-9);
         assert!((o.lateral_left_m - 0.2).abs() < 1e-9 && (o.lateral_right_m + 0.3).abs() < 1e-9);
         assert!((o.width_m - 0.5).abs() < 1e-9);
-        assert!((o.height_m - 50.0 * range / cam.fy).abs() < 1e-12);
+        assert!((o.height_m - 0.4).abs() < 1e-9, "{}", o.height_m);
     }
 
     #[test]
@@ -246,7 +243,7 @@ mod tests {
         let turn = 20f64.to_radians();
         let (rl, ll) = (5.0, 0.2);
         let (rr, lr) = (rl - 0.5 * turn.sin(), ll - 0.5 * turn.cos());
-        let col = |lat: f64, r: f64| cam.cx - lat * cam.fx / r;
+        let col = |lat: f64, r: f64| column(&cam, lat, r);
         let (yl, yr) = (
             cam.row_from_range(rl).unwrap(),
             cam.row_from_range(rr).unwrap(),

@@ -158,7 +158,25 @@ pub fn detect(
             None => obstacles.push(o),
         }
     }
-    let avoidance = avoid(&obstacles, &t.avoidance, p.lateral_limits, p.robot_pose);
+    let mut avoidance = avoid(&obstacles, &t.avoidance, p.lateral_limits, p.robot_pose);
+    // Safety first: "no path alteration" only when nothing in the path is
+    // left unexplained. An outline there whose foot could not be placed is
+    // an object of unknown range, and the frame cannot say the way is clear.
+    if avoidance.decision == Decision::NoChange
+        && let Some(u) = unranged.iter().find(|u| unranged_in_path(u, p.camera, t))
+    {
+        let why = serde_json::to_value(u.reason)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_owned))
+            .unwrap_or_default();
+        avoidance = Avoidance::unknown(
+            t.avoidance.clearance_m,
+            &format!(
+                "an outline in the path (columns {:.0}..{:.0}) could not be ranged ({why})",
+                u.pixel_box.left, u.pixel_box.right
+            ),
+        );
+    }
     Detections {
         horizon_row: p.horizon_row,
         robot_height_row: robot_row,
@@ -171,12 +189,89 @@ pub fn detect(
     }
 }
 
+/// Whether an outline left unranged may be an object in the robot's path:
+/// one whose foot could not be placed although it stands on the floor
+/// (hidden by a nearer object, sides running on past every row tried, or
+/// no height above the row found), whose lowest row lies within the trusted
+/// range (its foot is there or lower in the image, so nearer), and whose
+/// columns, over every range from the image's bottom row (a foot out of
+/// view makes a `near` box instead) out to that one, reach into the band
+/// of `clearance_m` either side of the robot's centre line.
+pub fn unranged_in_path(u: &Unranged, camera: &Camera, t: &Thresholds) -> bool {
+    if !matches!(
+        u.reason,
+        UnrangedReason::BaseHidden | UnrangedReason::SidesPastBase | UnrangedReason::NoHeight
+    ) {
+        return false;
+    }
+    let b = &u.pixel_box;
+    let o = &t.obstacles;
+    let Some(far) = camera.range_from_row(b.bottom) else {
+        return false;
+    };
+    if far.is_nan() || far > o.max_trusted_range_m {
+        return false;
+    }
+    let near = camera
+        .range_from_row(camera.height as f64)
+        .unwrap_or(o.near_range_min_m)
+        .max(o.near_range_min_m)
+        .min(far);
+    let lateral = [b.left, b.right].map(|col| [near, far].map(|r| camera.lateral_at_range(col, r)));
+    let left = lateral
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let right = lateral
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let band = t.avoidance.clearance_m;
+    left >= -band && right <= band
+}
+
 #[cfg(test)]
 pub(crate) mod testutil {
     use crate::view::{EdgeKind, LineSource, ModelLine, Pixel};
     use crate::vision::{ImageLine, Orientation};
 
     pub use crate::camera::tests::yamabico;
+
+    /// The image column of the floor point `lateral_m` left of the optical
+    /// axis at forward distance `range_m`, for a camera without roll or yaw:
+    /// the ray through it meets the floor farther out than the similar
+    /// triangles say by `cos(tilt) + (h / r) sin(tilt)`.
+    pub fn column(cam: &crate::camera::Camera, lateral_m: f64, range_m: f64) -> f64 {
+        let k = cam.tilt_down.cos() + cam.height_m / range_m * cam.tilt_down.sin();
+        cam.cx - lateral_m * cam.fx / (range_m * k)
+    }
+
+    /// The image row of a point `height_m` above the floor at forward
+    /// distance `range_m` (on the optical axis's vertical plane).
+    pub fn row_of(cam: &crate::camera::Camera, range_m: f64, height_m: f64) -> f64 {
+        cam.cy + cam.fy * (((cam.height_m - height_m) / range_m).atan() - cam.tilt_down).tan()
+    }
+
+    /// A box from two side lines (0 and 1) with a spanning base line.
+    pub fn pixel_box(left: f64, right: f64, top: f64, bottom: f64) -> super::PixelBox {
+        super::PixelBox {
+            left,
+            right,
+            top,
+            bottom,
+            left_line: Some(0),
+            right_line: Some(1),
+            partial: false,
+            near: false,
+            behind: false,
+            bottom_line: None,
+            top_line: None,
+            base: super::BaseEvidence::SpanningLine,
+            base_at_sides: None,
+        }
+    }
 
     /// An image line from (x1, y1) to (x2, y2), orientation from its angle.
     pub fn line(x1: f64, y1: f64, x2: f64, y2: f64) -> ImageLine {
@@ -247,6 +342,66 @@ mod tests {
     use super::testutil::*;
     use super::*;
 
+    fn outline(left: f64, right: f64, bottom: f64, reason: UnrangedReason) -> Unranged {
+        Unranged {
+            pixel_box: crate::detect::testutil::pixel_box(left, right, bottom - 60.0, bottom),
+            reason,
+        }
+    }
+
+    /// Straight ahead at 4 m an unplaced foot blocks the "clear" answer;
+    /// the same outline 2 m to the side, past the trusted range, above the
+    /// horizon, or unranged because it is on the wall, does not.
+    #[test]
+    fn an_unranged_outline_in_the_path_is_found_by_its_columns_and_rows() {
+        let c = yamabico();
+        let t = Thresholds::yamabico();
+        let row = |r: f64| c.row_from_range(r).unwrap();
+        let at = |lateral: f64, r: f64| c.cx - lateral * c.fx / r;
+        let ahead = outline(
+            at(0.2, 4.0),
+            at(-0.2, 4.0),
+            row(4.0),
+            UnrangedReason::BaseHidden,
+        );
+        assert!(unranged_in_path(&ahead, &c, &t));
+        let hidden = outline(
+            at(0.2, 4.0),
+            at(-0.2, 4.0),
+            row(4.0),
+            UnrangedReason::NoHeight,
+        );
+        assert!(unranged_in_path(&hidden, &c, &t));
+        let side = outline(
+            at(2.4, 4.0),
+            at(2.0, 4.0),
+            row(4.0),
+            UnrangedReason::SidesPastBase,
+        );
+        assert!(!unranged_in_path(&side, &c, &t));
+        let far = outline(
+            at(0.2, 14.0),
+            at(-0.2, 14.0),
+            row(14.0),
+            UnrangedReason::BaseHidden,
+        );
+        assert!(!unranged_in_path(&far, &c, &t));
+        let above = outline(
+            300.0,
+            340.0,
+            c.horizon_row() - 5.0,
+            UnrangedReason::BaseHidden,
+        );
+        assert!(!unranged_in_path(&above, &c, &t));
+        let wall = outline(
+            at(0.2, 4.0),
+            at(-0.2, 4.0),
+            row(4.0),
+            UnrangedReason::BaseOffFloor,
+        );
+        assert!(!unranged_in_path(&wall, &c, &t));
+    }
+
     #[test]
     fn end_to_end_on_constructed_lines() {
         // A 44 x 29 cm box at 5 m straight ahead, plus a door frame the model explains.
@@ -254,9 +409,8 @@ mod tests {
         let t = crate::thresholds::Thresholds::yamabico();
         let range = 5.0;
         let bottom = cam.row_from_range(range).unwrap();
-        let (w_px, h_px) = (0.29 * cam.fx / range, 0.44 * cam.fy / range);
-        let (left, right) = (cam.cx - w_px / 2.0, cam.cx + w_px / 2.0);
-        let mut lines = box_lines(left, right, bottom - h_px, bottom);
+        let (left, right) = (column(&cam, 0.145, range), column(&cam, -0.145, range));
+        let mut lines = box_lines(left, right, row_of(&cam, range, 0.44), bottom);
         lines.push(line(100.0, 120.0, 100.0, 300.0));
         let models = vec![model(100.5, 110.0, 100.5, 310.0, true)];
         let p = DetectParams {

@@ -83,14 +83,29 @@ impl<'a> SceneFiles<'a> {
         warnings.extend(w);
         let (camera, w) = Camera::load(self.camera)?;
         warnings.extend(w);
-        let thresholds = match self.thresholds {
+        // Angles of view in this camera's pixels (`Thresholds::for_camera`),
+        // with a warning where the camera's geometry leaves the trusted
+        // range outside what they serve.
+        let (file, doc) = match self.thresholds {
             Some(p) => {
                 let (t, w) = Thresholds::load(p)?;
                 warnings.extend(w);
-                t
+                (t, Document::read(p).ok())
             }
-            None => Thresholds::yamabico(),
+            None => (Thresholds::shipped_file(), None),
         };
+        let fit = file.camera_fit(&camera);
+        match doc {
+            Some(doc) => warnings.extend(doc.locate(fit.issues)),
+            None => warnings.extend(
+                Document::from_text(
+                    "(the shipped thresholds)",
+                    include_str!("../../cameras/yamabico-thresholds.ron"),
+                )
+                .locate(fit.issues),
+            ),
+        }
+        let thresholds = file.for_camera(&camera);
         let palette = match self.palette {
             Some(p) => Palette::load(p)?,
             None => shipped_palette()?,

@@ -250,9 +250,10 @@ pub fn run_frame(
         });
     }
     let t0 = Instant::now();
-    // The thresholds follow the frame's own noise (never below the file's).
+    // The thresholds in this camera's pixels, following the frame's own
+    // noise (never below the file's levels).
     let noise_sigma = noise_sigma(frame);
-    let adapted = s.thresholds.for_noise(noise_sigma);
+    let adapted = s.thresholds.for_camera(s.camera).for_noise(noise_sigma);
     let s = &Setup {
         thresholds: &adapted,
         ..*s
@@ -305,7 +306,15 @@ pub fn run_frame(
             explain: s.explain,
         },
     );
-    let trust = FrameTrust::assess(&lines, &model_lines, noise_sigma, s.thresholds);
+    let mut trust = FrameTrust::assess(&lines, &model_lines, noise_sigma, s.thresholds);
+    // A camera that sees no floor within the trusted range can say nothing
+    // of the path, whatever the frame holds.
+    if s.thresholds
+        .camera_fit(s.camera)
+        .serves_nothing(s.thresholds)
+    {
+        trust.unknown = Some(UnknownReason::NoFloorInTrustedRange);
+    }
     if let Some(why) = trust.unknown {
         detections.avoidance =
             crate::detect::Avoidance::unknown(s.thresholds.avoidance.clearance_m, why.describe());
@@ -359,6 +368,9 @@ pub enum UnknownReason {
     ModelExplainsTooLittle,
     /// The frame's noise is above `trust.noise_sigma_max`.
     TooNoisy,
+    /// The camera sees no floor nearer than `obstacles.max_trusted_range_m`
+    /// (its mounting, or the thresholds, do not suit each other).
+    NoFloorInTrustedRange,
 }
 
 impl UnknownReason {
@@ -369,6 +381,9 @@ impl UnknownReason {
             }
             UnknownReason::ModelExplainsTooLittle => {
                 "the model explains too little of the frame (is the pose, the world or the camera right?)"
+            }
+            UnknownReason::NoFloorInTrustedRange => {
+                "the camera sees no floor within the trusted range (see `modelsight validate THRESHOLDS --camera CAMERA`)"
             }
             UnknownReason::TooNoisy => {
                 "the frame is too noisy for its edges to be trusted (sensor noise above trust.noise_sigma_max)"

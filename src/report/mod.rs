@@ -4,6 +4,7 @@
 
 use image::{Rgb, RgbImage};
 
+use crate::camera::Camera;
 use crate::detect::Detections;
 use crate::draw;
 use crate::view::{ModelView, Pixel};
@@ -32,25 +33,36 @@ const HORIZON: Rgb<u8> = Rgb([0, 200, 255]);
 /// without a floor region, the thesis's horizon row, dashed), the image
 /// lines that survived matching (magenta) and each obstacle's box (red)
 /// labelled with its range and size (`4.07m 0.44x0.30`).
+///
+/// The model view, the undistorted image lines and the boxes are all in
+/// the ideal pinhole image; each is drawn through `camera`'s lens
+/// ([`Camera::observed_polyline`]), so that it lands on the frame as taken
+/// (a straight model line becomes the curve the lens makes of it).
 pub fn detection_overlay(
     frame: &RgbImage,
+    camera: &Camera,
     view: &ModelView,
     floor: Option<&crate::view::floor::FloorRegion>,
     d: &Detections,
 ) -> RgbImage {
+    let line = |img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>| {
+        draw::polyline(img, &camera.observed_polyline(a, b), c);
+    };
     let mut out = RgbImage::from_fn(frame.width(), frame.height(), |x, y| {
         let p = frame.get_pixel(x, y).0;
         let v = ((p[0] as u32 * 299 + p[1] as u32 * 587 + p[2] as u32 * 114) / 1000 * 3 / 4) as u8;
         Rgb([v, v, v])
     });
     for l in view.vertical.iter().chain(&view.horizontal) {
-        draw::segment(&mut out, l.p1, l.p2, MODEL);
+        line(&mut out, l.p1, l.p2, MODEL);
     }
     let w = frame.width() as f64;
     match floor {
         Some(f) => {
             for (c, &top) in f.top.iter().enumerate().step_by(3) {
-                let (x, y) = (c as i64, top.floor() as i64);
+                // The boundary at the centre of ideal column c, through the lens.
+                let (x, y) = camera.distort(c as f64 + 0.5, top);
+                let (x, y) = (x.floor() as i64, y.floor() as i64);
                 if x >= 0 && (x as u32) < out.width() && y >= 0 && (y as u32) < out.height() {
                     out.put_pixel(x as u32, y as u32, HORIZON);
                     if (x as u32) + 1 < out.width() {
@@ -63,7 +75,7 @@ pub fn detection_overlay(
             let mut x = 0.0;
             while x < w {
                 let y = d.horizon_row;
-                draw::segment(
+                line(
                     &mut out,
                     Pixel { x, y },
                     Pixel {
@@ -77,23 +89,29 @@ pub fn detection_overlay(
         }
     }
     for c in d.image_lines.iter().filter(|c| c.kept()) {
-        draw::segment(&mut out, c.line.p1, c.line.p2, KEPT);
+        line(&mut out, c.line.p1, c.line.p2, KEPT);
     }
     for o in d
         .obstacles
         .iter()
         .chain(d.not_avoided.iter().map(|n| &n.obstacle))
     {
-        draw::rectangle(&mut out, o.left, o.top, o.right, o.bottom, 2, OBSTACLE);
+        for k in 0..2 {
+            let d = k as f64;
+            let (l, t, r, b) = (o.left + d, o.top + d, o.right - d, o.bottom - d);
+            let p = |x, y| Pixel { x, y };
+            line(&mut out, p(l, t), p(r, t), OBSTACLE);
+            line(&mut out, p(r, t), p(r, b), OBSTACLE);
+            line(&mut out, p(r, b), p(l, b), OBSTACLE);
+            line(&mut out, p(l, b), p(l, t), OBSTACLE);
+        }
         let label = format!("{:.2}m {:.2}x{:.2}", o.range_m, o.width_m, o.height_m);
-        let y = if o.top > 16.0 {
-            o.top - 14.0
-        } else {
-            o.bottom + 6.0
-        };
+        let (left, top) = camera.distort(o.left, o.top);
+        let (_, bottom) = camera.distort(o.left, o.bottom);
+        let y = if top > 16.0 { top - 14.0 } else { bottom + 6.0 };
         draw::text(
             &mut out,
-            o.left.round() as i64,
+            left.round() as i64,
             y.round() as i64,
             &label,
             2,

@@ -39,6 +39,7 @@ use super::{FrameDetail, FrameSink};
 use crate::camera::Camera;
 use crate::detect::{Decision, Detections, Obstacle};
 use crate::output::AtomicFile;
+use crate::pixel::Pixel;
 use crate::record::RawMessage;
 
 /// The file's name in the run's directory.
@@ -119,6 +120,8 @@ pub struct AnnotatedSink {
     camera_mount: (fg::Vector3, fg::Quaternion),
     /// The camera's forward offset, for the cubes (ranges are from the optical centre).
     camera_forward_m: f64,
+    /// The camera: the image annotations go through its lens.
+    camera: Camera,
 }
 
 fn other(e: impl std::fmt::Display) -> std::io::Error {
@@ -185,6 +188,7 @@ impl AnnotatedSink {
             sequence: HashMap::new(),
             camera_mount,
             camera_forward_m: camera.forward_m,
+            camera: camera.clone(),
         })
     }
 
@@ -305,20 +309,31 @@ fn points_annotation(
 
 /// A box (`[left, top, right, bottom]`) as a closed polyline: top-left,
 /// top-right, bottom-right, bottom-left.
+/// The outline of an ideal-image box, through the lens: a closed loop.
 fn box_loop(
     ts: Option<fg::Timestamp>,
+    camera: &Camera,
     [left, top, right, bottom]: [f64; 4],
     c: (f64, f64, f64, f64),
 ) -> fg::PointsAnnotation {
+    let corner = |x, y| Pixel { x, y };
+    let corners = [
+        corner(left, top),
+        corner(right, top),
+        corner(right, bottom),
+        corner(left, bottom),
+    ];
+    let mut loop_points = Vec::new();
+    for k in 0..4 {
+        let side = camera.observed_polyline(corners[k], corners[(k + 1) % 4]);
+        // Each side's last point is the next side's first.
+        let n = side.len() - 1;
+        loop_points.extend(side[..n].iter().map(|p| point(p.x, p.y)));
+    }
     points_annotation(
         ts,
         fg::points_annotation::Type::LineLoop,
-        vec![
-            point(left, top),
-            point(right, top),
-            point(right, bottom),
-            point(left, bottom),
-        ],
+        loop_points,
         c,
         2.0,
     )
@@ -357,11 +372,26 @@ fn obstacle_label(o: &Obstacle) -> String {
     )
 }
 
-/// What the image panel draws over a processed frame.
+/// The line list (pairs of points) of the ideal segment `a`-`b` as
+/// `camera`'s lens bends it: one chord without distortion, several with.
+fn lens_segments(camera: &Camera, a: Pixel, b: Pixel) -> impl Iterator<Item = fg::Point2> {
+    let curve = camera.observed_polyline(a, b);
+    (1..curve.len()).flat_map(move |k| {
+        [
+            point(curve[k - 1].x, curve[k - 1].y),
+            point(curve[k].x, curve[k].y),
+        ]
+    })
+}
+
+/// What the image panel draws over a processed frame: the model view, the
+/// undistorted image lines and the boxes are in the ideal pinhole image,
+/// so each goes through `camera`'s lens onto the frame as logged.
 fn annotations(
     ts: Option<fg::Timestamp>,
     detail: &FrameDetail,
     d: &Detections,
+    camera: &Camera,
 ) -> fg::ImageAnnotations {
     use fg::points_annotation::Type;
     let mut points = Vec::new();
@@ -371,7 +401,7 @@ fn annotations(
             .vertical
             .iter()
             .chain(&view.horizontal)
-            .flat_map(|l| [point(l.p1.x, l.p1.y), point(l.p2.x, l.p2.y)])
+            .flat_map(|l| lens_segments(camera, l.p1, l.p2))
             .collect();
         if !segments.is_empty() {
             points.push(points_annotation(
@@ -387,22 +417,18 @@ fn annotations(
         .image_lines
         .iter()
         .filter(|l| l.kept())
-        .flat_map(|l| {
-            [
-                point(l.line.p1.x, l.line.p1.y),
-                point(l.line.p2.x, l.line.p2.y),
-            ]
-        })
+        .flat_map(|l| lens_segments(camera, l.line.p1, l.line.p2))
         .collect();
     if !kept.is_empty() {
         points.push(points_annotation(ts, Type::LineList, kept, KEPT_LINE, 2.0));
     }
     let mut boxed = |o: &Obstacle, c, suffix: &str| {
-        points.push(box_loop(ts, [o.left, o.top, o.right, o.bottom], c));
+        points.push(box_loop(ts, camera, [o.left, o.top, o.right, o.bottom], c));
+        let (left, top) = camera.distort(o.left, o.top);
         texts.push(text(
             ts,
-            o.left,
-            (o.top - 18.0).max(0.0),
+            left,
+            (top - 18.0).max(0.0),
             format!("{}{suffix}", obstacle_label(o)),
             c,
         ));
@@ -416,7 +442,12 @@ fn annotations(
     }
     for u in &d.unranged {
         let b = &u.pixel_box;
-        points.push(box_loop(ts, [b.left, b.top, b.right, b.bottom], UNRANGED));
+        points.push(box_loop(
+            ts,
+            camera,
+            [b.left, b.top, b.right, b.bottom],
+            UNRANGED,
+        ));
     }
     texts.push(text(
         ts,
@@ -591,7 +622,7 @@ impl FrameSink for AnnotatedSink {
             }
         };
         if let Some(d) = &detail.detections {
-            let a = annotations(ts, detail, d);
+            let a = annotations(ts, detail, d, &self.camera);
             self.write_message(channels.0, t, &a)?;
         }
         let scene = self.scene(ts, p);

@@ -21,6 +21,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use image::RgbImage;
+
+use crate::camera::Camera;
 use serde::Deserialize;
 
 use super::report::{FrameOutcome, FrameRecord, InputFile, Settings, Skip};
@@ -87,11 +89,13 @@ impl From<HtmlError> for std::io::Error {
     }
 }
 
-/// The sink that writes `dir/index.html` (and its thumbnails and overlays).
-pub fn sink(dir: &Path, options: HtmlOptions) -> Box<dyn FrameSink> {
+/// The sink that writes `dir/index.html` (and its thumbnails and overlays,
+/// drawn through `camera`'s lens onto the frames).
+pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameSink> {
     Box::new(HtmlSink {
         dir: dir.to_path_buf(),
         options,
+        camera: camera.clone(),
         kinds: [
             Sampler::new(options.problem_frames),
             Sampler::new(options.obstacle_frames),
@@ -178,6 +182,8 @@ fn kind_of(record: &FrameRecord) -> usize {
 struct HtmlSink {
     dir: PathBuf,
     options: HtmlOptions,
+    /// The run's camera: overlays go through its lens.
+    camera: Camera,
     kinds: [Sampler; 3],
     /// Frames with a thumbnail, and frames with a full-size overlay written.
     thumbs: BTreeSet<u64>,
@@ -219,12 +225,13 @@ fn swap_in(dir: &Path, staging: &Path) -> std::io::Result<Vec<PathBuf>> {
 
 /// The frame's overlay, or the frame as logged where it did not get as far
 /// as detection; `None` when the image cannot be decoded.
-fn picture(detail: &FrameDetail) -> Option<RgbImage> {
+fn picture(detail: &FrameDetail, camera: &Camera) -> Option<RgbImage> {
     if let (Some(frame), Some(view), Some(d)) =
         (&detail.frame, &detail.model_lines, &detail.detections)
     {
         return Some(crate::report::detection_overlay(
             frame,
+            camera,
             view,
             detail.floor_region.as_ref(),
             d,
@@ -272,7 +279,7 @@ impl FrameSink for HtmlSink {
         if !(keep || self.options.all_overlays) {
             return Ok(());
         }
-        let Some(full) = picture(detail) else {
+        let Some(full) = picture(detail, &self.camera) else {
             return Ok(());
         };
         png(&full, &self.staging.join(overlay_name(record.index)))?;

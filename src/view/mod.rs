@@ -9,11 +9,15 @@
 //! filtering, merging and horizon) -> [`ModelView`].
 //! [`render`] shades the same surfaces into a synthetic camera frame.
 //!
-//! The model view is the ideal pinhole image: a camera file's lens
-//! distortion is not applied here. The pipeline undistorts the image lines
-//! instead (two endpoints each, [`crate::vision::undistort_lines`]; why, in
-//! [`crate::camera`]), and [`render`] distorts whole synthetic frames. The
-//! mounting's roll and yaw do enter, through [`Camera::robot_to_optical`].
+//! The model view is in the ideal pinhole image: its lines are straight.
+//! The pipeline undistorts the image lines instead (two endpoints each,
+//! [`crate::vision::undistort_lines`]; why, in [`crate::camera`]), and
+//! [`render`] distorts whole synthetic frames. The lens decides what the
+//! view covers, though: with distortion it spans everything the frame
+//! shows ([`visible_lines`]), which is more than the ideal image with a
+//! barrel lens; drawings of it go through the lens
+//! ([`Camera::observed_polyline`]). The mounting's roll and yaw enter
+//! through [`Camera::robot_to_optical`].
 //!
 //! Pixels: origin at the top-left corner of the image, x right, y down;
 //! pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`, so its centre is
@@ -146,8 +150,7 @@ pub(crate) fn finish(
     camera: &Camera,
     thresholds: &ModelLineThresholds,
 ) -> ModelView {
-    let lines =
-        postprocess::filter_lines(raw, camera.width as f64, camera.height as f64, thresholds);
+    let lines = postprocess::filter_lines(raw, camera.ideal_bounds(), thresholds);
     let (vertical, horizontal): (Vec<ModelLine>, Vec<ModelLine>) =
         lines.into_iter().partition(|l| l.vertical);
     let horizontal = postprocess::combine_horizontal(horizontal, thresholds);
@@ -165,8 +168,19 @@ pub(crate) fn finish(
 
 /// Every visible part of every model edge, before post-processing. `body` is
 /// the robot's pose in the vision frame's own axes (see [`FramedPose::body_in_world`]).
+///
+/// With a distorting lens the view covers what the sensor sees: the view
+/// volume spans [`Camera::ideal_bounds`], and each visible part is cut to
+/// the exact footprint of the frame ([`Camera::sees_ideal`]), so a model
+/// line runs as far as the frame shows it, past the ideal image's corners
+/// with a barrel lens.
 pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLine> {
-    let view = CameraView::new(camera, body);
+    let lens = camera.distortion.is_some();
+    let view = if lens {
+        CameraView::through_lens(camera, body)
+    } else {
+        CameraView::new(camera, body)
+    };
     let mut occluders = visibility::Occluders::new(scene, &view);
     // Vision frame -> robot body frame (x forward, y left, z up, origin on the floor under the robot).
     let (s, c) = body.theta.sin_cos();
@@ -174,10 +188,18 @@ pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLi
     let origin = Point3::new(body.x, body.y, 0.0);
     let mut out = Vec::new();
     let mut ranges = Vec::new();
+    let mut seen = Vec::new();
     for e in &scene.edges {
         let a = view.to_optical(&e.a);
         let b = view.to_optical(&e.b);
         occluders.visible_ranges_into(&view, &a, &b, &mut ranges);
+        if lens {
+            seen.clear();
+            for &r in &ranges {
+                footprint_ranges(camera, &view, &a, &b, r, &mut seen);
+            }
+            std::mem::swap(&mut ranges, &mut seen);
+        }
         for &(t0, t1) in &ranges {
             let pa = a + (b - a) * t0;
             let pb = a + (b - a) * t1;
@@ -213,4 +235,55 @@ pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLi
         }
     }
     out
+}
+
+/// Samples along a visible part when it is cut to the lens's footprint:
+/// the footprint's border bends by at most a few pixels between samples
+/// this close, so a part leaves and re-enters it only between two samples
+/// at a real crossing.
+const FOOTPRINT_SAMPLES: usize = 32;
+
+/// The parts of `a + t (b - a)`, `t` in `range`, whose ideal pixels the
+/// sensor sees ([`Camera::sees_ideal`]), appended to `out`. The crossings
+/// are found by bisection to 1e-6 of the part.
+fn footprint_ranges(
+    camera: &Camera,
+    view: &CameraView,
+    a: &nalgebra::Vector3<f64>,
+    b: &nalgebra::Vector3<f64>,
+    (t0, t1): (f64, f64),
+    out: &mut Vec<(f64, f64)>,
+) {
+    let seen = |t: f64| {
+        let (x, y) = view.project(&(a + (b - a) * t));
+        camera.sees_ideal(x, y, 0.0)
+    };
+    // The crossing between t_in (seen) and t_out (not seen).
+    let crossing = |mut t_in: f64, mut t_out: f64| {
+        for _ in 0..24 {
+            let m = 0.5 * (t_in + t_out);
+            if seen(m) {
+                t_in = m;
+            } else {
+                t_out = m;
+            }
+        }
+        t_in
+    };
+    let at = |k: usize| t0 + (t1 - t0) * k as f64 / FOOTPRINT_SAMPLES as f64;
+    let mut start = seen(t0).then_some(t0);
+    for k in 1..=FOOTPRINT_SAMPLES {
+        let (prev, t) = (at(k - 1), at(k));
+        match (start, seen(t)) {
+            (None, true) => start = Some(crossing(t, prev)),
+            (Some(s), false) => {
+                out.push((s, crossing(prev, t)));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((s, t1));
+    }
 }

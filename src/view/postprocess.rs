@@ -5,14 +5,14 @@
 use super::{ModelLine, Pixel};
 use crate::thresholds::ModelLineThresholds;
 
-/// Drop lines shorter than `length_min_px` or entirely outside the
-/// `width` x `height` image. The thesis's code tests only the x-extent of
+/// Drop lines shorter than `length_min_px` or entirely outside the window
+/// `[left, top, right, bottom]` of the ideal image the frame shows (the
+/// image itself without lens distortion, [`crate::camera::Camera::ideal_bounds`]). The thesis's code tests only the x-extent of
 /// non-vertical lines and the y-extent of vertical ones; its prose says "length
 /// less than two pixels", which we follow.
 pub fn filter_lines(
     lines: Vec<ModelLine>,
-    width: f64,
-    height: f64,
+    [left, top, right, bottom]: [f64; 4],
     t: &ModelLineThresholds,
 ) -> Vec<ModelLine> {
     lines
@@ -21,7 +21,7 @@ pub fn filter_lines(
         .filter(|l| {
             let (x0, x1) = (l.p1.x.min(l.p2.x), l.p1.x.max(l.p2.x));
             let (y0, y1) = (l.p1.y.min(l.p2.y), l.p1.y.max(l.p2.y));
-            x1 >= 0.0 && x0 <= width && y1 >= 0.0 && y0 <= height
+            x1 >= left && x0 <= right && y1 >= top && y0 <= bottom
         })
         .collect()
 }
@@ -212,6 +212,8 @@ mod tests {
             length_min_px: 2.0,
             merge_row_limit_px: 1.0,
             merge_gap_limit_px: -2.0,
+            horizon_window_half_width_deg: 4.7424,
+            horizon_default_range_m: 33.04,
             horizon_window_half_width_px: 100.0,
             horizon_default_row_px: 236.0,
         }
@@ -245,8 +247,7 @@ mod tests {
                 line(700.0, 10.0, 720.0, 10.0, false),
                 line(5.0, 5.0, 5.0, 8.0, true),
             ],
-            646.0,
-            486.0,
+            [0.0, 0.0, 646.0, 486.0],
             &t,
         );
         assert_eq!(kept.len(), 2);

@@ -26,6 +26,11 @@ pub struct CameraView {
     pub cy: f64,
     pub width: f64,
     pub height: f64,
+    /// The window of the ideal pinhole image the view volume spans,
+    /// `[left, top, right, bottom]` in pixels: the image `[0, width] x
+    /// [0, height]`, or with [`CameraView::through_lens`] all a distorting
+    /// lens brings into the frame.
+    pub bounds: [f64; 4],
     pub near: f64,
     pub far: f64,
 }
@@ -65,8 +70,19 @@ impl CameraView {
             cy: camera.cy,
             width: camera.width as f64,
             height: camera.height as f64,
+            bounds: [0.0, 0.0, camera.width as f64, camera.height as f64],
             near: camera.near_m,
             far: camera.far_m,
+        }
+    }
+
+    /// [`CameraView::new`] whose view volume holds everything the camera's
+    /// lens sees ([`Camera::ideal_bounds`]): with barrel distortion the
+    /// frame shows more than the ideal image, toward its corners most.
+    pub fn through_lens(camera: &Camera, body: Pose2) -> CameraView {
+        CameraView {
+            bounds: camera.ideal_bounds(),
+            ..CameraView::new(camera, body)
         }
     }
 
@@ -82,6 +98,7 @@ impl CameraView {
 
     /// The view volume's six half-spaces (optical frame).
     pub fn frustum(&self) -> [HalfSpace; 6] {
+        let [left, top, right, bottom] = self.bounds;
         let h = |x: f64, y: f64, z: f64, d: f64| HalfSpace {
             n: Vector3::new(x, y, z),
             d,
@@ -89,10 +106,10 @@ impl CameraView {
         [
             h(0.0, 0.0, 1.0, -self.near),
             h(0.0, 0.0, -1.0, self.far),
-            h(self.fx, 0.0, self.cx, 0.0),
-            h(-self.fx, 0.0, self.width - self.cx, 0.0),
-            h(0.0, self.fy, self.cy, 0.0),
-            h(0.0, -self.fy, self.height - self.cy, 0.0),
+            h(self.fx, 0.0, self.cx - left, 0.0),
+            h(-self.fx, 0.0, right - self.cx, 0.0),
+            h(0.0, self.fy, self.cy - top, 0.0),
+            h(0.0, -self.fy, bottom - self.cy, 0.0),
         ]
     }
 }

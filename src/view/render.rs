@@ -508,17 +508,7 @@ fn render_distorted(scene: &Scene, camera: &Camera, body: Pose2, palette: &Palet
     let (w, h) = (camera.width as f64, camera.height as f64);
     // The frame's border, undistorted, bounds the ideal field it sees (barrel
     // distortion pushes it outward, pincushion pulls it in).
-    let steps = 64;
-    let (mut x0, mut y0, mut x1, mut y1) = (0.0f64, 0.0f64, w, h);
-    for k in 0..=steps {
-        let t = k as f64 / steps as f64;
-        for (x, y) in [(t * w, 0.0), (t * w, h), (0.0, t * h), (w, t * h)] {
-            let (ux, uy) = camera.undistort(x, y);
-            if ux.is_finite() && uy.is_finite() {
-                (x0, x1, y0, y1) = (x0.min(ux), x1.max(ux), y0.min(uy), y1.max(uy));
-            }
-        }
-    }
+    let [x0, y0, x1, y1] = camera.ideal_bounds();
     let clamp = |m: f64, side: f64| m.clamp(0.0, MAX_DISTORTION_MARGIN * side).ceil() + 2.0;
     let (left, right) = (clamp(-x0, w), clamp(x1 - w, w));
     let (top, bottom) = (clamp(-y0, h), clamp(y1 - h, h));
@@ -527,6 +517,7 @@ fn render_distorted(scene: &Scene, camera: &Camera, body: Pose2, palette: &Palet
     view.cy += top;
     view.width = w + left + right;
     view.height = h + top + bottom;
+    view.bounds = [0.0, 0.0, view.width, view.height];
     let buf = rasterize(scene, &view);
     let ideal = shade(scene, &view, &buf, palette);
     let (iw, ih) = (ideal.width() as f64, ideal.height() as f64);

@@ -3,9 +3,8 @@ use image::{GrayImage, Luma, Rgb, RgbImage};
 
 /// The Yamabico profile (cameras/yamabico-thresholds.ron), as shipped.
 pub(crate) fn thresholds() -> crate::thresholds::Thresholds {
-    crate::config::ron_options()
-        .from_str(include_str!("../../cameras/yamabico-thresholds.ron"))
-        .expect("the shipped thresholds parse")
+    // In the thesis camera's pixels (its angles of view resolved).
+    crate::thresholds::Thresholds::yamabico()
 }
 
 fn params() -> LineParams {

@@ -58,10 +58,10 @@ pub fn camera() -> Camera {
         .unwrap_or_else(|e| panic!("{e:?}"))
 }
 
-/// `cameras/yamabico-thresholds.ron`.
+/// `cameras/yamabico-thresholds.ron`, in the pixels of [`camera`].
 pub fn thresholds() -> Thresholds {
     Thresholds::load(&repo("cameras/yamabico-thresholds.ron"))
-        .map(|t| t.0)
+        .map(|t| t.0.for_camera(&camera()))
         .unwrap_or_else(|e| panic!("{e:?}"))
 }
 
