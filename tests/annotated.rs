@@ -2,7 +2,8 @@
 //! modelsight: the official Python `mcap` reader with
 //! `mcap-protobuf-support` decoding every annotation message against the
 //! schemas in the file, and `foxglove-schemas-protobuf` naming them
-//! (tests/data/annotated/check_annotated.py says what it checks). Also: the
+//! (tests/data/annotated/check_annotated.py says what it checks; those
+//! tests need the Python peers, which scripts/test installs). Also: the
 //! bytes are reproducible, report.json does not depend on the annotated
 //! output, `--no-annotated` writes none, and for raw images the file is
 //! about the input's size.
@@ -10,7 +11,7 @@
 use std::path::Path;
 
 mod common;
-use common::{modelsight, repo, run_command};
+use common::{modelsight, peers, repo, run_command};
 use predicates::prelude::PredicateBooleanExt;
 
 /// `run FILE --world --camera -o DIR` plus `extra`.
@@ -18,30 +19,18 @@ fn run(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
     run_command(mcap, dir, extra).assert()
 }
 
-const PIP: &str = "pip install mcap mcap-protobuf-support foxglove-schemas-protobuf";
-
-/// Fails, saying what to install, when Python or its modules are missing.
-fn python() -> std::process::Command {
-    let probe = std::process::Command::new("python3")
-        .args([
-            "-c",
-            "import mcap, mcap_protobuf, foxglove_schemas_protobuf, google.protobuf",
-        ])
-        .output();
-    match probe {
-        Ok(o) if o.status.success() => std::process::Command::new("python3"),
-        Ok(o) => panic!(
-            "the Python readers are missing ({}): {PIP}",
-            String::from_utf8_lossy(&o.stderr).trim()
-        ),
-        Err(e) => panic!("python3 cannot be run ({e}): install Python 3, then {PIP}"),
-    }
-}
+/// The Python modules the checker imports (scripts/python-peers.txt pins them).
+const MODULES: &[&str] = &[
+    "mcap",
+    "mcap_protobuf",
+    "foxglove_schemas_protobuf",
+    "google.protobuf",
+];
 
 /// The checker over `dir`'s annotated.mcap; `mounting` is the camera's
 /// `forward,lateral,height,tilt_deg` (metres, degrees).
 fn check(dir: &Path, input: &Path, mounting: &str) -> serde_json::Value {
-    let out = python()
+    let out = peers::python(MODULES)
         .arg(repo("tests/data/annotated/check_annotated.py"))
         .arg(dir.join("annotated.mcap"))
         .arg(input)
@@ -63,12 +52,11 @@ fn check(dir: &Path, input: &Path, mounting: &str) -> serde_json::Value {
 const YAMABICO: &str = "0,0,0.8636,1.83";
 
 #[test]
+#[ignore = "needs the Python MCAP readers: scripts/test"]
 fn the_annotated_run_reads_back_with_independent_readers_and_matches_the_report() {
     let input = repo("tests/data/mcap/run_dev8.mcap");
     let dir = tempfile::tempdir().unwrap();
-    run(&input, dir.path(), &[])
-        .success()
-        .stdout(predicates::str::contains("annotated.mcap: "));
+    run(&input, dir.path(), &[]).success();
     let summary = check(dir.path(), &input, YAMABICO);
     // The dev set's eight frames, every obstacle boxed and cubed, and the
     // frames that shift have their path (see report.json's decisions).
@@ -77,7 +65,15 @@ fn the_annotated_run_reads_back_with_independent_readers_and_matches_the_report(
     assert!(summary["boxes"].as_u64().unwrap() >= 9, "{summary}");
     assert_eq!(summary["boxes"], summary["cubes"], "{summary}");
     assert!(summary["paths"].as_u64().unwrap() >= 1, "{summary}");
+}
 
+#[test]
+fn the_annotated_run_is_reproducible_and_leaves_the_report_alone() {
+    let input = repo("tests/data/mcap/run_dev8.mcap");
+    let dir = tempfile::tempdir().unwrap();
+    run(&input, dir.path(), &[])
+        .success()
+        .stdout(predicates::str::contains("annotated.mcap: "));
     // The same bytes again, whatever the threads; report.json is the same
     // bytes with or without the annotated file.
     let again = tempfile::tempdir().unwrap();
@@ -101,11 +97,10 @@ fn the_annotated_run_reads_back_with_independent_readers_and_matches_the_report(
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
 }
 
-#[test]
-fn raw_images_are_copied_and_the_file_is_about_the_inputs_size() {
-    // A short raw (rgb8) run made by `modelsight synth`: three frames.
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("raw.ron");
+/// A short raw (rgb8) run made by `modelsight synth` (three frames) in
+/// `dir`, and `run` over it: the input's path and the output directory.
+fn raw_run(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let scenario = dir.join("raw.ron");
     std::fs::write(
         &scenario,
         format!(
@@ -129,7 +124,7 @@ fn raw_images_are_copied_and_the_file_is_about_the_inputs_size() {
         ),
     )
     .unwrap();
-    let input = dir.path().join("raw.mcap");
+    let input = dir.join("raw.mcap");
     modelsight()
         .arg("synth")
         .arg(&scenario)
@@ -137,10 +132,24 @@ fn raw_images_are_copied_and_the_file_is_about_the_inputs_size() {
         .arg(&input)
         .assert()
         .success();
-    let out = dir.path().join("out");
+    let out = dir.join("out");
     run(&input, &out, &[]).success();
+    (input, out)
+}
+
+#[test]
+#[ignore = "needs the Python MCAP readers: scripts/test"]
+fn raw_images_are_copied_as_the_independent_readers_see_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (input, out) = raw_run(dir.path());
     let summary = check(&out, &input, YAMABICO);
     assert_eq!(summary["images"], 3, "{summary}");
+}
+
+#[test]
+fn with_raw_images_the_file_is_about_the_inputs_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let (input, out) = raw_run(dir.path());
     let size = |p: &Path| std::fs::metadata(p).unwrap().len() as f64;
     let (input_bytes, annotated) = (size(&input), size(&out.join("annotated.mcap")));
     // The images are most of it, compressed as the input's were (zstd);

@@ -5,10 +5,10 @@
 //! `Scene::build` at its place in the robot frame, hand-picked points, byte
 //! identity, and the command line.
 //!
-//! Needs g++, pkg-config and libsdformat-dev (`apt-get install -y g++
-//! pkg-config libsdformat-dev`), node and `npm ci` in
-//! `tests/data/export/node`; `.ci/run` installs them. Missing, the tests
-//! fail: they do not skip.
+//! The tests through libsdformat need g++, pkg-config and libsdformat-dev,
+//! those through the validator node and `npm ci` in `tests/data/export/node`:
+//! they are ignored by a plain `cargo test`, and scripts/test installs the
+//! peers and runs them (missing, they fail: they do not skip).
 
 mod common;
 
@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use common::{modelsight, repo};
+use common::{modelsight, peers, repo};
 use modelsight::export::{self, Format, Surfaces, gltf::robot_from_gltf, kind_name};
 use modelsight::view::scene::{Scene, SurfaceKind};
 use modelsight::world::World;
@@ -118,27 +118,26 @@ fn sdf_checker() -> &'static Path {
         if bin.exists() {
             return bin;
         }
-        let flags = Command::new("pkg-config")
+        let flags = peers::program("pkg-config", "pkg-config (with libsdformat-dev)")
             .args(["--cflags", "--libs", "sdformat12"])
             .output()
-            .unwrap_or_else(|e| {
-                panic!("pkg-config not found ({e}): apt-get install -y pkg-config libsdformat-dev")
-            });
+            .unwrap();
         assert!(
             flags.status.success(),
-            "libsdformat 12 not found by pkg-config: apt-get install -y libsdformat-dev\n{}",
+            "libsdformat 12 not found by pkg-config (libsdformat-dev): \
+             scripts/test installs it and runs this test\n{}",
             String::from_utf8_lossy(&flags.stderr)
         );
         let flags = String::from_utf8(flags.stdout).unwrap();
         let tmp = bin.with_extension("tmp");
         run(
-            Command::new("g++")
+            peers::program("g++", "g++ (for the libsdformat checker)")
                 .arg("-O1")
                 .arg("-o")
                 .arg(&tmp)
                 .arg(&src)
                 .args(flags.split_whitespace()),
-            "g++ (apt-get install -y g++ libsdformat-dev)",
+            "g++ on tests/data/export/sdf_check.cc",
         );
         std::fs::rename(&tmp, &bin).unwrap();
         bin
@@ -212,6 +211,7 @@ fn export_cli(format: &str, out: &Path) {
 }
 
 #[test]
+#[ignore = "needs libsdformat (g++, pkg-config, libsdformat-dev): scripts/test"]
 fn sdf_loads_in_libsdformat_with_every_surface_in_place() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("spanagel.sdf");
@@ -291,6 +291,7 @@ fn sdf_loads_in_libsdformat_with_every_surface_in_place() {
 }
 
 #[test]
+#[ignore = "needs libsdformat (g++, pkg-config, libsdformat-dev): scripts/test"]
 fn the_sdf_checker_rejects_a_broken_file() {
     // The checker must fail on what libsdformat rejects, or the test above proves nothing.
     let dir = tempfile::tempdir().unwrap();
@@ -320,30 +321,18 @@ fn the_sdf_checker_rejects_a_broken_file() {
 
 /// The Khronos validator's summary line and messages; panics on any error.
 fn validate_glb(path: &Path) -> String {
-    let dir = repo("tests/data/export/node");
-    // A fresh clone has no node_modules: install the pinned validator once
-    // (package-lock.json, as .ci/run does), so `cargo test` works there.
-    static INSTALL: std::sync::OnceLock<()> = std::sync::OnceLock::new();
-    INSTALL.get_or_init(|| {
-        if !dir.join("node_modules/gltf-validator").is_dir() {
-            let _ = Command::new("npm")
-                .args(["ci", "--no-audit", "--no-fund", "--loglevel=error"])
-                .current_dir(&dir)
-                .status();
-        }
-    });
-    assert!(
-        dir.join("node_modules/gltf-validator").is_dir(),
-        "the glTF validator is not installed and `npm ci` in tests/data/export/node could not install it (needs node and npm)"
-    );
+    let dir = peers::gltf_validator_dir();
     let out = run(
-        Command::new("node").arg(dir.join("validate.js")).arg(path),
-        "node tests/data/export/node/validate.js (needs node)",
+        peers::program("node", "node (for the glTF validator)")
+            .arg(dir.join("validate.js"))
+            .arg(path),
+        "node tests/data/export/node/validate.js",
     );
     String::from_utf8(out.stdout).unwrap()
 }
 
 #[test]
+#[ignore = "needs node and the Khronos glTF validator: scripts/test"]
 fn glb_passes_the_khronos_validator() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("spanagel.glb");
@@ -519,13 +508,17 @@ fn exports_of_one_world_are_byte_identical() {
     }
 }
 
+/// The bundled small world: a turned box and a block, identity frame.
+fn small_world() -> World {
+    World::load(&repo("tests/data/valid/world.ron")).unwrap().0
+}
+
 #[test]
-fn a_small_world_exports_too() {
-    // The bundled small world: a turned box and a block, identity frame.
-    let world = World::load(&repo("tests/data/valid/world.ron")).unwrap().0;
+#[ignore = "needs libsdformat (g++, pkg-config, libsdformat-dev): scripts/test"]
+fn a_small_world_loads_in_libsdformat() {
     let dir = tempfile::tempdir().unwrap();
     let sdf = dir.path().join("w.sdf");
-    std::fs::write(&sdf, export::export(&world, Format::Sdf).unwrap()).unwrap();
+    std::fs::write(&sdf, export::export(&small_world(), Format::Sdf).unwrap()).unwrap();
     let view = check_sdf(&sdf);
     assert_eq!(view.models.len(), 2);
     // box1: (0, 0) local at (40, 200) in, turned 30 deg: its corner is there.
@@ -535,8 +528,14 @@ fn a_small_world_exports_too() {
             .iter()
             .any(|g| g.model == "box1" && g.corners.iter().any(|c| close(*c, p, 2e-6)))
     );
+}
+
+#[test]
+#[ignore = "needs node and the Khronos glTF validator: scripts/test"]
+fn a_small_world_passes_the_khronos_validator() {
+    let dir = tempfile::tempdir().unwrap();
     let glb = dir.path().join("w.glb");
-    std::fs::write(&glb, export::export(&world, Format::Glb).unwrap()).unwrap();
+    std::fs::write(&glb, export::export(&small_world(), Format::Glb).unwrap()).unwrap();
     let report = validate_glb(&glb);
     assert!(report.starts_with("errors 0 warnings 0 "), "{report}");
 }
@@ -647,8 +646,9 @@ fn cli_world_without_surfaces_is_an_error() {
     }
 }
 
-#[test]
-fn a_world_made_by_from_sonar_exports_too() {
+/// The world `world from-sonar` makes of the bundled Spanagel hall map, and
+/// the boundary it inferred (robot frame, metres).
+fn sonar_world() -> (World, Vec<[f64; 2]>) {
     use modelsight::config::Document;
     use modelsight::units::Units;
     use modelsight::world::sonar::{SegmentFormat, SonarOptions, from_sonar, parse_segments};
@@ -660,6 +660,13 @@ fn a_world_made_by_from_sonar_exports_too() {
     let world = World::from_document(&Document::from_text("hall.ron", g.text.clone()))
         .unwrap()
         .0;
+    (world, g.boundary)
+}
+
+#[test]
+#[ignore = "needs libsdformat (g++, pkg-config, libsdformat-dev): scripts/test"]
+fn a_world_made_by_from_sonar_loads_in_libsdformat() {
+    let (world, boundary) = sonar_world();
     let faces: usize = scene_faces(&world).iter().map(Vec::len).sum();
     let dir = tempfile::tempdir().unwrap();
     let sdf = dir.path().join("hall.sdf");
@@ -670,7 +677,7 @@ fn a_world_made_by_from_sonar_exports_too() {
     assert_eq!(view.collisions.len(), faces);
     // Every corner of the generated boundary, in the robot frame, is a
     // corner of some surface at the floor and at the ceiling.
-    for p in &g.boundary {
+    for p in &boundary {
         for z in [0.0, 2.5908] {
             let q = [p[0], p[1], z];
             assert!(
@@ -681,6 +688,13 @@ fn a_world_made_by_from_sonar_exports_too() {
             );
         }
     }
+}
+
+#[test]
+#[ignore = "needs node and the Khronos glTF validator: scripts/test"]
+fn a_world_made_by_from_sonar_passes_the_khronos_validator() {
+    let (world, _) = sonar_world();
+    let dir = tempfile::tempdir().unwrap();
     let glb = dir.path().join("hall.glb");
     std::fs::write(&glb, export::export(&world, Format::Glb).unwrap()).unwrap();
     let report = validate_glb(&glb);

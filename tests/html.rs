@@ -1,13 +1,12 @@
-//! `DIR/index.html` opened in a real browser (headless Chromium): the page
-//! is not blank, every image loads, every plot is there and the summary
-//! says what report.json says; input text is escaped; the page is the same
-//! bytes for the same inputs.
+//! `DIR/index.html` opened in a real browser (headless Chromium, installed
+//! by scripts/test): the page is not blank, every image loads, every plot is
+//! there and the summary says what report.json says; input text is escaped;
+//! the page is the same bytes for the same inputs.
 
 use std::path::Path;
-use std::process::Command as Process;
 
 mod common;
-use common::{repo, run_command};
+use common::{peers, repo, run_command};
 use serde_json::Value;
 
 /// `run MCAP --world --camera -o DIR` plus `extra`; any exit code but 2.
@@ -24,22 +23,9 @@ fn report(dir: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap()
 }
 
-/// The browser, or a failure that says how to get it.
-fn chromium() -> &'static str {
-    let found = Process::new("chromium")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        found,
-        "chromium is not installed: these tests open the report in a real browser; install it with `apt-get update && apt-get install -y chromium`"
-    );
-    "chromium"
-}
-
 fn browser(extra: &[&str], page: &Path) -> std::process::Output {
     let url = format!("file://{}", page.canonicalize().unwrap().display());
-    let out = Process::new(chromium())
+    let out = peers::program("chromium", "headless Chromium")
         .args([
             "--headless",
             "--no-sandbox",
@@ -211,6 +197,7 @@ const ALL_PLOTS: &[&str] = &[
 ];
 
 #[test]
+#[ignore = "needs chromium: scripts/test"]
 fn a_run_with_ground_truth_gives_a_page_with_every_plot_and_thumbnail() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("dev8");
@@ -219,9 +206,20 @@ fn a_run_with_ground_truth_gives_a_page_with_every_plot_and_thumbnail() {
     // Eight frames: all shown, each linked to its full-size overlay.
     assert_eq!(attribute(&dom, "frames-shown", "data-shown").unwrap(), "8");
     for i in 0..8 {
+        assert!(dom.contains(&format!("href=\"frames/{i:06}.png\"")));
+    }
+}
+
+#[test]
+fn the_same_inputs_give_the_same_page_and_every_frame_its_overlay() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("dev8");
+    run(&repo("tests/data/mcap/run_dev8.mcap"), &dir, &[]);
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for i in 0..8 {
         let overlay = dir.join(format!("frames/{i:06}.png"));
         assert!(overlay.exists(), "{} missing", overlay.display());
-        assert!(dom.contains(&format!("href=\"frames/{i:06}.png\"")));
+        assert!(html.contains(&format!("href=\"frames/{i:06}.png\"")));
     }
     let full = image::open(dir.join("frames/000000.png")).unwrap();
     let thumb = image::open(dir.join("thumbs/000000.png")).unwrap();
@@ -242,6 +240,7 @@ fn a_run_with_ground_truth_gives_a_page_with_every_plot_and_thumbnail() {
 }
 
 #[test]
+#[ignore = "needs chromium: scripts/test"]
 fn skipped_frames_come_first_with_their_reasons() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("broken");
@@ -282,14 +281,20 @@ fn skipped_frames_come_first_with_their_reasons() {
     assert!(dom.contains("id=\"problems\""));
 }
 
+/// `run` over a copy of the dev set's eight frames whose file name is
+/// markup, into `tmp/out`: the page's text.
+fn run_with_markup_in_the_name(tmp: &Path) -> String {
+    let name = tmp.join("a<script>alert(1)&b.mcap");
+    std::fs::copy(repo("tests/data/mcap/run_dev8.mcap"), &name).unwrap();
+    let dir = tmp.join("out");
+    run(&name, &dir, &[]);
+    std::fs::read_to_string(dir.join("index.html")).unwrap()
+}
+
 #[test]
 fn text_from_the_inputs_is_escaped() {
     let tmp = tempfile::tempdir().unwrap();
-    let name = tmp.path().join("a<script>alert(1)&b.mcap");
-    std::fs::copy(repo("tests/data/mcap/run_dev8.mcap"), &name).unwrap();
-    let dir = tmp.path().join("out");
-    run(&name, &dir, &[]);
-    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let html = run_with_markup_in_the_name(tmp.path());
     assert!(
         !html.contains("<script>alert"),
         "a file name was not escaped"
@@ -297,7 +302,15 @@ fn text_from_the_inputs_is_escaped() {
     assert!(html.contains("a&lt;script&gt;alert(1)&amp;b.mcap"));
     // One script only: the page's own.
     assert_eq!(html.matches("<script").count(), 1);
-    let dom = String::from_utf8(browser(&["--dump-dom"], &dir.join("index.html")).stdout).unwrap();
+}
+
+#[test]
+#[ignore = "needs chromium: scripts/test"]
+fn the_browser_sees_escaped_text_as_text() {
+    let tmp = tempfile::tempdir().unwrap();
+    run_with_markup_in_the_name(tmp.path());
+    let page = tmp.path().join("out/index.html");
+    let dom = String::from_utf8(browser(&["--dump-dom"], &page).stdout).unwrap();
     assert!(!dom.contains("<script>alert"));
     assert_eq!(dom.matches("<script").count(), 1);
 }

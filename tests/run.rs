@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{modelsight, repo, run_command};
+use common::{modelsight, peers, repo, run_command};
 use predicates::prelude::*;
 use serde_json::Value;
 
@@ -608,23 +608,28 @@ fn an_interrupted_run_writes_what_is_done_marked_incomplete() {
     assert!(n >= 1);
 }
 
-/// `run` on the dev set's JPEG log prints what `score.py --jpeg` prints for
-/// the same frames. The dev set lives beside the repository, not in it:
-/// run with `cargo test --release --test run -- --ignored` where
-/// `../shared/dev-set` exists (CI has no copy).
+/// The dev set's JPEG figures as docs/status.md states them: recall and
+/// precision (%) at least, range error median and p95 (%) and size error
+/// median (cm) at most. Detection that scores worse fails here; a change
+/// that moves them changes the docs and these together.
+const DEV_JPEG_RECALL_MIN: f64 = 97.5;
+const DEV_JPEG_PRECISION_MIN: f64 = 100.0;
+const DEV_JPEG_RANGE_MEDIAN_MAX: f64 = 0.26;
+const DEV_JPEG_RANGE_P95_MAX: f64 = 3.0;
+const DEV_JPEG_SIZE_MEDIAN_MAX: f64 = 0.5;
+
+/// The dev-set regression test: `run` on the dev set's JPEG log prints what
+/// `score.py --jpeg` prints for the same frames (`detect` on each, the same
+/// binary), and no worse than the documented figures. The dev set lives
+/// beside the repository (`../shared/dev-set`, or `$MODELSIGHT_DEV_SET`);
+/// scripts/test runs this test and fails when the dev set is not there.
 #[test]
-#[ignore = "needs ../shared/dev-set and a release build"]
-fn the_dev_set_log_scores_as_score_py_does() {
-    let dev = repo("../shared/dev-set");
-    assert!(
-        dev.join("dev_jpeg.mcap").is_file(),
-        "no dev set at {}",
-        dev.display()
-    );
-    let bin = repo("target/release/modelsight");
-    assert!(bin.is_file(), "build it first: cargo build --release");
+#[ignore = "needs ../shared/dev-set and Python: scripts/test"]
+fn the_dev_set_log_scores_as_score_py_does_and_as_documented() {
+    let dev = peers::dev_set();
+    let bin = env!("CARGO_BIN_EXE_modelsight");
     let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(&bin)
+    let out = std::process::Command::new(bin)
         .current_dir(repo(""))
         .arg("run")
         .arg(dev.join("dev_jpeg.mcap"))
@@ -639,14 +644,23 @@ fn the_dev_set_log_scores_as_score_py_does() {
         .output()
         .unwrap();
     let ours = String::from_utf8(out.stdout).unwrap();
-    let score = std::process::Command::new("python3")
+    assert!(
+        out.status.success(),
+        "run failed: {ours}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let score = peers::python(&[])
         .current_dir(repo(""))
         .arg(dev.join("score.py"))
-        .args(["--jpeg", "--bin"])
-        .arg(&bin)
+        .args(["--jpeg", "--bin", bin])
         .output()
         .unwrap();
     let theirs = String::from_utf8(score.stdout).unwrap();
+    assert!(
+        score.status.success(),
+        "score.py failed: {theirs}\n{}",
+        String::from_utf8_lossy(&score.stderr)
+    );
     // score.py: "jpeg q85: recall 95.0% (38/40), precision ..., size error median 0.5 cm, 0 frames failed"
     let core = |s: &str| {
         let from = s
@@ -655,10 +669,41 @@ fn the_dev_set_log_scores_as_score_py_does() {
         let to = s[from..].find(" cm").map(|k| from + k).unwrap();
         s[from..to].to_string()
     };
-    assert_eq!(
-        core(&ours),
-        core(&theirs),
-        "ours: {ours}\nscore.py: {theirs}"
+    let ours = core(&ours);
+    assert_eq!(ours, core(&theirs), "score.py: {theirs}");
+    assert!(theirs.contains(", 0 frames failed"), "{theirs}");
+    // The number after `key` in "recall 97.5% (39/40), precision 100.0% ...".
+    let figure = |key: &str| -> f64 {
+        let at = ours
+            .find(key)
+            .unwrap_or_else(|| panic!("no {key} in {ours}"))
+            + key.len();
+        let v = ours[at..].trim_start();
+        let end = v
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .unwrap_or(v.len());
+        v[..end].parse().unwrap()
+    };
+    let documented = "as docs/status.md states (lower the figures there and above only on purpose)";
+    assert!(
+        figure("recall") >= DEV_JPEG_RECALL_MIN,
+        "{ours}: {documented}"
+    );
+    assert!(
+        figure("precision") >= DEV_JPEG_PRECISION_MIN,
+        "{ours}: {documented}"
+    );
+    assert!(
+        figure("range error median") <= DEV_JPEG_RANGE_MEDIAN_MAX,
+        "{ours}: {documented}"
+    );
+    assert!(
+        figure("p95") <= DEV_JPEG_RANGE_P95_MAX,
+        "{ours}: {documented}"
+    );
+    assert!(
+        figure("size error median") <= DEV_JPEG_SIZE_MEDIAN_MAX,
+        "{ours}: {documented}"
     );
 }
 

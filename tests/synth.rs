@@ -1,6 +1,6 @@
 //! Synthetic recorded runs (`modelsight synth`): the file read back by the
 //! official Python `mcap` and `mcap-ros2-support` libraries (an independent
-//! peer) and by modelsight's own reader; ground truth against analytic
+//! peer, installed by scripts/test) and by modelsight's own reader; ground truth against analytic
 //! geometry; determinism; hostile scenarios; `validate` on scenarios.
 
 mod common;
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use assert_cmd::cargo::CommandCargoExt;
-use common::repo;
+use common::{peers, repo};
 use modelsight::config::{Document, FileKind, LoadError};
 use modelsight::record::ros2::{Decoded, decode};
 use modelsight::record::{GroundTruth, McapMessages, ground_truth};
@@ -57,12 +57,8 @@ const RAW_RUN: &str = r#"    obstacles: Inline(units: inch, boxes: [
 /// The Python side: every message decoded, as JSON on standard output.
 const READ_BACK_PY: &str = r#"
 import json, sys
-try:
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
-except ImportError as e:
-    print("MISSING " + str(e))
-    sys.exit(3)
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 out = {"channels": {}, "messages": []}
 with open(sys.argv[1], "rb") as f:
     r = make_reader(f, decoder_factories=[DecoderFactory()])
@@ -94,31 +90,26 @@ with open(sys.argv[1], "rb") as f:
 print(json.dumps(out))
 "#;
 
-/// Read an MCAP file with the official Python libraries; a missing Python
-/// or module fails the test saying what to install.
+/// Read an MCAP file with the official Python libraries (a missing Python
+/// or module fails the test, saying that scripts/test installs them).
 fn python_read(path: &Path) -> serde_json::Value {
-    const INSTALL: &str = "this test reads MCAP files with the official Python libraries: \
-        `pip install mcap mcap-ros2-support` (and a `python3` on the PATH)";
-    let out = Command::new("python3")
+    let out = peers::python(&["mcap", "mcap_ros2"])
         .arg("-c")
         .arg(READ_BACK_PY)
         .arg(path)
         .output()
-        .unwrap_or_else(|e| panic!("cannot run python3 ({e}): {INSTALL}"));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    if stdout.starts_with("MISSING") {
-        panic!("{}: {INSTALL}", stdout.trim());
-    }
+        .unwrap();
     assert!(
         out.status.success(),
-        "python3 failed reading {}: {}",
+        "python failed reading {}: {}",
         path.display(),
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_str(&stdout).unwrap()
+    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 #[test]
+#[ignore = "needs the Python MCAP readers: scripts/test"]
 fn the_official_python_libraries_read_a_raw_run() {
     let dir = tempfile::tempdir().unwrap();
     let s = load(&write_scenario(dir.path(), "raw.ron", RAW_RUN));
@@ -256,12 +247,11 @@ fn modelsight_reads_its_own_jpeg_run_with_noisy_poses_back() {
     assert!(differs, "the pose noise was not applied");
 }
 
-#[test]
-fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
-    // The thesis's box, 17.3 in wide across the hall, 11.6 in deep and high,
-    // its near face 5.0 m ahead of the camera at (49, 100) looking down the
-    // hall: the centre is 5 m + half the depth ahead.
-    let dir = tempfile::tempdir().unwrap();
+/// The thesis's box, 17.3 in wide across the hall, 11.6 in deep and high,
+/// its near face 5.0 m ahead of the camera at (49, 100) looking down the
+/// hall (the centre is 5 m + half the depth ahead), synthesized into `dir`:
+/// the MCAP file and the range.
+fn box_straight_ahead(dir: &Path) -> (PathBuf, f64) {
     let range = 5.0;
     let centre_y = 100.0 + range / 0.0254 + 11.6 / 2.0;
     let rest = format!(
@@ -274,10 +264,16 @@ fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
     path: Timed(poses: [(t_s: 0.0, x: 49.0, y: 100.0, theta_deg: 0.0)]),
 "#
     );
-    let s = load(&write_scenario(dir.path(), "ahead.ron", &rest));
-    let bytes = synth_bytes(&s);
-    let mcap = dir.path().join("ahead.mcap");
-    std::fs::write(&mcap, &bytes).unwrap();
+    let s = load(&write_scenario(dir, "ahead.ron", &rest));
+    let mcap = dir.join("ahead.mcap");
+    std::fs::write(&mcap, synth_bytes(&s)).unwrap();
+    (mcap, range)
+}
+
+#[test]
+fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mcap, range) = box_straight_ahead(dir.path());
     let truth: Vec<GroundTruth> = McapMessages::open(&mcap)
         .unwrap()
         .map(Result::unwrap)
@@ -294,7 +290,13 @@ fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
     assert!((b.lateral_right_m + half).abs() < 1e-9, "{b:?}");
     assert!((b.width_m - 2.0 * half).abs() < 1e-9, "{b:?}");
     assert!((b.height_m - 11.6 * 0.0254).abs() < 1e-9, "{b:?}");
-    // The Python reader sees the same truth.
+}
+
+#[test]
+#[ignore = "needs the Python MCAP readers: scripts/test"]
+fn the_python_reader_sees_the_same_ground_truth() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mcap, range) = box_straight_ahead(dir.path());
     let v = python_read(&mcap);
     let py = &v["messages"]
         .as_array()

@@ -1,6 +1,7 @@
 //! The bundled data files, loaded for integration tests.
 #![allow(dead_code)] // each test crate uses its own subset
 
+pub mod peers;
 pub mod sonar;
 
 use std::path::{Path, PathBuf};
