@@ -638,6 +638,10 @@ fn the_dev_set_log_scores_as_score_py_does_and_as_documented() {
             "worlds/spanagel-5th.ron",
             "--camera",
             "cameras/yamabico-jvc.ron",
+            // The score is the report's; the page and the annotated run
+            // (tested elsewhere) would only add time.
+            "--no-html",
+            "--no-annotated",
             "-o",
         ])
         .arg(dir.path())
