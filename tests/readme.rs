@@ -15,7 +15,11 @@
 //! itself and are not run from inside it. A block the test must not run
 //! says why in an HTML comment on the line before it:
 //! `<!-- docs-test: skip: REASON -->`; `<!-- docs-test: env NAME=VALUE ... -->`
-//! sets variables for the block (a batch system's, for instance).
+//! sets variables for the block (a batch system's, for instance), and
+//! `<!-- docs-test: exit N -->` expects the block to end with exit code N (a
+//! command whose exit code is its answer). Every block names its language,
+//! so that no command hides in an untagged one (`text` for what is neither
+//! data nor a command).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -220,6 +224,7 @@ fn run_page(page: &str) -> Vec<String> {
     let dir = scratch(page);
     for b in &runnable {
         let mut env = Vec::new();
+        let mut exit = 0;
         match b.directive.as_deref() {
             Some(d) if d.starts_with("skip:") => {
                 assert!(
@@ -237,6 +242,12 @@ fn run_page(page: &str) -> Vec<String> {
                     env.push((k.to_string(), v.to_string()));
                 }
             }
+            Some(d) if d.starts_with("exit ") => {
+                exit = d["exit ".len()..]
+                    .trim()
+                    .parse()
+                    .unwrap_or_else(|_| panic!("{}: exit N", b.at()));
+            }
             Some(d) => panic!("{}: unknown docs-test comment {d:?}", b.at()),
             None => {}
         }
@@ -247,9 +258,9 @@ fn run_page(page: &str) -> Vec<String> {
         let started = std::time::Instant::now();
         let out = bash(&dir, &env, &b.text);
         eprintln!("{}: {:.1} s", b.at(), started.elapsed().as_secs_f64());
-        if !out.status.success() {
+        if out.status.code() != Some(exit) {
             failures.push(format!(
-                "{}: the block failed ({}):\n{}\n{}{}",
+                "{}: the block ended with {}, not exit code {exit}:\n{}\n{}{}",
                 b.at(),
                 out.status,
                 b.text,
@@ -296,6 +307,20 @@ fn run_console(dir: &Path, env: &[(String, String)], b: &Block) -> Vec<String> {
         }
     }
     failures
+}
+
+#[test]
+fn every_block_names_its_language() {
+    let untagged: Vec<String> = pages()
+        .iter()
+        .flat_map(|p| blocks(p))
+        .filter(|b| b.lang.is_empty())
+        .map(|b| b.at())
+        .collect();
+    assert!(
+        untagged.is_empty(),
+        "blocks without a language (```sh to run, ```text for neither data nor a command): {untagged:?}"
+    );
 }
 
 #[test]
