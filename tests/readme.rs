@@ -434,3 +434,30 @@ fn links_point_at_files_and_headings_that_exist() {
         assert!(linked.contains_key(page), "nothing links to {page}");
     }
 }
+
+/// CI runs exactly the README's test command: the second line of its first
+/// block, word for word, as a command of `.ci/run`.
+#[test]
+fn ci_runs_the_readmes_test_command() {
+    let first = blocks("README.md")
+        .into_iter()
+        .find(|b| b.lang == "sh")
+        .expect("README.md opens with a sh block of its two commands");
+    let commands: Vec<&str> = first
+        .text
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    assert_eq!(
+        commands.len(),
+        2,
+        "{}: two commands: {commands:?}",
+        first.at()
+    );
+    let ci = read(".ci/run");
+    assert!(
+        ci.lines().any(|l| l.trim() == commands[1]),
+        ".ci/run does not run the README's test command `{}` as it stands",
+        commands[1]
+    );
+}
