@@ -186,7 +186,7 @@ pub struct Evidence<'a> {
     /// angle); `None`: no camera-dependent tests.
     pub camera: Option<&'a crate::camera::Camera>,
     /// How sharp this frame's physical edges are: the median sharpness
-    /// ([`super::base::edge_sharpness`]) of the vertical image lines the model
+    /// (`base::edge_sharpness`, crate-private) of the vertical image lines the model
     /// explains (door frames, wall corners: real edges, blurred only by the
     /// optics and the frame's own blur). `None`: measured by [`isolate`]
     /// from the lines when a frame is given.
