@@ -173,10 +173,9 @@ fn without_the_dev_set_it_fails_saying_where_it_looked_before_anything_else() {
     assert_nothing_ran(&stdout, &stderr, &case);
 }
 
-#[test]
-fn not_root_with_no_peers_it_prints_one_sudo_line_for_every_package_and_exits_2() {
-    let case = Case::new(1000);
-    let log = case.with_apt_get();
+/// Runs `case` and checks that it stopped before any step, exit code 2,
+/// with one `sudo apt-get install` line, for exactly `packages`.
+fn assert_refused_naming(case: &Case, packages: &str) {
     let out = case.run(&case.dev_set());
     let (stdout, stderr) = text(&out);
     assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
@@ -186,27 +185,25 @@ fn not_root_with_no_peers_it_prints_one_sudo_line_for_every_package_and_exits_2(
         .collect();
     assert_eq!(
         lines,
-        [format!("  sudo apt-get install -y {ALL_PACKAGES}")],
+        [format!("  sudo apt-get install -y {packages}")],
         "{stderr}"
     );
+    assert_nothing_ran(&stdout, &stderr, case);
+}
+
+#[test]
+fn not_root_with_no_peers_it_prints_one_sudo_line_for_every_package_and_exits_2() {
+    let case = Case::new(1000);
+    let log = case.with_apt_get();
+    assert_refused_naming(&case, ALL_PACKAGES);
     assert!(!log.exists(), "apt-get ran without root");
-    assert_nothing_ran(&stdout, &stderr, &case);
 }
 
 #[test]
 fn not_root_it_names_only_the_packages_whose_commands_are_missing() {
     let case = Case::new(1000);
     case.with_peers_but_sdformat();
-    let out = case.run(&case.dev_set());
-    let (stdout, stderr) = text(&out);
-    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
-    assert!(
-        stderr
-            .lines()
-            .any(|l| l == "  sudo apt-get install -y libsdformat-dev"),
-        "{stderr}"
-    );
-    assert_nothing_ran(&stdout, &stderr, &case);
+    assert_refused_naming(&case, "libsdformat-dev");
 }
 
 #[test]
@@ -234,14 +231,5 @@ fn as_root_it_installs_exactly_the_missing_packages_with_apt_get() {
 fn as_root_without_apt_get_it_prints_the_line_and_exits_2() {
     let case = Case::new(0);
     case.with_peers_but_sdformat();
-    let out = case.run(&case.dev_set());
-    let (stdout, stderr) = text(&out);
-    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
-    assert!(
-        stderr
-            .lines()
-            .any(|l| l == "  sudo apt-get install -y libsdformat-dev"),
-        "{stderr}"
-    );
-    assert_nothing_ran(&stdout, &stderr, &case);
+    assert_refused_naming(&case, "libsdformat-dev");
 }
