@@ -916,3 +916,45 @@ fn a_box_whose_foot_is_below_the_image_is_near_and_blocks_the_path() {
         );
     }
 }
+
+/// A box turned far enough that one side face shows beside the front face
+/// (three vertical edges): its yaw and both faces' widths are reported,
+/// the yaw within 2 deg and the widths within 2 cm of the box's own
+/// (40.6 cm front, 30.5 cm deep), whichever way it is turned.
+#[test]
+fn a_turned_box_with_three_edges_in_view_reports_its_yaw_and_both_widths() {
+    let hall = Hall::new();
+    let pose = FramedPose::vision(49.0, 100.0, 0.0);
+    for yaw in [-30.0, -20.0, 25.0] {
+        let obstacles = scenario(&format!(
+            r#"Obstacles(units: inch, boxes: [
+                Box(name: "t", centre: (40.0, 320.0), size: (16.0, 12.0, 14.0), yaw_deg: {yaw}),
+            ])"#
+        ));
+        let frame = hall.render(Some(&obstacles), pose, 0.0, 3);
+        let report = hall.detect(pose, &frame);
+        let d = &report.detections;
+        assert_eq!(d.obstacles.len(), 1, "yaw {yaw}: {:?}", summary(d));
+        let o = &d.obstacles[0];
+        let got = o.yaw_deg.unwrap_or_else(|| panic!("yaw {yaw}: no yaw"));
+        assert!((got - yaw).abs() < 2.0, "yaw {yaw}: {got:.2}");
+        assert!(
+            (o.width_m - 16.0 * INCH).abs() < 0.02,
+            "yaw {yaw}: front {:.3}",
+            o.width_m
+        );
+        let side = o.side_width_m.unwrap();
+        assert!(
+            (side - 12.0 * INCH).abs() < 0.02,
+            "yaw {yaw}: side {side:.3}"
+        );
+    }
+    // Square to the view no side face shows: no yaw is claimed.
+    let square = scenario(
+        r#"Obstacles(units: inch, boxes: [Box(name: "s", centre: (49.0, 320.0), size: (16.0, 12.0, 14.0))])"#,
+    );
+    let frame = hall.render(Some(&square), pose, 0.0, 3);
+    let d = hall.detect(pose, &frame).detections;
+    assert_eq!(d.obstacles.len(), 1);
+    assert_eq!(d.obstacles[0].yaw_deg, None);
+}

@@ -196,8 +196,13 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             } else {
                 ("at", "")
             };
+            // A turned box seen with three edges: its yaw and side face.
+            let turned = match (o.yaw_deg, o.side_width_m) {
+                (Some(yaw), Some(side)) => format!(", turned {yaw:+.1} deg, side face {side:.2} m"),
+                _ => String::new(),
+            };
             format!(
-                "obstacle {at} {:.2} m: {most}{:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{}",
+                "obstacle {at} {:.2} m: {most}{:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{turned}{}",
                 o.range_m,
                 o.width_m,
                 o.height_m,

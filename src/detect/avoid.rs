@@ -257,6 +257,8 @@ mod tests {
             bottom: 0.0,
             beyond_trusted_range: false,
             near: false,
+            yaw_deg: None,
+            side_width_m: None,
             pixel_box: PixelBox {
                 left: 0.0,
                 right: 0.0,
@@ -270,6 +272,7 @@ mod tests {
                 bottom_line: None,
                 base: crate::detect::isolate::BaseEvidence::SpanningLine,
                 base_at_sides: None,
+                side_face: None,
                 top_line: None,
             },
         }

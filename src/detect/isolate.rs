@@ -100,6 +100,20 @@ pub struct PixelBox {
     /// `bottom` under each end third of the face, extrapolated to the sides.
     /// `None` for a partial box, a face too narrow to split, or no step.
     pub base_at_sides: Option<[f64; 2]>,
+    /// A turned box's other face, seen beside this (its front) face and
+    /// sharing a side with it: three vertical edges of one box.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub side_face: Option<SideFace>,
+}
+
+/// The far end of a turned box's side face: the face beside the front face,
+/// from their shared corner edge out to this column.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SideFace {
+    /// The side face's outer edge, pixels.
+    pub column: f64,
+    /// It lies right of the front face (else left).
+    pub right: bool,
 }
 
 /// Where a box's base row came from.
@@ -753,6 +767,22 @@ fn merge_faces(
             (o.top, o.top_line)
         };
         let partial = o.partial || b.partial;
+        // The narrower of two corner faces is the side face: keep where its
+        // outer edge stands.
+        let side_face = if corner {
+            let narrower = if b.right - b.left > o.right - o.left {
+                &*o
+            } else {
+                &b
+            };
+            let right = narrower.left >= wider.left;
+            Some(SideFace {
+                column: if right { narrower.right } else { narrower.left },
+                right,
+            })
+        } else {
+            wider.side_face
+        };
         *o = PixelBox {
             left: wider.left,
             right: wider.right,
@@ -764,6 +794,7 @@ fn merge_faces(
             bottom_line: lower.bottom_line,
             base: lower.base,
             base_at_sides: wider.base_at_sides,
+            side_face,
             partial,
             near: lower.near,
             behind: lower.behind,
@@ -1593,6 +1624,7 @@ fn complete_with(
         top_line,
         base,
         base_at_sides,
+        side_face: None,
     };
     let reject = |reason| {
         Err(Fail::Unranged(Box::new(Unranged {

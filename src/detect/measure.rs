@@ -40,6 +40,16 @@ pub struct Obstacle {
     /// from the robot's front out to `range_m` (see [`measure`]).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub near: bool,
+    /// A turned box seen with three vertical edges (its front face and one
+    /// side face, the front's feet both measured): its yaw, degrees
+    /// counter-clockwise from square to the view (REP 103: a box whose right
+    /// end is nearer is turned counter-clockwise, positive) ...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yaw_deg: Option<f64>,
+    /// ... and the width of its side face, metres (`width_m` is the front
+    /// face's), from the shared corner's foot to the side face's far foot.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub side_width_m: Option<f64>,
     /// The lines the box was built from.
     #[serde(rename = "box")]
     pub pixel_box: PixelBox,
@@ -72,6 +82,7 @@ pub fn measure(
                 let height_m =
                     camera.height_at_range(b.top, range) - camera.height_at_range(b.bottom, range);
                 let mut face = Face::of(b, camera, range);
+                let turned = face.feet.and_then(|feet| turned_box(b, camera, feet));
                 if b.near {
                     let near = t.near_range_min_m.min(range);
                     let at = |col: f64| {
@@ -97,6 +108,8 @@ pub fn measure(
                     bottom: b.bottom,
                     beyond_trusted_range: range > t.max_trusted_range_m,
                     near: b.near,
+                    yaw_deg: turned.map(|(yaw, _)| yaw.to_degrees()),
+                    side_width_m: turned.map(|(_, w)| w),
                     pixel_box: b.clone(),
                 });
             }
@@ -115,6 +128,37 @@ struct Face {
     width_m: f64,
     lateral_left_m: f64,
     lateral_right_m: f64,
+    /// The feet under the left and right sides, (forward, left) metres,
+    /// where each was placed at its own range.
+    feet: Option<[(f64, f64); 2]>,
+}
+
+/// A turned box's yaw (radians, counter-clockwise) and side face width from
+/// its front face's feet and its side face's outer edge ([`PixelBox::side_face`]).
+/// The front face runs from its left foot to its right one: square to the
+/// view that is straight to the right, `(0, -w)`, and a box turned by `yaw`
+/// counter-clockwise turns it to `(w sin yaw, -w cos yaw)`. A box's faces
+/// meet square, so the side face runs back from the shared corner's foot
+/// along `(cos yaw, sin yaw)`; its far foot is where that line meets the
+/// floor seen in the outer edge's column (a straight line on the floor).
+/// Its own foot row is not used: a side face seen edge-on is too narrow for
+/// the rows under its ends to be told apart. `None` when the far foot is
+/// not behind the corner (the edges are not one box).
+fn turned_box(b: &PixelBox, camera: &Camera, feet: [(f64, f64); 2]) -> Option<(f64, f64)> {
+    let s = b.side_face?;
+    let [(rl, ll), (rr, lr)] = feet;
+    let yaw = (rr - rl).atan2(ll - lr);
+    let corner = if s.right { (rr, lr) } else { (rl, ll) };
+    let back = (yaw.cos(), yaw.sin());
+    // Two floor points of the outer edge's column.
+    let (r0, r1) = (corner.0, corner.0 + 1.0);
+    let p = (r0, camera.lateral_at_range(s.column, r0));
+    let e = (r1 - r0, camera.lateral_at_range(s.column, r1) - p.1);
+    // corner + t back = p + u e.
+    let det = e.0 * back.1 - back.0 * e.1;
+    let (dx, dy) = (p.0 - corner.0, p.1 - corner.1);
+    let t = (e.0 * dy - e.1 * dx) / det;
+    (t.is_finite() && t > 0.0).then_some((yaw, t))
 }
 
 impl Face {
@@ -136,6 +180,7 @@ impl Face {
             width_m: (left - right).abs(),
             lateral_left_m: left,
             lateral_right_m: right,
+            feet: None,
         };
         let Some([yl, yr]) = b.base_at_sides else {
             return level;
@@ -155,6 +200,7 @@ impl Face {
             width_m: (ll - lr).hypot(rl - rr),
             lateral_left_m: ll,
             lateral_right_m: lr,
+            feet: Some([(rl, ll), (rr, lr)]),
         }
     }
 }

@@ -270,6 +270,7 @@ pub(crate) mod testutil {
             top_line: None,
             base: super::BaseEvidence::SpanningLine,
             base_at_sides: None,
+            side_face: None,
         }
     }
 

@@ -709,6 +709,7 @@ mod tests {
             top_line: None,
             base: crate::detect::BaseEvidence::SpanningLine,
             base_at_sides: None,
+            side_face: None,
         };
         let o = Obstacle {
             range_m: 4.0,
@@ -722,6 +723,8 @@ mod tests {
             bottom: b.bottom,
             beyond_trusted_range: false,
             near: false,
+            yaw_deg: None,
+            side_width_m: None,
             pixel_box: b,
         };
         let (centre, size) = obstacle_cube(&o, 0.1);
