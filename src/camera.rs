@@ -499,7 +499,7 @@ impl Camera {
 }
 
 /// Ideal-image length of one chord of [`Camera::observed_polyline`]: with
-/// the test lenses (up to 40 px of distortion at the corners) a chord this
+/// the test lenses (up to 83 px of distortion at the corners) a chord this
 /// long departs from the curve by well under 0.1 px.
 pub const LENS_POLYLINE_STEP_PX: f64 = 8.0;
 

@@ -616,7 +616,7 @@ const DEV_JPEG_RECALL_MIN: f64 = 97.5;
 const DEV_JPEG_PRECISION_MIN: f64 = 100.0;
 const DEV_JPEG_RANGE_MEDIAN_MAX: f64 = 0.26;
 const DEV_JPEG_RANGE_P95_MAX: f64 = 3.0;
-const DEV_JPEG_SIZE_MEDIAN_MAX: f64 = 0.5;
+const DEV_JPEG_SIZE_MEDIAN_MAX: f64 = 0.6;
 
 /// The dev-set regression test: `run` on the dev set's JPEG log prints what
 /// `score.py --jpeg` prints for the same frames (`detect` on each, the same

@@ -870,9 +870,15 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
     // edge below it: a line within `near_side_max_deg` of vertical that
     // reaches the bottom border is a side too, at its lower end's column.
     if let Some(h) = ev.frame.map(|f| f.height() as f64) {
-        let reaches = |y: f64| y >= h - t.side_tolerance_px;
+        // At the bottom of the frame as taken: through the lens (a barrel
+        // lens bows the bottom border of the ideal image outward, a
+        // pincushion one inward).
+        let reaches = |x: f64, y: f64| {
+            let y = ev.camera.map_or(y, |c| c.distort(x, y).1);
+            y >= h - t.side_tolerance_px
+        };
         for s in &mut sides {
-            s.to_bottom = reaches(s.bottom);
+            s.to_bottom = reaches(s.x, s.bottom);
         }
         let slant_max = t.near_side_max_deg.to_radians().tan();
         for (i, c) in lines.iter().enumerate() {
@@ -886,7 +892,8 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
                 (l.p2, l.p1)
             };
             let dy = lower.y - upper.y;
-            if !reaches(lower.y) || dy <= 0.0 || (lower.x - upper.x).abs() > slant_max * dy {
+            if !reaches(lower.x, lower.y) || dy <= 0.0 || (lower.x - upper.x).abs() > slant_max * dy
+            {
                 continue;
             }
             if sides
