@@ -156,6 +156,18 @@ pub(crate) fn camera_urdf(p: &std::path::Path) -> Option<std::path::PathBuf> {
     Some(modelsight::camera::urdf_path(p, file.urdf.as_ref()?))
 }
 
+/// An optional camera file, loaded with its warnings noted.
+pub(crate) fn load_camera(
+    path: Option<&std::path::Path>,
+) -> miette::Result<Option<modelsight::camera::Camera>> {
+    let Some(p) = path else {
+        return Ok(None);
+    };
+    let (c, w) = modelsight::camera::Camera::load(p)?;
+    note_warnings(&w);
+    Ok(Some(c))
+}
+
 /// Show load warnings as one note each (file:line:col, message, code):
 /// every command but `validate` does so, which shows them in full.
 pub(crate) fn note_warnings(warnings: &[modelsight::config::Diagnostic]) {

@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use miette::{IntoDiagnostic, WrapErr};
-use modelsight::camera::Camera;
 use modelsight::view::render::Palette;
 use modelsight::world::World;
 use modelsight::world::plan::{FieldOfView, Frame, Plan, PlanOptions, rasterize};
@@ -109,14 +108,7 @@ pub fn run(a: PlanArgs) -> miette::Result<ExitCode> {
 pub fn once(a: &PlanArgs) -> miette::Result<ExitCode> {
     let (world, warnings) = World::load(&a.world)?;
     super::note_warnings(&warnings);
-    let camera = match &a.camera {
-        Some(p) => {
-            let (c, w) = Camera::load(p)?;
-            super::note_warnings(&w);
-            Some(c)
-        }
-        None => None,
-    };
+    let camera = super::load_camera(a.camera.as_deref())?;
     let palette = a.palette.as_deref().map(Palette::load).transpose()?;
     let mut options = PlanOptions {
         labels: a.labels,

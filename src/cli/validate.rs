@@ -69,14 +69,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
 
 /// Validate every file once.
 fn once(a: &Args) -> miette::Result<ExitCode> {
-    let camera = match &a.camera {
-        Some(p) => {
-            let (c, w) = Camera::load(p)?;
-            super::note_warnings(&w);
-            Some(c)
-        }
-        None => None,
-    };
+    let camera = super::load_camera(a.camera.as_deref())?;
     let mut reports: Vec<FileReport> = a.files.iter().map(|f| validate_path(f)).collect();
     // What the camera makes of each thresholds file that is valid.
     let mut fits = Vec::new();

@@ -240,7 +240,6 @@ pub fn new_path(robot: Pose2, shift_m: f64) -> Pose2 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::isolate::PixelBox;
     use super::*;
 
     /// An obstacle at 5 m with the given lateral edges.
@@ -259,22 +258,7 @@ mod tests {
             near: false,
             yaw_deg: None,
             side_width_m: None,
-            pixel_box: PixelBox {
-                left: 0.0,
-                right: 0.0,
-                top: 0.0,
-                bottom: 0.0,
-                left_line: Some(0),
-                right_line: Some(1),
-                partial: false,
-                near: false,
-                behind: false,
-                bottom_line: None,
-                base: crate::detect::isolate::BaseEvidence::SpanningLine,
-                base_at_sides: None,
-                side_face: None,
-                top_line: None,
-            },
+            pixel_box: crate::detect::testutil::pixel_box(0.0, 0.0, 0.0, 0.0),
         }
     }
 
