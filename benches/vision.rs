@@ -142,6 +142,24 @@ fn bench(c: &mut Criterion) {
             }
         }
     }
+    // Decoding a JPEG frame: the strict path every frame takes (marker
+    // and Huffman walk, then zune-jpeg strict) against the `image` crate's
+    // lenient decoder it replaced.
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 85)
+        .encode_image(&frame(4))
+        .unwrap();
+    c.bench_function("decode_jpeg_646x486_q85_strict", |b| {
+        b.iter(|| {
+            modelsight::vision::decode_rgb(std::hint::black_box(&jpeg), "bench", None).unwrap()
+        })
+    });
+    c.bench_function("decode_jpeg_646x486_q85_walk_only", |b| {
+        b.iter(|| modelsight::input::jpeg::check_structure(std::hint::black_box(&jpeg)).unwrap())
+    });
+    c.bench_function("decode_jpeg_646x486_q85_lenient", |b| {
+        b.iter(|| image::load_from_memory(std::hint::black_box(&jpeg)).unwrap())
+    });
     let img = frame(1);
     c.bench_function("grey_646x486", |b| {
         b.iter(|| grey(std::hint::black_box(&img)))

@@ -445,3 +445,89 @@ fn csv_headers_are_column_names_and_a_bom_is_skipped() {
         "-1.103301,-1.944923,-3.000000\n"
     );
 }
+
+/// The bundled frame as a JPEG (quality 85), as a camera would send it.
+fn frame_jpeg() -> Vec<u8> {
+    let img = image::open(repo("runs/synthetic/hall-two-boxes.png"))
+        .unwrap()
+        .to_rgb8();
+    let mut out = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 85)
+        .encode_image(&img)
+        .unwrap();
+    out
+}
+
+#[test]
+fn a_frame_that_is_not_whole_is_an_error_never_a_decision() {
+    let s = Scratch::new();
+    let jpeg = frame_jpeg();
+    // The lenient decoder shows each of these cuts as a frame (greyed below
+    // the cut), and `detect` once said "No path alteration necessary".
+    for fraction in [0.25, 0.5, 0.9, 0.999] {
+        let cut = (jpeg.len() as f64 * fraction) as usize;
+        assert!(image::load_from_memory(&jpeg[..cut]).is_ok());
+        let name = format!("cut{cut}.jpg");
+        std::fs::write(s.root.join(&name), &jpeg[..cut]).unwrap();
+        let mut c = bin();
+        c.args(detect_args(&s.path(&name)));
+        check(
+            &format!("detect on a JPEG cut at {fraction}"),
+            c,
+            fails(1, "is not whole: it is cut inside the image data"),
+        );
+    }
+    // The whole JPEG decides.
+    std::fs::write(s.root.join("whole.jpg"), &jpeg).unwrap();
+    let out = bin()
+        .args(detect_args(&s.path("whole.jpg")))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    // A PNG with a byte of its image data changed: its chunk CRC refuses it.
+    let mut png = std::fs::read(s.root.join("frame.png")).unwrap();
+    let idat = png.windows(4).position(|w| w == b"IDAT").unwrap();
+    png[idat + 100] ^= 0x40;
+    std::fs::write(s.root.join("flipped.png"), &png).unwrap();
+    let mut c = bin();
+    c.args(detect_args(&s.path("flipped.png")));
+    check(
+        "detect on a corrupt PNG",
+        c,
+        fails(1, "cannot decode image"),
+    );
+    // A frame of another camera's size.
+    image::RgbImage::new(320, 240)
+        .save(s.root.join("small.png"))
+        .unwrap();
+    let mut c = bin();
+    c.args(detect_args(&s.path("small.png")));
+    check(
+        "detect on a 320 x 240 frame",
+        c,
+        fails(1, "but the camera's frame is 646 x 486 px"),
+    );
+}
+
+#[test]
+fn a_log_of_half_received_jpegs_skips_every_frame_and_decides_none() {
+    let s = Scratch::new();
+    let log = s.root.join("cut.mcap");
+    common::hostile_log(&repo("runs/hallway-demo.mcap"), &log, &["cut-jpeg", "0.5"]);
+    let out = s.root.join("out");
+    let run = common::run_command(&log, &out, &["--no-html", "--no-annotated"])
+        .output()
+        .unwrap();
+    // Exit 1: frames failed. Before, 51 of 51 were processed as `no_change`.
+    assert_eq!(run.status.code(), Some(1), "{run:?}");
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(r["totals"]["frames"], 51);
+    assert_eq!(r["totals"]["processed"], 0);
+    assert_eq!(r["totals"]["skipped_by_code"]["image"], 51);
+    for f in r["frames"].as_array().unwrap() {
+        assert!(f["decision"].is_null(), "{f}");
+        let why = f["skipped"]["reason"].as_str().unwrap();
+        assert!(why.contains("is not whole"), "{why}");
+    }
+}

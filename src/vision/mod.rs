@@ -309,6 +309,14 @@ pub enum InputError {
         want_w: u32,
         want_h: u32,
     },
+    #[error("image {file} is not whole: {reason}")]
+    #[diagnostic(
+        code(image::incomplete),
+        help(
+            "a frame cut short or damaged is never decided on; send or copy it again (`crate::input::jpeg` says why such a JPEG is refused)"
+        )
+    )]
+    Incomplete { file: String, reason: String },
 }
 
 impl InputError {
@@ -319,7 +327,8 @@ impl InputError {
             | InputError::Decode { file, .. }
             | InputError::TooLarge { file, .. }
             | InputError::Format { file, .. }
-            | InputError::Size { file, .. } => file,
+            | InputError::Size { file, .. }
+            | InputError::Incomplete { file, .. } => file,
         }
     }
 }
@@ -383,13 +392,32 @@ pub fn load_rgb(path: &Path, expected: Option<(u32, u32)>) -> Result<image::RgbI
 
 /// Decode an encoded image (PNG or JPEG, format guessed from the content),
 /// then [`check_rgb`] it; `file` names it in errors. Decoding is limited to
-/// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`] of memory.
+/// [`MAX_IMAGE_SIDE`] per side and [`MAX_IMAGE_BYTES`] of memory. A JPEG
+/// must be whole ([`crate::input::jpeg`]: the lenient decoder would fill a
+/// file cut short with grey); a PNG's chunk CRCs and its end are checked by
+/// its decoder.
 pub fn decode_rgb(
     bytes: &[u8],
     file: &str,
     expected: Option<(u32, u32)>,
 ) -> Result<image::RgbImage, InputError> {
     let file = file.to_string();
+    if crate::input::jpeg::is_jpeg(bytes) {
+        use crate::input::jpeg::{JpegError, decode};
+        let img = decode(bytes, MAX_IMAGE_SIDE, MAX_IMAGE_BYTES).map_err(|e| match e {
+            JpegError::Incomplete(reason) => InputError::Incomplete {
+                file: file.clone(),
+                reason,
+            },
+            JpegError::TooLarge { .. } => InputError::TooLarge {
+                file: file.clone(),
+                source: image::ImageError::Limits(image::error::LimitError::from_kind(
+                    image::error::LimitErrorKind::DimensionError,
+                )),
+            },
+        })?;
+        return check_rgb(&file, img, expected);
+    }
     let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|source| InputError::Read {

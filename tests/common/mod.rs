@@ -95,3 +95,21 @@ pub fn run_command(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::Comma
         .args(extra);
     c
 }
+
+/// `source` rewritten by the official Python writer as `kind` says
+/// (`tests/data/mcap/make_hostile_logs.py`: a damaged or reordered copy),
+/// into `out`. Fails, saying what to install, without Python's `mcap`.
+pub fn hostile_log(source: &Path, out: &Path, kind: &[&str]) {
+    let done = std::process::Command::new("python3")
+        .arg(repo("tests/data/mcap/make_hostile_logs.py"))
+        .arg(source)
+        .arg(out)
+        .args(kind)
+        .output()
+        .unwrap_or_else(|e| panic!("python3 cannot be run ({e}): install Python 3 and `pip install mcap==1.6.0 mcap-ros2-support==0.6.0`"));
+    assert!(
+        done.status.success(),
+        "make_hostile_logs.py {kind:?} failed (`pip install mcap==1.6.0 mcap-ros2-support==0.6.0`?): {}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+}

@@ -9,6 +9,10 @@
 //! - Streams (FIFOs, character devices such as `/dev/zero`, standard input)
 //!   are read up to the limit and refused past it.
 //! - Directories are refused with their own message.
+//!
+//! [`jpeg`] tells a whole JPEG from one cut short or damaged.
+
+pub mod jpeg;
 
 use std::io::Read;
 use std::path::Path;
