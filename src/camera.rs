@@ -673,7 +673,7 @@ pub fn validate(f: &CameraFile) -> Vec<Issue> {
 type Rule = fn(&CameraFile, &mut Vec<Issue>);
 
 /// Every check of a camera file, in the order its findings are reported.
-const RULES: [Rule; 10] = [
+const RULES: [Rule; 11] = [
     image_sides,
     image_pixels,
     focal_lengths,
@@ -681,6 +681,7 @@ const RULES: [Rule; 10] = [
     pixel_aspect,
     principal_point,
     distortion,
+    distortion_plausible,
     written_mounting,
     clip,
     optics,
@@ -853,6 +854,93 @@ fn distortion(f: &CameraFile, out: &mut Vec<Issue>) {
     }
 }
 
+/// Largest share of its distance from the principal point by which
+/// distortion may move a point of the image: a real lens bends the
+/// corners of its frame by a few tens of percent at most.
+const MAX_DISTORTION_SHARE: f64 = 1.0;
+
+/// The distortion must be one a lens can have over the frame: moving no
+/// point of the image by more than [`MAX_DISTORTION_SHARE`] of its
+/// distance from the principal point, and keeping the order of points
+/// along every ray from it (a model that folds the image back cannot be
+/// undistorted). Checked along the rays to the corners and the sides'
+/// middles; only once the focal lengths and the principal point are sound.
+fn distortion_plausible(f: &CameraFile, out: &mut Vec<Issue>) {
+    let Some(d) = &f.distortion else {
+        return;
+    };
+    let all = [d.k1, d.k2, d.p1, d.p2, d.k3];
+    let (fx, fy) = (f.focal_length_px.fx, f.focal_length_px.fy);
+    let (cx, cy) = (f.principal_point_px.x, f.principal_point_px.y);
+    let sound = all.iter().all(|v| v.is_finite())
+        && focal_axes(f)
+            .iter()
+            .all(|&(_, fl, side)| plausible_focal_length(fl, side))
+        && cx.is_finite()
+        && cy.is_finite();
+    if !sound {
+        return;
+    }
+    let (w, h) = (f.image.width as f64, f.image.height as f64);
+    let targets = [
+        (0.0, 0.0),
+        (w, 0.0),
+        (0.0, h),
+        (w, h),
+        (w / 2.0, 0.0),
+        (w / 2.0, h),
+        (0.0, h / 2.0),
+        (w, h / 2.0),
+    ];
+    const STEPS: usize = 64;
+    for (tx, ty) in targets {
+        let (nx, ny) = ((tx - cx) / fx, (ty - cy) / fy);
+        let r_end = nx.hypot(ny);
+        if r_end == 0.0 {
+            continue;
+        }
+        let mut last = 0.0;
+        for k in 1..=STEPS {
+            let s = k as f64 / STEPS as f64;
+            let (x, y) = (nx * s, ny * s);
+            let (dx, dy) = distort_normalised(d, x, y);
+            let r = x.hypot(y);
+            let moved = (dx - x).hypot(dy - y);
+            // Along the ray: how far out the distorted point lies.
+            let along = (dx * nx + dy * ny) / r_end;
+            let bad = if moved.is_nan() || moved > MAX_DISTORTION_SHARE * r {
+                Some(format!(
+                    "moves the image point ({:.0}, {:.0}) px by {:.3e} px",
+                    cx + fx * x,
+                    cy + fy * y,
+                    moved * fx.max(fy)
+                ))
+            } else if along <= last {
+                Some(format!(
+                    "folds the image back on itself towards ({tx:.0}, {ty:.0}) px (points farther out land nearer the centre)"
+                ))
+            } else {
+                None
+            };
+            if let Some(what) = bad {
+                out.push(
+                    Issue::error(
+                        "camera::distortion",
+                        format!(
+                            "the distortion (k1 {}, k2 {}, p1 {}, p2 {}, k3 {}) {what}: no lens does that over this frame",
+                            d.k1, d.k2, d.p1, d.p2, d.k3
+                        ),
+                    )
+                    .at("distortion", "implausible")
+                    .help("the coefficients are OpenCV's (Brown-Conrady on normalised coordinates, x = (u - cx) / fx); calibrated lenses give |k1| below about 1 and |p1|, |p2| below about 0.01: check the values and their order"),
+                );
+                return;
+            }
+            last = along;
+        }
+    }
+}
+
 /// The `mounting` written in the file (checked even when a `urdf` overrides it).
 fn written_mounting(f: &CameraFile, out: &mut Vec<Issue>) {
     if let Some(mo) = &f.mounting {
@@ -879,12 +967,62 @@ fn clip(f: &CameraFile, out: &mut Vec<Issue>) {
                 .at("clip.far", "far")
                 .help("near must be less than far"),
             );
+        } else {
+            let m = f.units.metres();
+            let (lo, hi) = CLIP_LIMITS_M;
+            for (p, v, name) in [("clip.near", n, "near"), ("clip.far", fa, "far")] {
+                if !(lo..=hi).contains(&(v * m)) {
+                    out.push(
+                        Issue::error(
+                            "camera::clip",
+                            format!("{name} clip {} {} is {:.3e} m", shown(v), f.units.name(), v * m),
+                        )
+                        .at(p, "implausible")
+                        .help(format!("clip distances lie between {lo} m and {hi} m (the thesis's camera: 1.24 in and 5000 in); is the unit right?")),
+                    );
+                }
+            }
         }
     }
 }
 
+/// A number as a message shows it: exponent form where digits would run on.
+fn shown(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Accepted clip distances, metres: from a millimetre to ten kilometres.
+const CLIP_LIMITS_M: (f64, f64) = (1e-3, 1e4);
+
 fn optics(f: &CameraFile, out: &mut Vec<Issue>) {
     if let Some(o) = &f.optics {
+        for (p, v) in [
+            ("optics.lens_focal_length_cm", o.lens_focal_length_cm),
+            ("optics.ccd_size_cm", o.ccd_size_cm),
+        ] {
+            if finite(p, v, out) && !(v > 0.0 && v <= 100.0) {
+                out.push(
+                    Issue::error("camera::optics", format!("{} is {v} cm", &p[7..]))
+                        .at(p, "implausible")
+                        .help("lens focal lengths and sensor sizes are positive, in centimetres (the thesis's: 4.16 cm and 1.69 cm)"),
+                );
+            }
+        }
+        let view = o.horizontal_view_deg;
+        if finite("optics.horizontal_view_deg", view, out) && !(view > 0.0 && view < 180.0) {
+            out.push(
+                Issue::error("camera::optics", format!("a horizontal view of {view} deg"))
+                    .at("optics.horizontal_view_deg", "implausible")
+                    .help(
+                        "a pinhole camera's view lies between 0 and 180 deg (the thesis's: 30 deg)",
+                    ),
+            );
+            return;
+        }
         // f = (width / 2) / tan(view / 2) should agree with fx.
         let expect = f.image.width as f64 / 2.0 / (o.horizontal_view_deg.to_radians() / 2.0).tan();
         if expect.is_finite()
@@ -1075,10 +1213,21 @@ fn mounting_yaw(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
     }
 }
 
-/// The offsets must be finite (only a written mounting is checked).
+/// The offsets must be finite and within a robot's reach of its centre,
+/// [`MAX_HEIGHT_M`] (only a written mounting is checked).
 fn mounting_offsets(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>) {
-    source.finite("forward", mo.forward, out);
-    source.finite("lateral", mo.lateral, out);
+    for (field, v) in [("forward", mo.forward), ("lateral", mo.lateral)] {
+        if source.finite(field, v, out) && (v * source.metres()).abs() > MAX_HEIGHT_M {
+            out.push(
+                Issue::error(
+                    "camera::offset",
+                    format!("a {field} offset of {} is {:.3e} m from the robot's centre", shown(v), v * source.metres()),
+                )
+                .at(source.path(field), "too far")
+                .help(format!("the camera sits on the robot: offsets up to {MAX_HEIGHT_M} m; is the unit right?")),
+            );
+        }
+    }
 }
 
 /// Deepest element nesting accepted in a URDF file.

@@ -80,8 +80,9 @@ fn a_pose_off_the_floor_is_refused() {
     ImageBuffer::<Rgb<u8>, _>::from_pixel(646, 486, Rgb([90, 90, 90]))
         .save(&frame)
         .unwrap();
+    // Not an error: the frame is processed, and nothing is decided.
     detect(&frame, "600,100,0")
-        .code(1)
+        .code(3)
         .stderr(predicate::str::contains("not on the floor"));
     detect(&frame, "NaN,100,0").code(2);
     detect(&frame, "49,100").code(2);
@@ -94,8 +95,14 @@ fn a_pose_the_frame_contradicts_gets_a_warning() {
     // Turned 80 deg from where the frame was taken: the model explains almost
     // nothing, so the pose is doubted and nothing is decided.
     detect(&frame, "49,100,280").code(3).stderr(
-        predicate::str::contains("warning: the model explains only")
+        predicate::str::contains("warning: decision unknown")
             .and(predicate::str::contains("the model explains too little")),
+    );
+    // 5 deg off: refinement cannot bring the model onto the frame's lines,
+    // and the refined pose is doubted (once: a shift into the far box).
+    detect(&frame, "49,100,5").code(3).stderr(
+        predicate::str::contains("warning: decision unknown")
+            .and(predicate::str::contains("at the refined pose")),
     );
     detect(&frame, "49,100,0")
         .code(0)

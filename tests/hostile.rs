@@ -531,3 +531,193 @@ fn a_log_of_half_received_jpegs_skips_every_frame_and_decides_none() {
         assert!(why.contains("is not whole"), "{why}");
     }
 }
+
+#[test]
+fn a_pose_in_a_wall_off_the_floor_or_contradicted_by_the_frame_decides_nothing() {
+    let frame = "runs/synthetic/hall-two-boxes.png";
+    // The frame was taken at 49,100,0. Each of these once gave a shift.
+    for (pose, fragment) in [
+        // On the hall's wall (x = 98 in), at the corner of a door recess.
+        ("98,100,0", "the pose puts the camera inside a wall"),
+        ("100,100,0", "0.0 cm from a wall"),
+        (
+            "97,100,0",
+            "2.5 cm from a wall, nearer than its near clip distance",
+        ),
+        // Outside the building.
+        ("-5,100,0", "the pose is not on the floor of the world"),
+        // 5 deg off: a shift into the far box, with only a warning before.
+        (
+            "49,100,5",
+            "the model explains too little of the frame at the refined pose",
+        ),
+    ] {
+        let mut args = detect_args(frame);
+        args[7] = pose.into();
+        let mut c = bin();
+        c.args(&args);
+        check(&format!("detect --pose {pose}"), c, fails(3, fragment));
+    }
+    // Vision-frame numbers given as robot-frame metres: unknown, and the
+    // help names the frame that fits.
+    let mut c = bin();
+    c.args(detect_args(frame)).args(["--frame", "robot"]);
+    check(
+        "detect --frame robot with a vision pose",
+        c,
+        fails(3, "read in the vision frame the pose is trusted"),
+    );
+}
+
+#[test]
+fn robot_poses_read_as_vision_poses_are_untrusted_and_the_run_says_which_frame_fits() {
+    let s = Scratch::new();
+    // In the options, and in a manifest.
+    let manifest = s.root.join("vision.ron");
+    let text = std::fs::read_to_string(repo("runs/hallway-demo.ron")).unwrap();
+    let text = text
+        .replace(
+            "\"hallway-demo.mcap\"",
+            &format!("{:?}", repo("runs/hallway-demo.mcap")),
+        )
+        .replace("\"../", &format!("\"{}/", repo(".").display()));
+    let text = if text.contains("pose_frame") {
+        text.replace("pose_frame: robot", "pose_frame: vision")
+    } else {
+        text.replacen("Run(", "Run(\n    pose_frame: vision,", 1)
+    };
+    std::fs::write(&manifest, text).unwrap();
+    for (what, mut c, dir) in [
+        (
+            "--frame vision",
+            common::run_command(
+                &repo("runs/hallway-demo.mcap"),
+                &s.root.join("a"),
+                &["--frame", "vision", "--no-html", "--no-annotated"],
+            ),
+            s.root.join("a"),
+        ),
+        ("pose_frame: vision", bin(), s.root.join("b")),
+    ] {
+        if what.starts_with("pose_frame") {
+            c.arg("run")
+                .arg(&manifest)
+                .args(["--no-html", "--no-annotated", "-o"])
+                .arg(&dir);
+        }
+        let out = c.output().unwrap();
+        // Before: 51 frames processed, 33 shifts, exit 0, no problem listed.
+        check_output(what, out, fails(1, "run with `--frame robot`"));
+        let r: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+        assert_eq!(r["totals"]["decisions"]["unknown"], 51, "{what}");
+        assert!(r["totals"]["decisions"].get("shift").is_none(), "{what}");
+        let p = r["problems"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["code"] == "run::untrusted_poses")
+            .unwrap_or_else(|| panic!("{what}: no problem about the poses"));
+        assert!(
+            p["reason"]
+                .as_str()
+                .unwrap()
+                .contains("51 of 51 processed frames"),
+            "{p}"
+        );
+        assert!(
+            p["help"].as_str().unwrap().contains("`--frame robot`"),
+            "{p}"
+        );
+    }
+}
+
+#[test]
+fn implausible_camera_fields_and_converted_numbers_are_refused() {
+    let s = Scratch::new();
+    for (name, from, to, fragment) in [
+        (
+            "k1.ron",
+            "distortion: None",
+            "distortion: (k1: 1e10, k2: 0.0)",
+            "no lens does that over this frame",
+        ),
+        (
+            "fold.ron",
+            "distortion: None",
+            "distortion: (k1: -40.0, k2: 0.0)",
+            "folds the image back on itself",
+        ),
+        ("far.ron", "far: 5000.0", "far: 1e308", "far clip 1e308"),
+        ("near.ron", "near: 1.24", "near: 1e-300", "near clip"),
+        (
+            "offset.ron",
+            "forward: 0.0",
+            "forward: 1e300",
+            "forward offset",
+        ),
+    ] {
+        let cam = s.camera_with(name, from, to);
+        let mut c = bin();
+        c.args(["validate", &cam]);
+        check(name, c, fails(1, fragment));
+        // `detect` refuses the camera instead of deciding.
+        let mut args = detect_args(&s.path("frame.png"));
+        args[5] = cam.clone();
+        let mut c = bin();
+        c.args(&args);
+        check(&format!("detect with {name}"), c, fails(1, fragment));
+    }
+    let cam = "cameras/yamabico-jvc.ron";
+    let mut c = bin();
+    c.args(["camera", "range", "--camera", cam, "--row", "1e308"]);
+    check(
+        "camera range --row 1e308",
+        c,
+        fails(2, "--row 1e308 is outside the camera's 646 x 486 image"),
+    );
+    let mut c = bin();
+    c.args(["camera", "range", "--camera", cam, "--row=-1"]);
+    check("camera range --row -1", c, fails(2, "outside"));
+    let mut c = bin();
+    c.args([
+        "camera",
+        "size",
+        "--camera",
+        cam,
+        "--range-m",
+        "1e300",
+        "--px",
+        "10,10",
+    ]);
+    check(
+        "camera size --range-m 1e300",
+        c,
+        fails(2, "beyond the camera's far clip distance"),
+    );
+    let mut c = bin();
+    c.args([
+        "frames",
+        "vision-to-robot",
+        "--world",
+        "worlds/spanagel-5th.ron",
+        "1e308,0,0",
+    ]);
+    check(
+        "frames vision-to-robot 1e308",
+        c,
+        fails(1, "x = 1e308 inch is beyond"),
+    );
+    let mut c = bin();
+    c.args(["frames", "inverse", "0,-1e300,0"]);
+    check("frames inverse -1e300", c, fails(1, "y = -1e300 is beyond"));
+    let mut args = detect_args("runs/synthetic/hall-two-boxes.png");
+    args[7] = "1e308,100,0".into();
+    let mut c = bin();
+    c.args(&args);
+    check(
+        "detect --pose 1e308",
+        c,
+        fails(2, "x = 1e308 inch is beyond"),
+    );
+}

@@ -78,6 +78,27 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
                 Origin::Bottom => RowOrigin::Bottom,
             };
             let row_top = cam.row_from_top(row, o);
+            // A row outside the frame is no pixel the camera has: a typo,
+            // or a row of another camera.
+            if !(0.0..=cam.height as f64).contains(&row_top) {
+                return Err(super::usage_with_help(
+                    "usage::row",
+                    format!(
+                        "the camera's rows run from 0 to {} ({}); rows from the bottom need --origin bottom",
+                        cam.height,
+                        match origin {
+                            Origin::Top => "from the top",
+                            Origin::Bottom => "from the bottom",
+                        }
+                    ),
+                    format!(
+                        "--row {} is outside the camera's {} x {} image",
+                        super::number(row),
+                        cam.width,
+                        cam.height
+                    ),
+                ));
+            }
             let range = cam.range_from_row(row_top);
             if json {
                 let out = RangeOut {
@@ -108,6 +129,27 @@ pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
                 return Err(super::usage(
                     "usage::size",
                     "range must be positive and pixel sizes non-negative",
+                ));
+            }
+            // Beyond the far clip the model sees nothing, and no object is
+            // larger than the frame it is seen in.
+            if range_m > cam.far_m {
+                return Err(super::usage(
+                    "usage::size",
+                    format!(
+                        "--range-m {} is beyond the camera's far clip distance ({} m)",
+                        super::number(range_m),
+                        cam.far_m
+                    ),
+                ));
+            }
+            if v[0] > cam.width as f64 || v[1] > cam.height as f64 {
+                return Err(super::usage(
+                    "usage::size",
+                    format!(
+                        "--px {px} is larger than the camera's {} x {} image",
+                        cam.width, cam.height
+                    ),
                 ));
             }
             let (w, h) = cam.size_at_range(range_m, v[0], v[1]);

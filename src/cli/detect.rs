@@ -162,23 +162,17 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         refine: !a.no_refine,
         explain: a.explain,
     };
-    let (report, mut timings) = run_frame(&setup, l.pose, &frame, &shown(&a.image))?;
+    let (mut report, mut timings) = run_frame(&setup, l.pose, &frame, &shown(&a.image))?;
+    // A pose the frame contradicts is most often given in the wrong frame:
+    // try the other one, to say so.
+    if report.trust.unknown.is_some_and(|u| u.about_the_pose()) {
+        report.trust.other_frame_trusted = Some(modelsight::pipeline::trusted_in_other_frame(
+            &setup, l.pose, &frame,
+        ));
+    }
     timings.load_ms = load_ms;
     timings.total_ms += load_ms;
     let detections = &report.detections;
-    if let Some(r) = report
-        .pose_refinement
-        .as_ref()
-        .filter(|r| r.pose_doubtful())
-    {
-        errln!(
-            "warning: the model explains only {:.0}% of the {} image lines at the refined pose: is the pose right (and in the `--frame` given)?",
-            // (+ 0.0: never print "-0%")
-            100.0 * r.explained() + 0.0,
-            r.lines_scored
-        );
-    }
-
     let summary: Vec<String> = detections
         .obstacles
         .iter()
@@ -273,12 +267,25 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         }
     }
     if let Some(why) = report.trust.unknown {
+        let detail = match &report.trust.detail {
+            Some(d) => format!("; {d}"),
+            None => String::new(),
+        };
         errln!(
-            "warning: decision unknown: {} ({} image lines, {:.0}% explained by the model)",
+            "warning: decision unknown: {}{detail} ({} image lines, {:.0}% explained by the model)",
             why.describe(),
             report.trust.lines_scored,
             100.0 * report.trust.explained + 0.0
         );
+        if report.trust.other_frame_trusted == Some(true) {
+            let other = match modelsight::pipeline::other_frame(l.pose.frame) {
+                modelsight::frames::PoseFrame::Robot => "robot",
+                modelsight::frames::PoseFrame::Vision => "vision",
+            };
+            errln!(
+                "  help: read in the {other} frame the pose is trusted: is it a {other}-frame pose? (--frame {other})"
+            );
+        }
     }
     // A failed output outranks an untrusted frame: something asked for was not written.
     Ok(if failed > 0 {

@@ -170,6 +170,12 @@ fn each_line(
     })
 }
 
+/// A pose's numbers within [`modelsight::frames::check_pose_numbers`]'s
+/// limits (a bad line, reported, and the others still converted).
+fn plausible(v: &[f64], metres: f64, unit: &str) -> Result<(), Fail> {
+    modelsight::frames::check_pose_numbers(v[0], v[1], v[2], metres, unit).map_err(Fail::Input)
+}
+
 /// Poses may start with `-` (negative x), so the pose list accepts hyphens and
 /// would swallow options written after it: refuse those with a clear message.
 fn options_first(poses: &[String]) -> miette::Result<()> {
@@ -196,6 +202,7 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             super::note_warnings(&warnings);
             let out = &common.out;
             each_line(&poses, 3, |v| {
+                plausible(v, world.units.metres(), world.units.name())?;
                 let r = world.frame.vision_to_robot(VisionPose {
                     x: v[0],
                     y: v[1],
@@ -210,6 +217,7 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             super::note_warnings(&warnings);
             let out = &common.out;
             each_line(&poses, 3, |v| {
+                plausible(v, out.units.metres(), out.units.name())?;
                 let s = out.units.metres();
                 let p = world
                     .frame
@@ -225,12 +233,15 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
                 ));
             }
             each_line(&poses, 6, |v| {
+                plausible(&v[..3], 1.0, "")?;
+                plausible(&v[3..], 1.0, "")?;
                 let q =
                     Pose2::from_deg(v[0], v[1], v[2]).compose(&Pose2::from_deg(v[3], v[4], v[5]));
                 print(&out, q.x, q.y, q.theta_deg(), out.units)
             })
         }
         FramesCommand::Inverse { out, poses } => each_line(&poses, 3, |v| {
+            plausible(v, 1.0, "")?;
             let q = Pose2::from_deg(v[0], v[1], v[2]).inverse();
             print(&out, q.x, q.y, q.theta_deg(), out.units)
         }),

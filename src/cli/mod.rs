@@ -184,6 +184,16 @@ pub(crate) fn note_warnings(warnings: &[modelsight::config::Diagnostic]) {
     }
 }
 
+/// A number as a message shows it: huge ones in exponent form (`1e308`,
+/// not 309 digits).
+pub(crate) fn number(v: f64) -> String {
+    if v.abs() >= 1e9 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// A path argument shown as given.
 pub(crate) fn shown(p: &std::path::Path) -> String {
     p.display().to_string()

@@ -133,7 +133,7 @@ pub fn once(a: &PlanArgs) -> miette::Result<ExitCode> {
         errln!("note: no --camera: the poses are drawn without a field of view");
     }
     for (k, p) in a.pose.iter().enumerate() {
-        let pose = super::view::parse_pose(p, a.frame)?;
+        let pose = super::view::parse_pose(p, a.frame, &world)?;
         let body = pose.body_in_world(&world).into_diagnostic()?;
         let label = format!("pose {} ({p})", k + 1);
         plan.robot(Frame::Vision, body, fov, Some(&label));

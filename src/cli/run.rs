@@ -411,6 +411,12 @@ fn print_summary(s: &RunSummary) -> miette::Result<()> {
             sc.size_error_m.map_or(f64::NAN, |s| 100.0 * s.median)
         );
     }
+    for f in &s.findings {
+        errln!("warning: {}", f.reason);
+        if let Some(h) = &f.help {
+            errln!("  help: {h}");
+        }
+    }
     Ok(())
 }
 

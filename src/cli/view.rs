@@ -118,10 +118,6 @@ pub struct Loaded {
     pub pose: FramedPose,
 }
 
-/// Largest heading accepted in `--pose`, degrees (a thousand turns and
-/// more: accumulated odometry headings fit; absurd values do not).
-const MAX_HEADING_DEG: f64 = 1e6;
-
 /// Load a scene through the library's loader ([`SceneFiles`]), showing
 /// its warnings as notes, and parse the pose.
 pub fn load(a: &SceneArgs) -> miette::Result<Loaded> {
@@ -144,7 +140,7 @@ pub fn load_with(
         obstacles,
         ..
     } = scene;
-    let pose = parse_pose(&a.pose, a.frame)?;
+    let pose = parse_pose(&a.pose, a.frame, &world)?;
     Ok(Loaded {
         world,
         camera,
@@ -155,26 +151,29 @@ pub fn load_with(
     })
 }
 
-/// A `--pose X,Y,THETA_DEG` in `frame` (usage errors for what is not one).
-pub fn parse_pose(text: &str, frame: FrameArg) -> miette::Result<FramedPose> {
+/// A `--pose X,Y,THETA_DEG` in `frame` (usage errors for what is not one,
+/// or for numbers no pose in `world` has).
+pub fn parse_pose(text: &str, frame: FrameArg, world: &World) -> miette::Result<FramedPose> {
     let v = super::parse_numbers(text, 3, "--pose X,Y,THETA_DEG")
         .map_err(|e| super::usage("usage::pose", e.to_string()))?;
-    // A heading is any angle, but one of 1e300 deg has no digits left for
-    // where it points: a typo or a unit mistake, not a heading.
-    if v[2].abs() > MAX_HEADING_DEG {
-        return Err(super::usage_with_help(
-            "usage::pose",
-            "give the heading in degrees, e.g. `--pose 49,100,0`",
-            format!(
-                "heading {} deg in --pose is outside +-{MAX_HEADING_DEG} deg",
-                v[2]
-            ),
-        ));
-    }
     let frame = match frame {
         FrameArg::Vision => PoseFrame::Vision,
         FrameArg::Robot => PoseFrame::Robot,
     };
+    // Any angle is a heading, but one of 1e300 deg has no digits left for
+    // where it points, and a position of 1e300 is nowhere: a typo or a unit
+    // mistake.
+    let (metres, unit) = match frame {
+        PoseFrame::Vision => (world.units.metres(), world.units.name()),
+        PoseFrame::Robot => (1.0, "m"),
+    };
+    modelsight::frames::check_pose_numbers(v[0], v[1], v[2], metres, unit).map_err(|e| {
+        super::usage_with_help(
+            "usage::pose",
+            "give --pose as X,Y,THETA_DEG in the frame's units (vision: the world's; robot: metres) and degrees, e.g. `--pose 49,100,0`",
+            format!("--pose {text}: {e}"),
+        )
+    })?;
     Ok(FramedPose {
         frame,
         x: v[0],

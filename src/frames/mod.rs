@@ -112,6 +112,72 @@ impl Pose2 {
     }
 }
 
+/// Largest coordinate a pose may have, metres: ten thousand kilometres
+/// (UTM northings fit; 1e308 is a typo or a unit mistake, and no digits
+/// would be left for where in a building the robot is).
+pub const MAX_COORDINATE_M: f64 = 1e7;
+
+/// Largest heading accepted, degrees (a thousand turns and more:
+/// accumulated odometry headings fit; absurd values do not).
+pub const MAX_HEADING_DEG: f64 = 1e6;
+
+/// Whether a pose's numbers are plausible: coordinates within
+/// [`MAX_COORDINATE_M`] once in metres (`metres` per unit of `x` and `y`,
+/// named `unit`), the heading within [`MAX_HEADING_DEG`]. `Err` says which
+/// is not, in words.
+pub fn check_pose_numbers(
+    x: f64,
+    y: f64,
+    theta_deg: f64,
+    metres: f64,
+    unit: &str,
+) -> Result<(), String> {
+    // Huge numbers in exponent form, not 300 digits.
+    let shown = |v: f64| {
+        if v.abs() >= 1e9 {
+            format!("{v:e}")
+        } else {
+            format!("{v}")
+        }
+    };
+    let with_unit = |v: f64| {
+        if unit.is_empty() {
+            shown(v)
+        } else {
+            format!("{} {unit}", shown(v))
+        }
+    };
+    let limit = |v: f64| {
+        let n = if v.fract() == 0.0 {
+            format!("{v}")
+        } else {
+            format!("{v:.4e}")
+        };
+        if unit.is_empty() {
+            n
+        } else {
+            format!("{n} {unit}")
+        }
+    };
+    for (name, v) in [("x", x), ("y", y)] {
+        let m = v * metres;
+        if !m.is_finite() || m.abs() > MAX_COORDINATE_M {
+            return Err(format!(
+                "{name} = {} is beyond +-{}: a typo or a unit mistake",
+                with_unit(v),
+                limit(MAX_COORDINATE_M / metres)
+            ));
+        }
+    }
+    if !theta_deg.is_finite() || theta_deg.abs() > MAX_HEADING_DEG {
+        return Err(format!(
+            "heading {} deg is outside +-{MAX_HEADING_DEG} deg",
+            shown(theta_deg)
+        ));
+    }
+    Ok(())
+}
+
 /// Wrap an angle to (-pi, pi].
 pub fn normalize_angle(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;

@@ -34,19 +34,6 @@ pub enum PipelineError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Pose(#[from] PoseError),
-    #[error("the pose ({x:.3}, {y:.3}) {units} is not on the floor of world `{world}`")]
-    #[diagnostic(
-        code(detect::pose_off_floor),
-        help(
-            "give the robot's pose in the world's vision frame (or use --frame robot for metres in the robot frame); `modelsight world info` shows the world's extent"
-        )
-    )]
-    OffTheFloor {
-        x: f64,
-        y: f64,
-        units: String,
-        world: String,
-    },
 }
 
 /// The `detect` command's report for one image.
@@ -232,23 +219,9 @@ pub fn run_frame(
     image: &str,
 ) -> Result<(DetectReport, StageTimings), PipelineError> {
     let given = pose.body_in_world(s.world)?;
-    if !s.world.on_floor(given.x, given.y) {
-        let m = s.world.units.metres();
-        let (x, y) = match pose.frame {
-            PoseFrame::Vision => (given.x / m, given.y / m),
-            PoseFrame::Robot => (pose.x, pose.y),
-        };
-        let units = match pose.frame {
-            PoseFrame::Vision => s.world.units.name().to_string(),
-            PoseFrame::Robot => "m".to_string(),
-        };
-        return Err(PipelineError::OffTheFloor {
-            x,
-            y,
-            units,
-            world: s.world.name.clone(),
-        });
-    }
+    // Judged on the pose as given: a refinement of a few centimetres does
+    // not make a pose inside a wall believable.
+    let placement = placement(s, pose, given);
     let t0 = Instant::now();
     // The thresholds in this camera's pixels, following the frame's own
     // noise (never below the file's levels).
@@ -315,9 +288,14 @@ pub fn run_frame(
     {
         trust.unknown = Some(UnknownReason::NoFloorInTrustedRange);
     }
+    trust.judge_pose(placement, refinement.as_ref());
     if let Some(why) = trust.unknown {
+        let words = match &trust.detail {
+            Some(d) => format!("{}: {d}", why.describe()),
+            None => why.describe().to_string(),
+        };
         detections.avoidance =
-            crate::detect::Avoidance::unknown(s.thresholds.avoidance.clearance_m, why.describe());
+            crate::detect::Avoidance::unknown(s.thresholds.avoidance.clearance_m, &words);
     }
     let detect_ms = ms(t2);
     let report = DetectReport {
@@ -356,12 +334,26 @@ pub struct FrameTrust {
     pub noise_sigma: f64,
     /// Why nothing is decided; `None` when the frame is trusted.
     pub unknown: Option<UnknownReason>,
+    /// What was wrong with the pose, in words, when `unknown` is about it
+    /// (where the pose lies, how much of the image the model explains).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
+    /// When `unknown` is about the pose and the frame was tried again with
+    /// the same numbers read in the other frame (robot for vision, vision
+    /// for robot; [`trusted_in_other_frame`]): whether it is trusted so.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other_frame_trusted: Option<bool>,
 }
 
 /// Why a frame's decision is `unknown`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UnknownReason {
+    /// The robot's given position is not on the world's floor.
+    PoseOffFloor,
+    /// The camera would be inside a wall or a solid, or nearer a wall than
+    /// its near clip distance (no view from there is believable).
+    PoseInWall,
     /// Fewer image lines than `trust.lines_min`.
     TooLittleStructure,
     /// The model explains less than `trust.explained_min` of the image lines.
@@ -371,11 +363,32 @@ pub enum UnknownReason {
     /// The camera sees no floor nearer than `obstacles.max_trusted_range_m`
     /// (its mounting, or the thresholds, do not suit each other).
     NoFloorInTrustedRange,
+    /// At the refined pose the model explains less than
+    /// `refinement.doubt_explained_min` of the image lines (with at least
+    /// `refinement.doubt_lines_min` of them): the pose is probably wrong.
+    PoseDoubtful,
 }
 
 impl UnknownReason {
+    /// Whether the reason points at the pose, the world or the camera
+    /// (rather than at the frame's content, or at a camera whose mounting
+    /// sees no floor the thresholds trust, which no pose can mend).
+    pub fn about_the_pose(self) -> bool {
+        !matches!(
+            self,
+            UnknownReason::TooLittleStructure
+                | UnknownReason::TooNoisy
+                | UnknownReason::NoFloorInTrustedRange
+        )
+    }
+
     pub fn describe(self) -> &'static str {
         match self {
+            UnknownReason::PoseOffFloor => "the pose is not on the floor of the world",
+            UnknownReason::PoseInWall => "the pose puts the camera inside a wall",
+            UnknownReason::PoseDoubtful => {
+                "the model explains too little of the frame at the refined pose (is the pose, the world or the camera right?)"
+            }
             UnknownReason::TooLittleStructure => {
                 "the frame has too little structure (black, white, blurred or noisy)"
             }
@@ -431,8 +444,113 @@ impl FrameTrust {
             explained,
             noise_sigma,
             unknown,
+            detail: None,
+            other_frame_trusted: None,
         }
     }
+
+    /// Add what is known of the pose: where it lies (`placement`, which
+    /// outranks every other reason), and whether refinement doubts it.
+    pub fn judge_pose(
+        &mut self,
+        placement: Option<(UnknownReason, String)>,
+        refinement: Option<&Refinement>,
+    ) {
+        if let Some((why, words)) = placement {
+            self.unknown = Some(why);
+            self.detail = Some(words);
+            return;
+        }
+        if self.unknown.is_some() {
+            return;
+        }
+        if let Some(r) = refinement.filter(|r| r.pose_doubtful()) {
+            self.unknown = Some(UnknownReason::PoseDoubtful);
+            self.detail = Some(format!(
+                "{:.0}% of {} image lines on model lines",
+                100.0 * r.explained() + 0.0,
+                r.lines_scored
+            ));
+        }
+    }
+}
+
+/// The frame the numbers of `pose` would be in if they were not in its own.
+pub fn other_frame(frame: PoseFrame) -> PoseFrame {
+    match frame {
+        PoseFrame::Robot => PoseFrame::Vision,
+        PoseFrame::Vision => PoseFrame::Robot,
+    }
+}
+
+/// Would `frame` be trusted if the numbers of `pose` were in the other
+/// frame (a log's robot-frame metres given as vision-frame inches, or the
+/// reverse: the usual mistake behind a frame the model cannot explain)?
+/// Runs every stage again at that pose.
+pub fn trusted_in_other_frame(s: &Setup<'_>, pose: FramedPose, frame: &RgbImage) -> bool {
+    let other = FramedPose {
+        frame: other_frame(pose.frame),
+        ..pose
+    };
+    let quiet = Setup {
+        explain: false,
+        ..*s
+    };
+    run_frame(&quiet, other, frame, "").is_ok_and(|(r, _)| r.trust.unknown.is_none())
+}
+
+/// Whether the given pose can be where the robot is: its position on the
+/// floor, the camera clear of every wall and solid by the camera's near
+/// clip distance (nearer, the model view clips the wall away). `None` when
+/// it can; otherwise the reason and where, in the pose's own units.
+fn placement(s: &Setup<'_>, pose: FramedPose, body: Pose2) -> Option<(UnknownReason, String)> {
+    let w = s.world;
+    let m = w.units.metres();
+    let place = |x: f64, y: f64| match pose.frame {
+        PoseFrame::Vision => format!("({:.3}, {:.3}) {}", x / m, y / m, w.units.name()),
+        PoseFrame::Robot => {
+            let r = w.frame.vision_local_to_robot(Pose2::new(x, y, 0.0));
+            format!("({:.3}, {:.3}) m", r.x, r.y)
+        }
+    };
+    if !w.on_floor(body.x, body.y) {
+        return Some((
+            UnknownReason::PoseOffFloor,
+            format!(
+                "the pose {} is not on the floor of world `{}` (give poses in the frame the log has: --frame robot for metres in the robot frame, vision for the world's units; `modelsight world info` shows the world's extent)",
+                place(body.x, body.y),
+                w.name
+            ),
+        ));
+    }
+    let c = s.camera;
+    let cam = body.compose(&Pose2::new(c.forward_m, c.lateral_m, 0.0));
+    let at = place(cam.x, cam.y);
+    if !w.on_floor(cam.x, cam.y) {
+        return Some((
+            UnknownReason::PoseInWall,
+            format!(
+                "the camera at {at} is not on the floor of world `{}`",
+                w.name
+            ),
+        ));
+    }
+    if let Some(solid) = w.solid_at(cam.x, cam.y, c.height_m) {
+        return Some((
+            UnknownReason::PoseInWall,
+            format!("the camera at {at} is inside `{solid}`"),
+        ));
+    }
+    w.wall_within(cam.x, cam.y, c.near_m).map(|d| {
+        (
+            UnknownReason::PoseInWall,
+            format!(
+                "the camera at {at} is {:.1} cm from a wall, nearer than its near clip distance ({:.1} cm)",
+                100.0 * d,
+                100.0 * c.near_m
+            ),
+        )
+    })
 }
 
 fn ms(t: Instant) -> f64 {

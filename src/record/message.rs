@@ -113,5 +113,6 @@ pub(crate) fn planar_pose(
             "the pose ({x}, {y}) with quaternion ({qx}, {qy}, {qz}, {qw}) is not finite"
         ));
     }
+    crate::frames::check_pose_numbers(x, y, 0.0, 1.0, "m")?;
     Ok(StampedPose { stamp_ns, pose })
 }

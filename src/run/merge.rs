@@ -205,7 +205,8 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
     // keep each once, in the order the first shard lists them.
     let mut problems: Vec<Problem> = Vec::new();
     for r in &reports {
-        for p in &r.problems {
+        // Findings about a shard as a whole are made again for the whole run.
+        for p in r.problems.iter().filter(|p| p.code.is_none()) {
             if !problems.contains(p) {
                 problems.push(p.clone());
             }

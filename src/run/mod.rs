@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use crate::detect::IsolationMethod;
 use crate::frames::{FramedPose, PoseFrame};
 use crate::output::AtomicFile;
-use crate::pipeline::{LoadedScene, PipelineError, StageTimings, run_frame};
+use crate::pipeline::{LoadedScene, StageTimings, run_frame};
 use crate::record::{self, Decoded, MessageKind};
 
 pub use manifest::RunManifest;
@@ -50,6 +50,13 @@ pub struct Problem {
     /// Log time of the message, nanoseconds.
     pub log_time: Option<u64>,
     pub reason: String,
+    /// For a finding about the whole run (such as
+    /// [`report::UNTRUSTED_POSES`]): its code.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub code: Option<String>,
+    /// What to do about it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub help: Option<String>,
 }
 
 /// One of `count` deterministic parts of a run: the frames whose index
@@ -163,6 +170,9 @@ pub struct RunSummary {
     pub totals: Totals,
     pub score: Option<RunScore>,
     pub problems: usize,
+    /// The problems about the run as a whole (counted in `problems` too),
+    /// with what to do, for the terminal.
+    pub findings: Vec<Problem>,
     /// False when interrupted.
     pub complete: bool,
     pub report: PathBuf,
@@ -174,6 +184,10 @@ impl RunSummary {
         self.complete && self.problems == 0 && self.totals.skipped == 0
     }
 }
+
+/// Every this many frames, one whose pose makes it untrusted is tried with
+/// the poses read in the other frame.
+const OTHER_FRAME_SAMPLE: u64 = 8;
 
 /// Frames decoded or being processed at once, per worker thread (a
 /// bound on memory; enough to keep every worker busy).
@@ -395,6 +409,8 @@ pub fn execute_with(
                 topic: Some(pose_topic.clone()),
                 log_time: None,
                 reason: format!("{n} {what}"),
+                code: None,
+                help: None,
             });
         }
     }
@@ -458,9 +474,10 @@ pub fn execute_with(
         },
     };
     let mut file = AtomicFile::create(&report_path).map_err(out_err)?;
-    let (totals, score) = writer
+    let (totals, score, findings) = writer
         .finish(&header, &problems, complete, &mut file)
         .map_err(out_err)?;
+    problems.extend(findings.iter().cloned());
     file.commit().map_err(out_err)?;
     for s in sinks {
         s.finish(&report_path).map_err(out_err)?;
@@ -483,6 +500,7 @@ pub fn execute_with(
         score,
         totals,
         problems: problems.len(),
+        findings,
         complete,
         report: report_path,
     })
@@ -652,13 +670,21 @@ impl FrameContext<'_> {
         };
         let decode_ms = t0.elapsed().as_secs_f64() * 1e3;
         let name = format!("{file}@{stamp}");
-        let (r, stages) = match run_frame(self.setup, pose, &frame, &name) {
+        let (mut r, stages) = match run_frame(self.setup, pose, &frame, &name) {
             Ok(x) => x,
-            Err(e @ PipelineError::OffTheFloor { .. }) => {
-                return skipped("off_floor", e.to_string(), detail);
-            }
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
+        // A sample of the frames the pose makes untrusted, spread over the
+        // run and chosen by index alone (so shards choose as the whole run
+        // does), is tried with the poses read in the other frame: the
+        // report then says which `--frame` fits.
+        if r.trust.unknown.is_some_and(|u| u.about_the_pose())
+            && job.index.is_multiple_of(OTHER_FRAME_SAMPLE)
+        {
+            r.trust.other_frame_trusted = Some(crate::pipeline::trusted_in_other_frame(
+                self.setup, pose, &frame,
+            ));
+        }
         let world = self.setup.world;
         let (vision, robot_pose) = match pose.body_in_world(world) {
             Ok(body) => (

@@ -90,7 +90,7 @@ pub enum FrameOutcome {
 /// Why a frame was not processed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Skip {
-    /// `no_pose`, `pose_gap`, `image`, `off_floor` or `pipeline`.
+    /// `no_pose`, `pose_gap`, `image` or `pipeline`.
     pub code: String,
     pub reason: String,
 }
@@ -129,6 +129,18 @@ pub struct FrameTally {
     pub decision: Option<String>,
     #[serde(default)]
     pub truth: Option<FrameScore>,
+    #[serde(default)]
+    pub trust: Option<TrustTally>,
+}
+
+/// What totals need of a frame's `trust`.
+#[derive(Debug, Clone, Default, Deserialize)]
+pub struct TrustTally {
+    /// The reason's name (`pose_in_wall`, `too_little_structure`, ...).
+    #[serde(default)]
+    pub unknown: Option<String>,
+    #[serde(default)]
+    pub other_frame_trusted: Option<bool>,
 }
 
 impl FrameRecord {
@@ -147,6 +159,10 @@ impl FrameRecord {
                 t.not_avoided = n(p.not_avoided.len());
                 t.unranged = n(p.unranged.len());
                 t.decision = crate::report::json_name(&p.avoidance.decision);
+                t.trust = Some(TrustTally {
+                    unknown: p.trust.unknown.and_then(|u| crate::report::json_name(&u)),
+                    other_frame_trusted: p.trust.other_frame_trusted,
+                });
             }
         }
         t
@@ -174,6 +190,74 @@ pub struct Totals {
 pub struct TotalsSum {
     totals: Totals,
     score: ScoreSum,
+    poses: PoseTrustSum,
+}
+
+/// Processed frames whose pose made them untrusted, by reason, and the
+/// sample of them tried in the other frame.
+#[derive(Debug, Clone, Default)]
+struct PoseTrustSum {
+    by_reason: BTreeMap<String, u64>,
+    tried: u64,
+    trusted_other: u64,
+}
+
+/// The code of the problem a run lists when most of its frames are
+/// untrusted because of their pose.
+pub const UNTRUSTED_POSES: &str = "run::untrusted_poses";
+
+impl PoseTrustSum {
+    fn add(&mut self, t: &TrustTally) {
+        let Some(why) = &t.unknown else {
+            return;
+        };
+        if why == "too_little_structure" {
+            return;
+        }
+        *self.by_reason.entry(why.clone()).or_default() += 1;
+        if let Some(ok) = t.other_frame_trusted {
+            self.tried += 1;
+            self.trusted_other += ok as u64;
+        }
+    }
+
+    /// The problem to list when most of `processed` frames are untrusted
+    /// because of their pose (given in `frame`), with what probably is wrong.
+    fn problem(&self, processed: u64, frame: &str) -> Option<Problem> {
+        let untrusted: u64 = self.by_reason.values().sum();
+        if processed == 0 || untrusted * 2 <= processed {
+            return None;
+        }
+        let other = if frame == "vision" { "robot" } else { "vision" };
+        let reasons = self
+            .by_reason
+            .iter()
+            .map(|(r, n)| format!("{r} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let reason = format!(
+            "{untrusted} of {processed} processed frames are untrusted because of their pose ({reasons}): the poses (read in the {frame} frame), the world or the camera are probably wrong"
+        );
+        let help = if self.tried > 0 && self.trusted_other * 2 >= self.tried {
+            format!(
+                "the poses look like {other}-frame poses: read so, {} of {} frames tried are trusted; run with `--frame {other}` (`pose_frame: {other}` in a manifest)",
+                self.trusted_other, self.tried
+            )
+        } else {
+            format!(
+                "reading the poses in the {other} frame does not help ({} of {} frames tried are trusted so): check that the world is the building the robot drove in, that the camera file is this camera's (mounting, focal length, distortion), and that the pose topic gives the robot's pose in the world's frame",
+                self.trusted_other, self.tried
+            )
+        };
+        Some(Problem {
+            file: String::new(),
+            topic: None,
+            log_time: None,
+            reason,
+            code: Some(UNTRUSTED_POSES.into()),
+            help: Some(help),
+        })
+    }
 }
 
 impl TotalsSum {
@@ -198,10 +282,20 @@ impl TotalsSum {
         if let Some(s) = &f.truth {
             self.score.add(s, f.obstacles.len());
         }
+        if let Some(t) = &f.trust {
+            self.poses.add(t);
+        }
     }
 
-    pub fn finish(self) -> (Totals, Option<RunScore>) {
-        (self.totals, self.score.finish())
+    /// The totals, the score, and the findings about the run as a whole
+    /// (most frames untrusted because of the pose `frame` they were read in).
+    pub fn finish(self, frame: &str) -> (Totals, Option<RunScore>, Vec<Problem>) {
+        let findings = self
+            .poses
+            .problem(self.totals.processed, frame)
+            .into_iter()
+            .collect();
+        (self.totals, self.score.finish(), findings)
     }
 }
 
@@ -315,16 +409,20 @@ impl<S: Spool> ReportWriter<S> {
         Ok(())
     }
 
-    /// Write the report into `out`: `header`, the frames, `problems`, the
-    /// totals and score made of the frames, and whether the run is `complete`.
+    /// Write the report into `out`: `header`, the frames, `problems` and
+    /// the findings about the run as a whole, the totals and score made of
+    /// the frames, and whether the run is `complete`. Returns the totals,
+    /// the score and the findings (which the report lists after `problems`).
     pub fn finish(
         self,
         header: &ReportHeader,
         problems: &[Problem],
         complete: bool,
         out: &mut dyn Write,
-    ) -> std::io::Result<(Totals, Option<RunScore>)> {
-        let (totals, score) = self.sum.finish();
+    ) -> std::io::Result<(Totals, Option<RunScore>, Vec<Problem>)> {
+        let (totals, score, findings) = self.sum.finish(&header.settings.pose_frame);
+        let all: Vec<Problem> = problems.iter().chain(&findings).cloned().collect();
+        let problems = &all[..];
         let h = serde_json::to_string_pretty(header).map_err(std::io::Error::other)?;
         // The header object without its closing brace, then the frames.
         let open = h.strip_suffix("\n}").unwrap_or(&h);
@@ -347,7 +445,7 @@ impl<S: Spool> ReportWriter<S> {
         let close = if self.frames == 0 { "]" } else { "\n  ]" };
         let body = end.strip_prefix("{").unwrap_or(&end);
         writeln!(out, "{close},{body}")?;
-        Ok((totals, score))
+        Ok((totals, score, findings))
     }
 }
 
@@ -374,5 +472,81 @@ impl ReadReport<'_> {
             inputs: self.inputs.clone(),
             settings: self.settings.clone(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(index: u64, unknown: Option<&str>, other: Option<bool>) -> FrameTally {
+        FrameTally {
+            index,
+            decision: Some(
+                if unknown.is_some() {
+                    "unknown"
+                } else {
+                    "no_change"
+                }
+                .into(),
+            ),
+            trust: Some(TrustTally {
+                unknown: unknown.map(str::to_string),
+                other_frame_trusted: other,
+            }),
+            ..FrameTally::default()
+        }
+    }
+
+    #[test]
+    fn most_frames_untrusted_by_their_pose_is_a_finding_naming_the_frame_that_fits() {
+        let mut sum = TotalsSum::default();
+        for k in 0..10 {
+            let other = (k % 4 == 0).then_some(true);
+            sum.add(&frame(k, (k < 8).then_some("pose_in_wall"), other));
+        }
+        let (_, _, findings) = sum.finish("vision");
+        let [p] = &findings[..] else {
+            panic!("{findings:?}");
+        };
+        assert_eq!(p.code.as_deref(), Some(UNTRUSTED_POSES));
+        assert!(
+            p.reason.starts_with("8 of 10 processed frames"),
+            "{}",
+            p.reason
+        );
+        let help = p.help.as_deref().unwrap();
+        assert!(
+            help.contains("`--frame robot`") && help.contains("2 of 2 frames tried"),
+            "{help}"
+        );
+    }
+
+    #[test]
+    fn when_the_other_frame_does_not_help_the_finding_says_what_to_check() {
+        let mut sum = TotalsSum::default();
+        for k in 0..4 {
+            sum.add(&frame(k, Some("pose_doubtful"), Some(k == 0)));
+        }
+        let (_, _, findings) = sum.finish("robot");
+        let help = findings[0].help.as_deref().unwrap();
+        assert!(
+            help.contains("reading the poses in the vision frame does not help (1 of 4"),
+            "{help}"
+        );
+    }
+
+    #[test]
+    fn frames_untrusted_for_their_content_or_a_minority_are_no_finding() {
+        let mut sum = TotalsSum::default();
+        for k in 0..10 {
+            sum.add(&frame(k, Some("too_little_structure"), None));
+        }
+        assert!(sum.finish("robot").2.is_empty());
+        let mut sum = TotalsSum::default();
+        for k in 0..10 {
+            sum.add(&frame(k, (k < 5).then_some("pose_off_floor"), None));
+        }
+        assert!(sum.finish("robot").2.is_empty());
     }
 }

@@ -159,6 +159,8 @@ impl<'a> Reader<'a> {
             topic: topic.map(str::to_string),
             log_time,
             reason,
+            code: None,
+            help: None,
         });
     }
 

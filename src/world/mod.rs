@@ -289,6 +289,99 @@ impl World {
     }
 }
 
+impl World {
+    /// The floor polygons of every instance, placed (vision frame's own
+    /// axes, metres): of enclosures (`obstacle: false`) or of solids.
+    fn placed_floors(
+        &self,
+        obstacle: bool,
+    ) -> impl Iterator<Item = (&InstanceModel, Vec<[f64; 2]>)> {
+        self.instances.iter().flat_map(move |inst| {
+            let ph = &self.polyhedra[inst.class];
+            ph.polygons
+                .iter()
+                .filter(move |g| ph.obstacle == obstacle && g.role == Role::Floor)
+                .map(move |g| {
+                    let pts = g.vertices.iter().map(|v| {
+                        let p = inst.place(*v, g.z);
+                        [p.x, p.y]
+                    });
+                    (inst, pts.collect())
+                })
+        })
+    }
+
+    /// The distance from `(x, y)` to the nearest wall, when one is nearer
+    /// than `within` (metres, vision frame's own axes): an edge of a floor
+    /// polygon with no floor beyond it. An edge between two floor polygons
+    /// (a doorway from one enclosure into the next) is not a wall.
+    pub fn wall_within(&self, x: f64, y: f64, within: f64) -> Option<f64> {
+        let mut near: Vec<([f64; 2], f64, [f64; 2])> = Vec::new();
+        for (_, pts) in self.placed_floors(false) {
+            for k in 0..pts.len() {
+                let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                let (q, d) = nearest_on_segment([x, y], a, b);
+                let e = [b[0] - a[0], b[1] - a[1]];
+                let len = e[0].hypot(e[1]);
+                if d < within && len > 0.0 {
+                    near.push((q, d, [e[1] / len, -e[0] / len]));
+                }
+            }
+        }
+        let nearest = near.iter().map(|n| n.1).reduce(f64::min)?;
+        // Is there a point off the floor within reach? Just past each near
+        // edge (away from the point, or across it when the point is on
+        // it), and around the point (a corner, where two edges meet, has
+        // floor just past each of them).
+        let step = 1e-4;
+        let off = |p: [f64; 2]| !self.on_floor(p[0], p[1]);
+        let past_an_edge = near.iter().any(|&(q, d, n)| {
+            let dirs = if d > 1e-9 {
+                vec![[(q[0] - x) / d, (q[1] - y) / d]]
+            } else {
+                vec![n, [-n[0], -n[1]]]
+            };
+            dirs.iter()
+                .any(|u| off([q[0] + step * u[0], q[1] + step * u[1]]))
+        });
+        let around = || {
+            (0..64).any(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 64.0;
+                off([x + within * a.cos(), y + within * a.sin()])
+            })
+        };
+        (past_an_edge || around()).then_some(nearest)
+    }
+
+    /// The instance of a solid (a door, a molding, a pillar: a polyhedron
+    /// that is not an enclosure) whose volume holds the point `(x, y, z)`
+    /// (metres, vision frame's own axes), if one does.
+    pub fn solid_at(&self, x: f64, y: f64, z: f64) -> Option<&str> {
+        self.placed_floors(true).find_map(|(inst, pts)| {
+            let ph = &self.polyhedra[inst.class];
+            let zs = ph.polygons.iter().map(|g| inst.position[2] + g.z);
+            let (lo, hi) = zs.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), z| {
+                (l.min(z), h.max(z))
+            });
+            (hi > lo && (lo..=hi).contains(&z) && geometry::contains(&pts, [x, y], 0.0))
+                .then_some(inst.name.as_str())
+        })
+    }
+}
+
+/// The point of segment `a-b` nearest to `p`, and its distance.
+fn nearest_on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> ([f64; 2], f64) {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let len2 = e[0] * e[0] + e[1] * e[1];
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * e[0] + (p[1] - a[1]) * e[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [a[0] + t * e[0], a[1] + t * e[1]];
+    (q, (p[0] - q[0]).hypot(p[1] - q[1]))
+}
+
 /// Signed distance along the line `o + t d` (|d| = 1) to segment `a-b`, if the line crosses it.
 fn ray_hit(o: [f64; 2], d: [f64; 2], a: [f64; 2], b: [f64; 2]) -> Option<f64> {
     let e = [b[0] - a[0], b[1] - a[1]];
@@ -420,6 +513,36 @@ mod tests {
     fn spanagel() -> World {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/spanagel-5th.ron");
         World::load(&path).unwrap().0
+    }
+
+    #[test]
+    fn walls_near_a_point_are_edges_with_no_floor_beyond() {
+        let w = spanagel();
+        let m = 0.0254;
+        // On the centre line: no wall within a metre.
+        assert_eq!(w.wall_within(49.0 * m, 1000.0 * m, 1.0), None);
+        // 1 in from the x = 0 wall (unbroken from y = 275.2 to 713.7 in).
+        let d = w.wall_within(1.0 * m, 500.0 * m, 0.05).unwrap();
+        assert!((d - 1.0 * m).abs() < 1e-12, "{d}");
+        // On the x = 98 wall at the corner of the stairwell's door recess
+        // (98..103.3 x 64.3..100 in): floor lies just past each of the two
+        // edges that meet there, but not diagonally beyond the corner.
+        assert_eq!(w.wall_within(98.0 * m, 100.0 * m, 0.03), Some(0.0));
+        // Through the recess in the stairwell, 2 in from its far wall (x = 150).
+        let d = w.wall_within(148.0 * m, 80.0 * m, 0.06).unwrap();
+        assert!((d - 2.0 * m).abs() < 1e-9, "{d}");
+        // At the recess's open side (x = 98, y = 80), nothing: floor both ways.
+        assert_eq!(w.wall_within(98.0 * m, 80.0 * m, 0.03), None);
+    }
+
+    #[test]
+    fn a_point_inside_a_door_panel_is_inside_its_solid() {
+        let w = spanagel();
+        let m = 0.0254;
+        // door506: 1.75 x 35.5 in, its corner at (-5.3, 239.6) in, 83.5 in tall.
+        assert_eq!(w.solid_at(-4.5 * m, 250.0 * m, 0.86), Some("door506"));
+        assert_eq!(w.solid_at(-4.5 * m, 250.0 * m, 84.0 * m), None);
+        assert_eq!(w.solid_at(49.0 * m, 250.0 * m, 0.86), None);
     }
 
     #[test]
