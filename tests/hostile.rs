@@ -721,3 +721,83 @@ fn implausible_camera_fields_and_converted_numbers_are_refused() {
         fails(2, "x = 1e308 inch is beyond"),
     );
 }
+
+/// `run` on `log` into `dir` (no page, no annotated log): its exit code and report.
+fn run_log(log: &Path, dir: &Path) -> (Option<i32>, serde_json::Value) {
+    let out = common::run_command(log, dir, &["--no-html", "--no-annotated", "--no-refine"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let r = serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+    (out.status.code(), r)
+}
+
+#[test]
+fn a_log_cut_inside_its_one_chunk_keeps_the_frames_before_the_cut() {
+    let s = Scratch::new();
+    // 40 frames in one chunk, as the held-out log has them.
+    let log = s.root.join("one-chunk.mcap");
+    common::hostile_log(&repo("runs/hallway-demo.mcap"), &log, &["first", "40"]);
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = s.root.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let (code, r) = run_log(&cut, &s.root.join("out"));
+    assert_eq!(code, Some(1));
+    // Before: 0 frames. The cut falls in frame 24's record (of 40).
+    let frames = r["frames"].as_array().unwrap();
+    assert!(frames.len() >= 20, "{} frames", frames.len());
+    assert!(frames.iter().all(|f| {
+        f["damaged"]
+            .as_str()
+            .is_some_and(|d| d.contains("cut inside this chunk"))
+    }));
+    let why = r["problems"][0]["reason"].as_str().unwrap();
+    assert!(
+        why.contains("cut inside the chunk") && why.contains("bytes of records are lost"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_chunk_whose_crc_fails_is_reported_and_its_frames_marked() {
+    let s = Scratch::new();
+    // Uncompressed chunks of 256 KiB, so that a changed byte stays one byte.
+    let log = s.root.join("plain.mcap");
+    common::hostile_log(
+        &repo("runs/hallway-demo.mcap"),
+        &log,
+        &["chunked", "none", "262144"],
+    );
+    let mut bytes = std::fs::read(&log).unwrap();
+    // A byte in the middle of the second chunk (of JPEG data, most likely).
+    let mut chunks = Vec::new();
+    let mut at = 8;
+    while at + 9 <= bytes.len() && bytes[at] != 0x0F {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == 0x06 {
+            chunks.push(at + 9 + len / 2);
+        }
+        at += 9 + len;
+    }
+    bytes[chunks[1]] ^= 0x01;
+    let broken = s.root.join("crc.mcap");
+    std::fs::write(&broken, &bytes).unwrap();
+    let (code, r) = run_log(&broken, &s.root.join("out"));
+    assert_eq!(code, Some(1));
+    let frames = r["frames"].as_array().unwrap();
+    // Every frame is still there; those of the damaged chunk are marked.
+    assert_eq!(frames.len(), 51);
+    let marked = frames.iter().filter(|f| f["damaged"].is_string()).count();
+    assert!(marked > 0 && marked < 51, "{marked}");
+    let problems: Vec<&str> = r["problems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["reason"].as_str().unwrap())
+        .collect();
+    assert!(
+        problems.iter().any(|p| p.contains("fails its CRC")),
+        "{problems:?}"
+    );
+}

@@ -8,6 +8,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
+mod common;
+
 use modelsight::record::ros2::{self, Decoded};
 use modelsight::record::{
     McapMessages, MessageKind, RawMessage, RecordError, classify, decode_message, foxglove,
@@ -280,17 +282,71 @@ fn a_hostile_length_is_refused_without_allocating_it() {
 /// by the `mcap_read` fuzz target). The `mcap` crate (0.26) reserves a
 /// string's claimed length before reading it, inside a record that passed
 /// the record length limit; on a machine with less memory than that, the
-/// allocation fails and the process aborts. Recorded runs (issue 8) must
-/// bound it, by checking records' inner lengths before the parser sees
-/// them or by a fixed `mcap`; until then this test is ignored.
+/// allocation fails and the process aborts. Every record's fields are now
+/// checked against its bytes before the crate parses it (`record::layout`).
 #[test]
-#[ignore = "mcap 0.26 reserves a record's inner string length unchecked (issue 8)"]
 fn an_inner_length_beyond_its_record_is_refused_without_allocating_it() {
     let p =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mcap/hostile-string-length.mcap");
     let (out, largest) = largest_allocation(|| McapMessages::open(&p).unwrap().collect::<Vec<_>>());
     assert!(out.iter().any(|m| m.is_err()));
-    assert!(largest < 64 << 20, "an allocation of {largest} bytes");
+    assert!(largest < 1 << 20, "an allocation of {largest} bytes");
+}
+
+/// `bytes` as an MCAP record.
+fn record(opcode: u8, body: &[u8]) -> Vec<u8> {
+    let mut r = vec![opcode];
+    r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    r.extend_from_slice(body);
+    r
+}
+
+fn mcap_string(s: &str) -> Vec<u8> {
+    let mut b = (s.len() as u32).to_le_bytes().to_vec();
+    b.extend_from_slice(s.as_bytes());
+    b
+}
+
+#[test]
+fn a_schema_name_or_channel_topic_claiming_4_gb_allocates_nothing_of_it() {
+    let huge = (u32::MAX - 16).to_le_bytes();
+    let header = [mcap_string("ros2"), mcap_string("hand")].concat();
+    // A Schema whose name claims 4 GB, then a Channel whose topic does.
+    let schema = [&[1u8, 0][..], &huge, b"sensor_msgs/msg/Image"].concat();
+    let channel = [&[1u8, 0, 1, 0][..], &huge, b"/camera"].concat();
+    // Inside a chunk too (uncompressed, no CRC).
+    let inner = record(0x04, &channel);
+    let chunk = [
+        &0u64.to_le_bytes()[..],
+        &0u64.to_le_bytes(),
+        &(inner.len() as u64).to_le_bytes(),
+        &0u32.to_le_bytes(),
+        &mcap_string(""),
+        &(inner.len() as u64).to_le_bytes(),
+        &inner,
+    ]
+    .concat();
+    let bytes = [
+        &b"\x89MCAP0\r\n"[..],
+        &record(0x01, &header),
+        &record(0x03, &schema),
+        &record(0x04, &channel),
+        &record(0x06, &chunk),
+    ]
+    .concat();
+    let (out, largest) = largest_allocation(|| read_bytes(&bytes));
+    let (ok, errors) = out;
+    assert!(ok.is_empty());
+    assert!(largest < 1 << 20, "an allocation of {largest} bytes");
+    let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
+    assert!(
+        text[0].contains("Schema record's name needs 4294967279 bytes"),
+        "{text:?}"
+    );
+    assert!(text[1].contains("Channel record's topic needs"), "{text:?}");
+    assert!(text[2].contains("Channel record's topic needs"), "{text:?}");
+    // The file has no end: the last error ends it.
+    assert!(errors.last().unwrap().ends_file(), "{text:?}");
 }
 
 // ---------------------------------------------------------------------------
@@ -522,6 +578,7 @@ fn pb_message(schema: &str, data: Vec<u8>) -> RawMessage {
         message_encoding: "protobuf".into(),
         log_time: 0,
         data,
+        damaged: None,
     }
 }
 
@@ -736,18 +793,20 @@ fn records(bytes: &[u8]) -> Vec<(usize, u8, usize)> {
     out
 }
 
-/// Write `bytes` and read every message: the good ones, then the error.
+/// Write `bytes` and read every message: the good ones, and the errors
+/// (damage read past, and last the one that ends the file).
 fn read_bytes(bytes: &[u8]) -> (Vec<RawMessage>, Vec<RecordError>) {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("broken.mcap");
     std::fs::write(&p, bytes).unwrap();
-    let (mut ok, mut errors) = (Vec::new(), Vec::new());
+    let (mut ok, mut errors) = (Vec::new(), Vec::<RecordError>::new());
     for m in McapMessages::open(&p).unwrap() {
+        assert!(
+            !errors.iter().any(RecordError::ends_file),
+            "something after the error that ends the file"
+        );
         match m {
-            Ok(m) => {
-                assert!(errors.is_empty(), "a message after an error");
-                ok.push(m);
-            }
+            Ok(m) => ok.push(m),
             Err(e) => errors.push(e),
         }
     }
@@ -821,7 +880,7 @@ fn a_wrong_magic_is_one_error_and_no_message() {
 }
 
 #[test]
-fn a_chunk_with_a_wrong_crc_yields_none_of_its_messages() {
+fn a_chunk_with_a_wrong_crc_is_reported_and_its_messages_kept_marked() {
     let good = std::fs::read(data_file("foxglove_small.mcap")).unwrap();
     let whole = all(&data_file("foxglove_small.mcap"));
     let chunks: Vec<(usize, usize)> = records(&good)
@@ -837,24 +896,45 @@ fn a_chunk_with_a_wrong_crc_yields_none_of_its_messages() {
     let mut wrong_crc = good.clone();
     wrong_crc[crc_at] ^= 0x01;
     // A pixel byte near the chunk's end (the chunks are stored uncompressed).
+    let changed = second + 9 + len - 20;
     let mut wrong_byte = good.clone();
-    wrong_byte[second + 9 + len - 20] ^= 0x40;
+    wrong_byte[changed] ^= 0x40;
+    // The first chunk holds the first two frames; the second the next ones.
     for (what, bytes) in [("stored CRC", wrong_crc), ("record byte", wrong_byte)] {
         let (ok, errors) = read_bytes(&bytes);
-        let e = mcap_error(&errors);
-        assert!(e.contains("Chunk CRC"), "{what}: {e}");
-        // The first chunk holds the first two frames.
-        assert_eq!(ok.len(), 2, "{what}");
-        assert!(same_messages(&ok, &whole[..2]), "{what}");
+        // Every message is there (one with its changed byte), in order...
+        assert_eq!(ok.len(), whole.len(), "{what}");
+        // ...the damaged chunk's marked, the others not.
+        let marked: Vec<usize> = (0..ok.len()).filter(|&k| ok[k].damaged.is_some()).collect();
+        assert!(!marked.is_empty() && marked[0] == 2, "{what}: {marked:?}");
+        assert!(ok[..2].iter().all(|m| m.damaged.is_none()), "{what}");
+        assert!(ok.last().unwrap().damaged.is_none(), "{what}");
+        let why = ok[2].damaged.as_deref().unwrap();
+        assert!(
+            why.contains(&format!("chunk at byte {second} fails its CRC")),
+            "{why}"
+        );
+        // Reported as damage read past, not as the end of the file.
+        assert!(
+            !errors.is_empty() && errors.iter().all(|e| !e.ends_file()),
+            "{what}: {errors:?}"
+        );
+        let e = errors[0].to_string();
+        assert!(
+            e.contains("fails its CRC") && e.contains("broken.mcap"),
+            "{what}: {e}"
+        );
     }
-    // A byte of the summary (its statistics): every message, then the error.
+    // A byte of the summary (its statistics): every message, unmarked, then the error.
     let stats = records(&good).into_iter().find(|r| r.1 == 0x0b).unwrap();
     let mut wrong_summary = good.clone();
     wrong_summary[stats.0 + 9] ^= 0x01;
     let (ok, errors) = read_bytes(&wrong_summary);
     assert_eq!(ok.len(), whole.len());
-    let e = mcap_error(&errors);
-    assert!(e.contains("Summary section CRC"), "{e}");
+    assert!(ok.iter().all(|m| m.damaged.is_none()));
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    let e = errors[0].to_string();
+    assert!(e.contains("summary section fails its CRC"), "{e}");
 }
 
 /// Replace every occurrence of `from` in `bytes` by `to`, of equal length.
@@ -954,4 +1034,71 @@ fn an_unknown_schema_a_foreign_encoding_and_a_bad_step_are_errors_of_their_messa
         e.contains("step 24 is less than a row of 9 rgb8 pixels"),
         "{e}"
     );
+}
+
+/// The log times of the messages of `file` cut at each of `cuts` that an
+/// independent reading keeps (`tests/data/mcap/cut_expectation.py`: the
+/// spec's records, a cut chunk decompressed as a stream by the official
+/// zstandard and lz4 decompressors).
+fn expected_after_cuts(file: &Path, cuts: &[usize]) -> Vec<Vec<u64>> {
+    let out = std::process::Command::new("python3")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mcap/cut_expectation.py"))
+        .arg(file)
+        .args(cuts.iter().map(|c| c.to_string()))
+        .output()
+        .expect("python3 with `pip install mcap==1.6.0` (zstandard, lz4)");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["log_times"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|t| t.as_u64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_log_cut_inside_a_chunk_keeps_every_message_complete_before_the_cut() {
+    let dir = tempfile::tempdir().unwrap();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("runs/hallway-demo.mcap");
+    for compression in ["zstd", "lz4", "none"] {
+        // The official writer, 1 MiB chunks: the 51 frames in two chunks.
+        let log = dir.path().join(format!("{compression}.mcap"));
+        common::hostile_log(&demo, &log, &["chunked", compression, "1048576"]);
+        let bytes = std::fs::read(&log).unwrap();
+        let whole = all(&log);
+        assert_eq!(whole.len(), 153, "{compression}");
+        let cuts: Vec<usize> = (1..60).map(|k| bytes.len() * k / 60).collect();
+        let expected = expected_after_cuts(&log, &cuts);
+        let mut kept_inside = 0;
+        for (cut, want) in cuts.iter().zip(&expected) {
+            let (ok, errors) = read_bytes(&bytes[..*cut]);
+            let times: Vec<u64> = ok.iter().map(|m| m.log_time).collect();
+            assert_eq!(&times, want, "{compression} cut at {cut}");
+            assert!(
+                same_messages(&ok, &whole[..ok.len()]),
+                "{compression} cut at {cut}"
+            );
+            let e = errors.last().unwrap();
+            assert!(e.ends_file(), "{compression} cut at {cut}: {e}");
+            let text = e.to_string();
+            if text.contains("cut inside the chunk") {
+                assert!(text.contains("bytes of records are lost"), "{text}");
+                // Messages of the cut chunk are marked: its CRC cannot be checked.
+                kept_inside += ok.iter().filter(|m| m.damaged.is_some()).count();
+            }
+        }
+        // Before, a cut inside a chunk lost the whole chunk.
+        assert!(kept_inside > 100, "{compression}: {kept_inside}");
+    }
 }

@@ -10,19 +10,19 @@
 //! decoded, for listing a file's topics.
 //!
 //! Lengths read from a file are bounded before anything is allocated from
-//! them: a record longer than [`mcap_file::MAX_RECORD_BYTES`], a CDR
-//! sequence or a protobuf field longer than its payload, an image larger
-//! than the frame limits are errors naming the file and the place. Chunk,
-//! data-section and summary CRCs are checked where the writer stored them.
-//! One gap is known: the `mcap` crate (0.26) reserves a record's inner
-//! string length unchecked (see FUZZING.md and the ignored test in
-//! `tests/record.rs`).
+//! them: a record longer than [`mcap_file::MAX_RECORD_BYTES`], a field of
+//! a record longer than the record ([`layout`]), a CDR sequence or a
+//! protobuf field longer than its payload, an image larger than the frame
+//! limits are errors naming the file and the place. Chunk, data-section and
+//! summary CRCs are checked where the writer stored them; a chunk cut short
+//! or failing its CRC keeps what parses of it ([`mcap_file`]).
 //!
 //! This is the reading half of recorded runs; [`crate::run`] pairs frames
 //! with poses and runs the pipeline over them.
 
 pub mod foxglove;
 pub mod ground_truth;
+mod layout;
 pub mod mcap_file;
 pub mod message;
 mod pixels;

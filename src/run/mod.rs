@@ -614,12 +614,14 @@ impl FrameContext<'_> {
             floor_region: None,
             detections: None,
         };
+        let damaged = job.message.damaged.as_deref().map(str::to_string);
         let skipped = |code: &str, reason: String, detail: FrameDetail| Processed {
             record: FrameRecord {
                 index: job.index,
                 file: file.clone(),
                 topic: self.image_topic.to_string(),
                 stamp_ns: stamp,
+                damaged: damaged.clone(),
                 outcome: report::FrameOutcome::Skipped {
                     skipped: report::Skip {
                         code: code.into(),
@@ -710,6 +712,7 @@ impl FrameContext<'_> {
                 file,
                 topic: self.image_topic.to_string(),
                 stamp_ns: stamp,
+                damaged: damaged.clone(),
                 outcome: report::FrameOutcome::Processed(Box::new(report::ProcessedFrame {
                     pose: vision,
                     robot_pose,

@@ -73,6 +73,10 @@ pub struct FrameRecord {
     pub topic: String,
     /// The image's log time, nanoseconds.
     pub stamp_ns: u64,
+    /// Set when the image comes from a damaged chunk of the log (its CRC
+    /// fails, or the file is cut inside it): what is wrong with the chunk.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damaged: Option<String>,
     #[serde(flatten)]
     pub outcome: FrameOutcome,
     /// The frame against its ground truth, when the log has it.

@@ -6,10 +6,9 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufReader, Read, Seek};
+use std::io::{BufReader, Read};
 use std::path::Path;
 
-use mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
@@ -42,7 +41,8 @@ pub(crate) fn reason_of(e: &record::RecordError) -> String {
             messages, reason, ..
         } => format!("not a readable MCAP file after {messages} message(s): {reason}"),
         record::RecordError::Open { source, .. } => format!("cannot open the file: {source}"),
-        record::RecordError::Message { reason, .. } => reason.clone(),
+        record::RecordError::Message { reason, .. }
+        | record::RecordError::Damaged { reason, .. } => reason.clone(),
     }
 }
 
@@ -75,10 +75,12 @@ pub fn channels(path: &Path) -> std::io::Result<Channels> {
                     });
                 c.messages += 1;
             }
-            Err(e) => {
+            Err(e) if e.ends_file() => {
                 out.damaged = Some(reason_of(&e));
                 break;
             }
+            // Damage read past (a chunk's CRC): the channels are still listed.
+            Err(_) => {}
         }
     }
     Ok(out)
@@ -89,42 +91,21 @@ pub fn channels(path: &Path) -> std::io::Result<Channels> {
 fn summary_channels(path: &Path) -> Option<Channels> {
     let mut file = File::open(path).ok()?;
     let size = file.metadata().ok()?.len();
-    let options = SummaryReaderOptions::default()
-        .with_file_size(size)
-        .with_record_length_limit(record::mcap_file::MAX_RECORD_BYTES);
-    let mut reader = SummaryReader::new_with_options(options);
-    while let Some(event) = reader.next_event() {
-        match event.ok()? {
-            SummaryReadEvent::ReadRequest(n) => {
-                let read = file.read(reader.insert(n)).ok()?;
-                reader.notify_read(read);
-            }
-            SummaryReadEvent::SeekRequest(to) => {
-                let pos = file.seek(to).ok()?;
-                reader.notify_seeked(pos);
-            }
-        }
-    }
-    let summary = reader.finish()?;
+    let summary = record::mcap_file::read_summary(&mut file, size).ok()??;
     // Without statistics the counts are unknown: read the file instead.
-    let stats = summary.stats.as_ref()?;
+    let counts = summary.message_counts.as_ref()?;
     let mut topics: BTreeMap<String, ChannelInfo> = BTreeMap::new();
-    for (id, ch) in &summary.channels {
-        let n = stats.channel_message_counts.get(id).copied().unwrap_or(0);
+    for ch in &summary.channels {
+        let n = counts.get(&ch.id).copied().unwrap_or(0);
         if n == 0 {
             continue;
         }
-        let (schema_name, schema_encoding) = ch
-            .schema
-            .as_ref()
-            .map(|s| (s.name.clone(), s.encoding.clone()))
-            .unwrap_or_default();
         let c = topics
             .entry(ch.topic.clone())
             .or_insert_with(|| ChannelInfo {
-                kind: record::classify(&schema_name, &schema_encoding, &ch.message_encoding),
-                schema_name,
-                schema_encoding,
+                kind: record::classify(&ch.schema_name, &ch.schema_encoding, &ch.message_encoding),
+                schema_name: ch.schema_name.clone(),
+                schema_encoding: ch.schema_encoding.clone(),
                 message_encoding: ch.message_encoding.clone(),
                 messages: 0,
             });

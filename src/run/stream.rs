@@ -214,7 +214,10 @@ impl<'a> Reader<'a> {
                 Ok(m) => m,
                 Err(e) => {
                     self.problem(k, None, None, reason_of(&e));
-                    break;
+                    if e.ends_file() {
+                        break;
+                    }
+                    continue;
                 }
             };
             self.newest = self.newest.max(m.log_time);
@@ -364,7 +367,12 @@ impl<'a> Reader<'a> {
             if self.stopped() || next.peek().is_none() {
                 break;
             }
-            let Ok(m) = m else { break };
+            let m = match m {
+                Ok(m) => m,
+                // The first pass reported it.
+                Err(e) if e.ends_file() => break,
+                Err(_) => continue,
+            };
             if m.topic != self.image_topic {
                 continue;
             }
