@@ -801,3 +801,54 @@ fn a_chunk_whose_crc_fails_is_reported_and_its_frames_marked() {
         "{problems:?}"
     );
 }
+
+/// Each frame of a report by its log time, without the fields that name
+/// where it was in the file (its index and file).
+fn frames_by_time(r: &serde_json::Value) -> std::collections::BTreeMap<u64, serde_json::Value> {
+    r["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            let mut f = f.clone();
+            let o = f.as_object_mut().unwrap();
+            o.remove("index");
+            o.remove("file");
+            (o["stamp_ns"].as_u64().unwrap(), f)
+        })
+        .collect()
+}
+
+#[test]
+fn pose_pairing_is_by_log_time_whatever_the_order_of_messages_in_the_file() {
+    let s = Scratch::new();
+    let demo = repo("runs/hallway-demo.mcap");
+    let (code, ordered) = run_log(&demo, &s.root.join("ordered"));
+    assert_eq!(code, Some(0));
+    // Every message shuffled (one chunk of 1 MiB or two, zstd); the poses
+    // after all the images, latest first. Before: 18 frames skipped as
+    // `pose_gap`, then 50 of 51 as `no_pose`.
+    for kind in [&["shuffle", "7"][..], &["poses-reversed"]] {
+        let log = s.root.join(format!("{}.mcap", kind[0]));
+        common::hostile_log(&demo, &log, kind);
+        let (code, r) = run_log(&log, &s.root.join(kind[0]));
+        // Exit 1: the poses out of time order are listed (sorted), and
+        // nothing else is wrong.
+        assert_eq!(code, Some(1), "{kind:?}");
+        let problems = r["problems"].as_array().unwrap();
+        assert_eq!(problems.len(), 1, "{kind:?}: {problems:?}");
+        assert!(
+            problems[0]["reason"]
+                .as_str()
+                .unwrap()
+                .contains("logged out of time order"),
+            "{problems:?}"
+        );
+        assert_eq!(r["totals"]["skipped"], 0, "{kind:?}");
+        assert_eq!(
+            frames_by_time(&r),
+            frames_by_time(&ordered),
+            "{kind:?}: a frame differs from the ordered log's"
+        );
+    }
+}

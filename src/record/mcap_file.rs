@@ -241,6 +241,16 @@ impl<R: Read> McapMessages<R> {
         self.input.inner
     }
 
+    /// Every message before this byte of the file has been handed out (a
+    /// chunk being handed out counts from its start), for
+    /// [`TimeMap::earliest_from`].
+    pub fn done_offset(&self) -> u64 {
+        match &self.chunk {
+            Some(c) => c.offset,
+            None => self.input.offset,
+        }
+    }
+
     fn fatal(&mut self, reason: String) -> RecordError {
         self.stage = Stage::Done;
         self.chunk = None;
@@ -805,4 +815,118 @@ pub fn read_summary<R: Read + std::io::Seek>(
         .collect();
     out.chunks.sort_by_key(|c| c.offset);
     Ok(Some(out))
+}
+
+/// When the messages of a file may come, by where they lie in it: for each
+/// part of the file (a chunk, or a run of messages outside chunks), the
+/// earliest log time of any message in that part or after it. With it, a
+/// reader that has read a file up to some byte knows the earliest log time
+/// anything still unread can have ([`TimeMap::earliest_from`]), whatever
+/// the order the file was written in.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TimeMap {
+    /// (the part's end offset, the earliest log time from that part on), in
+    /// file order; the times never decrease.
+    parts: Vec<(u64, u64)>,
+}
+
+/// Messages outside chunks are taken in runs of this many, each run one
+/// part of a [`TimeMap`] (it stays small for a file of millions).
+const TIME_MAP_RUN: usize = 1024;
+
+impl TimeMap {
+    /// Skim a file's records for their times, seeking past their contents:
+    /// a chunk's header gives its messages' earliest log time, a message
+    /// outside chunks its own. Stops at the end of the data, or where the
+    /// file is cut or damaged (the stream stops there too).
+    pub fn skim<R: Read + std::io::Seek>(reader: &mut R) -> TimeMap {
+        use std::io::SeekFrom;
+        let mut parts: Vec<(u64, u64)> = Vec::new();
+        let mut magic = [0u8; 8];
+        if reader.seek(SeekFrom::Start(0)).is_err()
+            || reader.read_exact(&mut magic).is_err()
+            || &magic != MAGIC
+        {
+            return TimeMap::default();
+        }
+        let mut at = 8u64;
+        // The run of messages being gathered: (its earliest time, count).
+        let mut run: Option<(u64, usize)> = None;
+        let mut head = [0u8; 9];
+        loop {
+            if reader.read_exact(&mut head).is_err() {
+                break;
+            }
+            let opcode = head[0];
+            let len = u64::from_le_bytes(head[1..9].try_into().unwrap_or([0; 8]));
+            let end = at.saturating_add(9).saturating_add(len);
+            // The first bytes of the body: a chunk's start time, or a
+            // message's log time (after its channel id and sequence).
+            let mut first = [0u8; 14];
+            let want = match opcode {
+                op::CHUNK => 8,
+                op::MESSAGE => 14,
+                _ => 0,
+            };
+            let got = if want as u64 <= len && reader.read_exact(&mut first[..want]).is_ok() {
+                want
+            } else {
+                0
+            };
+            let time = |b: &[u8]| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
+            match opcode {
+                op::CHUNK => {
+                    if let Some((t, _)) = run.take() {
+                        parts.push((at, t));
+                    }
+                    // A header that cannot be read holds everything back
+                    // until the chunk is read (time 0).
+                    parts.push((end, if got == 8 { time(&first[..8]) } else { 0 }));
+                }
+                op::MESSAGE => {
+                    let t = if got == 14 { time(&first[6..14]) } else { 0 };
+                    let (lo, n) = run.map_or((t, 0), |(lo, n)| (lo.min(t), n));
+                    if n + 1 >= TIME_MAP_RUN {
+                        parts.push((end, lo));
+                        run = None;
+                    } else {
+                        run = Some((lo, n + 1));
+                    }
+                }
+                op::DATA_END | op::FOOTER => break,
+                _ => {
+                    if let Some((t, _)) = run.take() {
+                        parts.push((at, t));
+                    }
+                }
+            }
+            if reader.seek(SeekFrom::Start(end)).is_err() {
+                break;
+            }
+            at = end;
+        }
+        if let Some((t, _)) = run {
+            parts.push((at, t));
+        }
+        // Earliest from each part on.
+        let mut earliest = u64::MAX;
+        for p in parts.iter_mut().rev() {
+            earliest = earliest.min(p.1);
+            p.1 = earliest;
+        }
+        TimeMap { parts }
+    }
+
+    /// The earliest log time a message of the file can have once every byte
+    /// before `done` is read (and its messages handed out); `u64::MAX` when
+    /// nothing is left.
+    pub fn earliest_from(&self, done: u64) -> u64 {
+        let k = self.parts.partition_point(|&(end, _)| end <= done);
+        self.parts.get(k).map_or(u64::MAX, |p| p.1)
+    }
+
+    /// The earliest log time of any message of the file.
+    pub fn earliest(&self) -> u64 {
+        self.earliest_from(0)
+    }
 }

@@ -1,13 +1,15 @@
 //! Recorded runs: the pipeline over MCAP logs, frame by frame in log order,
 //! into a reproducible report.
 //!
-//! A run reads each file twice, streaming. The first pass ([`scan`]) finds
-//! the channels, every pose and the ground truth, and hashes the file; the
-//! second reads the images of the chosen topic, gives each the pose at its
-//! log time ([`sync`]), runs [`crate::pipeline::run_frame`] on batches of
-//! frames in parallel, and writes each frame's record in log order
-//! ([`report`]), scored against the truth when the log carries some
-//! ([`score`]). Memory holds one batch of images, whatever the log's length.
+//! A run finds each file's channels from its summary ([`scan`]), skims
+//! each file for when its messages come, then streams each once
+//! (`stream`): it hashes the file, follows the poses and the ground truth,
+//! gives each image of the chosen topic the pose at its log time ([`sync`])
+//! once every message near that time is read, runs
+//! [`crate::pipeline::run_frame`] on the frames in parallel, and writes each
+//! frame's record in log order ([`report`]), scored against the truth when
+//! the log carries some ([`score`]). Memory holds a short queue of frames,
+//! whatever the log's length.
 //!
 //! The report is the same bytes for the same inputs whatever the number of
 //! threads, and a run split into shards ([`Shard`]) merges ([`merge`]) into

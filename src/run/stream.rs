@@ -1,15 +1,24 @@
 //! The reading side of a run: one streaming pass over each file that hashes
 //! it, follows the pose topic and the ground truth, and hands each frame of
-//! the image topic to the workers, with its pose, once the log has moved on
-//! past it by `max_pose_gap` (so the poses around it, and its truth, have
-//! been read: recorders write in log-time order). Frames wait in a short
-//! queue meanwhile.
+//! the image topic to the workers, with its pose, once every message up to
+//! `max_pose_gap` after it has been read (so the poses around it, and its
+//! truth, are known). Frames wait in a short queue meanwhile.
 //!
-//! A file not written in log-time order (all images, then all poses) would
-//! make that queue grow with the log. When it passes [`PENDING_MAX`] frames
-//! or [`PENDING_MAX_BYTES`], the file's remaining frames are only noted, and
-//! read again in a second pass once every pose is known: memory stays
-//! bounded, and the result is what the poses say.
+//! When that is, does not depend on the file being written in log-time
+//! order: each file is first skimmed for where its messages lie and how
+//! early they are ([`TimeMap`]: a chunk's header gives its earliest log
+//! time, seeking past its contents), so the reader knows, at every point,
+//! the earliest log time anything still unread can have, in this file or
+//! the files after it. A frame goes once that is later than the frame's
+//! time plus the gap; the poses and truths no frame still to come can use
+//! are let go, so memory does not grow with the log.
+//!
+//! A file whose frames would all wait (written topic by topic: all images,
+//! then all poses) would make the queue grow with the log. When it passes
+//! [`PENDING_MAX`] frames or [`PENDING_MAX_BYTES`], the file's remaining
+//! frames are only noted, and read again in a second pass once every pose
+//! is known: the queue stays bounded (the poses are held meanwhile), and
+//! the result is what the poses say.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::fs::File;
@@ -19,6 +28,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::SyncSender;
 
 use crate::frames::Pose2;
+use crate::record::mcap_file::TimeMap;
 use crate::record::{self, Decoded, GroundTruth, McapMessages, MessageKind, RawMessage};
 
 use super::scan::{Hashing, reason_of};
@@ -69,9 +79,14 @@ pub(crate) struct Reader<'a> {
     /// one) has the poses after a file's last frames in the next file.
     pending: VecDeque<Pending>,
     pending_bytes: usize,
-    /// The latest log time read, of any file so far.
-    newest: u64,
+    /// Each file's [`TimeMap`], skimmed before reading.
+    maps: Vec<TimeMap>,
+    /// The earliest log time of the files after each one.
+    later: Vec<u64>,
 }
+
+/// How often (in messages read) poses and truths no frame can use are let go.
+const FORGET_EVERY: u64 = 256;
 
 /// What reading found besides the frames.
 pub(crate) struct ReadOutcome {
@@ -114,7 +129,8 @@ impl<'a> Reader<'a> {
             listed: BTreeMap::new(),
             pending: VecDeque::new(),
             pending_bytes: 0,
-            newest: 0,
+            maps: Vec::new(),
+            later: Vec::new(),
         }
     }
 
@@ -125,6 +141,23 @@ impl<'a> Reader<'a> {
     /// Every file in turn; ends early when the run is stopped. Consumes the
     /// reader, so the workers' channel closes when it returns.
     pub fn read_all(mut self) -> ReadOutcome {
+        // Skimmed first, every file: a later file may hold earlier messages.
+        self.maps = self
+            .spec
+            .mcaps
+            .iter()
+            .map(|p| {
+                File::open(p)
+                    .map(|f| TimeMap::skim(&mut BufReader::new(f)))
+                    .unwrap_or_default()
+            })
+            .collect();
+        let mut earliest = u64::MAX;
+        self.later = vec![u64::MAX; self.maps.len()];
+        for k in (0..self.maps.len()).rev() {
+            self.later[k] = earliest;
+            earliest = earliest.min(self.maps[k].earliest());
+        }
         for (k, path) in self.spec.mcaps.iter().enumerate() {
             if self.stopped() {
                 self.hashes.push(None);
@@ -162,6 +195,13 @@ impl<'a> Reader<'a> {
             code: None,
             help: None,
         });
+    }
+
+    /// The earliest log time a message still unread can have, file `k`
+    /// read up to byte `done` (this file's rest and the files after it).
+    fn frontier(&self, k: usize, done: u64) -> u64 {
+        let here = self.maps.get(k).map_or(u64::MAX, |m| m.earliest_from(done));
+        here.min(self.later.get(k).copied().unwrap_or(u64::MAX))
     }
 
     /// Hand the waiting frames to the workers, oldest first, while `ready` says so.
@@ -206,9 +246,20 @@ impl<'a> Reader<'a> {
         let mut first_image: Option<u64> = None;
         let mut in_window = 0u64;
         let (mut image_ok, mut pose_ok) = (None::<bool>, None::<bool>);
-        for m in messages.by_ref() {
+        // The earliest log time of this file's deferred frames.
+        let mut deferred_from = u64::MAX;
+        let mut seen = 0u64;
+        while let Some(m) = messages.next() {
             if self.stopped() {
                 break;
+            }
+            seen += 1;
+            if seen.is_multiple_of(FORGET_EVERY) {
+                let upcoming = self.frontier(k, messages.done_offset());
+                let held = self.pending.iter().map(|p| p.message.log_time).min();
+                let low = upcoming.min(held.unwrap_or(u64::MAX)).min(deferred_from);
+                self.track.forget_before(low, gap);
+                self.truth = self.truth.split_off(&low);
             }
             let m = match m {
                 Ok(m) => m,
@@ -220,7 +271,6 @@ impl<'a> Reader<'a> {
                     continue;
                 }
             };
-            self.newest = self.newest.max(m.log_time);
             if m.topic == self.image_topic {
                 let ok = *image_ok.get_or_insert_with(|| kind_of(&m) == Some(MessageKind::Image));
                 if !ok {
@@ -247,6 +297,7 @@ impl<'a> Reader<'a> {
                 }
                 if deferring {
                     deferred.push((this, index));
+                    deferred_from = deferred_from.min(m.log_time);
                     continue;
                 }
                 self.pending_bytes += m.data.len();
@@ -261,9 +312,14 @@ impl<'a> Reader<'a> {
                     // they are; this file's are noted and read again later.
                     self.flush_pending(|p| p.file != k)?;
                     deferring = true;
-                    deferred.extend(self.pending.drain(..).map(|p| (p.ordinal, p.index)));
+                    for p in self.pending.drain(..) {
+                        deferred_from = deferred_from.min(p.message.log_time);
+                        deferred.push((p.ordinal, p.index));
+                    }
                     self.pending_bytes = 0;
                 }
+                let upcoming = self.frontier(k, messages.done_offset());
+                self.flush_pending(|p| p.message.log_time.saturating_add(gap) < upcoming)?;
                 continue;
             }
             if m.topic == self.pose_topic {
@@ -303,8 +359,8 @@ impl<'a> Reader<'a> {
                     }
                 }
             }
-            let newest = self.newest;
-            self.flush_pending(|p| p.message.log_time.saturating_add(gap) < newest)?;
+            let upcoming = self.frontier(k, messages.done_offset());
+            self.flush_pending(|p| p.message.log_time.saturating_add(gap) < upcoming)?;
         }
         if self.stopped() {
             return Ok(None);

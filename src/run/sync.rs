@@ -1,18 +1,29 @@
 //! Giving each camera frame the robot's pose at its time: the poses of one
-//! topic, sorted by log time, interpolated between the two that bracket the
+//! topic, by log time, interpolated between the two that bracket the
 //! frame (heading on the circle).
 //!
 //! Frames and poses are paired by *log time* (when the recorder received
 //! them), the time a frame's report gives as `stamp_ns`: both clocks are the
 //! recorder's, so they agree even when a sensor's header clock does not.
+//!
+//! A frame's pose depends only on the poses within `max_pose_gap` of it
+//! (and, for the words of a frame without one, the last pose before it):
+//! so once every message up to `max_pose_gap` after a frame has been read,
+//! its pose is known, whatever order the file holds its messages in, and
+//! poses long before every frame still to come can be let go
+//! ([`PoseTrack::forget_before`]).
+
+use std::collections::BTreeMap;
 
 use crate::frames::{Pose2, normalize_angle};
 
 /// The poses of one topic, by log time.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PoseTrack {
-    /// Sorted by time, one pose per time.
-    poses: Vec<(u64, Pose2)>,
+    /// One pose per time.
+    poses: BTreeMap<u64, Pose2>,
+    /// The latest time pushed, for noting poses out of order.
+    latest: Option<u64>,
 }
 
 /// What sorting the logged poses found: both are warnings, not errors (the
@@ -28,20 +39,22 @@ pub struct TrackNotes {
 /// Why a frame has no pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum NoPose {
-    /// The topic has no usable pose at all.
+    /// No pose before the frame, nor within the gap after it.
     Empty,
-    /// The nearest pose is `gap_ns` away, more than the gap allowed.
+    /// None within the gap; the last one before the frame is `gap_ns` earlier.
     TooFar { gap_ns: u64 },
 }
 
 impl NoPose {
     pub fn describe(self, max_gap_ns: u64) -> String {
+        let gap = max_gap_ns as f64 / 1e6;
         match self {
-            NoPose::Empty => "the pose topic has no usable pose".to_string(),
+            NoPose::Empty => format!(
+                "the pose topic has no usable pose before the frame nor within max_pose_gap ({gap:.1} ms) after it"
+            ),
             NoPose::TooFar { gap_ns } => format!(
-                "the nearest pose is {:.1} ms away, more than max_pose_gap ({:.1} ms)",
-                gap_ns as f64 / 1e6,
-                max_gap_ns as f64 / 1e6
+                "no pose within max_pose_gap ({gap:.1} ms): the last one before the frame is {:.1} ms earlier",
+                gap_ns as f64 / 1e6
             ),
         }
     }
@@ -58,25 +71,23 @@ impl PoseTrack {
         (track, notes)
     }
 
-    /// Add a pose as logged (in file order): at the end when it is the
-    /// latest, otherwise in its place, counted in `notes`; a pose at a time
-    /// already held is dropped and counted.
+    /// Add a pose as logged (in file order); one earlier than the latest
+    /// so far is counted in `notes`, and one at a time already held is
+    /// dropped and counted.
     pub fn push(&mut self, t: u64, pose: Pose2, notes: &mut TrackNotes) {
-        match self.poses.last() {
-            Some(&(last, _)) if t < last => {
-                notes.out_of_order += 1;
-                let at = self.poses.partition_point(|p| p.0 < t);
-                if self.poses[at].0 == t {
-                    notes.duplicates += 1;
-                } else {
-                    self.poses.insert(at, (t, pose));
-                }
+        if self.latest.is_some_and(|l| t < l) {
+            notes.out_of_order += 1;
+        }
+        self.latest = Some(self.latest.map_or(t, |l| l.max(t)));
+        match self.poses.entry(t) {
+            std::collections::btree_map::Entry::Occupied(_) => notes.duplicates += 1,
+            std::collections::btree_map::Entry::Vacant(v) => {
+                v.insert(pose);
             }
-            Some(&(last, _)) if t == last => notes.duplicates += 1,
-            _ => self.poses.push((t, pose)),
         }
     }
 
+    /// Poses held.
     pub fn len(&self) -> usize {
         self.poses.len()
     }
@@ -85,22 +96,34 @@ impl PoseTrack {
         self.poses.is_empty()
     }
 
-    /// The pose at `t`: interpolated between the poses before and after it
-    /// (linear in position, the shorter way round in heading); held at the
-    /// nearest one beyond either end (never extrapolated). `None`-like
-    /// [`NoPose`] when the nearest pose is more than `max_gap_ns` away.
-    pub fn at(&self, t: u64, max_gap_ns: u64) -> Result<Pose2, NoPose> {
-        let after = self.poses.partition_point(|p| p.0 < t);
-        let before = after.checked_sub(1).map(|k| self.poses[k]);
-        let next = self.poses.get(after).copied();
-        let gap = |p: Option<(u64, Pose2)>| p.map(|(pt, _)| pt.abs_diff(t));
-        let Some(nearest) = gap(before).into_iter().chain(gap(next)).min() else {
-            return Err(NoPose::Empty);
-        };
-        if nearest > max_gap_ns {
-            return Err(NoPose::TooFar { gap_ns: nearest });
+    /// Let go of the poses no frame at or after `t` can use (those more
+    /// than `max_gap_ns` before it), but the last of them (a later frame
+    /// without a pose names how long before it that one was).
+    pub fn forget_before(&mut self, t: u64, max_gap_ns: u64) {
+        let cut = t.saturating_sub(max_gap_ns);
+        if let Some((&keep, _)) = self.poses.range(..cut).next_back() {
+            self.poses = self.poses.split_off(&keep);
         }
-        Ok(match (before, next) {
+    }
+
+    /// The pose at `t`: interpolated between the latest pose at or before
+    /// it and the earliest at or after it when both are within
+    /// `max_gap_ns` (linear in position, the shorter way round in heading);
+    /// held at the one that is, when only one is (never extrapolated, and
+    /// never interpolated across a gap in the poses wider than the gap
+    /// allowed). [`NoPose`] when none is within `max_gap_ns`.
+    pub fn at(&self, t: u64, max_gap_ns: u64) -> Result<Pose2, NoPose> {
+        let before = self
+            .poses
+            .range(t.saturating_sub(max_gap_ns)..=t)
+            .next_back()
+            .map(|(&k, &p)| (k, p));
+        let after = self
+            .poses
+            .range(t..=t.saturating_add(max_gap_ns))
+            .next()
+            .map(|(&k, &p)| (k, p));
+        Ok(match (before, after) {
             (Some((t0, p0)), Some((t1, p1))) if t1 > t0 => {
                 let s = (t - t0) as f64 / (t1 - t0) as f64;
                 let dtheta = normalize_angle(p1.theta - p0.theta);
@@ -110,8 +133,13 @@ impl PoseTrack {
                     normalize_angle(p0.theta + s * dtheta),
                 )
             }
-            (_, Some((_, p))) | (Some((_, p)), None) => p,
-            (None, None) => return Err(NoPose::Empty),
+            (Some((_, p)), _) | (None, Some((_, p))) => p,
+            (None, None) => {
+                return Err(match self.poses.range(..t).next_back() {
+                    Some((&tb, _)) => NoPose::TooFar { gap_ns: t - tb },
+                    None => NoPose::Empty,
+                });
+            }
         })
     }
 }
@@ -173,15 +201,39 @@ mod tests {
     }
 
     #[test]
-    fn a_gap_is_measured_to_the_nearer_pose_on_either_side() {
-        // Poses 1 s apart: a frame 50 ms after the first is 50 ms from a pose.
+    fn across_a_gap_in_the_poses_wider_than_allowed_the_near_pose_is_held() {
+        // Poses 1 s apart: a frame 50 ms after the first is 50 ms from a
+        // pose, and gets that pose (nothing is known of the motion over the
+        // gap, so nothing is interpolated across it).
         let t = track(&[(0, 0.0, 0.0, 0.0), (1000 * MS, 1.0, 0.0, 0.0)]);
-        assert!(t.at(50 * MS, 100 * MS).is_ok());
-        assert!(t.at(950 * MS, 100 * MS).is_ok());
+        assert_eq!(t.at(50 * MS, 100 * MS).unwrap().x, 0.0);
+        assert_eq!(t.at(950 * MS, 100 * MS).unwrap().x, 1.0);
         assert_eq!(
             t.at(500 * MS, 100 * MS),
             Err(NoPose::TooFar { gap_ns: 500 * MS })
         );
+    }
+
+    #[test]
+    fn poses_long_before_every_frame_to_come_are_let_go_but_the_last() {
+        let mut t = track(&[
+            (0, 0.0, 0.0, 0.0),
+            (100 * MS, 1.0, 0.0, 0.0),
+            (200 * MS, 2.0, 0.0, 0.0),
+            (300 * MS, 3.0, 0.0, 0.0),
+        ]);
+        let before: Vec<_> = [250, 400, 1000]
+            .iter()
+            .map(|&f| t.at(f * MS, 100 * MS))
+            .collect();
+        t.forget_before(250 * MS, 100 * MS);
+        // 0 and 100 ms go, but 100 ms is the last before 150 ms: kept.
+        assert_eq!(t.len(), 3);
+        let after: Vec<_> = [250, 400, 1000]
+            .iter()
+            .map(|&f| t.at(f * MS, 100 * MS))
+            .collect();
+        assert_eq!(before, after);
     }
 
     #[test]
