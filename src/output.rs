@@ -1,7 +1,50 @@
 //! Writing output files whole or not at all, and rendering diagnostics.
+//!
+//! Every temporary file or folder a command makes beside its outputs is
+//! held in one list ([`hold_temporary`]) from before it is made until it is
+//! renamed into place or removed, so that a command stopped by a signal
+//! removes them all ([`remove_temporaries`]) even when it quits at once.
 
 use std::io::{IsTerminal, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Temporary files and folders that exist (or are about to).
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic elsewhere while holding the list leaves it as it was: usable.
+    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Note `path` as a temporary file or folder, before it is made.
+pub fn hold_temporary(path: &Path) {
+    temporaries().push(path.to_path_buf());
+}
+
+/// `path` is renamed into place or removed: no longer temporary.
+pub fn release_temporary(path: &Path) {
+    let mut t = temporaries();
+    if let Some(k) = t.iter().rposition(|p| p == path) {
+        t.swap_remove(k);
+    }
+}
+
+/// Remove every temporary file and folder still held (a command stopped by
+/// a signal, quitting at once). Safe to call from any thread.
+pub fn remove_temporaries() {
+    for p in temporaries().drain(..) {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.is_dir() => {
+                let _ = std::fs::remove_dir_all(&p);
+            }
+            Ok(_) => {
+                let _ = std::fs::remove_file(&p);
+            }
+            Err(_) => {}
+        }
+    }
+}
 
 /// An output path that would destroy something: an input of the same
 /// command, or another of its outputs.
@@ -81,8 +124,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// return), the temporary file is removed and any old file stays as it was.
 /// The same refusals as [`write_atomic`] apply.
 pub struct AtomicFile {
-    path: std::path::PathBuf,
-    tmp: std::path::PathBuf,
+    path: PathBuf,
+    tmp: PathBuf,
     file: Option<std::io::BufWriter<std::fs::File>>,
 }
 
@@ -90,7 +133,8 @@ impl AtomicFile {
     pub fn create(path: &Path) -> std::io::Result<AtomicFile> {
         refuse_special(path)?;
         let tmp = temporary_beside(path);
-        let file = std::fs::File::create(&tmp)?;
+        hold_temporary(&tmp);
+        let file = std::fs::File::create(&tmp).inspect_err(|_| release_temporary(&tmp))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
             tmp,
@@ -119,6 +163,7 @@ impl AtomicFile {
         if result.is_err() {
             let _ = std::fs::remove_file(&self.tmp);
         }
+        release_temporary(&self.tmp);
         result
     }
 }
@@ -146,6 +191,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if self.file.take().is_some() {
             let _ = std::fs::remove_file(&self.tmp);
+            release_temporary(&self.tmp);
         }
     }
 }
@@ -193,6 +239,7 @@ pub fn write_atomic_with<T, E: From<std::io::Error>>(
 ) -> Result<T, E> {
     refuse_special(path)?;
     let tmp = temporary_beside(path);
+    hold_temporary(&tmp);
     let result: Result<T, E> = (|| {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
         let value = write(&mut f)?;
@@ -204,6 +251,7 @@ pub fn write_atomic_with<T, E: From<std::io::Error>>(
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    release_temporary(&tmp);
     result
 }
 

@@ -852,3 +852,220 @@ fn pose_pairing_is_by_log_time_whatever_the_order_of_messages_in_the_file() {
         );
     }
 }
+
+#[cfg(unix)]
+mod signals {
+    //! SIGINT and SIGTERM: a run keeps the complete report it had and writes
+    //! what it did beside it; every other long command quits at once and
+    //! leaves no partial output.
+
+    use super::*;
+    use std::time::Instant;
+
+    /// Send `signal` to `child`.
+    fn send(child: &std::process::Child, signal: i32) {
+        // SAFETY: kill(2) on the pid of a child this test started.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
+    }
+
+    /// Wait (at most `secs`) until `ready`.
+    fn wait_until(secs: u64, ready: impl Fn() -> bool) -> bool {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(secs) {
+            if ready() {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        false
+    }
+
+    /// The child's exit code, waiting at most `secs` (then it is killed).
+    fn exit_within(child: &mut std::process::Child, secs: u64) -> Option<i32> {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(secs) {
+            if let Some(status) = child.try_wait().unwrap() {
+                return status.code();
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = child.kill();
+        panic!("still running {secs} s after the signal");
+    }
+
+    /// The names in `dir` (hidden ones too).
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// A temporary file of this run in `dir` holds a frame: processing is under way.
+    fn spooling(dir: &Path) -> bool {
+        std::fs::read_dir(dir).is_ok_and(|d| {
+            d.flatten().any(|e| {
+                e.file_name().to_string_lossy().starts_with(".report.frames.tmp")
+                    && e.metadata().is_ok_and(|m| m.len() > 0)
+            })
+        })
+    }
+
+    /// `run` on the bundled log into `dir`, which holds a complete report.
+    fn run_into(dir: &Path, extra: &[&str]) -> std::process::Child {
+        plain()
+            .args(["run", "runs/hallway-demo.mcap", "--world", "worlds/spanagel-5th.ron"])
+            .args(["--camera", "cameras/yamabico-jvc.ron", "-o"])
+            .arg(dir)
+            .args(extra)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap()
+    }
+
+    const COMPLETE: &str = "{\"complete\": true, \"the previous run\": 1}\n";
+
+    #[test]
+    fn a_signalled_run_keeps_the_complete_report_and_writes_a_partial_one_beside_it() {
+        let s = Scratch::new();
+        for (signal, code, extra) in [
+            (libc::SIGINT, 130, &["--no-html", "--no-annotated"][..]),
+            // With the page and the annotated log: their temporary files go too.
+            (libc::SIGTERM, 143, &[][..]),
+        ] {
+            let dir = s.root.join(format!("out{signal}"));
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(dir.join("report.json"), COMPLETE).unwrap();
+            let mut child = run_into(&dir, extra);
+            assert!(wait_until(120, || spooling(&dir)), "no frame done");
+            send(&child, signal);
+            assert_eq!(exit_within(&mut child, 120), Some(code), "signal {signal}");
+            // The complete report is untouched; the partial one is beside it.
+            assert_eq!(std::fs::read_to_string(dir.join("report.json")).unwrap(), COMPLETE);
+            let r: serde_json::Value = serde_json::from_slice(
+                &std::fs::read(dir.join("report.partial.json")).unwrap(),
+            )
+            .unwrap();
+            assert_eq!(r["complete"], false);
+            assert!(!r["frames"].as_array().unwrap().is_empty());
+            // Nothing else: no temporary file, no page or log of a partial run.
+            assert_eq!(names(&dir), ["report.json", "report.partial.json"], "signal {signal}");
+        }
+    }
+
+    #[test]
+    fn a_second_signal_quits_at_once_without_touching_the_complete_report() {
+        let s = Scratch::new();
+        let dir = s.root.join("out");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("report.json"), COMPLETE).unwrap();
+        let mut child = run_into(&dir, &[]);
+        assert!(wait_until(120, || spooling(&dir)), "no frame done");
+        send(&child, libc::SIGINT);
+        std::thread::sleep(Duration::from_millis(200));
+        send(&child, libc::SIGTERM);
+        // At once: not after the frames in progress. The code is the first signal's.
+        assert_eq!(exit_within(&mut child, 10), Some(130));
+        assert_eq!(std::fs::read_to_string(dir.join("report.json")).unwrap(), COMPLETE);
+        let left: Vec<String> = names(&dir)
+            .into_iter()
+            .filter(|n| n != "report.json" && n != "report.partial.json")
+            .collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+
+    /// A world of a large hall holding `n` small boxes: slow enough to
+    /// validate and export that a signal comes in the middle.
+    fn big_world(path: &Path, n: usize) {
+        let mut w = String::from(
+            "World(name: \"big\", units: m, vision_to_robot: (rotation_deg: 0.0, translation: (0.0, 0.0), heading_zero: plus_x), polyhedra: [\n\
+             Prism(class: \"hall\", fixed: true, obstacle: false, outline: [(0.0, 0.0), (0.0, 1000.0), (1000.0, 1000.0), (1000.0, 0.0)], bottom: 0.0, top: 3.0),\n\
+             Prism(class: \"box\", fixed: true, obstacle: true, outline: [(0.0, 0.0), (0.2, 0.0), (0.2, 0.2), (0.0, 0.2)], bottom: 0.0, top: 1.0),\n\
+             ], instances: [\nInstance(name: \"hall\", class: \"hall\", position: (0.0, 0.0, 0.0)),\n",
+        );
+        for k in 0..n {
+            let (x, y) = (1.0 + (k % 400) as f64 * 2.4, 1.0 + (k / 400) as f64 * 2.4);
+            w.push_str(&format!(
+                "Instance(name: \"b{k}\", class: \"box\", position: ({x:.1}, {y:.1}, 0.0)),\n"
+            ));
+        }
+        w.push_str("])\n");
+        std::fs::write(path, w).unwrap();
+    }
+
+    #[test]
+    fn long_commands_stop_promptly_and_leave_no_partial_output() {
+        let s = Scratch::new();
+        let world = s.root.join("big.ron");
+        big_world(&world, 40_000);
+        let copies: Vec<PathBuf> = (0..40)
+            .map(|k| {
+                let p = s.root.join(format!("copy{k}.ron"));
+                std::fs::copy(&world, &p).unwrap();
+                p
+            })
+            .collect();
+        // Sonar segments enough for seconds of work.
+        let mut csv = String::from("x1,y1,x2,y2\n");
+        for k in 0..300_000 {
+            let x = k as f64 * 0.01;
+            csv.push_str(&format!("{x:.2},0.0,{:.2},0.0\n", x + 0.008));
+        }
+        std::fs::write(s.root.join("walls.csv"), csv).unwrap();
+        let out = s.root.join("outputs");
+        std::fs::create_dir_all(&out).unwrap();
+        let o = |name: &str| out.join(name).display().to_string();
+        let cases: Vec<(&str, Vec<String>)> = vec![
+            (
+                "synth",
+                vec!["synth".into(), "runs/hallway-demo-scenario.ron".into(), "-o".into(), o("run.mcap")],
+            ),
+            (
+                "world export",
+                vec![
+                    "world".into(),
+                    "export".into(),
+                    world.display().to_string(),
+                    "--format".into(),
+                    "gltf".into(),
+                    "-o".into(),
+                    o("big.glb"),
+                ],
+            ),
+            (
+                "world from-sonar",
+                vec![
+                    "world".into(),
+                    "from-sonar".into(),
+                    s.path("walls.csv"),
+                    "--height".into(),
+                    "2.5".into(),
+                    "-o".into(),
+                    o("sonar.ron"),
+                ],
+            ),
+            (
+                "validate of many files",
+                std::iter::once("validate".to_string())
+                    .chain(copies.iter().map(|p| p.display().to_string()))
+                    .collect(),
+            ),
+        ];
+        for (what, args) in cases {
+            let mut child = plain()
+                .args(&args)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(1500));
+            assert!(child.try_wait().unwrap().is_none(), "{what} ended before the signal");
+            send(&child, libc::SIGINT);
+            assert_eq!(exit_within(&mut child, 5), Some(130), "{what}");
+            assert!(names(&out).is_empty(), "{what} left {:?}", names(&out));
+        }
+    }
+}

@@ -600,12 +600,20 @@ fn an_interrupted_run_writes_what_is_done_marked_incomplete() {
     )
     .unwrap();
     assert!(!s.complete);
-    let r = report(dir.path());
+    // Only the partial report is written: no report.json, page or timings.
+    assert_eq!(s.report, dir.path().join("report.partial.json"));
+    let r: Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("report.partial.json")).unwrap())
+            .unwrap();
     assert_eq!(r["complete"], false);
-    // One batch (8 frames a thread) is all there is here: the frames done are all in.
     let n = r["frames"].as_array().unwrap().len() as u64;
     assert_eq!(n, s.totals.frames);
     assert!(n >= 1);
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["report.partial.json"]);
 }
 
 /// The dev set's JPEG figures as docs/status.md states them: recall and

@@ -35,6 +35,7 @@ mod lines;
 mod plan;
 mod render;
 mod run;
+mod signals;
 mod sonar;
 mod synth;
 mod validate;
@@ -90,6 +91,11 @@ pub(crate) use error::{Exit, usage, usage_with_help};
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
+    signals::install(|what| {
+        write_stderr(format_args!(
+            "\n{what}: finishing the frames in progress and writing report.partial.json (a previous report.json stays as it is; signal again to quit now)\n"
+        ));
+    });
     let result = match cli.command {
         Command::Validate(a) => validate::run(a),
         Command::World(c) => world::run(c),

@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use miette::WrapErr;
 use modelsight::config;
@@ -87,9 +86,6 @@ pub enum ReportCommand {
         output: PathBuf,
     },
 }
-
-/// Set by Ctrl-C: the run stops after its current batch and reports what is done.
-static STOP: AtomicBool = AtomicBool::new(false);
 
 fn parse_shard(s: &str) -> miette::Result<Shard> {
     let bad = || {
@@ -176,15 +172,9 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             "a manifest names its own MCAP files",
         ));
     };
-    let _ = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            // A second Ctrl-C: stop now.
-            std::process::exit(130);
-        }
-        super::write_stderr(format_args!(
-            "\ninterrupted: finishing the frames in progress and writing the report (Ctrl-C again to quit now)\n"
-        ));
-    });
+    // SIGINT or SIGTERM: finish the frames in progress, write
+    // report.partial.json; a second one quits at once.
+    super::signals::graceful();
     let mut exit = Exit::Ok;
     for mut p in plans {
         p.spec.shard = shard;
@@ -196,7 +186,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         let summary = run_one(&p, html)?;
         print_summary(&summary)?;
         if !summary.complete {
-            return Ok(ExitCode::from(130));
+            return Ok(ExitCode::from(super::signals::exit_code()));
         }
         if !summary.clean() {
             exit = Exit::Invalid;
@@ -359,10 +349,17 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
             &scene.camera,
         ));
     }
-    let summary = execute_with(&spec, &scene, &p.dir, &bar, &STOP, sinks)
-        .map_err(miette::Report::new)
-        .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
-    if p.annotated {
+    let summary = execute_with(
+        &spec,
+        &scene,
+        &p.dir,
+        &bar,
+        super::signals::stop_flag(),
+        sinks,
+    )
+    .map_err(miette::Report::new)
+    .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
+    if p.annotated && summary.complete {
         let bytes = std::fs::metadata(&annotated).map_or(0, |m| m.len());
         outln!("{}: {bytes} bytes", shown(&annotated));
     }
@@ -381,7 +378,7 @@ fn print_summary(s: &RunSummary) -> miette::Result<()> {
         if s.complete {
             ""
         } else {
-            " (interrupted: the report is incomplete)"
+            " (stopped by a signal: this partial report is beside any previous complete report.json, which stays)"
         }
     );
     for (code, n) in &t.skipped_by_code {

@@ -104,7 +104,11 @@ pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameS
         thumbs: BTreeSet::new(),
         overlays: BTreeSet::new(),
         frames: 0,
-        staging: dir.join(format!(".index-images.tmp{}", std::process::id())),
+        staging: {
+            let staging = dir.join(format!(".index-images.tmp{}", std::process::id()));
+            crate::output::hold_temporary(&staging);
+            staging
+        },
         finished: false,
     })
 }
@@ -202,6 +206,7 @@ impl Drop for HtmlSink {
         if !self.finished {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
+        crate::output::release_temporary(&self.staging);
     }
 }
 
@@ -213,6 +218,7 @@ fn swap_in(dir: &Path, staging: &Path) -> std::io::Result<Vec<PathBuf>> {
         let (live, new) = (dir.join(sub), staging.join(sub));
         if live.is_dir() {
             let aside = dir.join(format!(".{sub}.old{}", std::process::id()));
+            crate::output::hold_temporary(&aside);
             std::fs::rename(&live, &aside)?;
             old.push(aside);
         }
@@ -323,6 +329,7 @@ impl FrameSink for HtmlSink {
         self.finished = true;
         for d in old.iter().chain([&self.staging]) {
             let _ = std::fs::remove_dir_all(d);
+            crate::output::release_temporary(d);
         }
         Ok(())
     }

@@ -187,6 +187,9 @@ impl RunSummary {
     }
 }
 
+/// The report a run stopped by a signal writes, beside `report.json`.
+pub const PARTIAL_REPORT: &str = "report.partial.json";
+
 /// Every this many frames, one whose pose makes it untrusted is tried with
 /// the poses read in the other frame.
 const OTHER_FRAME_SAMPLE: u64 = 8;
@@ -197,7 +200,9 @@ const IN_FLIGHT_PER_THREAD: usize = 4;
 
 /// Run `spec` over `scene`, writing `dir/report.json` and `dir/timings.json`.
 /// `stop` is checked between frames read and between batches: once set,
-/// the frames done are reported and the report says `complete: false`.
+/// the frames done are reported in `dir/report.partial.json`
+/// ([`PARTIAL_REPORT`], `complete: false`), and `dir/report.json` is left
+/// as it was.
 pub fn execute(
     spec: &RunSpec,
     scene: &LoadedScene,
@@ -475,12 +480,39 @@ pub fn execute_with(
             truth_topic: record::ground_truth::TOPIC.into(),
         },
     };
-    let mut file = AtomicFile::create(&report_path).map_err(out_err)?;
+    // Stopped by a signal: only report.partial.json is written, beside a
+    // previous complete report (which stays until a complete run replaces
+    // it); the page, the annotated log and the timings are not.
+    let written = if complete {
+        report_path.clone()
+    } else {
+        dir.join(PARTIAL_REPORT)
+    };
+    let written_err = |source| RunError::Output {
+        file: written.display().to_string(),
+        source,
+    };
+    let mut file = AtomicFile::create(&written).map_err(written_err)?;
     let (totals, score, findings) = writer
         .finish(&header, &problems, complete, &mut file)
-        .map_err(out_err)?;
+        .map_err(written_err)?;
     problems.extend(findings.iter().cloned());
-    file.commit().map_err(out_err)?;
+    file.commit().map_err(written_err)?;
+    let summary = RunSummary {
+        score,
+        totals,
+        problems: problems.len(),
+        findings,
+        complete,
+        report: written.clone(),
+    };
+    if !complete {
+        // The sinks' temporary files go with them.
+        drop(sinks);
+        return Ok(summary);
+    }
+    // A partial report of an earlier run is stale now.
+    let _ = std::fs::remove_file(dir.join(PARTIAL_REPORT));
     for s in sinks {
         s.finish(&report_path).map_err(out_err)?;
     }
@@ -498,14 +530,7 @@ pub fn execute_with(
             source,
         },
     )?;
-    Ok(RunSummary {
-        score,
-        totals,
-        problems: problems.len(),
-        findings,
-        complete,
-        report: report_path,
-    })
+    Ok(summary)
 }
 
 /// The topic of `kind` to use: the one named (which must exist and be

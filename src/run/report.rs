@@ -328,12 +328,14 @@ impl FileSpool {
     /// A spool in `dir`, beside the report.
     pub fn create(dir: &std::path::Path) -> std::io::Result<FileSpool> {
         let path = dir.join(format!(".report.frames.tmp{}", std::process::id()));
+        crate::output::hold_temporary(&path);
         let file = std::fs::File::options()
             .read(true)
             .write(true)
             .create(true)
             .truncate(true)
-            .open(&path)?;
+            .open(&path)
+            .inspect_err(|_| crate::output::release_temporary(&path))?;
         Ok(FileSpool {
             path,
             file: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
@@ -364,11 +366,15 @@ impl Spool for FileSpool {
         let Some(w) = self.file.take() else {
             return Err(std::io::Error::other("the spool is already copied"));
         };
-        let mut f = w.into_inner().map_err(|e| e.into_error())?;
-        f.seek(SeekFrom::Start(0))?;
-        std::io::copy(&mut std::io::BufReader::new(f), out)?;
+        let copied = (|| {
+            let mut f = w.into_inner().map_err(|e| e.into_error())?;
+            f.seek(SeekFrom::Start(0))?;
+            std::io::copy(&mut std::io::BufReader::new(f), out).map(|_| ())
+        })();
+        // Removed whether or not the copy worked.
         let _ = std::fs::remove_file(&self.path);
-        Ok(())
+        crate::output::release_temporary(&self.path);
+        copied
     }
 }
 
@@ -376,6 +382,7 @@ impl Drop for FileSpool {
     fn drop(&mut self) {
         if self.file.take().is_some() {
             let _ = std::fs::remove_file(&self.path);
+            crate::output::release_temporary(&self.path);
         }
     }
 }
