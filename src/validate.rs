@@ -147,12 +147,12 @@ pub fn validate_document(doc: &Document, base: &Path) -> FileReport {
                     m.camera.display()
                 )
             });
-            // The topics are checked against the files once the manifest
-            // itself is sound (it takes reading the files).
+            // The files it names are checked (loaded, the topics read) once
+            // the manifest itself is sound, as `run` checks them.
             if r.errors() == 0
                 && let Ok((m, _)) = config::load_document::<RunManifest>(doc, base)
             {
-                let found = doc.locate(m.check_topics());
+                let found = doc.locate(m.check_inputs());
                 if found.iter().any(|d| d.severity == Severity::Error) {
                     r.summary = None;
                 }

@@ -907,7 +907,9 @@ mod signals {
     fn spooling(dir: &Path) -> bool {
         std::fs::read_dir(dir).is_ok_and(|d| {
             d.flatten().any(|e| {
-                e.file_name().to_string_lossy().starts_with(".report.frames.tmp")
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(".report.frames.tmp")
                     && e.metadata().is_ok_and(|m| m.len() > 0)
             })
         })
@@ -916,7 +918,12 @@ mod signals {
     /// `run` on the bundled log into `dir`, which holds a complete report.
     fn run_into(dir: &Path, extra: &[&str]) -> std::process::Child {
         plain()
-            .args(["run", "runs/hallway-demo.mcap", "--world", "worlds/spanagel-5th.ron"])
+            .args([
+                "run",
+                "runs/hallway-demo.mcap",
+                "--world",
+                "worlds/spanagel-5th.ron",
+            ])
             .args(["--camera", "cameras/yamabico-jvc.ron", "-o"])
             .arg(dir)
             .args(extra)
@@ -944,15 +951,21 @@ mod signals {
             send(&child, signal);
             assert_eq!(exit_within(&mut child, 120), Some(code), "signal {signal}");
             // The complete report is untouched; the partial one is beside it.
-            assert_eq!(std::fs::read_to_string(dir.join("report.json")).unwrap(), COMPLETE);
-            let r: serde_json::Value = serde_json::from_slice(
-                &std::fs::read(dir.join("report.partial.json")).unwrap(),
-            )
-            .unwrap();
+            assert_eq!(
+                std::fs::read_to_string(dir.join("report.json")).unwrap(),
+                COMPLETE
+            );
+            let r: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(dir.join("report.partial.json")).unwrap())
+                    .unwrap();
             assert_eq!(r["complete"], false);
             assert!(!r["frames"].as_array().unwrap().is_empty());
             // Nothing else: no temporary file, no page or log of a partial run.
-            assert_eq!(names(&dir), ["report.json", "report.partial.json"], "signal {signal}");
+            assert_eq!(
+                names(&dir),
+                ["report.json", "report.partial.json"],
+                "signal {signal}"
+            );
         }
     }
 
@@ -969,7 +982,10 @@ mod signals {
         send(&child, libc::SIGTERM);
         // At once: not after the frames in progress. The code is the first signal's.
         assert_eq!(exit_within(&mut child, 10), Some(130));
-        assert_eq!(std::fs::read_to_string(dir.join("report.json")).unwrap(), COMPLETE);
+        assert_eq!(
+            std::fs::read_to_string(dir.join("report.json")).unwrap(),
+            COMPLETE
+        );
         let left: Vec<String> = names(&dir)
             .into_iter()
             .filter(|n| n != "report.json" && n != "report.partial.json")
@@ -1021,7 +1037,12 @@ mod signals {
         let cases: Vec<(&str, Vec<String>)> = vec![
             (
                 "synth",
-                vec!["synth".into(), "runs/hallway-demo-scenario.ron".into(), "-o".into(), o("run.mcap")],
+                vec![
+                    "synth".into(),
+                    "runs/hallway-demo-scenario.ron".into(),
+                    "-o".into(),
+                    o("run.mcap"),
+                ],
             ),
             (
                 "world export",
@@ -1062,10 +1083,181 @@ mod signals {
                 .spawn()
                 .unwrap();
             std::thread::sleep(Duration::from_millis(1500));
-            assert!(child.try_wait().unwrap().is_none(), "{what} ended before the signal");
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "{what} ended before the signal"
+            );
             send(&child, libc::SIGINT);
             assert_eq!(exit_within(&mut child, 5), Some(130), "{what}");
             assert!(names(&out).is_empty(), "{what} left {:?}", names(&out));
         }
     }
+}
+
+#[cfg(unix)]
+fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo with a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+}
+
+#[cfg(unix)]
+#[test]
+fn fifos_and_devices_as_logs_or_reports_are_refused_at_once() {
+    let s = Scratch::new();
+    let fifo = s.root.join("log.mcap");
+    mkfifo(&fifo);
+    let out = s.root.join("out");
+    // Before: blocked forever, leaving a temporary file.
+    let mut c = bin();
+    c.args([
+        "run",
+        fifo.to_str().unwrap(),
+        "--world",
+        "worlds/spanagel-5th.ron",
+    ])
+    .args([
+        "--camera",
+        "cameras/yamabico-jvc.ron",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    check(
+        "run FIFO",
+        c,
+        fails(1, "is a FIFO (named pipe), not a regular file"),
+    );
+    assert!(!out.exists(), "the run made its output directory");
+    let mut c = bin();
+    c.args(["run", "/dev/zero", "--world", "worlds/spanagel-5th.ron"])
+        .args([
+            "--camera",
+            "cameras/yamabico-jvc.ron",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+    check(
+        "run /dev/zero",
+        c,
+        fails(1, "is a device, not a regular file"),
+    );
+    // A manifest naming them: "does not exist" before.
+    for (name, target) in [
+        ("fifo.ron", fifo.to_str().unwrap()),
+        ("dev.ron", "/dev/null"),
+        ("dir.ron", "/tmp"),
+    ] {
+        let text = std::fs::read_to_string(repo("runs/hallway-demo.ron"))
+            .unwrap()
+            .replace("\"hallway-demo.mcap\"", &format!("{target:?}"))
+            .replace("\"../", &format!("\"{}/", repo(".").display()));
+        std::fs::write(s.root.join(name), text).unwrap();
+        let mut c = bin();
+        c.args(["validate", &s.path(name)]);
+        check(
+            &format!("validate {name}"),
+            c,
+            fails(1, "not a regular file"),
+        );
+    }
+    // `report merge` of a device or a FIFO: refused, not read to 2 GB.
+    for part in ["/dev/zero", fifo.to_str().unwrap()] {
+        let mut c = bin();
+        c.args(["report", "merge", part, "-o", out.to_str().unwrap()]);
+        check(
+            &format!("report merge {part}"),
+            c,
+            fails(1, "not a regular file"),
+        );
+    }
+}
+
+#[test]
+fn a_report_with_a_value_past_the_bound_is_refused_without_reading_it_whole() {
+    let s = Scratch::new();
+    // A shard report whose one frame is a 100 MB string.
+    let mut f = std::fs::File::create(s.root.join("report.json")).unwrap();
+    use std::io::Write;
+    write!(
+        f,
+        "{{\"tool\": \"modelsight\", \"shard\": {{\"index\": 0, \"count\": 1}}, \"frames\": [\""
+    )
+    .unwrap();
+    let chunk = vec![b'a'; 1 << 20];
+    for _ in 0..100 {
+        f.write_all(&chunk).unwrap();
+    }
+    write!(f, "\"]}}").unwrap();
+    drop(f);
+    let mut c = bin();
+    c.args([
+        "report",
+        "merge",
+        &s.path("report.json"),
+        "-o",
+        &s.path("out"),
+    ]);
+    check(
+        "report merge of a 100 MB value",
+        c,
+        fails(1, "longer than 67108864 bytes"),
+    );
+}
+
+#[test]
+fn jobs_beyond_the_cores_are_capped_with_a_note() {
+    let s = Scratch::new();
+    let log = s.root.join("first3.mcap");
+    common::hostile_log(&repo("runs/hallway-demo.mcap"), &log, &["first", "3"]);
+    let out = common::run_command(
+        &log,
+        &s.root.join("out"),
+        &[
+            "--jobs",
+            "10000",
+            "--no-html",
+            "--no-annotated",
+            "--no-refine",
+        ],
+    )
+    .output()
+    .unwrap();
+    check_output(
+        "--jobs 10000",
+        out,
+        fails(0, "note: --jobs 10000 is more than the"),
+    );
+    let t: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(s.root.join("out/timings.json")).unwrap()).unwrap();
+    let cores = std::thread::available_parallelism().unwrap().get() as u64;
+    assert_eq!(t["threads"].as_u64(), Some(cores));
+}
+
+#[test]
+fn sonar_json_parses_in_linear_time() {
+    // 200,000 segments on one line each: quadratic locating took minutes
+    // (1 M were still running after 300 s, CSV 0.55 s). The 60 s limit of
+    // every case here is the guard.
+    let s = Scratch::new();
+    let mut json = String::from("{\"segments\": [\n");
+    for k in 0..200_000 {
+        let x = k as f64 * 0.01;
+        json.push_str(&format!("[{x:.2}, 0.0, {:.2}, 0.0],\n", x + 0.008));
+    }
+    json.push_str("[0.0, 0.0, 0.0, 5.0]\n]}\n");
+    std::fs::write(s.root.join("walls.json"), json).unwrap();
+    let mut c = bin();
+    c.args([
+        "world",
+        "from-sonar",
+        &s.path("walls.json"),
+        "--height",
+        "2.5",
+    ])
+    .args(["-o", &s.path("w.ron")]);
+    let out = c.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // The walls do not close (exit 1), but every segment was read and located.
+    assert!(out.status.code().is_some(), "{stderr}");
 }

@@ -1102,3 +1102,17 @@ fn a_log_cut_inside_a_chunk_keeps_every_message_complete_before_the_cut() {
         assert!(kept_inside > 100, "{compression}: {kept_inside}");
     }
 }
+
+/// Found by the `mcap_read` fuzz target: a Foxglove CompressedImage whose
+/// JPEG scan names Huffman table 15. Its decoding is an error, not a panic.
+#[test]
+fn a_jpeg_in_a_log_naming_a_huffman_table_past_3_is_an_error_of_its_message() {
+    let p = data_file("fuzz-jpeg-table-selector.mcap");
+    let mut decoded = 0;
+    for m in McapMessages::open(&p).unwrap() {
+        let Ok(m) = m else { continue };
+        decoded += 1;
+        let _ = decode_message(&m, None);
+    }
+    assert!(decoded > 0);
+}

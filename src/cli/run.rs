@@ -156,6 +156,17 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             "--jobs 0: give at least one worker thread",
         ));
     }
+    // More threads than cores only add switching (10000 took 85 s for 51
+    // frames): capped, with a note.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = a.jobs.map(|j| {
+        if j > cores {
+            errln!(
+                "note: --jobs {j} is more than the {cores} core(s) available here: using {cores}"
+            );
+        }
+        j.min(cores)
+    });
     let manifests = a
         .inputs
         .iter()
@@ -178,7 +189,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     let mut exit = Exit::Ok;
     for mut p in plans {
         p.spec.shard = shard;
-        p.spec.jobs = a.jobs;
+        p.spec.jobs = jobs;
         let html = (!a.no_html).then(|| HtmlOptions {
             all_overlays: a.overlays,
             ..HtmlOptions::default()
@@ -322,6 +333,7 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
             html.is_some().then_some(page.as_path()),
         ],
     )?;
+    modelsight::run::check_logs(&p.spec.mcaps)?;
     let scene = files.load()?;
     super::note_warnings(&scene.warnings);
     let mut spec = p.spec.clone();

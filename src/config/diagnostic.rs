@@ -216,6 +216,46 @@ pub fn line_col(text: &str, at: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// [`line_col`] of offsets that only increase, in one pass over the text
+/// (locating every element of a long list with `line_col` would scan the
+/// text from its start for each: quadratic).
+pub struct LineCursor<'a> {
+    text: &'a str,
+    at: usize,
+    line: usize,
+    col: usize,
+}
+
+impl<'a> LineCursor<'a> {
+    pub fn new(text: &'a str) -> LineCursor<'a> {
+        LineCursor {
+            text,
+            at: 0,
+            line: 1,
+            col: 1,
+        }
+    }
+
+    /// The 1-based (line, column) of byte `at`, as [`line_col`] gives it.
+    /// An offset before the last one asked starts again from the text's start.
+    pub fn to(&mut self, at: usize) -> (usize, usize) {
+        let at = floor_char_boundary(self.text, at.min(self.text.len()));
+        if at < self.at {
+            *self = LineCursor::new(self.text);
+        }
+        for c in self.text[self.at..at].chars() {
+            if c == '\n' {
+                self.line += 1;
+                self.col = 1;
+            } else {
+                self.col += 1;
+            }
+        }
+        self.at = at;
+        (self.line, self.col)
+    }
+}
+
 /// Byte offset of 1-based (line, column).
 pub fn offset_of(text: &str, line: usize, col: usize) -> usize {
     let mut off = 0;
@@ -341,5 +381,19 @@ impl SourceCode for Diagnostic {
             inner.column(),
             inner.line_count(),
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_cursor_gives_what_line_col_gives() {
+        let text = "ab\ncé\n\n[1, 2],\n  [3, 4]\nlast";
+        let mut cursor = LineCursor::new(text);
+        for at in (0..=text.len() + 3).chain([2, 0]) {
+            assert_eq!(cursor.to(at), line_col(text, at), "at {at}");
+        }
     }
 }

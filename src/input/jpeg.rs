@@ -246,8 +246,13 @@ impl ScanWalk {
                             "the scan at byte {at} names component {id}, which the frame does not have"
                         ));
                     };
-                    self.scan
-                        .push((h, v, (t >> 4) as usize, 4 + (t & 15) as usize));
+                    let (dc, ac) = ((t >> 4) as usize, (t & 15) as usize);
+                    if dc > 3 || ac > 3 {
+                        return Err(format!(
+                            "the scan at byte {at} names Huffman tables {dc} and {ac} (0 to 3 exist): it is damaged"
+                        ));
+                    }
+                    self.scan.push((h, v, dc, 4 + ac));
                 }
             }
             _ => {}
@@ -269,7 +274,12 @@ impl ScanWalk {
         let tables: Option<Vec<(&Huffman, &Huffman)>> = self
             .scan
             .iter()
-            .map(|&(_, _, dc, ac)| Some((self.tables[dc].as_ref()?, self.tables[ac].as_ref()?)))
+            .map(|&(_, _, dc, ac)| {
+                Some((
+                    self.tables.get(dc)?.as_ref()?,
+                    self.tables.get(ac)?.as_ref()?,
+                ))
+            })
             .collect();
         let Some(tables) = tables else {
             return Err(format!(
@@ -767,6 +777,17 @@ mod tests {
             e.contains("restart marker 2") && e.contains("where 1 was due"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_scan_naming_a_huffman_table_past_3_is_damage_not_a_panic() {
+        // Found by the mcap_read fuzz target: a table selector of 15.
+        let mut b = sample(90);
+        let sos = b.windows(2).rposition(|w| w == [0xFF, 0xDA]).unwrap();
+        // The first component's selectors byte: after FF DA, length (2), count (1), id (1).
+        b[sos + 6] = 0xF0;
+        let e = check_structure(&b).unwrap_err();
+        assert!(e.contains("names Huffman tables 15 and 0"), "{e}");
     }
 
     #[test]

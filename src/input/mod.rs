@@ -39,6 +39,43 @@ pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// Open `path` for reading as a regular file: a directory, FIFO, socket
+/// or device is refused with its own words (a reader that needs a file's
+/// length or reads it twice would otherwise wait on a FIFO forever, or read
+/// `/dev/zero` without end).
+pub fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::other(format!(
+            "it is {}, not a regular file",
+            kind_of(&meta)
+        )));
+    }
+    std::fs::File::open(path)
+}
+
+/// What a path that is not a regular file is, in words.
+pub fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+    }
+    if t.is_file() { "a file" } else { "not a file" }
+}
+
 fn too_large(what: String, limit: u64) -> std::io::Error {
     std::io::Error::other(format!(
         "{what}, more than the {limit} byte limit for this kind of input"

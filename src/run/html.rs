@@ -71,6 +71,8 @@ pub enum HtmlError {
         file: String,
         source: serde_json::Error,
     },
+    #[error("{file} is not a report modelsight can read: {reason}")]
+    Stream { file: String, reason: String },
     #[error("cannot encode the PNG {file}: {source}")]
     Png {
         file: String,
@@ -278,7 +280,9 @@ impl FrameSink for HtmlSink {
         for i in dropped {
             self.thumbs.remove(&i);
             let _ = std::fs::remove_file(self.staging.join(thumb_name(i)));
-            if !self.options.all_overlays && self.overlays.remove(&i) {
+            // With every overlay written, the file stays; only the page's
+            // frames are remembered (a set as long as the run's otherwise).
+            if self.overlays.remove(&i) && !self.options.all_overlays {
                 let _ = std::fs::remove_file(self.staging.join(overlay_name(i)));
             }
         }
@@ -289,7 +293,9 @@ impl FrameSink for HtmlSink {
             return Ok(());
         };
         png(&full, &self.staging.join(overlay_name(record.index)))?;
-        self.overlays.insert(record.index);
+        if keep {
+            self.overlays.insert(record.index);
+        }
         if keep {
             let w = THUMB_WIDTH.min(full.width()).max(1);
             let h = ((full.height() as u64 * w as u64) / full.width().max(1) as u64).max(1) as u32;
@@ -301,13 +307,6 @@ impl FrameSink for HtmlSink {
     }
 
     fn finish(mut self: Box<Self>, report: &Path) -> std::io::Result<()> {
-        let file = report.display().to_string();
-        let text = std::fs::read(report).map_err(|source| HtmlError::Read {
-            file: file.clone(),
-            source,
-        })?;
-        let r: ReportView =
-            serde_json::from_slice(&text).map_err(|source| HtmlError::Report { file, source })?;
         let shown = Shown {
             thumbs: &self.thumbs,
             overlays: &self.overlays,
@@ -323,6 +322,7 @@ impl FrameSink for HtmlSink {
                 .flatten()
                 .map(|m| m.len()),
         };
+        let r = ReportView::read(report, &shown.kept)?;
         let page = page(&r, &shown)?;
         let old = swap_in(&self.dir, &self.staging)?;
         crate::output::write_atomic(&self.dir.join("index.html"), page.as_bytes())?;
@@ -346,19 +346,229 @@ struct Shown<'a> {
 
 // The parts of report.json the page uses (serde ignores the rest).
 
-#[derive(Deserialize)]
+/// What the page shows of a report, gathered as its frames are read one at
+/// a time: the frames the page lists, each plot's points (thinned as they
+/// come), the counts by range band and the first reason of each skip code.
+/// Its size is bounded, whatever the run's length.
 struct ReportView {
+    tool: String,
+    shard: Option<Shard>,
+    inputs: Vec<InputFile>,
+    settings: Settings,
+    problems: Vec<Problem>,
+    totals: TotalsView,
+    score: Option<ScoreView>,
+    complete: bool,
+    /// Frames in the report.
+    frames: u64,
+    /// The frames the page lists (those with a thumbnail kept).
+    listed: Vec<FrameView>,
+    /// The earliest frame's log time: the plots' time axis starts there.
+    t0: u64,
+    /// Each skip code's first reason and frame.
+    reasons: BTreeMap<String, (String, u64)>,
+    /// Obstacle ranges and shifts by log time; obstacles and the pose
+    /// refinement's corrections (forward, lateral, heading) by frame.
+    ranges: Points<u64>,
+    shifts: Points<u64>,
+    counts: Points<f64>,
+    refinement: [Points<f64>; 3],
+    /// The matches' signed errors (range, width, height) against the true range.
+    errors: [Points<f64>; 3],
+    bands: Vec<Band>,
+}
+
+/// A plot's points as they come, at most [`2 * MOST_POINTS`](MOST_POINTS):
+/// over that, every second one kept is let go (and the stride doubles), so
+/// what is kept stays spread evenly over the whole run.
+struct Points<X> {
+    stride: u64,
+    seen: u64,
+    /// (position among the points offered, the point).
+    kept: Vec<(u64, (X, f64))>,
+}
+
+impl<X: Copy> Points<X> {
+    fn new() -> Points<X> {
+        Points {
+            stride: 1,
+            seen: 0,
+            kept: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, x: X, y: f64) {
+        let n = self.seen;
+        self.seen += 1;
+        if !n.is_multiple_of(self.stride) {
+            return;
+        }
+        self.kept.push((n, (x, y)));
+        if self.kept.len() > 2 * MOST_POINTS {
+            self.stride *= 2;
+            let stride = self.stride;
+            self.kept.retain(|&(n, _)| n.is_multiple_of(stride));
+        }
+    }
+
+    fn points(&self, x: impl Fn(X) -> f64) -> Vec<(f64, f64)> {
+        self.kept.iter().map(|&(_, (a, y))| (x(a), y)).collect()
+    }
+}
+
+/// The top-level values of a report besides its frames.
+#[derive(Deserialize)]
+struct ReportRest {
     tool: String,
     #[serde(default)]
     shard: Option<Shard>,
     inputs: Vec<InputFile>,
     settings: Settings,
-    frames: Vec<FrameView>,
     problems: Vec<Problem>,
     totals: TotalsView,
     #[serde(default)]
     score: Option<ScoreView>,
     complete: bool,
+}
+
+impl ReportView {
+    /// Read `report` a frame at a time, keeping the frames in `listed`.
+    fn read(report: &Path, listed: &BTreeSet<u64>) -> Result<ReportView, HtmlError> {
+        let file = report.display().to_string();
+        let f = std::fs::File::open(report).map_err(|source| HtmlError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        let mut v = Gathered::new();
+        let rest = super::report::stream_report(f, |raw| {
+            let frame: FrameView = serde_json::from_str(raw.get()).map_err(|e| e.to_string())?;
+            v.add(frame, listed);
+            Ok(())
+        })
+        .map_err(|reason| HtmlError::Stream {
+            file: file.clone(),
+            reason,
+        })?;
+        let r: ReportRest =
+            super::report::values_as(&rest).map_err(|source| HtmlError::Report { file, source })?;
+        Ok(ReportView {
+            tool: r.tool,
+            shard: r.shard,
+            inputs: r.inputs,
+            settings: r.settings,
+            problems: r.problems,
+            totals: r.totals,
+            score: r.score,
+            complete: r.complete,
+            frames: v.frames,
+            listed: v.listed,
+            t0: v.t0.unwrap_or(0),
+            reasons: v.reasons,
+            ranges: v.ranges,
+            shifts: v.shifts,
+            counts: v.counts,
+            refinement: v.refinement,
+            errors: v.errors,
+            bands: v.bands,
+        })
+    }
+
+    /// Seconds from the earliest frame to `stamp_ns`.
+    fn seconds(&self, stamp_ns: u64) -> f64 {
+        stamp_ns.saturating_sub(self.t0) as f64 / 1e9
+    }
+}
+
+/// [`ReportView`]'s frame-by-frame part, being gathered.
+struct Gathered {
+    frames: u64,
+    listed: Vec<FrameView>,
+    t0: Option<u64>,
+    reasons: BTreeMap<String, (String, u64)>,
+    ranges: Points<u64>,
+    shifts: Points<u64>,
+    counts: Points<f64>,
+    refinement: [Points<f64>; 3],
+    errors: [Points<f64>; 3],
+    bands: Vec<Band>,
+}
+
+impl Gathered {
+    fn new() -> Gathered {
+        Gathered {
+            frames: 0,
+            listed: Vec::new(),
+            t0: None,
+            reasons: BTreeMap::new(),
+            ranges: Points::new(),
+            shifts: Points::new(),
+            counts: Points::new(),
+            refinement: [Points::new(), Points::new(), Points::new()],
+            errors: [Points::new(), Points::new(), Points::new()],
+            bands: BANDS
+                .iter()
+                .map(|_| Band {
+                    boxes: 0,
+                    found: 0,
+                    detections: 0,
+                    right: 0,
+                })
+                .collect(),
+        }
+    }
+
+    fn add(&mut self, f: FrameView, listed: &BTreeSet<u64>) {
+        self.frames += 1;
+        self.t0 = Some(self.t0.map_or(f.stamp_ns, |t| t.min(f.stamp_ns)));
+        if let Some(s) = &f.skipped {
+            self.reasons
+                .entry(s.code.clone())
+                .or_insert((s.reason.clone(), f.index));
+        } else {
+            for o in &f.obstacles {
+                self.ranges.push(f.stamp_ns, o.range_m);
+            }
+            if let Some(s) = f.shift_m {
+                self.shifts.push(f.stamp_ns, s);
+            }
+            self.counts.push(f.index as f64, f.obstacles.len() as f64);
+            if let Some(p) = &f.pose_refinement {
+                let i = f.index as f64;
+                self.refinement[0].push(i, 100.0 * p.forward_m);
+                self.refinement[1].push(i, 100.0 * p.lateral_m);
+                self.refinement[2].push(i, p.theta_deg);
+            }
+        }
+        if let Some(t) = &f.truth {
+            for (k, tb) in t.boxes.iter().enumerate() {
+                if let Some(i) = band_of(tb.range_m) {
+                    self.bands[i].boxes += 1;
+                    if t.matches.iter().any(|m| m.truth == k) {
+                        self.bands[i].found += 1;
+                    }
+                }
+            }
+            for (k, o) in f.obstacles.iter().enumerate() {
+                if let Some(i) = band_of(o.range_m) {
+                    self.bands[i].detections += 1;
+                    if t.matches.iter().any(|m| m.obstacle == k) {
+                        self.bands[i].right += 1;
+                    }
+                }
+            }
+            for m in &t.matches {
+                let (Some(b), Some(o)) = (t.boxes.get(m.truth), f.obstacles.get(m.obstacle)) else {
+                    continue;
+                };
+                self.errors[0].push(b.range_m, 100.0 * (o.range_m - b.range_m) / b.range_m);
+                self.errors[1].push(b.range_m, 100.0 * (o.width_m - b.width_m));
+                self.errors[2].push(b.range_m, 100.0 * (o.height_m - b.height_m));
+            }
+        }
+        if listed.contains(&f.index) {
+            self.listed.push(f);
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -633,15 +843,10 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
         );
     }
     // Why frames were skipped: the first reason given for each code.
-    let mut reasons: BTreeMap<&str, (&str, u64)> = BTreeMap::new();
-    for f in &r.frames {
-        if let Some(s) = &f.skipped {
-            reasons.entry(&s.code).or_insert((&s.reason, f.index));
-        }
-    }
+    let reasons = &r.reasons;
     if !reasons.is_empty() {
         h.push_str("<table id=\"skip-reasons\"><tr><th>skip code</th><th>first frame</th><th>reason</th></tr>\n");
-        for (code, (reason, index)) in &reasons {
+        for (code, (reason, index)) in reasons {
             let _ = writeln!(
                 h,
                 "<tr><td>{}</td><td class=\"n\">{index}</td><td>{}</td></tr>",
@@ -682,12 +887,6 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
     Ok(h)
 }
 
-/// Seconds since the first frame.
-fn seconds(r: &ReportView) -> impl Fn(&FrameView) -> f64 {
-    let t0 = r.frames.iter().map(|f| f.stamp_ns).min().unwrap_or(0);
-    move |f: &FrameView| (f.stamp_ns.saturating_sub(t0)) as f64 / 1e9
-}
-
 /// Recall and precision by range band: truth boxes by their true range,
 /// detections by their measured range.
 struct Band {
@@ -695,38 +894,6 @@ struct Band {
     found: u64,
     detections: u64,
     right: u64,
-}
-
-fn bands(r: &ReportView) -> Vec<Band> {
-    let mut b: Vec<Band> = BANDS
-        .iter()
-        .map(|_| Band {
-            boxes: 0,
-            found: 0,
-            detections: 0,
-            right: 0,
-        })
-        .collect();
-    for f in &r.frames {
-        let Some(t) = &f.truth else { continue };
-        for (k, tb) in t.boxes.iter().enumerate() {
-            if let Some(i) = band_of(tb.range_m) {
-                b[i].boxes += 1;
-                if t.matches.iter().any(|m| m.truth == k) {
-                    b[i].found += 1;
-                }
-            }
-        }
-        for (k, o) in f.obstacles.iter().enumerate() {
-            if let Some(i) = band_of(o.range_m) {
-                b[i].detections += 1;
-                if t.matches.iter().any(|m| m.obstacle == k) {
-                    b[i].right += 1;
-                }
-            }
-        }
-    }
-    b
 }
 
 fn ratio(a: u64, b: u64) -> Option<f64> {
@@ -738,7 +905,7 @@ fn band_table(r: &ReportView) -> String {
         "<table id=\"bands\"><tr><th>range</th><th>truth boxes</th><th>recall</th><th>detections</th><th>precision</th></tr>\n",
     );
     let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.1}%", 100.0 * x));
-    for (b, range) in bands(r).iter().zip(BANDS) {
+    for (b, range) in r.bands.iter().zip(BANDS) {
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{} ({}/{})</td><td class=\"n\">{}</td><td class=\"n\">{} ({}/{})</td></tr>",
@@ -773,20 +940,15 @@ fn severity(f: &FrameView) -> u8 {
 }
 
 fn frame_table(h: &mut String, r: &ReportView, shown: &Shown) {
-    let secs = seconds(r);
-    let mut listed: Vec<&FrameView> = r
-        .frames
-        .iter()
-        .filter(|f| shown.kept.contains(&f.index))
-        .collect();
+    let mut listed: Vec<&FrameView> = r.listed.iter().collect();
     listed.sort_by_key(|f| (severity(f), f.index));
     let _ = writeln!(
         h,
         "<h2>Frames</h2>\n<p id=\"frames-shown\" data-shown=\"{}\" data-total=\"{}\">Showing {} of {} frames: those with misses, false obstacles or skips and those with obstacles (each up to a cap), and a sample of the rest; the worst first. Each thumbnail links to its full-size overlay (model lines amber, kept image lines magenta, obstacles red with range and size).</p>",
         listed.len(),
-        r.frames.len(),
+        r.frames,
         listed.len(),
-        r.frames.len()
+        r.frames
     );
     h.push_str("<table id=\"frames\"><tr><th>overlay</th><th>frame</th><th>time</th><th>file</th><th>outcome</th><th>truth</th></tr>\n");
     for f in listed {
@@ -857,7 +1019,7 @@ fn frame_table(h: &mut String, r: &ReportView, shown: &Shown) {
             "<tr{class} id=\"frame-{}\"><td>{picture}</td><td class=\"n\">{}</td><td class=\"n\">{:.2} s</td><td>{}</td><td>{outcome}</td><td>{truth}</td></tr>",
             f.index,
             f.index,
-            secs(f),
+            r.seconds(f.stamp_ns),
             escape(&f.file)
         );
     }
@@ -898,15 +1060,9 @@ const PLOT_RED: plotters::style::RGBColor = plotters::style::RGBColor(214, 39, 4
 
 /// Each plot's id and SVG.
 fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
-    let secs = seconds(r);
-    let processed = || r.frames.iter().filter(|f| f.skipped.is_none());
+    let secs = |t: u64| r.seconds(t);
+    let same = |x: f64| x;
     let mut out = Vec::new();
-    let ranges: Vec<(f64, f64)> = processed()
-        .flat_map(|f| {
-            let t = secs(f);
-            f.obstacles.iter().map(move |o| (t, o.range_m))
-        })
-        .collect();
     out.push((
         "range",
         chart(
@@ -917,13 +1073,10 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
                 name: "obstacle",
                 colour: PLOT_RED,
                 mark: Mark::Dots,
-                points: ranges,
+                points: r.ranges.points(secs),
             }],
         )?,
     ));
-    let shifts: Vec<(f64, f64)> = processed()
-        .filter_map(|f| f.shift_m.map(|s| (secs(f), s)))
-        .collect();
     out.push((
         "shift",
         chart(
@@ -934,13 +1087,10 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
                 name: "shift",
                 colour: PLOT_BLUE,
                 mark: Mark::Line,
-                points: shifts,
+                points: r.shifts.points(secs),
             }],
         )?,
     ));
-    let counts: Vec<(f64, f64)> = processed()
-        .map(|f| (f.index as f64, f.obstacles.len() as f64))
-        .collect();
     out.push((
         "obstacles",
         chart(
@@ -951,12 +1101,11 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
                 name: "obstacles",
                 colour: PLOT_RED,
                 mark: Mark::Line,
-                points: counts,
+                points: r.counts.points(same),
             }],
         )?,
     ));
-    let refined =
-        || processed().filter_map(|f| f.pose_refinement.as_ref().map(|p| (f.index as f64, p)));
+    let [forward, lateral, heading] = &r.refinement;
     out.push((
         "refinement",
         chart(
@@ -968,39 +1117,26 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
                     name: "forward (cm)",
                     colour: PLOT_BLUE,
                     mark: Mark::Line,
-                    points: refined().map(|(i, p)| (i, 100.0 * p.forward_m)).collect(),
+                    points: forward.points(same),
                 },
                 Series {
                     name: "lateral (cm)",
                     colour: PLOT_ORANGE,
                     mark: Mark::Line,
-                    points: refined().map(|(i, p)| (i, 100.0 * p.lateral_m)).collect(),
+                    points: lateral.points(same),
                 },
                 Series {
                     name: "heading (deg)",
                     colour: PLOT_GREEN,
                     mark: Mark::Line,
-                    points: refined().map(|(i, p)| (i, p.theta_deg)).collect(),
+                    points: heading.points(same),
                 },
             ],
         )?,
     ));
     if r.score.is_some() {
-        out.push(("bands", band_chart(&bands(r))?));
-        // Signed errors of the matches, against the true range.
-        let mut range_err = Vec::new();
-        let (mut width_err, mut height_err) = (Vec::new(), Vec::new());
-        for f in &r.frames {
-            let Some(t) = &f.truth else { continue };
-            for m in &t.matches {
-                let (Some(b), Some(o)) = (t.boxes.get(m.truth), f.obstacles.get(m.obstacle)) else {
-                    continue;
-                };
-                range_err.push((b.range_m, 100.0 * (o.range_m - b.range_m) / b.range_m));
-                width_err.push((b.range_m, 100.0 * (o.width_m - b.width_m)));
-                height_err.push((b.range_m, 100.0 * (o.height_m - b.height_m)));
-            }
-        }
+        out.push(("bands", band_chart(&r.bands)?));
+        let [range_err, width_err, height_err] = &r.errors;
         out.push((
             "range-error",
             chart(
@@ -1011,7 +1147,7 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
                     name: "match",
                     colour: PLOT_BLUE,
                     mark: Mark::Dots,
-                    points: range_err,
+                    points: range_err.points(same),
                 }],
             )?,
         ));
@@ -1026,13 +1162,13 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
                         name: "width",
                         colour: PLOT_ORANGE,
                         mark: Mark::Dots,
-                        points: width_err,
+                        points: width_err.points(same),
                     },
                     Series {
                         name: "height",
                         colour: PLOT_GREEN,
                         mark: Mark::Dots,
-                        points: height_err,
+                        points: height_err.points(same),
                     },
                 ],
             )?,
@@ -1287,7 +1423,7 @@ mod tests {
 
     /// A report of `n` frames as report.json has it, each with an obstacle
     /// matched to its truth box and every tenth with a miss.
-    fn long_report(n: u64) -> ReportView {
+    fn long_report(n: u64) -> serde_json::Value {
         let frames: Vec<serde_json::Value> = (0..n)
             .map(|i| {
                 let r = 4.0 + (i % 50) as f64 / 10.0;
@@ -1306,7 +1442,7 @@ mod tests {
                 })
             })
             .collect();
-        let report = serde_json::json!({
+        serde_json::json!({
             "tool": "modelsight test", "inputs": [],
             "settings": {"image_topic": "/i", "pose_topic": "/p", "pose_frame": "robot",
                 "max_pose_gap_ms": 100.0, "window_from_s": null, "window_to_s": null,
@@ -1320,32 +1456,41 @@ mod tests {
                 "range_error": {"median": 0.01, "p95": 0.01, "max": 0.01},
                 "size_error_m": {"median": 0.01, "p95": 0.01, "max": 0.01}},
             "complete": true
-        });
-        serde_json::from_value(report).unwrap()
+        })
     }
 
-    #[test]
-    fn a_page_of_ten_thousand_frames_stays_small() {
-        let r = long_report(10_000);
+    /// The frames of `report` that keep a thumbnail, as the sink samples them.
+    fn kept(report: &serde_json::Value) -> BTreeSet<u64> {
         let options = HtmlOptions::default();
         let mut kinds = [
             Sampler::new(options.problem_frames),
             Sampler::new(options.obstacle_frames),
             Sampler::new(options.other_frames),
         ];
-        for f in &r.frames {
-            let kind = if f.truth.as_ref().is_some_and(|t| !t.missed.is_empty()) {
-                0
-            } else {
-                1
-            };
-            kinds[kind].offer(f.index);
+        for f in report["frames"].as_array().unwrap() {
+            let missed = !f["truth"]["missed"].as_array().unwrap().is_empty();
+            kinds[if missed { 0 } else { 1 }].offer(f["index"].as_u64().unwrap());
         }
-        let kept: BTreeSet<u64> = kinds
+        kinds
             .iter()
             .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
-            .collect();
+            .collect()
+    }
+
+    /// `report` written out, then read as the page reads it.
+    fn read_back(report: &serde_json::Value, kept: &BTreeSet<u64>) -> ReportView {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("report.json");
+        std::fs::write(&p, serde_json::to_vec(report).unwrap()).unwrap();
+        ReportView::read(&p, kept).unwrap()
+    }
+
+    #[test]
+    fn a_page_of_ten_thousand_frames_stays_small() {
+        let report = long_report(10_000);
+        let kept = kept(&report);
         assert!(kept.len() <= 600 && kept.len() > 200, "{}", kept.len());
+        let r = read_back(&report, &kept);
         let page = page(
             &r,
             &Shown {
@@ -1361,5 +1506,28 @@ mod tests {
         // The worst first: a frame with a miss heads the table.
         let first = page.find("id=\"frame-").unwrap();
         assert!(page[first..].starts_with("id=\"frame-0\""));
+    }
+
+    #[test]
+    fn what_the_page_holds_of_a_report_is_bounded_whatever_its_length() {
+        // Five times the frames: no more listed or plotted.
+        let mut sizes = Vec::new();
+        for n in [6_000u64, 30_000] {
+            let report = long_report(n);
+            let r = read_back(&report, &kept(&report));
+            assert_eq!(r.frames, n);
+            sizes.push((r.listed.len(), r.ranges.kept.len(), r.errors[0].kept.len()));
+            // Spread over the whole run: the last range point is near its end.
+            let last = r.ranges.points(|t| r.seconds(t)).last().unwrap().0;
+            assert!(last > 0.99 * (n - 1) as f64 / 10.0, "{last}");
+        }
+        for (listed, ranges, errors) in &sizes {
+            assert!(*listed <= 600, "{sizes:?}");
+            assert!(
+                *ranges <= 2 * MOST_POINTS && *errors <= 2 * MOST_POINTS,
+                "{sizes:?}"
+            );
+        }
+        assert!(sizes[1].1 > MOST_POINTS, "{sizes:?}");
     }
 }

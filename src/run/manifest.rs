@@ -134,7 +134,21 @@ impl RonFile for RunManifest {
         let mut issues = Vec::new();
         let mut resolve = |field: String, rel: &str, what: &str| -> PathBuf {
             let p = tidy(&base.join(rel));
-            if !p.is_file() {
+            if let Ok(meta) = std::fs::metadata(&p)
+                && !meta.is_file()
+            {
+                issues.push(
+                    Issue::error(
+                        "run::not_a_file",
+                        format!(
+                            "{what} `{rel}` is {}, not a regular file",
+                            crate::input::kind_of(&meta)
+                        ),
+                    )
+                    .at(field, "not a file")
+                    .help("name the file itself: a run reads its inputs as files (an MCAP log twice: once for when its messages come, once for them)"),
+                );
+            } else if !p.is_file() {
                 issues.push(
                     Issue::error(
                         "run::missing_file",
@@ -276,11 +290,70 @@ impl RunManifest {
         s
     }
 
+    /// What `run` checks of a manifest's inputs before it starts, found by
+    /// loading the files it names (as `validate` reports them): the world,
+    /// the camera and the thresholds must load (each error is one at its
+    /// field); of the MCAP files, each named topic must exist in a file and
+    /// have a schema modelsight reads, a topic left out must be
+    /// unambiguous, and some file must be readable. Files that cannot be
+    /// read are findings too.
+    pub fn check_inputs(&self) -> Vec<Issue> {
+        let mut issues = self.check_scene_files();
+        issues.extend(self.check_topics());
+        issues
+    }
+
+    /// The world, camera and thresholds named load, or an error at their field.
+    fn check_scene_files(&self) -> Vec<Issue> {
+        let mut issues = Vec::new();
+        let mut file =
+            |field: &str,
+             kind: &str,
+             path: &Path,
+             load: &dyn Fn(&Path) -> Result<(), crate::config::LoadError>| {
+                if !path.is_file() {
+                    return; // found by the manifest's own checks
+                }
+                if let Err(e) = load(path) {
+                    let why = match &e {
+                        crate::config::LoadError::Invalid { diagnostics, .. } => {
+                            diagnostics.first().map_or_else(
+                                || e.to_string(),
+                                |d| format!("{} ({}:{}:{})", d.message, d.file, d.line, d.column),
+                            )
+                        }
+                        _ => e.to_string(),
+                    };
+                    issues.push(
+                        Issue::error(
+                            "run::file",
+                            format!("the {kind} file {} does not load: {why}", path.display()),
+                        )
+                        .at(field, format!("this {kind} file"))
+                        .help(format!(
+                            "`run` refuses it; `modelsight validate {}` shows every problem",
+                            path.display()
+                        )),
+                    );
+                }
+            };
+        file("world", "world", &self.world, &|p| {
+            crate::world::World::load(p).map(|_| ())
+        });
+        file("camera", "camera", &self.camera, &|p| {
+            crate::camera::Camera::load(p).map(|_| ())
+        });
+        if let Some(t) = &self.thresholds {
+            file("thresholds", "thresholds", t, &|p| {
+                crate::thresholds::Thresholds::load(p).map(|_| ())
+            });
+        }
+        issues
+    }
+
     /// Problems with the topics the manifest names, found by reading its
-    /// MCAP files (as the run's first pass does): each named topic must
-    /// exist in a file and have a schema modelsight reads, and a topic left
-    /// out must be unambiguous. Files that cannot be read are findings too.
-    pub fn check_topics(&self) -> Vec<Issue> {
+    /// MCAP files (as the run's first pass does).
+    fn check_topics(&self) -> Vec<Issue> {
         let mut issues = Vec::new();
         let mut listed = Vec::new();
         for (k, f) in self.mcap.iter().enumerate() {
@@ -306,7 +379,18 @@ impl RunManifest {
                 ),
             }
         }
-        if listed.is_empty() {
+        if listed.iter().all(|t| t.is_empty()) {
+            if !listed.is_empty() {
+                // As `run` refuses it: there is nothing to run on.
+                issues.push(
+                    Issue::error(
+                        "run::unreadable",
+                        "no message can be read from the manifest's MCAP files",
+                    )
+                    .at("mcap", "no messages")
+                    .help("are these MCAP files? a damaged file's messages before the damage are still used"),
+                );
+            }
             return issues;
         }
         let read: Vec<&std::collections::BTreeMap<String, super::scan::ChannelInfo>> =

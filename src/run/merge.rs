@@ -1,12 +1,15 @@
 //! Joining the partial reports of a sharded run (`run --shard I/N`) into
 //! the report of the whole run, byte for byte what one unsharded run writes:
 //! frames are copied as the shards wrote them, in index order, and totals
-//! and score are added up again from them.
+//! and score are added up again from them. Reports are read as streams,
+//! value by value, with every value bounded: memory does not grow with the
+//! run, and a device or FIFO given as a report is refused.
 
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use super::Problem;
-use super::report::{FrameTally, ReadReport, ReportWriter};
+use super::report::{FrameTally, ReportHeader, ReportWriter};
 use crate::output::AtomicFile;
 
 /// Why partial reports cannot be merged.
@@ -56,29 +59,146 @@ fn report_file(p: &Path) -> PathBuf {
     }
 }
 
+/// The frames of one partial report, as read, in a temporary file: each
+/// record its index, its length and its JSON text (a frame of another
+/// writer may span lines). So merging holds one frame at a time, whatever
+/// the run's length.
+struct PartFrames {
+    path: PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+    count: u64,
+}
+
+impl PartFrames {
+    fn create(k: usize) -> std::io::Result<PartFrames> {
+        let path =
+            std::env::temp_dir().join(format!(".modelsight-merge-{}-{k}.tmp", std::process::id()));
+        crate::output::hold_temporary(&path);
+        let file = std::fs::File::create(&path)
+            .inspect_err(|_| crate::output::release_temporary(&path))?;
+        Ok(PartFrames {
+            path,
+            file: std::io::BufWriter::new(file),
+            count: 0,
+        })
+    }
+
+    fn push(&mut self, index: u64, raw: &str) -> std::io::Result<()> {
+        self.file.write_all(&index.to_le_bytes())?;
+        self.file.write_all(&(raw.len() as u64).to_le_bytes())?;
+        self.file.write_all(raw.as_bytes())?;
+        self.count += 1;
+        Ok(())
+    }
+
+    /// The records, read back in order.
+    fn reader(&mut self) -> std::io::Result<PartReader> {
+        self.file.flush()?;
+        Ok(PartReader {
+            file: std::io::BufReader::new(std::fs::File::open(&self.path)?),
+            left: self.count,
+        })
+    }
+}
+
+impl Drop for PartFrames {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+        crate::output::release_temporary(&self.path);
+    }
+}
+
+struct PartReader {
+    file: std::io::BufReader<std::fs::File>,
+    left: u64,
+}
+
+impl PartReader {
+    /// The next frame: its index and JSON text.
+    fn next(&mut self) -> std::io::Result<Option<(u64, String)>> {
+        if self.left == 0 {
+            return Ok(None);
+        }
+        self.left -= 1;
+        let mut n = [0u8; 8];
+        self.file.read_exact(&mut n)?;
+        let index = u64::from_le_bytes(n);
+        self.file.read_exact(&mut n)?;
+        let mut text = vec![0u8; u64::from_le_bytes(n) as usize];
+        self.file.read_exact(&mut text)?;
+        String::from_utf8(text)
+            .map(|t| Some((index, t)))
+            .map_err(std::io::Error::other)
+    }
+}
+
+/// What merging needs of a partial report besides its frames.
+struct Part {
+    header: ReportHeader,
+    problems: Vec<Problem>,
+    complete: bool,
+    frames: PartFrames,
+}
+
+/// Read the partial report `file` (a regular file; bounded value by value,
+/// [`super::report::stream_report`]), spooling its frames.
+fn read_part(k: usize, file: &Path) -> Result<Part, MergeError> {
+    let shown = file.display().to_string();
+    let f = crate::input::open_regular(file).map_err(|e| MergeError::Read {
+        file: shown.clone(),
+        reason: e.to_string(),
+    })?;
+    let mut frames = PartFrames::create(k).map_err(|e| MergeError::Read {
+        file: shown.clone(),
+        reason: format!("cannot make a temporary file: {e}"),
+    })?;
+    let not_partial = |reason: String| MergeError::NotPartial {
+        file: shown.clone(),
+        reason,
+    };
+    let rest = super::report::stream_report(f, |raw| {
+        let tally: FrameTally = serde_json::from_str(raw.get())
+            .map_err(|e| format!("a frame record is not one `run` writes: {e}"))?;
+        frames
+            .push(tally.index, raw.get())
+            .map_err(|e| format!("cannot spool its frames: {e}"))
+    })
+    .map_err(not_partial)?;
+    let rest: PartRest = super::report::values_as(&rest).map_err(|e| not_partial(e.to_string()))?;
+    Ok(Part {
+        header: ReportHeader {
+            tool: rest.tool,
+            shard: rest.shard,
+            inputs: rest.inputs,
+            settings: rest.settings,
+        },
+        problems: rest.problems,
+        complete: rest.complete,
+        frames,
+    })
+}
+
+/// A partial report's values besides its frames.
+#[derive(serde::Deserialize)]
+struct PartRest {
+    tool: String,
+    #[serde(default)]
+    shard: Option<super::Shard>,
+    inputs: Vec<super::report::InputFile>,
+    settings: super::report::Settings,
+    problems: Vec<Problem>,
+    complete: bool,
+}
+
 /// Merge the partial reports `parts` into `out_dir/report.json`. Returns
-/// the number of frames.
+/// the number of frames. Each part is read once, a value at a time, and
+/// its frames are spooled to a temporary file, so memory does not grow
+/// with the run.
 pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
     let files: Vec<PathBuf> = parts.iter().map(|p| report_file(p)).collect();
-    let mut texts = Vec::new();
-    for f in &files {
-        let text = crate::input::read_limited(f, 1 << 34).map_err(|e| MergeError::Read {
-            file: f.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        let text = String::from_utf8(text).map_err(|_| MergeError::NotPartial {
-            file: f.display().to_string(),
-            reason: "it is not UTF-8 text".into(),
-        })?;
-        texts.push(text);
-    }
     let mut reports = Vec::new();
-    for (f, t) in files.iter().zip(&texts) {
-        let r: ReadReport = serde_json::from_str(t).map_err(|e| MergeError::NotPartial {
-            file: f.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        reports.push(r);
+    for (k, f) in files.iter().enumerate() {
+        reports.push(read_part(k, f)?);
     }
     let shown = |k: usize| files[k].display().to_string();
     let Some(first) = reports.first() else {
@@ -86,7 +206,7 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
             message: "no partial report given".into(),
         });
     };
-    let mut header = first.header();
+    let mut header = first.header.clone();
     let count = match header.shard {
         Some(s) => s.count,
         None => {
@@ -98,7 +218,7 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
     };
     let mut seen: Vec<Option<usize>> = vec![None; count as usize];
     for (k, r) in reports.iter().enumerate() {
-        let h = r.header();
+        let h = &r.header;
         let Some(s) = h.shard else {
             return Err(MergeError::NotPartial {
                 file: shown(k),
@@ -135,6 +255,15 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
                 what,
             });
         }
+        if s.index >= count {
+            return Err(MergeError::NotPartial {
+                file: shown(k),
+                reason: format!(
+                    "it says it is shard {}/{count}, which does not exist",
+                    s.index
+                ),
+            });
+        }
         if let Some(j) = seen[s.index as usize] {
             return Err(MergeError::Shards {
                 message: format!(
@@ -158,54 +287,11 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
             message: format!("shard(s) {} missing", missing.join(", ")),
         });
     }
-
-    // Every frame with its tally, by index.
-    let mut frames = Vec::new();
-    for (k, r) in reports.iter().enumerate() {
-        let Some(s) = r.shard else {
-            continue; // every report was checked to be a shard above
-        };
-        for raw in &r.frames {
-            let tally: FrameTally =
-                serde_json::from_str(raw.get()).map_err(|e| MergeError::NotPartial {
-                    file: shown(k),
-                    reason: format!("a frame record is not one `run` writes: {e}"),
-                })?;
-            if tally.index % count as u64 != s.index as u64 {
-                return Err(MergeError::Shards {
-                    message: format!(
-                        "{} holds frame {}, which belongs to shard {}/{count}, not {}",
-                        shown(k),
-                        tally.index,
-                        tally.index % count as u64,
-                        s.index
-                    ),
-                });
-            }
-            frames.push((tally, raw.get()));
-        }
-    }
-    frames.sort_by_key(|(t, _)| t.index);
-    for (i, (t, _)) in frames.iter().enumerate() {
-        if t.index != i as u64 {
-            return Err(MergeError::Shards {
-                message: format!(
-                    "frame {} is {}: the partial reports are not of one run",
-                    i,
-                    if t.index < i as u64 {
-                        "there twice"
-                    } else {
-                        "missing"
-                    }
-                ),
-            });
-        }
-    }
     // Every shard read every file, so each lists the same file problems;
-    // keep each once, in the order the first shard lists them.
+    // keep each once, in the order the first shard lists them. Findings
+    // about a shard as a whole are made again for the whole run.
     let mut problems: Vec<Problem> = Vec::new();
     for r in &reports {
-        // Findings about a shard as a whole are made again for the whole run.
         for p in r.problems.iter().filter(|p| p.code.is_none()) {
             if !problems.contains(p) {
                 problems.push(p.clone());
@@ -223,13 +309,55 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
         file: out.display().to_string(),
         source,
     };
-    let mut w = ReportWriter::new(Vec::new());
-    for (tally, raw) in &frames {
-        w.raw_frame(raw, tally).map_err(werr)?;
+    // Frame i is the next of shard i mod N: read the spools in turn.
+    let mut readers = Vec::new();
+    for &k in seen.iter().flatten() {
+        let reader = reports[k].frames.reader().map_err(|e| MergeError::Read {
+            file: shown(k),
+            reason: format!("cannot read its spooled frames back: {e}"),
+        })?;
+        readers.push((k, reader));
+    }
+    let total: u64 = reports.iter().map(|r| r.frames.count).sum();
+    let mut w = ReportWriter::new(super::report::FileSpool::create(out_dir).map_err(werr)?);
+    for i in 0..total {
+        let (k, reader) = &mut readers[(i % count as u64) as usize];
+        let next = reader.next().map_err(|e| MergeError::Read {
+            file: files[*k].display().to_string(),
+            reason: format!("cannot read its spooled frames back: {e}"),
+        })?;
+        let Some((index, raw)) = next else {
+            return Err(MergeError::Shards {
+                message: format!("frame {i} is missing: the partial reports are not of one run"),
+            });
+        };
+        if index % count as u64 != i % count as u64 {
+            return Err(MergeError::Shards {
+                message: format!(
+                    "{} holds frame {index}, which belongs to shard {}/{count}, not {}",
+                    files[*k].display(),
+                    index % count as u64,
+                    i % count as u64
+                ),
+            });
+        }
+        if index != i {
+            return Err(MergeError::Shards {
+                message: format!(
+                    "frame {i} is {}: the partial reports are not of one run",
+                    if index < i { "there twice" } else { "missing" }
+                ),
+            });
+        }
+        let tally: FrameTally = serde_json::from_str(&raw).map_err(|e| MergeError::NotPartial {
+            file: files[*k].display().to_string(),
+            reason: format!("a frame record is not one `run` writes: {e}"),
+        })?;
+        w.raw_frame(&raw, &tally).map_err(werr)?;
     }
     let mut file = AtomicFile::create(&out).map_err(werr)?;
     w.finish(&header, &problems, true, &mut file)
         .map_err(werr)?;
     file.commit().map_err(werr)?;
-    Ok(frames.len() as u64)
+    Ok(total)
 }

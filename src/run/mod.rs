@@ -235,6 +235,7 @@ pub fn execute_with(
             s.index, s.count
         )));
     }
+    check_logs(&spec.mcaps)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.unwrap_or(0))
         .build()
@@ -531,6 +532,26 @@ pub fn execute_with(
         },
     )?;
     Ok(summary)
+}
+
+/// Refuse logs that are not regular files, before anything is made: a log
+/// is read as a file (skimmed, then streamed), and a FIFO would block the
+/// first open forever and could not be read twice, a device has no end.
+pub fn check_logs(mcaps: &[PathBuf]) -> Result<(), RunError> {
+    for f in mcaps {
+        if let Ok(meta) = std::fs::metadata(f)
+            && !meta.is_file()
+        {
+            return Err(RunError::Input {
+                file: f.display().to_string(),
+                source: std::io::Error::other(format!(
+                    "it is {}, not a regular file: `run` reads a log as a file (twice: once for when its messages come, once for them); copy the log to a file first",
+                    crate::input::kind_of(&meta)
+                )),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The topic of `kind` to use: the one named (which must exist and be

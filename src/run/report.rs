@@ -460,30 +460,136 @@ impl<S: Spool> ReportWriter<S> {
     }
 }
 
-/// A report read back, its frames as written (totals and score are made
-/// again from the frames).
-#[derive(Debug, Deserialize)]
-pub struct ReadReport<'a> {
-    pub tool: String,
-    #[serde(default)]
-    pub shard: Option<Shard>,
-    pub inputs: Vec<InputFile>,
-    pub settings: Settings,
-    #[serde(borrow)]
-    pub frames: Vec<&'a serde_json::value::RawValue>,
-    pub problems: Vec<Problem>,
-    pub complete: bool,
+/// The most bytes one value of a report read back may take: a frame, or
+/// one of the fields around the frames (the inputs, the problems, ...).
+/// A report is read value by value ([`stream_report`]), so a long run's
+/// report never has to fit in memory, and no file makes the reader hold
+/// more than this at once.
+pub const MAX_REPORT_VALUE_BYTES: u64 = 64 << 20;
+
+/// The top-level values [`stream_report`] gives back besides the frames,
+/// as `T` (a struct of the fields the caller needs; serde ignores the rest).
+pub fn values_as<T: serde::de::DeserializeOwned>(
+    values: &BTreeMap<String, Box<serde_json::value::RawValue>>,
+) -> serde_json::Result<T> {
+    let object = values
+        .iter()
+        .map(|(k, raw)| format!("{}:{}", serde_json::Value::from(k.as_str()), raw.get()))
+        .collect::<Vec<_>>()
+        .join(",");
+    serde_json::from_str(&format!("{{{object}}}"))
 }
 
-impl ReadReport<'_> {
-    pub fn header(&self) -> ReportHeader {
-        ReportHeader {
-            tool: self.tool.clone(),
-            shard: self.shard,
-            inputs: self.inputs.clone(),
-            settings: self.settings.clone(),
+/// A reader that counts the bytes since the last reset and fails past a limit.
+struct Counting<R> {
+    inner: R,
+    since: std::rc::Rc<std::cell::Cell<u64>>,
+}
+
+impl<R: std::io::Read> std::io::Read for Counting<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        let total = self.since.get() + n as u64;
+        self.since.set(total);
+        if total > MAX_REPORT_VALUE_BYTES {
+            return Err(std::io::Error::other(format!(
+                "one of its values is longer than {MAX_REPORT_VALUE_BYTES} bytes: it is not a report `run` wrote"
+            )));
+        }
+        Ok(n)
+    }
+}
+
+/// Read a report (`report.json` as [`ReportWriter`] writes it) from
+/// `reader` value by value: each frame is handed to `frame` as its JSON
+/// text, in order, and the other top-level values come back by name (as
+/// JSON text, to be parsed into what the caller needs). `Err` says what is
+/// wrong, in words.
+pub fn stream_report<R: std::io::Read>(
+    reader: R,
+    mut frame: impl FnMut(&serde_json::value::RawValue) -> Result<(), String>,
+) -> Result<BTreeMap<String, Box<serde_json::value::RawValue>>, String> {
+    use serde::de::{DeserializeSeed, Error as _, MapAccess, SeqAccess, Visitor};
+    type Raw = Box<serde_json::value::RawValue>;
+    let since = std::rc::Rc::new(std::cell::Cell::new(0u64));
+    let counting = Counting {
+        inner: std::io::BufReader::with_capacity(1 << 16, reader),
+        since: since.clone(),
+    };
+
+    struct Frames<'a, F> {
+        frame: &'a mut F,
+        since: &'a std::cell::Cell<u64>,
+    }
+    impl<'de, F: FnMut(&serde_json::value::RawValue) -> Result<(), String>> DeserializeSeed<'de>
+        for Frames<'_, F>
+    {
+        type Value = ();
+        fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+            d.deserialize_seq(self)
         }
     }
+    impl<'de, F: FnMut(&serde_json::value::RawValue) -> Result<(), String>> Visitor<'de>
+        for Frames<'_, F>
+    {
+        type Value = ();
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("an array of frame records")
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+            loop {
+                self.since.set(0);
+                let Some(v) = seq.next_element::<Raw>()? else {
+                    return Ok(());
+                };
+                (self.frame)(&v).map_err(A::Error::custom)?;
+            }
+        }
+    }
+
+    struct Top<'a, F> {
+        frame: &'a mut F,
+        since: &'a std::cell::Cell<u64>,
+    }
+    impl<'de, F: FnMut(&serde_json::value::RawValue) -> Result<(), String>> Visitor<'de>
+        for Top<'_, F>
+    {
+        type Value = BTreeMap<String, Raw>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a report object")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            loop {
+                self.since.set(0);
+                let Some(key) = map.next_key::<String>()? else {
+                    return Ok(out);
+                };
+                if key == "frames" {
+                    map.next_value_seed(Frames {
+                        frame: &mut *self.frame,
+                        since: self.since,
+                    })?;
+                } else {
+                    let v: Raw = map.next_value()?;
+                    out.insert(key, v);
+                }
+            }
+        }
+    }
+
+    let mut de = serde_json::Deserializer::from_reader(counting);
+    let out = serde::Deserializer::deserialize_map(
+        &mut de,
+        Top {
+            frame: &mut frame,
+            since: &since,
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    since.set(0);
+    de.end().map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
 #[cfg(test)]

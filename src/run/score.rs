@@ -158,14 +158,59 @@ impl Spread {
     }
 }
 
+/// Values kept for their median and p95: every one up to [`Sample::MOST`],
+/// then an evenly spread sample (over that, every second one kept is let
+/// go and the stride doubles), so a run's memory does not grow with its
+/// length; the largest is always exact.
+#[derive(Debug, Clone, Default)]
+struct Sample {
+    stride: u64,
+    seen: u64,
+    kept: Vec<(u64, f64)>,
+    max: Option<f64>,
+}
+
+impl Sample {
+    /// Every value is kept up to this many (far more than a day's matches).
+    const MOST: usize = 1 << 20;
+
+    fn push(&mut self, v: f64) {
+        let n = self.seen;
+        self.seen += 1;
+        self.max = Some(
+            self.max
+                .map_or(v, |m| if v.total_cmp(&m).is_gt() { v } else { m }),
+        );
+        let stride = self.stride.max(1);
+        if !n.is_multiple_of(stride) {
+            return;
+        }
+        self.kept.push((n, v));
+        if self.kept.len() > Self::MOST {
+            self.stride = stride * 2;
+            let s = self.stride;
+            self.kept.retain(|&(n, _)| n.is_multiple_of(s));
+        }
+    }
+
+    fn spread(self) -> Option<Spread> {
+        let max = self.max;
+        Spread::of(self.kept.into_iter().map(|(_, v)| v).collect()).map(|s| Spread {
+            max: max.unwrap_or(s.max),
+            ..s
+        })
+    }
+}
+
 /// Adds frames up into a [`RunScore`].
 #[derive(Debug, Clone, Default)]
 pub struct ScoreSum {
     frames: u64,
     boxes: u64,
     detections: u64,
-    range: Vec<f64>,
-    size: Vec<f64>,
+    matched: u64,
+    range: Sample,
+    size: Sample,
 }
 
 impl ScoreSum {
@@ -175,8 +220,10 @@ impl ScoreSum {
         self.boxes += s.boxes.len() as u64;
         self.detections += detections as u64;
         for m in &s.matches {
+            self.matched += 1;
             self.range.push(m.range_error);
-            self.size.extend([m.width_error_m, m.height_error_m]);
+            self.size.push(m.width_error_m);
+            self.size.push(m.height_error_m);
         }
     }
 
@@ -185,7 +232,7 @@ impl ScoreSum {
         if self.frames == 0 {
             return None;
         }
-        let matched = self.range.len() as u64;
+        let matched = self.matched;
         let ratio = |a: u64, b: u64| if b == 0 { 1.0 } else { a as f64 / b as f64 };
         Some(RunScore {
             rule: RULE,
@@ -195,8 +242,8 @@ impl ScoreSum {
             matched,
             recall: ratio(matched, self.boxes),
             precision: ratio(matched, self.detections),
-            range_error: Spread::of(self.range),
-            size_error_m: Spread::of(self.size),
+            range_error: self.range.spread(),
+            size_error_m: self.size.spread(),
         })
     }
 }
@@ -204,6 +251,27 @@ impl ScoreSum {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_spread_is_exact_up_to_a_million_values_and_bounded_past_them() {
+        let mut few = Sample::default();
+        let values: Vec<f64> = (0..1001).map(|k| ((k * 7919) % 1001) as f64).collect();
+        for &v in &values {
+            few.push(v);
+        }
+        assert_eq!(few.spread(), Spread::of(values));
+        let mut many = Sample::default();
+        let n = 3 * Sample::MOST as u64;
+        for k in 0..n {
+            many.push(((k * 7919) % n) as f64);
+        }
+        assert!(many.kept.len() <= Sample::MOST);
+        let s = many.spread().unwrap();
+        assert_eq!(s.max, (n - 1) as f64);
+        // An even sample of a uniform spread: within a fraction of a percent.
+        assert!((s.median / (n as f64 / 2.0) - 1.0).abs() < 0.01, "{s:?}");
+        assert!((s.p95 / (0.95 * n as f64) - 1.0).abs() < 0.01, "{s:?}");
+    }
 
     fn truth(range_m: f64, centre: f64) -> TruthBox {
         TruthBox {

@@ -369,10 +369,12 @@ fn parse_structured(
     };
     let starts = element_starts(&doc.text, json);
     let mut out = Vec::with_capacity(specs.len());
+    // The elements' starts increase: one pass locates them all.
+    let mut lines = crate::config::diagnostic::LineCursor::new(&doc.text);
     for (k, s) in specs.iter().enumerate() {
         let (id, span) = match starts.get(k) {
             Some(&(at, end)) => {
-                let (line, column) = crate::config::diagnostic::line_col(&doc.text, at);
+                let (line, column) = lines.to(at);
                 (SegmentId { line, column }, (at, end))
             }
             None => (
