@@ -166,6 +166,37 @@ struct OpenChunk {
     cut: Option<(u64, u64, u64)>,
     /// Messages of this chunk handed out.
     messages: u64,
+    /// Where the chunk record ends in the file.
+    end: u64,
+    /// Records of the chunk handed out (messages or not).
+    record: usize,
+    /// By record: the earliest log time of the messages from that record on.
+    earliest: Vec<u64>,
+}
+
+/// By record of a chunk's `records`, the earliest log time of the messages
+/// from that record on (`u64::MAX` past the last message).
+fn earliest_by_record(records: &[u8]) -> Vec<u64> {
+    let mut times = Vec::new();
+    let mut at = 0usize;
+    while records.len() - at >= 9 {
+        let len = u64::from_le_bytes(records[at + 1..at + 9].try_into().unwrap_or([0; 8]));
+        if len > (records.len() - at - 9) as u64 {
+            break;
+        }
+        let body = &records[at + 9..at + 9 + len as usize];
+        times.push(match (records[at], body.get(6..14)) {
+            (op::MESSAGE, Some(t)) => u64::from_le_bytes(t.try_into().unwrap_or([0; 8])),
+            _ => u64::MAX,
+        });
+        at += 9 + len as usize;
+    }
+    let mut earliest = u64::MAX;
+    for t in times.iter_mut().rev() {
+        earliest = earliest.min(*t);
+        *t = earliest;
+    }
+    times
 }
 
 /// Where reading is.
@@ -241,13 +272,19 @@ impl<R: Read> McapMessages<R> {
         self.input.inner
     }
 
-    /// Every message before this byte of the file has been handed out (a
-    /// chunk being handed out counts from its start), for
-    /// [`TimeMap::earliest_from`].
-    pub fn done_offset(&self) -> u64 {
+    /// The earliest log time a message of the file not yet handed out can
+    /// have, by `map` (this file's [`TimeMap`]): of the chunk being handed
+    /// out, its messages still to come (their times are known once it is
+    /// decompressed), and of the file after it, what the map says.
+    pub fn earliest_unread(&self, map: &TimeMap) -> u64 {
         match &self.chunk {
-            Some(c) => c.offset,
-            None => self.input.offset,
+            Some(c) => c
+                .earliest
+                .get(c.record)
+                .copied()
+                .unwrap_or(u64::MAX)
+                .min(map.earliest_from(c.end)),
+            None => map.earliest_from(self.input.offset),
         }
     }
 
@@ -352,6 +389,7 @@ impl<R: Read> McapMessages<R> {
             let opcode = left[0];
             let body = left[9..9 + len as usize].to_vec();
             c.pos += 9 + len as usize;
+            c.record += 1;
             let damaged = c.damaged.clone();
             match opcode {
                 op::MESSAGE => match self.message(&body, damaged) {
@@ -478,6 +516,7 @@ impl<R: Read> McapMessages<R> {
             self.queued.push_back(e);
         }
         self.chunk = Some(OpenChunk {
+            earliest: earliest_by_record(&records),
             records,
             pos: 0,
             offset,
@@ -487,6 +526,8 @@ impl<R: Read> McapMessages<R> {
                 (stored.len() as u64, claimed.saturating_sub(header), size)
             }),
             messages: 0,
+            end: offset.saturating_add(9).saturating_add(claimed),
+            record: 0,
         });
     }
 
@@ -832,7 +873,7 @@ pub struct TimeMap {
 
 /// Messages outside chunks are taken in runs of this many, each run one
 /// part of a [`TimeMap`] (it stays small for a file of millions).
-const TIME_MAP_RUN: usize = 1024;
+const TIME_MAP_RUN: usize = 128;
 
 impl TimeMap {
     /// Skim a file's records for their times, seeking past their contents:

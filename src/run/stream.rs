@@ -198,9 +198,12 @@ impl<'a> Reader<'a> {
     }
 
     /// The earliest log time a message still unread can have, file `k`
-    /// read up to byte `done` (this file's rest and the files after it).
-    fn frontier(&self, k: usize, done: u64) -> u64 {
-        let here = self.maps.get(k).map_or(u64::MAX, |m| m.earliest_from(done));
+    /// being read by `messages` (this file's rest and the files after it).
+    fn frontier<R: std::io::Read>(&self, k: usize, messages: &McapMessages<R>) -> u64 {
+        let here = self
+            .maps
+            .get(k)
+            .map_or(u64::MAX, |m| messages.earliest_unread(m));
         here.min(self.later.get(k).copied().unwrap_or(u64::MAX))
     }
 
@@ -255,7 +258,7 @@ impl<'a> Reader<'a> {
             }
             seen += 1;
             if seen.is_multiple_of(FORGET_EVERY) {
-                let upcoming = self.frontier(k, messages.done_offset());
+                let upcoming = self.frontier(k, &messages);
                 let held = self.pending.iter().map(|p| p.message.log_time).min();
                 let low = upcoming.min(held.unwrap_or(u64::MAX)).min(deferred_from);
                 self.track.forget_before(low, gap);
@@ -318,7 +321,7 @@ impl<'a> Reader<'a> {
                     }
                     self.pending_bytes = 0;
                 }
-                let upcoming = self.frontier(k, messages.done_offset());
+                let upcoming = self.frontier(k, &messages);
                 self.flush_pending(|p| p.message.log_time.saturating_add(gap) < upcoming)?;
                 continue;
             }
@@ -359,7 +362,7 @@ impl<'a> Reader<'a> {
                     }
                 }
             }
-            let upcoming = self.frontier(k, messages.done_offset());
+            let upcoming = self.frontier(k, &messages);
             self.flush_pending(|p| p.message.log_time.saturating_add(gap) < upcoming)?;
         }
         if self.stopped() {
