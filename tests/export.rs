@@ -228,7 +228,11 @@ fn sdf_loads_in_libsdformat_with_every_surface_in_place() {
         assert_eq!(m.0, inst.name);
         assert_eq!((m.1, m.2, m.3, m.4), (1, f.len(), f.len(), true), "{m:?}");
     }
-    assert!(surfaces.instances.iter().any(|i| i.name == "molding16_2"));
+    // Every model named once (the names are made unique where they are not).
+    let names: std::collections::BTreeSet<&str> =
+        view.models.iter().map(|m| m.0.as_str()).collect();
+    assert_eq!(names.len(), view.models.len());
+    assert!(surfaces.instances.iter().any(|i| i.name == "molding16b"));
     // Every face of the scene is a visual and a collision of that model, in
     // order, its vertices corners of the slab (6 decimals written: 1e-6 m).
     assert_eq!(view.visuals.len(), 1097);

@@ -1261,3 +1261,243 @@ fn sonar_json_parses_in_linear_time() {
     // The walls do not close (exit 1), but every segment was read and located.
     assert!(out.status.code().is_some(), "{stderr}");
 }
+
+#[test]
+fn close_max_closes_an_open_side_within_it_and_says_so_in_the_units_given() {
+    let s = Scratch::new();
+    // A 6 x 4 m room whose bottom wall has a 2.756 m hole (wider than a door).
+    std::fs::write(
+        s.root.join("room.csv"),
+        "x1,y1,x2,y2\n0,0,1.5,0\n4.256,0,6,0\n6,0,6,4\n6,4,0,4\n0,4,0,0\n",
+    )
+    .unwrap();
+    let from_sonar = |extra: &[&str]| {
+        let mut c = bin();
+        c.args([
+            "world",
+            "from-sonar",
+            &s.path("room.csv"),
+            "--height",
+            "2.5",
+        ])
+        .args(["-o", &s.path("room.ron")])
+        .args(extra);
+        c
+    };
+    // Before: "wider than --close-max 10", and the suggested 2.9 failed the same way.
+    let mut c = from_sonar(&[]);
+    check(
+        "no --close-max",
+        c,
+        fails(1, "its open side is 2.756 m wide: pass --close-max 2.9"),
+    );
+    for close in ["10", "2.9"] {
+        c = from_sonar(&["--close-max", close]);
+        check(&format!("--close-max {close}"), c, fails(0, ""));
+        let mut v = bin();
+        v.args(["validate", &s.path("room.ron")]);
+        check("the closed room", v, fails(0, ""));
+    }
+    c = from_sonar(&["--close-max", "2"]);
+    check("--close-max 2", c, fails(1, "wider than --close-max 2:"));
+    // In centimetres, the numbers are centimetres.
+    std::fs::write(
+        s.root.join("room-cm.csv"),
+        "x1,y1,x2,y2\n0,0,150,0\n425.6,0,600,0\n600,0,600,400\n600,400,0,400\n0,400,0,0\n",
+    )
+    .unwrap();
+    let mut c = bin();
+    c.args([
+        "world",
+        "from-sonar",
+        &s.path("room-cm.csv"),
+        "--height",
+        "250",
+    ])
+    .args(["--units", "cm", "-o", &s.path("room-cm.ron")]);
+    check(
+        "--units cm",
+        c,
+        fails(
+            1,
+            "275.600 cm wide: pass --close-max 289.39 (in --units, cm)",
+        ),
+    );
+}
+
+#[test]
+fn outputs_that_are_files_or_unwritable_are_named_in_clear_words() {
+    let s = Scratch::new();
+    std::fs::write(s.root.join("afile"), "x").unwrap();
+    // Before: "File exists (os error 17)".
+    let mut c = bin();
+    c.args(["run", "runs/hallway-demo.ron", "-o", &s.path("afile")]);
+    check("run -o FILE", c, fails(2, "-o"));
+    let mut c = bin();
+    c.args(["run", "runs/hallway-demo.ron", "-o", &s.path("afile")]);
+    check("run -o FILE", c, fails(2, "is a file, not a directory"));
+    let mut c = bin();
+    c.args(["report", "merge", &s.path("x"), "-o", &s.path("afile")]);
+    check(
+        "report merge -o FILE",
+        c,
+        fails(2, "is a file, not a directory"),
+    );
+    // Before: "No such file or directory (os error 2)", naming nothing.
+    let mut c = bin();
+    c.args([
+        "world",
+        "export",
+        "worlds/spanagel-5th.ron",
+        "--format",
+        "sdf",
+    ])
+    .args(["-o", &s.path("missing/dir/x.sdf")]);
+    check(
+        "world export into a missing directory",
+        c,
+        fails(1, "cannot write"),
+    );
+    let mut c = bin();
+    c.args([
+        "world",
+        "export",
+        "worlds/spanagel-5th.ron",
+        "--format",
+        "sdf",
+    ])
+    .args(["-o", &s.path("missing/dir/x.sdf")]);
+    check(
+        "world export into a missing directory",
+        c,
+        fails(1, "missing/dir/x.sdf"),
+    );
+}
+
+#[test]
+fn validate_applies_every_check_run_applies_to_a_manifest() {
+    let s = Scratch::new();
+    let manifest = |name: &str, replace: &[(&str, &str)]| {
+        let mut text = std::fs::read_to_string(repo("runs/hallway-demo.ron"))
+            .unwrap()
+            .replace(
+                "\"hallway-demo.mcap\"",
+                &format!("{:?}", repo("runs/hallway-demo.mcap")),
+            )
+            .replace("\"../", &format!("\"{}/", repo(".").display()));
+        for (from, to) in replace {
+            assert!(text.contains(from), "{from}");
+            text = text.replace(from, to);
+        }
+        std::fs::write(s.root.join(name), text).unwrap();
+        s.path(name)
+    };
+    // A camera that does not load (run refuses it): validate passed the manifest.
+    let cam = s.camera_with(
+        "k1.ron",
+        "distortion: None",
+        "distortion: (k1: 1e10, k2: 0.0)",
+    );
+    let bad_camera = manifest(
+        "bad-camera.ron",
+        &[(
+            &format!("\"{}/cameras/yamabico-jvc.ron\"", repo(".").display()),
+            &format!("{cam:?}"),
+        )],
+    );
+    let mut c = bin();
+    c.args(["validate", &bad_camera]);
+    check(
+        "validate with a bad camera",
+        c,
+        fails(1, "does not load: the distortion"),
+    );
+    let mut c = bin();
+    c.args(["run", &bad_camera, "-o", &s.path("out")]);
+    check("run with a bad camera", c, fails(1, "no lens does that"));
+    // An MCAP file with no readable message.
+    std::fs::write(s.root.join("junk.mcap"), b"\x89MCAP0\r\n not records").unwrap();
+    let junk = manifest(
+        "junk.ron",
+        &[(
+            &format!("{:?}", repo("runs/hallway-demo.mcap")),
+            &format!("{:?}", s.root.join("junk.mcap")),
+        )],
+    );
+    let mut c = bin();
+    c.args(["validate", &junk]);
+    check(
+        "validate with an unreadable log",
+        c,
+        fails(1, "no message can be read"),
+    );
+    let mut c = bin();
+    c.args(["run", &junk, "-o", &s.path("out2")]);
+    check(
+        "run with an unreadable log",
+        c,
+        fails(1, "no message could be read"),
+    );
+}
+
+#[test]
+fn the_bundled_world_validates_without_notes_and_each_note_prints_once() {
+    let out = bin()
+        .args(["validate", "worlds/spanagel-5th.ron"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains("warning"), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).trim().is_empty());
+    // Every command on it: no note.
+    let out = bin()
+        .args(detect_args("runs/synthetic/hall-two-boxes.png"))
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("note:"));
+    // A world with a note: one line, for every command that loads it.
+    let s = Scratch::new();
+    let text = std::fs::read_to_string(repo("worlds/spanagel-5th.ron"))
+        .unwrap()
+        .replace(
+            "Instance(name: \"molding16b\"",
+            "Instance(name: \"molding16\"",
+        );
+    std::fs::write(s.root.join("w.ron"), text).unwrap();
+    let mut args = detect_args("runs/synthetic/hall-two-boxes.png");
+    args[3] = s.path("w.ron");
+    let out = bin().args(&args).output().unwrap();
+    let notes = String::from_utf8_lossy(&out.stderr)
+        .matches("note:")
+        .count();
+    assert_eq!(notes, 1, "{}", String::from_utf8_lossy(&out.stderr));
+    let manifest = std::fs::read_to_string(repo("runs/hallway-demo.ron"))
+        .unwrap()
+        .replace(
+            "\"hallway-demo.mcap\"",
+            &format!("{:?}", repo("runs/hallway-demo.mcap")),
+        )
+        .replace(
+            "\"../worlds/spanagel-5th.ron\"",
+            &format!("{:?}", s.root.join("w.ron")),
+        )
+        .replace("\"../", &format!("\"{}/", repo(".").display()));
+    std::fs::write(s.root.join("m.ron"), manifest).unwrap();
+    let out = bin()
+        .args([
+            "run",
+            &s.path("m.ron"),
+            "-o",
+            &s.path("out"),
+            "--no-html",
+            "--no-annotated",
+        ])
+        .args(["--no-refine"])
+        .output()
+        .unwrap();
+    let notes = String::from_utf8_lossy(&out.stderr)
+        .matches("note:")
+        .count();
+    assert_eq!(notes, 1, "{}", String::from_utf8_lossy(&out.stderr));
+}

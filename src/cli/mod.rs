@@ -190,6 +190,32 @@ pub(crate) fn note_warnings(warnings: &[modelsight::config::Diagnostic]) {
     }
 }
 
+/// Write an output whole or not at all ([`modelsight::output::write_atomic`]);
+/// a failure names the file.
+pub(crate) fn write_output(path: &std::path::Path, bytes: &[u8]) -> miette::Result<()> {
+    use miette::{IntoDiagnostic, WrapErr};
+    modelsight::output::write_atomic(path, bytes)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", shown(path)))
+}
+
+/// An output directory: refused (a usage error) when it names something
+/// that exists and is not a directory, instead of "File exists (os error 17)".
+pub(crate) fn check_output_dir(flag: &str, dir: &std::path::Path) -> miette::Result<()> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(usage_with_help(
+            "usage::output_dir",
+            "give a directory (it is made when missing); its files are written inside it",
+            format!(
+                "{flag} {} is {}, not a directory",
+                shown(dir),
+                modelsight::input::kind_of(&m)
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// A number as a message shows it: huge ones in exponent form (`1e308`,
 /// not 309 digits).
 pub(crate) fn number(v: f64) -> String {

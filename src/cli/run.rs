@@ -150,6 +150,7 @@ struct Planned {
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    super::check_output_dir("-o", &a.output)?;
     if a.jobs == Some(0) {
         return Err(usage(
             "usage::jobs",
@@ -442,6 +443,7 @@ pub fn run_report(c: ReportCommand) -> miette::Result<ExitCode> {
                     }
                 })
                 .collect();
+            super::check_output_dir("-o", &output)?;
             let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
             super::check_outputs(&refs, &[Some(&output.join("report.json"))])?;
             let n = modelsight::run::merge::merge(&parts, &output)?;

@@ -101,7 +101,7 @@ pub fn run(a: FromSonarArgs) -> miette::Result<ExitCode> {
     let world = match from_sonar(&segments, &o, a.units, &super::shown(&a.segments)) {
         Ok(w) => w,
         Err(modelsight::world::sonar::SonarError::Invalid { detail, text }) => {
-            modelsight::output::write_atomic(&a.output, text.as_bytes()).into_diagnostic()?;
+            super::write_output(&a.output, text.as_bytes())?;
             return Err(miette::miette!(
                 code = "sonar::invalid_world",
                 help = "this is a bug in from-sonar or an input it did not foresee",
@@ -119,10 +119,10 @@ pub fn run(a: FromSonarArgs) -> miette::Result<ExitCode> {
         .as_ref()
         .map(|p| palette_for(&o.name).map(|t| (p, t)))
         .transpose()?;
-    modelsight::output::write_atomic(&a.output, world.text.as_bytes()).into_diagnostic()?;
+    super::write_output(&a.output, world.text.as_bytes())?;
     outln!("wrote {}", super::shown(&a.output));
     if let Some((path, text)) = palette {
-        modelsight::output::write_atomic(path, text.as_bytes()).into_diagnostic()?;
+        super::write_output(path, text.as_bytes())?;
         outln!("wrote {}", super::shown(path));
     }
     Ok(ExitCode::SUCCESS)

@@ -151,11 +151,10 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                     "{}: the imported world does not validate; written anyway for inspection",
                     super::shown(&output)
                 );
-                modelsight::output::write_atomic(&output, import.ron.as_bytes())
-                    .into_diagnostic()?;
+                super::write_output(&output, import.ron.as_bytes())?;
                 return Ok(ExitCode::from(super::Exit::Invalid));
             }
-            modelsight::output::write_atomic(&output, import.ron.as_bytes()).into_diagnostic()?;
+            super::write_output(&output, import.ron.as_bytes())?;
             outln!("wrote {}", super::shown(&output));
             Ok(ExitCode::SUCCESS)
         }
@@ -172,7 +171,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
                 ExportFormat::Gltf => Format::Glb,
             };
             let bytes = export(&world, format)?;
-            modelsight::output::write_atomic(&output, &bytes).into_diagnostic()?;
+            super::write_output(&output, &bytes)?;
             outln!("wrote {}", super::shown(&output));
             Ok(ExitCode::SUCCESS)
         }

@@ -12,9 +12,9 @@
 //!
 //! Instance names become model and node names: characters other than ASCII
 //! letters, digits, `_`, `-` and `.` turn into `_`, and a name already taken
-//! gets `_2`, `_3`, ... in instance order (the Spanagel world has two
-//! instances named `molding16`: the second is `molding16_2`), so both
-//! formats name every instance once and the same way.
+//! gets `_2`, `_3`, ... in instance order (two instances named `molding16`:
+//! the second is `molding16_2`), so both formats name every instance once
+//! and the same way.
 //!
 //! Exports are deterministic: the same world gives the same bytes (numbers
 //! in fixed formats, no maps with a random order, no time stamps).

@@ -1335,7 +1335,7 @@ add_edge(H23P1V2, H23P2V2);
 add_edge(H23P1V3, H23P2V3);
 add_edge(H23P1V4, H23P2V4);
 add_ceiling(H23P1, H23P2);
-add_instance("molding16", 9, H23, 0.0, 2232.8, 0.0, 0.0, 0.0, 0.0);
+add_instance("molding16b", 10, H23, 0.0, 2232.8, 0.0, 0.0, 0.0, 0.0); /* CORRECTED: thesis printed add_instance("molding16", 9, H23, ...), the instance name of H22 copied for this extra strip; names are scoped by class, so that was legal, but every command noted the reused name; named after its class, "molding16b" (LEN 10) */
 H24 = add_ph("molding17", 9, W, 1, 1); /* RECONSTRUCTED: OCR showed *molding17* -> "molding17", because the name is a C string literal (LEN 9 matches) */
 H24P1 = add_pg(H24, 0.0, 1, 1);
 H24P1V1 = add_vertex(H24P1, 0.0, 0.0);

@@ -152,10 +152,16 @@ fn joint(
         }
         return None;
     }
-    if re.line == rf.line {
-        return None; // a hole wider than a door on one line: not a wall
-    }
     let d = dist(pe, pf);
+    if re.line == rf.line {
+        // A hole wider than a door in one straight wall: not a wall, unless
+        // closing, when the inferred wall fills it along the line (the two
+        // ends facing each other across it).
+        if closing && d <= reach && dot(oe, of) < 0.0 && dot(sub(pf, pe), oe) > 0.0 {
+            return Some((d, Joint::Closure { a: pe, b: pf }));
+        }
+        return None;
+    }
     if d > reach {
         return None;
     }
@@ -407,6 +413,7 @@ pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
             ends,
             widest,
             close_max: o.close_max,
+            units: crate::units::Units::M,
         });
     }
     cycles.sort_by_key(|c| std::cmp::Reverse(c.len()));

@@ -163,13 +163,16 @@ pub enum SonarError {
     )]
     NothingLeft,
     #[error("the walls do not close: {}", open_ends(.ends))]
-    #[diagnostic(code(sonar::open), help("{}", open_help(.ends, *.widest, *.close_max)))]
+    #[diagnostic(code(sonar::open), help("{}", open_help(.ends, *.widest, *.close_max, *.units)))]
     Open {
         /// Each dangling wall end: the segment that reaches it, and where it is (robot frame, metres).
         ends: Vec<(SegmentId, [f64; 2])>,
         /// The distance between the two ends, when there are two.
         widest: Option<f64>,
+        /// `--close-max`, metres.
         close_max: f64,
+        /// The units lengths are given in on the command line (`--units`).
+        units: Units,
     },
     #[error("the walls form {loops} separate closed boundaries; the smaller ones start at {}", id_list(.segments))]
     #[diagnostic(
@@ -223,16 +226,30 @@ fn open_ends(ends: &[(SegmentId, [f64; 2])]) -> String {
     }
 }
 
-fn open_help(ends: &[(SegmentId, [f64; 2])], widest: Option<f64>, close_max: f64) -> String {
+fn open_help(
+    ends: &[(SegmentId, [f64; 2])],
+    widest: Option<f64>,
+    close_max: f64,
+    units: Units,
+) -> String {
+    // Lengths as the command line gives them: in --units.
+    let k = units.metres();
+    let unit = units.name();
     match widest {
+        Some(w) if ends.len() == 2 && close_max > 0.0 && w <= close_max => format!(
+            "the boundary is one open chain; its open side is {:.3} {unit} wide, within --close-max {}, but its two ends cannot be joined by one inferred wall (they point away from each other): add the missing wall's segments",
+            w / k,
+            close_max / k
+        ),
         Some(w) if ends.len() == 2 => format!(
-            "the boundary is one open chain; its open side is {w:.3} m wide{}: pass --close-max {} (metres, or in --units) to close it with an inferred wall, or add the missing wall's segments",
+            "the boundary is one open chain; its open side is {:.3} {unit} wide{}: pass --close-max {} (in --units, {unit}) to close it with an inferred wall, or add the missing wall's segments",
+            w / k,
             if close_max > 0.0 {
-                format!(", wider than --close-max {close_max}")
+                format!(", wider than --close-max {}", close_max / k)
             } else {
                 String::new()
             },
-            (w * 1.05 * 100.0).ceil() / 100.0
+            (w / k * 1.05 * 100.0).ceil() / 100.0
         ),
         _ => "each wall end must meet another wall within --gap-max; map the missing walls, or raise --gap-max if the corners were only poorly seen".into(),
     }
@@ -322,6 +339,19 @@ pub fn from_sonar(
     }
     let walls = merge::walls(segments, options);
     let walls = enclose::open_side_spaces(walls, segments, options);
-    let ring = enclose::enclose(&walls, options)?;
+    let ring = enclose::enclose(&walls, options).map_err(|e| match e {
+        SonarError::Open {
+            ends,
+            widest,
+            close_max,
+            ..
+        } => SonarError::Open {
+            ends,
+            widest,
+            close_max,
+            units,
+        },
+        e => e,
+    })?;
     write::world(segments, &walls, ring, options, units, source)
 }
