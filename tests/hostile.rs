@@ -570,6 +570,49 @@ fn a_pose_in_a_wall_off_the_floor_or_contradicted_by_the_frame_decides_nothing()
 }
 
 #[test]
+fn a_frame_noisier_than_the_thresholds_trust_decides_nothing() {
+    let s = Scratch::new();
+    // The bundled frame's scene (runs/synthetic/README.md) with sensor noise
+    // of sigma 2 (as shipped) and 20 grey levels: the noisy one once gave a
+    // phantom obstacle and a shift.
+    for (noise, code, fragment) in [
+        ("2", 0, ""),
+        (
+            "20",
+            3,
+            "the frame is too noisy for its edges to be trusted",
+        ),
+    ] {
+        let png = s.path(&format!("noise{noise}.png"));
+        let mut c = bin();
+        c.args(["render", "--world", "worlds/spanagel-5th.ron"])
+            .args(["--camera", "cameras/yamabico-jvc.ron", "--pose", "49,100,0"])
+            .args(["--obstacles", "tests/data/scenarios/two-boxes.ron"])
+            .args(["--noise", noise, "--seed", "7", "-o", &png]);
+        check(&format!("render --noise {noise}"), c, fails(0, ""));
+        let json = s.path(&format!("noise{noise}.json"));
+        let mut c = bin();
+        c.args(detect_args(&png)).args(["--json", &json]);
+        check(
+            &format!("detect at noise {noise}"),
+            c,
+            fails(code, fragment),
+        );
+        let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        let sigma = r["trust"]["noise_sigma"].as_f64().unwrap();
+        if noise == "20" {
+            assert_eq!(r["trust"]["unknown"], "too_noisy", "{r}");
+            assert!(sigma > 12.0, "measured noise {sigma}");
+            assert_eq!(r["decision"], "unknown", "{r}");
+        } else {
+            assert!(r["trust"]["unknown"].is_null(), "{}", r["trust"]);
+            assert_eq!(r["decision"], "shift", "{r}");
+            assert!(sigma < 4.0, "measured noise {sigma}");
+        }
+    }
+}
+
+#[test]
 fn robot_poses_read_as_vision_poses_are_untrusted_and_the_run_says_which_frame_fits() {
     let s = Scratch::new();
     // In the options, and in a manifest.
