@@ -776,6 +776,67 @@ fn run_log(log: &Path, dir: &Path) -> (Option<i32>, serde_json::Value) {
     (out.status.code(), r)
 }
 
+/// An MCAP record: opcode, length, body.
+fn mcap_record(opcode: u8, body: &[u8]) -> Vec<u8> {
+    [&[opcode][..], &(body.len() as u64).to_le_bytes(), body].concat()
+}
+
+#[cfg(unix)]
+#[test]
+fn mcap_lengths_past_their_record_reserve_nothing_under_a_memory_limit() {
+    use std::os::unix::process::CommandExt;
+    let s = Scratch::new();
+    // A Schema whose name and a Channel whose topic claim 4 GB, in a
+    // record of a few bytes (the `mcap` crate reserved the claimed length).
+    let string = |t: &str| [&(t.len() as u32).to_le_bytes()[..], t.as_bytes()].concat();
+    let huge = (u32::MAX - 16).to_le_bytes();
+    let schema = [&[1u8, 0][..], &huge, b"sensor_msgs/msg/Image"].concat();
+    let channel = [&[1u8, 0, 1, 0][..], &huge, b"/camera"].concat();
+    let log = [
+        &b"\x89MCAP0\r\n"[..],
+        &mcap_record(0x01, &[string("ros2"), string("hand")].concat()),
+        &mcap_record(0x03, &schema),
+        &mcap_record(0x04, &channel),
+    ]
+    .concat();
+    std::fs::write(s.root.join("huge-name.mcap"), log).unwrap();
+    for (log, fragment) in [
+        (
+            s.path("huge-name.mcap"),
+            "the Schema record's name needs 4294967279 bytes",
+        ),
+        // The fuzzer's 116-byte file: a Header profile claiming 2.85 GB.
+        (
+            repo("tests/data/mcap/hostile-string-length.mcap")
+                .display()
+                .to_string(),
+            "the Header record's profile needs 2852126724 bytes",
+        ),
+    ] {
+        let mut c = plain();
+        c.args(["run", &log, "--world", "worlds/spanagel-5th.ron"])
+            .args(["--camera", "cameras/yamabico-jvc.ron", "-o"])
+            .arg(s.root.join("out"));
+        // SAFETY: setrlimit(2) only, between fork and exec. 1.5 GB of
+        // address space: a run needs far less, a reservation of the claimed
+        // length does not fit (before: "memory allocation of 2852126724
+        // bytes failed", abort).
+        unsafe {
+            c.pre_exec(|| {
+                let lim = libc::rlimit {
+                    rlim_cur: 1_500_000_000,
+                    rlim_max: 1_500_000_000,
+                };
+                if libc::setrlimit(libc::RLIMIT_AS, &lim) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        check_output(&log, c.output().unwrap(), fails(1, fragment));
+    }
+}
+
 #[test]
 fn a_log_cut_inside_its_one_chunk_keeps_the_frames_before_the_cut() {
     let s = Scratch::new();

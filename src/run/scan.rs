@@ -53,6 +53,9 @@ pub fn channels(path: &Path) -> std::io::Result<Channels> {
         return Ok(c);
     }
     let mut out = Channels::default();
+    // The first damage read past: when the file then ends, that is usually
+    // why (a record refused), not the missing end the reader stops at.
+    let mut first_damage: Option<String> = None;
     for m in McapMessages::open(path).map_err(|e| match e {
         record::RecordError::Open { source, .. } => source,
         other => std::io::Error::other(other.to_string()),
@@ -76,11 +79,17 @@ pub fn channels(path: &Path) -> std::io::Result<Channels> {
                 c.messages += 1;
             }
             Err(e) if e.ends_file() => {
-                out.damaged = Some(reason_of(&e));
+                let end = reason_of(&e);
+                out.damaged = Some(match first_damage.take() {
+                    Some(first) => format!("{first}; then {end}"),
+                    None => end,
+                });
                 break;
             }
             // Damage read past (a chunk's CRC): the channels are still listed.
-            Err(_) => {}
+            Err(e) => {
+                first_damage.get_or_insert_with(|| reason_of(&e));
+            }
         }
     }
     Ok(out)
