@@ -367,6 +367,8 @@ fn cli_frames_usage_errors_exit_2() {
 
 #[test]
 fn results_that_overflow_are_errors_not_inf() {
+    // Numbers that would overflow are refused as they are read (every
+    // coordinate within 10,000 km, issue 25), so no result is infinite.
     assert_cmd::Command::cargo_bin("modelsight")
         .unwrap()
         .args(["frames", "compose", "1e308,1e308,0", "1e308,0,0"])
@@ -375,5 +377,7 @@ fn results_that_overflow_are_errors_not_inf() {
         .stdout(predicates::prelude::PredicateBooleanExt::not(
             predicates::str::contains("inf"),
         ))
-        .stderr(predicates::str::contains("not finite"));
+        .stderr(predicates::str::contains(
+            "x = 1e308 is beyond +-10000000: a typo or a unit mistake",
+        ));
 }

@@ -636,7 +636,13 @@ fn robot_poses_read_as_vision_poses_are_untrusted_and_the_run_says_which_frame_f
             common::run_command(
                 &repo("runs/hallway-demo.mcap"),
                 &s.root.join("a"),
-                &["--frame", "vision", "--no-html", "--no-annotated"],
+                &[
+                    "--frame",
+                    "vision",
+                    "--no-html",
+                    "--no-annotated",
+                    "--no-refine",
+                ],
             ),
             s.root.join("a"),
         ),
@@ -645,7 +651,7 @@ fn robot_poses_read_as_vision_poses_are_untrusted_and_the_run_says_which_frame_f
         if what.starts_with("pose_frame") {
             c.arg("run")
                 .arg(&manifest)
-                .args(["--no-html", "--no-annotated", "-o"])
+                .args(["--no-html", "--no-annotated", "--no-refine", "-o"])
                 .arg(&dir);
         }
         let out = c.output().unwrap();

@@ -156,7 +156,7 @@ mod tests {
     }
 
     #[test]
-    fn the_shipped_scene_loads_with_its_one_warning_returned() {
+    fn the_shipped_scene_loads_without_warnings() {
         let (w, c) = (
             repo("worlds/spanagel-5th.ron"),
             repo("cameras/yamabico-jvc.ron"),
@@ -165,10 +165,15 @@ mod tests {
         assert_eq!(l.camera.width, 646);
         assert_eq!(l.thresholds, Thresholds::yamabico());
         assert!(l.obstacles.is_none());
-        // The Spanagel world reuses one instance name (legal, a warning).
+        // The Spanagel world's one warning, a reused instance name, is gone
+        // (H23's instance is molding16b, issue 25).
+        assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+        // A world with one is loaded, its warning returned, located in it.
+        let w = repo("tests/data/broken/warn-reused-name.ron");
+        let l = SceneFiles::new(&w, &c).load().unwrap();
         let codes: Vec<&str> = l.warnings.iter().map(|d| d.code).collect();
         assert_eq!(codes, ["world::instance_name_reused"]);
-        assert!(l.warnings[0].file.ends_with("spanagel-5th.ron"));
+        assert!(l.warnings[0].file.ends_with("warn-reused-name.ron"));
     }
 
     #[test]
