@@ -6,7 +6,7 @@
 //! a robot that lost power or a damaged disk leaves behind:
 //!
 //! - **Lengths** inside every record are checked against the bytes the
-//!   record has before anything is parsed or allocated ([`super::layout`]);
+//!   record has before anything is parsed or allocated (`record::layout`);
 //!   a record's bytes are read as they come, never reserved from its
 //!   claimed length.
 //! - **A chunk cut short** (the last seconds before a power loss) is
