@@ -510,6 +510,7 @@ fn a_frame_that_is_not_whole_is_an_error_never_a_decision() {
 }
 
 #[test]
+#[ignore = "needs the Python MCAP writers: scripts/test"]
 fn a_log_of_half_received_jpegs_skips_every_frame_and_decides_none() {
     let s = Scratch::new();
     let log = s.root.join("cut.mcap");
@@ -844,6 +845,7 @@ fn mcap_lengths_past_their_record_reserve_nothing_under_a_memory_limit() {
 }
 
 #[test]
+#[ignore = "needs the Python MCAP writers: scripts/test"]
 fn a_log_cut_inside_its_one_chunk_keeps_the_frames_before_the_cut() {
     let s = Scratch::new();
     // 40 frames in one chunk, as the held-out log has them.
@@ -870,6 +872,7 @@ fn a_log_cut_inside_its_one_chunk_keeps_the_frames_before_the_cut() {
 }
 
 #[test]
+#[ignore = "needs the Python MCAP writers: scripts/test"]
 fn a_chunk_whose_crc_fails_is_reported_and_its_frames_marked() {
     let s = Scratch::new();
     // Uncompressed chunks of 256 KiB, so that a changed byte stays one byte.
@@ -930,6 +933,7 @@ fn frames_by_time(r: &serde_json::Value) -> std::collections::BTreeMap<u64, serd
 }
 
 #[test]
+#[ignore = "needs the Python MCAP writers: scripts/test"]
 fn pose_pairing_is_by_log_time_whatever_the_order_of_messages_in_the_file() {
     let s = Scratch::new();
     let demo = repo("runs/hallway-demo.mcap");
@@ -1315,6 +1319,7 @@ fn a_report_with_a_value_past_the_bound_is_refused_without_reading_it_whole() {
 }
 
 #[test]
+#[ignore = "needs the Python MCAP writers: scripts/test"]
 fn jobs_beyond_the_cores_are_capped_with_a_note() {
     let s = Scratch::new();
     let log = s.root.join("first3.mcap");

@@ -1041,7 +1041,7 @@ fn an_unknown_schema_a_foreign_encoding_and_a_bad_step_are_errors_of_their_messa
 /// spec's records, a cut chunk decompressed as a stream by the official
 /// zstandard and lz4 decompressors).
 fn expected_after_cuts(file: &Path, cuts: &[usize]) -> Vec<Vec<u64>> {
-    let out = std::process::Command::new("python3")
+    let out = common::peers::python(&["mcap"])
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mcap/cut_expectation.py"))
         .arg(file)
         .args(cuts.iter().map(|c| c.to_string()))
@@ -1068,6 +1068,7 @@ fn expected_after_cuts(file: &Path, cuts: &[usize]) -> Vec<Vec<u64>> {
 }
 
 #[test]
+#[ignore = "needs the Python MCAP writers: scripts/test"]
 fn a_log_cut_inside_a_chunk_keeps_every_message_complete_before_the_cut() {
     let dir = tempfile::tempdir().unwrap();
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("runs/hallway-demo.mcap");

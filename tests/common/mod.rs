@@ -100,16 +100,18 @@ pub fn run_command(mcap: &Path, dir: &Path, extra: &[&str]) -> assert_cmd::Comma
 /// (`tests/data/mcap/make_hostile_logs.py`: a damaged or reordered copy),
 /// into `out`. Fails, saying what to install, without Python's `mcap`.
 pub fn hostile_log(source: &Path, out: &Path, kind: &[&str]) {
-    let done = std::process::Command::new("python3")
+    let done = peers::python(&["mcap"])
         .arg(repo("tests/data/mcap/make_hostile_logs.py"))
         .arg(source)
         .arg(out)
         .args(kind)
         .output()
-        .unwrap_or_else(|e| panic!("python3 cannot be run ({e}): install Python 3 and `pip install mcap==1.6.0 mcap-ros2-support==0.6.0`"));
+        .unwrap_or_else(|e| {
+            panic!("the peers' Python cannot be run ({e}): scripts/test installs it")
+        });
     assert!(
         done.status.success(),
-        "make_hostile_logs.py {kind:?} failed (`pip install mcap==1.6.0 mcap-ros2-support==0.6.0`?): {}",
+        "make_hostile_logs.py {kind:?} failed: {}",
         String::from_utf8_lossy(&done.stderr)
     );
 }
