@@ -82,6 +82,21 @@ pub struct EdgeThresholds {
     /// ... and the hysteresis floor at least this many.
     #[serde(default = "defaults::noise_multiple_low")]
     pub noise_multiple_low: f64,
+    /// A-contrario validation of each fitted line (ours, after LSD): a line
+    /// is kept when log10 of its number of false alarms (the expected count
+    /// of rectangles as well aligned in a structureless image of this size;
+    /// see `src/vision/validate.rs`) is at most this. LSD's is 0.
+    #[serde(default = "defaults::nfa_log10_max")]
+    pub nfa_log10_max: f64,
+    /// Refits of each region's line to its pixels within
+    /// `inlier_distance_px` of the last fit (ours): a region grown round a
+    /// bend or a corner then fits its main straight part, not the chord
+    /// across the bend. 0: the single moment fit.
+    #[serde(default = "defaults::refit_iterations")]
+    pub refit_iterations: u32,
+    /// See `refit_iterations`, pixels (the sensor's scale).
+    #[serde(default = "defaults::inlier_distance_px")]
+    pub inlier_distance_px: f64,
 }
 
 /// Post-processing of projected model lines (thesis V.A.1).
@@ -442,6 +457,15 @@ mod defaults {
     pub fn noise_multiple_low() -> f64 {
         shipped().edges.noise_multiple_low
     }
+    pub fn nfa_log10_max() -> f64 {
+        shipped().edges.nfa_log10_max
+    }
+    pub fn refit_iterations() -> u32 {
+        shipped().edges.refit_iterations
+    }
+    pub fn inlier_distance_px() -> f64 {
+        shipped().edges.inlier_distance_px
+    }
     pub fn side_edge_noise_multiple() -> f64 {
         shipped().obstacles.side_edge_noise_multiple
     }
@@ -716,7 +740,7 @@ impl Thresholds {
         const VIEW: Bound = above(0.0, 89.0, "degrees of view (0..89]");
         const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 83] = [
+        let checks: [(&str, f64, Bound); 86] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -883,6 +907,25 @@ impl Thresholds {
                 "edges.noise_multiple_low",
                 e.noise_multiple_low,
                 from(0.0, 100.0, "standard deviations [0..100]"),
+            ),
+            (
+                "edges.refit_iterations",
+                e.refit_iterations as f64,
+                from(0.0, 10.0, "refits [0..10]"),
+            ),
+            (
+                "edges.inlier_distance_px",
+                e.inlier_distance_px,
+                above(0.0, 100.0, "pixels (0..100]"),
+            ),
+            (
+                "edges.nfa_log10_max",
+                e.nfa_log10_max,
+                from(
+                    -1000.0,
+                    1000.0,
+                    "log10 of a number of false alarms [-1000..1000]",
+                ),
             ),
             (
                 "trust.noise_sigma_max",
@@ -1271,6 +1314,9 @@ mod load_tests {
             "side_edge_noise_multiple:",
             "noise_multiple_min:",
             "noise_multiple_low:",
+            "nfa_log10_max:",
+            "refit_iterations:",
+            "inlier_distance_px:",
             "noise_sigma_max:",
             "side_end_max:",
             "wall_foot_band_deg:",

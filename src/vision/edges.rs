@@ -3,6 +3,7 @@
 
 use image::{GrayImage, RgbImage};
 
+use super::validate::{Segment, Source, Validator};
 use super::{ImageLine, LineParams, Orientation, sobel};
 use crate::view::Pixel;
 
@@ -46,8 +47,12 @@ pub struct LineExtractor {
     /// Each region's pixel count, then its index among the candidates,
     /// then in `fits` (`fit`).
     region: Vec<u32>,
-    /// Each candidate region's moments.
-    moments: Vec<Region>,
+    /// Each region's root label, then each candidate's gradient sum.
+    roots: Vec<u32>,
+    cand_dirs: Vec<Dir>,
+    /// Each candidate's runs with their rows, and where each candidate's begin.
+    cand_runs: Vec<(u32, EdgeRun)>,
+    cand_start: Vec<u32>,
     fits: Vec<Fit>,
     /// Tests only: label with the baseline x86-64 build of the loop even on
     /// a CPU that runs [`RowLabeller::row_v3`], to hold the two equal.
@@ -521,6 +526,11 @@ struct Fit {
     uy: f64,
     thickness: f64,
     pixels: u32,
+    /// Half the width of the region's equivalent rectangle (`sqrt(3
+    /// lambda_min)`), pixels.
+    half_width: f64,
+    /// The region's sum of gradient vectors (Sobel signs).
+    dir: Dir,
     /// Extreme projections of the pixel centres on the axis.
     tmin: f64,
     tmax: f64,
@@ -545,7 +555,7 @@ impl LineExtractor {
         sobel::rgb(rgb, scratch, (w, h), thresholds_squared(p), &mut |r| {
             labels.row(r)
         });
-        self.fit(p)
+        self.fit(p, Source::Rgb(rgb), (w, h))
     }
 
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
@@ -567,7 +577,7 @@ impl LineExtractor {
         sobel::grey(grey, scratch, (w, h), thresholds_squared(p), &mut |r| {
             labels.row(r)
         });
-        self.fit(p)
+        self.fit(p, Source::Grey(grey), (w, h))
     }
 
     /// The Sobel pass's scratch, and the labelling of a `w`-wide frame
@@ -628,8 +638,9 @@ impl LineExtractor {
         (sobel, labels)
     }
 
-    /// C3/C4 and the principal-axis fit of each region, extents, C5.
-    fn fit(&mut self, p: &LineParams) -> Vec<ImageLine> {
+    /// C3/C4 and the principal-axis fit of each region, extents, C5, and
+    /// the a-contrario validation of each line on `src` (see `validate`).
+    fn fit(&mut self, p: &LineParams, src: Source, shape: (usize, usize)) -> Vec<ImageLine> {
         // Every label's region, numbered in root order (a region's root is
         // the label of its first pixel in raster order: unions keep the
         // smaller). A label's parent is a smaller label (unions keep the
@@ -639,9 +650,11 @@ impl LineExtractor {
         self.slot.clear();
         self.slot.resize(n, NONE);
         let mut regions = 0u32;
+        self.roots.clear();
         for l in 0..n {
             let up = self.parent[l] as usize;
             self.slot[l] = if up == l {
+                self.roots.push(l as u32);
                 regions += 1;
                 regions - 1
             } else {
@@ -663,61 +676,131 @@ impl LineExtractor {
         // region is a pixel or two).
         let min_pixels = p.pixels_min.max(2) as u64;
         let mut candidates = 0u32;
-        for c in self.region.iter_mut() {
+        self.cand_dirs.clear();
+        for (c, &root) in self.region.iter_mut().zip(&self.roots) {
             *c = if *c & STRONG != 0 && (*c & !STRONG) as u64 >= min_pixels {
+                self.cand_dirs.push(self.dirs[root as usize]);
                 candidates += 1;
                 candidates - 1
             } else {
                 NONE
             };
         }
-        self.moments.clear();
-        self.moments.resize(candidates as usize, Region::default());
-        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
-            for r in runs {
-                let c = self.region[self.slot[r.label() as usize] as usize];
-                if let Some(m) = self.moments.get_mut(c as usize) {
-                    m.add_run(r, y);
+        // Each candidate's runs, together (a counting sort by candidate,
+        // raster order kept within each).
+        self.cand_start.clear();
+        self.cand_start.resize(candidates as usize + 1, 0);
+        for r in &self.runs {
+            let c = self.region[self.slot[r.label() as usize] as usize];
+            if c != NONE {
+                self.cand_start[c as usize + 1] += 1;
+            }
+        }
+        for k in 1..self.cand_start.len() {
+            self.cand_start[k] += self.cand_start[k - 1];
+        }
+        let total = self.cand_start.last().copied().unwrap_or(0) as usize;
+        self.cand_runs.clear();
+        self.cand_runs.resize(
+            total,
+            (
+                0,
+                EdgeRun {
+                    x0: 0,
+                    x1: 0,
+                    tag: 0,
+                },
+            ),
+        );
+        {
+            let mut next = self.cand_start.clone();
+            for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+                for r in runs {
+                    let c = self.region[self.slot[r.label() as usize] as usize];
+                    if c != NONE {
+                        self.cand_runs[next[c as usize] as usize] = (y, *r);
+                        next[c as usize] += 1;
+                    }
                 }
             }
         }
-        // C3 and the fit of each candidate, in order; `region` becomes each
-        // region's index in `fits`, and then `slot` each label's.
+        // The fit of each candidate: the principal axis of all its pixels.
+        // A region that fails C3 as grown (too thick: grown round a bend or
+        // a corner, or along two edges) is fitted again
+        // (`edges.refit_iterations` times) to its pixels within
+        // `edges.inlier_distance_px` of the last axis, so that its main
+        // straight part becomes a line instead of nothing; then C4 and C3
+        // on those pixels.
         self.fits.clear();
-        let mut fit_of = self.moments.iter().map(|m| match fit_region(m, p) {
-            Some(f) => {
-                self.fits.push(f);
-                (self.fits.len() - 1) as u32
+        let loose = LineParams {
+            thickness_max: f64::INFINITY,
+            pixels_min: 2,
+            ..*p
+        };
+        for c in 0..candidates as usize {
+            let runs =
+                &self.cand_runs[self.cand_start[c] as usize..self.cand_start[c + 1] as usize];
+            let mut m = Region::default();
+            for (y, r) in runs {
+                m.add_run(r, *y);
             }
-            None => NONE,
-        });
-        for c in self.region.iter_mut() {
-            if *c != NONE {
-                *c = fit_of.next().unwrap_or(NONE);
-            }
-        }
-        for s in self.slot.iter_mut() {
-            *s = self.region[*s as usize];
-        }
-        // Extents: a pixel's projection on the axis is monotonic along a
-        // run (a row, so only x varies; each rounding step is monotonic),
-        // so its extremes are at the run's two ends, bit for bit the same
-        // as over every pixel.
-        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
-            let y = y as f64 + 0.5;
-            for e in runs {
-                let s = self.slot[e.label() as usize];
-                if s == NONE {
-                    continue;
+            let Some(mut f) = fit_region(&m, &loose) else {
+                continue;
+            };
+            // A region that passes C3 as grown keeps its fit (and all its
+            // pixels: a soft edge's blur is not clipped away).
+            let refit = fit_region(&m, p).is_none();
+            for _ in 0..if refit { p.refit_iterations } else { 0 } {
+                let mut mi = Region::default();
+                for (y, r) in runs {
+                    if let Some(cl) = clip_run(r, *y, &f, p.inlier_distance_px) {
+                        mi.add_run(&cl, *y);
+                    }
                 }
-                let f = &mut self.fits[s as usize];
-                for x in [e.x0, e.x1] {
-                    let t = (x as f64 + 0.5 - f.cx) * f.ux + (y - f.cy) * f.uy;
+                if mi.m00 == m.m00 {
+                    break;
+                }
+                m = mi;
+                match fit_region(&m, &loose) {
+                    Some(g) => f = g,
+                    None => break,
+                }
+            }
+            let Some(mut f) = fit_region(&m, p) else {
+                continue;
+            };
+            // Extents: a pixel's projection on the axis is monotonic along
+            // a run (a row, so only x varies; each rounding step is
+            // monotonic), so its extremes are at the run's two ends, bit
+            // for bit the same as over every pixel.
+            for (y, r) in runs {
+                let r = if refit && p.refit_iterations > 0 {
+                    match clip_run(r, *y, &f, p.inlier_distance_px) {
+                        Some(cl) => cl,
+                        None => continue,
+                    }
+                } else {
+                    *r
+                };
+                let yc = *y as f64 + 0.5;
+                for x in [r.x0, r.x1] {
+                    let t = (x as f64 + 0.5 - f.cx) * f.ux + (yc - f.cy) * f.uy;
                     f.tmin = f.tmin.min(t);
                     f.tmax = f.tmax.max(t);
                 }
             }
+            f.dir = self.cand_dirs[c];
+            self.fits.push(f);
         }
+        let validator = p.nfa_log10_max.is_finite().then(|| {
+            Validator::new(
+                src,
+                shape,
+                p.direction_difference_max,
+                thresholds_squared(p).0,
+                p.nfa_log10_max,
+            )
+        });
         let mut out = Vec::new();
         for f in &self.fits {
             // Half a pixel past the extreme pixel centres at each end.
@@ -725,6 +808,29 @@ impl LineExtractor {
             let length = t1 - t0;
             if length.is_nan() || length < p.length_min_px {
                 continue;
+            }
+            if let Some(v) = &validator {
+                // The normal in Sobel's axes (y up) is (-uy, -ux) or its
+                // opposite: the one the region's gradients point along.
+                let (nx, ny) = (-f.uy, -f.ux);
+                let sign = if nx * f.dir.x + ny * f.dir.y >= 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let seg = Segment {
+                    ax: f.cx + t0 * f.ux,
+                    ay: f.cy + t0 * f.uy,
+                    ux: f.ux,
+                    uy: f.uy,
+                    len: length,
+                    half_width: f.half_width.max(1.0),
+                    nx: sign * nx,
+                    ny: sign * ny,
+                };
+                if !v.meaningful(&seg) {
+                    continue;
+                }
             }
             let a = Pixel {
                 x: f.cx + t0 * f.ux,
@@ -1047,9 +1153,35 @@ fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
         uy: theta.sin(),
         thickness,
         pixels: r.m00.min(u32::MAX as u64) as u32,
+        half_width: (3.0 * l2).sqrt(),
+        dir: Dir { x: 0.0, y: 0.0 },
         tmin: f64::INFINITY,
         tmax: f64::NEG_INFINITY,
     })
+}
+
+/// The part of run `r` (row `y`) whose pixel centres lie within `d` of the
+/// fit's axis: an interval, the distance being linear along the row.
+fn clip_run(r: &EdgeRun, y: u32, f: &Fit, d: f64) -> Option<EdgeRun> {
+    // Signed distance of pixel x's centre: (x + 0.5 - cx) nx + q, normal (-uy, ux).
+    let (nx, ny) = (-f.uy, f.ux);
+    let q = (y as f64 + 0.5 - f.cy) * ny;
+    let (x0, x1) = if nx.abs() < 1e-12 {
+        if q.abs() > d {
+            return None;
+        }
+        (r.x0, r.x1)
+    } else {
+        let at = |s: f64| f.cx - 0.5 + (s - q) / nx;
+        let (a, b) = (at(-d), at(d));
+        let lo = a.min(b).ceil().max(r.x0 as f64);
+        let hi = a.max(b).floor().min(r.x1 as f64);
+        if lo.is_nan() || hi.is_nan() || lo > hi {
+            return None;
+        }
+        (lo as u32, hi as u32)
+    };
+    Some(EdgeRun { x0, x1, tag: r.tag })
 }
 
 /// Each row that has runs, with its runs.

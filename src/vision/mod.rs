@@ -80,6 +80,7 @@ mod edges;
 mod noise;
 pub mod overlay;
 mod sobel;
+mod validate;
 
 use std::path::Path;
 
@@ -163,6 +164,15 @@ pub struct LineParams {
     pub vertical_tolerance: f64,
     /// Radians.
     pub horizontal_tolerance: f64,
+    /// A-contrario validation: a line is kept when log10 of its number of
+    /// false alarms is at most this (`edges.nfa_log10_max`; infinite: no
+    /// validation).
+    pub nfa_log10_max: f64,
+    /// Refits of each region to its pixels within `inlier_distance_px` of
+    /// the last fit (`edges.refit_iterations`; 0: the thesis's single fit).
+    pub refit_iterations: u32,
+    /// Pixels, see `refit_iterations`.
+    pub inlier_distance_px: f64,
 }
 
 impl LineParams {
@@ -177,6 +187,9 @@ impl LineParams {
             length_min_px: t.edges.length_min_px,
             vertical_tolerance: t.matching.vertical_tolerance_deg.to_radians(),
             horizontal_tolerance: t.matching.horizontal_tolerance_deg.to_radians(),
+            nfa_log10_max: t.edges.nfa_log10_max,
+            refit_iterations: t.edges.refit_iterations,
+            inlier_distance_px: t.edges.inlier_distance_px,
         }
     }
 

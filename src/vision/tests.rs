@@ -234,7 +234,12 @@ fn thick_blob_is_rejected_by_c3() {
             0.0
         }
     });
-    let mut p = params();
+    // C3 alone: no refit of thick regions, no a-contrario validation.
+    let mut p = LineParams {
+        refit_iterations: 0,
+        nfa_log10_max: f64::INFINITY,
+        ..params()
+    };
     // The ramp's gradient is 4 x 3 = 12 grey levels: below the shipped C1;
     // this test is about C3, so let every ramp pixel be an edge pixel.
     p.gradient_magnitude_min = 7.6;
@@ -262,6 +267,8 @@ fn c4_and_c5_reject_short_edges() {
         thickness_max: 0.5,
         pixels_min: 15,
         length_min_px: 10.0,
+        refit_iterations: 0,
+        nfa_log10_max: f64::INFINITY,
         ..params()
     };
     let g = grey_image(40, 40, |x, y| {
@@ -517,4 +524,120 @@ fn aliased_slanted_edges_stay_whole() {
             diag[0].phi.to_degrees()
         );
     }
+}
+
+/// Permissive C1-C5 (low contrast, short lines, thick regions allowed), at
+/// which sensor noise alone makes regions that pass them.
+fn permissive(nfa_log10_max: f64) -> LineParams {
+    LineParams {
+        gradient_magnitude_min: 24.0,
+        gradient_magnitude_low: 12.0,
+        thickness_max: 0.35,
+        pixels_min: 10,
+        length_min_px: 8.0,
+        nfa_log10_max,
+        ..params()
+    }
+}
+
+/// The a-contrario promise: on pure noise (no structure) the expected
+/// number of lines kept is below 10^nfa_log10_max = 1 per image, while the
+/// same permissive C1-C5 without the validation keep chance chains.
+#[test]
+fn validation_keeps_no_lines_on_pure_noise() {
+    let (mut with, mut without) = (0, 0);
+    for seed in 1..=6u64 {
+        let mut n = Noise(0x9e37_79b9_7f4a_7c15 ^ seed);
+        let g = grey_image(320, 240, |_, _| 128.0 + 24.0 * (n.next() - 0.5));
+        with += LineExtractor::new().lines(&g, &permissive(0.0)).len();
+        without += LineExtractor::new()
+            .lines(&g, &permissive(f64::INFINITY))
+            .len();
+    }
+    assert!(without >= 6, "without validation: {without} lines");
+    // Six images at fewer than one false line each, in expectation.
+    assert!(with <= 2, "with validation: {with} lines");
+}
+
+/// A straight step of only 6 grey levels (a Sobel magnitude of 24, just
+/// above the permissive C1) under noise of +-3 levels is kept whole: every
+/// pixel of its rectangle is aligned with its normal, far beyond what
+/// chance gives (n ln 8 against 2.5 ln(W H)).
+#[test]
+fn validation_keeps_a_faint_straight_edge() {
+    let mut n = Noise(0x5151_5151);
+    let g = grey_image(320, 240, |x, _| {
+        100.0 + if x >= 160 { 6.0 } else { 0.0 } + 6.0 * (n.next() - 0.5)
+    });
+    let p = LineParams {
+        gradient_magnitude_min: 20.0,
+        ..permissive(0.0)
+    };
+    let lines = LineExtractor::new().lines(&g, &p);
+    // The noise breaks the edge into pieces; together they cover most of
+    // its 238 interior rows, every one on the step, and nothing else passes.
+    assert!(!lines.is_empty());
+    for l in &lines {
+        assert!((l.mid().x - 160.0).abs() < 0.5, "{l:?}");
+        assert_eq!(l.orientation, Orientation::Vertical, "{l:?}");
+    }
+    let covered: f64 = lines.iter().map(|l| l.length_px).sum();
+    assert!(covered > 180.0, "{covered} px of 238: {lines:?}");
+}
+
+/// An edge with a bend: a bright region whose left side runs straight
+/// down column 100 for 120 rows and then leans 40 deg for 12 rows. The
+/// pairwise and mean direction tests let the region grow round the soft
+/// bend, and its equivalent ellipse is then too thick for a strict C3.
+/// Without the refit that region gives no line; refitted to its pixels
+/// within 1.5 px of the axis, it gives the straight part: vertical, on
+/// x = 100 within half a pixel, about 120 px long.
+#[test]
+fn refit_recovers_the_straight_part_of_a_bent_edge() {
+    let g = grey_image(240, 200, |x, y| {
+        let (x, y) = (x as f64 + 0.5, y as f64 + 0.5);
+        // The boundary's column at row y: straight to row 150, then leaning.
+        let edge = if y < 150.0 {
+            100.0
+        } else {
+            100.0 + (y - 150.0) * 40f64.to_radians().tan()
+        };
+        if (30.0..162.0).contains(&y) && x >= edge {
+            180.0
+        } else {
+            40.0
+        }
+    });
+    let base = LineParams {
+        thickness_max: 0.02,
+        nfa_log10_max: f64::INFINITY,
+        inlier_distance_px: 1.5,
+        ..params()
+    };
+    let vertical_at_100 = |lines: &[ImageLine]| -> Vec<ImageLine> {
+        lines
+            .iter()
+            .filter(|l| l.orientation == Orientation::Vertical && (l.mid().x - 100.0).abs() < 3.0)
+            .cloned()
+            .collect()
+    };
+    let none = LineExtractor::new().lines(
+        &g,
+        &LineParams {
+            refit_iterations: 0,
+            ..base
+        },
+    );
+    assert!(vertical_at_100(&none).is_empty(), "{none:?}");
+    let refit = LineExtractor::new().lines(
+        &g,
+        &LineParams {
+            refit_iterations: 2,
+            ..base
+        },
+    );
+    let v = vertical_at_100(&refit);
+    assert_eq!(v.len(), 1, "{refit:?}");
+    assert!((v[0].mid().x - 100.0).abs() < 0.5, "{:?}", v[0]);
+    assert!((v[0].length_px - 120.0).abs() < 6.0, "{:?}", v[0]);
 }
