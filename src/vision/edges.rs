@@ -3,7 +3,7 @@
 
 use image::{GrayImage, RgbImage};
 
-use super::validate::{Segment, Source, Validator};
+use super::validate::{Segment, Validator};
 use super::{ImageLine, LineParams, Orientation, sobel};
 use crate::view::Pixel;
 
@@ -53,6 +53,10 @@ pub struct LineExtractor {
     /// Each candidate's runs with their rows, and where each candidate's begin.
     cand_runs: Vec<(u32, EdgeRun)>,
     cand_start: Vec<u32>,
+    /// The packed gradient (as [`sobel::pack`]) of each edge pixel of the
+    /// frame, zero elsewhere, for the validation; `w h` words, all zero
+    /// between frames (`fit` clears the edge pixels it set).
+    grads: Vec<u32>,
     fits: Vec<Fit>,
     /// Tests only: label with the baseline x86-64 build of the loop even on
     /// a CPU that runs [`RowLabeller::row_v3`], to hold the two equal.
@@ -550,12 +554,12 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
-        let (scratch, mut labels) = self.labeller(w, p);
+        let (scratch, mut labels) = self.labeller((w, h), p);
         let rgb = img.as_raw();
         sobel::rgb(rgb, scratch, (w, h), thresholds_squared(p), &mut |r| {
             labels.row(r)
         });
-        self.fit(p, Source::Rgb(rgb), (w, h))
+        self.fit(p, (w, h))
     }
 
     /// Image lines of a grey image. Images with fewer than 3 rows or columns
@@ -573,16 +577,20 @@ impl LineExtractor {
         if w < 3 || h < 3 || (w * h) as u64 >= MAX_PIXELS {
             return Vec::new();
         }
-        let (scratch, mut labels) = self.labeller(w, p);
+        let (scratch, mut labels) = self.labeller((w, h), p);
         sobel::grey(grey, scratch, (w, h), thresholds_squared(p), &mut |r| {
             labels.row(r)
         });
-        self.fit(p, Source::Grey(grey), (w, h))
+        self.fit(p, (w, h))
     }
 
     /// The Sobel pass's scratch, and the labelling of a `w`-wide frame
     /// (cleared), borrowing the rest: the pass feeds it row by row.
-    fn labeller(&mut self, w: usize, p: &LineParams) -> (&mut sobel::Scratch, RowLabeller<'_>) {
+    fn labeller(
+        &mut self,
+        (w, h): (usize, usize),
+        p: &LineParams,
+    ) -> (&mut sobel::Scratch, RowLabeller<'_>) {
         // Pairwise: cos of C2, squared tests as below. Region mean: within
         // `region_direction_factor` x C2 (no angle exceeds pi).
         let c = p.direction_difference_max.cos();
@@ -605,8 +613,13 @@ impl LineExtractor {
             runs,
             row_runs,
             dirs,
+            grads,
             ..
         } = self;
+        if grads.len() != w * h {
+            grads.clear();
+            grads.resize(w * h, 0);
+        }
         dirs.clear();
         parent.clear();
         runs.clear();
@@ -634,13 +647,14 @@ impl LineExtractor {
             runs,
             row_runs,
             dirs,
+            grads,
         };
         (sobel, labels)
     }
 
     /// C3/C4 and the principal-axis fit of each region, extents, C5, and
     /// the a-contrario validation of each line on `src` (see `validate`).
-    fn fit(&mut self, p: &LineParams, src: Source, shape: (usize, usize)) -> Vec<ImageLine> {
+    fn fit(&mut self, p: &LineParams, shape: (usize, usize)) -> Vec<ImageLine> {
         // Every label's region, numbered in root order (a region's root is
         // the label of its first pixel in raster order: unions keep the
         // smaller). A label's parent is a smaller label (unions keep the
@@ -794,10 +808,9 @@ impl LineExtractor {
         }
         let validator = p.nfa_log10_max.is_finite().then(|| {
             Validator::new(
-                src,
+                &self.grads,
                 shape,
                 p.direction_difference_max,
-                thresholds_squared(p).0,
                 p.nfa_log10_max,
             )
         });
@@ -858,6 +871,15 @@ impl LineExtractor {
                 orientation,
             });
         }
+        // Leave the gradient store zero for the next frame: only edge
+        // pixels (all in runs) were written.
+        let w = shape.0;
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            let row = y as usize * w;
+            for r in runs {
+                self.grads[row + r.x0 as usize..=row + r.x1 as usize].fill(0);
+            }
+        }
         out
     }
 }
@@ -884,6 +906,8 @@ struct RowLabeller<'a> {
     runs: &'a mut Vec<EdgeRun>,
     row_runs: &'a mut Vec<RowRuns>,
     dirs: &'a mut Vec<Dir>,
+    /// The frame's edge-pixel gradients (see [`LineExtractor`]).
+    grads: &'a mut [u32],
 }
 
 impl RowLabeller<'_> {
@@ -949,6 +973,7 @@ impl RowLabeller<'_> {
             ref mut runs,
             ref mut row_runs,
             ref mut dirs,
+            ref mut grads,
             ..
         } = *self;
         // The neighbour tests' unchecked loads rely on these shapes.
@@ -989,6 +1014,8 @@ impl RowLabeller<'_> {
         let spare = runs.spare_capacity_mut();
         let mut n = 0usize;
         row_runs.push((y as u32, base as u32));
+        // This row's slice of the gradient store (y < h: a row of the frame).
+        let grow = &mut grads[y * w..(y + 1) * w];
         let mut open = EdgeRun {
             x0: 0,
             x1: 0,
@@ -998,7 +1025,10 @@ impl RowLabeller<'_> {
             let x = x as usize;
             // SAFETY: x <= last < w (columns come in order, asserted above),
             // and `here` holds w + 1 words.
-            let (ax, ay) = sobel::unpack(unsafe { *here.get_unchecked(x) });
+            let packed = unsafe { *here.get_unchecked(x) };
+            // SAFETY: x < w = grow.len().
+            unsafe { *grow.get_unchecked_mut(x) = packed };
+            let (ax, ay) = sobel::unpack(packed);
             // Which neighbours are edge pixels with a gradient within C2,
             // and the pixel's squared magnitude.
             // SAFETY: 1 <= x <= w - 2 (checked above for this row), and

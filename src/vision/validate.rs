@@ -20,25 +20,19 @@
 //! precisions it tries; we try one). The test has no contrast threshold of
 //! its own: a weak but straight edge passes, a strong but ragged one fails.
 //!
-//! Gradients are taken at each pixel of the rectangle as the line finder
-//! took them (the strongest of R, G, B for a colour frame, 3 x 3 Sobel),
-//! so a pixel is aligned exactly when it is one the region could have
-//! grown over. A pixel below the hysteresis floor has no trusted direction
-//! (LSD's "not defined", its quantisation bound) and counts as not aligned.
-
-/// The frame the lines came from, for gradients at any pixel.
-#[derive(Debug, Clone, Copy)]
-pub(super) enum Source<'a> {
-    /// Packed 8-bit RGB, `3 w h` bytes.
-    Rgb(&'a [u8]),
-    /// 8-bit grey, `w h` bytes.
-    Grey(&'a [u8]),
-}
+//! Each pixel's gradient is the one the line finder took (the strongest of
+//! R, G, B for a colour frame, 3 x 3 Sobel), kept by the labelling for the
+//! edge pixels (those above the hysteresis floor), so a pixel is aligned
+//! exactly when it is one a region could have grown over. A pixel below
+//! the floor has no trusted direction (LSD's "not defined", its
+//! quantisation bound) and counts as not aligned.
 
 /// What a validation needs of the frame and of the thresholds.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Validator<'a> {
-    pub src: Source<'a>,
+    /// Each pixel's packed gradient ([`super::sobel::pack`]), zero below
+    /// the hysteresis floor; `w h` words.
+    pub grads: &'a [u32],
     pub w: usize,
     pub h: usize,
     /// cos tau (the alignment tolerance, C2).
@@ -46,8 +40,6 @@ pub(super) struct Validator<'a> {
     /// ln p, ln (1 - p), with p = tau / pi.
     pub ln_p: f64,
     pub ln_q: f64,
-    /// Squared Sobel magnitude a pixel needs for its direction to count.
-    pub m2_min: i32,
     /// ln N_tests - ln 10 * nfa_log10_max: a segment is kept when the log
     /// binomial tail is below minus this (NFA = N_tests * tail <= 10^max).
     pub ln_budget: f64,
@@ -73,54 +65,30 @@ pub(super) struct Segment {
 impl<'a> Validator<'a> {
     /// `tau` radians; `nfa_log10_max` the largest log10 NFA kept.
     pub fn new(
-        src: Source<'a>,
+        grads: &'a [u32],
         (w, h): (usize, usize),
         tau: f64,
-        m2_min: i32,
         nfa_log10_max: f64,
     ) -> Validator<'a> {
         let p = (tau / std::f64::consts::PI).clamp(1e-9, 1.0 - 1e-9);
         let ln_tests = 2.5 * ((w * h).max(1) as f64).ln();
         Validator {
-            src,
+            grads,
             w,
             h,
             cos_tau: tau.cos(),
             ln_p: p.ln(),
             ln_q: (1.0 - p).ln(),
-            m2_min,
             ln_budget: ln_tests - std::f64::consts::LN_10 * nfa_log10_max,
         }
     }
 
-    /// The strongest-channel Sobel at interior pixel (x, y) (dx right, dy up).
+    /// The gradient at interior pixel (x, y) (dx right, dy up; zero below
+    /// the floor).
     #[inline]
     fn sobel(&self, x: usize, y: usize) -> (i32, i32) {
-        let w = self.w;
-        let at = |g: &[u8], stride: usize, c: usize, x: usize, y: usize| -> i32 {
-            g[(y * w + x) * stride + c] as i32
-        };
-        let one = |g: &[u8], stride: usize, c: usize| {
-            let p = |dx: usize, dy: usize| at(g, stride, c, x + dx - 1, y + dy - 1);
-            let gx = (p(2, 0) + 2 * p(2, 1) + p(2, 2)) - (p(0, 0) + 2 * p(0, 1) + p(0, 2));
-            let gy = (p(0, 0) + 2 * p(1, 0) + p(2, 0)) - (p(0, 2) + 2 * p(1, 2) + p(2, 2));
-            (gx, gy)
-        };
-        match self.src {
-            Source::Grey(g) => one(g, 1, 0),
-            Source::Rgb(g) => {
-                let mut best = one(g, 3, 0);
-                let mut m = best.0 * best.0 + best.1 * best.1;
-                for c in 1..3 {
-                    let v = one(g, 3, c);
-                    let vm = v.0 * v.0 + v.1 * v.1;
-                    if vm > m {
-                        (best, m) = (v, vm);
-                    }
-                }
-                best
-            }
-        }
+        let (gx, gy) = super::sobel::unpack(self.grads[y * self.w + x]);
+        (gx as i32, gy as i32)
     }
 
     /// Pixels in the segment's rectangle and how many are aligned: the
@@ -175,7 +143,7 @@ impl<'a> Validator<'a> {
                 let m2 = gx * gx + gy * gy;
                 let dot = gx as f64 * s.nx + gy as f64 * s.ny;
                 // cos(angle) > cos tau, squared (tau < 90 deg: dot > 0).
-                let aligned = m2 > self.m2_min && dot > 0.0 && dot * dot > cos2 * m2 as f64;
+                let aligned = dot > 0.0 && dot * dot > cos2 * m2 as f64;
                 k += aligned as u32;
             }
         }
@@ -280,6 +248,21 @@ mod tests {
     }
 }
 
+/// Every interior pixel's 3 x 3 Sobel of a grey image, packed (tests).
+#[cfg(test)]
+fn grads(g: &[u8], w: usize, h: usize) -> Vec<u32> {
+    let mut out = vec![0u32; w * h];
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let p = |dx: usize, dy: usize| g[(y + dy - 1) * w + x + dx - 1] as i32;
+            let gx = (p(2, 0) + 2 * p(2, 1) + p(2, 2)) - (p(0, 0) + 2 * p(0, 1) + p(0, 2));
+            let gy = (p(0, 0) + 2 * p(1, 0) + p(2, 0)) - (p(0, 2) + 2 * p(1, 2) + p(2, 2));
+            out[y * w + x] = super::sobel::pack(gx as i16, gy as i16);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod count_tests {
     use super::*;
@@ -297,7 +280,8 @@ mod count_tests {
             .map(|i| if i % w >= 20 { 90 } else { 50 })
             .collect();
         let tau = 22.5f64.to_radians();
-        let v = Validator::new(Source::Grey(&g), (w, h), tau, 0, 0.0);
+        let gr = grads(&g, w, h);
+        let v = Validator::new(&gr, (w, h), tau, 0.0);
         let along = Segment {
             ax: 20.0,
             ay: 0.0,
@@ -358,7 +342,8 @@ mod budget_tests {
             nx: 1.0,
             ny: 0.0,
         };
-        let v = |max: f64| Validator::new(Source::Grey(&g), (w, h), tau, 0, max);
+        let gr = grads(&g, w, h);
+        let v = |max: f64| Validator::new(&gr, (w, h), tau, max);
         assert_eq!(v(0.0).count(&seg), (12, 12));
         let want = (2.5 * 1600f64.ln() + 12.0 * 0.125f64.ln()) / std::f64::consts::LN_10;
         assert!((want + 2.82).abs() < 0.01, "{want}");
