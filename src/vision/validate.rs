@@ -263,6 +263,17 @@ fn grads(g: &[u8], w: usize, h: usize) -> Vec<u32> {
     out
 }
 
+/// The gradients of a 40 x 40 grey image with a vertical step (50 to 90)
+/// between columns 19 and 20, its shape, and tau = 22.5 deg (tests).
+#[cfg(test)]
+fn step_40() -> (Vec<u32>, (usize, usize), f64) {
+    let (w, h) = (40usize, 40usize);
+    let g: Vec<u8> = (0..w * h)
+        .map(|i| if i % w >= 20 { 90 } else { 50 })
+        .collect();
+    (grads(&g, w, h), (w, h), 22.5f64.to_radians())
+}
+
 #[cfg(test)]
 mod count_tests {
     use super::*;
@@ -275,13 +286,8 @@ mod count_tests {
     /// ln(1600), and not the second.
     #[test]
     fn a_step_aligns_every_pixel_of_its_rectangle() {
-        let (w, h) = (40usize, 40usize);
-        let g: Vec<u8> = (0..w * h)
-            .map(|i| if i % w >= 20 { 90 } else { 50 })
-            .collect();
-        let tau = 22.5f64.to_radians();
-        let gr = grads(&g, w, h);
-        let v = Validator::new(&gr, (w, h), tau, 0.0);
+        let (gr, shape, tau) = step_40();
+        let v = Validator::new(&gr, shape, tau, 0.0);
         let along = Segment {
             ax: 20.0,
             ay: 0.0,
@@ -326,11 +332,7 @@ mod budget_tests {
     /// kept at 0 and at -2, not at -3.
     #[test]
     fn a_larger_nfa_bound_keeps_more() {
-        let (w, h) = (40usize, 40usize);
-        let g: Vec<u8> = (0..w * h)
-            .map(|i| if i % w >= 20 { 90 } else { 50 })
-            .collect();
-        let tau = 22.5f64.to_radians();
+        let (gr, shape, tau) = step_40();
         // Six rows of the two edge columns: 12 aligned pixels.
         let seg = Segment {
             ax: 20.0,
@@ -342,8 +344,7 @@ mod budget_tests {
             nx: 1.0,
             ny: 0.0,
         };
-        let gr = grads(&g, w, h);
-        let v = |max: f64| Validator::new(&gr, (w, h), tau, max);
+        let v = |max: f64| Validator::new(&gr, shape, tau, max);
         assert_eq!(v(0.0).count(&seg), (12, 12));
         let want = (2.5 * 1600f64.ln() + 12.0 * 0.125f64.ln()) / std::f64::consts::LN_10;
         assert!((want + 2.82).abs() < 0.01, "{want}");
