@@ -1138,9 +1138,10 @@ mod signals {
                 p
             })
             .collect();
-        // Sonar segments enough for seconds of work.
+        // Sonar segments enough for seconds of work, even on an idle
+        // machine (300,000 were done within 1.5 s there).
         let mut csv = String::from("x1,y1,x2,y2\n");
-        for k in 0..300_000 {
+        for k in 0..1_200_000 {
             let x = k as f64 * 0.01;
             csv.push_str(&format!("{x:.2},0.0,{:.2},0.0\n", x + 0.008));
         }
@@ -1196,7 +1197,8 @@ mod signals {
                 .stderr(Stdio::null())
                 .spawn()
                 .unwrap();
-            std::thread::sleep(Duration::from_millis(1500));
+            // Long enough for the handlers to be in place, well short of the work.
+            std::thread::sleep(Duration::from_millis(800));
             assert!(
                 child.try_wait().unwrap().is_none(),
                 "{what} ended before the signal"
