@@ -335,7 +335,7 @@ fn overlay_draws_the_model_through_the_lens() {
             })
         })
     };
-    let mut checked = 0;
+    let (mut checked, mut ideal_misses) = (0, 0);
     for l in v.horizontal.iter().filter(|l| l.length_px > 100.0) {
         // A point a quarter along the line, in the frame.
         let q = modelsight::pixel::Pixel {
@@ -347,10 +347,13 @@ fn overlay_draws_the_model_through_the_lens() {
             continue;
         }
         assert!(lit(&drawn, x, y, 1), "{q:?} -> ({x:.1}, {y:.1}) not drawn");
+        ideal_misses += usize::from(!lit(&ideal, x, y, 1));
         checked += 1;
     }
     assert!(checked >= 2, "only {checked} lines bent by 10 px or more");
-    let _ = ideal;
+    // Drawn without the lens, most of those points are missed (another
+    // model line may pass near one by chance).
+    assert!(2 * ideal_misses >= checked, "{ideal_misses} of {checked}");
 }
 
 /// `validate THRESHOLDS --camera CAM` shows the pixels each camera gets:
