@@ -824,3 +824,48 @@ fn the_page_states_the_annotated_logs_size_only_when_this_run_wrote_it() {
     let page = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
     assert!(!page.contains("annotated-bytes"));
 }
+
+/// The README's first command on the bundled demo (51 synthetic JPEG frames
+/// past four boxes, the truth the renderer computed): the figures the README
+/// and BENCHMARKS.md state, as lower bounds. The truth lists the boxes the
+/// bottom row cuts (nearer than its floor at 3.67 m) as `partial`, and
+/// detection reports them as near, their range an upper bound.
+#[test]
+fn the_readme_demo_finds_its_boxes_near_ones_included() {
+    let dir = tempfile::tempdir().unwrap();
+    let st = modelsight()
+        .args(["run", "runs/hallway-demo.ron", "-o"])
+        .arg(dir.path())
+        .args(["--no-html", "--no-annotated"])
+        .current_dir(repo("."))
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let r = report(dir.path());
+    let s = &r["score"];
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert!(f("recall") >= 0.92, "{s}");
+    assert!(f("precision") >= 0.90, "{s}");
+    assert!(s["range_error"]["p95"].as_f64().unwrap() <= 0.01, "{s}");
+    // The boxes the bottom row cuts are found as near obstacles, and a frame
+    // with one in the path band (the clearance either side of the centre
+    // line) never says "no path alteration".
+    assert!(s["matched_near"].as_u64().unwrap() >= 12, "{s}");
+    let mut cut_in_path = 0;
+    for fr in r["frames"].as_array().unwrap() {
+        let cut = fr["truth"]["boxes"].as_array().unwrap().iter().any(|b| {
+            b["partial"] == true
+                && b["lateral_right_m"].as_f64().unwrap() < 0.5
+                && b["lateral_left_m"].as_f64().unwrap() > -0.5
+        });
+        if cut {
+            cut_in_path += 1;
+            assert_ne!(fr["decision"], "no_change", "frame {}", fr["index"]);
+        }
+    }
+    assert!(cut_in_path >= 12, "{cut_in_path}");
+}

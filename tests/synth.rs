@@ -293,6 +293,50 @@ fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
 }
 
 #[test]
+fn a_box_nearer_than_the_bottom_rows_floor_is_listed_partial_while_more_than_half_shows() {
+    // The thesis camera (34 in high, 1.83 deg down, f = 1205 px, 486 rows)
+    // sees the floor from h / tan(1.83 deg + atan(243 / 1205)) = 3.67 m out.
+    // An 11.6 in (0.295 m) box at 3.4 m: its top edge at row
+    // 243 + 1205 tan(atan(0.569 / 3.4) - 1.83 deg) = 407 and its foot at
+    // 243 + 1205 tan(atan(0.864 / 3.4) - 1.83 deg) = 501, so about 84% of its
+    // front face is above the bottom row. At 2.4 m its top edge is at row 490:
+    // nothing of the face shows.
+    let dir = tempfile::tempdir().unwrap();
+    let centre_y = |range: f64| 100.0 + range / 0.0254 + 11.6 / 2.0;
+    let rest = format!(
+        r#"    obstacles: Inline(units: inch, boxes: [
+        Box(name: "cut", centre: (65.0, {}), size: (17.3, 11.6, 11.6)),
+        Box(name: "below", centre: (33.0, {}), size: (17.3, 11.6, 11.6)),
+        Box(name: "whole", centre: (49.0, {}), size: (17.3, 11.6, 11.6)),
+    ]),
+    units: inch,
+    path: Timed(poses: [(t_s: 0.0, x: 49.0, y: 100.0, theta_deg: 0.0)]),
+"#,
+        centre_y(3.4),
+        centre_y(2.4),
+        centre_y(6.0),
+    );
+    let s = load(&write_scenario(dir.path(), "near.ron", &rest));
+    let mcap = dir.path().join("near.mcap");
+    std::fs::write(&mcap, synth_bytes(&s)).unwrap();
+    let truth: Vec<GroundTruth> = McapMessages::open(&mcap)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.topic == ground_truth::TOPIC)
+        .map(|m| GroundTruth::from_json(&m.data).unwrap())
+        .collect();
+    let b = truth[0].boxes.as_slice();
+    assert_eq!(b.len(), 2, "{b:?}");
+    // Nearest first: the cut box with its own range and lateral (16 in to
+    // the right, +x across the hall being the robot's right here), then the
+    // whole one.
+    assert!((b[0].range_m - 3.4).abs() < 1e-9 && b[0].partial, "{b:?}");
+    let centre = 0.5 * (b[0].lateral_left_m + b[0].lateral_right_m);
+    assert!((centre + 16.0 * 0.0254).abs() < 1e-9, "{b:?}");
+    assert!((b[1].range_m - 6.0).abs() < 1e-9 && !b[1].partial, "{b:?}");
+}
+
+#[test]
 #[ignore = "needs the Python MCAP readers: scripts/test"]
 fn the_python_reader_sees_the_same_ground_truth() {
     let dir = tempfile::tempdir().unwrap();
@@ -514,4 +558,19 @@ fn validate_recognises_scenarios() {
     let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
     assert_eq!(v[0]["code"], "scenario::off_floor");
     assert_eq!(v[0]["line"], 5);
+}
+
+/// The bundled demo log is what its scenario makes with today's renderer and
+/// truth (its header comment says how it was made): byte for byte, so a
+/// change to `synth` that changes it shows here and the log is remade.
+#[test]
+fn the_bundled_demo_log_is_what_its_scenario_makes() {
+    let s = load(&repo("runs/hallway-demo-scenario.ron"));
+    let made = synth_bytes(&s);
+    let bundled = std::fs::read(repo("runs/hallway-demo.mcap")).unwrap();
+    assert!(
+        made == bundled,
+        "runs/hallway-demo.mcap is stale: remake it with \
+         `modelsight synth runs/hallway-demo-scenario.ron -o runs/hallway-demo.mcap`"
+    );
 }

@@ -11,7 +11,7 @@ pub const TOPIC: &str = "/ground_truth";
 /// Its schema name (schema encoding `jsonschema`, message encoding `json`).
 pub const SCHEMA_NAME: &str = "modelsight.GroundTruth";
 /// The JSON Schema written with the channel.
-pub const JSON_SCHEMA: &str = r#"{"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "modelsight.GroundTruth", "type": "object", "required": ["stamp_ns", "boxes"], "properties": {"stamp_ns": {"type": "integer"}, "boxes": {"type": "array", "items": {"type": "object", "required": ["range_m", "lateral_left_m", "lateral_right_m", "width_m", "height_m"], "properties": {"range_m": {"type": "number"}, "lateral_left_m": {"type": "number"}, "lateral_right_m": {"type": "number"}, "width_m": {"type": "number"}, "height_m": {"type": "number"}}}}}}"#;
+pub const JSON_SCHEMA: &str = r#"{"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "modelsight.GroundTruth", "type": "object", "required": ["stamp_ns", "boxes"], "properties": {"stamp_ns": {"type": "integer"}, "boxes": {"type": "array", "items": {"type": "object", "required": ["range_m", "lateral_left_m", "lateral_right_m", "width_m", "height_m"], "properties": {"range_m": {"type": "number"}, "lateral_left_m": {"type": "number"}, "lateral_right_m": {"type": "number"}, "width_m": {"type": "number"}, "height_m": {"type": "number"}, "partial": {"type": "boolean"}}}}}}"#;
 
 /// What one frame shows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,6 +32,12 @@ pub struct TruthBox {
     pub lateral_right_m: f64,
     pub width_m: f64,
     pub height_m: f64,
+    /// The image's border cuts the box: some of its front face is out of
+    /// view (below the bottom row, or past a side), though at least half of
+    /// it shows. The measures above are still the whole box's. Absent (false)
+    /// in logs written before partly seen boxes were listed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub partial: bool,
 }
 
 impl GroundTruth {

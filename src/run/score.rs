@@ -10,18 +10,31 @@ use crate::detect::Obstacle;
 use crate::record::TruthBox;
 
 /// An obstacle's measures, in the truth's terms.
-pub fn measures(o: &Obstacle) -> TruthBox {
-    TruthBox {
-        range_m: o.range_m,
-        lateral_left_m: o.lateral_left_m,
-        lateral_right_m: o.lateral_right_m,
-        width_m: o.width_m,
-        height_m: o.height_m,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    pub measures: TruthBox,
+    /// The obstacle is near (its foot below the image): its range and height
+    /// are upper bounds, not measurements.
+    pub near: bool,
+}
+
+/// What `o` measured.
+pub fn measures(o: &Obstacle) -> Measured {
+    Measured {
+        measures: TruthBox {
+            range_m: o.range_m,
+            lateral_left_m: o.lateral_left_m,
+            lateral_right_m: o.lateral_right_m,
+            width_m: o.width_m,
+            height_m: o.height_m,
+            partial: o.near,
+        },
+        near: o.near,
     }
 }
 
 /// The matching rule, as the report states it.
-pub const RULE: &str = "a detection matches a truth box when its range is within 15% of the box's and its lateral centre within 0.25 m; each box takes the unused detection nearest in range (boxes in truth order), each detection matches at most one box; a skipped frame's boxes are missed";
+pub const RULE: &str = "a detection matches a truth box when its range is within 15% of the box's and its lateral centre within 0.25 m (a near detection, whose range is an upper bound, when the box is no farther than 15% past that bound; its range and size errors are not counted); each box takes the unused detection nearest in range (boxes in truth order), each detection matches at most one box; a skipped frame's boxes are missed";
 
 /// Largest relative range difference of a match.
 pub const RANGE_TOLERANCE: f64 = 0.15;
@@ -51,40 +64,53 @@ pub struct Match {
     /// |width - true width|, |height - true height|, metres.
     pub width_error_m: f64,
     pub height_error_m: f64,
+    /// The obstacle was near: its range and height were bounds, and these
+    /// errors are left out of the run's range and size errors.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub near: bool,
 }
 
 impl FrameScore {
     /// Match the measured `obstacles` ([`measures`]) to `boxes` by [`RULE`].
-    pub fn of(boxes: &[TruthBox], obstacles: &[TruthBox]) -> FrameScore {
+    pub fn of(boxes: &[TruthBox], obstacles: &[Measured]) -> FrameScore {
         let mut used = vec![false; obstacles.len()];
         let mut matches = Vec::new();
         let mut missed = Vec::new();
+        // How far `o`'s range is from the box's: a near obstacle's range is
+        // an upper bound, met by any box at or inside it.
+        let off = |o: &Measured, b: &TruthBox| {
+            let r = o.measures.range_m;
+            if o.near {
+                (b.range_m - r).max(0.0)
+            } else {
+                (r - b.range_m).abs()
+            }
+        };
         for (t, b) in boxes.iter().enumerate() {
             let centre = 0.5 * (b.lateral_left_m + b.lateral_right_m);
             let best = obstacles
                 .iter()
                 .enumerate()
                 .filter(|(k, o)| {
-                    let lat = 0.5 * (o.lateral_left_m + o.lateral_right_m);
+                    let m = &o.measures;
+                    let lat = 0.5 * (m.lateral_left_m + m.lateral_right_m);
                     !used[*k]
-                        && (o.range_m - b.range_m).abs() / b.range_m <= RANGE_TOLERANCE
+                        && off(o, b) / b.range_m <= RANGE_TOLERANCE
                         && (lat - centre).abs() <= LATERAL_TOLERANCE_M
                 })
                 // The first of equally near ones, as score.py's strict `<`.
-                .min_by(|(_, x), (_, y)| {
-                    (x.range_m - b.range_m)
-                        .abs()
-                        .total_cmp(&(y.range_m - b.range_m).abs())
-                });
+                .min_by(|(_, x), (_, y)| off(x, b).total_cmp(&off(y, b)));
             match best {
                 Some((k, o)) => {
                     used[k] = true;
+                    let m = &o.measures;
                     matches.push(Match {
                         truth: t,
                         obstacle: k,
-                        range_error: (o.range_m - b.range_m).abs() / b.range_m,
-                        width_error_m: (o.width_m - b.width_m).abs(),
-                        height_error_m: (o.height_m - b.height_m).abs(),
+                        range_error: (m.range_m - b.range_m).abs() / b.range_m,
+                        width_error_m: (m.width_m - b.width_m).abs(),
+                        height_error_m: (m.height_m - b.height_m).abs(),
+                        near: o.near,
                     });
                 }
                 None => missed.push(t),
@@ -118,6 +144,9 @@ pub struct RunScore {
     /// Obstacles reported in frames with truth.
     pub detections: u64,
     pub matched: u64,
+    /// Of those, matches by a near obstacle (its range an upper bound), not
+    /// in the range and size errors.
+    pub matched_near: u64,
     /// matched / truth_boxes (1 when there are no boxes).
     pub recall: f64,
     /// matched / detections (1 when there are no detections).
@@ -209,6 +238,7 @@ pub struct ScoreSum {
     boxes: u64,
     detections: u64,
     matched: u64,
+    matched_near: u64,
     range: Sample,
     size: Sample,
 }
@@ -221,6 +251,10 @@ impl ScoreSum {
         self.detections += detections as u64;
         for m in &s.matches {
             self.matched += 1;
+            if m.near {
+                self.matched_near += 1;
+                continue;
+            }
             self.range.push(m.range_error);
             self.size.push(m.width_error_m);
             self.size.push(m.height_error_m);
@@ -240,6 +274,7 @@ impl ScoreSum {
             truth_boxes: self.boxes,
             detections: self.detections,
             matched,
+            matched_near: self.matched_near,
             recall: ratio(matched, self.boxes),
             precision: ratio(matched, self.detections),
             range_error: self.range.spread(),
@@ -280,17 +315,59 @@ mod tests {
             lateral_right_m: centre - 0.2,
             width_m: 0.4,
             height_m: 0.3,
+            partial: false,
         }
     }
 
-    fn obstacle(range_m: f64, centre: f64, width_m: f64) -> TruthBox {
-        TruthBox {
-            range_m,
-            lateral_left_m: centre + width_m / 2.0,
-            lateral_right_m: centre - width_m / 2.0,
-            width_m,
-            height_m: 0.3,
+    fn obstacle(range_m: f64, centre: f64, width_m: f64) -> Measured {
+        Measured {
+            measures: TruthBox {
+                range_m,
+                lateral_left_m: centre + width_m / 2.0,
+                lateral_right_m: centre - width_m / 2.0,
+                width_m,
+                height_m: 0.3,
+                partial: false,
+            },
+            near: false,
         }
+    }
+
+    fn near(bound_m: f64, centre: f64) -> Measured {
+        Measured {
+            near: true,
+            ..obstacle(bound_m, centre, 0.4)
+        }
+    }
+
+    #[test]
+    fn a_near_obstacle_matches_a_box_inside_its_bound_and_adds_no_range_error() {
+        // The bottom row's floor at 3.67 m: a box at 3.0 m is 18% inside
+        // that bound (no match as a measured range), and within it as a bound.
+        let boxes = [truth(3.0, 0.1)];
+        assert_eq!(
+            FrameScore::of(&boxes, &[obstacle(3.67, 0.1, 0.4)]).missed,
+            [0]
+        );
+        let s = FrameScore::of(&boxes, &[near(3.67, 0.1)]);
+        assert_eq!(s.matches.len(), 1);
+        assert!(s.matches[0].near);
+        // Past the bound by more than 15%, or beside it: no match.
+        assert_eq!(
+            FrameScore::of(&[truth(4.5, 0.1)], &[near(3.67, 0.1)]).missed,
+            [0]
+        );
+        assert_eq!(FrameScore::of(&boxes, &[near(3.67, 0.4)]).missed, [0]);
+        // A run: the near match counts for recall and precision, not errors.
+        let mut sum = ScoreSum::default();
+        sum.add(&s, 1);
+        sum.add(
+            &FrameScore::of(&[truth(5.0, 0.0)], &[obstacle(5.1, 0.0, 0.4)]),
+            1,
+        );
+        let r = sum.finish().unwrap();
+        assert_eq!((r.matched, r.matched_near, r.detections), (2, 1, 2));
+        assert!((r.range_error.unwrap().max - 0.02).abs() < 1e-12);
     }
 
     #[test]

@@ -16,10 +16,13 @@
 //!   larger; the robot's centre is the origin, as in detection's lateral.
 //! - `width_m`: the front face's width; `height_m`: the box's height.
 //!
-//! A box is listed when it is wholly in front of the camera and inside the
-//! image (all eight corners, through the lens's distortion), and not hidden:
-//! at least half of a grid of points on its front face must show the box in
-//! the renderer's z-buffer (not a wall, a door or another box in front).
+//! A box is listed when it is wholly in front of the camera and not hidden:
+//! at least half of a grid of points on its front face must be inside the
+//! image and show the box in the renderer's z-buffer (not a wall, a door or
+//! another box in front, nor the image's border). A box the border cuts
+//! (some corner outside the image, through the lens's distortion) is listed
+//! `partial`: a box nearer than the bottom row's floor is still in the robot's
+//! way, and detection reports it as near, so the truth must hold it too.
 
 use nalgebra::Point3;
 
@@ -114,14 +117,16 @@ pub fn visible_boxes(
             half_width: b.size.1 * m / 2.0,
             height: b.size.2 * m,
         };
-        if !wholly_in_view(&view, camera, &placed) {
+        if !in_front(&view, &placed) {
             continue;
         }
+        let partial = !wholly_in_view(&view, camera, &placed);
         let (ends, width) = placed.front_face(heading);
         let buf = buffer.get_or_insert_with(|| rasterize(scene, &view));
         if visible_share(
             scene,
             &view,
+            camera,
             buf,
             first_box_instance + k,
             ends,
@@ -144,10 +149,21 @@ pub fn visible_boxes(
             lateral_right_m: lat[0].min(lat[1]),
             width_m: width,
             height_m: placed.height,
+            partial,
         });
     }
     out.sort_by(|a, b| a.range_m.total_cmp(&b.range_m));
     out
+}
+
+/// Every corner in front of the near plane.
+fn in_front(view: &CameraView, p: &Placed) -> bool {
+    p.corners().iter().all(|&[x, y]| {
+        [0.0, p.height].iter().all(|&z| {
+            let o = view.to_optical(&Point3::new(x, y, z));
+            !o.z.is_nan() && o.z > view.near
+        })
+    })
 }
 
 /// Every corner in front of the near plane and inside the (observed) image.
@@ -166,10 +182,12 @@ fn wholly_in_view(view: &CameraView, camera: &Camera, p: &Placed) -> bool {
 }
 
 /// Share of a grid of points inside the front face (bottom corners `ends`,
-/// `height` tall) at which the z-buffer shows the box's instance.
+/// `height` tall) that are inside the observed image (through the lens) and
+/// at which the z-buffer shows the box's instance.
 fn visible_share(
     scene: &Scene,
     view: &CameraView,
+    camera: &Camera,
     buf: &FaceBuffer,
     instance: usize,
     ends: [[f64; 2]; 2],
@@ -193,6 +211,10 @@ fn visible_share(
             }
             let (x, y) = view.project(&o);
             if !(x >= 0.0 && y >= 0.0 && x < view.width && y < view.height) {
+                continue;
+            }
+            let (u, v) = camera.distort(x, y);
+            if !(u >= 0.0 && v >= 0.0 && u < view.width && v < view.height) {
                 continue;
             }
             let at = y as usize * buf.width + x as usize;
