@@ -47,6 +47,7 @@
 //! library rather than behind a feature: it costs no dependency, and the
 //! tests, the `render` command and synthetic runs all need it.
 
+pub mod calibrate;
 pub mod camera;
 pub mod config;
 pub mod detect;

@@ -20,6 +20,10 @@ pub struct Thresholds {
     pub avoidance: AvoidanceThresholds,
     pub refinement: RefinementThresholds,
     pub trust: TrustThresholds,
+    /// Camera calibration from the model's lines; may be left out (the
+    /// shipped values).
+    #[serde(default = "calibration_defaults::all")]
+    pub calibration: CalibrationThresholds,
 }
 
 /// When a frame cannot be trusted to say "clear" (or anything else).
@@ -1102,10 +1106,12 @@ impl Thresholds {
                 above(0.0, 45.0, "degrees (0..45]"),
             ),
         ];
-        checks
+        let mut issues: Vec<Issue> = checks
             .iter()
             .filter_map(|(path, v, b)| out_of_range(path, *v, b))
-            .collect()
+            .collect();
+        issues.extend(self.calibration.validate());
+        issues
     }
 }
 
@@ -1123,6 +1129,226 @@ fn out_of_range(path: &str, v: f64, b: &Bound) -> Option<Issue> {
         .at(path, format!("expected {}", b.what))
         .help(format!("`{name}` is in {}", b.what)),
     )
+}
+
+/// Calibrating the camera's mounting from the model's lines (`camera
+/// calibrate`, `run --check-camera`, `run --track-tilt`; ours, see
+/// [`crate::calibrate`] and `docs/calibration.md`). A file may leave the
+/// whole section, or any field of it, out: the shipped values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationThresholds {
+    /// Tilt errors searched, degrees either side of the camera file's tilt,
+    /// before the fit (a tilt error moves the whole view up or down).
+    #[serde(default = "calibration_defaults::tilt_search_deg")]
+    pub tilt_search_deg: f64,
+    /// Association gate of the first round, pixels: an image line pairs with
+    /// a model line only if both its ends lie this close to it.
+    #[serde(default = "calibration_defaults::gate_start_px")]
+    pub gate_start_px: f64,
+    /// The gate of the last round, pixels (the rounds narrow evenly).
+    #[serde(default = "calibration_defaults::gate_end_px")]
+    pub gate_end_px: f64,
+    /// Association rounds, each followed by Gauss-Newton iterations.
+    #[serde(default = "calibration_defaults::rounds")]
+    pub rounds: u32,
+    /// Gauss-Newton (Levenberg-Marquardt) iterations per round.
+    #[serde(default = "calibration_defaults::iterations")]
+    pub iterations: u32,
+    /// Largest angle in the image between a paired image and model line, degrees.
+    #[serde(default = "calibration_defaults::angle_max_deg")]
+    pub angle_max_deg: f64,
+    /// Cauchy scale of a line end's residual, pixels: a line end this far
+    /// off counts half.
+    #[serde(default = "calibration_defaults::robust_scale_px")]
+    pub robust_scale_px: f64,
+    /// The logged pose's error (one standard deviation) in position, metres:
+    /// the prior on each frame's pose correction.
+    #[serde(default = "calibration_defaults::pose_sigma_m")]
+    pub pose_sigma_m: f64,
+    /// The logged pose's heading error, degrees. The only thing that tells
+    /// a yawed camera from a turned robot.
+    #[serde(default = "calibration_defaults::pose_sigma_deg")]
+    pub pose_sigma_deg: f64,
+    /// A frame whose residual is more than this multiple of the median
+    /// frame's is an outlier: down-weighted by the square of the excess.
+    #[serde(default = "calibration_defaults::outlier_factor")]
+    pub outlier_factor: f64,
+    /// A model edge whose image lines sit, on median over the frames, more
+    /// than this multiple of the residuals' robust spread to one side of it
+    /// is down-weighted (Cauchy's weight of the offset): the image shows it
+    /// elsewhere than the model puts it.
+    #[serde(default = "calibration_defaults::edge_factor")]
+    pub edge_factor: f64,
+    /// Whether edges on the ceiling (where walls meet it, and lamps on it)
+    /// take part. In an image they are shading edges between surfaces of
+    /// one paint, or glare: they sit a pixel or two off their place, where
+    /// the floor's and the walls' edges sit within a fraction of one.
+    #[serde(default = "calibration_defaults::ceiling_edges")]
+    pub ceiling_edges: bool,
+    /// Fewest image lines a frame must match to take part.
+    #[serde(default = "calibration_defaults::lines_min")]
+    pub lines_min: u32,
+    /// Largest standard error of an angle (tilt, roll, yaw) that the frames
+    /// still constrain, degrees; beyond it the file's value stands.
+    #[serde(default = "calibration_defaults::sigma_max_deg")]
+    pub sigma_max_deg: f64,
+    /// Largest standard error of the height that the frames constrain, metres.
+    #[serde(default = "calibration_defaults::sigma_max_height_m")]
+    pub sigma_max_height_m: f64,
+    /// Most frames `run --check-camera` estimates from (spread over the run).
+    #[serde(default = "calibration_defaults::check_frames_max")]
+    pub check_frames_max: u32,
+    /// `run --check-camera` warns when the run's tilt differs from the
+    /// camera file's by more than this, degrees.
+    #[serde(default = "calibration_defaults::check_tilt_deg")]
+    pub check_tilt_deg: f64,
+    /// ... and its roll by more than this, degrees.
+    #[serde(default = "calibration_defaults::check_roll_deg")]
+    pub check_roll_deg: f64,
+    /// `run --track-tilt` smooths the frames' tilts over this time,
+    /// seconds (the Gaussian kernel's standard deviation).
+    #[serde(default = "calibration_defaults::track_window_s")]
+    pub track_window_s: f64,
+}
+
+impl Default for CalibrationThresholds {
+    /// The shipped profile's values.
+    fn default() -> CalibrationThresholds {
+        calibration_defaults::all()
+    }
+}
+
+/// Defaults of the calibration section, field by field: the shipped
+/// profile's (which spells every one out, so parsing it never calls these).
+mod calibration_defaults {
+    use super::CalibrationThresholds;
+
+    fn shipped() -> &'static CalibrationThresholds {
+        static SHIPPED: std::sync::OnceLock<CalibrationThresholds> = std::sync::OnceLock::new();
+        SHIPPED.get_or_init(|| super::Thresholds::yamabico().calibration)
+    }
+
+    pub fn all() -> CalibrationThresholds {
+        shipped().clone()
+    }
+
+    macro_rules! field_defaults {
+        ($($name:ident: $ty:ty),* $(,)?) => {
+            $(pub fn $name() -> $ty {
+                shipped().$name
+            })*
+        };
+    }
+
+    field_defaults!(
+        tilt_search_deg: f64,
+        gate_start_px: f64,
+        gate_end_px: f64,
+        rounds: u32,
+        iterations: u32,
+        angle_max_deg: f64,
+        robust_scale_px: f64,
+        pose_sigma_m: f64,
+        pose_sigma_deg: f64,
+        outlier_factor: f64,
+        edge_factor: f64,
+        ceiling_edges: bool,
+        lines_min: u32,
+        sigma_max_deg: f64,
+        sigma_max_height_m: f64,
+        check_frames_max: u32,
+        check_tilt_deg: f64,
+        check_roll_deg: f64,
+        track_window_s: f64,
+    );
+}
+
+impl CalibrationThresholds {
+    /// Every value in its meaningful range.
+    pub fn validate(&self) -> Vec<Issue> {
+        const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
+        let checks: [(&str, f64, Bound); 18] = [
+            (
+                "calibration.tilt_search_deg",
+                self.tilt_search_deg,
+                from(0.0, 20.0, "degrees [0..20]"),
+            ),
+            (
+                "calibration.gate_start_px",
+                self.gate_start_px,
+                above(0.0, 1000.0, "pixels (0..1000]"),
+            ),
+            (
+                "calibration.gate_end_px",
+                self.gate_end_px,
+                above(
+                    0.0,
+                    self.gate_start_px.max(0.0),
+                    "pixels (0..gate_start_px]",
+                ),
+            ),
+            (
+                "calibration.rounds",
+                self.rounds as f64,
+                from(1.0, 100.0, "rounds [1..100]"),
+            ),
+            (
+                "calibration.iterations",
+                self.iterations as f64,
+                from(1.0, 100.0, "iterations [1..100]"),
+            ),
+            ("calibration.angle_max_deg", self.angle_max_deg, DEG),
+            (
+                "calibration.robust_scale_px",
+                self.robust_scale_px,
+                above(0.0, 100.0, "pixels (0..100]"),
+            ),
+            (
+                "calibration.pose_sigma_m",
+                self.pose_sigma_m,
+                above(0.0, 10.0, "metres (0..10]"),
+            ),
+            ("calibration.pose_sigma_deg", self.pose_sigma_deg, DEG),
+            (
+                "calibration.outlier_factor",
+                self.outlier_factor,
+                from(1.0, 1000.0, "a multiple [1..1000]"),
+            ),
+            (
+                "calibration.edge_factor",
+                self.edge_factor,
+                above(0.0, 1000.0, "a multiple (0..1000]"),
+            ),
+            (
+                "calibration.lines_min",
+                self.lines_min as f64,
+                from(3.0, 1.0e6, "lines (at least 3)"),
+            ),
+            ("calibration.sigma_max_deg", self.sigma_max_deg, DEG),
+            (
+                "calibration.sigma_max_height_m",
+                self.sigma_max_height_m,
+                above(0.0, 10.0, "metres (0..10]"),
+            ),
+            (
+                "calibration.check_frames_max",
+                self.check_frames_max as f64,
+                from(1.0, 1.0e6, "frames [1..1000000]"),
+            ),
+            ("calibration.check_tilt_deg", self.check_tilt_deg, DEG),
+            ("calibration.check_roll_deg", self.check_roll_deg, DEG),
+            (
+                "calibration.track_window_s",
+                self.track_window_s,
+                above(0.0, 3600.0, "seconds (0..3600]"),
+            ),
+        ];
+        checks
+            .iter()
+            .filter_map(|(path, v, b)| out_of_range(path, *v, b))
+            .collect()
+    }
 }
 
 impl Thresholds {

@@ -29,6 +29,8 @@ const LAYERS: &[&[&str]] = &[
     &["detect"],
     // One frame through every stage; loading a scene.
     &["pipeline"],
+    // The camera's mounting estimated from the model's lines.
+    &["calibrate"],
     // Synthetic recorded runs: scenarios rendered and written as MCAP.
     &["synth"],
     // What runs write.

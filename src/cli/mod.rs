@@ -25,6 +25,7 @@ macro_rules! errout {
     };
 }
 
+mod calibrate;
 mod camera;
 mod detect;
 mod diff;
@@ -65,7 +66,7 @@ pub enum Command {
     /// Convert poses between the vision model's frame and the robot's frame.
     #[command(subcommand)]
     Frames(frames::FramesCommand),
-    /// The camera's range and size formulas as a calculator.
+    /// The camera: calibrate its mounting from frames; its range and size formulas as a calculator.
     #[command(subcommand)]
     Camera(camera::CameraCommand),
     /// The expected model view from a pose (the thesis's SHOWMODEL): lines as PNG and JSON.

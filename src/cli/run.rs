@@ -17,15 +17,13 @@ use super::detect::Method;
 use super::view::FrameArg;
 use super::{Exit, shown, usage, usage_with_help};
 
+/// What a run reads: manifests, or MCAP files with the scene and the
+/// reading options (`run` and `camera calibrate` take the same).
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct InputArgs {
     /// Run manifests (`runs/*.ron`), or MCAP files (with --world and --camera).
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
-    /// Output directory: report.json and timings.json (one subdirectory per
-    /// manifest when several are given).
-    #[arg(short, long)]
-    pub output: PathBuf,
     /// World file (RON), for MCAP inputs.
     #[arg(long)]
     pub world: Option<PathBuf>,
@@ -50,6 +48,16 @@ pub struct Args {
     /// Every N-th frame [default: 1].
     #[arg(long)]
     pub stride: Option<u32>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Output directory: report.json and timings.json (one subdirectory per
+    /// manifest when several are given).
+    #[arg(short, long)]
+    pub output: PathBuf,
     /// Obstacle isolation method.
     #[arg(long, value_enum, default_value_t = Method::Multi)]
     pub method: Method,
@@ -137,15 +145,42 @@ fn bar() -> Bar {
     Bar(b)
 }
 
-/// One run to make: its spec, its scene files and where it goes.
+/// One run's inputs: what it reads and its scene files.
+pub(crate) struct Source {
+    pub spec: RunSpec,
+    pub world: PathBuf,
+    pub camera: PathBuf,
+    pub thresholds: Option<PathBuf>,
+    /// The manifest it came from, if any.
+    pub manifest: Option<PathBuf>,
+}
+
+/// One run to make: its inputs and where it goes.
 struct Planned {
-    spec: RunSpec,
-    world: PathBuf,
-    camera: PathBuf,
-    thresholds: Option<PathBuf>,
+    source: Source,
     dir: PathBuf,
     /// Write `dir/annotated.mcap`.
     annotated: bool,
+}
+
+/// The runs `a` names: one per manifest, or one of all the MCAP files.
+pub(crate) fn sources(a: &InputArgs) -> miette::Result<Vec<Source>> {
+    let manifests = a
+        .inputs
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .count();
+    if manifests == a.inputs.len() {
+        source_manifests(a)
+    } else if manifests == 0 {
+        Ok(vec![source_mcaps(a)?])
+    } else {
+        Err(usage_with_help(
+            "usage::run_inputs",
+            "give either run manifests (.ron) or MCAP files, not both",
+            "a manifest names its own MCAP files",
+        ))
+    }
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
@@ -168,29 +203,44 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
         }
         j.min(cores)
     });
-    let manifests = a
-        .inputs
-        .iter()
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .count();
-    let plans = if manifests == a.inputs.len() {
-        plan_manifests(&a)?
-    } else if manifests == 0 {
-        vec![plan_mcaps(&a)?]
-    } else {
-        return Err(usage_with_help(
-            "usage::run_inputs",
-            "give either run manifests (.ron) or MCAP files, not both",
-            "a manifest names its own MCAP files",
-        ));
-    };
+    let several = a.input.inputs.len() > 1;
+    let mut plans = Vec::new();
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    for mut source in sources(&a.input)? {
+        source.spec.method = method(a.method);
+        if a.no_refine {
+            source.spec.refine = false;
+        }
+        let dir = match &source.manifest {
+            Some(m) if several => {
+                let stem = m.file_stem().map(PathBuf::from).unwrap_or_default();
+                a.output.join(stem)
+            }
+            _ => a.output.clone(),
+        };
+        if dirs.contains(&dir) {
+            return Err(usage(
+                "usage::run_manifest_names",
+                format!(
+                    "two manifests would both write {}: give them different file names",
+                    shown(&dir)
+                ),
+            ));
+        }
+        dirs.push(dir.clone());
+        plans.push(Planned {
+            source,
+            dir,
+            annotated: !a.no_annotated,
+        });
+    }
     // SIGINT or SIGTERM: finish the frames in progress, write
     // report.partial.json; a second one quits at once.
     super::signals::graceful();
     let mut exit = Exit::Ok;
     for mut p in plans {
-        p.spec.shard = shard;
-        p.spec.jobs = jobs;
+        p.source.spec.shard = shard;
+        p.source.spec.jobs = jobs;
         let html = (!a.no_html).then(|| HtmlOptions {
             all_overlays: a.overlays,
             ..HtmlOptions::default()
@@ -207,7 +257,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     Ok(exit.into())
 }
 
-fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
+fn source_mcaps(a: &InputArgs) -> miette::Result<Source> {
     let (Some(world), Some(camera)) = (&a.world, &a.camera) else {
         return Err(usage_with_help(
             "usage::run_scene",
@@ -232,22 +282,24 @@ fn plan_mcaps(a: &Args) -> miette::Result<Planned> {
     let mut spec = RunSpec::new(a.inputs.clone());
     spec.image_topic = a.image_topic.clone();
     spec.pose_topic = a.pose_topic.clone();
-    spec.pose_frame = match a.frame.unwrap_or(FrameArg::Robot) {
-        FrameArg::Robot => PoseFrame::Robot,
-        FrameArg::Vision => PoseFrame::Vision,
-    };
+    spec.pose_frame = pose_frame(a.frame);
     spec.max_pose_gap_ns = (gap_ms * 1e6).round() as u64;
     spec.stride = stride;
-    spec.refine = !a.no_refine;
-    spec.method = method(a.method);
-    Ok(Planned {
+    Ok(Source {
         spec,
         world: world.clone(),
         camera: camera.clone(),
         thresholds: a.thresholds.clone(),
-        dir: a.output.clone(),
-        annotated: !a.no_annotated,
+        manifest: None,
     })
+}
+
+/// `--frame`, robot by default.
+pub(crate) fn pose_frame(f: Option<FrameArg>) -> PoseFrame {
+    match f.unwrap_or(FrameArg::Robot) {
+        FrameArg::Robot => PoseFrame::Robot,
+        FrameArg::Vision => PoseFrame::Vision,
+    }
 }
 
 fn method(m: Method) -> IsolationMethod {
@@ -257,7 +309,7 @@ fn method(m: Method) -> IsolationMethod {
     }
 }
 
-fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
+fn source_manifests(a: &InputArgs) -> miette::Result<Vec<Source>> {
     if a.world.is_some()
         || a.camera.is_some()
         || a.thresholds.is_some()
@@ -273,47 +325,25 @@ fn plan_manifests(a: &Args) -> miette::Result<Vec<Planned>> {
             "edit the manifest, or run the MCAP files directly with these flags",
         ));
     }
-    let several = a.inputs.len() > 1;
-    let mut plans = Vec::new();
-    let mut dirs: Vec<PathBuf> = Vec::new();
+    let mut out = Vec::new();
     for m in &a.inputs {
         let (manifest, warnings) = config::load::<RunManifest>(m)?;
         super::note_warnings(&warnings);
-        let dir = if several {
-            let stem = m.file_stem().map(PathBuf::from).unwrap_or_default();
-            a.output.join(stem)
-        } else {
-            a.output.clone()
-        };
-        if dirs.contains(&dir) {
-            return Err(usage(
-                "usage::run_manifest_names",
-                format!(
-                    "two manifests would both write {}: give them different file names",
-                    shown(&dir)
-                ),
-            ));
-        }
-        dirs.push(dir.clone());
         let mut spec = manifest.spec();
-        spec.method = method(a.method);
-        if a.no_refine {
-            spec.refine = false;
-        }
         spec.inputs.push(("manifest".into(), m.clone()));
-        plans.push(Planned {
+        out.push(Source {
             spec,
             world: manifest.world,
             camera: manifest.camera,
             thresholds: manifest.thresholds,
-            dir,
-            annotated: !a.no_annotated,
+            manifest: Some(m.clone()),
         });
     }
-    Ok(plans)
+    Ok(out)
 }
 
-fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary> {
+fn run_one(planned: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary> {
+    let p = &planned.source;
     let files = SceneFiles {
         thresholds: p.thresholds.as_deref(),
         ..SceneFiles::new(&p.world, &p.camera)
@@ -321,16 +351,16 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
     let mut inputs: Vec<&Path> = files.paths();
     inputs.extend(p.spec.mcaps.iter().map(PathBuf::as_path));
     inputs.extend(p.spec.inputs.iter().map(|(_, f)| f.as_path()));
-    let report = p.dir.join("report.json");
-    let timings = p.dir.join("timings.json");
-    let annotated = p.dir.join(modelsight::run::annotated::FILE_NAME);
-    let page = p.dir.join("index.html");
+    let report = planned.dir.join("report.json");
+    let timings = planned.dir.join("timings.json");
+    let annotated = planned.dir.join(modelsight::run::annotated::FILE_NAME);
+    let page = planned.dir.join("index.html");
     super::check_outputs(
         &inputs,
         &[
             Some(&report),
             Some(&timings),
-            p.annotated.then_some(annotated.as_path()),
+            planned.annotated.then_some(annotated.as_path()),
             html.is_some().then_some(page.as_path()),
         ],
     )?;
@@ -349,14 +379,14 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
     let bar = bar();
     // The annotated MCAP first: sinks finish in order, and the page states its size.
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
-    if p.annotated {
-        sinks.push(modelsight::run::annotated::sink(&p.dir, &scene.camera)?);
+    if planned.annotated {
+        sinks.push(modelsight::run::annotated::sink(&planned.dir, &scene.camera)?);
     }
     if let Some(o) = html {
         sinks.push(modelsight::run::html::sink(
-            &p.dir,
+            &planned.dir,
             HtmlOptions {
-                annotated: p.annotated,
+                annotated: planned.annotated,
                 ..o
             },
             &scene.camera,
@@ -365,14 +395,14 @@ fn run_one(p: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSummary>
     let summary = execute_with(
         &spec,
         &scene,
-        &p.dir,
+        &planned.dir,
         &bar,
         super::signals::stop_flag(),
         sinks,
     )
     .map_err(miette::Report::new)
-    .wrap_err_with(|| format!("run into {} failed", shown(&p.dir)))?;
-    if p.annotated && summary.complete {
+    .wrap_err_with(|| format!("run into {} failed", shown(&planned.dir)))?;
+    if planned.annotated && summary.complete {
         let bytes = std::fs::metadata(&annotated).map_or(0, |m| m.len());
         outln!("{}: {bytes} bytes", shown(&annotated));
     }

@@ -209,6 +209,35 @@ fn scored_model_lines(view: &ModelView) -> Vec<ModelLine> {
         .collect()
 }
 
+/// A frame's image lines, as every stage after them sees them.
+#[derive(Debug, Clone)]
+pub struct FrameLines {
+    /// Every fitted line, moved into the ideal (undistorted) image.
+    pub lines: Vec<ImageLine>,
+    /// The frame's measured noise, grey levels ([`crate::vision::noise_sigma`]).
+    pub noise_sigma: f64,
+    /// The setup's thresholds in the camera's pixels ([`Thresholds::for_camera`]),
+    /// raised to the frame's noise ([`Thresholds::for_noise`]).
+    pub thresholds: Thresholds,
+}
+
+/// The image lines of `frame`: thresholds in this camera's pixels, adapted
+/// to the frame's own noise (never below the file's levels), lines fitted,
+/// then undistorted. What [`run_frame`] starts with, and what camera
+/// calibration reads.
+pub fn frame_lines(s: &Setup<'_>, frame: &RgbImage) -> FrameLines {
+    let noise_sigma = noise_sigma(frame);
+    let thresholds = s.thresholds.for_camera(s.camera).for_noise(noise_sigma);
+    let params = LineParams::from_thresholds(&thresholds);
+    let mut lines = image_lines(frame, &params);
+    undistort_lines(&mut lines, s.camera, &params);
+    FrameLines {
+        lines,
+        noise_sigma,
+        thresholds,
+    }
+}
+
 /// Run every stage on `frame` (already checked to be the camera's size)
 /// seen from `pose` (refined first when `s.refine`). `image` names the frame
 /// in the report.
@@ -223,17 +252,15 @@ pub fn run_frame(
     // not make a pose inside a wall believable.
     let placement = placement(s, pose, given);
     let t0 = Instant::now();
-    // The thresholds in this camera's pixels, following the frame's own
-    // noise (never below the file's levels).
-    let noise_sigma = noise_sigma(frame);
-    let adapted = s.thresholds.for_camera(s.camera).for_noise(noise_sigma);
+    let FrameLines {
+        lines,
+        noise_sigma,
+        thresholds: adapted,
+    } = frame_lines(s, frame);
     let s = &Setup {
         thresholds: &adapted,
         ..*s
     };
-    let params = LineParams::from_thresholds(s.thresholds);
-    let mut lines = image_lines(frame, &params);
-    undistort_lines(&mut lines, s.camera, &params);
     let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();

@@ -16,6 +16,7 @@
 //! the report of the whole.
 
 pub mod annotated;
+pub mod collect;
 pub mod html;
 pub mod manifest;
 pub mod merge;
@@ -241,40 +242,7 @@ pub fn execute_with(
         .build()
         .map_err(|e| RunError::Settings(format!("cannot start worker threads: {e}")))?;
 
-    // The topics, from each file's summary (or a read through one without).
-    let mut unreadable = Vec::new();
-    let mut found: Vec<scan::Channels> = Vec::new();
-    for f in &spec.mcaps {
-        match scan::channels(f) {
-            Ok(c) => {
-                if c.topics.is_empty()
-                    && let Some(why) = &c.damaged
-                {
-                    unreadable.push(format!("{}: {why}", f.display()));
-                }
-                found.push(c);
-            }
-            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
-        }
-    }
-    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
-        found.iter().map(|c| &c.topics).collect();
-    if listed.iter().all(|t| t.is_empty()) {
-        return Err(RunError::Unreadable {
-            files: if unreadable.is_empty() {
-                "the files hold no messages".into()
-            } else {
-                unreadable.join("; ")
-            },
-        });
-    }
-    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
-    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
-    let logged_frames: u64 = listed
-        .iter()
-        .filter_map(|t| t.get(&image_topic))
-        .map(|c| c.messages)
-        .sum();
+    let (image_topic, pose_topic, logged_frames) = open_topics(spec)?;
     let expected = logged_frames.div_ceil(spec.stride as u64)
         / spec.shard.map_or(1, |s| s.count as u64).max(1);
 
@@ -314,84 +282,43 @@ pub fn execute_with(
     };
     progress.begin(expected);
     let threads = pool.current_num_threads();
-    let in_flight_max = threads * IN_FLIGHT_PER_THREAD;
-    // Three roles: the reader thread streams the files into `jobs`; this
-    // thread hands each job to a worker of the pool as a permit allows (at
-    // most `in_flight_max` frames decoded or being processed at once); the
-    // writer thread puts results back in log order and writes them. No
-    // batch barrier: a worker takes the next frame as soon as it is free.
-    let (read, written) = std::thread::scope(|scope| {
-        let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<stream::Job>(in_flight_max);
-        let (done_tx, done) = std::sync::mpsc::channel::<(u64, Processed)>();
-        let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
-        let reader = scope.spawn(|| {
-            stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx).read_all()
-        });
-        let stop_writing = &stop_writing;
-        let writer_thread = scope.spawn(move || {
-            let mut timings = TimingSum::default();
-            let mut error = None;
-            let mut next = 0u64;
-            let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
-            for (seq, p) in done.iter() {
-                waiting.insert(seq, p);
-                while let Some(p) = waiting.remove(&next) {
-                    next += 1;
-                    let mut written = || -> std::io::Result<()> {
-                        writer.frame(&p.record)?;
-                        if let Some(d) = &p.detail {
-                            for s in sinks.iter_mut() {
-                                s.frame(&p.record, d)?;
-                            }
-                        }
-                        Ok(())
-                    };
-                    if error.is_none()
-                        && let Err(e) = written()
-                    {
-                        error = Some(e);
-                        // Stop reading: nothing more can be written.
-                        stop_writing.store(true, Ordering::Relaxed);
+    let mut timings = TimingSum::default();
+    let mut write_error = None;
+    let read = stream_frames(
+        spec,
+        (&image_topic, &pose_topic),
+        &pool,
+        stop,
+        &stop_writing,
+        &|job| ctx.process(job),
+        &mut |p: Processed| {
+            let mut written = || -> std::io::Result<()> {
+                writer.frame(&p.record)?;
+                if let Some(d) = &p.detail {
+                    for s in sinks.iter_mut() {
+                        s.frame(&p.record, d)?;
                     }
-                    if let Some(t) = &p.timings {
-                        timings.add(t);
-                    }
-                    progress.advance(1);
-                    let _ = permits.recv();
                 }
+                Ok(())
+            };
+            if write_error.is_none()
+                && let Err(e) = written()
+            {
+                write_error = Some(e);
+                // Stop reading: nothing more can be written.
+                stop_writing.store(true, Ordering::Relaxed);
             }
-            (writer, sinks, timings, error)
-        });
-        pool.in_place_scope(|s| {
-            for (this, job) in jobs.iter().enumerate() {
-                if stop.load(Ordering::Relaxed) || stop_writing.load(Ordering::Relaxed) {
-                    break;
-                }
-                if permit.send(()).is_err() {
-                    break;
-                }
-                let done_tx = done_tx.clone();
-                let ctx = &ctx;
-                s.spawn(move |_| {
-                    let _ = done_tx.send((this as u64, ctx.process(job)));
-                });
+            if let Some(t) = &p.timings {
+                timings.add(t);
             }
-            // Unblock the reader if it is waiting to send.
-            drop(jobs);
-        });
-        drop(done_tx);
-        (reader.join(), writer_thread.join())
-    });
+            progress.advance(1);
+        },
+    );
     progress.end();
-    let Ok((writer, sinks, timings, write_error)) = written else {
-        return Err(RunError::Settings("the writing thread failed".into()));
-    };
     if let Some(e) = write_error {
         return Err(out_err(e));
     }
-    let Ok(read) = read else {
-        return Err(RunError::Settings("the reading thread failed".into()));
-    };
+    let read = read?;
     let complete = !stop.load(Ordering::Relaxed);
     let mut problems = read.problems;
     let file_list = || {
@@ -554,6 +481,107 @@ pub fn check_logs(mcaps: &[PathBuf]) -> Result<(), RunError> {
     Ok(())
 }
 
+/// The image and pose topics of `spec`'s files (each file's summary, or a
+/// read through one without), and how many frames the image topic logs.
+pub(crate) fn open_topics(spec: &RunSpec) -> Result<(String, String, u64), RunError> {
+    // The topics, from each file's summary (or a read through one without).
+    let mut unreadable = Vec::new();
+    let mut found: Vec<scan::Channels> = Vec::new();
+    for f in &spec.mcaps {
+        match scan::channels(f) {
+            Ok(c) => {
+                if c.topics.is_empty()
+                    && let Some(why) = &c.damaged
+                {
+                    unreadable.push(format!("{}: {why}", f.display()));
+                }
+                found.push(c);
+            }
+            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
+        }
+    }
+    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
+        found.iter().map(|c| &c.topics).collect();
+    if listed.iter().all(|t| t.is_empty()) {
+        return Err(RunError::Unreadable {
+            files: if unreadable.is_empty() {
+                "the files hold no messages".into()
+            } else {
+                unreadable.join("; ")
+            },
+        });
+    }
+    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
+    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
+    let logged_frames: u64 = listed
+        .iter()
+        .filter_map(|t| t.get(&image_topic))
+        .map(|c| c.messages)
+        .sum();
+    Ok((image_topic, pose_topic, logged_frames))
+}
+
+/// Read the frames of `spec` (on the topics given) and hand each, with its
+/// pose and truth, to `process` on a worker of `pool`; the results come back
+/// to `consume` in log order. Three roles: a reader thread streams the files;
+/// this thread hands each frame to a worker as a permit allows (at most a
+/// few frames per worker decoded or being processed at once: memory holds
+/// that many, whatever the log's length); a third thread puts the results
+/// back in log order. No batch barrier: a worker takes the next frame as
+/// soon as it is free. Reading stops early once `stop` or `halt` is set.
+pub(crate) fn stream_frames<P: Send>(
+    spec: &RunSpec,
+    (image_topic, pose_topic): (&str, &str),
+    pool: &rayon::ThreadPool,
+    stop: &AtomicBool,
+    halt: &AtomicBool,
+    process: &(dyn Fn(stream::Job) -> P + Sync),
+    consume: &mut (dyn FnMut(P) + Send),
+) -> Result<stream::ReadOutcome, RunError> {
+    let in_flight_max = pool.current_num_threads() * IN_FLIGHT_PER_THREAD;
+    let (read, ordered) = std::thread::scope(|scope| {
+        let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<stream::Job>(in_flight_max);
+        let (done_tx, done) = std::sync::mpsc::channel::<(u64, P)>();
+        let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
+        let reader = scope
+            .spawn(|| stream::Reader::new(spec, image_topic, pose_topic, stop, jobs_tx).read_all());
+        let in_order = scope.spawn(move || {
+            let mut next = 0u64;
+            let mut waiting: BTreeMap<u64, P> = BTreeMap::new();
+            for (seq, p) in done.iter() {
+                waiting.insert(seq, p);
+                while let Some(p) = waiting.remove(&next) {
+                    next += 1;
+                    consume(p);
+                    let _ = permits.recv();
+                }
+            }
+        });
+        pool.in_place_scope(|s| {
+            for (this, job) in jobs.iter().enumerate() {
+                if stop.load(Ordering::Relaxed) || halt.load(Ordering::Relaxed) {
+                    break;
+                }
+                if permit.send(()).is_err() {
+                    break;
+                }
+                let done_tx = done_tx.clone();
+                s.spawn(move |_| {
+                    let _ = done_tx.send((this as u64, process(job)));
+                });
+            }
+            // Unblock the reader if it is waiting to send.
+            drop(jobs);
+        });
+        drop(done_tx);
+        (reader.join(), in_order.join())
+    });
+    if ordered.is_err() {
+        return Err(RunError::Settings("the writing thread failed".into()));
+    }
+    read.map_err(|_| RunError::Settings("the reading thread failed".into()))
+}
+
 /// The topic of `kind` to use: the one named (which must exist and be
 /// decodable), or the only one there is.
 pub(crate) fn choose_topic(
@@ -634,6 +662,37 @@ pub(crate) fn choose_topic(
     }
 }
 
+impl stream::Job {
+    /// The frame's logged pose in the run's pose frame, or why the frame
+    /// is skipped (its code and reason).
+    pub(crate) fn framed_pose(&self, spec: &RunSpec) -> Result<FramedPose, (&'static str, String)> {
+        match self.pose {
+            Ok(p) => Ok(match spec.pose_frame {
+                PoseFrame::Robot => FramedPose::robot(p.x, p.y, p.theta_deg()),
+                PoseFrame::Vision => FramedPose::vision(p.x, p.y, p.theta_deg()),
+            }),
+            Err(e) => {
+                let code = match e {
+                    sync::NoPose::Empty => "no_pose",
+                    sync::NoPose::TooFar { .. } => "pose_gap",
+                };
+                Err((code, e.describe(spec.max_pose_gap_ns)))
+            }
+        }
+    }
+}
+
+/// An image message decoded whole, at the camera's size, or why not.
+pub(crate) fn decode_frame(
+    message: &record::RawMessage,
+    camera: &crate::camera::Camera,
+) -> Result<image::RgbImage, String> {
+    match record::decode_message(message, Some((camera.width, camera.height)))? {
+        Decoded::Frame(f) => Ok(f),
+        Decoded::Pose(_) => Err("the message is a pose, not an image".into()),
+    }
+}
+
 /// What every frame of a run shares.
 struct FrameContext<'a> {
     setup: &'a crate::pipeline::Setup<'a>,
@@ -681,41 +740,24 @@ impl FrameContext<'_> {
             timings: None,
             detail: want.then_some(detail),
         };
-        let gap = self.spec.max_pose_gap_ns;
-        let logged = match job.pose {
+        let pose = match job.framed_pose(self.spec) {
             Ok(p) => p,
-            Err(e) => {
+            Err((code, reason)) => {
                 if want {
                     detail.message = Some(job.message);
                 }
-                let code = match e {
-                    sync::NoPose::Empty => "no_pose",
-                    sync::NoPose::TooFar { .. } => "pose_gap",
-                };
-                return skipped(code, e.describe(gap), detail);
+                return skipped(code, reason, detail);
             }
         };
-        let pose = match self.spec.pose_frame {
-            PoseFrame::Robot => FramedPose::robot(logged.x, logged.y, logged.theta_deg()),
-            PoseFrame::Vision => FramedPose::vision(logged.x, logged.y, logged.theta_deg()),
-        };
-        let cam = self.setup.camera;
         let t0 = Instant::now();
-        let decoded = record::decode_message(&job.message, Some((cam.width, cam.height)));
+        let decoded = decode_frame(&job.message, self.setup.camera);
         if want {
             detail.message = Some(job.message);
         } else {
             drop(job.message);
         }
         let frame = match decoded {
-            Ok(Decoded::Frame(f)) => f,
-            Ok(Decoded::Pose(_)) => {
-                return skipped(
-                    "image",
-                    "the message is a pose, not an image".into(),
-                    detail,
-                );
-            }
+            Ok(f) => f,
             Err(reason) => return skipped("image", reason, detail),
         };
         let decode_ms = t0.elapsed().as_secs_f64() * 1e3;

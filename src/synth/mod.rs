@@ -150,7 +150,10 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
             blur_sigma_px: s.sensor.blur_px,
             seed: stream_seed(s.seed, k as u64),
         };
-        let img = render(&scene, &s.camera, f.body, &s.palette, &sensor);
+        // Rendered as the camera is really mounted at that moment; the
+        // camera file (`s.camera`) is what a run of the log is given.
+        let camera = s.camera_at(f);
+        let img = render(&scene, &camera, f.body, &s.palette, &sensor);
         let image_msg = match s.image {
             ImageFormat::Raw => {
                 ros2::image_rgb8(t, CAMERA_FRAME_ID, img.width(), img.height(), img.as_raw())?
@@ -169,7 +172,7 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
         let reported = reported_pose(s, f.body, &mut pose_rng);
         let pose_msg = ros2::pose_stamped(t, MAP_FRAME_ID, reported)?;
         let boxes = match &s.obstacles {
-            Some(o) => truth::visible_boxes(&scene, first_box_instance, o, &s.camera, f.body),
+            Some(o) => truth::visible_boxes(&scene, first_box_instance, o, &camera, f.body),
             None => Vec::new(),
         };
         boxes_seen += boxes.len();

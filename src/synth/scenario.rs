@@ -25,6 +25,10 @@
 //!     image: Jpeg(85),                         // or Raw
 //!     start_ns: 1700000000000000000,
 //!     topics: (pose: "/robot/pose"),           // image: default by format
+//!     // The camera as really mounted, where it differs from the camera
+//!     // file (lengths in `units`); default: as the file says.
+//!     true_mount: (height: 35.0, tilt_down_deg: 2.8, roll_deg: 0.8,
+//!                  rock: (amplitude_deg: 0.5, frequency_hz: 1.0)),
 //! )
 //! ```
 
@@ -68,7 +72,8 @@ pub struct ScenarioFile {
     /// The boxes on the floor; default: none.
     #[serde(default)]
     pub obstacles: Option<ObstaclesSource>,
-    /// The unit of the path's x and y (whatever its frame).
+    /// The unit of the path's x and y (whatever its frame), and of
+    /// `true_mount`'s lengths.
     pub units: Units,
     /// The axes of the path: `vision` (the world's vision frame, headings
     /// from its `heading_zero` axis) or `robot` (the robot's global frame,
@@ -96,6 +101,45 @@ pub struct ScenarioFile {
     /// Topic names.
     #[serde(default)]
     pub topics: Topics,
+    /// The camera's mounting as it really is, where it differs from what
+    /// the camera file says: frames are rendered (and their truth made)
+    /// with it, while a run of the log is given the camera file. Default:
+    /// the camera file's mounting.
+    #[serde(default)]
+    pub true_mount: Option<TrueMount>,
+}
+
+/// The true mounting: each field left out is the camera file's. Lengths
+/// are in the scenario's `units`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrueMount {
+    #[serde(default)]
+    pub height: Option<f64>,
+    #[serde(default)]
+    pub tilt_down_deg: Option<f64>,
+    #[serde(default)]
+    pub roll_deg: Option<f64>,
+    #[serde(default)]
+    pub yaw_deg: Option<f64>,
+    #[serde(default)]
+    pub forward: Option<f64>,
+    #[serde(default)]
+    pub lateral: Option<f64>,
+    /// The tilt rocking as the robot drives: `tilt + amplitude sin(2 pi f t +
+    /// phase)`, `t` from the first frame.
+    #[serde(default)]
+    pub rock: Option<Rock>,
+}
+
+/// A sinusoidal rocking of the tilt.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rock {
+    pub amplitude_deg: f64,
+    pub frequency_hz: f64,
+    #[serde(default)]
+    pub phase_deg: f64,
 }
 
 /// Boxes inline, or an obstacles file (`Obstacles(...)`).
@@ -209,6 +253,11 @@ pub struct Scenario {
     pub image: ImageFormat,
     pub image_topic: String,
     pub pose_topic: String,
+    /// The camera as really mounted (`true_mount`; `camera` when the
+    /// scenario has none), before any rocking.
+    pub true_camera: Camera,
+    /// The true tilt's rocking, if any.
+    pub rock: Option<Rock>,
     /// Every file the scenario read (world, camera, and palette and
     /// obstacles files when named), resolved against the scenario's directory.
     pub inputs: Vec<PathBuf>,
@@ -221,6 +270,79 @@ impl Scenario {
     pub fn load(path: &Path) -> Result<(Scenario, Vec<Diagnostic>), LoadError> {
         crate::config::load(path)
     }
+
+    /// The camera as mounted when `frame` is taken: the true mounting, its
+    /// tilt rocked to the frame's time.
+    pub fn camera_at(&self, frame: &PlannedFrame) -> Camera {
+        let Some(r) = self.rock else {
+            return self.true_camera.clone();
+        };
+        let t0 = self.frames.first().map_or(0, |f| f.log_time_ns);
+        let t = frame.log_time_ns.saturating_sub(t0) as f64 * 1e-9;
+        let swing = r.amplitude_deg.to_radians()
+            * (std::f64::consts::TAU * r.frequency_hz * t + r.phase_deg.to_radians()).sin();
+        Camera {
+            tilt_down: self.true_camera.tilt_down + swing,
+            ..self.true_camera.clone()
+        }
+    }
+}
+
+/// The camera `camera` mounted as `m` says (lengths in `units`), or a
+/// finding at `true_mount` for a value out of range.
+fn true_camera(c: &mut Checker, camera: &Camera, units: Units, m: &TrueMount) -> Option<Camera> {
+    let unit = units.metres();
+    let mut ok = true;
+    let mut length = |c: &mut Checker, field: &str, v: Option<f64>, lo: f64, hi: f64| {
+        v.map(|v| {
+            ok &= c.range(&format!("true_mount.{field}"), v * unit, lo, hi, "m");
+            v * unit
+        })
+    };
+    let height = length(c, "height", m.height, 1e-3, 100.0);
+    let forward = length(c, "forward", m.forward, -100.0, 100.0);
+    let lateral = length(c, "lateral", m.lateral, -100.0, 100.0);
+    let mut angle = |c: &mut Checker, field: &str, v: Option<f64>| {
+        v.map(|v| {
+            ok &= c.range(&format!("true_mount.{field}"), v, -45.0, 45.0, "deg");
+            v.to_radians()
+        })
+    };
+    let tilt = angle(c, "tilt_down_deg", m.tilt_down_deg);
+    let roll = angle(c, "roll_deg", m.roll_deg);
+    let yaw = angle(c, "yaw_deg", m.yaw_deg);
+    if let Some(r) = m.rock {
+        ok &= c.range(
+            "true_mount.rock.amplitude_deg",
+            r.amplitude_deg,
+            0.0,
+            10.0,
+            "deg",
+        );
+        ok &= c.range(
+            "true_mount.rock.frequency_hz",
+            r.frequency_hz,
+            0.0,
+            1e3,
+            "Hz",
+        );
+        ok &= c.range(
+            "true_mount.rock.phase_deg",
+            r.phase_deg,
+            -360.0,
+            360.0,
+            "deg",
+        );
+    }
+    ok.then(|| Camera {
+        height_m: height.unwrap_or(camera.height_m),
+        forward_m: forward.unwrap_or(camera.forward_m),
+        lateral_m: lateral.unwrap_or(camera.lateral_m),
+        tilt_down: tilt.unwrap_or(camera.tilt_down),
+        roll: roll.unwrap_or(camera.roll),
+        yaw: yaw.unwrap_or(camera.yaw),
+        ..camera.clone()
+    })
 }
 
 /// Largest pose-noise sigmas accepted: beyond them a "reported pose" has
@@ -352,6 +474,11 @@ impl RonFile for Scenario {
         };
         let (world, world_warnings) = world.unzip();
         let (camera, camera_warnings) = camera.unzip();
+        let mounted = match (&camera, &raw.true_mount) {
+            (Some(cam), Some(m)) => true_camera(&mut c, cam, raw.units, m),
+            (Some(cam), None) => Some(cam.clone()),
+            (None, _) => None,
+        };
         file_warnings.extend(world_warnings.into_iter().flatten());
         file_warnings.extend(camera_warnings.into_iter().flatten());
 
@@ -397,26 +524,31 @@ impl RonFile for Scenario {
             _ => None,
         };
 
-        let value = match (world, camera, palette, obstacles, frames) {
-            (Some(world), Some(camera), Some(palette), Some(obstacles), Some(frames))
-                if sensor_ok && noise_ok && topics_ok =>
-            {
-                Some(Scenario {
-                    world,
-                    camera,
-                    palette,
-                    obstacles,
-                    frames,
-                    pose_noise: noise,
-                    seed: raw.seed,
-                    sensor: raw.sensor,
-                    image: raw.image,
-                    image_topic,
-                    pose_topic,
-                    inputs,
-                    file_warnings,
-                })
-            }
+        let value = match (world, camera, palette, obstacles, frames, mounted) {
+            (
+                Some(world),
+                Some(camera),
+                Some(palette),
+                Some(obstacles),
+                Some(frames),
+                Some(true_camera),
+            ) if sensor_ok && noise_ok && topics_ok => Some(Scenario {
+                world,
+                camera,
+                palette,
+                obstacles,
+                frames,
+                pose_noise: noise,
+                seed: raw.seed,
+                sensor: raw.sensor,
+                image: raw.image,
+                image_topic,
+                pose_topic,
+                true_camera,
+                rock: raw.true_mount.and_then(|m| m.rock),
+                inputs,
+                file_warnings,
+            }),
             _ => None,
         };
         (value, c.issues)
