@@ -481,7 +481,7 @@ pub(crate) fn estimate(
     if used == 0 || (used < 2 && params.len() > 1) {
         return Err(CalibrateError::TooFewFrames {
             used,
-            given: given,
+            given,
             lines_min: t.lines_min,
         });
     }
@@ -505,7 +505,7 @@ pub(crate) fn estimate(
             .map(|(k, sd)| (k, sd, sd / sigma_max(k)))
             .max_by(|a, b| a.2.total_cmp(&b.2));
         match worst {
-            Some((k, sd, ratio)) if !(ratio <= 1.0) => {
+            Some((k, sd, ratio)) if ratio.is_nan() || ratio > 1.0 => {
                 held_sigma[k] = Some(sd);
                 fs.free[k] = false;
                 st.mount[k] = file[k];
@@ -523,7 +523,7 @@ pub(crate) fn estimate(
         let k = p.index();
         let constrained = fs.free[k];
         let (standard_error, frames_most) = match (constrained, &cov) {
-            (true, Some(c)) => (c[(k, k)].max(0.0).sqrt(), top_frames(&info, c, k, &names)),
+            (true, Some(c)) => (c[(k, k)].max(0.0).sqrt(), top_frames(&info, c, k, names)),
             _ => (held_sigma[k].unwrap_or(f64::INFINITY), Vec::new()),
         };
         parameters.push(ParameterEstimate {
@@ -621,7 +621,7 @@ fn top_frames(
     names: &[(u64, String)],
 ) -> Vec<FrameShare> {
     let ckk = cov[(k, k)];
-    if !(ckk > 0.0) {
+    if ckk.is_nan() || ckk <= 0.0 {
         return Vec::new();
     }
     let mut shares: Vec<(usize, f64)> = info

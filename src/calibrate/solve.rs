@@ -339,9 +339,9 @@ pub(crate) fn blocks(
         out.gm += ws * r * jmi;
         out.gd += ws * r * jdi;
     }
-    for c in 0..3 {
-        let p = 1.0 / s.pose_sigma[c].powi(2);
-        let e = d[c] - f.prior[c];
+    for (c, (sigma, prior)) in s.pose_sigma.iter().zip(&f.prior).enumerate() {
+        let p = 1.0 / sigma.powi(2);
+        let e = d[c] - prior;
         out.d[(c, c)] += p;
         out.gd[c] += p * e;
         out.cost += 0.5 * p * e * e;
@@ -350,6 +350,7 @@ pub(crate) fn blocks(
 }
 
 /// The robust cost of frame `f` at `m`, `d` with fixed pairs (no derivatives).
+#[allow(clippy::too_many_arguments)]
 fn cost(
     f: &FrameProblem,
     pairs: &[Pair],

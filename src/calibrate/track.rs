@@ -163,7 +163,7 @@ fn local_fit(
             continue;
         }
         let wj = k * extra(j);
-        if !(wj > 0.0) {
+        if wj.is_nan() || wj <= 0.0 {
             continue;
         }
         kernel_sum += k;

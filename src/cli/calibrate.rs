@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use miette::WrapErr;
 use modelsight::calibrate::camera_file::{COMMENT_MARK, calibrated_text};
@@ -42,9 +41,6 @@ pub struct Args {
     #[arg(long)]
     pub jobs: Option<usize>,
 }
-
-/// Set by Ctrl-C: reading stops, nothing is written.
-static STOP: AtomicBool = AtomicBool::new(false);
 
 /// Everything read, from every input.
 struct Read {
@@ -125,14 +121,8 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     super::note_warnings(&scene.warnings);
     let camera_doc = Document::read(&read.camera)?;
 
-    let _ = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        super::write_stderr(format_args!(
-            "\ninterrupted: stopping; nothing is written (Ctrl-C again to quit now)\n"
-        ));
-    });
+    // A signal quits at once (the default of every command but `run`):
+    // nothing is written before the end.
     let keep = |_: &modelsight::Setup<'_>, o: Observation| Some(o);
     let mut observations: Vec<Observation> = Vec::new();
     let mut skipped = Vec::new();
@@ -154,7 +144,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             jobs: a.jobs,
             ..spec.clone()
         };
-        let c = collect::collect(&spec, &scene, &Silent, &STOP, &keep)
+        let c = collect::collect(&spec, &scene, &Silent, super::signals::stop_flag(), &keep)
             .map_err(miette::Report::new)
             .wrap_err("cannot read the frames")?;
         complete &= add(c);
@@ -166,7 +156,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             collect::collect_images(&images, &scene, a.jobs, &keep).map_err(miette::Report::new)?;
         complete &= add(c);
     }
-    if !complete || STOP.load(Ordering::Relaxed) {
+    if !complete {
         errln!("interrupted: nothing written");
         return Ok(ExitCode::from(130));
     }

@@ -9,7 +9,7 @@ use serde::Serialize;
 #[derive(Debug, clap::Subcommand)]
 pub enum CameraCommand {
     /// Estimate the mounting (tilt, roll, height, yaw) from the model's lines over many frames; write the camera file with it.
-    Calibrate(super::calibrate::Args),
+    Calibrate(Box<super::calibrate::Args>),
     /// Range along the floor to a floor point seen at image row R: r = h / tan(alpha + atan(rho / f)).
     Range {
         #[arg(long)]
@@ -60,7 +60,7 @@ struct SizeOut {
 
 pub fn run(c: CameraCommand) -> miette::Result<ExitCode> {
     match c {
-        CameraCommand::Calibrate(a) => super::calibrate::run(a),
+        CameraCommand::Calibrate(a) => super::calibrate::run(*a),
         CameraCommand::Range {
             camera,
             row,

@@ -380,7 +380,10 @@ fn run_one(planned: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSu
     // The annotated MCAP first: sinks finish in order, and the page states its size.
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
     if planned.annotated {
-        sinks.push(modelsight::run::annotated::sink(&planned.dir, &scene.camera)?);
+        sinks.push(modelsight::run::annotated::sink(
+            &planned.dir,
+            &scene.camera,
+        )?);
     }
     if let Some(o) = html {
         sinks.push(modelsight::run::html::sink(

@@ -1,7 +1,7 @@
 //! A run's frames read for camera calibration (`camera calibrate`, and the
 //! first pass of `run --check-camera` and `run --track-tilt`): the same
 //! files, topics, pose sync, window, stride and parallel workers as a run
-//! ([`super::stream_frames`]), each frame turned into a calibration
+//! ((`run`'s reader)), each frame turned into a calibration
 //! [`Observation`] (its image lines and logged pose) and handed to a
 //! function of the caller's on the worker, instead of detection.
 //!
@@ -17,7 +17,7 @@ use crate::calibrate::{Observation, observe};
 use crate::frames::{FramedPose, PoseFrame};
 use crate::pipeline::{LoadedScene, Setup};
 
-use super::{Problem, Progress, RunError, RunSpec, decode_frame, open_topics, stream_frames};
+use super::{Problem, Progress, RunError, RunSpec, decode_frame, open_topics};
 
 /// A frame that gave no observation, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,50 +71,54 @@ pub fn collect<T: Send>(
     let built = scene.scene();
     let s = setup(scene, &built);
     progress.begin(logged_frames.div_ceil(spec.stride.max(1) as u64));
-    let halt = AtomicBool::new(false);
-    let mut frames = Vec::new();
-    let mut skipped = Vec::new();
-    let read = stream_frames(
-        spec,
-        (&image_topic, &pose_topic),
-        &pool,
-        stop,
-        &halt,
-        &|job| {
-            let name = format!(
-                "{}@{}",
-                spec.mcaps[job.file].display(),
-                job.message.log_time
-            );
-            let skip = |code: &str, reason: String| SkippedFrame {
-                index: job.index,
-                name: name.clone(),
-                code: code.into(),
-                reason,
-            };
+    // The reader streams the files into a bounded channel; the pool's
+    // workers take frames from it as they come (memory holds a few frames
+    // per worker, whatever the log's length); results are put back in log
+    // order at the end (each is only an observation's lines).
+    let in_flight_max = pool.current_num_threads() * super::IN_FLIGHT_PER_THREAD;
+    let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<super::stream::Job>(in_flight_max);
+    let per_job = |job: super::stream::Job| -> (u64, Result<Option<T>, SkippedFrame>) {
+        let index = job.index;
+        let name = format!(
+            "{}@{}",
+            spec.mcaps[job.file].display(),
+            job.message.log_time
+        );
+        let skip = |code: &str, reason: String| SkippedFrame {
+            index,
+            name: name.clone(),
+            code: code.into(),
+            reason,
+        };
+        let result = (|| {
             let pose = job.framed_pose(spec).map_err(|(c, r)| skip(c, r))?;
             let frame = decode_frame(&job.message, s.camera).map_err(|r| skip("image", r))?;
-            let o = observe(
-                &s,
-                &frame,
-                pose,
-                job.index,
-                name.clone(),
-                job.message.log_time,
-            );
+            let o = observe(&s, &frame, pose, index, name.clone(), job.message.log_time);
             Ok(per_frame(&s, o))
-        },
-        &mut |r: Result<Option<T>, SkippedFrame>| {
-            match r {
-                Ok(Some(t)) => frames.push(t),
-                Ok(None) => {}
-                Err(s) => skipped.push(s),
-            }
-            progress.advance(1);
-        },
-    );
+        })();
+        progress.advance(1);
+        (index, result)
+    };
+    let (read, mut results) = std::thread::scope(|scope| {
+        let reader = scope.spawn(|| {
+            super::stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx).read_all()
+        });
+        let results: Vec<(u64, Result<Option<T>, SkippedFrame>)> =
+            pool.install(|| jobs.into_iter().par_bridge().map(per_job).collect());
+        (reader.join(), results)
+    });
+    results.sort_by_key(|(index, _)| *index);
+    let mut frames = Vec::new();
+    let mut skipped = Vec::new();
+    for (_, r) in results {
+        match r {
+            Ok(Some(t)) => frames.push(t),
+            Ok(None) => {}
+            Err(s) => skipped.push(s),
+        }
+    }
     progress.end();
-    let read = read?;
+    let read = read.map_err(|_| RunError::Settings("the reading thread failed".into()))?;
     Ok(Collected {
         frames,
         skipped,

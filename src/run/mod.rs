@@ -282,43 +282,84 @@ pub fn execute_with(
     };
     progress.begin(expected);
     let threads = pool.current_num_threads();
-    let mut timings = TimingSum::default();
-    let mut write_error = None;
-    let read = stream_frames(
-        spec,
-        (&image_topic, &pose_topic),
-        &pool,
-        stop,
-        &stop_writing,
-        &|job| ctx.process(job),
-        &mut |p: Processed| {
-            let mut written = || -> std::io::Result<()> {
-                writer.frame(&p.record)?;
-                if let Some(d) = &p.detail {
-                    for s in sinks.iter_mut() {
-                        s.frame(&p.record, d)?;
+    let in_flight_max = threads * IN_FLIGHT_PER_THREAD;
+    // Three roles: the reader thread streams the files into `jobs`; this
+    // thread hands each job to a worker of the pool as a permit allows (at
+    // most `in_flight_max` frames decoded or being processed at once); the
+    // writer thread puts results back in log order and writes them. No
+    // batch barrier: a worker takes the next frame as soon as it is free.
+    let (read, written) = std::thread::scope(|scope| {
+        let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<stream::Job>(in_flight_max);
+        let (done_tx, done) = std::sync::mpsc::channel::<(u64, Processed)>();
+        let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
+        let reader = scope.spawn(|| {
+            stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx).read_all()
+        });
+        let stop_writing = &stop_writing;
+        let writer_thread = scope.spawn(move || {
+            let mut timings = TimingSum::default();
+            let mut error = None;
+            let mut next = 0u64;
+            let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
+            for (seq, p) in done.iter() {
+                waiting.insert(seq, p);
+                while let Some(p) = waiting.remove(&next) {
+                    next += 1;
+                    let mut written = || -> std::io::Result<()> {
+                        writer.frame(&p.record)?;
+                        if let Some(d) = &p.detail {
+                            for s in sinks.iter_mut() {
+                                s.frame(&p.record, d)?;
+                            }
+                        }
+                        Ok(())
+                    };
+                    if error.is_none()
+                        && let Err(e) = written()
+                    {
+                        error = Some(e);
+                        // Stop reading: nothing more can be written.
+                        stop_writing.store(true, Ordering::Relaxed);
                     }
+                    if let Some(t) = &p.timings {
+                        timings.add(t);
+                    }
+                    progress.advance(1);
+                    let _ = permits.recv();
                 }
-                Ok(())
-            };
-            if write_error.is_none()
-                && let Err(e) = written()
-            {
-                write_error = Some(e);
-                // Stop reading: nothing more can be written.
-                stop_writing.store(true, Ordering::Relaxed);
             }
-            if let Some(t) = &p.timings {
-                timings.add(t);
+            (writer, sinks, timings, error)
+        });
+        pool.in_place_scope(|s| {
+            for (this, job) in jobs.iter().enumerate() {
+                if stop.load(Ordering::Relaxed) || stop_writing.load(Ordering::Relaxed) {
+                    break;
+                }
+                if permit.send(()).is_err() {
+                    break;
+                }
+                let done_tx = done_tx.clone();
+                let ctx = &ctx;
+                s.spawn(move |_| {
+                    let _ = done_tx.send((this as u64, ctx.process(job)));
+                });
             }
-            progress.advance(1);
-        },
-    );
+            // Unblock the reader if it is waiting to send.
+            drop(jobs);
+        });
+        drop(done_tx);
+        (reader.join(), writer_thread.join())
+    });
     progress.end();
+    let Ok((writer, sinks, timings, write_error)) = written else {
+        return Err(RunError::Settings("the writing thread failed".into()));
+    };
     if let Some(e) = write_error {
         return Err(out_err(e));
     }
-    let read = read?;
+    let Ok(read) = read else {
+        return Err(RunError::Settings("the reading thread failed".into()));
+    };
     let complete = !stop.load(Ordering::Relaxed);
     let mut problems = read.problems;
     let file_list = || {
@@ -519,67 +560,6 @@ pub(crate) fn open_topics(spec: &RunSpec) -> Result<(String, String, u64), RunEr
         .map(|c| c.messages)
         .sum();
     Ok((image_topic, pose_topic, logged_frames))
-}
-
-/// Read the frames of `spec` (on the topics given) and hand each, with its
-/// pose and truth, to `process` on a worker of `pool`; the results come back
-/// to `consume` in log order. Three roles: a reader thread streams the files;
-/// this thread hands each frame to a worker as a permit allows (at most a
-/// few frames per worker decoded or being processed at once: memory holds
-/// that many, whatever the log's length); a third thread puts the results
-/// back in log order. No batch barrier: a worker takes the next frame as
-/// soon as it is free. Reading stops early once `stop` or `halt` is set.
-pub(crate) fn stream_frames<P: Send>(
-    spec: &RunSpec,
-    (image_topic, pose_topic): (&str, &str),
-    pool: &rayon::ThreadPool,
-    stop: &AtomicBool,
-    halt: &AtomicBool,
-    process: &(dyn Fn(stream::Job) -> P + Sync),
-    consume: &mut (dyn FnMut(P) + Send),
-) -> Result<stream::ReadOutcome, RunError> {
-    let in_flight_max = pool.current_num_threads() * IN_FLIGHT_PER_THREAD;
-    let (read, ordered) = std::thread::scope(|scope| {
-        let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<stream::Job>(in_flight_max);
-        let (done_tx, done) = std::sync::mpsc::channel::<(u64, P)>();
-        let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
-        let reader = scope
-            .spawn(|| stream::Reader::new(spec, image_topic, pose_topic, stop, jobs_tx).read_all());
-        let in_order = scope.spawn(move || {
-            let mut next = 0u64;
-            let mut waiting: BTreeMap<u64, P> = BTreeMap::new();
-            for (seq, p) in done.iter() {
-                waiting.insert(seq, p);
-                while let Some(p) = waiting.remove(&next) {
-                    next += 1;
-                    consume(p);
-                    let _ = permits.recv();
-                }
-            }
-        });
-        pool.in_place_scope(|s| {
-            for (this, job) in jobs.iter().enumerate() {
-                if stop.load(Ordering::Relaxed) || halt.load(Ordering::Relaxed) {
-                    break;
-                }
-                if permit.send(()).is_err() {
-                    break;
-                }
-                let done_tx = done_tx.clone();
-                s.spawn(move |_| {
-                    let _ = done_tx.send((this as u64, process(job)));
-                });
-            }
-            // Unblock the reader if it is waiting to send.
-            drop(jobs);
-        });
-        drop(done_tx);
-        (reader.join(), in_order.join())
-    });
-    if ordered.is_err() {
-        return Err(RunError::Settings("the writing thread failed".into()));
-    }
-    read.map_err(|_| RunError::Settings("the reading thread failed".into()))
 }
 
 /// The topic of `kind` to use: the one named (which must exist and be
