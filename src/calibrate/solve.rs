@@ -784,6 +784,9 @@ pub(crate) fn outlier_weights(scores: &[Option<f64>], factor: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The smallest line noise the information assumes, pixels.
+const LINE_NOISE_MIN_PX: f64 = 0.1;
+
 /// The mounting's information at the fit's end, and how the frames share it.
 #[derive(Debug, Clone)]
 pub(crate) struct Information {
@@ -830,8 +833,11 @@ pub(crate) fn information(
         .filter(|(_, w)| **w > 0.0)
         .fold((0.0, 0.0), |(a, b), (bl, _)| (a + bl.wrr, b + bl.w));
     let dof = w - (free + 3 * used) as f64;
+    // Never below a tenth of a pixel: no fitted line's end is surer than
+    // that (lines drawn exactly would otherwise claim infinite information,
+    // and outweigh the pose prior that is all some directions have).
     let sigma_px = if dof > 0.0 && wrr > 0.0 {
-        (wrr / dof).sqrt()
+        (wrr / dof).sqrt().max(LINE_NOISE_MIN_PX)
     } else {
         s.robust_px
     };

@@ -227,7 +227,12 @@ fn a_frame_whose_lines_sit_apart_is_down_weighted_and_listed() {
     }
     let built = scene.scene();
     let s = scene.setup(&built, crate::detect::IsolationMethod::MultiObject, true);
-    let cal = calibrate(&s, &frames, &[MountParam::Tilt, MountParam::Roll]).unwrap();
+    let cal = calibrate(
+        &s,
+        &frames,
+        &[MountParam::Tilt, MountParam::Roll, MountParam::Height],
+    )
+    .unwrap();
     assert!(
         cal.outliers.iter().any(|o| o.index == 5) || cal.left_out.iter().any(|o| o.index == 5),
         "{cal:#?}"

@@ -177,7 +177,7 @@ fn local_fit(
     // The points' effective number sets the degree the fit can carry.
     let effective = sum * sum / sum2;
     for degree in (0..=2usize).rev() {
-        if effective < degree as f64 + 1.5 && degree > 0 {
+        if effective < degree as f64 + 1.0 && degree > 0 {
             continue;
         }
         let n = degree + 1;
@@ -227,10 +227,11 @@ mod tests {
     #[test]
     fn a_rocking_tilt_is_followed_to_its_peaks() {
         // 1.83 +- 0.5 deg at 1 Hz, frames at 10 Hz: local quadratic
-        // regression over 0.15 s keeps the peaks within a few hundredths.
+        // regression over 0.1 s keeps the peaks within a few hundredths
+        // (its bias at a peak is about A w^4 s^4 / 8 = 0.01 deg).
         let rock = |t: f64| 1.83 + 0.5 * (std::f64::consts::TAU * t).sin();
         let s = series(10.0, 60, |t| Some(rock(t)));
-        let used = smooth(&s, 0.15, 1.83);
+        let used = smooth(&s, 0.1, 1.83);
         for (f, u) in s.iter().zip(&used).skip(3).take(54) {
             let t = f.stamp_ns as f64 * 1e-9;
             assert!(

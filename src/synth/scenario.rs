@@ -253,9 +253,9 @@ pub struct Scenario {
     pub image: ImageFormat,
     pub image_topic: String,
     pub pose_topic: String,
-    /// The camera as really mounted (`true_mount`; `camera` when the
-    /// scenario has none), before any rocking.
-    pub true_camera: Camera,
+    /// The camera as really mounted (`true_mount`), before any rocking;
+    /// `None`: as `camera` says.
+    pub true_camera: Option<Camera>,
     /// The true tilt's rocking, if any.
     pub rock: Option<Rock>,
     /// Every file the scenario read (world, camera, and palette and
@@ -274,16 +274,17 @@ impl Scenario {
     /// The camera as mounted when `frame` is taken: the true mounting, its
     /// tilt rocked to the frame's time.
     pub fn camera_at(&self, frame: &PlannedFrame) -> Camera {
+        let mounted = self.true_camera.as_ref().unwrap_or(&self.camera);
         let Some(r) = self.rock else {
-            return self.true_camera.clone();
+            return mounted.clone();
         };
         let t0 = self.frames.first().map_or(0, |f| f.log_time_ns);
         let t = frame.log_time_ns.saturating_sub(t0) as f64 * 1e-9;
         let swing = r.amplitude_deg.to_radians()
             * (std::f64::consts::TAU * r.frequency_hz * t + r.phase_deg.to_radians()).sin();
         Camera {
-            tilt_down: self.true_camera.tilt_down + swing,
-            ..self.true_camera.clone()
+            tilt_down: mounted.tilt_down + swing,
+            ..mounted.clone()
         }
     }
 }
@@ -474,10 +475,12 @@ impl RonFile for Scenario {
         };
         let (world, world_warnings) = world.unzip();
         let (camera, camera_warnings) = camera.unzip();
-        let mounted = match (&camera, &raw.true_mount) {
-            (Some(cam), Some(m)) => true_camera(&mut c, cam, raw.units, m),
-            (Some(cam), None) => Some(cam.clone()),
-            (None, _) => None,
+        let (true_camera, mount_ok) = match (&camera, &raw.true_mount) {
+            (Some(cam), Some(m)) => match true_camera(&mut c, cam, raw.units, m) {
+                Some(t) => (Some(t), true),
+                None => (None, false),
+            },
+            _ => (None, true),
         };
         file_warnings.extend(world_warnings.into_iter().flatten());
         file_warnings.extend(camera_warnings.into_iter().flatten());
@@ -524,31 +527,28 @@ impl RonFile for Scenario {
             _ => None,
         };
 
-        let value = match (world, camera, palette, obstacles, frames, mounted) {
-            (
-                Some(world),
-                Some(camera),
-                Some(palette),
-                Some(obstacles),
-                Some(frames),
-                Some(true_camera),
-            ) if sensor_ok && noise_ok && topics_ok => Some(Scenario {
-                world,
-                camera,
-                palette,
-                obstacles,
-                frames,
-                pose_noise: noise,
-                seed: raw.seed,
-                sensor: raw.sensor,
-                image: raw.image,
-                image_topic,
-                pose_topic,
-                true_camera,
-                rock: raw.true_mount.and_then(|m| m.rock),
-                inputs,
-                file_warnings,
-            }),
+        let value = match (world, camera, palette, obstacles, frames) {
+            (Some(world), Some(camera), Some(palette), Some(obstacles), Some(frames))
+                if sensor_ok && noise_ok && topics_ok && mount_ok =>
+            {
+                Some(Scenario {
+                    world,
+                    camera,
+                    palette,
+                    obstacles,
+                    frames,
+                    pose_noise: noise,
+                    seed: raw.seed,
+                    sensor: raw.sensor,
+                    image: raw.image,
+                    image_topic,
+                    pose_topic,
+                    true_camera,
+                    rock: raw.true_mount.and_then(|m| m.rock),
+                    inputs,
+                    file_warnings,
+                })
+            }
             _ => None,
         };
         (value, c.issues)
