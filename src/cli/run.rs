@@ -80,6 +80,15 @@ pub struct Args {
     /// Do not write DIR/annotated.mcap (the run with its annotations, for Foxglove).
     #[arg(long)]
     pub no_annotated: bool,
+    /// Estimate the camera's tilt and roll over the run first, and warn when
+    /// they differ from the camera file's by more than the thresholds'
+    /// calibration.check_tilt_deg / check_roll_deg (docs/calibration.md).
+    #[arg(long)]
+    pub check_camera: bool,
+    /// Range each frame with its own tilt, estimated from its lines and
+    /// smoothed over calibration.track_window_s (for a camera that rocks).
+    #[arg(long)]
+    pub track_tilt: bool,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -161,6 +170,9 @@ struct Planned {
     dir: PathBuf,
     /// Write `dir/annotated.mcap`.
     annotated: bool,
+    /// `--check-camera`, `--track-tilt`.
+    check_camera: bool,
+    track_tilt: bool,
 }
 
 /// The runs `a` names: one per manifest, or one of all the MCAP files.
@@ -232,6 +244,8 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             source,
             dir,
             annotated: !a.no_annotated,
+            check_camera: a.check_camera,
+            track_tilt: a.track_tilt,
         });
     }
     // SIGINT or SIGTERM: finish the frames in progress, write
@@ -376,6 +390,20 @@ fn run_one(planned: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSu
     if let Some(t) = &p.thresholds {
         spec.inputs.push(("thresholds".into(), t.clone()));
     }
+    if planned.check_camera || planned.track_tilt {
+        let m = modelsight::run::mounting::first_pass(
+            &spec,
+            &scene,
+            &bar(),
+            super::signals::stop_flag(),
+            planned.check_camera,
+            planned.track_tilt,
+        )
+        .map_err(miette::Report::new)
+        .wrap_err("cannot read the run's frames for the camera's mounting")?;
+        print_mounting(&m, &shown(&p.camera))?;
+        spec.mounting = Some(std::sync::Arc::new(m));
+    }
     let bar = bar();
     // The annotated MCAP first: sinks finish in order, and the page states its size.
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
@@ -410,6 +438,49 @@ fn run_one(planned: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSu
         outln!("{}: {bytes} bytes", shown(&annotated));
     }
     Ok(summary)
+}
+
+/// What `--check-camera` and `--track-tilt` found, before the run.
+fn print_mounting(
+    m: &modelsight::run::mounting::MountingUse,
+    camera_file: &str,
+) -> miette::Result<()> {
+    if let Some(c) = &m.check {
+        let shown = |v: Option<f64>, e: Option<f64>| match (v, e) {
+            (Some(v), Some(e)) => format!("{v:.3} +- {e:.3} deg"),
+            _ => "not constrained".into(),
+        };
+        match &c.error {
+            Some(e) => errln!("note: --check-camera: no estimate: {e}"),
+            None => outln!(
+                "camera check over {} of {} frame(s): tilt {} (file {:.3}), roll {} (file {:.3})",
+                c.frames_used,
+                c.frames,
+                shown(c.tilt_deg, c.tilt_error_deg),
+                c.tilt_file_deg,
+                shown(c.roll_deg, c.roll_error_deg),
+                c.roll_file_deg
+            ),
+        }
+    }
+    if let Some(w) = m.warning(camera_file) {
+        errln!("warning: {}: {}", w.file, w.reason);
+        if let Some(h) = &w.help {
+            errln!("  help: {h}");
+        }
+    }
+    if let Some(t) = &m.track {
+        outln!(
+            "tilt track: {} frame(s) with their own tilt, {} smoothed, {} with the file's {:.3} deg; tilt used {:.3} to {:.3} deg",
+            t.frames_with_own_tilt,
+            t.frames_smoothed,
+            t.frames_file,
+            t.tilt_file_deg,
+            t.tilt_min_deg.unwrap_or(f64::NAN),
+            t.tilt_max_deg.unwrap_or(f64::NAN)
+        );
+    }
+    Ok(())
 }
 
 fn print_summary(s: &RunSummary) -> miette::Result<()> {

@@ -20,6 +20,7 @@ pub mod collect;
 pub mod html;
 pub mod manifest;
 pub mod merge;
+pub mod mounting;
 pub mod report;
 pub mod scan;
 pub mod score;
@@ -102,6 +103,9 @@ pub struct RunSpec {
     pub jobs: Option<usize>,
     /// Input files other than the MCAPs, with their roles, for the report's hashes.
     pub inputs: Vec<(String, PathBuf)>,
+    /// The mounting's check and per-frame tilts (`run --check-camera`,
+    /// `--track-tilt`), from [`mounting::first_pass`].
+    pub mounting: Option<std::sync::Arc<mounting::MountingUse>>,
 }
 
 impl RunSpec {
@@ -122,6 +126,7 @@ impl RunSpec {
             shard: None,
             jobs: None,
             inputs: Vec::new(),
+            mounting: None,
         }
     }
 }
@@ -362,6 +367,12 @@ pub fn execute_with(
     };
     let complete = !stop.load(Ordering::Relaxed);
     let mut problems = read.problems;
+    // `--check-camera`'s warning, on the page with the other problems.
+    if let Some(m) = &spec.mounting {
+        let camera_file = spec.inputs.iter().find(|(role, _)| role == "camera");
+        let name = camera_file.map_or(scene.camera.name.clone(), |(_, f)| f.display().to_string());
+        problems.extend(m.warning(&name));
+    }
     let file_list = || {
         spec.mcaps
             .iter()
@@ -441,6 +452,10 @@ pub fn execute_with(
             stride: spec.stride,
             clearance_m: thresholds.avoidance.clearance_m,
             refine: spec.refine,
+            mounting: spec
+                .mounting
+                .as_deref()
+                .map(mounting::MountingUse::settings),
             method: match spec.method {
                 IsolationMethod::MultiObject => "multi_object",
                 IsolationMethod::SingleObject => "single_object",
@@ -742,7 +757,17 @@ impl FrameContext<'_> {
         };
         let decode_ms = t0.elapsed().as_secs_f64() * 1e3;
         let name = format!("{file}@{stamp}");
-        let (mut r, stages) = match run_frame(self.setup, pose, &frame, &name) {
+        // `--track-tilt`: ranged with the frame's own tilt.
+        let tilt = (self.spec.mounting.as_deref()).and_then(|m| m.tilts.get(&job.index).copied());
+        let tilted = tilt.map(|t| crate::camera::Camera {
+            tilt_down: t,
+            ..self.setup.camera.clone()
+        });
+        let setup = crate::pipeline::Setup {
+            camera: tilted.as_ref().unwrap_or(self.setup.camera),
+            ..*self.setup
+        };
+        let (mut r, stages) = match run_frame(&setup, pose, &frame, &name) {
             Ok(x) => x,
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
@@ -754,7 +779,7 @@ impl FrameContext<'_> {
             && job.index.is_multiple_of(OTHER_FRAME_SAMPLE)
         {
             r.trust.other_frame_trusted = Some(crate::pipeline::trusted_in_other_frame(
-                self.setup, pose, &frame,
+                &setup, pose, &frame,
             ));
         }
         let world = self.setup.world;
@@ -787,6 +812,7 @@ impl FrameContext<'_> {
                     pose: vision,
                     robot_pose,
                     pose_refinement: r.pose_refinement,
+                    tilt_used_deg: tilt.map(f64::to_degrees),
                     trust: r.trust,
                     obstacles: d.obstacles,
                     not_avoided: d.not_avoided,

@@ -57,6 +57,10 @@ pub struct Settings {
     pub stride: u32,
     pub clearance_m: f64,
     pub refine: bool,
+    /// What the run used of the camera's mounting beyond the camera file
+    /// (`--check-camera`, `--track-tilt`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mounting: Option<super::mounting::MountingSettings>,
     /// `multi_object` or `single_object`.
     pub method: String,
     /// The ground-truth topic looked for.
@@ -108,6 +112,9 @@ pub struct ProcessedFrame {
     pub pose: FramedPose,
     pub robot_pose: PoseDeg,
     pub pose_refinement: Option<Refinement>,
+    /// The tilt the frame was ranged with (`--track-tilt`), degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tilt_used_deg: Option<f64>,
     pub trust: FrameTrust,
     pub obstacles: Vec<Obstacle>,
     pub not_avoided: Vec<NotAvoided>,
