@@ -16,9 +16,11 @@
 //! the report of the whole.
 
 pub mod annotated;
+pub mod collect;
 pub mod html;
 pub mod manifest;
 pub mod merge;
+pub mod mounting;
 pub mod report;
 pub mod scan;
 pub mod score;
@@ -101,6 +103,9 @@ pub struct RunSpec {
     pub jobs: Option<usize>,
     /// Input files other than the MCAPs, with their roles, for the report's hashes.
     pub inputs: Vec<(String, PathBuf)>,
+    /// The mounting's check and per-frame tilts (`run --check-camera`,
+    /// `--track-tilt`), from [`mounting::first_pass`].
+    pub mounting: Option<std::sync::Arc<mounting::MountingUse>>,
 }
 
 impl RunSpec {
@@ -121,6 +126,7 @@ impl RunSpec {
             shard: None,
             jobs: None,
             inputs: Vec::new(),
+            mounting: None,
         }
     }
 }
@@ -241,40 +247,7 @@ pub fn execute_with(
         .build()
         .map_err(|e| RunError::Settings(format!("cannot start worker threads: {e}")))?;
 
-    // The topics, from each file's summary (or a read through one without).
-    let mut unreadable = Vec::new();
-    let mut found: Vec<scan::Channels> = Vec::new();
-    for f in &spec.mcaps {
-        match scan::channels(f) {
-            Ok(c) => {
-                if c.topics.is_empty()
-                    && let Some(why) = &c.damaged
-                {
-                    unreadable.push(format!("{}: {why}", f.display()));
-                }
-                found.push(c);
-            }
-            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
-        }
-    }
-    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
-        found.iter().map(|c| &c.topics).collect();
-    if listed.iter().all(|t| t.is_empty()) {
-        return Err(RunError::Unreadable {
-            files: if unreadable.is_empty() {
-                "the files hold no messages".into()
-            } else {
-                unreadable.join("; ")
-            },
-        });
-    }
-    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
-    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
-    let logged_frames: u64 = listed
-        .iter()
-        .filter_map(|t| t.get(&image_topic))
-        .map(|c| c.messages)
-        .sum();
+    let (image_topic, pose_topic, logged_frames) = open_topics(spec)?;
     let expected = logged_frames.div_ceil(spec.stride as u64)
         / spec.shard.map_or(1, |s| s.count as u64).max(1);
 
@@ -394,6 +367,12 @@ pub fn execute_with(
     };
     let complete = !stop.load(Ordering::Relaxed);
     let mut problems = read.problems;
+    // `--check-camera`'s warning, on the page with the other problems.
+    if let Some(m) = &spec.mounting {
+        let camera_file = spec.inputs.iter().find(|(role, _)| role == "camera");
+        let name = camera_file.map_or(scene.camera.name.clone(), |(_, f)| f.display().to_string());
+        problems.extend(m.warning(&name));
+    }
     let file_list = || {
         spec.mcaps
             .iter()
@@ -473,6 +452,10 @@ pub fn execute_with(
             stride: spec.stride,
             clearance_m: thresholds.avoidance.clearance_m,
             refine: spec.refine,
+            mounting: spec
+                .mounting
+                .as_deref()
+                .map(mounting::MountingUse::settings),
             method: match spec.method {
                 IsolationMethod::MultiObject => "multi_object",
                 IsolationMethod::SingleObject => "single_object",
@@ -552,6 +535,46 @@ pub fn check_logs(mcaps: &[PathBuf]) -> Result<(), RunError> {
         }
     }
     Ok(())
+}
+
+/// The image and pose topics of `spec`'s files (each file's summary, or a
+/// read through one without), and how many frames the image topic logs.
+pub(crate) fn open_topics(spec: &RunSpec) -> Result<(String, String, u64), RunError> {
+    // The topics, from each file's summary (or a read through one without).
+    let mut unreadable = Vec::new();
+    let mut found: Vec<scan::Channels> = Vec::new();
+    for f in &spec.mcaps {
+        match scan::channels(f) {
+            Ok(c) => {
+                if c.topics.is_empty()
+                    && let Some(why) = &c.damaged
+                {
+                    unreadable.push(format!("{}: {why}", f.display()));
+                }
+                found.push(c);
+            }
+            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
+        }
+    }
+    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
+        found.iter().map(|c| &c.topics).collect();
+    if listed.iter().all(|t| t.is_empty()) {
+        return Err(RunError::Unreadable {
+            files: if unreadable.is_empty() {
+                "the files hold no messages".into()
+            } else {
+                unreadable.join("; ")
+            },
+        });
+    }
+    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
+    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
+    let logged_frames: u64 = listed
+        .iter()
+        .filter_map(|t| t.get(&image_topic))
+        .map(|c| c.messages)
+        .sum();
+    Ok((image_topic, pose_topic, logged_frames))
 }
 
 /// The topic of `kind` to use: the one named (which must exist and be
@@ -634,6 +657,37 @@ pub(crate) fn choose_topic(
     }
 }
 
+impl stream::Job {
+    /// The frame's logged pose in the run's pose frame, or why the frame
+    /// is skipped (its code and reason).
+    pub(crate) fn framed_pose(&self, spec: &RunSpec) -> Result<FramedPose, (&'static str, String)> {
+        match self.pose {
+            Ok(p) => Ok(match spec.pose_frame {
+                PoseFrame::Robot => FramedPose::robot(p.x, p.y, p.theta_deg()),
+                PoseFrame::Vision => FramedPose::vision(p.x, p.y, p.theta_deg()),
+            }),
+            Err(e) => {
+                let code = match e {
+                    sync::NoPose::Empty => "no_pose",
+                    sync::NoPose::TooFar { .. } => "pose_gap",
+                };
+                Err((code, e.describe(spec.max_pose_gap_ns)))
+            }
+        }
+    }
+}
+
+/// An image message decoded whole, at the camera's size, or why not.
+pub(crate) fn decode_frame(
+    message: &record::RawMessage,
+    camera: &crate::camera::Camera,
+) -> Result<image::RgbImage, String> {
+    match record::decode_message(message, Some((camera.width, camera.height)))? {
+        Decoded::Frame(f) => Ok(f),
+        Decoded::Pose(_) => Err("the message is a pose, not an image".into()),
+    }
+}
+
 /// What every frame of a run shares.
 struct FrameContext<'a> {
     setup: &'a crate::pipeline::Setup<'a>,
@@ -681,46 +735,39 @@ impl FrameContext<'_> {
             timings: None,
             detail: want.then_some(detail),
         };
-        let gap = self.spec.max_pose_gap_ns;
-        let logged = match job.pose {
+        let pose = match job.framed_pose(self.spec) {
             Ok(p) => p,
-            Err(e) => {
+            Err((code, reason)) => {
                 if want {
                     detail.message = Some(job.message);
                 }
-                let code = match e {
-                    sync::NoPose::Empty => "no_pose",
-                    sync::NoPose::TooFar { .. } => "pose_gap",
-                };
-                return skipped(code, e.describe(gap), detail);
+                return skipped(code, reason, detail);
             }
         };
-        let pose = match self.spec.pose_frame {
-            PoseFrame::Robot => FramedPose::robot(logged.x, logged.y, logged.theta_deg()),
-            PoseFrame::Vision => FramedPose::vision(logged.x, logged.y, logged.theta_deg()),
-        };
-        let cam = self.setup.camera;
         let t0 = Instant::now();
-        let decoded = record::decode_message(&job.message, Some((cam.width, cam.height)));
+        let decoded = decode_frame(&job.message, self.setup.camera);
         if want {
             detail.message = Some(job.message);
         } else {
             drop(job.message);
         }
         let frame = match decoded {
-            Ok(Decoded::Frame(f)) => f,
-            Ok(Decoded::Pose(_)) => {
-                return skipped(
-                    "image",
-                    "the message is a pose, not an image".into(),
-                    detail,
-                );
-            }
+            Ok(f) => f,
             Err(reason) => return skipped("image", reason, detail),
         };
         let decode_ms = t0.elapsed().as_secs_f64() * 1e3;
         let name = format!("{file}@{stamp}");
-        let (mut r, stages) = match run_frame(self.setup, pose, &frame, &name) {
+        // `--track-tilt`: ranged with the frame's own tilt.
+        let tilt = (self.spec.mounting.as_deref()).and_then(|m| m.tilts.get(&job.index).copied());
+        let tilted = tilt.map(|t| crate::camera::Camera {
+            tilt_down: t,
+            ..self.setup.camera.clone()
+        });
+        let setup = crate::pipeline::Setup {
+            camera: tilted.as_ref().unwrap_or(self.setup.camera),
+            ..*self.setup
+        };
+        let (mut r, stages) = match run_frame(&setup, pose, &frame, &name) {
             Ok(x) => x,
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
@@ -732,7 +779,7 @@ impl FrameContext<'_> {
             && job.index.is_multiple_of(OTHER_FRAME_SAMPLE)
         {
             r.trust.other_frame_trusted = Some(crate::pipeline::trusted_in_other_frame(
-                self.setup, pose, &frame,
+                &setup, pose, &frame,
             ));
         }
         let world = self.setup.world;
@@ -765,6 +812,7 @@ impl FrameContext<'_> {
                     pose: vision,
                     robot_pose,
                     pose_refinement: r.pose_refinement,
+                    tilt_used_deg: tilt.map(f64::to_degrees),
                     trust: r.trust,
                     obstacles: d.obstacles,
                     not_avoided: d.not_avoided,
