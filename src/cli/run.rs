@@ -98,9 +98,15 @@ pub enum ReportCommand {
         /// Shard output directories (or their report.json files).
         #[arg(required = true)]
         parts: Vec<PathBuf>,
-        /// Output directory for the merged report.json.
+        /// Output directory for the merged report.json, index.html and annotated.mcap.
         #[arg(short, long)]
         output: PathBuf,
+        /// Do not write the merged index.html (nor its images).
+        #[arg(long)]
+        no_html: bool,
+        /// Do not write the merged annotated.mcap.
+        #[arg(long)]
+        no_annotated: bool,
     },
 }
 
@@ -536,7 +542,12 @@ fn print_summary(s: &RunSummary) -> miette::Result<()> {
 
 pub fn run_report(c: ReportCommand) -> miette::Result<ExitCode> {
     match c {
-        ReportCommand::Merge { parts, output } => {
+        ReportCommand::Merge {
+            parts,
+            output,
+            no_html,
+            no_annotated,
+        } => {
             let inputs: Vec<PathBuf> = parts
                 .iter()
                 .map(|p| {
@@ -549,13 +560,31 @@ pub fn run_report(c: ReportCommand) -> miette::Result<ExitCode> {
                 .collect();
             super::check_output_dir("-o", &output)?;
             let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
-            super::check_outputs(&refs, &[Some(&output.join("report.json"))])?;
-            let n = modelsight::run::merge::merge(&parts, &output)?;
+            let annotated = output.join(modelsight::run::annotated::FILE_NAME);
+            let page = output.join("index.html");
+            super::check_outputs(
+                &refs,
+                &[
+                    Some(&output.join("report.json")),
+                    (!no_annotated).then_some(annotated.as_path()),
+                    (!no_html).then_some(page.as_path()),
+                ],
+            )?;
+            let outputs = modelsight::run::merge::MergeOutputs {
+                html: !no_html,
+                annotated: !no_annotated,
+            };
+            let merged = modelsight::run::merge::merge_with(&parts, &output, outputs)?;
+            let n = merged.frames;
             outln!(
                 "{}: {n} frame(s) from {} shard(s)",
                 shown(&output.join("report.json")),
                 parts.len()
             );
+            for f in &merged.written {
+                let bytes = std::fs::metadata(f).map_or(0, |m| m.len());
+                outln!("{}: {bytes} bytes", shown(f));
+            }
             Ok(ExitCode::SUCCESS)
         }
     }

@@ -96,6 +96,7 @@ pub fn sink(dir: &Path, camera: &Camera) -> Result<Box<dyn FrameSink>, Annotated
 }
 
 /// The channel ids of the annotation topics.
+#[derive(Clone, Copy)]
 struct Channels {
     annotations: u16,
     scene: u16,
@@ -109,13 +110,8 @@ type ImageChannelKey = (String, String, String, Arc<[u8]>, String);
 
 /// Writes `annotated.mcap` frame by frame.
 pub struct AnnotatedSink {
-    path: PathBuf,
-    writer: mcap::Writer<AtomicFile>,
+    log: AnnotatedLog,
     channels: Channels,
-    /// Image channels as they first appear (few: linear search is enough).
-    images: Vec<(ImageChannelKey, u16)>,
-    /// The next sequence number of each channel.
-    sequence: HashMap<u16, u32>,
     /// `base_link -> camera`, from the mounting.
     camera_mount: (fg::Vector3, fg::Quaternion),
     /// The camera's forward offset, for the cubes (ranges are from the optical centre).
@@ -124,13 +120,27 @@ pub struct AnnotatedSink {
     camera: Camera,
 }
 
+/// The file itself, message by message: what a run's sink and `report
+/// merge` (which copies the shards' messages, [`super::merge_annotated`])
+/// write alike, so that both give the same bytes for the same messages.
+pub(super) struct AnnotatedLog {
+    path: PathBuf,
+    writer: mcap::Writer<AtomicFile>,
+    channels: Channels,
+    /// Image channels as they first appear (few: linear search is enough).
+    images: Vec<(ImageChannelKey, u16)>,
+    /// The next sequence number of each channel.
+    sequence: HashMap<u16, u32>,
+}
+
 fn other(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 
-impl AnnotatedSink {
-    /// Start writing `path` (into a temporary file beside it).
-    pub fn create(path: &Path, camera: &Camera) -> Result<AnnotatedSink, AnnotatedError> {
+impl AnnotatedLog {
+    /// Start writing `path` (into a temporary file beside it), with the
+    /// annotation topics' channels.
+    pub(super) fn create(path: &Path) -> Result<AnnotatedLog, AnnotatedError> {
         let file = path.display().to_string();
         let out = AtomicFile::create(path).map_err(|source| AnnotatedError::Create {
             file: file.clone(),
@@ -162,37 +172,34 @@ impl AnnotatedSink {
             transforms: channel(TRANSFORMS_TOPIC, fg::FrameTransform::get_schema())
                 .map_err(mcap_err)?,
         };
-        // The transform's rotation is the camera's orientation in base_link:
-        // the inverse (transpose) of the robot-to-optical rotation.
-        let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(
-            &camera.robot_to_optical().transpose(),
-        ));
-        let camera_mount = (
-            fg::Vector3 {
-                x: camera.forward_m,
-                y: camera.lateral_m,
-                z: camera.height_m,
-            },
-            fg::Quaternion {
-                x: r.i,
-                y: r.j,
-                z: r.k,
-                w: r.w,
-            },
-        );
-        Ok(AnnotatedSink {
+        Ok(AnnotatedLog {
             path: path.to_path_buf(),
             writer,
             channels,
             images: Vec::new(),
             sequence: HashMap::new(),
-            camera_mount,
-            camera_forward_m: camera.forward_m,
-            camera: camera.clone(),
         })
     }
 
-    fn write(&mut self, channel_id: u16, log_time: u64, data: &[u8]) -> std::io::Result<()> {
+    /// The channel of an annotation topic.
+    pub(super) fn annotation_channel(&self, topic: &str) -> Option<u16> {
+        let c = &self.channels;
+        [
+            (ANNOTATIONS_TOPIC, c.annotations),
+            (SCENE_TOPIC, c.scene),
+            (POSE_TOPIC, c.pose),
+            (TRANSFORMS_TOPIC, c.transforms),
+        ]
+        .into_iter()
+        .find_map(|(t, id)| (t == topic).then_some(id))
+    }
+
+    pub(super) fn write(
+        &mut self,
+        channel_id: u16,
+        log_time: u64,
+        data: &[u8],
+    ) -> std::io::Result<()> {
         let seq = self.sequence.entry(channel_id).or_insert(0);
         let sequence = *seq;
         *seq = seq.wrapping_add(1);
@@ -209,19 +216,8 @@ impl AnnotatedSink {
             .map_err(|e| other(format!("{}: {e}", self.path.display())))
     }
 
-    fn write_message<M: Encode>(
-        &mut self,
-        channel_id: u16,
-        log_time: u64,
-        m: &M,
-    ) -> std::io::Result<()> {
-        let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
-        m.encode(&mut buf).map_err(other)?;
-        self.write(channel_id, log_time, &buf)
-    }
-
     /// The image as logged, on a channel like its own.
-    fn copy_image(&mut self, m: &RawMessage) -> std::io::Result<()> {
+    pub(super) fn copy_image(&mut self, m: &RawMessage) -> std::io::Result<()> {
         let key: ImageChannelKey = (
             m.topic.clone(),
             m.schema_name.clone(),
@@ -254,6 +250,62 @@ impl AnnotatedSink {
             }
         };
         self.write(id, m.log_time, &m.data)
+    }
+
+    /// End the file: summary and footer written, flushed, not yet in place
+    /// (commit the file returned).
+    pub(super) fn close(self) -> std::io::Result<AtomicFile> {
+        let AnnotatedLog {
+            path, mut writer, ..
+        } = self;
+        let what = |e: mcap::McapError| other(format!("{}: {e}", path.display()));
+        writer.finish().map_err(what)?;
+        let mut file = writer.into_inner();
+        file.flush()?;
+        Ok(file)
+    }
+}
+
+impl AnnotatedSink {
+    /// Start writing `path` (into a temporary file beside it).
+    pub fn create(path: &Path, camera: &Camera) -> Result<AnnotatedSink, AnnotatedError> {
+        let log = AnnotatedLog::create(path)?;
+        // The transform's rotation is the camera's orientation in base_link:
+        // the inverse (transpose) of the robot-to-optical rotation.
+        let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(
+            &camera.robot_to_optical().transpose(),
+        ));
+        let camera_mount = (
+            fg::Vector3 {
+                x: camera.forward_m,
+                y: camera.lateral_m,
+                z: camera.height_m,
+            },
+            fg::Quaternion {
+                x: r.i,
+                y: r.j,
+                z: r.k,
+                w: r.w,
+            },
+        );
+        Ok(AnnotatedSink {
+            channels: log.channels,
+            log,
+            camera_mount,
+            camera_forward_m: camera.forward_m,
+            camera: camera.clone(),
+        })
+    }
+
+    fn write_message<M: Encode>(
+        &mut self,
+        channel_id: u16,
+        log_time: u64,
+        m: &M,
+    ) -> std::io::Result<()> {
+        let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
+        m.encode(&mut buf).map_err(other)?;
+        self.log.write(channel_id, log_time, &buf)
     }
 }
 
@@ -585,7 +637,7 @@ impl FrameSink for AnnotatedSink {
         let Some(message) = &detail.message else {
             return Ok(());
         };
-        self.copy_image(message)?;
+        self.log.copy_image(message)?;
         let t = message.log_time;
         let ts = timestamp(t);
         let channels = (
@@ -670,14 +722,7 @@ impl FrameSink for AnnotatedSink {
     }
 
     fn finish(self: Box<Self>, _report: &Path) -> std::io::Result<()> {
-        let AnnotatedSink {
-            path, mut writer, ..
-        } = *self;
-        let what = |e: mcap::McapError| other(format!("{}: {e}", path.display()));
-        writer.finish().map_err(what)?;
-        let mut file = writer.into_inner();
-        file.flush()?;
-        file.commit()
+        self.log.close()?.commit()
     }
 }
 

@@ -11,10 +11,15 @@
 //! Thumbnails are made during the run, as each frame comes, for the frames
 //! that matter (misses, false obstacles, skipped frames, frames with
 //! obstacles) and a sample of the rest, each kind up to a cap: a run of any
-//! length gives a page that opens quickly. A kind over its cap keeps every
-//! second frame it kept (and deletes the others' images), so what is kept
-//! is spread over the whole run and depends only on the frames, never on
-//! timing: the same inputs give the same bytes.
+//! length gives a page that opens quickly. Each frame has a level, a hash of
+//! its index; a kind over its cap raises the lowest level it keeps by one
+//! (and deletes the images of the frames below it), so what is kept is a
+//! sample spread over the whole run that depends only on the frames, never
+//! on timing: the same inputs give the same bytes. And a shard of the run
+//! keeps every frame of its own that the whole run keeps (its frames of a
+//! kind are fewer at every level, so its lowest level is no higher), which
+//! lets `report merge` make the whole run's page from the shards' images
+//! ([`super::merge_page`]).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -98,11 +103,7 @@ pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameS
         dir: dir.to_path_buf(),
         options,
         camera: camera.clone(),
-        kinds: [
-            Sampler::new(options.problem_frames),
-            Sampler::new(options.obstacle_frames),
-            Sampler::new(options.other_frames),
-        ],
+        sample: PageSample::new(&options),
         thumbs: BTreeSet::new(),
         overlays: BTreeSet::new(),
         frames: 0,
@@ -119,47 +120,55 @@ pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameS
 const THUMB_WIDTH: u32 = 240;
 
 /// Where a frame's images go, relative to the page.
-fn thumb_name(index: u64) -> String {
+pub(super) fn thumb_name(index: u64) -> String {
     format!("thumbs/{index:06}.png")
 }
-fn overlay_name(index: u64) -> String {
+pub(super) fn overlay_name(index: u64) -> String {
     format!("frames/{index:06}.png")
 }
 
-/// The frames of one kind that keep a thumbnail: the `n`-th frame of the
-/// kind is kept when `n` is a multiple of `stride`; over `cap`, the stride doubles.
+/// A frame's level in the sample: the trailing zero bits of a mix of its
+/// index (splitmix64's finaliser, a bijection), so about half the frames
+/// are at level 0 only, a quarter reach 1, and so on, with no period a
+/// run's frames could fall in step with.
+fn level(index: u64) -> u32 {
+    let mut z = index.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)).trailing_zeros()
+}
+
+/// The frames of one kind that keep a thumbnail: those at `floor` or
+/// above; over `cap`, the floor rises.
 struct Sampler {
     cap: usize,
-    stride: u64,
-    seen: u64,
-    /// (position among the kind's frames, frame index).
-    kept: Vec<(u64, u64)>,
+    floor: u32,
+    /// (level, frame index).
+    kept: Vec<(u32, u64)>,
 }
 
 impl Sampler {
     fn new(cap: usize) -> Sampler {
         Sampler {
             cap,
-            stride: 1,
-            seen: 0,
+            floor: 0,
             kept: Vec::new(),
         }
     }
 
     /// Offer a frame: whether it is kept, and the frames no longer kept.
     fn offer(&mut self, index: u64) -> (bool, Vec<u64>) {
-        let n = self.seen;
-        self.seen += 1;
-        if self.cap == 0 || !n.is_multiple_of(self.stride) {
+        let l = level(index);
+        if self.cap == 0 || l < self.floor {
             return (false, Vec::new());
         }
-        self.kept.push((n, index));
+        self.kept.push((l, index));
         let mut dropped = Vec::new();
         while self.kept.len() > self.cap {
-            self.stride *= 2;
-            let stride = self.stride;
-            self.kept.retain(|&(n, i)| {
-                let keep = n.is_multiple_of(stride);
+            self.floor += 1;
+            let floor = self.floor;
+            self.kept.retain(|&(l, i)| {
+                let keep = l >= floor;
                 if !keep {
                     dropped.push(i);
                 }
@@ -167,21 +176,68 @@ impl Sampler {
             });
         }
         let kept = self.kept.last().is_some_and(|&(_, i)| i == index);
+        // Offered and let go at once: it was never kept.
+        dropped.retain(|&i| i != index);
         (kept, dropped)
+    }
+}
+
+/// The frames the page shows, one [`Sampler`] per kind ([`kind_of`]).
+pub(super) struct PageSample {
+    kinds: [Sampler; 3],
+}
+
+impl PageSample {
+    pub(super) fn new(options: &HtmlOptions) -> PageSample {
+        PageSample {
+            kinds: [
+                Sampler::new(options.problem_frames),
+                Sampler::new(options.obstacle_frames),
+                Sampler::new(options.other_frames),
+            ],
+        }
+    }
+
+    /// Offer frame `index` of `kind`: whether it is kept, and the frames no longer kept.
+    pub(super) fn offer(&mut self, kind: usize, index: u64) -> (bool, Vec<u64>) {
+        self.kinds[kind].offer(index)
+    }
+
+    /// The frames kept.
+    pub(super) fn kept(&self) -> BTreeSet<u64> {
+        self.kinds
+            .iter()
+            .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
+            .collect()
     }
 }
 
 /// 0: misses, false obstacles or skipped; 1: obstacles; 2: the rest.
 fn kind_of(record: &FrameRecord) -> usize {
-    let bad_truth = record
-        .truth
-        .as_ref()
-        .is_some_and(|t| !t.missed.is_empty() || !t.false_obstacles.is_empty());
-    match &record.outcome {
-        FrameOutcome::Skipped { .. } => 0,
-        _ if bad_truth => 0,
-        FrameOutcome::Processed(p) if !p.obstacles.is_empty() || !p.not_avoided.is_empty() => 1,
-        FrameOutcome::Processed(_) => 2,
+    let (skipped, obstacles) = match &record.outcome {
+        FrameOutcome::Skipped { .. } => (true, false),
+        FrameOutcome::Processed(p) => (false, !p.obstacles.is_empty() || !p.not_avoided.is_empty()),
+    };
+    kind(skipped, record.truth.as_ref(), obstacles)
+}
+
+/// [`kind_of`] a frame as a partial report holds it.
+pub(super) fn kind_of_tally(t: &super::report::FrameTally) -> usize {
+    kind(
+        t.skipped.is_some(),
+        t.truth.as_ref(),
+        !t.obstacles.is_empty() || !t.not_avoided.is_empty(),
+    )
+}
+
+fn kind(skipped: bool, truth: Option<&FrameScore>, obstacles: bool) -> usize {
+    let bad_truth = truth.is_some_and(|t| !t.missed.is_empty() || !t.false_obstacles.is_empty());
+    if skipped || bad_truth {
+        0
+    } else if obstacles {
+        1
+    } else {
+        2
     }
 }
 
@@ -190,7 +246,7 @@ struct HtmlSink {
     options: HtmlOptions,
     /// The run's camera: overlays go through its lens.
     camera: Camera,
-    kinds: [Sampler; 3],
+    sample: PageSample,
     /// Frames with a thumbnail, and frames with a full-size overlay written.
     thumbs: BTreeSet<u64>,
     overlays: BTreeSet<u64>,
@@ -276,7 +332,7 @@ fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
 impl FrameSink for HtmlSink {
     fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
         self.frames += 1;
-        let (keep, dropped) = self.kinds[kind_of(record)].offer(record.index);
+        let (keep, dropped) = self.sample.offer(kind_of(record), record.index);
         for i in dropped {
             self.thumbs.remove(&i);
             let _ = std::fs::remove_file(self.staging.join(thumb_name(i)));
@@ -310,11 +366,7 @@ impl FrameSink for HtmlSink {
         let shown = Shown {
             thumbs: &self.thumbs,
             overlays: &self.overlays,
-            kept: self
-                .kinds
-                .iter()
-                .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
-                .collect(),
+            kept: self.sample.kept(),
             annotated_bytes: self
                 .options
                 .annotated
@@ -322,26 +374,44 @@ impl FrameSink for HtmlSink {
                 .flatten()
                 .map(|m| m.len()),
         };
-        let r = ReportView::read(report, &shown.kept)?;
-        let page = page(&r, &shown)?;
-        let old = swap_in(&self.dir, &self.staging)?;
-        crate::output::write_atomic(&self.dir.join("index.html"), page.as_bytes())?;
+        let shard = publish(&self.dir, &self.staging, report, &shown)?;
         self.finished = true;
-        for d in old.iter().chain([&self.staging]) {
-            let _ = std::fs::remove_dir_all(d);
-            crate::output::release_temporary(d);
+        let _ = std::fs::remove_dir_all(&self.staging);
+        if shard.is_some() {
+            // What `report merge` needs to make the whole run's page.
+            super::merge_page::write_material(&self.dir, report, &self.options, &shown)?;
         }
         Ok(())
     }
 }
 
+/// Write `dir/index.html`, the page of `report` (read a frame at a time)
+/// showing `shown`, once the images staged in `staging` (`thumbs/`,
+/// `frames/`) have replaced the previous ones. Returns the report's shard.
+pub(super) fn publish(
+    dir: &Path,
+    staging: &Path,
+    report: &Path,
+    shown: &Shown,
+) -> std::io::Result<Option<Shard>> {
+    let r = ReportView::read(report, &shown.kept)?;
+    let page = page(&r, shown)?;
+    let old = swap_in(dir, staging)?;
+    crate::output::write_atomic(&dir.join("index.html"), page.as_bytes())?;
+    for d in &old {
+        let _ = std::fs::remove_dir_all(d);
+        crate::output::release_temporary(d);
+    }
+    Ok(r.shard)
+}
+
 /// Which frames the page lists and which images exist.
-struct Shown<'a> {
-    thumbs: &'a BTreeSet<u64>,
-    overlays: &'a BTreeSet<u64>,
-    kept: BTreeSet<u64>,
+pub(super) struct Shown<'a> {
+    pub thumbs: &'a BTreeSet<u64>,
+    pub overlays: &'a BTreeSet<u64>,
+    pub kept: BTreeSet<u64>,
     /// The size of `annotated.mcap` when this run wrote one.
-    annotated_bytes: Option<u64>,
+    pub annotated_bytes: Option<u64>,
 }
 
 // The parts of report.json the page uses (serde ignores the rest).
@@ -1414,11 +1484,64 @@ mod tests {
                 assert!(kept.remove(&d));
             }
         }
-        assert!(kept.len() <= 10 && kept.len() >= 5, "{kept:?}");
-        assert_eq!(kept.first(), Some(&0));
-        assert!(*kept.last().unwrap() >= 500, "{kept:?}");
+        assert!(kept.len() <= 10 && kept.len() >= 3, "{kept:?}");
+        // Over the whole run, not its start.
+        assert!(*kept.first().unwrap() < 400, "{kept:?}");
+        assert!(*kept.last().unwrap() >= 600, "{kept:?}");
         let again: BTreeSet<u64> = s.kept.iter().map(|&(_, i)| i).collect();
         assert_eq!(kept, again);
+        // What is kept is every frame at the final floor or above: the
+        // same whatever order the frames came in.
+        let mut backwards = Sampler::new(10);
+        for i in (0..1000u64).rev() {
+            backwards.offer(i);
+        }
+        let other: BTreeSet<u64> = backwards.kept.iter().map(|&(_, i)| i).collect();
+        assert_eq!(kept, other);
+    }
+
+    #[test]
+    fn a_shard_keeps_every_frame_of_its_own_the_whole_run_keeps() {
+        // Kinds spread unevenly (problems in bursts), shards by index
+        // modulo 3 and by blocks of the run (as whole files would be).
+        let kind = |i: u64| match i % 97 {
+            0..=20 => 0,
+            21..=60 => 1,
+            _ => 2,
+        };
+        let options = HtmlOptions {
+            problem_frames: 40,
+            obstacle_frames: 25,
+            other_frames: 10,
+            ..HtmlOptions::default()
+        };
+        let n = 5_000u64;
+        let mut whole = PageSample::new(&options);
+        for i in 0..n {
+            whole.offer(kind(i), i);
+        }
+        let whole = whole.kept();
+        assert!(whole.len() > 30 && whole.len() <= 75, "{}", whole.len());
+        let modulo = |s: u64| move |i: u64| i % 3 == s;
+        let blocks = |s: u64| move |i: u64| i * 3 / n == s;
+        for s in 0..3u64 {
+            for takes in [
+                Box::new(modulo(s)) as Box<dyn Fn(u64) -> bool>,
+                Box::new(blocks(s)),
+            ] {
+                let mut shard = PageSample::new(&options);
+                for i in (0..n).filter(|&i| takes(i)) {
+                    shard.offer(kind(i), i);
+                }
+                let shard = shard.kept();
+                let missing: Vec<u64> = whole
+                    .iter()
+                    .copied()
+                    .filter(|&i| takes(i) && !shard.contains(&i))
+                    .collect();
+                assert!(missing.is_empty(), "shard {s}: {missing:?}");
+            }
+        }
     }
 
     /// A report of `n` frames as report.json has it, each with an obstacle
@@ -1461,20 +1584,12 @@ mod tests {
 
     /// The frames of `report` that keep a thumbnail, as the sink samples them.
     fn kept(report: &serde_json::Value) -> BTreeSet<u64> {
-        let options = HtmlOptions::default();
-        let mut kinds = [
-            Sampler::new(options.problem_frames),
-            Sampler::new(options.obstacle_frames),
-            Sampler::new(options.other_frames),
-        ];
+        let mut sample = PageSample::new(&HtmlOptions::default());
         for f in report["frames"].as_array().unwrap() {
             let missed = !f["truth"]["missed"].as_array().unwrap().is_empty();
-            kinds[if missed { 0 } else { 1 }].offer(f["index"].as_u64().unwrap());
+            sample.offer(if missed { 0 } else { 1 }, f["index"].as_u64().unwrap());
         }
-        kinds
-            .iter()
-            .flat_map(|k| k.kept.iter().map(|&(_, i)| i))
-            .collect()
+        sample.kept()
     }
 
     /// `report` written out, then read as the page reads it.
@@ -1504,8 +1619,13 @@ mod tests {
         assert!(page.len() < 2_000_000, "{} bytes", page.len());
         assert!(page.contains(&format!("Showing {} of 10000 frames", kept.len())));
         // The worst first: a frame with a miss heads the table.
-        let first = page.find("id=\"frame-").unwrap();
-        assert!(page[first..].starts_with("id=\"frame-0\""));
+        let first = page.find("id=\"frame-").unwrap() + "id=\"frame-".len();
+        let index: u64 = page[first..]
+            .split('"')
+            .next()
+            .and_then(|i| i.parse().ok())
+            .unwrap();
+        assert_eq!(index % 10, 0, "frame {index} heads the table");
     }
 
     #[test]

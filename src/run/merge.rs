@@ -4,6 +4,9 @@
 //! and score are added up again from them. Reports are read as streams,
 //! value by value, with every value bounded: memory does not grow with the
 //! run, and a device or FIFO given as a report is refused.
+//!
+//! Where the shards wrote their page and annotated log, the merge writes the
+//! whole run's ones too ([`super::merge_page`], [`super::merge_annotated`]).
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -42,6 +45,14 @@ pub enum MergeError {
         help("give each shard 0..N-1 of one run exactly once")
     )]
     Shards { message: String },
+    #[error("{file}: {reason}")]
+    #[diagnostic(
+        code(merge::incomplete),
+        help(
+            "run that shard again (its outputs are in place once it finishes), or merge without that output (--no-html, --no-annotated)"
+        )
+    )]
+    Incomplete { file: String, reason: String },
     #[error("cannot write {file}: {source}")]
     #[diagnostic(code(merge::write))]
     Write {
@@ -190,11 +201,48 @@ struct PartRest {
     complete: bool,
 }
 
-/// Merge the partial reports `parts` into `out_dir/report.json`. Returns
-/// the number of frames. Each part is read once, a value at a time, and
-/// its frames are spooled to a temporary file, so memory does not grow
-/// with the run.
+/// Which outputs besides report.json a merge writes, where the shards have them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MergeOutputs {
+    /// `index.html` with its images.
+    pub html: bool,
+    /// `annotated.mcap`.
+    pub annotated: bool,
+}
+
+impl Default for MergeOutputs {
+    fn default() -> MergeOutputs {
+        MergeOutputs {
+            html: true,
+            annotated: true,
+        }
+    }
+}
+
+/// Merge the partial reports `parts` into `out_dir/report.json`, and their
+/// pages and annotated logs, where they have them, into the whole run's.
+/// Returns the number of frames. Each part is read once, a value at a
+/// time, and its frames are spooled to a temporary file, so memory does
+/// not grow with the run. Every output is checked and made before any is
+/// put in place.
 pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
+    merge_with(parts, out_dir, MergeOutputs::default()).map(|m| m.frames)
+}
+
+/// What a merge wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Merged {
+    pub frames: u64,
+    /// The outputs besides report.json (annotated.mcap, index.html).
+    pub written: Vec<PathBuf>,
+}
+
+/// [`merge`], writing only the `outputs` asked for besides report.json.
+pub fn merge_with(
+    parts: &[PathBuf],
+    out_dir: &Path,
+    outputs: MergeOutputs,
+) -> Result<Merged, MergeError> {
     let files: Vec<PathBuf> = parts.iter().map(|p| report_file(p)).collect();
     let mut reports = Vec::new();
     for (k, f) in files.iter().enumerate() {
@@ -319,6 +367,16 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
         readers.push((k, reader));
     }
     let total: u64 = reports.iter().map(|r| r.frames.count).sum();
+    let mut page = if outputs.html {
+        super::merge_page::PageMerge::open(&files)?
+    } else {
+        None
+    };
+    let mut annotated = if outputs.annotated {
+        super::merge_annotated::AnnotatedMerge::open(&files, &header.settings.image_topic, out_dir)?
+    } else {
+        None
+    };
     let mut w = ReportWriter::new(super::report::FileSpool::create(out_dir).map_err(werr)?);
     for i in 0..total {
         let (k, reader) = &mut readers[(i % count as u64) as usize];
@@ -354,10 +412,49 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
             reason: format!("a frame record is not one `run` writes: {e}"),
         })?;
         w.raw_frame(&raw, &tally).map_err(werr)?;
+        if let Some(p) = &mut page {
+            p.frame(&tally);
+        }
+        if let Some(a) = &mut annotated {
+            let stamp = super::merge_annotated::stamp_of(&raw).map_err(|reason| {
+                MergeError::NotPartial {
+                    file: files[*k].display().to_string(),
+                    reason,
+                }
+            })?;
+            a.frame(*k, index, stamp)?;
+        }
     }
     let mut file = AtomicFile::create(&out).map_err(werr)?;
     w.finish(&header, &problems, true, &mut file)
         .map_err(werr)?;
+    let annotated = annotated.map(|a| a.finish()).transpose()?;
+    if let Some(p) = &mut page {
+        p.stage(out_dir)?;
+    }
+    // Everything is made: in place, the page last (it states the annotated log's size).
+    let mut written = Vec::new();
+    let annotated_bytes = match annotated {
+        Some(a) => {
+            let path = out_dir.join(super::annotated::FILE_NAME);
+            let aerr = |source| MergeError::Write {
+                file: path.display().to_string(),
+                source,
+            };
+            a.commit().map_err(aerr)?;
+            let bytes = std::fs::metadata(&path).map_err(aerr)?.len();
+            written.push(path);
+            Some(bytes)
+        }
+        None => None,
+    };
     file.commit().map_err(werr)?;
-    Ok(total)
+    if let Some(p) = page {
+        p.publish(out_dir, &out, annotated_bytes)?;
+        written.push(out_dir.join("index.html"));
+    }
+    Ok(Merged {
+        frames: total,
+        written,
+    })
 }

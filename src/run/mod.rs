@@ -20,6 +20,8 @@ pub mod collect;
 pub mod html;
 pub mod manifest;
 pub mod merge;
+mod merge_annotated;
+pub mod merge_page;
 pub mod mounting;
 pub mod report;
 pub mod scan;
