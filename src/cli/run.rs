@@ -11,7 +11,9 @@ use modelsight::detect::IsolationMethod;
 use modelsight::frames::PoseFrame;
 use modelsight::pipeline::SceneFiles;
 use modelsight::run::html::HtmlOptions;
-use modelsight::run::{FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with};
+use modelsight::run::{
+    FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, ShardBy, execute_with,
+};
 
 use super::detect::Method;
 use super::view::FrameArg;
@@ -64,9 +66,14 @@ pub struct Args {
     /// Use the logged poses as they are, without refining them.
     #[arg(long)]
     pub no_refine: bool,
-    /// Process shard I of N (0-based): frames whose index modulo N is I.
+    /// Process shard I of N (0-based): frames whose index modulo N is I
+    /// (or, with --shard-by file, the logs whose position modulo N is I).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// How --shard splits the run: frame by frame (every shard reads every
+    /// log) or by whole logs (each shard reads its own) [default: frame].
+    #[arg(long, value_enum, requires = "shard")]
+    pub shard_by: Option<ShardByArg>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -89,6 +96,12 @@ pub struct Args {
     /// smoothed over calibration.track_window_s (for a camera that rocks).
     #[arg(long)]
     pub track_tilt: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ShardByArg {
+    Frame,
+    File,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -126,7 +139,11 @@ fn parse_shard(s: &str) -> miette::Result<Shard> {
     if count == 0 || index >= count {
         return Err(bad());
     }
-    Ok(Shard { index, count })
+    Ok(Shard {
+        index,
+        count,
+        by: ShardBy::Frame,
+    })
 }
 
 /// A progress bar on a terminal; nothing otherwise.
@@ -202,7 +219,18 @@ pub(crate) fn sources(a: &InputArgs) -> miette::Result<Vec<Source>> {
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
-    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .map(|s| Shard {
+            by: match a.shard_by {
+                Some(ShardByArg::File) => ShardBy::File,
+                _ => ShardBy::Frame,
+            },
+            ..s
+        });
     super::check_output_dir("-o", &a.output)?;
     if a.jobs == Some(0) {
         return Err(usage(

@@ -773,9 +773,13 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
         h.push_str("<p class=\"warn\" id=\"incomplete\">The run was interrupted: this report covers only the frames done.</p>\n");
     }
     if let Some(s) = r.shard {
+        let what = match s.by {
+            super::ShardBy::Frame => "frames whose index",
+            super::ShardBy::File => "the logs whose position in the run's list",
+        };
         let _ = writeln!(
             h,
-            "<p class=\"warn\">Shard {} of {} (frames whose index modulo {} is {}).</p>",
+            "<p class=\"warn\">Shard {} of {} ({what} modulo {} is {}).</p>",
             s.index, s.count, s.count, s.index
         );
     }

@@ -289,7 +289,9 @@ pub fn merge_with(
             ))
         } else if h.tool != header.tool {
             Some(format!("`{}` made it, `{}` the first", h.tool, header.tool))
-        } else if h.inputs != header.inputs {
+        } else if s.by != header.shard.map_or(s.by, |f| f.by) {
+            Some("it is sharded by another rule (--shard-by)".to_string())
+        } else if !super::by_file::same_inputs(&h.inputs, &header.inputs) {
             Some("its input files or their sha256 differ".to_string())
         } else if h.settings != header.settings {
             Some("its settings differ".to_string())
@@ -346,6 +348,28 @@ pub fn merge_with(
             }
         }
     }
+    // File shards read their own logs: each log's problems are its owner's.
+    let by_file = header.shard.is_some_and(|s| s.by == super::ShardBy::File);
+    if by_file {
+        let in_order = || {
+            seen.iter()
+                .flatten()
+                .map(|&k| reports[k].header.inputs.as_slice())
+        };
+        header.inputs = super::by_file::filled_inputs(in_order());
+        let logs: Vec<String> = header
+            .inputs
+            .iter()
+            .filter(|i| i.role == "mcap")
+            .map(|i| i.file.clone())
+            .collect();
+        problems = super::by_file::merged_problems(
+            seen.iter()
+                .flatten()
+                .map(|&k| reports[k].problems.as_slice()),
+            &logs,
+        );
+    }
 
     header.shard = None;
     std::fs::create_dir_all(out_dir).map_err(|source| MergeError::Write {
@@ -378,18 +402,36 @@ pub fn merge_with(
         None
     };
     let mut w = ReportWriter::new(super::report::FileSpool::create(out_dir).map_err(werr)?);
+    // Each shard's next frame, read ahead.
+    let mut heads = Vec::new();
+    for (k, reader) in readers.iter_mut() {
+        heads.push(reader.next().map_err(|e| MergeError::Read {
+            file: files[*k].display().to_string(),
+            reason: format!("cannot read its spooled frames back: {e}"),
+        })?);
+    }
     for i in 0..total {
-        let (k, reader) = &mut readers[(i % count as u64) as usize];
-        let next = reader.next().map_err(|e| MergeError::Read {
+        // By frame, frame i is shard i mod N's; by file, the lowest next.
+        let j = if by_file {
+            (0..heads.len())
+                .filter(|&j| heads[j].is_some())
+                .min_by_key(|&j| heads[j].as_ref().map(|h| h.0))
+                .unwrap_or(0)
+        } else {
+            (i % count as u64) as usize
+        };
+        let (k, reader) = &mut readers[j];
+        let following = reader.next().map_err(|e| MergeError::Read {
             file: files[*k].display().to_string(),
             reason: format!("cannot read its spooled frames back: {e}"),
         })?;
+        let next = std::mem::replace(&mut heads[j], following);
         let Some((index, raw)) = next else {
             return Err(MergeError::Shards {
                 message: format!("frame {i} is missing: the partial reports are not of one run"),
             });
         };
-        if index % count as u64 != i % count as u64 {
+        if !by_file && index % count as u64 != i % count as u64 {
             return Err(MergeError::Shards {
                 message: format!(
                     "{} holds frame {index}, which belongs to shard {}/{count}, not {}",

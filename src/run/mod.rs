@@ -16,6 +16,7 @@
 //! the report of the whole.
 
 pub mod annotated;
+pub mod by_file;
 pub mod collect;
 pub mod html;
 pub mod manifest;
@@ -65,17 +66,43 @@ pub struct Problem {
     pub help: Option<String>,
 }
 
-/// One of `count` deterministic parts of a run: the frames whose index
-/// modulo `count` is `index`.
+/// One of `count` deterministic parts of a run: by frame, the frames whose
+/// index modulo `count` is `index`; by file, every frame of the logs whose
+/// position in the run's file list modulo `count` is `index`
+/// ([`by_file`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
     pub index: u32,
     pub count: u32,
+    #[serde(default, skip_serializing_if = "ShardBy::is_frame")]
+    pub by: ShardBy,
+}
+
+/// How a run is split into shards.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShardBy {
+    /// Frame by frame: every shard reads every log.
+    #[default]
+    Frame,
+    /// Whole logs: each shard reads its own.
+    File,
+}
+
+impl ShardBy {
+    fn is_frame(&self) -> bool {
+        *self == ShardBy::Frame
+    }
 }
 
 impl Shard {
-    pub fn takes(&self, frame_index: u64) -> bool {
-        frame_index % self.count as u64 == self.index as u64
+    /// Frame `frame_index`, of the log at `file` in the run's list, is this shard's.
+    pub fn takes(&self, frame_index: u64, file: usize) -> bool {
+        let n = match self.by {
+            ShardBy::Frame => frame_index,
+            ShardBy::File => file as u64,
+        };
+        n % self.count as u64 == self.index as u64
     }
 }
 
@@ -300,7 +327,9 @@ pub fn execute_with(
         let (done_tx, done) = std::sync::mpsc::channel::<(u64, Processed)>();
         let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
         let reader = scope.spawn(|| {
-            stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx).read_all()
+            stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx)
+                .with_roles(by_file::roles(spec, &image_topic, &found))
+                .read_all()
         });
         let stop_writing = &stop_writing;
         let writer_thread = scope.spawn(move || {
@@ -410,9 +439,17 @@ pub fn execute_with(
         |role: &str, path: &Path, known: Option<&stream::FileHash>| -> Result<(), RunError> {
             let (sha256, bytes) = match known {
                 Some(h) => (h.sha256.clone(), h.bytes),
+                // A file shard hashes its own logs only (the merge takes
+                // each log's hash from its owner), and one it cannot read.
+                None if role == "mcap" && by_file::not_hashed(spec, path) => {
+                    (by_file::NOT_READ.to_string(), 0)
+                }
                 None => match scan::sha256_file(path) {
                     Ok(h) => h,
                     // An MCAP that cannot be read is among the problems already.
+                    Err(_) if role == "mcap" && by_file::is_file_shard(spec) => {
+                        (by_file::NOT_READ.to_string(), 0)
+                    }
                     Err(_) if role == "mcap" => return Ok(()),
                     Err(source) => {
                         return Err(RunError::Input {

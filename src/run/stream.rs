@@ -31,6 +31,7 @@ use crate::frames::Pose2;
 use crate::record::mcap_file::TimeMap;
 use crate::record::{self, Decoded, GroundTruth, McapMessages, MessageKind, RawMessage};
 
+use super::by_file::FileRole;
 use super::scan::{Hashing, reason_of};
 use super::sync::{NoPose, PoseTrack, TrackNotes};
 use super::{Problem, RunSpec};
@@ -83,6 +84,11 @@ pub(crate) struct Reader<'a> {
     maps: Vec<TimeMap>,
     /// The earliest log time of the files after each one.
     later: Vec<u64>,
+    /// A file shard's use of each file (`None`: every file is read whole).
+    roles: Option<Vec<super::by_file::FileRole>>,
+    /// Reading a file that is not the shard's own: its problems and pose
+    /// notes are its owner's to report.
+    quiet: bool,
 }
 
 /// How often (in messages read) poses and truths no frame can use are let go.
@@ -131,7 +137,15 @@ impl<'a> Reader<'a> {
             pending_bytes: 0,
             maps: Vec::new(),
             later: Vec::new(),
+            roles: None,
+            quiet: false,
         }
+    }
+
+    /// Read as a file shard: `roles` says what to do with each file.
+    pub fn with_roles(mut self, roles: Option<Vec<super::by_file::FileRole>>) -> Reader<'a> {
+        self.roles = roles;
+        self
     }
 
     fn stopped(&self) -> bool {
@@ -163,8 +177,16 @@ impl<'a> Reader<'a> {
                 self.hashes.push(None);
                 continue;
             }
+            let role = self.roles.as_ref().map_or(FileRole::Own, |r| r[k]);
+            if let FileRole::Count(n) = role {
+                self.next_index += n;
+                self.hashes.push(None);
+                continue;
+            }
+            self.quiet = role != FileRole::Own;
             // Disconnected: the run stopped; the file is hashed afterwards.
             let hash = self.read_file(k, path).unwrap_or_default();
+            self.quiet = false;
             self.hashes.push(hash);
         }
         if !self.stopped() {
@@ -179,6 +201,9 @@ impl<'a> Reader<'a> {
     }
 
     fn problem(&mut self, file: usize, topic: Option<&str>, log_time: Option<u64>, reason: String) {
+        if self.quiet {
+            return;
+        }
         if let Some(t) = topic {
             let e = self.listed.entry((file, t.to_string())).or_default();
             if e.0 >= LISTED_PER_TOPIC {
@@ -295,7 +320,7 @@ impl<'a> Reader<'a> {
                 }
                 let index = self.next_index;
                 self.next_index += 1;
-                if shard.is_some_and(|s| !s.takes(index)) {
+                if shard.is_some_and(|s| !s.takes(index, k)) {
                     continue;
                 }
                 if deferring {
@@ -329,6 +354,10 @@ impl<'a> Reader<'a> {
                 let ok = *pose_ok.get_or_insert_with(|| kind_of(&m) == Some(MessageKind::Pose));
                 if ok {
                     match record::decode_message(&m, None) {
+                        Ok(Decoded::Pose(p)) if self.quiet => {
+                            self.track
+                                .push(m.log_time, p.pose, &mut TrackNotes::default())
+                        }
                         Ok(Decoded::Pose(p)) => {
                             self.track.push(m.log_time, p.pose, &mut self.notes)
                         }
