@@ -362,3 +362,147 @@ fn where_the_page_shows_a_sample_the_merged_page_shows_the_whole_runs() {
     }
     assert!(read("whole/annotated.mcap") == read("merged/annotated.mcap"));
 }
+
+/// A manifest of `logs` (paths in the repository) in `dir`.
+fn manifest(dir: &Path, logs: &[&str]) -> PathBuf {
+    let list: Vec<String> = logs
+        .iter()
+        .map(|l| format!("{:?}", repo(l).display().to_string()))
+        .collect();
+    let text = format!(
+        "Run(mcap: [{}], world: {:?}, camera: {:?}, image_topic: \"/camera/image_raw/compressed\", pose_topic: \"/robot/pose\")\n",
+        list.join(", "),
+        repo("worlds/spanagel-5th.ron").display().to_string(),
+        repo("cameras/yamabico-jvc.ron").display().to_string(),
+    );
+    let m = dir.join("fleet.ron");
+    std::fs::write(&m, text).unwrap();
+    m
+}
+
+fn run_manifest(m: &Path, out: &Path, extra: &[&str]) {
+    modelsight()
+        .arg("run")
+        .arg(m)
+        .arg("-o")
+        .arg(out)
+        .args(extra)
+        .assert()
+        .success();
+}
+
+#[test]
+fn sharding_by_file_or_by_frame_merges_into_the_same_run() {
+    // One log split in two files: each file's frames need the other's poses
+    // at the cut, so each file shard reads the other file's poses.
+    let tmp = tempfile::tempdir().unwrap();
+    let d = |p: &str| tmp.path().join(p);
+    let m = manifest(
+        tmp.path(),
+        &[
+            "tests/data/mcap/run_split_a.mcap",
+            "tests/data/mcap/run_split_b.mcap",
+        ],
+    );
+    run_manifest(&m, &d("whole"), &[]);
+    for by in ["file", "frame"] {
+        let parts: Vec<PathBuf> = (0..2)
+            .map(|i| {
+                let p = d(&format!("{by}{i}"));
+                run_manifest(&m, &p, &["--shard", &format!("{i}/2"), "--shard-by", by]);
+                p
+            })
+            .collect();
+        merge(&parts, &d(&format!("merged-{by}"))).success();
+        for f in ["report.json", "index.html", "annotated.mcap"] {
+            assert!(
+                std::fs::read(d("whole").join(f)).unwrap()
+                    == std::fs::read(d(&format!("merged-{by}")).join(f)).unwrap(),
+                "{f} by {by}"
+            );
+        }
+    }
+    // By file, each shard has one file's frames, all of them.
+    let files = |dir: &str| -> Vec<String> {
+        let r: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d(dir).join("report.json")).unwrap()).unwrap();
+        r["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| {
+                f["file"]
+                    .as_str()
+                    .unwrap()
+                    .rsplit('/')
+                    .next()
+                    .unwrap()
+                    .to_string()
+            })
+            .collect()
+    };
+    assert_eq!(files("file0"), ["run_split_a.mcap"; 2]);
+    assert_eq!(files("file1"), ["run_split_b.mcap"; 2]);
+    // Shards by different rules are not one run.
+    merge(&[d("file0"), d("frame1")], &d("mixed"))
+        .failure()
+        .stderr(predicate::str::contains("--shard-by"));
+    // --shard-by needs --shard.
+    modelsight()
+        .arg("run")
+        .arg(&m)
+        .args(["-o", d("x").to_str().unwrap(), "--shard-by", "file"])
+        .assert()
+        .failure();
+}
+
+#[test]
+fn a_file_shard_leaves_a_log_far_in_time_unread_and_the_merge_takes_its_owners_hash() {
+    // The split log and the demo, recorded at other times: shard 1/2 owns
+    // run_split_b only, reads run_split_a for its poses, and counts the
+    // demo's frames from its summary.
+    let tmp = tempfile::tempdir().unwrap();
+    let d = |p: &str| tmp.path().join(p);
+    let m = manifest(
+        tmp.path(),
+        &[
+            "tests/data/mcap/run_split_a.mcap",
+            "tests/data/mcap/run_split_b.mcap",
+            "runs/hallway-demo.mcap",
+        ],
+    );
+    let quick = ["--no-html", "--no-annotated"];
+    run_manifest(&m, &d("whole"), &quick);
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let mut args = vec!["--shard", shard.as_str(), "--shard-by", "file"];
+        args.extend(quick);
+        run_manifest(&m, &d(&format!("s{i}")), &args);
+    }
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d("s1/report.json")).unwrap()).unwrap();
+    let hashes: Vec<&str> = r["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["role"] == "mcap")
+        .map(|i| i["sha256"].as_str().unwrap())
+        .collect();
+    assert_eq!(hashes.len(), 3);
+    assert_eq!(hashes[0], modelsight::run::by_file::NOT_READ);
+    assert_eq!(hashes[1].len(), 64);
+    assert_eq!(hashes[2], modelsight::run::by_file::NOT_READ);
+    // Its frames are numbered in the whole run: after run_split_a's two.
+    let idx: Vec<u64> = r["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["index"].as_u64().unwrap())
+        .collect();
+    assert_eq!(idx, [2, 3]);
+    merge(&[d("s1"), d("s0")], &d("merged")).success();
+    assert_eq!(
+        std::fs::read(d("whole/report.json")).unwrap(),
+        std::fs::read(d("merged/report.json")).unwrap()
+    );
+}
