@@ -24,14 +24,7 @@ impl Demo {
 }
 
 fn run_demo(out: &Path, extra: &[&str]) {
-    modelsight()
-        .arg("run")
-        .arg(repo("runs/hallway-demo.ron"))
-        .arg("-o")
-        .arg(out)
-        .args(extra)
-        .assert()
-        .success();
+    run_manifest(&repo("runs/hallway-demo.ron"), out, extra);
 }
 
 fn merge(parts: &[PathBuf], out: &Path) -> assert_cmd::assert::Assert {
@@ -471,13 +464,24 @@ fn a_file_shard_leaves_a_log_far_in_time_unread_and_the_merge_takes_its_owners_h
             "runs/hallway-demo.mcap",
         ],
     );
-    let quick = ["--no-html", "--no-annotated"];
-    run_manifest(&m, &d("whole"), &quick);
+    // The split log's poses overlap (a problem the report states: exit 1).
+    let go = |out: &str, extra: &[&str]| {
+        modelsight()
+            .arg("run")
+            .arg(&m)
+            .arg("-o")
+            .arg(d(out))
+            .args(["--no-html", "--no-annotated"])
+            .args(extra)
+            .assert()
+            .code(predicate::in_iter([0, 1]));
+    };
+    go("whole", &[]);
     for i in 0..2 {
-        let shard = format!("{i}/2");
-        let mut args = vec!["--shard", shard.as_str(), "--shard-by", "file"];
-        args.extend(quick);
-        run_manifest(&m, &d(&format!("s{i}")), &args);
+        go(
+            &format!("s{i}"),
+            &["--shard", &format!("{i}/2"), "--shard-by", "file"],
+        );
     }
     let r: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d("s1/report.json")).unwrap()).unwrap();
@@ -489,7 +493,8 @@ fn a_file_shard_leaves_a_log_far_in_time_unread_and_the_merge_takes_its_owners_h
         .map(|i| i["sha256"].as_str().unwrap())
         .collect();
     assert_eq!(hashes.len(), 3);
-    assert_eq!(hashes[0], modelsight::run::by_file::NOT_READ);
+    // run_split_a, read for its poses, is hashed as it was read.
+    assert_eq!(hashes[0].len(), 64);
     assert_eq!(hashes[1].len(), 64);
     assert_eq!(hashes[2], modelsight::run::by_file::NOT_READ);
     // Its frames are numbered in the whole run: after run_split_a's two.
