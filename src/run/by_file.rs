@@ -15,7 +15,7 @@
 use std::path::Path;
 
 use super::report::InputFile;
-use super::scan::Channels;
+use super::scan;
 use super::{Problem, RunSpec, ShardBy};
 use crate::record::MessageKind;
 
@@ -52,11 +52,7 @@ pub(crate) enum FileRole {
 }
 
 /// The role of each of `spec`'s logs, `None` unless the run is a file shard.
-pub(crate) fn roles(
-    spec: &RunSpec,
-    image_topic: &str,
-    found: &[Channels],
-) -> Option<Vec<FileRole>> {
+pub(crate) fn roles(spec: &RunSpec, image_topic: &str) -> Option<Vec<FileRole>> {
     let shard = spec.shard.filter(|s| s.by == ShardBy::File)?;
     let own: Vec<bool> = (0..spec.mcaps.len()).map(|k| shard.takes(0, k)).collect();
     let spans: Vec<Option<(u64, u64)>> = spec.mcaps.iter().map(|p| span(p)).collect();
@@ -79,7 +75,11 @@ pub(crate) fn roles(
                 if near(j) || spec.window_from_s.is_some() || spec.window_to_s.is_some() {
                     return FileRole::Poses;
                 }
-                let Some(c) = found.get(j).filter(|c| c.damaged.is_none()) else {
+                // The channels of its summary (a few kilobytes at its end).
+                let Some(c) = scan::channels(&spec.mcaps[j])
+                    .ok()
+                    .filter(|c| c.damaged.is_none())
+                else {
                     return FileRole::Poses;
                 };
                 match c.topics.get(image_topic) {

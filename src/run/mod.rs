@@ -328,7 +328,7 @@ pub fn execute_with(
         let (permit, permits) = std::sync::mpsc::sync_channel::<()>(in_flight_max);
         let reader = scope.spawn(|| {
             stream::Reader::new(spec, &image_topic, &pose_topic, stop, jobs_tx)
-                .with_roles(by_file::roles(spec, &image_topic, &found))
+                .with_roles(by_file::roles(spec, &image_topic))
                 .read_all()
         });
         let stop_writing = &stop_writing;
