@@ -11,7 +11,9 @@ use modelsight::detect::IsolationMethod;
 use modelsight::frames::PoseFrame;
 use modelsight::pipeline::SceneFiles;
 use modelsight::run::html::HtmlOptions;
-use modelsight::run::{FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, execute_with};
+use modelsight::run::{
+    FrameSink, Progress, RunManifest, RunSpec, RunSummary, Shard, ShardBy, execute_with,
+};
 
 use super::detect::Method;
 use super::view::FrameArg;
@@ -64,9 +66,14 @@ pub struct Args {
     /// Use the logged poses as they are, without refining them.
     #[arg(long)]
     pub no_refine: bool,
-    /// Process shard I of N (0-based): frames whose index modulo N is I.
+    /// Process shard I of N (0-based): frames whose index modulo N is I
+    /// (or, with --shard-by file, the logs whose position modulo N is I).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// How --shard splits the run: frame by frame (every shard reads every
+    /// log) or by whole logs (each shard reads its own) [default: frame].
+    #[arg(long, value_enum, requires = "shard")]
+    pub shard_by: Option<ShardByArg>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -91,6 +98,12 @@ pub struct Args {
     pub track_tilt: bool,
 }
 
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ShardByArg {
+    Frame,
+    File,
+}
+
 #[derive(Debug, clap::Subcommand)]
 pub enum ReportCommand {
     /// Join the partial reports of `run --shard I/N` into the whole run's report.
@@ -98,9 +111,15 @@ pub enum ReportCommand {
         /// Shard output directories (or their report.json files).
         #[arg(required = true)]
         parts: Vec<PathBuf>,
-        /// Output directory for the merged report.json.
+        /// Output directory for the merged report.json, index.html and annotated.mcap.
         #[arg(short, long)]
         output: PathBuf,
+        /// Do not write the merged index.html (nor its images).
+        #[arg(long)]
+        no_html: bool,
+        /// Do not write the merged annotated.mcap.
+        #[arg(long)]
+        no_annotated: bool,
     },
 }
 
@@ -120,7 +139,11 @@ fn parse_shard(s: &str) -> miette::Result<Shard> {
     if count == 0 || index >= count {
         return Err(bad());
     }
-    Ok(Shard { index, count })
+    Ok(Shard {
+        index,
+        count,
+        by: ShardBy::Frame,
+    })
 }
 
 /// A progress bar on a terminal; nothing otherwise.
@@ -196,7 +219,18 @@ pub(crate) fn sources(a: &InputArgs) -> miette::Result<Vec<Source>> {
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
-    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .map(|s| Shard {
+            by: match a.shard_by {
+                Some(ShardByArg::File) => ShardBy::File,
+                _ => ShardBy::Frame,
+            },
+            ..s
+        });
     super::check_output_dir("-o", &a.output)?;
     if a.jobs == Some(0) {
         return Err(usage(
@@ -536,7 +570,12 @@ fn print_summary(s: &RunSummary) -> miette::Result<()> {
 
 pub fn run_report(c: ReportCommand) -> miette::Result<ExitCode> {
     match c {
-        ReportCommand::Merge { parts, output } => {
+        ReportCommand::Merge {
+            parts,
+            output,
+            no_html,
+            no_annotated,
+        } => {
             let inputs: Vec<PathBuf> = parts
                 .iter()
                 .map(|p| {
@@ -549,13 +588,31 @@ pub fn run_report(c: ReportCommand) -> miette::Result<ExitCode> {
                 .collect();
             super::check_output_dir("-o", &output)?;
             let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
-            super::check_outputs(&refs, &[Some(&output.join("report.json"))])?;
-            let n = modelsight::run::merge::merge(&parts, &output)?;
+            let annotated = output.join(modelsight::run::annotated::FILE_NAME);
+            let page = output.join("index.html");
+            super::check_outputs(
+                &refs,
+                &[
+                    Some(&output.join("report.json")),
+                    (!no_annotated).then_some(annotated.as_path()),
+                    (!no_html).then_some(page.as_path()),
+                ],
+            )?;
+            let outputs = modelsight::run::merge::MergeOutputs {
+                html: !no_html,
+                annotated: !no_annotated,
+            };
+            let merged = modelsight::run::merge::merge_with(&parts, &output, outputs)?;
+            let n = merged.frames;
             outln!(
                 "{}: {n} frame(s) from {} shard(s)",
                 shown(&output.join("report.json")),
                 parts.len()
             );
+            for f in &merged.written {
+                let bytes = std::fs::metadata(f).map_or(0, |m| m.len());
+                outln!("{}: {bytes} bytes", shown(f));
+            }
             Ok(ExitCode::SUCCESS)
         }
     }
