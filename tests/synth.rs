@@ -270,16 +270,21 @@ fn box_straight_ahead(dir: &Path) -> (PathBuf, f64) {
     (mcap, range)
 }
 
-#[test]
-fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
-    let dir = tempfile::tempdir().unwrap();
-    let (mcap, range) = box_straight_ahead(dir.path());
-    let truth: Vec<GroundTruth> = McapMessages::open(&mcap)
+/// Every ground-truth message of the log at `mcap`, in log order.
+fn truth_in(mcap: &Path) -> Vec<GroundTruth> {
+    McapMessages::open(mcap)
         .unwrap()
         .map(Result::unwrap)
         .filter(|m| m.topic == ground_truth::TOPIC)
         .map(|m| GroundTruth::from_json(&m.data).unwrap())
-        .collect();
+        .collect()
+}
+
+#[test]
+fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mcap, range) = box_straight_ahead(dir.path());
+    let truth = truth_in(&mcap);
     assert_eq!(truth.len(), 1);
     let b = truth[0].boxes.as_slice();
     assert_eq!(b.len(), 1, "{b:?}");
@@ -319,12 +324,7 @@ fn a_box_nearer_than_the_bottom_rows_floor_is_listed_partial_while_more_than_hal
     let s = load(&write_scenario(dir.path(), "near.ron", &rest));
     let mcap = dir.path().join("near.mcap");
     std::fs::write(&mcap, synth_bytes(&s)).unwrap();
-    let truth: Vec<GroundTruth> = McapMessages::open(&mcap)
-        .unwrap()
-        .map(Result::unwrap)
-        .filter(|m| m.topic == ground_truth::TOPIC)
-        .map(|m| GroundTruth::from_json(&m.data).unwrap())
-        .collect();
+    let truth = truth_in(&mcap);
     let b = truth[0].boxes.as_slice();
     assert_eq!(b.len(), 2, "{b:?}");
     // Nearest first: the cut box with its own range and lateral (16 in to
