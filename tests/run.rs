@@ -837,7 +837,6 @@ fn the_readme_demo_finds_its_boxes_near_ones_included() {
         .args(["run", "runs/hallway-demo.ron", "-o"])
         .arg(dir.path())
         .args(["--no-html", "--no-annotated"])
-        .current_dir(repo("."))
         .output()
         .unwrap();
     assert!(

@@ -27,7 +27,9 @@ pub fn measures(o: &Obstacle) -> Measured {
             lateral_right_m: o.lateral_right_m,
             width_m: o.width_m,
             height_m: o.height_m,
-            partial: o.near,
+            // `partial` is the truth's (the border cuts the box); what
+            // scoring needs of a detection is `near`.
+            partial: false,
         },
         near: o.near,
     }
