@@ -231,6 +231,45 @@ fn the_floor_between_two_boxes_is_no_box() {
 }
 
 #[test]
+fn a_dark_face_over_its_own_shadow_is_ranged_where_its_sides_end() {
+    // A dark box under a ceiling light that is off: its face meets a floor
+    // in its own shadow, as dark at the contact line and brightening over
+    // the box's height, so the foot is no colour step at all (a ramp of
+    // about one grey level a row, under any noise-safe step threshold).
+    // The shadow's edges are a penumbra, blurred over 8 px across. The
+    // sides, sharp edges along the face, end at the foot: that is its row.
+    let c = common::camera();
+    let mut f = face(&c, 4.7, 0.1, 0.29, 0.44);
+    f.colour = [48.0, 46.0, 44.0];
+    let mut img = paint(&c, &[], 240.0, 0);
+    let h = f.bottom - f.top;
+    let penumbra = 4.0;
+    for y in 0..c.height {
+        for x in 0..c.width {
+            let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+            let p = img.get_pixel_mut(x, y);
+            if py >= f.top && py < f.bottom && px >= f.left && px < f.right {
+                *p = Rgb(f.colour.map(|v| v as u8));
+            } else if py >= f.bottom && py < f.bottom + h {
+                // How much of the shadow: whole inside, a linear penumbra
+                // across each side, fading over the box's height.
+                let across = ((px - (f.left - penumbra)) / (2.0 * penumbra))
+                    .min(((f.right + penumbra) - px) / (2.0 * penumbra))
+                    .clamp(0.0, 1.0);
+                let k = across * (1.0 - (py - f.bottom) / h);
+                for ch in 0..3 {
+                    let floor = p.0[ch] as f64;
+                    p.0[ch] = (k * f.colour[ch] + (1.0 - k) * floor).round() as u8;
+                }
+            }
+        }
+    }
+    let d = run_lines(&c, &img);
+    assert_eq!(d.obstacles.len(), 1, "{:?}", summary(&d));
+    assert_box(&d, 4.7, 0.29, 0.44);
+}
+
+#[test]
 fn a_box_without_a_base_in_view_is_near_not_ranged_from_another_line() {
     // A face that runs off the bottom of the image (no base, no reflection):
     // no range from some other line; a `near` obstacle, nearer than the

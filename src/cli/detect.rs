@@ -102,6 +102,9 @@ fn describe_base(b: &BaseHypothesis) -> String {
     if b.runs_on {
         failed.push("sides run on below");
     }
+    if b.sides_end_only {
+        failed.push("where both sides end, no step");
+    }
     format!(
         "{} foot at row {:.1}: step {:.1}, {end}{}{}",
         if b.chosen { "*" } else { "-" },

@@ -260,6 +260,10 @@ pub struct BaseHypothesis {
     /// Both sides (image lines) run on below the row farther than the
     /// height above it.
     pub runs_on: bool,
+    /// Found where both sides end, with no colour step there to speak of
+    /// ([`where_sides_end`]); `strength` is the profile's step at the row.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub sides_end_only: bool,
 }
 
 impl BaseHypothesis {
@@ -338,12 +342,7 @@ pub(crate) struct BaseChoice {
 /// the profile `rows`), and every hypothesis as tested.
 pub(crate) fn choose(steps: &[(f64, f64)], f: &Face<'_>, t: &ObstacleThresholds) -> BaseChoice {
     let strips = EdgeStrips::new(f, steps, t);
-    // The floor boundary's lowest row under the face: the wall's foot.
-    let wall_foot = f.floor.map(|fl| {
-        (f.left.ceil() as i64..f.right.floor() as i64)
-            .map(|c| fl.top_at(c as f64 + 0.5))
-            .fold(f64::NEG_INFINITY, f64::max)
-    });
+    let wall_foot = wall_foot(f);
     let mut hyps: Vec<BaseHypothesis> = steps
         .iter()
         // The search may land on one peak twice (see `Rows::steps`).
@@ -370,6 +369,7 @@ pub(crate) fn choose(steps: &[(f64, f64)], f: &Face<'_>, t: &ObstacleThresholds)
                 runs_on: f
                     .line_ends
                     .is_some_and(|e| e > y + height + t.side_tolerance_px),
+                sides_end_only: false,
             }
         })
         .collect();
@@ -399,6 +399,96 @@ pub(crate) fn choose(steps: &[(f64, f64)], f: &Face<'_>, t: &ObstacleThresholds)
         consistent: consistent.is_some(),
         hypotheses: hyps,
     }
+}
+
+/// The floor boundary's lowest row under the face: the wall's foot.
+fn wall_foot(f: &Face<'_>) -> Option<f64> {
+    f.floor.map(|fl| {
+        (f.left.ceil() as i64..f.right.floor() as i64)
+            .map(|c| fl.top_at(c as f64 + 0.5))
+            .fold(f64::NEG_INFINITY, f64::max)
+    })
+}
+
+/// The foot of a face that shows no colour step at its foot: a dark face
+/// over its own shadow and its reflection in a glossy floor (a dark box under
+/// a ceiling light that is off) meets the floor with a step of a few grey
+/// levels, or a gradual ramp, under any noise-safe step threshold. Its sides
+/// still end there: above the foot each is the sharp edge between the face
+/// and what stands behind, below it only the face's mirror image, at most
+/// `R` (the floor's Fresnel reflectance there) as strong, fading with the
+/// floor's roughness. The row is where the two sides' gradients fall the
+/// most together (the smaller of their two drops, over a profile window
+/// above and below, each a share of the side's level along the face above);
+/// it is a foot when both sides, not merely one as for a colour step (with
+/// no step, nothing else speaks for the row), stay at most `(1 + R) / 2`
+/// of their level over the rows below, half the height above or
+/// `side_end_rows_max_px` if more, and the row is no wall's foot, no nearer
+/// object's top, and no row that the sides run on past farther than the
+/// height above it. Rows `lo .. hi`; `None` when no row passes, or a side is
+/// the border or no edge.
+pub(crate) fn where_sides_end(
+    f: &Face<'_>,
+    rows: &Rows,
+    (lo, hi): (f64, f64),
+    t: &ObstacleThresholds,
+) -> Option<BaseHypothesis> {
+    let (Some(gl), Some(gr)) = (&f.edges.left, &f.edges.right) else {
+        return None;
+    };
+    let gap = t.profile_window_px.max(1.0);
+    let level = |g: &[f64], y: f64| {
+        let height = y - f.top;
+        median(
+            f.edges
+                .rows(g, (f.top + (t.face_rows_margin * height).max(gap), y - gap)),
+        )
+        .filter(|&l| l >= t.side_edge_min)
+    };
+    let drop = |g: &[f64], y: f64| {
+        let l = level(g, y)?;
+        let above = mean(f.edges.rows(g, (y - gap, y)))?;
+        let below = mean(f.edges.rows(g, (y, y + gap)))?;
+        Some((above - below) / l)
+    };
+    let (first, last) = (lo.ceil() as i64, hi.floor() as i64);
+    let (y, _) = (first..=last)
+        .filter_map(|y| {
+            let y = y as f64;
+            let d = drop(gl, y)?.min(drop(gr, y)?);
+            (d > 0.0).then_some((y, d))
+        })
+        // The first of equals, deterministically.
+        .fold(None, |best: Option<(f64, f64)>, c| match best {
+            Some(b) if b.1 >= c.1 => Some(b),
+            _ => Some(c),
+        })?;
+    let height = y - f.top;
+    let below = (
+        y + gap,
+        y + gap + (0.5 * height).max(t.side_end_rows_max_px),
+    );
+    let ratio = |g: &[f64]| Some(mean(f.edges.rows(g, below))? / level(g, y)?);
+    let end = ratio(gl)?.max(ratio(gr)?);
+    let max = side_end_max(y, f.camera, t);
+    let wall_foot = wall_foot(f).is_some_and(|w| y < w + t.wall_foot_band_px);
+    let hypothesis = BaseHypothesis {
+        y,
+        strength: rows.strongest(y - gap, y + gap, 0.0).map_or(0.0, |s| s.1),
+        side_end: Some(end),
+        side_end_max: max,
+        chosen: true,
+        spans: true,
+        extends_past: false,
+        wall_foot,
+        nearer_top: (f.nearer_top)(y),
+        runs_on: f
+            .line_ends
+            .is_some_and(|e| e > y + height + t.side_tolerance_px),
+        sides_end_only: true,
+    };
+    (hypothesis.consistent() && !hypothesis.nearer_top && height >= t.top_gap_min_px)
+        .then_some(hypothesis)
 }
 
 /// Row profiles of the strips just inside each side, and just outside.
@@ -589,5 +679,44 @@ mod tests {
         let cut = hyps.iter().find(|h| (h.y - 70.0).abs() <= 1.0).unwrap();
         assert!(cut.extends_past, "{cut:?}");
         assert!(!cut.plausible());
+    }
+
+    fn sides_end_in(img: &RgbImage) -> Option<BaseHypothesis> {
+        let t = t();
+        let rows = Rows::new(img, 60.0, 140.0, 37.0, 160.0, &t).unwrap();
+        let edges = SideEdges::measure(img, Some(60.0), Some(140.0), 40.0, 160.0);
+        let face = Face {
+            frame: img,
+            left: 60.0,
+            floor: None,
+            right: 140.0,
+            top: 40.0,
+            line_ends: None,
+            edges: &edges,
+            camera: None,
+            nearer_top: &|_| false,
+        };
+        where_sides_end(&face, &rows, (50.0, 150.0), &t)
+    }
+
+    #[test]
+    fn the_foot_where_both_sides_end_and_not_where_one_does() {
+        // A face over a faint reflection: both sides end at row 100.
+        let img = frame([60, 58, 55], [60, 58, 55], (60, 140), 0.2);
+        let foot = sides_end_in(&img).expect("both sides end at the foot");
+        assert!((foot.y - 100.0).abs() <= 1.0, "{foot:?}");
+        assert!(foot.sides_end_only && foot.side_end.unwrap() <= foot.side_end_max);
+        // The same face, but a dark post runs on down past the foot along
+        // its right side: that side does not end, so the row is no foot.
+        let mut post = img.clone();
+        for y in 100..160 {
+            for x in 140..150 {
+                post.put_pixel(x, y, image::Rgb([30, 30, 30]));
+            }
+            for x in 130..140 {
+                post.put_pixel(x, y, image::Rgb([170, 165, 150]));
+            }
+        }
+        assert_eq!(sides_end_in(&post), None);
     }
 }

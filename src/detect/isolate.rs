@@ -89,6 +89,13 @@ pub struct PixelBox {
     /// object, not on it, so the two are never one stack.
     #[serde(skip)]
     pub behind: bool,
+    /// Its foot is a fallback ([`BaseEvidence::ColourStep`] only): no step
+    /// between the sides passed every test of a foot, and the one taken does
+    /// not even span the face (one side's strip lacks it). One of the sides
+    /// is then likely not this object's: [`isolate`] looks for the other
+    /// side in the frame, inside the outline, before keeping it.
+    #[serde(skip)]
+    pub doubtful_foot: bool,
     /// The spanning horizontal line taken as the base or top, if one was.
     pub bottom_line: Option<usize>,
     pub top_line: Option<usize>,
@@ -585,7 +592,55 @@ fn isolate_with(
             boxes.extend(found);
         }
     }
+    // A doubtful foot (see `PixelBox::doubtful_foot`): the step taken does
+    // not reach one side, so that side may be a line of something beside
+    // the object (a nearer box's edge, a door's) and the object's own side
+    // too faint or too short for the line finder. Look for it in the frame,
+    // inward from each of the sides that are lines; an outline there whose
+    // foot is no longer doubtful is the object.
+    if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
+        for b in boxes.iter_mut().filter(|b| b.doubtful_foot) {
+            let mut best: Option<PixelBox> = None;
+            for (line, hand) in [(b.left_line, 1.0), (b.right_line, -1.0)] {
+                let Some(side) =
+                    line.and_then(|i| sides.iter().find(|s| s.lines.first() == Some(&i)))
+                else {
+                    continue;
+                };
+                let Some(other) = other_side(frame, side, hand, t) else {
+                    continue;
+                };
+                let inside = if hand > 0.0 {
+                    other.x < b.right - t.side_join_column_px
+                } else {
+                    other.x > b.left + t.side_join_column_px
+                };
+                if other.border || !inside {
+                    continue;
+                }
+                let (l, r, search) = if hand > 0.0 {
+                    (side, &other, PairSearch::FrameRight)
+                } else {
+                    (&other, side, PairSearch::FrameLeft)
+                };
+                let (res, bases) = complete(lines, l, r, (&h, &v), t, ev);
+                trials.completed(search, l, r, &res, bases);
+                if let Ok(n) = res
+                    && !n.doubtful_foot
+                    && best
+                        .as_ref()
+                        .is_none_or(|f| n.right - n.left > f.right - f.left)
+                {
+                    best = Some(n);
+                }
+            }
+            if let Some(n) = best {
+                *b = n;
+            }
+        }
+    }
     let boxes = merge_faces(boxes, t, ev.camera);
+    let boxes = without_hidden(boxes, t);
     // A rejected outline that a found box covers is that box seen wrongly.
     rejected.retain(|u| {
         !boxes
@@ -798,9 +853,34 @@ fn merge_faces(
             partial,
             near: lower.near,
             behind: lower.behind,
+            doubtful_foot: lower.doubtful_foot,
         };
     }
     out
+}
+
+/// An opaque object hides what stands behind it: an outline that lies within
+/// another's columns and rows, with its foot higher in the image (farther on
+/// the floor), cannot be an object behind that one, which would be out of
+/// view; it is a marking on the nearer one's face (a label, a printed
+/// panel, a crate's ribs). An outline whose own foot is doubtful hides nothing.
+fn without_hidden(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
+    let tol = t.side_join_column_px;
+    let hidden = |b: &PixelBox| {
+        boxes.iter().any(|o| {
+            !o.doubtful_foot
+                && b.left >= o.left - tol
+                && b.right <= o.right + tol
+                && b.top >= o.top - tol
+                && b.bottom < o.bottom - t.face_merge_px
+        })
+    };
+    let keep: Vec<bool> = boxes.iter().map(|b| !hidden(b)).collect();
+    boxes
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(b, k)| k.then_some(b))
+        .collect()
 }
 
 fn column(l: &ImageLine) -> f64 {
@@ -1409,17 +1489,78 @@ fn face_rows(
             top: tops[0],
             bottom: frame.height() as f64,
             base: BaseEvidence::OutOfView,
+            doubtful: false,
         });
+    }
+    // No step is a consistent foot, and the sides are image lines (edges the
+    // line finder saw along the face, not steps the profile search found)
+    // and sharp object edges there (as a near object's must be): where they
+    // both end with no step to speak of is the foot (`base::where_sides_end`).
+    if fallback.as_ref().is_none_or(|f| !f.1.consistent) && lines_both {
+        for &top in &tops {
+            let lo = lo.max(top + t.top_gap_min_px);
+            let edges = SideEdges::measure(
+                frame,
+                Some(l.x),
+                Some(r.x),
+                top,
+                hi + 0.5 * (hi - top) + t.profile_window_px + t.side_end_rows_max_px + 1.0,
+            );
+            let nearer_top =
+                |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
+            let face = base::Face {
+                frame,
+                left,
+                floor: ev.floor,
+                right,
+                top,
+                line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
+                edges: &edges,
+                camera: ev.camera,
+                nearer_top: &nearer_top,
+            };
+            let Some(foot) = base::where_sides_end(&face, rows, (lo, hi), t) else {
+                continue;
+            };
+            let margin = (t.face_rows_margin * (foot.y - top)).max(t.profile_window_px);
+            let face_rows = (top + margin, foot.y - t.profile_window_px);
+            let sharp = |s: &Side| {
+                base::edge_sharpness(frame, s.x, t.side_tolerance_px, face_rows, t.side_edge_min)
+                    .is_some_and(|v| v >= sharp_min)
+            };
+            if !(sharp(l) && sharp(r)) {
+                continue;
+            }
+            if let Some((_, choice)) = fallback {
+                *bases = choice.hypotheses;
+                bases.iter_mut().for_each(|h| h.chosen = false);
+            }
+            bases.push(foot);
+            return Ok(FaceRows {
+                top,
+                bottom: foot.y,
+                base: BaseEvidence::ColourStep {
+                    strength: foot.strength,
+                },
+                doubtful: false,
+            });
+        }
     }
     let Some((top, choice)) = fallback else {
         return Err(Fail::Rejected(PairRejection::NoBaseStep));
     };
+    let doubtful = !choice.consistent
+        && choice
+            .hypotheses
+            .iter()
+            .any(|h| h.chosen && !h.spans && !h.nearer_top);
     *bases = choice.hypotheses;
     match choice.pick {
         Some((bottom, strength)) => Ok(FaceRows {
             top,
             bottom,
             base: BaseEvidence::ColourStep { strength },
+            doubtful,
         }),
         None => Err(Fail::Rejected(PairRejection::NoBaseStep)),
     }
@@ -1430,6 +1571,8 @@ struct FaceRows {
     top: f64,
     bottom: f64,
     base: BaseEvidence,
+    /// See [`PixelBox::doubtful_foot`].
+    doubtful: bool,
 }
 
 /// Complete a box from two sides: base, top, and the consistency tests.
@@ -1489,13 +1632,18 @@ fn complete_with(
                     .total_cmp(&(row(&lines[b].line) - y).abs())
             })
     };
-    let (bottom, top, bottom_line, top_line, base) = match ev.frame {
+    let (bottom, top, bottom_line, top_line, base, doubtful_foot) = match ev.frame {
         Some(frame) => {
             let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t)
             else {
                 return no(PairRejection::FaceTooNarrow);
             };
-            let FaceRows { top, bottom, base } = face_rows(
+            let FaceRows {
+                top,
+                bottom,
+                base,
+                doubtful,
+            } = face_rows(
                 frame,
                 &rows,
                 lines,
@@ -1547,6 +1695,7 @@ fn complete_with(
                 bl,
                 tl,
                 base,
+                doubtful,
             )
         }
         None => {
@@ -1560,7 +1709,7 @@ fn complete_with(
                 .copied()
                 .find(|&h| bottom - row(&lines[h].line) >= t.top_gap_min_px);
             let top = tl.map_or(upper, |h| row(&lines[h].line));
-            (bottom, top, Some(b), tl, BaseEvidence::SpanningLine)
+            (bottom, top, Some(b), tl, BaseEvidence::SpanningLine, false)
         }
     };
     // Each side's column, measured in the frame across the face's rows: the
@@ -1598,15 +1747,17 @@ fn complete_with(
     });
     let hidden_row =
         (!front.is_empty() && (runs_on(0) || runs_on(1) || cut_across)).then_some(bottom);
-    let (bottom, bottom_line, base, hidden) = match (hidden_row, ev.frame) {
-        (None, _) => (bottom, bottom_line, base, false),
+    let (bottom, bottom_line, base, hidden, doubtful_foot) = match (hidden_row, ev.frame) {
+        (None, _) => (bottom, bottom_line, base, false, doubtful_foot),
         (Some(_), Some(frame)) => {
             match visible_foot(frame, reach, (left, right), bottom, &front, t) {
-                Some((y, strength)) => (y, None, BaseEvidence::ColourStep { strength }, false),
-                None => (bottom, bottom_line, base, true),
+                Some((y, strength)) => {
+                    (y, None, BaseEvidence::ColourStep { strength }, false, false)
+                }
+                None => (bottom, bottom_line, base, true, false),
             }
         }
-        (Some(_), None) => (bottom, bottom_line, base, true),
+        (Some(_), None) => (bottom, bottom_line, base, true, false),
     };
     let partial = l.border || r.border;
     // The slant is measured across the whole face, which is hidden in part.
@@ -1627,6 +1778,7 @@ fn complete_with(
         partial,
         near,
         behind: hidden_row.is_some(),
+        doubtful_foot,
         bottom_line,
         top_line,
         base,
@@ -1998,5 +2150,103 @@ mod tests {
         ]);
         let s = iso(&c, IsolationMethod::SingleObject);
         assert_eq!((s[0].left, s[0].right), (100.0, 180.0));
+    }
+
+    /// A light frame with dark faces painted on: `(left, right, top, bottom, grey)`.
+    fn painted(faces: &[(u32, u32, u32, u32, u8)]) -> RgbImage {
+        RgbImage::from_fn(646, 486, |x, y| {
+            let v = faces
+                .iter()
+                .find(|f| (f.0..f.1).contains(&x) && (f.2..f.3).contains(&y))
+                .map_or(200, |f| f.4);
+            image::Rgb([v, v, v])
+        })
+    }
+
+    fn iso_in(frame: &RgbImage, c: &[ClassifiedLine]) -> Vec<PixelBox> {
+        let ev = Evidence {
+            frame: Some(frame),
+            floor: None,
+            horizon_row: 0.0,
+            camera: None,
+            edge_sharpness: None,
+        };
+        isolate(c, IsolationMethod::MultiObject, &t(), &ev).0
+    }
+
+    #[test]
+    fn a_foot_that_misses_one_side_is_looked_for_inside_the_outline() {
+        // A nearer box (columns 229-289, foot at row 376) and a black box
+        // behind it to the right (373-479, foot at 354) whose left edge the
+        // line finder missed. The nearer box's right side pairs with the
+        // black box's right side first; the step at 354 does not reach the
+        // left side of that outline (bare floor there): the black box's own
+        // left side is the frame's edge at 373.
+        let frame = painted(&[(229, 289, 289, 376, 90), (373, 479, 285, 354, 45)]);
+        let c = classified(vec![
+            line(229.0, 289.0, 229.0, 376.0),
+            line(289.0, 284.0, 289.0, 392.0),
+            line(479.0, 284.0, 479.0, 353.0),
+        ]);
+        let mut b = iso_in(&frame, &c);
+        b.sort_by(|p, q| p.left.total_cmp(&q.left));
+        let found: Vec<_> = b
+            .iter()
+            .map(|b| (b.left.round(), b.right.round(), b.bottom.round()))
+            .collect();
+        assert_eq!(found.len(), 2, "{b:?}");
+        assert!(
+            (found[0].0 - 229.0).abs() <= 1.0 && (found[0].1 - 289.0).abs() <= 1.0,
+            "{found:?}"
+        );
+        assert!(
+            (found[1].0 - 373.0).abs() <= 1.0 && (found[1].1 - 479.0).abs() <= 1.0,
+            "{found:?}"
+        );
+        assert!((found[1].2 - 354.0).abs() <= 1.0, "{found:?}");
+        assert!(b.iter().all(|b| !b.doubtful_foot));
+    }
+
+    #[test]
+    fn a_label_inside_a_face_is_no_object_behind_it() {
+        // A box (200-300, rows 250-380) with a white label (220-280, rows
+        // 290-315) whose edges the line finder saw as a small outline with a
+        // foot higher in the image: out of view behind the box if it were an
+        // object; it is a marking on the face.
+        let frame = painted(&[(200, 300, 250, 380, 90)]);
+        let mut frame = frame;
+        for y in 290..315 {
+            for x in 220..280 {
+                frame.put_pixel(x, y, image::Rgb([235, 235, 235]));
+            }
+        }
+        let c = classified(vec![
+            line(200.0, 250.0, 200.0, 380.0),
+            line(300.0, 250.0, 300.0, 380.0),
+            line(220.0, 290.0, 220.0, 315.0),
+            line(280.0, 290.0, 280.0, 315.0),
+        ]);
+        let b = iso_in(&frame, &c);
+        assert_eq!(b.len(), 1, "{b:?}");
+        assert_eq!((b[0].left.round(), b[0].right.round()), (200.0, 300.0));
+        assert!((b[0].bottom - 380.0).abs() <= 1.0, "{b:?}");
+    }
+
+    #[test]
+    fn only_a_trusted_outline_hides_what_lies_inside_it() {
+        let outer = pixel_box(100.0, 200.0, 50.0, 300.0);
+        let label = pixel_box(120.0, 180.0, 150.0, 200.0);
+        // Its top above the outer's: a farther object seen over it.
+        let above = pixel_box(120.0, 180.0, 20.0, 200.0);
+        let kept = without_hidden(vec![outer.clone(), label.clone(), above.clone()], &t());
+        assert_eq!(kept, vec![outer.clone(), above]);
+        let doubtful = PixelBox {
+            doubtful_foot: true,
+            ..outer
+        };
+        assert_eq!(
+            without_hidden(vec![doubtful.clone(), label.clone()], &t()),
+            vec![doubtful, label]
+        );
     }
 }

@@ -266,6 +266,7 @@ pub(crate) mod testutil {
             partial: false,
             near: false,
             behind: false,
+            doubtful_foot: false,
             bottom_line: None,
             top_line: None,
             base: super::BaseEvidence::SpanningLine,

@@ -750,6 +750,7 @@ mod tests {
             partial: false,
             near: false,
             behind: false,
+            doubtful_foot: false,
             bottom_line: None,
             top_line: None,
             base: crate::detect::BaseEvidence::SpanningLine,
