@@ -1419,6 +1419,9 @@ fn face_rows(
     let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
     let mut fallback: Option<(f64, base::BaseChoice)> = None;
     for &top in &tops {
+        if below_mirror(frame, (l, r), &tops, top, t) {
+            continue;
+        }
         // Every step below the top is a hypothesis for the foot (see
         // `super::base`): a face's own edges (a label, tape, a crate's
         // ribs) come first, and on a glossy floor the reflection below
@@ -1564,6 +1567,45 @@ fn face_rows(
         }),
         None => Err(Fail::Rejected(PairRejection::NoBaseStep)),
     }
+}
+
+/// Is `top`, one of a pair's candidate tops with another above it, the foot
+/// of the object above with its mirror image in a glossy floor below? Both
+/// sides (image lines) then run on from the object into the image, and the
+/// piece below holds a face-like band with a step at each end, but the
+/// floor's roughness blurs what it mirrors: below this top both sides are
+/// less sharp ([`base::edge_sharpness`]) than `near_side_sharpness_share`
+/// of what they are above it, over at most the height above (a mirror image
+/// is no taller than the object). A box's sides under a collinear edge of
+/// something behind it are object edges as sharp as that edge; one
+/// blurred side alone is a shadow's or a background's edge.
+fn below_mirror(
+    frame: &RgbImage,
+    (l, r): (&Side, &Side),
+    tops: &[f64],
+    top: f64,
+    t: &ObstacleThresholds,
+) -> bool {
+    let Some(higher) = tops
+        .iter()
+        .copied()
+        .filter(|&u| u < top - t.top_gap_min_px)
+        .max_by(f64::total_cmp)
+    else {
+        return false;
+    };
+    let gap = t.profile_window_px;
+    let blurred = |s: &Side| {
+        let above = (higher + gap, top - gap);
+        let below = (top + gap, (2.0 * top - higher).min(s.bottom) - gap);
+        let sharpness =
+            |rows| base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min);
+        match (sharpness(above), sharpness(below)) {
+            (Some(a), Some(b)) => b < t.near_side_sharpness_share * a,
+            _ => false,
+        }
+    };
+    !l.lines.is_empty() && !r.lines.is_empty() && blurred(l) && blurred(r)
 }
 
 /// A face's top and foot rows, and how the foot was found.
@@ -1747,6 +1789,9 @@ fn complete_with(
     });
     let hidden_row =
         (!front.is_empty() && (runs_on(0) || runs_on(1) || cut_across)).then_some(bottom);
+    // The foot taken is a nearer object's top (`base::choose`): this stands
+    // behind that object, never on it.
+    let on_nearer_top = bases.iter().any(|h| h.chosen && h.nearer_top);
     let (bottom, bottom_line, base, hidden, doubtful_foot) = match (hidden_row, ev.frame) {
         (None, _) => (bottom, bottom_line, base, false, doubtful_foot),
         (Some(_), Some(frame)) => {
@@ -1777,7 +1822,7 @@ fn complete_with(
         right_line: r.lines.first().copied(),
         partial,
         near,
-        behind: hidden_row.is_some(),
+        behind: hidden_row.is_some() || on_nearer_top,
         doubtful_foot,
         bottom_line,
         top_line,
@@ -2248,5 +2293,54 @@ mod tests {
             without_hidden(vec![doubtful.clone(), label.clone()], &t()),
             vec![doubtful, label]
         );
+    }
+
+    #[test]
+    fn a_side_piece_below_a_foot_is_the_mirror_image_when_it_is_blurred() {
+        // A grey face (columns 100-160, rows 100-200) and below it either
+        // its mirror image, as strong at the foot and blurred over 7 px
+        // across by the floor's roughness, or a second sharp face (a box
+        // standing in front, seen at the same columns).
+        let paint = |blurred: bool| {
+            let sharp = RgbImage::from_fn(300, 320, |x, y| {
+                let inside = (100..160).contains(&x);
+                let v = if inside && (100..200).contains(&y) {
+                    75.0
+                } else if inside && (200..300).contains(&y) {
+                    let k = 0.85 * (1.0 - (y - 200) as f64 / 100.0);
+                    k * 75.0 + (1.0 - k) * 200.0
+                } else {
+                    200.0
+                };
+                image::Rgb([v as u8; 3])
+            });
+            RgbImage::from_fn(300, 320, |x, y| {
+                if !blurred || y < 200 {
+                    return *sharp.get_pixel(x, y);
+                }
+                let n = (x.saturating_sub(3)..(x + 4).min(300)).count() as u32;
+                let sum: u32 = (x.saturating_sub(3)..(x + 4).min(300))
+                    .map(|xx| sharp.get_pixel(xx, y).0[0] as u32)
+                    .sum();
+                image::Rgb([((sum + n / 2) / n) as u8; 3])
+            })
+        };
+        let side = |x: f64| Side {
+            x,
+            top: 100.0,
+            bottom: 300.0,
+            lines: vec![0, 1],
+            piece_tops: vec![100.0, 200.0],
+            border: false,
+            to_bottom: false,
+            slanted: false,
+        };
+        let (l, r) = (side(100.0), side(160.0));
+        let tops = [200.0, 100.0];
+        let t = t();
+        assert!(below_mirror(&paint(true), (&l, &r), &tops, 200.0, &t));
+        // The highest top has nothing above it to be the mirror image of.
+        assert!(!below_mirror(&paint(true), (&l, &r), &tops, 100.0, &t));
+        assert!(!below_mirror(&paint(false), (&l, &r), &tops, 200.0, &t));
     }
 }
