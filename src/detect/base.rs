@@ -424,9 +424,10 @@ fn wall_foot(f: &Face<'_>) -> Option<f64> {
 /// no step, nothing else speaks for the row), stay at most `(1 + R) / 2`
 /// of their level over the rows below, half the height above or
 /// `side_end_rows_max_px` if more, and the row is no wall's foot, no nearer
-/// object's top, and no row that the sides run on past farther than the
-/// height above it. Rows `lo .. hi`; `None` when no row passes, or a side is
-/// the border or no edge.
+/// object's top, and no row that a side runs on past farther than the
+/// height above it (the caller gives the lower of the sides' line ends as
+/// `Face::line_ends`: each side must end there). Rows `lo .. hi`; `None`
+/// when no row passes, or a side is the border or no edge.
 pub(crate) fn where_sides_end(
     f: &Face<'_>,
     rows: &Rows,

@@ -1517,7 +1517,9 @@ fn face_rows(
                 floor: ev.floor,
                 right,
                 top,
-                line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
+                // With no step, each side must end there: neither may run on
+                // past the mirror image's reach (the lower end, not the higher).
+                line_ends: Some(l.bottom.max(r.bottom)),
                 edges: &edges,
                 camera: ev.camera,
                 nearer_top: &nearer_top,
