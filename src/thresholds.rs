@@ -313,9 +313,15 @@ pub struct ObstacleThresholds {
     /// physical edges' (the vertical lines the model explains) ...
     #[serde(default = "defaults::near_side_sharpness_share")]
     pub near_side_sharpness_share: f64,
-    /// ... and at least this.
+    /// ... and at least this; and each is a step, not shading: the contrast
+    /// across the columns 3 to 6 px either side at least this share of that
+    /// across the columns 9 to 14 px either side (an edge with flat shading
+    /// on each hand gives about 1, a linear ramp of light 0.39 whatever thin
+    /// seam runs along it).
     #[serde(default = "defaults::near_side_sharpness_min")]
     pub near_side_sharpness_min: f64,
+    #[serde(default = "defaults::near_side_step_share_min")]
+    pub near_side_step_share_min: f64,
     /// A foot ends at the sides: a step that shows beyond both of them (in
     /// strips as wide, just outside) at least this share as strong is the
     /// edge of something wider, a nearer object's top or a line on the floor.
@@ -511,6 +517,9 @@ mod defaults {
     }
     pub fn near_side_sharpness_min() -> f64 {
         shipped().obstacles.near_side_sharpness_min
+    }
+    pub fn near_side_step_share_min() -> f64 {
+        shipped().obstacles.near_side_step_share_min
     }
     pub fn near_range_min_m() -> f64 {
         shipped().obstacles.near_range_min_m
@@ -744,7 +753,7 @@ impl Thresholds {
         const VIEW: Bound = above(0.0, 89.0, "degrees of view (0..89]");
         const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 86] = [
+        let checks: [(&str, f64, Bound); 87] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -957,6 +966,11 @@ impl Thresholds {
             (
                 "obstacles.near_side_sharpness_min",
                 o.near_side_sharpness_min,
+                SHARE,
+            ),
+            (
+                "obstacles.near_side_step_share_min",
+                o.near_side_step_share_min,
                 SHARE,
             ),
             (
@@ -1558,6 +1572,7 @@ mod load_tests {
             "near_range_min_m:",
             "near_side_sharpness_min:",
             "near_side_sharpness_share:",
+            "near_side_step_share_min:",
             "bisect_share:",
             "doubt_lines_min:",
             "doubt_explained_min:",

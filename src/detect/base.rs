@@ -152,10 +152,23 @@ pub(crate) fn edge_sharpness(
     (y0, y1): (f64, f64),
     min: f64,
 ) -> Option<f64> {
+    let (gradient, col) = sharpest_column(frame, x, reach, (y0, y1))?;
+    let level = edge_contrast(frame, col, y0, y1, (3, 6))?;
+    (level >= min).then(|| gradient / level)
+}
+
+/// The column within `reach` px of `x` whose sharpest gradient
+/// ([`side_gradient`], median over rows `y0 .. y1`) is largest, and that gradient.
+fn sharpest_column(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+) -> Option<(f64, f64)> {
     let h = frame.height() as usize;
     let (a, b) = (y0.max(0.0) as usize, (y1.ceil().max(0.0) as usize).min(h));
     let reach = reach.max(0.0).floor() as i64;
-    let (gradient, col) = (-reach..=reach)
+    (-reach..=reach)
         .filter_map(|dx| {
             let col = x + dx as f64;
             Some((median(&side_gradient(frame, col, a, b))?, col))
@@ -164,17 +177,44 @@ pub(crate) fn edge_sharpness(
         .fold(None, |best: Option<(f64, f64)>, c| match best {
             Some(b) if b.0 >= c.0 => Some(b),
             _ => Some(c),
-        })?;
-    let level = edge_contrast(frame, col, y0, y1)?;
-    (level >= min).then(|| gradient / level)
+        })
 }
 
-/// The median over rows `y0 .. y1` of the contrast across column `x` (see
-/// [`edge_sharpness`]); `None` off the frame or over no rows.
-fn edge_contrast(frame: &RgbImage, x: f64, y0: f64, y1: f64) -> Option<f64> {
+/// How much of the change across column `x` (within `reach`, rows `y0 ..
+/// y1`) is a step there: the contrast between the columns 3 to 6 px either
+/// side over that between the columns 9 to 14 px either side (medians over
+/// the rows). An object's edge against what stands behind it is a
+/// discontinuity with flat shading on each hand: about 1. Shading (a pool
+/// of light, vignetting, a penumbra) is smooth: a linear ramp gives 0.39 (9 / 23),
+/// whatever thin line (a tile seam) runs along it. `None` when the wider
+/// contrast is under `min` (nothing to judge).
+pub(crate) fn step_share(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+    min: f64,
+) -> Option<f64> {
+    let (_, col) = sharpest_column(frame, x, reach, (y0, y1))?;
+    let near = edge_contrast(frame, col, y0, y1, (3, 6))?;
+    let wide = edge_contrast(frame, col, y0, y1, (9, 14))?;
+    (wide >= min).then(|| near / wide)
+}
+
+/// The median over rows `y0 .. y1` of the contrast across column `x`: the
+/// largest channel difference between the means of the columns `near` to
+/// `far` px either side (see [`edge_sharpness`]); `None` off the frame or
+/// over no rows.
+fn edge_contrast(
+    frame: &RgbImage,
+    x: f64,
+    y0: f64,
+    y1: f64,
+    (near, far): (isize, isize),
+) -> Option<f64> {
     let (w, h) = (frame.width() as isize, frame.height() as usize);
     let c = x.round() as isize;
-    if c - 6 < 0 || c + 6 > w {
+    if c - far < 0 || c + far > w {
         return None;
     }
     let (y0, y1) = (y0.max(0.0) as usize, (y1.ceil().max(0.0) as usize).min(h));
@@ -192,7 +232,7 @@ fn edge_contrast(frame: &RgbImage, x: f64, y0: f64, y1: f64) -> Option<f64> {
                     / (b - a) as f64
             };
             (0..3)
-                .map(|ch| (mean(c + 3, c + 6, ch) - mean(c - 6, c - 3, ch)).abs())
+                .map(|ch| (mean(c + near, c + far, ch) - mean(c - far, c - near, ch)).abs())
                 .fold(0.0, f64::max)
         })
         .collect();
@@ -719,5 +759,35 @@ mod tests {
             }
         }
         assert_eq!(sides_end_in(&post), None);
+    }
+
+    #[test]
+    fn an_edge_is_a_step_and_a_seam_on_shading_is_not() {
+        // Column 50 of three 100 x 40 frames: an edge between flat shades
+        // (80 | 180), a ramp of light (2 levels a column), and the same ramp
+        // with a dark tile seam along column 50 (which makes it look sharp).
+        let paint = |f: &dyn Fn(u32) -> f64| {
+            RgbImage::from_fn(100, 40, |x, _| {
+                image::Rgb([f(x).clamp(0.0, 255.0) as u8; 3])
+            })
+        };
+        let edge = paint(&|x| if x < 50 { 80.0 } else { 180.0 });
+        let ramp = paint(&|x| 60.0 + 2.0 * x as f64);
+        let seam = paint(&|x| 60.0 + 2.0 * x as f64 - if x == 50 { 25.0 } else { 0.0 });
+        let t = t();
+        let share =
+            |img: &RgbImage| step_share(img, 50.0, 2.0, (5.0, 35.0), t.side_edge_min).unwrap();
+        assert!(share(&edge) > 0.95, "{}", share(&edge));
+        // A linear ramp: the ratio of the windows' spans, centres 9 and 23 px apart.
+        assert!((share(&ramp) - 9.0 / 23.0).abs() < 0.05, "{}", share(&ramp));
+        assert!(
+            share(&seam) < t.near_side_step_share_min,
+            "{}",
+            share(&seam)
+        );
+        // The seam fools the sharpness alone.
+        let sharp =
+            |img: &RgbImage| edge_sharpness(img, 50.0, 2.0, (5.0, 35.0), t.side_edge_min).unwrap();
+        assert!(sharp(&seam) > t.near_side_sharpness_min, "{}", sharp(&seam));
     }
 }

@@ -1478,6 +1478,8 @@ fn face_rows(
         let rows = (0.5 * (s.top.max(tops[0]) + s.bottom), s.bottom);
         base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
             .is_some_and(|v| v >= sharp_min)
+            && base::step_share(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+                .is_none_or(|v| v >= t.near_side_step_share_min)
     };
     let near = l.to_bottom
         && r.to_bottom
