@@ -1497,61 +1497,89 @@ fn face_rows(
             doubtful: false,
         });
     }
+    // Where both sides end between rows `lo .. hi` under `top`, with no
+    // step to speak of (`base::where_sides_end`), the sides sharp object
+    // edges above it (as a near object's must be).
+    let sides_end = |top: f64, (lo, hi): (f64, f64)| {
+        let lo = lo.max(top + t.top_gap_min_px);
+        let edges = SideEdges::measure(
+            frame,
+            Some(l.x),
+            Some(r.x),
+            top,
+            hi + 0.5 * (hi - top) + t.profile_window_px + t.side_end_rows_max_px + 1.0,
+        );
+        let nearer_top =
+            |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
+        let face = base::Face {
+            frame,
+            left,
+            floor: ev.floor,
+            right,
+            top,
+            // With no step, each side must end there: neither may run on
+            // past the mirror image's reach (the lower end, not the higher).
+            line_ends: Some(l.bottom.max(r.bottom)),
+            edges: &edges,
+            camera: ev.camera,
+            nearer_top: &nearer_top,
+        };
+        let foot = base::where_sides_end(&face, rows, (lo, hi), t)?;
+        let margin = (t.face_rows_margin * (foot.y - top)).max(t.profile_window_px);
+        let face_rows = (top + margin, foot.y - t.profile_window_px);
+        let sharpness = |s: &Side, rows| {
+            base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+        };
+        let sharp = |s: &Side| sharpness(s, face_rows).is_some_and(|v| v >= sharp_min);
+        (sharp(l) && sharp(r)).then_some(foot)
+    };
+    let found = |top: f64,
+                 foot: base::BaseHypothesis,
+                 prior: Option<base::BaseChoice>,
+                 bases: &mut Vec<BaseHypothesis>| {
+        if let Some(choice) = prior {
+            *bases = choice.hypotheses;
+            bases.iter_mut().for_each(|h| h.chosen = false);
+        }
+        bases.push(foot);
+        Ok(FaceRows {
+            top,
+            bottom: foot.y,
+            base: BaseEvidence::ColourStep {
+                strength: foot.strength,
+            },
+            doubtful: false,
+        })
+    };
     // No step is a consistent foot, and the sides are image lines (edges the
-    // line finder saw along the face, not steps the profile search found)
-    // and sharp object edges there (as a near object's must be): where they
-    // both end with no step to speak of is the foot (`base::where_sides_end`).
+    // line finder saw along the face, not steps the profile search found):
+    // where they both end is the foot.
     if fallback.as_ref().is_none_or(|f| !f.1.consistent) && lines_both {
         for &top in &tops {
-            let lo = lo.max(top + t.top_gap_min_px);
-            let edges = SideEdges::measure(
-                frame,
-                Some(l.x),
-                Some(r.x),
-                top,
-                hi + 0.5 * (hi - top) + t.profile_window_px + t.side_end_rows_max_px + 1.0,
-            );
-            let nearer_top =
-                |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
-            let face = base::Face {
-                frame,
-                left,
-                floor: ev.floor,
-                right,
-                top,
-                // With no step, each side must end there: neither may run on
-                // past the mirror image's reach (the lower end, not the higher).
-                line_ends: Some(l.bottom.max(r.bottom)),
-                edges: &edges,
-                camera: ev.camera,
-                nearer_top: &nearer_top,
-            };
-            let Some(foot) = base::where_sides_end(&face, rows, (lo, hi), t) else {
-                continue;
-            };
-            let margin = (t.face_rows_margin * (foot.y - top)).max(t.profile_window_px);
-            let face_rows = (top + margin, foot.y - t.profile_window_px);
-            let sharp = |s: &Side| {
-                base::edge_sharpness(frame, s.x, t.side_tolerance_px, face_rows, t.side_edge_min)
-                    .is_some_and(|v| v >= sharp_min)
-            };
-            if !(sharp(l) && sharp(r)) {
-                continue;
+            if let Some(foot) = sides_end(top, (lo, hi)) {
+                return found(top, foot, fallback.map(|f| f.1), bases);
             }
-            if let Some((_, choice)) = fallback {
-                *bases = choice.hypotheses;
-                bases.iter_mut().for_each(|h| h.chosen = false);
-            }
-            bases.push(foot);
-            return Ok(FaceRows {
-                top,
-                bottom: foot.y,
-                base: BaseEvidence::ColourStep {
-                    strength: foot.strength,
-                },
-                doubtful: false,
-            });
         }
+    }
+    // A consistent step whose face holds, low down, the object's own mirror
+    // image (a dark face over its dark reflection: the step taken is where
+    // the reflection meets the lit floor): both sides end higher up, and
+    // below that row they are blurred next to above it (`below_mirror`'s
+    // test), over no more rows than the object is tall.
+    if let Some((top, choice)) = &fallback
+        && choice.consistent
+        && lines_both
+        && let Some(y) = choice
+            .hypotheses
+            .iter()
+            .find(|h| h.chosen && !h.nearer_top)
+            .map(|h| h.y)
+        && let Some(foot) = sides_end(*top, (lo, y - 2.0 * t.profile_window_px))
+        && y - foot.y <= foot.y - top
+        && mirror_between(frame, (l, r), (*top, foot.y, [y, y]), t)
+    {
+        let top = *top;
+        return found(top, foot, fallback.map(|f| f.1), bases);
     }
     let Some((top, choice)) = fallback else {
         return Err(Fail::Rejected(PairRejection::NoBaseStep));
@@ -1598,18 +1626,35 @@ fn below_mirror(
     else {
         return false;
     };
+    let below = |s: &Side| (2.0 * top - higher).min(s.bottom);
+    !l.lines.is_empty()
+        && !r.lines.is_empty()
+        && mirror_between(frame, (l, r), (higher, top, [below(l), below(r)]), t)
+}
+
+/// Are both sides blurred over rows `foot .. below` (each side's own end
+/// row, left then right) next to `top .. foot` (less sharp than
+/// `near_side_sharpness_share` of it, as in [`below_mirror`]): the mirror
+/// image of the face above `foot`?
+fn mirror_between(
+    frame: &RgbImage,
+    (l, r): (&Side, &Side),
+    (top, foot, below): (f64, f64, [f64; 2]),
+    t: &ObstacleThresholds,
+) -> bool {
     let gap = t.profile_window_px;
-    let blurred = |s: &Side| {
-        let above = (higher + gap, top - gap);
-        let below = (top + gap, (2.0 * top - higher).min(s.bottom) - gap);
+    let blurred = |s: &Side, below: f64| {
         let sharpness =
             |rows| base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min);
-        match (sharpness(above), sharpness(below)) {
+        match (
+            sharpness((top + gap, foot - gap)),
+            sharpness((foot + gap, below - gap)),
+        ) {
             (Some(a), Some(b)) => b < t.near_side_sharpness_share * a,
             _ => false,
         }
     };
-    !l.lines.is_empty() && !r.lines.is_empty() && blurred(l) && blurred(r)
+    blurred(l, below[0]) && blurred(r, below[1])
 }
 
 /// A face's top and foot rows, and how the foot was found.
@@ -2346,5 +2391,32 @@ mod tests {
         // The highest top has nothing above it to be the mirror image of.
         assert!(!below_mirror(&paint(true), (&l, &r), &tops, 100.0, &t));
         assert!(!below_mirror(&paint(false), (&l, &r), &tops, 200.0, &t));
+    }
+
+    #[test]
+    fn a_dark_face_over_its_dark_mirror_image_stands_where_the_sides_sharpness_ends() {
+        // A dark face (columns 100-160, rows 100-200) over its mirror image
+        // in the floor, nearly as dark (3 levels: no step at the foot) and
+        // blurred by the floor's roughness, down to row 240, where the lit
+        // floor begins with a strong step. The side lines run on through
+        // the mirror image. The foot is row 200, not 240.
+        let sharp = painted(&[(100, 160, 100, 200, 50), (100, 160, 200, 240, 53)]);
+        let frame = RgbImage::from_fn(646, 486, |x, y| {
+            if !(200..240).contains(&y) {
+                return *sharp.get_pixel(x, y);
+            }
+            let cols = x.saturating_sub(3)..(x + 4).min(646);
+            let n = cols.clone().count() as u32;
+            let sum: u32 = cols.map(|xx| sharp.get_pixel(xx, y).0[0] as u32).sum();
+            image::Rgb([((sum + n / 2) / n) as u8; 3])
+        });
+        let c = classified(vec![
+            line(100.0, 100.0, 100.0, 240.0),
+            line(160.0, 100.0, 160.0, 240.0),
+        ]);
+        let b = iso_in(&frame, &c);
+        assert_eq!(b.len(), 1, "{b:?}");
+        assert!((b[0].bottom - 200.0).abs() <= 1.5, "{b:?}");
+        assert!((b[0].top - 100.0).abs() <= 1.5, "{b:?}");
     }
 }
