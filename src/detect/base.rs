@@ -301,7 +301,7 @@ pub struct BaseHypothesis {
     /// height above it.
     pub runs_on: bool,
     /// Found where both sides end, with no colour step there to speak of
-    /// ([`where_sides_end`]); `strength` is the profile's step at the row.
+    /// (`where_sides_end`); `strength` is the profile's step at the row.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub sides_end_only: bool,
 }
