@@ -55,6 +55,7 @@ pub mod draw;
 pub mod export;
 pub mod frames;
 pub mod input;
+pub mod map;
 pub mod output;
 pub mod pipeline;
 pub mod pixel;

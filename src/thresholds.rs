@@ -24,6 +24,67 @@ pub struct Thresholds {
     /// shipped values).
     #[serde(default = "calibration_defaults::all")]
     pub calibration: CalibrationThresholds,
+    /// Tracks across a run (`src/map/`); a file without it takes the
+    /// shipped values, and a field left out of it takes its shipped value.
+    #[serde(default)]
+    pub map: MapThresholds,
+}
+
+/// Tracks across a run's frames (`src/map/`): each sighting's uncertainty
+/// from the physics of its measurement, the association gate, and when a
+/// track counts as confirmed, gone or moving. All ours (the thesis judged
+/// each frame alone); the shipped file says where each value comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MapThresholds {
+    /// Standard deviation of an obstacle's base row, degrees of view:
+    /// carried through the range formula into each sighting's range
+    /// uncertainty.
+    pub base_row_sigma_deg: f64,
+    /// Standard deviation of an obstacle's side columns, degrees of view
+    /// (lateral).
+    pub column_sigma_deg: f64,
+    /// `base_row_sigma_deg` for this camera, pixels ([`Thresholds::for_camera`]).
+    #[serde(skip)]
+    pub base_row_sigma_px: f64,
+    /// `column_sigma_deg` for this camera, pixels.
+    #[serde(skip)]
+    pub column_sigma_px: f64,
+    /// The logged pose's standard deviation (position per axis, metres;
+    /// heading, degrees) before refinement: what a component the image
+    /// lines do not constrain keeps.
+    pub pose_sigma_m: f64,
+    pub pose_sigma_deg: f64,
+    /// An error common to every sighting of a box (the world model's and
+    /// the camera's calibration), metres per axis: fusion does not shrink it.
+    pub systematic_sigma_m: f64,
+    /// A sighting joins a track when its squared Mahalanobis distance to
+    /// the track (their covariances added) is at most this (chi-square, 2
+    /// degrees of freedom).
+    pub gate: f64,
+    /// A face seen opposite a track's front face, or at right angles to
+    /// it, may be the same box's back or side face (which gives its depth)
+    /// when it lies at most this far behind the front face, metres.
+    pub depth_max_m: f64,
+    /// N: a track seen fewer times than this is `tentative`.
+    pub confirm_sightings: u32,
+    /// M: a track whose front face was wholly in view and in trusted range
+    /// in this many frames since it was last seen is `gone`.
+    pub gone_misses: u32,
+    /// A sighting that fits no track may continue a recent one that moved
+    /// (a person walking): at most this fast, metres per second ...
+    pub max_speed_m_s: f64,
+    /// ... seen at most this long before, seconds ...
+    pub link_max_s: f64,
+    /// ... and at least this far from where that track was last seen, metres.
+    pub move_min_m: f64,
+}
+
+impl Default for MapThresholds {
+    /// The shipped values.
+    fn default() -> MapThresholds {
+        defaults::map()
+    }
 }
 
 /// When a frame cannot be trusted to say "clear" (or anything else).
@@ -542,6 +603,9 @@ mod defaults {
     pub fn flat_max_deg() -> f64 {
         shipped().refinement.flat_max_deg
     }
+    pub fn map() -> super::MapThresholds {
+        shipped().map.clone()
+    }
 }
 
 /// What a camera's geometry lets a thresholds file serve
@@ -753,7 +817,8 @@ impl Thresholds {
         const VIEW: Bound = above(0.0, 89.0, "degrees of view (0..89]");
         const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
         let r = &self.refinement;
-        let checks: [(&str, f64, Bound); 87] = [
+        let mp = &self.map;
+        let checks: [(&str, f64, Bound); 99] = [
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -1119,6 +1184,58 @@ impl Thresholds {
                 r.flat_max_deg,
                 above(0.0, 45.0, "degrees (0..45]"),
             ),
+            ("map.base_row_sigma_deg", mp.base_row_sigma_deg, VIEW),
+            ("map.column_sigma_deg", mp.column_sigma_deg, VIEW),
+            (
+                "map.pose_sigma_m",
+                mp.pose_sigma_m,
+                above(0.0, 10.0, "metres (0..10]"),
+            ),
+            (
+                "map.pose_sigma_deg",
+                mp.pose_sigma_deg,
+                above(0.0, 45.0, "degrees (0..45]"),
+            ),
+            (
+                "map.systematic_sigma_m",
+                mp.systematic_sigma_m,
+                from(0.0, 10.0, "metres [0..10]"),
+            ),
+            (
+                "map.gate",
+                mp.gate,
+                above(0.0, 1.0e4, "a squared distance (0..10000]"),
+            ),
+            (
+                "map.depth_max_m",
+                mp.depth_max_m,
+                above(0.0, 100.0, "metres (0..100]"),
+            ),
+            (
+                "map.confirm_sightings",
+                mp.confirm_sightings as f64,
+                from(1.0, 1.0e6, "sightings (at least 1)"),
+            ),
+            (
+                "map.gone_misses",
+                mp.gone_misses as f64,
+                from(1.0, 1.0e6, "frames (at least 1)"),
+            ),
+            (
+                "map.max_speed_m_s",
+                mp.max_speed_m_s,
+                from(0.0, 100.0, "metres per second [0..100]"),
+            ),
+            (
+                "map.link_max_s",
+                mp.link_max_s,
+                from(0.0, 3600.0, "seconds [0..3600]"),
+            ),
+            (
+                "map.move_min_m",
+                mp.move_min_m,
+                from(0.0, 100.0, "metres [0..100]"),
+            ),
         ];
         let mut issues: Vec<Issue> = checks
             .iter()
@@ -1404,6 +1521,9 @@ impl Thresholds {
         let r = &mut t.refinement;
         r.gate_start_px = px(r.gate_start_deg);
         r.gate_end_px = px(r.gate_end_deg);
+        let mp = &mut t.map;
+        mp.base_row_sigma_px = px(mp.base_row_sigma_deg);
+        mp.column_sigma_px = px(mp.column_sigma_deg);
         t
     }
 
@@ -1579,13 +1699,24 @@ mod load_tests {
             "flat_max_deg:",
         ];
         let shipped = include_str!("../cameras/yamabico-thresholds.ron");
-        let old: String = shipped
+        // The `map` section, added whole after the others, goes whole.
+        let map_start = shipped.find("    map: (").unwrap();
+        let map_len = shipped[map_start..].find("\n    ),\n").unwrap() + "\n    ),\n".len();
+        let without_map = format!(
+            "{}{}",
+            &shipped[..map_start],
+            &shipped[map_start + map_len..]
+        );
+        let old: String = without_map
             .lines()
             .filter(|l| !later.iter().any(|f| l.trim_start().starts_with(f)))
             .map(|l| format!("{l}\n"))
             .collect();
         // Each is in the shipped file, once: `defaults` reads them from it.
-        assert_eq!(shipped.lines().count() - old.lines().count(), later.len());
+        assert_eq!(
+            without_map.lines().count() - old.lines().count(),
+            later.len()
+        );
         let t: Thresholds = crate::config::ron_options().from_str(&old).unwrap();
         assert_eq!(t, Thresholds::shipped_file());
     }

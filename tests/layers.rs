@@ -35,6 +35,8 @@ const LAYERS: &[&[&str]] = &[
     &["synth"],
     // What runs write.
     &["report"],
+    // Obstacles in the world: tracks across frames, their plan, worlds from them.
+    &["map"],
     // Recorded runs: the pipeline over MCAP logs, their reports.
     &["run"],
     // Checking files as the `validate` command does.

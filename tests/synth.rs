@@ -289,7 +289,7 @@ fn ground_truth_of_a_box_straight_ahead_is_the_analytic_geometry() {
     let b = truth[0].boxes.as_slice();
     assert_eq!(b.len(), 1, "{b:?}");
     let half = 17.3 / 2.0 * 0.0254;
-    let b = b[0];
+    let b = b[0].clone();
     assert!((b.range_m - range).abs() < 1e-9, "{b:?}");
     assert!((b.lateral_left_m - half).abs() < 1e-9, "{b:?}");
     assert!((b.lateral_right_m + half).abs() < 1e-9, "{b:?}");

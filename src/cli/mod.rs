@@ -25,6 +25,7 @@ macro_rules! errout {
     };
 }
 
+mod add_obstacles;
 mod calibrate;
 mod camera;
 mod detect;

@@ -448,13 +448,14 @@ fn run_one(planned: &Planned, html: Option<HtmlOptions>) -> miette::Result<RunSu
         )?);
     }
     if let Some(o) = html {
-        sinks.push(modelsight::run::html::sink(
+        sinks.push(modelsight::run::html::sink_with_world(
             &planned.dir,
             HtmlOptions {
                 annotated: planned.annotated,
                 ..o
             },
             &scene.camera,
+            scene.world.clone(),
         ));
     }
     let summary = execute_with(

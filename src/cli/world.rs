@@ -44,6 +44,9 @@ pub enum WorldCommand {
     Diff(super::diff::DiffArgs),
     /// The canonical layout of RON files, comments kept; `--check` names the files that would change (exit 1).
     Fmt(super::fmt::FmtArgs),
+    /// A world with a run's confirmed tracks (report.json's map) added as boxes; gone tracks listed, not deleted.
+    #[command(name = "add-obstacles")]
+    AddObstacles(super::add_obstacles::Args),
     /// The world's surfaces (walls, doors, floor, ceilings) as an SDF world for Gazebo or binary glTF 2.0, robot frame, metres.
     Export {
         /// The RON world.
@@ -71,6 +74,7 @@ pub fn run(c: WorldCommand) -> miette::Result<ExitCode> {
         WorldCommand::Fmt(a) => super::fmt::run(a),
         WorldCommand::Plan(a) => super::plan::run(a),
         WorldCommand::Diff(a) => super::diff::run(a),
+        WorldCommand::AddObstacles(a) => super::add_obstacles::run(a),
         WorldCommand::Info { file, json } => {
             let (world, warnings) = World::load(&file)?;
             super::note_warnings(&warnings);

@@ -183,6 +183,12 @@ pub struct Solution {
     /// Components (forward, lateral, heading) held at the given value
     /// because the associated lines did not constrain them.
     pub held: [bool; 3],
+    /// What the lines say about the correction, at the last iteration: the
+    /// Cauchy-weighted normal matrix over the residuals' variance (the
+    /// weighted squared residuals over the degrees of freedom), the inverse
+    /// of the correction's covariance in (forward m, left m, heading rad).
+    /// Zero where no iteration ran; held components' rows mean nothing.
+    pub information: Matrix3<f64>,
 }
 
 impl Solution {
@@ -192,6 +198,7 @@ impl Solution {
         iterations: 0,
         lines_matched: 0,
         held: [false; 3],
+        information: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     };
 }
 
@@ -358,6 +365,14 @@ fn gauss_newton(
             g += w * r * j;
         }
         let active = constrained(&hm, t.robust_scale_px, &sigma_max);
+        // The residuals' own variance (what the fit left), for the covariance.
+        let (wrr, wsum) = r0.iter().fold((0.0, 0.0), |(a, b), r| {
+            let w = 1.0 / (1.0 + (r / t.robust_scale_px).powi(2));
+            (a + w * r * r, b + w)
+        });
+        let dof = (wsum - 3.0).max(1.0);
+        let variance = (wrr / dof).max(f64::MIN_POSITIVE);
+        out.information = hm / variance;
         // Held components go back to the given value (their step undoes
         // what earlier, wider-gated iterations gave them) rather than take a
         // value the lines cannot vouch for; the others are solved given that.

@@ -117,6 +117,12 @@ pub struct Refinement {
     /// (not part of the report).
     #[serde(skip)]
     doubt: (u32, f64),
+    /// What the image lines say about the correction (forward m, left m,
+    /// heading rad): the inverse of its covariance where it was accepted,
+    /// zero where the given pose stands ([`crate::detect::refine::Solution::information`];
+    /// not part of the report: the map's sightings carry what it made).
+    #[serde(skip)]
+    pub information: nalgebra::Matrix3<f64>,
 }
 
 impl Refinement {
@@ -196,6 +202,11 @@ pub fn refine_pose(
             .collect(),
         accepted: off != Pose2::IDENTITY,
         doubt: (t.doubt_lines_min, t.doubt_explained_min),
+        information: if off != Pose2::IDENTITY {
+            sol.information
+        } else {
+            nalgebra::Matrix3::zeros()
+        },
     };
     Ok((pose, view, refinement))
 }

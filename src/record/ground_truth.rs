@@ -3,6 +3,12 @@
 //! Schema), one message at each image's log time, listing the boxes the
 //! camera sees, relative to the *true* camera pose (the reported pose may
 //! differ). `synth` writes it; `run` scores against it.
+//!
+//! Beyond what the dev set's messages hold, a message may give the true
+//! pose (`pose_m`) and each box its identity across frames (`id`), the
+//! centre of its front face on the floor in the robot's map frame
+//! (`position_m`), and whether it is moving (`moving`): what the map's
+//! tracks are scored against. Each is optional, and left out when absent.
 
 use serde::{Deserialize, Serialize};
 
@@ -11,18 +17,38 @@ pub const TOPIC: &str = "/ground_truth";
 /// Its schema name (schema encoding `jsonschema`, message encoding `json`).
 pub const SCHEMA_NAME: &str = "modelsight.GroundTruth";
 /// The JSON Schema written with the channel.
-pub const JSON_SCHEMA: &str = r#"{"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "modelsight.GroundTruth", "type": "object", "required": ["stamp_ns", "boxes"], "properties": {"stamp_ns": {"type": "integer"}, "boxes": {"type": "array", "items": {"type": "object", "required": ["range_m", "lateral_left_m", "lateral_right_m", "width_m", "height_m"], "properties": {"range_m": {"type": "number"}, "lateral_left_m": {"type": "number"}, "lateral_right_m": {"type": "number"}, "width_m": {"type": "number"}, "height_m": {"type": "number"}, "partial": {"type": "boolean"}}}}}}"#;
+pub const JSON_SCHEMA: &str = r#"{"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "modelsight.GroundTruth", "type": "object", "required": ["stamp_ns", "boxes"], "properties": {"stamp_ns": {"type": "integer"}, "pose_m": {"type": "object", "required": ["x", "y", "theta_deg"], "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "theta_deg": {"type": "number"}}}, "boxes": {"type": "array", "items": {"type": "object", "required": ["range_m", "lateral_left_m", "lateral_right_m", "width_m", "height_m"], "properties": {"range_m": {"type": "number"}, "lateral_left_m": {"type": "number"}, "lateral_right_m": {"type": "number"}, "width_m": {"type": "number"}, "height_m": {"type": "number"}, "partial": {"type": "boolean"}, "id": {"type": "string"}, "position_m": {"type": "object", "required": ["x", "y"], "properties": {"x": {"type": "number"}, "y": {"type": "number"}}}, "moving": {"type": "boolean"}, "footprint_m": {"type": "array", "items": {"type": "object", "required": ["x", "y"], "properties": {"x": {"type": "number"}, "y": {"type": "number"}}}}}}}}}"#;
 
 /// What one frame shows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GroundTruth {
     /// The image's log time, nanoseconds.
     pub stamp_ns: u64,
+    /// The true pose in the robot's map frame (metres, degrees), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose_m: Option<TruePose>,
     pub boxes: Vec<TruthBox>,
 }
 
-/// One box, camera-relative at the true pose.
+/// A pose in the robot's map frame: metres, heading in degrees (REP 103).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruePose {
+    pub x: f64,
+    pub y: f64,
+    pub theta_deg: f64,
+}
+
+/// A point on the floor in the robot's map frame, metres (REP 103).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Xy {
+    pub x: f64,
+    pub y: f64,
+}
+
+/// One box, camera-relative at the true pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TruthBox {
     /// Horizontal distance along the true heading from the camera to the
     /// box's front face, metres.
@@ -38,6 +64,19 @@ pub struct TruthBox {
     /// in logs written before partly seen boxes were listed.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub partial: bool,
+    /// The box's name: the same box in every frame that shows it (a box
+    /// moved to a new place is another name there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    /// The centre of its front face on the floor, in the map frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_m: Option<Xy>,
+    /// It is moving (a person walking).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub moving: bool,
+    /// Its footprint's corners on the floor, in the map frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub footprint_m: Option<Vec<Xy>>,
 }
 
 impl GroundTruth {
@@ -53,9 +92,22 @@ impl GroundTruth {
                 b.width_m,
                 b.height_m,
             ];
-            if !all.iter().all(|v| v.is_finite()) {
+            let at = b.position_m.map_or([0.0; 2], |p| [p.x, p.y]);
+            let corners = b.footprint_m.iter().flatten().flat_map(|p| [p.x, p.y]);
+            if !all
+                .iter()
+                .chain(&at)
+                .copied()
+                .chain(corners)
+                .all(f64::is_finite)
+            {
                 return Err(format!("box {k} has a number that is not finite"));
             }
+        }
+        if let Some(p) = g.pose_m
+            && !(p.x.is_finite() && p.y.is_finite() && p.theta_deg.is_finite())
+        {
+            return Err("the true pose has a number that is not finite".into());
         }
         Ok(g)
     }

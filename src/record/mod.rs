@@ -28,6 +28,6 @@ pub mod message;
 mod pixels;
 pub mod ros2;
 
-pub use ground_truth::{GroundTruth, TruthBox};
+pub use ground_truth::{GroundTruth, TruePose, TruthBox, Xy};
 pub use mcap_file::{McapMessages, RawMessage, RecordError};
 pub use message::{Decoded, MessageKind, StampedPose, classify, decode_message};

@@ -22,6 +22,35 @@ pub fn json_name(v: &impl serde::Serialize) -> Option<String> {
     }
 }
 
+/// Median, 95th percentile and largest of a set of errors.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Spread {
+    pub median: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    /// `None` for no values. The median of an even count is the mean of the two middle values.
+    pub fn of(mut v: Vec<f64>) -> Option<Spread> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Some(Spread {
+            median,
+            p95: v[(0.95 * (n - 1) as f64) as usize],
+            max: v[n - 1],
+        })
+    }
+}
+
 const MODEL: Rgb<u8> = Rgb([255, 200, 0]);
 const KEPT: Rgb<u8> = Rgb([255, 40, 200]);
 const OBSTACLE: Rgb<u8> = Rgb([255, 40, 40]);

@@ -12,6 +12,12 @@
 //! - [`SCENE_TOPIC`], `foxglove.SceneUpdate`: each obstacle as a cube in
 //!   [`BASE_FRAME`], and the shifted path when the decision is to shift
 //!   (every update first deletes the previous frame's entities);
+//! - [`MAP_TOPIC`], `foxglove.SceneUpdate`: the map's tracks in
+//!   [`MAP_FRAME`], fixed in the world while the robot drives: each track a
+//!   frame touched, as it stands after that frame (entity `track/ID`: its
+//!   footprint as a box coloured by status, its 95% ellipse as a flat
+//!   cylinder, a label), and every track as the run ends at the last frame's
+//!   log time (from the report's `map`);
 //! - [`POSE_TOPIC`], `foxglove.PoseInFrame`: the pose the frame was
 //!   processed at (the refined one when refinement was accepted, else the
 //!   logged one) in [`MAP_FRAME`], the robot's global frame;
@@ -48,6 +54,8 @@ pub const FILE_NAME: &str = "annotated.mcap";
 pub const ANNOTATIONS_TOPIC: &str = "/modelsight/annotations";
 /// `foxglove.SceneUpdate`: obstacles and the shifted path, in [`BASE_FRAME`].
 pub const SCENE_TOPIC: &str = "/modelsight/scene";
+/// `foxglove.SceneUpdate`: the map's tracks, in [`MAP_FRAME`].
+pub const MAP_TOPIC: &str = "/modelsight/map";
 /// `foxglove.PoseInFrame`: the pose used, in [`MAP_FRAME`].
 pub const POSE_TOPIC: &str = "/modelsight/pose";
 /// `foxglove.FrameTransform`: `map -> base_link`, `base_link -> camera`.
@@ -100,6 +108,7 @@ pub fn sink(dir: &Path, camera: &Camera) -> Result<Box<dyn FrameSink>, Annotated
 struct Channels {
     annotations: u16,
     scene: u16,
+    map: u16,
     pose: u16,
     transforms: u16,
 }
@@ -118,6 +127,8 @@ pub struct AnnotatedSink {
     camera_forward_m: f64,
     /// The camera: the image annotations go through its lens.
     camera: Camera,
+    /// The last image's log time: the final map is written at it.
+    last_log_time: Option<u64>,
 }
 
 /// The file itself, message by message: what a run's sink and `report
@@ -168,6 +179,7 @@ impl AnnotatedLog {
             annotations: channel(ANNOTATIONS_TOPIC, fg::ImageAnnotations::get_schema())
                 .map_err(mcap_err)?,
             scene: channel(SCENE_TOPIC, fg::SceneUpdate::get_schema()).map_err(mcap_err)?,
+            map: channel(MAP_TOPIC, fg::SceneUpdate::get_schema()).map_err(mcap_err)?,
             pose: channel(POSE_TOPIC, fg::PoseInFrame::get_schema()).map_err(mcap_err)?,
             transforms: channel(TRANSFORMS_TOPIC, fg::FrameTransform::get_schema())
                 .map_err(mcap_err)?,
@@ -179,6 +191,20 @@ impl AnnotatedLog {
             images: Vec::new(),
             sequence: HashMap::new(),
         })
+    }
+
+    /// Write the map's tracks `tracks` (a frame's touched ones, or the whole
+    /// map at the end) at `log_time` on [`MAP_TOPIC`].
+    pub(super) fn write_map(
+        &mut self,
+        log_time: u64,
+        tracks: &[crate::map::MapTrack],
+    ) -> std::io::Result<()> {
+        let m = map_update(timestamp(log_time), tracks);
+        let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
+        m.encode(&mut buf).map_err(other)?;
+        let channel = self.channels.map;
+        self.write(channel, log_time, &buf)
     }
 
     /// The channel of an annotation topic.
@@ -294,6 +320,7 @@ impl AnnotatedSink {
             camera_mount,
             camera_forward_m: camera.forward_m,
             camera: camera.clone(),
+            last_log_time: None,
         })
     }
 
@@ -562,7 +589,7 @@ impl AnnotatedSink {
         let all = p
             .obstacles
             .iter()
-            .map(|o| (o, OBSTACLE))
+            .map(|o| (&o.item, OBSTACLE))
             .chain(p.not_avoided.iter().map(|n| (&n.obstacle, NOT_AVOIDED)));
         let mut farthest: f64 = 0.0;
         for (k, (o, c)) in all.enumerate() {
@@ -632,6 +659,93 @@ impl AnnotatedSink {
     }
 }
 
+/// A track's colour by status (as the plan view draws it).
+fn track_colour(s: crate::map::TrackStatus) -> (f64, f64, f64, f64) {
+    use crate::map::TrackStatus::*;
+    match s {
+        Confirmed => (0.84, 0.15, 0.16, 0.8),
+        Tentative => (0.55, 0.55, 0.55, 0.5),
+        Gone => (0.48, 0.2, 0.58, 0.5),
+        Moving => (1.0, 0.5, 0.05, 0.8),
+    }
+}
+
+/// The map's tracks as scene entities in [`MAP_FRAME`] (replacing the
+/// entities of the same ids).
+pub fn map_update(ts: Option<fg::Timestamp>, tracks: &[crate::map::MapTrack]) -> fg::SceneUpdate {
+    let entities = tracks
+        .iter()
+        .map(|t| {
+            let c = track_colour(t.status);
+            let facing = t.facing_deg.to_radians();
+            let depth = t.depth_m.unwrap_or(crate::map::plan::FACE_SLAB_M);
+            // The footprint stands behind its front face.
+            let (cx, cy) = (
+                t.position_m.x - 0.5 * depth * facing.cos(),
+                t.position_m.y - 0.5 * depth * facing.sin(),
+            );
+            let (radii, angle) = crate::map::plan::ellipse_95(t.cov_m2);
+            let status = crate::map::plan::status_name(t.status);
+            fg::SceneEntity {
+                timestamp: ts,
+                frame_id: MAP_FRAME.into(),
+                id: format!("track/{}", t.id),
+                cubes: vec![fg::CubePrimitive {
+                    pose: Some(fg::Pose {
+                        position: Some(fg::Vector3 {
+                            x: cx,
+                            y: cy,
+                            z: t.height_m / 2.0,
+                        }),
+                        orientation: Some(yaw_quaternion(facing)),
+                    }),
+                    size: Some(fg::Vector3 {
+                        x: depth,
+                        y: t.width_m,
+                        z: t.height_m,
+                    }),
+                    color: Some(color(c.0, c.1, c.2, c.3)),
+                }],
+                cylinders: vec![fg::CylinderPrimitive {
+                    pose: Some(fg::Pose {
+                        position: Some(fg::Vector3 {
+                            x: t.position_m.x,
+                            y: t.position_m.y,
+                            z: 0.002,
+                        }),
+                        orientation: Some(yaw_quaternion(angle)),
+                    }),
+                    size: Some(fg::Vector3 {
+                        x: 2.0 * radii[0],
+                        y: 2.0 * radii[1],
+                        z: 0.002,
+                    }),
+                    bottom_scale: 1.0,
+                    top_scale: 1.0,
+                    color: Some(color(c.0, c.1, c.2, 0.35)),
+                }],
+                texts: vec![fg::TextPrimitive {
+                    pose: Some(identity_pose(
+                        t.position_m.x,
+                        t.position_m.y,
+                        t.height_m + 0.15,
+                    )),
+                    billboard: true,
+                    font_size: 12.0,
+                    scale_invariant: true,
+                    color: rgba((1.0, 1.0, 1.0, 1.0)),
+                    text: format!("track {} ({status}, {})", t.id, t.sightings),
+                }],
+                ..Default::default()
+            }
+        })
+        .collect();
+    fg::SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
 impl FrameSink for AnnotatedSink {
     fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
         let Some(message) = &detail.message else {
@@ -639,6 +753,7 @@ impl FrameSink for AnnotatedSink {
         };
         self.log.copy_image(message)?;
         let t = message.log_time;
+        self.last_log_time = Some(self.last_log_time.map_or(t, |l| l.max(t)));
         let ts = timestamp(t);
         let channels = (
             self.channels.annotations,
@@ -679,6 +794,9 @@ impl FrameSink for AnnotatedSink {
         }
         let scene = self.scene(ts, p);
         self.write_message(channels.1, t, &scene)?;
+        if !p.map_update.is_empty() {
+            self.log.write_map(t, &p.map_update)?;
+        }
 
         // The pose the frame was processed at.
         let used = match &p.pose_refinement {
@@ -721,7 +839,22 @@ impl FrameSink for AnnotatedSink {
         self.write_message(channels.3, t, &mount)
     }
 
-    fn finish(self: Box<Self>, _report: &Path) -> std::io::Result<()> {
+    fn finish(mut self: Box<Self>, report: &Path) -> std::io::Result<()> {
+        // The map as the run ends, at the last frame's time.
+        if let Some(t) = self.last_log_time {
+            #[derive(serde::Deserialize)]
+            struct MapOnly {
+                #[serde(default)]
+                map: Vec<crate::map::MapTrack>,
+            }
+            // Its frames streamed past, not held: a long run's report is big.
+            let rest = super::report::stream_report(std::fs::File::open(report)?, |_| Ok(()))
+                .map_err(other)?;
+            let m: MapOnly = super::report::values_as(&rest).map_err(other)?;
+            if !m.map.is_empty() {
+                self.log.write_map(t, &m.map)?;
+            }
+        }
         self.log.close()?.commit()
     }
 }

@@ -99,7 +99,28 @@ impl From<HtmlError> for std::io::Error {
 /// The sink that writes `dir/index.html` (and its thumbnails and overlays,
 /// drawn through `camera`'s lens onto the frames).
 pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameSink> {
+    sink_for(dir, options, camera, None)
+}
+
+/// [`sink`], with the plan view of the run on `world` (the map's tracks,
+/// the path, the truth; [`crate::map::plan::html_section`]).
+pub fn sink_with_world(
+    dir: &Path,
+    options: HtmlOptions,
+    camera: &Camera,
+    world: crate::world::World,
+) -> Box<dyn FrameSink> {
+    sink_for(dir, options, camera, Some(world))
+}
+
+fn sink_for(
+    dir: &Path,
+    options: HtmlOptions,
+    camera: &Camera,
+    world: Option<crate::world::World>,
+) -> Box<dyn FrameSink> {
     Box::new(HtmlSink {
+        world,
         dir: dir.to_path_buf(),
         options,
         camera: camera.clone(),
@@ -242,6 +263,8 @@ fn kind(skipped: bool, truth: Option<&FrameScore>, obstacles: bool) -> usize {
 }
 
 struct HtmlSink {
+    /// The world, for the plan view.
+    world: Option<crate::world::World>,
     dir: PathBuf,
     options: HtmlOptions,
     /// The run's camera: overlays go through its lens.
@@ -374,7 +397,13 @@ impl FrameSink for HtmlSink {
                 .flatten()
                 .map(|m| m.len()),
         };
-        let shard = publish(&self.dir, &self.staging, report, &shown)?;
+        let shard = publish(
+            &self.dir,
+            &self.staging,
+            report,
+            &shown,
+            self.world.as_ref(),
+        )?;
         self.finished = true;
         let _ = std::fs::remove_dir_all(&self.staging);
         if shard.is_some() {
@@ -393,9 +422,22 @@ pub(super) fn publish(
     staging: &Path,
     report: &Path,
     shown: &Shown,
+    world: Option<&crate::world::World>,
 ) -> std::io::Result<Option<Shard>> {
     let r = ReportView::read(report, &shown.kept)?;
-    let page = page(&r, shown)?;
+    // The plan view needs the world the run used (a merged page has none).
+    let map = world.map(|w| {
+        let listed = &shown.kept;
+        let link = |i: u64| {
+            if listed.contains(&i) {
+                Some(format!("#frame-{i}"))
+            } else {
+                shown.overlays.contains(&i).then(|| overlay_name(i))
+            }
+        };
+        crate::map::plan::html_section(&r.plan, &r.map, w, &link)
+    });
+    let page = page(&r, shown, map.as_deref())?;
     let old = swap_in(dir, staging)?;
     crate::output::write_atomic(&dir.join("index.html"), page.as_bytes())?;
     for d in &old {
@@ -446,6 +488,9 @@ struct ReportView {
     /// The matches' signed errors (range, width, height) against the true range.
     errors: [Points<f64>; 3],
     bands: Vec<Band>,
+    /// The plan view's path and truth boxes, and the map's tracks.
+    plan: crate::map::plan::PlanFrames,
+    map: Vec<crate::map::MapTrack>,
 }
 
 /// A plot's points as they come, at most [`2 * MOST_POINTS`](MOST_POINTS):
@@ -499,6 +544,8 @@ struct ReportRest {
     #[serde(default)]
     score: Option<ScoreView>,
     complete: bool,
+    #[serde(default)]
+    map: Vec<crate::map::MapTrack>,
 }
 
 impl ReportView {
@@ -510,9 +557,11 @@ impl ReportView {
             source,
         })?;
         let mut v = Gathered::new();
+        let mut plan = crate::map::plan::PlanFrames::default();
         let rest = super::report::stream_report(f, |raw| {
             let frame: FrameView = serde_json::from_str(raw.get()).map_err(|e| e.to_string())?;
             v.add(frame, listed);
+            plan.add(raw.get())?;
             Ok(())
         })
         .map_err(|reason| HtmlError::Stream {
@@ -540,6 +589,8 @@ impl ReportView {
             refinement: v.refinement,
             errors: v.errors,
             bands: v.bands,
+            plan,
+            map: r.map,
         })
     }
 
@@ -753,8 +804,8 @@ fn band_of(range_m: f64) -> Option<usize> {
     BANDS.iter().position(|&(a, b)| range_m >= a && range_m < b)
 }
 
-/// The page.
-fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
+/// The page (with the plan view's section `map`, when there is one).
+fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, HtmlError> {
     let mut h = String::new();
     let t = &r.totals;
     let _ = write!(
@@ -952,6 +1003,9 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
     h.push_str("</div>\n");
     if r.score.is_some() {
         h.push_str(&band_table(r));
+    }
+    if let Some(m) = map {
+        h.push_str(m);
     }
     frame_table(&mut h, r, shown);
     // Optional: the page works without it. It tells a test (and a reader of
@@ -1618,6 +1672,7 @@ mod tests {
                 kept: kept.clone(),
                 annotated_bytes: None,
             },
+            None,
         )
         .unwrap();
         assert!(page.len() < 2_000_000, "{} bytes", page.len());

@@ -401,7 +401,11 @@ pub fn merge_with(
     } else {
         None
     };
-    let mut w = ReportWriter::new(super::report::FileSpool::create(out_dir).map_err(werr)?);
+    // The map is made again over every frame in order, as the unsharded run makes it.
+    let mut w = ReportWriter::new(
+        super::report::FileSpool::create(out_dir).map_err(werr)?,
+        header.settings.map.clone(),
+    );
     // Each shard's next frame, read ahead.
     let mut heads = Vec::new();
     for (k, reader) in readers.iter_mut() {
@@ -453,7 +457,7 @@ pub fn merge_with(
             file: files[*k].display().to_string(),
             reason: format!("a frame record is not one `run` writes: {e}"),
         })?;
-        w.raw_frame(&raw, &tally).map_err(werr)?;
+        let touched = w.raw_frame(&raw, &tally).map_err(werr)?;
         if let Some(p) = &mut page {
             p.frame(&tally);
         }
@@ -464,13 +468,14 @@ pub fn merge_with(
                     reason,
                 }
             })?;
-            a.frame(*k, index, stamp)?;
+            a.frame(*k, index, stamp, &touched)?;
         }
     }
     let mut file = AtomicFile::create(&out).map_err(werr)?;
+    let map = w.map();
     w.finish(&header, &problems, true, &mut file)
         .map_err(werr)?;
-    let annotated = annotated.map(|a| a.finish()).transpose()?;
+    let annotated = annotated.map(|a| a.finish(map.as_deref())).transpose()?;
     if let Some(p) = &mut page {
         p.stage(out_dir)?;
     }

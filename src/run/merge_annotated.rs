@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::annotated::{AnnotatedLog, FILE_NAME};
+use super::annotated::{AnnotatedLog, FILE_NAME, MAP_TOPIC, SCENE_TOPIC};
 use super::merge::MergeError;
 use super::merge_page::dir_of;
 use crate::output::AtomicFile;
@@ -70,6 +70,8 @@ pub(super) struct AnnotatedMerge {
     image_topic: String,
     out: AnnotatedLog,
     out_path: PathBuf,
+    /// The last frame's log time: the final map is written at it.
+    last_log_time: Option<u64>,
 }
 
 impl AnnotatedMerge {
@@ -132,11 +134,22 @@ impl AnnotatedMerge {
             image_topic: image_topic.to_string(),
             out,
             out_path,
+            last_log_time: None,
         }))
     }
 
     /// Copy the group of frame `index`, logged at `stamp_ns`, from part `k`.
-    pub(super) fn frame(&mut self, k: usize, index: u64, stamp_ns: u64) -> Result<(), MergeError> {
+    /// Frame `index` (at `stamp_ns`), shard `k`'s, copied; the shard's own
+    /// map messages (its part of the run's map) give way to `map`, the
+    /// tracks the merged map's frame touched, written where the run writes
+    /// them (after the frame's scene).
+    pub(super) fn frame(
+        &mut self,
+        k: usize,
+        index: u64,
+        stamp_ns: u64,
+        map: &[crate::map::MapTrack],
+    ) -> Result<(), MergeError> {
         let out_path = &self.out_path;
         let out_file = |source| MergeError::Write {
             file: out_path.display().to_string(),
@@ -163,6 +176,7 @@ impl AnnotatedMerge {
         }
         part.frames += 1;
         self.out.copy_image(&image).map_err(out_file)?;
+        self.last_log_time = Some(self.last_log_time.map_or(stamp_ns, |t| t.max(stamp_ns)));
         loop {
             let part = &mut self.parts[k];
             let Some(m) = part.read()? else {
@@ -171,6 +185,9 @@ impl AnnotatedMerge {
             if m.topic == self.image_topic {
                 part.next = Some(m);
                 break;
+            }
+            if m.topic == MAP_TOPIC {
+                continue;
             }
             let Some(channel) = self.out.annotation_channel(&m.topic) else {
                 return Err(incomplete(
@@ -184,12 +201,20 @@ impl AnnotatedMerge {
             self.out
                 .write(channel, m.log_time, &m.data)
                 .map_err(out_file)?;
+            if m.topic == SCENE_TOPIC && !map.is_empty() {
+                self.out.write_map(m.log_time, map).map_err(out_file)?;
+            }
         }
         Ok(())
     }
 
     /// Every shard's log copied whole: the merged file, ended, to commit.
-    pub(super) fn finish(self) -> Result<AtomicFile, MergeError> {
+    /// (`map`: the merged run's map, written at the last frame's time as
+    /// the run writes it.)
+    pub(super) fn finish(
+        mut self,
+        map: Option<&[crate::map::MapTrack]>,
+    ) -> Result<AtomicFile, MergeError> {
         for p in &self.parts {
             if p.next.is_some() {
                 return Err(incomplete(
@@ -202,6 +227,16 @@ impl AnnotatedMerge {
             }
         }
         let file = self.out_path.display().to_string();
+        if let (Some(t), Some(map)) = (self.last_log_time, map)
+            && !map.is_empty()
+        {
+            self.out
+                .write_map(t, map)
+                .map_err(|source| MergeError::Write {
+                    file: file.clone(),
+                    source,
+                })?;
+        }
         self.out
             .close()
             .map_err(|source| MergeError::Write { file, source })

@@ -310,7 +310,7 @@ impl PageMerge {
             annotated_bytes,
         };
         let page = out_dir.join("index.html");
-        let done = html::publish(out_dir, &staging, report, &shown);
+        let done = html::publish(out_dir, &staging, report, &shown, None);
         let _ = std::fs::remove_dir_all(&staging);
         crate::output::release_temporary(&staging);
         done.map_err(|source| MergeError::Write {

@@ -38,7 +38,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::detect::IsolationMethod;
-use crate::frames::{FramedPose, PoseFrame};
+use crate::frames::{FramedPose, PoseDeg, PoseFrame};
 use crate::output::AtomicFile;
 use crate::pipeline::{LoadedScene, StageTimings, run_frame};
 use crate::record::{self, Decoded, MessageKind};
@@ -293,7 +293,15 @@ pub fn execute_with(
         file: report_path.display().to_string(),
         source,
     };
-    let mut writer = report::ReportWriter::new(report::FileSpool::create(dir).map_err(out_err)?);
+    let map_settings = crate::map::MapSettings {
+        thresholds: thresholds.map.clone(),
+        vision_to_robot: scene.world.frame.transform,
+        units: scene.world.units,
+    };
+    let mut writer = report::ReportWriter::new(
+        report::FileSpool::create(dir).map_err(out_err)?,
+        Some(map_settings.clone()),
+    );
     let stop_writing = AtomicBool::new(false);
 
     let built = scene.scene();
@@ -339,10 +347,10 @@ pub fn execute_with(
             let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
             for (seq, p) in done.iter() {
                 waiting.insert(seq, p);
-                while let Some(p) = waiting.remove(&next) {
+                while let Some(mut p) = waiting.remove(&next) {
                     next += 1;
                     let mut written = || -> std::io::Result<()> {
-                        writer.frame(&p.record)?;
+                        writer.frame(&mut p.record)?;
                         if let Some(d) = &p.detail {
                             for s in sinks.iter_mut() {
                                 s.frame(&p.record, d)?;
@@ -501,6 +509,7 @@ pub fn execute_with(
             }
             .into(),
             truth_topic: record::ground_truth::TOPIC.into(),
+            map: Some(map_settings),
         },
     };
     // Stopped by a signal: only report.partial.json is written, beside a
@@ -822,13 +831,20 @@ impl FrameContext<'_> {
             ));
         }
         let world = self.setup.world;
-        let (vision, robot_pose) = match pose.body_in_world(world) {
+        let (vision, robot_pose): (FramedPose, PoseDeg) = match pose.body_in_world(world) {
             Ok(body) => (
                 FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
                 world.frame.vision_local_to_robot(body).into(),
             ),
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
+        let (obstacles, not_avoided, view_m) = self.on_the_map(
+            robot_pose,
+            r.pose_refinement.as_ref(),
+            &r.floor_region,
+            &r.trust,
+            &r.detections,
+        );
         if want {
             detail.detections = Some(r.detections.clone());
             detail.model_lines = Some(r.model_lines);
@@ -853,16 +869,97 @@ impl FrameContext<'_> {
                     pose_refinement: r.pose_refinement,
                     tilt_used_deg: tilt.map(f64::to_degrees),
                     trust: r.trust,
-                    obstacles: d.obstacles,
-                    not_avoided: d.not_avoided,
+                    obstacles,
+                    not_avoided,
                     unranged: d.unranged,
                     avoidance: d.avoidance,
+                    view_m,
+                    map_update: Vec::new(),
                 })),
                 truth: score,
             },
             timings: Some(FrameTimings { decode_ms, stages }),
             detail: want.then_some(detail),
         }
+    }
+}
+
+impl FrameContext<'_> {
+    /// The frame's obstacles with their sightings on the map, and its view
+    /// (for a trusted frame), from the pose it was processed at
+    /// (`crate::map`).
+    #[allow(clippy::type_complexity)]
+    fn on_the_map(
+        &self,
+        logged: PoseDeg,
+        refinement: Option<&crate::pipeline::Refinement>,
+        floor: &crate::view::floor::FloorRegion,
+        trust: &crate::pipeline::FrameTrust,
+        d: &crate::detect::Detections,
+    ) -> (
+        Vec<crate::map::Tracked<crate::detect::Obstacle>>,
+        Vec<crate::map::Tracked<crate::detect::NotAvoided>>,
+        Option<crate::map::View>,
+    ) {
+        use crate::map::{Tracked, near_hull, pose_covariance, pose_used, sighting};
+        let t = self.setup.thresholds;
+        let cam = self.setup.camera;
+        let pose = pose_used(
+            crate::frames::Pose2::new(logged.x, logged.y, logged.theta_deg.to_radians()),
+            refinement,
+        );
+        let cov = pose_covariance(refinement, &t.map);
+        let observe = |o: &crate::detect::Obstacle| {
+            (
+                sighting(o, cam, pose, &cov, &t.map),
+                near_hull(o, cam, pose),
+            )
+        };
+        let obstacles = d
+            .obstacles
+            .iter()
+            .map(|o| {
+                let (sighting, near_hull_m) = observe(o);
+                Tracked {
+                    item: o.clone(),
+                    sighting,
+                    near_hull_m,
+                    track: None,
+                }
+            })
+            .collect();
+        // An obstacle beyond a wall is real (in a doorway's recess); one
+        // beyond the trusted range is not measured well enough to map.
+        let not_avoided = d
+            .not_avoided
+            .iter()
+            .map(|n| match n.reason {
+                crate::detect::NotAvoidedReason::BeyondWall => {
+                    let (sighting, near_hull_m) = observe(&n.obstacle);
+                    Tracked {
+                        item: n.clone(),
+                        sighting,
+                        near_hull_m,
+                        track: None,
+                    }
+                }
+                crate::detect::NotAvoidedReason::BeyondTrustedRange => {
+                    Tracked::untracked(n.clone())
+                }
+            })
+            .collect();
+        let view = if trust.unknown.is_none() {
+            crate::map::View::of(
+                floor,
+                cam,
+                pose,
+                t.obstacles.max_trusted_range_m,
+                t.matching.side_margin_px,
+            )
+        } else {
+            None
+        };
+        (obstacles, not_avoided, view)
     }
 }
 

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::detect::{Avoidance, NotAvoided, Obstacle, Unranged};
 use crate::frames::{FramedPose, PoseDeg};
+use crate::map::{MapSettings, MapTrack, Tracked, Tracker, View};
 use crate::pipeline::{FrameTrust, Refinement};
 
 use super::score::{FrameScore, RunScore, ScoreSum};
@@ -65,6 +66,10 @@ pub struct Settings {
     pub method: String,
     /// The ground-truth topic looked for.
     pub truth_topic: String,
+    /// How the map's tracks are made (the thresholds' `map` and the
+    /// world's frame); absent from reports made before the map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapSettings>,
 }
 
 /// One frame's record.
@@ -116,11 +121,19 @@ pub struct ProcessedFrame {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tilt_used_deg: Option<f64>,
     pub trust: FrameTrust,
-    pub obstacles: Vec<Obstacle>,
-    pub not_avoided: Vec<NotAvoided>,
+    /// Each with its sighting on the map and its track ([`Tracked`]).
+    pub obstacles: Vec<Tracked<Obstacle>>,
+    pub not_avoided: Vec<Tracked<NotAvoided>>,
     pub unranged: Vec<Unranged>,
     #[serde(flatten)]
     pub avoidance: Avoidance,
+    /// The floor the frame could see within trusted range (a trusted frame).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub view_m: Option<View>,
+    /// The tracks this frame touched, as they stood after it (for the
+    /// outputs drawn frame by frame; the report's `map` has the final ones).
+    #[serde(skip)]
+    pub map_update: Vec<MapTrack>,
 }
 
 /// The few fields of a frame record that totals are made of, read back
@@ -401,25 +414,66 @@ pub struct ReportWriter<S: Spool> {
     spool: S,
     frames: u64,
     sum: TotalsSum,
+    /// The map's tracks, made as frames are written (with map settings).
+    tracker: Option<Tracker>,
 }
 
 impl<S: Spool> ReportWriter<S> {
-    pub fn new(spool: S) -> ReportWriter<S> {
+    /// A writer whose frames are tracked into a map when `map` is given.
+    pub fn new(spool: S, map: Option<MapSettings>) -> ReportWriter<S> {
         ReportWriter {
             spool,
             frames: 0,
             sum: TotalsSum::default(),
+            tracker: map.map(Tracker::new),
         }
     }
 
-    /// A frame as processed.
-    pub fn frame(&mut self, f: &FrameRecord) -> std::io::Result<()> {
+    /// A frame as processed: tracked (its obstacles' `track` and its
+    /// `map_update` filled in), then written.
+    pub fn frame(&mut self, f: &mut FrameRecord) -> std::io::Result<()> {
         let line = serde_json::to_string(f).map_err(std::io::Error::other)?;
-        self.raw_frame(&line, &f.tally())
+        let Some(tracker) = &mut self.tracker else {
+            return self.raw_frame(&line, &f.tally()).map(|_| ());
+        };
+        let taken = tracker.take_line(&line).map_err(std::io::Error::other)?;
+        if let FrameOutcome::Processed(p) = &mut f.outcome {
+            let mut ids = taken.ids.iter().copied();
+            for o in &mut p.obstacles {
+                o.track = ids.next().flatten();
+            }
+            for o in &mut p.not_avoided {
+                o.track = ids.next().flatten();
+            }
+            p.map_update = taken.touched;
+        }
+        self.push(&taken.line, &f.tally())
     }
 
-    /// A frame as another report wrote it (`line` is its JSON text).
-    pub fn raw_frame(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
+    /// A frame as another report wrote it (`line` is its JSON text),
+    /// tracked again where this writer makes a map (its `track` fields
+    /// rewritten): a merged report's tracks are those of the whole run.
+    /// Returns the tracks the frame touched, as they now stand.
+    pub fn raw_frame(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<Vec<MapTrack>> {
+        match &mut self.tracker {
+            Some(tracker) => {
+                let taken = tracker
+                    .take_line(line)
+                    .map_err(|e| std::io::Error::other(format!("frame {}: {e}", tally.index)))?;
+                self.push(&taken.line, tally)?;
+                Ok(taken.touched)
+            }
+            None => self.push(line, tally).map(|()| Vec::new()),
+        }
+    }
+
+    /// The map as it stands (what [`ReportWriter::finish`] writes), when
+    /// this writer makes one.
+    pub fn map(&self) -> Option<Vec<MapTrack>> {
+        self.tracker.as_ref().map(Tracker::tracks)
+    }
+
+    fn push(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
         let sep = if self.frames == 0 { "" } else { "," };
         write!(self.spool, "{sep}\n    {line}")?;
         self.frames += 1;
@@ -438,9 +492,13 @@ impl<S: Spool> ReportWriter<S> {
         complete: bool,
         out: &mut dyn Write,
     ) -> std::io::Result<(Totals, Option<RunScore>, Vec<Problem>)> {
-        let (totals, score, findings) = self.sum.finish(&header.settings.pose_frame);
+        let (totals, mut score, findings) = self.sum.finish(&header.settings.pose_frame);
         let all: Vec<Problem> = problems.iter().chain(&findings).cloned().collect();
         let problems = &all[..];
+        let map = self.tracker.as_ref().map(Tracker::tracks);
+        if let (Some(s), Some(t)) = (&mut score, &self.tracker) {
+            s.map = t.score();
+        }
         let h = serde_json::to_string_pretty(header).map_err(std::io::Error::other)?;
         // The header object without its closing brace, then the frames.
         let open = h.strip_suffix("\n}").unwrap_or(&h);
@@ -450,12 +508,15 @@ impl<S: Spool> ReportWriter<S> {
         struct End<'a> {
             problems: &'a [Problem],
             totals: &'a Totals,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            map: Option<Vec<MapTrack>>,
             score: Option<RunScore>,
             complete: bool,
         }
         let end = serde_json::to_string_pretty(&End {
             problems,
             totals: &totals,
+            map,
             score: score.clone(),
             complete,
         })

@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::detect::Obstacle;
 use crate::record::TruthBox;
+pub use crate::report::Spread;
 
 /// An obstacle's measures, in the truth's terms.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Measured {
     pub measures: TruthBox,
     /// The obstacle is near (its foot below the image): its range and height
@@ -30,6 +31,10 @@ pub fn measures(o: &Obstacle) -> Measured {
             // `partial` is the truth's (the border cuts the box); what
             // scoring needs of a detection is `near`.
             partial: false,
+            id: None,
+            position_m: None,
+            moving: false,
+            footprint_m: None,
         },
         near: o.near,
     }
@@ -159,34 +164,9 @@ pub struct RunScore {
     pub range_error: Option<Spread>,
     /// Absolute width and height errors of the matches together, metres.
     pub size_error_m: Option<Spread>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Spread {
-    pub median: f64,
-    pub p95: f64,
-    pub max: f64,
-}
-
-impl Spread {
-    /// `None` for no values. The median of an even count is the mean of the two middle values.
-    pub fn of(mut v: Vec<f64>) -> Option<Spread> {
-        if v.is_empty() {
-            return None;
-        }
-        v.sort_by(f64::total_cmp);
-        let n = v.len();
-        let median = if n % 2 == 1 {
-            v[n / 2]
-        } else {
-            0.5 * (v[n / 2 - 1] + v[n / 2])
-        };
-        Some(Spread {
-            median,
-            p95: v[(0.95 * (n - 1) as f64) as usize],
-            max: v[n - 1],
-        })
-    }
+    /// The map's tracks against the truth (when the run made a map).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::map::MapScore>,
 }
 
 /// Values kept for their median and p95: every one up to [`Sample::MOST`],
@@ -281,6 +261,7 @@ impl ScoreSum {
             precision: ratio(matched, self.detections),
             range_error: self.range.spread(),
             size_error_m: self.size.spread(),
+            map: None,
         })
     }
 }
@@ -318,6 +299,10 @@ mod tests {
             width_m: 0.4,
             height_m: 0.3,
             partial: false,
+            id: None,
+            position_m: None,
+            moving: false,
+            footprint_m: None,
         }
     }
 
@@ -330,6 +315,10 @@ mod tests {
                 width_m,
                 height_m: 0.3,
                 partial: false,
+                id: None,
+                position_m: None,
+                moving: false,
+                footprint_m: None,
             },
             near: false,
         }

@@ -84,11 +84,12 @@ fn stream_seed(seed: u64, stream: u64) -> u64 {
     SplitMix64(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03)).next_u64()
 }
 
-/// The pose the robot reports for the true pose `body`: in its global
-/// frame (metres, radians), plus the scenario's noise drawn from `rng`.
-fn reported_pose(s: &Scenario, body: Pose2, rng: &mut SplitMix64) -> Pose2 {
+/// The pose the robot reports for the true pose `body` at `t_s`: in its
+/// global frame (metres, radians), plus the scenario's noise then (a
+/// burst's, or `pose_noise`'s) drawn from `rng`.
+fn reported_pose(s: &Scenario, body: Pose2, t_s: f64, rng: &mut SplitMix64) -> Pose2 {
     let truth = s.world.frame.vision_local_to_robot(body);
-    let n = s.pose_noise;
+    let n = s.pose_noise_at(t_s);
     if n.sigma_m == 0.0 && n.sigma_deg == 0.0 {
         return truth;
     }
@@ -103,8 +104,9 @@ fn reported_pose(s: &Scenario, body: Pose2, rng: &mut SplitMix64) -> Pose2 {
 
 /// Render every frame of `s` and write the run to `out` as MCAP.
 pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary, SynthError> {
-    let mut scene = Scene::build(&s.world);
-    let first_box_instance = scene.instances.len();
+    let world_scene = Scene::build(&s.world);
+    let first_box_instance = world_scene.instances.len();
+    let mut scene = world_scene.clone();
     if let Some(o) = &s.obstacles {
         add_boxes(&mut scene, &o.boxes, o.units);
     }
@@ -153,6 +155,14 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
         // Rendered as the camera is really mounted at that moment; the
         // camera file (`s.camera`) is what a run of the log is given.
         let camera = s.camera_at(f);
+        // Boxes that move stand where their motions put them now.
+        let placed = s.boxes_at(f.t_s);
+        if !s.motions.is_empty()
+            && let Some((o, _)) = &placed
+        {
+            scene = world_scene.clone();
+            add_boxes(&mut scene, &o.boxes, o.units);
+        }
         let img = render(&scene, &camera, f.body, &s.palette, &sensor);
         let image_msg = match s.image {
             ImageFormat::Raw => {
@@ -169,17 +179,33 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
                 ros2::compressed_image(t, CAMERA_FRAME_ID, "jpeg", &jpeg)?
             }
         };
-        let reported = reported_pose(s, f.body, &mut pose_rng);
+        let reported = reported_pose(s, f.body, f.t_s, &mut pose_rng);
         let pose_msg = ros2::pose_stamped(t, MAP_FRAME_ID, reported)?;
-        let boxes = match &s.obstacles {
-            Some(o) => truth::visible_boxes(&scene, first_box_instance, o, &camera, f.body),
+        let boxes = match &placed {
+            Some((o, ids)) => truth::visible_boxes(
+                &scene,
+                first_box_instance,
+                o,
+                ids,
+                &camera,
+                &s.world.frame,
+                f.body,
+            ),
             None => Vec::new(),
         };
         boxes_seen += boxes.len();
-        let truth_msg = serde_json::to_vec(&GroundTruth { stamp_ns: t, boxes }).map_err(|e| {
-            SynthError::Mcap {
-                reason: format!("ground truth of frame {k}: {e}"),
-            }
+        let true_pose = s.world.frame.vision_local_to_robot(f.body);
+        let truth = GroundTruth {
+            stamp_ns: t,
+            pose_m: Some(ground_truth::TruePose {
+                x: true_pose.x,
+                y: true_pose.y,
+                theta_deg: true_pose.theta.to_degrees(),
+            }),
+            boxes,
+        };
+        let truth_msg = serde_json::to_vec(&truth).map_err(|e| SynthError::Mcap {
+            reason: format!("ground truth of frame {k}: {e}"),
         })?;
         let sequence = u32::try_from(k).unwrap_or(u32::MAX);
         for (channel_id, data) in [

@@ -20,6 +20,11 @@
 //!     ),
 //!     // or: path: Timed(poses: [(t_s: 0.0, x: 49.0, y: 100.0, theta_deg: 0.0), ..]),
 //!     pose_noise: (sigma_m: 0.01, sigma_deg: 0.2),   // the reported pose's error
+//!     // a stretch of worse pose error: from_s..to_s, sigmas instead of pose_noise's
+//!     pose_bursts: [(from_s: 10.0, to_s: 14.0, sigma_m: 0.05, sigma_deg: 1.0)],
+//!     // boxes that move: `jump` to each key's place at its time, or `walk`
+//!     // straight from key to key (standing at the first before it, the last after)
+//!     motions: [Motion(box: "crate", between: jump, keys: [(t_s: 20.0, centre: (60.0, 310.0))])],
 //!     seed: 7,
 //!     sensor: (noise: 2.0, blur_px: 0.45),
 //!     image: Jpeg(85),                         // or Raw
@@ -85,6 +90,13 @@ pub struct ScenarioFile {
     /// How far the *reported* pose is from the true one; default: exact.
     #[serde(default)]
     pub pose_noise: Option<PoseNoise>,
+    /// Stretches of the run whose reported pose errs more (or less): their
+    /// sigmas replace `pose_noise`'s; default none.
+    #[serde(default)]
+    pub pose_bursts: Vec<PoseBurst>,
+    /// Boxes that move during the run; default none.
+    #[serde(default)]
+    pub motions: Vec<Motion>,
     /// Seed of the pose noise and the sensor noise (the same seed gives the
     /// same file, byte for byte).
     #[serde(default)]
@@ -195,6 +207,58 @@ pub struct PoseNoise {
     pub sigma_deg: f64,
 }
 
+/// A stretch of time (`from_s <= t < to_s`, seconds after `start_ns`)
+/// whose reported poses have these sigmas instead of `pose_noise`'s.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseBurst {
+    pub from_s: f64,
+    pub to_s: f64,
+    pub sigma_m: f64,
+    pub sigma_deg: f64,
+}
+
+/// A box of `obstacles` that moves.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename = "Motion", deny_unknown_fields)]
+pub struct Motion {
+    /// The box's name.
+    #[serde(rename = "box")]
+    pub box_name: String,
+    /// How it gets from one key to the next.
+    pub between: Between,
+    /// Where it is at given times, in time order.
+    pub keys: Vec<MotionKey>,
+}
+
+/// How a moving box gets from one key to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Between {
+    /// It stands where its `Box` puts it until the first key's time, then
+    /// at each key's place from that key's time on: a box moved while
+    /// nobody looked. Each place is another box for the ground truth
+    /// (`name`, then `name@1`, `name@2`, ...).
+    Jump,
+    /// It moves straight at constant speed from each key to the next (its
+    /// yaw turning evenly), standing at the first key before its time and
+    /// at the last after: a person walking. The ground truth marks it
+    /// `moving` while it moves.
+    Walk,
+}
+
+/// Where a moving box is at `t_s` seconds after `start_ns`: its centre, in
+/// the obstacles' units and the vision frame, and its yaw (degrees,
+/// default 0).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionKey {
+    pub t_s: f64,
+    pub centre: (f64, f64),
+    #[serde(default)]
+    pub yaw_deg: f64,
+}
+
 /// Sensor effects of the renderer.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -234,6 +298,8 @@ pub struct Topics {
 pub struct PlannedFrame {
     /// Log time, nanoseconds.
     pub log_time_ns: u64,
+    /// Seconds after the scenario's `start_ns`.
+    pub t_s: f64,
     /// The true pose, in the vision frame's own axes (metres, radians from
     /// vision +x): the frame the world geometry is built in.
     pub body: Pose2,
@@ -248,6 +314,9 @@ pub struct Scenario {
     pub obstacles: Option<ObstaclesFile>,
     pub frames: Vec<PlannedFrame>,
     pub pose_noise: PoseNoise,
+    pub pose_bursts: Vec<PoseBurst>,
+    /// Moving boxes, by their index in `obstacles`.
+    pub motions: Vec<(usize, Motion)>,
     pub seed: u64,
     pub sensor: SensorSpec,
     pub image: ImageFormat,
@@ -287,6 +356,88 @@ impl Scenario {
             ..mounted.clone()
         }
     }
+
+    /// The reported pose's sigmas at `t_s`: a burst's, or `pose_noise`'s.
+    pub fn pose_noise_at(&self, t_s: f64) -> PoseNoise {
+        self.pose_bursts
+            .iter()
+            .find(|b| t_s >= b.from_s && t_s < b.to_s)
+            .map_or(self.pose_noise, |b| PoseNoise {
+                sigma_m: b.sigma_m,
+                sigma_deg: b.sigma_deg,
+            })
+    }
+
+    /// The boxes as they stand at `t_s`, each with its identity for the
+    /// ground truth and whether it is moving then. `None` without boxes.
+    pub fn boxes_at(&self, t_s: f64) -> Option<(ObstaclesFile, Vec<PlacedBox>)> {
+        let o = self.obstacles.as_ref()?;
+        let mut file = o.clone();
+        let mut placed: Vec<PlacedBox> = o
+            .boxes
+            .iter()
+            .map(|b| PlacedBox {
+                id: b.name.clone(),
+                moving: false,
+            })
+            .collect();
+        for (k, m) in &self.motions {
+            let (Some(b), Some(p)) = (file.boxes.get_mut(*k), placed.get_mut(*k)) else {
+                continue;
+            };
+            let keys = &m.keys;
+            match m.between {
+                Between::Jump => {
+                    if let Some(i) = keys.iter().rposition(|key| key.t_s <= t_s) {
+                        b.centre = keys[i].centre;
+                        b.yaw_deg = keys[i].yaw_deg;
+                        p.id = format!("{}@{}", b.name, i + 1);
+                    }
+                }
+                Between::Walk => {
+                    let next = keys.iter().position(|key| key.t_s > t_s);
+                    let (c, yaw, moving) = match next {
+                        Some(0) | None => {
+                            let key = if next.is_none() {
+                                keys.last()
+                            } else {
+                                keys.first()
+                            };
+                            let Some(key) = key else { continue };
+                            (key.centre, key.yaw_deg, false)
+                        }
+                        Some(i) => {
+                            let (a, z) = (keys[i - 1], keys[i]);
+                            let u = (t_s - a.t_s) / (z.t_s - a.t_s);
+                            let turn =
+                                normalize_angle((z.yaw_deg - a.yaw_deg).to_radians()).to_degrees();
+                            (
+                                (
+                                    a.centre.0 + u * (z.centre.0 - a.centre.0),
+                                    a.centre.1 + u * (z.centre.1 - a.centre.1),
+                                ),
+                                a.yaw_deg + u * turn,
+                                a.centre != z.centre,
+                            )
+                        }
+                    };
+                    b.centre = c;
+                    b.yaw_deg = yaw;
+                    p.moving = moving;
+                }
+            }
+        }
+        Some((file, placed))
+    }
+}
+
+/// A box's identity in a frame's ground truth.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlacedBox {
+    /// Its name, or `name@k` at the k-th place a `jump` motion puts it.
+    pub id: String,
+    /// A `walk` motion is moving it.
+    pub moving: bool,
 }
 
 /// The camera `camera` mounted as `m` says (lengths in `units`), or a
@@ -496,6 +647,19 @@ impl RonFile for Scenario {
                 MAX_SIGMA_DEG,
                 "deg",
             );
+        let mut bursts_ok = true;
+        for (k, b) in raw.pose_bursts.iter().enumerate() {
+            let at = |f: &str| format!("pose_bursts[{k}].{f}");
+            bursts_ok &= c.range(&at("sigma_m"), b.sigma_m, 0.0, MAX_SIGMA_M, "m")
+                & c.range(&at("sigma_deg"), b.sigma_deg, 0.0, MAX_SIGMA_DEG, "deg")
+                & c.range(&at("from_s"), b.from_s, 0.0, 1e9, "s")
+                & c.range(&at("to_s"), b.to_s, b.from_s.max(0.0), 1e9, "s");
+        }
+        let motions = check_motions(
+            &mut c,
+            &raw.motions,
+            obstacles.as_ref().and_then(Option::as_ref),
+        );
         if let ImageFormat::Jpeg(q) = raw.image
             && !(1..=100).contains(&q)
         {
@@ -527,17 +691,24 @@ impl RonFile for Scenario {
             _ => None,
         };
 
-        let value = match (world, camera, palette, obstacles, frames) {
-            (Some(world), Some(camera), Some(palette), Some(obstacles), Some(frames))
-                if sensor_ok && noise_ok && topics_ok && mount_ok =>
-            {
-                Some(Scenario {
+        let value = match (world, camera, palette, obstacles, frames, motions) {
+            (
+                Some(world),
+                Some(camera),
+                Some(palette),
+                Some(obstacles),
+                Some(frames),
+                Some(motions),
+            ) if sensor_ok && noise_ok && topics_ok && mount_ok && bursts_ok => {
+                let s = Scenario {
                     world,
                     camera,
                     palette,
                     obstacles,
                     frames,
                     pose_noise: noise,
+                    pose_bursts: raw.pose_bursts.clone(),
+                    motions,
                     seed: raw.seed,
                     sensor: raw.sensor,
                     image: raw.image,
@@ -547,12 +718,119 @@ impl RonFile for Scenario {
                     rock: raw.true_mount.and_then(|m| m.rock),
                     inputs,
                     file_warnings,
-                })
+                };
+                // A moving box must not run into the robot.
+                check_moving_boxes(&mut c, &s).then_some(s)
             }
             _ => None,
         };
         (value, c.issues)
     }
+}
+
+/// Each motion names a box of the scenario once, with keys whose times
+/// increase and whose numbers are finite; `None` after an error.
+fn check_motions(
+    c: &mut Checker,
+    motions: &[Motion],
+    obstacles: Option<&ObstaclesFile>,
+) -> Option<Vec<(usize, Motion)>> {
+    let before = c.issues.len();
+    let mut out: Vec<(usize, Motion)> = Vec::new();
+    for (k, m) in motions.iter().enumerate() {
+        let at = format!("motions[{k}]");
+        let found = obstacles.and_then(|o| o.boxes.iter().position(|b| b.name == m.box_name));
+        let Some(index) = found else {
+            c.error(
+                "scenario::motion_box",
+                &format!("{at}.box"),
+                "no such box",
+                format!(
+                    "motion {k} moves the box `{}`, which the scenario does not have",
+                    m.box_name
+                ),
+                "name one of the boxes of `obstacles`",
+            );
+            continue;
+        };
+        if out.iter().any(|(i, _)| *i == index) {
+            c.error(
+                "scenario::motion_box",
+                &format!("{at}.box"),
+                "moved twice",
+                format!("the box `{}` has more than one motion", m.box_name),
+                "give each moving box one motion, with all its keys",
+            );
+            continue;
+        }
+        if m.keys.is_empty() {
+            c.error(
+                "scenario::motion_keys",
+                &format!("{at}.keys"),
+                "no keys",
+                format!("motion {k} has no keys"),
+                "give at least one `(t_s: .., centre: (.., ..))`",
+            );
+            continue;
+        }
+        let mut last = f64::NEG_INFINITY;
+        for (j, key) in m.keys.iter().enumerate() {
+            let at = format!("{at}.keys[{j}]");
+            if !(key.t_s.is_finite() && key.t_s >= 0.0 && key.t_s > last) {
+                c.error(
+                    "scenario::time",
+                    &format!("{at}.t_s"),
+                    "this time",
+                    format!(
+                        "time {} s is not finite, not >= 0, or not after the key before",
+                        key.t_s
+                    ),
+                    "times are finite seconds after `start_ns`, strictly increasing",
+                );
+            }
+            last = key.t_s;
+            let ok = [key.centre.0, key.centre.1, key.yaw_deg]
+                .iter()
+                .all(|v| v.is_finite() && v.abs() <= MAX_COORD_M);
+            if !ok {
+                c.error(
+                    "scenario::motion_keys",
+                    &at,
+                    "this key",
+                    "a key's centre or yaw is not finite or not of a sane size".into(),
+                    "give the centre in the obstacles' units and the yaw in degrees",
+                );
+            }
+        }
+        out.push((index, m.clone()));
+    }
+    (c.issues.len() == before).then_some(out)
+}
+
+/// No frame's true pose stands inside a box where the motions put it then.
+fn check_moving_boxes(c: &mut Checker, s: &Scenario) -> bool {
+    if s.motions.is_empty() {
+        return true;
+    }
+    for f in &s.frames {
+        let Some((boxes, _)) = s.boxes_at(f.t_s) else {
+            return true;
+        };
+        if let Some(b) = inside_box(Some(&boxes), f.body) {
+            c.error(
+                "scenario::in_box",
+                "motions",
+                "runs into the robot",
+                format!(
+                    "at {:.3} s the moving box `{}` stands where the robot is",
+                    f.t_s, b.name
+                ),
+                "change the motion's keys or the path",
+            );
+            return false;
+        }
+    }
+    true
 }
 
 /// Topics are ROS names (a `/`, then no blanks) and distinct.
@@ -793,6 +1071,7 @@ fn plan(
         }
         frames.push(PlannedFrame {
             log_time_ns: raw.start_ns + offset as u64,
+            t_s: offset / 1e9,
             body,
         });
     }

@@ -15,6 +15,9 @@
 //!   face's two vertical edges (robot-local y, left positive), the left the
 //!   larger; the robot's centre is the origin, as in detection's lateral.
 //! - `width_m`: the front face's width; `height_m`: the box's height.
+//! - `id`: the box's name (`name@k` at the k-th place a `jump` motion puts
+//!   it); `position_m`: the front face's centre on the floor in the map
+//!   frame; `moving`: a `walk` motion moves it now.
 //!
 //! A box is listed when it is wholly in front of the camera and not hidden:
 //! at least half of a grid of points on its front face must be inside the
@@ -26,9 +29,10 @@
 
 use nalgebra::Point3;
 
+use super::scenario::PlacedBox;
 use crate::camera::Camera;
-use crate::frames::Pose2;
-use crate::record::TruthBox;
+use crate::frames::{Pose2, VisionFrame};
+use crate::record::{TruthBox, Xy};
 use crate::view::project::CameraView;
 use crate::view::render::{FaceBuffer, ObstaclesFile, rasterize};
 use crate::view::scene::Scene;
@@ -91,13 +95,16 @@ impl Placed {
 /// The boxes of `obstacles` the camera sees from the true pose `body`
 /// (vision frame's own axes, metres, radians), nearest first. `scene` holds
 /// the world and the boxes, box `k` being the scene's instance
-/// `first_box_instance + k`; the z-buffer is computed only when some box
-/// passes the geometric tests.
+/// `first_box_instance + k`, whose identity is `ids[k]`; the z-buffer is
+/// computed only when some box passes the geometric tests. `frame` puts
+/// the front faces' centres in the map frame.
 pub fn visible_boxes(
     scene: &Scene,
     first_box_instance: usize,
     obstacles: &ObstaclesFile,
+    ids: &[PlacedBox],
     camera: &Camera,
+    frame: &VisionFrame,
     body: Pose2,
 ) -> Vec<TruthBox> {
     let view = CameraView::new(camera, body);
@@ -143,6 +150,12 @@ pub fn visible_boxes(
             .iter()
             .map(|&p| along(p, cam, heading))
             .fold(f64::INFINITY, f64::min);
+        let mid = frame.vision_local_to_robot(Pose2::new(
+            0.5 * (ends[0][0] + ends[1][0]),
+            0.5 * (ends[0][1] + ends[1][1]),
+            0.0,
+        ));
+        let id = ids.get(k);
         out.push(TruthBox {
             range_m: range,
             lateral_left_m: lat[0].max(lat[1]),
@@ -150,6 +163,19 @@ pub fn visible_boxes(
             width_m: width,
             height_m: placed.height,
             partial,
+            id: Some(id.map_or_else(|| b.name.clone(), |p| p.id.clone())),
+            position_m: Some(Xy { x: mid.x, y: mid.y }),
+            moving: id.is_some_and(|p| p.moving),
+            footprint_m: Some(
+                placed
+                    .corners()
+                    .iter()
+                    .map(|&[x, y]| {
+                        let q = frame.vision_local_to_robot(Pose2::new(x, y, 0.0));
+                        Xy { x: q.x, y: q.y }
+                    })
+                    .collect(),
+            ),
         });
     }
     out.sort_by(|a, b| a.range_m.total_cmp(&b.range_m));

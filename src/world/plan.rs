@@ -136,6 +136,8 @@ struct Overlay {
     style: Style,
     label: Option<String>,
     class: String,
+    /// A link the overlay leads to, with its tooltip.
+    link: Option<(String, String)>,
 }
 
 /// A plan being built: the world, then the overlays callers add.
@@ -192,7 +194,27 @@ impl<'w> Plan<'w> {
             style,
             label: label.map(str::to_string),
             class: class.into(),
+            link: None,
         });
+        self
+    }
+
+    /// Give the overlay added last the SVG class `class` (what it is, for
+    /// styles and scripts; by default its shape's name).
+    pub fn class(&mut self, class: &str) -> &mut Self {
+        if let Some(o) = self.overlays.last_mut() {
+            o.class = class.into();
+        }
+        self
+    }
+
+    /// Make the overlay added last a link to `href` (an `<a>` around it),
+    /// with `title` as its tooltip: a page can lead from the plan to what
+    /// an overlay stands for.
+    pub fn link(&mut self, href: &str, title: &str) -> &mut Self {
+        if let Some(o) = self.overlays.last_mut() {
+            o.link = Some((href.into(), title.into()));
+        }
         self
     }
 
@@ -404,7 +426,8 @@ fn n(v: f64) -> String {
     }
 }
 
-fn xml(s: &str) -> String {
+/// Text made safe for XML (and HTML) text and quoted attributes.
+pub fn xml(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -769,6 +792,14 @@ impl<'p, 'w> Svg<'p, 'w> {
         let _ = writeln!(self.out, "<g id=\"overlays\">");
         for o in &self.plan.overlays {
             let style = self.style(&o.style);
+            if let Some((href, title)) = &o.link {
+                let _ = writeln!(
+                    self.out,
+                    "<a href=\"{}\"><title>{}</title>",
+                    xml(href),
+                    xml(title)
+                );
+            }
             let label_at = match &o.shape {
                 Shape::Path { points, closed } => {
                     let _ = writeln!(
@@ -847,6 +878,9 @@ impl<'p, 'w> Svg<'p, 'w> {
                 let (x, y) = (p[0] * self.per_m, -p[1] * self.per_m);
                 let l = l.clone();
                 self.text(x, y, 2.2, "start", "overlay-label", &l);
+            }
+            if o.link.is_some() {
+                let _ = writeln!(self.out, "</a>");
             }
         }
         let _ = writeln!(self.out, "</g>");

@@ -1,0 +1,220 @@
+//! Obstacles in the world: the obstacles of a run's frames associated into
+//! tracks on the floor of the map, each with the uncertainty its sightings
+//! leave ([`tracker`]), scored against ground truth ([`score`]), drawn on the
+//! world's plan ([`plan`]), and added to the world as boxes ([`add`]).
+//!
+//! Each frame's obstacles become [`Sighting`]s where the pipeline ran
+//! ([`sighting`]: the physics of the measurement gives each its covariance),
+//! and each frame that can be trusted gets its [`View`] (the floor it could
+//! see, [`view`]). Both go into the frame's record in `report.json`, and the
+//! tracker reads them back from there ([`Tracker::take_line`]): the run, a
+//! shard and `report merge` track from the same bytes, so a sharded run's
+//! merged map is the unsharded run's. Each obstacle's `track` in the record
+//! is filled in as the frame is written.
+//!
+//! Docs: `docs/map.md`.
+
+pub mod add;
+pub mod plan;
+pub mod score;
+pub mod sighting;
+pub mod tracker;
+pub mod view;
+
+use serde::{Deserialize, Serialize};
+
+use crate::record::TruthBox;
+
+pub use score::MapScore;
+pub use sighting::{
+    NearHull, Sighting, near_hull, pose_covariance, pose_covariance_of, pose_used, sighting,
+};
+pub use tracker::{FrameInput, Item, MapSettings, MapTrack, TrackStatus, Tracker};
+pub use view::View;
+
+/// An obstacle of a frame record with what the map made of it: its
+/// sighting (or a near obstacle's hull) and its track. Serialises as the
+/// obstacle's own fields followed by `sighting` / `near_hull_m` (when there
+/// is one) and `track` (always: `null` when it has none).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Tracked<T> {
+    #[serde(flatten)]
+    pub item: T,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sighting: Option<Sighting>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub near_hull_m: Option<NearHull>,
+    pub track: Option<u32>,
+}
+
+impl<T> Tracked<T> {
+    /// An obstacle the map does not take (too far to be trusted).
+    pub fn untracked(item: T) -> Tracked<T> {
+        Tracked {
+            item,
+            sighting: None,
+            near_hull_m: None,
+            track: None,
+        }
+    }
+}
+
+impl<T> std::ops::Deref for Tracked<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.item
+    }
+}
+
+/// What the tracker reads of a frame record (`report.json`'s frame line).
+#[derive(Debug, Clone, Deserialize)]
+pub struct FrameObs {
+    pub index: u64,
+    pub stamp_ns: u64,
+    #[serde(default)]
+    pub obstacles: Vec<ObsItem>,
+    #[serde(default)]
+    pub not_avoided: Vec<ObsItem>,
+    #[serde(default)]
+    pub view_m: Option<View>,
+    #[serde(default)]
+    pub truth: Option<TruthObs>,
+}
+
+/// An obstacle as the tracker reads it back.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ObsItem {
+    pub width_m: f64,
+    pub height_m: f64,
+    #[serde(default)]
+    pub sighting: Option<Sighting>,
+    #[serde(default)]
+    pub near_hull_m: Option<NearHull>,
+}
+
+/// A frame's truth as the tracker reads it: the boxes and which obstacle
+/// (index into `obstacles`) matched which box.
+#[derive(Debug, Clone, Deserialize)]
+pub struct TruthObs {
+    pub boxes: Vec<TruthBox>,
+    #[serde(default)]
+    pub matches: Vec<MatchObs>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+pub struct MatchObs {
+    pub truth: usize,
+    pub obstacle: usize,
+}
+
+/// The key whose values [`Tracker::take_line`] fills in. It appears in a
+/// frame record once per [`Tracked`] obstacle (`obstacles`, then
+/// `not_avoided`) and nowhere else; inside a JSON string a `"` is always
+/// escaped, so the text `"track":` can only be that key.
+const TRACK_KEY: &str = "\"track\":";
+
+/// `line` with the value after each `"track":` replaced by `ids`' in turn;
+/// `None` when their numbers differ.
+pub fn fill_tracks(line: &str, ids: &[Option<u32>]) -> Option<String> {
+    let mut out = String::with_capacity(line.len() + 4 * ids.len());
+    let mut rest = line;
+    let mut next = ids.iter();
+    while let Some(i) = rest.find(TRACK_KEY) {
+        let (head, tail) = rest.split_at(i + TRACK_KEY.len());
+        out.push_str(head);
+        // The value: `null` or digits.
+        let len = if tail.starts_with("null") {
+            4
+        } else {
+            tail.bytes().take_while(u8::is_ascii_digit).count()
+        };
+        if len == 0 {
+            return None;
+        }
+        match next.next()? {
+            Some(id) => out.push_str(&id.to_string()),
+            None => out.push_str("null"),
+        }
+        rest = &tail[len..];
+    }
+    if next.next().is_some() {
+        return None;
+    }
+    out.push_str(rest);
+    Some(out)
+}
+
+/// What [`Tracker::take_line`] gives back.
+#[derive(Debug, Clone)]
+pub struct Taken {
+    /// The frame record with its obstacles' tracks filled in.
+    pub line: String,
+    /// Each tracked obstacle's track (`obstacles`, then `not_avoided`).
+    pub ids: Vec<Option<u32>>,
+    /// The tracks this frame touched, as they now stand.
+    pub touched: Vec<MapTrack>,
+}
+
+impl Tracker {
+    /// Track the frame record `line` (one frame's JSON, as `report.json`
+    /// holds it) and fill in its tracks. `Err` says why the line is not a
+    /// frame record the tracker can read.
+    pub fn take_line(&mut self, line: &str) -> Result<Taken, String> {
+        let f: FrameObs = serde_json::from_str(line).map_err(|e| e.to_string())?;
+        let truth_of = |k: usize| -> Option<&TruthBox> {
+            let t = f.truth.as_ref()?;
+            let m = t.matches.iter().find(|m| m.obstacle == k)?;
+            t.boxes.get(m.truth)
+        };
+        let items: Vec<Item> = f
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(k, o)| (o, truth_of(k)))
+            .chain(f.not_avoided.iter().map(|o| (o, None)))
+            .map(|(o, truth)| Item {
+                sighting: o.sighting.as_ref(),
+                near: o.near_hull_m.as_ref(),
+                width_m: o.width_m,
+                height_m: o.height_m,
+                truth,
+            })
+            .collect();
+        let input = FrameInput {
+            index: f.index,
+            stamp_ns: f.stamp_ns,
+            items,
+            view: f.view_m.as_ref(),
+            has_truth: f.truth.is_some(),
+            truth_boxes: f.truth.as_ref().map_or(&[], |t| &t.boxes),
+        };
+        let (ids, touched) = self.frame(&input);
+        let line = fill_tracks(line, &ids).ok_or_else(|| {
+            format!(
+                "the frame has {} obstacle(s) but not as many `track` fields",
+                ids.len()
+            )
+        })?;
+        Ok(Taken { line, ids, touched })
+    }
+}
+
+#[cfg(test)]
+mod tests;
+
+#[cfg(test)]
+mod fill_tests {
+    use super::*;
+
+    #[test]
+    fn tracks_are_filled_in_order_and_strings_are_left_alone() {
+        let line = r#"{"file":"a\"track\":1.mcap","obstacles":[{"w":1,"track":null},{"track":12}],"not_avoided":[{"track":null}]}"#;
+        let out = fill_tracks(line, &[Some(3), None, Some(40)]).unwrap();
+        assert_eq!(
+            out,
+            r#"{"file":"a\"track\":1.mcap","obstacles":[{"w":1,"track":3},{"track":null}],"not_avoided":[{"track":40}]}"#
+        );
+        assert!(fill_tracks(line, &[Some(1)]).is_none());
+        assert!(fill_tracks(line, &[None, None, None, None]).is_none());
+    }
+}

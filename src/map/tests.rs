@@ -1,0 +1,443 @@
+//! The tracker on simulated sightings: boxes on an open floor seen from a
+//! driven path through the camera model, each base row and side column off
+//! by Gaussian pixel noise and each logged pose off by Gaussian pose noise
+//! of the sizes the thresholds assume. What comes out is checked against
+//! what statistics says it must be: one track per box, errors shrinking
+//! with fusion, 95% ellipses that hold the truth about 95% of the time.
+
+use nalgebra::Matrix3;
+
+use super::*;
+use crate::camera::Camera;
+use crate::detect::{Obstacle, PixelBox};
+use crate::frames::Pose2;
+use crate::record::Xy;
+use crate::thresholds::MapThresholds;
+use crate::view::floor::FloorRegion;
+use crate::view::render::SplitMix64;
+
+fn camera() -> Camera {
+    crate::camera::tests::yamabico()
+}
+
+fn thresholds() -> MapThresholds {
+    crate::thresholds::Thresholds::yamabico().map
+}
+
+fn settings() -> MapSettings {
+    MapSettings {
+        thresholds: thresholds(),
+        vision_to_robot: crate::frames::FrameTransform::IDENTITY,
+        units: crate::units::Units::M,
+    }
+}
+
+/// A box's face on the floor: its centre, width, and the outward normal's
+/// direction (radians, map frame).
+#[derive(Debug, Clone, Copy)]
+struct BoxFace {
+    centre: [f64; 2],
+    width: f64,
+    facing: f64,
+}
+
+impl BoxFace {
+    /// Its feet, left then right as seen from the side it faces.
+    fn feet(&self) -> [[f64; 2]; 2] {
+        // Left to right as seen: the normal turned a quarter turn left.
+        let f = [-self.facing.sin(), self.facing.cos()];
+        let h = self.width / 2.0;
+        [
+            [self.centre[0] - f[0] * h, self.centre[1] - f[1] * h],
+            [self.centre[0] + f[0] * h, self.centre[1] + f[1] * h],
+        ]
+    }
+}
+
+/// The obstacle the camera at the true pose `at` measures for `face`, its
+/// rows and columns off by `rng`'s noise of `sigma_px`; `None` when the face
+/// is not wholly in view within trusted range.
+fn observe(
+    cam: &Camera,
+    at: Pose2,
+    face: &BoxFace,
+    rng: &mut SplitMix64,
+    sigma_px: f64,
+) -> Option<Obstacle> {
+    let (s, c) = at.theta.sin_cos();
+    let local = |p: [f64; 2]| {
+        let (dx, dy) = (p[0] - at.x, p[1] - at.y);
+        (c * dx + s * dy, -s * dx + c * dy)
+    };
+    let [l, r] = face.feet().map(local);
+    let (rl, rr) = (l.0 - cam.forward_m, r.0 - cam.forward_m);
+    if rl.min(rr) < 1.5 || rl.max(rr) > 10.0 {
+        return None;
+    }
+    let col = |p: (f64, f64), range: f64| cam.cx - (p.1 - cam.lateral_m) * cam.fx / range;
+    let (cl, cr) = (col(l, rl), col(r, rr));
+    if cl < 20.0 || cr > cam.width as f64 - 20.0 || cl >= cr {
+        return None;
+    }
+    let (yl, yr) = (cam.row_from_range(rl)?, cam.row_from_range(rr)?);
+    let mut noise = || rng.gaussian_pair().0 * sigma_px;
+    let (cl, cr) = (cl + noise(), cr + noise());
+    let turned = (rl - rr).abs() > 0.02;
+    let (yl, yr) = if turned {
+        (yl + noise(), yr + noise())
+    } else {
+        let y = yl + noise();
+        (y, y)
+    };
+    let bottom = yl.max(yr);
+    let range = cam.range_from_row(bottom)?;
+    let (ll, lr) = if turned {
+        (
+            cam.lateral_at_range(cl, cam.range_from_row(yl)?),
+            cam.lateral_at_range(cr, cam.range_from_row(yr)?),
+        )
+    } else {
+        (
+            cam.lateral_at_range(cl, range),
+            cam.lateral_at_range(cr, range),
+        )
+    };
+    let b = PixelBox {
+        left: cl,
+        right: cr,
+        top: bottom - 40.0,
+        bottom,
+        left_line: None,
+        right_line: None,
+        partial: false,
+        near: false,
+        behind: false,
+        bottom_line: None,
+        top_line: None,
+        base: crate::detect::BaseEvidence::SpanningLine,
+        base_at_sides: turned.then_some([yl, yr]),
+        side_face: None,
+        doubtful_foot: false,
+    };
+    Some(Obstacle {
+        range_m: range,
+        width_m: face.width,
+        height_m: 0.3,
+        lateral_left_m: ll,
+        lateral_right_m: lr,
+        left: cl,
+        right: cr,
+        top: b.top,
+        bottom,
+        beyond_trusted_range: false,
+        near: false,
+        yaw_deg: None,
+        side_width_m: None,
+        pixel_box: b,
+    })
+}
+
+/// The open floor seen from everywhere: a frame's visible floor reaches
+/// the horizon in every column.
+fn open_floor(cam: &Camera) -> FloorRegion {
+    FloorRegion {
+        width: cam.width,
+        height: cam.height,
+        top: vec![cam.horizon_row(); cam.width as usize],
+    }
+}
+
+/// A simulated run: frames at `poses` (true, map frame), each seeing the
+/// faces `faces(k)` returns for frame k (with a truth id), the logged pose
+/// off by the thresholds' pose sigmas. Returns the tracker and, per box id,
+/// the track ids its sightings went to.
+fn drive(
+    seed: u64,
+    poses: &[Pose2],
+    faces: &dyn Fn(usize) -> Vec<(String, BoxFace, bool)>,
+) -> (Tracker, std::collections::BTreeMap<String, Vec<u32>>) {
+    let cam = camera();
+    let t = thresholds();
+    let mut rng = SplitMix64(seed);
+    let mut tracker = Tracker::new(settings());
+    let region = open_floor(&cam);
+    let mut seen: std::collections::BTreeMap<String, Vec<u32>> = Default::default();
+    for (k, &truth) in poses.iter().enumerate() {
+        let (dx, dy) = rng.gaussian_pair();
+        let (dth, _) = rng.gaussian_pair();
+        let logged = Pose2::new(
+            truth.x + t.pose_sigma_m * dx,
+            truth.y + t.pose_sigma_m * dy,
+            truth.theta + t.pose_sigma_deg.to_radians() * dth,
+        );
+        let cov = pose_covariance(None, &t);
+        let mut sightings = Vec::new();
+        let mut boxes = Vec::new();
+        for (id, face, moving) in faces(k) {
+            let Some(o) = observe(&cam, truth, &face, &mut rng, t.base_row_sigma_px) else {
+                continue;
+            };
+            let Some(s) = sighting(&o, &cam, logged, &cov, &t) else {
+                continue;
+            };
+            boxes.push(TruthBox {
+                range_m: o.range_m,
+                lateral_left_m: o.lateral_left_m,
+                lateral_right_m: o.lateral_right_m,
+                width_m: face.width,
+                height_m: 0.3,
+                partial: false,
+                id: Some(id),
+                position_m: Some(Xy {
+                    x: face.centre[0],
+                    y: face.centre[1],
+                }),
+                moving,
+                footprint_m: None,
+            });
+            sightings.push((s, face.width));
+        }
+        let view = View::of(&region, &cam, logged, 10.0, 20.0);
+        let items: Vec<Item> = sightings
+            .iter()
+            .zip(&boxes)
+            .map(|((s, w), b)| Item {
+                sighting: Some(s),
+                near: None,
+                width_m: *w,
+                height_m: 0.3,
+                truth: Some(b),
+            })
+            .collect();
+        let input = FrameInput {
+            index: k as u64,
+            stamp_ns: 1_000_000_000 + k as u64 * 200_000_000,
+            items,
+            view: view.as_ref(),
+            has_truth: true,
+            truth_boxes: &boxes,
+        };
+        let (ids, _) = tracker.frame(&input);
+        for (b, id) in boxes.iter().zip(ids) {
+            if let (Some(name), Some(id)) = (&b.id, id) {
+                seen.entry(name.clone()).or_default().push(id);
+            }
+        }
+    }
+    (tracker, seen)
+}
+
+/// Down a hall along +x from 0 to `length` m at 8 cm a frame (0.4 m/s at
+/// 5 Hz), weaving a little.
+fn straight(length: f64) -> Vec<Pose2> {
+    let n = (length / 0.08) as usize;
+    (0..n)
+        .map(|k| {
+            let x = k as f64 * 0.08;
+            Pose2::new(x, 0.05 * (x / 3.0).sin(), 0.01 * (x / 2.0).cos())
+        })
+        .collect()
+}
+
+fn hall_boxes() -> Vec<(String, BoxFace, bool)> {
+    let face = |x: f64, y: f64, w: f64, turn_deg: f64| BoxFace {
+        centre: [x, y],
+        width: w,
+        facing: std::f64::consts::PI + turn_deg.to_radians(),
+    };
+    vec![
+        ("a".into(), face(6.0, 0.6, 0.35, 0.0), false),
+        ("b".into(), face(7.5, -0.5, 0.45, 25.0), false),
+        ("c".into(), face(9.0, 0.1, 0.30, -30.0), false),
+        ("d".into(), face(10.5, -0.7, 0.40, 0.0), false),
+        ("e".into(), face(12.0, 0.55, 0.30, 15.0), false),
+        ("f".into(), face(13.0, -0.2, 0.35, 0.0), false),
+    ]
+}
+
+#[test]
+fn each_box_is_one_track_and_the_ellipses_hold_the_truth_about_95_percent_of_the_time() {
+    let poses = straight(11.0);
+    let boxes = hall_boxes();
+    let mut held = 0usize;
+    let mut tracks_scored = 0usize;
+    let mut track_errors = Vec::new();
+    let mut sighting_errors = Vec::new();
+    for seed in 0..30u64 {
+        let (tracker, seen) = drive(seed, &poses, &|_| boxes.clone());
+        let score = tracker.score().unwrap();
+        assert_eq!(score.boxes, 6, "seed {seed}");
+        assert_eq!(score.found_once, 6, "seed {seed}: {score:?}");
+        assert_eq!(score.false_tracks, 0, "seed {seed}");
+        assert_eq!(score.confirmed, 6, "seed {seed}: {:?}", tracker.tracks());
+        for (id, ids) in &seen {
+            let first = ids[0];
+            let others = ids.iter().filter(|&&i| i != first).count();
+            // A stray sighting may start a tentative track, rarely.
+            assert!(others <= 1, "seed {seed}, box {id}: {ids:?}");
+        }
+        for b in &score.per_box {
+            for t in &b.tracks {
+                if let (Some(e), Some(inside)) = (t.error_m, t.in_ellipse) {
+                    track_errors.push(e);
+                    held += usize::from(inside);
+                    tracks_scored += 1;
+                }
+            }
+        }
+        let s = score.sighting_error_m.unwrap();
+        sighting_errors.push(s.median);
+    }
+    let share = held as f64 / tracks_scored as f64;
+    // 180 tracks: a binomial 95% has a standard deviation of 1.6 points; the
+    // systematic term (not simulated) widens the ellipses a little.
+    assert!((0.90..=0.99).contains(&share), "{share} of {tracks_scored}");
+    track_errors.sort_by(f64::total_cmp);
+    sighting_errors.sort_by(f64::total_cmp);
+    let median = track_errors[track_errors.len() / 2];
+    let p95 = track_errors[(0.95 * (track_errors.len() - 1) as f64) as usize];
+    let sighting_median = sighting_errors[sighting_errors.len() / 2];
+    assert!(median < 0.01, "track median {median}");
+    assert!(p95 < 0.025, "track p95 {p95}");
+    assert!(
+        median < sighting_median / 2.0,
+        "tracks {median} vs single sightings {sighting_median}"
+    );
+}
+
+#[test]
+fn a_walker_is_a_moving_track_never_a_static_one() {
+    let poses = straight(8.0);
+    // Across the hall and away at 0.7 m/s, 6 m ahead at the start.
+    let walker = |k: usize| {
+        let t = k as f64 * 0.2;
+        let v = [0.6, -0.35];
+        vec![(
+            "walker".to_string(),
+            BoxFace {
+                centre: [6.0 + v[0] * t, 0.8 + v[1] * t],
+                width: 0.36,
+                facing: std::f64::consts::PI,
+            },
+            true,
+        )]
+    };
+    for seed in 0..10 {
+        let (tracker, seen) = drive(seed, &poses, &walker);
+        let tracks = tracker.tracks();
+        let ids = &seen["walker"];
+        assert!(ids.len() > 20, "{}", ids.len());
+        for t in tracks.iter().filter(|t| ids.contains(&t.id)) {
+            assert!(
+                matches!(t.status, TrackStatus::Moving | TrackStatus::Tentative),
+                "seed {seed}: {t:?}"
+            );
+        }
+        let main = tracks.iter().max_by_key(|t| t.sightings).unwrap();
+        assert_eq!(main.status, TrackStatus::Moving, "seed {seed}");
+        let v = main.velocity_m_s.unwrap();
+        assert!(
+            (v.x - 0.6).abs() < 0.15 && (v.y + 0.35).abs() < 0.15,
+            "{v:?}"
+        );
+        let score = tracker.score().unwrap();
+        assert_eq!(score.moving_as_static, 0);
+        assert_eq!(score.moving_boxes, 1);
+    }
+}
+
+#[test]
+fn a_box_moved_while_in_view_is_one_gone_track_and_one_new_one() {
+    let poses = straight(6.0);
+    let moved_at = poses.len() / 3;
+    let faces = move |k: usize| {
+        let (name, y) = if k < moved_at {
+            ("box", 0.3)
+        } else {
+            ("box@1", -0.6)
+        };
+        vec![(
+            name.to_string(),
+            BoxFace {
+                centre: [9.0, y],
+                width: 0.35,
+                facing: std::f64::consts::PI,
+            },
+            false,
+        )]
+    };
+    let (tracker, seen) = drive(3, &poses, &faces);
+    let tracks = tracker.tracks();
+    let old = seen["box"][0];
+    let new = seen["box@1"][0];
+    assert_ne!(old, new);
+    let status = |id: u32| tracks.iter().find(|t| t.id == id).unwrap().status;
+    assert_eq!(status(old), TrackStatus::Gone, "{tracks:?}");
+    assert_eq!(status(new), TrackStatus::Confirmed);
+    let score = tracker.score().unwrap();
+    assert_eq!(
+        (score.found_once, score.duplicated, score.missed),
+        (2, 0, 0)
+    );
+}
+
+#[test]
+fn the_back_face_seen_on_the_way_back_gives_the_depth_not_another_track() {
+    // Out along +x to 6 m, then back facing -x; a box 0.4 m deep at 9.5 m.
+    let mut poses = straight(6.0);
+    let back: Vec<Pose2> = poses
+        .iter()
+        .rev()
+        .map(|p| Pose2::new(p.x + 7.0, -p.y, p.theta + std::f64::consts::PI))
+        .collect();
+    let out_len = poses.len();
+    poses.extend(back);
+    let depth = 0.4;
+    let faces = move |k: usize| {
+        let front = BoxFace {
+            centre: [9.5, 0.2],
+            width: 0.35,
+            facing: std::f64::consts::PI,
+        };
+        let rear = BoxFace {
+            centre: [9.5 + depth, 0.2],
+            width: 0.35,
+            facing: 0.0,
+        };
+        vec![(
+            "box".to_string(),
+            if k < out_len { front } else { rear },
+            false,
+        )]
+    };
+    let (tracker, seen) = drive(5, &poses, &faces);
+    let ids = &seen["box"];
+    assert!(ids.iter().all(|&i| i == ids[0]), "{ids:?}");
+    let t = &tracker.tracks()[0];
+    assert_eq!(t.status, TrackStatus::Confirmed);
+    let d = t.depth_m.unwrap();
+    assert!((d - depth).abs() < 0.03, "depth {d}");
+    // The front face's centre is where it was.
+    assert!((t.position_m.x - 9.5).abs() < 0.02, "{t:?}");
+}
+
+#[test]
+fn pose_covariance_after_refinement_is_what_the_lines_constrain() {
+    // Information of 1/(1 cm)^2 in lateral and 1/(0.05 deg)^2 in heading,
+    // forward held: those two come from the lines, forward keeps the prior.
+    let t = thresholds();
+    let mut info = Matrix3::zeros();
+    info[(1, 1)] = 1.0 / 0.01f64.powi(2);
+    info[(2, 2)] = 1.0 / 0.05f64.to_radians().powi(2);
+    let small = [0.0, 0.005, 0.1f64.to_radians()];
+    let c = pose_covariance_of(&info, [true, false, false], small, &t);
+    assert!((c[(1, 1)].sqrt() - 0.01).abs() < 1e-12);
+    assert!((c[(2, 2)].sqrt() - 0.05f64.to_radians()).abs() < 1e-12);
+    assert!((c[(0, 0)].sqrt() - t.pose_sigma_m).abs() < 1e-12);
+    // A heading corrected by 1 deg (five of its 0.2 deg sigmas): the held
+    // forward component is believed to 5 cm, not 1 cm.
+    let big = [0.0, 0.005, 1f64.to_radians()];
+    let c = pose_covariance_of(&info, [true, false, false], big, &t);
+    assert!((c[(0, 0)].sqrt() - 5.0 * t.pose_sigma_m).abs() < 1e-9);
+    assert_eq!(pose_covariance(None, &t)[(0, 0)], t.pose_sigma_m.powi(2));
+}

@@ -1,0 +1,820 @@
+//! Tracks: the sightings of successive frames associated into objects in
+//! the world, fused as an information filter.
+//!
+//! Frames come in log order ([`Tracker::frame`]); everything is decided
+//! from them in that order with fixed tie-breaks, so the tracks are the same
+//! whatever the number of worker threads, and a sharded run's frames read
+//! back in index order give them again (`report merge`).
+//!
+//! Per frame:
+//! 1. **Gate.** Each sighting `z` (covariance `C`) is compared with each
+//!    track's prediction `x` (covariance `P`): a static track predicts its
+//!    fused position, a moving one its last position plus its velocity times
+//!    the time since. The squared Mahalanobis distance
+//!    `(z - x)^T (C + P)^-1 (z - x)` must be at most `gate`.
+//! 2. **Assign**, nearest (smallest distance) first, one sighting per track
+//!    and one track per sighting; ties by sighting, then track order.
+//! 3. **Link.** A sighting left over may continue a track that is tentative
+//!    or moving, seen at most `link_max_s` before, at least `move_min_m`
+//!    away and at most `max_speed_m_s` fast, of a similar size: that track
+//!    is moving (a person walking does not gate with where it was).
+//! 4. **New** tracks for what is still left.
+//! 5. **Near** obstacles (their foot out of view, no position) are evidence
+//!    only: a static track inside one's hull counts as present.
+//! 6. **Misses.** A static track not seen, whose front face lies wholly in
+//!    the frame's view (visible floor within trusted range) with nothing seen
+//!    nearer in front of it, misses once more; a sighting resets the count.
+//!
+//! A static track's estimate is the information filter over its sightings:
+//! `Lambda = sum C_i^-1`, `eta = sum C_i^-1 z_i`, position `Lambda^-1 eta`,
+//! covariance `Lambda^-1` plus the `systematic_sigma_m` no fusion removes.
+//! Its sightings' sufficient statistics also give, after each one, whether a
+//! constant velocity explains them far better than a fixed point (a chi-square
+//! test each way): a slow walker that kept gating is then moving too.
+//!
+//! At the end a track is `moving` if it moved, `tentative` if seen fewer
+//! than `confirm_sightings` times, `gone` if it missed `gone_misses` times
+//! since it was last seen, else `confirmed`.
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+use serde::{Deserialize, Serialize};
+
+use super::sighting::{NearHull, Sighting};
+use super::view::{View, bearings, covered, inside};
+use crate::frames::{FrameTransform, Pose2, VisionFrame};
+use crate::record::{TruthBox, Xy};
+use crate::thresholds::MapThresholds;
+use crate::units::Units;
+
+/// What the tracker needs besides the frames: its thresholds, and the
+/// world's frame for positions in the world's own units. Written into the
+/// report's settings, so that `report merge` tracks as the run did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSettings {
+    pub thresholds: MapThresholds,
+    /// The world's `vision_to_robot` and units.
+    pub vision_to_robot: FrameTransform,
+    pub units: Units,
+}
+
+impl MapSettings {
+    fn vision(&self) -> VisionFrame {
+        VisionFrame {
+            transform: self.vision_to_robot,
+            units: self.units,
+        }
+    }
+}
+
+/// A track's state at the end of the run (or as it stands).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackStatus {
+    Confirmed,
+    Tentative,
+    Gone,
+    Moving,
+}
+
+/// One track as the report lists it (`map`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapTrack {
+    pub id: u32,
+    pub status: TrackStatus,
+    /// The centre of the footprint's front face, map frame (metres, REP 103);
+    /// for a moving track, where it was last seen.
+    pub position_m: Xy,
+    /// The same point in the world's vision frame and units.
+    pub position_vision: Xy,
+    /// Its covariance, square metres, map frame.
+    pub cov_m2: [[f64; 2]; 2],
+    /// The front face's width and the box's height, metres.
+    pub width_m: f64,
+    pub height_m: f64,
+    /// The footprint's depth behind the front face, where a face at right
+    /// angles to it or opposite it was seen too.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_m: Option<f64>,
+    /// The front face's outward normal, degrees counter-clockwise from the
+    /// map's +x (towards where it was seen from).
+    pub facing_deg: f64,
+    /// A moving track's velocity, metres per second (map frame).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_m_s: Option<Xy>,
+    /// Sightings fused.
+    pub sightings: u32,
+    /// Frames where only a near obstacle (no position) stood over it.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub near_sightings: u32,
+    /// Frames since it was last seen whose view held its front face.
+    pub misses: u32,
+    pub first_stamp_ns: u64,
+    pub last_stamp_ns: u64,
+    /// The frames (indices) that saw it.
+    pub frames: Vec<u64>,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
+}
+
+/// One obstacle of a frame as the tracker takes it.
+#[derive(Debug, Clone, Copy)]
+pub struct Item<'a> {
+    pub sighting: Option<&'a Sighting>,
+    pub near: Option<&'a NearHull>,
+    pub width_m: f64,
+    pub height_m: f64,
+    /// The truth box scoring matched it to, if any.
+    pub truth: Option<&'a TruthBox>,
+}
+
+/// One frame as the tracker takes it.
+#[derive(Debug, Clone)]
+pub struct FrameInput<'a> {
+    pub index: u64,
+    pub stamp_ns: u64,
+    pub items: Vec<Item<'a>>,
+    /// `None` for a frame that was skipped or not trusted: it sees nothing.
+    pub view: Option<&'a View>,
+    /// The frame had ground truth (it counts for the map's score).
+    pub has_truth: bool,
+    /// Every truth box of the frame (for the boxes the map should hold).
+    pub truth_boxes: &'a [TruthBox],
+}
+
+/// Sufficient statistics of a track's sightings for a fixed point and for
+/// a constant velocity: sums of `W = C^-1`, `t W`, `t^2 W`, `W z`, `t W z`,
+/// `z^T W z` (times from the track's first sighting).
+#[derive(Debug, Clone, Default)]
+struct Stats {
+    w: Matrix2<f64>,
+    tw: Matrix2<f64>,
+    ttw: Matrix2<f64>,
+    wz: Vector2<f64>,
+    twz: Vector2<f64>,
+    zwz: f64,
+    n: u32,
+}
+
+impl Stats {
+    fn add(&mut self, t: f64, z: Vector2<f64>, w: &Matrix2<f64>) {
+        self.w += w;
+        self.tw += t * w;
+        self.ttw += t * t * w;
+        self.wz += w * z;
+        self.twz += t * (w * z);
+        self.zwz += z.dot(&(w * z));
+        self.n += 1;
+    }
+
+    /// Chi-square of the best fixed point.
+    fn chi2_static(&self) -> Option<f64> {
+        let inv = self.w.try_inverse()?;
+        Some(self.zwz - self.wz.dot(&(inv * self.wz)))
+    }
+
+    /// Chi-square of the best constant velocity, with the position at time
+    /// 0 and the velocity.
+    fn fit_velocity(&self) -> Option<(f64, Vector2<f64>, Vector2<f64>)> {
+        let a = Matrix4::from_fn(|r, c| {
+            let m = match (r / 2, c / 2) {
+                (0, 0) => &self.w,
+                (1, 1) => &self.ttw,
+                _ => &self.tw,
+            };
+            m[(r % 2, c % 2)]
+        });
+        let b = Vector4::new(self.wz[0], self.wz[1], self.twz[0], self.twz[1]);
+        let inv = a.try_inverse()?;
+        let theta = inv * b;
+        Some((
+            self.zwz - b.dot(&theta),
+            Vector2::new(theta[0], theta[1]),
+            Vector2::new(theta[2], theta[3]),
+        ))
+    }
+}
+
+/// The chi-square quantile at `z` standard normal deviations (Wilson and
+/// Hilferty's approximation, within a few per cent from 2 degrees of freedom).
+fn chi2_quantile(dof: f64, z: f64) -> f64 {
+    let k = dof.max(1.0);
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// 99.9% one-sided.
+const Z_999: f64 = 3.09;
+/// 99% one-sided.
+const Z_99: f64 = 2.33;
+
+/// Which face of a track's box a sighting shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Face {
+    /// The front face (within 45 degrees of the track's).
+    Front,
+    /// The face opposite it.
+    Back,
+    /// The side face at the front face's right end (`1.0`) or left (`-1.0`)
+    /// as the front was seen.
+    Side(i8),
+}
+
+impl Face {
+    /// The face a sighting whose face runs along `seen` (left to right as
+    /// seen) shows of a track whose front runs along `front`.
+    fn of(front: Vector2<f64>, seen: Vector2<f64>) -> Face {
+        let c = front.dot(&seen);
+        let cross = front[0] * seen[1] - front[1] * seen[0];
+        if c >= std::f64::consts::FRAC_1_SQRT_2 {
+            Face::Front
+        } else if c <= -std::f64::consts::FRAC_1_SQRT_2 {
+            Face::Back
+        } else if cross > 0.0 {
+            Face::Side(1)
+        } else {
+            Face::Side(-1)
+        }
+    }
+}
+
+/// The uncertainty of a face's width (its two side columns), metres: what
+/// a side face's centre adds when it is placed by widths (about two column
+/// errors at 5 m).
+const WIDTH_SIGMA_M: f64 = 0.02;
+
+#[derive(Debug, Clone)]
+struct Track {
+    id: u32,
+    stats: Stats,
+    /// Time of the first sighting, seconds (of the run's clock).
+    t0: f64,
+    moving: bool,
+    last: Vector2<f64>,
+    last_cov: Matrix2<f64>,
+    last_t: f64,
+    velocity: Vector2<f64>,
+    sightings: u32,
+    near: u32,
+    misses: u32,
+    first_ns: u64,
+    last_ns: u64,
+    frames: Vec<u64>,
+    /// Weighted sums for the front face: width, direction (left to right);
+    /// and for the height (every face).
+    weight: f64,
+    width: f64,
+    height: f64,
+    weight_height: f64,
+    face: Vector2<f64>,
+    /// Depth samples (from back and side faces): weighted sum and weight.
+    depth: f64,
+    depth_weight: f64,
+    /// Sightings by the truth box they matched (id), with that box's true
+    /// position each time (front-face sightings only); and those that
+    /// matched none.
+    votes: BTreeMap<String, (u32, bool, Vec<Xy>)>,
+    unmatched: u32,
+}
+
+impl Track {
+    fn info_position(&self) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+        let p = self.stats.w.try_inverse()?;
+        Some((p * self.stats.wz, p))
+    }
+
+    /// Prediction at `t`, with its covariance (systematic part included).
+    fn predict(&self, t: f64, s: &MapThresholds) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+        let sys = Matrix2::identity() * s.systematic_sigma_m.powi(2);
+        if self.moving {
+            let dt = t - self.last_t;
+            // Speed changes between sightings: a quarter of the top speed.
+            let q = (0.25 * s.max_speed_m_s * dt).powi(2);
+            return Some((
+                self.last + self.velocity * dt,
+                self.last_cov + Matrix2::identity() * q + sys,
+            ));
+        }
+        let (x, p) = self.info_position()?;
+        Some((x, p + sys))
+    }
+
+    /// The depth seen so far, with its variance.
+    fn depth_m(&self) -> Option<(f64, f64)> {
+        (self.depth_weight > 0.0).then(|| (self.depth / self.depth_weight, 1.0 / self.depth_weight))
+    }
+
+    /// Whether the sighting (`z`, `c`, its face along `seen`) fits this
+    /// track at `t`, and as which face: its squared Mahalanobis distance.
+    fn gate(
+        &self,
+        z: Vector2<f64>,
+        c: &Matrix2<f64>,
+        seen: Option<Vector2<f64>>,
+        width: f64,
+        t: f64,
+        s: &MapThresholds,
+    ) -> Option<(f64, Face)> {
+        let (x, p) = self.predict(t, s)?;
+        let d = z - x;
+        // Far apart: no covariance here spans metres (a speed choice).
+        if d[0].abs() > REACH_M || d[1].abs() > REACH_M {
+            return None;
+        }
+        let cov = c + p;
+        let face = match (self.moving, seen, self.weight > 0.0) {
+            (false, Some(seen), true) => Face::of(self.face_dir(), seen),
+            _ => Face::Front,
+        };
+        let f = self.face_dir();
+        let n = Vector2::new(f[1], -f[0]);
+        let d2 = match face {
+            Face::Front => d.dot(&(cov.try_inverse()? * d)),
+            Face::Back => {
+                // Across the face it must line up; behind it, at the depth
+                // seen (or anywhere out to the deepest box).
+                let (a, b) = (d.dot(&f), -d.dot(&n));
+                let (va, vb) = (f.dot(&(cov * f)), n.dot(&(cov * n)));
+                let across = a * a / va;
+                match self.depth_m() {
+                    Some((depth, vd)) => {
+                        let vab = -f.dot(&(cov * n));
+                        let m = Matrix2::new(va, vab, vab, vb + vd);
+                        let r = Vector2::new(a, b - depth);
+                        r.dot(&(m.try_inverse()? * r))
+                    }
+                    None => {
+                        let slack = 2.0 * vb.sqrt();
+                        if b < -slack || b > s.depth_max_m + slack {
+                            return None;
+                        }
+                        across
+                    }
+                }
+            }
+            Face::Side(k) => {
+                // Its centre lies at the front face's end, half its own
+                // width (the box's depth) behind the front.
+                if width > s.depth_max_m {
+                    return None;
+                }
+                let expect = x + f * (k as f64 * 0.5 * self.width_m()) - n * (0.5 * width);
+                let e = z - expect;
+                let w2 = WIDTH_SIGMA_M.powi(2) / 4.0;
+                let m = cov + (f * f.transpose() + n * n.transpose()) * w2;
+                e.dot(&(m.try_inverse()? * e))
+            }
+        };
+        (d2 <= s.gate).then_some((d2, face))
+    }
+
+    fn width_m(&self) -> f64 {
+        if self.weight > 0.0 {
+            self.width / self.weight
+        } else {
+            0.0
+        }
+    }
+
+    fn face_dir(&self) -> Vector2<f64> {
+        let n = self.face.norm();
+        if n > 1e-12 {
+            self.face / n
+        } else {
+            Vector2::new(0.0, -1.0)
+        }
+    }
+
+    /// The front face's two ends now (static estimate).
+    fn ends(&self, s: &MapThresholds) -> Option<(Xy, Xy, Vector2<f64>)> {
+        let (x, _) = self.predict(self.last_t, s)?;
+        let half = 0.5 * self.width_m() * self.face_dir();
+        let (a, b) = (x - half, x + half);
+        Some((Xy { x: a[0], y: a[1] }, Xy { x: b[0], y: b[1] }, x))
+    }
+
+    fn status(&self, s: &MapThresholds) -> TrackStatus {
+        if self.moving {
+            TrackStatus::Moving
+        } else if self.sightings < s.confirm_sightings {
+            TrackStatus::Tentative
+        } else if self.misses >= s.gone_misses {
+            TrackStatus::Gone
+        } else {
+            TrackStatus::Confirmed
+        }
+    }
+}
+
+/// The tracks of a run, frame by frame.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    settings: MapSettings,
+    tracks: Vec<Track>,
+    /// Log time of the first frame: the clock's zero.
+    epoch_ns: Option<u64>,
+    /// For the score: the single sightings' errors against their truth
+    /// boxes (static ones with a position), and the truth boxes seen.
+    sighting_errors: Vec<f64>,
+    truth_seen: BTreeMap<String, bool>,
+    frames_with_truth: u64,
+}
+
+impl Tracker {
+    pub fn new(settings: MapSettings) -> Tracker {
+        Tracker {
+            settings,
+            tracks: Vec::new(),
+            epoch_ns: None,
+            sighting_errors: Vec::new(),
+            truth_seen: BTreeMap::new(),
+            frames_with_truth: 0,
+        }
+    }
+
+    pub fn settings(&self) -> &MapSettings {
+        &self.settings
+    }
+
+    /// Take one frame (frames in log order). Returns each item's track, and
+    /// the tracks this frame touched as they now stand.
+    pub fn frame(&mut self, f: &FrameInput) -> (Vec<Option<u32>>, Vec<MapTrack>) {
+        let s = self.settings.thresholds.clone();
+        let epoch = *self.epoch_ns.get_or_insert(f.stamp_ns);
+        let t = (f.stamp_ns as i128 - epoch as i128) as f64 / 1e9;
+        if f.has_truth {
+            self.frames_with_truth += 1;
+            for b in f.truth_boxes {
+                if let Some(id) = &b.id {
+                    let m = self.truth_seen.entry(id.clone()).or_insert(false);
+                    *m |= b.moving;
+                }
+            }
+        }
+        let mut out: Vec<Option<u32>> = vec![None; f.items.len()];
+        let mut touched: Vec<usize> = Vec::new();
+        let mut taken = vec![false; self.tracks.len()];
+
+        // 1-2: gate and assign, nearest first.
+        let mut pairs: Vec<(f64, usize, usize, Face)> = Vec::new();
+        for (i, item) in f.items.iter().enumerate() {
+            let Some(sg) = item.sighting else { continue };
+            let (z, c, seen) = (sg.position(), sg.cov(), sg.face());
+            for (k, tr) in self.tracks.iter().enumerate() {
+                if tr.moving && t - tr.last_t > s.link_max_s {
+                    continue;
+                }
+                if let Some((d2, face)) = tr.gate(z, &c, seen, item.width_m, t, &s) {
+                    pairs.push((d2, i, k, face));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        for (_, i, k, face) in pairs {
+            if out[i].is_some() || taken[k] {
+                continue;
+            }
+            taken[k] = true;
+            out[i] = Some(self.tracks[k].id);
+            self.update(k, t, f, &f.items[i], face, false);
+            touched.push(k);
+        }
+
+        // 3: links, for sightings left over.
+        for (i, item) in f.items.iter().enumerate() {
+            let Some(sg) = item.sighting else { continue };
+            if out[i].is_some() {
+                continue;
+            }
+            let z = sg.position();
+            let mut best: Option<(f64, usize)> = None;
+            for (k, tr) in self.tracks.iter().enumerate() {
+                if taken[k] || !(tr.moving || tr.sightings < s.confirm_sightings) {
+                    continue;
+                }
+                let dt = t - tr.last_t;
+                if !(dt > 0.0 && dt <= s.link_max_s) {
+                    continue;
+                }
+                let d = (z - tr.last).norm();
+                let (w0, w1) = (tr.width_m(), item.width_m);
+                let similar = (w0 - w1).abs() <= 0.5 * w0.max(w1);
+                if d >= s.move_min_m
+                    && d <= s.max_speed_m_s * dt
+                    && similar
+                    && best.is_none_or(|(bd, _)| d < bd)
+                {
+                    best = Some((d, k));
+                }
+            }
+            if let Some((_, k)) = best {
+                taken[k] = true;
+                out[i] = Some(self.tracks[k].id);
+                self.update(k, t, f, item, Face::Front, true);
+                touched.push(k);
+            }
+        }
+
+        // 4: new tracks.
+        for (i, item) in f.items.iter().enumerate() {
+            let Some(sg) = item.sighting else { continue };
+            if out[i].is_some() {
+                continue;
+            }
+            let id = self.tracks.len() as u32 + 1;
+            self.tracks.push(Track {
+                id,
+                stats: Stats::default(),
+                t0: t,
+                moving: false,
+                last: sg.position(),
+                last_cov: sg.cov(),
+                last_t: t,
+                velocity: Vector2::zeros(),
+                sightings: 0,
+                near: 0,
+                misses: 0,
+                first_ns: f.stamp_ns,
+                last_ns: f.stamp_ns,
+                frames: Vec::new(),
+                weight: 0.0,
+                width: 0.0,
+                height: 0.0,
+                weight_height: 0.0,
+                face: Vector2::zeros(),
+                depth: 0.0,
+                depth_weight: 0.0,
+                votes: BTreeMap::new(),
+                unmatched: 0,
+            });
+            taken.push(true);
+            let k = self.tracks.len() - 1;
+            out[i] = Some(id);
+            self.update(k, t, f, item, Face::Front, false);
+            touched.push(k);
+        }
+
+        // 5: near obstacles over a static track.
+        for (i, item) in f.items.iter().enumerate() {
+            let Some(hull) = item.near else { continue };
+            let mut best: Option<(f64, usize)> = None;
+            for (k, tr) in self.tracks.iter().enumerate() {
+                if taken[k] || tr.moving {
+                    continue;
+                }
+                let Some((x, _)) = tr.predict(t, &s) else {
+                    continue;
+                };
+                if !inside(&hull.0, Xy { x: x[0], y: x[1] }) {
+                    continue;
+                }
+                let d = f
+                    .view
+                    .map_or(0.0, |v| (x[0] - v.camera_m[0]).hypot(x[1] - v.camera_m[1]));
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, k));
+                }
+            }
+            if let Some((_, k)) = best {
+                taken[k] = true;
+                out[i] = Some(self.tracks[k].id);
+                let tr = &mut self.tracks[k];
+                tr.near += 1;
+                tr.misses = 0;
+                tr.last_ns = f.stamp_ns;
+                tr.frames.push(f.index);
+                touched.push(k);
+            }
+        }
+
+        // 6: misses.
+        if let Some(view) = f.view {
+            let cam = view.camera();
+            // What stood in the frame, as bearing intervals and distances.
+            let seen: Vec<(f64, f64, f64)> = f
+                .items
+                .iter()
+                .filter_map(|it| match (it.sighting, it.near) {
+                    (Some(sg), _) => Some(bearings(cam, sg.ends_m[0], sg.ends_m[1])),
+                    (None, Some(h)) if h.0.len() == 4 => {
+                        let p = |q: [f64; 2]| Xy { x: q[0], y: q[1] };
+                        Some(bearings(cam, p(h.0[1]), p(h.0[2])))
+                    }
+                    _ => None,
+                })
+                .collect();
+            for (track, &taken) in self.tracks.iter_mut().zip(&taken) {
+                if taken || track.moving {
+                    continue;
+                }
+                let Some((a, b, _)) = track.ends(&s) else {
+                    continue;
+                };
+                if !(view.contains(a) && view.contains(b)) {
+                    continue;
+                }
+                let (lo, hi, dist) = bearings(cam, a, b);
+                let hidden = seen.iter().any(|&(l2, h2, d2)| {
+                    d2 < dist - OCCLUDER_MARGIN_M && covered(lo, hi, l2, h2) >= 0.5
+                });
+                if !hidden {
+                    track.misses += 1;
+                }
+            }
+        }
+        touched.sort_unstable();
+        touched.dedup();
+        let snapshot = touched.iter().map(|&k| self.entry(k)).collect();
+        (out, snapshot)
+    }
+
+    /// Take `item`'s sighting into track `k` as its `face` (`linked`: it
+    /// continues the track as a move). A front face is fused; a back or a
+    /// side face gives the depth.
+    fn update(&mut self, k: usize, t: f64, f: &FrameInput, item: &Item, face: Face, linked: bool) {
+        let s = self.settings.thresholds.clone();
+        let Some(sg) = item.sighting else { return };
+        let (z, c) = (sg.position(), sg.cov());
+        // Score: the sighting against the box it matched.
+        if let Some(tb) = item.truth
+            && let (Some(p), false) = (tb.position_m, tb.moving)
+        {
+            self.sighting_errors.push((z[0] - p.x).hypot(z[1] - p.y));
+        }
+        let tr = &mut self.tracks[k];
+        match item.truth {
+            Some(tb) => {
+                let id = tb.id.clone().unwrap_or_default();
+                let v = tr.votes.entry(id).or_insert((0, false, Vec::new()));
+                v.0 += 1;
+                v.1 |= tb.moving;
+                if let (Some(p), Face::Front) = (tb.position_m, face) {
+                    v.2.push(p);
+                }
+            }
+            None => tr.unmatched += 1,
+        }
+        if face != Face::Front {
+            let fd = tr.face_dir();
+            let n = Vector2::new(fd[1], -fd[0]);
+            let (sample, var) = match face {
+                Face::Back => {
+                    let p = tr.info_position().map_or(tr.last, |q| q.0);
+                    (-(z - p).dot(&n), n.dot(&(c * n)))
+                }
+                _ => (item.width_m, WIDTH_SIGMA_M.powi(2)),
+            };
+            tr.depth += sample / var;
+            tr.depth_weight += 1.0 / var;
+            tr.sightings += 1;
+            tr.misses = 0;
+            tr.last_ns = f.stamp_ns;
+            if tr.frames.last() != Some(&f.index) {
+                tr.frames.push(f.index);
+            }
+            let weight = 1.0 / c.trace().max(1e-12);
+            tr.height += weight * item.height_m;
+            tr.weight_height += weight;
+            return;
+        }
+        let dt = t - tr.last_t;
+        if linked || tr.moving {
+            let measured = if dt > 0.0 {
+                (z - tr.last) / dt
+            } else {
+                tr.velocity
+            };
+            tr.velocity = if linked && !tr.moving {
+                measured
+            } else {
+                0.5 * (tr.velocity + measured)
+            };
+            tr.moving = true;
+        }
+        if let Some(w) = c.try_inverse() {
+            tr.stats.add(t - tr.t0, z, &w);
+        }
+        tr.last = z;
+        tr.last_cov = c;
+        tr.last_t = t;
+        tr.sightings += 1;
+        tr.misses = 0;
+        tr.last_ns = f.stamp_ns;
+        tr.first_ns = tr.first_ns.min(f.stamp_ns);
+        if tr.frames.last() != Some(&f.index) {
+            tr.frames.push(f.index);
+        }
+        let weight = 1.0 / c.trace().max(1e-12);
+        tr.weight += weight;
+        tr.width += weight * item.width_m;
+        tr.height += weight * item.height_m;
+        tr.weight_height += weight;
+        if let Some(d) = sg.face() {
+            tr.face += weight * d;
+        }
+        // A static track whose sightings a constant velocity explains far
+        // better than a fixed point is moving.
+        if !tr.moving && tr.stats.n >= 3 {
+            let n = tr.stats.n as f64;
+            if let (Some(c0), Some((c1, p0, v))) = (tr.stats.chi2_static(), tr.stats.fit_velocity())
+                && c0 > chi2_quantile(2.0 * (n - 1.0), Z_999)
+                && c1 <= chi2_quantile((2.0 * n - 4.0).max(1.0), Z_99)
+                && v.norm() * (t - tr.t0) >= s.move_min_m
+            {
+                tr.moving = true;
+                tr.velocity = v;
+                tr.last = p0 + v * (t - tr.t0);
+            }
+        }
+    }
+
+    fn entry(&self, k: usize) -> MapTrack {
+        let s = &self.settings.thresholds;
+        let tr = &self.tracks[k];
+        let sys = Matrix2::identity() * s.systematic_sigma_m.powi(2);
+        let (x, p) = if tr.moving {
+            (tr.last, tr.last_cov)
+        } else {
+            tr.info_position()
+                .map_or((tr.last, tr.last_cov), |(x, p)| (x, p + sys))
+        };
+        let v = self
+            .settings
+            .vision()
+            .robot_to_vision(Pose2::new(x[0], x[1], 0.0));
+        let face = tr.face_dir();
+        // The outward normal, towards the viewer: the face's direction
+        // (left to right as seen) turned a quarter turn clockwise.
+        let normal = Vector2::new(face[1], -face[0]);
+        MapTrack {
+            id: tr.id,
+            status: tr.status(s),
+            position_m: Xy { x: x[0], y: x[1] },
+            position_vision: Xy { x: v.x, y: v.y },
+            cov_m2: [[p[(0, 0)], p[(0, 1)]], [p[(1, 0)], p[(1, 1)]]],
+            width_m: tr.width_m(),
+            height_m: if tr.weight_height > 0.0 {
+                tr.height / tr.weight_height
+            } else {
+                0.0
+            },
+            depth_m: tr.depth_m().map(|(d, _)| d),
+            facing_deg: normal[1].atan2(normal[0]).to_degrees(),
+            velocity_m_s: tr.moving.then(|| Xy {
+                x: tr.velocity[0],
+                y: tr.velocity[1],
+            }),
+            sightings: tr.sightings,
+            near_sightings: tr.near,
+            misses: tr.misses,
+            first_stamp_ns: tr.first_ns,
+            last_stamp_ns: tr.last_ns,
+            frames: tr.frames.clone(),
+        }
+    }
+
+    /// The tracks as they stand, by id.
+    pub fn tracks(&self) -> Vec<MapTrack> {
+        (0..self.tracks.len()).map(|k| self.entry(k)).collect()
+    }
+
+    /// The map's score against the truth the frames carried (`None` when no
+    /// frame had truth).
+    pub fn score(&self) -> Option<super::score::MapScore> {
+        if self.frames_with_truth == 0 {
+            return None;
+        }
+        let s = &self.settings.thresholds;
+        let tracks: Vec<super::score::ScoredTrack> = self
+            .tracks
+            .iter()
+            .enumerate()
+            .map(|(k, tr)| super::score::ScoredTrack {
+                entry: self.entry(k),
+                votes: tr
+                    .votes
+                    .iter()
+                    .map(|(id, (n, moving, at))| (id.clone(), *n, *moving, at.clone()))
+                    .collect(),
+                unmatched: tr.unmatched,
+                status: tr.status(s),
+            })
+            .collect();
+        Some(super::score::MapScore::of(
+            &tracks,
+            &self.truth_seen,
+            self.sighting_errors.clone(),
+        ))
+    }
+}
+
+/// How far apart (per axis) a sighting and a track may be and still be
+/// compared, metres: far beyond any gate's reach (a speed choice).
+const REACH_M: f64 = 3.0;
+/// Something seen hides a track only if it is this much nearer, metres (a
+/// box's own face does not hide it).
+const OCCLUDER_MARGIN_M: f64 = 0.1;
