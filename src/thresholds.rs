@@ -25,7 +25,7 @@ pub struct Thresholds {
     #[serde(default = "calibration_defaults::all")]
     pub calibration: CalibrationThresholds,
     /// Tracks across a run (`src/map/`); a file without it takes the
-    /// shipped values, and a field left out of it takes its shipped value.
+    /// shipped values (a file with it gives every field).
     #[serde(default)]
     pub map: MapThresholds,
 }
@@ -35,7 +35,7 @@ pub struct Thresholds {
 /// track counts as confirmed, gone or moving. All ours (the thesis judged
 /// each frame alone); the shipped file says where each value comes from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct MapThresholds {
     /// Standard deviation of an obstacle's base row, degrees of view:
     /// carried through the range formula into each sighting's range

@@ -144,6 +144,80 @@ pub fn fill_tracks(line: &str, ids: &[Option<u32>]) -> Option<String> {
     Some(out)
 }
 
+/// A writer that passes report text on with each `"track":` value in
+/// `aliases` replaced by what it maps to (line by line: a frame record is
+/// one line).
+pub struct RenameTracks<'a> {
+    out: &'a mut dyn std::io::Write,
+    aliases: &'a std::collections::BTreeMap<u32, u32>,
+    line: Vec<u8>,
+}
+
+impl<'a> RenameTracks<'a> {
+    pub fn new(
+        out: &'a mut dyn std::io::Write,
+        aliases: &'a std::collections::BTreeMap<u32, u32>,
+    ) -> Self {
+        RenameTracks {
+            out,
+            aliases,
+            line: Vec::new(),
+        }
+    }
+
+    fn flush_line(&mut self) -> std::io::Result<()> {
+        let text = String::from_utf8_lossy(&self.line);
+        let renamed = rename_tracks(&text, self.aliases);
+        self.out.write_all(renamed.as_bytes())?;
+        self.line.clear();
+        Ok(())
+    }
+
+    /// Write out what is left (the last line without its newline).
+    pub fn finish(mut self) -> std::io::Result<()> {
+        self.flush_line()?;
+        self.out.flush()
+    }
+}
+
+impl std::io::Write for RenameTracks<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        for part in buf.split_inclusive(|&b| b == b'\n') {
+            self.line.extend_from_slice(part);
+            if part.ends_with(b"\n") {
+                self.flush_line()?;
+            }
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// `line` with each `"track":N` whose N is in `aliases` naming what it maps to.
+pub fn rename_tracks(line: &str, aliases: &std::collections::BTreeMap<u32, u32>) -> String {
+    let mut out = String::with_capacity(line.len());
+    let mut rest = line;
+    while let Some(i) = rest.find(TRACK_KEY) {
+        let (head, tail) = rest.split_at(i + TRACK_KEY.len());
+        out.push_str(head);
+        let len = tail.bytes().take_while(u8::is_ascii_digit).count();
+        match tail[..len]
+            .parse::<u32>()
+            .ok()
+            .and_then(|n| aliases.get(&n))
+        {
+            Some(to) => out.push_str(&to.to_string()),
+            None => out.push_str(&tail[..len]),
+        }
+        rest = &tail[len..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// What [`Tracker::take_line`] gives back.
 #[derive(Debug, Clone)]
 pub struct Taken {
@@ -216,5 +290,21 @@ mod fill_tests {
         );
         assert!(fill_tracks(line, &[Some(1)]).is_none());
         assert!(fill_tracks(line, &[None, None, None, None]).is_none());
+    }
+
+    #[test]
+    fn merged_tracks_are_renamed_across_writes_split_anywhere() {
+        let aliases = std::collections::BTreeMap::from([(7, 2), (12, 2)]);
+        let text = "{\"track\":7},{\"track\":null}\n{\"track\":12,\"x\":\"a\"},{\"track\":70}\n{\"track\":1}";
+        let want = "{\"track\":2},{\"track\":null}\n{\"track\":2,\"x\":\"a\"},{\"track\":70}\n{\"track\":1}";
+        for cut in 0..text.len() {
+            let mut out = Vec::new();
+            let mut w = RenameTracks::new(&mut out, &aliases);
+            use std::io::Write;
+            w.write_all(&text.as_bytes()[..cut]).unwrap();
+            w.write_all(&text.as_bytes()[cut..]).unwrap();
+            w.finish().unwrap();
+            assert_eq!(String::from_utf8(out).unwrap(), want, "cut at {cut}");
+        }
     }
 }

@@ -284,7 +284,7 @@ pub fn round_mm(v: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::detect::PixelBox;
 
@@ -292,9 +292,16 @@ mod tests {
         crate::camera::tests::yamabico()
     }
 
+    /// A floor point's depth along the optical axis at `range` (tilt only):
+    /// `range cos(tilt) + h sin(tilt)`; a lateral offset `y` is seen
+    /// `fx y / depth` pixels from the principal point.
+    pub(crate) fn depth(cam: &Camera, range: f64) -> f64 {
+        range * cam.tilt_down.cos() + cam.height_m * cam.tilt_down.sin()
+    }
+
     fn square_box(cam: &Camera, range: f64, centre: f64, width: f64) -> Obstacle {
         let bottom = cam.row_from_range(range).unwrap();
-        let col = |lat: f64| cam.cx - (lat - cam.lateral_m) * cam.fx / range;
+        let col = |lat: f64| cam.cx - (lat - cam.lateral_m) * cam.fx / depth(cam, range);
         let (left, right) = (col(centre + width / 2.0), col(centre - width / 2.0));
         let b = PixelBox {
             left,
@@ -374,9 +381,14 @@ mod tests {
         };
         let o = square_box(&cam, 5.0, 0.0, 0.4);
         let s = sighting(&o, &cam, Pose2::IDENTITY, &Matrix3::zeros(), &t).unwrap();
-        // The centre is the mean of two columns: (r / f)^2 sigma^2 / 2.
-        let expected = (5.0 / cam.fx * t.column_sigma_px).powi(2) / 2.0;
-        assert!((s.cov_m2[1][1] / expected - 1.0).abs() < 1e-4);
+        // The centre is the mean of two columns: (d / f)^2 sigma^2 / 2,
+        // d the depth along the optical axis.
+        let expected = (depth(&cam, 5.0) / cam.fx * t.column_sigma_px).powi(2) / 2.0;
+        assert!(
+            (s.cov_m2[1][1] / expected - 1.0).abs() < 1e-4,
+            "{:?} vs {expected}",
+            s.cov_m2
+        );
         // A heading sigma of 0.2 deg adds (x sigma)^2 across, x the point's forward distance.
         let mut pc = Matrix3::zeros();
         pc[(2, 2)] = 0.2f64.to_radians().powi(2);

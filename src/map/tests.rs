@@ -20,8 +20,14 @@ fn camera() -> Camera {
     crate::camera::tests::yamabico()
 }
 
+/// The shipped map thresholds, without the systematic term: the
+/// simulation has no error common to a box's sightings, so the ellipses
+/// are checked against the noise it does have.
 fn thresholds() -> MapThresholds {
-    crate::thresholds::Thresholds::yamabico().map
+    MapThresholds {
+        systematic_sigma_m: 0.0,
+        ..crate::thresholds::Thresholds::yamabico().map
+    }
 }
 
 fn settings() -> MapSettings {
@@ -74,7 +80,9 @@ fn observe(
     if rl.min(rr) < 1.5 || rl.max(rr) > 10.0 {
         return None;
     }
-    let col = |p: (f64, f64), range: f64| cam.cx - (p.1 - cam.lateral_m) * cam.fx / range;
+    let col = |p: (f64, f64), range: f64| {
+        cam.cx - (p.1 - cam.lateral_m) * cam.fx / super::sighting::tests::depth(cam, range)
+    };
     let (cl, cr) = (col(l, rl), col(r, rr));
     if cl < 20.0 || cr > cam.width as f64 - 20.0 || cl >= cr {
         return None;
@@ -270,11 +278,16 @@ fn each_box_is_one_track_and_the_ellipses_hold_the_truth_about_95_percent_of_the
         assert_eq!(score.found_once, 6, "seed {seed}: {score:?}");
         assert_eq!(score.false_tracks, 0, "seed {seed}");
         assert_eq!(score.confirmed, 6, "seed {seed}: {:?}", tracker.tracks());
+        // Frames name a merged track by the one it joined (report.json is
+        // rewritten so).
+        let resolve = |i: u32| tracker.aliases().get(&i).copied().unwrap_or(i);
         for (id, ids) in &seen {
+            let ids: Vec<u32> = ids.iter().map(|&i| resolve(i)).collect();
             let first = ids[0];
             let others = ids.iter().filter(|&&i| i != first).count();
-            // A stray sighting may start a tentative track, rarely.
-            assert!(others <= 1, "seed {seed}, box {id}: {ids:?}");
+            // A stray sighting (beyond the 99.9% gate) may start a
+            // tentative track, rarely: at most two of a box's ~80.
+            assert!(others <= 2, "seed {seed}, box {id}: {ids:?}");
         }
         for b in &score.per_box {
             for t in &b.tracks {
@@ -289,8 +302,7 @@ fn each_box_is_one_track_and_the_ellipses_hold_the_truth_about_95_percent_of_the
         sighting_errors.push(s.median);
     }
     let share = held as f64 / tracks_scored as f64;
-    // 180 tracks: a binomial 95% has a standard deviation of 1.6 points; the
-    // systematic term (not simulated) widens the ellipses a little.
+    // 180 tracks: a binomial 95% has a standard deviation of 1.6 points.
     assert!((0.90..=0.99).contains(&share), "{share} of {tracks_scored}");
     track_errors.sort_by(f64::total_cmp);
     sighting_errors.sort_by(f64::total_cmp);

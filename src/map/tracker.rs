@@ -16,8 +16,9 @@
 //!    and one track per sighting; ties by sighting, then track order.
 //! 3. **Link.** A sighting left over may continue a track that is tentative
 //!    or moving, seen at most `link_max_s` before, at least `move_min_m`
-//!    away and at most `max_speed_m_s` fast, of a similar size: that track
-//!    is moving (a person walking does not gate with where it was).
+//!    away and at most `max_speed_m_s` fast, of a similar size (a person
+//!    walking does not gate with where it was): from then on the track is
+//!    gated both where it stands and where its velocity takes it.
 //! 4. **New** tracks for what is still left.
 //! 5. **Near** obstacles (their foot out of view, no position) are evidence
 //!    only: a static track inside one's hull counts as present.
@@ -29,10 +30,12 @@
 //! `Lambda = sum C_i^-1`, `eta = sum C_i^-1 z_i`, position `Lambda^-1 eta`,
 //! covariance `Lambda^-1` plus the `systematic_sigma_m` no fusion removes.
 //! Its sightings' sufficient statistics also give, after each one, whether a
-//! constant velocity explains them far better than a fixed point (a chi-square
-//! test each way): a slow walker that kept gating is then moving too.
+//! fixed point explains them (a chi-square test): a track they do not, whose
+//! sightings spread over `move_min_m` or more, is moving (a walker, linked or
+//! slow enough to keep gating); a box whose one stray sighting was linked as
+//! a move is not, once its other sightings put it back.
 //!
-//! At the end a track is `moving` if it moved, `tentative` if seen fewer
+//! At the end a track is `moving` if it moves, `tentative` if seen fewer
 //! than `confirm_sightings` times, `gone` if it missed `gone_misses` times
 //! since it was last seen, else `confirmed`.
 
@@ -207,10 +210,9 @@ fn chi2_quantile(dof: f64, z: f64) -> f64 {
     k * (1.0 - a + z * a.sqrt()).powi(3)
 }
 
-/// 99.9% one-sided.
-const Z_999: f64 = 3.09;
-/// 99% one-sided.
-const Z_99: f64 = 2.33;
+/// 99.99% one-sided: a box's sightings are tested after each one, so the
+/// test's level is per sighting (hundreds of tests per box).
+const Z_9999: f64 = 3.72;
 
 /// Which face of a track's box a sighting shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -253,7 +255,12 @@ struct Track {
     stats: Stats,
     /// Time of the first sighting, seconds (of the run's clock).
     t0: f64,
+    /// Its sightings say it moves ([`Track::moves`]), now.
     moving: bool,
+    /// A sighting that did not gate with it continued it as a move while it
+    /// was tentative (it may be moving: it is gated as moving too, until it
+    /// is confirmed standing still).
+    linked: bool,
     last: Vector2<f64>,
     last_cov: Matrix2<f64>,
     last_t: f64,
@@ -289,16 +296,27 @@ impl Track {
 
     /// Prediction at `t`, with its covariance (systematic part included).
     fn predict(&self, t: f64, s: &MapThresholds) -> Option<(Vector2<f64>, Matrix2<f64>)> {
-        let sys = Matrix2::identity() * s.systematic_sigma_m.powi(2);
         if self.moving {
-            let dt = t - self.last_t;
-            // Speed changes between sightings: a quarter of the top speed.
-            let q = (0.25 * s.max_speed_m_s * dt).powi(2);
-            return Some((
-                self.last + self.velocity * dt,
-                self.last_cov + Matrix2::identity() * q + sys,
-            ));
+            return Some(self.predict_moving(t, s));
         }
+        self.predict_static(s)
+    }
+
+    /// Where it would be at `t` moving on at its velocity.
+    fn predict_moving(&self, t: f64, s: &MapThresholds) -> (Vector2<f64>, Matrix2<f64>) {
+        let sys = Matrix2::identity() * s.systematic_sigma_m.powi(2);
+        let dt = t - self.last_t;
+        // Speed changes between sightings: a quarter of the top speed.
+        let q = (0.25 * s.max_speed_m_s * dt).powi(2);
+        (
+            self.last + self.velocity * dt,
+            self.last_cov + Matrix2::identity() * q + sys,
+        )
+    }
+
+    /// Where it stands if it stands still: the fused position.
+    fn predict_static(&self, s: &MapThresholds) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+        let sys = Matrix2::identity() * s.systematic_sigma_m.powi(2);
         let (x, p) = self.info_position()?;
         Some((x, p + sys))
     }
@@ -319,14 +337,44 @@ impl Track {
         t: f64,
         s: &MapThresholds,
     ) -> Option<(f64, Face)> {
-        let (x, p) = self.predict(t, s)?;
+        // A track that was linked (it may be moving) is tried both ways.
+        let still = (!self.moving)
+            .then(|| self.predict_static(s))
+            .flatten()
+            .and_then(|(x, p)| self.gate_at(x, p, false, z, c, seen, width, s));
+        let moved = (self.moving || self.linked)
+            .then(|| {
+                let (x, p) = self.predict_moving(t, s);
+                self.gate_at(x, p, true, z, c, seen, width, s)
+            })
+            .flatten();
+        match (still, moved) {
+            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// [`Track::gate`] against the prediction `x` (covariance `p`; `moving`:
+    /// a moving prediction, which only a front face continues).
+    #[allow(clippy::too_many_arguments)]
+    fn gate_at(
+        &self,
+        x: Vector2<f64>,
+        p: Matrix2<f64>,
+        moving: bool,
+        z: Vector2<f64>,
+        c: &Matrix2<f64>,
+        seen: Option<Vector2<f64>>,
+        width: f64,
+        s: &MapThresholds,
+    ) -> Option<(f64, Face)> {
         let d = z - x;
         // Far apart: no covariance here spans metres (a speed choice).
         if d[0].abs() > REACH_M || d[1].abs() > REACH_M {
             return None;
         }
         let cov = c + p;
-        let face = match (self.moving, seen, self.weight > 0.0) {
+        let face = match (moving, seen, self.weight > 0.0) {
             (false, Some(seen), true) => Face::of(self.face_dir(), seen),
             _ => Face::Front,
         };
@@ -370,6 +418,67 @@ impl Track {
             }
         };
         (d2 <= s.gate).then_some((d2, face))
+    }
+
+    /// Take `other`'s sightings into this track (the same box).
+    fn absorb(&mut self, other: Track) {
+        // Its statistics' times count from its own first sighting: shift them.
+        let dt = other.t0 - self.t0;
+        let o = &other.stats;
+        let st = &mut self.stats;
+        st.ttw += o.ttw + 2.0 * dt * o.tw + dt * dt * o.w;
+        st.tw += o.tw + dt * o.w;
+        st.twz += o.twz + dt * o.wz;
+        st.w += o.w;
+        st.wz += o.wz;
+        st.zwz += o.zwz;
+        st.n += o.n;
+        if other.last_t > self.last_t {
+            self.last = other.last;
+            self.last_cov = other.last_cov;
+            self.last_t = other.last_t;
+        }
+        self.sightings += other.sightings;
+        self.near += other.near;
+        self.misses = self.misses.min(other.misses);
+        self.first_ns = self.first_ns.min(other.first_ns);
+        self.last_ns = self.last_ns.max(other.last_ns);
+        self.frames.extend(other.frames);
+        self.frames.sort_unstable();
+        self.frames.dedup();
+        self.weight += other.weight;
+        self.width += other.width;
+        self.height += other.height;
+        self.weight_height += other.weight_height;
+        self.face += other.face;
+        self.depth += other.depth;
+        self.depth_weight += other.depth_weight;
+        for (id, (n, moving, at)) in other.votes {
+            let v = self.votes.entry(id).or_insert((0, false, Vec::new()));
+            v.0 += n;
+            v.1 |= moving;
+            v.2.extend(at);
+        }
+        self.unmatched += other.unmatched;
+    }
+
+    /// Whether its sightings say it moves: no fixed point explains them
+    /// (their chi-square about the fused position is beyond 99.99% for
+    /// their degrees of freedom) and the last of them is at least
+    /// `move_min_m` from where they would put it standing. A box whose one
+    /// stray sighting (linked as a move, or its first) spoils the
+    /// chi-square is still seen where it stands.
+    fn moves(&self, s: &MapThresholds) -> bool {
+        let n = self.stats.n as f64;
+        let away = self
+            .info_position()
+            .is_some_and(|(x, _)| (self.last - x).norm() >= s.move_min_m);
+        self.stats.n >= 3
+            && away
+            && self
+                .stats
+                .chi2_static()
+                .is_some_and(|c0| c0 > chi2_quantile(2.0 * (n - 1.0), Z_9999))
     }
 
     fn width_m(&self) -> f64 {
@@ -417,6 +526,10 @@ pub struct Tracker {
     tracks: Vec<Track>,
     /// Log time of the first frame: the clock's zero.
     epoch_ns: Option<u64>,
+    /// The next new track's id (ids are never reused).
+    next_id: u32,
+    /// Tracks merged into others: id to the id it joined.
+    aliases: BTreeMap<u32, u32>,
     /// For the score: the single sightings' errors against their truth
     /// boxes (static ones with a position), and the truth boxes seen.
     sighting_errors: Vec<f64>,
@@ -433,6 +546,8 @@ impl Tracker {
             sighting_errors: Vec::new(),
             truth_seen: BTreeMap::new(),
             frames_with_truth: 0,
+            next_id: 1,
+            aliases: BTreeMap::new(),
         }
     }
 
@@ -525,12 +640,14 @@ impl Tracker {
             if out[i].is_some() {
                 continue;
             }
-            let id = self.tracks.len() as u32 + 1;
+            let id = self.next_id;
+            self.next_id += 1;
             self.tracks.push(Track {
                 id,
                 stats: Stats::default(),
                 t0: t,
                 moving: false,
+                linked: false,
                 last: sg.position(),
                 last_cov: sg.cov(),
                 last_t: t,
@@ -626,9 +743,22 @@ impl Tracker {
                 }
             }
         }
+        // 7: tracks that have come to stand on one spot are one.
+        let mut touched: Vec<u32> = touched.iter().map(|&k| self.tracks[k].id).collect();
+        for (from, to) in self.merge_standing(&s) {
+            for t in touched.iter_mut().chain(out.iter_mut().flatten()) {
+                if *t == from {
+                    *t = to;
+                }
+            }
+        }
         touched.sort_unstable();
         touched.dedup();
-        let snapshot = touched.iter().map(|&k| self.entry(k)).collect();
+        let snapshot = touched
+            .iter()
+            .filter_map(|&id| self.tracks.iter().position(|t| t.id == id))
+            .map(|k| self.entry(k))
+            .collect();
         (out, snapshot)
     }
 
@@ -682,19 +812,20 @@ impl Tracker {
             return;
         }
         let dt = t - tr.last_t;
-        if linked || tr.moving {
+        if linked || tr.linked || tr.moving {
             let measured = if dt > 0.0 {
                 (z - tr.last) / dt
             } else {
                 tr.velocity
             };
-            tr.velocity = if linked && !tr.moving {
+            tr.velocity = if linked && !tr.linked {
                 measured
             } else {
                 0.5 * (tr.velocity + measured)
             };
-            tr.moving = true;
+            tr.linked = true;
         }
+
         if let Some(w) = c.try_inverse() {
             tr.stats.add(t - tr.t0, z, &w);
         }
@@ -716,19 +847,18 @@ impl Tracker {
         if let Some(d) = sg.face() {
             tr.face += weight * d;
         }
-        // A static track whose sightings a constant velocity explains far
-        // better than a fixed point is moving.
-        if !tr.moving && tr.stats.n >= 3 {
-            let n = tr.stats.n as f64;
-            if let (Some(c0), Some((c1, p0, v))) = (tr.stats.chi2_static(), tr.stats.fit_velocity())
-                && c0 > chi2_quantile(2.0 * (n - 1.0), Z_999)
-                && c1 <= chi2_quantile((2.0 * n - 4.0).max(1.0), Z_99)
-                && v.norm() * (t - tr.t0) >= s.move_min_m
-            {
-                tr.moving = true;
-                tr.velocity = v;
-                tr.last = p0 + v * (t - tr.t0);
-            }
+        let was = tr.moving;
+        tr.moving = tr.moves(&s);
+        // Confirmed where it stands: a link was a stray sighting.
+        if !tr.moving && tr.sightings >= s.confirm_sightings {
+            tr.linked = false;
+        }
+        if tr.moving
+            && !was
+            && !tr.linked
+            && let Some((_, _, v)) = tr.stats.fit_velocity()
+        {
+            tr.velocity = v;
         }
     }
 
@@ -764,9 +894,11 @@ impl Tracker {
             },
             depth_m: tr.depth_m().map(|(d, _)| d),
             facing_deg: normal[1].atan2(normal[0]).to_degrees(),
-            velocity_m_s: tr.moving.then(|| Xy {
-                x: tr.velocity[0],
-                y: tr.velocity[1],
+            // The least-squares constant velocity over its sightings (the
+            // running one it is gated with follows the last few only).
+            velocity_m_s: tr.moving.then(|| {
+                let v = tr.stats.fit_velocity().map_or(tr.velocity, |(_, _, v)| v);
+                Xy { x: v[0], y: v[1] }
             }),
             sightings: tr.sightings,
             near_sightings: tr.near,
@@ -775,6 +907,61 @@ impl Tracker {
             last_stamp_ns: tr.last_ns,
             frames: tr.frames.clone(),
         }
+    }
+
+    /// Merge each pair of standing (not moving, not linked) tracks whose
+    /// fused positions gate with each other (their covariances added) and
+    /// whose widths agree: two tracks of one box, started by a first
+    /// sighting far off and then both fed by its sightings. The younger
+    /// joins the older; returns (younger, older) for each merge.
+    fn merge_standing(&mut self, s: &MapThresholds) -> Vec<(u32, u32)> {
+        let mut merged = Vec::new();
+        'again: loop {
+            let n = self.tracks.len();
+            for a in 0..n {
+                for b in a + 1..n {
+                    let (ta, tb) = (&self.tracks[a], &self.tracks[b]);
+                    if ta.moving || tb.moving || ta.linked || tb.linked {
+                        continue;
+                    }
+                    let (Some((xa, pa)), Some((xb, pb))) = (ta.info_position(), tb.info_position())
+                    else {
+                        continue;
+                    };
+                    let (wa, wb) = (ta.width_m(), tb.width_m());
+                    if (wa - wb).abs() > 0.25 * wa.max(wb)
+                        || ta.face_dir().dot(&tb.face_dir()) < 0.7
+                    {
+                        continue;
+                    }
+                    let d = xa - xb;
+                    let Some(inv) = (pa + pb).try_inverse() else {
+                        continue;
+                    };
+                    if d.dot(&(inv * d)) > MERGE_GATE_FACTOR * s.gate {
+                        continue;
+                    }
+                    let young = self.tracks.remove(b);
+                    let (from, to) = (young.id, self.tracks[a].id);
+                    self.tracks[a].absorb(young);
+                    self.aliases.insert(from, to);
+                    for v in self.aliases.values_mut() {
+                        if *v == from {
+                            *v = to;
+                        }
+                    }
+                    merged.push((from, to));
+                    continue 'again;
+                }
+            }
+            return merged;
+        }
+    }
+
+    /// Tracks merged into others: each merged id and the track it is now
+    /// part of (a frame record naming the first means the second).
+    pub fn aliases(&self) -> &BTreeMap<u32, u32> {
+        &self.aliases
     }
 
     /// The tracks as they stand, by id.
@@ -811,6 +998,13 @@ impl Tracker {
         ))
     }
 }
+
+/// Two standing tracks merge within this many times the gate: their fused
+/// covariances are each a few millimetres, far tighter than the model
+/// errors (range-dependent calibration, the lens) that started the second
+/// track, and two boxes of one width and facing are not set millimetres
+/// apart (a choice, not a quantile).
+const MERGE_GATE_FACTOR: f64 = 4.0;
 
 /// How far apart (per axis) a sighting and a track may be and still be
 /// compared, metres: far beyond any gate's reach (a speed choice).

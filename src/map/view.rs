@@ -68,7 +68,11 @@ impl View {
             let Some(n) = camera.floor_point(col, bottom) else {
                 continue;
             };
-            // The far edge: the floor's first visible row, or the trusted range.
+            // The far edge: the floor's first visible row, or the trusted
+            // range's row where that is nearer (the horizon has no floor point).
+            let top = camera
+                .row_from_range(max_range_m)
+                .map_or(top, |r| top.max(r));
             let mut f = if top < bottom {
                 camera.floor_point(col, top.max(0.0)).unwrap_or(n)
             } else {

@@ -503,7 +503,20 @@ impl<S: Spool> ReportWriter<S> {
         // The header object without its closing brace, then the frames.
         let open = h.strip_suffix("\n}").unwrap_or(&h);
         write!(out, "{open},\n  \"frames\": [")?;
-        self.spool.copy_to(out)?;
+        let aliases = self
+            .tracker
+            .as_ref()
+            .map(|t| t.aliases().clone())
+            .unwrap_or_default();
+        if aliases.is_empty() {
+            self.spool.copy_to(out)?;
+        } else {
+            // Frames written before two tracks were found to be one name
+            // the one merged away: they name the one it joined.
+            let mut renaming = crate::map::RenameTracks::new(out, &aliases);
+            self.spool.copy_to(&mut renaming)?;
+            renaming.finish()?;
+        }
         #[derive(Serialize)]
         struct End<'a> {
             problems: &'a [Problem],
