@@ -116,7 +116,9 @@ pub struct MapTrack {
     pub misses: u32,
     pub first_stamp_ns: u64,
     pub last_stamp_ns: u64,
-    /// The frames (indices) that saw it.
+    /// The frames (indices) that saw it (left out of a frame's
+    /// `map_update`, so a long run's report does not grow with its square).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub frames: Vec<u64>,
 }
 
@@ -757,7 +759,10 @@ impl Tracker {
         let snapshot = touched
             .iter()
             .filter_map(|&id| self.tracks.iter().position(|t| t.id == id))
-            .map(|k| self.entry(k))
+            .map(|k| MapTrack {
+                frames: Vec::new(),
+                ..self.entry(k)
+            })
             .collect();
         (out, snapshot)
     }
