@@ -224,10 +224,15 @@ struct PoseView {
     y: f64,
 }
 
+// As lenient as the rest of the page's reading (`run::html`'s frame view):
+// a frame whose refinement lacks these (a report from another writer, or a
+// hand-made one) falls back on the logged pose instead of failing the page.
 #[derive(Deserialize)]
 struct RefinedView {
+    #[serde(default)]
     accepted: bool,
-    robot_pose: PoseView,
+    #[serde(default)]
+    robot_pose: Option<PoseView>,
 }
 
 #[derive(Deserialize)]
@@ -249,10 +254,10 @@ struct TruthBoxView {
 const TRACK_FRAMES_LISTED: usize = 24;
 
 /// Path points kept at most (the path is thinned evenly past this).
-const PATH_POINTS_MAX: usize = 4 * PATH_SEGMENTS_MAX;
+pub(crate) const PATH_POINTS_MAX: usize = 4 * PATH_SEGMENTS_MAX;
 
 /// Outlines of moving truth boxes kept at most (thinned evenly past this).
-const MOVING_OUTLINES_MAX: usize = 200;
+pub(crate) const MOVING_OUTLINES_MAX: usize = 200;
 
 /// What the plan view gathers of a report's frames, read one at a time:
 /// the path and the truth boxes, thinned so its size is bounded whatever
@@ -301,12 +306,27 @@ fn thin<T>(kept: &mut Vec<(u64, T)>, stride: &mut u64, seen: &mut u64, item: T, 
 }
 
 impl PlanFrames {
+    /// The path points and truth outlines held (what grows with the run).
+    #[cfg(test)]
+    pub(crate) fn held(&self) -> (usize, usize) {
+        (
+            self.path.len(),
+            self.static_truth.len() + self.moving_truth.len(),
+        )
+    }
+
     /// One frame of report.json (its JSON text).
     pub fn add(&mut self, frame: &str) -> Result<(), String> {
         let f: FrameMapView = serde_json::from_str(frame).map_err(|e| e.to_string())?;
         self.t0 = Some(self.t0.map_or(f.stamp_ns, |t| t.min(f.stamp_ns)));
         let used = match (&f.pose_refinement, f.robot_pose) {
-            (Some(p), _) if p.accepted => Some(p.robot_pose),
+            (
+                Some(RefinedView {
+                    accepted: true,
+                    robot_pose: Some(p),
+                }),
+                _,
+            ) => Some(*p),
             (_, p) => p,
         };
         if let Some(p) = used {
@@ -457,5 +477,78 @@ mod tests {
         );
         assert_eq!(time_colour(0.0), "#21318c");
         assert_eq!(time_colour(1.0), "#f0d21e");
+    }
+    /// One frame of report.json as `run` writes its map-related fields.
+    fn frame(i: u64, logged: [f64; 2], refined: Option<(bool, [f64; 2])>, walker: bool) -> String {
+        let refinement = refined.map_or(serde_json::Value::Null, |(accepted, p)| {
+            serde_json::json!({"accepted": accepted, "forward_m": 0.0, "lateral_m": 0.0,
+                "theta_deg": 0.0, "robot_pose": {"x": p[0], "y": p[1], "theta_deg": 0.0}})
+        });
+        let square = |x: f64, y: f64| {
+            serde_json::json!([{"x": x, "y": y}, {"x": x + 0.3, "y": y},
+                {"x": x + 0.3, "y": y + 0.3}, {"x": x, "y": y + 0.3}])
+        };
+        let mut boxes = vec![serde_json::json!({"range_m": 3.0, "lateral_left_m": 0.2,
+            "lateral_right_m": -0.2, "width_m": 0.3, "height_m": 0.3, "id": "crate",
+            "footprint_m": square(5.0, 1.0)})];
+        if walker {
+            boxes.push(serde_json::json!({"range_m": 2.0, "lateral_left_m": 0.2,
+                "lateral_right_m": -0.2, "width_m": 0.3, "height_m": 1.7, "id": "walker",
+                "moving": true, "footprint_m": square(i as f64 * 0.01, -1.0)}));
+        }
+        serde_json::json!({"index": i, "stamp_ns": 1_000_000_000 + i * 100_000_000,
+            "robot_pose": {"x": logged[0], "y": logged[1], "theta_deg": 0.0},
+            "pose_refinement": refinement, "truth": {"boxes": boxes}})
+        .to_string()
+    }
+
+    #[test]
+    fn the_path_takes_the_pose_each_frame_used() {
+        let mut p = PlanFrames::default();
+        // Accepted: the refined pose; refused: the logged one; without
+        // refinement, or with one that does not say (a hand-made report), the
+        // logged one too.
+        p.add(&frame(0, [1.0, 0.0], Some((true, [1.1, 0.1])), false))
+            .unwrap();
+        p.add(&frame(1, [2.0, 0.0], Some((false, [2.1, 0.1])), false))
+            .unwrap();
+        p.add(&frame(2, [3.0, 0.0], None, false)).unwrap();
+        p.add(
+            r#"{"stamp_ns": 1300000000, "robot_pose": {"x": 4.0, "y": 0.0},
+            "pose_refinement": {"forward_m": 0.1, "lateral_m": 0.0, "theta_deg": 0.0}}"#,
+        )
+        .unwrap();
+        let path: Vec<[f64; 2]> = p.path.iter().map(|&(_, (_, q))| q).collect();
+        assert_eq!(path, [[1.1, 0.1], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]]);
+        // The static box once.
+        assert_eq!(p.held(), (4, 1));
+        assert!(p.add("{\"stamp_ns\": -1}").is_err());
+    }
+
+    #[test]
+    fn what_the_plan_holds_is_bounded_and_spread_over_the_run() {
+        let mut held = Vec::new();
+        for n in [5_000u64, 50_000] {
+            let mut p = PlanFrames::default();
+            for i in 0..n {
+                let at = [i as f64 * 0.01, 0.0];
+                p.add(&frame(i, at, Some((true, at)), true)).unwrap();
+            }
+            let (path, outlines) = p.held();
+            assert!(path <= PATH_POINTS_MAX, "{path}");
+            // One static box, the walker's outlines thinned.
+            assert!(outlines <= 1 + MOVING_OUTLINES_MAX, "{outlines}");
+            // Spread over the whole run: the last point kept is within one
+            // stride of its end.
+            let last = p.path.last().unwrap().1.1[0];
+            assert!(
+                last >= (n - 1 - p.path_stride) as f64 * 0.01 - 1e-9,
+                "{last}"
+            );
+            held.push((path, outlines));
+        }
+        // Ten times the frames, no more held: the thinning keeps between half
+        // the bound and the bound.
+        assert!(held.iter().all(|h| h.0 > PATH_POINTS_MAX / 2), "{held:?}");
     }
 }

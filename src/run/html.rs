@@ -1608,14 +1608,25 @@ mod tests {
         let frames: Vec<serde_json::Value> = (0..n)
             .map(|i| {
                 let r = 4.0 + (i % 50) as f64 / 10.0;
+                // Each frame's truth names its box, which a person walks
+                // past (drawn where frames saw him, so thinned on the plan).
+                let square = |x: f64, y: f64| {
+                    serde_json::json!([{"x": x, "y": y}, {"x": x + 0.4, "y": y},
+                        {"x": x + 0.4, "y": y + 0.4}, {"x": x, "y": y + 0.4}])
+                };
                 let b = serde_json::json!({"range_m": r, "lateral_left_m": 0.2,
-                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3});
+                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3,
+                    "id": format!("box{}", i / 1000), "footprint_m": square(r, -0.2)});
+                let walker = serde_json::json!({"range_m": 2.0, "lateral_left_m": 0.2,
+                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 1.7,
+                    "id": "walker", "moving": true, "footprint_m": square(2.0, i as f64 * 0.01)});
                 serde_json::json!({
                     "index": i, "file": "long.mcap", "stamp_ns": 1_000_000_000 + i * 100_000_000,
+                    "robot_pose": {"x": i as f64 * 0.04, "y": 0.0, "theta_deg": 0.0},
                     "obstacles": [{"range_m": r * 1.01, "width_m": 0.41, "height_m": 0.3}],
                     "decision": "shift", "shift_m": 0.1,
                     "pose_refinement": {"forward_m": 0.01, "lateral_m": -0.01, "theta_deg": 0.1},
-                    "truth": {"boxes": if i % 10 == 0 { vec![b.clone(), b] } else { vec![b] },
+                    "truth": {"boxes": if i % 10 == 0 { vec![b.clone(), b, walker] } else { vec![b, walker] },
                         "matches": [{"truth": 0, "obstacle": 0, "range_error": 0.01,
                             "width_error_m": 0.01, "height_error_m": 0.0}],
                         "missed": if i % 10 == 0 { vec![1] } else { vec![] },
@@ -1691,11 +1702,22 @@ mod tests {
     fn what_the_page_holds_of_a_report_is_bounded_whatever_its_length() {
         // Five times the frames: no more listed or plotted.
         let mut sizes = Vec::new();
+        let mut plans = Vec::new();
         for n in [6_000u64, 30_000] {
             let report = long_report(n);
             let r = read_back(&report, &kept(&report));
             assert_eq!(r.frames, n);
             sizes.push((r.listed.len(), r.ranges.kept.len(), r.errors[0].kept.len()));
+            // The plan: the path and the walker's outlines thinned, each
+            // static box once (one named for every thousand frames here).
+            let (path, outlines) = r.plan.held();
+            assert!(
+                path <= crate::map::plan::PATH_POINTS_MAX
+                    && outlines
+                        <= crate::map::plan::MOVING_OUTLINES_MAX + (n as usize).div_ceil(1000),
+                "{n}: {path}, {outlines}"
+            );
+            plans.push(path);
             // Spread over the whole run: the last range point is near its end.
             let last = r.ranges.points(|t| r.seconds(t)).last().unwrap().0;
             assert!(last > 0.99 * (n - 1) as f64 / 10.0, "{last}");
@@ -1708,5 +1730,11 @@ mod tests {
             );
         }
         assert!(sizes[1].1 > MOST_POINTS, "{sizes:?}");
+        assert!(
+            plans
+                .iter()
+                .all(|&p| p > crate::map::plan::PATH_POINTS_MAX / 2),
+            "{plans:?}"
+        );
     }
 }
