@@ -434,6 +434,63 @@ fn the_back_face_seen_on_the_way_back_gives_the_depth_not_another_track() {
 }
 
 #[test]
+fn a_back_face_that_started_its_own_track_joins_the_box_it_is_the_back_of() {
+    // As above, but the rear face's first three sightings put it 15 cm
+    // nearer than it is (a base row on the wrong edge): the track takes a
+    // depth that the true rear face's sightings do not fit, so they start a
+    // track of their own, which joins the front's once both are sure (the
+    // same width, opposite facing, in line across, a box's depth behind,
+    // never seen in one frame).
+    let mut poses = straight(6.0);
+    let back: Vec<Pose2> = poses
+        .iter()
+        .rev()
+        .map(|p| Pose2::new(p.x + 7.0, -p.y, p.theta + std::f64::consts::PI))
+        .collect();
+    let out_len = poses.len();
+    poses.extend(back);
+    let depth = 0.4;
+    let faces = move |k: usize| {
+        let face = if k < out_len {
+            BoxFace {
+                centre: [9.5, 0.2],
+                width: 0.35,
+                facing: std::f64::consts::PI,
+            }
+        } else {
+            // The first rear sightings are those the robot sees first.
+            let wrong = (out_len..out_len + 3).contains(&k);
+            BoxFace {
+                centre: [9.5 + if wrong { depth - 0.15 } else { depth }, 0.2],
+                width: 0.35,
+                facing: 0.0,
+            }
+        };
+        vec![("box".to_string(), face, false)]
+    };
+    let (tracker, seen) = drive(5, &poses, &faces);
+    let resolve = |i: u32| tracker.aliases().get(&i).copied().unwrap_or(i);
+    let ids: Vec<u32> = seen["box"].iter().map(|&i| resolve(i)).collect();
+    let tracks = tracker.tracks();
+    let counted: Vec<&MapTrack> = tracks
+        .iter()
+        .filter(|t| t.status != TrackStatus::Tentative)
+        .collect();
+    assert_eq!(counted.len(), 1, "{:?}", tracker.tracks());
+    let t = counted[0];
+    // Every sighting but the last few (a young rear track not yet sure) is
+    // the one track's.
+    let others = ids.iter().filter(|&&i| i != t.id).count();
+    assert!(others < 3, "{ids:?}");
+    assert_eq!(t.status, TrackStatus::Confirmed);
+    let d = t.depth_m.unwrap();
+    assert!((d - depth).abs() < 0.03, "depth {d}");
+    assert!((t.position_m.x - 9.5).abs() < 0.02, "{t:?}");
+    let score = tracker.score().unwrap();
+    assert_eq!((score.found_once, score.false_tracks), (1, 0), "{score:?}");
+}
+
+#[test]
 fn pose_covariance_after_refinement_is_what_the_lines_constrain() {
     // Information of 1/(1 cm)^2 in lateral and 1/(0.05 deg)^2 in heading,
     // forward held: those two come from the lines, forward keeps the prior.

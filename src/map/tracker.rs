@@ -246,6 +246,46 @@ impl Face {
     }
 }
 
+/// Whether standing track `young`, facing the other way from `old`, is
+/// `old`'s back face: the two never seen in one frame (two boxes there),
+/// both seen at least [`CONFIRM_FOR_WIDTH`] times, `young`'s front-face
+/// centre in line with `old`'s across the face (their covariances and the
+/// width difference's doubt added, [`MERGE_GATE_FACTOR`] times the gate)
+/// and behind it by a box's depth (`depth_max_m` at most, at least the
+/// width's uncertainty). Returns that depth and its variance.
+fn back_face_of(old: &Track, young: &Track, s: &MapThresholds) -> Option<(f64, f64)> {
+    if old.sightings < CONFIRM_FOR_WIDTH || young.sightings < CONFIRM_FOR_WIDTH {
+        return None;
+    }
+    let (xa, pa) = old.info_position()?;
+    let (xb, pb) = young.info_position()?;
+    let f = old.face_dir();
+    let n = Vector2::new(f[1], -f[0]);
+    let d = xb - xa;
+    let p = pa + pb + old.width_doubt(young.width_m(), f);
+    let (across, behind) = (d.dot(&f), -d.dot(&n));
+    let (va, vb) = (f.dot(&(p * f)), n.dot(&(p * n)));
+    if across * across / va > MERGE_GATE_FACTOR * s.gate
+        || !(WIDTH_SIGMA_M..=s.depth_max_m).contains(&behind)
+    {
+        return None;
+    }
+    // Sorted frame lists: one frame in both means two obstacles at once.
+    let (mut i, mut j) = (0, 0);
+    while i < old.frames.len() && j < young.frames.len() {
+        match old.frames[i].cmp(&young.frames[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => return None,
+        }
+    }
+    Some((behind, vb))
+}
+
+/// Sightings a track needs before its width judges another's
+/// ([`Track::width_doubt`]).
+const CONFIRM_FOR_WIDTH: u32 = 3;
+
 /// The uncertainty of a face's width (its two side columns), metres: what
 /// a side face's centre adds when it is placed by widths (about two column
 /// errors at 5 m).
@@ -375,13 +415,19 @@ impl Track {
         if d[0].abs() > REACH_M || d[1].abs() > REACH_M {
             return None;
         }
-        let cov = c + p;
         let face = match (moving, seen, self.weight > 0.0) {
             (false, Some(seen), true) => Face::of(self.face_dir(), seen),
             _ => Face::Front,
         };
         let f = self.face_dir();
         let n = Vector2::new(f[1], -f[0]);
+        // A front or back face measured wider or narrower than the box's
+        // face has a side column off by up to the difference: its centre
+        // is that much less sure along the face.
+        let cov = match face {
+            Face::Front | Face::Back => c + p + self.width_doubt(width, f),
+            Face::Side(_) => c + p,
+        };
         let d2 = match face {
             Face::Front => d.dot(&(cov.try_inverse()? * d)),
             Face::Back => {
@@ -420,6 +466,32 @@ impl Track {
             }
         };
         (d2 <= s.gate).then_some((d2, face))
+    }
+
+    /// Take `other`, this box's back face as a track of its own, into this
+    /// track: its fused position gives one depth sample (`depth`: metres
+    /// behind the front face, with its variance); its sightings count, its
+    /// positions (another face's) are not fused into the front's.
+    fn absorb_back(&mut self, other: Track, depth: (f64, f64)) {
+        self.depth += depth.0 / depth.1;
+        self.depth_weight += 1.0 / depth.1;
+        self.sightings += other.sightings;
+        self.near += other.near;
+        self.misses = self.misses.min(other.misses);
+        self.first_ns = self.first_ns.min(other.first_ns);
+        self.last_ns = self.last_ns.max(other.last_ns);
+        self.frames.extend(other.frames);
+        self.frames.sort_unstable();
+        self.frames.dedup();
+        self.height += other.height;
+        self.weight_height += other.weight_height;
+        for (id, (n, moving, _)) in other.votes {
+            // Its truth positions were the back face's: not this track's.
+            let v = self.votes.entry(id).or_insert((0, false, Vec::new()));
+            v.0 += n;
+            v.1 |= moving;
+        }
+        self.unmatched += other.unmatched;
     }
 
     /// Take `other`'s sightings into this track (the same box).
@@ -481,6 +553,19 @@ impl Track {
                 .stats
                 .chi2_static()
                 .is_some_and(|c0| c0 > chi2_quantile(2.0 * (n - 1.0), Z_9999))
+    }
+
+    /// The covariance a face of width `width` (metres, along `f`) adds to
+    /// its centre where it disagrees with this track's front width: half
+    /// the difference, along the face, as one standard deviation (one side
+    /// column off, or a neighbour's edge taken for it). Nothing before the
+    /// track is confirmed (its width is not known yet).
+    fn width_doubt(&self, width: f64, f: Vector2<f64>) -> Matrix2<f64> {
+        if self.sightings < CONFIRM_FOR_WIDTH || self.weight <= 0.0 {
+            return Matrix2::zeros();
+        }
+        let half = 0.5 * (width - self.width_m());
+        f * f.transpose() * half * half
     }
 
     fn width_m(&self) -> f64 {
@@ -934,9 +1019,23 @@ impl Tracker {
                         continue;
                     };
                     let (wa, wb) = (ta.width_m(), tb.width_m());
-                    if (wa - wb).abs() > 0.25 * wa.max(wb)
-                        || ta.face_dir().dot(&tb.face_dir()) < 0.7
-                    {
+                    if (wa - wb).abs() > 0.25 * wa.max(wb) {
+                        continue;
+                    }
+                    if ta.face_dir().dot(&tb.face_dir()) <= -0.7 {
+                        // Facing each other's way: the younger may be the
+                        // older's back face, seen from the other side.
+                        if let Some(depth) = back_face_of(ta, tb, s) {
+                            let young = self.tracks.remove(b);
+                            let (from, to) = (young.id, self.tracks[a].id);
+                            self.tracks[a].absorb_back(young, depth);
+                            self.alias(from, to);
+                            merged.push((from, to));
+                            continue 'again;
+                        }
+                        continue;
+                    }
+                    if ta.face_dir().dot(&tb.face_dir()) < 0.7 {
                         continue;
                     }
                     let d = xa - xb;
@@ -949,17 +1048,22 @@ impl Tracker {
                     let young = self.tracks.remove(b);
                     let (from, to) = (young.id, self.tracks[a].id);
                     self.tracks[a].absorb(young);
-                    self.aliases.insert(from, to);
-                    for v in self.aliases.values_mut() {
-                        if *v == from {
-                            *v = to;
-                        }
-                    }
+                    self.alias(from, to);
                     merged.push((from, to));
                     continue 'again;
                 }
             }
             return merged;
+        }
+    }
+
+    /// Record that track `from` is now part of `to`.
+    fn alias(&mut self, from: u32, to: u32) {
+        self.aliases.insert(from, to);
+        for v in self.aliases.values_mut() {
+            if *v == from {
+                *v = to;
+            }
         }
     }
 
