@@ -475,6 +475,12 @@ impl Track {
     fn absorb_back(&mut self, other: Track, depth: (f64, f64)) {
         self.depth += depth.0 / depth.1;
         self.depth_weight += 1.0 / depth.1;
+        self.absorb_seen(other, false);
+    }
+
+    /// What `other` saw (its sightings, frames, height and truth votes:
+    /// with the truth positions when it saw the same face).
+    fn absorb_seen(&mut self, other: Track, same_face: bool) {
         self.sightings += other.sightings;
         self.near += other.near;
         self.misses = self.misses.min(other.misses);
@@ -485,11 +491,13 @@ impl Track {
         self.frames.dedup();
         self.height += other.height;
         self.weight_height += other.weight_height;
-        for (id, (n, moving, _)) in other.votes {
-            // Its truth positions were the back face's: not this track's.
+        for (id, (n, moving, at)) in other.votes {
             let v = self.votes.entry(id).or_insert((0, false, Vec::new()));
             v.0 += n;
             v.1 |= moving;
+            if same_face {
+                v.2.extend(at);
+            }
         }
         self.unmatched += other.unmatched;
     }
@@ -512,28 +520,12 @@ impl Track {
             self.last_cov = other.last_cov;
             self.last_t = other.last_t;
         }
-        self.sightings += other.sightings;
-        self.near += other.near;
-        self.misses = self.misses.min(other.misses);
-        self.first_ns = self.first_ns.min(other.first_ns);
-        self.last_ns = self.last_ns.max(other.last_ns);
-        self.frames.extend(other.frames);
-        self.frames.sort_unstable();
-        self.frames.dedup();
         self.weight += other.weight;
         self.width += other.width;
-        self.height += other.height;
-        self.weight_height += other.weight_height;
         self.face += other.face;
         self.depth += other.depth;
         self.depth_weight += other.depth_weight;
-        for (id, (n, moving, at)) in other.votes {
-            let v = self.votes.entry(id).or_insert((0, false, Vec::new()));
-            v.0 += n;
-            v.1 |= moving;
-            v.2.extend(at);
-        }
-        self.unmatched += other.unmatched;
+        self.absorb_seen(other, true);
     }
 
     /// Whether its sightings say it moves: no fixed point explains them

@@ -497,11 +497,30 @@ pub fn merge_with(
     };
     file.commit().map_err(werr)?;
     if let Some(p) = page {
-        p.publish(out_dir, &out, annotated_bytes)?;
+        let world = run_world(&header.inputs);
+        p.publish(out_dir, &out, annotated_bytes, world.as_ref())?;
         written.push(out_dir.join("index.html"));
     }
     Ok(Merged {
         frames: total,
         written,
     })
+}
+
+/// The world the run used, for the merged page's plan view: the report's
+/// `world` input, read again where it is still there with the bytes the run
+/// hashed; `None` otherwise (the page is then without its plan view).
+fn run_world(inputs: &[super::report::InputFile]) -> Option<crate::world::World> {
+    use sha2::{Digest, Sha256};
+    let input = inputs.iter().find(|i| i.role == "world")?;
+    let path = Path::new(&input.file);
+    let bytes = std::fs::read(path).ok()?;
+    let hex: String = Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    if hex != input.sha256 {
+        return None;
+    }
+    crate::world::World::load(path).ok().map(|(w, _)| w)
 }

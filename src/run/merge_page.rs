@@ -287,6 +287,7 @@ impl PageMerge {
         out_dir: &Path,
         report: &Path,
         annotated_bytes: Option<u64>,
+        world: Option<&crate::world::World>,
     ) -> Result<(), MergeError> {
         let Some(staging) = self.staging.take() else {
             return Err(MergeError::Shards {
@@ -310,7 +311,7 @@ impl PageMerge {
             annotated_bytes,
         };
         let page = out_dir.join("index.html");
-        let done = html::publish(out_dir, &staging, report, &shown, None);
+        let done = html::publish(out_dir, &staging, report, &shown, world);
         let _ = std::fs::remove_dir_all(&staging);
         crate::output::release_temporary(&staging);
         done.map_err(|source| MergeError::Write {
