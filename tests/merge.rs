@@ -163,11 +163,19 @@ fn the_merged_annotated_log_has_every_message_in_log_order_for_the_official_read
         );
     }
     // And the shards' messages are all there: each shard's file, read by the
-    // same reader, is its frames' part of the merged one.
+    // same reader, is its frames' part of the merged one. The map is the
+    // exception: each shard's is of its own frames, the merged log's
+    // (checked above against the whole run's) of all of them.
+    let map = "/modelsight/map";
+    let of_frames = |m: &Vec<(String, u64, String)>| m.iter().filter(|m| m.0 != map).count();
     let shards: usize = (0..3)
-        .map(|i| messages(&d.path(&format!("s{i}/annotated.mcap"))).len())
+        .map(|i| of_frames(&messages(&d.path(&format!("s{i}/annotated.mcap")))))
         .sum();
-    assert_eq!(shards, merged.len());
+    assert_eq!(shards, of_frames(&merged));
+    assert!(
+        merged.iter().any(|m| m.0 == map),
+        "the merged log has the map"
+    );
 }
 
 /// A copy of the demo's shard directories, to spoil.

@@ -15,6 +15,7 @@
 //! Docs: `docs/map.md`.
 
 pub mod add;
+pub mod order;
 pub mod plan;
 pub mod score;
 pub mod sighting;

@@ -331,6 +331,14 @@ struct Track {
 }
 
 impl Track {
+    /// Note that frame `index` saw it. The list stays sorted by index (the
+    /// report's order), whatever order frames are tracked in.
+    fn saw_in(&mut self, index: u64) {
+        if let Err(i) = self.frames.binary_search(&index) {
+            self.frames.insert(i, index);
+        }
+    }
+
     fn info_position(&self) -> Option<(Vector2<f64>, Matrix2<f64>)> {
         let p = self.stats.w.try_inverse()?;
         Some((p * self.stats.wz, p))
@@ -782,7 +790,7 @@ impl Tracker {
                 tr.near += 1;
                 tr.misses = 0;
                 tr.last_ns = f.stamp_ns;
-                tr.frames.push(f.index);
+                tr.saw_in(f.index);
                 touched.push(k);
             }
         }
@@ -885,9 +893,7 @@ impl Tracker {
             tr.sightings += 1;
             tr.misses = 0;
             tr.last_ns = f.stamp_ns;
-            if tr.frames.last() != Some(&f.index) {
-                tr.frames.push(f.index);
-            }
+            tr.saw_in(f.index);
             let weight = 1.0 / c.trace().max(1e-12);
             tr.height += weight * item.height_m;
             tr.weight_height += weight;
@@ -918,9 +924,7 @@ impl Tracker {
         tr.misses = 0;
         tr.last_ns = f.stamp_ns;
         tr.first_ns = tr.first_ns.min(f.stamp_ns);
-        if tr.frames.last() != Some(&f.index) {
-            tr.frames.push(f.index);
-        }
+        tr.saw_in(f.index);
         let weight = 1.0 / c.trace().max(1e-12);
         tr.weight += weight;
         tr.width += weight * item.width_m;

@@ -78,6 +78,8 @@ struct PartFrames {
     path: PathBuf,
     file: std::io::BufWriter<std::fs::File>,
     count: u64,
+    /// Each record's index and log time (the map tracks in log-time order).
+    stamps: Vec<(u64, u64)>,
 }
 
 impl PartFrames {
@@ -91,10 +93,12 @@ impl PartFrames {
             path,
             file: std::io::BufWriter::new(file),
             count: 0,
+            stamps: Vec::new(),
         })
     }
 
-    fn push(&mut self, index: u64, raw: &str) -> std::io::Result<()> {
+    fn push(&mut self, index: u64, stamp_ns: u64, raw: &str) -> std::io::Result<()> {
+        self.stamps.push((index, stamp_ns));
         self.file.write_all(&index.to_le_bytes())?;
         self.file.write_all(&(raw.len() as u64).to_le_bytes())?;
         self.file.write_all(raw.as_bytes())?;
@@ -171,7 +175,7 @@ fn read_part(k: usize, file: &Path) -> Result<Part, MergeError> {
         let tally: FrameTally = serde_json::from_str(raw.get())
             .map_err(|e| format!("a frame record is not one `run` writes: {e}"))?;
         frames
-            .push(tally.index, raw.get())
+            .push(tally.index, tally.stamp_ns, raw.get())
             .map_err(|e| format!("cannot spool its frames: {e}"))
     })
     .map_err(not_partial)?;
@@ -401,7 +405,22 @@ pub fn merge_with(
     } else {
         None
     };
-    // The map is made again over every frame in order, as the unsharded run makes it.
+    // The map is made again over every frame in log-time order, as the
+    // unsharded run makes it: frame i may be tracked once every frame
+    // after it is logged later (`floors[i]`).
+    let mut floors = vec![u64::MAX; total as usize];
+    for r in &reports {
+        for &(index, stamp) in &r.frames.stamps {
+            if let Some(f) = floors.get_mut(index as usize) {
+                *f = stamp;
+            }
+        }
+    }
+    let mut earliest = u64::MAX;
+    for f in floors.iter_mut().rev() {
+        (*f, earliest) = (earliest, earliest.min(*f));
+    }
+    let mut in_time = crate::map::order::TimeOrder::<Tracking>::default();
     let mut w = ReportWriter::new(
         super::report::FileSpool::create(out_dir).map_err(werr)?,
         header.settings.map.clone(),
@@ -457,19 +476,36 @@ pub fn merge_with(
             file: files[*k].display().to_string(),
             reason: format!("a frame record is not one `run` writes: {e}"),
         })?;
-        let touched = w.raw_frame(&raw, &tally).map_err(werr)?;
-        if let Some(p) = &mut page {
-            p.frame(&tally);
-        }
-        if let Some(a) = &mut annotated {
-            let stamp = super::merge_annotated::stamp_of(&raw).map_err(|reason| {
+        let stamp = if annotated.is_some() {
+            Some(super::merge_annotated::stamp_of(&raw).map_err(|reason| {
                 MergeError::NotPartial {
                     file: files[*k].display().to_string(),
                     reason,
                 }
-            })?;
-            a.frame(*k, index, stamp, &touched)?;
+            })?)
+        } else {
+            None
+        };
+        let frame = Tracking {
+            part: *k,
+            stamp,
+            line: raw,
+            tally,
+            touched: Vec::new(),
+        };
+        let floor = floors.get(i as usize).copied().unwrap_or(u64::MAX);
+        let stamp_ns = frame.tally.stamp_ns;
+        let ready = in_time
+            .push(stamp_ns, frame, floor, |f| f.track(&mut w))
+            .map_err(werr)?;
+        for f in ready {
+            f.write(&mut w, &mut page, &mut annotated)
+                .map_err(|e| e.or_write(werr))?;
         }
+    }
+    for f in in_time.finish(|f| f.track(&mut w)).map_err(werr)? {
+        f.write(&mut w, &mut page, &mut annotated)
+            .map_err(|e| e.or_write(werr))?;
     }
     let mut file = AtomicFile::create(&out).map_err(werr)?;
     let map = w.map();
@@ -505,6 +541,60 @@ pub fn merge_with(
         frames: total,
         written,
     })
+}
+
+/// A frame of a partial report on its way through the merge: tracked in
+/// log-time order, then written in the report's order.
+struct Tracking {
+    part: usize,
+    /// Its log time as the annotated log's merge reads it (when it is merged).
+    stamp: Option<u64>,
+    /// Its JSON text; once tracked, with the merged run's tracks.
+    line: String,
+    tally: FrameTally,
+    /// The tracks it touched, as they stood after it.
+    touched: Vec<crate::map::MapTrack>,
+}
+
+/// Why a frame could not be written: the report, or another output.
+enum WriteFailure {
+    Report(std::io::Error),
+    Merge(MergeError),
+}
+
+impl WriteFailure {
+    fn or_write(self, werr: impl FnOnce(std::io::Error) -> MergeError) -> MergeError {
+        match self {
+            WriteFailure::Report(e) => werr(e),
+            WriteFailure::Merge(e) => e,
+        }
+    }
+}
+
+impl Tracking {
+    fn track(&mut self, w: &mut ReportWriter<super::report::FileSpool>) -> std::io::Result<()> {
+        let (line, touched) = w.track_raw(&self.line, self.tally.index)?;
+        (self.line, self.touched) = (line, touched);
+        Ok(())
+    }
+
+    fn write(
+        self,
+        w: &mut ReportWriter<super::report::FileSpool>,
+        page: &mut Option<super::merge_page::PageMerge>,
+        annotated: &mut Option<super::merge_annotated::AnnotatedMerge>,
+    ) -> Result<(), WriteFailure> {
+        w.write_line(&self.line, &self.tally)
+            .map_err(WriteFailure::Report)?;
+        if let Some(p) = page {
+            p.frame(&self.tally);
+        }
+        if let (Some(a), Some(stamp)) = (annotated, self.stamp) {
+            a.frame(self.part, self.tally.index, stamp, &self.touched)
+                .map_err(WriteFailure::Merge)?;
+        }
+        Ok(())
+    }
 }
 
 /// The world the run used, for the merged page's plan view: the report's

@@ -345,12 +345,14 @@ pub fn execute_with(
             let mut error = None;
             let mut next = 0u64;
             let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
-            for (seq, p) in done.iter() {
-                waiting.insert(seq, p);
-                while let Some(mut p) = waiting.remove(&next) {
-                    next += 1;
+            // Tracked in log-time order, written in log order.
+            let mut in_time = crate::map::order::TimeOrder::<(Processed, String)>::default();
+            let mut write = |ready: Vec<(Processed, String)>,
+                             writer: &mut report::ReportWriter<_>,
+                             error: &mut Option<std::io::Error>| {
+                for (p, line) in ready {
                     let mut written = || -> std::io::Result<()> {
-                        writer.frame(&mut p.record)?;
+                        writer.write_line(&line, &p.record.tally())?;
                         if let Some(d) = &p.detail {
                             for s in sinks.iter_mut() {
                                 s.frame(&p.record, d)?;
@@ -361,7 +363,7 @@ pub fn execute_with(
                     if error.is_none()
                         && let Err(e) = written()
                     {
-                        error = Some(e);
+                        *error = Some(e);
                         // Stop reading: nothing more can be written.
                         stop_writing.store(true, Ordering::Relaxed);
                     }
@@ -369,7 +371,33 @@ pub fn execute_with(
                         timings.add(t);
                     }
                     progress.advance(1);
+                }
+            };
+            let track = |writer: &mut report::ReportWriter<_>,
+                         (p, line): &mut (Processed, String)| {
+                *line = writer.track(&mut p.record)?;
+                Ok::<_, std::io::Error>(())
+            };
+            for (seq, p) in done.iter() {
+                waiting.insert(seq, p);
+                while let Some(p) = waiting.remove(&next) {
+                    next += 1;
+                    let (stamp, floor) = (p.record.stamp_ns, p.floor);
+                    let ready = in_time
+                        .push(stamp, (p, String::new()), floor, |f| track(&mut writer, f))
+                        .unwrap_or_else(|e| {
+                            error.get_or_insert(e);
+                            stop_writing.store(true, Ordering::Relaxed);
+                            Vec::new()
+                        });
+                    write(ready, &mut writer, &mut error);
                     let _ = permits.recv();
+                }
+            }
+            match in_time.finish(|f| track(&mut writer, f)) {
+                Ok(ready) => write(ready, &mut writer, &mut error),
+                Err(e) => {
+                    error.get_or_insert(e);
                 }
             }
             (writer, sinks, timings, error)
@@ -755,6 +783,7 @@ impl FrameContext<'_> {
     fn process(&self, job: stream::Job) -> Processed {
         let file = self.spec.mcaps[job.file].display().to_string();
         let stamp = job.message.log_time;
+        let floor = job.floor;
         let truth = job.truth.as_ref();
         let want = self.detail;
         let mut detail = FrameDetail {
@@ -782,6 +811,7 @@ impl FrameContext<'_> {
             },
             timings: None,
             detail: want.then_some(detail),
+            floor,
         };
         let pose = match job.framed_pose(self.spec) {
             Ok(p) => p,
@@ -880,6 +910,7 @@ impl FrameContext<'_> {
             },
             timings: Some(FrameTimings { decode_ms, stages }),
             detail: want.then_some(detail),
+            floor,
         }
     }
 }
@@ -968,6 +999,8 @@ struct Processed {
     record: FrameRecord,
     timings: Option<FrameTimings>,
     detail: Option<FrameDetail>,
+    /// No frame after it is logged earlier ([`stream::Job::floor`]).
+    floor: u64,
 }
 
 /// What a frame showed, beside its record, for outputs that draw it (the

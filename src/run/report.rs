@@ -142,6 +142,8 @@ pub struct ProcessedFrame {
 pub struct FrameTally {
     pub index: u64,
     #[serde(default)]
+    pub stamp_ns: u64,
+    #[serde(default)]
     pub skipped: Option<Skip>,
     #[serde(default)]
     pub obstacles: Vec<serde::de::IgnoredAny>,
@@ -429,12 +431,14 @@ impl<S: Spool> ReportWriter<S> {
         }
     }
 
-    /// A frame as processed: tracked (its obstacles' `track` and its
-    /// `map_update` filled in), then written.
-    pub fn frame(&mut self, f: &mut FrameRecord) -> std::io::Result<()> {
+    /// A frame as processed, tracked (its obstacles' `track` and its
+    /// `map_update` filled in) where this writer makes a map: its line,
+    /// for [`ReportWriter::write_line`]. Frames are tracked in log-time
+    /// order ([`crate::map::order`]); they are written in the order they came.
+    pub fn track(&mut self, f: &mut FrameRecord) -> std::io::Result<String> {
         let line = serde_json::to_string(f).map_err(std::io::Error::other)?;
         let Some(tracker) = &mut self.tracker else {
-            return self.raw_frame(&line, &f.tally()).map(|_| ());
+            return Ok(line);
         };
         let taken = tracker.take_line(&line).map_err(std::io::Error::other)?;
         if let FrameOutcome::Processed(p) = &mut f.outcome {
@@ -447,38 +451,43 @@ impl<S: Spool> ReportWriter<S> {
             }
             p.map_update = taken.touched;
         }
-        self.push(&taken.line, &f.tally())
+        Ok(taken.line)
     }
 
     /// A frame as another report wrote it (`line` is its JSON text),
     /// tracked again where this writer makes a map (its `track` fields
     /// rewritten): a merged report's tracks are those of the whole run.
-    /// Returns the tracks the frame touched, as they now stand.
-    pub fn raw_frame(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<Vec<MapTrack>> {
+    /// Returns its line and the tracks it touched, as they now stand.
+    pub fn track_raw(
+        &mut self,
+        line: &str,
+        index: u64,
+    ) -> std::io::Result<(String, Vec<MapTrack>)> {
         match &mut self.tracker {
             Some(tracker) => {
                 let taken = tracker
                     .take_line(line)
-                    .map_err(|e| std::io::Error::other(format!("frame {}: {e}", tally.index)))?;
-                self.push(&taken.line, tally)?;
-                Ok(taken.touched)
+                    .map_err(|e| std::io::Error::other(format!("frame {index}: {e}")))?;
+                Ok((taken.line, taken.touched))
             }
-            None => self.push(line, tally).map(|()| Vec::new()),
+            None => Ok((line.to_string(), Vec::new())),
         }
+    }
+
+    /// Write a frame's line (as [`ReportWriter::track`] or
+    /// [`ReportWriter::track_raw`] gave it), frames in the report's order.
+    pub fn write_line(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
+        let sep = if self.frames == 0 { "" } else { "," };
+        write!(self.spool, "{sep}\n    {line}")?;
+        self.frames += 1;
+        self.sum.add(tally);
+        Ok(())
     }
 
     /// The map as it stands (what [`ReportWriter::finish`] writes), when
     /// this writer makes one.
     pub fn map(&self) -> Option<Vec<MapTrack>> {
         self.tracker.as_ref().map(Tracker::tracks)
-    }
-
-    fn push(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
-        let sep = if self.frames == 0 { "" } else { "," };
-        write!(self.spool, "{sep}\n    {line}")?;
-        self.frames += 1;
-        self.sum.add(tally);
-        Ok(())
     }
 
     /// Write the report into `out`: `header`, the frames, `problems` and

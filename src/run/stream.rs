@@ -50,6 +50,9 @@ pub(crate) struct Job {
     pub message: RawMessage,
     pub pose: Result<Pose2, NoPose>,
     pub truth: Option<GroundTruth>,
+    /// No frame sent after this one is logged earlier than this (the map
+    /// tracks frames in log-time order: [`crate::map::order`]).
+    pub floor: u64,
 }
 
 /// The workers went away (the run stops).
@@ -191,7 +194,7 @@ impl<'a> Reader<'a> {
         }
         if !self.stopped() {
             // The rest waited for poses that never came: what is known decides.
-            let _ = self.flush_pending(|_| true);
+            let _ = self.flush_pending(|_| true, u64::MAX);
         }
         ReadOutcome {
             problems: self.problems,
@@ -232,17 +235,26 @@ impl<'a> Reader<'a> {
         here.min(self.later.get(k).copied().unwrap_or(u64::MAX))
     }
 
-    /// Hand the waiting frames to the workers, oldest first, while `ready` says so.
-    fn flush_pending(&mut self, ready: impl Fn(&Pending) -> bool) -> Result<(), Disconnected> {
+    /// Hand the waiting frames to the workers, oldest first, while `ready`
+    /// says so; no frame not waiting is logged before `unread` (what is
+    /// still to read, and frames set aside for a second pass).
+    fn flush_pending(
+        &mut self,
+        ready: impl Fn(&Pending) -> bool,
+        unread: u64,
+    ) -> Result<(), Disconnected> {
         while let Some(p) = self.pending.pop_front_if(|p| ready(p)) {
             self.pending_bytes -= p.message.data.len();
-            self.send(p)?;
+            let waiting = self.pending.iter().map(|p| p.message.log_time).min();
+            let floor = unread.min(waiting.unwrap_or(u64::MAX));
+            self.send(p, floor)?;
         }
         Ok(())
     }
 
-    /// Hand the frame to a worker with its pose and truth.
-    fn send(&mut self, p: Pending) -> Result<(), Disconnected> {
+    /// Hand the frame to a worker with its pose and truth; no frame sent
+    /// after it is logged before `floor`.
+    fn send(&mut self, p: Pending, floor: u64) -> Result<(), Disconnected> {
         let t = p.message.log_time;
         let job = Job {
             index: p.index,
@@ -250,6 +262,7 @@ impl<'a> Reader<'a> {
             pose: self.track.at(t, self.spec.max_pose_gap_ns),
             truth: self.truth.remove(&t),
             message: p.message,
+            floor,
         };
         self.tx.send(job).map_err(|_| Disconnected)
     }
@@ -267,8 +280,8 @@ impl<'a> Reader<'a> {
         let shard = self.spec.shard;
         let mut messages =
             McapMessages::from_reader(path, Hashing::new(BufReader::with_capacity(1 << 20, file)));
-        // Frames left for the second pass: (image ordinal, frame index).
-        let mut deferred: Vec<(u64, u64)> = Vec::new();
+        // Frames left for the second pass: (image ordinal, frame index, log time).
+        let mut deferred: Vec<(u64, u64, u64)> = Vec::new();
         let mut deferring = false;
         let mut ordinal = 0u64;
         let mut first_image: Option<u64> = None;
@@ -324,7 +337,7 @@ impl<'a> Reader<'a> {
                     continue;
                 }
                 if deferring {
-                    deferred.push((this, index));
+                    deferred.push((this, index, m.log_time));
                     deferred_from = deferred_from.min(m.log_time);
                     continue;
                 }
@@ -338,16 +351,20 @@ impl<'a> Reader<'a> {
                 if self.pending.len() > PENDING_MAX || self.pending_bytes > PENDING_MAX_BYTES {
                     // Not in log-time order: earlier files' frames go as
                     // they are; this file's are noted and read again later.
-                    self.flush_pending(|p| p.file != k)?;
+                    let unread = self.frontier(k, &messages).min(deferred_from);
+                    self.flush_pending(|p| p.file != k, unread)?;
                     deferring = true;
                     for p in self.pending.drain(..) {
                         deferred_from = deferred_from.min(p.message.log_time);
-                        deferred.push((p.ordinal, p.index));
+                        deferred.push((p.ordinal, p.index, p.message.log_time));
                     }
                     self.pending_bytes = 0;
                 }
                 let upcoming = self.frontier(k, &messages);
-                self.flush_pending(|p| p.message.log_time.saturating_add(gap) < upcoming)?;
+                self.flush_pending(
+                    |p| p.message.log_time.saturating_add(gap) < upcoming,
+                    upcoming.min(deferred_from),
+                )?;
                 continue;
             }
             if m.topic == self.pose_topic {
@@ -392,7 +409,10 @@ impl<'a> Reader<'a> {
                 }
             }
             let upcoming = self.frontier(k, &messages);
-            self.flush_pending(|p| p.message.log_time.saturating_add(gap) < upcoming)?;
+            self.flush_pending(
+                |p| p.message.log_time.saturating_add(gap) < upcoming,
+                upcoming.min(deferred_from),
+            )?;
         }
         if self.stopped() {
             return Ok(None);
@@ -433,13 +453,19 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// Read file `k` again for the frames `deferred` (ordinal, index), in order.
+    /// Read file `k` again for the frames `deferred` (ordinal, index, log
+    /// time), in order.
     fn second_pass(
         &mut self,
         k: usize,
         path: &Path,
-        deferred: &[(u64, u64)],
+        deferred: &[(u64, u64, u64)],
     ) -> Result<(), Disconnected> {
+        // The earliest log time of the frames after each, and of the files after this one.
+        let mut after = vec![self.later.get(k).copied().unwrap_or(u64::MAX); deferred.len()];
+        for i in (0..deferred.len().saturating_sub(1)).rev() {
+            after[i] = after[i + 1].min(deferred[i + 1].2);
+        }
         let Ok(messages) = McapMessages::open(path) else {
             self.problem(
                 k,
@@ -449,7 +475,7 @@ impl<'a> Reader<'a> {
             );
             return Ok(());
         };
-        let mut next = deferred.iter().peekable();
+        let mut next = deferred.iter().zip(after).peekable();
         let mut ordinal = 0u64;
         for m in messages {
             if self.stopped() || next.peek().is_none() {
@@ -466,16 +492,19 @@ impl<'a> Reader<'a> {
             }
             let this = ordinal;
             ordinal += 1;
-            if let Some(&&(o, index)) = next.peek()
+            if let Some(&(&(o, index, _), floor)) = next.peek()
                 && o == this
             {
                 next.next();
-                self.send(Pending {
-                    file: k,
-                    index,
-                    ordinal: this,
-                    message: m,
-                })?;
+                self.send(
+                    Pending {
+                        file: k,
+                        index,
+                        ordinal: this,
+                        message: m,
+                    },
+                    floor,
+                )?;
             }
         }
         Ok(())
