@@ -164,13 +164,30 @@ fn drive(
     poses: &[Pose2],
     faces: &dyn Fn(usize) -> Vec<(String, BoxFace, bool)>,
 ) -> (Tracker, std::collections::BTreeMap<String, Vec<u32>>) {
-    let cam = camera();
     let t = thresholds();
+    drive_noised(seed, poses, faces, &|_| (t.pose_sigma_m, t.pose_sigma_deg))
+}
+
+/// [`drive`], frame k's logged pose off by `noise(k)` (sigma metres,
+/// sigma degrees), and its sightings' pose covariance that noise's.
+fn drive_noised(
+    seed: u64,
+    poses: &[Pose2],
+    faces: &dyn Fn(usize) -> Vec<(String, BoxFace, bool)>,
+    noise: &dyn Fn(usize) -> (f64, f64),
+) -> (Tracker, std::collections::BTreeMap<String, Vec<u32>>) {
+    let cam = camera();
     let mut rng = SplitMix64(seed);
     let mut tracker = Tracker::new(settings());
     let region = open_floor(&cam);
     let mut seen: std::collections::BTreeMap<String, Vec<u32>> = Default::default();
     for (k, &truth) in poses.iter().enumerate() {
+        let (sigma_m, sigma_deg) = noise(k);
+        let t = MapThresholds {
+            pose_sigma_m: sigma_m,
+            pose_sigma_deg: sigma_deg,
+            ..thresholds()
+        };
         let (dx, dy) = rng.gaussian_pair();
         let (dth, _) = rng.gaussian_pair();
         let logged = Pose2::new(
@@ -509,4 +526,157 @@ fn pose_covariance_after_refinement_is_what_the_lines_constrain() {
     let c = pose_covariance_of(&info, [true, false, false], big, &t);
     assert!((c[(0, 0)].sqrt() - 5.0 * t.pose_sigma_m).abs() < 1e-9);
     assert_eq!(pose_covariance(None, &t)[(0, 0)], t.pose_sigma_m.powi(2));
+}
+
+/// The bundled long scenario (`runs/hallway-long-scenario.ron`: 373 frames,
+/// six boxes three of them turned, the pose-error burst, `crate_d` moved
+/// while the robot is at the far end, the walker) on its own path, its
+/// boxes where its motions put them at each frame, seen through the camera
+/// model with simulated detections (the sightings' noise the thresholds
+/// assume; no occlusion, no rendering: the rendered run is BENCHMARKS.md's).
+/// The logged pose errs as the scenario says (the burst's 4 cm and 1 deg),
+/// and the sightings' pose covariance is that error's, as refinement's
+/// would be. The track-level targets, over several seeds.
+#[test]
+fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_walker_moving() {
+    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (sc, _) =
+        crate::synth::scenario::Scenario::load(&repo.join("runs/hallway-long-scenario.ron"))
+            .expect("the bundled long scenario loads");
+    assert!(sc.frames.len() >= 300, "{} frames", sc.frames.len());
+    let frame = sc.world.frame;
+    let to_map = |x: f64, y: f64| {
+        let p = frame.vision_local_to_robot(Pose2::new(x, y, 0.0));
+        [p.x, p.y]
+    };
+    let poses: Vec<Pose2> = sc
+        .frames
+        .iter()
+        .map(|f| frame.vision_local_to_robot(f.body))
+        .collect();
+    // Each box's face that looks at the robot most squarely, as the truth
+    // gives it (`synth::truth`), in the map frame.
+    let faces_at = |k: usize| -> Vec<(String, BoxFace, bool)> {
+        let heading = [poses[k].theta.cos(), poses[k].theta.sin()];
+        let Some((file, placed)) = sc.boxes_at(sc.frames[k].t_s) else {
+            return Vec::new();
+        };
+        let m = file.units.metres();
+        file.boxes
+            .iter()
+            .zip(placed)
+            .map(|(b, id)| {
+                let (sy, cy) = b.yaw_deg.to_radians().sin_cos();
+                let (hl, hw) = (b.size.0 * m / 2.0, b.size.1 * m / 2.0);
+                let (cx, cy0) = (b.centre.0 * m, b.centre.1 * m);
+                let corner = |u: f64, v: f64| {
+                    to_map(
+                        cx + u * hl * cy - v * hw * sy,
+                        cy0 + u * hl * sy + v * hw * cy,
+                    )
+                };
+                let corners = [
+                    corner(1.0, 1.0),
+                    corner(1.0, -1.0),
+                    corner(-1.0, -1.0),
+                    corner(-1.0, 1.0),
+                ];
+                let centre = to_map(cx, cy0);
+                let face = (0..4)
+                    .map(|i| {
+                        let (a, z) = (corners[i], corners[(i + 1) % 4]);
+                        let mid = [(a[0] + z[0]) / 2.0, (a[1] + z[1]) / 2.0];
+                        let out = [mid[0] - centre[0], mid[1] - centre[1]];
+                        let norm = out[0].hypot(out[1]);
+                        let squarely = (out[0] * heading[0] + out[1] * heading[1]) / norm;
+                        let width = (z[0] - a[0]).hypot(z[1] - a[1]);
+                        let face = BoxFace {
+                            centre: mid,
+                            width,
+                            facing: out[1].atan2(out[0]),
+                        };
+                        (squarely, face)
+                    })
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map(|(_, f)| f)
+                    .expect("four faces");
+                (id.id, face, id.moving)
+            })
+            .collect()
+    };
+    let noise = |k: usize| {
+        let n = sc.pose_noise_at(sc.frames[k].t_s);
+        (n.sigma_m, n.sigma_deg)
+    };
+    let (mut held, mut scored) = (0usize, 0usize);
+    let (mut track_errors, mut sighting_medians) = (Vec::new(), Vec::new());
+    for seed in 0..4u64 {
+        let (tracker, seen) = drive_noised(seed, &poses, &faces_at, &noise);
+        let tracks = tracker.tracks();
+        let score = tracker.score().unwrap();
+        let names: Vec<&str> = score.per_box.iter().map(|b| b.id.as_str()).collect();
+        // crate_d at its two places counts as two boxes.
+        assert_eq!(score.boxes, 7, "seed {seed}: {names:?}");
+        assert_eq!(
+            (
+                score.found_once,
+                score.duplicated,
+                score.missed,
+                score.false_tracks
+            ),
+            (7, 0, 0, 0),
+            "seed {seed}: {score:?}"
+        );
+        // The moved box: its old place's track gone, one new track confirmed.
+        let resolve = |i: u32| tracker.aliases().get(&i).copied().unwrap_or(i);
+        let status = |name: &str| {
+            let id = resolve(seen[name][0]);
+            tracks.iter().find(|t| t.id == id).unwrap().status
+        };
+        assert_eq!(
+            status("crate_d"),
+            TrackStatus::Gone,
+            "seed {seed}: {tracks:?}"
+        );
+        assert_eq!(status("crate_d@1"), TrackStatus::Confirmed, "seed {seed}");
+        // The walker: a moving track. Short of the target, its
+        // first few sightings (8 m off, 1.0 to 1.6 s, before its motion
+        // shows against their noise) may make a static track of their own;
+        // it ends `gone`, never `confirmed`.
+        assert_eq!(score.moving_boxes, 1, "seed {seed}");
+        assert!(score.moving_as_static <= 1, "seed {seed}: {score:?}");
+        let walker: Vec<u32> = seen["walker"].iter().map(|&i| resolve(i)).collect();
+        assert!(
+            tracks
+                .iter()
+                .any(|t| walker.contains(&t.id) && t.status == TrackStatus::Moving),
+            "seed {seed}: {tracks:?}"
+        );
+        for t in tracks.iter().filter(|t| walker.contains(&t.id)) {
+            assert_ne!(t.status, TrackStatus::Confirmed, "seed {seed}: {t:?}");
+        }
+        for b in &score.per_box {
+            for t in &b.tracks {
+                if let (Some(e), Some(inside)) = (t.error_m, t.in_ellipse) {
+                    track_errors.push(e);
+                    held += usize::from(inside);
+                    scored += 1;
+                }
+            }
+        }
+        sighting_medians.push(score.sighting_error_m.unwrap().median);
+    }
+    let spread = crate::report::Spread::of(track_errors).unwrap();
+    let sightings = crate::report::Spread::of(sighting_medians).unwrap();
+    assert!(spread.median <= 0.02, "track median {}", spread.median);
+    assert!(spread.p95 <= 0.05, "track p95 {}", spread.p95);
+    assert!(
+        spread.median < sightings.median,
+        "tracks {} vs single sightings {}",
+        spread.median,
+        sightings.median
+    );
+    // 28 tracks: a 95% binomial share has a standard deviation of 4 points.
+    let share = held as f64 / scored as f64;
+    assert!((0.85..=1.0).contains(&share), "{share} of {scored}");
 }
