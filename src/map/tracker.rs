@@ -767,7 +767,11 @@ impl Tracker {
             let Some(hull) = item.near else { continue };
             let mut best: Option<(f64, usize)> = None;
             for (k, tr) in self.tracks.iter().enumerate() {
-                if taken[k] || tr.moving {
+                // A hull says something stands in its sector, not what: it
+                // keeps a track that is there, and does not bring back one
+                // already missed as gone (a box moved away, and another
+                // one, nearer, in the same sector).
+                if taken[k] || tr.moving || tr.misses >= s.gone_misses {
                     continue;
                 }
                 let Some((x, _)) = tr.predict(t, &s) else {
