@@ -680,3 +680,59 @@ fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_w
     let share = held as f64 / scored as f64;
     assert!((0.85..=1.0).contains(&share), "{share} of {scored}");
 }
+
+#[test]
+fn a_near_obstacle_keeps_a_standing_track_but_does_not_bring_back_a_gone_one() {
+    // Box `a` stands throughout; box `b` is taken away a third of the way
+    // down the path, and its place stays in view until it is gone.
+    let poses = straight(6.0);
+    let away_at = poses.len() / 3;
+    let face = |y: f64| BoxFace {
+        centre: [9.0, y],
+        width: 0.35,
+        facing: std::f64::consts::PI,
+    };
+    let faces = move |k: usize| {
+        let mut v = vec![("a".to_string(), face(-0.5), false)];
+        if k < away_at {
+            v.push(("b".to_string(), face(0.4), false));
+        }
+        v
+    };
+    let (mut tracker, seen) = drive(7, &poses, &faces);
+    let (a, b) = (seen["a"][0], seen["b"][0]);
+    let find =
+        |tracker: &Tracker, id: u32| tracker.tracks().into_iter().find(|t| t.id == id).unwrap();
+    assert_eq!(find(&tracker, a).status, TrackStatus::Confirmed);
+    assert_eq!(find(&tracker, b).status, TrackStatus::Gone);
+    let near_a = find(&tracker, a).near_sightings;
+    // Then an obstacle with its foot out of view over each place.
+    let hull = |y: f64| {
+        NearHull(vec![
+            [8.7, y - 0.3],
+            [9.3, y - 0.3],
+            [9.3, y + 0.3],
+            [8.7, y + 0.3],
+        ])
+    };
+    let (ha, hb) = (hull(-0.5), hull(0.4));
+    let item = |h| Item {
+        sighting: None,
+        near: Some(h),
+        width_m: 0.35,
+        height_m: 0.3,
+        truth: None,
+    };
+    let input = FrameInput {
+        index: poses.len() as u64,
+        stamp_ns: 1_000_000_000 + poses.len() as u64 * 200_000_000,
+        items: vec![item(&ha), item(&hb)],
+        view: None,
+        has_truth: false,
+        truth_boxes: &[],
+    };
+    let (ids, _) = tracker.frame(&input);
+    assert_eq!(ids, vec![Some(a), None]);
+    assert_eq!(find(&tracker, a).near_sightings, near_a + 1);
+    assert_eq!(find(&tracker, b).status, TrackStatus::Gone);
+}
