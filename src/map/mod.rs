@@ -4,7 +4,7 @@
 //! world's plan ([`plan`]), and added to the world as boxes ([`add`]).
 //!
 //! Each frame's obstacles become [`Sighting`]s where the pipeline ran
-//! ([`sighting`]: the physics of the measurement gives each its covariance),
+//! ([`sighting`](mod@sighting): the physics of the measurement gives each its covariance),
 //! and each frame that can be trusted gets its [`View`] (the floor it could
 //! see, [`view`]). Both go into the frame's record in `report.json`, and the
 //! tracker reads them back from there ([`Tracker::take_line`]): the run, a
