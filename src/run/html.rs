@@ -99,7 +99,28 @@ impl From<HtmlError> for std::io::Error {
 /// The sink that writes `dir/index.html` (and its thumbnails and overlays,
 /// drawn through `camera`'s lens onto the frames).
 pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameSink> {
+    sink_for(dir, options, camera, None)
+}
+
+/// [`sink`], with the plan view of the run on `world` (the map's tracks,
+/// the path, the truth; [`crate::map::plan::html_section`]).
+pub fn sink_with_world(
+    dir: &Path,
+    options: HtmlOptions,
+    camera: &Camera,
+    world: crate::world::World,
+) -> Box<dyn FrameSink> {
+    sink_for(dir, options, camera, Some(world))
+}
+
+fn sink_for(
+    dir: &Path,
+    options: HtmlOptions,
+    camera: &Camera,
+    world: Option<crate::world::World>,
+) -> Box<dyn FrameSink> {
     Box::new(HtmlSink {
+        world,
         dir: dir.to_path_buf(),
         options,
         camera: camera.clone(),
@@ -242,6 +263,8 @@ fn kind(skipped: bool, truth: Option<&FrameScore>, obstacles: bool) -> usize {
 }
 
 struct HtmlSink {
+    /// The world, for the plan view.
+    world: Option<crate::world::World>,
     dir: PathBuf,
     options: HtmlOptions,
     /// The run's camera: overlays go through its lens.
@@ -374,7 +397,13 @@ impl FrameSink for HtmlSink {
                 .flatten()
                 .map(|m| m.len()),
         };
-        let shard = publish(&self.dir, &self.staging, report, &shown)?;
+        let shard = publish(
+            &self.dir,
+            &self.staging,
+            report,
+            &shown,
+            self.world.as_ref(),
+        )?;
         self.finished = true;
         let _ = std::fs::remove_dir_all(&self.staging);
         if shard.is_some() {
@@ -393,9 +422,22 @@ pub(super) fn publish(
     staging: &Path,
     report: &Path,
     shown: &Shown,
+    world: Option<&crate::world::World>,
 ) -> std::io::Result<Option<Shard>> {
     let r = ReportView::read(report, &shown.kept)?;
-    let page = page(&r, shown)?;
+    // The plan view needs the world the run used (a merged page has none).
+    let map = world.map(|w| {
+        let listed = &shown.kept;
+        let link = |i: u64| {
+            if listed.contains(&i) {
+                Some(format!("#frame-{i}"))
+            } else {
+                shown.overlays.contains(&i).then(|| overlay_name(i))
+            }
+        };
+        crate::map::plan::html_section(&r.plan, &r.map, w, &link)
+    });
+    let page = page(&r, shown, map.as_deref())?;
     let old = swap_in(dir, staging)?;
     crate::output::write_atomic(&dir.join("index.html"), page.as_bytes())?;
     for d in &old {
@@ -446,6 +488,9 @@ struct ReportView {
     /// The matches' signed errors (range, width, height) against the true range.
     errors: [Points<f64>; 3],
     bands: Vec<Band>,
+    /// The plan view's path and truth boxes, and the map's tracks.
+    plan: crate::map::plan::PlanFrames,
+    map: Vec<crate::map::MapTrack>,
 }
 
 /// A plot's points as they come, at most [`2 * MOST_POINTS`](MOST_POINTS):
@@ -499,6 +544,8 @@ struct ReportRest {
     #[serde(default)]
     score: Option<ScoreView>,
     complete: bool,
+    #[serde(default)]
+    map: Vec<crate::map::MapTrack>,
 }
 
 impl ReportView {
@@ -510,9 +557,11 @@ impl ReportView {
             source,
         })?;
         let mut v = Gathered::new();
+        let mut plan = crate::map::plan::PlanFrames::default();
         let rest = super::report::stream_report(f, |raw| {
             let frame: FrameView = serde_json::from_str(raw.get()).map_err(|e| e.to_string())?;
             v.add(frame, listed);
+            plan.add(raw.get())?;
             Ok(())
         })
         .map_err(|reason| HtmlError::Stream {
@@ -540,6 +589,8 @@ impl ReportView {
             refinement: v.refinement,
             errors: v.errors,
             bands: v.bands,
+            plan,
+            map: r.map,
         })
     }
 
@@ -753,8 +804,8 @@ fn band_of(range_m: f64) -> Option<usize> {
     BANDS.iter().position(|&(a, b)| range_m >= a && range_m < b)
 }
 
-/// The page.
-fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
+/// The page (with the plan view's section `map`, when there is one).
+fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, HtmlError> {
     let mut h = String::new();
     let t = &r.totals;
     let _ = write!(
@@ -952,6 +1003,9 @@ fn page(r: &ReportView, shown: &Shown) -> Result<String, HtmlError> {
     h.push_str("</div>\n");
     if r.score.is_some() {
         h.push_str(&band_table(r));
+    }
+    if let Some(m) = map {
+        h.push_str(m);
     }
     frame_table(&mut h, r, shown);
     // Optional: the page works without it. It tells a test (and a reader of
@@ -1554,14 +1608,25 @@ mod tests {
         let frames: Vec<serde_json::Value> = (0..n)
             .map(|i| {
                 let r = 4.0 + (i % 50) as f64 / 10.0;
+                // Each frame's truth names its box, which a person walks
+                // past (drawn where frames saw him, so thinned on the plan).
+                let square = |x: f64, y: f64| {
+                    serde_json::json!([{"x": x, "y": y}, {"x": x + 0.4, "y": y},
+                        {"x": x + 0.4, "y": y + 0.4}, {"x": x, "y": y + 0.4}])
+                };
                 let b = serde_json::json!({"range_m": r, "lateral_left_m": 0.2,
-                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3});
+                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3,
+                    "id": format!("box{}", i / 1000), "footprint_m": square(r, -0.2)});
+                let walker = serde_json::json!({"range_m": 2.0, "lateral_left_m": 0.2,
+                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 1.7,
+                    "id": "walker", "moving": true, "footprint_m": square(2.0, i as f64 * 0.01)});
                 serde_json::json!({
                     "index": i, "file": "long.mcap", "stamp_ns": 1_000_000_000 + i * 100_000_000,
+                    "robot_pose": {"x": i as f64 * 0.04, "y": 0.0, "theta_deg": 0.0},
                     "obstacles": [{"range_m": r * 1.01, "width_m": 0.41, "height_m": 0.3}],
                     "decision": "shift", "shift_m": 0.1,
                     "pose_refinement": {"forward_m": 0.01, "lateral_m": -0.01, "theta_deg": 0.1},
-                    "truth": {"boxes": if i % 10 == 0 { vec![b.clone(), b] } else { vec![b] },
+                    "truth": {"boxes": if i % 10 == 0 { vec![b.clone(), b, walker] } else { vec![b, walker] },
                         "matches": [{"truth": 0, "obstacle": 0, "range_error": 0.01,
                             "width_error_m": 0.01, "height_error_m": 0.0}],
                         "missed": if i % 10 == 0 { vec![1] } else { vec![] },
@@ -1618,6 +1683,7 @@ mod tests {
                 kept: kept.clone(),
                 annotated_bytes: None,
             },
+            None,
         )
         .unwrap();
         assert!(page.len() < 2_000_000, "{} bytes", page.len());
@@ -1636,11 +1702,22 @@ mod tests {
     fn what_the_page_holds_of_a_report_is_bounded_whatever_its_length() {
         // Five times the frames: no more listed or plotted.
         let mut sizes = Vec::new();
+        let mut plans = Vec::new();
         for n in [6_000u64, 30_000] {
             let report = long_report(n);
             let r = read_back(&report, &kept(&report));
             assert_eq!(r.frames, n);
             sizes.push((r.listed.len(), r.ranges.kept.len(), r.errors[0].kept.len()));
+            // The plan: the path and the walker's outlines thinned, each
+            // static box once (one named for every thousand frames here).
+            let (path, outlines) = r.plan.held();
+            assert!(
+                path <= crate::map::plan::PATH_POINTS_MAX
+                    && outlines
+                        <= crate::map::plan::MOVING_OUTLINES_MAX + (n as usize).div_ceil(1000),
+                "{n}: {path}, {outlines}"
+            );
+            plans.push(path);
             // Spread over the whole run: the last range point is near its end.
             let last = r.ranges.points(|t| r.seconds(t)).last().unwrap().0;
             assert!(last > 0.99 * (n - 1) as f64 / 10.0, "{last}");
@@ -1653,5 +1730,11 @@ mod tests {
             );
         }
         assert!(sizes[1].1 > MOST_POINTS, "{sizes:?}");
+        assert!(
+            plans
+                .iter()
+                .all(|&p| p > crate::map::plan::PATH_POINTS_MAX / 2),
+            "{plans:?}"
+        );
     }
 }

@@ -38,7 +38,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::detect::IsolationMethod;
-use crate::frames::{FramedPose, PoseFrame};
+use crate::frames::{FramedPose, PoseDeg, PoseFrame};
 use crate::output::AtomicFile;
 use crate::pipeline::{LoadedScene, StageTimings, run_frame};
 use crate::record::{self, Decoded, MessageKind};
@@ -293,7 +293,15 @@ pub fn execute_with(
         file: report_path.display().to_string(),
         source,
     };
-    let mut writer = report::ReportWriter::new(report::FileSpool::create(dir).map_err(out_err)?);
+    let map_settings = crate::map::MapSettings {
+        thresholds: thresholds.map.clone(),
+        vision_to_robot: scene.world.frame.transform,
+        units: scene.world.units,
+    };
+    let mut writer = report::ReportWriter::new(
+        report::FileSpool::create(dir).map_err(out_err)?,
+        Some(map_settings.clone()),
+    );
     let stop_writing = AtomicBool::new(false);
 
     let built = scene.scene();
@@ -337,12 +345,14 @@ pub fn execute_with(
             let mut error = None;
             let mut next = 0u64;
             let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
-            for (seq, p) in done.iter() {
-                waiting.insert(seq, p);
-                while let Some(p) = waiting.remove(&next) {
-                    next += 1;
+            // Tracked in log-time order, written in log order.
+            let mut in_time = crate::map::order::TimeOrder::<(Processed, String)>::default();
+            let mut write = |ready: Vec<(Processed, String)>,
+                             writer: &mut report::ReportWriter<_>,
+                             error: &mut Option<std::io::Error>| {
+                for (p, line) in ready {
                     let mut written = || -> std::io::Result<()> {
-                        writer.frame(&p.record)?;
+                        writer.write_line(&line, &p.record.tally())?;
                         if let Some(d) = &p.detail {
                             for s in sinks.iter_mut() {
                                 s.frame(&p.record, d)?;
@@ -353,7 +363,7 @@ pub fn execute_with(
                     if error.is_none()
                         && let Err(e) = written()
                     {
-                        error = Some(e);
+                        *error = Some(e);
                         // Stop reading: nothing more can be written.
                         stop_writing.store(true, Ordering::Relaxed);
                     }
@@ -361,7 +371,33 @@ pub fn execute_with(
                         timings.add(t);
                     }
                     progress.advance(1);
+                }
+            };
+            let track = |writer: &mut report::ReportWriter<_>,
+                         (p, line): &mut (Processed, String)| {
+                *line = writer.track(&mut p.record)?;
+                Ok::<_, std::io::Error>(())
+            };
+            for (seq, p) in done.iter() {
+                waiting.insert(seq, p);
+                while let Some(p) = waiting.remove(&next) {
+                    next += 1;
+                    let (stamp, floor) = (p.record.stamp_ns, p.floor);
+                    let ready = in_time
+                        .push(stamp, (p, String::new()), floor, |f| track(&mut writer, f))
+                        .unwrap_or_else(|e| {
+                            error.get_or_insert(e);
+                            stop_writing.store(true, Ordering::Relaxed);
+                            Vec::new()
+                        });
+                    write(ready, &mut writer, &mut error);
                     let _ = permits.recv();
+                }
+            }
+            match in_time.finish(|f| track(&mut writer, f)) {
+                Ok(ready) => write(ready, &mut writer, &mut error),
+                Err(e) => {
+                    error.get_or_insert(e);
                 }
             }
             (writer, sinks, timings, error)
@@ -501,6 +537,7 @@ pub fn execute_with(
             }
             .into(),
             truth_topic: record::ground_truth::TOPIC.into(),
+            map: Some(map_settings),
         },
     };
     // Stopped by a signal: only report.partial.json is written, beside a
@@ -746,6 +783,7 @@ impl FrameContext<'_> {
     fn process(&self, job: stream::Job) -> Processed {
         let file = self.spec.mcaps[job.file].display().to_string();
         let stamp = job.message.log_time;
+        let floor = job.floor;
         let truth = job.truth.as_ref();
         let want = self.detail;
         let mut detail = FrameDetail {
@@ -773,6 +811,7 @@ impl FrameContext<'_> {
             },
             timings: None,
             detail: want.then_some(detail),
+            floor,
         };
         let pose = match job.framed_pose(self.spec) {
             Ok(p) => p,
@@ -822,13 +861,20 @@ impl FrameContext<'_> {
             ));
         }
         let world = self.setup.world;
-        let (vision, robot_pose) = match pose.body_in_world(world) {
+        let (vision, robot_pose): (FramedPose, PoseDeg) = match pose.body_in_world(world) {
             Ok(body) => (
                 FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
                 world.frame.vision_local_to_robot(body).into(),
             ),
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
+        let (obstacles, not_avoided, view_m) = self.on_the_map(
+            robot_pose,
+            r.pose_refinement.as_ref(),
+            &r.floor_region,
+            &r.trust,
+            &r.detections,
+        );
         if want {
             detail.detections = Some(r.detections.clone());
             detail.model_lines = Some(r.model_lines);
@@ -853,16 +899,98 @@ impl FrameContext<'_> {
                     pose_refinement: r.pose_refinement,
                     tilt_used_deg: tilt.map(f64::to_degrees),
                     trust: r.trust,
-                    obstacles: d.obstacles,
-                    not_avoided: d.not_avoided,
+                    obstacles,
+                    not_avoided,
                     unranged: d.unranged,
                     avoidance: d.avoidance,
+                    view_m,
+                    map_update: Vec::new(),
                 })),
                 truth: score,
             },
             timings: Some(FrameTimings { decode_ms, stages }),
             detail: want.then_some(detail),
+            floor,
         }
+    }
+}
+
+impl FrameContext<'_> {
+    /// The frame's obstacles with their sightings on the map, and its view
+    /// (for a trusted frame), from the pose it was processed at
+    /// (`crate::map`).
+    #[allow(clippy::type_complexity)]
+    fn on_the_map(
+        &self,
+        logged: PoseDeg,
+        refinement: Option<&crate::pipeline::Refinement>,
+        floor: &crate::view::floor::FloorRegion,
+        trust: &crate::pipeline::FrameTrust,
+        d: &crate::detect::Detections,
+    ) -> (
+        Vec<crate::map::Tracked<crate::detect::Obstacle>>,
+        Vec<crate::map::Tracked<crate::detect::NotAvoided>>,
+        Option<crate::map::View>,
+    ) {
+        use crate::map::{Tracked, near_hull, pose_covariance, pose_used, sighting};
+        let t = self.setup.thresholds;
+        let cam = self.setup.camera;
+        let pose = pose_used(
+            crate::frames::Pose2::new(logged.x, logged.y, logged.theta_deg.to_radians()),
+            refinement,
+        );
+        let cov = pose_covariance(refinement, &t.map);
+        let observe = |o: &crate::detect::Obstacle| {
+            (
+                sighting(o, cam, pose, &cov, &t.map),
+                near_hull(o, cam, pose),
+            )
+        };
+        let obstacles = d
+            .obstacles
+            .iter()
+            .map(|o| {
+                let (sighting, near_hull_m) = observe(o);
+                Tracked {
+                    item: o.clone(),
+                    sighting,
+                    near_hull_m,
+                    track: None,
+                }
+            })
+            .collect();
+        // An obstacle beyond a wall is real (in a doorway's recess); one
+        // beyond the trusted range is not measured well enough to map.
+        let not_avoided = d
+            .not_avoided
+            .iter()
+            .map(|n| match n.reason {
+                crate::detect::NotAvoidedReason::BeyondWall => {
+                    let (sighting, near_hull_m) = observe(&n.obstacle);
+                    Tracked {
+                        item: n.clone(),
+                        sighting,
+                        near_hull_m,
+                        track: None,
+                    }
+                }
+                crate::detect::NotAvoidedReason::BeyondTrustedRange => {
+                    Tracked::untracked(n.clone())
+                }
+            })
+            .collect();
+        let view = if trust.unknown.is_none() {
+            crate::map::View::of(
+                floor,
+                cam,
+                pose,
+                t.obstacles.max_trusted_range_m,
+                t.matching.side_margin_px,
+            )
+        } else {
+            None
+        };
+        (obstacles, not_avoided, view)
     }
 }
 
@@ -871,6 +999,8 @@ struct Processed {
     record: FrameRecord,
     timings: Option<FrameTimings>,
     detail: Option<FrameDetail>,
+    /// No frame after it is logged earlier ([`stream::Job::floor`]).
+    floor: u64,
 }
 
 /// What a frame showed, beside its record, for outputs that draw it (the
