@@ -653,10 +653,14 @@ mod tests {
         })
     }
 
-    fn choose_in(img: &RgbImage) -> (Option<(f64, f64)>, Vec<BaseHypothesis>) {
+    /// The face between columns 60 and 140 from row 40 of `img`, its row
+    /// profile, and the thresholds, handed to `f`.
+    fn with_face<R>(
+        img: &RgbImage,
+        f: impl FnOnce(&Face<'_>, &Rows, &ObstacleThresholds) -> R,
+    ) -> R {
         let t = t();
         let rows = Rows::new(img, 60.0, 140.0, 37.0, 160.0, &t).unwrap();
-        let steps = rows.steps(50.0, 150.0, t.base_step_min);
         let edges = SideEdges::measure(img, Some(60.0), Some(140.0), 40.0, 160.0);
         let face = Face {
             frame: img,
@@ -669,7 +673,13 @@ mod tests {
             camera: None,
             nearer_top: &|_| false,
         };
-        let c = choose(&steps, &face, &t);
+        f(&face, &rows, &t)
+    }
+
+    fn choose_in(img: &RgbImage) -> (Option<(f64, f64)>, Vec<BaseHypothesis>) {
+        let c = with_face(img, |face, rows, t| {
+            choose(&rows.steps(50.0, 150.0, t.base_step_min), face, t)
+        });
         (c.pick, c.hypotheses)
     }
 
@@ -723,21 +733,9 @@ mod tests {
     }
 
     fn sides_end_in(img: &RgbImage) -> Option<BaseHypothesis> {
-        let t = t();
-        let rows = Rows::new(img, 60.0, 140.0, 37.0, 160.0, &t).unwrap();
-        let edges = SideEdges::measure(img, Some(60.0), Some(140.0), 40.0, 160.0);
-        let face = Face {
-            frame: img,
-            left: 60.0,
-            floor: None,
-            right: 140.0,
-            top: 40.0,
-            line_ends: None,
-            edges: &edges,
-            camera: None,
-            nearer_top: &|_| false,
-        };
-        where_sides_end(&face, &rows, (50.0, 150.0), &t)
+        with_face(img, |face, rows, t| {
+            where_sides_end(face, rows, (50.0, 150.0), t)
+        })
     }
 
     #[test]
