@@ -1494,7 +1494,6 @@ fn face_rows(
             top: tops[0],
             bottom: frame.height() as f64,
             base: BaseEvidence::OutOfView,
-            doubtful: false,
         });
     }
     // Where both sides end between rows `lo .. hi` under `top`, with no
@@ -1527,10 +1526,10 @@ fn face_rows(
         let foot = base::where_sides_end(&face, rows, (lo, hi), t)?;
         let margin = (t.face_rows_margin * (foot.y - top)).max(t.profile_window_px);
         let face_rows = (top + margin, foot.y - t.profile_window_px);
-        let sharpness = |s: &Side, rows| {
-            base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+        let sharp = |s: &Side| {
+            base::edge_sharpness(frame, s.x, t.side_tolerance_px, face_rows, t.side_edge_min)
+                .is_some_and(|v| v >= sharp_min)
         };
-        let sharp = |s: &Side| sharpness(s, face_rows).is_some_and(|v| v >= sharp_min);
         (sharp(l) && sharp(r)).then_some(foot)
     };
     let found = |top: f64,
@@ -1548,7 +1547,6 @@ fn face_rows(
             base: BaseEvidence::ColourStep {
                 strength: foot.strength,
             },
-            doubtful: false,
         })
     };
     // No step is a consistent foot, and the sides are image lines (edges the
@@ -1584,18 +1582,12 @@ fn face_rows(
     let Some((top, choice)) = fallback else {
         return Err(Fail::Rejected(PairRejection::NoBaseStep));
     };
-    let doubtful = !choice.consistent
-        && choice
-            .hypotheses
-            .iter()
-            .any(|h| h.chosen && !h.spans && !h.nearer_top);
     *bases = choice.hypotheses;
     match choice.pick {
         Some((bottom, strength)) => Ok(FaceRows {
             top,
             bottom,
             base: BaseEvidence::ColourStep { strength },
-            doubtful,
         }),
         None => Err(Fail::Rejected(PairRejection::NoBaseStep)),
     }
@@ -1662,8 +1654,6 @@ struct FaceRows {
     top: f64,
     bottom: f64,
     base: BaseEvidence,
-    /// See [`PixelBox::doubtful_foot`].
-    doubtful: bool,
 }
 
 /// Complete a box from two sides: base, top, and the consistency tests.
@@ -1723,18 +1713,13 @@ fn complete_with(
                     .total_cmp(&(row(&lines[b].line) - y).abs())
             })
     };
-    let (bottom, top, bottom_line, top_line, base, doubtful_foot) = match ev.frame {
+    let (bottom, top, bottom_line, top_line, base) = match ev.frame {
         Some(frame) => {
             let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t)
             else {
                 return no(PairRejection::FaceTooNarrow);
             };
-            let FaceRows {
-                top,
-                bottom,
-                base,
-                doubtful,
-            } = face_rows(
+            let FaceRows { top, bottom, base } = face_rows(
                 frame,
                 &rows,
                 lines,
@@ -1786,7 +1771,6 @@ fn complete_with(
                 bl,
                 tl,
                 base,
-                doubtful,
             )
         }
         None => {
@@ -1800,7 +1784,7 @@ fn complete_with(
                 .copied()
                 .find(|&h| bottom - row(&lines[h].line) >= t.top_gap_min_px);
             let top = tl.map_or(upper, |h| row(&lines[h].line));
-            (bottom, top, Some(b), tl, BaseEvidence::SpanningLine, false)
+            (bottom, top, Some(b), tl, BaseEvidence::SpanningLine)
         }
     };
     // Each side's column, measured in the frame across the face's rows: the
@@ -1841,6 +1825,11 @@ fn complete_with(
     // The foot taken is a nearer object's top (`base::choose`): this stands
     // behind that object, never on it.
     let on_nearer_top = bases.iter().any(|h| h.chosen && h.nearer_top);
+    // A fallback foot taken (no consistent one: a chosen step that does not
+    // span the face cannot be consistent) that misses one side; a foot out
+    // of view or beside a nearer object is no such fallback.
+    let doubtful_foot = !matches!(base, BaseEvidence::OutOfView)
+        && bases.iter().any(|h| h.chosen && !h.spans && !h.nearer_top);
     let (bottom, bottom_line, base, hidden, doubtful_foot) = match (hidden_row, ev.frame) {
         (None, _) => (bottom, bottom_line, base, false, doubtful_foot),
         (Some(_), Some(frame)) => {
