@@ -77,11 +77,13 @@ pub fn detection_overlay(
     let line = |img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>| {
         draw::polyline(img, &camera.observed_polyline(a, b), c);
     };
-    let mut out = RgbImage::from_fn(frame.width(), frame.height(), |x, y| {
-        let p = frame.get_pixel(x, y).0;
+    // The frame in grey, darkened, under the drawing (along the bytes: a
+    // pixel-by-pixel `from_fn` was a twentieth of a run with the page on).
+    let mut out = RgbImage::new(frame.width(), frame.height());
+    for (o, p) in out.chunks_exact_mut(3).zip(frame.as_raw().chunks_exact(3)) {
         let v = ((p[0] as u32 * 299 + p[1] as u32 * 587 + p[2] as u32 * 114) / 1000 * 3 / 4) as u8;
-        Rgb([v, v, v])
-    });
+        o.fill(v);
+    }
     for l in view.vertical.iter().chain(&view.horizontal) {
         line(&mut out, l.p1, l.p2, MODEL);
     }

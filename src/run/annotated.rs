@@ -41,7 +41,7 @@ use foxglove::messages as fg;
 use nalgebra::{Rotation3, UnitQuaternion};
 
 use super::report::{FrameOutcome, FrameRecord, ProcessedFrame};
-use super::{FrameDetail, FrameSink};
+use super::{FrameDetail, FramePrep, FrameSink, Prepared};
 use crate::camera::Camera;
 use crate::detect::{Decision, Detections, Obstacle};
 use crate::output::AtomicFile;
@@ -117,9 +117,19 @@ struct Channels {
 /// encoding, schema data, message encoding.
 type ImageChannelKey = (String, String, String, Arc<[u8]>, String);
 
-/// Writes `annotated.mcap` frame by frame.
+/// Writes `annotated.mcap` frame by frame: each frame's messages are made
+/// and encoded on the worker threads ([`Annotator`]), and written (and
+/// zstd-compressed) by a thread of the file's own ([`LogThread`]), in log
+/// order, so neither is on the run's writer thread.
 pub struct AnnotatedSink {
-    log: AnnotatedLog,
+    annotator: Arc<Annotator>,
+    log: LogThread,
+    /// The last image's log time: the final map is written at it.
+    last_log_time: Option<u64>,
+}
+
+/// What a frame's messages are made from.
+struct Annotator {
     channels: Channels,
     /// `base_link -> camera`, from the mounting.
     camera_mount: (fg::Vector3, fg::Quaternion),
@@ -127,8 +137,81 @@ pub struct AnnotatedSink {
     camera_forward_m: f64,
     /// The camera: the image annotations go through its lens.
     camera: Camera,
-    /// The last image's log time: the final map is written at it.
-    last_log_time: Option<u64>,
+}
+
+/// A frame's part of the file: the image as logged, then each annotation
+/// message (channel, encoded bytes), in the order written, at `log_time`
+/// (the final map is such a part without an image).
+struct FrameMessages {
+    log_time: u64,
+    image: Option<RawMessage>,
+    messages: Vec<(u16, Vec<u8>)>,
+    /// Where in `messages` the frame's map update goes: the map is tracked
+    /// on the run's writer thread, after the workers made the rest.
+    map_at: Option<usize>,
+}
+
+/// Frames queued for the file's thread.
+const LOG_QUEUE: usize = 16;
+
+/// The thread that writes the file, fed frame by frame in log order.
+struct LogThread {
+    tx: Option<std::sync::mpsc::SyncSender<FrameMessages>>,
+    thread: Option<std::thread::JoinHandle<std::io::Result<AtomicFile>>>,
+}
+
+impl LogThread {
+    fn start(mut log: AnnotatedLog) -> Result<LogThread, AnnotatedError> {
+        let path = log.path.display().to_string();
+        let (tx, rx) = std::sync::mpsc::sync_channel::<FrameMessages>(LOG_QUEUE);
+        let thread = std::thread::Builder::new()
+            .name("annotated.mcap".into())
+            .spawn(move || {
+                // An error ends the thread: the next frame sent finds out.
+                for f in rx {
+                    if let Some(image) = &f.image {
+                        log.copy_image(image)?;
+                    }
+                    for (channel, data) in &f.messages {
+                        log.write(*channel, f.log_time, data)?;
+                    }
+                }
+                log.close()
+            })
+            .map_err(|source| AnnotatedError::Create { file: path, source })?;
+        Ok(LogThread {
+            tx: Some(tx),
+            thread: Some(thread),
+        })
+    }
+
+    /// Wait for the thread to end (the queue closed): the file, or why not.
+    fn join(&mut self) -> std::io::Result<AtomicFile> {
+        self.tx = None;
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(other("the thread writing annotated.mcap failed")),
+            None => Err(other("annotated.mcap is already closed")),
+        }
+    }
+
+    fn send(&mut self, f: FrameMessages) -> std::io::Result<()> {
+        let sent = self.tx.as_ref().map(|tx| tx.send(f).is_ok());
+        match sent {
+            Some(true) => Ok(()),
+            // The thread stopped on an error: that error.
+            _ => self.join().and(Err(other("annotated.mcap stopped early"))),
+        }
+    }
+}
+
+impl Drop for LogThread {
+    fn drop(&mut self) {
+        // The temporary file goes before the sink is gone.
+        if self.thread.is_some() {
+            let _ = self.join();
+        }
+    }
 }
 
 /// The file itself, message by message: what a run's sink and `report
@@ -200,10 +283,7 @@ impl AnnotatedLog {
         log_time: u64,
         tracks: &[crate::map::MapTrack],
     ) -> std::io::Result<()> {
-        let m = map_update(timestamp(log_time), tracks);
-        let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
-        m.encode(&mut buf).map_err(other)?;
-        let channel = self.channels.map;
+        let (channel, buf) = map_message(self.channels.map, log_time, tracks)?;
         self.write(channel, log_time, &buf)
     }
 
@@ -315,25 +395,31 @@ impl AnnotatedSink {
             },
         );
         Ok(AnnotatedSink {
-            channels: log.channels,
-            log,
-            camera_mount,
-            camera_forward_m: camera.forward_m,
-            camera: camera.clone(),
+            annotator: Arc::new(Annotator {
+                channels: log.channels,
+                camera_mount,
+                camera_forward_m: camera.forward_m,
+                camera: camera.clone(),
+            }),
+            log: LogThread::start(log)?,
             last_log_time: None,
         })
     }
+}
 
-    fn write_message<M: Encode>(
-        &mut self,
-        channel_id: u16,
-        log_time: u64,
-        m: &M,
-    ) -> std::io::Result<()> {
-        let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
-        m.encode(&mut buf).map_err(other)?;
-        self.log.write(channel_id, log_time, &buf)
-    }
+/// The map's tracks `tracks` at `log_time`, encoded for `channel_id`.
+fn map_message(
+    channel_id: u16,
+    log_time: u64,
+    tracks: &[crate::map::MapTrack],
+) -> std::io::Result<(u16, Vec<u8>)> {
+    encoded(channel_id, &map_update(timestamp(log_time), tracks))
+}
+
+fn encoded<M: Encode>(channel_id: u16, m: &M) -> std::io::Result<(u16, Vec<u8>)> {
+    let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(256));
+    m.encode(&mut buf).map_err(other)?;
+    Ok((channel_id, buf))
 }
 
 /// The Foxglove timestamp of a log time; `None` past the year 2106, which
@@ -577,7 +663,7 @@ pub fn obstacle_cube(o: &Obstacle, camera_forward_m: f64) -> ([f64; 3], [f64; 3]
     )
 }
 
-impl AnnotatedSink {
+impl Annotator {
     /// The 3-D scene of a processed frame (after deleting the last one's).
     fn scene(&self, ts: Option<fg::Timestamp>, p: &ProcessedFrame) -> fg::SceneUpdate {
         let deletions = vec![fg::SceneEntityDeletion {
@@ -746,14 +832,17 @@ pub fn map_update(ts: Option<fg::Timestamp>, tracks: &[crate::map::MapTrack]) ->
     }
 }
 
-impl FrameSink for AnnotatedSink {
-    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
-        let Some(message) = &detail.message else {
-            return Ok(());
-        };
-        self.log.copy_image(message)?;
-        let t = message.log_time;
-        self.last_log_time = Some(self.last_log_time.map_or(t, |l| l.max(t)));
+impl Annotator {
+    /// The frame's annotation messages, encoded, in the order written, and
+    /// where its map update goes among them (a processed frame's).
+    #[allow(clippy::type_complexity)]
+    fn messages(
+        &self,
+        record: &FrameRecord,
+        detail: &FrameDetail,
+        t: u64,
+    ) -> std::io::Result<(Vec<(u16, Vec<u8>)>, Option<usize>)> {
+        let mut out = Vec::with_capacity(5);
         let ts = timestamp(t);
         let channels = (
             self.channels.annotations,
@@ -775,7 +864,7 @@ impl FrameSink for AnnotatedSink {
                     )],
                     ..Default::default()
                 };
-                self.write_message(channels.0, t, &a)?;
+                out.push(encoded(channels.0, &a)?);
                 // Clear the last frame's obstacles: nothing is known now.
                 let clear = fg::SceneUpdate {
                     deletions: vec![fg::SceneEntityDeletion {
@@ -785,18 +874,18 @@ impl FrameSink for AnnotatedSink {
                     }],
                     entities: Vec::new(),
                 };
-                return self.write_message(channels.1, t, &clear);
+                out.push(encoded(channels.1, &clear)?);
+                return Ok((out, None));
             }
         };
         if let Some(d) = &detail.detections {
             let a = annotations(ts, detail, d, &self.camera);
-            self.write_message(channels.0, t, &a)?;
+            out.push(encoded(channels.0, &a)?);
         }
         let scene = self.scene(ts, p);
-        self.write_message(channels.1, t, &scene)?;
-        if !p.map_update.is_empty() {
-            self.log.write_map(t, &p.map_update)?;
-        }
+        out.push(encoded(channels.1, &scene)?);
+        // The map update follows the scene (the writer adds it).
+        let map_at = Some(out.len());
 
         // The pose the frame was processed at.
         let used = match &p.pose_refinement {
@@ -812,15 +901,14 @@ impl FrameSink for AnnotatedSink {
             }),
             orientation: Some(yaw_quaternion(theta)),
         };
-        self.write_message(
+        out.push(encoded(
             channels.2,
-            t,
             &fg::PoseInFrame {
                 timestamp: ts,
                 frame_id: MAP_FRAME.into(),
                 pose: Some(pose),
             },
-        )?;
+        )?);
         let robot = fg::FrameTransform {
             timestamp: ts,
             parent_frame_id: MAP_FRAME.into(),
@@ -835,8 +923,72 @@ impl FrameSink for AnnotatedSink {
             translation: Some(self.camera_mount.0),
             rotation: Some(self.camera_mount.1),
         };
-        self.write_message(channels.3, t, &robot)?;
-        self.write_message(channels.3, t, &mount)
+        out.push(encoded(channels.3, &robot)?);
+        out.push(encoded(channels.3, &mount)?);
+        Ok((out, map_at))
+    }
+
+    /// The frame's part of the file; `None` for a frame without a message.
+    fn frame_messages(
+        &self,
+        record: &FrameRecord,
+        detail: &FrameDetail,
+    ) -> Option<std::io::Result<FrameMessages>> {
+        let image = detail.message.as_ref()?;
+        Some(
+            self.messages(record, detail, image.log_time)
+                .map(|(messages, map_at)| FrameMessages {
+                    log_time: image.log_time,
+                    image: Some(image.clone()),
+                    messages,
+                    map_at,
+                }),
+        )
+    }
+}
+
+impl FramePrep for Annotator {
+    fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared {
+        Box::new(self.frame_messages(record, detail))
+    }
+}
+
+impl FrameSink for AnnotatedSink {
+    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
+        let prepared = self.annotator.prepare(record, detail);
+        self.frame_prepared(record, detail, prepared)
+    }
+
+    fn preparer(&self) -> Option<Arc<dyn FramePrep>> {
+        Some(self.annotator.clone())
+    }
+
+    fn frame_prepared(
+        &mut self,
+        record: &FrameRecord,
+        _detail: &FrameDetail,
+        prepared: Prepared,
+    ) -> std::io::Result<()> {
+        let Ok(made) = prepared.downcast::<Option<std::io::Result<FrameMessages>>>() else {
+            return Err(other(
+                "the annotated log's messages were not made by its own preparer",
+            ));
+        };
+        let Some(f) = *made else {
+            return Ok(());
+        };
+        let mut f = f?;
+        let t = f.log_time;
+        self.last_log_time = Some(self.last_log_time.map_or(t, |l| l.max(t)));
+        // The tracks the frame touched, as tracked since the workers made
+        // the rest of its messages.
+        if let (Some(at), FrameOutcome::Processed(p)) = (f.map_at, &record.outcome)
+            && !p.map_update.is_empty()
+        {
+            let m = map_message(self.annotator.channels.map, t, &p.map_update)?;
+            f.messages.insert(at, m);
+        }
+        self.log.send(f)
     }
 
     fn finish(mut self: Box<Self>, report: &Path) -> std::io::Result<()> {
@@ -852,10 +1004,15 @@ impl FrameSink for AnnotatedSink {
                 .map_err(other)?;
             let m: MapOnly = super::report::values_as(&rest).map_err(other)?;
             if !m.map.is_empty() {
-                self.log.write_map(t, &m.map)?;
+                self.log.send(FrameMessages {
+                    log_time: t,
+                    image: None,
+                    messages: vec![map_message(self.annotator.channels.map, t, &m.map)?],
+                    map_at: None,
+                })?;
             }
         }
-        self.log.close()?.commit()
+        self.log.join()?.commit()
     }
 }
 

@@ -24,6 +24,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use image::RgbImage;
 
@@ -32,7 +34,7 @@ use serde::Deserialize;
 
 use super::report::{FrameOutcome, FrameRecord, InputFile, Settings, Skip};
 use super::score::FrameScore;
-use super::{FrameDetail, FrameSink, Problem, Shard};
+use super::{FrameDetail, FramePrep, FrameSink, Prepared, Problem, Shard};
 
 /// What the page shows, and which overlays are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -119,20 +121,24 @@ fn sink_for(
     camera: &Camera,
     world: Option<crate::world::World>,
 ) -> Box<dyn FrameSink> {
+    let sample = PageSample::new(&options);
+    let staging = dir.join(format!(".index-images.tmp{}", std::process::id()));
+    crate::output::hold_temporary(&staging);
     Box::new(HtmlSink {
         world,
         dir: dir.to_path_buf(),
         options,
-        camera: camera.clone(),
-        sample: PageSample::new(&options),
+        draw: Arc::new(Draw {
+            camera: camera.clone(),
+            all_overlays: options.all_overlays,
+            floors: sample.floors.clone(),
+            staging: staging.clone(),
+        }),
+        sample,
         thumbs: BTreeSet::new(),
         overlays: BTreeSet::new(),
         frames: 0,
-        staging: {
-            let staging = dir.join(format!(".index-images.tmp{}", std::process::id()));
-            crate::output::hold_temporary(&staging);
-            staging
-        },
+        staging,
         finished: false,
     })
 }
@@ -206,22 +212,44 @@ impl Sampler {
 /// The frames the page shows, one [`Sampler`] per kind ([`kind_of`]).
 pub(super) struct PageSample {
     kinds: [Sampler; 3],
+    /// Each kind's floor as it rises, for the workers ([`Floors`]).
+    floors: Arc<Floors>,
+}
+
+/// Each kind's lowest level kept so far (`u32::MAX` for a kind with no
+/// room), which only rises: a frame below it will never be shown, so the
+/// workers draw only the frames at or above it, a number that grows with
+/// the frames shown, not the frames processed.
+pub(super) struct Floors([AtomicU32; 3]);
+
+impl Floors {
+    /// Frame `index` of `kind` may still be shown.
+    fn may_show(&self, kind: usize, index: u64) -> bool {
+        level(index) >= self.0[kind].load(Ordering::Relaxed)
+    }
 }
 
 impl PageSample {
     pub(super) fn new(options: &HtmlOptions) -> PageSample {
-        PageSample {
-            kinds: [
-                Sampler::new(options.problem_frames),
-                Sampler::new(options.obstacle_frames),
-                Sampler::new(options.other_frames),
-            ],
-        }
+        let kinds = [
+            Sampler::new(options.problem_frames),
+            Sampler::new(options.obstacle_frames),
+            Sampler::new(options.other_frames),
+        ];
+        let floors =
+            Arc::new(Floors(kinds.each_ref().map(|k| {
+                AtomicU32::new(if k.cap == 0 { u32::MAX } else { k.floor })
+            })));
+        PageSample { kinds, floors }
     }
 
     /// Offer frame `index` of `kind`: whether it is kept, and the frames no longer kept.
     pub(super) fn offer(&mut self, kind: usize, index: u64) -> (bool, Vec<u64>) {
-        self.kinds[kind].offer(index)
+        let offered = self.kinds[kind].offer(index);
+        if self.kinds[kind].cap > 0 {
+            self.floors.0[kind].store(self.kinds[kind].floor, Ordering::Relaxed);
+        }
+        offered
     }
 
     /// The frames kept.
@@ -267,8 +295,8 @@ struct HtmlSink {
     world: Option<crate::world::World>,
     dir: PathBuf,
     options: HtmlOptions,
-    /// The run's camera: overlays go through its lens.
-    camera: Camera,
+    /// What the workers draw.
+    draw: Arc<Draw>,
     sample: PageSample,
     /// Frames with a thumbnail, and frames with a full-size overlay written.
     thumbs: BTreeSet<u64>,
@@ -333,7 +361,8 @@ fn picture(detail: &FrameDetail, camera: &Camera) -> Option<RgbImage> {
     }
 }
 
-fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
+/// `image` as a PNG file's bytes (`path` names it in an error).
+fn png(image: &RgbImage, path: &Path) -> Result<Vec<u8>, HtmlError> {
     let mut bytes = Vec::new();
     image
         .write_to(
@@ -344,6 +373,10 @@ fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
             file: path.display().to_string(),
             source,
         })?;
+    Ok(bytes)
+}
+
+fn write_image(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     if let Some(d) = path.parent() {
         std::fs::create_dir_all(d)?;
     }
@@ -352,8 +385,80 @@ fn png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
     std::fs::write(path, bytes)
 }
 
+/// The page's drawing, done on the worker threads: the overlay and the
+/// thumbnail of each frame that may still be shown ([`Floors`]), drawn
+/// and PNG-encoded, and only the overlay of the others when every overlay
+/// is written. The writer keeps those the sample keeps in the end and
+/// drops the rest, so the files are what drawing at the writer would give.
+struct Draw {
+    /// The run's camera: overlays go through its lens.
+    camera: Camera,
+    all_overlays: bool,
+    floors: Arc<Floors>,
+    /// Where the images are staged (named in an error).
+    staging: PathBuf,
+}
+
+/// A frame's images, PNG files' bytes; `None` where not drawn (or the
+/// frame cannot be decoded).
+#[derive(Default)]
+struct Pictures {
+    overlay: Option<Vec<u8>>,
+    thumb: Option<Vec<u8>>,
+}
+
+impl Draw {
+    fn pictures(&self, record: &FrameRecord, detail: &FrameDetail) -> Result<Pictures, HtmlError> {
+        let may_show = self.floors.may_show(kind_of(record), record.index);
+        if !(may_show || self.all_overlays) {
+            return Ok(Pictures::default());
+        }
+        let Some(full) = picture(detail, &self.camera) else {
+            return Ok(Pictures::default());
+        };
+        let overlay = png(&full, &self.staging.join(overlay_name(record.index)))?;
+        let thumb = if may_show {
+            let w = THUMB_WIDTH.min(full.width()).max(1);
+            let h = ((full.height() as u64 * w as u64) / full.width().max(1) as u64).max(1) as u32;
+            let small = super::thumbnail::shrink(&full, w, h);
+            Some(png(&small, &self.staging.join(thumb_name(record.index)))?)
+        } else {
+            None
+        };
+        Ok(Pictures {
+            overlay: Some(overlay),
+            thumb,
+        })
+    }
+}
+
+impl FramePrep for Draw {
+    fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared {
+        Box::new(self.pictures(record, detail))
+    }
+}
+
 impl FrameSink for HtmlSink {
     fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
+        let prepared = self.draw.prepare(record, detail);
+        self.frame_prepared(record, detail, prepared)
+    }
+
+    fn preparer(&self) -> Option<Arc<dyn FramePrep>> {
+        Some(self.draw.clone())
+    }
+
+    fn frame_prepared(
+        &mut self,
+        record: &FrameRecord,
+        _detail: &FrameDetail,
+        prepared: Prepared,
+    ) -> std::io::Result<()> {
+        let Ok(pictures) = prepared.downcast::<Result<Pictures, HtmlError>>() else {
+            return Err(std::io::Error::other(
+                "the page's images were not drawn by the page's own preparer",
+            ));
+        };
         self.frames += 1;
         let (keep, dropped) = self.sample.offer(kind_of(record), record.index);
         for i in dropped {
@@ -368,19 +473,19 @@ impl FrameSink for HtmlSink {
         if !(keep || self.options.all_overlays) {
             return Ok(());
         }
-        let Some(full) = picture(detail, &self.camera) else {
+        // A frame kept was at or above the floor when it was drawn (the
+        // floor only rises), so it was drawn.
+        let Pictures { overlay, thumb } = (*pictures)?;
+        let Some(overlay) = overlay else {
             return Ok(());
         };
-        png(&full, &self.staging.join(overlay_name(record.index)))?;
+        write_image(&self.staging.join(overlay_name(record.index)), &overlay)?;
         if keep {
             self.overlays.insert(record.index);
-        }
-        if keep {
-            let w = THUMB_WIDTH.min(full.width()).max(1);
-            let h = ((full.height() as u64 * w as u64) / full.width().max(1) as u64).max(1) as u32;
-            let small = image::imageops::resize(&full, w, h, image::imageops::FilterType::Triangle);
-            png(&small, &self.staging.join(thumb_name(record.index)))?;
-            self.thumbs.insert(record.index);
+            if let Some(thumb) = thumb {
+                write_image(&self.staging.join(thumb_name(record.index)), &thumb)?;
+                self.thumbs.insert(record.index);
+            }
         }
         Ok(())
     }

@@ -29,6 +29,7 @@ pub mod scan;
 pub mod score;
 mod stream;
 pub mod sync;
+mod thumbnail;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -316,11 +317,16 @@ pub fn execute_with(
         // lists a frame's pairings.
         explain: false,
     };
+    let preparers: Vec<Option<std::sync::Arc<dyn FramePrep>>> =
+        sinks.iter().map(|s| s.preparer()).collect();
     let ctx = FrameContext {
         setup: &setup,
         spec,
         image_topic: &image_topic,
         detail: !sinks.is_empty(),
+        // Every sink draws on the workers: the writer needs the message only.
+        message_only: preparers.iter().all(Option::is_some),
+        preparers,
     };
     progress.begin(expected);
     let threads = pool.current_num_threads();
@@ -351,11 +357,22 @@ pub fn execute_with(
                              writer: &mut report::ReportWriter<_>,
                              error: &mut Option<std::io::Error>| {
                 for (p, line) in ready {
-                    let mut written = || -> std::io::Result<()> {
-                        writer.write_line(&line, &p.record.tally())?;
-                        if let Some(d) = &p.detail {
+                    let Processed {
+                        record,
+                        timings: frame_timings,
+                        detail,
+                        prepared,
+                        ..
+                    } = p;
+                    let written = || -> std::io::Result<()> {
+                        writer.write_line(&line, &record.tally())?;
+                        if let Some(d) = &detail {
+                            let mut prepared = prepared.into_iter();
                             for s in sinks.iter_mut() {
-                                s.frame(&p.record, d)?;
+                                match prepared.next().flatten() {
+                                    Some(made) => s.frame_prepared(&record, d, made)?,
+                                    None => s.frame(&record, d)?,
+                                }
                             }
                         }
                         Ok(())
@@ -367,7 +384,7 @@ pub fn execute_with(
                         // Stop reading: nothing more can be written.
                         stop_writing.store(true, Ordering::Relaxed);
                     }
-                    if let Some(t) = &p.timings {
+                    if let Some(t) = &frame_timings {
                         timings.add(t);
                     }
                     progress.advance(1);
@@ -771,6 +788,11 @@ struct FrameContext<'a> {
     image_topic: &'a str,
     /// Keep each frame's [`FrameDetail`] (some sink wants it).
     detail: bool,
+    /// Each sink's work on the workers ([`FrameSink::preparer`]).
+    preparers: Vec<Option<std::sync::Arc<dyn FramePrep>>>,
+    /// Every sink has a preparer: what goes on to the writer of the
+    /// detail is the message alone (not the decoded frame).
+    message_only: bool,
 }
 
 /// One frame's wall-clock times, milliseconds.
@@ -780,19 +802,31 @@ struct FrameTimings {
 }
 
 impl FrameContext<'_> {
+    /// The frame processed, and each sink's work on it that can be done
+    /// here, on a worker thread.
     fn process(&self, job: stream::Job) -> Processed {
+        let mut p = self.process_frame(job);
+        if let Some(d) = &mut p.detail {
+            p.prepared = (self.preparers.iter())
+                .map(|f| f.as_ref().map(|f| f.prepare(&p.record, d)))
+                .collect();
+            if self.message_only {
+                *d = FrameDetail {
+                    message: d.message.take(),
+                    ..FrameDetail::default()
+                };
+            }
+        }
+        p
+    }
+
+    fn process_frame(&self, job: stream::Job) -> Processed {
         let file = self.spec.mcaps[job.file].display().to_string();
         let stamp = job.message.log_time;
         let floor = job.floor;
         let truth = job.truth.as_ref();
         let want = self.detail;
-        let mut detail = FrameDetail {
-            message: None,
-            frame: None,
-            model_lines: None,
-            floor_region: None,
-            detections: None,
-        };
+        let mut detail = FrameDetail::default();
         let damaged = job.message.damaged.as_deref().map(str::to_string);
         let skipped = |code: &str, reason: String, detail: FrameDetail| Processed {
             record: FrameRecord {
@@ -812,6 +846,7 @@ impl FrameContext<'_> {
             timings: None,
             detail: want.then_some(detail),
             floor,
+            prepared: Vec::new(),
         };
         let pose = match job.framed_pose(self.spec) {
             Ok(p) => p,
@@ -911,6 +946,7 @@ impl FrameContext<'_> {
             timings: Some(FrameTimings { decode_ms, stages }),
             detail: want.then_some(detail),
             floor,
+            prepared: Vec::new(),
         }
     }
 }
@@ -1001,13 +1037,15 @@ struct Processed {
     detail: Option<FrameDetail>,
     /// No frame after it is logged earlier ([`stream::Job::floor`]).
     floor: u64,
+    /// Each sink's [`FramePrep`] result, in the sinks' order.
+    prepared: Vec<Option<Prepared>>,
 }
 
 /// What a frame showed, beside its record, for outputs that draw it (the
 /// HTML report's thumbnails, the annotated MCAP). Given to each
 /// [`FrameSink`] in log order; a field is `None` where the frame did not
 /// get that far (a frame skipped for its pose has only its message).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct FrameDetail {
     /// The image message as it was logged (raw or compressed).
     pub message: Option<record::RawMessage>,
@@ -1021,12 +1059,46 @@ pub struct FrameDetail {
 }
 
 /// An output made frame by frame beside `report.json`.
+///
+/// Its frames come to one writer thread, in log order. What of its work on
+/// a frame does not depend on the frames before (drawing, encoding) can
+/// run on the worker threads instead, in any order, through a
+/// [`FramePrep`] ([`FrameSink::preparer`]): the writer then hands the
+/// result to [`FrameSink::frame_prepared`].
 pub trait FrameSink: Send {
     /// One frame, in log order.
     fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()>;
     /// The run is over and `report` (report.json) is written: write the
     /// output, whole or not at all.
     fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()>;
+    /// The part of the work the workers do on each frame; `None` (the
+    /// default): all of it is done in [`FrameSink::frame`].
+    fn preparer(&self) -> Option<std::sync::Arc<dyn FramePrep>> {
+        None
+    }
+    /// One frame, in log order, with what the [`preparer`](FrameSink::preparer)
+    /// made of it. When every sink of a run has a preparer, `detail` holds
+    /// the frame's message only (the decoded frame is not kept for the
+    /// writer).
+    fn frame_prepared(
+        &mut self,
+        record: &FrameRecord,
+        detail: &FrameDetail,
+        prepared: Prepared,
+    ) -> std::io::Result<()> {
+        let _ = prepared;
+        self.frame(record, detail)
+    }
+}
+
+/// What a [`FramePrep`] made of a frame, for its sink.
+pub type Prepared = Box<dyn std::any::Any + Send>;
+
+/// A sink's work on one frame on a worker thread: called for every frame,
+/// in no particular order, possibly at once on several threads, with the
+/// frame's record and its whole detail.
+pub trait FramePrep: Send + Sync {
+    fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared;
 }
 
 /// Sums of frame timings, for `timings.json`.
