@@ -954,11 +954,6 @@ impl FramePrep for Annotator {
 }
 
 impl FrameSink for AnnotatedSink {
-    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
-        let prepared = self.annotator.prepare(record, detail);
-        self.frame_prepared(record, detail, prepared)
-    }
-
     fn preparer(&self) -> Option<Arc<dyn FramePrep>> {
         Some(self.annotator.clone())
     }

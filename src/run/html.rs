@@ -439,11 +439,6 @@ impl FramePrep for Draw {
 }
 
 impl FrameSink for HtmlSink {
-    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
-        let prepared = self.draw.prepare(record, detail);
-        self.frame_prepared(record, detail, prepared)
-    }
-
     fn preparer(&self) -> Option<Arc<dyn FramePrep>> {
         Some(self.draw.clone())
     }

@@ -1066,8 +1066,19 @@ pub struct FrameDetail {
 /// [`FramePrep`] ([`FrameSink::preparer`]): the writer then hands the
 /// result to [`FrameSink::frame_prepared`].
 pub trait FrameSink: Send {
-    /// One frame, in log order.
-    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()>;
+    /// One frame, in log order. A sink implements this, or
+    /// [`preparer`](FrameSink::preparer) and
+    /// [`frame_prepared`](FrameSink::frame_prepared): by default the
+    /// preparer's work is done here, then handed to `frame_prepared`.
+    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
+        match self.preparer() {
+            Some(p) => {
+                let made = p.prepare(record, detail);
+                self.frame_prepared(record, detail, made)
+            }
+            None => Ok(()),
+        }
+    }
     /// The run is over and `report` (report.json) is written: write the
     /// output, whole or not at all.
     fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()>;
