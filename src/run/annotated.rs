@@ -118,8 +118,8 @@ struct Channels {
 type ImageChannelKey = (String, String, String, Arc<[u8]>, String);
 
 /// Writes `annotated.mcap` frame by frame: each frame's messages are made
-/// and encoded on the worker threads ([`Annotator`]), and written (and
-/// zstd-compressed) by a thread of the file's own ([`LogThread`]), in log
+/// and encoded on the worker threads (`Annotator`), and written (and
+/// zstd-compressed) by a thread of the file's own (`LogThread`), in log
 /// order, so neither is on the run's writer thread.
 pub struct AnnotatedSink {
     annotator: Arc<Annotator>,
