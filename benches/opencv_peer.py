@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The OpenCV peer of `modelsight run` (BENCHMARKS.md, issue 27): decode
 every JPEG frame of an MCAP log and find its lines with LSD, in P
-processes, and print frames/s.
+processes, and print frames/s (and the CPU seconds the processes spent on
+the frames, which a loaded machine disturbs less than wall time).
 
 Not part of the product or its tests. It does less than `run` (no poses,
 no model, no detection, no report): a floor for what a tool built on
@@ -29,10 +30,12 @@ def _start():
 
 
 def _lines(jpeg):
+    """The frame's segment count and the CPU seconds its worker spent on it."""
+    cpu = time.process_time()
     bgr = cv2.imdecode(np.frombuffer(jpeg, np.uint8), cv2.IMREAD_COLOR)
     grey = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
     lines = _lsd.detect(grey)[0]
-    return 0 if lines is None else len(lines)
+    return (0 if lines is None else len(lines)), time.process_time() - cpu
 
 
 def jpegs(path):
@@ -59,9 +62,11 @@ def main(path, processes):
         t0 = time.perf_counter()
         found = pool.map(_lines, frames, chunksize=4)
         wall = time.perf_counter() - t0
+    cpu = sum(c for _, c in found)
     print(
         f"opencv {cv2.__version__} decode+LSD: {len(frames)} frames, {processes} processes, "
-        f"{wall:.3f} s, {len(frames) / wall:.1f} frames/s, {sum(found)} segments"
+        f"{wall:.3f} s, {len(frames) / wall:.1f} frames/s, {sum(n for n, _ in found)} segments, "
+        f"cpu {cpu:.3f} s"
     )
 
 

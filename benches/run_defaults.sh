@@ -21,28 +21,36 @@ for n in 80 200 800; do
     log="$work/jpeg-$n.mcap"
     [ -f "$log" ] || "$py" benches/make_long_log.py "$n" "$log" --jpeg ../shared/dev-set/dev_jpeg.mcap >/dev/null
 done
-run() { # frames jobs [flags...]: prints "wall peak_kB"
+run() { # frames jobs [flags...]: prints "wall peak_kB user_s sys_s"
     local n=$1 jobs=$2
     shift 2
-    /usr/bin/time -f '%e %M' -o "$work/time" "$bin" run "$work/jpeg-$n.mcap" \
+    /usr/bin/time -f '%e %M %U %S' -o "$work/time" "$bin" run "$work/jpeg-$n.mcap" \
         --world worlds/spanagel-5th.ron --camera cameras/yamabico-jvc.ron \
         --jobs "$jobs" -o "$work/out" "$@" >/dev/null 2>&1
     cat "$work/time"
 }
 fps() { python3 -c "print(round($1 / $2, 1))"; }
+sum() { python3 -c "print(round($1 + $2, 2))"; }
+# The CPU columns: seconds of CPU (all threads; for `run` the whole process,
+# reading and writing included, for the peer only its decode+LSD) and frames
+# per CPU second, which a loaded machine disturbs less than the wall time.
 echo "load average at the start: $(cut -d' ' -f1-3 /proc/loadavg)"
-printf '%-5s %-34s %8s %9s %9s\n' round what "wall s" frames/s "peak MB"
+row='%-5s %-40s %8s %9s %8s %11s %8s\n'
+printf "$row" round what "wall s" frames/s "cpu s" "frames/cpu" "peak MB"
 for r in $(seq "$rounds"); do
     line=$("$py" benches/opencv_peer.py "$work/jpeg-200.mcap" 2)
-    wall=$(echo "$line" | sed -E 's/.* ([0-9.]+) s, .*/\1/')
-    printf '%-5s %-34s %8s %9s %9s\n' "$r" "opencv decode+LSD, 2 processes" "$wall" "$(fps 200 "$wall")" -
+    wall=$(echo "$line" | sed -E 's/.* ([0-9.]+) s, [0-9.]+ frames.*/\1/')
+    cpu=$(echo "$line" | sed -E 's/.*cpu ([0-9.]+) s$/\1/')
+    printf "$row" "$r" "opencv decode+LSD, 2 processes" "$wall" "$(fps 200 "$wall")" "$cpu" "$(fps 200 "$cpu")" -
     for what in "2" "1" "2 --no-html --no-annotated"; do
-        read -r wall rss < <(run 200 $what)
-        printf '%-5s %-34s %8s %9s %9s\n' "$r" "run 200 --jobs $what" "$wall" "$(fps 200 "$wall")" "$((rss / 1024))"
+        read -r wall rss user sys < <(run 200 $what)
+        cpu=$(sum "$user" "$sys")
+        printf "$row" "$r" "run 200 --jobs $what" "$wall" "$(fps 200 "$wall")" "$cpu" "$(fps 200 "$cpu")" "$((rss / 1024))"
     done
     for n in 80 800; do
-        read -r wall rss < <(run "$n" 2)
-        printf '%-5s %-34s %8s %9s %9s\n' "$r" "run $n --jobs 2" "$wall" "$(fps "$n" "$wall")" "$((rss / 1024))"
+        read -r wall rss user sys < <(run "$n" 2)
+        cpu=$(sum "$user" "$sys")
+        printf "$row" "$r" "run $n --jobs 2" "$wall" "$(fps "$n" "$wall")" "$cpu" "$(fps "$n" "$cpu")" "$((rss / 1024))"
     done
 done
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
