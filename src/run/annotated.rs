@@ -964,12 +964,8 @@ impl FrameSink for AnnotatedSink {
         _detail: &FrameDetail,
         prepared: Prepared,
     ) -> std::io::Result<()> {
-        let Ok(made) = prepared.downcast::<Option<std::io::Result<FrameMessages>>>() else {
-            return Err(other(
-                "the annotated log's messages were not made by its own preparer",
-            ));
-        };
-        let Some(f) = *made else {
+        let made: Option<std::io::Result<FrameMessages>> = super::prepared_as(prepared, FILE_NAME)?;
+        let Some(f) = made else {
             return Ok(());
         };
         let mut f = f?;

@@ -449,11 +449,7 @@ impl FrameSink for HtmlSink {
         _detail: &FrameDetail,
         prepared: Prepared,
     ) -> std::io::Result<()> {
-        let Ok(pictures) = prepared.downcast::<Result<Pictures, HtmlError>>() else {
-            return Err(std::io::Error::other(
-                "the page's images were not drawn by the page's own preparer",
-            ));
-        };
+        let pictures: Result<Pictures, HtmlError> = super::prepared_as(prepared, "index.html")?;
         self.frames += 1;
         let (keep, dropped) = self.sample.offer(kind_of(record), record.index);
         for i in dropped {
@@ -470,7 +466,7 @@ impl FrameSink for HtmlSink {
         }
         // A frame kept was at or above the floor when it was drawn (the
         // floor only rises), so it was drawn.
-        let Pictures { overlay, thumb } = (*pictures)?;
+        let Pictures { overlay, thumb } = pictures?;
         let Some(overlay) = overlay else {
             return Ok(());
         };

@@ -1112,6 +1112,17 @@ pub trait FramePrep: Send + Sync {
     fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared;
 }
 
+/// What a sink's own [`FramePrep`] made of a frame, as the `T` it makes
+/// (an error if something else was handed to the sink: a bug).
+fn prepared_as<T: 'static>(prepared: Prepared, sink: &str) -> std::io::Result<T> {
+    match prepared.downcast::<T>() {
+        Ok(made) => Ok(*made),
+        Err(_) => Err(std::io::Error::other(format!(
+            "{sink}: a frame's work was not made by the sink's own preparer"
+        ))),
+    }
+}
+
 /// Sums of frame timings, for `timings.json`.
 #[derive(Default)]
 struct TimingSum {
