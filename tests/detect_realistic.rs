@@ -216,6 +216,41 @@ fn a_side_broken_by_a_dark_baseboard_is_one_side() {
 }
 
 #[test]
+fn a_side_that_begins_against_a_baseboard_of_the_face_s_own_shade_reaches_up_to_the_top() {
+    // A box in front of a tall dark baseboard (15 cm at 5 m: 35 px) whose
+    // grey is the face's own: the face differs from it only in hue, so the
+    // line finder (on grey) sees neither side above the baseboard's foot,
+    // and both lines begin 25 px below the face's top. The face is there
+    // all the way up in colour: the frame search finds its top above the
+    // lines' start, where the background changes (baseboard to floor).
+    let c = common::camera();
+    let mut f = face(&c, 5.0, 0.1, 0.3, 0.4);
+    f.colour = [60.0, 36.0, 34.0];
+    let foot = (f.top + 25.0).round();
+    let board = foot - 35.0;
+    let grey = |p: [f64; 3]| 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2];
+    assert!((grey(f.colour) - grey([45.0, 42.0, 40.0])).abs() < 0.5);
+    let mut img = paint(&c, &[f], foot, 0);
+    let f = face(&c, 5.0, 0.1, 0.3, 0.4);
+    for y in 0..c.height {
+        let py = y as f64 + 0.5;
+        if py < board || py >= foot {
+            continue;
+        }
+        for x in 0..c.width {
+            let px = x as f64 + 0.5;
+            if py >= f.top && px >= f.left && px < f.right {
+                continue;
+            }
+            img.put_pixel(x, y, Rgb([45, 42, 40]));
+        }
+    }
+    let d = run_lines(&c, &img);
+    assert_eq!(d.obstacles.len(), 1, "{:?}", summary(&d));
+    assert_box(&d, 5.0, 0.3, 0.4);
+}
+
+#[test]
 fn the_floor_between_two_boxes_is_no_box() {
     // Two boxes at different ranges side by side; between them, the pale
     // floor brightens smoothly down the image. That ramp is no base, and the

@@ -541,7 +541,7 @@ fn isolate_with(
                 } else {
                     PairSearch::FrameLeft
                 };
-                let Some(other) = other_side(frame, side, hand, t) else {
+                let Some(other) = other_side(frame, side, hand, ev.horizon_row, t) else {
                     let alone = if hand > 0.0 {
                         [Some(side), None]
                     } else {
@@ -607,7 +607,7 @@ fn isolate_with(
                 else {
                     continue;
                 };
-                let Some(other) = other_side(frame, side, hand, t) else {
+                let Some(other) = other_side(frame, side, hand, ev.horizon_row, t) else {
                     continue;
                 };
                 let inside = if hand > 0.0 {
@@ -651,7 +651,17 @@ fn isolate_with(
 }
 
 /// [`Evidence::edge_sharpness`]: the median sharpness of the vertical image
-/// lines the model explains, each over its rows; `None` with none.
+/// lines the model explains that are steps, each over its rows; `None` with
+/// none.
+///
+/// A step blurred by the optics reads at most 1 (`base::edge_sharpness`);
+/// an edge that reads above 1 is no step but a thin line along it (a door
+/// frame's dark trim, a wall corner's shadow seam): its gradient is the
+/// line's, its contrast the small one between the shades either side, so it
+/// says nothing about how the frame blurs a step. Taking those in (door
+/// frames are most of a corridor's explained verticals) set the reference
+/// at the cap whatever the frame's blur, and a JPEG frame's object sides,
+/// steps blurred by the compression too, fell short of it.
 fn frame_edge_sharpness(
     frame: &RgbImage,
     lines: &[ClassifiedLine],
@@ -674,6 +684,7 @@ fn frame_edge_sharpness(
                 t.side_edge_min,
             )
         })
+        .filter(|&v| v <= 1.0)
         .collect();
     if v.is_empty() {
         return None;
@@ -1150,7 +1161,13 @@ fn first_edge_outward(
 /// frame on its right (`hand` > 0) or left: the box's top and base from a
 /// narrow strip just inside it, then the first sharp colour step across the
 /// rows of the face. The image border when the face runs out of view.
-fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) -> Option<Side> {
+fn other_side(
+    frame: &RgbImage,
+    side: &Side,
+    hand: f64,
+    horizon_row: f64,
+    t: &ObstacleThresholds,
+) -> Option<Side> {
     let width = frame.width() as f64;
     let strip = t
         .side_separation_min_px
@@ -1164,15 +1181,51 @@ fn other_side(frame: &RgbImage, side: &Side, hand: f64, t: &ObstacleThresholds) 
     if a < 0.0 || b > width {
         return None;
     }
+    // The side's line may begin below the face's top: where the edge ran
+    // against something of the face's own shade (a baseboard behind the
+    // box), the line finder saw no edge. The strip just inside the side is
+    // the face all the way up, so with no step where the line begins, the
+    // face's top is the first step above it, within the side's own length
+    // (a box is not hidden along more of its side than is seen). Only where
+    // the background changes where the line begins (a step there in as wide
+    // a strip just outside the side): that change is what made the edge
+    // visible, not the object's own top. And only below the horizon, where
+    // what stands behind a box's side is the floor or a wall's foot, whose
+    // baseboard ends in such a change; above it a wall's features (a door
+    // frame's trim) run along a side's column and begin anywhere.
+    let reach = side.bottom - side.top;
+    let (oa, ob) = if hand > 0.0 {
+        (2.0 * side.x - inner, side.x)
+    } else {
+        (side.x, 2.0 * side.x - inner)
+    };
+    let background_changes = || {
+        let y = (
+            side.top - t.side_tolerance_px,
+            side.top + t.side_tolerance_px,
+        );
+        Rows::new(frame, oa, ob, y.0, y.1, t)
+            .and_then(|o| o.strongest(y.0, y.1, t.base_step_min))
+            .is_some()
+    };
     let rows = Rows::new(
         frame,
         a,
         b,
-        side.top - t.side_tolerance_px,
+        side.top - t.side_tolerance_px - reach,
         side.bottom + t.side_tolerance_px,
         t,
     )?;
-    let top = rows.top_at(side.piece_tops.iter().copied(), f64::INFINITY, t)?;
+    let top = rows
+        .top_at(side.piece_tops.iter().copied(), f64::INFINITY, t)
+        .or_else(|| {
+            if side.top <= horizon_row || oa < 0.0 || ob > width || !background_changes() {
+                return None;
+            }
+            rows.steps(side.top - reach, side.top, t.base_step_min)
+                .last()
+                .map(|s| s.0)
+        })?;
     // Past the top face's band (`top_face_band` of the side's height, as in
     // `complete`): its front edge is no base.
     let (base, _) = rows.first(
@@ -2157,6 +2210,108 @@ mod tests {
         let b = iso(&c, IsolationMethod::MultiObject);
         assert_eq!(b[0].top_line, None);
         assert_eq!(b[0].top, 300.0);
+    }
+
+    #[test]
+    fn the_frame_s_edge_sharpness_is_taken_from_its_steps_not_its_trims() {
+        // Two wall corners (steps from grey 100 to 160 over a 2 px ramp)
+        // and three door frames (a 2 px dark trim on a faint step, 120 to
+        // 140), all explained by the model. The trims read far above a
+        // step's at most 1; the frame's sharpness is the corners'.
+        let step = |x: i64, c: i64| match x - c {
+            ..=-1 => 100.0,
+            0 => 115.0,
+            1 => 145.0,
+            _ => 160.0,
+        };
+        let trim = |x: i64, c: i64| match x - c {
+            0 | 1 => 40.0,
+            d if d < 0 => 120.0,
+            _ => 140.0,
+        };
+        let (corners, doors) = ([30_i64, 90], [150_i64, 210, 270]);
+        let frame = RgbImage::from_fn(320, 100, |x, _| {
+            let x = x as i64;
+            let v = if x < 60 {
+                step(x, corners[0])
+            } else if x < 120 {
+                step(x, corners[1])
+            } else {
+                let c = doors.iter().copied().min_by_key(|c| (x - c).abs()).unwrap();
+                trim(x, c)
+            };
+            image::Rgb([v as u8; 3])
+        });
+        let t = t();
+        let mut lines = classified(
+            corners
+                .iter()
+                .chain(&doors)
+                .map(|&c| line(c as f64 + 0.5, 10.0, c as f64 + 0.5, 90.0))
+                .collect(),
+        );
+        for l in &mut lines {
+            l.fate = Fate::Matched { model: 1 };
+        }
+        let reading = |c: i64| {
+            base::edge_sharpness(
+                &frame,
+                c as f64 + 0.5,
+                t.side_join_column_px,
+                (10.0, 90.0),
+                t.side_edge_min,
+            )
+            .unwrap()
+        };
+        let corner = reading(corners[0]);
+        assert!(corner < 1.0 && (reading(corners[1]) - corner).abs() < 1e-12);
+        assert!(doors.iter().all(|&c| reading(c) > 1.0));
+        let r = frame_edge_sharpness(&frame, &lines, &t).unwrap();
+        assert!((r - corner).abs() < 1e-12, "{r} vs the corners' {corner}");
+    }
+
+    #[test]
+    fn a_side_is_followed_up_past_its_line_only_below_the_horizon() {
+        // A face (rows 100-200, columns 100-160) of a hue on a dark band
+        // (rows 90-125) of its own grey, floor below: its left side's line
+        // begins at row 125, where the background changes. Below the
+        // horizon the face's top is found above the line's start; above it
+        // (a wall's feature) the line's start is all there is.
+        // (`top_at` finds no step within `side_tolerance_px` of row 125.)
+        let frame = RgbImage::from_fn(320, 260, |x, y| {
+            let face = (100..160).contains(&x) && (100..200).contains(&y);
+            image::Rgb(if face {
+                [60, 36, 34]
+            } else if (90..125).contains(&y) {
+                [45, 42, 40]
+            } else if y >= 125 {
+                [150, 146, 138]
+            } else {
+                [150, 148, 140]
+            })
+        });
+        let side = Side {
+            x: 100.0,
+            top: 125.0,
+            bottom: 200.0,
+            lines: vec![0],
+            piece_tops: vec![125.0],
+            border: false,
+            to_bottom: false,
+            slanted: false,
+        };
+        let t = t();
+        let below = other_side(&frame, &side, 1.0, 50.0, &t).unwrap();
+        assert!((below.top - 100.0).abs() <= 1.0, "{}", below.top);
+        assert!((below.x - 160.0).abs() <= 1.0, "{}", below.x);
+        assert!(other_side(&frame, &side, 1.0, 130.0, &t).is_none());
+        // Nothing changes outside where the line begins: no reason the line
+        // finder missed the side above it, so no top is looked for there.
+        let plain = RgbImage::from_fn(320, 260, |x, y| {
+            let face = (100..160).contains(&x) && (100..200).contains(&y);
+            image::Rgb(if face { [60, 36, 34] } else { [150, 146, 138] })
+        });
+        assert!(other_side(&plain, &side, 1.0, 50.0, &t).is_none());
     }
 
     #[test]
