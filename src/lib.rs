@@ -40,18 +40,30 @@
 //! ```
 //!
 //! Modules, bottom layer first (each uses only the ones before it; a test,
-//! `tests/layers.rs`, holds that): [`input`], [`units`], [`pixel`];
-//! [`output`], [`draw`], [`config`]; [`frames`]; [`world`], [`camera`],
-//! [`thresholds`]; [`view`]; [`export`]; [`vision`]; [`record`]; [`detect`](mod@detect);
-//! [`pipeline`]; [`synth`]; [`report`]; [`run`]; [`validate`]. The renderer ([`view::render`]) stays in the
-//! library rather than behind a feature: it costs no dependency, and the
-//! tests, the `render` command and synthetic runs all need it.
+//! `tests/layers.rs`, holds that): [`input`] (bounded reads, image
+//! decoding), [`units`], [`pixel`]; [`output`], [`draw`], [`config`];
+//! [`frames`]; [`world`], [`camera`], [`record`]; [`thresholds`]; then the
+//! two branches of model subtraction side by side, the model's [`view`] and
+//! the image's [`vision`], independent of each other; [`export`];
+//! [`detect`](mod@detect), where the branches meet; [`pipeline`];
+//! [`calibrate`]; [`synth`]; [`report`]; [`map`]; [`run`]; [`validate`].
+//! The renderer ([`view::render`]) stays in the library rather than behind
+//! a feature: it costs no dependency, and the tests, the `render` command
+//! and synthetic runs all need it.
+//!
+//! Cargo features: `cli` (default) builds the `modelsight` binary and turns
+//! on the two below; `export` ([`export`]: SDF and glTF, with gltf and
+//! quick-xml); `plan-png` (`world::plan::rasterize`, with resvg and the
+//! system's fonts). A program that only detects obstacles or reads logs
+//! depends on `modelsight = { default-features = false }`, without clap,
+//! indicatif, notify or those crates.
 
 pub mod calibrate;
 pub mod camera;
 pub mod config;
 pub mod detect;
 pub mod draw;
+#[cfg(feature = "export")]
 pub mod export;
 pub mod frames;
 pub mod input;

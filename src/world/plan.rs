@@ -29,7 +29,7 @@
 use std::fmt::Write as _;
 
 use super::World;
-use super::footprint::{DoorState, Kind, centroid, footprints, kinds, long_axis};
+use super::footprint::{DoorState, Footprint, Kind, centroid, footprints, kinds, long_axis};
 use super::schema::Role;
 use crate::frames::{Pose2, VisionFrame};
 
@@ -585,9 +585,28 @@ impl<'p, 'w> Svg<'p, 'w> {
             n(vw),
             n(vh)
         );
-        let prints = footprints(w);
-        let kinds = kinds(w);
+        let prints = footprints(self.plan.world);
+        let kinds = kinds(self.plan.world);
         // Floors (free space), then ceiling cells tinted by height.
+        self.floors(&prints, &kinds);
+        let heights = self.ceiling_heights();
+        self.ceilings(&heights);
+        // Walls: the floor polygons' outlines.
+        self.walls(&prints, &kinds);
+        // Obstacles: doors, fixtures, movable obstacles.
+        self.obstacles(&prints, &kinds);
+        self.labels(&prints, &kinds);
+        self.overlays();
+        self.axes();
+        self.scale_bar(x0 + margin, y1 - margin / 2.0);
+        self.legend_panel(x1, y0, &heights);
+        let _ = writeln!(self.out, "</svg>");
+        self.out
+    }
+
+    /// The enclosures' floor polygons: free space.
+    fn floors(&mut self, prints: &[Footprint], kinds: &[(Kind, Option<DoorState>)]) {
+        let w = self.plan.world;
         let _ = writeln!(self.out, "<g id=\"floors\">");
         for f in prints
             .iter()
@@ -606,7 +625,11 @@ impl<'p, 'w> Svg<'p, 'w> {
             }
         }
         let _ = writeln!(self.out, "</g>");
-        let heights = self.ceiling_heights();
+    }
+
+    /// The enclosures' ceiling cells, tinted by height.
+    fn ceilings(&mut self, heights: &[f64]) {
+        let w = self.plan.world;
         let _ = writeln!(self.out, "<g id=\"ceilings\">");
         for inst in &w.instances {
             let ph = &w.polyhedra[inst.class];
@@ -623,12 +646,17 @@ impl<'p, 'w> Svg<'p, 'w> {
                     xml(&g.id),
                     n(z * self.per_m),
                     self.d(&pts, true),
-                    self.ceiling_colour(&heights, z)
+                    self.ceiling_colour(heights, z)
                 );
             }
         }
         let _ = writeln!(self.out, "</g>");
-        // Walls: the floor polygons' outlines.
+    }
+
+    /// The floor polygons' outlines.
+    fn walls(&mut self, prints: &[Footprint], kinds: &[(Kind, Option<DoorState>)]) {
+        let w = self.plan.world;
+        let mm = self.per_mm;
         let _ = writeln!(
             self.out,
             "<g id=\"walls\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" stroke-linejoin=\"miter\">",
@@ -649,7 +677,13 @@ impl<'p, 'w> Svg<'p, 'w> {
             );
         }
         let _ = writeln!(self.out, "</g>");
-        // Obstacles: doors, fixtures, movable obstacles.
+    }
+
+    /// Doors (with their hinges and an open door's swing), fixtures and
+    /// movable obstacles.
+    fn obstacles(&mut self, prints: &[Footprint], kinds: &[(Kind, Option<DoorState>)]) {
+        let w = self.plan.world;
+        let mm = self.per_mm;
         let _ = writeln!(self.out, "<g id=\"obstacles\">");
         for f in prints
             .iter()
@@ -729,10 +763,16 @@ impl<'p, 'w> Svg<'p, 'w> {
             }
         }
         let _ = writeln!(self.out, "</g>");
+    }
+
+    /// Each instance's name (with `labels`), at an enclosure's first corner
+    /// or an obstacle's centre.
+    fn labels(&mut self, prints: &[Footprint], kinds: &[(Kind, Option<DoorState>)]) {
+        let w = self.plan.world;
         if self.plan.options.labels {
             let _ = writeln!(self.out, "<g id=\"labels\" fill=\"#000000\">");
             let mut done = std::collections::BTreeSet::new();
-            for f in &prints {
+            for f in prints {
                 if !done.insert(f.instance) {
                     continue;
                 }
@@ -753,12 +793,6 @@ impl<'p, 'w> Svg<'p, 'w> {
             }
             let _ = writeln!(self.out, "</g>");
         }
-        self.overlays();
-        self.axes();
-        self.scale_bar(x0 + margin, y1 - margin / 2.0);
-        self.legend_panel(x1, y0, &heights);
-        let _ = writeln!(self.out, "</svg>");
-        self.out
     }
 
     /// Distinct ceiling heights (metres), low to high.
@@ -1023,6 +1057,7 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Why a plan could not be rasterised.
+#[cfg(feature = "plan-png")]
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum RasterError {
     #[error("the plan's SVG cannot be read back: {0}")]
@@ -1035,6 +1070,7 @@ pub enum RasterError {
 
 /// The plan as an RGBA image, `px_per_mm` pixels a millimetre of paper
 /// (at most 8000 pixels a side). Text uses the system's fonts.
+#[cfg(feature = "plan-png")]
 pub fn rasterize(svg: &str, px_per_mm: f64) -> Result<image::RgbaImage, RasterError> {
     use resvg::usvg;
     let fonts = usvg::FontdbResolver::new(|| {
