@@ -10,9 +10,13 @@
 //!   are read up to the limit and refused past it.
 //! - Directories are refused with their own message.
 //!
-//! [`jpeg`] tells a whole JPEG from one cut short or damaged.
+//! [`jpeg`] tells a whole JPEG from one cut short or damaged; [`rgb`]
+//! decodes a frame and checks it is whole 8-bit RGB.
 
 pub mod jpeg;
+pub mod rgb;
+
+pub use rgb::{InputError, check_rgb, decode_rgb, load_rgb};
 
 use std::io::Read;
 use std::path::Path;

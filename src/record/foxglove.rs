@@ -15,7 +15,7 @@
 
 use prost::Message;
 
-use super::message::{Decoded, planar_pose};
+use super::decoded::{Decoded, planar_pose};
 use super::pixels::{RawRows, rgb_from_rows};
 
 /// The schemas decoded here.
@@ -138,7 +138,7 @@ pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result
                     ));
                 }
             }
-            crate::vision::decode_rgb(&m.data, "in the message", expected)
+            crate::input::decode_rgb(&m.data, "in the message", expected)
                 .map(Decoded::Frame)
                 .map_err(|e| e.to_string())
         }

@@ -4,29 +4,10 @@
 //! [`foxglove`]), and [`classify`] tells topic discovery
 //! which channels carry images or poses it can decode.
 
-use image::RgbImage;
-
 use super::mcap_file::RawMessage;
 use super::{foxglove, ros2};
-use crate::frames::Pose2;
 
-/// What a message carries, once decoded.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Decoded {
-    /// A camera frame, 8-bit RGB.
-    Frame(RgbImage),
-    /// The robot's pose in its global frame (metres, radians; REP 103).
-    Pose(StampedPose),
-}
-
-/// A pose with the time its message gives (the header stamp of a ROS 2
-/// message, the `timestamp` of a Foxglove one), which need not be the log time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StampedPose {
-    /// The message's stamp, nanoseconds.
-    pub stamp_ns: i64,
-    pub pose: Pose2,
-}
+pub use super::decoded::{Decoded, StampedPose};
 
 /// What a channel carries, as far as modelsight is concerned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,23 +77,4 @@ pub fn decode_message(m: &RawMessage, expected: Option<(u32, u32)>) -> Result<De
         Codec::Ros2Cdr => ros2::decode(&m.schema_name, &m.data, expected),
         Codec::FoxgloveProtobuf => foxglove::decode(&m.schema_name, &m.data, expected),
     }
-}
-
-/// The planar pose of a position and an orientation quaternion `[x, y, z, w]`:
-/// yaw about z, counter-clockwise (REP 103). `Err` if it is not finite.
-pub(crate) fn planar_pose(
-    stamp_ns: i64,
-    x: f64,
-    y: f64,
-    [qx, qy, qz, qw]: [f64; 4],
-) -> Result<StampedPose, String> {
-    let yaw = (2.0 * (qw * qz + qx * qy)).atan2(1.0 - 2.0 * (qy * qy + qz * qz));
-    let pose = Pose2::new(x, y, yaw);
-    if !pose.is_finite() {
-        return Err(format!(
-            "the pose ({x}, {y}) with quaternion ({qx}, {qy}, {qz}, {qw}) is not finite"
-        ));
-    }
-    crate::frames::check_pose_numbers(x, y, 0.0, 1.0, "m")?;
-    Ok(StampedPose { stamp_ns, pose })
 }

@@ -20,6 +20,7 @@
 //! This is the reading half of recorded runs; [`crate::run`] pairs frames
 //! with poses and runs the pipeline over them.
 
+mod decoded;
 pub mod foxglove;
 pub mod ground_truth;
 mod layout;
@@ -28,6 +29,7 @@ pub mod message;
 mod pixels;
 pub mod ros2;
 
+pub use decoded::{Decoded, StampedPose};
 pub use ground_truth::{GroundTruth, TruePose, TruthBox, Xy};
 pub use mcap_file::{McapMessages, RawMessage, RecordError};
-pub use message::{Decoded, MessageKind, StampedPose, classify, decode_message};
+pub use message::{MessageKind, classify, decode_message};

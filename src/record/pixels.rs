@@ -7,7 +7,7 @@
 use image::RgbImage;
 
 /// Largest image decoded, pixels (the limit image files have).
-pub(crate) const MAX_PIXELS: u64 = crate::vision::MAX_IMAGE_BYTES / 3;
+pub(crate) const MAX_PIXELS: u64 = crate::input::rgb::MAX_IMAGE_BYTES / 3;
 
 /// The fields of a raw image message, borrowed from it.
 pub(crate) struct RawRows<'a> {

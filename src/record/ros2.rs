@@ -12,8 +12,8 @@
 use byteorder::{BigEndian, LittleEndian};
 use serde::Deserialize;
 
-use super::message::planar_pose;
-pub use super::message::{Decoded, StampedPose};
+use super::decoded::planar_pose;
+pub use super::decoded::{Decoded, StampedPose};
 use super::pixels::{RawRows, rgb_from_rows};
 
 /// The schemas decoded here.
@@ -146,7 +146,7 @@ pub fn decode(schema: &str, data: &[u8], expected: Option<(u32, u32)>) -> Result
         }
         COMPRESSED_IMAGE => {
             let m: CompressedImage = cdr(data)?;
-            crate::vision::decode_rgb(m.data, "in the message", expected)
+            crate::input::decode_rgb(m.data, "in the message", expected)
                 .map(Decoded::Frame)
                 .map_err(|e| e.to_string())
         }

@@ -5,7 +5,7 @@ use image::{GrayImage, RgbImage};
 
 use super::validate::{Segment, Validator};
 use super::{ImageLine, LineParams, Orientation, sobel};
-use crate::view::Pixel;
+use crate::pixel::Pixel;
 
 /// The Sobel gradient of a grey image, for display and inspection.
 /// Row-major, `width * height` values; the one-pixel border is zero.

@@ -4,7 +4,7 @@
 use image::{Rgb, RgbImage};
 
 use super::{ImageLine, Orientation, grey};
-use crate::view::Pixel;
+use crate::pixel::Pixel;
 
 /// Colour of a line of each orientation.
 pub fn colour(o: Orientation) -> Rgb<u8> {
