@@ -7,9 +7,10 @@ use std::time::Instant;
 
 use miette::{IntoDiagnostic, WrapErr};
 use modelsight::detect::{
-    BaseHypothesis, IsolationMethod, NotAvoidedReason, PairOutcome, PairTrial, SideSpan,
+    BaseHypothesis, Detections, IsolationMethod, NotAvoidedReason, PairOutcome, PairTrial, SideSpan,
 };
-use modelsight::pipeline::{Setup, run_frame};
+use modelsight::frames::PoseFrame;
+use modelsight::pipeline::{DetectReport, Setup, run_frame};
 use modelsight::report::{detection_overlay, json_name};
 use modelsight::view::scene::Scene;
 use modelsight::vision::load_rgb;
@@ -176,45 +177,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     timings.load_ms = load_ms;
     timings.total_ms += load_ms;
     let detections = &report.detections;
-    let summary: Vec<String> = detections
-        .obstacles
-        .iter()
-        .map(|o| (o, None))
-        .chain(
-            detections
-                .not_avoided
-                .iter()
-                .map(|n| (&n.obstacle, Some(n.reason))),
-        )
-        .map(|(o, why)| {
-            // A near obstacle's numbers are bounds: its foot is out of view.
-            let (at, most) = if o.near {
-                ("nearer than", "at most ")
-            } else {
-                ("at", "")
-            };
-            // A turned box seen with three edges: its yaw and side face.
-            let turned = match (o.yaw_deg, o.side_width_m) {
-                (Some(yaw), Some(side)) => format!(", turned {yaw:+.1} deg, side face {side:.2} m"),
-                _ => String::new(),
-            };
-            format!(
-                "obstacle {at} {:.2} m: {most}{:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{turned}{}",
-                o.range_m,
-                o.width_m,
-                o.height_m,
-                o.lateral_right_m,
-                o.lateral_left_m,
-                match why {
-                    None => "",
-                    Some(NotAvoidedReason::BeyondTrustedRange) => {
-                        " (beyond the trusted range: not avoided)"
-                    }
-                    Some(NotAvoidedReason::BeyondWall) => " (beyond a wall: not avoided)",
-                }
-            )
-        })
-        .collect();
+    let summary = obstacle_lines(detections);
     // Each output is written on its own: one that fails (a full disk, a
     // read-only file) is reported, the others are still written, and the
     // exit code says something failed.
@@ -269,6 +232,63 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             outln!("    {}", describe_trial(trial));
         }
     }
+    warn_untrusted(&report, l.pose.frame);
+    // A failed output outranks an untrusted frame: something asked for was not written.
+    Ok(if failed > 0 {
+        ExitCode::from(super::Exit::Invalid)
+    } else if report.trust.unknown.is_some() {
+        ExitCode::from(super::Exit::Unknown)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// One line for each obstacle found, avoided or not.
+fn obstacle_lines(detections: &Detections) -> Vec<String> {
+    detections
+        .obstacles
+        .iter()
+        .map(|o| (o, None))
+        .chain(
+            detections
+                .not_avoided
+                .iter()
+                .map(|n| (&n.obstacle, Some(n.reason))),
+        )
+        .map(|(o, why)| {
+            // A near obstacle's numbers are bounds: its foot is out of view.
+            let (at, most) = if o.near {
+                ("nearer than", "at most ")
+            } else {
+                ("at", "")
+            };
+            // A turned box seen with three edges: its yaw and side face.
+            let turned = match (o.yaw_deg, o.side_width_m) {
+                (Some(yaw), Some(side)) => format!(", turned {yaw:+.1} deg, side face {side:.2} m"),
+                _ => String::new(),
+            };
+            format!(
+                "obstacle {at} {:.2} m: {most}{:.2} x {:.2} m, lateral {:+.2} .. {:+.2} m{turned}{}",
+                o.range_m,
+                o.width_m,
+                o.height_m,
+                o.lateral_right_m,
+                o.lateral_left_m,
+                match why {
+                    None => "",
+                    Some(NotAvoidedReason::BeyondTrustedRange) => {
+                        " (beyond the trusted range: not avoided)"
+                    }
+                    Some(NotAvoidedReason::BeyondWall) => " (beyond a wall: not avoided)",
+                }
+            )
+        })
+        .collect()
+}
+
+/// Why the decision is unknown, on standard error; and whether the pose
+/// is trusted in the other frame, when it was tried.
+fn warn_untrusted(report: &DetectReport, frame: PoseFrame) {
     if let Some(why) = report.trust.unknown {
         let detail = match &report.trust.detail {
             Some(d) => format!("; {d}"),
@@ -281,21 +301,13 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
             100.0 * report.trust.explained + 0.0
         );
         if report.trust.other_frame_trusted == Some(true) {
-            let other = match modelsight::pipeline::other_frame(l.pose.frame) {
-                modelsight::frames::PoseFrame::Robot => "robot",
-                modelsight::frames::PoseFrame::Vision => "vision",
+            let other = match modelsight::pipeline::other_frame(frame) {
+                PoseFrame::Robot => "robot",
+                PoseFrame::Vision => "vision",
             };
             errln!(
                 "  help: read in the {other} frame the pose is trusted: is it a {other}-frame pose? (--frame {other})"
             );
         }
     }
-    // A failed output outranks an untrusted frame: something asked for was not written.
-    Ok(if failed > 0 {
-        ExitCode::from(super::Exit::Invalid)
-    } else if report.trust.unknown.is_some() {
-        ExitCode::from(super::Exit::Unknown)
-    } else {
-        ExitCode::SUCCESS
-    })
 }

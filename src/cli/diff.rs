@@ -183,84 +183,12 @@ pub fn text(d: &WorldDiff, a: &str, b: &str) -> Vec<String> {
                     thing_place(*k, p, "B")
                 ));
             }
-            Change::Moved {
-                name,
-                b_name,
-                class,
-                kind: k,
-                matched_by,
-                from,
-                to,
-                moved_m,
-                rotated_deg,
-                door,
-            } => {
-                let mut s = format!("moved    {name}");
-                if b_name != name {
-                    s += &format!(" (B: {b_name}, matched by {matched_by:?})").to_lowercase();
-                }
-                s += &format!(" ({class}, {}): ", kind(*k));
-                let mut parts = Vec::new();
-                if *moved_m > d.tolerance_m {
-                    parts.push(format!(
-                        "moved {} m, {} -> {}",
-                        m(*moved_m),
-                        xy(*from),
-                        xy(*to)
-                    ));
-                }
-                if rotated_deg.abs() > 1e-9 {
-                    parts.push(format!("rotated {} deg about its pivot", m(*rotated_deg)));
-                }
-                if parts.is_empty() {
-                    parts.push("its shape moved (a vertex moved more than the tolerance)".into());
-                }
-                s += &parts.join(", ");
-                if let Some((x, y)) = door
-                    && x != y
-                {
-                    s += &format!("; {} -> {}", state(*x), state(*y));
-                }
-                out.push(s);
-            }
+            Change::Moved { .. } => out.extend(moved_line(c, d.tolerance_m)),
             Change::ClassChanged {
                 class,
                 flags,
                 polygons,
-            } => {
-                let mut s = format!("class    {class} changed");
-                if !flags.is_empty() {
-                    s += &format!(": {}", flags.join(", "));
-                }
-                out.push(s);
-                for p in polygons {
-                    let what = if p.role == modelsight::world::schema::Role::Ceiling {
-                        "ceiling"
-                    } else {
-                        "polygon"
-                    };
-                    let mut s = format!("           {what} {}: {}", p.id, p.what.join(", "));
-                    if let Some((za, zb)) = p.z_m
-                        && p.what.iter().any(|w| w == "height")
-                    {
-                        s += &format!(" ({} -> {} m)", m(za), m(zb));
-                    }
-                    out.push(s);
-                    for (i, name, dd) in p.vertices.iter().take(20) {
-                        out.push(format!(
-                            "             vertex {i}{} moved {} m",
-                            name.as_ref().map(|n| format!(" {n}")).unwrap_or_default(),
-                            m(*dd)
-                        ));
-                    }
-                    if p.vertices.len() > 20 {
-                        out.push(format!(
-                            "             and {} more vertices",
-                            p.vertices.len() - 20
-                        ));
-                    }
-                }
-            }
+            } => out.extend(class_lines(class, flags, polygons)),
             Change::ClassAdded { class } => out.push(format!("class    {class} added (unused)")),
             Change::ClassRemoved { class } => {
                 out.push(format!("class    {class} removed (it was unused)"))
@@ -290,6 +218,95 @@ pub fn text(d: &WorldDiff, a: &str, b: &str) -> Vec<String> {
             }
         )
     });
+    out
+}
+
+/// The line of a matched pair that moved or turned.
+fn moved_line(c: &Change, tolerance_m: f64) -> Option<String> {
+    let Change::Moved {
+        name,
+        b_name,
+        class,
+        kind: k,
+        matched_by,
+        from,
+        to,
+        moved_m,
+        rotated_deg,
+        door,
+    } = c
+    else {
+        return None;
+    };
+    let mut s = format!("moved    {name}");
+    if b_name != name {
+        s += &format!(" (B: {b_name}, matched by {matched_by:?})").to_lowercase();
+    }
+    s += &format!(" ({class}, {}): ", kind(*k));
+    let mut parts = Vec::new();
+    if *moved_m > tolerance_m {
+        parts.push(format!(
+            "moved {} m, {} -> {}",
+            m(*moved_m),
+            xy(*from),
+            xy(*to)
+        ));
+    }
+    if rotated_deg.abs() > 1e-9 {
+        parts.push(format!("rotated {} deg about its pivot", m(*rotated_deg)));
+    }
+    if parts.is_empty() {
+        parts.push("its shape moved (a vertex moved more than the tolerance)".into());
+    }
+    s += &parts.join(", ");
+    if let Some((x, y)) = door
+        && x != y
+    {
+        s += &format!("; {} -> {}", state(*x), state(*y));
+    }
+    Some(s)
+}
+
+/// The lines of a class that changed: its flags, each polygon's changes
+/// and at most 20 of its vertices that moved.
+fn class_lines(
+    class: &str,
+    flags: &[String],
+    polygons: &[modelsight::world::diff::PolygonChange],
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut s = format!("class    {class} changed");
+    if !flags.is_empty() {
+        s += &format!(": {}", flags.join(", "));
+    }
+    out.push(s);
+    for p in polygons {
+        let what = if p.role == modelsight::world::schema::Role::Ceiling {
+            "ceiling"
+        } else {
+            "polygon"
+        };
+        let mut s = format!("           {what} {}: {}", p.id, p.what.join(", "));
+        if let Some((za, zb)) = p.z_m
+            && p.what.iter().any(|w| w == "height")
+        {
+            s += &format!(" ({} -> {} m)", m(za), m(zb));
+        }
+        out.push(s);
+        for (i, name, dd) in p.vertices.iter().take(20) {
+            out.push(format!(
+                "             vertex {i}{} moved {} m",
+                name.as_ref().map(|n| format!(" {n}")).unwrap_or_default(),
+                m(*dd)
+            ));
+        }
+        if p.vertices.len() > 20 {
+            out.push(format!(
+                "             and {} more vertices",
+                p.vertices.len() - 20
+            ));
+        }
+    }
     out
 }
 

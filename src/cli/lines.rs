@@ -80,32 +80,19 @@ struct ErrorReport {
 }
 
 pub fn run(a: Args) -> miette::Result<ExitCode> {
-    let camera = match &a.camera {
-        Some(p) => {
-            let (c, warnings) = Camera::load(p)?;
-            super::note_warnings(&warnings);
-            c
-        }
-        None => Camera::thesis(),
+    let thresholds = load_thresholds(&a)?;
+    let paths = |o: &Option<PathBuf>| o.as_ref().map(|o| output_paths(o, &a.images));
+    let views = ViewPaths {
+        overlay: paths(&a.overlay),
+        grey: paths(&a.grey),
+        gradient: paths(&a.gradient),
+        edges: paths(&a.edges),
     };
-    let thresholds = match &a.thresholds {
-        Some(p) => {
-            let (t, warnings) = Thresholds::load(p)?;
-            super::note_warnings(&warnings);
-            t
-        }
-        None => Thresholds::shipped_file(),
-    }
-    .for_camera(&camera);
-    let overlay_paths = a.overlay.as_ref().map(|o| output_paths(o, &a.images));
-    let grey_paths = a.grey.as_ref().map(|o| output_paths(o, &a.images));
-    let gradient_paths = a.gradient.as_ref().map(|o| output_paths(o, &a.images));
-    let edge_paths = a.edges.as_ref().map(|o| output_paths(o, &a.images));
     let mut inputs: Vec<&Path> = a.images.iter().map(PathBuf::as_path).collect();
     inputs.extend(a.thresholds.as_deref());
     inputs.extend(a.camera.as_deref());
     let mut outputs: Vec<Option<&Path>> = vec![a.json.as_deref()];
-    for paths in [&overlay_paths, &grey_paths, &gradient_paths, &edge_paths]
+    for paths in [&views.overlay, &views.grey, &views.gradient, &views.edges]
         .into_iter()
         .flatten()
     {
@@ -155,46 +142,7 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
                     counts.horizontal,
                     counts.diagonal
                 );
-                // A failed write is reported and counted; the batch goes on.
-                let mut put = |out: &Path, bytes: miette::Result<Vec<u8>>| {
-                    if let Err(e) = bytes.and_then(|b| write(out, &b)) {
-                        errout!("{}", modelsight::output::render(e.as_ref()));
-                        failed += 1;
-                    }
-                };
-                if let Some(out) = overlay_paths.as_ref().and_then(|v| v.get(k)) {
-                    put(
-                        out,
-                        encode_png(&overlay::lines_overlay(&img, &lines).into()),
-                    );
-                }
-                let g = grey(&img);
-                if let Some(out) = grey_paths.as_ref().and_then(|v| v.get(k)) {
-                    put(out, encode_png(&g.clone().into()));
-                }
-                if gradient_paths.is_some() || edge_paths.is_some() {
-                    let gr = gradient(&g);
-                    if let Some(out) = gradient_paths.as_ref().and_then(|v| v.get(k)) {
-                        let px: Vec<u16> = gr
-                            .magnitude
-                            .iter()
-                            .map(|m| (m * 16.0).round().min(u16::MAX as f32) as u16)
-                            .collect();
-                        let img16 = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(
-                            gr.width, gr.height, px,
-                        )
-                        .ok_or_else(|| miette::miette!("internal: gradient image size"))?;
-                        put(out, encode_png(&img16.into()));
-                    }
-                    if let Some(out) = edge_paths.as_ref().and_then(|v| v.get(k)) {
-                        put(
-                            out,
-                            encode_png(
-                                &edge_image(&gr, adapted.edges.gradient_magnitude_min).into(),
-                            ),
-                        );
-                    }
-                }
+                write_views(&views, k, &img, &lines, &adapted, &mut failed)?;
                 reports.push(ImageReport {
                     file,
                     width: Some(img.width()),
@@ -221,6 +169,83 @@ pub fn run(a: Args) -> miette::Result<ExitCode> {
     } else {
         super::Exit::Ok
     }))
+}
+
+/// The thresholds, sized for the camera (the thesis's without one).
+fn load_thresholds(a: &Args) -> miette::Result<Thresholds> {
+    let camera = match &a.camera {
+        Some(p) => {
+            let (c, warnings) = Camera::load(p)?;
+            super::note_warnings(&warnings);
+            c
+        }
+        None => Camera::thesis(),
+    };
+    let thresholds = match &a.thresholds {
+        Some(p) => {
+            let (t, warnings) = Thresholds::load(p)?;
+            super::note_warnings(&warnings);
+            t
+        }
+        None => Thresholds::shipped_file(),
+    }
+    .for_camera(&camera);
+    Ok(thresholds)
+}
+
+/// The image views asked for, one path per image each.
+struct ViewPaths {
+    overlay: Option<Vec<PathBuf>>,
+    grey: Option<Vec<PathBuf>>,
+    gradient: Option<Vec<PathBuf>>,
+    edges: Option<Vec<PathBuf>>,
+}
+
+/// Write image `k`'s views: its lines over it, grey, gradient magnitude,
+/// edge pixels. A failed write is reported and counted in `failed`.
+fn write_views(
+    views: &ViewPaths,
+    k: usize,
+    img: &image::RgbImage,
+    lines: &[ImageLine],
+    adapted: &Thresholds,
+    failed: &mut usize,
+) -> miette::Result<()> {
+    // A failed write is reported and counted; the batch goes on.
+    let mut put = |out: &Path, bytes: miette::Result<Vec<u8>>| {
+        if let Err(e) = bytes.and_then(|b| write(out, &b)) {
+            errout!("{}", modelsight::output::render(e.as_ref()));
+            *failed += 1;
+        }
+    };
+    if let Some(out) = views.overlay.as_ref().and_then(|v| v.get(k)) {
+        put(out, encode_png(&overlay::lines_overlay(img, lines).into()));
+    }
+    let g = grey(img);
+    if let Some(out) = views.grey.as_ref().and_then(|v| v.get(k)) {
+        put(out, encode_png(&g.clone().into()));
+    }
+    if views.gradient.is_some() || views.edges.is_some() {
+        let gr = gradient(&g);
+        if let Some(out) = views.gradient.as_ref().and_then(|v| v.get(k)) {
+            let px: Vec<u16> = gr
+                .magnitude
+                .iter()
+                .map(|m| (m * 16.0).round().min(u16::MAX as f32) as u16)
+                .collect();
+            let img16 =
+                image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(gr.width, gr.height, px)
+                    .ok_or_else(|| miette::miette!("internal: gradient image size"))?;
+            put(out, encode_png(&img16.into()));
+        }
+        if let Some(out) = views.edges.as_ref().and_then(|v| v.get(k)) {
+            put(
+                out,
+                encode_png(&edge_image(&gr, adapted.edges.gradient_magnitude_min).into()),
+            );
+        }
+    }
+    Ok(())
 }
 
 /// One overlay path per image: the given path itself for a single image,

@@ -116,31 +116,7 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
         .library("modelsight")
         .compression_threads(0);
     let mut w = options.create(out)?;
-    let image_schema = match s.image {
-        ImageFormat::Raw => IMAGE,
-        ImageFormat::Jpeg(_) => COMPRESSED_IMAGE,
-    };
-    let schema_text = |name: &str| ros2::schema(name).unwrap_or_default();
-    let no_metadata = BTreeMap::new();
-    let image_schema_id = w.add_schema(
-        image_schema,
-        "ros2msg",
-        schema_text(image_schema).as_bytes(),
-    )?;
-    let pose_schema_id = w.add_schema(
-        POSE_STAMPED,
-        "ros2msg",
-        schema_text(POSE_STAMPED).as_bytes(),
-    )?;
-    let truth_schema_id = w.add_schema(
-        ground_truth::SCHEMA_NAME,
-        "jsonschema",
-        ground_truth::JSON_SCHEMA.as_bytes(),
-    )?;
-    let image_channel = w.add_channel(image_schema_id, &s.image_topic, "cdr", &no_metadata)?;
-    let pose_channel = w.add_channel(pose_schema_id, &s.pose_topic, "cdr", &no_metadata)?;
-    let truth_channel =
-        w.add_channel(truth_schema_id, ground_truth::TOPIC, "json", &no_metadata)?;
+    let (image_channel, pose_channel, truth_channel) = add_channels(&mut w, s)?;
 
     let mut pose_rng = SplitMix64(stream_seed(s.seed, u64::MAX));
     let mut boxes_seen = 0;
@@ -164,21 +140,7 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
             add_boxes(&mut scene, &o.boxes, o.units);
         }
         let img = render(&scene, &camera, f.body, &s.palette, &sensor);
-        let image_msg = match s.image {
-            ImageFormat::Raw => {
-                ros2::image_rgb8(t, CAMERA_FRAME_ID, img.width(), img.height(), img.as_raw())?
-            }
-            ImageFormat::Jpeg(q) => {
-                jpeg.clear();
-                image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, q)
-                    .encode_image(&img)
-                    .map_err(|e| SynthError::Jpeg {
-                        frame: k,
-                        reason: e.to_string(),
-                    })?;
-                ros2::compressed_image(t, CAMERA_FRAME_ID, "jpeg", &jpeg)?
-            }
-        };
+        let image_msg = image_message(s, k, t, &img, &mut jpeg)?;
         let reported = reported_pose(s, f.body, f.t_s, &mut pose_rng);
         let pose_msg = ros2::pose_stamped(t, MAP_FRAME_ID, reported)?;
         let boxes = match &placed {
@@ -231,4 +193,65 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
         first_ns: s.frames.first().map_or(0, |f| f.log_time_ns),
         last_ns: s.frames.last().map_or(0, |f| f.log_time_ns),
     })
+}
+
+/// The schemas and channels of a synthetic log: images, poses, ground
+/// truth (their ids, in that order).
+fn add_channels<W: Write + Seek>(
+    w: &mut mcap::Writer<W>,
+    s: &Scenario,
+) -> Result<(u16, u16, u16), SynthError> {
+    let image_schema = match s.image {
+        ImageFormat::Raw => IMAGE,
+        ImageFormat::Jpeg(_) => COMPRESSED_IMAGE,
+    };
+    let schema_text = |name: &str| ros2::schema(name).unwrap_or_default();
+    let no_metadata = BTreeMap::new();
+    let image_schema_id = w.add_schema(
+        image_schema,
+        "ros2msg",
+        schema_text(image_schema).as_bytes(),
+    )?;
+    let pose_schema_id = w.add_schema(
+        POSE_STAMPED,
+        "ros2msg",
+        schema_text(POSE_STAMPED).as_bytes(),
+    )?;
+    let truth_schema_id = w.add_schema(
+        ground_truth::SCHEMA_NAME,
+        "jsonschema",
+        ground_truth::JSON_SCHEMA.as_bytes(),
+    )?;
+    let image_channel = w.add_channel(image_schema_id, &s.image_topic, "cdr", &no_metadata)?;
+    let pose_channel = w.add_channel(pose_schema_id, &s.pose_topic, "cdr", &no_metadata)?;
+    let truth_channel =
+        w.add_channel(truth_schema_id, ground_truth::TOPIC, "json", &no_metadata)?;
+    Ok((image_channel, pose_channel, truth_channel))
+}
+
+/// Frame `k`'s image message at `t`, raw or JPEG (encoded into `jpeg`,
+/// kept from frame to frame).
+fn image_message(
+    s: &Scenario,
+    k: usize,
+    t: u64,
+    img: &image::RgbImage,
+    jpeg: &mut Vec<u8>,
+) -> Result<Vec<u8>, SynthError> {
+    let msg = match s.image {
+        ImageFormat::Raw => {
+            ros2::image_rgb8(t, CAMERA_FRAME_ID, img.width(), img.height(), img.as_raw())?
+        }
+        ImageFormat::Jpeg(q) => {
+            jpeg.clear();
+            image::codecs::jpeg::JpegEncoder::new_with_quality(&mut *jpeg, q)
+                .encode_image(img)
+                .map_err(|e| SynthError::Jpeg {
+                    frame: k,
+                    reason: e.to_string(),
+                })?;
+            ros2::compressed_image(t, CAMERA_FRAME_ID, "jpeg", jpeg)?
+        }
+    };
+    Ok(msg)
 }

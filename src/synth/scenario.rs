@@ -597,33 +597,7 @@ impl RonFile for Scenario {
                 |_| shipped_palette(),
             ),
         };
-        let obstacles = match &raw.obstacles {
-            None => Some(None),
-            Some(ObstaclesSource::File(p)) => {
-                let path = base.join(p);
-                let o = c.file("obstacles", "obstacles", &path, ObstaclesFile::load);
-                inputs.push(path);
-                o.map(Some)
-            }
-            Some(ObstaclesSource::Inline { units, boxes }) => {
-                let file = ObstaclesFile {
-                    units: *units,
-                    boxes: boxes.clone(),
-                };
-                // The obstacles file's own checks, placed inside `obstacles`.
-                let (checked, issues) = <ObstaclesFile as RonFile>::check(file, base);
-                let bad = issues.iter().any(Issue::is_error);
-                c.issues.extend(issues.into_iter().map(|mut i| {
-                    for (a, _) in &mut i.places {
-                        if let crate::config::Anchor::Path(p) = a {
-                            *p = format!("obstacles.{p}");
-                        }
-                    }
-                    i
-                }));
-                if bad { None } else { checked.map(Some) }
-            }
-        };
+        let obstacles = check_obstacles(&mut c, &raw, base, &mut inputs);
         let (world, world_warnings) = world.unzip();
         let (camera, camera_warnings) = camera.unzip();
         let (true_camera, mount_ok) = match (&camera, &raw.true_mount) {
@@ -639,22 +613,7 @@ impl RonFile for Scenario {
         let sensor_ok = c.range("sensor.noise", raw.sensor.noise, 0.0, 255.0, "grey levels")
             & c.range("sensor.blur_px", raw.sensor.blur_px, 0.0, 20.0, "px");
         let noise = raw.pose_noise.unwrap_or_default();
-        let noise_ok = c.range("pose_noise.sigma_m", noise.sigma_m, 0.0, MAX_SIGMA_M, "m")
-            & c.range(
-                "pose_noise.sigma_deg",
-                noise.sigma_deg,
-                0.0,
-                MAX_SIGMA_DEG,
-                "deg",
-            );
-        let mut bursts_ok = true;
-        for (k, b) in raw.pose_bursts.iter().enumerate() {
-            let at = |f: &str| format!("pose_bursts[{k}].{f}");
-            bursts_ok &= c.range(&at("sigma_m"), b.sigma_m, 0.0, MAX_SIGMA_M, "m")
-                & c.range(&at("sigma_deg"), b.sigma_deg, 0.0, MAX_SIGMA_DEG, "deg")
-                & c.range(&at("from_s"), b.from_s, 0.0, 1e9, "s")
-                & c.range(&at("to_s"), b.to_s, b.from_s.max(0.0), 1e9, "s");
-        }
+        let noise_ok = check_pose_noise(&mut c, &raw, &noise);
         let motions = check_motions(
             &mut c,
             &raw.motions,
@@ -699,7 +658,7 @@ impl RonFile for Scenario {
                 Some(obstacles),
                 Some(frames),
                 Some(motions),
-            ) if sensor_ok && noise_ok && topics_ok && mount_ok && bursts_ok => {
+            ) if sensor_ok && noise_ok && topics_ok && mount_ok => {
                 let s = Scenario {
                     world,
                     camera,
@@ -726,6 +685,65 @@ impl RonFile for Scenario {
         };
         (value, c.issues)
     }
+}
+
+/// The scenario's obstacles: none, a file (added to `inputs`), or inline
+/// boxes checked as an obstacles file is, their findings placed inside
+/// `obstacles`. `None` after an error.
+fn check_obstacles(
+    c: &mut Checker,
+    raw: &ScenarioFile,
+    base: &Path,
+    inputs: &mut Vec<PathBuf>,
+) -> Option<Option<ObstaclesFile>> {
+    match &raw.obstacles {
+        None => Some(None),
+        Some(ObstaclesSource::File(p)) => {
+            let path = base.join(p);
+            let o = c.file("obstacles", "obstacles", &path, ObstaclesFile::load);
+            inputs.push(path);
+            o.map(Some)
+        }
+        Some(ObstaclesSource::Inline { units, boxes }) => {
+            let file = ObstaclesFile {
+                units: *units,
+                boxes: boxes.clone(),
+            };
+            // The obstacles file's own checks, placed inside `obstacles`.
+            let (checked, issues) = <ObstaclesFile as RonFile>::check(file, base);
+            let bad = issues.iter().any(Issue::is_error);
+            c.issues.extend(issues.into_iter().map(|mut i| {
+                for (a, _) in &mut i.places {
+                    if let crate::config::Anchor::Path(p) = a {
+                        *p = format!("obstacles.{p}");
+                    }
+                }
+                i
+            }));
+            if bad { None } else { checked.map(Some) }
+        }
+    }
+}
+
+/// The pose noise and its bursts are within their ranges.
+fn check_pose_noise(c: &mut Checker, raw: &ScenarioFile, noise: &PoseNoise) -> bool {
+    let noise_ok = c.range("pose_noise.sigma_m", noise.sigma_m, 0.0, MAX_SIGMA_M, "m")
+        & c.range(
+            "pose_noise.sigma_deg",
+            noise.sigma_deg,
+            0.0,
+            MAX_SIGMA_DEG,
+            "deg",
+        );
+    let mut bursts_ok = true;
+    for (k, b) in raw.pose_bursts.iter().enumerate() {
+        let at = |f: &str| format!("pose_bursts[{k}].{f}");
+        bursts_ok &= c.range(&at("sigma_m"), b.sigma_m, 0.0, MAX_SIGMA_M, "m")
+            & c.range(&at("sigma_deg"), b.sigma_deg, 0.0, MAX_SIGMA_DEG, "deg")
+            & c.range(&at("from_s"), b.from_s, 0.0, 1e9, "s")
+            & c.range(&at("to_s"), b.to_s, b.from_s.max(0.0), 1e9, "s");
+    }
+    noise_ok & bursts_ok
 }
 
 /// Each motion names a box of the scenario once, with keys whose times

@@ -384,17 +384,90 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
     let (wa, wb) = (World::build(a), World::build(b));
     let (pa, pb) = (Placed::new(&wa), Placed::new(&wb));
     let tol = tolerance_m;
-    let mut changes = Vec::new();
+    let Matching {
+        pairs,
+        free_a,
+        free_b,
+    } = match_instances(&pa, &pb, tol);
+    let mut changes = class_changes(&pa, &pb, b, &free_a, &free_b, tol);
 
-    // --- match instances ---------------------------------------------------
+    // --- matched pairs -------------------------------------------------------
+    let mut matched_by_geometry = Vec::new();
+    let mut walls_agree = Vec::new();
+    for &(i, j, by) in &pairs {
+        if by == MatchedBy::Geometry {
+            matched_by_geometry.push(Pair {
+                a: pa.name(i).into(),
+                b: pb.name(j).into(),
+                matched_by: by,
+            });
+        }
+        let same_class = pa.class(i) == pb.class(j);
+        if pa.kinds[i].0 == Kind::Enclosure && !same_class {
+            let cmp = compare_walls(&pa, i, &pb, j, tol);
+            if cmp.a_only.is_empty() && cmp.b_only.is_empty() && cmp.ceilings.is_empty() {
+                walls_agree.push((pa.name(i).into(), pb.name(j).into(), cmp));
+            } else {
+                changes.push(Change::Walls {
+                    a_name: pa.name(i).into(),
+                    b_name: pb.name(j).into(),
+                    walls: Box::new(cmp),
+                });
+            }
+            continue;
+        }
+        changes.extend(moved(&pa, &pb, (i, j, by), tol));
+    }
+
+    // --- in one world only ---------------------------------------------------
+    for &j in &free_b {
+        changes.push(Change::Added {
+            name: pb.name(j).into(),
+            class: pb.class(j).into(),
+            kind: pb.kinds[j].0,
+            at: footprint::centroid(&pb.prints[j]),
+            place: pa.place_of(&pb, j, tol),
+        });
+    }
+    for &i in &free_a {
+        changes.push(Change::Removed {
+            name: pa.name(i).into(),
+            class: pa.class(i).into(),
+            kind: pa.kinds[i].0,
+            at: footprint::centroid(&pa.prints[i]),
+            place: pb.place_of(&pa, i, tol),
+        });
+    }
+    WorldDiff {
+        a: wa.name.clone(),
+        b: wb.name.clone(),
+        tolerance_m,
+        matched_by_geometry,
+        walls_agree,
+        changes,
+    }
+}
+
+/// Instances of A paired with instances of B, and those left in one world.
+struct Matching {
+    /// `(instance in A, instance in B, how)`, in A's order.
+    pairs: Vec<(usize, usize, MatchedBy)>,
+    free_a: BTreeSet<usize>,
+    free_b: BTreeSet<usize>,
+}
+
+/// Match instances: by name and class, by a name unique on both sides (a
+/// class renamed), enclosures by overlap, obstacles by congruent footprints.
+fn match_instances(pa: &Placed, pb: &Placed, tol: f64) -> Matching {
     let mut pairs: Vec<(usize, usize, MatchedBy)> = Vec::new();
-    let mut free_a: BTreeSet<usize> = (0..wa.instances.len()).collect();
-    let mut free_b: BTreeSet<usize> = (0..wb.instances.len()).collect();
+    let mut free_a: BTreeSet<usize> = (0..pa.world.instances.len()).collect();
+    let mut free_b: BTreeSet<usize> = (0..pb.world.instances.len()).collect();
     let key = |p: &Placed, i: usize| (p.name(i).to_string(), p.class(i).to_string());
-    let by_key_b: BTreeMap<(String, String), usize> =
-        (0..wb.instances.len()).map(|j| (key(&pb, j), j)).collect();
-    for i in 0..wa.instances.len() {
-        if let Some(&j) = by_key_b.get(&key(&pa, i))
+    let by_key_b: BTreeMap<(String, String), usize> = (0..pb.world.instances.len())
+        .map(|j| (key(pb, j), j))
+        .collect();
+    for i in 0..pa.world.instances.len() {
+        if let Some(&j) = by_key_b.get(&key(pa, i))
             && free_b.contains(&j)
         {
             pairs.push((i, j, MatchedBy::Name));
@@ -412,7 +485,7 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
             .filter_map(|(k, v)| (v.len() == 1).then(|| (k, v[0])))
             .collect::<BTreeMap<String, usize>>()
     };
-    let (ua, ub) = (unique(&pa, &free_a), unique(&pb, &free_b));
+    let (ua, ub) = (unique(pa, &free_a), unique(pb, &free_b));
     for (name, &i) in &ua {
         if let Some(&j) = ub.get(name)
             && (pa.kinds[i].0 == Kind::Enclosure) == (pb.kinds[j].0 == Kind::Enclosure)
@@ -430,7 +503,7 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
         let best = free_b
             .iter()
             .filter(|&&j| pb.kinds[j].0 == Kind::Enclosure)
-            .map(|&j| (overlap(&pa, i, &pb, j), j))
+            .map(|&j| (overlap(pa, i, pb, j), j))
             .filter(|&(o, _)| o >= 0.5)
             .max_by(|x, y| x.0.total_cmp(&y.0));
         if let Some((_, j)) = best {
@@ -469,18 +542,40 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
         }
     }
     pairs.sort();
+    Matching {
+        pairs,
+        free_a,
+        free_b,
+    }
+}
 
-    // --- classes of one name in both -------------------------------------------
-    let classes_b: BTreeMap<&str, &PolyhedronModel> =
-        wb.polyhedra.iter().map(|p| (p.class.as_str(), p)).collect();
-    let classes_a: BTreeMap<&str, &PolyhedronModel> =
-        wa.polyhedra.iter().map(|p| (p.class.as_str(), p)).collect();
-    let mut changed_classes = BTreeSet::new();
-    for pa_ in &wa.polyhedra {
+/// Changes of classes: of one name in both and changed, or added or
+/// removed without an instance.
+fn class_changes(
+    pa: &Placed,
+    pb: &Placed,
+    b: &WorldFile,
+    free_a: &BTreeSet<usize>,
+    free_b: &BTreeSet<usize>,
+    tol: f64,
+) -> Vec<Change> {
+    let mut changes = Vec::new();
+    let classes_b: BTreeMap<&str, &PolyhedronModel> = pb
+        .world
+        .polyhedra
+        .iter()
+        .map(|p| (p.class.as_str(), p))
+        .collect();
+    let classes_a: BTreeMap<&str, &PolyhedronModel> = pa
+        .world
+        .polyhedra
+        .iter()
+        .map(|p| (p.class.as_str(), p))
+        .collect();
+    for pa_ in &pa.world.polyhedra {
         if let Some(pb_) = classes_b.get(pa_.class.as_str())
             && let Some(c) = class_change(pa_, pb_, b, tol)
         {
-            changed_classes.insert(pa_.class.clone());
             changes.push(c);
         }
     }
@@ -488,7 +583,7 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
     let used_b: BTreeSet<&str> = free_b.iter().map(|&j| pb.class(j)).collect();
     for c in classes_b.keys() {
         if !classes_a.contains_key(c) && !used_b.contains(c) {
-            let in_use = (0..wb.instances.len()).any(|j| pb.class(j) == *c);
+            let in_use = (0..pb.world.instances.len()).any(|j| pb.class(j) == *c);
             if !in_use {
                 changes.push(Change::ClassAdded {
                     class: c.to_string(),
@@ -498,7 +593,7 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
     }
     for c in classes_a.keys() {
         if !classes_b.contains_key(c) && !used_a.contains(c) {
-            let in_use = (0..wa.instances.len()).any(|i| pa.class(i) == *c);
+            let in_use = (0..pa.world.instances.len()).any(|i| pa.class(i) == *c);
             if !in_use {
                 changes.push(Change::ClassRemoved {
                     class: c.to_string(),
@@ -506,126 +601,85 @@ pub fn diff(a: &WorldFile, b: &WorldFile, tolerance_m: f64) -> WorldDiff {
             }
         }
     }
+    changes
+}
 
-    // --- matched pairs -------------------------------------------------------
-    let mut matched_by_geometry = Vec::new();
-    let mut walls_agree = Vec::new();
-    for &(i, j, by) in &pairs {
-        if by == MatchedBy::Geometry {
-            matched_by_geometry.push(Pair {
-                a: pa.name(i).into(),
-                b: pb.name(j).into(),
-                matched_by: by,
-            });
-        }
-        let same_class = pa.class(i) == pb.class(j);
-        if pa.kinds[i].0 == Kind::Enclosure && !same_class {
-            let cmp = compare_walls(&pa, i, &pb, j, tol);
-            if cmp.a_only.is_empty() && cmp.b_only.is_empty() && cmp.ceilings.is_empty() {
-                walls_agree.push((pa.name(i).into(), pb.name(j).into(), cmp));
-            } else {
-                changes.push(Change::Walls {
-                    a_name: pa.name(i).into(),
-                    b_name: pb.name(j).into(),
-                    walls: Box::new(cmp),
-                });
-            }
-            continue;
-        }
-        // Where A's geometry lands in B: the same local points through B's
-        // placement when the class is the same, else the footprints' centres.
-        let (from, ra) = pa.pivot(i);
-        let (to, rb, worst) = if same_class {
-            let ia = &wa.instances[i];
-            let ib = &wb.instances[j];
-            let to = {
-                let p = ib.place(ia.pivot, 0.0);
-                robot(&wb, [p.x, p.y])
-            };
-            let rb = ib.rotation + wb.frame.transform.rotation_deg.to_radians();
-            // The largest move of any vertex of the class (A's geometry).
-            let worst = wa.polyhedra[ia.class]
-                .polygons
-                .iter()
-                .flat_map(|g| g.vertices.iter().map(move |v| (*v, g.z)))
-                .map(|(v, z)| {
-                    let p = ia.place(v, z);
-                    let q = ib.place(v, z);
-                    let (p, q) = (robot(&wa, [p.x, p.y]), robot(&wb, [q.x, q.y]));
-                    dist(p, q).max((ia.position[2] - ib.position[2]).abs())
-                })
-                .fold(0.0, f64::max);
-            (to, rb, worst)
-        } else {
-            let (ca, cb) = (
-                footprint::centroid(&pa.prints[i]),
-                footprint::centroid(&pb.prints[j]),
-            );
-            let axis = |p: &[[f64; 2]]| {
-                footprint::long_axis(p).map_or(0.0, |(a, b, _)| (b[1] - a[1]).atan2(b[0] - a[0]))
-            };
-            let (aa, ab) = (axis(&pa.prints[i]), axis(&pb.prints[j]));
-            // A long axis has no direction: the turn is taken within +-90 deg.
-            let mut turn = crate::frames::normalize_angle(ab - aa);
-            if turn > std::f64::consts::FRAC_PI_2 {
-                turn -= std::f64::consts::PI;
-            } else if turn < -std::f64::consts::FRAC_PI_2 {
-                turn += std::f64::consts::PI;
-            }
-            let worst = dist(ca, cb) + turn.abs() * footprint_radius(&pa.prints[i]);
-            (cb, ra + turn, worst)
+/// A matched pair (not two enclosures of different classes) that moved or
+/// turned by more than the tolerance.
+fn moved(
+    pa: &Placed,
+    pb: &Placed,
+    (i, j, by): (usize, usize, MatchedBy),
+    tol: f64,
+) -> Option<Change> {
+    let same_class = pa.class(i) == pb.class(j);
+    // Where A's geometry lands in B: the same local points through B's
+    // placement when the class is the same, else the footprints' centres.
+    let (from, ra) = pa.pivot(i);
+    let (to, rb, worst) = if same_class {
+        let ia = &pa.world.instances[i];
+        let ib = &pb.world.instances[j];
+        let to = {
+            let p = ib.place(ia.pivot, 0.0);
+            robot(pb.world, [p.x, p.y])
         };
-        let from = if same_class {
-            from
-        } else {
-            footprint::centroid(&pa.prints[i])
+        let rb = ib.rotation + pb.world.frame.transform.rotation_deg.to_radians();
+        // The largest move of any vertex of the class (A's geometry).
+        let worst = pa.world.polyhedra[ia.class]
+            .polygons
+            .iter()
+            .flat_map(|g| g.vertices.iter().map(move |v| (*v, g.z)))
+            .map(|(v, z)| {
+                let p = ia.place(v, z);
+                let q = ib.place(v, z);
+                let (p, q) = (robot(pa.world, [p.x, p.y]), robot(pb.world, [q.x, q.y]));
+                dist(p, q).max((ia.position[2] - ib.position[2]).abs())
+            })
+            .fold(0.0, f64::max);
+        (to, rb, worst)
+    } else {
+        let (ca, cb) = (
+            footprint::centroid(&pa.prints[i]),
+            footprint::centroid(&pb.prints[j]),
+        );
+        let axis = |p: &[[f64; 2]]| {
+            footprint::long_axis(p).map_or(0.0, |(a, b, _)| (b[1] - a[1]).atan2(b[0] - a[0]))
         };
-        if worst > tol {
-            let door = match (pa.kinds[i].1, pb.kinds[j].1) {
-                (Some(x), Some(y)) => Some((x, y)),
-                _ => None,
-            };
-            changes.push(Change::Moved {
-                name: pa.name(i).into(),
-                b_name: pb.name(j).into(),
-                class: pa.class(i).into(),
-                kind: pa.kinds[i].0,
-                matched_by: by,
-                from,
-                to,
-                moved_m: dist(from, to),
-                rotated_deg: angle_deg(rb - ra),
-                door,
-            });
+        let (aa, ab) = (axis(&pa.prints[i]), axis(&pb.prints[j]));
+        // A long axis has no direction: the turn is taken within +-90 deg.
+        let mut turn = crate::frames::normalize_angle(ab - aa);
+        if turn > std::f64::consts::FRAC_PI_2 {
+            turn -= std::f64::consts::PI;
+        } else if turn < -std::f64::consts::FRAC_PI_2 {
+            turn += std::f64::consts::PI;
         }
-    }
-
-    // --- in one world only ---------------------------------------------------
-    for &j in &free_b {
-        changes.push(Change::Added {
-            name: pb.name(j).into(),
-            class: pb.class(j).into(),
-            kind: pb.kinds[j].0,
-            at: footprint::centroid(&pb.prints[j]),
-            place: pa.place_of(&pb, j, tol),
-        });
-    }
-    for &i in &free_a {
-        changes.push(Change::Removed {
+        let worst = dist(ca, cb) + turn.abs() * footprint_radius(&pa.prints[i]);
+        (cb, ra + turn, worst)
+    };
+    let from = if same_class {
+        from
+    } else {
+        footprint::centroid(&pa.prints[i])
+    };
+    if worst > tol {
+        let door = match (pa.kinds[i].1, pb.kinds[j].1) {
+            (Some(x), Some(y)) => Some((x, y)),
+            _ => None,
+        };
+        Some(Change::Moved {
             name: pa.name(i).into(),
+            b_name: pb.name(j).into(),
             class: pa.class(i).into(),
             kind: pa.kinds[i].0,
-            at: footprint::centroid(&pa.prints[i]),
-            place: pb.place_of(&pa, i, tol),
-        });
-    }
-    WorldDiff {
-        a: wa.name.clone(),
-        b: wb.name.clone(),
-        tolerance_m,
-        matched_by_geometry,
-        walls_agree,
-        changes,
+            matched_by: by,
+            from,
+            to,
+            moved_m: dist(from, to),
+            rotated_deg: angle_deg(rb - ra),
+            door,
+        })
+    } else {
+        None
     }
 }
 

@@ -239,16 +239,8 @@ fn lex(text: &str) -> Result<Vec<Tok>, FmtError> {
                 K::Comment
             }
             b'#' if b.get(i + 1) == Some(&b'!') => {
-                while i < b.len() && b[i] != b']' {
-                    if b[i] == b'\n' {
-                        line += 1;
-                    }
-                    i += 1;
-                }
-                if i >= b.len() {
-                    return Err(err(start, "unterminated attribute `#![..]`"));
-                }
-                i += 1;
+                i = attr_end(b, i, &mut line)
+                    .ok_or_else(|| err(start, "unterminated attribute `#![..]`"))?;
                 K::Attr
             }
             b'(' | b'[' | b'{' => {
@@ -279,28 +271,8 @@ fn lex(text: &str) -> Result<Vec<Tok>, FmtError> {
             }
             b'r' | b'b' if raw_string_start(b, i).is_some() => {
                 let (hashes, open) = raw_string_start(b, i).unwrap_or((0, i));
-                let mut j = open + 1;
-                loop {
-                    if j >= b.len() {
-                        return Err(err(start, "unterminated raw string"));
-                    }
-                    if b[j] == b'\n' {
-                        line += 1;
-                    }
-                    if b[j] == b'"'
-                        && b[j + 1..]
-                            .iter()
-                            .take(hashes)
-                            .filter(|&&h| h == b'#')
-                            .count()
-                            == hashes
-                    {
-                        j += 1 + hashes;
-                        break;
-                    }
-                    j += 1;
-                }
-                i = j;
+                i = raw_string_end(b, open, hashes, &mut line)
+                    .ok_or_else(|| err(start, "unterminated raw string"))?;
                 K::Str
             }
             c if c.is_ascii_alphanumeric() || matches!(c, b'_' | b'-' | b'+' | b'.') => {
@@ -313,13 +285,7 @@ fn lex(text: &str) -> Result<Vec<Tok>, FmtError> {
                 K::Word
             }
             _ if c >= 0x80 => {
-                // A non-ASCII identifier character: part of a word.
-                let ch = text[i..].chars().next().map_or(1, char::len_utf8);
-                i += ch;
-                while i < b.len() && (b[i] >= 0x80 || b[i].is_ascii_alphanumeric() || b[i] == b'_')
-                {
-                    i += 1;
-                }
+                i = unicode_word_end(text, i);
                 K::Word
             }
             _ => {
@@ -339,6 +305,55 @@ fn lex(text: &str) -> Result<Vec<Tok>, FmtError> {
         newlines = 0;
     }
     Ok(out)
+}
+
+/// Just past the `]` of the attribute `#![..]` at `i`, its line breaks
+/// counted into `line`; `None` if it does not end.
+fn attr_end(b: &[u8], mut i: usize, line: &mut usize) -> Option<usize> {
+    while i < b.len() && b[i] != b']' {
+        if b[i] == b'\n' {
+            *line += 1;
+        }
+        i += 1;
+    }
+    (i < b.len()).then_some(i + 1)
+}
+
+/// Just past a raw string whose opening quote is at `open`, after `hashes`
+/// hashes, its line breaks counted into `line`; `None` if it does not end.
+fn raw_string_end(b: &[u8], open: usize, hashes: usize, line: &mut usize) -> Option<usize> {
+    let mut j = open + 1;
+    loop {
+        if j >= b.len() {
+            return None;
+        }
+        if b[j] == b'\n' {
+            *line += 1;
+        }
+        if b[j] == b'"'
+            && b[j + 1..]
+                .iter()
+                .take(hashes)
+                .filter(|&&h| h == b'#')
+                .count()
+                == hashes
+        {
+            return Some(j + 1 + hashes);
+        }
+        j += 1;
+    }
+}
+
+/// Just past a word that starts at `i` with a non-ASCII identifier
+/// character.
+fn unicode_word_end(text: &str, mut i: usize) -> usize {
+    let b = text.as_bytes();
+    let ch = text[i..].chars().next().map_or(1, char::len_utf8);
+    i += ch;
+    while i < b.len() && (b[i] >= 0x80 || b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+        i += 1;
+    }
+    i
 }
 
 /// `r"`, `r#"`, `br#"`: (number of hashes, index of the opening quote).

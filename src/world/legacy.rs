@@ -377,11 +377,32 @@ impl Comments {
 pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
     let (toks, comments, mut issues) = lex(src);
     let calls = statements(&toks, &mut issues);
+    let (units, frame) = directive(&comments, &mut issues);
+    let units = opts.units.unwrap_or(units);
+    let frame = opts.vision_to_robot.unwrap_or(frame);
+    let attached = attach_comments(&comments, &calls);
+    let mut model = Model::default();
+    for (call, com) in calls.iter().zip(attached.calls) {
+        model.apply(call, com, &mut issues);
+    }
+    let ron = write_ron(
+        &model.world_name,
+        units,
+        frame,
+        &attached.header,
+        &model.phs,
+        &model.instances,
+        &attached.footer,
+    );
+    Import { ron, issues }
+}
 
-    // directive
+/// The units and frame of the directive comment (`modelsight: ...`), inches
+/// and the identity without one.
+fn directive(comments: &[Comment], issues: &mut Vec<Issue>) -> (Units, FrameTransform) {
     let mut units = Units::Inch;
     let mut frame = FrameTransform::IDENTITY;
-    for c in &comments {
+    for c in comments {
         if let Some(d) = c.text.trim().strip_prefix("modelsight:") {
             match parse_directive(d) {
                 Ok((u, f)) => {
@@ -392,10 +413,22 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
             }
         }
     }
-    let units = opts.units.unwrap_or(units);
-    let frame = opts.vision_to_robot.unwrap_or(frame);
+    (units, frame)
+}
 
-    // attach comments: trailing if on a statement's last line, else leading of the next statement
+/// The file's comments, each where it belongs.
+struct Attached {
+    /// Each call's, in the order of the calls.
+    calls: Vec<Comments>,
+    /// Before the first call.
+    header: Vec<String>,
+    /// After the last.
+    footer: Vec<String>,
+}
+
+/// Attach comments: trailing if on a statement's last line, else leading of
+/// the next statement (the directive aside).
+fn attach_comments(comments: &[Comment], calls: &[Call]) -> Attached {
     let mut attached: Vec<Comments> = vec![Comments::default(); calls.len()];
     let mut header: Vec<String> = Vec::new();
     let mut footer: Vec<String> = Vec::new();
@@ -422,142 +455,116 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
             footer.push(text);
         }
     }
+    Attached {
+        calls: attached,
+        header,
+        footer,
+    }
+}
 
-    let mut world_name = String::from("imported");
-    let mut phs: Vec<LPolyhedron> = Vec::new();
-    let mut ph_of: HashMap<String, usize> = HashMap::new(); // PH var -> index
-    let mut pg_of: HashMap<String, (usize, usize)> = HashMap::new(); // PG var -> (ph, pg)
-    let mut v_of: HashMap<String, (usize, usize, usize)> = HashMap::new(); // V var -> (ph, pg, v)
-    let mut instances: Vec<LInstance> = Vec::new();
-    let mut world_var: Option<String> = None;
+/// A call's arguments read by position, and the issues it can raise.
+impl Call {
+    fn bad(&self, msg: String, help: &str) -> Issue {
+        Issue::error("import::bad_call", msg)
+            .at_span(self.span, "here")
+            .help(help.to_string())
+    }
 
-    for (call, com) in calls.iter().zip(attached) {
-        let bad = |msg: String, help: &str| {
-            Issue::error("import::bad_call", msg)
-                .at_span(call.span, "here")
-                .help(help.to_string())
-        };
-        let want = |n: usize| call.args.len() == n;
-        let num = |k: usize| match call.args.get(k) {
+    fn want(&self, n: usize) -> bool {
+        self.args.len() == n
+    }
+
+    fn num(&self, k: usize) -> Option<f64> {
+        match self.args.get(k) {
             Some((Arg::Num(v), _)) => Some(*v),
             _ => None,
-        };
-        let ident = |k: usize| match call.args.get(k) {
+        }
+    }
+
+    fn ident(&self, k: usize) -> Option<String> {
+        match self.args.get(k) {
             Some((Arg::Ident(v), _)) => Some(v.clone()),
             _ => None,
-        };
-        let string = |k: usize| match call.args.get(k) {
+        }
+    }
+
+    fn string(&self, k: usize) -> Option<String> {
+        match self.args.get(k) {
             Some((Arg::Str(v), _)) => Some(v.clone()),
             _ => None,
-        };
-        let unknown = |k: usize, what: &str| {
-            let name = ident(k).unwrap_or_default();
-            Issue::error(
-                "import::unknown_name",
-                format!("`{name}` is not a {what} defined earlier"),
-            )
-            .at_span(call.args.get(k).map_or(call.span, |a| a.1), "unknown")
-            .help("define it with an `add_...` call before using it")
-        };
-        let check_len = |issues: &mut Vec<Issue>, name: &str, k: usize| {
-            if let Some(n) = num(k)
-                && n as usize != name.len()
-            {
-                issues.push(
-                    Issue::warning(
-                        "import::length_mismatch",
-                        format!(
-                            "length argument {n} does not match `\"{name}\"` ({} characters)",
-                            name.len()
-                        ),
-                    )
-                    .at_span(call.args[k].1, "length")
-                    .help("the legacy code copied this many characters; the full name is kept"),
-                );
-            }
-        };
+        }
+    }
+
+    /// Argument `k` names a `what` that was not defined before.
+    fn unknown(&self, k: usize, what: &str) -> Issue {
+        let name = self.ident(k).unwrap_or_default();
+        Issue::error(
+            "import::unknown_name",
+            format!("`{name}` is not a {what} defined earlier"),
+        )
+        .at_span(self.args.get(k).map_or(self.span, |a| a.1), "unknown")
+        .help("define it with an `add_...` call before using it")
+    }
+
+    /// Warn when the length argument `k` is not the length of `name`.
+    fn check_len(&self, issues: &mut Vec<Issue>, name: &str, k: usize) {
+        if let Some(n) = self.num(k)
+            && n as usize != name.len()
+        {
+            issues.push(
+                Issue::warning(
+                    "import::length_mismatch",
+                    format!(
+                        "length argument {n} does not match `\"{name}\"` ({} characters)",
+                        name.len()
+                    ),
+                )
+                .at_span(self.args[k].1, "length")
+                .help("the legacy code copied this many characters; the full name is kept"),
+            );
+        }
+    }
+}
+
+/// The model as the calls build it, with the C variables that name its parts.
+struct Model {
+    world_name: String,
+    phs: Vec<LPolyhedron>,
+    /// PH var -> index
+    ph_of: HashMap<String, usize>,
+    /// PG var -> (ph, pg)
+    pg_of: HashMap<String, (usize, usize)>,
+    /// V var -> (ph, pg, v)
+    v_of: HashMap<String, (usize, usize, usize)>,
+    instances: Vec<LInstance>,
+    world_var: Option<String>,
+}
+
+impl Default for Model {
+    fn default() -> Self {
+        Model {
+            world_name: String::from("imported"),
+            phs: Vec::new(),
+            ph_of: HashMap::new(),
+            pg_of: HashMap::new(),
+            v_of: HashMap::new(),
+            instances: Vec::new(),
+            world_var: None,
+        }
+    }
+}
+
+impl Model {
+    /// One construction call, with its comments.
+    fn apply(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
         match call.func.as_str() {
-            "add_world" => match (string(0), want(2)) {
-                (Some(n), true) => {
-                    check_len(&mut issues, &n, 1);
-                    world_name = n;
-                    world_var = call.target.clone();
-                }
-                _ => issues.push(bad("add_world takes (NAME, LEN)".into(), "write `W = add_world(\"name\", LEN);`")),
-            },
-            "add_ph" => match (call.target.clone(), string(0), num(3), num(4), want(5)) {
-                (Some(t), Some(class), Some(fixed), Some(obst), true) => {
-                    check_len(&mut issues, &class, 1);
-                    if world_var.is_some() && ident(2) != world_var {
-                        issues.push(unknown(2, "world"));
-                    }
-                    ph_of.insert(t, phs.len());
-                    phs.push(LPolyhedron { class, fixed: fixed != 0.0, obstacle: obst != 0.0, comments: com, ..Default::default() });
-                }
-                _ => issues.push(bad("add_ph takes (CLASS, LEN, W, FIXED, OBSTACLE) and its result must be assigned".into(), "write `H1 = add_ph(\"class\", LEN, W, 1, 0);`")),
-            },
-            "add_pg" => match (call.target.clone(), ident(0), num(1), num(2), num(3), want(4)) {
-                (Some(t), Some(ph), Some(z), Some(floor), Some(convex), true) => match ph_of.get(&ph) {
-                    Some(&pi) => {
-                        pg_of.insert(t.clone(), (pi, phs[pi].polygons.len()));
-                        phs[pi].polygons.push(LPolygon { var: t, z, floor: floor != 0.0, convex: convex != 0.0, comments: com, vertices: Vec::new() });
-                    }
-                    None => issues.push(unknown(0, "polyhedron")),
-                },
-                _ => issues.push(bad("add_pg takes (PH, Z, FLOOR, CONVEX) and its result must be assigned".into(), "write `H1P1 = add_pg(H1, 0.0, 1, 0);`")),
-            },
-            "add_vertex" => match (call.target.clone(), ident(0), num(1), num(2), want(3)) {
-                (Some(t), Some(pg), Some(x), Some(y), true) => match pg_of.get(&pg) {
-                    Some(&(pi, gi)) => {
-                        let vs = &mut phs[pi].polygons[gi].vertices;
-                        v_of.insert(t.clone(), (pi, gi, vs.len()));
-                        vs.push(LVertex { var: t, x, y, comments: com });
-                    }
-                    None => issues.push(unknown(0, "polygon")),
-                },
-                _ => issues.push(bad("add_vertex takes (PG, X, Y) and its result must be assigned".into(), "write `H1P1V1 = add_vertex(H1P1, 0.0, 0.0);`")),
-            },
-            "add_edge" => match (ident(0), ident(1), want(2)) {
-                (Some(a), Some(b), true) => match (v_of.get(&a), v_of.get(&b)) {
-                    (Some(&(pa, ..)), Some(&(pb, ..))) if pa == pb => phs[pa].edges.push((a, b, com)),
-                    (Some(_), Some(_)) => issues.push(bad(format!("`{a}` and `{b}` belong to different polyhedra"), "a vertical edge joins two vertices of one polyhedron")),
-                    (None, _) => issues.push(unknown(0, "vertex")),
-                    (_, None) => issues.push(unknown(1, "vertex")),
-                },
-                _ => issues.push(bad("add_edge takes (LOWER_VERTEX, UPPER_VERTEX)".into(), "write `add_edge(H1P1V1, H1P2V1);`")),
-            },
-            "add_ceiling" => match (ident(0), ident(1), want(2)) {
-                (Some(a), Some(b), true) => match (pg_of.get(&a), pg_of.get(&b)) {
-                    (Some(&(pa, _)), Some(&(pb, _))) if pa == pb => phs[pa].ceilings.push((a, b, com)),
-                    (Some(_), Some(_)) => issues.push(bad(format!("`{a}` and `{b}` belong to different polyhedra"), "a ceiling association links two polygons of one polyhedron")),
-                    (None, _) => issues.push(unknown(0, "polygon")),
-                    (_, None) => issues.push(unknown(1, "polygon")),
-                },
-                _ => issues.push(bad("add_ceiling takes (FLOOR_PG, CEILING_PG)".into(), "write `add_ceiling(H1P1, H1P2);`")),
-            },
-            "add_instance" => {
-                let nums: Option<Vec<f64>> = (3..9).map(num).collect();
-                match (string(0), ident(2), nums, want(9)) {
-                    (Some(name), Some(ph), Some(n), true) => match ph_of.get(&ph) {
-                        Some(&pi) => {
-                            check_len(&mut issues, &name, 1);
-                            instances.push(LInstance {
-                                name,
-                                class: phs[pi].class.clone(),
-                                pos: [n[0], n[1], n[2]],
-                                pivot: [n[3], n[4]],
-                                rot_cw_deg: n[5],
-                                comments: com,
-                            });
-                        }
-                        None => issues.push(unknown(2, "polyhedron")),
-                    },
-                    _ => issues.push(bad(
-                        "add_instance takes (NAME, LEN, PH, X, Y, Z, PIVOT_X, PIVOT_Y, ROT)".into(),
-                        "write `add_instance(\"door1\", 5, H2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);`",
-                    )),
-                }
-            }
+            "add_world" => self.add_world(call, issues),
+            "add_ph" => self.add_ph(call, com, issues),
+            "add_pg" => self.add_pg(call, com, issues),
+            "add_vertex" => self.add_vertex(call, com, issues),
+            "add_edge" => self.add_edge(call, com, issues),
+            "add_ceiling" => self.add_ceiling(call, com, issues),
+            "add_instance" => self.add_instance(call, com, issues),
             other => issues.push(
                 Issue::error("import::unknown_function", format!("`{other}` is not a construction function"))
                     .at_span(call.span, "unknown call")
@@ -566,16 +573,176 @@ pub fn import_c(src: &str, opts: &ImportOptions) -> Import {
         }
     }
 
-    let ron = write_ron(
-        &world_name,
-        units,
-        frame,
-        &header,
-        &phs,
-        &instances,
-        &footer,
-    );
-    Import { ron, issues }
+    fn add_world(&mut self, call: &Call, issues: &mut Vec<Issue>) {
+        match (call.string(0), call.want(2)) {
+            (Some(n), true) => {
+                call.check_len(issues, &n, 1);
+                self.world_name = n;
+                self.world_var = call.target.clone();
+            }
+            _ => issues.push(call.bad(
+                "add_world takes (NAME, LEN)".into(),
+                "write `W = add_world(\"name\", LEN);`",
+            )),
+        }
+    }
+
+    fn add_ph(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
+        match (
+            call.target.clone(),
+            call.string(0),
+            call.num(3),
+            call.num(4),
+            call.want(5),
+        ) {
+            (Some(t), Some(class), Some(fixed), Some(obst), true) => {
+                call.check_len(issues, &class, 1);
+                if self.world_var.is_some() && call.ident(2) != self.world_var {
+                    issues.push(call.unknown(2, "world"));
+                }
+                self.ph_of.insert(t, self.phs.len());
+                self.phs.push(LPolyhedron {
+                    class,
+                    fixed: fixed != 0.0,
+                    obstacle: obst != 0.0,
+                    comments: com,
+                    ..Default::default()
+                });
+            }
+            _ => issues.push(
+                call.bad(
+                    "add_ph takes (CLASS, LEN, W, FIXED, OBSTACLE) and its result must be assigned"
+                        .into(),
+                    "write `H1 = add_ph(\"class\", LEN, W, 1, 0);`",
+                ),
+            ),
+        }
+    }
+
+    fn add_pg(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
+        match (
+            call.target.clone(),
+            call.ident(0),
+            call.num(1),
+            call.num(2),
+            call.num(3),
+            call.want(4),
+        ) {
+            (Some(t), Some(ph), Some(z), Some(floor), Some(convex), true) => {
+                match self.ph_of.get(&ph) {
+                    Some(&pi) => {
+                        self.pg_of
+                            .insert(t.clone(), (pi, self.phs[pi].polygons.len()));
+                        self.phs[pi].polygons.push(LPolygon {
+                            var: t,
+                            z,
+                            floor: floor != 0.0,
+                            convex: convex != 0.0,
+                            comments: com,
+                            vertices: Vec::new(),
+                        });
+                    }
+                    None => issues.push(call.unknown(0, "polyhedron")),
+                }
+            }
+            _ => issues.push(call.bad(
+                "add_pg takes (PH, Z, FLOOR, CONVEX) and its result must be assigned".into(),
+                "write `H1P1 = add_pg(H1, 0.0, 1, 0);`",
+            )),
+        }
+    }
+
+    fn add_vertex(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
+        match (
+            call.target.clone(),
+            call.ident(0),
+            call.num(1),
+            call.num(2),
+            call.want(3),
+        ) {
+            (Some(t), Some(pg), Some(x), Some(y), true) => match self.pg_of.get(&pg) {
+                Some(&(pi, gi)) => {
+                    let vs = &mut self.phs[pi].polygons[gi].vertices;
+                    self.v_of.insert(t.clone(), (pi, gi, vs.len()));
+                    vs.push(LVertex {
+                        var: t,
+                        x,
+                        y,
+                        comments: com,
+                    });
+                }
+                None => issues.push(call.unknown(0, "polygon")),
+            },
+            _ => issues.push(call.bad(
+                "add_vertex takes (PG, X, Y) and its result must be assigned".into(),
+                "write `H1P1V1 = add_vertex(H1P1, 0.0, 0.0);`",
+            )),
+        }
+    }
+
+    fn add_edge(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
+        match (call.ident(0), call.ident(1), call.want(2)) {
+            (Some(a), Some(b), true) => match (self.v_of.get(&a), self.v_of.get(&b)) {
+                (Some(&(pa, ..)), Some(&(pb, ..))) if pa == pb => {
+                    self.phs[pa].edges.push((a, b, com))
+                }
+                (Some(_), Some(_)) => issues.push(call.bad(
+                    format!("`{a}` and `{b}` belong to different polyhedra"),
+                    "a vertical edge joins two vertices of one polyhedron",
+                )),
+                (None, _) => issues.push(call.unknown(0, "vertex")),
+                (_, None) => issues.push(call.unknown(1, "vertex")),
+            },
+            _ => issues.push(call.bad(
+                "add_edge takes (LOWER_VERTEX, UPPER_VERTEX)".into(),
+                "write `add_edge(H1P1V1, H1P2V1);`",
+            )),
+        }
+    }
+
+    fn add_ceiling(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
+        match (call.ident(0), call.ident(1), call.want(2)) {
+            (Some(a), Some(b), true) => match (self.pg_of.get(&a), self.pg_of.get(&b)) {
+                (Some(&(pa, _)), Some(&(pb, _))) if pa == pb => {
+                    self.phs[pa].ceilings.push((a, b, com))
+                }
+                (Some(_), Some(_)) => issues.push(call.bad(
+                    format!("`{a}` and `{b}` belong to different polyhedra"),
+                    "a ceiling association links two polygons of one polyhedron",
+                )),
+                (None, _) => issues.push(call.unknown(0, "polygon")),
+                (_, None) => issues.push(call.unknown(1, "polygon")),
+            },
+            _ => issues.push(call.bad(
+                "add_ceiling takes (FLOOR_PG, CEILING_PG)".into(),
+                "write `add_ceiling(H1P1, H1P2);`",
+            )),
+        }
+    }
+
+    fn add_instance(&mut self, call: &Call, com: Comments, issues: &mut Vec<Issue>) {
+        let nums: Option<Vec<f64>> = (3..9).map(|k| call.num(k)).collect();
+        match (call.string(0), call.ident(2), nums, call.want(9)) {
+            (Some(name), Some(ph), Some(n), true) => match self.ph_of.get(&ph) {
+                Some(&pi) => {
+                    call.check_len(issues, &name, 1);
+                    self.instances.push(LInstance {
+                        name,
+                        class: self.phs[pi].class.clone(),
+                        pos: [n[0], n[1], n[2]],
+                        pivot: [n[3], n[4]],
+                        rot_cw_deg: n[5],
+                        comments: com,
+                    });
+                }
+                None => issues.push(call.unknown(2, "polyhedron")),
+            },
+            _ => issues.push(call.bad(
+                "add_instance takes (NAME, LEN, PH, X, Y, Z, PIVOT_X, PIVOT_Y, ROT)".into(),
+                "write `add_instance(\"door1\", 5, H2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);`",
+            )),
+        }
+    }
 }
 
 fn parse_directive(d: &str) -> Result<(Option<Units>, Option<FrameTransform>), String> {
@@ -706,134 +873,146 @@ fn write_ron(
     let _ = writeln!(o, "    polyhedra: [");
     for p in phs {
         comment_lines(&mut o, "        ", &p.comments.leading);
-        if let Some((lo, hi)) = as_prism(p) {
-            // Comments of folded statements move above the prism.
-            let mut folded: Vec<String> = Vec::new();
-            for c in p
-                .polygons
-                .iter()
-                .flat_map(|g| {
-                    std::iter::once(&g.comments).chain(g.vertices.iter().map(|v| &v.comments))
-                })
-                .chain(p.edges.iter().map(|e| &e.2))
-                .chain(p.ceilings.iter().map(|c| &c.2))
-            {
-                for l in c.all() {
-                    if !folded.contains(l) {
-                        folded.push(l.clone());
-                    }
-                }
-            }
-            comment_lines(&mut o, "        ", &folded);
-            let _ = write!(
-                o,
-                "        Prism(class: {}, fixed: {}, obstacle: {},",
-                quote(&p.class),
-                p.fixed,
-                p.obstacle
-            );
-            trailing(&mut o, &p.comments);
-            let _ = writeln!(o);
-            let outline = lo
-                .vertices
-                .iter()
-                .map(|v| format!("({}, {})", num(v.x), num(v.y)))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let _ = writeln!(o, "            outline: [{outline}],");
-            let _ = writeln!(o, "            bottom: {}, top: {}),", num(lo.z), num(hi.z));
-            continue;
+        match as_prism(p) {
+            Some((lo, hi)) => write_prism(&mut o, p, lo, hi),
+            None => write_polyhedron(&mut o, p),
         }
-        let _ = write!(
-            o,
-            "        Polyhedron(class: {}, fixed: {}, obstacle: {},",
-            quote(&p.class),
-            p.fixed,
-            p.obstacle
-        );
-        trailing(&mut o, &p.comments);
-        let _ = writeln!(o);
-        let _ = writeln!(o, "            polygons: [");
-        for g in &p.polygons {
-            comment_lines(&mut o, "                ", &g.comments.leading);
-            let role = if g.floor { "floor" } else { "ceiling" };
-            let _ = write!(
-                o,
-                "                Polygon(id: {}, z: {}, role: {role}, convex: {}, vertices: [",
-                quote(&g.var),
-                num(g.z),
-                g.convex
-            );
-            trailing(&mut o, &g.comments);
-            let _ = writeln!(o);
-            for v in &g.vertices {
-                comment_lines(&mut o, "                    ", &v.comments.leading);
-                let _ = write!(
-                    o,
-                    "                    ({}, {}, {}),",
-                    num(v.x),
-                    num(v.y),
-                    quote(&v.var)
-                );
-                trailing(&mut o, &v.comments);
-                let _ = writeln!(o);
-            }
-            let _ = writeln!(o, "                ]),");
-        }
-        let _ = writeln!(o, "            ],");
-        if !p.edges.is_empty() {
-            let _ = writeln!(o, "            vertical_edges: [");
-            for (a, b, c) in &p.edges {
-                comment_lines(&mut o, "                ", &c.leading);
-                let _ = write!(o, "                ({}, {}),", quote(a), quote(b));
-                trailing(&mut o, c);
-                let _ = writeln!(o);
-            }
-            let _ = writeln!(o, "            ],");
-        }
-        if !p.ceilings.is_empty() {
-            let _ = writeln!(o, "            ceilings: [");
-            for (a, b, c) in &p.ceilings {
-                comment_lines(&mut o, "                ", &c.leading);
-                let _ = write!(o, "                ({}, {}),", quote(a), quote(b));
-                trailing(&mut o, c);
-                let _ = writeln!(o);
-            }
-            let _ = writeln!(o, "            ],");
-        }
-        let _ = writeln!(o, "        ),");
     }
     let _ = writeln!(o, "    ],");
     let _ = writeln!(o, "    instances: [");
     for i in instances {
-        comment_lines(&mut o, "        ", &i.comments.leading);
-        let mut fields = format!(
-            "name: {}, class: {}, position: ({}, {}, {})",
-            quote(&i.name),
-            quote(&i.class),
-            num(i.pos[0]),
-            num(i.pos[1]),
-            num(i.pos[2])
-        );
-        if i.pivot != [0.0, 0.0] {
-            let _ = write!(
-                fields,
-                ", pivot: ({}, {})",
-                num(i.pivot[0]),
-                num(i.pivot[1])
-            );
-        }
-        if i.rot_cw_deg != 0.0 {
-            let _ = write!(fields, ", rotation_deg: {}", num(-i.rot_cw_deg));
-        }
-        let _ = write!(o, "        Instance({fields}),");
-        trailing(&mut o, &i.comments);
-        let _ = writeln!(o);
+        write_instance(&mut o, i);
     }
     let _ = writeln!(o, "    ],");
     let _ = writeln!(o, ")");
     comment_lines(&mut o, "", footer);
     o
+}
+
+/// A polyhedron that is a plain prism, in the `Prism` shorthand.
+fn write_prism(o: &mut String, p: &LPolyhedron, lo: &LPolygon, hi: &LPolygon) {
+    // Comments of folded statements move above the prism.
+    let mut folded: Vec<String> = Vec::new();
+    for c in p
+        .polygons
+        .iter()
+        .flat_map(|g| std::iter::once(&g.comments).chain(g.vertices.iter().map(|v| &v.comments)))
+        .chain(p.edges.iter().map(|e| &e.2))
+        .chain(p.ceilings.iter().map(|c| &c.2))
+    {
+        for l in c.all() {
+            if !folded.contains(l) {
+                folded.push(l.clone());
+            }
+        }
+    }
+    comment_lines(o, "        ", &folded);
+    let _ = write!(
+        o,
+        "        Prism(class: {}, fixed: {}, obstacle: {},",
+        quote(&p.class),
+        p.fixed,
+        p.obstacle
+    );
+    trailing(o, &p.comments);
+    let _ = writeln!(o);
+    let outline = lo
+        .vertices
+        .iter()
+        .map(|v| format!("({}, {})", num(v.x), num(v.y)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(o, "            outline: [{outline}],");
+    let _ = writeln!(o, "            bottom: {}, top: {}),", num(lo.z), num(hi.z));
+}
+
+/// A polyhedron in full: its polygons, vertical edges and ceilings.
+fn write_polyhedron(o: &mut String, p: &LPolyhedron) {
+    let _ = write!(
+        o,
+        "        Polyhedron(class: {}, fixed: {}, obstacle: {},",
+        quote(&p.class),
+        p.fixed,
+        p.obstacle
+    );
+    trailing(o, &p.comments);
+    let _ = writeln!(o);
+    let _ = writeln!(o, "            polygons: [");
+    for g in &p.polygons {
+        comment_lines(o, "                ", &g.comments.leading);
+        let role = if g.floor { "floor" } else { "ceiling" };
+        let _ = write!(
+            o,
+            "                Polygon(id: {}, z: {}, role: {role}, convex: {}, vertices: [",
+            quote(&g.var),
+            num(g.z),
+            g.convex
+        );
+        trailing(o, &g.comments);
+        let _ = writeln!(o);
+        for v in &g.vertices {
+            comment_lines(o, "                    ", &v.comments.leading);
+            let _ = write!(
+                o,
+                "                    ({}, {}, {}),",
+                num(v.x),
+                num(v.y),
+                quote(&v.var)
+            );
+            trailing(o, &v.comments);
+            let _ = writeln!(o);
+        }
+        let _ = writeln!(o, "                ]),");
+    }
+    let _ = writeln!(o, "            ],");
+    if !p.edges.is_empty() {
+        let _ = writeln!(o, "            vertical_edges: [");
+        for (a, b, c) in &p.edges {
+            comment_lines(o, "                ", &c.leading);
+            let _ = write!(o, "                ({}, {}),", quote(a), quote(b));
+            trailing(o, c);
+            let _ = writeln!(o);
+        }
+        let _ = writeln!(o, "            ],");
+    }
+    if !p.ceilings.is_empty() {
+        let _ = writeln!(o, "            ceilings: [");
+        for (a, b, c) in &p.ceilings {
+            comment_lines(o, "                ", &c.leading);
+            let _ = write!(o, "                ({}, {}),", quote(a), quote(b));
+            trailing(o, c);
+            let _ = writeln!(o);
+        }
+        let _ = writeln!(o, "            ],");
+    }
+    let _ = writeln!(o, "        ),");
+}
+
+/// An instance, its rotation made counter-clockwise.
+fn write_instance(o: &mut String, i: &LInstance) {
+    comment_lines(o, "        ", &i.comments.leading);
+    let mut fields = format!(
+        "name: {}, class: {}, position: ({}, {}, {})",
+        quote(&i.name),
+        quote(&i.class),
+        num(i.pos[0]),
+        num(i.pos[1]),
+        num(i.pos[2])
+    );
+    if i.pivot != [0.0, 0.0] {
+        let _ = write!(
+            fields,
+            ", pivot: ({}, {})",
+            num(i.pivot[0]),
+            num(i.pivot[1])
+        );
+    }
+    if i.rot_cw_deg != 0.0 {
+        let _ = write!(fields, ", rotation_deg: {}", num(-i.rot_cw_deg));
+    }
+    let _ = write!(o, "        Instance({fields}),");
+    trailing(o, &i.comments);
+    let _ = writeln!(o);
 }
 
 #[cfg(test)]

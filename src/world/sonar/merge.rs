@@ -185,9 +185,28 @@ fn angle_tol(s: &SonarSegment, o: &SonarOptions) -> f64 {
 
 /// Group, fit, snap and split. `segs` are in metres.
 pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
-    use std::f64::consts::{FRAC_PI_2, PI};
-    // The dominant direction: the mass-weighted circular mean of 4 x angle
-    // (walls at right angles vote together).
+    let grid = dominant_direction(segs);
+    let (class_of, class_dir, off_grid) = direction_classes(segs, grid, o);
+    let classes = class_spreads(segs, &class_of, &class_dir, o.orthogonal);
+    let lines = class_lines(segs, &classes, &class_of, o);
+    let grid = regrid(segs, &lines, grid, o);
+    let lines = snap_to_grid(segs, lines, grid, o);
+    let runs = split_runs(&lines, segs, o);
+    Walls {
+        lines,
+        runs,
+        grid,
+        off_grid,
+    }
+}
+
+/// A line of a direction class before snapping: its class, the line, its
+/// segments (in order), and its own direction.
+type ClassLine = (usize, Line, Vec<usize>, f64);
+
+/// The dominant direction: the mass-weighted circular mean of 4 x angle
+/// (walls at right angles vote together).
+fn dominant_direction(segs: &[SonarSegment]) -> f64 {
     let (mut s4, mut c4) = (0.0, 0.0);
     for s in segs {
         let m = s.length() * s.weight;
@@ -195,10 +214,18 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         s4 += m * a.sin();
         c4 += m * a.cos();
     }
-    let mut grid = s4.atan2(c4) / 4.0;
+    s4.atan2(c4) / 4.0
+}
 
-    // Direction classes: 0 and 1 are the grid's two axes (orthogonal mode);
-    // the others collect segments by direction.
+/// Direction classes: 0 and 1 are the grid's two axes (orthogonal mode);
+/// the others collect segments by direction. Each segment's class, the
+/// classes' directions, and the segments off the grid (orthogonal mode).
+fn direction_classes(
+    segs: &[SonarSegment],
+    grid: f64,
+    o: &SonarOptions,
+) -> (Vec<usize>, Vec<f64>, Vec<usize>) {
+    use std::f64::consts::{FRAC_PI_2, PI};
     let mut class_of = vec![usize::MAX; segs.len()];
     let mut class_dir: Vec<f64> = Vec::new();
     let mut off_grid = Vec::new();
@@ -244,9 +271,16 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
         class_dir[k] = (ss.atan2(*cc) / 2.0).rem_euclid(PI);
     }
 
-    let classes = class_spreads(segs, &class_of, &class_dir, o.orthogonal);
+    (class_of, class_dir, off_grid)
+}
 
-    // Lines within each class, grown in order along the class direction.
+/// Lines within each class, grown in order along the class direction.
+fn class_lines(
+    segs: &[SonarSegment],
+    classes: &[Class],
+    class_of: &[usize],
+    o: &SonarOptions,
+) -> Vec<ClassLine> {
     let mut lines = Vec::new();
     for (k, class) in classes.iter().enumerate() {
         let theta = class.dir;
@@ -296,13 +330,17 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
             lines.push((k, l, idx, dir));
         }
     }
+    lines
+}
 
-    // Orthogonal mode: re-estimate the grid from the long lines themselves
-    // (their positions fix their direction far better than the pieces'
-    // own angles), then snap every grid line to it.
+/// The grid again. Orthogonal mode: re-estimated from the long lines
+/// themselves (their positions fix their direction far better than the
+/// pieces' own angles); otherwise the direction of the line with the most
+/// segment length.
+fn regrid(segs: &[SonarSegment], lines: &[ClassLine], mut grid: f64, o: &SonarOptions) -> f64 {
     if o.orthogonal {
         let (mut s4, mut c4) = (0.0, 0.0);
-        for (k, _, idx, dir) in &lines {
+        for (k, _, idx, dir) in lines {
             if *k > 1 {
                 continue;
             }
@@ -322,7 +360,19 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     }) {
         grid = *dir;
     }
-    let lines: Vec<Line> = lines
+    grid
+}
+
+/// Every grid line snapped to the grid (orthogonal mode); the others keep
+/// their own direction.
+fn snap_to_grid(
+    segs: &[SonarSegment],
+    lines: Vec<ClassLine>,
+    grid: f64,
+    o: &SonarOptions,
+) -> Vec<Line> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    lines
         .into_iter()
         .map(|(k, l, idx, dir)| {
             if o.orthogonal && k <= 1 {
@@ -337,14 +387,7 @@ pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
                 Line { segments: idx, ..l }
             }
         })
-        .collect();
-    let runs = split_runs(&lines, segs, o);
-    Walls {
-        lines,
-        runs,
-        grid,
-        off_grid,
-    }
+        .collect()
 }
 
 /// A direction class as grouping sees it: its direction, and how far the

@@ -283,24 +283,23 @@ struct FloorVertex {
     leading: Vec<String>,
 }
 
-pub(super) fn world(
-    segs: &[SonarSegment],
-    walls: &Walls,
-    ring: Ring,
-    o: &SonarOptions,
-    units: Units,
-    source: &str,
-) -> Result<super::GeneratedWorld, SonarError> {
-    let n = ring.points.len();
-    // Names in ring order: walls W1.., inferred walls J1.. (jogs), X1.. (closures).
-    let mut edge_names = Vec::with_capacity(n);
+/// The ring's edges named in ring order: walls W1.., inferred walls J1..
+/// (jogs), X1.. (closures).
+struct EdgeNames {
+    names: Vec<String>,
+    /// How many are walls (from segments).
+    walls: usize,
+    /// How many are inferred (jogs and closures).
+    inferred: usize,
+}
+
+fn edge_names(ring: &Ring) -> EdgeNames {
+    let mut names = Vec::with_capacity(ring.edges.len());
     let (mut nw, mut nj, mut nx) = (0, 0, 0);
-    let mut wall_name = std::collections::HashMap::new();
     for e in &ring.edges {
-        edge_names.push(match e.source {
-            EdgeSource::Wall(r) => {
+        names.push(match e.source {
+            EdgeSource::Wall(_) => {
                 nw += 1;
-                wall_name.insert(r, format!("W{nw}"));
                 format!("W{nw}")
             }
             EdgeSource::Jog => {
@@ -313,6 +312,31 @@ pub(super) fn world(
             }
         });
     }
+    EdgeNames {
+        names,
+        walls: nw,
+        inferred: nj + nx,
+    }
+}
+
+/// What the ring's edges say: the report's items for walls, inferred
+/// walls, holes filled in, segments off the grid and runs dropped; the worst
+/// residual; and each edge's comment line in the file.
+struct WallFindings {
+    items: Vec<ReportItem>,
+    worst: Option<(f64, SegmentId)>,
+    lines: Vec<String>,
+}
+
+fn wall_findings(
+    segs: &[SonarSegment],
+    walls: &Walls,
+    ring: &Ring,
+    edge_names: &[String],
+    o: &SonarOptions,
+    units: Units,
+) -> WallFindings {
+    let n = ring.points.len();
     let mut items = Vec::new();
     let mut worst: Option<(f64, SegmentId)> = None;
     let mut wall_lines: Vec<String> = vec![String::new(); n];
@@ -406,9 +430,34 @@ pub(super) fn world(
             length: walls.runs[r].length(),
         });
     }
+    WallFindings {
+        items,
+        worst,
+        lines: wall_lines,
+    }
+}
 
-    // The floor ring with its jamb notches; outward is left of the
-    // clockwise travel.
+/// The floor ring with its jamb notches (robot frame), and the doorways.
+struct Floor {
+    vertices: Vec<FloorVertex>,
+    /// Each doorway's jamb notch: its four corners, in ring order.
+    doors: Vec<[[f64; 2]; 4]>,
+    /// Each doorway's comment line in the file.
+    door_lines: Vec<String>,
+}
+
+/// The floor ring with its jamb notches; outward is left of the clockwise
+/// travel. The report's corner and doorway items are added to `items`, in
+/// ring order.
+fn floor_ring(
+    ring: &Ring,
+    edge_names: &[String],
+    wall_lines: &[String],
+    o: &SonarOptions,
+    units: Units,
+    items: &mut Vec<ReportItem>,
+) -> Floor {
+    let n = ring.points.len();
     let mut floor: Vec<FloorVertex> = Vec::new();
     let mut doors: Vec<[[f64; 2]; 4]> = Vec::new();
     let mut door_lines: Vec<String> = Vec::new();
@@ -492,198 +541,253 @@ pub(super) fn world(
             doors.push(q);
         }
     }
+    Floor {
+        vertices: floor,
+        doors,
+        door_lines,
+    }
+}
 
-    let transform = vision_frame(walls, &ring, units);
+/// A robot-frame point in the vision frame, in file units, rounded as the
+/// file writes it.
+fn vision_rounded(transform: &FrameTransform, units: Units, p: [f64; 2]) -> [f64; 2] {
     let pl = places(units);
-    let v = |p: [f64; 2]| {
-        let q = to_vision(&transform, units, p);
-        [round_to(q[0], pl), round_to(q[1], pl)]
-    };
-    let floor_v: Vec<[f64; 2]> = floor.iter().map(|f| v(f.p)).collect();
-    let ceiling_v: Vec<[f64; 2]> = ring.points.iter().map(|&p| v(p)).collect();
-    let k = units.metres();
+    let q = to_vision(transform, units, p);
+    [round_to(q[0], pl), round_to(q[1], pl)]
+}
 
-    // The text.
-    let mut t = String::new();
-    let _ = writeln!(
-        t,
-        "// Made by `modelsight world from-sonar` from {}: {} segments became {} walls{}{}.",
-        one_line(source),
-        segs.len(),
-        nw,
-        if doors.is_empty() {
-            String::new()
-        } else {
-            format!(", {} doorway(s)", doors.len())
-        },
-        if nj + nx > 0 {
-            format!(", {} inferred walls", nj + nx)
-        } else {
-            String::new()
-        }
-    );
-    let _ = writeln!(
-        t,
-        "// Options: --height {} --units {units}{} --snap-tol {} --angle-tol {} --gap-max {} --door-min {} --door-max {} --door-height {} --jamb-depth {} --close-max {}",
-        fmt_num(o.height / k, pl),
-        if o.orthogonal { " --orthogonal" } else { "" },
-        fmt_num(o.snap_tol / k, pl),
-        fmt_num(o.angle_tol_deg, 3),
-        fmt_num(o.gap_max / k, pl),
-        fmt_num(o.door_min / k, pl),
-        fmt_num(o.door_max / k, pl),
-        fmt_num(o.door_height / k, pl),
-        fmt_num(o.jamb_depth / k, pl),
-        fmt_num(o.close_max / k, pl),
-    );
-    let _ = writeln!(
-        t,
-        "// The vision frame, as the thesis's: +y along the hall's main axis, headings from +y, origin at the"
-    );
-    let _ = writeln!(
-        t,
-        "// boundary's lower-left corner. Poses recorded on the robot map onto this world through vision_to_robot."
-    );
-    if let Some((r, id)) = worst {
+/// Everything the world file says, gathered before it is written.
+struct Draft<'a> {
+    /// How many segments came in.
+    segments: usize,
+    names: EdgeNames,
+    worst: Option<(f64, SegmentId)>,
+    floor: Floor,
+    ring: &'a Ring,
+    transform: FrameTransform,
+    o: &'a SonarOptions,
+    units: Units,
+    /// Where the segments came from, for the first comment.
+    source: &'a str,
+}
+
+impl Draft<'_> {
+    /// The world file's text: one polyhedron (the hall) and its instance.
+    fn text(&self) -> String {
+        let (o, pl) = (self.o, places(self.units));
+        let units = self.units;
+        let mut t = String::new();
+        self.write_header(&mut t);
+        let _ = writeln!(t, "World(");
+        let _ = writeln!(t, "    name: {},", quote(&o.name));
+        let _ = writeln!(t, "    units: {units},");
         let _ = writeln!(
             t,
-            "// Worst residual: {} (a segment end at {id} from its wall's fitted line).",
-            len_text(r, units)
+            "    vision_to_robot: (rotation_deg: {}, translation: ({}, {}), heading_zero: plus_y),",
+            fmt_num(self.transform.rotation_deg, 4),
+            fmt_num(self.transform.translation.0, pl),
+            fmt_num(self.transform.translation.1, pl)
         );
-    }
-    let _ = writeln!(t, "World(");
-    let _ = writeln!(t, "    name: {},", quote(&o.name));
-    let _ = writeln!(t, "    units: {units},");
-    let _ = writeln!(
-        t,
-        "    vision_to_robot: (rotation_deg: {}, translation: ({}, {}), heading_zero: plus_y),",
-        fmt_num(transform.rotation_deg, 4),
-        fmt_num(transform.translation.0, pl),
-        fmt_num(transform.translation.1, pl)
-    );
-    let _ = writeln!(t, "    polyhedra: [");
-    let _ = writeln!(
-        t,
-        "        Polyhedron(class: {}, fixed: true, obstacle: false,",
-        quote(&o.name)
-    );
-    let _ = writeln!(t, "            polygons: [");
-    let _ = writeln!(
-        t,
-        "                // The floor: the mapped boundary, clockwise, with a jamb notch at every doorway."
-    );
-    let _ = writeln!(
-        t,
-        "                Polygon(id: \"floor\", z: 0.0, role: floor, convex: {}, vertices: [",
-        is_convex(&floor_v, 1e-9)
-    );
-    for (f, p) in floor.iter().zip(&floor_v) {
-        for l in &f.leading {
-            let _ = writeln!(t, "                    // {}", one_line(l));
-        }
-        let _ = write!(
-            t,
-            "                    ({}, {}, {}),",
-            fmt_num(p[0], pl),
-            fmt_num(p[1], pl),
-            quote(&f.name)
-        );
-        if !f.comment.is_empty() {
-            let _ = write!(t, " // {}", one_line(&f.comment));
-        }
-        t.push('\n');
-    }
-    let _ = writeln!(t, "                ]),");
-    let _ = writeln!(
-        t,
-        "                // The ceiling over the hall, at --height (the boundary without the jamb notches)."
-    );
-    let _ = writeln!(
-        t,
-        "                Polygon(id: \"ceiling\", z: {}, role: ceiling, convex: {}, vertices: [",
-        fmt_num(o.height / k, pl),
-        is_convex(&ceiling_v, 1e-9)
-    );
-    for (i, p) in ceiling_v.iter().enumerate() {
+        let _ = writeln!(t, "    polyhedra: [");
         let _ = writeln!(
             t,
-            "                    ({}, {}, \"C{}\"),",
-            fmt_num(p[0], pl),
-            fmt_num(p[1], pl),
-            i + 1
+            "        Polyhedron(class: {}, fixed: true, obstacle: false,",
+            quote(&o.name)
         );
-    }
-    let _ = writeln!(t, "                ]),");
-    for (kd, q) in doors.iter().enumerate() {
-        let name = format!("D{}", kd + 1);
-        let mut qv: Vec<([f64; 2], char)> = q
-            .iter()
-            .zip(['a', 'b', 'c', 'd'])
-            .map(|(p, c)| (v(*p), c))
-            .collect();
-        // Ceiling polygons of an enclosure are clockwise, like its floor.
-        let ring_v: Vec<[f64; 2]> = qv.iter().map(|x| x.0).collect();
-        if signed_area(&ring_v) > 0.0 {
-            qv.reverse();
-        }
-        let _ = writeln!(t, "                // {}", one_line(&door_lines[kd]));
+        let _ = writeln!(t, "            polygons: [");
+        self.write_polygons(&mut t);
+        let _ = writeln!(t, "            ],");
+        self.write_edges(&mut t);
+        let _ = writeln!(t, "        ),");
+        let _ = writeln!(t, "    ],");
+        let _ = writeln!(t, "    instances: [");
         let _ = writeln!(
             t,
-            "                Polygon(id: {}, z: {}, role: ceiling, convex: true, vertices: [",
-            quote(&name),
-            fmt_num(o.door_height / k, pl)
+            "        Instance(name: {}, class: {}, position: (0.0, 0.0, 0.0)),",
+            quote(&o.name),
+            quote(&o.name)
         );
-        for (p, c) in &qv {
+        let _ = writeln!(t, "    ],");
+        let _ = writeln!(t, ")");
+        t
+    }
+
+    /// The comments at the top of the file: where it came from, the
+    /// options, the vision frame, the worst residual.
+    fn write_header(&self, t: &mut String) {
+        let (o, units) = (self.o, self.units);
+        let pl = places(units);
+        let k = units.metres();
+        let doorways = self.floor.doors.len();
+        let _ = writeln!(
+            t,
+            "// Made by `modelsight world from-sonar` from {}: {} segments became {} walls{}{}.",
+            one_line(self.source),
+            self.segments,
+            self.names.walls,
+            if doorways == 0 {
+                String::new()
+            } else {
+                format!(", {doorways} doorway(s)")
+            },
+            if self.names.inferred > 0 {
+                format!(", {} inferred walls", self.names.inferred)
+            } else {
+                String::new()
+            }
+        );
+        let _ = writeln!(
+            t,
+            "// Options: --height {} --units {units}{} --snap-tol {} --angle-tol {} --gap-max {} --door-min {} --door-max {} --door-height {} --jamb-depth {} --close-max {}",
+            fmt_num(o.height / k, pl),
+            if o.orthogonal { " --orthogonal" } else { "" },
+            fmt_num(o.snap_tol / k, pl),
+            fmt_num(o.angle_tol_deg, 3),
+            fmt_num(o.gap_max / k, pl),
+            fmt_num(o.door_min / k, pl),
+            fmt_num(o.door_max / k, pl),
+            fmt_num(o.door_height / k, pl),
+            fmt_num(o.jamb_depth / k, pl),
+            fmt_num(o.close_max / k, pl),
+        );
+        let _ = writeln!(
+            t,
+            "// The vision frame, as the thesis's: +y along the hall's main axis, headings from +y, origin at the"
+        );
+        let _ = writeln!(
+            t,
+            "// boundary's lower-left corner. Poses recorded on the robot map onto this world through vision_to_robot."
+        );
+        if let Some((r, id)) = self.worst {
             let _ = writeln!(
                 t,
-                "                    ({}, {}, \"{name}{c}_top\"),",
+                "// Worst residual: {} (a segment end at {id} from its wall's fitted line).",
+                len_text(r, units)
+            );
+        }
+    }
+
+    /// The polygons: the floor with its notches, the ceiling over the hall,
+    /// and a ceiling at the door height over each doorway's notch.
+    fn write_polygons(&self, t: &mut String) {
+        let (o, units, floor) = (self.o, self.units, &self.floor);
+        let pl = places(units);
+        let k = units.metres();
+        let v = |p: [f64; 2]| vision_rounded(&self.transform, units, p);
+        let floor_v: Vec<[f64; 2]> = floor.vertices.iter().map(|f| v(f.p)).collect();
+        let ceiling_v: Vec<[f64; 2]> = self.ring.points.iter().map(|&p| v(p)).collect();
+        let _ = writeln!(
+            t,
+            "                // The floor: the mapped boundary, clockwise, with a jamb notch at every doorway."
+        );
+        let _ = writeln!(
+            t,
+            "                Polygon(id: \"floor\", z: 0.0, role: floor, convex: {}, vertices: [",
+            is_convex(&floor_v, 1e-9)
+        );
+        for (f, p) in floor.vertices.iter().zip(&floor_v) {
+            for l in &f.leading {
+                let _ = writeln!(t, "                    // {}", one_line(l));
+            }
+            let _ = write!(
+                t,
+                "                    ({}, {}, {}),",
                 fmt_num(p[0], pl),
-                fmt_num(p[1], pl)
+                fmt_num(p[1], pl),
+                quote(&f.name)
+            );
+            if !f.comment.is_empty() {
+                let _ = write!(t, " // {}", one_line(&f.comment));
+            }
+            t.push('\n');
+        }
+        let _ = writeln!(t, "                ]),");
+        let _ = writeln!(
+            t,
+            "                // The ceiling over the hall, at --height (the boundary without the jamb notches)."
+        );
+        let _ = writeln!(
+            t,
+            "                Polygon(id: \"ceiling\", z: {}, role: ceiling, convex: {}, vertices: [",
+            fmt_num(o.height / k, pl),
+            is_convex(&ceiling_v, 1e-9)
+        );
+        for (i, p) in ceiling_v.iter().enumerate() {
+            let _ = writeln!(
+                t,
+                "                    ({}, {}, \"C{}\"),",
+                fmt_num(p[0], pl),
+                fmt_num(p[1], pl),
+                i + 1
             );
         }
         let _ = writeln!(t, "                ]),");
-    }
-    let _ = writeln!(t, "            ],");
-    let _ = writeln!(t, "            vertical_edges: [");
-    let mut corner = 0;
-    for f in &floor {
-        match f.door {
-            None => {
-                corner += 1;
-                let _ = writeln!(t, "                ({}, \"C{corner}\"),", quote(&f.name));
+        for (kd, q) in floor.doors.iter().enumerate() {
+            let name = format!("D{}", kd + 1);
+            let mut qv: Vec<([f64; 2], char)> = q
+                .iter()
+                .zip(['a', 'b', 'c', 'd'])
+                .map(|(p, c)| (v(*p), c))
+                .collect();
+            // Ceiling polygons of an enclosure are clockwise, like its floor.
+            let ring_v: Vec<[f64; 2]> = qv.iter().map(|x| x.0).collect();
+            if signed_area(&ring_v) > 0.0 {
+                qv.reverse();
             }
-            Some(_) => {
+            let _ = writeln!(t, "                // {}", one_line(&floor.door_lines[kd]));
+            let _ = writeln!(
+                t,
+                "                Polygon(id: {}, z: {}, role: ceiling, convex: true, vertices: [",
+                quote(&name),
+                fmt_num(o.door_height / k, pl)
+            );
+            for (p, c) in &qv {
                 let _ = writeln!(
                     t,
-                    "                ({}, {}),",
-                    quote(&f.name),
-                    quote(&format!("{}_top", f.name))
+                    "                    ({}, {}, \"{name}{c}_top\"),",
+                    fmt_num(p[0], pl),
+                    fmt_num(p[1], pl)
                 );
             }
+            let _ = writeln!(t, "                ]),");
         }
     }
-    let _ = writeln!(t, "            ],");
-    let _ = writeln!(t, "            ceilings: [");
-    let _ = writeln!(t, "                (\"floor\", \"ceiling\"),");
-    for kd in 0..doors.len() {
-        let _ = writeln!(t, "                (\"floor\", \"D{}\"),", kd + 1);
-    }
-    let _ = writeln!(t, "            ],");
-    let _ = writeln!(t, "        ),");
-    let _ = writeln!(t, "    ],");
-    let _ = writeln!(t, "    instances: [");
-    let _ = writeln!(
-        t,
-        "        Instance(name: {}, class: {}, position: (0.0, 0.0, 0.0)),",
-        quote(&o.name),
-        quote(&o.name)
-    );
-    let _ = writeln!(t, "    ],");
-    let _ = writeln!(t, ")");
 
-    // What `validate` would say: a generated world that does not load is a bug
-    // or an input that slipped past the checks above; never write it silently.
-    let doc = crate::config::Document::from_text("<generated world>", t.clone());
+    /// The vertical edges (a floor corner to the main ceiling's, a notch's
+    /// corner to its doorway ceiling's) and the ceiling associations.
+    fn write_edges(&self, t: &mut String) {
+        let _ = writeln!(t, "            vertical_edges: [");
+        let mut corner = 0;
+        for f in &self.floor.vertices {
+            match f.door {
+                None => {
+                    corner += 1;
+                    let _ = writeln!(t, "                ({}, \"C{corner}\"),", quote(&f.name));
+                }
+                Some(_) => {
+                    let _ = writeln!(
+                        t,
+                        "                ({}, {}),",
+                        quote(&f.name),
+                        quote(&format!("{}_top", f.name))
+                    );
+                }
+            }
+        }
+        let _ = writeln!(t, "            ],");
+        let _ = writeln!(t, "            ceilings: [");
+        let _ = writeln!(t, "                (\"floor\", \"ceiling\"),");
+        for kd in 0..self.floor.doors.len() {
+            let _ = writeln!(t, "                (\"floor\", \"D{}\"),", kd + 1);
+        }
+        let _ = writeln!(t, "            ],");
+    }
+}
+
+/// What `validate` would say: a generated world that does not load is a bug
+/// or an input that slipped past the checks before; never write it silently.
+fn check_loads(text: String) -> Result<String, SonarError> {
+    let doc = crate::config::Document::from_text("<generated world>", text.clone());
     if let Err(e) = crate::world::World::from_document(&doc) {
         let detail = match &e {
             crate::config::LoadError::Invalid { diagnostics, .. } => diagnostics
@@ -693,14 +797,44 @@ pub(super) fn world(
                 .join("; "),
             other => other.to_string(),
         };
-        return Err(SonarError::Invalid { detail, text: t });
+        return Err(SonarError::Invalid { detail, text });
     }
+    Ok(text)
+}
+
+pub(super) fn world(
+    segs: &[SonarSegment],
+    walls: &Walls,
+    ring: Ring,
+    o: &SonarOptions,
+    units: Units,
+    source: &str,
+) -> Result<super::GeneratedWorld, SonarError> {
+    let names = edge_names(&ring);
+    let WallFindings {
+        mut items,
+        worst,
+        lines: wall_lines,
+    } = wall_findings(segs, walls, &ring, &names.names, o, units);
+    let floor = floor_ring(&ring, &names.names, &wall_lines, o, units, &mut items);
+    let draft = Draft {
+        segments: segs.len(),
+        names,
+        worst,
+        floor,
+        ring: &ring,
+        transform: vision_frame(walls, &ring, units),
+        o,
+        units,
+        source,
+    };
+    let text = check_loads(draft.text())?;
     Ok(super::GeneratedWorld {
-        text: t,
-        transform,
-        floor: floor.iter().map(|f| f.p).collect(),
+        text,
+        transform: draft.transform,
+        floor: draft.floor.vertices.iter().map(|f| f.p).collect(),
         boundary: ring.points.clone(),
-        doorways: doors.iter().map(|q| [q[0], q[3]]).collect(),
+        doorways: draft.floor.doors.iter().map(|q| [q[0], q[3]]).collect(),
         report: SonarReport {
             units,
             segments: segs.len(),
