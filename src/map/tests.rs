@@ -94,7 +94,10 @@ fn observe(
     let (yl, yr) = if turned {
         (yl + noise(), yr + noise())
     } else {
-        let y = yl + noise();
+        // Seen square: one base row for the face, at its centre's range
+        // (the sighting model's; a face turned so little that its feet's
+        // rows agree within 2 cm is measured as one row there).
+        let y = 0.5 * (yl + yr) + noise();
         (y, y)
     };
     let bottom = yl.max(yr);
@@ -176,6 +179,18 @@ fn drive_noised(
     faces: &dyn Fn(usize) -> Vec<(String, BoxFace, bool)>,
     noise: &dyn Fn(usize) -> (f64, f64),
 ) -> (Tracker, std::collections::BTreeMap<String, Vec<u32>>) {
+    drive_scaled(seed, poses, faces, noise, 1.0)
+}
+
+/// [`drive_noised`], each sighting's covariance scaled by `cov_scale` (1:
+/// the noise the simulation draws; else a sighting model that is wrong).
+fn drive_scaled(
+    seed: u64,
+    poses: &[Pose2],
+    faces: &dyn Fn(usize) -> Vec<(String, BoxFace, bool)>,
+    noise: &dyn Fn(usize) -> (f64, f64),
+    cov_scale: f64,
+) -> (Tracker, std::collections::BTreeMap<String, Vec<u32>>) {
     let cam = camera();
     let mut rng = SplitMix64(seed);
     let mut tracker = Tracker::new(settings());
@@ -202,9 +217,12 @@ fn drive_noised(
             let Some(o) = observe(&cam, truth, &face, &mut rng, t.base_row_sigma_px) else {
                 continue;
             };
-            let Some(s) = sighting(&o, &cam, logged, &cov, &t) else {
+            let Some(mut s) = sighting(&o, &cam, logged, &cov, &t) else {
                 continue;
             };
+            for v in s.cov_m2.iter_mut().flatten() {
+                *v *= cov_scale;
+            }
             boxes.push(TruthBox {
                 range_m: o.range_m,
                 lateral_left_m: o.lateral_left_m,
@@ -332,6 +350,82 @@ fn each_box_is_one_track_and_the_ellipses_hold_the_truth_about_95_percent_of_the
         median < sighting_median / 2.0,
         "tracks {median} vs single sightings {sighting_median}"
     );
+}
+
+/// Six boxes down the hall at places, widths and turns drawn from `seed`:
+/// 1.3 m apart along it (and up to 0.4 m more), anywhere across its middle
+/// 1.6 m, 25 to 50 cm wide, turned up to 30 degrees either way.
+fn random_boxes(seed: u64) -> Vec<(String, BoxFace, bool)> {
+    let mut rng = SplitMix64(seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    (0..6)
+        .map(|k| {
+            let centre = [5.5 + 1.3 * k as f64 + 0.4 * u(), -0.8 + 1.6 * u()];
+            let width = 0.25 + 0.25 * u();
+            let turn = (60.0 * u() - 30.0).to_radians();
+            let face = BoxFace {
+                centre,
+                width,
+                facing: std::f64::consts::PI + turn,
+            };
+            (format!("box{k}"), face, false)
+        })
+        .collect()
+}
+
+/// The tracks of `seeds` runs down the hall past [`random_boxes`] whose
+/// 95% ellipse holds their box's true position, and the tracks scored, the
+/// tracker told each sighting's covariance times `cov_scale`.
+fn ellipse_coverage(seeds: std::ops::Range<u64>, cov_scale: f64) -> (usize, usize) {
+    let poses = straight(11.0);
+    let t = thresholds();
+    let noise = |_| (t.pose_sigma_m, t.pose_sigma_deg);
+    let (mut held, mut scored) = (0, 0);
+    for seed in seeds {
+        let boxes = random_boxes(seed);
+        let (tracker, _) = drive_scaled(seed, &poses, &|_| boxes.clone(), &noise, cov_scale);
+        let score = tracker.score().expect("frames with truth");
+        for t in score.per_box.iter().flat_map(|b| &b.tracks) {
+            if let Some(inside) = t.in_ellipse {
+                held += usize::from(inside);
+                scored += 1;
+            }
+        }
+    }
+    (held, scored)
+}
+
+/// The 95% ellipses' calibration: over 100 runs (seeds 1000 to 1099) of six
+/// boxes each, placed and turned at random, every sighting drawn with the
+/// noise the sighting model states (rows, columns, the logged pose), the
+/// share of tracks whose ellipse holds the truth is 95% within binomial
+/// tolerance (3.5 standard deviations of a share of 95% over that many
+/// tracks). The check can fail: told the sightings' covariance is twice
+/// what it is, the ellipses hold the truth too often (chi-square 2 dof
+/// within 11.98: 99.75%); told half, too rarely (within 3.0: 78%).
+#[test]
+fn the_95_percent_ellipses_hold_the_truth_in_95_percent_of_many_tracks() {
+    let band = |scored: usize| {
+        let sd = (0.95 * 0.05 / scored as f64).sqrt();
+        (0.95 - 3.5 * sd, 0.95 + 3.5 * sd)
+    };
+    let seeds = 1000..1100;
+    let (held, scored) = ellipse_coverage(seeds.clone(), 1.0);
+    assert!(scored >= 590, "{scored} tracks scored");
+    let (lo, hi) = band(scored);
+    let share = held as f64 / scored as f64;
+    eprintln!("95% ellipses: {held} of {scored} tracks ({share:.4}), band {lo:.4}..{hi:.4}");
+    assert!((lo..=hi).contains(&share), "{held} of {scored}: {share}");
+    for (scale, beyond) in [(2.0, true), (0.5, false)] {
+        let (held, scored) = ellipse_coverage(seeds.clone(), scale);
+        let share = held as f64 / scored as f64;
+        let (lo, hi) = band(scored);
+        eprintln!("  covariance x{scale}: {held} of {scored} ({share:.4})");
+        assert!(
+            if beyond { share > hi } else { share < lo },
+            "covariance x{scale}: {held} of {scored} ({share}) should leave {lo}..{hi}"
+        );
+    }
 }
 
 #[test]

@@ -216,6 +216,10 @@ fn chi2_quantile(dof: f64, z: f64) -> f64 {
 /// test's level is per sighting (hundreds of tests per box).
 const Z_9999: f64 = 3.72;
 
+/// Chi-square's 99.99% quantile with 2 degrees of freedom (exactly
+/// `-2 ln(1e-4)`): the velocity's share of the misfit.
+const CHI2_9999_2DOF: f64 = 18.42;
+
 /// Which face of a track's box a sighting shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Face {
@@ -536,23 +540,38 @@ impl Track {
         self.absorb_seen(other, true);
     }
 
-    /// Whether its sightings say it moves: no fixed point explains them
-    /// (their chi-square about the fused position is beyond 99.99% for
-    /// their degrees of freedom) and the last of them is at least
-    /// `move_min_m` from where they would put it standing. A box whose one
-    /// stray sighting (linked as a move, or its first) spoils the
-    /// chi-square is still seen where it stands.
+    /// Whether its sightings say it moves: a fit of their positions against
+    /// time finds a velocity, where no fixed point explains them.
+    ///
+    /// A standing box's sightings scatter along the viewing ray (a base row
+    /// off by a few pixels at 10 m is metres: the range formula's error
+    /// grows as `r^2 / (h f)` a pixel) and, where a side column was taken on
+    /// the wrong edge, along its face; a walker's move on consistently in
+    /// time. So three things must hold: no fixed point explains the
+    /// sightings (their chi-square about the fused position beyond 99.99%
+    /// for its degrees of freedom); a constant velocity explains
+    /// significantly more of it (the chi-square it removes beyond 99.99%
+    /// with 2 degrees of freedom, judged against the scatter left about the
+    /// fitted motion where that is more than the covariances say: an F
+    /// test whose scale is at least the covariances'); and that velocity
+    /// has taken it `move_min_m` or more over its sightings. A box whose
+    /// stray sightings (gross range errors, a wrong width, one linked as a
+    /// move) spoil the fixed point's chi-square, but that no steady motion
+    /// explains, stands where the others put it.
     fn moves(&self, s: &MapThresholds) -> bool {
-        let n = self.stats.n as f64;
-        let away = self
-            .info_position()
-            .is_some_and(|(x, _)| (self.last - x).norm() >= s.move_min_m);
-        self.stats.n >= 3
-            && away
-            && self
-                .stats
-                .chi2_static()
-                .is_some_and(|c0| c0 > chi2_quantile(2.0 * (n - 1.0), Z_9999))
+        let st = &self.stats;
+        if st.n < 3 {
+            return false;
+        }
+        let n = st.n as f64;
+        let (Some(c0), Some((c1, _, v))) = (st.chi2_static(), st.fit_velocity()) else {
+            return false;
+        };
+        let scatter = (c1 / (2.0 * n - 4.0)).max(1.0);
+        let span = (self.last_t - self.t0).max(0.0);
+        c0 > chi2_quantile(2.0 * (n - 1.0), Z_9999)
+            && (c0 - c1) > CHI2_9999_2DOF * scatter
+            && v.norm() * span >= s.move_min_m
     }
 
     /// The covariance a face of width `width` (metres, along `f`) adds to
@@ -918,7 +937,11 @@ impl Tracker {
             tr.linked = true;
         }
 
-        if let Some(w) = c.try_inverse() {
+        // A face measured wider or narrower than the box's has its centre
+        // that much less sure along the face (a side column on the wrong
+        // edge), in the fused position as in the gate.
+        let fused = c + tr.width_doubt(item.width_m, tr.face_dir());
+        if let Some(w) = fused.try_inverse() {
             tr.stats.add(t - tr.t0, z, &w);
         }
         tr.last = z;
