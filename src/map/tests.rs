@@ -630,7 +630,7 @@ fn pose_covariance_after_refinement_is_what_the_lines_constrain() {
 /// assume; no occlusion, no rendering: the rendered run is BENCHMARKS.md's).
 /// The logged pose errs as the scenario says (the burst's 4 cm and 1 deg),
 /// and the sightings' pose covariance is that error's, as refinement's
-/// would be. The track-level targets, over several seeds.
+/// would be. The track-level targets, over 12 seeds.
 #[test]
 fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_walker_moving() {
     let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -704,7 +704,7 @@ fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_w
     };
     let (mut held, mut scored) = (0usize, 0usize);
     let (mut track_errors, mut sighting_medians) = (Vec::new(), Vec::new());
-    for seed in 0..4u64 {
+    for seed in 0..12u64 {
         let (tracker, seen) = drive_noised(seed, &poses, &faces_at, &noise);
         let tracks = tracker.tracks();
         let score = tracker.score().unwrap();
@@ -733,12 +733,11 @@ fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_w
             "seed {seed}: {tracks:?}"
         );
         assert_eq!(status("crate_d@1"), TrackStatus::Confirmed, "seed {seed}");
-        // The walker: a moving track. Short of the target, its
-        // first few sightings (8 m off, 1.0 to 1.6 s, before its motion
-        // shows against their noise) may make a static track of their own;
-        // it ends `gone`, never `confirmed`.
+        // The walker: a moving track, never a static one (its first few
+        // sightings, 8 m off, before its motion shows against their noise,
+        // are continued where their own fitted motion takes it).
         assert_eq!(score.moving_boxes, 1, "seed {seed}");
-        assert!(score.moving_as_static <= 1, "seed {seed}: {score:?}");
+        assert_eq!(score.moving_as_static, 0, "seed {seed}: {score:?}");
         let walker: Vec<u32> = seen["walker"].iter().map(|&i| resolve(i)).collect();
         assert!(
             tracks
@@ -762,6 +761,10 @@ fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_w
     }
     let spread = crate::report::Spread::of(track_errors).unwrap();
     let sightings = crate::report::Spread::of(sighting_medians).unwrap();
+    eprintln!(
+        "long scenario, 12 seeds: track error median {:.4} p95 {:.4} max {:.4} m; single sightings' median {:.4} m; 95% ellipses {held} of {scored}",
+        spread.median, spread.p95, spread.max, sightings.median
+    );
     assert!(spread.median <= 0.02, "track median {}", spread.median);
     assert!(spread.p95 <= 0.05, "track p95 {}", spread.p95);
     assert!(
@@ -770,7 +773,7 @@ fn the_long_scenario_s_boxes_are_one_track_each_the_moved_one_gone_and_new_the_w
         spread.median,
         sightings.median
     );
-    // 28 tracks: a 95% binomial share has a standard deviation of 4 points.
+    // 84 tracks: a 95% binomial share has a standard deviation of 2.4 points.
     let share = held as f64 / scored as f64;
     assert!((0.85..=1.0).contains(&share), "{share} of {scored}");
 }

@@ -182,19 +182,44 @@ impl Stats {
         Some(self.zwz - self.wz.dot(&(inv * self.wz)))
     }
 
-    /// Chi-square of the best constant velocity, with the position at time
-    /// 0 and the velocity.
-    fn fit_velocity(&self) -> Option<(f64, Vector2<f64>, Vector2<f64>)> {
-        let a = Matrix4::from_fn(|r, c| {
+    /// Where the best constant velocity puts it at `t`, with that
+    /// position's covariance (the fit's, times the scatter the fit leaves
+    /// per degree of freedom where that is more than 1), and the velocity.
+    fn predict_velocity(&self, t: f64) -> Option<(Vector2<f64>, Matrix2<f64>, Vector2<f64>)> {
+        let a = self.normal_matrix();
+        let b = Vector4::new(self.wz[0], self.wz[1], self.twz[0], self.twz[1]);
+        let inv = a.try_inverse()?;
+        let theta = inv * b;
+        let scatter = if self.n > 2 {
+            ((self.zwz - b.dot(&theta)) / (2.0 * self.n as f64 - 4.0)).max(1.0)
+        } else {
+            1.0
+        };
+        // x(t) = x0 + t v: J = [I, t I].
+        let j = nalgebra::Matrix2x4::new(1.0, 0.0, t, 0.0, 0.0, 1.0, 0.0, t);
+        let p = j * inv * j.transpose() * scatter;
+        let v = Vector2::new(theta[2], theta[3]);
+        Some((Vector2::new(theta[0], theta[1]) + v * t, p, v))
+    }
+
+    /// The normal matrix of the constant-velocity fit (position at time 0,
+    /// velocity).
+    fn normal_matrix(&self) -> Matrix4<f64> {
+        Matrix4::from_fn(|r, c| {
             let m = match (r / 2, c / 2) {
                 (0, 0) => &self.w,
                 (1, 1) => &self.ttw,
                 _ => &self.tw,
             };
             m[(r % 2, c % 2)]
-        });
+        })
+    }
+
+    /// Chi-square of the best constant velocity, with the position at time
+    /// 0 and the velocity.
+    fn fit_velocity(&self) -> Option<(f64, Vector2<f64>, Vector2<f64>)> {
         let b = Vector4::new(self.wz[0], self.wz[1], self.twz[0], self.twz[1]);
-        let inv = a.try_inverse()?;
+        let inv = self.normal_matrix().try_inverse()?;
         let theta = inv * b;
         Some((
             self.zwz - b.dot(&theta),
@@ -574,6 +599,34 @@ impl Track {
             && v.norm() * span >= s.move_min_m
     }
 
+    /// Whether sighting `z` (covariance `c`) at `t` lies where the constant
+    /// velocity fitted to this track's sightings takes it (within the gate,
+    /// the fit's covariance scaled by the scatter it leaves where that is
+    /// more than the covariances say), that velocity `move_min_m` or more
+    /// over the time since its first sighting.
+    fn continues_motion(
+        &self,
+        z: Vector2<f64>,
+        c: &Matrix2<f64>,
+        t: f64,
+        s: &MapThresholds,
+    ) -> bool {
+        let st = &self.stats;
+        if st.n < 3 {
+            return false;
+        }
+        let Some((x, p, v)) = st.predict_velocity(t - self.t0) else {
+            return false;
+        };
+        if v.norm() * (t - self.t0) < s.move_min_m {
+            return false;
+        }
+        let d = z - x;
+        (c + p)
+            .try_inverse()
+            .is_some_and(|inv| d.dot(&(inv * d)) <= s.gate)
+    }
+
     /// The covariance a face of width `width` (metres, along `f`) adds to
     /// its centre where it disagrees with this track's front width: half
     /// the difference, along the face, as one standard deviation (one side
@@ -711,10 +764,16 @@ impl Tracker {
             if out[i].is_some() {
                 continue;
             }
-            let z = sg.position();
+            let (z, c) = (sg.position(), sg.cov());
             let mut best: Option<(f64, usize)> = None;
             for (k, tr) in self.tracks.iter().enumerate() {
-                if taken[k] || !(tr.moving || tr.sightings < s.confirm_sightings) {
+                // A standing track continues only where its own sightings'
+                // motion takes it (a walker's first few, before that motion
+                // showed against their noise).
+                let open = tr.moving
+                    || tr.sightings < s.confirm_sightings
+                    || tr.continues_motion(z, &c, t, &s);
+                if taken[k] || !open {
                     continue;
                 }
                 let dt = t - tr.last_t;
