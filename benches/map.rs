@@ -72,6 +72,45 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("map/track {name} ({n} frames)"), |b| {
             b.iter(|| track_all(&lines, &settings))
         });
+        // What this tracker makes of the report's frames (its score, where
+        // they carry truth), beside the timing.
+        let mut t = Tracker::new(settings.clone());
+        for l in &lines {
+            t.take_line(l).expect("a frame the tracker reads");
+        }
+        if let Some(s) = t.score() {
+            let spread = |x: &Option<modelsight::report::Spread>| {
+                x.as_ref().map_or("-".to_string(), |x| {
+                    format!("median {:.4} p95 {:.4} max {:.4}", x.median, x.p95, x.max)
+                })
+            };
+            println!(
+                "map/{name}: {} boxes, {} found once, {} duplicated, {} missed, {} false, \
+                 {} moving as static; {} confirmed, {} gone, {} tentative, {} moving; \
+                 tracks {} m, sightings {} m; 95% ellipses {:?}",
+                s.boxes,
+                s.found_once,
+                s.duplicated,
+                s.missed,
+                s.false_tracks,
+                s.moving_as_static,
+                s.confirmed,
+                s.gone,
+                s.tentative,
+                s.moving,
+                spread(&s.position_error_m),
+                spread(&s.sighting_error_m),
+                s.ellipse_95
+            );
+            for b in &s.per_box {
+                let tracks: Vec<String> = b
+                    .tracks
+                    .iter()
+                    .map(|r| format!("{} {:?} {:?}", r.id, r.status, r.in_ellipse))
+                    .collect();
+                println!("map/{name}:   {}: {}", b.id, tracks.join(", "));
+            }
+        }
         // One more pass, timed, beside the run's own time per frame.
         let t0 = Instant::now();
         let rounds = 20;

@@ -15,10 +15,11 @@
 //! 2. **Assign**, nearest (smallest distance) first, one sighting per track
 //!    and one track per sighting; ties by sighting, then track order.
 //! 3. **Link.** A sighting left over may continue a track that is tentative
-//!    or moving, seen at most `link_max_s` before, at least `move_min_m`
-//!    away and at most `max_speed_m_s` fast, of a similar size (a person
-//!    walking does not gate with where it was): from then on the track is
-//!    gated both where it stands and where its velocity takes it.
+//!    or moving, or a standing one where the velocity fitted to its own
+//!    sightings takes it, seen at most `link_max_s` before, at least
+//!    `move_min_m` away and at most `max_speed_m_s` fast, of a similar size
+//!    (a person walking does not gate with where it was): from then on the
+//!    track is gated both where it stands and where its velocity takes it.
 //! 4. **New** tracks for what is still left.
 //! 5. **Near** obstacles (their foot out of view, no position) are evidence
 //!    only: a static track inside one's hull counts as present.
@@ -29,11 +30,13 @@
 //! A static track's estimate is the information filter over its sightings:
 //! `Lambda = sum C_i^-1`, `eta = sum C_i^-1 z_i`, position `Lambda^-1 eta`,
 //! covariance `Lambda^-1` plus the `systematic_sigma_m` no fusion removes.
-//! Its sightings' sufficient statistics also give, after each one, whether a
-//! fixed point explains them (a chi-square test): a track they do not, whose
-//! sightings spread over `move_min_m` or more, is moving (a walker, linked or
-//! slow enough to keep gating); a box whose one stray sighting was linked as
-//! a move is not, once its other sightings put it back.
+//! Its sightings' sufficient statistics also give, after each one, a fit of
+//! their positions against time: a track that no fixed point explains, and
+//! whose misfit a constant velocity explains significantly against the
+//! scatter it leaves, moving `move_min_m` or more, is moving (a walker,
+//! linked or slow enough to keep gating); a box whose stray sightings (a
+//! range metres off at 10 m, a wrong width, one linked as a move) spoil the
+//! fixed point is not, once its other sightings put it back.
 //!
 //! At the end a track is `moving` if it moves, `tentative` if seen fewer
 //! than `confirm_sightings` times, `gone` if it missed `gone_misses` times
