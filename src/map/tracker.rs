@@ -15,10 +15,11 @@
 //! 2. **Assign**, nearest (smallest distance) first, one sighting per track
 //!    and one track per sighting; ties by sighting, then track order.
 //! 3. **Link.** A sighting left over may continue a track that is tentative
-//!    or moving, seen at most `link_max_s` before, at least `move_min_m`
-//!    away and at most `max_speed_m_s` fast, of a similar size (a person
-//!    walking does not gate with where it was): from then on the track is
-//!    gated both where it stands and where its velocity takes it.
+//!    or moving, or a standing one where the velocity fitted to its own
+//!    sightings takes it, seen at most `link_max_s` before, at least
+//!    `move_min_m` away and at most `max_speed_m_s` fast, of a similar size
+//!    (a person walking does not gate with where it was): from then on the
+//!    track is gated both where it stands and where its velocity takes it.
 //! 4. **New** tracks for what is still left.
 //! 5. **Near** obstacles (their foot out of view, no position) are evidence
 //!    only: a static track inside one's hull counts as present.
@@ -29,11 +30,13 @@
 //! A static track's estimate is the information filter over its sightings:
 //! `Lambda = sum C_i^-1`, `eta = sum C_i^-1 z_i`, position `Lambda^-1 eta`,
 //! covariance `Lambda^-1` plus the `systematic_sigma_m` no fusion removes.
-//! Its sightings' sufficient statistics also give, after each one, whether a
-//! fixed point explains them (a chi-square test): a track they do not, whose
-//! sightings spread over `move_min_m` or more, is moving (a walker, linked or
-//! slow enough to keep gating); a box whose one stray sighting was linked as
-//! a move is not, once its other sightings put it back.
+//! Its sightings' sufficient statistics also give, after each one, a fit of
+//! their positions against time: a track that no fixed point explains, and
+//! whose misfit a constant velocity explains significantly against the
+//! scatter it leaves, moving `move_min_m` or more, is moving (a walker,
+//! linked or slow enough to keep gating); a box whose stray sightings (a
+//! range metres off at 10 m, a wrong width, one linked as a move) spoil the
+//! fixed point is not, once its other sightings put it back.
 //!
 //! At the end a track is `moving` if it moves, `tentative` if seen fewer
 //! than `confirm_sightings` times, `gone` if it missed `gone_misses` times
@@ -182,19 +185,44 @@ impl Stats {
         Some(self.zwz - self.wz.dot(&(inv * self.wz)))
     }
 
-    /// Chi-square of the best constant velocity, with the position at time
-    /// 0 and the velocity.
-    fn fit_velocity(&self) -> Option<(f64, Vector2<f64>, Vector2<f64>)> {
-        let a = Matrix4::from_fn(|r, c| {
+    /// Where the best constant velocity puts it at `t`, with that
+    /// position's covariance (the fit's, times the scatter the fit leaves
+    /// per degree of freedom where that is more than 1), and the velocity.
+    fn predict_velocity(&self, t: f64) -> Option<(Vector2<f64>, Matrix2<f64>, Vector2<f64>)> {
+        let a = self.normal_matrix();
+        let b = Vector4::new(self.wz[0], self.wz[1], self.twz[0], self.twz[1]);
+        let inv = a.try_inverse()?;
+        let theta = inv * b;
+        let scatter = if self.n > 2 {
+            ((self.zwz - b.dot(&theta)) / (2.0 * self.n as f64 - 4.0)).max(1.0)
+        } else {
+            1.0
+        };
+        // x(t) = x0 + t v: J = [I, t I].
+        let j = nalgebra::Matrix2x4::new(1.0, 0.0, t, 0.0, 0.0, 1.0, 0.0, t);
+        let p = j * inv * j.transpose() * scatter;
+        let v = Vector2::new(theta[2], theta[3]);
+        Some((Vector2::new(theta[0], theta[1]) + v * t, p, v))
+    }
+
+    /// The normal matrix of the constant-velocity fit (position at time 0,
+    /// velocity).
+    fn normal_matrix(&self) -> Matrix4<f64> {
+        Matrix4::from_fn(|r, c| {
             let m = match (r / 2, c / 2) {
                 (0, 0) => &self.w,
                 (1, 1) => &self.ttw,
                 _ => &self.tw,
             };
             m[(r % 2, c % 2)]
-        });
+        })
+    }
+
+    /// Chi-square of the best constant velocity, with the position at time
+    /// 0 and the velocity.
+    fn fit_velocity(&self) -> Option<(f64, Vector2<f64>, Vector2<f64>)> {
         let b = Vector4::new(self.wz[0], self.wz[1], self.twz[0], self.twz[1]);
-        let inv = a.try_inverse()?;
+        let inv = self.normal_matrix().try_inverse()?;
         let theta = inv * b;
         Some((
             self.zwz - b.dot(&theta),
@@ -215,6 +243,10 @@ fn chi2_quantile(dof: f64, z: f64) -> f64 {
 /// 99.99% one-sided: a box's sightings are tested after each one, so the
 /// test's level is per sighting (hundreds of tests per box).
 const Z_9999: f64 = 3.72;
+
+/// Chi-square's 99.99% quantile with 2 degrees of freedom (exactly
+/// `-2 ln(1e-4)`): the velocity's share of the misfit.
+const CHI2_9999_2DOF: f64 = 18.42;
 
 /// Which face of a track's box a sighting shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -536,23 +568,66 @@ impl Track {
         self.absorb_seen(other, true);
     }
 
-    /// Whether its sightings say it moves: no fixed point explains them
-    /// (their chi-square about the fused position is beyond 99.99% for
-    /// their degrees of freedom) and the last of them is at least
-    /// `move_min_m` from where they would put it standing. A box whose one
-    /// stray sighting (linked as a move, or its first) spoils the
-    /// chi-square is still seen where it stands.
+    /// Whether its sightings say it moves: a fit of their positions against
+    /// time finds a velocity, where no fixed point explains them.
+    ///
+    /// A standing box's sightings scatter along the viewing ray (a base row
+    /// off by a few pixels at 10 m is metres: the range formula's error
+    /// grows as `r^2 / (h f)` a pixel) and, where a side column was taken on
+    /// the wrong edge, along its face; a walker's move on consistently in
+    /// time. So three things must hold: no fixed point explains the
+    /// sightings (their chi-square about the fused position beyond 99.99%
+    /// for its degrees of freedom); a constant velocity explains
+    /// significantly more of it (the chi-square it removes beyond 99.99%
+    /// with 2 degrees of freedom, judged against the scatter left about the
+    /// fitted motion where that is more than the covariances say: an F
+    /// test whose scale is at least the covariances'); and that velocity
+    /// has taken it `move_min_m` or more over its sightings. A box whose
+    /// stray sightings (gross range errors, a wrong width, one linked as a
+    /// move) spoil the fixed point's chi-square, but that no steady motion
+    /// explains, stands where the others put it.
     fn moves(&self, s: &MapThresholds) -> bool {
-        let n = self.stats.n as f64;
-        let away = self
-            .info_position()
-            .is_some_and(|(x, _)| (self.last - x).norm() >= s.move_min_m);
-        self.stats.n >= 3
-            && away
-            && self
-                .stats
-                .chi2_static()
-                .is_some_and(|c0| c0 > chi2_quantile(2.0 * (n - 1.0), Z_9999))
+        let st = &self.stats;
+        if st.n < 3 {
+            return false;
+        }
+        let n = st.n as f64;
+        let (Some(c0), Some((c1, _, v))) = (st.chi2_static(), st.fit_velocity()) else {
+            return false;
+        };
+        let scatter = (c1 / (2.0 * n - 4.0)).max(1.0);
+        let span = (self.last_t - self.t0).max(0.0);
+        c0 > chi2_quantile(2.0 * (n - 1.0), Z_9999)
+            && (c0 - c1) > CHI2_9999_2DOF * scatter
+            && v.norm() * span >= s.move_min_m
+    }
+
+    /// Whether sighting `z` (covariance `c`) at `t` lies where the constant
+    /// velocity fitted to this track's sightings takes it (within the gate,
+    /// the fit's covariance scaled by the scatter it leaves where that is
+    /// more than the covariances say), that velocity `move_min_m` or more
+    /// over the time since its first sighting.
+    fn continues_motion(
+        &self,
+        z: Vector2<f64>,
+        c: &Matrix2<f64>,
+        t: f64,
+        s: &MapThresholds,
+    ) -> bool {
+        let st = &self.stats;
+        if st.n < 3 {
+            return false;
+        }
+        let Some((x, p, v)) = st.predict_velocity(t - self.t0) else {
+            return false;
+        };
+        if v.norm() * (t - self.t0) < s.move_min_m {
+            return false;
+        }
+        let d = z - x;
+        (c + p)
+            .try_inverse()
+            .is_some_and(|inv| d.dot(&(inv * d)) <= s.gate)
     }
 
     /// The covariance a face of width `width` (metres, along `f`) adds to
@@ -692,10 +767,16 @@ impl Tracker {
             if out[i].is_some() {
                 continue;
             }
-            let z = sg.position();
+            let (z, c) = (sg.position(), sg.cov());
             let mut best: Option<(f64, usize)> = None;
             for (k, tr) in self.tracks.iter().enumerate() {
-                if taken[k] || !(tr.moving || tr.sightings < s.confirm_sightings) {
+                // A standing track continues only where its own sightings'
+                // motion takes it (a walker's first few, before that motion
+                // showed against their noise).
+                let open = tr.moving
+                    || tr.sightings < s.confirm_sightings
+                    || tr.continues_motion(z, &c, t, &s);
+                if taken[k] || !open {
                     continue;
                 }
                 let dt = t - tr.last_t;
@@ -918,7 +999,11 @@ impl Tracker {
             tr.linked = true;
         }
 
-        if let Some(w) = c.try_inverse() {
+        // A face measured wider or narrower than the box's has its centre
+        // that much less sure along the face (a side column on the wrong
+        // edge), in the fused position as in the gate.
+        let fused = c + tr.width_doubt(item.width_m, tr.face_dir());
+        if let Some(w) = fused.try_inverse() {
             tr.stats.add(t - tr.t0, z, &w);
         }
         tr.last = z;
