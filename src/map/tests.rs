@@ -282,6 +282,20 @@ fn straight(length: f64) -> Vec<Pose2> {
         .collect()
 }
 
+/// Out along +x for `length` metres ([`straight`]), then back facing -x:
+/// the poses and how many are on the way out.
+fn out_and_back(length: f64) -> (Vec<Pose2>, usize) {
+    let mut poses = straight(length);
+    let back: Vec<Pose2> = poses
+        .iter()
+        .rev()
+        .map(|p| Pose2::new(p.x + 7.0, -p.y, p.theta + std::f64::consts::PI))
+        .collect();
+    let out_len = poses.len();
+    poses.extend(back);
+    (poses, out_len)
+}
+
 fn hall_boxes() -> Vec<(String, BoxFace, bool)> {
     let face = |x: f64, y: f64, w: f64, turn_deg: f64| BoxFace {
         centre: [x, y],
@@ -507,14 +521,7 @@ fn a_box_moved_while_in_view_is_one_gone_track_and_one_new_one() {
 #[test]
 fn the_back_face_seen_on_the_way_back_gives_the_depth_not_another_track() {
     // Out along +x to 6 m, then back facing -x; a box 0.4 m deep at 9.5 m.
-    let mut poses = straight(6.0);
-    let back: Vec<Pose2> = poses
-        .iter()
-        .rev()
-        .map(|p| Pose2::new(p.x + 7.0, -p.y, p.theta + std::f64::consts::PI))
-        .collect();
-    let out_len = poses.len();
-    poses.extend(back);
+    let (poses, out_len) = out_and_back(6.0);
     let depth = 0.4;
     let faces = move |k: usize| {
         let front = BoxFace {
@@ -552,14 +559,7 @@ fn a_back_face_that_started_its_own_track_joins_the_box_it_is_the_back_of() {
     // track of their own, which joins the front's once both are sure (the
     // same width, opposite facing, in line across, a box's depth behind,
     // never seen in one frame).
-    let mut poses = straight(6.0);
-    let back: Vec<Pose2> = poses
-        .iter()
-        .rev()
-        .map(|p| Pose2::new(p.x + 7.0, -p.y, p.theta + std::f64::consts::PI))
-        .collect();
-    let out_len = poses.len();
-    poses.extend(back);
+    let (poses, out_len) = out_and_back(6.0);
     let depth = 0.4;
     let faces = move |k: usize| {
         let face = if k < out_len {

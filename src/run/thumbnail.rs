@@ -67,7 +67,7 @@ fn taps(input: u32, output: u32) -> Vec<Taps> {
 /// `image::imageops::resize(image, width, height, FilterType::Triangle)`.
 pub fn shrink(image: &RgbImage, width: u32, height: u32) -> RgbImage {
     let (w, h) = image.dimensions();
-    if w == 0 || h == 0 {
+    if w == 0 || h == 0 || width == 0 || height == 0 {
         return RgbImage::new(width, height);
     }
     if (w, h) == (width, height) {
@@ -88,7 +88,8 @@ pub fn shrink(image: &RgbImage, width: u32, height: u32) -> RgbImage {
     }
     // Then along each row, rounded to the nearest byte.
     let across = taps(w, width);
-    let mut out = vec![0u8; width as usize * 3 * height as usize];
+    // Written in place: the buffer is the output image's own.
+    let mut out = RgbImage::new(width, height);
     for (dst, line) in out
         .chunks_exact_mut(width as usize * 3)
         .zip(tmp.chunks_exact(row))
@@ -106,7 +107,7 @@ pub fn shrink(image: &RgbImage, width: u32, height: u32) -> RgbImage {
             }
         }
     }
-    RgbImage::from_raw(width, height, out).expect("the buffer is width x height x 3")
+    out
 }
 
 #[cfg(test)]
