@@ -1208,24 +1208,21 @@ fn other_side(
             .and_then(|o| o.strongest(y.0, y.1, t.base_step_min))
             .is_some()
     };
-    let rows = Rows::new(
-        frame,
-        a,
-        b,
-        side.top - t.side_tolerance_px - reach,
-        side.bottom + t.side_tolerance_px,
-        t,
-    )?;
-    let top = rows
-        .top_at(side.piece_tops.iter().copied(), f64::INFINITY, t)
-        .or_else(|| {
+    let rows_from = |y0: f64| Rows::new(frame, a, b, y0, side.bottom + t.side_tolerance_px, t);
+    let at_line = rows_from(side.top - t.side_tolerance_px)?;
+    let (rows, top) = match at_line.top_at(side.piece_tops.iter().copied(), f64::INFINITY, t) {
+        Some(top) => (at_line, top),
+        None => {
             if side.top <= horizon_row || oa < 0.0 || ob > width || !background_changes() {
                 return None;
             }
-            rows.steps(side.top - reach, side.top, t.base_step_min)
-                .last()
-                .map(|s| s.0)
-        })?;
+            let rows = rows_from(side.top - t.side_tolerance_px - reach)?;
+            let (top, _) = *rows
+                .steps(side.top - reach, side.top, t.base_step_min)
+                .last()?;
+            (rows, top)
+        }
+    };
     // Past the top face's band (`top_face_band` of the side's height, as in
     // `complete`): its front edge is no base.
     let (base, _) = rows.first(
