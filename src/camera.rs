@@ -356,6 +356,28 @@ impl Camera {
         (self.robot_to_optical().transpose() * optical).normalize()
     }
 
+    /// The unit image direction `(dx, dy)` (x right, y down, `dy >= 0`) in
+    /// which a plumb line (vertical in the world) runs through the ideal
+    /// pixel `p`: toward the vertical's vanishing point `K R (0, 0, 1)`,
+    /// which for a camera tilted down lies far below the image. A level
+    /// mount sees every plumb line as an image column; a mount tilted by
+    /// `t` leans one at `dx` pixels from the principal point by about
+    /// `atan(dx sin t / (f cos t))`, 6.7 deg at the edge of an 80 deg lens
+    /// tilted 8 deg down, more than a vertical line's tolerance.
+    pub fn plumb_direction(&self, p: Pixel) -> (f64, f64) {
+        let up = self.robot_to_optical() * Vector3::new(0.0, 0.0, 1.0);
+        // v - p v_z for the homogeneous vanishing point v = K up: finite
+        // also when the vanishing point is at infinity (a level mount).
+        let dx = self.fx * up.x + (self.cx - p.x) * up.z;
+        let dy = self.fy * up.y + (self.cy - p.y) * up.z;
+        let n = dx.hypot(dy);
+        if !(n.is_finite() && n > 0.0) {
+            return (0.0, 1.0);
+        }
+        let s = if dy < 0.0 { -1.0 } else { 1.0 };
+        (s * dx / n, s * dy / n)
+    }
+
     /// Where the ray through the ideal pixel `(x_px, y_px)` meets the floor:
     /// `(forward_m, left_m)` in the robot frame, the camera's mounting offsets
     /// included. `None` for a ray that does not go down (at or above the
@@ -1755,5 +1777,63 @@ pub(crate) mod tests {
         assert_eq!(codes(&with("5.0", "0.0")), [("camera::roll", false)]);
         assert_eq!(codes(&with("0.0", "-50.0")), [("camera::yaw", true)]);
         assert_eq!(codes(&with("0.0", "inf")), [("camera::non_finite", true)]);
+    }
+
+    /// The plumb direction is where a world-vertical segment projects: two
+    /// points of one vertical edge through the camera's own rotation, for a
+    /// tilted and rolled mount and a level one, anywhere in the frame.
+    #[test]
+    fn a_plumb_line_runs_along_the_projected_vertical() {
+        let mut tilted = yamabico();
+        tilted.tilt_down = 8f64.to_radians();
+        tilted.roll = 3f64.to_radians();
+        let mut level = yamabico();
+        level.tilt_down = 0.0;
+        for cam in [tilted, level, yamabico()] {
+            let r = cam.robot_to_optical();
+            let pixel = |p: Vector3<f64>| {
+                let o = r * (p - Vector3::new(cam.forward_m, cam.lateral_m, cam.height_m));
+                Pixel {
+                    x: cam.cx + cam.fx * o.x / o.z,
+                    y: cam.cy + cam.fy * o.y / o.z,
+                }
+            };
+            for (fwd, left) in [(3.0, 1.2), (2.0, -0.9), (6.0, 0.0), (1.5, 0.4)] {
+                let (a, b) = (
+                    pixel(Vector3::new(fwd, left, 0.9)),
+                    pixel(Vector3::new(fwd, left, 0.1)),
+                );
+                let (dx, dy) = (b.x - a.x, b.y - a.y);
+                let n = dx.hypot(dy);
+                let mid = Pixel {
+                    x: 0.5 * (a.x + b.x),
+                    y: 0.5 * (a.y + b.y),
+                };
+                let (px, py) = cam.plumb_direction(mid);
+                assert!(py > 0.0 && (px.hypot(py) - 1.0).abs() < 1e-12);
+                // The lower point is downward along the plumb direction.
+                assert!(
+                    (dx * px + dy * py) / n > 1.0 - 1e-9,
+                    "{a:?} {b:?} {px} {py}"
+                );
+            }
+        }
+        // A level, unrolled mount: every plumb line is an image column.
+        let mut level = yamabico();
+        level.tilt_down = 0.0;
+        assert_eq!(level.plumb_direction(Pixel { x: 0.0, y: 0.0 }), (0.0, 1.0));
+        // 8 deg down, 640 px left of the principal point of a 762.7 px
+        // lens, at its row: the lean is atan(640 sin 8 / (762.7 cos 8)).
+        let mut wide = yamabico();
+        wide.tilt_down = 8f64.to_radians();
+        wide.fx = 762.7;
+        wide.fy = 762.7;
+        let (px, py) = wide.plumb_direction(Pixel {
+            x: wide.cx - 640.0,
+            y: wide.cy,
+        });
+        let expected = (640.0 * 8f64.to_radians().sin() / (762.7 * 8f64.to_radians().cos())).atan();
+        assert!((px.atan2(py) - expected).abs() < 1e-12, "{px} {py}");
+        assert!((expected.to_degrees() - 6.7).abs() < 0.1);
     }
 }

@@ -220,6 +220,23 @@ fn a_wide_distorting_lens_on_a_tall_tilted_mount_finds_boxes_from_2_to_9_m() {
     );
 }
 
+/// 8 deg down, a plumb line 440 px left of the principal point leans
+/// about 4.9 deg in the image (`Camera::plumb_direction`), past the
+/// 4 deg a vertical line may deviate: the outer side of a box near the
+/// left wall, 2 m out, is a vertical edge only measured against the plumb
+/// line through it, not against the image's columns.
+#[test]
+fn a_tilted_mount_finds_a_box_whose_sides_lean_toward_the_frame_s_edge() {
+    check_camera(
+        "wide-80",
+        &[&[Placed {
+            range_m: 2.0,
+            left_m: 0.95,
+            size: SMALL,
+        }]],
+    );
+}
+
 #[test]
 fn a_narrow_level_lens_low_on_the_robot_finds_boxes_from_4_to_9_m() {
     check_camera(

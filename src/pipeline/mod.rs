@@ -19,7 +19,8 @@ use crate::view::floor::FloorRegion;
 use crate::view::scene::Scene;
 use crate::view::{ModelLine, ModelView, ViewError, view_scene};
 use crate::vision::{
-    ImageLine, LineParams, image_lines, noise_sigma, undistort_image, undistort_lines,
+    ImageLine, LineParams, image_lines, noise_sigma, orient_to_plumb, undistort_image,
+    undistort_lines,
 };
 use crate::world::World;
 
@@ -234,7 +235,7 @@ pub struct FrameLines {
 
 /// The image lines of `frame`: thresholds in this camera's pixels, adapted
 /// to the frame's own noise (never below the file's levels), lines fitted,
-/// then undistorted. What [`run_frame`] starts with, and what camera
+/// then undistorted and classed vertical by the plumb line ([`orient_to_plumb`]). What [`run_frame`] starts with, and what camera
 /// calibration reads.
 pub fn frame_lines(s: &Setup<'_>, frame: &RgbImage) -> FrameLines {
     let noise_sigma = noise_sigma(frame);
@@ -242,6 +243,7 @@ pub fn frame_lines(s: &Setup<'_>, frame: &RgbImage) -> FrameLines {
     let params = LineParams::from_thresholds(&thresholds);
     let mut lines = image_lines(frame, &params);
     undistort_lines(&mut lines, s.camera, &params);
+    orient_to_plumb(&mut lines, s.camera, &params);
     FrameLines {
         lines,
         noise_sigma,

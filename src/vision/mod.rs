@@ -246,6 +246,55 @@ pub fn undistort_lines(lines: &mut [ImageLine], camera: &Camera, params: &LinePa
     }
 }
 
+/// Classify each line of the ideal image as vertical by its angle to the
+/// plumb line through its middle ([`Camera::plumb_direction`]), not to the
+/// image's columns: an obstacle's side and a door frame are vertical in the
+/// world, and a camera tilted down sees them lean away from the principal
+/// point's column, up to 6.7 deg at the edge of an 80 deg lens tilted 8 deg,
+/// past `params`' vertical tolerance (the thesis's fixed image angle,
+/// `vertical_tolerance_deg`, assumes its 1.83 deg tilt, where the lean stays
+/// under 0.5 deg). Horizontal lines stay as the fit classed them (a level
+/// line square to the view stays level under a tilt); a line that leans
+/// from the plumb line past the tolerance becomes diagonal. A vertical
+/// line's ends are ordered top first, any other's left first, as the fit
+/// orders them. Leaves the lines untouched, bit for bit, for a camera
+/// without tilt or roll (its plumb lines are image columns).
+pub fn orient_to_plumb(lines: &mut [ImageLine], camera: &Camera, params: &LineParams) {
+    if camera.tilt_down == 0.0 && camera.roll == 0.0 {
+        return;
+    }
+    for l in lines.iter_mut() {
+        if l.orientation == Orientation::Horizontal {
+            continue;
+        }
+        let (dx, dy) = (l.p2.x - l.p1.x, l.p2.y - l.p1.y);
+        let n = dx.hypot(dy);
+        if !(n.is_finite() && n > 0.0) {
+            continue;
+        }
+        let (px, py) = camera.plumb_direction(l.mid());
+        // The sine of the angle between the two undirected directions.
+        let lean = ((dx * py - dy * px) / n).abs().min(1.0).asin();
+        let orientation = if lean < params.vertical_tolerance {
+            Orientation::Vertical
+        } else {
+            Orientation::Diagonal
+        };
+        if orientation == l.orientation {
+            continue;
+        }
+        let (a, b) = (l.p1, l.p2);
+        let a_first = match orientation {
+            Orientation::Vertical => (a.y, a.x) <= (b.y, b.x),
+            _ => (a.x, a.y) <= (b.x, b.y),
+        };
+        if !a_first {
+            (l.p1, l.p2) = (b, a);
+        }
+        l.orientation = orientation;
+    }
+}
+
 /// Image lines of an 8-bit RGB image. The scratch buffers (a few per pixel)
 /// are kept per thread and reused from frame to frame: allocating and
 /// first touching them cost about as much as the Sobel pass. Calls from

@@ -575,3 +575,58 @@ fn refit_recovers_the_straight_part_of_a_bent_edge() {
     assert!((v[0].mid().x - 100.0).abs() < 0.5, "{:?}", v[0]);
     assert!((v[0].length_px - 120.0).abs() < 6.0, "{:?}", v[0]);
 }
+
+/// A line is vertical by its angle to the plumb line through it: 8 deg
+/// down, 500 px left of and 100 px below the principal point, a world-vertical edge leans
+/// about 5.4 deg, past the 4 deg tolerance, and an image column there
+/// leans as much the other way.
+#[test]
+fn lines_are_classed_vertical_against_the_plumb_line_through_them() {
+    let p = params();
+    let mut cam = crate::camera::tests::yamabico();
+    cam.tilt_down = 8f64.to_radians();
+    cam.fx = 762.7;
+    cam.fy = 762.7;
+    let line = |a: Pixel, b: Pixel, o: Orientation| ImageLine {
+        p1: a,
+        p2: b,
+        phi: 0.0,
+        thickness: 0.01,
+        length_px: (b.x - a.x).hypot(b.y - a.y),
+        pixels: 100,
+        orientation: o,
+    };
+    let mid = Pixel {
+        x: cam.cx - 500.0,
+        y: cam.cy + 100.0,
+    };
+    let (px, py) = cam.plumb_direction(mid);
+    assert!((px.atan2(py).to_degrees() - 5.36).abs() < 0.01);
+    let along = |s: f64| Pixel {
+        x: mid.x + s * px,
+        y: mid.y + s * py,
+    };
+    // The fit classed the plumb edge diagonal and ordered it left end first
+    // (here the top end is the left one); the column vertical.
+    let column = |s: f64| Pixel {
+        x: mid.x,
+        y: mid.y + s,
+    };
+    let mut lines = vec![
+        line(along(-80.0), along(80.0), Orientation::Diagonal),
+        line(column(-80.0), column(80.0), Orientation::Vertical),
+        line(along(80.0), along(-80.0), Orientation::Diagonal),
+    ];
+    orient_to_plumb(&mut lines, &cam, &p);
+    assert_eq!(lines[0].orientation, Orientation::Vertical);
+    assert_eq!(lines[1].orientation, Orientation::Diagonal);
+    // Top end first once vertical: the third was given bottom end first
+    // and is reordered.
+    assert_eq!(lines[2].orientation, Orientation::Vertical);
+    assert!(lines[2].p1.y < lines[2].p2.y);
+    // A level camera leaves every line as it was, bit for bit.
+    cam.tilt_down = 0.0;
+    let mut same = lines.clone();
+    orient_to_plumb(&mut same, &cam, &p);
+    assert_eq!(same, lines);
+}
