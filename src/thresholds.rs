@@ -775,6 +775,7 @@ pub fn top_face_share(camera: &Camera, height_m: f64, depth_ratio: f64) -> f64 {
 }
 
 /// A value's meaningful range: `lo < v <= hi` (or `lo <= v` when `lo_inclusive`).
+#[derive(Clone, Copy)]
 struct Bound {
     lo: f64,
     lo_inclusive: bool,
@@ -800,25 +801,42 @@ const fn from(lo: f64, hi: f64, what: &'static str) -> Bound {
     }
 }
 
+/// A threshold's path in the file, its value, and its meaningful range.
+type Check = (&'static str, f64, Bound);
+
+const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
+const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
+const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
+// Angles in the view, turned into this camera's pixels: under a
+// right angle either side of the principal point.
+const VIEW: Bound = above(0.0, 89.0, "degrees of view (0..89]");
+const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
+
 impl Thresholds {
     /// Check every value lies in its meaningful range.
     pub fn validate(&self) -> Vec<Issue> {
-        let (e, m, t, o) = (
-            &self.edges,
-            &self.model_lines,
-            &self.matching,
-            &self.obstacles,
-        );
-        const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
-        const PX: Bound = from(0.0, 1.0e5, "pixels (>= 0)");
-        const SHARE: Bound = from(0.0, 1.0, "a share [0..1]");
-        // Angles in the view, turned into this camera's pixels: under a
-        // right angle either side of the principal point.
-        const VIEW: Bound = above(0.0, 89.0, "degrees of view (0..89]");
-        const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
-        let r = &self.refinement;
-        let mp = &self.map;
-        let checks: [(&str, f64, Bound); 99] = [
+        let checks = [
+            self.lines_and_matching_checks(),
+            self.obstacle_outlines_checks(),
+            self.obstacle_evidence_and_trust_checks(),
+            self.refinement_checks(),
+            self.map_checks(),
+        ]
+        .concat();
+        let mut issues: Vec<Issue> = checks
+            .iter()
+            .filter_map(|(path, v, b)| out_of_range(path, *v, b))
+            .collect();
+        issues.extend(self.calibration.validate());
+        issues
+    }
+
+    /// The line finder's, the model lines' and the matching's.
+    fn lines_and_matching_checks(&self) -> Vec<Check> {
+        let e = &self.edges;
+        let m = &self.model_lines;
+        let t = &self.matching;
+        vec![
             // Largest possible 3x3 Sobel magnitude on a 0..255 image: 4 * 255 * sqrt(2).
             (
                 "edges.gradient_magnitude_min",
@@ -891,6 +909,13 @@ impl Thresholds {
             ),
             ("matching.side_margin_deg", t.side_margin_deg, VIEW0),
             ("matching.bottom_margin_px", t.bottom_margin_px, PX),
+        ]
+    }
+
+    /// The obstacle search's: sides, faces and feet.
+    fn obstacle_outlines_checks(&self) -> Vec<Check> {
+        let o = &self.obstacles;
+        vec![
             (
                 "obstacles.robot_height_m",
                 o.robot_height_m,
@@ -976,6 +1001,14 @@ impl Thresholds {
                 o.side_edge_noise_multiple,
                 from(0.0, 100.0, "standard deviations [0..100]"),
             ),
+        ]
+    }
+
+    /// The line finder's levels, the frame's trust, the obstacle search's evidence and avoidance.
+    fn obstacle_evidence_and_trust_checks(&self) -> Vec<Check> {
+        let e = &self.edges;
+        let o = &self.obstacles;
+        vec![
             (
                 "edges.noise_multiple_min",
                 e.noise_multiple_min,
@@ -1070,6 +1103,13 @@ impl Thresholds {
                 self.avoidance.bisect_share,
                 from(0.0, 0.5, "a share [0..0.5]"),
             ),
+        ]
+    }
+
+    /// The pose refinement's.
+    fn refinement_checks(&self) -> Vec<Check> {
+        let r = &self.refinement;
+        vec![
             (
                 "refinement.iterations",
                 r.iterations as f64,
@@ -1184,6 +1224,13 @@ impl Thresholds {
                 r.flat_max_deg,
                 above(0.0, 45.0, "degrees (0..45]"),
             ),
+        ]
+    }
+
+    /// The obstacle map's.
+    fn map_checks(&self) -> Vec<Check> {
+        let mp = &self.map;
+        vec![
             ("map.base_row_sigma_deg", mp.base_row_sigma_deg, VIEW),
             ("map.column_sigma_deg", mp.column_sigma_deg, VIEW),
             (
@@ -1236,13 +1283,7 @@ impl Thresholds {
                 mp.move_min_m,
                 from(0.0, 100.0, "metres [0..100]"),
             ),
-        ];
-        let mut issues: Vec<Issue> = checks
-            .iter()
-            .filter_map(|(path, v, b)| out_of_range(path, *v, b))
-            .collect();
-        issues.extend(self.calibration.validate());
-        issues
+        ]
     }
 }
 
