@@ -404,6 +404,295 @@ pub fn isolate_explained(
     (boxes, unranged, trials.0.unwrap_or_default())
 }
 
+/// What every pair search of one frame reads: the classified lines, the
+/// sides found among them, the kept horizontal (bottom to top) and vertical
+/// lines, the thresholds and the evidence.
+#[derive(Clone, Copy)]
+struct Search<'a> {
+    lines: &'a [ClassifiedLine],
+    sides: &'a [Side],
+    h: &'a [usize],
+    v: &'a [usize],
+    t: &'a ObstacleThresholds,
+    ev: &'a Evidence<'a>,
+}
+
+/// What the pair searches found so far: the boxes, the outlines rejected
+/// with a reason to report, and which sides bound a box on their right (as
+/// its left side) or left.
+#[derive(Default)]
+struct Found {
+    boxes: Vec<PixelBox>,
+    rejected: Vec<Unranged>,
+    as_left: Vec<bool>,
+    as_right: Vec<bool>,
+}
+
+/// The thesis's single-object search: the leftmost side and the first side
+/// far enough right of it.
+fn pair_first_sides(s: Search<'_>, found: &mut Found, trials: &mut Trials) {
+    let Search {
+        lines,
+        sides,
+        h,
+        v,
+        t,
+        ev,
+    } = s;
+    let Found {
+        boxes, rejected, ..
+    } = found;
+    if let Some(l) = sides.first()
+        && let Some(r) = sides.iter().find(|r| r.x > l.x + t.side_separation_min_px)
+    {
+        let (res, bases) = complete(lines, l, r, (h, v), t, ev);
+        trials.completed(PairSearch::Lines, l, r, &res, bases);
+        match res {
+            Ok(b) => boxes.push(b),
+            Err(f) => rejected.extend(f.unranged().map(|u| *u)),
+        }
+    }
+}
+
+/// The multi-object search: each side with its nearest partner to the right
+/// that completes an outline.
+fn pair_sides(s: Search<'_>, found: &mut Found, trials: &mut Trials) {
+    let Search {
+        lines,
+        sides,
+        h,
+        v,
+        t,
+        ev,
+    } = s;
+    let Found {
+        boxes,
+        rejected,
+        as_left,
+        as_right,
+    } = found;
+    *as_left = vec![false; sides.len()];
+    *as_right = vec![false; sides.len()];
+    let mut i = 0;
+    while i < sides.len() {
+        let mut first_reject = None;
+        let mut found = None;
+        for j in i + 1..sides.len() {
+            if sides[j].x <= sides[i].x + t.side_separation_min_px {
+                continue;
+            }
+            // A slanted side is a near obstacle's, or nothing.
+            if (sides[i].slanted || sides[j].slanted) && !(sides[i].to_bottom && sides[j].to_bottom)
+            {
+                continue;
+            }
+            // A side standing between the two across their shared rows
+            // is an edge inside the box: the pair is not one face.
+            // (A turned box's corner, or tape on its face, splits it
+            // into faces that share sides; `merge_faces` joins them.)
+            let pair = [Some(&sides[i]), Some(&sides[j])];
+            if (i + 1..j).any(|k| blocks(&sides[k], &sides[i], &sides[j], t)) {
+                trials.note(PairSearch::Lines, pair, || PairOutcome::Rejected {
+                    why: PairRejection::SideBetween,
+                });
+                continue;
+            }
+            let (res, bases) = complete(lines, &sides[i], &sides[j], (h, v), t, ev);
+            trials.completed(PairSearch::Lines, &sides[i], &sides[j], &res, bases);
+            match res {
+                Ok(b) => {
+                    found = Some((j, b));
+                    break;
+                }
+                Err(f) => {
+                    if first_reject.is_none() {
+                        first_reject = f.unranged();
+                    }
+                }
+            }
+        }
+        // Every side gets its nearest partner: a pair found does not
+        // hide the sides between them, which may belong to a nearer or
+        // farther object at other rows (a box before a far door).
+        match found {
+            Some((j, b)) => {
+                as_left[i] = true;
+                as_right[j] = true;
+                boxes.push(b);
+            }
+            None => rejected.extend(first_reject.map(|u: Box<Unranged>| *u)),
+        }
+        i += 1;
+    }
+}
+
+/// A side left without a partner: the other side may be too faint for the
+/// line finder (a box against a background of its own brightness), or out
+/// of view. Look for it in the frame, next to the side on either hand. A
+/// side that bounds a box on one hand only (a turned box's corner, whose
+/// side face was paired) may still have a face running out of view on
+/// the other: there only the image border is taken (a partial box).
+fn pair_in_frame(s: Search<'_>, frame: &RgbImage, found: &mut Found, trials: &mut Trials) {
+    let Search {
+        lines,
+        sides,
+        h,
+        v,
+        t,
+        ev,
+    } = s;
+    let Found {
+        boxes,
+        rejected,
+        as_left,
+        as_right,
+    } = found;
+    // A box explains a side that stands in its columns and shares most of
+    // its rows (as two sides of one object do): a box found higher up,
+    // at the end of the hall, says nothing of a side below it.
+    let covered = |s: &Side, boxes: &[PixelBox]| {
+        boxes.iter().any(|b| {
+            s.x >= b.left - t.side_join_column_px
+                && s.x <= b.right + t.side_join_column_px
+                && share_rows((s.top, s.bottom), (b.top, b.bottom), t)
+        })
+    };
+    for (k, side) in sides.iter().enumerate() {
+        // A slanted side pairs only with another side out of view.
+        if side.slanted {
+            continue;
+        }
+        let used = |v: &Vec<bool>| v.get(k).copied().unwrap_or(false);
+        let border_only = covered(side, boxes);
+        if border_only && used(as_left) == used(as_right) {
+            continue;
+        }
+        // Both hands are searched: a step beside the side on the wrong
+        // hand (a shadow, the floor's reflection of a wall) can complete a
+        // narrow outline too. The side bounds one face, so of two
+        // outlines the wider (the face the side's line was found on) is kept.
+        let mut found: Option<PixelBox> = None;
+        for hand in [1.0, -1.0] {
+            if border_only && used(if hand > 0.0 { as_left } else { as_right }) {
+                continue;
+            }
+            let search = if hand > 0.0 {
+                PairSearch::FrameRight
+            } else {
+                PairSearch::FrameLeft
+            };
+            let Some(other) = other_side(frame, side, hand, ev.horizon_row, t) else {
+                let alone = if hand > 0.0 {
+                    [Some(side), None]
+                } else {
+                    [None, Some(side)]
+                };
+                trials.note(search, alone, || PairOutcome::Rejected {
+                    why: PairRejection::NoPartnerInFrame,
+                });
+                continue;
+            };
+            let (l, r) = if hand > 0.0 {
+                (side, &other)
+            } else {
+                (&other, side)
+            };
+            if border_only && !other.border {
+                trials.note(search, [Some(l), Some(r)], || PairOutcome::Rejected {
+                    why: PairRejection::OnlyBorderTaken,
+                });
+                continue;
+            }
+            let (res, bases) = complete(lines, l, r, (h, v), t, ev);
+            trials.completed(search, l, r, &res, bases);
+            match res {
+                Ok(b) => {
+                    if found
+                        .as_ref()
+                        .is_none_or(|f| b.right - b.left > f.right - f.left)
+                    {
+                        found = Some(b);
+                    }
+                }
+                // An outline whose foot a nearer object hides, or whose
+                // sides run on past its base, is reported with its reason.
+                Err(Fail::Unranged(u))
+                    if matches!(
+                        u.reason,
+                        UnrangedReason::BaseHidden | UnrangedReason::SidesPastBase
+                    ) =>
+                {
+                    if !rejected.iter().any(|v| v.pixel_box == u.pixel_box) {
+                        rejected.push(*u)
+                    }
+                }
+                Err(_) => {}
+            }
+        }
+        boxes.extend(found);
+    }
+}
+
+/// A doubtful foot (see `PixelBox::doubtful_foot`): the step taken does
+/// not reach one side, so that side may be a line of something beside
+/// the object (a nearer box's edge, a door's) and the object's own side
+/// too faint or too short for the line finder. Look for it in the frame,
+/// inward from each of the sides that are lines; an outline there whose
+/// foot is no longer doubtful is the object.
+fn retry_doubtful_feet(
+    s: Search<'_>,
+    frame: &RgbImage,
+    boxes: &mut [PixelBox],
+    trials: &mut Trials,
+) {
+    let Search {
+        lines,
+        sides,
+        h,
+        v,
+        t,
+        ev,
+    } = s;
+    for b in boxes.iter_mut().filter(|b| b.doubtful_foot) {
+        let mut best: Option<PixelBox> = None;
+        for (line, hand) in [(b.left_line, 1.0), (b.right_line, -1.0)] {
+            let Some(side) = line.and_then(|i| sides.iter().find(|s| s.lines.first() == Some(&i)))
+            else {
+                continue;
+            };
+            let Some(other) = other_side(frame, side, hand, ev.horizon_row, t) else {
+                continue;
+            };
+            let inside = if hand > 0.0 {
+                other.x < b.right - t.side_join_column_px
+            } else {
+                other.x > b.left + t.side_join_column_px
+            };
+            if other.border || !inside {
+                continue;
+            }
+            let (l, r, search) = if hand > 0.0 {
+                (side, &other, PairSearch::FrameRight)
+            } else {
+                (&other, side, PairSearch::FrameLeft)
+            };
+            let (res, bases) = complete(lines, l, r, (h, v), t, ev);
+            trials.completed(search, l, r, &res, bases);
+            if let Ok(n) = res
+                && !n.doubtful_foot
+                && best
+                    .as_ref()
+                    .is_none_or(|f| n.right - n.left > f.right - f.left)
+            {
+                best = Some(n);
+            }
+        }
+        if let Some(n) = best {
+            *b = n;
+        }
+    }
+}
+
 fn isolate_with(
     lines: &[ClassifiedLine],
     method: IsolationMethod,
@@ -426,219 +715,28 @@ fn isolate_with(
     let h = sorted_horizontals(lines);
     // Every kept vertical line, for the tests of a nearer object in front.
     let v = kept_obstacle_lines(lines, Orientation::Vertical);
-    let mut boxes = Vec::new();
-    let mut rejected: Vec<Unranged> = Vec::new();
-    // Which sides bound a box on their right (as its left side), or left.
-    let (mut as_left, mut as_right) = (Vec::new(), Vec::new());
+    let search = Search {
+        lines,
+        sides: &sides,
+        h: &h,
+        v: &v,
+        t,
+        ev,
+    };
+    let mut found = Found::default();
     match method {
-        IsolationMethod::SingleObject => {
-            if let Some(l) = sides.first()
-                && let Some(r) = sides.iter().find(|r| r.x > l.x + t.side_separation_min_px)
-            {
-                let (res, bases) = complete(lines, l, r, (&h, &v), t, ev);
-                trials.completed(PairSearch::Lines, l, r, &res, bases);
-                match res {
-                    Ok(b) => boxes.push(b),
-                    Err(f) => rejected.extend(f.unranged().map(|u| *u)),
-                }
-            }
-        }
-        IsolationMethod::MultiObject => {
-            as_left = vec![false; sides.len()];
-            as_right = vec![false; sides.len()];
-            let mut i = 0;
-            while i < sides.len() {
-                let mut first_reject = None;
-                let mut found = None;
-                for j in i + 1..sides.len() {
-                    if sides[j].x <= sides[i].x + t.side_separation_min_px {
-                        continue;
-                    }
-                    // A slanted side is a near obstacle's, or nothing.
-                    if (sides[i].slanted || sides[j].slanted)
-                        && !(sides[i].to_bottom && sides[j].to_bottom)
-                    {
-                        continue;
-                    }
-                    // A side standing between the two across their shared rows
-                    // is an edge inside the box: the pair is not one face.
-                    // (A turned box's corner, or tape on its face, splits it
-                    // into faces that share sides; `merge_faces` joins them.)
-                    let pair = [Some(&sides[i]), Some(&sides[j])];
-                    if (i + 1..j).any(|k| blocks(&sides[k], &sides[i], &sides[j], t)) {
-                        trials.note(PairSearch::Lines, pair, || PairOutcome::Rejected {
-                            why: PairRejection::SideBetween,
-                        });
-                        continue;
-                    }
-                    let (res, bases) = complete(lines, &sides[i], &sides[j], (&h, &v), t, ev);
-                    trials.completed(PairSearch::Lines, &sides[i], &sides[j], &res, bases);
-                    match res {
-                        Ok(b) => {
-                            found = Some((j, b));
-                            break;
-                        }
-                        Err(f) => {
-                            if first_reject.is_none() {
-                                first_reject = f.unranged();
-                            }
-                        }
-                    }
-                }
-                // Every side gets its nearest partner: a pair found does not
-                // hide the sides between them, which may belong to a nearer or
-                // farther object at other rows (a box before a far door).
-                match found {
-                    Some((j, b)) => {
-                        as_left[i] = true;
-                        as_right[j] = true;
-                        boxes.push(b);
-                    }
-                    None => rejected.extend(first_reject.map(|u: Box<Unranged>| *u)),
-                }
-                i += 1;
-            }
-        }
+        IsolationMethod::SingleObject => pair_first_sides(search, &mut found, &mut trials),
+        IsolationMethod::MultiObject => pair_sides(search, &mut found, &mut trials),
     }
-    // A side left without a partner: the other side may be too faint for the
-    // line finder (a box against a background of its own brightness), or out
-    // of view. Look for it in the frame, next to the side on either hand. A
-    // side that bounds a box on one hand only (a turned box's corner, whose
-    // side face was paired) may still have a face running out of view on
-    // the other: there only the image border is taken (a partial box).
     if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
-        // A box explains a side that stands in its columns and shares most of
-        // its rows (as two sides of one object do): a box found higher up,
-        // at the end of the hall, says nothing of a side below it.
-        let covered = |s: &Side, boxes: &[PixelBox]| {
-            boxes.iter().any(|b| {
-                s.x >= b.left - t.side_join_column_px
-                    && s.x <= b.right + t.side_join_column_px
-                    && share_rows((s.top, s.bottom), (b.top, b.bottom), t)
-            })
-        };
-        for (k, side) in sides.iter().enumerate() {
-            // A slanted side pairs only with another side out of view.
-            if side.slanted {
-                continue;
-            }
-            let used = |v: &Vec<bool>| v.get(k).copied().unwrap_or(false);
-            let border_only = covered(side, &boxes);
-            if border_only && used(&as_left) == used(&as_right) {
-                continue;
-            }
-            // Both hands are searched: a step beside the side on the wrong
-            // hand (a shadow, the floor's reflection of a wall) can complete a
-            // narrow outline too. The side bounds one face, so of two
-            // outlines the wider (the face the side's line was found on) is kept.
-            let mut found: Option<PixelBox> = None;
-            for hand in [1.0, -1.0] {
-                if border_only && used(if hand > 0.0 { &as_left } else { &as_right }) {
-                    continue;
-                }
-                let search = if hand > 0.0 {
-                    PairSearch::FrameRight
-                } else {
-                    PairSearch::FrameLeft
-                };
-                let Some(other) = other_side(frame, side, hand, ev.horizon_row, t) else {
-                    let alone = if hand > 0.0 {
-                        [Some(side), None]
-                    } else {
-                        [None, Some(side)]
-                    };
-                    trials.note(search, alone, || PairOutcome::Rejected {
-                        why: PairRejection::NoPartnerInFrame,
-                    });
-                    continue;
-                };
-                let (l, r) = if hand > 0.0 {
-                    (side, &other)
-                } else {
-                    (&other, side)
-                };
-                if border_only && !other.border {
-                    trials.note(search, [Some(l), Some(r)], || PairOutcome::Rejected {
-                        why: PairRejection::OnlyBorderTaken,
-                    });
-                    continue;
-                }
-                let (res, bases) = complete(lines, l, r, (&h, &v), t, ev);
-                trials.completed(search, l, r, &res, bases);
-                match res {
-                    Ok(b) => {
-                        if found
-                            .as_ref()
-                            .is_none_or(|f| b.right - b.left > f.right - f.left)
-                        {
-                            found = Some(b);
-                        }
-                    }
-                    // An outline whose foot a nearer object hides, or whose
-                    // sides run on past its base, is reported with its reason.
-                    Err(Fail::Unranged(u))
-                        if matches!(
-                            u.reason,
-                            UnrangedReason::BaseHidden | UnrangedReason::SidesPastBase
-                        ) =>
-                    {
-                        if !rejected.iter().any(|v| v.pixel_box == u.pixel_box) {
-                            rejected.push(*u)
-                        }
-                    }
-                    Err(_) => {}
-                }
-            }
-            boxes.extend(found);
-        }
+        pair_in_frame(search, frame, &mut found, &mut trials);
+        retry_doubtful_feet(search, frame, &mut found.boxes, &mut trials);
     }
-    // A doubtful foot (see `PixelBox::doubtful_foot`): the step taken does
-    // not reach one side, so that side may be a line of something beside
-    // the object (a nearer box's edge, a door's) and the object's own side
-    // too faint or too short for the line finder. Look for it in the frame,
-    // inward from each of the sides that are lines; an outline there whose
-    // foot is no longer doubtful is the object.
-    if let (IsolationMethod::MultiObject, Some(frame)) = (method, ev.frame) {
-        for b in boxes.iter_mut().filter(|b| b.doubtful_foot) {
-            let mut best: Option<PixelBox> = None;
-            for (line, hand) in [(b.left_line, 1.0), (b.right_line, -1.0)] {
-                let Some(side) =
-                    line.and_then(|i| sides.iter().find(|s| s.lines.first() == Some(&i)))
-                else {
-                    continue;
-                };
-                let Some(other) = other_side(frame, side, hand, ev.horizon_row, t) else {
-                    continue;
-                };
-                let inside = if hand > 0.0 {
-                    other.x < b.right - t.side_join_column_px
-                } else {
-                    other.x > b.left + t.side_join_column_px
-                };
-                if other.border || !inside {
-                    continue;
-                }
-                let (l, r, search) = if hand > 0.0 {
-                    (side, &other, PairSearch::FrameRight)
-                } else {
-                    (&other, side, PairSearch::FrameLeft)
-                };
-                let (res, bases) = complete(lines, l, r, (&h, &v), t, ev);
-                trials.completed(search, l, r, &res, bases);
-                if let Ok(n) = res
-                    && !n.doubtful_foot
-                    && best
-                        .as_ref()
-                        .is_none_or(|f| n.right - n.left > f.right - f.left)
-                {
-                    best = Some(n);
-                }
-            }
-            if let Some(n) = best {
-                *b = n;
-            }
-        }
-    }
+    let Found {
+        boxes,
+        mut rejected,
+        ..
+    } = found;
     let boxes = merge_faces(boxes, t, ev.camera);
     let boxes = without_hidden(boxes, t);
     // A rejected outline that a found box covers is that box seen wrongly.
