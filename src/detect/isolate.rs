@@ -1565,49 +1565,16 @@ fn face_rows(
         return Err(Fail::Rejected(PairRejection::NoTopStep));
     }
     let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
-    let mut fallback: Option<(f64, base::BaseChoice)> = None;
-    for &top in &tops {
-        if below_mirror(frame, (l, r), &tops, top, t) {
-            continue;
-        }
-        // Every step below the top is a hypothesis for the foot (see
-        // `super::base`): a face's own edges (a label, tape, a crate's
-        // ribs) come first, and on a glossy floor the reflection below
-        // holds steps stronger than the contact line.
-        let steps = rows.steps(lo.max(top + t.top_gap_min_px), hi, t.base_step_min);
-        let Some(last) = steps.last() else {
-            continue;
-        };
-        let edges = SideEdges::measure(
-            frame,
-            (!l.border).then_some(l.x),
-            (!r.border).then_some(r.x),
-            top,
-            last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
-        );
-        let nearer_top =
-            |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
-        let face = base::Face {
-            frame,
-            left,
-            floor: ev.floor,
-            right,
-            top,
-            line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
-            edges: &edges,
-            camera: ev.camera,
-            nearer_top: &nearer_top,
-        };
-        let choice = base::choose(&steps, &face, t);
-        // A higher top only when no foot under this one is plausible at all.
-        let done = choice.consistent || choice.hypotheses.iter().any(|h| h.plausible());
-        if fallback.is_none() || choice.consistent {
-            fallback = Some((top, choice));
-        }
-        if done {
-            break;
-        }
-    }
+    let fallback = foot_under_tops(
+        frame,
+        rows,
+        (lines, verticals),
+        (l, r),
+        (lo, hi),
+        &tops,
+        t,
+        ev,
+    );
     // Both sides run down out of view and no foot in view is consistent:
     // the foot is below the image, nearer than its bottom row's floor.
     // An object's sides are edges as sharp as the optics; the edges of a
@@ -1619,16 +1586,8 @@ fn face_rows(
     // As sharp as the frame's own physical edges, or nearly.
     // (An ideal step has sharpness 1; a thin dark trim along an edge, as a
     // door frame has, reads above it.)
-    let sharp_min = ev.edge_sharpness.map_or(t.near_side_sharpness_min, |r| {
-        (t.near_side_sharpness_share * r.min(1.0)).max(t.near_side_sharpness_min)
-    });
-    let sharp = |s: &Side| {
-        let rows = (0.5 * (s.top.max(tops[0]) + s.bottom), s.bottom);
-        base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
-            .is_some_and(|v| v >= sharp_min)
-            && base::step_share(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
-                .is_none_or(|v| v >= t.near_side_step_share_min)
-    };
+    let sharp_min = sharp_min(t, ev);
+    let sharp = |s: &Side| near_side_sharp(frame, s, tops[0], sharp_min, t);
     let near = l.to_bottom
         && r.to_bottom
         && fallback.as_ref().is_none_or(|f| !f.1.consistent)
@@ -1741,6 +1700,95 @@ fn face_rows(
     }
 }
 
+/// [`face_rows`]' search over the candidate tops, lowest first: each top's
+/// candidate feet ([`base::choose`]), until a top with a consistent or a
+/// plausible foot; the first consistent choice, or the first top's, as the
+/// fallback.
+#[allow(clippy::too_many_arguments)]
+fn foot_under_tops(
+    frame: &RgbImage,
+    rows: &Rows,
+    (lines, verticals): (&[ClassifiedLine], &[usize]),
+    (l, r): (&Side, &Side),
+    (lo, hi): (f64, f64),
+    tops: &[f64],
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+) -> Option<(f64, base::BaseChoice)> {
+    let (left, right) = (l.x, r.x);
+    let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
+    let mut fallback: Option<(f64, base::BaseChoice)> = None;
+    for &top in tops {
+        if below_mirror(frame, (l, r), tops, top, t) {
+            continue;
+        }
+        // Every step below the top is a hypothesis for the foot (see
+        // `super::base`): a face's own edges (a label, tape, a crate's
+        // ribs) come first, and on a glossy floor the reflection below
+        // holds steps stronger than the contact line.
+        let steps = rows.steps(lo.max(top + t.top_gap_min_px), hi, t.base_step_min);
+        let Some(last) = steps.last() else {
+            continue;
+        };
+        let edges = SideEdges::measure(
+            frame,
+            (!l.border).then_some(l.x),
+            (!r.border).then_some(r.x),
+            top,
+            last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
+        );
+        let nearer_top =
+            |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
+        let face = base::Face {
+            frame,
+            left,
+            floor: ev.floor,
+            right,
+            top,
+            line_ends: lines_both.then(|| l.bottom.min(r.bottom)),
+            edges: &edges,
+            camera: ev.camera,
+            nearer_top: &nearer_top,
+        };
+        let choice = base::choose(&steps, &face, t);
+        // A higher top only when no foot under this one is plausible at all.
+        let done = choice.consistent || choice.hypotheses.iter().any(|h| h.plausible());
+        if fallback.is_none() || choice.consistent {
+            fallback = Some((top, choice));
+        }
+        if done {
+            break;
+        }
+    }
+    fallback
+}
+
+/// How sharp a near object's sides must be: as sharp as the frame's own
+/// physical edges, or nearly. (An ideal step has sharpness 1; a thin dark
+/// trim along an edge, as a door frame has, reads above it.)
+fn sharp_min(t: &ObstacleThresholds, ev: &Evidence<'_>) -> f64 {
+    ev.edge_sharpness.map_or(t.near_side_sharpness_min, |r| {
+        (t.near_side_sharpness_share * r.min(1.0)).max(t.near_side_sharpness_min)
+    })
+}
+
+/// Is side `s` below the face's top `top` a sharp object edge (over its
+/// lower half, the vertical edge below a top face), and a step rather than
+/// a line along it? See [`face_rows`] on near objects.
+fn near_side_sharp(
+    frame: &RgbImage,
+    s: &Side,
+    top: f64,
+    sharp_min: f64,
+    t: &ObstacleThresholds,
+) -> bool {
+    let rows = (0.5 * (s.top.max(top) + s.bottom), s.bottom);
+    base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+        .is_some_and(|v| v >= sharp_min)
+        && base::step_share(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+            .is_none_or(|v| v >= t.near_side_step_share_min)
+}
+
 /// Is `top`, one of a pair's candidate tops with another above it, the foot
 /// of the object above with its mirror image in a glossy floor below? Both
 /// sides (image lines) then run on from the object into the image, and the
@@ -1821,6 +1869,99 @@ fn complete(
 }
 
 /// [`complete`], leaving the base hypotheses tested in `bases`.
+/// An outline's top and foot rows, the horizontal lines (if any) they lie
+/// along, and what shows the foot.
+struct OutlineRows {
+    bottom: f64,
+    top: f64,
+    bottom_line: Option<usize>,
+    top_line: Option<usize>,
+    base: BaseEvidence,
+}
+
+/// The rows of a pair's outline from the frame: its top and its foot
+/// ([`face_rows`]), the top moved down to the front top edge when the box's
+/// top face shows, and each snapped to a horizontal image line along it;
+/// with the lines they were snapped to and the foot's evidence.
+fn outline_rows_in_frame(
+    frame: &RgbImage,
+    (lines, verticals, spanning): (&[ClassifiedLine], &[usize], &[usize]),
+    (l, r): (&Side, &Side),
+    (upper, lo, hi): (f64, f64, f64),
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+    bases: &mut Vec<BaseHypothesis>,
+) -> Result<OutlineRows, Fail> {
+    let (left, right) = (l.x, r.x);
+    let line_near = |y: f64| {
+        spanning
+            .iter()
+            .copied()
+            .filter(|&h| (row(&lines[h].line) - y).abs() <= t.line_snap_px)
+            .min_by(|&a, &b| {
+                (row(&lines[a].line) - y)
+                    .abs()
+                    .total_cmp(&(row(&lines[b].line) - y).abs())
+            })
+    };
+    let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t) else {
+        return Err(Fail::Rejected(PairRejection::FaceTooNarrow));
+    };
+    let FaceRows { top, bottom, base } = face_rows(
+        frame,
+        &rows,
+        lines,
+        verticals,
+        (l, r),
+        (lo, hi),
+        t,
+        ev,
+        bases,
+    )?;
+    // Seen from above its top, a box shows its top face as a band
+    // between the back and the front top edges; the height is the
+    // front face's, so the top is the band's lower edge: the lowest
+    // step within `top_face_band` of the box's height below the top found.
+    let band = (t.top_face_band * (bottom - top)).max(t.profile_window_px);
+    let mut front = top;
+    let mut y = top + PAST_STEP_ROWS;
+    while let Some((f, _)) = rows.first(
+        y,
+        (top + band).min(bottom - t.top_gap_min_px),
+        t.base_step_min,
+    ) {
+        front = f;
+        // Always forward: a step's refined position may lie a little
+        // before where the search started.
+        y = f.max(y) + PAST_STEP_ROWS;
+    }
+    // A line fit across the whole face lower in the band is the
+    // front top edge too, where the two faces' shades differ too
+    // little for the profile's step (one box's faces under one
+    // light): from a tall mount the top face is a fifth of the
+    // box's image height at 3.5 m.
+    let band_end = (top + band).min(bottom - t.top_gap_min_px);
+    if let Some(y) = spanning
+        .iter()
+        .map(|&h| row(&lines[h].line))
+        .filter(|&y| y > front + PAST_STEP_ROWS && y < band_end)
+        .max_by(f64::total_cmp)
+    {
+        front = y;
+    }
+    let top = front;
+    // A line fit along the same edge is more precise than the profile.
+    let bl = line_near(bottom);
+    let tl = line_near(top);
+    Ok(OutlineRows {
+        bottom: bl.map_or(bottom, |h| row(&lines[h].line)),
+        top: tl.map_or(top, |h| row(&lines[h].line)),
+        bottom_line: bl,
+        top_line: tl,
+        base,
+    })
+}
+
 fn complete_with(
     lines: &[ClassifiedLine],
     l: &Side,
@@ -1850,76 +1991,18 @@ fn complete_with(
     if hi <= lo {
         return no(PairRejection::NoRoomForBase);
     }
-    let line_near = |y: f64| {
-        spanning
-            .iter()
-            .copied()
-            .filter(|&h| (row(&lines[h].line) - y).abs() <= t.line_snap_px)
-            .min_by(|&a, &b| {
-                (row(&lines[a].line) - y)
-                    .abs()
-                    .total_cmp(&(row(&lines[b].line) - y).abs())
-            })
-    };
     let (bottom, top, bottom_line, top_line, base) = match ev.frame {
         Some(frame) => {
-            let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t)
-            else {
-                return no(PairRejection::FaceTooNarrow);
-            };
-            let FaceRows { top, bottom, base } = face_rows(
+            let o = outline_rows_in_frame(
                 frame,
-                &rows,
-                lines,
-                verticals,
+                (lines, verticals, &spanning),
                 (l, r),
-                (lo, hi),
+                (upper, lo, hi),
                 t,
                 ev,
                 bases,
             )?;
-            // Seen from above its top, a box shows its top face as a band
-            // between the back and the front top edges; the height is the
-            // front face's, so the top is the band's lower edge: the lowest
-            // step within `top_face_band` of the box's height below the top found.
-            let band = (t.top_face_band * (bottom - top)).max(t.profile_window_px);
-            let mut front = top;
-            let mut y = top + PAST_STEP_ROWS;
-            while let Some((f, _)) = rows.first(
-                y,
-                (top + band).min(bottom - t.top_gap_min_px),
-                t.base_step_min,
-            ) {
-                front = f;
-                // Always forward: a step's refined position may lie a little
-                // before where the search started.
-                y = f.max(y) + PAST_STEP_ROWS;
-            }
-            // A line fit across the whole face lower in the band is the
-            // front top edge too, where the two faces' shades differ too
-            // little for the profile's step (one box's faces under one
-            // light): from a tall mount the top face is a fifth of the
-            // box's image height at 3.5 m.
-            let band_end = (top + band).min(bottom - t.top_gap_min_px);
-            if let Some(y) = spanning
-                .iter()
-                .map(|&h| row(&lines[h].line))
-                .filter(|&y| y > front + PAST_STEP_ROWS && y < band_end)
-                .max_by(f64::total_cmp)
-            {
-                front = y;
-            }
-            let top = front;
-            // A line fit along the same edge is more precise than the profile.
-            let bl = line_near(bottom);
-            let tl = line_near(top);
-            (
-                bl.map_or(bottom, |h| row(&lines[h].line)),
-                tl.map_or(top, |h| row(&lines[h].line)),
-                bl,
-                tl,
-                base,
-            )
+            (o.bottom, o.top, o.bottom_line, o.top_line, o.base)
         }
         None => {
             let Some(&b) = spanning.first() else {
@@ -2016,6 +2099,29 @@ fn complete_with(
         base_at_sides,
         side_face: None,
     };
+    ranged(pixel_box, lines, (l, r), (hidden, hidden_row), t, ev)
+}
+
+/// The outline of a pair as a box, unless it cannot be ranged: its foot is
+/// hidden by a nearer object (`hidden`, the row `hidden_row` cut by it),
+/// above the horizon or off the visible floor, it has no height, the model
+/// is seen through it, a side stops short of the foot, or both run on past
+/// it farther than a mirror image reaches.
+fn ranged(
+    pixel_box: PixelBox,
+    lines: &[ClassifiedLine],
+    (l, r): (&Side, &Side),
+    (hidden, hidden_row): (bool, Option<f64>),
+    t: &ObstacleThresholds,
+    ev: &Evidence<'_>,
+) -> Result<PixelBox, Fail> {
+    let PixelBox {
+        left,
+        right,
+        top,
+        bottom,
+        ..
+    } = pixel_box;
     let reject = |reason| {
         Err(Fail::Unranged(Box::new(Unranged {
             pixel_box: pixel_box.clone(),
