@@ -300,16 +300,7 @@ fn gauss_newton(
         } else {
             t.gate_start_px + (t.gate_end_px - t.gate_start_px) * k as f64 / (n - 1) as f64
         };
-        // Re-projected model lines by the kind of image line they can pair with.
-        let (mut vertical, mut flat) = (Vec::new(), Vec::new());
-        for (j, l) in model.iter().enumerate() {
-            match LineFrame::new(l, rp, as_pose(&x), t.flat_max_deg) {
-                Some(f) if f.vertical => vertical.push((j, f)),
-                Some(f) if f.flat => flat.push((j, f)),
-                _ => {}
-            }
-        }
-        let (vertical, flat) = (Lanes::new(vertical, true), Lanes::new(flat, false));
+        let (vertical, flat) = lanes_at(model, rp, &x, t);
         let pairs = associate(scored, &vertical, &flat, gate);
         out.lines_matched = pairs.len();
         if pairs.len() < t.lines_min as usize {
@@ -321,40 +312,7 @@ fn gauss_newton(
             break;
         }
         out.iterations = k + 1;
-        // Residuals: signed distances of both image endpoints from the model
-        // line through its re-projected ends; Jacobian by central differences.
-        let residuals = |x: &[f64; 3], r: &mut Vec<f64>| {
-            r.clear();
-            for p in &pairs {
-                let ends = rp.line(&model[p.model], as_pose(x));
-                let frame = ends.and_then(|(a, b)| line_frame(a, b).map(|f| (a, f)));
-                for e in p.ends {
-                    // A line pushed behind the near plane by a trial step adds nothing.
-                    r.push(
-                        frame.map_or(0.0, |(a, (ux, uy, _))| (e.x - a.x) * uy - (e.y - a.y) * ux),
-                    );
-                }
-            }
-        };
-        let mut r0 = Vec::new();
-        residuals(&x, &mut r0);
-        // Central differences: steps far below any pose change that matters
-        // (0.01 mm, 0.00006 deg) yet far above rounding at these magnitudes.
-        let steps = [1e-5, 1e-5, 1e-6];
-        let mut jac: [Vec<f64>; 3] = Default::default();
-        let (mut rp_, mut rm_) = (Vec::new(), Vec::new());
-        for (c, h) in steps.iter().enumerate() {
-            let (mut xp, mut xm) = (x, x);
-            xp[c] += h;
-            xm[c] -= h;
-            residuals(&xp, &mut rp_);
-            residuals(&xm, &mut rm_);
-            jac[c] = rp_
-                .iter()
-                .zip(&rm_)
-                .map(|(a, b)| (a - b) / (2.0 * h))
-                .collect();
-        }
+        let (r0, jac) = residuals_and_jacobian(&pairs, model, rp, &x);
         // Cauchy-weighted normal equations (IRLS): w = 1 / (1 + (r / c)^2).
         let mut hm = Matrix3::zeros();
         let mut g = Vector3::zeros();
@@ -414,6 +372,67 @@ fn gauss_newton(
     }
     out.offset = as_pose(&x);
     out
+}
+
+/// The model lines re-projected at pose correction `x`, by the kind of
+/// image line they can pair with: vertical, and flat.
+fn lanes_at(
+    model: &[ModelLine],
+    rp: &Reprojector,
+    x: &[f64; 3],
+    t: &RefinementThresholds,
+) -> (Lanes, Lanes) {
+    let (mut vertical, mut flat) = (Vec::new(), Vec::new());
+    for (j, l) in model.iter().enumerate() {
+        match LineFrame::new(l, rp, as_pose(x), t.flat_max_deg) {
+            Some(f) if f.vertical => vertical.push((j, f)),
+            Some(f) if f.flat => flat.push((j, f)),
+            _ => {}
+        }
+    }
+    (Lanes::new(vertical, true), Lanes::new(flat, false))
+}
+
+/// The residuals at pose correction `x`, the signed distances of both
+/// image endpoints of each pair from the model line through its
+/// re-projected ends, and their Jacobian by central differences.
+fn residuals_and_jacobian(
+    pairs: &[Pair],
+    model: &[ModelLine],
+    rp: &Reprojector,
+    x: &[f64; 3],
+) -> (Vec<f64>, [Vec<f64>; 3]) {
+    let residuals = |x: &[f64; 3], r: &mut Vec<f64>| {
+        r.clear();
+        for p in pairs {
+            let ends = rp.line(&model[p.model], as_pose(x));
+            let frame = ends.and_then(|(a, b)| line_frame(a, b).map(|f| (a, f)));
+            for e in p.ends {
+                // A line pushed behind the near plane by a trial step adds nothing.
+                r.push(frame.map_or(0.0, |(a, (ux, uy, _))| (e.x - a.x) * uy - (e.y - a.y) * ux));
+            }
+        }
+    };
+    let mut r0 = Vec::new();
+    residuals(x, &mut r0);
+    // Central differences: steps far below any pose change that matters
+    // (0.01 mm, 0.00006 deg) yet far above rounding at these magnitudes.
+    let steps = [1e-5, 1e-5, 1e-6];
+    let mut jac: [Vec<f64>; 3] = Default::default();
+    let (mut rp_, mut rm_) = (Vec::new(), Vec::new());
+    for (c, h) in steps.iter().enumerate() {
+        let (mut xp, mut xm) = (*x, *x);
+        xp[c] += h;
+        xm[c] -= h;
+        residuals(&xp, &mut rp_);
+        residuals(&xm, &mut rm_);
+        jac[c] = rp_
+            .iter()
+            .zip(&rm_)
+            .map(|(a, b)| (a - b) / (2.0 * h))
+            .collect();
+    }
+    (r0, jac)
 }
 
 /// A coarse (lateral, heading) from the vertical lines: each image vertical
@@ -542,8 +561,28 @@ fn vote(
             }
         }
     }
-    // Peaks: cells no lower than any neighbour (and with some vote), most
-    // votes first, then in cell order; with no vote at all, the given pose.
+    // With no vote at all, the given pose.
+    let mut peaks = grid_peaks(&votes, cols, rows);
+    peaks.truncate(t.starts as usize);
+    if peaks.is_empty() {
+        peaks.push(n_th * rows + n_y);
+    }
+    peaks
+        .into_iter()
+        .map(|c| {
+            [
+                0.0,
+                ((c % rows) as f64 - n_y as f64) * y_step,
+                ((c / rows) as f64 - n_th as f64) * th_step,
+            ]
+        })
+        .collect()
+}
+
+/// The peaks of a `cols` x `rows` vote grid (cell `k * rows + m`): cells no
+/// lower than any neighbour and with some vote, most votes first, then in
+/// cell order.
+fn grid_peaks(votes: &[f64], cols: usize, rows: usize) -> Vec<usize> {
     let mut peaks: Vec<usize> = (0..votes.len())
         .filter(|&c| {
             let (k, m) = ((c / rows) as isize, (c % rows) as isize);
@@ -561,20 +600,7 @@ fn vote(
         })
         .collect();
     peaks.sort_by(|&a, &b| votes[b].total_cmp(&votes[a]).then(a.cmp(&b)));
-    peaks.truncate(t.starts as usize);
-    if peaks.is_empty() {
-        peaks.push(n_th * rows + n_y);
-    }
     peaks
-        .into_iter()
-        .map(|c| {
-            [
-                0.0,
-                ((c % rows) as f64 - n_y as f64) * y_step,
-                ((c / rows) as f64 - n_th as f64) * th_step,
-            ]
-        })
-        .collect()
 }
 
 /// For each scored image line, the nearest compatible model line (vertical
