@@ -740,12 +740,15 @@ fn frame_sinks_see_every_frame_in_log_order_with_what_it_showed() {
             ));
             Ok(())
         }
-        fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()> {
+        fn finish(
+            self: Box<Self>,
+            report: &modelsight::run::report::WrittenReport,
+        ) -> std::io::Result<()> {
             assert!(
-                report.is_file(),
+                report.path.is_file(),
                 "the report is written before the sinks finish"
             );
-            self.0.lock().unwrap().finished = Some(report.to_path_buf());
+            self.0.lock().unwrap().finished = Some(report.path.to_path_buf());
             Ok(())
         }
     }

@@ -23,7 +23,7 @@
 //! as the code's case 3), or [`Decision::NoShiftExists`]. Unlike the code,
 //! which compared pixels with L = 100 "cm", everything is in metres.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::measure::Obstacle;
 use crate::frames::Pose2;
@@ -38,7 +38,7 @@ pub struct LateralLimits {
     pub right_m: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AvoidanceCase {
     ClearLeft,
@@ -49,7 +49,7 @@ pub enum AvoidanceCase {
 }
 
 /// One obstacle's case and the shifts that would clear it alone.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleCase {
     pub case: AvoidanceCase,
     /// Shift right that passes it on its right, metres (>= 0).
@@ -58,7 +58,7 @@ pub struct ObstacleCase {
     pub shift_left_m: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Decision {
     /// The current path already clears everything.
@@ -88,7 +88,7 @@ impl Avoidance {
 }
 
 /// The avoidance outcome for one frame.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Avoidance {
     pub clearance_m: f64,
     pub cases: Vec<ObstacleCase>,
@@ -107,7 +107,10 @@ pub struct Avoidance {
     /// The new path's configuration in the robot's global frame, when the
     /// robot's pose was given and a shift is made. Metres and radians here;
     /// in JSON `x`, `y` (metres) and `theta_deg`, like `robot_pose`.
-    #[serde(serialize_with = "crate::frames::serialize_opt_deg")]
+    #[serde(
+        serialize_with = "crate::frames::serialize_opt_deg",
+        deserialize_with = "crate::frames::deserialize_opt_deg"
+    )]
     pub new_path: Option<Pose2>,
 }
 

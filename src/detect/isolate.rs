@@ -43,7 +43,7 @@
 //! never an obstacle.
 
 use image::RgbImage;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use super::base::BaseHypothesis;
 use super::base::{self, SideEdges};
@@ -66,7 +66,7 @@ pub enum IsolationMethod {
 
 /// An obstacle's box in the image, pixels, top-left origin, and the lines
 /// (indices into the classified lines) it was built from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PixelBox {
     pub left: f64,
     pub right: f64,
@@ -82,7 +82,7 @@ pub struct PixelBox {
     /// Its foot is below the image ([`BaseEvidence::OutOfView`]): the
     /// bottom is the image's bottom row, and the obstacle is nearer than
     /// the floor seen there.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub near: bool,
     /// The row first found as its foot was a nearer object's top (the sides
     /// of that object stand inside its columns): it stands behind that
@@ -115,7 +115,7 @@ pub struct PixelBox {
 
 /// The far end of a turned box's side face: the face beside the front face,
 /// from their shared corner edge out to this column.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SideFace {
     /// The side face's outer edge, pixels.
     pub column: f64,
@@ -124,7 +124,7 @@ pub struct SideFace {
 }
 
 /// Where a box's base row came from.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "from")]
 pub enum BaseEvidence {
     /// A colour step in the frame between the sides, of this strength (grey levels).
@@ -138,7 +138,7 @@ pub enum BaseEvidence {
 }
 
 /// A box that two sides outline but that cannot be an obstacle on the floor.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Unranged {
     #[serde(flatten)]
     pub pixel_box: PixelBox,
@@ -146,7 +146,7 @@ pub struct Unranged {
 }
 
 /// Why a box was not ranged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UnrangedReason {
     /// Its base lies above the visible floor (on a wall, or the floor's far edge).

@@ -11,14 +11,14 @@
 //! thesis's camera, and right for a steep one. The ten metre trust limit is
 //! the prose's (L387); the code applied none.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::isolate::{PixelBox, Unranged, UnrangedReason};
 use crate::camera::Camera;
 use crate::thresholds::ObstacleThresholds;
 
 /// A ranged and sized obstacle.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Obstacle {
     /// Along the floor from the camera to the obstacle's base, metres.
     pub range_m: f64,
@@ -38,7 +38,7 @@ pub struct Obstacle {
     /// Its foot is out of view below the image: `range_m`, `width_m` and
     /// `height_m` are upper bounds, and the lateral edges span every range
     /// from the robot's front out to `range_m` (see [`measure`]).
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub near: bool,
     /// A turned box seen with three vertical edges (its front face and one
     /// side face, the front's feet both measured): its yaw, degrees

@@ -24,7 +24,7 @@ pub(crate) mod measure;
 pub(crate) mod profile;
 pub mod refine;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use image::RgbImage;
 
@@ -89,14 +89,14 @@ pub struct Detections {
 }
 
 /// An obstacle that was measured but is left out of avoidance.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NotAvoided {
     #[serde(flatten)]
     pub obstacle: Obstacle,
     pub reason: NotAvoidedReason,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NotAvoidedReason {
     /// Farther than `max_trusted_range_m`: (thesis V.B.2, L387) not accurate

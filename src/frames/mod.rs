@@ -38,7 +38,7 @@ pub struct Pose2 {
 
 /// A configuration with its heading in degrees: how poses appear in
 /// reports and on the command line (radians stay inside).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PoseDeg {
     pub x: f64,
     pub y: f64,
@@ -59,6 +59,25 @@ impl From<Pose2> for PoseDeg {
 /// `theta_deg`), for report fields (`#[serde(serialize_with)]`).
 pub fn serialize_opt_deg<S: serde::Serializer>(p: &Option<Pose2>, s: S) -> Result<S::Ok, S::Error> {
     serde::Serialize::serialize(&p.map(PoseDeg::from), s)
+}
+
+/// Read back what [`serialize_opt_deg`] wrote: the heading in radians that
+/// gives the degrees read (so a record read back writes the same bytes).
+pub fn deserialize_opt_deg<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<Pose2>, D::Error> {
+    let p: Option<PoseDeg> = serde::Deserialize::deserialize(d)?;
+    Ok(p.map(|p| Pose2::new(p.x, p.y, radians_of_degrees(p.theta_deg))))
+}
+
+/// The radians whose `to_degrees` is `deg`, where one of the nearest few
+/// does (`to_radians` alone can be one unit in the last place off).
+fn radians_of_degrees(deg: f64) -> f64 {
+    let r = deg.to_radians();
+    [r, r.next_up(), r.next_down()]
+        .into_iter()
+        .find(|c| c.to_degrees() == deg)
+        .unwrap_or(r)
 }
 
 impl Pose2 {
@@ -360,7 +379,7 @@ pub enum PoseFrame {
 }
 
 /// A robot pose as a person gives it: in either frame, heading in degrees.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FramedPose {
     pub frame: PoseFrame,
     pub x: f64,

@@ -37,7 +37,7 @@ pub use view::View;
 /// sighting (or a near obstacle's hull) and its track. Serialises as the
 /// obstacle's own fields followed by `sighting` / `near_hull_m` (when there
 /// is one) and `track` (always: `null` when it has none).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tracked<T> {
     #[serde(flatten)]
     pub item: T,

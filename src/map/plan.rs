@@ -8,11 +8,11 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use nalgebra::{Matrix2, SymmetricEigen};
-use serde::Deserialize;
 
 use super::score::CHI2_95_2DOF;
 use super::tracker::{MapTrack, TrackStatus};
-use crate::record::Xy;
+use crate::frames::PoseDeg;
+use crate::record::ground_truth::TruthBox;
 use crate::world::World;
 use crate::world::plan::{Frame, Plan, PlanOptions, Style, xml};
 
@@ -205,51 +205,6 @@ pub fn run_plan_svg(world: &World, p: &RunPlan) -> String {
     plan.to_svg()
 }
 
-// What the plan view reads of report.json (serde ignores the rest).
-
-#[derive(Deserialize)]
-struct FrameMapView {
-    stamp_ns: u64,
-    #[serde(default)]
-    robot_pose: Option<PoseView>,
-    #[serde(default)]
-    pose_refinement: Option<RefinedView>,
-    #[serde(default)]
-    truth: Option<TruthView>,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-struct PoseView {
-    x: f64,
-    y: f64,
-}
-
-// As lenient as the rest of the page's reading (`run::html`'s frame view):
-// a frame whose refinement lacks these (a report from another writer, or a
-// hand-made one) falls back on the logged pose instead of failing the page.
-#[derive(Deserialize)]
-struct RefinedView {
-    #[serde(default)]
-    accepted: bool,
-    #[serde(default)]
-    robot_pose: Option<PoseView>,
-}
-
-#[derive(Deserialize)]
-struct TruthView {
-    boxes: Vec<TruthBoxView>,
-}
-
-#[derive(Deserialize)]
-struct TruthBoxView {
-    #[serde(default)]
-    id: Option<String>,
-    #[serde(default)]
-    moving: bool,
-    #[serde(default)]
-    footprint_m: Option<Vec<Xy>>,
-}
-
 /// Frames listed by a track in the table, at most (a page size choice).
 const TRACK_FRAMES_LISTED: usize = 24;
 
@@ -315,30 +270,21 @@ impl PlanFrames {
         )
     }
 
-    /// One frame of report.json (its JSON text).
-    pub fn add(&mut self, frame: &str) -> Result<(), String> {
-        let f: FrameMapView = serde_json::from_str(frame).map_err(|e| e.to_string())?;
-        self.t0 = Some(self.t0.map_or(f.stamp_ns, |t| t.min(f.stamp_ns)));
-        let used = match (&f.pose_refinement, f.robot_pose) {
-            (
-                Some(RefinedView {
-                    accepted: true,
-                    robot_pose: Some(p),
-                }),
-                _,
-            ) => Some(*p),
-            (_, p) => p,
-        };
-        if let Some(p) = used {
+    /// One frame of a run: its log time, the robot pose it used (the
+    /// refined one where refinement was accepted; `None` for a frame not
+    /// processed) and its ground-truth boxes.
+    pub fn add(&mut self, stamp_ns: u64, pose_used: Option<PoseDeg>, truth: &[TruthBox]) {
+        self.t0 = Some(self.t0.map_or(stamp_ns, |t| t.min(stamp_ns)));
+        if let Some(p) = pose_used {
             thin(
                 &mut self.path,
                 &mut self.path_stride,
                 &mut self.path_seen,
-                (f.stamp_ns, [p.x, p.y]),
+                (stamp_ns, [p.x, p.y]),
                 PATH_POINTS_MAX,
             );
         }
-        for b in f.truth.iter().flat_map(|t| &t.boxes) {
+        for b in truth {
             let (Some(id), Some(fp)) = (&b.id, &b.footprint_m) else {
                 continue;
             };
@@ -360,7 +306,6 @@ impl PlanFrames {
                 self.static_truth.entry(id.clone()).or_insert(outline);
             }
         }
-        Ok(())
     }
 }
 
@@ -478,12 +423,9 @@ mod tests {
         assert_eq!(time_colour(0.0), "#21318c");
         assert_eq!(time_colour(1.0), "#f0d21e");
     }
-    /// One frame of report.json as `run` writes its map-related fields.
-    fn frame(i: u64, logged: [f64; 2], refined: Option<(bool, [f64; 2])>, walker: bool) -> String {
-        let refinement = refined.map_or(serde_json::Value::Null, |(accepted, p)| {
-            serde_json::json!({"accepted": accepted, "forward_m": 0.0, "lateral_m": 0.0,
-                "theta_deg": 0.0, "robot_pose": {"x": p[0], "y": p[1], "theta_deg": 0.0}})
-        });
+    /// One frame as the plan takes it: its log time, the pose it used at
+    /// `at`, a static crate and (with `walker`) a person walking past.
+    fn frame(i: u64, at: [f64; 2], walker: bool) -> (u64, Option<PoseDeg>, Vec<TruthBox>) {
         let square = |x: f64, y: f64| {
             serde_json::json!([{"x": x, "y": y}, {"x": x + 0.3, "y": y},
                 {"x": x + 0.3, "y": y + 0.3}, {"x": x, "y": y + 0.3}])
@@ -496,33 +438,31 @@ mod tests {
                 "lateral_right_m": -0.2, "width_m": 0.3, "height_m": 1.7, "id": "walker",
                 "moving": true, "footprint_m": square(i as f64 * 0.01, -1.0)}));
         }
-        serde_json::json!({"index": i, "stamp_ns": 1_000_000_000 + i * 100_000_000,
-            "robot_pose": {"x": logged[0], "y": logged[1], "theta_deg": 0.0},
-            "pose_refinement": refinement, "truth": {"boxes": boxes}})
-        .to_string()
+        let pose = PoseDeg {
+            x: at[0],
+            y: at[1],
+            theta_deg: 0.0,
+        };
+        (
+            1_000_000_000 + i * 100_000_000,
+            Some(pose),
+            serde_json::from_value(serde_json::Value::Array(boxes)).unwrap(),
+        )
     }
 
     #[test]
-    fn the_path_takes_the_pose_each_frame_used() {
+    fn the_path_goes_through_the_processed_frames_and_each_static_box_is_kept_once() {
         let mut p = PlanFrames::default();
-        // Accepted: the refined pose; refused: the logged one; without
-        // refinement, or with one that does not say (a hand-made report), the
-        // logged one too.
-        p.add(&frame(0, [1.0, 0.0], Some((true, [1.1, 0.1])), false))
-            .unwrap();
-        p.add(&frame(1, [2.0, 0.0], Some((false, [2.1, 0.1])), false))
-            .unwrap();
-        p.add(&frame(2, [3.0, 0.0], None, false)).unwrap();
-        p.add(
-            r#"{"stamp_ns": 1300000000, "robot_pose": {"x": 4.0, "y": 0.0},
-            "pose_refinement": {"forward_m": 0.1, "lateral_m": 0.0, "theta_deg": 0.0}}"#,
-        )
-        .unwrap();
+        for (i, at) in [[1.1, 0.1], [2.0, 0.0], [3.0, 0.0]].into_iter().enumerate() {
+            let (stamp, pose, boxes) = frame(i as u64, at, false);
+            p.add(stamp, pose, &boxes);
+        }
+        // A frame not processed has no pose: no point on the path.
+        p.add(1_300_000_000, None, &[]);
         let path: Vec<[f64; 2]> = p.path.iter().map(|&(_, (_, q))| q).collect();
-        assert_eq!(path, [[1.1, 0.1], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]]);
-        // The static box once.
-        assert_eq!(p.held(), (4, 1));
-        assert!(p.add("{\"stamp_ns\": -1}").is_err());
+        assert_eq!(path, [[1.1, 0.1], [2.0, 0.0], [3.0, 0.0]]);
+        assert_eq!(p.held(), (3, 1));
+        assert_eq!(p.t0, Some(1_000_000_000));
     }
 
     #[test]
@@ -531,8 +471,8 @@ mod tests {
         for n in [5_000u64, 50_000] {
             let mut p = PlanFrames::default();
             for i in 0..n {
-                let at = [i as f64 * 0.01, 0.0];
-                p.add(&frame(i, at, Some((true, at)), true)).unwrap();
+                let (stamp, pose, boxes) = frame(i, [i as f64 * 0.01, 0.0], true);
+                p.add(stamp, pose, &boxes);
             }
             let (path, outlines) = p.held();
             assert!(path <= PATH_POINTS_MAX, "{path}");

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use image::RgbImage;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::camera::Camera;
 use crate::detect::refine::{agreement, solve};
@@ -88,7 +88,7 @@ pub struct Setup<'a> {
 }
 
 /// What pose refinement found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Refinement {
     /// The refined pose, in the frame the pose was given in.
     pub pose: FramedPose,
@@ -364,7 +364,7 @@ pub fn run_frame(
 /// there is almost nothing to explain (a black, white, blurred or noise-drowned
 /// frame, on which a person may still see boxes the line finder cannot), an
 /// empty obstacle list means nothing.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrameTrust {
     /// Vertical and horizontal image lines (those the model can explain).
     pub lines_scored: usize,
@@ -386,7 +386,7 @@ pub struct FrameTrust {
 }
 
 /// Why a frame's decision is `unknown`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UnknownReason {
     /// The robot's given position is not on the world's floor.

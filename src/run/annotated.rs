@@ -982,26 +982,17 @@ impl FrameSink for AnnotatedSink {
         self.log.send(f)
     }
 
-    fn finish(mut self: Box<Self>, report: &Path) -> std::io::Result<()> {
+    fn finish(mut self: Box<Self>, report: &super::report::WrittenReport) -> std::io::Result<()> {
         // The map as the run ends, at the last frame's time.
-        if let Some(t) = self.last_log_time {
-            #[derive(serde::Deserialize)]
-            struct MapOnly {
-                #[serde(default)]
-                map: Vec<crate::map::MapTrack>,
-            }
-            // Its frames streamed past, not held: a long run's report is big.
-            let rest = super::report::stream_report(std::fs::File::open(report)?, |_| Ok(()))
-                .map_err(other)?;
-            let m: MapOnly = super::report::values_as(&rest).map_err(other)?;
-            if !m.map.is_empty() {
-                self.log.send(FrameMessages {
-                    log_time: t,
-                    image: None,
-                    messages: vec![map_message(self.annotator.channels.map, t, &m.map)?],
-                    map_at: None,
-                })?;
-            }
+        if let Some(t) = self.last_log_time
+            && !report.map.is_empty()
+        {
+            self.log.send(FrameMessages {
+                log_time: t,
+                image: None,
+                messages: vec![map_message(self.annotator.channels.map, t, report.map)?],
+                map_at: None,
+            })?;
         }
         self.log.join()?.commit()
     }

@@ -30,11 +30,10 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use image::RgbImage;
 
 use crate::camera::Camera;
-use serde::Deserialize;
 
-use super::report::{FrameOutcome, FrameRecord, InputFile, Settings, Skip};
+use super::report::{FrameOutcome, FrameRecord, WrittenReport};
 use super::score::FrameScore;
-use super::{FrameDetail, FramePrep, FrameSink, Prepared, Problem, Shard};
+use super::{FrameDetail, FramePrep, FrameSink, Prepared};
 
 /// What the page shows, and which overlays are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,18 +67,6 @@ impl Default for HtmlOptions {
 /// Why the page could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum HtmlError {
-    #[error("cannot read {file}: {source}")]
-    Read {
-        file: String,
-        source: std::io::Error,
-    },
-    #[error("{file} is not a report modelsight can read: {source}")]
-    Report {
-        file: String,
-        source: serde_json::Error,
-    },
-    #[error("{file} is not a report modelsight can read: {reason}")]
-    Stream { file: String, reason: String },
     #[error("cannot encode the PNG {file}: {source}")]
     Png {
         file: String,
@@ -91,10 +78,7 @@ pub enum HtmlError {
 
 impl From<HtmlError> for std::io::Error {
     fn from(e: HtmlError) -> std::io::Error {
-        match e {
-            HtmlError::Read { source, .. } => source,
-            e => std::io::Error::other(e),
-        }
+        std::io::Error::other(e)
     }
 }
 
@@ -121,7 +105,7 @@ fn sink_for(
     camera: &Camera,
     world: Option<crate::world::World>,
 ) -> Box<dyn FrameSink> {
-    let sample = PageSample::new(&options);
+    let frames = PageFrames::new(&options);
     let staging = dir.join(format!(".index-images.tmp{}", std::process::id()));
     crate::output::hold_temporary(&staging);
     Box::new(HtmlSink {
@@ -131,13 +115,12 @@ fn sink_for(
         draw: Arc::new(Draw {
             camera: camera.clone(),
             all_overlays: options.all_overlays,
-            floors: sample.floors.clone(),
+            floors: frames.sample.floors.clone(),
             staging: staging.clone(),
         }),
-        sample,
+        frames,
         thumbs: BTreeSet::new(),
         overlays: BTreeSet::new(),
-        frames: 0,
         staging,
         finished: false,
     })
@@ -270,15 +253,6 @@ fn kind_of(record: &FrameRecord) -> usize {
     kind(skipped, record.truth.as_ref(), obstacles)
 }
 
-/// [`kind_of`] a frame as a partial report holds it.
-pub(super) fn kind_of_tally(t: &super::report::FrameTally) -> usize {
-    kind(
-        t.skipped.is_some(),
-        t.truth.as_ref(),
-        !t.obstacles.is_empty() || !t.not_avoided.is_empty(),
-    )
-}
-
 fn kind(skipped: bool, truth: Option<&FrameScore>, obstacles: bool) -> usize {
     let bad_truth = truth.is_some_and(|t| !t.missed.is_empty() || !t.false_obstacles.is_empty());
     if skipped || bad_truth {
@@ -297,11 +271,11 @@ struct HtmlSink {
     options: HtmlOptions,
     /// What the workers draw.
     draw: Arc<Draw>,
-    sample: PageSample,
+    /// The frames' records, as the page shows them.
+    frames: PageFrames,
     /// Frames with a thumbnail, and frames with a full-size overlay written.
     thumbs: BTreeSet<u64>,
     overlays: BTreeSet<u64>,
-    frames: u64,
     /// Where the images go during the run (`thumbs/`, `frames/` inside):
     /// they replace the previous run's as a whole when the page is written,
     /// and a run that fails halfway leaves the previous page and its images
@@ -450,8 +424,7 @@ impl FrameSink for HtmlSink {
         prepared: Prepared,
     ) -> std::io::Result<()> {
         let pictures: Result<Pictures, HtmlError> = super::prepared_as(prepared, "index.html")?;
-        self.frames += 1;
-        let (keep, dropped) = self.sample.offer(kind_of(record), record.index);
+        let (keep, dropped) = self.frames.offer(record);
         for i in dropped {
             self.thumbs.remove(&i);
             let _ = std::fs::remove_file(self.staging.join(thumb_name(i)));
@@ -481,11 +454,11 @@ impl FrameSink for HtmlSink {
         Ok(())
     }
 
-    fn finish(mut self: Box<Self>, report: &Path) -> std::io::Result<()> {
+    fn finish(mut self: Box<Self>, report: &WrittenReport) -> std::io::Result<()> {
         let shown = Shown {
             thumbs: &self.thumbs,
             overlays: &self.overlays,
-            kept: self.sample.kept(),
+            kept: self.frames.kept(),
             annotated_bytes: self
                 .options
                 .annotated
@@ -493,34 +466,35 @@ impl FrameSink for HtmlSink {
                 .flatten()
                 .map(|m| m.len()),
         };
-        let shard = publish(
+        publish(
             &self.dir,
             &self.staging,
             report,
+            &self.frames,
             &shown,
             self.world.as_ref(),
         )?;
         self.finished = true;
         let _ = std::fs::remove_dir_all(&self.staging);
-        if shard.is_some() {
+        if report.header.shard.is_some() {
             // What `report merge` needs to make the whole run's page.
-            super::merge_page::write_material(&self.dir, report, &self.options, &shown)?;
+            super::merge_page::write_material(&self.dir, report.path, &self.options, &shown)?;
         }
         Ok(())
     }
 }
 
-/// Write `dir/index.html`, the page of `report` (read a frame at a time)
-/// showing `shown`, once the images staged in `staging` (`thumbs/`,
-/// `frames/`) have replaced the previous ones. Returns the report's shard.
+/// Write `dir/index.html`, the page of `report` and its `frames` showing
+/// `shown`, once the images staged in `staging` (`thumbs/`, `frames/`)
+/// have replaced the previous ones.
 pub(super) fn publish(
     dir: &Path,
     staging: &Path,
-    report: &Path,
+    report: &WrittenReport,
+    frames: &PageFrames,
     shown: &Shown,
     world: Option<&crate::world::World>,
-) -> std::io::Result<Option<Shard>> {
-    let r = ReportView::read(report, &shown.kept)?;
+) -> std::io::Result<()> {
     // The plan view needs the world the run used (a merged page has none).
     let map = world.map(|w| {
         let listed = &shown.kept;
@@ -531,16 +505,16 @@ pub(super) fn publish(
                 shown.overlays.contains(&i).then(|| overlay_name(i))
             }
         };
-        crate::map::plan::html_section(&r.plan, &r.map, w, &link)
+        crate::map::plan::html_section(&frames.plan, report.map, w, &link)
     });
-    let page = page(&r, shown, map.as_deref())?;
+    let page = page(report, frames, shown, map.as_deref())?;
     let old = swap_in(dir, staging)?;
     crate::output::write_atomic(&dir.join("index.html"), page.as_bytes())?;
     for d in &old {
         let _ = std::fs::remove_dir_all(d);
         crate::output::release_temporary(d);
     }
-    Ok(r.shard)
+    Ok(())
 }
 
 /// Which frames the page lists and which images exist.
@@ -552,27 +526,20 @@ pub(super) struct Shown<'a> {
     pub annotated_bytes: Option<u64>,
 }
 
-// The parts of report.json the page uses (serde ignores the rest).
-
-/// What the page shows of a report, gathered as its frames are read one at
-/// a time: the frames the page lists, each plot's points (thinned as they
-/// come), the counts by range band and the first reason of each skip code.
-/// Its size is bounded, whatever the run's length.
-struct ReportView {
-    tool: String,
-    shard: Option<Shard>,
-    inputs: Vec<InputFile>,
-    settings: Settings,
-    problems: Vec<Problem>,
-    totals: TotalsView,
-    score: Option<ScoreView>,
-    complete: bool,
+/// What the page shows of a run's frames, gathered from their records one
+/// at a time as the run (or the merge) writes them: the frames the page
+/// lists (those [`PageSample`] keeps) with their records, each plot's
+/// points (thinned as they come), the counts by range band, the first
+/// reason of each skip code, and the plan view's path and truth boxes. Its
+/// size is bounded, whatever the run's length.
+pub(super) struct PageFrames {
+    sample: PageSample,
     /// Frames in the report.
     frames: u64,
-    /// The frames the page lists (those with a thumbnail kept).
-    listed: Vec<FrameView>,
+    /// The records of the frames the page lists, by index.
+    listed: BTreeMap<u64, FrameRecord>,
     /// The earliest frame's log time: the plots' time axis starts there.
-    t0: u64,
+    t0: Option<u64>,
     /// Each skip code's first reason and frame.
     reasons: BTreeMap<String, (String, u64)>,
     /// Obstacle ranges and shifts by log time; obstacles and the pose
@@ -584,9 +551,8 @@ struct ReportView {
     /// The matches' signed errors (range, width, height) against the true range.
     errors: [Points<f64>; 3],
     bands: Vec<Band>,
-    /// The plan view's path and truth boxes, and the map's tracks.
+    /// The plan view's path and truth boxes.
     plan: crate::map::plan::PlanFrames,
-    map: Vec<crate::map::MapTrack>,
 }
 
 /// A plot's points as they come, at most [`2 * MOST_POINTS`](MOST_POINTS):
@@ -627,94 +593,12 @@ impl<X: Copy> Points<X> {
     }
 }
 
-/// The top-level values of a report besides its frames.
-#[derive(Deserialize)]
-struct ReportRest {
-    tool: String,
-    #[serde(default)]
-    shard: Option<Shard>,
-    inputs: Vec<InputFile>,
-    settings: Settings,
-    problems: Vec<Problem>,
-    totals: TotalsView,
-    #[serde(default)]
-    score: Option<ScoreView>,
-    complete: bool,
-    #[serde(default)]
-    map: Vec<crate::map::MapTrack>,
-}
-
-impl ReportView {
-    /// Read `report` a frame at a time, keeping the frames in `listed`.
-    fn read(report: &Path, listed: &BTreeSet<u64>) -> Result<ReportView, HtmlError> {
-        let file = report.display().to_string();
-        let f = std::fs::File::open(report).map_err(|source| HtmlError::Read {
-            file: file.clone(),
-            source,
-        })?;
-        let mut v = Gathered::new();
-        let mut plan = crate::map::plan::PlanFrames::default();
-        let rest = super::report::stream_report(f, |raw| {
-            let frame: FrameView = serde_json::from_str(raw.get()).map_err(|e| e.to_string())?;
-            v.add(frame, listed);
-            plan.add(raw.get())?;
-            Ok(())
-        })
-        .map_err(|reason| HtmlError::Stream {
-            file: file.clone(),
-            reason,
-        })?;
-        let r: ReportRest =
-            super::report::values_as(&rest).map_err(|source| HtmlError::Report { file, source })?;
-        Ok(ReportView {
-            tool: r.tool,
-            shard: r.shard,
-            inputs: r.inputs,
-            settings: r.settings,
-            problems: r.problems,
-            totals: r.totals,
-            score: r.score,
-            complete: r.complete,
-            frames: v.frames,
-            listed: v.listed,
-            t0: v.t0.unwrap_or(0),
-            reasons: v.reasons,
-            ranges: v.ranges,
-            shifts: v.shifts,
-            counts: v.counts,
-            refinement: v.refinement,
-            errors: v.errors,
-            bands: v.bands,
-            plan,
-            map: r.map,
-        })
-    }
-
-    /// Seconds from the earliest frame to `stamp_ns`.
-    fn seconds(&self, stamp_ns: u64) -> f64 {
-        stamp_ns.saturating_sub(self.t0) as f64 / 1e9
-    }
-}
-
-/// [`ReportView`]'s frame-by-frame part, being gathered.
-struct Gathered {
-    frames: u64,
-    listed: Vec<FrameView>,
-    t0: Option<u64>,
-    reasons: BTreeMap<String, (String, u64)>,
-    ranges: Points<u64>,
-    shifts: Points<u64>,
-    counts: Points<f64>,
-    refinement: [Points<f64>; 3],
-    errors: [Points<f64>; 3],
-    bands: Vec<Band>,
-}
-
-impl Gathered {
-    fn new() -> Gathered {
-        Gathered {
+impl PageFrames {
+    pub(super) fn new(options: &HtmlOptions) -> PageFrames {
+        PageFrames {
+            sample: PageSample::new(options),
             frames: 0,
-            listed: Vec::new(),
+            listed: BTreeMap::new(),
             t0: None,
             reasons: BTreeMap::new(),
             ranges: Points::new(),
@@ -731,128 +615,127 @@ impl Gathered {
                     right: 0,
                 })
                 .collect(),
+            plan: crate::map::plan::PlanFrames::default(),
         }
     }
 
-    fn add(&mut self, f: FrameView, listed: &BTreeSet<u64>) {
+    /// Offer the report's next frame: whether the page lists it, and the
+    /// frames it no longer lists.
+    pub(super) fn offer(&mut self, record: &FrameRecord) -> (bool, Vec<u64>) {
+        let (keep, dropped) = self.sample.offer(kind_of(record), record.index);
+        for i in &dropped {
+            self.listed.remove(i);
+        }
+        if keep {
+            let mut listed = record.clone();
+            // What the map made frame by frame is not on the page.
+            if let FrameOutcome::Processed(p) = &mut listed.outcome {
+                p.map_update = Vec::new();
+            }
+            self.listed.insert(record.index, listed);
+        }
+        self.add(record);
+        (keep, dropped)
+    }
+
+    /// The frames the page lists.
+    pub(super) fn kept(&self) -> BTreeSet<u64> {
+        self.sample.kept()
+    }
+
+    /// Seconds from the earliest frame to `stamp_ns`.
+    fn seconds(&self, stamp_ns: u64) -> f64 {
+        stamp_ns.saturating_sub(self.t0.unwrap_or(0)) as f64 / 1e9
+    }
+
+    /// Count `f` into the plots, the bands, the skip reasons and the plan.
+    fn add(&mut self, f: &FrameRecord) {
         self.frames += 1;
         self.t0 = Some(self.t0.map_or(f.stamp_ns, |t| t.min(f.stamp_ns)));
-        if let Some(s) = &f.skipped {
-            self.reasons
-                .entry(s.code.clone())
-                .or_insert((s.reason.clone(), f.index));
-        } else {
-            for o in &f.obstacles {
-                self.ranges.push(f.stamp_ns, o.range_m);
+        let obstacles = obstacles_of(f);
+        match &f.outcome {
+            FrameOutcome::Skipped { skipped: s } => {
+                self.reasons
+                    .entry(s.code.clone())
+                    .or_insert((s.reason.clone(), f.index));
             }
-            if let Some(s) = f.shift_m {
-                self.shifts.push(f.stamp_ns, s);
-            }
-            self.counts.push(f.index as f64, f.obstacles.len() as f64);
-            if let Some(p) = &f.pose_refinement {
-                let i = f.index as f64;
-                self.refinement[0].push(i, 100.0 * p.forward_m);
-                self.refinement[1].push(i, 100.0 * p.lateral_m);
-                self.refinement[2].push(i, p.theta_deg);
+            FrameOutcome::Processed(p) => {
+                for o in obstacles {
+                    self.ranges.push(f.stamp_ns, o.item.range_m);
+                }
+                if let Some(s) = p.avoidance.shift_m {
+                    self.shifts.push(f.stamp_ns, s);
+                }
+                self.counts.push(f.index as f64, obstacles.len() as f64);
+                if let Some(r) = &p.pose_refinement {
+                    let i = f.index as f64;
+                    self.refinement[0].push(i, 100.0 * r.forward_m);
+                    self.refinement[1].push(i, 100.0 * r.lateral_m);
+                    self.refinement[2].push(i, r.theta_deg);
+                }
             }
         }
         if let Some(t) = &f.truth {
-            for (k, tb) in t.boxes.iter().enumerate() {
-                if let Some(i) = band_of(tb.range_m) {
-                    self.bands[i].boxes += 1;
-                    if t.matches.iter().any(|m| m.truth == k) {
-                        self.bands[i].found += 1;
-                    }
+            self.add_truth(t, obstacles);
+        }
+        let boxes = f.truth.as_ref().map_or(&[][..], |t| &t.boxes[..]);
+        self.plan.add(f.stamp_ns, pose_used(f), boxes);
+    }
+
+    /// Count a frame's `obstacles` against its truth `t` into the bands and
+    /// the error plots.
+    fn add_truth(
+        &mut self,
+        t: &FrameScore,
+        obstacles: &[crate::map::Tracked<crate::detect::Obstacle>],
+    ) {
+        for (k, tb) in t.boxes.iter().enumerate() {
+            if let Some(i) = band_of(tb.range_m) {
+                self.bands[i].boxes += 1;
+                if t.matches.iter().any(|m| m.truth == k) {
+                    self.bands[i].found += 1;
                 }
-            }
-            for (k, o) in f.obstacles.iter().enumerate() {
-                if let Some(i) = band_of(o.range_m) {
-                    self.bands[i].detections += 1;
-                    if t.matches.iter().any(|m| m.obstacle == k) {
-                        self.bands[i].right += 1;
-                    }
-                }
-            }
-            for m in &t.matches {
-                let (Some(b), Some(o)) = (t.boxes.get(m.truth), f.obstacles.get(m.obstacle)) else {
-                    continue;
-                };
-                self.errors[0].push(b.range_m, 100.0 * (o.range_m - b.range_m) / b.range_m);
-                self.errors[1].push(b.range_m, 100.0 * (o.width_m - b.width_m));
-                self.errors[2].push(b.range_m, 100.0 * (o.height_m - b.height_m));
             }
         }
-        if listed.contains(&f.index) {
-            self.listed.push(f);
+        for (k, o) in obstacles.iter().enumerate() {
+            if let Some(i) = band_of(o.item.range_m) {
+                self.bands[i].detections += 1;
+                if t.matches.iter().any(|m| m.obstacle == k) {
+                    self.bands[i].right += 1;
+                }
+            }
+        }
+        for m in &t.matches {
+            let (Some(b), Some(o)) = (t.boxes.get(m.truth), obstacles.get(m.obstacle)) else {
+                continue;
+            };
+            let o = &o.item;
+            self.errors[0].push(b.range_m, 100.0 * (o.range_m - b.range_m) / b.range_m);
+            self.errors[1].push(b.range_m, 100.0 * (o.width_m - b.width_m));
+            self.errors[2].push(b.range_m, 100.0 * (o.height_m - b.height_m));
         }
     }
 }
 
-#[derive(Deserialize)]
-struct FrameView {
-    index: u64,
-    file: String,
-    stamp_ns: u64,
-    #[serde(default)]
-    skipped: Option<Skip>,
-    #[serde(default)]
-    obstacles: Vec<ObstacleView>,
-    #[serde(default)]
-    not_avoided: Vec<serde::de::IgnoredAny>,
-    #[serde(default)]
-    decision: Option<String>,
-    #[serde(default)]
-    shift_m: Option<f64>,
-    #[serde(default)]
-    pose_refinement: Option<RefinementView>,
-    #[serde(default)]
-    truth: Option<FrameScore>,
+/// The robot pose a frame was processed at, for the plan's path: the
+/// refined one where refinement was accepted, else the logged one; `None`
+/// for a skipped frame.
+fn pose_used(f: &FrameRecord) -> Option<crate::frames::PoseDeg> {
+    match &f.outcome {
+        FrameOutcome::Processed(p) => Some(match &p.pose_refinement {
+            Some(r) if r.accepted => r.robot_pose,
+            _ => p.robot_pose,
+        }),
+        FrameOutcome::Skipped { .. } => None,
+    }
 }
 
-#[derive(Deserialize)]
-struct ObstacleView {
-    range_m: f64,
-    width_m: f64,
-    height_m: f64,
-}
-
-#[derive(Deserialize)]
-struct RefinementView {
-    forward_m: f64,
-    lateral_m: f64,
-    theta_deg: f64,
-}
-
-#[derive(Deserialize)]
-struct TotalsView {
-    frames: u64,
-    processed: u64,
-    skipped: u64,
-    skipped_by_code: BTreeMap<String, u64>,
-    obstacles: u64,
-    not_avoided: u64,
-    unranged: u64,
-    decisions: BTreeMap<String, u64>,
-}
-
-#[derive(Deserialize)]
-struct ScoreView {
-    rule: String,
-    frames_with_truth: u64,
-    truth_boxes: u64,
-    detections: u64,
-    matched: u64,
-    recall: f64,
-    precision: f64,
-    range_error: Option<SpreadView>,
-    size_error_m: Option<SpreadView>,
-}
-
-#[derive(Deserialize)]
-struct SpreadView {
-    median: f64,
-    p95: f64,
-    max: f64,
+/// A frame's obstacles (none for a skipped frame).
+fn obstacles_of(f: &FrameRecord) -> &[crate::map::Tracked<crate::detect::Obstacle>] {
+    match &f.outcome {
+        FrameOutcome::Processed(p) => &p.obstacles,
+        FrameOutcome::Skipped { .. } => &[],
+    }
 }
 
 /// Text made safe for HTML, in elements and in quoted attributes.
@@ -900,26 +783,59 @@ fn band_of(range_m: f64) -> Option<usize> {
     BANDS.iter().position(|&(a, b)| range_m >= a && range_m < b)
 }
 
-/// The page (with the plan view's section `map`, when there is one).
-fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, HtmlError> {
+/// The page of `report` and its `frames` (with the plan view's section
+/// `map`, when there is one).
+fn page(
+    report: &WrittenReport,
+    frames: &PageFrames,
+    shown: &Shown,
+    map: Option<&str>,
+) -> Result<String, HtmlError> {
     let mut h = String::new();
-    let t = &r.totals;
+    page_head(&mut h, report);
+    inputs_and_settings(&mut h, report, shown);
+    summary(&mut h, report);
+    skip_reasons(&mut h, frames);
+    input_problems(&mut h, report.problems);
+    h.push_str("<h2>Over the run</h2>\n<div class=\"plots\">\n");
+    for (id, svg) in plots(frames, report.score.is_some())? {
+        let _ = writeln!(h, "<figure class=\"plot\" id=\"plot-{id}\">{svg}</figure>");
+    }
+    h.push_str("</div>\n");
+    if report.score.is_some() {
+        h.push_str(&band_table(frames));
+    }
+    if let Some(m) = map {
+        h.push_str(m);
+    }
+    frame_table(&mut h, frames, shown);
+    // Optional: the page works without it. It tells a test (and a reader of
+    // the DOM) whether every thumbnail loaded.
+    h.push_str("<script>window.addEventListener('load',function(){var im=document.images,ok=0;for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}document.body.setAttribute('data-images',im.length);document.body.setAttribute('data-images-loaded',ok);});</script>\n");
+    h.push_str("</body></html>\n");
+    Ok(h)
+}
+
+/// The page's head, its title (the manifest or the log) and whether the
+/// report is of an interrupted run or of one shard.
+fn page_head(h: &mut String, r: &WrittenReport) {
+    let inputs = &r.header.inputs;
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
 <title>modelsight run: {title}</title><style>{STYLE}</style></head>\n<body>\n<h1>modelsight run: {title}</h1>\n",
         title = escape(
-            &r.inputs
+            &inputs
                 .iter()
                 .find(|i| i.role == "manifest")
-                .or_else(|| r.inputs.iter().find(|i| i.role == "mcap"))
+                .or_else(|| inputs.iter().find(|i| i.role == "mcap"))
                 .map_or("run".to_string(), |i| i.file.clone())
         )
     );
     if !r.complete {
         h.push_str("<p class=\"warn\" id=\"incomplete\">The run was interrupted: this report covers only the frames done.</p>\n");
     }
-    if let Some(s) = r.shard {
+    if let Some(s) = r.header.shard {
         let what = match s.by {
             super::ShardBy::Frame => "frames whose index",
             super::ShardBy::File => "the logs whose position in the run's list",
@@ -930,10 +846,13 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
             s.index, s.count, s.count, s.index
         );
     }
+}
 
-    // Inputs and settings.
+/// The input files with their hashes (and the annotated log written
+/// beside the page), and the run's settings.
+fn inputs_and_settings(h: &mut String, r: &WrittenReport, shown: &Shown) {
     h.push_str("<h2>Inputs</h2>\n<table id=\"inputs\"><tr><th>role</th><th>file</th><th>sha256</th><th>bytes</th></tr>\n");
-    for i in &r.inputs {
+    for i in &r.header.inputs {
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td>{}</td><td><code>{}</code></td><td class=\"n\">{}</td></tr>",
@@ -950,7 +869,7 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
             f = super::annotated::FILE_NAME
         );
     }
-    let s = &r.settings;
+    let s = &r.header.settings;
     let opt_s = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v} s"));
     let _ = writeln!(
         h,
@@ -960,7 +879,7 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
 <tr><th>stride</th><td>{}</td></tr><tr><th>clearance</th><td>{} m</td></tr>\
 <tr><th>pose refinement</th><td>{}</td></tr><tr><th>isolation</th><td>{}</td></tr>\
 <tr><th>ground truth topic</th><td>{}</td></tr></table>",
-        escape(&r.tool),
+        escape(&r.header.tool),
         escape(&s.image_topic),
         escape(&s.pose_topic),
         escape(&s.pose_frame),
@@ -973,8 +892,11 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
         escape(&s.method),
         escape(&s.truth_topic),
     );
+}
 
-    // Summary.
+/// The totals and the score, each value with its id, and the matching rule.
+fn summary(h: &mut String, r: &WrittenReport) {
+    let t = r.totals;
     h.push_str("<h2>Summary</h2>\n<table id=\"summary\">\n");
     let mut row = |label: &str, key: &str, value: String| {
         let _ = writeln!(
@@ -1011,7 +933,7 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
         );
     }
     row("problems", "total-problems", r.problems.len().to_string());
-    if let Some(sc) = &r.score {
+    if let Some(sc) = r.score {
         row(
             "frames with ground truth",
             "score-frames_with_truth",
@@ -1056,15 +978,18 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
         }
     }
     h.push_str("</table>\n");
-    if let Some(sc) = &r.score {
+    if let Some(sc) = r.score {
         let _ = writeln!(
             h,
             "<p><small>Matching rule: {}.</small></p>",
-            escape(&sc.rule)
+            escape(sc.rule)
         );
     }
-    // Why frames were skipped: the first reason given for each code.
-    let reasons = &r.reasons;
+}
+
+/// Why frames were skipped: the first reason given for each code.
+fn skip_reasons(h: &mut String, frames: &PageFrames) {
+    let reasons = &frames.reasons;
     if !reasons.is_empty() {
         h.push_str("<table id=\"skip-reasons\"><tr><th>skip code</th><th>first frame</th><th>reason</th></tr>\n");
         for (code, (reason, index)) in reasons {
@@ -1077,9 +1002,13 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
         }
         h.push_str("</table>\n");
     }
-    if !r.problems.is_empty() {
+}
+
+/// The problems with the inputs, and the findings about the run.
+fn input_problems(h: &mut String, problems: &[super::Problem]) {
+    if !problems.is_empty() {
         h.push_str("<h2>Problems with the inputs</h2>\n<table id=\"problems\"><tr><th>file</th><th>topic</th><th>log time (ns)</th><th>reason</th></tr>\n");
-        for p in &r.problems {
+        for p in problems {
             let _ = writeln!(
                 h,
                 "<tr><td>{}</td><td>{}</td><td class=\"n\">{}</td><td>{}</td></tr>",
@@ -1091,24 +1020,6 @@ fn page(r: &ReportView, shown: &Shown, map: Option<&str>) -> Result<String, Html
         }
         h.push_str("</table>\n");
     }
-
-    h.push_str("<h2>Over the run</h2>\n<div class=\"plots\">\n");
-    for (id, svg) in plots(r)? {
-        let _ = writeln!(h, "<figure class=\"plot\" id=\"plot-{id}\">{svg}</figure>");
-    }
-    h.push_str("</div>\n");
-    if r.score.is_some() {
-        h.push_str(&band_table(r));
-    }
-    if let Some(m) = map {
-        h.push_str(m);
-    }
-    frame_table(&mut h, r, shown);
-    // Optional: the page works without it. It tells a test (and a reader of
-    // the DOM) whether every thumbnail loaded.
-    h.push_str("<script>window.addEventListener('load',function(){var im=document.images,ok=0;for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}document.body.setAttribute('data-images',im.length);document.body.setAttribute('data-images-loaded',ok);});</script>\n");
-    h.push_str("</body></html>\n");
-    Ok(h)
 }
 
 /// Recall and precision by range band: truth boxes by their true range,
@@ -1124,7 +1035,7 @@ fn ratio(a: u64, b: u64) -> Option<f64> {
     (b > 0).then(|| a as f64 / b as f64)
 }
 
-fn band_table(r: &ReportView) -> String {
+fn band_table(r: &PageFrames) -> String {
     let mut h = String::from(
         "<table id=\"bands\"><tr><th>range</th><th>truth boxes</th><th>recall</th><th>detections</th><th>precision</th></tr>\n",
     );
@@ -1150,21 +1061,21 @@ fn band_table(r: &ReportView) -> String {
 
 /// How bad a frame is, for the frame table's order: misses, false
 /// obstacles, skipped, then the rest.
-fn severity(f: &FrameView) -> u8 {
+fn severity(f: &FrameRecord) -> u8 {
     let t = f.truth.as_ref();
     if t.is_some_and(|t| !t.missed.is_empty()) {
         0
     } else if t.is_some_and(|t| !t.false_obstacles.is_empty()) {
         1
-    } else if f.skipped.is_some() {
+    } else if matches!(f.outcome, FrameOutcome::Skipped { .. }) {
         2
     } else {
         3
     }
 }
 
-fn frame_table(h: &mut String, r: &ReportView, shown: &Shown) {
-    let mut listed: Vec<&FrameView> = r.listed.iter().collect();
+fn frame_table(h: &mut String, r: &PageFrames, shown: &Shown) {
+    let mut listed: Vec<&FrameRecord> = r.listed.values().collect();
     listed.sort_by_key(|f| (severity(f), f.index));
     let _ = writeln!(
         h,
@@ -1195,19 +1106,20 @@ fn frame_table(h: &mut String, r: &ReportView, shown: &Shown) {
         } else {
             "<small>no image</small>".into()
         };
-        let outcome = match &f.skipped {
-            Some(s) => format!(
+        let outcome = match &f.outcome {
+            FrameOutcome::Skipped { skipped: s } => format!(
                 "skipped (<b>{}</b>): {}",
                 escape(&s.code),
                 escape(&s.reason)
             ),
-            None => {
-                let mut o = if f.obstacles.is_empty() {
+            FrameOutcome::Processed(p) => {
+                let mut o = if p.obstacles.is_empty() {
                     "no obstacle".to_string()
                 } else {
-                    f.obstacles
+                    p.obstacles
                         .iter()
                         .map(|o| {
+                            let o = &o.item;
                             format!(
                                 "{:.2} m, {:.2}&times;{:.2} m",
                                 o.range_m, o.width_m, o.height_m
@@ -1216,13 +1128,13 @@ fn frame_table(h: &mut String, r: &ReportView, shown: &Shown) {
                         .collect::<Vec<_>>()
                         .join("<br>")
                 };
-                if !f.not_avoided.is_empty() {
-                    let _ = write!(o, "<br>{} not avoided", f.not_avoided.len());
+                if !p.not_avoided.is_empty() {
+                    let _ = write!(o, "<br>{} not avoided", p.not_avoided.len());
                 }
-                if let Some(d) = &f.decision {
-                    let _ = write!(o, "<br>decision: {}", escape(d));
+                if let Some(d) = crate::report::json_name(&p.avoidance.decision) {
+                    let _ = write!(o, "<br>decision: {}", escape(&d));
                 }
-                if let Some(s) = f.shift_m.filter(|s| *s != 0.0) {
+                if let Some(s) = p.avoidance.shift_m.filter(|s| *s != 0.0) {
                     let _ = write!(o, ", shift {:+.2} m (left +)", s);
                 }
                 o
@@ -1282,8 +1194,8 @@ const PLOT_ORANGE: plotters::style::RGBColor = plotters::style::RGBColor(255, 12
 const PLOT_GREEN: plotters::style::RGBColor = plotters::style::RGBColor(44, 160, 44);
 const PLOT_RED: plotters::style::RGBColor = plotters::style::RGBColor(214, 39, 40);
 
-/// Each plot's id and SVG.
-fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
+/// Each plot's id and SVG (those against the truth when `scored`).
+fn plots(r: &PageFrames, scored: bool) -> Result<Vec<(&'static str, String)>, HtmlError> {
     let secs = |t: u64| r.seconds(t);
     let same = |x: f64| x;
     let mut out = Vec::new();
@@ -1358,7 +1270,7 @@ fn plots(r: &ReportView) -> Result<Vec<(&'static str, String)>, HtmlError> {
             ],
         )?,
     ));
-    if r.score.is_some() {
+    if scored {
         out.push(("bands", band_chart(&r.bands)?));
         let [range_err, width_err, height_err] = &r.errors;
         out.push((
@@ -1698,81 +1610,152 @@ mod tests {
         }
     }
 
-    /// A report of `n` frames as report.json has it, each with an obstacle
-    /// matched to its truth box and every tenth with a miss.
-    fn long_report(n: u64) -> serde_json::Value {
-        let frames: Vec<serde_json::Value> = (0..n)
-            .map(|i| {
-                let r = 4.0 + (i % 50) as f64 / 10.0;
-                // Each frame's truth names its box, which a person walks
-                // past (drawn where frames saw him, so thinned on the plan).
-                let square = |x: f64, y: f64| {
-                    serde_json::json!([{"x": x, "y": y}, {"x": x + 0.4, "y": y},
-                        {"x": x + 0.4, "y": y + 0.4}, {"x": x, "y": y + 0.4}])
-                };
-                let b = serde_json::json!({"range_m": r, "lateral_left_m": 0.2,
-                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3,
-                    "id": format!("box{}", i / 1000), "footprint_m": square(r, -0.2)});
-                let walker = serde_json::json!({"range_m": 2.0, "lateral_left_m": 0.2,
-                    "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 1.7,
-                    "id": "walker", "moving": true, "footprint_m": square(2.0, i as f64 * 0.01)});
-                serde_json::json!({
-                    "index": i, "file": "long.mcap", "stamp_ns": 1_000_000_000 + i * 100_000_000,
-                    "robot_pose": {"x": i as f64 * 0.04, "y": 0.0, "theta_deg": 0.0},
-                    "obstacles": [{"range_m": r * 1.01, "width_m": 0.41, "height_m": 0.3}],
-                    "decision": "shift", "shift_m": 0.1,
-                    "pose_refinement": {"forward_m": 0.01, "lateral_m": -0.01, "theta_deg": 0.1},
-                    "truth": {"boxes": if i % 10 == 0 { vec![b.clone(), b, walker] } else { vec![b, walker] },
-                        "matches": [{"truth": 0, "obstacle": 0, "range_error": 0.01,
-                            "width_error_m": 0.01, "height_error_m": 0.0}],
-                        "missed": if i % 10 == 0 { vec![1] } else { vec![] },
-                        "false_obstacles": []}
-                })
-            })
-            .collect();
-        serde_json::json!({
-            "tool": "modelsight test", "inputs": [],
-            "settings": {"image_topic": "/i", "pose_topic": "/p", "pose_frame": "robot",
-                "max_pose_gap_ms": 100.0, "window_from_s": null, "window_to_s": null,
-                "stride": 1, "clearance_m": 0.5, "refine": true, "method": "multi_object",
-                "truth_topic": "/ground_truth"},
-            "frames": frames, "problems": [],
-            "totals": {"frames": n, "processed": n, "skipped": 0, "skipped_by_code": {},
-                "obstacles": n, "not_avoided": 0, "unranged": 0, "decisions": {"shift": n}},
-            "score": {"rule": "r", "frames_with_truth": n, "truth_boxes": n + n / 10,
-                "detections": n, "matched": n, "recall": 0.9, "precision": 1.0,
-                "range_error": {"median": 0.01, "p95": 0.01, "max": 0.01},
-                "size_error_m": {"median": 0.01, "p95": 0.01, "max": 0.01}},
-            "complete": true
-        })
+    /// Frame `i` of a long run, as the run holds its record: an obstacle
+    /// matched to its truth box, every tenth frame with a miss.
+    fn long_frame(i: u64) -> FrameRecord {
+        let r = 4.0 + (i % 50) as f64 / 10.0;
+        // Each frame's truth names its box, which a person walks past
+        // (drawn where frames saw him, so thinned on the plan).
+        let square = |x: f64, y: f64| {
+            serde_json::json!([{"x": x, "y": y}, {"x": x + 0.4, "y": y},
+                {"x": x + 0.4, "y": y + 0.4}, {"x": x, "y": y + 0.4}])
+        };
+        let b = serde_json::json!({"range_m": r, "lateral_left_m": 0.2,
+            "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 0.3,
+            "id": format!("box{}", i / 1000), "footprint_m": square(r, -0.2)});
+        let walker = serde_json::json!({"range_m": 2.0, "lateral_left_m": 0.2,
+            "lateral_right_m": -0.2, "width_m": 0.4, "height_m": 1.7,
+            "id": "walker", "moving": true, "footprint_m": square(2.0, i as f64 * 0.01)});
+        let pose = serde_json::json!({"x": i as f64 * 0.04, "y": 0.0, "theta_deg": 0.0});
+        let edges =
+            serde_json::json!({"left": 100.0, "right": 200.0, "top": 100.0, "bottom": 200.0});
+        let mut pixel_box = edges.clone();
+        pixel_box.as_object_mut().unwrap().extend(
+            serde_json::json!({"left_line": null, "right_line": null, "partial": false,
+                "bottom_line": null, "top_line": null, "base": {"from": "spanning_line"},
+                "base_at_sides": null})
+            .as_object()
+            .unwrap()
+            .clone(),
+        );
+        let mut obstacle = serde_json::json!({"range_m": r * 1.01, "width_m": 0.41,
+            "height_m": 0.3, "lateral_left_m": 0.2, "lateral_right_m": -0.2,
+            "beyond_trusted_range": false, "box": pixel_box, "track": null});
+        obstacle
+            .as_object_mut()
+            .unwrap()
+            .extend(edges.as_object().unwrap().clone());
+        serde_json::from_value(serde_json::json!({
+            "index": i, "file": "long.mcap", "topic": "/i",
+            "stamp_ns": 1_000_000_000 + i * 100_000_000,
+            "pose": {"frame": "robot", "x": i as f64 * 0.04, "y": 0.0, "theta_deg": 0.0},
+            "robot_pose": pose,
+            "pose_refinement": {"pose": {"frame": "robot", "x": i as f64 * 0.04, "y": 0.0,
+                    "theta_deg": 0.0}, "robot_pose": pose,
+                "forward_m": 0.01, "lateral_m": -0.01, "theta_deg": 0.1,
+                "agreement_given": 1.0, "agreement_refined": 1.0, "lines_scored": 10,
+                "iterations": 1, "lines_matched": 10, "held": [], "accepted": true},
+            "trust": {"lines_scored": 10, "explained": 1.0, "noise_sigma": 0.5, "unknown": null},
+            "obstacles": [obstacle], "not_avoided": [], "unranged": [],
+            "clearance_m": 0.5, "cases": [], "decision": "shift", "shift_m": 0.1,
+            "message": "", "mml": [], "new_path": null,
+            "truth": {"boxes": if i.is_multiple_of(10) { vec![b.clone(), b, walker] } else { vec![b, walker] },
+                "matches": [{"truth": 0, "obstacle": 0, "range_error": 0.01,
+                    "width_error_m": 0.01, "height_error_m": 0.0}],
+                "missed": if i.is_multiple_of(10) { vec![1] } else { vec![] },
+                "false_obstacles": []}
+        }))
+        .unwrap()
     }
 
-    /// The frames of `report` that keep a thumbnail, as the sink samples them.
-    fn kept(report: &serde_json::Value) -> BTreeSet<u64> {
-        let mut sample = PageSample::new(&HtmlOptions::default());
-        for f in report["frames"].as_array().unwrap() {
-            let missed = !f["truth"]["missed"].as_array().unwrap().is_empty();
-            sample.offer(if missed { 0 } else { 1 }, f["index"].as_u64().unwrap());
+    /// A run's `n` frames as the page gathers them.
+    fn gathered(n: u64) -> PageFrames {
+        let mut frames = PageFrames::new(&HtmlOptions::default());
+        for i in 0..n {
+            frames.offer(&long_frame(i));
         }
-        sample.kept()
+        frames
     }
 
-    /// `report` written out, then read as the page reads it.
-    fn read_back(report: &serde_json::Value, kept: &BTreeSet<u64>) -> ReportView {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("report.json");
-        std::fs::write(&p, serde_json::to_vec(report).unwrap()).unwrap();
-        ReportView::read(&p, kept).unwrap()
+    #[test]
+    fn the_plan_path_takes_the_pose_each_frame_used() {
+        let mut f = long_frame(3);
+        let FrameOutcome::Processed(p) = &mut f.outcome else {
+            unreachable!()
+        };
+        let refinement = p.pose_refinement.as_mut().unwrap();
+        refinement.robot_pose.x = 9.0;
+        // Accepted: the refined pose; refused: the logged one.
+        assert_eq!(pose_used(&f).map(|p| p.x), Some(9.0));
+        let FrameOutcome::Processed(p) = &mut f.outcome else {
+            unreachable!()
+        };
+        p.pose_refinement.as_mut().unwrap().accepted = false;
+        assert_eq!(pose_used(&f).map(|p| p.x), Some(0.12));
+        let FrameOutcome::Processed(p) = &mut f.outcome else {
+            unreachable!()
+        };
+        p.pose_refinement = None;
+        assert_eq!(pose_used(&f).map(|p| p.x), Some(0.12));
+        f.outcome = FrameOutcome::Skipped {
+            skipped: super::super::report::Skip {
+                code: "no_pose".into(),
+                reason: "none".into(),
+            },
+        };
+        assert_eq!(pose_used(&f), None);
     }
 
     #[test]
     fn a_page_of_ten_thousand_frames_stays_small() {
-        let report = long_report(10_000);
-        let kept = kept(&report);
+        let frames = gathered(10_000);
+        let kept = frames.kept();
         assert!(kept.len() <= 600 && kept.len() > 200, "{}", kept.len());
-        let r = read_back(&report, &kept);
+        assert_eq!(frames.listed.keys().copied().collect::<BTreeSet<_>>(), kept);
+        let header: super::super::ReportHeader = serde_json::from_value(serde_json::json!({
+            "tool": "modelsight test", "inputs": [],
+            "settings": {"image_topic": "/i", "pose_topic": "/p", "pose_frame": "robot",
+                "max_pose_gap_ms": 100.0, "window_from_s": null, "window_to_s": null,
+                "stride": 1, "clearance_m": 0.5, "refine": true, "method": "multi_object",
+                "truth_topic": "/ground_truth"}
+        }))
+        .unwrap();
+        let totals = super::super::Totals {
+            frames: 10_000,
+            processed: 10_000,
+            obstacles: 10_000,
+            ..Default::default()
+        };
+        let spread = crate::report::Spread {
+            median: 0.01,
+            p95: 0.01,
+            max: 0.01,
+        };
+        let score = super::super::RunScore {
+            rule: "r",
+            frames_with_truth: 10_000,
+            truth_boxes: 11_000,
+            detections: 10_000,
+            matched: 10_000,
+            matched_near: 0,
+            recall: 0.9,
+            precision: 1.0,
+            range_error: Some(spread),
+            size_error_m: Some(spread),
+            map: None,
+        };
+        let report = WrittenReport {
+            path: Path::new("report.json"),
+            header: &header,
+            problems: &[],
+            totals: &totals,
+            score: Some(&score),
+            map: &[],
+            complete: true,
+        };
         let page = page(
-            &r,
+            &report,
+            &frames,
             &Shown {
                 thumbs: &kept,
                 overlays: &kept,
@@ -1800,8 +1783,7 @@ mod tests {
         let mut sizes = Vec::new();
         let mut plans = Vec::new();
         for n in [6_000u64, 30_000] {
-            let report = long_report(n);
-            let r = read_back(&report, &kept(&report));
+            let r = gathered(n);
             assert_eq!(r.frames, n);
             sizes.push((r.listed.len(), r.ranges.kept.len(), r.errors[0].kept.len()));
             // The plan: the path and the walker's outlines thinned, each

@@ -12,7 +12,7 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use super::Problem;
-use super::report::{FrameTally, ReportHeader, ReportWriter};
+use super::report::{FrameRecord, FrameTally, ReportHeader, ReportWriter};
 use crate::output::AtomicFile;
 
 /// Why partial reports cannot be merged.
@@ -499,18 +499,20 @@ pub fn merge_with(
             .push(stamp_ns, frame, floor, |f| f.track(&mut w))
             .map_err(werr)?;
         for f in ready {
-            f.write(&mut w, &mut page, &mut annotated)
+            f.write(&mut w, &mut page, &mut annotated, &files)
                 .map_err(|e| e.or_write(werr))?;
         }
     }
     for f in in_time.finish(|f| f.track(&mut w)).map_err(werr)? {
-        f.write(&mut w, &mut page, &mut annotated)
+        f.write(&mut w, &mut page, &mut annotated, &files)
             .map_err(|e| e.or_write(werr))?;
     }
     let mut file = AtomicFile::create(&out).map_err(werr)?;
     let map = w.map();
-    w.finish(&header, &problems, true, &mut file)
+    let (totals, score, findings) = w
+        .finish(&header, &problems, true, &mut file)
         .map_err(werr)?;
+    problems.extend(findings);
     let annotated = annotated.map(|a| a.finish(map.as_deref())).transpose()?;
     if let Some(p) = &mut page {
         p.stage(out_dir)?;
@@ -534,7 +536,16 @@ pub fn merge_with(
     file.commit().map_err(werr)?;
     if let Some(p) = page {
         let world = run_world(&header.inputs);
-        p.publish(out_dir, &out, annotated_bytes, world.as_ref())?;
+        let report = super::report::WrittenReport {
+            path: &out,
+            header: &header,
+            problems: &problems,
+            totals: &totals,
+            score: score.as_ref(),
+            map: map.as_deref().unwrap_or_default(),
+            complete: true,
+        };
+        p.publish(out_dir, &report, annotated_bytes, world.as_ref())?;
         written.push(out_dir.join("index.html"));
     }
     Ok(Merged {
@@ -583,11 +594,22 @@ impl Tracking {
         w: &mut ReportWriter<super::report::FileSpool>,
         page: &mut Option<super::merge_page::PageMerge>,
         annotated: &mut Option<super::merge_annotated::AnnotatedMerge>,
+        files: &[PathBuf],
     ) -> Result<(), WriteFailure> {
         w.write_line(&self.line, &self.tally)
             .map_err(WriteFailure::Report)?;
         if let Some(p) = page {
-            p.frame(&self.tally);
+            // The page takes the frame as the merged report has it.
+            let record: FrameRecord = serde_json::from_str(&self.line).map_err(|e| {
+                WriteFailure::Merge(MergeError::NotPartial {
+                    file: files[self.part].display().to_string(),
+                    reason: format!(
+                        "frame {}'s record is not one `run` writes: {e}",
+                        self.tally.index
+                    ),
+                })
+            })?;
+            p.frame(&record);
         }
         if let (Some(a), Some(stamp)) = (annotated, self.stamp) {
             a.frame(self.part, self.tally.index, stamp, &self.touched)

@@ -17,9 +17,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::html::{self, HtmlOptions, PageSample, Shown};
+use super::html::{self, HtmlOptions, PageFrames, Shown};
 use super::merge::MergeError;
-use super::report::FrameTally;
+use super::report::{FrameRecord, WrittenReport};
 
 /// The file a shard's page leaves for `report merge`, beside `index.html`.
 pub const MATERIAL: &str = "page-material.json";
@@ -73,12 +73,12 @@ struct Part {
     material: Material,
 }
 
-/// The merged page being made: the shards' material and the sample of the
-/// merged frames.
+/// The merged page being made: the shards' material and what the page
+/// shows of the merged frames.
 pub(super) struct PageMerge {
     parts: Vec<Part>,
     options: HtmlOptions,
-    sample: PageSample,
+    frames: PageFrames,
     /// Where the chosen images are gathered before they go in place.
     staging: Option<PathBuf>,
 }
@@ -202,16 +202,16 @@ impl PageMerge {
             annotated: false,
         };
         Ok(Some(PageMerge {
-            sample: PageSample::new(&options),
+            frames: PageFrames::new(&options),
             parts,
             options,
             staging: None,
         }))
     }
 
-    /// The next merged frame, in index order.
-    pub(super) fn frame(&mut self, tally: &FrameTally) {
-        self.sample.offer(html::kind_of_tally(tally), tally.index);
+    /// The next merged frame, in index order (as the merged report has it).
+    pub(super) fn frame(&mut self, record: &FrameRecord) {
+        self.frames.offer(record);
     }
 
     /// Gather the images of the frames the page shows (of every frame, with
@@ -226,7 +226,7 @@ impl PageMerge {
             move |source| MergeError::Write { file, source }
         };
         std::fs::create_dir_all(&staging).map_err(werr(&staging))?;
-        for i in self.sample.kept() {
+        for i in self.frames.kept() {
             let Some(p) = self
                 .parts
                 .iter()
@@ -285,7 +285,7 @@ impl PageMerge {
     pub(super) fn publish(
         mut self,
         out_dir: &Path,
-        report: &Path,
+        report: &WrittenReport,
         annotated_bytes: Option<u64>,
         world: Option<&crate::world::World>,
     ) -> Result<(), MergeError> {
@@ -295,7 +295,7 @@ impl PageMerge {
             });
         };
         let listed = |sets: fn(&Material) -> &Vec<u64>| -> BTreeSet<u64> {
-            let kept = self.sample.kept();
+            let kept = self.frames.kept();
             self.parts
                 .iter()
                 .flat_map(|p| sets(&p.material).iter().copied())
@@ -307,11 +307,11 @@ impl PageMerge {
         let shown = Shown {
             thumbs: &thumbs,
             overlays: &overlays,
-            kept: self.sample.kept(),
+            kept: self.frames.kept(),
             annotated_bytes,
         };
         let page = out_dir.join("index.html");
-        let done = html::publish(out_dir, &staging, report, &shown, world);
+        let done = html::publish(out_dir, &staging, report, &self.frames, &shown, world);
         let _ = std::fs::remove_dir_all(&staging);
         crate::output::release_temporary(&staging);
         done.map_err(|source| MergeError::Write {

@@ -570,14 +570,15 @@ pub fn execute_with(
         source,
     };
     let mut file = AtomicFile::create(&written).map_err(written_err)?;
+    let map = writer.map().unwrap_or_default();
     let (totals, score, findings) = writer
         .finish(&header, &problems, complete, &mut file)
         .map_err(written_err)?;
     problems.extend(findings.iter().cloned());
     file.commit().map_err(written_err)?;
     let summary = RunSummary {
-        score,
-        totals,
+        score: score.clone(),
+        totals: totals.clone(),
         problems: problems.len(),
         findings,
         complete,
@@ -590,8 +591,17 @@ pub fn execute_with(
     }
     // A partial report of an earlier run is stale now.
     let _ = std::fs::remove_file(dir.join(PARTIAL_REPORT));
+    let report = report::WrittenReport {
+        path: &report_path,
+        header: &header,
+        problems: &problems,
+        totals: &totals,
+        score: score.as_ref(),
+        map: &map,
+        complete,
+    };
     for s in sinks {
-        s.finish(&report_path).map_err(out_err)?;
+        s.finish(&report).map_err(out_err)?;
     }
 
     let wall_s = started.elapsed().as_secs_f64();
@@ -1080,8 +1090,8 @@ pub trait FrameSink: Send {
         }
     }
     /// The run is over and `report` (report.json) is written: write the
-    /// output, whole or not at all.
-    fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()>;
+    /// output, whole or not at all, from what the run holds of the report.
+    fn finish(self: Box<Self>, report: &report::WrittenReport) -> std::io::Result<()>;
     /// The part of the work the workers do on each frame; `None` (the
     /// default): all of it is done in [`FrameSink::frame`].
     fn preparer(&self) -> Option<std::sync::Arc<dyn FramePrep>> {

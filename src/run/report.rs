@@ -73,7 +73,7 @@ pub struct Settings {
 }
 
 /// One frame's record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrameRecord {
     /// Position among the run's frames (after window and stride): what
     /// shards split by and merging orders by.
@@ -93,7 +93,7 @@ pub struct FrameRecord {
     pub truth: Option<FrameScore>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum FrameOutcome {
     Processed(Box<ProcessedFrame>),
@@ -110,7 +110,7 @@ pub struct Skip {
 
 /// What the pipeline made of a frame: the same objects and field names as
 /// `detect --json` (`obstacles`, `unranged`, `shift_m`, `decision`, `mml`, ...).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProcessedFrame {
     /// The pose the log gives at the frame's time (interpolated), in the
     /// vision frame (world units, degrees) and the robot frame (metres).
@@ -323,6 +323,25 @@ impl TotalsSum {
             .collect();
         (self.totals, self.score.finish(), findings)
     }
+}
+
+/// A report as it was just written, besides its frames, as the run (or
+/// the merge) that wrote it holds it: what the outputs finished after the
+/// report (the page, the annotated log's last map) are made of, so none of
+/// them reads `report.json` back.
+#[derive(Debug, Clone, Copy)]
+pub struct WrittenReport<'a> {
+    /// Where it was written.
+    pub path: &'a std::path::Path,
+    pub header: &'a ReportHeader,
+    /// Its problems: the inputs' first, then the findings about the run as
+    /// a whole ([`ReportWriter::finish`]).
+    pub problems: &'a [Problem],
+    pub totals: &'a Totals,
+    pub score: Option<&'a RunScore>,
+    /// The map's final tracks (empty without a map).
+    pub map: &'a [MapTrack],
+    pub complete: bool,
 }
 
 /// Where frame records wait until the report is written whole: the header
