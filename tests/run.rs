@@ -18,6 +18,27 @@ fn report(dir: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap()
 }
 
+/// Every frame of `dir/report.json` read back as a `FrameRecord` (what
+/// `report merge` gives the merged page) writes the bytes the run wrote.
+/// Returns the number of frames.
+fn frames_read_back_to_the_same_bytes(dir: &Path) -> usize {
+    let file = std::fs::File::open(dir.join("report.json")).unwrap();
+    let mut n = 0;
+    modelsight::run::report::stream_report(file, |raw| {
+        let record: modelsight::run::FrameRecord =
+            serde_json::from_str(raw.get()).map_err(|e| format!("frame {n}: {e}"))?;
+        assert_eq!(
+            serde_json::to_string(&record).unwrap(),
+            raw.get(),
+            "frame {n}"
+        );
+        n += 1;
+        Ok(())
+    })
+    .unwrap();
+    n
+}
+
 /// The Spanagel world with the thesis's camera, loaded for the library's `execute`.
 fn spanagel() -> modelsight::LoadedScene {
     modelsight::SceneFiles::new(
@@ -280,6 +301,7 @@ fn bad_frames_and_poses_are_reported_and_the_rest_is_processed() {
         ));
     let r = report(dir.path());
     let frames = r["frames"].as_array().unwrap();
+    assert_eq!(frames_read_back_to_the_same_bytes(dir.path()), 3);
     assert!(frames[0]["obstacles"].is_array());
     assert_eq!(frames[1]["skipped"]["code"], "image");
     assert!(
@@ -870,4 +892,10 @@ fn the_readme_demo_finds_its_boxes_near_ones_included() {
         }
     }
     assert!(cut_in_path >= 12, "{cut_in_path}");
+    // Near obstacles, turned boxes, refinements, shifts and tracks all read
+    // back to the same bytes.
+    assert_eq!(
+        frames_read_back_to_the_same_bytes(dir.path()),
+        r["frames"].as_array().unwrap().len()
+    );
 }

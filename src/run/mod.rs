@@ -257,21 +257,10 @@ pub fn execute_with(
     dir: &Path,
     progress: &dyn Progress,
     stop: &AtomicBool,
-    mut sinks: Vec<Box<dyn FrameSink>>,
+    sinks: Vec<Box<dyn FrameSink>>,
 ) -> Result<RunSummary, RunError> {
     let started = Instant::now();
-    if spec.stride == 0 {
-        return Err(RunError::Settings("the stride must be at least 1".into()));
-    }
-    if let Some(s) = spec.shard
-        && (s.count == 0 || s.index >= s.count)
-    {
-        return Err(RunError::Settings(format!(
-            "shard {}/{} does not exist: shards are numbered 0 to N-1",
-            s.index, s.count
-        )));
-    }
-    check_logs(&spec.mcaps)?;
+    check_spec(spec)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.unwrap_or(0))
         .build()
@@ -299,7 +288,7 @@ pub fn execute_with(
         vision_to_robot: scene.world.frame.transform,
         units: scene.world.units,
     };
-    let mut writer = report::ReportWriter::new(
+    let writer = report::ReportWriter::new(
         report::FileSpool::create(dir).map_err(out_err)?,
         Some(map_settings.clone()),
     );
@@ -347,77 +336,7 @@ pub fn execute_with(
         });
         let stop_writing = &stop_writing;
         let writer_thread = scope.spawn(move || {
-            let mut timings = TimingSum::default();
-            let mut error = None;
-            let mut next = 0u64;
-            let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
-            // Tracked in log-time order, written in log order.
-            let mut in_time = crate::map::order::TimeOrder::<(Processed, String)>::default();
-            let mut write = |ready: Vec<(Processed, String)>,
-                             writer: &mut report::ReportWriter<_>,
-                             error: &mut Option<std::io::Error>| {
-                for (p, line) in ready {
-                    let Processed {
-                        record,
-                        timings: frame_timings,
-                        detail,
-                        prepared,
-                        ..
-                    } = p;
-                    let written = || -> std::io::Result<()> {
-                        writer.write_line(&line, &record.tally())?;
-                        if let Some(d) = &detail {
-                            let mut prepared = prepared.into_iter();
-                            for s in sinks.iter_mut() {
-                                match prepared.next().flatten() {
-                                    Some(made) => s.frame_prepared(&record, d, made)?,
-                                    None => s.frame(&record, d)?,
-                                }
-                            }
-                        }
-                        Ok(())
-                    };
-                    if error.is_none()
-                        && let Err(e) = written()
-                    {
-                        *error = Some(e);
-                        // Stop reading: nothing more can be written.
-                        stop_writing.store(true, Ordering::Relaxed);
-                    }
-                    if let Some(t) = &frame_timings {
-                        timings.add(t);
-                    }
-                    progress.advance(1);
-                }
-            };
-            let track = |writer: &mut report::ReportWriter<_>,
-                         (p, line): &mut (Processed, String)| {
-                *line = writer.track(&mut p.record)?;
-                Ok::<_, std::io::Error>(())
-            };
-            for (seq, p) in done.iter() {
-                waiting.insert(seq, p);
-                while let Some(p) = waiting.remove(&next) {
-                    next += 1;
-                    let (stamp, floor) = (p.record.stamp_ns, p.floor);
-                    let ready = in_time
-                        .push(stamp, (p, String::new()), floor, |f| track(&mut writer, f))
-                        .unwrap_or_else(|e| {
-                            error.get_or_insert(e);
-                            stop_writing.store(true, Ordering::Relaxed);
-                            Vec::new()
-                        });
-                    write(ready, &mut writer, &mut error);
-                    let _ = permits.recv();
-                }
-            }
-            match in_time.finish(|f| track(&mut writer, f)) {
-                Ok(ready) => write(ready, &mut writer, &mut error),
-                Err(e) => {
-                    error.get_or_insert(e);
-                }
-            }
-            (writer, sinks, timings, error)
+            write_in_log_order(&done, &permits, writer, sinks, progress, stop_writing)
         });
         pool.in_place_scope(|s| {
             for (this, job) in jobs.iter().enumerate() {
@@ -440,7 +359,13 @@ pub fn execute_with(
         (reader.join(), writer_thread.join())
     });
     progress.end();
-    let Ok((writer, sinks, timings, write_error)) = written else {
+    let Ok(WriterDone {
+        writer,
+        sinks,
+        timings,
+        error: write_error,
+    }) = written
+    else {
         return Err(RunError::Settings("the writing thread failed".into()));
     };
     if let Some(e) = write_error {
@@ -450,7 +375,115 @@ pub fn execute_with(
         return Err(RunError::Settings("the reading thread failed".into()));
     };
     let complete = !stop.load(Ordering::Relaxed);
-    let mut problems = read.problems;
+    let problems = run_problems(spec, scene, read.problems, &read.notes, &pose_topic);
+    let header = ReportHeader {
+        tool: format!("modelsight {}", env!("CARGO_PKG_VERSION")),
+        shard: spec.shard,
+        inputs: hashed_inputs(spec, &read.hashes)?,
+        settings: run_settings(spec, &image_topic, &pose_topic, &thresholds, map_settings),
+    };
+    let summary = finish_report(dir, &header, problems, writer, complete, sinks)?;
+    if complete {
+        write_timings(
+            dir,
+            timings.finish(threads, started.elapsed().as_secs_f64()),
+        )?;
+    }
+    Ok(summary)
+}
+
+/// Write the report (`dir/report.json`, or [`PARTIAL_REPORT`] when the run
+/// was stopped) of `header`, the frames `writer` has spooled and
+/// `problems`, then, for a complete run, finish each of `sinks` from it.
+fn finish_report(
+    dir: &Path,
+    header: &ReportHeader,
+    mut problems: Vec<Problem>,
+    writer: report::ReportWriter<report::FileSpool>,
+    complete: bool,
+    sinks: Vec<Box<dyn FrameSink>>,
+) -> Result<RunSummary, RunError> {
+    let report_path = dir.join("report.json");
+    let out_err = |source| RunError::Output {
+        file: report_path.display().to_string(),
+        source,
+    };
+    // Stopped by a signal: only report.partial.json is written, beside a
+    // previous complete report (which stays until a complete run replaces
+    // it); the page, the annotated log and the timings are not.
+    let written = if complete {
+        report_path.clone()
+    } else {
+        dir.join(PARTIAL_REPORT)
+    };
+    let written_err = |source| RunError::Output {
+        file: written.display().to_string(),
+        source,
+    };
+    let mut file = AtomicFile::create(&written).map_err(written_err)?;
+    let map = writer.map().unwrap_or_default();
+    let (totals, score, findings) = writer
+        .finish(header, &problems, complete, &mut file)
+        .map_err(written_err)?;
+    problems.extend(findings.iter().cloned());
+    file.commit().map_err(written_err)?;
+    let summary = RunSummary {
+        score: score.clone(),
+        totals: totals.clone(),
+        problems: problems.len(),
+        findings,
+        complete,
+        report: written.clone(),
+    };
+    if !complete {
+        // The sinks' temporary files go with them.
+        drop(sinks);
+        return Ok(summary);
+    }
+    // A partial report of an earlier run is stale now.
+    let _ = std::fs::remove_file(dir.join(PARTIAL_REPORT));
+    let report = report::WrittenReport {
+        path: &report_path,
+        header,
+        problems: &problems,
+        totals: &totals,
+        score: score.as_ref(),
+        map: &map,
+        complete,
+    };
+    for s in sinks {
+        s.finish(&report).map_err(out_err)?;
+    }
+    Ok(summary)
+}
+
+/// Refuse a stride of 0, a shard that does not exist, and logs that are
+/// not regular files, before anything is made.
+fn check_spec(spec: &RunSpec) -> Result<(), RunError> {
+    if spec.stride == 0 {
+        return Err(RunError::Settings("the stride must be at least 1".into()));
+    }
+    if let Some(s) = spec.shard
+        && (s.count == 0 || s.index >= s.count)
+    {
+        return Err(RunError::Settings(format!(
+            "shard {}/{} does not exist: shards are numbered 0 to N-1",
+            s.index, s.count
+        )));
+    }
+    check_logs(&spec.mcaps)
+}
+
+/// The run's problems: those the reading met (`read`), `--check-camera`'s
+/// warning, and what was odd about the poses (`notes`).
+fn run_problems(
+    spec: &RunSpec,
+    scene: &LoadedScene,
+    read: Vec<Problem>,
+    notes: &sync::TrackNotes,
+    pose_topic: &str,
+) -> Vec<Problem> {
+    let mut problems = read;
     // `--check-camera`'s warning, on the page with the other problems.
     if let Some(m) = &spec.mounting {
         let camera_file = spec.inputs.iter().find(|(role, _)| role == "camera");
@@ -466,18 +499,18 @@ pub fn execute_with(
     };
     for (n, what) in [
         (
-            read.notes.out_of_order,
+            notes.out_of_order,
             "pose(s) logged out of time order (sorted by log time)",
         ),
         (
-            read.notes.duplicates,
+            notes.duplicates,
             "pose(s) at a log time another pose has (the first logged is kept)",
         ),
     ] {
         if n > 0 {
             problems.push(Problem {
                 file: file_list(),
-                topic: Some(pose_topic.clone()),
+                topic: Some(pose_topic.to_string()),
                 log_time: None,
                 reason: format!("{n} {what}"),
                 code: None,
@@ -485,8 +518,15 @@ pub fn execute_with(
             });
         }
     }
+    problems
+}
 
-    // The header: every input with its hash (a file the run stopped in is hashed now).
+/// The header's inputs: every input with its hash, the logs' as the
+/// reading made them (`hashes`; a file the run stopped in is hashed now).
+fn hashed_inputs(
+    spec: &RunSpec,
+    hashes: &[Option<stream::FileHash>],
+) -> Result<Vec<report::InputFile>, RunError> {
     let mut inputs = Vec::new();
     let mut hash =
         |role: &str, path: &Path, known: Option<&stream::FileHash>| -> Result<(), RunError> {
@@ -524,100 +564,159 @@ pub fn execute_with(
         hash(role, path, None)?;
     }
     for (k, path) in spec.mcaps.iter().enumerate() {
-        hash("mcap", path, read.hashes.get(k).and_then(Option::as_ref))?;
+        hash("mcap", path, hashes.get(k).and_then(Option::as_ref))?;
     }
-    let header = ReportHeader {
-        tool: format!("modelsight {}", env!("CARGO_PKG_VERSION")),
-        shard: spec.shard,
-        inputs,
-        settings: report::Settings {
-            image_topic: image_topic.clone(),
-            pose_topic: pose_topic.clone(),
-            pose_frame: match spec.pose_frame {
-                PoseFrame::Robot => "robot",
-                PoseFrame::Vision => "vision",
-            }
-            .into(),
-            max_pose_gap_ms: spec.max_pose_gap_ns as f64 / 1e6,
-            window_from_s: spec.window_from_s,
-            window_to_s: spec.window_to_s,
-            stride: spec.stride,
-            clearance_m: thresholds.avoidance.clearance_m,
-            refine: spec.refine,
-            mounting: spec
-                .mounting
-                .as_deref()
-                .map(mounting::MountingUse::settings),
-            method: match spec.method {
-                IsolationMethod::MultiObject => "multi_object",
-                IsolationMethod::SingleObject => "single_object",
-            }
-            .into(),
-            truth_topic: record::ground_truth::TOPIC.into(),
-            map: Some(map_settings),
-        },
-    };
-    // Stopped by a signal: only report.partial.json is written, beside a
-    // previous complete report (which stays until a complete run replaces
-    // it); the page, the annotated log and the timings are not.
-    let written = if complete {
-        report_path.clone()
-    } else {
-        dir.join(PARTIAL_REPORT)
-    };
-    let written_err = |source| RunError::Output {
-        file: written.display().to_string(),
-        source,
-    };
-    let mut file = AtomicFile::create(&written).map_err(written_err)?;
-    let map = writer.map().unwrap_or_default();
-    let (totals, score, findings) = writer
-        .finish(&header, &problems, complete, &mut file)
-        .map_err(written_err)?;
-    problems.extend(findings.iter().cloned());
-    file.commit().map_err(written_err)?;
-    let summary = RunSummary {
-        score: score.clone(),
-        totals: totals.clone(),
-        problems: problems.len(),
-        findings,
-        complete,
-        report: written.clone(),
-    };
-    if !complete {
-        // The sinks' temporary files go with them.
-        drop(sinks);
-        return Ok(summary);
-    }
-    // A partial report of an earlier run is stale now.
-    let _ = std::fs::remove_file(dir.join(PARTIAL_REPORT));
-    let report = report::WrittenReport {
-        path: &report_path,
-        header: &header,
-        problems: &problems,
-        totals: &totals,
-        score: score.as_ref(),
-        map: &map,
-        complete,
-    };
-    for s in sinks {
-        s.finish(&report).map_err(out_err)?;
-    }
+    Ok(inputs)
+}
 
-    let wall_s = started.elapsed().as_secs_f64();
+/// How the run was made, as the report's header states it.
+fn run_settings(
+    spec: &RunSpec,
+    image_topic: &str,
+    pose_topic: &str,
+    thresholds: &crate::thresholds::Thresholds,
+    map_settings: crate::map::MapSettings,
+) -> report::Settings {
+    report::Settings {
+        image_topic: image_topic.to_string(),
+        pose_topic: pose_topic.to_string(),
+        pose_frame: match spec.pose_frame {
+            PoseFrame::Robot => "robot",
+            PoseFrame::Vision => "vision",
+        }
+        .into(),
+        max_pose_gap_ms: spec.max_pose_gap_ns as f64 / 1e6,
+        window_from_s: spec.window_from_s,
+        window_to_s: spec.window_to_s,
+        stride: spec.stride,
+        clearance_m: thresholds.avoidance.clearance_m,
+        refine: spec.refine,
+        mounting: spec
+            .mounting
+            .as_deref()
+            .map(mounting::MountingUse::settings),
+        method: match spec.method {
+            IsolationMethod::MultiObject => "multi_object",
+            IsolationMethod::SingleObject => "single_object",
+        }
+        .into(),
+        truth_topic: record::ground_truth::TOPIC.into(),
+        map: Some(map_settings),
+    }
+}
+
+/// Write `dir/timings.json` (wall-clock times: not part of the report).
+fn write_timings(dir: &Path, t: serde_json::Value) -> Result<(), RunError> {
     let timings_path = dir.join("timings.json");
-    let t = timings.finish(threads, wall_s);
     let text = serde_json::to_string_pretty(&t).map_err(|e| RunError::Output {
         file: timings_path.display().to_string(),
         source: std::io::Error::other(e),
     })?;
-    crate::output::write_atomic(&timings_path, format!("{text}\n").as_bytes()).map_err(
-        |source| RunError::Output {
+    crate::output::write_atomic(&timings_path, format!("{text}\n").as_bytes()).map_err(|source| {
+        RunError::Output {
             file: timings_path.display().to_string(),
             source,
-        },
-    )?;
-    Ok(summary)
+        }
+    })
+}
+
+/// The writer's role in a run: each frame as the workers finish it (`done`,
+/// numbered in log order), put back in log order, tracked into the map in
+/// log-time order, written into the report and given to each of `sinks`; a
+/// permit is handed back for each frame written. A write that fails stops
+/// the reading (`stop_writing`) and comes back as the error.
+fn write_in_log_order(
+    done: &std::sync::mpsc::Receiver<(u64, Processed)>,
+    permits: &std::sync::mpsc::Receiver<()>,
+    mut writer: report::ReportWriter<report::FileSpool>,
+    mut sinks: Vec<Box<dyn FrameSink>>,
+    progress: &dyn Progress,
+    stop_writing: &AtomicBool,
+) -> WriterDone {
+    let mut timings = TimingSum::default();
+    let mut error = None;
+    let mut next = 0u64;
+    let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
+    // Tracked in log-time order, written in log order.
+    let mut in_time = crate::map::order::TimeOrder::<(Processed, String)>::default();
+    let mut write = |ready: Vec<(Processed, String)>,
+                     writer: &mut report::ReportWriter<_>,
+                     error: &mut Option<std::io::Error>| {
+        for (p, line) in ready {
+            let Processed {
+                record,
+                timings: frame_timings,
+                detail,
+                prepared,
+                ..
+            } = p;
+            let written = || -> std::io::Result<()> {
+                writer.write_line(&line, &record.tally())?;
+                if let Some(d) = &detail {
+                    let mut prepared = prepared.into_iter();
+                    for s in sinks.iter_mut() {
+                        match prepared.next().flatten() {
+                            Some(made) => s.frame_prepared(&record, d, made)?,
+                            None => s.frame(&record, d)?,
+                        }
+                    }
+                }
+                Ok(())
+            };
+            if error.is_none()
+                && let Err(e) = written()
+            {
+                *error = Some(e);
+                // Stop reading: nothing more can be written.
+                stop_writing.store(true, Ordering::Relaxed);
+            }
+            if let Some(t) = &frame_timings {
+                timings.add(t);
+            }
+            progress.advance(1);
+        }
+    };
+    let track = |writer: &mut report::ReportWriter<_>, (p, line): &mut (Processed, String)| {
+        *line = writer.track(&mut p.record)?;
+        Ok::<_, std::io::Error>(())
+    };
+    for (seq, p) in done.iter() {
+        waiting.insert(seq, p);
+        while let Some(p) = waiting.remove(&next) {
+            next += 1;
+            let (stamp, floor) = (p.record.stamp_ns, p.floor);
+            let ready = in_time
+                .push(stamp, (p, String::new()), floor, |f| track(&mut writer, f))
+                .unwrap_or_else(|e| {
+                    error.get_or_insert(e);
+                    stop_writing.store(true, Ordering::Relaxed);
+                    Vec::new()
+                });
+            write(ready, &mut writer, &mut error);
+            let _ = permits.recv();
+        }
+    }
+    match in_time.finish(|f| track(&mut writer, f)) {
+        Ok(ready) => write(ready, &mut writer, &mut error),
+        Err(e) => {
+            error.get_or_insert(e);
+        }
+    }
+    WriterDone {
+        writer,
+        sinks,
+        timings,
+        error,
+    }
+}
+
+/// What the writer's role hands back when the frames are done.
+struct WriterDone {
+    writer: report::ReportWriter<report::FileSpool>,
+    sinks: Vec<Box<dyn FrameSink>>,
+    timings: TimingSum,
+    /// The first write that failed.
+    error: Option<std::io::Error>,
 }
 
 /// Refuse logs that are not regular files, before anything is made: a log
