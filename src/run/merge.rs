@@ -252,13 +252,135 @@ pub fn merge_with(
     for (k, f) in files.iter().enumerate() {
         reports.push(read_part(k, f)?);
     }
+    let (mut header, count, order) = check_shards(&files, &reports)?;
+    let by_file = header.shard.is_some_and(|s| s.by == super::ShardBy::File);
+    let mut problems = merged_problems(&reports, &order, &mut header, by_file);
+    header.shard = None;
+    std::fs::create_dir_all(out_dir).map_err(|source| MergeError::Write {
+        file: out_dir.display().to_string(),
+        source,
+    })?;
+    let out = out_dir.join("report.json");
+    let werr = |source| MergeError::Write {
+        file: out.display().to_string(),
+        source,
+    };
+    let total: u64 = reports.iter().map(|r| r.frames.count).sum();
+    let mut page = if outputs.html {
+        super::merge_page::PageMerge::open(&files)?
+    } else {
+        None
+    };
+    let mut annotated = if outputs.annotated {
+        super::merge_annotated::AnnotatedMerge::open(&files, &header.settings.image_topic, out_dir)?
+    } else {
+        None
+    };
+    let floors = log_time_floors(&reports, total);
+    let mut in_time = crate::map::order::TimeOrder::<Tracking>::default();
+    let mut w = ReportWriter::new(
+        super::report::FileSpool::create(out_dir).map_err(werr)?,
+        header.settings.map.clone(),
+    );
+    let mut shards = ShardFrames::open(&mut reports, &order, &files, count, by_file)?;
+    for i in 0..total {
+        let (k, raw) = shards.next(i, &files)?;
+        let tally: FrameTally = serde_json::from_str(&raw).map_err(|e| MergeError::NotPartial {
+            file: files[k].display().to_string(),
+            reason: format!("a frame record is not one `run` writes: {e}"),
+        })?;
+        let stamp = if annotated.is_some() {
+            Some(super::merge_annotated::stamp_of(&raw).map_err(|reason| {
+                MergeError::NotPartial {
+                    file: files[k].display().to_string(),
+                    reason,
+                }
+            })?)
+        } else {
+            None
+        };
+        let frame = Tracking {
+            part: k,
+            stamp,
+            line: raw,
+            tally,
+            touched: Vec::new(),
+        };
+        let floor = floors.get(i as usize).copied().unwrap_or(u64::MAX);
+        let stamp_ns = frame.tally.stamp_ns;
+        let ready = in_time
+            .push(stamp_ns, frame, floor, |f| f.track(&mut w))
+            .map_err(werr)?;
+        for f in ready {
+            f.write(&mut w, &mut page, &mut annotated, &files)
+                .map_err(|e| e.or_write(werr))?;
+        }
+    }
+    for f in in_time.finish(|f| f.track(&mut w)).map_err(werr)? {
+        f.write(&mut w, &mut page, &mut annotated, &files)
+            .map_err(|e| e.or_write(werr))?;
+    }
+    let mut file = AtomicFile::create(&out).map_err(werr)?;
+    let map = w.map();
+    let (totals, score, findings) = w
+        .finish(&header, &problems, true, &mut file)
+        .map_err(werr)?;
+    problems.extend(findings);
+    let annotated = annotated.map(|a| a.finish(map.as_deref())).transpose()?;
+    if let Some(p) = &mut page {
+        p.stage(out_dir)?;
+    }
+    // Everything is made: in place, the page last (it states the annotated log's size).
+    let mut written = Vec::new();
+    let annotated_bytes = match annotated {
+        Some(a) => {
+            let path = out_dir.join(super::annotated::FILE_NAME);
+            let aerr = |source| MergeError::Write {
+                file: path.display().to_string(),
+                source,
+            };
+            a.commit().map_err(aerr)?;
+            let bytes = std::fs::metadata(&path).map_err(aerr)?.len();
+            written.push(path);
+            Some(bytes)
+        }
+        None => None,
+    };
+    file.commit().map_err(werr)?;
+    if let Some(p) = page {
+        let world = run_world(&header.inputs);
+        let report = super::report::WrittenReport {
+            path: &out,
+            header: &header,
+            problems: &problems,
+            totals: &totals,
+            score: score.as_ref(),
+            map: map.as_deref().unwrap_or_default(),
+            complete: true,
+        };
+        p.publish(out_dir, &report, annotated_bytes, world.as_ref())?;
+        written.push(out_dir.join("index.html"));
+    }
+    Ok(Merged {
+        frames: total,
+        written,
+    })
+}
+
+/// Check that `reports` (read from `files`) are every shard of one run,
+/// each once, complete: the first's header, the number of shards, and the
+/// reports in shard order.
+fn check_shards(
+    files: &[PathBuf],
+    reports: &[Part],
+) -> Result<(ReportHeader, u32, Vec<usize>), MergeError> {
     let shown = |k: usize| files[k].display().to_string();
     let Some(first) = reports.first() else {
         return Err(MergeError::Shards {
             message: "no partial report given".into(),
         });
     };
-    let mut header = first.header.clone();
+    let header = first.header.clone();
     let count = match header.shard {
         Some(s) => s.count,
         None => {
@@ -341,11 +463,24 @@ pub fn merge_with(
             message: format!("shard(s) {} missing", missing.join(", ")),
         });
     }
+    Ok((header, count, seen.into_iter().flatten().collect()))
+}
+
+/// The merged run's problems: each shard's file problems once (by file,
+/// each log's from the shard that read it, whose inputs also fill in
+/// `header`'s hashes); findings about a shard as a whole are left out, to be
+/// made again for the whole run.
+fn merged_problems(
+    reports: &[Part],
+    order: &[usize],
+    header: &mut ReportHeader,
+    by_file: bool,
+) -> Vec<Problem> {
     // Every shard read every file, so each lists the same file problems;
     // keep each once, in the order the first shard lists them. Findings
     // about a shard as a whole are made again for the whole run.
     let mut problems: Vec<Problem> = Vec::new();
-    for r in &reports {
+    for r in reports {
         for p in r.problems.iter().filter(|p| p.code.is_none()) {
             if !problems.contains(p) {
                 problems.push(p.clone());
@@ -353,13 +488,8 @@ pub fn merge_with(
         }
     }
     // File shards read their own logs: each log's problems are its owner's.
-    let by_file = header.shard.is_some_and(|s| s.by == super::ShardBy::File);
     if by_file {
-        let in_order = || {
-            seen.iter()
-                .flatten()
-                .map(|&k| reports[k].header.inputs.as_slice())
-        };
+        let in_order = || order.iter().map(|&k| reports[k].header.inputs.as_slice());
         header.inputs = super::by_file::filled_inputs(in_order());
         let logs: Vec<String> = header
             .inputs
@@ -368,48 +498,19 @@ pub fn merge_with(
             .map(|i| i.file.clone())
             .collect();
         problems = super::by_file::merged_problems(
-            seen.iter()
-                .flatten()
-                .map(|&k| reports[k].problems.as_slice()),
+            order.iter().map(|&k| reports[k].problems.as_slice()),
             &logs,
         );
     }
+    problems
+}
 
-    header.shard = None;
-    std::fs::create_dir_all(out_dir).map_err(|source| MergeError::Write {
-        file: out_dir.display().to_string(),
-        source,
-    })?;
-    let out = out_dir.join("report.json");
-    let werr = |source| MergeError::Write {
-        file: out.display().to_string(),
-        source,
-    };
-    // Frame i is the next of shard i mod N: read the spools in turn.
-    let mut readers = Vec::new();
-    for &k in seen.iter().flatten() {
-        let reader = reports[k].frames.reader().map_err(|e| MergeError::Read {
-            file: shown(k),
-            reason: format!("cannot read its spooled frames back: {e}"),
-        })?;
-        readers.push((k, reader));
-    }
-    let total: u64 = reports.iter().map(|r| r.frames.count).sum();
-    let mut page = if outputs.html {
-        super::merge_page::PageMerge::open(&files)?
-    } else {
-        None
-    };
-    let mut annotated = if outputs.annotated {
-        super::merge_annotated::AnnotatedMerge::open(&files, &header.settings.image_topic, out_dir)?
-    } else {
-        None
-    };
-    // The map is made again over every frame in log-time order, as the
-    // unsharded run makes it: frame i may be tracked once every frame
-    // after it is logged later (`floors[i]`).
+/// The map is made again over every frame in log-time order, as the
+/// unsharded run makes it: frame i may be tracked once every frame after it
+/// is logged later than `floors[i]`.
+fn log_time_floors(reports: &[Part], total: u64) -> Vec<u64> {
     let mut floors = vec![u64::MAX; total as usize];
-    for r in &reports {
+    for r in reports {
         for &(index, stamp) in &r.frames.stamps {
             if let Some(f) = floors.get_mut(index as usize) {
                 *f = stamp;
@@ -420,22 +521,58 @@ pub fn merge_with(
     for f in floors.iter_mut().rev() {
         (*f, earliest) = (earliest, earliest.min(*f));
     }
-    let mut in_time = crate::map::order::TimeOrder::<Tracking>::default();
-    let mut w = ReportWriter::new(
-        super::report::FileSpool::create(out_dir).map_err(werr)?,
-        header.settings.map.clone(),
-    );
-    // Each shard's next frame, read ahead.
-    let mut heads = Vec::new();
-    for (k, reader) in readers.iter_mut() {
-        heads.push(reader.next().map_err(|e| MergeError::Read {
-            file: files[*k].display().to_string(),
-            reason: format!("cannot read its spooled frames back: {e}"),
-        })?);
+    floors
+}
+
+/// The shards' spooled frames, read in the merged report's order: frame i
+/// is the next of shard i mod N (by frame), or the lowest next index (by file).
+struct ShardFrames {
+    /// (position of the shard's report, its reader), in shard order.
+    readers: Vec<(usize, PartReader)>,
+    /// Each shard's next frame, read ahead.
+    heads: Vec<Option<(u64, String)>>,
+    count: u32,
+    by_file: bool,
+}
+
+fn spool_error(file: &Path) -> impl Fn(std::io::Error) -> MergeError + '_ {
+    move |e| MergeError::Read {
+        file: file.display().to_string(),
+        reason: format!("cannot read its spooled frames back: {e}"),
     }
-    for i in 0..total {
+}
+
+impl ShardFrames {
+    fn open(
+        reports: &mut [Part],
+        order: &[usize],
+        files: &[PathBuf],
+        count: u32,
+        by_file: bool,
+    ) -> Result<ShardFrames, MergeError> {
+        let mut readers = Vec::new();
+        for &k in order {
+            let reader = reports[k].frames.reader().map_err(spool_error(&files[k]))?;
+            readers.push((k, reader));
+        }
+        let mut heads = Vec::new();
+        for (k, reader) in readers.iter_mut() {
+            heads.push(reader.next().map_err(spool_error(&files[*k]))?);
+        }
+        Ok(ShardFrames {
+            readers,
+            heads,
+            count,
+            by_file,
+        })
+    }
+
+    /// Frame `i` of the merged report: the position of the report it comes
+    /// from and its JSON text. Refused when the shards do not hold it there.
+    fn next(&mut self, i: u64, files: &[PathBuf]) -> Result<(usize, String), MergeError> {
+        let (heads, count) = (&mut self.heads, self.count);
         // By frame, frame i is shard i mod N's; by file, the lowest next.
-        let j = if by_file {
+        let j = if self.by_file {
             (0..heads.len())
                 .filter(|&j| heads[j].is_some())
                 .min_by_key(|&j| heads[j].as_ref().map(|h| h.0))
@@ -443,18 +580,15 @@ pub fn merge_with(
         } else {
             (i % count as u64) as usize
         };
-        let (k, reader) = &mut readers[j];
-        let following = reader.next().map_err(|e| MergeError::Read {
-            file: files[*k].display().to_string(),
-            reason: format!("cannot read its spooled frames back: {e}"),
-        })?;
+        let (k, reader) = &mut self.readers[j];
+        let following = reader.next().map_err(spool_error(&files[*k]))?;
         let next = std::mem::replace(&mut heads[j], following);
         let Some((index, raw)) = next else {
             return Err(MergeError::Shards {
                 message: format!("frame {i} is missing: the partial reports are not of one run"),
             });
         };
-        if !by_file && index % count as u64 != i % count as u64 {
+        if !self.by_file && index % count as u64 != i % count as u64 {
             return Err(MergeError::Shards {
                 message: format!(
                     "{} holds frame {index}, which belongs to shard {}/{count}, not {}",
@@ -472,86 +606,8 @@ pub fn merge_with(
                 ),
             });
         }
-        let tally: FrameTally = serde_json::from_str(&raw).map_err(|e| MergeError::NotPartial {
-            file: files[*k].display().to_string(),
-            reason: format!("a frame record is not one `run` writes: {e}"),
-        })?;
-        let stamp = if annotated.is_some() {
-            Some(super::merge_annotated::stamp_of(&raw).map_err(|reason| {
-                MergeError::NotPartial {
-                    file: files[*k].display().to_string(),
-                    reason,
-                }
-            })?)
-        } else {
-            None
-        };
-        let frame = Tracking {
-            part: *k,
-            stamp,
-            line: raw,
-            tally,
-            touched: Vec::new(),
-        };
-        let floor = floors.get(i as usize).copied().unwrap_or(u64::MAX);
-        let stamp_ns = frame.tally.stamp_ns;
-        let ready = in_time
-            .push(stamp_ns, frame, floor, |f| f.track(&mut w))
-            .map_err(werr)?;
-        for f in ready {
-            f.write(&mut w, &mut page, &mut annotated, &files)
-                .map_err(|e| e.or_write(werr))?;
-        }
+        Ok((*k, raw))
     }
-    for f in in_time.finish(|f| f.track(&mut w)).map_err(werr)? {
-        f.write(&mut w, &mut page, &mut annotated, &files)
-            .map_err(|e| e.or_write(werr))?;
-    }
-    let mut file = AtomicFile::create(&out).map_err(werr)?;
-    let map = w.map();
-    let (totals, score, findings) = w
-        .finish(&header, &problems, true, &mut file)
-        .map_err(werr)?;
-    problems.extend(findings);
-    let annotated = annotated.map(|a| a.finish(map.as_deref())).transpose()?;
-    if let Some(p) = &mut page {
-        p.stage(out_dir)?;
-    }
-    // Everything is made: in place, the page last (it states the annotated log's size).
-    let mut written = Vec::new();
-    let annotated_bytes = match annotated {
-        Some(a) => {
-            let path = out_dir.join(super::annotated::FILE_NAME);
-            let aerr = |source| MergeError::Write {
-                file: path.display().to_string(),
-                source,
-            };
-            a.commit().map_err(aerr)?;
-            let bytes = std::fs::metadata(&path).map_err(aerr)?.len();
-            written.push(path);
-            Some(bytes)
-        }
-        None => None,
-    };
-    file.commit().map_err(werr)?;
-    if let Some(p) = page {
-        let world = run_world(&header.inputs);
-        let report = super::report::WrittenReport {
-            path: &out,
-            header: &header,
-            problems: &problems,
-            totals: &totals,
-            score: score.as_ref(),
-            map: map.as_deref().unwrap_or_default(),
-            complete: true,
-        };
-        p.publish(out_dir, &report, annotated_bytes, world.as_ref())?;
-        written.push(out_dir.join("index.html"));
-    }
-    Ok(Merged {
-        frames: total,
-        written,
-    })
 }
 
 /// A frame of a partial report on its way through the merge: tracked in
