@@ -699,6 +699,18 @@ pub struct Tracker {
     frames_with_truth: u64,
 }
 
+/// One frame's assignment as [`Tracker::frame`] makes it, step by step.
+struct FrameStep {
+    /// Seconds since the first frame.
+    t: f64,
+    /// Each item's track.
+    out: Vec<Option<u32>>,
+    /// The tracks the frame touched (positions in the list of tracks).
+    touched: Vec<usize>,
+    /// The tracks an item of this frame has taken.
+    taken: Vec<bool>,
+}
+
 impl Tracker {
     pub fn new(settings: MapSettings) -> Tracker {
         Tracker {
@@ -723,6 +735,50 @@ impl Tracker {
         let s = self.settings.thresholds.clone();
         let epoch = *self.epoch_ns.get_or_insert(f.stamp_ns);
         let t = (f.stamp_ns as i128 - epoch as i128) as f64 / 1e9;
+        self.note_truth(f);
+        let mut st = FrameStep {
+            t,
+            out: vec![None; f.items.len()],
+            touched: Vec::new(),
+            taken: vec![false; self.tracks.len()],
+        };
+        // 1-2: gate and assign, nearest first.
+        self.assign_gated(f, &s, &mut st);
+        // 3: links, for sightings left over.
+        self.link_left_over(f, &s, &mut st);
+        // 4: new tracks.
+        self.start_tracks(f, &mut st);
+        // 5: near obstacles over a static track.
+        self.keep_under_near_hulls(f, &s, &mut st);
+        // 6: misses.
+        self.count_misses(f, &s, &st.taken);
+        let FrameStep {
+            mut out, touched, ..
+        } = st;
+        // 7: tracks that have come to stand on one spot are one.
+        let mut touched: Vec<u32> = touched.iter().map(|&k| self.tracks[k].id).collect();
+        for (from, to) in self.merge_standing(&s) {
+            for t in touched.iter_mut().chain(out.iter_mut().flatten()) {
+                if *t == from {
+                    *t = to;
+                }
+            }
+        }
+        touched.sort_unstable();
+        touched.dedup();
+        let snapshot = touched
+            .iter()
+            .filter_map(|&id| self.tracks.iter().position(|t| t.id == id))
+            .map(|k| MapTrack {
+                frames: Vec::new(),
+                ..self.entry(k)
+            })
+            .collect();
+        (out, snapshot)
+    }
+
+    /// Count the frame's truth boxes (which of them are seen moving), for the map's score.
+    fn note_truth(&mut self, f: &FrameInput) {
         if f.has_truth {
             self.frames_with_truth += 1;
             for b in f.truth_boxes {
@@ -732,11 +788,11 @@ impl Tracker {
                 }
             }
         }
-        let mut out: Vec<Option<u32>> = vec![None; f.items.len()];
-        let mut touched: Vec<usize> = Vec::new();
-        let mut taken = vec![false; self.tracks.len()];
+    }
 
-        // 1-2: gate and assign, nearest first.
+    /// Gate each sighting against every track and assign, nearest first.
+    fn assign_gated(&mut self, f: &FrameInput, s: &MapThresholds, st: &mut FrameStep) {
+        let t = st.t;
         let mut pairs: Vec<(f64, usize, usize, Face)> = Vec::new();
         for (i, item) in f.items.iter().enumerate() {
             let Some(sg) = item.sighting else { continue };
@@ -745,26 +801,29 @@ impl Tracker {
                 if tr.moving && t - tr.last_t > s.link_max_s {
                     continue;
                 }
-                if let Some((d2, face)) = tr.gate(z, &c, seen, item.width_m, t, &s) {
+                if let Some((d2, face)) = tr.gate(z, &c, seen, item.width_m, t, s) {
                     pairs.push((d2, i, k, face));
                 }
             }
         }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
         for (_, i, k, face) in pairs {
-            if out[i].is_some() || taken[k] {
+            if st.out[i].is_some() || st.taken[k] {
                 continue;
             }
-            taken[k] = true;
-            out[i] = Some(self.tracks[k].id);
+            st.taken[k] = true;
+            st.out[i] = Some(self.tracks[k].id);
             self.update(k, t, f, &f.items[i], face, false);
-            touched.push(k);
+            st.touched.push(k);
         }
+    }
 
-        // 3: links, for sightings left over.
+    /// Link each sighting left over to the track whose move it continues.
+    fn link_left_over(&mut self, f: &FrameInput, s: &MapThresholds, st: &mut FrameStep) {
+        let t = st.t;
         for (i, item) in f.items.iter().enumerate() {
             let Some(sg) = item.sighting else { continue };
-            if out[i].is_some() {
+            if st.out[i].is_some() {
                 continue;
             }
             let (z, c) = (sg.position(), sg.cov());
@@ -775,8 +834,8 @@ impl Tracker {
                 // showed against their noise).
                 let open = tr.moving
                     || tr.sightings < s.confirm_sightings
-                    || tr.continues_motion(z, &c, t, &s);
-                if taken[k] || !open {
+                    || tr.continues_motion(z, &c, t, s);
+                if st.taken[k] || !open {
                     continue;
                 }
                 let dt = t - tr.last_t;
@@ -795,17 +854,20 @@ impl Tracker {
                 }
             }
             if let Some((_, k)) = best {
-                taken[k] = true;
-                out[i] = Some(self.tracks[k].id);
+                st.taken[k] = true;
+                st.out[i] = Some(self.tracks[k].id);
                 self.update(k, t, f, item, Face::Front, true);
-                touched.push(k);
+                st.touched.push(k);
             }
         }
+    }
 
-        // 4: new tracks.
+    /// A new track for each sighting still left over.
+    fn start_tracks(&mut self, f: &FrameInput, st: &mut FrameStep) {
+        let t = st.t;
         for (i, item) in f.items.iter().enumerate() {
             let Some(sg) = item.sighting else { continue };
-            if out[i].is_some() {
+            if st.out[i].is_some() {
                 continue;
             }
             let id = self.next_id;
@@ -836,14 +898,17 @@ impl Tracker {
                 votes: BTreeMap::new(),
                 unmatched: 0,
             });
-            taken.push(true);
+            st.taken.push(true);
             let k = self.tracks.len() - 1;
-            out[i] = Some(id);
+            st.out[i] = Some(id);
             self.update(k, t, f, item, Face::Front, false);
-            touched.push(k);
+            st.touched.push(k);
         }
+    }
 
-        // 5: near obstacles over a static track.
+    /// A near obstacle's hull keeps the static track standing inside it.
+    fn keep_under_near_hulls(&mut self, f: &FrameInput, s: &MapThresholds, st: &mut FrameStep) {
+        let t = st.t;
         for (i, item) in f.items.iter().enumerate() {
             let Some(hull) = item.near else { continue };
             let mut best: Option<(f64, usize)> = None;
@@ -852,10 +917,10 @@ impl Tracker {
                 // keeps a track that is there, and does not bring back one
                 // already missed as gone (a box moved away, and another
                 // one, nearer, in the same sector).
-                if taken[k] || tr.moving || tr.misses >= s.gone_misses {
+                if st.taken[k] || tr.moving || tr.misses >= s.gone_misses {
                     continue;
                 }
-                let Some((x, _)) = tr.predict(t, &s) else {
+                let Some((x, _)) = tr.predict(t, s) else {
                     continue;
                 };
                 if !inside(&hull.0, Xy { x: x[0], y: x[1] }) {
@@ -869,18 +934,21 @@ impl Tracker {
                 }
             }
             if let Some((_, k)) = best {
-                taken[k] = true;
-                out[i] = Some(self.tracks[k].id);
+                st.taken[k] = true;
+                st.out[i] = Some(self.tracks[k].id);
                 let tr = &mut self.tracks[k];
                 tr.near += 1;
                 tr.misses = 0;
                 tr.last_ns = f.stamp_ns;
                 tr.saw_in(f.index);
-                touched.push(k);
+                st.touched.push(k);
             }
         }
+    }
 
-        // 6: misses.
+    /// A miss for each static track not `taken` that the frame's view
+    /// shows whole and nothing nearer hides.
+    fn count_misses(&mut self, f: &FrameInput, s: &MapThresholds, taken: &[bool]) {
         if let Some(view) = f.view {
             let cam = view.camera();
             // What stood in the frame, as bearing intervals and distances.
@@ -896,11 +964,11 @@ impl Tracker {
                     _ => None,
                 })
                 .collect();
-            for (track, &taken) in self.tracks.iter_mut().zip(&taken) {
+            for (track, &taken) in self.tracks.iter_mut().zip(taken) {
                 if taken || track.moving {
                     continue;
                 }
-                let Some((a, b, _)) = track.ends(&s) else {
+                let Some((a, b, _)) = track.ends(s) else {
                     continue;
                 };
                 if !(view.contains(a) && view.contains(b)) {
@@ -915,26 +983,6 @@ impl Tracker {
                 }
             }
         }
-        // 7: tracks that have come to stand on one spot are one.
-        let mut touched: Vec<u32> = touched.iter().map(|&k| self.tracks[k].id).collect();
-        for (from, to) in self.merge_standing(&s) {
-            for t in touched.iter_mut().chain(out.iter_mut().flatten()) {
-                if *t == from {
-                    *t = to;
-                }
-            }
-        }
-        touched.sort_unstable();
-        touched.dedup();
-        let snapshot = touched
-            .iter()
-            .filter_map(|&id| self.tracks.iter().position(|t| t.id == id))
-            .map(|k| MapTrack {
-                frames: Vec::new(),
-                ..self.entry(k)
-            })
-            .collect();
-        (out, snapshot)
     }
 
     /// Take `item`'s sighting into track `k` as its `face` (`linked`: it
