@@ -267,6 +267,69 @@ impl<'a> Reader<'a> {
         self.tx.send(job).map_err(|_| Disconnected)
     }
 
+    /// A message of the pose topic of file `k`: into the pose track, or a
+    /// problem when it cannot be decoded.
+    fn take_pose(&mut self, k: usize, m: &RawMessage) {
+        match record::decode_message(m, None) {
+            Ok(Decoded::Pose(p)) if self.quiet => {
+                self.track
+                    .push(m.log_time, p.pose, &mut TrackNotes::default())
+            }
+            Ok(Decoded::Pose(p)) => self.track.push(m.log_time, p.pose, &mut self.notes),
+            Ok(Decoded::Frame(_)) => {}
+            Err(reason) => self.problem(
+                k,
+                Some(&m.topic),
+                Some(m.log_time),
+                format!("pose not used: {reason}"),
+            ),
+        }
+    }
+
+    /// A message of the ground-truth topic of file `k`: kept by its stamp,
+    /// or a problem when it is not JSON ground truth.
+    fn take_truth(&mut self, k: usize, m: &RawMessage) {
+        if m.message_encoding != "json" {
+            let why = format!(
+                "ground truth in message encoding `{}`, not json",
+                m.message_encoding
+            );
+            self.problem(k, Some(&m.topic), Some(m.log_time), why);
+        } else {
+            match GroundTruth::from_json(&m.data) {
+                Ok(g) => {
+                    self.truth.insert(g.stamp_ns, g);
+                }
+                Err(reason) => self.problem(
+                    k,
+                    Some(&m.topic),
+                    Some(m.log_time),
+                    format!("ground truth not used: {reason}"),
+                ),
+            }
+        }
+    }
+
+    /// The problems of file `k` read whole: an image or pose topic it does
+    /// not have (`None`), or has with a schema that is not read as such.
+    fn check_topic_kinds(&mut self, k: usize, image_ok: Option<bool>, pose_ok: Option<bool>) {
+        for (what, seen, topic) in [
+            ("image", image_ok, self.image_topic),
+            ("pose", pose_ok, self.pose_topic),
+        ] {
+            match seen {
+                None => self.problem(k, None, None, format!("the file has no {what} topic `{topic}`")),
+                Some(false) => self.problem(
+                    k,
+                    None,
+                    None,
+                    format!("the file's topic `{topic}` has a schema modelsight does not read as {what}s"),
+                ),
+                Some(true) => {}
+            }
+        }
+    }
+
     /// Read file `k`, sending its frames. `Ok(None)`: it cannot be read.
     fn read_file(&mut self, k: usize, path: &Path) -> Result<Option<FileHash>, Disconnected> {
         let file = match File::open(path) {
@@ -370,43 +433,10 @@ impl<'a> Reader<'a> {
             if m.topic == self.pose_topic {
                 let ok = *pose_ok.get_or_insert_with(|| kind_of(&m) == Some(MessageKind::Pose));
                 if ok {
-                    match record::decode_message(&m, None) {
-                        Ok(Decoded::Pose(p)) if self.quiet => {
-                            self.track
-                                .push(m.log_time, p.pose, &mut TrackNotes::default())
-                        }
-                        Ok(Decoded::Pose(p)) => {
-                            self.track.push(m.log_time, p.pose, &mut self.notes)
-                        }
-                        Ok(Decoded::Frame(_)) => {}
-                        Err(reason) => self.problem(
-                            k,
-                            Some(&m.topic),
-                            Some(m.log_time),
-                            format!("pose not used: {reason}"),
-                        ),
-                    }
+                    self.take_pose(k, &m);
                 }
             } else if m.topic == record::ground_truth::TOPIC {
-                if m.message_encoding != "json" {
-                    let why = format!(
-                        "ground truth in message encoding `{}`, not json",
-                        m.message_encoding
-                    );
-                    self.problem(k, Some(&m.topic), Some(m.log_time), why);
-                } else {
-                    match GroundTruth::from_json(&m.data) {
-                        Ok(g) => {
-                            self.truth.insert(g.stamp_ns, g);
-                        }
-                        Err(reason) => self.problem(
-                            k,
-                            Some(&m.topic),
-                            Some(m.log_time),
-                            format!("ground truth not used: {reason}"),
-                        ),
-                    }
-                }
+                self.take_truth(k, &m);
             }
             let upcoming = self.frontier(k, &messages);
             self.flush_pending(
@@ -421,21 +451,7 @@ impl<'a> Reader<'a> {
             .into_inner()
             .finish()
             .map(|(sha256, bytes)| FileHash { sha256, bytes });
-        for (what, seen, topic) in [
-            ("image", image_ok, self.image_topic),
-            ("pose", pose_ok, self.pose_topic),
-        ] {
-            match seen {
-                None => self.problem(k, None, None, format!("the file has no {what} topic `{topic}`")),
-                Some(false) => self.problem(
-                    k,
-                    None,
-                    None,
-                    format!("the file's topic `{topic}` has a schema modelsight does not read as {what}s"),
-                ),
-                Some(true) => {}
-            }
-        }
+        self.check_topic_kinds(k, image_ok, pose_ok);
         if !deferred.is_empty() {
             self.second_pass(k, path, &deferred)?;
         }
