@@ -126,47 +126,132 @@ pub struct RunManifest {
 /// The largest pose gap a manifest may allow: a minute.
 const MAX_GAP_MS: f64 = 60_000.0;
 
+/// `rel` (the manifest's `field`, naming `what`) joined to the manifest's
+/// directory `base`; an issue when it is not a regular file that exists.
+fn resolve_input(
+    base: &Path,
+    field: String,
+    rel: &str,
+    what: &str,
+    issues: &mut Vec<Issue>,
+) -> PathBuf {
+    let p = tidy(&base.join(rel));
+    if let Ok(meta) = std::fs::metadata(&p)
+        && !meta.is_file()
+    {
+        issues.push(
+                Issue::error(
+                    "run::not_a_file",
+                    format!(
+                        "{what} `{rel}` is {}, not a regular file",
+                        crate::input::kind_of(&meta)
+                    ),
+                )
+                .at(field, "not a file")
+                .help("name the file itself: a run reads its inputs as files (an MCAP log twice: once for when its messages come, once for them)"),
+            );
+    } else if !p.is_file() {
+        issues.push(
+            Issue::error(
+                "run::missing_file",
+                format!("{what} `{rel}` does not exist"),
+            )
+            .at(field, "not found")
+            .help(format!(
+                "paths in a manifest are relative to its directory ({})",
+                if base.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    base
+                }
+                .display()
+            )),
+        );
+    }
+    p
+}
+
+/// The issues with a manifest's numbers and topics: a pose gap, stride,
+/// clearance or window out of range, an empty topic.
+fn check_settings(raw: &RunFile, issues: &mut Vec<Issue>) {
+    let gap = raw.max_pose_gap_ms;
+    if !(gap.is_finite() && (0.0..=MAX_GAP_MS).contains(&gap)) {
+        issues.push(
+            Issue::error(
+                "run::out_of_range",
+                format!("`max_pose_gap_ms` = {gap} is outside 0..{MAX_GAP_MS}"),
+            )
+            .at("max_pose_gap_ms", "out of range"),
+        );
+    }
+    if raw.stride == 0 {
+        issues.push(
+            Issue::error(
+                "run::out_of_range",
+                "`stride` = 0: every k-th frame needs k >= 1",
+            )
+            .at("stride", "zero"),
+        );
+    }
+    if let Some(c) = raw.clearance_m
+        && !(c.is_finite() && (0.0..=10.0).contains(&c))
+    {
+        issues.push(
+            Issue::error(
+                "run::out_of_range",
+                format!("`clearance_m` = {c} is outside 0..10 m"),
+            )
+            .at("clearance_m", "out of range"),
+        );
+    }
+    if let Some(w) = raw.window {
+        for (name, v) in [("from_s", w.from_s), ("to_s", w.to_s)] {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                issues.push(
+                    Issue::error(
+                        "run::out_of_range",
+                        format!("`window.{name}` = {v} is not a time from the first frame"),
+                    )
+                    .at(format!("window.{name}"), "not a time >= 0"),
+                );
+            }
+        }
+        if let (Some(a), Some(b)) = (w.from_s, w.to_s)
+            && a > b
+        {
+            issues.push(
+                Issue::error(
+                    "run::empty_window",
+                    format!("the window ends ({b} s) before it starts ({a} s)"),
+                )
+                .at("window", "empty"),
+            );
+        }
+    }
+    for (field, t) in [
+        ("image_topic", &raw.image_topic),
+        ("pose_topic", &raw.pose_topic),
+    ] {
+        if t.as_deref().is_some_and(str::is_empty) {
+            issues.push(
+                Issue::error("run::topic", format!("`{field}` is empty"))
+                    .at(field, "empty")
+                    .help("leave it out to find the topic, or name it: \"/camera/image_raw\""),
+            );
+        }
+    }
+}
+
 impl RonFile for RunManifest {
     const KIND: FileKind = FileKind::Run;
     type Raw = RunFile;
 
     fn check(raw: RunFile, base: &Path) -> (Option<RunManifest>, Vec<Issue>) {
         let mut issues = Vec::new();
-        let mut resolve = |field: String, rel: &str, what: &str| -> PathBuf {
-            let p = tidy(&base.join(rel));
-            if let Ok(meta) = std::fs::metadata(&p)
-                && !meta.is_file()
-            {
-                issues.push(
-                    Issue::error(
-                        "run::not_a_file",
-                        format!(
-                            "{what} `{rel}` is {}, not a regular file",
-                            crate::input::kind_of(&meta)
-                        ),
-                    )
-                    .at(field, "not a file")
-                    .help("name the file itself: a run reads its inputs as files (an MCAP log twice: once for when its messages come, once for them)"),
-                );
-            } else if !p.is_file() {
-                issues.push(
-                    Issue::error(
-                        "run::missing_file",
-                        format!("{what} `{rel}` does not exist"),
-                    )
-                    .at(field, "not found")
-                    .help(format!(
-                        "paths in a manifest are relative to its directory ({})",
-                        if base.as_os_str().is_empty() {
-                            Path::new(".")
-                        } else {
-                            base
-                        }
-                        .display()
-                    )),
-                );
-            }
-            p
+        let mut resolve = |field: String, rel: &str, what: &str| {
+            resolve_input(base, field, rel, what, &mut issues)
         };
         let mcap: Vec<PathBuf> = raw
             .mcap
@@ -187,74 +272,8 @@ impl RonFile for RunManifest {
                     .help("list the recorded files: `mcap: [\"run.mcap\"]`"),
             );
         }
+        check_settings(&raw, &mut issues);
         let gap = raw.max_pose_gap_ms;
-        if !(gap.is_finite() && (0.0..=MAX_GAP_MS).contains(&gap)) {
-            issues.push(
-                Issue::error(
-                    "run::out_of_range",
-                    format!("`max_pose_gap_ms` = {gap} is outside 0..{MAX_GAP_MS}"),
-                )
-                .at("max_pose_gap_ms", "out of range"),
-            );
-        }
-        if raw.stride == 0 {
-            issues.push(
-                Issue::error(
-                    "run::out_of_range",
-                    "`stride` = 0: every k-th frame needs k >= 1",
-                )
-                .at("stride", "zero"),
-            );
-        }
-        if let Some(c) = raw.clearance_m
-            && !(c.is_finite() && (0.0..=10.0).contains(&c))
-        {
-            issues.push(
-                Issue::error(
-                    "run::out_of_range",
-                    format!("`clearance_m` = {c} is outside 0..10 m"),
-                )
-                .at("clearance_m", "out of range"),
-            );
-        }
-        if let Some(w) = raw.window {
-            for (name, v) in [("from_s", w.from_s), ("to_s", w.to_s)] {
-                if let Some(v) = v
-                    && !(v.is_finite() && v >= 0.0)
-                {
-                    issues.push(
-                        Issue::error(
-                            "run::out_of_range",
-                            format!("`window.{name}` = {v} is not a time from the first frame"),
-                        )
-                        .at(format!("window.{name}"), "not a time >= 0"),
-                    );
-                }
-            }
-            if let (Some(a), Some(b)) = (w.from_s, w.to_s)
-                && a > b
-            {
-                issues.push(
-                    Issue::error(
-                        "run::empty_window",
-                        format!("the window ends ({b} s) before it starts ({a} s)"),
-                    )
-                    .at("window", "empty"),
-                );
-            }
-        }
-        for (field, t) in [
-            ("image_topic", &raw.image_topic),
-            ("pose_topic", &raw.pose_topic),
-        ] {
-            if t.as_deref().is_some_and(str::is_empty) {
-                issues.push(
-                    Issue::error("run::topic", format!("`{field}` is empty"))
-                        .at(field, "empty")
-                        .help("leave it out to find the topic, or name it: \"/camera/image_raw\""),
-                );
-            }
-        }
         let m = RunManifest {
             mcap,
             world,
