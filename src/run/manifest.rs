@@ -140,16 +140,16 @@ fn resolve_input(
         && !meta.is_file()
     {
         issues.push(
-                Issue::error(
-                    "run::not_a_file",
-                    format!(
-                        "{what} `{rel}` is {}, not a regular file",
-                        crate::input::kind_of(&meta)
-                    ),
-                )
-                .at(field, "not a file")
-                .help("name the file itself: a run reads its inputs as files (an MCAP log twice: once for when its messages come, once for them)"),
-            );
+            Issue::error(
+                "run::not_a_file",
+                format!(
+                    "{what} `{rel}` is {}, not a regular file",
+                    crate::input::kind_of(&meta)
+                ),
+            )
+            .at(field, "not a file")
+            .help("name the file itself: a run reads its inputs as files (an MCAP log twice: once for when its messages come, once for them)"),
+        );
     } else if !p.is_file() {
         issues.push(
             Issue::error(
