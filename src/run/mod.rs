@@ -1004,12 +1004,8 @@ impl FrameContext<'_> {
                 &setup, pose, &frame,
             ));
         }
-        let world = self.setup.world;
-        let (vision, robot_pose): (FramedPose, PoseDeg) = match pose.body_in_world(world) {
-            Ok(body) => (
-                FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
-                world.frame.vision_local_to_robot(body).into(),
-            ),
+        let (vision, robot_pose) = match self.reported_poses(pose) {
+            Ok(poses) => poses,
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
         let (obstacles, not_avoided, view_m) = self.on_the_map(
@@ -1061,6 +1057,20 @@ impl FrameContext<'_> {
 }
 
 impl FrameContext<'_> {
+    /// The pose a frame was processed at as its record states it: in the
+    /// world's vision frame and in the robot's frame.
+    fn reported_poses(
+        &self,
+        pose: crate::frames::FramedPose,
+    ) -> Result<(FramedPose, PoseDeg), crate::frames::PoseError> {
+        let world = self.setup.world;
+        let body = pose.body_in_world(world)?;
+        Ok((
+            FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
+            world.frame.vision_local_to_robot(body).into(),
+        ))
+    }
+
     /// The frame's obstacles with their sightings on the map, and its view
     /// (for a trusted frame), from the pose it was processed at
     /// (`crate::map`).
