@@ -959,6 +959,68 @@ fn check_standing(
     true
 }
 
+/// The frames of a timed path: each pose at its time, checked (times
+/// increasing, numbers in range, standing on the floor clear of walls and
+/// boxes). `None` when the path is empty or too long.
+fn timed_path(
+    c: &mut Checker,
+    raw: &ScenarioFile,
+    world: &World,
+    obstacles: Option<&ObstaclesFile>,
+    poses: &[TimedPose],
+) -> Option<Vec<(f64, Pose2)>> {
+    let m = raw.units.metres();
+    if poses.is_empty() {
+        c.error(
+            "scenario::empty_path",
+            "path.poses",
+            "no poses",
+            "the path has no pose".into(),
+            "give at least one `(t_s: .., x: .., y: .., theta_deg: ..)`",
+        );
+        return None;
+    }
+    if poses.len() as u64 > MAX_FRAMES {
+        c.error(
+            "scenario::too_many_frames",
+            "path.poses",
+            "too many",
+            format!("{} poses are more than {MAX_FRAMES} frames", poses.len()),
+            "split the run into several scenarios",
+        );
+        return None;
+    }
+    let mut out = Vec::with_capacity(poses.len());
+    let mut last_t = f64::NEG_INFINITY;
+    for (k, p) in poses.iter().enumerate() {
+        let at = format!("path.poses[{k}]");
+        if !(p.t_s.is_finite() && p.t_s >= 0.0 && p.t_s > last_t) {
+            c.error(
+                "scenario::time",
+                &format!("{at}.t_s"),
+                "this time",
+                format!(
+                    "time {} s is not finite, not >= 0, or not after the pose before",
+                    p.t_s
+                ),
+                "times are finite seconds after `start_ns`, strictly increasing",
+            );
+            continue;
+        }
+        last_t = p.t_s;
+        if !pose_numbers_ok(c, &at, m, p.x, p.y, p.theta_deg) {
+            continue;
+        }
+        let Some(b) = body_of(raw, world, p.x, p.y, p.theta_deg) else {
+            continue;
+        };
+        if check_standing(c, world, obstacles, &at, &format!("pose {k}"), b) {
+            out.push((p.t_s, b));
+        }
+    }
+    Some(out)
+}
+
 /// Plan every frame: its log time and true pose. `None` after an error.
 fn plan(
     c: &mut Checker,
@@ -1015,57 +1077,7 @@ fn plan(
             }
             planned.into_iter().map(|(t, b, _)| (t, b)).collect()
         }
-        PathSpec::Timed { poses } => {
-            if poses.is_empty() {
-                c.error(
-                    "scenario::empty_path",
-                    "path.poses",
-                    "no poses",
-                    "the path has no pose".into(),
-                    "give at least one `(t_s: .., x: .., y: .., theta_deg: ..)`",
-                );
-                return None;
-            }
-            if poses.len() as u64 > MAX_FRAMES {
-                c.error(
-                    "scenario::too_many_frames",
-                    "path.poses",
-                    "too many",
-                    format!("{} poses are more than {MAX_FRAMES} frames", poses.len()),
-                    "split the run into several scenarios",
-                );
-                return None;
-            }
-            let mut out = Vec::with_capacity(poses.len());
-            let mut last_t = f64::NEG_INFINITY;
-            for (k, p) in poses.iter().enumerate() {
-                let at = format!("path.poses[{k}]");
-                if !(p.t_s.is_finite() && p.t_s >= 0.0 && p.t_s > last_t) {
-                    c.error(
-                        "scenario::time",
-                        &format!("{at}.t_s"),
-                        "this time",
-                        format!(
-                            "time {} s is not finite, not >= 0, or not after the pose before",
-                            p.t_s
-                        ),
-                        "times are finite seconds after `start_ns`, strictly increasing",
-                    );
-                    continue;
-                }
-                last_t = p.t_s;
-                if !pose_numbers_ok(c, &at, m, p.x, p.y, p.theta_deg) {
-                    continue;
-                }
-                let Some(b) = body_of(raw, world, p.x, p.y, p.theta_deg) else {
-                    continue;
-                };
-                if check_standing(c, world, obstacles, &at, &format!("pose {k}"), b) {
-                    out.push((p.t_s, b));
-                }
-            }
-            out
-        }
+        PathSpec::Timed { poses } => timed_path(c, raw, world, obstacles, poses)?,
     };
     if c.issues.len() > before {
         return None;
