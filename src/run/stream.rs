@@ -105,6 +105,16 @@ pub(crate) struct ReadOutcome {
     pub hashes: Vec<Option<FileHash>>,
 }
 
+/// A file's frames left for its second pass, once its queue overflowed.
+struct Deferred {
+    /// (image ordinal, frame index, log time).
+    frames: Vec<(u64, u64, u64)>,
+    /// The queue overflowed: every later frame of the file is deferred.
+    deferring: bool,
+    /// The earliest log time of the deferred frames.
+    from: u64,
+}
+
 /// A frame waiting in the queue.
 struct Pending {
     /// The file it is in.
@@ -267,6 +277,51 @@ impl<'a> Reader<'a> {
         self.tx.send(job).map_err(|_| Disconnected)
     }
 
+    /// Image `this` of file `k` (frame `index`, in the window, at the
+    /// stride, this shard's): queued to be sent once every message near its
+    /// time is read, or left for the second pass (`later`) once the queue
+    /// overflowed.
+    fn queue_frame<R: std::io::Read>(
+        &mut self,
+        k: usize,
+        this: u64,
+        index: u64,
+        m: RawMessage,
+        later: &mut Deferred,
+        messages: &McapMessages<R>,
+    ) -> Result<(), Disconnected> {
+        let gap = self.spec.max_pose_gap_ns;
+        if later.deferring {
+            later.frames.push((this, index, m.log_time));
+            later.from = later.from.min(m.log_time);
+            return Ok(());
+        }
+        self.pending_bytes += m.data.len();
+        self.pending.push_back(Pending {
+            file: k,
+            index,
+            ordinal: this,
+            message: m,
+        });
+        if self.pending.len() > PENDING_MAX || self.pending_bytes > PENDING_MAX_BYTES {
+            // Not in log-time order: earlier files' frames go as
+            // they are; this file's are noted and read again later.
+            let unread = self.frontier(k, messages).min(later.from);
+            self.flush_pending(|p| p.file != k, unread)?;
+            later.deferring = true;
+            for p in self.pending.drain(..) {
+                later.from = later.from.min(p.message.log_time);
+                later.frames.push((p.ordinal, p.index, p.message.log_time));
+            }
+            self.pending_bytes = 0;
+        }
+        let upcoming = self.frontier(k, messages);
+        self.flush_pending(
+            |p| p.message.log_time.saturating_add(gap) < upcoming,
+            upcoming.min(later.from),
+        )
+    }
+
     /// A message of the pose topic of file `k`: into the pose track, or a
     /// problem when it cannot be decoded.
     fn take_pose(&mut self, k: usize, m: &RawMessage) {
@@ -343,15 +398,15 @@ impl<'a> Reader<'a> {
         let shard = self.spec.shard;
         let mut messages =
             McapMessages::from_reader(path, Hashing::new(BufReader::with_capacity(1 << 20, file)));
-        // Frames left for the second pass: (image ordinal, frame index, log time).
-        let mut deferred: Vec<(u64, u64, u64)> = Vec::new();
-        let mut deferring = false;
+        let mut later = Deferred {
+            frames: Vec::new(),
+            deferring: false,
+            from: u64::MAX,
+        };
         let mut ordinal = 0u64;
         let mut first_image: Option<u64> = None;
         let mut in_window = 0u64;
         let (mut image_ok, mut pose_ok) = (None::<bool>, None::<bool>);
-        // The earliest log time of this file's deferred frames.
-        let mut deferred_from = u64::MAX;
         let mut seen = 0u64;
         while let Some(m) = messages.next() {
             if self.stopped() {
@@ -361,7 +416,7 @@ impl<'a> Reader<'a> {
             if seen.is_multiple_of(FORGET_EVERY) {
                 let upcoming = self.frontier(k, &messages);
                 let held = self.pending.iter().map(|p| p.message.log_time).min();
-                let low = upcoming.min(held.unwrap_or(u64::MAX)).min(deferred_from);
+                let low = upcoming.min(held.unwrap_or(u64::MAX)).min(later.from);
                 self.track.forget_before(low, gap);
                 self.truth = self.truth.split_off(&low);
             }
@@ -399,35 +454,7 @@ impl<'a> Reader<'a> {
                 if shard.is_some_and(|s| !s.takes(index, k)) {
                     continue;
                 }
-                if deferring {
-                    deferred.push((this, index, m.log_time));
-                    deferred_from = deferred_from.min(m.log_time);
-                    continue;
-                }
-                self.pending_bytes += m.data.len();
-                self.pending.push_back(Pending {
-                    file: k,
-                    index,
-                    ordinal: this,
-                    message: m,
-                });
-                if self.pending.len() > PENDING_MAX || self.pending_bytes > PENDING_MAX_BYTES {
-                    // Not in log-time order: earlier files' frames go as
-                    // they are; this file's are noted and read again later.
-                    let unread = self.frontier(k, &messages).min(deferred_from);
-                    self.flush_pending(|p| p.file != k, unread)?;
-                    deferring = true;
-                    for p in self.pending.drain(..) {
-                        deferred_from = deferred_from.min(p.message.log_time);
-                        deferred.push((p.ordinal, p.index, p.message.log_time));
-                    }
-                    self.pending_bytes = 0;
-                }
-                let upcoming = self.frontier(k, &messages);
-                self.flush_pending(
-                    |p| p.message.log_time.saturating_add(gap) < upcoming,
-                    upcoming.min(deferred_from),
-                )?;
+                self.queue_frame(k, this, index, m, &mut later, &messages)?;
                 continue;
             }
             if m.topic == self.pose_topic {
@@ -441,7 +468,7 @@ impl<'a> Reader<'a> {
             let upcoming = self.frontier(k, &messages);
             self.flush_pending(
                 |p| p.message.log_time.saturating_add(gap) < upcoming,
-                upcoming.min(deferred_from),
+                upcoming.min(later.from),
             )?;
         }
         if self.stopped() {
@@ -452,8 +479,8 @@ impl<'a> Reader<'a> {
             .finish()
             .map(|(sha256, bytes)| FileHash { sha256, bytes });
         self.check_topic_kinds(k, image_ok, pose_ok);
-        if !deferred.is_empty() {
-            self.second_pass(k, path, &deferred)?;
+        if !later.frames.is_empty() {
+            self.second_pass(k, path, &later.frames)?;
         }
         match hash {
             Ok(h) => Ok(Some(h)),

@@ -323,35 +323,14 @@ pub fn open_side_spaces(mut w: Walls, segs: &[SonarSegment], o: &SonarOptions) -
     w
 }
 
-/// Join the walls into one clockwise ring.
-pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
-    let n = w.runs.len();
-    if n == 0 {
-        return Err(SonarError::NothingLeft);
-    }
-    let mut partner: Vec<Option<(usize, Joint)>> = vec![None; 2 * n];
-    let all: Vec<usize> = (0..2 * n).collect();
-    match_ends(w, &all, &mut partner, o.gap_max, false, o);
-
-    // Stray echoes: runs shorter than a door joined to nothing.
-    let dropped: Vec<usize> = (0..n)
-        .filter(|&r| {
-            partner[2 * r].is_none()
-                && partner[2 * r + 1].is_none()
-                && w.runs[r].length() < o.door_min
-        })
-        .collect();
-    let live = |r: usize| !dropped.contains(&r);
-    if o.close_max > 0.0 {
-        let open: Vec<usize> = (0..2 * n)
-            .filter(|&e| partner[e].is_none() && live(e / 2))
-            .collect();
-        if open.len() == 2 {
-            match_ends(w, &open, &mut partner, o.close_max, true, o);
-        }
-    }
-
-    // Walk the joins: every live run must lie on one cycle.
+/// The runs' joins (`partner` of each of the `n` runs' two ends) walked
+/// from each `live` run: the closed cycles, each as (run, reversed) in
+/// order, and the ends of the chains that do not close.
+fn walk_joins(
+    partner: &[Option<(usize, Joint)>],
+    n: usize,
+    live: &dyn Fn(usize) -> bool,
+) -> (Vec<Vec<(usize, bool)>>, Vec<usize>) {
     let mut seen = vec![false; n];
     let mut cycles: Vec<Vec<(usize, bool)>> = Vec::new();
     let mut open_ends: Vec<usize> = Vec::new();
@@ -399,6 +378,39 @@ pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
             back = if f & 1 == 0 { 2 * r + 1 } else { 2 * r };
         }
     }
+    (cycles, open_ends)
+}
+
+/// Join the walls into one clockwise ring.
+pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
+    let n = w.runs.len();
+    if n == 0 {
+        return Err(SonarError::NothingLeft);
+    }
+    let mut partner: Vec<Option<(usize, Joint)>> = vec![None; 2 * n];
+    let all: Vec<usize> = (0..2 * n).collect();
+    match_ends(w, &all, &mut partner, o.gap_max, false, o);
+
+    // Stray echoes: runs shorter than a door joined to nothing.
+    let dropped: Vec<usize> = (0..n)
+        .filter(|&r| {
+            partner[2 * r].is_none()
+                && partner[2 * r + 1].is_none()
+                && w.runs[r].length() < o.door_min
+        })
+        .collect();
+    let live = |r: usize| !dropped.contains(&r);
+    if o.close_max > 0.0 {
+        let open: Vec<usize> = (0..2 * n)
+            .filter(|&e| partner[e].is_none() && live(e / 2))
+            .collect();
+        if open.len() == 2 {
+            match_ends(w, &open, &mut partner, o.close_max, true, o);
+        }
+    }
+
+    // Walk the joins: every live run must lie on one cycle.
+    let (mut cycles, open_ends) = walk_joins(&partner, n, &live);
     if !open_ends.is_empty() {
         let ends: Vec<(SegmentId, [f64; 2])> = open_ends
             .iter()
