@@ -522,13 +522,12 @@ fn every_module_is_in_one_layer() {
 }
 
 /// Modules whose files still use each other in a cycle, each waiting for
-/// its own change: `run` (`run/mod.rs` holds both the shared types and the
-/// orchestrator; issue 30's run split moves them apart), `detect`
-/// (`isolate` uses `base::BaseHypothesis`, `base` uses `isolate::Rows`) and
-/// `map` (`tracker` scores itself with `score`, which reads
-/// `tracker::MapTrack`). Remove an entry when its module is done: the test
-/// then holds it.
-const CYCLES_PENDING: &[&str] = &["run", "detect", "map"];
+/// its own change: `detect` (`isolate` uses `base::BaseHypothesis`, `base`
+/// uses `isolate::Rows`). Remove an entry when its module is done: the test
+/// then holds it. (`run` and `map` are done: what their files share has a
+/// file of its own, `run/merge_error.rs`, `run/page_material.rs`,
+/// `run/scan.rs`'s `InputFile`, `map/track.rs`.)
+const CYCLES_PENDING: &[&str] = &["detect"];
 
 /// The edges between the files below `mod.rs` of every module directory:
 /// `dir -> file -> files it uses`. A file uses a sibling when one of its

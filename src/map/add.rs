@@ -16,7 +16,7 @@ use crate::config::Document;
 use crate::world::World;
 use crate::world::fmt::format_text;
 
-use super::tracker::{MapTrack, TrackStatus};
+use super::track::{MapTrack, TrackStatus};
 
 /// Why the world could not be made.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]

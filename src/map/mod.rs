@@ -19,6 +19,7 @@ pub mod order;
 pub mod plan;
 pub mod score;
 pub mod sighting;
+pub mod track;
 pub mod tracker;
 pub mod view;
 
@@ -30,7 +31,8 @@ pub use score::MapScore;
 pub use sighting::{
     NearHull, Sighting, near_hull, pose_covariance, pose_covariance_of, pose_used, sighting,
 };
-pub use tracker::{FrameInput, Item, MapSettings, MapTrack, TrackStatus, Tracker};
+pub use track::{MapTrack, TrackStatus};
+pub use tracker::{FrameInput, Item, MapSettings, Tracker};
 pub use view::View;
 
 /// An obstacle of a frame record with what the map made of it: its

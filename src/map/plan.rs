@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use nalgebra::{Matrix2, SymmetricEigen};
 
 use super::score::CHI2_95_2DOF;
-use super::tracker::{MapTrack, TrackStatus};
+use super::track::{MapTrack, TrackStatus};
 use crate::frames::PoseDeg;
 use crate::record::ground_truth::TruthBox;
 use crate::world::World;

@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
-use super::tracker::{MapTrack, TrackStatus};
+use super::track::{MapTrack, TrackStatus};
 use crate::record::Xy;
 use crate::report::Spread;
 

@@ -14,8 +14,7 @@
 
 use std::path::Path;
 
-use super::report::InputFile;
-use super::scan;
+use super::scan::{self, InputFile};
 use super::{Problem, RunSpec, ShardBy};
 use crate::record::MessageKind;
 

@@ -478,7 +478,19 @@ impl FrameSink for HtmlSink {
         let _ = std::fs::remove_dir_all(&self.staging);
         if report.header.shard.is_some() {
             // What `report merge` needs to make the whole run's page.
-            super::merge_page::write_material(&self.dir, report.path, &self.options, &shown)?;
+            let (report_sha256, _) = super::scan::sha256_file(report.path)?;
+            let o = &self.options;
+            let material = super::page_material::Material {
+                report_sha256,
+                problem_frames: o.problem_frames,
+                obstacle_frames: o.obstacle_frames,
+                other_frames: o.other_frames,
+                all_overlays: o.all_overlays,
+                kept: shown.kept.iter().copied().collect(),
+                thumbs: shown.thumbs.iter().copied().collect(),
+                overlays: shown.overlays.iter().copied().collect(),
+            };
+            super::page_material::write(&self.dir, &material)?;
         }
         Ok(())
     }

@@ -15,51 +15,7 @@ use super::Problem;
 use super::report::{FrameRecord, FrameTally, ReportHeader, ReportWriter};
 use crate::output::AtomicFile;
 
-/// Why partial reports cannot be merged.
-#[derive(Debug, thiserror::Error, miette::Diagnostic)]
-pub enum MergeError {
-    #[error("cannot read {file}: {reason}")]
-    #[diagnostic(code(merge::read))]
-    Read { file: String, reason: String },
-    #[error("{file} is not a partial report: {reason}")]
-    #[diagnostic(
-        code(merge::not_partial),
-        help("merge the report.json files that `modelsight run --shard I/N` wrote")
-    )]
-    NotPartial { file: String, reason: String },
-    #[error("{file} is a partial report of other inputs or settings than {first}: {what}")]
-    #[diagnostic(
-        code(merge::different_run),
-        help(
-            "every shard must run the same tool version on the same files with the same settings"
-        )
-    )]
-    DifferentRun {
-        file: String,
-        first: String,
-        what: String,
-    },
-    #[error("{message}")]
-    #[diagnostic(
-        code(merge::shards),
-        help("give each shard 0..N-1 of one run exactly once")
-    )]
-    Shards { message: String },
-    #[error("{file}: {reason}")]
-    #[diagnostic(
-        code(merge::incomplete),
-        help(
-            "run that shard again (its outputs are in place once it finishes), or merge without that output (--no-html, --no-annotated)"
-        )
-    )]
-    Incomplete { file: String, reason: String },
-    #[error("cannot write {file}: {source}")]
-    #[diagnostic(code(merge::write))]
-    Write {
-        file: String,
-        source: std::io::Error,
-    },
-}
+pub use super::merge_error::MergeError;
 
 /// A partial report given as its directory or as the file itself.
 fn report_file(p: &Path) -> PathBuf {

@@ -15,7 +15,7 @@
 use std::path::{Path, PathBuf};
 
 use super::annotated::{AnnotatedLog, FILE_NAME, MAP_TOPIC, SCENE_TOPIC};
-use super::merge::MergeError;
+use super::merge_error::MergeError;
 use super::merge_page::dir_of;
 use crate::output::AtomicFile;
 use crate::record::{McapMessages, RawMessage};

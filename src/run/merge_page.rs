@@ -15,57 +15,11 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 use super::html::{self, HtmlOptions, PageFrames, Shown};
-use super::merge::MergeError;
+use super::merge_error::MergeError;
+pub use super::page_material::MATERIAL;
+use super::page_material::{MATERIAL_MAX_BYTES, Material};
 use super::report::{FrameRecord, WrittenReport};
-
-/// The file a shard's page leaves for `report merge`, beside `index.html`.
-pub const MATERIAL: &str = "page-material.json";
-
-/// Page material is a few numbers per frame shown: anything much larger
-/// is not page material.
-const MATERIAL_MAX_BYTES: u64 = 16 << 20;
-
-/// What a shard's page is made of, besides its report.
-#[derive(Debug, Serialize, Deserialize)]
-struct Material {
-    /// The sha256 of the `report.json` the page was made with.
-    report_sha256: String,
-    problem_frames: usize,
-    obstacle_frames: usize,
-    other_frames: usize,
-    all_overlays: bool,
-    /// The frames the shard's sample kept, ascending.
-    kept: Vec<u64>,
-    /// Those with a thumbnail (`thumbs/`) and a full-size overlay
-    /// (`frames/`): a frame whose image cannot be decoded has neither.
-    thumbs: Vec<u64>,
-    overlays: Vec<u64>,
-}
-
-/// Write `dir/`[`MATERIAL`] for the shard page just written of `report`.
-pub(super) fn write_material(
-    dir: &Path,
-    report: &Path,
-    options: &HtmlOptions,
-    shown: &Shown,
-) -> std::io::Result<()> {
-    let (report_sha256, _) = super::scan::sha256_file(report)?;
-    let m = Material {
-        report_sha256,
-        problem_frames: options.problem_frames,
-        obstacle_frames: options.obstacle_frames,
-        other_frames: options.other_frames,
-        all_overlays: options.all_overlays,
-        kept: shown.kept.iter().copied().collect(),
-        thumbs: shown.thumbs.iter().copied().collect(),
-        overlays: shown.overlays.iter().copied().collect(),
-    };
-    let text = serde_json::to_string(&m).map_err(std::io::Error::other)?;
-    crate::output::write_atomic(&dir.join(MATERIAL), format!("{text}\n").as_bytes())
-}
 
 /// One shard's page material, read and checked.
 struct Part {

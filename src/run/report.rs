@@ -17,6 +17,7 @@ use crate::frames::{FramedPose, PoseDeg};
 use crate::map::{MapSettings, MapTrack, Tracked, Tracker, View};
 use crate::pipeline::{FrameTrust, Refinement};
 
+pub use super::scan::InputFile;
 use super::score::{FrameScore, RunScore, ScoreSum};
 use super::{Problem, Shard};
 
@@ -30,17 +31,6 @@ pub struct ReportHeader {
     pub shard: Option<Shard>,
     pub inputs: Vec<InputFile>,
     pub settings: Settings,
-}
-
-/// An input file and its sha256.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct InputFile {
-    /// `world`, `camera`, `camera_urdf`, `thresholds`, `manifest` or `mcap`.
-    pub role: String,
-    /// As given (manifest paths joined to the manifest's directory).
-    pub file: String,
-    pub sha256: String,
-    pub bytes: u64,
 }
 
 /// How the run was made, as far as it changes the result.

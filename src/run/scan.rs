@@ -9,10 +9,21 @@ use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::record::{self, McapMessages, MessageKind};
+
+/// An input file and its sha256 (as a report's header lists it).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputFile {
+    /// `world`, `camera`, `camera_urdf`, `thresholds`, `manifest` or `mcap`.
+    pub role: String,
+    /// As given (manifest paths joined to the manifest's directory).
+    pub file: String,
+    pub sha256: String,
+    pub bytes: u64,
+}
 
 /// What one channel (topic) of a file is.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
