@@ -525,8 +525,9 @@ fn every_module_is_in_one_layer() {
 /// its own change: `detect` (`isolate` uses `base::BaseHypothesis`, `base`
 /// uses `isolate::Rows`). Remove an entry when its module is done: the test
 /// then holds it. (`run` and `map` are done: what their files share has a
-/// file of its own, `run/merge_error.rs`, `run/page_material.rs`,
-/// `run/scan.rs`'s `InputFile`, `map/track.rs`.)
+/// file of its own, `run/spec.rs`, `run/sink.rs`, `run/logs.rs`,
+/// `run/merge_error.rs`, `run/page_material.rs`, `run/scan.rs`'s
+/// `InputFile`, `map/track.rs`.)
 const CYCLES_PENDING: &[&str] = &["detect"];
 
 /// The edges between the files below `mod.rs` of every module directory:
@@ -626,6 +627,54 @@ fn sibling_files_do_not_use_each_other_in_a_cycle() {
         cycles.is_empty(),
         "files of one module that use each other in a cycle (move what they share to a file of its own):\n{}",
         cycles.join("\n")
+    );
+}
+
+/// Modules whose `mod.rs` shares nothing with the files below it: those
+/// files use each other (without a cycle), never an item of `mod.rs`, so
+/// no arrow inside the module runs back up to it (`run/mod.rs` is the
+/// orchestrator; what its files share is in `run/spec.rs`, `run/sink.rs`,
+/// `run/logs.rs`).
+const MOD_RS_ABOVE_ITS_FILES: &[&str] = &["run"];
+
+#[test]
+fn files_below_mod_rs_use_none_of_its_items() {
+    let files = sources();
+    let mut below: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (rel, _) in &files {
+        let m = module_of(rel);
+        if !is_binary(rel) && m.len() >= 2 && MOD_RS_ABOVE_ITS_FILES.contains(&m[0].as_str()) {
+            below.entry(m[0].clone()).or_default().insert(m[1].clone());
+        }
+    }
+    let mut up = Vec::new();
+    for (rel, text) in &files {
+        let module = module_of(rel);
+        if is_binary(rel) || module.len() != 2 || rel.file_name().is_some_and(|f| f == "mod.rs") {
+            continue;
+        }
+        let Some(siblings) = below.get(&module[0]) else {
+            continue;
+        };
+        for u in uses(text, &module, false) {
+            if u.root == Root::Own
+                && u.segments.len() >= 2
+                && u.segments[0] == module[0]
+                && !siblings.contains(&u.segments[1])
+            {
+                up.push(format!(
+                    "src/{}:{}: {}",
+                    rel.display(),
+                    u.line,
+                    u.segments.join("::")
+                ));
+            }
+        }
+    }
+    assert!(
+        up.is_empty(),
+        "files that use an item of their mod.rs (move it to a file of its own):\n{}",
+        up.join("\n")
     );
 }
 

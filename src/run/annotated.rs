@@ -41,7 +41,7 @@ use foxglove::messages as fg;
 use nalgebra::{Rotation3, UnitQuaternion};
 
 use super::report::{FrameOutcome, FrameRecord, ProcessedFrame};
-use super::{FrameDetail, FramePrep, FrameSink, Prepared};
+use super::sink::{FrameDetail, FramePrep, FrameSink, Prepared};
 use crate::camera::Camera;
 use crate::detect::{Decision, Detections, Obstacle};
 use crate::output::AtomicFile;
@@ -964,7 +964,8 @@ impl FrameSink for AnnotatedSink {
         _detail: &FrameDetail,
         prepared: Prepared,
     ) -> std::io::Result<()> {
-        let made: Option<std::io::Result<FrameMessages>> = super::prepared_as(prepared, FILE_NAME)?;
+        let made: Option<std::io::Result<FrameMessages>> =
+            super::sink::prepared_as(prepared, FILE_NAME)?;
         let Some(f) = made else {
             return Ok(());
         };

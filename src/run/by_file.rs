@@ -15,7 +15,7 @@
 use std::path::Path;
 
 use super::scan::{self, InputFile};
-use super::{Problem, RunSpec, ShardBy};
+use super::spec::{Problem, RunSpec, ShardBy};
 use crate::record::MessageKind;
 
 /// The hash a file shard gives a log it does not read (its owner gives

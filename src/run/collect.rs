@@ -17,7 +17,8 @@ use crate::calibrate::{Observation, observe};
 use crate::frames::{FramedPose, PoseFrame};
 use crate::pipeline::{LoadedScene, Setup};
 
-use super::{Problem, Progress, RunError, RunSpec, decode_frame, open_topics};
+use super::logs::{decode_frame, open_topics};
+use super::spec::{Problem, Progress, RunError, RunSpec};
 
 /// A frame that gave no observation, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,7 +76,7 @@ pub fn collect<T: Send>(
     // workers take frames from it as they come (memory holds a few frames
     // per worker, whatever the log's length); results are put back in log
     // order at the end (each is only an observation's lines).
-    let in_flight_max = pool.current_num_threads() * super::IN_FLIGHT_PER_THREAD;
+    let in_flight_max = pool.current_num_threads() * super::spec::IN_FLIGHT_PER_THREAD;
     let (jobs_tx, jobs) = std::sync::mpsc::sync_channel::<super::stream::Job>(in_flight_max);
     let per_job = |job: super::stream::Job| -> (u64, Result<Option<T>, SkippedFrame>) {
         let index = job.index;

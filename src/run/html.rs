@@ -33,7 +33,7 @@ use crate::camera::Camera;
 
 use super::report::{FrameOutcome, FrameRecord, WrittenReport};
 use super::score::FrameScore;
-use super::{FrameDetail, FramePrep, FrameSink, Prepared};
+use super::sink::{FrameDetail, FramePrep, FrameSink, Prepared};
 
 /// What the page shows, and which overlays are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -423,7 +423,8 @@ impl FrameSink for HtmlSink {
         _detail: &FrameDetail,
         prepared: Prepared,
     ) -> std::io::Result<()> {
-        let pictures: Result<Pictures, HtmlError> = super::prepared_as(prepared, "index.html")?;
+        let pictures: Result<Pictures, HtmlError> =
+            super::sink::prepared_as(prepared, "index.html")?;
         let (keep, dropped) = self.frames.offer(record);
         for i in dropped {
             self.thumbs.remove(&i);
@@ -849,8 +850,8 @@ fn page_head(h: &mut String, r: &WrittenReport) {
     }
     if let Some(s) = r.header.shard {
         let what = match s.by {
-            super::ShardBy::Frame => "frames whose index",
-            super::ShardBy::File => "the logs whose position in the run's list",
+            super::spec::ShardBy::Frame => "frames whose index",
+            super::spec::ShardBy::File => "the logs whose position in the run's list",
         };
         let _ = writeln!(
             h,
@@ -1017,7 +1018,7 @@ fn skip_reasons(h: &mut String, frames: &PageFrames) {
 }
 
 /// The problems with the inputs, and the findings about the run.
-fn input_problems(h: &mut String, problems: &[super::Problem]) {
+fn input_problems(h: &mut String, problems: &[super::spec::Problem]) {
     if !problems.is_empty() {
         h.push_str("<h2>Problems with the inputs</h2>\n<table id=\"problems\"><tr><th>file</th><th>topic</th><th>log time (ns)</th><th>reason</th></tr>\n");
         for p in problems {
@@ -1724,15 +1725,16 @@ mod tests {
         let kept = frames.kept();
         assert!(kept.len() <= 600 && kept.len() > 200, "{}", kept.len());
         assert_eq!(frames.listed.keys().copied().collect::<BTreeSet<_>>(), kept);
-        let header: super::super::ReportHeader = serde_json::from_value(serde_json::json!({
-            "tool": "modelsight test", "inputs": [],
-            "settings": {"image_topic": "/i", "pose_topic": "/p", "pose_frame": "robot",
-                "max_pose_gap_ms": 100.0, "window_from_s": null, "window_to_s": null,
-                "stride": 1, "clearance_m": 0.5, "refine": true, "method": "multi_object",
-                "truth_topic": "/ground_truth"}
-        }))
-        .unwrap();
-        let totals = super::super::Totals {
+        let header: super::super::report::ReportHeader =
+            serde_json::from_value(serde_json::json!({
+                "tool": "modelsight test", "inputs": [],
+                "settings": {"image_topic": "/i", "pose_topic": "/p", "pose_frame": "robot",
+                    "max_pose_gap_ms": 100.0, "window_from_s": null, "window_to_s": null,
+                    "stride": 1, "clearance_m": 0.5, "refine": true, "method": "multi_object",
+                    "truth_topic": "/ground_truth"}
+            }))
+            .unwrap();
+        let totals = super::super::report::Totals {
             frames: 10_000,
             processed: 10_000,
             obstacles: 10_000,
@@ -1743,7 +1745,7 @@ mod tests {
             p95: 0.01,
             max: 0.01,
         };
-        let score = super::super::RunScore {
+        let score = super::super::score::RunScore {
             rule: "r",
             frames_with_truth: 10_000,
             truth_boxes: 11_000,

@@ -97,7 +97,7 @@ fn robot() -> PoseFrame {
     PoseFrame::Robot
 }
 fn default_gap_ms() -> f64 {
-    super::DEFAULT_MAX_POSE_GAP_NS as f64 / 1e6
+    super::spec::DEFAULT_MAX_POSE_GAP_NS as f64 / 1e6
 }
 fn one() -> u32 {
     1
@@ -295,8 +295,8 @@ impl RonFile for RunManifest {
 impl RunManifest {
     /// The run this manifest describes (the world, camera and thresholds
     /// are loaded by the caller).
-    pub fn spec(&self) -> super::RunSpec {
-        let mut s = super::RunSpec::new(self.mcap.clone());
+    pub fn spec(&self) -> super::spec::RunSpec {
+        let mut s = super::spec::RunSpec::new(self.mcap.clone());
         s.image_topic = self.image_topic.clone();
         s.pose_topic = self.pose_topic.clone();
         s.pose_frame = self.pose_frame;
@@ -426,8 +426,8 @@ impl RunManifest {
                 "pose_topic",
             ),
         ] {
-            if let Err(e) = super::choose_topic(&read, kind, named.as_deref()) {
-                let super::RunError::Topic { message, help } = e else {
+            if let Err(e) = super::logs::choose_topic(&read, kind, named.as_deref()) {
+                let super::spec::RunError::Topic { message, help } = e else {
                     continue;
                 };
                 let issue = Issue::error("run::topic", message).help(help);

@@ -11,8 +11,8 @@
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-use super::Problem;
 use super::report::{FrameRecord, FrameTally, ReportHeader, ReportWriter};
+use super::spec::Problem;
 use crate::output::AtomicFile;
 
 pub use super::merge_error::MergeError;
@@ -154,7 +154,7 @@ fn read_part(k: usize, file: &Path) -> Result<Part, MergeError> {
 struct PartRest {
     tool: String,
     #[serde(default)]
-    shard: Option<super::Shard>,
+    shard: Option<super::spec::Shard>,
     inputs: Vec<super::report::InputFile>,
     settings: super::report::Settings,
     problems: Vec<Problem>,
@@ -209,7 +209,9 @@ pub fn merge_with(
         reports.push(read_part(k, f)?);
     }
     let (mut header, count, order) = check_shards(&files, &reports)?;
-    let by_file = header.shard.is_some_and(|s| s.by == super::ShardBy::File);
+    let by_file = header
+        .shard
+        .is_some_and(|s| s.by == super::spec::ShardBy::File);
     let mut problems = merged_problems(&reports, &order, &mut header, by_file);
     header.shard = None;
     std::fs::create_dir_all(out_dir).map_err(|source| MergeError::Write {

@@ -19,6 +19,7 @@ pub mod annotated;
 pub mod by_file;
 pub mod collect;
 pub mod html;
+mod logs;
 pub mod manifest;
 pub mod merge;
 mod merge_annotated;
@@ -29,6 +30,8 @@ mod page_material;
 pub mod report;
 pub mod scan;
 pub mod score;
+mod sink;
+mod spec;
 mod stream;
 pub mod sync;
 mod thumbnail;
@@ -38,171 +41,23 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 use crate::detect::IsolationMethod;
 use crate::frames::{FramedPose, PoseDeg, PoseFrame};
 use crate::output::AtomicFile;
 use crate::pipeline::{LoadedScene, StageTimings, run_frame};
-use crate::record::{self, Decoded, MessageKind};
+use crate::record;
 
+pub use logs::check_logs;
+use logs::{decode_frame, open_topics};
 pub use manifest::RunManifest;
 pub use report::{FrameRecord, ReportHeader, Totals};
 pub use score::RunScore;
+pub use sink::{FrameDetail, FramePrep, FrameSink, Prepared};
+use spec::IN_FLIGHT_PER_THREAD;
+pub use spec::{
+    DEFAULT_MAX_POSE_GAP_NS, Problem, Progress, RunError, RunSpec, Shard, ShardBy, Silent,
+};
 pub use sync::PoseTrack;
-
-/// Something wrong with an input that did not stop the run: a file that
-/// cannot be read (or stops early), a message that cannot be decoded.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Problem {
-    pub file: String,
-    pub topic: Option<String>,
-    /// Log time of the message, nanoseconds.
-    pub log_time: Option<u64>,
-    pub reason: String,
-    /// For a finding about the whole run (such as
-    /// [`report::UNTRUSTED_POSES`]): its code.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub code: Option<String>,
-    /// What to do about it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub help: Option<String>,
-}
-
-/// One of `count` deterministic parts of a run: by frame, the frames whose
-/// index modulo `count` is `index`; by file, every frame of the logs whose
-/// position in the run's file list modulo `count` is `index`
-/// ([`by_file`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    pub index: u32,
-    pub count: u32,
-    #[serde(default, skip_serializing_if = "ShardBy::is_frame")]
-    pub by: ShardBy,
-}
-
-/// How a run is split into shards.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ShardBy {
-    /// Frame by frame: every shard reads every log.
-    #[default]
-    Frame,
-    /// Whole logs: each shard reads its own.
-    File,
-}
-
-impl ShardBy {
-    fn is_frame(&self) -> bool {
-        *self == ShardBy::Frame
-    }
-}
-
-impl Shard {
-    /// Frame `frame_index`, of the log at `file` in the run's list, is this shard's.
-    pub fn takes(&self, frame_index: u64, file: usize) -> bool {
-        let n = match self.by {
-            ShardBy::Frame => frame_index,
-            ShardBy::File => file as u64,
-        };
-        n % self.count as u64 == self.index as u64
-    }
-}
-
-/// The default largest gap between a frame and its nearest pose.
-pub const DEFAULT_MAX_POSE_GAP_NS: u64 = 100_000_000;
-
-/// What a run reads and how.
-#[derive(Debug, Clone)]
-pub struct RunSpec {
-    pub mcaps: Vec<PathBuf>,
-    /// `None`: found when the files have exactly one topic of the kind.
-    pub image_topic: Option<String>,
-    pub pose_topic: Option<String>,
-    /// The frame the logged poses are in: robot (metres, REP 103) or the world's vision frame.
-    pub pose_frame: PoseFrame,
-    pub max_pose_gap_ns: u64,
-    /// Seconds from each file's first image.
-    pub window_from_s: Option<f64>,
-    pub window_to_s: Option<f64>,
-    pub stride: u32,
-    /// Overrides the thresholds' `avoidance.clearance_m`.
-    pub clearance_m: Option<f64>,
-    pub refine: bool,
-    pub method: IsolationMethod,
-    pub shard: Option<Shard>,
-    /// Worker threads; `None` for one per core.
-    pub jobs: Option<usize>,
-    /// Input files other than the MCAPs, with their roles, for the report's hashes.
-    pub inputs: Vec<(String, PathBuf)>,
-    /// The mounting's check and per-frame tilts (`run --check-camera`,
-    /// `--track-tilt`), from [`mounting::first_pass`].
-    pub mounting: Option<std::sync::Arc<mounting::MountingUse>>,
-}
-
-impl RunSpec {
-    /// Reading `mcaps` with every default.
-    pub fn new(mcaps: Vec<PathBuf>) -> RunSpec {
-        RunSpec {
-            mcaps,
-            image_topic: None,
-            pose_topic: None,
-            pose_frame: PoseFrame::Robot,
-            max_pose_gap_ns: DEFAULT_MAX_POSE_GAP_NS,
-            window_from_s: None,
-            window_to_s: None,
-            stride: 1,
-            clearance_m: None,
-            refine: true,
-            method: IsolationMethod::MultiObject,
-            shard: None,
-            jobs: None,
-            inputs: Vec::new(),
-            mounting: None,
-        }
-    }
-}
-
-/// Why a run could not be made at all.
-#[derive(Debug, thiserror::Error, miette::Diagnostic)]
-pub enum RunError {
-    #[error("{message}")]
-    #[diagnostic(code(run::topic), help("{help}"))]
-    Topic { message: String, help: String },
-    #[error("cannot read {file}: {source}")]
-    #[diagnostic(code(run::input))]
-    Input {
-        file: String,
-        source: std::io::Error,
-    },
-    #[error("cannot write {file}: {source}")]
-    #[diagnostic(code(run::output))]
-    Output {
-        file: String,
-        source: std::io::Error,
-    },
-    #[error("{0}")]
-    #[diagnostic(code(run::settings))]
-    Settings(String),
-    #[error("no message could be read from the files: {files}")]
-    #[diagnostic(
-        code(run::unreadable),
-        help("are these MCAP files? a damaged file's messages before the damage are still used")
-    )]
-    Unreadable { files: String },
-}
-
-/// Told how a run advances (a progress bar, or nothing).
-pub trait Progress: Sync {
-    /// Scanning is done; `frames` will be processed.
-    fn begin(&self, _frames: u64) {}
-    fn advance(&self, _frames: u64) {}
-    fn end(&self) {}
-}
-
-/// No progress shown.
-pub struct Silent;
-impl Progress for Silent {}
 
 /// What a finished (or interrupted) run did.
 #[derive(Debug, Clone, PartialEq)]
@@ -231,10 +86,6 @@ pub const PARTIAL_REPORT: &str = "report.partial.json";
 /// Every this many frames, one whose pose makes it untrusted is tried with
 /// the poses read in the other frame.
 const OTHER_FRAME_SAMPLE: u64 = 8;
-
-/// Frames decoded or being processed at once, per worker thread (a
-/// bound on memory; enough to keep every worker busy).
-const IN_FLIGHT_PER_THREAD: usize = 4;
 
 /// Run `spec` over `scene`, writing `dir/report.json` and `dir/timings.json`.
 /// `stop` is checked between frames read and between batches: once set,
@@ -721,146 +572,6 @@ struct WriterDone {
     error: Option<std::io::Error>,
 }
 
-/// Refuse logs that are not regular files, before anything is made: a log
-/// is read as a file (skimmed, then streamed), and a FIFO would block the
-/// first open forever and could not be read twice, a device has no end.
-pub fn check_logs(mcaps: &[PathBuf]) -> Result<(), RunError> {
-    for f in mcaps {
-        if let Ok(meta) = std::fs::metadata(f)
-            && !meta.is_file()
-        {
-            return Err(RunError::Input {
-                file: f.display().to_string(),
-                source: std::io::Error::other(format!(
-                    "it is {}, not a regular file: `run` reads a log as a file (twice: once for when its messages come, once for them); copy the log to a file first",
-                    crate::input::kind_of(&meta)
-                )),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// The image and pose topics of `spec`'s files (each file's summary, or a
-/// read through one without), and how many frames the image topic logs.
-pub(crate) fn open_topics(spec: &RunSpec) -> Result<(String, String, u64), RunError> {
-    // The topics, from each file's summary (or a read through one without).
-    let mut unreadable = Vec::new();
-    let mut found: Vec<scan::Channels> = Vec::new();
-    for f in &spec.mcaps {
-        match scan::channels(f) {
-            Ok(c) => {
-                if c.topics.is_empty()
-                    && let Some(why) = &c.damaged
-                {
-                    unreadable.push(format!("{}: {why}", f.display()));
-                }
-                found.push(c);
-            }
-            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
-        }
-    }
-    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
-        found.iter().map(|c| &c.topics).collect();
-    if listed.iter().all(|t| t.is_empty()) {
-        return Err(RunError::Unreadable {
-            files: if unreadable.is_empty() {
-                "the files hold no messages".into()
-            } else {
-                unreadable.join("; ")
-            },
-        });
-    }
-    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
-    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
-    let logged_frames: u64 = listed
-        .iter()
-        .filter_map(|t| t.get(&image_topic))
-        .map(|c| c.messages)
-        .sum();
-    Ok((image_topic, pose_topic, logged_frames))
-}
-
-/// The topic of `kind` to use: the one named (which must exist and be
-/// decodable), or the only one there is.
-pub(crate) fn choose_topic(
-    files: &[&BTreeMap<String, scan::ChannelInfo>],
-    kind: MessageKind,
-    named: Option<&str>,
-) -> Result<String, RunError> {
-    let what = match kind {
-        MessageKind::Image => "image",
-        MessageKind::Pose => "pose",
-    };
-    let flag = format!("--{what}-topic");
-    // Every topic of every file, with its schema (the first file's, where files differ).
-    let mut all: BTreeMap<&str, &scan::ChannelInfo> = BTreeMap::new();
-    for topics in files {
-        for (t, c) in topics.iter() {
-            all.entry(t.as_str()).or_insert(c);
-        }
-    }
-    let candidates: Vec<(&str, &scan::ChannelInfo)> = all
-        .iter()
-        .filter(|(_, c)| c.kind == Some(kind))
-        .map(|(t, c)| (*t, *c))
-        .collect();
-    let list = |v: &[(&str, &scan::ChannelInfo)]| {
-        if v.is_empty() {
-            "none".to_string()
-        } else {
-            v.iter()
-                .map(|(t, c)| format!("`{t}` ({}, {} messages)", c.schema_name, c.messages))
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    };
-    let supported = match kind {
-        MessageKind::Image => {
-            "sensor_msgs/msg/Image, sensor_msgs/msg/CompressedImage, foxglove.RawImage, foxglove.CompressedImage"
-        }
-        MessageKind::Pose => {
-            "geometry_msgs/msg/PoseStamped, geometry_msgs/msg/PoseWithCovarianceStamped, nav_msgs/msg/Odometry, foxglove.PoseInFrame"
-        }
-    };
-    match named {
-        Some(name) => match all.get(name) {
-            Some(c) if c.kind == Some(kind) => Ok(name.to_string()),
-            Some(c) => Err(RunError::Topic {
-                message: format!(
-                    "the {what} topic `{name}` has schema `{}` ({} / {}), which modelsight does not read as {what}s",
-                    c.schema_name, c.schema_encoding, c.message_encoding
-                ),
-                help: format!(
-                    "{what} schemas read: {supported}; {what} topics in the files: {}",
-                    list(&candidates)
-                ),
-            }),
-            None => Err(RunError::Topic {
-                message: format!("no file has the {what} topic `{name}`"),
-                help: format!("{what} topics in the files: {}", list(&candidates)),
-            }),
-        },
-        None => match candidates.as_slice() {
-            [(t, _)] => Ok(t.to_string()),
-            [] => Err(RunError::Topic {
-                message: format!("the files have no {what} topic modelsight reads"),
-                help: format!(
-                    "{what} schemas read: {supported}; topics in the files: {}",
-                    list(&all.iter().map(|(t, c)| (*t, *c)).collect::<Vec<_>>())
-                ),
-            }),
-            many => Err(RunError::Topic {
-                message: format!(
-                    "the files have {} {what} topics; choose one with {flag}",
-                    many.len()
-                ),
-                help: format!("{what} topics: {}", list(many)),
-            }),
-        },
-    }
-}
-
 impl stream::Job {
     /// The frame's logged pose in the run's pose frame, or why the frame
     /// is skipped (its code and reason).
@@ -878,17 +589,6 @@ impl stream::Job {
                 Err((code, e.describe(spec.max_pose_gap_ns)))
             }
         }
-    }
-}
-
-/// An image message decoded whole, at the camera's size, or why not.
-pub(crate) fn decode_frame(
-    message: &record::RawMessage,
-    camera: &crate::camera::Camera,
-) -> Result<image::RgbImage, String> {
-    match record::decode_message(message, Some((camera.width, camera.height)))? {
-        Decoded::Frame(f) => Ok(f),
-        Decoded::Pose(_) => Err("the message is a pose, not an image".into()),
     }
 }
 
@@ -1160,88 +860,6 @@ struct Processed {
     floor: u64,
     /// Each sink's [`FramePrep`] result, in the sinks' order.
     prepared: Vec<Option<Prepared>>,
-}
-
-/// What a frame showed, beside its record, for outputs that draw it (the
-/// HTML report's thumbnails, the annotated MCAP). Given to each
-/// [`FrameSink`] in log order; a field is `None` where the frame did not
-/// get that far (a frame skipped for its pose has only its message).
-#[derive(Debug, Clone, Default)]
-pub struct FrameDetail {
-    /// The image message as it was logged (raw or compressed).
-    pub message: Option<record::RawMessage>,
-    /// The frame, decoded.
-    pub frame: Option<image::RgbImage>,
-    /// The model view at the pose used (the refined one when refinement ran).
-    pub model_lines: Option<crate::view::ModelView>,
-    pub floor_region: Option<crate::view::floor::FloorRegion>,
-    /// Every image line with its fate, the obstacles and the avoidance.
-    pub detections: Option<crate::detect::Detections>,
-}
-
-/// An output made frame by frame beside `report.json`.
-///
-/// Its frames come to one writer thread, in log order. What of its work on
-/// a frame does not depend on the frames before (drawing, encoding) can
-/// run on the worker threads instead, in any order, through a
-/// [`FramePrep`] ([`FrameSink::preparer`]): the writer then hands the
-/// result to [`FrameSink::frame_prepared`].
-pub trait FrameSink: Send {
-    /// One frame, in log order. A sink implements this, or
-    /// [`preparer`](FrameSink::preparer) and
-    /// [`frame_prepared`](FrameSink::frame_prepared): by default the
-    /// preparer's work is done here, then handed to `frame_prepared`.
-    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
-        match self.preparer() {
-            Some(p) => {
-                let made = p.prepare(record, detail);
-                self.frame_prepared(record, detail, made)
-            }
-            None => Ok(()),
-        }
-    }
-    /// The run is over and `report` (report.json) is written: write the
-    /// output, whole or not at all, from what the run holds of the report.
-    fn finish(self: Box<Self>, report: &report::WrittenReport) -> std::io::Result<()>;
-    /// The part of the work the workers do on each frame; `None` (the
-    /// default): all of it is done in [`FrameSink::frame`].
-    fn preparer(&self) -> Option<std::sync::Arc<dyn FramePrep>> {
-        None
-    }
-    /// One frame, in log order, with what the [`preparer`](FrameSink::preparer)
-    /// made of it. When every sink of a run has a preparer, `detail` holds
-    /// the frame's message only (the decoded frame is not kept for the
-    /// writer).
-    fn frame_prepared(
-        &mut self,
-        record: &FrameRecord,
-        detail: &FrameDetail,
-        prepared: Prepared,
-    ) -> std::io::Result<()> {
-        let _ = prepared;
-        self.frame(record, detail)
-    }
-}
-
-/// What a [`FramePrep`] made of a frame, for its sink.
-pub type Prepared = Box<dyn std::any::Any + Send>;
-
-/// A sink's work on one frame on a worker thread: called for every frame,
-/// in no particular order, possibly at once on several threads, with the
-/// frame's record and its whole detail.
-pub trait FramePrep: Send + Sync {
-    fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared;
-}
-
-/// What a sink's own [`FramePrep`] made of a frame, as the `T` it makes
-/// (an error if something else was handed to the sink: a bug).
-fn prepared_as<T: 'static>(prepared: Prepared, sink: &str) -> std::io::Result<T> {
-    match prepared.downcast::<T>() {
-        Ok(made) => Ok(*made),
-        Err(_) => Err(std::io::Error::other(format!(
-            "{sink}: a frame's work was not made by the sink's own preparer"
-        ))),
-    }
 }
 
 /// Sums of frame timings, for `timings.json`.

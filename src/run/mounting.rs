@@ -10,133 +10,16 @@
 //! ([`crate::calibrate::track`]). The report's settings record both, and
 //! each frame's record the tilt it was ranged with.
 
-use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
-
-use serde::{Deserialize, Serialize};
 
 use crate::calibrate::track::{FrameTilt, TiltSource, frame_tilt, smooth};
 use crate::calibrate::{MountParam, Observation, calibrate};
 use crate::pipeline::LoadedScene;
 
-use super::{Problem, Progress, RunError, RunSpec, collect};
+use super::collect;
+use super::spec::{Progress, RunError, RunSpec};
 
-/// The code of the check's warning in the report's `problems`.
-pub const MOUNTING_DIFFERS: &str = "run::camera_mounting_differs";
-
-/// What the camera check found.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CameraCheck {
-    /// Frames estimated from (at most `calibration.check_frames_max`,
-    /// spread over the run) and of those, the ones the fit used.
-    pub frames: usize,
-    pub frames_used: usize,
-    pub tilt_file_deg: f64,
-    pub roll_file_deg: f64,
-    /// The run's estimates with their standard errors; `None` when the
-    /// frames do not constrain them (or no estimate could be made: `error`).
-    pub tilt_deg: Option<f64>,
-    pub tilt_error_deg: Option<f64>,
-    pub roll_deg: Option<f64>,
-    pub roll_error_deg: Option<f64>,
-    /// The thresholds compared against.
-    pub check_tilt_deg: f64,
-    pub check_roll_deg: f64,
-    /// Whether the run's tilt or roll differs by more than its threshold.
-    pub differs: bool,
-    /// Why no estimate could be made.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub error: Option<String>,
-}
-
-/// What the tilt track did, over the run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TiltTrack {
-    /// The smoothing window (`calibration.track_window_s`).
-    pub window_s: f64,
-    pub tilt_file_deg: f64,
-    /// Frames whose own lines gave a tilt; frames ranged with a smoothed
-    /// tilt; frames ranged with the file's (no frame near enough gave one).
-    pub frames_with_own_tilt: usize,
-    pub frames_smoothed: usize,
-    pub frames_file: usize,
-    /// The smallest and largest tilt used, degrees.
-    pub tilt_min_deg: Option<f64>,
-    pub tilt_max_deg: Option<f64>,
-}
-
-/// What a run uses of the mounting, made by [`first_pass`].
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct MountingUse {
-    pub check: Option<CameraCheck>,
-    pub track: Option<TiltTrack>,
-    /// The tilt each frame is ranged with (by frame index), radians.
-    pub tilts: BTreeMap<u64, f64>,
-}
-
-/// How the report's settings record it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MountingSettings {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub check: Option<CameraCheck>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub track: Option<TiltTrack>,
-}
-
-impl MountingUse {
-    /// The part the report's settings hold.
-    pub fn settings(&self) -> MountingSettings {
-        MountingSettings {
-            check: self.check.clone(),
-            track: self.track.clone(),
-        }
-    }
-
-    /// The check's warning (for the report's `problems`), naming `camera_file`.
-    pub fn warning(&self, camera_file: &str) -> Option<Problem> {
-        let c = self.check.as_ref().filter(|c| c.differs)?;
-        let part = |name: &str, est: Option<f64>, err: Option<f64>, file: f64, limit: f64| {
-            est.filter(|v| (v - file).abs() > limit).map(|v| {
-                format!(
-                    "{name} {v:.2} +- {:.2} deg where the file says {file:.2} (more than {limit} deg apart)",
-                    err.unwrap_or(f64::NAN)
-                )
-            })
-        };
-        let parts: Vec<String> = [
-            part(
-                "tilt",
-                c.tilt_deg,
-                c.tilt_error_deg,
-                c.tilt_file_deg,
-                c.check_tilt_deg,
-            ),
-            part(
-                "roll",
-                c.roll_deg,
-                c.roll_error_deg,
-                c.roll_file_deg,
-                c.check_roll_deg,
-            ),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        Some(Problem {
-            file: camera_file.to_string(),
-            topic: None,
-            log_time: None,
-            reason: format!(
-                "the camera is mounted other than its file says: the run's frames give {}; its ranges are off by as much",
-                parts.join(", ")
-            ),
-            code: Some(MOUNTING_DIFFERS.into()),
-            help: Some(
-                "calibrate the camera file from this run: modelsight camera calibrate (the run's inputs) -o CAMERA.ron (docs/calibration.md); or run with --track-tilt".into(),
-            ),
-        })
-    }
-}
+pub use super::spec::{CameraCheck, MOUNTING_DIFFERS, MountingSettings, MountingUse, TiltTrack};
 
 /// Read every frame of `spec` once before the run: for `check`, the tilt
 /// and roll over at most `calibration.check_frames_max` frames spread over
@@ -150,7 +33,7 @@ pub fn first_pass(
     track: bool,
 ) -> Result<MountingUse, RunError> {
     let t = &scene.thresholds.calibration;
-    let frames = super::open_topics(spec)?
+    let frames = super::logs::open_topics(spec)?
         .2
         .div_ceil(spec.stride.max(1) as u64);
     // Every k-th frame for the check, so that at most check_frames_max are kept.

@@ -19,7 +19,7 @@ use crate::pipeline::{FrameTrust, Refinement};
 
 pub use super::scan::InputFile;
 use super::score::{FrameScore, RunScore, ScoreSum};
-use super::{Problem, Shard};
+use super::spec::{Problem, Shard};
 
 /// Everything a report says before its frames. Two partial reports of one
 /// run have equal headers but for `shard`.
@@ -51,7 +51,7 @@ pub struct Settings {
     /// What the run used of the camera's mounting beyond the camera file
     /// (`--check-camera`, `--track-tilt`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mounting: Option<super::mounting::MountingSettings>,
+    pub mounting: Option<super::spec::MountingSettings>,
     /// `multi_object` or `single_object`.
     pub method: String,
     /// The ground-truth topic looked for.

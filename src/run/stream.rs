@@ -33,8 +33,8 @@ use crate::record::{self, Decoded, GroundTruth, McapMessages, MessageKind, RawMe
 
 use super::by_file::FileRole;
 use super::scan::{Hashing, reason_of};
+use super::spec::{Problem, RunSpec};
 use super::sync::{NoPose, PoseTrack, TrackNotes};
-use super::{Problem, RunSpec};
 
 /// Frames held while waiting for the log to move past them.
 pub const PENDING_MAX: usize = 256;
