@@ -48,6 +48,7 @@ use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 use serde::{Deserialize, Serialize};
 
 use super::sighting::{NearHull, Sighting};
+use super::track::{MapTrack, TrackStatus};
 use super::view::{View, bearings, covered, inside};
 use crate::frames::{FrameTransform, Pose2, VisionFrame};
 use crate::record::{TruthBox, Xy};
@@ -73,60 +74,6 @@ impl MapSettings {
             units: self.units,
         }
     }
-}
-
-/// A track's state at the end of the run (or as it stands).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TrackStatus {
-    Confirmed,
-    Tentative,
-    Gone,
-    Moving,
-}
-
-/// One track as the report lists it (`map`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MapTrack {
-    pub id: u32,
-    pub status: TrackStatus,
-    /// The centre of the footprint's front face, map frame (metres, REP 103);
-    /// for a moving track, where it was last seen.
-    pub position_m: Xy,
-    /// The same point in the world's vision frame and units.
-    pub position_vision: Xy,
-    /// Its covariance, square metres, map frame.
-    pub cov_m2: [[f64; 2]; 2],
-    /// The front face's width and the box's height, metres.
-    pub width_m: f64,
-    pub height_m: f64,
-    /// The footprint's depth behind the front face, where a face at right
-    /// angles to it or opposite it was seen too.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depth_m: Option<f64>,
-    /// The front face's outward normal, degrees counter-clockwise from the
-    /// map's +x (towards where it was seen from).
-    pub facing_deg: f64,
-    /// A moving track's velocity, metres per second (map frame).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_s: Option<Xy>,
-    /// Sightings fused.
-    pub sightings: u32,
-    /// Frames where only a near obstacle (no position) stood over it.
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub near_sightings: u32,
-    /// Frames since it was last seen whose view held its front face.
-    pub misses: u32,
-    pub first_stamp_ns: u64,
-    pub last_stamp_ns: u64,
-    /// The frames (indices) that saw it (left out of a frame's
-    /// `map_update`, so a long run's report does not grow with its square).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub frames: Vec<u64>,
-}
-
-fn is_zero(v: &u32) -> bool {
-    *v == 0
 }
 
 /// One obstacle of a frame as the tracker takes it.
@@ -699,6 +646,18 @@ pub struct Tracker {
     frames_with_truth: u64,
 }
 
+/// One frame's assignment as [`Tracker::frame`] makes it, step by step.
+struct FrameStep {
+    /// Seconds since the first frame.
+    t: f64,
+    /// Each item's track.
+    out: Vec<Option<u32>>,
+    /// The tracks the frame touched (positions in the list of tracks).
+    touched: Vec<usize>,
+    /// The tracks an item of this frame has taken.
+    taken: Vec<bool>,
+}
+
 impl Tracker {
     pub fn new(settings: MapSettings) -> Tracker {
         Tracker {
@@ -723,6 +682,50 @@ impl Tracker {
         let s = self.settings.thresholds.clone();
         let epoch = *self.epoch_ns.get_or_insert(f.stamp_ns);
         let t = (f.stamp_ns as i128 - epoch as i128) as f64 / 1e9;
+        self.note_truth(f);
+        let mut st = FrameStep {
+            t,
+            out: vec![None; f.items.len()],
+            touched: Vec::new(),
+            taken: vec![false; self.tracks.len()],
+        };
+        // 1-2: gate and assign, nearest first.
+        self.assign_gated(f, &s, &mut st);
+        // 3: links, for sightings left over.
+        self.link_left_over(f, &s, &mut st);
+        // 4: new tracks.
+        self.start_tracks(f, &mut st);
+        // 5: near obstacles over a static track.
+        self.keep_under_near_hulls(f, &s, &mut st);
+        // 6: misses.
+        self.count_misses(f, &s, &st.taken);
+        let FrameStep {
+            mut out, touched, ..
+        } = st;
+        // 7: tracks that have come to stand on one spot are one.
+        let mut touched: Vec<u32> = touched.iter().map(|&k| self.tracks[k].id).collect();
+        for (from, to) in self.merge_standing(&s) {
+            for t in touched.iter_mut().chain(out.iter_mut().flatten()) {
+                if *t == from {
+                    *t = to;
+                }
+            }
+        }
+        touched.sort_unstable();
+        touched.dedup();
+        let snapshot = touched
+            .iter()
+            .filter_map(|&id| self.tracks.iter().position(|t| t.id == id))
+            .map(|k| MapTrack {
+                frames: Vec::new(),
+                ..self.entry(k)
+            })
+            .collect();
+        (out, snapshot)
+    }
+
+    /// Count the frame's truth boxes (which of them are seen moving), for the map's score.
+    fn note_truth(&mut self, f: &FrameInput) {
         if f.has_truth {
             self.frames_with_truth += 1;
             for b in f.truth_boxes {
@@ -732,11 +735,11 @@ impl Tracker {
                 }
             }
         }
-        let mut out: Vec<Option<u32>> = vec![None; f.items.len()];
-        let mut touched: Vec<usize> = Vec::new();
-        let mut taken = vec![false; self.tracks.len()];
+    }
 
-        // 1-2: gate and assign, nearest first.
+    /// Gate each sighting against every track and assign, nearest first.
+    fn assign_gated(&mut self, f: &FrameInput, s: &MapThresholds, st: &mut FrameStep) {
+        let t = st.t;
         let mut pairs: Vec<(f64, usize, usize, Face)> = Vec::new();
         for (i, item) in f.items.iter().enumerate() {
             let Some(sg) = item.sighting else { continue };
@@ -745,26 +748,29 @@ impl Tracker {
                 if tr.moving && t - tr.last_t > s.link_max_s {
                     continue;
                 }
-                if let Some((d2, face)) = tr.gate(z, &c, seen, item.width_m, t, &s) {
+                if let Some((d2, face)) = tr.gate(z, &c, seen, item.width_m, t, s) {
                     pairs.push((d2, i, k, face));
                 }
             }
         }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
         for (_, i, k, face) in pairs {
-            if out[i].is_some() || taken[k] {
+            if st.out[i].is_some() || st.taken[k] {
                 continue;
             }
-            taken[k] = true;
-            out[i] = Some(self.tracks[k].id);
+            st.taken[k] = true;
+            st.out[i] = Some(self.tracks[k].id);
             self.update(k, t, f, &f.items[i], face, false);
-            touched.push(k);
+            st.touched.push(k);
         }
+    }
 
-        // 3: links, for sightings left over.
+    /// Link each sighting left over to the track whose move it continues.
+    fn link_left_over(&mut self, f: &FrameInput, s: &MapThresholds, st: &mut FrameStep) {
+        let t = st.t;
         for (i, item) in f.items.iter().enumerate() {
             let Some(sg) = item.sighting else { continue };
-            if out[i].is_some() {
+            if st.out[i].is_some() {
                 continue;
             }
             let (z, c) = (sg.position(), sg.cov());
@@ -775,8 +781,8 @@ impl Tracker {
                 // showed against their noise).
                 let open = tr.moving
                     || tr.sightings < s.confirm_sightings
-                    || tr.continues_motion(z, &c, t, &s);
-                if taken[k] || !open {
+                    || tr.continues_motion(z, &c, t, s);
+                if st.taken[k] || !open {
                     continue;
                 }
                 let dt = t - tr.last_t;
@@ -795,17 +801,20 @@ impl Tracker {
                 }
             }
             if let Some((_, k)) = best {
-                taken[k] = true;
-                out[i] = Some(self.tracks[k].id);
+                st.taken[k] = true;
+                st.out[i] = Some(self.tracks[k].id);
                 self.update(k, t, f, item, Face::Front, true);
-                touched.push(k);
+                st.touched.push(k);
             }
         }
+    }
 
-        // 4: new tracks.
+    /// A new track for each sighting still left over.
+    fn start_tracks(&mut self, f: &FrameInput, st: &mut FrameStep) {
+        let t = st.t;
         for (i, item) in f.items.iter().enumerate() {
             let Some(sg) = item.sighting else { continue };
-            if out[i].is_some() {
+            if st.out[i].is_some() {
                 continue;
             }
             let id = self.next_id;
@@ -836,14 +845,17 @@ impl Tracker {
                 votes: BTreeMap::new(),
                 unmatched: 0,
             });
-            taken.push(true);
+            st.taken.push(true);
             let k = self.tracks.len() - 1;
-            out[i] = Some(id);
+            st.out[i] = Some(id);
             self.update(k, t, f, item, Face::Front, false);
-            touched.push(k);
+            st.touched.push(k);
         }
+    }
 
-        // 5: near obstacles over a static track.
+    /// A near obstacle's hull keeps the static track standing inside it.
+    fn keep_under_near_hulls(&mut self, f: &FrameInput, s: &MapThresholds, st: &mut FrameStep) {
+        let t = st.t;
         for (i, item) in f.items.iter().enumerate() {
             let Some(hull) = item.near else { continue };
             let mut best: Option<(f64, usize)> = None;
@@ -852,10 +864,10 @@ impl Tracker {
                 // keeps a track that is there, and does not bring back one
                 // already missed as gone (a box moved away, and another
                 // one, nearer, in the same sector).
-                if taken[k] || tr.moving || tr.misses >= s.gone_misses {
+                if st.taken[k] || tr.moving || tr.misses >= s.gone_misses {
                     continue;
                 }
-                let Some((x, _)) = tr.predict(t, &s) else {
+                let Some((x, _)) = tr.predict(t, s) else {
                     continue;
                 };
                 if !inside(&hull.0, Xy { x: x[0], y: x[1] }) {
@@ -869,18 +881,21 @@ impl Tracker {
                 }
             }
             if let Some((_, k)) = best {
-                taken[k] = true;
-                out[i] = Some(self.tracks[k].id);
+                st.taken[k] = true;
+                st.out[i] = Some(self.tracks[k].id);
                 let tr = &mut self.tracks[k];
                 tr.near += 1;
                 tr.misses = 0;
                 tr.last_ns = f.stamp_ns;
                 tr.saw_in(f.index);
-                touched.push(k);
+                st.touched.push(k);
             }
         }
+    }
 
-        // 6: misses.
+    /// A miss for each static track not `taken` that the frame's view
+    /// shows whole and nothing nearer hides.
+    fn count_misses(&mut self, f: &FrameInput, s: &MapThresholds, taken: &[bool]) {
         if let Some(view) = f.view {
             let cam = view.camera();
             // What stood in the frame, as bearing intervals and distances.
@@ -896,11 +911,11 @@ impl Tracker {
                     _ => None,
                 })
                 .collect();
-            for (track, &taken) in self.tracks.iter_mut().zip(&taken) {
+            for (track, &taken) in self.tracks.iter_mut().zip(taken) {
                 if taken || track.moving {
                     continue;
                 }
-                let Some((a, b, _)) = track.ends(&s) else {
+                let Some((a, b, _)) = track.ends(s) else {
                     continue;
                 };
                 if !(view.contains(a) && view.contains(b)) {
@@ -915,26 +930,6 @@ impl Tracker {
                 }
             }
         }
-        // 7: tracks that have come to stand on one spot are one.
-        let mut touched: Vec<u32> = touched.iter().map(|&k| self.tracks[k].id).collect();
-        for (from, to) in self.merge_standing(&s) {
-            for t in touched.iter_mut().chain(out.iter_mut().flatten()) {
-                if *t == from {
-                    *t = to;
-                }
-            }
-        }
-        touched.sort_unstable();
-        touched.dedup();
-        let snapshot = touched
-            .iter()
-            .filter_map(|&id| self.tracks.iter().position(|t| t.id == id))
-            .map(|k| MapTrack {
-                frames: Vec::new(),
-                ..self.entry(k)
-            })
-            .collect();
-        (out, snapshot)
     }
 
     /// Take `item`'s sighting into track `k` as its `face` (`linked`: it

@@ -14,9 +14,8 @@
 
 use std::path::Path;
 
-use super::report::InputFile;
-use super::scan;
-use super::{Problem, RunSpec, ShardBy};
+use super::scan::{self, InputFile};
+use super::spec::{Problem, RunSpec, ShardBy};
 use crate::record::MessageKind;
 
 /// The hash a file shard gives a log it does not read (its owner gives

@@ -15,57 +15,11 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
-use super::html::{self, HtmlOptions, PageSample, Shown};
-use super::merge::MergeError;
-use super::report::FrameTally;
-
-/// The file a shard's page leaves for `report merge`, beside `index.html`.
-pub const MATERIAL: &str = "page-material.json";
-
-/// Page material is a few numbers per frame shown: anything much larger
-/// is not page material.
-const MATERIAL_MAX_BYTES: u64 = 16 << 20;
-
-/// What a shard's page is made of, besides its report.
-#[derive(Debug, Serialize, Deserialize)]
-struct Material {
-    /// The sha256 of the `report.json` the page was made with.
-    report_sha256: String,
-    problem_frames: usize,
-    obstacle_frames: usize,
-    other_frames: usize,
-    all_overlays: bool,
-    /// The frames the shard's sample kept, ascending.
-    kept: Vec<u64>,
-    /// Those with a thumbnail (`thumbs/`) and a full-size overlay
-    /// (`frames/`): a frame whose image cannot be decoded has neither.
-    thumbs: Vec<u64>,
-    overlays: Vec<u64>,
-}
-
-/// Write `dir/`[`MATERIAL`] for the shard page just written of `report`.
-pub(super) fn write_material(
-    dir: &Path,
-    report: &Path,
-    options: &HtmlOptions,
-    shown: &Shown,
-) -> std::io::Result<()> {
-    let (report_sha256, _) = super::scan::sha256_file(report)?;
-    let m = Material {
-        report_sha256,
-        problem_frames: options.problem_frames,
-        obstacle_frames: options.obstacle_frames,
-        other_frames: options.other_frames,
-        all_overlays: options.all_overlays,
-        kept: shown.kept.iter().copied().collect(),
-        thumbs: shown.thumbs.iter().copied().collect(),
-        overlays: shown.overlays.iter().copied().collect(),
-    };
-    let text = serde_json::to_string(&m).map_err(std::io::Error::other)?;
-    crate::output::write_atomic(&dir.join(MATERIAL), format!("{text}\n").as_bytes())
-}
+use super::html::{self, HtmlOptions, PageFrames, Shown};
+use super::merge_error::MergeError;
+pub use super::page_material::MATERIAL;
+use super::page_material::{MATERIAL_MAX_BYTES, Material};
+use super::report::{FrameRecord, WrittenReport};
 
 /// One shard's page material, read and checked.
 struct Part {
@@ -73,12 +27,12 @@ struct Part {
     material: Material,
 }
 
-/// The merged page being made: the shards' material and the sample of the
-/// merged frames.
+/// The merged page being made: the shards' material and what the page
+/// shows of the merged frames.
 pub(super) struct PageMerge {
     parts: Vec<Part>,
     options: HtmlOptions,
-    sample: PageSample,
+    frames: PageFrames,
     /// Where the chosen images are gathered before they go in place.
     staging: Option<PathBuf>,
 }
@@ -202,16 +156,16 @@ impl PageMerge {
             annotated: false,
         };
         Ok(Some(PageMerge {
-            sample: PageSample::new(&options),
+            frames: PageFrames::new(&options),
             parts,
             options,
             staging: None,
         }))
     }
 
-    /// The next merged frame, in index order.
-    pub(super) fn frame(&mut self, tally: &FrameTally) {
-        self.sample.offer(html::kind_of_tally(tally), tally.index);
+    /// The next merged frame, in index order (as the merged report has it).
+    pub(super) fn frame(&mut self, record: &FrameRecord) {
+        self.frames.offer(record);
     }
 
     /// Gather the images of the frames the page shows (of every frame, with
@@ -226,7 +180,7 @@ impl PageMerge {
             move |source| MergeError::Write { file, source }
         };
         std::fs::create_dir_all(&staging).map_err(werr(&staging))?;
-        for i in self.sample.kept() {
+        for i in self.frames.kept() {
             let Some(p) = self
                 .parts
                 .iter()
@@ -285,7 +239,7 @@ impl PageMerge {
     pub(super) fn publish(
         mut self,
         out_dir: &Path,
-        report: &Path,
+        report: &WrittenReport,
         annotated_bytes: Option<u64>,
         world: Option<&crate::world::World>,
     ) -> Result<(), MergeError> {
@@ -295,7 +249,7 @@ impl PageMerge {
             });
         };
         let listed = |sets: fn(&Material) -> &Vec<u64>| -> BTreeSet<u64> {
-            let kept = self.sample.kept();
+            let kept = self.frames.kept();
             self.parts
                 .iter()
                 .flat_map(|p| sets(&p.material).iter().copied())
@@ -307,11 +261,11 @@ impl PageMerge {
         let shown = Shown {
             thumbs: &thumbs,
             overlays: &overlays,
-            kept: self.sample.kept(),
+            kept: self.frames.kept(),
             annotated_bytes,
         };
         let page = out_dir.join("index.html");
-        let done = html::publish(out_dir, &staging, report, &shown, world);
+        let done = html::publish(out_dir, &staging, report, &self.frames, &shown, world);
         let _ = std::fs::remove_dir_all(&staging);
         crate::output::release_temporary(&staging);
         done.map_err(|source| MergeError::Write {

@@ -19,14 +19,19 @@ pub mod annotated;
 pub mod by_file;
 pub mod collect;
 pub mod html;
+mod logs;
 pub mod manifest;
 pub mod merge;
 mod merge_annotated;
+mod merge_error;
 pub mod merge_page;
 pub mod mounting;
+mod page_material;
 pub mod report;
 pub mod scan;
 pub mod score;
+mod sink;
+mod spec;
 mod stream;
 pub mod sync;
 mod thumbnail;
@@ -36,171 +41,23 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 use crate::detect::IsolationMethod;
 use crate::frames::{FramedPose, PoseDeg, PoseFrame};
 use crate::output::AtomicFile;
 use crate::pipeline::{LoadedScene, StageTimings, run_frame};
-use crate::record::{self, Decoded, MessageKind};
+use crate::record;
 
+pub use logs::check_logs;
+use logs::{decode_frame, open_topics};
 pub use manifest::RunManifest;
 pub use report::{FrameRecord, ReportHeader, Totals};
 pub use score::RunScore;
+pub use sink::{FrameDetail, FramePrep, FrameSink, Prepared};
+use spec::IN_FLIGHT_PER_THREAD;
+pub use spec::{
+    DEFAULT_MAX_POSE_GAP_NS, Problem, Progress, RunError, RunSpec, Shard, ShardBy, Silent,
+};
 pub use sync::PoseTrack;
-
-/// Something wrong with an input that did not stop the run: a file that
-/// cannot be read (or stops early), a message that cannot be decoded.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Problem {
-    pub file: String,
-    pub topic: Option<String>,
-    /// Log time of the message, nanoseconds.
-    pub log_time: Option<u64>,
-    pub reason: String,
-    /// For a finding about the whole run (such as
-    /// [`report::UNTRUSTED_POSES`]): its code.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub code: Option<String>,
-    /// What to do about it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub help: Option<String>,
-}
-
-/// One of `count` deterministic parts of a run: by frame, the frames whose
-/// index modulo `count` is `index`; by file, every frame of the logs whose
-/// position in the run's file list modulo `count` is `index`
-/// ([`by_file`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    pub index: u32,
-    pub count: u32,
-    #[serde(default, skip_serializing_if = "ShardBy::is_frame")]
-    pub by: ShardBy,
-}
-
-/// How a run is split into shards.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ShardBy {
-    /// Frame by frame: every shard reads every log.
-    #[default]
-    Frame,
-    /// Whole logs: each shard reads its own.
-    File,
-}
-
-impl ShardBy {
-    fn is_frame(&self) -> bool {
-        *self == ShardBy::Frame
-    }
-}
-
-impl Shard {
-    /// Frame `frame_index`, of the log at `file` in the run's list, is this shard's.
-    pub fn takes(&self, frame_index: u64, file: usize) -> bool {
-        let n = match self.by {
-            ShardBy::Frame => frame_index,
-            ShardBy::File => file as u64,
-        };
-        n % self.count as u64 == self.index as u64
-    }
-}
-
-/// The default largest gap between a frame and its nearest pose.
-pub const DEFAULT_MAX_POSE_GAP_NS: u64 = 100_000_000;
-
-/// What a run reads and how.
-#[derive(Debug, Clone)]
-pub struct RunSpec {
-    pub mcaps: Vec<PathBuf>,
-    /// `None`: found when the files have exactly one topic of the kind.
-    pub image_topic: Option<String>,
-    pub pose_topic: Option<String>,
-    /// The frame the logged poses are in: robot (metres, REP 103) or the world's vision frame.
-    pub pose_frame: PoseFrame,
-    pub max_pose_gap_ns: u64,
-    /// Seconds from each file's first image.
-    pub window_from_s: Option<f64>,
-    pub window_to_s: Option<f64>,
-    pub stride: u32,
-    /// Overrides the thresholds' `avoidance.clearance_m`.
-    pub clearance_m: Option<f64>,
-    pub refine: bool,
-    pub method: IsolationMethod,
-    pub shard: Option<Shard>,
-    /// Worker threads; `None` for one per core.
-    pub jobs: Option<usize>,
-    /// Input files other than the MCAPs, with their roles, for the report's hashes.
-    pub inputs: Vec<(String, PathBuf)>,
-    /// The mounting's check and per-frame tilts (`run --check-camera`,
-    /// `--track-tilt`), from [`mounting::first_pass`].
-    pub mounting: Option<std::sync::Arc<mounting::MountingUse>>,
-}
-
-impl RunSpec {
-    /// Reading `mcaps` with every default.
-    pub fn new(mcaps: Vec<PathBuf>) -> RunSpec {
-        RunSpec {
-            mcaps,
-            image_topic: None,
-            pose_topic: None,
-            pose_frame: PoseFrame::Robot,
-            max_pose_gap_ns: DEFAULT_MAX_POSE_GAP_NS,
-            window_from_s: None,
-            window_to_s: None,
-            stride: 1,
-            clearance_m: None,
-            refine: true,
-            method: IsolationMethod::MultiObject,
-            shard: None,
-            jobs: None,
-            inputs: Vec::new(),
-            mounting: None,
-        }
-    }
-}
-
-/// Why a run could not be made at all.
-#[derive(Debug, thiserror::Error, miette::Diagnostic)]
-pub enum RunError {
-    #[error("{message}")]
-    #[diagnostic(code(run::topic), help("{help}"))]
-    Topic { message: String, help: String },
-    #[error("cannot read {file}: {source}")]
-    #[diagnostic(code(run::input))]
-    Input {
-        file: String,
-        source: std::io::Error,
-    },
-    #[error("cannot write {file}: {source}")]
-    #[diagnostic(code(run::output))]
-    Output {
-        file: String,
-        source: std::io::Error,
-    },
-    #[error("{0}")]
-    #[diagnostic(code(run::settings))]
-    Settings(String),
-    #[error("no message could be read from the files: {files}")]
-    #[diagnostic(
-        code(run::unreadable),
-        help("are these MCAP files? a damaged file's messages before the damage are still used")
-    )]
-    Unreadable { files: String },
-}
-
-/// Told how a run advances (a progress bar, or nothing).
-pub trait Progress: Sync {
-    /// Scanning is done; `frames` will be processed.
-    fn begin(&self, _frames: u64) {}
-    fn advance(&self, _frames: u64) {}
-    fn end(&self) {}
-}
-
-/// No progress shown.
-pub struct Silent;
-impl Progress for Silent {}
 
 /// What a finished (or interrupted) run did.
 #[derive(Debug, Clone, PartialEq)]
@@ -230,10 +87,6 @@ pub const PARTIAL_REPORT: &str = "report.partial.json";
 /// the poses read in the other frame.
 const OTHER_FRAME_SAMPLE: u64 = 8;
 
-/// Frames decoded or being processed at once, per worker thread (a
-/// bound on memory; enough to keep every worker busy).
-const IN_FLIGHT_PER_THREAD: usize = 4;
-
 /// Run `spec` over `scene`, writing `dir/report.json` and `dir/timings.json`.
 /// `stop` is checked between frames read and between batches: once set,
 /// the frames done are reported in `dir/report.partial.json`
@@ -257,21 +110,10 @@ pub fn execute_with(
     dir: &Path,
     progress: &dyn Progress,
     stop: &AtomicBool,
-    mut sinks: Vec<Box<dyn FrameSink>>,
+    sinks: Vec<Box<dyn FrameSink>>,
 ) -> Result<RunSummary, RunError> {
     let started = Instant::now();
-    if spec.stride == 0 {
-        return Err(RunError::Settings("the stride must be at least 1".into()));
-    }
-    if let Some(s) = spec.shard
-        && (s.count == 0 || s.index >= s.count)
-    {
-        return Err(RunError::Settings(format!(
-            "shard {}/{} does not exist: shards are numbered 0 to N-1",
-            s.index, s.count
-        )));
-    }
-    check_logs(&spec.mcaps)?;
+    check_spec(spec)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.unwrap_or(0))
         .build()
@@ -299,7 +141,7 @@ pub fn execute_with(
         vision_to_robot: scene.world.frame.transform,
         units: scene.world.units,
     };
-    let mut writer = report::ReportWriter::new(
+    let writer = report::ReportWriter::new(
         report::FileSpool::create(dir).map_err(out_err)?,
         Some(map_settings.clone()),
     );
@@ -347,77 +189,7 @@ pub fn execute_with(
         });
         let stop_writing = &stop_writing;
         let writer_thread = scope.spawn(move || {
-            let mut timings = TimingSum::default();
-            let mut error = None;
-            let mut next = 0u64;
-            let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
-            // Tracked in log-time order, written in log order.
-            let mut in_time = crate::map::order::TimeOrder::<(Processed, String)>::default();
-            let mut write = |ready: Vec<(Processed, String)>,
-                             writer: &mut report::ReportWriter<_>,
-                             error: &mut Option<std::io::Error>| {
-                for (p, line) in ready {
-                    let Processed {
-                        record,
-                        timings: frame_timings,
-                        detail,
-                        prepared,
-                        ..
-                    } = p;
-                    let written = || -> std::io::Result<()> {
-                        writer.write_line(&line, &record.tally())?;
-                        if let Some(d) = &detail {
-                            let mut prepared = prepared.into_iter();
-                            for s in sinks.iter_mut() {
-                                match prepared.next().flatten() {
-                                    Some(made) => s.frame_prepared(&record, d, made)?,
-                                    None => s.frame(&record, d)?,
-                                }
-                            }
-                        }
-                        Ok(())
-                    };
-                    if error.is_none()
-                        && let Err(e) = written()
-                    {
-                        *error = Some(e);
-                        // Stop reading: nothing more can be written.
-                        stop_writing.store(true, Ordering::Relaxed);
-                    }
-                    if let Some(t) = &frame_timings {
-                        timings.add(t);
-                    }
-                    progress.advance(1);
-                }
-            };
-            let track = |writer: &mut report::ReportWriter<_>,
-                         (p, line): &mut (Processed, String)| {
-                *line = writer.track(&mut p.record)?;
-                Ok::<_, std::io::Error>(())
-            };
-            for (seq, p) in done.iter() {
-                waiting.insert(seq, p);
-                while let Some(p) = waiting.remove(&next) {
-                    next += 1;
-                    let (stamp, floor) = (p.record.stamp_ns, p.floor);
-                    let ready = in_time
-                        .push(stamp, (p, String::new()), floor, |f| track(&mut writer, f))
-                        .unwrap_or_else(|e| {
-                            error.get_or_insert(e);
-                            stop_writing.store(true, Ordering::Relaxed);
-                            Vec::new()
-                        });
-                    write(ready, &mut writer, &mut error);
-                    let _ = permits.recv();
-                }
-            }
-            match in_time.finish(|f| track(&mut writer, f)) {
-                Ok(ready) => write(ready, &mut writer, &mut error),
-                Err(e) => {
-                    error.get_or_insert(e);
-                }
-            }
-            (writer, sinks, timings, error)
+            write_in_log_order(&done, &permits, writer, sinks, progress, stop_writing)
         });
         pool.in_place_scope(|s| {
             for (this, job) in jobs.iter().enumerate() {
@@ -440,7 +212,13 @@ pub fn execute_with(
         (reader.join(), writer_thread.join())
     });
     progress.end();
-    let Ok((writer, sinks, timings, write_error)) = written else {
+    let Ok(WriterDone {
+        writer,
+        sinks,
+        timings,
+        error: write_error,
+    }) = written
+    else {
         return Err(RunError::Settings("the writing thread failed".into()));
     };
     if let Some(e) = write_error {
@@ -450,7 +228,115 @@ pub fn execute_with(
         return Err(RunError::Settings("the reading thread failed".into()));
     };
     let complete = !stop.load(Ordering::Relaxed);
-    let mut problems = read.problems;
+    let problems = run_problems(spec, scene, read.problems, &read.notes, &pose_topic);
+    let header = ReportHeader {
+        tool: format!("modelsight {}", env!("CARGO_PKG_VERSION")),
+        shard: spec.shard,
+        inputs: hashed_inputs(spec, &read.hashes)?,
+        settings: run_settings(spec, &image_topic, &pose_topic, &thresholds, map_settings),
+    };
+    let summary = finish_report(dir, &header, problems, writer, complete, sinks)?;
+    if complete {
+        write_timings(
+            dir,
+            timings.finish(threads, started.elapsed().as_secs_f64()),
+        )?;
+    }
+    Ok(summary)
+}
+
+/// Write the report (`dir/report.json`, or [`PARTIAL_REPORT`] when the run
+/// was stopped) of `header`, the frames `writer` has spooled and
+/// `problems`, then, for a complete run, finish each of `sinks` from it.
+fn finish_report(
+    dir: &Path,
+    header: &ReportHeader,
+    mut problems: Vec<Problem>,
+    writer: report::ReportWriter<report::FileSpool>,
+    complete: bool,
+    sinks: Vec<Box<dyn FrameSink>>,
+) -> Result<RunSummary, RunError> {
+    let report_path = dir.join("report.json");
+    let out_err = |source| RunError::Output {
+        file: report_path.display().to_string(),
+        source,
+    };
+    // Stopped by a signal: only report.partial.json is written, beside a
+    // previous complete report (which stays until a complete run replaces
+    // it); the page, the annotated log and the timings are not.
+    let written = if complete {
+        report_path.clone()
+    } else {
+        dir.join(PARTIAL_REPORT)
+    };
+    let written_err = |source| RunError::Output {
+        file: written.display().to_string(),
+        source,
+    };
+    let mut file = AtomicFile::create(&written).map_err(written_err)?;
+    let map = writer.map().unwrap_or_default();
+    let (totals, score, findings) = writer
+        .finish(header, &problems, complete, &mut file)
+        .map_err(written_err)?;
+    problems.extend(findings.iter().cloned());
+    file.commit().map_err(written_err)?;
+    let summary = RunSummary {
+        score: score.clone(),
+        totals: totals.clone(),
+        problems: problems.len(),
+        findings,
+        complete,
+        report: written.clone(),
+    };
+    if !complete {
+        // The sinks' temporary files go with them.
+        drop(sinks);
+        return Ok(summary);
+    }
+    // A partial report of an earlier run is stale now.
+    let _ = std::fs::remove_file(dir.join(PARTIAL_REPORT));
+    let report = report::WrittenReport {
+        path: &report_path,
+        header,
+        problems: &problems,
+        totals: &totals,
+        score: score.as_ref(),
+        map: &map,
+        complete,
+    };
+    for s in sinks {
+        s.finish(&report).map_err(out_err)?;
+    }
+    Ok(summary)
+}
+
+/// Refuse a stride of 0, a shard that does not exist, and logs that are
+/// not regular files, before anything is made.
+fn check_spec(spec: &RunSpec) -> Result<(), RunError> {
+    if spec.stride == 0 {
+        return Err(RunError::Settings("the stride must be at least 1".into()));
+    }
+    if let Some(s) = spec.shard
+        && (s.count == 0 || s.index >= s.count)
+    {
+        return Err(RunError::Settings(format!(
+            "shard {}/{} does not exist: shards are numbered 0 to N-1",
+            s.index, s.count
+        )));
+    }
+    check_logs(&spec.mcaps)
+}
+
+/// The run's problems: those the reading met (`read`), `--check-camera`'s
+/// warning, and what was odd about the poses (`notes`).
+fn run_problems(
+    spec: &RunSpec,
+    scene: &LoadedScene,
+    read: Vec<Problem>,
+    notes: &sync::TrackNotes,
+    pose_topic: &str,
+) -> Vec<Problem> {
+    let mut problems = read;
     // `--check-camera`'s warning, on the page with the other problems.
     if let Some(m) = &spec.mounting {
         let camera_file = spec.inputs.iter().find(|(role, _)| role == "camera");
@@ -466,18 +352,18 @@ pub fn execute_with(
     };
     for (n, what) in [
         (
-            read.notes.out_of_order,
+            notes.out_of_order,
             "pose(s) logged out of time order (sorted by log time)",
         ),
         (
-            read.notes.duplicates,
+            notes.duplicates,
             "pose(s) at a log time another pose has (the first logged is kept)",
         ),
     ] {
         if n > 0 {
             problems.push(Problem {
                 file: file_list(),
-                topic: Some(pose_topic.clone()),
+                topic: Some(pose_topic.to_string()),
                 log_time: None,
                 reason: format!("{n} {what}"),
                 code: None,
@@ -485,8 +371,15 @@ pub fn execute_with(
             });
         }
     }
+    problems
+}
 
-    // The header: every input with its hash (a file the run stopped in is hashed now).
+/// The header's inputs: every input with its hash, the logs' as the
+/// reading made them (`hashes`; a file the run stopped in is hashed now).
+fn hashed_inputs(
+    spec: &RunSpec,
+    hashes: &[Option<stream::FileHash>],
+) -> Result<Vec<report::InputFile>, RunError> {
     let mut inputs = Vec::new();
     let mut hash =
         |role: &str, path: &Path, known: Option<&stream::FileHash>| -> Result<(), RunError> {
@@ -524,230 +417,159 @@ pub fn execute_with(
         hash(role, path, None)?;
     }
     for (k, path) in spec.mcaps.iter().enumerate() {
-        hash("mcap", path, read.hashes.get(k).and_then(Option::as_ref))?;
+        hash("mcap", path, hashes.get(k).and_then(Option::as_ref))?;
     }
-    let header = ReportHeader {
-        tool: format!("modelsight {}", env!("CARGO_PKG_VERSION")),
-        shard: spec.shard,
-        inputs,
-        settings: report::Settings {
-            image_topic: image_topic.clone(),
-            pose_topic: pose_topic.clone(),
-            pose_frame: match spec.pose_frame {
-                PoseFrame::Robot => "robot",
-                PoseFrame::Vision => "vision",
-            }
-            .into(),
-            max_pose_gap_ms: spec.max_pose_gap_ns as f64 / 1e6,
-            window_from_s: spec.window_from_s,
-            window_to_s: spec.window_to_s,
-            stride: spec.stride,
-            clearance_m: thresholds.avoidance.clearance_m,
-            refine: spec.refine,
-            mounting: spec
-                .mounting
-                .as_deref()
-                .map(mounting::MountingUse::settings),
-            method: match spec.method {
-                IsolationMethod::MultiObject => "multi_object",
-                IsolationMethod::SingleObject => "single_object",
-            }
-            .into(),
-            truth_topic: record::ground_truth::TOPIC.into(),
-            map: Some(map_settings),
-        },
-    };
-    // Stopped by a signal: only report.partial.json is written, beside a
-    // previous complete report (which stays until a complete run replaces
-    // it); the page, the annotated log and the timings are not.
-    let written = if complete {
-        report_path.clone()
-    } else {
-        dir.join(PARTIAL_REPORT)
-    };
-    let written_err = |source| RunError::Output {
-        file: written.display().to_string(),
-        source,
-    };
-    let mut file = AtomicFile::create(&written).map_err(written_err)?;
-    let (totals, score, findings) = writer
-        .finish(&header, &problems, complete, &mut file)
-        .map_err(written_err)?;
-    problems.extend(findings.iter().cloned());
-    file.commit().map_err(written_err)?;
-    let summary = RunSummary {
-        score,
-        totals,
-        problems: problems.len(),
-        findings,
-        complete,
-        report: written.clone(),
-    };
-    if !complete {
-        // The sinks' temporary files go with them.
-        drop(sinks);
-        return Ok(summary);
-    }
-    // A partial report of an earlier run is stale now.
-    let _ = std::fs::remove_file(dir.join(PARTIAL_REPORT));
-    for s in sinks {
-        s.finish(&report_path).map_err(out_err)?;
-    }
+    Ok(inputs)
+}
 
-    let wall_s = started.elapsed().as_secs_f64();
+/// How the run was made, as the report's header states it.
+fn run_settings(
+    spec: &RunSpec,
+    image_topic: &str,
+    pose_topic: &str,
+    thresholds: &crate::thresholds::Thresholds,
+    map_settings: crate::map::MapSettings,
+) -> report::Settings {
+    report::Settings {
+        image_topic: image_topic.to_string(),
+        pose_topic: pose_topic.to_string(),
+        pose_frame: match spec.pose_frame {
+            PoseFrame::Robot => "robot",
+            PoseFrame::Vision => "vision",
+        }
+        .into(),
+        max_pose_gap_ms: spec.max_pose_gap_ns as f64 / 1e6,
+        window_from_s: spec.window_from_s,
+        window_to_s: spec.window_to_s,
+        stride: spec.stride,
+        clearance_m: thresholds.avoidance.clearance_m,
+        refine: spec.refine,
+        mounting: spec
+            .mounting
+            .as_deref()
+            .map(mounting::MountingUse::settings),
+        method: match spec.method {
+            IsolationMethod::MultiObject => "multi_object",
+            IsolationMethod::SingleObject => "single_object",
+        }
+        .into(),
+        truth_topic: record::ground_truth::TOPIC.into(),
+        map: Some(map_settings),
+    }
+}
+
+/// Write `dir/timings.json` (wall-clock times: not part of the report).
+fn write_timings(dir: &Path, t: serde_json::Value) -> Result<(), RunError> {
     let timings_path = dir.join("timings.json");
-    let t = timings.finish(threads, wall_s);
     let text = serde_json::to_string_pretty(&t).map_err(|e| RunError::Output {
         file: timings_path.display().to_string(),
         source: std::io::Error::other(e),
     })?;
-    crate::output::write_atomic(&timings_path, format!("{text}\n").as_bytes()).map_err(
-        |source| RunError::Output {
+    crate::output::write_atomic(&timings_path, format!("{text}\n").as_bytes()).map_err(|source| {
+        RunError::Output {
             file: timings_path.display().to_string(),
             source,
-        },
-    )?;
-    Ok(summary)
-}
-
-/// Refuse logs that are not regular files, before anything is made: a log
-/// is read as a file (skimmed, then streamed), and a FIFO would block the
-/// first open forever and could not be read twice, a device has no end.
-pub fn check_logs(mcaps: &[PathBuf]) -> Result<(), RunError> {
-    for f in mcaps {
-        if let Ok(meta) = std::fs::metadata(f)
-            && !meta.is_file()
-        {
-            return Err(RunError::Input {
-                file: f.display().to_string(),
-                source: std::io::Error::other(format!(
-                    "it is {}, not a regular file: `run` reads a log as a file (twice: once for when its messages come, once for them); copy the log to a file first",
-                    crate::input::kind_of(&meta)
-                )),
-            });
         }
-    }
-    Ok(())
+    })
 }
 
-/// The image and pose topics of `spec`'s files (each file's summary, or a
-/// read through one without), and how many frames the image topic logs.
-pub(crate) fn open_topics(spec: &RunSpec) -> Result<(String, String, u64), RunError> {
-    // The topics, from each file's summary (or a read through one without).
-    let mut unreadable = Vec::new();
-    let mut found: Vec<scan::Channels> = Vec::new();
-    for f in &spec.mcaps {
-        match scan::channels(f) {
-            Ok(c) => {
-                if c.topics.is_empty()
-                    && let Some(why) = &c.damaged
-                {
-                    unreadable.push(format!("{}: {why}", f.display()));
+/// The writer's role in a run: each frame as the workers finish it (`done`,
+/// numbered in log order), put back in log order, tracked into the map in
+/// log-time order, written into the report and given to each of `sinks`; a
+/// permit is handed back for each frame written. A write that fails stops
+/// the reading (`stop_writing`) and comes back as the error.
+fn write_in_log_order(
+    done: &std::sync::mpsc::Receiver<(u64, Processed)>,
+    permits: &std::sync::mpsc::Receiver<()>,
+    mut writer: report::ReportWriter<report::FileSpool>,
+    mut sinks: Vec<Box<dyn FrameSink>>,
+    progress: &dyn Progress,
+    stop_writing: &AtomicBool,
+) -> WriterDone {
+    let mut timings = TimingSum::default();
+    let mut error = None;
+    let mut next = 0u64;
+    let mut waiting: BTreeMap<u64, Processed> = BTreeMap::new();
+    // Tracked in log-time order, written in log order.
+    let mut in_time = crate::map::order::TimeOrder::<(Processed, String)>::default();
+    let mut write = |ready: Vec<(Processed, String)>,
+                     writer: &mut report::ReportWriter<_>,
+                     error: &mut Option<std::io::Error>| {
+        for (p, line) in ready {
+            let Processed {
+                record,
+                timings: frame_timings,
+                detail,
+                prepared,
+                ..
+            } = p;
+            let written = || -> std::io::Result<()> {
+                writer.write_line(&line, &record.tally())?;
+                if let Some(d) = &detail {
+                    let mut prepared = prepared.into_iter();
+                    for s in sinks.iter_mut() {
+                        match prepared.next().flatten() {
+                            Some(made) => s.frame_prepared(&record, d, made)?,
+                            None => s.frame(&record, d)?,
+                        }
+                    }
                 }
-                found.push(c);
+                Ok(())
+            };
+            if error.is_none()
+                && let Err(e) = written()
+            {
+                *error = Some(e);
+                // Stop reading: nothing more can be written.
+                stop_writing.store(true, Ordering::Relaxed);
             }
-            Err(e) => unreadable.push(format!("{}: cannot open the file: {e}", f.display())),
+            if let Some(t) = &frame_timings {
+                timings.add(t);
+            }
+            progress.advance(1);
+        }
+    };
+    let track = |writer: &mut report::ReportWriter<_>, (p, line): &mut (Processed, String)| {
+        *line = writer.track(&mut p.record)?;
+        Ok::<_, std::io::Error>(())
+    };
+    for (seq, p) in done.iter() {
+        waiting.insert(seq, p);
+        while let Some(p) = waiting.remove(&next) {
+            next += 1;
+            let (stamp, floor) = (p.record.stamp_ns, p.floor);
+            let ready = in_time
+                .push(stamp, (p, String::new()), floor, |f| track(&mut writer, f))
+                .unwrap_or_else(|e| {
+                    error.get_or_insert(e);
+                    stop_writing.store(true, Ordering::Relaxed);
+                    Vec::new()
+                });
+            write(ready, &mut writer, &mut error);
+            let _ = permits.recv();
         }
     }
-    let listed: Vec<&BTreeMap<String, scan::ChannelInfo>> =
-        found.iter().map(|c| &c.topics).collect();
-    if listed.iter().all(|t| t.is_empty()) {
-        return Err(RunError::Unreadable {
-            files: if unreadable.is_empty() {
-                "the files hold no messages".into()
-            } else {
-                unreadable.join("; ")
-            },
-        });
+    match in_time.finish(|f| track(&mut writer, f)) {
+        Ok(ready) => write(ready, &mut writer, &mut error),
+        Err(e) => {
+            error.get_or_insert(e);
+        }
     }
-    let image_topic = choose_topic(&listed, MessageKind::Image, spec.image_topic.as_deref())?;
-    let pose_topic = choose_topic(&listed, MessageKind::Pose, spec.pose_topic.as_deref())?;
-    let logged_frames: u64 = listed
-        .iter()
-        .filter_map(|t| t.get(&image_topic))
-        .map(|c| c.messages)
-        .sum();
-    Ok((image_topic, pose_topic, logged_frames))
+    WriterDone {
+        writer,
+        sinks,
+        timings,
+        error,
+    }
 }
 
-/// The topic of `kind` to use: the one named (which must exist and be
-/// decodable), or the only one there is.
-pub(crate) fn choose_topic(
-    files: &[&BTreeMap<String, scan::ChannelInfo>],
-    kind: MessageKind,
-    named: Option<&str>,
-) -> Result<String, RunError> {
-    let what = match kind {
-        MessageKind::Image => "image",
-        MessageKind::Pose => "pose",
-    };
-    let flag = format!("--{what}-topic");
-    // Every topic of every file, with its schema (the first file's, where files differ).
-    let mut all: BTreeMap<&str, &scan::ChannelInfo> = BTreeMap::new();
-    for topics in files {
-        for (t, c) in topics.iter() {
-            all.entry(t.as_str()).or_insert(c);
-        }
-    }
-    let candidates: Vec<(&str, &scan::ChannelInfo)> = all
-        .iter()
-        .filter(|(_, c)| c.kind == Some(kind))
-        .map(|(t, c)| (*t, *c))
-        .collect();
-    let list = |v: &[(&str, &scan::ChannelInfo)]| {
-        if v.is_empty() {
-            "none".to_string()
-        } else {
-            v.iter()
-                .map(|(t, c)| format!("`{t}` ({}, {} messages)", c.schema_name, c.messages))
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    };
-    let supported = match kind {
-        MessageKind::Image => {
-            "sensor_msgs/msg/Image, sensor_msgs/msg/CompressedImage, foxglove.RawImage, foxglove.CompressedImage"
-        }
-        MessageKind::Pose => {
-            "geometry_msgs/msg/PoseStamped, geometry_msgs/msg/PoseWithCovarianceStamped, nav_msgs/msg/Odometry, foxglove.PoseInFrame"
-        }
-    };
-    match named {
-        Some(name) => match all.get(name) {
-            Some(c) if c.kind == Some(kind) => Ok(name.to_string()),
-            Some(c) => Err(RunError::Topic {
-                message: format!(
-                    "the {what} topic `{name}` has schema `{}` ({} / {}), which modelsight does not read as {what}s",
-                    c.schema_name, c.schema_encoding, c.message_encoding
-                ),
-                help: format!(
-                    "{what} schemas read: {supported}; {what} topics in the files: {}",
-                    list(&candidates)
-                ),
-            }),
-            None => Err(RunError::Topic {
-                message: format!("no file has the {what} topic `{name}`"),
-                help: format!("{what} topics in the files: {}", list(&candidates)),
-            }),
-        },
-        None => match candidates.as_slice() {
-            [(t, _)] => Ok(t.to_string()),
-            [] => Err(RunError::Topic {
-                message: format!("the files have no {what} topic modelsight reads"),
-                help: format!(
-                    "{what} schemas read: {supported}; topics in the files: {}",
-                    list(&all.iter().map(|(t, c)| (*t, *c)).collect::<Vec<_>>())
-                ),
-            }),
-            many => Err(RunError::Topic {
-                message: format!(
-                    "the files have {} {what} topics; choose one with {flag}",
-                    many.len()
-                ),
-                help: format!("{what} topics: {}", list(many)),
-            }),
-        },
-    }
+/// What the writer's role hands back when the frames are done.
+struct WriterDone {
+    writer: report::ReportWriter<report::FileSpool>,
+    sinks: Vec<Box<dyn FrameSink>>,
+    timings: TimingSum,
+    /// The first write that failed.
+    error: Option<std::io::Error>,
 }
 
 impl stream::Job {
@@ -767,17 +589,6 @@ impl stream::Job {
                 Err((code, e.describe(spec.max_pose_gap_ns)))
             }
         }
-    }
-}
-
-/// An image message decoded whole, at the camera's size, or why not.
-pub(crate) fn decode_frame(
-    message: &record::RawMessage,
-    camera: &crate::camera::Camera,
-) -> Result<image::RgbImage, String> {
-    match record::decode_message(message, Some((camera.width, camera.height)))? {
-        Decoded::Frame(f) => Ok(f),
-        Decoded::Pose(_) => Err("the message is a pose, not an image".into()),
     }
 }
 
@@ -895,12 +706,8 @@ impl FrameContext<'_> {
                 &setup, pose, &frame,
             ));
         }
-        let world = self.setup.world;
-        let (vision, robot_pose): (FramedPose, PoseDeg) = match pose.body_in_world(world) {
-            Ok(body) => (
-                FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
-                world.frame.vision_local_to_robot(body).into(),
-            ),
+        let (vision, robot_pose) = match self.reported_poses(pose) {
+            Ok(poses) => poses,
             Err(e) => return skipped("pipeline", e.to_string(), detail),
         };
         let (obstacles, not_avoided, view_m) = self.on_the_map(
@@ -952,6 +759,20 @@ impl FrameContext<'_> {
 }
 
 impl FrameContext<'_> {
+    /// The pose a frame was processed at as its record states it: in the
+    /// world's vision frame and in the robot's frame.
+    fn reported_poses(
+        &self,
+        pose: crate::frames::FramedPose,
+    ) -> Result<(FramedPose, PoseDeg), crate::frames::PoseError> {
+        let world = self.setup.world;
+        let body = pose.body_in_world(world)?;
+        Ok((
+            FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
+            world.frame.vision_local_to_robot(body).into(),
+        ))
+    }
+
     /// The frame's obstacles with their sightings on the map, and its view
     /// (for a trusted frame), from the pose it was processed at
     /// (`crate::map`).
@@ -1039,88 +860,6 @@ struct Processed {
     floor: u64,
     /// Each sink's [`FramePrep`] result, in the sinks' order.
     prepared: Vec<Option<Prepared>>,
-}
-
-/// What a frame showed, beside its record, for outputs that draw it (the
-/// HTML report's thumbnails, the annotated MCAP). Given to each
-/// [`FrameSink`] in log order; a field is `None` where the frame did not
-/// get that far (a frame skipped for its pose has only its message).
-#[derive(Debug, Clone, Default)]
-pub struct FrameDetail {
-    /// The image message as it was logged (raw or compressed).
-    pub message: Option<record::RawMessage>,
-    /// The frame, decoded.
-    pub frame: Option<image::RgbImage>,
-    /// The model view at the pose used (the refined one when refinement ran).
-    pub model_lines: Option<crate::view::ModelView>,
-    pub floor_region: Option<crate::view::floor::FloorRegion>,
-    /// Every image line with its fate, the obstacles and the avoidance.
-    pub detections: Option<crate::detect::Detections>,
-}
-
-/// An output made frame by frame beside `report.json`.
-///
-/// Its frames come to one writer thread, in log order. What of its work on
-/// a frame does not depend on the frames before (drawing, encoding) can
-/// run on the worker threads instead, in any order, through a
-/// [`FramePrep`] ([`FrameSink::preparer`]): the writer then hands the
-/// result to [`FrameSink::frame_prepared`].
-pub trait FrameSink: Send {
-    /// One frame, in log order. A sink implements this, or
-    /// [`preparer`](FrameSink::preparer) and
-    /// [`frame_prepared`](FrameSink::frame_prepared): by default the
-    /// preparer's work is done here, then handed to `frame_prepared`.
-    fn frame(&mut self, record: &FrameRecord, detail: &FrameDetail) -> std::io::Result<()> {
-        match self.preparer() {
-            Some(p) => {
-                let made = p.prepare(record, detail);
-                self.frame_prepared(record, detail, made)
-            }
-            None => Ok(()),
-        }
-    }
-    /// The run is over and `report` (report.json) is written: write the
-    /// output, whole or not at all.
-    fn finish(self: Box<Self>, report: &Path) -> std::io::Result<()>;
-    /// The part of the work the workers do on each frame; `None` (the
-    /// default): all of it is done in [`FrameSink::frame`].
-    fn preparer(&self) -> Option<std::sync::Arc<dyn FramePrep>> {
-        None
-    }
-    /// One frame, in log order, with what the [`preparer`](FrameSink::preparer)
-    /// made of it. When every sink of a run has a preparer, `detail` holds
-    /// the frame's message only (the decoded frame is not kept for the
-    /// writer).
-    fn frame_prepared(
-        &mut self,
-        record: &FrameRecord,
-        detail: &FrameDetail,
-        prepared: Prepared,
-    ) -> std::io::Result<()> {
-        let _ = prepared;
-        self.frame(record, detail)
-    }
-}
-
-/// What a [`FramePrep`] made of a frame, for its sink.
-pub type Prepared = Box<dyn std::any::Any + Send>;
-
-/// A sink's work on one frame on a worker thread: called for every frame,
-/// in no particular order, possibly at once on several threads, with the
-/// frame's record and its whole detail.
-pub trait FramePrep: Send + Sync {
-    fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared;
-}
-
-/// What a sink's own [`FramePrep`] made of a frame, as the `T` it makes
-/// (an error if something else was handed to the sink: a bug).
-fn prepared_as<T: 'static>(prepared: Prepared, sink: &str) -> std::io::Result<T> {
-    match prepared.downcast::<T>() {
-        Ok(made) => Ok(*made),
-        Err(_) => Err(std::io::Error::other(format!(
-            "{sink}: a frame's work was not made by the sink's own preparer"
-        ))),
-    }
 }
 
 /// Sums of frame timings, for `timings.json`.

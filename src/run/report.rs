@@ -17,8 +17,9 @@ use crate::frames::{FramedPose, PoseDeg};
 use crate::map::{MapSettings, MapTrack, Tracked, Tracker, View};
 use crate::pipeline::{FrameTrust, Refinement};
 
+pub use super::scan::InputFile;
 use super::score::{FrameScore, RunScore, ScoreSum};
-use super::{Problem, Shard};
+use super::spec::{Problem, Shard};
 
 /// Everything a report says before its frames. Two partial reports of one
 /// run have equal headers but for `shard`.
@@ -30,17 +31,6 @@ pub struct ReportHeader {
     pub shard: Option<Shard>,
     pub inputs: Vec<InputFile>,
     pub settings: Settings,
-}
-
-/// An input file and its sha256.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct InputFile {
-    /// `world`, `camera`, `camera_urdf`, `thresholds`, `manifest` or `mcap`.
-    pub role: String,
-    /// As given (manifest paths joined to the manifest's directory).
-    pub file: String,
-    pub sha256: String,
-    pub bytes: u64,
 }
 
 /// How the run was made, as far as it changes the result.
@@ -61,7 +51,7 @@ pub struct Settings {
     /// What the run used of the camera's mounting beyond the camera file
     /// (`--check-camera`, `--track-tilt`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mounting: Option<super::mounting::MountingSettings>,
+    pub mounting: Option<super::spec::MountingSettings>,
     /// `multi_object` or `single_object`.
     pub method: String,
     /// The ground-truth topic looked for.
@@ -73,7 +63,7 @@ pub struct Settings {
 }
 
 /// One frame's record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrameRecord {
     /// Position among the run's frames (after window and stride): what
     /// shards split by and merging orders by.
@@ -93,7 +83,7 @@ pub struct FrameRecord {
     pub truth: Option<FrameScore>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum FrameOutcome {
     Processed(Box<ProcessedFrame>),
@@ -110,7 +100,7 @@ pub struct Skip {
 
 /// What the pipeline made of a frame: the same objects and field names as
 /// `detect --json` (`obstacles`, `unranged`, `shift_m`, `decision`, `mml`, ...).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProcessedFrame {
     /// The pose the log gives at the frame's time (interpolated), in the
     /// vision frame (world units, degrees) and the robot frame (metres).
@@ -323,6 +313,25 @@ impl TotalsSum {
             .collect();
         (self.totals, self.score.finish(), findings)
     }
+}
+
+/// A report as it was just written, besides its frames, as the run (or
+/// the merge) that wrote it holds it: what the outputs finished after the
+/// report (the page, the annotated log's last map) are made of, so none of
+/// them reads `report.json` back.
+#[derive(Debug, Clone, Copy)]
+pub struct WrittenReport<'a> {
+    /// Where it was written.
+    pub path: &'a std::path::Path,
+    pub header: &'a ReportHeader,
+    /// Its problems: the inputs' first, then the findings about the run as
+    /// a whole ([`ReportWriter::finish`]).
+    pub problems: &'a [Problem],
+    pub totals: &'a Totals,
+    pub score: Option<&'a RunScore>,
+    /// The map's final tracks (empty without a map).
+    pub map: &'a [MapTrack],
+    pub complete: bool,
 }
 
 /// Where frame records wait until the report is written whole: the header
