@@ -142,6 +142,29 @@ fn bench(c: &mut Criterion) {
             }
         }
     }
+    // A real photograph (York Urban, beside the project as ../shared), when
+    // there: the shipped line stage and the one with the coherent regrowth
+    // (`edges.coherent_split`), the thresholds adapted to its noise as
+    // `modelsight lines` does.
+    let york =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/york/images/P1020833.jpg");
+    if let Ok(img) = image::open(&york) {
+        let img = img.to_rgb8();
+        let t = modelsight::thresholds::Thresholds::yamabico()
+            .for_noise(modelsight::vision::noise_sigma(&img));
+        let mut on = t.clone();
+        on.edges.coherent_split = true;
+        for (name, t) in [("shipped", t), ("coherent", on)] {
+            let p = LineParams::from_thresholds(&t);
+            eprintln!(
+                "york P1020833 {name}: {} lines",
+                ex.lines_rgb(&img, &p).len()
+            );
+            c.bench_function(&format!("image_lines york P1020833 {name}"), |b| {
+                b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p))
+            });
+        }
+    }
     // Decoding a JPEG frame: the strict path every frame takes (marker
     // and Huffman walk, then zune-jpeg strict) against the `image` crate's
     // lenient decoder it replaced.

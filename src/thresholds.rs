@@ -162,6 +162,16 @@ pub struct EdgeThresholds {
     /// See `refit_iterations`, pixels (the sensor's scale).
     #[serde(default = "defaults::inlier_distance_px")]
     pub inlier_distance_px: f64,
+    /// Regrow wide regions by gradient-orientation coherence (ours, after
+    /// LSD; `src/vision/coherent.rs`): a region wider than
+    /// `coherent_split_half_width_px` whose largest coherent part holds
+    /// less than three quarters of its pixels becomes its straight parts.
+    #[serde(default = "defaults::coherent_split")]
+    pub coherent_split: bool,
+    /// See `coherent_split`: half the width of the region's equivalent
+    /// rectangle above which it is regrown, pixels.
+    #[serde(default = "defaults::coherent_split_half_width_px")]
+    pub coherent_split_half_width_px: f64,
 }
 
 /// Post-processing of projected model lines (thesis V.A.1).
@@ -536,6 +546,12 @@ mod defaults {
     }
     pub fn inlier_distance_px() -> f64 {
         shipped().edges.inlier_distance_px
+    }
+    pub fn coherent_split() -> bool {
+        shipped().edges.coherent_split
+    }
+    pub fn coherent_split_half_width_px() -> f64 {
+        shipped().edges.coherent_split_half_width_px
     }
     pub fn side_edge_noise_multiple() -> f64 {
         shipped().obstacles.side_edge_noise_multiple
@@ -1028,6 +1044,11 @@ impl Thresholds {
                 "edges.inlier_distance_px",
                 e.inlier_distance_px,
                 above(0.0, 100.0, "pixels (0..100]"),
+            ),
+            (
+                "edges.coherent_split_half_width_px",
+                e.coherent_split_half_width_px,
+                from(0.0, 100.0, "pixels [0..100]"),
             ),
             (
                 "edges.nfa_log10_max",
@@ -1718,6 +1739,8 @@ mod load_tests {
             "nfa_log10_max:",
             "refit_iterations:",
             "inlier_distance_px:",
+            "coherent_split:",
+            "coherent_split_half_width_px:",
             "noise_sigma_max:",
             "side_end_max:",
             "wall_foot_band_deg:",

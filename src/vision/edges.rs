@@ -3,6 +3,7 @@
 
 use image::{GrayImage, RgbImage};
 
+use super::coherent;
 use super::validate::{Segment, Validator};
 use super::{ImageLine, LineParams, Orientation, sobel};
 use crate::pixel::Pixel;
@@ -58,6 +59,8 @@ pub struct LineExtractor {
     /// between frames (`fit` clears the edge pixels it set).
     grads: Vec<u32>,
     fits: Vec<Fit>,
+    /// The regrowth of wide regions (`coherent`).
+    coherent: coherent::Scratch,
     /// Tests only: label with the baseline x86-64 build of the loop even on
     /// a CPU that runs [`RowLabeller::row_v3`], to hold the two equal.
     #[cfg(test)]
@@ -462,12 +465,12 @@ static SET_BITS: [[u8; 8]; 256] = {
 /// `fit`). Twelve bytes, so that a frame of noise (runs of a pixel or two)
 /// takes no more memory than a table of pixels would.
 #[derive(Debug, Clone, Copy)]
-struct EdgeRun {
-    x0: u32,
-    x1: u32,
+pub(super) struct EdgeRun {
+    pub(super) x0: u32,
+    pub(super) x1: u32,
     /// The provisional label, and [`STRONG`] set if the run holds a pixel
     /// above C1 (labels stay below 2^31: a frame has fewer pixels).
-    tag: u32,
+    pub(super) tag: u32,
 }
 
 /// The bit of [`EdgeRun::tag`] marking a strong run.
@@ -493,9 +496,9 @@ type RowRuns = (u32, u32);
 /// (integers: exact in any order). The labelling itself needs only each
 /// region's gradient sum (`dirs`), so it keeps nothing else per pixel.
 #[derive(Debug, Clone, Copy, Default)]
-struct Region {
+pub(super) struct Region {
     /// Moments of the pixel positions.
-    m00: u64,
+    pub(super) m00: u64,
     m10: u64,
     m01: u64,
     m11: u64,
@@ -504,10 +507,22 @@ struct Region {
 }
 
 impl Region {
+    /// The moments of both regions' pixels together.
+    pub(super) fn plus(&self, o: &Region) -> Region {
+        Region {
+            m00: self.m00 + o.m00,
+            m10: self.m10 + o.m10,
+            m01: self.m01 + o.m01,
+            m11: self.m11 + o.m11,
+            m20: self.m20 + o.m20,
+            m02: self.m02 + o.m02,
+        }
+    }
+
     /// Add the pixels of a run: the sums over `x0..=x1` in closed form
     /// (`sum x^2 over 0..=k` is `k (k + 1) (2 k + 1) / 6`).
     #[inline]
-    fn add_run(&mut self, r: &EdgeRun, y: u32) {
+    pub(super) fn add_run(&mut self, r: &EdgeRun, y: u32) {
         let (a, b, y) = (r.x0 as u64, r.x1 as u64, y as u64);
         let n = b - a + 1;
         let sx = (a + b) * n / 2;
@@ -523,21 +538,21 @@ impl Region {
 }
 
 #[derive(Debug, Clone, Copy)]
-struct Fit {
-    cx: f64,
-    cy: f64,
-    ux: f64,
-    uy: f64,
-    thickness: f64,
-    pixels: u32,
+pub(super) struct Fit {
+    pub(super) cx: f64,
+    pub(super) cy: f64,
+    pub(super) ux: f64,
+    pub(super) uy: f64,
+    pub(super) thickness: f64,
+    pub(super) pixels: u32,
     /// Half the width of the region's equivalent rectangle (`sqrt(3
     /// lambda_min)`), pixels.
-    half_width: f64,
+    pub(super) half_width: f64,
     /// The region's sum of gradient vectors (Sobel signs).
-    dir: Dir,
+    pub(super) dir: Dir,
     /// Extreme projections of the pixel centres on the axis.
-    tmin: f64,
-    tmax: f64,
+    pub(super) tmin: f64,
+    pub(super) tmax: f64,
 }
 
 impl LineExtractor {
@@ -751,6 +766,7 @@ impl LineExtractor {
             pixels_min: 2,
             ..*p
         };
+        let strong2 = thresholds_squared(p).1;
         for c in 0..candidates as usize {
             let runs =
                 &self.cand_runs[self.cand_start[c] as usize..self.cand_start[c + 1] as usize];
@@ -761,6 +777,21 @@ impl LineExtractor {
             let Some(mut f) = fit_region(&m, &loose) else {
                 continue;
             };
+            // A region wider than one edge that is not one coherent edge
+            // is made of its straight parts (see `coherent`).
+            if f.half_width > p.coherent_split_half_width_px
+                && coherent::split(
+                    runs,
+                    &self.grads,
+                    shape.0,
+                    p,
+                    strong2,
+                    &mut self.coherent,
+                    &mut self.fits,
+                )
+            {
+                continue;
+            }
             // A region that passes C3 as grown keeps its fit (and all its
             // pixels: a soft edge's blur is not clipped away).
             let refit = fit_region(&m, p).is_none();
@@ -1152,7 +1183,7 @@ fn thresholds_squared(p: &LineParams) -> (i32, i32) {
 
 /// C4 and C3 on a region's moments; the centroid (pixel centres) and the
 /// major-axis direction (image axes, y down).
-fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
+pub(super) fn fit_region(r: &Region, p: &LineParams) -> Option<Fit> {
     if r.m00 < p.pixels_min as u64 || r.m00 < 2 {
         return None;
     }
@@ -1263,23 +1294,33 @@ unsafe fn find(parent: &mut [u32], mut a: u32) -> u32 {
 /// A sum of gradient vectors: a region's mean direction, weighted by
 /// gradient magnitude (strong pixels count more than faint ones).
 #[derive(Debug, Clone, Copy)]
-struct Dir {
-    x: f64,
-    y: f64,
+pub(super) struct Dir {
+    pub(super) x: f64,
+    pub(super) y: f64,
 }
 
 impl Dir {
     #[inline]
-    fn add(self, o: Dir) -> Dir {
+    pub(super) fn add(self, o: Dir) -> Dir {
         Dir {
             x: self.x + o.x,
             y: self.y + o.y,
         }
     }
 
+    /// Whether the angle between the two directions is less than the one
+    /// whose cosine is `c` (false when either is zero).
+    pub(super) fn within_angle(self, o: Dir, c: f64) -> bool {
+        if c >= 0.0 {
+            self.within::<true>(self.norm2(), o, c)
+        } else {
+            self.within::<false>(self.norm2(), o, c)
+        }
+    }
+
     /// Its squared length.
     #[inline]
-    fn norm2(self) -> f64 {
+    pub(super) fn norm2(self) -> f64 {
         self.x * self.x + self.y * self.y
     }
 

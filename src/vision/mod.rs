@@ -76,6 +76,7 @@
 //! the wrong file or an unexpected camera pipeline), as is a frame of the wrong
 //! size when the camera's size is given.
 
+mod coherent;
 mod edges;
 mod noise;
 pub mod overlay;
@@ -177,6 +178,10 @@ pub struct LineParams {
     pub refit_iterations: u32,
     /// Pixels, see `refit_iterations`.
     pub inlier_distance_px: f64,
+    /// Regions wider than this (half width, pixels) are regrown by
+    /// gradient-orientation coherence (`edges.coherent_split`; infinite:
+    /// never).
+    pub coherent_split_half_width_px: f64,
 }
 
 impl LineParams {
@@ -194,6 +199,11 @@ impl LineParams {
             nfa_log10_max: t.edges.nfa_log10_max,
             refit_iterations: t.edges.refit_iterations,
             inlier_distance_px: t.edges.inlier_distance_px,
+            coherent_split_half_width_px: if t.edges.coherent_split {
+                t.edges.coherent_split_half_width_px
+            } else {
+                f64::INFINITY
+            },
         }
     }
 
