@@ -163,7 +163,7 @@ pub struct EdgeThresholds {
     #[serde(default = "defaults::inlier_distance_px")]
     pub inlier_distance_px: f64,
     /// Regrow wide regions by gradient-orientation coherence (ours, after
-    /// LSD; `src/vision/coherent.rs`): a region wider than
+    /// LSD; `src/vision/edges/coherent.rs`): a region wider than
     /// `coherent_split_half_width_px` whose largest coherent part holds
     /// less than three quarters of its pixels becomes its straight parts.
     #[serde(default = "defaults::coherent_split")]

@@ -3,8 +3,9 @@
 
 use image::{GrayImage, RgbImage};
 
-use super::coherent;
 use super::validate::{Segment, Validator};
+
+mod coherent;
 use super::{ImageLine, LineParams, Orientation, sobel};
 use crate::pixel::Pixel;
 

@@ -76,7 +76,6 @@
 //! the wrong file or an unexpected camera pipeline), as is a frame of the wrong
 //! size when the camera's size is given.
 
-mod coherent;
 mod edges;
 mod noise;
 pub mod overlay;

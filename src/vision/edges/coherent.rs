@@ -26,8 +26,8 @@
 //! apart are joined again (the crossing edge's pixels have its direction,
 //! so the growth stops there).
 
-use super::edges::{Dir, EdgeRun, Fit, Region, fit_region};
-use super::{LineParams, sobel};
+use super::{Dir, EdgeRun, Fit, Region, fit_region};
+use crate::vision::{LineParams, sobel};
 
 /// One pixel of a region being regrown: position, gradient, squared magnitude.
 #[derive(Debug, Clone, Copy)]
