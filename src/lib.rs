@@ -58,6 +58,11 @@
 //! depends on `modelsight = { default-features = false }`, without clap,
 //! indicatif, notify or those crates.
 
+// No function of the library over `too-many-lines-threshold` (clippy.toml)
+// lines: a long one is split along the steps its comments name. Test
+// code is exempt (a scenario's table reads best whole).
+#![cfg_attr(not(test), warn(clippy::too_many_lines))]
+
 pub mod calibrate;
 pub mod camera;
 pub mod config;

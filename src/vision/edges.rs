@@ -367,6 +367,31 @@ fn lanes_equal(nal: &[u32; 4], v: u32) -> u32 {
     }
 }
 
+/// A new row for the labeller: the row buffers rotate, `cur` getting the
+/// labels of two rows up, cleared where that row had edge pixels (its
+/// columns, `xs_prev` after the swap), and `xs` this row's edge pixels
+/// (most flags are zero). `cur` holds `w + 1` labels.
+#[inline(always)]
+fn rotate_rows(
+    (prev, cur): (&mut Vec<u32>, &mut Vec<u32>),
+    (xs_prev, xs): (&mut Vec<u32>, &mut Vec<u32>),
+    flag: &[u8],
+    w: usize,
+) {
+    assert!(cur.len() == w + 1 && prev.len() == w + 1);
+    std::mem::swap(prev, cur);
+    for &x in xs_prev.iter() {
+        debug_assert!((x as usize) < w);
+        // SAFETY: `xs_prev` holds columns of a row of this frame, each
+        // below w (`flagged_columns` of a w-byte row), and `cur` holds
+        // w + 1 labels (asserted above).
+        unsafe { *cur.get_unchecked_mut(x as usize) = NONE };
+    }
+    std::mem::swap(xs_prev, xs);
+    xs.clear();
+    flagged_columns(flag, xs);
+}
+
 /// Append the indices of the non-zero bytes of `row` to `xs`, in order:
 /// sixteen flags at a time with SSE2 (baseline x86-64: compare with zero,
 /// one bit per byte), eight at a time elsewhere. Branch-free: each group of
@@ -671,6 +696,89 @@ impl LineExtractor {
     /// C3/C4 and the principal-axis fit of each region, extents, C5, and
     /// the a-contrario validation of each line on `src` (see `validate`).
     fn fit(&mut self, p: &LineParams, shape: (usize, usize)) -> Vec<ImageLine> {
+        let regions = self.number_regions();
+        let candidates = self.select_candidates(p, regions);
+        self.group_candidate_runs(candidates);
+        self.fit_candidates(p, shape, candidates);
+        let validator = p.nfa_log10_max.is_finite().then(|| {
+            Validator::new(
+                &self.grads,
+                shape,
+                p.direction_difference_max,
+                p.nfa_log10_max,
+            )
+        });
+        let mut out = Vec::new();
+        for f in &self.fits {
+            // Half a pixel past the extreme pixel centres at each end.
+            let (t0, t1) = (f.tmin - 0.5, f.tmax + 0.5);
+            let length = t1 - t0;
+            if length.is_nan() || length < p.length_min_px {
+                continue;
+            }
+            if let Some(v) = &validator {
+                // The normal in Sobel's axes (y up) is (-uy, -ux) or its
+                // opposite: the one the region's gradients point along.
+                let (nx, ny) = (-f.uy, -f.ux);
+                let sign = if nx * f.dir.x + ny * f.dir.y >= 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let seg = Segment {
+                    ax: f.cx + t0 * f.ux,
+                    ay: f.cy + t0 * f.uy,
+                    ux: f.ux,
+                    uy: f.uy,
+                    len: length,
+                    half_width: f.half_width.max(1.0),
+                    nx: sign * nx,
+                    ny: sign * ny,
+                };
+                if !v.meaningful(&seg) {
+                    continue;
+                }
+            }
+            let a = Pixel {
+                x: f.cx + t0 * f.ux,
+                y: f.cy + t0 * f.uy,
+            };
+            let b = Pixel {
+                x: f.cx + t1 * f.ux,
+                y: f.cy + t1 * f.uy,
+            };
+            // Line direction in the thesis's sense (y up) is (ux, -uy); its normal is +90 deg.
+            let phi = wrap_half_pi((-f.uy).atan2(f.ux) + std::f64::consts::FRAC_PI_2);
+            let orientation = p.orientation(phi);
+            let a_first = match orientation {
+                Orientation::Vertical => (a.y, a.x) <= (b.y, b.x),
+                _ => (a.x, a.y) <= (b.x, b.y),
+            };
+            let (p1, p2) = if a_first { (a, b) } else { (b, a) };
+            out.push(ImageLine {
+                p1,
+                p2,
+                phi,
+                thickness: f.thickness,
+                length_px: length,
+                pixels: f.pixels,
+                orientation,
+            });
+        }
+        // Leave the gradient store zero for the next frame: only edge
+        // pixels (all in runs) were written.
+        let w = shape.0;
+        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
+            let row = y as usize * w;
+            for r in runs {
+                self.grads[row + r.x0 as usize..=row + r.x1 as usize].fill(0);
+            }
+        }
+        out
+    }
+
+    /// Number every label's region in root order, into `slot`; the count.
+    fn number_regions(&mut self) -> u32 {
         // Every label's region, numbered in root order (a region's root is
         // the label of its first pixel in raster order: unions keep the
         // smaller). A label's parent is a smaller label (unions keep the
@@ -691,6 +799,12 @@ impl LineExtractor {
                 self.slot[up]
             };
         }
+        regions
+    }
+
+    /// The candidate regions (C4 and a pixel above C1), numbered into
+    /// `region`, with their directions in `cand_dirs`; the count.
+    fn select_candidates(&mut self, p: &LineParams, regions: u32) -> u32 {
         // Each region's pixel count, and [`STRONG`] if it holds a pixel
         // above C1 (counts stay below 2^31: a frame has fewer pixels).
         self.region.clear();
@@ -716,6 +830,11 @@ impl LineExtractor {
                 NONE
             };
         }
+        candidates
+    }
+
+    /// Each candidate's runs, together, into `cand_runs` from `cand_start`.
+    fn group_candidate_runs(&mut self, candidates: u32) {
         // Each candidate's runs, together (a counting sort by candidate,
         // raster order kept within each).
         self.cand_start.clear();
@@ -754,6 +873,10 @@ impl LineExtractor {
                 }
             }
         }
+    }
+
+    /// Each candidate's fit into `fits` (see the comment inside).
+    fn fit_candidates(&mut self, p: &LineParams, shape: (usize, usize), candidates: u32) {
         // The fit of each candidate: the principal axis of all its pixels.
         // A region that fails C3 as grown (too thick: grown round a bend or
         // a corner, or along two edges) is fitted again
@@ -838,81 +961,6 @@ impl LineExtractor {
             f.dir = self.cand_dirs[c];
             self.fits.push(f);
         }
-        let validator = p.nfa_log10_max.is_finite().then(|| {
-            Validator::new(
-                &self.grads,
-                shape,
-                p.direction_difference_max,
-                p.nfa_log10_max,
-            )
-        });
-        let mut out = Vec::new();
-        for f in &self.fits {
-            // Half a pixel past the extreme pixel centres at each end.
-            let (t0, t1) = (f.tmin - 0.5, f.tmax + 0.5);
-            let length = t1 - t0;
-            if length.is_nan() || length < p.length_min_px {
-                continue;
-            }
-            if let Some(v) = &validator {
-                // The normal in Sobel's axes (y up) is (-uy, -ux) or its
-                // opposite: the one the region's gradients point along.
-                let (nx, ny) = (-f.uy, -f.ux);
-                let sign = if nx * f.dir.x + ny * f.dir.y >= 0.0 {
-                    1.0
-                } else {
-                    -1.0
-                };
-                let seg = Segment {
-                    ax: f.cx + t0 * f.ux,
-                    ay: f.cy + t0 * f.uy,
-                    ux: f.ux,
-                    uy: f.uy,
-                    len: length,
-                    half_width: f.half_width.max(1.0),
-                    nx: sign * nx,
-                    ny: sign * ny,
-                };
-                if !v.meaningful(&seg) {
-                    continue;
-                }
-            }
-            let a = Pixel {
-                x: f.cx + t0 * f.ux,
-                y: f.cy + t0 * f.uy,
-            };
-            let b = Pixel {
-                x: f.cx + t1 * f.ux,
-                y: f.cy + t1 * f.uy,
-            };
-            // Line direction in the thesis's sense (y up) is (ux, -uy); its normal is +90 deg.
-            let phi = wrap_half_pi((-f.uy).atan2(f.ux) + std::f64::consts::FRAC_PI_2);
-            let orientation = p.orientation(phi);
-            let a_first = match orientation {
-                Orientation::Vertical => (a.y, a.x) <= (b.y, b.x),
-                _ => (a.x, a.y) <= (b.x, b.y),
-            };
-            let (p1, p2) = if a_first { (a, b) } else { (b, a) };
-            out.push(ImageLine {
-                p1,
-                p2,
-                phi,
-                thickness: f.thickness,
-                length_px: length,
-                pixels: f.pixels,
-                orientation,
-            });
-        }
-        // Leave the gradient store zero for the next frame: only edge
-        // pixels (all in runs) were written.
-        let w = shape.0;
-        for (y, runs) in rows_of_runs(&self.row_runs, &self.runs) {
-            let row = y as usize * w;
-            for r in runs {
-                self.grads[row + r.x0 as usize..=row + r.x1 as usize].fill(0);
-            }
-        }
-        out
     }
 }
 
@@ -1011,24 +1059,11 @@ impl RowLabeller<'_> {
         // The neighbour tests' unchecked loads rely on these shapes.
         assert!(flag.len() == w && above.len() == w + 1 && here.len() == w + 1 && w >= 3);
         assert!(prev.len() == w + 1 && cur.len() == w + 1);
-        // Rotate the row buffers: `cur` gets the labels of two rows up,
-        // which are cleared where that row had edge pixels.
-        std::mem::swap(*prev, *cur);
+        rotate_rows((prev, cur), (xs_prev, xs), flag, w);
         // Slices, not the vectors: their pointers then stay in registers
         // across the pushes below (through `&mut Vec` they were reloaded at
         // every pixel).
         let (cur, prev) = (cur.as_mut_slice(), prev.as_slice());
-        for &x in xs_prev.iter() {
-            debug_assert!((x as usize) < w);
-            // SAFETY: `xs_prev` holds columns of a row of this frame, each
-            // below w (`flagged_columns` of a w-byte row), and `cur` holds
-            // w + 1 labels (asserted above).
-            unsafe { *cur.get_unchecked_mut(x as usize) = NONE };
-        }
-        std::mem::swap(*xs_prev, *xs);
-        // Edge pixels of this row (most flags are zero).
-        xs.clear();
-        flagged_columns(flag, xs);
         // The neighbour loads below read columns x - 1 ..= x + 2 of this
         // row and the one above (of gradients and labels). The Sobel
         // pass never flags the one-pixel border, so every flagged column

@@ -75,6 +75,64 @@ pub(super) fn split(
     s: &mut Scratch,
     out: &mut Vec<Fit>,
 ) -> bool {
+    let Some((x0, y0, bw, bh)) = gather_pixels(runs, grads, w, s) else {
+        return false;
+    };
+    let loose = LineParams {
+        thickness_max: f64::INFINITY,
+        pixels_min: 2,
+        ..*p
+    };
+    let c = p.direction_difference_max.cos();
+    grow_parts(s, (x0, y0, bw, bh), c, strong2);
+    let largest = s.parts.iter().map(|q| q.m.m00).max().unwrap_or(0);
+    if largest as f64 >= KEEP_SHARE * s.px.len() as f64 {
+        return false;
+    }
+    fit_parts(s, &loose);
+    join_parts(s, c, &loose);
+    let first = out.len();
+    s.fit_of.clear();
+    for part in &s.parts {
+        let f = if part.root == s.fit_of.len() as u32 {
+            fit_region(&part.m, p).map(|mut f| {
+                f.dir = part.sum;
+                out.push(f);
+                (out.len() - 1) as u32
+            })
+        } else {
+            None
+        };
+        s.fit_of.push(f.unwrap_or(NONE));
+    }
+    // Extents: the extreme projections of each line's pixels.
+    for (k, q) in s.px.iter().enumerate() {
+        let part = s.part_of[k];
+        if part == NONE {
+            continue;
+        }
+        let fi = s.fit_of[s.parts[part as usize].root as usize];
+        if fi == NONE {
+            continue;
+        }
+        let f = &mut out[fi as usize];
+        let t = (q.x as f64 + 0.5 - f.cx) * f.ux + (q.y as f64 + 0.5 - f.cy) * f.uy;
+        f.tmin = f.tmin.min(t);
+        f.tmax = f.tmax.max(t);
+    }
+    debug_assert!(out[first..].iter().all(|f| f.tmin <= f.tmax));
+    true
+}
+
+/// The region's pixels with their gradients into `s.px`, and a grid of
+/// their indices over its bounding box: the box's corner and size, `None`
+/// for a region without pixels.
+fn gather_pixels(
+    runs: &[(u32, EdgeRun)],
+    grads: &[u32],
+    w: usize,
+    s: &mut Scratch,
+) -> Option<(u32, u32, usize, usize)> {
     s.px.clear();
     let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0u32, 0u32);
     for (y, r) in runs {
@@ -95,7 +153,7 @@ pub(super) fn split(
         y1 = y1.max(*y);
     }
     if s.px.is_empty() {
-        return false;
+        return None;
     }
     let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
     s.grid.clear();
@@ -103,6 +161,14 @@ pub(super) fn split(
     for (k, q) in s.px.iter().enumerate() {
         s.grid[(q.y - y0) as usize * bw + (q.x - x0) as usize] = k as u32;
     }
+    Some((x0, y0, bw, bh))
+}
+
+/// Grow the region's parts the way LSD grows its regions: from the
+/// strongest pixel left (above `strong2`, C1), each 8-connected pixel whose
+/// gradient lies within the angle whose cosine is `c` of the part's mean
+/// direction, into `s.parts` (the grid over the box `x0, y0, bw, bh`).
+fn grow_parts(s: &mut Scratch, (x0, y0, bw, bh): (u32, u32, usize, usize), c: f64, strong2: i32) {
     // Strongest first; the pixels come in raster order, and the sort is
     // stable, so ties stay in raster order.
     s.order.clear();
@@ -115,12 +181,6 @@ pub(super) fn split(
     s.part_of.clear();
     s.part_of.resize(s.px.len(), NONE);
     s.parts.clear();
-    let loose = LineParams {
-        thickness_max: f64::INFINITY,
-        pixels_min: 2,
-        ..*p
-    };
-    let c = p.direction_difference_max.cos();
     for &seed in &s.order {
         if s.used[seed as usize] {
             continue;
@@ -197,13 +257,12 @@ pub(super) fn split(
             root: s.parts.len() as u32,
         });
     }
-    let largest = s.parts.iter().map(|q| q.m.m00).max().unwrap_or(0);
-    if largest as f64 >= KEEP_SHARE * s.px.len() as f64 {
-        return false;
-    }
-    // Each part's own line (loose: any thickness) and its extents.
+}
+
+/// Each part's own line (loose: any thickness) and its extents.
+fn fit_parts(s: &mut Scratch, loose: &LineParams) {
     for q in s.parts.iter_mut() {
-        q.line = fit_region(&q.m, &loose);
+        q.line = fit_region(&q.m, loose);
     }
     for (k, q) in s.px.iter().enumerate() {
         let part = s.part_of[k];
@@ -216,6 +275,10 @@ pub(super) fn split(
             f.tmax = f.tmax.max(t);
         }
     }
+}
+
+/// Join the parts a junction cut apart (see the comment inside).
+fn join_parts(s: &mut Scratch, c: f64, loose: &LineParams) {
     // Parts of one straight edge that a junction cut apart (the pixels
     // where another edge meets it have the other's direction, so the
     // growth stops there) are one line again: their gradients agree within
@@ -237,7 +300,7 @@ pub(super) fn split(
                 continue;
             }
             let m = s.parts[i].m.plus(&s.parts[j].m);
-            let Some(mut f) = fit_region(&m, &loose) else {
+            let Some(mut f) = fit_region(&m, loose) else {
                 continue;
             };
             if f.half_width > a.half_width.max(b.half_width) + MERGE_SLACK_PX {
@@ -259,37 +322,6 @@ pub(super) fn split(
             break;
         }
     }
-    let first = out.len();
-    s.fit_of.clear();
-    for part in &s.parts {
-        let f = if part.root == s.fit_of.len() as u32 {
-            fit_region(&part.m, p).map(|mut f| {
-                f.dir = part.sum;
-                out.push(f);
-                (out.len() - 1) as u32
-            })
-        } else {
-            None
-        };
-        s.fit_of.push(f.unwrap_or(NONE));
-    }
-    // Extents: the extreme projections of each line's pixels.
-    for (k, q) in s.px.iter().enumerate() {
-        let part = s.part_of[k];
-        if part == NONE {
-            continue;
-        }
-        let fi = s.fit_of[s.parts[part as usize].root as usize];
-        if fi == NONE {
-            continue;
-        }
-        let f = &mut out[fi as usize];
-        let t = (q.x as f64 + 0.5 - f.cx) * f.ux + (q.y as f64 + 0.5 - f.cy) * f.uy;
-        f.tmin = f.tmin.min(t);
-        f.tmax = f.tmax.max(t);
-    }
-    debug_assert!(out[first..].iter().all(|f| f.tmin <= f.tmax));
-    true
 }
 
 /// Earlier lines a part is compared with (a textured blob can make
