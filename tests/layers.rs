@@ -522,13 +522,13 @@ fn every_module_is_in_one_layer() {
 }
 
 /// Modules whose files still use each other in a cycle, each waiting for
-/// its own change: `detect` (`isolate` uses `base::BaseHypothesis`, `base`
-/// uses `isolate::Rows`). Remove an entry when its module is done: the test
-/// then holds it. (`run` and `map` are done: what their files share has a
-/// file of its own, `run/spec.rs`, `run/sink.rs`, `run/logs.rs`,
-/// `run/merge_error.rs`, `run/page_material.rs`, `run/scan.rs`'s
-/// `InputFile`, `map/track.rs`.)
-const CYCLES_PENDING: &[&str] = &["detect"];
+/// its own change: none now. Add an entry only with the change that will
+/// remove it; the test holds every other module. (What the files of `run`,
+/// `map` and `detect` share has a file of its own: `run/spec.rs`,
+/// `run/sink.rs`, `run/logs.rs`, `run/merge_error.rs`,
+/// `run/page_material.rs`, `run/scan.rs`'s `InputFile`, `map/track.rs`,
+/// and `detect/profile.rs`'s `Rows`, which `isolate` and `base` both read.)
+const CYCLES_PENDING: &[&str] = &[];
 
 /// The edges between the files below `mod.rs` of every module directory:
 /// `dir -> file -> files it uses`. A file uses a sibling when one of its

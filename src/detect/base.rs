@@ -55,7 +55,7 @@
 use image::RgbImage;
 use serde::Serialize;
 
-use super::isolate::Rows;
+use super::profile::Rows;
 use crate::camera::Camera;
 use crate::thresholds::ObstacleThresholds;
 use crate::view::floor::FloorRegion;

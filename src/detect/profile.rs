@@ -14,6 +14,7 @@
 //! Rows are top-origin; a step "at row k" lies between rows k - 1 and k, at
 //! the continuous coordinate y = k (as edges do in [`crate::vision`]).
 
+use crate::thresholds::ObstacleThresholds;
 use image::RgbImage;
 
 /// Mean colour of each row `y0 .. y1` over columns `x0 .. x1` (clamped to
@@ -210,6 +211,127 @@ pub struct Step {
 /// edge bounds its uniform face, even where the other side is a shading ramp
 /// (the floor's reflection of the box, brightening away from its base).
 /// Where a neighbouring window falls off the profile, its term is zero.
+/// How far past a step found in a row profile the next search starts, rows:
+/// one row past the step's peak boundary, plus the half row by which its
+/// refined position may lie before that peak ([`Steps::strongest`]
+/// moves it by at most 0.5). Derived from the profile, not a detection
+/// threshold: the same step is never found twice.
+pub(crate) const PAST_STEP_ROWS: f64 = 1.5;
+
+/// The mean colour of each row between two sides (inset), rows `y0 .. y1`.
+pub(crate) struct Rows {
+    y0: usize,
+    /// Rows in the profile.
+    len: usize,
+    steps: Steps,
+    window: usize,
+}
+
+impl Rows {
+    pub(crate) fn new(
+        frame: &RgbImage,
+        left: f64,
+        right: f64,
+        y0: f64,
+        y1: f64,
+        t: &ObstacleThresholds,
+    ) -> Option<Rows> {
+        let (x0, x1) = (
+            (left + t.profile_inset_px).ceil(),
+            (right - t.profile_inset_px).floor(),
+        );
+        if !(x1 - x0 >= 1.0 && y1 > y0) {
+            return None;
+        }
+        let window = t.profile_window_px.max(1.0) as usize;
+        let y0 = (y0.floor() as isize - window as isize).max(0) as usize;
+        let y1 = y1.ceil().max(0.0) as usize + window;
+        let means = row_means(frame, x0 as usize, x1 as usize, y0, y1);
+        Some(Rows {
+            y0,
+            len: means.len(),
+            steps: Steps::new(&means, window),
+            window,
+        })
+    }
+
+    /// The first step at rows `lo ..= hi` (image rows) at least `min` strong,
+    /// taken at its peak (the strongest within the profile window after the
+    /// first row that reaches `min`: a blurred step rises over a few rows).
+    pub(crate) fn first(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
+        let s = self.steps.strengths();
+        let w = self.window;
+        let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
+        let first = rel(lo.ceil()).max(w);
+        let last = rel(hi.floor()).min(self.len.saturating_sub(w));
+        let k0 = (first..=last).find(|&k| s[k - w] >= min)?;
+        self.strongest(
+            (self.y0 + k0) as f64,
+            (self.y0 + (k0 + 2 * w).min(last)) as f64,
+            min,
+        )
+    }
+
+    /// A box's top: the lowest of the side pieces' tops (those at least
+    /// `top_gap_min_px` above `below`) that has a colour step within
+    /// `side_tolerance_px`. A piece above it is a collinear line of something
+    /// behind the box; a piece starting where a baseboard behind the box
+    /// broke the side has the uniform face, no step, between the sides.
+    pub(crate) fn top_at(
+        &self,
+        tops: impl Iterator<Item = f64>,
+        below: f64,
+        t: &ObstacleThresholds,
+    ) -> Option<f64> {
+        self.tops(tops, below, t).first().copied()
+    }
+
+    /// Every candidate top of [`Rows::top_at`], lowest first, once each.
+    pub(crate) fn tops(
+        &self,
+        tops: impl Iterator<Item = f64>,
+        below: f64,
+        t: &ObstacleThresholds,
+    ) -> Vec<f64> {
+        let mut v: Vec<f64> = tops
+            .filter(|&y| y + t.top_gap_min_px < below)
+            .filter_map(|y| {
+                self.strongest(
+                    y - t.side_tolerance_px,
+                    y + t.side_tolerance_px,
+                    t.base_step_min,
+                )
+            })
+            .map(|s| s.0)
+            .collect();
+        v.sort_by(|a, b| b.total_cmp(a));
+        v.dedup();
+        v
+    }
+
+    /// Every step at rows `lo ..= hi` at least `min` strong, top to bottom,
+    /// each at its peak ([`Rows::first`] again past each).
+    pub(crate) fn steps(&self, lo: f64, hi: f64, min: f64) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        let mut y = lo;
+        while let Some((f, s)) = self.first(y, hi, min) {
+            out.push((f, s));
+            // Always forward (see the top face band's search in `complete`).
+            y = f.max(y) + PAST_STEP_ROWS;
+        }
+        out
+    }
+
+    /// The strongest step at rows `lo ..= hi` (image rows), if at least `min` strong.
+    pub(crate) fn strongest(&self, lo: f64, hi: f64, min: f64) -> Option<(f64, f64)> {
+        let rel = |y: f64| (y.max(0.0) as usize).saturating_sub(self.y0);
+        self.steps
+            .strongest(rel(lo.floor()), rel(hi.ceil()))
+            .filter(|s| s.strength >= min)
+            .map(|s| (self.y0 as f64 + s.at, s.strength))
+    }
+}
+
 #[cfg(test)]
 pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
     Steps::new(profile, window).strength
