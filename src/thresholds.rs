@@ -212,7 +212,9 @@ pub struct MatchThresholds {
     /// `match_distance_deg` for this camera, pixels.
     #[serde(skip)]
     pub match_distance_px: f64,
-    /// An image line within this angle of vertical is vertical, degrees.
+    /// An image line within this angle of the plumb line through it (the
+    /// image column for a level camera; see `vision::orient_to_plumb`) is
+    /// vertical, degrees.
     pub vertical_tolerance_deg: f64,
     /// An image line within this angle of horizontal is horizontal, degrees.
     pub horizontal_tolerance_deg: f64,
