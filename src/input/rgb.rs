@@ -75,7 +75,7 @@ pub enum InputError {
     #[diagnostic(
         code(image::incomplete),
         help(
-            "a frame cut short or damaged is never decided on; send or copy it again (`crate::input::jpeg` says why such a JPEG is refused)"
+            "a frame cut short or damaged is never decided on: the reason above says what is missing or broken; send or copy the frame again"
         )
     )]
     Incomplete { file: String, reason: String },
