@@ -365,7 +365,19 @@ impl Camera {
     /// `atan(dx sin t / (f cos t))`, 6.7 deg at the edge of an 80 deg lens
     /// tilted 8 deg down, more than a vertical line's tolerance.
     pub fn plumb_direction(&self, p: Pixel) -> (f64, f64) {
-        let up = self.robot_to_optical() * Vector3::new(0.0, 0.0, 1.0);
+        self.plumb_direction_for(self.optical_up(), p)
+    }
+
+    /// The robot's up direction in the camera's optical axes: what
+    /// [`Camera::plumb_direction_for`] takes, computed once for many pixels
+    /// (it builds the mounting's rotation).
+    pub fn optical_up(&self) -> Vector3<f64> {
+        self.robot_to_optical() * Vector3::new(0.0, 0.0, 1.0)
+    }
+
+    /// [`Camera::plumb_direction`] with the camera's [`Camera::optical_up`]
+    /// given.
+    pub fn plumb_direction_for(&self, up: Vector3<f64>, p: Pixel) -> (f64, f64) {
         // v - p v_z for the homogeneous vanishing point v = K up: finite
         // also when the vanishing point is at infinity (a level mount).
         let dx = self.fx * up.x + (self.cx - p.x) * up.z;

@@ -272,6 +272,7 @@ pub fn orient_to_plumb(lines: &mut [ImageLine], camera: &Camera, params: &LinePa
     if camera.tilt_down == 0.0 && camera.roll == 0.0 {
         return;
     }
+    let up = camera.optical_up();
     for l in lines.iter_mut() {
         if l.orientation == Orientation::Horizontal {
             continue;
@@ -281,7 +282,7 @@ pub fn orient_to_plumb(lines: &mut [ImageLine], camera: &Camera, params: &LinePa
         if !(n.is_finite() && n > 0.0) {
             continue;
         }
-        let (px, py) = camera.plumb_direction(l.mid());
+        let (px, py) = camera.plumb_direction_for(up, l.mid());
         // The sine of the angle between the two undirected directions.
         let lean = ((dx * py - dy * px) / n).abs().min(1.0).asin();
         let orientation = if lean < params.vertical_tolerance {
