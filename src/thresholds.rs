@@ -304,6 +304,13 @@ pub struct ObstacleThresholds {
     /// the camera sees (its bottom row): from this camera's height and tilt.
     #[serde(default = "defaults::smallest_obstacle_height_m")]
     pub smallest_obstacle_height_m: f64,
+    /// An obstacle measured lower than this share of
+    /// `smallest_obstacle_height_m` is not one that matters: it is listed in
+    /// `not_avoided` as `below_smallest` and not avoided (but an in-path one
+    /// keeps the frame from saying the way is clear). The margin is the
+    /// height's measurement error, a top or a foot found a few rows off.
+    #[serde(default = "defaults::low_obstacle_share")]
+    pub low_obstacle_share: f64,
     /// The top face band's share for this camera (see above).
     #[serde(skip)]
     pub top_face_band: f64,
@@ -578,6 +585,9 @@ mod defaults {
     }
     pub fn smallest_obstacle_height_m() -> f64 {
         shipped().obstacles.smallest_obstacle_height_m
+    }
+    pub fn low_obstacle_share() -> f64 {
+        shipped().obstacles.low_obstacle_share
     }
     pub fn side_end_rows_share() -> f64 {
         shipped().obstacles.side_end_rows_share
@@ -984,6 +994,11 @@ impl Thresholds {
                 "obstacles.smallest_obstacle_height_m",
                 o.smallest_obstacle_height_m,
                 above(0.0, 100.0, "metres (0..100]"),
+            ),
+            (
+                "obstacles.low_obstacle_share",
+                o.low_obstacle_share,
+                from(0.0, 1.0, "a share [0..1]"),
             ),
             // Half the height from each end leaves no rows.
             (
@@ -1748,6 +1763,7 @@ mod load_tests {
             "wall_foot_band_deg:",
             "top_face_depth_ratio_max:",
             "smallest_obstacle_height_m:",
+            "low_obstacle_share:",
             "floor_refractive_index:",
             "side_end_rows_share:",
             "side_end_rows_max_px:",

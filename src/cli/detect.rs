@@ -280,6 +280,9 @@ fn obstacle_lines(detections: &Detections) -> Vec<String> {
                         " (beyond the trusted range: not avoided)"
                     }
                     Some(NotAvoidedReason::BeyondWall) => " (beyond a wall: not avoided)",
+                    Some(NotAvoidedReason::BelowSmallest) => {
+                        " (lower than any obstacle looked for: not avoided)"
+                    }
                 }
             )
         })

@@ -106,6 +106,11 @@ pub enum NotAvoidedReason {
     /// or a door the model has open but the world has closed): not in the
     /// robot's way.
     BeyondWall,
+    /// Measured lower than `low_obstacle_share` of
+    /// `smallest_obstacle_height_m`: not an obstacle that matters (most are a
+    /// face's own stripe, a label or a floor seam taken for a foot and a
+    /// top). One in the path still keeps the frame from "no path alteration".
+    BelowSmallest,
 }
 
 /// All detection stages on one frame's image lines and model lines.
@@ -147,6 +152,8 @@ pub fn detect(
             .is_some_and(|w| centre > w.left_m || centre < w.right_m)
         {
             Some(NotAvoidedReason::BeyondWall)
+        } else if below_smallest(&o, &classified, t) {
+            Some(NotAvoidedReason::BelowSmallest)
         } else {
             None
         };
@@ -163,6 +170,22 @@ pub fn detect(
     // left unexplained. An outline there whose foot could not be placed is
     // an object of unknown range, and the frame cannot say the way is clear.
     if avoidance.decision == Decision::NoChange
+        && let Some(n) = not_avoided.iter().find(|n| {
+            n.reason == NotAvoidedReason::BelowSmallest
+                && n.obstacle.lateral_left_m >= -t.avoidance.clearance_m
+                && n.obstacle.lateral_right_m <= t.avoidance.clearance_m
+        })
+    {
+        // A low thing in the path may be a box measured on its own stripe
+        // (its true foot missed): not evidence enough that the way is clear.
+        avoidance = Avoidance::unknown(
+            t.avoidance.clearance_m,
+            &format!(
+                "an outline in the path (columns {:.0}..{:.0}) measured {:.2} m high, lower than any obstacle looked for",
+                n.obstacle.left, n.obstacle.right, n.obstacle.height_m
+            ),
+        );
+    } else if avoidance.decision == Decision::NoChange
         && let Some(u) = unranged.iter().find(|u| unranged_in_path(u, p.camera, t))
     {
         let why = serde_json::to_value(u.reason)
@@ -187,6 +210,42 @@ pub fn detect(
         avoidance,
         pair_trials,
     }
+}
+
+/// Whether a measured obstacle is too low to be one that matters (see
+/// [`NotAvoidedReason::BelowSmallest`]). A `near` obstacle's height is only
+/// an upper bound of what is in view and is never judged by it.
+///
+/// The height judged is the outline's or, where a side line runs on above
+/// the top found, up to that line's top: a box whose top was taken at an
+/// edge inside its face (a crate's rib, a label's band) while its foot is
+/// right is as tall as its sides, and stays an obstacle. A face's own band
+/// taken for a foot and a top has sides no taller than the band.
+fn below_smallest(o: &Obstacle, lines: &[ClassifiedLine], t: &Thresholds) -> bool {
+    let o_t = &t.obstacles;
+    let smallest = o_t.low_obstacle_share * o_t.smallest_obstacle_height_m;
+    if o.near || !(o.height_m < smallest) {
+        return false;
+    }
+    let b = &o.pixel_box;
+    let rows = b.bottom - b.top;
+    // Only a side line that reaches into the outline's rows is its side.
+    let side_top = [b.left_line, b.right_line]
+        .into_iter()
+        .flatten()
+        .filter_map(|i| lines.get(i))
+        .map(|c| (c.line.p1.y.min(c.line.p2.y), c.line.p1.y.max(c.line.p2.y)))
+        .filter(|&(top, bottom)| bottom >= b.top && top < b.bottom)
+        .map(|(top, _)| top)
+        .fold(b.top, f64::min);
+    // The height grows with the rows above the foot at one range (to first
+    // order in the small angles involved: enough for a threshold).
+    let height = if rows > 0.0 {
+        o.height_m * (b.bottom - side_top) / rows
+    } else {
+        o.height_m
+    };
+    height < smallest
 }
 
 /// Whether an outline left unranged may be an object in the robot's path:
@@ -402,6 +461,98 @@ mod tests {
             UnrangedReason::BaseOffFloor,
         );
         assert!(!unranged_in_path(&wall, &c, &t));
+    }
+
+    fn params<'a>(cam: &'a Camera, t: &'a Thresholds) -> DetectParams<'a> {
+        DetectParams {
+            camera: cam,
+            thresholds: t,
+            horizon_row: 210.0,
+            floor: None,
+            frame: None,
+            method: IsolationMethod::MultiObject,
+            robot_pose: Some(Pose2::new(2.0, 1.0, 0.0)),
+            lateral_limits: None,
+            explain: false,
+        }
+    }
+
+    /// A 40 cm wide outline only 8 cm high (a label's band taken for a foot
+    /// and a top) is below the smallest obstacle that matters (25 cm; 0.6 of
+    /// it is 15 cm): listed as not avoided, and, straight ahead, the frame
+    /// says `unknown` rather than "no path alteration". Off to the side it
+    /// changes nothing; 18 cm high it is an obstacle.
+    #[test]
+    fn an_outline_lower_than_any_obstacle_looked_for_is_not_avoided_but_blocks_the_clear_answer() {
+        let cam = yamabico();
+        let t = Thresholds::yamabico();
+        let o = &t.obstacles;
+        assert!((o.low_obstacle_share * o.smallest_obstacle_height_m - 0.15).abs() < 1e-12);
+        let range = 5.0;
+        let bottom = cam.row_from_range(range).unwrap();
+        let strip = |lateral: f64, height: f64| {
+            box_lines(
+                column(&cam, lateral + 0.2, range),
+                column(&cam, lateral - 0.2, range),
+                row_of(&cam, range, height),
+                bottom,
+            )
+        };
+        let d = detect(&strip(0.0, 0.08), &[], &params(&cam, &t));
+        assert!(d.obstacles.is_empty(), "{:?}", d.obstacles);
+        assert_eq!(d.not_avoided.len(), 1);
+        let n = &d.not_avoided[0];
+        assert_eq!(n.reason, NotAvoidedReason::BelowSmallest);
+        assert!(
+            (n.obstacle.height_m - 0.08).abs() < 1e-6 && (n.obstacle.range_m - range).abs() < 1e-6
+        );
+        assert_eq!(d.avoidance.decision, Decision::Unknown);
+        let json = serde_json::to_value(&d).unwrap();
+        assert_eq!(json["not_avoided"][0]["reason"], "below_smallest");
+
+        let aside = detect(&strip(0.9, 0.08), &[], &params(&cam, &t));
+        assert!(aside.obstacles.is_empty());
+        assert_eq!(aside.not_avoided[0].reason, NotAvoidedReason::BelowSmallest);
+        assert_eq!(aside.avoidance.decision, Decision::NoChange);
+
+        let low_box = detect(&strip(0.0, 0.18), &[], &params(&cam, &t));
+        assert_eq!(low_box.obstacles.len(), 1);
+        assert!(low_box.not_avoided.is_empty());
+        assert_eq!(low_box.avoidance.decision, Decision::Shift);
+    }
+
+    /// The height judged runs up a side line that goes on above the top
+    /// found (a top taken at a rib or a band inside the face, the foot
+    /// right), but not up a line that stops short of the outline's rows.
+    #[test]
+    fn a_side_running_on_above_a_low_top_makes_the_obstacle_as_tall_as_its_side() {
+        let cam = yamabico();
+        let t = Thresholds::yamabico();
+        let range = 5.0;
+        let (left, right) = (column(&cam, 0.2, range), column(&cam, -0.2, range));
+        let bottom = cam.row_from_range(range).unwrap();
+        let top = row_of(&cam, range, 0.08);
+        let (measured, _) = measure(&[pixel_box(left, right, top, bottom)], &cam, &t.obstacles);
+        let o = &measured[0];
+        assert!((o.height_m - 0.08).abs() < 1e-6);
+        let side = |top_row: f64, bottom_row: f64| ClassifiedLine {
+            line: line(left, top_row, left, bottom_row),
+            fate: Fate::Kept,
+            obstacle: true,
+        };
+        let band = [side(top, bottom), side(top, bottom)];
+        assert!(below_smallest(o, &band, &t));
+        // The left side goes on up to 30 cm: the box is that tall.
+        let tall = [side(row_of(&cam, range, 0.30), bottom), side(top, bottom)];
+        assert!(!below_smallest(o, &tall, &t));
+        // A line above the outline that ends before its top is not its side.
+        let apart = [
+            side(row_of(&cam, range, 0.60), top - 10.0),
+            side(top, bottom),
+        ];
+        assert!(below_smallest(o, &apart, &t));
+        // Lines not given (a side found in the frame, not as a line): the outline's height.
+        assert!(below_smallest(o, &[], &t));
     }
 
     #[test]

@@ -831,9 +831,8 @@ impl FrameContext<'_> {
                         track: None,
                     }
                 }
-                crate::detect::NotAvoidedReason::BeyondTrustedRange => {
-                    Tracked::untracked(n.clone())
-                }
+                crate::detect::NotAvoidedReason::BeyondTrustedRange
+                | crate::detect::NotAvoidedReason::BelowSmallest => Tracked::untracked(n.clone()),
             })
             .collect();
         let view = if trust.unknown.is_none() {
