@@ -224,7 +224,7 @@ pub fn detect(
 fn below_smallest(o: &Obstacle, lines: &[ClassifiedLine], t: &Thresholds) -> bool {
     let o_t = &t.obstacles;
     let smallest = o_t.low_obstacle_share * o_t.smallest_obstacle_height_m;
-    if o.near || !(o.height_m < smallest) {
+    if o.near || o.height_m.is_nan() || o.height_m >= smallest {
         return false;
     }
     let b = &o.pixel_box;
