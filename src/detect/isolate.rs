@@ -1412,6 +1412,21 @@ fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
     (a - left).abs() <= tol && (right - b).abs() <= tol
 }
 
+/// A pair's face as the search for its top and foot reads it.
+#[derive(Clone, Copy)]
+struct PairFace<'a> {
+    frame: &'a RgbImage,
+    /// The frame's row profile between the sides.
+    rows: &'a Rows,
+    lines: &'a [ClassifiedLine],
+    /// The vertical lines' indices (for nearer objects in front).
+    verticals: &'a [usize],
+    /// The left and the right side.
+    sides: (&'a Side, &'a Side),
+    /// The rows a foot may lie in, `lo .. hi`.
+    foot_rows: (f64, f64),
+}
+
 /// The top and the foot of the face between sides `l` and `r` in the
 /// frame's row profile `rows` (`lo .. hi`: where a foot may lie), and its
 /// step's strength, leaving the candidate feet tested in `bases`.
@@ -1424,18 +1439,20 @@ fn spans(h: &ImageLine, left: f64, right: f64, tol: f64) -> bool {
 /// reflection at the foot): then no foot under it is plausible, and a higher
 /// top is tried. Failing every top, the lowest, with its fallback foot, for
 /// the consistency tests of [`complete`] to judge.
-#[allow(clippy::too_many_arguments)]
 fn face_rows(
-    frame: &RgbImage,
-    rows: &Rows,
-    lines: &[ClassifiedLine],
-    verticals: &[usize],
-    (l, r): (&Side, &Side),
-    (lo, hi): (f64, f64),
+    face: &PairFace<'_>,
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
     bases: &mut Vec<BaseHypothesis>,
 ) -> Result<FaceRows, Fail> {
+    let PairFace {
+        frame,
+        rows,
+        lines,
+        verticals,
+        sides: (l, r),
+        foot_rows: (lo, hi),
+    } = *face;
     let (left, right) = (l.x, r.x);
     let tops = rows.tops(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
     // No colour step where a side begins: the two lines bound no face
@@ -1444,16 +1461,7 @@ fn face_rows(
         return Err(Fail::Rejected(PairRejection::NoTopStep));
     }
     let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
-    let fallback = foot_under_tops(
-        frame,
-        rows,
-        (lines, verticals),
-        (l, r),
-        (lo, hi),
-        &tops,
-        t,
-        ev,
-    );
+    let fallback = foot_under_tops(face, &tops, t, ev);
     // Both sides run down out of view and no foot in view is consistent:
     // the foot is below the image, nearer than its bottom row's floor.
     // An object's sides are edges as sharp as the optics; the edges of a
@@ -1583,17 +1591,20 @@ fn face_rows(
 /// candidate feet ([`base::choose`]), until a top with a consistent or a
 /// plausible foot; the first consistent choice, or the first top's, as the
 /// fallback.
-#[allow(clippy::too_many_arguments)]
 fn foot_under_tops(
-    frame: &RgbImage,
-    rows: &Rows,
-    (lines, verticals): (&[ClassifiedLine], &[usize]),
-    (l, r): (&Side, &Side),
-    (lo, hi): (f64, f64),
+    face: &PairFace<'_>,
     tops: &[f64],
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
 ) -> Option<(f64, base::BaseChoice)> {
+    let PairFace {
+        frame,
+        rows,
+        lines,
+        verticals,
+        sides: (l, r),
+        foot_rows: (lo, hi),
+    } = *face;
     let (left, right) = (l.x, r.x);
     let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
     let mut fallback: Option<(f64, base::BaseChoice)> = None;
@@ -1786,17 +1797,15 @@ fn outline_rows_in_frame(
     let Some(rows) = Rows::new(frame, left, right, upper - t.side_tolerance_px, hi, t) else {
         return Err(Fail::Rejected(PairRejection::FaceTooNarrow));
     };
-    let FaceRows { top, bottom, base } = face_rows(
+    let face = PairFace {
         frame,
-        &rows,
+        rows: &rows,
         lines,
         verticals,
-        (l, r),
-        (lo, hi),
-        t,
-        ev,
-        bases,
-    )?;
+        sides: (l, r),
+        foot_rows: (lo, hi),
+    };
+    let FaceRows { top, bottom, base } = face_rows(&face, t, ev, bases)?;
     // Seen from above its top, a box shows its top face as a band
     // between the back and the front top edges; the height is the
     // front face's, so the top is the band's lower edge: the lowest
