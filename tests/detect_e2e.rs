@@ -225,9 +225,9 @@ fn box_the_path_bisects_is_passed_by_the_smaller_shift() {
     // the report's robot pose (refined from the true one, so within a small
     // fraction of a degree of heading 0) composed with (0, s, 0).
     let r = &o.report.robot_pose;
-    assert!(r.theta_deg.abs() < 0.1, "{r:?}");
-    let (sn, cs) = r.theta_deg.to_radians().sin_cos();
-    assert!((p.theta - r.theta_deg.to_radians()).abs() < 1e-9);
+    assert!(r.theta_deg().abs() < 0.1, "{r:?}");
+    let (sn, cs) = r.theta.sin_cos();
+    assert!((p.theta - r.theta).abs() < 1e-9);
     assert!((p.x - (r.x - s * sn)).abs() < 1e-9 && (p.y - (r.y + s * cs)).abs() < 1e-9);
 }
 
@@ -418,7 +418,7 @@ fn odometry_off_by_2_cm_and_0_3_deg_is_tolerated() {
             assert!(dx.abs() < 0.01, "{scenario} {err:?}: refined {r:?}");
             if r.held.iter().any(|h| h == "forward") {
                 assert!(
-                    r.forward_m == 0.0 && (dy - err.1 * INCH).abs() < 1e-3,
+                    r.correction.x == 0.0 && (dy - err.1 * INCH).abs() < 1e-3,
                     "{scenario} {err:?}: refined {r:?}"
                 );
             } else {

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use assert_cmd::Command;
-use modelsight::frames::{FrameTransform, HeadingZero, Pose2, VisionFrame, VisionPose};
+use modelsight::frames::{FrameTransform, FramedPose, HeadingZero, Pose2, VisionFrame};
 use modelsight::units::Units;
 use modelsight::world::World;
 use proptest::prelude::*;
@@ -85,12 +85,9 @@ fn transform() -> impl Strategy<Value = FrameTransform> {
         })
 }
 
-fn vision_pose() -> impl Strategy<Value = VisionPose> {
-    (-3.0e3..3.0e3f64, -3.0e3..3.0e3f64, -180.0..180.0f64).prop_map(|(x, y, t)| VisionPose {
-        x,
-        y,
-        theta_deg: t,
-    })
+fn vision_pose() -> impl Strategy<Value = FramedPose> {
+    (-3.0e3..3.0e3f64, -3.0e3..3.0e3f64, -180.0..180.0f64)
+        .prop_map(|(x, y, t)| FramedPose::vision(x, y, t))
 }
 
 #[test]
@@ -144,13 +141,13 @@ proptest! {
         // The vision origin lands on the declared translation (scaled to metres), and
         // a heading of 0 points along the heading-zero axis, turned by the rotation.
         let f = VisionFrame { transform: t, units: u };
-        let o = f.vision_to_robot(VisionPose { x: 0.0, y: 0.0, theta_deg: 0.0 });
+        let o = f.vision_to_robot(FramedPose::vision(0.0, 0.0, 0.0));
         prop_assert!((o.x - t.translation.0 * u.metres()).abs() < 1e-9);
         prop_assert!((o.y - t.translation.1 * u.metres()).abs() < 1e-9);
         let axis = match t.heading_zero { HeadingZero::PlusX => 0.0, HeadingZero::PlusY => 90.0 };
         prop_assert!(angle_diff_deg(o.theta.to_degrees(), axis + t.rotation_deg).abs() < 1e-9);
         // One unit along vision +x lands one unit (in metres) away, along the rotated x axis.
-        let p = f.vision_to_robot(VisionPose { x: 1.0, y: 0.0, theta_deg: 0.0 });
+        let p = f.vision_to_robot(FramedPose::vision(1.0, 0.0, 0.0));
         let r = t.rotation_deg.to_radians();
         prop_assert!((p.x - o.x - r.cos() * u.metres()).abs() < 1e-9);
         prop_assert!((p.y - o.y - r.sin() * u.metres()).abs() < 1e-9);

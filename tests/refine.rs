@@ -112,7 +112,7 @@ fn check(f: &Fixture, truth: FramedPose, err: (f64, f64, f64), seed: u64) {
     assert!(lat.abs() < lat_tol, "lateral: {what}");
     assert!(th.abs() < 0.1, "heading: {what}");
     if held_forward {
-        assert!(r.forward_m == 0.0, "forward held yet moved: {what}");
+        assert!(r.correction.x == 0.0, "forward held yet moved: {what}");
     } else {
         assert!(fwd.abs() < 0.01, "forward: {what}");
     }
@@ -174,7 +174,7 @@ fn with_no_lines_the_given_pose_stands() {
     let (pose, view, r) = refine_pose(&f.setup(), given, &[]).unwrap();
     assert_eq!(pose, given);
     assert!(!r.accepted && r.iterations == 0, "{r:?}");
-    assert_eq!((r.forward_m, r.lateral_m, r.theta_deg), (0.0, 0.0, 0.0));
+    assert_eq!(r.correction, modelsight::Pose2::IDENTITY);
     let fresh = view_scene(
         &f.scene,
         &f.world,

@@ -8,7 +8,7 @@ mod common;
 use common::sonar::{Hallway, IN, Rng, SONAR_LIKE, hallway, sample_boundary, spanagel};
 
 use modelsight::config::Document;
-use modelsight::frames::VisionPose;
+use modelsight::frames::FramedPose;
 use modelsight::units::Units;
 use modelsight::world::geometry::signed_area;
 use modelsight::world::schema::{PolyhedronSpec, WorldFile};
@@ -25,11 +25,7 @@ fn to_robot(p: [f64; 2]) -> [f64; 2] {
             units: w.units,
         }
     });
-    let r = frame.vision_to_robot(VisionPose {
-        x: p[0],
-        y: p[1],
-        theta_deg: 0.0,
-    });
+    let r = frame.vision_to_robot(FramedPose::vision(p[0], p[1], 0.0));
     [r.x, r.y]
 }
 
@@ -165,7 +161,6 @@ fn the_spanagel_corridor_with_its_elevator_lobby_comes_back_from_sonar() {
 // ------------------------------------------------- the generated world in use ---
 
 use modelsight::detect::IsolationMethod;
-use modelsight::frames::FramedPose;
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::view::render::{BoxObstacle, ObstaclesFile, Sensor, render, scene_with_boxes};
 use modelsight::view::scene::Scene;

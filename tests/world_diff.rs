@@ -11,7 +11,7 @@ use common::sonar::{IN, Rng, SONAR_LIKE, hallway, sample_boundary};
 use common::{modelsight, repo};
 
 use modelsight::config::{Document, ron_options};
-use modelsight::frames::VisionPose;
+use modelsight::frames::FramedPose;
 use modelsight::units::Units;
 use modelsight::world::diff::{Change, MatchedBy, Place, WorldDiff, diff};
 use modelsight::world::footprint::{DoorState, Kind};
@@ -234,11 +234,7 @@ fn sonar_world(seed: u64) -> (WorldFile, f64) {
         units: w.units,
     };
     let to_robot = |p: [f64; 2]| {
-        let r = frame.vision_to_robot(VisionPose {
-            x: p[0],
-            y: p[1],
-            theta_deg: 0.0,
-        });
+        let r = frame.vision_to_robot(FramedPose::vision(p[0], p[1], 0.0));
         [r.x, r.y]
     };
     let h = hallway(true);

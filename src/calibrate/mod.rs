@@ -399,11 +399,7 @@ fn prepare(s: &Setup<'_>, o: &Observation) -> Result<FrameProblem, String> {
     // The view is made at the refined pose; the logged pose is where the
     // correction came from, seen from there.
     let off = if refinement.accepted {
-        Pose2::new(
-            refinement.forward_m,
-            refinement.lateral_m,
-            refinement.theta_deg.to_radians(),
-        )
+        refinement.correction.through_degrees()
     } else {
         Pose2::IDENTITY
     };

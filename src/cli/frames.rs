@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use modelsight::frames::csv::PoseCsv;
-use modelsight::frames::{Pose2, VisionPose};
+use modelsight::frames::{FramedPose, Pose2};
 use modelsight::units::Units;
 use modelsight::world::World;
 use serde::Serialize;
@@ -203,11 +203,9 @@ pub fn run(c: FramesCommand) -> miette::Result<ExitCode> {
             let out = &common.out;
             each_line(&poses, 3, |v| {
                 plausible(v, world.units.metres(), world.units.name())?;
-                let r = world.frame.vision_to_robot(VisionPose {
-                    x: v[0],
-                    y: v[1],
-                    theta_deg: v[2],
-                });
+                let r = world
+                    .frame
+                    .vision_to_robot(FramedPose::vision(v[0], v[1], v[2]));
                 let s = Units::M.convert(1.0, out.units);
                 print(out, r.x * s, r.y * s, r.theta_deg(), out.units)
             })

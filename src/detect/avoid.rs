@@ -107,10 +107,7 @@ pub struct Avoidance {
     /// The new path's configuration in the robot's global frame, when the
     /// robot's pose was given and a shift is made. Metres and radians here;
     /// in JSON `x`, `y` (metres) and `theta_deg`, like `robot_pose`.
-    #[serde(
-        serialize_with = "crate::frames::serialize_opt_deg",
-        deserialize_with = "crate::frames::deserialize_opt_deg"
-    )]
+    #[serde(with = "crate::frames::deg::option")]
     pub new_path: Option<Pose2>,
 }
 

@@ -8,14 +8,13 @@
 //! the world's units and converts poses both ways. Robot-frame values are metres
 //! and radians, heading counter-clockwise from +x.
 //!
-//! Which pose type to use:
+//! The pose types:
 //!
 //! | type | frame and units | where |
 //! |---|---|---|
-//! | [`Pose2`] | any frame (the context says), radians | all computation |
-//! | [`FramedPose`] | vision (world units) or robot (metres), as [`PoseFrame`] says; degrees | a pose as a person gives it: CLI, reports |
-//! | [`VisionPose`] | vision frame, world units, degrees | world files and the `frames` command |
-//! | [`PoseDeg`] | robot frame, metres, degrees | reports (`robot_pose`, `new_path`) |
+//! | [`Pose2`] | any frame (the context says), radians | all computation; in files through [`deg`] (`x`, `y`, `theta_deg`) |
+//! | [`StampedPose`] | a [`Pose2`] with its message's stamp | poses read from a log |
+//! | [`FramedPose`] | vision (world units) or robot (metres), as [`PoseFrame`] says; degrees | a pose as a person gives or reads it: the CLI, image lists, reports |
 //!
 //! Degrees appear only at those edges; [`FramedPose::body_in`] turns a given
 //! pose into the [`Pose2`] the model is built in (the vision frame's own
@@ -36,48 +35,87 @@ pub struct Pose2 {
     pub theta: f64,
 }
 
-/// A configuration with its heading in degrees: how poses appear in
-/// reports and on the command line (radians stay inside).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PoseDeg {
-    pub x: f64,
-    pub y: f64,
-    pub theta_deg: f64,
+/// A [`Pose2`] with the time its message gives (the header stamp of a ROS 2
+/// message, the `timestamp` of a Foxglove one), which need not be the log time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StampedPose {
+    /// The message's stamp, nanoseconds.
+    pub stamp_ns: i64,
+    /// The pose (in the robot's global frame where a log gives it: metres, radians).
+    pub pose: Pose2,
 }
 
-impl From<Pose2> for PoseDeg {
-    fn from(p: Pose2) -> PoseDeg {
-        PoseDeg {
-            x: p.x,
-            y: p.y,
-            theta_deg: p.theta_deg(),
+/// A [`Pose2`] in files as a person reads it: `x`, `y` and `theta_deg`, the
+/// heading in degrees (`#[serde(with = "crate::frames::deg")]`; [`deg::option`]
+/// for an `Option<Pose2>`). Radians stay inside: a pose is converted here,
+/// once on the way out and once on the way in.
+pub mod deg {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::Pose2;
+
+    /// The written form.
+    #[derive(Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Degrees {
+        x: f64,
+        y: f64,
+        theta_deg: f64,
+    }
+
+    impl From<&Pose2> for Degrees {
+        fn from(p: &Pose2) -> Degrees {
+            Degrees {
+                x: p.x,
+                y: p.y,
+                theta_deg: p.theta_deg(),
+            }
         }
     }
-}
 
-/// Serialize an optional [`Pose2`] as a [`PoseDeg`] (`x`, `y`,
-/// `theta_deg`), for report fields (`#[serde(serialize_with)]`).
-pub fn serialize_opt_deg<S: serde::Serializer>(p: &Option<Pose2>, s: S) -> Result<S::Ok, S::Error> {
-    serde::Serialize::serialize(&p.map(PoseDeg::from), s)
-}
+    impl From<Degrees> for Pose2 {
+        fn from(p: Degrees) -> Pose2 {
+            Pose2::new(p.x, p.y, radians_of_degrees(p.theta_deg))
+        }
+    }
 
-/// Read back what [`serialize_opt_deg`] wrote: the heading in radians that
-/// gives the degrees read (so a record read back writes the same bytes).
-pub fn deserialize_opt_deg<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> Result<Option<Pose2>, D::Error> {
-    let p: Option<PoseDeg> = serde::Deserialize::deserialize(d)?;
-    Ok(p.map(|p| Pose2::new(p.x, p.y, radians_of_degrees(p.theta_deg))))
-}
+    /// Write `p` as `x`, `y`, `theta_deg`.
+    pub fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
+        Degrees::from(p).serialize(s)
+    }
 
-/// The radians whose `to_degrees` is `deg`, where one of the nearest few
-/// does (`to_radians` alone can be one unit in the last place off).
-fn radians_of_degrees(deg: f64) -> f64 {
-    let r = deg.to_radians();
-    [r, r.next_up(), r.next_down()]
-        .into_iter()
-        .find(|c| c.to_degrees() == deg)
-        .unwrap_or(r)
+    /// Read what [`serialize`] wrote: the heading in radians that gives the
+    /// degrees read (so a record read back writes the same bytes).
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
+        Degrees::deserialize(d).map(Pose2::from)
+    }
+
+    /// The same for an `Option<Pose2>` (`None` as the format's none).
+    pub mod option {
+        use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+        use super::{Degrees, Pose2};
+
+        /// Write `p` as `x`, `y`, `theta_deg`, or none.
+        pub fn serialize<S: Serializer>(p: &Option<Pose2>, s: S) -> Result<S::Ok, S::Error> {
+            p.as_ref().map(Degrees::from).serialize(s)
+        }
+
+        /// Read what [`serialize`] wrote.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Pose2>, D::Error> {
+            Ok(Option::<Degrees>::deserialize(d)?.map(Pose2::from))
+        }
+    }
+
+    /// The radians whose `to_degrees` is `deg`, where one of the nearest few
+    /// does (`to_radians` alone can be one unit in the last place off).
+    pub(crate) fn radians_of_degrees(deg: f64) -> f64 {
+        let r = deg.to_radians();
+        [r, r.next_up(), r.next_down()]
+            .into_iter()
+            .find(|c| c.to_degrees() == deg)
+            .unwrap_or(r)
+    }
 }
 
 impl Pose2 {
@@ -102,6 +140,15 @@ impl Pose2 {
 
     pub fn theta_deg(&self) -> f64 {
         self.theta.to_degrees()
+    }
+
+    /// The pose with its heading rounded as the degree form rounds it
+    /// (`theta.to_degrees().to_radians()`): what the map, calibration and
+    /// the annotated log take of a frame's reported pose (they read it in
+    /// degrees before reports kept radians inside, and keep its last digits
+    /// so their outputs stay byte-identical).
+    pub fn through_degrees(&self) -> Pose2 {
+        Pose2::from_deg(self.x, self.y, self.theta_deg())
     }
 
     /// The thesis's compose, `q = q0 o q1` (chapter IV.A.3): `q1` is given in the
@@ -250,15 +297,6 @@ impl FrameTransform {
     };
 }
 
-/// A pose in a world's vision frame: world units, heading in degrees measured
-/// counter-clockwise from the world's `heading_zero` axis.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct VisionPose {
-    pub x: f64,
-    pub y: f64,
-    pub theta_deg: f64,
-}
-
 /// A world's vision frame: its declared transform and its units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VisionFrame {
@@ -277,32 +315,35 @@ impl VisionFrame {
         }
     }
 
-    /// Vision pose (world units, degrees) -> robot global pose (metres, radians).
-    pub fn vision_to_robot(&self, v: VisionPose) -> Pose2 {
-        let m = self.units.metres();
-        // The vision pose as a configuration of the vision frame's own (x-zero) axes.
-        let local = Pose2 {
-            x: v.x * m,
-            y: v.y * m,
-            theta: v.theta_deg.to_radians() + self.transform.heading_zero.offset(),
-        };
-        self.origin_in_robot().compose(&local)
+    /// A pose given in this world's frames (a vision pose: world units,
+    /// degrees from `heading_zero`; a robot pose: metres, degrees) -> robot
+    /// global pose (metres, radians).
+    pub fn vision_to_robot(&self, v: FramedPose) -> Pose2 {
+        match v.frame {
+            PoseFrame::Vision => {
+                self.origin_in_robot()
+                    .compose(&self.vision_local(v.x, v.y, v.theta_deg))
+            }
+            PoseFrame::Robot => Pose2::from_deg(v.x, v.y, v.theta_deg),
+        }
     }
 
-    /// A vision pose as a configuration of the vision frame's own axes, in
-    /// metres and radians counter-clockwise from the vision frame's +x axis:
-    /// the coordinates the world geometry ([`crate::world::World`]) is built in.
-    pub fn vision_local(&self, v: VisionPose) -> Pose2 {
+    /// A vision pose (world units, degrees from `heading_zero`) as a
+    /// configuration of the vision frame's own axes, in metres and radians
+    /// counter-clockwise from the vision frame's +x axis: the coordinates the
+    /// world geometry ([`crate::world::World`]) is built in.
+    fn vision_local(&self, x: f64, y: f64, theta_deg: f64) -> Pose2 {
         let m = self.units.metres();
         Pose2 {
-            x: v.x * m,
-            y: v.y * m,
-            theta: v.theta_deg.to_radians() + self.transform.heading_zero.offset(),
+            x: x * m,
+            y: y * m,
+            theta: theta_deg.to_radians() + self.transform.heading_zero.offset(),
         }
     }
 
     /// A robot global pose (metres, radians) in the vision frame's own axes
-    /// (metres, radians from the vision +x axis); see [`VisionFrame::vision_local`].
+    /// (metres, radians from the vision +x axis), the coordinates the world
+    /// geometry is built in.
     pub fn robot_to_vision_local(&self, r: Pose2) -> Pose2 {
         self.origin_in_robot().inverse().compose(&r)
     }
@@ -338,16 +379,16 @@ impl VisionFrame {
         [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
     }
 
-    /// Robot global pose (metres, radians) -> vision pose (world units, degrees).
-    pub fn robot_to_vision(&self, r: Pose2) -> VisionPose {
+    /// Robot global pose (metres, radians) -> vision pose (world units,
+    /// degrees from `heading_zero`).
+    pub fn robot_to_vision(&self, r: Pose2) -> FramedPose {
         let m = self.units.metres();
         let local = self.origin_in_robot().inverse().compose(&r);
-        VisionPose {
-            x: local.x / m,
-            y: local.y / m,
-            theta_deg: normalize_angle(local.theta - self.transform.heading_zero.offset())
-                .to_degrees(),
-        }
+        FramedPose::vision(
+            local.x / m,
+            local.y / m,
+            normalize_angle(local.theta - self.transform.heading_zero.offset()).to_degrees(),
+        )
     }
 }
 
@@ -428,11 +469,7 @@ impl FramedPose {
             });
         }
         Ok(match self.frame {
-            PoseFrame::Vision => vision.vision_local(VisionPose {
-                x: self.x,
-                y: self.y,
-                theta_deg: self.theta_deg,
-            }),
+            PoseFrame::Vision => vision.vision_local(self.x, self.y, self.theta_deg),
             PoseFrame::Robot => {
                 vision.robot_to_vision_local(Pose2::from_deg(self.x, self.y, self.theta_deg))
             }
@@ -450,10 +487,7 @@ impl FramedPose {
         let robot = vision.vision_local_to_robot(body);
         match frame {
             PoseFrame::Robot => FramedPose::robot(robot.x, robot.y, robot.theta_deg()),
-            PoseFrame::Vision => {
-                let v = vision.robot_to_vision(robot);
-                FramedPose::vision(v.x, v.y, v.theta_deg)
-            }
+            PoseFrame::Vision => vision.robot_to_vision(robot),
         }
     }
 }
@@ -477,11 +511,7 @@ mod tests {
     fn spanagel_matches_thesis_formula() {
         // Thesis IV.A.3: (x1, y1, theta1) -> (y1, w - x1, theta1), w = 98.0 in.
         let f = spanagel();
-        let r = f.vision_to_robot(VisionPose {
-            x: 49.0,
-            y: 1000.0,
-            theta_deg: 10.0,
-        });
+        let r = f.vision_to_robot(FramedPose::vision(49.0, 1000.0, 10.0));
         assert!((r.x - 1000.0 * 0.0254).abs() < 1e-12);
         assert!((r.y - (98.0 - 49.0) * 0.0254).abs() < 1e-12);
         assert!((r.theta_deg() - 10.0).abs() < 1e-9);
@@ -499,11 +529,7 @@ mod tests {
         assert!(r[1].abs() < 1e-12, "{r:?}");
         assert!((r[2] - 2.5908).abs() < 1e-12, "{r:?}");
         // The point transform agrees with the pose transform.
-        let p = f.vision_to_robot(VisionPose {
-            x: 30.0,
-            y: 700.0,
-            theta_deg: 0.0,
-        });
+        let p = f.vision_to_robot(FramedPose::vision(30.0, 700.0, 0.0));
         let q = f.vision_local_point_to_robot([30.0 * m, 700.0 * m, 1.0]);
         assert!((p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12);
         assert_eq!(q[2], 1.0);
@@ -534,6 +560,54 @@ mod tests {
         assert_eq!(sin_cos_deg(-90.0), (-1.0, 0.0));
         assert_eq!(sin_cos_deg(180.0), (0.0, -1.0));
         assert_eq!(sin_cos_deg(450.0), (1.0, 0.0));
+    }
+
+    #[test]
+    fn the_degree_form_writes_what_it_reads_and_refuses_strange_fields() {
+        #[derive(Debug, PartialEq, Serialize, Deserialize)]
+        struct Record {
+            #[serde(with = "deg")]
+            pose: Pose2,
+            #[serde(with = "deg::option")]
+            more: Option<Pose2>,
+        }
+        let r = Record {
+            pose: Pose2::from_deg(1.5, -2.0, 90.0),
+            more: None,
+        };
+        let json = serde_json::to_string(&r).unwrap();
+        assert_eq!(
+            json,
+            r#"{"pose":{"x":1.5,"y":-2.0,"theta_deg":90.0},"more":null}"#
+        );
+        assert_eq!(serde_json::from_str::<Record>(&json).unwrap(), r);
+        // Headings computed in radians, as reports hold them: read back,
+        // each writes the same bytes again.
+        let mut t = 0.123_f64;
+        for _ in 0..10_000 {
+            t = (t * 7.77 + 0.31).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let r = Record {
+                pose: Pose2::new(t, -t, t),
+                more: Some(Pose2::new(0.0, 0.0, t / 3.0)),
+            };
+            let json = serde_json::to_string(&r).unwrap();
+            let back: Record = serde_json::from_str(&json).unwrap();
+            assert_eq!(serde_json::to_string(&back).unwrap(), json);
+        }
+        let e = serde_json::from_str::<Record>(
+            r#"{"pose":{"x":1,"y":2,"theta":0.5,"theta_deg":3},"more":null}"#,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("unknown field `theta`"), "{e}");
+    }
+
+    #[test]
+    fn through_degrees_rounds_the_heading_as_the_degree_form_does() {
+        let p = Pose2::new(1.0, 2.0, 0.1);
+        let q = p.through_degrees();
+        assert_eq!((q.x, q.y), (1.0, 2.0));
+        assert_eq!(q.theta, 0.1_f64.to_degrees().to_radians());
+        assert!((q.theta - p.theta).abs() <= 2.0 * f64::EPSILON * 0.1);
     }
 
     #[test]

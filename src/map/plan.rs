@@ -11,7 +11,7 @@ use nalgebra::{Matrix2, SymmetricEigen};
 
 use super::score::CHI2_95_2DOF;
 use super::track::{MapTrack, TrackStatus};
-use crate::frames::PoseDeg;
+use crate::frames::Pose2;
 use crate::record::ground_truth::TruthBox;
 use crate::world::World;
 use crate::world::plan::{Frame, Plan, PlanOptions, Style, xml};
@@ -273,7 +273,7 @@ impl PlanFrames {
     /// One frame of a run: its log time, the robot pose it used (the
     /// refined one where refinement was accepted; `None` for a frame not
     /// processed) and its ground-truth boxes.
-    pub fn add(&mut self, stamp_ns: u64, pose_used: Option<PoseDeg>, truth: &[TruthBox]) {
+    pub fn add(&mut self, stamp_ns: u64, pose_used: Option<Pose2>, truth: &[TruthBox]) {
         self.t0 = Some(self.t0.map_or(stamp_ns, |t| t.min(stamp_ns)));
         if let Some(p) = pose_used {
             thin(
@@ -425,7 +425,7 @@ mod tests {
     }
     /// One frame as the plan takes it: its log time, the pose it used at
     /// `at`, a static crate and (with `walker`) a person walking past.
-    fn frame(i: u64, at: [f64; 2], walker: bool) -> (u64, Option<PoseDeg>, Vec<TruthBox>) {
+    fn frame(i: u64, at: [f64; 2], walker: bool) -> (u64, Option<Pose2>, Vec<TruthBox>) {
         let square = |x: f64, y: f64| {
             serde_json::json!([{"x": x, "y": y}, {"x": x + 0.3, "y": y},
                 {"x": x + 0.3, "y": y + 0.3}, {"x": x, "y": y + 0.3}])
@@ -438,11 +438,7 @@ mod tests {
                 "lateral_right_m": -0.2, "width_m": 0.3, "height_m": 1.7, "id": "walker",
                 "moving": true, "footprint_m": square(i as f64 * 0.01, -1.0)}));
         }
-        let pose = PoseDeg {
-            x: at[0],
-            y: at[1],
-            theta_deg: 0.0,
-        };
+        let pose = Pose2::new(at[0], at[1], 0.0);
         (
             1_000_000_000 + i * 100_000_000,
             Some(pose),

@@ -72,11 +72,7 @@ impl Sighting {
 /// the refined one where refinement was accepted, else the logged one.
 pub fn pose_used(logged: Pose2, refinement: Option<&Refinement>) -> Pose2 {
     match refinement {
-        Some(r) if r.accepted => Pose2::new(
-            r.robot_pose.x,
-            r.robot_pose.y,
-            r.robot_pose.theta_deg.to_radians(),
-        ),
+        Some(r) if r.accepted => r.robot_pose.through_degrees(),
         _ => logged,
     }
 }
@@ -96,7 +92,11 @@ pub fn pose_covariance(refinement: Option<&Refinement>, t: &MapThresholds) -> Ma
             pose_covariance_of(
                 &r.information,
                 held,
-                [r.forward_m, r.lateral_m, r.theta_deg.to_radians()],
+                [
+                    r.correction.x,
+                    r.correction.y,
+                    r.correction.through_degrees().theta,
+                ],
                 t,
             )
         }

@@ -13,11 +13,11 @@ use serde::{Deserialize, Serialize};
 use crate::camera::Camera;
 use crate::detect::refine::{agreement, solve};
 use crate::detect::{DetectParams, Detections, IsolationMethod, LateralLimits, detect};
-use crate::frames::{FramedPose, Pose2, PoseDeg, PoseError, PoseFrame};
+use crate::frames::{FramedPose, Pose2, PoseError, PoseFrame};
 use crate::thresholds::Thresholds;
 use crate::view::floor::FloorRegion;
 use crate::view::scene::Scene;
-use crate::view::{ModelLine, ModelView, ViewError, view_scene};
+use crate::view::{ModelLine, ModelView, ViewError, view_at};
 use crate::vision::{
     ImageLine, LineParams, image_lines, noise_sigma, orient_to_plumb, undistort_image,
     undistort_lines,
@@ -46,7 +46,8 @@ pub struct DetectReport {
     /// refinement ran; the given one is in `pose_refinement`).
     pub pose: FramedPose,
     /// The same pose in the robot's global frame (metres, degrees).
-    pub robot_pose: PoseDeg,
+    #[serde(with = "crate::frames::deg")]
+    pub robot_pose: Pose2,
     /// What refining the given pose against the model lines found.
     pub pose_refinement: Option<Refinement>,
     /// The model view: vertical and other model lines, and the horizon.
@@ -93,11 +94,12 @@ pub struct Refinement {
     /// The refined pose, in the frame the pose was given in.
     pub pose: FramedPose,
     /// The refined pose in the robot's global frame.
-    pub robot_pose: PoseDeg,
-    /// The correction in the robot's own frame: forward, left (metres), heading (degrees).
-    pub forward_m: f64,
-    pub lateral_m: f64,
-    pub theta_deg: f64,
+    #[serde(with = "crate::frames::deg")]
+    pub robot_pose: Pose2,
+    /// The correction in the robot's own frame (`x` forward, `y` left,
+    /// metres; radians), written as `forward_m`, `lateral_m`, `theta_deg`.
+    #[serde(flatten, with = "correction_fields")]
+    pub correction: Pose2,
     /// Agreement (soft count of image lines on model lines) at the given pose and after.
     pub agreement_given: f64,
     pub agreement_refined: f64,
@@ -144,6 +146,39 @@ impl Refinement {
     }
 }
 
+/// A refinement's correction as the report writes it: forward and left in
+/// metres, the heading in degrees.
+mod correction_fields {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::frames::Pose2;
+
+    #[derive(Serialize, Deserialize)]
+    struct Fields {
+        forward_m: f64,
+        lateral_m: f64,
+        theta_deg: f64,
+    }
+
+    pub fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
+        Fields {
+            forward_m: p.x,
+            lateral_m: p.y,
+            theta_deg: p.theta_deg(),
+        }
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
+        let f = Fields::deserialize(d)?;
+        Ok(Pose2::new(
+            f.forward_m,
+            f.lateral_m,
+            crate::frames::deg::radians_of_degrees(f.theta_deg),
+        ))
+    }
+}
+
 /// Correct `given` so the model lines explain `lines` best
 /// ([`crate::detect::refine::solve`]: one model view, its 3-D line ends
 /// re-projected analytically, Gauss-Newton with re-association), then make
@@ -156,37 +191,51 @@ pub fn refine_pose(
     given: FramedPose,
     lines: &[ImageLine],
 ) -> Result<(FramedPose, ModelView, Refinement), ViewError> {
+    let body = given.body_in_world(s.world)?;
+    let (pose, _, view, refinement) = refine_at(s, given, body, lines)?;
+    Ok((pose, view, refinement))
+}
+
+/// [`refine_pose`] of `given`, whose body pose ([`FramedPose::body_in`]) is
+/// `body0`; also the body pose of the pose returned.
+fn refine_at(
+    s: &Setup<'_>,
+    given: FramedPose,
+    body0: Pose2,
+    lines: &[ImageLine],
+) -> Result<(FramedPose, Pose2, ModelView, Refinement), ViewError> {
     let t = &s.thresholds.refinement;
-    let body0 = given.body_in_world(s.world)?;
-    let given_view = view_scene(s.scene, s.world, s.camera, given, &s.thresholds.model_lines)?;
+    let given_view = view_at(s.scene, s.camera, body0, &s.thresholds.model_lines);
     let given_model = scored_model_lines(&given_view);
     let given_score = agreement(lines, &given_model, t.agreement_sigma_px, t.flat_max_deg);
     let sol = solve(lines, &given_model, s.camera, t);
     let mut off = sol.offset;
-    let mut refined = (given, given_view, given_score);
+    let mut refined = (given, body0, given_view, given_score);
     if off != Pose2::IDENTITY {
         let pose = FramedPose::from_body(&s.world.frame, body0.compose(&off), given.frame);
-        let view = view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?;
+        // The view is made at the refined pose as the report states it
+        // (through its degrees), the pose a run given the refined poses
+        // would start from.
+        let at = pose.body_in_world(s.world)?;
+        let view = view_at(s.scene, s.camera, at, &s.thresholds.model_lines);
         let score = agreement(
             lines,
             &scored_model_lines(&view),
             t.agreement_sigma_px,
             t.flat_max_deg,
         );
-        if score >= refined.2 {
-            refined = (pose, view, score);
+        if score >= refined.3 {
+            refined = (pose, at, view, score);
         } else {
             off = Pose2::IDENTITY;
         }
     }
-    let (pose, view, refined_score) = refined;
+    let (pose, at, view, refined_score) = refined;
     let body = body0.compose(&off);
     let refinement = Refinement {
         pose,
-        robot_pose: s.world.frame.vision_local_to_robot(body).into(),
-        forward_m: off.x,
-        lateral_m: off.y,
-        theta_deg: off.theta.to_degrees(),
+        robot_pose: s.world.frame.vision_local_to_robot(body),
+        correction: off,
         agreement_given: given_score,
         agreement_refined: refined_score,
         lines_scored: lines
@@ -209,7 +258,7 @@ pub fn refine_pose(
             nalgebra::Matrix3::zeros()
         },
     };
-    Ok((pose, view, refinement))
+    Ok((pose, at, view, refinement))
 }
 
 /// The model lines agreement and refinement look at: all of them, vertical first.
@@ -277,20 +326,16 @@ pub fn run_frame(
     let image_lines_ms = ms(t0);
 
     let t1 = Instant::now();
-    let (pose, view, refinement) = if s.refine {
-        let (p, v, r) = refine_pose(s, pose, &lines)?;
-        (p, v, Some(r))
+    let (pose, body, view, refinement) = if s.refine {
+        let (p, b, v, r) = refine_at(s, pose, given, &lines)?;
+        (p, b, v, Some(r))
     } else {
-        (
-            pose,
-            view_scene(s.scene, s.world, s.camera, pose, &s.thresholds.model_lines)?,
-            None,
-        )
+        let view = view_at(s.scene, s.camera, given, &s.thresholds.model_lines);
+        (pose, given, view, None)
     };
     let model_view_ms = ms(t1);
 
     let t2 = Instant::now();
-    let body = pose.body_in_world(s.world)?;
     let robot_pose = s.world.frame.vision_local_to_robot(body);
     // Walls beside the robot bound the shift (thesis VI: "unless the world's walls leave less than L").
     let lateral_limits = match s
@@ -341,7 +386,7 @@ pub fn run_frame(
     let report = DetectReport {
         image: image.to_string(),
         pose,
-        robot_pose: robot_pose.into(),
+        robot_pose,
         pose_refinement: refinement,
         model_lines: view,
         floor_region: floor,

@@ -3,7 +3,7 @@
 
 use image::RgbImage;
 
-use crate::frames::Pose2;
+use crate::frames::{Pose2, StampedPose};
 
 /// What a message carries, once decoded.
 #[derive(Debug, Clone, PartialEq)]
@@ -12,15 +12,6 @@ pub enum Decoded {
     Frame(RgbImage),
     /// The robot's pose in its global frame (metres, radians; REP 103).
     Pose(StampedPose),
-}
-
-/// A pose with the time its message gives (the header stamp of a ROS 2
-/// message, the `timestamp` of a Foxglove one), which need not be the log time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StampedPose {
-    /// The message's stamp, nanoseconds.
-    pub stamp_ns: i64,
-    pub pose: Pose2,
 }
 
 /// The planar pose of a position and an orientation quaternion `[x, y, z, w]`:

@@ -12,6 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::frames::Pose2;
+
 /// The topic ground truth is logged on.
 pub const TOPIC: &str = "/ground_truth";
 /// Its schema name (schema encoding `jsonschema`, message encoding `json`).
@@ -25,18 +27,13 @@ pub struct GroundTruth {
     /// The image's log time, nanoseconds.
     pub stamp_ns: u64,
     /// The true pose in the robot's map frame (metres, degrees), when known.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pose_m: Option<TruePose>,
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "crate::frames::deg::option"
+    )]
+    pub pose_m: Option<Pose2>,
     pub boxes: Vec<TruthBox>,
-}
-
-/// A pose in the robot's map frame: metres, heading in degrees (REP 103).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TruePose {
-    pub x: f64,
-    pub y: f64,
-    pub theta_deg: f64,
 }
 
 /// A point on the floor in the robot's map frame, metres (REP 103).
@@ -105,7 +102,7 @@ impl GroundTruth {
             }
         }
         if let Some(p) = g.pose_m
-            && !(p.x.is_finite() && p.y.is_finite() && p.theta_deg.is_finite())
+            && !(p.x.is_finite() && p.y.is_finite() && p.theta.is_finite())
         {
             return Err("the true pose has a number that is not finite".into());
         }

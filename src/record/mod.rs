@@ -29,7 +29,8 @@ pub mod message;
 mod pixels;
 pub mod ros2;
 
-pub use decoded::{Decoded, StampedPose};
-pub use ground_truth::{GroundTruth, TruePose, TruthBox, Xy};
+pub use crate::frames::StampedPose;
+pub use decoded::Decoded;
+pub use ground_truth::{GroundTruth, TruthBox, Xy};
 pub use mcap_file::{McapMessages, RawMessage, RecordError};
 pub use message::{MessageKind, classify, decode_message};

@@ -12,9 +12,10 @@
 use byteorder::{BigEndian, LittleEndian};
 use serde::Deserialize;
 
+pub use super::decoded::Decoded;
 use super::decoded::planar_pose;
-pub use super::decoded::{Decoded, StampedPose};
 use super::pixels::{RawRows, rgb_from_rows};
+pub use crate::frames::StampedPose;
 
 /// The schemas decoded here.
 pub const IMAGE: &str = "sensor_msgs/msg/Image";

@@ -9,7 +9,6 @@ use crate::detect::Detections;
 use crate::draw;
 use crate::view::{ModelView, Pixel};
 
-pub use crate::frames::PoseDeg;
 pub use crate::pipeline::{DetectReport, StageTimings};
 
 /// The name a unit enum variant has in the JSON reports (`base_off_floor`,

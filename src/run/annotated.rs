@@ -892,7 +892,7 @@ impl Annotator {
             Some(r) if r.accepted => r.robot_pose,
             _ => p.robot_pose,
         };
-        let theta = used.theta_deg.to_radians();
+        let theta = used.through_degrees().theta;
         let pose = fg::Pose {
             position: Some(fg::Vector3 {
                 x: used.x,

@@ -682,9 +682,9 @@ impl PageFrames {
                 self.counts.push(f.index as f64, obstacles.len() as f64);
                 if let Some(r) = &p.pose_refinement {
                     let i = f.index as f64;
-                    self.refinement[0].push(i, 100.0 * r.forward_m);
-                    self.refinement[1].push(i, 100.0 * r.lateral_m);
-                    self.refinement[2].push(i, r.theta_deg);
+                    self.refinement[0].push(i, 100.0 * r.correction.x);
+                    self.refinement[1].push(i, 100.0 * r.correction.y);
+                    self.refinement[2].push(i, r.correction.theta_deg());
                 }
             }
         }
@@ -733,7 +733,7 @@ impl PageFrames {
 /// The robot pose a frame was processed at, for the plan's path: the
 /// refined one where refinement was accepted, else the logged one; `None`
 /// for a skipped frame.
-fn pose_used(f: &FrameRecord) -> Option<crate::frames::PoseDeg> {
+fn pose_used(f: &FrameRecord) -> Option<crate::frames::Pose2> {
     match &f.outcome {
         FrameOutcome::Processed(p) => Some(match &p.pose_refinement {
             Some(r) if r.accepted => r.robot_pose,

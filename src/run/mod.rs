@@ -42,7 +42,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::detect::IsolationMethod;
-use crate::frames::{FramedPose, PoseDeg, PoseFrame};
+use crate::frames::{FramedPose, Pose2, PoseFrame};
 use crate::output::AtomicFile;
 use crate::pipeline::{LoadedScene, StageTimings, run_frame};
 use crate::record;
@@ -764,12 +764,12 @@ impl FrameContext<'_> {
     fn reported_poses(
         &self,
         pose: crate::frames::FramedPose,
-    ) -> Result<(FramedPose, PoseDeg), crate::frames::PoseError> {
+    ) -> Result<(FramedPose, Pose2), crate::frames::PoseError> {
         let world = self.setup.world;
         let body = pose.body_in_world(world)?;
         Ok((
             FramedPose::from_body(&world.frame, body, PoseFrame::Vision),
-            world.frame.vision_local_to_robot(body).into(),
+            world.frame.vision_local_to_robot(body),
         ))
     }
 
@@ -779,7 +779,7 @@ impl FrameContext<'_> {
     #[allow(clippy::type_complexity)]
     fn on_the_map(
         &self,
-        logged: PoseDeg,
+        logged: Pose2,
         refinement: Option<&crate::pipeline::Refinement>,
         floor: &crate::view::floor::FloorRegion,
         trust: &crate::pipeline::FrameTrust,
@@ -792,10 +792,7 @@ impl FrameContext<'_> {
         use crate::map::{Tracked, near_hull, pose_covariance, pose_used, sighting};
         let t = self.setup.thresholds;
         let cam = self.setup.camera;
-        let pose = pose_used(
-            crate::frames::Pose2::new(logged.x, logged.y, logged.theta_deg.to_radians()),
-            refinement,
-        );
+        let pose = pose_used(logged.through_degrees(), refinement);
         let cov = pose_covariance(refinement, &t.map);
         let observe = |o: &crate::detect::Obstacle| {
             (

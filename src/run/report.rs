@@ -13,7 +13,7 @@ use std::io::Write;
 use serde::{Deserialize, Serialize};
 
 use crate::detect::{Avoidance, NotAvoided, Obstacle, Unranged};
-use crate::frames::{FramedPose, PoseDeg};
+use crate::frames::{FramedPose, Pose2};
 use crate::map::{MapSettings, MapTrack, Tracked, Tracker, View};
 use crate::pipeline::{FrameTrust, Refinement};
 
@@ -105,7 +105,8 @@ pub struct ProcessedFrame {
     /// The pose the log gives at the frame's time (interpolated), in the
     /// vision frame (world units, degrees) and the robot frame (metres).
     pub pose: FramedPose,
-    pub robot_pose: PoseDeg,
+    #[serde(with = "crate::frames::deg")]
+    pub robot_pose: Pose2,
     pub pose_refinement: Option<Refinement>,
     /// The tilt the frame was ranged with (`--track-tilt`), degrees.
     #[serde(skip_serializing_if = "Option::is_none")]

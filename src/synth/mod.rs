@@ -159,11 +159,7 @@ pub fn synthesize<W: Write + Seek>(s: &Scenario, out: W) -> Result<SynthSummary,
         let true_pose = s.world.frame.vision_local_to_robot(f.body);
         let truth = GroundTruth {
             stamp_ns: t,
-            pose_m: Some(ground_truth::TruePose {
-                x: true_pose.x,
-                y: true_pose.y,
-                theta_deg: true_pose.theta.to_degrees(),
-            }),
+            pose_m: Some(true_pose),
             boxes,
         };
         let truth_msg = serde_json::to_vec(&truth).map_err(|e| SynthError::Mcap {

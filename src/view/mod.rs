@@ -139,9 +139,23 @@ pub fn view_scene(
     pose: FramedPose,
     thresholds: &ModelLineThresholds,
 ) -> Result<ModelView, ViewError> {
-    let body = pose.body_in(&world.frame)?;
-    let raw = visible_lines(scene, camera, body);
-    Ok(finish(raw, camera, thresholds))
+    Ok(view_at(
+        scene,
+        camera,
+        pose.body_in(&world.frame)?,
+        thresholds,
+    ))
+}
+
+/// [`view_scene`] from the robot's pose in the vision frame's own axes
+/// (metres, radians; [`FramedPose::body_in`]), for a caller that holds it.
+pub fn view_at(
+    scene: &Scene,
+    camera: &Camera,
+    body: Pose2,
+    thresholds: &ModelLineThresholds,
+) -> ModelView {
+    finish(visible_lines(scene, camera, body), camera, thresholds)
 }
 
 /// Post-process raw visible lines into a [`ModelView`].

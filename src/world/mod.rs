@@ -508,7 +508,7 @@ fn expand(p: &PolyhedronSpec, m: f64) -> PolyhedronModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frames::VisionPose;
+    use crate::frames::FramedPose;
 
     fn spanagel() -> World {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/spanagel-5th.ron");
@@ -554,20 +554,16 @@ mod tests {
         // 877.1..1079.1, 0.2 in thick). Both are 49 - 0.2 = 48.8 in away.
         let w = spanagel();
         let m = 0.0254;
-        let body = w.frame.vision_local(VisionPose {
-            x: 49.0,
-            y: 1000.0,
-            theta_deg: 0.0,
-        });
+        let body = FramedPose::vision(49.0, 1000.0, 0.0)
+            .body_in(&w.frame)
+            .unwrap();
         let (l, r) = w.lateral_walls(body, 0.8636);
         assert!((l.unwrap() - 48.8 * m).abs() < 1e-9, "{l:?}");
         assert!((r.unwrap() + 48.8 * m).abs() < 1e-9, "{r:?}");
         // Turned to face the x = 0 wall from 30 in away: the hall runs left-right.
-        let facing = w.frame.vision_local(VisionPose {
-            x: 30.0,
-            y: 1000.0,
-            theta_deg: 90.0,
-        });
+        let facing = FramedPose::vision(30.0, 1000.0, 90.0)
+            .body_in(&w.frame)
+            .unwrap();
         let (l, r) = w.lateral_walls(facing, 0.8636);
         assert!(l.unwrap() > 1.0 && r.unwrap() < -1.0, "{l:?} {r:?}");
     }
