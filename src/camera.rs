@@ -1265,7 +1265,7 @@ fn mounting_offsets(mo: &Mounting, source: MountingSource, out: &mut Vec<Issue>)
 }
 
 /// Deepest element nesting accepted in a URDF file.
-pub const MAX_URDF_DEPTH: usize = 64;
+pub(crate) const MAX_URDF_DEPTH: usize = 64;
 
 /// The line where XML elements first nest deeper than `max`, if they do.
 /// A tag scan, not a parser: comments, processing instructions,

@@ -36,6 +36,76 @@
 //! assert_eq!(report.detections.obstacles.len(), 2);
 //! let json = serde_json::to_string_pretty(&report)?; // what `detect --json` writes
 //! # assert!(json.contains("\"obstacles\""));
+//! // Written whole or not at all, and the overlay `detect -o` draws.
+//! let out = tempfile::tempdir()?;
+//! modelsight::write_atomic(&out.path().join("detections.json"), json.as_bytes())?;
+//! let overlay = modelsight::detection_overlay(
+//!     &frame,
+//!     &loaded.camera,
+//!     &report.model_lines,
+//!     Some(&report.floor_region),
+//!     &report.detections,
+//! );
+//! assert_eq!(overlay.dimensions(), frame.dimensions());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Reading a log ([`McapMessages`], streamed message by message, and
+//! [`decode_message`], which gives camera frames and robot poses alike):
+//!
+//! ```
+//! use modelsight::{Decoded, McapMessages, MessageKind, classify, decode_message};
+//!
+//! let log = concat!(env!("CARGO_MANIFEST_DIR"), "/runs/hallway-demo.mcap");
+//! let (mut frames, mut poses) = (0, 0);
+//! for m in McapMessages::open(log.as_ref())? {
+//!     let m = m?;
+//!     let Some(kind) = classify(&m.schema_name, &m.schema_encoding, &m.message_encoding) else {
+//!         continue; // ground truth, or a channel nothing here decodes
+//!     };
+//!     match decode_message(&m, None)? {
+//!         Decoded::Frame(image) => {
+//!             assert_eq!(kind, MessageKind::Image);
+//!             assert_eq!(image.dimensions(), (646, 486));
+//!             frames += 1;
+//!         }
+//!         // The robot's pose in its global frame: metres, radians (REP 103).
+//!         Decoded::Pose(p) => {
+//!             assert!(p.pose.is_finite());
+//!             poses += 1;
+//!         }
+//!     }
+//! }
+//! assert_eq!((frames, poses), (51, 51));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Running a batch ([`execute`] over a [`RunSpec`]: every frame of the logs
+//! paired with its pose and run through the pipeline) writes `report.json`
+//! and `timings.json` atomically, and returns the totals; [`run::FrameSink`]s
+//! given to [`run::execute_with`] see every frame as well (the HTML page,
+//! the annotated log):
+//!
+//! ```
+//! use modelsight::{RunSpec, SceneFiles, Silent, execute};
+//! use std::path::Path;
+//! use std::sync::atomic::AtomicBool;
+//!
+//! let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+//! let scene = SceneFiles::new(
+//!     &repo.join("worlds/spanagel-5th.ron"),
+//!     &repo.join("cameras/yamabico-jvc.ron"),
+//! )
+//! .load()?;
+//! let spec = RunSpec::new(vec![repo.join("tests/data/mcap/run_dev8.mcap")]);
+//! let out = tempfile::tempdir()?;
+//! let never = AtomicBool::new(false); // set it (from a signal) to stop early
+//! let summary = execute(&spec, &scene, out.path(), &Silent, &never)?;
+//! assert!(summary.complete);
+//! assert_eq!(summary.report, out.path().join("report.json"));
+//! assert_eq!(summary.totals.frames, 8);
+//! let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary.report)?)?;
+//! assert_eq!(report["frames"].as_array().map(Vec::len), Some(8));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
@@ -90,12 +160,15 @@ pub mod world;
 pub use camera::Camera;
 pub use config::{Diagnostic, LoadError};
 pub use detect::{Detections, IsolationMethod, Obstacle, detect};
-pub use frames::{FramedPose, Pose2, PoseFrame};
+pub use frames::{FramedPose, Pose2, PoseFrame, StampedPose};
+pub use output::write_atomic;
 pub use pipeline::{
     DetectReport, LoadedScene, PipelineError, SceneFiles, Setup, StageTimings, run_frame,
 };
 pub use pixel::Pixel;
+pub use record::{Decoded, McapMessages, MessageKind, RawMessage, classify, decode_message};
 pub use report::detection_overlay;
+pub use run::{RunError, RunSpec, RunSummary, Silent, execute};
 pub use thresholds::Thresholds;
 pub use view::scene::Scene;
 pub use view::{ModelLine, ModelView, view_scene};

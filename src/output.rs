@@ -23,7 +23,7 @@ pub fn hold_temporary(path: &Path) {
 }
 
 /// `path` is renamed into place or removed: no longer temporary.
-pub fn release_temporary(path: &Path) {
+pub(crate) fn release_temporary(path: &Path) {
     let mut t = temporaries();
     if let Some(k) = t.iter().rposition(|p| p == path) {
         t.swap_remove(k);

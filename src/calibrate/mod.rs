@@ -21,7 +21,7 @@
 //!   (its standard error from the information matrix beyond
 //!   `calibration.sigma_max_*`) keeps the camera file's value and is reported
 //!   as not constrained, never guessed;
-//! - [`track`] estimates the tilt frame by frame and smooths it over time, for
+//! - `track` estimates the tilt frame by frame and smooths it over time, for
 //!   robots whose tilt rocks as they drive (`run --track-tilt`);
 //! - [`camera_file`] writes the result into the user's camera file, changing
 //!   only the estimated fields.
@@ -37,7 +37,7 @@
 
 pub mod camera_file;
 mod solve;
-pub mod track;
+pub(crate) mod track;
 
 use image::RgbImage;
 use nalgebra::Matrix4;

@@ -20,7 +20,7 @@ use super::{Observation, prepare, settings};
 
 /// One frame's own tilt.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct FrameTilt {
+pub(crate) struct FrameTilt {
     pub index: u64,
     /// Log time, nanoseconds.
     pub stamp_ns: u64,
@@ -69,7 +69,7 @@ pub fn frame_tilt(s: &Setup<'_>, o: &Observation) -> FrameTilt {
 
 /// What a frame was ranged with.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TiltUsed {
+pub(crate) struct TiltUsed {
     /// The tilt used, degrees.
     pub tilt_deg: f64,
     /// `smoothed` (from the frame and its neighbours) or `file` (no frame
@@ -79,7 +79,7 @@ pub struct TiltUsed {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum TiltSource {
+pub(crate) enum TiltSource {
     Smoothed,
     File,
 }

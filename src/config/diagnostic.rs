@@ -73,7 +73,7 @@ impl Issue {
     }
 
     /// Point at the field name at `path`.
-    pub fn at_key(mut self, path: impl Into<String>, label: impl Into<String>) -> Issue {
+    pub(crate) fn at_key(mut self, path: impl Into<String>, label: impl Into<String>) -> Issue {
         self.places.push((Anchor::Key(path.into()), label.into()));
         self
     }
@@ -88,7 +88,7 @@ impl Issue {
         self
     }
 
-    pub fn is_error(&self) -> bool {
+    pub(crate) fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
 }
@@ -136,7 +136,7 @@ impl Diagnostic {
     }
 
     /// A diagnostic about a file as a whole (cannot read it, unknown kind).
-    pub fn whole_file(file: &str, issue: Issue) -> Diagnostic {
+    pub(crate) fn whole_file(file: &str, issue: Issue) -> Diagnostic {
         Diagnostic::new(issue, file, (0, 0), Vec::new(), Arc::new(String::new()))
     }
 
@@ -219,7 +219,7 @@ pub fn line_col(text: &str, at: usize) -> (usize, usize) {
 /// [`line_col`] of offsets that only increase, in one pass over the text
 /// (locating every element of a long list with `line_col` would scan the
 /// text from its start for each: quadratic).
-pub struct LineCursor<'a> {
+pub(crate) struct LineCursor<'a> {
     text: &'a str,
     at: usize,
     line: usize,
@@ -257,7 +257,7 @@ impl<'a> LineCursor<'a> {
 }
 
 /// Byte offset of 1-based (line, column).
-pub fn offset_of(text: &str, line: usize, col: usize) -> usize {
+pub(crate) fn offset_of(text: &str, line: usize, col: usize) -> usize {
     let mut off = 0;
     for (i, l) in text.split_inclusive('\n').enumerate() {
         if i + 1 == line {

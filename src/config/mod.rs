@@ -85,7 +85,7 @@ pub enum LoadError {
 }
 
 /// Largest data file we agree to read (a world of the Spanagel size is ~200 KiB).
-pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+pub(crate) const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
 
 impl Document {
     /// Read `path` as UTF-8 text.
@@ -280,7 +280,7 @@ fn next_token_end(text: &str, start: usize) -> usize {
 /// "did you mean `x`?" when a candidate is close, else the list of allowed names.
 /// A pixel field that is now an angle of view (`x_px` where `x_deg` is
 /// expected: thresholds files before issue 33) says how to convert it.
-pub fn suggest(found: &str, expected: &[&str], what: &str) -> String {
+pub(crate) fn suggest(found: &str, expected: &[&str], what: &str) -> String {
     if let Some(stem) = found.strip_suffix("_px") {
         let deg = format!("{stem}_deg");
         if expected.contains(&deg.as_str()) {

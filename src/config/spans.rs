@@ -14,7 +14,7 @@
 use std::sync::Arc;
 
 /// Byte range `[start, end)` in the source text.
-pub type ByteSpan = (usize, usize);
+pub(crate) type ByteSpan = (usize, usize);
 
 /// A tokenized RON document that resolves paths to spans.
 #[derive(Debug, Clone)]

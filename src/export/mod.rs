@@ -1,5 +1,5 @@
 //! A world's surfaces for simulators and viewers: an SDF world for Gazebo
-//! ([`sdf`]) and binary glTF 2.0 ([`gltf`]).
+//! (`sdf`) and binary glTF 2.0 ([`gltf`]).
 //!
 //! Both start from the same [`Surfaces`]: every face of
 //! [`Scene::build`](crate::view::scene::Scene::build) (the 2-D+ surface rules
@@ -20,7 +20,7 @@
 //! in fixed formats, no maps with a random order, no time stamps).
 
 pub mod gltf;
-pub mod sdf;
+pub(crate) mod sdf;
 
 use std::collections::BTreeSet;
 
@@ -157,7 +157,7 @@ impl Surfaces {
     }
 
     /// Number of faces, all instances.
-    pub fn face_count(&self) -> usize {
+    pub(crate) fn face_count(&self) -> usize {
         self.instances.iter().map(|i| i.faces.len()).sum()
     }
 }
@@ -174,7 +174,7 @@ pub fn export(world: &World, format: Format) -> Result<Vec<u8>, ExportError> {
 /// `name` with every character other than ASCII letters, digits, `_`, `-`
 /// and `.` replaced by `_`; never empty, never starting with `__` (SDF
 /// reserves those names).
-pub fn sanitize(name: &str) -> String {
+pub(crate) fn sanitize(name: &str) -> String {
     let mut s: String = name
         .chars()
         .map(|c| {
@@ -196,7 +196,7 @@ pub fn sanitize(name: &str) -> String {
 
 /// Sanitized names, unique: a repeat gets the first free `_2`, `_3`, ...
 /// Names in [`RESERVED`] are taken from the start.
-pub fn unique_names<'a>(names: impl Iterator<Item = &'a str>) -> Vec<String> {
+pub(crate) fn unique_names<'a>(names: impl Iterator<Item = &'a str>) -> Vec<String> {
     let mut used: BTreeSet<String> = RESERVED.iter().map(|s| s.to_string()).collect();
     names
         .map(|n| {
@@ -227,7 +227,7 @@ pub fn kind_name(kind: SurfaceKind) -> &'static str {
 }
 
 /// Surface kinds in the fixed order of the exports.
-pub const KINDS: [SurfaceKind; 4] = [
+pub(crate) const KINDS: [SurfaceKind; 4] = [
     SurfaceKind::Floor,
     SurfaceKind::Ceiling,
     SurfaceKind::Wall,
@@ -236,7 +236,7 @@ pub const KINDS: [SurfaceKind; 4] = [
 
 /// The base colour (linear RGB) of a surface kind: a light grey floor, white
 /// ceiling, beige walls, a pale yellow for patches (lights).
-pub fn kind_colour(kind: SurfaceKind) -> [f64; 3] {
+pub(crate) fn kind_colour(kind: SurfaceKind) -> [f64; 3] {
     match kind {
         SurfaceKind::Floor => [0.45, 0.45, 0.42],
         SurfaceKind::Ceiling => [0.9, 0.9, 0.9],

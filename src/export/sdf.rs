@@ -31,14 +31,14 @@ use super::{ExportError, ExportFace, Surfaces, kind_colour, kind_name};
 pub const THICKNESS_M: f64 = 0.01;
 
 /// The SDF version written.
-pub const SDF_VERSION: &str = "1.9";
+pub(crate) const SDF_VERSION: &str = "1.9";
 
 /// The name of the world's light (no model gets it).
-pub const LIGHT_NAME: &str = "modelsight_light";
+pub(crate) const LIGHT_NAME: &str = "modelsight_light";
 
 /// The primitive geometry of one face.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Solid {
+pub(crate) enum Solid {
     /// A box centred at `pose`'s position, its edges along `pose`'s axes.
     Box { pose: Pose, size: [f64; 3] },
     /// `points` (in `pose`'s x-y plane) extruded `height` along its +z.
@@ -211,7 +211,7 @@ fn fixed(v: f64, decimals: usize) -> String {
 }
 
 /// The slab of face `f`, `t` thick (see the module docs).
-pub fn solid_of(f: &ExportFace, t: f64) -> Solid {
+pub(crate) fn solid_of(f: &ExportFace, t: f64) -> Solid {
     let n = f.normal;
     // The slab spans [lo, lo + t] along the normal: behind a face with a front.
     let lo = if f.front_known { -t } else { -t / 2.0 };

@@ -147,7 +147,7 @@ impl Pose2 {
     /// the annotated log take of a frame's reported pose (they read it in
     /// degrees before reports kept radians inside, and keep its last digits
     /// so their outputs stay byte-identical).
-    pub fn through_degrees(&self) -> Pose2 {
+    pub(crate) fn through_degrees(&self) -> Pose2 {
         Pose2::from_deg(self.x, self.y, self.theta_deg())
     }
 
@@ -245,7 +245,7 @@ pub fn check_pose_numbers(
 }
 
 /// Wrap an angle to (-pi, pi].
-pub fn normalize_angle(a: f64) -> f64 {
+pub(crate) fn normalize_angle(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;
     let mut r = a.rem_euclid(two_pi);
     if r > std::f64::consts::PI {

@@ -42,7 +42,7 @@ pub enum JpegError {
 }
 
 /// Whether `bytes` start as a JPEG does (start-of-image, then a marker).
-pub fn is_jpeg(bytes: &[u8]) -> bool {
+pub(crate) fn is_jpeg(bytes: &[u8]) -> bool {
     bytes.starts_with(&[0xFF, 0xD8, 0xFF])
 }
 

@@ -47,7 +47,7 @@ pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
 /// or device is refused with its own words (a reader that needs a file's
 /// length or reads it twice would otherwise wait on a FIFO forever, or read
 /// `/dev/zero` without end).
-pub fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
+pub(crate) fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         return Err(std::io::Error::other(format!(

@@ -1,12 +1,12 @@
 //! Obstacles in the world: the obstacles of a run's frames associated into
 //! tracks on the floor of the map, each with the uncertainty its sightings
-//! leave ([`tracker`]), scored against ground truth ([`score`]), drawn on the
-//! world's plan ([`plan`]), and added to the world as boxes ([`add`]).
+//! leave (`tracker`), scored against ground truth (`score`), drawn on the
+//! world's plan (`plan`), and added to the world as boxes ([`add`]).
 //!
 //! Each frame's obstacles become [`Sighting`]s where the pipeline ran
-//! ([`sighting`](mod@sighting): the physics of the measurement gives each its covariance),
+//! (`sighting`: the physics of the measurement gives each its covariance),
 //! and each frame that can be trusted gets its [`View`] (the floor it could
-//! see, [`view`]). Both go into the frame's record in `report.json`, and the
+//! see, `view`). Both go into the frame's record in `report.json`, and the
 //! tracker reads them back from there ([`Tracker::take_line`]): the run, a
 //! shard and `report merge` track from the same bytes, so a sharded run's
 //! merged map is the unsharded run's. Each obstacle's `track` in the record
@@ -15,13 +15,13 @@
 //! Docs: `docs/map.md`.
 
 pub mod add;
-pub mod order;
-pub mod plan;
-pub mod score;
-pub mod sighting;
-pub mod track;
-pub mod tracker;
-pub mod view;
+pub(crate) mod order;
+pub(crate) mod plan;
+pub(crate) mod score;
+pub(crate) mod sighting;
+pub(crate) mod track;
+pub(crate) mod tracker;
+pub(crate) mod view;
 
 use serde::{Deserialize, Serialize};
 
@@ -52,7 +52,7 @@ pub struct Tracked<T> {
 
 impl<T> Tracked<T> {
     /// An obstacle the map does not take (too far to be trusted).
-    pub fn untracked(item: T) -> Tracked<T> {
+    pub(crate) fn untracked(item: T) -> Tracked<T> {
         Tracked {
             item,
             sighting: None,
@@ -71,7 +71,7 @@ impl<T> std::ops::Deref for Tracked<T> {
 
 /// What the tracker reads of a frame record (`report.json`'s frame line).
 #[derive(Debug, Clone, Deserialize)]
-pub struct FrameObs {
+pub(crate) struct FrameObs {
     pub index: u64,
     pub stamp_ns: u64,
     #[serde(default)]
@@ -86,7 +86,7 @@ pub struct FrameObs {
 
 /// An obstacle as the tracker reads it back.
 #[derive(Debug, Clone, Deserialize)]
-pub struct ObsItem {
+pub(crate) struct ObsItem {
     pub width_m: f64,
     pub height_m: f64,
     #[serde(default)]
@@ -98,14 +98,14 @@ pub struct ObsItem {
 /// A frame's truth as the tracker reads it: the boxes and which obstacle
 /// (index into `obstacles`) matched which box.
 #[derive(Debug, Clone, Deserialize)]
-pub struct TruthObs {
+pub(crate) struct TruthObs {
     pub boxes: Vec<TruthBox>,
     #[serde(default)]
     pub matches: Vec<MatchObs>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
-pub struct MatchObs {
+pub(crate) struct MatchObs {
     pub truth: usize,
     pub obstacle: usize,
 }
@@ -118,7 +118,7 @@ const TRACK_KEY: &str = "\"track\":";
 
 /// `line` with the value after each `"track":` replaced by `ids`' in turn;
 /// `None` when their numbers differ.
-pub fn fill_tracks(line: &str, ids: &[Option<u32>]) -> Option<String> {
+pub(crate) fn fill_tracks(line: &str, ids: &[Option<u32>]) -> Option<String> {
     let mut out = String::with_capacity(line.len() + 4 * ids.len());
     let mut rest = line;
     let mut next = ids.iter();
@@ -150,7 +150,7 @@ pub fn fill_tracks(line: &str, ids: &[Option<u32>]) -> Option<String> {
 /// A writer that passes report text on with each `"track":` value in
 /// `aliases` replaced by what it maps to (line by line: a frame record is
 /// one line).
-pub struct RenameTracks<'a> {
+pub(crate) struct RenameTracks<'a> {
     out: &'a mut dyn std::io::Write,
     aliases: &'a std::collections::BTreeMap<u32, u32>,
     line: Vec<u8>,
@@ -200,7 +200,7 @@ impl std::io::Write for RenameTracks<'_> {
 }
 
 /// `line` with each `"track":N` whose N is in `aliases` naming what it maps to.
-pub fn rename_tracks(line: &str, aliases: &std::collections::BTreeMap<u32, u32>) -> String {
+pub(crate) fn rename_tracks(line: &str, aliases: &std::collections::BTreeMap<u32, u32>) -> String {
     let mut out = String::with_capacity(line.len());
     let mut rest = line;
     while let Some(i) = rest.find(TRACK_KEY) {

@@ -38,7 +38,7 @@ impl<T> Default for TimeOrder<T> {
 
 impl<T> TimeOrder<T> {
     /// Holding at most `held_max` frames (at least one).
-    pub fn with_limit(held_max: usize) -> TimeOrder<T> {
+    pub(crate) fn with_limit(held_max: usize) -> TimeOrder<T> {
         TimeOrder {
             untracked: BTreeMap::new(),
             tracked: BTreeMap::new(),

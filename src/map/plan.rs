@@ -18,19 +18,19 @@ use crate::world::plan::{Frame, Plan, PlanOptions, Style, xml};
 
 /// How deep a track's footprint is drawn when no depth is known, metres:
 /// a slab marking the front face (as the annotated log's cubes are).
-pub const FACE_SLAB_M: f64 = 0.05;
+pub(crate) const FACE_SLAB_M: f64 = 0.05;
 
 /// A truth box to outline: its id, its footprint's corners (map frame,
 /// metres) and whether it moves.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TruthOutline {
+pub(crate) struct TruthOutline {
     pub id: String,
     pub corners: Vec<[f64; 2]>,
     pub moving: bool,
 }
 
 /// What the plan shows besides the world.
-pub struct RunPlan<'a> {
+pub(crate) struct RunPlan<'a> {
     pub tracks: &'a [MapTrack],
     /// The robot's path: seconds since the first frame, and the map-frame
     /// position of each frame, in time order.
@@ -41,7 +41,7 @@ pub struct RunPlan<'a> {
 }
 
 /// Colour and dashing of a track by its status.
-pub fn status_style(s: TrackStatus) -> Style {
+pub(crate) fn status_style(s: TrackStatus) -> Style {
     match s {
         TrackStatus::Confirmed => Style::line("#d62728", 0.3).filled("#d62728", 0.6),
         TrackStatus::Tentative => Style::line("#8c8c8c", 0.25).dashed(),
@@ -50,7 +50,7 @@ pub fn status_style(s: TrackStatus) -> Style {
     }
 }
 
-pub fn status_name(s: TrackStatus) -> &'static str {
+pub(crate) fn status_name(s: TrackStatus) -> &'static str {
     match s {
         TrackStatus::Confirmed => "confirmed",
         TrackStatus::Tentative => "tentative",
@@ -61,7 +61,7 @@ pub fn status_name(s: TrackStatus) -> &'static str {
 
 /// The colour of time `u` in 0..1 along the path: dark blue at the start,
 /// through green, to yellow at the end.
-pub fn time_colour(u: f64) -> String {
+pub(crate) fn time_colour(u: f64) -> String {
     const STOPS: [[f64; 3]; 3] = [
         [33.0, 49.0, 140.0],
         [33.0, 160.0, 120.0],
@@ -95,7 +95,7 @@ pub fn ellipse_95(cov: [[f64; 2]; 2]) -> ([f64; 2], f64) {
 const PATH_SEGMENTS_MAX: usize = 400;
 
 /// The plan as SVG text.
-pub fn run_plan_svg(world: &World, p: &RunPlan) -> String {
+pub(crate) fn run_plan_svg(world: &World, p: &RunPlan) -> String {
     let mut plan = Plan::new(world, PlanOptions::default());
     // The path, coloured by time.
     let n = p.path.len();
@@ -217,7 +217,7 @@ pub(crate) const MOVING_OUTLINES_MAX: usize = 200;
 /// What the plan view gathers of a report's frames, read one at a time:
 /// the path and the truth boxes, thinned so its size is bounded whatever
 /// the run's length.
-pub struct PlanFrames {
+pub(crate) struct PlanFrames {
     t0: Option<u64>,
     /// (frame stamp, map-frame position) of the pose each frame used.
     path: Vec<(u64, (u64, [f64; 2]))>,

@@ -27,7 +27,7 @@ use crate::report::Spread;
 pub const RULE: &str = "a track belongs to the truth box most of its sightings matched (none if more matched nothing); confirmed and gone tracks count, tentative and moving ones apart; a static box is found once with exactly one counted track, duplicated with more, missed with none; a counted track of no static box is false; the error is to the box's true front-face centre, the 95% ellipse holds the truth when e^T P^-1 e <= 5.991";
 
 /// Chi-square's 95% quantile with 2 degrees of freedom.
-pub const CHI2_95_2DOF: f64 = 5.991;
+pub(crate) const CHI2_95_2DOF: f64 = 5.991;
 
 /// A track with what the score needs of its sightings.
 #[derive(Debug, Clone)]

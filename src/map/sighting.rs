@@ -54,7 +54,7 @@ impl Sighting {
         Vector2::new(self.position_m.x, self.position_m.y)
     }
 
-    pub fn cov(&self) -> Matrix2<f64> {
+    pub(crate) fn cov(&self) -> Matrix2<f64> {
         let c = self.cov_m2;
         Matrix2::new(c[0][0], c[0][1], c[1][0], c[1][1])
     }
@@ -279,7 +279,7 @@ pub fn near_hull(o: &Obstacle, camera: &Camera, pose: Pose2) -> Option<NearHull>
 }
 
 /// A length rounded to the millimetre (what the report keeps of outlines).
-pub fn round_mm(v: f64) -> f64 {
+pub(crate) fn round_mm(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
 }
 

@@ -137,7 +137,7 @@ pub fn inside(poly: &[[f64; 2]], p: Xy) -> bool {
 
 /// The bearing interval (radians, from `from`) and nearest distance of the
 /// segment `a`-`b`.
-pub fn bearings(from: Xy, a: Xy, b: Xy) -> (f64, f64, f64) {
+pub(crate) fn bearings(from: Xy, a: Xy, b: Xy) -> (f64, f64, f64) {
     let ba = (a.y - from.y).atan2(a.x - from.x);
     let bb = (b.y - from.y).atan2(b.x - from.x);
     // Unwrapped so that the interval is the short way round.

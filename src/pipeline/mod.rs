@@ -272,7 +272,7 @@ fn scored_model_lines(view: &ModelView) -> Vec<ModelLine> {
 
 /// A frame's image lines, as every stage after them sees them.
 #[derive(Debug, Clone)]
-pub struct FrameLines {
+pub(crate) struct FrameLines {
     /// Every fitted line, moved into the ideal (undistorted) image.
     pub lines: Vec<ImageLine>,
     /// The frame's measured noise, grey levels ([`crate::vision::noise_sigma`]).
@@ -286,7 +286,7 @@ pub struct FrameLines {
 /// to the frame's own noise (never below the file's levels), lines fitted,
 /// then undistorted and classed vertical by the plumb line ([`orient_to_plumb`]). What [`run_frame`] starts with, and what camera
 /// calibration reads.
-pub fn frame_lines(s: &Setup<'_>, frame: &RgbImage) -> FrameLines {
+pub(crate) fn frame_lines(s: &Setup<'_>, frame: &RgbImage) -> FrameLines {
     let noise_sigma = noise_sigma(frame);
     let thresholds = s.thresholds.for_camera(s.camera).for_noise(noise_sigma);
     let params = LineParams::from_thresholds(&thresholds);
@@ -492,7 +492,7 @@ impl UnknownReason {
 
 impl FrameTrust {
     /// Judge a frame by its image lines against the model lines of the pose used.
-    pub fn assess(
+    pub(crate) fn assess(
         lines: &[ImageLine],
         model: &[ModelLine],
         noise_sigma: f64,
@@ -536,7 +536,7 @@ impl FrameTrust {
 
     /// Add what is known of the pose: where it lies (`placement`, which
     /// outranks every other reason), and whether refinement doubts it.
-    pub fn judge_pose(
+    pub(crate) fn judge_pose(
         &mut self,
         placement: Option<(UnknownReason, String)>,
         refinement: Option<&Refinement>,

@@ -79,13 +79,13 @@ impl<'a> Fields<'a> {
     }
 
     /// Bytes with a `u32` length.
-    pub fn bytes_u32(&mut self, field: &str) -> Result<&'a [u8], String> {
+    pub(crate) fn bytes_u32(&mut self, field: &str) -> Result<&'a [u8], String> {
         let n = self.u32(field)?;
         self.take(n as u64, field)
     }
 
     /// Bytes with a `u64` length.
-    pub fn bytes_u64(&mut self, field: &str) -> Result<&'a [u8], String> {
+    pub(crate) fn bytes_u64(&mut self, field: &str) -> Result<&'a [u8], String> {
         let n = self.u64(field)?;
         self.take(n, field)
     }
@@ -109,7 +109,7 @@ impl<'a> Fields<'a> {
     }
 
     /// A map of strings to strings.
-    pub fn string_map(&mut self, field: &str) -> Result<(), String> {
+    pub(crate) fn string_map(&mut self, field: &str) -> Result<(), String> {
         self.entries(field, |f| {
             f.string("key")?;
             f.string("value").map(|_| ())
@@ -117,7 +117,7 @@ impl<'a> Fields<'a> {
     }
 
     /// A map or array of fixed-size entries (`entry_bytes` each).
-    pub fn fixed_entries(&mut self, field: &str, entry_bytes: u64) -> Result<(), String> {
+    pub(crate) fn fixed_entries(&mut self, field: &str, entry_bytes: u64) -> Result<(), String> {
         self.entries(field, |f| f.take(entry_bytes, field).map(|_| ()))
     }
 

@@ -276,7 +276,7 @@ impl<R: Read> McapMessages<R> {
     /// have, by `map` (this file's [`TimeMap`]): of the chunk being handed
     /// out, its messages still to come (their times are known once it is
     /// decompressed), and of the file after it, what the map says.
-    pub fn earliest_unread(&self, map: &TimeMap) -> u64 {
+    pub(crate) fn earliest_unread(&self, map: &TimeMap) -> u64 {
         match &self.chunk {
             Some(c) => c
                 .earliest

@@ -8,7 +8,6 @@ use super::mcap_file::RawMessage;
 use super::{foxglove, ros2};
 
 pub use super::decoded::Decoded;
-pub use crate::frames::StampedPose;
 
 /// What a channel carries, as far as modelsight is concerned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -25,7 +25,7 @@ pub mod foxglove;
 pub mod ground_truth;
 mod layout;
 pub mod mcap_file;
-pub mod message;
+pub(crate) mod message;
 mod pixels;
 pub mod ros2;
 

@@ -15,7 +15,6 @@ use serde::Deserialize;
 pub use super::decoded::Decoded;
 use super::decoded::planar_pose;
 use super::pixels::{RawRows, rgb_from_rows};
-pub use crate::frames::StampedPose;
 
 /// The schemas decoded here.
 pub const IMAGE: &str = "sensor_msgs/msg/Image";

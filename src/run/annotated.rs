@@ -66,12 +66,12 @@ pub const MAP_FRAME: &str = "map";
 pub const BASE_FRAME: &str = "base_link";
 /// The camera's optical frame (z forward, x right, y down), what
 /// `modelsight synth` names its images' `frame_id`.
-pub const CAMERA_FRAME: &str = "camera";
+pub(crate) const CAMERA_FRAME: &str = "camera";
 
 /// Obstacles are measured on their front face only; the cube drawn for one
 /// is this deep behind that face (a slab marking the face, not a guess at
 /// the box's depth).
-pub const OBSTACLE_DEPTH_M: f64 = 0.05;
+pub(crate) const OBSTACLE_DEPTH_M: f64 = 0.05;
 /// How far ahead of the farthest obstacle the shifted path is drawn, metres.
 const PATH_BEYOND_M: f64 = 1.0;
 
@@ -121,7 +121,7 @@ type ImageChannelKey = (String, String, String, Arc<[u8]>, String);
 /// and encoded on the worker threads (`Annotator`), and written (and
 /// zstd-compressed) by a thread of the file's own (`LogThread`), in log
 /// order, so neither is on the run's writer thread.
-pub struct AnnotatedSink {
+pub(crate) struct AnnotatedSink {
     annotator: Arc<Annotator>,
     log: LogThread,
     /// The last image's log time: the final map is written at it.
@@ -647,7 +647,7 @@ fn identity_pose(x: f64, y: f64, z: f64) -> fg::Pose {
 }
 
 /// The robot-frame box of an obstacle: centre and size (x forward, y left, z up).
-pub fn obstacle_cube(o: &Obstacle, camera_forward_m: f64) -> ([f64; 3], [f64; 3]) {
+pub(crate) fn obstacle_cube(o: &Obstacle, camera_forward_m: f64) -> ([f64; 3], [f64; 3]) {
     let front = camera_forward_m + o.range_m;
     (
         [

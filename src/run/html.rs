@@ -19,7 +19,7 @@
 //! keeps every frame of its own that the whole run keeps (its frames of a
 //! kind are fewer at every level, so its lowest level is no higher), which
 //! lets `report merge` make the whole run's page from the shards' images
-//! ([`super::merge_page`]).
+//! (`super::merge_page`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -66,7 +66,7 @@ impl Default for HtmlOptions {
 
 /// Why the page could not be made.
 #[derive(Debug, thiserror::Error)]
-pub enum HtmlError {
+pub(crate) enum HtmlError {
     #[error("cannot encode the PNG {file}: {source}")]
     Png {
         file: String,
@@ -89,7 +89,7 @@ pub fn sink(dir: &Path, options: HtmlOptions, camera: &Camera) -> Box<dyn FrameS
 }
 
 /// [`sink`], with the plan view of the run on `world` (the map's tracks,
-/// the path, the truth; [`crate::map::plan::html_section`]).
+/// the path, the truth; `crate::map::plan::html_section`).
 pub fn sink_with_world(
     dir: &Path,
     options: HtmlOptions,
@@ -752,7 +752,7 @@ fn obstacles_of(f: &FrameRecord) -> &[crate::map::Tracked<crate::detect::Obstacl
 }
 
 /// Text made safe for HTML, in elements and in quoted attributes.
-pub fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

@@ -316,7 +316,7 @@ impl RunManifest {
     /// have a schema modelsight reads, a topic left out must be
     /// unambiguous, and some file must be readable. Files that cannot be
     /// read are findings too.
-    pub fn check_inputs(&self) -> Vec<Issue> {
+    pub(crate) fn check_inputs(&self) -> Vec<Issue> {
         let mut issues = self.check_scene_files();
         issues.extend(self.check_topics());
         issues

@@ -6,7 +6,7 @@
 //! run, and a device or FIFO given as a report is refused.
 //!
 //! Where the shards wrote their page and annotated log, the merge writes the
-//! whole run's ones too ([`super::merge_page`], and the annotated log in `merge_annotated`).
+//! whole run's ones too (`super::merge_page`, and the annotated log in `merge_annotated`).
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

@@ -1,14 +1,14 @@
 //! Recorded runs: the pipeline over MCAP logs, frame by frame in log order,
 //! into a reproducible report.
 //!
-//! A run finds each file's channels from its summary ([`scan`]), skims
+//! A run finds each file's channels from its summary (`scan`), skims
 //! each file for when its messages come, then streams each once
 //! (`stream`): it hashes the file, follows the poses and the ground truth,
-//! gives each image of the chosen topic the pose at its log time ([`sync`])
+//! gives each image of the chosen topic the pose at its log time (`sync`)
 //! once every message near that time is read, runs
 //! [`crate::pipeline::run_frame`] on the frames in parallel, and writes each
 //! frame's record in log order ([`report`]), scored against the truth when
-//! the log carries some ([`score`]). Memory holds a short queue of frames,
+//! the log carries some (`score`). Memory holds a short queue of frames,
 //! whatever the log's length.
 //!
 //! The report is the same bytes for the same inputs whatever the number of
@@ -20,20 +20,20 @@ pub mod by_file;
 pub mod collect;
 pub mod html;
 mod logs;
-pub mod manifest;
+pub(crate) mod manifest;
 pub mod merge;
 mod merge_annotated;
 mod merge_error;
-pub mod merge_page;
+pub(crate) mod merge_page;
 pub mod mounting;
 mod page_material;
 pub mod report;
-pub mod scan;
-pub mod score;
+pub(crate) mod scan;
+pub(crate) mod score;
 mod sink;
 mod spec;
 mod stream;
-pub mod sync;
+pub(crate) mod sync;
 mod thumbnail;
 
 use std::collections::BTreeMap;

@@ -7,7 +7,7 @@
 //! the run's tilt or roll differs from the camera file's by more than
 //! `calibration.check_tilt_deg` / `check_roll_deg`; it changes nothing.
 //! The track ranges every frame with its own tilt, smoothed over time
-//! ([`crate::calibrate::track`]). The report's settings record both, and
+//! (`crate::calibrate::track`). The report's settings record both, and
 //! each frame's record the tilt it was ranged with.
 
 use std::sync::atomic::AtomicBool;

@@ -162,7 +162,7 @@ pub struct TrustTally {
 
 impl FrameRecord {
     /// What totals need of this record (as [`FrameTally`] reads it back).
-    pub fn tally(&self) -> FrameTally {
+    pub(crate) fn tally(&self) -> FrameTally {
         let mut t = FrameTally {
             index: self.index,
             truth: self.truth.clone(),
@@ -204,7 +204,7 @@ pub struct Totals {
 
 /// Adds frame tallies up.
 #[derive(Debug, Clone, Default)]
-pub struct TotalsSum {
+pub(crate) struct TotalsSum {
     totals: Totals,
     score: ScoreSum,
     poses: PoseTrustSum,
@@ -351,7 +351,7 @@ impl Spool for Vec<u8> {
 
 /// A spool in a hidden temporary file (removed when dropped), so frames of a
 /// long run never stay in memory.
-pub struct FileSpool {
+pub(crate) struct FileSpool {
     path: std::path::PathBuf,
     file: Option<std::io::BufWriter<std::fs::File>>,
 }
@@ -444,7 +444,7 @@ impl<S: Spool> ReportWriter<S> {
     /// A frame as processed, tracked (its obstacles' `track` and its
     /// `map_update` filled in) where this writer makes a map: its line,
     /// for [`ReportWriter::write_line`]. Frames are tracked in log-time
-    /// order ([`crate::map::order`]); they are written in the order they came.
+    /// order (`crate::map::order`); they are written in the order they came.
     pub fn track(&mut self, f: &mut FrameRecord) -> std::io::Result<String> {
         let line = serde_json::to_string(f).map_err(std::io::Error::other)?;
         let Some(tracker) = &mut self.tracker else {
@@ -565,11 +565,11 @@ impl<S: Spool> ReportWriter<S> {
 /// A report is read value by value ([`stream_report`]), so a long run's
 /// report never has to fit in memory, and no file makes the reader hold
 /// more than this at once.
-pub const MAX_REPORT_VALUE_BYTES: u64 = 64 << 20;
+pub(crate) const MAX_REPORT_VALUE_BYTES: u64 = 64 << 20;
 
 /// The top-level values [`stream_report`] gives back besides the frames,
 /// as `T` (a struct of the fields the caller needs; serde ignores the rest).
-pub fn values_as<T: serde::de::DeserializeOwned>(
+pub(crate) fn values_as<T: serde::de::DeserializeOwned>(
     values: &BTreeMap<String, Box<serde_json::value::RawValue>>,
 ) -> serde_json::Result<T> {
     let object = values

@@ -27,7 +27,7 @@ pub struct InputFile {
 
 /// What one channel (topic) of a file is.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct ChannelInfo {
+pub(crate) struct ChannelInfo {
     pub schema_name: String,
     pub schema_encoding: String,
     pub message_encoding: String,
@@ -39,7 +39,7 @@ pub struct ChannelInfo {
 
 /// A file's channels by topic (sorted: nothing depends on channel ids).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Channels {
+pub(crate) struct Channels {
     pub topics: BTreeMap<String, ChannelInfo>,
     /// Why the file could not be read to its end, when it could not.
     pub damaged: Option<String>,
@@ -177,6 +177,6 @@ pub(crate) fn hex(bytes: &[u8]) -> String {
 }
 
 /// The sha256 and length of a whole file, streamed.
-pub fn sha256_file(path: &Path) -> std::io::Result<(String, u64)> {
+pub(crate) fn sha256_file(path: &Path) -> std::io::Result<(String, u64)> {
     Hashing::new(BufReader::new(File::open(path)?)).finish()
 }

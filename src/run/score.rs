@@ -44,9 +44,9 @@ pub fn measures(o: &Obstacle) -> Measured {
 pub const RULE: &str = "a detection matches a truth box when its range is within 15% of the box's and its lateral centre within 0.25 m (a near detection, whose range is an upper bound, when the box is no farther than 15% past that bound; its range and size errors are not counted); each box takes the unused detection nearest in range (boxes in truth order), each detection matches at most one box; a skipped frame's boxes are missed";
 
 /// Largest relative range difference of a match.
-pub const RANGE_TOLERANCE: f64 = 0.15;
+pub(crate) const RANGE_TOLERANCE: f64 = 0.15;
 /// Largest lateral-centre difference of a match, metres.
-pub const LATERAL_TOLERANCE_M: f64 = 0.25;
+pub(crate) const LATERAL_TOLERANCE_M: f64 = 0.25;
 
 /// One frame against its truth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -215,7 +215,7 @@ impl Sample {
 
 /// Adds frames up into a [`RunScore`].
 #[derive(Debug, Clone, Default)]
-pub struct ScoreSum {
+pub(crate) struct ScoreSum {
     frames: u64,
     boxes: u64,
     detections: u64,

@@ -156,7 +156,7 @@ impl<'a> Reader<'a> {
     }
 
     /// Read as a file shard: `roles` says what to do with each file.
-    pub fn with_roles(mut self, roles: Option<Vec<super::by_file::FileRole>>) -> Reader<'a> {
+    pub(crate) fn with_roles(mut self, roles: Option<Vec<super::by_file::FileRole>>) -> Reader<'a> {
         self.roles = roles;
         self
     }
@@ -167,7 +167,7 @@ impl<'a> Reader<'a> {
 
     /// Every file in turn; ends early when the run is stopped. Consumes the
     /// reader, so the workers' channel closes when it returns.
-    pub fn read_all(mut self) -> ReadOutcome {
+    pub(crate) fn read_all(mut self) -> ReadOutcome {
         // Skimmed first, every file: a later file may hold earlier messages.
         self.maps = self
             .spec

@@ -111,7 +111,7 @@ impl PoseTrack {
     /// `max_gap_ns` (linear in position, the shorter way round in heading);
     /// held at the one that is, when only one is (never extrapolated, and
     /// never interpolated across a gap in the poses wider than the gap
-    /// allowed). [`NoPose`] when none is within `max_gap_ns`.
+    /// allowed). `NoPose` when none is within `max_gap_ns`.
     pub fn at(&self, t: u64, max_gap_ns: u64) -> Result<Pose2, NoPose> {
         let before = self
             .poses

@@ -11,19 +11,19 @@
 //!   in frame `map` (the robot's global frame, metres, REP 103), the true pose
 //!   plus the scenario's seeded Gaussian pose noise;
 //! - the ground truth on [`ground_truth::TOPIC`] (JSON): the boxes visible
-//!   from the *true* pose ([`truth`]).
+//!   from the *true* pose (`truth`).
 //!
 //! Messages are CDR (`ros2msg` schemas with the full definitions, see
-//! [`ros2`]); header stamps equal log and publish times. The file is zstd
+//! `ros2`); header stamps equal log and publish times. The file is zstd
 //! chunked and fully determined by the scenario: the writer's library field
 //! is `modelsight` without a version, compression runs on one thread (zstd's
 //! multi-threaded output differs from its single-threaded one, and the
 //! default thread count is the machine's), and every random draw comes from
 //! the scenario's seed.
 
-pub mod ros2;
-pub mod scenario;
-pub mod truth;
+pub(crate) mod ros2;
+pub(crate) mod scenario;
+pub(crate) mod truth;
 
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -38,9 +38,9 @@ pub use ros2::EncodeError;
 pub use scenario::{ImageFormat, PlannedFrame, Scenario, ScenarioFile};
 
 /// The frame id of the images' headers (the camera's optical frame).
-pub const CAMERA_FRAME_ID: &str = "camera";
+pub(crate) const CAMERA_FRAME_ID: &str = "camera";
 /// The frame id of the poses' headers: the robot's global frame.
-pub const MAP_FRAME_ID: &str = "map";
+pub(crate) const MAP_FRAME_ID: &str = "map";
 
 /// Why a run could not be written.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]

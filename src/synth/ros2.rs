@@ -160,7 +160,7 @@ pub enum EncodeError {
 }
 
 /// The largest log time a ROS 2 stamp can carry, nanoseconds.
-pub const MAX_STAMP_NS: u64 = i32::MAX as u64 * 1_000_000_000 + 999_999_999;
+pub(crate) const MAX_STAMP_NS: u64 = i32::MAX as u64 * 1_000_000_000 + 999_999_999;
 
 fn stamp(stamp_ns: u64) -> Result<Time, EncodeError> {
     let sec =
@@ -192,7 +192,7 @@ fn cdr<T: Serialize>(
 
 /// A `sensor_msgs/msg/Image` of 8-bit RGB pixels (`rgb8`, rows `3 * width`
 /// bytes apart).
-pub fn image_rgb8(
+pub(crate) fn image_rgb8(
     stamp_ns: u64,
     frame_id: &str,
     width: u32,
@@ -216,7 +216,7 @@ pub fn image_rgb8(
 
 /// A `sensor_msgs/msg/CompressedImage` (`format` as image_transport names
 /// it: `jpeg`, `png`).
-pub fn compressed_image(
+pub(crate) fn compressed_image(
     stamp_ns: u64,
     frame_id: &str,
     format: &str,
@@ -235,7 +235,11 @@ pub fn compressed_image(
 
 /// A `geometry_msgs/msg/PoseStamped` of a planar pose (metres, radians; on
 /// the floor, z = 0), its orientation the quaternion of the yaw about z.
-pub fn pose_stamped(stamp_ns: u64, frame_id: &str, pose: Pose2) -> Result<Vec<u8>, EncodeError> {
+pub(crate) fn pose_stamped(
+    stamp_ns: u64,
+    frame_id: &str,
+    pose: Pose2,
+) -> Result<Vec<u8>, EncodeError> {
     let (s, c) = (pose.theta / 2.0).sin_cos();
     let m = PoseStamped {
         header: Header {

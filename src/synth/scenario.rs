@@ -54,12 +54,12 @@ use super::ros2::MAX_STAMP_NS;
 
 /// The most frames one scenario may plan: a run of an hour at 25 Hz fits,
 /// a typo in a rate does not.
-pub const MAX_FRAMES: u64 = 100_000;
+pub(crate) const MAX_FRAMES: u64 = 100_000;
 
 /// The default image topic of raw frames.
-pub const RAW_IMAGE_TOPIC: &str = "/camera/image_raw";
+pub(crate) const RAW_IMAGE_TOPIC: &str = "/camera/image_raw";
 /// The default image topic of JPEG frames (image_transport's name).
-pub const COMPRESSED_IMAGE_TOPIC: &str = "/camera/image_raw/compressed";
+pub(crate) const COMPRESSED_IMAGE_TOPIC: &str = "/camera/image_raw/compressed";
 /// The default pose topic.
 pub const POSE_TOPIC: &str = "/robot/pose";
 
@@ -342,7 +342,7 @@ impl Scenario {
 
     /// The camera as mounted when `frame` is taken: the true mounting, its
     /// tilt rocked to the frame's time.
-    pub fn camera_at(&self, frame: &PlannedFrame) -> Camera {
+    pub(crate) fn camera_at(&self, frame: &PlannedFrame) -> Camera {
         let mounted = self.true_camera.as_ref().unwrap_or(&self.camera);
         let Some(r) = self.rock else {
             return mounted.clone();
@@ -358,7 +358,7 @@ impl Scenario {
     }
 
     /// The reported pose's sigmas at `t_s`: a burst's, or `pose_noise`'s.
-    pub fn pose_noise_at(&self, t_s: f64) -> PoseNoise {
+    pub(crate) fn pose_noise_at(&self, t_s: f64) -> PoseNoise {
         self.pose_bursts
             .iter()
             .find(|b| t_s >= b.from_s && t_s < b.to_s)
@@ -370,7 +370,7 @@ impl Scenario {
 
     /// The boxes as they stand at `t_s`, each with its identity for the
     /// ground truth and whether it is moving then. `None` without boxes.
-    pub fn boxes_at(&self, t_s: f64) -> Option<(ObstaclesFile, Vec<PlacedBox>)> {
+    pub(crate) fn boxes_at(&self, t_s: f64) -> Option<(ObstaclesFile, Vec<PlacedBox>)> {
         let o = self.obstacles.as_ref()?;
         let mut file = o.clone();
         let mut placed: Vec<PlacedBox> = o
@@ -433,7 +433,7 @@ impl Scenario {
 
 /// A box's identity in a frame's ground truth.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PlacedBox {
+pub(crate) struct PlacedBox {
     /// Its name, or `name@k` at the k-th place a `jump` motion puts it.
     pub id: String,
     /// A `walk` motion is moving it.

@@ -98,7 +98,7 @@ impl Placed {
 /// `first_box_instance + k`, whose identity is `ids[k]`; the z-buffer is
 /// computed only when some box passes the geometric tests. `frame` puts
 /// the front faces' centres in the map frame.
-pub fn visible_boxes(
+pub(crate) fn visible_boxes(
     scene: &Scene,
     first_box_instance: usize,
     obstacles: &ObstaclesFile,

@@ -41,7 +41,7 @@ impl FloorRegion {
     /// crosses it or any column beyond it on one side (the foot of a wall has
     /// left the image: either the column sees floor up to the camera's
     /// horizon row `horizon_row`, or none).
-    pub fn from_view(
+    pub(crate) fn from_view(
         view: &ModelView,
         horizon_row: f64,
         mut floor_below: impl FnMut(f64) -> bool,

@@ -149,7 +149,7 @@ pub fn view_scene(
 
 /// [`view_scene`] from the robot's pose in the vision frame's own axes
 /// (metres, radians; [`FramedPose::body_in`]), for a caller that holds it.
-pub fn view_at(
+pub(crate) fn view_at(
     scene: &Scene,
     camera: &Camera,
     body: Pose2,

@@ -10,7 +10,7 @@ use crate::thresholds::ModelLineThresholds;
 /// image itself without lens distortion, [`crate::camera::Camera::ideal_bounds`]). The thesis's code tests only the x-extent of
 /// non-vertical lines and the y-extent of vertical ones; its prose says "length
 /// less than two pixels", which we follow.
-pub fn filter_lines(
+pub(crate) fn filter_lines(
     lines: Vec<ModelLine>,
     [left, top, right, bottom]: [f64; 4],
     t: &ModelLineThresholds,
@@ -36,7 +36,7 @@ pub fn filter_lines(
 /// (`mdh2->X2 < mdh1->X2` with `xlimit = -2.0`) would only ever shrink a line
 /// and set no maximum gap, which looks like a sign slip; we implement what
 /// its prose says, "adjacent model lines are combined", with a 2 px gap.
-pub fn combine_horizontal(lines: Vec<ModelLine>, t: &ModelLineThresholds) -> Vec<ModelLine> {
+pub(crate) fn combine_horizontal(lines: Vec<ModelLine>, t: &ModelLineThresholds) -> Vec<ModelLine> {
     // The thesis's order, exactly (the result depends on it): each line in
     // turn takes every later line that merges with it, and passes repeat
     // until one merges nothing. A few hundred raw lines make that tens of

@@ -43,7 +43,7 @@ pub struct HalfSpace {
 }
 
 impl HalfSpace {
-    pub fn eval(&self, p: &Vector3<f64>) -> f64 {
+    pub(crate) fn eval(&self, p: &Vector3<f64>) -> f64 {
         self.n.dot(p) + self.d
     }
 }
@@ -97,7 +97,7 @@ impl CameraView {
     }
 
     /// The view volume's six half-spaces (optical frame).
-    pub fn frustum(&self) -> [HalfSpace; 6] {
+    pub(crate) fn frustum(&self) -> [HalfSpace; 6] {
         let [left, top, right, bottom] = self.bounds;
         let h = |x: f64, y: f64, z: f64, d: f64| HalfSpace {
             n: Vector3::new(x, y, z),

@@ -320,7 +320,7 @@ impl Occluders {
 
     /// [`Occluders::visible_ranges`] into `out` (cleared first): no
     /// allocation per edge once the buffers have grown.
-    pub fn visible_ranges_into(
+    pub(crate) fn visible_ranges_into(
         &mut self,
         view: &CameraView,
         a: &Vector3<f64>,

@@ -134,12 +134,12 @@ impl ImageLine {
     }
 
     /// Largest row (lowest point in the image, top-left origin).
-    pub fn bottom_y(&self) -> f64 {
+    pub(crate) fn bottom_y(&self) -> f64 {
         self.p1.y.max(self.p2.y)
     }
 
     /// Smallest row (highest point in the image).
-    pub fn top_y(&self) -> f64 {
+    pub(crate) fn top_y(&self) -> f64 {
         self.p1.y.min(self.p2.y)
     }
 }
@@ -329,7 +329,7 @@ mod tests;
 /// ([`Camera::distort`]). `None` for a camera without distortion (the frame
 /// is already ideal). Detection measures colour profiles on this image, in
 /// the same ideal coordinates as the undistorted image lines.
-pub fn undistort_image(
+pub(crate) fn undistort_image(
     frame: &image::RgbImage,
     camera: &crate::camera::Camera,
 ) -> Option<image::RgbImage> {

@@ -76,7 +76,7 @@ impl Style {
 
     /// The style of a document's text: its kind as its first word names it
     /// (`Segments(` is the sonar segments file, which breaks its list).
-    pub fn of_text(text: &str) -> Style {
+    pub(crate) fn of_text(text: &str) -> Style {
         let doc = crate::config::Document::from_text("", text);
         match doc.kind() {
             Some(k) => Style::of(Some(k)),
@@ -105,7 +105,7 @@ pub fn format_text(text: &str) -> Result<String, FmtError> {
 
 /// The canonical layout of `text` in `style`. The output is checked to hold
 /// the same tokens (trailing commas aside) and the same comments, in order.
-pub fn format_with(text: &str, style: Style) -> Result<String, FmtError> {
+pub(crate) fn format_with(text: &str, style: Style) -> Result<String, FmtError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let toks = lex(text)?;
     let doc = Parser {

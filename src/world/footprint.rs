@@ -56,7 +56,7 @@ pub enum DoorState {
 }
 
 /// How close (metres) a hinge or a leaf's end must be to a wall to stand at it.
-pub const WALL_REACH_M: f64 = 0.05;
+pub(crate) const WALL_REACH_M: f64 = 0.05;
 
 /// Every instance's footprint: its floor polygons placed, or, for a polyhedron
 /// with none (a ceiling light), all its polygons.
@@ -114,7 +114,7 @@ pub fn walls(world: &World) -> Vec<Wall> {
 }
 
 /// The point of the segment `a`-`b` nearest to `p`.
-pub fn closest_point(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+pub(crate) fn closest_point(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 {
@@ -126,13 +126,13 @@ pub fn closest_point(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 }
 
 /// Distance from `p` to the segment `a`-`b`.
-pub fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let q = closest_point(p, a, b);
     (p[0] - q[0]).hypot(p[1] - q[1])
 }
 
 /// Distance from `p` to the nearest wall (infinite when there is none).
-pub fn to_walls(p: [f64; 2], walls: &[Wall]) -> f64 {
+pub(crate) fn to_walls(p: [f64; 2], walls: &[Wall]) -> f64 {
     walls
         .iter()
         .map(|w| point_segment(p, w.a, w.b))
@@ -141,7 +141,7 @@ pub fn to_walls(p: [f64; 2], walls: &[Wall]) -> f64 {
 
 /// The long axis of an outline: its two ends (the middles of the short
 /// sides of its oriented box along its longest edge) and its thickness.
-pub fn long_axis(points: &[[f64; 2]]) -> Option<([f64; 2], [f64; 2], f64)> {
+pub(crate) fn long_axis(points: &[[f64; 2]]) -> Option<([f64; 2], [f64; 2], f64)> {
     let n = points.len();
     let (mut best, mut dir) = (0.0, [1.0, 0.0]);
     for k in 0..n {

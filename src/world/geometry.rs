@@ -29,7 +29,7 @@ fn on_segment(p: [f64; 2], q: [f64; 2], r: [f64; 2], eps: f64) -> bool {
 }
 
 /// Do closed segments `a0-a1` and `b0-b1` touch or cross?
-pub fn segments_intersect(
+pub(crate) fn segments_intersect(
     a0: [f64; 2],
     a1: [f64; 2],
     b0: [f64; 2],
@@ -87,7 +87,7 @@ pub fn self_intersection(pts: &[[f64; 2]], eps: f64) -> Option<(usize, usize)> {
 }
 
 /// Convex (collinear vertices allowed), judged with the polygon's own winding.
-pub fn is_convex(pts: &[[f64; 2]], eps: f64) -> bool {
+pub(crate) fn is_convex(pts: &[[f64; 2]], eps: f64) -> bool {
     let n = pts.len();
     if n < 3 {
         return false;

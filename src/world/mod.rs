@@ -1,7 +1,7 @@
 //! The world model ("2-D+", thesis chapter IV.A): polyhedra of horizontal
 //! polygons joined by vertical edges, placed by instances.
 //!
-//! [`schema`] is the file format; [`validate`] checks it; [`World`] is the
+//! [`schema`] is the file format; `validate` checks it; [`World`] is the
 //! expanded, checked model in SI units that the model view consumes;
 //! [`legacy`] imports the thesis's C construction files.
 
@@ -13,7 +13,7 @@ pub mod legacy;
 pub mod plan;
 pub mod schema;
 pub mod sonar;
-pub mod validate;
+pub(crate) mod validate;
 
 use std::path::Path;
 
@@ -85,7 +85,7 @@ impl InstanceModel {
 impl InstanceModel {
     /// A polygon of the instanced polyhedron seen from above: its vertices
     /// placed, `(x, y)` in the world's vision frame (metres).
-    pub fn place_outline(&self, g: &PolygonModel) -> Vec<[f64; 2]> {
+    pub(crate) fn place_outline(&self, g: &PolygonModel) -> Vec<[f64; 2]> {
         g.vertices
             .iter()
             .map(|v| {
@@ -142,7 +142,7 @@ impl World {
         crate::config::load_document(doc, Path::new(""))
     }
 
-    /// Expand a *valid* file into the model (call [`validate::validate`] first).
+    /// Expand a *valid* file into the model (call `validate::validate` first).
     pub fn build(f: &WorldFile) -> World {
         let m = f.units.metres();
         let polyhedra: Vec<PolyhedronModel> = f.polyhedra.iter().map(|p| expand(p, m)).collect();
@@ -315,7 +315,7 @@ impl World {
     /// than `within` (metres, vision frame's own axes): an edge of a floor
     /// polygon with no floor beyond it. An edge between two floor polygons
     /// (a doorway from one enclosure into the next) is not a wall.
-    pub fn wall_within(&self, x: f64, y: f64, within: f64) -> Option<f64> {
+    pub(crate) fn wall_within(&self, x: f64, y: f64, within: f64) -> Option<f64> {
         let mut near: Vec<([f64; 2], f64, [f64; 2])> = Vec::new();
         for (_, pts) in self.placed_floors(false) {
             for k in 0..pts.len() {
@@ -356,7 +356,7 @@ impl World {
     /// The instance of a solid (a door, a molding, a pillar: a polyhedron
     /// that is not an enclosure) whose volume holds the point `(x, y, z)`
     /// (metres, vision frame's own axes), if one does.
-    pub fn solid_at(&self, x: f64, y: f64, z: f64) -> Option<&str> {
+    pub(crate) fn solid_at(&self, x: f64, y: f64, z: f64) -> Option<&str> {
         self.placed_floors(true).find_map(|(inst, pts)| {
             let ph = &self.polyhedra[inst.class];
             let zs = ph.polygons.iter().map(|g| inst.position[2] + g.z);

@@ -103,14 +103,14 @@ pub struct PlanOptions {
 
 /// Colours of the plan's layers.
 pub mod colours {
-    pub const FLOOR: &str = "#f3f1ea";
-    pub const WALL: &str = "#222222";
-    pub const DOOR: &str = "#9a5b2e";
-    pub const FIXTURE: &str = "#7a7a7a";
-    pub const OBSTACLE: &str = "#d62728";
+    pub(crate) const FLOOR: &str = "#f3f1ea";
+    pub(crate) const WALL: &str = "#222222";
+    pub(crate) const DOOR: &str = "#9a5b2e";
+    pub(crate) const FIXTURE: &str = "#7a7a7a";
+    pub(crate) const OBSTACLE: &str = "#d62728";
     pub const ROBOT: &str = "#1f5fbf";
-    pub const VISION_AXES: &str = "#2ca02c";
-    pub const ROBOT_AXES: &str = "#1f77b4";
+    pub(crate) const VISION_AXES: &str = "#2ca02c";
+    pub(crate) const ROBOT_AXES: &str = "#1f77b4";
 }
 
 #[derive(Debug, Clone, PartialEq)]

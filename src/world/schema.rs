@@ -126,7 +126,7 @@ impl Vertex {
 }
 
 /// A vertical edge: `(lower, upper)`.
-pub type VerticalEdge = (VertexRef, VertexRef);
+pub(crate) type VerticalEdge = (VertexRef, VertexRef);
 
 /// A reference to a vertex: by name (`"H1P1V2a"`) or by polygon id and
 /// zero-based vertex index (`("P1", 3)`).

@@ -256,7 +256,7 @@ fn oriented(e: usize, f: usize, j: Joint) -> Joint {
 /// walls of a side space start at both its edges (a bay or a side corridor
 /// opening off the hall, which sonar mapped): then the hole is that space's
 /// mouth, and its run is cut there so the side walls can meet it.
-pub fn open_side_spaces(mut w: Walls, segs: &[SonarSegment], o: &SonarOptions) -> Walls {
+pub(crate) fn open_side_spaces(mut w: Walls, segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     let reach = o.gap_max + 2.0 * o.snap_tol;
     let cell = reach.max(1e-3);
     let key = |p: [f64; 2]| ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);

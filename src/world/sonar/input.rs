@@ -74,11 +74,11 @@ impl SegmentFormat {
 
 /// Largest coordinate magnitude accepted, metres: a building map is at most a
 /// few kilometres across; beyond this a number is a unit mistake or garbage.
-pub const MAX_COORD_M: f64 = 1.0e5;
+pub(crate) const MAX_COORD_M: f64 = 1.0e5;
 /// Shortest segment accepted, metres (sonar resolution is centimetres).
-pub const MIN_LENGTH_M: f64 = 1.0e-4;
+pub(crate) const MIN_LENGTH_M: f64 = 1.0e-4;
 /// Most segments one file may hold.
-pub const MAX_SEGMENTS: usize = 5_000_000;
+pub(crate) const MAX_SEGMENTS: usize = 5_000_000;
 /// Stop collecting findings after this many (the file is clearly wrong).
 const MAX_FINDINGS: usize = 50;
 

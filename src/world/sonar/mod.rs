@@ -4,13 +4,13 @@
 //! `view`, `render` and `detect` take like a hand-made one.
 //!
 //! The stages, one file each:
-//! 1. [`input`]: read CSV, RON or JSON segments, every finding located.
-//! 2. [`merge`]: group collinear segments into lines (weighted moment fit,
+//! 1. `input`: read CSV, RON or JSON segments, every finding located.
+//! 2. `merge`: group collinear segments into lines (weighted moment fit,
 //!    optionally snapped to one orthogonal grid) and split each line into
 //!    runs, bridging small holes and marking door-wide ones as doorways.
-//! 3. [`enclose`]: join the runs' ends into corners, jogs and (if allowed)
+//! 3. `enclose`: join the runs' ends into corners, jogs and (if allowed)
 //!    one closed open side, and walk them into one clockwise ring.
-//! 4. [`write`](mod@write): extrude the ring into a world: the floor polygon with a
+//! 4. `write`: extrude the ring into a world: the floor polygon with a
 //!    jamb notch at every doorway, the ceiling at `--height`, a lower
 //!    ceiling cell over every jamb (as the Spanagel model's 84 in door
 //!    jambs), a vertical edge at every corner, and comments that say which
@@ -21,10 +21,10 @@
 //! lower-left corner) with its `vision_to_robot` transform declared, so that
 //! poses recorded on the robot map onto it unchanged.
 
-pub mod enclose;
-pub mod input;
-pub mod merge;
-pub mod write;
+pub(crate) mod enclose;
+pub(crate) mod input;
+pub(crate) mod merge;
+pub(crate) mod write;
 
 use crate::units::Units;
 pub use enclose::{EdgeSource, Joint, Ring};
@@ -42,7 +42,7 @@ pub struct SonarOptions {
     /// Segments whose ends lie within this distance of one line are one wall.
     pub snap_tol: f64,
     /// Segments this close in direction (degrees) may share a line (short
-    /// ones are allowed more: see [`merge`]).
+    /// ones are allowed more: see `merge`).
     pub angle_tol_deg: f64,
     /// The widest hole filled in as wall, and the farthest a wall is
     /// extended to meet its neighbour at a corner.
@@ -256,7 +256,7 @@ fn open_help(
 }
 
 /// Segment ids as a short list (`line 3, line 7-9, ...`).
-pub fn id_list(ids: &[SegmentId]) -> String {
+pub(crate) fn id_list(ids: &[SegmentId]) -> String {
     let mut ids = ids.to_vec();
     ids.sort();
     ids.dedup();
