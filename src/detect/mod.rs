@@ -152,7 +152,7 @@ pub fn detect(
             .is_some_and(|w| centre > w.left_m || centre < w.right_m)
         {
             Some(NotAvoidedReason::BeyondWall)
-        } else if below_smallest(&o, &classified, t) {
+        } else if below_smallest(&o, &classified, p.camera, t) {
             Some(NotAvoidedReason::BelowSmallest)
         } else {
             None
@@ -172,8 +172,11 @@ pub fn detect(
     if avoidance.decision == Decision::NoChange
         && let Some(n) = not_avoided.iter().find(|n| {
             n.reason == NotAvoidedReason::BelowSmallest
-                && n.obstacle.lateral_left_m >= -t.avoidance.clearance_m
-                && n.obstacle.lateral_right_m <= t.avoidance.clearance_m
+                && in_band(
+                    n.obstacle.lateral_left_m,
+                    n.obstacle.lateral_right_m,
+                    t.avoidance.clearance_m,
+                )
         })
     {
         // A low thing in the path may be a box measured on its own stripe
@@ -221,14 +224,13 @@ pub fn detect(
 /// edge inside its face (a crate's rib, a label's band) while its foot is
 /// right is as tall as its sides, and stays an obstacle. A face's own band
 /// taken for a foot and a top has sides no taller than the band.
-fn below_smallest(o: &Obstacle, lines: &[ClassifiedLine], t: &Thresholds) -> bool {
+fn below_smallest(o: &Obstacle, lines: &[ClassifiedLine], camera: &Camera, t: &Thresholds) -> bool {
     let o_t = &t.obstacles;
     let smallest = o_t.low_obstacle_share * o_t.smallest_obstacle_height_m;
     if o.near || o.height_m.is_nan() || o.height_m >= smallest {
         return false;
     }
     let b = &o.pixel_box;
-    let rows = b.bottom - b.top;
     // Only a side line that reaches into the outline's rows is its side.
     let side_top = [b.left_line, b.right_line]
         .into_iter()
@@ -238,14 +240,16 @@ fn below_smallest(o: &Obstacle, lines: &[ClassifiedLine], t: &Thresholds) -> boo
         .filter(|&(top, bottom)| bottom >= b.top && top < b.bottom)
         .map(|(top, _)| top)
         .fold(b.top, f64::min);
-    // The height grows with the rows above the foot at one range (to first
-    // order in the small angles involved: enough for a threshold).
-    let height = if rows > 0.0 {
-        o.height_m * (b.bottom - side_top) / rows
-    } else {
-        o.height_m
-    };
+    // Measured as `measure` measures the outline's own height.
+    let height =
+        camera.height_at_range(side_top, o.range_m) - camera.height_at_range(b.bottom, o.range_m);
     height < smallest
+}
+
+/// Whether lateral edges `left_m` and `right_m` (REP 103: left positive)
+/// reach into the band of `band_m` either side of the robot's centre line.
+fn in_band(left_m: f64, right_m: f64, band_m: f64) -> bool {
+    left_m >= -band_m && right_m <= band_m
 }
 
 /// Whether an outline left unranged may be an object in the robot's path:
@@ -287,8 +291,7 @@ pub fn unranged_in_path(u: &Unranged, camera: &Camera, t: &Thresholds) -> bool {
         .flatten()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let band = t.avoidance.clearance_m;
-    left >= -band && right <= band
+    in_band(left, right, t.avoidance.clearance_m)
 }
 
 #[cfg(test)]
@@ -541,18 +544,18 @@ mod tests {
             obstacle: true,
         };
         let band = [side(top, bottom), side(top, bottom)];
-        assert!(below_smallest(o, &band, &t));
+        assert!(below_smallest(o, &band, &cam, &t));
         // The left side goes on up to 30 cm: the box is that tall.
         let tall = [side(row_of(&cam, range, 0.30), bottom), side(top, bottom)];
-        assert!(!below_smallest(o, &tall, &t));
+        assert!(!below_smallest(o, &tall, &cam, &t));
         // A line above the outline that ends before its top is not its side.
         let apart = [
             side(row_of(&cam, range, 0.60), top - 10.0),
             side(top, bottom),
         ];
-        assert!(below_smallest(o, &apart, &t));
+        assert!(below_smallest(o, &apart, &cam, &t));
         // Lines not given (a side found in the frame, not as a line): the outline's height.
-        assert!(below_smallest(o, &[], &t));
+        assert!(below_smallest(o, &[], &cam, &t));
     }
 
     #[test]

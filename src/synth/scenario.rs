@@ -959,6 +959,17 @@ fn check_standing(
     true
 }
 
+/// The error for a path with no pose; `help` says how to write one.
+fn empty_path(c: &mut Checker, help: &str) {
+    c.error(
+        "scenario::empty_path",
+        "path.poses",
+        "no poses",
+        "the path has no pose".into(),
+        help,
+    );
+}
+
 /// The frames of a timed path: each pose at its time, checked (times
 /// increasing, numbers in range, standing on the floor clear of walls and
 /// boxes). `None` when the path is empty or too long.
@@ -971,11 +982,8 @@ fn timed_path(
 ) -> Option<Vec<(f64, Pose2)>> {
     let m = raw.units.metres();
     if poses.is_empty() {
-        c.error(
-            "scenario::empty_path",
-            "path.poses",
-            "no poses",
-            "the path has no pose".into(),
+        empty_path(
+            c,
             "give at least one `(t_s: .., x: .., y: .., theta_deg: ..)`",
         );
         return None;
@@ -1039,13 +1047,7 @@ fn plan(
             let speed_ok = c.range("path.speed_m_s", *speed_m_s, 1e-6, 1e3, "m/s");
             let rate_ok = c.range("path.rate_hz", *rate_hz, 1e-6, 1e6, "Hz");
             if poses.is_empty() {
-                c.error(
-                    "scenario::empty_path",
-                    "path.poses",
-                    "no poses",
-                    "the path has no pose".into(),
-                    "give at least one waypoint `(x, y, heading_deg)`",
-                );
+                empty_path(c, "give at least one waypoint `(x, y, heading_deg)`");
                 return None;
             }
             let mut bodies = Vec::with_capacity(poses.len());
