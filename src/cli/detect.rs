@@ -283,6 +283,9 @@ fn obstacle_lines(detections: &Detections) -> Vec<String> {
                     Some(NotAvoidedReason::BelowSmallest) => {
                         " (lower than any obstacle looked for: not avoided)"
                     }
+                    Some(NotAvoidedReason::ModelFace) => {
+                        " (a face of the model, between its edges: not avoided)"
+                    }
                 }
             )
         })

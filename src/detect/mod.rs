@@ -111,6 +111,12 @@ pub enum NotAvoidedReason {
     /// face's own stripe, a label or a floor seam taken for a foot and a
     /// top). One in the path still keeps the frame from "no path alteration".
     BelowSmallest,
+    /// Both its sides lie along vertical model lines over its face: a
+    /// surface of the model (a doorway's jamb, a door's edge in its recess)
+    /// outlined where the line finder ended or joined the model's edges
+    /// otherwise than the model does. One in the path still keeps the frame
+    /// from "no path alteration".
+    ModelFace,
 }
 
 /// All detection stages on one frame's image lines and model lines.
@@ -154,6 +160,8 @@ pub fn detect(
             Some(NotAvoidedReason::BeyondWall)
         } else if below_smallest(&o, &classified, p.camera, t) {
             Some(NotAvoidedReason::BelowSmallest)
+        } else if on_model_face(&o, model_lines, t) {
+            Some(NotAvoidedReason::ModelFace)
         } else {
             None
         };
@@ -171,21 +179,33 @@ pub fn detect(
     // an object of unknown range, and the frame cannot say the way is clear.
     if avoidance.decision == Decision::NoChange
         && let Some(n) = not_avoided.iter().find(|n| {
-            n.reason == NotAvoidedReason::BelowSmallest
-                && in_band(
-                    n.obstacle.lateral_left_m,
-                    n.obstacle.lateral_right_m,
-                    t.avoidance.clearance_m,
-                )
+            matches!(
+                n.reason,
+                NotAvoidedReason::BelowSmallest | NotAvoidedReason::ModelFace
+            ) && in_band(
+                n.obstacle.lateral_left_m,
+                n.obstacle.lateral_right_m,
+                t.avoidance.clearance_m,
+            )
         })
     {
         // A low thing in the path may be a box measured on its own stripe
-        // (its true foot missed): not evidence enough that the way is clear.
+        // (its true foot missed), and a box in the path may stand framed by
+        // a doorway's edges: neither is evidence enough that the way is
+        // clear.
+        let what = if n.reason == NotAvoidedReason::ModelFace {
+            "framed by the model's own edges".to_string()
+        } else {
+            format!(
+                "measured {:.2} m high, lower than any obstacle looked for",
+                n.obstacle.height_m
+            )
+        };
         avoidance = Avoidance::unknown(
             t.avoidance.clearance_m,
             &format!(
-                "an outline in the path (columns {:.0}..{:.0}) measured {:.2} m high, lower than any obstacle looked for",
-                n.obstacle.left, n.obstacle.right, n.obstacle.height_m
+                "an outline in the path (columns {:.0}..{:.0}) {what}",
+                n.obstacle.left, n.obstacle.right
             ),
         );
     } else if avoidance.decision == Decision::NoChange
@@ -213,6 +233,38 @@ pub fn detect(
         avoidance,
         pair_trials,
     }
+}
+
+/// Whether a measured obstacle is a face of the model (see
+/// [`NotAvoidedReason::ModelFace`]): each of its two side columns lies within
+/// `match_distance_px` of a vertical model line over the face's rows (its
+/// rows less `face_rows_margin` of its height at the top and the base, the
+/// rows its side columns are measured on). The sides of a thing the model
+/// does not hold are explained by no model line; a face of the model whose
+/// edges the line finder ended past the model's ends (a door's edge run on
+/// into its recess's shadow) is bounded by two. A `near` obstacle is never
+/// judged this way.
+fn on_model_face(o: &Obstacle, model_lines: &[ModelLine], t: &Thresholds) -> bool {
+    let height = o.bottom - o.top;
+    if o.near || height.is_nan() || height <= 0.0 {
+        return false;
+    }
+    let margin = t.obstacles.face_rows_margin * height;
+    let rows = [o.top + margin, o.bottom - margin];
+    let tol = t.matching.match_distance_px;
+    let along = |col: f64| {
+        model_lines.iter().any(|m| {
+            let (a, b) = (m.p1, m.p2);
+            let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
+            m.vertical
+                && hi - lo > 0.0
+                && rows.iter().all(|&y| {
+                    let x = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
+                    (lo..=hi).contains(&y) && (x - col).abs() < tol
+                })
+        })
+    };
+    along(o.left) && along(o.right)
 }
 
 /// Whether a measured obstacle is too low to be one that matters (see
@@ -556,6 +608,64 @@ mod tests {
         assert!(below_smallest(o, &apart, &cam, &t));
         // Lines not given (a side found in the frame, not as a line): the outline's height.
         assert!(below_smallest(o, &[], &cam, &t));
+    }
+
+    /// A tall narrow outline between two vertical model lines (a doorway's
+    /// jamb whose image edges run on 10 px past the model's, more than the
+    /// match distance, so they are not explained) is a face of the model:
+    /// not avoided, and in the path the frame says `unknown`, not "no path
+    /// alteration". With a model line at one side only, or both 8 px off the
+    /// sides, it stays an obstacle.
+    #[test]
+    fn an_outline_between_two_model_edges_is_a_face_of_the_model() {
+        let cam = yamabico();
+        let t = Thresholds::yamabico();
+        assert!(t.matching.match_distance_px < 10.0);
+        let range = 7.0;
+        let bottom = cam.row_from_range(range).unwrap();
+        let top = row_of(&cam, range, 2.0);
+        let sides = |lateral: f64| {
+            (
+                column(&cam, lateral + 0.1, range),
+                column(&cam, lateral - 0.1, range),
+            )
+        };
+        let run = |lateral: f64, models: &dyn Fn(f64, f64) -> Vec<ModelLine>| {
+            let (l, r) = sides(lateral);
+            detect(
+                &box_lines(l, r, top, bottom),
+                &models(l, r),
+                &params(&cam, &t),
+            )
+        };
+        let edges = |off: f64| {
+            move |l: f64, r: f64| {
+                vec![
+                    model(l + off, top, l + off, bottom - 10.0, true),
+                    model(r + off, top, r + off, bottom - 10.0, true),
+                ]
+            }
+        };
+        let aside = run(1.0, &edges(0.0));
+        assert!(aside.obstacles.is_empty(), "{:?}", aside.obstacles);
+        assert_eq!(aside.not_avoided.len(), 1);
+        assert_eq!(aside.not_avoided[0].reason, NotAvoidedReason::ModelFace);
+        assert!((aside.not_avoided[0].obstacle.range_m - range).abs() < 1e-6);
+        assert_eq!(aside.avoidance.decision, Decision::NoChange);
+        let json = serde_json::to_value(&aside).unwrap();
+        assert_eq!(json["not_avoided"][0]["reason"], "model_face");
+
+        let ahead = run(0.0, &edges(0.0));
+        assert_eq!(ahead.not_avoided[0].reason, NotAvoidedReason::ModelFace);
+        assert_eq!(ahead.avoidance.decision, Decision::Unknown);
+
+        let one_side = run(0.0, &|l: f64, _r: f64| {
+            vec![model(l, top, l, bottom - 10.0, true)]
+        });
+        assert_eq!(one_side.obstacles.len(), 1);
+        assert_eq!(one_side.avoidance.decision, Decision::Shift);
+        let off = run(0.0, &edges(8.0));
+        assert_eq!(off.obstacles.len(), 1);
     }
 
     #[test]

@@ -814,7 +814,8 @@ impl FrameContext<'_> {
             })
             .collect();
         // An obstacle beyond a wall is real (in a doorway's recess); one
-        // beyond the trusted range is not measured well enough to map.
+        // beyond the trusted range is not measured well enough to map, and
+        // one too low or between the model's own edges is no obstacle.
         let not_avoided = d
             .not_avoided
             .iter()
@@ -829,7 +830,8 @@ impl FrameContext<'_> {
                     }
                 }
                 crate::detect::NotAvoidedReason::BeyondTrustedRange
-                | crate::detect::NotAvoidedReason::BelowSmallest => Tracked::untracked(n.clone()),
+                | crate::detect::NotAvoidedReason::BelowSmallest
+                | crate::detect::NotAvoidedReason::ModelFace => Tracked::untracked(n.clone()),
             })
             .collect();
         let view = if trust.unknown.is_none() {
