@@ -46,47 +46,47 @@ use crate::units::Units;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Camera", deny_unknown_fields)]
 pub struct CameraFile {
-    pub name: String,
+    pub(crate) name: String,
     /// Unit of the mounting offsets and clip distances.
     pub units: Units,
-    pub image: ImageSize,
-    pub focal_length_px: FocalLength,
-    pub principal_point_px: PixelPoint,
+    pub(crate) image: ImageSize,
+    pub(crate) focal_length_px: FocalLength,
+    pub(crate) principal_point_px: PixelPoint,
     /// Lens distortion; `None` for a pinhole (Yamabico's camera).
     #[serde(default)]
-    pub distortion: Option<Distortion>,
+    pub(crate) distortion: Option<Distortion>,
     /// Mounting on the robot; may be left out when `urdf` gives it.
     #[serde(default)]
-    pub mounting: Option<Mounting>,
+    pub(crate) mounting: Option<Mounting>,
     /// Read the mounting from a URDF instead (joint chain from `base_link`).
     #[serde(default)]
     pub urdf: Option<UrdfMounting>,
-    pub clip: Clip,
+    pub(crate) clip: Clip,
     /// The optics behind the focal length, for the record (checked for consistency).
     #[serde(default)]
-    pub optics: Option<Optics>,
+    pub(crate) optics: Option<Optics>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ImageSize {
-    pub width: u32,
-    pub height: u32,
+pub(crate) struct ImageSize {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FocalLength {
-    pub fx: f64,
-    pub fy: f64,
+pub(crate) struct FocalLength {
+    pub(crate) fx: f64,
+    pub(crate) fy: f64,
 }
 
 /// A point in pixels, top-left origin, x right, y down.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PixelPoint {
-    pub x: f64,
-    pub y: f64,
+pub(crate) struct PixelPoint {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
 }
 
 /// Brown-Conrady distortion coefficients.
@@ -106,50 +106,50 @@ pub struct Distortion {
 /// Where the camera sits on the robot (robot frame: x forward, y left, z up).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Mounting {
+pub(crate) struct Mounting {
     /// Height of the optical centre above the floor.
-    pub height: f64,
+    pub(crate) height: f64,
     /// Downward tilt of the optical axis, degrees: positive looks down
     /// (a positive pitch in REP 103).
-    pub tilt_down_deg: f64,
+    pub(crate) tilt_down_deg: f64,
     /// Offset forward of the robot origin.
     #[serde(default)]
-    pub forward: f64,
+    pub(crate) forward: f64,
     /// Offset to the left of the robot origin.
     #[serde(default)]
-    pub lateral: f64,
+    pub(crate) lateral: f64,
     /// Roll about the forward axis, degrees (REP 103: positive lifts the
     /// camera's left side). Optional, 0 by default.
     #[serde(default)]
-    pub roll_deg: f64,
+    pub(crate) roll_deg: f64,
     /// Yaw about the vertical, degrees (REP 103: positive turns the camera
     /// to the left). Optional, 0 by default.
     #[serde(default)]
-    pub yaw_deg: f64,
+    pub(crate) yaw_deg: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UrdfMounting {
     /// URDF file, relative to the camera file.
-    pub file: String,
+    pub(crate) file: String,
     /// The camera's link (x forward, as a body link, not an optical frame).
-    pub link: String,
+    pub(crate) link: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Clip {
-    pub near: f64,
-    pub far: f64,
+pub(crate) struct Clip {
+    pub(crate) near: f64,
+    pub(crate) far: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Optics {
-    pub lens_focal_length_cm: f64,
-    pub ccd_size_cm: f64,
-    pub horizontal_view_deg: f64,
+pub(crate) struct Optics {
+    pub(crate) lens_focal_length_cm: f64,
+    pub(crate) ccd_size_cm: f64,
+    pub(crate) horizontal_view_deg: f64,
 }
 
 /// A checked camera in SI units.
@@ -233,7 +233,7 @@ impl Camera {
     /// The camera's horizon row (top origin) at the principal point's
     /// column: where a level ray appears, the limit of the floor at infinite
     /// range (exact for a mount without roll or yaw).
-    pub fn horizon_row(&self) -> f64 {
+    pub(crate) fn horizon_row(&self) -> f64 {
         self.cy - self.fy * self.tilt_down.tan()
     }
 
@@ -278,7 +278,7 @@ impl Camera {
     /// here against its 44.6), but a box low in the frame of a camera tilted
     /// 8 deg down is 9% short. We follow the physics. Exact for a mount
     /// without roll or yaw; with them, at the principal point's column.
-    pub fn height_at_range(&self, row_top: f64, range_m: f64) -> f64 {
+    pub(crate) fn height_at_range(&self, row_top: f64, range_m: f64) -> f64 {
         if self.has_roll_or_yaw() {
             // The ray through (cx, row) in robot axes, scaled to the range.
             let d = self.ray(Pixel {
@@ -302,7 +302,7 @@ impl Camera {
     /// 4 m for Yamabico, but 6% at 2.5 m for a camera 1.22 m high tilted
     /// 8 deg down, where a box's width came out 2 cm short. We follow the
     /// physics; roll and yaw enter the same way.
-    pub fn lateral_at_range(&self, col: f64, range_m: f64) -> f64 {
+    pub(crate) fn lateral_at_range(&self, col: f64, range_m: f64) -> f64 {
         self.exact_lateral(col, range_m)
     }
 
@@ -351,33 +351,28 @@ impl Camera {
 
     /// Robot-frame unit direction of the ray through the ideal (undistorted)
     /// pixel `p`.
-    pub fn ray(&self, p: Pixel) -> Vector3<f64> {
+    pub(crate) fn ray(&self, p: Pixel) -> Vector3<f64> {
         let optical = Vector3::new((p.x - self.cx) / self.fx, (p.y - self.cy) / self.fy, 1.0);
         (self.robot_to_optical().transpose() * optical).normalize()
-    }
-
-    /// The unit image direction `(dx, dy)` (x right, y down, `dy >= 0`) in
-    /// which a plumb line (vertical in the world) runs through the ideal
-    /// pixel `p`: toward the vertical's vanishing point `K R (0, 0, 1)`,
-    /// which for a camera tilted down lies far below the image. A level
-    /// mount sees every plumb line as an image column; a mount tilted by
-    /// `t` leans one at `dx` pixels from the principal point by about
-    /// `atan(dx sin t / (f cos t))`, 6.7 deg at the edge of an 80 deg lens
-    /// tilted 8 deg down, more than a vertical line's tolerance.
-    pub fn plumb_direction(&self, p: Pixel) -> (f64, f64) {
-        self.plumb_direction_for(self.optical_up(), p)
     }
 
     /// The robot's up direction in the camera's optical axes: what
     /// [`Camera::plumb_direction_for`] takes, computed once for many pixels
     /// (it builds the mounting's rotation).
-    pub fn optical_up(&self) -> Vector3<f64> {
+    pub(crate) fn optical_up(&self) -> Vector3<f64> {
         self.robot_to_optical() * Vector3::new(0.0, 0.0, 1.0)
     }
 
-    /// [`Camera::plumb_direction`] with the camera's [`Camera::optical_up`]
-    /// given.
-    pub fn plumb_direction_for(&self, up: Vector3<f64>, p: Pixel) -> (f64, f64) {
+    /// The unit image direction `(dx, dy)` (x right, y down, `dy >= 0`) in
+    /// which a plumb line (vertical in the world) runs through the ideal
+    /// pixel `p`, `up` being [`Camera::optical_up`]: toward the vertical's
+    /// vanishing point `K R (0, 0, 1)`, which for a camera tilted down lies
+    /// far below the image. A level mount sees every plumb line as an image
+    /// column; a mount tilted by `t` leans one at `dx` pixels from the
+    /// principal point by about `atan(dx sin t / (f cos t))`, 6.7 deg at the
+    /// edge of an 80 deg lens tilted 8 deg down, more than a vertical line's
+    /// tolerance.
+    pub(crate) fn plumb_direction_for(&self, up: Vector3<f64>, p: Pixel) -> (f64, f64) {
         // v - p v_z for the homogeneous vanishing point v = K up: finite
         // also when the vanishing point is at infinity (a level mount).
         let dx = self.fx * up.x + (self.cx - p.x) * up.z;
@@ -394,7 +389,7 @@ impl Camera {
     /// `(forward_m, left_m)` in the robot frame, the camera's mounting offsets
     /// included. `None` for a ray that does not go down (at or above the
     /// horizon) or a non-finite pixel.
-    pub fn floor_point(&self, x_px: f64, y_px: f64) -> Option<(f64, f64)> {
+    pub(crate) fn floor_point(&self, x_px: f64, y_px: f64) -> Option<(f64, f64)> {
         let d = self.ray(Pixel { x: x_px, y: y_px });
         // Also false for a NaN ray.
         if d.z.is_nan() || d.z >= 0.0 {
@@ -427,7 +422,7 @@ impl Camera {
     /// cannot (non-finite input, a point far outside the lens's valid field,
     /// a singular Jacobian) it returns the best estimate found, measured by the
     /// residual, and never panics. The identity when there is no distortion.
-    pub fn undistort(&self, x: f64, y: f64) -> (f64, f64) {
+    pub(crate) fn undistort(&self, x: f64, y: f64) -> (f64, f64) {
         let Some(d) = &self.distortion else {
             return (x, y);
         };
@@ -490,7 +485,7 @@ impl Camera {
     /// distorted position lies on the image (within `margin` pixels
     /// outside it). With a barrel lens the sensor sees past the ideal
     /// image's corners; with a pincushion lens, less than it.
-    pub fn sees_ideal(&self, x: f64, y: f64, margin: f64) -> bool {
+    pub(crate) fn sees_ideal(&self, x: f64, y: f64, margin: f64) -> bool {
         let (u, v) = self.distort(x, y);
         let (w, h) = (self.width as f64, self.height as f64);
         u >= -margin && u <= w + margin && v >= -margin && v <= h + margin
@@ -501,7 +496,7 @@ impl Camera {
     /// (`[left, top, right, bottom]`; the image itself without distortion).
     /// The model view is clipped to it, then to the exact footprint
     /// ([`Camera::sees_ideal`]).
-    pub fn ideal_bounds(&self) -> [f64; 4] {
+    pub(crate) fn ideal_bounds(&self) -> [f64; 4] {
         let (w, h) = (self.width as f64, self.height as f64);
         if self.distortion.is_none() {
             return [0.0, 0.0, w, h];
@@ -535,10 +530,10 @@ impl Camera {
 /// Ideal-image length of one chord of [`Camera::observed_polyline`]: with
 /// the test lenses (up to 83 px of distortion at the corners) a chord this
 /// long departs from the curve by well under 0.1 px.
-pub const LENS_POLYLINE_STEP_PX: f64 = 8.0;
+pub(crate) const LENS_POLYLINE_STEP_PX: f64 = 8.0;
 
 /// Most Newton steps [`Camera::undistort`] takes.
-pub const UNDISTORT_ITERATIONS: usize = 20;
+pub(crate) const UNDISTORT_ITERATIONS: usize = 20;
 /// [`Camera::undistort`] stops once the point distorts to within this of the target.
 const UNDISTORT_TOLERANCE_PX: f64 = 1e-9;
 
@@ -694,7 +689,7 @@ const MAX_IMAGE_SIDE: u32 = 16_384;
 const MAX_IMAGE_PIXELS: u64 = 16 << 20;
 
 /// Check a camera file's values: every rule of `RULES`, in order.
-pub fn validate(f: &CameraFile) -> Vec<Issue> {
+pub(crate) fn validate(f: &CameraFile) -> Vec<Issue> {
     let mut out = Vec::new();
     for rule in RULES {
         rule(f, &mut out);
@@ -1821,7 +1816,7 @@ pub(crate) mod tests {
                     x: 0.5 * (a.x + b.x),
                     y: 0.5 * (a.y + b.y),
                 };
-                let (px, py) = cam.plumb_direction(mid);
+                let (px, py) = cam.plumb_direction_for(cam.optical_up(), mid);
                 assert!(py > 0.0 && (px.hypot(py) - 1.0).abs() < 1e-12);
                 // The lower point is downward along the plumb direction.
                 assert!(
@@ -1833,17 +1828,23 @@ pub(crate) mod tests {
         // A level, unrolled mount: every plumb line is an image column.
         let mut level = yamabico();
         level.tilt_down = 0.0;
-        assert_eq!(level.plumb_direction(Pixel { x: 0.0, y: 0.0 }), (0.0, 1.0));
+        assert_eq!(
+            level.plumb_direction_for(level.optical_up(), Pixel { x: 0.0, y: 0.0 }),
+            (0.0, 1.0)
+        );
         // 8 deg down, 640 px left of the principal point of a 762.7 px
         // lens, at its row: the lean is atan(640 sin 8 / (762.7 cos 8)).
         let mut wide = yamabico();
         wide.tilt_down = 8f64.to_radians();
         wide.fx = 762.7;
         wide.fy = 762.7;
-        let (px, py) = wide.plumb_direction(Pixel {
-            x: wide.cx - 640.0,
-            y: wide.cy,
-        });
+        let (px, py) = wide.plumb_direction_for(
+            wide.optical_up(),
+            Pixel {
+                x: wide.cx - 640.0,
+                y: wide.cy,
+            },
+        );
         let expected = (640.0 * 8f64.to_radians().sin() / (762.7 * 8f64.to_radians().cos())).atan();
         assert!((px.atan2(py) - expected).abs() < 1e-12, "{px} {py}");
         assert!((expected.to_degrees() - 6.7).abs() < 0.1);

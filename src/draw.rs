@@ -10,7 +10,7 @@ use crate::pixel::Pixel;
 /// Set every pixel a segment passes through, clipped to the image. Sampled
 /// four times per pixel of length, so no slope leaves gaps; points on the
 /// right or bottom border belong to the last pixel.
-pub fn segment(img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>) {
+pub(crate) fn segment(img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>) {
     let (w, h) = (img.width() as f64, img.height() as f64);
     let len = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
     if !len.is_finite() || w < 1.0 || h < 1.0 {
@@ -29,7 +29,7 @@ pub fn segment(img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>) {
 
 /// Consecutive points joined by [`segment`]s (a curve drawn as chords,
 /// e.g. a straight model line as a lens bends it).
-pub fn polyline(img: &mut RgbImage, points: &[Pixel], c: Rgb<u8>) {
+pub(crate) fn polyline(img: &mut RgbImage, points: &[Pixel], c: Rgb<u8>) {
     for w in points.windows(2) {
         segment(img, w[0], w[1], c);
     }
@@ -61,7 +61,7 @@ fn glyph(ch: char) -> Option<[u8; 5]> {
 /// Write `text` with its top-left corner at `(x, y)`, each glyph pixel a
 /// `scale` x `scale` square, on a dark backing so it reads on any frame.
 /// Characters without a glyph are drawn as `?`.
-pub fn text(img: &mut RgbImage, x: i64, y: i64, s: &str, scale: u32, c: Rgb<u8>) {
+pub(crate) fn text(img: &mut RgbImage, x: i64, y: i64, s: &str, scale: u32, c: Rgb<u8>) {
     let scale = scale.max(1) as i64;
     let n = s.chars().count() as i64;
     let (w, h) = (img.width() as i64, img.height() as i64);

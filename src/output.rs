@@ -18,7 +18,7 @@ fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 }
 
 /// Note `path` as a temporary file or folder, before it is made.
-pub fn hold_temporary(path: &Path) {
+pub(crate) fn hold_temporary(path: &Path) {
     temporaries().push(path.to_path_buf());
 }
 
@@ -123,14 +123,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// renames over it. Dropped without a commit (an error, a panic, an early
 /// return), the temporary file is removed and any old file stays as it was.
 /// The same refusals as [`write_atomic`] apply.
-pub struct AtomicFile {
+pub(crate) struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
     file: Option<std::io::BufWriter<std::fs::File>>,
 }
 
 impl AtomicFile {
-    pub fn create(path: &Path) -> std::io::Result<AtomicFile> {
+    pub(crate) fn create(path: &Path) -> std::io::Result<AtomicFile> {
         refuse_special(path)?;
         let tmp = temporary_beside(path);
         hold_temporary(&tmp);
@@ -151,7 +151,7 @@ impl AtomicFile {
     }
 
     /// Flush, sync and rename the file into place.
-    pub fn commit(mut self) -> std::io::Result<()> {
+    pub(crate) fn commit(mut self) -> std::io::Result<()> {
         let Some(file) = self.file.take() else {
             return Err(std::io::Error::other("the file is already committed"));
         };

@@ -221,7 +221,7 @@ fn a_wide_distorting_lens_on_a_tall_tilted_mount_finds_boxes_from_2_to_9_m() {
 }
 
 /// 8 deg down, a plumb line 440 px left of the principal point leans
-/// about 4.9 deg in the image (`Camera::plumb_direction`), past the
+/// about 4.9 deg in the image (`Camera::plumb_direction_for`), past the
 /// 4 deg a vertical line may deviate: the outer side of a box near the
 /// left wall, 2 m out, is a vertical edge only measured against the plumb
 /// line through it, not against the image's columns.

@@ -35,7 +35,7 @@
 //! (a prior of `calibration.pose_sigma_deg` per frame) tell them apart, so a
 //! yaw estimate is as good as the log's heading is unbiased.
 
-pub mod camera_file;
+mod camera_file;
 mod solve;
 pub(crate) mod track;
 
@@ -50,6 +50,7 @@ use crate::pipeline::{Setup, frame_lines, refine_pose};
 use crate::thresholds::CalibrationThresholds;
 use crate::vision::ImageLine;
 
+pub use camera_file::{COMMENT_MARK, EditError, calibrated_text};
 use solve::{Edge, FitSettings, FrameProblem, HEIGHT, ROLL, TILT, YAW};
 
 /// A mounting parameter calibration can estimate.
@@ -68,7 +69,7 @@ pub enum MountParam {
 
 impl MountParam {
     /// All of them, in the order reports list them.
-    pub const ALL: [MountParam; 4] = [
+    pub(crate) const ALL: [MountParam; 4] = [
         MountParam::Tilt,
         MountParam::Roll,
         MountParam::Height,
@@ -110,7 +111,7 @@ impl MountParam {
     }
 
     /// The unit reports give it in: `deg` or `m`.
-    pub fn unit(self) -> &'static str {
+    pub(crate) fn unit(self) -> &'static str {
         if self.is_angle() { "deg" } else { "m" }
     }
 
@@ -120,7 +121,7 @@ impl MountParam {
     }
 
     /// Its value in `camera`, SI.
-    pub fn of(self, camera: &Camera) -> f64 {
+    pub(crate) fn of(self, camera: &Camera) -> f64 {
         solve::mount_of(camera)[self.index()]
     }
 
@@ -153,17 +154,17 @@ pub struct Observation {
     /// The frame's index in its run.
     pub index: u64,
     /// How reports name it (`file@stamp`, or the image file).
-    pub name: String,
+    pub(crate) name: String,
     /// Log time, nanoseconds (0 for a still image).
-    pub stamp_ns: u64,
+    pub(crate) stamp_ns: u64,
     /// The pose as logged.
-    pub pose: FramedPose,
+    pub(crate) pose: FramedPose,
     /// Every image line, undistorted.
-    pub lines: Vec<ImageLine>,
+    pub(crate) lines: Vec<ImageLine>,
 }
 
 /// The image lines of `frame` seen from `pose`, as calibration takes them.
-pub fn observe(
+pub(crate) fn observe(
     s: &Setup<'_>,
     frame: &RgbImage,
     pose: FramedPose,
@@ -208,7 +209,7 @@ pub enum CalibrateError {
 /// A frame's part in a parameter's estimate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrameShare {
-    pub index: u64,
+    pub(crate) index: u64,
     pub name: String,
     /// Share of the parameter's information (its variance's reduction) the
     /// frame gave, 0..1.
@@ -220,7 +221,7 @@ pub struct FrameShare {
 pub struct ParameterEstimate {
     pub parameter: MountParam,
     /// `deg` or `m`.
-    pub unit: &'static str,
+    pub(crate) unit: &'static str,
     /// The camera file's value.
     pub file: f64,
     /// The estimate; `None` when the frames do not constrain it (the file's
@@ -234,7 +235,7 @@ pub struct ParameterEstimate {
     /// Standard error from the frames' scatter (leave-one-frame-out), which
     /// also shows errors that repeat within a frame; `None` with fewer than
     /// three frames.
-    pub scatter_error: Option<f64>,
+    pub(crate) scatter_error: Option<f64>,
     /// The frames that constrained it most, most first.
     pub frames: Vec<FrameShare>,
 }
@@ -277,7 +278,7 @@ impl Residuals {
 /// A frame the fit left out or down-weighted, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrameNote {
-    pub index: u64,
+    pub(crate) index: u64,
     pub name: String,
     /// Its weight in the fit (0 when left out).
     pub weight: f64,
@@ -298,22 +299,22 @@ pub struct Calibration {
     pub residual_before: Residuals,
     pub residual_after: Residuals,
     /// The line noise the fit's residuals show, pixels.
-    pub line_noise_px: f64,
+    pub(crate) line_noise_px: f64,
     /// Model edges (of a class, one polygon edge) whose lines sit off them
     /// frame after frame, down-weighted.
-    pub edges_down_weighted: usize,
+    pub(crate) edges_down_weighted: usize,
     /// Frames down-weighted as outliers.
     pub outliers: Vec<FrameNote>,
     /// Frames left out (too few lines matched, or no model view).
     pub left_out: Vec<FrameNote>,
     /// The camera with the estimate (the file's values where not constrained).
     #[serde(skip)]
-    pub camera: Camera,
+    pub(crate) camera: Camera,
 }
 
 impl Calibration {
     /// The estimate of `p`, if it was asked for and constrained.
-    pub fn estimate(&self, p: MountParam) -> Option<&ParameterEstimate> {
+    pub(crate) fn estimate(&self, p: MountParam) -> Option<&ParameterEstimate> {
         self.parameters
             .iter()
             .find(|e| e.parameter == p && e.constrained)

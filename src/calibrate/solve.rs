@@ -51,73 +51,73 @@ pub(crate) fn with_mount(camera: &Camera, m: &Mount) -> Camera {
 /// robot's frame at the view's pose, and whether it is a vertical edge.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Edge {
-    pub a: Point3<f64>,
-    pub b: Point3<f64>,
-    pub vertical: bool,
+    pub(crate) a: Point3<f64>,
+    pub(crate) b: Point3<f64>,
+    pub(crate) vertical: bool,
     /// Which model edge it is (the same in every frame that sees it).
-    pub key: u64,
+    pub(crate) key: u64,
 }
 
 /// One frame's part of the problem.
 #[derive(Debug, Clone)]
 pub(crate) struct FrameProblem {
     /// Every image line of the frame (undistorted).
-    pub lines: Vec<ImageLine>,
+    pub(crate) lines: Vec<ImageLine>,
     /// The model view's lines, from the view's pose.
-    pub edges: Vec<Edge>,
+    pub(crate) edges: Vec<Edge>,
     /// Where the logged pose lies, as an offset from the view's pose (the
     /// prior's centre).
-    pub prior: [f64; 3],
+    pub(crate) prior: [f64; 3],
     /// The pose correction to start from (the pose refinement's).
-    pub start: [f64; 3],
+    pub(crate) start: [f64; 3],
 }
 
 /// How the fit is run (from the thresholds' `calibration` section).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FitSettings {
     /// Which mounting parameters are estimated (the rest stay as given).
-    pub free: [bool; 4],
-    pub gate_start_px: f64,
-    pub gate_end_px: f64,
-    pub rounds: u32,
-    pub iterations: u32,
+    pub(crate) free: [bool; 4],
+    pub(crate) gate_start_px: f64,
+    pub(crate) gate_end_px: f64,
+    pub(crate) rounds: u32,
+    pub(crate) iterations: u32,
     /// Sine of the largest angle between paired lines.
-    pub angle_sin: f64,
+    pub(crate) angle_sin: f64,
     /// Cauchy scale of a line end's residual, pixels.
-    pub robust_px: f64,
+    pub(crate) robust_px: f64,
     /// The prior's standard deviations: forward and lateral (m), heading (rad).
-    pub pose_sigma: [f64; 3],
-    pub lines_min: usize,
-    pub outlier_factor: f64,
+    pub(crate) pose_sigma: [f64; 3],
+    pub(crate) lines_min: usize,
+    pub(crate) outlier_factor: f64,
     /// Edges off their lines by more than this many robust spreads weigh less.
-    pub edge_factor: f64,
+    pub(crate) edge_factor: f64,
     /// Tilt errors searched either side before the fit, radians (0: none).
-    pub tilt_search: f64,
+    pub(crate) tilt_search: f64,
 }
 
 /// An image line paired with a model line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Pair {
-    pub line: usize,
-    pub edge: usize,
+    pub(crate) line: usize,
+    pub(crate) edge: usize,
 }
 
 /// Where the fit ended.
 #[derive(Debug, Clone)]
 pub(crate) struct FitState {
-    pub mount: Mount,
+    pub(crate) mount: Mount,
     /// Each frame's pose correction (forward m, lateral m, heading rad).
-    pub offsets: Vec<[f64; 3]>,
+    pub(crate) offsets: Vec<[f64; 3]>,
     /// Each frame's pairs at the last association.
-    pub pairs: Vec<Vec<Pair>>,
+    pub(crate) pairs: Vec<Vec<Pair>>,
     /// Each frame's weight: 1, less for an outlier, 0 for a frame with too
     /// few pairs.
-    pub weights: Vec<f64>,
+    pub(crate) weights: Vec<f64>,
     /// Weights of model edges whose lines sit off them in frame after frame
     /// (by [`Edge::key`]; 1 for the rest).
-    pub edge_weights: std::collections::HashMap<u64, f64>,
+    pub(crate) edge_weights: std::collections::HashMap<u64, f64>,
     /// Each frame's pairs' weights (their edges').
-    pub pair_weights: Vec<Vec<f64>>,
+    pub(crate) pair_weights: Vec<Vec<f64>>,
 }
 
 fn as_pose(d: &[f64; 3]) -> Pose2 {
@@ -228,19 +228,19 @@ fn residuals(f: &FrameProblem, pairs: &[Pair], rp: &Reprojector, off: Pose2, out
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Blocks {
     /// Mounting x mounting.
-    pub a: Matrix4<f64>,
+    pub(crate) a: Matrix4<f64>,
     /// Mounting x pose.
-    pub b: Matrix3x4<f64>,
+    pub(crate) b: Matrix3x4<f64>,
     /// Pose x pose, the prior included.
-    pub d: Matrix3<f64>,
-    pub gm: Vector4<f64>,
-    pub gd: Vector3<f64>,
+    pub(crate) d: Matrix3<f64>,
+    pub(crate) gm: Vector4<f64>,
+    pub(crate) gd: Vector3<f64>,
     /// The robust cost, the prior included.
-    pub cost: f64,
+    pub(crate) cost: f64,
     /// Sum of weighted squared residuals (px^2) and of the weights: for the
     /// noise estimate.
-    pub wrr: f64,
-    pub w: f64,
+    pub(crate) wrr: f64,
+    pub(crate) w: f64,
 }
 
 /// Cauchy's cost of a residual `r` at scale `c`: `c^2 / 2 ln(1 + (r / c)^2)`.
@@ -792,14 +792,14 @@ const LINE_NOISE_MIN_PX: f64 = 0.1;
 pub(crate) struct Information {
     /// The line noise the residuals show, pixels (weighted RMS with the
     /// fit's degrees of freedom taken off).
-    pub sigma_px: f64,
+    pub(crate) sigma_px: f64,
     /// Each frame's reduced information (its pose eliminated), 4 x 4, in
     /// SI units; zero rows for parameters held.
-    pub frames: Vec<Matrix4<f64>>,
+    pub(crate) frames: Vec<Matrix4<f64>>,
     /// Each frame's reduced gradient (for leave-one-out shifts).
-    pub gradients: Vec<Vector4<f64>>,
+    pub(crate) gradients: Vec<Vector4<f64>>,
     /// Their sum.
-    pub total: Matrix4<f64>,
+    pub(crate) total: Matrix4<f64>,
 }
 
 /// The information about the free parameters at `st`.

@@ -21,21 +21,21 @@ use super::{Observation, prepare, settings};
 /// One frame's own tilt.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub(crate) struct FrameTilt {
-    pub index: u64,
+    pub(crate) index: u64,
     /// Log time, nanoseconds.
-    pub stamp_ns: u64,
+    pub(crate) stamp_ns: u64,
     /// The tilt the frame's lines give, degrees; `None` when they do not
     /// give one (too few lines matched, or no model view).
-    pub tilt_deg: Option<f64>,
+    pub(crate) tilt_deg: Option<f64>,
     /// Its standard error, degrees.
-    pub sigma_deg: Option<f64>,
+    pub(crate) sigma_deg: Option<f64>,
     /// Image lines paired with model lines.
-    pub lines: usize,
+    pub(crate) lines: usize,
 }
 
 /// The tilt of frame `o` alone (its pose fitted with it), the camera's other
 /// mounting parameters as in `s.camera`.
-pub fn frame_tilt(s: &Setup<'_>, o: &Observation) -> FrameTilt {
+pub(crate) fn frame_tilt(s: &Setup<'_>, o: &Observation) -> FrameTilt {
     let none = FrameTilt {
         index: o.index,
         stamp_ns: o.stamp_ns,
@@ -71,10 +71,10 @@ pub fn frame_tilt(s: &Setup<'_>, o: &Observation) -> FrameTilt {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub(crate) struct TiltUsed {
     /// The tilt used, degrees.
-    pub tilt_deg: f64,
+    pub(crate) tilt_deg: f64,
     /// `smoothed` (from the frame and its neighbours) or `file` (no frame
     /// near enough gave a tilt: the camera file's).
-    pub source: TiltSource,
+    pub(crate) source: TiltSource,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -90,7 +90,7 @@ const NEAR_WEIGHT_MIN: f64 = 1e-3;
 /// The tilt each of `tilts` (in log order) is ranged with: robust local
 /// quadratic regression over time with a Gaussian kernel of `window_s`
 /// (see the module comment); `file_deg` where no frame within reach gave one.
-pub fn smooth(tilts: &[FrameTilt], window_s: f64, file_deg: f64) -> Vec<TiltUsed> {
+pub(crate) fn smooth(tilts: &[FrameTilt], window_s: f64, file_deg: f64) -> Vec<TiltUsed> {
     let known: Vec<(f64, f64, f64)> = tilts
         .iter()
         .filter_map(|f| {

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use miette::IntoDiagnostic;
 use modelsight::config::Document;
-use modelsight::map::add::{add_obstacles, read_report_map};
+use modelsight::map::{add_obstacles, read_report_map};
 use modelsight::world::World;
 
 #[derive(Debug, clap::Args)]

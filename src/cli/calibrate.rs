@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use miette::WrapErr;
-use modelsight::calibrate::camera_file::{COMMENT_MARK, calibrated_text};
+use modelsight::calibrate::{COMMENT_MARK, calibrated_text};
 use modelsight::calibrate::{Calibration, MountParam, Observation, calibrate};
 use modelsight::config::Document;
 use modelsight::pipeline::SceneFiles;

@@ -8,8 +8,8 @@ use modelsight::camera::Camera;
 use modelsight::thresholds::Thresholds;
 use modelsight::vision::noise_sigma;
 use modelsight::vision::{
-    ImageLine, LineExtractor, LineParams, Orientation, edge_image, gradient, grey, load_rgb,
-    overlay,
+    ImageLine, LineExtractor, LineParams, Orientation, edge_image, gradient, grey, lines_overlay,
+    load_rgb,
 };
 use serde::Serialize;
 
@@ -219,7 +219,7 @@ fn write_views(
         }
     };
     if let Some(out) = views.overlay.as_ref().and_then(|v| v.get(k)) {
-        put(out, encode_png(&overlay::lines_overlay(img, lines).into()));
+        put(out, encode_png(&lines_overlay(img, lines).into()));
     }
     let g = grey(img);
     if let Some(out) = views.grey.as_ref().and_then(|v| v.get(k)) {

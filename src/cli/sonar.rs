@@ -133,7 +133,7 @@ pub fn run(a: FromSonarArgs) -> miette::Result<ExitCode> {
 /// generated world as it shades the Spanagel hall.
 fn palette_for(class: &str) -> miette::Result<String> {
     use modelsight::view::render::Palette;
-    let shipped = modelsight::pipeline::load::shipped_palette()?;
+    let shipped = modelsight::pipeline::shipped_palette()?;
     let mut classes = std::collections::BTreeMap::new();
     for (from, to) in [("front_hall", class), ("box", "box")] {
         if let Some(m) = shipped.classes.get(from) {

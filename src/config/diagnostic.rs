@@ -37,12 +37,12 @@ pub enum Anchor {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Issue {
     /// Stable machine-readable code, e.g. `world::too_few_vertices`.
-    pub code: &'static str,
+    pub(crate) code: &'static str,
     pub severity: Severity,
     pub message: String,
-    pub help: Option<String>,
+    pub(crate) help: Option<String>,
     /// Places to underline: the first is primary; each has a label.
-    pub places: Vec<(Anchor, String)>,
+    pub(crate) places: Vec<(Anchor, String)>,
 }
 
 impl Issue {
@@ -56,7 +56,7 @@ impl Issue {
         }
     }
 
-    pub fn warning(code: &'static str, message: impl Into<String>) -> Issue {
+    pub(crate) fn warning(code: &'static str, message: impl Into<String>) -> Issue {
         Issue {
             code,
             severity: Severity::Warning,
@@ -67,7 +67,7 @@ impl Issue {
     }
 
     /// Point at the value at `path`.
-    pub fn at(mut self, path: impl Into<String>, label: impl Into<String>) -> Issue {
+    pub(crate) fn at(mut self, path: impl Into<String>, label: impl Into<String>) -> Issue {
         self.places.push((Anchor::Path(path.into()), label.into()));
         self
     }
@@ -112,14 +112,14 @@ pub struct Diagnostic {
 /// One diagnostic as `validate --format json` prints it.
 #[derive(Debug, Clone, Serialize)]
 pub struct DiagnosticJson<'a> {
-    pub file: &'a str,
-    pub line: usize,
-    pub column: usize,
-    pub severity: Severity,
-    pub code: &'a str,
-    pub message: &'a str,
+    pub(crate) file: &'a str,
+    pub(crate) line: usize,
+    pub(crate) column: usize,
+    pub(crate) severity: Severity,
+    pub(crate) code: &'a str,
+    pub(crate) message: &'a str,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub help: Option<&'a str>,
+    pub(crate) help: Option<&'a str>,
 }
 
 impl Diagnostic {
@@ -173,7 +173,7 @@ impl Diagnostic {
 }
 
 /// Attach source positions to `issues` found in `source` (named `file`).
-pub fn locate(
+pub(crate) fn locate(
     file: &str,
     source: Arc<String>,
     index: &SpanIndex,
@@ -208,7 +208,7 @@ fn clamp(s: ByteSpan, len: usize) -> ByteSpan {
 }
 
 /// 1-based line and column (in characters) of byte offset `at`.
-pub fn line_col(text: &str, at: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = &text[..floor_char_boundary(text, at)];
     let line = before.matches('\n').count() + 1;
@@ -227,7 +227,7 @@ pub(crate) struct LineCursor<'a> {
 }
 
 impl<'a> LineCursor<'a> {
-    pub fn new(text: &'a str) -> LineCursor<'a> {
+    pub(crate) fn new(text: &'a str) -> LineCursor<'a> {
         LineCursor {
             text,
             at: 0,
@@ -238,7 +238,7 @@ impl<'a> LineCursor<'a> {
 
     /// The 1-based (line, column) of byte `at`, as [`line_col`] gives it.
     /// An offset before the last one asked starts again from the text's start.
-    pub fn to(&mut self, at: usize) -> (usize, usize) {
+    pub(crate) fn to(&mut self, at: usize) -> (usize, usize) {
         let at = floor_char_boundary(self.text, at.min(self.text.len()));
         if at < self.at {
             *self = LineCursor::new(self.text);
@@ -283,7 +283,7 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
 /// lines (minified or generated files) are named by line and column only:
 /// an underline drawn 65,536 columns in is no help to a reader, and the
 /// renderer cannot pad that far (it panics).
-pub const MAX_SHOWN_LINE_BYTES: usize = 1000;
+pub(crate) const MAX_SHOWN_LINE_BYTES: usize = 1000;
 
 impl Diagnostic {
     /// Some labelled line is too long to show (see [`MAX_SHOWN_LINE_BYTES`]).

@@ -17,7 +17,7 @@ use serde::de::DeserializeOwned;
 
 pub use diagnostic::{Anchor, Diagnostic, Issue, Severity};
 pub use ron_file::{RonFile, load, load_document};
-pub use spans::SpanIndex;
+pub(crate) use spans::SpanIndex;
 
 /// What a data file describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

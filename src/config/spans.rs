@@ -58,7 +58,7 @@ fn parse_path(path: &str) -> Vec<Seg<'_>> {
 
 impl SpanIndex {
     /// Tokenize `text`. Never fails.
-    pub fn build(text: Arc<String>) -> SpanIndex {
+    pub(crate) fn build(text: Arc<String>) -> SpanIndex {
         let tokens = tokenize(&text);
         let mut partner = vec![0; tokens.len()];
         let mut stack: Vec<usize> = Vec::new();
@@ -89,7 +89,7 @@ impl SpanIndex {
     }
 
     /// The span of a struct field's name (falls back to the value's span).
-    pub fn key(&self, path: &str) -> Option<ByteSpan> {
+    pub(crate) fn key(&self, path: &str) -> Option<ByteSpan> {
         self.resolve(path).map(|(v, k)| k.unwrap_or(v))
     }
 

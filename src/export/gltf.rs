@@ -31,7 +31,7 @@ use super::{ExportError, ExportFace, KINDS, Surfaces, kind_colour, kind_name};
 use crate::view::scene::SurfaceKind;
 
 /// A robot-frame point (or direction) in glTF axes (see the module docs).
-pub fn gltf_from_robot(p: [f64; 3]) -> [f32; 3] {
+pub(crate) fn gltf_from_robot(p: [f64; 3]) -> [f32; 3] {
     // `+ 0.0` turns a `-0.0` into `0.0`.
     [p[0] as f32 + 0.0, p[2] as f32 + 0.0, -(p[1] as f32) + 0.0]
 }
@@ -42,7 +42,7 @@ pub fn robot_from_gltf(p: [f32; 3]) -> [f64; 3] {
 }
 
 /// The `.glb` bytes of `s`.
-pub fn write(s: &Surfaces) -> Result<Vec<u8>, ExportError> {
+pub(crate) fn write(s: &Surfaces) -> Result<Vec<u8>, ExportError> {
     let mut root = json::Root {
         asset: json::Asset {
             generator: Some(format!("modelsight {}", env!("CARGO_PKG_VERSION"))),

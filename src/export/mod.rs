@@ -57,7 +57,7 @@ pub enum ExportError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Surfaces {
     /// The world's name, made safe like the instance names.
-    pub name: String,
+    pub(crate) name: String,
     /// One per world instance, in the world's order (instances without
     /// surfaces included).
     pub instances: Vec<InstanceSurfaces>,
@@ -69,18 +69,18 @@ pub struct InstanceSurfaces {
     /// Unique, sanitized (see the module docs): the model and node name.
     pub name: String,
     /// The name as the world file gives it.
-    pub source_name: String,
+    pub(crate) source_name: String,
     /// The polyhedron class.
-    pub class: String,
+    pub(crate) class: String,
     pub faces: Vec<ExportFace>,
 }
 
 /// One planar convex face in the robot frame (metres).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportFace {
-    pub kind: SurfaceKind,
+    pub(crate) kind: SurfaceKind,
     /// Counter-clockwise seen from the side `normal` points to.
-    pub vertices: Vec<[f64; 3]>,
+    pub(crate) vertices: Vec<[f64; 3]>,
     /// Unit normal, towards the front where `front_known`.
     pub normal: [f64; 3],
     /// Whether the scene knows the face's front (the free space it bounds,
@@ -214,7 +214,7 @@ pub(crate) fn unique_names<'a>(names: impl Iterator<Item = &'a str>) -> Vec<Stri
 }
 
 /// Names the SDF world uses itself (its light), so no instance gets them.
-pub const RESERVED: &[&str] = &[sdf::LIGHT_NAME];
+pub(crate) const RESERVED: &[&str] = &[sdf::LIGHT_NAME];
 
 /// The material name of a surface kind (both formats).
 pub fn kind_name(kind: SurfaceKind) -> &'static str {

@@ -28,7 +28,7 @@ use quick_xml::events::{BytesDecl, BytesText, Event};
 use super::{ExportError, ExportFace, Surfaces, kind_colour, kind_name};
 
 /// How thick each face's slab is, metres.
-pub const THICKNESS_M: f64 = 0.01;
+pub(crate) const THICKNESS_M: f64 = 0.01;
 
 /// The SDF version written.
 pub(crate) const SDF_VERSION: &str = "1.9";
@@ -52,13 +52,13 @@ pub(crate) enum Solid {
 /// An SDF pose: position, then roll, pitch, yaw (the rotation
 /// `Rz(yaw) Ry(pitch) Rx(roll)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
-    pub xyz: [f64; 3],
-    pub rpy: [f64; 3],
+pub(crate) struct Pose {
+    pub(crate) xyz: [f64; 3],
+    pub(crate) rpy: [f64; 3],
 }
 
 /// The SDF document of `s`.
-pub fn write(s: &Surfaces) -> Result<Vec<u8>, ExportError> {
+pub(crate) fn write(s: &Surfaces) -> Result<Vec<u8>, ExportError> {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
     w.write_event(Event::Comment(BytesText::new(
@@ -185,12 +185,12 @@ fn pose_text(p: &Pose) -> String {
 }
 
 /// A length in metres as written: 6 decimals at most, no trailing zeros, no `-0`.
-pub fn len(v: f64) -> String {
+pub(crate) fn len(v: f64) -> String {
     fixed(v, 6)
 }
 
 /// An angle in radians as written: 9 decimals at most.
-pub fn angle(v: f64) -> String {
+pub(crate) fn angle(v: f64) -> String {
     fixed(v, 9)
 }
 

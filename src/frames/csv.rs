@@ -20,7 +20,7 @@ pub struct CsvError {
     pub line: usize,
     pub message: String,
     /// Nothing after this can be read (an overlong line, a read error).
-    pub fatal: bool,
+    pub(crate) fatal: bool,
 }
 
 /// Parse `a,b,c` into exactly `n` finite numbers; `what` names them in the error.

@@ -49,7 +49,7 @@ pub struct StampedPose {
 /// heading in degrees (`#[serde(with = "crate::frames::deg")]`; [`deg::option`]
 /// for an `Option<Pose2>`). Radians stay inside: a pose is converted here,
 /// once on the way out and once on the way in.
-pub mod deg {
+pub(crate) mod deg {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     use super::Pose2;
@@ -80,29 +80,31 @@ pub mod deg {
     }
 
     /// Write `p` as `x`, `y`, `theta_deg`.
-    pub fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
         Degrees::from(p).serialize(s)
     }
 
     /// Read what [`serialize`] wrote: the heading in radians that gives the
     /// degrees read (so a record read back writes the same bytes).
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
         Degrees::deserialize(d).map(Pose2::from)
     }
 
     /// The same for an `Option<Pose2>` (`None` as the format's none).
-    pub mod option {
+    pub(crate) mod option {
         use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
         use super::{Degrees, Pose2};
 
         /// Write `p` as `x`, `y`, `theta_deg`, or none.
-        pub fn serialize<S: Serializer>(p: &Option<Pose2>, s: S) -> Result<S::Ok, S::Error> {
+        pub(crate) fn serialize<S: Serializer>(p: &Option<Pose2>, s: S) -> Result<S::Ok, S::Error> {
             p.as_ref().map(Degrees::from).serialize(s)
         }
 
         /// Read what [`serialize`] wrote.
-        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Pose2>, D::Error> {
+        pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
+            d: D,
+        ) -> Result<Option<Pose2>, D::Error> {
             Ok(Option::<Degrees>::deserialize(d)?.map(Pose2::from))
         }
     }
@@ -181,11 +183,11 @@ impl Pose2 {
 /// Largest coordinate a pose may have, metres: ten thousand kilometres
 /// (UTM northings fit; 1e308 is a typo or a unit mistake, and no digits
 /// would be left for where in a building the robot is).
-pub const MAX_COORDINATE_M: f64 = 1e7;
+pub(crate) const MAX_COORDINATE_M: f64 = 1e7;
 
 /// Largest heading accepted, degrees (a thousand turns and more:
 /// accumulated odometry headings fit; absurd values do not).
-pub const MAX_HEADING_DEG: f64 = 1e6;
+pub(crate) const MAX_HEADING_DEG: f64 = 1e6;
 
 /// Whether a pose's numbers are plausible: coordinates within
 /// [`MAX_COORDINATE_M`] once in metres (`metres` per unit of `x` and `y`,
@@ -344,7 +346,7 @@ impl VisionFrame {
     /// A robot global pose (metres, radians) in the vision frame's own axes
     /// (metres, radians from the vision +x axis), the coordinates the world
     /// geometry is built in.
-    pub fn robot_to_vision_local(&self, r: Pose2) -> Pose2 {
+    pub(crate) fn robot_to_vision_local(&self, r: Pose2) -> Pose2 {
         self.origin_in_robot().inverse().compose(&r)
     }
 
@@ -373,8 +375,9 @@ impl VisionFrame {
 
     /// A direction (a normal, an axis) of the vision frame's own axes in the
     /// robot's global frame: [`VisionFrame::vision_local_point_to_robot`] without the
-    /// translation.
-    pub fn vision_local_vector_to_robot(&self, v: [f64; 3]) -> [f64; 3] {
+    /// translation. (Only the export's normals need it.)
+    #[cfg(any(feature = "export", test))]
+    pub(crate) fn vision_local_vector_to_robot(&self, v: [f64; 3]) -> [f64; 3] {
         let (s, c) = sin_cos_deg(self.transform.rotation_deg);
         [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
     }
@@ -460,7 +463,7 @@ impl FramedPose {
 
     /// The robot's pose in the vision frame's own axes (metres, radians from
     /// vision +x), the frame the world geometry is built in.
-    pub fn body_in(&self, vision: &VisionFrame) -> Result<Pose2, PoseError> {
+    pub(crate) fn body_in(&self, vision: &VisionFrame) -> Result<Pose2, PoseError> {
         if !(self.x.is_finite() && self.y.is_finite() && self.theta_deg.is_finite()) {
             return Err(PoseError::NonFinite {
                 x: self.x,
@@ -483,7 +486,7 @@ impl FramedPose {
 
     /// A body pose (the vision frame's own axes, metres, radians) as a pose
     /// in `frame`: the inverse of [`FramedPose::body_in`].
-    pub fn from_body(vision: &VisionFrame, body: Pose2, frame: PoseFrame) -> FramedPose {
+    pub(crate) fn from_body(vision: &VisionFrame, body: Pose2, frame: PoseFrame) -> FramedPose {
         let robot = vision.vision_local_to_robot(body);
         match frame {
             PoseFrame::Robot => FramedPose::robot(robot.x, robot.y, robot.theta_deg()),

@@ -34,11 +34,11 @@ use zune_core::options::DecoderOptions;
 
 /// Why a JPEG is not used.
 #[derive(Debug)]
-pub enum JpegError {
+pub(crate) enum JpegError {
     /// Cut short or damaged: the words say where and how.
     Incomplete(String),
-    /// Larger than the limits allow (width, height).
-    TooLarge { width: usize, height: usize },
+    /// Larger than the limits allow.
+    TooLarge,
 }
 
 /// Whether `bytes` start as a JPEG does (start-of-image, then a marker).
@@ -615,7 +615,7 @@ fn skip_entropy_coded(bytes: &[u8], mut pos: usize, scan: u32) -> Result<usize, 
 /// strict mode, at most `max_side` pixels a side and `max_bytes` of
 /// 8-bit samples. Colour frames come back as RGB, grey ones as grey (for
 /// the caller to accept or refuse), as the `image` crate gives them.
-pub fn decode(
+pub(crate) fn decode(
     bytes: &[u8],
     max_side: u32,
     max_bytes: u64,
@@ -640,7 +640,7 @@ pub fn decode(
         || width > max_side as usize
         || height > max_side as usize
     {
-        return Err(JpegError::TooLarge { width, height });
+        return Err(JpegError::TooLarge);
     }
     let out = if grey {
         ColorSpace::Luma
@@ -793,16 +793,12 @@ mod tests {
     #[test]
     fn sizes_past_the_limits_are_refused_before_decoding() {
         let b = sample(90);
-        assert!(matches!(
-            decode(&b, 128, 1 << 30),
-            Err(JpegError::TooLarge {
-                width: 192,
-                height: 128
-            })
-        ));
+        // 192 x 128: a side limit of 191 refuses it, 192 takes it.
+        assert!(matches!(decode(&b, 191, 1 << 30), Err(JpegError::TooLarge)));
+        assert!(decode(&b, 192, 1 << 30).is_ok());
         assert!(matches!(
             decode(&b, 16_384, 192 * 128 * 3 - 1),
-            Err(JpegError::TooLarge { .. })
+            Err(JpegError::TooLarge)
         ));
     }
 }

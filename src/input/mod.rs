@@ -14,7 +14,7 @@
 //! decodes a frame and checks it is whole 8-bit RGB.
 
 pub mod jpeg;
-pub mod rgb;
+pub(crate) mod rgb;
 
 pub use rgb::{InputError, check_rgb, decode_rgb, load_rgb};
 

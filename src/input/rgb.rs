@@ -81,20 +81,6 @@ pub enum InputError {
     Incomplete { file: String, reason: String },
 }
 
-impl InputError {
-    /// The file the error is about.
-    pub fn file(&self) -> &str {
-        match self {
-            InputError::Read { file, .. }
-            | InputError::Decode { file, .. }
-            | InputError::TooLarge { file, .. }
-            | InputError::Format { file, .. }
-            | InputError::Size { file, .. }
-            | InputError::Incomplete { file, .. } => file,
-        }
-    }
-}
-
 /// Accept `img` only if it is 8-bit RGB (and `expected` size, when given).
 /// `file` names the image in the error.
 pub fn check_rgb(
@@ -170,7 +156,7 @@ pub fn decode_rgb(
                 file: file.clone(),
                 reason,
             },
-            JpegError::TooLarge { .. } => InputError::TooLarge {
+            JpegError::TooLarge => InputError::TooLarge {
                 file: file.clone(),
                 source: image::ImageError::Limits(image::error::LimitError::from_kind(
                     image::error::LimitErrorKind::DimensionError,

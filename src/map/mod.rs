@@ -14,7 +14,7 @@
 //!
 //! Docs: `docs/map.md`.
 
-pub mod add;
+mod add;
 pub(crate) mod order;
 pub(crate) mod plan;
 pub(crate) mod score;
@@ -27,27 +27,26 @@ use serde::{Deserialize, Serialize};
 
 use crate::record::TruthBox;
 
-pub use score::MapScore;
-pub use sighting::{
-    NearHull, Sighting, near_hull, pose_covariance, pose_covariance_of, pose_used, sighting,
-};
-pub use track::{MapTrack, TrackStatus};
+pub use add::{AddError, Added, AddedBox, ReportMap, add_obstacles, read_report_map};
+pub(crate) use score::MapScore;
+pub(crate) use sighting::{NearHull, Sighting, near_hull, pose_covariance, pose_used, sighting};
+pub(crate) use track::{MapTrack, TrackStatus};
 pub use tracker::{FrameInput, Item, MapSettings, Tracker};
-pub use view::View;
+pub(crate) use view::View;
 
 /// An obstacle of a frame record with what the map made of it: its
 /// sighting (or a near obstacle's hull) and its track. Serialises as the
 /// obstacle's own fields followed by `sighting` / `near_hull_m` (when there
 /// is one) and `track` (always: `null` when it has none).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Tracked<T> {
+pub(crate) struct Tracked<T> {
     #[serde(flatten)]
-    pub item: T,
+    pub(crate) item: T,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub sighting: Option<Sighting>,
+    pub(crate) sighting: Option<Sighting>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub near_hull_m: Option<NearHull>,
-    pub track: Option<u32>,
+    pub(crate) near_hull_m: Option<NearHull>,
+    pub(crate) track: Option<u32>,
 }
 
 impl<T> Tracked<T> {
@@ -72,42 +71,42 @@ impl<T> std::ops::Deref for Tracked<T> {
 /// What the tracker reads of a frame record (`report.json`'s frame line).
 #[derive(Debug, Clone, Deserialize)]
 pub(crate) struct FrameObs {
-    pub index: u64,
-    pub stamp_ns: u64,
+    pub(crate) index: u64,
+    pub(crate) stamp_ns: u64,
     #[serde(default)]
-    pub obstacles: Vec<ObsItem>,
+    pub(crate) obstacles: Vec<ObsItem>,
     #[serde(default)]
-    pub not_avoided: Vec<ObsItem>,
+    pub(crate) not_avoided: Vec<ObsItem>,
     #[serde(default)]
-    pub view_m: Option<View>,
+    pub(crate) view_m: Option<View>,
     #[serde(default)]
-    pub truth: Option<TruthObs>,
+    pub(crate) truth: Option<TruthObs>,
 }
 
 /// An obstacle as the tracker reads it back.
 #[derive(Debug, Clone, Deserialize)]
 pub(crate) struct ObsItem {
-    pub width_m: f64,
-    pub height_m: f64,
+    pub(crate) width_m: f64,
+    pub(crate) height_m: f64,
     #[serde(default)]
-    pub sighting: Option<Sighting>,
+    pub(crate) sighting: Option<Sighting>,
     #[serde(default)]
-    pub near_hull_m: Option<NearHull>,
+    pub(crate) near_hull_m: Option<NearHull>,
 }
 
 /// A frame's truth as the tracker reads it: the boxes and which obstacle
 /// (index into `obstacles`) matched which box.
 #[derive(Debug, Clone, Deserialize)]
 pub(crate) struct TruthObs {
-    pub boxes: Vec<TruthBox>,
+    pub(crate) boxes: Vec<TruthBox>,
     #[serde(default)]
-    pub matches: Vec<MatchObs>,
+    pub(crate) matches: Vec<MatchObs>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
 pub(crate) struct MatchObs {
-    pub truth: usize,
-    pub obstacle: usize,
+    pub(crate) truth: usize,
+    pub(crate) obstacle: usize,
 }
 
 /// The key whose values [`Tracker::take_line`] fills in. It appears in a
@@ -157,7 +156,7 @@ pub(crate) struct RenameTracks<'a> {
 }
 
 impl<'a> RenameTracks<'a> {
-    pub fn new(
+    pub(crate) fn new(
         out: &'a mut dyn std::io::Write,
         aliases: &'a std::collections::BTreeMap<u32, u32>,
     ) -> Self {
@@ -177,7 +176,7 @@ impl<'a> RenameTracks<'a> {
     }
 
     /// Write out what is left (the last line without its newline).
-    pub fn finish(mut self) -> std::io::Result<()> {
+    pub(crate) fn finish(mut self) -> std::io::Result<()> {
         self.flush_line()?;
         self.out.flush()
     }
@@ -225,11 +224,11 @@ pub(crate) fn rename_tracks(line: &str, aliases: &std::collections::BTreeMap<u32
 #[derive(Debug, Clone)]
 pub struct Taken {
     /// The frame record with its obstacles' tracks filled in.
-    pub line: String,
+    pub(crate) line: String,
     /// Each tracked obstacle's track (`obstacles`, then `not_avoided`).
-    pub ids: Vec<Option<u32>>,
+    pub(crate) ids: Vec<Option<u32>>,
     /// The tracks this frame touched, as they now stand.
-    pub touched: Vec<MapTrack>,
+    pub(crate) touched: Vec<MapTrack>,
 }
 
 impl Tracker {

@@ -16,11 +16,11 @@
 use std::collections::BTreeMap;
 
 /// Frames held at most, waiting to be tracked or written.
-pub const HELD_MAX: usize = 256;
+pub(crate) const HELD_MAX: usize = 256;
 
 /// Frames (`T`) held between their arrival and their writing; see the
 /// module's documentation.
-pub struct TimeOrder<T> {
+pub(crate) struct TimeOrder<T> {
     /// Arrived, not yet tracked: by (log time, arrival).
     untracked: BTreeMap<(u64, u64), T>,
     /// Tracked, waiting for an earlier arrival to be tracked: by arrival.
@@ -49,7 +49,7 @@ impl<T> TimeOrder<T> {
     }
 
     /// Frames held now.
-    pub fn held(&self) -> usize {
+    pub(crate) fn held(&self) -> usize {
         self.untracked.len() + self.tracked.len()
     }
 
@@ -57,7 +57,7 @@ impl<T> TimeOrder<T> {
     /// frame stamped before `floor` (no frame after this one is earlier)
     /// in log-time order, and those over the limit; returns the frames now
     /// ready to write, in the order they came.
-    pub fn push<E>(
+    pub(crate) fn push<E>(
         &mut self,
         stamp_ns: u64,
         item: T,
@@ -70,7 +70,10 @@ impl<T> TimeOrder<T> {
     }
 
     /// Every frame still held, tracked in log-time order; in the order they came.
-    pub fn finish<E>(&mut self, track: impl FnMut(&mut T) -> Result<(), E>) -> Result<Vec<T>, E> {
+    pub(crate) fn finish<E>(
+        &mut self,
+        track: impl FnMut(&mut T) -> Result<(), E>,
+    ) -> Result<Vec<T>, E> {
         self.release(u64::MAX, track)
     }
 

@@ -24,20 +24,20 @@ pub(crate) const FACE_SLAB_M: f64 = 0.05;
 /// metres) and whether it moves.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TruthOutline {
-    pub id: String,
-    pub corners: Vec<[f64; 2]>,
-    pub moving: bool,
+    pub(crate) id: String,
+    pub(crate) corners: Vec<[f64; 2]>,
+    pub(crate) moving: bool,
 }
 
 /// What the plan shows besides the world.
 pub(crate) struct RunPlan<'a> {
-    pub tracks: &'a [MapTrack],
+    pub(crate) tracks: &'a [MapTrack],
     /// The robot's path: seconds since the first frame, and the map-frame
     /// position of each frame, in time order.
-    pub path: &'a [(f64, [f64; 2])],
-    pub truth: &'a [TruthOutline],
+    pub(crate) path: &'a [(f64, [f64; 2])],
+    pub(crate) truth: &'a [TruthOutline],
     /// Where a track leads to.
-    pub track_href: &'a dyn Fn(u32) -> String,
+    pub(crate) track_href: &'a dyn Fn(u32) -> String,
 }
 
 /// Colour and dashing of a track by its status.
@@ -78,7 +78,7 @@ pub(crate) fn time_colour(u: f64) -> String {
 
 /// The 95% ellipse of a covariance: semi-axes (metres) and the first
 /// axis's angle (radians, counter-clockwise from +x).
-pub fn ellipse_95(cov: [[f64; 2]; 2]) -> ([f64; 2], f64) {
+pub(crate) fn ellipse_95(cov: [[f64; 2]; 2]) -> ([f64; 2], f64) {
     let m = Matrix2::new(cov[0][0], cov[0][1], cov[1][0], cov[1][1]);
     let e = SymmetricEigen::new(m);
     let (i, j) = if e.eigenvalues[0] >= e.eigenvalues[1] {
@@ -273,7 +273,7 @@ impl PlanFrames {
     /// One frame of a run: its log time, the robot pose it used (the
     /// refined one where refinement was accepted; `None` for a frame not
     /// processed) and its ground-truth boxes.
-    pub fn add(&mut self, stamp_ns: u64, pose_used: Option<Pose2>, truth: &[TruthBox]) {
+    pub(crate) fn add(&mut self, stamp_ns: u64, pose_used: Option<Pose2>, truth: &[TruthBox]) {
         self.t0 = Some(self.t0.map_or(stamp_ns, |t| t.min(stamp_ns)));
         if let Some(p) = pose_used {
             thin(
@@ -314,7 +314,7 @@ impl PlanFrames {
 /// the run used: a heading, the plan (inline SVG) and the table of tracks,
 /// each row `id="track-N"` (what the plan's tracks link to) listing the
 /// frames that saw it, each linked where `frame_link` gives a target.
-pub fn html_section(
+pub(crate) fn html_section(
     frames: &PlanFrames,
     map: &[MapTrack],
     world: &World,

@@ -24,25 +24,25 @@ use super::track::{MapTrack, TrackStatus};
 use crate::record::Xy;
 use crate::report::Spread;
 
-pub const RULE: &str = "a track belongs to the truth box most of its sightings matched (none if more matched nothing); confirmed and gone tracks count, tentative and moving ones apart; a static box is found once with exactly one counted track, duplicated with more, missed with none; a counted track of no static box is false; the error is to the box's true front-face centre, the 95% ellipse holds the truth when e^T P^-1 e <= 5.991";
+pub(crate) const RULE: &str = "a track belongs to the truth box most of its sightings matched (none if more matched nothing); confirmed and gone tracks count, tentative and moving ones apart; a static box is found once with exactly one counted track, duplicated with more, missed with none; a counted track of no static box is false; the error is to the box's true front-face centre, the 95% ellipse holds the truth when e^T P^-1 e <= 5.991";
 
 /// Chi-square's 95% quantile with 2 degrees of freedom.
 pub(crate) const CHI2_95_2DOF: f64 = 5.991;
 
 /// A track with what the score needs of its sightings.
 #[derive(Debug, Clone)]
-pub struct ScoredTrack {
-    pub entry: MapTrack,
-    pub status: TrackStatus,
+pub(crate) struct ScoredTrack {
+    pub(crate) entry: MapTrack,
+    pub(crate) status: TrackStatus,
     /// (truth id, sightings that matched it, it is a moving box, its true positions).
-    pub votes: Vec<(String, u32, bool, Vec<Xy>)>,
-    pub unmatched: u32,
+    pub(crate) votes: Vec<(String, u32, bool, Vec<Xy>)>,
+    pub(crate) unmatched: u32,
 }
 
 /// The map's score.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapScore {
-    pub rule: String,
+    pub(crate) rule: String,
     /// Static truth boxes in the frames with truth.
     pub boxes: u32,
     pub found_once: u32,
@@ -51,7 +51,7 @@ pub struct MapScore {
     /// Counted tracks of no static box (a walker made static aside).
     pub false_tracks: u32,
     /// Moving truth boxes, and counted (static) tracks that belong to one.
-    pub moving_boxes: u32,
+    pub(crate) moving_boxes: u32,
     pub moving_as_static: u32,
     /// Tracks by status.
     pub confirmed: u32,
@@ -73,7 +73,7 @@ pub struct MapScore {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BoxTracks {
     pub id: String,
-    pub moving: bool,
+    pub(crate) moving: bool,
     /// Every track (any status) that belongs to it.
     pub tracks: Vec<TrackRef>,
 }
@@ -84,7 +84,7 @@ pub struct TrackRef {
     pub status: TrackStatus,
     /// Distance to the truth, metres, and whether the 95% ellipse holds it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub error_m: Option<f64>,
+    pub(crate) error_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub in_ellipse: Option<bool>,
 }
@@ -101,7 +101,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 
 impl MapScore {
     /// Score `tracks` against the truth boxes seen (`truth`: id -> moving).
-    pub fn of(
+    pub(crate) fn of(
         tracks: &[ScoredTrack],
         truth: &BTreeMap<String, bool>,
         sighting_errors: Vec<f64>,

@@ -34,23 +34,23 @@ use crate::thresholds::MapThresholds;
 /// Where one obstacle's front face stood in the map, as one frame saw it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Sighting {
+pub(crate) struct Sighting {
     /// The centre of the front face on the floor, map frame, metres.
-    pub position_m: Xy,
+    pub(crate) position_m: Xy,
     /// Its covariance, square metres (x, y of the map frame).
-    pub cov_m2: [[f64; 2]; 2],
+    pub(crate) cov_m2: [[f64; 2]; 2],
     /// The feet of the face's left and right sides (as the robot saw them).
-    pub ends_m: [Xy; 2],
+    pub(crate) ends_m: [Xy; 2],
 }
 
 /// A `near` obstacle's extent on the floor: the quadrilateral between the
 /// robot's front and its range bound, across its lateral hull (map frame).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
-pub struct NearHull(pub Vec<[f64; 2]>);
+pub(crate) struct NearHull(pub(crate) Vec<[f64; 2]>);
 
 impl Sighting {
-    pub fn position(&self) -> Vector2<f64> {
+    pub(crate) fn position(&self) -> Vector2<f64> {
         Vector2::new(self.position_m.x, self.position_m.y)
     }
 
@@ -60,7 +60,7 @@ impl Sighting {
     }
 
     /// The face's direction, left end to right end (unit; `None` if it has none).
-    pub fn face(&self) -> Option<Vector2<f64>> {
+    pub(crate) fn face(&self) -> Option<Vector2<f64>> {
         let [l, r] = self.ends_m;
         let d = Vector2::new(r.x - l.x, r.y - l.y);
         let n = d.norm();
@@ -70,7 +70,7 @@ impl Sighting {
 
 /// The pose a frame was processed at, in the map frame (metres, radians):
 /// the refined one where refinement was accepted, else the logged one.
-pub fn pose_used(logged: Pose2, refinement: Option<&Refinement>) -> Pose2 {
+pub(crate) fn pose_used(logged: Pose2, refinement: Option<&Refinement>) -> Pose2 {
     match refinement {
         Some(r) if r.accepted => r.robot_pose.through_degrees(),
         _ => logged,
@@ -119,7 +119,7 @@ fn prior(t: &MapThresholds, scale: f64) -> Matrix3<f64> {
 /// its own sigmas the largest correction of the other components was (at
 /// least once): a logged pose the lines had to move by five sigmas in
 /// heading is not believed to within one sigma in forward.
-pub fn pose_covariance_of(
+pub(crate) fn pose_covariance_of(
     information: &Matrix3<f64>,
     held: [bool; 3],
     correction: [f64; 3],
@@ -164,7 +164,7 @@ const STEP_PX: f64 = 1e-3;
 /// frame) with the pose covariance `pose_cov` ([`pose_covariance`]).
 /// `None` for a `near` obstacle (see [`near_hull`]) or where the numbers
 /// are not finite (a base at the horizon).
-pub fn sighting(
+pub(crate) fn sighting(
     o: &Obstacle,
     camera: &Camera,
     pose: Pose2,
@@ -255,7 +255,7 @@ pub fn sighting(
 /// A `near` obstacle's hull on the floor of the map: from the camera out to
 /// its range bound, between its lateral edges (which already span every
 /// range out to it). `None` for an obstacle that is not near.
-pub fn near_hull(o: &Obstacle, camera: &Camera, pose: Pose2) -> Option<NearHull> {
+pub(crate) fn near_hull(o: &Obstacle, camera: &Camera, pose: Pose2) -> Option<NearHull> {
     if !o.near {
         return None;
     }

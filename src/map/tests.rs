@@ -7,6 +7,7 @@
 
 use nalgebra::Matrix3;
 
+use super::sighting::pose_covariance_of;
 use super::*;
 use crate::camera::Camera;
 use crate::detect::{Obstacle, PixelBox};

@@ -21,40 +21,40 @@ pub enum TrackStatus {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapTrack {
     pub id: u32,
-    pub status: TrackStatus,
+    pub(crate) status: TrackStatus,
     /// The centre of the footprint's front face, map frame (metres, REP 103);
     /// for a moving track, where it was last seen.
     pub position_m: Xy,
     /// The same point in the world's vision frame and units.
     pub position_vision: Xy,
     /// Its covariance, square metres, map frame.
-    pub cov_m2: [[f64; 2]; 2],
+    pub(crate) cov_m2: [[f64; 2]; 2],
     /// The front face's width and the box's height, metres.
-    pub width_m: f64,
-    pub height_m: f64,
+    pub(crate) width_m: f64,
+    pub(crate) height_m: f64,
     /// The footprint's depth behind the front face, where a face at right
     /// angles to it or opposite it was seen too.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depth_m: Option<f64>,
+    pub(crate) depth_m: Option<f64>,
     /// The front face's outward normal, degrees counter-clockwise from the
     /// map's +x (towards where it was seen from).
-    pub facing_deg: f64,
+    pub(crate) facing_deg: f64,
     /// A moving track's velocity, metres per second (map frame).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_s: Option<Xy>,
+    pub(crate) velocity_m_s: Option<Xy>,
     /// Sightings fused.
-    pub sightings: u32,
+    pub(crate) sightings: u32,
     /// Frames where only a near obstacle (no position) stood over it.
     #[serde(default, skip_serializing_if = "is_zero")]
-    pub near_sightings: u32,
+    pub(crate) near_sightings: u32,
     /// Frames since it was last seen whose view held its front face.
-    pub misses: u32,
-    pub first_stamp_ns: u64,
+    pub(crate) misses: u32,
+    pub(crate) first_stamp_ns: u64,
     pub last_stamp_ns: u64,
     /// The frames (indices) that saw it (left out of a frame's
     /// `map_update`, so a long run's report does not grow with its square).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub frames: Vec<u64>,
+    pub(crate) frames: Vec<u64>,
 }
 
 fn is_zero(v: &u32) -> bool {

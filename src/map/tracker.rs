@@ -61,7 +61,7 @@ use crate::units::Units;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSettings {
-    pub thresholds: MapThresholds,
+    pub(crate) thresholds: MapThresholds,
     /// The world's `vision_to_robot` and units.
     pub vision_to_robot: FrameTransform,
     pub units: Units,
@@ -79,26 +79,26 @@ impl MapSettings {
 /// One obstacle of a frame as the tracker takes it.
 #[derive(Debug, Clone, Copy)]
 pub struct Item<'a> {
-    pub sighting: Option<&'a Sighting>,
-    pub near: Option<&'a NearHull>,
-    pub width_m: f64,
-    pub height_m: f64,
+    pub(crate) sighting: Option<&'a Sighting>,
+    pub(crate) near: Option<&'a NearHull>,
+    pub(crate) width_m: f64,
+    pub(crate) height_m: f64,
     /// The truth box scoring matched it to, if any.
-    pub truth: Option<&'a TruthBox>,
+    pub(crate) truth: Option<&'a TruthBox>,
 }
 
 /// One frame as the tracker takes it.
 #[derive(Debug, Clone)]
 pub struct FrameInput<'a> {
-    pub index: u64,
-    pub stamp_ns: u64,
-    pub items: Vec<Item<'a>>,
+    pub(crate) index: u64,
+    pub(crate) stamp_ns: u64,
+    pub(crate) items: Vec<Item<'a>>,
     /// `None` for a frame that was skipped or not trusted: it sees nothing.
-    pub view: Option<&'a View>,
+    pub(crate) view: Option<&'a View>,
     /// The frame had ground truth (it counts for the map's score).
-    pub has_truth: bool,
+    pub(crate) has_truth: bool,
     /// Every truth box of the frame (for the boxes the map should hold).
-    pub truth_boxes: &'a [TruthBox],
+    pub(crate) truth_boxes: &'a [TruthBox],
 }
 
 /// Sufficient statistics of a track's sightings for a fixed point and for
@@ -672,13 +672,9 @@ impl Tracker {
         }
     }
 
-    pub fn settings(&self) -> &MapSettings {
-        &self.settings
-    }
-
     /// Take one frame (frames in log order). Returns each item's track, and
     /// the tracks this frame touched as they now stand.
-    pub fn frame(&mut self, f: &FrameInput) -> (Vec<Option<u32>>, Vec<MapTrack>) {
+    pub(crate) fn frame(&mut self, f: &FrameInput) -> (Vec<Option<u32>>, Vec<MapTrack>) {
         let s = self.settings.thresholds.clone();
         let epoch = *self.epoch_ns.get_or_insert(f.stamp_ns);
         let t = (f.stamp_ns as i128 - epoch as i128) as f64 / 1e9;
@@ -1149,7 +1145,7 @@ impl Tracker {
 
     /// Tracks merged into others: each merged id and the track it is now
     /// part of (a frame record naming the first means the second).
-    pub fn aliases(&self) -> &BTreeMap<u32, u32> {
+    pub(crate) fn aliases(&self) -> &BTreeMap<u32, u32> {
         &self.aliases
     }
 

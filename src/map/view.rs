@@ -21,24 +21,24 @@ use crate::view::floor::FloorRegion;
 /// Columns the view's outline is sampled at: about one every 40 pixels
 /// across a 646-pixel frame (a speed and size choice: the outline is in
 /// every frame record).
-pub const COLUMNS: usize = 16;
+pub(crate) const COLUMNS: usize = 16;
 
 /// A frame's view on the map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct View {
+pub(crate) struct View {
     /// The camera's optical centre on the floor, map frame.
-    pub camera_m: [f64; 2],
+    pub(crate) camera_m: [f64; 2],
     /// The visible floor within trusted range: an outline in the map frame
     /// (near edge left to right, then the far edge back).
-    pub floor_m: Vec<[f64; 2]>,
+    pub(crate) floor_m: Vec<[f64; 2]>,
 }
 
 impl View {
     /// The view of a frame seen from `pose` (map frame) whose visible floor
     /// is `region`, out to `max_range_m` from the camera, inside
     /// `margin_px` of each side. `None` where no floor is visible.
-    pub fn of(
+    pub(crate) fn of(
         region: &FloorRegion,
         camera: &Camera,
         pose: Pose2,
@@ -102,11 +102,11 @@ impl View {
     }
 
     /// Whether `p` lies inside the outline (even-odd rule).
-    pub fn contains(&self, p: Xy) -> bool {
+    pub(crate) fn contains(&self, p: Xy) -> bool {
         inside(&self.floor_m, p)
     }
 
-    pub fn camera(&self) -> Xy {
+    pub(crate) fn camera(&self) -> Xy {
         Xy {
             x: self.camera_m[0],
             y: self.camera_m[1],
@@ -115,7 +115,7 @@ impl View {
 }
 
 /// Even-odd point in polygon.
-pub fn inside(poly: &[[f64; 2]], p: Xy) -> bool {
+pub(crate) fn inside(poly: &[[f64; 2]], p: Xy) -> bool {
     let mut inside = false;
     let n = poly.len();
     if n < 3 {
@@ -157,7 +157,7 @@ pub(crate) fn bearings(from: Xy, a: Xy, b: Xy) -> (f64, f64, f64) {
 
 /// Share of the interval `[lo, hi]` that `[lo2, hi2]` covers (both the
 /// short way round, near each other: unwrapped against the first).
-pub fn covered(lo: f64, hi: f64, lo2: f64, hi2: f64) -> f64 {
+pub(crate) fn covered(lo: f64, hi: f64, lo2: f64, hi2: f64) -> f64 {
     let mid = 0.5 * (lo + hi);
     let mut shift = 0.0;
     let m2 = 0.5 * (lo2 + hi2);

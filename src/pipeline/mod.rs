@@ -2,7 +2,7 @@
 //! frame's image lines, matching, isolation, range and size, avoidance. The
 //! `detect` command and recorded runs call this; so do the end-to-end tests.
 
-pub mod load;
+mod load;
 
 use std::time::Instant;
 
@@ -41,10 +41,10 @@ pub enum PipelineError {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DetectReport {
     /// The image as named on the command line.
-    pub image: String,
+    pub(crate) image: String,
     /// The pose the model view was made from (the refined pose when
     /// refinement ran; the given one is in `pose_refinement`).
-    pub pose: FramedPose,
+    pub(crate) pose: FramedPose,
     /// The same pose in the robot's global frame (metres, degrees).
     #[serde(with = "crate::frames::deg")]
     pub robot_pose: Pose2,
@@ -67,9 +67,9 @@ pub struct DetectReport {
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct StageTimings {
     pub load_ms: f64,
-    pub model_view_ms: f64,
-    pub image_lines_ms: f64,
-    pub detect_ms: f64,
+    pub(crate) model_view_ms: f64,
+    pub(crate) image_lines_ms: f64,
+    pub(crate) detect_ms: f64,
     pub total_ms: f64,
 }
 
@@ -95,7 +95,7 @@ pub struct Refinement {
     pub pose: FramedPose,
     /// The refined pose in the robot's global frame.
     #[serde(with = "crate::frames::deg")]
-    pub robot_pose: Pose2,
+    pub(crate) robot_pose: Pose2,
     /// The correction in the robot's own frame (`x` forward, `y` left,
     /// metres; radians), written as `forward_m`, `lateral_m`, `theta_deg`.
     #[serde(flatten, with = "correction_fields")]
@@ -104,11 +104,11 @@ pub struct Refinement {
     pub agreement_given: f64,
     pub agreement_refined: f64,
     /// The vertical and horizontal image lines agreement can count.
-    pub lines_scored: usize,
+    pub(crate) lines_scored: usize,
     /// Gauss-Newton iterations run.
     pub iterations: u32,
     /// Image lines associated with a model line at the last iteration.
-    pub lines_matched: usize,
+    pub(crate) lines_matched: usize,
     /// Pose components held at the given value because the lines did not
     /// constrain them (`forward`, `lateral`, `heading`).
     pub held: Vec<String>,
@@ -125,12 +125,12 @@ pub struct Refinement {
     /// zero where the given pose stands ([`crate::detect::refine::Solution::information`];
     /// not part of the report: the map's sightings carry what it made).
     #[serde(skip)]
-    pub information: nalgebra::Matrix3<f64>,
+    pub(crate) information: nalgebra::Matrix3<f64>,
 }
 
 impl Refinement {
     /// Share of the scored image lines the model explains at the refined pose.
-    pub fn explained(&self) -> f64 {
+    pub(crate) fn explained(&self) -> f64 {
         if self.lines_scored == 0 {
             1.0
         } else {
@@ -140,7 +140,7 @@ impl Refinement {
 
     /// Too few image lines lie on model lines for the pose to be believed:
     /// the robot is probably not where it says (or the model is wrong).
-    pub fn pose_doubtful(&self) -> bool {
+    pub(crate) fn pose_doubtful(&self) -> bool {
         let (lines_min, explained_min) = self.doubt;
         self.lines_scored >= lines_min as usize && self.explained() < explained_min
     }
@@ -160,7 +160,7 @@ mod correction_fields {
         theta_deg: f64,
     }
 
-    pub fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
         Fields {
             forward_m: p.x,
             lateral_m: p.y,
@@ -169,7 +169,7 @@ mod correction_fields {
         .serialize(s)
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
         let f = Fields::deserialize(d)?;
         Ok(Pose2::new(
             f.forward_m,
@@ -274,12 +274,12 @@ fn scored_model_lines(view: &ModelView) -> Vec<ModelLine> {
 #[derive(Debug, Clone)]
 pub(crate) struct FrameLines {
     /// Every fitted line, moved into the ideal (undistorted) image.
-    pub lines: Vec<ImageLine>,
+    pub(crate) lines: Vec<ImageLine>,
     /// The frame's measured noise, grey levels ([`crate::vision::noise_sigma`]).
-    pub noise_sigma: f64,
+    pub(crate) noise_sigma: f64,
     /// The setup's thresholds in the camera's pixels ([`Thresholds::for_camera`]),
     /// raised to the frame's noise ([`Thresholds::for_noise`]).
-    pub thresholds: Thresholds,
+    pub(crate) thresholds: Thresholds,
 }
 
 /// The image lines of `frame`: thresholds in this camera's pixels, adapted
@@ -416,7 +416,7 @@ pub struct FrameTrust {
     /// Their share on model lines (soft count, kernel width `match_distance_px`).
     pub explained: f64,
     /// The frame's measured noise, grey levels ([`crate::vision::noise_sigma`]).
-    pub noise_sigma: f64,
+    pub(crate) noise_sigma: f64,
     /// Why nothing is decided; `None` when the frame is trusted.
     pub unknown: Option<UnknownReason>,
     /// What was wrong with the pose, in words, when `unknown` is about it

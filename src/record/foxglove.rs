@@ -24,12 +24,12 @@ pub const COMPRESSED_IMAGE: &str = "foxglove.CompressedImage";
 pub const POSE_IN_FRAME: &str = "foxglove.PoseInFrame";
 
 /// Whether [`decode`] reads messages of this schema as images.
-pub fn is_image(schema: &str) -> bool {
+pub(crate) fn is_image(schema: &str) -> bool {
     schema == RAW_IMAGE || schema == COMPRESSED_IMAGE
 }
 
 /// Whether [`decode`] reads messages of this schema as poses.
-pub fn is_pose(schema: &str) -> bool {
+pub(crate) fn is_pose(schema: &str) -> bool {
     schema == POSE_IN_FRAME
 }
 

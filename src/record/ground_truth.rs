@@ -32,7 +32,7 @@ pub struct GroundTruth {
         skip_serializing_if = "Option::is_none",
         with = "crate::frames::deg::option"
     )]
-    pub pose_m: Option<Pose2>,
+    pub(crate) pose_m: Option<Pose2>,
     pub boxes: Vec<TruthBox>,
 }
 
@@ -64,16 +64,16 @@ pub struct TruthBox {
     /// The box's name: the same box in every frame that shows it (a box
     /// moved to a new place is another name there).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub id: Option<String>,
+    pub(crate) id: Option<String>,
     /// The centre of its front face on the floor, in the map frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub position_m: Option<Xy>,
+    pub(crate) position_m: Option<Xy>,
     /// It is moving (a person walking).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub moving: bool,
+    pub(crate) moving: bool,
     /// Its footprint's corners on the floor, in the map frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub footprint_m: Option<Vec<Xy>>,
+    pub(crate) footprint_m: Option<Vec<Xy>>,
 }
 
 impl GroundTruth {

@@ -23,7 +23,7 @@ pub(crate) struct Fields<'a> {
 }
 
 impl<'a> Fields<'a> {
-    pub fn new(bytes: &'a [u8], what: &'static str) -> Fields<'a> {
+    pub(crate) fn new(bytes: &'a [u8], what: &'static str) -> Fields<'a> {
         Fields {
             bytes,
             pos: 0,
@@ -49,21 +49,21 @@ impl<'a> Fields<'a> {
         Ok(out)
     }
 
-    pub fn u8(&mut self, field: &str) -> Result<u8, String> {
+    pub(crate) fn u8(&mut self, field: &str) -> Result<u8, String> {
         Ok(self.take(1, field)?[0])
     }
 
-    pub fn u16(&mut self, field: &str) -> Result<u16, String> {
+    pub(crate) fn u16(&mut self, field: &str) -> Result<u16, String> {
         let b = self.take(2, field)?;
         Ok(u16::from_le_bytes([b[0], b[1]]))
     }
 
-    pub fn u32(&mut self, field: &str) -> Result<u32, String> {
+    pub(crate) fn u32(&mut self, field: &str) -> Result<u32, String> {
         let b = self.take(4, field)?;
         Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
 
-    pub fn u64(&mut self, field: &str) -> Result<u64, String> {
+    pub(crate) fn u64(&mut self, field: &str) -> Result<u64, String> {
         let b = self.take(8, field)?;
         let mut a = [0u8; 8];
         a.copy_from_slice(b);
@@ -71,7 +71,7 @@ impl<'a> Fields<'a> {
     }
 
     /// A string: a `u32` length, then that many bytes of UTF-8.
-    pub fn string(&mut self, field: &str) -> Result<&'a str, String> {
+    pub(crate) fn string(&mut self, field: &str) -> Result<&'a str, String> {
         let n = self.u32(field)?;
         let b = self.take(n as u64, field)?;
         std::str::from_utf8(b)
@@ -122,7 +122,7 @@ impl<'a> Fields<'a> {
     }
 
     /// The bytes after the fields read.
-    pub fn rest(&mut self) -> &'a [u8] {
+    pub(crate) fn rest(&mut self) -> &'a [u8] {
         let out = &self.bytes[self.pos..];
         self.pos = self.bytes.len();
         out

@@ -36,7 +36,7 @@ use super::layout::{self, Fields};
 /// The largest record (a chunk, usually) read, and the largest chunk
 /// decompressed: a record that says it is longer is an error, not an
 /// allocation. Sixteen raw full-HD frames fit.
-pub const MAX_RECORD_BYTES: usize = 256 << 20;
+pub(crate) const MAX_RECORD_BYTES: usize = 256 << 20;
 
 /// The magic bytes an MCAP file starts and ends with.
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
@@ -257,18 +257,8 @@ impl<R: Read> McapMessages<R> {
         }
     }
 
-    /// The file, as given.
-    pub fn file(&self) -> &Path {
-        &self.file
-    }
-
-    /// Messages read so far.
-    pub fn messages_read(&self) -> u64 {
-        self.read
-    }
-
     /// The reader, positioned wherever reading stopped.
-    pub fn into_inner(self) -> R {
+    pub(crate) fn into_inner(self) -> R {
         self.input.inner
     }
 
@@ -725,31 +715,31 @@ impl<R: Read> Iterator for McapMessages<R> {
 /// A file's summary section, as far as runs use it.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Summary {
-    pub channels: Vec<SummaryChannel>,
+    pub(crate) channels: Vec<SummaryChannel>,
     /// Messages per channel id, from the Statistics record (when there is one).
-    pub message_counts: Option<std::collections::BTreeMap<u16, u64>>,
+    pub(crate) message_counts: Option<std::collections::BTreeMap<u16, u64>>,
     /// Every chunk, from the Chunk Index records, in file order.
-    pub chunks: Vec<ChunkSpan>,
+    pub(crate) chunks: Vec<ChunkSpan>,
 }
 
 /// A channel as the summary lists it, with its schema's name and encoding.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SummaryChannel {
-    pub id: u16,
-    pub topic: String,
-    pub message_encoding: String,
-    pub schema_name: String,
-    pub schema_encoding: String,
+pub(crate) struct SummaryChannel {
+    pub(crate) id: u16,
+    pub(crate) topic: String,
+    pub(crate) message_encoding: String,
+    pub(crate) schema_name: String,
+    pub(crate) schema_encoding: String,
 }
 
 /// Where a chunk lies in its file and the log times of its messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ChunkSpan {
+pub(crate) struct ChunkSpan {
     /// The chunk record's first byte, and its length with its opcode and length.
-    pub offset: u64,
-    pub length: u64,
-    pub start_ns: u64,
-    pub end_ns: u64,
+    pub(crate) offset: u64,
+    pub(crate) length: u64,
+    pub(crate) start_ns: u64,
+    pub(crate) end_ns: u64,
 }
 
 /// Read the summary section of an MCAP file of `size` bytes from its end
@@ -967,7 +957,7 @@ impl TimeMap {
     }
 
     /// The earliest log time of any message of the file.
-    pub fn earliest(&self) -> u64 {
+    pub(crate) fn earliest(&self) -> u64 {
         self.earliest_from(0)
     }
 }

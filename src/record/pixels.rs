@@ -11,14 +11,14 @@ pub(crate) const MAX_PIXELS: u64 = crate::input::rgb::MAX_IMAGE_BYTES / 3;
 
 /// The fields of a raw image message, borrowed from it.
 pub(crate) struct RawRows<'a> {
-    pub width: u32,
-    pub height: u32,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
     /// `rgb8`, `bgr8`, `rgba8`, `bgra8` or `mono8` (the names ROS 2 and
     /// Foxglove share).
-    pub encoding: &'a str,
+    pub(crate) encoding: &'a str,
     /// Bytes from one row's start to the next's.
-    pub step: u32,
-    pub data: &'a [u8],
+    pub(crate) step: u32,
+    pub(crate) data: &'a [u8],
 }
 
 /// The image as 8-bit RGB. Its size must be the camera's (`expected`) and

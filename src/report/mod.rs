@@ -31,7 +31,7 @@ pub struct Spread {
 
 impl Spread {
     /// `None` for no values. The median of an even count is the mean of the two middle values.
-    pub fn of(mut v: Vec<f64>) -> Option<Spread> {
+    pub(crate) fn of(mut v: Vec<f64>) -> Option<Spread> {
         if v.is_empty() {
             return None;
         }

@@ -51,19 +51,19 @@ use crate::record::RawMessage;
 /// The file's name in the run's directory.
 pub const FILE_NAME: &str = "annotated.mcap";
 /// `foxglove.ImageAnnotations`, in the image's pixels.
-pub const ANNOTATIONS_TOPIC: &str = "/modelsight/annotations";
+pub(crate) const ANNOTATIONS_TOPIC: &str = "/modelsight/annotations";
 /// `foxglove.SceneUpdate`: obstacles and the shifted path, in [`BASE_FRAME`].
-pub const SCENE_TOPIC: &str = "/modelsight/scene";
+pub(crate) const SCENE_TOPIC: &str = "/modelsight/scene";
 /// `foxglove.SceneUpdate`: the map's tracks, in [`MAP_FRAME`].
-pub const MAP_TOPIC: &str = "/modelsight/map";
+pub(crate) const MAP_TOPIC: &str = "/modelsight/map";
 /// `foxglove.PoseInFrame`: the pose used, in [`MAP_FRAME`].
-pub const POSE_TOPIC: &str = "/modelsight/pose";
+pub(crate) const POSE_TOPIC: &str = "/modelsight/pose";
 /// `foxglove.FrameTransform`: `map -> base_link`, `base_link -> camera`.
-pub const TRANSFORMS_TOPIC: &str = "/modelsight/transforms";
+pub(crate) const TRANSFORMS_TOPIC: &str = "/modelsight/transforms";
 /// The robot's global frame (metres, REP 103), the poses' frame.
-pub const MAP_FRAME: &str = "map";
+pub(crate) const MAP_FRAME: &str = "map";
 /// The robot's body frame: x forward, y left, z up, origin on the floor.
-pub const BASE_FRAME: &str = "base_link";
+pub(crate) const BASE_FRAME: &str = "base_link";
 /// The camera's optical frame (z forward, x right, y down), what
 /// `modelsight synth` names its images' `frame_id`.
 pub(crate) const CAMERA_FRAME: &str = "camera";
@@ -374,7 +374,7 @@ impl AnnotatedLog {
 
 impl AnnotatedSink {
     /// Start writing `path` (into a temporary file beside it).
-    pub fn create(path: &Path, camera: &Camera) -> Result<AnnotatedSink, AnnotatedError> {
+    pub(crate) fn create(path: &Path, camera: &Camera) -> Result<AnnotatedSink, AnnotatedError> {
         let log = AnnotatedLog::create(path)?;
         // The transform's rotation is the camera's orientation in base_link:
         // the inverse (transpose) of the robot-to-optical rotation.
@@ -758,7 +758,10 @@ fn track_colour(s: crate::map::TrackStatus) -> (f64, f64, f64, f64) {
 
 /// The map's tracks as scene entities in [`MAP_FRAME`] (replacing the
 /// entities of the same ids).
-pub fn map_update(ts: Option<fg::Timestamp>, tracks: &[crate::map::MapTrack]) -> fg::SceneUpdate {
+pub(crate) fn map_update(
+    ts: Option<fg::Timestamp>,
+    tracks: &[crate::map::MapTrack],
+) -> fg::SceneUpdate {
     let entities = tracks
         .iter()
         .map(|t| {

@@ -23,7 +23,7 @@ use super::spec::{Problem, Progress, RunError, RunSpec};
 /// A frame that gave no observation, and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SkippedFrame {
-    pub index: u64,
+    pub(crate) index: u64,
     pub name: String,
     /// As a run's report says it: `no_pose`, `pose_gap`, `image`, ...
     pub code: String,
@@ -38,8 +38,6 @@ pub struct Collected<T> {
     pub skipped: Vec<SkippedFrame>,
     /// Problems with the inputs (as a run lists them).
     pub problems: Vec<Problem>,
-    /// Frames the inputs hold on the image topic (before window and stride).
-    pub logged_frames: u64,
     /// False when stopped before the end.
     pub complete: bool,
 }
@@ -124,7 +122,6 @@ pub fn collect<T: Send>(
         frames,
         skipped,
         problems: read.problems,
-        logged_frames,
         complete: !stop.load(Ordering::Relaxed),
     })
 }
@@ -161,8 +158,8 @@ const MAX_LIST_BYTES: u64 = 64 << 20;
 /// One line of an image list.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ListedImage {
-    pub image: PathBuf,
-    pub pose: FramedPose,
+    pub(crate) image: PathBuf,
+    pub(crate) pose: FramedPose,
 }
 
 /// Read an image list: `image,x,y,theta_deg` a line, the image relative to
@@ -268,7 +265,6 @@ pub fn collect_images<T: Send>(
         frames,
         skipped,
         problems: Vec::new(),
-        logged_frames: images.len() as u64,
         complete: true,
     })
 }

@@ -532,11 +532,11 @@ pub(super) fn publish(
 
 /// Which frames the page lists and which images exist.
 pub(super) struct Shown<'a> {
-    pub thumbs: &'a BTreeSet<u64>,
-    pub overlays: &'a BTreeSet<u64>,
-    pub kept: BTreeSet<u64>,
+    pub(crate) thumbs: &'a BTreeSet<u64>,
+    pub(crate) overlays: &'a BTreeSet<u64>,
+    pub(crate) kept: BTreeSet<u64>,
     /// The size of `annotated.mcap` when this run wrote one.
-    pub annotated_bytes: Option<u64>,
+    pub(crate) annotated_bytes: Option<u64>,
 }
 
 /// What the page shows of a run's frames, gathered from their records one

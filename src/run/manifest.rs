@@ -31,41 +31,41 @@ use crate::frames::PoseFrame;
 #[serde(deny_unknown_fields, rename = "Run")]
 pub struct RunFile {
     /// The MCAP file(s), processed in this order.
-    pub mcap: Vec<String>,
-    pub world: String,
-    pub camera: String,
+    pub(crate) mcap: Vec<String>,
+    pub(crate) world: String,
+    pub(crate) camera: String,
     #[serde(default)]
-    pub thresholds: Option<String>,
+    pub(crate) thresholds: Option<String>,
     /// Found when the files have exactly one image (pose) topic.
     #[serde(default)]
-    pub image_topic: Option<String>,
+    pub(crate) image_topic: Option<String>,
     #[serde(default)]
-    pub pose_topic: Option<String>,
+    pub(crate) pose_topic: Option<String>,
     /// The frame the logged poses are in: `robot` (metres, REP 103; the
     /// default) or `vision` (the world's frame and units).
     #[serde(default = "robot")]
-    pub pose_frame: PoseFrame,
+    pub(crate) pose_frame: PoseFrame,
     #[serde(default = "default_gap_ms")]
-    pub max_pose_gap_ms: f64,
+    pub(crate) max_pose_gap_ms: f64,
     #[serde(default)]
-    pub window: Option<Window>,
+    pub(crate) window: Option<Window>,
     #[serde(default = "one")]
-    pub stride: u32,
+    pub(crate) stride: u32,
     /// Overrides the thresholds' `avoidance.clearance_m`.
     #[serde(default)]
-    pub clearance_m: Option<f64>,
+    pub(crate) clearance_m: Option<f64>,
     #[serde(default = "yes")]
-    pub refine: bool,
+    pub(crate) refine: bool,
 }
 
 /// A time window, seconds from each file's first image; either end open.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Window {
+pub(crate) struct Window {
     #[serde(default)]
-    pub from_s: Option<f64>,
+    pub(crate) from_s: Option<f64>,
     #[serde(default)]
-    pub to_s: Option<f64>,
+    pub(crate) to_s: Option<f64>,
 }
 
 /// `a/b/../c` as `a/c`, without touching the file system (a `..` after a
@@ -109,18 +109,18 @@ fn yes() -> bool {
 /// A manifest with its paths resolved from its directory and checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunManifest {
-    pub mcap: Vec<PathBuf>,
+    pub(crate) mcap: Vec<PathBuf>,
     pub world: PathBuf,
     pub camera: PathBuf,
     pub thresholds: Option<PathBuf>,
-    pub image_topic: Option<String>,
-    pub pose_topic: Option<String>,
-    pub pose_frame: PoseFrame,
-    pub max_pose_gap_ns: u64,
-    pub window: Option<Window>,
-    pub stride: u32,
-    pub clearance_m: Option<f64>,
-    pub refine: bool,
+    pub(crate) image_topic: Option<String>,
+    pub(crate) pose_topic: Option<String>,
+    pub(crate) pose_frame: PoseFrame,
+    pub(crate) max_pose_gap_ns: u64,
+    pub(crate) window: Option<Window>,
+    pub(crate) stride: u32,
+    pub(crate) clearance_m: Option<f64>,
+    pub(crate) refine: bool,
 }
 
 /// The largest pose gap a manifest may allow: a minute.

@@ -15,7 +15,7 @@ use super::report::{FrameRecord, FrameTally, ReportHeader, ReportWriter};
 use super::spec::Problem;
 use crate::output::AtomicFile;
 
-pub use super::merge_error::MergeError;
+pub(crate) use super::merge_error::MergeError;
 
 /// A partial report given as its directory or as the file itself.
 fn report_file(p: &Path) -> PathBuf {

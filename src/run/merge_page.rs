@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use super::html::{self, HtmlOptions, PageFrames, Shown};
 use super::merge_error::MergeError;
-pub use super::page_material::MATERIAL;
+pub(crate) use super::page_material::MATERIAL;
 use super::page_material::{MATERIAL_MAX_BYTES, Material};
 use super::report::{FrameRecord, WrittenReport};
 

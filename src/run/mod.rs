@@ -51,13 +51,12 @@ pub use logs::check_logs;
 use logs::{decode_frame, open_topics};
 pub use manifest::RunManifest;
 pub use report::{FrameRecord, ReportHeader, Totals};
-pub use score::RunScore;
+pub(crate) use score::RunScore;
 pub use sink::{FrameDetail, FramePrep, FrameSink, Prepared};
 use spec::IN_FLIGHT_PER_THREAD;
 pub use spec::{
     DEFAULT_MAX_POSE_GAP_NS, Problem, Progress, RunError, RunSpec, Shard, ShardBy, Silent,
 };
-pub use sync::PoseTrack;
 
 /// What a finished (or interrupted) run did.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,7 +80,7 @@ impl RunSummary {
 }
 
 /// The report a run stopped by a signal writes, beside `report.json`.
-pub const PARTIAL_REPORT: &str = "report.partial.json";
+pub(crate) const PARTIAL_REPORT: &str = "report.partial.json";
 
 /// Every this many frames, one whose pose makes it untrusted is tried with
 /// the poses read in the other frame.

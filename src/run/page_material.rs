@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 /// The file a shard's page leaves for `report merge`, beside `index.html`.
-pub const MATERIAL: &str = "page-material.json";
+pub(crate) const MATERIAL: &str = "page-material.json";
 
 /// Page material is a few numbers per frame shown: anything much larger
 /// is not page material.

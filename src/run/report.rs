@@ -17,7 +17,7 @@ use crate::frames::{FramedPose, Pose2};
 use crate::map::{MapSettings, MapTrack, Tracked, Tracker, View};
 use crate::pipeline::{FrameTrust, Refinement};
 
-pub use super::scan::InputFile;
+pub(crate) use super::scan::InputFile;
 use super::score::{FrameScore, RunScore, ScoreSum};
 use super::spec::{Problem, Shard};
 
@@ -26,40 +26,40 @@ use super::spec::{Problem, Shard};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReportHeader {
     /// `modelsight` and its version.
-    pub tool: String,
+    pub(crate) tool: String,
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub shard: Option<Shard>,
-    pub inputs: Vec<InputFile>,
-    pub settings: Settings,
+    pub(crate) shard: Option<Shard>,
+    pub(crate) inputs: Vec<InputFile>,
+    pub(crate) settings: Settings,
 }
 
 /// How the run was made, as far as it changes the result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Settings {
-    pub image_topic: String,
-    pub pose_topic: String,
+pub(crate) struct Settings {
+    pub(crate) image_topic: String,
+    pub(crate) pose_topic: String,
     /// `robot` or `vision`: the frame the logged poses are in.
-    pub pose_frame: String,
-    pub max_pose_gap_ms: f64,
+    pub(crate) pose_frame: String,
+    pub(crate) max_pose_gap_ms: f64,
     /// Seconds from each file's first image; `None` for no bound.
-    pub window_from_s: Option<f64>,
-    pub window_to_s: Option<f64>,
+    pub(crate) window_from_s: Option<f64>,
+    pub(crate) window_to_s: Option<f64>,
     /// Every `stride`-th frame (after the window) is processed.
-    pub stride: u32,
-    pub clearance_m: f64,
-    pub refine: bool,
+    pub(crate) stride: u32,
+    pub(crate) clearance_m: f64,
+    pub(crate) refine: bool,
     /// What the run used of the camera's mounting beyond the camera file
     /// (`--check-camera`, `--track-tilt`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mounting: Option<super::spec::MountingSettings>,
+    pub(crate) mounting: Option<super::spec::MountingSettings>,
     /// `multi_object` or `single_object`.
-    pub method: String,
+    pub(crate) method: String,
     /// The ground-truth topic looked for.
-    pub truth_topic: String,
+    pub(crate) truth_topic: String,
     /// How the map's tracks are made (the thresholds' `map` and the
     /// world's frame); absent from reports made before the map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub map: Option<MapSettings>,
+    pub(crate) map: Option<MapSettings>,
 }
 
 /// One frame's record.
@@ -68,96 +68,96 @@ pub struct FrameRecord {
     /// Position among the run's frames (after window and stride): what
     /// shards split by and merging orders by.
     pub index: u64,
-    pub file: String,
-    pub topic: String,
+    pub(crate) file: String,
+    pub(crate) topic: String,
     /// The image's log time, nanoseconds.
-    pub stamp_ns: u64,
+    pub(crate) stamp_ns: u64,
     /// Set when the image comes from a damaged chunk of the log (its CRC
     /// fails, or the file is cut inside it): what is wrong with the chunk.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub damaged: Option<String>,
+    pub(crate) damaged: Option<String>,
     #[serde(flatten)]
-    pub outcome: FrameOutcome,
+    pub(crate) outcome: FrameOutcome,
     /// The frame against its ground truth, when the log has it.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub truth: Option<FrameScore>,
+    pub(crate) truth: Option<FrameScore>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-pub enum FrameOutcome {
+pub(crate) enum FrameOutcome {
     Processed(Box<ProcessedFrame>),
     Skipped { skipped: Skip },
 }
 
 /// Why a frame was not processed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Skip {
+pub(crate) struct Skip {
     /// `no_pose`, `pose_gap`, `image` or `pipeline`.
-    pub code: String,
-    pub reason: String,
+    pub(crate) code: String,
+    pub(crate) reason: String,
 }
 
 /// What the pipeline made of a frame: the same objects and field names as
 /// `detect --json` (`obstacles`, `unranged`, `shift_m`, `decision`, `mml`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ProcessedFrame {
+pub(crate) struct ProcessedFrame {
     /// The pose the log gives at the frame's time (interpolated), in the
     /// vision frame (world units, degrees) and the robot frame (metres).
-    pub pose: FramedPose,
+    pub(crate) pose: FramedPose,
     #[serde(with = "crate::frames::deg")]
-    pub robot_pose: Pose2,
-    pub pose_refinement: Option<Refinement>,
+    pub(crate) robot_pose: Pose2,
+    pub(crate) pose_refinement: Option<Refinement>,
     /// The tilt the frame was ranged with (`--track-tilt`), degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub tilt_used_deg: Option<f64>,
-    pub trust: FrameTrust,
+    pub(crate) tilt_used_deg: Option<f64>,
+    pub(crate) trust: FrameTrust,
     /// Each with its sighting on the map and its track ([`Tracked`]).
-    pub obstacles: Vec<Tracked<Obstacle>>,
-    pub not_avoided: Vec<Tracked<NotAvoided>>,
-    pub unranged: Vec<Unranged>,
+    pub(crate) obstacles: Vec<Tracked<Obstacle>>,
+    pub(crate) not_avoided: Vec<Tracked<NotAvoided>>,
+    pub(crate) unranged: Vec<Unranged>,
     #[serde(flatten)]
-    pub avoidance: Avoidance,
+    pub(crate) avoidance: Avoidance,
     /// The floor the frame could see within trusted range (a trusted frame).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub view_m: Option<View>,
+    pub(crate) view_m: Option<View>,
     /// The tracks this frame touched, as they stood after it (for the
     /// outputs drawn frame by frame; the report's `map` has the final ones).
     #[serde(skip)]
-    pub map_update: Vec<MapTrack>,
+    pub(crate) map_update: Vec<MapTrack>,
 }
 
 /// The few fields of a frame record that totals are made of, read back
 /// from a partial report (everything else is copied as written).
 #[derive(Debug, Clone, Default, Deserialize)]
-pub struct FrameTally {
-    pub index: u64,
+pub(crate) struct FrameTally {
+    pub(crate) index: u64,
     #[serde(default)]
-    pub stamp_ns: u64,
+    pub(crate) stamp_ns: u64,
     #[serde(default)]
-    pub skipped: Option<Skip>,
+    pub(crate) skipped: Option<Skip>,
     #[serde(default)]
-    pub obstacles: Vec<serde::de::IgnoredAny>,
+    pub(crate) obstacles: Vec<serde::de::IgnoredAny>,
     #[serde(default)]
-    pub not_avoided: Vec<serde::de::IgnoredAny>,
+    pub(crate) not_avoided: Vec<serde::de::IgnoredAny>,
     #[serde(default)]
-    pub unranged: Vec<serde::de::IgnoredAny>,
+    pub(crate) unranged: Vec<serde::de::IgnoredAny>,
     #[serde(default)]
-    pub decision: Option<String>,
+    pub(crate) decision: Option<String>,
     #[serde(default)]
-    pub truth: Option<FrameScore>,
+    pub(crate) truth: Option<FrameScore>,
     #[serde(default)]
-    pub trust: Option<TrustTally>,
+    pub(crate) trust: Option<TrustTally>,
 }
 
 /// What totals need of a frame's `trust`.
 #[derive(Debug, Clone, Default, Deserialize)]
-pub struct TrustTally {
+pub(crate) struct TrustTally {
     /// The reason's name (`pose_in_wall`, `too_little_structure`, ...).
     #[serde(default)]
-    pub unknown: Option<String>,
+    pub(crate) unknown: Option<String>,
     #[serde(default)]
-    pub other_frame_trusted: Option<bool>,
+    pub(crate) other_frame_trusted: Option<bool>,
 }
 
 impl FrameRecord {
@@ -196,10 +196,10 @@ pub struct Totals {
     /// Skipped frames by reason code.
     pub skipped_by_code: BTreeMap<String, u64>,
     pub obstacles: u64,
-    pub not_avoided: u64,
-    pub unranged: u64,
+    pub(crate) not_avoided: u64,
+    pub(crate) unranged: u64,
     /// Processed frames by decision (`no_change`, `shift`, ...).
-    pub decisions: BTreeMap<String, u64>,
+    pub(crate) decisions: BTreeMap<String, u64>,
 }
 
 /// Adds frame tallies up.
@@ -221,7 +221,7 @@ struct PoseTrustSum {
 
 /// The code of the problem a run lists when most of its frames are
 /// untrusted because of their pose.
-pub const UNTRUSTED_POSES: &str = "run::untrusted_poses";
+pub(crate) const UNTRUSTED_POSES: &str = "run::untrusted_poses";
 
 impl PoseTrustSum {
     fn add(&mut self, t: &TrustTally) {
@@ -278,7 +278,7 @@ impl PoseTrustSum {
 }
 
 impl TotalsSum {
-    pub fn add(&mut self, f: &FrameTally) {
+    pub(crate) fn add(&mut self, f: &FrameTally) {
         let t = &mut self.totals;
         t.frames += 1;
         match &f.skipped {
@@ -306,7 +306,7 @@ impl TotalsSum {
 
     /// The totals, the score, and the findings about the run as a whole
     /// (most frames untrusted because of the pose `frame` they were read in).
-    pub fn finish(self, frame: &str) -> (Totals, Option<RunScore>, Vec<Problem>) {
+    pub(crate) fn finish(self, frame: &str) -> (Totals, Option<RunScore>, Vec<Problem>) {
         let findings = self
             .poses
             .problem(self.totals.processed, frame)
@@ -324,21 +324,21 @@ impl TotalsSum {
 pub struct WrittenReport<'a> {
     /// Where it was written.
     pub path: &'a std::path::Path,
-    pub header: &'a ReportHeader,
+    pub(crate) header: &'a ReportHeader,
     /// Its problems: the inputs' first, then the findings about the run as
     /// a whole ([`ReportWriter::finish`]).
-    pub problems: &'a [Problem],
-    pub totals: &'a Totals,
-    pub score: Option<&'a RunScore>,
+    pub(crate) problems: &'a [Problem],
+    pub(crate) totals: &'a Totals,
+    pub(crate) score: Option<&'a RunScore>,
     /// The map's final tracks (empty without a map).
-    pub map: &'a [MapTrack],
-    pub complete: bool,
+    pub(crate) map: &'a [MapTrack],
+    pub(crate) complete: bool,
 }
 
 /// Where frame records wait until the report is written whole: the header
 /// (which names the hashes of files still being read) comes first in the
 /// report, so frames are spooled and copied in behind it at the end.
-pub trait Spool: Write {
+pub(crate) trait Spool: Write {
     /// Copy what was written into `out`, from the start.
     fn copy_to(self, out: &mut dyn Write) -> std::io::Result<()>;
 }
@@ -358,7 +358,7 @@ pub(crate) struct FileSpool {
 
 impl FileSpool {
     /// A spool in `dir`, beside the report.
-    pub fn create(dir: &std::path::Path) -> std::io::Result<FileSpool> {
+    pub(crate) fn create(dir: &std::path::Path) -> std::io::Result<FileSpool> {
         let path = dir.join(format!(".report.frames.tmp{}", std::process::id()));
         crate::output::hold_temporary(&path);
         let file = std::fs::File::options()
@@ -422,7 +422,7 @@ impl Drop for FileSpool {
 /// Writes a report: frames as they come (into a [`Spool`]), then the whole
 /// file: header, frames, problems, totals, score. Every report, sharded,
 /// merged or whole, goes through this, so equal contents are equal bytes.
-pub struct ReportWriter<S: Spool> {
+pub(crate) struct ReportWriter<S: Spool> {
     spool: S,
     frames: u64,
     sum: TotalsSum,
@@ -432,7 +432,7 @@ pub struct ReportWriter<S: Spool> {
 
 impl<S: Spool> ReportWriter<S> {
     /// A writer whose frames are tracked into a map when `map` is given.
-    pub fn new(spool: S, map: Option<MapSettings>) -> ReportWriter<S> {
+    pub(crate) fn new(spool: S, map: Option<MapSettings>) -> ReportWriter<S> {
         ReportWriter {
             spool,
             frames: 0,
@@ -445,7 +445,7 @@ impl<S: Spool> ReportWriter<S> {
     /// `map_update` filled in) where this writer makes a map: its line,
     /// for [`ReportWriter::write_line`]. Frames are tracked in log-time
     /// order (`crate::map::order`); they are written in the order they came.
-    pub fn track(&mut self, f: &mut FrameRecord) -> std::io::Result<String> {
+    pub(crate) fn track(&mut self, f: &mut FrameRecord) -> std::io::Result<String> {
         let line = serde_json::to_string(f).map_err(std::io::Error::other)?;
         let Some(tracker) = &mut self.tracker else {
             return Ok(line);
@@ -468,7 +468,7 @@ impl<S: Spool> ReportWriter<S> {
     /// tracked again where this writer makes a map (its `track` fields
     /// rewritten): a merged report's tracks are those of the whole run.
     /// Returns its line and the tracks it touched, as they now stand.
-    pub fn track_raw(
+    pub(crate) fn track_raw(
         &mut self,
         line: &str,
         index: u64,
@@ -486,7 +486,7 @@ impl<S: Spool> ReportWriter<S> {
 
     /// Write a frame's line (as [`ReportWriter::track`] or
     /// [`ReportWriter::track_raw`] gave it), frames in the report's order.
-    pub fn write_line(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
+    pub(crate) fn write_line(&mut self, line: &str, tally: &FrameTally) -> std::io::Result<()> {
         let sep = if self.frames == 0 { "" } else { "," };
         write!(self.spool, "{sep}\n    {line}")?;
         self.frames += 1;
@@ -496,7 +496,7 @@ impl<S: Spool> ReportWriter<S> {
 
     /// The map as it stands (what [`ReportWriter::finish`] writes), when
     /// this writer makes one.
-    pub fn map(&self) -> Option<Vec<MapTrack>> {
+    pub(crate) fn map(&self) -> Option<Vec<MapTrack>> {
         self.tracker.as_ref().map(Tracker::tracks)
     }
 
@@ -504,7 +504,7 @@ impl<S: Spool> ReportWriter<S> {
     /// the findings about the run as a whole, the totals and score made of
     /// the frames, and whether the run is `complete`. Returns the totals,
     /// the score and the findings (which the report lists after `problems`).
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         header: &ReportHeader,
         problems: &[Problem],

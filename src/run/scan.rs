@@ -16,33 +16,33 @@ use crate::record::{self, McapMessages, MessageKind};
 
 /// An input file and its sha256 (as a report's header lists it).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct InputFile {
+pub(crate) struct InputFile {
     /// `world`, `camera`, `camera_urdf`, `thresholds`, `manifest` or `mcap`.
-    pub role: String,
+    pub(crate) role: String,
     /// As given (manifest paths joined to the manifest's directory).
-    pub file: String,
-    pub sha256: String,
-    pub bytes: u64,
+    pub(crate) file: String,
+    pub(crate) sha256: String,
+    pub(crate) bytes: u64,
 }
 
 /// What one channel (topic) of a file is.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub(crate) struct ChannelInfo {
-    pub schema_name: String,
-    pub schema_encoding: String,
-    pub message_encoding: String,
+    pub(crate) schema_name: String,
+    pub(crate) schema_encoding: String,
+    pub(crate) message_encoding: String,
     /// `None` for a schema modelsight cannot decode.
     #[serde(skip)]
-    pub kind: Option<MessageKind>,
-    pub messages: u64,
+    pub(crate) kind: Option<MessageKind>,
+    pub(crate) messages: u64,
 }
 
 /// A file's channels by topic (sorted: nothing depends on channel ids).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Channels {
-    pub topics: BTreeMap<String, ChannelInfo>,
+    pub(crate) topics: BTreeMap<String, ChannelInfo>,
     /// Why the file could not be read to its end, when it could not.
-    pub damaged: Option<String>,
+    pub(crate) damaged: Option<String>,
 }
 
 /// A reading error in words, without the file's name (a problem has it).
@@ -59,7 +59,7 @@ pub(crate) fn reason_of(e: &record::RecordError) -> String {
 
 /// The channels of the MCAP file at `path`: from its summary when it has
 /// one, otherwise by reading it through. `Err` when it cannot be opened.
-pub fn channels(path: &Path) -> std::io::Result<Channels> {
+pub(crate) fn channels(path: &Path) -> std::io::Result<Channels> {
     if let Some(c) = summary_channels(path) {
         return Ok(c);
     }
@@ -139,13 +139,13 @@ fn summary_channels(path: &Path) -> Option<Channels> {
 
 /// A reader that hashes what passes through it.
 pub(crate) struct Hashing<R> {
-    pub inner: R,
-    pub hash: Sha256,
-    pub bytes: u64,
+    pub(crate) inner: R,
+    pub(crate) hash: Sha256,
+    pub(crate) bytes: u64,
 }
 
 impl<R> Hashing<R> {
-    pub fn new(inner: R) -> Hashing<R> {
+    pub(crate) fn new(inner: R) -> Hashing<R> {
         Hashing {
             inner,
             hash: Sha256::new(),
@@ -165,7 +165,7 @@ impl<R: Read> Read for Hashing<R> {
 
 impl<R: Read> Hashing<R> {
     /// Hash whatever is left, and give the whole stream's sha256 and length.
-    pub fn finish(mut self) -> std::io::Result<(String, u64)> {
+    pub(crate) fn finish(mut self) -> std::io::Result<(String, u64)> {
         std::io::copy(&mut self, &mut std::io::sink())?;
         Ok((hex(&self.hash.finalize()), self.bytes))
     }

@@ -8,19 +8,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::detect::Obstacle;
 use crate::record::TruthBox;
-pub use crate::report::Spread;
+pub(crate) use crate::report::Spread;
 
 /// An obstacle's measures, in the truth's terms.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Measured {
-    pub measures: TruthBox,
+pub(crate) struct Measured {
+    pub(crate) measures: TruthBox,
     /// The obstacle is near (its foot below the image): its range and height
     /// are upper bounds, not measurements.
-    pub near: bool,
+    pub(crate) near: bool,
 }
 
 /// What `o` measured.
-pub fn measures(o: &Obstacle) -> Measured {
+pub(crate) fn measures(o: &Obstacle) -> Measured {
     Measured {
         measures: TruthBox {
             range_m: o.range_m,
@@ -41,7 +41,7 @@ pub fn measures(o: &Obstacle) -> Measured {
 }
 
 /// The matching rule, as the report states it.
-pub const RULE: &str = "a detection matches a truth box when its range is within 15% of the box's and its lateral centre within 0.25 m (a near detection, whose range is an upper bound, when the box is no farther than 15% past that bound; its range and size errors are not counted); each box takes the unused detection nearest in range (boxes in truth order), each detection matches at most one box; a skipped frame's boxes are missed";
+pub(crate) const RULE: &str = "a detection matches a truth box when its range is within 15% of the box's and its lateral centre within 0.25 m (a near detection, whose range is an upper bound, when the box is no farther than 15% past that bound; its range and size errors are not counted); each box takes the unused detection nearest in range (boxes in truth order), each detection matches at most one box; a skipped frame's boxes are missed";
 
 /// Largest relative range difference of a match.
 pub(crate) const RANGE_TOLERANCE: f64 = 0.15;
@@ -50,36 +50,36 @@ pub(crate) const LATERAL_TOLERANCE_M: f64 = 0.25;
 
 /// One frame against its truth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FrameScore {
-    pub boxes: Vec<TruthBox>,
-    pub matches: Vec<Match>,
+pub(crate) struct FrameScore {
+    pub(crate) boxes: Vec<TruthBox>,
+    pub(crate) matches: Vec<Match>,
     /// Truth boxes no detection matched (indices into `boxes`).
-    pub missed: Vec<usize>,
+    pub(crate) missed: Vec<usize>,
     /// Obstacles that match no box (indices into the frame's `obstacles`).
-    pub false_obstacles: Vec<usize>,
+    pub(crate) false_obstacles: Vec<usize>,
 }
 
 /// A truth box and the obstacle that matched it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Match {
+pub(crate) struct Match {
     /// Index into the truth's boxes.
-    pub truth: usize,
+    pub(crate) truth: usize,
     /// Index into the frame's obstacles.
-    pub obstacle: usize,
+    pub(crate) obstacle: usize,
     /// |range - true range| / true range.
-    pub range_error: f64,
+    pub(crate) range_error: f64,
     /// |width - true width|, |height - true height|, metres.
-    pub width_error_m: f64,
-    pub height_error_m: f64,
+    pub(crate) width_error_m: f64,
+    pub(crate) height_error_m: f64,
     /// The obstacle was near: its range and height were bounds, and these
     /// errors are left out of the run's range and size errors.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub near: bool,
+    pub(crate) near: bool,
 }
 
 impl FrameScore {
     /// Match the measured `obstacles` ([`measures`]) to `boxes` by [`RULE`].
-    pub fn of(boxes: &[TruthBox], obstacles: &[Measured]) -> FrameScore {
+    pub(crate) fn of(boxes: &[TruthBox], obstacles: &[Measured]) -> FrameScore {
         let mut used = vec![false; obstacles.len()];
         let mut matches = Vec::new();
         let mut missed = Vec::new();
@@ -132,7 +132,7 @@ impl FrameScore {
     }
 
     /// A frame that was not processed: every box missed.
-    pub fn skipped(boxes: &[TruthBox]) -> FrameScore {
+    pub(crate) fn skipped(boxes: &[TruthBox]) -> FrameScore {
         FrameScore {
             boxes: boxes.to_vec(),
             matches: Vec::new(),
@@ -145,15 +145,15 @@ impl FrameScore {
 /// A run's score over its frames with truth.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunScore {
-    pub rule: &'static str,
-    pub frames_with_truth: u64,
+    pub(crate) rule: &'static str,
+    pub(crate) frames_with_truth: u64,
     pub truth_boxes: u64,
     /// Obstacles reported in frames with truth.
     pub detections: u64,
     pub matched: u64,
     /// Of those, matches by a near obstacle (its range an upper bound), not
     /// in the range and size errors.
-    pub matched_near: u64,
+    pub(crate) matched_near: u64,
     /// matched / truth_boxes (1 when there are no boxes).
     pub recall: f64,
     /// matched / detections (1 when there are no detections).
@@ -166,7 +166,7 @@ pub struct RunScore {
     pub size_error_m: Option<Spread>,
     /// The map's tracks against the truth (when the run made a map).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub map: Option<crate::map::MapScore>,
+    pub(crate) map: Option<crate::map::MapScore>,
 }
 
 /// Values kept for their median and p95: every one up to [`Sample::MOST`],
@@ -227,7 +227,7 @@ pub(crate) struct ScoreSum {
 
 impl ScoreSum {
     /// One frame's score; `detections` is the frame's obstacle count.
-    pub fn add(&mut self, s: &FrameScore, detections: usize) {
+    pub(crate) fn add(&mut self, s: &FrameScore, detections: usize) {
         self.frames += 1;
         self.boxes += s.boxes.len() as u64;
         self.detections += detections as u64;
@@ -244,7 +244,7 @@ impl ScoreSum {
     }
 
     /// `None` when no frame had truth.
-    pub fn finish(self) -> Option<RunScore> {
+    pub(crate) fn finish(self) -> Option<RunScore> {
         if self.frames == 0 {
             return None;
         }

@@ -16,8 +16,8 @@ pub struct FrameDetail {
     /// The frame, decoded.
     pub frame: Option<image::RgbImage>,
     /// The model view at the pose used (the refined one when refinement ran).
-    pub model_lines: Option<crate::view::ModelView>,
-    pub floor_region: Option<crate::view::floor::FloorRegion>,
+    pub(crate) model_lines: Option<crate::view::ModelView>,
+    pub(crate) floor_region: Option<crate::view::floor::FloorRegion>,
     /// Every image line with its fate, the obstacles and the avoidance.
     pub detections: Option<crate::detect::Detections>,
 }

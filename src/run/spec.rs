@@ -16,14 +16,14 @@ use crate::frames::PoseFrame;
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Problem {
     pub file: String,
-    pub topic: Option<String>,
+    pub(crate) topic: Option<String>,
     /// Log time of the message, nanoseconds.
-    pub log_time: Option<u64>,
+    pub(crate) log_time: Option<u64>,
     pub reason: String,
     /// For a finding about the whole run (such as
     /// [`super::report::UNTRUSTED_POSES`]): its code.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub code: Option<String>,
+    pub(crate) code: Option<String>,
     /// What to do about it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub help: Option<String>,
@@ -60,7 +60,7 @@ impl ShardBy {
 
 impl Shard {
     /// Frame `frame_index`, of the log at `file` in the run's list, is this shard's.
-    pub fn takes(&self, frame_index: u64, file: usize) -> bool {
+    pub(crate) fn takes(&self, frame_index: u64, file: usize) -> bool {
         let n = match self.by {
             ShardBy::Frame => frame_index,
             ShardBy::File => file as u64,
@@ -190,10 +190,10 @@ pub struct CameraCheck {
     pub roll_deg: Option<f64>,
     pub roll_error_deg: Option<f64>,
     /// The thresholds compared against.
-    pub check_tilt_deg: f64,
-    pub check_roll_deg: f64,
+    pub(crate) check_tilt_deg: f64,
+    pub(crate) check_roll_deg: f64,
     /// Whether the run's tilt or roll differs by more than its threshold.
-    pub differs: bool,
+    pub(crate) differs: bool,
     /// Why no estimate could be made.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
@@ -203,7 +203,7 @@ pub struct CameraCheck {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TiltTrack {
     /// The smoothing window (`calibration.track_window_s`).
-    pub window_s: f64,
+    pub(crate) window_s: f64,
     pub tilt_file_deg: f64,
     /// Frames whose own lines gave a tilt; frames ranged with a smoothed
     /// tilt; frames ranged with the file's (no frame near enough gave one).
@@ -221,21 +221,21 @@ pub struct MountingUse {
     pub check: Option<CameraCheck>,
     pub track: Option<TiltTrack>,
     /// The tilt each frame is ranged with (by frame index), radians.
-    pub tilts: BTreeMap<u64, f64>,
+    pub(crate) tilts: BTreeMap<u64, f64>,
 }
 
 /// How the report's settings record it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MountingSettings {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub check: Option<CameraCheck>,
+    pub(crate) check: Option<CameraCheck>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub track: Option<TiltTrack>,
+    pub(crate) track: Option<TiltTrack>,
 }
 
 impl MountingUse {
     /// The part the report's settings hold.
-    pub fn settings(&self) -> MountingSettings {
+    pub(crate) fn settings(&self) -> MountingSettings {
         MountingSettings {
             check: self.check.clone(),
             track: self.track.clone(),

@@ -37,22 +37,22 @@ use super::spec::{Problem, RunSpec};
 use super::sync::{NoPose, PoseTrack, TrackNotes};
 
 /// Frames held while waiting for the log to move past them.
-pub const PENDING_MAX: usize = 256;
+pub(crate) const PENDING_MAX: usize = 256;
 /// Bytes of frames held so.
-pub const PENDING_MAX_BYTES: usize = 512 << 20;
+pub(crate) const PENDING_MAX_BYTES: usize = 512 << 20;
 /// Messages of one kind of problem listed one by one per topic; more are counted.
 const LISTED_PER_TOPIC: usize = 20;
 
 /// One frame, read, with what it needs, waiting for a worker.
 pub(crate) struct Job {
-    pub index: u64,
-    pub file: usize,
-    pub message: RawMessage,
-    pub pose: Result<Pose2, NoPose>,
-    pub truth: Option<GroundTruth>,
+    pub(crate) index: u64,
+    pub(crate) file: usize,
+    pub(crate) message: RawMessage,
+    pub(crate) pose: Result<Pose2, NoPose>,
+    pub(crate) truth: Option<GroundTruth>,
     /// No frame sent after this one is logged earlier than this (the map
     /// tracks frames in log-time order: [`crate::map::order`]).
-    pub floor: u64,
+    pub(crate) floor: u64,
 }
 
 /// The workers went away (the run stops).
@@ -61,16 +61,16 @@ pub(crate) struct Disconnected;
 /// A file's hash, once read whole.
 #[derive(Debug, Clone)]
 pub(crate) struct FileHash {
-    pub sha256: String,
-    pub bytes: u64,
+    pub(crate) sha256: String,
+    pub(crate) bytes: u64,
 }
 
 pub(crate) struct Reader<'a> {
-    pub spec: &'a RunSpec,
-    pub image_topic: &'a str,
-    pub pose_topic: &'a str,
-    pub stop: &'a AtomicBool,
-    pub tx: SyncSender<Job>,
+    pub(crate) spec: &'a RunSpec,
+    pub(crate) image_topic: &'a str,
+    pub(crate) pose_topic: &'a str,
+    pub(crate) stop: &'a AtomicBool,
+    pub(crate) tx: SyncSender<Job>,
     track: PoseTrack,
     notes: TrackNotes,
     truth: BTreeMap<u64, GroundTruth>,
@@ -99,10 +99,10 @@ const FORGET_EVERY: u64 = 256;
 
 /// What reading found besides the frames.
 pub(crate) struct ReadOutcome {
-    pub problems: Vec<Problem>,
-    pub notes: TrackNotes,
+    pub(crate) problems: Vec<Problem>,
+    pub(crate) notes: TrackNotes,
     /// Per file, `None` when it could not be read whole.
-    pub hashes: Vec<Option<FileHash>>,
+    pub(crate) hashes: Vec<Option<FileHash>>,
 }
 
 /// A file's frames left for its second pass, once its queue overflowed.
@@ -126,7 +126,7 @@ struct Pending {
 }
 
 impl<'a> Reader<'a> {
-    pub fn new(
+    pub(crate) fn new(
         spec: &'a RunSpec,
         image_topic: &'a str,
         pose_topic: &'a str,

@@ -19,7 +19,7 @@ use crate::frames::{Pose2, normalize_angle};
 
 /// The poses of one topic, by log time.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct PoseTrack {
+pub(crate) struct PoseTrack {
     /// One pose per time.
     poses: BTreeMap<u64, Pose2>,
     /// The latest time pushed, for noting poses out of order.
@@ -29,16 +29,16 @@ pub struct PoseTrack {
 /// What sorting the logged poses found: both are warnings, not errors (the
 /// track is still usable), and the report lists them.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct TrackNotes {
+pub(crate) struct TrackNotes {
     /// Poses logged earlier than the one before them in the file.
-    pub out_of_order: u64,
+    pub(crate) out_of_order: u64,
     /// Poses at a time another pose already has (the first in the file is kept).
-    pub duplicates: u64,
+    pub(crate) duplicates: u64,
 }
 
 /// Why a frame has no pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum NoPose {
+pub(crate) enum NoPose {
     /// No pose before the frame, nor within the gap after it.
     Empty,
     /// None within the gap; the last one before the frame is `gap_ns` earlier.
@@ -46,7 +46,7 @@ pub enum NoPose {
 }
 
 impl NoPose {
-    pub fn describe(self, max_gap_ns: u64) -> String {
+    pub(crate) fn describe(self, max_gap_ns: u64) -> String {
         let gap = max_gap_ns as f64 / 1e6;
         match self {
             NoPose::Empty => format!(
@@ -61,20 +61,10 @@ impl NoPose {
 }
 
 impl PoseTrack {
-    /// A track from poses in file order (as [`PoseTrack::push`] makes it).
-    pub fn from_logged(poses: Vec<(u64, Pose2)>) -> (PoseTrack, TrackNotes) {
-        let mut track = PoseTrack::default();
-        let mut notes = TrackNotes::default();
-        for (t, p) in poses {
-            track.push(t, p, &mut notes);
-        }
-        (track, notes)
-    }
-
     /// Add a pose as logged (in file order); one earlier than the latest
     /// so far is counted in `notes`, and one at a time already held is
     /// dropped and counted.
-    pub fn push(&mut self, t: u64, pose: Pose2, notes: &mut TrackNotes) {
+    pub(crate) fn push(&mut self, t: u64, pose: Pose2, notes: &mut TrackNotes) {
         if self.latest.is_some_and(|l| t < l) {
             notes.out_of_order += 1;
         }
@@ -87,19 +77,10 @@ impl PoseTrack {
         }
     }
 
-    /// Poses held.
-    pub fn len(&self) -> usize {
-        self.poses.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.poses.is_empty()
-    }
-
     /// Let go of the poses no frame at or after `t` can use (those more
     /// than `max_gap_ns` before it), but the last of them (a later frame
     /// without a pose names how long before it that one was).
-    pub fn forget_before(&mut self, t: u64, max_gap_ns: u64) {
+    pub(crate) fn forget_before(&mut self, t: u64, max_gap_ns: u64) {
         let cut = t.saturating_sub(max_gap_ns);
         if let Some((&keep, _)) = self.poses.range(..cut).next_back() {
             self.poses = self.poses.split_off(&keep);
@@ -112,7 +93,7 @@ impl PoseTrack {
     /// held at the one that is, when only one is (never extrapolated, and
     /// never interpolated across a gap in the poses wider than the gap
     /// allowed). `NoPose` when none is within `max_gap_ns`.
-    pub fn at(&self, t: u64, max_gap_ns: u64) -> Result<Pose2, NoPose> {
+    pub(crate) fn at(&self, t: u64, max_gap_ns: u64) -> Result<Pose2, NoPose> {
         let before = self
             .poses
             .range(t.saturating_sub(max_gap_ns)..=t)
@@ -151,8 +132,18 @@ mod tests {
 
     const MS: u64 = 1_000_000;
 
+    /// A track from poses in file order (as [`PoseTrack::push`] makes it).
+    fn from_logged(poses: Vec<(u64, Pose2)>) -> (PoseTrack, TrackNotes) {
+        let mut track = PoseTrack::default();
+        let mut notes = TrackNotes::default();
+        for (t, p) in poses {
+            track.push(t, p, &mut notes);
+        }
+        (track, notes)
+    }
+
     fn track(p: &[(u64, f64, f64, f64)]) -> PoseTrack {
-        PoseTrack::from_logged(
+        from_logged(
             p.iter()
                 .map(|&(t, x, y, th)| (t, Pose2::new(x, y, th)))
                 .collect(),
@@ -228,7 +219,7 @@ mod tests {
             .collect();
         t.forget_before(250 * MS, 100 * MS);
         // 0 and 100 ms go, but 100 ms is the last before 150 ms: kept.
-        assert_eq!(t.len(), 3);
+        assert_eq!(t.poses.len(), 3);
         let after: Vec<_> = [250, 400, 1000]
             .iter()
             .map(|&f| t.at(f * MS, 100 * MS))
@@ -244,7 +235,7 @@ mod tests {
         for (time, x) in logged {
             t.push(time, Pose2::new(x, 0.0, 0.0), &mut notes);
         }
-        let (sorted, n) = PoseTrack::from_logged(
+        let (sorted, n) = from_logged(
             logged
                 .iter()
                 .map(|&(time, x)| (time, Pose2::new(x, 0.0, 0.0)))
@@ -263,7 +254,7 @@ mod tests {
 
     #[test]
     fn poses_out_of_order_are_sorted_and_duplicates_keep_the_first() {
-        let (t, notes) = PoseTrack::from_logged(vec![
+        let (t, notes) = from_logged(vec![
             (20, Pose2::new(2.0, 0.0, 0.0)),
             (10, Pose2::new(1.0, 0.0, 0.0)),
             (20, Pose2::new(9.0, 0.0, 0.0)),
@@ -276,7 +267,7 @@ mod tests {
                 duplicates: 1
             }
         );
-        assert_eq!(t.len(), 3);
+        assert_eq!(t.poses.len(), 3);
         assert_eq!(t.at(20, 0).unwrap().x, 2.0);
         assert_eq!(t.at(15, 10).unwrap().x, 1.5);
     }

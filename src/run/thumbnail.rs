@@ -65,7 +65,7 @@ fn taps(input: u32, output: u32) -> Vec<Taps> {
 
 /// `image` resized to `width` x `height` with the triangle filter:
 /// `image::imageops::resize(image, width, height, FilterType::Triangle)`.
-pub fn shrink(image: &RgbImage, width: u32, height: u32) -> RgbImage {
+pub(crate) fn shrink(image: &RgbImage, width: u32, height: u32) -> RgbImage {
     let (w, h) = image.dimensions();
     if w == 0 || h == 0 || width == 0 || height == 0 {
         return RgbImage::new(width, height);

@@ -34,7 +34,7 @@ use crate::record::ros2::{COMPRESSED_IMAGE, IMAGE, POSE_STAMPED};
 use crate::view::render::{Sensor, SplitMix64, add_boxes, render};
 use crate::view::scene::Scene;
 
-pub use ros2::EncodeError;
+pub(crate) use ros2::EncodeError;
 pub use scenario::{ImageFormat, PlannedFrame, Scenario, ScenarioFile};
 
 /// The frame id of the images' headers (the camera's optical frame).

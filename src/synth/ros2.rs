@@ -64,7 +64,7 @@ float64 w 1
 ";
 
 /// The schema name and full `ros2msg` text of a message type written here.
-pub fn schema(name: &str) -> Option<String> {
+pub(crate) fn schema(name: &str) -> Option<String> {
     let body = match name {
         IMAGE => IMAGE_DEF,
         COMPRESSED_IMAGE => COMPRESSED_DEF,

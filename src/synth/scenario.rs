@@ -61,102 +61,102 @@ pub(crate) const RAW_IMAGE_TOPIC: &str = "/camera/image_raw";
 /// The default image topic of JPEG frames (image_transport's name).
 pub(crate) const COMPRESSED_IMAGE_TOPIC: &str = "/camera/image_raw/compressed";
 /// The default pose topic.
-pub const POSE_TOPIC: &str = "/robot/pose";
+pub(crate) const POSE_TOPIC: &str = "/robot/pose";
 
 /// A scenario file as written.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename = "Scenario", deny_unknown_fields)]
 pub struct ScenarioFile {
     /// The world file (RON), relative to the scenario file.
-    pub world: String,
+    pub(crate) world: String,
     /// The camera file (RON), relative to the scenario file.
-    pub camera: String,
+    pub(crate) camera: String,
     /// A palette file; default: the Spanagel palette modelsight ships.
     #[serde(default)]
-    pub palette: Option<String>,
+    pub(crate) palette: Option<String>,
     /// The boxes on the floor; default: none.
     #[serde(default)]
-    pub obstacles: Option<ObstaclesSource>,
+    pub(crate) obstacles: Option<ObstaclesSource>,
     /// The unit of the path's x and y (whatever its frame), and of
     /// `true_mount`'s lengths.
-    pub units: Units,
+    pub(crate) units: Units,
     /// The axes of the path: `vision` (the world's vision frame, headings
     /// from its `heading_zero` axis) or `robot` (the robot's global frame,
     /// headings from +x); default `vision`.
     #[serde(default)]
-    pub frame: PoseFrame,
+    pub(crate) frame: PoseFrame,
     /// Where the robot is when each frame is taken.
-    pub path: PathSpec,
+    pub(crate) path: PathSpec,
     /// How far the *reported* pose is from the true one; default: exact.
     #[serde(default)]
-    pub pose_noise: Option<PoseNoise>,
+    pub(crate) pose_noise: Option<PoseNoise>,
     /// Stretches of the run whose reported pose errs more (or less): their
     /// sigmas replace `pose_noise`'s; default none.
     #[serde(default)]
-    pub pose_bursts: Vec<PoseBurst>,
+    pub(crate) pose_bursts: Vec<PoseBurst>,
     /// Boxes that move during the run; default none.
     #[serde(default)]
-    pub motions: Vec<Motion>,
+    pub(crate) motions: Vec<Motion>,
     /// Seed of the pose noise and the sensor noise (the same seed gives the
     /// same file, byte for byte).
     #[serde(default)]
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// Sensor effects, as `render --noise --blur` applies them; default none.
     #[serde(default)]
-    pub sensor: SensorSpec,
+    pub(crate) sensor: SensorSpec,
     /// How frames are logged; default `Raw`.
     #[serde(default)]
-    pub image: ImageFormat,
+    pub(crate) image: ImageFormat,
     /// Log time of the first frame, nanoseconds (default 0).
     #[serde(default)]
-    pub start_ns: u64,
+    pub(crate) start_ns: u64,
     /// Topic names.
     #[serde(default)]
-    pub topics: Topics,
+    pub(crate) topics: Topics,
     /// The camera's mounting as it really is, where it differs from what
     /// the camera file says: frames are rendered (and their truth made)
     /// with it, while a run of the log is given the camera file. Default:
     /// the camera file's mounting.
     #[serde(default)]
-    pub true_mount: Option<TrueMount>,
+    pub(crate) true_mount: Option<TrueMount>,
 }
 
 /// The true mounting: each field left out is the camera file's. Lengths
 /// are in the scenario's `units`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TrueMount {
+pub(crate) struct TrueMount {
     #[serde(default)]
-    pub height: Option<f64>,
+    pub(crate) height: Option<f64>,
     #[serde(default)]
-    pub tilt_down_deg: Option<f64>,
+    pub(crate) tilt_down_deg: Option<f64>,
     #[serde(default)]
-    pub roll_deg: Option<f64>,
+    pub(crate) roll_deg: Option<f64>,
     #[serde(default)]
-    pub yaw_deg: Option<f64>,
+    pub(crate) yaw_deg: Option<f64>,
     #[serde(default)]
-    pub forward: Option<f64>,
+    pub(crate) forward: Option<f64>,
     #[serde(default)]
-    pub lateral: Option<f64>,
+    pub(crate) lateral: Option<f64>,
     /// The tilt rocking as the robot drives: `tilt + amplitude sin(2 pi f t +
     /// phase)`, `t` from the first frame.
     #[serde(default)]
-    pub rock: Option<Rock>,
+    pub(crate) rock: Option<Rock>,
 }
 
 /// A sinusoidal rocking of the tilt.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Rock {
-    pub amplitude_deg: f64,
-    pub frequency_hz: f64,
+pub(crate) struct Rock {
+    pub(crate) amplitude_deg: f64,
+    pub(crate) frequency_hz: f64,
     #[serde(default)]
-    pub phase_deg: f64,
+    pub(crate) phase_deg: f64,
 }
 
 /// Boxes inline, or an obstacles file (`Obstacles(...)`).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-pub enum ObstaclesSource {
+pub(crate) enum ObstaclesSource {
     /// An obstacles file, relative to the scenario file.
     File(String),
     /// Boxes written in the scenario, as in an obstacles file.
@@ -169,7 +169,7 @@ pub enum ObstaclesSource {
 
 /// The robot's path.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-pub enum PathSpec {
+pub(crate) enum PathSpec {
     /// Poses `(x, y, heading_deg)` driven through in order at a constant
     /// speed, a frame every `1 / rate_hz` seconds from the first pose until
     /// the last is reached. Along each leg the position moves in a straight
@@ -190,51 +190,51 @@ pub enum PathSpec {
 /// A pose with the time of its frame.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TimedPose {
+pub(crate) struct TimedPose {
     /// Seconds after `start_ns`; strictly increasing along the list.
-    pub t_s: f64,
-    pub x: f64,
-    pub y: f64,
-    pub theta_deg: f64,
+    pub(crate) t_s: f64,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) theta_deg: f64,
 }
 
 /// Gaussian error of the reported pose, drawn anew for every frame: x and
 /// y (robot frame) each with `sigma_m`, the heading with `sigma_deg`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PoseNoise {
-    pub sigma_m: f64,
-    pub sigma_deg: f64,
+pub(crate) struct PoseNoise {
+    pub(crate) sigma_m: f64,
+    pub(crate) sigma_deg: f64,
 }
 
 /// A stretch of time (`from_s <= t < to_s`, seconds after `start_ns`)
 /// whose reported poses have these sigmas instead of `pose_noise`'s.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PoseBurst {
-    pub from_s: f64,
-    pub to_s: f64,
-    pub sigma_m: f64,
-    pub sigma_deg: f64,
+pub(crate) struct PoseBurst {
+    pub(crate) from_s: f64,
+    pub(crate) to_s: f64,
+    pub(crate) sigma_m: f64,
+    pub(crate) sigma_deg: f64,
 }
 
 /// A box of `obstacles` that moves.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename = "Motion", deny_unknown_fields)]
-pub struct Motion {
+pub(crate) struct Motion {
     /// The box's name.
     #[serde(rename = "box")]
-    pub box_name: String,
+    pub(crate) box_name: String,
     /// How it gets from one key to the next.
-    pub between: Between,
+    pub(crate) between: Between,
     /// Where it is at given times, in time order.
-    pub keys: Vec<MotionKey>,
+    pub(crate) keys: Vec<MotionKey>,
 }
 
 /// How a moving box gets from one key to the next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Between {
+pub(crate) enum Between {
     /// It stands where its `Box` puts it until the first key's time, then
     /// at each key's place from that key's time on: a box moved while
     /// nobody looked. Each place is another box for the ground truth
@@ -252,23 +252,23 @@ pub enum Between {
 /// default 0).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MotionKey {
-    pub t_s: f64,
-    pub centre: (f64, f64),
+pub(crate) struct MotionKey {
+    pub(crate) t_s: f64,
+    pub(crate) centre: (f64, f64),
     #[serde(default)]
-    pub yaw_deg: f64,
+    pub(crate) yaw_deg: f64,
 }
 
 /// Sensor effects of the renderer.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SensorSpec {
+pub(crate) struct SensorSpec {
     /// Gaussian noise, standard deviation in grey levels (0..255).
     #[serde(default)]
-    pub noise: f64,
+    pub(crate) noise: f64,
     /// Gaussian blur, standard deviation in pixels (0..20).
     #[serde(default)]
-    pub blur_px: f64,
+    pub(crate) blur_px: f64,
 }
 
 /// How frames are logged.
@@ -284,49 +284,49 @@ pub enum ImageFormat {
 /// Topic names; each left out takes its default.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Topics {
+pub(crate) struct Topics {
     /// Default `/camera/image_raw` (raw) or `/camera/image_raw/compressed` (JPEG).
     #[serde(default)]
-    pub image: Option<String>,
+    pub(crate) image: Option<String>,
     /// Default `/robot/pose`.
     #[serde(default)]
-    pub pose: Option<String>,
+    pub(crate) pose: Option<String>,
 }
 
 /// One planned frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlannedFrame {
     /// Log time, nanoseconds.
-    pub log_time_ns: u64,
+    pub(crate) log_time_ns: u64,
     /// Seconds after the scenario's `start_ns`.
-    pub t_s: f64,
+    pub(crate) t_s: f64,
     /// The true pose, in the vision frame's own axes (metres, radians from
     /// vision +x): the frame the world geometry is built in.
-    pub body: Pose2,
+    pub(crate) body: Pose2,
 }
 
 /// A scenario, loaded: its files read and its frames planned.
 #[derive(Debug, Clone)]
 pub struct Scenario {
-    pub world: World,
-    pub camera: Camera,
-    pub palette: Palette,
-    pub obstacles: Option<ObstaclesFile>,
+    pub(crate) world: World,
+    pub(crate) camera: Camera,
+    pub(crate) palette: Palette,
+    pub(crate) obstacles: Option<ObstaclesFile>,
     pub frames: Vec<PlannedFrame>,
-    pub pose_noise: PoseNoise,
-    pub pose_bursts: Vec<PoseBurst>,
+    pub(crate) pose_noise: PoseNoise,
+    pub(crate) pose_bursts: Vec<PoseBurst>,
     /// Moving boxes, by their index in `obstacles`.
-    pub motions: Vec<(usize, Motion)>,
-    pub seed: u64,
-    pub sensor: SensorSpec,
-    pub image: ImageFormat,
+    pub(crate) motions: Vec<(usize, Motion)>,
+    pub(crate) seed: u64,
+    pub(crate) sensor: SensorSpec,
+    pub(crate) image: ImageFormat,
     pub image_topic: String,
     pub pose_topic: String,
     /// The camera as really mounted (`true_mount`), before any rocking;
     /// `None`: as `camera` says.
-    pub true_camera: Option<Camera>,
+    pub(crate) true_camera: Option<Camera>,
     /// The true tilt's rocking, if any.
-    pub rock: Option<Rock>,
+    pub(crate) rock: Option<Rock>,
     /// Every file the scenario read (world, camera, and palette and
     /// obstacles files when named), resolved against the scenario's directory.
     pub inputs: Vec<PathBuf>,
@@ -435,9 +435,9 @@ impl Scenario {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct PlacedBox {
     /// Its name, or `name@k` at the k-th place a `jump` motion puts it.
-    pub id: String,
+    pub(crate) id: String,
     /// A `walk` motion is moving it.
-    pub moving: bool,
+    pub(crate) moving: bool,
 }
 
 /// The camera `camera` mounted as `m` says (lengths in `units`), or a

@@ -28,11 +28,11 @@ const ON_FLOOR_M: f64 = 1e-3;
 /// Per column, the first row (top origin) of visible floor.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FloorRegion {
-    pub width: u32,
-    pub height: u32,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
     /// `top[c]`: visible floor spans rows `top[c] .. height` in column `c`
     /// (pixel centres at `c + 0.5`); `height` where no floor is visible.
-    pub top: Vec<f64>,
+    pub(crate) top: Vec<f64>,
 }
 
 impl FloorRegion {
@@ -130,7 +130,7 @@ impl FloorRegion {
     }
 
     /// The first floor row of the column holding `x` (clamped to the image).
-    pub fn top_at(&self, x: f64) -> f64 {
+    pub(crate) fn top_at(&self, x: f64) -> f64 {
         if self.top.is_empty() {
             return self.height as f64;
         }
@@ -143,29 +143,8 @@ impl FloorRegion {
     }
 
     /// Is `(x, y)` on visible floor, with `tol` pixels of slack upward?
-    pub fn contains(&self, x: f64, y: f64, tol: f64) -> bool {
+    pub(crate) fn contains(&self, x: f64, y: f64, tol: f64) -> bool {
         y >= self.top_at(x) - tol
-    }
-
-    /// The highest floor row over columns `x0 .. x1` (the floor's boundary
-    /// nearest the horizon within that span).
-    pub fn min_top(&self, x0: f64, x1: f64) -> f64 {
-        let (a, b) = (x0.min(x1), x0.max(x1));
-        let c0 = (a.floor().max(0.0) as usize).min(self.top.len().saturating_sub(1));
-        let c1 = (b.ceil().max(0.0) as usize).min(self.top.len());
-        self.top[c0..c1.max(c0 + 1).min(self.top.len())]
-            .iter()
-            .copied()
-            .fold(self.height as f64, f64::min)
-    }
-
-    /// Share of the image's pixels that are visible floor.
-    pub fn area_fraction(&self) -> f64 {
-        let h = self.height as f64;
-        if self.top.is_empty() || h <= 0.0 {
-            return 0.0;
-        }
-        self.top.iter().map(|t| h - t).sum::<f64>() / (h * self.top.len() as f64)
     }
 }
 
@@ -253,8 +232,6 @@ mod tests {
         // The doorway edge is farther (higher): the end wall's foot still bounds.
         assert!((f.top_at(70.0) - 30.0).abs() < 1e-9);
         assert!(f.contains(10.0, 60.0, 0.0) && !f.contains(10.0, 50.0, 0.0));
-        assert!((f.min_top(0.0, 100.0) - 30.0).abs() < 1e-9);
-        assert!(f.area_fraction() > 0.5 && f.area_fraction() < 0.7);
     }
 
     #[test]
@@ -289,6 +266,5 @@ mod tests {
         assert_eq!(wall.top_at(-5.0), seen.top_at(-5.0));
         let _ = wall.top_at(f64::NAN);
         let _ = wall.top_at(1e300);
-        let _ = wall.min_top(-1e300, 1e300);
     }
 }

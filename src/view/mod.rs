@@ -51,18 +51,18 @@ pub struct LineSource {
     /// view makes hundreds of lines per frame, each copied into reports.
     pub instance: Arc<str>,
     /// Polyhedron class.
-    pub class: Arc<str>,
+    pub(crate) class: Arc<str>,
     /// Polygon id and vertex index of the edge's first end (for a polygon edge
     /// from vertex i to i + 1, or the lower end of a vertical edge).
     pub polygon: Arc<str>,
     pub vertex: usize,
     /// A wall edge between floor and ceiling cells, rather than a polygon edge.
-    pub kind: EdgeKind,
+    pub(crate) kind: EdgeKind,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum EdgeKind {
+pub(crate) enum EdgeKind {
     /// An edge of a horizontal polygon.
     Horizontal,
     /// A vertical edge.
@@ -86,15 +86,7 @@ pub struct ModelLine {
     pub p2_robot: Point3<f64>,
 }
 
-impl ModelLine {
-    /// Midpoint in the image.
-    pub fn midpoint(&self) -> Pixel {
-        Pixel {
-            x: (self.p1.x + self.p2.x) / 2.0,
-            y: (self.p1.y + self.p2.y) / 2.0,
-        }
-    }
-}
+impl ModelLine {}
 
 /// Why a view could not be made.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -108,8 +100,8 @@ pub enum ViewError {
 /// the floor-wall horizon row.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelView {
-    pub width: u32,
-    pub height: u32,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
     /// Lines of vertical model edges.
     pub vertical: Vec<ModelLine>,
     /// Every other line (the thesis's "horizontal" model lines, hmodlist).

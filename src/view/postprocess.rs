@@ -168,7 +168,7 @@ fn merge(a: &ModelLine, b: &ModelLine, row_limit: f64, max_gap: f64) -> Option<M
 /// slanted floor-wall edge, so we take the lowest point of each line *within*
 /// the window `cx +- horizon_window_half_width_px`; for a horizontal line both
 /// readings agree. Rows count from the top here, so "lowest" is the largest row.
-pub fn horizon_row(lines: &[ModelLine], cx: f64, t: &ModelLineThresholds) -> (f64, bool) {
+pub(crate) fn horizon_row(lines: &[ModelLine], cx: f64, t: &ModelLineThresholds) -> (f64, bool) {
     let (w0, w1) = (
         cx - t.horizon_window_half_width_px,
         cx + t.horizon_window_half_width_px,

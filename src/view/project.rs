@@ -20,26 +20,26 @@ pub struct CameraView {
     pub centre: Point3<f64>,
     /// Rotation from vision-frame vectors to optical-frame vectors.
     pub world_to_optical: Matrix3<f64>,
-    pub fx: f64,
-    pub fy: f64,
-    pub cx: f64,
-    pub cy: f64,
-    pub width: f64,
-    pub height: f64,
+    pub(crate) fx: f64,
+    pub(crate) fy: f64,
+    pub(crate) cx: f64,
+    pub(crate) cy: f64,
+    pub(crate) width: f64,
+    pub(crate) height: f64,
     /// The window of the ideal pinhole image the view volume spans,
     /// `[left, top, right, bottom]` in pixels: the image `[0, width] x
     /// [0, height]`, or with [`CameraView::through_lens`] all a distorting
     /// lens brings into the frame.
-    pub bounds: [f64; 4],
-    pub near: f64,
-    pub far: f64,
+    pub(crate) bounds: [f64; 4],
+    pub(crate) near: f64,
+    pub(crate) far: f64,
 }
 
 /// A linear half-space `n . p + d >= 0` in optical coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HalfSpace {
-    pub n: Vector3<f64>,
-    pub d: f64,
+pub(crate) struct HalfSpace {
+    pub(crate) n: Vector3<f64>,
+    pub(crate) d: f64,
 }
 
 impl HalfSpace {
@@ -79,7 +79,7 @@ impl CameraView {
     /// [`CameraView::new`] whose view volume holds everything the camera's
     /// lens sees ([`Camera::ideal_bounds`]): with barrel distortion the
     /// frame shows more than the ideal image, toward its corners most.
-    pub fn through_lens(camera: &Camera, body: Pose2) -> CameraView {
+    pub(crate) fn through_lens(camera: &Camera, body: Pose2) -> CameraView {
         CameraView {
             bounds: camera.ideal_bounds(),
             ..CameraView::new(camera, body)
@@ -92,7 +92,7 @@ impl CameraView {
     }
 
     /// Pixel of an optical-frame point with `z > 0`.
-    pub fn project(&self, p: &Vector3<f64>) -> (f64, f64) {
+    pub(crate) fn project(&self, p: &Vector3<f64>) -> (f64, f64) {
         (self.cx + self.fx * p.x / p.z, self.cy + self.fy * p.y / p.z)
     }
 

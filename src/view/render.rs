@@ -66,12 +66,12 @@ pub struct Palette {
 pub struct Material {
     pub color: (u8, u8, u8),
     #[serde(default)]
-    pub floor: Option<(u8, u8, u8)>,
+    pub(crate) floor: Option<(u8, u8, u8)>,
     #[serde(default)]
-    pub ceiling: Option<(u8, u8, u8)>,
+    pub(crate) ceiling: Option<(u8, u8, u8)>,
     /// Glows at its own colour and lights the scene (ceiling lights).
     #[serde(default)]
-    pub emissive: bool,
+    pub(crate) emissive: bool,
 }
 
 /// An obstacles file: boxes standing on the floor.
@@ -151,7 +151,7 @@ impl ObstaclesFile {
         ObstaclesFile::from_document(&Document::read(path)?)
     }
 
-    pub fn from_document(doc: &Document) -> Result<ObstaclesFile, LoadError> {
+    pub(crate) fn from_document(doc: &Document) -> Result<ObstaclesFile, LoadError> {
         // Every finding about boxes is an error: a loaded file has no warnings.
         crate::config::load_document(doc, Path::new("")).map(|(f, _)| f)
     }
@@ -268,7 +268,7 @@ pub fn scene_with_boxes(world: &World, obstacles: Option<&ObstaclesFile>) -> Sce
 #[derive(Debug, Clone)]
 pub struct FaceBuffer {
     pub width: usize,
-    pub height: usize,
+    pub(crate) height: usize,
     /// Face index per pixel (row-major), `u32::MAX` for none.
     pub face: Vec<u32>,
     /// Optical depth per pixel, metres (infinity for none).
@@ -384,7 +384,12 @@ pub fn rasterize(scene: &Scene, view: &CameraView) -> FaceBuffer {
 type Look = ((u8, u8, u8), bool, Vector3<f64>);
 
 /// Shade a face buffer into an image.
-pub fn shade(scene: &Scene, view: &CameraView, buf: &FaceBuffer, palette: &Palette) -> RgbImage {
+pub(crate) fn shade(
+    scene: &Scene,
+    view: &CameraView,
+    buf: &FaceBuffer,
+    palette: &Palette,
+) -> RgbImage {
     // Lamps: the centres of emissive patches, a little below.
     let lamps: Vec<Point3<f64>> = scene
         .faces

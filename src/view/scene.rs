@@ -52,19 +52,19 @@ pub struct Face {
     pub normal: Vector3<f64>,
     pub offset: f64,
     /// The side the face is seen from, when it bounds a closed region.
-    pub front: Option<Front>,
+    pub(crate) front: Option<Front>,
 }
 
 /// Which side of a face is its front: the side where `sign * (n . p + c) > 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Front {
-    pub sign: f64,
-    pub closed: Closed,
+pub(crate) struct Front {
+    pub(crate) sign: f64,
+    pub(crate) closed: Closed,
 }
 
 /// What region a one-sided face bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Closed {
+pub(crate) enum Closed {
     /// The outside of a solid prism: its back faces never show.
     Solid,
     /// The free space of [`Scene::spaces`]`[i]`: its back faces do not show to a
@@ -77,12 +77,12 @@ pub enum Closed {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FreeSpace {
     pub floor: Vec<[f64; 2]>,
-    pub z: f64,
+    pub(crate) z: f64,
     pub cells: Vec<(Vec<[f64; 2]>, f64)>,
 }
 
 impl Face {
-    pub fn new(vertices: Vec<Point3<f64>>, kind: SurfaceKind, instance: usize) -> Face {
+    pub(crate) fn new(vertices: Vec<Point3<f64>>, kind: SurfaceKind, instance: usize) -> Face {
         // Newell's method: robust for any planar polygon.
         let n = vertices.len();
         let mut normal = Vector3::zeros();
@@ -135,7 +135,7 @@ impl Face {
 pub struct SceneEdge {
     pub a: Point3<f64>,
     pub b: Point3<f64>,
-    pub vertical: bool,
+    pub(crate) vertical: bool,
     pub source: LineSource,
 }
 
@@ -143,7 +143,7 @@ pub struct SceneEdge {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneInstance {
     pub name: String,
-    pub class: String,
+    pub(crate) class: String,
 }
 
 /// Surfaces and edges of a world, ready for any number of views.
@@ -211,7 +211,7 @@ impl Scene {
     }
 
     /// Add one placed polyhedron: its edges and its surfaces.
-    pub fn add_instance(&mut self, inst: &InstanceModel, ph: &PolyhedronModel) {
+    pub(crate) fn add_instance(&mut self, inst: &InstanceModel, ph: &PolyhedronModel) {
         let idx = self.instances.len();
         self.instances.push(SceneInstance {
             name: inst.name.clone(),

@@ -42,19 +42,15 @@ pub(crate) const EPS_M: f64 = 1e-9;
 
 /// A face made ready for one view.
 #[derive(Debug, Clone)]
-pub struct PreparedFace {
+pub(crate) struct PreparedFace {
     /// The face plane, oriented so that the optical centre is on its positive side.
-    pub plane: HalfSpace,
+    pub(crate) plane: HalfSpace,
     /// Planes through the optical centre and each side, positive inside.
-    pub sides: Vec<HalfSpace>,
+    pub(crate) sides: Vec<HalfSpace>,
     /// Image bounding box of the near-clipped face: (x0, y0, x1, y1), pixels.
-    pub bbox: [f64; 4],
-    /// Near-clipped vertices, optical frame.
-    pub vertices: Vec<Vector3<f64>>,
+    pub(crate) bbox: [f64; 4],
     /// Least depth (optical z) of the clipped face: it can hide nothing nearer.
-    pub zmin: f64,
-    /// Index into [`Scene::faces`].
-    pub face: usize,
+    pub(crate) zmin: f64,
 }
 
 /// Which of the culls that do not change the result to apply (all, normally;
@@ -90,7 +86,7 @@ pub(crate) fn prepare_faces_with(
     let bounds = scene.edge_bounds();
     let o = view.centre;
     let free = scene.free_space_at(&o);
-    for (fi, f) in scene.faces.iter().enumerate() {
+    for f in &scene.faces {
         // A face hides a point only if the point lies beyond its plane from the
         // optical centre: cull faces with every edge of the scene on the near side
         // (the floor, seen from above), and faces seen exactly edge-on.
@@ -130,7 +126,7 @@ pub(crate) fn prepare_faces_with(
         if clipped.len() < 3 {
             continue;
         }
-        let Some(prepared) = prepare_one(clipped, view, fi) else {
+        let Some(prepared) = prepare_one(clipped, view) else {
             continue;
         };
         out.push(prepared);
@@ -138,7 +134,7 @@ pub(crate) fn prepare_faces_with(
     out
 }
 
-fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<PreparedFace> {
+fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView) -> Option<PreparedFace> {
     // Newell's normal: robust for any planar polygon.
     let n = v.len();
     let mut normal = Vector3::zeros();
@@ -203,9 +199,7 @@ fn prepare_one(v: Vec<Vector3<f64>>, view: &CameraView, face: usize) -> Option<P
         plane,
         sides,
         bbox,
-        vertices: v,
         zmin,
-        face,
     })
 }
 
@@ -239,7 +233,7 @@ const BIG_TILES: usize = 12;
 /// meets only the faces whose bounding boxes share a tile with it.
 #[derive(Debug, Clone)]
 pub struct Occluders {
-    pub faces: Vec<PreparedFace>,
+    pub(crate) faces: Vec<PreparedFace>,
     /// Per face: image bounding box and least depth, packed for the inner loop.
     boxes: Vec<[f64; 5]>,
     cols: usize,

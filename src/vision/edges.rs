@@ -19,7 +19,7 @@ pub struct Gradient {
     pub magnitude: Vec<f32>,
     /// `atan2(dy, dx)`, radians in (-pi, pi], counter-clockwise on the screen
     /// (dy = row above minus row below, as in the thesis); 0 where the magnitude is 0.
-    pub direction: Vec<f32>,
+    pub(crate) direction: Vec<f32>,
 }
 
 /// Reusable scratch buffers for line extraction: keep one per thread and

@@ -78,7 +78,7 @@
 
 mod edges;
 mod noise;
-pub mod overlay;
+mod overlay;
 mod sobel;
 mod validate;
 
@@ -96,6 +96,7 @@ pub use crate::input::rgb::{
     load_rgb,
 };
 pub use noise::noise_sigma;
+pub use overlay::lines_overlay;
 
 /// How an image line lies (thesis: vertical within 4 deg, horizontal within 3.5 deg).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -117,10 +118,10 @@ pub struct ImageLine {
     /// Thickness: minor / major axis of the region's equivalent ellipse
     /// (the thesis's C3 test; its code called it rho, which is not Hough's
     /// rho, hence the name here).
-    pub thickness: f64,
+    pub(crate) thickness: f64,
     pub length_px: f64,
     /// Pixels in the region.
-    pub pixels: u32,
+    pub(crate) pixels: u32,
     pub orientation: Orientation,
 }
 
@@ -207,7 +208,7 @@ impl LineParams {
     }
 
     /// Classify a normal direction `phi` (thesis sense, wrapped to (-pi/2, pi/2]).
-    pub fn orientation(&self, phi: f64) -> Orientation {
+    pub(crate) fn orientation(&self, phi: f64) -> Orientation {
         let a = phi.abs();
         if a < self.vertical_tolerance {
             Orientation::Vertical
@@ -256,7 +257,7 @@ pub fn undistort_lines(lines: &mut [ImageLine], camera: &Camera, params: &LinePa
 }
 
 /// Classify each line of the ideal image as vertical by its angle to the
-/// plumb line through its middle ([`Camera::plumb_direction`]), not to the
+/// plumb line through its middle ([`Camera::plumb_direction_for`]), not to the
 /// image's columns: an obstacle's side and a door frame are vertical in the
 /// world, and a camera tilted down sees them lean away from the principal
 /// point's column, up to 6.7 deg at the edge of an 80 deg lens tilted 8 deg,
@@ -268,7 +269,7 @@ pub fn undistort_lines(lines: &mut [ImageLine], camera: &Camera, params: &LinePa
 /// line's ends are ordered top first, any other's left first, as the fit
 /// orders them. Leaves the lines untouched, bit for bit, for a camera
 /// without tilt or roll (its plumb lines are image columns).
-pub fn orient_to_plumb(lines: &mut [ImageLine], camera: &Camera, params: &LineParams) {
+pub(crate) fn orient_to_plumb(lines: &mut [ImageLine], camera: &Camera, params: &LineParams) {
     if camera.tilt_down == 0.0 && camera.roll == 0.0 {
         return;
     }

@@ -7,7 +7,7 @@ use super::{ImageLine, Orientation, grey};
 use crate::pixel::Pixel;
 
 /// Colour of a line of each orientation.
-pub fn colour(o: Orientation) -> Rgb<u8> {
+pub(crate) fn colour(o: Orientation) -> Rgb<u8> {
     match o {
         Orientation::Vertical => Rgb([230, 30, 30]),
         Orientation::Horizontal => Rgb([30, 200, 30]),
@@ -30,7 +30,7 @@ pub fn lines_overlay(frame: &RgbImage, lines: &[ImageLine]) -> RgbImage {
 
 /// Draw a segment (sub-pixel endpoints; pixel (i, j) covers [i, i+1) x [j, j+1)),
 /// clipped to the image.
-pub fn draw_segment(img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>) {
+pub(crate) fn draw_segment(img: &mut RgbImage, a: Pixel, b: Pixel, c: Rgb<u8>) {
     let (w, h) = (img.width() as f64, img.height() as f64);
     let len = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
     if !len.is_finite() {

@@ -19,15 +19,15 @@
 /// L3 cost more than the arithmetic).
 pub(super) struct SobelRow<'a> {
     /// The row (1 ..= h - 2; the border rows have no Sobel).
-    pub y: usize,
+    pub(crate) y: usize,
     /// The gradients of the row above and of this row, packed as [`pack`]
     /// does, `w + 1` words each: the last is a spare zero, so that four
     /// words may be loaded at any interior column. Border columns (and the
     /// whole row above row 1) are zero.
-    pub above: &'a [u32],
-    pub here: &'a [u32],
+    pub(crate) above: &'a [u32],
+    pub(crate) here: &'a [u32],
     /// This row's flags, `w` bytes; the border columns are zero.
-    pub flag: &'a [u8],
+    pub(crate) flag: &'a [u8],
 }
 
 /// The pass's scratch, reused across frames: three rows of R, G and B

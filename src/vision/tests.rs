@@ -600,7 +600,7 @@ fn lines_are_classed_vertical_against_the_plumb_line_through_them() {
         x: cam.cx - 500.0,
         y: cam.cy + 100.0,
     };
-    let (px, py) = cam.plumb_direction(mid);
+    let (px, py) = cam.plumb_direction_for(cam.optical_up(), mid);
     assert!((px.atan2(py).to_degrees() - 5.36).abs() < 0.01);
     let along = |s: f64| Pixel {
         x: mid.x + s * px,

@@ -32,39 +32,39 @@
 pub(super) struct Validator<'a> {
     /// Each pixel's packed gradient ([`super::sobel::pack`]), zero below
     /// the hysteresis floor; `w h` words.
-    pub grads: &'a [u32],
-    pub w: usize,
-    pub h: usize,
+    pub(crate) grads: &'a [u32],
+    pub(crate) w: usize,
+    pub(crate) h: usize,
     /// cos tau (the alignment tolerance, C2).
-    pub cos_tau: f64,
+    pub(crate) cos_tau: f64,
     /// ln p, ln (1 - p), with p = tau / pi.
-    pub ln_p: f64,
-    pub ln_q: f64,
+    pub(crate) ln_p: f64,
+    pub(crate) ln_q: f64,
     /// ln N_tests - ln 10 * nfa_log10_max: a segment is kept when the log
     /// binomial tail is below minus this (NFA = N_tests * tail <= 10^max).
-    pub ln_budget: f64,
+    pub(crate) ln_budget: f64,
 }
 
 /// A segment to validate, image coordinates (pixel centres at +0.5).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Segment {
     /// One end and the unit direction; the other end is at `len` along it.
-    pub ax: f64,
-    pub ay: f64,
-    pub ux: f64,
-    pub uy: f64,
-    pub len: f64,
+    pub(crate) ax: f64,
+    pub(crate) ay: f64,
+    pub(crate) ux: f64,
+    pub(crate) uy: f64,
+    pub(crate) len: f64,
     /// Half the rectangle's width, pixels.
-    pub half_width: f64,
+    pub(crate) half_width: f64,
     /// The expected gradient direction (Sobel's signs: dx right, dy up),
     /// unit length: the segment's normal, towards the region's mean gradient.
-    pub nx: f64,
-    pub ny: f64,
+    pub(crate) nx: f64,
+    pub(crate) ny: f64,
 }
 
 impl<'a> Validator<'a> {
     /// `tau` radians; `nfa_log10_max` the largest log10 NFA kept.
-    pub fn new(
+    pub(crate) fn new(
         grads: &'a [u32],
         (w, h): (usize, usize),
         tau: f64,
@@ -96,7 +96,7 @@ impl<'a> Validator<'a> {
     /// by column along a mostly horizontal segment (row by row along a
     /// mostly vertical one), between its two ends; the border (no Sobel)
     /// left out.
-    pub fn count(&self, s: &Segment) -> (u32, u32) {
+    pub(crate) fn count(&self, s: &Segment) -> (u32, u32) {
         let (mut n, mut k) = (0u32, 0u32);
         let horizontal = s.ux.abs() >= s.uy.abs();
         // Walk the major axis: coordinate `a` (x or y) and the minor `b`.
@@ -151,7 +151,7 @@ impl<'a> Validator<'a> {
     }
 
     /// Whether the segment is meaningful: NFA <= 10^nfa_log10_max.
-    pub fn meaningful(&self, s: &Segment) -> bool {
+    pub(crate) fn meaningful(&self, s: &Segment) -> bool {
         let (n, k) = self.count(s);
         ln_binomial_tail(n, k, self.ln_p, self.ln_q) < -self.ln_budget
     }

@@ -198,7 +198,7 @@ pub enum Change {
 pub struct Pair {
     pub a: String,
     pub b: String,
-    pub matched_by: MatchedBy,
+    pub(crate) matched_by: MatchedBy,
 }
 
 /// The differences between two worlds.

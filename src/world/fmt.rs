@@ -30,19 +30,19 @@ use crate::config::spans::{skip_block_comment, skip_quoted};
 
 /// Where the layout breaks for one file kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Style {
+pub(crate) struct Style {
     /// Columns a line may take before a container breaks.
-    pub width: usize,
+    pub(crate) width: usize,
     /// Fields whose lists always break, one item a line.
-    pub break_lists: &'static [&'static str],
+    pub(crate) break_lists: &'static [&'static str],
     /// Structs that always break (as records when they are list items).
-    pub break_structs: &'static [&'static str],
+    pub(crate) break_structs: &'static [&'static str],
 }
 
 impl Style {
     /// The layout a file kind prefers; `None` (an unknown kind) gets the
     /// plain rules.
-    pub fn of(kind: Option<FileKind>) -> Style {
+    pub(crate) fn of(kind: Option<FileKind>) -> Style {
         const PLAIN: Style = Style {
             width: 100,
             break_lists: &[],

@@ -4,20 +4,20 @@
 //! metres (as [`World`] holds them) unless a function says otherwise.
 
 use super::World;
-use super::geometry::{contains, signed_area};
+use super::geometry::signed_area;
 use super::schema::Role;
 
 /// One polygon of an instance seen from above.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Footprint {
+pub(crate) struct Footprint {
     /// Index into [`World::instances`].
-    pub instance: usize,
+    pub(crate) instance: usize,
     /// Index of the polygon in its polyhedron.
-    pub polygon: usize,
+    pub(crate) polygon: usize,
     /// The placed outline (vision frame, metres), in the file's order.
-    pub points: Vec<[f64; 2]>,
+    pub(crate) points: Vec<[f64; 2]>,
     /// Lowest and highest z of the instance (metres, from the floor).
-    pub z: (f64, f64),
+    pub(crate) z: (f64, f64),
 }
 
 /// What an instance is, seen from above.
@@ -36,13 +36,13 @@ pub enum Kind {
 
 /// A wall: one edge of an enclosure's floor polygon (vision frame, metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wall {
-    pub instance: usize,
-    pub polygon: usize,
+pub(crate) struct Wall {
+    pub(crate) instance: usize,
+    pub(crate) polygon: usize,
     /// The edge from vertex `edge` to the next.
-    pub edge: usize,
-    pub a: [f64; 2],
-    pub b: [f64; 2],
+    pub(crate) edge: usize,
+    pub(crate) a: [f64; 2],
+    pub(crate) b: [f64; 2],
 }
 
 /// A door's state, judged from where it stands: closed when its leaf spans
@@ -60,7 +60,7 @@ pub(crate) const WALL_REACH_M: f64 = 0.05;
 
 /// Every instance's footprint: its floor polygons placed, or, for a polyhedron
 /// with none (a ceiling light), all its polygons.
-pub fn footprints(world: &World) -> Vec<Footprint> {
+pub(crate) fn footprints(world: &World) -> Vec<Footprint> {
     let mut out = Vec::new();
     for (i, inst) in world.instances.iter().enumerate() {
         let ph = &world.polyhedra[inst.class];
@@ -90,7 +90,7 @@ pub fn footprints(world: &World) -> Vec<Footprint> {
 }
 
 /// The walls of every enclosure: the edges of its floor polygons.
-pub fn walls(world: &World) -> Vec<Wall> {
+pub(crate) fn walls(world: &World) -> Vec<Wall> {
     let mut out = Vec::new();
     for f in footprints(world) {
         let inst = &world.instances[f.instance];
@@ -172,7 +172,7 @@ pub(crate) fn long_axis(points: &[[f64; 2]]) -> Option<([f64; 2], [f64; 2], f64)
 }
 
 /// Each instance's kind, and each door's state, by instance index.
-pub fn kinds(world: &World) -> Vec<(Kind, Option<DoorState>)> {
+pub(crate) fn kinds(world: &World) -> Vec<(Kind, Option<DoorState>)> {
     let walls = walls(world);
     let prints = footprints(world);
     let hinge_at_wall = |i: usize| {
@@ -224,7 +224,7 @@ pub fn kinds(world: &World) -> Vec<(Kind, Option<DoorState>)> {
 }
 
 /// The centroid of an outline (its vertices' mean when it has no area).
-pub fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+pub(crate) fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
     let a = signed_area(points);
     let n = points.len();
     if a.abs() < 1e-12 || n < 3 {
@@ -242,14 +242,6 @@ pub fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
         cy += (p[1] + q[1]) * c;
     }
     [cx / (6.0 * a), cy / (6.0 * a)]
-}
-
-/// Is `p` on the floor of an enclosure's floor polygon among `prints`?
-pub fn on_floor(world: &World, prints: &[Footprint], p: [f64; 2]) -> bool {
-    prints.iter().any(|f| {
-        let ph = &world.polyhedra[world.instances[f.instance].class];
-        !ph.obstacle && ph.polygons[f.polygon].role == Role::Floor && contains(&f.points, p, 1e-9)
-    })
 }
 
 #[cfg(test)]

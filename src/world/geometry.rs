@@ -55,7 +55,7 @@ pub(crate) fn segments_intersect(
 /// edge `i` runs from vertex `i` to vertex `i + 1`. Edges sharing a vertex
 /// are skipped; a polygon that doubles back along itself is caught by its
 /// zero-length or overlapping non-adjacent edges.
-pub fn self_intersection(pts: &[[f64; 2]], eps: f64) -> Option<(usize, usize)> {
+pub(crate) fn self_intersection(pts: &[[f64; 2]], eps: f64) -> Option<(usize, usize)> {
     let n = pts.len();
     if n < 4 {
         return None;

@@ -32,30 +32,30 @@ pub struct World {
     /// The units the file was written in (for reporting back in them).
     pub units: Units,
     pub frame: VisionFrame,
-    pub polyhedra: Vec<PolyhedronModel>,
+    pub(crate) polyhedra: Vec<PolyhedronModel>,
     pub instances: Vec<InstanceModel>,
 }
 
 /// A polyhedron after prism shorthands are expanded; lengths in metres, local frame.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PolyhedronModel {
-    pub class: String,
-    pub fixed: bool,
-    pub obstacle: bool,
-    pub polygons: Vec<PolygonModel>,
+pub(crate) struct PolyhedronModel {
+    pub(crate) class: String,
+    pub(crate) fixed: bool,
+    pub(crate) obstacle: bool,
+    pub(crate) polygons: Vec<PolygonModel>,
     /// `(lower, upper)` as (polygon index, vertex index).
-    pub vertical_edges: Vec<((usize, usize), (usize, usize))>,
+    pub(crate) vertical_edges: Vec<((usize, usize), (usize, usize))>,
     /// `(floor polygon index, ceiling polygon index)`.
-    pub ceilings: Vec<(usize, usize)>,
+    pub(crate) ceilings: Vec<(usize, usize)>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct PolygonModel {
-    pub id: String,
-    pub z: f64,
-    pub role: Role,
-    pub convex: bool,
-    pub vertices: Vec<[f64; 2]>,
+pub(crate) struct PolygonModel {
+    pub(crate) id: String,
+    pub(crate) z: f64,
+    pub(crate) role: Role,
+    pub(crate) convex: bool,
+    pub(crate) vertices: Vec<[f64; 2]>,
 }
 
 /// One placement: `world = position + R(rotation) (local - pivot)`, rotation counter-clockwise.
@@ -63,9 +63,9 @@ pub struct PolygonModel {
 pub struct InstanceModel {
     pub name: String,
     /// Index into [`World::polyhedra`].
-    pub class: usize,
-    pub position: [f64; 3],
-    pub pivot: [f64; 2],
+    pub(crate) class: usize,
+    pub(crate) position: [f64; 3],
+    pub(crate) pivot: [f64; 2],
     pub rotation: f64,
 }
 
@@ -230,7 +230,7 @@ impl World {
     /// frame's own axes (metres, radians from the vision +x axis). Returned as
     /// robot-frame lateral positions: left positive, right negative; `None`
     /// on a side where nothing is hit (outside the building).
-    pub fn lateral_walls(
+    pub(crate) fn lateral_walls(
         &self,
         body: crate::frames::Pose2,
         height_m: f64,
@@ -276,7 +276,7 @@ impl World {
 impl World {
     /// Does the point `(x, y)` (vision frame's own axes, metres) stand on the
     /// floor of some enclosure (a floor polygon of a non-obstacle polyhedron)?
-    pub fn on_floor(&self, x: f64, y: f64) -> bool {
+    pub(crate) fn on_floor(&self, x: f64, y: f64) -> bool {
         self.instances.iter().any(|inst| {
             let ph = &self.polyhedra[inst.class];
             !ph.obstacle

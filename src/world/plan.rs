@@ -46,11 +46,11 @@ pub enum Frame {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Style {
     /// `#rrggbb`.
-    pub stroke: String,
-    pub fill: Option<String>,
-    pub fill_opacity: f64,
-    pub width_mm: f64,
-    pub dashed: bool,
+    pub(crate) stroke: String,
+    pub(crate) fill: Option<String>,
+    pub(crate) fill_opacity: f64,
+    pub(crate) width_mm: f64,
+    pub(crate) dashed: bool,
 }
 
 impl Style {
@@ -72,7 +72,7 @@ impl Style {
     }
 
     /// `self`, filled with `colour` at `opacity`.
-    pub fn filled(mut self, colour: &str, opacity: f64) -> Style {
+    pub(crate) fn filled(mut self, colour: &str, opacity: f64) -> Style {
         self.fill = Some(colour.into());
         self.fill_opacity = opacity;
         self
@@ -201,7 +201,7 @@ impl<'w> Plan<'w> {
 
     /// Give the overlay added last the SVG class `class` (what it is, for
     /// styles and scripts; by default its shape's name).
-    pub fn class(&mut self, class: &str) -> &mut Self {
+    pub(crate) fn class(&mut self, class: &str) -> &mut Self {
         if let Some(o) = self.overlays.last_mut() {
             o.class = class.into();
         }
@@ -211,7 +211,7 @@ impl<'w> Plan<'w> {
     /// Make the overlay added last a link to `href` (an `<a>` around it),
     /// with `title` as its tooltip: a page can lead from the plan to what
     /// an overlay stands for.
-    pub fn link(&mut self, href: &str, title: &str) -> &mut Self {
+    pub(crate) fn link(&mut self, href: &str, title: &str) -> &mut Self {
         if let Some(o) = self.overlays.last_mut() {
             o.link = Some((href.into(), title.into()));
         }
@@ -239,7 +239,7 @@ impl<'w> Plan<'w> {
     }
 
     /// A closed outline through `points` (metres, in `frame`).
-    pub fn polygon(
+    pub(crate) fn polygon(
         &mut self,
         frame: Frame,
         points: &[[f64; 2]],
@@ -427,7 +427,7 @@ fn n(v: f64) -> String {
 }
 
 /// Text made safe for XML (and HTML) text and quoted attributes.
-pub fn xml(s: &str) -> String {
+pub(crate) fn xml(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -47,7 +47,7 @@ pub enum PolyhedronSpec {
 }
 
 impl PolyhedronSpec {
-    pub fn class(&self) -> &str {
+    pub(crate) fn class(&self) -> &str {
         match self {
             PolyhedronSpec::Polyhedron(p) => &p.class,
             PolyhedronSpec::Prism(p) => &p.class,
@@ -117,12 +117,6 @@ pub struct Vertex {
     pub x: f64,
     pub y: f64,
     pub name: Option<String>,
-}
-
-impl Vertex {
-    pub fn new(x: f64, y: f64) -> Vertex {
-        Vertex { x, y, name: None }
-    }
 }
 
 /// A vertical edge: `(lower, upper)`.

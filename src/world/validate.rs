@@ -20,7 +20,7 @@ const MAX_POLYGON_VERTICES: usize = 20_000;
 const ABSURD_METRES: f64 = 1.0e6;
 
 /// Check `w`, returning every error and warning found.
-pub fn validate(w: &WorldFile) -> Vec<Issue> {
+pub(crate) fn validate(w: &WorldFile) -> Vec<Issue> {
     let mut out = Vec::new();
     let inch = crate::units::Units::Inch.convert(1.0, w.units);
     let same = SAME_POINT_INCH * inch;

@@ -12,7 +12,7 @@ use crate::world::geometry::{self_intersection, signed_area};
 
 /// How two wall ends were joined.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Joint {
+pub(crate) enum Joint {
     /// The two lines meet at `at`; each wall was extended (positive) or
     /// trimmed (negative) by the given length to reach it.
     Meet {
@@ -38,7 +38,7 @@ impl Joint {
 
 /// What made one edge of the ring.
 #[derive(Debug, Clone, PartialEq)]
-pub enum EdgeSource {
+pub(crate) enum EdgeSource {
     /// A mapped wall: index into [`Walls::runs`].
     Wall(usize),
     /// The short wall of a [`Joint::Jog`].
@@ -49,36 +49,36 @@ pub enum EdgeSource {
 
 /// A doorway on an edge: from `s0` to `s1` metres from the edge's start.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EdgeDoorway {
-    pub s0: f64,
-    pub s1: f64,
-    pub gap: Gap,
+pub(crate) struct EdgeDoorway {
+    pub(crate) s0: f64,
+    pub(crate) s1: f64,
+    pub(crate) gap: Gap,
 }
 
 /// Edge `i` of the ring runs from `points[i]` to `points[i + 1]`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RingEdge {
-    pub source: EdgeSource,
-    pub doorways: Vec<EdgeDoorway>,
+pub(crate) struct RingEdge {
+    pub(crate) source: EdgeSource,
+    pub(crate) doorways: Vec<EdgeDoorway>,
 }
 
 /// What made a ring vertex.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RingCorner {
+pub(crate) struct RingCorner {
     /// The joint it belongs to (index into [`Ring::joints`]).
-    pub joint: usize,
+    pub(crate) joint: usize,
 }
 
 /// The closed boundary, clockwise seen from above, robot frame, metres.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Ring {
-    pub points: Vec<[f64; 2]>,
-    pub corners: Vec<RingCorner>,
-    pub edges: Vec<RingEdge>,
+pub(crate) struct Ring {
+    pub(crate) points: Vec<[f64; 2]>,
+    pub(crate) corners: Vec<RingCorner>,
+    pub(crate) edges: Vec<RingEdge>,
     /// Every joint, in ring order.
-    pub joints: Vec<Joint>,
+    pub(crate) joints: Vec<Joint>,
     /// Runs left out: too short and joined to nothing (stray echoes).
-    pub dropped: Vec<usize>,
+    pub(crate) dropped: Vec<usize>,
 }
 
 /// The end `side` (0: start, 1: finish) of run `r` is end `2 r + side`.
@@ -382,7 +382,7 @@ fn walk_joins(
 }
 
 /// Join the walls into one clockwise ring.
-pub fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
+pub(crate) fn enclose(w: &Walls, o: &SonarOptions) -> Result<Ring, SonarError> {
     let n = w.runs.len();
     if n == 0 {
         return Err(SonarError::NothingLeft);

@@ -47,7 +47,7 @@ pub struct SonarSegment {
 }
 
 impl SonarSegment {
-    pub fn length(&self) -> f64 {
+    pub(crate) fn length(&self) -> f64 {
         (self.b[0] - self.a[0]).hypot(self.b[1] - self.a[1])
     }
 }

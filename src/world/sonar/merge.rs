@@ -9,45 +9,45 @@ use super::input::{SegmentId, SonarSegment};
 
 /// A fitted wall line: points `p` with `normal . p = offset`, running along `dir`.
 #[derive(Debug, Clone)]
-pub struct Line {
-    pub dir: [f64; 2],
-    pub normal: [f64; 2],
-    pub offset: f64,
+pub(crate) struct Line {
+    pub(crate) dir: [f64; 2],
+    pub(crate) normal: [f64; 2],
+    pub(crate) offset: f64,
     /// Indices of the segments on it.
-    pub segments: Vec<usize>,
+    pub(crate) segments: Vec<usize>,
     /// How far the snap turned the moment fit, degrees (orthogonal mode).
-    pub snapped_deg: Option<f64>,
+    pub(crate) snapped_deg: Option<f64>,
 }
 
 impl Line {
-    pub fn at(&self, t: f64) -> [f64; 2] {
+    pub(crate) fn at(&self, t: f64) -> [f64; 2] {
         [
             self.normal[0] * self.offset + self.dir[0] * t,
             self.normal[1] * self.offset + self.dir[1] * t,
         ]
     }
 
-    pub fn along(&self, p: [f64; 2]) -> f64 {
+    pub(crate) fn along(&self, p: [f64; 2]) -> f64 {
         dot(self.dir, p)
     }
 
-    pub fn distance(&self, p: [f64; 2]) -> f64 {
+    pub(crate) fn distance(&self, p: [f64; 2]) -> f64 {
         dot(self.normal, p) - self.offset
     }
 }
 
 /// A hole between two covered stretches of a line.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gap {
-    pub t0: f64,
-    pub t1: f64,
+pub(crate) struct Gap {
+    pub(crate) t0: f64,
+    pub(crate) t1: f64,
     /// The segments ending before and starting after it.
-    pub before: SegmentId,
-    pub after: SegmentId,
+    pub(crate) before: SegmentId,
+    pub(crate) after: SegmentId,
 }
 
 impl Gap {
-    pub fn width(&self) -> f64 {
+    pub(crate) fn width(&self) -> f64 {
         self.t1 - self.t0
     }
 }
@@ -55,36 +55,36 @@ impl Gap {
 /// A continuous stretch of wall on one line: covered by segments but for
 /// bridged holes and doorways.
 #[derive(Debug, Clone)]
-pub struct Run {
-    pub line: usize,
-    pub t0: f64,
-    pub t1: f64,
+pub(crate) struct Run {
+    pub(crate) line: usize,
+    pub(crate) t0: f64,
+    pub(crate) t1: f64,
     /// Indices of its segments, in order along the line.
-    pub segments: Vec<usize>,
-    pub doorways: Vec<Gap>,
+    pub(crate) segments: Vec<usize>,
+    pub(crate) doorways: Vec<Gap>,
     /// Holes narrower than a door, filled in as wall.
-    pub bridged: Vec<Gap>,
+    pub(crate) bridged: Vec<Gap>,
     /// The segments that reach its two ends.
-    pub first: SegmentId,
-    pub last: SegmentId,
+    pub(crate) first: SegmentId,
+    pub(crate) last: SegmentId,
 }
 
 impl Run {
-    pub fn length(&self) -> f64 {
+    pub(crate) fn length(&self) -> f64 {
         self.t1 - self.t0
     }
 }
 
 /// The walls found, and how the grid was chosen.
 #[derive(Debug, Clone)]
-pub struct Walls {
-    pub lines: Vec<Line>,
-    pub runs: Vec<Run>,
+pub(crate) struct Walls {
+    pub(crate) lines: Vec<Line>,
+    pub(crate) runs: Vec<Run>,
     /// The dominant wall direction, radians in (-pi/4, pi/4] (orthogonal
     /// mode) or the heaviest line's direction in [0, pi).
-    pub grid: f64,
+    pub(crate) grid: f64,
     /// Segments kept off the grid in orthogonal mode (too far from both axes).
-    pub off_grid: Vec<usize>,
+    pub(crate) off_grid: Vec<usize>,
 }
 
 pub(super) fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -184,7 +184,7 @@ fn angle_tol(s: &SonarSegment, o: &SonarOptions) -> f64 {
 }
 
 /// Group, fit, snap and split. `segs` are in metres.
-pub fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
+pub(crate) fn walls(segs: &[SonarSegment], o: &SonarOptions) -> Walls {
     let grid = dominant_direction(segs);
     let (class_of, class_dir, off_grid) = direction_classes(segs, grid, o);
     let classes = class_spreads(segs, &class_of, &class_dir, o.orthogonal);

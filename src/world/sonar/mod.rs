@@ -27,16 +27,14 @@ pub(crate) mod merge;
 pub(crate) mod write;
 
 use crate::units::Units;
-pub use enclose::{EdgeSource, Joint, Ring};
 pub use input::{SegmentFormat, SegmentId, SonarSegment, parse_segments};
-pub use merge::{Gap, Line, Run, Walls};
 pub use write::{GeneratedWorld, SonarReport};
 
 /// What `world from-sonar` may infer, in metres (the CLI converts from `--units`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SonarOptions {
     /// Ceiling height.
-    pub height: f64,
+    pub(crate) height: f64,
     /// Snap every wall to one orthogonal grid (the thesis's world: walls meet at right angles).
     pub orthogonal: bool,
     /// Segments whose ends lie within this distance of one line are one wall.

@@ -17,8 +17,6 @@ use crate::world::schema::ron_string as quote;
 pub struct GeneratedWorld {
     /// The world file's text (RON, with comments).
     pub text: String,
-    /// Its declared vision-to-robot transform.
-    pub transform: FrameTransform,
     /// The floor polygon (with the jamb notches), robot frame, metres, clockwise.
     pub floor: Vec<[f64; 2]>,
     /// The boundary without the notches (the main ceiling's outline).
@@ -31,16 +29,16 @@ pub struct GeneratedWorld {
 /// What `--report` prints: merges, snaps, joins, doorways, the worst residual.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SonarReport {
-    pub units: Units,
-    pub segments: usize,
-    pub items: Vec<ReportItem>,
+    pub(crate) units: Units,
+    pub(crate) segments: usize,
+    pub(crate) items: Vec<ReportItem>,
     /// The largest distance of a segment end from its wall's fitted line, metres.
-    pub worst_residual: Option<(f64, SegmentId)>,
+    pub(crate) worst_residual: Option<(f64, SegmentId)>,
 }
 
 /// One finding of the report (lengths in metres).
 #[derive(Debug, Clone, PartialEq)]
-pub enum ReportItem {
+pub(crate) enum ReportItem {
     Wall {
         name: String,
         segments: Vec<SegmentId>,
@@ -831,7 +829,6 @@ pub(super) fn world(
     let text = check_loads(draft.text())?;
     Ok(super::GeneratedWorld {
         text,
-        transform: draft.transform,
         floor: draft.floor.vertices.iter().map(|f| f.p).collect(),
         boundary: ring.points.clone(),
         doorways: draft.floor.doors.iter().map(|q| [q[0], q[3]]).collect(),
