@@ -2,7 +2,7 @@
 //! size formulas (chapter V.B-C).
 //!
 //! A camera file (`cameras/*.ron`) is read into [`CameraFile`], checked by
-//! [`validate`], and built into [`Camera`], which is in SI units. Pixel
+//! `validate`, and built into [`Camera`], which is in SI units. Pixel
 //! coordinates have their origin at the top-left, x right, y down; the thesis
 //! measures rows from the bottom of the image, and [`RowOrigin`] converts at
 //! the boundary.
@@ -13,14 +13,14 @@
 //! about x, then pitch about y, then yaw about z, so
 //! `R = Rz(yaw) Ry(pitch) Rx(roll)`. Pitch is the thesis's downward tilt
 //! (positive looks down). [`Camera::robot_to_optical`] uses all three;
-//! [`Camera::ray`] and [`Camera::floor_point`] are the exact ray geometry, and
-//! [`Camera::range_from_row`], [`Camera::lateral_at_range`] and
-//! [`Camera::height_at_range`] agree with them (the thesis's similar
+//! `Camera::ray` and `Camera::floor_point` are the exact ray geometry, and
+//! [`Camera::range_from_row`], `Camera::lateral_at_range` and
+//! `Camera::height_at_range` agree with them (the thesis's similar
 //! triangles ignored the tilt; see each).
 //!
 //! **Lens distortion: undistort the image lines, not distort the model.**
 //! [`Camera::distort`] maps an ideal pinhole pixel to the observed one
-//! (Brown-Conrady, as OpenCV defines it); [`Camera::undistort`] inverts it
+//! (Brown-Conrady, as OpenCV defines it); `Camera::undistort` inverts it
 //! iteratively. The pipeline moves the two endpoints of every image line into
 //! the ideal image ([`crate::vision::undistort_lines`]) right after line
 //! extraction, and everything downstream (model view, matching, range and
@@ -93,12 +93,17 @@ pub(crate) struct PixelPoint {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Distortion {
+    /// Radial coefficient of r^2 (OpenCV's `k1`).
     pub k1: f64,
+    /// Radial coefficient of r^4 (OpenCV's `k2`).
     pub k2: f64,
+    /// First tangential coefficient (OpenCV's `p1`); 0 by default.
     #[serde(default)]
     pub p1: f64,
+    /// Second tangential coefficient (OpenCV's `p2`); 0 by default.
     #[serde(default)]
     pub p2: f64,
+    /// Radial coefficient of r^6 (OpenCV's `k3`); 0 by default.
     #[serde(default)]
     pub k3: f64,
 }
@@ -128,6 +133,8 @@ pub(crate) struct Mounting {
     pub(crate) yaw_deg: f64,
 }
 
+/// The mounting from a URDF (`urdf: (file: .., link: ..)`, instead of `mounting`): the joint
+/// origins (xyz and the full rpy) composed from `base_link` to the link.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UrdfMounting {
@@ -155,13 +162,21 @@ pub(crate) struct Optics {
 /// A checked camera in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Camera {
+    /// The camera file's `name`.
     pub name: String,
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
+    /// Focal length along x, pixels.
     pub fx: f64,
+    /// Focal length along y, pixels.
     pub fy: f64,
+    /// Principal point x, pixels from the left edge.
     pub cx: f64,
+    /// Principal point y, pixels from the top edge (y down).
     pub cy: f64,
+    /// Lens distortion (Brown-Conrady, as OpenCV defines it); `None`: an ideal pinhole.
     pub distortion: Option<Distortion>,
     /// Optical centre height above the floor, metres.
     pub height_m: f64,
@@ -173,9 +188,13 @@ pub struct Camera {
     pub roll: f64,
     /// Yaw about the robot's vertical, radians (REP 103: positive looks left).
     pub yaw: f64,
+    /// Offset of the optical centre forward of the robot origin, metres.
     pub forward_m: f64,
+    /// Offset of the optical centre to the left of the robot origin, metres.
     pub lateral_m: f64,
+    /// Near clip distance, metres.
     pub near_m: f64,
+    /// Far clip distance, metres.
     pub far_m: f64,
 }
 
@@ -461,7 +480,7 @@ impl Camera {
     /// Where the straight ideal-pinhole segment `a`-`b` lies in the observed
     /// image: a polyline of distorted points, dense enough that its chords
     /// stay within a fraction of a pixel of the curve a real lens makes of
-    /// the line (one chord per [`LENS_POLYLINE_STEP_PX`] of ideal length).
+    /// the line (one chord per `LENS_POLYLINE_STEP_PX` of ideal length).
     /// Without distortion, the two ends. This is how overlays draw the
     /// model and the detections onto the frame as it was taken.
     pub fn observed_polyline(&self, a: Pixel, b: Pixel) -> Vec<Pixel> {

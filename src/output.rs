@@ -1,7 +1,7 @@
 //! Writing output files whole or not at all, and rendering diagnostics.
 //!
 //! Every temporary file or folder a command makes beside its outputs is
-//! held in one list ([`hold_temporary`]) from before it is made until it is
+//! held in one list (`hold_temporary`) from before it is made until it is
 //! renamed into place or removed, so that a command stopped by a signal
 //! removes them all ([`remove_temporaries`]) even when it quits at once.
 
@@ -50,12 +50,20 @@ pub fn remove_temporaries() {
 /// command, or another of its outputs.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum OutputClash {
+    /// The output path is an input of the same command.
     #[error("{output} is also an input of this command: writing it would destroy the input")]
     #[diagnostic(code(usage::output_is_input), help("write the output to another path"))]
-    IsInput { output: String },
+    IsInput {
+        /// The path, as given.
+        output: String,
+    },
+    /// Two outputs of the command are given the same path.
     #[error("{output} is given for two outputs of this command: one would overwrite the other")]
     #[diagnostic(code(usage::output_twice), help("give each output its own path"))]
-    Twice { output: String },
+    Twice {
+        /// The path, as given.
+        output: String,
+    },
 }
 
 /// Refuse outputs that are inputs, or that name one file twice. Paths are

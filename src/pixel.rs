@@ -12,6 +12,8 @@ use serde::Serialize;
 /// A point in the image, pixels: origin top-left, x right, y down, sub-pixel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Pixel {
+    /// Column, pixels from the image's left edge (x right).
     pub x: f64,
+    /// Row, pixels from the image's top edge (y down).
     pub y: f64,
 }

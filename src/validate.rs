@@ -14,7 +14,10 @@ use crate::world::World;
 /// The outcome for one file.
 #[derive(Debug, Clone)]
 pub struct FileReport {
+    /// The file, as given.
     pub file: String,
+    /// What the file is (by its first word: `World(`, `Camera(`, ...); `None` when that cannot be
+    /// told.
     pub kind: Option<FileKind>,
     /// Errors first, then warnings.
     pub diagnostics: Vec<Diagnostic>,
@@ -23,6 +26,7 @@ pub struct FileReport {
 }
 
 impl FileReport {
+    /// How many of the diagnostics are errors.
     pub fn errors(&self) -> usize {
         self.diagnostics
             .iter()
@@ -30,6 +34,7 @@ impl FileReport {
             .count()
     }
 
+    /// How many of the diagnostics are warnings.
     pub fn warnings(&self) -> usize {
         self.diagnostics
             .iter()

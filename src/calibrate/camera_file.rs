@@ -19,6 +19,7 @@ pub const COMMENT_MARK: &str = "Mounting calibrated";
 /// Why the calibrated file could not be written.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum EditError {
+    /// The mounting comes from a URDF, which calibration does not edit.
     #[error("{file}: the mounting comes from a URDF, which calibration does not edit")]
     #[diagnostic(
         code(calibrate::urdf_mounting),
@@ -26,16 +27,29 @@ pub enum EditError {
             "set the estimates printed above in the URDF's camera joint by hand, or give the camera file a `mounting: (..)`"
         )
     )]
-    Urdf { file: String },
+    Urdf {
+        /// The camera file, as given.
+        file: String,
+    },
+    /// The camera file has no `mounting` to edit.
     #[error("{file} has no `mounting` to edit")]
     #[diagnostic(code(calibrate::no_mounting))]
-    NoMounting { file: String },
+    NoMounting {
+        /// The camera file, as given.
+        file: String,
+    },
+    /// The edited text would not load (a bug).
     #[error("{file}: the edited camera file would not load: {reason}")]
     #[diagnostic(
         code(calibrate::edit),
         help("this is a bug in modelsight: please report it with the camera file")
     )]
-    Broken { file: String, reason: String },
+    Broken {
+        /// The camera file, as given.
+        file: String,
+        /// Why it would not load.
+        reason: String,
+    },
 }
 
 /// One replacement of the text: bytes `start..end` become `with`.

@@ -8,7 +8,7 @@
 //! view already predicts those edges in every frame, so a run holds all it
 //! takes:
 //!
-//! - [`observe`] reads a frame's image lines (as [`crate::pipeline::run_frame`]
+//! - `observe` reads a frame's image lines (as [`crate::pipeline::run_frame`]
 //!   does) with the pose the log gives it;
 //! - [`calibrate`] fits the chosen mounting parameters jointly over the
 //!   frames, each frame's pose correction (the refinement's forward, lateral
@@ -23,7 +23,7 @@
 //!   as not constrained, never guessed;
 //! - `track` estimates the tilt frame by frame and smooths it over time, for
 //!   robots whose tilt rocks as they drive (`run --track-tilt`);
-//! - [`camera_file`] writes the result into the user's camera file, changing
+//! - `camera_file` writes the result into the user's camera file, changing
 //!   only the estimated fields.
 //!
 //! The fit itself is in `solve`. How the lines constrain the mounting:
@@ -184,12 +184,14 @@ pub(crate) fn observe(
 /// Why a calibration could not be made.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum CalibrateError {
+    /// No frame was given or could be read.
     #[error("no frame to calibrate from")]
     #[diagnostic(
         code(calibrate::no_frames),
         help("give run manifests, MCAP files or images with poses that hold camera frames")
     )]
     NoFrames,
+    /// Too few frames match enough model lines.
     #[error(
         "only {used} of {given} frame(s) match enough model lines to calibrate from (at least {lines_min} image lines each)"
     )]
@@ -200,8 +202,11 @@ pub enum CalibrateError {
         )
     )]
     TooFewFrames {
+        /// Frames that match enough lines.
         used: usize,
+        /// Frames given.
         given: usize,
+        /// The image lines a frame needs (`calibration.lines_min`).
         lines_min: u32,
     },
 }
@@ -210,6 +215,7 @@ pub enum CalibrateError {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrameShare {
     pub(crate) index: u64,
+    /// The frame's name: its log and log time, or its image file.
     pub name: String,
     /// Share of the parameter's information (its variance's reduction) the
     /// frame gave, 0..1.
@@ -219,6 +225,7 @@ pub struct FrameShare {
 /// One mounting parameter's estimate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ParameterEstimate {
+    /// Which parameter (tilt, roll, yaw, height).
     pub parameter: MountParam,
     /// `deg` or `m`.
     pub(crate) unit: &'static str,
@@ -253,7 +260,9 @@ impl ParameterEstimate {
 pub struct Residuals {
     /// Image lines paired with a model line.
     pub lines: usize,
+    /// Root mean square of the line ends' distances, pixels.
     pub rms_px: f64,
+    /// Median of the line ends' distances, pixels.
     pub median_px: f64,
 }
 
@@ -279,9 +288,11 @@ impl Residuals {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrameNote {
     pub(crate) index: u64,
+    /// The frame's name: its log and log time, or its image file.
     pub name: String,
     /// Its weight in the fit (0 when left out).
     pub weight: f64,
+    /// Why it was left out or down-weighted.
     pub reason: String,
 }
 
@@ -292,11 +303,12 @@ pub struct Calibration {
     pub frames: usize,
     /// Frames that took part (some perhaps down-weighted).
     pub frames_used: usize,
-    /// The parameters asked for, in the order of [`MountParam::ALL`].
+    /// The parameters asked for, in the order of `MountParam::ALL`.
     pub parameters: Vec<ParameterEstimate>,
     /// The paired lines with the camera file's mounting (each frame's pose
     /// fitted to them) and with the estimate.
     pub residual_before: Residuals,
+    /// The paired lines with the estimated mounting (each frame's pose fitted again).
     pub residual_after: Residuals,
     /// The line noise the fit's residuals show, pixels.
     pub(crate) line_noise_px: f64,

@@ -18,7 +18,9 @@ use super::spans::{ByteSpan, SpanIndex};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
+    /// The file cannot be used as it is.
     Error,
+    /// The file can be used, but something in it is likely a mistake.
     Warning,
 }
 
@@ -38,7 +40,9 @@ pub enum Anchor {
 pub struct Issue {
     /// Stable machine-readable code, e.g. `world::too_few_vertices`.
     pub(crate) code: &'static str,
+    /// Error or warning.
     pub severity: Severity,
+    /// What is wrong, in one sentence.
     pub message: String,
     pub(crate) help: Option<String>,
     /// Places to underline: the first is primary; each has a label.
@@ -46,6 +50,7 @@ pub struct Issue {
 }
 
 impl Issue {
+    /// An error with its stable code (`world::too_few_vertices`) and message, at no place yet.
     pub fn error(code: &'static str, message: impl Into<String>) -> Issue {
         Issue {
             code,
@@ -78,11 +83,13 @@ impl Issue {
         self
     }
 
+    /// Point at a byte span of the document.
     pub fn at_span(mut self, span: ByteSpan, label: impl Into<String>) -> Issue {
         self.places.push((Anchor::Span(span), label.into()));
         self
     }
 
+    /// Say what to do about it.
     pub fn help(mut self, help: impl Into<String>) -> Issue {
         self.help = Some(help.into());
         self
@@ -96,14 +103,19 @@ impl Issue {
 /// A finding located in a named source file.
 #[derive(Debug, Clone)]
 pub struct Diagnostic {
+    /// Stable machine-readable code, e.g. `world::too_few_vertices`.
     pub code: &'static str,
+    /// Error or warning.
     pub severity: Severity,
+    /// What is wrong, in one sentence.
     pub message: String,
+    /// What to do about it, if anything can be said.
     pub help: Option<String>,
     /// File name as given by the user.
     pub file: String,
     /// 1-based line and column of the primary place (0 when the file has no position).
     pub line: usize,
+    /// 1-based column of the primary place (0 when the file has no position).
     pub column: usize,
     labels: Vec<(ByteSpan, String)>,
     source: Arc<String>,
@@ -123,6 +135,7 @@ pub struct DiagnosticJson<'a> {
 }
 
 impl Diagnostic {
+    /// The diagnostic as `validate --format json` prints it.
     pub fn to_json(&self) -> DiagnosticJson<'_> {
         DiagnosticJson {
             file: &self.file,

@@ -22,8 +22,11 @@ pub(crate) use spans::SpanIndex;
 /// What a data file describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FileKind {
+    /// A world (`worlds/*.ron`).
     World,
+    /// A camera (`cameras/*.ron`).
     Camera,
+    /// Detection thresholds (`cameras/*-thresholds.ron`).
     Thresholds,
     /// Materials for `render` (`worlds/*-palette.ron`).
     Palette,
@@ -36,6 +39,7 @@ pub enum FileKind {
 }
 
 impl FileKind {
+    /// The kind's name in messages (`world`, `run manifest`, ...).
     pub fn name(self) -> &'static str {
         match self {
             FileKind::World => "world",
@@ -55,6 +59,7 @@ impl FileKind {
 pub struct Document {
     /// The file's name as the user gave it.
     pub file: String,
+    /// The file's whole text.
     pub text: Arc<String>,
     index: OnceLock<SpanIndex>,
 }
@@ -62,23 +67,33 @@ pub struct Document {
 /// Read failures that happen before there is any text to point into.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum LoadError {
+    /// The file cannot be read.
     #[error("cannot read {file}: {source}")]
     #[diagnostic(code(io::read))]
     Read {
+        /// The file, as given.
         file: String,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// The file is not UTF-8 text.
     #[error("{file} is not UTF-8 text")]
     #[diagnostic(
         code(io::not_utf8),
         help("RON files are UTF-8 text; is this a binary file?")
     )]
-    NotUtf8 { file: String },
+    NotUtf8 {
+        /// The file, as given.
+        file: String,
+    },
+    /// The text is read but is not a valid file of its kind.
     #[error("{file}: {} error(s)", .diagnostics.iter().filter(|d| d.severity == Severity::Error).count())]
     #[diagnostic(code(validate::invalid))]
     Invalid {
+        /// The file, as given.
         file: String,
+        /// Every finding, errors and warnings, each at its place in the file.
         #[related]
         diagnostics: Vec<Diagnostic>,
     },
@@ -107,6 +122,7 @@ impl Document {
         Ok(Document::from_text(file, text))
     }
 
+    /// A document of `text`, named `file` in messages (nothing is read).
     pub fn from_text(file: impl Into<String>, text: impl Into<String>) -> Document {
         Document {
             file: file.into(),

@@ -36,7 +36,7 @@ pub(crate) fn gltf_from_robot(p: [f64; 3]) -> [f32; 3] {
     [p[0] as f32 + 0.0, p[2] as f32 + 0.0, -(p[1] as f32) + 0.0]
 }
 
-/// The inverse of [`gltf_from_robot`] (for reading an export back).
+/// The inverse of `gltf_from_robot` (for reading an export back).
 pub fn robot_from_gltf(p: [f32; 3]) -> [f64; 3] {
     [p[0] as f64, -(p[2] as f64), p[1] as f64]
 }

@@ -39,15 +39,21 @@ pub enum Format {
 /// Why a world cannot be exported.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum ExportError {
+    /// The world has no surfaces to export.
     #[error("world `{world}` has no surfaces: nothing to export")]
     #[diagnostic(
         code(export::empty),
         help("add an instance of a polyhedron to the world's `instances`")
     )]
-    Empty { world: String },
+    Empty {
+        /// The world's name.
+        world: String,
+    },
+    /// The SDF document cannot be written.
     #[error("cannot write the SDF document: {0}")]
     #[diagnostic(code(export::sdf))]
     Xml(#[from] std::io::Error),
+    /// The glTF document cannot be written (the words say why).
     #[error("cannot write the glTF document: {0}")]
     #[diagnostic(code(export::gltf))]
     Gltf(String),
@@ -72,6 +78,7 @@ pub struct InstanceSurfaces {
     pub(crate) source_name: String,
     /// The polyhedron class.
     pub(crate) class: String,
+    /// The instance's faces, robot frame, metres.
     pub faces: Vec<ExportFace>,
 }
 

@@ -18,6 +18,7 @@ pub(crate) const MAX_LINE_BYTES: usize = 64 * 1024;
 pub struct CsvError {
     /// 1-based line number.
     pub line: usize,
+    /// What is wrong with the line.
     pub message: String,
     /// Nothing after this can be read (an overlong line, a read error).
     pub(crate) fatal: bool,
@@ -67,6 +68,7 @@ pub struct PoseCsv<R> {
 }
 
 impl<R: BufRead> PoseCsv<R> {
+    /// Read poses of `n` numbers a line from `reader`.
     pub fn new(reader: R, n: usize) -> PoseCsv<R> {
         PoseCsv {
             reader,

@@ -12,13 +12,13 @@
 //!
 //! | type | frame and units | where |
 //! |---|---|---|
-//! | [`Pose2`] | any frame (the context says), radians | all computation; in files through [`deg`] (`x`, `y`, `theta_deg`) |
+//! | [`Pose2`] | any frame (the context says), radians | all computation; in files through `deg` (`x`, `y`, `theta_deg`) |
 //! | [`StampedPose`] | a [`Pose2`] with its message's stamp | poses read from a log |
 //! | [`FramedPose`] | vision (world units) or robot (metres), as [`PoseFrame`] says; degrees | a pose as a person gives or reads it: the CLI, image lists, reports |
 //!
-//! Degrees appear only at those edges; [`FramedPose::body_in`] turns a given
+//! Degrees appear only at those edges; `FramedPose::body_in` turns a given
 //! pose into the [`Pose2`] the model is built in (the vision frame's own
-//! axes, metres and radians), and [`FramedPose::from_body`] goes back.
+//! axes, metres and radians), and `FramedPose::from_body` goes back.
 
 pub mod csv;
 
@@ -30,8 +30,12 @@ use crate::units::Units;
 /// The length unit is whatever the context says (metres in the robot frame).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose2 {
+    /// Position along the frame's x axis (forward in the robot frame), in
+    /// the context's length unit (metres in the robot frame).
     pub x: f64,
+    /// Position along the frame's y axis (left in the robot frame), same unit.
     pub y: f64,
+    /// Heading, radians counter-clockwise from the frame's +x axis.
     pub theta: f64,
 }
 
@@ -121,12 +125,14 @@ pub(crate) mod deg {
 }
 
 impl Pose2 {
+    /// The origin, heading 0: the neutral element of [`Pose2::compose`].
     pub const IDENTITY: Pose2 = Pose2 {
         x: 0.0,
         y: 0.0,
         theta: 0.0,
     };
 
+    /// A pose from its parts, `theta` in radians.
     pub fn new(x: f64, y: f64, theta: f64) -> Pose2 {
         Pose2 { x, y, theta }
     }
@@ -140,6 +146,7 @@ impl Pose2 {
         }
     }
 
+    /// The heading in degrees, as files and people give it.
     pub fn theta_deg(&self) -> f64 {
         self.theta.to_degrees()
     }
@@ -190,8 +197,8 @@ pub(crate) const MAX_COORDINATE_M: f64 = 1e7;
 pub(crate) const MAX_HEADING_DEG: f64 = 1e6;
 
 /// Whether a pose's numbers are plausible: coordinates within
-/// [`MAX_COORDINATE_M`] once in metres (`metres` per unit of `x` and `y`,
-/// named `unit`), the heading within [`MAX_HEADING_DEG`]. `Err` says which
+/// `MAX_COORDINATE_M` once in metres (`metres` per unit of `x` and `y`,
+/// named `unit`), the heading within `MAX_HEADING_DEG`. `Err` says which
 /// is not, in words.
 pub fn check_pose_numbers(
     x: f64,
@@ -292,6 +299,7 @@ pub struct FrameTransform {
 }
 
 impl FrameTransform {
+    /// The vision frame is the robot frame: no rotation, no translation, headings from +x.
     pub const IDENTITY: FrameTransform = FrameTransform {
         rotation_deg: 0.0,
         translation: (0.0, 0.0),
@@ -302,7 +310,9 @@ impl FrameTransform {
 /// A world's vision frame: its declared transform and its units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VisionFrame {
+    /// How the vision frame sits in the robot's global frame (the world file's `vision_to_robot`).
     pub transform: FrameTransform,
+    /// The world's length unit, which vision-frame coordinates are in.
     pub units: Units,
 }
 
@@ -350,7 +360,7 @@ impl VisionFrame {
         self.origin_in_robot().inverse().compose(&r)
     }
 
-    /// The inverse of [`VisionFrame::robot_to_vision_local`]: a pose in the
+    /// The inverse of `VisionFrame::robot_to_vision_local`: a pose in the
     /// vision frame's own axes (metres, radians from vision +x) in the robot's
     /// global frame.
     pub fn vision_local_to_robot(&self, local: Pose2) -> Pose2 {
@@ -425,24 +435,38 @@ pub enum PoseFrame {
 /// A robot pose as a person gives it: in either frame, heading in degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FramedPose {
+    /// The frame `x`, `y` and `theta_deg` are in.
     pub frame: PoseFrame,
+    /// Vision frame: world units; robot frame: metres.
     pub x: f64,
+    /// Vision frame: world units; robot frame: metres.
     pub y: f64,
+    /// Heading, degrees counter-clockwise: from the world's `heading_zero` axis in the vision
+    /// frame, from +x in the robot frame.
     pub theta_deg: f64,
 }
 
 /// Why a pose cannot be used.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum PoseError {
+    /// A number of the pose is NaN or infinite.
     #[error("pose ({x}, {y}, {theta_deg} deg) is not finite")]
     #[diagnostic(
         code(view::pose),
         help("give the pose as three finite numbers X,Y,THETA_DEG")
     )]
-    NonFinite { x: f64, y: f64, theta_deg: f64 },
+    NonFinite {
+        /// The x given.
+        x: f64,
+        /// The y given.
+        y: f64,
+        /// The heading given, degrees.
+        theta_deg: f64,
+    },
 }
 
 impl FramedPose {
+    /// A pose in the world's vision frame: world units, heading degrees from `heading_zero`.
     pub fn vision(x: f64, y: f64, theta_deg: f64) -> FramedPose {
         FramedPose {
             frame: PoseFrame::Vision,
@@ -452,6 +476,7 @@ impl FramedPose {
         }
     }
 
+    /// A pose in the robot's global frame: metres, heading degrees counter-clockwise from +x.
     pub fn robot(x: f64, y: f64, theta_deg: f64) -> FramedPose {
         FramedPose {
             frame: PoseFrame::Robot,
@@ -479,7 +504,7 @@ impl FramedPose {
         })
     }
 
-    /// [`FramedPose::body_in`] of a world (anything that has a vision frame).
+    /// `FramedPose::body_in` of a world (anything that has a vision frame).
     pub fn body_in_world(&self, world: &impl AsRef<VisionFrame>) -> Result<Pose2, PoseError> {
         self.body_in(world.as_ref())
     }

@@ -21,7 +21,7 @@
 //!   piece missing from the middle of a file mostly shows so (Huffman
 //!   codes resynchronise, so a few missing bytes in a smooth region can
 //!   still add up to the right number of blocks).
-//! - [`decode`] then decodes in zune-jpeg's strict mode, which refuses
+//! - `decode` then decodes in zune-jpeg's strict mode, which refuses
 //!   what it notices (in progressive files too) instead of filling in.
 //!
 //! Corruption that still reads as valid codes (a flipped bit inside a

@@ -10,7 +10,7 @@
 //!   are read up to the limit and refused past it.
 //! - Directories are refused with their own message.
 //!
-//! [`jpeg`] tells a whole JPEG from one cut short or damaged; [`rgb`]
+//! [`jpeg`] tells a whole JPEG from one cut short or damaged; `rgb`
 //! decodes a frame and checks it is whole 8-bit RGB.
 
 pub mod jpeg;

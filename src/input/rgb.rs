@@ -22,33 +22,43 @@ pub const MAX_IMAGE_FILE_BYTES: u64 = MAX_IMAGE_BYTES + MAX_IMAGE_BYTES / 2;
 /// Why an image cannot enter the pipeline.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum InputError {
+    /// The file cannot be read.
     #[error("cannot read image {file}: {source}")]
     #[diagnostic(code(image::read))]
     Read {
+        /// The image, as named to the decoder (its path, or a log's message).
         file: String,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// The bytes are not an image the decoder can read.
     #[error("cannot decode image {file}: {source}")]
     #[diagnostic(
         code(image::decode),
         help("is the file complete (not truncated) and a PNG or JPEG?")
     )]
     Decode {
+        /// The image, as named.
         file: String,
+        /// The decoder's error.
         #[source]
         source: image::ImageError,
     },
+    /// Past the limits: more than 16 Mpx of 8-bit RGB or 16384 pixels a side.
     #[error("image {file} is larger than the limit of {} Mpx of 8-bit RGB", (MAX_IMAGE_BYTES / 3) >> 20)]
     #[diagnostic(
         code(image::too_large),
         help("frames are limited to 16 Mpx (and 16384 pixels a side); scale the image down")
     )]
     TooLarge {
+        /// The image, as named.
         file: String,
+        /// The decoder's limit error.
         #[source]
         source: image::ImageError,
     },
+    /// Decoded, but not 8-bit RGB.
     #[error("image {file} is {found}, not 8-bit RGB")]
     #[diagnostic(
         code(image::format),
@@ -56,7 +66,13 @@ pub enum InputError {
             "the pipeline takes 8-bit RGB frames (as the thesis's frame grabber gave); convert it, e.g. `convert in.png -alpha off -depth 8 -type TrueColor PNG24:out.png`"
         )
     )]
-    Format { file: String, found: String },
+    Format {
+        /// The image, as named.
+        file: String,
+        /// What it is instead (the colour type).
+        found: String,
+    },
+    /// Not the camera's frame size.
     #[error(
         "image {file} is {found_w} x {found_h} px, but the camera's frame is {want_w} x {want_h} px"
     )]
@@ -65,12 +81,18 @@ pub enum InputError {
         help("use a frame from this camera, or a camera file whose `image` size matches")
     )]
     Size {
+        /// The image, as named.
         file: String,
+        /// Its width, pixels.
         found_w: u32,
+        /// Its height, pixels.
         found_h: u32,
+        /// The camera's width, pixels.
         want_w: u32,
+        /// The camera's height, pixels.
         want_h: u32,
     },
+    /// Cut short or damaged (a JPEG's segments missing or broken).
     #[error("image {file} is not whole: {reason}")]
     #[diagnostic(
         code(image::incomplete),
@@ -78,7 +100,12 @@ pub enum InputError {
             "a frame cut short or damaged is never decided on: the reason above says what is missing or broken; send or copy the frame again"
         )
     )]
-    Incomplete { file: String, reason: String },
+    Incomplete {
+        /// The image, as named.
+        file: String,
+        /// What is missing or broken.
+        reason: String,
+    },
 }
 
 /// Accept `img` only if it is 8-bit RGB (and `expected` size, when given).

@@ -21,12 +21,20 @@ use super::track::{MapTrack, TrackStatus};
 /// Why the world could not be made.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum AddError {
+    /// The file has no list of that name to add to.
     #[error("{file} has no `{list}` list to add to")]
     #[diagnostic(code(map::add_list), help("is it a world file (`World(...)`)?"))]
-    NoList { file: String, list: &'static str },
+    NoList {
+        /// The file, as given.
+        file: String,
+        /// The list (`polyhedra`, `instances`).
+        list: &'static str,
+    },
+    /// The world with the boxes added cannot be laid out (the words say why).
     #[error("the world with the tracks added does not lay out: {0}")]
     #[diagnostic(code(map::add_format))]
     Format(String),
+    /// The world with the boxes added does not validate (the words say why).
     #[error("the world with the tracks added does not validate: {0}")]
     #[diagnostic(
         code(map::add_invalid),
@@ -40,13 +48,17 @@ pub enum AddError {
 /// A track made a box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AddedBox {
+    /// The map track the box comes from.
     pub track: u32,
     /// The class and the instance (the same name).
     pub name: String,
     /// Footprint (depth, width) and height, metres; the depth was seen.
     pub depth_m: f64,
+    /// Whether the track's depth was seen; otherwise the depth is the default.
     pub depth_seen: bool,
+    /// The footprint's width, metres.
     pub width_m: f64,
+    /// The box's height, metres.
     pub height_m: f64,
 }
 
@@ -55,6 +67,7 @@ pub struct AddedBox {
 pub struct Added {
     /// The new world file's text.
     pub text: String,
+    /// Each box added, in track order.
     pub added: Vec<AddedBox>,
     /// Gone tracks (listed, not deleted).
     pub gone: Vec<MapTrack>,
@@ -66,8 +79,11 @@ pub struct Added {
 /// manifest, else its first log), the world frame its map is in, and the map.
 #[derive(Debug, Clone)]
 pub struct ReportMap {
+    /// The run's name (its manifest, else its first log).
     pub run: String,
+    /// The map's settings, with the world frame the tracks are in.
     pub settings: super::MapSettings,
+    /// The map's tracks.
     pub tracks: Vec<MapTrack>,
 }
 

@@ -1,11 +1,11 @@
 //! Obstacles in the world: the obstacles of a run's frames associated into
 //! tracks on the floor of the map, each with the uncertainty its sightings
 //! leave (`tracker`), scored against ground truth (`score`), drawn on the
-//! world's plan (`plan`), and added to the world as boxes ([`add`]).
+//! world's plan (`plan`), and added to the world as boxes (`add`).
 //!
-//! Each frame's obstacles become [`Sighting`]s where the pipeline ran
+//! Each frame's obstacles become `Sighting`s where the pipeline ran
 //! (`sighting`: the physics of the measurement gives each its covariance),
-//! and each frame that can be trusted gets its [`View`] (the floor it could
+//! and each frame that can be trusted gets its `View` (the floor it could
 //! see, `view`). Both go into the frame's record in `report.json`, and the
 //! tracker reads them back from there ([`Tracker::take_line`]): the run, a
 //! shard and `report merge` track from the same bytes, so a sharded run's

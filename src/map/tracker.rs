@@ -64,6 +64,7 @@ pub struct MapSettings {
     pub(crate) thresholds: MapThresholds,
     /// The world's `vision_to_robot` and units.
     pub vision_to_robot: FrameTransform,
+    /// The world's length unit.
     pub units: Units,
 }
 
@@ -659,6 +660,7 @@ struct FrameStep {
 }
 
 impl Tracker {
+    /// An empty map tracked with `settings`.
     pub fn new(settings: MapSettings) -> Tracker {
         Tracker {
             settings,

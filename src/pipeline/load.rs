@@ -33,20 +33,30 @@ pub fn shipped_palette() -> Result<Palette, LoadError> {
 /// an obstacles file there are no boxes.
 #[derive(Debug, Clone, Copy)]
 pub struct SceneFiles<'a> {
+    /// The world file (`worlds/*.ron`).
     pub world: &'a Path,
+    /// The camera file (`cameras/*.ron`).
     pub camera: &'a Path,
+    /// The thresholds file; `None`: the shipped Yamabico profile.
     pub thresholds: Option<&'a Path>,
+    /// The palette (materials for `render`); `None`: the shipped Spanagel palette.
     pub palette: Option<&'a Path>,
+    /// The box obstacles file (`render --obstacles`); `None`: no boxes.
     pub obstacles: Option<&'a Path>,
 }
 
 /// A scene's files, loaded and checked.
 #[derive(Debug, Clone)]
 pub struct LoadedScene {
+    /// The world, checked, in metres.
     pub world: World,
+    /// The camera, checked, in SI units.
     pub camera: Camera,
+    /// The thresholds.
     pub thresholds: Thresholds,
+    /// The palette.
     pub palette: Palette,
+    /// The box obstacles, when a file was given.
     pub obstacles: Option<ObstaclesFile>,
     /// Every warning of every file, in the order the files are listed in
     /// [`SceneFiles`] (errors make [`SceneFiles::load`] fail instead).

@@ -29,9 +29,11 @@ pub use load::{LoadedScene, SceneFiles, shipped_palette};
 /// Why a frame could not go through the pipeline.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum PipelineError {
+    /// The model view cannot be made (a camera or pose the view refuses).
     #[error(transparent)]
     #[diagnostic(transparent)]
     View(#[from] ViewError),
+    /// The pose cannot be used (not finite).
     #[error(transparent)]
     #[diagnostic(transparent)]
     Pose(#[from] PoseError),
@@ -66,21 +68,27 @@ pub struct DetectReport {
 /// Wall-clock time of each stage, milliseconds (kept out of [`DetectReport`]).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct StageTimings {
+    /// Reading and decoding the image, milliseconds.
     pub load_ms: f64,
     pub(crate) model_view_ms: f64,
     pub(crate) image_lines_ms: f64,
     pub(crate) detect_ms: f64,
+    /// The whole frame, milliseconds.
     pub total_ms: f64,
 }
 
 /// What stays fixed across frames of one run.
 #[derive(Debug, Clone, Copy)]
 pub struct Setup<'a> {
+    /// The world, checked, in metres.
     pub world: &'a World,
     /// The world's surfaces, built once per run (`Scene::build(world)`).
     pub scene: &'a Scene,
+    /// The camera.
     pub camera: &'a Camera,
+    /// The thresholds, in the camera's pixels.
     pub thresholds: &'a Thresholds,
+    /// How obstacles are isolated in the image.
     pub method: IsolationMethod,
     /// Refine the given pose against the model lines before matching.
     pub refine: bool,
@@ -102,6 +110,7 @@ pub struct Refinement {
     pub correction: Pose2,
     /// Agreement (soft count of image lines on model lines) at the given pose and after.
     pub agreement_given: f64,
+    /// Agreement at the refined pose (the same soft count).
     pub agreement_refined: f64,
     /// The vertical and horizontal image lines agreement can count.
     pub(crate) lines_scored: usize,
@@ -467,6 +476,7 @@ impl UnknownReason {
         )
     }
 
+    /// The reason in words, for reports and messages.
     pub fn describe(self) -> &'static str {
         match self {
             UnknownReason::PoseOffFloor => "the pose is not on the floor of the world",

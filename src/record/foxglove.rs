@@ -20,7 +20,9 @@ use super::pixels::{RawRows, rgb_from_rows};
 
 /// The schemas decoded here.
 pub const RAW_IMAGE: &str = "foxglove.RawImage";
+/// A compressed image (JPEG or PNG).
 pub const COMPRESSED_IMAGE: &str = "foxglove.CompressedImage";
+/// A pose in a named frame (the robot's pose where a log gives it).
 pub const POSE_IN_FRAME: &str = "foxglove.PoseInFrame";
 
 /// Whether [`decode`] reads messages of this schema as images.

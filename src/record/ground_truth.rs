@@ -33,6 +33,7 @@ pub struct GroundTruth {
         with = "crate::frames::deg::option"
     )]
     pub(crate) pose_m: Option<Pose2>,
+    /// The boxes in view at that time.
     pub boxes: Vec<TruthBox>,
 }
 
@@ -40,7 +41,9 @@ pub struct GroundTruth {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Xy {
+    /// Metres along the map frame's x axis.
     pub x: f64,
+    /// Metres along the map frame's y axis.
     pub y: f64,
 }
 
@@ -52,8 +55,11 @@ pub struct TruthBox {
     pub range_m: f64,
     /// Robot-local y (left positive) of the front face's vertical edges, metres.
     pub lateral_left_m: f64,
+    /// Robot-local y (left positive) of the front face's right vertical edge, metres.
     pub lateral_right_m: f64,
+    /// The box's width, metres.
     pub width_m: f64,
+    /// The box's height above the floor, metres.
     pub height_m: f64,
     /// The image's border cuts the box: some of its front face is out of
     /// view (below the bottom row, or past a side), though at least half of

@@ -1,6 +1,6 @@
 //! Streaming an MCAP file's messages in file order, record by record over
 //! a buffered file: memory follows the largest record or chunk, bounded by
-//! [`MAX_RECORD_BYTES`], whatever the file's length.
+//! `MAX_RECORD_BYTES`, whatever the file's length.
 //!
 //! The records are framed here, not by the `mcap` crate's reader, for what
 //! a robot that lost power or a damaged disk leaves behind:
@@ -44,20 +44,27 @@ const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 /// Why a recorded file, or a message in it, cannot be used.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum RecordError {
+    /// The file cannot be opened.
     #[error("cannot open {file}: {source}")]
     #[diagnostic(code(record::open))]
     Open {
+        /// The file, as given.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// The file is not MCAP, or is cut or damaged so that nothing after this point can be read.
     #[error("{file}: not a readable MCAP file after {messages} message(s): {reason}")]
     #[diagnostic(
         code(record::mcap),
         help("the messages before this point were read; a truncated or damaged log ends here")
     )]
     Mcap {
+        /// The file, as given.
         file: String,
+        /// Messages read before the point.
         messages: u64,
+        /// What is wrong there.
         reason: String,
     },
     /// Damage that does not end the file: reading goes on after it.
@@ -66,13 +73,23 @@ pub enum RecordError {
         code(record::damaged),
         help("what could be read of the damaged part is kept, marked as damaged")
     )]
-    Damaged { file: String, reason: String },
+    Damaged {
+        /// The file, as given.
+        file: String,
+        /// What is damaged (a chunk's CRC, a cut inside a chunk).
+        reason: String,
+    },
+    /// A message that cannot be decoded; the file reads on.
     #[error("{file}: message on `{topic}` at {log_time} ns: {reason}")]
     #[diagnostic(code(record::message))]
     Message {
+        /// The file, as given.
         file: String,
+        /// The message's topic.
         topic: String,
+        /// The message's log time, nanoseconds.
         log_time: u64,
+        /// Why it cannot be decoded.
         reason: String,
     },
 }
@@ -87,9 +104,11 @@ impl RecordError {
 /// One message as logged, before decoding.
 #[derive(Debug, Clone)]
 pub struct RawMessage {
+    /// The channel's topic (`/camera/image_raw`).
     pub topic: String,
     /// The schema's name (`sensor_msgs/msg/Image`) and encoding (`ros2msg`).
     pub schema_name: String,
+    /// The schema's encoding (`ros2msg`, `protobuf`, `jsonschema`).
     pub schema_encoding: String,
     /// The schema's definition as logged (a ROS 2 message text, a
     /// protobuf `FileDescriptorSet`); empty without a schema. Shared by
@@ -99,6 +118,7 @@ pub struct RawMessage {
     pub message_encoding: String,
     /// Log time, nanoseconds.
     pub log_time: u64,
+    /// The message's bytes, in `message_encoding`.
     pub data: Vec<u8>,
     /// Set when the message comes from a damaged chunk (its CRC fails, or
     /// the file is cut inside it): what is wrong with the chunk, in words.
@@ -211,7 +231,7 @@ enum Stage {
 
 /// The messages of one MCAP file, in file order (which need not be
 /// log-time order). An error that ends the file ([`RecordError::ends_file`]:
-/// truncation, a record longer than [`MAX_RECORD_BYTES`], a record whose
+/// truncation, a record longer than `MAX_RECORD_BYTES`, a record whose
 /// fields overrun it) is yielded last; what came before it stands. Damage
 /// that does not end the file ([`RecordError::Damaged`]) is yielded where
 /// it is met, and reading goes on.
@@ -229,6 +249,8 @@ pub struct McapMessages<R = BufReader<File>> {
 }
 
 impl McapMessages {
+    /// Stream the messages of the MCAP file at `path`, in the file's order. An error here means the
+    /// file cannot be opened; what goes wrong later comes as items.
     pub fn open(path: &Path) -> Result<McapMessages, RecordError> {
         let file = File::open(path).map_err(|source| RecordError::Open {
             file: path.display().to_string(),

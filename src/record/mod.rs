@@ -10,7 +10,7 @@
 //! decoded, for listing a file's topics.
 //!
 //! Lengths read from a file are bounded before anything is allocated from
-//! them: a record longer than [`mcap_file::MAX_RECORD_BYTES`], a field of
+//! them: a record longer than `mcap_file::MAX_RECORD_BYTES`, a field of
 //! a record longer than the record (`layout`), a CDR sequence or a
 //! protobuf field longer than its payload, an image larger than the frame
 //! limits are errors naming the file and the place. Chunk, data-section and

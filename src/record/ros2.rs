@@ -18,9 +18,13 @@ use super::pixels::{RawRows, rgb_from_rows};
 
 /// The schemas decoded here.
 pub const IMAGE: &str = "sensor_msgs/msg/Image";
+/// A compressed image (JPEG or PNG).
 pub const COMPRESSED_IMAGE: &str = "sensor_msgs/msg/CompressedImage";
+/// A pose with a header (the robot's pose where a log gives it).
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
+/// AMCL's pose with its covariance.
 pub const POSE_WITH_COVARIANCE_STAMPED: &str = "geometry_msgs/msg/PoseWithCovarianceStamped";
+/// Odometry; its pose is used.
 pub const ODOMETRY: &str = "nav_msgs/msg/Odometry";
 
 /// Whether [`decode`] reads messages of this schema.

@@ -24,8 +24,11 @@ pub fn json_name(v: &impl serde::Serialize) -> Option<String> {
 /// Median, 95th percentile and largest of a set of errors.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Spread {
+    /// The median, in the errors' unit.
     pub median: f64,
+    /// The 95th percentile.
     pub p95: f64,
+    /// The largest.
     pub max: f64,
 }
 

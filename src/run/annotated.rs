@@ -5,23 +5,23 @@
 //!
 //! - the image message exactly as logged (same topic, schema, encodings and
 //!   bytes), so the Image panel shows what the robot saw;
-//! - [`ANNOTATIONS_TOPIC`], `foxglove.ImageAnnotations` in the image's
+//! - `ANNOTATIONS_TOPIC`, `foxglove.ImageAnnotations` in the image's
 //!   pixels: the model lines, the image lines kept as obstacle outline
 //!   candidates, each obstacle's box with its range and size, obstacles left
 //!   out of avoidance and unranged boxes; a skipped frame gets its reason;
-//! - [`SCENE_TOPIC`], `foxglove.SceneUpdate`: each obstacle as a cube in
-//!   [`BASE_FRAME`], and the shifted path when the decision is to shift
+//! - `SCENE_TOPIC`, `foxglove.SceneUpdate`: each obstacle as a cube in
+//!   `BASE_FRAME`, and the shifted path when the decision is to shift
 //!   (every update first deletes the previous frame's entities);
-//! - [`MAP_TOPIC`], `foxglove.SceneUpdate`: the map's tracks in
-//!   [`MAP_FRAME`], fixed in the world while the robot drives: each track a
+//! - `MAP_TOPIC`, `foxglove.SceneUpdate`: the map's tracks in
+//!   `MAP_FRAME`, fixed in the world while the robot drives: each track a
 //!   frame touched, as it stands after that frame (entity `track/ID`: its
 //!   footprint as a box coloured by status, its 95% ellipse as a flat
 //!   cylinder, a label), and every track as the run ends at the last frame's
 //!   log time (from the report's `map`);
-//! - [`POSE_TOPIC`], `foxglove.PoseInFrame`: the pose the frame was
+//! - `POSE_TOPIC`, `foxglove.PoseInFrame`: the pose the frame was
 //!   processed at (the refined one when refinement was accepted, else the
-//!   logged one) in [`MAP_FRAME`], the robot's global frame;
-//! - [`TRANSFORMS_TOPIC`], `foxglove.FrameTransform`: `map -> base_link`
+//!   logged one) in `MAP_FRAME`, the robot's global frame;
+//! - `TRANSFORMS_TOPIC`, `foxglove.FrameTransform`: `map -> base_link`
 //!   from that pose and `base_link -> camera` from the camera's mounting,
 //!   repeated every frame so that seeking anywhere finds both.
 //!
@@ -78,15 +78,24 @@ const PATH_BEYOND_M: f64 = 1.0;
 /// Why the annotated file cannot be started.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum AnnotatedError {
+    /// The file cannot be created or written.
     #[error("cannot write {file}: {source}")]
     #[diagnostic(code(run::annotated))]
     Create {
+        /// The annotated log's path.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// The MCAP writer failed.
     #[error("cannot write {file}: {reason}")]
     #[diagnostic(code(run::annotated))]
-    Mcap { file: String, reason: String },
+    Mcap {
+        /// The annotated log's path.
+        file: String,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// The annotated MCAP's sink for [`super::execute_with`]: it writes

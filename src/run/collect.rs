@@ -24,9 +24,11 @@ use super::spec::{Problem, Progress, RunError, RunSpec};
 #[derive(Debug, Clone, PartialEq)]
 pub struct SkippedFrame {
     pub(crate) index: u64,
+    /// The frame's name: its log and log time, or its image file.
     pub name: String,
     /// As a run's report says it: `no_pose`, `pose_gap`, `image`, ...
     pub code: String,
+    /// Why, in words.
     pub reason: String,
 }
 
@@ -35,6 +37,7 @@ pub struct SkippedFrame {
 pub struct Collected<T> {
     /// What the caller's function made of each frame, in log order.
     pub frames: Vec<T>,
+    /// The frames that gave none, and why, in log order.
     pub skipped: Vec<SkippedFrame>,
     /// Problems with the inputs (as a run lists them).
     pub problems: Vec<Problem>,
@@ -129,12 +132,16 @@ pub fn collect<T: Send>(
 /// Why an image list cannot be read.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum ImageListError {
+    /// The list cannot be read.
     #[error("cannot read the image list {file}: {source}")]
     #[diagnostic(code(calibrate::image_list))]
     Read {
+        /// The list, as given.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// A line of the list is not `image,x,y,theta_deg`.
     #[error("{file}:{line}: {message}")]
     #[diagnostic(
         code(calibrate::image_list_line),
@@ -143,13 +150,20 @@ pub enum ImageListError {
         )
     )]
     Line {
+        /// The list, as given.
         file: String,
+        /// The line's number, from 1.
         line: usize,
+        /// What is wrong with it.
         message: String,
     },
+    /// The list names no image.
     #[error("the image list {file} names no image")]
     #[diagnostic(code(calibrate::image_list_empty))]
-    Empty { file: String },
+    Empty {
+        /// The list, as given.
+        file: String,
+    },
 }
 
 /// Largest image list read, bytes (a million frames' lines).

@@ -110,8 +110,11 @@ fn yes() -> bool {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunManifest {
     pub(crate) mcap: Vec<PathBuf>,
+    /// The world file, resolved from the manifest's directory.
     pub world: PathBuf,
+    /// The camera file, resolved from the manifest's directory.
     pub camera: PathBuf,
+    /// The thresholds file, resolved; `None`: the shipped Yamabico profile.
     pub thresholds: Option<PathBuf>,
     pub(crate) image_topic: Option<String>,
     pub(crate) pose_topic: Option<String>,

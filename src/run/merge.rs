@@ -192,6 +192,7 @@ pub fn merge(parts: &[PathBuf], out_dir: &Path) -> Result<u64, MergeError> {
 /// What a merge wrote.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Merged {
+    /// Frames in the merged report.
     pub frames: u64,
     /// The outputs besides report.json (annotated.mcap, index.html).
     pub written: Vec<PathBuf>,

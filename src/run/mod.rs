@@ -61,14 +61,19 @@ pub use spec::{
 /// What a finished (or interrupted) run did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSummary {
+    /// The run's totals (frames, processed, skipped by code, obstacles, decisions), as in the
+    /// report.
     pub totals: Totals,
+    /// The score against the ground truth, when the logs carry it.
     pub score: Option<RunScore>,
+    /// How many problems the report lists.
     pub problems: usize,
     /// The problems about the run as a whole (counted in `problems` too),
     /// with what to do, for the terminal.
     pub findings: Vec<Problem>,
     /// False when interrupted.
     pub complete: bool,
+    /// The report written: `report.json`, or `report.partial.json` when interrupted.
     pub report: PathBuf,
 }
 
@@ -89,7 +94,7 @@ const OTHER_FRAME_SAMPLE: u64 = 8;
 /// Run `spec` over `scene`, writing `dir/report.json` and `dir/timings.json`.
 /// `stop` is checked between frames read and between batches: once set,
 /// the frames done are reported in `dir/report.partial.json`
-/// ([`PARTIAL_REPORT`], `complete: false`), and `dir/report.json` is left
+/// (`PARTIAL_REPORT`, `complete: false`), and `dir/report.json` is left
 /// as it was.
 pub fn execute(
     spec: &RunSpec,

@@ -191,10 +191,13 @@ impl FrameRecord {
 pub struct Totals {
     /// Frames in the report (image messages inside the window, at the stride).
     pub frames: u64,
+    /// Frames processed (decided, `unknown` included).
     pub processed: u64,
+    /// Frames skipped (`skipped_by_code` says why).
     pub skipped: u64,
     /// Skipped frames by reason code.
     pub skipped_by_code: BTreeMap<String, u64>,
+    /// Obstacles found over all processed frames.
     pub obstacles: u64,
     pub(crate) not_avoided: u64,
     pub(crate) unranged: u64,
@@ -600,7 +603,7 @@ impl<R: std::io::Read> std::io::Read for Counting<R> {
     }
 }
 
-/// Read a report (`report.json` as [`ReportWriter`] writes it) from
+/// Read a report (`report.json` as `ReportWriter` writes it) from
 /// `reader` value by value: each frame is handed to `frame` as its JSON
 /// text, in order, and the other top-level values come back by name (as
 /// JSON text, to be parsed into what the caller needs). `Err` says what is

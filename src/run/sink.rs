@@ -73,6 +73,8 @@ pub type Prepared = Box<dyn std::any::Any + Send>;
 /// in no particular order, possibly at once on several threads, with the
 /// frame's record and its whole detail.
 pub trait FramePrep: Send + Sync {
+    /// Make what the sink needs of one frame (drawn images, encoded messages), on the worker thread
+    /// that processed it.
     fn prepare(&self, record: &FrameRecord, detail: &FrameDetail) -> Prepared;
 }
 

@@ -15,10 +15,12 @@ use crate::frames::PoseFrame;
 /// cannot be read (or stops early), a message that cannot be decoded.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Problem {
+    /// The file, as the run was given it.
     pub file: String,
     pub(crate) topic: Option<String>,
     /// Log time of the message, nanoseconds.
     pub(crate) log_time: Option<u64>,
+    /// What is wrong, in words.
     pub reason: String,
     /// For a finding about the whole run (such as
     /// [`super::report::UNTRUSTED_POSES`]): its code.
@@ -35,8 +37,11 @@ pub struct Problem {
 /// ([`super::by_file`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
+    /// This shard's number, `0 .. count`.
     pub index: u32,
+    /// How many shards the run is split into (at least 1).
     pub count: u32,
+    /// What is dealt out: frames (the default) or whole files.
     #[serde(default, skip_serializing_if = "ShardBy::is_frame")]
     pub by: ShardBy,
 }
@@ -75,21 +80,29 @@ pub const DEFAULT_MAX_POSE_GAP_NS: u64 = 100_000_000;
 /// What a run reads and how.
 #[derive(Debug, Clone)]
 pub struct RunSpec {
+    /// The MCAP files, processed in this order.
     pub mcaps: Vec<PathBuf>,
     /// `None`: found when the files have exactly one topic of the kind.
     pub image_topic: Option<String>,
+    /// `None`: found when the files have exactly one topic of the kind.
     pub pose_topic: Option<String>,
     /// The frame the logged poses are in: robot (metres, REP 103) or the world's vision frame.
     pub pose_frame: PoseFrame,
+    /// A frame farther than this from every pose is skipped (`pose_gap`), nanoseconds.
     pub max_pose_gap_ns: u64,
     /// Seconds from each file's first image.
     pub window_from_s: Option<f64>,
+    /// Seconds from each file's first image; the window's end, open when `None`.
     pub window_to_s: Option<f64>,
+    /// Every N-th frame of the window (1: every frame).
     pub stride: u32,
     /// Overrides the thresholds' `avoidance.clearance_m`.
     pub clearance_m: Option<f64>,
+    /// Refine each logged pose against the model lines.
     pub refine: bool,
+    /// How obstacles are isolated in the image.
     pub method: IsolationMethod,
+    /// Which part of the run this process takes; `None`: all of it.
     pub shard: Option<Shard>,
     /// Worker threads; `None` for one per core.
     pub jobs: Option<usize>,
@@ -126,21 +139,34 @@ impl RunSpec {
 /// Why a run could not be made at all.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum RunError {
+    /// An image or pose topic missing, ambiguous or of a schema modelsight does not read (exit 2).
     #[error("{message}")]
     #[diagnostic(code(run::topic), help("{help}"))]
-    Topic { message: String, help: String },
+    Topic {
+        /// What is wrong with the topics (the candidates with their schemas).
+        message: String,
+        /// What to give instead.
+        help: String,
+    },
+    /// An input file cannot be read.
     #[error("cannot read {file}: {source}")]
     #[diagnostic(code(run::input))]
     Input {
+        /// The file, as given.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// An output file cannot be written.
     #[error("cannot write {file}: {source}")]
     #[diagnostic(code(run::output))]
     Output {
+        /// The file, as given.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// The settings do not make a run (the words say which).
     #[error("{0}")]
     #[diagnostic(code(run::settings))]
     Settings(String),
@@ -149,14 +175,20 @@ pub enum RunError {
         code(run::unreadable),
         help("are these MCAP files? a damaged file's messages before the damage are still used")
     )]
-    Unreadable { files: String },
+    /// Not one message could be read from any of the files.
+    Unreadable {
+        /// The files, comma-separated.
+        files: String,
+    },
 }
 
 /// Told how a run advances (a progress bar, or nothing).
 pub trait Progress: Sync {
     /// Scanning is done; `frames` will be processed.
     fn begin(&self, _frames: u64) {}
+    /// `frames` more frames are done (processed or skipped).
     fn advance(&self, _frames: u64) {}
+    /// The run is over (complete or stopped).
     fn end(&self) {}
 }
 
@@ -180,14 +212,20 @@ pub struct CameraCheck {
     /// Frames estimated from (at most `calibration.check_frames_max`,
     /// spread over the run) and of those, the ones the fit used.
     pub frames: usize,
+    /// Of `frames`, the ones the fit used.
     pub frames_used: usize,
+    /// The tilt the camera file gives, degrees down.
     pub tilt_file_deg: f64,
+    /// The roll the camera file gives, degrees (REP 103: positive lifts the left side).
     pub roll_file_deg: f64,
     /// The run's estimates with their standard errors; `None` when the
     /// frames do not constrain them (or no estimate could be made: `error`).
     pub tilt_deg: Option<f64>,
+    /// The tilt estimate's standard error, degrees.
     pub tilt_error_deg: Option<f64>,
+    /// The run's roll estimate, degrees; `None` when the frames do not constrain it.
     pub roll_deg: Option<f64>,
+    /// The roll estimate's standard error, degrees.
     pub roll_error_deg: Option<f64>,
     /// The thresholds compared against.
     pub(crate) check_tilt_deg: f64,
@@ -204,21 +242,27 @@ pub struct CameraCheck {
 pub struct TiltTrack {
     /// The smoothing window (`calibration.track_window_s`).
     pub(crate) window_s: f64,
+    /// The tilt the camera file gives, degrees down.
     pub tilt_file_deg: f64,
     /// Frames whose own lines gave a tilt; frames ranged with a smoothed
     /// tilt; frames ranged with the file's (no frame near enough gave one).
     pub frames_with_own_tilt: usize,
+    /// Frames ranged with a smoothed tilt (their neighbours' within the window).
     pub frames_smoothed: usize,
+    /// Frames ranged with the file's tilt (no frame near enough gave one).
     pub frames_file: usize,
     /// The smallest and largest tilt used, degrees.
     pub tilt_min_deg: Option<f64>,
+    /// The largest tilt used, degrees.
     pub tilt_max_deg: Option<f64>,
 }
 
 /// What a run uses of the mounting, made by [`super::mounting::first_pass`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct MountingUse {
+    /// The camera check (`run --check-camera`), if asked for.
     pub check: Option<CameraCheck>,
+    /// The per-frame tilt track (`run --track-tilt`), if asked for.
     pub track: Option<TiltTrack>,
     /// The tilt each frame is ranged with (by frame index), radians.
     pub(crate) tilts: BTreeMap<u64, f64>,

@@ -45,15 +45,27 @@ pub(crate) const MAP_FRAME_ID: &str = "map";
 /// Why a run could not be written.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum SynthError {
+    /// A message cannot be encoded.
     #[error(transparent)]
     #[diagnostic(transparent)]
     Encode(#[from] EncodeError),
+    /// The MCAP file cannot be written.
     #[error("cannot write the MCAP file: {reason}")]
     #[diagnostic(code(synth::mcap))]
-    Mcap { reason: String },
+    Mcap {
+        /// Why.
+        reason: String,
+    },
+    /// A frame cannot be encoded as JPEG.
     #[error("cannot encode frame {frame} as JPEG: {reason}")]
     #[diagnostic(code(synth::jpeg))]
-    Jpeg { frame: usize, reason: String },
+    Jpeg {
+        /// The frame's index, from 0.
+        frame: usize,
+        /// Why.
+        reason: String,
+    },
+    /// A file cannot be written.
     #[error("cannot write the run: {0}")]
     #[diagnostic(code(io::write))]
     Io(#[from] std::io::Error),
@@ -70,11 +82,13 @@ impl From<mcap::McapError> for SynthError {
 /// What a run holds, once written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SynthSummary {
+    /// Camera frames written.
     pub frames: usize,
     /// Truth boxes over all frames (a box seen in ten frames counts ten).
     pub boxes_seen: usize,
     /// Log times of the first and last frame, nanoseconds.
     pub first_ns: u64,
+    /// Log time of the last frame, nanoseconds.
     pub last_ns: u64,
 }
 

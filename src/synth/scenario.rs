@@ -312,6 +312,7 @@ pub struct Scenario {
     pub(crate) camera: Camera,
     pub(crate) palette: Palette,
     pub(crate) obstacles: Option<ObstaclesFile>,
+    /// Every frame of the run, in time order, with its true and reported pose.
     pub frames: Vec<PlannedFrame>,
     pub(crate) pose_noise: PoseNoise,
     pub(crate) pose_bursts: Vec<PoseBurst>,
@@ -320,7 +321,9 @@ pub struct Scenario {
     pub(crate) seed: u64,
     pub(crate) sensor: SensorSpec,
     pub(crate) image: ImageFormat,
+    /// The image topic written (the scenario's `image_topic`).
     pub image_topic: String,
+    /// The pose topic written (the scenario's `pose_topic`).
     pub pose_topic: String,
     /// The camera as really mounted (`true_mount`), before any rocking;
     /// `None`: as `camera` says.

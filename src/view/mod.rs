@@ -55,6 +55,7 @@ pub struct LineSource {
     /// Polygon id and vertex index of the edge's first end (for a polygon edge
     /// from vertex i to i + 1, or the lower end of a vertical edge).
     pub polygon: Arc<str>,
+    /// The vertex index (in `polygon`) of the edge's first end.
     pub vertex: usize,
     /// A wall edge between floor and ceiling cells, rather than a polygon edge.
     pub(crate) kind: EdgeKind,
@@ -73,24 +74,28 @@ pub(crate) enum EdgeKind {
 /// vertical line and the left end of any other.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelLine {
+    /// One end in the ideal image, pixels (top-left origin, y down): the top end of a vertical
+    /// line, the left end of any other.
     pub p1: Pixel,
+    /// The other end, pixels.
     pub p2: Pixel,
     /// Vertical in the world (a vertical edge), whatever its image slope.
     pub vertical: bool,
     /// Image length, pixels.
     pub length_px: f64,
+    /// Which instance, polygon and vertex of the world the edge comes from.
     pub source: LineSource,
     /// The visible part's 3-D endpoints in the robot's body frame, metres
     /// (x forward, y left, z up; origin on the floor below the robot's origin).
     pub p1_robot: Point3<f64>,
+    /// The other end, robot body frame, metres.
     pub p2_robot: Point3<f64>,
 }
-
-impl ModelLine {}
 
 /// Why a view could not be made.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum ViewError {
+    /// The pose cannot be used (not finite).
     #[error(transparent)]
     #[diagnostic(transparent)]
     Pose(#[from] PoseError),
@@ -176,8 +181,8 @@ pub(crate) fn finish(
 /// the robot's pose in the vision frame's own axes (see [`FramedPose::body_in_world`]).
 ///
 /// With a distorting lens the view covers what the sensor sees: the view
-/// volume spans [`Camera::ideal_bounds`], and each visible part is cut to
-/// the exact footprint of the frame ([`Camera::sees_ideal`]), so a model
+/// volume spans `Camera::ideal_bounds`, and each visible part is cut to
+/// the exact footprint of the frame (`Camera::sees_ideal`), so a model
 /// line runs as far as the frame shows it, past the ideal image's corners
 /// with a barrel lens.
 pub fn visible_lines(scene: &Scene, camera: &Camera, body: Pose2) -> Vec<ModelLine> {

@@ -18,7 +18,7 @@
 //!
 //! A camera with lens distortion gets a distorted frame: the ideal pinhole
 //! image is rendered first, then every observed pixel samples it through
-//! [`Camera::undistort`] (bilinear). Without distortion nothing changes.
+//! `Camera::undistort` (bilinear). Without distortion nothing changes.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -41,6 +41,7 @@ use crate::world::{InstanceModel, PolygonModel, PolyhedronModel, World};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Palette", deny_unknown_fields)]
 pub struct Palette {
+    /// The palette's name.
     pub name: String,
     /// Fraction of a surface's colour shown with no lamp at all (0..1).
     pub ambient: f64,
@@ -55,6 +56,7 @@ pub struct Palette {
     pub background: (u8, u8, u8),
     /// Material of classes the palette does not name.
     pub default: Material,
+    /// Materials by polyhedron class name.
     #[serde(default)]
     pub classes: BTreeMap<String, Material>,
 }
@@ -64,6 +66,7 @@ pub struct Palette {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
+    /// Colour of walls and sides, RGB 0-255.
     pub color: (u8, u8, u8),
     #[serde(default)]
     pub(crate) floor: Option<(u8, u8, u8)>,
@@ -90,6 +93,7 @@ pub struct Material {
 pub struct ObstaclesFile {
     /// Unit of every length in the file.
     pub units: Units,
+    /// The boxes.
     pub boxes: Vec<BoxObstacle>,
 }
 
@@ -97,6 +101,7 @@ pub struct ObstaclesFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Box", deny_unknown_fields)]
 pub struct BoxObstacle {
+    /// The box's name (its instance name in the rendered scene).
     pub name: String,
     /// Palette class (default `box`).
     #[serde(default = "box_class")]
@@ -121,6 +126,7 @@ pub struct Sensor {
     pub noise_sigma: f64,
     /// Standard deviation of the Gaussian blur, pixels (0: none).
     pub blur_sigma_px: f64,
+    /// Seed of the noise's random numbers: the same seed gives the same image.
     pub seed: u64,
 }
 
@@ -136,6 +142,7 @@ impl Palette {
         Palette::from_document(&Document::read(path)?)
     }
 
+    /// A palette from its document's text, checked (its findings are all errors).
     pub fn from_document(doc: &Document) -> Result<Palette, LoadError> {
         // A palette's findings are all errors: a loaded one has no warnings.
         crate::config::load_document(doc, Path::new("")).map(|(p, _)| p)
@@ -147,6 +154,7 @@ impl Palette {
 }
 
 impl ObstaclesFile {
+    /// Read and check the obstacles file at `path`.
     pub fn load(path: &Path) -> Result<ObstaclesFile, LoadError> {
         ObstaclesFile::from_document(&Document::read(path)?)
     }
@@ -267,6 +275,7 @@ pub fn scene_with_boxes(world: &World, obstacles: Option<&ObstaclesFile>) -> Sce
 /// Which face each pixel sees and how far: the z-buffer pass.
 #[derive(Debug, Clone)]
 pub struct FaceBuffer {
+    /// Image width, pixels (the buffer is row-major, `width` pixels a row).
     pub width: usize,
     pub(crate) height: usize,
     /// Face index per pixel (row-major), `u32::MAX` for none.

@@ -43,13 +43,16 @@ pub enum SurfaceKind {
 /// One planar convex face, vertices in the vision frame (metres).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Face {
+    /// Corners in order, vision frame, metres.
     pub vertices: Vec<Point3<f64>>,
+    /// What kind of surface it is (floor, ceiling, wall, patch): its material in the renderer.
     pub kind: SurfaceKind,
     /// Index into [`Scene::instances`].
     pub instance: usize,
     /// Unit normal `n` and offset `c` of the face's plane, `n . p + c = 0`
     /// (zero normal for a degenerate face).
     pub normal: Vector3<f64>,
+    /// The plane's offset `c` in `n . p + c = 0`, metres.
     pub offset: f64,
     /// The side the face is seen from, when it bounds a closed region.
     pub(crate) front: Option<Front>,
@@ -76,8 +79,10 @@ pub(crate) enum Closed {
 /// ceiling cells.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FreeSpace {
+    /// The floor polygon, vision frame (x, y), metres.
     pub floor: Vec<[f64; 2]>,
     pub(crate) z: f64,
+    /// The ceiling cells over the floor: each a polygon (x, y, metres) and its height, metres.
     pub cells: Vec<(Vec<[f64; 2]>, f64)>,
 }
 
@@ -133,15 +138,19 @@ impl Face {
 /// One model edge, endpoints in the vision frame (metres).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneEdge {
+    /// One end, vision frame, metres.
     pub a: Point3<f64>,
+    /// The other end, vision frame, metres.
     pub b: Point3<f64>,
     pub(crate) vertical: bool,
+    /// Which instance, polygon and vertices the edge comes from.
     pub source: LineSource,
 }
 
 /// An instance's names, for sources and materials.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneInstance {
+    /// The instance's name in the world.
     pub name: String,
     pub(crate) class: String,
 }
@@ -149,9 +158,13 @@ pub struct SceneInstance {
 /// Surfaces and edges of a world, ready for any number of views.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Scene {
+    /// Every instance of the world, indexed by the faces and sources.
     pub instances: Vec<SceneInstance>,
+    /// Every face of the world's surfaces.
     pub faces: Vec<Face>,
+    /// Every model edge of the world.
     pub edges: Vec<SceneEdge>,
+    /// Each enclosure floor's free space.
     pub spaces: Vec<FreeSpace>,
 }
 

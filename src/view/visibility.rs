@@ -250,10 +250,13 @@ pub struct Occluders {
 }
 
 impl Occluders {
+    /// The occluders of `scene`'s faces for `view`, with every cull that leaves the result
+    /// unchanged.
     pub fn new(scene: &Scene, view: &CameraView) -> Occluders {
         Occluders::with_culling(scene, view, Culling::default())
     }
 
+    /// The same with the culls `culling` chooses (to measure what each saves).
     pub fn with_culling(scene: &Scene, view: &CameraView, culling: Culling) -> Occluders {
         let faces = prepare_faces_with(scene, view, culling);
         let cols = ((view.width / TILE_PX).ceil() as usize).max(1);

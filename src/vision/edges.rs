@@ -13,7 +13,9 @@ use crate::pixel::Pixel;
 /// Row-major, `width * height` values; the one-pixel border is zero.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gradient {
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
     /// `sqrt(dx^2 + dy^2)`, grey levels (un-normalised kernel: a step of s gives 4 s).
     pub magnitude: Vec<f32>,
@@ -582,6 +584,7 @@ pub(super) struct Fit {
 }
 
 impl LineExtractor {
+    /// An extractor with empty buffers; they grow to the first frame's size and are reused.
     pub fn new() -> LineExtractor {
         LineExtractor::default()
     }

@@ -71,7 +71,7 @@
 //!
 //! Input: the pipeline takes [`image::RgbImage`] (8-bit RGB), the format the
 //! thesis's frame grabber produced. [`load_rgb`] and [`check_rgb`] (from
-//! [`crate::input::rgb`]) are the API boundary: grey, 16-bit, float or alpha images are refused with a typed
+//! `crate::input::rgb`) are the API boundary: grey, 16-bit, float or alpha images are refused with a typed
 //! error (rather than silently converted: a grey or alpha frame usually means
 //! the wrong file or an unexpected camera pipeline), as is a frame of the wrong
 //! size when the camera's size is given.
@@ -102,8 +102,11 @@ pub use overlay::lines_overlay;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Orientation {
+    /// Within the vertical tolerance of the plumb line through its middle.
     Vertical,
+    /// Within the horizontal tolerance of the image's rows.
     Horizontal,
+    /// Neither.
     Diagonal,
 }
 
@@ -112,6 +115,7 @@ pub enum Orientation {
 pub struct ImageLine {
     /// Endpoints, pixels, top-left origin; p1 is the left end (the top end of a vertical line).
     pub p1: Pixel,
+    /// The other end: the right end (the bottom end of a vertical line).
     pub p2: Pixel,
     /// Direction of the line's normal from +x, radians (the thesis's phi: 0 for a vertical line).
     pub phi: f64,
@@ -119,9 +123,11 @@ pub struct ImageLine {
     /// (the thesis's C3 test; its code called it rho, which is not Hough's
     /// rho, hence the name here).
     pub(crate) thickness: f64,
+    /// Length, pixels.
     pub length_px: f64,
     /// Pixels in the region.
     pub(crate) pixels: u32,
+    /// Vertical, horizontal or diagonal.
     pub orientation: Orientation,
 }
 
@@ -185,6 +191,7 @@ pub struct LineParams {
 }
 
 impl LineParams {
+    /// The line extractor's parameters from a thresholds file's `edges` section.
     pub fn from_thresholds(t: &Thresholds) -> LineParams {
         LineParams {
             gradient_magnitude_min: t.edges.gradient_magnitude_min,
@@ -221,7 +228,7 @@ impl LineParams {
 }
 
 /// Move every line into the ideal (undistorted) pinhole image of `camera`:
-/// both endpoints through [`Camera::undistort`], then phi, length,
+/// both endpoints through `Camera::undistort`, then phi, length,
 /// orientation (with `params`' tolerances) and the endpoint order recomputed
 /// from them as the line fit defines them. Thickness and pixel count describe
 /// the observed region and stay. Two points per line is all the lens costs;

@@ -36,7 +36,9 @@ use super::{PolyhedronModel, World};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MatchedBy {
+    /// By name (and class), or by name alone where it is unique (a class renamed).
     Name,
+    /// By geometry: enclosures by floor overlap, obstacles by congruent footprints, nearest first.
     Geometry,
 }
 
@@ -54,10 +56,16 @@ pub enum Place {
     Overhead,
     /// Across an opening of the other world (a wall from one of its walls to
     /// another over its floor: a doorway closed), where it has `door` if any.
-    AcrossOpening { door: Option<String> },
+    AcrossOpening {
+        /// The door the other world has in that opening, if any (its instance name).
+        door: Option<String>,
+    },
     /// Within `offset_m` of the other world's walls, though beyond the
     /// tolerance: the same wall, moved.
-    Displaced { offset_m: f64 },
+    Displaced {
+        /// Distance to the other world's nearest wall, metres.
+        offset_m: f64,
+    },
     /// In the other world's free space: a real difference.
     InFreeSpace,
 }
@@ -76,7 +84,9 @@ impl Place {
 /// A polygon of a class that differs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PolygonChange {
+    /// The polygon's id in its class.
     pub id: String,
+    /// Its role (floor, wall, ceiling, ...) in B, or in A when removed.
     pub role: Role,
     /// `added`, `removed`, or what changed: `height`, `role`, `convex`,
     /// `vertex count`, `vertices`.
@@ -92,8 +102,11 @@ pub struct PolygonChange {
 pub struct WallPiece {
     /// Robot frame, metres.
     pub from: [f64; 2],
+    /// The piece's other end (robot frame, metres).
     pub to: [f64; 2],
+    /// Its length, metres.
     pub length_m: f64,
+    /// Where it stands in the other world (flattened into the piece: `where` and its fields).
     #[serde(flatten)]
     pub place: Place,
 }
@@ -103,13 +116,17 @@ pub struct WallPiece {
 pub struct WallComparison {
     /// Total wall length of each, metres.
     pub a_length_m: f64,
+    /// Total wall length of B, metres.
     pub b_length_m: f64,
     /// How much of each lies within the tolerance of the other's walls.
     pub a_matched_m: f64,
+    /// How much of B's walls lies within the tolerance of A's, metres.
     pub b_matched_m: f64,
     /// The farthest a matched wall point lies from the other's walls.
     pub max_offset_m: f64,
+    /// A's wall pieces not within the tolerance of B's walls.
     pub a_only: Vec<WallPiece>,
+    /// B's wall pieces not within the tolerance of A's walls.
     pub b_only: Vec<WallPiece>,
     /// Ceiling cells whose heights differ beyond the tolerance: where (a
     /// point of the cell, robot frame), A's and B's height, and the area over
@@ -117,13 +134,20 @@ pub struct WallComparison {
     pub ceilings: Vec<CeilingChange>,
 }
 
+/// A ceiling cell whose height differs between the two worlds beyond the tolerance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CeilingChange {
+    /// A point of the cell (robot frame, metres).
     pub at: [f64; 2],
+    /// The ceiling polygon of A over that point (`instance/polygon`).
     pub a_cell: String,
+    /// The ceiling polygon of B over that point.
     pub b_cell: String,
+    /// A's ceiling height there, metres.
     pub a_height_m: f64,
+    /// B's ceiling height there, metres.
     pub b_height_m: f64,
+    /// The area over which the heights differ, m^2.
     pub area_m2: f64,
 }
 
@@ -133,8 +157,11 @@ pub struct CeilingChange {
 pub enum Change {
     /// In B only.
     Added {
+        /// The instance's name in B.
         name: String,
+        /// Its class in B.
         class: String,
+        /// What kind of thing it is (enclosure, obstacle, door, ...).
         kind: Kind,
         /// Its footprint's centre, robot frame.
         at: [f64; 2],
@@ -144,9 +171,13 @@ pub enum Change {
     },
     /// In A only.
     Removed {
+        /// The instance's name in A.
         name: String,
+        /// Its class in A.
         class: String,
+        /// What kind of thing it is.
         kind: Kind,
+        /// Its footprint's centre, robot frame, metres.
         at: [f64; 2],
         /// Where it stood, in B.
         #[serde(flatten)]
@@ -154,15 +185,21 @@ pub enum Change {
     },
     /// Placed differently.
     Moved {
+        /// A's name of the instance.
         name: String,
         /// B's name, when matched by geometry.
         b_name: String,
+        /// Its class.
         class: String,
+        /// What kind of thing it is.
         kind: Kind,
+        /// Whether it was matched by name or by geometry.
         matched_by: MatchedBy,
         /// Its pivot in A and in B (robot frame).
         from: [f64; 2],
+        /// Its pivot in B (robot frame, metres).
         to: [f64; 2],
+        /// How far its pivot went, metres.
         moved_m: f64,
         /// Counter-clockwise, (-180, 180].
         rotated_deg: f64,
@@ -171,23 +208,31 @@ pub enum Change {
     },
     /// A class of this name in both whose geometry differs.
     ClassChanged {
+        /// The class's name.
         class: String,
         /// `fixed`, `obstacle`, `vertical edges`, `ceiling links` when those differ.
         flags: Vec<String>,
+        /// Each polygon added, removed or changed.
         polygons: Vec<PolygonChange>,
     },
     /// A class in one world only that no added or removed instance uses.
     ClassAdded {
+        /// The class's name (in B only).
         class: String,
     },
+    /// A class in A only that no removed instance uses.
     ClassRemoved {
+        /// The class's name (in A only).
         class: String,
     },
     /// Two enclosures of different classes matched by geometry, whose walls
     /// or ceilings differ.
     Walls {
+        /// The enclosure's name in A.
         a_name: String,
+        /// The enclosure's name in B.
         b_name: String,
+        /// How their walls and ceilings agree (flattened into the change).
         #[serde(flatten)]
         walls: Box<WallComparison>,
     },
@@ -196,7 +241,9 @@ pub enum Change {
 /// A matched pair (kept for the report: what was compared with what).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Pair {
+    /// The instance's name in A.
     pub a: String,
+    /// The instance's name in B.
     pub b: String,
     pub(crate) matched_by: MatchedBy,
 }
@@ -204,13 +251,17 @@ pub struct Pair {
 /// The differences between two worlds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WorldDiff {
+    /// World A's path, as given.
     pub a: String,
+    /// World B's path, as given.
     pub b: String,
+    /// Everything within this distance is the same, metres.
     pub tolerance_m: f64,
     /// Pairs matched by geometry (by name is the rule, not listed).
     pub matched_by_geometry: Vec<Pair>,
     /// Enclosures compared wall by wall that agree within the tolerance.
     pub walls_agree: Vec<(String, String, WallComparison)>,
+    /// What differs (none when the worlds agree).
     pub changes: Vec<Change>,
 }
 

@@ -94,11 +94,13 @@ impl Style {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{message}")]
 pub struct FmtError {
+    /// Byte offset into the text where formatting stopped.
     pub offset: usize,
+    /// What is wrong there.
     pub message: String,
 }
 
-/// The canonical layout of `text` in its kind's [`Style`].
+/// The canonical layout of `text` in its kind's `Style`.
 pub fn format_text(text: &str) -> Result<String, FmtError> {
     format_with(text, Style::of_text(text))
 }

@@ -51,7 +51,9 @@ pub(crate) struct Wall {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DoorState {
+    /// Its leaf spans an opening.
     Closed,
+    /// It does not span an opening.
     Open,
 }
 

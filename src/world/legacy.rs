@@ -34,7 +34,9 @@ pub struct ImportOptions {
 /// (errors mean the RON is incomplete and should not be used).
 #[derive(Debug, Clone)]
 pub struct Import {
+    /// The world as RON text.
     pub ron: String,
+    /// Problems found on the way; errors mean the RON is incomplete.
     pub issues: Vec<Issue>,
 }
 

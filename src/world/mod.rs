@@ -28,11 +28,14 @@ use schema::{PolyhedronSpec, Role, VertexRef, WorldFile};
 /// A checked world in metres.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
+    /// The world file's `name`.
     pub name: String,
     /// The units the file was written in (for reporting back in them).
     pub units: Units,
+    /// The vision frame: how the file's frame sits in the robot's, and its units.
     pub frame: VisionFrame,
     pub(crate) polyhedra: Vec<PolyhedronModel>,
+    /// Every placement of a class, in file order.
     pub instances: Vec<InstanceModel>,
 }
 
@@ -61,11 +64,13 @@ pub(crate) struct PolygonModel {
 /// One placement: `world = position + R(rotation) (local - pivot)`, rotation counter-clockwise.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InstanceModel {
+    /// The instance's name, unique in the world.
     pub name: String,
     /// Index into [`World::polyhedra`].
     pub(crate) class: usize,
     pub(crate) position: [f64; 3],
     pub(crate) pivot: [f64; 2],
+    /// Rotation about the pivot, radians counter-clockwise.
     pub rotation: f64,
 }
 
@@ -99,28 +104,41 @@ impl InstanceModel {
 /// Counts of `world info`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Counts {
+    /// Polyhedron classes (prisms included).
     pub polyhedra: usize,
+    /// Polygons, after prism expansion.
     pub polygons: usize,
+    /// Polygon vertices, after prism expansion.
     pub vertices: usize,
+    /// Vertical edges, after prism expansion.
     pub vertical_edges: usize,
+    /// Ceiling links (floor, ceiling), after prism expansion.
     pub ceilings: usize,
+    /// Instances.
     pub instances: usize,
 }
 
 /// Axis-aligned bounding box in the file's units.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct BBox {
+    /// The smallest `(x, y, z)` of the instanced geometry, file units.
     pub min: [f64; 3],
+    /// The largest `(x, y, z)`, file units.
     pub max: [f64; 3],
 }
 
 /// `world info` as JSON.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct WorldInfo {
+    /// The world file's `name`.
     pub name: String,
+    /// The unit the file is written in.
     pub units: Units,
+    /// How many of each thing the world holds.
     pub counts: Counts,
+    /// The bounding box of the instanced geometry; `None` without instances.
     pub bbox: Option<BBox>,
+    /// Each class with its number of instances.
     pub classes: std::collections::BTreeMap<String, usize>,
 }
 

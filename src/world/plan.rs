@@ -83,8 +83,11 @@ impl Style {
 /// it is drawn (metres), and the camera's offset ahead of the robot's centre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FieldOfView {
+    /// Half the horizontal angle of view, radians.
     pub half_angle: f64,
+    /// How far the field is drawn, metres.
     pub range_m: f64,
+    /// The camera's offset ahead of the robot's centre, metres.
     pub forward_m: f64,
 }
 
@@ -108,6 +111,7 @@ pub mod colours {
     pub(crate) const DOOR: &str = "#9a5b2e";
     pub(crate) const FIXTURE: &str = "#7a7a7a";
     pub(crate) const OBSTACLE: &str = "#d62728";
+    /// The robot and its field of view.
     pub const ROBOT: &str = "#1f5fbf";
     pub(crate) const VISION_AXES: &str = "#2ca02c";
     pub(crate) const ROBOT_AXES: &str = "#1f77b4";
@@ -155,6 +159,7 @@ const SCALES: [f64; 14] = [
 ];
 
 impl<'w> Plan<'w> {
+    /// A plan of `world` drawn with `options`.
     pub fn new(world: &'w World, options: PlanOptions) -> Plan<'w> {
         Plan {
             world,
@@ -1060,9 +1065,11 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 #[cfg(feature = "plan-png")]
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum RasterError {
+    /// The SVG cannot be parsed back (the words say why).
     #[error("the plan's SVG cannot be read back: {0}")]
     #[diagnostic(code(plan::svg))]
     Svg(String),
+    /// The raster would be too large (width, height in pixels).
     #[error("the plan is too large to rasterise ({0} x {1} px)")]
     #[diagnostic(code(plan::size), help("pass a smaller scale (a larger 1:N)"))]
     Size(u32, u32),

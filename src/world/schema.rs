@@ -29,12 +29,15 @@ use crate::units::Units;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "World", deny_unknown_fields)]
 pub struct WorldFile {
+    /// The world's name (reports and exports name it).
     pub name: String,
     /// Unit of every length in the file.
     pub units: Units,
     /// How the file's (vision) frame maps into the robot's global frame.
     pub vision_to_robot: FrameTransform,
+    /// The classes: each a polyhedron written out in full or a prism.
     pub polyhedra: Vec<PolyhedronSpec>,
+    /// The placements of those classes (none by default).
     #[serde(default)]
     pub instances: Vec<Instance>,
 }
@@ -42,7 +45,9 @@ pub struct WorldFile {
 /// A polyhedron written out in full, or a prism shorthand.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum PolyhedronSpec {
+    /// Written out in full: polygons, vertical edges, ceiling links.
     Polyhedron(Polyhedron),
+    /// The prism shorthand: one outline from `bottom` to `top`.
     Prism(Prism),
 }
 
@@ -65,6 +70,7 @@ pub struct Polyhedron {
     pub fixed: bool,
     /// A solid obstacle (counter-clockwise polygons) rather than an enclosure (clockwise).
     pub obstacle: bool,
+    /// The horizontal polygons, floors and ceilings.
     pub polygons: Vec<Polygon>,
     /// Vertical edges, each from a lower vertex to the vertex above it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -80,11 +86,17 @@ pub struct Polyhedron {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Prism {
+    /// Class name, unique in the world; instances refer to it.
     pub class: String,
+    /// Part of the permanent structure (walls, moldings) rather than movable (doors).
     pub fixed: bool,
+    /// A solid obstacle (counter-clockwise outline) rather than an enclosure (clockwise).
     pub obstacle: bool,
+    /// The outline's vertices, in the file's units (local to the class).
     pub outline: Vec<Vertex>,
+    /// Height of the floor polygon, file units.
     pub bottom: f64,
+    /// Height of the ceiling polygon, file units.
     pub top: f64,
 }
 
@@ -92,7 +104,9 @@ pub struct Prism {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
+    /// A floor: the polygon the polyhedron stands on.
     Floor,
+    /// A ceiling: the polygon over a floor, linked to it in `ceilings`.
     Ceiling,
 }
 
@@ -102,7 +116,9 @@ pub enum Role {
 pub struct Polygon {
     /// Identifier, unique within the polyhedron.
     pub id: String,
+    /// Height, in the file's units (local to the polyhedron).
     pub z: f64,
+    /// Floor or ceiling.
     pub role: Role,
     /// Declared convex (the thesis's CONVEX flag, kept for the visibility code).
     pub convex: bool,
@@ -114,8 +130,11 @@ pub struct Polygon {
 /// edges refer to the vertex without counting.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vertex {
+    /// In the file's units, local to the polyhedron.
     pub x: f64,
+    /// In the file's units, local to the polyhedron.
     pub y: f64,
+    /// Its name (`(x, y, "name")`), for vertical edges to refer to it.
     pub name: Option<String>,
 }
 
@@ -126,7 +145,9 @@ pub(crate) type VerticalEdge = (VertexRef, VertexRef);
 /// zero-based vertex index (`("P1", 3)`).
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum VertexRef {
+    /// By vertex name, e.g. `"H1P1V2a"`.
     Name(String),
+    /// By polygon id and zero-based vertex index, e.g. `("P1", 3)`.
     Index(String, usize),
 }
 
@@ -143,7 +164,9 @@ impl std::fmt::Display for VertexRef {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Instance {
+    /// The instance's name, unique in the world.
     pub name: String,
+    /// The class it places.
     pub class: String,
     /// Where the pivot point lands in the world, `(x, y, z)`.
     pub position: (f64, f64, f64),

@@ -20,6 +20,7 @@ use crate::units::Units;
 /// JSON (several segments may share a line there).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct SegmentId {
+    /// 1-based line of the segment in its file.
     pub line: usize,
     /// 0 for CSV (a line holds one segment).
     pub column: usize,
@@ -38,11 +39,14 @@ impl std::fmt::Display for SegmentId {
 /// One wall segment seen by sonar, robot frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SonarSegment {
+    /// One end (robot frame, metres).
     pub a: [f64; 2],
+    /// The other end (robot frame, metres).
     pub b: [f64; 2],
     /// Confidence weight (1 when the file gives none); scales the segment's
     /// mass in every fit.
     pub weight: f64,
+    /// Where the segment was written.
     pub id: SegmentId,
 }
 
@@ -55,8 +59,11 @@ impl SonarSegment {
 /// The input formats, chosen by file extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SegmentFormat {
+    /// `x1,y1,x2,y2[,weight]` a line (`.csv`).
     Csv,
+    /// RON `Segments(segments: [(x1, y1, x2, y2), ...])` (`.ron`).
     Ron,
+    /// JSON `{"segments": [[x1, y1, x2, y2], ...]}` or the bare list (`.json`).
     Json,
 }
 

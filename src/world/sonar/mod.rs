@@ -47,6 +47,7 @@ pub struct SonarOptions {
     pub gap_max: f64,
     /// Holes between these widths are doorways.
     pub door_min: f64,
+    /// (`door_min` .. `door_max`: the widest doorway.)
     pub door_max: f64,
     /// Height of a doorway's jamb ceiling.
     pub door_height: f64,
@@ -148,18 +149,32 @@ impl SonarOptions {
 /// Why segments could not become a world.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 pub enum SonarError {
+    /// A command-line option out of range.
     #[error("{flag} {reason}")]
     #[diagnostic(code(sonar::option))]
-    Option { flag: &'static str, reason: String },
+    Option {
+        /// The option (`--snap-tol`, ...).
+        flag: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
+    /// A segment that cannot be used (not finite, of no length, ...).
     #[error("segment at {id} is not usable: {why}")]
     #[diagnostic(code(sonar::segment))]
-    Segment { id: SegmentId, why: String },
+    Segment {
+        /// Where the segment is in its file.
+        id: SegmentId,
+        /// Why.
+        why: String,
+    },
+    /// Merging left no wall.
     #[error("no wall is left after merging the segments")]
     #[diagnostic(
         code(sonar::nothing_left),
         help("the segments must outline a room: at least three walls that meet")
     )]
     NothingLeft,
+    /// The walls do not close into a boundary.
     #[error("the walls do not close: {}", open_ends(.ends))]
     #[diagnostic(code(sonar::open), help("{}", open_help(.ends, *.widest, *.close_max, *.units)))]
     Open {
@@ -172,25 +187,33 @@ pub enum SonarError {
         /// The units lengths are given in on the command line (`--units`).
         units: Units,
     },
+    /// The walls form more than one closed boundary.
     #[error("the walls form {loops} separate closed boundaries; the smaller ones start at {}", id_list(.segments))]
     #[diagnostic(
         code(sonar::several_loops),
         help("a world from sonar is one enclosure: map or remove the other boundaries separately")
     )]
     SeveralLoops {
+        /// How many boundaries.
         loops: usize,
+        /// A segment of each smaller boundary.
         segments: Vec<SegmentId>,
     },
+    /// The boundary crosses itself.
     #[error("the boundary crosses itself near ({:.3}, {:.3}) and ({:.3}, {:.3}) m: walls of {}", .a[0], .a[1], .b[0], .b[1], id_list(.segments))]
     #[diagnostic(
         code(sonar::self_crossing),
         help("two walls were joined wrongly; a smaller --gap-max or --snap-tol keeps them apart")
     )]
     SelfCrossing {
+        /// A point near the crossing (robot frame, metres).
         a: [f64; 2],
+        /// The other point near the crossing (robot frame, metres).
         b: [f64; 2],
+        /// The segments of the walls that cross.
         segments: Vec<SegmentId>,
     },
+    /// The world made does not validate (a bug, or an input not foreseen).
     #[error("the generated world does not validate: {detail}")]
     #[diagnostic(
         code(sonar::invalid_world),
@@ -199,6 +222,7 @@ pub enum SonarError {
         )
     )]
     Invalid {
+        /// What `validate` found.
         detail: String,
         /// The world's text, for inspection.
         text: String,

@@ -23,6 +23,7 @@ pub struct GeneratedWorld {
     pub boundary: Vec<[f64; 2]>,
     /// Each doorway's two ends on its wall's line, robot frame, metres.
     pub doorways: Vec<[[f64; 2]; 2]>,
+    /// What was merged, inferred and filled (what `--report` prints).
     pub report: SonarReport,
 }
 
