@@ -132,6 +132,7 @@
 // lines: a long one is split along the steps its comments name. Test
 // code is exempt (a scenario's table reads best whole).
 #![cfg_attr(not(test), warn(clippy::too_many_lines))]
+#![warn(missing_docs)]
 
 pub mod calibrate;
 pub mod camera;

@@ -12,22 +12,26 @@ use crate::config::Issue;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Thresholds", deny_unknown_fields)]
 pub struct Thresholds {
+    /// The profile's name (`yamabico`).
     pub name: String,
+    /// Edge and line extraction (`edges`).
     pub edges: EdgeThresholds,
+    /// Model line post-processing (`model_lines`).
     pub model_lines: ModelLineThresholds,
-    pub matching: MatchThresholds,
+    pub(crate) matching: MatchThresholds,
+    /// Obstacle isolation, range and size (`obstacles`).
     pub obstacles: ObstacleThresholds,
-    pub avoidance: AvoidanceThresholds,
-    pub refinement: RefinementThresholds,
-    pub trust: TrustThresholds,
+    pub(crate) avoidance: AvoidanceThresholds,
+    pub(crate) refinement: RefinementThresholds,
+    pub(crate) trust: TrustThresholds,
     /// Camera calibration from the model's lines; may be left out (the
     /// shipped values).
     #[serde(default = "calibration_defaults::all")]
-    pub calibration: CalibrationThresholds,
+    pub(crate) calibration: CalibrationThresholds,
     /// Tracks across a run (`src/map/`); a file without it takes the
     /// shipped values (a file with it gives every field).
     #[serde(default)]
-    pub map: MapThresholds,
+    pub(crate) map: MapThresholds,
 }
 
 /// Tracks across a run's frames (`src/map/`): each sighting's uncertainty
@@ -36,48 +40,48 @@ pub struct Thresholds {
 /// each frame alone); the shipped file says where each value comes from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MapThresholds {
+pub(crate) struct MapThresholds {
     /// Standard deviation of an obstacle's base row, degrees of view:
     /// carried through the range formula into each sighting's range
     /// uncertainty.
-    pub base_row_sigma_deg: f64,
+    pub(crate) base_row_sigma_deg: f64,
     /// Standard deviation of an obstacle's side columns, degrees of view
     /// (lateral).
-    pub column_sigma_deg: f64,
+    pub(crate) column_sigma_deg: f64,
     /// `base_row_sigma_deg` for this camera, pixels ([`Thresholds::for_camera`]).
     #[serde(skip)]
-    pub base_row_sigma_px: f64,
+    pub(crate) base_row_sigma_px: f64,
     /// `column_sigma_deg` for this camera, pixels.
     #[serde(skip)]
-    pub column_sigma_px: f64,
+    pub(crate) column_sigma_px: f64,
     /// The logged pose's standard deviation (position per axis, metres;
     /// heading, degrees) before refinement: what a component the image
     /// lines do not constrain keeps.
-    pub pose_sigma_m: f64,
-    pub pose_sigma_deg: f64,
+    pub(crate) pose_sigma_m: f64,
+    pub(crate) pose_sigma_deg: f64,
     /// An error common to every sighting of a box (the world model's and
     /// the camera's calibration), metres per axis: fusion does not shrink it.
-    pub systematic_sigma_m: f64,
+    pub(crate) systematic_sigma_m: f64,
     /// A sighting joins a track when its squared Mahalanobis distance to
     /// the track (their covariances added) is at most this (chi-square, 2
     /// degrees of freedom).
-    pub gate: f64,
+    pub(crate) gate: f64,
     /// A face seen opposite a track's front face, or at right angles to
     /// it, may be the same box's back or side face (which gives its depth)
     /// when it lies at most this far behind the front face, metres.
-    pub depth_max_m: f64,
+    pub(crate) depth_max_m: f64,
     /// N: a track seen fewer times than this is `tentative`.
-    pub confirm_sightings: u32,
+    pub(crate) confirm_sightings: u32,
     /// M: a track whose front face was wholly in view and in trusted range
     /// in this many frames since it was last seen is `gone`.
-    pub gone_misses: u32,
+    pub(crate) gone_misses: u32,
     /// A sighting that fits no track may continue a recent one that moved
     /// (a person walking): at most this fast, metres per second ...
-    pub max_speed_m_s: f64,
+    pub(crate) max_speed_m_s: f64,
     /// ... seen at most this long before, seconds ...
-    pub link_max_s: f64,
+    pub(crate) link_max_s: f64,
     /// ... and at least this far from where that track was last seen, metres.
-    pub move_min_m: f64,
+    pub(crate) move_min_m: f64,
 }
 
 impl Default for MapThresholds {
@@ -90,17 +94,17 @@ impl Default for MapThresholds {
 /// When a frame cannot be trusted to say "clear" (or anything else).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TrustThresholds {
+pub(crate) struct TrustThresholds {
     /// Fewer vertical and horizontal image lines than this: the image has
     /// too little structure (black, white, blurred or drowned in noise).
-    pub lines_min: u32,
+    pub(crate) lines_min: u32,
     /// A smaller share of them explained by the model at the (refined) pose:
     /// the pose or the world is wrong, or the frame is not this camera's view.
-    pub explained_min: f64,
+    pub(crate) explained_min: f64,
     /// A frame whose measured noise ([`crate::vision::noise_sigma`]) is
     /// above this, grey levels, is not trusted: its edges are the noise's.
     #[serde(default = "defaults::noise_sigma_max")]
-    pub noise_sigma_max: f64,
+    pub(crate) noise_sigma_max: f64,
 }
 
 /// Edge regions and line fitting (thesis IV.B, criteria C1-C5).
@@ -114,22 +118,22 @@ pub struct EdgeThresholds {
     /// a region when it also holds a pixel above C1, so a soft edge (a box's
     /// base on a glossy floor) stays whole where it dips under C1. At or above
     /// C1: no hysteresis.
-    pub gradient_magnitude_low: f64,
+    pub(crate) gradient_magnitude_low: f64,
     /// C2: largest gradient-direction difference between neighbouring pixels of one region, degrees.
-    pub direction_difference_max_deg: f64,
+    pub(crate) direction_difference_max_deg: f64,
     /// C3: largest thickness rho = minor / major axis of the region's equivalent ellipse.
-    pub thickness_max: f64,
+    pub(crate) thickness_max: f64,
     /// C4: fewest pixels in a region that becomes a line, per pixel of C5's
     /// length (a Sobel edge is about two pixels thick).
-    pub pixels_per_length_min: f64,
+    pub(crate) pixels_per_length_min: f64,
     /// C5: shortest line, degrees of view (see [`Thresholds::for_camera`]).
-    pub length_min_deg: f64,
+    pub(crate) length_min_deg: f64,
     /// C4 for this camera: `pixels_per_length_min` x `length_min_px`, rounded.
     #[serde(skip)]
-    pub pixels_min: u32,
+    pub(crate) pixels_min: u32,
     /// C5 for this camera, pixels.
     #[serde(skip)]
-    pub length_min_px: f64,
+    pub(crate) length_min_px: f64,
     /// C2 for regions (ours): a pixel joins a region, and two regions the
     /// pixel touches merge, only while the region's mean gradient direction
     /// lies within this many times C2 of the pixel's (of the other region's
@@ -138,30 +142,30 @@ pub struct EdgeThresholds {
     /// test at 1 x C2 breaks aliased slanted edges, whose direction wobbles by
     /// more than C2 (see `src/vision/mod.rs`).
     #[serde(default = "defaults::region_direction_factor")]
-    pub region_direction_factor: f64,
+    pub(crate) region_direction_factor: f64,
     /// Edge thresholds follow the frame's measured noise
     /// ([`crate::vision::noise_sigma`]): C1 is at least this many standard
     /// deviations of one Sobel component of that noise (`sqrt(12) sigma`) ...
     #[serde(default = "defaults::noise_multiple_min")]
-    pub noise_multiple_min: f64,
+    pub(crate) noise_multiple_min: f64,
     /// ... and the hysteresis floor at least this many.
     #[serde(default = "defaults::noise_multiple_low")]
-    pub noise_multiple_low: f64,
+    pub(crate) noise_multiple_low: f64,
     /// A-contrario validation of each fitted line (ours, after LSD): a line
     /// is kept when log10 of its number of false alarms (the expected count
     /// of rectangles as well aligned in a structureless image of this size;
     /// see `src/vision/validate.rs`) is at most this. LSD's is 0.
     #[serde(default = "defaults::nfa_log10_max")]
-    pub nfa_log10_max: f64,
+    pub(crate) nfa_log10_max: f64,
     /// Refits of each region's line to its pixels within
     /// `inlier_distance_px` of the last fit (ours): a region grown round a
     /// bend or a corner then fits its main straight part, not the chord
     /// across the bend. 0: the single moment fit.
     #[serde(default = "defaults::refit_iterations")]
-    pub refit_iterations: u32,
+    pub(crate) refit_iterations: u32,
     /// See `refit_iterations`, pixels (the sensor's scale).
     #[serde(default = "defaults::inlier_distance_px")]
-    pub inlier_distance_px: f64,
+    pub(crate) inlier_distance_px: f64,
     /// Regrow wide regions by gradient-orientation coherence (ours, after
     /// LSD; `src/vision/edges/coherent.rs`): a region wider than
     /// `coherent_split_half_width_px` whose largest coherent part holds
@@ -171,7 +175,7 @@ pub struct EdgeThresholds {
     /// See `coherent_split`: half the width of the region's equivalent
     /// rectangle above which it is regrown, pixels.
     #[serde(default = "defaults::coherent_split_half_width_px")]
-    pub coherent_split_half_width_px: f64,
+    pub(crate) coherent_split_half_width_px: f64,
 }
 
 /// Post-processing of projected model lines (thesis V.A.1).
@@ -181,21 +185,21 @@ pub struct ModelLineThresholds {
     /// Model lines shorter than this are dropped, pixels.
     pub length_min_px: f64,
     /// Horizontal segments whose rows differ by less than this merge, pixels.
-    pub merge_row_limit_px: f64,
+    pub(crate) merge_row_limit_px: f64,
     /// ... when the next segment starts no more than this far past the end of the first
     /// (the thesis's `xlimit`, negative: a gap of up to 2 px), pixels.
-    pub merge_gap_limit_px: f64,
+    pub(crate) merge_gap_limit_px: f64,
     /// The horizon search looks at model lines within this angle either
     /// side of the principal point's column, degrees of view (the thesis:
     /// x in (200, 400), 100 px of 1205).
-    pub horizon_window_half_width_deg: f64,
+    pub(crate) horizon_window_half_width_deg: f64,
     /// The horizon when no model line crosses the centre window: the row of
     /// the floor at this range, metres (the thesis's `flooredge = 250.0`,
     /// counted from the bottom: 33 m from its camera).
-    pub horizon_default_range_m: f64,
+    pub(crate) horizon_default_range_m: f64,
     /// `horizon_window_half_width_deg` for this camera, pixels.
     #[serde(skip)]
-    pub horizon_window_half_width_px: f64,
+    pub(crate) horizon_window_half_width_px: f64,
     /// `horizon_default_range_m`'s row for this camera (top origin; the
     /// camera's horizon when it sees no floor that far).
     #[serde(skip)]
@@ -205,29 +209,29 @@ pub struct ModelLineThresholds {
 /// Elimination of image lines the model explains (thesis V.A.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MatchThresholds {
+pub(crate) struct MatchThresholds {
     /// pixdiff: largest distance between an image line and the model line it
     /// matches, degrees of view.
-    pub match_distance_deg: f64,
+    pub(crate) match_distance_deg: f64,
     /// `match_distance_deg` for this camera, pixels.
     #[serde(skip)]
-    pub match_distance_px: f64,
+    pub(crate) match_distance_px: f64,
     /// An image line within this angle of the plumb line through it (the
     /// image column for a level camera; see `vision::orient_to_plumb`) is
     /// vertical, degrees.
-    pub vertical_tolerance_deg: f64,
+    pub(crate) vertical_tolerance_deg: f64,
     /// An image line within this angle of horizontal is horizontal, degrees.
-    pub horizontal_tolerance_deg: f64,
+    pub(crate) horizontal_tolerance_deg: f64,
     /// A diagonal image line matches a model diagonal within this angle, degrees.
-    pub diagonal_tolerance_deg: f64,
+    pub(crate) diagonal_tolerance_deg: f64,
     /// Image lines this close to the left or right image border are
     /// dropped, degrees of view.
-    pub side_margin_deg: f64,
+    pub(crate) side_margin_deg: f64,
     /// `side_margin_deg` for this camera, pixels.
     #[serde(skip)]
-    pub side_margin_px: f64,
+    pub(crate) side_margin_px: f64,
     /// Image lines this close to the bottom border are dropped, pixels.
-    pub bottom_margin_px: f64,
+    pub(crate) bottom_margin_px: f64,
 }
 
 /// Obstacle isolation and measurement (thesis V.A.3, V.B).
@@ -240,58 +244,58 @@ pub struct ObstacleThresholds {
     /// height (the top of the robot) projects.
     pub robot_height_m: f64,
     /// A bottom or top line must reach within this angle of both sides, degrees of view.
-    pub side_tolerance_deg: f64,
+    pub(crate) side_tolerance_deg: f64,
     /// The top line must lie at least this far above the bottom line, degrees of view.
-    pub top_gap_min_deg: f64,
+    pub(crate) top_gap_min_deg: f64,
     /// The right side must lie at least this far right of the left side, degrees of view.
-    pub side_separation_min_deg: f64,
+    pub(crate) side_separation_min_deg: f64,
     /// `side_tolerance_deg` for this camera, pixels.
     #[serde(skip)]
-    pub side_tolerance_px: f64,
+    pub(crate) side_tolerance_px: f64,
     /// `top_gap_min_deg` for this camera, pixels.
     #[serde(skip)]
-    pub top_gap_min_px: f64,
+    pub(crate) top_gap_min_px: f64,
     /// `side_separation_min_deg` for this camera, pixels.
     #[serde(skip)]
-    pub side_separation_min_px: f64,
+    pub(crate) side_separation_min_px: f64,
     /// Obstacles farther than this are reported but flagged untrusted, metres.
     pub max_trusted_range_m: f64,
     /// Collinear vertical pieces join into one side when their columns differ
     /// by at most this, pixels ...
-    pub side_join_column_px: f64,
+    pub(crate) side_join_column_px: f64,
     /// ... and the gap between them is at most this share of the joined length.
-    pub side_join_gap_max: f64,
+    pub(crate) side_join_gap_max: f64,
     /// Two sides pair only if they share at least this share of the shorter one's rows.
-    pub side_overlap_min: f64,
+    pub(crate) side_overlap_min: f64,
     /// Each side must come down to within this share of the box's height of its base.
-    pub side_reach: f64,
+    pub(crate) side_reach: f64,
     /// The colour profile between two sides leaves out this many columns next to each, pixels.
-    pub profile_inset_px: f64,
+    pub(crate) profile_inset_px: f64,
     /// Rows averaged on each side of a candidate step in the profile.
-    pub profile_window_px: f64,
+    pub(crate) profile_window_px: f64,
     /// The weakest colour step (RGB distance of the row means) taken as a base or top, grey levels.
-    pub base_step_min: f64,
+    pub(crate) base_step_min: f64,
     /// A base must lie at least this far below the model's visible floor
     /// boundary (and a side reach at least this close to it), pixels.
-    pub floor_margin_px: f64,
+    pub(crate) floor_margin_px: f64,
     /// Boxes sharing a side whose bases there differ by at most this are one object's faces, pixels.
-    pub face_merge_px: f64,
+    pub(crate) face_merge_px: f64,
     /// Two boxes built on the same side line (a turned box's front and side
     /// faces, whose corner it is) are one object when their bases differ by
     /// at most this share of the taller one's height: the side face's base
     /// slants away, so `face_merge_px` is too tight for it.
     #[serde(default = "defaults::corner_base_share")]
-    pub corner_base_share: f64,
+    pub(crate) corner_base_share: f64,
     /// A box standing on another (its base within `face_merge_px`, or the
     /// profile window, of the other's top) is one object with it when they
     /// share at least this share of the narrower one's columns.
     #[serde(default = "defaults::stack_overlap_min")]
-    pub stack_overlap_min: f64,
+    pub(crate) stack_overlap_min: f64,
     /// ... and the upper one adds its height only when it is at least this
     /// many times `top_gap_min_px` tall; a thinner one is the lower box's own
     /// top face seen from above (the band between its back and front top edges).
     #[serde(default = "defaults::stacked_height_min_gaps")]
-    pub stacked_height_min_gaps: f64,
+    pub(crate) stacked_height_min_gaps: f64,
     /// Seen from above, a box shows its top face as a band under its top
     /// edge: the front top edge (the top of the front face, whose height is
     /// measured) is looked for within a share of the box's height below the
@@ -299,7 +303,7 @@ pub struct ObstacleThresholds {
     /// is the top face's for the flattest box looked for, this many times as
     /// deep as it is tall ...
     #[serde(default = "defaults::top_face_depth_ratio_max")]
-    pub top_face_depth_ratio_max: f64,
+    pub(crate) top_face_depth_ratio_max: f64,
     /// ... and as low as the smallest obstacle, metres, at the nearest floor
     /// the camera sees (its bottom row): from this camera's height and tilt.
     #[serde(default = "defaults::smallest_obstacle_height_m")]
@@ -310,40 +314,40 @@ pub struct ObstacleThresholds {
     /// keeps the frame from saying the way is clear). The margin is the
     /// height's measurement error, a top or a foot found a few rows off.
     #[serde(default = "defaults::low_obstacle_share")]
-    pub low_obstacle_share: f64,
+    pub(crate) low_obstacle_share: f64,
     /// The top face band's share for this camera (see above).
     #[serde(skip)]
-    pub top_face_band: f64,
+    pub(crate) top_face_band: f64,
     /// The rows of a face used to find a side's column in the frame leave out
     /// this share of the face's height at its top and at its base (clear of
     /// their blur; at least `profile_window_px`).
     #[serde(default = "defaults::face_rows_margin")]
-    pub face_rows_margin: f64,
+    pub(crate) face_rows_margin: f64,
     /// A base's slant (a face turned against the view) is measured under the
     /// two end parts of the face, split across into this many equal parts.
     #[serde(default = "defaults::base_slant_parts")]
-    pub base_slant_parts: u32,
+    pub(crate) base_slant_parts: u32,
     /// A side without a partner line has its partner searched in the frame:
     /// first the box's top and base, in a strip just inside the side (past
     /// `profile_inset_px`) this many times `profile_window_px` wide, at least
     /// `side_separation_min_px`.
     #[serde(default = "defaults::side_strip_windows")]
-    pub side_strip_windows: f64,
+    pub(crate) side_strip_windows: f64,
     /// A spanning horizontal image line within this many rows of a base or
     /// top found in the colour profile gives its row instead (a line fitted
     /// along the edge is more precise than the profile), pixels.
     #[serde(default = "defaults::line_snap_px")]
-    pub line_snap_px: f64,
+    pub(crate) line_snap_px: f64,
     /// Base hypotheses (`src/detect/base.rs`): a side is an edge along the
     /// face when its sharpest gradient there (the median over the face's
     /// rows of the largest central difference within 2 px of its column) is
     /// at least this, grey levels.
     #[serde(default = "defaults::side_edge_min")]
-    pub side_edge_min: f64,
+    pub(crate) side_edge_min: f64,
     /// ... and at least this many standard deviations of the frame's
     /// measured noise.
     #[serde(default = "defaults::side_edge_noise_multiple")]
-    pub side_edge_noise_multiple: f64,
+    pub(crate) side_edge_noise_multiple: f64,
     /// ... and a row is a foot only if, just below it, that gradient under at
     /// least one such side falls to at most `(1 + R) / 2` of its level along
     /// the face, `R` the floor's Fresnel reflectance at the angle the camera
@@ -351,62 +355,62 @@ pub struct ObstacleThresholds {
     /// their mirror image, at most `R` as strong, and the contact shadow's
     /// soft edge), and never more than this share.
     #[serde(default = "defaults::side_end_max")]
-    pub side_end_max: f64,
+    pub(crate) side_end_max: f64,
     /// A candidate foot within this of the model's floor boundary (or above
     /// it) under the face is the wall's foot, degrees of view.
     #[serde(default = "defaults::wall_foot_band_deg")]
-    pub wall_foot_band_deg: f64,
+    pub(crate) wall_foot_band_deg: f64,
     /// `wall_foot_band_deg` for this camera, pixels.
     #[serde(skip)]
-    pub wall_foot_band_px: f64,
+    pub(crate) wall_foot_band_px: f64,
     /// The floor's refractive index, for `R` (1.5: glazed tile, polished stone, vinyl).
     #[serde(default = "defaults::floor_refractive_index")]
-    pub floor_refractive_index: f64,
+    pub(crate) floor_refractive_index: f64,
     /// The rows "just below": this share of the height above the row, at
     /// least `profile_window_px` and at most `side_end_rows_max_px`.
     #[serde(default = "defaults::side_end_rows_share")]
-    pub side_end_rows_share: f64,
+    pub(crate) side_end_rows_share: f64,
     #[serde(default = "defaults::side_end_rows_max_px")]
-    pub side_end_rows_max_px: f64,
+    pub(crate) side_end_rows_max_px: f64,
     /// A foot runs from side to side: its step shows in the strips just inside
     /// each side, this share of the face's width (at least
     /// `profile_window_px`) ...
     #[serde(default = "defaults::edge_strip_share")]
-    pub edge_strip_share: f64,
+    pub(crate) edge_strip_share: f64,
     /// ... each at least this share of the step's strength across the face.
     #[serde(default = "defaults::edge_strip_step_share")]
-    pub edge_strip_step_share: f64,
+    pub(crate) edge_strip_step_share: f64,
     /// A near obstacle's side may be a line this close to vertical that
     /// reaches the image's bottom border, degrees (the line finder fits one
     /// line over a top face's receding edge and the vertical edge below it).
     #[serde(default = "defaults::near_side_max_deg")]
-    pub near_side_max_deg: f64,
+    pub(crate) near_side_max_deg: f64,
     /// An obstacle whose foot is out of view lies between this range (the
     /// nearest anything can be ahead of the camera: the robot's front) and
     /// the bottom row's: its lateral extent is what its columns span over
     /// those ranges, metres.
     #[serde(default = "defaults::near_range_min_m")]
-    pub near_range_min_m: f64,
+    pub(crate) near_range_min_m: f64,
     /// ... and both its sides are sharp edges: the median of their sharpest
     /// gradient over their contrast (a step blurred by a Gaussian of `s` px
     /// gives `erf(1 / (s sqrt 2))`) at least this share of the frame's own
     /// physical edges' (the vertical lines the model explains) ...
     #[serde(default = "defaults::near_side_sharpness_share")]
-    pub near_side_sharpness_share: f64,
+    pub(crate) near_side_sharpness_share: f64,
     /// ... and at least this; and each is a step, not shading: the contrast
     /// across the columns 3 to 6 px either side at least this share of that
     /// across the columns 9 to 14 px either side (an edge with flat shading
     /// on each hand gives about 1, a linear ramp of light 0.39 whatever thin
     /// seam runs along it).
     #[serde(default = "defaults::near_side_sharpness_min")]
-    pub near_side_sharpness_min: f64,
+    pub(crate) near_side_sharpness_min: f64,
     #[serde(default = "defaults::near_side_step_share_min")]
-    pub near_side_step_share_min: f64,
+    pub(crate) near_side_step_share_min: f64,
     /// A foot ends at the sides: a step that shows beyond both of them (in
     /// strips as wide, just outside) at least this share as strong is the
     /// edge of something wider, a nearer object's top or a line on the floor.
     #[serde(default = "defaults::outside_step_share")]
-    pub outside_step_share: f64,
+    pub(crate) outside_step_share: f64,
 }
 
 /// Avoidance (thesis VI).
@@ -414,92 +418,92 @@ pub struct ObstacleThresholds {
 #[serde(deny_unknown_fields)]
 pub struct AvoidanceThresholds {
     /// L: the least lateral clearance between the robot's path and an obstacle, metres.
-    pub clearance_m: f64,
+    pub(crate) clearance_m: f64,
     /// Case 3 ("the path bisects the obstacle"): the obstacle's centre lies
     /// within this share of its width of the path (the thesis gives no
     /// number). Only the case reported depends on it: every case gets the
     /// smallest shift that clears everything.
     #[serde(default = "defaults::bisect_share")]
-    pub bisect_share: f64,
+    pub(crate) bisect_share: f64,
 }
 
 /// Pose refinement against the model lines (ours; the thesis took the
 /// odometry pose as given). See [`crate::detect::refine`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RefinementThresholds {
+pub(crate) struct RefinementThresholds {
     /// Most Gauss-Newton iterations; each re-associates image lines with
     /// model lines first. Each costs microseconds, not a model view.
-    pub iterations: u32,
+    pub(crate) iterations: u32,
     /// Association gate at the first iteration: an image line pairs with a
     /// model line only if both its endpoints lie this close to the model
     /// line's (re-projected, infinite) line, degrees of view (a pose error
     /// moves the model in the view by an angle).
-    pub gate_start_deg: f64,
+    pub(crate) gate_start_deg: f64,
     /// The gate at the last iteration, degrees of view; it shrinks linearly
     /// in between, so early iterations can reach a far-off pose and late ones
     /// listen only to lines that really fit.
-    pub gate_end_deg: f64,
+    pub(crate) gate_end_deg: f64,
     /// `gate_start_deg` for this camera, pixels.
     #[serde(skip)]
-    pub gate_start_px: f64,
+    pub(crate) gate_start_px: f64,
     /// `gate_end_deg` for this camera, pixels.
     #[serde(skip)]
-    pub gate_end_px: f64,
+    pub(crate) gate_end_px: f64,
     /// Cauchy kernel scale, pixels: an endpoint residual `r` counts with
     /// weight `1 / (1 + (r / scale)^2)`, so a line this far off counts half.
     /// Also the pixel noise assumed when judging which pose components the
     /// lines constrain.
-    pub robust_scale_px: f64,
+    pub(crate) robust_scale_px: f64,
     /// Largest forward or lateral correction, metres.
-    pub max_position_m: f64,
+    pub(crate) max_position_m: f64,
     /// Largest heading correction, degrees.
-    pub max_heading_deg: f64,
+    pub(crate) max_heading_deg: f64,
     /// A forward or lateral component whose standard deviation (with
     /// `robust_scale_px` noise per endpoint) exceeds this is held at the
     /// given value: the lines do not constrain it, metres.
-    pub sigma_max_position_m: f64,
+    pub(crate) sigma_max_position_m: f64,
     /// The same for the heading, degrees.
-    pub sigma_max_heading_deg: f64,
+    pub(crate) sigma_max_heading_deg: f64,
     /// The coarse start: vertical lines vote for (heading, lateral) within
     /// this many degrees of the given heading ...
-    pub vote_heading_range_deg: f64,
+    pub(crate) vote_heading_range_deg: f64,
     /// ... and this many metres of the given position (both no further
     /// than the bounds; Gauss-Newton may go on to the bounds) ...
-    pub vote_lateral_range_m: f64,
+    pub(crate) vote_lateral_range_m: f64,
     /// ... in cells this many degrees wide ...
-    pub vote_heading_step_deg: f64,
+    pub(crate) vote_heading_step_deg: f64,
     /// ... and this many metres.
-    pub vote_lateral_step_m: f64,
+    pub(crate) vote_lateral_step_m: f64,
     /// A pair's vote in a cell falls from 1 (lines coincide at the cell's
     /// pose) to 0 at this distance apart, pixels.
-    pub vote_reach_px: f64,
+    pub(crate) vote_reach_px: f64,
     /// Gauss-Newton runs from this many of the highest vote peaks; the result
     /// that explains the image lines best (agreement) wins.
-    pub starts: u32,
+    pub(crate) starts: u32,
     /// Fewest associated image lines to correct the pose at all.
-    pub lines_min: u32,
+    pub(crate) lines_min: u32,
     /// Stop when a step moves the pose less than this, metres ...
-    pub converged_position_m: f64,
+    pub(crate) converged_position_m: f64,
     /// ... and less than this in heading, degrees.
-    pub converged_heading_deg: f64,
+    pub(crate) converged_heading_deg: f64,
     /// Width of the agreement kernel that decides whether the refined pose is
     /// kept (it must explain the image lines no worse than the given one), pixels.
-    pub agreement_sigma_px: f64,
+    pub(crate) agreement_sigma_px: f64,
     /// The refined pose is doubted (`detect` warns "is the pose right?") when
     /// there are at least this many vertical and horizontal image lines ...
     #[serde(default = "defaults::doubt_lines_min")]
-    pub doubt_lines_min: u32,
+    pub(crate) doubt_lines_min: u32,
     /// ... and the model explains a smaller share of them than this at the
     /// refined pose (its agreement over their number).
     #[serde(default = "defaults::doubt_explained_min")]
-    pub doubt_explained_min: f64,
+    pub(crate) doubt_explained_min: f64,
     /// A horizontal image line may lie only on a model line within this
     /// angle of horizontal in the image, degrees (agreement and the
     /// refinement's association; lines seen at a steeper slant are
     /// perspective views of edges that run away from the camera).
     #[serde(default = "defaults::flat_max_deg")]
-    pub flat_max_deg: f64,
+    pub(crate) flat_max_deg: f64,
 }
 
 /// The default of each field added after thresholds files were first
@@ -517,121 +521,121 @@ mod defaults {
         SHIPPED.get_or_init(Thresholds::shipped_file)
     }
 
-    pub fn region_direction_factor() -> f64 {
+    pub(crate) fn region_direction_factor() -> f64 {
         shipped().edges.region_direction_factor
     }
-    pub fn corner_base_share() -> f64 {
+    pub(crate) fn corner_base_share() -> f64 {
         shipped().obstacles.corner_base_share
     }
-    pub fn stack_overlap_min() -> f64 {
+    pub(crate) fn stack_overlap_min() -> f64 {
         shipped().obstacles.stack_overlap_min
     }
-    pub fn stacked_height_min_gaps() -> f64 {
+    pub(crate) fn stacked_height_min_gaps() -> f64 {
         shipped().obstacles.stacked_height_min_gaps
     }
-    pub fn face_rows_margin() -> f64 {
+    pub(crate) fn face_rows_margin() -> f64 {
         shipped().obstacles.face_rows_margin
     }
-    pub fn base_slant_parts() -> u32 {
+    pub(crate) fn base_slant_parts() -> u32 {
         shipped().obstacles.base_slant_parts
     }
-    pub fn side_strip_windows() -> f64 {
+    pub(crate) fn side_strip_windows() -> f64 {
         shipped().obstacles.side_strip_windows
     }
-    pub fn line_snap_px() -> f64 {
+    pub(crate) fn line_snap_px() -> f64 {
         shipped().obstacles.line_snap_px
     }
-    pub fn noise_multiple_min() -> f64 {
+    pub(crate) fn noise_multiple_min() -> f64 {
         shipped().edges.noise_multiple_min
     }
-    pub fn noise_multiple_low() -> f64 {
+    pub(crate) fn noise_multiple_low() -> f64 {
         shipped().edges.noise_multiple_low
     }
-    pub fn nfa_log10_max() -> f64 {
+    pub(crate) fn nfa_log10_max() -> f64 {
         shipped().edges.nfa_log10_max
     }
-    pub fn refit_iterations() -> u32 {
+    pub(crate) fn refit_iterations() -> u32 {
         shipped().edges.refit_iterations
     }
-    pub fn inlier_distance_px() -> f64 {
+    pub(crate) fn inlier_distance_px() -> f64 {
         shipped().edges.inlier_distance_px
     }
-    pub fn coherent_split() -> bool {
+    pub(crate) fn coherent_split() -> bool {
         shipped().edges.coherent_split
     }
-    pub fn coherent_split_half_width_px() -> f64 {
+    pub(crate) fn coherent_split_half_width_px() -> f64 {
         shipped().edges.coherent_split_half_width_px
     }
-    pub fn side_edge_noise_multiple() -> f64 {
+    pub(crate) fn side_edge_noise_multiple() -> f64 {
         shipped().obstacles.side_edge_noise_multiple
     }
-    pub fn noise_sigma_max() -> f64 {
+    pub(crate) fn noise_sigma_max() -> f64 {
         shipped().trust.noise_sigma_max
     }
-    pub fn side_edge_min() -> f64 {
+    pub(crate) fn side_edge_min() -> f64 {
         shipped().obstacles.side_edge_min
     }
-    pub fn floor_refractive_index() -> f64 {
+    pub(crate) fn floor_refractive_index() -> f64 {
         shipped().obstacles.floor_refractive_index
     }
-    pub fn side_end_max() -> f64 {
+    pub(crate) fn side_end_max() -> f64 {
         shipped().obstacles.side_end_max
     }
-    pub fn wall_foot_band_deg() -> f64 {
+    pub(crate) fn wall_foot_band_deg() -> f64 {
         shipped().obstacles.wall_foot_band_deg
     }
-    pub fn top_face_depth_ratio_max() -> f64 {
+    pub(crate) fn top_face_depth_ratio_max() -> f64 {
         shipped().obstacles.top_face_depth_ratio_max
     }
-    pub fn smallest_obstacle_height_m() -> f64 {
+    pub(crate) fn smallest_obstacle_height_m() -> f64 {
         shipped().obstacles.smallest_obstacle_height_m
     }
-    pub fn low_obstacle_share() -> f64 {
+    pub(crate) fn low_obstacle_share() -> f64 {
         shipped().obstacles.low_obstacle_share
     }
-    pub fn side_end_rows_share() -> f64 {
+    pub(crate) fn side_end_rows_share() -> f64 {
         shipped().obstacles.side_end_rows_share
     }
-    pub fn side_end_rows_max_px() -> f64 {
+    pub(crate) fn side_end_rows_max_px() -> f64 {
         shipped().obstacles.side_end_rows_max_px
     }
-    pub fn edge_strip_share() -> f64 {
+    pub(crate) fn edge_strip_share() -> f64 {
         shipped().obstacles.edge_strip_share
     }
-    pub fn near_side_max_deg() -> f64 {
+    pub(crate) fn near_side_max_deg() -> f64 {
         shipped().obstacles.near_side_max_deg
     }
-    pub fn near_side_sharpness_share() -> f64 {
+    pub(crate) fn near_side_sharpness_share() -> f64 {
         shipped().obstacles.near_side_sharpness_share
     }
-    pub fn near_side_sharpness_min() -> f64 {
+    pub(crate) fn near_side_sharpness_min() -> f64 {
         shipped().obstacles.near_side_sharpness_min
     }
-    pub fn near_side_step_share_min() -> f64 {
+    pub(crate) fn near_side_step_share_min() -> f64 {
         shipped().obstacles.near_side_step_share_min
     }
-    pub fn near_range_min_m() -> f64 {
+    pub(crate) fn near_range_min_m() -> f64 {
         shipped().obstacles.near_range_min_m
     }
-    pub fn outside_step_share() -> f64 {
+    pub(crate) fn outside_step_share() -> f64 {
         shipped().obstacles.outside_step_share
     }
-    pub fn edge_strip_step_share() -> f64 {
+    pub(crate) fn edge_strip_step_share() -> f64 {
         shipped().obstacles.edge_strip_step_share
     }
-    pub fn bisect_share() -> f64 {
+    pub(crate) fn bisect_share() -> f64 {
         shipped().avoidance.bisect_share
     }
-    pub fn doubt_lines_min() -> u32 {
+    pub(crate) fn doubt_lines_min() -> u32 {
         shipped().refinement.doubt_lines_min
     }
-    pub fn doubt_explained_min() -> f64 {
+    pub(crate) fn doubt_explained_min() -> f64 {
         shipped().refinement.doubt_explained_min
     }
-    pub fn flat_max_deg() -> f64 {
+    pub(crate) fn flat_max_deg() -> f64 {
         shipped().refinement.flat_max_deg
     }
-    pub fn map() -> super::MapThresholds {
+    pub(crate) fn map() -> super::MapThresholds {
         shipped().map.clone()
     }
 }
@@ -660,7 +664,7 @@ pub struct CameraFit {
 impl CameraFit {
     /// The camera sees no floor nearer than the trusted range: no frame
     /// can say anything of the path (every decision is `unknown`).
-    pub fn serves_nothing(&self, t: &Thresholds) -> bool {
+    pub(crate) fn serves_nothing(&self, t: &Thresholds) -> bool {
         self.floor_from_m
             .is_none_or(|r| r > t.obstacles.max_trusted_range_m)
     }
@@ -779,7 +783,7 @@ impl Thresholds {
 /// as the camera or taller (no top face in view), or a camera that sees no
 /// floor. Exact through the camera's projection of points on its forward
 /// axis (`row = cy + fy tan(atan((h - z) / r) - tilt)` without roll).
-pub fn top_face_share(camera: &Camera, height_m: f64, depth_ratio: f64) -> f64 {
+pub(crate) fn top_face_share(camera: &Camera, height_m: f64, depth_ratio: f64) -> f64 {
     let Some(r) = camera.range_from_row(camera.height as f64) else {
         return 0.0;
     };
@@ -842,7 +846,7 @@ const VIEW0: Bound = from(0.0, 89.0, "degrees of view [0..89]");
 
 impl Thresholds {
     /// Check every value lies in its meaningful range.
-    pub fn validate(&self) -> Vec<Issue> {
+    pub(crate) fn validate(&self) -> Vec<Issue> {
         let checks = [
             self.lines_and_matching_checks(),
             self.obstacle_outlines_checks(),
@@ -1347,79 +1351,79 @@ fn out_of_range(path: &str, v: f64, b: &Bound) -> Option<Issue> {
 /// whole section, or any field of it, out: the shipped values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CalibrationThresholds {
+pub(crate) struct CalibrationThresholds {
     /// Tilt errors searched, degrees either side of the camera file's tilt,
     /// before the fit (a tilt error moves the whole view up or down).
     #[serde(default = "calibration_defaults::tilt_search_deg")]
-    pub tilt_search_deg: f64,
+    pub(crate) tilt_search_deg: f64,
     /// Association gate of the first round, pixels: an image line pairs with
     /// a model line only if both its ends lie this close to it.
     #[serde(default = "calibration_defaults::gate_start_px")]
-    pub gate_start_px: f64,
+    pub(crate) gate_start_px: f64,
     /// The gate of the last round, pixels (the rounds narrow evenly).
     #[serde(default = "calibration_defaults::gate_end_px")]
-    pub gate_end_px: f64,
+    pub(crate) gate_end_px: f64,
     /// Association rounds, each followed by Gauss-Newton iterations.
     #[serde(default = "calibration_defaults::rounds")]
-    pub rounds: u32,
+    pub(crate) rounds: u32,
     /// Gauss-Newton (Levenberg-Marquardt) iterations per round.
     #[serde(default = "calibration_defaults::iterations")]
-    pub iterations: u32,
+    pub(crate) iterations: u32,
     /// Largest angle in the image between a paired image and model line, degrees.
     #[serde(default = "calibration_defaults::angle_max_deg")]
-    pub angle_max_deg: f64,
+    pub(crate) angle_max_deg: f64,
     /// Cauchy scale of a line end's residual, pixels: a line end this far
     /// off counts half.
     #[serde(default = "calibration_defaults::robust_scale_px")]
-    pub robust_scale_px: f64,
+    pub(crate) robust_scale_px: f64,
     /// The logged pose's error (one standard deviation) in position, metres:
     /// the prior on each frame's pose correction.
     #[serde(default = "calibration_defaults::pose_sigma_m")]
-    pub pose_sigma_m: f64,
+    pub(crate) pose_sigma_m: f64,
     /// The logged pose's heading error, degrees. The only thing that tells
     /// a yawed camera from a turned robot.
     #[serde(default = "calibration_defaults::pose_sigma_deg")]
-    pub pose_sigma_deg: f64,
+    pub(crate) pose_sigma_deg: f64,
     /// A frame whose residual is more than this multiple of the median
     /// frame's is an outlier: down-weighted by the square of the excess.
     #[serde(default = "calibration_defaults::outlier_factor")]
-    pub outlier_factor: f64,
+    pub(crate) outlier_factor: f64,
     /// A model edge whose image lines sit, on median over the frames, more
     /// than this multiple of the residuals' robust spread to one side of it
     /// is down-weighted (Cauchy's weight of the offset): the image shows it
     /// elsewhere than the model puts it.
     #[serde(default = "calibration_defaults::edge_factor")]
-    pub edge_factor: f64,
+    pub(crate) edge_factor: f64,
     /// Whether edges on the ceiling (where walls meet it, and lamps on it)
     /// take part. In an image they are shading edges between surfaces of
     /// one paint, or glare: they sit a pixel or two off their place, where
     /// the floor's and the walls' edges sit within a fraction of one.
     #[serde(default = "calibration_defaults::ceiling_edges")]
-    pub ceiling_edges: bool,
+    pub(crate) ceiling_edges: bool,
     /// Fewest image lines a frame must match to take part.
     #[serde(default = "calibration_defaults::lines_min")]
-    pub lines_min: u32,
+    pub(crate) lines_min: u32,
     /// Largest standard error of an angle (tilt, roll, yaw) that the frames
     /// still constrain, degrees; beyond it the file's value stands.
     #[serde(default = "calibration_defaults::sigma_max_deg")]
-    pub sigma_max_deg: f64,
+    pub(crate) sigma_max_deg: f64,
     /// Largest standard error of the height that the frames constrain, metres.
     #[serde(default = "calibration_defaults::sigma_max_height_m")]
-    pub sigma_max_height_m: f64,
+    pub(crate) sigma_max_height_m: f64,
     /// Most frames `run --check-camera` estimates from (spread over the run).
     #[serde(default = "calibration_defaults::check_frames_max")]
-    pub check_frames_max: u32,
+    pub(crate) check_frames_max: u32,
     /// `run --check-camera` warns when the run's tilt differs from the
     /// camera file's by more than this, degrees.
     #[serde(default = "calibration_defaults::check_tilt_deg")]
-    pub check_tilt_deg: f64,
+    pub(crate) check_tilt_deg: f64,
     /// ... and its roll by more than this, degrees.
     #[serde(default = "calibration_defaults::check_roll_deg")]
-    pub check_roll_deg: f64,
+    pub(crate) check_roll_deg: f64,
     /// `run --track-tilt` smooths the frames' tilts over this time,
     /// seconds (the Gaussian kernel's standard deviation).
     #[serde(default = "calibration_defaults::track_window_s")]
-    pub track_window_s: f64,
+    pub(crate) track_window_s: f64,
 }
 
 impl Default for CalibrationThresholds {
@@ -1439,7 +1443,7 @@ mod calibration_defaults {
         SHIPPED.get_or_init(|| super::Thresholds::yamabico().calibration)
     }
 
-    pub fn all() -> CalibrationThresholds {
+    pub(crate) fn all() -> CalibrationThresholds {
         shipped().clone()
     }
 
@@ -1476,7 +1480,7 @@ mod calibration_defaults {
 
 impl CalibrationThresholds {
     /// Every value in its meaningful range.
-    pub fn validate(&self) -> Vec<Issue> {
+    pub(crate) fn validate(&self) -> Vec<Issue> {
         const DEG: Bound = above(0.0, 45.0, "degrees (0..45]");
         let checks: [(&str, f64, Bound); 18] = [
             (

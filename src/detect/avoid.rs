@@ -38,26 +38,35 @@ pub struct LateralLimits {
     pub right_m: f64,
 }
 
+/// An obstacle's case among the thesis's five (chapter VI), by its edges `y_r < y_l` and the
+/// clearance L.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AvoidanceCase {
+    /// Wholly left of the path by more than L (`y_r >= L`): no change.
     ClearLeft,
+    /// Wholly right of the path by more than L (`y_l <= -L`): no change.
     ClearRight,
+    /// The path runs through its middle (`|centre| <= bisect_share * width`).
     Bisects,
+    /// It blocks the path but lies more to the left: passed on its right.
     ExtendsLeft,
+    /// It blocks the path but lies more to the right: passed on its left.
     ExtendsRight,
 }
 
 /// One obstacle's case and the shifts that would clear it alone.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleCase {
+    /// Which of the five cases.
     pub case: AvoidanceCase,
     /// Shift right that passes it on its right, metres (>= 0).
-    pub shift_right_m: f64,
+    pub(crate) shift_right_m: f64,
     /// Shift left that passes it on its left, metres (<= 0).
-    pub shift_left_m: f64,
+    pub(crate) shift_left_m: f64,
 }
 
+/// What the frame's obstacles call for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Decision {
@@ -74,7 +83,7 @@ pub enum Decision {
 
 impl Avoidance {
     /// No decision: the frame cannot be trusted, for `why`.
-    pub fn unknown(clearance_m: f64, why: &str) -> Avoidance {
+    pub(crate) fn unknown(clearance_m: f64, why: &str) -> Avoidance {
         Avoidance {
             clearance_m,
             cases: Vec::new(),
@@ -90,8 +99,10 @@ impl Avoidance {
 /// The avoidance outcome for one frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Avoidance {
-    pub clearance_m: f64,
+    pub(crate) clearance_m: f64,
+    /// Each avoided obstacle's case, in the order of `obstacles`.
     pub cases: Vec<ObstacleCase>,
+    /// What to do: no change, shift, no shift exists, or unknown.
     pub decision: Decision,
     /// The lateral shift of the path, metres, **left positive** (REP 103's
     /// y, like `lateral_*_m`): a controller adds it to its lateral offset
@@ -113,7 +124,7 @@ pub struct Avoidance {
 
 /// Classify one obstacle (lateral edges, left positive) against clearance
 /// `l`; `bisect_share` is [`AvoidanceThresholds::bisect_share`].
-pub fn case_of(
+pub(crate) fn case_of(
     lateral_left_m: f64,
     lateral_right_m: f64,
     l: f64,
@@ -221,7 +232,7 @@ pub fn avoid(
 /// positive) (VI.B): the local configuration is `(0, shift)`, in cm as MML
 /// takes it (MML's y is left positive too: the thesis's shift of 70.1 cm to
 /// the right is `def_configuration(0, -70.1, 0, 0, &local)`).
-pub fn mml_commands(shift_m: f64) -> Vec<String> {
+pub(crate) fn mml_commands(shift_m: f64) -> Vec<String> {
     let y_cm = shift_m * 100.0;
     // Avoid printing "-0.0".
     let y_cm = if y_cm == 0.0 { 0.0 } else { y_cm };
@@ -234,7 +245,7 @@ pub fn mml_commands(shift_m: f64) -> Vec<String> {
 
 /// The new path's configuration: `config o local` with `local = (0,
 /// shift, 0)` (left positive).
-pub fn new_path(robot: Pose2, shift_m: f64) -> Pose2 {
+pub(crate) fn new_path(robot: Pose2, shift_m: f64) -> Pose2 {
     robot.compose(&Pose2::new(0.0, shift_m, 0.0))
 }
 

@@ -279,6 +279,7 @@ fn mean(v: &[f64]) -> Option<f64> {
 pub struct BaseHypothesis {
     /// The step's row (top origin) and strength (grey levels).
     pub y: f64,
+    /// The step's strength, grey levels.
     pub strength: f64,
     /// How much of the sides' sharpest gradient remains just below the row
     /// (`None`: no side is an edge).
@@ -348,34 +349,34 @@ fn side_end_max(y: f64, camera: Option<&Camera>, t: &ObstacleThresholds) -> f64 
 
 /// What [`choose`] needs to test the hypotheses of one pair of sides.
 pub(crate) struct Face<'a> {
-    pub frame: &'a RgbImage,
+    pub(crate) frame: &'a RgbImage,
     /// The face's columns (the sides').
-    pub left: f64,
+    pub(crate) left: f64,
     /// The model's visible floor, for the wall's foot.
-    pub floor: Option<&'a FloorRegion>,
-    pub right: f64,
+    pub(crate) floor: Option<&'a FloorRegion>,
+    pub(crate) right: f64,
     /// The top row found.
-    pub top: f64,
+    pub(crate) top: f64,
     /// The sides' lowest ends, when both are image lines (which may run on
     /// into the reflection); `None` otherwise.
-    pub line_ends: Option<f64>,
-    pub edges: &'a SideEdges,
+    pub(crate) line_ends: Option<f64>,
+    pub(crate) edges: &'a SideEdges,
     /// For the range, hence the viewing angle, of a foot's row.
-    pub camera: Option<&'a Camera>,
+    pub(crate) camera: Option<&'a Camera>,
     /// Do the sides of a nearer object stand inside the face's columns from
     /// this row down (see `isolate::in_front`)? Its top is then the lowest
     /// row of the face in view, and `isolate` looks for the foot beside it.
-    pub nearer_top: &'a dyn Fn(f64) -> bool,
+    pub(crate) nearer_top: &'a dyn Fn(f64) -> bool,
 }
 
 /// What [`choose`] made of a pair's steps.
 pub(crate) struct BaseChoice {
     /// The foot's row and step strength.
-    pub pick: Option<(f64, f64)>,
+    pub(crate) pick: Option<(f64, f64)>,
     /// The pick passed every test (or is a nearer object's top); otherwise
     /// it is the fallback, for `isolate`'s consistency tests to judge.
-    pub consistent: bool,
-    pub hypotheses: Vec<BaseHypothesis>,
+    pub(crate) consistent: bool,
+    pub(crate) hypotheses: Vec<BaseHypothesis>,
 }
 
 /// The base among `steps` (rows and strengths, top to bottom, all within

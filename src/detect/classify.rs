@@ -40,23 +40,26 @@ pub enum Fate {
     /// Within the bottom margin.
     BottomMargin,
     /// Explained by model line number `model` (an index into the model lines given).
-    Matched { model: usize },
+    Matched {
+        /// The model line's index in the model view's lines.
+        model: usize,
+    },
 }
 
 /// An image line and its fate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClassifiedLine {
     #[serde(flatten)]
-    pub line: ImageLine,
+    pub(crate) line: ImageLine,
     #[serde(flatten)]
-    pub fate: Fate,
+    pub(crate) fate: Fate,
     /// False when the line lies wholly above what the robot's height can reach
     /// (kept for reports, ignored by obstacle isolation).
-    pub obstacle: bool,
+    pub(crate) obstacle: bool,
 }
 
 impl ClassifiedLine {
-    pub fn kept(&self) -> bool {
+    pub(crate) fn kept(&self) -> bool {
         self.fate == Fate::Kept
     }
 }

@@ -68,14 +68,14 @@ pub enum IsolationMethod {
 /// (indices into the classified lines) it was built from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PixelBox {
-    pub left: f64,
-    pub right: f64,
-    pub top: f64,
-    pub bottom: f64,
+    pub(crate) left: f64,
+    pub(crate) right: f64,
+    pub(crate) top: f64,
+    pub(crate) bottom: f64,
     /// The (first) line of each side; `None` for a side found in the frame's
     /// colour profile (or the image border) rather than as an image line.
-    pub left_line: Option<usize>,
-    pub right_line: Option<usize>,
+    pub(crate) left_line: Option<usize>,
+    pub(crate) right_line: Option<usize>,
     /// One side is the image border: the box runs on out of view, and only
     /// its visible extent is measured.
     pub partial: bool,
@@ -83,44 +83,44 @@ pub struct PixelBox {
     /// bottom is the image's bottom row, and the obstacle is nearer than
     /// the floor seen there.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub near: bool,
+    pub(crate) near: bool,
     /// The row first found as its foot was a nearer object's top (the sides
     /// of that object stand inside its columns): it stands behind that
     /// object, not on it, so the two are never one stack.
     #[serde(skip)]
-    pub behind: bool,
+    pub(crate) behind: bool,
     /// Its foot is a fallback ([`BaseEvidence::ColourStep`] only): no step
     /// between the sides passed every test of a foot, and the one taken does
     /// not even span the face (one side's strip lacks it). One of the sides
     /// is then likely not this object's: [`isolate`] looks for the other
     /// side in the frame, inside the outline, before keeping it.
     #[serde(skip)]
-    pub doubtful_foot: bool,
+    pub(crate) doubtful_foot: bool,
     /// The spanning horizontal line taken as the base or top, if one was.
-    pub bottom_line: Option<usize>,
-    pub top_line: Option<usize>,
+    pub(crate) bottom_line: Option<usize>,
+    pub(crate) top_line: Option<usize>,
     /// How the base was found.
-    pub base: BaseEvidence,
+    pub(crate) base: BaseEvidence,
     /// The base's row under the left and the right side, where the frame
     /// shows it: a face turned against the view has a slanted base, its
     /// nearer end lower in the image. Measured as the first colour step near
     /// `bottom` under each end third of the face, extrapolated to the sides.
     /// `None` for a partial box, a face too narrow to split, or no step.
-    pub base_at_sides: Option<[f64; 2]>,
+    pub(crate) base_at_sides: Option<[f64; 2]>,
     /// A turned box's other face, seen beside this (its front) face and
     /// sharing a side with it: three vertical edges of one box.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub side_face: Option<SideFace>,
+    pub(crate) side_face: Option<SideFace>,
 }
 
 /// The far end of a turned box's side face: the face beside the front face,
 /// from their shared corner edge out to this column.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SideFace {
+pub(crate) struct SideFace {
     /// The side face's outer edge, pixels.
-    pub column: f64,
+    pub(crate) column: f64,
     /// It lies right of the front face (else left).
-    pub right: bool,
+    pub(crate) right: bool,
 }
 
 /// Where a box's base row came from.
@@ -128,7 +128,10 @@ pub struct SideFace {
 #[serde(rename_all = "snake_case", tag = "from")]
 pub enum BaseEvidence {
     /// A colour step in the frame between the sides, of this strength (grey levels).
-    ColourStep { strength: f64 },
+    ColourStep {
+        /// The step's strength, grey levels.
+        strength: f64,
+    },
     /// A horizontal image line reaching both sides (the thesis's bottom line).
     SpanningLine,
     /// Below the image: both sides run down out of view, and no foot in
@@ -141,7 +144,8 @@ pub enum BaseEvidence {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Unranged {
     #[serde(flatten)]
-    pub pixel_box: PixelBox,
+    pub(crate) pixel_box: PixelBox,
+    /// Why it cannot be an obstacle on the floor.
     pub reason: UnrangedReason,
 }
 
@@ -198,20 +202,20 @@ struct Side {
 #[derive(Debug, Clone, Copy)]
 pub struct Evidence<'a> {
     /// The frame, for the base search; `None`: lines only (the thesis's way).
-    pub frame: Option<&'a RgbImage>,
+    pub(crate) frame: Option<&'a RgbImage>,
     /// Where the floor is visible; `None`: no floor test.
-    pub floor: Option<&'a FloorRegion>,
+    pub(crate) floor: Option<&'a FloorRegion>,
     /// The camera's horizon row: no floor at or above it.
-    pub horizon_row: f64,
+    pub(crate) horizon_row: f64,
     /// The camera, for the range of a row (the base hypotheses' viewing
     /// angle); `None`: no camera-dependent tests.
-    pub camera: Option<&'a crate::camera::Camera>,
+    pub(crate) camera: Option<&'a crate::camera::Camera>,
     /// How sharp this frame's physical edges are: the median sharpness
     /// (`base::edge_sharpness`) of the vertical image lines the model
     /// explains (door frames, wall corners: real edges, blurred only by the
     /// optics and the frame's own blur). `None`: measured by [`isolate`]
     /// from the lines when a frame is given.
-    pub edge_sharpness: Option<f64>,
+    pub(crate) edge_sharpness: Option<f64>,
 }
 
 /// One pairing of two sides that isolation tried, and what came of it
@@ -219,10 +223,13 @@ pub struct Evidence<'a> {
 /// in a report, which makes a missed box hard to read without this.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PairTrial {
+    /// How the two sides were found.
     pub search: PairSearch,
     /// The sides as paired (`None`: the partner searched for was not found).
     pub left: Option<SideSpan>,
+    /// The right side as paired (`None`: the partner searched for was not found).
     pub right: Option<SideSpan>,
+    /// What the pair gave (flattened: `outcome` and its field).
     #[serde(flatten)]
     pub outcome: PairOutcome,
     /// Every candidate foot tested between the two sides, top to bottom
@@ -240,14 +247,18 @@ pub enum PairSearch {
     /// A side's partner searched in the frame on its right, or on its left
     /// (the side had none among the lines, or one on one hand only).
     FrameRight,
+    /// A side's partner searched in the frame on its left.
     FrameLeft,
 }
 
 /// A side's column and rows, pixels (top-left origin).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SideSpan {
+    /// The side's column, pixels from the left edge.
     pub x: f64,
+    /// Its top row, pixels from the top edge.
     pub top: f64,
+    /// Its bottom row, pixels from the top edge.
     pub bottom: f64,
     /// The image border, standing for a side out of view.
     pub border: bool,
@@ -270,20 +281,33 @@ impl SideSpan {
 pub enum PairOutcome {
     /// An outline (before the faces of one object merge, and before it is
     /// measured, which may still put it beyond the trusted range).
-    Outline { outline: PixelRect },
+    Outline {
+        /// The outline's rectangle.
+        outline: PixelRect,
+    },
     /// An outline that is no consistent obstacle (listed in `unranged`
     /// unless a box found covers it).
-    Unranged { reason: UnrangedReason },
+    Unranged {
+        /// Why it is no consistent obstacle.
+        reason: UnrangedReason,
+    },
     /// No outline.
-    Rejected { why: PairRejection },
+    Rejected {
+        /// Why the sides outline no box.
+        why: PairRejection,
+    },
 }
 
 /// An image rectangle, pixels (top-left origin).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PixelRect {
+    /// Left column, pixels from the image's left edge.
     pub left: f64,
+    /// Right column, pixels from the image's left edge.
     pub right: f64,
+    /// Top row, pixels from the image's top edge.
     pub top: f64,
+    /// Bottom row, pixels from the image's top edge.
     pub bottom: f64,
 }
 

@@ -22,17 +22,20 @@ use crate::thresholds::ObstacleThresholds;
 pub struct Obstacle {
     /// Along the floor from the camera to the obstacle's base, metres.
     pub range_m: f64,
+    /// Width of the front face, metres.
     pub width_m: f64,
+    /// Height above the floor, metres.
     pub height_m: f64,
     /// Lateral positions of the left and right edges in the robot frame
     /// (REP 103: y left positive), metres.
     pub lateral_left_m: f64,
+    /// Lateral position of the right edge, robot frame (y left positive), metres.
     pub lateral_right_m: f64,
     /// Pixel box, top-left origin.
-    pub left: f64,
-    pub right: f64,
-    pub top: f64,
-    pub bottom: f64,
+    pub(crate) left: f64,
+    pub(crate) right: f64,
+    pub(crate) top: f64,
+    pub(crate) bottom: f64,
     /// Farther than `max_trusted_range_m`: reported, but its numbers are rough.
     pub beyond_trusted_range: bool,
     /// Its foot is out of view below the image: `range_m`, `width_m` and

@@ -47,7 +47,9 @@ pub use measure::{Obstacle, measure};
 /// What [`detect`] needs besides the lines.
 #[derive(Debug, Clone, Copy)]
 pub struct DetectParams<'a> {
+    /// The camera the frame was taken with.
     pub camera: &'a Camera,
+    /// The thresholds, in that camera's pixels.
     pub thresholds: &'a Thresholds,
     /// The floor-wall horizon row (top origin), from the model view
     /// ([`crate::view::ModelView::horizon_row`]): the thesis's filter, used
@@ -57,6 +59,7 @@ pub struct DetectParams<'a> {
     pub floor: Option<&'a FloorRegion>,
     /// The frame, for the model-guided base search; `None`: lines only.
     pub frame: Option<&'a RgbImage>,
+    /// How obstacles are isolated: at most one object, or any number.
     pub method: IsolationMethod,
     /// The robot's pose in its global frame (metres, radians), for the new path.
     pub robot_pose: Option<Pose2>,
@@ -70,15 +73,17 @@ pub struct DetectParams<'a> {
 /// of the `detect` command's JSON).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Detections {
-    pub horizon_row: f64,
-    pub robot_height_row: f64,
+    pub(crate) horizon_row: f64,
+    pub(crate) robot_height_row: f64,
     /// Every image line with what became of it.
     pub image_lines: Vec<ClassifiedLine>,
+    /// The obstacles ranged and sized that avoidance acts on.
     pub obstacles: Vec<Obstacle>,
     /// Obstacles measured but not avoided, with the reason.
     pub not_avoided: Vec<NotAvoided>,
     /// Outlined boxes that are not consistent obstacles on the floor, with the reason.
     pub unranged: Vec<Unranged>,
+    /// The avoidance outcome (flattened: `decision`, `shift_m`, `message`, `mml`, ...).
     #[serde(flatten)]
     pub avoidance: Avoidance,
     /// With [`DetectParams::explain`]: every pair of sides isolation tried,
@@ -91,11 +96,14 @@ pub struct Detections {
 /// An obstacle that was measured but is left out of avoidance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NotAvoided {
+    /// The obstacle as measured (flattened).
     #[serde(flatten)]
     pub obstacle: Obstacle,
+    /// Why it is not avoided.
     pub reason: NotAvoidedReason,
 }
 
+/// Why a measured obstacle is left out of avoidance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NotAvoidedReason {
@@ -312,7 +320,7 @@ fn in_band(left_m: f64, right_m: f64, band_m: f64) -> bool {
 /// columns, over every range from the image's bottom row (a foot out of
 /// view makes a `near` box instead) out to that one, reach into the band
 /// of `clearance_m` either side of the robot's centre line.
-pub fn unranged_in_path(u: &Unranged, camera: &Camera, t: &Thresholds) -> bool {
+pub(crate) fn unranged_in_path(u: &Unranged, camera: &Camera, t: &Thresholds) -> bool {
     if !matches!(
         u.reason,
         UnrangedReason::BaseHidden | UnrangedReason::SidesPastBase | UnrangedReason::NoHeight
@@ -351,25 +359,25 @@ pub(crate) mod testutil {
     use crate::view::{EdgeKind, LineSource, ModelLine, Pixel};
     use crate::vision::{ImageLine, Orientation};
 
-    pub use crate::camera::tests::yamabico;
+    pub(crate) use crate::camera::tests::yamabico;
 
     /// The image column of the floor point `lateral_m` left of the optical
     /// axis at forward distance `range_m`, for a camera without roll or yaw:
     /// the ray through it meets the floor farther out than the similar
     /// triangles say by `cos(tilt) + (h / r) sin(tilt)`.
-    pub fn column(cam: &crate::camera::Camera, lateral_m: f64, range_m: f64) -> f64 {
+    pub(crate) fn column(cam: &crate::camera::Camera, lateral_m: f64, range_m: f64) -> f64 {
         let k = cam.tilt_down.cos() + cam.height_m / range_m * cam.tilt_down.sin();
         cam.cx - lateral_m * cam.fx / (range_m * k)
     }
 
     /// The image row of a point `height_m` above the floor at forward
     /// distance `range_m` (on the optical axis's vertical plane).
-    pub fn row_of(cam: &crate::camera::Camera, range_m: f64, height_m: f64) -> f64 {
+    pub(crate) fn row_of(cam: &crate::camera::Camera, range_m: f64, height_m: f64) -> f64 {
         cam.cy + cam.fy * (((cam.height_m - height_m) / range_m).atan() - cam.tilt_down).tan()
     }
 
     /// A box from two side lines (0 and 1) with a spanning base line.
-    pub fn pixel_box(left: f64, right: f64, top: f64, bottom: f64) -> super::PixelBox {
+    pub(crate) fn pixel_box(left: f64, right: f64, top: f64, bottom: f64) -> super::PixelBox {
         super::PixelBox {
             left,
             right,
@@ -390,7 +398,7 @@ pub(crate) mod testutil {
     }
 
     /// An image line from (x1, y1) to (x2, y2), orientation from its angle.
-    pub fn line(x1: f64, y1: f64, x2: f64, y2: f64) -> ImageLine {
+    pub(crate) fn line(x1: f64, y1: f64, x2: f64, y2: f64) -> ImageLine {
         let (dx, dy) = (x2 - x1, y2 - y1);
         // Normal in the thesis's sense (y up), wrapped to (-pi/2, pi/2].
         let mut phi = (-dy).atan2(dx) + std::f64::consts::FRAC_PI_2;
@@ -419,7 +427,7 @@ pub(crate) mod testutil {
         }
     }
 
-    pub fn model(x1: f64, y1: f64, x2: f64, y2: f64, vertical: bool) -> ModelLine {
+    pub(crate) fn model(x1: f64, y1: f64, x2: f64, y2: f64, vertical: bool) -> ModelLine {
         let len = ((x2 - x1).powi(2) + (y2 - y1).powi(2)).sqrt();
         ModelLine {
             p1: Pixel { x: x1, y: y1 },
@@ -443,7 +451,7 @@ pub(crate) mod testutil {
     }
 
     /// The four edges of a box seen face-on: columns left..right, rows top..bottom.
-    pub fn box_lines(left: f64, right: f64, top: f64, bottom: f64) -> Vec<ImageLine> {
+    pub(crate) fn box_lines(left: f64, right: f64, top: f64, bottom: f64) -> Vec<ImageLine> {
         vec![
             line(left, top, left, bottom),
             line(right, top, right, bottom),

@@ -19,7 +19,13 @@ use image::RgbImage;
 
 /// Mean colour of each row `y0 .. y1` over columns `x0 .. x1` (clamped to
 /// the frame), as `[r, g, b]` in grey levels. Empty when the span is empty.
-pub fn row_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -> Vec<[f64; 3]> {
+pub(crate) fn row_means(
+    frame: &RgbImage,
+    x0: usize,
+    x1: usize,
+    y0: usize,
+    y1: usize,
+) -> Vec<[f64; 3]> {
     let (w, h) = (frame.width() as usize, frame.height() as usize);
     let (x1, y1) = (x1.min(w), y1.min(h));
     if x0 >= x1 || y0 >= y1 {
@@ -146,7 +152,13 @@ const CHANNEL_MASKS: [[[u8; 16]; 3]; 3] = {
 };
 
 /// Mean colour of each column `x0 .. x1` over rows `y0 .. y1` (clamped).
-pub fn column_means(frame: &RgbImage, x0: usize, x1: usize, y0: usize, y1: usize) -> Vec<[f64; 3]> {
+pub(crate) fn column_means(
+    frame: &RgbImage,
+    x0: usize,
+    x1: usize,
+    y0: usize,
+    y1: usize,
+) -> Vec<[f64; 3]> {
     let (w, h) = (frame.width() as usize, frame.height() as usize);
     let (x1, y1) = (x1.min(w), y1.min(h));
     if x0 >= x1 || y0 >= y1 {
@@ -189,13 +201,13 @@ const U16_ROWS: usize = (u16::MAX / u8::MAX as u16) as usize + 1;
 
 /// A colour step in a profile.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Step {
+pub(crate) struct Step {
     /// Where it lies, in profile coordinates (between samples `k - 1` and
     /// `k` is `k`), refined to a fraction of a sample.
-    pub at: f64,
+    pub(crate) at: f64,
     /// Euclidean RGB distance between the means of the `window` samples
     /// before and after it, grey levels.
-    pub strength: f64,
+    pub(crate) strength: f64,
 }
 
 /// Strength of the step at every boundary `k` in `window ..= len - window`
@@ -333,21 +345,26 @@ impl Rows {
 }
 
 #[cfg(test)]
-pub fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
+pub(crate) fn step_strengths(profile: &[[f64; 3]], window: usize) -> Vec<f64> {
     Steps::new(profile, window).strength
 }
 
 /// The strongest step at a boundary in `lo ..= hi` (profile coordinates),
 /// if any boundary there can be measured ([`Steps::strongest`]).
 #[cfg(test)]
-pub fn strongest_step(profile: &[[f64; 3]], window: usize, lo: usize, hi: usize) -> Option<Step> {
+pub(crate) fn strongest_step(
+    profile: &[[f64; 3]],
+    window: usize,
+    lo: usize,
+    hi: usize,
+) -> Option<Step> {
     Steps::new(profile, window).strongest(lo, hi)
 }
 
 /// A profile's raw steps and step strengths ([`step_strengths`]), computed
 /// once for the several searches a box makes over the same profile.
 #[derive(Debug, Clone)]
-pub struct Steps {
+pub(crate) struct Steps {
     window: usize,
     /// Samples in the profile.
     len: usize,
@@ -358,7 +375,7 @@ pub struct Steps {
 }
 
 impl Steps {
-    pub fn new(profile: &[[f64; 3]], window: usize) -> Steps {
+    pub(crate) fn new(profile: &[[f64; 3]], window: usize) -> Steps {
         let w = window.max(1);
         let raw = raw_steps(profile, w);
         let n = raw.len();
@@ -380,14 +397,14 @@ impl Steps {
     }
 
     /// The strength of every measurable boundary, boundary `k` at index `k - window`.
-    pub fn strengths(&self) -> &[f64] {
+    pub(crate) fn strengths(&self) -> &[f64] {
         &self.strength
     }
 
     /// The strongest step at a boundary in `lo ..= hi` (profile
     /// coordinates), if any boundary there can be measured. The position is
     /// refined by a parabola through the peak and its neighbours.
-    pub fn strongest(&self, lo: usize, hi: usize) -> Option<Step> {
+    pub(crate) fn strongest(&self, lo: usize, hi: usize) -> Option<Step> {
         let (s, raw, window, len) = (&self.strength, &self.raw, self.window, self.len);
         let first = lo.max(window);
         let last = hi.min(len.saturating_sub(window));

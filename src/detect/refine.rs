@@ -2,7 +2,7 @@
 //!
 //! The thesis names odometry error as its main concern: a pose off by 2 cm
 //! and 0.3 deg moves far model lines by several pixels, and unexplained
-//! model-world mismatch turns into phantom obstacles. [`solve`] corrects the
+//! model-world mismatch turns into phantom obstacles. `solve` corrects the
 //! pose by iterative least squares, with no further model views: the model
 //! view is made once, its lines' 3-D endpoints are re-projected for a pose
 //! offset ([`Reprojector`], holding visibility fixed). Vertical image lines
@@ -14,7 +14,7 @@
 //! (forward, left, heading) by Gauss-Newton, re-associating each iteration
 //! (ICP style) with a shrinking gate. A component the lines do not
 //! constrain (forward, down a hall) is held at the given value. The run
-//! whose result explains the image lines best ([`agreement`]) wins, and the
+//! whose result explains the image lines best (`agreement`) wins, and the
 //! pipeline keeps it only if it scores no worse than the given pose
 //! ([`crate::pipeline::refine_pose`]).
 
@@ -33,7 +33,7 @@ use crate::vision::{ImageLine, Orientation};
 /// are few, and their offsets mix position with angle.
 /// Horizontal image lines pair only with model lines within `flat_max_deg`
 /// of horizontal in the image (`refinement.flat_max_deg`).
-pub fn agreement(
+pub(crate) fn agreement(
     image: &[ImageLine],
     model: &[ModelLine],
     sigma_px: f64,
@@ -124,6 +124,8 @@ fn flat_tangent(flat_max_deg: f64) -> f64 {
     flat_max_deg.to_radians().tan()
 }
 
+/// Projects robot-frame points into the camera's ideal image from a pose offset, for pose
+/// refinement (built once per camera).
 #[derive(Debug, Clone)]
 pub struct Reprojector {
     robot_to_optical: Matrix3<f64>,
@@ -137,6 +139,7 @@ pub struct Reprojector {
 }
 
 impl Reprojector {
+    /// The projector of `camera`'s mounting and intrinsics.
     pub fn new(camera: &Camera) -> Reprojector {
         Reprojector {
             robot_to_optical: camera.robot_to_optical(),
@@ -153,7 +156,7 @@ impl Reprojector {
     /// composed with `off` (forward, left in metres and heading in radians,
     /// in the view pose's own frame, as [`Pose2::compose`] takes it). `None`
     /// when the point falls nearer than the near clip plane.
-    pub fn pixel(&self, p: &Point3<f64>, off: Pose2) -> Option<Pixel> {
+    pub(crate) fn pixel(&self, p: &Point3<f64>, off: Pose2) -> Option<Pixel> {
         // A fixed point in the moved robot's frame: R(-theta) (p - t).
         let (s, c) = off.theta.sin_cos();
         let (x, y) = (p.x - off.x, p.y - off.y);
@@ -173,22 +176,22 @@ impl Reprojector {
 
 /// What [`solve`] found: the correction and how it got there.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Solution {
+pub(crate) struct Solution {
     /// The correction in the view pose's own frame (forward, left, heading).
-    pub offset: Pose2,
+    pub(crate) offset: Pose2,
     /// Gauss-Newton iterations run.
-    pub iterations: u32,
+    pub(crate) iterations: u32,
     /// Image lines associated with a model line at the last iteration.
-    pub lines_matched: usize,
+    pub(crate) lines_matched: usize,
     /// Components (forward, lateral, heading) held at the given value
     /// because the associated lines did not constrain them.
-    pub held: [bool; 3],
+    pub(crate) held: [bool; 3],
     /// What the lines say about the correction, at the last iteration: the
     /// Cauchy-weighted normal matrix over the residuals' variance (the
     /// weighted squared residuals over the degrees of freedom), the inverse
     /// of the correction's covariance in (forward m, left m, heading rad).
     /// Zero where no iteration ran; held components' rows mean nothing.
-    pub information: Matrix3<f64>,
+    pub(crate) information: Matrix3<f64>,
 }
 
 impl Solution {
@@ -227,7 +230,7 @@ fn line_frame(a: Pixel, b: Pixel) -> Option<(f64, f64, f64)> {
 /// Correct the pose of the view whose lines are `model` so that they explain
 /// the vertical and horizontal `image` lines best (see the module comment).
 /// Deterministic: fixed order, first of equals, no randomness.
-pub fn solve(
+pub(crate) fn solve(
     image: &[ImageLine],
     model: &[ModelLine],
     camera: &Camera,

@@ -189,7 +189,7 @@ mod correction_fields {
 }
 
 /// Correct `given` so the model lines explain `lines` best
-/// ([`crate::detect::refine::solve`]: one model view, its 3-D line ends
+/// (`crate::detect::refine::solve`: one model view, its 3-D line ends
 /// re-projected analytically, Gauss-Newton with re-association), then make
 /// the model view at the corrected pose. The correction is kept only if its
 /// agreement with the image lines is no worse than the given pose's;
