@@ -412,7 +412,7 @@ fn prepare(s: &Setup<'_>, o: &Observation) -> Result<FrameProblem, String> {
     // The view is made at the refined pose; the logged pose is where the
     // correction came from, seen from there.
     let off = if refinement.accepted {
-        refinement.correction.through_degrees()
+        refinement.correction
     } else {
         Pose2::IDENTITY
     };

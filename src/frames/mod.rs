@@ -151,15 +151,6 @@ impl Pose2 {
         self.theta.to_degrees()
     }
 
-    /// The pose with its heading rounded as the degree form rounds it
-    /// (`theta.to_degrees().to_radians()`): what the map, calibration and
-    /// the annotated log take of a frame's reported pose (they read it in
-    /// degrees before reports kept radians inside, and keep its last digits
-    /// so their outputs stay byte-identical).
-    pub(crate) fn through_degrees(&self) -> Pose2 {
-        Pose2::from_deg(self.x, self.y, self.theta_deg())
-    }
-
     /// The thesis's compose, `q = q0 o q1` (chapter IV.A.3): `q1` is given in the
     /// local frame of `q0`; the result is `q1` in `q0`'s parent frame.
     pub fn compose(&self, q1: &Pose2) -> Pose2 {
@@ -627,15 +618,6 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("unknown field `theta`"), "{e}");
-    }
-
-    #[test]
-    fn through_degrees_rounds_the_heading_as_the_degree_form_does() {
-        let p = Pose2::new(1.0, 2.0, 0.1);
-        let q = p.through_degrees();
-        assert_eq!((q.x, q.y), (1.0, 2.0));
-        assert_eq!(q.theta, 0.1_f64.to_degrees().to_radians());
-        assert!((q.theta - p.theta).abs() <= 2.0 * f64::EPSILON * 0.1);
     }
 
     #[test]

@@ -72,7 +72,7 @@ impl Sighting {
 /// the refined one where refinement was accepted, else the logged one.
 pub(crate) fn pose_used(logged: Pose2, refinement: Option<&Refinement>) -> Pose2 {
     match refinement {
-        Some(r) if r.accepted => r.robot_pose.through_degrees(),
+        Some(r) if r.accepted => r.robot_pose,
         _ => logged,
     }
 }
@@ -92,11 +92,7 @@ pub fn pose_covariance(refinement: Option<&Refinement>, t: &MapThresholds) -> Ma
             pose_covariance_of(
                 &r.information,
                 held,
-                [
-                    r.correction.x,
-                    r.correction.y,
-                    r.correction.through_degrees().theta,
-                ],
+                [r.correction.x, r.correction.y, r.correction.theta],
                 t,
             )
         }

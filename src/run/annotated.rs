@@ -904,7 +904,7 @@ impl Annotator {
             Some(r) if r.accepted => r.robot_pose,
             _ => p.robot_pose,
         };
-        let theta = used.through_degrees().theta;
+        let theta = used.theta;
         let pose = fg::Pose {
             position: Some(fg::Vector3 {
                 x: used.x,

@@ -796,7 +796,7 @@ impl FrameContext<'_> {
         use crate::map::{Tracked, near_hull, pose_covariance, pose_used, sighting};
         let t = self.setup.thresholds;
         let cam = self.setup.camera;
-        let pose = pose_used(logged.through_degrees(), refinement);
+        let pose = pose_used(logged, refinement);
         let cov = pose_covariance(refinement, &t.map);
         let observe = |o: &crate::detect::Obstacle| {
             (
