@@ -171,7 +171,7 @@ fn matching_model(l: &ImageLine, models: &[ModelLine], tol: f64, angle_tol: f64)
 
 /// Is `q` within `tol` of the model segment's line, and between its ends
 /// (with `tol` of slack at each end)?
-fn lies_along(q: Pixel, md: &ModelLine, tol: f64) -> bool {
+pub(super) fn lies_along(q: Pixel, md: &ModelLine, tol: f64) -> bool {
     let (dx, dy) = (md.p2.x - md.p1.x, md.p2.y - md.p1.y);
     let len = (dx * dx + dy * dy).sqrt();
     if len.is_nan() || len <= 1e-9 {

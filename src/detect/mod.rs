@@ -259,16 +259,17 @@ fn on_model_face(o: &Obstacle, model_lines: &[ModelLine], t: &Thresholds) -> boo
     }
     let margin = t.obstacles.face_rows_margin * height;
     let rows = [o.top + margin, o.bottom - margin];
-    let tol = t.matching.match_distance_px;
+    // Explained as `classify` explains a line's ends: within the match
+    // distance of a vertical model segment.
     let along = |col: f64| {
         model_lines.iter().any(|m| {
-            let (a, b) = (m.p1, m.p2);
-            let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
             m.vertical
-                && hi - lo > 0.0
                 && rows.iter().all(|&y| {
-                    let x = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
-                    (lo..=hi).contains(&y) && (x - col).abs() < tol
+                    classify::lies_along(
+                        crate::Pixel { x: col, y },
+                        m,
+                        t.matching.match_distance_px,
+                    )
                 })
         })
     };
