@@ -266,7 +266,7 @@ fn on_model_face(o: &Obstacle, model_lines: &[ModelLine], t: &Thresholds) -> boo
             m.vertical
                 && rows.iter().all(|&y| {
                     classify::lies_along(
-                        crate::Pixel { x: col, y },
+                        crate::pixel::Pixel { x: col, y },
                         m,
                         t.matching.match_distance_px,
                     )
