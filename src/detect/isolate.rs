@@ -1332,26 +1332,33 @@ fn other_side(
     };
     let rows_from = |y0: f64| Rows::new(frame, a, b, y0, side.bottom + t.side_tolerance_px, t);
     let at_line = rows_from(side.top - t.side_tolerance_px)?;
-    let (rows, top) = match at_line.top_at(side.piece_tops.iter().copied(), f64::INFINITY, t) {
-        Some(top) => (at_line, top),
-        None => {
-            if side.top <= horizon_row || oa < 0.0 || ob > width || !background_changes() {
-                return None;
-            }
-            let rows = rows_from(side.top - t.side_tolerance_px - reach)?;
-            let (top, _) = *rows
-                .steps(side.top - reach, side.top, t.base_step_min)
-                .last()?;
-            (rows, top)
+    let tops = at_line.tops(side.piece_tops.iter().copied(), f64::INFINITY, t);
+    let (rows, tops) = if tops.is_empty() {
+        if side.top <= horizon_row || oa < 0.0 || ob > width || !background_changes() {
+            return None;
         }
+        let rows = rows_from(side.top - t.side_tolerance_px - reach)?;
+        let (top, _) = *rows
+            .steps(side.top - reach, side.top, t.base_step_min)
+            .last()?;
+        (rows, vec![top])
+    } else {
+        (at_line, tops)
     };
     // Past the top face's band (`top_face_band` of the side's height, as in
     // `complete`): its front edge is no base.
-    let (base, _) = rows.first(
-        top + t.top_gap_min_px.max(t.top_face_band * (side.bottom - top)),
-        side.bottom + t.side_tolerance_px,
-        t.base_step_min,
-    )?;
+    let base_under = |top: f64| {
+        rows.first(
+            top + t.top_gap_min_px.max(t.top_face_band * (side.bottom - top)),
+            side.bottom + t.side_tolerance_px,
+            t.base_step_min,
+        )
+        .map(|(base, _)| (top, base))
+    };
+    // Each piece top with a step, lowest first, as `face_rows` tries them: a
+    // piece may begin at the face's foot (the edge of its reflection, where
+    // the line finder broke the side), and no base lies under that one.
+    let (top, base) = tops.iter().find_map(|&top| base_under(top))?;
     // The face's rows, clear of the top's and the base's blur.
     let margin = (t.face_rows_margin * (base - top)).max(t.profile_window_px);
     let (y0, y1) = ((top + margin).ceil(), (base - margin).floor());
@@ -2425,6 +2432,44 @@ mod tests {
             image::Rgb(if face { [60, 36, 34] } else { [150, 146, 138] })
         });
         assert!(other_side(&plain, &side, 1.0, 50.0, &t).is_none());
+    }
+
+    #[test]
+    fn a_side_broken_at_the_foot_is_followed_from_the_face_top() {
+        // A face (rows 100-200, columns 100-160) over its reflection, which
+        // fades into the pale floor by row 240. The line finder broke its left
+        // side at the foot: one piece along the face (from row 100), one
+        // along the reflection (from row 200). The lower piece's top is a
+        // colour step too (the foot), but no base lies under it; the face's
+        // own top, the higher piece's, has the foot under it.
+        let frame = RgbImage::from_fn(320, 260, |x, y| {
+            let cols = (100..160).contains(&x);
+            image::Rgb(if cols && (100..200).contains(&y) {
+                [110, 80, 50]
+            } else if cols && (200..240).contains(&y) {
+                // Fading into the floor: no step at its lower end.
+                let f = (y - 200) as f64 / 40.0;
+                let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+                [mix(95.0, 150.0), mix(88.0, 146.0), mix(80.0, 138.0)]
+            } else {
+                [150, 146, 138]
+            })
+        });
+        let side = Side {
+            x: 100.0,
+            top: 100.0,
+            bottom: 240.0,
+            lines: vec![0, 1],
+            piece_tops: vec![100.0, 200.0],
+            border: false,
+            to_bottom: false,
+            slanted: false,
+        };
+        let t = t();
+        let other = other_side(&frame, &side, 1.0, 50.0, &t).expect("the face's other side");
+        assert!((other.top - 100.0).abs() <= 1.0, "{}", other.top);
+        assert!((other.bottom - 200.0).abs() <= 1.5, "{}", other.bottom);
+        assert!((other.x - 160.0).abs() <= 1.0, "{}", other.x);
     }
 
     #[test]

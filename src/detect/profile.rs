@@ -284,21 +284,12 @@ impl Rows {
         )
     }
 
-    /// A box's top: the lowest of the side pieces' tops (those at least
-    /// `top_gap_min_px` above `below`) that has a colour step within
-    /// `side_tolerance_px`. A piece above it is a collinear line of something
-    /// behind the box; a piece starting where a baseboard behind the box
-    /// broke the side has the uniform face, no step, between the sides.
-    pub(crate) fn top_at(
-        &self,
-        tops: impl Iterator<Item = f64>,
-        below: f64,
-        t: &ObstacleThresholds,
-    ) -> Option<f64> {
-        self.tops(tops, below, t).first().copied()
-    }
-
-    /// Every candidate top of [`Rows::top_at`], lowest first, once each.
+    /// A box's candidate tops, lowest first, once each: the side pieces'
+    /// tops (those at least `top_gap_min_px` above `below`) that have a
+    /// colour step within `side_tolerance_px`. A piece above the box's own
+    /// top is a collinear line of something behind the box; a piece starting
+    /// where a baseboard behind the box broke the side has the uniform face,
+    /// no step, between the sides.
     pub(crate) fn tops(
         &self,
         tops: impl Iterator<Item = f64>,
