@@ -464,7 +464,9 @@ fn wall_foot(f: &Face<'_>) -> Option<f64> {
 /// it is a foot when both sides, not merely one as for a colour step (with
 /// no step, nothing else speaks for the row), stay at most `(1 + R) / 2`
 /// of their level over the rows below, half the height above or
-/// `side_end_rows_max_px` if more, and the row is no wall's foot, no nearer
+/// `side_end_rows_max_px` if more, and over the two profile windows just
+/// below the row (where a mirror image is at its sharpest), and the row is
+/// no wall's foot, no nearer
 /// object's top, and no row that a side runs on past farther than the
 /// height above it (the caller gives the lower of the sides' line ends as
 /// `Face::line_ends`: each side must end there). Rows `lo .. hi`; `None`
@@ -510,8 +512,17 @@ pub(crate) fn where_sides_end(
         y + gap,
         y + gap + (0.5 * height).max(t.side_end_rows_max_px),
     );
-    let ratio = |g: &[f64]| Some(mean(f.edges.rows(g, below))? / level(g, y)?);
-    let end = ratio(gl)?.max(ratio(gr)?);
+    let ratio = |g: &[f64], rows: (f64, f64)| Some(mean(f.edges.rows(g, rows))? / level(g, y)?);
+    // And just below the row, where a mirror image is at its sharpest (the
+    // floor's roughness blurs it more the farther from the contact): over
+    // the long window alone, a side that runs on for a few rows at full
+    // strength (the face going on below a row where the other side's
+    // background merely matched the face) averages out under the limit.
+    let just_below = (y + gap, y + 3.0 * gap);
+    let end = [below, just_below]
+        .into_iter()
+        .map(|rows| Some(ratio(gl, rows)?.max(ratio(gr, rows)?)))
+        .try_fold(0.0f64, |m, r| Some(m.max(r?)))?;
     let max = side_end_max(y, f.camera, t);
     let wall_foot = wall_foot(f).is_some_and(|w| y < w + t.wall_foot_band_px);
     let hypothesis = BaseHypothesis {
@@ -758,6 +769,32 @@ mod tests {
             }
         }
         assert_eq!(sides_end_in(&post), None);
+    }
+
+    #[test]
+    fn no_foot_where_one_sides_background_matches_the_face() {
+        // The same face, but from row 85 down what stands beside its right
+        // side has the face's own shade (that edge vanishes), and beside its
+        // left side a little darker floor (that edge weakens by a tenth).
+        // Both sides drop at row 85, and over the long window below it the
+        // left side's edge averages under the limit (the face ends 15 rows
+        // lower); just below the row it is still nine tenths as strong: the
+        // face goes on, so row 85 is no foot.
+        let face = [60, 58, 55];
+        let mut img = frame(face, face, (60, 140), 0.2);
+        for y in 85..100 {
+            for x in 140..150 {
+                img.put_pixel(x, y, image::Rgb(face));
+            }
+            for x in 50..60 {
+                img.put_pixel(x, y, image::Rgb([160, 155, 141]));
+            }
+        }
+        let foot = sides_end_in(&img);
+        assert!(
+            foot.is_none_or(|f| (f.y - 100.0).abs() <= 1.0),
+            "a foot where the face goes on: {foot:?}"
+        );
     }
 
     #[test]
