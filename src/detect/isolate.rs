@@ -928,16 +928,27 @@ fn merge_faces(
             continue;
         };
         let o = &mut out[k];
+        let corner = (o.right_line.is_some() && o.right_line == b.left_line)
+            || (o.left_line.is_some() && o.left_line == b.right_line);
         let (lower, wider) = {
+            let wider = if b.right - b.left > o.right - o.left {
+                b.clone()
+            } else {
+                o.clone()
+            };
             let lower = if b.bottom > o.bottom {
                 b.clone()
             } else {
                 o.clone()
             };
-            let wider = if b.right - b.left > o.right - o.left {
-                b.clone()
-            } else {
-                o.clone()
+            // Two faces of one box meet at its nearest vertical edge, and each
+            // face's foot rises from that corner's foot as it recedes: no face
+            // of the box reaches lower in the image than the corner's foot on
+            // the wider face. A "side face" whose step lies lower than that
+            // is floor in front of the box (a mat's edge), not its foot.
+            let lower = match corner_foot(&wider, &lower) {
+                Some(foot) if corner && lower.bottom > foot + t.face_merge_px => wider.clone(),
+                _ => lower,
             };
             (lower, wider)
         };
@@ -945,8 +956,6 @@ fn merge_faces(
         // height is the wider face's, whose top edge is level across it; a
         // side face's top edge recedes, so its far end stands higher in the
         // image. Two parts of one face: the higher top.
-        let corner = (o.right_line.is_some() && o.right_line == b.left_line)
-            || (o.left_line.is_some() && o.left_line == b.right_line);
         let (top, top_line) = if corner {
             (wider.top, wider.top_line)
         } else if b.top < o.top {
@@ -990,6 +999,21 @@ fn merge_faces(
         };
     }
     out
+}
+
+/// The foot of face `wider` at the side it shares with `other` (a turned
+/// box's corner), from its base measured at its two ends
+/// ([`PixelBox::base_at_sides`]); `None` when they share no side or the base
+/// was not measured there.
+fn corner_foot(wider: &PixelBox, other: &PixelBox) -> Option<f64> {
+    let [left, right] = wider.base_at_sides?;
+    if wider.left_line.is_some() && wider.left_line == other.right_line {
+        Some(left)
+    } else if wider.right_line.is_some() && wider.right_line == other.left_line {
+        Some(right)
+    } else {
+        None
+    }
 }
 
 /// An opaque object hides what stands behind it: an outline that lies within
@@ -2432,6 +2456,42 @@ mod tests {
             image::Rgb(if face { [60, 36, 34] } else { [150, 146, 138] })
         });
         assert!(other_side(&plain, &side, 1.0, 50.0, &t).is_none());
+    }
+
+    #[test]
+    fn a_side_face_reaches_no_lower_than_the_corners_foot() {
+        // A front face (columns 357-419, foot at row 321.3 at its left end)
+        // and a narrower face beside it sharing its left side's line.
+        let front = PixelBox {
+            left_line: Some(17),
+            right_line: Some(56),
+            base_at_sides: Some([321.3, 322.0]),
+            ..crate::detect::testutil::pixel_box(357.0, 419.0, 240.0, 322.0)
+        };
+        let beside = |bottom: f64| PixelBox {
+            left_line: Some(3),
+            right_line: Some(17),
+            ..crate::detect::testutil::pixel_box(305.0, 357.0, 250.0, bottom)
+        };
+        let t = t();
+        let merged = |bottom: f64| {
+            let out = merge_faces(vec![front.clone(), beside(bottom)], &t, None);
+            assert_eq!(out.len(), 1, "{out:?}");
+            out[0].clone()
+        };
+        // A turned box's side face: its step at most `face_merge_px` under
+        // the corner's foot; the box reaches down to it.
+        let turned = merged(324.0);
+        assert_eq!(
+            (turned.bottom, turned.left, turned.right),
+            (324.0, 357.0, 419.0)
+        );
+        assert_eq!(turned.side_face.map(|f| f.column), Some(305.0));
+        // A step 10 px under the corner's foot is the floor in front of the
+        // box (a mat's edge): the foot stays the front face's.
+        let on_a_mat = merged(332.0);
+        assert_eq!(on_a_mat.bottom, 322.0);
+        assert_eq!(on_a_mat.base_at_sides, Some([321.3, 322.0]));
     }
 
     #[test]
