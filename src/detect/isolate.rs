@@ -946,8 +946,9 @@ fn merge_faces(
             // of the box reaches lower in the image than the corner's foot on
             // the wider face. A "side face" whose step lies lower than that
             // is floor in front of the box (a mat's edge), not its foot.
+            // (`corner_foot` is `None` unless the two share a side.)
             let lower = match corner_foot(&wider, &lower) {
-                Some(foot) if corner && lower.bottom > foot + t.face_merge_px => wider.clone(),
+                Some(foot) if lower.bottom > foot + t.face_merge_px => wider.clone(),
                 _ => lower,
             };
             (lower, wider)
@@ -2421,7 +2422,7 @@ mod tests {
         // begins at row 125, where the background changes. Below the
         // horizon the face's top is found above the line's start; above it
         // (a wall's feature) the line's start is all there is.
-        // (`top_at` finds no step within `side_tolerance_px` of row 125.)
+        // (`Rows::tops` finds no step within `side_tolerance_px` of row 125.)
         let frame = RgbImage::from_fn(320, 260, |x, y| {
             let face = (100..160).contains(&x) && (100..200).contains(&y);
             image::Rgb(if face {
