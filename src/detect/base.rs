@@ -89,7 +89,7 @@ impl SideEdges {
         let h = frame.height() as usize;
         let y0 = y0.floor().max(0.0) as usize;
         let y1 = (y1.ceil().max(0.0) as usize).min(h);
-        let column = |x: Option<f64>| x.map(|x| side_gradient(frame, x, y0, y1));
+        let column = |x: Option<f64>| x.map(|x| side_gradient(frame, x, y0, y1, Channel::Largest));
         SideEdges {
             y0,
             left: column(xl),
@@ -149,12 +149,76 @@ pub(crate) fn edge_sharpness(
     frame: &RgbImage,
     x: f64,
     reach: f64,
-    (y0, y1): (f64, f64),
+    rows: (f64, f64),
     min: f64,
 ) -> Option<f64> {
-    let (gradient, col) = sharpest_column(frame, x, reach, (y0, y1))?;
-    let level = edge_contrast(frame, col, y0, y1, (3, 6))?;
+    sharpness_in(frame, x, reach, rows, min, Channel::Largest)
+}
+
+/// [`edge_sharpness`] or the same reading on luma, whichever is sharper:
+/// whether the edge near column `x` is an object's (as sharp as the optics)
+/// rather than a shadow's or a reflection's (blurred in luma too).
+///
+/// A frame decoded from a JPEG holds its colour differences at half
+/// resolution (4:2:0 or 4:2:2 chroma) and only its luma at full: an
+/// object's edge that differs from its background mostly in colour (a
+/// yellow-brown box on a grey floor) is blurred over 4 px in every RGB
+/// channel, while its luma step keeps the optics' sharpness. The
+/// largest-channel reading alone called such a box's side a shadow's.
+pub(crate) fn object_edge_sharpness(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    rows: (f64, f64),
+    min: f64,
+) -> Option<f64> {
+    let at = |channel| sharpness_in(frame, x, reach, rows, min, channel);
+    match (at(Channel::Largest), at(Channel::Luma)) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+fn sharpness_in(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+    min: f64,
+    channel: Channel,
+) -> Option<f64> {
+    let (gradient, col) = sharpest_column(frame, x, reach, (y0, y1), channel)?;
+    let level = edge_contrast(frame, col, y0, y1, (3, 6), channel)?;
     (level >= min).then(|| gradient / level)
+}
+
+/// What a gradient or a contrast across an edge is measured on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Channel {
+    /// The largest of the three channels' differences.
+    Largest,
+    /// Luma, `0.299 R + 0.587 G + 0.114 B` (Rec. 601, as JPEG codes it).
+    Luma,
+}
+
+impl Channel {
+    /// The difference between pixels `p` and `q` (byte offsets of their red).
+    fn diff(self, raw: &[u8], p: usize, q: usize) -> f64 {
+        match self {
+            Channel::Largest => (0..3)
+                .map(|ch| raw[q + ch].abs_diff(raw[p + ch]))
+                .max()
+                .unwrap_or(0) as f64,
+            Channel::Luma => {
+                let at = |i: usize| luma([0, 1, 2].map(|ch| raw[i + ch] as f64));
+                (at(q) - at(p)).abs()
+            }
+        }
+    }
+}
+
+fn luma([r, g, b]: [f64; 3]) -> f64 {
+    0.299 * r + 0.587 * g + 0.114 * b
 }
 
 /// The column within `reach` px of `x` whose sharpest gradient
@@ -164,6 +228,7 @@ fn sharpest_column(
     x: f64,
     reach: f64,
     (y0, y1): (f64, f64),
+    channel: Channel,
 ) -> Option<(f64, f64)> {
     let h = frame.height() as usize;
     let (a, b) = (y0.max(0.0) as usize, (y1.ceil().max(0.0) as usize).min(h));
@@ -171,7 +236,7 @@ fn sharpest_column(
     (-reach..=reach)
         .filter_map(|dx| {
             let col = x + dx as f64;
-            Some((median(&side_gradient(frame, col, a, b))?, col))
+            Some((median(&side_gradient(frame, col, a, b, channel))?, col))
         })
         // The first of equals: the one nearest the left end, deterministically.
         .fold(None, |best: Option<(f64, f64)>, c| match best {
@@ -195,22 +260,23 @@ pub(crate) fn step_share(
     (y0, y1): (f64, f64),
     min: f64,
 ) -> Option<f64> {
-    let (_, col) = sharpest_column(frame, x, reach, (y0, y1))?;
-    let near = edge_contrast(frame, col, y0, y1, (3, 6))?;
-    let wide = edge_contrast(frame, col, y0, y1, (9, 14))?;
+    let (_, col) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest)?;
+    let near = edge_contrast(frame, col, y0, y1, (3, 6), Channel::Largest)?;
+    let wide = edge_contrast(frame, col, y0, y1, (9, 14), Channel::Largest)?;
     (wide >= min).then(|| near / wide)
 }
 
 /// The median over rows `y0 .. y1` of the contrast across column `x`: the
-/// largest channel difference between the means of the columns `near` to
-/// `far` px either side (see [`edge_sharpness`]); `None` off the frame or
-/// over no rows.
+/// difference in `channel` between the means of the columns `near` to `far`
+/// px either side (see [`edge_sharpness`]); `None` off the frame or over no
+/// rows.
 fn edge_contrast(
     frame: &RgbImage,
     x: f64,
     y0: f64,
     y1: f64,
     (near, far): (isize, isize),
+    channel: Channel,
 ) -> Option<f64> {
     let (w, h) = (frame.width() as isize, frame.height() as usize);
     let c = x.round() as isize;
@@ -231,17 +297,22 @@ fn edge_contrast(
                     .sum::<f64>()
                     / (b - a) as f64
             };
-            (0..3)
-                .map(|ch| (mean(c + near, c + far, ch) - mean(c - far, c - near, ch)).abs())
-                .fold(0.0, f64::max)
+            let means = |a: isize, b: isize| [0, 1, 2].map(|ch| mean(a, b, ch));
+            let (after, before) = (means(c + near, c + far), means(c - far, c - near));
+            match channel {
+                Channel::Largest => (0..3)
+                    .map(|ch| (after[ch] - before[ch]).abs())
+                    .fold(0.0, f64::max),
+                Channel::Luma => (luma(after) - luma(before)).abs(),
+            }
         })
         .collect();
     median(&contrast)
 }
 
-/// `max over x in [c - REACH, c + REACH], channels of |I(x+1, y) - I(x-1, y)|`
-/// for each row `y0 .. y1`, `c` the pixel holding column `x`.
-fn side_gradient(frame: &RgbImage, x: f64, y0: usize, y1: usize) -> Vec<f64> {
+/// `max over x in [c - REACH, c + REACH] of |I(x+1, y) - I(x-1, y)|` in
+/// `channel` for each row `y0 .. y1`, `c` the pixel holding column `x`.
+fn side_gradient(frame: &RgbImage, x: f64, y0: usize, y1: usize, channel: Channel) -> Vec<f64> {
     let w = frame.width() as isize;
     let c = x.floor() as isize;
     let (a, b) = ((c - REACH_PX).max(1), (c + REACH_PX).min(w - 2));
@@ -249,14 +320,12 @@ fn side_gradient(frame: &RgbImage, x: f64, y0: usize, y1: usize) -> Vec<f64> {
     (y0..y1)
         .map(|y| {
             let row = y * w as usize;
-            let mut best = 0u8;
+            let mut best = 0.0f64;
             for x in a..=b {
                 let (p, q) = (3 * (row + x as usize - 1), 3 * (row + x as usize + 1));
-                for ch in 0..3 {
-                    best = best.max(raw[q + ch].abs_diff(raw[p + ch]));
-                }
+                best = best.max(channel.diff(raw, p, q));
             }
-            best as f64
+            best
         })
         .collect()
 }
@@ -825,5 +894,74 @@ mod tests {
         let sharp =
             |img: &RgbImage| edge_sharpness(img, 50.0, 2.0, (5.0, 35.0), t.side_edge_min).unwrap();
         assert!(sharp(&seam) > t.near_side_sharpness_min, "{}", sharp(&seam));
+    }
+
+    #[test]
+    fn a_colour_edge_through_jpeg_chroma_is_an_object_edge_and_a_penumbra_is_not() {
+        // A yellow-brown box (135, 100, 65) against a grey floor
+        // (135, 130, 120): their step is mostly in colour (blue 55 levels,
+        // luma 24). JPEG keeps luma at full resolution and colour at half
+        // (4:2:0, as most cameras' encoders and PIL's).
+        // The step inside a chroma sample (columns 50 and 51 share one).
+        const EDGE: u32 = 51;
+        let edge = |blur: f64| {
+            RgbImage::from_fn(100, 48, |x, _| {
+                // The share of box at column x: a step, or a ramp `blur` px wide.
+                let u = if blur == 0.0 {
+                    f64::from(u8::from(x >= EDGE))
+                } else {
+                    ((x as f64 + 0.5 - EDGE as f64) / blur + 0.5).clamp(0.0, 1.0)
+                };
+                let mix = |a: f64, b: f64| (a + (b - a) * u).round() as u8;
+                image::Rgb([mix(135.0, 135.0), mix(130.0, 100.0), mix(120.0, 65.0)])
+            })
+        };
+        // 4:2:0 chroma as a JPEG holds it: the colour differences averaged
+        // over 2 x 2 pixels and interpolated back linearly (a decoder's
+        // "fancy" upsampling), luma untouched.
+        let jpeg = |img: &RgbImage| {
+            let (w, h) = img.dimensions();
+            let ycc = |p: &image::Rgb<u8>| {
+                let [r, g, b] = p.0.map(f64::from);
+                let y = 0.299 * r + 0.587 * g + 0.114 * b;
+                [y, 0.564 * (b - y), 0.713 * (r - y)]
+            };
+            let block = |bx: i64, by: i64, k: usize| {
+                let (bx, by) = (bx.clamp(0, w as i64 / 2 - 1), by.clamp(0, h as i64 / 2 - 1));
+                let at = |dx, dy| ycc(img.get_pixel(2 * bx as u32 + dx, 2 * by as u32 + dy))[k];
+                (at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1)) / 4.0
+            };
+            // Chroma sample (bx, by) sits at pixel centre 2 bx + 0.5.
+            let chroma = |x: u32, y: u32, k: usize| {
+                let (fx, fy) = ((x as f64 - 0.5) / 2.0, (y as f64 - 0.5) / 2.0);
+                let (x0, y0) = (fx.floor() as i64, fy.floor() as i64);
+                let (u, v) = (fx - x0 as f64, fy - y0 as f64);
+                let row = |by| (1.0 - u) * block(x0, by, k) + u * block(x0 + 1, by, k);
+                (1.0 - v) * row(y0) + v * row(y0 + 1)
+            };
+            RgbImage::from_fn(w, h, |x, y| {
+                let l = ycc(img.get_pixel(x, y))[0];
+                let (cb, cr) = (chroma(x, y, 1), chroma(x, y, 2));
+                let (r, b) = (l + cr / 0.713, l + cb / 0.564);
+                let g = (l - 0.299 * r - 0.114 * b) / 0.587;
+                image::Rgb([r, g, b].map(|c| c.round().clamp(0.0, 255.0) as u8))
+            })
+        };
+        let t = t();
+        let rows = (4.0, 44.0);
+        let x = EDGE as f64;
+        let largest = |img: &RgbImage| edge_sharpness(img, x, 2.0, rows, t.side_edge_min).unwrap();
+        let object =
+            |img: &RgbImage| object_edge_sharpness(img, x, 2.0, rows, t.side_edge_min).unwrap();
+        let (step, step_jpeg) = (edge(0.0), jpeg(&edge(0.0)));
+        // Without compression both readings see a step.
+        assert!(largest(&step) > 0.9 && object(&step) > 0.9);
+        // Through JPEG the colour is blurred in every channel; luma is not.
+        assert!(largest(&step_jpeg) < 0.75, "{}", largest(&step_jpeg));
+        assert!(object(&step_jpeg) > 0.85, "{}", object(&step_jpeg));
+        // A penumbra 6 px wide (a shadow's edge) is blurred in luma too:
+        // a linear ramp of width w reads 2 / w.
+        let ramp = jpeg(&edge(6.0));
+        assert!(object(&ramp) < 0.45, "{}", object(&ramp));
     }
 }

@@ -1729,7 +1729,7 @@ fn near_side_sharp(
     t: &ObstacleThresholds,
 ) -> bool {
     let rows = (0.5 * (s.top.max(top) + s.bottom), s.bottom);
-    base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+    base::object_edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
         .is_some_and(|v| v >= sharp_min)
         && base::step_share(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
             .is_none_or(|v| v >= t.near_side_step_share_min)
