@@ -141,6 +141,8 @@ def main():
             found += 1
             r_, w, h, _ = dl[best]
             range_err.append(abs(r_ - tr) / tr)
+            if abs(r_ - tr) / tr > 0.05:
+                notes.append("box at %.2f m ranged %.2f m (%+.1f%%)" % (tr, r_, 100 * (r_ - tr) / tr))
             size_err += [abs(w - b["width_cm"] / 100), abs(h - b["height_cm"] / 100)]
         c[0] += found - before
         for i, d in enumerate(dl):

@@ -352,6 +352,25 @@ pub(crate) fn strongest_step(
     Steps::new(profile, window).strongest(lo, hi)
 }
 
+/// How many pixels, along a row and down a column, share one colour sample
+/// in a JPEG with 4:2:0 chroma (most cameras' encoders, and PIL's).
+const CHROMA_SUBSAMPLING: usize = 2;
+
+/// The colour of each sample without its grey: `p - mean(p) (1, 1, 1)`. It
+/// is a function of the channels' differences alone (`R - G`, `B - G`),
+/// which in a JPEG depend on its two chroma planes only (`R - G = 2.116 Cr +
+/// 0.344 Cb`, `B - G = 2.116 Cb + 0.714 Cr`): all of it is at the chroma's
+/// resolution.
+fn chroma(profile: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    profile
+        .iter()
+        .map(|p| {
+            let grey = (p[0] + p[1] + p[2]) / 3.0;
+            [p[0] - grey, p[1] - grey, p[2] - grey]
+        })
+        .collect()
+}
+
 /// A profile's raw steps and step strengths ([`step_strengths`]), computed
 /// once for the several searches a box makes over the same profile.
 #[derive(Debug, Clone)]
@@ -377,6 +396,26 @@ impl Steps {
             let inner = strength[w..n - w].iter_mut().zip(&raw).zip(&raw[2 * w..]);
             for ((s, &before), &after) in inner {
                 *s -= before.min(after);
+            }
+        }
+        // The step's colour read with windows twice as long, where that
+        // reads stronger. A frame decoded from a JPEG holds its colour at
+        // half the rows and columns (4:2:0 chroma), and the decoder's
+        // interpolation spreads a colour step over 4 px, past windows of 3
+        // beside it: a brown face over its bluer reflection, a box's colour
+        // against the floor's, lost half their step. Only the colour part
+        // (see [`chroma`]) is read with the long windows, so edges a few
+        // rows apart stay apart in luma; a step between flat shades reads
+        // the same with either.
+        let wc = CHROMA_SUBSAMPLING * w;
+        let colour = raw_steps(&chroma(profile), wc);
+        let nc = colour.len();
+        if nc > 2 * wc {
+            for j in wc..nc - wc {
+                // Boundary `k = j + wc`, at index `k - w` of `strength`.
+                let s = colour[j] - colour[j - wc].min(colour[j + wc]);
+                let i = j + wc - w;
+                strength[i] = strength[i].max(s);
             }
         }
         Steps {
@@ -488,10 +527,42 @@ mod tests {
         let s = strongest_step(&p, 3, 0, 40).unwrap();
         assert_eq!(s.at, 20.0);
         // The windows beside a clean step see no change: full contrast.
-        assert!((s.strength - (81.0f64 + 324.0).sqrt()).abs() < 1e-9);
-        // Outside the searched span it is not found.
+        let full = (81.0f64 + 324.0).sqrt();
+        assert!((s.strength - full).abs() < 1e-9);
+        // Outside the searched span only the colour's longer windows reach
+        // it, and weakly (see `a_colour_step_through_jpeg_chroma_...`).
         let s = strongest_step(&p, 3, 25, 40).unwrap();
-        assert!(s.strength < 1e-9);
+        assert!(s.strength < 0.15 * full, "{}", s.strength);
+    }
+
+    #[test]
+    fn a_colour_step_through_jpeg_chroma_keeps_its_strength() {
+        // Grey (100, 100, 100) over a blue of the same luma (80, 100, 152.5):
+        // all of the step is colour, which a JPEG with 4:2:0 chroma holds
+        // one sample for rows 20 and 21 and interpolates back, so the step
+        // at row 21 ramps over rows 19 .. 23 in every channel.
+        let (grey, blue) = ([100.0, 100.0, 100.0], [80.0, 100.0, 152.5]);
+        let p: Vec<[f64; 3]> = (0..40)
+            .map(|y| {
+                let u = ((y as f64 - 19.0) / 4.0).clamp(0.0, 1.0);
+                std::array::from_fn(|c| grey[c] + (blue[c] - grey[c]) * u)
+            })
+            .collect();
+        let full = (20.0f64 * 20.0 + 52.5 * 52.5).sqrt();
+        // Windows of 3 beside it read 0.58 of it (0.67 less the ramp's
+        // continuation); the colour's windows of 6 read 0.79.
+        let s = strongest_step(&p, 3, 0, 40).unwrap();
+        assert!((s.at - 21.0).abs() <= 1.5, "{s:?}");
+        assert!(s.strength > 0.7 * full, "{} of {full}", s.strength);
+        // Shading that changes the colour as much over 16 rows is no step.
+        let ramp: Vec<[f64; 3]> = (0..40)
+            .map(|y| {
+                let u = ((y as f64 - 12.0) / 16.0).clamp(0.0, 1.0);
+                std::array::from_fn(|c| grey[c] + (blue[c] - grey[c]) * u)
+            })
+            .collect();
+        let r = strongest_step(&ramp, 3, 0, 40).unwrap();
+        assert!(r.strength < 0.4 * full, "{} of {full}", r.strength);
     }
 
     #[test]
