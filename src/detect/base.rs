@@ -330,13 +330,16 @@ fn side_gradient(frame: &RgbImage, x: f64, y0: usize, y1: usize, channel: Channe
         .collect()
 }
 
+/// The element at `len / 2` of `v` sorted (the upper median); `None` when
+/// empty. Selected, not sorted: the same element in linear time (this was a
+/// tenth of a whole run in `perf`, `where_sides_end` taking one per row).
 fn median(v: &[f64]) -> Option<f64> {
     if v.is_empty() {
         return None;
     }
     let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    Some(s[s.len() / 2])
+    let k = s.len() / 2;
+    Some(*s.select_nth_unstable_by(k, f64::total_cmp).1)
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
