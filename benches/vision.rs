@@ -131,6 +131,9 @@ fn bench(c: &mut Criterion) {
         if let Ok(img) = image::open(&path) {
             let img = img.to_rgb8();
             eprintln!("dev frame {n}: {} lines", ex.lines_rgb(&img, &p).len());
+            c.bench_function(&format!("noise_sigma dev {n}"), |b| {
+                b.iter(|| modelsight::vision::noise_sigma(std::hint::black_box(&img)))
+            });
             c.bench_function(
                 &format!("image_lines dev {n} (photoreal, colour + hysteresis)"),
                 |b| b.iter(|| ex.lines_rgb(std::hint::black_box(&img), &p)),

@@ -411,11 +411,21 @@ impl Steps {
         let colour = raw_steps(&chroma(profile), wc);
         let nc = colour.len();
         if nc > 2 * wc {
-            for j in wc..nc - wc {
-                // Boundary `k = j + wc`, at index `k - w` of `strength`.
-                let s = colour[j] - colour[j - wc].min(colour[j + wc]);
-                let i = j + wc - w;
-                strength[i] = strength[i].max(s);
+            let s: Vec<f64> = (wc..nc - wc)
+                .map(|j| colour[j] - colour[j - wc].min(colour[j + wc]))
+                .collect();
+            // Only at the colour step's own row: its long windows still see
+            // it from up to `wc - 1` rows away (a flank of 1/6 to 5/6 of
+            // it), and a flank is no step (it put a box's top 3 rows low,
+            // where a search began below the top).
+            let reach = wc - 1;
+            for (m, &v) in s.iter().enumerate() {
+                let near = &s[m.saturating_sub(reach)..(m + reach + 1).min(s.len())];
+                if near.iter().all(|&u| u <= v) {
+                    // Boundary `k = m + 2 wc`, at index `k - w` of `strength`.
+                    let i = m + 2 * wc - w;
+                    strength[i] = strength[i].max(v);
+                }
             }
         }
         Steps {
@@ -563,6 +573,14 @@ mod tests {
             .collect();
         let r = strongest_step(&ramp, 3, 0, 40).unwrap();
         assert!(r.strength < 0.4 * full, "{} of {full}", r.strength);
+        // A clean step is one step: its flanks are not (the colour's long
+        // windows still see it from 5 rows away, a sixth of it at least).
+        let clean: Vec<[f64; 3]> = (0..40).map(|y| if y < 20 { grey } else { blue }).collect();
+        let s = step_strengths(&clean, 3);
+        for k in (14..18).chain(23..27) {
+            assert!(s[k - 3] < 1e-9, "boundary {k}: {}", s[k - 3]);
+        }
+        assert!((s[20 - 3] - full).abs() < 1e-9);
     }
 
     #[test]
