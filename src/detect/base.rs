@@ -926,7 +926,7 @@ mod tests {
             let (w, h) = img.dimensions();
             let ycc = |p: &image::Rgb<u8>| {
                 let [r, g, b] = p.0.map(f64::from);
-                let y = 0.299 * r + 0.587 * g + 0.114 * b;
+                let y = luma([r, g, b]);
                 [y, 0.564 * (b - y), 0.713 * (r - y)]
             };
             let block = |bx: i64, by: i64, k: usize| {

@@ -380,7 +380,9 @@ pub(crate) struct Steps {
     len: usize,
     /// `|D(k)|` at index `k - window`.
     raw: Vec<f64>,
-    /// The strength at index `k - window`.
+    /// The strength at index `k - window`: the raw step less the smaller of
+    /// its neighbours a window away, or its colour read with longer windows
+    /// where that is stronger (see `Steps::new`).
     strength: Vec<f64>,
 }
 
@@ -539,10 +541,10 @@ mod tests {
         // The windows beside a clean step see no change: full contrast.
         let full = (81.0f64 + 324.0).sqrt();
         assert!((s.strength - full).abs() < 1e-9);
-        // Outside the searched span only the colour's longer windows reach
-        // it, and weakly (see `a_colour_step_through_jpeg_chroma_...`).
+        // Outside the searched span it is not found (the colour's longer
+        // windows see it from there, but only its own row counts).
         let s = strongest_step(&p, 3, 25, 40).unwrap();
-        assert!(s.strength < 0.15 * full, "{}", s.strength);
+        assert!(s.strength < 1e-9, "{}", s.strength);
     }
 
     #[test]
