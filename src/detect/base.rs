@@ -408,15 +408,19 @@ pub(crate) fn fresnel_reflectance(theta: f64, n: f64) -> f64 {
 /// The largest share of a side's gradient that may remain below a foot
 /// at image row `y` (see the module's notes).
 fn side_end_max(y: f64, camera: Option<&Camera>, t: &ObstacleThresholds) -> f64 {
-    let reflected = camera.and_then(|c| {
-        let range = c.range_from_row(y)?;
-        // The floor's normal is vertical: incidence is the ray's angle from it.
-        Some(fresnel_reflectance(
-            (range / c.height_m).atan(),
-            t.floor_refractive_index,
-        ))
-    });
-    reflected.map_or(t.side_end_max, |r| (0.5 * (1.0 + r)).min(t.side_end_max))
+    mirror_share(y, camera, t).map_or(t.side_end_max, |r| (0.5 * (1.0 + r)).min(t.side_end_max))
+}
+
+/// The floor's reflectance `R` where image row `y` meets it: the largest
+/// share of a side's gradient its mirror image keeps below a foot there.
+/// `None` without a camera, or for a row that sees no floor.
+fn mirror_share(y: f64, camera: Option<&Camera>, t: &ObstacleThresholds) -> Option<f64> {
+    let range = camera?.range_from_row(y)?;
+    // The floor's normal is vertical: incidence is the ray's angle from it.
+    Some(fresnel_reflectance(
+        (range / camera?.height_m).atan(),
+        t.floor_refractive_index,
+    ))
 }
 
 /// What [`choose`] needs to test the hypotheses of one pair of sides.
@@ -491,7 +495,8 @@ pub(crate) fn choose(steps: &[(f64, f64)], f: &Face<'_>, t: &ObstacleThresholds)
     // beside it).
     let consistent = hyps
         .iter()
-        .position(|h| h.consistent() || (h.nearer_top && !h.wall_foot));
+        .position(|h| h.consistent() || (h.nearer_top && !h.wall_foot))
+        .map(|k| clean_foot_below(&hyps, k, f, t).unwrap_or(k));
     // Failing that, the plausible one whose sides drop the most, if they drop.
     let dropping = || {
         (0..hyps.len())
@@ -512,6 +517,115 @@ pub(crate) fn choose(steps: &[(f64, f64)], f: &Face<'_>, t: &ObstacleThresholds)
         consistent: consistent.is_some(),
         hypotheses: hyps,
     }
+}
+
+/// A consistent hypothesis below `k` whose sides end as a foot's must,
+/// when `k`'s end doubtfully and the face goes on between the two.
+///
+/// A foot leaves below it at most the floor's reflectance `R` of the
+/// sides' gradient (their mirror image); an edge inside the face leaves all
+/// of it; `side_end_max` is the midpoint. So a row that keeps more than `R`
+/// passes on the side of doubt: below the last rib of a crate one side
+/// weakens (the crate's open structure against what is behind) while
+/// staying an edge, and the rib passes as a foot would, 10 to 20 rows above
+/// the contact line. Such a doubtful hypothesis yields to the first lower
+/// one that passes every test and leaves at most `R`, when the rows between
+/// the two are the face, not its mirror image or shadow. That is told by
+/// chromaticity, which shading and shadow leave as it is and a mirror image
+/// blends: the floor there shows at most `R` of the face over its own
+/// colour, so the strip's chromaticity lies at most `R` of the way from the
+/// floor's (below the lower row) to the face's (above the doubtful one);
+/// the face's own lies all the way. The midpoint decides, as for the sides.
+/// (A kraft box's foot over its reflection in a grazing view keeps more
+/// than `R` of its sides, which stay sharp on a smooth floor, and the
+/// reflection's lower end is a strong step that leaves nothing; in
+/// luminance the reflection, darkened by the contact shadow, looks like the
+/// face: its chromaticity is the floor's.) `None`: no such hypothesis, no
+/// camera to know `R` by, or face and floor of one chromaticity (a grey box
+/// on a grey floor keeps the first consistent row, as before).
+fn clean_foot_below(
+    hyps: &[BaseHypothesis],
+    k: usize,
+    f: &Face<'_>,
+    t: &ObstacleThresholds,
+) -> Option<usize> {
+    let h = &hyps[k];
+    let mirror = |y| mirror_share(y, f.camera, t);
+    let r = mirror(h.y)?;
+    if h.nearer_top || h.side_end? <= r {
+        return None;
+    }
+    let gap = t.profile_window_px;
+    let inset = t.edge_strip_share * (f.right - f.left);
+    let cols = (f.left + inset, f.right - inset);
+    let colour = |rows: (f64, f64)| chromaticity(mean_colour(f.frame, cols, rows)?);
+    let face = colour((
+        f.top + (t.face_rows_margin * (h.y - f.top)).max(gap),
+        h.y - gap,
+    ))?;
+    (k + 1..hyps.len()).find(|&j| {
+        let l = &hyps[j];
+        let strip = (h.y + gap, l.y - gap);
+        let floor = (l.y + gap, l.y + gap + (strip.1 - strip.0));
+        l.consistent()
+            && !l.nearer_top
+            && l.side_end.zip(mirror(l.y)).is_some_and(|(e, m)| e <= m)
+            && strip.1 - strip.0 >= gap
+            && colour(strip)
+                .zip(colour(floor))
+                .and_then(|(s, g)| share_along(g, face, s))
+                .is_some_and(|share| share > 0.5 * (1.0 + r))
+    })
+}
+
+/// The mean colour of the pixels in columns `cols` and rows `rows`
+/// (clamped to the image), linear in the frame's values; `None` when empty.
+fn mean_colour(frame: &RgbImage, cols: (f64, f64), rows: (f64, f64)) -> Option<[f64; 3]> {
+    let clamp = |v: f64, n: u32| (v.max(0.0) as u32).min(n);
+    let (x0, x1) = (
+        clamp(cols.0.ceil(), frame.width()),
+        clamp(cols.1.floor(), frame.width()),
+    );
+    let (y0, y1) = (
+        clamp(rows.0.ceil(), frame.height()),
+        clamp(rows.1.floor(), frame.height()),
+    );
+    let n = f64::from(x1.saturating_sub(x0)) * f64::from(y1.saturating_sub(y0));
+    if n == 0.0 {
+        return None;
+    }
+    let mut sum = [0.0; 3];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = frame.get_pixel(x, y).0;
+            for c in 0..3 {
+                sum[c] += f64::from(p[c]);
+            }
+        }
+    }
+    Some(sum.map(|v| v / n))
+}
+
+/// A colour's chromaticity, `c / (r + g + b)`: what shading and shadow
+/// leave unchanged (they scale the light), and a mirror image blends.
+/// `None` for a colour too dark to have one (a mean under `DARK` grey
+/// levels a channel, where noise and the encoder's rounding decide it).
+fn chromaticity(c: [f64; 3]) -> Option<[f64; 3]> {
+    const DARK: f64 = 8.0;
+    let sum: f64 = c.iter().sum();
+    (sum >= 3.0 * DARK).then(|| c.map(|v| v / sum))
+}
+
+/// How far chromaticity `c` lies from `from` towards `to`, projected on the
+/// line through them (0 at `from`, 1 at `to`); `None` when they are less
+/// than `MIN_APART` apart (a grey box on a grey floor: the share would be
+/// a ratio of the encoder's and the white balance's small errors).
+fn share_along(from: [f64; 3], to: [f64; 3], c: [f64; 3]) -> Option<f64> {
+    const MIN_APART: f64 = 0.03;
+    let d: [f64; 3] = std::array::from_fn(|i| to[i] - from[i]);
+    let len2: f64 = d.iter().map(|v| v * v).sum();
+    (len2 >= MIN_APART * MIN_APART)
+        .then(|| (0..3).map(|i| (c[i] - from[i]) * d[i]).sum::<f64>() / len2)
 }
 
 /// The floor boundary's lowest row under the face: the wall's foot.
@@ -790,6 +904,94 @@ mod tests {
         let label = hyps.iter().find(|h| (h.y - 60.0).abs() <= 1.0).unwrap();
         assert!(!label.spans, "{label:?}");
         assert!((chosen.unwrap().0 - 100.0).abs() <= 1.0, "{hyps:?}");
+    }
+
+    /// A 646 x 486 frame (the thesis camera's) with a face over columns
+    /// 200..300 from row 300 to `strip_from`, then `strip` down to row
+    /// 400, then the floor: a crate's last rib and its foot, or a foot and
+    /// its mirror image, as [`clean_foot_below`] must tell them apart.
+    fn foot_frame(face: [f64; 3], strip: [f64; 3], strip_from: u32) -> RgbImage {
+        let floor = [170.0, 165.0, 150.0];
+        RgbImage::from_fn(646, 486, |x, y| {
+            let c = match ((200..300).contains(&x), y) {
+                (true, 300..) if y < strip_from => face,
+                (true, 300..400) => strip,
+                _ => floor,
+            };
+            image::Rgb(c.map(|v| v.round() as u8))
+        })
+    }
+
+    fn hypothesis(
+        y: f64,
+        side_end: f64,
+        camera: &Camera,
+        t: &ObstacleThresholds,
+    ) -> BaseHypothesis {
+        BaseHypothesis {
+            y,
+            strength: 30.0,
+            side_end: Some(side_end),
+            side_end_max: side_end_max(y, Some(camera), t),
+            chosen: false,
+            spans: true,
+            extends_past: false,
+            wall_foot: false,
+            nearer_top: false,
+            runs_on: false,
+            sides_end_only: false,
+        }
+    }
+
+    /// Which of a doubtful row 380 (its sides keep `first_end`) and a clean
+    /// foot at 400 below it [`clean_foot_below`] takes in `img`.
+    fn lower_taken(img: &RgbImage, first_end: f64) -> Option<usize> {
+        let t = t();
+        let camera = Camera::thesis();
+        let edges = SideEdges::measure(img, Some(200.0), Some(300.0), 300.0, 486.0);
+        let face = Face {
+            frame: img,
+            left: 200.0,
+            floor: None,
+            right: 300.0,
+            top: 300.0,
+            line_ends: None,
+            edges: &edges,
+            camera: Some(&camera),
+            nearer_top: &|_| false,
+        };
+        let hyps = [
+            hypothesis(380.0, first_end, &camera, &t),
+            hypothesis(400.0, 0.1, &camera, &t),
+        ];
+        assert!(hyps.iter().all(BaseHypothesis::consistent), "{hyps:?}");
+        clean_foot_below(&hyps, 0, &face, &t)
+    }
+
+    #[test]
+    fn a_crates_last_rib_yields_to_its_foot_and_a_foot_to_no_mirror_image() {
+        let camera = Camera::thesis();
+        let r = mirror_share(380.0, Some(&camera), &t()).unwrap();
+        // R = 0.45 at row 380, 5.9 m from a camera 86 cm up: sides that
+        // keep 0.65 there pass (under (1 + R) / 2 = 0.73), doubtfully.
+        assert!((0.44..0.46).contains(&r), "{r}");
+        let red = [180.0, 40.0, 35.0];
+        // A red crate: its face goes on, the same red, down to row 400.
+        let crate_face = foot_frame(red, [150.0, 33.0, 29.0], 380);
+        assert_eq!(lower_taken(&crate_face, 0.65), Some(1));
+        // The same doubt, but the strip is the red face's mirror image in
+        // the grey floor (R of the face over the floor), darkened to the
+        // face's own luminance by the contact shadow: not the face.
+        let floor = [170.0, 165.0, 150.0];
+        let mirror: [f64; 3] = std::array::from_fn(|i| 0.55 * (r * red[i] + (1.0 - r) * floor[i]));
+        let mirrored = foot_frame(red, mirror, 380);
+        assert_eq!(lower_taken(&mirrored, 0.65), None);
+        // A foot whose sides leave no more than a mirror image may: kept.
+        assert_eq!(lower_taken(&crate_face, 0.9 * r), None);
+        // A grey face on the grey floor: chromaticity cannot tell, and the
+        // first consistent row stays.
+        let grey = [90.0, 87.0, 79.0];
+        assert_eq!(lower_taken(&foot_frame(grey, grey, 380), 0.65), None);
     }
 
     #[test]
