@@ -9,7 +9,10 @@ scorer leaves out:
 - unsafe frames: a truth box in the path (its lateral extent overlaps +-0.30 m and its
   range is at most 9 m) and the decision "no path alteration" (`no_change`);
 - unknown frames: the decision `unknown`, split into frames with a box in the path
-  (a safe answer) and frames without (a cost: the robot stops for nothing).
+  (a safe answer) and frames without (a cost: the robot stops for nothing);
+- near: missed boxes that lie nearer than a `near` detection's range bound (its foot is
+  below the image, so its range is only bounded) and overlap its lateral extent. They stay
+  misses in the recall, as the shared scorer counts them.
 
 Usage (from the project root, after `cargo build --release`):
   python3 scripts/eval/score.py DIR [--jpeg] [--camera C.ron] [--world W.ron] [--bin B]
@@ -110,6 +113,7 @@ def main():
     found = dets = total = failed = 0
     path_frames = unsafe = unknown_path = unknown_clear = 0
     unsafe_list, unknown_clear_list = [], []
+    near_bound = [0, []]
     range_err, size_err = [], []
     cond = {}
     for fr, (rep, err) in zip(frames, results):
@@ -119,6 +123,7 @@ def main():
             rep = {"obstacles": [], "decision": "failed"}
         dl = [(o["range_m"], o["width_m"], o["height_m"], (o["lateral_left_m"] + o["lateral_right_m"]) / 2)
               for o in rep.get("obstacles", [])]
+        near_dets = [o for o in rep.get("obstacles", []) if o.get("near")]
         dets += len(dl)
         c = cond.setdefault(fr.get("condition", "-"), [0, 0, 0])
         c[1] += len(fr["boxes"])
@@ -135,7 +140,18 @@ def main():
                     if best is None or abs(r_ - tr) < abs(dl[best][0] - tr):
                         best = i
             if best is None:
-                notes.append("missed box at %.2f m, lateral %.2f m" % (tr, tl))
+                # A `near` detection's range is an upper bound (its foot is below the image):
+                # a box nearer than it, across its lateral extent, is seen but not ranged.
+                lo_b = min(b["lateral_left_cm"], b["lateral_right_cm"]) / 100
+                hi_b = max(b["lateral_left_cm"], b["lateral_right_cm"]) / 100
+                bound = [o for o in near_dets if tr <= o["range_m"] * 1.15
+                         and min(o["lateral_left_m"], o["lateral_right_m"]) <= hi_b
+                         and max(o["lateral_left_m"], o["lateral_right_m"]) >= lo_b]
+                if bound:
+                    near_bound[0] += 1
+                    near_bound[1].append(fr["index"])
+                notes.append("missed box at %.2f m, lateral %.2f m%s" % (
+                    tr, tl, " (within a near detection's bound, %.2f m)" % bound[0]["range_m"] if bound else ""))
                 continue
             used.add(best)
             found += 1
@@ -173,6 +189,8 @@ def main():
               100 * med(range_err), 100 * p95(range_err), 100 * med(size_err), failed))
     print("safety: %d unsafe of %d frames with a box in the path %s; unknown: %d with a box in the path, "
           "%d without %s" % (unsafe, path_frames, unsafe_list, unknown_path, unknown_clear, unknown_clear_list))
+    print("near: %d missed boxes lie nearer than a `near` detection's bound, across its lateral extent %s"
+          % (near_bound[0], near_bound[1]))
     if opt["by_cond"]:
         for k in sorted(cond):
             f, t, d = cond[k]
