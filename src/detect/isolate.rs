@@ -1481,6 +1481,10 @@ struct PairFace<'a> {
     sides: (&'a Side, &'a Side),
     /// The rows a foot may lie in, `lo .. hi`.
     foot_rows: (f64, f64),
+    /// The rows of horizontal image lines across at least half the face,
+    /// where its top edge may be: only in `complete`'s retry below the
+    /// model seen through an outline (empty otherwise).
+    top_lines: &'a [f64],
 }
 
 /// The top and the foot of the face between sides `l` and `r` in the
@@ -1508,9 +1512,20 @@ fn face_rows(
         verticals,
         sides: (l, r),
         foot_rows: (lo, hi),
+        top_lines,
     } = *face;
     let (left, right) = (l.x, r.x);
-    let tops = rows.tops(l.piece_tops.iter().chain(&r.piece_tops).copied(), hi, t);
+    // Where a side's line begins, or (in `complete`'s retry) a line runs
+    // across the face.
+    let tops = rows.tops(
+        l.piece_tops
+            .iter()
+            .chain(&r.piece_tops)
+            .chain(top_lines)
+            .copied(),
+        hi,
+        t,
+    );
     // No colour step where a side begins: the two lines bound no face
     // (the gap between two boxes, a box's side and a door edge behind it).
     if tops.is_empty() {
@@ -1660,6 +1675,7 @@ fn foot_under_tops(
         verticals,
         sides: (l, r),
         foot_rows: (lo, hi),
+        ..
     } = *face;
     let (left, right) = (l.x, r.x);
     let lines_both = !l.lines.is_empty() && !r.lines.is_empty();
@@ -1810,8 +1826,80 @@ fn complete(
     ev: &Evidence<'_>,
 ) -> (Result<PixelBox, Fail>, Vec<BaseHypothesis>) {
     let mut bases = Vec::new();
-    let res = complete_with(lines, l, r, (horizontals, verticals), t, ev, &mut bases);
+    let res = complete_with(
+        lines,
+        l,
+        r,
+        (horizontals, verticals),
+        t,
+        ev,
+        &mut bases,
+        None,
+    );
+    // The model seen through an outline whose top was set where a side's
+    // line begins far up (a collinear edge behind joined to it): a face
+    // before a background as light as itself (a white box before a lit
+    // wall) shows its sides as lines only low down, against the floor, and
+    // its top edge as a horizontal line across it. Again below the model
+    // lines seen, with those lines as tops.
+    if let Err(Fail::Unranged(u)) = &res
+        && u.reason == UnrangedReason::ModelSeenThrough
+        && let Some(below) = seen_through_below(lines, &u.pixel_box, t)
+    {
+        let cut = |s: &Side| Side {
+            top: s.top.max(below),
+            piece_tops: s
+                .piece_tops
+                .iter()
+                .copied()
+                .filter(|&y| y >= below)
+                .collect(),
+            ..s.clone()
+        };
+        let (l2, r2) = (cut(l), cut(r));
+        let mut retried = Vec::new();
+        let again = complete_with(
+            lines,
+            &l2,
+            &r2,
+            (horizontals, verticals),
+            t,
+            ev,
+            &mut retried,
+            Some(below),
+        );
+        if again.is_ok() {
+            return (again, retried);
+        }
+    }
     (res, bases)
+}
+
+/// The lowest row of the model-explained image lines inside `b` (as
+/// `ranged`'s seen-through test takes them), plus a line snap; `None`
+/// when there is none or it leaves no room above the foot.
+fn seen_through_below(
+    lines: &[ClassifiedLine],
+    b: &PixelBox,
+    t: &ObstacleThresholds,
+) -> Option<f64> {
+    let m = t.floor_margin_px.max(t.profile_inset_px);
+    let interior = PixelRect {
+        left: b.left + m,
+        right: b.right - m,
+        top: b.top + m,
+        bottom: b.bottom - m,
+    };
+    let y = lines
+        .iter()
+        .filter(|c| {
+            matches!(c.fate, super::classify::Fate::Matched { .. })
+                && length_inside(&c.line, &interior) > 0.0
+        })
+        .map(|c| c.line.p1.y.max(c.line.p2.y).min(interior.bottom))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let below = y + t.line_snap_px;
+    (y.is_finite() && below + t.top_gap_min_px < b.bottom).then_some(below)
 }
 
 /// [`complete`], leaving the base hypotheses tested in `bases`.
@@ -1831,7 +1919,7 @@ struct OutlineRows {
 /// with the lines they were snapped to and the foot's evidence.
 fn outline_rows_in_frame(
     frame: &RgbImage,
-    (lines, verticals, spanning): (&[ClassifiedLine], &[usize], &[usize]),
+    (lines, verticals, spanning, across): (&[ClassifiedLine], &[usize], &[usize], &[f64]),
     (l, r): (&Side, &Side),
     (upper, lo, hi): (f64, f64, f64),
     t: &ObstacleThresholds,
@@ -1860,6 +1948,7 @@ fn outline_rows_in_frame(
         verticals,
         sides: (l, r),
         foot_rows: (lo, hi),
+        top_lines: across,
     };
     let FaceRows { top, bottom, base } = face_rows(&face, t, ev, bases)?;
     // Seen from above its top, a box shows its top face as a band
@@ -1914,6 +2003,7 @@ fn complete_with(
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
     bases: &mut Vec<BaseHypothesis>,
+    line_tops_below: Option<f64>,
 ) -> Result<PixelBox, Fail> {
     let (left, right) = (l.x, r.x);
     let no = |why| Err(Fail::Rejected(why));
@@ -1926,6 +2016,20 @@ fn complete_with(
         .copied()
         .filter(|&h| spans(&lines[h].line, left, right, t.side_tolerance_px))
         .collect();
+    // The rows of horizontal lines across at least half the face, below
+    // `line_tops_below` (see `complete`).
+    let across: Vec<f64> = line_tops_below.map_or_else(Vec::new, |below| {
+        horizontals
+            .iter()
+            .map(|&h| &lines[h].line)
+            .filter(|v| {
+                let (a, b) = (v.p1.x.min(v.p2.x), v.p1.x.max(v.p2.x));
+                b.min(right) - a.max(left) >= 0.5 * (right - left)
+            })
+            .map(row)
+            .filter(|&y| y >= below)
+            .collect()
+    });
     let upper = l.top.min(r.top);
     // The base: between the lower of the sides' tops (plus the least height)
     // and a little below the lower of their bottoms (sides may run on into
@@ -1939,7 +2043,7 @@ fn complete_with(
         Some(frame) => {
             let o = outline_rows_in_frame(
                 frame,
-                (lines, verticals, &spanning),
+                (lines, verticals, &spanning, &across),
                 (l, r),
                 (upper, lo, hi),
                 t,
@@ -2607,6 +2711,48 @@ mod tests {
         ]);
         let s = iso(&c, IsolationMethod::SingleObject);
         assert_eq!((s[0].left, s[0].right), (100.0, 180.0));
+    }
+
+    #[test]
+    fn a_face_whose_side_joins_an_edge_far_behind_is_found_below_the_model_seen() {
+        // A white face (235) on a lighter floor (200), columns 150..260,
+        // rows 300..400; above it, far behind, a darker door (120) over
+        // rows 100..220 whose left edge is collinear with the face's left
+        // side, and a model line matched across it at row 200. The face's
+        // sides show as lines only low down (rows 340.. and 320..), its
+        // top edge as a line across most of it.
+        let frame = painted(&[(150, 260, 100, 220, 120), (150, 260, 300, 400, 235)]);
+        let mut c = classified(vec![
+            line(150.0, 100.0, 150.0, 220.0),
+            line(150.0, 340.0, 150.0, 400.0),
+            line(260.0, 320.0, 260.0, 400.0),
+            line(150.0, 300.0, 240.0, 300.0),
+            line(150.0, 200.0, 260.0, 200.0),
+        ]);
+        c[4].fate = Fate::Matched { model: 0 };
+        let b = iso_in(&frame, &c);
+        assert_eq!(b.len(), 1, "{b:?}");
+        assert!((b[0].top - 300.0).abs() <= 1.5, "{:?}", b[0]);
+        assert!((b[0].bottom - 400.0).abs() <= 1.5, "{:?}", b[0]);
+        // Without the line across the face, nothing says where it begins:
+        // the outline from the door's top, which the model is seen
+        // through, stays unranged.
+        c.remove(3);
+        let ev = Evidence {
+            frame: Some(&frame),
+            floor: None,
+            horizon_row: 0.0,
+            camera: None,
+            edge_sharpness: None,
+        };
+        let (boxes, rejected) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
+        assert!(boxes.is_empty(), "{boxes:?}");
+        assert!(
+            rejected
+                .iter()
+                .any(|u| u.reason == UnrangedReason::ModelSeenThrough),
+            "{rejected:?}"
+        );
     }
 
     /// A light frame with dark faces painted on: `(left, right, top, bottom, grey)`.
