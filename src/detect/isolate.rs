@@ -1517,15 +1517,8 @@ fn face_rows(
     let (left, right) = (l.x, r.x);
     // Where a side's line begins, or (in `complete`'s retry) a line runs
     // across the face.
-    let tops = rows.tops(
-        l.piece_tops
-            .iter()
-            .chain(&r.piece_tops)
-            .chain(top_lines)
-            .copied(),
-        hi,
-        t,
-    );
+    let starts = l.piece_tops.iter().chain(&r.piece_tops).chain(top_lines);
+    let tops = rows.tops(starts.copied(), hi, t);
     // No colour step where a side begins: the two lines bound no face
     // (the gap between two boxes, a box's side and a door edge behind it).
     if tops.is_empty() {
@@ -1830,11 +1823,10 @@ fn complete(
         lines,
         l,
         r,
-        (horizontals, verticals),
+        (horizontals, verticals, &[]),
         t,
         ev,
         &mut bases,
-        None,
     );
     // The model seen through an outline whose top was set where a side's
     // line begins far up (a collinear edge behind joined to it): a face
@@ -1857,17 +1849,21 @@ fn complete(
             ..s.clone()
         };
         let (l2, r2) = (cut(l), cut(r));
+        // The rows of horizontal lines across at least half the face.
+        let (left, right) = (l.x, r.x);
+        let across: Vec<f64> = horizontals
+            .iter()
+            .map(|&h| &lines[h].line)
+            .filter(|v| {
+                let (a, b) = (v.p1.x.min(v.p2.x), v.p1.x.max(v.p2.x));
+                b.min(right) - a.max(left) >= 0.5 * (right - left)
+            })
+            .map(row)
+            .filter(|&y| y >= below)
+            .collect();
         let mut retried = Vec::new();
-        let again = complete_with(
-            lines,
-            &l2,
-            &r2,
-            (horizontals, verticals),
-            t,
-            ev,
-            &mut retried,
-            Some(below),
-        );
+        let hv = (horizontals, verticals, across.as_slice());
+        let again = complete_with(lines, &l2, &r2, hv, t, ev, &mut retried);
         if again.is_ok() {
             return (again, retried);
         }
@@ -1902,7 +1898,6 @@ fn seen_through_below(
     (y.is_finite() && below + t.top_gap_min_px < b.bottom).then_some(below)
 }
 
-/// [`complete`], leaving the base hypotheses tested in `bases`.
 /// An outline's top and foot rows, the horizontal lines (if any) they lie
 /// along, and what shows the foot.
 struct OutlineRows {
@@ -1995,15 +1990,17 @@ fn outline_rows_in_frame(
     })
 }
 
+/// [`complete`] of one pair, leaving the base hypotheses tested in
+/// `bases`; `across`: rows of lines across the face to take as tops too
+/// (its retry below the model seen through an outline).
 fn complete_with(
     lines: &[ClassifiedLine],
     l: &Side,
     r: &Side,
-    (horizontals, verticals): (&[usize], &[usize]),
+    (horizontals, verticals, across): (&[usize], &[usize], &[f64]),
     t: &ObstacleThresholds,
     ev: &Evidence<'_>,
     bases: &mut Vec<BaseHypothesis>,
-    line_tops_below: Option<f64>,
 ) -> Result<PixelBox, Fail> {
     let (left, right) = (l.x, r.x);
     let no = |why| Err(Fail::Rejected(why));
@@ -2016,20 +2013,6 @@ fn complete_with(
         .copied()
         .filter(|&h| spans(&lines[h].line, left, right, t.side_tolerance_px))
         .collect();
-    // The rows of horizontal lines across at least half the face, below
-    // `line_tops_below` (see `complete`).
-    let across: Vec<f64> = line_tops_below.map_or_else(Vec::new, |below| {
-        horizontals
-            .iter()
-            .map(|&h| &lines[h].line)
-            .filter(|v| {
-                let (a, b) = (v.p1.x.min(v.p2.x), v.p1.x.max(v.p2.x));
-                b.min(right) - a.max(left) >= 0.5 * (right - left)
-            })
-            .map(row)
-            .filter(|&y| y >= below)
-            .collect()
-    });
     let upper = l.top.min(r.top);
     // The base: between the lower of the sides' tops (plus the least height)
     // and a little below the lower of their bottoms (sides may run on into
@@ -2043,7 +2026,7 @@ fn complete_with(
         Some(frame) => {
             let o = outline_rows_in_frame(
                 frame,
-                (lines, verticals, &spanning, &across),
+                (lines, verticals, &spanning, across),
                 (l, r),
                 (upper, lo, hi),
                 t,
