@@ -763,6 +763,7 @@ fn isolate_with(
     } = found;
     let boxes = merge_faces(boxes, t, ev.camera);
     let boxes = without_hidden(boxes, t);
+    let boxes = without_below_feet(boxes, t);
     // A rejected outline that a found box covers is that box seen wrongly.
     rejected.retain(|u| {
         !boxes
@@ -1034,6 +1035,37 @@ fn without_hidden(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox>
         })
     };
     let keep: Vec<bool> = boxes.iter().map(|b| !hidden(b)).collect();
+    boxes
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(b, k)| k.then_some(b))
+        .collect()
+}
+
+/// Below an object's foot lies the floor, with the object's mirror image
+/// and its shadow, each as wide as the object: an outline less than half
+/// as wide as an object found, within its columns, whose top is that
+/// object's foot row (within `side_tolerance_px`), is a strip of them (the
+/// strip between a dark box's reflected side and its shadow's edge), when
+/// the object's foot is its own, seen between its sides. (A nearer object
+/// standing there would hide that foot: its top would be the far one's
+/// foot, found as a nearer object's top, `behind`, which this leaves
+/// alone. An outline as wide may be an object whose top meets the foot of
+/// a false outline above, its own top face read as a face: kept.)
+fn without_below_feet(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
+    let tol = t.side_tolerance_px;
+    let below_foot = |b: &PixelBox| {
+        boxes.iter().any(|o| {
+            !o.behind
+                && !o.near
+                && !o.doubtful_foot
+                && b.right - b.left < 0.5 * (o.right - o.left)
+                && b.left >= o.left - tol
+                && b.right <= o.right + tol
+                && (b.top - o.bottom).abs() <= tol
+        })
+    };
+    let keep: Vec<bool> = boxes.iter().map(|b| !below_foot(b)).collect();
     boxes
         .into_iter()
         .zip(keep)
@@ -2834,6 +2866,49 @@ mod tests {
             without_hidden(vec![doubtful.clone(), label.clone()], &t()),
             vec![doubtful, label]
         );
+    }
+
+    #[test]
+    fn a_narrow_strip_from_a_feet_row_down_is_its_mirror_image_or_shadow() {
+        let t = t();
+        let tol = t.side_tolerance_px;
+        let object = pixel_box(200.0, 270.0, 300.0, 400.0);
+        // From the foot row down, at its right side: a strip of its mirror
+        // image and shadow.
+        let strip = pixel_box(265.0, 270.0 + 0.9 * tol, 400.0 + 0.5 * tol, 480.0);
+        assert_eq!(
+            without_below_feet(vec![object.clone(), strip.clone()], &t),
+            vec![object.clone()]
+        );
+        // Starting lower than the foot, past the columns, or as wide as
+        // half the object: kept.
+        for kept in [
+            pixel_box(265.0, 270.0, 400.0 + 2.0 * tol, 480.0),
+            pixel_box(265.0, 270.0 + 2.0 * tol, 400.0, 480.0),
+            pixel_box(220.0, 255.0, 400.0, 480.0),
+        ] {
+            let v = vec![object.clone(), kept];
+            assert_eq!(without_below_feet(v.clone(), &t), v);
+        }
+        // Below a foot that is not the object's own (a nearer object's top,
+        // the image's bottom, a doubtful step), nothing is told.
+        for foot in [
+            PixelBox {
+                behind: true,
+                ..object.clone()
+            },
+            PixelBox {
+                near: true,
+                ..object.clone()
+            },
+            PixelBox {
+                doubtful_foot: true,
+                ..object.clone()
+            },
+        ] {
+            let v = vec![foot, strip.clone()];
+            assert_eq!(without_below_feet(v.clone(), &t), v);
+        }
     }
 
     #[test]
