@@ -135,6 +135,29 @@ impl SideEdges {
     }
 }
 
+/// Does the vertical edge at column `x` (its gradient within `REACH_PX`,
+/// [`side_gradient`]) run on over rows `below` at least `share` as strong
+/// as over rows `along` (medians over the rows), where it is at least
+/// `min` strong?
+pub(crate) fn edge_runs_on(
+    frame: &RgbImage,
+    x: f64,
+    along: (f64, f64),
+    below: (f64, f64),
+    (share, min): (f64, f64),
+) -> bool {
+    let h = frame.height() as usize;
+    let rows = |(a, b): (f64, f64)| (a.max(0.0) as usize, (b.ceil().max(0.0) as usize).min(h));
+    let level = |r: (f64, f64)| {
+        let (a, b) = rows(r);
+        median(&side_gradient(frame, x, a, b, Channel::Largest))
+    };
+    match (level(along), level(below)) {
+        (Some(a), Some(b)) => a >= min && b >= share * a,
+        _ => false,
+    }
+}
+
 /// How sharp the vertical edge near column `x` is over rows `y0 .. y1`.
 /// The edge is taken at the column within `reach` px of `x` whose sharpest
 /// gradient ([`side_gradient`], median over the rows) is largest; its

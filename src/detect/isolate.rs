@@ -2305,9 +2305,33 @@ fn ranged(
     }
     let reach = t.side_reach * (bottom - top);
     // A side that ends where a nearer object's top hides it is not short.
+    // Nor is one whose edge the frame shows on down to the foot, at least
+    // half as strong as along its line and as sharp (by
+    // `near_side_sharpness_share`): the line finder lost it where the
+    // face's shade nears what stands behind (a print's dark panel against a
+    // dark background, a JPEG's blurred colour). A line of an edge inside
+    // the face (a print's) has no edge below its end.
+    let edge_on = |s: &Side| {
+        let Some(frame) = ev.frame else {
+            return false;
+        };
+        let gap = t.profile_window_px;
+        let (along, below) = (
+            (s.top.max(top) + gap, s.bottom - gap),
+            (s.bottom, bottom - gap),
+        );
+        let at =
+            |rows| base::edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min);
+        base::edge_runs_on(frame, s.x, along, below, (0.5, t.side_edge_min))
+            && match (at(along), at(below)) {
+                (Some(a), Some(b)) => b >= t.near_side_sharpness_share * a,
+                _ => false,
+            }
+    };
     let short = |s: &Side| {
         s.bottom < bottom - reach
             && !hidden_row.is_some_and(|h| (s.bottom - h).abs() <= t.side_tolerance_px)
+            && (s.lines.is_empty() || !edge_on(s))
     };
     if short(l) || short(r) {
         return reject(UnrangedReason::SideShort);
@@ -2939,6 +2963,46 @@ mod tests {
         assert_eq!(
             without_hidden(vec![doubtful.clone(), label.clone()], &t()),
             vec![doubtful, label]
+        );
+    }
+
+    #[test]
+    fn a_side_line_lost_above_the_foot_is_not_short_where_the_frame_shows_its_edge() {
+        // A face (90 on the floor's 200), columns 200..300, rows 300..400,
+        // with a dark print (30) over columns 230..270, rows 320..360 (whose
+        // edges a search of the frame from either side meets first); the
+        // line finder saw the face's left side only over rows 300..340.
+        let c = classified(vec![
+            line(200.0, 300.0, 200.0, 340.0),
+            line(300.0, 300.0, 300.0, 400.0),
+            line(200.0, 400.0, 300.0, 400.0),
+            line(200.0, 300.0, 300.0, 300.0),
+        ]);
+        let whole = painted(&[(230, 270, 320, 360, 30), (200, 300, 300, 400, 90)]);
+        let b = iso_in(&whole, &c);
+        assert_eq!(b.len(), 1, "{b:?}");
+        assert_eq!((b[0].left.round(), b[0].right.round()), (200.0, 300.0));
+        assert!((b[0].bottom - 400.0).abs() <= 1.0, "{b:?}");
+        // Where the frame has no edge below the line's end (the face's left
+        // part stops at row 340), the side is short: no object between.
+        let stepped = painted(&[
+            (230, 270, 320, 360, 30),
+            (200, 300, 300, 340, 90),
+            (230, 300, 340, 400, 90),
+        ]);
+        let ev = Evidence {
+            frame: Some(&stepped),
+            floor: None,
+            horizon_row: 0.0,
+            camera: None,
+            edge_sharpness: None,
+        };
+        let (boxes, _) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
+        assert!(
+            boxes
+                .iter()
+                .all(|b| b.left.round() != 200.0 || b.bottom < 390.0),
+            "{boxes:?}"
         );
     }
 
