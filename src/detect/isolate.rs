@@ -762,6 +762,10 @@ fn isolate_with(
         ..
     } = found;
     let boxes = merge_faces(boxes, t, ev.camera);
+    let boxes = match ev.frame {
+        Some(frame) => join_split_faces(boxes, frame, t),
+        None => boxes,
+    };
     let boxes = without_hidden(boxes, t);
     let boxes = without_below_feet(boxes, t);
     // A rejected outline that a found box covers is that box seen wrongly.
@@ -1040,6 +1044,76 @@ fn without_hidden(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox>
         .zip(keep)
         .filter_map(|(b, k)| k.then_some(b))
         .collect()
+}
+
+/// One face split by vertical edges of its own (a printed panel's, a
+/// label's, each found as a side) is two outlines side by side, their feet
+/// on one row: joined when their feet lie within `face_merge_px` rows, the
+/// gap between them is no wider than the wider of the two, and the
+/// foot's step runs on across the gap (the strongest step within a profile
+/// window of the feet's row, at least half the weaker foot's and
+/// `base_step_min`): the face goes on there down to the floor. Two objects
+/// side by side show the floor between them, which runs on past their feet's
+/// row without a step. Outlines with a foot not their own (near, behind a
+/// nearer object) or a side face are left alone.
+fn join_split_faces(
+    mut boxes: Vec<PixelBox>,
+    frame: &RgbImage,
+    t: &ObstacleThresholds,
+) -> Vec<PixelBox> {
+    let strength = |b: &PixelBox| match b.base {
+        BaseEvidence::ColourStep { strength } => Some(strength),
+        _ => None,
+    };
+    let plain = |b: &PixelBox| !b.near && !b.behind && !b.partial && b.side_face.is_none();
+    boxes.sort_by(|a, b| a.left.total_cmp(&b.left).then(a.right.total_cmp(&b.right)));
+    let mut out: Vec<PixelBox> = Vec::new();
+    for b in boxes {
+        let split = out.iter().rposition(|a| {
+            let gap = b.left - a.right;
+            let wider = (a.right - a.left).max(b.right - b.left);
+            let (Some(sa), Some(sb)) = (strength(a), strength(&b)) else {
+                return false;
+            };
+            if !(plain(a) && plain(&b))
+                || (a.bottom - b.bottom).abs() > t.face_merge_px
+                || gap <= t.side_join_column_px
+                || gap > wider
+            {
+                return false;
+            }
+            let foot = 0.5 * (a.bottom + b.bottom);
+            let w = t.profile_window_px;
+            let min = t.base_step_min.max(0.5 * sa.min(sb));
+            Rows::new(frame, a.right, b.left, foot - 3.0 * w, foot + 3.0 * w, t)
+                .and_then(|rows| rows.strongest(foot - w, foot + w, min))
+                .is_some()
+        });
+        match split {
+            Some(k) => {
+                let a = &mut out[k];
+                let wider_b = b.right - b.left > a.right - a.left;
+                let base_at_sides = a
+                    .base_at_sides
+                    .zip(b.base_at_sides)
+                    .map(|(l, r)| [l[0], r[1]]);
+                let joined = PixelBox {
+                    left: a.left,
+                    right: b.right,
+                    top: a.top.min(b.top),
+                    bottom: a.bottom.max(b.bottom),
+                    left_line: a.left_line,
+                    right_line: b.right_line,
+                    doubtful_foot: a.doubtful_foot && b.doubtful_foot,
+                    base_at_sides,
+                    ..if wider_b { b } else { a.clone() }
+                };
+                *a = joined;
+            }
+            None => out.push(b),
+        }
+    }
+    out
 }
 
 /// Below an object's foot lies the floor, with the object's mirror image
@@ -2928,6 +3002,38 @@ mod tests {
                 .all(|b| b.left.round() != 200.0 || b.bottom < 390.0),
             "{boxes:?}"
         );
+    }
+
+    #[test]
+    fn one_face_split_by_its_print_is_joined_and_two_objects_are_not() {
+        let t = t();
+        let step = |b: PixelBox| PixelBox {
+            base: BaseEvidence::ColourStep { strength: 110.0 },
+            ..b
+        };
+        let (left, right) = (
+            step(pixel_box(200.0, 250.0, 300.0, 400.0)),
+            step(pixel_box(290.0, 330.0, 300.0, 400.0)),
+        );
+        // One face (90 on the floor's 200) with a print across its middle
+        // columns, whose edges bounded the two outlines: the foot's step
+        // runs on under the print.
+        let printed = painted(&[(200, 330, 300, 400, 90), (250, 290, 320, 370, 30)]);
+        let joined = join_split_faces(vec![left.clone(), right.clone()], &printed, &t);
+        assert_eq!(joined.len(), 1, "{joined:?}");
+        assert_eq!((joined[0].left, joined[0].right), (200.0, 330.0));
+        // Two boxes with the floor between them: no step there.
+        let apart = painted(&[(200, 250, 300, 400, 90), (290, 330, 300, 400, 90)]);
+        assert_eq!(
+            join_split_faces(vec![left.clone(), right.clone()], &apart, &t).len(),
+            2
+        );
+        // Feet on different rows: two objects at different ranges.
+        let lower = PixelBox {
+            bottom: 420.0,
+            ..right.clone()
+        };
+        assert_eq!(join_split_faces(vec![left, lower], &printed, &t).len(), 2);
     }
 
     #[test]
