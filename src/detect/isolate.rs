@@ -1029,7 +1029,7 @@ fn corner_foot(wider: &PixelBox, other: &PixelBox) -> Option<f64> {
 /// panel, a crate's ribs). An outline whose own foot is doubtful hides nothing.
 fn without_hidden(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
     let tol = t.side_join_column_px;
-    let hidden = |b: &PixelBox| {
+    let hidden = |b: &PixelBox, boxes: &[PixelBox]| {
         boxes.iter().any(|o| {
             !o.doubtful_foot
                 && b.left >= o.left - tol
@@ -1038,7 +1038,13 @@ fn without_hidden(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox>
                 && b.bottom < o.bottom - t.face_merge_px
         })
     };
-    let keep: Vec<bool> = boxes.iter().map(|b| !hidden(b)).collect();
+    without(boxes, hidden)
+}
+
+/// `boxes` less those `drop` picks, each judged against all of them
+/// (before any is dropped).
+fn without(boxes: Vec<PixelBox>, drop: impl Fn(&PixelBox, &[PixelBox]) -> bool) -> Vec<PixelBox> {
+    let keep: Vec<bool> = boxes.iter().map(|b| !drop(b, &boxes)).collect();
     boxes
         .into_iter()
         .zip(keep)
@@ -1128,7 +1134,7 @@ fn join_split_faces(
 /// a false outline above, its own top face read as a face: kept.)
 fn without_below_feet(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<PixelBox> {
     let tol = t.side_tolerance_px;
-    let below_foot = |b: &PixelBox| {
+    let below_foot = |b: &PixelBox, boxes: &[PixelBox]| {
         boxes.iter().any(|o| {
             !o.behind
                 && !o.near
@@ -1139,12 +1145,7 @@ fn without_below_feet(boxes: Vec<PixelBox>, t: &ObstacleThresholds) -> Vec<Pixel
                 && (b.top - o.bottom).abs() <= tol
         })
     };
-    let keep: Vec<bool> = boxes.iter().map(|b| !below_foot(b)).collect();
-    boxes
-        .into_iter()
-        .zip(keep)
-        .filter_map(|(b, k)| k.then_some(b))
-        .collect()
+    without(boxes, below_foot)
 }
 
 fn column(l: &ImageLine) -> f64 {
