@@ -1976,21 +1976,17 @@ fn complete(
     (res, bases)
 }
 
-/// The lowest row of the model-explained image lines inside `b` (as
-/// `ranged`'s seen-through test takes them), plus a line snap; `None`
-/// when there is none or it leaves no room above the foot.
+/// The lowest row reached by any model-explained image line inside `b`
+/// (the same inside as `ranged`'s seen-through test, but lines of any
+/// length there: the retry's face must begin below all of them), plus a
+/// line snap; `None` when there is none or it leaves no room above the
+/// foot.
 fn seen_through_below(
     lines: &[ClassifiedLine],
     b: &PixelBox,
     t: &ObstacleThresholds,
 ) -> Option<f64> {
-    let m = t.floor_margin_px.max(t.profile_inset_px);
-    let interior = PixelRect {
-        left: b.left + m,
-        right: b.right - m,
-        top: b.top + m,
-        bottom: b.bottom - m,
-    };
+    let interior = interior(b.left, b.right, b.top, b.bottom, t);
     let y = lines
         .iter()
         .filter(|c| {
@@ -2288,13 +2284,7 @@ fn ranged(
     // model line explains, running across the box's inside, says nothing
     // stands there. What counts is the length inside (a model edge crossing
     // the box, a molding behind a gap between two boxes, may end outside it).
-    let m = t.floor_margin_px.max(t.profile_inset_px);
-    let interior = PixelRect {
-        left: left + m,
-        right: right - m,
-        top: top + m,
-        bottom: bottom - m,
-    };
+    let interior = interior(left, right, top, bottom, t);
     let seen_through = lines.iter().any(|c| {
         matches!(c.fate, super::classify::Fate::Matched { .. })
             && length_inside(&c.line, &interior) >= t.side_reach * (bottom - top).min(right - left)
@@ -2343,6 +2333,18 @@ fn ranged(
         return reject(UnrangedReason::SidesPastBase);
     }
     Ok(pixel_box)
+}
+
+/// An outline's inside, clear of its edges by the floor margin or the
+/// profile's inset: where a model line seen says nothing stands there.
+fn interior(left: f64, right: f64, top: f64, bottom: f64, t: &ObstacleThresholds) -> PixelRect {
+    let m = t.floor_margin_px.max(t.profile_inset_px);
+    PixelRect {
+        left: left + m,
+        right: right - m,
+        top: top + m,
+        bottom: bottom - m,
+    }
 }
 
 /// The length of line `l` inside rectangle `r` (Liang-Barsky clipping), pixels.
