@@ -268,6 +268,27 @@ fn sharpest_column(
         })
 }
 
+/// Is the edge near column `x` (within `reach`, rows `y0 .. y1`) a step in
+/// colour alone: at its sharpest column, the contrast of the columns 3 to 6
+/// px either side (medians over the rows, as [`edge_sharpness`] reads it)
+/// at least `min` in the largest channel but under `min` in luma? Shading,
+/// shadows and reflected light change luminance; such an edge is a
+/// boundary between surfaces of different colour and like luminance.
+pub(crate) fn colour_edge(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+    min: f64,
+) -> bool {
+    let Some((_, col)) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest) else {
+        return false;
+    };
+    let contrast = |channel| edge_contrast(frame, col, y0, y1, (3, 6), channel);
+    contrast(Channel::Largest).is_some_and(|c| c >= min)
+        && contrast(Channel::Luma).is_some_and(|c| c < min)
+}
+
 /// How much of the change across column `x` (within `reach`, rows `y0 ..
 /// y1`) is a step there: the contrast between the columns 3 to 6 px either
 /// side over that between the columns 9 to 14 px either side (medians over
@@ -1144,37 +1165,7 @@ mod tests {
                 image::Rgb([mix(135.0, 135.0), mix(130.0, 100.0), mix(120.0, 65.0)])
             })
         };
-        // 4:2:0 chroma as a JPEG holds it: the colour differences averaged
-        // over 2 x 2 pixels and interpolated back linearly (a decoder's
-        // "fancy" upsampling), luma untouched.
-        let jpeg = |img: &RgbImage| {
-            let (w, h) = img.dimensions();
-            let ycc = |p: &image::Rgb<u8>| {
-                let [r, g, b] = p.0.map(f64::from);
-                let y = luma([r, g, b]);
-                [y, 0.564 * (b - y), 0.713 * (r - y)]
-            };
-            let block = |bx: i64, by: i64, k: usize| {
-                let (bx, by) = (bx.clamp(0, w as i64 / 2 - 1), by.clamp(0, h as i64 / 2 - 1));
-                let at = |dx, dy| ycc(img.get_pixel(2 * bx as u32 + dx, 2 * by as u32 + dy))[k];
-                (at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1)) / 4.0
-            };
-            // Chroma sample (bx, by) sits at pixel centre 2 bx + 0.5.
-            let chroma = |x: u32, y: u32, k: usize| {
-                let (fx, fy) = ((x as f64 - 0.5) / 2.0, (y as f64 - 0.5) / 2.0);
-                let (x0, y0) = (fx.floor() as i64, fy.floor() as i64);
-                let (u, v) = (fx - x0 as f64, fy - y0 as f64);
-                let row = |by| (1.0 - u) * block(x0, by, k) + u * block(x0 + 1, by, k);
-                (1.0 - v) * row(y0) + v * row(y0 + 1)
-            };
-            RgbImage::from_fn(w, h, |x, y| {
-                let l = ycc(img.get_pixel(x, y))[0];
-                let (cb, cr) = (chroma(x, y, 1), chroma(x, y, 2));
-                let (r, b) = (l + cr / 0.713, l + cb / 0.564);
-                let g = (l - 0.299 * r - 0.114 * b) / 0.587;
-                image::Rgb([r, g, b].map(|c| c.round().clamp(0.0, 255.0) as u8))
-            })
-        };
+        let jpeg = crate::detect::testutil::jpeg_420;
         let t = t();
         let rows = (4.0, 44.0);
         let x = EDGE as f64;
@@ -1191,5 +1182,43 @@ mod tests {
         // a linear ramp of width w reads 2 / w.
         let ramp = jpeg(&edge(6.0));
         assert!(object(&ramp) < 0.45, "{}", object(&ramp));
+    }
+
+    #[test]
+    fn a_colour_step_of_the_floors_luminance_is_a_colour_edge_and_a_shadow_is_not() {
+        // A light-grey box face (150, 152, 160) against a warmer floor of
+        // about its luminance (160, 150, 130): the blue differs by 30
+        // levels, luma by 2.4. Its side through 4:2:0 chroma reads far less
+        // sharp than an object's edge should, yet it is no shadow's or
+        // reflection's edge: those are steps in luminance.
+        let t = t();
+        let (x, rows) = (51.0, (4.0, 44.0));
+        let face = |box_: [u8; 3], floor: [u8; 3], blur: f64| {
+            crate::detect::testutil::jpeg_420(&RgbImage::from_fn(100, 48, |c, _| {
+                let u = if blur == 0.0 {
+                    f64::from(u8::from(c >= 51))
+                } else {
+                    ((c as f64 + 0.5 - x) / blur + 0.5).clamp(0.0, 1.0)
+                };
+                let mix = |k: usize| {
+                    (f64::from(floor[k]) + (f64::from(box_[k]) - f64::from(floor[k])) * u).round()
+                        as u8
+                };
+                image::Rgb([mix(0), mix(1), mix(2)])
+            }))
+        };
+        let colour = face([150, 152, 160], [160, 150, 130], 0.0);
+        let reading = object_edge_sharpness(&colour, x, 2.0, rows, t.side_edge_min).unwrap();
+        assert!(reading < 0.75, "{reading}");
+        assert!(colour_edge(&colour, x, 2.0, rows, t.side_edge_min));
+        // A shadow's edge (the floor darkened by 40%, a 6 px penumbra) and a
+        // sharp grey box (a luminance step): neither is a colour edge.
+        let shadow = face([96, 90, 78], [160, 150, 130], 6.0);
+        assert!(!colour_edge(&shadow, x, 2.0, rows, t.side_edge_min));
+        let grey = face([90, 90, 90], [160, 150, 130], 0.0);
+        assert!(!colour_edge(&grey, x, 2.0, rows, t.side_edge_min));
+        // Too faint in every channel to read: not an edge at all.
+        let faint = face([160, 152, 136], [160, 150, 130], 0.0);
+        assert!(!colour_edge(&faint, x, 2.0, rows, t.side_edge_min));
     }
 }

@@ -1645,12 +1645,11 @@ fn face_rows(
     // (An ideal step has sharpness 1; a thin dark trim along an edge, as a
     // door frame has, reads above it.)
     let sharp_min = sharp_min(t, ev);
-    let sharp = |s: &Side| near_side_sharp(frame, s, tops[0], sharp_min, t);
+    let read = |s: &Side| near_side(frame, s, tops[0], sharp_min, t);
     let near = l.to_bottom
         && r.to_bottom
         && fallback.as_ref().is_none_or(|f| !f.1.consistent)
-        && sharp(l)
-        && sharp(r);
+        && NearSide::both_object_edges(read(l), read(r));
     if near {
         if let Some((_, choice)) = fallback {
             *bases = choice.hypotheses;
@@ -1834,21 +1833,56 @@ fn sharp_min(t: &ObstacleThresholds, ev: &Evidence<'_>) -> f64 {
     })
 }
 
-/// Is side `s` below the face's top `top` a sharp object edge (over its
-/// lower half, the vertical edge below a top face), and a step rather than
-/// a line along it? See [`face_rows`] on near objects.
-fn near_side_sharp(
+/// How side `s` of a near pair reads below the face's top `top` (over its
+/// lower half, the vertical edge below a top face). See [`face_rows`] on
+/// near objects.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum NearSide {
+    /// A step as sharp as the frame's object edges: an object's side.
+    Sharp,
+    /// A step in colour alone: its luma contrast is under `side_edge_min`
+    /// while a channel's is not. The sharpness test is there to tell an
+    /// object's edge from a shadow's or a reflected light's, and those are
+    /// edges in luminance; a colour edge is neither, and its sharpness says
+    /// little: a frame decoded from a JPEG holds its colour at half
+    /// resolution, which spreads a colour step over about 4 px whatever the
+    /// optics (an ideal one reads about 0.7, `base`'s test), and a low
+    /// contrast's coarser quantization spreads it more.
+    Colour,
+    /// Blurred, no step, or nothing to read: not an object's side.
+    Not,
+}
+
+impl NearSide {
+    /// Do two sides read as a near object's? Both sharp, or one sharp and
+    /// the other a colour edge: a pair of colour edges alone (an object of
+    /// the floor's very luminance) is left to the other cues.
+    fn both_object_edges(a: NearSide, b: NearSide) -> bool {
+        use NearSide::{Colour, Sharp};
+        matches!((a, b), (Sharp, Sharp) | (Sharp, Colour) | (Colour, Sharp))
+    }
+}
+
+fn near_side(
     frame: &RgbImage,
     s: &Side,
     top: f64,
     sharp_min: f64,
     t: &ObstacleThresholds,
-) -> bool {
+) -> NearSide {
     let rows = (0.5 * (s.top.max(top) + s.bottom), s.bottom);
-    base::object_edge_sharpness(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
-        .is_some_and(|v| v >= sharp_min)
-        && base::step_share(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
-            .is_none_or(|v| v >= t.near_side_step_share_min)
+    let (reach, min) = (t.side_tolerance_px, t.side_edge_min);
+    let Some(sharpness) = base::object_edge_sharpness(frame, s.x, reach, rows, min) else {
+        return NearSide::Not;
+    };
+    // A step rather than a line along the side or shading across it.
+    match base::step_share(frame, s.x, reach, rows, min) {
+        Some(v) if v < t.near_side_step_share_min => NearSide::Not,
+        _ if sharpness >= sharp_min => NearSide::Sharp,
+        // A colour edge must show its step: a share read, not just none against it.
+        Some(_) if base::colour_edge(frame, s.x, reach, rows, min) => NearSide::Colour,
+        _ => NearSide::Not,
+    }
 }
 
 /// Is `top`, one of a pair's candidate tops with another above it, the foot
@@ -2631,6 +2665,61 @@ mod tests {
         assert!(doors.iter().all(|&c| reading(c) > 1.0));
         let r = frame_edge_sharpness(&frame, &lines, &t).unwrap();
         assert!((r - corner).abs() < 1e-12, "{r} vs the corners' {corner}");
+    }
+
+    #[test]
+    fn a_near_face_with_one_side_in_colour_alone_is_near_and_a_light_streak_is_not() {
+        // A light-grey face (columns 201-360, from row 300 down out of
+        // view) on a warm floor of its own luminance, through JPEG's 4:2:0
+        // chroma: its left side is a step in colour alone, its right side
+        // stands against a darker floor (a luminance step). The left side
+        // lies inside a chroma sample (columns 200 and 201 share one).
+        let floor = |x: u32| if x < 280 { [160, 150, 130] } else { [110, 104, 92] };
+        let paint = |left_blur: f64| {
+            crate::detect::testutil::jpeg_420(&RgbImage::from_fn(646, 486, |x, y| {
+                let f = floor(x);
+                if y < 300 || x >= 360 {
+                    return image::Rgb(f);
+                }
+                // The face's share at column x: a sharp left side, or a ramp.
+                let u = if left_blur == 0.0 {
+                    f64::from(u8::from(x >= 201))
+                } else {
+                    ((x as f64 + 0.5 - 201.0) / left_blur + 0.5).clamp(0.0, 1.0)
+                };
+                let face = if left_blur == 0.0 { [150, 152, 160] } else { [225, 220, 210] };
+                image::Rgb([0, 1, 2].map(|k| {
+                    (f64::from(f[k]) + (f64::from(face[k]) - f64::from(f[k])) * u).round() as u8
+                }))
+            }))
+        };
+        let side = |x: f64| Side {
+            x,
+            top: 300.0,
+            bottom: 486.0,
+            lines: vec![0],
+            piece_tops: vec![300.0],
+            border: false,
+            to_bottom: true,
+            slanted: false,
+        };
+        let t = t();
+        let sharp_min = 0.66;
+        let read = |frame: &RgbImage| {
+            let (l, r) = (side(201.0), side(360.0));
+            (near_side(frame, &l, 300.0, sharp_min, &t), near_side(frame, &r, 300.0, sharp_min, &t))
+        };
+        let (l, r) = read(&paint(0.0));
+        assert_eq!((l, r), (NearSide::Colour, NearSide::Sharp));
+        assert!(NearSide::both_object_edges(l, r));
+        // The same face's left side as a light's streak on the floor
+        // (brighter, its edge blurred over 8 px): a luminance edge too
+        // blurred for an object's, so no near object.
+        let (l, r) = read(&paint(8.0));
+        assert_eq!(l, NearSide::Not);
+        assert!(!NearSide::both_object_edges(l, r));
+        // Two colour edges alone are not enough.
+        assert!(!NearSide::both_object_edges(NearSide::Colour, NearSide::Colour));
     }
 
     #[test]

@@ -377,6 +377,38 @@ pub(crate) mod testutil {
         cam.cy + cam.fy * (((cam.height_m - height_m) / range_m).atan() - cam.tilt_down).tan()
     }
 
+    /// 4:2:0 chroma as a JPEG holds it: the colour differences averaged
+    /// over 2 x 2 pixels and interpolated back linearly (a decoder's
+    /// "fancy" upsampling), luma untouched.
+    pub(crate) fn jpeg_420(img: &image::RgbImage) -> image::RgbImage {
+        let (w, h) = img.dimensions();
+        let ycc = |p: &image::Rgb<u8>| {
+            let [r, g, b] = p.0.map(f64::from);
+            let y = 0.299 * r + 0.587 * g + 0.114 * b;
+            [y, 0.564 * (b - y), 0.713 * (r - y)]
+        };
+        let block = |bx: i64, by: i64, k: usize| {
+            let (bx, by) = (bx.clamp(0, w as i64 / 2 - 1), by.clamp(0, h as i64 / 2 - 1));
+            let at = |dx, dy| ycc(img.get_pixel(2 * bx as u32 + dx, 2 * by as u32 + dy))[k];
+            (at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1)) / 4.0
+        };
+        // Chroma sample (bx, by) sits at pixel centre 2 bx + 0.5.
+        let chroma = |x: u32, y: u32, k: usize| {
+            let (fx, fy) = ((x as f64 - 0.5) / 2.0, (y as f64 - 0.5) / 2.0);
+            let (x0, y0) = (fx.floor() as i64, fy.floor() as i64);
+            let (u, v) = (fx - x0 as f64, fy - y0 as f64);
+            let row = |by| (1.0 - u) * block(x0, by, k) + u * block(x0 + 1, by, k);
+            (1.0 - v) * row(y0) + v * row(y0 + 1)
+        };
+        image::RgbImage::from_fn(w, h, |x, y| {
+            let l = ycc(img.get_pixel(x, y))[0];
+            let (cb, cr) = (chroma(x, y, 1), chroma(x, y, 2));
+            let (r, b) = (l + cr / 0.713, l + cb / 0.564);
+            let g = (l - 0.299 * r - 0.114 * b) / 0.587;
+            image::Rgb([r, g, b].map(|c| c.round().clamp(0.0, 255.0) as u8))
+        })
+    }
+
     /// A box from two side lines (0 and 1) with a spanning base line.
     pub(crate) fn pixel_box(left: f64, right: f64, top: f64, bottom: f64) -> super::PixelBox {
         super::PixelBox {
