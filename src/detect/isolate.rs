@@ -1672,8 +1672,18 @@ fn face_rows(
             top,
             hi + 0.5 * (hi - top) + t.profile_window_px + t.side_end_rows_max_px + 1.0,
         );
-        let nearer_top =
-            |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
+        let nearer_top = |y: f64| {
+            !in_front(
+                lines,
+                verticals,
+                Some(frame),
+                (l, r),
+                (left, right),
+                (top, y),
+                t,
+            )
+            .is_empty()
+        };
         let face = base::Face {
             frame,
             left,
@@ -1798,8 +1808,18 @@ fn foot_under_tops(
             top,
             last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
         );
-        let nearer_top =
-            |y: f64| !in_front(lines, verticals, (l, r), (left, right), (top, y), t).is_empty();
+        let nearer_top = |y: f64| {
+            !in_front(
+                lines,
+                verticals,
+                Some(frame),
+                (l, r),
+                (left, right),
+                (top, y),
+                t,
+            )
+            .is_empty()
+        };
         let face = base::Face {
             frame,
             left,
@@ -2203,7 +2223,15 @@ fn complete_with(
     // near object's top being just below). The foot may still show beside
     // the near object, under a side that runs on; if not, the box is not
     // ranged.
-    let front = in_front(lines, verticals, (l, r), (left, right), (top, bottom), t);
+    let front = in_front(
+        lines,
+        verticals,
+        ev.frame,
+        (l, r),
+        (left, right),
+        (top, bottom),
+        t,
+    );
     let reach = [l, r].map(|s| reach_down(lines, verticals, s, bottom, t));
     let runs_on = |k: usize| reach[k] > bottom + t.face_merge_px;
     // Or the row is a horizontal image line across the whole face that runs
@@ -2415,10 +2443,15 @@ fn length_inside(l: &ImageLine, r: &PixelRect) -> f64 {
 /// them), that begin at its base (from `side_tolerance_px` above it to the
 /// box's own height below it) and run on below it farther than the box is
 /// tall, longer than its reflection in the floor can be. They are the sides
-/// of a nearer object, whose top may hide the box's foot.
+/// of a nearer object, whose top may hide the box's foot. With the frame,
+/// each must be a step between two surfaces (a share of at least
+/// `near_side_step_share_min` of its wider contrast, as a near object's side
+/// must be): a tile's seam running on below the box's mirror image is a thin
+/// line on one floor, with no contrast across it but its own.
 fn in_front(
     lines: &[ClassifiedLine],
     verticals: &[usize],
+    frame: Option<&RgbImage>,
     (l, r): (&Side, &Side),
     (left, right): (f64, f64),
     (top, bottom): (f64, f64),
@@ -2436,6 +2469,13 @@ fn in_front(
                 && v.top_y() >= bottom - t.side_tolerance_px
                 && v.top_y() <= bottom + height
                 && v.bottom_y() >= bottom + height
+        })
+        .filter(|v| {
+            frame.is_none_or(|f| {
+                let rows = (v.top_y(), v.bottom_y());
+                base::step_share(f, column(v), t.side_tolerance_px, rows, t.side_edge_min)
+                    .is_some_and(|s| s >= t.near_side_step_share_min)
+            })
         })
         .map(column)
         .collect();
@@ -2668,13 +2708,73 @@ mod tests {
     }
 
     #[test]
+    fn a_tiles_seam_below_a_box_is_no_nearer_objects_side_and_a_step_is() {
+        // A box's face (columns 340-410, rows 240-327) over a grey floor; a
+        // vertical line (line 2) from row 389 down out of view inside its
+        // columns, at column 362: a thin dark seam on one floor, or the edge
+        // of a nearer object of another shade (its right hand darker).
+        let paint = |seam: bool| {
+            RgbImage::from_fn(646, 486, |x, y| {
+                let face = (340..410).contains(&x) && (240..327).contains(&y);
+                image::Rgb(if face {
+                    [30, 30, 32]
+                } else if y >= 389 && seam && x == 362 {
+                    [90, 90, 90]
+                } else if y >= 389 && !seam && x >= 362 {
+                    [70, 66, 60]
+                } else {
+                    [140, 140, 138]
+                })
+            })
+        };
+        let lines = classified(vec![
+            line(340.0, 240.0, 340.0, 327.0),
+            line(410.0, 240.0, 410.0, 327.0),
+            line(362.0, 389.0, 362.0, 485.0),
+        ]);
+        let side = |x: f64, k: usize| Side {
+            x,
+            top: 240.0,
+            bottom: 327.0,
+            lines: vec![k],
+            piece_tops: vec![240.0],
+            border: false,
+            to_bottom: false,
+            slanted: false,
+        };
+        let (l, r) = (side(340.0, 0), side(410.0, 1));
+        let t = t();
+        let front = |frame: Option<&RgbImage>| {
+            in_front(
+                &lines,
+                &[0, 1, 2],
+                frame,
+                (&l, &r),
+                (340.0, 410.0),
+                (240.0, 327.0),
+                &t,
+            )
+        };
+        // From the lines alone both are a nearer object's side.
+        assert_eq!(front(None), vec![362.0]);
+        assert_eq!(front(Some(&paint(false))), vec![362.0]);
+        assert!(front(Some(&paint(true))).is_empty());
+    }
+
+    #[test]
     fn a_near_face_with_one_side_in_colour_alone_is_near_and_a_light_streak_is_not() {
         // A light-grey face (columns 201-360, from row 300 down out of
         // view) on a warm floor of its own luminance, through JPEG's 4:2:0
         // chroma: its left side is a step in colour alone, its right side
         // stands against a darker floor (a luminance step). The left side
         // lies inside a chroma sample (columns 200 and 201 share one).
-        let floor = |x: u32| if x < 280 { [160, 150, 130] } else { [110, 104, 92] };
+        let floor = |x: u32| {
+            if x < 280 {
+                [160, 150, 130]
+            } else {
+                [110, 104, 92]
+            }
+        };
         let paint = |left_blur: f64| {
             crate::detect::testutil::jpeg_420(&RgbImage::from_fn(646, 486, |x, y| {
                 let f = floor(x);
@@ -2687,7 +2787,11 @@ mod tests {
                 } else {
                     ((x as f64 + 0.5 - 201.0) / left_blur + 0.5).clamp(0.0, 1.0)
                 };
-                let face = if left_blur == 0.0 { [150, 152, 160] } else { [225, 220, 210] };
+                let face = if left_blur == 0.0 {
+                    [150, 152, 160]
+                } else {
+                    [225, 220, 210]
+                };
                 image::Rgb([0, 1, 2].map(|k| {
                     (f64::from(f[k]) + (f64::from(face[k]) - f64::from(f[k])) * u).round() as u8
                 }))
@@ -2707,7 +2811,10 @@ mod tests {
         let sharp_min = 0.66;
         let read = |frame: &RgbImage| {
             let (l, r) = (side(201.0), side(360.0));
-            (near_side(frame, &l, 300.0, sharp_min, &t), near_side(frame, &r, 300.0, sharp_min, &t))
+            (
+                near_side(frame, &l, 300.0, sharp_min, &t),
+                near_side(frame, &r, 300.0, sharp_min, &t),
+            )
         };
         let (l, r) = read(&paint(0.0));
         assert_eq!((l, r), (NearSide::Colour, NearSide::Sharp));
@@ -2719,7 +2826,10 @@ mod tests {
         assert_eq!(l, NearSide::Not);
         assert!(!NearSide::both_object_edges(l, r));
         // Two colour edges alone are not enough.
-        assert!(!NearSide::both_object_edges(NearSide::Colour, NearSide::Colour));
+        assert!(!NearSide::both_object_edges(
+            NearSide::Colour,
+            NearSide::Colour
+        ));
     }
 
     #[test]
