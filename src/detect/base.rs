@@ -430,7 +430,7 @@ impl BaseHypothesis {
     }
 
     /// Passes every test.
-    fn consistent(&self) -> bool {
+    pub(crate) fn consistent(&self) -> bool {
         self.plausible() && self.side_end.is_none_or(|r| r <= self.side_end_max)
     }
 }

@@ -2008,16 +2008,7 @@ fn complete(
             ..s.clone()
         };
         let (l2, r2) = (cut(l), cut(r));
-        // The rows of horizontal lines across at least half the face.
-        let (left, right) = (l.x, r.x);
-        let across: Vec<f64> = horizontals
-            .iter()
-            .map(|&h| &lines[h].line)
-            .filter(|v| {
-                let (a, b) = (v.p1.x.min(v.p2.x), v.p1.x.max(v.p2.x));
-                b.min(right) - a.max(left) >= 0.5 * (right - left)
-            })
-            .map(row)
+        let across: Vec<f64> = rows_across(lines, horizontals, (l, r))
             .filter(|&y| y >= below)
             .collect();
         let mut retried = Vec::new();
@@ -2027,7 +2018,59 @@ fn complete(
             return (again, retried);
         }
     }
+    // No colour step where either side's line begins, and a horizontal line
+    // across the face above them: a face as light as what stands behind its
+    // upper part (a light-grey box before the far floor's lit stretch)
+    // shows its sides as lines only lower down, and its top edge as that
+    // line. Again with the sides reaching up to it, and those lines (and
+    // only those) as tops: each no higher above the sides' lines than they
+    // are long (a face the line finder saw less than half of is not
+    // completed from a line above it), and the face's foot one that passes
+    // every test (no fallback: inside a plastic crate, a rib's line above
+    // two bars makes a face of neither).
+    if let Err(Fail::Rejected(PairRejection::NoTopStep)) = &res
+        && !l.lines.is_empty()
+        && !r.lines.is_empty()
+    {
+        let begins = l.top.min(r.top);
+        let reach = (l.bottom - l.top).min(r.bottom - r.top);
+        let above: Vec<f64> = rows_across(lines, horizontals, (l, r))
+            .filter(|&y| y < begins - t.top_gap_min_px && y >= begins - reach)
+            .collect();
+        if let Some(&highest) = above.iter().min_by(|a, b| a.total_cmp(b)) {
+            let up = |s: &Side| Side {
+                top: highest,
+                piece_tops: Vec::new(),
+                ..s.clone()
+            };
+            let (l2, r2) = (up(l), up(r));
+            let mut retried = Vec::new();
+            let hv = (horizontals, verticals, above.as_slice());
+            let again = complete_with(lines, &l2, &r2, hv, t, ev, &mut retried);
+            if again.is_ok() && retried.iter().any(|h| h.chosen && h.consistent()) {
+                return (again, retried);
+            }
+        }
+    }
     (res, bases)
+}
+
+/// The rows of the horizontal image lines (`horizontals`) that run across
+/// at least half the face between sides `l` and `r`: where its top edge may be.
+fn rows_across<'a>(
+    lines: &'a [ClassifiedLine],
+    horizontals: &'a [usize],
+    (l, r): (&Side, &Side),
+) -> impl Iterator<Item = f64> + 'a {
+    let (left, right) = (l.x, r.x);
+    horizontals
+        .iter()
+        .map(|&h| &lines[h].line)
+        .filter(move |v| {
+            let (a, b) = (v.p1.x.min(v.p2.x), v.p1.x.max(v.p2.x));
+            b.min(right) - a.max(left) >= 0.5 * (right - left)
+        })
+        .map(row)
 }
 
 /// The lowest row reached by any model-explained image line inside `b`
@@ -3066,6 +3109,64 @@ mod tests {
                 .any(|u| u.reason == UnrangedReason::ModelSeenThrough),
             "{rejected:?}"
         );
+    }
+
+    #[test]
+    fn a_face_whose_sides_show_only_low_down_is_found_from_its_top_line() {
+        // A grey face (150) on a lighter floor (200), columns 150..260, rows
+        // 300..400; beside its upper part the floor is as dark as the face
+        // (a darker stretch of it), so its sides show as lines only from
+        // row 340 down, and its top edge as a line across.
+        let paint = |top: u32| {
+            painted(&[
+                (100, 150, top, 340, 150),
+                (260, 310, top, 340, 150),
+                (150, 260, top, 400, 150),
+            ])
+        };
+        let side = |x: f64, k: usize| Side {
+            x,
+            top: 340.0,
+            bottom: 400.0,
+            lines: vec![k],
+            piece_tops: vec![340.0],
+            border: false,
+            to_bottom: false,
+            slanted: false,
+        };
+        let (l, r) = (side(150.0, 0), side(260.0, 1));
+        let t = t();
+        let pair = |frame: &RgbImage, across: Option<f64>| {
+            let mut v = vec![
+                line(150.0, 340.0, 150.0, 400.0),
+                line(260.0, 340.0, 260.0, 400.0),
+            ];
+            v.extend(across.map(|y| line(152.0, y, 258.0, y)));
+            let c = classified(v);
+            let ev = Evidence {
+                frame: Some(frame),
+                floor: None,
+                horizon_row: 0.0,
+                camera: None,
+                edge_sharpness: None,
+            };
+            let h = sorted_horizontals(&c);
+            complete(&c, &l, &r, (&h, &[0, 1]), &t, &ev).0
+        };
+        let frame = paint(300);
+        let Ok(b) = pair(&frame, Some(300.0)) else {
+            panic!("no box from the line across");
+        };
+        assert!((b.top - 300.0).abs() <= 1.5, "{b:?}");
+        assert!((b.bottom - 400.0).abs() <= 1.5, "{b:?}");
+        // Without the line across, no step where the sides begin: no face.
+        assert!(matches!(
+            pair(&frame, None),
+            Err(Fail::Rejected(PairRejection::NoTopStep))
+        ));
+        // A line across higher above the sides' lines than they are long
+        // (rows 340..400) is not taken as the top.
+        assert!(pair(&paint(270), Some(270.0)).is_err());
     }
 
     /// A light frame with dark faces painted on: `(left, right, top, bottom, grey)`.
