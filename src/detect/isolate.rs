@@ -1625,7 +1625,22 @@ fn face_rows(
     // Where a side's line begins, or (in `complete`'s retry) a line runs
     // across the face.
     let starts = l.piece_tops.iter().chain(&r.piece_tops).chain(top_lines);
-    let tops = rows.tops(starts.copied(), hi, t);
+    let mut tops = rows.tops(starts.copied(), hi, t);
+    // A line across the face where a side's line begins is its top edge
+    // even where the profile's step is faint (a light-grey face against the
+    // lit floor beyond it): two cues agree on the row.
+    let tol = t.side_tolerance_px;
+    for &y in top_lines {
+        let at_a_start = l
+            .piece_tops
+            .iter()
+            .chain(&r.piece_tops)
+            .any(|&p| (p - y).abs() <= tol);
+        if at_a_start && y + t.top_gap_min_px < hi && tops.iter().all(|&u| (u - y).abs() > tol) {
+            tops.push(y);
+        }
+    }
+    tops.sort_by(|a, b| b.total_cmp(a));
     // No colour step where a side begins: the two lines bound no face
     // (the gap between two boxes, a box's side and a door edge behind it).
     if tops.is_empty() {
@@ -2019,10 +2034,10 @@ fn complete(
         }
     }
     // No colour step where either side's line begins, and a horizontal line
-    // across the face above them: a face as light as what stands behind its
-    // upper part (a light-grey box before the far floor's lit stretch)
-    // shows its sides as lines only lower down, and its top edge as that
-    // line. Again with the sides reaching up to it, and those lines (and
+    // across the face there or above: a face as light as what stands behind
+    // its upper part (a light-grey box before the far floor's lit stretch)
+    // shows its sides as lines only lower down, or its top's step too faint
+    // for the profile, and its top edge as that line. Again with the sides reaching up to it, and those lines (and
     // only those) as tops: each no higher above the sides' lines than they
     // are long (a face the line finder saw less than half of is not
     // completed from a line above it), and the face's foot one that passes
@@ -2035,12 +2050,14 @@ fn complete(
         let begins = l.top.min(r.top);
         let reach = (l.bottom - l.top).min(r.bottom - r.top);
         let above: Vec<f64> = rows_across(lines, horizontals, (l, r))
-            .filter(|&y| y < begins - t.top_gap_min_px && y >= begins - reach)
+            .filter(|&y| y <= begins + t.side_tolerance_px && y >= begins - reach)
             .collect();
         if let Some(&highest) = above.iter().min_by(|a, b| a.total_cmp(b)) {
+            // The sides' own starts stay as piece tops: they showed no step,
+            // but a line across at one is the top ([`face_rows`]).
             let up = |s: &Side| Side {
-                top: highest,
-                piece_tops: Vec::new(),
+                top: highest.min(s.top),
+                piece_tops: vec![s.top],
                 ..s.clone()
             };
             let (l2, r2) = (up(l), up(r));
@@ -3167,6 +3184,20 @@ mod tests {
         // A line across higher above the sides' lines than they are long
         // (rows 340..400) is not taken as the top.
         assert!(pair(&paint(270), Some(270.0)).is_err());
+        // Sides from the face's top (row 340 here) and a line across there,
+        // where the floor beyond is nearly the face's grey (3 levels in
+        // each channel: under `base_step_min` as the profile reads a step,
+        // over the three channels): the line is the top.
+        let faint = painted(&[(150, 260, 290, 340, 153), (150, 260, 340, 400, 150)]);
+        assert!(matches!(
+            pair(&faint, None),
+            Err(Fail::Rejected(PairRejection::NoTopStep))
+        ));
+        let Ok(b) = pair(&faint, Some(340.0)) else {
+            panic!("no box from the line across at the sides' start");
+        };
+        assert!((b.top - 340.0).abs() <= 1.5, "{b:?}");
+        assert!((b.bottom - 400.0).abs() <= 1.5, "{b:?}");
     }
 
     /// A light frame with dark faces painted on: `(left, right, top, bottom, grey)`.
