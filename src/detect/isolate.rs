@@ -1594,6 +1594,24 @@ struct PairFace<'a> {
     top_lines: &'a [f64],
 }
 
+impl PairFace<'_> {
+    /// Does a nearer object's side stand in front of the foot at row `y`
+    /// of the face from `top` between columns `cols` ([`in_front`])?
+    fn nearer_top(&self, cols: (f64, f64), (top, y): (f64, f64), t: &ObstacleThresholds) -> bool {
+        let (lines, sides) = (self.lines, self.sides);
+        !in_front(
+            lines,
+            self.verticals,
+            Some(self.frame),
+            sides,
+            cols,
+            (top, y),
+            t,
+        )
+        .is_empty()
+    }
+}
+
 /// The top and the foot of the face between sides `l` and `r` in the
 /// frame's row profile `rows` (`lo .. hi`: where a foot may lie), and its
 /// step's strength, leaving the candidate feet tested in `bases`.
@@ -1615,32 +1633,15 @@ fn face_rows(
     let PairFace {
         frame,
         rows,
-        lines,
-        verticals,
         sides: (l, r),
         foot_rows: (lo, hi),
         top_lines,
+        ..
     } = *face;
     let (left, right) = (l.x, r.x);
     // Where a side's line begins, or (in `complete`'s retry) a line runs
     // across the face.
-    let starts = l.piece_tops.iter().chain(&r.piece_tops).chain(top_lines);
-    let mut tops = rows.tops(starts.copied(), hi, t);
-    // A line across the face where a side's line begins is its top edge
-    // even where the profile's step is faint (a light-grey face against the
-    // lit floor beyond it): two cues agree on the row.
-    let tol = t.side_tolerance_px;
-    for &y in top_lines {
-        let at_a_start = l
-            .piece_tops
-            .iter()
-            .chain(&r.piece_tops)
-            .any(|&p| (p - y).abs() <= tol);
-        if at_a_start && y + t.top_gap_min_px < hi && tops.iter().all(|&u| (u - y).abs() > tol) {
-            tops.push(y);
-        }
-    }
-    tops.sort_by(|a, b| b.total_cmp(a));
+    let tops = candidate_tops(rows, (l, r), top_lines, hi, t);
     // No colour step where a side begins: the two lines bound no face
     // (the gap between two boxes, a box's side and a door edge behind it).
     if tops.is_empty() {
@@ -1650,21 +1651,10 @@ fn face_rows(
     let fallback = foot_under_tops(face, &tops, t, ev);
     // Both sides run down out of view and no foot in view is consistent:
     // the foot is below the image, nearer than its bottom row's floor.
-    // An object's sides are edges as sharp as the optics; the edges of a
-    // light's reflection or a shadow running down the floor are blurred
-    // by the floor's roughness or the penumbra.
-    // The side's column is a line's (a slanted one's lower end): the edge
-    // lies within `side_tolerance_px` of it. Measured over the side's lower
-    // half, the vertical edge below a top face.
-    // As sharp as the frame's own physical edges, or nearly.
-    // (An ideal step has sharpness 1; a thin dark trim along an edge, as a
-    // door frame has, reads above it.)
-    let sharp_min = sharp_min(t, ev);
-    let read = |s: &Side| near_side(frame, s, tops[0], sharp_min, t);
     let near = l.to_bottom
         && r.to_bottom
         && fallback.as_ref().is_none_or(|f| !f.1.consistent)
-        && NearSide::both_object_edges(read(l), read(r));
+        && NearSide::object_sides(frame, (l, r), tops[0], t, ev);
     if near {
         if let Some((_, choice)) = fallback {
             *bases = choice.hypotheses;
@@ -1678,6 +1668,7 @@ fn face_rows(
     // Where both sides end between rows `lo .. hi` under `top`, with no
     // step to speak of (`base::where_sides_end`), the sides sharp object
     // edges above it (as a near object's must be).
+    let sharp_min = sharp_min(t, ev);
     let sides_end = |top: f64, (lo, hi): (f64, f64)| {
         let lo = lo.max(top + t.top_gap_min_px);
         let edges = SideEdges::measure(
@@ -1687,18 +1678,7 @@ fn face_rows(
             top,
             hi + 0.5 * (hi - top) + t.profile_window_px + t.side_end_rows_max_px + 1.0,
         );
-        let nearer_top = |y: f64| {
-            !in_front(
-                lines,
-                verticals,
-                Some(frame),
-                (l, r),
-                (left, right),
-                (top, y),
-                t,
-            )
-            .is_empty()
-        };
+        let nearer_top = |y: f64| face.nearer_top((left, right), (top, y), t);
         let face = base::Face {
             frame,
             left,
@@ -1782,6 +1762,32 @@ fn face_rows(
     }
 }
 
+/// A pair's candidate tops, lowest first ([`Rows::tops`]): where a side's
+/// line begins or (in `complete`'s retries) a line runs across the face
+/// (`top_lines`), with a colour step there. A line across the face where a
+/// side's line begins is its top edge even where the profile's step is
+/// faint (a light-grey face against the lit floor beyond it): two cues
+/// agree on the row.
+fn candidate_tops(
+    rows: &Rows,
+    (l, r): (&Side, &Side),
+    top_lines: &[f64],
+    hi: f64,
+    t: &ObstacleThresholds,
+) -> Vec<f64> {
+    let starts = || l.piece_tops.iter().chain(&r.piece_tops);
+    let mut tops = rows.tops(starts().chain(top_lines).copied(), hi, t);
+    let tol = t.side_tolerance_px;
+    for &y in top_lines {
+        let at_a_start = starts().any(|&p| (p - y).abs() <= tol);
+        if at_a_start && y + t.top_gap_min_px < hi && tops.iter().all(|&u| (u - y).abs() > tol) {
+            tops.push(y);
+        }
+    }
+    tops.sort_by(|a, b| b.total_cmp(a));
+    tops
+}
+
 /// [`face_rows`]' search over the candidate tops, lowest first: each top's
 /// candidate feet ([`base::choose`]), until a top with a consistent or a
 /// plausible foot; the first consistent choice, or the first top's, as the
@@ -1795,8 +1801,6 @@ fn foot_under_tops(
     let PairFace {
         frame,
         rows,
-        lines,
-        verticals,
         sides: (l, r),
         foot_rows: (lo, hi),
         ..
@@ -1823,18 +1827,7 @@ fn foot_under_tops(
             top,
             last.0 + t.profile_window_px + t.side_end_rows_max_px + 1.0,
         );
-        let nearer_top = |y: f64| {
-            !in_front(
-                lines,
-                verticals,
-                Some(frame),
-                (l, r),
-                (left, right),
-                (top, y),
-                t,
-            )
-            .is_empty()
-        };
+        let nearer_top = |y: f64| face.nearer_top((left, right), (top, y), t);
         let face = base::Face {
             frame,
             left,
@@ -1895,6 +1888,27 @@ impl NearSide {
     fn both_object_edges(a: NearSide, b: NearSide) -> bool {
         use NearSide::{Colour, Sharp};
         matches!((a, b), (Sharp, Sharp) | (Sharp, Colour) | (Colour, Sharp))
+    }
+
+    /// Are sides `l` and `r` below the face's top `top` a near object's
+    /// ([`NearSide::both_object_edges`] of each one's [`near_side`])? An
+    /// object's sides are edges as sharp as the optics; the edges of a
+    /// light's reflection or a shadow running down the floor are blurred by
+    /// the floor's roughness or the penumbra. The side's column is a line's
+    /// (a slanted one's lower end): the edge lies within `side_tolerance_px`
+    /// of it. As sharp as the frame's own physical edges, or nearly (an
+    /// ideal step has sharpness 1; a thin dark trim along an edge, as a door
+    /// frame has, reads above it).
+    fn object_sides(
+        frame: &RgbImage,
+        (l, r): (&Side, &Side),
+        top: f64,
+        t: &ObstacleThresholds,
+        ev: &Evidence<'_>,
+    ) -> bool {
+        let sharp_min = sharp_min(t, ev);
+        let read = |s: &Side| near_side(frame, s, top, sharp_min, t);
+        NearSide::both_object_edges(read(l), read(r))
     }
 }
 
