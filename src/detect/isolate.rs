@@ -198,6 +198,23 @@ struct Side {
     slanted: bool,
 }
 
+impl Side {
+    /// The side of one image line (index `k`) at column `x` over rows
+    /// `(top, bottom)`, before any other line joins it.
+    fn of_line(x: f64, (top, bottom): (f64, f64), k: usize) -> Side {
+        Side {
+            x,
+            top,
+            bottom,
+            lines: vec![k],
+            piece_tops: vec![top],
+            border: false,
+            to_bottom: false,
+            slanted: false,
+        }
+    }
+}
+
 /// What isolation can look at besides the lines.
 #[derive(Debug, Clone, Copy)]
 pub struct Evidence<'a> {
@@ -1197,16 +1214,7 @@ fn sides(lines: &[ClassifiedLine], t: &ObstacleThresholds, ev: &Evidence<'_>) ->
                 s.lines.push(i);
                 s.piece_tops.push(top);
             }
-            None => sides.push(Side {
-                x,
-                top,
-                bottom,
-                lines: vec![i],
-                piece_tops: vec![top],
-                border: false,
-                to_bottom: false,
-                slanted: false,
-            }),
+            None => sides.push(Side::of_line(x, (top, bottom), i)),
         }
     }
     // A near obstacle's sides run down out of view. Its vertical edges are
@@ -2806,17 +2814,10 @@ mod tests {
             line(410.0, 240.0, 410.0, 327.0),
             line(362.0, 389.0, 362.0, 485.0),
         ]);
-        let side = |x: f64, k: usize| Side {
-            x,
-            top: 240.0,
-            bottom: 327.0,
-            lines: vec![k],
-            piece_tops: vec![240.0],
-            border: false,
-            to_bottom: false,
-            slanted: false,
-        };
-        let (l, r) = (side(340.0, 0), side(410.0, 1));
+        let (l, r) = (
+            Side::of_line(340.0, (240.0, 327.0), 0),
+            Side::of_line(410.0, (240.0, 327.0), 1),
+        );
         let t = t();
         let front = |frame: Option<&RgbImage>| {
             in_front(
@@ -2872,14 +2873,8 @@ mod tests {
             }))
         };
         let side = |x: f64| Side {
-            x,
-            top: 300.0,
-            bottom: 486.0,
-            lines: vec![0],
-            piece_tops: vec![300.0],
-            border: false,
             to_bottom: true,
-            slanted: false,
+            ..Side::of_line(x, (300.0, 486.0), 0)
         };
         let t = t();
         let sharp_min = 0.66;
@@ -2926,16 +2921,7 @@ mod tests {
                 [150, 148, 140]
             })
         });
-        let side = Side {
-            x: 100.0,
-            top: 125.0,
-            bottom: 200.0,
-            lines: vec![0],
-            piece_tops: vec![125.0],
-            border: false,
-            to_bottom: false,
-            slanted: false,
-        };
+        let side = Side::of_line(100.0, (125.0, 200.0), 0);
         let t = t();
         let below = other_side(&frame, &side, 1.0, 50.0, &t).unwrap();
         assert!((below.top - 100.0).abs() <= 1.0, "{}", below.top);
@@ -3125,13 +3111,7 @@ mod tests {
         // the outline from the door's top, which the model is seen
         // through, stays unranged.
         c.remove(3);
-        let ev = Evidence {
-            frame: Some(&frame),
-            floor: None,
-            horizon_row: 0.0,
-            camera: None,
-            edge_sharpness: None,
-        };
+        let ev = frame_only(&frame);
         let (boxes, rejected) = isolate(&c, IsolationMethod::MultiObject, &t(), &ev);
         assert!(boxes.is_empty(), "{boxes:?}");
         assert!(
@@ -3155,17 +3135,10 @@ mod tests {
                 (150, 260, top, 400, 150),
             ])
         };
-        let side = |x: f64, k: usize| Side {
-            x,
-            top: 340.0,
-            bottom: 400.0,
-            lines: vec![k],
-            piece_tops: vec![340.0],
-            border: false,
-            to_bottom: false,
-            slanted: false,
-        };
-        let (l, r) = (side(150.0, 0), side(260.0, 1));
+        let (l, r) = (
+            Side::of_line(150.0, (340.0, 400.0), 0),
+            Side::of_line(260.0, (340.0, 400.0), 1),
+        );
         let t = t();
         let pair = |frame: &RgbImage, across: Option<f64>| {
             let mut v = vec![
@@ -3174,13 +3147,7 @@ mod tests {
             ];
             v.extend(across.map(|y| line(152.0, y, 258.0, y)));
             let c = classified(v);
-            let ev = Evidence {
-                frame: Some(frame),
-                floor: None,
-                horizon_row: 0.0,
-                camera: None,
-                edge_sharpness: None,
-            };
+            let ev = frame_only(frame);
             let h = sorted_horizontals(&c);
             complete(&c, &l, &r, (&h, &[0, 1]), &t, &ev).0
         };
@@ -3226,14 +3193,18 @@ mod tests {
     }
 
     fn iso_in(frame: &RgbImage, c: &[ClassifiedLine]) -> Vec<PixelBox> {
-        let ev = Evidence {
+        isolate(c, IsolationMethod::MultiObject, &t(), &frame_only(frame)).0
+    }
+
+    /// The frame alone: no floor region, no camera.
+    fn frame_only(frame: &RgbImage) -> Evidence<'_> {
+        Evidence {
             frame: Some(frame),
             floor: None,
             horizon_row: 0.0,
             camera: None,
             edge_sharpness: None,
-        };
-        isolate(c, IsolationMethod::MultiObject, &t(), &ev).0
+        }
     }
 
     #[test]
