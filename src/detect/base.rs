@@ -289,6 +289,26 @@ pub(crate) fn colour_edge(
         && contrast(Channel::Luma).is_some_and(|c| c < min)
 }
 
+/// Is the edge near column `x` (within `reach`, rows `y0 .. y1`) a thin
+/// line on one surface: at its sharpest column, the columns 3 to 6 px
+/// either side differ by at least `min` (the line's own blur reaches into
+/// them) while those 9 to 14 px either side do not ([`step_share`]'s two
+/// readings)? An edge between two surfaces differs at both; one too faint
+/// to read differs at neither, and is no thin line here.
+pub(crate) fn thin_line(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+    min: f64,
+) -> bool {
+    let Some((_, col)) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest) else {
+        return false;
+    };
+    let contrast = |w| edge_contrast(frame, col, y0, y1, w, Channel::Largest);
+    contrast((3, 6)).is_some_and(|c| c >= min) && contrast((9, 14)).is_some_and(|c| c < min)
+}
+
 /// How much of the change across column `x` (within `reach`, rows `y0 ..
 /// y1`) is a step there: the contrast between the columns 3 to 6 px either
 /// side over that between the columns 9 to 14 px either side (medians over
@@ -1220,5 +1240,25 @@ mod tests {
         // Too faint in every channel to read: not an edge at all.
         let faint = face([160, 152, 136], [160, 150, 130], 0.0);
         assert!(!colour_edge(&faint, x, 2.0, rows, t.side_edge_min));
+    }
+
+    #[test]
+    fn a_stroke_is_a_thin_line_and_an_edge_or_a_faint_one_is_not() {
+        // A 3 px dark stroke on a light floor; the edge of a darker surface;
+        // an edge of 10 levels (under `side_edge_min` everywhere).
+        let t = t();
+        let paint = |f: &dyn Fn(u32) -> u8| {
+            RgbImage::from_fn(100, 48, |x, _| {
+                let v = f(x);
+                image::Rgb([v, v, v])
+            })
+        };
+        let stroke = paint(&|x| if (50..53).contains(&x) { 40 } else { 160 });
+        let edge = paint(&|x| if x >= 51 { 60 } else { 160 });
+        let faint = paint(&|x| if x >= 51 { 150 } else { 160 });
+        let thin = |img: &RgbImage| thin_line(img, 51.0, 2.0, (4.0, 44.0), t.side_edge_min);
+        assert!(thin(&stroke));
+        assert!(!thin(&edge));
+        assert!(!thin(&faint));
     }
 }

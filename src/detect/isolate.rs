@@ -2064,10 +2064,12 @@ fn complete(
     // are long (a face the line finder saw less than half of is not
     // completed from a line above it), and the face's foot one that passes
     // every test (no fallback: inside a plastic crate, a rib's line above
-    // two bars makes a face of neither).
+    // two bars makes a face of neither). Neither side may be a thin line on
+    // one surface (a stroke) rather than an edge between two.
     if let Err(Fail::Rejected(PairRejection::NoTopStep)) = &res
         && !l.lines.is_empty()
         && !r.lines.is_empty()
+        && ev.frame.is_some_and(|f| sides_not_thin_lines(f, (l, r), t))
     {
         let begins = l.top.min(r.top);
         let reach = (l.bottom - l.top).min(r.bottom - r.top);
@@ -2092,6 +2094,15 @@ fn complete(
         }
     }
     (res, bases)
+}
+
+/// Is neither side, over its lines' rows, a thin line on one surface (a
+/// stroke, a seam: [`base::thin_line`])? A side too faint to tell passes.
+fn sides_not_thin_lines(frame: &RgbImage, (l, r): (&Side, &Side), t: &ObstacleThresholds) -> bool {
+    [l, r].iter().all(|s| {
+        let rows = (s.top, s.bottom);
+        !base::thin_line(frame, s.x, t.side_tolerance_px, rows, t.side_edge_min)
+    })
 }
 
 /// The rows of the horizontal image lines (`horizontals`) that run across
@@ -2526,10 +2537,13 @@ fn length_inside(l: &ImageLine, r: &PixelRect) -> f64 {
 /// box's own height below it) and run on below it farther than the box is
 /// tall, longer than its reflection in the floor can be. They are the sides
 /// of a nearer object, whose top may hide the box's foot. With the frame,
-/// each must be a step between two surfaces (a share of at least
-/// `near_side_step_share_min` of its wider contrast, as a near object's side
-/// must be): a tile's seam running on below the box's mirror image is a thin
-/// line on one floor, with no contrast across it but its own.
+/// each must be an edge between two surfaces: a contrast of at least
+/// `side_edge_min` between the columns 3 to 6 px either side (as
+/// [`base::edge_sharpness`] reads it). A tile's seam running on below the
+/// box's mirror image is a thin line on one floor, with no contrast across
+/// it but its own. (Not a step share against the columns farther out: the
+/// corner between a near box's front face and a narrow side face reads
+/// 0.3 there, the farther columns lying beyond the side face.)
 fn in_front(
     lines: &[ClassifiedLine],
     verticals: &[usize],
@@ -2555,8 +2569,8 @@ fn in_front(
         .filter(|v| {
             frame.is_none_or(|f| {
                 let rows = (v.top_y(), v.bottom_y());
-                base::step_share(f, column(v), t.side_tolerance_px, rows, t.side_edge_min)
-                    .is_some_and(|s| s >= t.near_side_step_share_min)
+                base::edge_sharpness(f, column(v), t.side_tolerance_px, rows, t.side_edge_min)
+                    .is_some()
             })
         })
         .map(column)
@@ -2793,15 +2807,16 @@ mod tests {
     fn a_tiles_seam_below_a_box_is_no_nearer_objects_side_and_a_step_is() {
         // A box's face (columns 340-410, rows 240-327) over a grey floor; a
         // vertical line (line 2) from row 389 down out of view inside its
-        // columns, at column 362: a thin dark seam on one floor, or the edge
-        // of a nearer object of another shade (its right hand darker).
+        // columns, at column 362: a thin seam on one floor (a pixel 28
+        // levels darker: under `side_edge_min` across it), or the edge of a
+        // nearer object of another shade (its right hand darker).
         let paint = |seam: bool| {
             RgbImage::from_fn(646, 486, |x, y| {
                 let face = (340..410).contains(&x) && (240..327).contains(&y);
                 image::Rgb(if face {
                     [30, 30, 32]
                 } else if y >= 389 && seam && x == 362 {
-                    [90, 90, 90]
+                    [112, 112, 112]
                 } else if y >= 389 && !seam && x >= 362 {
                     [70, 66, 60]
                 } else {
