@@ -292,9 +292,12 @@ pub(crate) fn colour_edge(
 /// Is the edge near column `x` (within `reach`, rows `y0 .. y1`) a thin
 /// line on one surface: at its sharpest column, the columns 3 to 6 px
 /// either side differ by at least `min` (the line's own blur reaches into
-/// them) while those 9 to 14 px either side do not ([`step_share`]'s two
-/// readings)? An edge between two surfaces differs at both; one too faint
-/// to read differs at neither, and is no thin line here.
+/// them), while those 9 to 14 px either side differ by less than `min` and
+/// by less than half as much ([`step_share`]'s two readings)? Beyond a thin
+/// line lies the same surface on both hands: the farther difference is
+/// nearly nothing. An edge between two surfaces keeps it (about all of it
+/// for flat faces, less where a face or the floor beside it is shaded),
+/// and half is the midpoint. One too faint to read is no thin line here.
 pub(crate) fn thin_line(
     frame: &RgbImage,
     x: f64,
@@ -306,7 +309,10 @@ pub(crate) fn thin_line(
         return false;
     };
     let contrast = |w| edge_contrast(frame, col, y0, y1, w, Channel::Largest);
-    contrast((3, 6)).is_some_and(|c| c >= min) && contrast((9, 14)).is_some_and(|c| c < min)
+    match (contrast((3, 6)), contrast((9, 14))) {
+        (Some(near), Some(wide)) => near >= min && wide < min && wide < 0.5 * near,
+        _ => false,
+    }
 }
 
 /// How much of the change across column `x` (within `reach`, rows `y0 ..
@@ -1260,5 +1266,13 @@ mod tests {
         assert!(thin(&stroke));
         assert!(!thin(&edge));
         assert!(!thin(&faint));
+        // An edge of 20 levels whose far side is shaded back towards the
+        // near one (a face over its reflection): 20 at 3-6 px, 12 farther.
+        let shaded = paint(&|x| match x {
+            0..=50 => 160,
+            51..=57 => 140,
+            _ => 148,
+        });
+        assert!(!thin(&shaded));
     }
 }
