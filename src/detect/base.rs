@@ -281,12 +281,24 @@ pub(crate) fn colour_edge(
     (y0, y1): (f64, f64),
     min: f64,
 ) -> bool {
-    let Some((_, col)) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest) else {
-        return false;
-    };
-    let contrast = |channel| edge_contrast(frame, col, y0, y1, (3, 6), channel);
+    let contrast = |channel| contrast_at_sharpest(frame, x, reach, (y0, y1), (3, 6), channel);
     contrast(Channel::Largest).is_some_and(|c| c >= min)
         && contrast(Channel::Luma).is_some_and(|c| c < min)
+}
+
+/// [`edge_contrast`] over columns `window` either side of the sharpest
+/// column within `reach` of `x` (in the largest channel, as
+/// [`edge_sharpness`] finds it), read in `channel`.
+fn contrast_at_sharpest(
+    frame: &RgbImage,
+    x: f64,
+    reach: f64,
+    (y0, y1): (f64, f64),
+    window: (isize, isize),
+    channel: Channel,
+) -> Option<f64> {
+    let (_, col) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest)?;
+    edge_contrast(frame, col, y0, y1, window, channel)
 }
 
 /// Is the edge near column `x` (within `reach`, rows `y0 .. y1`) a thin
@@ -305,10 +317,7 @@ pub(crate) fn thin_line(
     (y0, y1): (f64, f64),
     min: f64,
 ) -> bool {
-    let Some((_, col)) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest) else {
-        return false;
-    };
-    let contrast = |w| edge_contrast(frame, col, y0, y1, w, Channel::Largest);
+    let contrast = |w| contrast_at_sharpest(frame, x, reach, (y0, y1), w, Channel::Largest);
     match (contrast((3, 6)), contrast((9, 14))) {
         (Some(near), Some(wide)) => near >= min && wide < min && wide < 0.5 * near,
         _ => false,
