@@ -281,24 +281,24 @@ pub(crate) fn colour_edge(
     (y0, y1): (f64, f64),
     min: f64,
 ) -> bool {
-    let contrast = |channel| contrast_at_sharpest(frame, x, reach, (y0, y1), (3, 6), channel);
-    contrast(Channel::Largest).is_some_and(|c| c >= min)
-        && contrast(Channel::Luma).is_some_and(|c| c < min)
+    let Some(contrast) = contrasts_at_sharpest(frame, x, reach, (y0, y1)) else {
+        return false;
+    };
+    contrast((3, 6), Channel::Largest).is_some_and(|c| c >= min)
+        && contrast((3, 6), Channel::Luma).is_some_and(|c| c < min)
 }
 
-/// [`edge_contrast`] over columns `window` either side of the sharpest
-/// column within `reach` of `x` (in the largest channel, as
-/// [`edge_sharpness`] finds it), read in `channel`.
-fn contrast_at_sharpest(
+/// The contrasts across the sharpest column within `reach` of `x` (in the
+/// largest channel, as [`edge_sharpness`] finds it): [`edge_contrast`] over
+/// a window of columns either side, in a channel. `None` off the frame.
+fn contrasts_at_sharpest(
     frame: &RgbImage,
     x: f64,
     reach: f64,
     (y0, y1): (f64, f64),
-    window: (isize, isize),
-    channel: Channel,
-) -> Option<f64> {
+) -> Option<impl Fn((isize, isize), Channel) -> Option<f64> + '_> {
     let (_, col) = sharpest_column(frame, x, reach, (y0, y1), Channel::Largest)?;
-    edge_contrast(frame, col, y0, y1, window, channel)
+    Some(move |window, channel| edge_contrast(frame, col, y0, y1, window, channel))
 }
 
 /// Is the edge near column `x` (within `reach`, rows `y0 .. y1`) a thin
@@ -317,8 +317,13 @@ pub(crate) fn thin_line(
     (y0, y1): (f64, f64),
     min: f64,
 ) -> bool {
-    let contrast = |w| contrast_at_sharpest(frame, x, reach, (y0, y1), w, Channel::Largest);
-    match (contrast((3, 6)), contrast((9, 14))) {
+    let Some(contrast) = contrasts_at_sharpest(frame, x, reach, (y0, y1)) else {
+        return false;
+    };
+    match (
+        contrast((3, 6), Channel::Largest),
+        contrast((9, 14), Channel::Largest),
+    ) {
         (Some(near), Some(wide)) => near >= min && wide < min && wide < 0.5 * near,
         _ => false,
     }
