@@ -196,8 +196,10 @@ fn first_identifier(text: &str) -> Option<&str> {
         rest = rest.trim_start();
         if let Some(r) = rest.strip_prefix("//") {
             rest = r.split_once('\n').map_or("", |(_, r)| r);
-        } else if let Some(r) = rest.strip_prefix("/*") {
-            rest = r.split_once("*/").map_or("", |(_, r)| r);
+        } else if rest.starts_with("/*") {
+            // Block comments nest in RON, as the lexer of `spans` reads them.
+            let (end, _) = spans::skip_block_comment(rest.as_bytes(), 0);
+            rest = &rest[end..];
         } else if rest.starts_with("#!") {
             // RON attribute such as #![enable(implicit_some)]
             rest = rest.split_once(']').map_or("", |(_, r)| r);

@@ -102,6 +102,11 @@ pub struct FmtError {
 
 /// The canonical layout of `text` in its kind's `Style`.
 pub fn format_text(text: &str) -> Result<String, FmtError> {
+    // The byte-order mark goes before the kind is read: the output has none,
+    // and a kind read past it but not without it would format the output in
+    // another style (the fuzzer found a world whose lists broke only on the
+    // second pass).
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     format_with(text, Style::of_text(text))
 }
 
@@ -1111,6 +1116,23 @@ World(
             out.contains("(1e3,)") && out.contains("0x1F") && out.contains("-.5"),
             "{out}"
         );
+    }
+
+    /// A world's layout whatever stands before its name: the kind is read
+    /// past a byte-order mark (which the output drops) and past nested block
+    /// comments (as RON reads them), so the output formats to itself.
+    #[test]
+    fn the_kind_is_read_past_a_byte_order_mark_and_nested_comments() {
+        let world = "World(name: \"w\", vertical_edges: [(\"A1\", \"B1\"), (\"A2\", \"B2\")])\n";
+        let broken = "    vertical_edges: [\n        (\"A1\", \"B1\"),\n";
+        for text in [
+            format!("\u{feff}// c\n{world}"),
+            format!("/* a /* b */ c */\n{world}"),
+        ] {
+            let once = fmt(&text);
+            assert!(once.contains(broken), "not a world's layout:\n{once}");
+            assert_eq!(fmt(&once), once, "not idempotent from {text:?}");
+        }
     }
 
     #[test]
