@@ -411,6 +411,25 @@ pub struct ObstacleThresholds {
     /// edge of something wider, a nearer object's top or a line on the floor.
     #[serde(default = "defaults::outside_step_share")]
     pub(crate) outside_step_share: f64,
+    /// The floor cue ([`crate::detect::floor_cue`]): a pixel whose
+    /// chromaticity (`ln R/G`, `ln B/G`) lies more than this many of the
+    /// floor's own spreads from the floor's is not floor.
+    #[serde(default = "defaults::floor_chroma_multiple_min")]
+    pub(crate) floor_chroma_multiple_min: f64,
+    /// ... the least spread assumed (a rendered or very clean floor has
+    /// almost none), in units of `ln`.
+    #[serde(default = "defaults::floor_chroma_spread_min")]
+    pub(crate) floor_chroma_spread_min: f64,
+    /// ... a pixel with a channel at or above this level is clipped and has
+    /// no chromaticity, grey levels.
+    #[serde(default = "defaults::floor_saturated_min")]
+    pub(crate) floor_saturated_min: f64,
+    /// ... regions are grown over cells this many pixels square ...
+    #[serde(default = "defaults::floor_cell_px")]
+    pub(crate) floor_cell_px: u32,
+    /// ... of which more than this share of pixels are not floor.
+    #[serde(default = "defaults::floor_cell_share")]
+    pub(crate) floor_cell_share: f64,
 }
 
 /// Avoidance (thesis VI).
@@ -619,6 +638,21 @@ mod defaults {
     }
     pub(crate) fn outside_step_share() -> f64 {
         shipped().obstacles.outside_step_share
+    }
+    pub(crate) fn floor_chroma_multiple_min() -> f64 {
+        shipped().obstacles.floor_chroma_multiple_min
+    }
+    pub(crate) fn floor_chroma_spread_min() -> f64 {
+        shipped().obstacles.floor_chroma_spread_min
+    }
+    pub(crate) fn floor_saturated_min() -> f64 {
+        shipped().obstacles.floor_saturated_min
+    }
+    pub(crate) fn floor_cell_px() -> u32 {
+        shipped().obstacles.floor_cell_px
+    }
+    pub(crate) fn floor_cell_share() -> f64 {
+        shipped().obstacles.floor_cell_share
     }
     pub(crate) fn edge_strip_step_share() -> f64 {
         shipped().obstacles.edge_strip_step_share
@@ -851,6 +885,7 @@ impl Thresholds {
             self.lines_and_matching_checks(),
             self.obstacle_outlines_checks(),
             self.obstacle_evidence_and_trust_checks(),
+            self.floor_cue_checks(),
             self.refinement_checks(),
             self.map_checks(),
         ]
@@ -1042,6 +1077,33 @@ impl Thresholds {
     }
 
     /// The line finder's levels, the frame's trust, the obstacle search's evidence and avoidance.
+    fn floor_cue_checks(&self) -> Vec<Check> {
+        let o = &self.obstacles;
+        vec![
+            (
+                "obstacles.floor_chroma_multiple_min",
+                o.floor_chroma_multiple_min,
+                from(0.0, 1000.0, "spreads [0..1000]"),
+            ),
+            (
+                "obstacles.floor_chroma_spread_min",
+                o.floor_chroma_spread_min,
+                from(1.0e-6, 10.0, "units of ln [1e-6..10]"),
+            ),
+            (
+                "obstacles.floor_saturated_min",
+                o.floor_saturated_min,
+                from(1.0, 256.0, "grey levels [1..256]"),
+            ),
+            (
+                "obstacles.floor_cell_px",
+                o.floor_cell_px as f64,
+                from(1.0, 64.0, "pixels [1..64]"),
+            ),
+            ("obstacles.floor_cell_share", o.floor_cell_share, SHARE),
+        ]
+    }
+
     fn obstacle_evidence_and_trust_checks(&self) -> Vec<Check> {
         let e = &self.edges;
         let o = &self.obstacles;
@@ -1751,6 +1813,11 @@ mod load_tests {
             "stacked_height_min_gaps:",
             "face_rows_margin:",
             "base_slant_parts:",
+            "floor_chroma_multiple_min:",
+            "floor_chroma_spread_min:",
+            "floor_saturated_min:",
+            "floor_cell_px:",
+            "floor_cell_share:",
             "side_strip_windows:",
             "line_snap_px:",
             "side_edge_min:",

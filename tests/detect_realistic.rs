@@ -1032,3 +1032,89 @@ fn a_turned_box_with_three_edges_in_view_reports_its_yaw_and_both_widths() {
     assert_eq!(d.obstacles.len(), 1);
     assert_eq!(d.obstacles[0].yaw_deg, None);
 }
+
+// ---------------------------------------------------------------------------
+// The floor cue on photoreal frames (tests/data/photoreal/README.md: the
+// variety renderer's frames and truth, JPEG q85).
+
+/// A kraft box 3.2 m ahead, cut by the image's bottom, and a frame with only
+/// a brown coir mat on the floor 5.3 m ahead. Whatever the lines find, the
+/// floor cue sees the box as a region the floor's colour does not explain,
+/// standing up, reaching the bottom, over the box's columns (310.0..478.4 in
+/// the renderer's truth); with no image line at all, detection says
+/// `unknown` there, not "no path alteration". The mat is flat: the frame
+/// with it says "no path alteration", and the cue finds nothing.
+#[test]
+fn the_floor_cue_sees_a_box_cut_by_the_bottom_by_its_colour_and_not_a_mat() {
+    use modelsight::detect::unexplained_region;
+    let hall = Hall::new();
+    let load = |name: &str| {
+        image::open(repo(&format!("tests/data/photoreal/{name}")))
+            .unwrap()
+            .to_rgb8()
+    };
+    let boxed = load("near-box-seed5151-019.jpg");
+    let pose = FramedPose::vision(49.36, 738.92, 1.786);
+    let report = hall.detect(pose, &boxed);
+    let r = unexplained_region(
+        &boxed,
+        &report.floor_region,
+        &hall.camera,
+        &hall.thresholds,
+        &[],
+    )
+    .expect("the box's region");
+    assert!(r.reaches_bottom, "{r:?}");
+    assert!(
+        (r.rect.left - 310.0).abs() <= 8.0 && (r.rect.right - 478.4).abs() <= 8.0,
+        "{r:?}"
+    );
+    assert!(
+        (r.width_ratio - 1.0).abs() < 0.1 && r.flat_ratio < 0.6,
+        "{r:?}"
+    );
+    // The lines missed it: nothing but the frame and the floor region.
+    let p = DetectParams {
+        camera: &hall.camera,
+        thresholds: &hall.thresholds,
+        horizon_row: hall.camera.height as f64 / 2.0,
+        floor: Some(&report.floor_region),
+        frame: Some(&boxed),
+        method: IsolationMethod::MultiObject,
+        robot_pose: None,
+        lateral_limits: None,
+        explain: false,
+    };
+    let blind = detect(&[], &[], &p);
+    assert_eq!(
+        blind.avoidance.decision,
+        Decision::Unknown,
+        "{}",
+        blind.avoidance.message
+    );
+    assert!(
+        blind.avoidance.message.contains("nearer than 3.6"),
+        "{}",
+        blind.avoidance.message
+    );
+
+    let mat = load("coir-mat-seed2718-017.jpg");
+    let report = hall.detect(FramedPose::vision(48.3942, 1445.7657, 1.1784), &mat);
+    assert!(report.detections.obstacles.is_empty());
+    assert_eq!(
+        report.detections.avoidance.decision,
+        Decision::NoChange,
+        "{}",
+        report.detections.avoidance.message
+    );
+    assert_eq!(
+        unexplained_region(
+            &mat,
+            &report.floor_region,
+            &hall.camera,
+            &hall.thresholds,
+            &[]
+        ),
+        None
+    );
+}

@@ -315,6 +315,18 @@ pub enum PairOutcome {
     },
 }
 
+impl PixelBox {
+    /// Its extent alone.
+    pub(crate) fn rect(&self) -> PixelRect {
+        PixelRect {
+            left: self.left,
+            right: self.right,
+            top: self.top,
+            bottom: self.bottom,
+        }
+    }
+}
+
 /// An image rectangle, pixels (top-left origin).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PixelRect {

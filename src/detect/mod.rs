@@ -19,6 +19,7 @@
 pub(crate) mod avoid;
 pub(crate) mod base;
 pub(crate) mod classify;
+pub(crate) mod floor_cue;
 pub(crate) mod isolate;
 pub(crate) mod measure;
 pub(crate) mod profile;
@@ -37,6 +38,7 @@ use crate::vision::ImageLine;
 
 pub use avoid::{Avoidance, AvoidanceCase, Decision, LateralLimits, ObstacleCase, avoid};
 pub use classify::{ClassifiedLine, Fate, FloorLimit, classify, robot_height_row};
+pub use floor_cue::{UnexplainedRegion, unexplained_region};
 pub use isolate::{
     BaseEvidence, BaseHypothesis, Evidence, IsolationMethod, PairOutcome, PairRejection,
     PairSearch, PairTrial, PixelBox, PixelRect, SideSpan, Unranged, UnrangedReason, isolate,
@@ -231,6 +233,14 @@ pub fn detect(
             ),
         );
     }
+    // The floor cue: a thing in the path whose outline the lines missed (a
+    // box cut by the image's bottom with faint sides, a box with faint
+    // edges farther out) still keeps the frame from "no path alteration".
+    if avoidance.decision == Decision::NoChange
+        && let Some(a) = floor_cue_unknown(p, &obstacles, &not_avoided, &unranged)
+    {
+        avoidance = a;
+    }
     Detections {
         horizon_row: p.horizon_row,
         robot_height_row: robot_row,
@@ -241,6 +251,47 @@ pub fn detect(
         avoidance,
         pair_trials,
     }
+}
+
+/// `unknown` when the floor cue finds a region in the path that nothing
+/// found explains (see [`floor_cue`]); `None` without a frame and a floor
+/// region, or when there is none.
+fn floor_cue_unknown(
+    p: &DetectParams,
+    obstacles: &[Obstacle],
+    not_avoided: &[NotAvoided],
+    unranged: &[Unranged],
+) -> Option<Avoidance> {
+    let (frame, floor) = (p.frame?, p.floor?);
+    let t = p.thresholds;
+    let explained: Vec<PixelRect> = obstacles
+        .iter()
+        .chain(not_avoided.iter().map(|n| &n.obstacle))
+        .map(|o| PixelRect {
+            left: o.left,
+            right: o.right,
+            top: o.top,
+            bottom: o.bottom,
+        })
+        .chain(unranged.iter().map(|u| u.pixel_box.rect()))
+        .collect();
+    let r = floor_cue::unexplained_region(frame, floor, p.camera, t, &explained)?;
+    let range = p
+        .camera
+        .range_from_row(r.rect.bottom.min(p.camera.height as f64))
+        .unwrap_or(f64::NAN);
+    let how_far = if r.reaches_bottom {
+        format!("nearer than {range:.2} m")
+    } else {
+        format!("its lowest row {range:.2} m ahead")
+    };
+    Some(Avoidance::unknown(
+        t.avoidance.clearance_m,
+        &format!(
+            "a region in the path (columns {:.0}..{:.0}, rows {:.0}..{:.0}) is not the floor's colour and stands up like a face, {how_far}",
+            r.rect.left, r.rect.right, r.rect.top, r.rect.bottom
+        ),
+    ))
 }
 
 /// Whether a measured obstacle is a face of the model (see
