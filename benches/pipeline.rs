@@ -1,12 +1,13 @@
 //! The whole `detect` pipeline on one rendered 646 x 486 frame (issue 4
-//! goal: under 2 ms on one core without refinement).
+//! goal: under 2 ms on one core without refinement), and the floor cue
+//! alone on a photoreal frame with a clear path (where it runs).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use modelsight::camera::Camera;
-use modelsight::detect::IsolationMethod;
+use modelsight::detect::{IsolationMethod, unexplained_region};
 use modelsight::frames::FramedPose;
 use modelsight::pipeline::{Setup, run_frame};
 use modelsight::thresholds::Thresholds;
@@ -71,6 +72,36 @@ fn bench(c: &mut Criterion) {
             &img.to_rgb8(),
         );
     }
+    // A clear path (a coir mat on the floor, tests/data/photoreal): the
+    // floor cue runs on every frame that would say "no path alteration".
+    let mat = image::open(repo.join("tests/data/photoreal/coir-mat-seed2718-017.jpg"))
+        .expect("photoreal frame")
+        .to_rgb8();
+    let mat_pose = FramedPose::vision(48.3942, 1445.7657, 1.1784);
+    run(c, " photoreal clear path", mat_pose, &mat);
+    let setup = Setup {
+        world: &world,
+        scene,
+        camera: &camera,
+        thresholds: &thresholds,
+        method: IsolationMethod::MultiObject,
+        refine: false,
+        explain: false,
+    };
+    let report = run_frame(&setup, mat_pose, &mat, "frame")
+        .expect("run_frame")
+        .0;
+    c.bench_function("detect/floor_cue (photoreal clear path)", |b| {
+        b.iter(|| {
+            unexplained_region(
+                black_box(&mat),
+                &report.floor_region,
+                &camera,
+                &thresholds,
+                &[],
+            )
+        })
+    });
 }
 
 criterion_group!(benches, bench);
