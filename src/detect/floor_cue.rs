@@ -101,8 +101,8 @@ pub fn unexplained_region(
 ) -> Option<UnexplainedRegion> {
     let o = &t.obstacles;
     let (w, h) = (
-        frame.width().min(floor.width) as usize,
-        frame.height().min(floor.height) as usize,
+        frame.width().min(floor.width).min(camera.width) as usize,
+        frame.height().min(floor.height).min(camera.height) as usize,
     );
     let cell = o.floor_cell_px.max(1) as usize;
     if w < cell || h < cell {
@@ -116,9 +116,25 @@ pub fn unexplained_region(
     let first = (far_row.max(0.0).ceil() as usize).min(h);
     let ln = ln_table();
     let clip = o.floor_saturated_min.clamp(0.0, 255.0) as u8;
+    // Cells, the floor region, the outlines and the geometry are in the
+    // ideal pinhole image (as the lines are, undistorted); a lens's frame is
+    // read where the ideal pixel's centre lands in it.
+    let lens = camera.distortion.is_some();
+    let (fw, fh) = (frame.width() as f64, frame.height() as f64);
     let chroma = |x: usize, y: usize| -> Option<(f32, f32)> {
-        let p = frame.get_pixel(x as u32, y as u32).0;
-        if p.iter().any(|&c| c >= clip) || ((y as f64) + 0.5) < floor.top[x] {
+        if ((y as f64) + 0.5) < floor.top[x] {
+            return None;
+        }
+        let p = if lens {
+            let (ox, oy) = camera.distort(x as f64 + 0.5, y as f64 + 0.5);
+            if !(ox >= 0.0 && oy >= 0.0 && ox < fw && oy < fh) {
+                return None;
+            }
+            frame.get_pixel(ox as u32, oy as u32).0
+        } else {
+            frame.get_pixel(x as u32, y as u32).0
+        };
+        if p.iter().any(|&c| c >= clip) {
             return None;
         }
         let g = ln[p[1] as usize];
@@ -126,8 +142,12 @@ pub fn unexplained_region(
     };
     let fc = floor_chroma(w, h, first, &chroma, o.floor_chroma_spread_min as f32)?;
     let k = o.floor_chroma_multiple_min as f32;
+    let (iu, iv, k2) = (1.0 / fc.su, 1.0 / fc.sv, k * k);
     let not_floor = |x: usize, y: usize| {
-        chroma(x, y).is_some_and(|(u, v)| ((u - fc.u) / fc.su).hypot((v - fc.v) / fc.sv) > k)
+        chroma(x, y).is_some_and(|(u, v)| {
+            let (a, b) = ((u - fc.u) * iu, (v - fc.v) * iv);
+            a * a + b * b > k2
+        })
     };
     // Cells of `cell` x `cell` pixels, the bottom one flush with the image's
     // bottom; a cell is not floor when more than `floor_cell_share` of its
@@ -149,10 +169,16 @@ pub fn unexplained_region(
             if covered(cx, cy) {
                 continue;
             }
-            let n = (0..cell * cell)
-                .filter(|i| not_floor(cx * cell + i % cell, y0 + cy * cell + i / cell))
-                .count();
-            marked[cy * cols + cx] = n > need;
+            // Stop as soon as the cell is decided either way.
+            let (mut yes, mut left) = (0, cell * cell);
+            for i in 0..cell * cell {
+                left -= 1;
+                yes += usize::from(not_floor(cx * cell + i % cell, y0 + cy * cell + i / cell));
+                if yes > need || yes + left <= need {
+                    break;
+                }
+            }
+            marked[cy * cols + cx] = yes > need;
         }
     }
     let geometry = Geometry {
