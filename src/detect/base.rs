@@ -255,11 +255,41 @@ fn sharpest_column(
 ) -> Option<(f64, f64)> {
     let h = frame.height() as usize;
     let (a, b) = (y0.max(0.0) as usize, (y1.ceil().max(0.0) as usize).min(h));
-    let reach = reach.max(0.0).floor() as i64;
-    (-reach..=reach)
-        .filter_map(|dx| {
-            let col = x + dx as f64;
-            Some((median(&side_gradient(frame, col, a, b, channel))?, col))
+    let reach = reach.max(0.0).floor() as isize;
+    // Each candidate column's gradient is `side_gradient`'s: per row, the
+    // largest difference over the columns within REACH_PX of it. Neighbouring
+    // candidates share most of those differences, so each row's are taken
+    // once and the windows read from them (the same numbers; this was a
+    // quarter of `run_frame` in `perf`).
+    let w = frame.width() as isize;
+    let first = x.floor() as isize - reach;
+    let n = (2 * reach + 1) as usize;
+    let (lo, hi) = (
+        (first - REACH_PX).max(1),
+        (first + 2 * reach + REACH_PX).min(w - 2),
+    );
+    let raw = frame.as_raw();
+    let mut diffs = vec![0.0f64; (hi - lo + 1).max(0) as usize];
+    let mut grads: Vec<Vec<f64>> = vec![Vec::with_capacity(b.saturating_sub(a)); n];
+    for y in a..b {
+        let row = y * w as usize;
+        for c in lo..=hi {
+            let (p, q) = (3 * (row + c as usize - 1), 3 * (row + c as usize + 1));
+            diffs[(c - lo) as usize] = channel.diff(raw, p, q);
+        }
+        for (k, g) in grads.iter_mut().enumerate() {
+            let c = first + k as isize;
+            let (wa, wb) = ((c - REACH_PX).max(1), (c + REACH_PX).min(w - 2));
+            let best = (wa..=wb).fold(0.0f64, |m, c| m.max(diffs[(c - lo) as usize]));
+            g.push(best);
+        }
+    }
+    grads
+        .iter()
+        .enumerate()
+        .filter_map(|(k, g)| {
+            let col = x + (k as isize - reach) as f64;
+            Some((median(g)?, col))
         })
         // The first of equals: the one nearest the left end, deterministically.
         .fold(None, |best: Option<(f64, f64)>, c| match best {
