@@ -42,17 +42,18 @@ fn bench(c: &mut Criterion) {
     );
     let scene = Scene::build(&world);
     let scene = &scene;
+    let setup = |refine| Setup {
+        world: &world,
+        scene,
+        camera: &camera,
+        thresholds: &thresholds,
+        method: IsolationMethod::MultiObject,
+        refine,
+        explain: false,
+    };
     let run = |c: &mut Criterion, label: &str, pose: FramedPose, frame: &image::RgbImage| {
         for (what, refine) in [("no refinement", false), ("pose refinement", true)] {
-            let setup = Setup {
-                world: &world,
-                scene,
-                camera: &camera,
-                thresholds: &thresholds,
-                method: IsolationMethod::MultiObject,
-                refine,
-                explain: false,
-            };
+            let setup = setup(refine);
             c.bench_function(&format!("detect/run_frame{label} ({what})"), |b| {
                 b.iter(|| {
                     run_frame(&setup, black_box(pose), black_box(frame), "frame")
@@ -79,16 +80,7 @@ fn bench(c: &mut Criterion) {
         .to_rgb8();
     let mat_pose = FramedPose::vision(48.3942, 1445.7657, 1.1784);
     run(c, " photoreal clear path", mat_pose, &mat);
-    let setup = Setup {
-        world: &world,
-        scene,
-        camera: &camera,
-        thresholds: &thresholds,
-        method: IsolationMethod::MultiObject,
-        refine: false,
-        explain: false,
-    };
-    let report = run_frame(&setup, mat_pose, &mat, "frame")
+    let report = run_frame(&setup(false), mat_pose, &mat, "frame")
         .expect("run_frame")
         .0;
     c.bench_function("detect/floor_cue (photoreal clear path)", |b| {
