@@ -18,12 +18,14 @@
 //! width in the image shrinks with its rows' range (pixels are `f w / r`),
 //! so between the region's bottom rows and its top rows it narrows by the
 //! ratio of their floor ranges; a face standing up keeps its width (one
-//! range for all its rows). A region in the robot's path that no obstacle
-//! or outline explains makes the frame `unknown` instead of "no path
-//! alteration": a box cut by the image bottom whose sides were too faint to
-//! make a `near` obstacle (something nearer than the nearest visible
-//! floor), or one farther whose outline the lines missed. (It is not yet
-//! ranged as an obstacle of its own.)
+//! range for all its rows). A region whose foot is in view has a range, so a
+//! height, and a mat or a board turned on the floor (whose rows need not
+//! narrow one by one) is too low to be an outline. A region in the robot's
+//! path that no obstacle or outline explains makes the frame `unknown`
+//! instead of "no path alteration": a box cut by the image bottom whose
+//! sides were too faint to make a `near` obstacle (something nearer than
+//! the nearest visible floor), or one farther whose outline the lines
+//! missed. (It is not yet ranged as an obstacle of its own.)
 //!
 //! Pixels with a clipped channel (`floor_saturated_min`) carry no
 //! chromaticity and count for neither side; a neutral box (white, grey,
