@@ -34,7 +34,6 @@
 use image::RgbImage;
 use serde::Serialize;
 
-use super::classify::robot_height_row;
 use super::isolate::PixelRect;
 use crate::camera::Camera;
 use crate::thresholds::Thresholds;
@@ -111,10 +110,7 @@ pub fn unexplained_region(
         return None;
     }
     // Rows of floor within the trusted range.
-    let far_row = robot_height_row(camera, 0.0, o.max_trusted_range_m);
-    if !far_row.is_finite() {
-        return None;
-    }
+    let far_row = camera.row_from_range(o.max_trusted_range_m)?;
     let first = (far_row.max(0.0).ceil() as usize).min(h);
     let ln = ln_table();
     let clip = o.floor_saturated_min.clamp(0.0, 255.0) as u8;

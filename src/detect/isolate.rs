@@ -414,14 +414,7 @@ impl Trials {
         bases: Vec<BaseHypothesis>,
     ) {
         self.note(search, [Some(l), Some(r)], || match res {
-            Ok(b) => PairOutcome::Outline {
-                outline: PixelRect {
-                    left: b.left,
-                    right: b.right,
-                    top: b.top,
-                    bottom: b.bottom,
-                },
-            },
+            Ok(b) => PairOutcome::Outline { outline: b.rect() },
             Err(Fail::Rejected(why)) => PairOutcome::Rejected { why: *why },
             Err(Fail::Unranged(u)) => PairOutcome::Unranged { reason: u.reason },
         });

@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::isolate::{PixelBox, Unranged, UnrangedReason};
+use super::isolate::{PixelBox, PixelRect, Unranged, UnrangedReason};
 use crate::camera::Camera;
 use crate::thresholds::ObstacleThresholds;
 
@@ -56,6 +56,18 @@ pub struct Obstacle {
     /// The lines the box was built from.
     #[serde(rename = "box")]
     pub pixel_box: PixelBox,
+}
+
+impl Obstacle {
+    /// Its pixel box alone.
+    pub(crate) fn rect(&self) -> PixelRect {
+        PixelRect {
+            left: self.left,
+            right: self.right,
+            top: self.top,
+            bottom: self.bottom,
+        }
+    }
 }
 
 /// Measure each box; boxes whose base is at or above the camera's horizon

@@ -267,12 +267,7 @@ fn floor_cue_unknown(
     let explained: Vec<PixelRect> = obstacles
         .iter()
         .chain(not_avoided.iter().map(|n| &n.obstacle))
-        .map(|o| PixelRect {
-            left: o.left,
-            right: o.right,
-            top: o.top,
-            bottom: o.bottom,
-        })
+        .map(Obstacle::rect)
         .chain(unranged.iter().map(|u| u.pixel_box.rect()))
         .collect();
     let r = floor_cue::unexplained_region(frame, floor, p.camera, t, &explained)?;
